@@ -1,0 +1,11 @@
+# The `reasonnavi` command. Each subcommand lives in src/cmd_<name>.cpp and is registered in
+# src/main.cpp through the Add<Name>Command functions declared in src/commands.hpp.
+reasonnavi_add_module(cli
+  SOURCES
+    src/cli_common.cpp
+  DEPS core
+)
+add_executable(reasonnavi src/main.cpp)
+target_link_libraries(reasonnavi PRIVATE reasonnavi::cli CLI11::CLI11)
+target_link_libraries(reasonnavi_cli PRIVATE CLI11::CLI11)
+reasonnavi_target_options(reasonnavi)

@@ -1,0 +1,18 @@
+// Subcommands of the `reasonnavi` command. Each Add*Command registers its flags on `app` and
+// returns the function that runs it once parsing has selected it.
+#pragma once
+
+#include <functional>
+#include <utility>
+
+#include <CLI/CLI.hpp>
+
+namespace reasonnavi::cli {
+
+// The subcommand and what to run when the user selected it; `run` returns the exit code.
+struct Command {
+  CLI::App* app = nullptr;
+  std::function<int()> run;
+};
+
+}  // namespace reasonnavi::cli

@@ -1,0 +1,31 @@
+// reasonnavi: the command line. `reasonnavi --help` lists the subcommands.
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "cli_common.hpp"
+#include "commands.hpp"
+#include "reasonnavi/core/version.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"reasonnavi: reason globally over a floor plan with an MLLM, act locally with planners"};
+  app.set_version_flag("--version", std::string(reasonnavi::Version()));
+  app.require_subcommand(1);
+
+  std::vector<reasonnavi::cli::Command> commands;
+  // Registered subcommands (one line each; see commands.hpp).
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : reasonnavi::cli::kExitBadInput;
+  }
+  for (auto& command : commands) {
+    if (command.app != nullptr && command.app->parsed()) return command.run();
+  }
+  std::fprintf(stderr, "reasonnavi: no subcommand selected\n");
+  return reasonnavi::cli::kExitBadInput;
+}

@@ -1,0 +1,11 @@
+reasonnavi_add_module(core
+  SOURCES
+    src/geometry.cpp
+    src/grid.cpp
+    src/hash.cpp
+    src/progress.cpp
+    src/result.cpp
+    src/version.cpp
+)
+target_compile_definitions(reasonnavi_core PRIVATE
+                           REASONNAVI_VERSION_STRING="${PROJECT_VERSION}")

@@ -1,0 +1,53 @@
+#!/usr/bin/env bash
+# Installs what reasonnavi needs on Debian 12, idempotently: Debian packages only when missing,
+# and the npm packages of the browser tests only when absent. Safe to run again and again.
+#
+# Usage: scripts/setup.sh [--browser]     (--browser also installs chromium + playwright-core)
+set -euo pipefail
+
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+
+packages=(
+  build-essential cmake ninja-build pkg-config git ca-certificates
+  libopencv-dev libcgal-dev libgmp-dev libmpfr-dev libboost-dev libeigen3-dev libompl-dev
+  libcurl4-openssl-dev libsqlite3-dev sqlite3
+  libgtest-dev libgmock-dev libbenchmark-dev
+  nlohmann-json3-dev libyaml-cpp-dev libdxflib-dev libcli11-dev libcpp-httplib-dev
+)
+want_browser=0
+for arg in "$@"; do
+  case "$arg" in
+    --browser) want_browser=1 ;;
+    *) echo "setup.sh: unknown argument '$arg'" >&2; exit 2 ;;
+  esac
+done
+if [[ $want_browser == 1 ]]; then
+  packages+=(chromium fonts-dejavu-core)
+  # Node.js may come from outside Debian (its npm then conflicts with Debian's npm package).
+  command -v npm >/dev/null 2>&1 || packages+=(nodejs npm)
+fi
+
+missing=()
+for p in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+if [[ ${#missing[@]} -gt 0 ]]; then
+  echo "setup: installing ${missing[*]}"
+  sudo_cmd=()
+  [[ $(id -u) -ne 0 ]] && sudo_cmd=(sudo)
+  "${sudo_cmd[@]}" apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive "${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends \
+    "${missing[@]}" >/dev/null
+else
+  echo "setup: all Debian packages present"
+fi
+
+if [[ $want_browser == 1 ]]; then
+  web="$here/tests/browser"
+  if [[ -f "$web/package.json" && ! -d "$web/node_modules/playwright-core" ]]; then
+    echo "setup: installing npm packages for the browser tests"
+    (cd "$web" && npm ci --no-audit --no-fund --loglevel=error)
+  fi
+fi
