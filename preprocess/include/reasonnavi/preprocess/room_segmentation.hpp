@@ -1,0 +1,82 @@
+// reasonnavi/preprocess/room_segmentation.hpp
+//
+// Room segmentation of an occupancy grid into a label image (DESIGN.md §2).
+//
+// Two methods:
+//  - kPaper: the paper's pipeline as written: morphological close of the wall mask, Euclidean
+//    distance transform (EDT) of free space, normalise to [0,255], Gaussian blur, Otsu threshold
+//    -> sure foreground (room cores), dilated walls -> sure background, markers = connected
+//    components + 1 with the unknown band 0, watershed, then rooms under a minimum area are
+//    merged into the neighbour with the best score of shared boundary length and centroid
+//    proximity.
+//  - kAdaptive (default): the same EDT + watershed skeleton with seeds that adapt to the map
+//    and a door-aware merge (see room_segmentation.cpp for the details and the IPA benchmark in
+//    bench/ipa_segmentation.cpp for its figures).
+//
+// Unknown cells are never free. Every free cell gets a room unless it belongs to a connected
+// free component smaller than `min_component_area_m2` (isolated specks stay 0).
+//
+// Example:
+//   RoomSegmentationConfig config;                       // kAdaptive
+//   RN_ASSIGN_OR_RETURN(RoomSegmentation seg, SegmentRooms(plan.grid, config));
+//   int rooms = seg.room_count;                          // labels 1..rooms in seg.labels
+#pragma once
+
+#include <vector>
+
+#include "reasonnavi/core/geometry.hpp"
+#include "reasonnavi/core/grid.hpp"
+#include "reasonnavi/core/result.hpp"
+
+namespace reasonnavi::preprocess {
+
+enum class SegmentationMethod {
+  kPaper,     // DESIGN.md §2 exactly.
+  kAdaptive,  // Improved: adaptive seeds, door-aware merge. The default.
+};
+
+struct RoomSegmentationConfig {
+  SegmentationMethod method = SegmentationMethod::kAdaptive;
+  // Rooms smaller than this are merged into their best neighbour [m^2].
+  double min_room_area_m2 = 2.0;
+  // Connected free components smaller than this are left unlabelled (0) [m^2].
+  double min_component_area_m2 = 0.05;
+  // Morphological close of the wall mask (removes one-cell gaps in walls) [m]; 0 disables.
+  double wall_closing_radius_m = 0.05;
+
+  // kPaper only.
+  double paper_blur_sigma_m = 0.25;         // Gaussian blur of the normalised EDT [m].
+  double paper_wall_dilation_m = 0.10;      // Walls dilated by this are sure background [m].
+
+  // kAdaptive only.
+  // Openings up to this width are door candidates; a seed split across a narrower neck is a
+  // candidate door [m].
+  double max_door_width_m = 1.6;
+  // Smallest EDT value (distance to the nearest wall) a room core must reach [m].
+  double min_core_clearance_m = 0.3;
+  // Seed sweep: distance thresholds from min_core_clearance_m upward in this step [m].
+  double seed_threshold_step_m = 0.05;
+  // Two regions whose shared boundary is longer than this multiple of the clearance of the
+  // neck between them are merged (a wide opening is not a door).
+  double merge_neck_ratio = 1.0;
+};
+
+// Errors: kInvalidArgument naming the field and value.
+Status Validate(const RoomSegmentationConfig& config);
+
+struct RoomSegmentation {
+  LabelImage labels;  // Grid-sized: 0 = no room, k + 1 = room k.
+  int room_count = 0;
+  std::vector<Segment2> doors;  // Detected doors/openings between rooms, world [m].
+};
+
+// Deterministic: the same grid and config give the same labels, ids and order. Rooms are
+// numbered in order of their first cell in row-major order (top-left-most first).
+// Complexity: O(cells log cells) (a few full-grid passes plus a priority-queue flood).
+// Errors: kInvalidArgument (bad config, invalid grid);
+//         kFailedPrecondition (no free cells, e.g. an all-wall or all-unknown map);
+//         kInternal (an OpenCV exception, with context).
+Result<RoomSegmentation> SegmentRooms(const OccupancyGrid& grid,
+                                      const RoomSegmentationConfig& config = {});
+
+}  // namespace reasonnavi::preprocess
