@@ -1,0 +1,45 @@
+// reasonnavi/preprocess/export.hpp
+//
+// Exports of a preprocessed floor for other tools (issue 2, `reasonnavi export`):
+//   - a 16-bit grey PNG the size of the map grid, pixel = room number 1..K, 0 = no room;
+//   - GeoJSON (RFC 7946 FeatureCollection) in world metres: one Polygon per room (outer ring
+//     counter-clockwise, holes clockwise, rings closed) with properties number, name, type,
+//     area_m2; one Point per node with properties number (within its room), id and room (the
+//     room number, null if none). Coordinates are the map's planar metres, not WGS84: the
+//     collection says so in a top-level "crs_note" member;
+//   - CSV of nodes: id,number,room,x_m,y_m (room empty if none);
+//   - every render as PNG with readable names: overview.png, room_03.png, room_03_nodes.png
+//     (room numbers zero-padded to the width of the largest number, at least 2 digits).
+// Each writer creates missing parent directories and writes through a temporary file renamed
+// into place, so a failure leaves no partial file.
+//
+// Example:
+//   RN_RETURN_IF_ERROR(WriteGeoJson(site, "site.geojson"));
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+#include "reasonnavi/core/result.hpp"
+#include "reasonnavi/core/site.hpp"
+
+namespace reasonnavi::preprocess {
+
+// Errors: kInvalidArgument (room_labels size differs from the grid, a label > 65535);
+//         kPermissionDenied (cannot write `path`).
+Status WriteRoomsPng(const SiteMap& site, const std::filesystem::path& path);
+
+// The GeoJSON text itself (deterministic; used by WriteGeoJson and tests).
+std::string GeoJsonText(const SiteMap& site);
+// Errors: kPermissionDenied (cannot write `path`).
+Status WriteGeoJson(const SiteMap& site, const std::filesystem::path& path);
+
+// Errors: kPermissionDenied (cannot write `path`).
+Status WriteNodesCsv(const SiteMap& site, const std::filesystem::path& path);
+
+// File name of a render inside WriteRenders' directory, e.g. "room_03_nodes.png".
+std::string RenderFileName(const SiteMap& site, const Render& render);
+// Errors: kPermissionDenied (cannot create `dir` or write a file in it).
+Status WriteRenders(const SiteMap& site, const std::filesystem::path& dir);
+
+}  // namespace reasonnavi::preprocess
