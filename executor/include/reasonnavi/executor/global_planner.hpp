@@ -1,0 +1,79 @@
+// reasonnavi/executor/global_planner.hpp
+//
+// Global path on a CostMap with OMPL 1.5.2 (behind a private implementation): a point robot in
+// RealVectorStateSpace(2) over the map bounds, validity from the distance field, a
+// state-cost-integral objective (length + inflation penalty), motion checks every half cell.
+// Default: RRTConnect, then our own deterministic cost-aware shortcutting (OMPL's
+// SimpleSetup simplifier shortcuts by length and draws random numbers). Quality mode: PRM* or
+// informed RRT* with a time budget (anytime; not deterministic).
+//
+// Determinism: the default mode seeds its sampler per query from `random_seed` and uses an
+// RNG-free nearest-neighbour structure, so the same map, start, goal and config give the same
+// path, as long as the solution is found before the wall-clock safety limit.
+//
+// Example:
+//   GlobalPlanner planner;  // default config
+//   RN_ASSIGN_OR_RETURN(PlanResult plan, planner.Plan(cost_map, start, goal));
+//   if (plan.status == PlanStatus::kSolved) Follow(plan.path);
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "reasonnavi/core/geometry.hpp"
+#include "reasonnavi/core/result.hpp"
+#include "reasonnavi/executor/cost_map.hpp"
+
+namespace reasonnavi::executor {
+
+enum class PlannerKind : std::uint8_t { kRrtConnect, kPrmStar, kInformedRrtStar };
+
+struct PlannerConfig {
+  PlannerKind kind = PlannerKind::kRrtConnect;
+  double time_limit_s = 0.2;          // Wall-clock safety limit (RRTConnect) [s].
+  double quality_time_s = 0.1;        // Budget of PRM* / informed RRT* [s].
+  int max_iterations = 20000;         // RRTConnect iteration cap (deterministic termination).
+  std::uint64_t random_seed = 1;
+  double goal_tolerance_m = 0.05;
+  bool simplify = true;               // Cost-aware shortcutting.
+  double interpolation_step_m = 0.05; // Output path spacing [m].
+};
+
+// Errors: kInvalidArgument naming the field.
+Status Validate(const PlannerConfig& config);
+
+enum class PlanStatus : std::uint8_t {
+  kSolved,
+  kStartInvalid,  // The start is not a valid state (relocate it first).
+  kGoalInvalid,
+  kNoPath,        // No solution within the budget.
+};
+
+struct PlanResult {
+  PlanStatus status = PlanStatus::kNoPath;
+  std::vector<Point2> path;  // Start to goal, world [m], ~interpolation_step_m apart.
+  double cost = 0.0;         // Objective cost of `path` (length weighted by state cost).
+  double length_m = 0.0;
+  int iterations = 0;        // Planner iterations used (0 if unknown).
+};
+
+// Not thread-safe; one instance per thread.
+class GlobalPlanner {
+ public:
+  explicit GlobalPlanner(const PlannerConfig& config = {});
+  ~GlobalPlanner();
+  GlobalPlanner(GlobalPlanner&&) noexcept;
+  GlobalPlanner& operator=(GlobalPlanner&&) noexcept;
+
+  // Errors: kInvalidArgument (bad config); kInternal if OMPL throws. Planning failures are a
+  // PlanStatus, not an error.
+  Result<PlanResult> Plan(const CostMap& cost, Point2 start, Point2 goal);
+  const PlannerConfig& config() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace reasonnavi::executor

@@ -1,0 +1,218 @@
+// reasonnavi/executor/navigator.hpp
+//
+// The online executor's step API (DESIGN.md §2, local navigation): one observation in, one
+// action (or a velocity command) out. Per step: update the occupancy map from depth; replan the
+// global path every T steps, or at once when the path is invalidated, the goal moved or the
+// robot is off it; take the waypoint d0 ahead; relocate an occupied waypoint/goal to the nearest
+// valid cell connected to the robot; VFH* picks the heading (following the path directly while
+// its next segment is clear, so the global path leads through narrow doors); progress check
+// with round-robin recovery (re-observe, spin, turn around, relaxed replan) and a clear give-up.
+// Target verification as in the paper: from the first proximity threshold detect every step;
+// if not seen, approach to the second threshold; if still not seen, scan 360 degrees; on a
+// detection, back-project the masked depth pixels, take the centroid, go to a stand-off point
+// within success distance that is not inside the object, and stop. Beyond the paper (off in
+// paper mode) a failed verification moves on to the next ranked candidate while steps remain.
+//
+// The executor depends on core only: it receives the static map and goal points, never a bundle,
+// and makes no network call.
+//
+// Example:
+//   RN_ASSIGN_OR_RETURN(Navigator nav, Navigator::Create(grid, {{.position = waypoint}}, "bed"));
+//   for (;;) {
+//     StepResult r = nav.Step(observation);
+//     if (r.status != NavStatus::kRunning) break;
+//     observation = robot.Execute(r.action);
+//   }
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "reasonnavi/core/agent.hpp"
+#include "reasonnavi/core/geometry.hpp"
+#include "reasonnavi/core/grid.hpp"
+#include "reasonnavi/core/result.hpp"
+#include "reasonnavi/executor/cost_map.hpp"
+#include "reasonnavi/executor/global_planner.hpp"
+#include "reasonnavi/executor/occupancy_map.hpp"
+#include "reasonnavi/executor/vfh_star.hpp"
+
+namespace reasonnavi::executor {
+
+struct VerificationConfig {
+  double first_threshold_m = 2.0;   // Start detecting every step within this of the waypoint [m].
+  double second_threshold_m = 0.5;  // Approach this close before the 360-degree scan [m].
+  double success_distance_m = 1.0;  // Task success radius around the object [m].
+  double standoff_m = 0.6;          // Target distance of the stand-off point to the centroid [m].
+  double min_score = 0.5;           // Detections below this score are ignored.
+  int min_mask_pixels = 10;         // Fewer valid masked depth pixels: ignore the detection.
+  int confirmations = 1;            // Detections needed before committing to a target.
+};
+
+struct RecoveryConfig {
+  int progress_window_steps = 20;   // Net displacement is measured over this many actions.
+  double progress_min_m = 0.5;
+  double clear_radius_m = 1.0;      // Round 1: stale obstacles cleared within this [m].
+  int max_rounds = 6;               // Give up after this many rounds without progress.
+  double relaxed_clearance_m = 0.03;// Round 4: validity relaxed by this [m].
+  int max_bad_frames = 8;           // Consecutive unusable depth frames before giving up.
+  double pose_jump_m = 0.75;        // A larger displacement in one step is a pose jump [m].
+  int max_unreachable_replans = 3;  // Planner failures in a row before the goal is unreachable.
+};
+
+struct NavigatorConfig {
+  OccupancyMapConfig map;
+  CostConfig cost;
+  PlannerConfig planner;
+  VfhConfig vfh;
+  VerificationConfig verification;
+  RecoveryConfig recovery;
+  int replan_period_steps = 8;      // T.
+  double off_path_m = 0.5;          // Replan when farther than this from the path [m].
+  double waypoint_lookahead_m = 0.75;  // d0.
+  double goal_tolerance_m = 0.25;   // Stateful xy goal checker [m].
+  double turn_angle_rad = 0.5235987755982988;  // 30 degrees (Habitat ObjectNav).
+  double forward_step_m = 0.25;
+  double collision_displacement_m = 0.05;  // A forward step shorter than this is a collision.
+  int max_steps = 500;              // Episode step limit (the executor stops before it).
+  bool paper_mode = false;          // Off: try the next ranked candidate after a failed check.
+  bool verify_target = true;        // Off: stop at the waypoint (PointNav-style).
+  bool continuous_control = false;  // Also emit a VelocityCommand.
+  double max_linear_mps = 0.5;
+  double max_angular_radps = 1.0;
+};
+
+// Errors: kInvalidArgument naming the field (e.g. "recovery.max_rounds").
+Status Validate(const NavigatorConfig& config);
+
+// A goal point, ranked best first by whoever produced it (a reasoner, the cache, a person).
+struct GoalCandidate {
+  Point2 position;   // World [m].
+  double score = 1.0;
+  std::string label; // Where it came from (e.g. "room 3 node 7"), for logs.
+};
+
+enum class NavStatus : std::uint8_t { kRunning, kReached, kFailed };
+
+enum class FailureReason : std::uint8_t {
+  kNone,
+  kGoalUnreachable,    // No valid cell connected to the robot near any candidate.
+  kTargetNotFound,     // Verification scanned every candidate without a detection.
+  kNoProgress,         // Recovery rounds exhausted.
+  kSensorFailure,      // Too many consecutive unusable depth frames.
+  kLocalizationLost,   // The pose left the map.
+  kStepLimit,          // The episode step limit was reached.
+};
+
+std::string_view ToString(NavStatus status);
+std::string_view ToString(FailureReason reason);
+
+enum class NavPhase : std::uint8_t {
+  kNavigate,        // Towards the current candidate, beyond the first threshold.
+  kVerifyApproach,  // Within the first threshold: detect each step, approach.
+  kVerifyScan,      // At the second threshold: 360-degree scan.
+  kApproachTarget,  // Detected: going to the stand-off point.
+  kRecovery,
+  kDone,
+};
+
+std::string_view ToString(NavPhase phase);
+
+// Per-step compute [ms] (wall clock; figures belong in bench/, not in tests).
+struct StepTimings {
+  double map_update_ms = 0.0;
+  double distance_field_ms = 0.0;
+  double planning_ms = 0.0;  // 0 on steps without a replan.
+  double local_ms = 0.0;     // VFH*.
+  double total_ms = 0.0;
+};
+
+struct StepDebug {
+  NavPhase phase = NavPhase::kNavigate;
+  int candidate_index = 0;
+  Point2 goal;                     // The (relocated) current goal [m].
+  Point2 waypoint;                 // d0 ahead on the path [m].
+  std::vector<Point2> path;        // Current global path (only on replan steps; else empty).
+  bool replanned = false;
+  bool frame_used = false;         // Depth integrated this step.
+  bool pose_jump = false;
+  int recovery_round = 0;
+  std::optional<Point2> target;    // Back-projected target centroid, once detected.
+  std::string note;                // Human-readable, e.g. "recovery: spin".
+  StepTimings timings;
+};
+
+struct StepResult {
+  Action action = Action::kStop;
+  std::optional<VelocityCommand> velocity;  // With config.continuous_control.
+  NavStatus status = NavStatus::kRunning;
+  FailureReason reason = FailureReason::kNone;
+  std::string message;                       // Why it ended (terminal steps).
+  StepDebug debug;
+};
+
+// Not thread-safe; one per episode. Move-only.
+class Navigator {
+ public:
+  // `candidates` ranked best first (at least one); `target_category` is matched against
+  // Detection::category (case-insensitive). Errors: kInvalidArgument (bad grid, config, no
+  // candidates, an empty category while verify_target is on).
+  static Result<Navigator> Create(const OccupancyGrid& static_map,
+                                  std::vector<GoalCandidate> candidates,
+                                  std::string target_category,
+                                  const NavigatorConfig& config = {});
+  ~Navigator();
+  Navigator(Navigator&&) noexcept;
+  Navigator& operator=(Navigator&&) noexcept;
+
+  // One decision. After a terminal status every further call returns kStop with that status.
+  // Never fails: bad frames, pose jumps and unreachable goals are handled and reported.
+  StepResult Step(const Observation& observation);
+
+  const OccupancyMap& map() const;
+  const NavigatorConfig& config() const;
+  const std::vector<GoalCandidate>& candidates() const;
+
+ private:
+  struct Impl;
+  explicit Navigator(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+// Produces the ranked candidates of an episode (the cache, a reasoner, an oracle).
+using CandidateProvider =
+    std::function<Result<std::vector<GoalCandidate>>(const GoalSpec& goal,
+                                                     const Observation& first)>;
+
+// core's Agent interface over a Navigator: Reset asks the provider for candidates and creates a
+// Navigator; Act steps it. After a terminal status Act returns kStop.
+class NavigatorAgent : public Agent {
+ public:
+  NavigatorAgent(OccupancyGrid static_map, CandidateProvider provider,
+                 NavigatorConfig config = {}, std::string name = "reasonnavi");
+  ~NavigatorAgent() override;
+
+  // Errors: from the provider, or Navigator::Create's.
+  Status Reset(const GoalSpec& goal, const Observation& first) override;
+  Action Act(const Observation& observation) override;
+  std::string name() const override { return name_; }
+
+  // The last step's result (default-constructed before the first Act).
+  const StepResult& last_result() const { return last_; }
+  const Navigator* navigator() const { return navigator_ ? &*navigator_ : nullptr; }
+
+ private:
+  OccupancyGrid static_map_;
+  CandidateProvider provider_;
+  NavigatorConfig config_;
+  std::string name_;
+  std::optional<Navigator> navigator_;
+  StepResult last_;
+};
+
+}  // namespace reasonnavi::executor
