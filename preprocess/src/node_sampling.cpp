@@ -1,0 +1,321 @@
+// Multi-region Bridson Poisson-disk sampling (Bridson 2007) on the padded walkable mask.
+// See node_sampling.hpp for the contract.
+//
+// Details:
+//  - All geometry is in continuous image coordinates measured in cells (u = column, v = row),
+//    converted to world metres only at the end through GridFrame (the one converter).
+//  - One background grid of cell r/sqrt(2) covers the whole map and is shared by every
+//    component, so the minimum spacing holds between components too.
+//  - Each component starts from a random cell of its own and grows by Bridson's annulus
+//    candidates (area-uniform in r..2r, k attempts). Bridson stops early in narrow necks that
+//    random annulus candidates rarely hit, so afterwards every cell of the component is
+//    visited in row-major order and any cell centre still farther than r from all samples
+//    seeds a new Bridson run. The result is maximal at cell resolution: every walkable cell
+//    centre lies within r of a node.
+#include "reasonnavi/preprocess/node_sampling.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <numbers>
+#include <random>
+#include <vector>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+namespace reasonnavi::preprocess {
+namespace {
+
+struct Sample {
+  double u = 0.0;  // Column coordinate [cells].
+  double v = 0.0;  // Row coordinate [cells].
+};
+
+// Bridson's background grid: at most one sample per cell of size r/sqrt(2).
+class BackgroundGrid {
+ public:
+  BackgroundGrid(int rows, int cols, double radius_cells)
+      : cell_(radius_cells / std::numbers::sqrt2),
+        r2_(radius_cells * radius_cells),
+        gcols_(static_cast<int>(std::ceil(cols / cell_)) + 1),
+        grows_(static_cast<int>(std::ceil(rows / cell_)) + 1),
+        slots_(static_cast<std::size_t>(gcols_) * static_cast<std::size_t>(grows_), -1) {}
+
+  bool FarFromAll(const std::vector<Sample>& samples, double u, double v) const {
+    const int gc = static_cast<int>(u / cell_);
+    const int gr = static_cast<int>(v / cell_);
+    for (int r = std::max(0, gr - 2); r <= std::min(grows_ - 1, gr + 2); ++r) {
+      for (int c = std::max(0, gc - 2); c <= std::min(gcols_ - 1, gc + 2); ++c) {
+        const int s = slots_[Slot(r, c)];
+        if (s < 0) continue;
+        const double du = samples[static_cast<std::size_t>(s)].u - u;
+        const double dv = samples[static_cast<std::size_t>(s)].v - v;
+        if (du * du + dv * dv < r2_) return false;
+      }
+    }
+    return true;
+  }
+  void Insert(int index, double u, double v) {
+    slots_[Slot(static_cast<int>(v / cell_), static_cast<int>(u / cell_))] = index;
+  }
+
+ private:
+  std::size_t Slot(int r, int c) const {
+    return static_cast<std::size_t>(r) * static_cast<std::size_t>(gcols_) +
+           static_cast<std::size_t>(c);
+  }
+  double cell_;
+  double r2_;
+  int gcols_;
+  int grows_;
+  std::vector<int> slots_;
+};
+
+class Sampler {
+ public:
+  Sampler(const cv::Mat& components, double radius_cells, int attempts, std::uint64_t seed)
+      : components_(components),
+        radius_(radius_cells),
+        attempts_(attempts),
+        grid_(components.rows, components.cols, radius_cells),
+        rng_(seed) {}
+
+  // Adds (u, v) as a sample if it is far enough, then grows Bridson's active list from it.
+  void GrowFrom(double u, double v, int component) {
+    if (!grid_.FarFromAll(samples_, u, v)) return;
+    Add(u, v);
+    std::vector<int> active{static_cast<int>(samples_.size()) - 1};
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    const double r2 = radius_ * radius_;
+    while (!active.empty()) {
+      const std::size_t pick =
+          static_cast<std::size_t>(unit(rng_) * static_cast<double>(active.size())) %
+          active.size();
+      const Sample base = samples_[static_cast<std::size_t>(active[pick])];
+      bool found = false;
+      for (int k = 0; k < attempts_; ++k) {
+        // Area-uniform in the annulus r..2r.
+        const double rho = std::sqrt(r2 + unit(rng_) * 3.0 * r2);
+        const double theta = unit(rng_) * 2.0 * std::numbers::pi;
+        const double u2 = base.u + rho * std::cos(theta);
+        const double v2 = base.v + rho * std::sin(theta);
+        if (!Accepts(u2, v2, component)) continue;
+        Add(u2, v2);
+        active.push_back(static_cast<int>(samples_.size()) - 1);
+        found = true;
+        break;
+      }
+      if (!found) {
+        active[pick] = active.back();
+        active.pop_back();
+      }
+    }
+  }
+
+  bool Accepts(double u, double v, int component) const {
+    if (u < 0.0 || v < 0.0 || u >= components_.cols || v >= components_.rows) return false;
+    const int row = static_cast<int>(v);
+    const int col = static_cast<int>(u);
+    if (components_.at<std::int32_t>(row, col) != component) return false;
+    return grid_.FarFromAll(samples_, u, v);
+  }
+
+  std::mt19937_64& rng() { return rng_; }
+  const std::vector<Sample>& samples() const { return samples_; }
+
+ private:
+  void Add(double u, double v) {
+    samples_.push_back({.u = u, .v = v});
+    grid_.Insert(static_cast<int>(samples_.size()) - 1, u, v);
+  }
+
+  const cv::Mat& components_;
+  double radius_;
+  int attempts_;
+  BackgroundGrid grid_;
+  std::mt19937_64 rng_;
+  std::vector<Sample> samples_;
+};
+
+// Room of a cell: its label, else the nearest labelled cell within `max_cells` (Chebyshev
+// rings, Euclidean nearest inside the ring set searched), else unset.
+RoomId RoomAt(const LabelImage& rooms, int row, int col, int max_cells) {
+  if (rooms.data.empty()) return RoomId{};
+  if (const int label = rooms.at(row, col); label > 0) return RoomId{label - 1};
+  int best = 0;
+  long best_d2 = static_cast<long>(max_cells) * max_cells + 1;
+  for (int dr = -max_cells; dr <= max_cells; ++dr) {
+    for (int dc = -max_cells; dc <= max_cells; ++dc) {
+      const int r = row + dr;
+      const int c = col + dc;
+      if (r < 0 || c < 0 || r >= rooms.rows || c >= rooms.cols) continue;
+      const int label = rooms.at(r, c);
+      const long d2 = static_cast<long>(dr) * dr + static_cast<long>(dc) * dc;
+      if (label > 0 && (d2 < best_d2 || (d2 == best_d2 && label < best))) {
+        best = label;
+        best_d2 = d2;
+      }
+    }
+  }
+  return best > 0 ? RoomId{best - 1} : RoomId{};
+}
+
+}  // namespace
+
+Status Validate(const NodeSamplingConfig& config) {
+  if (!std::isfinite(config.radius_m) || config.radius_m <= 0.0) {
+    return MakeError(ErrorCode::kInvalidArgument,
+                     "node sampling: radius_m must be a finite value > 0, got ",
+                     config.radius_m);
+  }
+  if (config.attempts < 1 || config.attempts > 1000) {
+    return MakeError(ErrorCode::kInvalidArgument,
+                     "node sampling: attempts must be in 1..1000, got ", config.attempts);
+  }
+  if (!std::isfinite(config.wall_padding_m) || config.wall_padding_m < 0.0) {
+    return MakeError(ErrorCode::kInvalidArgument,
+                     "node sampling: wall_padding_m must be a finite value >= 0, got ",
+                     config.wall_padding_m);
+  }
+  return OkStatus();
+}
+
+Result<BinaryMask> ErodedWalkableMask(const OccupancyGrid& grid, double wall_padding_m) {
+  RN_RETURN_IF_ERROR(Validate(grid));
+  if (!std::isfinite(wall_padding_m) || wall_padding_m < 0.0) {
+    return MakeError(ErrorCode::kInvalidArgument,
+                     "node sampling: wall_padding_m must be a finite value >= 0, got ",
+                     wall_padding_m);
+  }
+  const int rows = grid.frame.rows;
+  const int cols = grid.frame.cols;
+  BinaryMask out(rows, cols, 0);
+  try {
+    // One-cell border of obstacle around the map: the outside is not walkable.
+    cv::Mat free_mask(rows + 2, cols + 2, CV_8U, cv::Scalar(0));
+    for (int r = 0; r < rows; ++r) {
+      auto* row = free_mask.ptr<std::uint8_t>(r + 1);
+      for (int c = 0; c < cols; ++c) {
+        row[c + 1] = grid.at({r, c}) == CellState::kFree ? 255 : 0;
+      }
+    }
+    cv::Mat dist;
+    cv::distanceTransform(free_mask, dist, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
+    // Centre-to-centre distance to the nearest non-free cell, in cells; the robot disk of
+    // radius `padding` stays clear of that cell's square when dist >= padding/res + 1/2.
+    const double need = wall_padding_m / grid.frame.resolution_m + 0.5;
+    for (int r = 0; r < rows; ++r) {
+      const auto* d = dist.ptr<float>(r + 1);
+      for (int c = 0; c < cols; ++c) {
+        out.at(r, c) = static_cast<double>(d[c + 1]) >= need - 1e-6 ? 1 : 0;
+      }
+    }
+  } catch (const cv::Exception& e) {
+    return MakeError(ErrorCode::kInternal, "node sampling: OpenCV: ", e.what());
+  }
+  return out;
+}
+
+Result<std::vector<NavNode>> SampleNodes(const OccupancyGrid& grid, const LabelImage& rooms,
+                                         const NodeSamplingConfig& config) {
+  RN_RETURN_IF_ERROR(Validate(config));
+  RN_RETURN_IF_ERROR(Validate(grid));
+  if (!rooms.data.empty() && (rooms.rows != grid.frame.rows || rooms.cols != grid.frame.cols)) {
+    return MakeError(ErrorCode::kInvalidArgument, "node sampling: room label image is ",
+                     rooms.rows, "x", rooms.cols, " but the grid is ", grid.frame.rows, "x",
+                     grid.frame.cols);
+  }
+  RN_ASSIGN_OR_RETURN(BinaryMask walkable, ErodedWalkableMask(grid, config.wall_padding_m));
+  const int rows = grid.frame.rows;
+  const int cols = grid.frame.cols;
+  const double res = grid.frame.resolution_m;
+
+  std::vector<Sample> samples;
+  try {
+    cv::Mat mask(rows, cols, CV_8U, walkable.data.data());
+    cv::Mat components;
+    const int count = cv::connectedComponents(mask, components, 8, CV_32S);
+    if (count <= 1) {
+      return MakeError(ErrorCode::kFailedPrecondition,
+                       "node sampling: no walkable cell left after a wall padding of ",
+                       config.wall_padding_m, " m (map ", rows, "x", cols, " at ", res,
+                       " m/cell)");
+    }
+    // Cells of each component, row-major (counting sort by component label).
+    std::vector<std::size_t> offsets(static_cast<std::size_t>(count) + 1, 0);
+    for (int r = 0; r < rows; ++r) {
+      const auto* lab = components.ptr<std::int32_t>(r);
+      for (int c = 0; c < cols; ++c) ++offsets[static_cast<std::size_t>(lab[c]) + 1];
+    }
+    for (std::size_t i = 1; i < offsets.size(); ++i) offsets[i] += offsets[i - 1];
+    std::vector<int> cells(offsets.back());
+    std::vector<std::size_t> fill(offsets.begin(), offsets.end() - 1);
+    for (int r = 0; r < rows; ++r) {
+      const auto* lab = components.ptr<std::int32_t>(r);
+      for (int c = 0; c < cols; ++c) {
+        cells[fill[static_cast<std::size_t>(lab[c])]++] = r * cols + c;
+      }
+    }
+
+    Sampler sampler(components, config.radius_m / res, config.attempts, config.random_seed);
+    for (int comp = 1; comp < count; ++comp) {
+      const std::size_t begin = offsets[static_cast<std::size_t>(comp)];
+      const std::size_t end = offsets[static_cast<std::size_t>(comp) + 1];
+      std::uniform_int_distribution<std::size_t> pick(begin, end - 1);
+      std::uniform_real_distribution<double> unit(0.0, 1.0);
+      const int start = cells[pick(sampler.rng())];
+      sampler.GrowFrom(start % cols + unit(sampler.rng()), start / cols + unit(sampler.rng()),
+                       comp);
+      // Fill what Bridson's annulus did not reach (narrow necks, pockets).
+      for (std::size_t i = begin; i < end; ++i) {
+        sampler.GrowFrom(cells[i] % cols + 0.5, cells[i] / cols + 0.5, comp);
+      }
+    }
+    samples = sampler.samples();
+  } catch (const cv::Exception& e) {
+    return MakeError(ErrorCode::kInternal, "node sampling: OpenCV: ", e.what());
+  }
+
+  // Rooms, then reading order (bands of one radius, left to right) for stable numbering.
+  const int max_cells =
+      static_cast<int>(std::ceil((config.wall_padding_m + config.radius_m) / res));
+  struct Keyed {
+    std::int64_t room;  // Unset rooms sort last.
+    long band;
+    double u;
+    double v;
+    RoomId id;
+  };
+  std::vector<Keyed> keyed;
+  keyed.reserve(samples.size());
+  const double band_cells = config.radius_m / res;
+  for (const Sample& s : samples) {
+    const RoomId room = RoomAt(rooms, static_cast<int>(s.v), static_cast<int>(s.u), max_cells);
+    keyed.push_back({.room = room.valid() ? room.value : INT64_MAX,
+                     .band = static_cast<long>(std::floor(s.v / band_cells)),
+                     .u = s.u,
+                     .v = s.v,
+                     .id = room});
+  }
+  std::sort(keyed.begin(), keyed.end(), [](const Keyed& a, const Keyed& b) {
+    if (a.room != b.room) return a.room < b.room;
+    if (a.band != b.band) return a.band < b.band;
+    if (a.u != b.u) return a.u < b.u;
+    return a.v < b.v;
+  });
+  std::vector<NavNode> nodes;
+  nodes.reserve(keyed.size());
+  int number = 0;
+  for (std::size_t i = 0; i < keyed.size(); ++i) {
+    if (i == 0 || keyed[i].room != keyed[i - 1].room) number = 0;
+    nodes.push_back({.id = NodeId{static_cast<std::int64_t>(i)},
+                     .number = ++number,
+                     .position = grid.frame.ImageToWorld({.x = keyed[i].u, .y = keyed[i].v}),
+                     .room = keyed[i].id});
+  }
+  return nodes;
+}
+
+}  // namespace reasonnavi::preprocess
