@@ -2,4 +2,6 @@ reasonnavi_add_test(preprocess
   SOURCES
     # loaders (helper "loaders")
     image_io_test.cpp
+    # nodes, renders, pipeline, exports (helper "nodes")
+    node_sampling_test.cpp
 )
