@@ -1,0 +1,107 @@
+// reasonnavi/sim/scene_generation.hpp
+//
+// Scenes for the evaluation world:
+//  - GenerateHouse: a procedural house. A rectangular outline is cut into rooms (a hallway
+//    strip with rooms on both sides for >= 5 rooms, recursive splits otherwise), rooms get types
+//    (bedroom, bathroom, kitchen, living, dining, office, hallway) by size, doors connect every
+//    room, and furniture follows per-room rules (a bed in a bedroom, toilet+sink in a bathroom,
+//    couch+tv in the living room, ...), kept off doorways and never disconnecting free space.
+//  - FurnishMap: furniture for a real map (ROS map, IPA map, floor-plan layout). Rooms are found
+//    with a distance-transform method (free-space clearance cores, grown back over free space),
+//    or taken from a caller-supplied label image.
+//  - Outputs: map.png (walls only, black on white, the scene's map), plan.png (a floor plan
+//    with furniture symbols and room names for people and MLLMs) and plan.dxf (the same content,
+//    R12-style ASCII DXF, layers WALLS, DOORS, FURNITURE, TEXT, metres).
+//
+// Everything is deterministic in the seed.
+//
+// Example:
+//   RN_ASSIGN_OR_RETURN(GeneratedScene house, GenerateHouse({.random_seed = 7, .rooms = 6}));
+//   RN_RETURN_IF_ERROR(WriteGeneratedScene(house, "scenes/house_007"));
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "reasonnavi/core/geometry.hpp"
+#include "reasonnavi/core/grid.hpp"
+#include "reasonnavi/core/image.hpp"
+#include "reasonnavi/core/result.hpp"
+#include "reasonnavi/sim/scene.hpp"
+
+namespace reasonnavi::sim {
+
+struct HouseConfig {
+  std::uint64_t random_seed = 1;
+  int rooms = 6;                  // 2..12, hallway included.
+  double resolution_m = 0.05;     // map.png [m/px].
+  double plan_resolution_m = 0.02;  // plan.png [m/px].
+  double wall_thickness_m = 0.15;
+  double door_width_m = 0.9;
+  double agent_radius_m = 0.18;   // Furniture keeps navigable space connected for this radius.
+  std::string name;               // Scene name; default "house_<seed>".
+};
+Status Validate(const HouseConfig& config);
+
+struct FurnishConfig {
+  std::uint64_t random_seed = 1;
+  double agent_radius_m = 0.18;
+  double min_room_area_m2 = 4.0;  // Smaller regions get no room of their own.
+  double door_clearance_m = 0.45; // Free-space clearance that separates rooms (doors narrower).
+  double plan_resolution_m = 0.0; // plan.png [m/px]; 0 = the map's resolution.
+  int max_objects_per_room = 8;
+  std::string name;
+};
+Status Validate(const FurnishConfig& config);
+
+// A wall, door or furniture piece as drawn in plan.png / plan.dxf.
+struct PlanDrawing {
+  std::vector<Polygon2> walls;           // Wall outlines (closed polygons), world [m].
+  struct Door {
+    Point2 hinge;                        // World [m].
+    Point2 closed_end;                   // Leaf end in the closed position (along the wall).
+    Point2 open_end;                     // Leaf end when open (swing arc from closed to open).
+  };
+  std::vector<Door> doors;
+};
+
+struct GeneratedScene {
+  Scene scene;                     // map.kind = kImage, map "map.png"; walls filled.
+  PlanDrawing drawing;             // For plan.dxf (generated houses; empty for real maps).
+  bool walls_from_grid = false;    // Real maps: plan.png draws walls from the grid.
+};
+
+// Errors: kInvalidArgument (config); kInternal if no valid layout was found.
+Result<GeneratedScene> GenerateHouse(const HouseConfig& config);
+
+// `walls` is the loaded map; `room_labels` (optional, grid-sized, 0 = none, k+1 = room k) is
+// used instead of the built-in room finder. The scene's map reference is `map` (kept as is).
+// Errors: kInvalidArgument (config, label size), kFailedPrecondition (no free space / no room).
+Result<GeneratedScene> FurnishMap(const OccupancyGrid& walls, const MapRef& map,
+                                  const FurnishConfig& config,
+                                  const std::optional<LabelImage>& room_labels = std::nullopt);
+
+// The built-in room finder used by FurnishMap: labels 0 = none, k+1 = room k.
+LabelImage FindRooms(const OccupancyGrid& walls, double door_clearance_m,
+                     double min_room_area_m2);
+
+// plan.png: walls, doors, furniture symbols and room names, at `resolution_m` per pixel.
+// Returns the image and fills `origin` (world of the lower-left corner).
+Image DrawPlan(const GeneratedScene& generated, double resolution_m);
+// plan.dxf text: HEADER ($INSUNITS 6 = metres), TABLES (layers), ENTITIES.
+std::string PlanDxf(const GeneratedScene& generated);
+// Black-on-white walls image of an occupancy grid (unknown drawn black).
+Image WallsImage(const OccupancyGrid& walls);
+
+// Writes scene.json, plan.png, plan.dxf and (for generated houses, map.kind == kImage with
+// relative path "map.png") map.png into `dir` (created). Errors: kPermissionDenied/kInternal.
+Status WriteGeneratedScene(const GeneratedScene& generated, const std::filesystem::path& dir);
+
+// PNG encoding through OpenCV (sim-private codec; RGB or grey).
+Result<EncodedImage> EncodePngImage(const Image& image);
+Status WritePngFile(const std::filesystem::path& path, const Image& image);
+
+}  // namespace reasonnavi::sim

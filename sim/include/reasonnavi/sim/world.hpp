@@ -1,0 +1,190 @@
+// reasonnavi/sim/world.hpp
+//
+// The simulated world of one scene and one agent in it, with Habitat ObjectNav conventions
+// (DESIGN.md §2): discrete actions (forward 0.25 m, turn 30 degrees, stop), a disc agent of
+// radius 0.18 m that does not slide, a depth camera 640x480 with HFOV 79 degrees at 0.88 m and
+// range 0.5-5.0 m (clipped like Habitat), an instance buffer and a seeded detector model.
+//
+// Ground truth: walls come from the map (unknown = wall), object footprints are rasterised as
+// obstacles; the agent's centre may be in a cell iff every wall/object cell is more than the
+// agent radius away from it (`navigable`). Geodesic distances are 8-connected, no corner
+// cutting, over `navigable` (shortest_path.hpp).
+//
+// Rendering: for each image column one 2D ray is cast through the grid (Amanatides & Woo
+// 1987 voxel traversal), collecting object intervals (entry/exit distance, height) up to the
+// first wall; each pixel of the column then takes the nearest of floor, object side, object top
+// and wall hit. Walls are full height; there is no ceiling.
+//
+// Example:
+//   RN_ASSIGN_OR_RETURN(World world, World::Build(scene, SimConfig{}));
+//   Simulator sim(world, /*seed=*/7);
+//   sim.Reset({.x = 1.0, .y = 2.0, .yaw = 0.0});
+//   Observation obs = sim.Observe();
+//   StepOutcome out = sim.Step(Action::kMoveForward);
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "reasonnavi/core/agent.hpp"
+#include "reasonnavi/core/geometry.hpp"
+#include "reasonnavi/core/grid.hpp"
+#include "reasonnavi/core/image.hpp"
+#include "reasonnavi/core/result.hpp"
+#include "reasonnavi/sim/scene.hpp"
+#include "reasonnavi/sim/shortest_path.hpp"
+
+namespace reasonnavi::sim {
+
+struct AgentConfig {
+  double forward_step_m = 0.25;
+  double turn_angle_deg = 30.0;
+  double radius_m = 0.18;
+  int max_steps = 500;  // Actions per episode (STOP included).
+};
+Status Validate(const AgentConfig& config);
+
+struct CameraConfig {
+  int width = 640;          // [px]
+  int height = 480;         // [px]
+  double hfov_deg = 79.0;   // Horizontal field of view; square pixels (fy = fx).
+  double height_m = 0.88;   // Mount height above the floor [m].
+  double min_depth_m = 0.5;
+  double max_depth_m = 5.0;
+};
+Status Validate(const CameraConfig& config);
+CameraIntrinsics MakeIntrinsics(const CameraConfig& config);
+
+struct DetectorConfig {
+  double miss_rate = 0.1;             // Probability that a visible object is not reported.
+  double false_positive_rate = 0.05;  // Expected false detections per frame (Poisson mean).
+  double confusion_rate = 0.05;       // Probability a true detection gets a wrong category.
+  double max_range_m = 5.0;           // Objects whose nearest visible pixel is farther are unseen.
+  int min_pixels = 20;                // Objects seen by fewer pixels are not reported.
+  double min_score = 0.0;             // Detections below this score are dropped.
+  std::vector<std::string> categories;  // For confusion/false positives; empty = scene's.
+};
+Status Validate(const DetectorConfig& config);
+
+struct SimConfig {
+  AgentConfig agent;
+  CameraConfig camera;
+  DetectorConfig detector;
+  bool detections = true;  // Run the detector model in Observe().
+};
+Status Validate(const SimConfig& config);
+
+// Instance-buffer values besides object indices (>= 0).
+inline constexpr std::int32_t kInstanceNothing = -1;  // Beyond range / no surface.
+inline constexpr std::int32_t kInstanceFloor = -2;
+inline constexpr std::int32_t kInstanceWall = -3;
+
+// One rendered frame: metric z-depth (clipped, Habitat semantics) and what each pixel sees.
+struct RenderedFrame {
+  DepthImage depth;
+  Raster<std::int32_t> instance;   // height x width: object index, or kInstance*.
+  std::vector<float> range_m;      // Unclipped z-depth (+inf if nothing), for the renderers.
+};
+
+// The immutable ground truth of one scene for one agent configuration. Thread-safe to share
+// between simulators (read-only after Build).
+class World {
+ public:
+  // Errors: kInvalidArgument (config, scene validation), kFailedPrecondition (no navigable
+  // cell at all).
+  static Result<World> Build(const Scene& scene, const SimConfig& config);
+
+  const Scene& scene() const { return *scene_; }
+  const SimConfig& config() const { return config_; }
+  const GridFrame& frame() const { return frame_; }
+  // Walls plus object footprints (1 = blocked).
+  const BinaryMask& blocked() const { return blocked_; }
+  // -1 or the index of the object whose footprint covers the cell.
+  const Raster<std::int32_t>& object_raster() const { return object_raster_; }
+  // Cells where the agent's centre may be (clearance > radius).
+  const GridGraph& navigable() const { return navigable_; }
+  // Connected-component label of each navigable cell (-1 elsewhere), 8-connected.
+  const std::vector<std::int32_t>& components() const { return components_; }
+
+  bool IsNavigable(Point2 p) const;
+  // Whether a straight move from a to b keeps the agent's centre on navigable cells
+  // (sampled every quarter cell).
+  bool IsSegmentNavigable(Point2 a, Point2 b) const;
+  // Euclidean distance from p to the footprint of object `index` (0 inside) [m].
+  double DistanceToObject(Point2 p, int index) const;
+  // Navigable cells within `radius_m` of the object's footprint; with `line_of_sight`, only
+  // those from which the footprint is visible (no wall/other object cell on the segment to
+  // the footprint's nearest point).
+  std::vector<Cell> CellsNearObject(int index, double radius_m, bool line_of_sight) const;
+  // Geodesic field [m] to `goal_cells` over the navigable grid; +inf where unreachable.
+  DistanceField GeodesicField(const std::vector<Cell>& goal_cells) const;
+  // Value of a field at a world point [m]; +inf off the map or unreachable.
+  double FieldAt(const DistanceField& field, Point2 p) const;
+
+  // Renders depth + instance buffer from a pose (the camera at config().camera.height_m).
+  RenderedFrame Render(const Pose2& pose) const;
+  RenderedFrame Render(const Pose2& pose, const CameraConfig& camera) const;
+  // First-person colour view (RGB): per-category colours, distance shading, floor/wall colours.
+  Image RenderColor(const Pose2& pose, const CameraConfig& camera) const;
+  // The detector model on a frame. Deterministic in (`seed`, frame content).
+  std::vector<Detection> Detect(const RenderedFrame& frame, std::uint64_t seed) const;
+
+ private:
+  World() = default;
+  std::shared_ptr<const Scene> scene_;
+  SimConfig config_;
+  GridFrame frame_;
+  BinaryMask blocked_;
+  Raster<std::int32_t> object_raster_;
+  GridGraph navigable_;
+  std::vector<std::int32_t> components_;
+  std::vector<std::string> categories_;
+};
+
+struct StepOutcome {
+  bool collided = false;  // move_forward was blocked; the agent did not move.
+  bool done = false;      // STOP was called or the step budget is used up.
+  double moved_m = 0.0;   // Distance actually travelled by this action.
+};
+
+// One agent in a World. Not thread-safe; cheap to create (one per episode).
+class Simulator {
+ public:
+  // `world` must outlive the simulator. `seed` drives the detector model.
+  Simulator(const World& world, std::uint64_t seed);
+
+  // Precondition-free: a start that is not navigable is accepted (tests use it), but moves
+  // from it are collisions until the agent is on navigable ground.
+  void Reset(const Pose2& start);
+  // Renders depth, runs the detector (if enabled) and fills the observation.
+  Observation Observe() const;
+  // Applies the action. After done, further steps are ignored (done stays true).
+  StepOutcome Step(Action action);
+
+  const Pose2& pose() const { return pose_; }
+  int steps() const { return steps_; }
+  int collisions() const { return collisions_; }
+  bool stop_called() const { return stop_called_; }
+  bool done() const { return done_; }
+  double path_length_m() const { return path_length_m_; }
+  bool last_collided() const { return last_collided_; }
+
+ private:
+  const World* world_;
+  std::uint64_t seed_;
+  Pose2 pose_;
+  int steps_ = 0;
+  int collisions_ = 0;
+  bool stop_called_ = false;
+  bool done_ = false;
+  bool last_collided_ = false;
+  double path_length_m_ = 0.0;
+};
+
+// Deterministic 64-bit mixing (SplitMix64), used for per-episode/per-step seeds.
+std::uint64_t MixSeed(std::uint64_t a, std::uint64_t b);
+
+}  // namespace reasonnavi::sim
