@@ -49,16 +49,19 @@ struct RoomSegmentationConfig {
   double paper_wall_dilation_m = 0.10;      // Walls dilated by this are sure background [m].
 
   // kAdaptive only.
-  // Openings up to this width are door candidates; a seed split across a narrower neck is a
-  // candidate door [m].
+  // A neck at most this wide (twice its clearance) can separate two rooms (a door) [m].
   double max_door_width_m = 1.6;
-  // Smallest EDT value (distance to the nearest wall) a room core must reach [m].
+  // A room core must reach this clearance (distance to the nearest obstacle) [m].
   double min_core_clearance_m = 0.3;
-  // Seed sweep: distance thresholds from min_core_clearance_m upward in this step [m].
-  double seed_threshold_step_m = 0.05;
-  // Two regions whose shared boundary is longer than this multiple of the clearance of the
-  // neck between them are merged (a wide opening is not a door).
-  double merge_neck_ratio = 1.0;
+  // ... and rise at least this far above the neck where it meets another room [m] ...
+  double min_persistence_m = 0.2;
+  // ... and be at least this many times the neck's clearance ...
+  double min_peak_ratio = 1.3;
+  // ... and have flooded at least this area by then [m^2].
+  double min_core_area_m2 = 0.5;
+  // Obstacle components up to this area that are enclosed by free space (furniture, pillars)
+  // are ignored when seeds are chosen [m^2]; 0 disables.
+  double max_furniture_area_m2 = 2.0;
 };
 
 // Errors: kInvalidArgument naming the field and value.

@@ -1,0 +1,11 @@
+# Benchmarks (STYLE.md: timing figures live here, reported against in-process baselines).
+# One explicit block per benchmark; each helper edits only its own lines.
+
+# Room segmentation on the IPA benchmark (helper "rooms").
+add_executable(reasonnavi_bench_ipa ipa_segmentation.cpp)
+target_link_libraries(reasonnavi_bench_ipa PRIVATE reasonnavi::preprocess ${OpenCV_LIBS}
+                      nlohmann_json::nlohmann_json CLI11::CLI11)
+get_filename_component(REASONNAVI_BENCH_SHARED_DATA ${PROJECT_SOURCE_DIR}/../shared/data ABSOLUTE)
+target_compile_definitions(reasonnavi_bench_ipa PRIVATE
+                           REASONNAVI_DEFAULT_SHARED_DATA_DIR="${REASONNAVI_BENCH_SHARED_DATA}")
+reasonnavi_target_options(reasonnavi_bench_ipa)

@@ -1,0 +1,655 @@
+// Room segmentation (DESIGN.md §2) with two methods.
+//
+// kPaper follows the paper's description step by step (see the header). kAdaptive keeps the
+// distance-transform + watershed skeleton but replaces the single global Otsu threshold by
+// seeds that adapt to the map: a priority flood of the Euclidean distance transform (EDT) from
+// its maxima downwards (a watershed of -EDT computed with union-find over the component tree of
+// its superlevel sets). When two flooded basins meet at a saddle of clearance t, they stay
+// separate only if the neck is door-like (2t at most max_door_width_m) and both basins are
+// significant rooms (their peak clearance rises clearly above t and reaches a room-like
+// clearance); otherwise they merge. This is the persistence (topological prominence) of the
+// EDT maxima used as a seed criterion, the hierarchical-seed idea of the reference doc §6; see
+// also Bormann et al., ICRA 2016 (distance segmentation sweeps one threshold per map instead).
+// Small isolated obstacles (furniture, pillars) are ignored for the seed decision, so a gap
+// between a table and a wall is not taken for a door. A final pass merges rooms below
+// min_room_area_m2 into the neighbour with the best shared-boundary / centroid score.
+
+#include "reasonnavi/preprocess/room_segmentation.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <map>
+#include <numeric>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+namespace reasonnavi::preprocess {
+namespace {
+
+using Index = std::int32_t;
+
+// ---------------------------------------------------------------------------------------------
+// Small helpers on row-major label buffers.
+
+struct Neighbours4 {
+  int rows;
+  int cols;
+  // Calls f(neighbour index) for the 4-neighbours of (r, c) inside the grid.
+  template <typename F>
+  void ForEach(int r, int c, F&& f) const {
+    const Index i = r * cols + c;
+    if (r > 0) f(i - cols);
+    if (r + 1 < rows) f(i + cols);
+    if (c > 0) f(i - 1);
+    if (c + 1 < cols) f(i + 1);
+  }
+};
+
+int CellsFor(double metres, double resolution_m) {
+  return static_cast<int>(std::lround(metres / resolution_m));
+}
+
+cv::Mat Disk(int radius) {
+  return cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * radius + 1, 2 * radius + 1));
+}
+
+// Free cells of the grid as a CV_8U mask (255 free, 0 otherwise).
+cv::Mat FreeMask(const OccupancyGrid& grid) {
+  cv::Mat free(grid.frame.rows, grid.frame.cols, CV_8U, cv::Scalar(0));
+  for (int r = 0; r < grid.frame.rows; ++r) {
+    auto* row = free.ptr<std::uint8_t>(r);
+    for (int c = 0; c < grid.frame.cols; ++c) {
+      if (grid.cells[static_cast<std::size_t>(r) * static_cast<std::size_t>(grid.frame.cols) +
+                     static_cast<std::size_t>(c)] == CellState::kFree) {
+        row[c] = 255;
+      }
+    }
+  }
+  return free;
+}
+
+// Removes 8-connected free components smaller than min_cells (they stay unlabelled).
+cv::Mat DropSpecks(const cv::Mat& free, int min_cells) {
+  if (min_cells <= 1) return free.clone();
+  cv::Mat cc;
+  cv::Mat stats;
+  cv::Mat centroids;
+  const int n = cv::connectedComponentsWithStats(free, cc, stats, centroids, 8, CV_32S);
+  std::vector<std::uint8_t> keep(static_cast<std::size_t>(n), 0);
+  for (int k = 1; k < n; ++k) keep[static_cast<std::size_t>(k)] = stats.at<int>(k, cv::CC_STAT_AREA) >= min_cells;
+  cv::Mat out(free.size(), CV_8U, cv::Scalar(0));
+  for (int r = 0; r < free.rows; ++r) {
+    const int* cr = cc.ptr<int>(r);
+    auto* o = out.ptr<std::uint8_t>(r);
+    for (int c = 0; c < free.cols; ++c) {
+      if (keep[static_cast<std::size_t>(cr[c])]) o[c] = 255;
+    }
+  }
+  return out;
+}
+
+// Free space after a morphological close of the wall mask: one-cell gaps in walls are shut.
+cv::Mat CloseWalls(const cv::Mat& free, int radius) {
+  if (radius <= 0) return free.clone();
+  cv::Mat walls;
+  cv::bitwise_not(free, walls);
+  cv::morphologyEx(walls, walls, cv::MORPH_CLOSE, Disk(radius), cv::Point(-1, -1), 1,
+                   cv::BORDER_CONSTANT, cv::Scalar(255));
+  cv::Mat out;
+  cv::bitwise_not(walls, out);
+  cv::bitwise_and(out, free, out);
+  return out;
+}
+
+// Assigns every cell of `free` that has no label (0) to the label that reaches it first in a
+// breadth-first flood (4-connected) from the labelled cells, in deterministic order.
+void FillUnlabelled(const cv::Mat& free, std::vector<Index>& labels, int rows, int cols) {
+  std::vector<Index> frontier;
+  const Neighbours4 nb{rows, cols};
+  for (Index i = 0; i < rows * cols; ++i) {
+    if (labels[static_cast<std::size_t>(i)] > 0) frontier.push_back(i);
+  }
+  std::vector<Index> next;
+  const std::uint8_t* f = free.ptr<std::uint8_t>(0);
+  while (!frontier.empty()) {
+    next.clear();
+    for (Index i : frontier) {
+      const Index lab = labels[static_cast<std::size_t>(i)];
+      nb.ForEach(i / cols, i % cols, [&](Index j) {
+        if (f[j] != 0 && labels[static_cast<std::size_t>(j)] == 0) {
+          labels[static_cast<std::size_t>(j)] = lab;
+          next.push_back(j);
+        }
+      });
+    }
+    std::swap(frontier, next);
+  }
+  // Free components that no label reached become rooms of their own.
+  Index next_label = 0;
+  for (Index v : labels) next_label = std::max(next_label, v);
+  for (Index s = 0; s < rows * cols; ++s) {
+    if (f[s] == 0 || labels[static_cast<std::size_t>(s)] != 0) continue;
+    ++next_label;
+    labels[static_cast<std::size_t>(s)] = next_label;
+    std::vector<Index> stack{s};
+    while (!stack.empty()) {
+      const Index i = stack.back();
+      stack.pop_back();
+      nb.ForEach(i / cols, i % cols, [&](Index j) {
+        if (f[j] != 0 && labels[static_cast<std::size_t>(j)] == 0) {
+          labels[static_cast<std::size_t>(j)] = next_label;
+          stack.push_back(j);
+        }
+      });
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Region statistics and the small-room merge shared by both methods.
+
+struct RegionStats {
+  std::int64_t area = 0;
+  double sum_r = 0.0;
+  double sum_c = 0.0;
+};
+
+// Shared boundary (4-adjacent cell pairs with different non-zero labels), per ordered pair.
+std::map<std::pair<Index, Index>, std::int64_t> SharedBoundaries(const std::vector<Index>& labels,
+                                                                 int rows, int cols) {
+  std::map<std::pair<Index, Index>, std::int64_t> shared;
+  for (int r = 0; r < rows; ++r) {
+    for (int c = 0; c < cols; ++c) {
+      const Index a = labels[static_cast<std::size_t>(r * cols + c)];
+      if (a == 0) continue;
+      if (c + 1 < cols) {
+        const Index b = labels[static_cast<std::size_t>(r * cols + c + 1)];
+        if (b != 0 && b != a) ++shared[{std::min(a, b), std::max(a, b)}];
+      }
+      if (r + 1 < rows) {
+        const Index b = labels[static_cast<std::size_t>((r + 1) * cols + c)];
+        if (b != 0 && b != a) ++shared[{std::min(a, b), std::max(a, b)}];
+      }
+    }
+  }
+  return shared;
+}
+
+// Merges regions with fewer than min_cells cells into the neighbour with the largest
+// shared_boundary / (1 + centroid distance in cells), smallest region first. A region with no
+// neighbour stays. Labels stay in 1..max; some become unused.
+void MergeSmallRegions(std::vector<Index>& labels, int rows, int cols, std::int64_t min_cells) {
+  Index max_label = 0;
+  for (Index v : labels) max_label = std::max(max_label, v);
+  if (max_label <= 1) return;
+  std::vector<RegionStats> stats(static_cast<std::size_t>(max_label) + 1);
+  for (int r = 0; r < rows; ++r) {
+    for (int c = 0; c < cols; ++c) {
+      const Index a = labels[static_cast<std::size_t>(r * cols + c)];
+      if (a == 0) continue;
+      auto& s = stats[static_cast<std::size_t>(a)];
+      ++s.area;
+      s.sum_r += r;
+      s.sum_c += c;
+    }
+  }
+  auto shared = SharedBoundaries(labels, rows, cols);
+  std::vector<std::map<Index, std::int64_t>> adj(static_cast<std::size_t>(max_label) + 1);
+  for (const auto& [pair, len] : shared) {
+    adj[static_cast<std::size_t>(pair.first)][pair.second] += len;
+    adj[static_cast<std::size_t>(pair.second)][pair.first] += len;
+  }
+  std::vector<Index> parent(static_cast<std::size_t>(max_label) + 1);
+  std::iota(parent.begin(), parent.end(), 0);
+  while (true) {
+    // Smallest region below the limit that has a neighbour (ties: lower label).
+    Index victim = 0;
+    for (Index a = 1; a <= max_label; ++a) {
+      const auto& s = stats[static_cast<std::size_t>(a)];
+      if (s.area == 0 || s.area >= min_cells || adj[static_cast<std::size_t>(a)].empty()) continue;
+      if (victim == 0 || s.area < stats[static_cast<std::size_t>(victim)].area) victim = a;
+    }
+    if (victim == 0) break;
+    const auto& vs = stats[static_cast<std::size_t>(victim)];
+    const double vr = vs.sum_r / static_cast<double>(vs.area);
+    const double vc = vs.sum_c / static_cast<double>(vs.area);
+    Index best = 0;
+    double best_score = -1.0;
+    for (const auto& [b, len] : adj[static_cast<std::size_t>(victim)]) {
+      const auto& bs = stats[static_cast<std::size_t>(b)];
+      const double dr = bs.sum_r / static_cast<double>(bs.area) - vr;
+      const double dc = bs.sum_c / static_cast<double>(bs.area) - vc;
+      const double score = static_cast<double>(len) / (1.0 + std::sqrt(dr * dr + dc * dc));
+      if (score > best_score) {
+        best_score = score;
+        best = b;
+      }
+    }
+    // Merge victim into best.
+    auto& bs = stats[static_cast<std::size_t>(best)];
+    bs.area += vs.area;
+    bs.sum_r += vs.sum_r;
+    bs.sum_c += vs.sum_c;
+    stats[static_cast<std::size_t>(victim)] = RegionStats{};
+    parent[static_cast<std::size_t>(victim)] = best;
+    for (const auto& [b, len] : adj[static_cast<std::size_t>(victim)]) {
+      adj[static_cast<std::size_t>(b)].erase(victim);
+      if (b == best) continue;
+      adj[static_cast<std::size_t>(b)][best] += len;
+      adj[static_cast<std::size_t>(best)][b] += len;
+    }
+    adj[static_cast<std::size_t>(victim)].clear();
+  }
+  auto root = [&parent](Index a) {
+    while (parent[static_cast<std::size_t>(a)] != a) a = parent[static_cast<std::size_t>(a)];
+    return a;
+  };
+  for (Index& v : labels) {
+    if (v != 0) v = root(v);
+  }
+}
+
+// Renumbers labels 1..K in order of their first cell in row-major order.
+int Renumber(std::vector<Index>& labels) {
+  std::map<Index, Index> remap;
+  Index next = 0;
+  for (Index& v : labels) {
+    if (v == 0) continue;
+    auto [it, inserted] = remap.try_emplace(v, next + 1);
+    if (inserted) ++next;
+    v = it->second;
+  }
+  return next;
+}
+
+// Door segments: each 4-connected cluster of boundary cell edges between two rooms whose extent
+// is at most max_len_cells becomes one segment (principal axis of the edge midpoints).
+std::vector<Segment2> FindDoors(const std::vector<Index>& labels, const GridFrame& frame,
+                                double max_len_cells) {
+  const int rows = frame.rows;
+  const int cols = frame.cols;
+  // Boundary points in image coordinates (u = col, v = row, corners at integers), per pair.
+  struct Edge {
+    double u;
+    double v;
+  };
+  std::map<std::pair<Index, Index>, std::vector<Edge>> edges;
+  for (int r = 0; r < rows; ++r) {
+    for (int c = 0; c < cols; ++c) {
+      const Index a = labels[static_cast<std::size_t>(r * cols + c)];
+      if (a == 0) continue;
+      if (c + 1 < cols) {
+        const Index b = labels[static_cast<std::size_t>(r * cols + c + 1)];
+        if (b != 0 && b != a) edges[{std::min(a, b), std::max(a, b)}].push_back({c + 1.0, r + 0.5});
+      }
+      if (r + 1 < rows) {
+        const Index b = labels[static_cast<std::size_t>((r + 1) * cols + c)];
+        if (b != 0 && b != a) edges[{std::min(a, b), std::max(a, b)}].push_back({c + 0.5, r + 1.0});
+      }
+    }
+  }
+  std::vector<Segment2> doors;
+  for (const auto& [pair, pts] : edges) {
+    // Cluster edge midpoints that lie within 1.5 cells of each other.
+    const std::size_t n = pts.size();
+    std::vector<int> cluster(n, -1);
+    int clusters = 0;
+    for (std::size_t s = 0; s < n; ++s) {
+      if (cluster[s] >= 0) continue;
+      cluster[s] = clusters;
+      std::vector<std::size_t> stack{s};
+      while (!stack.empty()) {
+        const std::size_t i = stack.back();
+        stack.pop_back();
+        for (std::size_t j = 0; j < n; ++j) {
+          if (cluster[j] >= 0) continue;
+          if (std::abs(pts[i].u - pts[j].u) <= 1.01 && std::abs(pts[i].v - pts[j].v) <= 1.01) {
+            cluster[j] = clusters;
+            stack.push_back(j);
+          }
+        }
+      }
+      ++clusters;
+    }
+    for (int k = 0; k < clusters; ++k) {
+      double mu = 0.0;
+      double mv = 0.0;
+      int count = 0;
+      for (std::size_t i = 0; i < n; ++i) {
+        if (cluster[i] != k) continue;
+        mu += pts[i].u;
+        mv += pts[i].v;
+        ++count;
+      }
+      mu /= count;
+      mv /= count;
+      double suu = 0.0;
+      double svv = 0.0;
+      double suv = 0.0;
+      for (std::size_t i = 0; i < n; ++i) {
+        if (cluster[i] != k) continue;
+        suu += (pts[i].u - mu) * (pts[i].u - mu);
+        svv += (pts[i].v - mv) * (pts[i].v - mv);
+        suv += (pts[i].u - mu) * (pts[i].v - mv);
+      }
+      const double angle = 0.5 * std::atan2(2.0 * suv, suu - svv);
+      const double du = std::cos(angle);
+      const double dv = std::sin(angle);
+      double lo = std::numeric_limits<double>::max();
+      double hi = std::numeric_limits<double>::lowest();
+      for (std::size_t i = 0; i < n; ++i) {
+        if (cluster[i] != k) continue;
+        const double t = (pts[i].u - mu) * du + (pts[i].v - mv) * dv;
+        lo = std::min(lo, t);
+        hi = std::max(hi, t);
+      }
+      lo -= 0.5;
+      hi += 0.5;
+      if (hi - lo > max_len_cells) continue;
+      const Point2 a = frame.ImageToWorld({mu + lo * du, mv + lo * dv});
+      const Point2 b = frame.ImageToWorld({mu + hi * du, mv + hi * dv});
+      doors.push_back({.a = a, .b = b});
+    }
+  }
+  return doors;
+}
+
+// ---------------------------------------------------------------------------------------------
+// kPaper.
+
+std::vector<Index> SegmentPaper(const cv::Mat& free, const RoomSegmentationConfig& config,
+                                double res) {
+  const int rows = free.rows;
+  const int cols = free.cols;
+  cv::Mat open = CloseWalls(free, CellsFor(config.wall_closing_radius_m, res));
+  cv::Mat dist;
+  cv::distanceTransform(open, dist, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
+  cv::Mat norm;
+  cv::normalize(dist, norm, 0.0, 255.0, cv::NORM_MINMAX, CV_8U);
+  const double sigma = config.paper_blur_sigma_m / res;
+  if (sigma > 0.0) cv::GaussianBlur(norm, norm, cv::Size(0, 0), sigma);
+  cv::Mat fg;
+  cv::threshold(norm, fg, 0, 255, cv::THRESH_BINARY | cv::THRESH_OTSU);
+  cv::bitwise_and(fg, open, fg);
+  // Sure background: walls dilated.
+  cv::Mat walls;
+  cv::bitwise_not(open, walls);
+  const int dil = CellsFor(config.paper_wall_dilation_m, res);
+  if (dil > 0) cv::dilate(walls, walls, Disk(dil));
+  cv::Mat seeds_cc;
+  const int n = cv::connectedComponents(fg, seeds_cc, 8, CV_32S);
+  cv::Mat markers(rows, cols, CV_32S, cv::Scalar(0));
+  for (int r = 0; r < rows; ++r) {
+    const int* s = seeds_cc.ptr<int>(r);
+    const auto* w = walls.ptr<std::uint8_t>(r);
+    int* m = markers.ptr<int>(r);
+    for (int c = 0; c < cols; ++c) {
+      if (s[c] > 0) {
+        m[c] = s[c] + 1;
+      } else if (w[c] != 0) {
+        m[c] = 1;  // Sure background.
+      }  // Else: unknown band, 0.
+    }
+  }
+  cv::Mat image;
+  cv::Mat inv = 255 - norm;
+  cv::cvtColor(inv, image, cv::COLOR_GRAY2BGR);
+  if (n > 1) cv::watershed(image, markers);
+  std::vector<Index> labels(static_cast<std::size_t>(rows) * static_cast<std::size_t>(cols), 0);
+  const auto* f = free.ptr<std::uint8_t>(0);
+  for (int r = 0; r < rows; ++r) {
+    const int* m = markers.ptr<int>(r);
+    for (int c = 0; c < cols; ++c) {
+      const std::size_t i = static_cast<std::size_t>(r * cols + c);
+      if (f[i] != 0 && m[c] >= 2) labels[i] = m[c] - 1;
+    }
+  }
+  FillUnlabelled(free, labels, rows, cols);
+  return labels;
+}
+
+// ---------------------------------------------------------------------------------------------
+// kAdaptive.
+
+// Free space for the seed decision: obstacle components that are small and enclosed by free
+// space (furniture, pillars) become free, so that their gaps are not taken for doors.
+cv::Mat FillSmallObstacles(const cv::Mat& free, int max_cells) {
+  if (max_cells <= 0) return free.clone();
+  cv::Mat obstacles;
+  cv::bitwise_not(free, obstacles);
+  cv::Mat cc;
+  cv::Mat stats;
+  cv::Mat centroids;
+  const int n = cv::connectedComponentsWithStats(obstacles, cc, stats, centroids, 8, CV_32S);
+  std::vector<std::uint8_t> fill(static_cast<std::size_t>(n), 0);
+  for (int k = 1; k < n; ++k) {
+    const int x = stats.at<int>(k, cv::CC_STAT_LEFT);
+    const int y = stats.at<int>(k, cv::CC_STAT_TOP);
+    const int w = stats.at<int>(k, cv::CC_STAT_WIDTH);
+    const int h = stats.at<int>(k, cv::CC_STAT_HEIGHT);
+    const bool touches_border = x == 0 || y == 0 || x + w == free.cols || y + h == free.rows;
+    fill[static_cast<std::size_t>(k)] = !touches_border && stats.at<int>(k, cv::CC_STAT_AREA) <= max_cells;
+  }
+  cv::Mat out = free.clone();
+  for (int r = 0; r < free.rows; ++r) {
+    const int* cr = cc.ptr<int>(r);
+    auto* o = out.ptr<std::uint8_t>(r);
+    for (int c = 0; c < free.cols; ++c) {
+      if (fill[static_cast<std::size_t>(cr[c])]) o[c] = 255;
+    }
+  }
+  return out;
+}
+
+struct UnionFind {
+  std::vector<Index> parent;
+  Index Find(Index a) {
+    Index root = a;
+    while (parent[static_cast<std::size_t>(root)] != root) root = parent[static_cast<std::size_t>(root)];
+    while (parent[static_cast<std::size_t>(a)] != root) {
+      const Index next = parent[static_cast<std::size_t>(a)];
+      parent[static_cast<std::size_t>(a)] = root;
+      a = next;
+    }
+    return root;
+  }
+};
+
+std::vector<Index> SegmentAdaptive(const cv::Mat& free, const RoomSegmentationConfig& config,
+                                   double res) {
+  const int rows = free.rows;
+  const int cols = free.cols;
+  const Index n = rows * cols;
+  cv::Mat open = CloseWalls(free, CellsFor(config.wall_closing_radius_m, res));
+  const int furniture_cells =
+      static_cast<int>(std::lround(config.max_furniture_area_m2 / (res * res)));
+  cv::Mat seed_space = FillSmallObstacles(open, furniture_cells);
+  cv::Mat dist;
+  cv::distanceTransform(seed_space, dist, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
+
+  // Bucket the flood order by clearance (quarter cells), index order within a bucket.
+  constexpr float kBucketsPerCell = 4.0F;
+  const float* d = dist.ptr<float>(0);
+  const auto* space = seed_space.ptr<std::uint8_t>(0);
+  int max_bucket = 0;
+  for (Index i = 0; i < n; ++i) {
+    if (space[i] != 0) max_bucket = std::max(max_bucket, static_cast<int>(d[i] * kBucketsPerCell));
+  }
+  std::vector<Index> start(static_cast<std::size_t>(max_bucket) + 2, 0);
+  for (Index i = 0; i < n; ++i) {
+    if (space[i] != 0) ++start[static_cast<std::size_t>(d[i] * kBucketsPerCell) + 1];
+  }
+  for (std::size_t b = 1; b < start.size(); ++b) start[b] += start[b - 1];
+  std::vector<Index> order(static_cast<std::size_t>(start.back()));
+  {
+    std::vector<Index> fill(start.begin(), start.end() - 1);
+    for (Index i = 0; i < n; ++i) {
+      if (space[i] != 0) order[static_cast<std::size_t>(fill[static_cast<std::size_t>(d[i] * kBucketsPerCell)]++)] = i;
+    }
+  }
+
+  const double door_cells = config.max_door_width_m / res;
+  const double core_cells = config.min_core_clearance_m / res;
+  const double persistence_cells = config.min_persistence_m / res;
+  const double ratio = config.min_peak_ratio;
+  const std::int64_t min_core_area =
+      static_cast<std::int64_t>(std::lround(config.min_core_area_m2 / (res * res)));
+
+  UnionFind uf{std::vector<Index>(static_cast<std::size_t>(n), -1)};
+  std::vector<float> peak(static_cast<std::size_t>(n), 0.0F);
+  std::vector<std::int64_t> area(static_cast<std::size_t>(n), 0);
+  const Neighbours4 nb{rows, cols};
+  auto significant = [&](Index root, double t) {
+    const double p = peak[static_cast<std::size_t>(root)];
+    return p >= core_cells && p - t >= persistence_cells && p >= ratio * t &&
+           area[static_cast<std::size_t>(root)] >= min_core_area;
+  };
+  std::array<Index, 4> roots{};
+  for (auto it = order.rbegin(); it != order.rend(); ++it) {
+    const Index p = *it;
+    const double t = d[p];
+    int count = 0;
+    nb.ForEach(p / cols, p % cols, [&](Index q) {
+      if (uf.parent[static_cast<std::size_t>(q)] < 0) return;
+      const Index r = uf.Find(q);
+      for (int k = 0; k < count; ++k) {
+        if (roots[static_cast<std::size_t>(k)] == r) return;
+      }
+      roots[static_cast<std::size_t>(count++)] = r;
+    });
+    if (count == 0) {
+      uf.parent[static_cast<std::size_t>(p)] = p;
+      peak[static_cast<std::size_t>(p)] = static_cast<float>(t);
+      area[static_cast<std::size_t>(p)] = 1;
+      continue;
+    }
+    // Highest peak first; ties by index for determinism (insertion sort of <= 4 roots).
+    auto before = [&](Index a, Index b) {
+      const float pa = peak[static_cast<std::size_t>(a)];
+      const float pb = peak[static_cast<std::size_t>(b)];
+      return pa != pb ? pa > pb : a < b;
+    };
+    for (int k = 1; k < count; ++k) {
+      for (int j = k; j > 0 && before(roots[static_cast<std::size_t>(j)],
+                                     roots[static_cast<std::size_t>(j - 1)]); --j) {
+        std::swap(roots[static_cast<std::size_t>(j)], roots[static_cast<std::size_t>(j - 1)]);
+      }
+    }
+    const Index primary = roots[0];
+    const bool door_neck = 2.0 * t <= door_cells;
+    for (int k = 1; k < count; ++k) {
+      const Index other = roots[static_cast<std::size_t>(k)];
+      if (door_neck && significant(primary, t) && significant(other, t)) continue;
+      uf.parent[static_cast<std::size_t>(other)] = primary;
+      area[static_cast<std::size_t>(primary)] += area[static_cast<std::size_t>(other)];
+    }
+    uf.parent[static_cast<std::size_t>(p)] = primary;
+    ++area[static_cast<std::size_t>(primary)];
+  }
+
+  // Regions on the real free space (obstacle cells filled for the seed decision stay 0).
+  std::vector<Index> labels(static_cast<std::size_t>(n), 0);
+  std::vector<Index> region_of_root(static_cast<std::size_t>(n), 0);
+  Index regions = 0;
+  const auto* o = open.ptr<std::uint8_t>(0);
+  for (Index i = 0; i < n; ++i) {
+    if (o[i] == 0 || uf.parent[static_cast<std::size_t>(i)] < 0) continue;
+    const Index r = uf.Find(i);
+    Index& reg = region_of_root[static_cast<std::size_t>(r)];
+    if (reg == 0) reg = ++regions;
+    labels[static_cast<std::size_t>(i)] = reg;
+  }
+  FillUnlabelled(free, labels, rows, cols);
+  return labels;
+}
+
+}  // namespace
+
+Status Validate(const RoomSegmentationConfig& config) {
+  auto bad = [](const char* field, double value, const char* rule) {
+    return MakeError(ErrorCode::kInvalidArgument, "RoomSegmentationConfig.", field, " = ",
+                     std::to_string(value), ": ", rule);
+  };
+  if (config.method != SegmentationMethod::kPaper && config.method != SegmentationMethod::kAdaptive) {
+    return MakeError(ErrorCode::kInvalidArgument, "RoomSegmentationConfig.method: unknown value ",
+                     static_cast<int>(config.method));
+  }
+  const std::pair<const char*, double> non_negative[] = {
+      {"min_room_area_m2", config.min_room_area_m2},
+      {"min_component_area_m2", config.min_component_area_m2},
+      {"wall_closing_radius_m", config.wall_closing_radius_m},
+      {"paper_blur_sigma_m", config.paper_blur_sigma_m},
+      {"paper_wall_dilation_m", config.paper_wall_dilation_m},
+      {"max_furniture_area_m2", config.max_furniture_area_m2},
+      {"min_core_clearance_m", config.min_core_clearance_m},
+      {"min_persistence_m", config.min_persistence_m},
+      {"min_core_area_m2", config.min_core_area_m2},
+  };
+  for (const auto& [field, value] : non_negative) {
+    if (!std::isfinite(value) || value < 0.0) return bad(field, value, "must be finite and >= 0");
+  }
+  if (!std::isfinite(config.max_door_width_m) || config.max_door_width_m <= 0.0) {
+    return bad("max_door_width_m", config.max_door_width_m, "must be finite and > 0");
+  }
+  if (!std::isfinite(config.min_peak_ratio) || config.min_peak_ratio < 1.0) {
+    return bad("min_peak_ratio", config.min_peak_ratio, "must be finite and >= 1");
+  }
+  if (config.wall_closing_radius_m > 1.0) {
+    return bad("wall_closing_radius_m", config.wall_closing_radius_m, "must be <= 1 m");
+  }
+  return OkStatus();
+}
+
+Result<RoomSegmentation> SegmentRooms(const OccupancyGrid& grid,
+                                      const RoomSegmentationConfig& config) {
+  RN_RETURN_IF_ERROR(Validate(config));
+  if (auto status = Validate(grid); !status) {
+    return WithContext(status.error(), "SegmentRooms: grid");
+  }
+  const GridFrame& frame = grid.frame;
+  const double res = frame.resolution_m;
+  if (static_cast<double>(frame.rows) * frame.cols >= std::numeric_limits<Index>::max()) {
+    return MakeError(ErrorCode::kInvalidArgument, "SegmentRooms: grid of ", frame.rows, "x",
+                     frame.cols, " cells is too large");
+  }
+  try {
+    const cv::Mat all_free = FreeMask(grid);
+    if (cv::countNonZero(all_free) == 0) {
+      return MakeError(ErrorCode::kFailedPrecondition, "SegmentRooms: the map has no free cells (",
+                       frame.rows, "x", frame.cols, " cells, all wall or unknown)");
+    }
+    const int min_cells = static_cast<int>(std::ceil(config.min_component_area_m2 / (res * res) - 1e-9));
+    const cv::Mat free = DropSpecks(all_free, min_cells);
+    if (cv::countNonZero(free) == 0) {
+      return MakeError(ErrorCode::kFailedPrecondition,
+                       "SegmentRooms: every free component is smaller than min_component_area_m2 = ",
+                       config.min_component_area_m2, " m^2");
+    }
+    std::vector<Index> labels = config.method == SegmentationMethod::kPaper
+                                    ? SegmentPaper(free, config, res)
+                                    : SegmentAdaptive(free, config, res);
+    const auto min_room_cells =
+        static_cast<std::int64_t>(std::ceil(config.min_room_area_m2 / (res * res) - 1e-9));
+    MergeSmallRegions(labels, frame.rows, frame.cols, min_room_cells);
+    RoomSegmentation out;
+    out.room_count = Renumber(labels);
+    out.labels = LabelImage(frame.rows, frame.cols, 0);
+    out.labels.data.assign(labels.begin(), labels.end());
+    out.doors = FindDoors(labels, frame, config.max_door_width_m / res);
+    return out;
+  } catch (const cv::Exception& e) {
+    return MakeError(ErrorCode::kInternal, "SegmentRooms: OpenCV: ", e.what());
+  } catch (const std::bad_alloc&) {
+    return MakeError(ErrorCode::kResourceExhausted, "SegmentRooms: out of memory for a ",
+                     frame.rows, "x", frame.cols, " grid");
+  }
+}
+
+}  // namespace reasonnavi::preprocess
