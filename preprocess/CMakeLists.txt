@@ -4,6 +4,7 @@ reasonnavi_add_module(preprocess
     src/image_io.cpp
     # nodes, renders, pipeline, exports (helper "nodes")
     src/node_sampling.cpp
+    src/render.cpp
     # rooms, room graph (helper "rooms")
     src/room_segmentation.cpp
   DEPS core

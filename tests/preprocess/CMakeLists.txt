@@ -4,4 +4,5 @@ reasonnavi_add_test(preprocess
     image_io_test.cpp
     # nodes, renders, pipeline, exports (helper "nodes")
     node_sampling_test.cpp
+    render_test.cpp
 )

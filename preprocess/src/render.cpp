@@ -1,0 +1,677 @@
+// Renders for the MLLM: layout (pure geometry) then drawing with OpenCV. See render.hpp.
+//
+// Frames: every render maps its pixel (u, v) to world by x = x0 + u * s, y = y1 - v * s, with
+// s the render's metres per pixel and (x0, y1) the top-left world corner of its view. The base
+// picture (plan_png, or the grid drawn as white free / dark wall / grey unknown) is resampled
+// into that view: area averaging when shrinking (thin walls stay visible), bilinear when
+// enlarging. Colours are handled as RGB throughout (Image order).
+#include "reasonnavi/preprocess/render.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "reasonnavi/preprocess/image_io.hpp"
+
+namespace reasonnavi::preprocess {
+namespace {
+
+constexpr int kFont = cv::FONT_HERSHEY_SIMPLEX;
+constexpr int kLabelPad = 3;  // Box padding around the text [px].
+
+struct View {
+  int width = 0;
+  int height = 0;
+  double x0 = 0.0;  // World x of the left edge [m].
+  double y1 = 0.0;  // World y of the top edge [m].
+  double s = 1.0;   // [m/px]
+
+  Affine2 PixelToWorld() const {
+    return Affine2{.m00 = s, .m01 = 0.0, .m02 = x0, .m10 = 0.0, .m11 = -s, .m12 = y1};
+  }
+  Point2 ToPx(Point2 w) const { return {.x = (w.x - x0) / s, .y = (y1 - w.y) / s}; }
+};
+
+View MakeView(const Box2& world, int long_side) {
+  View view;
+  const double wx = std::max(world.max.x - world.min.x, 1e-6);
+  const double wy = std::max(world.max.y - world.min.y, 1e-6);
+  view.s = std::max(wx, wy) / long_side;
+  view.width = std::clamp(static_cast<int>(std::lround(wx / view.s)), 1, long_side);
+  view.height = std::clamp(static_cast<int>(std::lround(wy / view.s)), 1, long_side);
+  view.x0 = world.min.x;
+  view.y1 = world.max.y;
+  return view;
+}
+
+int ThicknessFor(double font_scale) {
+  return std::max(1, static_cast<int>(std::lround(font_scale * 2.0)));
+}
+
+cv::Size TextSize(const std::string& text, double font_scale) {
+  int baseline = 0;
+  return cv::getTextSize(text, kFont, font_scale, ThicknessFor(font_scale), &baseline);
+}
+
+// Axis-aligned box of a base picture in world coordinates; nullopt if the transform rotates.
+std::optional<Box2> AxisAlignedBounds(const Affine2& a, int width, int height) {
+  if (std::abs(a.m01) > 1e-12 || std::abs(a.m10) > 1e-12 || a.m00 == 0.0 || a.m11 == 0.0) {
+    return std::nullopt;
+  }
+  const Point2 p0 = a.Apply({0.0, 0.0});
+  const Point2 p1 = a.Apply({static_cast<double>(width), static_cast<double>(height)});
+  return Box2{.min = {std::min(p0.x, p1.x), std::min(p0.y, p1.y)},
+              .max = {std::max(p0.x, p1.x), std::max(p0.y, p1.y)}};
+}
+
+Box2 Union(const Box2& a, const Box2& b) {
+  return {.min = {std::min(a.min.x, b.min.x), std::min(a.min.y, b.min.y)},
+          .max = {std::max(a.max.x, b.max.x), std::max(a.max.y, b.max.y)}};
+}
+
+// World bounds of a room: its polygon, else its cells in the label raster.
+std::optional<Box2> RoomBounds(const SiteMap& site, const Room& room) {
+  if (!room.polygon.outer.vertices.empty()) return BoundingBox(room.polygon.outer);
+  const LabelImage& labels = site.room_labels;
+  const GridFrame& frame = site.plan.grid.frame;
+  if (labels.rows != frame.rows || labels.cols != frame.cols) return std::nullopt;
+  int r0 = labels.rows, r1 = -1, c0 = labels.cols, c1 = -1;
+  const auto want = static_cast<std::int32_t>(room.id.value + 1);
+  for (int r = 0; r < labels.rows; ++r) {
+    for (int c = 0; c < labels.cols; ++c) {
+      if (labels.at(r, c) != want) continue;
+      r0 = std::min(r0, r);
+      r1 = std::max(r1, r);
+      c0 = std::min(c0, c);
+      c1 = std::max(c1, c);
+    }
+  }
+  if (r1 < 0) return std::nullopt;
+  const Point2 a = frame.ImageToWorld({static_cast<double>(c0), static_cast<double>(r1 + 1)});
+  const Point2 b = frame.ImageToWorld({static_cast<double>(c1 + 1), static_cast<double>(r0)});
+  return Box2{.min = a, .max = b};
+}
+
+// Bounds of everything the overview shows: the plan picture (if axis-aligned) and the grid.
+Box2 MapBounds(const SiteMap& site, const std::optional<Box2>& plan_bounds) {
+  Box2 b = site.plan.grid.frame.WorldBounds();
+  if (plan_bounds) b = Union(b, *plan_bounds);
+  return b;
+}
+
+bool Inside(const PixelBox& b, int width, int height) {
+  return b.u0 >= 0.0 && b.v0 >= 0.0 && b.u1 <= width && b.v1 <= height;
+}
+
+// Boxes already taken (node markers, placed labels), bucketed for fast overlap queries.
+class Obstacles {
+ public:
+  Obstacles(int width, int height)
+      : cols_(width / kBucket + 1), rows_(height / kBucket + 1),
+        buckets_(static_cast<std::size_t>(cols_) * static_cast<std::size_t>(rows_)) {}
+
+  void Add(const PixelBox& box) {
+    boxes_.push_back(box);
+    ForBuckets(box, [&](std::vector<int>& bucket) {
+      bucket.push_back(static_cast<int>(boxes_.size()) - 1);
+      return false;
+    });
+  }
+  bool Hits(const PixelBox& box) {
+    return ForBuckets(box, [&](std::vector<int>& bucket) {
+      for (int i : bucket) {
+        if (box.Intersects(boxes_[static_cast<std::size_t>(i)])) return true;
+      }
+      return false;
+    });
+  }
+
+ private:
+  static constexpr int kBucket = 32;
+  template <typename F>
+  bool ForBuckets(const PixelBox& box, F&& f) {
+    const int c0 = std::clamp(static_cast<int>(std::floor(box.u0 / kBucket)), 0, cols_ - 1);
+    const int c1 = std::clamp(static_cast<int>(std::floor(box.u1 / kBucket)), 0, cols_ - 1);
+    const int r0 = std::clamp(static_cast<int>(std::floor(box.v0 / kBucket)), 0, rows_ - 1);
+    const int r1 = std::clamp(static_cast<int>(std::floor(box.v1 / kBucket)), 0, rows_ - 1);
+    for (int r = r0; r <= r1; ++r) {
+      for (int c = c0; c <= c1; ++c) {
+        if (f(buckets_[static_cast<std::size_t>(r) * static_cast<std::size_t>(cols_) +
+                       static_cast<std::size_t>(c)])) {
+          return true;
+        }
+      }
+    }
+    return false;
+  }
+  int cols_;
+  int rows_;
+  std::vector<std::vector<int>> buckets_;
+  std::vector<PixelBox> boxes_;
+};
+
+// Greedy label placement: candidate positions around the anchor, ring by ring; the first box
+// that stays inside the image and meets no obstacle wins. Obstacles are node markers and
+// already placed labels. Returns false when no candidate fits.
+bool PlaceLabel(LabelLayout& label, double w, double h, double clearance, Obstacles& obstacles,
+                int width, int height, bool allow_centre) {
+  const Point2 a = label.anchor_px;
+  auto try_box = [&](double cu, double cv_, bool leader) {
+    const PixelBox box{.u0 = std::round(cu - w / 2), .v0 = std::round(cv_ - h / 2),
+                       .u1 = std::round(cu - w / 2) + w, .v1 = std::round(cv_ - h / 2) + h};
+    if (!Inside(box, width, height) || obstacles.Hits(box)) return false;
+    label.box = box;
+    label.leader = leader;
+    obstacles.Add(box);
+    return true;
+  };
+  if (allow_centre && try_box(a.x, a.y, false)) return true;
+  // Ring 0: touching the anchor's clearance; 8 directions, right first (reads naturally).
+  static constexpr std::array<std::array<double, 2>, 8> kRing0 = {
+      {{1, 0}, {0, -1}, {-1, 0}, {0, 1}, {1, -1}, {-1, -1}, {-1, 1}, {1, 1}}};
+  for (const auto& d : kRing0) {
+    if (try_box(a.x + d[0] * (clearance + w / 2), a.y + d[1] * (clearance + h / 2), false)) {
+      return true;
+    }
+  }
+  // Farther rings with a leader line, 16 directions each.
+  for (int ring = 1; ring <= 6; ++ring) {
+    const double extra = ring * 0.9 * h;
+    for (int k = 0; k < 16; ++k) {
+      const double t = k * (2.0 * 3.14159265358979323846 / 16.0);
+      const double du = std::cos(t);
+      const double dv = -std::sin(t);
+      if (try_box(a.x + du * (clearance + extra + w / 2), a.y + dv * (clearance + extra + h / 2),
+                  true)) {
+        return true;
+      }
+    }
+  }
+  return false;
+}
+
+PixelBox MarkerBox(Point2 c, double r) {
+  return {.u0 = c.x - r - 1, .v0 = c.y - r - 1, .u1 = c.x + r + 1, .v1 = c.y + r + 1};
+}
+
+// Layout of a view of given long side; `kind` decides what is labelled.
+RenderLayout LayoutInView(const SiteMap& site, RenderKind kind, const Room* room, const View& view,
+                          const RenderConfig& config) {
+  RenderLayout layout;
+  layout.kind = kind;
+  layout.room = room != nullptr ? room->id : RoomId{};
+  layout.width = view.width;
+  layout.height = view.height;
+  layout.pixel_to_world = view.PixelToWorld();
+  layout.font_scale = FontScaleForCapHeight(config.min_glyph_px);
+  layout.cap_height_px = CapHeightPx(layout.font_scale);
+  if (kind == RenderKind::kRoomCrop) return layout;
+
+  Obstacles obstacles(view.width, view.height);
+  if (kind == RenderKind::kRoomsOverview) {
+    // Room numbers: a bit larger than the minimum (they are the key of stage 1).
+    layout.font_scale = FontScaleForCapHeight(std::max(config.min_glyph_px, 16));
+    layout.cap_height_px = CapHeightPx(layout.font_scale);
+    for (const Room& r : site.rooms) {
+      LabelLayout label{.text = std::to_string(r.number), .anchor_px = view.ToPx(r.label_point)};
+      const cv::Size size = TextSize(label.text, layout.font_scale);
+      const double w = size.width + 2 * kLabelPad + 2;
+      const double h = layout.cap_height_px + 2 * kLabelPad + 2;
+      if (PlaceLabel(label, w, h, 2.0, obstacles, view.width, view.height, true)) {
+        layout.labels.push_back(label);
+      } else {
+        layout.unlabelled.push_back(r.number);
+      }
+    }
+    return layout;
+  }
+
+  // kRoomNodes: markers first (all are obstacles), then labels in node order.
+  const double px_per_m = 1.0 / view.s;
+  layout.marker_radius_px = std::clamp(0.08 * px_per_m, 4.0, 7.0);
+  std::vector<const NavNode*> nodes;
+  for (const NavNode& n : site.nodes) {
+    if (n.room == room->id) nodes.push_back(&n);
+  }
+  for (const NavNode* n : nodes) {
+    const Point2 c = view.ToPx(n->position);
+    layout.markers_px.push_back(c);
+    obstacles.Add(MarkerBox(c, layout.marker_radius_px));
+  }
+  for (std::size_t i = 0; i < nodes.size(); ++i) {
+    LabelLayout label{.text = std::to_string(nodes[i]->number), .anchor_px = layout.markers_px[i]};
+    const cv::Size size = TextSize(label.text, layout.font_scale);
+    const double w = size.width + 2 * kLabelPad + 2;
+    const double h = layout.cap_height_px + 2 * kLabelPad + 2;
+    if (PlaceLabel(label, w, h, layout.marker_radius_px + 2.0, obstacles, view.width,
+                   view.height, false)) {
+      layout.labels.push_back(label);
+    } else {
+      layout.unlabelled.push_back(nodes[i]->number);
+    }
+  }
+  return layout;
+}
+
+cv::Scalar Rgb(int r, int g, int b) { return cv::Scalar(r, g, b); }
+
+// Pastel colour of room k, deterministic (golden-angle hues).
+cv::Vec3b RoomTint(std::int64_t k) {
+  const double hue = std::fmod(static_cast<double>(k) * 137.508, 360.0);
+  cv::Mat hsv(1, 1, CV_8UC3, cv::Scalar(hue / 2.0, 90, 255));
+  cv::Mat rgb;
+  cv::cvtColor(hsv, rgb, cv::COLOR_HSV2RGB);
+  return rgb.at<cv::Vec3b>(0, 0);
+}
+
+// The base picture (RGB) and its pixel-to-world transform.
+struct Base {
+  cv::Mat rgb;
+  Affine2 pixel_to_world;
+};
+
+Result<Base> MakeBase(const SiteMap& site) {
+  const FloorPlan& plan = site.plan;
+  if (!plan.plan_png.empty()) {
+    auto image = DecodeImage(plan.plan_png);
+    if (!image.has_value()) return WithContext(image.error(), "render: decoding plan_png");
+    if (AxisAlignedBounds(plan.plan_pixel_to_world, image->width, image->height)) {
+      cv::Mat m(image->height, image->width, CV_8UC(image->channels), image->pixels.data());
+      Base base{.rgb = {}, .pixel_to_world = plan.plan_pixel_to_world};
+      if (image->channels == 1) {
+        cv::cvtColor(m, base.rgb, cv::COLOR_GRAY2RGB);
+      } else if (image->channels == 4) {
+        cv::cvtColor(m, base.rgb, cv::COLOR_RGBA2RGB);
+      } else {
+        base.rgb = m.clone();
+      }
+      return base;
+    }
+    // A rotated plan picture: fall back to the grid (documented in render.hpp via plan use).
+  }
+  const GridFrame& f = plan.grid.frame;
+  Base base{.rgb = cv::Mat(f.rows, f.cols, CV_8UC3), .pixel_to_world = f.ImageToWorldTransform()};
+  for (int r = 0; r < f.rows; ++r) {
+    auto* row = base.rgb.ptr<cv::Vec3b>(r);
+    for (int c = 0; c < f.cols; ++c) {
+      switch (plan.grid.at({r, c})) {
+        case CellState::kFree: row[c] = cv::Vec3b(255, 255, 255); break;
+        case CellState::kOccupied: row[c] = cv::Vec3b(40, 40, 40); break;
+        case CellState::kUnknown: row[c] = cv::Vec3b(190, 190, 190); break;
+      }
+    }
+  }
+  return base;
+}
+
+// Resamples `src` (with pixel->world `a`) into `view`. Precondition: `a` axis-aligned.
+cv::Mat Resample(const cv::Mat& src, const Affine2& a, const View& view, int interpolation,
+                 const cv::Scalar& border) {
+  // out (u, v) -> world -> src: u_s = (x0 + u s - m02) / m00, v_s = (y1 - v s - m12) / m11.
+  cv::Mat source = src;
+  double m00 = a.m00, m11 = a.m11;
+  const double shrink = view.s / std::abs(a.m00);  // src px per out px.
+  if (interpolation != cv::INTER_NEAREST && shrink > 1.0) {
+    const int w = std::max(1, static_cast<int>(std::lround(src.cols / shrink)));
+    const int h = std::max(1, static_cast<int>(std::lround(src.rows / shrink)));
+    cv::resize(src, source, cv::Size(w, h), 0, 0, cv::INTER_AREA);
+    m00 *= static_cast<double>(src.cols) / w;
+    m11 *= static_cast<double>(src.rows) / h;
+  }
+  cv::Mat map(2, 3, CV_64F);
+  map.at<double>(0, 0) = view.s / m00;
+  map.at<double>(0, 1) = 0.0;
+  map.at<double>(0, 2) = (view.x0 - a.m02) / m00;
+  map.at<double>(1, 0) = 0.0;
+  map.at<double>(1, 1) = -view.s / m11;
+  map.at<double>(1, 2) = (view.y1 - a.m12) / m11;
+  // Pixel centres: OpenCV maps centre-to-centre, our transforms are corner-based.
+  map.at<double>(0, 2) += 0.5 * map.at<double>(0, 0) - 0.5;
+  map.at<double>(1, 2) += 0.5 * map.at<double>(1, 1) - 0.5;
+  cv::Mat out;
+  cv::warpAffine(source, out, map, cv::Size(view.width, view.height),
+                 interpolation | cv::WARP_INVERSE_MAP, cv::BORDER_CONSTANT, border);
+  return out;
+}
+
+std::vector<cv::Point> ToPoly(const Polygon2& poly, const View& view) {
+  std::vector<cv::Point> pts;
+  for (const Point2& p : poly.vertices) {
+    const Point2 q = view.ToPx(p);
+    pts.emplace_back(static_cast<int>(std::lround(q.x)), static_cast<int>(std::lround(q.y)));
+  }
+  return pts;
+}
+
+void DrawRoomOutline(cv::Mat& img, const Room& room, const View& view, const cv::Scalar& edge,
+                     const cv::Scalar& fill, int width) {
+  std::vector<std::vector<cv::Point>> rings{ToPoly(room.polygon.outer, view)};
+  for (const Polygon2& hole : room.polygon.holes) rings.push_back(ToPoly(hole, view));
+  cv::polylines(img, rings, true, edge, width + 2, cv::LINE_AA);
+  cv::polylines(img, rings, true, fill, width, cv::LINE_AA);
+}
+
+void DrawLabel(cv::Mat& img, const LabelLayout& label, double font_scale, int cap_height,
+               const cv::Scalar& box_fill) {
+  const cv::Point a(static_cast<int>(std::lround(label.anchor_px.x)),
+                    static_cast<int>(std::lround(label.anchor_px.y)));
+  const int u0 = static_cast<int>(label.box.u0);
+  const int v0 = static_cast<int>(label.box.v0);
+  const int u1 = static_cast<int>(label.box.u1) - 1;
+  const int v1 = static_cast<int>(label.box.v1) - 1;
+  if (label.leader) {
+    const cv::Point near(std::clamp(a.x, u0, u1), std::clamp(a.y, v0, v1));
+    cv::line(img, a, near, Rgb(20, 20, 20), 2, cv::LINE_AA);
+  }
+  cv::rectangle(img, cv::Point(u0, v0), cv::Point(u1, v1), box_fill, cv::FILLED);
+  cv::rectangle(img, cv::Point(u0, v0), cv::Point(u1, v1), Rgb(0, 0, 0), 1);
+  const cv::Size size = TextSize(label.text, font_scale);
+  const int box_w = u1 - u0 + 1;
+  const int tx = u0 + (box_w - size.width) / 2;
+  const int ty = v0 + 1 + kLabelPad + cap_height;
+  cv::putText(img, label.text, cv::Point(tx, ty), kFont, font_scale, Rgb(0, 0, 0),
+              ThicknessFor(font_scale), cv::LINE_AA);
+}
+
+Result<EncodedImage> Encode(const cv::Mat& rgb) {
+  Image image{.width = rgb.cols, .height = rgb.rows, .channels = 3, .pixels = {}};
+  cv::Mat contiguous = rgb.isContinuous() ? rgb : rgb.clone();
+  image.pixels.assign(contiguous.data, contiguous.data + image.size_bytes());
+  return EncodePng(image);
+}
+
+// Per-room mask of the label raster resampled into `view` (1 inside the room).
+cv::Mat RoomMaskInView(const SiteMap& site, const Room& room, const View& view) {
+  const LabelImage& labels = site.room_labels;
+  const GridFrame& f = site.plan.grid.frame;
+  if (labels.rows != f.rows || labels.cols != f.cols || labels.data.empty()) return {};
+  cv::Mat mask(f.rows, f.cols, CV_8U);
+  const auto want = static_cast<std::int32_t>(room.id.value + 1);
+  for (int r = 0; r < f.rows; ++r) {
+    auto* row = mask.ptr<std::uint8_t>(r);
+    for (int c = 0; c < f.cols; ++c) row[c] = labels.at(r, c) == want ? 255 : 0;
+  }
+  return Resample(mask, f.ImageToWorldTransform(), view, cv::INTER_NEAREST, cv::Scalar(0));
+}
+
+Result<View> ViewFor(const SiteMap& site, RenderKind kind, const Room* room, int long_side,
+                     const RenderConfig& config, const std::optional<Box2>& plan_bounds) {
+  const Box2 map = MapBounds(site, plan_bounds);
+  if (kind == RenderKind::kRoomsOverview) return MakeView(map, long_side);
+  auto bounds = RoomBounds(site, *room);
+  if (!bounds) {
+    return MakeError(ErrorCode::kFailedPrecondition, "render: room ", room->number,
+                     " has neither a polygon nor cells");
+  }
+  Box2 b{.min = {bounds->min.x - config.crop_margin_m, bounds->min.y - config.crop_margin_m},
+         .max = {bounds->max.x + config.crop_margin_m, bounds->max.y + config.crop_margin_m}};
+  b.min.x = std::max(b.min.x, map.min.x);
+  b.min.y = std::max(b.min.y, map.min.y);
+  b.max.x = std::min(b.max.x, map.max.x);
+  b.max.y = std::min(b.max.y, map.max.y);
+  return MakeView(b, long_side);
+}
+
+Result<const Room*> FindRoom(const SiteMap& site, RoomId id) {
+  for (const Room& r : site.rooms) {
+    if (r.id == id) return &r;
+  }
+  return MakeError(ErrorCode::kInvalidArgument, "render: room id ", id.value,
+                   " is not in the site's ", site.rooms.size(), " rooms");
+}
+
+std::optional<Box2> PlanBounds(const SiteMap& site) {
+  if (site.plan.plan_png.empty()) return std::nullopt;
+  auto header = ProbeImageHeader(site.plan.plan_png);
+  if (!header.has_value() || header->width <= 0) return std::nullopt;
+  return AxisAlignedBounds(site.plan.plan_pixel_to_world, static_cast<int>(header->width),
+                           static_cast<int>(header->height));
+}
+
+struct Laid {
+  RenderLayout layout;
+  View view;
+};
+
+Result<Laid> Layout(const SiteMap& site, RenderKind kind, RoomId room_id,
+                    const RenderConfig& config) {
+  RN_RETURN_IF_ERROR(Validate(config));
+  RN_RETURN_IF_ERROR(Validate(site.plan.grid));
+  const Room* room = nullptr;
+  if (kind != RenderKind::kRoomsOverview) {
+    RN_ASSIGN_OR_RETURN(room, FindRoom(site, room_id));
+  }
+  const std::optional<Box2> plan_bounds = PlanBounds(site);
+  const int first = kind == RenderKind::kRoomsOverview ? config.overview_long_side_px
+                                                       : config.crop_long_side_px;
+  RN_ASSIGN_OR_RETURN(View view, ViewFor(site, kind, room, first, config, plan_bounds));
+  Laid best{.layout = LayoutInView(site, kind, room, view, config), .view = view};
+  // Too dense for every label: enlarge in steps up to the hard limit, keep the best.
+  int side = first;
+  while (!best.layout.unlabelled.empty() && side < config.max_long_side_px) {
+    side = std::min(config.max_long_side_px, static_cast<int>(side * 1.15) + 1);
+    RN_ASSIGN_OR_RETURN(View bigger, ViewFor(site, kind, room, side, config, plan_bounds));
+    RenderLayout candidate = LayoutInView(site, kind, room, bigger, config);
+    if (candidate.unlabelled.size() < best.layout.unlabelled.size()) {
+      best = {.layout = std::move(candidate), .view = bigger};
+    }
+  }
+  return best;
+}
+
+Result<Render> Draw(const SiteMap& site, const Base& base, const Laid& laid) {
+  const RenderLayout& layout = laid.layout;
+  const View& view = laid.view;
+  cv::Mat img = Resample(base.rgb, base.pixel_to_world, view, cv::INTER_LINEAR,
+                         cv::Scalar(190, 190, 190));
+  if (layout.kind == RenderKind::kRoomsOverview) {
+    // Tint rooms so that white boundaries stand out on a white plan.
+    const LabelImage& labels = site.room_labels;
+    const GridFrame& f = site.plan.grid.frame;
+    if (labels.rows == f.rows && labels.cols == f.cols && !labels.data.empty()) {
+      cv::Mat lab16(f.rows, f.cols, CV_16U);
+      for (int r = 0; r < f.rows; ++r) {
+        auto* row = lab16.ptr<std::uint16_t>(r);
+        for (int c = 0; c < f.cols; ++c) {
+          row[c] = static_cast<std::uint16_t>(std::clamp(labels.at(r, c), 0, 65535));
+        }
+      }
+      cv::Mat in_view = Resample(lab16, f.ImageToWorldTransform(), view, cv::INTER_NEAREST,
+                                 cv::Scalar(0));
+      std::vector<cv::Vec3b> tints(site.rooms.size() + 1);
+      for (std::size_t k = 0; k < site.rooms.size(); ++k) tints[k + 1] = RoomTint(static_cast<std::int64_t>(k));
+      for (int r = 0; r < img.rows; ++r) {
+        auto* px = img.ptr<cv::Vec3b>(r);
+        const auto* lab = in_view.ptr<std::uint16_t>(r);
+        for (int c = 0; c < img.cols; ++c) {
+          if (lab[c] == 0 || lab[c] >= tints.size()) continue;
+          const cv::Vec3b t = tints[lab[c]];
+          for (int ch = 0; ch < 3; ++ch) {
+            px[c][ch] = static_cast<std::uint8_t>((px[c][ch] * t[ch]) / 255);
+          }
+        }
+      }
+    }
+    for (const Room& room : site.rooms) {
+      if (room.polygon.outer.vertices.size() >= 2) {
+        DrawRoomOutline(img, room, view, Rgb(60, 60, 60), Rgb(255, 255, 255), 2);
+      }
+    }
+    for (const LabelLayout& label : layout.labels) {
+      DrawLabel(img, label, layout.font_scale, layout.cap_height_px, Rgb(255, 255, 255));
+    }
+  } else if (layout.kind == RenderKind::kRoomNodes) {
+    const Room& room = *FindRoom(site, layout.room).value();
+    // Dim what is outside the room so that its extent is obvious.
+    cv::Mat mask = RoomMaskInView(site, room, view);
+    if (!mask.empty()) {
+      for (int r = 0; r < img.rows; ++r) {
+        auto* px = img.ptr<cv::Vec3b>(r);
+        const auto* m = mask.ptr<std::uint8_t>(r);
+        for (int c = 0; c < img.cols; ++c) {
+          if (m[c] != 0) continue;
+          for (int ch = 0; ch < 3; ++ch) {
+            px[c][ch] = static_cast<std::uint8_t>(px[c][ch] / 2 + 64);
+          }
+        }
+      }
+    }
+    if (room.polygon.outer.vertices.size() >= 2) {
+      DrawRoomOutline(img, room, view, Rgb(255, 255, 255), Rgb(30, 30, 30), 1);
+    }
+    // Leaders first so boxes and markers sit on top of them.
+    for (const LabelLayout& label : layout.labels) {
+      if (!label.leader) continue;
+      const cv::Point a(static_cast<int>(std::lround(label.anchor_px.x)),
+                        static_cast<int>(std::lround(label.anchor_px.y)));
+      const cv::Point near(std::clamp(a.x, static_cast<int>(label.box.u0),
+                                      static_cast<int>(label.box.u1) - 1),
+                           std::clamp(a.y, static_cast<int>(label.box.v0),
+                                      static_cast<int>(label.box.v1) - 1));
+      cv::line(img, a, near, Rgb(20, 20, 20), 2, cv::LINE_AA);
+    }
+    const int radius = static_cast<int>(std::lround(layout.marker_radius_px));
+    for (const Point2& c : layout.markers_px) {
+      const cv::Point p(static_cast<int>(std::lround(c.x)), static_cast<int>(std::lround(c.y)));
+      cv::circle(img, p, radius, Rgb(255, 140, 0), cv::FILLED, cv::LINE_AA);
+      cv::circle(img, p, radius, Rgb(0, 0, 0), 1, cv::LINE_AA);
+    }
+    for (LabelLayout label : layout.labels) {
+      label.leader = false;  // Already drawn.
+      DrawLabel(img, label, layout.font_scale, layout.cap_height_px, Rgb(255, 255, 210));
+    }
+  }
+  Render render{.kind = layout.kind,
+                .room = layout.room,
+                .width = img.cols,
+                .height = img.rows,
+                .pixel_to_world = layout.pixel_to_world,
+                .png = {}};
+  RN_ASSIGN_OR_RETURN(render.png, Encode(img));
+  return render;
+}
+
+}  // namespace
+
+Status Validate(const RenderConfig& config) {
+  auto size_ok = [](int v) { return v >= 64 && v <= 4096; };
+  if (!size_ok(config.max_long_side_px)) {
+    return MakeError(ErrorCode::kInvalidArgument, "render: max_long_side_px must be in 64..4096, got ",
+                     config.max_long_side_px);
+  }
+  if (!size_ok(config.overview_long_side_px) ||
+      config.overview_long_side_px > config.max_long_side_px) {
+    return MakeError(ErrorCode::kInvalidArgument,
+                     "render: overview_long_side_px must be in 64..max_long_side_px (",
+                     config.max_long_side_px, "), got ", config.overview_long_side_px);
+  }
+  if (!size_ok(config.crop_long_side_px) || config.crop_long_side_px > config.max_long_side_px) {
+    return MakeError(ErrorCode::kInvalidArgument,
+                     "render: crop_long_side_px must be in 64..max_long_side_px (",
+                     config.max_long_side_px, "), got ", config.crop_long_side_px);
+  }
+  if (config.min_glyph_px < 8 || config.min_glyph_px > 64) {
+    return MakeError(ErrorCode::kInvalidArgument, "render: min_glyph_px must be in 8..64, got ",
+                     config.min_glyph_px);
+  }
+  if (!std::isfinite(config.crop_margin_m) || config.crop_margin_m < 0.0) {
+    return MakeError(ErrorCode::kInvalidArgument,
+                     "render: crop_margin_m must be a finite value >= 0, got ",
+                     config.crop_margin_m);
+  }
+  return OkStatus();
+}
+
+int CapHeightPx(double font_scale) {
+  // Measure the ink of the digits: draw them and take the tallest column of set pixels.
+  const int thickness = ThicknessFor(font_scale);
+  const cv::Size size = TextSize("0123456789", font_scale);
+  cv::Mat canvas(size.height * 3, size.width + 20, CV_8U, cv::Scalar(0));
+  cv::putText(canvas, "0123456789", cv::Point(10, size.height * 2), kFont, font_scale,
+              cv::Scalar(255), thickness, cv::LINE_AA);
+  int top = canvas.rows, bottom = -1;
+  for (int r = 0; r < canvas.rows; ++r) {
+    if (cv::countNonZero(canvas.row(r) > 127) > 0) {
+      top = std::min(top, r);
+      bottom = r;
+    }
+  }
+  return bottom < top ? 0 : bottom - top + 1;
+}
+
+double FontScaleForCapHeight(int px) {
+  double scale = 0.2;
+  while (CapHeightPx(scale) < px && scale < 20.0) scale += 0.025;
+  return scale;
+}
+
+Result<RenderLayout> LayoutRender(const SiteMap& site, RenderKind kind, RoomId room,
+                                  const RenderConfig& config) {
+  try {
+    RN_ASSIGN_OR_RETURN(Laid laid, Layout(site, kind, room, config));
+    return laid.layout;
+  } catch (const cv::Exception& e) {
+    return MakeError(ErrorCode::kInternal, "render: OpenCV: ", e.what());
+  }
+}
+
+Result<std::vector<Render>> RenderForMllm(const SiteMap& site, const RenderConfig& config) {
+  RN_RETURN_IF_ERROR(Validate(config));
+  try {
+    RN_ASSIGN_OR_RETURN(Base base, MakeBase(site));
+    std::vector<Render> renders;
+    RN_ASSIGN_OR_RETURN(Laid overview, Layout(site, RenderKind::kRoomsOverview, RoomId{}, config));
+    RN_ASSIGN_OR_RETURN(Render first, Draw(site, base, overview));
+    renders.push_back(std::move(first));
+    for (const Room& room : site.rooms) {
+      for (RenderKind kind : {RenderKind::kRoomCrop, RenderKind::kRoomNodes}) {
+        RN_ASSIGN_OR_RETURN(Laid laid, Layout(site, kind, room.id, config));
+        RN_ASSIGN_OR_RETURN(Render render, Draw(site, base, laid));
+        renders.push_back(std::move(render));
+      }
+    }
+    return renders;
+  } catch (const cv::Exception& e) {
+    return MakeError(ErrorCode::kInternal, "render: OpenCV: ", e.what());
+  }
+}
+
+Result<EncodedImage> MarkCandidate(const Render& crop, Point2 world, MarkerColor color) {
+  auto image = DecodeImage(crop.png);
+  if (!image.has_value()) return WithContext(image.error(), "mark candidate: decoding render");
+  try {
+    cv::Mat m(image->height, image->width, CV_8UC(image->channels), image->pixels.data());
+    cv::Mat rgb;
+    if (image->channels == 1) {
+      cv::cvtColor(m, rgb, cv::COLOR_GRAY2RGB);
+    } else if (image->channels == 4) {
+      cv::cvtColor(m, rgb, cv::COLOR_RGBA2RGB);
+    } else {
+      rgb = m.clone();
+    }
+    const Point2 px = crop.pixel_to_world.Inverse().Apply(world);
+    if (!(px.x >= 0.0 && px.y >= 0.0 && px.x < rgb.cols && px.y < rgb.rows)) {
+      return MakeError(ErrorCode::kInvalidArgument, "mark candidate: world point (", world.x, ", ",
+                       world.y, ") lies outside the render (pixel ", px.x, ", ", px.y, ")");
+    }
+    const double px_per_m = 1.0 / std::hypot(crop.pixel_to_world.m00, crop.pixel_to_world.m10);
+    const int radius = std::max(12, static_cast<int>(std::lround(0.3 * px_per_m)));
+    const cv::Point c(static_cast<int>(std::lround(px.x)), static_cast<int>(std::lround(px.y)));
+    const cv::Scalar ink = color == MarkerColor::kBlue ? Rgb(0, 0, 255) : Rgb(255, 0, 0);
+    cv::circle(rgb, c, radius, Rgb(255, 255, 255), 9, cv::LINE_AA);
+    cv::circle(rgb, c, radius, ink, 5, cv::LINE_AA);
+    cv::circle(rgb, c, 3, ink, cv::FILLED, cv::LINE_AA);
+    return Encode(rgb);
+  } catch (const cv::Exception& e) {
+    return MakeError(ErrorCode::kInternal, "mark candidate: OpenCV: ", e.what());
+  }
+}
+
+}  // namespace reasonnavi::preprocess
