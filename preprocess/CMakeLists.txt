@@ -5,6 +5,7 @@ reasonnavi_add_module(preprocess
     # nodes, renders, pipeline, exports (helper "nodes")
     src/node_sampling.cpp
     src/render.cpp
+    src/export.cpp
     # rooms, room graph (helper "rooms")
     src/room_segmentation.cpp
   DEPS core

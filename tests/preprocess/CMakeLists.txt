@@ -5,4 +5,6 @@ reasonnavi_add_test(preprocess
     # nodes, renders, pipeline, exports (helper "nodes")
     node_sampling_test.cpp
     render_test.cpp
+    export_test.cpp
+  LIBS ${OpenCV_LIBS} nlohmann_json::nlohmann_json
 )
