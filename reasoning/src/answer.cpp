@@ -1,0 +1,186 @@
+// Answer-line parsing: tolerant of case, markdown and punctuation, never guessing.
+#include "reasonnavi/reasoning/answer.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <cstdlib>
+#include <sstream>
+
+namespace reasonnavi::reasoning {
+namespace {
+
+std::vector<std::string> Lines(std::string_view text) {
+  std::vector<std::string> lines;
+  std::string line;
+  std::istringstream in{std::string(text)};
+  while (std::getline(in, line)) lines.push_back(line);
+  return lines;
+}
+
+std::string Normalize(std::string_view line) {
+  std::string out;
+  for (char ch : line) {
+    if (ch == '*' || ch == '`' || ch == '_' || ch == '\r') continue;
+    out += static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+  }
+  const auto start = out.find_first_not_of(" \t-+>#");
+  if (start == std::string::npos) return "";
+  out.erase(0, start);
+  while (!out.empty() && std::isspace(static_cast<unsigned char>(out.back()))) out.pop_back();
+  return out;
+}
+
+// Every number that follows `keyword` (after spaces, ':', '#', '=', "no.", "number").
+std::vector<long> NumbersAfter(const std::string& line, std::string_view keyword) {
+  std::vector<long> out;
+  for (auto pos = line.find(keyword); pos != std::string::npos;
+       pos = line.find(keyword, pos + 1)) {
+    // Whole word only: "bedroom 3" must not read as "room 3".
+    if (pos > 0 && std::isalpha(static_cast<unsigned char>(line[pos - 1]))) continue;
+    std::size_t i = pos + keyword.size();
+    if (i < line.size() && line[i] == 's') ++i;  // "rooms", "nodes"
+    for (;;) {
+      while (i < line.size() && (line[i] == ' ' || line[i] == ':' || line[i] == '#' ||
+                                 line[i] == '=' || line[i] == '(' || line[i] == '[')) {
+        ++i;
+      }
+      if (line.compare(i, 3, "no.") == 0) { i += 3; continue; }
+      if (line.compare(i, 6, "number") == 0) { i += 6; continue; }
+      break;
+    }
+    if (i < line.size() && std::isdigit(static_cast<unsigned char>(line[i]))) {
+      out.push_back(std::strtol(line.c_str() + i, nullptr, 10));
+    } else if (i < line.size() && line[i] == '-' && i + 1 < line.size() &&
+               std::isdigit(static_cast<unsigned char>(line[i + 1]))) {
+      out.push_back(-std::strtol(line.c_str() + i + 1, nullptr, 10));
+    }
+  }
+  return out;
+}
+
+std::string KeywordLabel(std::string_view keyword) {
+  if (keyword == "model") return "Decision: Model N";
+  std::string label(keyword);
+  if (keyword == "room") label = "Room";
+  return label + " N";
+}
+
+}  // namespace
+
+std::string NormalizedLastLine(std::string_view text) {
+  const auto lines = Lines(text);
+  for (auto it = lines.rbegin(); it != lines.rend(); ++it) {
+    std::string n = Normalize(*it);
+    if (!n.empty()) return n;
+  }
+  return "";
+}
+
+ParsedAnswer ParseNumberedAnswer(std::string_view text, std::string_view keyword, int max_value) {
+  ParsedAnswer out;
+  const std::string last = NormalizedLastLine(text);
+  if (last.empty()) {
+    out.problem = "the reply was empty";
+    return out;
+  }
+  const auto numbers = NumbersAfter(last, keyword);
+  if (numbers.empty()) {
+    out.problem = "the last line \"" + last.substr(0, 120) + "\" is not of the form \"" +
+                  KeywordLabel(keyword) + "\"";
+    return out;
+  }
+  const long value = numbers.front();
+  if (value < 1 || value > max_value) {
+    out.status = AnswerStatus::kOutOfRange;
+    out.value = static_cast<int>(std::clamp<long>(value, -1'000'000, 1'000'000));
+    out.problem = std::string(keyword) + " " + std::to_string(value) +
+                  " does not exist; valid numbers are 1 to " + std::to_string(max_value);
+    return out;
+  }
+  out.status = AnswerStatus::kOk;
+  out.value = static_cast<int>(value);
+  for (const std::string& raw : Lines(text)) {
+    const std::string line = Normalize(raw);
+    if (line.rfind("alternative", 0) != 0 && line.rfind("fall-back", 0) != 0 &&
+        line.rfind("fallback", 0) != 0) {
+      continue;
+    }
+    for (long alt : NumbersAfter(line, keyword)) {
+      const int a = static_cast<int>(alt);
+      if (alt >= 1 && alt <= max_value && a != out.value &&
+          std::find(out.alternatives.begin(), out.alternatives.end(), a) ==
+              out.alternatives.end()) {
+        out.alternatives.push_back(a);
+      }
+    }
+  }
+  return out;
+}
+
+RoomNodeAnswer ParseRoomNodeAnswer(std::string_view text, int room_count,
+                                   const std::vector<int>& nodes_per_room) {
+  RoomNodeAnswer out;
+  const std::string last = NormalizedLastLine(text);
+  const auto rooms = NumbersAfter(last, "room");
+  const auto nodes = NumbersAfter(last, "node");
+  if (rooms.empty() || nodes.empty()) {
+    out.problem = "the last line \"" + last.substr(0, 120) +
+                  "\" is not of the form \"Room R, node X\"";
+    return out;
+  }
+  out.room = static_cast<int>(rooms.front());
+  out.node = static_cast<int>(nodes.front());
+  if (rooms.front() < 1 || rooms.front() > room_count) {
+    out.status = AnswerStatus::kOutOfRange;
+    out.problem = "room " + std::to_string(rooms.front()) + " does not exist; valid rooms are 1 to " +
+                  std::to_string(room_count);
+    return out;
+  }
+  const int count = nodes_per_room[static_cast<std::size_t>(out.room - 1)];
+  if (nodes.front() < 1 || nodes.front() > count) {
+    out.status = AnswerStatus::kOutOfRange;
+    out.problem = "room " + std::to_string(out.room) + " has nodes 1 to " + std::to_string(count) +
+                  ", not node " + std::to_string(nodes.front());
+    return out;
+  }
+  out.status = AnswerStatus::kOk;
+  return out;
+}
+
+PointAnswer ParsePointAnswer(std::string_view text, int width, int height) {
+  PointAnswer out;
+  const std::string last = NormalizedLastLine(text);
+  auto pos = last.find("point");
+  pos = last.find('(', pos == std::string::npos ? 0 : pos);
+  if (pos == std::string::npos) {
+    out.problem = "the last line \"" + last.substr(0, 120) + "\" is not of the form \"Point: (u, v)\"";
+    return out;
+  }
+  char* end = nullptr;
+  const char* start = last.c_str() + pos + 1;
+  const double u = std::strtod(start, &end);
+  if (end == start) {
+    out.problem = "no u coordinate after \"(\"";
+    return out;
+  }
+  while (*end == ' ' || *end == ',' || *end == ';') ++end;
+  const char* vstart = end;
+  const double v = std::strtod(vstart, &end);
+  if (end == vstart) {
+    out.problem = "no v coordinate in \"(u, v)\"";
+    return out;
+  }
+  out.u = u;
+  out.v = v;
+  if (!(u >= 0 && u < width && v >= 0 && v < height)) {
+    out.status = AnswerStatus::kOutOfRange;
+    out.problem = "point (" + std::to_string(static_cast<long>(u)) + ", " +
+                  std::to_string(static_cast<long>(v)) + ") is outside the " + std::to_string(width) +
+                  " x " + std::to_string(height) + " image";
+    return out;
+  }
+  out.status = AnswerStatus::kOk;
+  return out;
+}
+
+}  // namespace reasonnavi::reasoning

@@ -1,0 +1,633 @@
+// Dialect adapters (request JSON per provider), the reply normaliser and the MLLM client with
+// retries, rate limits, the call cache and one-shot parameter repair (mllm_apis.md §1, §5).
+#include "reasonnavi/reasoning/chat.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cctype>
+#include <functional>
+
+#include "reasonnavi/core/hash.hpp"
+
+namespace reasonnavi::reasoning {
+namespace {
+
+using nlohmann::json;
+
+constexpr int kCacheSchemaVersion = 1;
+
+std::string Base64(const EncodedImage& bytes) {
+  static constexpr char kAlphabet[] =
+      "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  out.resize((bytes.size() + 2) / 3 * 4);
+  std::size_t o = 0;
+  std::size_t i = 0;
+  for (; i + 2 < bytes.size(); i += 3) {
+    const std::uint32_t v = (std::uint32_t{bytes[i]} << 16) | (std::uint32_t{bytes[i + 1]} << 8) |
+                            std::uint32_t{bytes[i + 2]};
+    out[o++] = kAlphabet[(v >> 18) & 63];
+    out[o++] = kAlphabet[(v >> 12) & 63];
+    out[o++] = kAlphabet[(v >> 6) & 63];
+    out[o++] = kAlphabet[v & 63];
+  }
+  if (i < bytes.size()) {
+    std::uint32_t v = std::uint32_t{bytes[i]} << 16;
+    if (i + 1 < bytes.size()) v |= std::uint32_t{bytes[i + 1]} << 8;
+    out[o++] = kAlphabet[(v >> 18) & 63];
+    out[o++] = kAlphabet[(v >> 12) & 63];
+    out[o++] = i + 1 < bytes.size() ? kAlphabet[(v >> 6) & 63] : '=';
+    out[o++] = '=';
+  }
+  return out;
+}
+
+// The image as it goes into the body: base64 (real) or a sha256 placeholder (redacted/key).
+using ImageText = std::function<std::string(const EncodedImage&)>;
+
+std::string MimeOf(const EncodedImage& bytes) {
+  if (bytes.size() >= 3 && bytes[0] == 0xFF && bytes[1] == 0xD8) return "image/jpeg";
+  return "image/png";
+}
+
+// Parameter repairs learnt from a 400 naming a parameter (mllm_apis.md §1.8).
+struct Repairs {
+  bool drop_temperature = false;
+  bool drop_seed = false;
+  bool drop_reasoning_effort = false;
+  std::string token_limit_field;  // Non-empty: use this instead.
+};
+
+json OpenAiBody(const ModelConfig& m, const Conversation& c, const ImageText& image,
+                const Repairs& r) {
+  json messages = json::array();
+  if (!c.system.empty()) messages.push_back({{"role", "system"}, {"content", c.system}});
+  for (const ChatTurn& turn : c.turns) {
+    if (turn.role == Role::kAssistant) {
+      messages.push_back({{"role", "assistant"}, {"content", turn.text}});
+      continue;
+    }
+    json content = json::array();
+    for (const EncodedImage& png : turn.images) {
+      content.push_back(
+          {{"type", "image_url"},
+           {"image_url",
+            {{"url", "data:" + MimeOf(png) + ";base64," + image(png)}, {"detail", m.image_detail}}}});
+    }
+    content.push_back({{"type", "text"}, {"text", turn.text}});
+    messages.push_back({{"role", "user"}, {"content", std::move(content)}});
+  }
+  json body = {{"model", m.model}, {"messages", std::move(messages)}};
+  const std::string field = r.token_limit_field.empty() ? m.token_limit_field : r.token_limit_field;
+  body[field] = m.max_output_tokens;
+  if (m.send_temperature && !r.drop_temperature) body["temperature"] = m.temperature;
+  if (m.seed && !r.drop_seed) body["seed"] = *m.seed;
+  if (!m.reasoning_effort.empty() && !r.drop_reasoning_effort) {
+    body["reasoning_effort"] = m.reasoning_effort;
+  }
+  return body;
+}
+
+json GeminiBody(const ModelConfig& m, const Conversation& c, const ImageText& image,
+                const Repairs& r) {
+  json contents = json::array();
+  for (const ChatTurn& turn : c.turns) {
+    json parts = json::array();
+    for (const EncodedImage& png : turn.images) {
+      parts.push_back({{"inlineData", {{"mimeType", MimeOf(png)}, {"data", image(png)}}}});
+    }
+    parts.push_back({{"text", turn.text}});
+    contents.push_back(
+        {{"role", turn.role == Role::kUser ? "user" : "model"}, {"parts", std::move(parts)}});
+  }
+  json config = {{"maxOutputTokens", m.max_output_tokens}};
+  if (m.send_temperature && !r.drop_temperature) config["temperature"] = m.temperature;
+  if (m.seed && !r.drop_seed) config["seed"] = *m.seed;
+  if (m.thinking_budget) config["thinkingConfig"] = {{"thinkingBudget", *m.thinking_budget}};
+  else if (!m.reasoning_effort.empty() && !r.drop_reasoning_effort) {
+    std::string level = m.reasoning_effort;
+    std::transform(level.begin(), level.end(), level.begin(),
+                   [](unsigned char ch) { return static_cast<char>(std::toupper(ch)); });
+    config["thinkingConfig"] = {{"thinkingLevel", level}};
+  }
+  json body = {{"contents", std::move(contents)}, {"generationConfig", std::move(config)}};
+  if (!c.system.empty()) body["systemInstruction"] = {{"parts", {{{"text", c.system}}}}};
+  return body;
+}
+
+json AnthropicBody(const ModelConfig& m, const Conversation& c, const ImageText& image,
+                   const Repairs& r) {
+  json messages = json::array();
+  for (const ChatTurn& turn : c.turns) {
+    if (turn.role == Role::kAssistant) {
+      messages.push_back({{"role", "assistant"}, {"content", turn.text}});
+      continue;
+    }
+    json content = json::array();
+    for (const EncodedImage& png : turn.images) {
+      content.push_back({{"type", "image"},
+                         {"source",
+                          {{"type", "base64"}, {"media_type", MimeOf(png)}, {"data", image(png)}}}});
+    }
+    content.push_back({{"type", "text"}, {"text", turn.text}});
+    messages.push_back({{"role", "user"}, {"content", std::move(content)}});
+  }
+  json body = {{"model", m.model}, {"max_tokens", m.max_output_tokens},
+               {"messages", std::move(messages)}};
+  if (!c.system.empty()) body["system"] = c.system;
+  bool thinking = false;
+  if (m.thinking_budget && *m.thinking_budget > 0) {
+    body["thinking"] = {{"type", "enabled"}, {"budget_tokens", *m.thinking_budget}};
+    thinking = true;
+  } else if (!m.reasoning_effort.empty() && !r.drop_reasoning_effort) {
+    body["thinking"] = {{"type", "adaptive"}};
+    body["output_config"] = {{"effort", m.reasoning_effort}};
+    thinking = true;
+  }
+  // Extended thinking does not accept a temperature other than the default.
+  if (m.send_temperature && !r.drop_temperature && !thinking) body["temperature"] = m.temperature;
+  return body;
+}
+
+json OllamaBody(const ModelConfig& m, const Conversation& c, const ImageText& image,
+                const Repairs& r) {
+  json messages = json::array();
+  if (!c.system.empty()) messages.push_back({{"role", "system"}, {"content", c.system}});
+  for (const ChatTurn& turn : c.turns) {
+    json message = {{"role", turn.role == Role::kUser ? "user" : "assistant"},
+                    {"content", turn.text}};
+    if (!turn.images.empty()) {
+      json images = json::array();
+      for (const EncodedImage& png : turn.images) images.push_back(image(png));
+      message["images"] = std::move(images);
+    }
+    messages.push_back(std::move(message));
+  }
+  json options = {{"num_predict", m.max_output_tokens}, {"num_ctx", m.num_ctx}};
+  if (m.send_temperature && !r.drop_temperature) options["temperature"] = m.temperature;
+  if (m.seed && !r.drop_seed) options["seed"] = *m.seed;
+  json body = {{"model", m.model}, {"stream", false}, {"messages", std::move(messages)},
+               {"options", std::move(options)}, {"keep_alive", "5m"}};
+  body["think"] = m.reasoning_effort.empty() || r.drop_reasoning_effort
+                      ? json(false)
+                      : json(m.reasoning_effort);
+  return body;
+}
+
+json BuildBody(const ModelConfig& m, const Conversation& c, const ImageText& image,
+               const Repairs& r) {
+  switch (m.api) {
+    case ApiKind::kOpenAiChat: return OpenAiBody(m, c, image, r);
+    case ApiKind::kGemini: return GeminiBody(m, c, image, r);
+    case ApiKind::kAnthropic: return AnthropicBody(m, c, image, r);
+    case ApiKind::kOllama: return OllamaBody(m, c, image, r);
+    case ApiKind::kBuiltinPrior: break;
+  }
+  return json::object();
+}
+
+std::string EndpointOf(const ModelConfig& m) {
+  switch (m.api) {
+    case ApiKind::kOpenAiChat: return m.base_url + "/chat/completions";
+    case ApiKind::kGemini: return m.base_url + "/models/" + m.model + ":generateContent";
+    case ApiKind::kAnthropic: return m.base_url + "/v1/messages";
+    case ApiKind::kOllama: return m.base_url + "/api/chat";
+    case ApiKind::kBuiltinPrior: break;
+  }
+  return "";
+}
+
+Result<BuiltRequest> Build(const ModelConfig& model, const Conversation& conversation,
+                           std::string_view api_key,
+                           const std::map<std::string, std::string>& key_fields,
+                           const Repairs& repairs) {
+  if (model.is_builtin()) {
+    return MakeError(ErrorCode::kInvalidArgument, "model '", model.name,
+                     "' is the built-in prior: it makes no HTTP requests");
+  }
+  RN_RETURN_IF_ERROR(Validate(model));
+  if (conversation.turns.empty()) {
+    return MakeError(ErrorCode::kInvalidArgument, "conversation has no turns");
+  }
+  const ImageText real = [](const EncodedImage& png) { return Base64(png); };
+  const ImageText redacted = [](const EncodedImage& png) { return "sha256:" + Sha256Hex(png); };
+  BuiltRequest out;
+  out.http.url = EndpointOf(model);
+  out.http.body = BuildBody(model, conversation, real, repairs).dump();
+  const json redacted_body = BuildBody(model, conversation, redacted, repairs);
+  out.redacted_json = redacted_body.dump();
+  out.http.headers.emplace_back("Content-Type", "application/json");
+  out.http.headers.emplace_back("Accept", "application/json");
+  switch (model.api) {
+    case ApiKind::kOpenAiChat:
+      if (!api_key.empty()) out.http.headers.emplace_back("Authorization", "Bearer " + std::string(api_key));
+      break;
+    case ApiKind::kGemini:
+      if (!api_key.empty()) out.http.headers.emplace_back("x-goog-api-key", std::string(api_key));
+      break;
+    case ApiKind::kAnthropic:
+      if (!api_key.empty()) out.http.headers.emplace_back("x-api-key", std::string(api_key));
+      out.http.headers.emplace_back("anthropic-version", "2023-06-01");
+      break;
+    case ApiKind::kOllama:
+      if (!api_key.empty()) out.http.headers.emplace_back("Authorization", "Bearer " + std::string(api_key));
+      break;
+    case ApiKind::kBuiltinPrior: break;
+  }
+  out.http.connect_timeout = model.connect_timeout;
+  out.http.total_timeout = model.timeout;
+  // nlohmann::json objects are std::map-backed: dump() sorts keys, so this is canonical JSON.
+  json key = {{"v", kCacheSchemaVersion},
+              {"api", std::string(ApiKindName(model.api))},
+              {"endpoint", out.http.url},
+              {"model", model.model},
+              {"body", redacted_body},
+              {"fields", key_fields}};
+  out.cache_key = Sha256Hex(key.dump());
+  return out;
+}
+
+std::string Trim(std::string_view s) {
+  const auto a = s.find_first_not_of(" \t\r\n");
+  if (a == std::string_view::npos) return "";
+  const auto b = s.find_last_not_of(" \t\r\n");
+  return std::string(s.substr(a, b - a + 1));
+}
+
+std::int64_t IntAt(const json& j, std::initializer_list<const char*> path) {
+  const json* at = &j;
+  for (const char* key : path) {
+    if (!at->is_object() || !at->contains(key)) return 0;
+    at = &(*at)[key];
+  }
+  return at->is_number_integer() ? at->get<std::int64_t>() : 0;
+}
+
+std::string StringAt(const json& j, const char* key) {
+  if (j.is_object() && j.contains(key) && j[key].is_string()) return j[key].get<std::string>();
+  return "";
+}
+
+std::string HeaderOr(const HttpResponse& r, const char* name) {
+  auto it = r.headers.find(name);
+  return it == r.headers.end() ? "" : it->second;
+}
+
+Status ParseOpenAi(const json& j, const HttpResponse& http, CallRecord& out) {
+  if (!j.contains("choices") || !j["choices"].is_array() || j["choices"].empty()) {
+    return MakeError(ErrorCode::kDataLoss, "OpenAI-style reply has no choices[0]");
+  }
+  const json& choice = j["choices"][0];
+  const json message = choice.value("message", json::object());
+  if (message.contains("content") && message["content"].is_string()) {
+    out.text = message["content"].get<std::string>();
+  } else if (message.contains("content") && message["content"].is_array()) {
+    for (const json& part : message["content"]) {
+      if (part.is_object() && part.value("type", "") == "text") out.text += StringAt(part, "text");
+    }
+  }
+  out.reasoning_text = StringAt(message, "reasoning");
+  if (out.reasoning_text.empty()) out.reasoning_text = StringAt(message, "reasoning_content");
+  const std::string refusal = StringAt(message, "refusal");
+  out.finish_raw = StringAt(choice, "finish_reason");
+  if (!refusal.empty()) out.finish = FinishReason::kRefusal;
+  else if (out.finish_raw == "stop") out.finish = FinishReason::kStop;
+  else if (out.finish_raw == "length") out.finish = FinishReason::kLength;
+  else if (out.finish_raw == "content_filter") out.finish = FinishReason::kContentFilter;
+  else out.finish = FinishReason::kOther;
+  if (!refusal.empty() && out.text.empty()) out.reasoning_text += refusal;
+  const json usage = j.value("usage", json::object());
+  out.tokens_in = IntAt(usage, {"prompt_tokens"});
+  out.tokens_out = IntAt(usage, {"completion_tokens"});
+  out.tokens_reasoning = IntAt(usage, {"completion_tokens_details", "reasoning_tokens"});
+  out.model_reported = StringAt(j, "model");
+  out.request_id = HeaderOr(http, "x-request-id");
+  if (out.request_id.empty()) out.request_id = StringAt(j, "id");
+  return OkStatus();
+}
+
+Status ParseGemini(const json& j, CallRecord& out) {
+  out.model_reported = StringAt(j, "modelVersion");
+  out.request_id = StringAt(j, "responseId");
+  const json usage = j.value("usageMetadata", json::object());
+  out.tokens_in = IntAt(usage, {"promptTokenCount"});
+  out.tokens_out = IntAt(usage, {"candidatesTokenCount"});
+  out.tokens_reasoning = IntAt(usage, {"thoughtsTokenCount"});
+  if (!j.contains("candidates") || !j["candidates"].is_array() || j["candidates"].empty()) {
+    const json feedback = j.value("promptFeedback", json::object());
+    if (feedback.contains("blockReason")) {
+      out.finish = FinishReason::kContentFilter;
+      out.finish_raw = "blocked:" + StringAt(feedback, "blockReason");
+      return OkStatus();
+    }
+    return MakeError(ErrorCode::kDataLoss, "Gemini reply has no candidates and no blockReason");
+  }
+  const json& cand = j["candidates"][0];
+  out.finish_raw = StringAt(cand, "finishReason");
+  const json content = cand.value("content", json::object());
+  if (content.contains("parts") && content["parts"].is_array()) {
+    for (const json& part : content["parts"]) {
+      if (!part.is_object()) continue;
+      if (part.value("thought", false)) out.reasoning_text += StringAt(part, "text");
+      else out.text += StringAt(part, "text");
+    }
+  }
+  const std::string& f = out.finish_raw;
+  if (f == "STOP") out.finish = FinishReason::kStop;
+  else if (f == "MAX_TOKENS") out.finish = FinishReason::kLength;
+  else if (f == "SAFETY" || f == "PROHIBITED_CONTENT" || f == "BLOCKLIST" || f == "SPII" ||
+           f == "RECITATION" || f == "IMAGE_SAFETY") out.finish = FinishReason::kContentFilter;
+  else out.finish = FinishReason::kOther;
+  return OkStatus();
+}
+
+Status ParseAnthropic(const json& j, const HttpResponse& http, CallRecord& out) {
+  if (!j.contains("content") || !j["content"].is_array()) {
+    return MakeError(ErrorCode::kDataLoss, "Anthropic reply has no content array");
+  }
+  for (const json& block : j["content"]) {
+    if (!block.is_object()) continue;
+    const std::string type = block.value("type", "");
+    if (type == "text") out.text += StringAt(block, "text");
+    else if (type == "thinking") out.reasoning_text += StringAt(block, "thinking");
+  }
+  out.finish_raw = StringAt(j, "stop_reason");
+  if (out.finish_raw == "end_turn" || out.finish_raw == "stop_sequence") out.finish = FinishReason::kStop;
+  else if (out.finish_raw == "max_tokens" || out.finish_raw == "model_context_window_exceeded")
+    out.finish = FinishReason::kLength;
+  else if (out.finish_raw == "refusal") out.finish = FinishReason::kRefusal;
+  else out.finish = FinishReason::kOther;
+  const json usage = j.value("usage", json::object());
+  out.tokens_in = IntAt(usage, {"input_tokens"}) + IntAt(usage, {"cache_read_input_tokens"}) +
+                  IntAt(usage, {"cache_creation_input_tokens"});
+  out.tokens_out = IntAt(usage, {"output_tokens"});
+  out.model_reported = StringAt(j, "model");
+  out.request_id = HeaderOr(http, "request-id");
+  if (out.request_id.empty()) out.request_id = StringAt(j, "id");
+  return OkStatus();
+}
+
+Status ParseOllama(const json& j, CallRecord& out) {
+  if (!j.contains("message") || !j["message"].is_object()) {
+    return MakeError(ErrorCode::kDataLoss, "Ollama reply has no message object");
+  }
+  out.text = StringAt(j["message"], "content");
+  out.reasoning_text = StringAt(j["message"], "thinking");
+  out.finish_raw = StringAt(j, "done_reason");
+  if (out.finish_raw == "stop") out.finish = FinishReason::kStop;
+  else if (out.finish_raw == "length") out.finish = FinishReason::kLength;
+  else out.finish = FinishReason::kOther;
+  out.tokens_in = IntAt(j, {"prompt_eval_count"});
+  out.tokens_out = IntAt(j, {"eval_count"});
+  out.model_reported = StringAt(j, "model");
+  return OkStatus();
+}
+
+// The error message inside any vendor's error body; a short excerpt of non-JSON bodies.
+std::string ErrorMessageOf(const std::string& body) {
+  json j = json::parse(body, nullptr, false);
+  if (j.is_array() && !j.empty()) j = j[0];
+  if (j.is_object()) {
+    if (j.contains("error")) {
+      const json& e = j["error"];
+      if (e.is_string()) return e.get<std::string>();
+      if (e.is_object()) {
+        std::string msg = StringAt(e, "message");
+        std::string code = e.contains("code") ? (e["code"].is_string() ? e["code"].get<std::string>()
+                                                                         : e["code"].dump())
+                                              : StringAt(e, "type");
+        if (e.contains("status") && e["status"].is_string()) code = e["status"].get<std::string>();
+        return code.empty() ? msg : code + ": " + msg;
+      }
+    }
+    if (j.contains("message")) return StringAt(j, "message");
+  }
+  std::string excerpt = body.substr(0, 200);
+  for (char& ch : excerpt) {
+    if (ch == '\n' || ch == '\r') ch = ' ';
+  }
+  return excerpt.empty() ? "(empty body)" : excerpt;
+}
+
+std::string ErrorParamOf(const std::string& body) {
+  json j = json::parse(body, nullptr, false);
+  if (j.is_array() && !j.empty()) j = j[0];
+  if (j.is_object() && j.contains("error") && j["error"].is_object()) {
+    return StringAt(j["error"], "param");
+  }
+  return "";
+}
+
+std::string Redact(std::string text, const std::string& secret) {
+  if (secret.size() < 4) return text;
+  for (auto pos = text.find(secret); pos != std::string::npos; pos = text.find(secret, pos)) {
+    text.replace(pos, secret.size(), "[redacted]");
+  }
+  return text;
+}
+
+}  // namespace
+
+std::string_view FinishReasonName(FinishReason finish) {
+  switch (finish) {
+    case FinishReason::kStop: return "stop";
+    case FinishReason::kLength: return "length";
+    case FinishReason::kContentFilter: return "content_filter";
+    case FinishReason::kRefusal: return "refusal";
+    case FinishReason::kOther: return "other";
+  }
+  return "other";
+}
+
+std::string_view CallOutcomeName(CallOutcome outcome) {
+  switch (outcome) {
+    case CallOutcome::kAnswered: return "answered";
+    case CallOutcome::kBudgetExhausted: return "budget_exhausted";
+    case CallOutcome::kRefused: return "refused";
+    case CallOutcome::kEmpty: return "empty";
+    case CallOutcome::kError: return "error";
+  }
+  return "error";
+}
+
+std::string StripThinkBlocks(std::string_view text) {
+  std::string out(text);
+  for (;;) {
+    const auto open = out.find("<think>");
+    const auto close = out.find("</think>");
+    if (close != std::string::npos && (open == std::string::npos || close < open)) {
+      out.erase(0, close + 8);  // A reply that starts inside a think block.
+      continue;
+    }
+    if (open == std::string::npos) break;
+    if (close == std::string::npos) {
+      out.erase(open);  // Unterminated: everything after it is reasoning.
+      break;
+    }
+    out.erase(open, close + 8 - open);
+  }
+  return out;
+}
+
+Result<BuiltRequest> BuildRequest(const ModelConfig& model, const Conversation& conversation,
+                                  std::string_view api_key,
+                                  const std::map<std::string, std::string>& key_fields) {
+  return Build(model, conversation, api_key, key_fields, Repairs{});
+}
+
+Status ParseReply(const ModelConfig& model, const HttpResponse& response, CallRecord& record) {
+  const json j = json::parse(response.body, nullptr, false);
+  const std::string who = "reply from " + model.name;
+  if (j.is_discarded() || !j.is_object()) {
+    return MakeError(ErrorCode::kDataLoss, who, " (HTTP ", response.status,
+                     ") is not a JSON object: ", ErrorMessageOf(response.body));
+  }
+  Status parsed = OkStatus();
+  switch (model.api) {
+    case ApiKind::kOpenAiChat: parsed = ParseOpenAi(j, response, record); break;
+    case ApiKind::kGemini: parsed = ParseGemini(j, record); break;
+    case ApiKind::kAnthropic: parsed = ParseAnthropic(j, response, record); break;
+    case ApiKind::kOllama: parsed = ParseOllama(j, record); break;
+    case ApiKind::kBuiltinPrior:
+      return MakeError(ErrorCode::kInvalidArgument, "builtin:prior has no replies to parse");
+  }
+  if (!parsed) return WithContext(parsed.error(), who);
+  // Inline <think> blocks (vLLM without a reasoning parser, DeepSeek-style models).
+  std::string stripped = StripThinkBlocks(record.text);
+  if (stripped.size() != record.text.size()) {
+    record.reasoning_text += record.text.substr(0, record.text.size() - stripped.size());
+  }
+  record.text = Trim(stripped);
+  if (record.finish == FinishReason::kRefusal || record.finish == FinishReason::kContentFilter) {
+    record.outcome = CallOutcome::kRefused;
+  } else if (record.text.empty()) {
+    record.outcome =
+        record.finish == FinishReason::kLength ? CallOutcome::kBudgetExhausted : CallOutcome::kEmpty;
+  } else {
+    record.outcome = CallOutcome::kAnswered;
+  }
+  return OkStatus();
+}
+
+MllmClient::MllmClient(HttpTransport& transport, Clock& clock, EnvLookup env)
+    : transport_(transport), clock_(clock), env_(env) {}
+
+std::int64_t MllmClient::requests_sent() const {
+  std::lock_guard lock(mutex_);
+  return requests_sent_;
+}
+
+RateLimiter& MllmClient::LimiterFor(const ModelConfig& model) {
+  std::lock_guard lock(mutex_);
+  auto& slot = limiters_[model.name];
+  if (!slot) {
+    slot = std::make_unique<RateLimiter>(model.requests_per_minute,
+                                         std::max(1.0, model.requests_per_minute / 60.0), clock_);
+  }
+  return *slot;
+}
+
+namespace {
+
+// Counts attempts on the way through (the retry loop owns the count otherwise).
+class CountingTransport final : public HttpTransport {
+ public:
+  CountingTransport(HttpTransport& inner, RateLimiter& limiter) : inner_(inner), limiter_(limiter) {}
+  Result<HttpResponse> Send(const HttpRequest& request) override {
+    limiter_.Acquire();
+    ++count;
+    return inner_.Send(request);
+  }
+  std::int64_t count = 0;
+
+ private:
+  HttpTransport& inner_;
+  RateLimiter& limiter_;
+};
+
+}  // namespace
+
+Result<CallRecord> MllmClient::Complete(const ModelConfig& model, const Conversation& conversation,
+                                        const std::map<std::string, std::string>& key_fields,
+                                        CallCache* cache, bool refresh) {
+  RN_ASSIGN_OR_RETURN(const std::string key, ResolveApiKey(model, env_));
+  RN_ASSIGN_OR_RETURN(BuiltRequest built, Build(model, conversation, key, key_fields, Repairs{}));
+  const std::string cache_key = built.cache_key;  // Of the unrepaired request: deterministic.
+  if (cache != nullptr && !refresh) {
+    RN_ASSIGN_OR_RETURN(std::optional<CallRecord> hit, cache->FindCall(cache_key));
+    if (hit) {
+      hit->from_cache = true;
+      return *hit;
+    }
+  }
+  CallRecord record;
+  record.cache_key = cache_key;
+  record.provider = model.provider;
+  record.api = std::string(ApiKindName(model.api));
+  record.endpoint = built.http.url;
+  record.model_requested = model.model;
+
+  Repairs repairs;
+  CountingTransport counting(transport_, LimiterFor(model));
+  RetryPolicy policy = model.retry;
+  policy.jitter_seed ^= std::hash<std::string>{}(cache_key);
+  for (int repair_round = 0;; ++repair_round) {
+    record.request_json = built.redacted_json;
+    RetriedResponse sent = SendWithRetry(counting, built.http, policy, clock_);
+    record.attempts += sent.attempts;
+    if (!sent.last) {
+      record.outcome = CallOutcome::kError;
+      record.error = Redact(ToString(sent.last.error()), key);
+      break;
+    }
+    const HttpResponse& http = *sent.last;
+    record.http_status = http.status;
+    record.latency_ms = http.latency.count();
+    record.response_body = Redact(http.body, key);
+    if (http.status >= 200 && http.status < 300) {
+      if (Status parsed = ParseReply(model, http, record); !parsed) {
+        record.outcome = CallOutcome::kError;
+        record.error = Redact(parsed.error().message, key);
+      }
+      break;
+    }
+    // A 400 naming a parameter: repair once (drop temperature, rename the token field, ...).
+    if (http.status == 400 && repair_round == 0) {
+      const std::string param = ErrorParamOf(http.body);
+      const std::string message = ErrorMessageOf(http.body);
+      bool repaired = true;
+      if (param == "temperature" || (param.empty() && message.find("temperature") != std::string::npos)) {
+        repairs.drop_temperature = true;
+      } else if (param == "max_tokens" && model.api == ApiKind::kOpenAiChat) {
+        repairs.token_limit_field = "max_completion_tokens";
+      } else if (param == "max_completion_tokens" && model.api == ApiKind::kOpenAiChat) {
+        repairs.token_limit_field = "max_tokens";
+      } else if (param == "seed") {
+        repairs.drop_seed = true;
+      } else if (param == "reasoning_effort") {
+        repairs.drop_reasoning_effort = true;
+      } else {
+        repaired = false;
+      }
+      if (repaired) {
+        RN_ASSIGN_OR_RETURN(built, Build(model, conversation, key, key_fields, repairs));
+        continue;
+      }
+    }
+    record.outcome = CallOutcome::kError;
+    const bool quota = IsQuotaError(http.status, http.body);
+    record.error = Redact("HTTP " + std::to_string(http.status) + " from " + built.http.url +
+                              (quota ? " (quota or billing: not retried)" : "") + ": " +
+                              ErrorMessageOf(http.body),
+                          key);
+    break;
+  }
+  {
+    std::lock_guard lock(mutex_);
+    requests_sent_ += counting.count;
+  }
+  return record;
+}
+
+}  // namespace reasonnavi::reasoning
