@@ -1,0 +1,952 @@
+#include "reasonnavi/cache/bundle.hpp"
+
+#include <fcntl.h>
+#include <sqlite3.h>
+#include <unistd.h>
+
+#include <array>
+#include <cerrno>
+#include <cstring>
+#include <fstream>
+#include <set>
+#include <system_error>
+#include <utility>
+
+#include "bundle_state.hpp"
+#include "codec.hpp"
+#include "reasonnavi/core/hash.hpp"
+#include "schema.hpp"
+#include "sqlite_db.hpp"
+
+namespace reasonnavi::cache {
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr int kBusyTimeoutMs = 15000;
+constexpr std::string_view kFormatName = "reasonnavi-site-bundle";
+
+std::string_view SourceKindName(MapSourceKind kind) {
+  switch (kind) {
+    case MapSourceKind::kImage: return "image";
+    case MapSourceKind::kRosYaml: return "ros_yaml";
+    case MapSourceKind::kDxf: return "dxf";
+  }
+  return "image";
+}
+
+Result<MapSourceKind> ParseSourceKind(const std::string& name) {
+  if (name == "image") return MapSourceKind::kImage;
+  if (name == "ros_yaml") return MapSourceKind::kRosYaml;
+  if (name == "dxf") return MapSourceKind::kDxf;
+  return MakeError(ErrorCode::kDataLoss, "maps.source_kind: unknown value '", name, "'");
+}
+
+std::string_view RenderKindName(RenderKind kind) {
+  switch (kind) {
+    case RenderKind::kRoomsOverview: return "rooms_overview";
+    case RenderKind::kRoomCrop: return "room_crop";
+    case RenderKind::kRoomNodes: return "room_nodes";
+  }
+  return "rooms_overview";
+}
+
+Result<RenderKind> ParseRenderKind(const std::string& name) {
+  if (name == "rooms_overview") return RenderKind::kRoomsOverview;
+  if (name == "room_crop") return RenderKind::kRoomCrop;
+  if (name == "room_nodes") return RenderKind::kRoomNodes;
+  return MakeError(ErrorCode::kDataLoss, "renders.kind: unknown value '", name, "'");
+}
+
+std::optional<std::int64_t> OptionalRoom(RoomId id) {
+  if (!id.valid()) return std::nullopt;
+  return id.value;
+}
+
+// Hashes the preprocessed content with length-prefixed fields (not the name, not provenance).
+class ContentHasher {
+ public:
+  void Bytes(std::span<const std::uint8_t> bytes) {
+    Size(bytes.size());
+    hasher_.Update(bytes);
+  }
+  void Text(std::string_view text) {
+    Size(text.size());
+    hasher_.Update(text);
+  }
+  void Real(double value) { Text(codec::FormatDouble(value)); }
+  void Int(std::int64_t value) { Text(std::to_string(value)); }
+  std::string Finish() { return ToHex(hasher_.Finish()); }
+
+ private:
+  void Size(std::size_t size) { hasher_.Update(std::to_string(size) + ":"); }
+  Sha256 hasher_;
+};
+
+Status ValidateMap(const SiteMap& map) {
+  auto bad = [&map](auto... parts) {
+    return MakeError(ErrorCode::kInvalidArgument, "map '", map.name, "': ", parts...);
+  };
+  if (map.name.empty()) return MakeError(ErrorCode::kInvalidArgument, "map name is empty");
+  const GridFrame& frame = map.plan.grid.frame;
+  if (frame.rows < 0 || frame.cols < 0) return bad("grid frame has negative size");
+  if (map.plan.grid.cells.size() != frame.size()) {
+    return bad("plan.grid.cells has ", map.plan.grid.cells.size(), " cells, frame ",
+               frame.rows, "x", frame.cols);
+  }
+  const LabelImage& labels = map.room_labels;
+  if (labels.data.size() != static_cast<std::size_t>(labels.rows) * static_cast<std::size_t>(labels.cols) ||
+      labels.rows < 0 || labels.cols < 0) {
+    return bad("room_labels data size does not match ", labels.rows, "x", labels.cols);
+  }
+  if (!labels.data.empty() && (labels.rows != frame.rows || labels.cols != frame.cols)) {
+    return bad("room_labels is ", labels.rows, "x", labels.cols, ", grid is ", frame.rows, "x",
+               frame.cols);
+  }
+  const auto room_count = static_cast<std::int64_t>(map.rooms.size());
+  for (std::size_t i = 0; i < map.rooms.size(); ++i) {
+    if (map.rooms[i].id.value != static_cast<std::int64_t>(i)) {
+      return bad("rooms[", i, "].id is ", map.rooms[i].id.value, " (ids must be dense 0..K-1)");
+    }
+  }
+  auto room_ok = [room_count](RoomId id) { return !id.valid() || id.value < room_count; };
+  auto room_ok_strict = [room_count](RoomId id) { return id.valid() && id.value < room_count; };
+  for (std::size_t i = 0; i < map.adjacency.size(); ++i) {
+    if (!room_ok_strict(map.adjacency[i].a) || !room_ok_strict(map.adjacency[i].b)) {
+      return bad("adjacency[", i, "] names room ", map.adjacency[i].a.value, "/",
+                 map.adjacency[i].b.value, " outside 0..", room_count - 1);
+    }
+  }
+  for (std::size_t i = 0; i < map.nodes.size(); ++i) {
+    if (map.nodes[i].id.value != static_cast<std::int64_t>(i)) {
+      return bad("nodes[", i, "].id is ", map.nodes[i].id.value, " (ids must be dense 0..N-1)");
+    }
+    if (!room_ok(map.nodes[i].room)) {
+      return bad("nodes[", i, "].room is ", map.nodes[i].room.value, ", outside 0..",
+                 room_count - 1);
+    }
+  }
+  for (std::size_t i = 0; i < map.renders.size(); ++i) {
+    if (!room_ok(map.renders[i].room)) {
+      return bad("renders[", i, "].room is ", map.renders[i].room.value, ", outside 0..",
+                 room_count - 1);
+    }
+  }
+  return OkStatus();
+}
+
+// Everything of PutMap except the transaction.
+Result<MapId> PutMapInTransaction(sql::Connection& db, const SiteMap& map) {
+  RN_RETURN_IF_ERROR(ValidateMap(map));
+  const GridFrame& frame = map.plan.grid.frame;
+  ContentHasher hasher;
+  std::vector<std::uint8_t> occupancy(map.plan.grid.cells.size());
+  for (std::size_t i = 0; i < occupancy.size(); ++i) {
+    occupancy[i] = static_cast<std::uint8_t>(map.plan.grid.cells[i]);
+  }
+  std::vector<std::uint8_t> labels_blob = codec::EncodeInt32s(map.room_labels.data);
+  const std::string plan_transform = codec::EncodeAffine(map.plan.plan_pixel_to_world);
+  hasher.Int(frame.rows);
+  hasher.Int(frame.cols);
+  hasher.Real(frame.resolution_m);
+  hasher.Real(frame.origin.x);
+  hasher.Real(frame.origin.y);
+  hasher.Bytes(occupancy);
+  hasher.Int(map.room_labels.rows);
+  hasher.Int(map.room_labels.cols);
+  hasher.Bytes(labels_blob);
+  hasher.Bytes(map.plan.plan_png);
+  hasher.Text(plan_transform);
+  hasher.Text(SourceKindName(map.plan.source_kind));
+  hasher.Text(map.parameters_json);
+
+  // Keep the MapId of a map with this name; drop its children (cascades) and rewrite.
+  std::optional<std::int64_t> existing;
+  {
+    RN_ASSIGN_OR_RETURN(auto find, db.Cached("SELECT id FROM maps WHERE name = ?1"));
+    find->Bind(1, map.name);
+    RN_ASSIGN_OR_RETURN(bool row, find->Step());
+    if (row) existing = find->Int(0);
+  }
+  if (existing) {
+    for (const char* table : {"map_labels", "adjacency", "nodes", "renders"}) {
+      RN_ASSIGN_OR_RETURN(sql::Statement del,
+                          db.Prepare(std::string("DELETE FROM ") + table + " WHERE map_id = ?1"));
+      del.Bind(1, *existing);
+      RN_RETURN_IF_ERROR(del.Run());
+    }
+    RN_ASSIGN_OR_RETURN(sql::Statement del, db.Prepare("DELETE FROM rooms WHERE map_id = ?1"));
+    del.Bind(1, *existing);
+    RN_RETURN_IF_ERROR(del.Run());
+  }
+
+  std::int64_t map_id = 0;
+  {
+    const std::string columns =
+        "name, grid_rows, grid_cols, resolution_m, origin_x, origin_y, occupancy, labels_rows, "
+        "labels_cols, room_labels, plan_png, plan_transform, source_kind, source_path, "
+        "load_notes, parameters_json, prov_source_path, prov_source_sha256, prov_version, "
+        "prov_created_utc, content_sha256";
+    std::string sql;
+    if (existing) {
+      sql = "UPDATE maps SET (" + columns +
+            ", stored_utc) = (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, "
+            "?16, ?17, ?18, ?19, ?20, ?21, strftime('%Y-%m-%dT%H:%M:%fZ','now')) WHERE id = ?22";
+    } else {
+      sql = "INSERT INTO maps(" + columns +
+            ") VALUES(?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16, "
+            "?17, ?18, ?19, ?20, ?21)";
+    }
+    RN_ASSIGN_OR_RETURN(sql::Statement stmt, db.Prepare(sql));
+    stmt.Bind(1, map.name)
+        .Bind(2, frame.rows)
+        .Bind(3, frame.cols)
+        .Bind(4, frame.resolution_m)
+        .Bind(5, frame.origin.x)
+        .Bind(6, frame.origin.y)
+        .BindBlob(7, occupancy)
+        .Bind(8, map.room_labels.rows)
+        .Bind(9, map.room_labels.cols)
+        .BindBlob(10, labels_blob)
+        .BindBlob(11, map.plan.plan_png)
+        .Bind(12, plan_transform)
+        .Bind(13, SourceKindName(map.plan.source_kind))
+        .Bind(14, map.plan.source_path)
+        .Bind(15, map.plan.notes)
+        .Bind(16, map.parameters_json)
+        .Bind(17, map.provenance.source_path)
+        .Bind(18, map.provenance.source_sha256)
+        .Bind(19, map.provenance.reasonnavi_version)
+        .Bind(20, map.provenance.created_utc)
+        .Bind(21, std::string_view("pending"));
+    if (existing) stmt.Bind(22, *existing);
+    RN_RETURN_IF_ERROR(stmt.Run());
+    map_id = existing ? *existing : sqlite3_last_insert_rowid(db.handle());
+  }
+
+  {
+    RN_ASSIGN_OR_RETURN(sql::Statement stmt,
+                        db.Prepare("INSERT INTO map_labels(map_id, seq, text, x, y, height_m) "
+                                   "VALUES(?1, ?2, ?3, ?4, ?5, ?6)"));
+    for (std::size_t i = 0; i < map.plan.labels.size(); ++i) {
+      const TextLabel& label = map.plan.labels[i];
+      stmt.Bind(1, map_id)
+          .Bind(2, static_cast<std::int64_t>(i))
+          .Bind(3, label.text)
+          .Bind(4, label.position.x)
+          .Bind(5, label.position.y)
+          .Bind(6, label.height_m);
+      RN_RETURN_IF_ERROR(stmt.Run());
+      hasher.Text(label.text);
+      hasher.Real(label.position.x);
+      hasher.Real(label.position.y);
+      hasher.Real(label.height_m);
+    }
+  }
+  {
+    RN_ASSIGN_OR_RETURN(
+        sql::Statement stmt,
+        db.Prepare("INSERT INTO rooms(map_id, room, number, name, type, polygon, area_m2, "
+                   "centroid_x, centroid_y, label_x, label_y) "
+                   "VALUES(?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11)"));
+    for (const Room& room : map.rooms) {
+      std::vector<std::uint8_t> polygon = codec::EncodePolygon(room.polygon);
+      stmt.Bind(1, map_id)
+          .Bind(2, room.id.value)
+          .Bind(3, room.number)
+          .Bind(4, room.name)
+          .Bind(5, room.type)
+          .BindBlob(6, polygon)
+          .Bind(7, room.area_m2)
+          .Bind(8, room.centroid.x)
+          .Bind(9, room.centroid.y)
+          .Bind(10, room.label_point.x)
+          .Bind(11, room.label_point.y);
+      RN_RETURN_IF_ERROR(stmt.Run());
+      hasher.Int(room.id.value);
+      hasher.Int(room.number);
+      hasher.Text(room.name);
+      hasher.Text(room.type);
+      hasher.Bytes(polygon);
+      hasher.Real(room.area_m2);
+      hasher.Real(room.label_point.x);
+      hasher.Real(room.label_point.y);
+    }
+  }
+  {
+    RN_ASSIGN_OR_RETURN(
+        sql::Statement stmt,
+        db.Prepare("INSERT INTO adjacency(map_id, room_a, room_b, shared_boundary_m, doors, seq) "
+                   "VALUES(?1, ?2, ?3, ?4, ?5, ?6)"));
+    for (std::size_t i = 0; i < map.adjacency.size(); ++i) {
+      const RoomAdjacency& adjacency = map.adjacency[i];
+      std::vector<std::uint8_t> doors = codec::EncodeSegments(adjacency.doors);
+      stmt.Bind(1, map_id)
+          .Bind(2, adjacency.a.value)
+          .Bind(3, adjacency.b.value)
+          .Bind(4, adjacency.shared_boundary_m)
+          .BindBlob(5, doors)
+          .Bind(6, static_cast<std::int64_t>(i));
+      RN_RETURN_IF_ERROR(stmt.Run());
+      hasher.Int(adjacency.a.value);
+      hasher.Int(adjacency.b.value);
+      hasher.Real(adjacency.shared_boundary_m);
+      hasher.Bytes(doors);
+    }
+  }
+  {
+    RN_ASSIGN_OR_RETURN(sql::Statement stmt,
+                        db.Prepare("INSERT INTO nodes(map_id, node, number, x, y, room) "
+                                   "VALUES(?1, ?2, ?3, ?4, ?5, ?6)"));
+    for (const NavNode& node : map.nodes) {
+      stmt.Bind(1, map_id)
+          .Bind(2, node.id.value)
+          .Bind(3, node.number)
+          .Bind(4, node.position.x)
+          .Bind(5, node.position.y)
+          .Bind(6, OptionalRoom(node.room));
+      RN_RETURN_IF_ERROR(stmt.Run());
+      hasher.Int(node.id.value);
+      hasher.Int(node.number);
+      hasher.Real(node.position.x);
+      hasher.Real(node.position.y);
+      hasher.Int(node.room.value);
+    }
+  }
+  {
+    RN_ASSIGN_OR_RETURN(
+        sql::Statement stmt,
+        db.Prepare("INSERT INTO renders(map_id, seq, kind, room, width, height, transform, png, "
+                   "png_sha256) VALUES(?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9)"));
+    for (std::size_t i = 0; i < map.renders.size(); ++i) {
+      const Render& render = map.renders[i];
+      const std::string transform = codec::EncodeAffine(render.pixel_to_world);
+      const std::string png_sha256 = Sha256Hex(std::span<const std::uint8_t>(render.png));
+      stmt.Bind(1, map_id)
+          .Bind(2, static_cast<std::int64_t>(i))
+          .Bind(3, RenderKindName(render.kind))
+          .Bind(4, OptionalRoom(render.room))
+          .Bind(5, render.width)
+          .Bind(6, render.height)
+          .Bind(7, transform)
+          .BindBlob(8, render.png)
+          .Bind(9, png_sha256);
+      RN_RETURN_IF_ERROR(stmt.Run());
+      hasher.Text(RenderKindName(render.kind));
+      hasher.Int(render.room.value);
+      hasher.Int(render.width);
+      hasher.Int(render.height);
+      hasher.Text(transform);
+      hasher.Text(png_sha256);
+    }
+  }
+  {
+    RN_ASSIGN_OR_RETURN(sql::Statement stmt,
+                        db.Prepare("UPDATE maps SET content_sha256 = ?1 WHERE id = ?2"));
+    stmt.Bind(1, hasher.Finish()).Bind(2, map_id);
+    RN_RETURN_IF_ERROR(stmt.Run());
+  }
+  return MapId{map_id};
+}
+
+// Reads the 100-byte SQLite header. Errors: kDataLoss if the file is not an SQLite database or
+// is shorter than the size the header records (truncated).
+Status CheckSqliteHeader(const fs::path& path, std::uintmax_t size) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    return MakeError(ErrorCode::kPermissionDenied, path.string(), ": cannot read: ",
+                     std::strerror(errno));
+  }
+  std::array<unsigned char, 100> header{};
+  in.read(reinterpret_cast<char*>(header.data()), static_cast<std::streamsize>(header.size()));
+  const auto got = static_cast<std::size_t>(in.gcount());
+  static constexpr char kMagic[] = "SQLite format 3";
+  if (got < 16 || std::memcmp(header.data(), kMagic, 16) != 0) {
+    return MakeError(ErrorCode::kDataLoss, path.string(),
+                     ": not an SQLite database (bad header); the file was left unchanged");
+  }
+  if (got < header.size()) {
+    return MakeError(ErrorCode::kDataLoss, path.string(), ": truncated SQLite header (", got,
+                     " bytes); the file was left unchanged");
+  }
+  auto be32 = [&header](std::size_t at) {
+    return (static_cast<std::uint32_t>(header[at]) << 24) |
+           (static_cast<std::uint32_t>(header[at + 1]) << 16) |
+           (static_cast<std::uint32_t>(header[at + 2]) << 8) | static_cast<std::uint32_t>(header[at + 3]);
+  };
+  std::uint64_t page_size = (static_cast<std::uint32_t>(header[16]) << 8) | header[17];
+  if (page_size == 1) page_size = 65536;
+  const std::uint32_t page_count = be32(28);
+  const bool count_valid = be32(24) == be32(92) && page_count > 0;
+  std::error_code ec;
+  fs::path wal = path;
+  wal += "-wal";
+  const bool wal_has_frames = fs::exists(wal, ec) && fs::file_size(wal, ec) > 0;
+  if (count_valid && !wal_has_frames && page_size * page_count > size) {
+    return MakeError(ErrorCode::kDataLoss, path.string(), ": truncated SQLite file (", size,
+                     " bytes, header says ", page_size * page_count,
+                     "); the file was left unchanged");
+  }
+  return OkStatus();
+}
+
+Result<std::vector<std::string>> UserTables(sql::Connection& db) {
+  RN_ASSIGN_OR_RETURN(sql::Statement stmt,
+                      db.Prepare("SELECT name FROM sqlite_master WHERE type = 'table' AND "
+                                 "name NOT LIKE 'sqlite_%' ORDER BY name"));
+  std::vector<std::string> names;
+  while (true) {
+    RN_ASSIGN_OR_RETURN(bool row, stmt.Step());
+    if (!row) break;
+    names.push_back(stmt.Text(0));
+  }
+  return names;
+}
+
+Status CheckFormat(sql::Connection& db) {
+  auto stmt = db.Prepare("SELECT value FROM meta WHERE key = 'format'");
+  if (!stmt) {
+    return MakeError(ErrorCode::kFailedPrecondition, db.path().string(),
+                     ": an SQLite file but not a reasonnavi bundle (no meta table)");
+  }
+  RN_ASSIGN_OR_RETURN(bool row, stmt->Step());
+  if (!row || stmt->Text(0) != kFormatName) {
+    return MakeError(ErrorCode::kFailedPrecondition, db.path().string(),
+                     ": an SQLite file but not a reasonnavi bundle (meta.format)");
+  }
+  return OkStatus();
+}
+
+Result<std::unique_ptr<detail::BundleState>> OpenState(const fs::path& path, OpenMode mode) {
+  const bool memory = path == ":memory:";
+  bool fresh_file = false;
+  std::error_code ec;
+  if (!memory) {
+    const bool exists = fs::exists(path, ec);
+    if (!exists) {
+      if (mode != OpenMode::kCreate) {
+        return MakeError(ErrorCode::kNotFound, path.string(), ": no such bundle");
+      }
+      const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
+      if (!fs::is_directory(dir, ec)) {
+        return MakeError(ErrorCode::kNotFound, path.string(), ": directory ", dir.string(),
+                         " does not exist");
+      }
+      if (::access(dir.c_str(), W_OK) != 0) {
+        return MakeError(ErrorCode::kPermissionDenied, path.string(), ": directory ",
+                         dir.string(), " is not writable");
+      }
+      fresh_file = true;
+    } else {
+      if (fs::is_directory(path, ec)) {
+        return MakeError(ErrorCode::kInvalidArgument, path.string(), ": is a directory");
+      }
+      const std::uintmax_t size = fs::file_size(path, ec);
+      if (ec) {
+        return MakeError(ErrorCode::kPermissionDenied, path.string(), ": ", ec.message());
+      }
+      if (size == 0) {
+        if (mode != OpenMode::kCreate) {
+          return MakeError(ErrorCode::kDataLoss, path.string(),
+                           ": empty file, not a bundle; the file was left unchanged");
+        }
+        fresh_file = true;
+      } else {
+        RN_RETURN_IF_ERROR(CheckSqliteHeader(path, size));
+      }
+    }
+    if (mode != OpenMode::kReadOnly && !fresh_file && ::access(path.c_str(), W_OK) != 0) {
+      return MakeError(ErrorCode::kPermissionDenied, path.string(),
+                       ": file is not writable (open it read-only)");
+    }
+  }
+
+  int flags = 0;
+  switch (mode) {
+    case OpenMode::kReadOnly: flags = SQLITE_OPEN_READONLY; break;
+    case OpenMode::kReadWrite: flags = SQLITE_OPEN_READWRITE; break;
+    case OpenMode::kCreate: flags = SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE; break;
+  }
+  if (memory) flags = SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_MEMORY;
+
+  auto state = std::make_unique<detail::BundleState>();
+  state->path = path;
+  state->read_only = mode == OpenMode::kReadOnly;
+  RN_ASSIGN_OR_RETURN(state->db, sql::Connection::Open(path, path.string(), flags));
+  sqlite3_busy_timeout(state->db->handle(), kBusyTimeoutMs);
+
+  // A read-only WAL bundle in a read-only directory cannot create its -shm file; such a
+  // deployment copy cannot change under us, so it is opened as immutable.
+  Result<int> version = schema::ReadUserVersion(*state->db);
+  if (!version && mode == OpenMode::kReadOnly && !memory &&
+      version.error().code == ErrorCode::kPermissionDenied) {
+    std::string uri = "file:";
+    for (char c : fs::absolute(path).string()) {
+      if (c == '?' || c == '#' || c == '%') {
+        char buffer[4];
+        std::snprintf(buffer, sizeof(buffer), "%%%02X", static_cast<unsigned char>(c));
+        uri += buffer;
+      } else {
+        uri += c;
+      }
+    }
+    uri += "?immutable=1";
+    state->db.reset();
+    RN_ASSIGN_OR_RETURN(state->db, sql::Connection::Open(
+                                       path, uri, SQLITE_OPEN_READONLY | SQLITE_OPEN_URI));
+    version = schema::ReadUserVersion(*state->db);
+  }
+  if (!version) return std::move(version).error();
+  RN_ASSIGN_OR_RETURN(std::vector<std::string> tables, UserTables(*state->db));
+  RN_RETURN_IF_ERROR(state->db->Exec("PRAGMA foreign_keys = ON"));
+
+  const int latest = CurrentSchemaVersion();
+  if (*version > latest) {
+    return MakeError(ErrorCode::kFailedPrecondition, path.string(), ": schema version ",
+                     *version, " is newer than this reasonnavi understands (", latest,
+                     "); upgrade reasonnavi. The file was not modified");
+  }
+  if (*version == 0) {
+    if (!tables.empty()) {
+      return MakeError(ErrorCode::kFailedPrecondition, path.string(),
+                       ": an SQLite file but not a reasonnavi bundle (tables: ", tables.front(),
+                       "...); the file was not modified");
+    }
+    if (state->read_only) {
+      return MakeError(ErrorCode::kFailedPrecondition, path.string(),
+                       ": an empty database, not a bundle");
+    }
+  } else {
+    RN_RETURN_IF_ERROR(CheckFormat(*state->db));
+  }
+  if (*version < latest) {
+    if (state->read_only) {
+      return MakeError(ErrorCode::kFailedPrecondition, path.string(), ": schema version ",
+                       *version, " is older than ", latest,
+                       "; open it once read-write to migrate it");
+    }
+    if (!memory) {
+      RN_RETURN_IF_ERROR(state->db->Exec("PRAGMA journal_mode = WAL"));
+    }
+    RN_RETURN_IF_ERROR(schema::MigrateTo(*state->db, latest));
+  }
+  if (!state->read_only && !memory) {
+    RN_RETURN_IF_ERROR(state->db->Exec("PRAGMA synchronous = NORMAL"));
+  }
+  return state;
+}
+
+Result<MapSummary> ReadSummaryRow(sql::Statement& stmt) {
+  MapSummary summary;
+  summary.id = MapId{stmt.Int(0)};
+  summary.name = stmt.Text(1);
+  summary.frame = GridFrame{.rows = static_cast<int>(stmt.Int(2)),
+                            .cols = static_cast<int>(stmt.Int(3)),
+                            .resolution_m = stmt.Real(4),
+                            .origin = {.x = stmt.Real(5), .y = stmt.Real(6)}};
+  summary.provenance = Provenance{.source_path = stmt.Text(7),
+                                  .source_sha256 = stmt.Text(8),
+                                  .reasonnavi_version = stmt.Text(9),
+                                  .created_utc = stmt.Text(10)};
+  summary.content_sha256 = stmt.Text(11);
+  summary.rooms = static_cast<int>(stmt.Int(12));
+  summary.nodes = static_cast<int>(stmt.Int(13));
+  return summary;
+}
+
+constexpr const char* kSummarySelect =
+    "SELECT id, name, grid_rows, grid_cols, resolution_m, origin_x, origin_y, prov_source_path, "
+    "prov_source_sha256, prov_version, prov_created_utc, content_sha256, "
+    "(SELECT count(*) FROM rooms r WHERE r.map_id = maps.id), "
+    "(SELECT count(*) FROM nodes n WHERE n.map_id = maps.id) FROM maps";
+
+std::string ListNames(sql::Connection& db) {
+  auto stmt = db.Prepare("SELECT name FROM maps ORDER BY id");
+  if (!stmt) return "?";
+  std::string names;
+  while (true) {
+    auto row = stmt->Step();
+    if (!row || !*row) break;
+    if (!names.empty()) names += ", ";
+    names.push_back('\'');
+    names.append(stmt->Text(0));
+    names.push_back('\'');
+  }
+  return names.empty() ? "none" : names;
+}
+
+}  // namespace
+
+int CurrentSchemaVersion() { return schema::Migrations().back().to_version; }
+
+Bundle::Bundle(std::unique_ptr<detail::BundleState> state) : state_(std::move(state)) {}
+Bundle::Bundle(Bundle&&) noexcept = default;
+Bundle& Bundle::operator=(Bundle&&) noexcept = default;
+Bundle::~Bundle() = default;
+
+Result<Bundle> Bundle::Open(const fs::path& path, OpenMode mode) {
+  RN_ASSIGN_OR_RETURN(std::unique_ptr<detail::BundleState> state, OpenState(path, mode));
+  return Bundle(std::move(state));
+}
+
+const fs::path& Bundle::path() const { return state_->path; }
+bool Bundle::read_only() const { return state_->read_only; }
+
+Result<int> Bundle::SchemaVersion() const { return schema::ReadUserVersion(*state_->db); }
+
+Result<MapId> Bundle::PutMap(const SiteMap& map) {
+  RN_ASSIGN_OR_RETURN(std::vector<MapId> ids, PutMaps({map}));
+  return ids.front();
+}
+
+Result<std::vector<MapId>> Bundle::PutMaps(const std::vector<SiteMap>& maps) {
+  RN_RETURN_IF_ERROR(state_->RequireWritable("write maps"));
+  std::set<std::string> names;
+  for (const SiteMap& map : maps) {
+    RN_RETURN_IF_ERROR(ValidateMap(map));
+    if (!names.insert(map.name).second) {
+      return MakeError(ErrorCode::kInvalidArgument, "two maps are named '", map.name, "'");
+    }
+  }
+  sql::Connection& db = *state_->db;
+  RN_ASSIGN_OR_RETURN(sql::Transaction txn, sql::Transaction::Begin(db));
+  std::vector<MapId> ids;
+  for (const SiteMap& map : maps) {
+    RN_ASSIGN_OR_RETURN(MapId id, PutMapInTransaction(db, map));
+    ids.push_back(id);
+  }
+  RN_RETURN_IF_ERROR(txn.Commit());
+  return ids;
+}
+
+Result<std::vector<MapSummary>> Bundle::ListMaps() const {
+  RN_ASSIGN_OR_RETURN(auto stmt, state_->db->Cached(std::string(kSummarySelect) + " ORDER BY id"));
+  std::vector<MapSummary> maps;
+  while (true) {
+    RN_ASSIGN_OR_RETURN(bool row, stmt->Step());
+    if (!row) break;
+    RN_ASSIGN_OR_RETURN(MapSummary summary, ReadSummaryRow(*stmt));
+    maps.push_back(std::move(summary));
+  }
+  return maps;
+}
+
+Result<MapSummary> Bundle::GetMapSummary(MapId id) const {
+  RN_ASSIGN_OR_RETURN(auto stmt, state_->db->Cached(std::string(kSummarySelect) + " WHERE id = ?1"));
+  stmt->Bind(1, id.value);
+  RN_ASSIGN_OR_RETURN(bool row, stmt->Step());
+  if (!row) {
+    return MakeError(ErrorCode::kNotFound, state_->path.string(), ": no map with id ", id.value);
+  }
+  return ReadSummaryRow(*stmt);
+}
+
+Result<MapId> Bundle::FindMap(std::string_view name) const {
+  RN_ASSIGN_OR_RETURN(auto stmt, state_->db->Cached("SELECT id FROM maps WHERE name = ?1"));
+  stmt->Bind(1, name);
+  RN_ASSIGN_OR_RETURN(bool row, stmt->Step());
+  if (!row) {
+    return MakeError(ErrorCode::kNotFound, state_->path.string(), ": no map named '", name,
+                     "' (maps: ", ListNames(*state_->db), ")");
+  }
+  return MapId{stmt->Int(0)};
+}
+
+Result<SiteMap> Bundle::GetMap(MapId id) const {
+  sql::Connection& db = *state_->db;
+  // One read transaction: a concurrent PutMap is seen entirely or not at all.
+  RN_RETURN_IF_ERROR(db.Exec("BEGIN"));
+  struct EndRead {
+    sql::Connection& db;
+    ~EndRead() { (void)db.Exec("COMMIT"); }
+  } end_read{db};
+  auto context = [&](Error error) {
+    return WithContext(std::move(error), state_->path.string() + ": map " + std::to_string(id.value));
+  };
+
+  SiteMap map;
+  {
+    RN_ASSIGN_OR_RETURN(
+        sql::Statement stmt,
+        db.Prepare("SELECT name, grid_rows, grid_cols, resolution_m, origin_x, origin_y, "
+                   "occupancy, labels_rows, labels_cols, room_labels, plan_png, plan_transform, "
+                   "source_kind, source_path, load_notes, parameters_json, prov_source_path, "
+                   "prov_source_sha256, prov_version, prov_created_utc FROM maps WHERE id = ?1"));
+    stmt.Bind(1, id.value);
+    RN_ASSIGN_OR_RETURN(bool row, stmt.Step());
+    if (!row) {
+      return MakeError(ErrorCode::kNotFound, state_->path.string(), ": no map with id ", id.value);
+    }
+    map.name = stmt.Text(0);
+    GridFrame& frame = map.plan.grid.frame;
+    frame.rows = static_cast<int>(stmt.Int(1));
+    frame.cols = static_cast<int>(stmt.Int(2));
+    frame.resolution_m = stmt.Real(3);
+    frame.origin = Point2{.x = stmt.Real(4), .y = stmt.Real(5)};
+    std::vector<std::uint8_t> occupancy = stmt.Blob(6);
+    if (occupancy.size() != frame.size()) {
+      return context(MakeError(ErrorCode::kDataLoss, "occupancy blob has ", occupancy.size(),
+                               " cells, frame ", frame.rows, "x", frame.cols));
+    }
+    map.plan.grid.cells.resize(occupancy.size());
+    for (std::size_t i = 0; i < occupancy.size(); ++i) {
+      if (occupancy[i] > 2) {
+        return context(MakeError(ErrorCode::kDataLoss, "occupancy cell ", i, " has value ",
+                                 static_cast<int>(occupancy[i])));
+      }
+      map.plan.grid.cells[i] = static_cast<CellState>(occupancy[i]);
+    }
+    map.room_labels.rows = static_cast<int>(stmt.Int(7));
+    map.room_labels.cols = static_cast<int>(stmt.Int(8));
+    std::vector<std::uint8_t> labels_blob = stmt.Blob(9);
+    auto labels = codec::DecodeInt32s(labels_blob);
+    if (!labels) return context(std::move(labels).error());
+    map.room_labels.data = std::move(*labels);
+    if (map.room_labels.data.size() !=
+        static_cast<std::size_t>(map.room_labels.rows) * static_cast<std::size_t>(map.room_labels.cols)) {
+      return context(MakeError(ErrorCode::kDataLoss, "room_labels blob size does not match"));
+    }
+    map.plan.plan_png = stmt.Blob(10);
+    auto transform = codec::DecodeAffine(stmt.Text(11));
+    if (!transform) return context(std::move(transform).error());
+    map.plan.plan_pixel_to_world = *transform;
+    auto kind = ParseSourceKind(stmt.Text(12));
+    if (!kind) return context(std::move(kind).error());
+    map.plan.source_kind = *kind;
+    map.plan.source_path = stmt.Text(13);
+    map.plan.notes = stmt.Text(14);
+    map.parameters_json = stmt.Text(15);
+    map.provenance = Provenance{.source_path = stmt.Text(16),
+                                .source_sha256 = stmt.Text(17),
+                                .reasonnavi_version = stmt.Text(18),
+                                .created_utc = stmt.Text(19)};
+  }
+  {
+    RN_ASSIGN_OR_RETURN(sql::Statement stmt,
+                        db.Prepare("SELECT text, x, y, height_m FROM map_labels WHERE map_id = ?1 "
+                                   "ORDER BY seq"));
+    stmt.Bind(1, id.value);
+    while (true) {
+      RN_ASSIGN_OR_RETURN(bool row, stmt.Step());
+      if (!row) break;
+      map.plan.labels.push_back(TextLabel{.text = stmt.Text(0),
+                                          .position = {.x = stmt.Real(1), .y = stmt.Real(2)},
+                                          .height_m = stmt.Real(3)});
+    }
+  }
+  {
+    RN_ASSIGN_OR_RETURN(
+        sql::Statement stmt,
+        db.Prepare("SELECT room, number, name, type, polygon, area_m2, centroid_x, centroid_y, "
+                   "label_x, label_y FROM rooms WHERE map_id = ?1 ORDER BY room"));
+    stmt.Bind(1, id.value);
+    while (true) {
+      RN_ASSIGN_OR_RETURN(bool row, stmt.Step());
+      if (!row) break;
+      Room room;
+      room.id = RoomId{stmt.Int(0)};
+      room.number = static_cast<int>(stmt.Int(1));
+      room.name = stmt.Text(2);
+      room.type = stmt.Text(3);
+      std::vector<std::uint8_t> blob = stmt.Blob(4);
+      auto polygon = codec::DecodePolygon(blob);
+      if (!polygon) return context(WithContext(std::move(polygon).error(), "room " + std::to_string(room.id.value)));
+      room.polygon = std::move(*polygon);
+      room.area_m2 = stmt.Real(5);
+      room.centroid = Point2{.x = stmt.Real(6), .y = stmt.Real(7)};
+      room.label_point = Point2{.x = stmt.Real(8), .y = stmt.Real(9)};
+      map.rooms.push_back(std::move(room));
+    }
+  }
+  {
+    RN_ASSIGN_OR_RETURN(sql::Statement stmt,
+                        db.Prepare("SELECT room_a, room_b, shared_boundary_m, doors FROM "
+                                   "adjacency WHERE map_id = ?1 ORDER BY seq"));
+    stmt.Bind(1, id.value);
+    while (true) {
+      RN_ASSIGN_OR_RETURN(bool row, stmt.Step());
+      if (!row) break;
+      RoomAdjacency adjacency;
+      adjacency.a = RoomId{stmt.Int(0)};
+      adjacency.b = RoomId{stmt.Int(1)};
+      adjacency.shared_boundary_m = stmt.Real(2);
+      std::vector<std::uint8_t> blob = stmt.Blob(3);
+      auto doors = codec::DecodeSegments(blob);
+      if (!doors) return context(std::move(doors).error());
+      adjacency.doors = std::move(*doors);
+      map.adjacency.push_back(std::move(adjacency));
+    }
+  }
+  {
+    RN_ASSIGN_OR_RETURN(sql::Statement stmt,
+                        db.Prepare("SELECT node, number, x, y, room FROM nodes WHERE map_id = ?1 "
+                                   "ORDER BY node"));
+    stmt.Bind(1, id.value);
+    while (true) {
+      RN_ASSIGN_OR_RETURN(bool row, stmt.Step());
+      if (!row) break;
+      map.nodes.push_back(NavNode{.id = NodeId{stmt.Int(0)},
+                                  .number = static_cast<int>(stmt.Int(1)),
+                                  .position = {.x = stmt.Real(2), .y = stmt.Real(3)},
+                                  .room = RoomId{stmt.OptInt(4).value_or(-1)}});
+    }
+  }
+  {
+    RN_ASSIGN_OR_RETURN(sql::Statement stmt,
+                        db.Prepare("SELECT kind, room, width, height, transform, png FROM renders "
+                                   "WHERE map_id = ?1 ORDER BY seq"));
+    stmt.Bind(1, id.value);
+    while (true) {
+      RN_ASSIGN_OR_RETURN(bool row, stmt.Step());
+      if (!row) break;
+      Render render;
+      auto kind = ParseRenderKind(stmt.Text(0));
+      if (!kind) return context(std::move(kind).error());
+      render.kind = *kind;
+      render.room = RoomId{stmt.OptInt(1).value_or(-1)};
+      render.width = static_cast<int>(stmt.Int(2));
+      render.height = static_cast<int>(stmt.Int(3));
+      auto transform = codec::DecodeAffine(stmt.Text(4));
+      if (!transform) return context(std::move(transform).error());
+      render.pixel_to_world = *transform;
+      render.png = stmt.Blob(5);
+      map.renders.push_back(std::move(render));
+    }
+  }
+  return map;
+}
+
+Status Bundle::DeleteMap(MapId id) {
+  RN_RETURN_IF_ERROR(state_->RequireWritable("delete a map"));
+  sql::Connection& db = *state_->db;
+  RN_ASSIGN_OR_RETURN(sql::Transaction txn, sql::Transaction::Begin(db));
+  // Children first where the cascade path passes through composite keys.
+  for (const char* sql : {"DELETE FROM adjacency WHERE map_id = ?1",
+                          "DELETE FROM nodes WHERE map_id = ?1", "DELETE FROM maps WHERE id = ?1"}) {
+    RN_ASSIGN_OR_RETURN(sql::Statement stmt, db.Prepare(sql));
+    stmt.Bind(1, id.value);
+    RN_RETURN_IF_ERROR(stmt.Run());
+  }
+  if (sqlite3_changes(db.handle()) == 0) {
+    return MakeError(ErrorCode::kNotFound, state_->path.string(), ": no map with id ", id.value);
+  }
+  return txn.Commit();
+}
+
+Status Bundle::IntegrityCheck() const {
+  sql::Connection& db = *state_->db;
+  std::string findings;
+  {
+    RN_ASSIGN_OR_RETURN(sql::Statement stmt, db.Prepare("PRAGMA integrity_check"));
+    while (true) {
+      RN_ASSIGN_OR_RETURN(bool row, stmt.Step());
+      if (!row) break;
+      std::string line = stmt.Text(0);
+      if (line != "ok") findings += line + "; ";
+    }
+  }
+  {
+    RN_ASSIGN_OR_RETURN(sql::Statement stmt, db.Prepare("PRAGMA foreign_key_check"));
+    while (true) {
+      RN_ASSIGN_OR_RETURN(bool row, stmt.Step());
+      if (!row) break;
+      findings += "foreign key violation in " + stmt.Text(0) + " rowid " +
+                  std::to_string(stmt.Int(1)) + " -> " + stmt.Text(2) + "; ";
+    }
+  }
+  if (!findings.empty()) {
+    return MakeError(ErrorCode::kDataLoss, state_->path.string(), ": integrity check failed: ",
+                     findings);
+  }
+  return OkStatus();
+}
+
+namespace {
+
+void RemoveDatabaseFiles(const fs::path& path) {
+  std::error_code ec;
+  for (const char* suffix : {"", "-wal", "-shm", "-journal"}) {
+    fs::path file = path;
+    file += suffix;
+    fs::remove(file, ec);
+  }
+}
+
+Status FsyncPath(const fs::path& path, bool directory) {
+  const int fd = ::open(path.c_str(), (directory ? O_RDONLY | O_DIRECTORY : O_RDONLY) | O_CLOEXEC);
+  if (fd < 0) {
+    return MakeError(ErrorCode::kPermissionDenied, path.string(), ": cannot open for fsync: ",
+                     std::strerror(errno));
+  }
+  const int rc = ::fsync(fd);
+  const int saved = errno;
+  ::close(fd);
+  if (rc != 0 && !directory) {
+    return MakeError(ErrorCode::kUnavailable, path.string(), ": fsync failed: ",
+                     std::strerror(saved));
+  }
+  return OkStatus();
+}
+
+}  // namespace
+
+Status WriteNewBundle(const fs::path& path, const std::vector<SiteMap>& maps) {
+  std::set<std::string> names;
+  for (const SiteMap& map : maps) {
+    RN_RETURN_IF_ERROR(ValidateMap(map));
+    if (!names.insert(map.name).second) {
+      return MakeError(ErrorCode::kInvalidArgument, path.string(), ": two maps are named '",
+                       map.name, "'");
+    }
+  }
+  std::error_code ec;
+  if (fs::exists(path, ec)) {
+    RN_ASSIGN_OR_RETURN(Bundle bundle, Bundle::Open(path, OpenMode::kReadWrite));
+    RN_ASSIGN_OR_RETURN(std::vector<MapId> ids, bundle.PutMaps(maps));
+    (void)ids;
+    return OkStatus();
+  }
+  const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
+  if (!fs::is_directory(dir, ec)) {
+    return MakeError(ErrorCode::kNotFound, path.string(), ": output directory ", dir.string(),
+                     " does not exist");
+  }
+  std::string pattern = path.string() + ".tmp-XXXXXX";
+  const int fd = ::mkstemp(pattern.data());
+  if (fd < 0) {
+    const int saved = errno;
+    return MakeError(saved == EACCES || saved == EPERM || saved == EROFS
+                         ? ErrorCode::kPermissionDenied
+                         : ErrorCode::kUnavailable,
+                     path.string(), ": cannot create a file in ", dir.string(), ": ",
+                     std::strerror(saved));
+  }
+  ::close(fd);
+  const fs::path temp = pattern;
+  auto fail = [&temp](Error error) {
+    RemoveDatabaseFiles(temp);
+    return error;
+  };
+  {
+    auto bundle = Bundle::Open(temp, OpenMode::kCreate);
+    if (!bundle) return fail(std::move(bundle).error());
+    auto ids = bundle->PutMaps(maps);
+    if (!ids) return fail(std::move(ids).error());
+    // Fold the WAL into the main file so that the renamed file stands alone.
+    Status checkpoint = bundle->state().db->Exec("PRAGMA wal_checkpoint(TRUNCATE)");
+    if (!checkpoint) return fail(std::move(checkpoint).error());
+  }  // Closing the last connection removes the -wal and -shm files.
+  if (Status synced = FsyncPath(temp, false); !synced) return fail(std::move(synced).error());
+  if (::rename(temp.c_str(), path.c_str()) != 0) {
+    const int saved = errno;
+    return fail(MakeError(saved == EACCES || saved == EPERM ? ErrorCode::kPermissionDenied
+                                                            : ErrorCode::kUnavailable,
+                          path.string(), ": cannot rename ", temp.string(), ": ",
+                          std::strerror(saved)));
+  }
+  RemoveDatabaseFiles(temp);  // Leftover -wal/-shm of the temp name, if any.
+  (void)FsyncPath(dir, true);
+  return OkStatus();
+}
+
+}  // namespace reasonnavi::cache

@@ -1,0 +1,7 @@
+reasonnavi_add_test(cache
+  SOURCES
+    bundle_test.cpp
+  LIBS SQLite::SQLite3
+)
+# White-box tests (migration from an older schema) use the private schema header.
+target_include_directories(reasonnavi_cache_tests PRIVATE ${PROJECT_SOURCE_DIR}/cache/src)
