@@ -4,8 +4,8 @@
 // updated from depth frames with log-odds (OctoMap defaults) and from blocked forward steps.
 // Depth is reduced per image column (a level camera shares one azimuth per column): the nearest
 // in-band obstacle is marked and the free range before it is ray-cast once per cell per frame,
-// hits overriding misses. Clipped depth (z <= min or z >= max), NaN and 0 never mark; clipped-min
-// and invalid pixels never clear; z >= max clears up to max_depth without marking.
+// hits overriding misses. Clipped depth (z <= min or z >= max), NaN and 0 never mark; a column
+// with a clipped-min reading is not cleared at all; z >= max clears only when configured.
 //
 // Example:
 //   RN_ASSIGN_OR_RETURN(OccupancyMap map, OccupancyMap::Create(static_grid));
@@ -35,6 +35,9 @@ struct OccupancyMapConfig {
   bool pin_static_walls = true;    // Static occupied cells are never cleared by depth.
   int column_stride = 1;           // Use every n-th image column (1 = all).
   int row_stride = 1;              // Use every n-th row within a column.
+  // A pixel clipped at max depth says "nothing within range". Off (the rule): it neither
+  // marks nor clears. On (the reference's Habitat rule): it clears up to max depth.
+  bool clear_from_max_range = false;
   double collision_near_m = 0.20;  // Strip marked ahead after a blocked forward step [m].
   double collision_far_m = 0.35;
 };

@@ -1,0 +1,244 @@
+// OMPL 1.5.2 global planner behind a pimpl (see global_planner.hpp and
+// docs/reference/local_planning.md §2 for the traps avoided here: motion-check resolution,
+// a cost-aware simplifier, exactSoln termination, per-query seeding).
+#include "reasonnavi/executor/global_planner.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <exception>
+#include <limits>
+#include <mutex>
+
+#include <ompl/base/ProblemDefinition.h>
+#include <ompl/base/SpaceInformation.h>
+#include <ompl/base/objectives/StateCostIntegralObjective.h>
+#include <ompl/base/spaces/RealVectorStateSpace.h>
+#include <ompl/base/terminationconditions/IterationTerminationCondition.h>
+#include <ompl/datastructures/NearestNeighborsSqrtApprox.h>
+#include <ompl/geometric/PathGeometric.h>
+#include <ompl/geometric/planners/prm/PRMstar.h>
+#include <ompl/geometric/planners/rrt/InformedRRTstar.h>
+#include <ompl/geometric/planners/rrt/RRTConnect.h>
+#include <ompl/util/Console.h>
+#include <ompl/util/RandomNumbers.h>
+
+namespace reasonnavi::executor {
+namespace {
+
+namespace ob = ompl::base;
+namespace og = ompl::geometric;
+
+// Seeds OMPL's global seed generator once, before this module creates any OMPL object, and
+// silences its INFO chatter. Per-query determinism comes from SeededSampler below.
+void InitOmplOnce(std::uint64_t seed) {
+  static std::once_flag once;
+  std::call_once(once, [seed] {
+    ompl::msg::setLogLevel(ompl::msg::LOG_ERROR);
+    ompl::RNG::setSeed(static_cast<std::uint_fast32_t>(seed == 0 ? 1 : seed));
+  });
+}
+
+class SeededSampler : public ob::RealVectorStateSampler {
+ public:
+  SeededSampler(const ob::StateSpace* space, std::uint64_t seed)
+      : ob::RealVectorStateSampler(space) {
+    rng_.setLocalSeed(static_cast<std::uint_fast32_t>(seed));
+  }
+};
+
+class CostObjective : public ob::StateCostIntegralObjective {
+ public:
+  CostObjective(const ob::SpaceInformationPtr& si, const CostMap* cost)
+      : ob::StateCostIntegralObjective(si, true), cost_(cost) {}
+  ob::Cost stateCost(const ob::State* s) const override {
+    const auto* v = s->as<ob::RealVectorStateSpace::StateType>();
+    const double c = cost_->StateCost({v->values[0], v->values[1]});
+    return ob::Cost(std::isfinite(c) ? c : 1e6);
+  }
+  ob::Cost motionCostHeuristic(const ob::State* a, const ob::State* b) const override {
+    return ob::Cost(si_->distance(a, b));
+  }
+
+ private:
+  const CostMap* cost_;
+};
+
+double PathLength(const std::vector<Point2>& p) {
+  double l = 0.0;
+  for (std::size_t i = 1; i < p.size(); ++i) l += Distance(p[i - 1], p[i]);
+  return l;
+}
+
+double PathCost(const CostMap& cost, const std::vector<Point2>& p) {
+  double c = 0.0;
+  for (std::size_t i = 1; i < p.size(); ++i) c += cost.SegmentCost(p[i - 1], p[i]);
+  return c;
+}
+
+std::vector<Point2> Densify(const std::vector<Point2>& p, double step) {
+  std::vector<Point2> out;
+  if (p.empty()) return out;
+  out.push_back(p.front());
+  for (std::size_t i = 1; i < p.size(); ++i) {
+    const double len = Distance(p[i - 1], p[i]);
+    const int n = std::max(1, static_cast<int>(std::ceil(len / step - 1e-9)));
+    for (int k = 1; k <= n; ++k) out.push_back(p[i - 1] + (p[i] - p[i - 1]) * (double(k) / n));
+  }
+  return out;
+}
+
+// Deterministic cost-aware shortcutting: from each kept vertex jump to the farthest later vertex
+// whose straight segment is valid and no costlier than the path it replaces.
+std::vector<Point2> Shortcut(const CostMap& cost, const std::vector<Point2>& in) {
+  if (in.size() < 3) return in;
+  std::vector<double> cum(in.size(), 0.0);
+  for (std::size_t i = 1; i < in.size(); ++i) cum[i] = cum[i - 1] + cost.SegmentCost(in[i - 1], in[i]);
+  std::vector<Point2> out{in.front()};
+  std::size_t i = 0;
+  while (i + 1 < in.size()) {
+    std::size_t next = i + 1;
+    for (std::size_t j = in.size() - 1; j > i + 1; --j) {
+      if (!cost.SegmentValid(in[i], in[j])) continue;
+      if (cost.SegmentCost(in[i], in[j]) <= cum[j] - cum[i] + 1e-9) {
+        next = j;
+        break;
+      }
+    }
+    out.push_back(in[next]);
+    i = next;
+  }
+  return out;
+}
+
+}  // namespace
+
+Status Validate(const PlannerConfig& c) {
+  auto bad = [](const char* field, double value) {
+    return MakeError(ErrorCode::kInvalidArgument, "PlannerConfig.", field, " = ", value,
+                     " is out of range");
+  };
+  if (!std::isfinite(c.time_limit_s) || c.time_limit_s <= 0.0 || c.time_limit_s > 60.0)
+    return bad("time_limit_s", c.time_limit_s);
+  if (!std::isfinite(c.quality_time_s) || c.quality_time_s <= 0.0 || c.quality_time_s > 60.0)
+    return bad("quality_time_s", c.quality_time_s);
+  if (c.max_iterations < 1) return bad("max_iterations", c.max_iterations);
+  if (!std::isfinite(c.goal_tolerance_m) || c.goal_tolerance_m <= 0.0)
+    return bad("goal_tolerance_m", c.goal_tolerance_m);
+  if (!std::isfinite(c.interpolation_step_m) || c.interpolation_step_m <= 0.0)
+    return bad("interpolation_step_m", c.interpolation_step_m);
+  return OkStatus();
+}
+
+struct GlobalPlanner::Impl {
+  PlannerConfig config;
+  std::uint64_t query = 0;
+};
+
+GlobalPlanner::GlobalPlanner(const PlannerConfig& config) : impl_(std::make_unique<Impl>()) {
+  impl_->config = config;
+}
+GlobalPlanner::~GlobalPlanner() = default;
+GlobalPlanner::GlobalPlanner(GlobalPlanner&&) noexcept = default;
+GlobalPlanner& GlobalPlanner::operator=(GlobalPlanner&&) noexcept = default;
+const PlannerConfig& GlobalPlanner::config() const { return impl_->config; }
+
+Result<PlanResult> GlobalPlanner::Plan(const CostMap& cost, Point2 start, Point2 goal) {
+  const PlannerConfig& cfg = impl_->config;
+  RN_RETURN_IF_ERROR(Validate(cfg));
+  PlanResult result;
+  if (!cost.IsValidAt(start)) {
+    result.status = PlanStatus::kStartInvalid;
+    return result;
+  }
+  if (!cost.IsValidAt(goal)) {
+    result.status = PlanStatus::kGoalInvalid;
+    return result;
+  }
+  InitOmplOnce(cfg.random_seed);
+  try {
+    auto space = std::make_shared<ob::RealVectorStateSpace>(2);
+    const Box2 box = cost.frame().WorldBounds();
+    ob::RealVectorBounds bounds(2);
+    bounds.setLow(0, box.min.x);
+    bounds.setHigh(0, box.max.x);
+    bounds.setLow(1, box.min.y);
+    bounds.setHigh(1, box.max.y);
+    space->setBounds(bounds);
+    const std::uint64_t seed = cfg.random_seed;
+    space->setStateSamplerAllocator([seed](const ob::StateSpace* s) -> ob::StateSamplerPtr {
+      return std::make_shared<SeededSampler>(s, seed);
+    });
+    auto si = std::make_shared<ob::SpaceInformation>(space);
+    const CostMap* cm = &cost;
+    si->setStateValidityChecker([cm](const ob::State* s) {
+      const auto* v = s->as<ob::RealVectorStateSpace::StateType>();
+      return cm->IsValidAt({v->values[0], v->values[1]});
+    });
+    si->setStateValidityCheckingResolution(0.5 * cost.frame().resolution_m /
+                                           space->getMaximumExtent());
+    si->setup();
+
+    ob::ScopedState<ob::RealVectorStateSpace> s(space), g(space);
+    s->values[0] = start.x;
+    s->values[1] = start.y;
+    g->values[0] = goal.x;
+    g->values[1] = goal.y;
+    auto pdef = std::make_shared<ob::ProblemDefinition>(si);
+    pdef->setStartAndGoalStates(s, g, cfg.goal_tolerance_m);
+    auto objective = std::make_shared<CostObjective>(si, cm);
+    pdef->setOptimizationObjective(objective);
+
+    ob::PlannerPtr planner;
+    ob::PlannerTerminationCondition ptc = ob::plannerAlwaysTerminatingCondition();
+    ob::IterationTerminationCondition iterations(static_cast<unsigned int>(cfg.max_iterations));
+    switch (cfg.kind) {
+      case PlannerKind::kRrtConnect: {
+        auto rrt = std::make_shared<og::RRTConnect>(si);
+        rrt->setNearestNeighbors<ompl::NearestNeighborsSqrtApprox>();  // No RNG inside.
+        planner = rrt;
+        ptc = ob::plannerOrTerminationCondition(
+            ob::plannerOrTerminationCondition(ob::timedPlannerTerminationCondition(cfg.time_limit_s),
+                                              ob::exactSolnPlannerTerminationCondition(pdef)),
+            iterations);
+        break;
+      }
+      case PlannerKind::kPrmStar:
+        planner = std::make_shared<og::PRMstar>(si);
+        ptc = ob::timedPlannerTerminationCondition(cfg.quality_time_s);
+        break;
+      case PlannerKind::kInformedRrtStar:
+        planner = std::make_shared<og::InformedRRTstar>(si);
+        ptc = ob::timedPlannerTerminationCondition(cfg.quality_time_s);
+        break;
+    }
+    planner->setProblemDefinition(pdef);
+    planner->setup();
+    const ob::PlannerStatus status = planner->solve(ptc);
+    result.iterations = static_cast<int>(iterations.getTimesCalled());
+    if (status != ob::PlannerStatus::EXACT_SOLUTION) {
+      result.status = PlanStatus::kNoPath;
+      return result;
+    }
+    auto* path = pdef->getSolutionPath()->as<og::PathGeometric>();
+    std::vector<Point2> pts;
+    for (std::size_t i = 0; i < path->getStateCount(); ++i) {
+      const auto* v = path->getState(static_cast<unsigned int>(i))->as<ob::RealVectorStateSpace::StateType>();
+      pts.push_back({v->values[0], v->values[1]});
+    }
+    if (pts.empty() || Distance(pts.back(), goal) > 1e-9) pts.push_back(goal);
+    if (cfg.simplify) {
+      pts = Shortcut(cost, Densify(pts, 0.25));
+      pts = Shortcut(cost, Densify(pts, 0.25));
+    }
+    result.path = Densify(pts, cfg.interpolation_step_m);
+    result.length_m = PathLength(result.path);
+    result.cost = PathCost(cost, result.path);
+    result.status = PlanStatus::kSolved;
+    ++impl_->query;
+    return result;
+  } catch (const std::exception& e) {
+    return MakeError(ErrorCode::kInternal, "OMPL planning failed: ", e.what());
+  }
+}
+
+}  // namespace reasonnavi::executor

@@ -1,0 +1,9 @@
+reasonnavi_add_test(executor
+  SOURCES
+    cost_map_test.cpp
+    global_planner_test.cpp
+    navigator_test.cpp
+    occupancy_map_test.cpp
+    vfh_star_test.cpp
+)
+target_include_directories(reasonnavi_executor_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../fakes)

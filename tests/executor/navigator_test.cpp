@@ -1,0 +1,264 @@
+#include "reasonnavi/executor/navigator.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <limits>
+#include <numbers>
+
+#include <gtest/gtest.h>
+
+#include "grid_world.hpp"
+
+namespace reasonnavi::executor {
+namespace {
+
+using reasonnavi::testing::FillBox;
+using reasonnavi::testing::GridWorld;
+using reasonnavi::testing::TwoRooms;
+using reasonnavi::testing::WorldObject;
+
+struct Episode {
+  StepResult last;
+  int steps = 0;
+  double final_distance = 0.0;
+  std::vector<Action> actions;
+  std::vector<StepResult> results;
+};
+
+// Runs one episode; `corrupt` may alter each observation (fault injection).
+Episode RunEpisode(GridWorld& world, Navigator& nav, const std::string& category,
+            const std::function<void(Observation&)>& corrupt = {}, int max_steps = 500) {
+  Episode e;
+  for (int i = 0; i < max_steps; ++i) {
+    Observation obs = world.Observe();
+    if (corrupt) corrupt(obs);
+    StepResult r = nav.Step(obs);
+    if (std::getenv("RN_TRACE") != nullptr) {
+      std::printf("%3d (%.2f,%.2f,%4.0f) a=%d %s c=%d goal=(%.2f,%.2f) wp=(%.2f,%.2f) tgt=%s %s\n", i,
+                  obs.pose.x, obs.pose.y, obs.pose.yaw * 180 / std::numbers::pi,
+                  static_cast<int>(r.action), std::string(ToString(r.debug.phase)).c_str(),
+                  r.debug.candidate_index, r.debug.goal.x, r.debug.goal.y, r.debug.waypoint.x,
+                  r.debug.waypoint.y, r.debug.target ? "yes" : "no", r.debug.note.c_str());
+    }
+    e.actions.push_back(r.action);
+    e.results.push_back(r);
+    e.last = r;
+    world.Apply(r.action);
+    ++e.steps;
+    if (r.status != NavStatus::kRunning) break;
+  }
+  e.final_distance = world.DistanceTo(category);
+  return e;
+}
+
+const WorldObject kBed{.category = "bed", .box = {{7.6, 4.0}, {9.0, 5.6}}, .height_m = 0.6};
+const Pose2 kStart{.x = 1.5, .y = 1.5, .yaw = 0.0};
+
+TEST(Navigator, ReachesAndVerifiesTargetInOtherRoom) {
+  GridWorld world(TwoRooms(), {kBed}, kStart);
+  auto nav = Navigator::Create(TwoRooms(), {{.position = {8.0, 3.5}}}, "bed");
+  ASSERT_TRUE(nav.has_value()) << ToString(nav.error());
+  Episode e = RunEpisode(world, *nav, "bed");
+  EXPECT_EQ(e.last.status, NavStatus::kReached) << e.last.message << " after " << e.steps;
+  EXPECT_LE(e.final_distance, 1.0);
+  EXPECT_LT(e.steps, 200);
+  EXPECT_EQ(e.last.action, Action::kStop);
+  // Terminal: further steps keep returning stop with the same status.
+  StepResult again = nav->Step(world.Observe());
+  EXPECT_EQ(again.status, NavStatus::kReached);
+  EXPECT_EQ(again.action, Action::kStop);
+}
+
+TEST(Navigator, IsDeterministic) {
+  std::vector<Action> first;
+  for (int run = 0; run < 2; ++run) {
+    GridWorld world(TwoRooms(), {kBed}, kStart);
+    auto nav = Navigator::Create(TwoRooms(), {{.position = {8.0, 3.5}}}, "bed");
+    ASSERT_TRUE(nav.has_value());
+    Episode e = RunEpisode(world, *nav, "bed");
+    if (run == 0) {
+      first = e.actions;
+    } else {
+      EXPECT_EQ(e.actions, first);
+    }
+  }
+}
+
+TEST(Navigator, AvoidsFurnitureMissingFromThePlan) {
+  OccupancyGrid truth = TwoRooms();
+  FillBox(truth, {{2.5, 0.1}, {3.0, 4.5}}, CellState::kOccupied);  // a long sideboard
+  GridWorld world(truth, {kBed}, kStart);
+  auto nav = Navigator::Create(TwoRooms(), {{.position = {8.0, 3.5}}}, "bed");
+  ASSERT_TRUE(nav.has_value());
+  Episode e = RunEpisode(world, *nav, "bed");
+  EXPECT_EQ(e.last.status, NavStatus::kReached) << e.last.message;
+  EXPECT_LE(e.final_distance, 1.0);
+}
+
+TEST(Navigator, GoalInsideAWallIsRelocatedToTheRobotsSide) {
+  GridWorld world(TwoRooms(), {kBed}, kStart);
+  // The waypoint lies in the top wall of the right room, above the bed.
+  auto nav = Navigator::Create(TwoRooms(), {{.position = {8.3, 5.97}}}, "bed");
+  ASSERT_TRUE(nav.has_value());
+  Episode e = RunEpisode(world, *nav, "bed");
+  EXPECT_EQ(e.last.status, NavStatus::kReached) << e.last.message;
+  EXPECT_LE(e.final_distance, 1.0);
+}
+
+TEST(Navigator, ClosedDoorEndsWithGoalUnreachable) {
+  // The plan shows the door open; in the world it is closed.
+  GridWorld world(TwoRooms(/*door_closed=*/true), {kBed}, kStart);
+  auto nav = Navigator::Create(TwoRooms(), {{.position = {8.0, 3.5}}}, "bed");
+  ASSERT_TRUE(nav.has_value());
+  Episode e = RunEpisode(world, *nav, "bed");
+  EXPECT_EQ(e.last.status, NavStatus::kFailed);
+  EXPECT_EQ(e.last.reason, FailureReason::kGoalUnreachable) << e.last.message;
+  EXPECT_LT(e.steps, 300);  // gives up well before the step limit
+}
+
+TEST(Navigator, NanAndZeroPixelsAreIgnored) {
+  GridWorld world(TwoRooms(), {kBed}, kStart);
+  auto nav = Navigator::Create(TwoRooms(), {{.position = {8.0, 3.5}}}, "bed");
+  ASSERT_TRUE(nav.has_value());
+  int n = 0;
+  Episode e = RunEpisode(world, *nav, "bed", [&n](Observation& o) {
+    for (std::size_t i = 0; i < o.depth.depth_m.size(); ++i) {
+      if ((i + static_cast<std::size_t>(n)) % 7 == 0) o.depth.depth_m[i] = std::numeric_limits<float>::quiet_NaN();
+      if ((i + static_cast<std::size_t>(n)) % 11 == 0) o.depth.depth_m[i] = 0.0f;
+    }
+    if (n % 10 == 3) std::fill(o.depth.depth_m.begin(), o.depth.depth_m.end(), std::numeric_limits<float>::quiet_NaN());
+    ++n;
+  });
+  EXPECT_EQ(e.last.status, NavStatus::kReached) << e.last.message;
+  EXPECT_LE(e.final_distance, 1.0);
+}
+
+TEST(Navigator, DroppedFramesAreToleratedThenSensorFailureIsReported) {
+  {
+    GridWorld world(TwoRooms(), {kBed}, kStart);
+    auto nav = Navigator::Create(TwoRooms(), {{.position = {8.0, 3.5}}}, "bed");
+    ASSERT_TRUE(nav.has_value());
+    int n = 0;
+    Episode e = RunEpisode(world, *nav, "bed", [&n](Observation& o) {
+      if (n++ % 5 == 2) o.depth = DepthImage{};  // a dropped frame every 5 steps
+    });
+    EXPECT_EQ(e.last.status, NavStatus::kReached) << e.last.message;
+  }
+  {
+    GridWorld world(TwoRooms(), {kBed}, kStart);
+    auto nav = Navigator::Create(TwoRooms(), {{.position = {8.0, 3.5}}}, "bed");
+    ASSERT_TRUE(nav.has_value());
+    int n = 0;
+    Episode e = RunEpisode(world, *nav, "bed", [&n](Observation& o) {
+      if (n++ >= 10) o.depth = DepthImage{};  // the camera dies
+    });
+    EXPECT_EQ(e.last.status, NavStatus::kFailed);
+    EXPECT_EQ(e.last.reason, FailureReason::kSensorFailure) << e.last.message;
+    EXPECT_LT(e.steps, 30);
+  }
+}
+
+TEST(Navigator, PoseJumpIsRecoveredFrom) {
+  GridWorld world(TwoRooms(), {kBed}, kStart);
+  auto nav = Navigator::Create(TwoRooms(), {{.position = {8.0, 3.5}}}, "bed");
+  ASSERT_TRUE(nav.has_value());
+  int n = 0;
+  bool jumped = false;
+  Episode e = RunEpisode(world, *nav, "bed", [&](Observation& o) {
+    if (n++ == 15) {
+      world.set_pose({.x = 2.0, .y = 4.5, .yaw = 1.0});  // kidnapped robot
+      o = world.Observe();
+    }
+  });
+  for (const StepResult& r : e.results) jumped |= r.debug.pose_jump;
+  EXPECT_TRUE(jumped);
+  EXPECT_EQ(e.last.status, NavStatus::kReached) << e.last.message;
+  EXPECT_LE(e.final_distance, 1.0);
+}
+
+TEST(Navigator, PoseOutsideTheMapFailsClearly) {
+  auto nav = Navigator::Create(TwoRooms(), {{.position = {8.0, 3.5}}}, "bed");
+  ASSERT_TRUE(nav.has_value());
+  GridWorld world(TwoRooms(), {kBed}, kStart);
+  Observation o = world.Observe();
+  o.pose = {.x = 100.0, .y = 0.0};
+  StepResult r = nav->Step(o);
+  EXPECT_EQ(r.status, NavStatus::kFailed);
+  EXPECT_EQ(r.reason, FailureReason::kLocalizationLost);
+  o.pose = {.x = std::numeric_limits<double>::quiet_NaN()};
+  EXPECT_EQ(nav->Step(o).reason, FailureReason::kLocalizationLost);
+}
+
+TEST(Navigator, ScansThenTriesTheNextCandidateOutsidePaperMode) {
+  // First candidate: an empty corner of the left room; second: the bed room.
+  const std::vector<GoalCandidate> cands{{.position = {1.5, 4.8}}, {.position = {8.0, 3.5}}};
+  {
+    GridWorld world(TwoRooms(), {kBed}, kStart);
+    auto nav = Navigator::Create(TwoRooms(), cands, "bed");
+    ASSERT_TRUE(nav.has_value());
+    Episode e = RunEpisode(world, *nav, "bed");
+    EXPECT_EQ(e.last.status, NavStatus::kReached) << e.last.message;
+    EXPECT_EQ(e.last.debug.candidate_index, 1);
+    EXPECT_LE(e.final_distance, 1.0);
+  }
+  {
+    NavigatorConfig paper;
+    paper.paper_mode = true;
+    GridWorld world(TwoRooms(), {kBed}, kStart);
+    auto nav = Navigator::Create(TwoRooms(), cands, "bed", paper);
+    ASSERT_TRUE(nav.has_value());
+    Episode e = RunEpisode(world, *nav, "bed");
+    EXPECT_EQ(e.last.status, NavStatus::kFailed);
+    EXPECT_EQ(e.last.reason, FailureReason::kTargetNotFound) << e.last.message;
+    bool scanned = false;
+    for (const StepResult& r : e.results) scanned |= r.debug.phase == NavPhase::kVerifyScan;
+    EXPECT_TRUE(scanned);
+  }
+}
+
+TEST(Navigator, ContinuousControlEmitsVelocity) {
+  NavigatorConfig cfg;
+  cfg.continuous_control = true;
+  GridWorld world(TwoRooms(), {kBed}, kStart);
+  auto nav = Navigator::Create(TwoRooms(), {{.position = {8.0, 3.5}}}, "bed", cfg);
+  ASSERT_TRUE(nav.has_value());
+  StepResult r = nav->Step(world.Observe());
+  ASSERT_TRUE(r.velocity.has_value());
+  if (r.action == Action::kMoveForward) {
+    EXPECT_GT(r.velocity->linear_mps, 0.0);
+  }
+  if (r.action == Action::kTurnLeft) {
+    EXPECT_GT(r.velocity->angular_radps, 0.0);
+  }
+}
+
+TEST(Navigator, CreateRejectsBadInput) {
+  EXPECT_FALSE(Navigator::Create(TwoRooms(), {}, "bed").has_value());
+  EXPECT_FALSE(Navigator::Create(TwoRooms(), {{.position = {8.0, 3.5}}}, "").has_value());
+  EXPECT_FALSE(Navigator::Create(OccupancyGrid{}, {{.position = {8.0, 3.5}}}, "bed").has_value());
+  NavigatorConfig cfg;
+  cfg.recovery.max_rounds = 0;
+  auto r = Navigator::Create(TwoRooms(), {{.position = {8.0, 3.5}}}, "bed", cfg);
+  ASSERT_FALSE(r.has_value());
+  EXPECT_NE(r.error().message.find("recovery.max_rounds"), std::string::npos);
+}
+
+TEST(NavigatorAgent, ImplementsTheAgentInterface) {
+  NavigatorAgent agent(TwoRooms(), [](const GoalSpec& g, const Observation&) -> Result<std::vector<GoalCandidate>> {
+    if (g.category != "bed") return MakeError(ErrorCode::kNotFound, "no waypoint for ", g.category);
+    return std::vector<GoalCandidate>{{.position = {8.0, 3.5}}};
+  });
+  GridWorld world(TwoRooms(), {kBed}, kStart);
+  EXPECT_FALSE(agent.Reset(GoalSpec{.category = "sofa"}, world.Observe()).has_value());
+  EXPECT_EQ(agent.Act(world.Observe()), Action::kStop);
+  ASSERT_TRUE(agent.Reset(GoalSpec{.category = "bed"}, world.Observe()).has_value());
+  EXPECT_EQ(agent.name(), "reasonnavi");
+  for (int i = 0; i < 500 && !world.stopped(); ++i) world.Apply(agent.Act(world.Observe()));
+  EXPECT_TRUE(world.stopped());
+  EXPECT_EQ(agent.last_result().status, NavStatus::kReached);
+  EXPECT_LE(world.DistanceTo("bed"), 1.0);
+}
+
+}  // namespace
+}  // namespace reasonnavi::executor

@@ -1,0 +1,73 @@
+#include "reasonnavi/executor/vfh_star.hpp"
+
+#include <cmath>
+#include <numbers>
+
+#include <gtest/gtest.h>
+
+#include "grid_world.hpp"
+
+namespace reasonnavi::executor {
+namespace {
+
+using reasonnavi::testing::BoxGrid;
+using reasonnavi::testing::FillBox;
+
+struct Fixture {
+  OccupancyMap map;
+  CostMap cost;
+};
+
+Fixture Make(const OccupancyGrid& g) {
+  auto map = OccupancyMap::Create(g);
+  auto cost = CostMap::Compute(*map);
+  return {std::move(*map), std::move(*cost)};
+}
+
+TEST(VfhStar, HeadsStraightForTheTargetInOpenSpace) {
+  Fixture f = Make(BoxGrid(120, 120));
+  VfhStar vfh;
+  VfhDecision d = vfh.Select(f.map, f.cost, {.x = 2.0, .y = 3.0, .yaw = 0.0}, {5.0, 3.0}, 0.0);
+  ASSERT_TRUE(d.found);
+  EXPECT_EQ(d.heading_index, 0);
+  EXPECT_GE(d.depth_reached, 1);
+}
+
+TEST(VfhStar, AvoidsAnObstacleOnTheDirectLine) {
+  OccupancyGrid g = BoxGrid(120, 120);
+  FillBox(g, {{3.6, 2.0}, {3.9, 4.0}}, CellState::kOccupied);  // a 2 m wide block ahead
+  Fixture f = Make(g);
+  VfhStar vfh;
+  const Pose2 pose{.x = 3.0, .y = 3.0, .yaw = 0.0};
+  VfhDecision d = vfh.Select(f.map, f.cost, pose, {5.5, 3.0}, 0.0);
+  ASSERT_TRUE(d.found);
+  EXPECT_NE(d.heading_index, 0);  // straight ahead is blocked
+  const std::vector<std::uint8_t> b = vfh.BinaryHistogram(f.map, pose.position());
+  EXPECT_EQ(b[0], 1);   // sector towards +x blocked
+  EXPECT_EQ(b[36], 0);  // behind is free
+  for (const Point2& p : d.branch) EXPECT_TRUE(f.cost.IsValidAt(p));
+}
+
+TEST(VfhStar, ReturnsNotFoundWhenBoxedIn) {
+  OccupancyGrid g = BoxGrid(120, 120);
+  FillBox(g, {{1.6, 2.6}, {2.4, 3.4}}, CellState::kOccupied);
+  FillBox(g, {{1.75, 2.75}, {2.25, 3.25}}, CellState::kFree);  // a 0.5 m cell
+  Fixture f = Make(g);
+  VfhStar vfh;
+  VfhDecision d = vfh.Select(f.map, f.cost, {.x = 2.0, .y = 3.0, .yaw = 0.0}, {5.0, 3.0}, 0.0);
+  EXPECT_FALSE(d.found);
+}
+
+TEST(VfhStar, RejectsBadConfig) {
+  VfhConfig c;
+  c.headings = 7;
+  EXPECT_FALSE(Validate(c).has_value());
+  c = {};
+  c.tau_high = 0.5;
+  auto s = Validate(c);
+  ASSERT_FALSE(s.has_value());
+  EXPECT_NE(s.error().message.find("tau_high"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace reasonnavi::executor
