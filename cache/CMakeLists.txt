@@ -3,6 +3,8 @@ reasonnavi_add_module(cache
   SOURCES
     src/bundle.cpp
     src/codec.cpp
+    src/decision_store.cpp
+    src/redact.cpp
     src/schema.cpp
     src/sqlite_db.cpp
   DEPS core

@@ -1,6 +1,8 @@
 reasonnavi_add_test(cache
   SOURCES
     bundle_test.cpp
+    decision_store_test.cpp
+    redact_test.cpp
   LIBS SQLite::SQLite3
 )
 # White-box tests (migration from an older schema) use the private schema header.

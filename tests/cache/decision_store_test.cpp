@@ -1,0 +1,617 @@
+#include "reasonnavi/cache/decision_store.hpp"
+
+#include <signal.h>
+#include <sqlite3.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "reasonnavi/core/hash.hpp"
+#include "test_data.hpp"
+#include "test_maps.hpp"
+
+namespace reasonnavi::cache {
+namespace {
+
+namespace fs = std::filesystem;
+using ::reasonnavi::cache::testing::MakeTestMap;
+using ::reasonnavi::testing::ScratchDir;
+
+CallRecord MakeCall(const std::string& key, bool ok, int n = 0) {
+  CallRecord call;
+  call.cache_key = key;
+  call.ok = ok;
+  call.provider = "openai";
+  call.endpoint = "http://127.0.0.1:8080/v1/chat/completions";
+  call.model_requested = "gpt-4o";
+  call.model_reported = "gpt-4o-2024-08-06";
+  call.request_json = R"({"model":"gpt-4o","messages":[{"role":"user","content":"n)" + std::to_string(n) + "\"}]}";
+  call.response_body = R"({"choices":[{"message":{"content":"Room 2"}}]})";
+  call.http_status = ok ? 200 : 429;
+  call.latency_ms = 12.5;
+  call.tokens_in = 1000 + n;
+  call.tokens_out = 20;
+  call.finish_reason = ok ? "stop" : "";
+  call.request_id = "req-" + std::to_string(n);
+  call.error = ok ? "" : "HTTP 429: rate limited";
+  call.answer_text = ok ? "Room 2" : "";
+  return call;
+}
+
+Decision MakeDecision(GoalId goal, int node, Point2 position, int room = 0) {
+  Decision decision;
+  decision.goal = goal;
+  decision.decision_key = Sha256Hex("decision-" + std::to_string(goal.value));
+  decision.strategy = "two_stage";
+  decision.reasoners = {"openai/gpt-4o", "gemini/gemini-2.5-pro"};
+  decision.judge = "openai/gpt-5";
+  decision.room = RoomId{room};
+  decision.node = NodeId{node};
+  decision.position = position;
+  decision.alternatives_json = R"([{"node":3,"x":1.5,"y":2.5}])";
+  decision.agreed = false;
+  decision.tokens_in = 2000;
+  decision.tokens_out = 40;
+  decision.reasoning = "The bed is in the bedroom; \"quotes\" and <b>html</b>.";
+  decision.template_version = "object-v1";
+  return decision;
+}
+
+class DecisionStoreTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    auto bundle = Bundle::Open(":memory:", OpenMode::kCreate);
+    ASSERT_TRUE(bundle) << ToString(bundle.error());
+    bundle_ = std::make_unique<Bundle>(std::move(*bundle));
+    map_sample_ = MakeTestMap("ground", 3);
+    auto map = bundle_->PutMap(map_sample_);
+    ASSERT_TRUE(map);
+    map_ = *map;
+    store_ = std::make_unique<DecisionStore>(*bundle_);
+    auto goal = store_->PutGoal(Goal{.map = map_, .kind = GoalKind::kObject, .text = "bed"});
+    ASSERT_TRUE(goal) << ToString(goal.error());
+    goal_ = *goal;
+  }
+
+  DecisionId Record(const Decision& decision) {
+    auto call = store_->RecordCall(MakeCall(Sha256Hex("k" + std::to_string(counter_++)), true));
+    EXPECT_TRUE(call);
+    auto id = store_->RecordDecision(decision, {{.call = *call, .role = "room"}});
+    EXPECT_TRUE(id) << ToString(id.error());
+    return *id;
+  }
+
+  std::unique_ptr<Bundle> bundle_;
+  std::unique_ptr<DecisionStore> store_;
+  SiteMap map_sample_;
+  MapId map_;
+  GoalId goal_;
+  int counter_ = 0;
+};
+
+TEST_F(DecisionStoreTest, PutGoalIsIdempotentAndKeepsImageGoals) {
+  auto again = store_->PutGoal(Goal{.map = map_, .kind = GoalKind::kObject, .text = "bed"});
+  ASSERT_TRUE(again);
+  EXPECT_EQ(*again, goal_);
+  auto text = store_->PutGoal(Goal{.map = map_, .kind = GoalKind::kText, .text = "bed"});
+  ASSERT_TRUE(text);
+  EXPECT_NE(*text, goal_);
+  EncodedImage image(300, 9);
+  auto image_goal = store_->PutGoal(Goal{.map = map_, .kind = GoalKind::kImage, .image = image});
+  ASSERT_TRUE(image_goal) << ToString(image_goal.error());
+  auto stored = store_->GetGoal(*image_goal);
+  ASSERT_TRUE(stored);
+  EXPECT_EQ(stored->image, image);
+  EXPECT_EQ(stored->image_sha256, Sha256Hex(std::span<const std::uint8_t>(image)));
+  auto found = store_->FindGoal(map_, GoalKind::kImage, "", stored->image_sha256);
+  ASSERT_TRUE(found);
+  EXPECT_EQ(*found, *image_goal);
+  auto goals = store_->ListGoals(map_);
+  ASSERT_TRUE(goals);
+  EXPECT_EQ(goals->size(), 3u);
+
+  auto bad = store_->PutGoal(Goal{.map = map_, .kind = GoalKind::kImage, .image_sha256 = "00", .image = image});
+  ASSERT_FALSE(bad);
+  EXPECT_EQ(bad.error().code, ErrorCode::kInvalidArgument);
+  auto no_map = store_->PutGoal(Goal{.map = MapId{99}, .kind = GoalKind::kObject, .text = "bed"});
+  ASSERT_FALSE(no_map);
+  EXPECT_EQ(no_map.error().code, ErrorCode::kNotFound);
+}
+
+TEST_F(DecisionStoreTest, FindCallServesOnlyTheLatestOkCall) {
+  const std::string key = Sha256Hex("prompt+model+images");
+  auto miss = store_->FindCall(key);
+  ASSERT_TRUE(miss);
+  EXPECT_FALSE(miss->has_value());
+  ASSERT_TRUE(store_->RecordCall(MakeCall(key, false, 1)));
+  miss = store_->FindCall(key);
+  ASSERT_TRUE(miss);
+  EXPECT_FALSE(miss->has_value()) << "a failed call must never be served from cache";
+  auto first = store_->RecordCall(MakeCall(key, true, 2));
+  ASSERT_TRUE(first);
+  auto second = store_->RecordCall(MakeCall(key, true, 3));
+  ASSERT_TRUE(second);
+  auto hit = store_->FindCall(key);
+  ASSERT_TRUE(hit);
+  ASSERT_TRUE(hit->has_value());
+  EXPECT_EQ((*hit)->id, *second);
+  CallRecord expected = MakeCall(key, true, 3);
+  expected.id = *second;
+  expected.created_utc = (*hit)->created_utc;
+  EXPECT_EQ(**hit, expected);
+  EXPECT_EQ((*hit)->created_utc.size(), 24u) << (*hit)->created_utc;  // 2026-12-14T03:00:00.000Z
+  auto empty_key = store_->RecordCall(MakeCall("", true));
+  ASSERT_FALSE(empty_key);
+  EXPECT_EQ(empty_key.error().code, ErrorCode::kInvalidArgument);
+}
+
+TEST_F(DecisionStoreTest, RecordCallScrubsSecretsBeforeTheyReachTheBundle) {
+  ASSERT_EQ(setenv("OPENAI_API_KEY", "sk-test-secret-value-42", 1), 0);
+  CallRecord call = MakeCall(Sha256Hex("s"), false);
+  call.endpoint = "https://example.invalid/v1beta/models/x:generateContent?key=AIzaLEAK";
+  call.request_json = R"({"headers":{"Authorization":"Bearer sk-test-secret-value-42"},"body":{}})";
+  call.error = "401 for key sk-test-secret-value-42";
+  auto id = store_->RecordCall(call);
+  unsetenv("OPENAI_API_KEY");
+  ASSERT_TRUE(id);
+  auto stored = store_->GetCall(*id);
+  ASSERT_TRUE(stored);
+  for (const std::string* field : {&stored->endpoint, &stored->request_json, &stored->error}) {
+    EXPECT_EQ(field->find("sk-test-secret-value-42"), std::string::npos) << *field;
+    EXPECT_EQ(field->find("AIzaLEAK"), std::string::npos) << *field;
+  }
+  EXPECT_NE(stored->endpoint.find("key=[REDACTED]"), std::string::npos);
+}
+
+TEST_F(DecisionStoreTest, DecisionRoundTripsWithItsCallLinks) {
+  auto room_call = store_->RecordCall(MakeCall(Sha256Hex("room"), true, 1));
+  auto node_call = store_->RecordCall(MakeCall(Sha256Hex("node"), true, 2));
+  ASSERT_TRUE(room_call && node_call);
+  const Decision decision = MakeDecision(goal_, 4, {1.25, -3.5}, 1);
+  auto id = store_->RecordDecision(decision, {{.call = *room_call, .role = "room"},
+                                              {.call = *node_call, .role = "node"}});
+  ASSERT_TRUE(id) << ToString(id.error());
+  auto back = store_->GetDecision(*id);
+  ASSERT_TRUE(back);
+  EXPECT_EQ(back->goal, goal_);
+  EXPECT_EQ(back->reasoners, decision.reasoners);
+  EXPECT_EQ(back->judge, decision.judge);
+  EXPECT_EQ(back->room, decision.room);
+  EXPECT_EQ(back->node, decision.node);
+  EXPECT_EQ(back->position, decision.position);
+  EXPECT_EQ(back->alternatives_json, decision.alternatives_json);
+  EXPECT_EQ(back->reasoning, decision.reasoning);
+  EXPECT_EQ(back->template_version, decision.template_version);
+  EXPECT_EQ(back->num_calls, 2);
+  EXPECT_EQ(back->status, DecisionStatus::kOk);
+  EXPECT_FALSE(back->stale);
+  EXPECT_FALSE(back->verdict.has_value());
+  ASSERT_EQ(back->calls.size(), 2u);
+  EXPECT_EQ(back->calls[1], (DecisionCallLink{.call = *node_call, .role = "node"}));
+  EXPECT_EQ(back->map_sha256, bundle_->GetMapSummary(map_)->content_sha256);
+  auto by_key = store_->FindDecisionByKey(decision.decision_key);
+  ASSERT_TRUE(by_key);
+  ASSERT_TRUE(by_key->has_value());
+  EXPECT_EQ((*by_key)->id, *id);
+}
+
+TEST_F(DecisionStoreTest, ErrorsAreNeverCachedAsDecisions) {
+  Decision no_position = MakeDecision(goal_, 1, {});
+  no_position.position.reset();
+  auto bad = store_->RecordDecision(no_position, {});
+  ASSERT_FALSE(bad);
+  EXPECT_EQ(bad.error().code, ErrorCode::kInvalidArgument);
+  EXPECT_NE(bad.error().message.find("decision.position"), std::string::npos);
+
+  Decision failed_without_text = MakeDecision(goal_, 1, {});
+  failed_without_text.status = DecisionStatus::kFailed;
+  EXPECT_FALSE(store_->RecordDecision(failed_without_text, {}));
+
+  Decision bad_node = MakeDecision(goal_, 999, {0, 0});
+  auto node_error = store_->RecordDecision(bad_node, {});
+  ASSERT_FALSE(node_error);
+  EXPECT_NE(node_error.error().message.find("decision.node 999"), std::string::npos);
+
+  auto missing_call = store_->RecordDecision(MakeDecision(goal_, 1, {0, 0}), {{.call = CallId{77}, .role = "room"}});
+  ASSERT_FALSE(missing_call);
+  EXPECT_EQ(missing_call.error().code, ErrorCode::kNotFound);
+  auto decisions = store_->ListDecisions(map_);
+  ASSERT_TRUE(decisions);
+  EXPECT_TRUE(decisions->empty()) << "a failed RecordDecision must leave nothing behind";
+
+  // A recorded failure is stored, but never answers a waypoint lookup.
+  Decision failure;
+  failure.goal = goal_;
+  failure.strategy = "two_stage";
+  failure.status = DecisionStatus::kFailed;
+  failure.error = "answer 'Room 9' is out of range after 2 corrections";
+  ASSERT_TRUE(store_->RecordDecision(failure, {}));
+  auto lookup = store_->WaypointLookup(map_, goal_);
+  ASSERT_FALSE(lookup);
+  EXPECT_EQ(lookup.error().code, ErrorCode::kNotFound);
+}
+
+TEST_F(DecisionStoreTest, RecordDecisionWithCallsIsOneTransaction) {
+  std::vector<std::pair<CallRecord, std::string>> calls = {
+      {MakeCall(Sha256Hex("a"), true, 1), "room"}, {MakeCall(Sha256Hex("b"), true, 2), "node"}};
+  Decision broken = MakeDecision(goal_, 999, {0, 0});
+  ASSERT_FALSE(store_->RecordDecisionWithCalls(broken, calls));
+  auto a = store_->FindCall(Sha256Hex("a"));
+  ASSERT_TRUE(a);
+  EXPECT_FALSE(a->has_value()) << "calls of a failed decision write were rolled back";
+  auto id = store_->RecordDecisionWithCalls(MakeDecision(goal_, 2, {1, 1}), calls);
+  ASSERT_TRUE(id) << ToString(id.error());
+  auto back = store_->GetDecision(*id);
+  ASSERT_EQ(back->calls.size(), 2u);
+  EXPECT_EQ(store_->GetCall(back->calls[0].call)->cache_key, Sha256Hex("a"));
+}
+
+TEST_F(DecisionStoreTest, WaypointPrecedenceOverrideThenApprovedThenLatestOk) {
+  const DecisionId approved = Record(MakeDecision(goal_, 1, {1, 1}));
+  const DecisionId latest = Record(MakeDecision(goal_, 2, {2, 2}));
+  auto waypoint = store_->WaypointLookup(map_, goal_);
+  ASSERT_TRUE(waypoint) << ToString(waypoint.error());
+  EXPECT_EQ(waypoint->source, WaypointSource::kDecision);
+  EXPECT_EQ(waypoint->decision, latest);
+  EXPECT_EQ(waypoint->node, NodeId{2});
+
+  ASSERT_TRUE(store_->SetVerdict(approved, Verdict::kApprove, "looks right"));
+  waypoint = store_->WaypointLookup(map_, goal_);
+  ASSERT_TRUE(waypoint);
+  EXPECT_EQ(waypoint->source, WaypointSource::kApproved);
+  EXPECT_EQ(waypoint->decision, approved);
+  EXPECT_EQ(waypoint->position, (Point2{1, 1}));
+
+  // Rejecting the approved one falls back to the latest ok decision.
+  ASSERT_TRUE(store_->SetVerdict(approved, Verdict::kReject));
+  waypoint = store_->WaypointLookup(map_, goal_);
+  ASSERT_TRUE(waypoint);
+  EXPECT_EQ(waypoint->source, WaypointSource::kDecision);
+  EXPECT_EQ(waypoint->decision, latest);
+
+  ASSERT_TRUE(store_->SetVerdict(latest, Verdict::kReject));
+  EXPECT_FALSE(store_->WaypointLookup(map_, goal_));
+
+  // A human override beats everything; its position is the node's.
+  auto override_row = store_->OverrideNode(goal_, NodeId{5}, latest, "the bed is by the window");
+  ASSERT_TRUE(override_row) << ToString(override_row.error());
+  EXPECT_EQ(override_row->position, map_sample_.nodes[5].position);
+  ASSERT_TRUE(store_->SetVerdict(approved, Verdict::kApprove));
+  waypoint = store_->WaypointLookup(map_, goal_);
+  ASSERT_TRUE(waypoint);
+  EXPECT_EQ(waypoint->source, WaypointSource::kOverride);
+  EXPECT_EQ(waypoint->node, NodeId{5});
+  EXPECT_EQ(waypoint->room, map_sample_.nodes[5].room);
+  EXPECT_EQ(waypoint->position, map_sample_.nodes[5].position);
+  EXPECT_EQ(waypoint->decision, latest);
+
+  ASSERT_TRUE(store_->ClearOverride(goal_));
+  waypoint = store_->WaypointLookup(map_, goal_);
+  ASSERT_TRUE(waypoint);
+  EXPECT_EQ(waypoint->source, WaypointSource::kApproved);
+
+  auto listed = store_->ListDecisions(map_);
+  ASSERT_TRUE(listed);
+  ASSERT_EQ(listed->size(), 2u);
+  EXPECT_EQ((*listed)[0].verdict, Verdict::kApprove);
+  EXPECT_EQ((*listed)[1].verdict, Verdict::kReject);
+
+  auto bad_node = store_->OverrideNode(goal_, NodeId{1000});
+  ASSERT_FALSE(bad_node);
+  EXPECT_EQ(bad_node.error().code, ErrorCode::kInvalidArgument);
+  auto other_goal = store_->PutGoal(Goal{.map = map_, .kind = GoalKind::kObject, .text = "sofa"});
+  auto wrong = store_->OverrideNode(*other_goal, NodeId{1}, latest);
+  ASSERT_FALSE(wrong);
+  EXPECT_EQ(wrong.error().code, ErrorCode::kInvalidArgument);
+}
+
+TEST_F(DecisionStoreTest, DecisionsOnOtherMapContentAreStale) {
+  const DecisionId old = Record(MakeDecision(goal_, 1, {1, 1}));
+  ASSERT_TRUE(store_->OverrideNode(goal_, NodeId{2}));
+  ASSERT_TRUE(store_->WaypointLookup(map_, goal_));
+  // Re-preprocessing gives new content under the same name and id.
+  ASSERT_TRUE(bundle_->PutMap(MakeTestMap("ground", 8)));
+  auto decision = store_->GetDecision(old);
+  ASSERT_TRUE(decision);
+  EXPECT_TRUE(decision->stale);
+  auto override_row = store_->LatestOverride(goal_);
+  ASSERT_TRUE(override_row);
+  ASSERT_TRUE(override_row->has_value());
+  EXPECT_TRUE((*override_row)->stale);
+  auto lookup = store_->WaypointLookup(map_, goal_);
+  ASSERT_FALSE(lookup);
+  EXPECT_EQ(lookup.error().code, ErrorCode::kNotFound);
+  auto by_key = store_->FindDecisionByKey(MakeDecision(goal_, 1, {}).decision_key);
+  ASSERT_TRUE(by_key);
+  EXPECT_FALSE(by_key->has_value());
+  const DecisionId fresh = Record(MakeDecision(goal_, 3, {3, 3}));
+  lookup = store_->WaypointLookup(map_, goal_);
+  ASSERT_TRUE(lookup);
+  EXPECT_EQ(lookup->decision, fresh);
+}
+
+TEST_F(DecisionStoreTest, EveryEditWritesAnAuditRow) {
+  const DecisionId decision = Record(MakeDecision(goal_, 1, {1, 1}));
+  ASSERT_TRUE(store_->SetVerdict(decision, Verdict::kApprove, "ok"));
+  ASSERT_TRUE(store_->SetVerdict(decision, Verdict::kReject, "changed my mind"));
+  ASSERT_TRUE(store_->OverrideNode(goal_, NodeId{3}, decision));
+  ASSERT_TRUE(store_->RenameRoom(map_, RoomId{1}, "Master <bedroom>"));
+  ASSERT_TRUE(store_->SetRoomType(map_, RoomId{1}, "bedroom"));
+  ASSERT_TRUE(store_->AddNote(map_, "room:1", "window faces east"));
+  auto audit = store_->ListAudit(map_);
+  ASSERT_TRUE(audit);
+  ASSERT_EQ(audit->size(), 6u);
+  const std::string d = "decision:" + std::to_string(decision.value);
+  EXPECT_EQ((*audit)[0].what, "verdict");
+  EXPECT_EQ((*audit)[0].target, d);
+  EXPECT_EQ((*audit)[0].old_value, "");
+  EXPECT_EQ((*audit)[0].new_value, "approve");
+  EXPECT_EQ((*audit)[0].note, "ok");
+  EXPECT_EQ((*audit)[1].old_value, "approve");
+  EXPECT_EQ((*audit)[1].new_value, "reject");
+  EXPECT_EQ((*audit)[2].what, "override");
+  EXPECT_EQ((*audit)[2].old_value, "node:1");
+  EXPECT_EQ((*audit)[2].new_value, "node:3");
+  EXPECT_EQ((*audit)[3].what, "room.name");
+  EXPECT_EQ((*audit)[3].old_value, "room 2");
+  EXPECT_EQ((*audit)[3].new_value, "Master <bedroom>");
+  EXPECT_EQ((*audit)[4].what, "room.type");
+  EXPECT_EQ((*audit)[4].old_value, "");
+  EXPECT_EQ((*audit)[4].new_value, "bedroom");
+  EXPECT_EQ((*audit)[5].what, "note");
+  for (const AuditEntry& entry : *audit) {
+    EXPECT_EQ(entry.created_utc.size(), 24u);
+    EXPECT_EQ(entry.created_utc.back(), 'Z');
+  }
+  auto map = bundle_->GetMap(map_);
+  ASSERT_TRUE(map);
+  EXPECT_EQ(map->rooms[1].name, "Master <bedroom>");
+  EXPECT_EQ(map->rooms[1].type, "bedroom");
+  auto notes = store_->ListNotes(map_);
+  ASSERT_TRUE(notes);
+  ASSERT_EQ(notes->size(), 1u);
+  EXPECT_EQ((*notes)[0].text, "window faces east");
+  // A rename of a room that does not exist is refused and leaves no audit row.
+  auto bad = store_->RenameRoom(map_, RoomId{40}, "x");
+  ASSERT_FALSE(bad);
+  EXPECT_EQ(bad.error().code, ErrorCode::kInvalidArgument);
+  EXPECT_EQ(store_->ListAudit(map_)->size(), 6u);
+}
+
+TEST_F(DecisionStoreTest, MergeReassignsNodesLabelsAdjacencyAndMarksDecisions) {
+  // Rooms 0-1-2 in a chain (adjacency 0-1 and 1-2). Merge room 2 into room 1.
+  const DecisionId in_merged = Record(MakeDecision(goal_, 6, {1, 1}, 2));
+  const DecisionId in_kept = Record(MakeDecision(goal_, 3, {1, 1}, 1));
+  const DecisionId elsewhere = Record(MakeDecision(goal_, 0, {1, 1}, 0));
+  const PolygonWithHoles2 union_polygon{.outer = {{{1, 0}, {3, 0}, {3, 1}, {1, 1}}}};
+  auto moved = store_->MergeRooms(map_, RoomId{1}, RoomId{2}, union_polygon, "one open space");
+  ASSERT_TRUE(moved) << ToString(moved.error());
+  EXPECT_EQ(*moved, 3);
+  auto map = bundle_->GetMap(map_);
+  ASSERT_TRUE(map);
+  for (std::size_t i = 0; i < map->nodes.size(); ++i) {
+    const RoomId before = map_sample_.nodes[i].room;
+    EXPECT_EQ(map->nodes[i].room, before == RoomId{2} ? RoomId{1} : before) << i;
+  }
+  for (std::size_t i = 0; i < map->room_labels.data.size(); ++i) {
+    const std::int32_t before = map_sample_.room_labels.data[i];
+    EXPECT_EQ(map->room_labels.data[i], before == 3 ? 2 : before);
+  }
+  ASSERT_EQ(map->rooms.size(), 3u);
+  EXPECT_EQ(map->rooms[1].polygon, union_polygon);
+  EXPECT_DOUBLE_EQ(map->rooms[1].area_m2, map_sample_.rooms[1].area_m2 + map_sample_.rooms[2].area_m2);
+  EXPECT_EQ(map->rooms[2].area_m2, 0.0);
+  EXPECT_TRUE(map->rooms[2].polygon.outer.vertices.empty());
+  ASSERT_EQ(map->adjacency.size(), 1u);
+  EXPECT_EQ(map->adjacency[0].a, RoomId{0});
+  EXPECT_EQ(map->adjacency[0].b, RoomId{1});
+  EXPECT_EQ(map->adjacency[0].doors, map_sample_.adjacency[0].doors);
+  EXPECT_EQ(*store_->MergedInto(map_, RoomId{2}), std::optional<RoomId>(RoomId{1}));
+  EXPECT_EQ(*store_->MergedInto(map_, RoomId{1}), std::optional<RoomId>());
+  EXPECT_TRUE(store_->GetDecision(in_merged)->needs_rereasoning);
+  EXPECT_TRUE(store_->GetDecision(in_kept)->needs_rereasoning);
+  EXPECT_FALSE(store_->GetDecision(elsewhere)->needs_rereasoning);
+  auto audit = store_->ListAudit(map_);
+  ASSERT_TRUE(audit);
+  ASSERT_EQ(audit->size(), 1u);
+  EXPECT_EQ((*audit)[0].what, "room.merge");
+  EXPECT_EQ((*audit)[0].target, "room:2");
+  EXPECT_NE((*audit)[0].new_value.find("nodes moved 3; decisions marked 2"), std::string::npos)
+      << (*audit)[0].new_value;
+  EXPECT_TRUE(bundle_->IntegrityCheck());
+  // Merging again, or into itself, is refused.
+  EXPECT_FALSE(store_->MergeRooms(map_, RoomId{1}, RoomId{2}));
+  EXPECT_FALSE(store_->MergeRooms(map_, RoomId{0}, RoomId{0}));
+  EXPECT_FALSE(store_->MergeRooms(map_, RoomId{0}, RoomId{9}));
+  EXPECT_EQ(store_->ListAudit(map_)->size(), 1u);
+}
+
+TEST(DecisionStore, ReadOnlyBundleRefusesEveryWrite) {
+  const fs::path path = ScratchDir("db") / "site.db";
+  ASSERT_TRUE(WriteNewBundle(path, {MakeTestMap("ground")}));
+  GoalId goal;
+  DecisionId decision;
+  {
+    auto bundle = Bundle::Open(path, OpenMode::kReadWrite);
+    ASSERT_TRUE(bundle);
+    DecisionStore store(*bundle);
+    goal = *store.PutGoal(Goal{.map = MapId{1}, .kind = GoalKind::kObject, .text = "bed"});
+    decision = *store.RecordDecision(MakeDecision(goal, 1, {1, 2}), {});
+  }
+  auto bundle = Bundle::Open(path, OpenMode::kReadOnly);
+  ASSERT_TRUE(bundle);
+  DecisionStore store(*bundle);
+  auto waypoint = store.WaypointLookup(MapId{1}, goal);
+  ASSERT_TRUE(waypoint) << ToString(waypoint.error());
+  EXPECT_EQ(waypoint->position, (Point2{1, 2}));
+  auto expect_denied = [](const auto& result) {
+    ASSERT_FALSE(result);
+    EXPECT_EQ(result.error().code, ErrorCode::kPermissionDenied);
+  };
+  expect_denied(store.PutGoal(Goal{.map = MapId{1}, .kind = GoalKind::kObject, .text = "sofa"}));
+  expect_denied(store.RecordCall(MakeCall("k", true)));
+  expect_denied(store.RecordDecision(MakeDecision(goal, 1, {1, 2}), {}));
+  expect_denied(store.SetVerdict(decision, Verdict::kApprove));
+  expect_denied(store.OverrideNode(goal, NodeId{1}));
+  expect_denied(store.RenameRoom(MapId{1}, RoomId{0}, "x"));
+  expect_denied(store.MergeRooms(MapId{1}, RoomId{0}, RoomId{1}));
+  expect_denied(store.AddNote(MapId{1}, "map", "x"));
+}
+
+TEST(DecisionStore, ConcurrentEditsFromTwoConnectionsNeverCorrupt) {
+  const fs::path path = ScratchDir("db") / "site.db";
+  ASSERT_TRUE(WriteNewBundle(path, {MakeTestMap("ground")}));
+  GoalId goal;
+  std::vector<DecisionId> decisions;
+  {
+    auto bundle = Bundle::Open(path, OpenMode::kReadWrite);
+    DecisionStore store(*bundle);
+    goal = *store.PutGoal(Goal{.map = MapId{1}, .kind = GoalKind::kObject, .text = "bed"});
+    for (int i = 0; i < 4; ++i) decisions.push_back(*store.RecordDecision(MakeDecision(goal, i, {1.0 * i, 0}), {}));
+  }
+  constexpr int kEdits = 150;
+  std::atomic<int> failures{0};
+  std::string first_error;
+  auto worker = [&](int which) {
+    auto bundle = Bundle::Open(path, OpenMode::kReadWrite);
+    if (!bundle) {
+      ++failures;
+      return;
+    }
+    DecisionStore store(*bundle);
+    for (int i = 0; i < kEdits; ++i) {
+      Status status = OkStatus();
+      switch (i % 4) {
+        case 0: status = store.SetVerdict(decisions[static_cast<std::size_t>(i / 4 % 4)], which == 0 ? Verdict::kApprove : Verdict::kReject); break;
+        case 1: {
+          auto r = store.OverrideNode(goal, NodeId{(i + which) % 9});
+          if (!r) status = r.error();
+          break;
+        }
+        case 2: status = store.RenameRoom(MapId{1}, RoomId{which}, "tab " + std::to_string(which) + " edit " + std::to_string(i)); break;
+        case 3: {
+          auto r = store.RecordDecisionWithCalls(MakeDecision(goal, which, {0, 0}),
+                                                 {{MakeCall(Sha256Hex(std::to_string(which * 1000 + i)), true, i), "room"}});
+          if (!r) status = r.error();
+          break;
+        }
+      }
+      if (!status) {
+        if (failures++ == 0) first_error = ToString(status.error());
+      }
+      auto lookup = store.WaypointLookup(MapId{1}, goal);
+      if (!lookup && i > 2) {
+        if (failures++ == 0) first_error = ToString(lookup.error());
+      }
+    }
+  };
+  std::thread a(worker, 0);
+  std::thread b(worker, 1);
+  a.join();
+  b.join();
+  EXPECT_EQ(failures.load(), 0) << first_error;
+  auto bundle = Bundle::Open(path, OpenMode::kReadOnly);
+  ASSERT_TRUE(bundle);
+  EXPECT_TRUE(bundle->IntegrityCheck());
+  DecisionStore store(*bundle);
+  auto audit = store.ListAudit(MapId{1});
+  ASSERT_TRUE(audit);
+  // Every verdict, override and rename of both writers is in the audit trail.
+  int expected = 0;
+  for (int i = 0; i < kEdits; ++i) expected += (i % 4 == 3) ? 0 : 1;
+  EXPECT_EQ(static_cast<int>(audit->size()), 2 * expected);
+  auto all = store.ListDecisions(MapId{1});
+  ASSERT_TRUE(all);
+  EXPECT_EQ(all->size(), 4u + 2u * static_cast<std::size_t>(kEdits / 4));
+  auto map = bundle->GetMap(MapId{1});
+  ASSERT_TRUE(map);
+  EXPECT_EQ(map->rooms[0].name.rfind("tab 0 edit", 0), 0u);
+  EXPECT_EQ(map->rooms[1].name.rfind("tab 1 edit", 0), 0u);
+}
+
+// kill -9 in the middle of a batch: the bundle stays intact and every decision that exists
+// has all of its call links.
+TEST(DecisionStore, KillNineMidBatchLeavesNoHalfWrittenDecision) {
+  const fs::path path = ScratchDir("db") / "site.db";
+  ASSERT_TRUE(WriteNewBundle(path, {MakeTestMap("ground")}));
+  constexpr int kCallsPerDecision = 3;
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    auto bundle = Bundle::Open(path, OpenMode::kReadWrite);
+    if (!bundle) _exit(2);
+    DecisionStore store(*bundle);
+    for (int i = 0;; ++i) {
+      auto goal = store.PutGoal(Goal{.map = MapId{1}, .kind = GoalKind::kObject, .text = "goal " + std::to_string(i)});
+      if (!goal) _exit(3);
+      std::vector<std::pair<CallRecord, std::string>> calls;
+      for (int c = 0; c < kCallsPerDecision; ++c) {
+        CallRecord call = MakeCall(Sha256Hex(std::to_string(i) + "/" + std::to_string(c)), true, i);
+        call.response_body.assign(20000, 'r');  // Bigger writes widen the window for the kill.
+        calls.emplace_back(std::move(call), "stage " + std::to_string(c));
+      }
+      // Half of the decisions link calls recorded earlier in their own transactions.
+      if (i % 2 == 0) {
+        if (!store.RecordDecisionWithCalls(MakeDecision(*goal, i % 9, {1, 1}), calls)) _exit(4);
+      } else {
+        std::vector<DecisionCallLink> links;
+        for (auto& [call, role] : calls) {
+          auto id = store.RecordCall(call);
+          if (!id) _exit(5);
+          links.push_back({.call = *id, .role = role});
+        }
+        if (!store.RecordDecision(MakeDecision(*goal, i % 9, {1, 1}), links)) _exit(6);
+      }
+    }
+  }
+  // Parent: wait until the child has written a good number of decisions, then SIGKILL it.
+  {
+    auto bundle = Bundle::Open(path, OpenMode::kReadOnly);
+    ASSERT_TRUE(bundle);
+    DecisionStore store(*bundle);
+    for (int polls = 0; polls < 600; ++polls) {
+      auto decisions = store.ListDecisions(MapId{1});
+      ASSERT_TRUE(decisions) << ToString(decisions.error());
+      if (decisions->size() >= 40) break;
+      int status = 0;
+      ASSERT_EQ(waitpid(child, &status, WNOHANG), 0) << "writer exited early with " << status;
+      usleep(50'000);
+    }
+  }
+  ASSERT_EQ(kill(child, SIGKILL), 0);
+  int status = 0;
+  ASSERT_EQ(waitpid(child, &status, 0), child);
+  ASSERT_TRUE(WIFSIGNALED(status));
+
+  auto bundle = Bundle::Open(path, OpenMode::kReadWrite);  // Recovers the WAL.
+  ASSERT_TRUE(bundle) << ToString(bundle.error());
+  EXPECT_TRUE(bundle->IntegrityCheck()) << ToString(bundle->IntegrityCheck().error());
+  DecisionStore store(*bundle);
+  auto decisions = store.ListDecisions(MapId{1});
+  ASSERT_TRUE(decisions);
+  EXPECT_GE(decisions->size(), 40u);
+  for (const Decision& decision : *decisions) {
+    ASSERT_EQ(decision.calls.size(), static_cast<std::size_t>(kCallsPerDecision)) << decision.id.value;
+    EXPECT_EQ(decision.num_calls, kCallsPerDecision);
+    for (const DecisionCallLink& link : decision.calls) {
+      auto call = store.GetCall(link.call);
+      ASSERT_TRUE(call) << ToString(call.error());
+      EXPECT_EQ(call->response_body.size(), 20000u);
+    }
+  }
+  // A rerun resumes: it can keep writing.
+  auto goal = store.PutGoal(Goal{.map = MapId{1}, .kind = GoalKind::kObject, .text = "after"});
+  ASSERT_TRUE(goal);
+  EXPECT_TRUE(store.RecordDecision(MakeDecision(*goal, 1, {1, 1}), {}));
+}
+
+}  // namespace
+}  // namespace reasonnavi::cache
