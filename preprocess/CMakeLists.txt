@@ -7,6 +7,7 @@ reasonnavi_add_module(preprocess
     src/render.cpp
     src/export.cpp
     # rooms, room graph (helper "rooms")
+    src/room_graph.cpp
     src/room_segmentation.cpp
   DEPS core
   PRIVATE_LIBS ${OpenCV_LIBS} CGAL::CGAL yaml-cpp PkgConfig::DXFLIB

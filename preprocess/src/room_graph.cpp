@@ -1,0 +1,517 @@
+// Room polygon graph (DESIGN.md §2).
+//
+// Polygons: each room's largest 4-connected piece is traced on cell corners (every boundary
+// cell edge once, chained into loops; diagonal "saddle" contacts are first removed by adding
+// the cell that joins them, so every loop is simple), converted to world metres through
+// GridFrame, and simplified together with its holes by CGAL's Polyline_simplification_2
+// (squared-distance cost, stop above tolerance^2), which keeps outer boundary and holes from
+// crossing one another. The result is checked (simple, outer CCW, holes CW, label point inside)
+// and replaced by the exact traced polygon if the check fails.
+// Label point: the room cell farthest from any other label, wall or unknown (the maximum of
+// the distance transform within the room's largest piece).
+// Adjacency: a discrete Voronoi partition of the whole grid by nearest room cell
+// (cv::distanceTransform with pixel labels); two rooms are adjacent where their Voronoi cells
+// meet within adjacency_max_gap_m / 2 of both rooms, and the shared boundary length is the
+// number of such cell edges times the resolution.
+
+#include "reasonnavi/preprocess/room_graph.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cctype>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <map>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Polygon_2.h>
+#include <CGAL/Polygon_with_holes_2.h>
+#include <CGAL/Polyline_simplification_2/simplify.h>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+namespace reasonnavi::preprocess {
+namespace {
+
+using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
+using CgalPoint = Kernel::Point_2;
+using CgalPolygon = CGAL::Polygon_2<Kernel>;
+using CgalPolygonWithHoles = CGAL::Polygon_with_holes_2<Kernel>;
+namespace PS = CGAL::Polyline_simplification_2;
+
+// A loop of lattice corners in crop image coordinates (u = col, v = row).
+using Loop = std::vector<std::array<int, 2>>;
+
+// Adds cells to `mask` (h x w, 0/1, with a 1-cell empty border) until no 2x2 block has a
+// diagonal-only pattern, so that every corner has at most one outgoing boundary edge.
+void RemoveSaddles(std::vector<std::uint8_t>& mask, int h, int w) {
+  bool changed = true;
+  while (changed) {
+    changed = false;
+    for (int r = 0; r + 1 < h; ++r) {
+      for (int c = 0; c + 1 < w; ++c) {
+        std::uint8_t& a = mask[static_cast<std::size_t>(r * w + c)];
+        std::uint8_t& b = mask[static_cast<std::size_t>(r * w + c + 1)];
+        std::uint8_t& cc = mask[static_cast<std::size_t>((r + 1) * w + c)];
+        std::uint8_t& d = mask[static_cast<std::size_t>((r + 1) * w + c + 1)];
+        if (a && d && !b && !cc) {
+          b = 1;
+          changed = true;
+        } else if (b && cc && !a && !d) {
+          a = 1;
+          changed = true;
+        }
+      }
+    }
+  }
+}
+
+// Traces all boundary loops of `mask` (saddle-free, empty border). Each loop keeps the inside
+// on its right in image coordinates (clockwise on screen) and has only its turning corners.
+std::vector<Loop> TraceLoops(const std::vector<std::uint8_t>& mask, int h, int w) {
+  // Outgoing edge per corner: corner index = v * (w + 1) + u; value = direction 0..3 or -1.
+  // Directions: 0 = +u (east), 1 = +v (south), 2 = -u (west), 3 = -v (north).
+  const int cw = w + 1;
+  std::vector<std::int8_t> out(static_cast<std::size_t>((h + 1) * cw), -1);
+  auto inside = [&](int r, int c) {
+    return r >= 0 && c >= 0 && r < h && c < w && mask[static_cast<std::size_t>(r * w + c)] != 0;
+  };
+  for (int r = 0; r < h; ++r) {
+    for (int c = 0; c < w; ++c) {
+      if (!inside(r, c)) continue;
+      if (!inside(r - 1, c)) out[static_cast<std::size_t>(r * cw + c)] = 0;            // top: TL -> TR
+      if (!inside(r, c + 1)) out[static_cast<std::size_t>(r * cw + c + 1)] = 1;        // right: TR -> BR
+      if (!inside(r + 1, c)) out[static_cast<std::size_t>((r + 1) * cw + c + 1)] = 2;  // bottom: BR -> BL
+      if (!inside(r, c - 1)) out[static_cast<std::size_t>((r + 1) * cw + c)] = 3;      // left: BL -> TL
+    }
+  }
+  constexpr int kDu[4] = {1, 0, -1, 0};
+  constexpr int kDv[4] = {0, 1, 0, -1};
+  std::vector<Loop> loops;
+  for (std::size_t start = 0; start < out.size(); ++start) {
+    if (out[start] < 0) continue;
+    Loop loop;
+    int u = static_cast<int>(start % static_cast<std::size_t>(cw));
+    int v = static_cast<int>(start / static_cast<std::size_t>(cw));
+    int prev_dir = -1;
+    while (true) {
+      const std::size_t idx = static_cast<std::size_t>(v * cw + u);
+      const int dir = out[idx];
+      if (dir < 0) break;  // Back at the start (its edge already consumed).
+      out[idx] = -1;
+      if (dir != prev_dir) loop.push_back({u, v});
+      prev_dir = dir;
+      u += kDu[dir];
+      v += kDv[dir];
+    }
+    // The start corner is a turning corner only if the last and first directions differ.
+    if (loop.size() >= 2) {
+      const auto& first = loop.front();
+      const auto& second = loop[1];
+      const int first_dir = second[0] > first[0] ? 0 : second[1] > first[1] ? 1 : second[0] < first[0] ? 2 : 3;
+      if (first_dir == prev_dir) loop.erase(loop.begin());
+    }
+    if (loop.size() >= 4) loops.push_back(std::move(loop));
+  }
+  return loops;
+}
+
+double LoopArea(const Loop& loop) {
+  double a = 0.0;
+  for (std::size_t i = 0; i < loop.size(); ++i) {
+    const auto& p = loop[i];
+    const auto& q = loop[(i + 1) % loop.size()];
+    a += static_cast<double>(p[0]) * q[1] - static_cast<double>(q[0]) * p[1];
+  }
+  return 0.5 * a;
+}
+
+Polygon2 ToPolygon(const CgalPolygon& p) {
+  Polygon2 out;
+  out.vertices.reserve(p.size());
+  for (auto it = p.vertices_begin(); it != p.vertices_end(); ++it) {
+    out.vertices.push_back({.x = CGAL::to_double(it->x()), .y = CGAL::to_double(it->y())});
+  }
+  return out;
+}
+
+// True if outer is simple and CCW, each hole simple and CW, and `inside` lies in the polygon.
+bool ValidRoomPolygon(const CgalPolygonWithHoles& pwh, Point2 inside) {
+  const auto& outer = pwh.outer_boundary();
+  if (outer.size() < 3 || !outer.is_simple() || outer.orientation() != CGAL::COUNTERCLOCKWISE) {
+    return false;
+  }
+  for (auto h = pwh.holes_begin(); h != pwh.holes_end(); ++h) {
+    if (h->size() < 3 || !h->is_simple() || h->orientation() != CGAL::CLOCKWISE) return false;
+  }
+  PolygonWithHoles2 p{.outer = ToPolygon(outer)};
+  for (auto h = pwh.holes_begin(); h != pwh.holes_end(); ++h) p.holes.push_back(ToPolygon(*h));
+  return Contains(p, inside);
+}
+
+PolygonWithHoles2 ToPolygonWithHoles(const CgalPolygonWithHoles& pwh) {
+  PolygonWithHoles2 p{.outer = ToPolygon(pwh.outer_boundary())};
+  for (auto h = pwh.holes_begin(); h != pwh.holes_end(); ++h) p.holes.push_back(ToPolygon(*h));
+  return p;
+}
+
+struct RoomCells {
+  std::int64_t count = 0;
+  double sum_x = 0.0;
+  double sum_y = 0.0;
+  int min_r = std::numeric_limits<int>::max();
+  int min_c = std::numeric_limits<int>::max();
+  int max_r = -1;
+  int max_c = -1;
+};
+
+std::string Lower(std::string_view s) {
+  std::string out(s);
+  for (char& ch : out) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+  return out;
+}
+
+std::string Trim(std::string_view s) {
+  std::size_t a = 0;
+  std::size_t b = s.size();
+  while (a < b && std::isspace(static_cast<unsigned char>(s[a]))) ++a;
+  while (b > a && std::isspace(static_cast<unsigned char>(s[b - 1]))) --b;
+  return std::string(s.substr(a, b - a));
+}
+
+}  // namespace
+
+std::string InferRoomType(std::string_view text) {
+  // Alphabetic words, lower case, in order.
+  std::vector<std::string> words;
+  std::string current;
+  for (char ch : Lower(text)) {
+    if (std::isalpha(static_cast<unsigned char>(ch))) {
+      current += ch;
+    } else if (!current.empty()) {
+      words.push_back(current);
+      current.clear();
+    }
+  }
+  if (!current.empty()) words.push_back(current);
+  static const std::vector<std::pair<std::string, std::string>> kWords = {
+      {"kitchen", "kitchen"},     {"kitchenette", "kitchen"}, {"bedroom", "bedroom"},
+      {"bedrooms", "bedroom"},    {"bed", "bedroom"},         {"bathroom", "bathroom"},
+      {"bath", "bathroom"},       {"wc", "bathroom"},         {"toilet", "bathroom"},
+      {"toilets", "bathroom"},    {"restroom", "bathroom"},   {"shower", "bathroom"},
+      {"lavatory", "bathroom"},   {"living", "living room"},  {"lounge", "living room"},
+      {"livingroom", "living room"}, {"dining", "dining room"}, {"office", "office"},
+      {"study", "office"},        {"hallway", "hallway"},     {"hall", "hallway"},
+      {"corridor", "hallway"},    {"entrance", "hallway"},    {"entry", "hallway"},
+      {"foyer", "hallway"},       {"lobby", "hallway"},
+  };
+  for (std::size_t i = 0; i < words.size(); ++i) {
+    if (words[i] == "tv" && i + 1 < words.size() && words[i + 1] == "room") return "living room";
+    if (words[i] == "family" && i + 1 < words.size() && words[i + 1] == "room") return "living room";
+    for (const auto& [word, type] : kWords) {
+      if (words[i] == word) return type;
+    }
+  }
+  return "";
+}
+
+Status Validate(const RoomGraphConfig& config) {
+  auto check = [](const char* field, double v) -> Status {
+    if (!std::isfinite(v) || v < 0.0) {
+      return MakeError(ErrorCode::kInvalidArgument, "RoomGraphConfig.", field, " = ",
+                       std::to_string(v), ": must be finite and >= 0");
+    }
+    return OkStatus();
+  };
+  RN_RETURN_IF_ERROR(check("simplify_tolerance_m", config.simplify_tolerance_m));
+  RN_RETURN_IF_ERROR(check("adjacency_max_gap_m", config.adjacency_max_gap_m));
+  RN_RETURN_IF_ERROR(check("min_shared_boundary_m", config.min_shared_boundary_m));
+  return OkStatus();
+}
+
+Result<RoomGraph> BuildRoomGraph(const OccupancyGrid& grid, const RoomSegmentation& segmentation,
+                                 const std::vector<TextLabel>& labels,
+                                 const RoomGraphConfig& config) {
+  RN_RETURN_IF_ERROR(Validate(config));
+  if (auto status = Validate(grid); !status) return WithContext(status.error(), "BuildRoomGraph: grid");
+  const GridFrame& frame = grid.frame;
+  const LabelImage& image = segmentation.labels;
+  if (image.rows != frame.rows || image.cols != frame.cols ||
+      image.data.size() != frame.size()) {
+    return MakeError(ErrorCode::kInvalidArgument, "BuildRoomGraph: label image is ", image.rows,
+                     "x", image.cols, " but the grid is ", frame.rows, "x", frame.cols);
+  }
+  const int k_rooms = segmentation.room_count;
+  if (k_rooms < 0) {
+    return MakeError(ErrorCode::kInvalidArgument, "BuildRoomGraph: room_count = ", k_rooms);
+  }
+  const int rows = frame.rows;
+  const int cols = frame.cols;
+  const double res = frame.resolution_m;
+  std::vector<RoomCells> cells(static_cast<std::size_t>(k_rooms));
+  for (int r = 0; r < rows; ++r) {
+    for (int c = 0; c < cols; ++c) {
+      const std::int32_t l = image.at(r, c);
+      if (l == 0) continue;
+      if (l < 0 || l > k_rooms) {
+        return MakeError(ErrorCode::kInvalidArgument, "BuildRoomGraph: label ", l, " at cell (",
+                         r, ", ", c, ") is outside 1..room_count = ", k_rooms);
+      }
+      auto& rc = cells[static_cast<std::size_t>(l - 1)];
+      const Point2 p = frame.CellCenter({r, c});
+      ++rc.count;
+      rc.sum_x += p.x;
+      rc.sum_y += p.y;
+      rc.min_r = std::min(rc.min_r, r);
+      rc.min_c = std::min(rc.min_c, c);
+      rc.max_r = std::max(rc.max_r, r);
+      rc.max_c = std::max(rc.max_c, c);
+    }
+  }
+  for (int k = 0; k < k_rooms; ++k) {
+    if (cells[static_cast<std::size_t>(k)].count == 0) {
+      return MakeError(ErrorCode::kInvalidArgument, "BuildRoomGraph: room ", k + 1,
+                       " has no cells in the label image");
+    }
+  }
+
+  RoomGraph graph;
+  try {
+    // Clearance inside rooms: distance to the nearest cell of another label (or none).
+    cv::Mat interior(rows, cols, CV_8U, cv::Scalar(0));
+    for (int r = 0; r < rows; ++r) {
+      auto* p = interior.ptr<std::uint8_t>(r);
+      for (int c = 0; c < cols; ++c) {
+        const std::int32_t l = image.at(r, c);
+        if (l == 0) continue;
+        const bool edge = r == 0 || c == 0 || r + 1 == rows || c + 1 == cols ||
+                          image.at(r - 1, c) != l || image.at(r + 1, c) != l ||
+                          image.at(r, c - 1) != l || image.at(r, c + 1) != l;
+        p[c] = edge ? 0 : 255;
+      }
+    }
+    cv::Mat clearance;
+    cv::distanceTransform(interior, clearance, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
+
+    for (int k = 0; k < k_rooms; ++k) {
+      const RoomCells& rc = cells[static_cast<std::size_t>(k)];
+      const std::int32_t label = k + 1;
+      // Crop with a 1-cell empty border.
+      const int h = rc.max_r - rc.min_r + 3;
+      const int w = rc.max_c - rc.min_c + 3;
+      cv::Mat crop(h, w, CV_8U, cv::Scalar(0));
+      for (int r = rc.min_r; r <= rc.max_r; ++r) {
+        for (int c = rc.min_c; c <= rc.max_c; ++c) {
+          if (image.at(r, c) == label) crop.at<std::uint8_t>(r - rc.min_r + 1, c - rc.min_c + 1) = 1;
+        }
+      }
+      cv::Mat cc;
+      cv::Mat stats;
+      cv::Mat centroids;
+      const int n = cv::connectedComponentsWithStats(crop, cc, stats, centroids, 4, CV_32S);
+      int best = 1;
+      for (int i = 2; i < n; ++i) {
+        if (stats.at<int>(i, cv::CC_STAT_AREA) > stats.at<int>(best, cv::CC_STAT_AREA)) best = i;
+      }
+      std::vector<std::uint8_t> mask(static_cast<std::size_t>(h * w), 0);
+      // Label point: clearance maximum in the largest piece (first in row-major order on ties).
+      float best_clear = -1.0F;
+      Cell label_cell{};
+      for (int r = 0; r < h; ++r) {
+        const int* cr = cc.ptr<int>(r);
+        for (int c = 0; c < w; ++c) {
+          if (cr[c] != best) continue;
+          mask[static_cast<std::size_t>(r * w + c)] = 1;
+          const Cell g{r - 1 + rc.min_r, c - 1 + rc.min_c};
+          const float d = clearance.at<float>(g.row, g.col);
+          if (d > best_clear) {
+            best_clear = d;
+            label_cell = g;
+          }
+        }
+      }
+      RemoveSaddles(mask, h, w);
+      std::vector<Loop> loops = TraceLoops(mask, h, w);
+      if (loops.empty()) {
+        return MakeError(ErrorCode::kInternal, "BuildRoomGraph: room ", k + 1,
+                         ": boundary tracing found no loop");
+      }
+      // Outer loop: largest absolute area. In image coordinates (v down) the traced loops keep
+      // the inside on the right; in world coordinates (y up) that is CCW for the outer loop.
+      std::size_t outer = 0;
+      for (std::size_t i = 1; i < loops.size(); ++i) {
+        if (std::abs(LoopArea(loops[i])) > std::abs(LoopArea(loops[outer]))) outer = i;
+      }
+      auto to_world = [&](const Loop& loop) {
+        CgalPolygon p;
+        for (const auto& q : loop) {
+          const Point2 wpt = frame.ImageToWorld({static_cast<double>(q[0] + rc.min_c - 1),
+                                                 static_cast<double>(q[1] + rc.min_r - 1)});
+          p.push_back(CgalPoint(wpt.x, wpt.y));
+        }
+        return p;
+      };
+      CgalPolygon outer_poly = to_world(loops[outer]);
+      if (outer_poly.orientation() == CGAL::CLOCKWISE) outer_poly.reverse_orientation();
+      std::vector<CgalPolygon> holes;
+      for (std::size_t i = 0; i < loops.size(); ++i) {
+        if (i == outer) continue;
+        CgalPolygon hole = to_world(loops[i]);
+        if (hole.orientation() == CGAL::COUNTERCLOCKWISE) hole.reverse_orientation();
+        holes.push_back(std::move(hole));
+      }
+      // Holes in a deterministic order: by their first vertex (top-left-most).
+      std::sort(holes.begin(), holes.end(), [](const CgalPolygon& a, const CgalPolygon& b) {
+        const auto la = *std::min_element(a.vertices_begin(), a.vertices_end(), [](auto& p, auto& q) {
+          return p.y() != q.y() ? p.y() > q.y() : p.x() < q.x();
+        });
+        const auto lb = *std::min_element(b.vertices_begin(), b.vertices_end(), [](auto& p, auto& q) {
+          return p.y() != q.y() ? p.y() > q.y() : p.x() < q.x();
+        });
+        return la.y() != lb.y() ? la.y() > lb.y() : la.x() < lb.x();
+      });
+      const CgalPolygonWithHoles exact(outer_poly, holes.begin(), holes.end());
+      const Point2 label_point = frame.CellCenter(label_cell);
+      CgalPolygonWithHoles chosen = exact;
+      if (config.simplify_tolerance_m > 0.0) {
+        const double tol2 = config.simplify_tolerance_m * config.simplify_tolerance_m;
+        CgalPolygonWithHoles simplified =
+            PS::simplify(exact, PS::Squared_distance_cost(), PS::Stop_above_cost_threshold(tol2));
+        if (ValidRoomPolygon(simplified, label_point)) chosen = std::move(simplified);
+      }
+      if (!ValidRoomPolygon(chosen, label_point)) {
+        return MakeError(ErrorCode::kInternal, "BuildRoomGraph: room ", k + 1,
+                         ": traced polygon is not valid (simple, CCW outer, CW holes) or does "
+                         "not contain its label point");
+      }
+      Room room;
+      room.id = RoomId{k};
+      room.number = k + 1;
+      room.polygon = ToPolygonWithHoles(chosen);
+      room.area_m2 = static_cast<double>(rc.count) * res * res;
+      room.centroid = {.x = rc.sum_x / static_cast<double>(rc.count),
+                       .y = rc.sum_y / static_cast<double>(rc.count)};
+      room.label_point = label_point;
+      graph.rooms.push_back(std::move(room));
+    }
+
+    // Nearest-room Voronoi partition of the grid.
+    cv::Mat not_room(rows, cols, CV_8U, cv::Scalar(0));
+    for (int r = 0; r < rows; ++r) {
+      auto* p = not_room.ptr<std::uint8_t>(r);
+      for (int c = 0; c < cols; ++c) p[c] = image.at(r, c) == 0 ? 255 : 0;
+    }
+    cv::Mat dist;
+    cv::Mat voronoi;
+    std::vector<std::int32_t> nearest(frame.size(), 0);
+    std::vector<float> nearest_dist(frame.size(), 0.0F);
+    if (k_rooms > 0) {
+      cv::distanceTransform(not_room, dist, voronoi, cv::DIST_L2, cv::DIST_MASK_5,
+                            cv::DIST_LABEL_PIXEL);
+      std::vector<std::int32_t> room_of_seed;
+      for (int r = 0; r < rows; ++r) {
+        const int* v = voronoi.ptr<int>(r);
+        for (int c = 0; c < cols; ++c) {
+          const std::int32_t l = image.at(r, c);
+          if (l == 0) continue;
+          const auto s = static_cast<std::size_t>(v[c]);
+          if (room_of_seed.size() <= s) room_of_seed.resize(s + 1, 0);
+          room_of_seed[s] = l;
+        }
+      }
+      for (int r = 0; r < rows; ++r) {
+        const int* v = voronoi.ptr<int>(r);
+        const float* d = dist.ptr<float>(r);
+        for (int c = 0; c < cols; ++c) {
+          const auto i = static_cast<std::size_t>(r) * static_cast<std::size_t>(cols) +
+                         static_cast<std::size_t>(c);
+          const auto s = static_cast<std::size_t>(v[c]);
+          nearest[i] = s < room_of_seed.size() ? room_of_seed[s] : 0;
+          nearest_dist[i] = d[c];
+        }
+      }
+    }
+    const double half_gap_cells = 0.5 * config.adjacency_max_gap_m / res + 0.5;
+    std::map<std::pair<std::int32_t, std::int32_t>, std::int64_t> shared;
+    auto consider = [&](std::size_t i, std::size_t j) {
+      const std::int32_t a = nearest[i];
+      const std::int32_t b = nearest[j];
+      if (a == 0 || b == 0 || a == b) return;
+      if (nearest_dist[i] > half_gap_cells || nearest_dist[j] > half_gap_cells) return;
+      ++shared[{std::min(a, b), std::max(a, b)}];
+    };
+    for (int r = 0; r < rows; ++r) {
+      for (int c = 0; c < cols; ++c) {
+        const auto i = static_cast<std::size_t>(r) * static_cast<std::size_t>(cols) +
+                       static_cast<std::size_t>(c);
+        if (c + 1 < cols) consider(i, i + 1);
+        if (r + 1 < rows) consider(i, i + static_cast<std::size_t>(cols));
+      }
+    }
+    std::map<std::pair<std::int32_t, std::int32_t>, std::size_t> edge_index;
+    for (const auto& [pair, count] : shared) {
+      const double len = static_cast<double>(count) * res;
+      if (len < config.min_shared_boundary_m) continue;
+      edge_index[pair] = graph.adjacency.size();
+      graph.adjacency.push_back(RoomAdjacency{.a = RoomId{pair.first - 1},
+                                              .b = RoomId{pair.second - 1},
+                                              .shared_boundary_m = len});
+    }
+    // Doors: the rooms on either side of each door's midpoint, one cell along its normal.
+    auto room_at = [&](Point2 p) -> std::int32_t {
+      const auto cell = frame.WorldToCell(p);
+      if (!cell) return 0;
+      const std::size_t i = frame.Index(*cell);
+      return nearest_dist[i] <= half_gap_cells ? nearest[i] : 0;
+    };
+    for (const Segment2& door : segmentation.doors) {
+      const Point2 mid = (door.a + door.b) * 0.5;
+      const Point2 dir = door.b - door.a;
+      const double len = Norm(dir);
+      if (len <= 0.0) continue;
+      const Point2 normal{.x = -dir.y / len * res, .y = dir.x / len * res};
+      const std::int32_t a = room_at(mid + normal);
+      const std::int32_t b = room_at(mid - normal);
+      if (a == 0 || b == 0 || a == b) continue;
+      const auto key = std::make_pair(std::min(a, b), std::max(a, b));
+      auto it = edge_index.find(key);
+      if (it == edge_index.end()) {
+        it = edge_index.emplace(key, graph.adjacency.size()).first;
+        graph.adjacency.push_back(RoomAdjacency{.a = RoomId{key.first - 1},
+                                                .b = RoomId{key.second - 1},
+                                                .shared_boundary_m = len});
+      }
+      graph.adjacency[it->second].doors.push_back(door);
+    }
+    std::sort(graph.adjacency.begin(), graph.adjacency.end(),
+              [](const RoomAdjacency& x, const RoomAdjacency& y) {
+                return x.a != y.a ? x.a < y.a : x.b < y.b;
+              });
+
+    // Names from text labels inside a room (nearest room within half a gap otherwise).
+    for (const TextLabel& text : labels) {
+      const std::string name = Trim(text.text);
+      if (name.empty()) continue;
+      std::int32_t room = 0;
+      if (const auto cell = frame.WorldToCell(text.position)) {
+        room = image.at(*cell);
+        if (room == 0) room = room_at(text.position);
+      }
+      if (room == 0) continue;
+      Room& target = graph.rooms[static_cast<std::size_t>(room - 1)];
+      target.name = target.name.empty() ? name : target.name + " / " + name;
+      if (target.type.empty()) target.type = InferRoomType(name);
+    }
+  } catch (const cv::Exception& e) {
+    return MakeError(ErrorCode::kInternal, "BuildRoomGraph: OpenCV: ", e.what());
+  } catch (const std::exception& e) {  // CGAL::Failure_exception derives from std::logic_error.
+    return MakeError(ErrorCode::kInternal, "BuildRoomGraph: CGAL: ", e.what());
+  }
+  return graph;
+}
+
+}  // namespace reasonnavi::preprocess
