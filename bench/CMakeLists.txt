@@ -10,6 +10,12 @@ target_compile_definitions(reasonnavi_bench_ipa PRIVATE
                            REASONNAVI_DEFAULT_SHARED_DATA_DIR="${REASONNAVI_BENCH_SHARED_DATA}")
 reasonnavi_target_options(reasonnavi_bench_ipa)
 
+# Executor per-step compute breakdown (helper "executor").
+add_executable(reasonnavi_bench_executor executor_step.cpp)
+target_link_libraries(reasonnavi_bench_executor PRIVATE reasonnavi::executor benchmark::benchmark)
+target_include_directories(reasonnavi_bench_executor PRIVATE ${PROJECT_SOURCE_DIR}/tests/fakes)
+reasonnavi_target_options(reasonnavi_bench_executor)
+
 # Decision-cache lookup vs full scan / open-per-lookup baselines (helper "cache").
 add_executable(reasonnavi_bench_cache cache_lookup_benchmark.cpp)
 target_link_libraries(reasonnavi_bench_cache PRIVATE reasonnavi::cache benchmark::benchmark

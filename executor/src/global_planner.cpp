@@ -8,6 +8,7 @@
 #include <exception>
 #include <limits>
 #include <mutex>
+#include <optional>
 
 #include <ompl/base/ProblemDefinition.h>
 #include <ompl/base/SpaceInformation.h>
@@ -122,6 +123,7 @@ Status Validate(const PlannerConfig& c) {
   if (!std::isfinite(c.quality_time_s) || c.quality_time_s <= 0.0 || c.quality_time_s > 60.0)
     return bad("quality_time_s", c.quality_time_s);
   if (c.max_iterations < 1) return bad("max_iterations", c.max_iterations);
+  if (c.attempts < 1 || c.attempts > 64) return bad("attempts", c.attempts);
   if (!std::isfinite(c.goal_tolerance_m) || c.goal_tolerance_m <= 0.0)
     return bad("goal_tolerance_m", c.goal_tolerance_m);
   if (!std::isfinite(c.interpolation_step_m) || c.interpolation_step_m <= 0.0)
@@ -142,9 +144,32 @@ GlobalPlanner::GlobalPlanner(GlobalPlanner&&) noexcept = default;
 GlobalPlanner& GlobalPlanner::operator=(GlobalPlanner&&) noexcept = default;
 const PlannerConfig& GlobalPlanner::config() const { return impl_->config; }
 
+namespace {
+Result<PlanResult> PlanOnce(const PlannerConfig& cfg, const CostMap& cost, Point2 start,
+                            Point2 goal, std::uint64_t seed);
+}  // namespace
+
 Result<PlanResult> GlobalPlanner::Plan(const CostMap& cost, Point2 start, Point2 goal) {
   const PlannerConfig& cfg = impl_->config;
   RN_RETURN_IF_ERROR(Validate(cfg));
+  const int attempts = cfg.kind == PlannerKind::kRrtConnect ? cfg.attempts : 1;
+  std::optional<PlanResult> best;
+  int iterations = 0;
+  for (int i = 0; i < attempts; ++i) {
+    RN_ASSIGN_OR_RETURN(PlanResult r, PlanOnce(cfg, cost, start, goal, cfg.random_seed + static_cast<std::uint64_t>(i)));
+    iterations += r.iterations;
+    if (r.status == PlanStatus::kStartInvalid || r.status == PlanStatus::kGoalInvalid) return r;
+    if (r.status == PlanStatus::kSolved && (!best || r.cost < best->cost)) best = std::move(r);
+  }
+  ++impl_->query;
+  PlanResult out = best ? std::move(*best) : PlanResult{};
+  out.iterations = iterations;
+  return out;
+}
+
+namespace {
+Result<PlanResult> PlanOnce(const PlannerConfig& cfg, const CostMap& cost, Point2 start,
+                            Point2 goal, std::uint64_t seed) {
   PlanResult result;
   if (!cost.IsValidAt(start)) {
     result.status = PlanStatus::kStartInvalid;
@@ -164,7 +189,6 @@ Result<PlanResult> GlobalPlanner::Plan(const CostMap& cost, Point2 start, Point2
     bounds.setLow(1, box.min.y);
     bounds.setHigh(1, box.max.y);
     space->setBounds(bounds);
-    const std::uint64_t seed = cfg.random_seed;
     space->setStateSamplerAllocator([seed](const ob::StateSpace* s) -> ob::StateSamplerPtr {
       return std::make_shared<SeededSampler>(s, seed);
     });
@@ -234,11 +258,11 @@ Result<PlanResult> GlobalPlanner::Plan(const CostMap& cost, Point2 start, Point2
     result.length_m = PathLength(result.path);
     result.cost = PathCost(cost, result.path);
     result.status = PlanStatus::kSolved;
-    ++impl_->query;
     return result;
   } catch (const std::exception& e) {
     return MakeError(ErrorCode::kInternal, "OMPL planning failed: ", e.what());
   }
 }
+}  // namespace
 
 }  // namespace reasonnavi::executor

@@ -343,7 +343,9 @@ Action Navigator::Impl::Drive(const Pose2& pose, Point2 goal_point, StepResult& 
   (void)step;
   const Point2 p = pose.position();
   // Replanning triggers.
-  bool replan = force_replan || path.empty() || steps_since_plan >= config.replan_period_steps;
+  // Must-replan triggers; the periodic replan only replaces a still-valid path when it is
+  // clearly cheaper (RRTConnect's topology is arbitrary: flipping between doors would stall).
+  bool replan = force_replan || path.empty();
   if (!replan && Distance(path.back(), goal_point) > 0.1) replan = true;
   if (!replan) {
     // Closest point on the remaining path (monotone progress along it).
@@ -363,7 +365,8 @@ Action Navigator::Impl::Drive(const Pose2& pose, Point2 goal_point, StepResult& 
       if (!cost.IsValidAt(path[i], relax_m)) replan = true;
     }
   }
-  if (replan) {
+  const bool periodic = !replan && steps_since_plan >= config.replan_period_steps;
+  if (replan || periodic) {
     const auto t0 = Clock::now();
     Point2 start = p;
     if (!cost.IsValidAt(start, relax_m)) {
@@ -386,10 +389,22 @@ Action Navigator::Impl::Drive(const Pose2& pose, Point2 goal_point, StepResult& 
     steps_since_plan = 0;
     force_replan = false;
     if (plan && plan->status == PlanStatus::kSolved) {
-      path = std::move(plan->path);
-      path_index = 0;
+      bool accept = true;
+      if (periodic) {
+        double remaining = cost.SegmentCost(p, path[path_index]);
+        for (std::size_t i = path_index; i + 1 < path.size(); ++i) {
+          remaining += cost.SegmentCost(path[i], path[i + 1]);
+        }
+        accept = plan->cost < 0.9 * remaining;
+      }
+      if (accept) {
+        path = std::move(plan->path);
+        path_index = 0;
+        r.debug.path = path;
+      }
       plan_failures = 0;
-      r.debug.path = path;
+    } else if (periodic) {
+      // Keep the current, still-valid path.
     } else {
       ++plan_failures;
       path.clear();

@@ -42,6 +42,13 @@ Episode RunEpisode(GridWorld& world, Navigator& nav, const std::string& category
                   r.debug.waypoint.y, r.debug.target ? "yes" : "no", r.debug.note.c_str());
     }
     e.actions.push_back(r.action);
+    if (const char* dump = std::getenv("RN_DUMP"); dump != nullptr && std::atoi(dump) == i) {
+      const OccupancyGrid g = nav.map().ToGrid();
+      FILE* f = std::fopen("/tmp/rn_map.pgm", "wb");
+      std::fprintf(f, "P5 %d %d 255\n", g.frame.cols, g.frame.rows);
+      for (CellState c : g.cells) std::fputc(c == CellState::kFree ? 255 : c == CellState::kOccupied ? 0 : 128, f);
+      std::fclose(f);
+    }
     e.results.push_back(r);
     e.last = r;
     world.Apply(r.action);
@@ -258,6 +265,26 @@ TEST(NavigatorAgent, ImplementsTheAgentInterface) {
   EXPECT_TRUE(world.stopped());
   EXPECT_EQ(agent.last_result().status, NavStatus::kReached);
   EXPECT_LE(world.DistanceTo("bed"), 1.0);
+}
+
+}  // namespace
+}  // namespace reasonnavi::executor
+
+namespace reasonnavi::executor {
+namespace {
+
+// The reference benchmark house: lower-left room to the bed in the upper-right room.
+TEST(NavigatorIntegration, CrossesTheHouseToTheBed) {
+  for (int width : {160, 640}) {
+    GridWorld world(reasonnavi::testing::HouseGrid(), reasonnavi::testing::HouseFurniture(),
+                    {.x = 1.5, .y = 1.5, .yaw = 0.0},
+                    reasonnavi::testing::HabitatIntrinsics(width, width * 3 / 4));
+    auto nav = Navigator::Create(reasonnavi::testing::HouseGrid(), {{.position = {17.5, 11.0}}}, "bed");
+    ASSERT_TRUE(nav.has_value());
+    Episode e = RunEpisode(world, *nav, "bed");
+    EXPECT_EQ(e.last.status, NavStatus::kReached) << width << ": " << e.last.message;
+    EXPECT_LE(e.final_distance, 1.0) << width;
+  }
 }
 
 }  // namespace

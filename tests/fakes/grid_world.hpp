@@ -290,3 +290,31 @@ inline OccupancyGrid TwoRooms(bool door_closed = false) {
 }
 
 }  // namespace reasonnavi::testing
+
+namespace reasonnavi::testing {
+
+// The reference benchmark map (local_planning.md §5.3): 20 m x 15 m at 5 cm, outer walls, two
+// interior walls forming 3 x 2 rooms, six 0.9 m doorways. Furniture goes into the world only.
+inline OccupancyGrid HouseGrid() {
+  OccupancyGrid g = BoxGrid(300, 400);
+  FillBox(g, {{6.6, 0.0}, {6.7, 15.0}}, CellState::kOccupied);
+  FillBox(g, {{13.3, 0.0}, {13.4, 15.0}}, CellState::kOccupied);
+  FillBox(g, {{0.0, 7.45}, {20.0, 7.55}}, CellState::kOccupied);
+  for (double y : {3.5, 11.0}) {
+    FillBox(g, {{6.5, y}, {6.8, y + 0.9}}, CellState::kFree);
+    FillBox(g, {{13.2, y}, {13.5, y + 0.9}}, CellState::kFree);
+  }
+  for (double x : {3.0, 10.0, 16.5}) FillBox(g, {{x, 7.4}, {x + 0.9, 7.6}}, CellState::kFree);
+  return g;
+}
+
+inline std::vector<WorldObject> HouseFurniture() {
+  return {{.category = "table", .box = {{2.0, 2.0}, {3.2, 3.0}}, .height_m = 0.75},
+          {.category = "sofa", .box = {{9.0, 1.0}, {11.0, 1.9}}, .height_m = 0.8},
+          {.category = "chair", .box = {{15.0, 5.0}, {15.6, 5.6}}, .height_m = 0.9},
+          {.category = "cabinet", .box = {{1.0, 12.5}, {2.5, 13.2}}, .height_m = 1.2},
+          {.category = "desk", .box = {{9.5, 12.0}, {11.0, 12.8}}, .height_m = 0.75},
+          {.category = "bed", .box = {{16.5, 11.5}, {18.5, 13.8}}, .height_m = 0.6}};
+}
+
+}  // namespace reasonnavi::testing

@@ -35,6 +35,9 @@ struct PlannerConfig {
   double quality_time_s = 0.1;        // Budget of PRM* / informed RRT* [s].
   int max_iterations = 20000;         // RRTConnect iteration cap (deterministic termination).
   std::uint64_t random_seed = 1;
+  // RRTConnect runs this many times (seeds random_seed + i) and the cheapest simplified path
+  // wins: one run's homotopy class is arbitrary (it may pick the far door).
+  int attempts = 4;
   double goal_tolerance_m = 0.05;
   bool simplify = true;               // Cost-aware shortcutting.
   double interpolation_step_m = 0.05; // Output path spacing [m].
