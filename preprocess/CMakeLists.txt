@@ -6,6 +6,7 @@ reasonnavi_add_module(preprocess
     src/node_sampling.cpp
     src/render.cpp
     src/export.cpp
+    src/pipeline.cpp
     # rooms, room graph (helper "rooms")
     src/room_graph.cpp
     src/room_segmentation.cpp

@@ -6,5 +6,6 @@ reasonnavi_add_test(preprocess
     node_sampling_test.cpp
     render_test.cpp
     export_test.cpp
+    pipeline_test.cpp
   LIBS ${OpenCV_LIBS} nlohmann_json::nlohmann_json
 )
