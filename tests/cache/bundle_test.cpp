@@ -330,6 +330,31 @@ TEST(Bundle, TruncatedSqliteFileIsDataLossAndLeftUnchanged) {
   }
 }
 
+TEST(Bundle, CorruptPagesAreDataLossNamingTheFileAndLeftUnchanged) {
+  const fs::path path = ScratchDir("db") / "site.db";
+  ASSERT_TRUE(WriteNewBundle(path, {MakeTestMap("ground", 1, 200, 200)}));
+  std::string bytes = ReadBytes(path);
+  // Overwrite every page after the first two (b-tree pages of the tables) with junk, keeping
+  // the header and the schema page intact so that the file still opens.
+  std::mt19937 rng(7);
+  for (std::size_t i = 2 * 4096; i < bytes.size(); ++i) bytes[i] = static_cast<char>(rng());
+  WriteBytes(path, bytes);
+  auto bundle = Bundle::Open(path, OpenMode::kReadOnly);
+  if (bundle) {
+    auto maps = bundle->ListMaps();
+    auto map = maps ? bundle->GetMap(MapId{1}) : Result<SiteMap>(maps.error());
+    ASSERT_FALSE(map);
+    EXPECT_EQ(map.error().code, ErrorCode::kDataLoss) << ToString(map.error());
+    EXPECT_NE(map.error().message.find(path.string()), std::string::npos);
+    Status check = bundle->IntegrityCheck();
+    ASSERT_FALSE(check);
+    EXPECT_EQ(check.error().code, ErrorCode::kDataLoss);
+  } else {
+    EXPECT_EQ(bundle.error().code, ErrorCode::kDataLoss) << ToString(bundle.error());
+  }
+  EXPECT_EQ(ReadBytes(path), bytes);
+}
+
 TEST(Bundle, SqliteFileThatIsNotABundleIsRefusedAndUntouched) {
   const fs::path path = ScratchDir("db") / "other.db";
   {
