@@ -533,6 +533,10 @@ Result<std::unique_ptr<detail::BundleState>> OpenState(const fs::path& path, Ope
   if (!state->read_only && !memory) {
     RN_RETURN_IF_ERROR(state->db->Exec("PRAGMA synchronous = NORMAL"));
   }
+  if (!memory) {
+    // Lookups read pages through a memory map instead of pread copies (deployment is read-heavy).
+    RN_RETURN_IF_ERROR(state->db->Exec("PRAGMA mmap_size = 268435456"));
+  }
   return state;
 }
 
