@@ -7,5 +7,8 @@ reasonnavi_add_test(preprocess
     render_test.cpp
     export_test.cpp
     pipeline_test.cpp
+    # rooms, room graph (helper "rooms")
+    room_graph_test.cpp
+    room_segmentation_test.cpp
   LIBS ${OpenCV_LIBS} nlohmann_json::nlohmann_json
 )

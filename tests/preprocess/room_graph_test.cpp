@@ -1,0 +1,203 @@
+// Tests for BuildRoomGraph (CGAL polygons, adjacency, names) on synthetic maps.
+
+#include "reasonnavi/preprocess/room_graph.hpp"
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "reasonnavi/preprocess/room_segmentation.hpp"
+#include "room_test_maps.hpp"
+
+namespace reasonnavi::preprocess {
+namespace {
+
+struct Built {
+  OccupancyGrid grid;
+  RoomSegmentation seg;
+  RoomGraph graph;
+};
+
+Built Build(const OccupancyGrid& grid, const std::vector<TextLabel>& labels = {},
+            const RoomGraphConfig& config = {}) {
+  Built b{.grid = grid};
+  auto seg = SegmentRooms(grid);
+  EXPECT_TRUE(seg) << ToString(seg.error());
+  b.seg = *seg;
+  auto graph = BuildRoomGraph(grid, b.seg, labels, config);
+  EXPECT_TRUE(graph) << ToString(graph.error());
+  if (graph) b.graph = *graph;
+  return b;
+}
+
+// area_tolerance: allowed |polygon area - cell area| as a fraction of the room's area (the
+// simplified boundary moves by at most the tolerance, 0.05 m, along the perimeter).
+void ExpectValidRooms(const Built& b, double area_tolerance) {
+  ASSERT_EQ(b.graph.rooms.size(), static_cast<std::size_t>(b.seg.room_count));
+  for (std::size_t k = 0; k < b.graph.rooms.size(); ++k) {
+    const Room& room = b.graph.rooms[k];
+    EXPECT_EQ(room.id.value, static_cast<std::int64_t>(k));
+    EXPECT_EQ(room.number, static_cast<int>(k) + 1);
+    EXPECT_TRUE(Contains(room.polygon, room.label_point)) << "room " << room.number;
+    // The label point lies on a cell of that room.
+    const auto cell = b.grid.frame.WorldToCell(room.label_point);
+    ASSERT_TRUE(cell);
+    EXPECT_EQ(b.seg.labels.at(*cell), room.number);
+    EXPECT_GT(SignedArea(room.polygon.outer), 0.0) << "outer must be CCW";
+    for (const Polygon2& hole : room.polygon.holes) EXPECT_LT(SignedArea(hole), 0.0);
+    // Area: exact cell count; the polygon agrees within the simplification tolerance.
+    std::int64_t cells = 0;
+    for (auto v : b.seg.labels.data) cells += v == room.number;
+    EXPECT_DOUBLE_EQ(room.area_m2, static_cast<double>(cells) * 0.05 * 0.05);
+    EXPECT_NEAR(Area(room.polygon), room.area_m2, area_tolerance * room.area_m2)
+        << "room " << room.number;
+  }
+}
+
+TEST(BuildRoomGraph, TwoRoomsHavePolygonsAreasAndADoorAdjacency) {
+  const Built b = Build(testmaps::TwoRooms());
+  ASSERT_EQ(b.graph.rooms.size(), 2U);
+  ExpectValidRooms(b, 0.01);
+  // Rooms are about 4.85 m x 4.8 m plus the door cells.
+  EXPECT_NEAR(b.graph.rooms[0].area_m2 + b.graph.rooms[1].area_m2,
+              4.8 * 9.8 - 0.15 * 4.8 + 0.15 * 0.9, 1e-9);
+  EXPECT_LT(b.graph.rooms[0].centroid.x, 5.0);
+  EXPECT_GT(b.graph.rooms[1].centroid.x, 5.0);
+  ASSERT_EQ(b.graph.adjacency.size(), 1U);
+  const RoomAdjacency& adj = b.graph.adjacency[0];
+  EXPECT_EQ(adj.a.value, 0);
+  EXPECT_EQ(adj.b.value, 1);
+  ASSERT_EQ(adj.doors.size(), 1U);
+  EXPECT_NEAR(adj.doors[0].length(), 0.9, 0.15);
+  // They share the wall (4.8 m, through its 0.15 m thickness) including the door.
+  EXPECT_GT(adj.shared_boundary_m, 4.0);
+  EXPECT_LT(adj.shared_boundary_m, 6.0);
+}
+
+TEST(BuildRoomGraph, ExactPolygonWhenToleranceIsZero) {
+  RoomGraphConfig config;
+  config.simplify_tolerance_m = 0.0;
+  const Built b = Build(testmaps::LShape(), {}, config);
+  ASSERT_EQ(b.graph.rooms.size(), 1U);
+  ExpectValidRooms(b, 1e-9);
+  // An L has 6 corners.
+  EXPECT_EQ(b.graph.rooms[0].polygon.outer.vertices.size(), 6U);
+  EXPECT_TRUE(b.graph.adjacency.empty());
+}
+
+TEST(BuildRoomGraph, PillarBecomesAHole) {
+  testmaps::Canvas canvas(120, 120);
+  canvas.Free(2, 2, 116, 116);
+  canvas.Wall(50, 50, 20, 20);  // 1 m x 1 m pillar.
+  const Built b = Build(canvas.Grid());
+  ASSERT_EQ(b.graph.rooms.size(), 1U);
+  ExpectValidRooms(b, 0.01);
+  const Room& room = b.graph.rooms[0];
+  ASSERT_EQ(room.polygon.holes.size(), 1U);
+  EXPECT_NEAR(std::abs(SignedArea(room.polygon.holes[0])), 1.0, 1e-9);
+  EXPECT_FALSE(Contains(room.polygon, Point2{.x = 3.0, .y = 3.0}));  // Inside the pillar.
+  EXPECT_TRUE(Contains(room.polygon, Point2{.x = 1.0, .y = 1.0}));
+}
+
+TEST(BuildRoomGraph, CorridorIsAdjacentToEveryRoomThroughItsDoor) {
+  const Built b = Build(testmaps::CorridorWithRooms());
+  ASSERT_EQ(b.graph.rooms.size(), 5U);
+  ExpectValidRooms(b, 0.01);
+  int corridor = -1;
+  for (const Room& r : b.graph.rooms) {
+    if (r.centroid.y < 1.5) corridor = static_cast<int>(r.id.value);
+  }
+  ASSERT_GE(corridor, 0);
+  int door_edges = 0;
+  for (const RoomAdjacency& adj : b.graph.adjacency) {
+    EXPECT_LT(adj.a, adj.b);
+    if (adj.a.value == corridor || adj.b.value == corridor) {
+      ASSERT_EQ(adj.doors.size(), 1U);
+      ++door_edges;
+    } else {
+      EXPECT_TRUE(adj.doors.empty());  // Neighbouring rooms share a wall, not a door.
+    }
+  }
+  EXPECT_EQ(door_edges, 4);
+  // Rooms side by side share a 0.15 m wall: adjacent across it.
+  EXPECT_EQ(b.graph.adjacency.size(), 4U + 3U);
+}
+
+TEST(BuildRoomGraph, TextLabelNamesTheRoomItLiesIn) {
+  const std::vector<TextLabel> labels = {
+      {.text = "KITCHEN", .position = {.x = 2.5, .y = 2.5}},
+      {.text = "  Master Bedroom ", .position = {.x = 7.5, .y = 2.5}},
+      {.text = "OUTSIDE", .position = {.x = 50.0, .y = 50.0}},
+  };
+  const Built b = Build(testmaps::TwoRooms(), labels);
+  ASSERT_EQ(b.graph.rooms.size(), 2U);
+  EXPECT_EQ(b.graph.rooms[0].name, "KITCHEN");
+  EXPECT_EQ(b.graph.rooms[0].type, "kitchen");
+  EXPECT_EQ(b.graph.rooms[1].name, "Master Bedroom");
+  EXPECT_EQ(b.graph.rooms[1].type, "bedroom");
+}
+
+TEST(InferRoomType, RecognisesCommonWords) {
+  EXPECT_EQ(InferRoomType("KITCHEN"), "kitchen");
+  EXPECT_EQ(InferRoomType("Bedroom 2"), "bedroom");
+  EXPECT_EQ(InferRoomType("WC"), "bathroom");
+  EXPECT_EQ(InferRoomType("guest toilet"), "bathroom");
+  EXPECT_EQ(InferRoomType("Living Room"), "living room");
+  EXPECT_EQ(InferRoomType("TV room"), "living room");
+  EXPECT_EQ(InferRoomType("lounge"), "living room");
+  EXPECT_EQ(InferRoomType("DINING"), "dining room");
+  EXPECT_EQ(InferRoomType("Study"), "office");
+  EXPECT_EQ(InferRoomType("Corridor"), "hallway");
+  EXPECT_EQ(InferRoomType("ENTRANCE"), "hallway");
+  EXPECT_EQ(InferRoomType("Storage"), "");
+  EXPECT_EQ(InferRoomType("bedside"), "");  // Words, not substrings.
+}
+
+TEST(BuildRoomGraph, SameInputGivesSameGraph) {
+  const Built a = Build(testmaps::CorridorWithRooms());
+  const Built b = Build(testmaps::CorridorWithRooms());
+  EXPECT_EQ(a.graph.rooms, b.graph.rooms);
+  EXPECT_EQ(a.graph.adjacency, b.graph.adjacency);
+}
+
+TEST(BuildRoomGraph, LabelImageOfWrongSizeIsInvalidArgument) {
+  const OccupancyGrid grid = testmaps::TwoRooms();
+  auto seg = SegmentRooms(grid);
+  ASSERT_TRUE(seg);
+  RoomSegmentation bad = *seg;
+  bad.labels = LabelImage(10, 10, 0);
+  auto graph = BuildRoomGraph(grid, bad, {});
+  ASSERT_FALSE(graph);
+  EXPECT_EQ(graph.error().code, ErrorCode::kInvalidArgument);
+  EXPECT_NE(graph.error().message.find("10x10"), std::string::npos) << graph.error().message;
+}
+
+TEST(BuildRoomGraph, LabelOutsideRoomCountIsInvalidArgument) {
+  const OccupancyGrid grid = testmaps::TwoRooms();
+  auto seg = SegmentRooms(grid);
+  ASSERT_TRUE(seg);
+  RoomSegmentation bad = *seg;
+  bad.room_count = 1;
+  auto graph = BuildRoomGraph(grid, bad, {});
+  ASSERT_FALSE(graph);
+  EXPECT_EQ(graph.error().code, ErrorCode::kInvalidArgument);
+  EXPECT_NE(graph.error().message.find("room_count"), std::string::npos);
+}
+
+TEST(BuildRoomGraph, BadConfigIsInvalidArgument) {
+  RoomGraphConfig config;
+  config.simplify_tolerance_m = -0.1;
+  EXPECT_FALSE(Validate(config));
+  const OccupancyGrid grid = testmaps::TwoRooms();
+  auto seg = SegmentRooms(grid);
+  ASSERT_TRUE(seg);
+  auto graph = BuildRoomGraph(grid, *seg, {}, config);
+  ASSERT_FALSE(graph);
+  EXPECT_EQ(graph.error().code, ErrorCode::kInvalidArgument);
+  EXPECT_NE(graph.error().message.find("simplify_tolerance_m"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace reasonnavi::preprocess
