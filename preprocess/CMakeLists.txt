@@ -1,7 +1,15 @@
 reasonnavi_add_module(preprocess
   SOURCES
     # loaders (helper "loaders")
+    src/dxf_layers.cpp
+    src/dxf_loader.cpp
+    src/dxf_reader.cpp
+    src/dxf_render.cpp
     src/image_io.cpp
+    src/image_loader.cpp
+    src/loader_common.cpp
+    src/map_loading.cpp
+    src/ros_map_loader.cpp
     # nodes, renders, pipeline, exports (helper "nodes")
     src/node_sampling.cpp
     src/render.cpp

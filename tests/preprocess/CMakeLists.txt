@@ -1,7 +1,10 @@
 reasonnavi_add_test(preprocess
   SOURCES
     # loaders (helper "loaders")
+    dxf_loader_test.cpp
     image_io_test.cpp
+    image_loader_test.cpp
+    ros_map_loader_test.cpp
     # nodes, renders, pipeline, exports (helper "nodes")
     node_sampling_test.cpp
     render_test.cpp
@@ -12,3 +15,5 @@ reasonnavi_add_test(preprocess
     room_segmentation_test.cpp
   LIBS ${OpenCV_LIBS} nlohmann_json::nlohmann_json
 )
+# loaders: white-box tests of private helpers (thresholds, cell counts).
+target_include_directories(reasonnavi_preprocess_tests PRIVATE ${PROJECT_SOURCE_DIR}/preprocess/src)

@@ -61,6 +61,12 @@ struct DxfLoadConfig {
   double min_wall_thickness_m = 0.05;
   // Furniture layers become obstacles in the grid (they are always rendered in plan_png).
   bool furniture_is_obstacle = false;
+  // Enclosed free pockets narrower than this everywhere (the inside of a wall drawn as two
+  // lines) become walls [m].
+  double min_free_width_m = 0.3;
+  // Obstacle geometry further apart than this belongs to separate drawings; the largest
+  // (by wall length) is the building [m].
+  double cluster_gap_m = 3.0;
   double margin_m = 0.5;          // Free border around the drawing's extent [m].
   int render_long_side_px = 2048;  // Long side of plan_png [px].
   int max_block_depth = 16;        // Nested INSERT recursion limit.

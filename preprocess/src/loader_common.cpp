@@ -1,0 +1,56 @@
+// loader_common.cpp: see loader_common.hpp.
+#include "loader_common.hpp"
+
+namespace reasonnavi::preprocess::internal {
+
+CellCounts CountCells(const OccupancyGrid& grid) {
+  CellCounts counts;
+  for (const CellState s : grid.cells) {
+    if (s == CellState::kFree) ++counts.free;
+    if (s == CellState::kOccupied) ++counts.occupied;
+    if (s == CellState::kUnknown) ++counts.unknown;
+  }
+  return counts;
+}
+
+std::string DescribeCounts(const CellCounts& counts) {
+  return std::to_string(counts.free) + " free, " + std::to_string(counts.occupied) +
+         " occupied, " + std::to_string(counts.unknown) + " unknown cells";
+}
+
+Status CheckUsableGrid(const OccupancyGrid& grid, std::string_view source) {
+  const CellCounts counts = CountCells(grid);
+  if (counts.free == 0) {
+    return MakeError(ErrorCode::kInvalidArgument, std::string(source),
+                     ": the map has no free cells (", DescribeCounts(counts),
+                     "): nothing to navigate; check the thresholds, negate or the wall layers");
+  }
+  if (counts.occupied == 0) {
+    return MakeError(ErrorCode::kInvalidArgument, std::string(source),
+                     ": the map has no occupied cells (", DescribeCounts(counts),
+                     "): no walls, so no rooms; check the thresholds or negate");
+  }
+  return OkStatus();
+}
+
+Image ToRgb(const Image& image) {
+  if (image.channels == 3) return image;
+  Image rgb{.width = image.width, .height = image.height, .channels = 3};
+  rgb.pixels.resize(rgb.size_bytes());
+  const std::size_t n = static_cast<std::size_t>(image.width) * static_cast<std::size_t>(image.height);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (image.channels == 1) {
+      rgb.pixels[3 * i] = rgb.pixels[3 * i + 1] = rgb.pixels[3 * i + 2] = image.pixels[i];
+    } else {  // RGBA over white.
+      const unsigned a = image.pixels[4 * i + 3];
+      for (int c = 0; c < 3; ++c) {
+        const unsigned v = image.pixels[4 * i + static_cast<std::size_t>(c)];
+        rgb.pixels[3 * i + static_cast<std::size_t>(c)] =
+            static_cast<std::uint8_t>((v * a + 255u * (255u - a) + 127u) / 255u);
+      }
+    }
+  }
+  return rgb;
+}
+
+}  // namespace reasonnavi::preprocess::internal

@@ -1,0 +1,256 @@
+// ros_map_loader.cpp: ROS map_server YAML + image -> FloorPlan.
+//
+// Pixel decoding follows ROS 1 map_server (ros-planning/navigation @ 9ad64419,
+// map_server/src/image_loader.cpp), which Nav2 Humble's map_io.cpp reproduces:
+//   avg = mean over the channels (trinary: alpha included in the mean; scale/raw: colour
+//         channels only), avg = 255 - avg if negate;
+//   raw:     value = avg;
+//   else     p = (255 - avg) / 255; p > occupied_thresh -> 100; p < free_thresh -> 0;
+//            trinary or alpha == 0 -> -1; scale -> 1 + 98 (p - free) / (occ - free).
+// (Nav2 Jazzy and later compare inclusively, >= and <=, which only differs when a threshold is
+// exactly k/255.) The int8 values become three states: 100 occupied, 0 free, -1 unknown;
+// graded scale values (1..99) are unknown, since they are neither confidently free nor
+// occupied. In raw mode value v <= 100 is read as probability v/100 against the YAML's
+// thresholds, and v > 100 (negative as int8) is unknown. Unknown is never free.
+#include <cmath>
+#include <set>
+#include <string>
+
+#include <yaml-cpp/yaml.h>
+
+#include "loader_common.hpp"
+#include "reasonnavi/preprocess/image_io.hpp"
+#include "reasonnavi/preprocess/map_loading.hpp"
+
+namespace reasonnavi::preprocess {
+namespace {
+
+enum class RosMode { kTrinary, kScale, kRaw };
+
+struct RosYaml {
+  std::filesystem::path image;
+  double resolution = 0.0;
+  Point2 origin;
+  bool negate = false;
+  double occupied_thresh = 0.0;
+  double free_thresh = 0.0;
+  RosMode mode = RosMode::kTrinary;
+};
+
+Error FieldError(const std::filesystem::path& yaml, std::string_view field, std::string what) {
+  return MakeError(ErrorCode::kInvalidArgument, yaml.string(), ": field '", std::string(field),
+                   "' ", what);
+}
+
+std::string Quote(const YAML::Node& node) {
+  if (node.IsScalar()) return "'" + node.Scalar() + "'";
+  if (node.IsSequence()) return "a list";
+  if (node.IsMap()) return "a mapping";
+  return "null";
+}
+
+Result<double> ReadNumber(const YAML::Node& root, const std::filesystem::path& yaml,
+                          std::string_view field) {
+  const YAML::Node node = root[std::string(field)];
+  if (!node) return FieldError(yaml, field, "is missing (map_server requires it)");
+  if (!node.IsScalar()) return FieldError(yaml, field, "must be a number, got " + Quote(node));
+  double value = 0.0;
+  try {
+    value = node.as<double>();
+  } catch (const YAML::Exception&) {
+    return FieldError(yaml, field, "must be a number, got " + Quote(node));
+  }
+  if (!std::isfinite(value)) {
+    return FieldError(yaml, field, "must be a finite number, got " + Quote(node));
+  }
+  return value;
+}
+
+Result<RosYaml> ParseRosYaml(const std::filesystem::path& yaml) {
+  RN_ASSIGN_OR_RETURN(const std::vector<std::uint8_t> bytes, ReadFileBytes(yaml));
+  YAML::Node root;
+  try {
+    root = YAML::Load(std::string(bytes.begin(), bytes.end()));
+  } catch (const YAML::Exception& e) {
+    return MakeError(ErrorCode::kInvalidArgument, yaml.string(), ": not valid YAML (line ",
+                     e.mark.line + 1, "): ", e.msg);
+  }
+  if (!root.IsMap()) {
+    return MakeError(ErrorCode::kInvalidArgument, yaml.string(),
+                     ": a map_server YAML must be a mapping with image, resolution, origin, "
+                     "negate, occupied_thresh, free_thresh");
+  }
+  static const std::set<std::string> kKnown = {"image",           "resolution", "origin",
+                                               "negate",          "occupied_thresh",
+                                               "free_thresh",     "mode"};
+  std::string unknown;
+  for (const auto& kv : root) {
+    const std::string key = kv.first.IsScalar() ? kv.first.Scalar() : "<non-scalar key>";
+    if (!kKnown.contains(key)) unknown += (unknown.empty() ? "'" : ", '") + key + "'";
+  }
+  if (!unknown.empty()) {
+    return MakeError(ErrorCode::kInvalidArgument, yaml.string(), ": unknown key(s) ", unknown,
+                     " (known: image, resolution, origin, negate, occupied_thresh, free_thresh, "
+                     "mode)");
+  }
+  RosYaml out;
+  try {
+    const YAML::Node image = root["image"];
+    if (!image) return FieldError(yaml, "image", "is missing (the map image's path)");
+    if (!image.IsScalar() || image.Scalar().empty()) {
+      return FieldError(yaml, "image", "must be a non-empty path, got " + Quote(image));
+    }
+    out.image = image.Scalar();
+    if (out.image.is_relative()) out.image = yaml.parent_path() / out.image;
+
+    RN_ASSIGN_OR_RETURN(out.resolution, ReadNumber(root, yaml, "resolution"));
+    if (out.resolution <= 0.0) {
+      return FieldError(yaml, "resolution",
+                        "must be > 0 metres per pixel, got " + Quote(root["resolution"]));
+    }
+
+    const YAML::Node origin = root["origin"];
+    if (!origin) return FieldError(yaml, "origin", "is missing ([x, y, yaw] of the lower-left pixel)");
+    if (!origin.IsSequence() || origin.size() != 3) {
+      return FieldError(yaml, "origin",
+                        "must be a list of 3 numbers [x, y, yaw], got " +
+                            (origin.IsSequence() ? std::to_string(origin.size()) + " elements"
+                                                 : Quote(origin)));
+    }
+    double xyz[3];
+    for (std::size_t i = 0; i < 3; ++i) {
+      try {
+        xyz[i] = origin[i].as<double>();
+      } catch (const YAML::Exception&) {
+        return FieldError(yaml, "origin", "element " + std::to_string(i) +
+                                              " must be a number, got " + Quote(origin[i]));
+      }
+      if (!std::isfinite(xyz[i])) {
+        return FieldError(yaml, "origin", "element " + std::to_string(i) + " must be finite");
+      }
+    }
+    if (xyz[2] != 0.0) {
+      return FieldError(yaml, "origin",
+                        "has yaw " + Quote(origin[2]) +
+                            "; a rotated map origin is not supported (reasonnavi, like Nav2's "
+                            "static layer, needs yaw 0)");
+    }
+    out.origin = {.x = xyz[0], .y = xyz[1]};
+
+    const YAML::Node negate = root["negate"];
+    if (!negate) return FieldError(yaml, "negate", "is missing (0 or 1)");
+    const std::string nv = negate.IsScalar() ? negate.Scalar() : "";
+    if (nv == "0" || nv == "false" || nv == "False" || nv == "FALSE") {
+      out.negate = false;
+    } else if (nv == "1" || nv == "true" || nv == "True" || nv == "TRUE") {
+      out.negate = true;
+    } else {
+      return FieldError(yaml, "negate", "must be 0, 1, true or false, got " + Quote(negate));
+    }
+
+    RN_ASSIGN_OR_RETURN(out.occupied_thresh, ReadNumber(root, yaml, "occupied_thresh"));
+    RN_ASSIGN_OR_RETURN(out.free_thresh, ReadNumber(root, yaml, "free_thresh"));
+    for (const auto& [name, v] : {std::pair{"occupied_thresh", out.occupied_thresh},
+                                  std::pair{"free_thresh", out.free_thresh}}) {
+      if (v < 0.0 || v > 1.0) {
+        return FieldError(yaml, name, "must be a probability in [0, 1], got " + Quote(root[name]));
+      }
+    }
+    if (out.free_thresh >= out.occupied_thresh) {
+      return FieldError(yaml, "free_thresh",
+                        "(" + Quote(root["free_thresh"]) + ") must be below occupied_thresh (" +
+                            Quote(root["occupied_thresh"]) + ")");
+    }
+
+    if (const YAML::Node mode = root["mode"]) {
+      const std::string m = mode.IsScalar() ? mode.Scalar() : "";
+      if (m == "trinary") out.mode = RosMode::kTrinary;
+      else if (m == "scale") out.mode = RosMode::kScale;
+      else if (m == "raw") out.mode = RosMode::kRaw;
+      else return FieldError(yaml, "mode", "must be trinary, scale or raw, got " + Quote(mode));
+    }
+  } catch (const YAML::Exception& e) {
+    return MakeError(ErrorCode::kInvalidArgument, yaml.string(), ": ", e.what());
+  }
+  return out;
+}
+
+}  // namespace
+
+Result<FloorPlan> LoadRosMap(const std::filesystem::path& yaml, std::int64_t max_pixels) {
+  RN_ASSIGN_OR_RETURN(const RosYaml spec, ParseRosYaml(yaml));
+  Result<Image> decoded = ReadImageFile(spec.image, max_pixels);
+  if (!decoded) {
+    return WithContext(std::move(decoded).error(), yaml.string() + ": field 'image'");
+  }
+  const Image& image = *decoded;
+  const std::size_t n = static_cast<std::size_t>(image.width) * static_cast<std::size_t>(image.height);
+  const auto channels = static_cast<std::size_t>(image.channels);
+  const bool has_alpha = channels == 4;
+  // ROS 1: trinary averages every channel (alpha too); other modes skip alpha if present.
+  const std::size_t avg_channels =
+      (spec.mode == RosMode::kTrinary || !has_alpha) ? channels : channels - 1;
+
+  FloorPlan plan;
+  plan.source_kind = MapSourceKind::kRosYaml;
+  plan.source_path = yaml.string();
+  plan.grid.frame = GridFrame{.rows = image.height, .cols = image.width,
+                              .resolution_m = spec.resolution, .origin = spec.origin};
+  plan.grid.cells.assign(n, CellState::kUnknown);
+  std::int64_t graded = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint8_t* p = image.pixels.data() + i * channels;
+    double sum = 0.0;
+    for (std::size_t k = 0; k < avg_channels; ++k) sum += p[k];
+    double avg = sum / static_cast<double>(avg_channels);
+    const int alpha = has_alpha ? p[channels - 1] : 255;
+    if (spec.negate) avg = 255.0 - avg;
+    CellState state = CellState::kUnknown;
+    if (spec.mode == RosMode::kRaw) {
+      const auto v = static_cast<int>(avg);  // ROS 1 assigns the double to an int8 cell.
+      if (v <= 100) {
+        const double prob = v / 100.0;
+        if (prob > spec.occupied_thresh) state = CellState::kOccupied;
+        else if (prob < spec.free_thresh) state = CellState::kFree;
+        else ++graded;
+      }
+    } else {
+      const double occ = (255.0 - avg) / 255.0;
+      if (occ > spec.occupied_thresh) {
+        state = CellState::kOccupied;
+      } else if (occ < spec.free_thresh) {
+        state = CellState::kFree;
+      } else if (spec.mode == RosMode::kScale && alpha != 0) {
+        ++graded;  // map_server: 1 + 98 * ratio; neither free nor a wall here.
+      }
+    }
+    plan.grid.cells[i] = state;
+  }
+  const std::string where = "ROS map " + yaml.string();
+  RN_RETURN_IF_ERROR(internal::CheckUsableGrid(plan.grid, where));
+
+  Image shown = internal::ToRgb(image);
+  if (spec.negate) {
+    for (auto& v : shown.pixels) v = static_cast<std::uint8_t>(255 - v);
+  }
+  Result<EncodedImage> png = EncodePng(shown);
+  if (!png) return WithContext(std::move(png).error(), where);
+  plan.plan_png = std::move(*png);
+  plan.plan_pixel_to_world = plan.grid.frame.ImageToWorldTransform();
+
+  const char* mode_name = spec.mode == RosMode::kTrinary ? "trinary"
+                          : spec.mode == RosMode::kScale ? "scale"
+                                                         : "raw";
+  plan.notes = std::string("ROS map_server map (ROS 1 map_server comparisons p > occupied, "
+                           "p < free), mode ") +
+               mode_name + ", image " + spec.image.filename().string() + " " +
+               std::to_string(image.width) + "x" + std::to_string(image.height) + " px, " +
+               std::to_string(spec.resolution) + " m/px" + (spec.negate ? ", negated" : "") +
+               "; " + internal::DescribeCounts(internal::CountCells(plan.grid));
+  if (graded > 0) {
+    plan.notes += " (" + std::to_string(graded) + " graded cells read as unknown)";
+  }
+  return plan;
+}
+
+}  // namespace reasonnavi::preprocess
