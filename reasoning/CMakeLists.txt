@@ -14,12 +14,16 @@ add_custom_command(
 reasonnavi_add_module(reasoning
   SOURCES
     src/answer.cpp
+    src/batch.cpp
+    src/bundle_store.cpp
+    src/prior.cpp
+    src/reasoner.cpp
     src/chat.cpp
     src/http_curl.cpp
     src/model.cpp
     src/prompts.cpp
     src/retry.cpp
     ${REASONNAVI_EMBEDDED_PROMPTS}
-  DEPS core
+  DEPS core cache preprocess
   PRIVATE_LIBS CURL::libcurl nlohmann_json::nlohmann_json yaml-cpp
 )

@@ -1,0 +1,295 @@
+// reasoning's DecisionStore over the bundle's cache::DecisionStore, and the decisions listing.
+#include "reasonnavi/reasoning/bundle_store.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+
+#include "reasonnavi/cache/bundle.hpp"
+#include "reasonnavi/cache/decision_store.hpp"
+#include "reasonnavi/core/hash.hpp"
+
+namespace reasonnavi::reasoning {
+namespace {
+
+using nlohmann::json;
+
+cache::GoalKind ToCacheKind(GoalKind kind) {
+  switch (kind) {
+    case GoalKind::kObject: return cache::GoalKind::kObject;
+    case GoalKind::kText: return cache::GoalKind::kText;
+    case GoalKind::kImage: return cache::GoalKind::kImage;
+  }
+  return cache::GoalKind::kObject;
+}
+
+FinishReason ParseFinish(const std::string& s) {
+  for (FinishReason f : {FinishReason::kStop, FinishReason::kLength, FinishReason::kContentFilter,
+                         FinishReason::kRefusal, FinishReason::kOther}) {
+    if (FinishReasonName(f) == s) return f;
+  }
+  return FinishReason::kOther;
+}
+
+cache::CallRecord ToCache(const CallRecord& c) {
+  cache::CallRecord r;
+  r.cache_key = c.cache_key;
+  r.ok = c.outcome == CallOutcome::kAnswered;
+  r.provider = c.provider;
+  r.endpoint = c.endpoint;
+  r.model_requested = c.model_requested;
+  r.model_reported = c.model_reported;
+  r.request_json = c.request_json;
+  r.response_body = c.response_body;
+  r.http_status = c.http_status;
+  r.latency_ms = static_cast<double>(c.latency_ms);
+  r.tokens_in = c.tokens_in;
+  r.tokens_out = c.tokens_out;
+  r.finish_reason = std::string(FinishReasonName(c.finish));
+  r.request_id = c.request_id;
+  r.error = c.outcome == CallOutcome::kAnswered
+                ? ""
+                : (c.error.empty() ? std::string(CallOutcomeName(c.outcome)) : c.error);
+  r.answer_text = c.text;
+  return r;
+}
+
+CallRecord FromCache(const cache::CallRecord& r) {
+  CallRecord c;
+  c.cache_key = r.cache_key;
+  c.provider = r.provider;
+  c.endpoint = r.endpoint;
+  c.model_requested = r.model_requested;
+  c.model_reported = r.model_reported;
+  c.request_json = r.request_json;
+  c.response_body = r.response_body;
+  c.http_status = r.http_status;
+  c.latency_ms = static_cast<std::int64_t>(r.latency_ms);
+  c.tokens_in = r.tokens_in;
+  c.tokens_out = r.tokens_out;
+  c.finish = ParseFinish(r.finish_reason);
+  c.finish_raw = r.finish_reason;
+  c.request_id = r.request_id;
+  c.text = r.answer_text;
+  c.error = r.error;
+  c.outcome = r.ok ? CallOutcome::kAnswered : CallOutcome::kError;
+  return c;
+}
+
+std::string AlternativesJson(const Decision& d, const SiteMap& site) {
+  json alts = json::array();
+  for (NodeId n : d.alternatives) {
+    if (!n.valid() || static_cast<std::size_t>(n.value) >= site.nodes.size()) continue;
+    const NavNode& node = site.nodes[static_cast<std::size_t>(n.value)];
+    alts.push_back({{"node", n.value}, {"room", node.room.value}, {"number", node.number},
+                    {"x", node.position.x}, {"y", node.position.y}});
+  }
+  json out = json::array();
+  for (auto& a : alts) out.push_back(a);
+  for (RoomId r : d.chosen.room_alternatives) out.push_back({{"room", r.value}});
+  return out.dump();
+}
+
+Result<MapId> PickMap(const cache::Bundle& bundle, std::string_view map_name) {
+  if (!map_name.empty()) return bundle.FindMap(map_name);
+  RN_ASSIGN_OR_RETURN(std::vector<cache::MapSummary> maps, bundle.ListMaps());
+  if (maps.empty()) {
+    return MakeError(ErrorCode::kFailedPrecondition, "bundle ", bundle.path().string(),
+                     " holds no maps (run reasonnavi preprocess first)");
+  }
+  if (maps.size() > 1) {
+    std::string names;
+    for (const auto& m : maps) names += (names.empty() ? "" : ", ") + m.name;
+    return MakeError(ErrorCode::kInvalidArgument, "bundle ", bundle.path().string(),
+                     " holds several maps (", names, "): choose one with --map NAME");
+  }
+  return maps.front().id;
+}
+
+}  // namespace
+
+struct BundleDecisionStore::Impl {
+  cache::Bundle bundle;
+  std::unique_ptr<cache::DecisionStore> store;
+  MapId map;
+  SiteMap site;
+  std::string map_hash;
+  std::vector<std::string> secrets;
+  std::mutex mutex;
+};
+
+BundleDecisionStore::BundleDecisionStore(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+BundleDecisionStore::~BundleDecisionStore() = default;
+
+Result<std::unique_ptr<BundleDecisionStore>> BundleDecisionStore::Open(
+    const std::filesystem::path& path, std::string_view map_name, bool read_only) {
+  RN_ASSIGN_OR_RETURN(cache::Bundle bundle,
+                      cache::Bundle::Open(path, read_only ? cache::OpenMode::kReadOnly
+                                                          : cache::OpenMode::kReadWrite));
+  RN_ASSIGN_OR_RETURN(MapId map, PickMap(bundle, map_name));
+  RN_ASSIGN_OR_RETURN(SiteMap site, bundle.GetMap(map));
+  RN_ASSIGN_OR_RETURN(cache::MapSummary summary, bundle.GetMapSummary(map));
+  auto impl = std::unique_ptr<Impl>(new Impl{.bundle = std::move(bundle)});
+  impl->store = std::make_unique<cache::DecisionStore>(impl->bundle);
+  impl->map = map;
+  impl->site = std::move(site);
+  impl->map_hash = summary.content_sha256;
+  return std::unique_ptr<BundleDecisionStore>(new BundleDecisionStore(std::move(impl)));
+}
+
+const SiteMap& BundleDecisionStore::site() const { return impl_->site; }
+MapId BundleDecisionStore::map_id() const { return impl_->map; }
+const std::string& BundleDecisionStore::map_hash() const { return impl_->map_hash; }
+
+void BundleDecisionStore::AddKnownSecret(std::string secret) {
+  std::lock_guard lock(impl_->mutex);
+  if (!secret.empty()) impl_->secrets.push_back(std::move(secret));
+}
+
+Result<std::optional<CallRecord>> BundleDecisionStore::FindCall(const std::string& cache_key) {
+  std::lock_guard lock(impl_->mutex);
+  RN_ASSIGN_OR_RETURN(std::optional<cache::CallRecord> hit, impl_->store->FindCall(cache_key));
+  if (!hit) return std::optional<CallRecord>();
+  return std::optional<CallRecord>(FromCache(*hit));
+}
+
+Result<bool> BundleDecisionStore::HasDecision(const std::string& decision_key) {
+  std::lock_guard lock(impl_->mutex);
+  RN_ASSIGN_OR_RETURN(std::optional<cache::Decision> hit,
+                      impl_->store->FindDecisionByKey(decision_key));
+  return hit.has_value();
+}
+
+Status BundleDecisionStore::SaveDecision(const Decision& d) {
+  std::lock_guard lock(impl_->mutex);
+  cache::Goal goal;
+  goal.map = impl_->map;
+  goal.kind = ToCacheKind(d.goal.kind);
+  goal.text = d.goal.kind == GoalKind::kText ? d.goal.text : d.goal.category;
+  if (d.goal.kind == GoalKind::kImage) {
+    goal.image = d.goal.image_png;
+    goal.image_sha256 = Sha256Hex(d.goal.image_png);
+  }
+  RN_ASSIGN_OR_RETURN(GoalId goal_id, impl_->store->PutGoal(goal));
+
+  cache::Decision out;
+  out.goal = goal_id;
+  out.decision_key = d.decision_key;
+  out.strategy = std::string(StrategyName(d.strategy));
+  out.reasoners = d.reasoners;
+  out.judge = d.judge;
+  out.agreed = d.agreed;
+  out.template_version = d.template_version;
+  out.num_calls = static_cast<int>(d.calls.size());
+  for (const CallRecord& c : d.calls) {
+    out.tokens_in += c.tokens_in;
+    out.tokens_out += c.tokens_out;
+  }
+  if (d.ok) {
+    out.status = cache::DecisionStatus::kOk;
+    out.room = d.chosen.room;
+    out.node = d.chosen.node;
+    out.position = d.chosen.position;
+    out.alternatives_json = AlternativesJson(d, impl_->site);
+    out.reasoning = cache::RedactSecrets(d.chosen.text, impl_->secrets);
+    if (d.runs.size() > 1) {
+      std::string all;
+      for (const ReasonerRun& run : d.runs) {
+        all += "[" + run.reasoner + "] " + (run.ok ? run.candidate.text : "failed: " + run.failure) + "\n\n";
+      }
+      out.reasoning = cache::RedactSecrets(all, impl_->secrets);
+    }
+  } else {
+    out.status = cache::DecisionStatus::kFailed;
+    out.error = cache::RedactSecrets(d.failure.empty() ? "failed" : d.failure, impl_->secrets);
+  }
+  // Calls with their roles: each reasoner's calls in order, then the discriminator's.
+  std::vector<std::pair<cache::CallRecord, std::string>> calls;
+  std::size_t counted = 0;
+  for (const ReasonerRun& run : d.runs) {
+    for (const CallRecord& c : run.calls) {
+      cache::CallRecord r = ToCache(c);
+      r.request_json = cache::RedactSecrets(r.request_json, impl_->secrets);
+      r.response_body = cache::RedactSecrets(r.response_body, impl_->secrets);
+      r.error = cache::RedactSecrets(r.error, impl_->secrets);
+      calls.emplace_back(std::move(r), "reasoner:" + run.reasoner);
+      ++counted;
+    }
+  }
+  for (std::size_t i = counted; i < d.calls.size(); ++i) {
+    cache::CallRecord r = ToCache(d.calls[i]);
+    r.request_json = cache::RedactSecrets(r.request_json, impl_->secrets);
+    r.response_body = cache::RedactSecrets(r.response_body, impl_->secrets);
+    r.error = cache::RedactSecrets(r.error, impl_->secrets);
+    calls.emplace_back(std::move(r), "judge");
+  }
+  RN_ASSIGN_OR_RETURN(cache::DecisionId id, impl_->store->RecordDecisionWithCalls(out, calls));
+  (void)id;
+  return OkStatus();
+}
+
+Status BundleDecisionStore::IntegrityCheck() {
+  std::lock_guard lock(impl_->mutex);
+  return impl_->bundle.IntegrityCheck();
+}
+
+Result<std::vector<DecisionRow>> ListDecisionRows(const std::filesystem::path& path,
+                                                  std::string_view map_name) {
+  RN_ASSIGN_OR_RETURN(cache::Bundle bundle, cache::Bundle::Open(path, cache::OpenMode::kReadOnly));
+  RN_ASSIGN_OR_RETURN(MapId map, PickMap(bundle, map_name));
+  RN_ASSIGN_OR_RETURN(SiteMap site, bundle.GetMap(map));
+  cache::DecisionStore store(bundle);
+  RN_ASSIGN_OR_RETURN(std::vector<cache::Goal> goals, store.ListGoals(map));
+  std::vector<DecisionRow> rows;
+  for (const cache::Goal& goal : goals) {
+    DecisionRow row;
+    row.kind = std::string(cache::GoalKindName(goal.kind));
+    row.goal = goal.kind == cache::GoalKind::kImage
+                   ? "image:" + goal.image_sha256.substr(0, 8) + (goal.text.empty() ? "" : " (" + goal.text + ")")
+                   : goal.text;
+    RN_ASSIGN_OR_RETURN(std::vector<cache::Decision> decisions, store.DecisionsForGoal(goal.id));
+    const cache::Decision* shown = decisions.empty() ? nullptr : &decisions.back();
+    auto waypoint = store.WaypointLookup(map, goal.id);
+    if (waypoint) {
+      row.source = std::string(cache::WaypointSourceName(waypoint->source));
+      row.status = waypoint->source == cache::WaypointSource::kDecision ? "ok" : row.source;
+      row.has_position = true;
+      row.x = waypoint->position.x;
+      row.y = waypoint->position.y;
+      if (waypoint->room.valid()) row.room_number = static_cast<int>(waypoint->room.value) + 1;
+      if (waypoint->node.valid() && static_cast<std::size_t>(waypoint->node.value) < site.nodes.size()) {
+        row.node_id = waypoint->node.value;
+        row.node_number = site.nodes[static_cast<std::size_t>(waypoint->node.value)].number;
+      }
+      if (waypoint->decision) {
+        for (const auto& dec : decisions) {
+          if (dec.id == *waypoint->decision) shown = &dec;
+        }
+      }
+    } else if (shown != nullptr) {
+      row.source = "none";
+      row.status = shown->status == cache::DecisionStatus::kFailed ? "failed"
+                   : shown->stale                                   ? "stale"
+                   : shown->verdict == cache::Verdict::kReject      ? "rejected"
+                                                                    : "unusable";
+      row.error = shown->error;
+    }
+    if (shown != nullptr) {
+      for (const std::string& r : shown->reasoners) row.models += (row.models.empty() ? "" : "+") + r;
+      if (!shown->judge.empty()) row.models += " judge=" + shown->judge;
+      row.strategy = shown->strategy;
+      row.agreed = shown->agreed;
+      row.calls = shown->num_calls;
+      row.tokens_in = shown->tokens_in;
+      row.tokens_out = shown->tokens_out;
+    }
+    if (row.room_number > 0 && static_cast<std::size_t>(row.room_number - 1) < site.rooms.size()) {
+      const Room& room = site.rooms[static_cast<std::size_t>(row.room_number - 1)];
+      row.room_name = !room.name.empty() ? room.name : room.type;
+    }
+    rows.push_back(std::move(row));
+  }
+  return rows;
+}
+
+}  // namespace reasonnavi::reasoning
