@@ -537,6 +537,75 @@ TEST(DecisionStore, ConcurrentEditsFromTwoConnectionsNeverCorrupt) {
   EXPECT_EQ(map->rooms[1].name.rfind("tab 1 edit", 0), 0u);
 }
 
+TEST(DecisionStore, TwoProcessesWritingOneBundleNeverSeeBusyErrors) {
+  const fs::path path = ScratchDir("db") / "site.db";
+  ASSERT_TRUE(WriteNewBundle(path, {MakeTestMap("ground")}));
+  constexpr int kPerProcess = 120;
+  std::vector<pid_t> children;
+  for (int which = 0; which < 2; ++which) {
+    const pid_t pid = fork();
+    ASSERT_GE(pid, 0);
+    if (pid == 0) {
+      auto bundle = Bundle::Open(path, OpenMode::kReadWrite);
+      if (!bundle) _exit(2);
+      DecisionStore store(*bundle);
+      for (int i = 0; i < kPerProcess; ++i) {
+        auto goal = store.PutGoal(Goal{.map = MapId{1}, .kind = GoalKind::kObject,
+                                       .text = "p" + std::to_string(which) + " goal " + std::to_string(i % 10)});
+        if (!goal) _exit(3);
+        auto id = store.RecordDecisionWithCalls(
+            MakeDecision(*goal, i % 9, {1, 1}),
+            {{MakeCall(Sha256Hex(std::to_string(which) + "/" + std::to_string(i)), true, i), "room"}});
+        if (!id) _exit(4);
+        if (!store.SetVerdict(*id, Verdict::kApprove)) _exit(5);
+      }
+      _exit(0);
+    }
+    children.push_back(pid);
+  }
+  for (pid_t pid : children) {
+    int status = 0;
+    ASSERT_EQ(waitpid(pid, &status, 0), pid);
+    ASSERT_TRUE(WIFEXITED(status));
+    EXPECT_EQ(WEXITSTATUS(status), 0);
+  }
+  auto bundle = Bundle::Open(path, OpenMode::kReadOnly);
+  ASSERT_TRUE(bundle);
+  EXPECT_TRUE(bundle->IntegrityCheck());
+  DecisionStore store(*bundle);
+  EXPECT_EQ(store.ListDecisions(MapId{1})->size(), 2u * kPerProcess);
+  EXPECT_EQ(store.ListGoals(MapId{1})->size(), 20u);
+  EXPECT_EQ(store.ListAudit(MapId{1})->size(), 2u * kPerProcess);
+}
+
+TEST(DecisionStore, DeleteMapRemovesItsGoalsDecisionsAndReviews) {
+  auto bundle = Bundle::Open(":memory:", OpenMode::kCreate);
+  ASSERT_TRUE(bundle);
+  auto ground = bundle->PutMap(MakeTestMap("ground"));
+  auto first = bundle->PutMap(MakeTestMap("first", 2));
+  DecisionStore store(*bundle);
+  for (MapId map : {*ground, *first}) {
+    auto goal = store.PutGoal(Goal{.map = map, .kind = GoalKind::kObject, .text = "bed"});
+    auto decision = store.RecordDecisionWithCalls(MakeDecision(*goal, 1, {1, 1}),
+                                                  {{MakeCall(Sha256Hex(std::to_string(map.value)), true), "room"}});
+    ASSERT_TRUE(decision);
+    ASSERT_TRUE(store.SetVerdict(*decision, Verdict::kApprove));
+    ASSERT_TRUE(store.OverrideNode(*goal, NodeId{2}));
+    ASSERT_TRUE(store.AddNote(map, "map", "note"));
+  }
+  ASSERT_TRUE(bundle->DeleteMap(*ground));
+  EXPECT_TRUE(bundle->IntegrityCheck());
+  EXPECT_EQ(bundle->ListMaps()->size(), 1u);
+  EXPECT_TRUE(store.ListGoals(*ground)->empty());
+  EXPECT_TRUE(store.ListDecisions(*ground)->empty());
+  EXPECT_TRUE(store.ListAudit(*ground)->empty());
+  EXPECT_EQ(store.ListDecisions(*first)->size(), 1u);
+  EXPECT_EQ(store.ListAudit(*first)->size(), 3u);
+  auto again = bundle->DeleteMap(*ground);
+  ASSERT_FALSE(again);
+  EXPECT_EQ(again.error().code, ErrorCode::kNotFound);
+}
+
 // kill -9 in the middle of a batch: the bundle stays intact and every decision that exists
 // has all of its call links.
 TEST(DecisionStore, KillNineMidBatchLeavesNoHalfWrittenDecision) {
