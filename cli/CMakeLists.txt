@@ -3,7 +3,9 @@
 reasonnavi_add_module(cli
   SOURCES
     src/cli_common.cpp
-  DEPS core
+    src/cmd_decisions.cpp
+    src/cmd_reason.cpp
+  DEPS core reasoning
 )
 add_executable(reasonnavi src/main.cpp)
 target_link_libraries(reasonnavi PRIVATE reasonnavi::cli CLI11::CLI11)

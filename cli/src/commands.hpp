@@ -15,4 +15,7 @@ struct Command {
   std::function<int()> run;
 };
 
+Command AddReasonCommand(CLI::App& app);     // cmd_reason.cpp
+Command AddDecisionsCommand(CLI::App& app);  // cmd_decisions.cpp
+
 }  // namespace reasonnavi::cli

@@ -16,6 +16,8 @@ int main(int argc, char** argv) {
 
   std::vector<reasonnavi::cli::Command> commands;
   // Registered subcommands (one line each; see commands.hpp).
+  commands.push_back(reasonnavi::cli::AddReasonCommand(app));
+  commands.push_back(reasonnavi::cli::AddDecisionsCommand(app));
 
   try {
     app.parse(argc, argv);
