@@ -1,6 +1,7 @@
 #include "reasonnavi/cache/bundle.hpp"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <sqlite3.h>
 #include <unistd.h>
 
@@ -480,6 +481,14 @@ Result<std::unique_ptr<detail::BundleState>> OpenState(const fs::path& path, Ope
   Result<int> version = schema::ReadUserVersion(*state->db);
   if (!version && mode == OpenMode::kReadOnly && !memory &&
       version.error().code == ErrorCode::kPermissionDenied) {
+    // Immutable mode ignores the WAL, so a WAL with unreplayed transactions must not be skipped.
+    fs::path wal = path;
+    wal += "-wal";
+    if (fs::exists(wal, ec) && fs::file_size(wal, ec) > 0) {
+      return MakeError(ErrorCode::kFailedPrecondition, path.string(),
+                       ": has an unfinished write-ahead log (", wal.string(),
+                       ") and its directory is read-only; open it read-write once to finish it");
+    }
     std::string uri = "file:";
     for (char c : fs::absolute(path).string()) {
       if (c == '?' || c == '#' || c == '%') {
@@ -892,6 +901,19 @@ Status FsyncPath(const fs::path& path, bool directory) {
   return OkStatus();
 }
 
+// The process umask without changing it (umask(2) would race with other threads): read from
+// /proc/self/status, else the common 022.
+mode_t CurrentUmask() {
+  std::ifstream status("/proc/self/status");
+  std::string line;
+  while (std::getline(status, line)) {
+    if (line.rfind("Umask:", 0) == 0) {
+      return static_cast<mode_t>(std::strtoul(line.c_str() + 6, nullptr, 8));
+    }
+  }
+  return 022;
+}
+
 }  // namespace
 
 Status WriteNewBundle(const fs::path& path, const std::vector<SiteMap>& maps) {
@@ -925,6 +947,8 @@ Status WriteNewBundle(const fs::path& path, const std::vector<SiteMap>& maps) {
                      path.string(), ": cannot create a file in ", dir.string(), ": ",
                      std::strerror(saved));
   }
+  // mkstemp creates 0600; a bundle gets the usual mode for new files (0666 minus the umask).
+  (void)::fchmod(fd, static_cast<mode_t>(0666 & ~CurrentUmask()));
   ::close(fd);
   const fs::path temp = pattern;
   auto fail = [&temp](Error error) {

@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -292,6 +293,36 @@ TEST(Bundle, ReadOnlyOpenWorksOnReadOnlyFileInReadOnlyDirectory) {
   EXPECT_EQ(DirectoryListing(dir), std::vector<std::string>{"site.db"});
 }
 
+TEST(Bundle, ReadOnlyDirectoryWithUnfinishedWalIsRefusedNotMisread) {
+  const fs::path source = ScratchDir("src") / "site.db";
+  const fs::path dir = ScratchDir("ro");
+  const fs::path path = dir / "site.db";
+  ASSERT_TRUE(WriteNewBundle(source, {MakeTestMap("ground")}));
+  auto writer = Bundle::Open(source, OpenMode::kReadWrite);
+  ASSERT_TRUE(writer);
+  ASSERT_TRUE(writer->PutMap(MakeTestMap("first", 2)));  // Lives in source-wal until checkpoint.
+  fs::copy_file(source, path);
+  fs::path wal = source;
+  wal += "-wal";
+  fs::path wal_copy = path;
+  wal_copy += "-wal";
+  ASSERT_GT(fs::file_size(wal), 0u);
+  fs::copy_file(wal, wal_copy);
+  ASSERT_EQ(chmod(dir.c_str(), 0555), 0);
+  const int code = RunUnprivileged([&]() -> int {
+    auto bundle = Bundle::Open(path, OpenMode::kReadOnly);
+    if (bundle) return 1;
+    if (bundle.error().code != ErrorCode::kFailedPrecondition) {
+      std::fprintf(stderr, "%s\n", ToString(bundle.error()).c_str());
+      return 2;
+    }
+    if (bundle.error().message.find("write-ahead log") == std::string::npos) return 3;
+    return 0;
+  });
+  chmod(dir.c_str(), 0755);
+  EXPECT_EQ(code, 0);
+}
+
 TEST(Bundle, RandomBytesAreDataLossAndLeftUnchanged) {
   const fs::path path = ScratchDir("db") / "junk.db";
   std::mt19937 rng(42);
@@ -468,6 +499,11 @@ TEST(WriteNewBundle, WritesAValidBundleAndLeavesNoTempFiles) {
   const fs::path path = dir / "site.db";
   ASSERT_TRUE(WriteNewBundle(path, {MakeTestMap("ground"), MakeTestMap("first", 2)}));
   EXPECT_EQ(DirectoryListing(dir), std::vector<std::string>{"site.db"});
+  const mode_t mask = umask(0);
+  umask(mask);
+  struct stat info {};
+  ASSERT_EQ(stat(path.c_str(), &info), 0);
+  EXPECT_EQ(info.st_mode & 0777, 0666 & ~mask) << "not the 0600 of the temp file";
   auto bundle = Bundle::Open(path, OpenMode::kReadOnly);
   ASSERT_TRUE(bundle);
   EXPECT_TRUE(bundle->IntegrityCheck());
