@@ -5,9 +5,10 @@ reasonnavi_add_module(cli
     src/cli_common.cpp
     src/cmd_decisions.cpp
     src/cmd_reason.cpp
-  DEPS core reasoning
+    src/cmd_review.cpp
+  DEPS core reasoning review
 )
 add_executable(reasonnavi src/main.cpp)
 target_link_libraries(reasonnavi PRIVATE reasonnavi::cli CLI11::CLI11)
-target_link_libraries(reasonnavi_cli PRIVATE CLI11::CLI11)
+target_link_libraries(reasonnavi_cli PRIVATE CLI11::CLI11 Threads::Threads)
 reasonnavi_target_options(reasonnavi)

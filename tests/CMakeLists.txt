@@ -17,3 +17,7 @@ foreach(module IN ITEMS core preprocess cache reasoning executor sim review cli)
     add_subdirectory(${module})
   endif()
 endforeach()
+# Browser tests (label `browser`) need the review fixture writer and the reasonnavi binary.
+if(TARGET reasonnavi_review_fixture AND TARGET reasonnavi)
+  add_subdirectory(browser)
+endif()

@@ -17,5 +17,6 @@ struct Command {
 
 Command AddReasonCommand(CLI::App& app);     // cmd_reason.cpp
 Command AddDecisionsCommand(CLI::App& app);  // cmd_decisions.cpp
+Command AddReviewCommand(CLI::App& app);     // cmd_review.cpp
 
 }  // namespace reasonnavi::cli
