@@ -72,6 +72,9 @@ struct GeneratedScene {
   Scene scene;                     // map.kind = kImage, map "map.png"; walls filled.
   PlanDrawing drawing;             // For plan.dxf (generated houses; empty for real maps).
   bool walls_from_grid = false;    // Real maps: plan.png draws walls from the grid.
+  std::vector<int> facing;         // Per object: 0 +x, 1 +y, 2 -x, 3 -y (the front's direction).
+  std::vector<std::string> symbols;  // Per object: plan symbol (bed, toilet, couch, ...).
+  LabelImage room_labels;          // Real maps: the rooms used (0 none, k+1 room k).
 };
 
 // Errors: kInvalidArgument (config); kInternal if no valid layout was found.
@@ -89,7 +92,7 @@ LabelImage FindRooms(const OccupancyGrid& walls, double door_clearance_m,
                      double min_room_area_m2);
 
 // plan.png: walls, doors, furniture symbols and room names, at `resolution_m` per pixel.
-// Returns the image and fills `origin` (world of the lower-left corner).
+// The image covers the map's extent (lower-left corner = map origin).
 Image DrawPlan(const GeneratedScene& generated, double resolution_m);
 // plan.dxf text: HEADER ($INSUNITS 6 = metres), TABLES (layers), ENTITIES.
 std::string PlanDxf(const GeneratedScene& generated);

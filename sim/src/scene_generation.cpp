@@ -1,0 +1,899 @@
+// Procedural houses, furnishing of real maps, room finding, plan.png and plan.dxf.
+#include "reasonnavi/sim/scene_generation.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <numbers>
+#include <set>
+#include <sstream>
+
+#include <opencv2/imgproc.hpp>
+
+#include "random.hpp"
+#include "reasonnavi/sim/world.hpp"
+
+namespace reasonnavi::sim {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+Error Bad(const std::string& field, const std::string& what) {
+  return MakeError(ErrorCode::kInvalidArgument, field, ": ", what);
+}
+
+// ------------------------------------------------------------ furniture catalogue
+
+enum class Place { kWall, kCentre, kAroundTable, kFrontOf };
+
+struct Spec {
+  const char* category;
+  double w;        // Along the wall [m].
+  double d;        // Depth from the wall [m].
+  double h;        // Height [m].
+  Place place;
+  const char* symbol;
+  std::vector<const char*> colors;
+  const char* size = "";
+  const char* style = "";
+};
+
+Spec Bed(bool dbl) { return {"bed", dbl ? 1.6 : 0.9, 2.0, 0.55, Place::kWall, "bed", {"blue", "white", "grey", "beige", "green"}, dbl ? "double" : "single"}; }
+Spec Nightstand() { return {"nightstand", 0.45, 0.4, 0.55, Place::kWall, "nightstand", {"wooden", "white"}}; }
+Spec Wardrobe() { return {"wardrobe", 1.2, 0.6, 2.0, Place::kWall, "wardrobe", {"wooden", "white", "grey"}}; }
+Spec Toilet() { return {"toilet", 0.42, 0.7, 0.75, Place::kWall, "toilet", {"white"}}; }
+Spec Sink() { return {"sink", 0.6, 0.45, 0.85, Place::kWall, "sink", {"white"}}; }
+Spec Bathtub() { return {"bathtub", 1.7, 0.75, 0.55, Place::kWall, "bathtub", {"white"}}; }
+Spec Shower() { return {"shower", 0.9, 0.9, 2.0, Place::kWall, "shower", {"white"}}; }
+Spec Counter() { return {"counter", 2.0, 0.6, 0.9, Place::kWall, "counter", {"white", "grey", "wooden"}}; }
+Spec Stove() { return {"stove", 0.6, 0.6, 0.9, Place::kWall, "stove", {"black", "silver"}}; }
+Spec Fridge() { return {"refrigerator", 0.7, 0.7, 1.8, Place::kWall, "fridge", {"silver", "white"}}; }
+Spec Couch() { return {"couch", 2.0, 0.9, 0.85, Place::kWall, "couch", {"grey", "blue", "brown", "green", "red", "beige"}}; }
+Spec Tv() { return {"tv", 1.2, 0.4, 1.1, Place::kWall, "tv", {"black", "silver"}}; }
+Spec CoffeeTable() { return {"coffee table", 1.0, 0.55, 0.45, Place::kCentre, "table", {"wooden", "white", "black"}}; }
+Spec Armchair() { return {"chair", 0.8, 0.8, 0.85, Place::kWall, "armchair", {"grey", "red", "brown", "green"}, "", "armchair"}; }
+Spec Plant() { return {"potted plant", 0.4, 0.4, 1.0, Place::kWall, "plant", {"green"}}; }
+Spec DiningTable(bool big) { return {"table", big ? 1.6 : 1.2, 0.9, 0.75, Place::kCentre, "table", {"wooden", "white", "black"}}; }
+Spec Chair() { return {"chair", 0.45, 0.45, 0.9, Place::kAroundTable, "chair", {"wooden", "black", "white", "red"}}; }
+Spec Cabinet() { return {"cabinet", 1.0, 0.45, 1.0, Place::kWall, "cabinet", {"wooden", "white", "grey"}}; }
+Spec Desk() { return {"desk", 1.4, 0.7, 0.75, Place::kWall, "desk", {"wooden", "white", "black"}}; }
+Spec OfficeChair() { return {"chair", 0.55, 0.55, 1.0, Place::kFrontOf, "chair", {"black", "grey", "blue"}, "", "office"}; }
+Spec Bookshelf() { return {"bookshelf", 0.9, 0.35, 1.8, Place::kWall, "bookshelf", {"wooden", "white"}}; }
+
+// Furniture per room type, in placement order; the first entry is the room's key object.
+std::vector<Spec> RoomRules(const std::string& type, double area, Rng& rng) {
+  std::vector<Spec> s;
+  if (type == "bedroom") {
+    s = {Bed(area > 9.0), Nightstand(), Wardrobe()};
+    if (rng.Uniform() < 0.5) s.push_back(Plant());
+    if (rng.Uniform() < 0.4) s.push_back(Desk());
+  } else if (type == "bathroom") {
+    s = {Toilet(), Sink(), area > 5.5 ? Bathtub() : Shower()};
+    if (rng.Uniform() < 0.3) s.push_back(Plant());
+  } else if (type == "kitchen") {
+    s = {Counter(), Stove(), Fridge()};
+    if (area > 10.0) {
+      s.push_back(DiningTable(false));
+      s.push_back(Chair());
+      s.push_back(Chair());
+    }
+    if (rng.Uniform() < 0.4) s.push_back(Plant());
+  } else if (type == "living") {
+    s = {Couch(), Tv(), CoffeeTable(), Armchair(), Plant()};
+    if (rng.Uniform() < 0.5) s.push_back(Bookshelf());
+  } else if (type == "dining") {
+    s = {DiningTable(area > 10.0), Chair(), Chair(), Chair(), Chair(), Cabinet(), Plant()};
+  } else if (type == "office") {
+    s = {Desk(), OfficeChair(), Bookshelf(), Plant()};
+    if (rng.Uniform() < 0.5) s.push_back(Armchair());
+  } else if (type == "hallway") {
+    s = {Plant(), Cabinet()};
+  }
+  return s;
+}
+
+// ------------------------------------------------------------ grid layout for placement
+
+struct PlacedObject {
+  SceneObject object;
+  Box2 box;
+  int facing = 1;  // 0 +x, 1 +y, 2 -x, 3 -y: the object's front points this way.
+  std::string symbol;
+};
+
+Point2 FacingDir(int f) {
+  static const Point2 d[4] = {{1, 0}, {0, 1}, {-1, 0}, {0, -1}};
+  return d[f & 3];
+}
+
+struct Layout {
+  GridFrame frame;
+  std::vector<std::uint8_t> wall;   // Static walls (and unknown).
+  std::vector<std::uint8_t> occ;    // Walls + furniture.
+  std::vector<std::int32_t> room;   // 0 none, k+1 room k.
+  std::vector<std::uint8_t> keep;   // Door keep-out zones.
+  double agent_radius_m = 0.18;
+  int main_size = 0;
+  int big_components = 0;
+
+  std::size_t Idx(int r, int c) const { return static_cast<std::size_t>(r) * static_cast<std::size_t>(frame.cols) + static_cast<std::size_t>(c); }
+  bool In(int r, int c) const { return r >= 0 && c >= 0 && r < frame.rows && c < frame.cols; }
+};
+
+// Navigable components (same rule as World::Build): returns (largest size, count of big ones).
+std::pair<int, int> NavStats(const Layout& L) {
+  const GridFrame& f = L.frame;
+  cv::Mat free_mat(f.rows + 2, f.cols + 2, CV_8U, cv::Scalar(0));
+  for (int r = 0; r < f.rows; ++r) {
+    for (int c = 0; c < f.cols; ++c) free_mat.at<std::uint8_t>(r + 1, c + 1) = L.occ[L.Idx(r, c)] ? 0 : 255;
+  }
+  cv::Mat dist;
+  cv::distanceTransform(free_mat, dist, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
+  const double rc = L.agent_radius_m / f.resolution_m;
+  cv::Mat nav(f.rows, f.cols, CV_8U, cv::Scalar(0));
+  for (int r = 0; r < f.rows; ++r) {
+    for (int c = 0; c < f.cols; ++c) nav.at<std::uint8_t>(r, c) = (dist.at<float>(r + 1, c + 1) - 0.5 > rc) ? 1 : 0;
+  }
+  cv::Mat labels, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(nav, labels, stats, centroids, 4, CV_32S);
+  const int min_cells = static_cast<int>(0.5 / (f.resolution_m * f.resolution_m));
+  int largest = 0, big = 0;
+  for (int i = 1; i < n; ++i) {
+    const int a = stats.at<int>(i, cv::CC_STAT_AREA);
+    largest = std::max(largest, a);
+    if (a >= min_cells) ++big;
+  }
+  return {largest, big};
+}
+
+Polygon2 BoxPolygon(const Box2& b) {
+  return Polygon2{{{b.min.x, b.min.y}, {b.max.x, b.min.y}, {b.max.x, b.max.y}, {b.min.x, b.max.y}}};
+}
+
+// Cells whose centres lie in the box.
+template <typename F>
+bool ForBoxCells(const Layout& L, const Box2& b, F&& fn) {
+  const GridFrame& f = L.frame;
+  const Cell c0 = f.WorldToCellUnchecked({b.min.x, b.max.y});
+  const Cell c1 = f.WorldToCellUnchecked({b.max.x, b.min.y});
+  for (int r = c0.row; r <= c1.row; ++r) {
+    for (int c = c0.col; c <= c1.col; ++c) {
+      const Point2 p = f.CellCenter({r, c});
+      if (p.x < b.min.x || p.x > b.max.x || p.y < b.min.y || p.y > b.max.y) continue;
+      if (!fn(r, c)) return false;
+    }
+  }
+  return true;
+}
+
+bool BoxFree(const Layout& L, const Box2& b, int room, bool check_keep) {
+  return ForBoxCells(L, b, [&](int r, int c) {
+    if (!L.In(r, c)) return false;
+    const std::size_t i = L.Idx(r, c);
+    if (L.occ[i]) return false;
+    if (room >= 0 && L.room[i] != room + 1) return false;
+    if (check_keep && L.keep[i]) return false;
+    return true;
+  });
+}
+
+void MarkBox(Layout& L, const Box2& b, std::uint8_t v) {
+  ForBoxCells(L, b, [&](int r, int c) {
+    if (L.In(r, c)) L.occ[L.Idx(r, c)] = v;
+    return true;
+  });
+}
+
+// Box of an object of size w x d whose back edge is the line `back` (coordinate along the
+// facing axis) and whose centre along the wall is `along`.
+Box2 WallBox(int facing, double back, double along, double w, double d) {
+  switch (facing & 3) {
+    case 0: return {{back, along - w / 2}, {back + d, along + w / 2}};
+    case 1: return {{along - w / 2, back}, {along + w / 2, back + d}};
+    case 2: return {{back - d, along - w / 2}, {back, along + w / 2}};
+    default: return {{along - w / 2, back - d}, {along + w / 2, back}};
+  }
+}
+
+// Accepts a candidate box if it is free, in the room, off the door zones, leaves free space
+// connected, and has a free strip in front. Marks it on success.
+bool Accept(Layout& L, const Box2& box, int room, int facing, bool front_strip) {
+  if (!BoxFree(L, box, room, true)) return false;
+  if (front_strip) {
+    const Point2 fd = FacingDir(facing);
+    Box2 front = box;
+    const double depth = 0.45;
+    if (fd.x > 0) { front.min.x = box.max.x; front.max.x = box.max.x + depth; }
+    if (fd.x < 0) { front.max.x = box.min.x; front.min.x = box.min.x - depth; }
+    if (fd.y > 0) { front.min.y = box.max.y; front.max.y = box.max.y + depth; }
+    if (fd.y < 0) { front.max.y = box.min.y; front.min.y = box.min.y - depth; }
+    if (!BoxFree(L, front, -1, false)) return false;
+  }
+  MarkBox(L, box, 1);
+  const auto [largest, big] = NavStats(L);
+  const double res = L.frame.resolution_m;
+  const double inflated = (box.max.x - box.min.x + 2 * L.agent_radius_m + 2 * res) *
+                          (box.max.y - box.min.y + 2 * L.agent_radius_m + 2 * res) / (res * res);
+  if (big > L.big_components || largest < L.main_size - static_cast<int>(inflated * 1.3)) {
+    MarkBox(L, box, 0);
+    // Walls stay walls.
+    ForBoxCells(L, box, [&](int r, int c) {
+      if (L.In(r, c) && L.wall[L.Idx(r, c)]) L.occ[L.Idx(r, c)] = 1;
+      return true;
+    });
+    return false;
+  }
+  L.main_size = largest;
+  L.big_components = big;
+  return true;
+}
+
+struct WallCandidate {
+  Cell cell;
+  int facing;
+};
+
+std::vector<WallCandidate> WallCandidates(const Layout& L, int room) {
+  std::vector<WallCandidate> out;
+  const int dr[4] = {0, -1, 0, 1};  // Row offset of the step in facing direction (row up = +y).
+  const int dc[4] = {1, 0, -1, 0};
+  for (int r = 0; r < L.frame.rows; ++r) {
+    for (int c = 0; c < L.frame.cols; ++c) {
+      const std::size_t i = L.Idx(r, c);
+      if (L.room[i] != room + 1 || L.wall[i]) continue;
+      for (int f = 0; f < 4; ++f) {
+        const int br = r - dr[f], bc = c - dc[f];  // The cell behind (opposite to facing).
+        if (L.In(br, bc) && L.wall[L.Idx(br, bc)]) out.push_back({{r, c}, f});
+      }
+    }
+  }
+  return out;
+}
+
+std::optional<PlacedObject> PlaceWall(Layout& L, const Spec& s, int room, Rng& rng,
+                                      const std::vector<WallCandidate>& cands) {
+  if (cands.empty()) return std::nullopt;
+  const double res = L.frame.resolution_m;
+  for (int attempt = 0; attempt < 60; ++attempt) {
+    const WallCandidate& wc = cands[static_cast<std::size_t>(rng.Below(static_cast<int>(cands.size())))];
+    const Point2 p = L.frame.CellCenter(wc.cell);
+    const Point2 fd = FacingDir(wc.facing);
+    const double back = (wc.facing % 2 == 0 ? p.x : p.y) - (fd.x + fd.y) * res / 2 + (fd.x + fd.y) * 0.01;
+    const double along = wc.facing % 2 == 0 ? p.y : p.x;
+    const Box2 box = WallBox(wc.facing, back, along, s.w, s.d);
+    // Flush against the wall over most of its width.
+    int behind = 0, total = 0;
+    const Box2 strip = WallBox(wc.facing, back - (fd.x + fd.y) * res, along, s.w * 0.9, res * 0.8);
+    ForBoxCells(L, strip, [&](int r, int c) {
+      ++total;
+      if (L.In(r, c) && L.wall[L.Idx(r, c)]) ++behind;
+      return true;
+    });
+    if (total == 0 || behind * 10 < total * 8) continue;
+    if (!Accept(L, box, room, wc.facing, true)) continue;
+    PlacedObject o;
+    o.box = box;
+    o.facing = wc.facing;
+    return o;
+  }
+  return std::nullopt;
+}
+
+std::optional<PlacedObject> PlaceCentre(Layout& L, const Spec& s, int room, Rng& rng) {
+  std::vector<Cell> cells;
+  for (int r = 0; r < L.frame.rows; ++r) {
+    for (int c = 0; c < L.frame.cols; ++c) {
+      if (L.room[L.Idx(r, c)] == room + 1 && !L.occ[L.Idx(r, c)]) cells.push_back({r, c});
+    }
+  }
+  if (cells.empty()) return std::nullopt;
+  // Prefer the middle: sample around the room centroid.
+  double sx = 0, sy = 0;
+  for (const Cell& c : cells) {
+    const Point2 p = L.frame.CellCenter(c);
+    sx += p.x;
+    sy += p.y;
+  }
+  const Point2 centre{sx / static_cast<double>(cells.size()), sy / static_cast<double>(cells.size())};
+  for (int attempt = 0; attempt < 60; ++attempt) {
+    const double jitter = 0.3 + attempt * 0.05;
+    const Point2 p{centre.x + rng.Uniform(-jitter, jitter), centre.y + rng.Uniform(-jitter, jitter)};
+    const int facing = rng.Below(2);
+    const double hw = (facing == 1 ? s.w : s.d) / 2, hd = (facing == 1 ? s.d : s.w) / 2;
+    const Box2 box{{p.x - hw, p.y - hd}, {p.x + hw, p.y + hd}};
+    // Room around it for people (and chairs).
+    const Box2 ring{{box.min.x - 0.55, box.min.y - 0.55}, {box.max.x + 0.55, box.max.y + 0.55}};
+    if (!BoxFree(L, ring, room, false)) continue;
+    if (!Accept(L, box, room, facing, false)) continue;
+    PlacedObject o;
+    o.box = box;
+    o.facing = facing;
+    return o;
+  }
+  return std::nullopt;
+}
+
+std::optional<PlacedObject> PlaceAround(Layout& L, const Spec& s, int room, const PlacedObject& anchor, Rng& rng,
+                                        bool front_only) {
+  const Box2& t = anchor.box;
+  std::vector<std::pair<Box2, int>> slots;  // Box, facing (toward the anchor).
+  const double g = 0.08;
+  const double cx = (t.min.x + t.max.x) / 2, cy = (t.min.y + t.max.y) / 2;
+  if (front_only) {
+    const Point2 fd = FacingDir(anchor.facing);
+    const Point2 c{cx + fd.x * ((t.max.x - t.min.x) / 2 + g + s.d / 2), cy + fd.y * ((t.max.y - t.min.y) / 2 + g + s.d / 2)};
+    slots.push_back({{{c.x - s.w / 2, c.y - s.d / 2}, {c.x + s.w / 2, c.y + s.d / 2}}, (anchor.facing + 2) % 4});
+  } else {
+    const double w = t.max.x - t.min.x, h = t.max.y - t.min.y;
+    auto add = [&](Point2 c, int facing) { slots.push_back({{{c.x - s.w / 2, c.y - s.d / 2}, {c.x + s.w / 2, c.y + s.d / 2}}, facing}); };
+    const int nx = w >= 1.3 ? 2 : 1, ny = h >= 1.3 ? 2 : 1;
+    for (int i = 0; i < nx; ++i) {
+      const double x = t.min.x + w * (i + 0.5) / nx;
+      add({x, t.max.y + g + s.d / 2}, 3);
+      add({x, t.min.y - g - s.d / 2}, 1);
+    }
+    for (int i = 0; i < ny; ++i) {
+      const double y = t.min.y + h * (i + 0.5) / ny;
+      add({t.max.x + g + s.d / 2, y}, 2);
+      add({t.min.x - g - s.d / 2, y}, 0);
+    }
+  }
+  for (std::size_t k = slots.size(); k > 1; --k) std::swap(slots[k - 1], slots[static_cast<std::size_t>(rng.Below(static_cast<int>(k)))]);
+  for (const auto& [box, facing] : slots) {
+    if (Accept(L, box, room, facing, false)) {
+      PlacedObject o;
+      o.box = box;
+      o.facing = facing;
+      return o;
+    }
+  }
+  return std::nullopt;
+}
+
+std::string RoomTypeLabel(const std::string& type) {
+  if (type == "living") return "living room";
+  if (type == "dining") return "dining room";
+  return type;
+}
+
+// Furnishes every room of the layout. Room names/types given.
+std::vector<PlacedObject> Furnish(Layout& L, const std::vector<std::string>& types, Rng& rng, int max_per_room) {
+  std::vector<PlacedObject> placed;
+  std::map<std::string, int> counters;
+  const auto [largest, big] = NavStats(L);
+  L.main_size = largest;
+  L.big_components = big;
+  for (std::size_t k = 0; k < types.size(); ++k) {
+    const int room = static_cast<int>(k);
+    int cells = 0;
+    for (auto v : L.room) cells += v == room + 1 ? 1 : 0;
+    const double area = cells * L.frame.resolution_m * L.frame.resolution_m;
+    const std::vector<Spec> rules = RoomRules(types[k], area, rng);
+    const auto cands = WallCandidates(L, room);
+    std::optional<PlacedObject> table, desk;
+    int count = 0;
+    for (const Spec& s : rules) {
+      if (count >= max_per_room) break;
+      std::optional<PlacedObject> o;
+      if (s.place == Place::kWall) o = PlaceWall(L, s, room, rng, cands);
+      if (s.place == Place::kCentre) o = PlaceCentre(L, s, room, rng);
+      if (s.place == Place::kAroundTable && table) o = PlaceAround(L, s, room, *table, rng, false);
+      if (s.place == Place::kFrontOf && desk) o = PlaceAround(L, s, room, *desk, rng, true);
+      if (!o) continue;
+      ++count;
+      o->symbol = s.symbol;
+      SceneObject& obj = o->object;
+      std::string base = s.category;
+      std::replace(base.begin(), base.end(), ' ', '_');
+      obj.id = base + "_" + std::to_string(++counters[base]);
+      obj.category = s.category;
+      obj.polygon = BoxPolygon(o->box);
+      obj.height_m = s.h;
+      const std::string color = s.colors[static_cast<std::size_t>(rng.Below(static_cast<int>(s.colors.size())))];
+      obj.attributes["color"] = color;
+      if (*s.size) obj.attributes["size"] = s.size;
+      if (*s.style) obj.attributes["style"] = s.style;
+      std::string noun = s.category;
+      if (std::string(s.style) == "armchair") noun = "armchair";
+      if (std::string(s.style) == "office") noun = "office chair";
+      obj.description = std::string("a ") + color + " " + (*s.size ? std::string(s.size) + " " : "") + noun;
+      if (std::string(s.symbol) == "table" && !table) table = o;
+      if (std::string(s.symbol) == "desk" && !desk) desk = o;
+      placed.push_back(std::move(*o));
+    }
+  }
+  return placed;
+}
+
+// ------------------------------------------------------------ house layout
+
+struct RoomRect {
+  Box2 box;  // Wall centre lines.
+  std::string type;
+  std::string name;
+};
+
+struct DoorSpec {
+  bool horizontal_wall;  // The wall runs along x.
+  double line;           // y (horizontal wall) or x (vertical wall).
+  double a, b;           // Opening along the wall.
+  int swing_side;        // +1 / -1: which side of the wall the leaf swings into.
+};
+
+void SplitBsp(const Box2& b, int n, Rng& rng, std::vector<Box2>& out, std::vector<std::tuple<bool, double, double, double>>& splits) {
+  if (n <= 1) {
+    out.push_back(b);
+    return;
+  }
+  const double w = b.max.x - b.min.x, h = b.max.y - b.min.y;
+  const bool vertical = w >= h;  // Cut across the longer side.
+  const int n1 = n / 2, n2 = n - n1;
+  const double frac = std::clamp(static_cast<double>(n1) / n + rng.Uniform(-0.08, 0.08), 0.3, 0.7);
+  if (vertical) {
+    const double x = b.min.x + w * frac;
+    splits.push_back({false, x, b.min.y, b.max.y});
+    SplitBsp({b.min, {x, b.max.y}}, n1, rng, out, splits);
+    SplitBsp({{x, b.min.y}, b.max}, n2, rng, out, splits);
+  } else {
+    const double y = b.min.y + h * frac;
+    splits.push_back({true, y, b.min.x, b.max.x});
+    SplitBsp({b.min, {b.max.x, y}}, n1, rng, out, splits);
+    SplitBsp({{b.min.x, y}, b.max}, n2, rng, out, splits);
+  }
+}
+
+}  // namespace
+
+Status Validate(const HouseConfig& c) {
+  if (c.rooms < 2 || c.rooms > 12) return Bad("rooms", "must be in [2, 12]");
+  if (!(c.resolution_m >= 0.01 && c.resolution_m <= 0.2)) return Bad("resolution_m", "must be in [0.01, 0.2]");
+  if (!(c.plan_resolution_m >= 0.005 && c.plan_resolution_m <= 0.2)) return Bad("plan_resolution_m", "must be in [0.005, 0.2]");
+  if (!(c.wall_thickness_m >= 0.05 && c.wall_thickness_m <= 0.5)) return Bad("wall_thickness_m", "must be in [0.05, 0.5]");
+  if (!(c.door_width_m >= 0.6 && c.door_width_m <= 2.0)) return Bad("door_width_m", "must be in [0.6, 2.0]");
+  if (!(c.agent_radius_m >= 0 && c.agent_radius_m < c.door_width_m / 2)) return Bad("agent_radius_m", "must be in [0, door_width_m / 2)");
+  return OkStatus();
+}
+
+Status Validate(const FurnishConfig& c) {
+  if (!(c.agent_radius_m >= 0 && c.agent_radius_m <= 1)) return Bad("agent_radius_m", "must be in [0, 1]");
+  if (!(c.min_room_area_m2 > 0)) return Bad("min_room_area_m2", "must be > 0");
+  if (!(c.door_clearance_m > 0)) return Bad("door_clearance_m", "must be > 0");
+  if (c.plan_resolution_m < 0) return Bad("plan_resolution_m", "must be >= 0");
+  if (c.max_objects_per_room < 1) return Bad("max_objects_per_room", "must be >= 1");
+  return OkStatus();
+}
+
+namespace {
+
+std::vector<std::string> AssignTypes(const std::vector<double>& areas, Rng& rng) {
+  const std::size_t m = areas.size();
+  std::vector<std::string> order = {"living", "bedroom", "kitchen", "bathroom", "dining", "office",
+                                    "bedroom", "bathroom", "office", "bedroom", "dining", "bedroom"};
+  std::vector<std::string> types(order.begin(), order.begin() + static_cast<long>(m));
+  std::vector<std::size_t> idx(m);
+  for (std::size_t i = 0; i < m; ++i) idx[i] = i;
+  std::sort(idx.begin(), idx.end(), [&](std::size_t a, std::size_t b) { return areas[a] > areas[b]; });
+  std::vector<std::string> out(m);
+  // Largest -> living, smallest -> bathrooms, the rest shuffled.
+  std::vector<std::string> rest;
+  int bathrooms = 0;
+  for (const auto& t : types) {
+    if (t == "bathroom") ++bathrooms;
+  }
+  for (std::size_t i = 1; i < types.size(); ++i) {
+    if (types[i] != "bathroom") rest.push_back(types[i]);
+  }
+  for (std::size_t k = rest.size(); k > 1; --k) std::swap(rest[k - 1], rest[static_cast<std::size_t>(rng.Below(static_cast<int>(k)))]);
+  out[idx[0]] = types[0];
+  std::size_t r = 0;
+  for (std::size_t i = 1; i < m; ++i) {
+    if (static_cast<int>(m - i) <= bathrooms) {
+      out[idx[i]] = "bathroom";
+    } else {
+      out[idx[i]] = rest[r++];
+    }
+  }
+  return out;
+}
+
+std::vector<std::string> NameRooms(const std::vector<std::string>& types) {
+  std::map<std::string, int> total, seen;
+  for (const auto& t : types) ++total[t];
+  std::vector<std::string> names;
+  for (const auto& t : types) {
+    std::string n = RoomTypeLabel(t);
+    if (total[t] > 1) n += " " + std::to_string(++seen[t]);
+    names.push_back(n);
+  }
+  return names;
+}
+
+}  // namespace
+
+Result<GeneratedScene> GenerateHouse(const HouseConfig& config) {
+  RN_RETURN_IF_ERROR(Validate(config));
+  Rng rng(MixSeed(config.random_seed, 0x405Eu));
+  const double t = config.wall_thickness_m;
+  const double margin = 0.5;
+  std::vector<RoomRect> rooms;
+  std::vector<DoorSpec> doors;
+  const double dw = config.door_width_m;
+  auto door_on = [&](bool horizontal, double line, double lo, double hi) -> bool {
+    const double span = hi - lo - 2 * (t + 0.15);
+    if (span < dw) return false;
+    const double a = lo + t + 0.15 + rng.Uniform() * (span - dw);
+    doors.push_back({horizontal, line, a, a + dw, rng.Uniform() < 0.5 ? 1 : -1});
+    return true;
+  };
+  if (config.rooms >= 5) {
+    const int m = config.rooms - 1;
+    const int top = (m + 1) / 2, bottom = m - top;
+    std::vector<double> tw;
+    double width = 0;
+    for (int i = 0; i < top; ++i) {
+      tw.push_back(rng.Uniform(3.0, 4.6));
+      width += tw.back();
+    }
+    const double ht = rng.Uniform(3.4, 4.6), hb = rng.Uniform(3.4, 4.6), hh = 1.5;
+    const double y0 = margin, y1 = y0 + hb, y2 = y1 + hh, y3 = y2 + ht;
+    double x = margin;
+    for (int i = 0; i < top; ++i) {
+      rooms.push_back({{{x, y2}, {x + tw[static_cast<std::size_t>(i)], y3}}, "", ""});
+      x += tw[static_cast<std::size_t>(i)];
+    }
+    std::vector<double> bw(static_cast<std::size_t>(bottom));
+    double sum = 0;
+    for (auto& v : bw) sum += (v = rng.Uniform(0.7, 1.3));
+    x = margin;
+    for (int i = 0; i < bottom; ++i) {
+      const double w = width * bw[static_cast<std::size_t>(i)] / sum;
+      rooms.push_back({{{x, y0}, {x + w, y1}}, "", ""});
+      x += w;
+    }
+    for (const auto& r : rooms) {
+      const bool is_top = r.box.min.y > y1;
+      door_on(true, is_top ? y2 : y1, r.box.min.x, r.box.max.x);
+    }
+    std::vector<double> areas;
+    for (const auto& r : rooms) areas.push_back((r.box.max.x - r.box.min.x) * (r.box.max.y - r.box.min.y));
+    const auto types = AssignTypes(areas, rng);
+    for (std::size_t i = 0; i < rooms.size(); ++i) rooms[i].type = types[i];
+    rooms.push_back({{{margin, y1}, {margin + width, y2}}, "hallway", ""});
+  } else {
+    const double w = rng.Uniform(6.0, 8.5) + (config.rooms - 2) * 1.0, h = rng.Uniform(5.0, 7.0);
+    std::vector<Box2> boxes;
+    std::vector<std::tuple<bool, double, double, double>> splits;
+    SplitBsp({{margin, margin}, {margin + w, margin + h}}, config.rooms, rng, boxes, splits);
+    for (const auto& b : boxes) rooms.push_back({b, "", ""});
+    // One door per split, where the two sides' rooms overlap the most.
+    for (const auto& [horizontal, line, lo, hi] : splits) {
+      double best = 0, ba = 0, bb = 0;
+      for (const auto& r1 : boxes) {
+        for (const auto& r2 : boxes) {
+          const bool touch = horizontal ? (std::abs(r1.max.y - line) < 1e-9 && std::abs(r2.min.y - line) < 1e-9)
+                                        : (std::abs(r1.max.x - line) < 1e-9 && std::abs(r2.min.x - line) < 1e-9);
+          if (!touch) continue;
+          const double a = std::max(horizontal ? r1.min.x : r1.min.y, horizontal ? r2.min.x : r2.min.y);
+          const double b = std::min(horizontal ? r1.max.x : r1.max.y, horizontal ? r2.max.x : r2.max.y);
+          if (b - a > best) {
+            best = b - a;
+            ba = a;
+            bb = b;
+          }
+        }
+      }
+      (void)lo;
+      (void)hi;
+      if (!door_on(horizontal, line, ba, bb)) {
+        return MakeError(ErrorCode::kInternal, "house layout: no room for a door (seed ", config.random_seed, ")");
+      }
+    }
+    std::vector<double> areas;
+    for (const auto& r : rooms) areas.push_back((r.box.max.x - r.box.min.x) * (r.box.max.y - r.box.min.y));
+    const auto types = AssignTypes(areas, rng);
+    for (std::size_t i = 0; i < rooms.size(); ++i) rooms[i].type = types[i];
+  }
+  {
+    std::vector<std::string> types;
+    for (const auto& r : rooms) types.push_back(r.type);
+    const auto names = NameRooms(types);
+    for (std::size_t i = 0; i < rooms.size(); ++i) rooms[i].name = names[i];
+  }
+  // Wall lines: merge collinear room edges, cut the doors, thicken.
+  std::map<double, std::vector<std::pair<double, double>>> hlines, vlines;
+  auto key = [](double v) { return std::round(v * 1e6) / 1e6; };
+  double max_x = 0, max_y = 0;
+  for (const auto& r : rooms) {
+    hlines[key(r.box.min.y)].push_back({r.box.min.x, r.box.max.x});
+    hlines[key(r.box.max.y)].push_back({r.box.min.x, r.box.max.x});
+    vlines[key(r.box.min.x)].push_back({r.box.min.y, r.box.max.y});
+    vlines[key(r.box.max.x)].push_back({r.box.min.y, r.box.max.y});
+    max_x = std::max(max_x, r.box.max.x);
+    max_y = std::max(max_y, r.box.max.y);
+  }
+  GeneratedScene gen;
+  auto emit = [&](bool horizontal, double line, std::vector<std::pair<double, double>> iv) {
+    std::sort(iv.begin(), iv.end());
+    std::vector<std::pair<double, double>> merged;
+    for (const auto& s : iv) {
+      if (!merged.empty() && s.first <= merged.back().second + 1e-9) {
+        merged.back().second = std::max(merged.back().second, s.second);
+      } else {
+        merged.push_back(s);
+      }
+    }
+    std::vector<std::pair<double, double>> cuts;
+    for (const auto& d : doors) {
+      if (d.horizontal_wall == horizontal && std::abs(d.line - line) < 1e-6) cuts.push_back({d.a, d.b});
+    }
+    std::sort(cuts.begin(), cuts.end());
+    for (auto [lo, hi] : merged) {
+      lo -= t / 2;
+      hi += t / 2;
+      double cur = lo;
+      for (const auto& c : cuts) {
+        if (c.second <= cur || c.first >= hi) continue;
+        if (c.first > cur) {
+          gen.drawing.walls.push_back(horizontal ? BoxPolygon({{cur, line - t / 2}, {c.first, line + t / 2}})
+                                                 : BoxPolygon({{line - t / 2, cur}, {line + t / 2, c.first}}));
+        }
+        cur = c.second;
+      }
+      if (hi > cur) {
+        gen.drawing.walls.push_back(horizontal ? BoxPolygon({{cur, line - t / 2}, {hi, line + t / 2}})
+                                               : BoxPolygon({{line - t / 2, cur}, {line + t / 2, hi}}));
+      }
+    }
+  };
+  for (const auto& [line, iv] : hlines) emit(true, line, iv);
+  for (const auto& [line, iv] : vlines) emit(false, line, iv);
+  for (const auto& d : doors) {
+    PlanDrawing::Door door;
+    if (d.horizontal_wall) {
+      door.hinge = {d.a, d.line};
+      door.closed_end = {d.b, d.line};
+      door.open_end = {d.a, d.line + d.swing_side * (d.b - d.a)};
+    } else {
+      door.hinge = {d.line, d.a};
+      door.closed_end = {d.line, d.b};
+      door.open_end = {d.line + d.swing_side * (d.b - d.a), d.a};
+    }
+    gen.drawing.doors.push_back(door);
+  }
+  // Rasterise walls into the map grid.
+  const double res = config.resolution_m;
+  GridFrame frame{.rows = static_cast<int>(std::ceil((max_y + margin) / res)),
+                  .cols = static_cast<int>(std::ceil((max_x + margin) / res)),
+                  .resolution_m = res,
+                  .origin = {0.0, 0.0}};
+  OccupancyGrid walls{frame, std::vector<CellState>(frame.size(), CellState::kFree)};
+  for (const auto& w : gen.drawing.walls) {
+    const Box2 b = BoundingBox(w);
+    for (int r = 0; r < frame.rows; ++r) {
+      for (int c = 0; c < frame.cols; ++c) {
+        const Point2 p = frame.CellCenter({r, c});
+        if (p.x >= b.min.x && p.x <= b.max.x && p.y >= b.min.y && p.y <= b.max.y) {
+          walls.cells[frame.Index({r, c})] = CellState::kOccupied;
+        }
+      }
+    }
+  }
+  Layout L;
+  L.frame = frame;
+  L.agent_radius_m = config.agent_radius_m;
+  L.wall.resize(frame.size());
+  L.occ.resize(frame.size());
+  L.room.assign(frame.size(), 0);
+  L.keep.assign(frame.size(), 0);
+  for (std::size_t i = 0; i < frame.size(); ++i) L.occ[i] = L.wall[i] = walls.cells[i] != CellState::kFree ? 1 : 0;
+  for (std::size_t k = 0; k < rooms.size(); ++k) {
+    const Box2& b = rooms[k].box;
+    for (int r = 0; r < frame.rows; ++r) {
+      for (int c = 0; c < frame.cols; ++c) {
+        const Point2 p = frame.CellCenter({r, c});
+        if (p.x > b.min.x && p.x < b.max.x && p.y > b.min.y && p.y < b.max.y && !L.wall[L.Idx(r, c)]) {
+          L.room[L.Idx(r, c)] = static_cast<std::int32_t>(k + 1);
+        }
+      }
+    }
+  }
+  for (const auto& d : doors) {
+    const Point2 c = d.horizontal_wall ? Point2{(d.a + d.b) / 2, d.line} : Point2{d.line, (d.a + d.b) / 2};
+    for (int r = 0; r < frame.rows; ++r) {
+      for (int cc = 0; cc < frame.cols; ++cc) {
+        if (Distance(frame.CellCenter({r, cc}), c) < dw * 0.5 + 0.75) L.keep[L.Idx(r, cc)] = 1;
+      }
+    }
+  }
+  std::vector<std::string> types;
+  for (const auto& r : rooms) types.push_back(r.type);
+  const auto placed = Furnish(L, types, rng, 10);
+
+  Scene& scene = gen.scene;
+  scene.name = config.name.empty() ? "house_" + std::to_string(config.random_seed) : config.name;
+  scene.map.kind = MapRefKind::kImage;
+  scene.map.relative_path = "map.png";
+  scene.map.path = "map.png";
+  scene.map.resolution_m = res;
+  scene.map.origin = frame.origin;
+  scene.map.has_resolution = true;
+  scene.walls = walls;
+  for (const auto& r : rooms) scene.rooms.push_back({r.name, r.type, BoxPolygon(r.box)});
+  for (const auto& p : placed) {
+    scene.objects.push_back(p.object);
+    gen.facing.push_back(p.facing);
+    gen.symbols.push_back(p.symbol);
+  }
+  scene.plan.png = "plan.png";
+  scene.plan.dxf = "plan.dxf";
+  scene.plan.resolution_m = config.plan_resolution_m;
+  scene.plan.origin = frame.origin;
+  RN_RETURN_IF_ERROR(ValidateScene(scene));
+  return gen;
+}
+
+// ------------------------------------------------------------ real maps
+
+LabelImage FindRooms(const OccupancyGrid& walls, double door_clearance_m, double min_room_area_m2) {
+  const GridFrame& f = walls.frame;
+  LabelImage out(f.rows, f.cols, 0);
+  cv::Mat free_mat(f.rows + 2, f.cols + 2, CV_8U, cv::Scalar(0));
+  for (int r = 0; r < f.rows; ++r) {
+    for (int c = 0; c < f.cols; ++c) free_mat.at<std::uint8_t>(r + 1, c + 1) = walls.at({r, c}) == CellState::kFree ? 255 : 0;
+  }
+  cv::Mat dist;
+  cv::distanceTransform(free_mat, dist, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
+  cv::Mat cores(f.rows, f.cols, CV_8U, cv::Scalar(0));
+  const double thr = door_clearance_m / f.resolution_m;
+  for (int r = 0; r < f.rows; ++r) {
+    for (int c = 0; c < f.cols; ++c) cores.at<std::uint8_t>(r, c) = dist.at<float>(r + 1, c + 1) > thr ? 1 : 0;
+  }
+  cv::Mat labels, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(cores, labels, stats, centroids, 8, CV_32S);
+  // Grow the cores back over free space (geodesic Voronoi, BFS in order).
+  std::vector<int> queue;
+  std::vector<std::int32_t> lab(f.size(), 0);
+  const int min_core = static_cast<int>(0.25 / (f.resolution_m * f.resolution_m));
+  for (int r = 0; r < f.rows; ++r) {
+    for (int c = 0; c < f.cols; ++c) {
+      const int l = labels.at<int>(r, c);
+      if (l > 0 && stats.at<int>(l, cv::CC_STAT_AREA) >= min_core) {
+        lab[f.Index({r, c})] = l;
+        queue.push_back(static_cast<int>(f.Index({r, c})));
+      }
+    }
+  }
+  for (std::size_t q = 0; q < queue.size(); ++q) {
+    const int v = queue[q];
+    const int r = v / f.cols, c = v % f.cols;
+    const int nb[4][2] = {{r - 1, c}, {r + 1, c}, {r, c - 1}, {r, c + 1}};
+    for (const auto& nn : nb) {
+      if (nn[0] < 0 || nn[1] < 0 || nn[0] >= f.rows || nn[1] >= f.cols) continue;
+      const std::size_t u = f.Index({nn[0], nn[1]});
+      if (lab[u] != 0 || walls.cells[u] != CellState::kFree) continue;
+      lab[u] = lab[static_cast<std::size_t>(v)];
+      queue.push_back(static_cast<int>(u));
+    }
+  }
+  std::vector<int> area(static_cast<std::size_t>(n) + 1, 0);
+  for (auto l : lab) ++area[static_cast<std::size_t>(l)];
+  const int min_cells = static_cast<int>(min_room_area_m2 / (f.resolution_m * f.resolution_m));
+  std::vector<std::int32_t> remap(static_cast<std::size_t>(n) + 1, 0);
+  std::int32_t next = 0;
+  // Order by first appearance (row-major) for determinism.
+  for (std::size_t i = 0; i < lab.size(); ++i) {
+    const auto l = static_cast<std::size_t>(lab[i]);
+    if (l == 0 || remap[l] != 0 || area[l] < min_cells) continue;
+    remap[l] = ++next;
+  }
+  for (std::size_t i = 0; i < lab.size(); ++i) out.data[i] = remap[static_cast<std::size_t>(lab[i])];
+  return out;
+}
+
+Result<GeneratedScene> FurnishMap(const OccupancyGrid& walls, const MapRef& map, const FurnishConfig& config,
+                                  const std::optional<LabelImage>& room_labels) {
+  RN_RETURN_IF_ERROR(Validate(config));
+  RN_RETURN_IF_ERROR(Validate(walls));
+  const GridFrame& f = walls.frame;
+  LabelImage labels;
+  if (room_labels) {
+    if (room_labels->rows != f.rows || room_labels->cols != f.cols) {
+      return Bad("room_labels", "size " + std::to_string(room_labels->cols) + "x" + std::to_string(room_labels->rows) +
+                                    " differs from the map " + std::to_string(f.cols) + "x" + std::to_string(f.rows));
+    }
+    labels = *room_labels;
+  } else {
+    labels = FindRooms(walls, config.door_clearance_m, config.min_room_area_m2);
+  }
+  int k = 0;
+  for (auto v : labels.data) k = std::max(k, v);
+  if (k == 0) return MakeError(ErrorCode::kFailedPrecondition, "map '", map.relative_path, "': no room found");
+  Rng rng(MixSeed(config.random_seed, 0xF0u));
+  Layout L;
+  L.frame = f;
+  L.agent_radius_m = config.agent_radius_m;
+  L.wall.resize(f.size());
+  L.occ.resize(f.size());
+  L.room.assign(labels.data.begin(), labels.data.end());
+  L.keep.assign(f.size(), 0);
+  for (std::size_t i = 0; i < f.size(); ++i) L.occ[i] = L.wall[i] = walls.cells[i] != CellState::kFree ? 1 : 0;
+  // Door zones: where two rooms meet.
+  std::vector<Point2> door_points;
+  for (int r = 0; r + 1 < f.rows; ++r) {
+    for (int c = 0; c + 1 < f.cols; ++c) {
+      const auto a = labels.at(r, c), b = labels.at(r, c + 1), d = labels.at(r + 1, c);
+      if (a > 0 && ((b > 0 && b != a) || (d > 0 && d != a))) door_points.push_back(f.CellCenter({r, c}));
+    }
+  }
+  const int rad = static_cast<int>(std::ceil(0.8 / f.resolution_m));
+  for (const Point2& p : door_points) {
+    const Cell c = f.WorldToCellUnchecked(p);
+    for (int dr = -rad; dr <= rad; ++dr) {
+      for (int dc = -rad; dc <= rad; ++dc) {
+        if (dr * dr + dc * dc <= rad * rad && L.In(c.row + dr, c.col + dc)) L.keep[L.Idx(c.row + dr, c.col + dc)] = 1;
+      }
+    }
+  }
+  std::vector<double> areas(static_cast<std::size_t>(k), 0.0);
+  for (auto v : labels.data) {
+    if (v > 0) areas[static_cast<std::size_t>(v - 1)] += f.resolution_m * f.resolution_m;
+  }
+  std::vector<std::string> types;
+  {
+    std::vector<std::size_t> idx(static_cast<std::size_t>(k));
+    for (std::size_t i = 0; i < idx.size(); ++i) idx[i] = i;
+    std::sort(idx.begin(), idx.end(), [&](std::size_t a, std::size_t b) { return areas[a] > areas[b]; });
+    const std::vector<std::string> cycle = {"living", "kitchen", "bedroom", "office", "dining", "bedroom", "office", "living"};
+    types.assign(static_cast<std::size_t>(k), "office");
+    for (std::size_t i = 0; i < idx.size(); ++i) {
+      const bool smallest = i + 1 == idx.size() && idx.size() >= 3;
+      const bool narrow = false;
+      (void)narrow;
+      types[idx[i]] = smallest ? "bathroom" : cycle[i % cycle.size()];
+      if (areas[idx[i]] < 5.0 && i > 0) types[idx[i]] = "bathroom";
+    }
+  }
+  const auto placed = Furnish(L, types, rng, config.max_objects_per_room);
+  GeneratedScene gen;
+  gen.walls_from_grid = true;
+  Scene& scene = gen.scene;
+  scene.name = config.name.empty() ? map.path.stem().string() : config.name;
+  scene.map = map;
+  scene.walls = walls;
+  const auto names = NameRooms(types);
+  for (int i = 0; i < k; ++i) {
+    cv::Mat mask(f.rows, f.cols, CV_8U, cv::Scalar(0));
+    for (int r = 0; r < f.rows; ++r) {
+      for (int c = 0; c < f.cols; ++c) mask.at<std::uint8_t>(r, c) = labels.at(r, c) == i + 1 ? 255 : 0;
+    }
+    std::vector<std::vector<cv::Point>> contours;
+    cv::findContours(mask, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+    if (contours.empty()) continue;
+    std::size_t best = 0;
+    for (std::size_t j = 1; j < contours.size(); ++j) {
+      if (cv::contourArea(contours[j]) > cv::contourArea(contours[best])) best = j;
+    }
+    std::vector<cv::Point> approx;
+    cv::approxPolyDP(contours[best], approx, 2.0, true);
+    if (approx.size() < 3) continue;
+    Polygon2 poly;
+    for (const auto& p : approx) poly.vertices.push_back(f.ImageToWorld({p.x + 0.5, p.y + 0.5}));
+    if (SignedArea(poly) < 0) std::reverse(poly.vertices.begin(), poly.vertices.end());
+    scene.rooms.push_back({names[static_cast<std::size_t>(i)], types[static_cast<std::size_t>(i)], poly});
+  }
+  for (const auto& p : placed) {
+    scene.objects.push_back(p.object);
+    gen.facing.push_back(p.facing);
+    gen.symbols.push_back(p.symbol);
+  }
+  gen.room_labels = labels;
+  scene.plan.png = "plan.png";
+  scene.plan.dxf = "plan.dxf";
+  scene.plan.resolution_m = config.plan_resolution_m > 0 ? config.plan_resolution_m : f.resolution_m;
+  scene.plan.origin = f.origin;
+  RN_RETURN_IF_ERROR(ValidateScene(scene));
+  return gen;
+}
+
+}  // namespace reasonnavi::sim
