@@ -10,6 +10,11 @@ target_compile_definitions(reasonnavi_bench_ipa PRIVATE
                            REASONNAVI_DEFAULT_SHARED_DATA_DIR="${REASONNAVI_BENCH_SHARED_DATA}")
 reasonnavi_target_options(reasonnavi_bench_ipa)
 
+# Poisson-disk nodes vs dart throwing (helper "nodes").
+add_executable(reasonnavi_bench_poisson poisson_nodes.cpp)
+target_link_libraries(reasonnavi_bench_poisson PRIVATE reasonnavi::preprocess ${OpenCV_LIBS})
+reasonnavi_target_options(reasonnavi_bench_poisson)
+
 # Executor per-step compute breakdown (helper "executor").
 add_executable(reasonnavi_bench_executor executor_step.cpp)
 target_link_libraries(reasonnavi_bench_executor PRIVATE reasonnavi::executor benchmark::benchmark)
