@@ -4,9 +4,12 @@ reasonnavi_add_module(cli
   SOURCES
     src/cli_common.cpp
     src/cmd_decisions.cpp
+    src/cmd_export.cpp
+    src/cmd_inspect.cpp
+    src/cmd_preprocess.cpp
     src/cmd_reason.cpp
     src/cmd_review.cpp
-  DEPS core reasoning review
+  DEPS core reasoning review preprocess cache
 )
 add_executable(reasonnavi src/main.cpp)
 target_link_libraries(reasonnavi PRIVATE reasonnavi::cli CLI11::CLI11)

@@ -18,5 +18,8 @@ struct Command {
 Command AddReasonCommand(CLI::App& app);     // cmd_reason.cpp
 Command AddDecisionsCommand(CLI::App& app);  // cmd_decisions.cpp
 Command AddReviewCommand(CLI::App& app);     // cmd_review.cpp
+Command AddPreprocessCommand(CLI::App& app);  // cmd_preprocess.cpp
+Command AddInspectCommand(CLI::App& app);     // cmd_inspect.cpp
+Command AddExportCommand(CLI::App& app);      // cmd_export.cpp
 
 }  // namespace reasonnavi::cli

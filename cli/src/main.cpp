@@ -19,6 +19,9 @@ int main(int argc, char** argv) {
   commands.push_back(reasonnavi::cli::AddReasonCommand(app));
   commands.push_back(reasonnavi::cli::AddDecisionsCommand(app));
   commands.push_back(reasonnavi::cli::AddReviewCommand(app));
+  commands.push_back(reasonnavi::cli::AddPreprocessCommand(app));
+  commands.push_back(reasonnavi::cli::AddInspectCommand(app));
+  commands.push_back(reasonnavi::cli::AddExportCommand(app));
 
   try {
     app.parse(argc, argv);
