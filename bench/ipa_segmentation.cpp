@@ -245,6 +245,7 @@ bool SetField(RoomSegmentationConfig& config, const std::string& assignment) {
       {"min_peak_ratio", &config.min_peak_ratio},
       {"min_core_area_m2", &config.min_core_area_m2},
       {"max_furniture_area_m2", &config.max_furniture_area_m2},
+      {"max_furniture_elongation", &config.max_furniture_elongation},
   };
   auto it = fields.find(key);
   if (it == fields.end()) return false;

@@ -418,9 +418,11 @@ std::vector<Index> SegmentPaper(const cv::Mat& free, const RoomSegmentationConfi
 // ---------------------------------------------------------------------------------------------
 // kAdaptive.
 
-// Free space for the seed decision: obstacle components that are small and enclosed by free
-// space (furniture, pillars) become free, so that their gaps are not taken for doors.
-cv::Mat FillSmallObstacles(const cv::Mat& free, int max_cells) {
+// Free space for the seed decision: obstacle components that are small, enclosed by free
+// space and compact (furniture, pillars) become free, so that their gaps are not taken for
+// doors. Elongated pieces (free-standing wall segments: area / half-thickness^2 above
+// max_elongation, i.e. length / thickness above max_elongation / 4) are kept.
+cv::Mat FillSmallObstacles(const cv::Mat& free, int max_cells, double max_elongation) {
   if (max_cells <= 0) return free.clone();
   cv::Mat obstacles;
   cv::bitwise_not(free, obstacles);
@@ -428,14 +430,37 @@ cv::Mat FillSmallObstacles(const cv::Mat& free, int max_cells) {
   cv::Mat stats;
   cv::Mat centroids;
   const int n = cv::connectedComponentsWithStats(obstacles, cc, stats, centroids, 8, CV_32S);
-  std::vector<std::uint8_t> fill(static_cast<std::size_t>(n), 0);
+  std::vector<std::uint8_t> candidate(static_cast<std::size_t>(n), 0);
+  bool any = false;
   for (int k = 1; k < n; ++k) {
     const int x = stats.at<int>(k, cv::CC_STAT_LEFT);
     const int y = stats.at<int>(k, cv::CC_STAT_TOP);
     const int w = stats.at<int>(k, cv::CC_STAT_WIDTH);
     const int h = stats.at<int>(k, cv::CC_STAT_HEIGHT);
     const bool touches_border = x == 0 || y == 0 || x + w == free.cols || y + h == free.rows;
-    fill[static_cast<std::size_t>(k)] = !touches_border && stats.at<int>(k, cv::CC_STAT_AREA) <= max_cells;
+    candidate[static_cast<std::size_t>(k)] =
+        !touches_border && stats.at<int>(k, cv::CC_STAT_AREA) <= max_cells;
+    any = any || candidate[static_cast<std::size_t>(k)];
+  }
+  if (!any) return free.clone();
+  // Half-thickness of each candidate: the largest distance from its cells to free space.
+  cv::Mat inner;
+  cv::distanceTransform(obstacles, inner, cv::DIST_L2, cv::DIST_MASK_3, CV_32F);
+  std::vector<float> half(static_cast<std::size_t>(n), 0.0F);
+  for (int r = 0; r < free.rows; ++r) {
+    const int* cr = cc.ptr<int>(r);
+    const float* ir = inner.ptr<float>(r);
+    for (int c = 0; c < free.cols; ++c) {
+      float& hk = half[static_cast<std::size_t>(cr[c])];
+      hk = std::max(hk, ir[c]);
+    }
+  }
+  std::vector<std::uint8_t> fill(static_cast<std::size_t>(n), 0);
+  for (int k = 1; k < n; ++k) {
+    const double hk = half[static_cast<std::size_t>(k)];
+    fill[static_cast<std::size_t>(k)] =
+        candidate[static_cast<std::size_t>(k)] &&
+        stats.at<int>(k, cv::CC_STAT_AREA) <= max_elongation * hk * hk;
   }
   cv::Mat out = free.clone();
   for (int r = 0; r < free.rows; ++r) {
@@ -470,7 +495,7 @@ std::vector<Index> SegmentAdaptive(const cv::Mat& free, const RoomSegmentationCo
   cv::Mat open = CloseWalls(free, CellsFor(config.wall_closing_radius_m, res));
   const int furniture_cells =
       static_cast<int>(std::lround(config.max_furniture_area_m2 / (res * res)));
-  cv::Mat seed_space = FillSmallObstacles(open, furniture_cells);
+  cv::Mat seed_space = FillSmallObstacles(open, furniture_cells, config.max_furniture_elongation);
   cv::Mat dist;
   cv::distanceTransform(seed_space, dist, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
 
@@ -516,8 +541,10 @@ std::vector<Index> SegmentAdaptive(const cv::Mat& free, const RoomSegmentationCo
     const Index p = *it;
     const double t = d[p];
     int count = 0;
+    Index upstream = -1;  // The processed neighbour with the highest clearance.
     nb.ForEach(p / cols, p % cols, [&](Index q) {
       if (uf.parent[static_cast<std::size_t>(q)] < 0) return;
+      if (upstream < 0 || d[q] > d[upstream]) upstream = q;
       const Index r = uf.Find(q);
       for (int k = 0; k < count; ++k) {
         if (roots[static_cast<std::size_t>(k)] == r) return;
@@ -550,8 +577,10 @@ std::vector<Index> SegmentAdaptive(const cv::Mat& free, const RoomSegmentationCo
       uf.parent[static_cast<std::size_t>(other)] = primary;
       area[static_cast<std::size_t>(primary)] += area[static_cast<std::size_t>(other)];
     }
-    uf.parent[static_cast<std::size_t>(p)] = primary;
-    ++area[static_cast<std::size_t>(primary)];
+    // The cell joins the basin it was flooded from (steepest ascent), as in a watershed.
+    const Index basin = uf.Find(upstream);
+    uf.parent[static_cast<std::size_t>(p)] = basin;
+    ++area[static_cast<std::size_t>(basin)];
   }
 
   // Regions on the real free space (obstacle cells filled for the seed decision stay 0).
@@ -597,6 +626,9 @@ Status Validate(const RoomSegmentationConfig& config) {
   }
   if (!std::isfinite(config.max_door_width_m) || config.max_door_width_m <= 0.0) {
     return bad("max_door_width_m", config.max_door_width_m, "must be finite and > 0");
+  }
+  if (!std::isfinite(config.max_furniture_elongation) || config.max_furniture_elongation <= 0.0) {
+    return bad("max_furniture_elongation", config.max_furniture_elongation, "must be finite and > 0");
   }
   if (!std::isfinite(config.min_peak_ratio) || config.min_peak_ratio < 1.0) {
     return bad("min_peak_ratio", config.min_peak_ratio, "must be finite and >= 1");

@@ -62,6 +62,9 @@ struct RoomSegmentationConfig {
   // Obstacle components up to this area that are enclosed by free space (furniture, pillars)
   // are ignored when seeds are chosen [m^2]; 0 disables.
   double max_furniture_area_m2 = 2.0;
+  // ... and compact: area / half-thickness^2 at most this (a 1.75:1 rectangle gives 7); longer,
+  // thinner pieces are free-standing walls and are kept.
+  double max_furniture_elongation = 7.0;
 };
 
 // Errors: kInvalidArgument naming the field and value.
