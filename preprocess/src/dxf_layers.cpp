@@ -26,14 +26,15 @@ const std::regex& RoomRegex() {
   return r;
 }
 const char* kDefaultWall =
-    "wall|wand|w(ä|a)nde|\\bmur|muro|pared|a-?2[12][0-9]|struct|partition|column|pillar|"
+    "wall|wand|w(ä|a)nde|\\bmur(s|o|os)?\\b|pared|a-?2[12][0-9]|struct|partition|column|pillar|"
     "st(ü|u)tze|poch|concrete|beton|brick";
 const std::regex& DefaultWallRegex() {
   static const std::regex r(kDefaultWall, kFlags);
   return r;
 }
 const std::regex& NotWallRegex() {  // Lines that look like walls but are not physical.
-  static const std::regex r("virtual|dim|anno|text|hatch-?line", kFlags);
+  static const std::regex r("virtual|dim|anno|text|hatch-?line|^e-|^e(light|switch|power|lec)|elec",
+                            kFlags);
   return r;
 }
 const std::regex& StairsRegex() {

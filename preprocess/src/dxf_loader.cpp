@@ -12,9 +12,13 @@
 // 5. Walls and windows (and furniture if configured) are drawn into the grid at least one
 //    cell thick, 4-connected, so rooms are watertight; closed wall outlines thinner than
 //    0.6 m are filled. Doors are never drawn into the grid.
-// 6. Outside: a flood fill from the border over cells not blocked by walls, windows or door
-//    geometry (door swings close doorways for this fill only) marks the outside unknown.
-//    Enclosed free pockets narrower than `min_free_width_m` (wall interiors) become walls.
+// 6. Outside: a flood fill from the border over cells not blocked by any drawn line (walls,
+//    windows, door swings, other layers), after a morphological closing that bridges gaps up
+//    to `outside_gap_close_m`, marks the outside unknown. Door swings and closings only stop
+//    this fill; they never become walls, so doorways stay open.
+// 7. Enclosed free components narrower than `min_free_width_m` everywhere (wall interiors)
+//    become walls; components smaller than `min_region_area_m2`, or bounded more by the
+//    outside than by walls (lines drawn around the building), become unknown.
 #include <algorithm>
 #include <cmath>
 #include <functional>
@@ -166,6 +170,34 @@ Result<UnitsChoice> ChooseUnits(const internal::DxfContent& content, const DxfLo
   return UnitsChoice{best->f, how};
 }
 
+// A point inside the polygon: its centroid if that is inside, else the middle of the widest
+// horizontal chord through the centroid's row (or other rows of the bounding box).
+Point2 InteriorPoint(const Polygon2& poly) {
+  const Point2 c = Centroid(PolygonWithHoles2{.outer = poly});
+  if (Contains(poly, c)) return c;
+  const Box2 box = BoundingBox(poly);
+  Point2 best = c;
+  double best_width = -1.0;
+  for (int k = 0; k <= 8; ++k) {
+    const double y = k == 0 ? c.y : box.min.y + (box.max.y - box.min.y) * k / 9.0;
+    std::vector<double> xs;
+    const std::size_t n = poly.vertices.size();
+    for (std::size_t i = 0; i < n; ++i) {
+      const Point2 a = poly.vertices[i], b = poly.vertices[(i + 1) % n];
+      if ((a.y > y) != (b.y > y)) xs.push_back(a.x + (y - a.y) * (b.x - a.x) / (b.y - a.y));
+    }
+    std::sort(xs.begin(), xs.end());
+    for (std::size_t i = 0; i + 1 < xs.size(); i += 2) {
+      if (xs[i + 1] - xs[i] > best_width) {
+        best_width = xs[i + 1] - xs[i];
+        best = {(xs[i] + xs[i + 1]) / 2.0, y};
+      }
+    }
+    if (k == 0 && best_width > 0.0) break;
+  }
+  return best;
+}
+
 // Continuous image coordinates -> OpenCV fixed-point pixel coordinates (4 fractional bits).
 constexpr int kShift = 4;
 cv::Point ToCv(const GridFrame& frame, Point2 world) {
@@ -215,6 +247,16 @@ Status Validate(const DxfLoadConfig& config) {
   if (!std::isfinite(config.min_free_width_m) || config.min_free_width_m < 0.0) {
     return MakeError(ErrorCode::kInvalidArgument,
                      "DxfLoadConfig.min_free_width_m must be >= 0, got ", config.min_free_width_m);
+  }
+  if (!std::isfinite(config.min_region_area_m2) || config.min_region_area_m2 < 0.0) {
+    return MakeError(ErrorCode::kInvalidArgument,
+                     "DxfLoadConfig.min_region_area_m2 must be >= 0, got ",
+                     config.min_region_area_m2);
+  }
+  if (!std::isfinite(config.outside_gap_close_m) || config.outside_gap_close_m < 0.0) {
+    return MakeError(ErrorCode::kInvalidArgument,
+                     "DxfLoadConfig.outside_gap_close_m must be >= 0, got ",
+                     config.outside_gap_close_m);
   }
   if (!std::isfinite(config.cluster_gap_m) || config.cluster_gap_m < 0.0) {
     return MakeError(ErrorCode::kInvalidArgument, "DxfLoadConfig.cluster_gap_m must be >= 0, got ",
@@ -414,45 +456,90 @@ Result<FloorPlan> LoadDxfMap(const std::filesystem::path& path, const DxfLoadCon
     DrawPaths(obstacles, frame, drawn,
               [&](const PlanPath& p) { return IsObstacle(p.cls, config.furniture_is_obstacle); },
               thickness);
-    // Outside: flood fill from the border over cells not blocked by obstacles or doors.
+    // Outside: flood fill from the border over cells not blocked by anything drawn (walls,
+    // windows, door swings, other lines), after closing gaps up to outside_gap_close_m.
     cv::Mat barrier = obstacles.clone();
-    DrawPaths(barrier, frame, drawn, [](const PlanPath& p) { return p.cls == LayerClass::kDoor; },
+    DrawPaths(barrier, frame, drawn, [](const PlanPath& p) { return !IsObstacle(p.cls, false); },
               thickness);
+    if (config.outside_gap_close_m > 0.0) {
+      // Morphological closing by a disc of radius r, through two distance transforms.
+      // The image is padded so that its border does not act as a barrier.
+      const float r = static_cast<float>(config.outside_gap_close_m / 2.0 / res);
+      const int pad = static_cast<int>(std::ceil(r)) + 2;
+      cv::Mat padded;
+      cv::copyMakeBorder(barrier, padded, pad, pad, pad, pad, cv::BORDER_CONSTANT, 0);
+      cv::Mat dist_to_barrier, dist_to_gap;
+      cv::distanceTransform(padded == 0, dist_to_barrier, cv::DIST_L2, cv::DIST_MASK_5);
+      const cv::Mat dilated = dist_to_barrier <= r;
+      cv::distanceTransform(dilated, dist_to_gap, cv::DIST_L2, cv::DIST_MASK_5);
+      const cv::Mat closed = dist_to_gap > r;
+      barrier |= closed(cv::Rect(pad, pad, frame.cols, frame.rows));
+    }
+    cv::Mat fill = barrier.clone();
     for (int r = 0; r < frame.rows; ++r) {
       for (int c = 0; c < frame.cols; ++c) {
         if (r != 0 && c != 0 && r != frame.rows - 1 && c != frame.cols - 1) continue;
-        if (barrier.at<std::uint8_t>(r, c) == 0) {
-          cv::floodFill(barrier, cv::Point(c, r), 128, nullptr, 0, 0, 4);
+        if (fill.at<std::uint8_t>(r, c) == 0) {
+          cv::floodFill(fill, cv::Point(c, r), 128, nullptr, 0, 0, 4);
         }
       }
-    }
-    // Enclosed free pockets narrower than min_free_width_m (wall interiors) become walls.
-    cv::Mat free_mask = (barrier != 128) & (obstacles == 0);
-    cv::Mat labels, dist;
-    const int n = cv::connectedComponents(free_mask, labels, 8, CV_32S);
-    cv::distanceTransform(free_mask, dist, cv::DIST_L2, 3);
-    std::vector<float> max_dist(static_cast<std::size_t>(n), 0.0f);
-    for (int r = 0; r < frame.rows; ++r) {
-      for (int c = 0; c < frame.cols; ++c) {
-        const auto l = static_cast<std::size_t>(labels.at<int>(r, c));
-        max_dist[l] = std::max(max_dist[l], dist.at<float>(r, c));
-      }
-    }
-    int pockets = 0;
-    for (int l = 1; l < n; ++l) {
-      if (2.0 * max_dist[static_cast<std::size_t>(l)] * res < config.min_free_width_m) ++pockets;
     }
     plan.grid.cells.assign(frame.size(), CellState::kFree);
     for (int r = 0; r < frame.rows; ++r) {
       for (int c = 0; c < frame.cols; ++c) {
         CellState& cell = plan.grid.cells[frame.Index({.row = r, .col = c})];
-        const int l = labels.at<int>(r, c);
-        if (obstacles.at<std::uint8_t>(r, c) != 0) {
-          cell = CellState::kOccupied;
-        } else if (barrier.at<std::uint8_t>(r, c) == 128) {
-          cell = CellState::kUnknown;
-        } else if (l > 0 && 2.0 * max_dist[static_cast<std::size_t>(l)] * res < config.min_free_width_m) {
-          cell = CellState::kOccupied;
+        if (obstacles.at<std::uint8_t>(r, c) != 0) cell = CellState::kOccupied;
+        else if (fill.at<std::uint8_t>(r, c) == 128) cell = CellState::kUnknown;
+      }
+    }
+    // Free components: wall interiors (narrower than min_free_width_m everywhere) become walls;
+    // small ones (< min_region_area_m2) and ones bounded mostly by the outside rather than by
+    // walls (lines drawn outside the building) become unknown.
+    cv::Mat free_mask(frame.rows, frame.cols, CV_8UC1);
+    for (int r = 0; r < frame.rows; ++r) {
+      for (int c = 0; c < frame.cols; ++c) {
+        free_mask.at<std::uint8_t>(r, c) =
+            plan.grid.cells[frame.Index({.row = r, .col = c})] == CellState::kFree ? 255 : 0;
+      }
+    }
+    cv::Mat labels, dist;
+    const int n = cv::connectedComponents(free_mask, labels, 8, CV_32S);
+    cv::distanceTransform(free_mask, dist, cv::DIST_L2, 3);
+    const auto nl = static_cast<std::size_t>(n);
+    std::vector<float> max_dist(nl, 0.0f);
+    std::vector<std::int64_t> area(nl, 0), wall_edges(nl, 0), outside_edges(nl, 0);
+    for (int r = 0; r < frame.rows; ++r) {
+      for (int c = 0; c < frame.cols; ++c) {
+        const auto l = static_cast<std::size_t>(labels.at<int>(r, c));
+        if (l == 0) continue;
+        max_dist[l] = std::max(max_dist[l], dist.at<float>(r, c));
+        ++area[l];
+        for (const auto [dr, dc] : {std::pair{1, 0}, {-1, 0}, {0, 1}, {0, -1}}) {
+          const Cell nb{.row = r + dr, .col = c + dc};
+          if (!frame.Contains(nb)) continue;
+          const CellState s = plan.grid.cells[frame.Index(nb)];
+          if (s == CellState::kOccupied) ++wall_edges[l];
+          if (s == CellState::kUnknown) ++outside_edges[l];
+        }
+      }
+    }
+    int pockets = 0, strays = 0;
+    std::vector<CellState> replace(nl, CellState::kFree);
+    for (std::size_t l = 1; l < nl; ++l) {
+      if (2.0 * max_dist[l] * res < config.min_free_width_m) {
+        replace[l] = CellState::kOccupied;
+        ++pockets;
+      } else if (static_cast<double>(area[l]) * res * res < config.min_region_area_m2 ||
+                 wall_edges[l] < outside_edges[l]) {
+        replace[l] = CellState::kUnknown;
+        ++strays;
+      }
+    }
+    for (int r = 0; r < frame.rows; ++r) {
+      for (int c = 0; c < frame.cols; ++c) {
+        const auto l = static_cast<std::size_t>(labels.at<int>(r, c));
+        if (l != 0 && replace[l] != CellState::kFree) {
+          plan.grid.cells[frame.Index({.row = r, .col = c})] = replace[l];
         }
       }
     }
@@ -464,15 +551,22 @@ Result<FloorPlan> LoadDxfMap(const std::filesystem::path& path, const DxfLoadCon
       if (!building.Contains(pos)) continue;
       plan.labels.push_back(TextLabel{.text = t.text, .position = pos, .height_m = t.height * f});
     }
+    // Room layers ("Room - Kitchen"): the largest outline of each names a point inside it.
+    std::map<std::string, Polygon2> room_outlines;
     for (const auto& p : content.paths) {
-      if (!visible(p.layer) || classes[p.layer] != LayerClass::kRoomBoundary || !p.closed) continue;
-      const auto name = internal::LayerClassifier::RoomName(p.layer);
-      if (!name || p.points.size() < 3) continue;
+      if (!visible(p.layer) || classes[p.layer] != LayerClass::kRoomBoundary || p.points.size() < 3) {
+        continue;
+      }
       Polygon2 poly;
       for (Point2 q : p.points) poly.vertices.push_back(q * f);
-      const Point2 centre = Centroid(PolygonWithHoles2{.outer = poly});
-      if (!building.Contains(centre)) continue;
-      plan.labels.push_back(TextLabel{.text = *name, .position = centre, .height_m = 0.0});
+      auto [it, inserted] = room_outlines.try_emplace(p.layer, poly);
+      if (!inserted && std::abs(SignedArea(poly)) > std::abs(SignedArea(it->second))) it->second = poly;
+    }
+    for (const auto& [layer, poly] : room_outlines) {
+      const auto name = internal::LayerClassifier::RoomName(layer);
+      const Point2 inside = InteriorPoint(poly);
+      if (!name || !building.Contains(inside)) continue;
+      plan.labels.push_back(TextLabel{.text = *name, .position = inside, .height_m = 0.0});
     }
 
     RN_RETURN_IF_ERROR(internal::CheckUsableGrid(plan.grid, "DXF " + file));
@@ -508,6 +602,10 @@ Result<FloorPlan> LoadDxfMap(const std::filesystem::path& path, const DxfLoadCon
                std::to_string(config.max_block_depth) + " skipped";
     }
     if (pockets > 0) notes += "; " + std::to_string(pockets) + " wall-interior pockets filled";
+    if (strays > 0) {
+      notes += "; " + std::to_string(strays) +
+               " small or outside-bounded free regions set unknown";
+    }
     notes += "; building " + Fmt(building.width()) + " x " + Fmt(building.height()) + " m, grid " +
              std::to_string(frame.cols) + "x" + std::to_string(frame.rows) + " at " + Fmt(res, 3) +
              " m; " + internal::DescribeCounts(internal::CountCells(plan.grid)) + "; " +

@@ -137,9 +137,9 @@ class Collector : public DL_CreationAdapter {
     in_block_ = false;
     base_ = {};
   }
-  // endEntity() is not a flush point: dxflib calls it after POLYLINE headers and VERTEX too.
+  // Neither endEntity() nor endSection() is a flush point: dxflib calls them between a
+  // POLYLINE header and its VERTEX entities.
   void endSequence() override { FlushPending(); }
-  void endSection() override { FlushPending(); }
 
   void addLine(const DL_LineData& d) override {
     FlushPending();
@@ -302,6 +302,10 @@ class Collector : public DL_CreationAdapter {
     // Paper-space entities of the ENTITIES section (group 67 = 1) and *Paper_Space blocks.
     return target_ == &discard_ || (!in_block_ && attributes.isInPaperSpace());
   }
+  // Closed explicitly, or by repeating the first point.
+  static bool LooksClosed(const std::vector<Point2>& pts) {
+    return pts.size() > 3 && Distance(pts.front(), pts.back()) < 1e-9;
+  }
   std::string Layer() { return attributes.getLayer(); }
   bool Mirrored() { return getExtrusion() != nullptr && getExtrusion()->getDirection()[2] < 0.0; }
 
@@ -349,7 +353,7 @@ class Collector : public DL_CreationAdapter {
   }
   void FlushPolyline() {
     if ((poly_flags_ & (16 | 64)) != 0 || poly_vertices_.size() < 2) return;  // 3D meshes.
-    const bool closed = (poly_flags_ & 1) != 0;
+    bool closed = (poly_flags_ & 1) != 0;
     std::vector<Point2> pts;
     const std::size_t n = poly_vertices_.size();
     for (std::size_t i = 0; i + 1 < n; ++i) {
@@ -365,6 +369,10 @@ class Collector : public DL_CreationAdapter {
     }
     if (poly_ocs_mirror_) {
       for (Point2& q : pts) q.x = -q.x;
+    }
+    if (!closed && LooksClosed(pts)) {
+      closed = true;
+      pts.pop_back();
     }
     RawEntity e;
     e.kind = RawEntity::Kind::kPath;

@@ -125,6 +125,15 @@ bool Connected(const FloorPlan& plan, Point2 a, Point2 b) {
   return false;
 }
 
+// The grid as a grey image (free white, wall black, unknown grey), for looking at.
+Image GridImage(const OccupancyGrid& grid) {
+  Image img{.width = grid.frame.cols, .height = grid.frame.rows, .channels = 1};
+  for (CellState c : grid.cells) {
+    img.pixels.push_back(c == CellState::kFree ? 255 : c == CellState::kOccupied ? 0 : 160);
+  }
+  return img;
+}
+
 const TextLabel* FindLabel(const FloorPlan& plan, const std::string& text) {
   for (const auto& l : plan.labels) {
     if (l.text == text) return &l;
@@ -394,7 +403,8 @@ TEST(LoadDxfMapIntegration, SharedCadPlansLoadWithExpectedUnits) {
       {"uk_house_plan_mm.dxf", "units mm guessed", ""},
       {"us_house_plan_inches.dxf", "units in from $INSUNITS=1", ""},
       {"office_ground_floor_m.dxf", "units m from $INSUNITS=6", ""},
-      {"hackerspace_room_cm.dxf", "units cm from $INSUNITS=5", ""},
+      // Only "Wand (neu)" (new walls) matches by default; the room outline is on "Base".
+      {"hackerspace_room_cm.dxf", "units cm from $INSUNITS=5", "^Wand|^Base$"},
       {"house_site_plan_solvespace.dxf", "units m guessed", "s001"},
   };
   for (const auto& c : cases) {
@@ -406,6 +416,7 @@ TEST(LoadDxfMapIntegration, SharedCadPlansLoadWithExpectedUnits) {
     EXPECT_GT(counts.occupied, 100) << c.file;
     EXPECT_GT(counts.unknown, 100) << c.file;
     ASSERT_TRUE(WriteFileBytes(out / (std::string(c.file) + ".png"), plan->plan_png).has_value());
+    ASSERT_TRUE(WritePng(out / (std::string(c.file) + ".grid.png"), GridImage(plan->grid)).has_value());
     std::cout << c.file << ": " << plan->notes << "\n";
   }
 }

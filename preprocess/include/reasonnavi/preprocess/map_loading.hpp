@@ -64,6 +64,11 @@ struct DxfLoadConfig {
   // Enclosed free pockets narrower than this everywhere (the inside of a wall drawn as two
   // lines) become walls [m].
   double min_free_width_m = 0.3;
+  // Enclosed free regions smaller than this are not rooms (set unknown) [m^2].
+  double min_region_area_m2 = 0.5;
+  // For finding the outside only: gaps in the drawn lines up to this width (doorways without
+  // a door symbol, small breaks) are closed before the flood fill from the border [m].
+  double outside_gap_close_m = 1.2;
   // Obstacle geometry further apart than this belongs to separate drawings; the largest
   // (by wall length) is the building [m].
   double cluster_gap_m = 3.0;
