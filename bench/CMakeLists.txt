@@ -26,3 +26,14 @@ add_executable(reasonnavi_bench_cache cache_lookup_benchmark.cpp)
 target_link_libraries(reasonnavi_bench_cache PRIVATE reasonnavi::cache benchmark::benchmark
                       SQLite::SQLite3)
 reasonnavi_target_options(reasonnavi_bench_cache)
+
+# Reasoning: per-call overhead, cached lookups; calls per goal and --jobs throughput (helper "reasoning").
+add_executable(reasonnavi_bench_reasoning_overhead reasoning_overhead.cpp)
+target_link_libraries(reasonnavi_bench_reasoning_overhead PRIVATE reasonnavi::reasoning benchmark::benchmark)
+target_include_directories(reasonnavi_bench_reasoning_overhead PRIVATE ${PROJECT_SOURCE_DIR}/tests/reasoning)
+reasonnavi_target_options(reasonnavi_bench_reasoning_overhead)
+add_executable(reasonnavi_bench_reasoning_batch reasoning_batch.cpp)
+target_link_libraries(reasonnavi_bench_reasoning_batch PRIVATE reasonnavi::reasoning PkgConfig::HTTPLIB
+                      nlohmann_json::nlohmann_json Threads::Threads)
+target_include_directories(reasonnavi_bench_reasoning_batch PRIVATE ${PROJECT_SOURCE_DIR}/tests/reasoning)
+reasonnavi_target_options(reasonnavi_bench_reasoning_batch)

@@ -175,7 +175,11 @@ Status BundleDecisionStore::SaveDecision(const Decision& d) {
   cache::Decision out;
   out.goal = goal_id;
   out.decision_key = d.decision_key;
-  out.strategy = std::string(StrategyName(d.strategy));
+  // A builtin:prior-only decision used no MLLM strategy: say so.
+  const bool prior_only = !d.runs.empty() && std::all_of(d.runs.begin(), d.runs.end(), [](const ReasonerRun& r) {
+    return r.reasoner == "builtin:prior";
+  });
+  out.strategy = prior_only ? "builtin_prior" : std::string(StrategyName(d.strategy));
   out.reasoners = d.reasoners;
   out.judge = d.judge;
   out.agreed = d.agreed;

@@ -210,13 +210,38 @@ Result<BuiltRequest> Build(const ModelConfig& model, const Conversation& convers
   if (conversation.turns.empty()) {
     return MakeError(ErrorCode::kInvalidArgument, "conversation has no turns");
   }
-  const ImageText real = [](const EncodedImage& png) { return Base64(png); };
-  const ImageText redacted = [](const EncodedImage& png) { return "sha256:" + Sha256Hex(png); };
+  // The body is built once with "sha256:<hex>" placeholders (the stored, redacted form); the
+  // base64 of each image is then spliced into the dumped text (base64 needs no JSON escaping),
+  // so the large strings never pass through the JSON serialiser.
+  std::map<std::string, const EncodedImage*> placeholders;
+  const ImageText redacted = [&placeholders](const EncodedImage& png) {
+    std::string token = "sha256:" + Sha256Hex(png);
+    placeholders.emplace(token, &png);
+    return token;
+  };
   BuiltRequest out;
   out.http.url = EndpointOf(model);
-  out.http.body = BuildBody(model, conversation, real, repairs).dump();
   const json redacted_body = BuildBody(model, conversation, redacted, repairs);
   out.redacted_json = redacted_body.dump();
+  std::string& body = out.http.body;
+  body.reserve(out.redacted_json.size() + placeholders.size() * 16 +
+               [&] {
+                 std::size_t n = 0;
+                 for (const auto& entry : placeholders) n += (entry.second->size() + 2) / 3 * 4;
+                 return n;
+               }());
+  constexpr std::size_t kTokenSize = 7 + 64;  // "sha256:" + hex
+  std::size_t pos = 0;
+  for (std::size_t at = out.redacted_json.find("sha256:"); at != std::string::npos;
+       at = out.redacted_json.find("sha256:", at + 1)) {
+    if (at < pos) continue;
+    auto it = placeholders.find(out.redacted_json.substr(at, kTokenSize));
+    if (it == placeholders.end()) continue;
+    body.append(out.redacted_json, pos, at - pos);
+    body += Base64(*it->second);
+    pos = at + kTokenSize;
+  }
+  body.append(out.redacted_json, pos);
   out.http.headers.emplace_back("Content-Type", "application/json");
   out.http.headers.emplace_back("Accept", "application/json");
   switch (model.api) {

@@ -7,6 +7,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <fstream>
 #include <iterator>
 #include <thread>
@@ -112,13 +113,16 @@ TEST(ReasonBatch, RerunMakesZeroRequestsAndRefreshCallsAgain) {
   auto rows = ListDecisionRows(path, "");
   ASSERT_TRUE(rows.has_value()) << ToString(rows.error());
   ASSERT_EQ(rows->size(), 4u);
-  EXPECT_EQ((*rows)[0].goal, "bed");
-  EXPECT_EQ((*rows)[0].status, "ok");
-  EXPECT_EQ((*rows)[0].room_number, 1);
-  EXPECT_EQ((*rows)[0].node_number, 2);
-  EXPECT_EQ((*rows)[0].calls, 2);
-  EXPECT_EQ((*rows)[0].models, "openai/gpt-test");
-  EXPECT_DOUBLE_EQ((*rows)[0].x, 2.5);
+  // Goals are stored in completion order (3 jobs): find the bed's row.
+  const auto bed = std::find_if(rows->begin(), rows->end(), [](const DecisionRow& r) { return r.goal == "bed"; });
+  ASSERT_NE(bed, rows->end());
+  EXPECT_EQ(bed->status, "ok");
+  EXPECT_EQ(bed->room_number, 1);
+  EXPECT_EQ(bed->node_number, 2);
+  EXPECT_EQ(bed->calls, 2);
+  EXPECT_EQ(bed->models, "openai/gpt-test");
+  EXPECT_EQ(bed->strategy, "two_stage");
+  EXPECT_DOUBLE_EQ(bed->x, 2.5);
   // The key was sent to the server but never reached the bundle.
   EXPECT_EQ(server.requests().at(0).headers.at("authorization"), std::string("Bearer ") + kKey);
   for (const auto& f : {path, std::filesystem::path(path.string() + "-wal")}) {
@@ -169,6 +173,7 @@ TEST(ReasonBatch, BuiltinPriorNeedsNoNetwork) {
   EXPECT_EQ(client.requests_sent(), 0);
   auto rows = ListDecisionRows(path, "");
   EXPECT_EQ((*rows)[0].models, "builtin:prior");
+  EXPECT_EQ((*rows)[0].strategy, "builtin_prior");
 }
 
 TEST(ReasonBatch, KillNineMidBatchLeavesNoHalfDecisionAndTheRerunResumes) {

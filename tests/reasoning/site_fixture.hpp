@@ -2,8 +2,8 @@
 // named rooms, numbered nodes and real renders from preprocess::RenderForMllm.
 #pragma once
 
-#include <gtest/gtest.h>
-
+#include <cstdio>
+#include <cstdlib>
 #include <string>
 
 #include "reasonnavi/core/site.hpp"
@@ -58,8 +58,11 @@ inline SiteMap TwoRoomSite(const std::string& left_name = "BEDROOM",
   site.provenance = Provenance{.source_path = "fixture", .source_sha256 = "0",
                                .reasonnavi_version = "test", .created_utc = "2026-01-01T00:00:00Z"};
   auto renders = preprocess::RenderForMllm(site);
-  EXPECT_TRUE(renders.has_value()) << (renders ? "" : ToString(renders.error()));
-  if (renders) site.renders = *renders;
+  if (!renders) {  // A broken fixture: nothing below can be meaningful.
+    std::fprintf(stderr, "TwoRoomSite: %s\n", ToString(renders.error()).c_str());
+    std::abort();
+  }
+  site.renders = *renders;
   return site;
 }
 
