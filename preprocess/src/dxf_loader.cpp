@@ -514,7 +514,7 @@ Result<FloorPlan> LoadDxfMap(const std::filesystem::path& path, const DxfLoadCon
         if (l == 0) continue;
         max_dist[l] = std::max(max_dist[l], dist.at<float>(r, c));
         ++area[l];
-        for (const auto [dr, dc] : {std::pair{1, 0}, {-1, 0}, {0, 1}, {0, -1}}) {
+        for (const auto& [dr, dc] : {std::pair{1, 0}, {-1, 0}, {0, 1}, {0, -1}}) {
           const Cell nb{.row = r + dr, .col = c + dc};
           if (!frame.Contains(nb)) continue;
           const CellState s = plan.grid.cells[frame.Index(nb)];
