@@ -1,5 +1,6 @@
 # Global reasoning: MLLM providers over libcurl, prompts, answer parsing, strategies, ensemble,
 # the builtin:prior baseline and the decision cache in the bundle.
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)  # libssl-dev (a dependency of libcurl4-openssl-dev)
 file(GLOB REASONNAVI_PROMPT_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/prompts/*.txt)
 list(SORT REASONNAVI_PROMPT_FILES)
 set(REASONNAVI_EMBEDDED_PROMPTS ${CMAKE_CURRENT_BINARY_DIR}/embedded_prompts.cpp)
@@ -25,5 +26,5 @@ reasonnavi_add_module(reasoning
     src/retry.cpp
     ${REASONNAVI_EMBEDDED_PROMPTS}
   DEPS core cache preprocess
-  PRIVATE_LIBS CURL::libcurl nlohmann_json::nlohmann_json yaml-cpp
+  PRIVATE_LIBS CURL::libcurl nlohmann_json::nlohmann_json yaml-cpp OpenSSL::Crypto
 )
