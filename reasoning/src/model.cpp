@@ -169,7 +169,12 @@ Result<ModelCatalog> LoadModelsFile(const std::filesystem::path& path, EnvLookup
         if (auto v = key("model")) c.model = v->as<std::string>();
         if (auto v = key("base_url")) c.base_url = TrimSlash(v->as<std::string>());
         if (auto v = key("api_key_env")) c.api_key_env = v->as<std::string>();
-        if (auto v = key("api_key_file")) c.api_key_file = v->as<std::string>();
+        if (auto v = key("api_key_file")) {
+          c.api_key_file = v->as<std::string>();
+          if (c.api_key_file.rfind("~/", 0) == 0) {
+            if (auto home = env("HOME")) c.api_key_file = *home + c.api_key_file.substr(1);
+          }
+        }
         if (auto v = key("token_limit_field")) c.token_limit_field = v->as<std::string>();
         if (auto v = key("max_output_tokens")) c.max_output_tokens = v->as<int>();
         if (auto v = key("temperature")) c.temperature = v->as<double>();

@@ -226,6 +226,38 @@ TEST(ReasonBatch, KillNineMidBatchLeavesNoHalfDecisionAndTheRerunResumes) {
   EXPECT_TRUE((*store)->IntegrityCheck().has_value());
 }
 
+TEST(ReasonBatch, AKeyEchoedByAHostileServerReachesNeitherTheBundleNorStderr) {
+  const auto path = MakeBundle("secrets");
+  LoopbackServer server;
+  server.SetFallback([](const RecordedRequest& r) {
+    return ScriptedReply{.status = 401,
+                         .body = "{\"error\":{\"message\":\"invalid key " +
+                                 r.headers.at("authorization") + "\"}}"};
+  });
+  auto http = MakeCurlTransport();
+  MllmClient client(*http, SystemClock(), &KeyEnv);
+  auto store = BundleDecisionStore::Open(path, "");
+  ASSERT_TRUE(store.has_value());
+  (*store)->AddKnownSecret(kKey);
+  const BatchConfig config{.reason = {.reasoners = {Model(server)}}};
+  ::testing::internal::CaptureStderr();
+  Progress progress("reasoning", 2);
+  auto report = ReasonBatch(Goals(2), (*store)->site(), (*store)->map_hash(), config, client,
+                            **store, &progress);
+  ASSERT_TRUE(report.has_value());
+  for (const std::string& f : report->failures) std::fprintf(stderr, "failed: %s\n", f.c_str());
+  const std::string err = ::testing::internal::GetCapturedStderr();
+  EXPECT_EQ(report->failed, 2);
+  EXPECT_NE(err.find("HTTP 401"), std::string::npos) << err;
+  EXPECT_EQ(err.find(kKey), std::string::npos) << err;
+  store->reset();
+  for (const auto& f : {path, std::filesystem::path(path.string() + "-wal")}) {
+    if (std::filesystem::exists(f)) {
+      EXPECT_EQ(FileBytes(f).find(kKey), std::string::npos) << f;
+    }
+  }
+}
+
 TEST(LoadGoalsFile, ReadsObjectTextAndImageGoalsAndNamesBadLines) {
   const auto dir = testing::ScratchDir("goals");
   { std::ofstream(dir / "mug.png", std::ios::binary) << "\x89PNG\r\n\x1a\nrest-of-file"; }

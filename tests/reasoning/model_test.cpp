@@ -101,5 +101,15 @@ TEST(LoadModelsFile, ReadsPerModelOptionsAndRejectsUnknownKeys) {
   EXPECT_EQ(LoadModelsFile(dir / "none.yaml", &NoEnv).error().code, ErrorCode::kNotFound);
 }
 
+TEST(LoadModelsFile, TheShippedExampleLoads) {
+  const auto example = std::filesystem::path(REASONNAVI_PROMPTS_DIR).parent_path() / "models.example.yaml";
+  auto catalog = LoadModelsFile(example, &Env);
+  ASSERT_TRUE(catalog.has_value()) << ToString(catalog.error());
+  EXPECT_EQ(catalog->size(), 5u);
+  EXPECT_FALSE(catalog->at("gpt5").send_temperature);
+  EXPECT_EQ(catalog->at("local-qwen").base_url, "http://127.0.0.1:8000/v1");
+  EXPECT_EQ(catalog->at("qwen-ollama").num_ctx, 16384);
+}
+
 }  // namespace
 }  // namespace reasonnavi::reasoning
