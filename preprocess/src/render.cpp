@@ -161,7 +161,7 @@ class Obstacles {
 // that stays inside the image and meets no obstacle wins. Obstacles are node markers and
 // already placed labels. Returns false when no candidate fits.
 bool PlaceLabel(LabelLayout& label, double w, double h, double clearance, Obstacles& obstacles,
-                int width, int height, bool allow_centre) {
+                int width, int height, bool allow_centre, int max_leader_ring) {
   const Point2 a = label.anchor_px;
   auto try_box = [&](double cu, double cv_, bool leader) {
     const PixelBox box{.u0 = std::round(cu - w / 2), .v0 = std::round(cv_ - h / 2),
@@ -182,7 +182,7 @@ bool PlaceLabel(LabelLayout& label, double w, double h, double clearance, Obstac
     }
   }
   // Farther rings with a leader line, 16 directions each.
-  for (int ring = 1; ring <= 6; ++ring) {
+  for (int ring = 1; ring <= max_leader_ring; ++ring) {
     const double extra = ring * 0.9 * h;
     for (int k = 0; k < 16; ++k) {
       const double t = k * (2.0 * 3.14159265358979323846 / 16.0);
@@ -224,7 +224,7 @@ RenderLayout LayoutInView(const SiteMap& site, RenderKind kind, const Room* room
       const cv::Size size = TextSize(label.text, layout.font_scale);
       const double w = size.width + 2 * kLabelPad + 2;
       const double h = layout.cap_height_px + 2 * kLabelPad + 2;
-      if (PlaceLabel(label, w, h, 2.0, obstacles, view.width, view.height, true)) {
+      if (PlaceLabel(label, w, h, 2.0, obstacles, view.width, view.height, true, 6)) {
         layout.labels.push_back(label);
       } else {
         layout.unlabelled.push_back(r.number);
@@ -245,14 +245,40 @@ RenderLayout LayoutInView(const SiteMap& site, RenderKind kind, const Room* room
     layout.markers_px.push_back(c);
     obstacles.Add(MarkerBox(c, layout.marker_radius_px));
   }
-  for (std::size_t i = 0; i < nodes.size(); ++i) {
+  // Label order: first one node per coarse cell (about two labels wide), so that when a room
+  // is too dense for every label the numbered ones are spread over the whole room; then the
+  // rest in node order. Leaders stay short (two rings) so a label sits near its node.
+  const double h = layout.cap_height_px + 2 * kLabelPad + 2;
+  const double coarse = 2.5 * (TextSize("000", layout.font_scale).width + 2 * kLabelPad + 2);
+  std::vector<std::size_t> order;
+  std::vector<bool> queued(nodes.size(), false);
+  {
+    std::vector<std::pair<long, long>> seen;
+    for (std::size_t i = 0; i < nodes.size(); ++i) {
+      const std::pair<long, long> key{static_cast<long>(layout.markers_px[i].x / coarse),
+                                      static_cast<long>(layout.markers_px[i].y / coarse)};
+      if (std::find(seen.begin(), seen.end(), key) != seen.end()) continue;
+      seen.push_back(key);
+      order.push_back(i);
+      queued[i] = true;
+    }
+    for (std::size_t i = 0; i < nodes.size(); ++i) {
+      if (!queued[i]) order.push_back(i);
+    }
+  }
+  std::vector<std::optional<LabelLayout>> placed(nodes.size());
+  for (const std::size_t i : order) {
     LabelLayout label{.text = std::to_string(nodes[i]->number), .anchor_px = layout.markers_px[i]};
     const cv::Size size = TextSize(label.text, layout.font_scale);
     const double w = size.width + 2 * kLabelPad + 2;
-    const double h = layout.cap_height_px + 2 * kLabelPad + 2;
     if (PlaceLabel(label, w, h, layout.marker_radius_px + 2.0, obstacles, view.width,
-                   view.height, false)) {
-      layout.labels.push_back(label);
+                   view.height, false, 2)) {
+      placed[i] = label;
+    }
+  }
+  for (std::size_t i = 0; i < nodes.size(); ++i) {
+    if (placed[i]) {
+      layout.labels.push_back(*placed[i]);
     } else {
       layout.unlabelled.push_back(nodes[i]->number);
     }
@@ -312,19 +338,37 @@ Result<Base> MakeBase(const SiteMap& site) {
 }
 
 // Resamples `src` (with pixel->world `a`) into `view`. Precondition: `a` axis-aligned.
-cv::Mat Resample(const cv::Mat& src, const Affine2& a, const View& view, int interpolation,
+// Only the part of `src` under the view is touched (crops of a big map stay cheap).
+cv::Mat Resample(const cv::Mat& src, const Affine2& a_full, const View& view, int interpolation,
                  const cv::Scalar& border) {
-  // out (u, v) -> world -> src: u_s = (x0 + u s - m02) / m00, v_s = (y1 - v s - m12) / m11.
-  cv::Mat source = src;
+  // Source pixel rectangle under the view, with a margin for interpolation.
+  const Affine2 inv = a_full.Inverse();
+  const Point2 p0 = inv.Apply({view.x0, view.y1});
+  const Point2 p1 = inv.Apply({view.x0 + view.width * view.s, view.y1 - view.height * view.s});
+  const int u0 = std::clamp(static_cast<int>(std::floor(std::min(p0.x, p1.x))) - 2, 0, src.cols);
+  const int u1 = std::clamp(static_cast<int>(std::ceil(std::max(p0.x, p1.x))) + 2, 0, src.cols);
+  const int v0 = std::clamp(static_cast<int>(std::floor(std::min(p0.y, p1.y))) - 2, 0, src.rows);
+  const int v1 = std::clamp(static_cast<int>(std::ceil(std::max(p0.y, p1.y))) + 2, 0, src.rows);
+  if (u1 <= u0 || v1 <= v0) {
+    return cv::Mat(view.height, view.width, src.type(), border);
+  }
+  cv::Mat source = src(cv::Rect(u0, v0, u1 - u0, v1 - v0));
+  // Pixel->world of the ROI: shift the origin by (u0, v0).
+  Affine2 a = a_full;
+  a.m02 += a.m00 * u0 + a.m01 * v0;
+  a.m12 += a.m10 * u0 + a.m11 * v0;
   double m00 = a.m00, m11 = a.m11;
   const double shrink = view.s / std::abs(a.m00);  // src px per out px.
   if (interpolation != cv::INTER_NEAREST && shrink > 1.0) {
-    const int w = std::max(1, static_cast<int>(std::lround(src.cols / shrink)));
-    const int h = std::max(1, static_cast<int>(std::lround(src.rows / shrink)));
-    cv::resize(src, source, cv::Size(w, h), 0, 0, cv::INTER_AREA);
-    m00 *= static_cast<double>(src.cols) / w;
-    m11 *= static_cast<double>(src.rows) / h;
+    const int w = std::max(1, static_cast<int>(std::lround(source.cols / shrink)));
+    const int h = std::max(1, static_cast<int>(std::lround(source.rows / shrink)));
+    cv::Mat smaller;
+    cv::resize(source, smaller, cv::Size(w, h), 0, 0, cv::INTER_AREA);
+    m00 *= static_cast<double>(source.cols) / w;
+    m11 *= static_cast<double>(source.rows) / h;
+    source = smaller;
   }
+  // out (u, v) -> world -> src: u_s = (x0 + u s - m02) / m00, v_s = (y1 - v s - m12) / m11.
   cv::Mat map(2, 3, CV_64F);
   map.at<double>(0, 0) = view.s / m00;
   map.at<double>(0, 1) = 0.0;
@@ -387,18 +431,29 @@ Result<EncodedImage> Encode(const cv::Mat& rgb) {
   return EncodePng(image);
 }
 
-// Per-room mask of the label raster resampled into `view` (1 inside the room).
+// Per-room mask of the label raster resampled into `view` (255 inside the room).
 cv::Mat RoomMaskInView(const SiteMap& site, const Room& room, const View& view) {
   const LabelImage& labels = site.room_labels;
   const GridFrame& f = site.plan.grid.frame;
   if (labels.rows != f.rows || labels.cols != f.cols || labels.data.empty()) return {};
-  cv::Mat mask(f.rows, f.cols, CV_8U);
+  // Only the grid cells under the view.
+  const Point2 tl = f.WorldToImage({view.x0, view.y1});
+  const Point2 br = f.WorldToImage({view.x0 + view.width * view.s, view.y1 - view.height * view.s});
+  const int c0 = std::clamp(static_cast<int>(std::floor(tl.x)) - 2, 0, f.cols);
+  const int c1 = std::clamp(static_cast<int>(std::ceil(br.x)) + 2, 0, f.cols);
+  const int r0 = std::clamp(static_cast<int>(std::floor(tl.y)) - 2, 0, f.rows);
+  const int r1 = std::clamp(static_cast<int>(std::ceil(br.y)) + 2, 0, f.rows);
+  if (c1 <= c0 || r1 <= r0) return cv::Mat(view.height, view.width, CV_8U, cv::Scalar(0));
+  cv::Mat mask(r1 - r0, c1 - c0, CV_8U);
   const auto want = static_cast<std::int32_t>(room.id.value + 1);
-  for (int r = 0; r < f.rows; ++r) {
-    auto* row = mask.ptr<std::uint8_t>(r);
-    for (int c = 0; c < f.cols; ++c) row[c] = labels.at(r, c) == want ? 255 : 0;
+  for (int r = r0; r < r1; ++r) {
+    auto* row = mask.ptr<std::uint8_t>(r - r0);
+    for (int c = c0; c < c1; ++c) row[c - c0] = labels.at(r, c) == want ? 255 : 0;
   }
-  return Resample(mask, f.ImageToWorldTransform(), view, cv::INTER_NEAREST, cv::Scalar(0));
+  Affine2 a = f.ImageToWorldTransform();
+  a.m02 += a.m00 * c0;
+  a.m12 += a.m11 * r0;
+  return Resample(mask, a, view, cv::INTER_NEAREST, cv::Scalar(0));
 }
 
 Result<View> ViewFor(const SiteMap& site, RenderKind kind, const Room* room, int long_side,
@@ -538,8 +593,19 @@ Result<Render> Draw(const SiteMap& site, const Base& base, const Laid& laid) {
       cv::line(img, a, near, Rgb(20, 20, 20), 2, cv::LINE_AA);
     }
     const int radius = static_cast<int>(std::lround(layout.marker_radius_px));
-    for (const Point2& c : layout.markers_px) {
+    std::vector<bool> numbered;
+    for (const NavNode& n : site.nodes) {
+      if (n.room != layout.room) continue;
+      numbered.push_back(std::find(layout.unlabelled.begin(), layout.unlabelled.end(),
+                                   n.number) == layout.unlabelled.end());
+    }
+    for (std::size_t i = 0; i < layout.markers_px.size(); ++i) {
+      const Point2 c = layout.markers_px[i];
       const cv::Point p(static_cast<int>(std::lround(c.x)), static_cast<int>(std::lround(c.y)));
+      if (i < numbered.size() && !numbered[i]) {  // No room for its number: a small grey dot.
+        cv::circle(img, p, std::max(2, radius / 2), Rgb(110, 110, 110), cv::FILLED, cv::LINE_AA);
+        continue;
+      }
       cv::circle(img, p, radius, Rgb(255, 140, 0), cv::FILLED, cv::LINE_AA);
       cv::circle(img, p, radius, Rgb(0, 0, 0), 1, cv::LINE_AA);
     }

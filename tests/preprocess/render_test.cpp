@@ -145,9 +145,38 @@ TEST(Render, DenseRoomKeepsLabelsClearAndStaysWithinTheHardLimit) {
   site.nodes = *SampleNodes(grid, site.room_labels);
   auto layout = LayoutRender(site, RenderKind::kRoomNodes, RoomId{0});
   ASSERT_TRUE(layout.has_value());
-  EXPECT_EQ(std::max(layout->width, layout->height), 1568);
+  EXPECT_GT(std::max(layout->width, layout->height), 1024);  // Enlarged ...
+  EXPECT_LE(std::max(layout->width, layout->height), 1568);  // ... within the hard limit.
+  EXPECT_EQ(layout->markers_px.size(), site.nodes.size());
   EXPECT_EQ(layout->labels.size() + layout->unlabelled.size(), site.nodes.size());
+  EXPECT_FALSE(layout->unlabelled.empty());
   ExpectLabelsClear(*layout);
+}
+
+TEST(Render, NumberedSubsetOfADenseRoomCoversTheWholeRoom) {
+  // 24 m x 18 m, ~1000 nodes: not every label fits, but numbered nodes are spread everywhere.
+  SiteMap site;
+  OccupancyGrid& grid = site.plan.grid;
+  grid.frame = GridFrame{.rows = 180, .cols = 240, .resolution_m = 0.1};
+  grid.cells.assign(grid.frame.size(), CellState::kFree);
+  site.room_labels = LabelImage(180, 240, 1);
+  site.rooms = {Room{.id = RoomId{0}, .number = 1,
+                     .polygon = {.outer = {.vertices = {{0, 0}, {24, 0}, {24, 18}, {0, 18}}}},
+                     .label_point = {12, 9}}};
+  site.nodes = *SampleNodes(grid, site.room_labels);
+  auto layout = LayoutRender(site, RenderKind::kRoomNodes, RoomId{0});
+  ASSERT_TRUE(layout.has_value());
+  ExpectLabelsClear(*layout);
+  EXPECT_GT(layout->labels.size(), site.nodes.size() / 3);
+  int tiles[4][4] = {};
+  for (const LabelLayout& l : layout->labels) {
+    const int tx = std::min(3, static_cast<int>(4 * l.anchor_px.x / layout->width));
+    const int ty = std::min(3, static_cast<int>(4 * l.anchor_px.y / layout->height));
+    ++tiles[ty][tx];
+  }
+  for (const auto& row : tiles) {
+    for (int count : row) EXPECT_GE(count, 5);
+  }
 }
 
 TEST(Render, OverviewLabelsEveryRoomAndMapsPixelsToWorld) {

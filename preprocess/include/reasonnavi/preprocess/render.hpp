@@ -12,8 +12,11 @@
 // dark outline. Each label tries several positions around its anchor (right, above, left,
 // below, diagonals, then farther rings with a leader line) and takes the first one that
 // overlaps no placed label, no node marker and stays inside the image. A crop whose nodes are
-// too dense for all labels is enlarged up to `max_long_side_px`; nodes whose label still cannot
-// be placed are drawn as an unnumbered dot (reported in RenderLayout::unlabelled).
+// too dense for all labels is enlarged up to `max_long_side_px`; node labels are then placed
+// one per coarse cell first (so the numbered nodes cover the whole room) with short leaders
+// only, and nodes whose label still cannot be placed are drawn as small grey unnumbered dots
+// (listed in RenderLayout::unlabelled): in a very large room the MLLM chooses among the
+// numbered subset.
 //
 // Example:
 //   RN_ASSIGN_OR_RETURN(std::vector<Render> renders, RenderForMllm(site));
@@ -69,9 +72,10 @@ struct RenderLayout {
   double font_scale = 1.0;           // OpenCV Hershey simplex scale used for labels.
   int cap_height_px = 0;             // Measured height of a digit at that scale [px].
   double marker_radius_px = 0.0;     // Node marker radius [px] (kRoomNodes).
-  std::vector<Point2> markers_px;    // Node centres, in the order of `labels` [px].
+  std::vector<Point2> markers_px;    // Centres of all the room's nodes, in node order [px].
   std::vector<LabelLayout> labels;   // Room numbers (overview) or node numbers (kRoomNodes).
-  std::vector<int> unlabelled;       // Node numbers drawn as bare dots (no room for a label).
+  std::vector<int> unlabelled;       // Node numbers drawn as small grey dots (no room for a
+                                     // label); rooms (overview) left without a number.
 };
 
 // Height of a digit glyph (cap height) drawn at `font_scale` [px], measured by OpenCV.
