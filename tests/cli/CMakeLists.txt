@@ -1,0 +1,10 @@
+# Tests of the `reasonnavi` command: they run the built binary (helper "nodes": preprocess,
+# inspect, export).
+reasonnavi_add_test(cli
+  SOURCES
+    cmd_preprocess_test.cpp
+  LIBS reasonnavi::preprocess ${OpenCV_LIBS}
+)
+add_dependencies(reasonnavi_cli_tests reasonnavi)
+target_compile_definitions(reasonnavi_cli_tests PRIVATE
+                           REASONNAVI_CLI_BINARY="$<TARGET_FILE:reasonnavi>")
