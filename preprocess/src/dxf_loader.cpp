@@ -213,9 +213,10 @@ void DrawPaths(cv::Mat& mask, const GridFrame& frame, const std::vector<PlanPath
     std::vector<cv::Point> pts;
     pts.reserve(p.points.size());
     for (Point2 q : p.points) pts.push_back(ToCv(frame, q));
+    // A filled outline is the wall itself: drawn exactly, not thickened.
+    const int t = p.filled ? 1 : thickness;
     if (p.filled) cv::fillPoly(mask, std::vector<std::vector<cv::Point>>{pts}, 255, cv::LINE_8, kShift);
-    cv::polylines(mask, pts, p.closed, 255, thickness, thickness == 1 ? cv::LINE_4 : cv::LINE_8,
-                  kShift);
+    cv::polylines(mask, pts, p.closed, 255, t, t == 1 ? cv::LINE_4 : cv::LINE_8, kShift);
   }
 }
 

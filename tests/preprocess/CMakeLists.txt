@@ -1,6 +1,7 @@
 reasonnavi_add_test(preprocess
   SOURCES
     # loaders (helper "loaders")
+    apartment_sample_test.cpp
     dxf_loader_test.cpp
     image_io_test.cpp
     image_loader_test.cpp
