@@ -113,6 +113,7 @@ int Run(const ReasonOptions& o) {
   if (!report) return ReportError(report.error());
   std::string models;
   for (const auto& m : config.reason.reasoners) models += (models.empty() ? "" : " + ") + m.name;
+  if (config.reason.judge) models += " (judge " + config.reason.judge->name + ")";
   std::fprintf(stdout,
                "reasoned %d goal(s) on map '%s' with %s%s: %d new, %d cached, %d failed; "
                "%lld call(s) (%lld from cache, %lld HTTP request(s)), tokens in %lld / out %lld\n",

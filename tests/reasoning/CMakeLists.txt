@@ -6,6 +6,7 @@ reasonnavi_add_test(reasoning
     model_test.cpp
     prompts_test.cpp
     reasoner_test.cpp
+    retry_test.cpp
   LIBS PkgConfig::HTTPLIB nlohmann_json::nlohmann_json
 )
 target_compile_definitions(reasonnavi_reasoning_tests PRIVATE

@@ -160,6 +160,33 @@ TEST(ReasonBatch, FailuresAreRecordedButNeverServedAsCacheHits) {
   EXPECT_EQ((*rows)[0].status, "ok");
 }
 
+TEST(ListDecisionRows, AHumanOverrideTakesPrecedence) {
+  const auto path = MakeBundle("override");
+  auto http = MakeCurlTransport();
+  MllmClient client(*http, SystemClock(), &KeyEnv);
+  {
+    auto store = BundleDecisionStore::Open(path, "");
+    ASSERT_TRUE(store.has_value());
+    const BatchConfig config{.reason = {.reasoners = {*ResolveModel("builtin:prior")}}};
+    ASSERT_TRUE(ReasonBatch(Goals(1), (*store)->site(), (*store)->map_hash(), config, client, **store).has_value());
+  }
+  {
+    auto bundle = cache::Bundle::Open(path, cache::OpenMode::kReadWrite);
+    ASSERT_TRUE(bundle.has_value());
+    cache::DecisionStore decisions(*bundle);
+    auto goals = decisions.ListGoals(*bundle->FindMap("ground"));
+    ASSERT_TRUE(goals.has_value());
+    ASSERT_EQ(goals->size(), 1u);
+    ASSERT_TRUE(decisions.OverrideNode((*goals)[0].id, NodeId{5}).has_value());
+  }
+  auto rows = ListDecisionRows(path, "");
+  ASSERT_TRUE(rows.has_value());
+  EXPECT_EQ((*rows)[0].status, "override");
+  EXPECT_EQ((*rows)[0].room_number, 2);
+  EXPECT_EQ((*rows)[0].node_number, 3);
+  EXPECT_DOUBLE_EQ((*rows)[0].x, 6.0);
+}
+
 TEST(ReasonBatch, BuiltinPriorNeedsNoNetwork) {
   const auto path = MakeBundle("prior");
   auto http = MakeCurlTransport();

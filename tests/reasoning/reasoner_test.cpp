@@ -137,6 +137,23 @@ TEST(TwoStage, RefusalIsAFailure) {
   EXPECT_NE(d->failure.find("refused"), std::string::npos);
 }
 
+TEST(TwoStage, ImageGoalsAttachTheGoalImageAfterTheMaps) {
+  Env e;
+  e.server.SetFallback([](const RecordedRequest& r) {
+    const ParsedRequest p = Classify(r);
+    EXPECT_NE(p.first_text.find("LAST attached image"), std::string::npos);
+    EXPECT_EQ(p.images, p.stage == Stage::kRoom ? 2 : 3);
+    return ScriptedReply{.body = OpenAiText(p.stage == Stage::kRoom ? "Room 2" : "node 1")};
+  });
+  GoalSpec goal{.kind = GoalKind::kImage, .category = "mug"};
+  goal.image_png = e.site.renders.back().png;  // Any real PNG stands in for a goal photo.
+  ReasonConfig config{.reasoners = {LocalModel(e.server, "m1")}};
+  auto d = Decide(goal, e.site, "h", config, e.client);
+  ASSERT_TRUE(d.has_value());
+  ASSERT_TRUE(d->ok) << d->failure;
+  EXPECT_EQ(d->goal_label.rfind("image:", 0), 0u);
+}
+
 TEST(SingleStage, ChoosesAmongAllNodesInOneCall) {
   Env e;
   e.server.SetFallback([](const RecordedRequest& r) {
