@@ -15,6 +15,11 @@ add_executable(reasonnavi_bench_poisson poisson_nodes.cpp)
 target_link_libraries(reasonnavi_bench_poisson PRIVATE reasonnavi::preprocess ${OpenCV_LIBS})
 reasonnavi_target_options(reasonnavi_bench_poisson)
 
+# Whole preprocess time and peak memory on the largest shared maps (helper "nodes").
+add_executable(reasonnavi_bench_preprocess preprocess_whole.cpp)
+target_link_libraries(reasonnavi_bench_preprocess PRIVATE reasonnavi::preprocess)
+reasonnavi_target_options(reasonnavi_bench_preprocess)
+
 # Executor per-step compute breakdown (helper "executor").
 add_executable(reasonnavi_bench_executor executor_step.cpp)
 target_link_libraries(reasonnavi_bench_executor PRIVATE reasonnavi::executor benchmark::benchmark)
