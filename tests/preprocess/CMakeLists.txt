@@ -5,6 +5,7 @@ reasonnavi_add_test(preprocess
     dxf_loader_test.cpp
     image_io_test.cpp
     image_loader_test.cpp
+    map_loading_test.cpp
     ros_map_loader_test.cpp
     # nodes, renders, pipeline, exports (helper "nodes")
     node_sampling_test.cpp
