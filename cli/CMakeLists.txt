@@ -3,13 +3,15 @@
 reasonnavi_add_module(cli
   SOURCES
     src/cli_common.cpp
+    src/cmd_navigate.cpp
+    src/reasonnavi_agent.cpp
     src/cmd_decisions.cpp
     src/cmd_export.cpp
     src/cmd_inspect.cpp
     src/cmd_preprocess.cpp
     src/cmd_reason.cpp
     src/cmd_review.cpp
-  DEPS core reasoning review preprocess cache
+  DEPS core reasoning review preprocess cache sim executor
 )
 add_executable(reasonnavi src/main.cpp)
 target_link_libraries(reasonnavi PRIVATE reasonnavi::cli CLI11::CLI11)

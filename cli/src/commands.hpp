@@ -17,6 +17,7 @@ struct Command {
 
 Command AddReasonCommand(CLI::App& app);     // cmd_reason.cpp
 Command AddDecisionsCommand(CLI::App& app);  // cmd_decisions.cpp
+Command AddNavigateCommand(CLI::App& app);   // cmd_navigate.cpp
 Command AddReviewCommand(CLI::App& app);     // cmd_review.cpp
 Command AddPreprocessCommand(CLI::App& app);  // cmd_preprocess.cpp
 Command AddInspectCommand(CLI::App& app);     // cmd_inspect.cpp

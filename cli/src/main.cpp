@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   // Registered subcommands (one line each; see commands.hpp).
   commands.push_back(reasonnavi::cli::AddReasonCommand(app));
   commands.push_back(reasonnavi::cli::AddDecisionsCommand(app));
+  commands.push_back(reasonnavi::cli::AddNavigateCommand(app));
   commands.push_back(reasonnavi::cli::AddReviewCommand(app));
   commands.push_back(reasonnavi::cli::AddPreprocessCommand(app));
   commands.push_back(reasonnavi::cli::AddInspectCommand(app));

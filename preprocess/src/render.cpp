@@ -219,6 +219,14 @@ RenderLayout LayoutInView(const SiteMap& site, RenderKind kind, const Room* room
     // Room numbers: a bit larger than the minimum (they are the key of stage 1).
     layout.font_scale = FontScaleForCapHeight(std::max(config.min_glyph_px, 16));
     layout.cap_height_px = CapHeightPx(layout.font_scale);
+    // The plan's own text (CAD room names) stays readable: its boxes are obstacles. A label's
+    // position may be its insertion point or its centre, so both readings are blocked.
+    for (const TextLabel& t : site.plan.labels) {
+      const double h_px = std::max(t.height_m, 0.1) / view.s;
+      const double w_px = 0.75 * h_px * static_cast<double>(t.text.size());
+      const Point2 p = view.ToPx(t.position);
+      obstacles.Add({.u0 = p.x - w_px / 2, .v0 = p.y - h_px, .u1 = p.x + w_px, .v1 = p.y + h_px});
+    }
     for (const Room& r : site.rooms) {
       LabelLayout label{.text = std::to_string(r.number), .anchor_px = view.ToPx(r.label_point)};
       const cv::Size size = TextSize(label.text, layout.font_scale);
@@ -559,7 +567,14 @@ Result<Render> Draw(const SiteMap& site, const Base& base, const Laid& laid) {
         DrawRoomOutline(img, room, view, Rgb(60, 60, 60), Rgb(255, 255, 255), 2);
       }
     }
-    for (const LabelLayout& label : layout.labels) {
+    for (LabelLayout label : layout.labels) {
+      // A room number just beside its label point needs no leader (it is inside the room and
+      // a line would only strike through the plan's own text).
+      const double cu = (label.box.u0 + label.box.u1) / 2, cv_ = (label.box.v0 + label.box.v1) / 2;
+      if (std::hypot(cu - label.anchor_px.x, cv_ - label.anchor_px.y) <
+          3.0 * (label.box.v1 - label.box.v0)) {
+        label.leader = false;
+      }
       DrawLabel(img, label, layout.font_scale, layout.cap_height_px, Rgb(255, 255, 255));
     }
   } else if (layout.kind == RenderKind::kRoomNodes) {

@@ -37,7 +37,7 @@ struct PlannerConfig {
   std::uint64_t random_seed = 1;
   // RRTConnect runs this many times (seeds random_seed + i) and the cheapest simplified path
   // wins: one run's homotopy class is arbitrary (it may pick the far door).
-  int attempts = 4;
+  int attempts = 8;
   double goal_tolerance_m = 0.05;
   bool simplify = true;               // Cost-aware shortcutting.
   double interpolation_step_m = 0.05; // Output path spacing [m].

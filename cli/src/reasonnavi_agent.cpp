@@ -1,0 +1,297 @@
+// The reasonnavi agent for eval/navigate: scene sites, eval reasoners, the agent factory.
+#include "reasonnavi_agent.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <mutex>
+#include <random>
+#include <set>
+
+#include "reasonnavi/preprocess/node_sampling.hpp"
+#include "reasonnavi/preprocess/room_segmentation.hpp"
+#include "reasonnavi/reasoning/prior.hpp"
+#include "reasonnavi/sim/world.hpp"
+
+namespace reasonnavi::cli {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+std::string Lower(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+int RoomAt(const SiteMap& site, Point2 p) {
+  const auto cell = site.plan.grid.frame.WorldToCell(p);
+  if (!cell || !site.room_labels.Contains(*cell)) return -1;
+  return site.room_labels.at(*cell) - 1;
+}
+
+// The node of each room with the largest visible free area (best vantage); -1 if none.
+std::vector<int> VantageNodes(const SiteMap& site) {
+  std::vector<int> best(site.rooms.size(), -1);
+  std::vector<double> area(site.rooms.size(), -1.0);
+  for (std::size_t i = 0; i < site.nodes.size(); ++i) {
+    const NavNode& n = site.nodes[i];
+    if (!n.room.valid() || n.room.value >= static_cast<std::int64_t>(site.rooms.size())) continue;
+    const double a = reasoning::VisibleFreeArea(site.plan.grid, n.position, 5.0);
+    const auto r = static_cast<std::size_t>(n.room.value);
+    if (a > area[r]) {
+      area[r] = a;
+      best[r] = static_cast<int>(i);
+    }
+  }
+  return best;
+}
+
+}  // namespace
+
+Result<ReasonerSpec> ParseReasonerSpec(std::string_view spec) {
+  ReasonerSpec out;
+  out.text = std::string(spec);
+  if (spec == "oracle") {
+    out.kind = ReasonerKind::kOracle;
+  } else if (spec == "builtin:prior") {
+    out.kind = ReasonerKind::kBuiltinPrior;
+  } else if (spec == "cached") {
+    out.kind = ReasonerKind::kCached;
+  } else if (spec.rfind("noisy:", 0) == 0) {
+    const std::string num(spec.substr(6));
+    char* end = nullptr;
+    const double p = std::strtod(num.c_str(), &end);
+    if (num.empty() || end != num.c_str() + num.size() || !(p >= 0.0 && p <= 1.0)) {
+      return MakeError(ErrorCode::kInvalidArgument, "--reasoner noisy:P needs P in [0, 1], got '",
+                       std::string(spec), "'");
+    }
+    out.kind = ReasonerKind::kNoisy;
+    out.p = p;
+  } else {
+    return MakeError(ErrorCode::kInvalidArgument, "--reasoner '", std::string(spec),
+                     "' is not one of cached, builtin:prior, oracle, noisy:P");
+  }
+  return out;
+}
+
+Result<std::shared_ptr<const SceneSite>> SiteForScene(const sim::Scene& scene) {
+  static std::mutex mutex;
+  static std::map<std::string, std::shared_ptr<const SceneSite>> cache;
+  const std::string key = scene.name + "|" + scene.file.string();
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    if (auto it = cache.find(key); it != cache.end()) return it->second;
+  }
+  auto out = std::make_shared<SceneSite>();
+  SiteMap& site = out->site;
+  site.name = scene.name;
+  site.plan.grid = scene.walls;
+  const GridFrame& f = scene.walls.frame;
+  if (!scene.rooms.empty()) {
+    site.room_labels = LabelImage(f.rows, f.cols, 0);
+    for (std::size_t k = 0; k < scene.rooms.size(); ++k) {
+      const sim::SceneRoom& sr = scene.rooms[k];
+      Room room;
+      room.id = RoomId{static_cast<std::int64_t>(k)};
+      room.number = static_cast<int>(k) + 1;
+      room.name = sr.name;
+      room.type = sr.type;
+      room.polygon.outer = sr.polygon;
+      room.centroid = Centroid(room.polygon);
+      room.label_point = room.centroid;
+      const Box2 box = BoundingBox(sr.polygon);
+      const Cell a = f.WorldToCellUnchecked({box.min.x, box.max.y});
+      const Cell b = f.WorldToCellUnchecked({box.max.x, box.min.y});
+      int cells = 0;
+      for (int r = std::max(0, a.row); r <= std::min(f.rows - 1, b.row); ++r) {
+        for (int c = std::max(0, a.col); c <= std::min(f.cols - 1, b.col); ++c) {
+          if (site.room_labels.at(r, c) != 0) continue;
+          if (scene.walls.at({r, c}) != CellState::kFree) continue;
+          if (!Contains(sr.polygon, f.CellCenter({r, c}))) continue;
+          site.room_labels.at(r, c) = static_cast<std::int32_t>(k) + 1;
+          ++cells;
+        }
+      }
+      room.area_m2 = cells * f.resolution_m * f.resolution_m;
+      site.rooms.push_back(std::move(room));
+    }
+  } else {
+    RN_ASSIGN_OR_RETURN(preprocess::RoomSegmentation seg, preprocess::SegmentRooms(scene.walls));
+    site.room_labels = seg.labels;
+    for (int k = 0; k < seg.room_count; ++k) {
+      Room room;
+      room.id = RoomId{k};
+      room.number = k + 1;
+      site.rooms.push_back(room);
+    }
+    std::vector<double> sx(site.rooms.size(), 0.0), sy(site.rooms.size(), 0.0), n(site.rooms.size(), 0.0);
+    for (int r = 0; r < f.rows; ++r) {
+      for (int c = 0; c < f.cols; ++c) {
+        const int l = seg.labels.at(r, c) - 1;
+        if (l < 0 || l >= seg.room_count) continue;
+        const Point2 p = f.CellCenter({r, c});
+        sx[static_cast<std::size_t>(l)] += p.x;
+        sy[static_cast<std::size_t>(l)] += p.y;
+        n[static_cast<std::size_t>(l)] += 1.0;
+      }
+    }
+    for (std::size_t k = 0; k < site.rooms.size(); ++k) {
+      if (n[k] > 0) site.rooms[k].centroid = site.rooms[k].label_point = {sx[k] / n[k], sy[k] / n[k]};
+      site.rooms[k].area_m2 = n[k] * f.resolution_m * f.resolution_m;
+    }
+  }
+  RN_ASSIGN_OR_RETURN(site.nodes, preprocess::SampleNodes(scene.walls, site.room_labels));
+  if (site.nodes.empty()) {
+    return MakeError(ErrorCode::kFailedPrecondition, "scene '", scene.name, "' has no navigation nodes");
+  }
+  std::lock_guard<std::mutex> lock(mutex);
+  auto [it, inserted] = cache.emplace(key, std::move(out));
+  return it->second;
+}
+
+Result<std::vector<executor::GoalCandidate>> ReasonCandidates(const ReasonerSpec& spec,
+                                                              const sim::EpisodeContext& ctx,
+                                                              const SceneSite& scene_site) {
+  const SiteMap& site = scene_site.site;
+  std::vector<executor::GoalCandidate> out;
+  if (spec.kind == ReasonerKind::kCached) {
+    return MakeError(ErrorCode::kInvalidArgument,
+                     "--reasoner cached needs a bundle; eval has none per scene (use navigate)");
+  }
+  if (spec.kind == ReasonerKind::kBuiltinPrior) {
+    RN_ASSIGN_OR_RETURN(reasoning::Candidate c, reasoning::PriorCandidate(ctx.episode.goal, site));
+    out.push_back({.position = c.position, .score = 1.0, .label = "builtin:prior"});
+    for (NodeId n : c.node_alternatives) {
+      if (out.size() >= 3) break;
+      if (n.valid() && n.value < static_cast<std::int64_t>(site.nodes.size())) {
+        out.push_back({.position = site.nodes[static_cast<std::size_t>(n.value)].position,
+                       .score = 0.5, .label = "builtin:prior alternative"});
+      }
+    }
+    return out;
+  }
+  // Ground-truth reasoners.
+  const std::vector<int>& targets = ctx.episode.targets;
+  if (targets.empty()) {
+    return MakeError(ErrorCode::kFailedPrecondition, "episode ", ctx.episode.id, " has no targets");
+  }
+  // Reachable nodes ranked by distance to the nearest target footprint.
+  struct Scored {
+    double d = kInf;
+    int node = -1;
+    int target = -1;
+  };
+  std::vector<Scored> scored;
+  for (std::size_t i = 0; i < site.nodes.size(); ++i) {
+    const Point2 p = site.nodes[i].position;
+    if (!std::isfinite(ctx.GeodesicTo(p))) continue;
+    Scored s{.node = static_cast<int>(i)};
+    for (int t : targets) {
+      const double d = ctx.world.DistanceToObject(p, t);
+      if (d < s.d) {
+        s.d = d;
+        s.target = t;
+      }
+    }
+    scored.push_back(s);
+  }
+  if (scored.empty()) {
+    return MakeError(ErrorCode::kFailedPrecondition, "no navigation node of scene '",
+                     ctx.scene().name, "' can reach the goal of ", ctx.episode.id);
+  }
+  std::stable_sort(scored.begin(), scored.end(),
+                   [](const Scored& a, const Scored& b) { return a.d < b.d; });
+  std::vector<executor::GoalCandidate> oracle;
+  std::set<int> used_targets;
+  for (const Scored& s : scored) {
+    if (oracle.size() >= 3) break;
+    if (!used_targets.insert(s.target).second) continue;
+    oracle.push_back({.position = site.nodes[static_cast<std::size_t>(s.node)].position,
+                      .score = 1.0 / (1.0 + s.d), .label = "oracle"});
+  }
+  if (spec.kind == ReasonerKind::kOracle) return oracle;
+
+  // noisy:P
+  std::mt19937_64 rng(sim::MixSeed(ctx.episode.seed, 0x6e6f697379ULL));
+  std::uniform_real_distribution<double> uni(0.0, 1.0);
+  const int right_room = RoomAt(site, oracle.front().position);
+  const std::vector<int> vantage = VantageNodes(site);
+  std::vector<int> rooms;  // Other rooms that have a vantage node.
+  for (std::size_t r = 0; r < site.rooms.size(); ++r) {
+    if (static_cast<int>(r) != right_room && vantage[r] >= 0) rooms.push_back(static_cast<int>(r));
+  }
+  const bool right = uni(rng) < spec.p || rooms.empty();
+  if (right) {
+    out.push_back(oracle.front());
+    out.back().label = "noisy: right room";
+  } else {
+    // Plausible wrong room: weight by the object-to-room prior of its type (small floor).
+    const auto prior = reasoning::ObjectRoomPrior(ctx.episode.goal.category);
+    std::vector<double> w;
+    for (int r : rooms) {
+      const Room& room = site.rooms[static_cast<std::size_t>(r)];
+      const std::string type = Lower(room.type.empty() ? reasoning::RoomTypeOf(room.name) : room.type);
+      double weight = 0.05;
+      for (const auto& [t, pw] : prior) {
+        if (Lower(t) == type) weight += pw;
+      }
+      w.push_back(weight);
+    }
+    std::discrete_distribution<int> pick(w.begin(), w.end());
+    const int room = rooms[static_cast<std::size_t>(pick(rng))];
+    out.push_back({.position = site.nodes[static_cast<std::size_t>(vantage[static_cast<std::size_t>(room)])].position,
+                   .score = 1.0, .label = "noisy: wrong room " + std::to_string(room + 1)});
+    rooms.erase(std::find(rooms.begin(), rooms.end(), room));
+  }
+  // Ranked fall-backs: other rooms in a seeded order (the right room may be among them).
+  if (!right && right_room >= 0 && vantage[static_cast<std::size_t>(right_room)] >= 0) {
+    rooms.push_back(-1);  // Placeholder for the right room: the oracle node.
+  }
+  std::shuffle(rooms.begin(), rooms.end(), rng);
+  for (int r : rooms) {
+    if (out.size() >= 3) break;
+    if (r < 0) {
+      out.push_back(oracle.front());
+      out.back().label = "noisy: fallback (right room)";
+    } else {
+      out.push_back({.position = site.nodes[static_cast<std::size_t>(vantage[static_cast<std::size_t>(r)])].position,
+                     .score = 0.5, .label = "noisy: fallback room " + std::to_string(r + 1)});
+    }
+  }
+  return out;
+}
+
+Result<sim::AgentFactory> MakeReasonnaviFactory(const ReasonnaviAgentOptions& options) {
+  RN_RETURN_IF_ERROR(executor::Validate(options.navigator));
+  if (options.reasoner.kind == ReasonerKind::kCached) {
+    return MakeError(ErrorCode::kInvalidArgument,
+                     "--reasoner cached is not supported by eval (no bundle per scene); use "
+                     "`reasonnavi navigate BUNDLE --scene ...`");
+  }
+  const ReasonnaviAgentOptions opts = options;
+  return sim::AgentFactory(
+      [opts](const sim::EpisodeContext& ctx) -> Result<std::unique_ptr<Agent>> {
+        RN_ASSIGN_OR_RETURN(std::shared_ptr<const SceneSite> site, SiteForScene(ctx.scene()));
+        RN_ASSIGN_OR_RETURN(std::vector<executor::GoalCandidate> candidates,
+                            ReasonCandidates(opts.reasoner, ctx, *site));
+        executor::NavigatorConfig cfg = opts.navigator;
+        cfg.max_steps = ctx.world.config().agent.max_steps;
+        cfg.verification.success_distance_m = ctx.success.success_distance_m;
+        auto provider = [candidates](const GoalSpec&, const Observation&)
+            -> Result<std::vector<executor::GoalCandidate>> { return candidates; };
+        return std::unique_ptr<Agent>(
+            new ReportingNavigatorAgent(ctx.static_map(), provider, cfg, "reasonnavi"));
+      });
+}
+
+std::optional<Point2> ReportingNavigatorAgent::chosen_waypoint() const {
+  const executor::Navigator* nav = navigator();
+  if (nav == nullptr || nav->candidates().empty()) return std::nullopt;
+  const int i = std::clamp(last_result().debug.candidate_index, 0,
+                           static_cast<int>(nav->candidates().size()) - 1);
+  return nav->candidates()[static_cast<std::size_t>(i)].position;
+}
+
+}  // namespace reasonnavi::cli
