@@ -32,6 +32,14 @@ target_link_libraries(reasonnavi_bench_cache PRIVATE reasonnavi::cache benchmark
                       SQLite::SQLite3)
 reasonnavi_target_options(reasonnavi_bench_cache)
 
+# Executor ObjectNav figures in the evaluation world (helper "executor").
+add_executable(reasonnavi_bench_executor_eval executor_eval.cpp ${PROJECT_SOURCE_DIR}/cli/src/reasonnavi_agent.cpp)
+target_link_libraries(reasonnavi_bench_executor_eval PRIVATE reasonnavi::executor reasonnavi::sim reasonnavi::cache
+                      reasonnavi::preprocess reasonnavi::reasoning CLI11::CLI11)
+target_include_directories(reasonnavi_bench_executor_eval PRIVATE ${PROJECT_SOURCE_DIR}/tests/fakes
+                           ${PROJECT_SOURCE_DIR}/cli/src)
+reasonnavi_target_options(reasonnavi_bench_executor_eval)
+
 # Reasoning: per-call overhead, cached lookups; calls per goal and --jobs throughput (helper "reasoning").
 add_executable(reasonnavi_bench_reasoning_overhead reasoning_overhead.cpp)
 target_link_libraries(reasonnavi_bench_reasoning_overhead PRIVATE reasonnavi::reasoning benchmark::benchmark)
