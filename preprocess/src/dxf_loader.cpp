@@ -304,6 +304,17 @@ Result<FloorPlan> LoadDxfMap(const std::filesystem::path& path, const DxfLoadCon
   Bounds wall_bounds_units;
   std::vector<double> door_sizes_units;
   std::set<std::string> wall_layers, door_layers, furniture_layers, window_layers;
+  // Non-finite coordinates (a corrupt file) would poison every extent: drop those paths.
+  const auto finite = [](const internal::DxfPath& p) {
+    return std::all_of(p.points.begin(), p.points.end(),
+                       [](Point2 q) { return std::isfinite(q.x) && std::isfinite(q.y); });
+  };
+  const std::size_t before = content.paths.size();
+  std::erase_if(content.paths, [&](const internal::DxfPath& p) { return !finite(p); });
+  const std::size_t non_finite = before - content.paths.size();
+  std::erase_if(content.texts, [](const internal::DxfText& t) {
+    return !std::isfinite(t.position.x) || !std::isfinite(t.position.y) || !std::isfinite(t.height);
+  });
   for (const auto& p : content.paths) {
     if (!visible(p.layer)) continue;
     const LayerClass c = classes[p.layer];
@@ -589,6 +600,9 @@ Result<FloorPlan> LoadDxfMap(const std::filesystem::path& path, const DxfLoadCon
                         "; furniture layers (drawn, " +
                         (config.furniture_is_obstacle ? "obstacles" : "not obstacles") +
                         "): " + join(furniture_layers);
+    if (non_finite > 0) {
+      notes += "; " + std::to_string(non_finite) + " paths with non-finite coordinates dropped";
+    }
     if (hidden_layers > 0) notes += "; " + std::to_string(hidden_layers) + " frozen/off layers skipped";
     if (cluster_box.size() > 1) {
       notes += "; model space holds " + std::to_string(cluster_box.size()) +

@@ -14,6 +14,12 @@
 // - DXF through dxflib, with blocks expanded, layers classified into walls / doors / windows /
 //   furniture / ignored, units from $INSUNITS with a plausibility check, walls rasterised
 //   watertight, the outside of the building flood-filled to unknown, and a clean PNG render.
+//   Decisions: windows are obstacles (they close their openings); door layers are never walls
+//   (swings must not close doorways; they only stop the outside flood fill); furniture is
+//   drawn but is not an obstacle by default (rooms are segmented on walls, and a robot's
+//   online map sees furniture anyway); when model space holds several drawings, the group of
+//   walls with the most wall length is the building and the rest is left out (see notes).
+//   Not read: HATCH fills, DIMENSION graphics, ATTRIB text, XREFs, binary DXF.
 //
 // Example:
 //   LoadOptions options;
