@@ -32,6 +32,7 @@ function el(tag, attrs, ...children) {
     if (key.startsWith('on')) node.addEventListener(key.slice(2), value);
     else if (key === 'class') node.className = value;
     else if (key === 'dataset') Object.assign(node.dataset, value);
+    else if (key === 'style') Object.assign(node.style, value);  // CSSOM: allowed by the CSP
     else node.setAttribute(key, value === true ? '' : String(value));
   }
   for (const child of children.flat()) {
@@ -399,7 +400,7 @@ function renderRooms() {
       dataset: { room: String(room.id) },
       onclick: () => selectRoom(room.id),
     },
-    el('span', { class: 'swatch', style: `background:${roomColor(room.number, 0.9)}` }),
+    el('span', { class: 'swatch', style: { background: roomColor(room.number, 0.9) } }),
     el('b', {}, String(room.number)), ' ',
     el('span', { class: 'room-name' }, room.name || '(unnamed)'),
     room.type ? el('span', { class: 'badge' }, room.type) : null,
@@ -553,7 +554,7 @@ function renderDecision(d) {
       el('dt', {}, 'room'), el('dd', { class: 'decision-room' }, roomLabel(room)),
       el('dt', {}, 'node'), el('dd', { class: 'decision-node' }, node ? `${node.number} (id ${node.id})` : '—'),
       el('dt', {}, 'point'), el('dd', {}, `${fmt(d.x, 2)}, ${fmt(d.y, 2)} m`),
-      el('dt', {}, 'agreed'), el('dd', {}, d.agreed === null || d.agreed === undefined ? '—' : (d.agreed ? 'yes (judge skipped)' : 'no')),
+      el('dt', {}, 'agreed'), el('dd', {}, (d.reasoners || []).length < 2 ? '— (single reasoner)' : (d.agreed ? 'yes (judge skipped)' : 'no (judge ran)')),
       el('dt', {}, 'waypoint used'), el('dd', { class: 'decision-effective' }, d.effective ? `${d.effective.source}: ${fmt(d.effective.x, 2)}, ${fmt(d.effective.y, 2)} m` : '—'),
       el('dt', {}, 'latency'), el('dd', {}, `${(d.calls || []).reduce((s, c) => s + (c.latency_ms || 0), 0)} ms`),
       el('dt', {}, 'tokens'), el('dd', {}, `${(d.calls || []).reduce((s, c) => s + (c.tokens_in || 0), 0)} in / ${(d.calls || []).reduce((s, c) => s + (c.tokens_out || 0), 0)} out`),
@@ -732,6 +733,7 @@ async function start() {
   select.value = String(first.id);
   try {
     await selectFloor(first.id);
+    state.readyAt = performance.now();  // ms since navigation start (bench_review.mjs reads it)
     document.body.dataset.ready = 'yes';
   } catch (err) {
     showBanner(`Cannot load floor ${first.name}: ${err.message}`);

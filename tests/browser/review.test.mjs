@@ -4,6 +4,7 @@
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { chmodSync, copyFileSync, writeFileSync, mkdirSync } from 'node:fs';
+import http from 'node:http';
 import path from 'node:path';
 import {
   api, buildFixtureBundle, csrfToken, launchBrowser, openPage, removeDir, scratchDir,
@@ -153,7 +154,7 @@ test('a node-click override survives a reload', async () => {
   assert.equal(stored.effective.source, 'override');
   assert.ok(Math.abs(stored.effective.x - target.x) < 1e-9);
   const audit = (await api(server.url, 'GET', `/api/maps/${mapId}/audit`)).body.audit;
-  assert.ok(audit.some((a) => a.what === 'override' && a.target === `decision:${decision.id}`));
+  assert.ok(audit.some((a) => a.what === 'override' && a.target === `goal:${goal.id}`), JSON.stringify(audit));
   await context.close();
 });
 
@@ -336,8 +337,15 @@ test('the API rejects a missing CSRF token, bad ids, bad bodies and oversized bo
   assert.equal(r.status, 404);
   r = await api(base, 'GET', '/app.js/../../../etc/passwd');
   assert.equal(r.status, 404);
-  r = await api(base, 'GET', '/api/status', { headers: { Host: 'evil.example:80' } });
-  assert.equal(r.status, 403);
+  // A foreign Host header (DNS rebinding) is refused; fetch cannot set Host, node:http can.
+  const hostStatus = await new Promise((resolve, reject) => {
+    const req = http.request({ host: '127.0.0.1', port: server.port, path: '/api/status',
+                               headers: { Host: 'evil.example:80' } },
+                             (res) => { res.resume(); resolve(res.statusCode); });
+    req.on('error', reject);
+    req.end();
+  });
+  assert.equal(hostStatus, 403);
 });
 
 test('a read-only bundle is served read-only and a corrupt one is reported on the page', async () => {
