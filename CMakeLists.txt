@@ -9,6 +9,9 @@ option(REASONNAVI_BUILD_BENCH "Build the benchmarks in bench/" ON)
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
+# -O2 rather than CMake's -O3: faster builds on the 2-core CI, and g++ 12's -O3 raises false
+# -Wrestrict errors inside libstdc++ string code under -Werror.
+set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG" CACHE STRING "Release flags" FORCE)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 find_program(REASONNAVI_CCACHE ccache)
 if(REASONNAVI_CCACHE)
