@@ -8,7 +8,9 @@
 // §2) both averaged per room / per segment and pooled over pixels. Furnished maps are scored
 // against the unfurnished GT. Runtime is the median of --runs runs of SegmentRooms alone,
 // reported in ms and as a ratio against a baseline timed in the same process (a plain
-// cv::distanceTransform + fixed-threshold seeds + cv::watershed of the same map).
+// cv::distanceTransform + fixed-threshold seeds + cv::watershed of the same map). Both wall
+// time and this thread's CPU time are reported; on a loaded machine the CPU time is the
+// better estimate of the unloaded wall time.
 //
 // Example:
 //   reasonnavi_bench_ipa --out bench-out/ipa          # Markdown table on stdout, JSON + CSV
@@ -19,6 +21,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -186,17 +189,33 @@ void Baseline(const cv::Mat& image) {
   cv::watershed(bgr, markers);
 }
 
+struct Timing {
+  double wall_ms = 0.0;  // Median wall-clock time.
+  double cpu_ms = 0.0;   // Median CPU time of this thread (less sensitive to a loaded machine).
+};
+
+double ThreadCpuMs() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
+}
+
 template <typename F>
-double MedianMs(int runs, F&& f) {
-  std::vector<double> ms;
+Timing Median(int runs, F&& f) {
+  std::vector<double> wall;
+  std::vector<double> cpu;
   for (int i = 0; i < runs; ++i) {
     const auto t0 = std::chrono::steady_clock::now();
+    const double c0 = ThreadCpuMs();
     f();
+    const double c1 = ThreadCpuMs();
     const auto t1 = std::chrono::steady_clock::now();
-    ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+    wall.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+    cpu.push_back(c1 - c0);
   }
-  std::sort(ms.begin(), ms.end());
-  return ms[ms.size() / 2];
+  std::sort(wall.begin(), wall.end());
+  std::sort(cpu.begin(), cpu.end());
+  return {.wall_ms = wall[wall.size() / 2], .cpu_ms = cpu[cpu.size() / 2]};
 }
 
 struct Row {
@@ -205,7 +224,9 @@ struct Row {
   bool furnished = false;
   Scores scores;
   double ms = 0.0;
+  double cpu_ms = 0.0;
   double baseline_ms = 0.0;
+  double baseline_cpu_ms = 0.0;
 };
 
 void WriteDebugPng(const fs::path& path, const cv::Mat& image, const std::vector<std::int32_t>& labels) {
@@ -350,7 +371,7 @@ int main(int argc, char** argv) {
         return 2;
       }
       const OccupancyGrid grid = ToGrid(image);
-      const double baseline_ms = MedianMs(runs, [&] { Baseline(image); });
+      const Timing baseline = Median(runs, [&] { Baseline(image); });
       for (const auto& [method_name, method] : methods) {
         RoomSegmentationConfig config = base;
         config.method = method;
@@ -359,10 +380,11 @@ int main(int argc, char** argv) {
           std::cerr << "error: " << name << ": " << reasonnavi::ToString(result.error()) << "\n";
           return 1;
         }
-        const double ms = MedianMs(runs, [&] { (void)SegmentRooms(grid, config); });
+        const Timing t = Median(runs, [&] { (void)SegmentRooms(grid, config); });
         Row row{.map = name, .method = method_name, .furnished = furnished,
-                .scores = Score(gt_labels, gt_count, result->labels.data), .ms = ms,
-                .baseline_ms = baseline_ms};
+                .scores = Score(gt_labels, gt_count, result->labels.data), .ms = t.wall_ms,
+                .cpu_ms = t.cpu_ms, .baseline_ms = baseline.wall_ms,
+                .baseline_cpu_ms = baseline.cpu_ms};
         rows.push_back(row);
         if (!debug_dir.empty()) {
           WriteDebugPng(fs::path(debug_dir) / (name + (furnished ? "_furn_" : "_") + method_name + ".png"),
@@ -378,12 +400,12 @@ int main(int argc, char** argv) {
               << " (scored against the unfurnished GT)\n\n";
     if (per_map) {
       std::cout << "| map | method | GT rooms | segments | recall rooms % | recall pooled % | "
-                   "precision segs % | precision pooled % | ms | ms / baseline |\n"
-                   "|---|---|---|---|---|---|---|---|---|---|\n";
+                   "precision segs % | precision pooled % | wall ms | cpu ms | cpu / baseline |\n"
+                   "|---|---|---|---|---|---|---|---|---|---|---|\n";
       for (const auto& r : rows) {
         if (r.furnished != furnished) continue;
         char buf[64];
-        std::snprintf(buf, sizeof buf, "%.1f | %.2f", r.ms, r.ms / r.baseline_ms);
+        std::snprintf(buf, sizeof buf, "%.1f | %.1f | %.2f", r.ms, r.cpu_ms, r.cpu_ms / r.baseline_cpu_ms);
         std::cout << "| " << r.map << " | " << r.method << " | " << r.scores.gt_rooms << " | "
                   << r.scores.segments << " | " << Pct(r.scores.recall_rooms) << " | "
                   << Pct(r.scores.recall_pooled) << " | " << Pct(r.scores.precision_segs) << " | "
@@ -392,11 +414,12 @@ int main(int argc, char** argv) {
       std::cout << "\n";
     }
     std::cout << "| method (mean over maps) | recall rooms % | recall pooled % | precision segs % | "
-                 "precision pooled % | mean ms | max ms | ms / baseline |\n"
-                 "|---|---|---|---|---|---|---|---|\n";
+                 "precision pooled % | mean wall ms | mean cpu ms | max cpu ms | cpu / baseline |\n"
+                 "|---|---|---|---|---|---|---|---|---|\n";
     for (const auto& [method_name, method] : methods) {
       Scores mean;
       double ms = 0.0;
+      double cpu = 0.0;
       double max_ms = 0.0;
       double ratio = 0.0;
       int n = 0;
@@ -407,24 +430,25 @@ int main(int argc, char** argv) {
         mean.precision_segs += r.scores.precision_segs;
         mean.precision_pooled += r.scores.precision_pooled;
         ms += r.ms;
-        max_ms = std::max(max_ms, r.ms);
-        ratio += r.ms / r.baseline_ms;
+        cpu += r.cpu_ms;
+        max_ms = std::max(max_ms, r.cpu_ms);
+        ratio += r.cpu_ms / r.baseline_cpu_ms;
         ++n;
       }
       char buf[96];
-      std::snprintf(buf, sizeof buf, "%.1f | %.1f | %.2f", ms / n, max_ms, ratio / n);
+      std::snprintf(buf, sizeof buf, "%.1f | %.1f | %.1f | %.2f", ms / n, cpu / n, max_ms, ratio / n);
       std::cout << "| reasonnavi " << method_name << " | " << Pct(mean.recall_rooms / n) << " | "
                 << Pct(mean.recall_pooled / n) << " | " << Pct(mean.precision_segs / n) << " | "
                 << Pct(mean.precision_pooled / n) << " | " << buf << " |\n";
     }
     if (furnished) {
-      std::cout << "| Bormann 2016 morphological (published) | 84.6 | | 90.5 | | 1600 | | |\n"
-                   "| Bormann 2016 distance (published) | 76.1 | | 88.4 | | 1800 | | |\n"
-                   "| Bormann 2016 Voronoi (published) | 86.6 | | 94.5 | | 13000 | | |\n";
+      std::cout << "| Bormann 2016 morphological (published) | 84.6 | | 90.5 | | 1600 | | | |\n"
+                   "| Bormann 2016 distance (published) | 76.1 | | 88.4 | | 1800 | | | |\n"
+                   "| Bormann 2016 Voronoi (published) | 86.6 | | 94.5 | | 13000 | | | |\n";
     } else {
-      std::cout << "| Bormann 2016 morphological (published) | 98.1 | | 88.5 | | 1600 | | |\n"
-                   "| Bormann 2016 distance (published) | 96.9 | | 88.4 | | 1800 | | |\n"
-                   "| Bormann 2016 Voronoi (published) | 95.0 | | 94.8 | | 13000 | | |\n";
+      std::cout << "| Bormann 2016 morphological (published) | 98.1 | | 88.5 | | 1600 | | | |\n"
+                   "| Bormann 2016 distance (published) | 96.9 | | 88.4 | | 1800 | | | |\n"
+                   "| Bormann 2016 Voronoi (published) | 95.0 | | 94.8 | | 13000 | | | |\n";
     }
   };
   print_table(false);
@@ -438,18 +462,19 @@ int main(int argc, char** argv) {
     nlohmann::json j = nlohmann::json::array();
     std::ofstream csv(fs::path(out_dir) / "ipa_segmentation.csv");
     csv << "map,furnished,method,gt_rooms,segments,recall_rooms,recall_pooled,precision_segments,"
-           "precision_pooled,ms,baseline_ms\n";
+           "precision_pooled,wall_ms,cpu_ms,baseline_wall_ms,baseline_cpu_ms\n";
     for (const auto& r : rows) {
       j.push_back({{"map", r.map}, {"furnished", r.furnished}, {"method", r.method},
                    {"gt_rooms", r.scores.gt_rooms}, {"segments", r.scores.segments},
                    {"recall_rooms", r.scores.recall_rooms}, {"recall_pooled", r.scores.recall_pooled},
                    {"precision_segments", r.scores.precision_segs},
-                   {"precision_pooled", r.scores.precision_pooled}, {"ms", r.ms},
-                   {"baseline_ms", r.baseline_ms}});
+                   {"precision_pooled", r.scores.precision_pooled}, {"wall_ms", r.ms},
+                   {"cpu_ms", r.cpu_ms}, {"baseline_wall_ms", r.baseline_ms},
+                   {"baseline_cpu_ms", r.baseline_cpu_ms}});
       csv << r.map << "," << (r.furnished ? 1 : 0) << "," << r.method << "," << r.scores.gt_rooms
           << "," << r.scores.segments << "," << r.scores.recall_rooms << "," << r.scores.recall_pooled
-          << "," << r.scores.precision_segs << "," << r.scores.precision_pooled << "," << r.ms << ","
-          << r.baseline_ms << "\n";
+          << "," << r.scores.precision_segs << "," << r.scores.precision_pooled << "," << r.ms << "," << r.cpu_ms << ","
+          << r.baseline_ms << "," << r.baseline_cpu_ms << "\n";
     }
     std::ofstream(fs::path(out_dir) / "ipa_segmentation.json") << j.dump(2) << "\n";
   }

@@ -96,15 +96,12 @@ cv::Mat DropSpecks(const cv::Mat& free, int min_cells) {
 }
 
 // Free space after a morphological close of the wall mask: one-cell gaps in walls are shut.
+// (A close of the walls is an opening of the free space; outside the map counts as wall.)
 cv::Mat CloseWalls(const cv::Mat& free, int radius) {
   if (radius <= 0) return free.clone();
-  cv::Mat walls;
-  cv::bitwise_not(free, walls);
-  cv::morphologyEx(walls, walls, cv::MORPH_CLOSE, Disk(radius), cv::Point(-1, -1), 1,
-                   cv::BORDER_CONSTANT, cv::Scalar(255));
   cv::Mat out;
-  cv::bitwise_not(walls, out);
-  cv::bitwise_and(out, free, out);
+  cv::morphologyEx(free, out, cv::MORPH_OPEN, Disk(radius), cv::Point(-1, -1), 1,
+                   cv::BORDER_CONSTANT, cv::Scalar(0));
   return out;
 }
 
@@ -113,11 +110,16 @@ cv::Mat CloseWalls(const cv::Mat& free, int radius) {
 void FillUnlabelled(const cv::Mat& free, std::vector<Index>& labels, int rows, int cols) {
   std::vector<Index> frontier;
   const Neighbours4 nb{rows, cols};
+  const std::uint8_t* f = free.ptr<std::uint8_t>(0);
   for (Index i = 0; i < rows * cols; ++i) {
-    if (labels[static_cast<std::size_t>(i)] > 0) frontier.push_back(i);
+    if (labels[static_cast<std::size_t>(i)] <= 0) continue;
+    bool border = false;
+    nb.ForEach(i / cols, i % cols, [&](Index j) {
+      border = border || (f[j] != 0 && labels[static_cast<std::size_t>(j)] == 0);
+    });
+    if (border) frontier.push_back(i);
   }
   std::vector<Index> next;
-  const std::uint8_t* f = free.ptr<std::uint8_t>(0);
   while (!frontier.empty()) {
     next.clear();
     for (Index i : frontier) {
@@ -258,13 +260,15 @@ void MergeSmallRegions(std::vector<Index>& labels, int rows, int cols, std::int6
 
 // Renumbers labels 1..K in order of their first cell in row-major order.
 int Renumber(std::vector<Index>& labels) {
-  std::map<Index, Index> remap;
+  Index max_label = 0;
+  for (Index v : labels) max_label = std::max(max_label, v);
+  std::vector<Index> remap(static_cast<std::size_t>(max_label) + 1, 0);
   Index next = 0;
   for (Index& v : labels) {
     if (v == 0) continue;
-    auto [it, inserted] = remap.try_emplace(v, next + 1);
-    if (inserted) ++next;
-    v = it->second;
+    Index& m = remap[static_cast<std::size_t>(v)];
+    if (m == 0) m = ++next;
+    v = m;
   }
   return next;
 }
@@ -444,16 +448,17 @@ cv::Mat FillSmallObstacles(const cv::Mat& free, int max_cells, double max_elonga
   }
   if (!any) return free.clone();
   // Half-thickness of each candidate: the largest distance from its cells to free space.
-  cv::Mat inner;
-  cv::distanceTransform(obstacles, inner, cv::DIST_L2, cv::DIST_MASK_3, CV_32F);
   std::vector<float> half(static_cast<std::size_t>(n), 0.0F);
-  for (int r = 0; r < free.rows; ++r) {
-    const int* cr = cc.ptr<int>(r);
-    const float* ir = inner.ptr<float>(r);
-    for (int c = 0; c < free.cols; ++c) {
-      float& hk = half[static_cast<std::size_t>(cr[c])];
-      hk = std::max(hk, ir[c]);
-    }
+  for (int k = 1; k < n; ++k) {
+    if (!candidate[static_cast<std::size_t>(k)]) continue;
+    const cv::Rect box(stats.at<int>(k, cv::CC_STAT_LEFT) - 1, stats.at<int>(k, cv::CC_STAT_TOP) - 1,
+                       stats.at<int>(k, cv::CC_STAT_WIDTH) + 2, stats.at<int>(k, cv::CC_STAT_HEIGHT) + 2);
+    cv::Mat piece = cc(box) == k;
+    cv::Mat inner;
+    cv::distanceTransform(piece, inner, cv::DIST_L2, cv::DIST_MASK_3, CV_32F);
+    double max_inner = 0.0;
+    cv::minMaxLoc(inner, nullptr, &max_inner);
+    half[static_cast<std::size_t>(k)] = static_cast<float>(max_inner);
   }
   std::vector<std::uint8_t> fill(static_cast<std::size_t>(n), 0);
   for (int k = 1; k < n; ++k) {
@@ -529,7 +534,7 @@ std::vector<Index> SegmentAdaptive(const cv::Mat& free, const RoomSegmentationCo
 
   UnionFind uf{std::vector<Index>(static_cast<std::size_t>(n), -1)};
   std::vector<float> peak(static_cast<std::size_t>(n), 0.0F);
-  std::vector<std::int64_t> area(static_cast<std::size_t>(n), 0);
+  std::vector<Index> area(static_cast<std::size_t>(n), 0);
   const Neighbours4 nb{rows, cols};
   auto significant = [&](Index root, double t) {
     const double p = peak[static_cast<std::size_t>(root)];
@@ -585,7 +590,10 @@ std::vector<Index> SegmentAdaptive(const cv::Mat& free, const RoomSegmentationCo
 
   // Regions on the real free space (obstacle cells filled for the seed decision stay 0).
   std::vector<Index> labels(static_cast<std::size_t>(n), 0);
-  std::vector<Index> region_of_root(static_cast<std::size_t>(n), 0);
+  std::vector<Index>& region_of_root = area;  // Reused: areas are no longer needed.
+  for (Index i = 0; i < n; ++i) {
+    if (uf.parent[static_cast<std::size_t>(i)] == i) region_of_root[static_cast<std::size_t>(i)] = 0;
+  }
   Index regions = 0;
   const auto* o = open.ptr<std::uint8_t>(0);
   for (Index i = 0; i < n; ++i) {
@@ -664,9 +672,22 @@ Result<RoomSegmentation> SegmentRooms(const OccupancyGrid& grid,
                        "SegmentRooms: every free component is smaller than min_component_area_m2 = ",
                        config.min_component_area_m2, " m^2");
     }
-    std::vector<Index> labels = config.method == SegmentationMethod::kPaper
-                                    ? SegmentPaper(free, config, res)
-                                    : SegmentAdaptive(free, config, res);
+    // Work on the bounding box of the free cells plus a one-cell margin: maps often have wide
+    // unknown surroundings. Row-major order inside the box is the grid's order restricted to it.
+    const cv::Rect box = cv::boundingRect(free) &
+                         cv::Rect(0, 0, frame.cols, frame.rows);
+    const cv::Rect padded = cv::Rect(box.x - 1, box.y - 1, box.width + 2, box.height + 2) &
+                            cv::Rect(0, 0, frame.cols, frame.rows);
+    const cv::Mat crop = free(padded).clone();
+    const std::vector<Index> crop_labels = config.method == SegmentationMethod::kPaper
+                                               ? SegmentPaper(crop, config, res)
+                                               : SegmentAdaptive(crop, config, res);
+    std::vector<Index> labels(frame.size(), 0);
+    for (int r = 0; r < padded.height; ++r) {
+      std::copy_n(crop_labels.begin() + static_cast<std::ptrdiff_t>(r) * padded.width,
+                  padded.width,
+                  labels.begin() + static_cast<std::ptrdiff_t>(r + padded.y) * frame.cols + padded.x);
+    }
     const auto min_room_cells =
         static_cast<std::int64_t>(std::ceil(config.min_room_area_m2 / (res * res) - 1e-9));
     MergeSmallRegions(labels, frame.rows, frame.cols, min_room_cells);

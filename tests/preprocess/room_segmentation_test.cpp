@@ -262,12 +262,13 @@ LabelImage GroundTruth(const Raster<std::uint8_t>& gt, int& count) {
   return labels;
 }
 
-// Measured with the default config (bench/ipa_segmentation.cpp) minus a margin of about one
-// percentage point, so that a regression fails; all at or above the published distance method.
-constexpr double kIpaMinRecall = 0.96;
-constexpr double kIpaMinPrecision = 0.91;
-constexpr double kIpaMinRecallFurnished = 0.89;
-constexpr double kIpaMinPrecisionFurnished = 0.91;
+// Measured with the default config: 98.5 / 95.1 without and 92.2 / 95.1 % with furniture
+// (bench/ipa_segmentation.cpp). The bounds are those minus about one percentage point, so that
+// a regression fails; all lie above the published distance method (96.9 / 88.4, 76.1 / 88.4).
+constexpr double kIpaMinRecall = 0.975;
+constexpr double kIpaMinPrecision = 0.94;
+constexpr double kIpaMinRecallFurnished = 0.91;
+constexpr double kIpaMinPrecisionFurnished = 0.94;
 
 IpaScores Score(const LabelImage& gt, int gt_count, const LabelImage& seg, int seg_count) {
   std::map<std::pair<int, int>, std::int64_t> overlap;
