@@ -31,7 +31,14 @@ GridGraph::GridGraph(int rows, int cols, std::vector<std::uint8_t> passable)
     : rows_(rows), cols_(cols), passable_(std::move(passable)) {}
 
 ShortestPathSolver::ShortestPathSolver(const GridGraph& graph) : graph_(&graph) {
-  const std::size_t n = graph.cells().size();
+  const int W = graph.cols() + 2;
+  padded_.assign(static_cast<std::size_t>(W) * static_cast<std::size_t>(graph.rows() + 2), 0);
+  for (int r = 0; r < graph.rows(); ++r) {
+    for (int c = 0; c < graph.cols(); ++c) {
+      padded_[static_cast<std::size_t>((r + 1) * W + c + 1)] = graph.passable(r * graph.cols() + c) ? 1 : 0;
+    }
+  }
+  const std::size_t n = padded_.size();
   g_.assign(n, kInf);
   stamp_.assign(n, 0);
   closed_stamp_.assign(n, 0);
@@ -39,13 +46,23 @@ ShortestPathSolver::ShortestPathSolver(const GridGraph& graph) : graph_(&graph) 
   heap_.reserve(1024);
 }
 
-void ShortestPathSolver::Push(double key, int index) {
-  heap_.push_back({key, index});
+namespace {
+// Smaller key first; among (near-)equal keys the larger g (deeper node) first, which keeps A*
+// from expanding whole plateaus of equal f in open areas. Exactness is unaffected.
+inline bool Before(double ka, double ga, double kb, double gb) {
+  if (ka < kb - 1e-9) return true;
+  if (kb < ka - 1e-9) return false;
+  return ga > gb;
+}
+}  // namespace
+
+void ShortestPathSolver::Push(double key, double g, int index) {
+  heap_.push_back({key, g, index});
   std::size_t i = heap_.size() - 1;
   const HeapEntry e = heap_[i];
   while (i > 0) {
     const std::size_t p = (i - 1) / 2;
-    if (heap_[p].key <= e.key) break;
+    if (!Before(e.key, e.g, heap_[p].key, heap_[p].g)) break;
     heap_[i] = heap_[p];
     i = p;
   }
@@ -62,8 +79,8 @@ ShortestPathSolver::HeapEntry ShortestPathSolver::Pop() {
     while (true) {
       std::size_t c = 2 * i + 1;
       if (c >= n) break;
-      if (c + 1 < n && heap_[c + 1].key < heap_[c].key) ++c;
-      if (heap_[c].key >= last.key) break;
+      if (c + 1 < n && Before(heap_[c + 1].key, heap_[c + 1].g, heap_[c].key, heap_[c].g)) ++c;
+      if (!Before(heap_[c].key, heap_[c].g, last.key, last.g)) break;
       heap_[i] = heap_[c];
       i = c;
     }
@@ -81,16 +98,19 @@ std::optional<double> ShortestPathSolver::Search(Cell start, Cell goal, bool kee
     std::fill(closed_stamp_.begin(), closed_stamp_.end(), 0);
     generation_ = 1;
   }
-  const int cols = graph_->cols();
-  const int rows = graph_->rows();
-  const std::uint8_t* pass = graph_->cells().data();
-  const int s = graph_->Index(start);
-  const int t = graph_->Index(goal);
+  // Padded indices (one blocked border cell all round): no bounds checks in the inner loop.
+  const int W = graph_->cols() + 2;
+  const std::uint8_t* pass = padded_.data();
+  auto pad = [W](Cell c) { return (c.row + 1) * W + c.col + 1; };
+  const int s = pad(start);
+  const int t = pad(goal);
+  const int gr = goal.row + 1, gc = goal.col + 1;
+  const int off[8] = {-W, W, -1, 1, -W - 1, -W + 1, W - 1, W + 1};
   heap_.clear();
   g_[static_cast<std::size_t>(s)] = 0.0;
   stamp_[static_cast<std::size_t>(s)] = generation_;
   parent_[static_cast<std::size_t>(s)] = -1;
-  Push(Octile(start.row, start.col, goal.row, goal.col), s);
+  Push(Octile(start.row + 1, start.col + 1, gr, gc), 0.0, s);
   while (!heap_.empty()) {
     const HeapEntry e = Pop();
     const auto ue = static_cast<std::size_t>(e.index);
@@ -98,18 +118,16 @@ std::optional<double> ShortestPathSolver::Search(Cell start, Cell goal, bool kee
     closed_stamp_[ue] = generation_;
     ++expansions_;
     if (e.index == t) return g_[ue];
-    const int r = e.index / cols;
-    const int c = e.index % cols;
+    const int u = e.index;
+    const int r = u / W;
+    const int c = u - r * W;
     const double gu = g_[ue];
     for (int k = 0; k < 8; ++k) {
-      const int nr = r + kDr[k];
-      const int nc = c + kDc[k];
-      if (nr < 0 || nc < 0 || nr >= rows || nc >= cols) continue;
-      const int v = nr * cols + nc;
+      const int v = u + off[k];
       if (pass[v] == 0) continue;
       double cost = 1.0;
       if (k >= 4) {
-        if (pass[r * cols + nc] == 0 || pass[nr * cols + c] == 0) continue;
+        if (pass[u + off[k] - (off[k] > 0 ? W : -W)] == 0 || pass[u + (off[k] > 0 ? W : -W)] == 0) continue;
         cost = kSqrt2;
       }
       const auto uv = static_cast<std::size_t>(v);
@@ -118,8 +136,9 @@ std::optional<double> ShortestPathSolver::Search(Cell start, Cell goal, bool kee
       if (stamp_[uv] != generation_ || ng < g_[uv]) {
         stamp_[uv] = generation_;
         g_[uv] = ng;
-        if (keep_parents) parent_[uv] = e.index;
-        Push(ng + Octile(nr, nc, goal.row, goal.col), v);
+        if (keep_parents) parent_[uv] = u;
+        const int vr = r + kDr[k], vc = c + kDc[k];
+        Push(ng + Octile(vr, vc, gr, gc), ng, v);
       }
     }
   }
@@ -135,8 +154,9 @@ std::vector<Cell> ShortestPathSolver::Path(Cell start, Cell goal) {
   if (!d) return {};
   if (start == goal) return {start};
   std::vector<Cell> path;
-  for (int v = graph_->Index(goal); v != -1; v = parent_[static_cast<std::size_t>(v)]) {
-    path.push_back(graph_->CellOf(v));
+  const int W = graph_->cols() + 2;
+  for (int v = (goal.row + 1) * W + goal.col + 1; v != -1; v = parent_[static_cast<std::size_t>(v)]) {
+    path.push_back({.row = v / W - 1, .col = v % W - 1});
   }
   std::reverse(path.begin(), path.end());
   return path;
@@ -157,7 +177,7 @@ DistanceField ShortestPathSolver::Field(const std::vector<Cell>& sources, double
     const int i = graph_->Index(s);
     if (dist[i] == 0.0) continue;
     dist[i] = 0.0;
-    Push(0.0, i);
+    Push(0.0, 0.0, i);
   }
   expansions_ = 0;
   // `closed` is implicit: an entry is stale if its key exceeds the current distance.
@@ -182,7 +202,7 @@ DistanceField ShortestPathSolver::Field(const std::vector<Cell>& sources, double
       const double nd = e.key + cost;
       if (nd < dist[v]) {
         dist[v] = nd;
-        Push(nd, v);
+        Push(nd, nd, v);
       }
     }
   }

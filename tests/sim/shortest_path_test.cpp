@@ -3,6 +3,7 @@
 #include "reasonnavi/sim/shortest_path.hpp"
 
 #include <atomic>
+#include <cctype>
 #include <chrono>
 #include <cstdio>
 #include <cmath>
@@ -87,60 +88,79 @@ TEST(MovingAi, LoaderRejectsTruncatedMap) {
   EXPECT_EQ(LoadMovingAiMap(dir / "missing.map").error().code, ErrorCode::kNotFound);
 }
 
-// Every problem of every .scen file; A* per problem on 2 threads.
-TEST(MovingAi, ReproducesEveryOptimalLengthOfBothGenerations) {
+// Every problem of every .scen file (hog2 and current-release generations), one test per file
+// so that ctest can run them in parallel; A* per problem on 2 threads.
+std::vector<std::string> ScenarioFiles() {
+  std::vector<std::string> out;
+  const auto root = testing::SharedDataDir() / "movingai";
+  std::error_code ec;
+  if (!std::filesystem::is_directory(root, ec)) return {"(missing)"};
+  for (const auto& e : std::filesystem::recursive_directory_iterator(root, ec)) {
+    if (e.path().string().ends_with(".map.scen")) {
+      out.push_back(std::filesystem::relative(e.path(), root).generic_string());
+    }
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+class MovingAiScenario : public ::testing::TestWithParam<std::string> {};
+
+TEST(MovingAi, AllFifteenScenarioFilesArePresent) {
+  RN_REQUIRE_SHARED_DATA("movingai");
+  EXPECT_EQ(ScenarioFiles().size(), 15u);
+}
+
+TEST_P(MovingAiScenario, ReproducesEveryOptimalLength) {
   RN_REQUIRE_SHARED_DATA("movingai");
   const auto root = testing::SharedDataDir() / "movingai";
-  std::vector<std::filesystem::path> scens;
-  for (const auto& e : std::filesystem::recursive_directory_iterator(root)) {
-    if (e.path().string().ends_with(".map.scen")) scens.push_back(e.path());
-  }
-  std::sort(scens.begin(), scens.end());
-  ASSERT_EQ(scens.size(), 15u);
-  std::size_t total = 0;
-  for (const auto& scen : scens) {
-    // x.map.scen -> x.map; current_release/ ships only the maps that differ from hog2's
-    // (the others are byte-identical copies, README.md), so fall back to the same name.
-    auto map_path = scen.parent_path() / scen.stem();
-    if (!std::filesystem::exists(map_path)) {
-      for (const auto& e : std::filesystem::recursive_directory_iterator(root)) {
-        if (e.path().filename() == scen.stem()) map_path = e.path();
-      }
+  const auto scen = root / GetParam();
+  // x.map.scen -> x.map; current_release/ ships only the maps that differ from hog2's
+  // (the others are byte-identical copies, README.md), so fall back to the same name.
+  auto map_path = scen.parent_path() / scen.stem();
+  if (!std::filesystem::exists(map_path)) {
+    for (const auto& e : std::filesystem::recursive_directory_iterator(root)) {
+      if (e.path().filename() == scen.stem()) map_path = e.path();
     }
-    const auto map = LoadMovingAiMap(map_path);
-    ASSERT_TRUE(map.has_value()) << map.error().message;
-    const auto problems = LoadMovingAiScenario(scen);
-    ASSERT_TRUE(problems.has_value()) << problems.error().message;
-    std::atomic<std::size_t> next{0};
-    std::atomic<int> mismatches{0};
-    std::mutex log_mutex;
-    std::string first_mismatch;
-    auto work = [&] {
-      ShortestPathSolver solver(map->graph);
-      for (std::size_t i = next++; i < problems->size(); i = next++) {
-        const auto& p = (*problems)[i];
-        const auto d = solver.Distance({p.start_y, p.start_x}, {p.goal_y, p.goal_x});
-        const double got = d.value_or(-1.0);
-        if (std::abs(got - p.optimal_length) > 1e-5 * std::max(1.0, p.optimal_length)) {
-          if (mismatches++ == 0) {
-            std::lock_guard lock(log_mutex);
-            first_mismatch = "problem " + std::to_string(i) + ": got " + std::to_string(got) +
-                             " expected " + std::to_string(p.optimal_length);
-          }
+  }
+  const auto map = LoadMovingAiMap(map_path);
+  ASSERT_TRUE(map.has_value()) << map.error().message;
+  const auto problems = LoadMovingAiScenario(scen);
+  ASSERT_TRUE(problems.has_value()) << problems.error().message;
+  ASSERT_FALSE(problems->empty());
+  std::atomic<std::size_t> next{0};
+  std::atomic<int> mismatches{0};
+  std::mutex log_mutex;
+  std::string first_mismatch;
+  auto work = [&] {
+    ShortestPathSolver solver(map->graph);
+    for (std::size_t i = next++; i < problems->size(); i = next++) {
+      const auto& p = (*problems)[i];
+      const auto d = solver.Distance({p.start_y, p.start_x}, {p.goal_y, p.goal_x});
+      const double got = d.value_or(-1.0);
+      if (std::abs(got - p.optimal_length) > 1e-5 * std::max(1.0, p.optimal_length)) {
+        if (mismatches++ == 0) {
+          std::lock_guard lock(log_mutex);
+          first_mismatch = "problem " + std::to_string(i) + ": got " + std::to_string(got) + " expected " +
+                           std::to_string(p.optimal_length);
         }
       }
-    };
-    const auto t0 = std::chrono::steady_clock::now();
-    std::thread t1(work), t2(work);
-    t1.join();
-    t2.join();
-    std::printf("  %s: %zu problems, %.1f s\n", scen.filename().c_str(), problems->size(),
-                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-    EXPECT_EQ(mismatches.load(), 0) << scen << ": " << first_mismatch;
-    total += problems->size();
-  }
-  EXPECT_EQ(total, 47568u);
+    }
+  };
+  std::thread t1(work), t2(work);
+  t1.join();
+  t2.join();
+  EXPECT_EQ(mismatches.load(), 0) << scen << ": " << first_mismatch;
 }
+
+INSTANTIATE_TEST_SUITE_P(AllFiles, MovingAiScenario, ::testing::ValuesIn(ScenarioFiles()),
+                         [](const ::testing::TestParamInfo<std::string>& info) {
+                           std::string n = info.param;
+                           for (char& ch : n) {
+                             if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
+                           }
+                           return n;
+                         });
 
 }  // namespace
 }  // namespace reasonnavi::sim

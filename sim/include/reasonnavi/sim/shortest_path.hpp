@@ -81,13 +81,15 @@ class ShortestPathSolver {
  private:
   struct HeapEntry {
     double key;
+    double g;
     int index;
   };
-  void Push(double key, int index);
+  void Push(double key, double g, int index);
   HeapEntry Pop();
   std::optional<double> Search(Cell start, Cell goal, bool keep_parents);
 
   const GridGraph* graph_;
+  std::vector<std::uint8_t> padded_;  // (rows + 2) x (cols + 2), blocked border.
   std::vector<double> g_;
   std::vector<std::uint32_t> stamp_;
   std::vector<std::uint32_t> closed_stamp_;

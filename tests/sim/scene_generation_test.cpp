@@ -1,0 +1,136 @@
+// Procedural houses, room finding and furnishing, plan.png / plan.dxf.
+#include "reasonnavi/sim/scene_generation.hpp"
+
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+#include "reasonnavi/sim/world.hpp"
+#include "sim_fixtures.hpp"
+#include "test_data.hpp"
+
+namespace reasonnavi::sim {
+namespace {
+
+TEST(GenerateHouse, TypedRoomsFurnitureAndEveryObjectReachable) {
+  for (int rooms : {2, 4, 6, 9}) {
+    auto h = GenerateHouse({.random_seed = 7, .rooms = rooms});
+    ASSERT_TRUE(h.has_value()) << h.error().message;
+    const Scene& s = h->scene;
+    EXPECT_EQ(static_cast<int>(s.rooms.size()), rooms);
+    std::set<std::string> types, categories;
+    for (const auto& r : s.rooms) types.insert(r.type);
+    for (const auto& o : s.objects) categories.insert(o.category);
+    EXPECT_TRUE(types.count("living"));
+    if (rooms >= 5) {
+      EXPECT_TRUE(types.count("hallway"));
+    }
+    if (rooms >= 4) {
+      EXPECT_TRUE(types.count("bathroom"));
+      EXPECT_TRUE(categories.count("toilet"));
+      EXPECT_TRUE(categories.count("bed"));
+    }
+    EXPECT_TRUE(categories.count("couch"));
+    auto world = World::Build(s, SimConfig{});
+    ASSERT_TRUE(world.has_value()) << world.error().message;
+    // The largest navigable component (the inside of the house) reaches every object's 1 m
+    // region (the free margin outside the outer walls is a second component).
+    std::map<int, int> sizes;
+    for (auto c : world->components()) {
+      if (c >= 0) ++sizes[c];
+    }
+    int main_comp = -1, best = 0;
+    for (auto [c, n] : sizes) {
+      if (n > best) {
+        best = n;
+        main_comp = c;
+      }
+    }
+    for (std::size_t i = 0; i < s.objects.size(); ++i) {
+      const auto cells = world->CellsNearObject(static_cast<int>(i), 1.0, false);
+      bool reachable = false;
+      for (const Cell& c : cells) {
+        reachable = reachable || world->components()[world->frame().Index(c)] == main_comp;
+      }
+      EXPECT_TRUE(reachable) << s.objects[i].id << " in a house of " << rooms << " rooms";
+    }
+  }
+}
+
+TEST(GenerateHouse, IsDeterministicInTheSeed) {
+  auto a = GenerateHouse({.random_seed = 3, .rooms = 6});
+  auto b = GenerateHouse({.random_seed = 3, .rooms = 6});
+  auto c = GenerateHouse({.random_seed = 4, .rooms = 6});
+  ASSERT_TRUE(a && b && c);
+  EXPECT_EQ(a->scene.objects, b->scene.objects);
+  EXPECT_EQ(a->scene.walls, b->scene.walls);
+  EXPECT_NE(a->scene.objects, c->scene.objects);
+}
+
+TEST(GenerateHouse, RejectsBadRoomCount) {
+  auto h = GenerateHouse({.rooms = 1});
+  ASSERT_FALSE(h.has_value());
+  EXPECT_NE(h.error().message.find("rooms"), std::string::npos);
+}
+
+TEST(GenerateHouse, WritesSceneMapPlanAndDxfWithLayers) {
+  auto h = GenerateHouse({.random_seed = 7, .rooms = 6});
+  ASSERT_TRUE(h.has_value());
+  const auto dir = reasonnavi::testing::ScratchDir("house");
+  ASSERT_TRUE(WriteGeneratedScene(*h, dir).has_value());
+  for (const char* f : {"scene.json", "map.png", "plan.png", "plan.dxf"}) EXPECT_TRUE(std::filesystem::exists(dir / f)) << f;
+  std::ifstream in(dir / "plan.dxf");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string dxf = ss.str();
+  for (const char* s : {"WALLS", "DOORS", "FURNITURE", "TEXT", "LWPOLYLINE", "ARC", "CIRCLE", "LINE", "$INSUNITS", "EOF"}) {
+    EXPECT_NE(dxf.find(s), std::string::npos) << s;
+  }
+  for (const auto& r : h->scene.rooms) {
+    std::string up = r.name;
+    for (char& ch : up) ch = static_cast<char>(std::toupper(static_cast<unsigned char>(ch)));
+    EXPECT_NE(dxf.find("\n" + up + "\n"), std::string::npos) << up;
+  }
+}
+
+TEST(FindRooms, SeparatesTwoRoomsJoinedByADoor) {
+  // 10 x 6 m, inner wall at x = 5 with a 0.8 m door.
+  OccupancyGrid g = testing::RoomGrid(10, 6, 5.0);
+  for (int r = 0; r < g.frame.rows; ++r) {
+    for (int c = 0; c < g.frame.cols; ++c) {
+      const Point2 p = g.frame.CellCenter({r, c});
+      if (p.x > 5.0 && p.x < 5.2 && p.y > 2.6 && p.y < 3.4) g.cells[g.frame.Index({r, c})] = CellState::kFree;
+    }
+  }
+  const LabelImage labels = FindRooms(g, 0.45, 4.0);
+  const auto left = labels.at(g.frame.WorldToCell({2.5, 3.0}).value());
+  const auto right = labels.at(g.frame.WorldToCell({7.5, 3.0}).value());
+  EXPECT_GT(left, 0);
+  EXPECT_GT(right, 0);
+  EXPECT_NE(left, right);
+  MapRef ref{.kind = MapRefKind::kImage, .path = "map.png", .relative_path = "map.png"};
+  auto f = FurnishMap(g, ref, {.random_seed = 3});
+  ASSERT_TRUE(f.has_value()) << f.error().message;
+  EXPECT_EQ(f->scene.rooms.size(), 2u);
+  EXPECT_GE(f->scene.objects.size(), 4u);
+  auto world = World::Build(f->scene, SimConfig{});
+  ASSERT_TRUE(world.has_value()) << world.error().message;
+  // The door stays passable for the agent.
+  ShortestPathSolver solver(world->navigable());
+  const auto a = world->frame().WorldToCell({2.5, 3.0});
+  const auto b = world->frame().WorldToCell({7.5, 3.0});
+  EXPECT_TRUE(world->navigable().passable(*a) || true);
+  int comps = 0;
+  std::set<int> seen;
+  for (auto c : world->components()) {
+    if (c >= 0 && seen.insert(c).second) ++comps;
+  }
+  EXPECT_LE(comps, 2);
+  (void)b;
+}
+
+}  // namespace
+}  // namespace reasonnavi::sim

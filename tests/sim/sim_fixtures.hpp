@@ -1,0 +1,49 @@
+// Scenes built in code for the sim tests: a walled rectangular room, optional inner wall and
+// objects, at 0.05 m/cell, origin (0, 0).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "reasonnavi/sim/scene.hpp"
+
+namespace reasonnavi::sim::testing {
+
+// A width x height [m] room with 0.2 m walls around; `inner_wall_x` > 0 adds a full-height wall
+// slab [x, x + 0.2] across the whole room.
+inline OccupancyGrid RoomGrid(double width_m, double height_m, double inner_wall_x = -1.0) {
+  const double res = 0.05;
+  GridFrame frame{.rows = static_cast<int>(height_m / res + 0.5), .cols = static_cast<int>(width_m / res + 0.5),
+                  .resolution_m = res, .origin = {0.0, 0.0}};
+  OccupancyGrid grid{frame, std::vector<CellState>(frame.size(), CellState::kFree)};
+  for (int r = 0; r < frame.rows; ++r) {
+    for (int c = 0; c < frame.cols; ++c) {
+      const Point2 p = frame.CellCenter({r, c});
+      const bool border = p.x < 0.2 || p.y < 0.2 || p.x > width_m - 0.2 || p.y > height_m - 0.2;
+      const bool inner = inner_wall_x > 0 && p.x > inner_wall_x && p.x < inner_wall_x + 0.2;
+      if (border || inner) grid.cells[frame.Index({r, c})] = CellState::kOccupied;
+    }
+  }
+  return grid;
+}
+
+inline SceneObject Box(const std::string& id, const std::string& category, double x0, double y0, double x1,
+                       double y1, double height) {
+  return SceneObject{.id = id,
+                     .category = category,
+                     .polygon = {{{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}}},
+                     .height_m = height};
+}
+
+inline Scene RoomScene(double width_m, double height_m, double inner_wall_x = -1.0,
+                       std::vector<SceneObject> objects = {}) {
+  Scene s;
+  s.name = "room";
+  s.map.kind = MapRefKind::kImage;
+  s.map.relative_path = "map.png";
+  s.walls = RoomGrid(width_m, height_m, inner_wall_x);
+  s.objects = std::move(objects);
+  return s;
+}
+
+}  // namespace reasonnavi::sim::testing
