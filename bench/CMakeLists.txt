@@ -50,3 +50,10 @@ target_link_libraries(reasonnavi_bench_reasoning_batch PRIVATE reasonnavi::reaso
                       nlohmann_json::nlohmann_json Threads::Threads)
 target_include_directories(reasonnavi_bench_reasoning_batch PRIVATE ${PROJECT_SOURCE_DIR}/tests/reasoning)
 reasonnavi_target_options(reasonnavi_bench_reasoning_batch)
+
+# Simulator step time, oracle-path episodes/s, grid shortest path vs plain Dijkstra (helper "sim").
+add_executable(reasonnavi_bench_sim sim_benchmarks.cpp)
+target_link_libraries(reasonnavi_bench_sim PRIVATE reasonnavi::sim benchmark::benchmark)
+target_compile_definitions(reasonnavi_bench_sim PRIVATE
+                           REASONNAVI_DEFAULT_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
+reasonnavi_target_options(reasonnavi_bench_sim)

@@ -1,0 +1,176 @@
+// Simulator figures (Google Benchmark): step time (depth render + detections) at 160x120 and
+// 640x480, episodes/s with oracle-path on 2 threads, and the grid shortest path on the largest
+// Moving AI map against a plain Dijkstra baseline (std::priority_queue, doubles) in the same run.
+//
+//   build/bench/reasonnavi_bench_sim [--benchmark_filter=...]
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <filesystem>
+#include <limits>
+#include <queue>
+#include <vector>
+
+#include "reasonnavi/sim/evaluation.hpp"
+#include "reasonnavi/sim/reference_agents.hpp"
+#include "reasonnavi/sim/scene_generation.hpp"
+#include "reasonnavi/sim/shortest_path.hpp"
+
+namespace rs = reasonnavi::sim;
+
+namespace {
+
+const rs::Scene& HouseScene() {
+  static const rs::Scene scene = rs::GenerateHouse({.random_seed = 7, .rooms = 6})->scene;
+  return scene;
+}
+
+void BM_SimStep(benchmark::State& state) {
+  rs::SimConfig config;
+  config.camera.width = static_cast<int>(state.range(0));
+  config.camera.height = static_cast<int>(state.range(1));
+  auto world = rs::World::Build(HouseScene(), config);
+  rs::EpisodeConfig ec{.count = 1, .random_seed = 1};
+  auto ep = rs::GenerateEpisode(*world, ec, 0);
+  rs::Simulator sim(*world, 1);
+  sim.Reset(ep->start);
+  int i = 0;
+  for (auto _ : state) {
+    reasonnavi::Observation obs = sim.Observe();  // Depth render + detector.
+    benchmark::DoNotOptimize(obs.depth.depth_m.data());
+    sim.Step((i++ % 4 == 3) ? reasonnavi::Action::kMoveForward : reasonnavi::Action::kTurnLeft);
+    if (sim.done()) sim.Reset(ep->start);
+  }
+  state.SetLabel(std::to_string(config.camera.width) + "x" + std::to_string(config.camera.height));
+}
+BENCHMARK(BM_SimStep)->Args({160, 120})->Args({640, 480})->Unit(benchmark::kMicrosecond);
+
+void BM_EpisodesOraclePath(benchmark::State& state) {
+  const std::vector<rs::Scene> scenes = {HouseScene(), rs::GenerateHouse({.random_seed = 11, .rooms = 4})->scene};
+  rs::EvalConfig config;
+  config.episodes = 20;
+  config.jobs = static_cast<int>(state.range(0));
+  config.keep_trajectories = false;
+  rs::AgentFactory factory = [](const rs::EpisodeContext& c) -> reasonnavi::Result<std::unique_ptr<reasonnavi::Agent>> {
+    return rs::MakeOraclePathAgent(c);
+  };
+  double sr = 0;
+  for (auto _ : state) {
+    auto r = rs::RunEvaluation(scenes, config, factory);
+    sr = r->summary.success_rate;
+  }
+  state.SetItemsProcessed(state.iterations() * config.episodes);
+  state.counters["SR"] = sr;
+}
+BENCHMARK(BM_EpisodesOraclePath)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(2);
+
+// ---- shortest path on the largest Moving AI map ----
+
+std::filesystem::path MovingAi() {
+  if (const char* env = std::getenv("REASONNAVI_DATA_DIR")) return std::filesystem::path(env) / "movingai";
+  return std::filesystem::path(REASONNAVI_DEFAULT_SHARED_DATA_DIR) / "movingai";
+}
+
+struct MapData {
+  rs::MovingAiMap map;
+  std::vector<rs::MovingAiProblem> problems;
+};
+
+const MapData& Largest() {
+  // All 512x512 maps tie on cells; maze512-32-0 has the most passable cells (253,840).
+  static const MapData data = [] {
+    MapData d;
+    d.map = *rs::LoadMovingAiMap(MovingAi() / "maze" / "maze512-32-0.map");
+    auto p = *rs::LoadMovingAiScenario(MovingAi() / "maze" / "maze512-32-0.map.scen");
+    // The 200 longest problems.
+    d.problems.assign(p.end() - 200, p.end());
+    return d;
+  }();
+  return data;
+}
+
+// Baseline: textbook Dijkstra with std::priority_queue of (double, int), early exit at the goal.
+double PlainDijkstra(const rs::GridGraph& g, reasonnavi::Cell s, reasonnavi::Cell t, std::vector<double>& dist) {
+  const int rows = g.rows(), cols = g.cols();
+  dist.assign(static_cast<std::size_t>(rows * cols), std::numeric_limits<double>::infinity());
+  using E = std::pair<double, int>;
+  std::priority_queue<E, std::vector<E>, std::greater<E>> q;
+  const int si = g.Index(s), ti = g.Index(t);
+  dist[static_cast<std::size_t>(si)] = 0;
+  q.push({0, si});
+  const int dr[8] = {-1, 1, 0, 0, -1, -1, 1, 1}, dc[8] = {0, 0, -1, 1, -1, 1, -1, 1};
+  while (!q.empty()) {
+    auto [d, u] = q.top();
+    q.pop();
+    if (d > dist[static_cast<std::size_t>(u)]) continue;
+    if (u == ti) return d;
+    const int r = u / cols, c = u % cols;
+    for (int k = 0; k < 8; ++k) {
+      const int nr = r + dr[k], nc = c + dc[k];
+      if (nr < 0 || nc < 0 || nr >= rows || nc >= cols || !g.passable(nr * cols + nc)) continue;
+      double w = 1.0;
+      if (k >= 4) {
+        if (!g.passable(r * cols + nc) || !g.passable(nr * cols + c)) continue;
+        w = std::sqrt(2.0);
+      }
+      const int v = nr * cols + nc;
+      if (d + w < dist[static_cast<std::size_t>(v)]) {
+        dist[static_cast<std::size_t>(v)] = d + w;
+        q.push({d + w, v});
+      }
+    }
+  }
+  return -1;
+}
+
+void BM_ShortestPath_Baseline_PlainDijkstra(benchmark::State& state) {
+  const MapData& d = Largest();
+  std::vector<double> dist;
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const auto& p = d.problems[i++ % d.problems.size()];
+    benchmark::DoNotOptimize(PlainDijkstra(d.map.graph, {p.start_y, p.start_x}, {p.goal_y, p.goal_x}, dist));
+  }
+  state.SetLabel("maze512-32-0, 200 longest problems");
+}
+BENCHMARK(BM_ShortestPath_Baseline_PlainDijkstra)->Unit(benchmark::kMillisecond);
+
+void BM_ShortestPath_AStar(benchmark::State& state) {
+  const MapData& d = Largest();
+  rs::ShortestPathSolver solver(d.map.graph);
+  std::size_t i = 0;
+  double bad = 0;
+  for (auto _ : state) {
+    const auto& p = d.problems[i++ % d.problems.size()];
+    const double got = solver.Distance({p.start_y, p.start_x}, {p.goal_y, p.goal_x}).value_or(-1);
+    bad += std::abs(got - p.optimal_length) > 1e-5 * p.optimal_length ? 1 : 0;
+  }
+  state.counters["mismatches"] = bad;
+  state.SetLabel("maze512-32-0, 200 longest problems");
+}
+BENCHMARK(BM_ShortestPath_AStar)->Unit(benchmark::kMillisecond);
+
+void BM_ShortestPath_FullSweep(benchmark::State& state) {
+  const MapData& d = Largest();
+  rs::ShortestPathSolver solver(d.map.graph);
+  const auto& p = d.problems.front();
+  for (auto _ : state) {
+    auto f = solver.Field({{p.start_y, p.start_x}});
+    benchmark::DoNotOptimize(f.distance.data());
+  }
+}
+BENCHMARK(BM_ShortestPath_FullSweep)->Unit(benchmark::kMillisecond);
+
+void BM_ShortestPath_Baseline_FullSweep(benchmark::State& state) {
+  const MapData& d = Largest();
+  std::vector<double> dist;
+  const auto& p = d.problems.front();
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(PlainDijkstra(d.map.graph, {p.start_y, p.start_x}, {-5, -5}, dist));
+  }
+}
+BENCHMARK(BM_ShortestPath_Baseline_FullSweep)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
