@@ -197,6 +197,29 @@ TEST(Render, OverviewLabelsEveryRoomAndMapsPixelsToWorld) {
   EXPECT_NEAR(br.y, b.min.y, 0.02);
 }
 
+TEST(Render, OverviewRoomNumbersDoNotCoverThePlansText) {
+  SiteMap site = ThreeRoomSite();
+  // CAD-style names exactly at the rooms' label points.
+  for (const Room& room : site.rooms) {
+    site.plan.labels.push_back(
+        TextLabel{.text = room.name, .position = room.label_point, .height_m = 0.4});
+  }
+  auto layout = LayoutRender(site, RenderKind::kRoomsOverview, RoomId{});
+  ASSERT_TRUE(layout.has_value());
+  ASSERT_EQ(layout->labels.size(), 3u);
+  const double s = layout->pixel_to_world.m00;  // [m/px]
+  for (std::size_t i = 0; i < site.rooms.size(); ++i) {
+    const Point2 p = layout->pixel_to_world.Inverse().Apply(site.rooms[i].label_point);
+    const double h = 0.4 / s;
+    const double w = 0.6 * h * static_cast<double>(site.rooms[i].name.size());
+    const PixelBox text{.u0 = p.x - w / 2, .v0 = p.y - h / 2, .u1 = p.x + w / 2, .v1 = p.y + h / 2};
+    for (const LabelLayout& label : layout->labels) {
+      EXPECT_FALSE(label.box.Intersects(text)) << "room " << label.text << " covers "
+                                               << site.rooms[i].name;
+    }
+  }
+}
+
 TEST(Render, RendersHaveTheKindsSizesAndTransformsPromised) {
   const SiteMap site = ThreeRoomSite();
   auto renders = RenderForMllm(site);
