@@ -1,5 +1,8 @@
 // Exports of a preprocessed floor: rooms PNG (16-bit), GeoJSON, nodes CSV, render files.
 // See export.hpp. Every file is written to "<path>.tmp" and renamed into place.
+// GCC 12 reports a false -Wrestrict inside std::string concatenation at -O3 (GCC PR 105329).
+#pragma GCC diagnostic ignored "-Wrestrict"
+
 #include "reasonnavi/preprocess/export.hpp"
 
 #include <algorithm>

@@ -1,5 +1,8 @@
 // One-time preprocessing of a floor: segmentation -> room graph -> nodes -> renders.
 // See pipeline.hpp.
+// GCC 12 reports a false -Wrestrict inside std::string concatenation at -O3 (GCC PR 105329).
+#pragma GCC diagnostic ignored "-Wrestrict"
+
 #include "reasonnavi/preprocess/pipeline.hpp"
 
 #include <chrono>
