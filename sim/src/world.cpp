@@ -323,6 +323,18 @@ static RawFrame RenderRaw(const World& world, const Pose2& pose, const CameraCon
   const double py = (pose.y - f.origin.y) / res;
   std::vector<Interval> intervals;
   intervals.reserve(16);
+  // Column-major scratch (each column is written contiguously), transposed at the end.
+  const auto H_px = static_cast<std::size_t>(cam.height);
+  // Thread-local so that large frames do not page-fault fresh allocations every step.
+  thread_local std::vector<float> zc;
+  thread_local std::vector<std::int32_t> ic;
+  thread_local std::vector<std::uint8_t> sc;
+  thread_local std::vector<double> row_yc;
+  zc.resize(n);
+  ic.resize(n);
+  sc.resize(want_surface ? n : 0);
+  row_yc.resize(H_px);
+  for (int v = 0; v < cam.height; ++v) row_yc[static_cast<std::size_t>(v)] = (v + 0.5 - k.cy) / k.fy;
 
   for (int u = 0; u < cam.width; ++u) {
     const double xc = (u + 0.5 - k.cx) / k.fx;
@@ -383,8 +395,9 @@ static RawFrame RenderRaw(const World& world, const Pose2& pose, const CameraCon
     }
     if (cur_obj >= 0) intervals.back().r_out = std::min(t * res, r_wall);
 
+    const std::size_t col_base = static_cast<std::size_t>(u) * H_px;
     for (int v = 0; v < cam.height; ++v) {
-      const double yc = (v + 0.5 - k.cy) / k.fy;  // > 0: below the optical axis.
+      const double yc = row_yc[static_cast<std::size_t>(v)];  // > 0: below the optical axis.
       const double s = cos_a * yc;                // Height lost per metre of horizontal range.
       const double r_floor = s > 0 ? H / s : kInf;
       double r_hit = kInf;
@@ -424,11 +437,18 @@ static RawFrame RenderRaw(const World& world, const Pose2& pose, const CameraCon
           surf = wall_x ? kWallX : kWallY;
         }
       }
-      const std::size_t p = static_cast<std::size_t>(v) * static_cast<std::size_t>(cam.width) +
-                            static_cast<std::size_t>(u);
-      out.z[p] = static_cast<float>(r_hit * cos_a);
-      out.instance[p] = inst;
-      if (want_surface) out.surface[p] = surf;
+      const std::size_t p = col_base + static_cast<std::size_t>(v);
+      zc[p] = static_cast<float>(r_hit * cos_a);
+      ic[p] = inst;
+      if (want_surface) sc[p] = surf;
+    }
+  }
+  const auto W_px = static_cast<std::size_t>(cam.width);
+  for (std::size_t v = 0; v < H_px; ++v) {
+    for (std::size_t u = 0; u < W_px; ++u) {
+      out.z[v * W_px + u] = zc[u * H_px + v];
+      out.instance[v * W_px + u] = ic[u * H_px + v];
+      if (want_surface) out.surface[v * W_px + u] = sc[u * H_px + v];
     }
   }
   return out;
