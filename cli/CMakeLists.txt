@@ -10,6 +10,8 @@ reasonnavi_add_module(cli
     src/cmd_inspect.cpp
     src/cmd_preprocess.cpp
     src/cmd_reason.cpp
+    src/cmd_scene.cpp
+    src/cmd_eval.cpp
     src/cmd_review.cpp
   DEPS core reasoning review preprocess cache sim executor
 )

@@ -19,6 +19,8 @@ int main(int argc, char** argv) {
   commands.push_back(reasonnavi::cli::AddReasonCommand(app));
   commands.push_back(reasonnavi::cli::AddDecisionsCommand(app));
   commands.push_back(reasonnavi::cli::AddNavigateCommand(app));
+  commands.push_back(reasonnavi::cli::AddSceneCommand(app));
+  commands.push_back(reasonnavi::cli::AddEvalCommand(app));
   commands.push_back(reasonnavi::cli::AddReviewCommand(app));
   commands.push_back(reasonnavi::cli::AddPreprocessCommand(app));
   commands.push_back(reasonnavi::cli::AddInspectCommand(app));
