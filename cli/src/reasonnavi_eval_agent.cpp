@@ -1,0 +1,36 @@
+// The `reasonnavi` eval agent: flags --reasoner and --paper-mode, then the factory.
+#include "reasonnavi_eval_agent.hpp"
+
+#include <memory>
+#include <string>
+
+#include "reasonnavi_agent.hpp"
+
+namespace reasonnavi::cli {
+
+EvalAgent ReasonNaviEvalAgent() {
+  struct Flags {
+    std::string reasoner = "oracle";
+    bool paper_mode = false;
+  };
+  auto flags = std::make_shared<Flags>();
+  return {.name = "reasonnavi",
+          .description = "the executor (OMPL + VFH* + verification) with --reasoner "
+                         "cached|builtin:prior|oracle|noisy:P",
+          .add_flags =
+              [flags](CLI::App& eval) {
+                eval.add_option("--reasoner", flags->reasoner,
+                                "reasonnavi agent: cached, builtin:prior, oracle, noisy:P")
+                    ->default_val("oracle");
+                eval.add_flag("--paper-mode", flags->paper_mode,
+                              "reasonnavi agent: no next-candidate fall-back after a failed check");
+              },
+          .make = [flags](const EvalAgentContext&) -> Result<sim::AgentFactory> {
+            ReasonnaviAgentOptions options;
+            RN_ASSIGN_OR_RETURN(options.reasoner, ParseReasonerSpec(flags->reasoner));
+            options.navigator.paper_mode = flags->paper_mode;
+            return MakeReasonnaviFactory(options);
+          }};
+}
+
+}  // namespace reasonnavi::cli
