@@ -8,8 +8,10 @@
 
 #include <gtest/gtest.h>
 
+#include "reasonnavi/preprocess/image_io.hpp"
 #include "reasonnavi/preprocess/room_segmentation.hpp"
 #include "room_test_maps.hpp"
+#include "test_data.hpp"
 
 namespace reasonnavi::preprocess {
 namespace {
@@ -197,6 +199,37 @@ TEST(BuildRoomGraph, BadConfigIsInvalidArgument) {
   ASSERT_FALSE(graph);
   EXPECT_EQ(graph.error().code, ErrorCode::kInvalidArgument);
   EXPECT_NE(graph.error().message.find("simplify_tolerance_m"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace reasonnavi::preprocess
+
+namespace reasonnavi::preprocess {
+namespace {
+
+// Real scanned and drawn maps (IPA benchmark): every room gets a valid polygon.
+TEST(BuildRoomGraphIntegration, IpaMapsGiveValidPolygonsForEveryRoom) {
+  RN_REQUIRE_SHARED_DATA("room_segmentation");
+  const auto root = testing::SharedDataDir() / "room_segmentation";
+  for (const char* file : {"maps/lab_a_scan.png", "maps_furnished/NLB_furnitures.png",
+                           "maps/office_e.png", "maps_furnished/lab_intel_furnitures.png"}) {
+    auto image = ReadImageFile(root / file);
+    ASSERT_TRUE(image) << ToString(image.error());
+    OccupancyGrid grid;
+    grid.frame = GridFrame{.rows = image->height, .cols = image->width, .resolution_m = 0.05,
+                           .origin = {.x = -10.0, .y = 5.0}};
+    grid.cells.resize(grid.frame.size());
+    for (std::size_t i = 0; i < grid.cells.size(); ++i) {
+      grid.cells[i] = image->pixels[i * static_cast<std::size_t>(image->channels)] >= 250
+                          ? CellState::kFree
+                          : CellState::kOccupied;
+    }
+    const Built b = Build(grid);
+    ASSERT_GT(b.seg.room_count, 5) << file;
+    SCOPED_TRACE(file);
+    ExpectValidRooms(b, 0.05);
+    EXPECT_FALSE(b.graph.adjacency.empty());
+  }
 }
 
 }  // namespace
