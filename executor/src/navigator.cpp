@@ -81,6 +81,9 @@ Status Validate(const NavigatorConfig& c) {
   if (!(v.min_score >= 0.0 && v.min_score <= 1.0)) return bad("verification.min_score", v.min_score);
   if (v.min_mask_pixels < 1) return bad("verification.min_mask_pixels", v.min_mask_pixels);
   if (v.confirmations < 1) return bad("verification.confirmations", v.confirmations);
+  if (!(v.confirmation_radius_m > 0.0))
+    return bad("verification.confirmation_radius_m", v.confirmation_radius_m);
+  if (!(v.max_target_offset_m > 0.0)) return bad("verification.max_target_offset_m", v.max_target_offset_m);
   const RecoveryConfig& r = c.recovery;
   if (r.progress_window_steps < 2) return bad("recovery.progress_window_steps", r.progress_window_steps);
   if (!(r.progress_min_m > 0.0)) return bad("recovery.progress_min_m", r.progress_min_m);
@@ -149,6 +152,7 @@ struct Navigator::Impl {
   int scan_turns = 0;
   std::optional<Point2> target;
   int detections = 0;
+  std::vector<Point2> sightings;  // Back-projected detections not yet confirmed.
   bool terminal = false;
   StepResult terminal_result;
 
@@ -194,6 +198,7 @@ struct Navigator::Impl {
     goal.reset();
     target.reset();
     detections = 0;
+    sightings.clear();
     scan_turns = 0;
     ResetNavigation();
     return true;
@@ -559,9 +564,24 @@ StepResult Navigator::Impl::Step(const Observation& obs) {
   if (config.verify_target &&
       (phase == NavPhase::kVerifyApproach || phase == NavPhase::kVerifyScan ||
        phase == NavPhase::kApproachTarget)) {
-    if (auto centroid = BackProject(obs)) {
+    std::optional<Point2> centroid = BackProject(obs);
+    const Point2 waypoint = candidates[static_cast<std::size_t>(candidate_index)].position;
+    if (centroid && !target &&
+        Distance(*centroid, waypoint) > config.verification.max_target_offset_m) {
+      centroid.reset();  // Far from where the reasoner put the goal: likely a false positive.
+    }
+    if (centroid && target &&
+        Distance(*centroid, *target) > 2.0 * config.verification.confirmation_radius_m) {
+      centroid.reset();  // Not the object we are approaching.
+    }
+    if (centroid) {
       ++detections;
-      if (detections >= config.verification.confirmations) {
+      sightings.push_back(*centroid);
+      int agreeing = 0;
+      for (const Point2& s : sightings) {
+        if (Distance(s, *centroid) <= config.verification.confirmation_radius_m) ++agreeing;
+      }
+      if (target || agreeing >= config.verification.confirmations) {
         target = centroid;
         if (phase != NavPhase::kApproachTarget) {
           phase = NavPhase::kApproachTarget;

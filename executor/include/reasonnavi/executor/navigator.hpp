@@ -51,7 +51,9 @@ struct VerificationConfig {
   double standoff_m = 0.6;          // Target distance of the stand-off point to the centroid [m].
   double min_score = 0.5;           // Detections below this score are ignored.
   int min_mask_pixels = 10;         // Fewer valid masked depth pixels: ignore the detection.
-  int confirmations = 1;            // Detections needed before committing to a target.
+  int confirmations = 2;            // Consistent detections needed before committing.
+  double confirmation_radius_m = 0.75;  // Detections this close count as the same object [m].
+  double max_target_offset_m = 3.0; // Targets farther than this from the waypoint are ignored [m].
 };
 
 struct RecoveryConfig {
