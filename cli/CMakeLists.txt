@@ -5,15 +5,16 @@ reasonnavi_add_module(cli
     src/cli_common.cpp
     src/cmd_navigate.cpp
     src/reasonnavi_agent.cpp
+    src/reasonnavi_eval_agent.cpp
     src/cmd_decisions.cpp
-    src/cmd_export.cpp
-    src/cmd_inspect.cpp
-    src/cmd_preprocess.cpp
     src/cmd_reason.cpp
     src/cmd_scene.cpp
     src/cmd_eval.cpp
+    src/cmd_export.cpp
+    src/cmd_inspect.cpp
+    src/cmd_preprocess.cpp
     src/cmd_review.cpp
-  DEPS core reasoning review preprocess cache sim executor
+  DEPS core review preprocess cache reasoning sim executor
 )
 add_executable(reasonnavi src/main.cpp)
 target_link_libraries(reasonnavi PRIVATE reasonnavi::cli CLI11::CLI11)

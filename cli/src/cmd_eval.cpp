@@ -15,6 +15,7 @@
 #include "cli_common.hpp"
 #include "commands.hpp"
 #include "eval_agents.hpp"
+#include "reasonnavi_eval_agent.hpp"
 #include "reasonnavi/core/progress.hpp"
 #include "reasonnavi/sim/evaluation.hpp"
 #include "reasonnavi/sim/reference_agents.hpp"
@@ -51,6 +52,7 @@ std::vector<EvalAgent> EvalAgents() {
   std::vector<EvalAgent> agents;
   agents.push_back(OraclePathEvalAgent());
   agents.push_back(RandomEvalAgent());
+  agents.push_back(ReasonNaviEvalAgent());  // reasonnavi_agent.cpp
   // Further agents: one line each, e.g. agents.push_back(ReasonNaviEvalAgent());
   return agents;
 }
