@@ -237,7 +237,19 @@ Result<std::shared_ptr<const SiteMap>> ReviewApi::LoadMap(std::int64_t map) {
   auto shared = std::make_shared<const SiteMap>(std::move(site));
   std::lock_guard lock(map_cache_mutex_);
   map_cache_[map] = CachedMap{.content_sha256 = key, .map = shared};
-  for (const Render& render : shared->renders) images_[Sha256Hex(render.png)] = render.png;
+  for (const Render& render : shared->renders) {
+    const std::string sha = Sha256Hex(render.png);
+    images_[sha] = render.png;
+    switch (render.kind) {
+      case RenderKind::kRoomsOverview: image_labels_[sha] = "numbered room map"; break;
+      case RenderKind::kRoomCrop:
+        image_labels_[sha] = "room " + std::to_string(render.room.value + 1) + " crop";
+        break;
+      case RenderKind::kRoomNodes:
+        image_labels_[sha] = "room " + std::to_string(render.room.value + 1) + " nodes";
+        break;
+    }
+  }
   return shared;
 }
 
@@ -384,17 +396,8 @@ const Render* FindRender(const SiteMap& site, RenderKind kind, RoomId room) {
   return nullptr;
 }
 
-std::string ImageLabel(const SiteMap& site, const std::string& sha,
-                       const std::map<std::string, std::string>& extra) {
-  if (auto it = extra.find(sha); it != extra.end()) return it->second;
-  for (const Render& r : site.renders) {
-    if (Sha256Hex(r.png) != sha) continue;
-    switch (r.kind) {
-      case RenderKind::kRoomsOverview: return "numbered room map";
-      case RenderKind::kRoomCrop: return "room " + std::to_string(r.room.value + 1) + " crop";
-      case RenderKind::kRoomNodes: return "room " + std::to_string(r.room.value + 1) + " nodes";
-    }
-  }
+std::string ImageLabel(const std::string& sha, const std::map<std::string, std::string>& labels) {
+  if (auto it = labels.find(sha); it != labels.end()) return it->second;
   return "image (not stored in the bundle)";
 }
 
@@ -540,7 +543,10 @@ ApiResponse ReviewApi::GetGoals(std::int64_t map) {
       }
       for (auto& call : calls) {
         for (auto& image : call["images"]) {
-          image["label"] = ImageLabel(site, image["sha256"].get<std::string>(), labels);
+          const std::string sha = image["sha256"].get<std::string>();
+          std::lock_guard lock(map_cache_mutex_);
+          image["label"] = labels.contains(sha) ? ImageLabel(sha, labels)
+                                                : ImageLabel(sha, image_labels_);
         }
       }
       json review = {{"verdict", d.verdict ? json(cache::VerdictName(*d.verdict)) : json(nullptr)},

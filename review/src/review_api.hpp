@@ -84,6 +84,7 @@ class ReviewApi {
   // Images that were sent to MLLMs, by SHA-256 hex: renders, goal images, regenerated
   // BLUE/RED candidate crops. Guarded by map_cache_mutex_.
   std::map<std::string, std::vector<std::uint8_t>> images_;
+  std::map<std::string, std::string> image_labels_;  // Render sha -> "room 3 crop" etc.
 };
 
 }  // namespace reasonnavi::review::internal
