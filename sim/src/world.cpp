@@ -297,19 +297,25 @@ struct RawFrame {
   std::vector<float> z;              // Unclipped z-depth, +inf if nothing.
   std::vector<std::int32_t> instance;
   std::vector<std::uint8_t> surface;
+  std::vector<float> clamped;        // z clipped to [min_depth, max_depth] (depth frames only).
 };
 
 }  // namespace
 
 static RawFrame RenderRaw(const World& world, const Pose2& pose, const CameraConfig& cam,
-                          bool want_surface) {
+                          bool want_surface, bool want_clamped) {
   RawFrame out;
   out.width = cam.width;
   out.height = cam.height;
   const std::size_t n = static_cast<std::size_t>(cam.width) * static_cast<std::size_t>(cam.height);
-  out.z.assign(n, std::numeric_limits<float>::infinity());
-  out.instance.assign(n, kInstanceNothing);
-  if (want_surface) out.surface.assign(n, kNone);
+  // Every output pixel is written exactly once by the final transpose; no pre-fill (filling
+  // fresh multi-megabyte buffers and then overwriting them was most of the 640x480 step).
+  out.z.reserve(n);
+  out.instance.reserve(n);
+  if (want_surface) out.surface.reserve(n);
+  if (want_clamped) out.clamped.reserve(n);
+  const float lo = static_cast<float>(cam.min_depth_m);
+  const float hi = static_cast<float>(cam.max_depth_m);
 
   const CameraIntrinsics k = MakeIntrinsics(cam);
   const GridFrame& f = world.frame();
@@ -446,9 +452,11 @@ static RawFrame RenderRaw(const World& world, const Pose2& pose, const CameraCon
   const auto W_px = static_cast<std::size_t>(cam.width);
   for (std::size_t v = 0; v < H_px; ++v) {
     for (std::size_t u = 0; u < W_px; ++u) {
-      out.z[v * W_px + u] = zc[u * H_px + v];
-      out.instance[v * W_px + u] = ic[u * H_px + v];
-      if (want_surface) out.surface[v * W_px + u] = sc[u * H_px + v];
+      const float z = zc[u * H_px + v];
+      out.z.push_back(z);
+      out.instance.push_back(ic[u * H_px + v]);
+      if (want_surface) out.surface.push_back(sc[u * H_px + v]);
+      if (want_clamped) out.clamped.push_back(std::clamp(z, lo, hi));  // Habitat: np.clip.
     }
   }
   return out;
@@ -457,16 +465,11 @@ static RawFrame RenderRaw(const World& world, const Pose2& pose, const CameraCon
 RenderedFrame World::Render(const Pose2& pose) const { return Render(pose, config_.camera); }
 
 RenderedFrame World::Render(const Pose2& pose, const CameraConfig& camera) const {
-  RawFrame raw = RenderRaw(*this, pose, camera, false);
+  RawFrame raw = RenderRaw(*this, pose, camera, false, true);
   RenderedFrame frame;
   frame.depth.width = camera.width;
   frame.depth.height = camera.height;
-  frame.depth.depth_m.resize(raw.z.size());
-  const float lo = static_cast<float>(camera.min_depth_m);
-  const float hi = static_cast<float>(camera.max_depth_m);
-  for (std::size_t i = 0; i < raw.z.size(); ++i) {
-    frame.depth.depth_m[i] = std::clamp(raw.z[i], lo, hi);  // Habitat: np.clip(depth, min, max).
-  }
+  frame.depth.depth_m = std::move(raw.clamped);  // Habitat: np.clip(depth, min, max).
   frame.instance.rows = camera.height;
   frame.instance.cols = camera.width;
   frame.instance.data = std::move(raw.instance);
@@ -510,7 +513,7 @@ Rgb CategoryColor(const std::string& category) {
 }  // namespace
 
 Image World::RenderColor(const Pose2& pose, const CameraConfig& camera) const {
-  RawFrame raw = RenderRaw(*this, pose, camera, true);
+  RawFrame raw = RenderRaw(*this, pose, camera, true, false);
   Image img;
   img.width = camera.width;
   img.height = camera.height;
