@@ -16,15 +16,15 @@ int main(int argc, char** argv) {
 
   std::vector<reasonnavi::cli::Command> commands;
   // Registered subcommands (one line each; see commands.hpp).
-  commands.push_back(reasonnavi::cli::AddReasonCommand(app));
-  commands.push_back(reasonnavi::cli::AddDecisionsCommand(app));
-  commands.push_back(reasonnavi::cli::AddNavigateCommand(app));
-  commands.push_back(reasonnavi::cli::AddSceneCommand(app));
-  commands.push_back(reasonnavi::cli::AddEvalCommand(app));
-  commands.push_back(reasonnavi::cli::AddReviewCommand(app));
   commands.push_back(reasonnavi::cli::AddPreprocessCommand(app));
   commands.push_back(reasonnavi::cli::AddInspectCommand(app));
   commands.push_back(reasonnavi::cli::AddExportCommand(app));
+  commands.push_back(reasonnavi::cli::AddReasonCommand(app));
+  commands.push_back(reasonnavi::cli::AddDecisionsCommand(app));
+  commands.push_back(reasonnavi::cli::AddReviewCommand(app));
+  commands.push_back(reasonnavi::cli::AddSceneCommand(app));
+  commands.push_back(reasonnavi::cli::AddEvalCommand(app));
+  commands.push_back(reasonnavi::cli::AddNavigateCommand(app));
 
   try {
     app.parse(argc, argv);
