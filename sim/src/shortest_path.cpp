@@ -12,6 +12,7 @@ namespace {
 
 constexpr double kSqrt2 = 1.4142135623730951;
 constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr std::uint64_t kTieMax = (std::uint64_t{1} << 21) - 1;  // Low key bits (A* tie-break).
 
 // The 8 moves: dr, dc, cost. Diagonals need both adjacent cardinals free.
 constexpr int kDr[8] = {-1, 1, 0, 0, -1, -1, 1, 1};
@@ -44,6 +45,12 @@ ShortestPathSolver::ShortestPathSolver(const GridGraph& graph) : graph_(&graph) 
   closed_stamp_.assign(n, 0);
   parent_.assign(n, -1);
   heap_.reserve(1024);
+  open_.reserve(1024);
+  // No f or g in a search exceeds this bound (every cell once, each step at most sqrt 2, plus
+  // the heuristic); f gets 43 bits and the g tie-break 21, both as powers of two of resolution.
+  const double bound = kSqrt2 * static_cast<double>(n) + 2.0 * W + 2.0 * (graph.rows() + 2) + 2.0;
+  f_scale_ = std::ldexp(1.0, 43 - std::ilogb(bound) - 1);
+  g_scale_ = std::ldexp(1.0, 21 - std::ilogb(bound) - 1);
 }
 
 namespace {
@@ -106,13 +113,25 @@ std::optional<double> ShortestPathSolver::Search(Cell start, Cell goal, bool kee
   const int t = pad(goal);
   const int gr = goal.row + 1, gc = goal.col + 1;
   const int off[8] = {-W, W, -1, 1, -W - 1, -W + 1, W - 1, W + 1};
-  heap_.clear();
+  // Packed key: quantised f (resolution <= 2^-20 cells for grids up to 1024 x 1024) in the
+  // high 43 bits; among equal quantised f the larger g (deeper node) first, which keeps A* from
+  // expanding whole plateaus of equal f in open areas. Min-heap on the key via std::*_heap.
+  const double fs = f_scale_, gs = g_scale_;
+  auto pack = [fs, gs](double f, double g) {
+    const auto fq = static_cast<std::uint64_t>(f * fs);
+    const auto gq = std::min(kTieMax, static_cast<std::uint64_t>(g * gs));
+    return (fq << 21) | (kTieMax - gq);
+  };
+  auto later = [](const AStarEntry& a, const AStarEntry& b) { return a.key > b.key; };
+  open_.clear();
   g_[static_cast<std::size_t>(s)] = 0.0;
   stamp_[static_cast<std::size_t>(s)] = generation_;
   parent_[static_cast<std::size_t>(s)] = -1;
-  Push(Octile(start.row + 1, start.col + 1, gr, gc), 0.0, s);
-  while (!heap_.empty()) {
-    const HeapEntry e = Pop();
+  open_.push_back({pack(Octile(start.row + 1, start.col + 1, gr, gc), 0.0), s});
+  while (!open_.empty()) {
+    std::pop_heap(open_.begin(), open_.end(), later);
+    const AStarEntry e = open_.back();
+    open_.pop_back();
     const auto ue = static_cast<std::size_t>(e.index);
     if (closed_stamp_[ue] == generation_) continue;
     closed_stamp_[ue] = generation_;
@@ -138,7 +157,8 @@ std::optional<double> ShortestPathSolver::Search(Cell start, Cell goal, bool kee
         g_[uv] = ng;
         if (keep_parents) parent_[uv] = u;
         const int vr = r + kDr[k], vc = c + kDc[k];
-        Push(ng + Octile(vr, vc, gr, gc), ng, v);
+        open_.push_back({pack(ng + Octile(vr, vc, gr, gc), ng), v});
+        std::push_heap(open_.begin(), open_.end(), later);
       }
     }
   }

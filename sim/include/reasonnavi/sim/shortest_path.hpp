@@ -95,6 +95,15 @@ class ShortestPathSolver {
   std::vector<std::uint32_t> closed_stamp_;
   std::vector<int> parent_;
   std::vector<HeapEntry> heap_;
+  // A*'s open list: one packed integer key per entry (quantised f in the high bits, larger g
+  // first in the low bits), so the heap's comparisons are single integer compares.
+  struct AStarEntry {
+    std::uint64_t key;
+    int index;
+  };
+  std::vector<AStarEntry> open_;
+  double f_scale_ = 1.0;  // f -> high key bits.
+  double g_scale_ = 1.0;  // g -> low (tie-break) key bits.
   std::uint32_t generation_ = 0;
   std::int64_t expansions_ = 0;
 };
