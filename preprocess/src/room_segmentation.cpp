@@ -185,12 +185,15 @@ std::map<std::pair<Index, Index>, std::int64_t> SharedBoundaries(const std::vect
 }
 
 // Merges regions with fewer than min_cells cells into the neighbour with the largest
-// shared_boundary / (1 + centroid distance in cells), smallest region first. A region with no
-// neighbour stays. Labels stay in 1..max; some become unused.
-void MergeSmallRegions(std::vector<Index>& labels, int rows, int cols, std::int64_t min_cells) {
+// shared_boundary / (1 + centroid distance in cells), smallest region first. A region that is
+// still below min_cells with no neighbour left becomes 0 when more of its border cells are
+// unknown than walls, i.e. it is not a walled room (unless it is the largest region). `cells` is the grid, row-major.
+// Labels stay in 1..max; some become unused.
+void MergeSmallRegions(std::vector<Index>& labels, const std::vector<CellState>& cells, int rows,
+                       int cols, std::int64_t min_cells) {
   Index max_label = 0;
   for (Index v : labels) max_label = std::max(max_label, v);
-  if (max_label <= 1) return;
+  if (max_label < 1) return;
   std::vector<RegionStats> stats(static_cast<std::size_t>(max_label) + 1);
   for (int r = 0; r < rows; ++r) {
     for (int c = 0; c < cols; ++c) {
@@ -255,6 +258,40 @@ void MergeSmallRegions(std::vector<Index>& labels, int rows, int cols, std::int6
   };
   for (Index& v : labels) {
     if (v != 0) v = root(v);
+  }
+
+  // Regions still below the limit have no neighbour: isolated free islands. Those with more
+  // unknown than wall cells on their border (SLAM speckle, free specks seen through windows, scan noise
+  // outside the building) stay unlabelled; small rooms enclosed by walls (a closet behind a
+  // closed door) stay rooms. The largest region is always kept (a small map still gets a room).
+  Index largest = 0;
+  for (Index a = 1; a <= max_label; ++a) {
+    if (stats[static_cast<std::size_t>(a)].area >
+        stats[static_cast<std::size_t>(largest)].area) {
+      largest = a;
+    }
+  }
+  std::vector<std::int64_t> unknown_border(static_cast<std::size_t>(max_label) + 1, 0);
+  std::vector<std::int64_t> wall_border(static_cast<std::size_t>(max_label) + 1, 0);
+  const Neighbours4 nb{rows, cols};
+  for (Index i = 0; i < rows * cols; ++i) {
+    const Index v = labels[static_cast<std::size_t>(i)];
+    if (v == 0) continue;
+    const Index a = root(v);
+    if (stats[static_cast<std::size_t>(a)].area >= min_cells || a == largest) continue;
+    nb.ForEach(i / cols, i % cols, [&](Index j) {
+      const CellState s = cells[static_cast<std::size_t>(j)];
+      if (s == CellState::kUnknown) ++unknown_border[static_cast<std::size_t>(a)];
+      if (s == CellState::kOccupied) ++wall_border[static_cast<std::size_t>(a)];
+    });
+  }
+  std::vector<std::uint8_t> drop(static_cast<std::size_t>(max_label) + 1, 0);
+  for (Index a = 1; a <= max_label; ++a) {
+    drop[static_cast<std::size_t>(a)] =
+        unknown_border[static_cast<std::size_t>(a)] > wall_border[static_cast<std::size_t>(a)];
+  }
+  for (Index& v : labels) {
+    if (v != 0 && drop[static_cast<std::size_t>(v)]) v = 0;
   }
 }
 
@@ -690,7 +727,7 @@ Result<RoomSegmentation> SegmentRooms(const OccupancyGrid& grid,
     }
     const auto min_room_cells =
         static_cast<std::int64_t>(std::ceil(config.min_room_area_m2 / (res * res) - 1e-9));
-    MergeSmallRegions(labels, frame.rows, frame.cols, min_room_cells);
+    MergeSmallRegions(labels, grid.cells, frame.rows, frame.cols, min_room_cells);
     RoomSegmentation out;
     out.room_count = Renumber(labels);
     out.labels = LabelImage(frame.rows, frame.cols, 0);

@@ -126,6 +126,50 @@ TEST(SegmentRooms, TinyIsolatedSpeckStaysUnlabelled) {
   EXPECT_EQ(CountFreeUnlabelled(grid, *seg), 4);
 }
 
+TEST(SegmentRooms, SmallFreeIslandsInUnknownSpaceGiveNoRooms) {
+  // SLAM speckle: free islands above min_component_area_m2 but below min_room_area_m2 that
+  // touch no room (unknown around them) stay 0; an island of room size stays a room.
+  Canvas canvas(200, 300, CellState::kUnknown);
+  canvas.Free(10, 10, 80, 80);      // 16 m^2 room.
+  canvas.Free(20, 150, 10, 10);     // 0.25 m^2 island.
+  canvas.Free(50, 150, 20, 20);     // 1 m^2 island.
+  canvas.Free(120, 20, 5, 30);      // 0.375 m^2 strip.
+  canvas.Free(110, 150, 40, 40);    // 4 m^2 island: a room.
+  const OccupancyGrid grid = canvas.Grid();
+  auto seg = SegmentRooms(grid);
+  ASSERT_TRUE(seg) << ToString(seg.error());
+  EXPECT_EQ(seg->room_count, 2);
+  EXPECT_GT(LabelAt(*seg, 50, 50), 0);
+  EXPECT_GT(LabelAt(*seg, 130, 170), 0);
+  EXPECT_NE(LabelAt(*seg, 50, 50), LabelAt(*seg, 130, 170));
+  EXPECT_EQ(LabelAt(*seg, 25, 155), 0);
+  EXPECT_EQ(LabelAt(*seg, 60, 160), 0);
+  EXPECT_EQ(LabelAt(*seg, 122, 35), 0);
+  EXPECT_EQ(CountFreeUnlabelled(grid, *seg), 100 + 400 + 150);
+}
+
+TEST(SegmentRooms, SmallWalledClosetWithoutDoorStaysARoom) {
+  Canvas canvas(100, 200);       // Walls everywhere else.
+  canvas.Free(10, 10, 80, 80);   // 16 m^2 room.
+  canvas.Free(30, 130, 20, 20);  // 1 m^2 closet enclosed by walls: not speckle.
+  const OccupancyGrid grid = canvas.Grid();
+  auto seg = SegmentRooms(grid);
+  ASSERT_TRUE(seg) << ToString(seg.error());
+  EXPECT_EQ(seg->room_count, 2);
+  EXPECT_GT(LabelAt(*seg, 40, 140), 0);
+  EXPECT_EQ(CountFreeUnlabelled(grid, *seg), 0);
+}
+
+TEST(SegmentRooms, MapWithOnlyOneSmallRoomStillGivesThatRoom) {
+  Canvas canvas(40, 40, CellState::kUnknown);
+  canvas.Free(5, 5, 20, 20);  // 1 m^2 < min_room_area_m2, but the only region.
+  const OccupancyGrid grid = canvas.Grid();
+  auto seg = SegmentRooms(grid);
+  ASSERT_TRUE(seg) << ToString(seg.error());
+  EXPECT_EQ(seg->room_count, 1);
+  EXPECT_EQ(CountFreeUnlabelled(grid, *seg), 0);
+}
+
 TEST(SegmentRooms, UnknownCellsAreNotFree) {
   Canvas canvas(100, 100, CellState::kUnknown);
   canvas.Free(10, 10, 80, 80);

@@ -14,7 +14,10 @@
 //    bench/ipa_segmentation.cpp for its figures).
 //
 // Unknown cells are never free. Every free cell gets a room unless it belongs to a connected
-// free component smaller than `min_component_area_m2` (isolated specks stay 0).
+// free component smaller than `min_component_area_m2` (specks stay 0) or to an isolated free
+// island (no neighbouring room, more unknown than wall cells on its border) smaller than
+// `min_room_area_m2`: SLAM speckle and scan noise stay 0 instead of becoming rooms, while a
+// small walled closet stays a room (the largest region is always kept).
 //
 // Example:
 //   RoomSegmentationConfig config;                       // kAdaptive
@@ -37,7 +40,8 @@ enum class SegmentationMethod {
 
 struct RoomSegmentationConfig {
   SegmentationMethod method = SegmentationMethod::kAdaptive;
-  // Rooms smaller than this are merged into their best neighbour [m^2].
+  // Rooms smaller than this are merged into their best neighbour; isolated ones (no neighbour)
+  // bordered more by unknown than by wall cells are left unlabelled (0) [m^2].
   double min_room_area_m2 = 2.0;
   // Connected free components smaller than this are left unlabelled (0) [m^2].
   double min_component_area_m2 = 0.05;
