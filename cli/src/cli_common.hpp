@@ -1,6 +1,9 @@
 // Shared by the subcommands: turning an Error into a message and an exit code.
 #pragma once
 
+#include <string>
+#include <string_view>
+
 #include "reasonnavi/core/result.hpp"
 
 namespace reasonnavi::cli {
@@ -13,5 +16,8 @@ inline constexpr int kExitBadInput = 2;
 // Prints "reasonnavi: error: <message>" to stderr; returns kExitBadInput for kInvalidArgument
 // and kNotFound (the user can fix the input), kExitFailure otherwise.
 int ReportError(const Error& error);
+
+// `s` as a JSON string literal, quotes included (escapes \" \\ and control characters).
+std::string JsonQuote(std::string_view s);
 
 }  // namespace reasonnavi::cli

@@ -24,25 +24,6 @@ struct DecisionsOptions {
   bool json = false;
 };
 
-std::string JsonString(std::string_view s) {
-  std::string out = "\"";
-  for (const char ch : s) {
-    const auto c = static_cast<unsigned char>(ch);
-    if (ch == '"' || ch == '\\') {
-      out += '\\';
-      out += ch;
-    } else if (c < 0x20) {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\u%04x", c);
-      out += buf;
-    } else {
-      out += ch;
-    }
-  }
-  out += '"';
-  return out;
-}
-
 int Run(const DecisionsOptions& o) {
   auto rows = reasoning::ListDecisionRows(o.bundle, o.map);
   if (!rows) return ReportError(rows.error());
@@ -52,20 +33,20 @@ int Run(const DecisionsOptions& o) {
       const auto& r = (*rows)[i];
       char pos[96];
       if (r.has_position) std::snprintf(pos, sizeof pos, "%.3f,\"y\":%.3f", r.x, r.y);
-      out += std::string(i == 0 ? "" : ",") + "\n  {\"goal\":" + JsonString(r.goal) +
-             ",\"kind\":" + JsonString(r.kind) +
+      out += std::string(i == 0 ? "" : ",") + "\n  {\"goal\":" + JsonQuote(r.goal) +
+             ",\"kind\":" + JsonQuote(r.kind) +
              ",\"room\":" + (r.room_number > 0 ? std::to_string(r.room_number) : "null") +
-             ",\"room_name\":" + JsonString(r.room_name) +
+             ",\"room_name\":" + JsonQuote(r.room_name) +
              ",\"node\":" + (r.node_number > 0 ? std::to_string(r.node_number) : "null") +
              ",\"node_id\":" + (r.node_id >= 0 ? std::to_string(r.node_id) : "null") +
              ",\"x\":" + (r.has_position ? std::string(pos) : "null,\"y\":null") +
-             ",\"models\":" + JsonString(r.models) + ",\"strategy\":" + JsonString(r.strategy) +
+             ",\"models\":" + JsonQuote(r.models) + ",\"strategy\":" + JsonQuote(r.strategy) +
              ",\"agreed\":" + (r.agreed ? "true" : "false") +
              ",\"calls\":" + std::to_string(r.calls) +
              ",\"tokens_in\":" + std::to_string(r.tokens_in) +
              ",\"tokens_out\":" + std::to_string(r.tokens_out) +
-             ",\"status\":" + JsonString(r.status) + ",\"source\":" + JsonString(r.source) +
-             ",\"error\":" + JsonString(r.error) + "}";
+             ",\"status\":" + JsonQuote(r.status) + ",\"source\":" + JsonQuote(r.source) +
+             ",\"error\":" + JsonQuote(r.error) + "}";
     }
     out += rows->empty() ? "]\n" : "\n]\n";
     std::fputs(out.c_str(), stdout);

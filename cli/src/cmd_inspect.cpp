@@ -25,24 +25,6 @@ struct InspectOptions {
   bool json = false;
 };
 
-std::string Quote(std::string_view s) {
-  std::string out = "\"";
-  for (const char ch : s) {
-    const auto c = static_cast<unsigned char>(ch);
-    if (ch == '"' || ch == '\\') {
-      out += '\\';
-      out += ch;
-    } else if (c < 0x20) {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\u%04x", c);
-      out += buf;
-    } else {
-      out += ch;
-    }
-  }
-  return out + "\"";
-}
-
 std::string Fixed(double v, int digits) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.*f", digits, v);
@@ -55,12 +37,12 @@ std::string MapJson(const SiteMap& map, const cache::MapSummary& summary) {
     int nodes = 0;
     for (const NavNode& n : map.nodes) nodes += n.room == r.id ? 1 : 0;
     rooms += (rooms.empty() ? "" : ",") + std::string("{\"number\":") + std::to_string(r.number) +
-             ",\"name\":" + Quote(r.name) + ",\"type\":" + Quote(r.type) +
+             ",\"name\":" + JsonQuote(r.name) + ",\"type\":" + JsonQuote(r.type) +
              ",\"area_m2\":" + Fixed(r.area_m2, 3) + ",\"nodes\":" + std::to_string(nodes) + "}";
   }
   const GridFrame& f = map.plan.grid.frame;
   const std::string params = map.parameters_json.empty() ? "null" : map.parameters_json;
-  return "{\"name\":" + Quote(map.name) + ",\"id\":" + std::to_string(summary.id.value) +
+  return "{\"name\":" + JsonQuote(map.name) + ",\"id\":" + std::to_string(summary.id.value) +
          ",\"grid\":{\"rows\":" + std::to_string(f.rows) + ",\"cols\":" + std::to_string(f.cols) +
          ",\"resolution_m\":" + Fixed(f.resolution_m, 6) + ",\"origin\":[" +
          Fixed(f.origin.x, 6) + "," + Fixed(f.origin.y, 6) + "]}" +
@@ -69,10 +51,10 @@ std::string MapJson(const SiteMap& map, const cache::MapSummary& summary) {
          ",\"adjacency_count\":" + std::to_string(map.adjacency.size()) +
          ",\"render_count\":" + std::to_string(map.renders.size()) + ",\"rooms\":[" + rooms +
          "],\"parameters\":" + params + ",\"provenance\":{\"source_path\":" +
-         Quote(map.provenance.source_path) + ",\"source_sha256\":" +
-         Quote(map.provenance.source_sha256) + ",\"reasonnavi_version\":" +
-         Quote(map.provenance.reasonnavi_version) + ",\"created_utc\":" +
-         Quote(map.provenance.created_utc) + "}}";
+         JsonQuote(map.provenance.source_path) + ",\"source_sha256\":" +
+         JsonQuote(map.provenance.source_sha256) + ",\"reasonnavi_version\":" +
+         JsonQuote(map.provenance.reasonnavi_version) + ",\"created_utc\":" +
+         JsonQuote(map.provenance.created_utc) + "}}";
 }
 
 void PrintText(const SiteMap& map) {
@@ -125,7 +107,7 @@ int RunInspect(const InspectOptions& o) {
                                  o.map, "\""));
   }
   if (o.json) {
-    std::printf("{\"bundle\":%s,\"schema_version\":%d,\"maps\":[%s]}\n", Quote(o.bundle).c_str(),
+    std::printf("{\"bundle\":%s,\"schema_version\":%d,\"maps\":[%s]}\n", JsonQuote(o.bundle).c_str(),
                 *version, json_maps.c_str());
   }
   return kExitOk;
