@@ -7,6 +7,7 @@
 #include <limits>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <random>
 #include <set>
 
@@ -177,39 +178,48 @@ Result<std::vector<executor::GoalCandidate>> ReasonCandidates(const ReasonerSpec
   if (targets.empty()) {
     return MakeError(ErrorCode::kFailedPrecondition, "episode ", ctx.episode.id, " has no targets");
   }
-  // Reachable nodes ranked by distance to the nearest target footprint.
-  struct Scored {
-    double d = kInf;
-    int node = -1;
-    int target = -1;
-  };
-  std::vector<Scored> scored;
-  for (std::size_t i = 0; i < site.nodes.size(); ++i) {
-    const Point2 p = site.nodes[i].position;
-    if (!std::isfinite(ctx.GeodesicTo(p))) continue;
-    Scored s{.node = static_cast<int>(i)};
-    for (int t : targets) {
-      const double d = ctx.world.DistanceToObject(p, t);
-      if (d < s.d) {
-        s.d = d;
-        s.target = t;
-      }
-    }
-    scored.push_back(s);
+  // Per target instance, the node the start reaches soonest among those within success reach
+  // of its footprint (else the node nearest the footprint); instances ranked by that geodesic
+  // from the start. This is the upper bound of a reasoner that knows where the object is:
+  // it picks the instance an optimal agent would go to, and the node on the near side of it.
+  const double reach_m = 0.75 * ctx.success.success_distance_m;
+  std::optional<Cell> start_cell = ctx.world.frame().WorldToCell(ctx.episode.start.position());
+  if (!start_cell) {
+    return MakeError(ErrorCode::kFailedPrecondition, "episode ", ctx.episode.id, " starts off the map");
   }
-  if (scored.empty()) {
+  const sim::DistanceField from_start = ctx.world.GeodesicField({*start_cell});
+  struct Choice {
+    double geodesic = kInf;     // Start to node [m].
+    double footprint = kInf;    // Node to the target footprint [m].
+    int node = -1;
+  };
+  std::vector<std::pair<double, executor::GoalCandidate>> ranked;
+  for (int t : targets) {
+    Choice near, nearest;
+    for (std::size_t i = 0; i < site.nodes.size(); ++i) {
+      const Point2 p = site.nodes[i].position;
+      const double g = ctx.world.FieldAt(from_start, p);
+      if (!std::isfinite(g)) continue;
+      const double d = ctx.world.DistanceToObject(p, t);
+      if (d <= reach_m && g < near.geodesic) near = {g, d, static_cast<int>(i)};
+      if (d < nearest.footprint) nearest = {g, d, static_cast<int>(i)};
+    }
+    const Choice& c = near.node >= 0 ? near : nearest;
+    if (c.node < 0) continue;
+    ranked.push_back({c.geodesic + c.footprint,
+                      {.position = site.nodes[static_cast<std::size_t>(c.node)].position,
+                       .score = 1.0 / (1.0 + c.footprint), .label = "oracle"}});
+  }
+  if (ranked.empty()) {
     return MakeError(ErrorCode::kFailedPrecondition, "no navigation node of scene '",
                      ctx.scene().name, "' can reach the goal of ", ctx.episode.id);
   }
-  std::stable_sort(scored.begin(), scored.end(),
-                   [](const Scored& a, const Scored& b) { return a.d < b.d; });
+  std::stable_sort(ranked.begin(), ranked.end(),
+                   [](const auto& a, const auto& b) { return a.first < b.first; });
   std::vector<executor::GoalCandidate> oracle;
-  std::set<int> used_targets;
-  for (const Scored& s : scored) {
+  for (const auto& [cost, candidate] : ranked) {
     if (oracle.size() >= 3) break;
-    if (!used_targets.insert(s.target).second) continue;
-    oracle.push_back({.position = site.nodes[static_cast<std::size_t>(s.node)].position,
-                      .score = 1.0 / (1.0 + s.d), .label = "oracle"});
+    oracle.push_back(candidate);
   }
   if (spec.kind == ReasonerKind::kOracle) return oracle;
 

@@ -2,7 +2,9 @@
 // Navigator driven by a reasoner that supplies ranked goal candidates per episode.
 //
 // Reasoners (the --reasoner flag):
-//   oracle        the navigation node nearest a true target instance (upper bound; ground truth)
+//   oracle        a navigation node at a true target instance (upper bound; ground truth): per
+//                 instance the node nearest the start among those within 0.75 x success distance
+//                 of its footprint, instances ranked by geodesic distance from the start
 //   noisy:P       the right room (the oracle node) with probability P, else a plausible wrong
 //                 room (room type favoured by the object-to-room prior) and its best-vantage
 //                 node; seeded by the episode seed (ground truth)

@@ -150,7 +150,8 @@ struct Navigator::Impl {
   int collision_streak = 0;
   int bad_frames = 0;
   int scan_turns = 0;
-  std::optional<Point2> target;
+  std::optional<Point2> target;      // Centroid of the confirmed target [m].
+  std::vector<Point2> target_surface;  // Its back-projected surface points (subsampled) [m].
   int detections = 0;
   std::vector<Point2> sightings;  // Back-projected detections not yet confirmed.
   bool terminal = false;
@@ -197,6 +198,7 @@ struct Navigator::Impl {
     phase = NavPhase::kNavigate;
     goal.reset();
     target.reset();
+    target_surface.clear();
     detections = 0;
     sightings.clear();
     scan_turns = 0;
@@ -204,8 +206,19 @@ struct Navigator::Impl {
     return true;
   }
 
-  std::optional<Point2> BackProject(const Observation& obs) const;
-  std::optional<Point2> StandoffPoint(Point2 robot, Point2 object) const;
+  // A detection of the target category, back-projected to the world frame.
+  struct Sighting {
+    Point2 centroid;               // Per-axis median of the masked depth pixels [m].
+    std::vector<Point2> surface;   // Up to kSurfacePoints of those pixels [m].
+  };
+  static constexpr std::size_t kSurfacePoints = 48;
+  std::optional<Sighting> BackProject(const Observation& obs) const;
+  double DistanceToTarget(Point2 p) const {
+    double best = target ? Distance(p, *target) : std::numeric_limits<double>::infinity();
+    for (const Point2& q : target_surface) best = std::min(best, Distance(p, q));
+    return best;
+  }
+  std::optional<Point2> StandoffPoint(Point2 robot) const;
   // SemExp's greedy rule (turn if the heading error exceeds half a turn, else forward) with the
   // action guard of local_planning.md §1.5.1: never reverse the previous turn unless the error
   // exceeds a whole turn step, which stops left/right chattering at a 45-degree bearing.
@@ -238,7 +251,7 @@ struct Navigator::Impl {
   Action Drive(const Pose2& pose, Point2 goal_point, StepResult& r, int step);
 };
 
-std::optional<Point2> Navigator::Impl::BackProject(const Observation& obs) const {
+std::optional<Navigator::Impl::Sighting> Navigator::Impl::BackProject(const Observation& obs) const {
   const CameraIntrinsics& k = obs.intrinsics;
   const DepthImage& d = obs.depth;
   if (d.width <= 0 || d.height <= 0 ||
@@ -248,7 +261,7 @@ std::optional<Point2> Navigator::Impl::BackProject(const Observation& obs) const
   }
   const double c = std::cos(obs.pose.yaw);
   const double s = std::sin(obs.pose.yaw);
-  std::optional<Point2> best;
+  std::optional<Sighting> best;
   float best_score = -1.0f;
   for (const Detection& det : obs.detections) {
     if (Lower(det.category) != category) continue;
@@ -274,22 +287,28 @@ std::optional<Point2> Navigator::Impl::BackProject(const Observation& obs) const
       std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
       return v[v.size() / 2];
     };
-    const Point2 centroid{median(xs), median(ys)};
     if (det.score > best_score) {
       best_score = det.score;
-      best = centroid;
+      Sighting sighting;
+      const std::size_t stride = std::max<std::size_t>(1, xs.size() / kSurfacePoints);
+      for (std::size_t i = 0; i < xs.size(); i += stride) sighting.surface.push_back({xs[i], ys[i]});
+      sighting.centroid = {median(xs), median(ys)};
+      best = std::move(sighting);
     }
   }
   return best;
 }
 
-std::optional<Point2> Navigator::Impl::StandoffPoint(Point2 robot, Point2 object) const {
-  // Valid, reachable cells within the stand-off radius of the object (so within success
-  // distance and not inside it); the one nearest the robot.
+std::optional<Point2> Navigator::Impl::StandoffPoint(Point2 robot) const {
+  // Valid, reachable cells within the stand-off radius of the object's seen surface (so within
+  // success distance and not inside it); the one nearest the robot.
   const GridFrame& f = cost.frame();
   const double radius = config.verification.standoff_m;
+  const Point2 object = *target;
+  double extent = 0.0;
+  for (const Point2& q : target_surface) extent = std::max(extent, Distance(q, object));
   const Cell c0 = f.WorldToCellUnchecked(object);
-  const int rc = static_cast<int>(std::ceil(config.verification.success_distance_m / f.resolution_m));
+  const int rc = static_cast<int>(std::ceil((extent + config.verification.success_distance_m) / f.resolution_m));
   for (double limit : {radius, 0.5 * (radius + config.verification.success_distance_m)}) {
     std::optional<Point2> best;
     double best_d = std::numeric_limits<double>::infinity();
@@ -298,7 +317,7 @@ std::optional<Point2> Navigator::Impl::StandoffPoint(Point2 robot, Point2 object
         const Cell c{c0.row + dr, c0.col + dc};
         if (!f.Contains(c) || reachable.rows != f.rows || reachable.at(c) == 0) continue;
         const Point2 p = f.CellCenter(c);
-        if (Distance(p, object) > limit) continue;
+        if (DistanceToTarget(p) > limit) continue;
         const double d = Distance(p, robot);
         if (d < best_d) {
           best_d = d;
@@ -564,7 +583,9 @@ StepResult Navigator::Impl::Step(const Observation& obs) {
   if (config.verify_target &&
       (phase == NavPhase::kVerifyApproach || phase == NavPhase::kVerifyScan ||
        phase == NavPhase::kApproachTarget)) {
-    std::optional<Point2> centroid = BackProject(obs);
+    std::optional<Sighting> sighting = BackProject(obs);
+    std::optional<Point2> centroid;
+    if (sighting) centroid = sighting->centroid;
     const Point2 waypoint = candidates[static_cast<std::size_t>(candidate_index)].position;
     if (centroid && !target &&
         Distance(*centroid, waypoint) > config.verification.max_target_offset_m) {
@@ -583,6 +604,12 @@ StepResult Navigator::Impl::Step(const Observation& obs) {
       }
       if (target || agreeing >= config.verification.confirmations) {
         target = centroid;
+        // Keep the surface seen so far (the nearest side matters for the stand-off), bounded.
+        target_surface.insert(target_surface.end(), sighting->surface.begin(), sighting->surface.end());
+        if (target_surface.size() > 4 * kSurfacePoints) {
+          target_surface.erase(target_surface.begin(),
+                               target_surface.end() - static_cast<std::ptrdiff_t>(4 * kSurfacePoints));
+        }
         if (phase != NavPhase::kApproachTarget) {
           phase = NavPhase::kApproachTarget;
           ResetNavigation();
@@ -648,18 +675,18 @@ StepResult Navigator::Impl::Step(const Observation& obs) {
     // Goal of this phase, relocated by the safety check.
     Point2 raw = cand.position;
     if (phase == NavPhase::kApproachTarget && target) {
-      if (Distance(pose.position(), *target) <= config.verification.standoff_m + 0.05) {
+      if (DistanceToTarget(pose.position()) <= config.verification.standoff_m + 0.05) {
         r.debug.goal = pose.position();
         r.debug.timings.total_ms = Ms(t_start, Clock::now());
         return Finish(r, NavStatus::kReached, FailureReason::kNone,
                       "'" + category + "' verified; stopped at stand-off");
       }
       std::optional<Point2> standoff;
-      if (goal && Distance(*goal, *target) <= config.verification.standoff_m + 1e-6 &&
+      if (goal && DistanceToTarget(*goal) <= config.verification.standoff_m + 1e-6 &&
           cost.IsValidAt(*goal)) {
-        standoff = goal;  // Keep a still-good stand-off: the centroid estimate jitters.
+        standoff = goal;  // Keep a still-good stand-off: the estimate jitters.
       } else {
-        standoff = StandoffPoint(pose.position(), *target);
+        standoff = StandoffPoint(pose.position());
       }
       if (!standoff) {
         // The object is known but no reachable stand-off exists: get as close as possible.

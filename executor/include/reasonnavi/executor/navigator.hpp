@@ -9,8 +9,9 @@
 // with round-robin recovery (re-observe, spin, turn around, relaxed replan) and a clear give-up.
 // Target verification as in the paper: from the first proximity threshold detect every step;
 // if not seen, approach to the second threshold; if still not seen, scan 360 degrees; on a
-// detection, back-project the masked depth pixels, take the centroid, go to a stand-off point
-// within success distance that is not inside the object, and stop. Beyond the paper (off in
+// detection, back-project the masked depth pixels, take the centroid (the target's identity
+// across frames), go to a stand-off point within success distance of the seen surface that is
+// not inside the object, and stop. Beyond the paper (off in
 // paper mode) a failed verification moves on to the next ranked candidate while steps remain.
 //
 // The executor depends on core only: it receives the static map and goal points, never a bundle,
@@ -48,7 +49,7 @@ struct VerificationConfig {
   double first_threshold_m = 2.0;   // Start detecting every step within this of the waypoint [m].
   double second_threshold_m = 0.5;  // Approach this close before the 360-degree scan [m].
   double success_distance_m = 1.0;  // Task success radius around the object [m].
-  double standoff_m = 0.6;          // Target distance of the stand-off point to the centroid [m].
+  double standoff_m = 0.6;          // Stand-off distance to the target's seen surface [m].
   double min_score = 0.5;           // Detections below this score are ignored.
   int min_mask_pixels = 10;         // Fewer valid masked depth pixels: ignore the detection.
   int confirmations = 2;            // Consistent detections needed before committing.
