@@ -6,6 +6,7 @@ reasonnavi_add_module(cli
     src/cmd_navigate.cpp
     src/reasonnavi_agent.cpp
     src/reasonnavi_eval_agent.cpp
+    src/detector_flags.cpp
     src/cmd_decisions.cpp
     src/cmd_reason.cpp
     src/cmd_scene.cpp
@@ -18,5 +19,5 @@ reasonnavi_add_module(cli
 )
 add_executable(reasonnavi src/main.cpp)
 target_link_libraries(reasonnavi PRIVATE reasonnavi::cli CLI11::CLI11)
-target_link_libraries(reasonnavi_cli PRIVATE CLI11::CLI11 Threads::Threads)
+target_link_libraries(reasonnavi_cli PRIVATE CLI11::CLI11 Threads::Threads nlohmann_json::nlohmann_json)
 reasonnavi_target_options(reasonnavi)

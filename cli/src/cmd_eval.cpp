@@ -1,5 +1,6 @@
 // `reasonnavi eval --scenes scenes/ --task objnav|imgnav|textnav --episodes 200 --agent oracle-path
-//  --out results/ [--jobs N] [--seed S] [--max-steps N] [--success habitat-viewpoints]`:
+//  --out results/ [--jobs N] [--seed S] [--max-steps N] [--success habitat-viewpoints]
+//  [--detector perfect|noisy|default] [--miss-rate R] [--false-positive-rate R] [--confusion-rate R]`:
 // runs seeded episodes in the built-in simulator and writes summary.json, episodes.csv,
 // results.md and trajectories/*.png. Agents are registered in EvalAgents() below.
 #pragma GCC diagnostic ignored "-Wrestrict"  // GCC PR 105329 false positive in std::string.
@@ -14,6 +15,7 @@
 
 #include "cli_common.hpp"
 #include "commands.hpp"
+#include "detector_flags.hpp"
 #include "eval_agents.hpp"
 #include "reasonnavi_eval_agent.hpp"
 #include "reasonnavi/core/progress.hpp"
@@ -71,6 +73,7 @@ struct EvalOptions {
   std::string success = "object-distance";
   bool no_trajectories = false;
   bool quiet = false;
+  DetectorFlags detector;  // Default preset: the simulator's default detector.
 };
 
 int RunEval(const EvalOptions& o, const std::vector<EvalAgent>& agents) {
@@ -91,6 +94,9 @@ int RunEval(const EvalOptions& o, const std::vector<EvalAgent>& agents) {
   config.random_seed = o.seed;
   config.jobs = o.jobs;
   config.sim.agent.max_steps = o.max_steps;
+  auto detector = ResolveDetector(o.detector, config.sim.detector);
+  if (!detector) return ReportError(detector.error());
+  config.sim.detector = *detector;
   if (o.success == "habitat-viewpoints") {
     config.success.mode = sim::SuccessMode::kHabitatViewpoints;
   } else if (o.success != "object-distance") {
@@ -114,6 +120,7 @@ int RunEval(const EvalOptions& o, const std::vector<EvalAgent>& agents) {
   std::printf("%s %s: %d episodes in %zu scenes  SR %.1f%%  SPL %.1f%%  SoftSPL %.1f%%  DTG %.2f m  steps %.1f  collisions %.2f\n",
               o.task.c_str(), results->agent.c_str(), m.episodes, scenes->size(), 100 * m.success_rate, 100 * m.spl,
               100 * m.soft_spl, m.dtg_m, m.mean_steps, m.mean_collisions);
+  std::printf("detector: %s\n", DescribeDetector(config.sim.detector).c_str());
   std::printf("wrote %s/summary.json, episodes.csv, results.md%s\n", o.out.c_str(),
               o.no_trajectories ? "" : ", trajectories/");
   return kExitOk;
@@ -138,6 +145,7 @@ Command AddEvalCommand(CLI::App& app) {
   eval->add_option("--success", opts->success,
                    "object-distance (STOP within 1.0 m of a target) or habitat-viewpoints (0.1 m to view points)")
       ->default_val("object-distance");
+  AddDetectorFlags(*eval, opts->detector, "default");
   eval->add_flag("--no-trajectories", opts->no_trajectories, "Do not write trajectories/*.png");
   eval->add_flag("-q,--quiet", opts->quiet, "No progress bar");
   for (auto& a : *agents) {

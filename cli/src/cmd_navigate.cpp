@@ -16,6 +16,7 @@
 
 #include "cli_common.hpp"
 #include "commands.hpp"
+#include "detector_flags.hpp"
 #include "reasonnavi/cache/bundle.hpp"
 #include "reasonnavi/cache/decision_store.hpp"
 #include "reasonnavi/executor/navigator.hpp"
@@ -39,7 +40,8 @@ struct NavigateOptions {
   std::vector<double> start;    // x y yaw; default: a fixed or generated episode.
   int episode_index = 0;
   bool paper_mode = false;
-  bool noisy_detector = false;
+  bool noisy_detector = false;  // Alias of --detector default.
+  DetectorFlags detector;       // Default preset: perfect.
 };
 
 // Scene maps through the preprocess loaders; unknown cells are walls (sim's convention).
@@ -138,45 +140,23 @@ Image TrajectoryImage(const sim::World& world, const sim::Episode& episode,
   return img;
 }
 
-Result<std::vector<executor::GoalCandidate>> CachedCandidates(const NavigateOptions& o,
-                                                              const sim::Scene& scene) {
-  RN_ASSIGN_OR_RETURN(cache::Bundle bundle, cache::Bundle::Open(o.bundle, cache::OpenMode::kReadOnly));
-  MapId map;
-  if (!o.map.empty()) {
-    RN_ASSIGN_OR_RETURN(map, bundle.FindMap(o.map));
-  } else if (Result<MapId> by_scene = bundle.FindMap(scene.name); by_scene) {
-    map = *by_scene;
-  } else {
-    RN_ASSIGN_OR_RETURN(std::vector<cache::MapSummary> maps, bundle.ListMaps());
-    if (maps.size() != 1) {
-      return MakeError(ErrorCode::kInvalidArgument, o.bundle, " has ", maps.size(),
-                       " maps and none is named '", scene.name, "': pick one with --map");
-    }
-    map = maps.front().id;
-  }
-  cache::DecisionStore store(bundle);
-  RN_ASSIGN_OR_RETURN(std::optional<GoalId> goal, store.FindGoal(map, cache::GoalKind::kObject, o.goal));
-  if (!goal) {
-    return MakeError(ErrorCode::kNotFound, "no goal '", o.goal, "' in ", o.bundle,
-                     ": run `reasonnavi reason` first (or pass --reasoner oracle|builtin:prior)");
-  }
-  RN_ASSIGN_OR_RETURN(cache::Waypoint wp, store.WaypointLookup(map, *goal));
-  return std::vector<executor::GoalCandidate>{
-      {.position = wp.position, .score = 1.0,
-       .label = std::string("cached ") + std::string(cache::WaypointSourceName(wp.source))}};
-}
-
 int RunNavigate(const NavigateOptions& o) {
   Result<ReasonerSpec> spec = ParseReasonerSpec(o.reasoner);
   if (!spec) return ReportError(spec.error());
   Result<sim::Scene> scene = sim::LoadScene(o.scene, NavigateMapLoader());
   if (!scene) return ReportError(scene.error());
   sim::SimConfig sim_config;
-  if (!o.noisy_detector) {
-    sim_config.detector.miss_rate = 0.0;
-    sim_config.detector.false_positive_rate = 0.0;
-    sim_config.detector.confusion_rate = 0.0;
+  DetectorFlags detector_flags = o.detector;
+  if (o.noisy_detector) {
+    if (detector_flags.preset != "perfect" && detector_flags.preset != "default") {
+      return ReportError(MakeError(ErrorCode::kInvalidArgument, "--noisy-detector (= --detector "
+                                   "default) contradicts --detector ", detector_flags.preset));
+    }
+    detector_flags.preset = "default";
   }
+  Result<sim::DetectorConfig> detector = ResolveDetector(detector_flags, sim_config.detector);
+  if (!detector) return ReportError(detector.error());
+  sim_config.detector = *detector;
   Result<sim::World> world = sim::World::Build(*scene, sim_config);
   if (!world) return ReportError(world.error());
 
@@ -197,11 +177,34 @@ int RunNavigate(const NavigateOptions& o) {
   sim::EpisodeContext ctx{.world = *world, .episode = *episode, .geodesic = geodesic, .success = success};
   episode->start_geodesic_m = world->FieldAt(geodesic, episode->start.position());
 
+  // cached: the bundle's waypoint (its map: --map, else the scene's name, else the only map);
+  // builtin:prior: on the bundle's site if the bundle opens and has that map, else on the
+  // scene's; oracle, noisy:P: on the scene's site (ground truth).
   Result<std::vector<executor::GoalCandidate>> candidates =
-      spec->kind == ReasonerKind::kCached ? CachedCandidates(o, *scene) : [&]() -> Result<std::vector<executor::GoalCandidate>> {
-        RN_ASSIGN_OR_RETURN(std::shared_ptr<const SceneSite> site, SiteForScene(*scene));
-        return ReasonCandidates(*spec, ctx, *site);
-      }();
+      [&]() -> Result<std::vector<executor::GoalCandidate>> {
+    std::shared_ptr<const SceneSite> site;
+    if (spec->kind == ReasonerKind::kCached || spec->kind == ReasonerKind::kBuiltinPrior) {
+      Result<cache::Bundle> bundle = cache::Bundle::Open(o.bundle, cache::OpenMode::kReadOnly);
+      Result<MapId> map = bundle ? FindSceneMap(*bundle, scene->name, o.map) : bundle.error();
+      if (spec->kind == ReasonerKind::kCached) {
+        if (!map) return map.error();
+        Result<std::vector<executor::GoalCandidate>> c = CachedWaypointCandidates(*bundle, *map, o.goal);
+        if (!c && c.error().code == ErrorCode::kNotFound) {
+          return MakeError(c.error().code, c.error().message,
+                           "; or pass --reasoner oracle|builtin:prior");
+        }
+        return c;
+      }
+      if (map) {
+        RN_ASSIGN_OR_RETURN(SiteMap bundle_site, bundle->GetMap(*map));
+        site = std::make_shared<const SceneSite>(SceneSite{std::move(bundle_site)});
+      }
+    }
+    if (!site) {
+      RN_ASSIGN_OR_RETURN(site, SiteForScene(*scene));
+    }
+    return ReasonCandidates(*spec, ctx, *site);
+  }();
   if (!candidates) return ReportError(candidates.error());
 
   executor::NavigatorConfig cfg;
@@ -253,7 +256,10 @@ int RunNavigate(const NavigateOptions& o) {
   const executor::StepResult& last = agent.last_result();
   std::ofstream js(std::filesystem::path(o.out) / "episode.json");
   js << "{\n  \"scene\": \"" << scene->name << "\",\n  \"goal\": \"" << o.goal
-     << "\",\n  \"reasoner\": \"" << o.reasoner << "\",\n  \"waypoint\": [" << cands.front().position.x
+     << "\",\n  \"reasoner\": \"" << o.reasoner << "\",\n  \"detector\": {\"miss_rate\": "
+     << sim_config.detector.miss_rate << ", \"false_positive_rate\": "
+     << sim_config.detector.false_positive_rate << ", \"confusion_rate\": "
+     << sim_config.detector.confusion_rate << "},\n  \"waypoint\": [" << cands.front().position.x
      << ", " << cands.front().position.y << "],\n  \"start\": [" << episode->start.x << ", "
      << episode->start.y << ", " << episode->start.yaw << "],\n  \"success\": " << (ok ? "true" : "false")
      << ",\n  \"spl\": " << spl << ",\n  \"distance_to_goal_m\": " << dist << ",\n  \"steps\": "
@@ -280,11 +286,15 @@ Command AddNavigateCommand(CLI::App& app) {
   sub->add_option("--scene", o->scene, "Evaluation scene (scene.json)")->required();
   sub->add_option("--out", o->out, "Output directory")->required();
   sub->add_option("--map", o->map, "Map name in the bundle (default: the scene's name)");
-  sub->add_option("--reasoner", o->reasoner, "cached (default), builtin:prior, oracle, noisy:P");
+  sub->add_option("--reasoner", o->reasoner,
+                  "cached (default: the bundle's override or decision), builtin:prior (on the "
+                  "bundle's site), oracle, noisy:P");
   sub->add_option("--start", o->start, "Start pose x y yaw [m, m, rad]")->expected(3);
   sub->add_option("--episode", o->episode_index, "Generated episode index for the start (default 0)");
   sub->add_flag("--paper-mode", o->paper_mode, "Stop after a failed verification (no fall-back)");
-  sub->add_flag("--noisy-detector", o->noisy_detector, "Use the simulator's default noisy detector");
+  AddDetectorFlags(*sub, o->detector, "perfect");
+  sub->add_flag("--noisy-detector", o->noisy_detector,
+                "Alias of --detector default (the simulator's default noisy detector)");
   return Command{sub, [o] { return RunNavigate(*o); }};
 }
 

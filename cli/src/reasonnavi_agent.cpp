@@ -1,9 +1,11 @@
-// The reasonnavi agent for eval/navigate: scene sites, eval reasoners, the agent factory.
+// The reasonnavi agent for eval/navigate: scene sites, scene bundles and the cached waypoint
+// lookup, eval reasoners, the agent factory.
 #include "reasonnavi_agent.hpp"
 
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <filesystem>
 #include <limits>
 #include <map>
 #include <mutex>
@@ -11,6 +13,9 @@
 #include <random>
 #include <set>
 
+#include <nlohmann/json.hpp>
+
+#include "reasonnavi/cache/decision_store.hpp"
 #include "reasonnavi/preprocess/node_sampling.hpp"
 #include "reasonnavi/preprocess/room_segmentation.hpp"
 #include "reasonnavi/reasoning/prior.hpp"
@@ -159,7 +164,7 @@ Result<std::vector<executor::GoalCandidate>> ReasonCandidates(const ReasonerSpec
   std::vector<executor::GoalCandidate> out;
   if (spec.kind == ReasonerKind::kCached) {
     return MakeError(ErrorCode::kInvalidArgument,
-                     "--reasoner cached needs a bundle; eval has none per scene (use navigate)");
+                     "--reasoner cached reads the bundle (CachedWaypointCandidates), not a scene site");
   }
   if (spec.kind == ReasonerKind::kBuiltinPrior) {
     RN_ASSIGN_OR_RETURN(reasoning::Candidate c, reasoning::PriorCandidate(ctx.episode.goal, site));
@@ -273,19 +278,178 @@ Result<std::vector<executor::GoalCandidate>> ReasonCandidates(const ReasonerSpec
   return out;
 }
 
-Result<sim::AgentFactory> MakeReasonnaviFactory(const ReasonnaviAgentOptions& options) {
-  RN_RETURN_IF_ERROR(executor::Validate(options.navigator));
-  if (options.reasoner.kind == ReasonerKind::kCached) {
-    return MakeError(ErrorCode::kInvalidArgument,
-                     "--reasoner cached is not supported by eval (no bundle per scene); use "
-                     "`reasonnavi navigate BUNDLE --scene ...`");
+Result<MapId> FindSceneMap(const cache::Bundle& bundle, const std::string& scene_name,
+                           const std::string& map_name, bool allow_only_map) {
+  if (!map_name.empty()) return bundle.FindMap(map_name);
+  Result<MapId> by_name = bundle.FindMap(scene_name);
+  if (by_name || !allow_only_map) {
+    if (by_name) return by_name;
+    return WithContext(by_name.error(), "scene '" + scene_name + "'");
   }
-  const ReasonnaviAgentOptions opts = options;
+  RN_ASSIGN_OR_RETURN(std::vector<cache::MapSummary> maps, bundle.ListMaps());
+  if (maps.size() == 1) return maps.front().id;
+  std::string names;
+  for (const auto& m : maps) names += (names.empty() ? "" : ", ") + m.name;
+  return MakeError(ErrorCode::kInvalidArgument, bundle.path().string(), " has ", maps.size(),
+                   " maps (", names, ") and none is named '", scene_name, "': pick one with --map");
+}
+
+Result<std::vector<executor::GoalCandidate>> CachedWaypointCandidates(cache::Bundle& bundle,
+                                                                      MapId map,
+                                                                      const std::string& category) {
+  cache::DecisionStore store(bundle);
+  auto where = [&]() {
+    Result<cache::MapSummary> summary = bundle.GetMapSummary(map);
+    return "map '" + (summary ? summary->name : std::to_string(map.value)) + "' of " +
+           bundle.path().string();
+  };
+  RN_ASSIGN_OR_RETURN(std::optional<GoalId> goal,
+                      store.FindGoal(map, cache::GoalKind::kObject, category));
+  if (!goal) {
+    return MakeError(ErrorCode::kNotFound, "no cached decision for goal '", category, "' on ",
+                     where(), " (no such goal: run `reasonnavi reason ", bundle.path().string(),
+                     " --goal ", category, "` first)");
+  }
+  Result<cache::Waypoint> wp = store.WaypointLookup(map, *goal);
+  if (!wp) {
+    return WithContext(wp.error(), "no cached decision for goal '" + category + "' on " + where());
+  }
+  std::vector<executor::GoalCandidate> out{
+      {.position = wp->position, .score = 1.0,
+       .label = std::string("cached ") + std::string(cache::WaypointSourceName(wp->source))}};
+  // Alternatives as stored by the reasoning module: [{"node", "room", "number", "x", "y"}, ...,
+  // {"room"} ...]; entries without a position (room alternatives) are skipped.
+  const nlohmann::json alts = nlohmann::json::parse(wp->alternatives_json, nullptr, false);
+  if (alts.is_discarded() || !alts.is_array()) {
+    return MakeError(ErrorCode::kDataLoss, bundle.path().string(), ": decision ",
+                     wp->decision ? wp->decision->value : -1, " of goal '", category,
+                     "' has unreadable alternatives_json");
+  }
+  for (const nlohmann::json& a : alts) {
+    if (!a.is_object() || !a.contains("x") || !a.contains("y") || !a["x"].is_number() ||
+        !a["y"].is_number()) {
+      continue;
+    }
+    const std::string node = a.contains("node") && a["node"].is_number_integer()
+                                 ? " node " + std::to_string(a["node"].get<std::int64_t>())
+                                 : "";
+    out.push_back({.position = {.x = a["x"].get<double>(), .y = a["y"].get<double>()},
+                   .score = 0.5, .label = "cached alternative" + node});
+  }
+  return out;
+}
+
+namespace {
+
+// One scene's bundle, opened read-only, and its map as a site. `mutex` serialises the use of
+// `bundle` (cache::Bundle is not thread-safe); `site` is immutable after opening.
+struct SceneBundle {
+  explicit SceneBundle(cache::Bundle b) : bundle(std::move(b)) {}
+  std::mutex mutex;
+  cache::Bundle bundle;
+  MapId map;
+  std::shared_ptr<const SceneSite> site;
+};
+
+// The scene's bundle: `options.bundle`, or <scene folder>/site.db. nullptr when there is none
+// and `required` is false (builtin:prior then uses the scene's own site).
+// Errors (required): kNotFound naming the scene and the path(s) tried; errors of Open/GetMap.
+Result<std::shared_ptr<SceneBundle>> OpenSceneBundle(const std::string& explicit_bundle,
+                                                     const sim::Scene& scene, bool required) {
+  namespace fs = std::filesystem;
+  const bool given = !explicit_bundle.empty();
+  fs::path path;
+  if (given) {
+    path = explicit_bundle;
+  } else if (!scene.file.empty()) {
+    path = scene.file.parent_path() / "site.db";
+  }
+  if (path.empty()) {
+    if (!required) return std::shared_ptr<SceneBundle>();
+    return MakeError(ErrorCode::kNotFound, "--reasoner cached: scene '", scene.name,
+                     "' was not read from a scene.json, so it has no <scene folder>/site.db; "
+                     "pass --bundle FILE");
+  }
+  std::error_code ec;
+  if (!given && !fs::exists(path, ec)) {
+    if (!required) return std::shared_ptr<SceneBundle>();
+    return MakeError(ErrorCode::kNotFound, "--reasoner cached: no bundle for scene '", scene.name,
+                     "': tried ", path.string(), " (pass --bundle FILE, or preprocess the scene's "
+                     "plan into that file and run `reasonnavi reason` on it)");
+  }
+  Result<cache::Bundle> opened = cache::Bundle::Open(path, cache::OpenMode::kReadOnly);
+  if (!opened) {
+    return WithContext(opened.error(), (given ? "--bundle for scene '" : "bundle of scene '") +
+                                           scene.name + "'");
+  }
+  auto out = std::make_shared<SceneBundle>(std::move(*opened));
+  // A shared --bundle is matched by map name only; the scene's own site.db may hold one map of
+  // any name.
+  Result<MapId> map = FindSceneMap(out->bundle, scene.name, "", /*allow_only_map=*/!given);
+  if (!map) {
+    if (!required) return std::shared_ptr<SceneBundle>();
+    return MakeError(map.error().code, "--reasoner cached: no map for scene '", scene.name,
+                     "' in ", path.string(), ": ", map.error().message);
+  }
+  out->map = *map;
+  RN_ASSIGN_OR_RETURN(SiteMap site, out->bundle.GetMap(out->map));
+  out->site = std::make_shared<const SceneSite>(SceneSite{std::move(site)});
+  return out;
+}
+
+// What every episode thread of one factory shares: the options and the scenes' bundles,
+// opened once per scene.
+struct FactoryState {
+  ReasonnaviAgentOptions options;
+  std::mutex mutex;
+  std::map<std::string, std::shared_ptr<SceneBundle>> bundles;  // nullptr: scene has none.
+
+  bool uses_bundles() const {
+    return options.reasoner.kind == ReasonerKind::kCached ||
+           options.reasoner.kind == ReasonerKind::kBuiltinPrior;
+  }
+
+  Result<std::shared_ptr<SceneBundle>> ForScene(const sim::Scene& scene) {
+    const std::string key = scene.name + "|" + scene.file.string();
+    std::lock_guard<std::mutex> lock(mutex);
+    if (auto it = bundles.find(key); it != bundles.end()) return it->second;
+    RN_ASSIGN_OR_RETURN(std::shared_ptr<SceneBundle> b,
+                        OpenSceneBundle(options.bundle, scene,
+                                        options.reasoner.kind == ReasonerKind::kCached));
+    bundles.emplace(key, b);
+    return b;
+  }
+};
+
+Result<sim::AgentFactory> MakeFactory(std::shared_ptr<FactoryState> state) {
+  RN_RETURN_IF_ERROR(executor::Validate(state->options.navigator));
   return sim::AgentFactory(
-      [opts](const sim::EpisodeContext& ctx) -> Result<std::unique_ptr<Agent>> {
-        RN_ASSIGN_OR_RETURN(std::shared_ptr<const SceneSite> site, SiteForScene(ctx.scene()));
-        RN_ASSIGN_OR_RETURN(std::vector<executor::GoalCandidate> candidates,
-                            ReasonCandidates(opts.reasoner, ctx, *site));
+      [state](const sim::EpisodeContext& ctx) -> Result<std::unique_ptr<Agent>> {
+        const ReasonnaviAgentOptions& opts = state->options;
+        Result<std::vector<executor::GoalCandidate>> candidates =
+            MakeError(ErrorCode::kInternal, "no candidates");
+        if (opts.reasoner.kind == ReasonerKind::kCached) {
+          RN_ASSIGN_OR_RETURN(std::shared_ptr<SceneBundle> b, state->ForScene(ctx.scene()));
+          {
+            std::lock_guard<std::mutex> lock(b->mutex);
+            candidates = CachedWaypointCandidates(b->bundle, b->map, ctx.episode.goal.category);
+          }
+          // A goal without a usable decision fails this episode (agent_error), not the run.
+          if (!candidates && candidates.error().code != ErrorCode::kNotFound) {
+            return candidates.error();
+          }
+        } else {
+          std::shared_ptr<const SceneSite> site;
+          if (state->uses_bundles()) {
+            RN_ASSIGN_OR_RETURN(std::shared_ptr<SceneBundle> b, state->ForScene(ctx.scene()));
+            if (b) site = b->site;
+          }
+          if (!site) {
+            RN_ASSIGN_OR_RETURN(site, SiteForScene(ctx.scene()));
+          }
+          candidates = ReasonCandidates(opts.reasoner, ctx, *site);
+          if (!candidates) return candidates.error();
+        }
         executor::NavigatorConfig cfg = opts.navigator;
         cfg.max_steps = ctx.world.config().agent.max_steps;
         cfg.verification.success_distance_m = ctx.success.success_distance_m;
@@ -294,6 +458,25 @@ Result<sim::AgentFactory> MakeReasonnaviFactory(const ReasonnaviAgentOptions& op
         return std::unique_ptr<Agent>(
             new ReportingNavigatorAgent(ctx.static_map(), provider, cfg, "reasonnavi"));
       });
+}
+
+}  // namespace
+
+Result<sim::AgentFactory> MakeReasonnaviFactory(const ReasonnaviAgentOptions& options) {
+  auto state = std::make_shared<FactoryState>();
+  state->options = options;
+  return MakeFactory(std::move(state));
+}
+
+Result<sim::AgentFactory> MakeReasonnaviFactory(const ReasonnaviAgentOptions& options,
+                                                const std::vector<sim::Scene>& scenes) {
+  auto state = std::make_shared<FactoryState>();
+  state->options = options;
+  RN_RETURN_IF_ERROR(executor::Validate(options.navigator));
+  if (state->uses_bundles()) {
+    for (const sim::Scene& scene : scenes) RN_RETURN_IF_ERROR(state->ForScene(scene));
+  }
+  return MakeFactory(std::move(state));
 }
 
 std::optional<Point2> ReportingNavigatorAgent::chosen_waypoint() const {

@@ -1,4 +1,4 @@
-// The `reasonnavi` eval agent: flags --reasoner and --paper-mode, then the factory.
+// The `reasonnavi` eval agent: flags --reasoner, --bundle and --paper-mode, then the factory.
 #include "reasonnavi_eval_agent.hpp"
 
 #include <memory>
@@ -11,6 +11,7 @@ namespace reasonnavi::cli {
 EvalAgent ReasonNaviEvalAgent() {
   struct Flags {
     std::string reasoner = "oracle";
+    std::string bundle;
     bool paper_mode = false;
   };
   auto flags = std::make_shared<Flags>();
@@ -20,16 +21,23 @@ EvalAgent ReasonNaviEvalAgent() {
           .add_flags =
               [flags](CLI::App& eval) {
                 eval.add_option("--reasoner", flags->reasoner,
-                                "reasonnavi agent: cached, builtin:prior, oracle, noisy:P")
+                                "reasonnavi agent: cached (the bundle's override or decision per "
+                                "goal), builtin:prior (on the bundle's site if there is one), "
+                                "oracle, noisy:P")
                     ->default_val("oracle");
+                eval.add_option("--bundle", flags->bundle,
+                                "reasonnavi agent, cached/builtin:prior: one bundle with a map "
+                                "per scene (map name = scene name); default: each scene's "
+                                "<scene folder>/site.db");
                 eval.add_flag("--paper-mode", flags->paper_mode,
                               "reasonnavi agent: no next-candidate fall-back after a failed check");
               },
-          .make = [flags](const EvalAgentContext&) -> Result<sim::AgentFactory> {
+          .make = [flags](const EvalAgentContext& ctx) -> Result<sim::AgentFactory> {
             ReasonnaviAgentOptions options;
             RN_ASSIGN_OR_RETURN(options.reasoner, ParseReasonerSpec(flags->reasoner));
             options.navigator.paper_mode = flags->paper_mode;
-            return MakeReasonnaviFactory(options);
+            options.bundle = flags->bundle;
+            return MakeReasonnaviFactory(options, ctx.scenes);
           }};
 }
 

@@ -5,7 +5,8 @@
 
 namespace reasonnavi::cli {
 
-// `reasonnavi eval --agent reasonnavi --reasoner oracle|noisy:P|builtin:prior [--paper-mode]`.
+// `reasonnavi eval --agent reasonnavi --reasoner cached|builtin:prior|oracle|noisy:P
+//  [--bundle FILE] [--paper-mode]`.
 EvalAgent ReasonNaviEvalAgent();
 
 }  // namespace reasonnavi::cli

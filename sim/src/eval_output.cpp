@@ -197,6 +197,9 @@ Status WriteEvalOutputs(const EvalResults& results, const std::vector<Scene>& sc
   summary["tasks"][task]["success"] = config.success.mode == SuccessMode::kObjectDistance
                                           ? "object-distance " + Fmt(config.success.success_distance_m, 2) + " m"
                                           : "habitat-viewpoints";
+  summary["tasks"][task]["detector"] = json{{"miss_rate", config.sim.detector.miss_rate},
+                                            {"false_positive_rate", config.sim.detector.false_positive_rate},
+                                            {"confusion_rate", config.sim.detector.confusion_rate}};
   {
     std::ofstream out(summary_path, std::ios::trunc);
     if (!out) return MakeError(ErrorCode::kPermissionDenied, summary_path.string(), ": cannot write");
@@ -264,6 +267,13 @@ Status WriteEvalOutputs(const EvalResults& results, const std::vector<Scene>& sc
       if (summary["tasks"].contains(t)) out << " " << t << " " << summary["tasks"][t]["episodes"].get<int>();
     }
     out << ". Built-in 2D simulator (reasonnavi sim), not HM3D.\n";
+    for (const char* t : {"objnav", "imgnav", "textnav"}) {
+      if (!summary["tasks"].contains(t) || !summary["tasks"][t].contains("detector")) continue;
+      const json& d = summary["tasks"][t]["detector"];
+      out << "\nDetector (" << t << "): miss rate " << Fmt(d["miss_rate"].get<double>(), 2)
+          << ", false positives " << Fmt(d["false_positive_rate"].get<double>(), 2)
+          << " per frame, confusion rate " << Fmt(d["confusion_rate"].get<double>(), 2) << ".\n";
+    }
   }
   if (trajectory_pngs) {
     const auto traj_dir = dir / "trajectories";

@@ -1,0 +1,46 @@
+// The simulated detector as command-line flags, shared by `reasonnavi eval` and
+// `reasonnavi navigate`: a preset (--detector perfect|noisy|default) and per-rate overrides
+// (--miss-rate, --false-positive-rate, --confusion-rate) on top of it.
+//
+//   perfect  miss 0, false positives 0, confusion 0
+//   noisy    miss 0.10, false positives 0.02 per frame, confusion 0 (the noisy detector)
+//   default  sim::DetectorConfig's defaults (miss 0.1, false positives 0.05, confusion 0.05)
+//
+// Example:
+//   auto flags = std::make_shared<DetectorFlags>();
+//   AddDetectorFlags(*sub, *flags, "default");
+//   ... after parsing:
+//   RN_ASSIGN_OR_RETURN(sim::DetectorConfig detector, ResolveDetector(*flags, config.detector));
+#pragma once
+
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "reasonnavi/core/result.hpp"
+#include "reasonnavi/sim/world.hpp"
+
+namespace reasonnavi::cli {
+
+// Flag values as typed (kept as text so an error can quote them). Empty rate = not given.
+struct DetectorFlags {
+  std::string preset = "default";
+  std::string miss_rate;
+  std::string false_positive_rate;
+  std::string confusion_rate;
+};
+
+// Adds --detector (default `default_preset`) and the three rate overrides to `app`; `flags`
+// must outlive parsing.
+void AddDetectorFlags(CLI::App& app, DetectorFlags& flags, const std::string& default_preset);
+
+// `base` with the preset's rates, then the overrides; other fields of `base` (range, pixels,
+// categories) are kept. Errors: kInvalidArgument naming the flag and the value (unknown preset;
+// a rate that is not a number, miss/confusion outside [0, 1], false positives outside [0, 20]).
+Result<sim::DetectorConfig> ResolveDetector(const DetectorFlags& flags,
+                                            sim::DetectorConfig base = {});
+
+// "miss 0.1, false positives 0.02/frame, confusion 0" for reports.
+std::string DescribeDetector(const sim::DetectorConfig& detector);
+
+}  // namespace reasonnavi::cli
