@@ -209,7 +209,7 @@ Status WriteEvalOutputs(const EvalResults& results, const std::vector<Scene>& sc
   const auto csv_path = dir / "episodes.csv";
   const std::string header =
       "task,episode,scene,agent,goal,targets,start_x,start_y,start_yaw,final_x,final_y,stop_called,success,spl,"
-      "soft_spl,d0_m,dtg_m,path_m,steps,collisions,waypoint_x,waypoint_y,error";
+      "soft_spl,d0_m,dtg_m,path_m,steps,collisions,waypoint_x,waypoint_y,error,outcome";
   std::vector<std::string> kept;
   if (std::ifstream in(csv_path); in) {
     std::string line;
@@ -229,13 +229,15 @@ Status WriteEvalOutputs(const EvalResults& results, const std::vector<Scene>& sc
       std::string err = r.agent_error;
       std::replace(err.begin(), err.end(), ',', ';');
       std::replace(err.begin(), err.end(), '\n', ' ');
+      std::string outcome = r.agent_outcome;
+      for (char& c : outcome) c = c == ',' ? ';' : c == '\n' ? ' ' : c;
       out << task << "," << r.episode_id << "," << r.scene << "," << results.agent << "," << r.goal_category << ","
           << targets << "," << Fmt(r.start.x, 3) << "," << Fmt(r.start.y, 3) << "," << Fmt(r.start.yaw, 3) << ","
           << Fmt(r.final_pose.x, 3) << "," << Fmt(r.final_pose.y, 3) << "," << (r.stop_called ? 1 : 0) << ","
           << (r.success ? 1 : 0) << "," << Fmt(r.spl) << "," << Fmt(r.soft_spl) << "," << Fmt(r.d0_m, 3) << ","
           << Fmt(r.dtg_m, 3) << "," << Fmt(r.path_length_m, 3) << "," << r.steps << "," << r.collisions << ","
           << (r.waypoint ? Fmt(r.waypoint->x, 3) : "") << "," << (r.waypoint ? Fmt(r.waypoint->y, 3) : "") << ","
-          << err << "\n";
+          << err << "," << outcome << "\n";
     }
   }
   // results.md in the paper's layout.

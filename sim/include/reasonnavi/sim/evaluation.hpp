@@ -44,11 +44,13 @@
 namespace reasonnavi::sim {
 
 // Optional side interface of an Agent: the global waypoint it is heading to (world [m]), if
-// any. The runner queries it (dynamic_cast) after every step and keeps the last value.
+// any, and how its episode ended in its own words (e.g. "no progress after 7 recovery rounds").
+// The runner queries it (dynamic_cast) after every step and keeps the last values.
 class WaypointReporter {
  public:
   virtual ~WaypointReporter() = default;
   virtual std::optional<Point2> chosen_waypoint() const = 0;
+  virtual std::string outcome() const { return {}; }
 };
 
 // What an agent factory may look at. References are valid for the episode's duration.
@@ -104,6 +106,7 @@ struct EpisodeResult {
   int collisions = 0;
   std::optional<Point2> waypoint;
   std::string agent_error;          // Non-empty if the agent failed to Reset (episode failed).
+  std::string agent_outcome;        // The agent's own account of the ending (WaypointReporter).
   std::vector<Pose2> trajectory;    // Poses after every step, start first.
 };
 
