@@ -11,7 +11,7 @@ namespace {
 // `text` as a rate in [0, max], or `fallback` if the flag was not given. Errors name `flag`
 // and the text.
 Result<double> ParseRate(const std::string& flag, const std::string& text, double max,
-                         double fallback) {
+                         const char* range, double fallback) {
   if (text.empty()) return fallback;
   char* end = nullptr;
   const double v = std::strtod(text.c_str(), &end);
@@ -19,7 +19,7 @@ Result<double> ParseRate(const std::string& flag, const std::string& text, doubl
     return MakeError(ErrorCode::kInvalidArgument, flag, " '", text, "' is not a number");
   }
   if (!(v >= 0.0 && v <= max)) {
-    return MakeError(ErrorCode::kInvalidArgument, flag, " ", text, " is outside [0, ", max, "]");
+    return MakeError(ErrorCode::kInvalidArgument, flag, " ", text, " is outside ", range);
   }
   return v;
 }
@@ -28,17 +28,22 @@ Result<double> ParseRate(const std::string& flag, const std::string& text, doubl
 
 void AddDetectorFlags(CLI::App& app, DetectorFlags& flags, const std::string& default_preset) {
   flags.preset = default_preset;
+  auto preset = [](const char* name) {
+    return DescribeDetector(*ResolveDetector(DetectorFlags{.preset = name}));
+  };
   app.add_option("--detector", flags.preset,
-                 "Simulated detector: perfect (no misses, no false positives, no confusion), "
-                 "noisy (10% misses, 0.02 false positives per frame, no confusion) or default "
-                 "(the simulator's: 10% misses, 0.05 false positives per frame, 5% confusion)")
+                 "Simulated detector: perfect (" + preset("perfect") + "), noisy (" +
+                     preset("noisy") + ") or default (the simulator's: " + preset("default") + ")")
       ->default_val(default_preset);
   app.add_option("--miss-rate", flags.miss_rate,
-                 "Override the detector's miss probability per visible object [0, 1]");
+                 "Override the detector's miss probability per visible object [0, 1]")
+      ->type_name("RATE");
   app.add_option("--false-positive-rate", flags.false_positive_rate,
-                 "Override the detector's expected false detections per frame [0, 20]");
+                 "Override the detector's expected false detections per frame [0, 20]")
+      ->type_name("RATE");
   app.add_option("--confusion-rate", flags.confusion_rate,
-                 "Override the detector's probability of a wrong category [0, 1]");
+                 "Override the detector's probability of a wrong category [0, 1]")
+      ->type_name("RATE");
 }
 
 Result<sim::DetectorConfig> ResolveDetector(const DetectorFlags& flags, sim::DetectorConfig base) {
@@ -59,12 +64,13 @@ Result<sim::DetectorConfig> ResolveDetector(const DetectorFlags& flags, sim::Det
     return MakeError(ErrorCode::kInvalidArgument, "--detector '", flags.preset,
                      "' is not one of perfect, noisy, default");
   }
-  RN_ASSIGN_OR_RETURN(base.miss_rate, ParseRate("--miss-rate", flags.miss_rate, 1.0, base.miss_rate));
+  RN_ASSIGN_OR_RETURN(base.miss_rate, ParseRate("--miss-rate", flags.miss_rate, 1.0, "[0, 1]", base.miss_rate));
   RN_ASSIGN_OR_RETURN(base.false_positive_rate,
                       ParseRate("--false-positive-rate", flags.false_positive_rate, 20.0,
-                                base.false_positive_rate));
+                                "[0, 20]", base.false_positive_rate));
   RN_ASSIGN_OR_RETURN(base.confusion_rate,
-                      ParseRate("--confusion-rate", flags.confusion_rate, 1.0, base.confusion_rate));
+                      ParseRate("--confusion-rate", flags.confusion_rate, 1.0, "[0, 1]",
+                                base.confusion_rate));
   return base;
 }
 

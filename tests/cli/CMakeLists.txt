@@ -1,9 +1,10 @@
 # Tests of the `reasonnavi` command: they run the built binary (helper "nodes": preprocess,
-# inspect, export).
+# inspect, export; helper "evalcli": eval/navigate detector flags, eval --reasoner cached).
 reasonnavi_add_test(cli
   SOURCES
     cmd_preprocess_test.cpp
-  LIBS reasonnavi::preprocess ${OpenCV_LIBS}
+    cmd_eval_test.cpp
+  LIBS reasonnavi::preprocess ${OpenCV_LIBS} reasonnavi::cache reasonnavi::sim nlohmann_json::nlohmann_json
 )
 add_dependencies(reasonnavi_cli_tests reasonnavi)
 target_compile_definitions(reasonnavi_cli_tests PRIVATE

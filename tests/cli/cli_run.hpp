@@ -1,0 +1,61 @@
+// Running the built `reasonnavi` binary from a test: exit code and combined output, plus small
+// file helpers for the tests of eval and navigate.
+#pragma once
+
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace reasonnavi::testing {
+
+struct CliResult {
+  int exit_code = -1;
+  std::string output;  // stdout and stderr.
+};
+
+// Runs `reasonnavi <args>` (args already shell-quoted) with `dir` holding the log.
+inline CliResult RunReasonnavi(const std::string& args, const std::filesystem::path& dir) {
+  const std::filesystem::path log = dir / "cli.log";
+  const std::string command =
+      std::string("'") + REASONNAVI_CLI_BINARY + "' " + args + " > '" + log.string() + "' 2>&1";
+  const int status = std::system(command.c_str());
+  CliResult run;
+  run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  std::ifstream in(log);
+  std::stringstream text;
+  text << in.rdbuf();
+  run.output = text.str();
+  return run;
+}
+
+inline std::string Quote(const std::filesystem::path& p) { return "'" + p.string() + "'"; }
+
+inline std::string ReadText(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+// A CSV file as rows of fields (no quoting: the eval CSVs replace commas in text fields).
+inline std::vector<std::vector<std::string>> ReadCsv(const std::filesystem::path& p) {
+  std::vector<std::vector<std::string>> rows;
+  std::ifstream in(p);
+  std::string line;
+  while (std::getline(in, line)) {
+    std::vector<std::string> fields;
+    std::stringstream s(line);
+    std::string f;
+    while (std::getline(s, f, ',')) fields.push_back(f);
+    if (!line.empty() && line.back() == ',') fields.emplace_back();
+    rows.push_back(fields);
+  }
+  return rows;
+}
+
+}  // namespace reasonnavi::testing

@@ -1,0 +1,319 @@
+// Runs the built `reasonnavi` binary on a small generated house: eval's and navigate's detector
+// flags (presets, overrides, bad values), and eval's `--reasoner cached` on a real bundle made
+// by preprocess + reason (a goal with a decision, goals without one, a human override, a
+// missing bundle), and `builtin:prior` on the bundle's site.
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <set>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "cli_run.hpp"
+#include "reasonnavi/cache/bundle.hpp"
+#include "reasonnavi/cache/decision_store.hpp"
+#include "reasonnavi/sim/world.hpp"
+#include "test_data.hpp"
+
+namespace reasonnavi {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::Quote;
+using testing::RunReasonnavi;
+
+// A 3-room generated house in dir/house (scene name "house").
+fs::path MakeHouse(const fs::path& dir) {
+  const fs::path scene = dir / "house";
+  const auto run = RunReasonnavi("scene generate --seed 3 --rooms 3 -o " + Quote(scene), dir);
+  EXPECT_EQ(run.exit_code, 0) << run.output;
+  return scene;
+}
+
+// preprocess of the house's plan.dxf into `db`, map named `map_name`.
+void Preprocess(const fs::path& scene, const fs::path& db, const std::string& map_name) {
+  const auto run = RunReasonnavi("preprocess " + Quote(scene / "plan.dxf") + " --map-name " +
+                                     map_name + " -o " + Quote(db) + " -q",
+                                 scene.parent_path());
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+}
+
+struct EpisodeRow {
+  std::string goal;
+  bool success = false;
+  std::string waypoint_x, waypoint_y;
+  std::string error;
+};
+
+std::vector<EpisodeRow> ReadEpisodes(const fs::path& out) {
+  const auto rows = testing::ReadCsv(out / "episodes.csv");
+  std::vector<EpisodeRow> episodes;
+  if (rows.empty()) return episodes;
+  std::map<std::string, std::size_t> col;
+  for (std::size_t i = 0; i < rows[0].size(); ++i) col[rows[0][i]] = i;
+  for (std::size_t r = 1; r < rows.size(); ++r) {
+    const auto& f = rows[r];
+    auto at = [&](const char* name) { return col.at(name) < f.size() ? f[col.at(name)] : ""; };
+    episodes.push_back({.goal = at("goal"), .success = at("success") == "1",
+                        .waypoint_x = at("waypoint_x"), .waypoint_y = at("waypoint_y"),
+                        .error = at("error")});
+  }
+  return episodes;
+}
+
+nlohmann::json ReadJson(const fs::path& p) {
+  return nlohmann::json::parse(testing::ReadText(p), nullptr, false);
+}
+
+// The waypoint the bundle serves for `goal` (the library's lookup, read-only).
+Point2 BundleWaypoint(const fs::path& db, const std::string& goal) {
+  auto bundle = cache::Bundle::Open(db, cache::OpenMode::kReadOnly);
+  EXPECT_TRUE(bundle.has_value());
+  cache::DecisionStore store(*bundle);
+  auto map = bundle->FindMap("house");
+  EXPECT_TRUE(map.has_value());
+  auto id = store.FindGoal(*map, cache::GoalKind::kObject, goal);
+  EXPECT_TRUE(id.has_value() && id->has_value());
+  auto wp = store.WaypointLookup(*map, **id);
+  EXPECT_TRUE(wp.has_value());
+  return wp->position;
+}
+
+void ExpectWaypoint(const EpisodeRow& e, Point2 p) {
+  ASSERT_FALSE(e.waypoint_x.empty()) << "no waypoint for " << e.goal << ": " << e.error;
+  EXPECT_NEAR(std::stod(e.waypoint_x), p.x, 1e-3) << e.goal;
+  EXPECT_NEAR(std::stod(e.waypoint_y), p.y, 1e-3) << e.goal;
+}
+
+TEST(CliEvalIntegration, DetectorPresetsAndOverridesReachTheSummary) {
+  const fs::path dir = ::reasonnavi::testing::ScratchDir("detector");
+  const fs::path scene = MakeHouse(dir);
+  struct Case {
+    std::string flags;
+    double miss, fp, confusion;
+  };
+  const sim::DetectorConfig defaults;
+  const std::vector<Case> cases = {
+      {"--detector perfect", 0.0, 0.0, 0.0},
+      {"--detector noisy", 0.10, 0.02, 0.0},
+      {"", defaults.miss_rate, defaults.false_positive_rate, defaults.confusion_rate},
+      {"--detector default", defaults.miss_rate, defaults.false_positive_rate, defaults.confusion_rate},
+      {"--detector perfect --miss-rate 0.25 --false-positive-rate 0.5 --confusion-rate 0.125",
+       0.25, 0.5, 0.125},
+  };
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    const Case& c = cases[i];
+    const fs::path out = dir / ("out" + std::to_string(i));
+    const auto run = RunReasonnavi("eval --scenes " + Quote(scene) +
+                                       " --agent oracle-path --episodes 1 -q --no-trajectories --out " +
+                                       Quote(out) + " " + c.flags,
+                                   dir);
+    ASSERT_EQ(run.exit_code, 0) << c.flags << "\n" << run.output;
+    const nlohmann::json summary = ReadJson(out / "summary.json");
+    ASSERT_TRUE(summary.contains("tasks")) << summary.dump();
+    const nlohmann::json& d = summary["tasks"]["objnav"]["detector"];
+    ASSERT_TRUE(d.is_object()) << summary.dump();
+    EXPECT_DOUBLE_EQ(d["miss_rate"].get<double>(), c.miss) << c.flags;
+    EXPECT_DOUBLE_EQ(d["false_positive_rate"].get<double>(), c.fp) << c.flags;
+    EXPECT_DOUBLE_EQ(d["confusion_rate"].get<double>(), c.confusion) << c.flags;
+    EXPECT_NE(testing::ReadText(out / "results.md").find("Detector (objnav): miss rate"),
+              std::string::npos);
+  }
+}
+
+TEST(CliEvalIntegration, BadDetectorValuesAreErrorsNamingTheFlagAndValue) {
+  const fs::path dir = ::reasonnavi::testing::ScratchDir("bad_detector");
+  const fs::path scene = MakeHouse(dir);
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"--miss-rate 1.5", "--miss-rate 1.5"},
+      {"--miss-rate -0.1", "--miss-rate -0.1"},
+      {"--false-positive-rate -1", "--false-positive-rate -1"},
+      {"--confusion-rate abc", "--confusion-rate 'abc'"},
+      {"--confusion-rate nan", "--confusion-rate 'nan'"},
+      {"--detector bogus", "--detector 'bogus'"},
+  };
+  for (const auto& [flags, expected] : cases) {
+    const fs::path out = dir / "out";
+    const auto run = RunReasonnavi("eval --scenes " + Quote(scene) +
+                                       " --agent oracle-path --episodes 1 -q --out " + Quote(out) +
+                                       " " + flags,
+                                   dir);
+    EXPECT_EQ(run.exit_code, 2) << flags << "\n" << run.output;
+    EXPECT_NE(run.output.find(expected), std::string::npos) << flags << "\n" << run.output;
+    EXPECT_FALSE(fs::exists(out / "summary.json")) << flags;
+  }
+}
+
+TEST(CliNavigateIntegration, DetectorFlagsAndTheNoisyDetectorAlias) {
+  const fs::path dir = ::reasonnavi::testing::ScratchDir("navigate_detector");
+  const fs::path scene = MakeHouse(dir);
+  const fs::path db = scene / "site.db";
+  Preprocess(scene, db, "house");
+  struct Case {
+    std::string flags;
+    double miss, fp, confusion;
+  };
+  const sim::DetectorConfig defaults;
+  const std::vector<Case> cases = {
+      {"", 0.0, 0.0, 0.0},  // navigate's default stays the perfect detector.
+      {"--detector noisy", 0.10, 0.02, 0.0},
+      {"--noisy-detector", defaults.miss_rate, defaults.false_positive_rate, defaults.confusion_rate},
+      {"--detector perfect --miss-rate 0.3", 0.3, 0.0, 0.0},
+  };
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    const Case& c = cases[i];
+    const fs::path out = dir / ("nav" + std::to_string(i));
+    const auto run = RunReasonnavi("navigate " + Quote(db) + " --goal couch --scene " +
+                                       Quote(scene / "scene.json") + " --reasoner oracle --out " +
+                                       Quote(out) + " " + c.flags,
+                                   dir);
+    ASSERT_EQ(run.exit_code, 0) << c.flags << "\n" << run.output;
+    const nlohmann::json episode = ReadJson(out / "episode.json");
+    ASSERT_TRUE(episode.contains("detector")) << testing::ReadText(out / "episode.json");
+    EXPECT_DOUBLE_EQ(episode["detector"]["miss_rate"].get<double>(), c.miss) << c.flags;
+    EXPECT_DOUBLE_EQ(episode["detector"]["false_positive_rate"].get<double>(), c.fp) << c.flags;
+    EXPECT_DOUBLE_EQ(episode["detector"]["confusion_rate"].get<double>(), c.confusion) << c.flags;
+  }
+  const auto bad = RunReasonnavi("navigate " + Quote(db) + " --goal couch --scene " +
+                                     Quote(scene / "scene.json") + " --out " + Quote(dir / "bad") +
+                                     " --false-positive-rate 30",
+                                 dir);
+  EXPECT_EQ(bad.exit_code, 2) << bad.output;
+  EXPECT_NE(bad.output.find("--false-positive-rate 30"), std::string::npos) << bad.output;
+}
+
+TEST(CliEvalIntegration, CachedReasonerServesTheBundlePerGoalAndFailsOnlyEpisodesWithout) {
+  const fs::path dir = ::reasonnavi::testing::ScratchDir("cached");
+  const fs::path scene = MakeHouse(dir);
+  const fs::path db = scene / "site.db";
+  Preprocess(scene, db, "house");
+  const std::string eval = "eval --scenes " + Quote(scene) +
+                           " --agent reasonnavi --reasoner cached --episodes 4 --jobs 2 "
+                           "--detector perfect -q --no-trajectories --out ";
+
+  // No decisions yet: every episode fails with an agent error naming its goal and the bundle,
+  // and the run itself completes.
+  {
+    const auto run = RunReasonnavi(eval + Quote(dir / "none"), dir);
+    ASSERT_EQ(run.exit_code, 0) << run.output;
+  }
+  const std::vector<EpisodeRow> none = ReadEpisodes(dir / "none");
+  ASSERT_EQ(none.size(), 4u);
+  std::set<std::string> goals;
+  for (const EpisodeRow& e : none) {
+    goals.insert(e.goal);
+    EXPECT_FALSE(e.success);
+    EXPECT_NE(e.error.find("no cached decision for goal '" + e.goal + "'"), std::string::npos) << e.error;
+    EXPECT_NE(e.error.find("site.db"), std::string::npos) << e.error;
+  }
+  ASSERT_GE(goals.size(), 2u) << "the seeded episodes should ask for at least two categories";
+
+  // A decision for the first episode's goal, by the real `reason` (builtin:prior).
+  const std::string goal = none.front().goal;
+  {
+    const auto run = RunReasonnavi("reason " + Quote(db) + " --goal " + goal +
+                                       " --model builtin:prior --quiet",
+                                   dir);
+    ASSERT_EQ(run.exit_code, 0) << run.output;
+  }
+  const Point2 decided = BundleWaypoint(db, goal);
+  {
+    const auto run = RunReasonnavi(eval + Quote(dir / "one"), dir);
+    ASSERT_EQ(run.exit_code, 0) << run.output;
+  }
+  const std::vector<EpisodeRow> one = ReadEpisodes(dir / "one");
+  ASSERT_EQ(one.size(), 4u);
+  for (const EpisodeRow& e : one) {
+    if (e.goal == goal) {
+      EXPECT_EQ(e.error, "");
+      EXPECT_TRUE(e.success) << "cached episode for '" << goal << "' failed";
+      ExpectWaypoint(e, decided);
+    } else {
+      EXPECT_NE(e.error.find("no cached decision for goal '" + e.goal + "'"), std::string::npos) << e.error;
+    }
+  }
+
+  // builtin:prior with the scene's bundle reasons on the bundle's site: the same node as the
+  // decision `reason --model builtin:prior` stored.
+  {
+    const auto run = RunReasonnavi(
+        "eval --scenes " + Quote(scene) + " --agent reasonnavi --reasoner builtin:prior "
+        "--episodes 4 --jobs 2 -q --no-trajectories --out " + Quote(dir / "prior"), dir);
+    ASSERT_EQ(run.exit_code, 0) << run.output;
+    for (const EpisodeRow& e : ReadEpisodes(dir / "prior")) {
+      EXPECT_EQ(e.error, "");
+      if (e.goal == goal) ExpectWaypoint(e, decided);
+    }
+  }
+
+  // A human override takes precedence over the decision (the lookup navigate uses too).
+  Point2 overridden;
+  {
+    auto bundle = cache::Bundle::Open(db, cache::OpenMode::kReadWrite);
+    ASSERT_TRUE(bundle.has_value()) << bundle.error().message;
+    cache::DecisionStore store(*bundle);
+    const MapId map = *bundle->FindMap("house");
+    const GoalId goal_id = **store.FindGoal(map, cache::GoalKind::kObject, goal);
+    const SiteMap site = *bundle->GetMap(map);
+    ASSERT_GE(site.nodes.size(), 2u);
+    const NavNode& node = std::hypot(site.nodes[0].position.x - decided.x,
+                                     site.nodes[0].position.y - decided.y) > 1e-6
+                              ? site.nodes[0]
+                              : site.nodes[1];
+    ASSERT_TRUE(store.OverrideNode(goal_id, node.id, std::nullopt, "test").has_value());
+    overridden = node.position;
+  }
+  {
+    const auto run = RunReasonnavi(eval + Quote(dir / "override"), dir);
+    ASSERT_EQ(run.exit_code, 0) << run.output;
+  }
+  for (const EpisodeRow& e : ReadEpisodes(dir / "override")) {
+    if (e.goal == goal) ExpectWaypoint(e, overridden);
+  }
+
+  // The same bundle passed with --bundle (map name = scene name).
+  fs::copy_file(db, dir / "shared.db");
+  {
+    const auto run = RunReasonnavi(eval + Quote(dir / "shared") + " --bundle " +
+                                       Quote(dir / "shared.db"), dir);
+    ASSERT_EQ(run.exit_code, 0) << run.output;
+  }
+  for (const EpisodeRow& e : ReadEpisodes(dir / "shared")) {
+    if (e.goal == goal) ExpectWaypoint(e, overridden);
+  }
+}
+
+TEST(CliEvalIntegration, CachedReasonerWithoutABundleNamesTheSceneAndThePathsTried) {
+  const fs::path dir = ::reasonnavi::testing::ScratchDir("cached_missing");
+  const fs::path scene = MakeHouse(dir);
+  const std::string eval = "eval --scenes " + Quote(scene) +
+                           " --agent reasonnavi --reasoner cached --episodes 2 -q --out " +
+                           Quote(dir / "out");
+  {
+    const auto run = RunReasonnavi(eval, dir);
+    EXPECT_EQ(run.exit_code, 2) << run.output;
+    EXPECT_NE(run.output.find("scene 'house'"), std::string::npos) << run.output;
+    EXPECT_NE(run.output.find((scene / "site.db").string()), std::string::npos) << run.output;
+  }
+  {
+    const auto run = RunReasonnavi(eval + " --bundle " + Quote(dir / "missing.db"), dir);
+    EXPECT_EQ(run.exit_code, 2) << run.output;
+    EXPECT_NE(run.output.find("missing.db"), std::string::npos) << run.output;
+    EXPECT_NE(run.output.find("house"), std::string::npos) << run.output;
+  }
+  {
+    // A shared bundle is matched by map name: a map named otherwise does not serve the scene.
+    Preprocess(scene, dir / "other.db", "elsewhere");
+    const auto run = RunReasonnavi(eval + " --bundle " + Quote(dir / "other.db"), dir);
+    EXPECT_EQ(run.exit_code, 2) << run.output;
+    EXPECT_NE(run.output.find("scene 'house'"), std::string::npos) << run.output;
+    EXPECT_NE(run.output.find("elsewhere"), std::string::npos) << run.output;
+  }
+  EXPECT_FALSE(fs::exists(dir / "out" / "summary.json"));
+}
+
+}  // namespace
+}  // namespace reasonnavi
