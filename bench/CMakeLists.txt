@@ -35,9 +35,11 @@ reasonnavi_target_options(reasonnavi_bench_cache)
 # Executor ObjectNav figures in the evaluation world (helper "executor").
 add_executable(reasonnavi_bench_executor_eval executor_eval.cpp ${PROJECT_SOURCE_DIR}/cli/src/reasonnavi_agent.cpp)
 target_link_libraries(reasonnavi_bench_executor_eval PRIVATE reasonnavi::executor reasonnavi::sim reasonnavi::cache
-                      reasonnavi::preprocess reasonnavi::reasoning CLI11::CLI11)
-target_include_directories(reasonnavi_bench_executor_eval PRIVATE ${PROJECT_SOURCE_DIR}/tests/fakes
-                           ${PROJECT_SOURCE_DIR}/cli/src)
+                      reasonnavi::preprocess reasonnavi::reasoning CLI11::CLI11 ${OpenCV_LIBS}
+                      nlohmann_json::nlohmann_json)
+target_include_directories(reasonnavi_bench_executor_eval PRIVATE ${PROJECT_SOURCE_DIR}/cli/src)
+target_compile_definitions(reasonnavi_bench_executor_eval PRIVATE
+                           REASONNAVI_DEFAULT_SHARED_DATA_DIR="${REASONNAVI_BENCH_SHARED_DATA}")
 reasonnavi_target_options(reasonnavi_bench_executor_eval)
 
 # Reasoning: per-call overhead, cached lookups; calls per goal and --jobs throughput (helper "reasoning").

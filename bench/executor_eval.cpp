@@ -1,142 +1,547 @@
-// ObjectNav figures of the reasonnavi agent in the evaluation world (sim) on scenes built in
-// code, until generated houses / furnished real maps are available to the CLI: the reference
-// benchmark house and the two-room flat of tests/fakes, with seeded furniture and annotated
-// rooms. Runs sim::RunEvaluation with the `reasonnavi` factory (oracle, noisy:P) and the
-// oracle-path reference agent on the same episodes, and prints SR / SPL per configuration.
+// The issue-5 measurement program: ObjectNav figures of the reasonnavi agent (executor +
+// eval reasoners) in the evaluation world, on procedural houses and on furnished real maps.
 //
-//   build-executor/bench/reasonnavi_bench_executor_eval [episodes] [miss fp] [out_dir]
+//   build/bench/reasonnavi_bench_executor_eval --out /tmp/exec_eval [--episodes N] [--houses K]
+//       [--data DIR] [--jobs J]
+//
+// Scenes: K houses from sim::GenerateHouse (seeds 1..K, 5..8 rooms), plus real maps furnished
+// with sim::FurnishMap: two IPA room-segmentation maps with their ground-truth rooms as room
+// labels (lab_ipa, Freiburg52_scan) and the ROS map pal_small_house (rooms from the built-in
+// room finder). The data dir is --data, else $REASONNAVI_DATA_DIR, else ../shared/data beside
+// the checkout; without it the run says so on stderr and uses the houses only.
+//
+// Configurations, all on the same episodes (one EvalConfig seed): oracle-path (reference);
+// reasonnavi `oracle` with a perfect detector; `oracle` with a noisy one (10% misses, 0.02
+// false positives per frame, no confusion); `noisy:P` for P in {0.4, 0.6, 0.8, 1.0} (perfect
+// detector). Each is summarised for houses, real maps and both (SR, SPL, SoftSPL, DTG, steps,
+// collisions, SPL ratio against oracle-path).
+//
+// Writes into --out: summary.json, sr_vs_p.csv, sr_vs_p.png, failures.md (every failed
+// reasonnavi `oracle` episode: executor status and message, steps, DTG, trajectory PNG) and one
+// sub-folder per configuration from sim::WriteEvalOutputs. Prints a table on stdout and one
+// progress line per configuration on stderr. No timing here (bench/executor_step.cpp does it).
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <random>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
 #include <string>
 #include <vector>
 
-#include "grid_world.hpp"
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "reasonnavi/preprocess/map_loading.hpp"
 #include "reasonnavi/sim/evaluation.hpp"
 #include "reasonnavi/sim/reference_agents.hpp"
+#include "reasonnavi/sim/scene_generation.hpp"
 #include "reasonnavi_agent.hpp"
 
 namespace {
 
 using namespace reasonnavi;
+namespace fs = std::filesystem;
+using json = nlohmann::json;
 
-Polygon2 Rect(double x0, double y0, double x1, double y1) {
-  return {.vertices = {{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}}};
+struct Options {
+  std::string out;
+  int episodes = 72;   // Total over all scenes (episode i goes to scene i % S).
+  int houses = 6;
+  std::string data;
+  int jobs = 2;
+};
+
+// ------------------------------------------------------------------------------- scenes
+
+// The real maps used: IPA maps with ground-truth rooms, and ROS maps (rooms found by FurnishMap).
+const std::vector<std::string> kIpaMaps = {"lab_ipa", "Freiburg52_scan"};
+const std::vector<std::pair<std::string, std::string>> kRosMaps = {{"pal_small_house", "map.yaml"}};
+
+struct SceneSet {
+  std::vector<sim::Scene> scenes;  // Houses first, then real maps.
+  int houses = 0;
+  std::vector<std::string> real_maps;  // Names of the real maps used.
+  bool real_absent = false;            // The data dir was missing.
+};
+
+fs::path DataDir(const std::string& flag) {
+  if (!flag.empty()) return flag;
+  if (const char* env = std::getenv("REASONNAVI_DATA_DIR"); env != nullptr && *env != '\0') return env;
+  return REASONNAVI_DEFAULT_SHARED_DATA_DIR;
 }
 
-sim::Scene HouseScene(std::uint64_t seed) {
-  sim::Scene s;
-  s.name = "bench_house_" + std::to_string(seed);
-  s.walls = testing::HouseGrid();
-  const char* types[6] = {"living", "kitchen", "bathroom", "bedroom", "office", "bedroom"};
-  const double xs[4] = {0.1, 6.65, 13.35, 19.9};
-  const double ys[3] = {0.1, 7.5, 14.9};
-  for (int j = 0; j < 2; ++j) {
-    for (int i = 0; i < 3; ++i) {
-      const int k = j * 3 + i;
-      s.rooms.push_back({.name = std::string(types[k]) + " " + std::to_string(k + 1), .type = types[k],
-                         .polygon = Rect(xs[i], ys[j], xs[i + 1], ys[j + 1])});
+Result<sim::Scene> House(std::uint64_t seed) {
+  sim::HouseConfig config{.random_seed = seed, .rooms = 5 + static_cast<int>((seed - 1) % 4)};
+  RN_ASSIGN_OR_RETURN(sim::GeneratedScene house, sim::GenerateHouse(config));
+  return std::move(house.scene);
+}
+
+// IPA ground truth: 8-connected regions of pixels > 250 with more than 100 px are rooms
+// (room_segmentation/README.md). Pixel (row, col) is grid cell (row, col).
+Result<LabelImage> IpaRoomLabels(const fs::path& gt_png) {
+  const cv::Mat gt = cv::imread(gt_png.string(), cv::IMREAD_GRAYSCALE);
+  if (gt.empty()) return MakeError(ErrorCode::kNotFound, gt_png.string(), ": cannot read the ground truth");
+  cv::Mat components, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(gt > 250, components, stats, centroids, 8, CV_32S);
+  std::vector<int> room_of(static_cast<std::size_t>(n), 0);
+  int rooms = 0;
+  for (int k = 1; k < n; ++k) {
+    if (stats.at<int>(k, cv::CC_STAT_AREA) > 100) room_of[static_cast<std::size_t>(k)] = ++rooms;
+  }
+  LabelImage labels(gt.rows, gt.cols, 0);
+  for (int r = 0; r < gt.rows; ++r) {
+    for (int c = 0; c < gt.cols; ++c) {
+      labels.at(r, c) = room_of[static_cast<std::size_t>(components.at<int>(r, c))];
     }
   }
-  // Per room type, the objects that belong there; placed at seeded spots away from doors.
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> u(0.0, 1.0);
-  const std::vector<std::vector<std::pair<std::string, std::pair<double, double>>>> furniture = {
-      {{"couch", {2.0, 0.9}}, {"tv", {1.2, 0.4}}, {"potted plant", {0.5, 0.5}}, {"chair", {0.6, 0.6}}},
-      {{"chair", {0.6, 0.6}}, {"table", {1.4, 0.9}}},
-      {{"toilet", {0.5, 0.7}}},
-      {{"bed", {1.6, 2.0}}, {"chair", {0.6, 0.6}}},
-      {{"chair", {0.6, 0.6}}, {"desk", {1.2, 0.7}}, {"potted plant", {0.5, 0.5}}},
-      {{"bed", {1.6, 2.0}}, {"tv", {1.2, 0.4}}}};
-  int id = 0;
-  for (int k = 0; k < 6; ++k) {
-    const Box2 room = BoundingBox(s.rooms[static_cast<std::size_t>(k)].polygon);
-    int placed = 0;
-    for (const auto& [cat, size] : furniture[static_cast<std::size_t>(k)]) {
-      for (int attempt = 0; attempt < 50; ++attempt) {
-        const double w = size.first, h = size.second;
-        const double x0 = room.min.x + 0.6 + u(rng) * (room.max.x - room.min.x - 1.2 - w);
-        const double y0 = room.min.y + 0.6 + u(rng) * (room.max.y - room.min.y - 1.2 - h);
-        const Box2 b{{x0, y0}, {x0 + w, y0 + h}};
-        bool clash = false;
-        for (const sim::SceneObject& o : s.objects) {
-          const Box2 ob = BoundingBox(o.polygon);
-          if (b.min.x < ob.max.x + 0.8 && b.max.x > ob.min.x - 0.8 && b.min.y < ob.max.y + 0.8 &&
-              b.max.y > ob.min.y - 0.8) clash = true;
-        }
-        if (clash) continue;
-        const double height = cat == "bed" ? 0.6 : cat == "table" || cat == "desk" ? 0.75 : cat == "tv" ? 1.1 : 0.9;
-        s.objects.push_back({.id = cat + "_" + std::to_string(id++), .category = cat,
-                             .polygon = Rect(b.min.x, b.min.y, b.max.x, b.max.y), .height_m = height});
-        ++placed;
-        break;
+  return labels;
+}
+
+Result<sim::Scene> Furnish(const OccupancyGrid& grid, sim::MapRef ref, const std::string& name,
+                           const std::optional<LabelImage>& rooms) {
+  ref.relative_path = fs::absolute(ref.path).generic_string();
+  sim::FurnishConfig config;
+  config.name = name;
+  RN_ASSIGN_OR_RETURN(sim::GeneratedScene furnished, sim::FurnishMap(grid, ref, config, rooms));
+  return std::move(furnished.scene);
+}
+
+// An IPA map at 0.05 m/px, binarised as the IPA evaluator does (v >= 250 free, else wall).
+Result<sim::Scene> IpaScene(const fs::path& data, const std::string& name) {
+  const fs::path dir = data / "room_segmentation";
+  preprocess::ImageLoadConfig load;
+  load.resolution_m = 0.05;
+  load.free_threshold = 250;
+  load.occupied_threshold = 249;
+  RN_ASSIGN_OR_RETURN(FloorPlan plan, preprocess::LoadImageMap(dir / "maps" / (name + ".png"), load));
+  RN_ASSIGN_OR_RETURN(LabelImage rooms, IpaRoomLabels(dir / "gt" / (name + "_gt.png")));
+  sim::MapRef ref{.kind = sim::MapRefKind::kImage, .path = dir / "maps" / (name + ".png"),
+                  .resolution_m = 0.05, .origin = plan.grid.frame.origin, .has_resolution = true};
+  return Furnish(plan.grid, ref, name, rooms);
+}
+
+Result<sim::Scene> RosScene(const fs::path& data, const std::string& name, const std::string& yaml) {
+  const fs::path path = data / "ros_maps" / name / yaml;
+  RN_ASSIGN_OR_RETURN(FloorPlan plan, preprocess::LoadRosMap(path));
+  return Furnish(plan.grid, {.kind = sim::MapRefKind::kYaml, .path = path}, name, std::nullopt);
+}
+
+Result<SceneSet> LoadScenes(const Options& o) {
+  SceneSet set;
+  for (int s = 1; s <= o.houses; ++s) {
+    RN_ASSIGN_OR_RETURN(sim::Scene house, House(static_cast<std::uint64_t>(s)));
+    set.scenes.push_back(std::move(house));
+  }
+  set.houses = o.houses;
+  const fs::path data = DataDir(o.data);
+  if (!fs::is_directory(data / "room_segmentation") || !fs::is_directory(data / "ros_maps")) {
+    std::fprintf(stderr,
+                 "WARNING: shared data not found at %s (room_segmentation/, ros_maps/; set --data or "
+                 "REASONNAVI_DATA_DIR): real-map rows are ABSENT, houses only\n",
+                 data.string().c_str());
+    set.real_absent = true;
+    return set;
+  }
+  for (const std::string& name : kIpaMaps) {
+    RN_ASSIGN_OR_RETURN(sim::Scene scene, IpaScene(data, name));
+    set.scenes.push_back(std::move(scene));
+    set.real_maps.push_back("room_segmentation/" + name + " (GT rooms)");
+  }
+  for (const auto& [name, yaml] : kRosMaps) {
+    RN_ASSIGN_OR_RETURN(sim::Scene scene, RosScene(data, name, yaml));
+    set.scenes.push_back(std::move(scene));
+    set.real_maps.push_back("ros_maps/" + name + " (rooms found)");
+  }
+  return set;
+}
+
+// ------------------------------------------------------------------------ configurations
+
+struct RunConfig {
+  std::string name;      // Also the sub-folder.
+  std::string reasoner;  // Empty: the oracle-path reference agent.
+  bool noisy_detector = false;
+  double p = 0.0;        // noisy:P (for the plot).
+};
+
+const std::vector<double> kNoisyP = {0.4, 0.6, 0.8, 1.0};
+
+std::vector<RunConfig> RunConfigs() {
+  std::vector<RunConfig> c = {{"oracle-path", "", false, 0.0},
+                              {"oracle", "oracle", false, 0.0},
+                              {"oracle-noisy-detector", "oracle", true, 0.0}};
+  for (double p : kNoisyP) {
+    char spec[32];
+    std::snprintf(spec, sizeof spec, "noisy:%.1f", p);
+    c.push_back({std::string("noisy-") + (spec + 6), spec, false, p});
+  }
+  return c;
+}
+
+sim::EvalConfig MakeEvalConfig(const Options& o, bool noisy_detector) {
+  sim::EvalConfig cfg;
+  cfg.episodes = o.episodes;
+  cfg.jobs = o.jobs;
+  cfg.episode.categories = {"bed", "chair", "couch", "toilet", "tv", "potted plant"};
+  cfg.sim.detector.miss_rate = noisy_detector ? 0.1 : 0.0;
+  cfg.sim.detector.false_positive_rate = noisy_detector ? 0.02 : 0.0;
+  cfg.sim.detector.confusion_rate = 0.0;
+  return cfg;
+}
+
+// How the executor ended each episode (keyed by episode id), filled by RecordingAgent.
+struct ExecutorOutcomes {
+  std::mutex mutex;
+  std::map<std::string, std::string> by_episode;
+};
+
+// Forwards to a NavigatorAgent and, when the episode's agent is destroyed, records the
+// navigator's last status, reason, phase and message.
+class RecordingAgent : public Agent, public sim::WaypointReporter {
+ public:
+  RecordingAgent(std::unique_ptr<Agent> inner, std::string episode, std::shared_ptr<ExecutorOutcomes> out)
+      : inner_(std::move(inner)), episode_(std::move(episode)), out_(std::move(out)) {}
+  ~RecordingAgent() override {
+    std::string text = "(not a navigator agent)";
+    if (const auto* nav = dynamic_cast<const executor::NavigatorAgent*>(inner_.get())) {
+      const executor::StepResult& r = nav->last_result();
+      text = std::string(executor::ToString(r.status)) + " / " + std::string(executor::ToString(r.reason)) +
+             " / phase " + std::string(executor::ToString(r.debug.phase)) + " / candidate " +
+             std::to_string(r.debug.candidate_index);
+      if (!r.message.empty()) text += ": " + r.message;
+      if (!r.debug.note.empty()) text += " (note: " + r.debug.note + ")";
+    }
+    std::lock_guard lock(out_->mutex);
+    out_->by_episode[episode_] = text;
+  }
+  Status Reset(const GoalSpec& goal, const Observation& first) override { return inner_->Reset(goal, first); }
+  Action Act(const Observation& observation) override { return inner_->Act(observation); }
+  std::string name() const override { return inner_->name(); }
+  std::optional<Point2> chosen_waypoint() const override {
+    const auto* w = dynamic_cast<const sim::WaypointReporter*>(inner_.get());
+    return w != nullptr ? w->chosen_waypoint() : std::nullopt;
+  }
+
+ private:
+  std::unique_ptr<Agent> inner_;
+  std::string episode_;
+  std::shared_ptr<ExecutorOutcomes> out_;
+};
+
+Result<sim::AgentFactory> MakeFactory(const RunConfig& rc, std::shared_ptr<ExecutorOutcomes> outcomes) {
+  if (rc.reasoner.empty()) {
+    return sim::AgentFactory([](const sim::EpisodeContext& c) -> Result<std::unique_ptr<Agent>> {
+      return sim::MakeOraclePathAgent(c);
+    });
+  }
+  cli::ReasonnaviAgentOptions opts;
+  RN_ASSIGN_OR_RETURN(opts.reasoner, cli::ParseReasonerSpec(rc.reasoner));
+  RN_ASSIGN_OR_RETURN(sim::AgentFactory inner, cli::MakeReasonnaviFactory(opts));
+  return sim::AgentFactory([inner, outcomes](const sim::EpisodeContext& c) -> Result<std::unique_ptr<Agent>> {
+    RN_ASSIGN_OR_RETURN(std::unique_ptr<Agent> agent, inner(c));
+    return std::unique_ptr<Agent>(new RecordingAgent(std::move(agent), c.episode.id, outcomes));
+  });
+}
+
+// ------------------------------------------------------------------------------ results
+
+enum Group { kHouses, kReal, kAll };
+const char* const kGroupNames[] = {"houses", "real_maps", "all"};
+
+struct ConfigResult {
+  RunConfig config;
+  sim::EvalResults results;
+  std::map<std::string, std::string> executor;  // Episode id -> executor outcome.
+  sim::MetricSummary group[3];
+};
+
+bool InGroup(const sim::EpisodeResult& e, Group g, int houses) {
+  return g == kAll || (g == kHouses) == (e.scene_index < houses);
+}
+
+void SummarizeGroups(ConfigResult& cr, int houses) {
+  for (Group g : {kHouses, kReal, kAll}) {
+    std::vector<sim::EpisodeResult> subset;
+    for (const auto& e : cr.results.episodes) {
+      if (InGroup(e, g, houses)) subset.push_back(e);
+    }
+    cr.group[g] = sim::Summarize(subset);
+  }
+}
+
+double SplRatio(const sim::MetricSummary& s, const sim::MetricSummary& reference) {
+  return reference.spl > 0.0 ? s.spl / reference.spl : 0.0;
+}
+
+Result<ConfigResult> RunConfiguration(const RunConfig& rc, const SceneSet& set, const Options& o) {
+  auto outcomes = std::make_shared<ExecutorOutcomes>();
+  RN_ASSIGN_OR_RETURN(sim::AgentFactory factory, MakeFactory(rc, outcomes));
+  const sim::EvalConfig cfg = MakeEvalConfig(o, rc.noisy_detector);
+  Progress progress(rc.name, static_cast<std::size_t>(o.episodes), false);
+  RN_ASSIGN_OR_RETURN(sim::EvalResults results, sim::RunEvaluation(set.scenes, cfg, factory, &progress));
+  const fs::path dir = fs::path(o.out) / rc.name;
+  std::error_code ec;
+  fs::remove_all(dir, ec);  // WriteEvalOutputs appends to an existing episodes.csv.
+  RN_RETURN_IF_ERROR(sim::WriteEvalOutputs(results, set.scenes, cfg, dir));
+  ConfigResult cr{.config = rc, .results = std::move(results), .executor = std::move(outcomes->by_episode)};
+  SummarizeGroups(cr, set.houses);
+  std::fprintf(stderr, "[%s] %d episodes: SR %.3f SPL %.3f -> %s\n", rc.name.c_str(), cr.group[kAll].episodes,
+               cr.group[kAll].success_rate, cr.group[kAll].spl, dir.string().c_str());
+  return cr;
+}
+
+json SummaryJson(const sim::MetricSummary& s, const sim::MetricSummary& reference) {
+  return {{"episodes", s.episodes}, {"sr", s.success_rate}, {"spl", s.spl}, {"soft_spl", s.soft_spl},
+          {"dtg_m", s.dtg_m}, {"mean_steps", s.mean_steps}, {"mean_collisions", s.mean_collisions},
+          {"spl_ratio_vs_oracle_path", SplRatio(s, reference)}};
+}
+
+Status WriteText(const fs::path& path, const std::string& text) {
+  std::ofstream out(path);
+  out << text;
+  if (!out) return MakeError(ErrorCode::kPermissionDenied, path.string(), ": cannot write");
+  return OkStatus();
+}
+
+Status WriteSummary(const std::vector<ConfigResult>& all, const SceneSet& set, const Options& o) {
+  json j = {{"episodes", o.episodes}, {"seed", sim::EvalConfig{}.random_seed},
+            {"houses", set.houses}, {"real_maps", set.real_maps}, {"real_maps_absent", set.real_absent},
+            {"configs", json::object()}};
+  for (const ConfigResult& cr : all) {
+    json c = {{"reasoner", cr.config.reasoner.empty() ? "oracle-path agent" : cr.config.reasoner},
+              {"detector", cr.config.noisy_detector ? "miss 0.1, fp 0.02, confusion 0" : "perfect"}};
+    for (Group g : {kHouses, kReal, kAll}) {
+      c[kGroupNames[g]] = set.real_absent && g == kReal ? json("absent") : SummaryJson(cr.group[g], all[0].group[g]);
+    }
+    j["configs"][cr.config.name] = c;
+  }
+  return WriteText(fs::path(o.out) / "summary.json", j.dump(2) + "\n");
+}
+
+// ---------------------------------------------------------------------------- SR vs P
+
+struct CurvePoint {
+  double p, sr, spl;
+};
+
+std::vector<CurvePoint> Curve(const std::vector<ConfigResult>& all) {
+  std::vector<CurvePoint> c;
+  for (const ConfigResult& cr : all) {
+    if (cr.config.p > 0.0) c.push_back({cr.config.p, cr.group[kAll].success_rate, cr.group[kAll].spl});
+  }
+  return c;
+}
+
+Status WriteCurveCsv(const std::vector<CurvePoint>& curve, double oracle_sr, const fs::path& path) {
+  std::string text = "p,sr,spl,oracle_sr\n";
+  char line[96];
+  for (const CurvePoint& c : curve) {
+    std::snprintf(line, sizeof line, "%.2f,%.4f,%.4f,%.4f\n", c.p, c.sr, c.spl, oracle_sr);
+    text += line;
+  }
+  return WriteText(path, text);
+}
+
+// A 900 x 660 plot, P on x in [0.2, 1.05], metric on y in [0, 1]; the legend below the axes.
+struct PlotFrame {
+  cv::Rect area{110, 70, 740, 460};
+  double x0 = 0.2, x1 = 1.05;
+  cv::Point At(double x, double y) const {
+    return {area.x + static_cast<int>(std::lround((x - x0) / (x1 - x0) * area.width)),
+            area.y + area.height - static_cast<int>(std::lround(y * area.height))};
+  }
+};
+
+void Text(cv::Mat& img, const std::string& s, cv::Point at, double scale, int thickness = 1,
+          bool centred = false) {
+  int baseline = 0;
+  const cv::Size size = cv::getTextSize(s, cv::FONT_HERSHEY_SIMPLEX, scale, thickness, &baseline);
+  if (centred) at.x -= size.width / 2;
+  cv::putText(img, s, at, cv::FONT_HERSHEY_SIMPLEX, scale, cv::Scalar(0, 0, 0), thickness, cv::LINE_AA);
+}
+
+void DashedLine(cv::Mat& img, cv::Point a, cv::Point b, const cv::Scalar& colour) {
+  const double length = std::hypot(b.x - a.x, b.y - a.y);
+  for (double t = 0; t < length; t += 18.0) {
+    const double t1 = std::min(t + 10.0, length);
+    cv::line(img, a + (b - a) * (t / length), a + (b - a) * (t1 / length), colour, 2, cv::LINE_AA);
+  }
+}
+
+void DrawAxes(cv::Mat& img, const PlotFrame& f) {
+  char label[16];
+  for (int i = 0; i <= 10; ++i) {
+    const double y = i / 10.0;
+    cv::line(img, f.At(f.x0, y), f.At(f.x1, y), cv::Scalar(225, 225, 225), 1);
+    cv::line(img, f.At(f.x0, y) - cv::Point(6, 0), f.At(f.x0, y), cv::Scalar(0, 0, 0), 1);
+    std::snprintf(label, sizeof label, "%.1f", y);
+    Text(img, label, f.At(f.x0, y) + cv::Point(-48, 6), 0.55);
+  }
+  for (int i = 2; i <= 10; ++i) {
+    const double x = i / 10.0;
+    cv::line(img, f.At(x, 0), f.At(x, 0) + cv::Point(0, 6), cv::Scalar(0, 0, 0), 1);
+    std::snprintf(label, sizeof label, "%.1f", x);
+    Text(img, label, f.At(x, 0) + cv::Point(0, 28), 0.55, 1, true);
+  }
+  cv::rectangle(img, f.area, cv::Scalar(0, 0, 0), 1);
+  Text(img, "P (probability that noisy:P picks the right room)", {f.area.x + f.area.width / 2, 590}, 0.6, 1, true);
+  cv::Mat ylabel(30, 200, CV_8UC3, cv::Scalar(255, 255, 255));
+  Text(ylabel, "SR / SPL", {100, 22}, 0.6, 1, true);
+  cv::rotate(ylabel, ylabel, cv::ROTATE_90_COUNTERCLOCKWISE);
+  ylabel.copyTo(img(cv::Rect(20, f.area.y + f.area.height / 2 - 100, 30, 200)));
+}
+
+void DrawSeries(cv::Mat& img, const PlotFrame& f, const std::vector<CurvePoint>& curve, bool sr,
+                const cv::Scalar& colour) {
+  for (std::size_t i = 0; i < curve.size(); ++i) {
+    const cv::Point q = f.At(curve[i].p, sr ? curve[i].sr : curve[i].spl);
+    if (i > 0) cv::line(img, f.At(curve[i - 1].p, sr ? curve[i - 1].sr : curve[i - 1].spl), q, colour, 2, cv::LINE_AA);
+    char value[16];
+    std::snprintf(value, sizeof value, "%.2f", sr ? curve[i].sr : curve[i].spl);
+    if (sr) {
+      cv::circle(img, q, 6, colour, cv::FILLED, cv::LINE_AA);
+      Text(img, value, q + cv::Point(-18, -14), 0.5);
+    } else {
+      cv::rectangle(img, q - cv::Point(5, 5), q + cv::Point(5, 5), colour, cv::FILLED);
+      Text(img, value, q + cv::Point(-18, 26), 0.5);
+    }
+  }
+}
+
+void DrawLegend(cv::Mat& img, const cv::Scalar& sr, const cv::Scalar& spl, const cv::Scalar& oracle) {
+  const cv::Point o(90, 632);
+  cv::rectangle(img, o - cv::Point(12, 20), o + cv::Point(742, 12), cv::Scalar(0, 0, 0), 1);
+  cv::line(img, o, o + cv::Point(40, 0), sr, 2, cv::LINE_AA);
+  cv::circle(img, o + cv::Point(20, 0), 6, sr, cv::FILLED, cv::LINE_AA);
+  Text(img, "SR, noisy:P", o + cv::Point(50, 6), 0.55);
+  const cv::Point b = o + cv::Point(220, 0);
+  cv::line(img, b, b + cv::Point(40, 0), spl, 2, cv::LINE_AA);
+  cv::rectangle(img, b + cv::Point(15, -5), b + cv::Point(25, 5), spl, cv::FILLED);
+  Text(img, "SPL, noisy:P", b + cv::Point(50, 6), 0.55);
+  const cv::Point c = o + cv::Point(440, 0);
+  DashedLine(img, c, c + cv::Point(40, 0), oracle);
+  Text(img, "SR, oracle reasoner", c + cv::Point(50, 6), 0.55);
+}
+
+Status DrawCurvePng(const std::vector<CurvePoint>& curve, double oracle_sr, int episodes, const fs::path& path) {
+  cv::Mat img(660, 900, CV_8UC3, cv::Scalar(255, 255, 255));
+  const PlotFrame f;
+  const cv::Scalar sr(200, 90, 20), spl(30, 130, 230), oracle(60, 60, 60);  // BGR.
+  DrawAxes(img, f);
+  DashedLine(img, f.At(f.x0, oracle_sr), f.At(f.x1, oracle_sr), oracle);
+  char label[32];
+  std::snprintf(label, sizeof label, "oracle SR %.2f", oracle_sr);
+  Text(img, label, f.At(f.x0, oracle_sr) + cv::Point(8, -8), 0.5);
+  DrawSeries(img, f, curve, true, sr);
+  DrawSeries(img, f, curve, false, spl);
+  DrawLegend(img, sr, spl, oracle);
+  Text(img, "ObjectNav SR and SPL against reasoning accuracy P", {450, 32}, 0.75, 2, true);
+  Text(img, "reasonnavi, perfect detector, " + std::to_string(episodes) + " episodes (houses + real maps)",
+       {450, 56}, 0.5, 1, true);
+  if (!cv::imwrite(path.string(), img)) return MakeError(ErrorCode::kPermissionDenied, path.string(), ": cannot write");
+  return OkStatus();
+}
+
+// ----------------------------------------------------------------------------- reports
+
+std::string FailureLines(const ConfigResult& cr, const SceneSet& set, const Options& o) {
+  std::string text = "\n## " + cr.config.name + " (reasoner " + cr.config.reasoner + ", " +
+                     (cr.config.noisy_detector ? "noisy" : "perfect") + " detector)\n\n";
+  text += "| episode | scene group | goal | steps | DTG [m] | STOP | executor outcome | trajectory |\n";
+  text += "|---|---|---|---|---|---|---|---|\n";
+  int failures = 0;
+  char png[64];
+  for (std::size_t i = 0; i < cr.results.episodes.size(); ++i) {
+    const sim::EpisodeResult& e = cr.results.episodes[i];
+    if (e.success) continue;
+    ++failures;
+    std::snprintf(png, sizeof png, "/trajectories/objnav_%04zu.png", i);
+    const auto it = cr.executor.find(e.episode_id);
+    const std::string outcome = !e.agent_error.empty() ? "agent error: " + e.agent_error
+                                : it != cr.executor.end() ? it->second : "?";
+    char cells[96];
+    std::snprintf(cells, sizeof cells, " | %d | %.2f | %s | ", e.steps, e.dtg_m, e.stop_called ? "yes" : "no");
+    text += "| " + e.episode_id + " | " + kGroupNames[e.scene_index < set.houses ? kHouses : kReal] + " | " +
+            e.goal_category + cells + outcome + " | " + (fs::path(o.out) / (cr.config.name + png)).string() + " |\n";
+  }
+  if (failures == 0) text += "| (none) | | | | | | | |\n";
+  return text;
+}
+
+Status WriteFailures(const std::vector<ConfigResult>& all, const SceneSet& set, const Options& o) {
+  std::string text = "# Failed reasonnavi `oracle` episodes\n";
+  for (const ConfigResult& cr : all) {
+    if (cr.config.reasoner == "oracle") text += FailureLines(cr, set, o);
+  }
+  return WriteText(fs::path(o.out) / "failures.md", text);
+}
+
+void PrintTable(const std::vector<ConfigResult>& all, const SceneSet& set) {
+  std::printf("%-22s %-9s %4s  %5s  %5s  %7s  %5s  %5s  %5s  %8s\n", "config", "group", "eps", "SR", "SPL",
+              "SoftSPL", "DTG", "steps", "coll", "SPLratio");
+  for (const ConfigResult& cr : all) {
+    for (Group g : {kHouses, kReal, kAll}) {
+      if (set.real_absent && g == kReal) {
+        std::printf("%-22s %-9s absent (no shared data)\n", cr.config.name.c_str(), kGroupNames[g]);
+        continue;
       }
+      const sim::MetricSummary& s = cr.group[g];
+      std::printf("%-22s %-9s %4d  %5.3f  %5.3f  %7.3f  %5.2f  %5.0f  %5.1f  %8.3f\n", cr.config.name.c_str(),
+                  kGroupNames[g], s.episodes, s.success_rate, s.spl, s.soft_spl, s.dtg_m, s.mean_steps,
+                  s.mean_collisions, SplRatio(s, all[0].group[g]));
     }
-    (void)placed;
   }
-  return s;
 }
 
-void Print(const char* label, const sim::EvalResults& r) {
-  std::printf("%-28s episodes %3d  SR %.3f  SPL %.3f  SoftSPL %.3f  DTG %.2f  steps %.0f  collisions %.1f\n",
-              label, r.summary.episodes, r.summary.success_rate, r.summary.spl, r.summary.soft_spl,
-              r.summary.dtg_m, r.summary.mean_steps, r.summary.mean_collisions);
-  std::fflush(stdout);
+int Fail(const Error& e) {
+  std::fprintf(stderr, "error: %s\n", ToString(e).c_str());
+  return 1;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  const int episodes = argc > 1 ? std::atoi(argv[1]) : 40;
-  const double miss = argc > 2 ? std::atof(argv[2]) : 0.0;
-  const double fp = argc > 3 ? std::atof(argv[3]) : 0.0;
-  const std::string out = argc > 4 ? argv[4] : "";
-  std::vector<sim::Scene> scenes;
-  for (std::uint64_t s = 1; s <= 4; ++s) scenes.push_back(HouseScene(s));
-  sim::EvalConfig cfg;
-  cfg.episodes = episodes;
-  cfg.jobs = 2;
-  cfg.episode.categories = {"bed", "chair", "couch", "toilet", "tv", "potted plant"};
-  cfg.sim.detector.miss_rate = miss;
-  cfg.sim.detector.false_positive_rate = fp;
-  cfg.sim.detector.confusion_rate = 0.0;
-  std::printf("detector miss %.2f fp %.2f\n", miss, fp);
+  Options o;
+  CLI::App app("ObjectNav figures of reasonnavi (issue 5) on generated houses and furnished real maps");
+  app.add_option("--out", o.out, "Output folder")->required();
+  app.add_option("--episodes", o.episodes, "Episodes per configuration, over all scenes")->default_val(o.episodes)->check(CLI::PositiveNumber);
+  app.add_option("--houses", o.houses, "Procedural houses (seeds 1..K)")->default_val(o.houses)->check(CLI::NonNegativeNumber);
+  app.add_option("--data", o.data, "Shared data dir (default $REASONNAVI_DATA_DIR, else ../shared/data)");
+  app.add_option("--jobs", o.jobs, "Parallel episodes")->default_val(o.jobs)->check(CLI::PositiveNumber);
+  CLI11_PARSE(app, argc, argv);
 
-  auto oracle_path = sim::RunEvaluation(scenes, cfg, [](const sim::EpisodeContext& c) -> Result<std::unique_ptr<Agent>> {
-    return sim::MakeOraclePathAgent(c);
-  });
-  if (!oracle_path) {
-    std::fprintf(stderr, "oracle-path: %s\n", ToString(oracle_path.error()).c_str());
-    return 1;
+  auto set = LoadScenes(o);
+  if (!set) return Fail(set.error());
+  if (set->scenes.empty()) return Fail(MakeError(ErrorCode::kInvalidArgument, "no scenes (--houses 0 and no data)"));
+  std::fprintf(stderr, "scenes: %d houses; real maps:", set->houses);
+  for (const auto& m : set->real_maps) std::fprintf(stderr, " %s", m.c_str());
+  std::fprintf(stderr, "%s\n", set->real_absent ? " ABSENT" : "");
+  std::error_code ec;
+  fs::create_directories(o.out, ec);
+  if (ec) return Fail(MakeError(ErrorCode::kPermissionDenied, o.out, ": cannot create: ", ec.message()));
+
+  std::vector<ConfigResult> all;
+  for (const RunConfig& rc : RunConfigs()) {
+    auto r = RunConfiguration(rc, *set, o);
+    if (!r) return Fail(WithContext(r.error(), rc.name));
+    all.push_back(std::move(*r));
   }
-  Print("oracle-path", *oracle_path);
-  const std::vector<std::string> specs = argc > 5 ? std::vector<std::string>(argv + 5, argv + argc)
-                                                  : std::vector<std::string>{"oracle"};
-  for (const std::string& spec : specs) {
-    cli::ReasonnaviAgentOptions opts;
-    opts.reasoner = *cli::ParseReasonerSpec(spec);
-    auto factory = cli::MakeReasonnaviFactory(opts);
-    if (!factory) return 1;
-    auto res = sim::RunEvaluation(scenes, cfg, *factory);
-    if (!res) {
-      std::fprintf(stderr, "%s: %s\n", spec.c_str(), ToString(res.error()).c_str());
-      return 1;
-    }
-    Print(("reasonnavi " + spec).c_str(), *res);
-    if (spec == "oracle") {
-      double ratio = oracle_path->summary.spl > 0 ? res->summary.spl / oracle_path->summary.spl : 0.0;
-      std::printf("SPL ratio reasonnavi/oracle-path: %.3f\n", ratio);
-      for (std::size_t i = 0; i < res->episodes.size(); ++i) {
-        const auto& e = res->episodes[i];
-        if (!e.success) {
-          std::printf("  fail %-26s goal %-13s steps %3d dtg %.2f stop %d err '%s'\n", e.episode_id.c_str(),
-                      e.goal_category.c_str(), e.steps, e.dtg_m, e.stop_called ? 1 : 0, e.agent_error.c_str());
-        }
-      }
-      if (!out.empty() && out != "-") {
-        (void)sim::WriteEvalOutputs(*res, scenes, cfg, out);
-      }
-    }
+  const double oracle_sr = all[1].group[kAll].success_rate;
+  const std::vector<CurvePoint> curve = Curve(all);
+  for (const Status& s : {WriteSummary(all, *set, o), WriteFailures(all, *set, o),
+                          WriteCurveCsv(curve, oracle_sr, fs::path(o.out) / "sr_vs_p.csv"),
+                          DrawCurvePng(curve, oracle_sr, o.episodes, fs::path(o.out) / "sr_vs_p.png")}) {
+    if (!s) return Fail(s.error());
   }
+  PrintTable(all, *set);
+  std::printf("outputs in %s: summary.json sr_vs_p.csv sr_vs_p.png failures.md <config>/\n", o.out.c_str());
   return 0;
 }
