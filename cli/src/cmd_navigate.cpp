@@ -254,13 +254,21 @@ int RunNavigate(const NavigateOptions& o) {
     return ReportError(s.error());
   }
   const executor::StepResult& last = agent.last_result();
+  std::string candidates_json = "[";  // [[x, y, "label"], ...] in rank order.
+  for (const executor::GoalCandidate& c : cands) {
+    if (candidates_json.size() > 1) candidates_json += ", ";
+    candidates_json += "[" + std::to_string(c.position.x) + ", " + std::to_string(c.position.y) +
+                       ", " + JsonQuote(c.label) + "]";
+  }
+  candidates_json += "]";
   std::ofstream js(std::filesystem::path(o.out) / "episode.json");
   js << "{\n  \"scene\": \"" << scene->name << "\",\n  \"goal\": \"" << o.goal
      << "\",\n  \"reasoner\": \"" << o.reasoner << "\",\n  \"detector\": {\"miss_rate\": "
      << sim_config.detector.miss_rate << ", \"false_positive_rate\": "
      << sim_config.detector.false_positive_rate << ", \"confusion_rate\": "
      << sim_config.detector.confusion_rate << "},\n  \"waypoint\": [" << cands.front().position.x
-     << ", " << cands.front().position.y << "],\n  \"start\": [" << episode->start.x << ", "
+     << ", " << cands.front().position.y << "],\n  \"candidates\": " << candidates_json
+     << ",\n  \"start\": [" << episode->start.x << ", "
      << episode->start.y << ", " << episode->start.yaw << "],\n  \"success\": " << (ok ? "true" : "false")
      << ",\n  \"spl\": " << spl << ",\n  \"distance_to_goal_m\": " << dist << ",\n  \"steps\": "
      << simulator.steps() << ",\n  \"path_length_m\": " << path << ",\n  \"d0_m\": " << d0

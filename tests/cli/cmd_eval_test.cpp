@@ -236,6 +236,41 @@ TEST(CliEvalIntegration, CachedReasonerServesTheBundlePerGoalAndFailsOnlyEpisode
     }
   }
 
+  // navigate uses the same lookup: the decision first, then its node alternatives as stored.
+  {
+    const fs::path out = dir / "navigate";
+    const auto run = RunReasonnavi("navigate " + Quote(db) + " --goal " + goal + " --scene " +
+                                       Quote(scene / "scene.json") + " --out " + Quote(out),
+                                   dir);
+    ASSERT_EQ(run.exit_code, 0) << run.output;
+    const nlohmann::json candidates = ReadJson(out / "episode.json")["candidates"];
+    auto bundle = cache::Bundle::Open(db, cache::OpenMode::kReadOnly);
+    ASSERT_TRUE(bundle.has_value());
+    cache::DecisionStore store(*bundle);
+    const auto decisions = store.ListDecisions(*bundle->FindMap("house"));
+    ASSERT_TRUE(decisions.has_value() && decisions->size() == 1u);
+    std::vector<Point2> expected{decided};
+    for (const auto& a : nlohmann::json::parse(decisions->front().alternatives_json)) {
+      if (a.contains("x")) expected.push_back({a["x"].get<double>(), a["y"].get<double>()});
+    }
+    ASSERT_GE(expected.size(), 2u) << "builtin:prior stores node alternatives";
+    ASSERT_TRUE(candidates.is_array());
+    ASSERT_EQ(candidates.size(), expected.size()) << candidates.dump();
+    for (std::size_t i = 0; i < expected.size(); ++i) {
+      EXPECT_NEAR(candidates[i][0].get<double>(), expected[i].x, 1e-5) << i;
+      EXPECT_NEAR(candidates[i][1].get<double>(), expected[i].y, 1e-5) << i;
+    }
+    EXPECT_EQ(candidates[0][2].get<std::string>(), "cached decision");
+    const std::string other = *goals.rbegin() == goal ? *goals.begin() : *goals.rbegin();
+    const auto missing = RunReasonnavi("navigate " + Quote(db) + " --goal " + other + " --scene " +
+                                           Quote(scene / "scene.json") + " --out " +
+                                           Quote(dir / "navigate_missing"),
+                                       dir);
+    EXPECT_EQ(missing.exit_code, 2) << missing.output;
+    EXPECT_NE(missing.output.find("no cached decision for goal '" + other + "'"), std::string::npos)
+        << missing.output;
+  }
+
   // builtin:prior with the scene's bundle reasons on the bundle's site: the same node as the
   // decision `reason --model builtin:prior` stored.
   {
