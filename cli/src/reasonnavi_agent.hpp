@@ -12,7 +12,8 @@
 //                 (rooms with names, nodes) when the scene has a bundle, else on the scene's
 //                 rooms and sampled nodes
 //   cached        the bundle's waypoint for the goal (a human override first, then the cached
-//                 decision), then the decision's node alternatives; no reasoning at run time
+//                 decision), then the decision's node alternatives; no reasoning at run time.
+//                 Every task looks up the object goal of the episode's category.
 //
 // Bundles (cached, builtin:prior): `bundle` (one file with a map per scene, matched by map name
 // = scene name) or, if empty, `<scene folder>/site.db` (its map named like the scene, or its
