@@ -155,12 +155,12 @@ double CostMap::SegmentCost(Point2 a, Point2 b) const {
   return total;
 }
 
-BinaryMask CostMap::ReachableMask(Point2 from, double search_radius_m) const {
+BinaryMask CostMap::ReachableMask(Point2 from, double search_radius_m, double relax_m) const {
   BinaryMask mask(frame_.rows, frame_.cols, 0);
   // Seed: the nearest valid cell to `from` (the robot may graze a wall).
   const Cell c0 = frame_.WorldToCellUnchecked(from);
   std::optional<Cell> seed;
-  if (IsValid(c0)) {
+  if (IsValid(c0, relax_m)) {
     seed = c0;
   } else {
     const int rc = static_cast<int>(std::ceil(search_radius_m / frame_.resolution_m));
@@ -169,7 +169,7 @@ BinaryMask CostMap::ReachableMask(Point2 from, double search_radius_m) const {
       for (int dc = -rc; dc <= rc; ++dc) {
         const Cell c{c0.row + dr, c0.col + dc};
         const double d2 = static_cast<double>(dr * dr + dc * dc);
-        if (d2 > static_cast<double>(rc * rc) || d2 >= best || !IsValid(c)) continue;
+        if (d2 > static_cast<double>(rc * rc) || d2 >= best || !IsValid(c, relax_m)) continue;
         best = d2;
         seed = c;
       }
@@ -185,7 +185,7 @@ BinaryMask CostMap::ReachableMask(Point2 from, double search_radius_m) const {
     queue.pop_front();
     for (int k = 0; k < 4; ++k) {
       const Cell n{c.row + kDr[k], c.col + kDc[k]};
-      if (!frame_.Contains(n) || mask.at(n) != 0 || !IsValid(n)) continue;
+      if (!frame_.Contains(n) || mask.at(n) != 0 || !IsValid(n, relax_m)) continue;
       mask.at(n) = 1;
       queue.push_back(n);
     }

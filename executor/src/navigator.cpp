@@ -122,6 +122,7 @@ struct Navigator::Impl {
   CostMap cost;
   std::uint64_t cost_revision = std::numeric_limits<std::uint64_t>::max();
   BinaryMask reachable;
+  double reachable_relax_m = 0.0;  // The relaxation `reachable` was computed with.
   GlobalPlanner planner;
   VfhStar vfh;
   std::vector<GoalCandidate> candidates;
@@ -152,6 +153,8 @@ struct Navigator::Impl {
   int scan_turns = 0;
   std::optional<Point2> target;      // Centroid of the confirmed target [m].
   std::vector<Point2> target_surface;  // Its back-projected surface points (subsampled) [m].
+  bool standoff_is_approach = false;   // The goal only approaches the target (no stand-off yet).
+  int out_of_reach_turns = 0;          // Re-observing turns at such an approach point.
   int detections = 0;
   std::vector<Point2> sightings;  // Back-projected detections not yet confirmed.
   bool terminal = false;
@@ -183,6 +186,7 @@ struct Navigator::Impl {
     force_replan = true;
     plan_failures = 0;
     unreachable_count = 0;
+    out_of_reach_turns = 0;
     history.clear();
     recovery_queue.clear();
     rounds_without_progress = 0;
@@ -239,6 +243,10 @@ struct Navigator::Impl {
     return turn;
   }
   void StartRecovery(const Pose2& pose, StepDebug& debug);
+  void UpdateReachable(Point2 robot) {
+    reachable = cost.ReachableMask(robot, 0.5, relax_m);
+    reachable_relax_m = relax_m;
+  }
   bool ForwardFeasible(const Pose2& pose) const {
     const Point2 p = pose.position();
     const Point2 q{p.x + config.forward_step_m * std::cos(pose.yaw),
@@ -246,6 +254,40 @@ struct Navigator::Impl {
     // Starting inside the inflated band (grazing a wall): allow moving if it does not get worse.
     if (!cost.IsValidAt(p, relax_m)) return cost.DistanceAt(q) > cost.DistanceAt(p) && cost.IsValidAt(q, config.cost.robot_radius_m * 0.5);
     return cost.SegmentValid(p, q, relax_m);
+  }
+  // The global path leads where the straight segment to the waypoint is blocked (door jambs,
+  // furniture corners): among the reachable headings whose forward step is feasible, the one
+  // that advances furthest along the path, penalised by the lateral error from it. nullopt if
+  // no heading advances (VFH* takes over).
+  std::optional<double> PathFollowingHeading(const Pose2& pose) const {
+    if (path.size() < 2) return std::nullopt;
+    const Point2 p = pose.position();
+    const std::size_t end = std::min(path.size(), path_index + 80);
+    auto progress = [&](Point2 q) {
+      double best = -std::numeric_limits<double>::infinity();
+      double arc = 0.0;
+      for (std::size_t i = path_index; i < end; ++i) {
+        if (i > path_index) arc += Distance(path[i - 1], path[i]);
+        best = std::max(best, arc - 2.0 * Distance(q, path[i]));
+      }
+      return best;
+    };
+    const double here = progress(p);
+    std::optional<double> best_heading;
+    double best_score = here + 0.05;  // Must advance by at least 5 cm.
+    for (int k = 0; k < config.vfh.headings; ++k) {
+      const double h = NormalizeAngle(heading_origin + k * config.turn_angle_rad);
+      const Pose2 probe{p.x, p.y, h};
+      if (!ForwardFeasible(probe)) continue;
+      const Point2 q{p.x + config.forward_step_m * std::cos(h), p.y + config.forward_step_m * std::sin(h)};
+      const double turns = std::abs(NormalizeAngle(h - pose.yaw)) / config.turn_angle_rad;
+      const double score = progress(q) - 0.01 * turns;
+      if (score > best_score) {
+        best_score = score;
+        best_heading = h;
+      }
+    }
+    return best_heading;
   }
   // Drives towards `goal` with the global path and VFH*; returns the action.
   Action Drive(const Pose2& pose, Point2 goal_point, StepResult& r, int step);
@@ -466,9 +508,13 @@ Action Navigator::Impl::Drive(const Pose2& pose, Point2 goal_point, StepResult& 
   const double heading = NormalizeAngle(heading_origin + k * step_angle);
   const Pose2 probe{p.x, p.y, heading};
   const bool direct = !path.empty() && cost.SegmentValid(p, waypoint, relax_m) && ForwardFeasible(probe);
+  const std::optional<double> path_heading = direct ? std::nullopt : PathFollowingHeading(pose);
   if (direct) {
     action = HeadingAction(pose, bearing);
     r.debug.note += r.debug.note.empty() ? "path" : "; path";
+  } else if (path_heading) {
+    action = HeadingAction(pose, *path_heading);
+    r.debug.note += r.debug.note.empty() ? "path step" : "; path step";
   } else {
     VfhDecision d = vfh.Select(map, cost, pose, waypoint, heading_origin);
     if (d.found) {
@@ -548,11 +594,13 @@ StepResult Navigator::Impl::Step(const Observation& obs) {
   if (map.revision() != cost_revision || reachable.rows == 0) {
     Result<CostMap> cm = CostMap::Compute(map, config.cost);
     if (cm) cost = std::move(*cm);
-    reachable = cost.ReachableMask(pose.position());
+    UpdateReachable(pose.position());
     cost_revision = map.revision();
+  } else if (reachable_relax_m != relax_m) {
+    UpdateReachable(pose.position());
   } else if (last_pose && last_pose->position() != pose.position()) {
     const Cell c = cost.frame().WorldToCellUnchecked(pose.position());
-    if (!cost.frame().Contains(c) || reachable.at(c) == 0) reachable = cost.ReachableMask(pose.position());
+    if (!cost.frame().Contains(c) || reachable.at(c) == 0) UpdateReachable(pose.position());
   }
   r.debug.timings.distance_field_ms = Ms(t1, Clock::now());
 
@@ -645,6 +693,18 @@ StepResult Navigator::Impl::Step(const Observation& obs) {
       }
     }
   }
+  // Recoveries started by the local planner or by planning failures count too: never cycle
+  // through them until the step limit.
+  if (recovery_queue.empty() && rounds_without_progress > config.recovery.max_rounds) {
+    if (NextCandidate(obs.step)) {
+      r.debug.note = "recovery exhausted: next candidate";
+    } else {
+      r.debug.timings.total_ms = Ms(t_start, Clock::now());
+      return Finish(r, NavStatus::kFailed, FailureReason::kNoProgress,
+                    "no progress after " + std::to_string(rounds_without_progress) +
+                        " recovery rounds");
+    }
+  }
   if (!recovery_queue.empty()) {
     Action a = recovery_queue.front();
     recovery_queue.pop_front();
@@ -688,8 +748,15 @@ StepResult Navigator::Impl::Step(const Observation& obs) {
       } else {
         standoff = StandoffPoint(pose.position());
       }
+      if (!standoff && relax_m == 0.0) {
+        relax_m = config.recovery.relaxed_clearance_m;
+        UpdateReachable(pose.position());
+        standoff = StandoffPoint(pose.position());
+      }
+      standoff_is_approach = !standoff;
       if (!standoff) {
-        // The object is known but no reachable stand-off exists: get as close as possible.
+        // No reachable stand-off yet (furniture may hide the way): get as close as possible and
+        // look again from there. Arriving there is not a success.
         standoff = cost.RelocateIn(reachable, *target, {config.verification.success_distance_m, 2.0},
                                    pose.position());
       }
@@ -701,6 +768,14 @@ StepResult Navigator::Impl::Step(const Observation& obs) {
       raw = *standoff;
     }
     std::optional<Point2> g = cost.RelocateIn(reachable, raw, {1.0, 2.0}, goal);
+    if (!g && relax_m == 0.0) {
+      // Depth-made obstacles may close a gap the robot fits through by a few centimetres:
+      // retry with relaxed clearance (kept for this candidate) before counting a failure.
+      relax_m = config.recovery.relaxed_clearance_m;
+      UpdateReachable(pose.position());
+      g = cost.RelocateIn(reachable, raw, {1.0, 2.0}, goal);
+      r.debug.note = "goal unreachable: relaxed clearance";
+    }
     if (!g) {
       ++unreachable_count;
       if (unreachable_count >= config.recovery.max_unreachable_replans) {
@@ -724,8 +799,21 @@ StepResult Navigator::Impl::Step(const Observation& obs) {
     }
     const bool at_goal = dist <= config.goal_tolerance_m;
     if (phase == NavPhase::kApproachTarget && at_goal) {
-      return Finish(r, NavStatus::kReached, FailureReason::kNone,
-                    "'" + category + "' verified; stopped at stand-off");
+      if (!standoff_is_approach ||
+          DistanceToTarget(pose.position()) <= config.verification.success_distance_m - 0.15) {
+        return Finish(r, NavStatus::kReached, FailureReason::kNone,
+                      "'" + category + "' verified; stopped at stand-off");
+      }
+      // As close as the map allows, still beyond success distance.
+      if (++out_of_reach_turns > config.vfh.headings) {  // A full turn of looking.
+        if (NextCandidate(obs.step)) continue;
+        return Finish(r, NavStatus::kFailed, FailureReason::kGoalUnreachable,
+                      "the nearest reachable point is " +
+                          std::to_string(DistanceToTarget(pose.position())) +
+                          " m from the detected '" + category + "' (beyond success distance)");
+      }
+      r.debug.note = "target out of reach: re-observe";
+      return emit(Action::kTurnLeft);
     }
     if (phase == NavPhase::kVerifyApproach &&
         (dist <= config.verification.second_threshold_m || at_goal)) {

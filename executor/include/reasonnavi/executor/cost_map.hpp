@@ -61,9 +61,10 @@ class CostMap {
   // Trapezoid integral of the state cost along the segment at 5 cm samples; +inf if invalid.
   double SegmentCost(Point2 a, Point2 b) const;
 
-  // The 4-connected component of valid cells containing the cell nearest `from` (relocated first
-  // if `from` itself is invalid, within `search_radius_m`). Empty mask if none.
-  BinaryMask ReachableMask(Point2 from, double search_radius_m = 0.5) const;
+  // The 4-connected component of valid cells (validity relaxed by `relax_m`) containing the cell
+  // nearest `from` (relocated first if `from` itself is invalid, within `search_radius_m`).
+  // Empty mask if none.
+  BinaryMask ReachableMask(Point2 from, double search_radius_m = 0.5, double relax_m = 0.0) const;
 
   // Safety check: `point` itself if valid and reachable from `robot`, else the nearest valid
   // cell within each radius of `radii_m` (tried in order) that is in the robot's component;

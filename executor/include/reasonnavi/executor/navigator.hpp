@@ -49,7 +49,7 @@ struct VerificationConfig {
   double first_threshold_m = 2.0;   // Start detecting every step within this of the waypoint [m].
   double second_threshold_m = 0.5;  // Approach this close before the 360-degree scan [m].
   double success_distance_m = 1.0;  // Task success radius around the object [m].
-  double standoff_m = 0.6;          // Stand-off distance to the target's seen surface [m].
+  double standoff_m = 0.75;         // Stand-off distance to the target's seen surface [m].
   double min_score = 0.5;           // Detections below this score are ignored.
   int min_mask_pixels = 10;         // Fewer valid masked depth pixels: ignore the detection.
   int confirmations = 2;            // Consistent detections needed before committing.
