@@ -2,7 +2,7 @@
 // episode of cached deployment in the evaluation world. The waypoint comes from the bundle
 // (a human override first, then the cached decision; no network), or from an eval reasoner
 // with --reasoner; the executor drives the simulated robot; the run directory gets
-// trajectory.png, steps.csv and episode.json.
+// trajectory.png, online_map.png (the robot's final occupancy map), steps.csv and episode.json.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -253,6 +253,39 @@ int RunNavigate(const NavigateOptions& o) {
   if (Status s = preprocess::WritePng(std::filesystem::path(o.out) / "trajectory.png", img); !s) {
     return ReportError(s.error());
   }
+  if (const executor::Navigator* nav = agent.navigator()) {
+    // What the robot believed at the end: ROS map_server grey levels, trajectory in red.
+    const OccupancyGrid online = nav->map().ToGrid();
+    const GridFrame& f = online.frame;
+    const int scale = std::max(1, 1200 / std::max(1, f.cols));  // Legible: ~1200 px wide.
+    Image map_img{.width = f.cols * scale, .height = f.rows * scale, .channels = 3};
+    map_img.pixels.resize(map_img.size_bytes());
+    auto paint = [&](Cell cell, std::uint8_t r, std::uint8_t g, std::uint8_t b) {
+      for (int dy = 0; dy < scale; ++dy) {
+        for (int dx = 0; dx < scale; ++dx) {
+          const std::size_t i = 3 * (static_cast<std::size_t>(cell.row * scale + dy) *
+                                         static_cast<std::size_t>(map_img.width) +
+                                     static_cast<std::size_t>(cell.col * scale + dx));
+          map_img.pixels[i] = r;
+          map_img.pixels[i + 1] = g;
+          map_img.pixels[i + 2] = b;
+        }
+      }
+    };
+    for (int row = 0; row < f.rows; ++row) {
+      for (int col = 0; col < f.cols; ++col) {
+        const CellState c = online.cells[f.Index({row, col})];
+        const std::uint8_t v = c == CellState::kOccupied ? 0 : c == CellState::kFree ? 254 : 205;
+        paint({row, col}, v, v, v);
+      }
+    }
+    for (const Pose2& pose : trajectory) {
+      if (auto cell = f.WorldToCell(pose.position())) paint(*cell, 220, 30, 30);
+    }
+    if (Status s = preprocess::WritePng(std::filesystem::path(o.out) / "online_map.png", map_img); !s) {
+      return ReportError(s.error());
+    }
+  }
   const executor::StepResult& last = agent.last_result();
   std::string candidates_json = "[";  // [[x, y, "label"], ...] in rank order.
   for (const executor::GoalCandidate& c : cands) {
@@ -279,7 +312,7 @@ int RunNavigate(const NavigateOptions& o) {
               ok ? "success" : "failure", simulator.steps(), spl, dist, o.goal.c_str(),
               std::string(executor::ToString(last.status)).c_str(), last.message.empty() ? "" : ": ",
               last.message.c_str());
-  std::printf("wrote %s/trajectory.png, steps.csv, episode.json\n", o.out.c_str());
+  std::printf("wrote %s/trajectory.png, online_map.png, steps.csv, episode.json\n", o.out.c_str());
   return kExitOk;
 }
 

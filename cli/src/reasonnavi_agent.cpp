@@ -487,4 +487,13 @@ std::optional<Point2> ReportingNavigatorAgent::chosen_waypoint() const {
   return nav->candidates()[static_cast<std::size_t>(i)].position;
 }
 
+std::string ReportingNavigatorAgent::outcome() const {
+  const executor::StepResult& r = last_result();
+  if (r.status == executor::NavStatus::kRunning) return {};
+  const std::string head = r.reason == executor::FailureReason::kNone
+                               ? std::string("reached")
+                               : std::string(executor::ToString(r.reason));
+  return head + ": " + r.message;
+}
+
 }  // namespace reasonnavi::cli

@@ -102,6 +102,7 @@ class ReportingNavigatorAgent : public executor::NavigatorAgent, public sim::Way
  public:
   using executor::NavigatorAgent::NavigatorAgent;
   std::optional<Point2> chosen_waypoint() const override;
+  std::string outcome() const override;  // The executor's terminal status and message.
 };
 
 }  // namespace reasonnavi::cli
