@@ -124,6 +124,34 @@ TEST(Navigator, ClosedDoorEndsWithGoalUnreachable) {
   EXPECT_LT(e.steps, 300);  // gives up well before the step limit
 }
 
+TEST(Navigator, TargetSeenBeyondALowFenceIsNotAVerifiedStop) {
+  // A 0.3 m fence across the bedroom, 1.2 m before the bed: the robot sees the bed over it but
+  // can get no closer than 1.2 m. Stopping at the nearest reachable point would be a false
+  // success; the executor must say the target is out of reach.
+  const WorldObject fence{.category = "fence", .box = {{6.2, 0.1}, {6.6, 5.9}}, .height_m = 0.3};
+  GridWorld world(TwoRooms(), {kBed, fence}, kStart);
+  auto nav = Navigator::Create(TwoRooms(), {{.position = {7.0, 4.0}}}, "bed");
+  ASSERT_TRUE(nav.has_value());
+  Episode e = RunEpisode(world, *nav, "bed");
+  EXPECT_EQ(e.last.status, NavStatus::kFailed) << e.last.message;
+  EXPECT_EQ(e.last.reason, FailureReason::kGoalUnreachable) << e.last.message;
+  EXPECT_GT(e.final_distance, 1.0);
+  EXPECT_LT(e.steps, 300);
+}
+
+TEST(Navigator, StartingAtADoorJambStillPassesTheDoor) {
+  // Start in the doorway's line but off its centre, facing the wall: the straight segment to the
+  // waypoint grazes the jamb, so the path-following step (not VFH*'s enlarged obstacles) must
+  // lead through the 0.9 m door.
+  GridWorld world(TwoRooms(), {kBed}, Pose2{.x = 4.3, .y = 2.8, .yaw = std::numbers::pi / 2});
+  auto nav = Navigator::Create(TwoRooms(), {{.position = {8.0, 3.5}}}, "bed");
+  ASSERT_TRUE(nav.has_value());
+  Episode e = RunEpisode(world, *nav, "bed");
+  EXPECT_EQ(e.last.status, NavStatus::kReached) << e.last.message;
+  EXPECT_LE(e.final_distance, 1.0);
+  EXPECT_LT(e.steps, 80);
+}
+
 TEST(Navigator, NanAndZeroPixelsAreIgnored) {
   GridWorld world(TwoRooms(), {kBed}, kStart);
   auto nav = Navigator::Create(TwoRooms(), {{.position = {8.0, 3.5}}}, "bed");
