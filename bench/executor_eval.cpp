@@ -53,7 +53,7 @@ using json = nlohmann::json;
 
 struct Options {
   std::string out;
-  int episodes = 72;   // Total over all scenes (episode i goes to scene i % S).
+  int episodes = 108;  // Total over all scenes (episode i goes to scene i % S).
   int houses = 6;
   std::string data;
   int jobs = 2;
@@ -198,9 +198,13 @@ sim::EvalConfig MakeEvalConfig(const Options& o, bool noisy_detector) {
 }
 
 // How the executor ended each episode (keyed by episode id), filled by RecordingAgent.
+struct ExecutorOutcome {
+  std::string reason;  // executor::FailureReason name ("none" while running or reached).
+  std::string text;    // Status, reason, phase, candidate, message.
+};
 struct ExecutorOutcomes {
   std::mutex mutex;
-  std::map<std::string, std::string> by_episode;
+  std::map<std::string, ExecutorOutcome> by_episode;
 };
 
 // Forwards to a NavigatorAgent and, when the episode's agent is destroyed, records the
@@ -210,9 +214,11 @@ class RecordingAgent : public Agent, public sim::WaypointReporter {
   RecordingAgent(std::unique_ptr<Agent> inner, std::string episode, std::shared_ptr<ExecutorOutcomes> out)
       : inner_(std::move(inner)), episode_(std::move(episode)), out_(std::move(out)) {}
   ~RecordingAgent() override {
-    std::string text = "(not a navigator agent)";
+    ExecutorOutcome outcome{.reason = "?", .text = "(not a navigator agent)"};
     if (const auto* nav = dynamic_cast<const executor::NavigatorAgent*>(inner_.get())) {
       const executor::StepResult& r = nav->last_result();
+      outcome.reason = std::string(executor::ToString(r.reason));
+      std::string& text = outcome.text;
       text = std::string(executor::ToString(r.status)) + " / " + std::string(executor::ToString(r.reason)) +
              " / phase " + std::string(executor::ToString(r.debug.phase)) + " / candidate " +
              std::to_string(r.debug.candidate_index);
@@ -220,7 +226,7 @@ class RecordingAgent : public Agent, public sim::WaypointReporter {
       if (!r.debug.note.empty()) text += " (note: " + r.debug.note + ")";
     }
     std::lock_guard lock(out_->mutex);
-    out_->by_episode[episode_] = text;
+    out_->by_episode[episode_] = std::move(outcome);
   }
   Status Reset(const GoalSpec& goal, const Observation& first) override { return inner_->Reset(goal, first); }
   Action Act(const Observation& observation) override { return inner_->Act(observation); }
@@ -259,7 +265,7 @@ const char* const kGroupNames[] = {"houses", "real_maps", "all"};
 struct ConfigResult {
   RunConfig config;
   sim::EvalResults results;
-  std::map<std::string, std::string> executor;  // Episode id -> executor outcome.
+  std::map<std::string, ExecutorOutcome> executor;  // By episode id.
   sim::MetricSummary group[3];
 };
 
@@ -457,23 +463,26 @@ std::string FailureLines(const ConfigResult& cr, const SceneSet& set, const Opti
                      (cr.config.noisy_detector ? "noisy" : "perfect") + " detector)\n\n";
   text += "| episode | scene group | goal | steps | DTG [m] | STOP | executor outcome | trajectory |\n";
   text += "|---|---|---|---|---|---|---|---|\n";
-  int failures = 0;
+  std::map<std::string, int> by_reason;
   char png[64];
   for (std::size_t i = 0; i < cr.results.episodes.size(); ++i) {
     const sim::EpisodeResult& e = cr.results.episodes[i];
     if (e.success) continue;
-    ++failures;
     std::snprintf(png, sizeof png, "/trajectories/objnav_%04zu.png", i);
     const auto it = cr.executor.find(e.episode_id);
     const std::string outcome = !e.agent_error.empty() ? "agent error: " + e.agent_error
-                                : it != cr.executor.end() ? it->second : "?";
+                                : it != cr.executor.end() ? it->second.text : "?";
+    ++by_reason[!e.agent_error.empty() ? "agent_error" : it != cr.executor.end() ? it->second.reason : "?"];
     char cells[96];
     std::snprintf(cells, sizeof cells, " | %d | %.2f | %s | ", e.steps, e.dtg_m, e.stop_called ? "yes" : "no");
     text += "| " + e.episode_id + " | " + kGroupNames[e.scene_index < set.houses ? kHouses : kReal] + " | " +
             e.goal_category + cells + outcome + " | " + (fs::path(o.out) / (cr.config.name + png)).string() + " |\n";
   }
-  if (failures == 0) text += "| (none) | | | | | | | |\n";
-  return text;
+  if (by_reason.empty()) text += "| (none) | | | | | | | |\n";
+  std::string counts = "Failures by executor reason:";
+  if (by_reason.empty()) counts += " none";
+  for (const auto& [reason, n] : by_reason) counts += " " + reason + " " + std::to_string(n) + ";";
+  return text + "\n" + counts + "\n";
 }
 
 Status WriteFailures(const std::vector<ConfigResult>& all, const SceneSet& set, const Options& o) {
