@@ -790,6 +790,10 @@ StepResult Navigator::Impl::Step(const Observation& obs) {
       return emit(Action::kTurnLeft);
     }
     unreachable_count = 0;
+    // A stand-off moved by the safety check is only an approach point, not a stand-off.
+    if (phase == NavPhase::kApproachTarget && Distance(*g, raw) > 0.5 * cost.frame().resolution_m) {
+      standoff_is_approach = true;
+    }
     goal = g;
     r.debug.goal = *g;
     const double dist = Distance(pose.position(), *g);

@@ -192,8 +192,12 @@ Result<IntegrationStats> OccupancyMap::Integrate(const DepthImage& depth,
       any = true;
       if (height >= h_min && height <= h_max) {
         obstacle_range = std::min(obstacle_range, range);
-        const double forward = z;
-        const double left = -a * z;
+        // The hit lies on the obstacle's boundary; mark the cell half a cell behind it along the
+        // ray, so that a face between two cells marks the cell inside the obstacle (otherwise
+        // obstacles grow by up to a cell per side and close gaps the robot fits through).
+        const double inward = 1.0 + 0.5 * res / range;
+        const double forward = z * inward;
+        const double left = -a * z * inward;
         const Point2 w{pose.x + forward * cos_yaw - left * sin_yaw,
                        pose.y + forward * sin_yaw + left * cos_yaw};
         const Cell cell = frame_.WorldToCellUnchecked(w);
