@@ -184,7 +184,8 @@ Result<std::vector<executor::GoalCandidate>> ReasonCandidates(const ReasonerSpec
     return MakeError(ErrorCode::kFailedPrecondition, "episode ", ctx.episode.id, " has no targets");
   }
   // Per target instance, the node the start reaches soonest among those within success reach
-  // of its footprint (else the node nearest the footprint); instances ranked by that geodesic
+  // of its footprint that see it (no wall between: the success radius reaches through walls,
+  // the detector does not), else the node nearest the footprint; instances ranked by that geodesic
   // from the start. This is the upper bound of a reasoner that knows where the object is:
   // it picks the instance an optimal agent would go to, and the node on the near side of it.
   const double reach_m = 0.75 * ctx.success.success_distance_m;
@@ -200,13 +201,17 @@ Result<std::vector<executor::GoalCandidate>> ReasonCandidates(const ReasonerSpec
   };
   std::vector<std::pair<double, executor::GoalCandidate>> ranked;
   for (int t : targets) {
+    BinaryMask in_view(ctx.world.frame().rows, ctx.world.frame().cols, 0);
+    for (const Cell& c : ctx.world.CellsNearObject(t, reach_m, /*line_of_sight=*/true)) in_view.at(c) = 1;
     Choice near, nearest;
     for (std::size_t i = 0; i < site.nodes.size(); ++i) {
       const Point2 p = site.nodes[i].position;
       const double g = ctx.world.FieldAt(from_start, p);
       if (!std::isfinite(g)) continue;
       const double d = ctx.world.DistanceToObject(p, t);
-      if (d <= reach_m && g < near.geodesic) near = {g, d, static_cast<int>(i)};
+      const std::optional<Cell> cell = ctx.world.frame().WorldToCell(p);
+      const bool sees = cell && in_view.at(*cell) != 0;
+      if (sees && g < near.geodesic) near = {g, d, static_cast<int>(i)};
       if (d < nearest.footprint) nearest = {g, d, static_cast<int>(i)};
     }
     const Choice& c = near.node >= 0 ? near : nearest;

@@ -4,7 +4,8 @@
 // Reasoners (the --reasoner flag):
 //   oracle        a navigation node at a true target instance (upper bound; ground truth): per
 //                 instance the node nearest the start among those within 0.75 x success distance
-//                 of its footprint, instances ranked by geodesic distance from the start
+//                 of its footprint with a line of sight to it, instances ranked by geodesic
+//                 distance from the start
 //   noisy:P       the right room (the oracle node) with probability P, else a plausible wrong
 //                 room (room type favoured by the object-to-room prior) and its best-vantage
 //                 node; seeded by the episode seed (ground truth)

@@ -778,6 +778,18 @@ StepResult Navigator::Impl::Step(const Observation& obs) {
     }
     if (!g) {
       ++unreachable_count;
+      if (unreachable_count >= config.recovery.max_unreachable_replans &&
+          rounds_without_progress < config.recovery.max_rounds) {
+        // Marks from a collision or a misread frame may have sealed the robot in: recover
+        // (clear stale obstacles, look around, back off) before calling the goal unreachable.
+        unreachable_count = 0;
+        StartRecovery(pose, r.debug);
+        r.debug.phase = NavPhase::kRecovery;
+        r.debug.goal = raw;
+        const Action a = recovery_queue.empty() ? Action::kTurnLeft : recovery_queue.front();
+        if (!recovery_queue.empty()) recovery_queue.pop_front();
+        return emit(a);
+      }
       if (unreachable_count >= config.recovery.max_unreachable_replans) {
         if (NextCandidate(obs.step)) continue;
         r.debug.timings.total_ms = Ms(t_start, Clock::now());
