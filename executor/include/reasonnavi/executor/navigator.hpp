@@ -54,7 +54,7 @@ struct VerificationConfig {
   int min_mask_pixels = 10;         // Fewer valid masked depth pixels: ignore the detection.
   int confirmations = 2;            // Consistent detections needed before committing.
   double confirmation_radius_m = 0.75;  // Detections this close count as the same object [m].
-  double max_target_offset_m = 3.0; // Targets farther than this from the waypoint are ignored [m].
+  double max_target_offset_m = 5.0; // Targets farther than this from the waypoint are ignored [m].
 };
 
 struct RecoveryConfig {
