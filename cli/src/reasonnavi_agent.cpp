@@ -244,8 +244,9 @@ Result<std::vector<executor::GoalCandidate>> ReasonCandidates(const ReasonerSpec
   }
   const bool right = uni(rng) < spec.p || rooms.empty();
   if (right) {
-    out.push_back(oracle.front());
-    out.back().label = "noisy: right room";
+    // The right room: the oracle's ranking (noisy:1 is the oracle).
+    out = oracle;
+    for (executor::GoalCandidate& c : out) c.label = "noisy: right room";
   } else {
     // Plausible wrong room: weight by the object-to-room prior of its type (small floor).
     const auto prior = reasoning::ObjectRoomPrior(ctx.episode.goal.category);
