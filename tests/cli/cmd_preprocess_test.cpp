@@ -1,17 +1,14 @@
 // Runs the built `reasonnavi` binary: preprocess -> inspect -> export on a tiny two-room PNG,
 // and bad input (missing file, unwritable output, bad flags) with a clear message, a non-zero
 // exit and no bundle left behind.
-#include <sys/wait.h>
-
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <string>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 
+#include "cli_run.hpp"
 #include "reasonnavi/preprocess/image_io.hpp"
 #include "test_data.hpp"
 
@@ -20,24 +17,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct CliRun {
-  int exit_code = -1;
-  std::string output;  // stdout and stderr.
-};
+using CliRun = testing::CliResult;
 
-CliRun RunCli(const std::string& args, const fs::path& dir) {
-  const fs::path log = dir / "cli.log";
-  const std::string command =
-      std::string("'") + REASONNAVI_CLI_BINARY + "' " + args + " > '" + log.string() + "' 2>&1";
-  const int status = std::system(command.c_str());
-  CliRun run;
-  run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream in(log);
-  std::stringstream text;
-  text << in.rdbuf();
-  run.output = text.str();
-  return run;
-}
+CliRun RunCli(const std::string& args, const fs::path& dir) { return testing::RunReasonnavi(args, dir); }
 
 // 8 m x 5 m at 0.05 m/px: two rooms and a door; white free, black walls.
 fs::path WriteTwoRoomPng(const fs::path& dir) {
