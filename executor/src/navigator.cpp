@@ -668,6 +668,17 @@ StepResult Navigator::Impl::Step(const Observation& obs) {
   }
   r.debug.target = target;
 
+  // Recovery rounds exhausted: the next ranked candidate, or a clear no-progress ending.
+  auto next_candidate_or_give_up = [&](const char* note) -> std::optional<StepResult> {
+    if (NextCandidate(obs.step)) {
+      r.debug.note = note;
+      return std::nullopt;
+    }
+    r.debug.timings.total_ms = Ms(t_start, Clock::now());
+    return Finish(r, NavStatus::kFailed, FailureReason::kNoProgress,
+                  "no progress after " + std::to_string(rounds_without_progress) +
+                      " recovery rounds");
+  };
   // Progress check (not while scanning or executing a recovery).
   if (recovery_queue.empty() && phase != NavPhase::kVerifyScan) {
     history.push_back(pose.position());
@@ -679,14 +690,7 @@ StepResult Navigator::Impl::Step(const Observation& obs) {
     if (static_cast<int>(history.size()) >= config.recovery.progress_window_steps &&
         Distance(history.front(), pose.position()) < config.recovery.progress_min_m) {
       if (rounds_without_progress >= config.recovery.max_rounds) {
-        if (NextCandidate(obs.step)) {
-          r.debug.note = "no progress: next candidate";
-        } else {
-          r.debug.timings.total_ms = Ms(t_start, Clock::now());
-          return Finish(r, NavStatus::kFailed, FailureReason::kNoProgress,
-                        "no progress after " + std::to_string(rounds_without_progress) +
-                            " recovery rounds");
-        }
+        if (auto end = next_candidate_or_give_up("no progress: next candidate")) return *end;
       } else {
         StartRecovery(pose, r.debug);
         r.debug.phase = NavPhase::kRecovery;
@@ -696,14 +700,7 @@ StepResult Navigator::Impl::Step(const Observation& obs) {
   // Recoveries started by the local planner or by planning failures count too: never cycle
   // through them until the step limit.
   if (recovery_queue.empty() && rounds_without_progress > config.recovery.max_rounds) {
-    if (NextCandidate(obs.step)) {
-      r.debug.note = "recovery exhausted: next candidate";
-    } else {
-      r.debug.timings.total_ms = Ms(t_start, Clock::now());
-      return Finish(r, NavStatus::kFailed, FailureReason::kNoProgress,
-                    "no progress after " + std::to_string(rounds_without_progress) +
-                        " recovery rounds");
-    }
+    if (auto end = next_candidate_or_give_up("recovery exhausted: next candidate")) return *end;
   }
   if (!recovery_queue.empty()) {
     Action a = recovery_queue.front();
