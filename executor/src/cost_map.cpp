@@ -193,17 +193,36 @@ BinaryMask CostMap::ReachableMask(Point2 from, double search_radius_m, double re
   return mask;
 }
 
+bool CostMap::SeesPoint(Cell from, Point2 point) const {
+  // Walk from the cell centre to the point at quarter-cell steps. Entering an obstacle is fine
+  // only if the walk stays in it up to the point (the point lies inside that obstacle).
+  const Point2 a = frame_.CellCenter(from);
+  const double len = reasonnavi::Distance(a, point);
+  const int n = std::max(1, static_cast<int>(std::ceil(len / (0.25 * frame_.resolution_m))));
+  bool in_obstacle = false;
+  for (int k = 1; k <= n; ++k) {
+    const Cell c = frame_.WorldToCellUnchecked(a + (point - a) * (static_cast<double>(k) / n));
+    const bool occupied = frame_.Contains(c) && distance_m_[frame_.Index(c)] <= 0.0f;
+    if (in_obstacle && !occupied) return false;  // Came out of a wall short of the point.
+    in_obstacle = in_obstacle || occupied;
+  }
+  return true;
+}
+
 std::optional<Point2> CostMap::RelocateIn(const BinaryMask& reachable, Point2 point,
                                           const std::vector<double>& radii_m,
                                           std::optional<Point2> tie_break) const {
   if (reachable.rows != frame_.rows || reachable.cols != frame_.cols) return std::nullopt;
   const Cell c0 = frame_.WorldToCellUnchecked(point);
   if (frame_.Contains(c0) && reachable.at(c0) != 0) return point;
+  struct Option {
+    double dq;   // Distance on a half-cell grid, so that ties are real ties.
+    double tie;
+    Cell cell;
+  };
   for (double radius : radii_m) {
     const int rc = static_cast<int>(std::ceil(radius / frame_.resolution_m));
-    std::optional<Cell> best;
-    double best_d = kInf;
-    double best_tie = kInf;
+    std::vector<Option> options;
     for (int dr = -rc; dr <= rc; ++dr) {
       for (int dc = -rc; dc <= rc; ++dc) {
         const Cell c{c0.row + dr, c0.col + dc};
@@ -211,18 +230,18 @@ std::optional<Point2> CostMap::RelocateIn(const BinaryMask& reachable, Point2 po
         const Point2 p = frame_.CellCenter(c);
         const double d = reasonnavi::Distance(p, point);
         if (d > radius) continue;
-        const double tie = tie_break ? reasonnavi::Distance(p, *tie_break) : 0.0;
-        // Distances are compared on a half-cell grid so that ties are real ties.
-        const double dq = std::round(d / (0.5 * frame_.resolution_m));
-        const double bq = std::round(best_d / (0.5 * frame_.resolution_m));
-        if (!best || dq < bq || (dq == bq && tie < best_tie)) {
-          best = c;
-          best_d = d;
-          best_tie = tie;
-        }
+        options.push_back({std::round(d / (0.5 * frame_.resolution_m)),
+                           tie_break ? reasonnavi::Distance(p, *tie_break) : 0.0, c});
       }
     }
-    if (best) return frame_.CellCenter(*best);
+    std::sort(options.begin(), options.end(), [](const Option& a, const Option& b) {
+      return a.dq != b.dq ? a.dq < b.dq : a.tie != b.tie ? a.tie < b.tie
+             : a.cell.row != b.cell.row ? a.cell.row < b.cell.row : a.cell.col < b.cell.col;
+    });
+    // The nearest option on the point's side of every wall (never one behind a wall).
+    for (const Option& o : options) {
+      if (SeesPoint(o.cell, point)) return frame_.CellCenter(o.cell);
+    }
   }
   return std::nullopt;
 }

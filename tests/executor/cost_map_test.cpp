@@ -48,6 +48,9 @@ TEST(CostMap, RelocationNeverPicksACellBehindAWall) {
   EXPECT_LT(Distance(*g, {5.0, 1.0}), 0.35);
   // A goal deep in the right room has no reachable cell within 2 m.
   EXPECT_FALSE(cost->RelocateReachable(robot, {8.0, 3.0}).has_value());
+  // A goal just behind the wall (0.6 m into the right room) has reachable cells within 1 m, but
+  // all of them on the robot's side of the wall: none may be picked.
+  EXPECT_FALSE(cost->RelocateReachable(robot, {5.65, 3.0}).has_value());
   // A reachable, valid goal is returned unchanged.
   EXPECT_EQ(cost->RelocateReachable(robot, {3.0, 3.0}), (Point2{3.0, 3.0}));
 }

@@ -67,8 +67,10 @@ class CostMap {
   BinaryMask ReachableMask(Point2 from, double search_radius_m = 0.5, double relax_m = 0.0) const;
 
   // Safety check: `point` itself if valid and reachable from `robot`, else the nearest valid
-  // cell within each radius of `radii_m` (tried in order) that is in the robot's component;
-  // ties go to the cell nearer `tie_break` when given. nullopt if none (goal unreachable).
+  // cell within each radius of `radii_m` (tried in order) that is in the robot's component and
+  // on the point's side of every wall (the straight line to the point crosses no obstacle,
+  // except the one the point lies in); ties go to the cell nearer `tie_break` when given.
+  // nullopt if none (goal unreachable).
   std::optional<Point2> RelocateReachable(Point2 robot, Point2 point,
                                           const std::vector<double>& radii_m = {1.0, 2.0},
                                           std::optional<Point2> tie_break = std::nullopt) const;
@@ -78,6 +80,8 @@ class CostMap {
                                    std::optional<Point2> tie_break = std::nullopt) const;
 
  private:
+  bool SeesPoint(Cell from, Point2 point) const;
+
   CostConfig config_;
   GridFrame frame_;
   std::vector<float> distance_m_;
