@@ -13,7 +13,8 @@
 // Configurations, all on the same episodes (one EvalConfig seed): oracle-path (reference);
 // reasonnavi `oracle` with a perfect detector; `oracle` with a noisy one (10% misses, 0.02
 // false positives per frame, no confusion); `noisy:P` for P in {0.4, 0.6, 0.8, 1.0} (perfect
-// detector). Each is summarised for houses, real maps and both (SR, SPL, SoftSPL, DTG, steps,
+// detector), with the next-candidate fall-back and in paper mode (without it, so SR tracks P).
+// Each is summarised for houses, real maps and both (SR, SPL, SoftSPL, DTG, steps,
 // collisions, SPL ratio against oracle-path).
 //
 // Writes into --out: summary.json, sr_vs_p.csv, sr_vs_p.png, failures.md (every failed
@@ -170,6 +171,7 @@ struct RunConfig {
   std::string reasoner;  // Empty: the oracle-path reference agent.
   bool noisy_detector = false;
   double p = 0.0;        // noisy:P (for the plot).
+  bool paper_mode = false;  // No next-candidate fall-back after a failed verification.
 };
 
 const std::vector<double> kNoisyP = {0.4, 0.6, 0.8, 1.0};
@@ -182,6 +184,11 @@ std::vector<RunConfig> RunConfigs() {
     char spec[32];
     std::snprintf(spec, sizeof spec, "noisy:%.1f", p);
     c.push_back({std::string("noisy-") + (spec + 6), spec, false, p});
+  }
+  for (double p : kNoisyP) {  // Paper mode: SR should track P (no fall-back to hide errors).
+    char spec[32];
+    std::snprintf(spec, sizeof spec, "noisy:%.1f", p);
+    c.push_back({std::string("paper-noisy-") + (spec + 6), spec, false, p, true});
   }
   return c;
 }
@@ -250,6 +257,7 @@ Result<sim::AgentFactory> MakeFactory(const RunConfig& rc, std::shared_ptr<Execu
   }
   cli::ReasonnaviAgentOptions opts;
   RN_ASSIGN_OR_RETURN(opts.reasoner, cli::ParseReasonerSpec(rc.reasoner));
+  opts.navigator.paper_mode = rc.paper_mode;
   RN_ASSIGN_OR_RETURN(sim::AgentFactory inner, cli::MakeReasonnaviFactory(opts));
   return sim::AgentFactory([inner, outcomes](const sim::EpisodeContext& c) -> Result<std::unique_ptr<Agent>> {
     RN_ASSIGN_OR_RETURN(std::unique_ptr<Agent> agent, inner(c));
@@ -335,22 +343,33 @@ Status WriteSummary(const std::vector<ConfigResult>& all, const SceneSet& set, c
 // ---------------------------------------------------------------------------- SR vs P
 
 struct CurvePoint {
-  double p, sr, spl;
+  double p = 0.0, sr = 0.0, spl = 0.0;
+  double paper_sr = 0.0, paper_spl = 0.0;  // The same P in paper mode.
 };
 
 std::vector<CurvePoint> Curve(const std::vector<ConfigResult>& all) {
   std::vector<CurvePoint> c;
   for (const ConfigResult& cr : all) {
-    if (cr.config.p > 0.0) c.push_back({cr.config.p, cr.group[kAll].success_rate, cr.group[kAll].spl});
+    if (cr.config.p <= 0.0 || cr.config.paper_mode) continue;
+    c.push_back({.p = cr.config.p, .sr = cr.group[kAll].success_rate, .spl = cr.group[kAll].spl});
+  }
+  for (const ConfigResult& cr : all) {
+    if (cr.config.p <= 0.0 || !cr.config.paper_mode) continue;
+    for (CurvePoint& point : c) {
+      if (std::abs(point.p - cr.config.p) > 1e-9) continue;
+      point.paper_sr = cr.group[kAll].success_rate;
+      point.paper_spl = cr.group[kAll].spl;
+    }
   }
   return c;
 }
 
 Status WriteCurveCsv(const std::vector<CurvePoint>& curve, double oracle_sr, const fs::path& path) {
-  std::string text = "p,sr,spl,oracle_sr\n";
-  char line[96];
+  std::string text = "p,sr,spl,paper_sr,paper_spl,oracle_sr\n";
+  char line[128];
   for (const CurvePoint& c : curve) {
-    std::snprintf(line, sizeof line, "%.2f,%.4f,%.4f,%.4f\n", c.p, c.sr, c.spl, oracle_sr);
+    std::snprintf(line, sizeof line, "%.2f,%.4f,%.4f,%.4f,%.4f,%.4f\n", c.p, c.sr, c.spl, c.paper_sr,
+                  c.paper_spl, oracle_sr);
     text += line;
   }
   return WriteText(path, text);
@@ -405,36 +424,51 @@ void DrawAxes(cv::Mat& img, const PlotFrame& f) {
   ylabel.copyTo(img(cv::Rect(20, f.area.y + f.area.height / 2 - 100, 30, 200)));
 }
 
-void DrawSeries(cv::Mat& img, const PlotFrame& f, const std::vector<CurvePoint>& curve, bool sr,
-                const cv::Scalar& colour) {
-  for (std::size_t i = 0; i < curve.size(); ++i) {
-    const cv::Point q = f.At(curve[i].p, sr ? curve[i].sr : curve[i].spl);
-    if (i > 0) cv::line(img, f.At(curve[i - 1].p, sr ? curve[i - 1].sr : curve[i - 1].spl), q, colour, 2, cv::LINE_AA);
-    char value[16];
-    std::snprintf(value, sizeof value, "%.2f", sr ? curve[i].sr : curve[i].spl);
-    if (sr) {
-      cv::circle(img, q, 6, colour, cv::FILLED, cv::LINE_AA);
-      Text(img, value, q + cv::Point(-18, -14), 0.5);
-    } else {
-      cv::rectangle(img, q - cv::Point(5, 5), q + cv::Point(5, 5), colour, cv::FILLED);
-      Text(img, value, q + cv::Point(-18, 26), 0.5);
+enum class Marker { kCircle, kSquare, kTriangle };
+
+void DrawMarker(cv::Mat& img, cv::Point q, Marker m, const cv::Scalar& colour) {
+  switch (m) {
+    case Marker::kCircle: cv::circle(img, q, 6, colour, cv::FILLED, cv::LINE_AA); break;
+    case Marker::kSquare: cv::rectangle(img, q - cv::Point(5, 5), q + cv::Point(5, 5), colour, cv::FILLED); break;
+    case Marker::kTriangle: {
+      const std::vector<cv::Point> t = {q + cv::Point(0, -7), q + cv::Point(7, 5), q + cv::Point(-7, 5)};
+      cv::fillConvexPoly(img, t, colour, cv::LINE_AA);
+      break;
     }
   }
 }
 
-void DrawLegend(cv::Mat& img, const cv::Scalar& sr, const cv::Scalar& spl, const cv::Scalar& oracle) {
-  const cv::Point o(90, 632);
-  cv::rectangle(img, o - cv::Point(12, 20), o + cv::Point(742, 12), cv::Scalar(0, 0, 0), 1);
-  cv::line(img, o, o + cv::Point(40, 0), sr, 2, cv::LINE_AA);
-  cv::circle(img, o + cv::Point(20, 0), 6, sr, cv::FILLED, cv::LINE_AA);
-  Text(img, "SR, noisy:P", o + cv::Point(50, 6), 0.55);
-  const cv::Point b = o + cv::Point(220, 0);
-  cv::line(img, b, b + cv::Point(40, 0), spl, 2, cv::LINE_AA);
-  cv::rectangle(img, b + cv::Point(15, -5), b + cv::Point(25, 5), spl, cv::FILLED);
-  Text(img, "SPL, noisy:P", b + cv::Point(50, 6), 0.55);
-  const cv::Point c = o + cv::Point(440, 0);
-  DashedLine(img, c, c + cv::Point(40, 0), oracle);
-  Text(img, "SR, oracle reasoner", c + cv::Point(50, 6), 0.55);
+struct Series {
+  double (*value)(const CurvePoint&);
+  Marker marker;
+  cv::Scalar colour;
+  std::string label;
+  cv::Point label_offset;  // Of the value printed beside each point.
+};
+
+void DrawSeries(cv::Mat& img, const PlotFrame& f, const std::vector<CurvePoint>& curve, const Series& s) {
+  for (std::size_t i = 0; i < curve.size(); ++i) {
+    const cv::Point q = f.At(curve[i].p, s.value(curve[i]));
+    if (i > 0) cv::line(img, f.At(curve[i - 1].p, s.value(curve[i - 1])), q, s.colour, 2, cv::LINE_AA);
+    DrawMarker(img, q, s.marker, s.colour);
+    char value[16];
+    std::snprintf(value, sizeof value, "%.2f", s.value(curve[i]));
+    Text(img, value, q + s.label_offset, 0.5);
+  }
+}
+
+void DrawLegend(cv::Mat& img, const std::vector<Series>& series, const cv::Scalar& oracle) {
+  const cv::Point o(40, 632);
+  cv::rectangle(img, o - cv::Point(12, 20), o + cv::Point(842, 12), cv::Scalar(0, 0, 0), 1);
+  cv::Point at = o;
+  for (const Series& s : series) {
+    cv::line(img, at, at + cv::Point(36, 0), s.colour, 2, cv::LINE_AA);
+    DrawMarker(img, at + cv::Point(18, 0), s.marker, s.colour);
+    Text(img, s.label, at + cv::Point(44, 6), 0.5);
+    at += cv::Point(215, 0);
+  }
+  DashedLine(img, at, at + cv::Point(36, 0), oracle);
+  Text(img, "SR, oracle", at + cv::Point(44, 6), 0.5);
 }
 
 Status DrawCurvePng(const std::vector<CurvePoint>& curve, double oracle_sr, int episodes, const fs::path& path) {
@@ -446,9 +480,13 @@ Status DrawCurvePng(const std::vector<CurvePoint>& curve, double oracle_sr, int 
   char label[32];
   std::snprintf(label, sizeof label, "oracle SR %.2f", oracle_sr);
   Text(img, label, f.At(f.x0, oracle_sr) + cv::Point(8, -8), 0.5);
-  DrawSeries(img, f, curve, true, sr);
-  DrawSeries(img, f, curve, false, spl);
-  DrawLegend(img, sr, spl, oracle);
+  const std::vector<Series> series = {
+      {[](const CurvePoint& c) { return c.sr; }, Marker::kCircle, sr, "SR, noisy:P", {-18, -14}},
+      {[](const CurvePoint& c) { return c.spl; }, Marker::kSquare, spl, "SPL, noisy:P", {-18, 26}},
+      {[](const CurvePoint& c) { return c.paper_sr; }, Marker::kTriangle, cv::Scalar(60, 160, 60),
+       "SR, paper mode", {12, 20}}};
+  for (const Series& s : series) DrawSeries(img, f, curve, s);
+  DrawLegend(img, series, oracle);
   Text(img, "ObjectNav SR and SPL against reasoning accuracy P", {450, 32}, 0.75, 2, true);
   Text(img, "reasonnavi, perfect detector, " + std::to_string(episodes) + " episodes (houses + real maps)",
        {450, 56}, 0.5, 1, true);
