@@ -143,7 +143,7 @@ Command AddEvalCommand(CLI::App& app) {
   eval->add_option("--seed", opts->seed, "Episode seed")->default_val(1);
   eval->add_option("--max-steps", opts->max_steps, "Step budget per episode")->default_val(opts->max_steps);
   eval->add_option("--success", opts->success,
-                   "object-distance (STOP within 1.0 m of a target) or habitat-viewpoints (0.1 m to view points)")
+                   "object-distance (STOP within 1.0 m of a target, in view) or habitat-viewpoints (0.1 m to view points)")
       ->default_val("object-distance");
   AddDetectorFlags(*eval, opts->detector, "default");
   eval->add_flag("--no-trajectories", opts->no_trajectories, "Do not write trajectories/*.png");

@@ -245,7 +245,7 @@ int RunNavigate(const NavigateOptions& o) {
   const Point2 final_p = simulator.pose().position();
   double dist = std::numeric_limits<double>::infinity();
   for (int t : episode->targets) dist = std::min(dist, world->DistanceToObject(final_p, t));
-  const bool ok = simulator.stop_called() && dist <= success.success_distance_m;
+  const bool ok = simulator.stop_called() && ctx.IsSuccess(final_p);
   const double d0 = episode->start_geodesic_m;
   const double path = simulator.path_length_m();
   const double spl = ok ? d0 / std::max(path, d0) : 0.0;

@@ -68,7 +68,7 @@ std::vector<Cell> GoalRegion(const World& world, const std::vector<int>& targets
   std::set<Cell> cells;
   for (int t : targets) {
     const auto near = success.mode == SuccessMode::kObjectDistance
-                          ? world.CellsNearObject(t, success.success_distance_m, false)
+                          ? world.CellsNearObject(t, success.success_distance_m, true)
                           : world.CellsNearObject(t, success.viewpoint_radius_m, true);
     cells.insert(near.begin(), near.end());
   }

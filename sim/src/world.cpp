@@ -227,6 +227,16 @@ Point2 NearestPointOnPolygon(const Polygon2& poly, Point2 p) {
 
 }  // namespace
 
+bool World::SeesObject(Point2 p, int index) const {
+  const Point2 q = NearestPointOnPolygon(scene_->objects[static_cast<std::size_t>(index)].polygon, p);
+  const int n = std::max(1, static_cast<int>(std::ceil(Distance(p, q) / (frame_.resolution_m * 0.5))));
+  for (int i = 1; i < n; ++i) {
+    const auto cell = frame_.WorldToCell(p + (q - p) * (static_cast<double>(i) / n));
+    if (cell && blocked_.at(*cell) && object_raster_.at(*cell) != index) return false;
+  }
+  return true;
+}
+
 std::vector<Cell> World::CellsNearObject(int index, double radius_m, bool line_of_sight) const {
   std::vector<Cell> out;
   const auto& poly = scene_->objects[static_cast<std::size_t>(index)].polygon;
@@ -238,18 +248,7 @@ std::vector<Cell> World::CellsNearObject(int index, double radius_m, bool line_o
       if (!navigable_.passable(Cell{r, c})) continue;
       const Point2 p = frame_.CellCenter({r, c});
       if (DistanceToObject(p, index) > radius_m) continue;
-      if (line_of_sight) {
-        const Point2 q = NearestPointOnPolygon(poly, p);
-        const double len = Distance(p, q);
-        const int n = std::max(1, static_cast<int>(std::ceil(len / (frame_.resolution_m * 0.5))));
-        bool clear = true;
-        for (int i = 1; i < n && clear; ++i) {
-          const auto cell = frame_.WorldToCell(p + (q - p) * (static_cast<double>(i) / n));
-          if (!cell) continue;
-          if (blocked_.at(*cell) && object_raster_.at(*cell) != index) clear = false;
-        }
-        if (!clear) continue;
-      }
+      if (line_of_sight && !SeesObject(p, index)) continue;
       out.push_back({r, c});
     }
   }

@@ -99,6 +99,27 @@ TEST(Metrics, RunEpisodeScoresAHandMadeTrajectory) {
   EXPECT_EQ(r.path_length_m, 0.0);
 }
 
+TEST(Metrics, SuccessRadiusDoesNotReachThroughAWall) {
+  // A wall slab at x in [5, 5.2] splits the room; a chair stands against its right face. A STOP
+  // 0.7 m from the chair but on the left side of the wall is no success, and the goal region
+  // (hence d0) holds only cells on the chair's side.
+  Scene scene = testing::RoomScene(10, 6, 5.0, {testing::Box("chair_1", "chair", 5.2, 2.75, 5.7, 3.25, 0.9)});
+  auto world = World::Build(scene, SimConfig{});
+  ASSERT_TRUE(world.has_value());
+  Episode ep;
+  ep.targets = {0};
+  const SuccessConfig success;
+  ep.goal_cells = GoalRegion(*world, ep.targets, success);
+  ASSERT_FALSE(ep.goal_cells.empty());
+  for (const Cell& c : ep.goal_cells) EXPECT_GT(world->frame().CellCenter(c).x, 5.2);
+  const DistanceField field = world->GeodesicField(ep.goal_cells);
+  const EpisodeContext ctx{*world, ep, field, success};
+  EXPECT_NEAR(world->DistanceToObject({4.5, 3.0}, 0), 0.7, 1e-9);
+  EXPECT_FALSE(ctx.IsSuccess({4.5, 3.0}));
+  EXPECT_TRUE(ctx.IsSuccess({6.4, 3.0}));
+  EXPECT_FALSE(std::isfinite(world->FieldAt(field, {4.5, 3.0})));  // The two halves do not connect.
+}
+
 TEST(Episodes, StartsLieInTheGoalComponentAtOneToThirtyMetres) {
   const Scene scene = House(7, 6);
   auto world = World::Build(scene, SimConfig{});

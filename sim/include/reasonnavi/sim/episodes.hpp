@@ -26,14 +26,16 @@
 namespace reasonnavi::sim {
 
 enum class SuccessMode {
-  kObjectDistance,     // STOP within success_distance_m (1.0) of a target footprint (default).
+  kObjectDistance,     // STOP within success_distance_m (1.0) of a target footprint, with no
+                       // wall or other object between (default; the radius alone would count
+                       // the far side of a wall, and starts outside a building).
   kHabitatViewpoints,  // STOP with geodesic < 0.1 m to a view point: a navigable cell within
                        // 1.0 m of a target footprint with line of sight to it.
 };
 
 struct SuccessConfig {
   SuccessMode mode = SuccessMode::kObjectDistance;
-  double success_distance_m = 1.0;    // kObjectDistance: Euclidean to the footprint.
+  double success_distance_m = 1.0;    // kObjectDistance: Euclidean to the footprint, in view.
   double viewpoint_radius_m = 1.0;    // kHabitatViewpoints: how far view points may lie.
   double viewpoint_success_m = 0.1;   // kHabitatViewpoints: geodesic to the nearest view point.
 };
@@ -64,7 +66,7 @@ struct Episode {
 };
 
 // The goal region of a set of targets under `success`: for kObjectDistance, navigable cells
-// within success_distance_m of a footprint; for kHabitatViewpoints, the view points.
+// within success_distance_m of a footprint that see it; for kHabitatViewpoints, the view points.
 std::vector<Cell> GoalRegion(const World& world, const std::vector<int>& targets,
                              const SuccessConfig& success);
 

@@ -119,6 +119,9 @@ class World {
   // those from which the footprint is visible (no wall/other object cell on the segment to
   // the footprint's nearest point).
   std::vector<Cell> CellsNearObject(int index, double radius_m, bool line_of_sight) const;
+  // Whether the segment from p to the nearest point of object `index`'s footprint crosses no
+  // wall or other object cell.
+  bool SeesObject(Point2 p, int index) const;
   // Geodesic field [m] to `goal_cells` over the navigable grid; +inf where unreachable.
   DistanceField GeodesicField(const std::vector<Cell>& goal_cells) const;
   // Value of a field at a world point [m]; +inf off the map or unreachable.
