@@ -22,7 +22,7 @@ bool EpisodeContext::IsSuccess(Point2 p) const {
     return GeodesicTo(p) < success.viewpoint_success_m;
   }
   for (int t : episode.targets) {
-    if (world.DistanceToObject(p, t) <= success.success_distance_m && world.SeesObject(p, t)) return true;
+    if (world.SeesObject(p, t, success.success_distance_m)) return true;
   }
   return false;
 }

@@ -227,14 +227,31 @@ Point2 NearestPointOnPolygon(const Polygon2& poly, Point2 p) {
 
 }  // namespace
 
-bool World::SeesObject(Point2 p, int index) const {
-  const Point2 q = NearestPointOnPolygon(scene_->objects[static_cast<std::size_t>(index)].polygon, p);
-  const int n = std::max(1, static_cast<int>(std::ceil(Distance(p, q) / (frame_.resolution_m * 0.5))));
-  for (int i = 1; i < n; ++i) {
-    const auto cell = frame_.WorldToCell(p + (q - p) * (static_cast<double>(i) / n));
-    if (cell && blocked_.at(*cell) && object_raster_.at(*cell) != index) return false;
+bool World::SeesObject(Point2 p, int index, double max_distance_m) const {
+  const double step = 0.5 * frame_.resolution_m;
+  auto clear_to = [&](Point2 q) {
+    const int n = std::max(1, static_cast<int>(std::ceil(Distance(p, q) / step)));
+    for (int i = 1; i < n; ++i) {
+      const auto cell = frame_.WorldToCell(p + (q - p) * (static_cast<double>(i) / n));
+      if (cell && blocked_.at(*cell) && object_raster_.at(*cell) != index) return false;
+    }
+    return true;
+  };
+  const Polygon2& poly = scene_->objects[static_cast<std::size_t>(index)].polygon;
+  const Point2 nearest = NearestPointOnPolygon(poly, p);
+  if (Distance(p, nearest) > max_distance_m) return false;
+  if (clear_to(nearest)) return true;
+  // Otherwise any boundary point within reach (the nearest corner may hide behind a table).
+  const std::vector<Point2>& v = poly.vertices;
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    const Point2 a = v[i], b = v[(i + 1) % v.size()];
+    const int n = std::max(1, static_cast<int>(std::ceil(Distance(a, b) / step)));
+    for (int k = 0; k < n; ++k) {
+      const Point2 q = a + (b - a) * (static_cast<double>(k) / n);
+      if (Distance(p, q) <= max_distance_m && clear_to(q)) return true;
+    }
   }
-  return true;
+  return false;
 }
 
 std::vector<Cell> World::CellsNearObject(int index, double radius_m, bool line_of_sight) const {
@@ -248,7 +265,7 @@ std::vector<Cell> World::CellsNearObject(int index, double radius_m, bool line_o
       if (!navigable_.passable(Cell{r, c})) continue;
       const Point2 p = frame_.CellCenter({r, c});
       if (DistanceToObject(p, index) > radius_m) continue;
-      if (line_of_sight && !SeesObject(p, index)) continue;
+      if (line_of_sight && !SeesObject(p, index, radius_m)) continue;
       out.push_back({r, c});
     }
   }

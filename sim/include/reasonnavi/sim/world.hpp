@@ -119,9 +119,10 @@ class World {
   // those from which the footprint is visible (no wall/other object cell on the segment to
   // the footprint's nearest point).
   std::vector<Cell> CellsNearObject(int index, double radius_m, bool line_of_sight) const;
-  // Whether the segment from p to the nearest point of object `index`'s footprint crosses no
-  // wall or other object cell.
-  bool SeesObject(Point2 p, int index) const;
+  // Whether some point of object `index`'s footprint boundary within `max_distance_m` of p
+  // can be reached by a segment that crosses no wall or other object cell (the nearest point
+  // first).
+  bool SeesObject(Point2 p, int index, double max_distance_m) const;
   // Geodesic field [m] to `goal_cells` over the navigable grid; +inf where unreachable.
   DistanceField GeodesicField(const std::vector<Cell>& goal_cells) const;
   // Value of a field at a world point [m]; +inf off the map or unreachable.
