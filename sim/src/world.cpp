@@ -229,11 +229,19 @@ Point2 NearestPointOnPolygon(const Polygon2& poly, Point2 p) {
 
 bool World::SeesObject(Point2 p, int index, double max_distance_m) const {
   const double step = 0.5 * frame_.resolution_m;
+  // A sight line at camera height passes over objects lower than both the camera and the target.
+  const double over = std::min(config_.camera.height_m, scene_->objects[static_cast<std::size_t>(index)].height_m);
+  auto blocks = [&](Cell cell) {
+    if (!blocked_.at(cell)) return false;
+    const std::int32_t other = object_raster_.at(cell);
+    if (other == index) return false;
+    return other < 0 || scene_->objects[static_cast<std::size_t>(other)].height_m >= over;
+  };
   auto clear_to = [&](Point2 q) {
     const int n = std::max(1, static_cast<int>(std::ceil(Distance(p, q) / step)));
     for (int i = 1; i < n; ++i) {
       const auto cell = frame_.WorldToCell(p + (q - p) * (static_cast<double>(i) / n));
-      if (cell && blocked_.at(*cell) && object_raster_.at(*cell) != index) return false;
+      if (cell && blocks(*cell)) return false;
     }
     return true;
   };

@@ -120,8 +120,8 @@ class World {
   // the footprint's nearest point).
   std::vector<Cell> CellsNearObject(int index, double radius_m, bool line_of_sight) const;
   // Whether some point of object `index`'s footprint boundary within `max_distance_m` of p
-  // can be reached by a segment that crosses no wall or other object cell (the nearest point
-  // first).
+  // can be reached by a segment that crosses no wall and no other object at least as tall as
+  // min(camera height, the target's height) (the nearest point first).
   bool SeesObject(Point2 p, int index, double max_distance_m) const;
   // Geodesic field [m] to `goal_cells` over the navigable grid; +inf where unreachable.
   DistanceField GeodesicField(const std::vector<Cell>& goal_cells) const;
