@@ -242,6 +242,10 @@ class RecordingAgent : public Agent, public sim::WaypointReporter {
     const auto* w = dynamic_cast<const sim::WaypointReporter*>(inner_.get());
     return w != nullptr ? w->chosen_waypoint() : std::nullopt;
   }
+  std::string outcome() const override {
+    const auto* w = dynamic_cast<const sim::WaypointReporter*>(inner_.get());
+    return w != nullptr ? w->outcome() : std::string();
+  }
 
  private:
   std::unique_ptr<Agent> inner_;
