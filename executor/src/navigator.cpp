@@ -247,6 +247,15 @@ struct Navigator::Impl {
     reachable = cost.ReachableMask(robot, 0.5, relax_m);
     reachable_relax_m = relax_m;
   }
+  // Depth-made obstacles may close a gap the robot fits through by a few centimetres: relax the
+  // clearance (kept for this candidate) and recompute the reachable cells. False if already
+  // relaxed.
+  bool RelaxClearanceOnce(Point2 robot) {
+    if (relax_m != 0.0) return false;
+    relax_m = config.recovery.relaxed_clearance_m;
+    UpdateReachable(robot);
+    return true;
+  }
   bool ForwardFeasible(const Pose2& pose) const {
     const Point2 p = pose.position();
     const Point2 q{p.x + config.forward_step_m * std::cos(pose.yaw),
@@ -745,11 +754,7 @@ StepResult Navigator::Impl::Step(const Observation& obs) {
       } else {
         standoff = StandoffPoint(pose.position());
       }
-      if (!standoff && relax_m == 0.0) {
-        relax_m = config.recovery.relaxed_clearance_m;
-        UpdateReachable(pose.position());
-        standoff = StandoffPoint(pose.position());
-      }
+      if (!standoff && RelaxClearanceOnce(pose.position())) standoff = StandoffPoint(pose.position());
       standoff_is_approach = !standoff;
       if (!standoff) {
         // No reachable stand-off yet (furniture may hide the way): get as close as possible and
@@ -765,11 +770,7 @@ StepResult Navigator::Impl::Step(const Observation& obs) {
       raw = *standoff;
     }
     std::optional<Point2> g = cost.RelocateIn(reachable, raw, {1.0, 2.0}, goal);
-    if (!g && relax_m == 0.0) {
-      // Depth-made obstacles may close a gap the robot fits through by a few centimetres:
-      // retry with relaxed clearance (kept for this candidate) before counting a failure.
-      relax_m = config.recovery.relaxed_clearance_m;
-      UpdateReachable(pose.position());
+    if (!g && RelaxClearanceOnce(pose.position())) {
       g = cost.RelocateIn(reachable, raw, {1.0, 2.0}, goal);
       r.debug.note = "goal unreachable: relaxed clearance";
     }
