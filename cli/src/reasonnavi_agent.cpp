@@ -201,17 +201,13 @@ Result<std::vector<executor::GoalCandidate>> ReasonCandidates(const ReasonerSpec
   };
   std::vector<std::pair<double, executor::GoalCandidate>> ranked;
   for (int t : targets) {
-    BinaryMask in_view(ctx.world.frame().rows, ctx.world.frame().cols, 0);
-    for (const Cell& c : ctx.world.CellsNearObject(t, reach_m, /*line_of_sight=*/true)) in_view.at(c) = 1;
     Choice near, nearest;
     for (std::size_t i = 0; i < site.nodes.size(); ++i) {
       const Point2 p = site.nodes[i].position;
       const double g = ctx.world.FieldAt(from_start, p);
       if (!std::isfinite(g)) continue;
       const double d = ctx.world.DistanceToObject(p, t);
-      const std::optional<Cell> cell = ctx.world.frame().WorldToCell(p);
-      const bool sees = cell && in_view.at(*cell) != 0;
-      if (sees && g < near.geodesic) near = {g, d, static_cast<int>(i)};
+      if (g < near.geodesic && ctx.world.SeesObject(p, t, reach_m)) near = {g, d, static_cast<int>(i)};
       if (d < nearest.footprint) nearest = {g, d, static_cast<int>(i)};
     }
     const Choice& c = near.node >= 0 ? near : nearest;
