@@ -10,10 +10,13 @@
 #include <optional>
 #include <string_view>
 #include <system_error>
+#include <vector>
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+
+#include "image_io_convert.hpp"
 
 namespace reasonnavi::preprocess {
 namespace {
@@ -269,6 +272,33 @@ Result<Image> DecodeImage(std::span<const std::uint8_t> bytes, std::int64_t max_
   }
 }
 
+namespace internal {
+
+Result<EncodedImage> EncodePngMat(const cv::Mat& image) {
+  const int type = image.type();
+  if (image.empty() ||
+      (type != CV_8UC1 && type != CV_8UC3 && type != CV_8UC4 && type != CV_16UC1)) {
+    return MakeError(ErrorCode::kInvalidArgument, "cannot encode a ", image.cols, "x",
+                     image.rows, " image of OpenCV type ", type, " as PNG");
+  }
+  try {
+    // Only the strategy is given: OpenCV then keeps its fast settings (Sub filter, level 1).
+    static const std::vector<int> kParams = {cv::IMWRITE_PNG_STRATEGY,
+                                             cv::IMWRITE_PNG_STRATEGY_DEFAULT};
+    EncodedImage png;
+    if (!cv::imencode(".png", image, png, kParams)) {
+      return MakeError(ErrorCode::kInternal, "OpenCV could not encode a PNG");
+    }
+    return png;
+  } catch (const cv::Exception& e) {
+    return MakeError(ErrorCode::kInternal, "encoding PNG: ", e.what());
+  } catch (const std::bad_alloc&) {
+    return MakeError(ErrorCode::kResourceExhausted, "out of memory encoding a PNG");
+  }
+}
+
+}  // namespace internal
+
 Result<EncodedImage> EncodePng(const Image& image) {
   if (image.width <= 0 || image.height <= 0) {
     return MakeError(ErrorCode::kInvalidArgument, "cannot encode an empty image (", image.width,
@@ -294,11 +324,7 @@ Result<EncodedImage> EncodePng(const Image& image) {
     } else {
       bgr = view;
     }
-    EncodedImage png;
-    if (!cv::imencode(".png", bgr, png)) {
-      return MakeError(ErrorCode::kInternal, "OpenCV could not encode a PNG");
-    }
-    return png;
+    return internal::EncodePngMat(bgr);
   } catch (const cv::Exception& e) {
     return MakeError(ErrorCode::kInternal, "encoding PNG: ", e.what());
   } catch (const std::bad_alloc&) {
@@ -315,19 +341,9 @@ Result<EncodedImage> EncodePng16(const Raster<std::uint16_t>& raster) {
     return MakeError(ErrorCode::kInvalidArgument, "raster has ", raster.data.size(),
                      " values, expected ", raster.rows, "x", raster.cols);
   }
-  try {
-    const cv::Mat view(raster.rows, raster.cols, CV_16UC1,
-                       const_cast<std::uint16_t*>(raster.data.data()));
-    EncodedImage png;
-    if (!cv::imencode(".png", view, png)) {
-      return MakeError(ErrorCode::kInternal, "OpenCV could not encode a 16-bit PNG");
-    }
-    return png;
-  } catch (const cv::Exception& e) {
-    return MakeError(ErrorCode::kInternal, "encoding 16-bit PNG: ", e.what());
-  } catch (const std::bad_alloc&) {
-    return MakeError(ErrorCode::kResourceExhausted, "out of memory encoding a PNG");
-  }
+  const cv::Mat view(raster.rows, raster.cols, CV_16UC1,
+                     const_cast<std::uint16_t*>(raster.data.data()));
+  return internal::EncodePngMat(view);
 }
 
 Result<std::vector<std::uint8_t>> ReadFileBytes(const std::filesystem::path& path) {

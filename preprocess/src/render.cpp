@@ -4,20 +4,33 @@
 // s the render's metres per pixel and (x0, y1) the top-left world corner of its view. The base
 // picture (plan_png, or the grid drawn as white free / dark wall / grey unknown) is resampled
 // into that view: area averaging when shrinking (thin walls stay visible), bilinear when
-// enlarging. Colours are handled as RGB throughout (Image order).
+// enlarging. Pictures are BGR (OpenCV's order) or, for a grey plan, one grey channel until
+// something coloured is drawn; colours are written RGB through Rgb().
+//
+// Cost: pixels dominate (resampling, dimming, PNG encoding, all linear in the render's area);
+// the layout is geometry on a few hundred boxes. A room's two renders share one resampling
+// when their views agree, crops of a grey plan stay one channel, and rooms are drawn and
+// encoded in parallel (RenderConfig::threads), each job writing only its own renders.
 #include "reasonnavi/preprocess/render.hpp"
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <cstdint>
+#include <map>
+#include <mutex>
+#include <new>
 #include <optional>
 #include <string>
+#include <system_error>
+#include <thread>
 #include <vector>
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "image_io_convert.hpp"
 #include "reasonnavi/preprocess/image_io.hpp"
 
 namespace reasonnavi::preprocess {
@@ -294,22 +307,43 @@ RenderLayout LayoutInView(const SiteMap& site, RenderKind kind, const Room* room
   return layout;
 }
 
-cv::Scalar Rgb(int r, int g, int b) { return cv::Scalar(r, g, b); }
+// Colours are written as RGB; images are BGR (OpenCV's order, what the PNG encoder takes).
+cv::Scalar Rgb(int r, int g, int b) { return cv::Scalar(b, g, r); }
 
-// Pastel colour of room k, deterministic (golden-angle hues).
+// Pastel colour of room k in BGR, deterministic (golden-angle hues).
 cv::Vec3b RoomTint(std::int64_t k) {
   const double hue = std::fmod(static_cast<double>(k) * 137.508, 360.0);
   cv::Mat hsv(1, 1, CV_8UC3, cv::Scalar(hue / 2.0, 90, 255));
-  cv::Mat rgb;
-  cv::cvtColor(hsv, rgb, cv::COLOR_HSV2RGB);
-  return rgb.at<cv::Vec3b>(0, 0);
+  cv::Mat bgr;
+  cv::cvtColor(hsv, bgr, cv::COLOR_HSV2BGR);
+  return bgr.at<cv::Vec3b>(0, 0);
 }
 
-// The base picture (RGB) and its pixel-to-world transform.
+// The base picture and its pixel-to-world transform. One grey channel when every pixel of the
+// plan is grey (scans, ROS and IPA maps, the grid itself), else BGR. Resampling one channel
+// gives the same values as resampling three equal ones, in a third of the time, and a crop of
+// a grey base is encoded as a grey PNG (same pixels, a third of the data).
 struct Base {
-  cv::Mat rgb;
+  cv::Mat img;  // CV_8UC1 or CV_8UC3 (BGR).
   Affine2 pixel_to_world;
 };
+
+// The single channel of `rgb` if R = G = B everywhere, else an empty Mat.
+cv::Mat GreyIfGrey(const cv::Mat& rgb) {
+  cv::Mat grey(rgb.rows, rgb.cols, CV_8UC1);
+  for (int r = 0; r < rgb.rows; ++r) {
+    const auto* p = rgb.ptr<std::uint8_t>(r);
+    auto* g = grey.ptr<std::uint8_t>(r);
+    std::uint8_t differs = 0;
+    for (int c = 0; c < rgb.cols; ++c) {
+      const std::uint8_t v = p[3 * c];
+      differs |= static_cast<std::uint8_t>((v ^ p[3 * c + 1]) | (v ^ p[3 * c + 2]));
+      g[c] = v;
+    }
+    if (differs != 0) return {};
+  }
+  return grey;
+}
 
 Result<Base> MakeBase(const SiteMap& site) {
   const FloorPlan& plan = site.plan;
@@ -318,27 +352,28 @@ Result<Base> MakeBase(const SiteMap& site) {
     if (!image.has_value()) return WithContext(image.error(), "render: decoding plan_png");
     if (AxisAlignedBounds(plan.plan_pixel_to_world, image->width, image->height)) {
       cv::Mat m(image->height, image->width, CV_8UC(image->channels), image->pixels.data());
-      Base base{.rgb = {}, .pixel_to_world = plan.plan_pixel_to_world};
+      Base base{.img = {}, .pixel_to_world = plan.plan_pixel_to_world};
       if (image->channels == 1) {
-        cv::cvtColor(m, base.rgb, cv::COLOR_GRAY2RGB);
-      } else if (image->channels == 4) {
-        cv::cvtColor(m, base.rgb, cv::COLOR_RGBA2RGB);
-      } else {
-        base.rgb = m.clone();
+        base.img = m.clone();
+        return base;
       }
+      cv::Mat rgb = m;
+      if (image->channels == 4) cv::cvtColor(m, rgb, cv::COLOR_RGBA2RGB);
+      base.img = GreyIfGrey(rgb);
+      if (base.img.empty()) cv::cvtColor(rgb, base.img, cv::COLOR_RGB2BGR);
       return base;
     }
     // A rotated plan picture: fall back to the grid (documented in render.hpp via plan use).
   }
   const GridFrame& f = plan.grid.frame;
-  Base base{.rgb = cv::Mat(f.rows, f.cols, CV_8UC3), .pixel_to_world = f.ImageToWorldTransform()};
+  Base base{.img = cv::Mat(f.rows, f.cols, CV_8UC1), .pixel_to_world = f.ImageToWorldTransform()};
   for (int r = 0; r < f.rows; ++r) {
-    auto* row = base.rgb.ptr<cv::Vec3b>(r);
+    auto* row = base.img.ptr<std::uint8_t>(r);
     for (int c = 0; c < f.cols; ++c) {
       switch (plan.grid.at({r, c})) {
-        case CellState::kFree: row[c] = cv::Vec3b(255, 255, 255); break;
-        case CellState::kOccupied: row[c] = cv::Vec3b(40, 40, 40); break;
-        case CellState::kUnknown: row[c] = cv::Vec3b(190, 190, 190); break;
+        case CellState::kFree: row[c] = 255; break;
+        case CellState::kOccupied: row[c] = 40; break;
+        case CellState::kUnknown: row[c] = 190; break;
       }
     }
   }
@@ -393,8 +428,22 @@ cv::Mat Resample(const cv::Mat& src, const Affine2& a_full, const View& view, in
   return out;
 }
 
+// The base picture under `view` (grey or BGR, as the base).
+cv::Mat BaseInView(const Base& base, const View& view) {
+  return Resample(base.img, base.pixel_to_world, view, cv::INTER_LINEAR, cv::Scalar::all(190));
+}
+
+// `img` as BGR: a grey picture gets its channel replicated (the same pixels in colour).
+cv::Mat ToBgr(const cv::Mat& img) {
+  if (img.channels() == 3) return img;
+  cv::Mat bgr;
+  cv::cvtColor(img, bgr, cv::COLOR_GRAY2BGR);
+  return bgr;
+}
+
 std::vector<cv::Point> ToPoly(const Polygon2& poly, const View& view) {
   std::vector<cv::Point> pts;
+  pts.reserve(poly.vertices.size());
   for (const Point2& p : poly.vertices) {
     const Point2 q = view.ToPx(p);
     pts.emplace_back(static_cast<int>(std::lround(q.x)), static_cast<int>(std::lround(q.y)));
@@ -432,19 +481,12 @@ void DrawLabel(cv::Mat& img, const LabelLayout& label, double font_scale, int ca
               ThicknessFor(font_scale), cv::LINE_AA);
 }
 
-Result<EncodedImage> Encode(const cv::Mat& rgb) {
-  Image image{.width = rgb.cols, .height = rgb.rows, .channels = 3, .pixels = {}};
-  cv::Mat contiguous = rgb.isContinuous() ? rgb : rgb.clone();
-  image.pixels.assign(contiguous.data, contiguous.data + image.size_bytes());
-  return EncodePng(image);
-}
-
-// Per-room mask of the label raster resampled into `view` (255 inside the room).
+// Per-room mask of the label raster resampled into `view` (255 inside the room). Reads only
+// the grid cells under the view.
 cv::Mat RoomMaskInView(const SiteMap& site, const Room& room, const View& view) {
   const LabelImage& labels = site.room_labels;
   const GridFrame& f = site.plan.grid.frame;
   if (labels.rows != f.rows || labels.cols != f.cols || labels.data.empty()) return {};
-  // Only the grid cells under the view.
   const Point2 tl = f.WorldToImage({view.x0, view.y1});
   const Point2 br = f.WorldToImage({view.x0 + view.width * view.s, view.y1 - view.height * view.s});
   const int c0 = std::clamp(static_cast<int>(std::floor(tl.x)) - 2, 0, f.cols);
@@ -456,7 +498,8 @@ cv::Mat RoomMaskInView(const SiteMap& site, const Room& room, const View& view) 
   const auto want = static_cast<std::int32_t>(room.id.value + 1);
   for (int r = r0; r < r1; ++r) {
     auto* row = mask.ptr<std::uint8_t>(r - r0);
-    for (int c = c0; c < c1; ++c) row[c - c0] = labels.at(r, c) == want ? 255 : 0;
+    const std::int32_t* lab = &labels.data[static_cast<std::size_t>(r) * static_cast<std::size_t>(f.cols)];
+    for (int c = c0; c < c1; ++c) row[c - c0] = lab[c] == want ? 255 : 0;
   }
   Affine2 a = f.ImageToWorldTransform();
   a.m02 += a.m00 * c0;
@@ -483,6 +526,11 @@ Result<View> ViewFor(const SiteMap& site, RenderKind kind, const Room* room, int
 }
 
 Result<const Room*> FindRoom(const SiteMap& site, RoomId id) {
+  // Rooms are stored in id order (RoomGraph): try the direct index before searching.
+  if (id.valid() && id.value < static_cast<std::int64_t>(site.rooms.size()) &&
+      site.rooms[static_cast<std::size_t>(id.value)].id == id) {
+    return &site.rooms[static_cast<std::size_t>(id.value)];
+  }
   for (const Room& r : site.rooms) {
     if (r.id == id) return &r;
   }
@@ -503,15 +551,13 @@ struct Laid {
   View view;
 };
 
-Result<Laid> Layout(const SiteMap& site, RenderKind kind, RoomId room_id,
-                    const RenderConfig& config) {
-  RN_RETURN_IF_ERROR(Validate(config));
-  RN_RETURN_IF_ERROR(Validate(site.plan.grid));
+// Layout of one render; `config` and the grid already validated, `plan_bounds` from PlanBounds.
+Result<Laid> LayoutChecked(const SiteMap& site, RenderKind kind, RoomId room_id,
+                           const RenderConfig& config, const std::optional<Box2>& plan_bounds) {
   const Room* room = nullptr;
   if (kind != RenderKind::kRoomsOverview) {
     RN_ASSIGN_OR_RETURN(room, FindRoom(site, room_id));
   }
-  const std::optional<Box2> plan_bounds = PlanBounds(site);
   const int first = kind == RenderKind::kRoomsOverview ? config.overview_long_side_px
                                                        : config.crop_long_side_px;
   RN_ASSIGN_OR_RETURN(View view, ViewFor(site, kind, room, first, config, plan_bounds));
@@ -529,114 +575,187 @@ Result<Laid> Layout(const SiteMap& site, RenderKind kind, RoomId room_id,
   return best;
 }
 
-Result<Render> Draw(const SiteMap& site, const Base& base, const Laid& laid) {
-  const RenderLayout& layout = laid.layout;
-  const View& view = laid.view;
-  cv::Mat img = Resample(base.rgb, base.pixel_to_world, view, cv::INTER_LINEAR,
-                         cv::Scalar(190, 190, 190));
-  if (layout.kind == RenderKind::kRoomsOverview) {
-    // Tint rooms so that white boundaries stand out on a white plan.
-    const LabelImage& labels = site.room_labels;
-    const GridFrame& f = site.plan.grid.frame;
-    if (labels.rows == f.rows && labels.cols == f.cols && !labels.data.empty()) {
-      cv::Mat lab16(f.rows, f.cols, CV_16U);
-      for (int r = 0; r < f.rows; ++r) {
-        auto* row = lab16.ptr<std::uint16_t>(r);
-        for (int c = 0; c < f.cols; ++c) {
-          row[c] = static_cast<std::uint16_t>(std::clamp(labels.at(r, c), 0, 65535));
-        }
-      }
-      cv::Mat in_view = Resample(lab16, f.ImageToWorldTransform(), view, cv::INTER_NEAREST,
-                                 cv::Scalar(0));
-      std::vector<cv::Vec3b> tints(site.rooms.size() + 1);
-      for (std::size_t k = 0; k < site.rooms.size(); ++k) tints[k + 1] = RoomTint(static_cast<std::int64_t>(k));
-      for (int r = 0; r < img.rows; ++r) {
-        auto* px = img.ptr<cv::Vec3b>(r);
-        const auto* lab = in_view.ptr<std::uint16_t>(r);
-        for (int c = 0; c < img.cols; ++c) {
-          if (lab[c] == 0 || lab[c] >= tints.size()) continue;
-          const cv::Vec3b t = tints[lab[c]];
-          for (int ch = 0; ch < 3; ++ch) {
-            px[c][ch] = static_cast<std::uint8_t>((px[c][ch] * t[ch]) / 255);
-          }
-        }
-      }
-    }
-    for (const Room& room : site.rooms) {
-      if (room.polygon.outer.vertices.size() >= 2) {
-        DrawRoomOutline(img, room, view, Rgb(60, 60, 60), Rgb(255, 255, 255), 2);
-      }
-    }
-    for (LabelLayout label : layout.labels) {
-      // A room number just beside its label point needs no leader (it is inside the room and
-      // a line would only strike through the plan's own text).
-      const double cu = (label.box.u0 + label.box.u1) / 2, cv_ = (label.box.v0 + label.box.v1) / 2;
-      if (std::hypot(cu - label.anchor_px.x, cv_ - label.anchor_px.y) <
-          3.0 * (label.box.v1 - label.box.v0)) {
-        label.leader = false;
-      }
-      DrawLabel(img, label, layout.font_scale, layout.cap_height_px, Rgb(255, 255, 255));
-    }
-  } else if (layout.kind == RenderKind::kRoomNodes) {
-    const Room& room = *FindRoom(site, layout.room).value();
-    // Dim what is outside the room so that its extent is obvious.
-    cv::Mat mask = RoomMaskInView(site, room, view);
-    if (!mask.empty()) {
-      for (int r = 0; r < img.rows; ++r) {
-        auto* px = img.ptr<cv::Vec3b>(r);
-        const auto* m = mask.ptr<std::uint8_t>(r);
-        for (int c = 0; c < img.cols; ++c) {
-          if (m[c] != 0) continue;
-          for (int ch = 0; ch < 3; ++ch) {
-            px[c][ch] = static_cast<std::uint8_t>(px[c][ch] / 2 + 64);
-          }
-        }
-      }
-    }
-    if (room.polygon.outer.vertices.size() >= 2) {
-      DrawRoomOutline(img, room, view, Rgb(255, 255, 255), Rgb(30, 30, 30), 1);
-    }
-    // Leaders first so boxes and markers sit on top of them.
-    for (const LabelLayout& label : layout.labels) {
-      if (!label.leader) continue;
-      const cv::Point a(static_cast<int>(std::lround(label.anchor_px.x)),
-                        static_cast<int>(std::lround(label.anchor_px.y)));
-      const cv::Point near(std::clamp(a.x, static_cast<int>(label.box.u0),
-                                      static_cast<int>(label.box.u1) - 1),
-                           std::clamp(a.y, static_cast<int>(label.box.v0),
-                                      static_cast<int>(label.box.v1) - 1));
-      cv::line(img, a, near, Rgb(20, 20, 20), 2, cv::LINE_AA);
-    }
-    const int radius = static_cast<int>(std::lround(layout.marker_radius_px));
-    std::vector<bool> numbered;
-    for (const NavNode& n : site.nodes) {
-      if (n.room != layout.room) continue;
-      numbered.push_back(std::find(layout.unlabelled.begin(), layout.unlabelled.end(),
-                                   n.number) == layout.unlabelled.end());
-    }
-    for (std::size_t i = 0; i < layout.markers_px.size(); ++i) {
-      const Point2 c = layout.markers_px[i];
-      const cv::Point p(static_cast<int>(std::lround(c.x)), static_cast<int>(std::lround(c.y)));
-      if (i < numbered.size() && !numbered[i]) {  // No room for its number: a small grey dot.
-        cv::circle(img, p, std::max(2, radius / 2), Rgb(110, 110, 110), cv::FILLED, cv::LINE_AA);
-        continue;
-      }
-      cv::circle(img, p, radius, Rgb(255, 140, 0), cv::FILLED, cv::LINE_AA);
-      cv::circle(img, p, radius, Rgb(0, 0, 0), 1, cv::LINE_AA);
-    }
-    for (LabelLayout label : layout.labels) {
-      label.leader = false;  // Already drawn.
-      DrawLabel(img, label, layout.font_scale, layout.cap_height_px, Rgb(255, 255, 210));
-    }
-  }
+bool SameView(const View& a, const View& b) {
+  return a.width == b.width && a.height == b.height && a.x0 == b.x0 && a.y1 == b.y1 &&
+         a.s == b.s;
+}
+
+Result<Render> Finish(const RenderLayout& layout, const cv::Mat& img) {
   Render render{.kind = layout.kind,
                 .room = layout.room,
                 .width = img.cols,
                 .height = img.rows,
                 .pixel_to_world = layout.pixel_to_world,
                 .png = {}};
-  RN_ASSIGN_OR_RETURN(render.png, Encode(img));
+  RN_ASSIGN_OR_RETURN(render.png, internal::EncodePngMat(img));
   return render;
+}
+
+// Room tints, white boundaries and room numbers over the BGR picture `img` of the overview.
+void PaintOverview(cv::Mat& img, const SiteMap& site, const RenderLayout& layout,
+                   const View& view) {
+  // Tint rooms so that white boundaries stand out on a white plan.
+  const LabelImage& labels = site.room_labels;
+  const GridFrame& f = site.plan.grid.frame;
+  if (labels.rows == f.rows && labels.cols == f.cols && !labels.data.empty()) {
+    cv::Mat lab16(f.rows, f.cols, CV_16U);
+    for (int r = 0; r < f.rows; ++r) {
+      auto* row = lab16.ptr<std::uint16_t>(r);
+      for (int c = 0; c < f.cols; ++c) {
+        row[c] = static_cast<std::uint16_t>(std::clamp(labels.at(r, c), 0, 65535));
+      }
+    }
+    cv::Mat in_view =
+        Resample(lab16, f.ImageToWorldTransform(), view, cv::INTER_NEAREST, cv::Scalar(0));
+    std::vector<cv::Vec3b> tints(site.rooms.size() + 1);
+    for (std::size_t k = 0; k < site.rooms.size(); ++k) {
+      tints[k + 1] = RoomTint(static_cast<std::int64_t>(k));
+    }
+    for (int r = 0; r < img.rows; ++r) {
+      auto* px = img.ptr<cv::Vec3b>(r);
+      const auto* lab = in_view.ptr<std::uint16_t>(r);
+      for (int c = 0; c < img.cols; ++c) {
+        if (lab[c] == 0 || lab[c] >= tints.size()) continue;
+        const cv::Vec3b t = tints[lab[c]];
+        for (int ch = 0; ch < 3; ++ch) {
+          px[c][ch] = static_cast<std::uint8_t>((px[c][ch] * t[ch]) / 255);
+        }
+      }
+    }
+  }
+  for (const Room& room : site.rooms) {
+    if (room.polygon.outer.vertices.size() >= 2) {
+      DrawRoomOutline(img, room, view, Rgb(60, 60, 60), Rgb(255, 255, 255), 2);
+    }
+  }
+  for (LabelLayout label : layout.labels) {
+    // A room number just beside its label point needs no leader (it is inside the room and
+    // a line would only strike through the plan's own text).
+    const double cu = (label.box.u0 + label.box.u1) / 2, cv_ = (label.box.v0 + label.box.v1) / 2;
+    if (std::hypot(cu - label.anchor_px.x, cv_ - label.anchor_px.y) <
+        3.0 * (label.box.v1 - label.box.v0)) {
+      label.leader = false;
+    }
+    DrawLabel(img, label, layout.font_scale, layout.cap_height_px, Rgb(255, 255, 255));
+  }
+}
+
+// Dims what lies outside the room (v -> v / 2 + 64 in every channel) so that its extent is
+// obvious. Works on grey or BGR pictures alike (the same values either way).
+void DimOutsideRoom(cv::Mat& img, const SiteMap& site, const Room& room, const View& view) {
+  const cv::Mat mask = RoomMaskInView(site, room, view);
+  if (mask.empty()) return;
+  const int channels = img.channels();
+  for (int r = 0; r < img.rows; ++r) {
+    auto* px = img.ptr<std::uint8_t>(r);
+    const auto* m = mask.ptr<std::uint8_t>(r);
+    for (int c = 0; c < img.cols; ++c) {
+      if (m[c] != 0) continue;
+      for (int ch = 0; ch < channels; ++ch) {
+        std::uint8_t& v = px[c * channels + ch];
+        v = static_cast<std::uint8_t>(v / 2 + 64);
+      }
+    }
+  }
+}
+
+// The room's outline and numbered nodes over the BGR crop `img` (already dimmed outside).
+void PaintNodes(cv::Mat& img, const SiteMap& site, const Room& room, const RenderLayout& layout,
+                const View& view) {
+  if (room.polygon.outer.vertices.size() >= 2) {
+    DrawRoomOutline(img, room, view, Rgb(255, 255, 255), Rgb(30, 30, 30), 1);
+  }
+  // Leaders first so boxes and markers sit on top of them.
+  for (const LabelLayout& label : layout.labels) {
+    if (!label.leader) continue;
+    const cv::Point a(static_cast<int>(std::lround(label.anchor_px.x)),
+                      static_cast<int>(std::lround(label.anchor_px.y)));
+    const cv::Point near(std::clamp(a.x, static_cast<int>(label.box.u0),
+                                    static_cast<int>(label.box.u1) - 1),
+                         std::clamp(a.y, static_cast<int>(label.box.v0),
+                                    static_cast<int>(label.box.v1) - 1));
+    cv::line(img, a, near, Rgb(20, 20, 20), 2, cv::LINE_AA);
+  }
+  const int radius = static_cast<int>(std::lround(layout.marker_radius_px));
+  std::vector<int> unlabelled = layout.unlabelled;
+  std::sort(unlabelled.begin(), unlabelled.end());
+  std::vector<bool> numbered;
+  numbered.reserve(layout.markers_px.size());
+  for (const NavNode& n : site.nodes) {
+    if (n.room != layout.room) continue;
+    numbered.push_back(!std::binary_search(unlabelled.begin(), unlabelled.end(), n.number));
+  }
+  for (std::size_t i = 0; i < layout.markers_px.size(); ++i) {
+    const Point2 c = layout.markers_px[i];
+    const cv::Point p(static_cast<int>(std::lround(c.x)), static_cast<int>(std::lround(c.y)));
+    if (i < numbered.size() && !numbered[i]) {  // No room for its number: a small grey dot.
+      cv::circle(img, p, std::max(2, radius / 2), Rgb(110, 110, 110), cv::FILLED, cv::LINE_AA);
+      continue;
+    }
+    cv::circle(img, p, radius, Rgb(255, 140, 0), cv::FILLED, cv::LINE_AA);
+    cv::circle(img, p, radius, Rgb(0, 0, 0), 1, cv::LINE_AA);
+  }
+  for (LabelLayout label : layout.labels) {
+    label.leader = false;  // Already drawn.
+    DrawLabel(img, label, layout.font_scale, layout.cap_height_px, Rgb(255, 255, 210));
+  }
+}
+
+// What RenderForMllm shares between its jobs (read-only while they run).
+struct RenderJobs {
+  const SiteMap& site;
+  const RenderConfig& config;
+  const Base& base;
+  const std::optional<Box2> plan_bounds;
+};
+
+Result<Render> RenderOverview(const RenderJobs& jobs) {
+  RN_ASSIGN_OR_RETURN(Laid laid, LayoutChecked(jobs.site, RenderKind::kRoomsOverview, RoomId{},
+                                               jobs.config, jobs.plan_bounds));
+  cv::Mat img = ToBgr(BaseInView(jobs.base, laid.view));
+  PaintOverview(img, jobs.site, laid.layout, laid.view);
+  return Finish(laid.layout, img);
+}
+
+// The room's kRoomCrop and kRoomNodes renders. When both have the same view (the usual case:
+// the node labels fit without enlarging), the base is resampled once.
+Status RenderRoom(const RenderJobs& jobs, const Room& room, Render& crop_out, Render& nodes_out) {
+  RN_ASSIGN_OR_RETURN(Laid crop, LayoutChecked(jobs.site, RenderKind::kRoomCrop, room.id,
+                                               jobs.config, jobs.plan_bounds));
+  RN_ASSIGN_OR_RETURN(Laid nodes, LayoutChecked(jobs.site, RenderKind::kRoomNodes, room.id,
+                                                jobs.config, jobs.plan_bounds));
+  cv::Mat picture = BaseInView(jobs.base, crop.view);
+  RN_ASSIGN_OR_RETURN(crop_out, Finish(crop.layout, picture));
+  // The crop's picture is not needed any more once encoded: the node render is drawn into it,
+  // dimmed while it may still be one grey channel.
+  cv::Mat img = SameView(crop.view, nodes.view) ? picture : BaseInView(jobs.base, nodes.view);
+  DimOutsideRoom(img, jobs.site, room, nodes.view);
+  img = ToBgr(img);
+  PaintNodes(img, jobs.site, room, nodes.layout, nodes.view);
+  RN_ASSIGN_OR_RETURN(nodes_out, Finish(nodes.layout, img));
+  return OkStatus();
+}
+
+// Runs body(i) once for every i in [0, n), on up to `threads` threads including the caller's.
+// `body` must not throw. Which thread runs which index varies; the caller makes each index
+// write only its own results, so the outcome does not depend on it.
+template <typename Body>
+void ParallelFor(std::size_t n, int threads, const Body& body) {
+  std::atomic<std::size_t> next{0};
+  auto work = [&] {
+    for (std::size_t i = next.fetch_add(1); i < n; i = next.fetch_add(1)) body(i);
+  };
+  std::vector<std::thread> pool;
+  const std::size_t extra = std::min(n, static_cast<std::size_t>(std::max(threads, 1))) - 1;
+  for (std::size_t t = 0; t < extra; ++t) {
+    try {
+      pool.emplace_back(work);
+    } catch (const std::system_error&) {
+      break;  // No more threads available: the others (and the caller) do the work.
+    }
+  }
+  work();
+  for (std::thread& t : pool) t.join();
 }
 
 }  // namespace
@@ -667,10 +786,22 @@ Status Validate(const RenderConfig& config) {
                      "render: crop_margin_m must be a finite value >= 0, got ",
                      config.crop_margin_m);
   }
+  if (config.threads < 0 || config.threads > kMaxRenderThreads) {
+    return MakeError(ErrorCode::kInvalidArgument, "render: threads must be in 0..",
+                     kMaxRenderThreads, ", got ", config.threads);
+  }
   return OkStatus();
 }
 
 int CapHeightPx(double font_scale) {
+  // Memoised (labels ask for the same few scales thousands of times); the lock makes it
+  // thread-safe.
+  static std::mutex mutex;
+  static std::map<double, int> memo;
+  {
+    const std::lock_guard lock(mutex);
+    if (const auto it = memo.find(font_scale); it != memo.end()) return it->second;
+  }
   // Measure the ink of the digits: draw them and take the tallest column of set pixels.
   const int thickness = ThicknessFor(font_scale);
   const cv::Size size = TextSize("0123456789", font_scale);
@@ -684,7 +815,10 @@ int CapHeightPx(double font_scale) {
       bottom = r;
     }
   }
-  return bottom < top ? 0 : bottom - top + 1;
+  const int height = bottom < top ? 0 : bottom - top + 1;
+  const std::lock_guard lock(mutex);
+  memo.emplace(font_scale, height);
+  return height;
 }
 
 double FontScaleForCapHeight(int px) {
@@ -695,8 +829,10 @@ double FontScaleForCapHeight(int px) {
 
 Result<RenderLayout> LayoutRender(const SiteMap& site, RenderKind kind, RoomId room,
                                   const RenderConfig& config) {
+  RN_RETURN_IF_ERROR(Validate(config));
+  RN_RETURN_IF_ERROR(Validate(site.plan.grid));
   try {
-    RN_ASSIGN_OR_RETURN(Laid laid, Layout(site, kind, room, config));
+    RN_ASSIGN_OR_RETURN(Laid laid, LayoutChecked(site, kind, room, config, PlanBounds(site)));
     return laid.layout;
   } catch (const cv::Exception& e) {
     return MakeError(ErrorCode::kInternal, "render: OpenCV: ", e.what());
@@ -704,24 +840,71 @@ Result<RenderLayout> LayoutRender(const SiteMap& site, RenderKind kind, RoomId r
 }
 
 Result<std::vector<Render>> RenderForMllm(const SiteMap& site, const RenderConfig& config) {
+  return RenderForMllm(site, config, RenderProgress{});
+}
+
+Result<std::vector<Render>> RenderForMllm(const SiteMap& site, const RenderConfig& config,
+                                          const RenderProgress& progress) {
   RN_RETURN_IF_ERROR(Validate(config));
+  RN_RETURN_IF_ERROR(Validate(site.plan.grid));
+  Base base;
   try {
-    RN_ASSIGN_OR_RETURN(Base base, MakeBase(site));
-    std::vector<Render> renders;
-    RN_ASSIGN_OR_RETURN(Laid overview, Layout(site, RenderKind::kRoomsOverview, RoomId{}, config));
-    RN_ASSIGN_OR_RETURN(Render first, Draw(site, base, overview));
-    renders.push_back(std::move(first));
-    for (const Room& room : site.rooms) {
-      for (RenderKind kind : {RenderKind::kRoomCrop, RenderKind::kRoomNodes}) {
-        RN_ASSIGN_OR_RETURN(Laid laid, Layout(site, kind, room.id, config));
-        RN_ASSIGN_OR_RETURN(Render render, Draw(site, base, laid));
-        renders.push_back(std::move(render));
-      }
-    }
-    return renders;
+    RN_ASSIGN_OR_RETURN(base, MakeBase(site));
   } catch (const cv::Exception& e) {
     return MakeError(ErrorCode::kInternal, "render: OpenCV: ", e.what());
+  } catch (const std::bad_alloc&) {
+    return MakeError(ErrorCode::kResourceExhausted, "render: out of memory for the base picture");
   }
+  const RenderJobs jobs{
+      .site = site, .config = config, .base = base, .plan_bounds = PlanBounds(site)};
+  // Job 0 is the overview (renders[0]); job k >= 1 is room k - 1 (renders[2k - 1], [2k]).
+  const std::size_t job_count = 1 + site.rooms.size();
+  const std::size_t total = 1 + 2 * site.rooms.size();
+  std::vector<Render> renders(total);
+  std::vector<std::optional<Error>> errors(job_count);
+  std::mutex progress_mutex;
+  std::size_t done = 0;
+  auto report = [&](std::size_t n) {
+    if (!progress) return;
+    const std::lock_guard lock(progress_mutex);
+    for (std::size_t i = 0; i < n; ++i) progress(++done, total);
+  };
+  const int threads = config.threads > 0
+                          ? config.threads
+                          : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  ParallelFor(job_count, threads, [&](std::size_t job) {
+    Status status = OkStatus();
+    try {
+      if (job == 0) {
+        Result<Render> overview = RenderOverview(jobs);
+        if (overview.has_value()) {
+          renders[0] = std::move(*overview);
+        } else {
+          status = std::move(overview).error();
+        }
+      } else {
+        const Room& room = site.rooms[job - 1];
+        status = RenderRoom(jobs, room, renders[2 * job - 1], renders[2 * job]);
+        if (!status.has_value()) {
+          status = WithContext(std::move(status).error(),
+                               "render: room " + std::to_string(room.number));
+        }
+      }
+    } catch (const cv::Exception& e) {
+      status = MakeError(ErrorCode::kInternal, "render: OpenCV: ", e.what());
+    } catch (const std::bad_alloc&) {
+      status = MakeError(ErrorCode::kResourceExhausted, "render: out of memory");
+    }
+    if (!status.has_value()) {
+      errors[job] = std::move(status).error();
+    } else {
+      report(job == 0 ? 1 : 2);
+    }
+  });
+  for (std::optional<Error>& error : errors) {
+    if (error) return std::move(*error);  // The first failing job in render order.
+  }
+  return renders;
 }
 
 Result<EncodedImage> MarkCandidate(const Render& crop, Point2 world, MarkerColor color) {
@@ -729,16 +912,16 @@ Result<EncodedImage> MarkCandidate(const Render& crop, Point2 world, MarkerColor
   if (!image.has_value()) return WithContext(image.error(), "mark candidate: decoding render");
   try {
     cv::Mat m(image->height, image->width, CV_8UC(image->channels), image->pixels.data());
-    cv::Mat rgb;
+    cv::Mat bgr;
     if (image->channels == 1) {
-      cv::cvtColor(m, rgb, cv::COLOR_GRAY2RGB);
+      cv::cvtColor(m, bgr, cv::COLOR_GRAY2BGR);
     } else if (image->channels == 4) {
-      cv::cvtColor(m, rgb, cv::COLOR_RGBA2RGB);
+      cv::cvtColor(m, bgr, cv::COLOR_RGBA2BGR);
     } else {
-      rgb = m.clone();
+      cv::cvtColor(m, bgr, cv::COLOR_RGB2BGR);
     }
     const Point2 px = crop.pixel_to_world.Inverse().Apply(world);
-    if (!(px.x >= 0.0 && px.y >= 0.0 && px.x < rgb.cols && px.y < rgb.rows)) {
+    if (!(px.x >= 0.0 && px.y >= 0.0 && px.x < bgr.cols && px.y < bgr.rows)) {
       return MakeError(ErrorCode::kInvalidArgument, "mark candidate: world point (", world.x, ", ",
                        world.y, ") lies outside the render (pixel ", px.x, ", ", px.y, ")");
     }
@@ -746,10 +929,10 @@ Result<EncodedImage> MarkCandidate(const Render& crop, Point2 world, MarkerColor
     const int radius = std::max(12, static_cast<int>(std::lround(0.3 * px_per_m)));
     const cv::Point c(static_cast<int>(std::lround(px.x)), static_cast<int>(std::lround(px.y)));
     const cv::Scalar ink = color == MarkerColor::kBlue ? Rgb(0, 0, 255) : Rgb(255, 0, 0);
-    cv::circle(rgb, c, radius, Rgb(255, 255, 255), 9, cv::LINE_AA);
-    cv::circle(rgb, c, radius, ink, 5, cv::LINE_AA);
-    cv::circle(rgb, c, 3, ink, cv::FILLED, cv::LINE_AA);
-    return Encode(rgb);
+    cv::circle(bgr, c, radius, Rgb(255, 255, 255), 9, cv::LINE_AA);
+    cv::circle(bgr, c, radius, ink, 5, cv::LINE_AA);
+    cv::circle(bgr, c, 3, ink, cv::FILLED, cv::LINE_AA);
+    return internal::EncodePngMat(bgr);
   } catch (const cv::Exception& e) {
     return MakeError(ErrorCode::kInternal, "mark candidate: OpenCV: ", e.what());
   }

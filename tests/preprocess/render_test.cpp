@@ -311,5 +311,75 @@ TEST(Render, MarkCandidateDrawsBlueOrRedAtTheWorldPoint) {
   EXPECT_EQ(outside.error().code, ErrorCode::kInvalidArgument);
 }
 
+TEST(Render, OutputIsTheSameForEveryThreadCount) {
+  const SiteMap site = ThreeRoomSite();
+  RenderConfig one;
+  one.threads = 1;
+  auto serial = RenderForMllm(site, one);
+  ASSERT_TRUE(serial.has_value()) << ToString(serial.error());
+  for (int threads : {2, 3, 8}) {
+    RenderConfig config;
+    config.threads = threads;
+    auto parallel = RenderForMllm(site, config);
+    ASSERT_TRUE(parallel.has_value()) << ToString(parallel.error());
+    EXPECT_EQ(*parallel, *serial) << threads << " threads";
+  }
+}
+
+TEST(Render, ProgressCountsEveryRenderOnceInOrder) {
+  const SiteMap site = ThreeRoomSite();
+  RenderConfig config;
+  config.threads = 3;
+  std::vector<std::size_t> seen;
+  std::size_t total_seen = 0;
+  auto renders = RenderForMllm(site, config, [&](std::size_t done, std::size_t total) {
+    seen.push_back(done);  // Calls are serialised by RenderForMllm.
+    total_seen = total;
+  });
+  ASSERT_TRUE(renders.has_value()) << ToString(renders.error());
+  ASSERT_EQ(seen.size(), renders->size());
+  EXPECT_EQ(total_seen, renders->size());
+  for (std::size_t i = 0; i < seen.size(); ++i) EXPECT_EQ(seen[i], i + 1);
+}
+
+TEST(Render, CropOfAGreyPlanIsAGreyPngAndNodeCropsAreRgb) {
+  // The grid-drawn base is grey: plain crops keep one channel, everything drawn in colour has
+  // three; the pixel values are those of the RGB rendering either way.
+  const SiteMap site = ThreeRoomSite();
+  auto renders = RenderForMllm(site);
+  ASSERT_TRUE(renders.has_value());
+  for (const Render& r : *renders) {
+    auto image = DecodeImage(r.png);
+    ASSERT_TRUE(image.has_value());
+    EXPECT_EQ(image->channels, r.kind == RenderKind::kRoomCrop ? 1 : 3);
+  }
+  // The same crop of the same plan given as an RGB picture (R = G = B) has the same pixels.
+  SiteMap rgb_plan = site;
+  Image picture{.width = site.plan.grid.frame.cols, .height = site.plan.grid.frame.rows,
+                .channels = 3};
+  picture.pixels.resize(picture.size_bytes());
+  for (std::size_t i = 0; i < site.plan.grid.cells.size(); ++i) {
+    const CellState s = site.plan.grid.cells[i];
+    const std::uint8_t v = s == CellState::kFree ? 255 : s == CellState::kOccupied ? 40 : 190;
+    for (int ch = 0; ch < 3; ++ch) picture.pixels[3 * i + static_cast<std::size_t>(ch)] = v;
+  }
+  rgb_plan.plan.plan_png = *EncodePng(picture);
+  rgb_plan.plan.plan_pixel_to_world = site.plan.grid.frame.ImageToWorldTransform();
+  auto from_rgb = RenderForMllm(rgb_plan);
+  ASSERT_TRUE(from_rgb.has_value());
+  ASSERT_EQ(from_rgb->size(), renders->size());
+  for (std::size_t i = 0; i < renders->size(); ++i) {
+    EXPECT_EQ((*from_rgb)[i], (*renders)[i]) << "render " << i;
+  }
+}
+
+TEST(Render, ValidateRejectsANegativeThreadCount) {
+  RenderConfig config;
+  config.threads = -1;
+  auto status = Validate(config);
+  ASSERT_FALSE(status.has_value());
+  EXPECT_NE(status.error().message.find("threads"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace reasonnavi::preprocess

@@ -18,11 +18,17 @@
 // (listed in RenderLayout::unlabelled): in a very large room the MLLM chooses among the
 // numbered subset.
 //
+// PNGs: RGB, except that a crop (kRoomCrop) of a grey plan (scans, ROS and IPA maps, the grid)
+// is stored as 8-bit grey: the same pixel values in a third of the bytes. Rooms are drawn and
+// encoded on `RenderConfig::threads` threads; the output does not depend on their number.
+//
 // Example:
 //   RN_ASSIGN_OR_RETURN(std::vector<Render> renders, RenderForMllm(site));
 //   RN_ASSIGN_OR_RETURN(EncodedImage png, MarkCandidate(renders[2], {3.5, 1.0}, MarkerColor::kBlue));
 #pragma once
 
+#include <cstddef>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -40,10 +46,15 @@ struct RenderConfig {
   int max_long_side_px = 1568;       // Hard limit for every render [px].
   int min_glyph_px = 14;             // Minimum cap height of label text [px].
   double crop_margin_m = 0.5;        // Context kept around a room's bounding box [m].
+  // Threads drawing and encoding renders (the caller's included); 0 = one per hardware
+  // thread. Renders are byte-identical for every value.
+  int threads = 0;
 };
 
+inline constexpr int kMaxRenderThreads = 256;
+
 // Errors: kInvalidArgument naming the field (sizes in 64..4096, overview/crop <= max,
-// min_glyph_px in 8..64, crop_margin_m >= 0 and finite).
+// min_glyph_px in 8..64, crop_margin_m >= 0 and finite, threads in 0..kMaxRenderThreads).
 Status Validate(const RenderConfig& config);
 
 // Axis-aligned box in pixel coordinates (u = column, v = row), half-open [u0, u1) x [v0, v1).
@@ -78,9 +89,10 @@ struct RenderLayout {
                                      // label); rooms (overview) left without a number.
 };
 
-// Height of a digit glyph (cap height) drawn at `font_scale` [px], measured by OpenCV.
+// Height of a digit glyph (cap height) drawn at `font_scale` [px], measured by OpenCV once per
+// scale (memoised). Thread-safe.
 int CapHeightPx(double font_scale);
-// The smallest font scale whose digit cap height is at least `px`.
+// The smallest font scale whose digit cap height is at least `px`. Thread-safe.
 double FontScaleForCapHeight(int px);
 
 // Layout of one render without drawing it (used by RenderForMllm and by tests).
@@ -90,10 +102,25 @@ Result<RenderLayout> LayoutRender(const SiteMap& site, RenderKind kind, RoomId r
                                   const RenderConfig& config = {});
 
 // One kRoomsOverview, then for each room in order a kRoomCrop and a kRoomNodes render (PNG,
-// RGB). Uses site.plan (plan_png + plan_pixel_to_world; the grid when plan_png is empty),
-// site.rooms, site.room_labels and site.nodes. Deterministic.
-// Errors: kInvalidArgument (bad config, plan_png undecodable), kInternal (OpenCV failure).
+// RGB or grey, see above). Uses site.plan (plan_png + plan_pixel_to_world; the grid when
+// plan_png is empty), site.rooms, site.room_labels and site.nodes. Deterministic: the same
+// bytes for any thread count. Time and memory: linear in the rendered pixels (about 1 Mpx per
+// render); besides the renders' PNGs, the base picture (plan size) and a few render-sized
+// buffers per thread.
+// Errors: kInvalidArgument (bad config, invalid grid, plan_png undecodable);
+//         kFailedPrecondition (a room with neither polygon nor cells); kInternal (OpenCV
+//         failure); kResourceExhausted (out of memory). With several failures, the one of the
+//         first render in order.
 Result<std::vector<Render>> RenderForMllm(const SiteMap& site, const RenderConfig& config = {});
+
+// Called after each finished render with (renders done, total renders): `done` runs 1..total
+// in steps of one. Calls come from the worker threads, one at a time (serialised by
+// RenderForMllm); they should be quick (e.g. Progress::Advance).
+using RenderProgress = std::function<void(std::size_t done, std::size_t total)>;
+
+// RenderForMllm, reporting each finished render to `progress` (may be empty). Same output.
+Result<std::vector<Render>> RenderForMllm(const SiteMap& site, const RenderConfig& config,
+                                          const RenderProgress& progress);
 
 enum class MarkerColor { kBlue, kRed };
 
