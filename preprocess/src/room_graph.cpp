@@ -5,7 +5,9 @@
 // the cell that joins them, so every loop is simple), converted to world metres through
 // GridFrame, and simplified together with its holes by CGAL's Polyline_simplification_2
 // (squared-distance cost, stop above tolerance^2), which keeps outer boundary and holes from
-// crossing one another. The result is checked (simple, outer CCW, holes CW, label point inside)
+// crossing one another. CGAL takes tied costs (frequent on cell boundaries) in the order of its
+// constraint set, which follows memory addresses, so ties are broken by vertex position here
+// (RankedSquaredDistanceCost) to keep the result the same on every run. The result is checked (simple, outer CCW, holes CW, label point inside)
 // and replaced by the exact traced polygon if the check fails.
 // Label point: the room cell farthest from any other label, wall or unknown (the maximum of
 // the distance transform within the room's largest piece).
@@ -30,7 +32,9 @@
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polygon_2.h>
 #include <CGAL/Polygon_with_holes_2.h>
+#include <CGAL/Polyline_simplification_2/Squared_distance_cost.h>
 #include <CGAL/Polyline_simplification_2/simplify.h>
+#include <boost/optional.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -45,6 +49,41 @@ namespace PS = CGAL::Polyline_simplification_2;
 
 // A loop of lattice corners in crop image coordinates (u = col, v = row).
 using Loop = std::vector<std::array<int, 2>>;
+
+// CGAL's Squared_distance_cost made a strict order, so that the simplification does not depend
+// on the order in which CGAL visits tied vertices (its constraint set is ordered by address).
+// The squared distance is rounded up to a quantum of 1e-6 tolerance^2 and each vertex adds its
+// position's rank among all vertices (lexicographic (x, y)) as a fraction of one quantum: equal
+// costs are taken in position order, different costs keep their order, and a cost never
+// decreases, so every removal stays within the tolerance. Vertex positions are distinct (traced
+// loops share no corner), so no two costs are equal.
+class RankedSquaredDistanceCost {
+ public:
+  RankedSquaredDistanceCost(const std::vector<CgalPoint>* sorted_points, double tolerance2)
+      : sorted_(sorted_points), quantum_(1e-6 * tolerance2) {}
+
+  template <class CDT>
+  boost::optional<typename CDT::Geom_traits::FT> operator()(
+      const CGAL::Constrained_triangulation_plus_2<CDT>& pct,
+      typename CGAL::Constrained_triangulation_plus_2<CDT>::Vertices_in_constraint_iterator vicq)
+      const {
+    const boost::optional<typename CDT::Geom_traits::FT> d = PS::Squared_distance_cost()(pct, vicq);
+    if (!d) return d;
+    const CgalPoint& p = (*vicq)->point();
+    const auto it = std::lower_bound(sorted_->begin(), sorted_->end(), p, LessXy);
+    const auto rank = static_cast<double>(it - sorted_->begin());
+    const double n = static_cast<double>(sorted_->size());
+    return std::ceil(*d / quantum_) * quantum_ + quantum_ * (rank + 1.0) / (n + 2.0);
+  }
+
+  static bool LessXy(const CgalPoint& a, const CgalPoint& b) {
+    return a.x() != b.x() ? a.x() < b.x() : a.y() < b.y();
+  }
+
+ private:
+  const std::vector<CgalPoint>* sorted_;
+  double quantum_;
+};
 
 // Adds cells to `mask` (h x w, 0/1, with a 1-cell empty border) until no 2x2 block has a
 // diagonal-only pattern, so that every corner has at most one outgoing boundary edge.
@@ -343,8 +382,13 @@ Result<RoomGraph> BuildRoomGraph(const OccupancyGrid& grid, const RoomSegmentati
       // Outer loop: largest absolute area. In image coordinates (v down) the traced loops keep
       // the inside on the right; in world coordinates (y up) that is CCW for the outer loop.
       std::size_t outer = 0;
+      double outer_area = std::abs(LoopArea(loops[0]));
       for (std::size_t i = 1; i < loops.size(); ++i) {
-        if (std::abs(LoopArea(loops[i])) > std::abs(LoopArea(loops[outer]))) outer = i;
+        const double area = std::abs(LoopArea(loops[i]));
+        if (area > outer_area) {
+          outer = i;
+          outer_area = area;
+        }
       }
       auto to_world = [&](const Loop& loop) {
         CgalPolygon p;
@@ -379,8 +423,14 @@ Result<RoomGraph> BuildRoomGraph(const OccupancyGrid& grid, const RoomSegmentati
       CgalPolygonWithHoles chosen = exact;
       if (config.simplify_tolerance_m > 0.0) {
         const double tol2 = config.simplify_tolerance_m * config.simplify_tolerance_m;
+        std::vector<CgalPoint> points(outer_poly.vertices_begin(), outer_poly.vertices_end());
+        for (const CgalPolygon& hole : holes) {
+          points.insert(points.end(), hole.vertices_begin(), hole.vertices_end());
+        }
+        std::sort(points.begin(), points.end(), RankedSquaredDistanceCost::LessXy);
         CgalPolygonWithHoles simplified =
-            PS::simplify(exact, PS::Squared_distance_cost(), PS::Stop_above_cost_threshold(tol2));
+            PS::simplify(exact, RankedSquaredDistanceCost(&points, tol2),
+                         PS::Stop_above_cost_threshold(tol2));
         if (ValidRoomPolygon(simplified, label_point)) chosen = std::move(simplified);
       }
       if (!ValidRoomPolygon(chosen, label_point)) {

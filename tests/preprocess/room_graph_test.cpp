@@ -164,6 +164,37 @@ TEST(BuildRoomGraph, SameInputGivesSameGraph) {
   EXPECT_EQ(a.graph.adjacency, b.graph.adjacency);
 }
 
+TEST(BuildRoomGraph, SimplificationDoesNotDependOnMemoryLayout) {
+  // A round room (a staircase boundary: many exactly tied simplification costs) with 2x2
+  // pillars. CGAL visits tied vertices in an address-dependent order; allocations between the
+  // runs move the addresses, and the polygons must not change.
+  const int n = 200;
+  OccupancyGrid grid;
+  grid.frame = GridFrame{.rows = n, .cols = n, .resolution_m = 0.05};
+  grid.cells.assign(grid.frame.size(), CellState::kOccupied);
+  RoomSegmentation seg{.labels = LabelImage(n, n, 0), .room_count = 1};
+  for (int r = 0; r < n; ++r) {
+    for (int c = 0; c < n; ++c) {
+      const double dr = r - n / 2 + 0.5, dc = c - n / 2 + 0.5;
+      const bool pillar = r % 15 < 2 && c % 15 < 2;
+      if (dr * dr + dc * dc < 90.0 * 90.0 && !pillar) {
+        grid.cells[grid.frame.Index({r, c})] = CellState::kFree;
+        seg.labels.at(r, c) = 1;
+      }
+    }
+  }
+  auto first = BuildRoomGraph(grid, seg, {});
+  ASSERT_TRUE(first) << ToString(first.error());
+  ASSERT_GT(first->rooms[0].polygon.holes.size(), 100u);
+  for (int run = 1; run < 6; ++run) {
+    std::vector<std::vector<int>> churn;
+    for (int k = 0; k < run * 37; ++k) churn.emplace_back(static_cast<std::size_t>(3 * k + 1));
+    auto again = BuildRoomGraph(grid, seg, {});
+    ASSERT_TRUE(again);
+    EXPECT_EQ(again->rooms, first->rooms) << "run " << run;
+  }
+}
+
 TEST(BuildRoomGraph, LabelImageOfWrongSizeIsInvalidArgument) {
   const OccupancyGrid grid = testmaps::TwoRooms();
   auto seg = SegmentRooms(grid);
