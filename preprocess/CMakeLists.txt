@@ -16,6 +16,7 @@ reasonnavi_add_module(preprocess
     src/export.cpp
     src/pipeline.cpp
     # rooms, room graph (helper "rooms")
+    src/map_cleaning.cpp
     src/room_graph.cpp
     src/room_segmentation.cpp
   DEPS core

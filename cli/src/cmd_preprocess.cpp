@@ -9,7 +9,9 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <cstdlib>
 #include <fstream>
+#include <map>
 #include <memory>
 #include <optional>
 #include <regex>
@@ -24,6 +26,8 @@
 #include "reasonnavi/cache/bundle.hpp"
 #include "reasonnavi/core/hash.hpp"
 #include "reasonnavi/core/progress.hpp"
+#include "reasonnavi/preprocess/image_io.hpp"
+#include "reasonnavi/preprocess/map_cleaning.hpp"
 #include "reasonnavi/preprocess/map_loading.hpp"
 #include "reasonnavi/preprocess/pipeline.hpp"
 
@@ -41,6 +45,9 @@ struct PreprocessOptions {
   std::optional<std::string> wall_layers;
   std::optional<std::string> units;
   std::string method;
+  bool no_clean = false;
+  std::string cleaning_png;
+  std::vector<std::string> params;
   preprocess::PreprocessConfig config;
   bool quiet = false;
 };
@@ -106,7 +113,78 @@ Status CheckOutputWritable(const std::filesystem::path& output) {
   return OkStatus();
 }
 
+// The numeric parameters --param may set, by their ParametersJson name.
+std::map<std::string, double*> TunableParameters(preprocess::PreprocessConfig& c) {
+  return {
+      {"cleaning.min_passage_width_m", &c.cleaning.min_passage_width_m},
+      {"cleaning.reattach_distance_m", &c.cleaning.reattach_distance_m},
+      {"cleaning.min_region_area_m2", &c.cleaning.min_region_area_m2},
+      {"cleaning.max_unknown_fraction", &c.cleaning.max_unknown_fraction},
+      {"cleaning.sparse_closing_m", &c.cleaning.sparse_closing_m},
+      {"cleaning.max_clutter_area_m2", &c.cleaning.max_clutter_area_m2},
+      {"cleaning.max_clutter_elongation", &c.cleaning.max_clutter_elongation},
+      {"cleaning.max_wall_gap_m", &c.cleaning.max_wall_gap_m},
+      {"cleaning.min_wall_run_m", &c.cleaning.min_wall_run_m},
+      {"cleaning.min_direction_share", &c.cleaning.min_direction_share},
+      {"cleaning.envelope_gap_m", &c.cleaning.envelope_gap_m},
+      {"segmentation.min_room_area_m2", &c.segmentation.min_room_area_m2},
+      {"segmentation.min_component_area_m2", &c.segmentation.min_component_area_m2},
+      {"segmentation.wall_closing_radius_m", &c.segmentation.wall_closing_radius_m},
+      {"segmentation.paper_blur_sigma_m", &c.segmentation.paper_blur_sigma_m},
+      {"segmentation.paper_wall_dilation_m", &c.segmentation.paper_wall_dilation_m},
+      {"segmentation.max_door_width_m", &c.segmentation.max_door_width_m},
+      {"segmentation.min_core_clearance_m", &c.segmentation.min_core_clearance_m},
+      {"segmentation.min_persistence_m", &c.segmentation.min_persistence_m},
+      {"segmentation.min_peak_ratio", &c.segmentation.min_peak_ratio},
+      {"segmentation.min_core_area_m2", &c.segmentation.min_core_area_m2},
+      {"segmentation.max_furniture_area_m2", &c.segmentation.max_furniture_area_m2},
+      {"segmentation.max_furniture_elongation", &c.segmentation.max_furniture_elongation},
+      {"segmentation.min_opening_ratio", &c.segmentation.min_opening_ratio},
+  };
+}
+
+// Applies `--param KEY=VALUE` settings; Validate checks the values afterwards.
+Status ApplyParams(const std::vector<std::string>& params, preprocess::PreprocessConfig& config) {
+  auto tunable = TunableParameters(config);
+  for (const std::string& param : params) {
+    const auto eq = param.find('=');
+    const std::string key = param.substr(0, eq);
+    const auto it = tunable.find(key);
+    if (eq == std::string::npos || it == tunable.end()) {
+      std::string known;
+      for (const auto& [name, field] : tunable) known += (known.empty() ? "" : ", ") + name;
+      return MakeError(ErrorCode::kInvalidArgument, "--param ", param,
+                       ": expected KEY=VALUE with KEY one of ", known);
+    }
+    const std::string value = param.substr(eq + 1);
+    char* end = nullptr;
+    const double v = std::strtod(value.c_str(), &end);
+    if (value.empty() || end != value.c_str() + value.size()) {
+      return MakeError(ErrorCode::kInvalidArgument, "--param ", key, ": '", value,
+                       "' is not a number");
+    }
+    *it->second = v;
+  }
+  return OkStatus();
+}
+
+// Preprocess, or with --cleaning-png the cleaning first and its debug render written beside.
+Result<SiteMap> RunStages(FloorPlan plan, const PreprocessOptions& o, Progress* progress) {
+  if (o.cleaning_png.empty()) return preprocess::Preprocess(std::move(plan), o.config, progress);
+  progress->SetDetail("cleaning");
+  RN_ASSIGN_OR_RETURN(preprocess::MapCleaning cleaning,
+                      preprocess::CleanMap(plan.grid, o.config.cleaning));
+  progress->Advance();
+  RN_ASSIGN_OR_RETURN(Image debug, preprocess::RenderCleaning(plan.grid, cleaning));
+  if (auto s = preprocess::WritePng(o.cleaning_png, debug); !s) {
+    return WithContext(s.error(), "--cleaning-png");
+  }
+  return preprocess::PreprocessCleaned(std::move(plan), cleaning, o.config, progress);
+}
+
 int RunPreprocess(PreprocessOptions& o) {
+  o.config.cleaning.enabled = !o.no_clean;
+  if (auto s = ApplyParams(o.params, o.config); !s) return ReportError(s.error());
   if (o.resolution_m) {
     o.load.image.resolution_m = *o.resolution_m;
     o.load.dxf.resolution_m = *o.resolution_m;
@@ -136,10 +214,13 @@ int RunPreprocess(PreprocessOptions& o) {
   auto sha = SourceSha256(o.input);
   if (!sha) return ReportError(sha.error());
 
-  auto progress = std::make_unique<Progress>("preprocess", 4, !o.quiet);
-  auto site = preprocess::Preprocess(std::move(*plan), o.config, progress.get());
+  auto progress = std::make_unique<Progress>("preprocess", preprocess::kPreprocessStages, !o.quiet);
+  auto site = RunStages(std::move(*plan), o, progress.get());
   progress->Finish();
   if (!site) return ReportError(site.error());
+  if (!o.quiet && o.config.cleaning.enabled) {
+    std::fprintf(stderr, "reasonnavi preprocess: %s\n", site->plan.notes.c_str());
+  }
   site->provenance.source_sha256 = *sha;
   site->provenance.source_path = std::filesystem::absolute(o.input).lexically_normal().string();
 
@@ -188,6 +269,15 @@ Command AddPreprocessCommand(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--seed", o->config.nodes.random_seed, "Node sampling seed")
       ->capture_default_str();
+  sub->add_flag("--no-clean", o->no_clean,
+                "Segment the map as it is: no removal of rays, specks and clutter, no wall "
+                "completion (drawn plans need none)");
+  sub->add_option("--param", o->params,
+                  "Set a cleaning or segmentation parameter, e.g. "
+                  "--param segmentation.min_peak_ratio=1.5 (names as in inspect's parameters)");
+  sub->add_option("--cleaning-png", o->cleaning_png,
+                  "Write what map cleaning removed (orange: free space, blue: clutter) and "
+                  "added (red: walls) over the map, as a PNG");
   sub->add_flag("-q,--quiet", o->quiet, "No progress output");
   return Command{.app = sub, .run = [o] { return RunPreprocess(*o); }};
 }

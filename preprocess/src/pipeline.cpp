@@ -5,6 +5,7 @@
 
 #include "reasonnavi/preprocess/pipeline.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <ctime>
 #include <string>
@@ -51,9 +52,82 @@ void Advance(Progress* progress, const char* next_stage) {
   if (next_stage != nullptr) progress->SetDetail(next_stage);
 }
 
+// Labels of the cleaned grid's segmentation, restricted to cells free in the input grid: cells
+// free only after cleaning (clutter) get none, and input-free cells under an added wall line or
+// left out as thin free space inside the building take the room of the labelled cell they
+// are reached from first (8-connected flood through such cells).
+LabelImage LabelsOnInputFree(const LabelImage& labels, const OccupancyGrid& input,
+                             const MapCleaning& cleaning) {
+  LabelImage out = labels;
+  const int rows = input.frame.rows;
+  const int cols = input.frame.cols;
+  std::vector<std::int32_t> frontier;
+  for (std::size_t i = 0; i < out.data.size(); ++i) {
+    if (input.cells[i] != CellState::kFree) out.data[i] = 0;
+    if (out.data[i] != 0) frontier.push_back(static_cast<std::int32_t>(i));
+  }
+  auto fillable = [&](std::int32_t j) {
+    const auto k = static_cast<std::size_t>(j);
+    const auto change = static_cast<CleaningChange>(cleaning.changes.data[k]);
+    return out.data[k] == 0 && input.cells[k] == CellState::kFree &&
+           (change == CleaningChange::kWallAdded || change == CleaningChange::kThinFree);
+  };
+  std::vector<std::int32_t> next;
+  while (!frontier.empty()) {
+    next.clear();
+    for (const std::int32_t i : frontier) {
+      const int r = i / cols;
+      const int c = i % cols;
+      for (int dr = -1; dr <= 1; ++dr) {
+        for (int dc = -1; dc <= 1; ++dc) {
+        if (r + dr < 0 || r + dr >= rows || c + dc < 0 || c + dc >= cols) continue;
+        const std::int32_t j = i + dr * cols + dc;
+        if (!fillable(j)) continue;
+        out.data[static_cast<std::size_t>(j)] = out.data[static_cast<std::size_t>(i)];
+        next.push_back(j);
+        }
+      }
+    }
+    std::swap(frontier, next);
+  }
+  return out;
+}
+
+// Nodes on the input grid without the free space cleaning removed (no nodes in ray fans).
+// Rooms that get no node are absorbed (AbsorbRooms) and the nodes are assigned again; positions
+// do not depend on labels, so one round leaves every room with a node.
+Result<std::vector<NavNode>> NodesInEveryRoom(RoomSegmentation& segmentation,
+                                              const OccupancyGrid& input,
+                                              const MapCleaning& cleaning,
+                                              const PreprocessConfig& config) {
+  OccupancyGrid walkable = input;
+  for (std::size_t i = 0; i < walkable.cells.size(); ++i) {
+    if (cleaning.changes.data[i] == static_cast<std::uint8_t>(CleaningChange::kFreeRemoved)) {
+      walkable.cells[i] = CellState::kUnknown;
+    }
+  }
+  RN_ASSIGN_OR_RETURN(std::vector<NavNode> nodes,
+                      SampleNodes(walkable, segmentation.labels, config.nodes));
+  std::vector<bool> without_node(static_cast<std::size_t>(segmentation.room_count), true);
+  for (const NavNode& node : nodes) {
+    if (node.room.valid() && node.room.value < segmentation.room_count) {
+      without_node[static_cast<std::size_t>(node.room.value)] = false;
+    }
+  }
+  if (std::find(without_node.begin(), without_node.end(), true) == without_node.end()) {
+    return nodes;
+  }
+  RN_ASSIGN_OR_RETURN(segmentation, AbsorbRooms(segmentation, without_node, input.frame,
+                                                config.segmentation));
+  return SampleNodes(walkable, segmentation.labels, config.nodes);
+}
+
 }  // namespace
 
 Status Validate(const PreprocessConfig& config) {
+  if (auto s = Validate(config.cleaning); !s.has_value()) {
+    return WithContext(s.error(), "config cleaning");
+  }
   if (auto s = Validate(config.segmentation); !s.has_value()) {
     return WithContext(s.error(), "config segmentation");
   }
@@ -73,12 +147,28 @@ Status Validate(const PreprocessConfig& config) {
 }
 
 std::string ParametersJson(const PreprocessConfig& config) {
+  const MapCleaningConfig& c = config.cleaning;
   const RoomSegmentationConfig& s = config.segmentation;
   const RoomGraphConfig& g = config.graph;
   const NodeSamplingConfig& n = config.nodes;
   const RenderConfig& r = config.render;
   return Object()
       .Str("map_name", config.map_name)
+      .Raw("cleaning", Object()
+                           .Raw("enabled", c.enabled ? "true" : "false")
+                           .Num("min_passage_width_m", c.min_passage_width_m)
+                           .Num("reattach_distance_m", c.reattach_distance_m)
+                           .Num("min_region_area_m2", c.min_region_area_m2)
+                           .Num("max_unknown_fraction", c.max_unknown_fraction)
+                           .Num("sparse_closing_m", c.sparse_closing_m)
+                           .Num("max_clutter_area_m2", c.max_clutter_area_m2)
+                           .Num("max_clutter_elongation", c.max_clutter_elongation)
+                           .Num("max_wall_gap_m", c.max_wall_gap_m)
+                           .Num("min_wall_run_m", c.min_wall_run_m)
+                           .Num("min_direction_share", c.min_direction_share)
+                           .Int("max_directions", c.max_directions)
+                           .Num("envelope_gap_m", c.envelope_gap_m)
+                           .Done())
       .Raw("segmentation", Object()
                                .Str("method", MethodName(s.method))
                                .Num("min_room_area_m2", s.min_room_area_m2)
@@ -92,6 +182,8 @@ std::string ParametersJson(const PreprocessConfig& config) {
                                .Num("min_peak_ratio", s.min_peak_ratio)
                                .Num("min_core_area_m2", s.min_core_area_m2)
                                .Num("max_furniture_area_m2", s.max_furniture_area_m2)
+                               .Num("max_furniture_elongation", s.max_furniture_elongation)
+                               .Num("min_opening_ratio", s.min_opening_ratio)
                                .Done())
       .Raw("graph", Object()
                         .Num("simplify_tolerance_m", g.simplify_tolerance_m)
@@ -119,17 +211,36 @@ Result<SiteMap> Preprocess(FloorPlan plan, const PreprocessConfig& config, Progr
   if (auto s = Validate(plan.grid); !s.has_value()) {
     return WithContext(s.error(), "preprocess: floor plan grid");
   }
+  if (progress != nullptr) progress->SetDetail("cleaning");
+  auto cleaning = CleanMap(plan.grid, config.cleaning);
+  if (!cleaning.has_value()) return WithContext(cleaning.error(), "cleaning");
+  Advance(progress, "rooms");
+  return PreprocessCleaned(std::move(plan), *cleaning, config, progress);
+}
+
+Result<SiteMap> PreprocessCleaned(FloorPlan plan, const MapCleaning& cleaning,
+                                  const PreprocessConfig& config, Progress* progress) {
+  RN_RETURN_IF_ERROR(Validate(config));
+  if (auto s = Validate(plan.grid); !s.has_value()) {
+    return WithContext(s.error(), "preprocess: floor plan grid");
+  }
+  if (cleaning.grid.frame != plan.grid.frame ||
+      cleaning.changes.data.size() != plan.grid.cells.size()) {
+    return MakeError(ErrorCode::kInvalidArgument,
+                     "preprocess: the map cleaning was made for another grid");
+  }
   if (progress != nullptr) progress->SetDetail("rooms");
-  auto segmentation = SegmentRooms(plan.grid, config.segmentation);
+  auto segmentation = SegmentRooms(cleaning.grid, config.segmentation);
   if (!segmentation.has_value()) return WithContext(segmentation.error(), "segmentation");
+  segmentation->labels = LabelsOnInputFree(segmentation->labels, plan.grid, cleaning);
+  Advance(progress, "nodes");
+
+  auto nodes = NodesInEveryRoom(*segmentation, plan.grid, cleaning, config);
+  if (!nodes.has_value()) return WithContext(nodes.error(), "nodes");
   Advance(progress, "room graph");
 
   auto graph = BuildRoomGraph(plan.grid, *segmentation, plan.labels, config.graph);
   if (!graph.has_value()) return WithContext(graph.error(), "room graph");
-  Advance(progress, "nodes");
-
-  auto nodes = SampleNodes(plan.grid, segmentation->labels, config.nodes);
-  if (!nodes.has_value()) return WithContext(nodes.error(), "nodes");
   Advance(progress, "renders");
 
   SiteMap site;
@@ -138,6 +249,10 @@ Result<SiteMap> Preprocess(FloorPlan plan, const PreprocessConfig& config, Progr
                                .source_sha256 = "",
                                .reasonnavi_version = std::string(Version()),
                                .created_utc = NowUtcIso8601()};
+  if (config.cleaning.enabled) {
+    const std::string line = cleaning.summary.Describe(plan.grid.frame.resolution_m);
+    plan.notes += plan.notes.empty() ? line : "; " + line;
+  }
   site.plan = std::move(plan);
   site.room_labels = std::move(segmentation->labels);
   site.rooms = std::move(graph->rooms);

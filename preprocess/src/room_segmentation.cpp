@@ -529,6 +529,72 @@ struct UnionFind {
   }
 };
 
+// Merges adjacent regions whose shared opening is at least `min_ratio` times the typical width
+// of the wider of the two: a corridor narrowed by furniture, not a door. A region's typical
+// width is twice the median clearance on its ridge (cells whose clearance is a local maximum
+// of `dist` among their 8 neighbours); the opening is the number of its cells that touch the
+// other region (4-neighbours), averaged over both sides. Labels stay in 1..max.
+void MergeWideOpenings(std::vector<Index>& labels, const cv::Mat& dist, double min_ratio) {
+  const int rows = dist.rows;
+  const int cols = dist.cols;
+  Index max_label = 0;
+  for (Index v : labels) max_label = std::max(max_label, v);
+  if (max_label < 2 || min_ratio <= 0.0) return;
+  const float* d = dist.ptr<float>(0);
+  std::vector<std::vector<float>> ridge(static_cast<std::size_t>(max_label) + 1);
+  std::map<std::pair<Index, Index>, std::int64_t> touching;  // Cells of .first touching .second.
+  for (int r = 1; r + 1 < rows; ++r) {
+    for (int c = 1; c + 1 < cols; ++c) {
+      const Index i = r * cols + c;
+      const Index a = labels[static_cast<std::size_t>(i)];
+      if (a == 0) continue;
+      bool is_ridge = d[i] >= 1.0F;
+      for (int dr = -1; dr <= 1 && is_ridge; ++dr) {
+        for (int dc = -1; dc <= 1; ++dc) {
+          if (d[i + dr * cols + dc] > d[i]) is_ridge = false;
+        }
+      }
+      if (is_ridge) ridge[static_cast<std::size_t>(a)].push_back(d[i]);
+      Index seen[4] = {0, 0, 0, 0};
+      int count = 0;
+      for (const Index j : {i - cols, i + cols, i - 1, i + 1}) {
+        const Index b = labels[static_cast<std::size_t>(j)];
+        if (b == 0 || b == a || std::find(seen, seen + count, b) != seen + count) continue;
+        seen[count++] = b;
+        ++touching[{a, b}];
+      }
+    }
+  }
+  std::vector<double> width(static_cast<std::size_t>(max_label) + 1, 0.0);
+  for (std::size_t a = 1; a < ridge.size(); ++a) {
+    auto& values = ridge[a];
+    if (values.empty()) continue;
+    std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(values.size() / 2), values.end());
+    width[a] = 2.0 * values[values.size() / 2];
+  }
+  std::vector<Index> parent(static_cast<std::size_t>(max_label) + 1);
+  std::iota(parent.begin(), parent.end(), 0);
+  auto root = [&parent](Index a) {
+    while (parent[static_cast<std::size_t>(a)] != a) a = parent[static_cast<std::size_t>(a)];
+    return a;
+  };
+  for (const auto& [pair, cells] : touching) {
+    const auto [a, b] = pair;
+    if (a > b) continue;  // Each unordered pair once, with both sides' counts.
+    const auto other = touching.find({b, a});
+    const double opening = 0.5 * static_cast<double>(cells + (other == touching.end() ? 0 : other->second));
+    const double wider = std::max(width[static_cast<std::size_t>(a)], width[static_cast<std::size_t>(b)]);
+    if (wider > 0.0 && opening >= min_ratio * wider) {
+      const Index ra = root(a);
+      const Index rb = root(b);
+      if (ra != rb) parent[static_cast<std::size_t>(std::max(ra, rb))] = std::min(ra, rb);
+    }
+  }
+  for (Index& v : labels) {
+    if (v != 0) v = root(v);
+  }
+}
+
 std::vector<Index> SegmentAdaptive(const cv::Mat& free, const RoomSegmentationConfig& config,
                                    double res) {
   const int rows = free.rows;
@@ -640,6 +706,7 @@ std::vector<Index> SegmentAdaptive(const cv::Mat& free, const RoomSegmentationCo
     if (reg == 0) reg = ++regions;
     labels[static_cast<std::size_t>(i)] = reg;
   }
+  MergeWideOpenings(labels, dist, config.min_opening_ratio);
   FillUnlabelled(free, labels, rows, cols);
   return labels;
 }
@@ -665,6 +732,7 @@ Status Validate(const RoomSegmentationConfig& config) {
       {"min_core_clearance_m", config.min_core_clearance_m},
       {"min_persistence_m", config.min_persistence_m},
       {"min_core_area_m2", config.min_core_area_m2},
+      {"min_opening_ratio", config.min_opening_ratio},
   };
   for (const auto& [field, value] : non_negative) {
     if (!std::isfinite(value) || value < 0.0) return bad(field, value, "must be finite and >= 0");
@@ -740,6 +808,46 @@ Result<RoomSegmentation> SegmentRooms(const OccupancyGrid& grid,
     return MakeError(ErrorCode::kResourceExhausted, "SegmentRooms: out of memory for a ",
                      frame.rows, "x", frame.cols, " grid");
   }
+}
+
+Result<RoomSegmentation> AbsorbRooms(const RoomSegmentation& segmentation,
+                                     const std::vector<bool>& absorb, const GridFrame& frame,
+                                     const RoomSegmentationConfig& config) {
+  if (absorb.size() != static_cast<std::size_t>(segmentation.room_count)) {
+    return MakeError(ErrorCode::kInvalidArgument, "AbsorbRooms: ", absorb.size(),
+                     " flags for ", segmentation.room_count, " rooms");
+  }
+  if (segmentation.labels.rows != frame.rows || segmentation.labels.cols != frame.cols) {
+    return MakeError(ErrorCode::kInvalidArgument, "AbsorbRooms: labels are ",
+                     segmentation.labels.rows, "x", segmentation.labels.cols, ", the grid is ",
+                     frame.rows, "x", frame.cols);
+  }
+  std::vector<Index> labels(segmentation.labels.data.begin(), segmentation.labels.data.end());
+  const auto shared = SharedBoundaries(labels, frame.rows, frame.cols);
+  auto absorbed = [&absorb](Index label) { return absorb[static_cast<std::size_t>(label - 1)]; };
+  // Target of each absorbed room: the kept neighbour with the longest boundary (ties: lower label).
+  std::vector<Index> target(static_cast<std::size_t>(segmentation.room_count) + 1, 0);
+  std::vector<std::int64_t> best(target.size(), 0);
+  for (const auto& [pair, length] : shared) {
+    const auto [a, b] = pair;
+    if (absorbed(a) && !absorbed(b) && length > best[static_cast<std::size_t>(a)]) {
+      best[static_cast<std::size_t>(a)] = length;
+      target[static_cast<std::size_t>(a)] = b;
+    }
+    if (absorbed(b) && !absorbed(a) && length > best[static_cast<std::size_t>(b)]) {
+      best[static_cast<std::size_t>(b)] = length;
+      target[static_cast<std::size_t>(b)] = a;
+    }
+  }
+  for (Index& v : labels) {
+    if (v > 0 && absorbed(v)) v = target[static_cast<std::size_t>(v)];
+  }
+  RoomSegmentation out;
+  out.room_count = Renumber(labels);
+  out.labels = LabelImage(frame.rows, frame.cols, 0);
+  out.labels.data.assign(labels.begin(), labels.end());
+  out.doors = FindDoors(labels, frame, config.max_door_width_m / frame.resolution_m);
+  return out;
 }
 
 }  // namespace reasonnavi::preprocess

@@ -12,6 +12,7 @@ reasonnavi_add_test(preprocess
     render_test.cpp
     export_test.cpp
     pipeline_test.cpp
+    map_cleaning_test.cpp
     # rooms, room graph (helper "rooms")
     room_graph_test.cpp
     room_segmentation_test.cpp

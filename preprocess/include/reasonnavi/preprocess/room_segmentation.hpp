@@ -69,6 +69,10 @@ struct RoomSegmentationConfig {
   // ... and compact: area / half-thickness^2 at most this (a 1.75:1 rectangle gives 7); longer,
   // thinner pieces are free-standing walls and are kept.
   double max_furniture_elongation = 7.0;
+  // Adjacent rooms whose shared opening is at least this many times the typical width of the
+  // wider one (twice its median ridge clearance) are one room: a corridor narrowed by
+  // furniture or a bay, not a door. 0 disables.
+  double min_opening_ratio = 0.6;
 };
 
 // Errors: kInvalidArgument naming the field and value.
@@ -88,5 +92,14 @@ struct RoomSegmentation {
 //         kInternal (an OpenCV exception, with context).
 Result<RoomSegmentation> SegmentRooms(const OccupancyGrid& grid,
                                       const RoomSegmentationConfig& config = {});
+
+// Removes the rooms with absorb[k] set (room k has label k + 1): each is merged into the kept
+// room it shares the longest 4-connected boundary with, or left without a room (label 0) when
+// it touches no kept room. Labels are renumbered as SegmentRooms numbers them and the doors
+// are found again. Used to drop rooms where no node fits (see pipeline.hpp).
+// Errors: kInvalidArgument (absorb.size() != room_count, labels not frame-sized).
+Result<RoomSegmentation> AbsorbRooms(const RoomSegmentation& segmentation,
+                                     const std::vector<bool>& absorb, const GridFrame& frame,
+                                     const RoomSegmentationConfig& config = {});
 
 }  // namespace reasonnavi::preprocess

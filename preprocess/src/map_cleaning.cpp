@@ -1,0 +1,503 @@
+// Map cleaning before room segmentation (issue 10): clutter, wall completion along the
+// dominant directions, and free space that no robot-sized disk reaches. See map_cleaning.hpp.
+
+#include "reasonnavi/preprocess/map_cleaning.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+#include <utility>
+#include <vector>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+namespace reasonnavi::preprocess {
+namespace {
+
+constexpr std::uint8_t kOn = 255;
+// Gaps between the dots of one wall line (a wall seen in passing) [m].
+constexpr double kDotGapM = 0.15;
+// Shortest straight segment that votes for a wall direction [m].
+constexpr double kMinHoughSegmentM = 1.0;
+
+int CellsFor(double metres, double resolution_m) {
+  return static_cast<int>(std::lround(metres / resolution_m));
+}
+
+cv::Mat Disk(int radius) {
+  return cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * radius + 1, 2 * radius + 1));
+}
+
+cv::Mat StateMask(const OccupancyGrid& grid, CellState state) {
+  cv::Mat mask(grid.frame.rows, grid.frame.cols, CV_8U, cv::Scalar(0));
+  auto* m = mask.ptr<std::uint8_t>(0);
+  for (std::size_t i = 0; i < grid.cells.size(); ++i) {
+    if (grid.cells[i] == state) m[i] = kOn;
+  }
+  return mask;
+}
+
+// A line structuring element of `length` cells at `angle_deg` (image axes: u right, v down),
+// centred in an odd-sized square.
+cv::Mat LineKernel(int length, double angle_deg) {
+  const int half = std::max(1, length / 2);
+  cv::Mat kernel(2 * half + 1, 2 * half + 1, CV_8U, cv::Scalar(0));
+  const double a = angle_deg * std::numbers::pi / 180.0;
+  const cv::Point centre(half, half);
+  const cv::Point offset(static_cast<int>(std::lround(half * std::cos(a))),
+                         static_cast<int>(std::lround(half * std::sin(a))));
+  cv::line(kernel, centre - offset, centre + offset, cv::Scalar(1), 1, cv::LINE_8);
+  return kernel;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Step 2: clutter.
+
+// Obstacle components that are small, away from the map border and compact become free.
+// Returns the mask of the cells turned free and the number of components.
+std::pair<cv::Mat, int> FindClutter(const cv::Mat& obstacles, int max_cells, double max_elongation) {
+  cv::Mat clutter(obstacles.size(), CV_8U, cv::Scalar(0));
+  if (max_cells <= 0) return {clutter, 0};
+  cv::Mat cc;
+  cv::Mat stats;
+  cv::Mat centroids;
+  const int n = cv::connectedComponentsWithStats(obstacles, cc, stats, centroids, 8, CV_32S);
+  std::vector<std::uint8_t> is_clutter(static_cast<std::size_t>(n), 0);
+  int count = 0;
+  for (int k = 1; k < n; ++k) {
+    const cv::Rect box(stats.at<int>(k, cv::CC_STAT_LEFT), stats.at<int>(k, cv::CC_STAT_TOP),
+                       stats.at<int>(k, cv::CC_STAT_WIDTH), stats.at<int>(k, cv::CC_STAT_HEIGHT));
+    const int area = stats.at<int>(k, cv::CC_STAT_AREA);
+    const bool touches_border = box.x == 0 || box.y == 0 || box.x + box.width == obstacles.cols ||
+                                box.y + box.height == obstacles.rows;
+    if (touches_border || area > max_cells) continue;
+    // Half-thickness: the largest distance from the piece's cells to its outside.
+    const cv::Rect padded(box.x - 1, box.y - 1, box.width + 2, box.height + 2);
+    cv::Mat piece(padded.size(), CV_8U, cv::Scalar(0));
+    piece(cv::Rect(1, 1, box.width, box.height)).setTo(kOn, cc(box) == k);
+    cv::Mat inner;
+    cv::distanceTransform(piece, inner, cv::DIST_L2, cv::DIST_MASK_3, CV_32F);
+    double half = 0.0;
+    cv::minMaxLoc(inner, nullptr, &half);
+    if (area > max_elongation * half * half) continue;  // Long and thin: a wall piece.
+    is_clutter[static_cast<std::size_t>(k)] = 1;
+    ++count;
+  }
+  for (int r = 0; r < cc.rows; ++r) {
+    const int* c = cc.ptr<int>(r);
+    auto* out = clutter.ptr<std::uint8_t>(r);
+    for (int col = 0; col < cc.cols; ++col) {
+      if (is_clutter[static_cast<std::size_t>(c[col])]) out[col] = kOn;
+    }
+  }
+  return {clutter, count};
+}
+
+// ---------------------------------------------------------------------------------------------
+// Step 3: dominant directions and wall completion.
+
+// Dominant wall directions in degrees [0, 180), image axes, strongest first: peaks of the
+// length-weighted histogram of probabilistic-Hough segments, smoothed over +-2 degrees, each
+// with at least `min_share` of the total length and 15 degrees from a stronger one.
+std::vector<double> DominantDirections(const cv::Mat& walls, int min_length_cells, int max_gap_cells,
+                                       double min_share, int max_directions) {
+  std::vector<cv::Vec4i> segments;
+  cv::HoughLinesP(walls, segments, 1.0, std::numbers::pi / 180.0, std::max(5, min_length_cells),
+                  std::max(5, min_length_cells), std::max(1, max_gap_cells));
+  std::array<double, 180> histogram{};
+  double total = 0.0;
+  for (const cv::Vec4i& s : segments) {
+    const double du = s[2] - s[0];
+    const double dv = s[3] - s[1];
+    const double length = std::hypot(du, dv);
+    double angle = std::atan2(dv, du) * 180.0 / std::numbers::pi;
+    angle = std::fmod(angle + 360.0, 180.0);
+    histogram[static_cast<std::size_t>(std::lround(angle)) % 180] += length;
+    total += length;
+  }
+  std::vector<double> directions;
+  if (total <= 0.0) return directions;
+  std::array<double, 180> smooth{};
+  for (int a = 0; a < 180; ++a) {
+    for (int d = -2; d <= 2; ++d) smooth[static_cast<std::size_t>(a)] += histogram[static_cast<std::size_t>((a + d + 180) % 180)];
+  }
+  std::array<std::uint8_t, 180> suppressed{};
+  while (static_cast<int>(directions.size()) < max_directions) {
+    int best = -1;
+    for (int a = 0; a < 180; ++a) {
+      if (suppressed[static_cast<std::size_t>(a)]) continue;
+      if (best < 0 || smooth[static_cast<std::size_t>(a)] > smooth[static_cast<std::size_t>(best)]) best = a;
+    }
+    if (best < 0 || smooth[static_cast<std::size_t>(best)] < min_share * total) break;
+    directions.push_back(best);
+    for (int d = -15; d <= 15; ++d) suppressed[static_cast<std::size_t>((best + d + 180) % 180)] = 1;
+  }
+  return directions;
+}
+
+// Wall cells added along `angle_deg`: dots are first joined over gaps of at most `dot_gap`
+// cells, runs shorter than `min_run` cells are dropped, and the remaining runs are closed over
+// gaps of at most `max_gap` cells. Only cells that are not walls already are returned.
+cv::Mat CompleteAlong(const cv::Mat& walls, double angle_deg, int dot_gap, int min_run, int max_gap) {
+  cv::Mat joined;
+  cv::morphologyEx(walls, joined, cv::MORPH_CLOSE, LineKernel(dot_gap + 2, angle_deg),
+                   cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(0));
+  cv::Mat runs;
+  cv::morphologyEx(joined, runs, cv::MORPH_OPEN, LineKernel(min_run, angle_deg), cv::Point(-1, -1),
+                   1, cv::BORDER_CONSTANT, cv::Scalar(0));
+  cv::Mat closed;
+  cv::morphologyEx(runs, closed, cv::MORPH_CLOSE, LineKernel(max_gap + 2, angle_deg),
+                   cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(0));
+  cv::Mat added;
+  cv::bitwise_and(closed, ~walls, added);
+  return added;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Step 1: free space a robot-sized disk reaches.
+
+// Fraction of the closing of `component` (within `box`) that is unknown in the input.
+double UnknownFraction(const cv::Mat& component_cc, int label, const cv::Rect& box,
+                       const cv::Mat& unknown, int closing_radius) {
+  const cv::Rect padded = cv::Rect(box.x - closing_radius - 1, box.y - closing_radius - 1,
+                                   box.width + 2 * closing_radius + 2,
+                                   box.height + 2 * closing_radius + 2) &
+                          cv::Rect(0, 0, unknown.cols, unknown.rows);
+  cv::Mat piece = component_cc(padded) == label;
+  cv::Mat hull;
+  cv::morphologyEx(piece, hull, cv::MORPH_CLOSE, Disk(closing_radius));
+  const int hull_area = cv::countNonZero(hull);
+  if (hull_area == 0) return 0.0;
+  cv::Mat unknown_inside;
+  cv::bitwise_and(hull, unknown(padded), unknown_inside);
+  return static_cast<double>(cv::countNonZero(unknown_inside)) / hull_area;
+}
+
+// The free cells to keep: the opening of `free` by a disk, without small or sparse components,
+// grown back along free space by `reattach` cells (8-connected steps).
+cv::Mat ReachableFree(const cv::Mat& free, const cv::Mat& unknown, const MapCleaningConfig& config,
+                      double res) {
+  const int radius = std::max(1, CellsFor(config.min_passage_width_m / 2.0, res));
+  cv::Mat opened;
+  cv::morphologyEx(free, opened, cv::MORPH_OPEN, Disk(radius), cv::Point(-1, -1), 1,
+                   cv::BORDER_CONSTANT, cv::Scalar(0));
+  cv::Mat cc;
+  cv::Mat stats;
+  cv::Mat centroids;
+  const int n = cv::connectedComponentsWithStats(opened, cc, stats, centroids, 8, CV_32S);
+  const double min_cells = config.min_region_area_m2 / (res * res);
+  const int closing = std::max(1, CellsFor(config.sparse_closing_m, res));
+  std::vector<std::uint8_t> keep(static_cast<std::size_t>(n), 0);
+  for (int k = 1; k < n; ++k) {
+    if (stats.at<int>(k, cv::CC_STAT_AREA) < min_cells) continue;
+    const cv::Rect box(stats.at<int>(k, cv::CC_STAT_LEFT), stats.at<int>(k, cv::CC_STAT_TOP),
+                       stats.at<int>(k, cv::CC_STAT_WIDTH), stats.at<int>(k, cv::CC_STAT_HEIGHT));
+    if (UnknownFraction(cc, k, box, unknown, closing) > config.max_unknown_fraction) continue;
+    keep[static_cast<std::size_t>(k)] = 1;
+  }
+  cv::Mat kept(free.size(), CV_8U, cv::Scalar(0));
+  std::vector<int> frontier;
+  const int cols = free.cols;
+  for (int r = 0; r < cc.rows; ++r) {
+    const int* c = cc.ptr<int>(r);
+    auto* k = kept.ptr<std::uint8_t>(r);
+    for (int col = 0; col < cols; ++col) {
+      if (keep[static_cast<std::size_t>(c[col])]) {
+        k[col] = kOn;
+        frontier.push_back(r * cols + col);
+      }
+    }
+  }
+  // Grow back along free space, one 8-connected ring per step.
+  const int steps = CellsFor(config.reattach_distance_m, res);
+  auto* k = kept.ptr<std::uint8_t>(0);
+  const auto* f = free.ptr<std::uint8_t>(0);
+  std::vector<int> next;
+  for (int step = 0; step < steps && !frontier.empty(); ++step) {
+    next.clear();
+    for (const int i : frontier) {
+      const int r = i / cols;
+      const int c = i % cols;
+      for (int dr = -1; dr <= 1; ++dr) {
+        for (int dc = -1; dc <= 1; ++dc) {
+          const int rr = r + dr;
+          const int cc2 = c + dc;
+          if (rr < 0 || cc2 < 0 || rr >= free.rows || cc2 >= cols) continue;
+          const int j = rr * cols + cc2;
+          if (f[j] != 0 && k[j] == 0) {
+            k[j] = kOn;
+            next.push_back(j);
+          }
+        }
+      }
+    }
+    std::swap(frontier, next);
+  }
+  return kept;
+}
+
+// The building envelope: everything the map border cannot reach once obstacles are closed by a
+// disk of `radius` cells (windows, doors and the gaps between the wall hits of a ray fan shut).
+// The close is computed with two distance transforms, so its cost does not grow with `radius`.
+cv::Mat Envelope(const cv::Mat& obstacles, int radius) {
+  cv::Mat not_obstacle;
+  cv::bitwise_not(obstacles, not_obstacle);
+  cv::Mat to_obstacle;
+  cv::distanceTransform(not_obstacle, to_obstacle, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
+  cv::Mat dilated_not = to_obstacle > radius;  // Complement of the dilation.
+  cv::Mat to_dilated;
+  cv::distanceTransform(~dilated_not, to_dilated, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
+  // Closed obstacles: within `radius` of the dilation's complement means eroded away.
+  cv::Mat closed = to_dilated > radius;
+  cv::bitwise_or(closed, obstacles, closed);
+  // Flood the outside from every border cell that is not a closed obstacle.
+  cv::Mat open_space;
+  cv::bitwise_not(closed, open_space);
+  cv::Mat padded;
+  cv::copyMakeBorder(open_space, padded, 1, 1, 1, 1, cv::BORDER_CONSTANT, cv::Scalar(kOn));
+  cv::Mat fill_mask(padded.rows + 2, padded.cols + 2, CV_8U, cv::Scalar(0));
+  cv::floodFill(padded, fill_mask, cv::Point(0, 0), cv::Scalar(0), nullptr, cv::Scalar(0),
+                cv::Scalar(0), 4 | cv::FLOODFILL_MASK_ONLY | (1 << 8));
+  cv::Mat outside = fill_mask(cv::Rect(2, 2, obstacles.cols, obstacles.rows)).clone();
+  cv::Mat envelope;
+  cv::bitwise_not(outside * kOn, envelope);
+  return envelope;
+}
+
+// Free cells left out of `kept` that lie inside the envelope and connect to kept space through
+// such cells (8-connected): rays into a room the robot saw from its door.
+cv::Mat ThinFreeInside(const cv::Mat& free, const cv::Mat& kept, const cv::Mat& envelope) {
+  cv::Mat thin(free.size(), CV_8U, cv::Scalar(0));
+  const int rows = free.rows;
+  const int cols = free.cols;
+  const auto* f = free.ptr<std::uint8_t>(0);
+  const auto* k = kept.ptr<std::uint8_t>(0);
+  const auto* e = envelope.ptr<std::uint8_t>(0);
+  auto* t = thin.ptr<std::uint8_t>(0);
+  std::vector<int> stack;
+  for (int i = 0; i < rows * cols; ++i) {
+    if (k[i] != 0) stack.push_back(i);
+  }
+  while (!stack.empty()) {
+    const int i = stack.back();
+    stack.pop_back();
+    const int r = i / cols;
+    const int c = i % cols;
+    for (int dr = -1; dr <= 1; ++dr) {
+      for (int dc = -1; dc <= 1; ++dc) {
+        const int rr = r + dr;
+        const int cc = c + dc;
+        if (rr < 0 || cc < 0 || rr >= rows || cc >= cols) continue;
+        const int j = rr * cols + cc;
+        if (f[j] != 0 && k[j] == 0 && e[j] != 0 && t[j] == 0) {
+          t[j] = kOn;
+          stack.push_back(j);
+        }
+      }
+    }
+  }
+  return thin;
+}
+
+}  // namespace
+
+std::string CleaningSummary::Describe(double resolution_m) const {
+  const double cell = resolution_m * resolution_m;
+  std::string directions;
+  for (const double d : wall_directions_deg) {
+    char buf[16];
+    std::snprintf(buf, sizeof buf, "%s%.0f", directions.empty() ? "" : ", ", d);
+    directions += buf;
+  }
+  char buf[400];
+  std::snprintf(buf, sizeof buf,
+                "map cleaning: removed %.1f m^2 of free space no robot reaches (rays outside the "
+                "building, specks, slivers), %.1f m^2 of rays inside it join their room, "
+                "%d clutter blobs (%.1f m^2), added %.1f m of wall along %s degrees; "
+                "free space %.1f -> %.1f m^2",
+                static_cast<double>(free_removed_cells) * cell,
+                static_cast<double>(thin_free_cells) * cell, clutter_components,
+                static_cast<double>(clutter_removed_cells) * cell,
+                static_cast<double>(wall_added_cells) * resolution_m,
+                directions.empty() ? "no dominant" : directions.c_str(),
+                static_cast<double>(free_cells_before) * cell,
+                static_cast<double>(free_cells_after) * cell);
+  return buf;
+}
+
+Status Validate(const MapCleaningConfig& config) {
+  auto bad = [](const char* field, double value, const char* rule) {
+    return MakeError(ErrorCode::kInvalidArgument, "MapCleaningConfig.", field, " = ",
+                     std::to_string(value), ": ", rule);
+  };
+  const std::pair<const char*, double> in_metres[] = {
+      {"min_passage_width_m", config.min_passage_width_m},
+      {"reattach_distance_m", config.reattach_distance_m},
+      {"sparse_closing_m", config.sparse_closing_m},
+      {"max_wall_gap_m", config.max_wall_gap_m},
+      {"envelope_gap_m", config.envelope_gap_m},
+      {"min_wall_run_m", config.min_wall_run_m},
+  };
+  for (const auto& [field, value] : in_metres) {
+    if (!std::isfinite(value) || value < 0.0 || value > 10.0) {
+      return bad(field, value, "must be in 0..10 m");
+    }
+  }
+  if (!std::isfinite(config.min_region_area_m2) || config.min_region_area_m2 < 0.0 ||
+      config.min_region_area_m2 > 1e4) {
+    return bad("min_region_area_m2", config.min_region_area_m2, "must be in 0..10000 m^2");
+  }
+  if (!std::isfinite(config.max_clutter_area_m2) || config.max_clutter_area_m2 < 0.0 ||
+      config.max_clutter_area_m2 > 1e4) {
+    return bad("max_clutter_area_m2", config.max_clutter_area_m2, "must be in 0..10000 m^2");
+  }
+  if (!std::isfinite(config.max_clutter_elongation) || config.max_clutter_elongation <= 0.0) {
+    return bad("max_clutter_elongation", config.max_clutter_elongation, "must be finite and > 0");
+  }
+  if (!std::isfinite(config.max_unknown_fraction) || config.max_unknown_fraction < 0.0 ||
+      config.max_unknown_fraction > 1.0) {
+    return bad("max_unknown_fraction", config.max_unknown_fraction, "must be in 0..1");
+  }
+  if (!std::isfinite(config.min_direction_share) || config.min_direction_share <= 0.0 ||
+      config.min_direction_share > 1.0) {
+    return bad("min_direction_share", config.min_direction_share, "must be in (0, 1]");
+  }
+  if (config.max_directions < 0 || config.max_directions > 8) {
+    return bad("max_directions", config.max_directions, "must be in 0..8");
+  }
+  return OkStatus();
+}
+
+Result<MapCleaning> CleanMap(const OccupancyGrid& grid, const MapCleaningConfig& config) {
+  RN_RETURN_IF_ERROR(Validate(config));
+  if (auto status = Validate(grid); !status) return WithContext(status.error(), "CleanMap: grid");
+  MapCleaning out;
+  out.grid = grid;
+  out.changes = Raster<std::uint8_t>(grid.frame.rows, grid.frame.cols, 0);
+  const cv::Mat input_free = StateMask(grid, CellState::kFree);
+  out.summary.free_cells_before = cv::countNonZero(input_free);
+  out.summary.free_cells_after = out.summary.free_cells_before;
+  // Nothing to clean without free space; segmentation reports such a map.
+  if (!config.enabled || out.summary.free_cells_before == 0) return out;
+  const double res = grid.frame.resolution_m;
+  try {
+    const cv::Mat unknown = StateMask(grid, CellState::kUnknown);
+    cv::Mat walls = StateMask(grid, CellState::kOccupied);
+
+    // Directions from the raw obstacles; dots along them are joined before clutter is judged,
+    // so a dotted wall is one long piece, not a row of specks.
+    const int max_gap = CellsFor(config.max_wall_gap_m, res);
+    const int min_run = std::max(2, CellsFor(config.min_wall_run_m, res));
+    const int dot_gap = std::max(1, CellsFor(kDotGapM, res));
+    if (max_gap > 0 && config.max_directions > 0) {
+      out.summary.wall_directions_deg =
+          DominantDirections(walls, CellsFor(kMinHoughSegmentM, res), max_gap,
+                             config.min_direction_share, config.max_directions);
+    }
+    cv::Mat joined = walls.clone();
+    for (const double angle : out.summary.wall_directions_deg) {
+      cv::Mat closed;
+      cv::morphologyEx(walls, closed, cv::MORPH_CLOSE, LineKernel(dot_gap + 2, angle),
+                       cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(0));
+      cv::bitwise_or(joined, closed, joined);
+    }
+    const auto max_clutter_cells = static_cast<int>(config.max_clutter_area_m2 / (res * res));
+    auto [clutter, clutter_count] = FindClutter(joined, max_clutter_cells, config.max_clutter_elongation);
+    cv::bitwise_and(clutter, walls, clutter);
+    walls.setTo(0, clutter);
+
+    cv::Mat added(walls.size(), CV_8U, cv::Scalar(0));
+    for (const double angle : out.summary.wall_directions_deg) {
+      cv::bitwise_or(added, CompleteAlong(walls, angle, dot_gap, min_run, max_gap), added);
+    }
+    cv::Mat cleaned_walls;
+    cv::bitwise_or(walls, added, cleaned_walls);
+
+    // Free space as segmentation sees it: input free plus clutter, minus the added walls.
+    cv::Mat free;
+    cv::bitwise_or(input_free, clutter, free);
+    free.setTo(0, cleaned_walls);
+    const cv::Mat kept = ReachableFree(free, unknown, config, res);
+    cv::Mat obstacles_now;
+    cv::bitwise_or(StateMask(grid, CellState::kOccupied), added, obstacles_now);
+    const cv::Mat envelope = Envelope(obstacles_now, std::max(1, CellsFor(config.envelope_gap_m / 2.0, res)));
+    const cv::Mat thin = ThinFreeInside(input_free, kept, envelope);
+    const auto* th = thin.ptr<std::uint8_t>(0);
+
+    const auto* in_free = input_free.ptr<std::uint8_t>(0);
+    const auto* k = kept.ptr<std::uint8_t>(0);
+    const auto* cl = clutter.ptr<std::uint8_t>(0);
+    const auto* add = added.ptr<std::uint8_t>(0);
+    for (std::size_t i = 0; i < grid.cells.size(); ++i) {
+      CleaningChange change = CleaningChange::kNone;
+      if (add[i] != 0) {
+        out.grid.cells[i] = CellState::kOccupied;
+        change = CleaningChange::kWallAdded;
+      } else if (cl[i] != 0) {
+        // Clutter inside space that is kept becomes free; elsewhere it stays an obstacle.
+        if (k[i] != 0) {
+          out.grid.cells[i] = CellState::kFree;
+          change = CleaningChange::kClutterRemoved;
+        }
+      } else if (in_free[i] != 0 && k[i] == 0) {
+        out.grid.cells[i] = CellState::kUnknown;
+        change = th[i] != 0 ? CleaningChange::kThinFree : CleaningChange::kFreeRemoved;
+      }
+      out.changes.data[i] = static_cast<std::uint8_t>(change);
+      switch (change) {
+        case CleaningChange::kWallAdded: ++out.summary.wall_added_cells; break;
+        case CleaningChange::kClutterRemoved: ++out.summary.clutter_removed_cells; break;
+        case CleaningChange::kFreeRemoved: ++out.summary.free_removed_cells; break;
+        case CleaningChange::kThinFree: ++out.summary.thin_free_cells; break;
+        case CleaningChange::kNone: break;
+      }
+    }
+    out.summary.clutter_components = clutter_count;
+    std::int64_t free_after = 0;
+    for (std::size_t i = 0; i < grid.cells.size(); ++i) {
+      free_after += in_free[i] != 0 && out.grid.cells[i] == CellState::kFree ? 1 : 0;
+    }
+    out.summary.free_cells_after = free_after;
+  } catch (const cv::Exception& e) {
+    return MakeError(ErrorCode::kInternal, "CleanMap: OpenCV: ", e.what());
+  }
+  if (out.summary.free_cells_after == 0) {
+    return MakeError(ErrorCode::kFailedPrecondition,
+                     "no free space a robot can reach is left after ", out.summary.Describe(res),
+                     " (is this an occupancy map? try --no-clean)");
+  }
+  return out;
+}
+
+Result<Image> RenderCleaning(const OccupancyGrid& grid, const MapCleaning& cleaning) {
+  if (cleaning.changes.rows != grid.frame.rows || cleaning.changes.cols != grid.frame.cols) {
+    return MakeError(ErrorCode::kInvalidArgument, "RenderCleaning: changes are ",
+                     cleaning.changes.rows, "x", cleaning.changes.cols, ", the grid is ",
+                     grid.frame.rows, "x", grid.frame.cols);
+  }
+  Image image{.width = grid.frame.cols, .height = grid.frame.rows, .channels = 3, .pixels = {}};
+  image.pixels.resize(image.size_bytes());
+  for (std::size_t i = 0; i < grid.cells.size(); ++i) {
+    std::array<std::uint8_t, 3> rgb{};
+    switch (static_cast<CleaningChange>(cleaning.changes.data[i])) {
+      case CleaningChange::kFreeRemoved: rgb = {255, 150, 40}; break;
+      case CleaningChange::kClutterRemoved: rgb = {40, 110, 255}; break;
+      case CleaningChange::kWallAdded: rgb = {230, 0, 0}; break;
+      case CleaningChange::kThinFree: rgb = {150, 220, 150}; break;
+      case CleaningChange::kNone:
+        switch (grid.cells[i]) {
+          case CellState::kFree: rgb = {255, 255, 255}; break;
+          case CellState::kOccupied: rgb = {0, 0, 0}; break;
+          case CellState::kUnknown: rgb = {190, 190, 190}; break;
+        }
+        break;
+    }
+    std::copy(rgb.begin(), rgb.end(), image.pixels.begin() + static_cast<std::ptrdiff_t>(3 * i));
+  }
+  return image;
+}
+
+}  // namespace reasonnavi::preprocess
