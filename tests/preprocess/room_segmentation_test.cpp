@@ -94,6 +94,25 @@ TEST(SegmentRooms, SameInputGivesSameLabelsAndTopLeftRoomFirst) {
   }
 }
 
+// A 2 m wide, 12 m long corridor narrowed to 1.3 m in its middle by two cabinets against its
+// walls: one room, not two (a door is far narrower than the corridor it leads from).
+TEST(SegmentRooms, CorridorNarrowedByFurnitureIsOneRoom) {
+  Canvas canvas(48, 248);
+  canvas.Free(2, 2, 40, 240);
+  canvas.Wall(2, 110, 7, 30);   // Cabinet against the top wall, 0.35 m deep.
+  canvas.Wall(35, 110, 7, 30);  // Cabinet against the bottom wall.
+  const OccupancyGrid grid = canvas.Grid();
+  auto seg = SegmentRooms(grid);
+  ASSERT_TRUE(seg) << ToString(seg.error());
+  EXPECT_EQ(seg->room_count, 1);
+  RoomSegmentationConfig no_merge;
+  no_merge.min_opening_ratio = 0.0;
+  auto split = SegmentRooms(grid, no_merge);
+  ASSERT_TRUE(split) << ToString(split.error());
+  EXPECT_EQ(split->room_count, 2) << "without the opening rule the neck splits the corridor";
+  EXPECT_EQ(SegmentRooms(testmaps::TwoRooms())->room_count, 2) << "a door still splits";
+}
+
 TEST(SegmentRooms, PaperMethodLabelsEveryFreeCell) {
   const OccupancyGrid grid = testmaps::TwoRooms();
   RoomSegmentationConfig config;
