@@ -136,30 +136,100 @@ Status ValidateMap(const SiteMap& map) {
   return OkStatus();
 }
 
-// Everything of PutMap except the transaction.
-Result<MapId> PutMapInTransaction(sql::Connection& db, const SiteMap& map) {
-  RN_RETURN_IF_ERROR(ValidateMap(map));
+// The encoded children of a map and its content hash, computed before anything is written: the
+// maps row is inserted once with its final content_sha256 (an UPDATE afterwards would rewrite
+// the whole row, occupancy and label blobs included, and leave their old pages free).
+struct EncodedMap {
+  std::vector<std::uint8_t> occupancy;
+  std::vector<std::uint8_t> labels_blob;
+  std::string plan_transform;
+  std::vector<std::vector<std::uint8_t>> polygons;  // Per room.
+  std::vector<std::vector<std::uint8_t>> doors;     // Per adjacency.
+  std::vector<std::string> render_transforms;
+  std::vector<std::string> render_sha256;
+  std::string content_sha256;
+};
+
+// The hash is fed in this order: grid, labels, plan, source kind, parameters; then per text
+// label, room, adjacency, node and render the fields below (unchanged from schema version 1,
+// so a stored content_sha256 stays comparable).
+EncodedMap EncodeMap(const SiteMap& map) {
   const GridFrame& frame = map.plan.grid.frame;
-  ContentHasher hasher;
-  std::vector<std::uint8_t> occupancy(map.plan.grid.cells.size());
-  for (std::size_t i = 0; i < occupancy.size(); ++i) {
-    occupancy[i] = static_cast<std::uint8_t>(map.plan.grid.cells[i]);
+  EncodedMap e;
+  e.occupancy.resize(map.plan.grid.cells.size());
+  for (std::size_t i = 0; i < e.occupancy.size(); ++i) {
+    e.occupancy[i] = static_cast<std::uint8_t>(map.plan.grid.cells[i]);
   }
-  std::vector<std::uint8_t> labels_blob = codec::EncodeInt32s(map.room_labels.data);
-  const std::string plan_transform = codec::EncodeAffine(map.plan.plan_pixel_to_world);
+  e.labels_blob = codec::EncodeInt32s(map.room_labels.data);
+  e.plan_transform = codec::EncodeAffine(map.plan.plan_pixel_to_world);
+  ContentHasher hasher;
   hasher.Int(frame.rows);
   hasher.Int(frame.cols);
   hasher.Real(frame.resolution_m);
   hasher.Real(frame.origin.x);
   hasher.Real(frame.origin.y);
-  hasher.Bytes(occupancy);
+  hasher.Bytes(e.occupancy);
   hasher.Int(map.room_labels.rows);
   hasher.Int(map.room_labels.cols);
-  hasher.Bytes(labels_blob);
+  hasher.Bytes(e.labels_blob);
   hasher.Bytes(map.plan.plan_png);
-  hasher.Text(plan_transform);
+  hasher.Text(e.plan_transform);
   hasher.Text(SourceKindName(map.plan.source_kind));
   hasher.Text(map.parameters_json);
+  for (const TextLabel& label : map.plan.labels) {
+    hasher.Text(label.text);
+    hasher.Real(label.position.x);
+    hasher.Real(label.position.y);
+    hasher.Real(label.height_m);
+  }
+  e.polygons.reserve(map.rooms.size());
+  for (const Room& room : map.rooms) {
+    e.polygons.push_back(codec::EncodePolygon(room.polygon));
+    hasher.Int(room.id.value);
+    hasher.Int(room.number);
+    hasher.Text(room.name);
+    hasher.Text(room.type);
+    hasher.Bytes(e.polygons.back());
+    hasher.Real(room.area_m2);
+    hasher.Real(room.label_point.x);
+    hasher.Real(room.label_point.y);
+  }
+  e.doors.reserve(map.adjacency.size());
+  for (const RoomAdjacency& adjacency : map.adjacency) {
+    e.doors.push_back(codec::EncodeSegments(adjacency.doors));
+    hasher.Int(adjacency.a.value);
+    hasher.Int(adjacency.b.value);
+    hasher.Real(adjacency.shared_boundary_m);
+    hasher.Bytes(e.doors.back());
+  }
+  for (const NavNode& node : map.nodes) {
+    hasher.Int(node.id.value);
+    hasher.Int(node.number);
+    hasher.Real(node.position.x);
+    hasher.Real(node.position.y);
+    hasher.Int(node.room.value);
+  }
+  e.render_transforms.reserve(map.renders.size());
+  e.render_sha256.reserve(map.renders.size());
+  for (const Render& render : map.renders) {
+    e.render_transforms.push_back(codec::EncodeAffine(render.pixel_to_world));
+    e.render_sha256.push_back(Sha256Hex(std::span<const std::uint8_t>(render.png)));
+    hasher.Text(RenderKindName(render.kind));
+    hasher.Int(render.room.value);
+    hasher.Int(render.width);
+    hasher.Int(render.height);
+    hasher.Text(e.render_transforms.back());
+    hasher.Text(e.render_sha256.back());
+  }
+  e.content_sha256 = hasher.Finish();
+  return e;
+}
+
+// Everything of PutMap except the transaction.
+Result<MapId> PutMapInTransaction(sql::Connection& db, const SiteMap& map) {
+  RN_RETURN_IF_ERROR(ValidateMap(map));
+  const GridFrame& frame = map.plan.grid.frame;
+  const EncodedMap encoded = EncodeMap(map);
 
   // Keep the MapId of a map with this name; drop its children (cascades) and rewrite.
   std::optional<std::int64_t> existing;
@@ -205,12 +275,12 @@ Result<MapId> PutMapInTransaction(sql::Connection& db, const SiteMap& map) {
         .Bind(4, frame.resolution_m)
         .Bind(5, frame.origin.x)
         .Bind(6, frame.origin.y)
-        .BindBlob(7, occupancy)
+        .BindBlobNoCopy(7, encoded.occupancy)
         .Bind(8, map.room_labels.rows)
         .Bind(9, map.room_labels.cols)
-        .BindBlob(10, labels_blob)
-        .BindBlob(11, map.plan.plan_png)
-        .Bind(12, plan_transform)
+        .BindBlobNoCopy(10, encoded.labels_blob)
+        .BindBlobNoCopy(11, map.plan.plan_png)
+        .Bind(12, encoded.plan_transform)
         .Bind(13, SourceKindName(map.plan.source_kind))
         .Bind(14, map.plan.source_path)
         .Bind(15, map.plan.notes)
@@ -219,7 +289,7 @@ Result<MapId> PutMapInTransaction(sql::Connection& db, const SiteMap& map) {
         .Bind(18, map.provenance.source_sha256)
         .Bind(19, map.provenance.reasonnavi_version)
         .Bind(20, map.provenance.created_utc)
-        .Bind(21, std::string_view("pending"));
+        .Bind(21, encoded.content_sha256);
     if (existing) stmt.Bind(22, *existing);
     RN_RETURN_IF_ERROR(stmt.Run());
     map_id = existing ? *existing : sqlite3_last_insert_rowid(db.handle());
@@ -238,10 +308,6 @@ Result<MapId> PutMapInTransaction(sql::Connection& db, const SiteMap& map) {
           .Bind(5, label.position.y)
           .Bind(6, label.height_m);
       RN_RETURN_IF_ERROR(stmt.Run());
-      hasher.Text(label.text);
-      hasher.Real(label.position.x);
-      hasher.Real(label.position.y);
-      hasher.Real(label.height_m);
     }
   }
   {
@@ -250,28 +316,20 @@ Result<MapId> PutMapInTransaction(sql::Connection& db, const SiteMap& map) {
         db.Prepare("INSERT INTO rooms(map_id, room, number, name, type, polygon, area_m2, "
                    "centroid_x, centroid_y, label_x, label_y) "
                    "VALUES(?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11)"));
-    for (const Room& room : map.rooms) {
-      std::vector<std::uint8_t> polygon = codec::EncodePolygon(room.polygon);
+    for (std::size_t i = 0; i < map.rooms.size(); ++i) {
+      const Room& room = map.rooms[i];
       stmt.Bind(1, map_id)
           .Bind(2, room.id.value)
           .Bind(3, room.number)
           .Bind(4, room.name)
           .Bind(5, room.type)
-          .BindBlob(6, polygon)
+          .BindBlob(6, encoded.polygons[i])
           .Bind(7, room.area_m2)
           .Bind(8, room.centroid.x)
           .Bind(9, room.centroid.y)
           .Bind(10, room.label_point.x)
           .Bind(11, room.label_point.y);
       RN_RETURN_IF_ERROR(stmt.Run());
-      hasher.Int(room.id.value);
-      hasher.Int(room.number);
-      hasher.Text(room.name);
-      hasher.Text(room.type);
-      hasher.Bytes(polygon);
-      hasher.Real(room.area_m2);
-      hasher.Real(room.label_point.x);
-      hasher.Real(room.label_point.y);
     }
   }
   {
@@ -281,18 +339,13 @@ Result<MapId> PutMapInTransaction(sql::Connection& db, const SiteMap& map) {
                    "VALUES(?1, ?2, ?3, ?4, ?5, ?6)"));
     for (std::size_t i = 0; i < map.adjacency.size(); ++i) {
       const RoomAdjacency& adjacency = map.adjacency[i];
-      std::vector<std::uint8_t> doors = codec::EncodeSegments(adjacency.doors);
       stmt.Bind(1, map_id)
           .Bind(2, adjacency.a.value)
           .Bind(3, adjacency.b.value)
           .Bind(4, adjacency.shared_boundary_m)
-          .BindBlob(5, doors)
+          .BindBlob(5, encoded.doors[i])
           .Bind(6, static_cast<std::int64_t>(i));
       RN_RETURN_IF_ERROR(stmt.Run());
-      hasher.Int(adjacency.a.value);
-      hasher.Int(adjacency.b.value);
-      hasher.Real(adjacency.shared_boundary_m);
-      hasher.Bytes(doors);
     }
   }
   {
@@ -307,11 +360,6 @@ Result<MapId> PutMapInTransaction(sql::Connection& db, const SiteMap& map) {
           .Bind(5, node.position.y)
           .Bind(6, OptionalRoom(node.room));
       RN_RETURN_IF_ERROR(stmt.Run());
-      hasher.Int(node.id.value);
-      hasher.Int(node.number);
-      hasher.Real(node.position.x);
-      hasher.Real(node.position.y);
-      hasher.Int(node.room.value);
     }
   }
   {
@@ -321,31 +369,17 @@ Result<MapId> PutMapInTransaction(sql::Connection& db, const SiteMap& map) {
                    "png_sha256) VALUES(?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9)"));
     for (std::size_t i = 0; i < map.renders.size(); ++i) {
       const Render& render = map.renders[i];
-      const std::string transform = codec::EncodeAffine(render.pixel_to_world);
-      const std::string png_sha256 = Sha256Hex(std::span<const std::uint8_t>(render.png));
       stmt.Bind(1, map_id)
           .Bind(2, static_cast<std::int64_t>(i))
           .Bind(3, RenderKindName(render.kind))
           .Bind(4, OptionalRoom(render.room))
           .Bind(5, render.width)
           .Bind(6, render.height)
-          .Bind(7, transform)
-          .BindBlob(8, render.png)
-          .Bind(9, png_sha256);
+          .Bind(7, encoded.render_transforms[i])
+          .BindBlobNoCopy(8, render.png)
+          .Bind(9, encoded.render_sha256[i]);
       RN_RETURN_IF_ERROR(stmt.Run());
-      hasher.Text(RenderKindName(render.kind));
-      hasher.Int(render.room.value);
-      hasher.Int(render.width);
-      hasher.Int(render.height);
-      hasher.Text(transform);
-      hasher.Text(png_sha256);
     }
-  }
-  {
-    RN_ASSIGN_OR_RETURN(sql::Statement stmt,
-                        db.Prepare("UPDATE maps SET content_sha256 = ?1 WHERE id = ?2"));
-    stmt.Bind(1, hasher.Finish()).Bind(2, map_id);
-    RN_RETURN_IF_ERROR(stmt.Run());
   }
   return MapId{map_id};
 }
@@ -955,15 +989,34 @@ Status WriteNewBundle(const fs::path& path, const std::vector<SiteMap>& maps) {
     RemoveDatabaseFiles(temp);
     return error;
   };
+  // Nobody else sees the temporary file and a failure deletes it, so the schema and the maps
+  // are written straight into it: no write-ahead log (which would write every page twice, once
+  // into the log and once at the checkpoint) and no syncs (one fsync below, before the rename).
+  // The rollback journal stays in memory, so a failed transaction still rolls back.
+  constexpr const char* kPrivateFile[] = {"PRAGMA journal_mode = MEMORY",
+                                          "PRAGMA synchronous = OFF"};
   {
-    auto bundle = Bundle::Open(temp, OpenMode::kCreate);
+    auto db = sql::Connection::Open(temp, temp.string(), SQLITE_OPEN_READWRITE);
+    if (!db) return fail(std::move(db).error());
+    for (const char* pragma : kPrivateFile) {
+      if (Status s = (*db)->Exec(pragma); !s) return fail(std::move(s).error());
+    }
+    if (Status s = schema::MigrateTo(**db, CurrentSchemaVersion()); !s) {
+      return fail(std::move(s).error());
+    }
+  }
+  {
+    auto bundle = Bundle::Open(temp, OpenMode::kReadWrite);
     if (!bundle) return fail(std::move(bundle).error());
+    sql::Connection& db = *bundle->state().db;
+    for (const char* pragma : kPrivateFile) {
+      if (Status s = db.Exec(pragma); !s) return fail(std::move(s).error());
+    }
     auto ids = bundle->PutMaps(maps);
     if (!ids) return fail(std::move(ids).error());
-    // Fold the WAL into the main file so that the renamed file stands alone.
-    Status checkpoint = bundle->state().db->Exec("PRAGMA wal_checkpoint(TRUNCATE)");
-    if (!checkpoint) return fail(std::move(checkpoint).error());
-  }  // Closing the last connection removes the -wal and -shm files.
+    // Back to WAL like every bundle (recorded in the file header).
+    if (Status s = db.Exec("PRAGMA journal_mode = WAL"); !s) return fail(std::move(s).error());
+  }  // Closing the last connection removes the (empty) -wal and -shm files.
   if (Status synced = FsyncPath(temp, false); !synced) return fail(std::move(synced).error());
   if (::rename(temp.c_str(), path.c_str()) != 0) {
     const int saved = errno;

@@ -118,16 +118,27 @@ Result<std::vector<Segment2>> DecodeSegments(std::span<const std::uint8_t> bytes
 }
 
 std::vector<std::uint8_t> EncodeInt32s(const std::vector<std::int32_t>& values) {
-  std::vector<std::uint8_t> out;
-  out.reserve(4 * values.size());
-  for (std::int32_t v : values) PutU32(out, static_cast<std::uint32_t>(v));
-  return out;
+  if constexpr (std::endian::native == std::endian::little) {
+    // The blob is the little-endian array itself (room labels: millions of values).
+    std::vector<std::uint8_t> out(4 * values.size());
+    if (!values.empty()) std::memcpy(out.data(), values.data(), out.size());
+    return out;
+  } else {
+    std::vector<std::uint8_t> out;
+    out.reserve(4 * values.size());
+    for (std::int32_t v : values) PutU32(out, static_cast<std::uint32_t>(v));
+    return out;
+  }
 }
 
 Result<std::vector<std::int32_t>> DecodeInt32s(std::span<const std::uint8_t> bytes) {
   if (bytes.size() % 4 != 0) return MakeError(ErrorCode::kDataLoss, "int32 blob: size ", bytes.size());
-  Reader reader(bytes);
   std::vector<std::int32_t> values(bytes.size() / 4);
+  if constexpr (std::endian::native == std::endian::little) {
+    if (!values.empty()) std::memcpy(values.data(), bytes.data(), bytes.size());
+    return values;
+  }
+  Reader reader(bytes);
   for (std::int32_t& v : values) {
     std::uint32_t u = 0;
     reader.U32(u);

@@ -85,6 +85,14 @@ Statement& Statement::BindBlob(int index, std::span<const std::uint8_t> bytes) {
   return *this;
 }
 
+Statement& Statement::BindBlobNoCopy(int index, std::span<const std::uint8_t> bytes) {
+  static const std::uint8_t kEmpty = 0;
+  const void* data = bytes.empty() ? static_cast<const void*>(&kEmpty) : bytes.data();
+  int rc = sqlite3_bind_blob64(stmt_, index, data, bytes.size(), SQLITE_STATIC);
+  if (rc != SQLITE_OK && bind_error_ == 0) bind_error_ = rc;
+  return *this;
+}
+
 Statement& Statement::BindNull(int index) {
   int rc = sqlite3_bind_null(stmt_, index);
   if (rc != SQLITE_OK && bind_error_ == 0) bind_error_ = rc;

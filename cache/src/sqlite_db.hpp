@@ -44,6 +44,9 @@ class Statement {
   Statement& Bind(int index, const char* text) { return Bind(index, std::string_view(text)); }
   Statement& Bind(int index, const std::string& text) { return Bind(index, std::string_view(text)); }
   Statement& BindBlob(int index, std::span<const std::uint8_t> bytes);
+  // Not copied (SQLITE_STATIC): `bytes` must stay valid until Run(), Reset() or a new binding
+  // of `index`. For the large blobs of a map, which would otherwise be copied once more.
+  Statement& BindBlobNoCopy(int index, std::span<const std::uint8_t> bytes);
   Statement& BindNull(int index);
   template <typename T>
   Statement& Bind(int index, const std::optional<T>& value) {

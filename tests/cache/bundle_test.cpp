@@ -85,6 +85,46 @@ TEST(Bundle, FreshFileHasCurrentSchemaVersionInPragmaAndMeta) {
   sqlite3_close(db);
 }
 
+// One SQL query returning one integer or text value, read straight from the file.
+std::string QueryOne(const fs::path& path, const char* sql) {
+  sqlite3* db = nullptr;
+  EXPECT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
+  sqlite3_stmt* stmt = nullptr;
+  EXPECT_EQ(sqlite3_prepare_v2(db, sql, -1, &stmt, nullptr), SQLITE_OK);
+  std::string value;
+  if (sqlite3_step(stmt) == SQLITE_ROW) {
+    value = reinterpret_cast<const char*>(sqlite3_column_text(stmt, 0));
+  }
+  sqlite3_finalize(stmt);
+  sqlite3_close(db);
+  return value;
+}
+
+TEST(Bundle, NewBundleIsWrittenOnceInWalModeWithoutFreePages) {
+  // The maps row goes in once with its content hash: rewriting it (an UPDATE of the hash)
+  // copied the whole row and left the old blob pages free, doubling the file.
+  const fs::path path = ScratchDir("db") / "site.db";
+  const SiteMap map = MakeTestMap("ground", 1, 300, 300);
+  ASSERT_TRUE(WriteNewBundle(path, {map}));
+  EXPECT_EQ(QueryOne(path, "PRAGMA freelist_count"), "0");
+  EXPECT_EQ(QueryOne(path, "PRAGMA journal_mode"), "wal");
+  EXPECT_EQ(QueryOne(path, "PRAGMA integrity_check"), "ok");
+  EXPECT_EQ(QueryOne(path, "SELECT value FROM meta WHERE key='schema_version'"),
+            std::to_string(CurrentSchemaVersion()));
+  // The stored hash is the one PutMap computes for the same content.
+  auto memory = Bundle::Open(":memory:", OpenMode::kCreate);
+  ASSERT_TRUE(memory);
+  auto id = memory->PutMap(map);
+  ASSERT_TRUE(id);
+  auto bundle = Bundle::Open(path, OpenMode::kReadOnly);
+  ASSERT_TRUE(bundle);
+  EXPECT_EQ(bundle->ListMaps()->front().content_sha256,
+            memory->GetMapSummary(*id)->content_sha256);
+  auto back = bundle->GetMap(bundle->ListMaps()->front().id);
+  ASSERT_TRUE(back);
+  EXPECT_TRUE(SameMap(*back, map));
+}
+
 TEST(Bundle, ForeignKeysAreEnforced) {
   auto bundle = Bundle::Open(":memory:", OpenMode::kCreate);
   ASSERT_TRUE(bundle);
