@@ -15,9 +15,13 @@ add_executable(reasonnavi_bench_poisson poisson_nodes.cpp)
 target_link_libraries(reasonnavi_bench_poisson PRIVATE reasonnavi::preprocess ${OpenCV_LIBS})
 reasonnavi_target_options(reasonnavi_bench_poisson)
 
-# Whole preprocess time and peak memory on the largest shared maps (helper "nodes").
+# Whole `reasonnavi preprocess` (load .. bundle written) time and peak memory on every shared
+# map, against a distance-transform + watershed baseline (helper "speed").
 add_executable(reasonnavi_bench_preprocess preprocess_whole.cpp)
-target_link_libraries(reasonnavi_bench_preprocess PRIVATE reasonnavi::preprocess)
+target_link_libraries(reasonnavi_bench_preprocess PRIVATE reasonnavi::preprocess reasonnavi::cache
+                      ${OpenCV_LIBS} nlohmann_json::nlohmann_json CLI11::CLI11 Threads::Threads)
+target_compile_definitions(reasonnavi_bench_preprocess PRIVATE
+                           REASONNAVI_DEFAULT_SHARED_DATA_DIR="${REASONNAVI_BENCH_SHARED_DATA}")
 reasonnavi_target_options(reasonnavi_bench_preprocess)
 
 # Executor per-step compute breakdown (helper "executor").
