@@ -56,7 +56,7 @@ for map in "${maps[@]}"; do
     continue
   fi
   "$cli" export "$work/$name.db" --renders "$work/$name" >/dev/null
-  convert "$work/$name/overview.png" -resize '640x>' -strip "$out_dir/$name.png"
+  convert "$work/$name/overview.png" -resize '640x>' -colors 64 -strip "$out_dir/$name.png"
   rooms="$(echo "$summary" | sed -n 's/.*: \([0-9]*\) rooms.*/\1/p')"
   printf '### %s: %s rooms\n\n![%s](real_maps/%s.png)\n\n' "$stem" "$rooms" "$stem" "$name" >>"$page"
   echo "real_maps_page: $rel: $rooms rooms" >&2
