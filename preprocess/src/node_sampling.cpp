@@ -80,7 +80,17 @@ class Sampler {
         radius_(radius_cells),
         attempts_(attempts),
         grid_(components.rows, components.cols, radius_cells),
-        rng_(seed) {}
+        rng_(seed),
+        covered_(static_cast<std::size_t>(components.rows) * static_cast<std::size_t>(components.cols),
+                 0) {}
+
+  // True if the centre of cell (row, col) lies within the radius of a sample: GrowFrom there
+  // would add nothing (the same test as BackgroundGrid::FarFromAll, made once per sample
+  // instead of once per visited cell).
+  bool Covered(int row, int col) const {
+    return covered_[static_cast<std::size_t>(row) * static_cast<std::size_t>(components_.cols) +
+                    static_cast<std::size_t>(col)] != 0;
+  }
 
   // Adds (u, v) as a sample if it is far enough, then grows Bridson's active list from it.
   void GrowFrom(double u, double v, int component) {
@@ -129,6 +139,22 @@ class Sampler {
   void Add(double u, double v) {
     samples_.push_back({.u = u, .v = v});
     grid_.Insert(static_cast<int>(samples_.size()) - 1, u, v);
+    // Cells whose centre (c + 0.5, r + 0.5) is closer than the radius, with the same arithmetic
+    // as FarFromAll.
+    const double r2 = radius_ * radius_;
+    const int r0 = std::max(0, static_cast<int>(std::floor(v - radius_)) - 1);
+    const int r1 = std::min(components_.rows - 1, static_cast<int>(std::ceil(v + radius_)) + 1);
+    const int c0 = std::max(0, static_cast<int>(std::floor(u - radius_)) - 1);
+    const int c1 = std::min(components_.cols - 1, static_cast<int>(std::ceil(u + radius_)) + 1);
+    for (int r = r0; r <= r1; ++r) {
+      const double dv = v - (r + 0.5);
+      std::uint8_t* row = &covered_[static_cast<std::size_t>(r) *
+                                    static_cast<std::size_t>(components_.cols)];
+      for (int c = c0; c <= c1; ++c) {
+        const double du = u - (c + 0.5);
+        if (du * du + dv * dv < r2) row[c] = 1;
+      }
+    }
   }
 
   const cv::Mat& components_;
@@ -137,6 +163,7 @@ class Sampler {
   BackgroundGrid grid_;
   std::mt19937_64 rng_;
   std::vector<Sample> samples_;
+  std::vector<std::uint8_t> covered_;  // Grid-sized, 1 = within the radius of a sample.
 };
 
 // Room of a cell: its label, else the nearest labelled cell within `max_cells` (Chebyshev
@@ -192,25 +219,46 @@ Result<BinaryMask> ErodedWalkableMask(const OccupancyGrid& grid, double wall_pad
   const int rows = grid.frame.rows;
   const int cols = grid.frame.cols;
   BinaryMask out(rows, cols, 0);
+  // Only the bounding box of the free cells is transformed, with a one-cell ring of obstacle
+  // around it (cells outside the box are not free, or outside the map, which counts as
+  // obstacle). Exact: any obstacle beyond the ring is farther from a free cell than some ring
+  // cell on the way to it.
+  int r0 = rows, r1 = -1, c0 = cols, c1 = -1;
+  for (int r = 0; r < rows; ++r) {
+    const CellState* row = &grid.cells[static_cast<std::size_t>(r) * static_cast<std::size_t>(cols)];
+    int first = -1, last = -1;
+    for (int c = 0; c < cols; ++c) {
+      if (row[c] != CellState::kFree) continue;
+      if (first < 0) first = c;
+      last = c;
+    }
+    if (first < 0) continue;
+    r0 = std::min(r0, r);
+    r1 = r;
+    c0 = std::min(c0, first);
+    c1 = std::max(c1, last);
+  }
+  if (r1 < 0) return out;  // Nothing free.
   try {
-    // One-cell border of obstacle around the map: the outside is not walkable.
-    cv::Mat free_mask(rows + 2, cols + 2, CV_8U, cv::Scalar(0));
-    for (int r = 0; r < rows; ++r) {
-      auto* row = free_mask.ptr<std::uint8_t>(r + 1);
-      for (int c = 0; c < cols; ++c) {
-        row[c + 1] = grid.at({r, c}) == CellState::kFree ? 255 : 0;
-      }
+    const int h = r1 - r0 + 1;
+    const int w = c1 - c0 + 1;
+    cv::Mat free_mask(h + 2, w + 2, CV_8U, cv::Scalar(0));
+    for (int r = 0; r < h; ++r) {
+      auto* dst = free_mask.ptr<std::uint8_t>(r + 1) + 1;
+      const CellState* src = &grid.cells[static_cast<std::size_t>(r + r0) * static_cast<std::size_t>(cols) +
+                                         static_cast<std::size_t>(c0)];
+      for (int c = 0; c < w; ++c) dst[c] = src[c] == CellState::kFree ? 255 : 0;
     }
     cv::Mat dist;
     cv::distanceTransform(free_mask, dist, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
     // Centre-to-centre distance to the nearest non-free cell, in cells; the robot disk of
     // radius `padding` stays clear of that cell's square when dist >= padding/res + 1/2.
     const double need = wall_padding_m / grid.frame.resolution_m + 0.5;
-    for (int r = 0; r < rows; ++r) {
-      const auto* d = dist.ptr<float>(r + 1);
-      for (int c = 0; c < cols; ++c) {
-        out.at(r, c) = static_cast<double>(d[c + 1]) >= need - 1e-6 ? 1 : 0;
-      }
+    for (int r = 0; r < h; ++r) {
+      const auto* d = dist.ptr<float>(r + 1) + 1;
+      std::uint8_t* o = &out.data[static_cast<std::size_t>(r + r0) * static_cast<std::size_t>(cols) +
+                                  static_cast<std::size_t>(c0)];
+      for (int c = 0; c < w; ++c) o[c] = static_cast<double>(d[c]) >= need - 1e-6 ? 1 : 0;
     }
   } catch (const cv::Exception& e) {
     return MakeError(ErrorCode::kInternal, "node sampling: OpenCV: ", e.what());
@@ -270,7 +318,10 @@ Result<std::vector<NavNode>> SampleNodes(const OccupancyGrid& grid, const LabelI
                        comp);
       // Fill what Bridson's annulus did not reach (narrow necks, pockets).
       for (std::size_t i = begin; i < end; ++i) {
-        sampler.GrowFrom(cells[i] % cols + 0.5, cells[i] / cols + 0.5, comp);
+        const int row = cells[i] / cols;
+        const int col = cells[i] % cols;
+        if (sampler.Covered(row, col)) continue;  // GrowFrom would return at once.
+        sampler.GrowFrom(col + 0.5, row + 0.5, comp);
       }
     }
     samples = sampler.samples();
