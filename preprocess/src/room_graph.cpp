@@ -11,6 +11,8 @@
 // and replaced by the exact traced polygon if the check fails.
 // Label point: the room cell farthest from any other label, wall or unknown (the maximum of
 // the distance transform within the room's largest piece).
+// Threads: the polygons (one room at a time, largest first) and the adjacency partition run
+// concurrently; each room's result has its own slot.
 // Adjacency: a discrete Voronoi partition of the whole grid by nearest room cell
 // (cv::distanceTransform with pixel labels); two rooms are adjacent where their Voronoi cells
 // meet within adjacency_max_gap_m / 2 of both rooms, and the shared boundary length is the
@@ -20,12 +22,18 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cctype>
 #include <cmath>
 #include <cstdint>
+#include <latch>
 #include <limits>
 #include <map>
+#include <new>
+#include <optional>
 #include <string>
+#include <system_error>
+#include <thread>
 #include <utility>
 #include <vector>
 
@@ -222,6 +230,197 @@ std::string Trim(std::string_view s) {
   return std::string(s.substr(a, b - a));
 }
 
+// The polygon, area, centroid and label point of room k (label k + 1). `clearance`: the
+// distance transform of the room interiors (see BuildRoomGraph). Thread-safe (reads only).
+Result<Room> BuildRoom(int k, const RoomCells& rc, const LabelImage& image, const GridFrame& frame,
+                       const cv::Mat& clearance, const RoomGraphConfig& config) {
+  const double res = frame.resolution_m;
+  const std::int32_t label = k + 1;
+  // Crop with a 1-cell empty border.
+  const int h = rc.max_r - rc.min_r + 3;
+  const int w = rc.max_c - rc.min_c + 3;
+  cv::Mat crop(h, w, CV_8U, cv::Scalar(0));
+  for (int r = rc.min_r; r <= rc.max_r; ++r) {
+    for (int c = rc.min_c; c <= rc.max_c; ++c) {
+      if (image.at(r, c) == label) crop.at<std::uint8_t>(r - rc.min_r + 1, c - rc.min_c + 1) = 1;
+    }
+  }
+  cv::Mat cc;
+  cv::Mat stats;
+  cv::Mat centroids;
+  const int n = cv::connectedComponentsWithStats(crop, cc, stats, centroids, 4, CV_32S);
+  int best = 1;
+  for (int i = 2; i < n; ++i) {
+    if (stats.at<int>(i, cv::CC_STAT_AREA) > stats.at<int>(best, cv::CC_STAT_AREA)) best = i;
+  }
+  std::vector<std::uint8_t> mask(static_cast<std::size_t>(h * w), 0);
+  // Label point: clearance maximum in the largest piece (first in row-major order on ties).
+  float best_clear = -1.0F;
+  Cell label_cell{};
+  for (int r = 0; r < h; ++r) {
+    const int* cr = cc.ptr<int>(r);
+    for (int c = 0; c < w; ++c) {
+      if (cr[c] != best) continue;
+      mask[static_cast<std::size_t>(r * w + c)] = 1;
+      const Cell g{r - 1 + rc.min_r, c - 1 + rc.min_c};
+      const float d = clearance.at<float>(g.row, g.col);
+      if (d > best_clear) {
+        best_clear = d;
+        label_cell = g;
+      }
+    }
+  }
+  RemoveSaddles(mask, h, w);
+  std::vector<Loop> loops = TraceLoops(mask, h, w);
+  if (loops.empty()) {
+    return MakeError(ErrorCode::kInternal, "BuildRoomGraph: room ", k + 1,
+                     ": boundary tracing found no loop");
+  }
+  // Outer loop: largest absolute area. In image coordinates (v down) the traced loops keep
+  // the inside on the right; in world coordinates (y up) that is CCW for the outer loop.
+  std::size_t outer = 0;
+  double outer_area = std::abs(LoopArea(loops[0]));
+  for (std::size_t i = 1; i < loops.size(); ++i) {
+    const double area = std::abs(LoopArea(loops[i]));
+    if (area > outer_area) {
+      outer = i;
+      outer_area = area;
+    }
+  }
+  auto to_world = [&](const Loop& loop) {
+    CgalPolygon p;
+    for (const auto& q : loop) {
+      const Point2 wpt = frame.ImageToWorld({static_cast<double>(q[0] + rc.min_c - 1),
+                                             static_cast<double>(q[1] + rc.min_r - 1)});
+      p.push_back(CgalPoint(wpt.x, wpt.y));
+    }
+    return p;
+  };
+  CgalPolygon outer_poly = to_world(loops[outer]);
+  if (outer_poly.orientation() == CGAL::CLOCKWISE) outer_poly.reverse_orientation();
+  std::vector<CgalPolygon> holes;
+  for (std::size_t i = 0; i < loops.size(); ++i) {
+    if (i == outer) continue;
+    CgalPolygon hole = to_world(loops[i]);
+    if (hole.orientation() == CGAL::COUNTERCLOCKWISE) hole.reverse_orientation();
+    holes.push_back(std::move(hole));
+  }
+  // Holes in a deterministic order: by their first vertex (top-left-most).
+  std::sort(holes.begin(), holes.end(), [](const CgalPolygon& a, const CgalPolygon& b) {
+    const auto la = *std::min_element(a.vertices_begin(), a.vertices_end(), [](auto& p, auto& q) {
+      return p.y() != q.y() ? p.y() > q.y() : p.x() < q.x();
+    });
+    const auto lb = *std::min_element(b.vertices_begin(), b.vertices_end(), [](auto& p, auto& q) {
+      return p.y() != q.y() ? p.y() > q.y() : p.x() < q.x();
+    });
+    return la.y() != lb.y() ? la.y() > lb.y() : la.x() < lb.x();
+  });
+  const CgalPolygonWithHoles exact(outer_poly, holes.begin(), holes.end());
+  const Point2 label_point = frame.CellCenter(label_cell);
+  CgalPolygonWithHoles chosen = exact;
+  if (config.simplify_tolerance_m > 0.0) {
+    const double tol2 = config.simplify_tolerance_m * config.simplify_tolerance_m;
+    std::vector<CgalPoint> points(outer_poly.vertices_begin(), outer_poly.vertices_end());
+    for (const CgalPolygon& hole : holes) {
+      points.insert(points.end(), hole.vertices_begin(), hole.vertices_end());
+    }
+    std::sort(points.begin(), points.end(), RankedSquaredDistanceCost::LessXy);
+    CgalPolygonWithHoles simplified =
+        PS::simplify(exact, RankedSquaredDistanceCost(&points, tol2),
+                     PS::Stop_above_cost_threshold(tol2));
+    if (ValidRoomPolygon(simplified, label_point)) chosen = std::move(simplified);
+  }
+  if (!ValidRoomPolygon(chosen, label_point)) {
+    return MakeError(ErrorCode::kInternal, "BuildRoomGraph: room ", k + 1,
+                     ": traced polygon is not valid (simple, CCW outer, CW holes) or does "
+                     "not contain its label point");
+  }
+  Room room;
+  room.id = RoomId{k};
+  room.number = k + 1;
+  room.polygon = ToPolygonWithHoles(chosen);
+  room.area_m2 = static_cast<double>(rc.count) * res * res;
+  room.centroid = {.x = rc.sum_x / static_cast<double>(rc.count),
+                   .y = rc.sum_y / static_cast<double>(rc.count)};
+  room.label_point = label_point;
+  return room;
+}
+
+// The nearest-room partition of the grid and the boundary it has between rooms, for the
+// adjacency (see the file comment).
+struct NearestRooms {
+  std::vector<std::int32_t> room;  // Per cell: label of the nearest room cell (0: none).
+  std::vector<float> dist;         // Distance to it (OpenCV 5x5 chamfer) [cells].
+  double half_gap_cells = 0.0;     // Cells farther than this from every room belong to none.
+  // (a, b) label pairs, a < b: number of cell edges between their parts within the half gap.
+  std::map<std::pair<std::int32_t, std::int32_t>, std::int64_t> shared;
+};
+
+// Throws cv::Exception (caught by the caller). Thread-safe (reads only).
+NearestRooms ComputeNearestRooms(const LabelImage& image, const GridFrame& frame, int k_rooms,
+                                 const RoomGraphConfig& config) {
+  const int rows = frame.rows;
+  const int cols = frame.cols;
+  NearestRooms out;
+  // Nearest-room Voronoi partition of the grid.
+  cv::Mat not_room(rows, cols, CV_8U, cv::Scalar(0));
+  for (int r = 0; r < rows; ++r) {
+    auto* p = not_room.ptr<std::uint8_t>(r);
+    for (int c = 0; c < cols; ++c) p[c] = image.at(r, c) == 0 ? 255 : 0;
+  }
+  cv::Mat dist;
+  cv::Mat voronoi;
+  std::vector<std::int32_t>& nearest = out.room;
+  std::vector<float>& nearest_dist = out.dist;
+  nearest.assign(frame.size(), 0);
+  nearest_dist.assign(frame.size(), 0.0F);
+  if (k_rooms > 0) {
+    cv::distanceTransform(not_room, dist, voronoi, cv::DIST_L2, cv::DIST_MASK_5,
+                          cv::DIST_LABEL_PIXEL);
+    std::vector<std::int32_t> room_of_seed;
+    for (int r = 0; r < rows; ++r) {
+      const int* v = voronoi.ptr<int>(r);
+      for (int c = 0; c < cols; ++c) {
+        const std::int32_t l = image.at(r, c);
+        if (l == 0) continue;
+        const auto s = static_cast<std::size_t>(v[c]);
+        if (room_of_seed.size() <= s) room_of_seed.resize(s + 1, 0);
+        room_of_seed[s] = l;
+      }
+    }
+    for (int r = 0; r < rows; ++r) {
+      const int* v = voronoi.ptr<int>(r);
+      const float* d = dist.ptr<float>(r);
+      for (int c = 0; c < cols; ++c) {
+        const auto i = static_cast<std::size_t>(r) * static_cast<std::size_t>(cols) +
+                       static_cast<std::size_t>(c);
+        const auto s = static_cast<std::size_t>(v[c]);
+        nearest[i] = s < room_of_seed.size() ? room_of_seed[s] : 0;
+        nearest_dist[i] = d[c];
+      }
+    }
+  }
+  out.half_gap_cells = 0.5 * config.adjacency_max_gap_m / frame.resolution_m + 0.5;
+  const double half_gap_cells = out.half_gap_cells;
+  std::map<std::pair<std::int32_t, std::int32_t>, std::int64_t>& shared = out.shared;
+  auto consider = [&](std::size_t i, std::size_t j) {
+    const std::int32_t a = nearest[i];
+    const std::int32_t b = nearest[j];
+    if (a == 0 || b == 0 || a == b) return;
+    if (nearest_dist[i] > half_gap_cells || nearest_dist[j] > half_gap_cells) return;
+    ++shared[{std::min(a, b), std::max(a, b)}];
+  };
+  for (int r = 0; r < rows; ++r) {
+    for (int c = 0; c < cols; ++c) {
+      const auto i = static_cast<std::size_t>(r) * static_cast<std::size_t>(cols) +
+                     static_cast<std::size_t>(c);
+      if (c + 1 < cols) consider(i, i + 1);
+      if (r + 1 < rows) consider(i, i + static_cast<std::size_t>(cols));
+    }
+  }
+  return out;
+}
+
 }  // namespace
 
 std::string InferRoomType(std::string_view text) {
@@ -269,6 +468,10 @@ Status Validate(const RoomGraphConfig& config) {
   RN_RETURN_IF_ERROR(check("simplify_tolerance_m", config.simplify_tolerance_m));
   RN_RETURN_IF_ERROR(check("adjacency_max_gap_m", config.adjacency_max_gap_m));
   RN_RETURN_IF_ERROR(check("min_shared_boundary_m", config.min_shared_boundary_m));
+  if (config.threads < 0 || config.threads > 256) {
+    return MakeError(ErrorCode::kInvalidArgument, "RoomGraphConfig.threads = ", config.threads,
+                     ": must be in 0..256");
+  }
   return OkStatus();
 }
 
@@ -318,7 +521,75 @@ Result<RoomGraph> BuildRoomGraph(const OccupancyGrid& grid, const RoomSegmentati
     }
   }
 
-  RoomGraph graph;
+  // Two independent halves run concurrently: the room polygons (the clearance transform, then
+  // one room at a time, largest first, on every thread) and the nearest-room partition for the
+  // adjacency (on one thread, which then helps with the rooms). Each room's result has its own
+  // slot, so the graph does not depend on the number of threads.
+  const std::size_t room_count = static_cast<std::size_t>(k_rooms);
+  std::vector<std::optional<Room>> rooms(room_count);
+  std::vector<std::optional<Error>> room_errors(room_count);
+  std::vector<std::size_t> order(room_count);
+  for (std::size_t k = 0; k < room_count; ++k) order[k] = k;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return cells[a].count > cells[b].count;
+  });
+  std::atomic<std::size_t> next_room{0};
+  cv::Mat clearance;
+  std::latch clearance_ready(1);
+  std::optional<Error> clearance_error;
+  auto take_rooms = [&] {
+    clearance_ready.wait();
+    if (clearance_error) return;
+    for (std::size_t i = next_room.fetch_add(1); i < room_count; i = next_room.fetch_add(1)) {
+      const std::size_t k = order[i];
+      const int number = static_cast<int>(k) + 1;
+      try {
+        Result<Room> room = BuildRoom(static_cast<int>(k), cells[k], image, frame, clearance,
+                                      config);
+        if (room.has_value()) {
+          rooms[k] = std::move(*room);
+        } else {
+          room_errors[k] = std::move(room).error();
+        }
+      } catch (const cv::Exception& e) {
+        room_errors[k] = MakeError(ErrorCode::kInternal, "BuildRoomGraph: room ", number,
+                                   ": OpenCV: ", e.what());
+      } catch (const std::exception& e) {  // CGAL::Failure_exception is a std::logic_error.
+        room_errors[k] = MakeError(ErrorCode::kInternal, "BuildRoomGraph: room ", number,
+                                   ": CGAL: ", e.what());
+      }
+    }
+  };
+  NearestRooms nearest;
+  std::optional<Error> nearest_error;
+  auto partition = [&] {
+    try {
+      nearest = ComputeNearestRooms(image, frame, k_rooms, config);
+    } catch (const cv::Exception& e) {
+      nearest_error = MakeError(ErrorCode::kInternal, "BuildRoomGraph: OpenCV: ", e.what());
+    } catch (const std::bad_alloc&) {
+      nearest_error = MakeError(ErrorCode::kResourceExhausted, "BuildRoomGraph: out of memory");
+    }
+  };
+  const int threads = config.threads > 0
+                          ? config.threads
+                          : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  std::vector<std::thread> helpers;
+  bool partitioned = false;
+  if (threads > 1) {
+    try {
+      helpers.emplace_back([&] {
+        partition();
+        take_rooms();
+      });
+      partitioned = true;
+      for (int t = 2; t < threads && static_cast<std::size_t>(t) < room_count; ++t) {
+        helpers.emplace_back(take_rooms);
+      }
+    } catch (const std::system_error&) {
+      // No more threads: the calling thread does the rest.
+    }
+  }
   try {
     // Clearance inside rooms: distance to the nearest cell of another label (or none).
     cv::Mat interior(rows, cols, CV_8U, cv::Scalar(0));
@@ -333,233 +604,77 @@ Result<RoomGraph> BuildRoomGraph(const OccupancyGrid& grid, const RoomSegmentati
         p[c] = edge ? 0 : 255;
       }
     }
-    cv::Mat clearance;
     cv::distanceTransform(interior, clearance, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
+  } catch (const cv::Exception& e) {
+    clearance_error = MakeError(ErrorCode::kInternal, "BuildRoomGraph: OpenCV: ", e.what());
+  } catch (const std::bad_alloc&) {
+    clearance_error = MakeError(ErrorCode::kResourceExhausted, "BuildRoomGraph: out of memory");
+  }
+  clearance_ready.count_down();
+  take_rooms();
+  if (!partitioned) partition();
+  for (std::thread& t : helpers) t.join();
+  if (clearance_error) return std::move(*clearance_error);
+  if (nearest_error) return std::move(*nearest_error);
 
-    for (int k = 0; k < k_rooms; ++k) {
-      const RoomCells& rc = cells[static_cast<std::size_t>(k)];
-      const std::int32_t label = k + 1;
-      // Crop with a 1-cell empty border.
-      const int h = rc.max_r - rc.min_r + 3;
-      const int w = rc.max_c - rc.min_c + 3;
-      cv::Mat crop(h, w, CV_8U, cv::Scalar(0));
-      for (int r = rc.min_r; r <= rc.max_r; ++r) {
-        for (int c = rc.min_c; c <= rc.max_c; ++c) {
-          if (image.at(r, c) == label) crop.at<std::uint8_t>(r - rc.min_r + 1, c - rc.min_c + 1) = 1;
-        }
-      }
-      cv::Mat cc;
-      cv::Mat stats;
-      cv::Mat centroids;
-      const int n = cv::connectedComponentsWithStats(crop, cc, stats, centroids, 4, CV_32S);
-      int best = 1;
-      for (int i = 2; i < n; ++i) {
-        if (stats.at<int>(i, cv::CC_STAT_AREA) > stats.at<int>(best, cv::CC_STAT_AREA)) best = i;
-      }
-      std::vector<std::uint8_t> mask(static_cast<std::size_t>(h * w), 0);
-      // Label point: clearance maximum in the largest piece (first in row-major order on ties).
-      float best_clear = -1.0F;
-      Cell label_cell{};
-      for (int r = 0; r < h; ++r) {
-        const int* cr = cc.ptr<int>(r);
-        for (int c = 0; c < w; ++c) {
-          if (cr[c] != best) continue;
-          mask[static_cast<std::size_t>(r * w + c)] = 1;
-          const Cell g{r - 1 + rc.min_r, c - 1 + rc.min_c};
-          const float d = clearance.at<float>(g.row, g.col);
-          if (d > best_clear) {
-            best_clear = d;
-            label_cell = g;
-          }
-        }
-      }
-      RemoveSaddles(mask, h, w);
-      std::vector<Loop> loops = TraceLoops(mask, h, w);
-      if (loops.empty()) {
-        return MakeError(ErrorCode::kInternal, "BuildRoomGraph: room ", k + 1,
-                         ": boundary tracing found no loop");
-      }
-      // Outer loop: largest absolute area. In image coordinates (v down) the traced loops keep
-      // the inside on the right; in world coordinates (y up) that is CCW for the outer loop.
-      std::size_t outer = 0;
-      double outer_area = std::abs(LoopArea(loops[0]));
-      for (std::size_t i = 1; i < loops.size(); ++i) {
-        const double area = std::abs(LoopArea(loops[i]));
-        if (area > outer_area) {
-          outer = i;
-          outer_area = area;
-        }
-      }
-      auto to_world = [&](const Loop& loop) {
-        CgalPolygon p;
-        for (const auto& q : loop) {
-          const Point2 wpt = frame.ImageToWorld({static_cast<double>(q[0] + rc.min_c - 1),
-                                                 static_cast<double>(q[1] + rc.min_r - 1)});
-          p.push_back(CgalPoint(wpt.x, wpt.y));
-        }
-        return p;
-      };
-      CgalPolygon outer_poly = to_world(loops[outer]);
-      if (outer_poly.orientation() == CGAL::CLOCKWISE) outer_poly.reverse_orientation();
-      std::vector<CgalPolygon> holes;
-      for (std::size_t i = 0; i < loops.size(); ++i) {
-        if (i == outer) continue;
-        CgalPolygon hole = to_world(loops[i]);
-        if (hole.orientation() == CGAL::COUNTERCLOCKWISE) hole.reverse_orientation();
-        holes.push_back(std::move(hole));
-      }
-      // Holes in a deterministic order: by their first vertex (top-left-most).
-      std::sort(holes.begin(), holes.end(), [](const CgalPolygon& a, const CgalPolygon& b) {
-        const auto la = *std::min_element(a.vertices_begin(), a.vertices_end(), [](auto& p, auto& q) {
-          return p.y() != q.y() ? p.y() > q.y() : p.x() < q.x();
-        });
-        const auto lb = *std::min_element(b.vertices_begin(), b.vertices_end(), [](auto& p, auto& q) {
-          return p.y() != q.y() ? p.y() > q.y() : p.x() < q.x();
-        });
-        return la.y() != lb.y() ? la.y() > lb.y() : la.x() < lb.x();
-      });
-      const CgalPolygonWithHoles exact(outer_poly, holes.begin(), holes.end());
-      const Point2 label_point = frame.CellCenter(label_cell);
-      CgalPolygonWithHoles chosen = exact;
-      if (config.simplify_tolerance_m > 0.0) {
-        const double tol2 = config.simplify_tolerance_m * config.simplify_tolerance_m;
-        std::vector<CgalPoint> points(outer_poly.vertices_begin(), outer_poly.vertices_end());
-        for (const CgalPolygon& hole : holes) {
-          points.insert(points.end(), hole.vertices_begin(), hole.vertices_end());
-        }
-        std::sort(points.begin(), points.end(), RankedSquaredDistanceCost::LessXy);
-        CgalPolygonWithHoles simplified =
-            PS::simplify(exact, RankedSquaredDistanceCost(&points, tol2),
-                         PS::Stop_above_cost_threshold(tol2));
-        if (ValidRoomPolygon(simplified, label_point)) chosen = std::move(simplified);
-      }
-      if (!ValidRoomPolygon(chosen, label_point)) {
-        return MakeError(ErrorCode::kInternal, "BuildRoomGraph: room ", k + 1,
-                         ": traced polygon is not valid (simple, CCW outer, CW holes) or does "
-                         "not contain its label point");
-      }
-      Room room;
-      room.id = RoomId{k};
-      room.number = k + 1;
-      room.polygon = ToPolygonWithHoles(chosen);
-      room.area_m2 = static_cast<double>(rc.count) * res * res;
-      room.centroid = {.x = rc.sum_x / static_cast<double>(rc.count),
-                       .y = rc.sum_y / static_cast<double>(rc.count)};
-      room.label_point = label_point;
-      graph.rooms.push_back(std::move(room));
-    }
-
-    // Nearest-room Voronoi partition of the grid.
-    cv::Mat not_room(rows, cols, CV_8U, cv::Scalar(0));
-    for (int r = 0; r < rows; ++r) {
-      auto* p = not_room.ptr<std::uint8_t>(r);
-      for (int c = 0; c < cols; ++c) p[c] = image.at(r, c) == 0 ? 255 : 0;
-    }
-    cv::Mat dist;
-    cv::Mat voronoi;
-    std::vector<std::int32_t> nearest(frame.size(), 0);
-    std::vector<float> nearest_dist(frame.size(), 0.0F);
-    if (k_rooms > 0) {
-      cv::distanceTransform(not_room, dist, voronoi, cv::DIST_L2, cv::DIST_MASK_5,
-                            cv::DIST_LABEL_PIXEL);
-      std::vector<std::int32_t> room_of_seed;
-      for (int r = 0; r < rows; ++r) {
-        const int* v = voronoi.ptr<int>(r);
-        for (int c = 0; c < cols; ++c) {
-          const std::int32_t l = image.at(r, c);
-          if (l == 0) continue;
-          const auto s = static_cast<std::size_t>(v[c]);
-          if (room_of_seed.size() <= s) room_of_seed.resize(s + 1, 0);
-          room_of_seed[s] = l;
-        }
-      }
-      for (int r = 0; r < rows; ++r) {
-        const int* v = voronoi.ptr<int>(r);
-        const float* d = dist.ptr<float>(r);
-        for (int c = 0; c < cols; ++c) {
-          const auto i = static_cast<std::size_t>(r) * static_cast<std::size_t>(cols) +
-                         static_cast<std::size_t>(c);
-          const auto s = static_cast<std::size_t>(v[c]);
-          nearest[i] = s < room_of_seed.size() ? room_of_seed[s] : 0;
-          nearest_dist[i] = d[c];
-        }
-      }
-    }
-    const double half_gap_cells = 0.5 * config.adjacency_max_gap_m / res + 0.5;
-    std::map<std::pair<std::int32_t, std::int32_t>, std::int64_t> shared;
-    auto consider = [&](std::size_t i, std::size_t j) {
-      const std::int32_t a = nearest[i];
-      const std::int32_t b = nearest[j];
-      if (a == 0 || b == 0 || a == b) return;
-      if (nearest_dist[i] > half_gap_cells || nearest_dist[j] > half_gap_cells) return;
-      ++shared[{std::min(a, b), std::max(a, b)}];
-    };
-    for (int r = 0; r < rows; ++r) {
-      for (int c = 0; c < cols; ++c) {
-        const auto i = static_cast<std::size_t>(r) * static_cast<std::size_t>(cols) +
-                       static_cast<std::size_t>(c);
-        if (c + 1 < cols) consider(i, i + 1);
-        if (r + 1 < rows) consider(i, i + static_cast<std::size_t>(cols));
-      }
-    }
-    std::map<std::pair<std::int32_t, std::int32_t>, std::size_t> edge_index;
-    for (const auto& [pair, count] : shared) {
-      const double len = static_cast<double>(count) * res;
-      if (len < config.min_shared_boundary_m) continue;
-      edge_index[pair] = graph.adjacency.size();
-      graph.adjacency.push_back(RoomAdjacency{.a = RoomId{pair.first - 1},
-                                              .b = RoomId{pair.second - 1},
+  RoomGraph graph;
+  for (std::size_t k = 0; k < room_count; ++k) {
+    if (room_errors[k]) return std::move(*room_errors[k]);  // The first failing room in order.
+    graph.rooms.push_back(std::move(*rooms[k]));
+  }
+  std::map<std::pair<std::int32_t, std::int32_t>, std::size_t> edge_index;
+  for (const auto& [pair, count] : nearest.shared) {
+    const double len = static_cast<double>(count) * res;
+    if (len < config.min_shared_boundary_m) continue;
+    edge_index[pair] = graph.adjacency.size();
+    graph.adjacency.push_back(RoomAdjacency{.a = RoomId{pair.first - 1},
+                                            .b = RoomId{pair.second - 1},
+                                            .shared_boundary_m = len});
+  }
+  // Doors: the rooms on either side of each door's midpoint, one cell along its normal.
+  auto room_at = [&](Point2 p) -> std::int32_t {
+    const auto cell = frame.WorldToCell(p);
+    if (!cell) return 0;
+    const std::size_t i = frame.Index(*cell);
+    return nearest.dist[i] <= nearest.half_gap_cells ? nearest.room[i] : 0;
+  };
+  for (const Segment2& door : segmentation.doors) {
+    const Point2 mid = (door.a + door.b) * 0.5;
+    const Point2 dir = door.b - door.a;
+    const double len = Norm(dir);
+    if (len <= 0.0) continue;
+    const Point2 normal{.x = -dir.y / len * res, .y = dir.x / len * res};
+    const std::int32_t a = room_at(mid + normal);
+    const std::int32_t b = room_at(mid - normal);
+    if (a == 0 || b == 0 || a == b) continue;
+    const auto key = std::make_pair(std::min(a, b), std::max(a, b));
+    auto it = edge_index.find(key);
+    if (it == edge_index.end()) {
+      it = edge_index.emplace(key, graph.adjacency.size()).first;
+      graph.adjacency.push_back(RoomAdjacency{.a = RoomId{key.first - 1},
+                                              .b = RoomId{key.second - 1},
                                               .shared_boundary_m = len});
     }
-    // Doors: the rooms on either side of each door's midpoint, one cell along its normal.
-    auto room_at = [&](Point2 p) -> std::int32_t {
-      const auto cell = frame.WorldToCell(p);
-      if (!cell) return 0;
-      const std::size_t i = frame.Index(*cell);
-      return nearest_dist[i] <= half_gap_cells ? nearest[i] : 0;
-    };
-    for (const Segment2& door : segmentation.doors) {
-      const Point2 mid = (door.a + door.b) * 0.5;
-      const Point2 dir = door.b - door.a;
-      const double len = Norm(dir);
-      if (len <= 0.0) continue;
-      const Point2 normal{.x = -dir.y / len * res, .y = dir.x / len * res};
-      const std::int32_t a = room_at(mid + normal);
-      const std::int32_t b = room_at(mid - normal);
-      if (a == 0 || b == 0 || a == b) continue;
-      const auto key = std::make_pair(std::min(a, b), std::max(a, b));
-      auto it = edge_index.find(key);
-      if (it == edge_index.end()) {
-        it = edge_index.emplace(key, graph.adjacency.size()).first;
-        graph.adjacency.push_back(RoomAdjacency{.a = RoomId{key.first - 1},
-                                                .b = RoomId{key.second - 1},
-                                                .shared_boundary_m = len});
-      }
-      graph.adjacency[it->second].doors.push_back(door);
-    }
-    std::sort(graph.adjacency.begin(), graph.adjacency.end(),
-              [](const RoomAdjacency& x, const RoomAdjacency& y) {
-                return x.a != y.a ? x.a < y.a : x.b < y.b;
-              });
+    graph.adjacency[it->second].doors.push_back(door);
+  }
+  std::sort(graph.adjacency.begin(), graph.adjacency.end(),
+            [](const RoomAdjacency& x, const RoomAdjacency& y) {
+              return x.a != y.a ? x.a < y.a : x.b < y.b;
+            });
 
-    // Names from text labels inside a room (nearest room within half a gap otherwise).
-    for (const TextLabel& text : labels) {
-      const std::string name = Trim(text.text);
-      if (name.empty()) continue;
-      std::int32_t room = 0;
-      if (const auto cell = frame.WorldToCell(text.position)) {
-        room = image.at(*cell);
-        if (room == 0) room = room_at(text.position);
-      }
-      if (room == 0) continue;
-      Room& target = graph.rooms[static_cast<std::size_t>(room - 1)];
-      target.name = target.name.empty() ? name : target.name + " / " + name;
-      if (target.type.empty()) target.type = InferRoomType(name);
+  // Names from text labels inside a room (nearest room within half a gap otherwise).
+  for (const TextLabel& text : labels) {
+    const std::string name = Trim(text.text);
+    if (name.empty()) continue;
+    std::int32_t room = 0;
+    if (const auto cell = frame.WorldToCell(text.position)) {
+      room = image.at(*cell);
+      if (room == 0) room = room_at(text.position);
     }
-  } catch (const cv::Exception& e) {
-    return MakeError(ErrorCode::kInternal, "BuildRoomGraph: OpenCV: ", e.what());
-  } catch (const std::exception& e) {  // CGAL::Failure_exception derives from std::logic_error.
-    return MakeError(ErrorCode::kInternal, "BuildRoomGraph: CGAL: ", e.what());
+    if (room == 0) continue;
+    Room& target = graph.rooms[static_cast<std::size_t>(room - 1)];
+    target.name = target.name.empty() ? name : target.name + " / " + name;
+    if (target.type.empty()) target.type = InferRoomType(name);
   }
   return graph;
 }

@@ -164,6 +164,27 @@ TEST(BuildRoomGraph, SameInputGivesSameGraph) {
   EXPECT_EQ(a.graph.adjacency, b.graph.adjacency);
 }
 
+TEST(BuildRoomGraph, SameGraphForEveryThreadCount) {
+  const OccupancyGrid grid = testmaps::CorridorWithRooms();
+  auto seg = SegmentRooms(grid);
+  ASSERT_TRUE(seg);
+  RoomGraphConfig serial;
+  serial.threads = 1;
+  auto one = BuildRoomGraph(grid, *seg, {}, serial);
+  ASSERT_TRUE(one) << ToString(one.error());
+  for (int threads : {2, 3, 16}) {
+    RoomGraphConfig config;
+    config.threads = threads;
+    auto many = BuildRoomGraph(grid, *seg, {}, config);
+    ASSERT_TRUE(many) << ToString(many.error());
+    EXPECT_EQ(many->rooms, one->rooms) << threads;
+    EXPECT_EQ(many->adjacency, one->adjacency) << threads;
+  }
+  RoomGraphConfig bad;
+  bad.threads = -1;
+  EXPECT_NE(Validate(bad).error().message.find("threads"), std::string::npos);
+}
+
 TEST(BuildRoomGraph, SimplificationDoesNotDependOnMemoryLayout) {
   // A round room (a staircase boundary: many exactly tied simplification costs) with 2x2
   // pillars. CGAL visits tied vertices in an address-dependent order; allocations between the

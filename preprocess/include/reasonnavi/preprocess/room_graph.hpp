@@ -34,9 +34,12 @@ struct RoomGraphConfig {
   double adjacency_max_gap_m = 0.3;
   // Adjacencies whose shared boundary is shorter than this are dropped [m].
   double min_shared_boundary_m = 0.1;
+  // Threads building polygons (the caller's included), one of them computing the adjacency
+  // meanwhile; 0 = one per hardware thread. The graph is the same for every value.
+  int threads = 0;
 };
 
-// Errors: kInvalidArgument naming the field and value.
+// Errors: kInvalidArgument naming the field and value (threads in 0..256).
 Status Validate(const RoomGraphConfig& config);
 
 struct RoomGraph {
@@ -48,7 +51,9 @@ struct RoomGraph {
 // "dining room", "office", "hallway"); empty if no known word occurs.
 std::string InferRoomType(std::string_view text);
 
-// Deterministic. A room's polygon is its largest connected piece (a room split into several
+// Deterministic (the same graph for any thread count and on every run). Time: a few passes over
+// the grid plus, per room, O(n log n) in its boundary vertices (CGAL); memory: a few grid-sized
+// rasters. A room's polygon is its largest connected piece (a room split into several
 // pieces keeps the others only in the label raster and in area_m2).
 // Errors: kInvalidArgument (bad config, label image size differs from the grid, labels outside
 //         1..room_count); kInternal (CGAL or OpenCV failure, with the room number).
