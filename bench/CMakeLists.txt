@@ -63,3 +63,15 @@ target_link_libraries(reasonnavi_bench_sim PRIVATE reasonnavi::sim benchmark::be
 target_compile_definitions(reasonnavi_bench_sim PRIVATE
                            REASONNAVI_DEFAULT_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
 reasonnavi_target_options(reasonnavi_bench_sim)
+
+# Room-segmentation scores on the user's path: runs the reasonnavi binary (preprocess, export,
+# inspect) on the shared maps and scores rooms.png; --cli points it at another binary
+# (helper "roomscores").
+add_executable(reasonnavi_bench_rooms room_scores.cpp)
+target_link_libraries(reasonnavi_bench_rooms PRIVATE reasonnavi::core ${OpenCV_LIBS}
+                      nlohmann_json::nlohmann_json CLI11::CLI11 Threads::Threads)
+add_dependencies(reasonnavi_bench_rooms reasonnavi)
+target_compile_definitions(reasonnavi_bench_rooms PRIVATE
+                           REASONNAVI_BENCH_ROOMS_CLI="$<TARGET_FILE:reasonnavi>"
+                           REASONNAVI_DEFAULT_SHARED_DATA_DIR="${REASONNAVI_BENCH_SHARED_DATA}")
+reasonnavi_target_options(reasonnavi_bench_rooms)

@@ -21,3 +21,16 @@ endforeach()
 if(TARGET reasonnavi_review_fixture AND TARGET reasonnavi)
   add_subdirectory(browser)
 endif()
+
+# Room-segmentation node check on the user's path (helper "roomscores"): the real CLI on the
+# SLAM maps and every shared map; fails naming the map when a room gets no node or a map fails.
+# The SolveSpace DXF is a site outline with no wall layer (cad/README.md): the CLI must reject it.
+# Without ../shared/data it exits 77 (skipped); REASONNAVI_REQUIRE_DATA=1 (CI) makes it fail.
+# 120 maps (the SLAM maps run once): about 2 min on an idle 2-core machine, 5 on a busy one.
+if(REASONNAVI_BUILD_BENCH)
+  add_test(NAME bench_rooms_check
+           COMMAND reasonnavi_bench_rooms --sets slam,all --methods adaptive --check --jobs 2
+                   --expect-fail cad/house_site_plan_solvespace.dxf)
+  set_tests_properties(bench_rooms_check PROPERTIES LABELS integration SKIP_RETURN_CODE 77
+                       PROCESSORS 2 TIMEOUT 1200)
+endif()
