@@ -189,6 +189,58 @@ RoomId RoomAt(const LabelImage& rooms, int row, int col, int max_cells) {
   return best > 0 ? RoomId{best - 1} : RoomId{};
 }
 
+// Rooms, then reading order (bands of one radius, left to right) for stable numbering. The
+// positions are `positions[i]` when given (AssignNodeRooms keeps them exactly), else the
+// samples' cells through GridFrame.
+std::vector<NavNode> NumberNodes(const std::vector<Sample>& samples,
+                                 const std::vector<Point2>& positions, const OccupancyGrid& grid,
+                                 const LabelImage& rooms, const NodeSamplingConfig& config) {
+  const double res = grid.frame.resolution_m;
+  const int max_cells =
+      static_cast<int>(std::ceil((config.wall_padding_m + config.radius_m) / res));
+  struct Keyed {
+    std::int64_t room;  // Unset rooms sort last.
+    long band;
+    double u;
+    double v;
+    RoomId id;
+    std::size_t index;  // Into samples.
+  };
+  std::vector<Keyed> keyed;
+  keyed.reserve(samples.size());
+  const double band_cells = config.radius_m / res;
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    const Sample& s = samples[i];
+    const RoomId room = RoomAt(rooms, static_cast<int>(s.v), static_cast<int>(s.u), max_cells);
+    keyed.push_back({.room = room.valid() ? room.value : INT64_MAX,
+                     .band = static_cast<long>(std::floor(s.v / band_cells)),
+                     .u = s.u,
+                     .v = s.v,
+                     .id = room,
+                     .index = i});
+  }
+  std::sort(keyed.begin(), keyed.end(), [](const Keyed& a, const Keyed& b) {
+    if (a.room != b.room) return a.room < b.room;
+    if (a.band != b.band) return a.band < b.band;
+    if (a.u != b.u) return a.u < b.u;
+    return a.v < b.v;
+  });
+  std::vector<NavNode> nodes;
+  nodes.reserve(keyed.size());
+  int number = 0;
+  for (std::size_t i = 0; i < keyed.size(); ++i) {
+    if (i == 0 || keyed[i].room != keyed[i - 1].room) number = 0;
+    const Point2 position = positions.empty()
+                                ? grid.frame.ImageToWorld({.x = keyed[i].u, .y = keyed[i].v})
+                                : positions[keyed[i].index];
+    nodes.push_back({.id = NodeId{static_cast<std::int64_t>(i)},
+                     .number = ++number,
+                     .position = position,
+                     .room = keyed[i].id});
+  }
+  return nodes;
+}
+
 }  // namespace
 
 Status Validate(const NodeSamplingConfig& config) {
@@ -329,44 +381,34 @@ Result<std::vector<NavNode>> SampleNodes(const OccupancyGrid& grid, const LabelI
     return MakeError(ErrorCode::kInternal, "node sampling: OpenCV: ", e.what());
   }
 
-  // Rooms, then reading order (bands of one radius, left to right) for stable numbering.
-  const int max_cells =
-      static_cast<int>(std::ceil((config.wall_padding_m + config.radius_m) / res));
-  struct Keyed {
-    std::int64_t room;  // Unset rooms sort last.
-    long band;
-    double u;
-    double v;
-    RoomId id;
-  };
-  std::vector<Keyed> keyed;
-  keyed.reserve(samples.size());
-  const double band_cells = config.radius_m / res;
-  for (const Sample& s : samples) {
-    const RoomId room = RoomAt(rooms, static_cast<int>(s.v), static_cast<int>(s.u), max_cells);
-    keyed.push_back({.room = room.valid() ? room.value : INT64_MAX,
-                     .band = static_cast<long>(std::floor(s.v / band_cells)),
-                     .u = s.u,
-                     .v = s.v,
-                     .id = room});
+  return NumberNodes(samples, {}, grid, rooms, config);
+}
+
+Result<std::vector<NavNode>> AssignNodeRooms(const std::vector<NavNode>& nodes,
+                                             const OccupancyGrid& grid, const LabelImage& rooms,
+                                             const NodeSamplingConfig& config) {
+  RN_RETURN_IF_ERROR(Validate(config));
+  RN_RETURN_IF_ERROR(Validate(grid));
+  if (!rooms.data.empty() && (rooms.rows != grid.frame.rows || rooms.cols != grid.frame.cols)) {
+    return MakeError(ErrorCode::kInvalidArgument, "node sampling: room label image is ",
+                     rooms.rows, "x", rooms.cols, " but the grid is ", grid.frame.rows, "x",
+                     grid.frame.cols);
   }
-  std::sort(keyed.begin(), keyed.end(), [](const Keyed& a, const Keyed& b) {
-    if (a.room != b.room) return a.room < b.room;
-    if (a.band != b.band) return a.band < b.band;
-    if (a.u != b.u) return a.u < b.u;
-    return a.v < b.v;
-  });
-  std::vector<NavNode> nodes;
-  nodes.reserve(keyed.size());
-  int number = 0;
-  for (std::size_t i = 0; i < keyed.size(); ++i) {
-    if (i == 0 || keyed[i].room != keyed[i - 1].room) number = 0;
-    nodes.push_back({.id = NodeId{static_cast<std::int64_t>(i)},
-                     .number = ++number,
-                     .position = grid.frame.ImageToWorld({.x = keyed[i].u, .y = keyed[i].v}),
-                     .room = keyed[i].id});
+  std::vector<Sample> samples;
+  std::vector<Point2> positions;
+  samples.reserve(nodes.size());
+  positions.reserve(nodes.size());
+  for (const NavNode& node : nodes) {
+    const Point2 image = grid.frame.WorldToImage(node.position);
+    if (!(image.x >= 0.0 && image.y >= 0.0 && image.x < grid.frame.cols &&
+          image.y < grid.frame.rows)) {
+      return MakeError(ErrorCode::kInvalidArgument, "node sampling: node ", node.id.value,
+                       " at (", node.position.x, ", ", node.position.y, ") is outside the grid");
+    }
+    samples.push_back({.u = image.x, .v = image.y});
+    positions.push_back(node.position);
   }
-  return nodes;
+  return NumberNodes(samples, positions, grid, rooms, config);
 }
 
 }  // namespace reasonnavi::preprocess

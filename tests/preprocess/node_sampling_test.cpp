@@ -204,6 +204,33 @@ TEST(NodeSampling, NothingWalkableIsFailedPrecondition) {
   EXPECT_NE(nodes.error().message.find("wall padding"), std::string::npos);
 }
 
+TEST(NodeSampling, AssignNodeRoomsGivesWhatSamplingWithTheNewLabelsGives) {
+  // Rooms merged after sampling (two rooms become one): renumbering the nodes equals sampling
+  // again with the merged labels, positions included, whatever the input order.
+  const OccupancyGrid grid = TwoRoomGrid(120, 200, 0.05, 100, 20);
+  const LabelImage two = LeftRightRooms(grid, 100);
+  LabelImage one = two;
+  for (auto& v : one.data) v = v != 0 ? 1 : 0;
+  auto sampled = SampleNodes(grid, two);
+  ASSERT_TRUE(sampled.has_value());
+  std::vector<NavNode> reversed(sampled->rbegin(), sampled->rend());
+  auto again = SampleNodes(grid, one);
+  ASSERT_TRUE(again.has_value());
+  for (const auto* input : {&*sampled, &reversed}) {
+    auto assigned = AssignNodeRooms(*input, grid, one);
+    ASSERT_TRUE(assigned.has_value()) << ToString(assigned.error());
+    EXPECT_EQ(*assigned, *again);
+  }
+  // And back to two rooms.
+  auto split = AssignNodeRooms(*again, grid, two);
+  ASSERT_TRUE(split.has_value());
+  EXPECT_EQ(*split, *sampled);
+  // A node off the grid is refused.
+  std::vector<NavNode> off = *sampled;
+  off[0].position = {1000.0, 1000.0};
+  EXPECT_EQ(AssignNodeRooms(off, grid, one).error().code, ErrorCode::kInvalidArgument);
+}
+
 TEST(NodeSampling, LabelSizeMismatchIsInvalidArgument) {
   const OccupancyGrid grid = TwoRoomGrid(40, 40, 0.05, 20, 10);
   auto nodes = SampleNodes(grid, LabelImage(10, 10, 1));

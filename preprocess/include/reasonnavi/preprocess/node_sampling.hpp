@@ -54,4 +54,14 @@ Result<BinaryMask> ErodedWalkableMask(const OccupancyGrid& grid, double wall_pad
 Result<std::vector<NavNode>> SampleNodes(const OccupancyGrid& grid, const LabelImage& rooms,
                                          const NodeSamplingConfig& config = {});
 
+// The nodes of SampleNodes(grid, any labels, config) with rooms, ids and numbers recomputed for
+// the labels `rooms`: node positions do not depend on the labels, so this is what SampleNodes
+// (grid, rooms, config) returns, without sampling again (e.g. after rooms were merged).
+// Positions are kept exactly. O(N log N).
+// Errors: kInvalidArgument (bad config, invalid grid, label image size differs from the grid,
+//         a node outside the grid).
+Result<std::vector<NavNode>> AssignNodeRooms(const std::vector<NavNode>& nodes,
+                                             const OccupancyGrid& grid, const LabelImage& rooms,
+                                             const NodeSamplingConfig& config = {});
+
 }  // namespace reasonnavi::preprocess
