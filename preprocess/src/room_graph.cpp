@@ -230,8 +230,23 @@ std::string Trim(std::string_view s) {
   return std::string(s.substr(a, b - a));
 }
 
+// 0 where the clearance transform measures from (no room, or a room cell with a 4-neighbour of
+// another label or on the map border), 255 inside a room.
+std::uint8_t InteriorValue(const LabelImage& image, int r, int c) {
+  const std::int32_t l = image.at(r, c);
+  if (l == 0) return 0;
+  const bool edge = r == 0 || c == 0 || r + 1 == image.rows || c + 1 == image.cols ||
+                    image.at(r - 1, c) != l || image.at(r + 1, c) != l ||
+                    image.at(r, c - 1) != l || image.at(r, c + 1) != l;
+  return edge ? 0 : 255;
+}
+
 // The polygon, area, centroid and label point of room k (label k + 1). `clearance`: the
-// distance transform of the room interiors (see BuildRoomGraph). Thread-safe (reads only).
+// distance transform of InteriorValue over the grid, or empty: then it is computed on the
+// room's crop (the bounding box and a one-cell ring), which gives the same values for the
+// room's cells: the nearest zero of a room cell lies in the room's bounding box (walking from
+// the cell towards any farther zero, the last cell of the room before leaving it is an edge
+// cell of the room, and closer). Thread-safe (reads only).
 Result<Room> BuildRoom(int k, const RoomCells& rc, const LabelImage& image, const GridFrame& frame,
                        const cv::Mat& clearance, const RoomGraphConfig& config) {
   const double res = frame.resolution_m;
@@ -254,6 +269,28 @@ Result<Room> BuildRoom(int k, const RoomCells& rc, const LabelImage& image, cons
     if (stats.at<int>(i, cv::CC_STAT_AREA) > stats.at<int>(best, cv::CC_STAT_AREA)) best = i;
   }
   std::vector<std::uint8_t> mask(static_cast<std::size_t>(h * w), 0);
+  cv::Mat local_clearance;
+  if (clearance.empty()) {
+    cv::Mat interior(h, w, CV_8U);
+    for (int r = 0; r < h; ++r) {
+      auto* p = interior.ptr<std::uint8_t>(r);
+      const int gr = r - 1 + rc.min_r;
+      for (int c = 0; c < w; ++c) {
+        const int gc = c - 1 + rc.min_c;
+        // Beyond the map: not a cell, so nothing to measure from (as in the whole-grid case).
+        p[c] = gr < 0 || gc < 0 || gr >= frame.rows || gc >= frame.cols
+                   ? 255
+                   : InteriorValue(image, gr, gc);
+      }
+    }
+    cv::distanceTransform(interior, local_clearance, cv::DIST_L2, cv::DIST_MASK_PRECISE,
+                          CV_32F);
+  }
+  auto clearance_at = [&](const Cell& g) {
+    return clearance.empty()
+               ? local_clearance.at<float>(g.row - rc.min_r + 1, g.col - rc.min_c + 1)
+               : clearance.at<float>(g.row, g.col);
+  };
   // Label point: clearance maximum in the largest piece (first in row-major order on ties).
   float best_clear = -1.0F;
   Cell label_cell{};
@@ -263,7 +300,7 @@ Result<Room> BuildRoom(int k, const RoomCells& rc, const LabelImage& image, cons
       if (cr[c] != best) continue;
       mask[static_cast<std::size_t>(r * w + c)] = 1;
       const Cell g{r - 1 + rc.min_r, c - 1 + rc.min_c};
-      const float d = clearance.at<float>(g.row, g.col);
+      const float d = clearance_at(g);
       if (d > best_clear) {
         best_clear = d;
         label_cell = g;
@@ -346,68 +383,105 @@ Result<Room> BuildRoom(int k, const RoomCells& rc, const LabelImage& image, cons
   return room;
 }
 
-// The nearest-room partition of the grid and the boundary it has between rooms, for the
-// adjacency (see the file comment).
+// The nearest-room partition of the grid near the rooms and the boundary it has between rooms,
+// for the adjacency (see the file comment).
 struct NearestRooms {
-  std::vector<std::int32_t> room;  // Per cell: label of the nearest room cell (0: none).
-  std::vector<float> dist;         // Distance to it (OpenCV 5x5 chamfer) [cells].
-  double half_gap_cells = 0.0;     // Cells farther than this from every room belong to none.
+  // Per cell: the label of the nearest room cell (OpenCV's 5x5 chamfer distance with pixel
+  // labels) if that distance is at most half_gap_cells, else 0.
+  std::vector<std::int32_t> room;
+  double half_gap_cells = 0.0;
   // (a, b) label pairs, a < b: number of cell edges between their parts within the half gap.
   std::map<std::pair<std::int32_t, std::int32_t>, std::int64_t> shared;
 };
 
+// The transform runs tile by tile, each tile with a margin wider than the half gap, and tiles
+// with no room cell within the margin are skipped (the unknown outside, thick walls): a cell
+// at chamfer distance d <= half gap from its nearest room cell is reached by a chamfer path
+// inside the box of the two (chamfer distance >= Chebyshev distance), so the margin holds all
+// the transform needs to give that cell the same distance and label as on the whole grid.
 // Throws cv::Exception (caught by the caller). Thread-safe (reads only).
 NearestRooms ComputeNearestRooms(const LabelImage& image, const GridFrame& frame, int k_rooms,
                                  const RoomGraphConfig& config) {
   const int rows = frame.rows;
   const int cols = frame.cols;
   NearestRooms out;
-  // Nearest-room Voronoi partition of the grid.
-  cv::Mat not_room(rows, cols, CV_8U, cv::Scalar(0));
-  for (int r = 0; r < rows; ++r) {
-    auto* p = not_room.ptr<std::uint8_t>(r);
-    for (int c = 0; c < cols; ++c) p[c] = image.at(r, c) == 0 ? 255 : 0;
-  }
-  cv::Mat dist;
-  cv::Mat voronoi;
-  std::vector<std::int32_t>& nearest = out.room;
-  std::vector<float>& nearest_dist = out.dist;
-  nearest.assign(frame.size(), 0);
-  nearest_dist.assign(frame.size(), 0.0F);
-  if (k_rooms > 0) {
-    cv::distanceTransform(not_room, dist, voronoi, cv::DIST_L2, cv::DIST_MASK_5,
-                          cv::DIST_LABEL_PIXEL);
-    std::vector<std::int32_t> room_of_seed;
-    for (int r = 0; r < rows; ++r) {
-      const int* v = voronoi.ptr<int>(r);
-      for (int c = 0; c < cols; ++c) {
-        const std::int32_t l = image.at(r, c);
-        if (l == 0) continue;
-        const auto s = static_cast<std::size_t>(v[c]);
-        if (room_of_seed.size() <= s) room_of_seed.resize(s + 1, 0);
-        room_of_seed[s] = l;
-      }
-    }
-    for (int r = 0; r < rows; ++r) {
-      const int* v = voronoi.ptr<int>(r);
-      const float* d = dist.ptr<float>(r);
-      for (int c = 0; c < cols; ++c) {
-        const auto i = static_cast<std::size_t>(r) * static_cast<std::size_t>(cols) +
-                       static_cast<std::size_t>(c);
-        const auto s = static_cast<std::size_t>(v[c]);
-        nearest[i] = s < room_of_seed.size() ? room_of_seed[s] : 0;
-        nearest_dist[i] = d[c];
-      }
-    }
-  }
   out.half_gap_cells = 0.5 * config.adjacency_max_gap_m / frame.resolution_m + 0.5;
   const double half_gap_cells = out.half_gap_cells;
+  out.room.assign(frame.size(), 0);
+  if (k_rooms > 0) {
+    constexpr int kTile = 256;
+    constexpr int kBlock = 16;  // Room presence is first summarised per block of cells.
+    const int margin = static_cast<int>(std::ceil(half_gap_cells)) + 4;
+    const int block_rows = (rows + kBlock - 1) / kBlock;
+    const int block_cols = (cols + kBlock - 1) / kBlock;
+    std::vector<std::uint8_t> has_room(static_cast<std::size_t>(block_rows) *
+                                           static_cast<std::size_t>(block_cols),
+                                       0);
+    for (int r = 0; r < rows; ++r) {
+      const std::int32_t* lab = &image.data[static_cast<std::size_t>(r) * static_cast<std::size_t>(cols)];
+      std::uint8_t* blocks = &has_room[static_cast<std::size_t>(r / kBlock) *
+                                       static_cast<std::size_t>(block_cols)];
+      for (int c = 0; c < cols; ++c) {
+        if (lab[c] != 0) blocks[c / kBlock] = 1;
+      }
+    }
+    auto any_room = [&](int r0, int r1, int c0, int c1) {  // Cells [r0, r1) x [c0, c1).
+      for (int br = r0 / kBlock; br <= (r1 - 1) / kBlock; ++br) {
+        for (int bc = c0 / kBlock; bc <= (c1 - 1) / kBlock; ++bc) {
+          if (has_room[static_cast<std::size_t>(br) * static_cast<std::size_t>(block_cols) +
+                       static_cast<std::size_t>(bc)] != 0) {
+            return true;
+          }
+        }
+      }
+      return false;
+    };
+    cv::Mat not_room;
+    cv::Mat dist;
+    cv::Mat seeds;
+    std::vector<std::int32_t> room_of_seed;
+    for (int tr = 0; tr < rows; tr += kTile) {
+      for (int tc = 0; tc < cols; tc += kTile) {
+        const int r0 = std::max(0, tr - margin), r1 = std::min(rows, tr + kTile + margin);
+        const int c0 = std::max(0, tc - margin), c1 = std::min(cols, tc + kTile + margin);
+        if (!any_room(r0, r1, c0, c1)) continue;
+        not_room.create(r1 - r0, c1 - c0, CV_8U);
+        for (int r = r0; r < r1; ++r) {
+          auto* p = not_room.ptr<std::uint8_t>(r - r0);
+          for (int c = c0; c < c1; ++c) p[c - c0] = image.at(r, c) == 0 ? 255 : 0;
+        }
+        cv::distanceTransform(not_room, dist, seeds, cv::DIST_L2, cv::DIST_MASK_5,
+                              cv::DIST_LABEL_PIXEL);
+        room_of_seed.clear();
+        for (int r = r0; r < r1; ++r) {
+          const int* v = seeds.ptr<int>(r - r0);
+          for (int c = c0; c < c1; ++c) {
+            const std::int32_t l = image.at(r, c);
+            if (l == 0) continue;
+            const auto sd = static_cast<std::size_t>(v[c - c0]);
+            if (room_of_seed.size() <= sd) room_of_seed.resize(sd + 1, 0);
+            room_of_seed[sd] = l;
+          }
+        }
+        for (int r = tr; r < std::min(rows, tr + kTile); ++r) {
+          const int* v = seeds.ptr<int>(r - r0);
+          const float* d = dist.ptr<float>(r - r0);
+          std::int32_t* o = &out.room[static_cast<std::size_t>(r) * static_cast<std::size_t>(cols)];
+          for (int c = tc; c < std::min(cols, tc + kTile); ++c) {
+            if (static_cast<double>(d[c - c0]) > half_gap_cells) continue;
+            const auto sd = static_cast<std::size_t>(v[c - c0]);
+            o[c] = sd < room_of_seed.size() ? room_of_seed[sd] : 0;
+          }
+        }
+      }
+    }
+  }
+  const std::vector<std::int32_t>& nearest = out.room;
   std::map<std::pair<std::int32_t, std::int32_t>, std::int64_t>& shared = out.shared;
   auto consider = [&](std::size_t i, std::size_t j) {
     const std::int32_t a = nearest[i];
     const std::int32_t b = nearest[j];
     if (a == 0 || b == 0 || a == b) return;
-    if (nearest_dist[i] > half_gap_cells || nearest_dist[j] > half_gap_cells) return;
     ++shared[{std::min(a, b), std::max(a, b)}];
   };
   for (int r = 0; r < rows; ++r) {
@@ -521,9 +595,9 @@ Result<RoomGraph> BuildRoomGraph(const OccupancyGrid& grid, const RoomSegmentati
     }
   }
 
-  // Two independent halves run concurrently: the room polygons (the clearance transform, then
-  // one room at a time, largest first, on every thread) and the nearest-room partition for the
-  // adjacency (on one thread, which then helps with the rooms). Each room's result has its own
+  // Two independent halves run concurrently: the room polygons (one room at a time, largest
+  // first, on every thread) and the nearest-room partition for the adjacency (on one thread,
+  // which then helps with the rooms). Each room's result has its own
   // slot, so the graph does not depend on the number of threads.
   const std::size_t room_count = static_cast<std::size_t>(k_rooms);
   std::vector<std::optional<Room>> rooms(room_count);
@@ -590,21 +664,22 @@ Result<RoomGraph> BuildRoomGraph(const OccupancyGrid& grid, const RoomSegmentati
       // No more threads: the calling thread does the rest.
     }
   }
+  // Clearance inside rooms (distance to the nearest cell of another label or none): on each
+  // room's crop inside BuildRoom (in parallel), unless the crops together are larger than
+  // the grid; then once for the whole grid here. The values are the same either way.
+  double crop_cells = 0.0;
+  for (const RoomCells& rc : cells) {
+    crop_cells += static_cast<double>(rc.max_r - rc.min_r + 3) * (rc.max_c - rc.min_c + 3);
+  }
   try {
-    // Clearance inside rooms: distance to the nearest cell of another label (or none).
-    cv::Mat interior(rows, cols, CV_8U, cv::Scalar(0));
-    for (int r = 0; r < rows; ++r) {
-      auto* p = interior.ptr<std::uint8_t>(r);
-      for (int c = 0; c < cols; ++c) {
-        const std::int32_t l = image.at(r, c);
-        if (l == 0) continue;
-        const bool edge = r == 0 || c == 0 || r + 1 == rows || c + 1 == cols ||
-                          image.at(r - 1, c) != l || image.at(r + 1, c) != l ||
-                          image.at(r, c - 1) != l || image.at(r, c + 1) != l;
-        p[c] = edge ? 0 : 255;
+    if (crop_cells > static_cast<double>(frame.size())) {
+      cv::Mat interior(rows, cols, CV_8U);
+      for (int r = 0; r < rows; ++r) {
+        auto* p = interior.ptr<std::uint8_t>(r);
+        for (int c = 0; c < cols; ++c) p[c] = InteriorValue(image, r, c);
       }
+      cv::distanceTransform(interior, clearance, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
     }
-    cv::distanceTransform(interior, clearance, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
   } catch (const cv::Exception& e) {
     clearance_error = MakeError(ErrorCode::kInternal, "BuildRoomGraph: OpenCV: ", e.what());
   } catch (const std::bad_alloc&) {
@@ -636,7 +711,7 @@ Result<RoomGraph> BuildRoomGraph(const OccupancyGrid& grid, const RoomSegmentati
     const auto cell = frame.WorldToCell(p);
     if (!cell) return 0;
     const std::size_t i = frame.Index(*cell);
-    return nearest.dist[i] <= nearest.half_gap_cells ? nearest.room[i] : 0;
+    return nearest.room[i];
   };
   for (const Segment2& door : segmentation.doors) {
     const Point2 mid = (door.a + door.b) * 0.5;

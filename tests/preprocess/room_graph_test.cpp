@@ -185,6 +185,37 @@ TEST(BuildRoomGraph, SameGraphForEveryThreadCount) {
   EXPECT_NE(Validate(bad).error().message.find("threads"), std::string::npos);
 }
 
+TEST(BuildRoomGraph, AdjacencyAcrossAWallOnALargeMapWithEmptyAreas) {
+  // 700 x 700 cells at 0.05 m: rooms 1 and 2 meet across a two-cell wall at columns 255..256
+  // (where the partition's tiles meet), room 3 lies far away; most of the map is unknown.
+  const int n = 700;
+  OccupancyGrid grid;
+  grid.frame = GridFrame{.rows = n, .cols = n, .resolution_m = 0.05};
+  grid.cells.assign(grid.frame.size(), CellState::kUnknown);
+  RoomSegmentation seg{.labels = LabelImage(n, n, 0), .room_count = 3};
+  auto room = [&](int r0, int r1, int c0, int c1, int label) {
+    for (int r = r0; r < r1; ++r) {
+      for (int c = c0; c < c1; ++c) {
+        grid.cells[grid.frame.Index({r, c})] = CellState::kFree;
+        seg.labels.at(r, c) = label;
+      }
+    }
+  };
+  room(100, 300, 150, 255, 1);
+  room(100, 300, 257, 400, 2);
+  room(600, 680, 600, 680, 3);
+  for (int r = 100; r < 300; ++r) {
+    for (int c = 255; c < 257; ++c) grid.cells[grid.frame.Index({r, c})] = CellState::kOccupied;
+  }
+  auto graph = BuildRoomGraph(grid, seg, {});
+  ASSERT_TRUE(graph) << ToString(graph.error());
+  ASSERT_EQ(graph->adjacency.size(), 1u);
+  EXPECT_EQ(graph->adjacency[0].a, RoomId{0});
+  EXPECT_EQ(graph->adjacency[0].b, RoomId{1});
+  // The wall is 200 cells (10 m) long; the Voronoi boundary between the rooms runs along it.
+  EXPECT_NEAR(graph->adjacency[0].shared_boundary_m, 10.0, 0.5);
+}
+
 TEST(BuildRoomGraph, SimplificationDoesNotDependOnMemoryLayout) {
   // A round room (a staircase boundary: many exactly tied simplification costs) with 2x2
   // pillars. CGAL visits tied vertices in an address-dependent order; allocations between the
