@@ -209,7 +209,9 @@ Result<ImageHeader> ProbeImageHeader(std::span<const std::uint8_t> b) {
   return header;
 }
 
-Result<Image> DecodeImage(std::span<const std::uint8_t> bytes, std::int64_t max_pixels) {
+namespace internal {
+
+Result<cv::Mat> DecodeImageMat(std::span<const std::uint8_t> bytes, std::int64_t max_pixels) {
   RN_ASSIGN_OR_RETURN(const ImageHeader header, ProbeImageHeader(bytes));
   if (header.format != "other" && header.width * header.height > max_pixels) {
     return MakeError(ErrorCode::kResourceExhausted, "image is ", header.width, "x", header.height,
@@ -244,24 +246,42 @@ Result<Image> DecodeImage(std::span<const std::uint8_t> bytes, std::int64_t max_
       return MakeError(ErrorCode::kInvalidArgument,
                        "unsupported sample depth (only 8- and 16-bit images are read)");
     }
-    cv::Mat out;
     switch (decoded.channels()) {
-      case 1: out = decoded; break;
-      case 3: cv::cvtColor(decoded, out, cv::COLOR_BGR2RGB); break;
-      case 4: cv::cvtColor(decoded, out, cv::COLOR_BGRA2RGBA); break;
+      case 1:
+      case 3:
+      case 4:
+        return decoded;
       case 2: {  // Grey + alpha.
-        out.create(decoded.rows, decoded.cols, CV_8UC4);
+        cv::Mat out(decoded.rows, decoded.cols, CV_8UC4);
         for (int r = 0; r < decoded.rows; ++r) {
           for (int c = 0; c < decoded.cols; ++c) {
             const auto ga = decoded.at<cv::Vec2b>(r, c);
             out.at<cv::Vec4b>(r, c) = cv::Vec4b(ga[0], ga[0], ga[0], ga[1]);
           }
         }
-        break;
+        return out;
       }
       default:
         return MakeError(ErrorCode::kInvalidArgument, "unsupported channel count ",
                          decoded.channels());
+    }
+  } catch (const cv::Exception& e) {
+    return MakeError(ErrorCode::kInternal, "converting the decoded image: ", e.what());
+  } catch (const std::bad_alloc&) {
+    return MakeError(ErrorCode::kResourceExhausted, "out of memory decoding the image");
+  }
+}
+
+}  // namespace internal
+
+Result<Image> DecodeImage(std::span<const std::uint8_t> bytes, std::int64_t max_pixels) {
+  RN_ASSIGN_OR_RETURN(cv::Mat decoded, internal::DecodeImageMat(bytes, max_pixels));
+  try {
+    cv::Mat out;
+    switch (decoded.channels()) {
+      case 3: cv::cvtColor(decoded, out, cv::COLOR_BGR2RGB); break;
+      case 4: cv::cvtColor(decoded, out, cv::COLOR_BGRA2RGBA); break;
+      default: out = decoded; break;
     }
     if (!out.isContinuous()) out = out.clone();
     Image image{.width = out.cols, .height = out.rows, .channels = out.channels()};
@@ -269,6 +289,8 @@ Result<Image> DecodeImage(std::span<const std::uint8_t> bytes, std::int64_t max_
     return image;
   } catch (const cv::Exception& e) {
     return MakeError(ErrorCode::kInternal, "converting the decoded image: ", e.what());
+  } catch (const std::bad_alloc&) {
+    return MakeError(ErrorCode::kResourceExhausted, "out of memory decoding the image");
   }
 }
 

@@ -328,7 +328,8 @@ struct Base {
   Affine2 pixel_to_world;
 };
 
-// The single channel of `rgb` if R = G = B everywhere, else an empty Mat.
+// The single channel of a three-channel picture if its channels are equal everywhere, else an
+// empty Mat.
 cv::Mat GreyIfGrey(const cv::Mat& rgb) {
   cv::Mat grey(rgb.rows, rgb.cols, CV_8UC1);
   for (int r = 0; r < rgb.rows; ++r) {
@@ -348,19 +349,19 @@ cv::Mat GreyIfGrey(const cv::Mat& rgb) {
 Result<Base> MakeBase(const SiteMap& site) {
   const FloorPlan& plan = site.plan;
   if (!plan.plan_png.empty()) {
-    auto image = DecodeImage(plan.plan_png);
-    if (!image.has_value()) return WithContext(image.error(), "render: decoding plan_png");
-    if (AxisAlignedBounds(plan.plan_pixel_to_world, image->width, image->height)) {
-      cv::Mat m(image->height, image->width, CV_8UC(image->channels), image->pixels.data());
+    auto decoded = internal::DecodeImageMat(plan.plan_png);
+    if (!decoded.has_value()) return WithContext(decoded.error(), "render: decoding plan_png");
+    cv::Mat& m = *decoded;
+    if (AxisAlignedBounds(plan.plan_pixel_to_world, m.cols, m.rows)) {
       Base base{.img = {}, .pixel_to_world = plan.plan_pixel_to_world};
-      if (image->channels == 1) {
-        base.img = m.clone();
+      if (m.channels() == 1) {
+        base.img = m;
         return base;
       }
-      cv::Mat rgb = m;
-      if (image->channels == 4) cv::cvtColor(m, rgb, cv::COLOR_RGBA2RGB);
-      base.img = GreyIfGrey(rgb);
-      if (base.img.empty()) cv::cvtColor(rgb, base.img, cv::COLOR_RGB2BGR);
+      cv::Mat bgr = m;
+      if (m.channels() == 4) cv::cvtColor(m, bgr, cv::COLOR_BGRA2BGR);
+      base.img = GreyIfGrey(bgr);  // R = G = B does not depend on the channel order.
+      if (base.img.empty()) base.img = bgr;
       return base;
     }
     // A rotated plan picture: fall back to the grid (documented in render.hpp via plan use).
@@ -908,17 +909,16 @@ Result<std::vector<Render>> RenderForMllm(const SiteMap& site, const RenderConfi
 }
 
 Result<EncodedImage> MarkCandidate(const Render& crop, Point2 world, MarkerColor color) {
-  auto image = DecodeImage(crop.png);
-  if (!image.has_value()) return WithContext(image.error(), "mark candidate: decoding render");
+  auto decoded = internal::DecodeImageMat(crop.png);
+  if (!decoded.has_value()) return WithContext(decoded.error(), "mark candidate: decoding render");
   try {
-    cv::Mat m(image->height, image->width, CV_8UC(image->channels), image->pixels.data());
     cv::Mat bgr;
-    if (image->channels == 1) {
-      cv::cvtColor(m, bgr, cv::COLOR_GRAY2BGR);
-    } else if (image->channels == 4) {
-      cv::cvtColor(m, bgr, cv::COLOR_RGBA2BGR);
+    if (decoded->channels() == 1) {
+      cv::cvtColor(*decoded, bgr, cv::COLOR_GRAY2BGR);
+    } else if (decoded->channels() == 4) {
+      cv::cvtColor(*decoded, bgr, cv::COLOR_BGRA2BGR);
     } else {
-      cv::cvtColor(m, bgr, cv::COLOR_RGB2BGR);
+      bgr = *decoded;
     }
     const Point2 px = crop.pixel_to_world.Inverse().Apply(world);
     if (!(px.x >= 0.0 && px.y >= 0.0 && px.x < bgr.cols && px.y < bgr.rows)) {
