@@ -20,9 +20,10 @@
 // on each side; larger maps are run and shown but not counted.
 //
 // Usage: reasonnavi_bench_preprocess [--data DIR] [--out preprocess.json] [--only SUBSTR]...
-//            [--skip SUBSTR]... [MAP ...]
+//            [--skip SUBSTR]... [--runs N] [MAP ...]
 //   --data defaults to $REASONNAVI_DATA_DIR, else the shared data beside the checkout. Explicit
-//   MAP files replace the discovery. Markdown table on stdout, progress on stderr.
+//   MAP files replace the discovery. --runs N: the fastest of N runs (each its own child) is
+//   reported, with the highest peak RSS. Markdown table on stdout, progress on stderr.
 //
 // Wall times are measured on whatever else the machine runs: compare runs made back to back.
 #include <sys/resource.h>
@@ -73,6 +74,7 @@ struct Options {
   double max_total_s = 2.0;
   double max_rss_mb = 300.0;
   int timeout_s = 600;
+  int runs = 1;
 };
 
 struct MapEntry {
@@ -407,6 +409,11 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--timeout", o.timeout_s, "A map taking longer is killed [s]")
       ->capture_default_str();
+  app.add_option("--runs", o.runs,
+                 "Runs per map, each in its own child: the fastest is reported, with the "
+                 "highest peak RSS of all")
+      ->check(CLI::Range(1, 20))
+      ->capture_default_str();
   app.add_option("maps", o.maps, "Map files (replace the discovery)");
   CLI11_PARSE(app, argc, argv);
 
@@ -451,6 +458,18 @@ int main(int argc, char** argv) {
     const std::string name = shown(maps[i].path);
     std::cerr << "[" << i + 1 << "/" << maps.size() << "] " << name << " ... " << std::flush;
     json row = RunInChild(maps[i].path, o.timeout_s);
+    double worst_rss = Get(row, "peak_rss_mb");
+    for (int run = 1; run < o.runs && !row.contains("error"); ++run) {
+      json again = RunInChild(maps[i].path, o.timeout_s);
+      if (again.contains("error")) {
+        row = again;
+        break;
+      }
+      worst_rss = std::max(worst_rss, Get(again, "peak_rss_mb"));
+      if (Get(again, "total_s") < Get(row, "total_s")) row = again;
+    }
+    if (!row.contains("error")) row["peak_rss_mb"] = worst_rss;
+    row["runs"] = o.runs;
     row["map"] = name;
     row["group"] = maps[i].group;
     const bool ok = !row.contains("error");
@@ -481,6 +500,7 @@ int main(int argc, char** argv) {
   std::printf(
       "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|\n");
   std::vector<std::string> over;
+  std::vector<std::string> errors;
   int in_target = 0, met = 0;
   double worst_total = 0.0, worst_rss = 0.0;
   for (const json& row : rows) {
@@ -491,7 +511,7 @@ int main(int argc, char** argv) {
     if (row.contains("error")) {
       std::printf("| %s | %s | | | | | | | | | | | | | | | **error**: %s |\n", name.c_str(),
                   grid.c_str(), row["error"].get<std::string>().c_str());
-      if (row["in_target"].get<bool>() || !row.contains("rows")) over.push_back(name + ": error");
+      errors.push_back(name + ": " + row["error"].get<std::string>());
       continue;
     }
     const bool target = row["in_target"].get<bool>();
@@ -531,6 +551,10 @@ int main(int argc, char** argv) {
     std::printf("\n**Over the target (%.1f s or %.0f MB):**\n\n", o.max_total_s, o.max_rss_mb);
     for (const std::string& s : over) std::printf("- %s\n", s.c_str());
   }
+  if (!errors.empty()) {
+    std::printf("\n**Failed (not counted):**\n\n");
+    for (const std::string& s : errors) std::printf("- %s\n", s.c_str());
+  }
 
   json doc = {{"note", "wall seconds; peak RSS of a forked child per map, up to the bundle "
                        "write (peak_rss_mb) and over the whole child (child_peak_rss_mb)"},
@@ -543,6 +567,7 @@ int main(int argc, char** argv) {
               {"summary",
                {{"in_target", in_target},
                 {"meeting_target", met},
+                {"failed", errors.size()},
                 {"worst_total_s", worst_total},
                 {"worst_peak_rss_mb", worst_rss}}}};
   std::ofstream(o.out) << doc.dump(1) << "\n";
