@@ -31,14 +31,14 @@ if(REASONNAVI_BUILD_BENCH)
   add_test(NAME bench_rooms_check
            COMMAND reasonnavi_bench_rooms --sets slam,all --methods adaptive --check --jobs 2
                    --expect-fail cad/house_site_plan_solvespace.dxf
-                   --min-recall 0.85 --min-precision 0.89 --min-worst-precision 0.80)
+                   --min-recall 0.82 --min-precision 0.90 --min-worst-precision 0.85)
   set_tests_properties(bench_rooms_check PROPERTIES LABELS integration SKIP_RETURN_CODE 77
                        PROCESSORS 2 TIMEOUT 1200)
   # The IPA benchmark on the same path, with and without furniture (issue 10 targets 97 / 92
   # and 92 / 90); the thresholds sit just under what the adaptive method scores.
   add_test(NAME bench_rooms_ipa_check
            COMMAND reasonnavi_bench_rooms --sets ipa,ipa_furnished --methods adaptive --check
-                   --jobs 2 --min-recall 0.92 --min-precision 0.91 --min-worst-precision 0.70)
+                   --jobs 2 --min-recall 0.92 --min-precision 0.92 --min-worst-precision 0.75)
   set_tests_properties(bench_rooms_ipa_check PROPERTIES LABELS integration SKIP_RETURN_CODE 77
                        PROCESSORS 2 TIMEOUT 1200)
 endif()

@@ -267,15 +267,21 @@ cv::Mat Envelope(const cv::Mat& obstacles, int radius) {
   return envelope;
 }
 
-// Free cells left out of `kept` that lie inside the envelope and connect to kept space through
-// such cells (8-connected): rays into a room the robot saw from its door.
-cv::Mat ThinFreeInside(const cv::Mat& free, const cv::Mat& kept, const cv::Mat& envelope) {
+// Free cells left out of `kept` that lie inside the envelope, touch unknown space (8-neighbours)
+// and connect to kept space through such cells (8-connected): rays into a room the robot saw
+// from its door. Free pixels walled in on both sides (inside a double wall line) are no rays.
+cv::Mat ThinFreeInside(const cv::Mat& free, const cv::Mat& kept, const cv::Mat& envelope,
+                       const cv::Mat& unknown) {
+  cv::Mat near_unknown;
+  cv::dilate(unknown, near_unknown, cv::Mat::ones(3, 3, CV_8U));
+  cv::Mat candidate;
+  cv::bitwise_and(envelope, near_unknown, candidate);
   cv::Mat thin(free.size(), CV_8U, cv::Scalar(0));
   const int rows = free.rows;
   const int cols = free.cols;
   const auto* f = free.ptr<std::uint8_t>(0);
   const auto* k = kept.ptr<std::uint8_t>(0);
-  const auto* e = envelope.ptr<std::uint8_t>(0);
+  const auto* e = candidate.ptr<std::uint8_t>(0);
   auto* t = thin.ptr<std::uint8_t>(0);
   std::vector<int> stack;
   for (int i = 0; i < rows * cols; ++i) {
@@ -424,7 +430,7 @@ Result<MapCleaning> CleanMap(const OccupancyGrid& grid, const MapCleaningConfig&
     cv::Mat obstacles_now;
     cv::bitwise_or(StateMask(grid, CellState::kOccupied), added, obstacles_now);
     const cv::Mat envelope = Envelope(obstacles_now, std::max(1, CellsFor(config.envelope_gap_m / 2.0, res)));
-    const cv::Mat thin = ThinFreeInside(input_free, kept, envelope);
+    const cv::Mat thin = ThinFreeInside(input_free, kept, envelope, unknown);
     const auto* th = thin.ptr<std::uint8_t>(0);
 
     const auto* in_free = input_free.ptr<std::uint8_t>(0);

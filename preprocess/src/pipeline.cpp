@@ -94,8 +94,8 @@ LabelImage LabelsOnInputFree(const LabelImage& labels, const OccupancyGrid& inpu
 }
 
 // Nodes on the input grid without the free space cleaning removed (no nodes in ray fans).
-// Rooms that get no node are absorbed (AbsorbRooms) and the nodes are assigned again; positions
-// do not depend on labels, so one round leaves every room with a node.
+// Rooms that get no node are absorbed (AbsorbRooms) and the nodes are assigned to the new
+// rooms (AssignNodeRooms); positions do not depend on labels, so every room left has a node.
 Result<std::vector<NavNode>> NodesInEveryRoom(RoomSegmentation& segmentation,
                                               const OccupancyGrid& input,
                                               const MapCleaning& cleaning,
@@ -119,7 +119,7 @@ Result<std::vector<NavNode>> NodesInEveryRoom(RoomSegmentation& segmentation,
   }
   RN_ASSIGN_OR_RETURN(segmentation, AbsorbRooms(segmentation, without_node, input.frame,
                                                 config.segmentation));
-  return SampleNodes(walkable, segmentation.labels, config.nodes);
+  return AssignNodeRooms(nodes, walkable, segmentation.labels, config.nodes);
 }
 
 }  // namespace
@@ -260,7 +260,13 @@ Result<SiteMap> PreprocessCleaned(FloorPlan plan, const MapCleaning& cleaning,
   site.nodes = std::move(*nodes);
   site.parameters_json = ParametersJson(config);
 
-  auto renders = RenderForMllm(site, config.render);
+  RenderProgress render_progress;
+  if (progress != nullptr) {
+    render_progress = [progress](std::size_t done, std::size_t total) {
+      progress->SetDetail("renders " + std::to_string(done) + "/" + std::to_string(total));
+    };
+  }
+  auto renders = RenderForMllm(site, config.render, render_progress);
   if (!renders.has_value()) return WithContext(renders.error(), "renders");
   site.renders = std::move(*renders);
   Advance(progress, nullptr);

@@ -529,48 +529,47 @@ struct UnionFind {
   }
 };
 
-// Merges adjacent regions whose shared opening is at least `min_ratio` times the typical width
-// of the wider of the two: a corridor narrowed by furniture, not a door. A region's typical
-// width is twice the median clearance on its ridge (cells whose clearance is a local maximum
-// of `dist` among their 8 neighbours); the opening is the number of its cells that touch the
-// other region (4-neighbours), averaged over both sides. Labels stay in 1..max.
-void MergeWideOpenings(std::vector<Index>& labels, const cv::Mat& dist, double min_ratio) {
+// Merges two corridor-like regions kept apart at a neck at least `min_ratio` times the typical
+// width of the wider of the two: a corridor narrowed by furniture, not a door. A corridor's
+// typical width is twice the median clearance on its ridge (cells whose clearance `dist` is a
+// local maximum among their 8 neighbours: mostly its centre line); a neck's width is twice its
+// saddle clearance. Rooms are left alone: their ridge (the diagonals of a square) says little
+// of their width. Labels stay in 1..max.
+void MergeWideOpenings(std::vector<Index>& labels, const cv::Mat& dist,
+                       const std::map<std::pair<Index, Index>, float>& necks, double min_ratio) {
   const int rows = dist.rows;
   const int cols = dist.cols;
   Index max_label = 0;
   for (Index v : labels) max_label = std::max(max_label, v);
-  if (max_label < 2 || min_ratio <= 0.0) return;
+  if (max_label < 2 || min_ratio <= 0.0 || necks.empty()) return;
   const float* d = dist.ptr<float>(0);
   std::vector<std::vector<float>> ridge(static_cast<std::size_t>(max_label) + 1);
-  std::map<std::pair<Index, Index>, std::int64_t> touching;  // Cells of .first touching .second.
+  std::vector<std::int64_t> area(static_cast<std::size_t>(max_label) + 1, 0);
+  std::vector<float> peak(static_cast<std::size_t>(max_label) + 1, 0.0F);
   for (int r = 1; r + 1 < rows; ++r) {
     for (int c = 1; c + 1 < cols; ++c) {
       const Index i = r * cols + c;
       const Index a = labels[static_cast<std::size_t>(i)];
       if (a == 0) continue;
-      bool is_ridge = d[i] >= 1.0F;
+      ++area[static_cast<std::size_t>(a)];
+      peak[static_cast<std::size_t>(a)] = std::max(peak[static_cast<std::size_t>(a)], d[i]);
+      if (d[i] < 1.0F) continue;
+      bool is_ridge = true;
       for (int dr = -1; dr <= 1 && is_ridge; ++dr) {
         for (int dc = -1; dc <= 1; ++dc) {
           if (d[i + dr * cols + dc] > d[i]) is_ridge = false;
         }
       }
       if (is_ridge) ridge[static_cast<std::size_t>(a)].push_back(d[i]);
-      Index seen[4] = {0, 0, 0, 0};
-      int count = 0;
-      for (const Index j : {i - cols, i + cols, i - 1, i + 1}) {
-        const Index b = labels[static_cast<std::size_t>(j)];
-        if (b == 0 || b == a || std::find(seen, seen + count, b) != seen + count) continue;
-        seen[count++] = b;
-        ++touching[{a, b}];
-      }
     }
   }
   std::vector<double> width(static_cast<std::size_t>(max_label) + 1, 0.0);
   for (std::size_t a = 1; a < ridge.size(); ++a) {
     auto& values = ridge[a];
     if (values.empty()) continue;
-    std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(values.size() / 2), values.end());
-    width[a] = 2.0 * values[values.size() / 2];
+    const auto middle = values.begin() + static_cast<std::ptrdiff_t>(values.size() / 2);
+    std::nth_element(values.begin(), middle, values.end());
+    width[a] = 2.0 * *middle;
   }
   std::vector<Index> parent(static_cast<std::size_t>(max_label) + 1);
   std::iota(parent.begin(), parent.end(), 0);
@@ -578,13 +577,18 @@ void MergeWideOpenings(std::vector<Index>& labels, const cv::Mat& dist, double m
     while (parent[static_cast<std::size_t>(a)] != a) a = parent[static_cast<std::size_t>(a)];
     return a;
   };
-  for (const auto& [pair, cells] : touching) {
+  // Corridor-like: area / peak clearance^2 at least kCorridorElongation (a square room gives 4,
+  // a corridor of length L and width w gives 4 L / w).
+  constexpr double kCorridorElongation = 7.0;
+  auto corridor_like = [&](Index a) {
+    const double p = peak[static_cast<std::size_t>(a)];
+    return p > 0.0 && static_cast<double>(area[static_cast<std::size_t>(a)]) >= kCorridorElongation * p * p;
+  };
+  for (const auto& [pair, t] : necks) {
     const auto [a, b] = pair;
-    if (a > b) continue;  // Each unordered pair once, with both sides' counts.
-    const auto other = touching.find({b, a});
-    const double opening = 0.5 * static_cast<double>(cells + (other == touching.end() ? 0 : other->second));
+    if (!corridor_like(a) || !corridor_like(b)) continue;
     const double wider = std::max(width[static_cast<std::size_t>(a)], width[static_cast<std::size_t>(b)]);
-    if (wider > 0.0 && opening >= min_ratio * wider) {
+    if (wider > 0.0 && 2.0 * t >= min_ratio * wider) {
       const Index ra = root(a);
       const Index rb = root(b);
       if (ra != rb) parent[static_cast<std::size_t>(std::max(ra, rb))] = std::min(ra, rb);
@@ -645,6 +649,7 @@ std::vector<Index> SegmentAdaptive(const cv::Mat& free, const RoomSegmentationCo
            area[static_cast<std::size_t>(root)] >= min_core_area;
   };
   std::array<Index, 4> roots{};
+  std::map<std::pair<Index, Index>, float> necks;  // Basin roots kept apart -> neck clearance.
   for (auto it = order.rbegin(); it != order.rend(); ++it) {
     const Index p = *it;
     const double t = d[p];
@@ -681,7 +686,11 @@ std::vector<Index> SegmentAdaptive(const cv::Mat& free, const RoomSegmentationCo
     const bool door_neck = 2.0 * t <= door_cells;
     for (int k = 1; k < count; ++k) {
       const Index other = roots[static_cast<std::size_t>(k)];
-      if (door_neck && significant(primary, t) && significant(other, t)) continue;
+      if (door_neck && significant(primary, t) && significant(other, t)) {
+        // Kept apart at this neck; the first meeting of two basins is their highest saddle.
+        necks.emplace(std::minmax(primary, other), static_cast<float>(t));
+        continue;
+      }
       uf.parent[static_cast<std::size_t>(other)] = primary;
       area[static_cast<std::size_t>(primary)] += area[static_cast<std::size_t>(other)];
     }
@@ -706,7 +715,16 @@ std::vector<Index> SegmentAdaptive(const cv::Mat& free, const RoomSegmentationCo
     if (reg == 0) reg = ++regions;
     labels[static_cast<std::size_t>(i)] = reg;
   }
-  MergeWideOpenings(labels, dist, config.min_opening_ratio);
+  // Necks between the final regions: the widest over the basins each region is made of.
+  std::map<std::pair<Index, Index>, float> region_necks;
+  for (const auto& [pair, t] : necks) {
+    const Index a = region_of_root[static_cast<std::size_t>(uf.Find(pair.first))];
+    const Index b = region_of_root[static_cast<std::size_t>(uf.Find(pair.second))];
+    if (a == 0 || b == 0 || a == b) continue;
+    float& neck = region_necks[std::minmax(a, b)];
+    neck = std::max(neck, t);
+  }
+  MergeWideOpenings(labels, dist, region_necks, config.min_opening_ratio);
   FillUnlabelled(free, labels, rows, cols);
   return labels;
 }

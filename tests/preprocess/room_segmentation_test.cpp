@@ -95,7 +95,8 @@ TEST(SegmentRooms, SameInputGivesSameLabelsAndTopLeftRoomFirst) {
 }
 
 // A 2 m wide, 12 m long corridor narrowed to 1.3 m in its middle by two cabinets against its
-// walls: one room, not two (a door is far narrower than the corridor it leads from).
+// walls: one room (the neck is wider than half the corridor), two without the opening rule; a
+// 0.9 m door between two square rooms splits them either way.
 TEST(SegmentRooms, CorridorNarrowedByFurnitureIsOneRoom) {
   Canvas canvas(48, 248);
   canvas.Free(2, 2, 40, 240);

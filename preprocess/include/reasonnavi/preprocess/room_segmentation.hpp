@@ -69,10 +69,11 @@ struct RoomSegmentationConfig {
   // ... and compact: area / half-thickness^2 at most this (a 1.75:1 rectangle gives 7); longer,
   // thinner pieces are free-standing walls and are kept.
   double max_furniture_elongation = 7.0;
-  // Adjacent rooms whose shared opening is at least this many times the typical width of the
-  // wider one (twice its median ridge clearance) are one room: a corridor narrowed by
-  // furniture or a bay, not a door. 0 disables.
-  double min_opening_ratio = 0.6;
+  // Two corridor-like rooms (area / peak clearance^2 >= 7, i.e. longer than 1.75:1) kept apart
+  // at a neck at least this many times the typical width of the wider one (twice its median
+  // ridge clearance) are one room: a corridor narrowed by furniture, not a door. Compact rooms
+  // are never merged this way. 0 disables.
+  double min_opening_ratio = 0.5;
 };
 
 // Errors: kInvalidArgument naming the field and value.
