@@ -12,8 +12,9 @@
 //     those that are mostly unknown inside their own closing (a sparse fan of rays, not a room)
 //     are removed as well. Removed cells become unknown in the cleaned grid. Thin free space
 //     inside the building envelope (obstacles closed over `envelope_gap_m`, the outside flooded
-//     from the map border) that leads from kept space, such as the rays into a room seen from
-//     its door, is not segmented but takes the room it leads from (kThinFree).
+//     from the map border) that touches unknown space and leads from kept space, such as the
+//     rays into a room seen from its door, is not segmented but takes the room it leads from
+//     (kThinFree); free pixels walled in on both sides (inside a double wall) are removed.
 //  2. Clutter: furniture, people and scan noise. Obstacle components that are small, do not
 //     touch the map border and are compact (area / half-thickness^2 within
 //     `max_clutter_elongation`) become free in the cleaned grid, so they create no wall, room or
