@@ -9,15 +9,18 @@
 //
 // Cost: pixels dominate (resampling, dimming, PNG encoding, all linear in the render's area);
 // the layout is geometry on a few hundred boxes. A room's two renders share one resampling
-// when their views agree, crops of a grey plan stay one channel, and rooms are drawn and
-// encoded in parallel (RenderConfig::threads), each job writing only its own renders.
+// when their views agree, crops of a grey plan stay one channel, the plan is decoded on its own
+// thread while the jobs lay out their renders, and rooms are drawn and encoded in parallel
+// (RenderConfig::threads), each job writing only its own renders.
 #include "reasonnavi/preprocess/render.hpp"
 
 #include <algorithm>
 #include <array>
 #include <atomic>
+#include <bit>
 #include <cmath>
 #include <cstdint>
+#include <future>
 #include <map>
 #include <mutex>
 #include <new>
@@ -599,25 +602,23 @@ void PaintOverview(cv::Mat& img, const SiteMap& site, const RenderLayout& layout
   const LabelImage& labels = site.room_labels;
   const GridFrame& f = site.plan.grid.frame;
   if (labels.rows == f.rows && labels.cols == f.cols && !labels.data.empty()) {
-    cv::Mat lab16(f.rows, f.cols, CV_16U);
-    for (int r = 0; r < f.rows; ++r) {
-      auto* row = lab16.ptr<std::uint16_t>(r);
-      for (int c = 0; c < f.cols; ++c) {
-        row[c] = static_cast<std::uint16_t>(std::clamp(labels.at(r, c), 0, 65535));
-      }
-    }
-    cv::Mat in_view =
-        Resample(lab16, f.ImageToWorldTransform(), view, cv::INTER_NEAREST, cv::Scalar(0));
+    // Nearest-neighbour resampling only copies values, so the int32 labels go through OpenCV
+    // as 32-bit floats (the same bits; warpAffine has no int32 path), without a copy.
+    const cv::Mat labels32(f.rows, f.cols, CV_32FC1,
+                           const_cast<std::int32_t*>(labels.data.data()));
+    const cv::Mat in_view =
+        Resample(labels32, f.ImageToWorldTransform(), view, cv::INTER_NEAREST, cv::Scalar(0));
     std::vector<cv::Vec3b> tints(site.rooms.size() + 1);
     for (std::size_t k = 0; k < site.rooms.size(); ++k) {
       tints[k + 1] = RoomTint(static_cast<std::int64_t>(k));
     }
     for (int r = 0; r < img.rows; ++r) {
       auto* px = img.ptr<cv::Vec3b>(r);
-      const auto* lab = in_view.ptr<std::uint16_t>(r);
+      const float* bits = in_view.ptr<float>(r);
       for (int c = 0; c < img.cols; ++c) {
-        if (lab[c] == 0 || lab[c] >= tints.size()) continue;
-        const cv::Vec3b t = tints[lab[c]];
+        const auto label = std::bit_cast<std::int32_t>(bits[c]);
+        if (label <= 0 || static_cast<std::size_t>(label) >= tints.size()) continue;
+        const cv::Vec3b t = tints[static_cast<std::size_t>(label)];
         for (int ch = 0; ch < 3; ++ch) {
           px[c][ch] = static_cast<std::uint8_t>((px[c][ch] * t[ch]) / 255);
         }
@@ -706,14 +707,23 @@ void PaintNodes(cv::Mat& img, const SiteMap& site, const Room& room, const Rende
 struct RenderJobs {
   const SiteMap& site;
   const RenderConfig& config;
-  const Base& base;
+  // Decoded on its own thread while the jobs lay out their renders; get() waits for it.
+  std::shared_future<Result<Base>> base;
   const std::optional<Box2> plan_bounds;
 };
+
+// The base picture, once decoded. Errors: those of MakeBase (also rethrows its exceptions).
+Result<const Base*> BaseOf(const RenderJobs& jobs) {
+  const Result<Base>& base = jobs.base.get();
+  if (!base.has_value()) return base.error();
+  return &*base;
+}
 
 Result<Render> RenderOverview(const RenderJobs& jobs) {
   RN_ASSIGN_OR_RETURN(Laid laid, LayoutChecked(jobs.site, RenderKind::kRoomsOverview, RoomId{},
                                                jobs.config, jobs.plan_bounds));
-  cv::Mat img = ToBgr(BaseInView(jobs.base, laid.view));
+  RN_ASSIGN_OR_RETURN(const Base* base, BaseOf(jobs));
+  cv::Mat img = ToBgr(BaseInView(*base, laid.view));
   PaintOverview(img, jobs.site, laid.layout, laid.view);
   return Finish(laid.layout, img);
 }
@@ -725,11 +735,12 @@ Status RenderRoom(const RenderJobs& jobs, const Room& room, Render& crop_out, Re
                                                jobs.config, jobs.plan_bounds));
   RN_ASSIGN_OR_RETURN(Laid nodes, LayoutChecked(jobs.site, RenderKind::kRoomNodes, room.id,
                                                 jobs.config, jobs.plan_bounds));
-  cv::Mat picture = BaseInView(jobs.base, crop.view);
+  RN_ASSIGN_OR_RETURN(const Base* base, BaseOf(jobs));
+  cv::Mat picture = BaseInView(*base, crop.view);
   RN_ASSIGN_OR_RETURN(crop_out, Finish(crop.layout, picture));
   // The crop's picture is not needed any more once encoded: the node render is drawn into it,
   // dimmed while it may still be one grey channel.
-  cv::Mat img = SameView(crop.view, nodes.view) ? picture : BaseInView(jobs.base, nodes.view);
+  cv::Mat img = SameView(crop.view, nodes.view) ? picture : BaseInView(*base, nodes.view);
   DimOutsideRoom(img, jobs.site, room, nodes.view);
   img = ToBgr(img);
   PaintNodes(img, jobs.site, room, nodes.layout, nodes.view);
@@ -848,13 +859,25 @@ Result<std::vector<Render>> RenderForMllm(const SiteMap& site, const RenderConfi
                                           const RenderProgress& progress) {
   RN_RETURN_IF_ERROR(Validate(config));
   RN_RETURN_IF_ERROR(Validate(site.plan.grid));
-  Base base;
+  const int threads = config.threads > 0
+                          ? config.threads
+                          : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  // The plan is decoded meanwhile on its own thread (one thread: when first needed).
+  auto make_base = [&site]() -> Result<Base> {
+    try {
+      return MakeBase(site);
+    } catch (const cv::Exception& e) {
+      return MakeError(ErrorCode::kInternal, "render: OpenCV: ", e.what());
+    } catch (const std::bad_alloc&) {
+      return MakeError(ErrorCode::kResourceExhausted,
+                       "render: out of memory for the base picture");
+    }
+  };
+  std::shared_future<Result<Base>> base;
   try {
-    RN_ASSIGN_OR_RETURN(base, MakeBase(site));
-  } catch (const cv::Exception& e) {
-    return MakeError(ErrorCode::kInternal, "render: OpenCV: ", e.what());
-  } catch (const std::bad_alloc&) {
-    return MakeError(ErrorCode::kResourceExhausted, "render: out of memory for the base picture");
+    base = std::async(threads > 1 ? std::launch::async : std::launch::deferred, make_base).share();
+  } catch (const std::system_error&) {  // No thread available.
+    base = std::async(std::launch::deferred, make_base).share();
   }
   const RenderJobs jobs{
       .site = site, .config = config, .base = base, .plan_bounds = PlanBounds(site)};
@@ -870,9 +893,6 @@ Result<std::vector<Render>> RenderForMllm(const SiteMap& site, const RenderConfi
     const std::lock_guard lock(progress_mutex);
     for (std::size_t i = 0; i < n; ++i) progress(++done, total);
   };
-  const int threads = config.threads > 0
-                          ? config.threads
-                          : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   ParallelFor(job_count, threads, [&](std::size_t job) {
     Status status = OkStatus();
     try {
