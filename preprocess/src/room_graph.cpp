@@ -26,6 +26,7 @@
 #include <cctype>
 #include <cmath>
 #include <cstdint>
+#include <future>
 #include <latch>
 #include <limits>
 #include <map>
@@ -269,44 +270,61 @@ Result<Room> BuildRoom(int k, const RoomCells& rc, const LabelImage& image, cons
     if (stats.at<int>(i, cv::CC_STAT_AREA) > stats.at<int>(best, cv::CC_STAT_AREA)) best = i;
   }
   std::vector<std::uint8_t> mask(static_cast<std::size_t>(h * w), 0);
-  cv::Mat local_clearance;
-  if (clearance.empty()) {
-    cv::Mat interior(h, w, CV_8U);
-    for (int r = 0; r < h; ++r) {
-      auto* p = interior.ptr<std::uint8_t>(r);
-      const int gr = r - 1 + rc.min_r;
-      for (int c = 0; c < w; ++c) {
-        const int gc = c - 1 + rc.min_c;
-        // Beyond the map: not a cell, so nothing to measure from (as in the whole-grid case).
-        p[c] = gr < 0 || gc < 0 || gr >= frame.rows || gc >= frame.cols
-                   ? 255
-                   : InteriorValue(image, gr, gc);
-      }
-    }
-    cv::distanceTransform(interior, local_clearance, cv::DIST_L2, cv::DIST_MASK_PRECISE,
-                          CV_32F);
-  }
-  auto clearance_at = [&](const Cell& g) {
-    return clearance.empty()
-               ? local_clearance.at<float>(g.row - rc.min_r + 1, g.col - rc.min_c + 1)
-               : clearance.at<float>(g.row, g.col);
-  };
-  // Label point: clearance maximum in the largest piece (first in row-major order on ties).
-  float best_clear = -1.0F;
-  Cell label_cell{};
   for (int r = 0; r < h; ++r) {
     const int* cr = cc.ptr<int>(r);
     for (int c = 0; c < w; ++c) {
-      if (cr[c] != best) continue;
-      mask[static_cast<std::size_t>(r * w + c)] = 1;
-      const Cell g{r - 1 + rc.min_r, c - 1 + rc.min_c};
-      const float d = clearance_at(g);
-      if (d > best_clear) {
-        best_clear = d;
-        label_cell = g;
-      }
+      if (cr[c] == best) mask[static_cast<std::size_t>(r * w + c)] = 1;
     }
   }
+  // Label point: clearance maximum in the largest piece (first in row-major order on ties).
+  // Independent of the boundary work below, so a large room computes it on another thread.
+  auto find_label_cell = [&]() -> Cell {
+    cv::Mat local_clearance;
+    if (clearance.empty()) {
+      cv::Mat interior(h, w, CV_8U);
+      for (int r = 0; r < h; ++r) {
+        auto* p = interior.ptr<std::uint8_t>(r);
+        const int gr = r - 1 + rc.min_r;
+        for (int c = 0; c < w; ++c) {
+          const int gc = c - 1 + rc.min_c;
+          // Beyond the map: not a cell, so nothing to measure from (as in the whole grid).
+          p[c] = gr < 0 || gc < 0 || gr >= frame.rows || gc >= frame.cols
+                     ? 255
+                     : InteriorValue(image, gr, gc);
+        }
+      }
+      cv::distanceTransform(interior, local_clearance, cv::DIST_L2, cv::DIST_MASK_PRECISE,
+                            CV_32F);
+    }
+    float best_clear = -1.0F;
+    Cell cell{};
+    for (int r = 0; r < h; ++r) {
+      const int* cr = cc.ptr<int>(r);
+      for (int c = 0; c < w; ++c) {
+        if (cr[c] != best) continue;
+        const Cell g{r - 1 + rc.min_r, c - 1 + rc.min_c};  // A room cell: inside the grid.
+        const float d = clearance.empty() ? local_clearance.at<float>(r, c)
+                                          : clearance.at<float>(g.row, g.col);
+        if (d > best_clear) {
+          best_clear = d;
+          cell = g;
+        }
+      }
+    }
+    return cell;
+  };
+  constexpr std::int64_t kConcurrentLabelPointCells = 200000;
+  std::future<Cell> label_cell_future;
+  if (config.threads != 1 && rc.count >= kConcurrentLabelPointCells) {
+    try {
+      label_cell_future = std::async(std::launch::async, find_label_cell);
+    } catch (const std::system_error&) {
+      // No thread: computed below on this one.
+    }
+  }
+  auto label_cell_now = [&]() -> Cell {
+    return label_cell_future.valid() ? label_cell_future.get() : find_label_cell();
+  };
   RemoveSaddles(mask, h, w);
   std::vector<Loop> loops = TraceLoops(mask, h, w);
   if (loops.empty()) {
@@ -353,7 +371,7 @@ Result<Room> BuildRoom(int k, const RoomCells& rc, const LabelImage& image, cons
     return la.y() != lb.y() ? la.y() > lb.y() : la.x() < lb.x();
   });
   const CgalPolygonWithHoles exact(outer_poly, holes.begin(), holes.end());
-  const Point2 label_point = frame.CellCenter(label_cell);
+  const Point2 label_point = frame.CellCenter(label_cell_now());
   CgalPolygonWithHoles chosen = exact;
   if (config.simplify_tolerance_m > 0.0) {
     const double tol2 = config.simplify_tolerance_m * config.simplify_tolerance_m;
