@@ -6,10 +6,13 @@
 #include <unistd.h>
 
 #include <array>
+#include <bit>
 #include <cerrno>
 #include <cstring>
 #include <fstream>
+#include <future>
 #include <set>
+#include <span>
 #include <system_error>
 #include <utility>
 
@@ -140,8 +143,12 @@ Status ValidateMap(const SiteMap& map) {
 // maps row is inserted once with its final content_sha256 (an UPDATE afterwards would rewrite
 // the whole row, occupancy and label blobs included, and leave their old pages free).
 struct EncodedMap {
-  std::vector<std::uint8_t> occupancy;
-  std::vector<std::uint8_t> labels_blob;
+  // The occupancy and label blobs: views of the map's own arrays when their bytes already are
+  // the stored encoding (one byte per CellState; little-endian int32 labels), else of the
+  // vectors below. Valid while the map and this struct live.
+  std::span<const std::uint8_t> occupancy;
+  std::span<const std::uint8_t> labels_blob;
+  std::vector<std::uint8_t> labels_copy;  // Big-endian hosts only.
   std::string plan_transform;
   std::vector<std::vector<std::uint8_t>> polygons;  // Per room.
   std::vector<std::vector<std::uint8_t>> doors;     // Per adjacency.
@@ -156,12 +163,31 @@ struct EncodedMap {
 EncodedMap EncodeMap(const SiteMap& map) {
   const GridFrame& frame = map.plan.grid.frame;
   EncodedMap e;
-  e.occupancy.resize(map.plan.grid.cells.size());
-  for (std::size_t i = 0; i < e.occupancy.size(); ++i) {
-    e.occupancy[i] = static_cast<std::uint8_t>(map.plan.grid.cells[i]);
+  static_assert(sizeof(CellState) == 1, "occupancy blob: one byte per cell");
+  e.occupancy = std::span(reinterpret_cast<const std::uint8_t*>(map.plan.grid.cells.data()),
+                          map.plan.grid.cells.size());
+  if constexpr (std::endian::native == std::endian::little) {
+    e.labels_blob =
+        std::span(reinterpret_cast<const std::uint8_t*>(map.room_labels.data.data()),
+                  sizeof(std::int32_t) * map.room_labels.data.size());
+  } else {
+    e.labels_copy = codec::EncodeInt32s(map.room_labels.data);
+    e.labels_blob = e.labels_copy;
   }
-  e.labels_blob = codec::EncodeInt32s(map.room_labels.data);
   e.plan_transform = codec::EncodeAffine(map.plan.plan_pixel_to_world);
+  // The renders' PNG hashes are independent of the content stream: computed meanwhile.
+  std::vector<std::string> png_sha256(map.renders.size());
+  auto hash_pngs = [&map, &png_sha256] {
+    for (std::size_t i = 0; i < map.renders.size(); ++i) {
+      png_sha256[i] = Sha256Hex(std::span<const std::uint8_t>(map.renders[i].png));
+    }
+  };
+  std::future<void> png_hasher;  // Its destructor waits, also when an exception leaves here.
+  try {
+    if (map.renders.size() > 1) png_hasher = std::async(std::launch::async, hash_pngs);
+  } catch (const std::system_error&) {
+    // No thread: hashed below.
+  }
   ContentHasher hasher;
   hasher.Int(frame.rows);
   hasher.Int(frame.cols);
@@ -209,17 +235,22 @@ EncodedMap EncodeMap(const SiteMap& map) {
     hasher.Real(node.position.y);
     hasher.Int(node.room.value);
   }
+  if (png_hasher.valid()) {
+    png_hasher.get();
+  } else {
+    hash_pngs();
+  }
   e.render_transforms.reserve(map.renders.size());
-  e.render_sha256.reserve(map.renders.size());
-  for (const Render& render : map.renders) {
+  e.render_sha256 = std::move(png_sha256);
+  for (std::size_t i = 0; i < map.renders.size(); ++i) {
+    const Render& render = map.renders[i];
     e.render_transforms.push_back(codec::EncodeAffine(render.pixel_to_world));
-    e.render_sha256.push_back(Sha256Hex(std::span<const std::uint8_t>(render.png)));
     hasher.Text(RenderKindName(render.kind));
     hasher.Int(render.room.value);
     hasher.Int(render.width);
     hasher.Int(render.height);
     hasher.Text(e.render_transforms.back());
-    hasher.Text(e.render_sha256.back());
+    hasher.Text(e.render_sha256[i]);
   }
   e.content_sha256 = hasher.Finish();
   return e;

@@ -12,6 +12,7 @@
 #include <iterator>
 #include <limits>
 #include <random>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -123,6 +124,30 @@ TEST(Bundle, NewBundleIsWrittenOnceInWalModeWithoutFreePages) {
   auto back = bundle->GetMap(bundle->ListMaps()->front().id);
   ASSERT_TRUE(back);
   EXPECT_TRUE(SameMap(*back, map));
+}
+
+TEST(Bundle, ContentHashChangesWithEveryRenderAndTheLabels) {
+  auto bundle = Bundle::Open(":memory:", OpenMode::kCreate);
+  ASSERT_TRUE(bundle);
+  const SiteMap base = MakeTestMap("ground");
+  ASSERT_GE(base.renders.size(), 2u);
+  std::set<std::string> hashes;
+  auto hash_of = [&](SiteMap map, const std::string& name) {
+    map.name = name;
+    auto id = bundle->PutMap(map);
+    EXPECT_TRUE(id) << ToString(id.error());
+    return bundle->GetMapSummary(*id)->content_sha256;
+  };
+  hashes.insert(hash_of(base, "base"));
+  for (std::size_t i = 0; i < base.renders.size(); ++i) {
+    SiteMap changed = base;
+    changed.renders[i].png.push_back(0);
+    hashes.insert(hash_of(changed, "render" + std::to_string(i)));
+  }
+  SiteMap relabelled = base;
+  relabelled.room_labels.data[0] ^= 1;
+  hashes.insert(hash_of(relabelled, "labels"));
+  EXPECT_EQ(hashes.size(), base.renders.size() + 2);
 }
 
 TEST(Bundle, ForeignKeysAreEnforced) {
