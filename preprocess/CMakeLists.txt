@@ -17,6 +17,7 @@ reasonnavi_add_module(preprocess
     src/pipeline.cpp
     # rooms, room graph (helper "rooms")
     src/map_cleaning.cpp
+    src/obstacle_pieces.cpp
     src/room_graph.cpp
     src/room_segmentation.cpp
   DEPS core

@@ -14,6 +14,8 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "obstacle_pieces.hpp"
+
 namespace reasonnavi::preprocess {
 namespace {
 
@@ -51,49 +53,6 @@ cv::Mat LineKernel(int length, double angle_deg) {
                          static_cast<int>(std::lround(half * std::sin(a))));
   cv::line(kernel, centre - offset, centre + offset, cv::Scalar(1), 1, cv::LINE_8);
   return kernel;
-}
-
-// ---------------------------------------------------------------------------------------------
-// Step 2: clutter.
-
-// Obstacle components that are small, away from the map border and compact become free.
-// Returns the mask of the cells turned free and the number of components.
-std::pair<cv::Mat, int> FindClutter(const cv::Mat& obstacles, int max_cells, double max_elongation) {
-  cv::Mat clutter(obstacles.size(), CV_8U, cv::Scalar(0));
-  if (max_cells <= 0) return {clutter, 0};
-  cv::Mat cc;
-  cv::Mat stats;
-  cv::Mat centroids;
-  const int n = cv::connectedComponentsWithStats(obstacles, cc, stats, centroids, 8, CV_32S);
-  std::vector<std::uint8_t> is_clutter(static_cast<std::size_t>(n), 0);
-  int count = 0;
-  for (int k = 1; k < n; ++k) {
-    const cv::Rect box(stats.at<int>(k, cv::CC_STAT_LEFT), stats.at<int>(k, cv::CC_STAT_TOP),
-                       stats.at<int>(k, cv::CC_STAT_WIDTH), stats.at<int>(k, cv::CC_STAT_HEIGHT));
-    const int area = stats.at<int>(k, cv::CC_STAT_AREA);
-    const bool touches_border = box.x == 0 || box.y == 0 || box.x + box.width == obstacles.cols ||
-                                box.y + box.height == obstacles.rows;
-    if (touches_border || area > max_cells) continue;
-    // Half-thickness: the largest distance from the piece's cells to its outside.
-    const cv::Rect padded(box.x - 1, box.y - 1, box.width + 2, box.height + 2);
-    cv::Mat piece(padded.size(), CV_8U, cv::Scalar(0));
-    piece(cv::Rect(1, 1, box.width, box.height)).setTo(kOn, cc(box) == k);
-    cv::Mat inner;
-    cv::distanceTransform(piece, inner, cv::DIST_L2, cv::DIST_MASK_3, CV_32F);
-    double half = 0.0;
-    cv::minMaxLoc(inner, nullptr, &half);
-    if (area > max_elongation * half * half) continue;  // Long and thin: a wall piece.
-    is_clutter[static_cast<std::size_t>(k)] = 1;
-    ++count;
-  }
-  for (int r = 0; r < cc.rows; ++r) {
-    const int* c = cc.ptr<int>(r);
-    auto* out = clutter.ptr<std::uint8_t>(r);
-    for (int col = 0; col < cc.cols; ++col) {
-      if (is_clutter[static_cast<std::size_t>(c[col])]) out[col] = kOn;
-    }
-  }
-  return {clutter, count};
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -159,6 +118,41 @@ cv::Mat CompleteAlong(const cv::Mat& walls, double angle_deg, int dot_gap, int m
 // ---------------------------------------------------------------------------------------------
 // Step 1: free space a robot-sized disk reaches.
 
+// The cells of `passable` (not already in `seeds`) reached from `seeds` in 8-connected steps
+// through passable cells, at most `max_steps` rings out (a negative value: no limit).
+cv::Mat GrowInto(const cv::Mat& seeds, const cv::Mat& passable, int max_steps) {
+  cv::Mat grown(seeds.size(), CV_8U, cv::Scalar(0));
+  const int rows = seeds.rows;
+  const int cols = seeds.cols;
+  const auto* s = seeds.ptr<std::uint8_t>(0);
+  const auto* p = passable.ptr<std::uint8_t>(0);
+  auto* g = grown.ptr<std::uint8_t>(0);
+  std::vector<int> frontier;
+  for (int i = 0; i < rows * cols; ++i) {
+    if (s[i] != 0) frontier.push_back(i);
+  }
+  std::vector<int> next;
+  for (int step = 0; !frontier.empty() && (max_steps < 0 || step < max_steps); ++step) {
+    next.clear();
+    for (const int i : frontier) {
+      const int r = i / cols;
+      const int c = i % cols;
+      for (int rr = std::max(0, r - 1); rr <= std::min(rows - 1, r + 1); ++rr) {
+        for (int cc = std::max(0, c - 1); cc <= std::min(cols - 1, c + 1); ++cc) {
+          const int j = rr * cols + cc;
+          if (p[j] != 0 && s[j] == 0 && g[j] == 0) {
+            g[j] = kOn;
+            next.push_back(j);
+          }
+        }
+      }
+    }
+    std::swap(frontier, next);
+  }
+  return grown;
+}
+
+
 // Fraction of the closing of `component` (within `box`) that is unknown in the input.
 double UnknownFraction(const cv::Mat& component_cc, int label, const cv::Rect& box,
                        const cv::Mat& unknown, int closing_radius) {
@@ -199,43 +193,15 @@ cv::Mat ReachableFree(const cv::Mat& free, const cv::Mat& unknown, const MapClea
     keep[static_cast<std::size_t>(k)] = 1;
   }
   cv::Mat kept(free.size(), CV_8U, cv::Scalar(0));
-  std::vector<int> frontier;
-  const int cols = free.cols;
   for (int r = 0; r < cc.rows; ++r) {
     const int* c = cc.ptr<int>(r);
     auto* k = kept.ptr<std::uint8_t>(r);
-    for (int col = 0; col < cols; ++col) {
-      if (keep[static_cast<std::size_t>(c[col])]) {
-        k[col] = kOn;
-        frontier.push_back(r * cols + col);
-      }
+    for (int col = 0; col < cc.cols; ++col) {
+      if (keep[static_cast<std::size_t>(c[col])]) k[col] = kOn;
     }
   }
-  // Grow back along free space, one 8-connected ring per step.
-  const int steps = CellsFor(config.reattach_distance_m, res);
-  auto* k = kept.ptr<std::uint8_t>(0);
-  const auto* f = free.ptr<std::uint8_t>(0);
-  std::vector<int> next;
-  for (int step = 0; step < steps && !frontier.empty(); ++step) {
-    next.clear();
-    for (const int i : frontier) {
-      const int r = i / cols;
-      const int c = i % cols;
-      for (int dr = -1; dr <= 1; ++dr) {
-        for (int dc = -1; dc <= 1; ++dc) {
-          const int rr = r + dr;
-          const int cc2 = c + dc;
-          if (rr < 0 || cc2 < 0 || rr >= free.rows || cc2 >= cols) continue;
-          const int j = rr * cols + cc2;
-          if (f[j] != 0 && k[j] == 0) {
-            k[j] = kOn;
-            next.push_back(j);
-          }
-        }
-      }
-    }
-    std::swap(frontier, next);
-  }
+  // Grow back along free space: the rim along walls and furniture.
+  cv::bitwise_or(kept, GrowInto(kept, free, CellsFor(config.reattach_distance_m, res)), kept);
   return kept;
 }
 
@@ -276,36 +242,9 @@ cv::Mat ThinFreeInside(const cv::Mat& free, const cv::Mat& kept, const cv::Mat& 
   cv::dilate(unknown, near_unknown, cv::Mat::ones(3, 3, CV_8U));
   cv::Mat candidate;
   cv::bitwise_and(envelope, near_unknown, candidate);
-  cv::Mat thin(free.size(), CV_8U, cv::Scalar(0));
-  const int rows = free.rows;
-  const int cols = free.cols;
-  const auto* f = free.ptr<std::uint8_t>(0);
-  const auto* k = kept.ptr<std::uint8_t>(0);
-  const auto* e = candidate.ptr<std::uint8_t>(0);
-  auto* t = thin.ptr<std::uint8_t>(0);
-  std::vector<int> stack;
-  for (int i = 0; i < rows * cols; ++i) {
-    if (k[i] != 0) stack.push_back(i);
-  }
-  while (!stack.empty()) {
-    const int i = stack.back();
-    stack.pop_back();
-    const int r = i / cols;
-    const int c = i % cols;
-    for (int dr = -1; dr <= 1; ++dr) {
-      for (int dc = -1; dc <= 1; ++dc) {
-        const int rr = r + dr;
-        const int cc = c + dc;
-        if (rr < 0 || cc < 0 || rr >= rows || cc >= cols) continue;
-        const int j = rr * cols + cc;
-        if (f[j] != 0 && k[j] == 0 && e[j] != 0 && t[j] == 0) {
-          t[j] = kOn;
-          stack.push_back(j);
-        }
-      }
-    }
-  }
-  return thin;
+  cv::Mat passable;
+  cv::bitwise_and(free, candidate, passable);
+  return GrowInto(kept, passable, -1);
 }
 
 }  // namespace
@@ -391,7 +330,8 @@ Result<MapCleaning> CleanMap(const OccupancyGrid& grid, const MapCleaningConfig&
   const double res = grid.frame.resolution_m;
   try {
     const cv::Mat unknown = StateMask(grid, CellState::kUnknown);
-    cv::Mat walls = StateMask(grid, CellState::kOccupied);
+    const cv::Mat input_walls = StateMask(grid, CellState::kOccupied);
+    cv::Mat walls = input_walls.clone();
 
     // Directions from the raw obstacles; dots along them are joined before clutter is judged,
     // so a dotted wall is one long piece, not a row of specks.
@@ -411,8 +351,11 @@ Result<MapCleaning> CleanMap(const OccupancyGrid& grid, const MapCleaningConfig&
       cv::bitwise_or(joined, closed, joined);
     }
     const auto max_clutter_cells = static_cast<int>(config.max_clutter_area_m2 / (res * res));
-    auto [clutter, clutter_count] = FindClutter(joined, max_clutter_cells, config.max_clutter_elongation);
-    cv::bitwise_and(clutter, walls, clutter);
+    const CompactObstacles pieces =
+        FindCompactObstacles(joined, max_clutter_cells, config.max_clutter_elongation);
+    const int clutter_count = pieces.count;
+    cv::Mat clutter;
+    cv::bitwise_and(pieces.mask, walls, clutter);
     walls.setTo(0, clutter);
 
     cv::Mat added(walls.size(), CV_8U, cv::Scalar(0));
@@ -428,7 +371,7 @@ Result<MapCleaning> CleanMap(const OccupancyGrid& grid, const MapCleaningConfig&
     free.setTo(0, cleaned_walls);
     const cv::Mat kept = ReachableFree(free, unknown, config, res);
     cv::Mat obstacles_now;
-    cv::bitwise_or(StateMask(grid, CellState::kOccupied), added, obstacles_now);
+    cv::bitwise_or(input_walls, added, obstacles_now);
     const cv::Mat envelope = Envelope(obstacles_now, std::max(1, CellsFor(config.envelope_gap_m / 2.0, res)));
     const cv::Mat thin = ThinFreeInside(input_free, kept, envelope, unknown);
     const auto* th = thin.ptr<std::uint8_t>(0);

@@ -78,13 +78,12 @@ LabelImage LabelsOnInputFree(const LabelImage& labels, const OccupancyGrid& inpu
     for (const std::int32_t i : frontier) {
       const int r = i / cols;
       const int c = i % cols;
-      for (int dr = -1; dr <= 1; ++dr) {
-        for (int dc = -1; dc <= 1; ++dc) {
-        if (r + dr < 0 || r + dr >= rows || c + dc < 0 || c + dc >= cols) continue;
-        const std::int32_t j = i + dr * cols + dc;
-        if (!fillable(j)) continue;
-        out.data[static_cast<std::size_t>(j)] = out.data[static_cast<std::size_t>(i)];
-        next.push_back(j);
+      for (int rr = std::max(0, r - 1); rr <= std::min(rows - 1, r + 1); ++rr) {
+        for (int cc = std::max(0, c - 1); cc <= std::min(cols - 1, c + 1); ++cc) {
+          const std::int32_t j = rr * cols + cc;
+          if (!fillable(j)) continue;
+          out.data[static_cast<std::size_t>(j)] = out.data[static_cast<std::size_t>(i)];
+          next.push_back(j);
         }
       }
     }

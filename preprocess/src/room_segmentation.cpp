@@ -30,6 +30,8 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "obstacle_pieces.hpp"
+
 namespace reasonnavi::preprocess {
 namespace {
 
@@ -464,54 +466,11 @@ std::vector<Index> SegmentPaper(const cv::Mat& free, const RoomSegmentationConfi
 // doors. Elongated pieces (free-standing wall segments: area / half-thickness^2 above
 // max_elongation, i.e. length / thickness above max_elongation / 4) are kept.
 cv::Mat FillSmallObstacles(const cv::Mat& free, int max_cells, double max_elongation) {
-  if (max_cells <= 0) return free.clone();
   cv::Mat obstacles;
   cv::bitwise_not(free, obstacles);
-  cv::Mat cc;
-  cv::Mat stats;
-  cv::Mat centroids;
-  const int n = cv::connectedComponentsWithStats(obstacles, cc, stats, centroids, 8, CV_32S);
-  std::vector<std::uint8_t> candidate(static_cast<std::size_t>(n), 0);
-  bool any = false;
-  for (int k = 1; k < n; ++k) {
-    const int x = stats.at<int>(k, cv::CC_STAT_LEFT);
-    const int y = stats.at<int>(k, cv::CC_STAT_TOP);
-    const int w = stats.at<int>(k, cv::CC_STAT_WIDTH);
-    const int h = stats.at<int>(k, cv::CC_STAT_HEIGHT);
-    const bool touches_border = x == 0 || y == 0 || x + w == free.cols || y + h == free.rows;
-    candidate[static_cast<std::size_t>(k)] =
-        !touches_border && stats.at<int>(k, cv::CC_STAT_AREA) <= max_cells;
-    any = any || candidate[static_cast<std::size_t>(k)];
-  }
-  if (!any) return free.clone();
-  // Half-thickness of each candidate: the largest distance from its cells to free space.
-  std::vector<float> half(static_cast<std::size_t>(n), 0.0F);
-  for (int k = 1; k < n; ++k) {
-    if (!candidate[static_cast<std::size_t>(k)]) continue;
-    const cv::Rect box(stats.at<int>(k, cv::CC_STAT_LEFT) - 1, stats.at<int>(k, cv::CC_STAT_TOP) - 1,
-                       stats.at<int>(k, cv::CC_STAT_WIDTH) + 2, stats.at<int>(k, cv::CC_STAT_HEIGHT) + 2);
-    cv::Mat piece = cc(box) == k;
-    cv::Mat inner;
-    cv::distanceTransform(piece, inner, cv::DIST_L2, cv::DIST_MASK_3, CV_32F);
-    double max_inner = 0.0;
-    cv::minMaxLoc(inner, nullptr, &max_inner);
-    half[static_cast<std::size_t>(k)] = static_cast<float>(max_inner);
-  }
-  std::vector<std::uint8_t> fill(static_cast<std::size_t>(n), 0);
-  for (int k = 1; k < n; ++k) {
-    const double hk = half[static_cast<std::size_t>(k)];
-    fill[static_cast<std::size_t>(k)] =
-        candidate[static_cast<std::size_t>(k)] &&
-        stats.at<int>(k, cv::CC_STAT_AREA) <= max_elongation * hk * hk;
-  }
-  cv::Mat out = free.clone();
-  for (int r = 0; r < free.rows; ++r) {
-    const int* cr = cc.ptr<int>(r);
-    auto* o = out.ptr<std::uint8_t>(r);
-    for (int c = 0; c < free.cols; ++c) {
-      if (fill[static_cast<std::size_t>(cr[c])]) o[c] = 255;
-    }
-  }
+  const CompactObstacles pieces = FindCompactObstacles(obstacles, max_cells, max_elongation);
+  cv::Mat out;
+  cv::bitwise_or(free, pieces.mask, out);
   return out;
 }
 
