@@ -168,16 +168,15 @@ Status ApplyParams(const std::vector<std::string>& params, preprocess::Preproces
   return OkStatus();
 }
 
-// Preprocess, or with --cleaning-png the cleaning first and its debug render written beside.
+// Preprocess in its two calls, writing the cleaning's debug render between them when asked.
 Result<SiteMap> RunStages(FloorPlan plan, const PreprocessOptions& o, Progress* progress) {
-  if (o.cleaning_png.empty()) return preprocess::Preprocess(std::move(plan), o.config, progress);
-  progress->SetDetail("cleaning");
   RN_ASSIGN_OR_RETURN(preprocess::MapCleaning cleaning,
-                      preprocess::CleanMap(plan.grid, o.config.cleaning));
-  progress->Advance();
-  RN_ASSIGN_OR_RETURN(Image debug, preprocess::RenderCleaning(plan.grid, cleaning));
-  if (auto s = preprocess::WritePng(o.cleaning_png, debug); !s) {
-    return WithContext(s.error(), "--cleaning-png");
+                      preprocess::CleanStage(plan.grid, o.config, progress));
+  if (!o.cleaning_png.empty()) {
+    RN_ASSIGN_OR_RETURN(Image debug, preprocess::RenderCleaning(plan.grid, cleaning));
+    if (auto s = preprocess::WritePng(o.cleaning_png, debug); !s) {
+      return WithContext(s.error(), "--cleaning-png");
+    }
   }
   return preprocess::PreprocessCleaned(std::move(plan), cleaning, o.config, progress);
 }

@@ -205,16 +205,22 @@ std::string ParametersJson(const PreprocessConfig& config) {
       .Done();
 }
 
+Result<MapCleaning> CleanStage(const OccupancyGrid& grid, const PreprocessConfig& config,
+                               Progress* progress) {
+  if (progress != nullptr) progress->SetDetail("cleaning");
+  auto cleaning = CleanMap(grid, config.cleaning);
+  if (!cleaning.has_value()) return WithContext(cleaning.error(), "cleaning");
+  Advance(progress, "rooms");
+  return cleaning;
+}
+
 Result<SiteMap> Preprocess(FloorPlan plan, const PreprocessConfig& config, Progress* progress) {
   RN_RETURN_IF_ERROR(Validate(config));
   if (auto s = Validate(plan.grid); !s.has_value()) {
     return WithContext(s.error(), "preprocess: floor plan grid");
   }
-  if (progress != nullptr) progress->SetDetail("cleaning");
-  auto cleaning = CleanMap(plan.grid, config.cleaning);
-  if (!cleaning.has_value()) return WithContext(cleaning.error(), "cleaning");
-  Advance(progress, "rooms");
-  return PreprocessCleaned(std::move(plan), *cleaning, config, progress);
+  RN_ASSIGN_OR_RETURN(MapCleaning cleaning, CleanStage(plan.grid, config, progress));
+  return PreprocessCleaned(std::move(plan), cleaning, config, progress);
 }
 
 Result<SiteMap> PreprocessCleaned(FloorPlan plan, const MapCleaning& cleaning,

@@ -58,9 +58,12 @@ std::string ParametersJson(const PreprocessConfig& config);
 Result<SiteMap> Preprocess(FloorPlan plan, const PreprocessConfig& config = {},
                            Progress* progress = nullptr);
 
-// The same after the cleaning stage, for a caller that wants the cleaning itself (e.g. to write
-// its debug render): `cleaning` must come from CleanMap(plan.grid, config.cleaning). Advances
-// `progress` by kPreprocessStages - 1.
+// Preprocess in two calls, for a caller that wants the cleaning itself (e.g. to write its debug
+// render): CleanStage is the first stage (CleanMap with config.cleaning, advancing `progress`
+// by one; errors prefixed "cleaning: "), PreprocessCleaned the rest, with `cleaning` from
+// CleanStage on plan.grid (advancing `progress` by kPreprocessStages - 1).
+Result<MapCleaning> CleanStage(const OccupancyGrid& grid, const PreprocessConfig& config = {},
+                               Progress* progress = nullptr);
 // Errors: as Preprocess; kInvalidArgument if `cleaning` does not match the plan's grid.
 Result<SiteMap> PreprocessCleaned(FloorPlan plan, const MapCleaning& cleaning,
                                   const PreprocessConfig& config = {}, Progress* progress = nullptr);
