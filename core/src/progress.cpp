@@ -5,6 +5,12 @@
 #include <cstdio>
 
 namespace reasonnavi {
+namespace {
+
+// A terminal bar is redrawn at most this often.
+constexpr std::chrono::milliseconds kRedrawInterval{100};
+
+}  // namespace
 
 Progress::Progress(std::string label, std::size_t total, bool enabled)
     : label_(std::move(label)),
@@ -22,7 +28,7 @@ void Progress::Advance(std::size_t n) {
   if (!enabled_ || finished_) return;
   const auto now = std::chrono::steady_clock::now();
   if (terminal_) {
-    if (now - last_draw_ >= std::chrono::milliseconds(100) || done_ == total_) {
+    if (now - last_draw_ >= kRedrawInterval || done_ == total_) {
       last_draw_ = now;
       DrawLocked(false);
     }
@@ -38,6 +44,13 @@ void Progress::Advance(std::size_t n) {
 void Progress::SetDetail(std::string detail) {
   std::lock_guard lock(mutex_);
   detail_ = std::move(detail);
+  // A bar shows a changing detail (e.g. "renders 12/37") even between advances; the log does not.
+  if (!enabled_ || finished_ || !terminal_) return;
+  const auto now = std::chrono::steady_clock::now();
+  if (now - last_draw_ >= kRedrawInterval) {
+    last_draw_ = now;
+    DrawLocked(false);
+  }
 }
 
 void Progress::Finish() {

@@ -25,7 +25,9 @@ class Progress {
   Progress& operator=(const Progress&) = delete;
 
   void Advance(std::size_t n = 1);
-  void SetDetail(std::string detail);  // Short text shown after the counts (e.g. "3 failed").
+  // Short text shown after the counts (e.g. "3 failed"); a terminal bar redraws with it (at most
+  // every 100 ms), the log shows it at its next line.
+  void SetDetail(std::string detail);
   void Finish();
 
  private:
