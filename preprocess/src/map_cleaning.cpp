@@ -257,17 +257,19 @@ std::string CleaningSummary::Describe(double resolution_m) const {
     std::snprintf(buf, sizeof buf, "%s%.0f", directions.empty() ? "" : ", ", d);
     directions += buf;
   }
+  directions = directions.empty() ? "(no dominant wall direction found)"
+                                  : "along " + directions + " degrees";
   char buf[400];
   std::snprintf(buf, sizeof buf,
                 "map cleaning: removed %.1f m^2 of free space no robot reaches (rays outside the "
                 "building, specks, slivers), %.1f m^2 of rays inside it join their room, "
-                "%d clutter blobs (%.1f m^2), added %.1f m of wall along %s degrees; "
+                "%d clutter blobs (%.1f m^2), added %.1f m of wall %s; "
                 "free space %.1f -> %.1f m^2",
                 static_cast<double>(free_removed_cells) * cell,
                 static_cast<double>(thin_free_cells) * cell, clutter_components,
                 static_cast<double>(clutter_removed_cells) * cell,
                 static_cast<double>(wall_added_cells) * resolution_m,
-                directions.empty() ? "no dominant" : directions.c_str(),
+                directions.c_str(),
                 static_cast<double>(free_cells_before) * cell,
                 static_cast<double>(free_cells_after) * cell);
   return buf;
