@@ -5,6 +5,7 @@
 // the bundle for every lookup.
 //
 // Run: build-<name>/bench/reasonnavi_bench_cache [--benchmark_min_time=0.5]
+#include <benchmark/benchmark.h>
 #include <sqlite3.h>
 #include <unistd.h>
 
@@ -13,8 +14,6 @@
 #include <filesystem>
 #include <string>
 #include <vector>
-
-#include <benchmark/benchmark.h>
 
 #include "reasonnavi/cache/bundle.hpp"
 #include "reasonnavi/cache/decision_store.hpp"
@@ -58,8 +57,10 @@ SiteMap SmallMap() {
     map.rooms.push_back(Room{.id = RoomId{k}, .number = k + 1, .name = "room"});
   }
   for (int i = 0; i < 50; ++i) {
-    map.nodes.push_back(NavNode{.id = NodeId{i}, .number = i % 10 + 1,
-                                .position = {0.1 * i, 0.2 * i}, .room = RoomId{i / 10}});
+    map.nodes.push_back(NavNode{.id = NodeId{i},
+                                .number = i % 10 + 1,
+                                .position = {0.1 * i, 0.2 * i},
+                                .room = RoomId{i / 10}});
   }
   return map;
 }
@@ -92,15 +93,20 @@ struct Fixture {
       call_ids.push_back(*id);
     }
     for (int i = 0; i < kDecisions; ++i) {
-      auto goal = store.PutGoal(Goal{.map = MapId{1}, .kind = GoalKind::kObject,
-                                     .text = "goal " + std::to_string(i)});
+      auto goal = store.PutGoal(
+          Goal{.map = MapId{1}, .kind = GoalKind::kObject, .text = "goal " + std::to_string(i)});
       if (!goal) std::abort();
       goals.push_back(*goal);
-      Decision decision{.goal = *goal, .decision_key = DecisionKey(i), .strategy = "two_stage",
-                        .reasoners = {"openai/gpt-4o"}, .room = RoomId{i % 5},
-                        .node = NodeId{i % 50}, .position = Point2{1.0, 2.0}};
-      std::vector<DecisionCallLink> links = {{call_ids[static_cast<std::size_t>(2 * i)], "room"},
-                                             {call_ids[static_cast<std::size_t>(2 * i + 1)], "node"}};
+      Decision decision{.goal = *goal,
+                        .decision_key = DecisionKey(i),
+                        .strategy = "two_stage",
+                        .reasoners = {"openai/gpt-4o"},
+                        .room = RoomId{i % 5},
+                        .node = NodeId{i % 50},
+                        .position = Point2{1.0, 2.0}};
+      std::vector<DecisionCallLink> links = {
+          {call_ids[static_cast<std::size_t>(2 * i)], "room"},
+          {call_ids[static_cast<std::size_t>(2 * i + 1)], "node"}};
       if (!store.RecordDecision(decision, links)) std::abort();
     }
   }
@@ -152,7 +158,8 @@ void BM_WaypointLookup(benchmark::State& state) {
   DecisionStore store(*bundle);
   int i = 0;
   for (auto _ : state) {
-    auto waypoint = store.WaypointLookup(MapId{1}, fixture.goals[static_cast<std::size_t>(i * 7919 % kDecisions)]);
+    auto waypoint = store.WaypointLookup(
+        MapId{1}, fixture.goals[static_cast<std::size_t>(i * 7919 % kDecisions)]);
     if (!waypoint) state.SkipWithError("no waypoint");
     benchmark::DoNotOptimize(waypoint);
     ++i;

@@ -21,6 +21,7 @@
 // reasonnavi `oracle` episode: executor status and message, steps, DTG, trajectory PNG) and one
 // sub-folder per configuration from sim::WriteEvalOutputs. Prints a table on stdout and one
 // progress line per configuration on stderr. No timing here (bench/executor_step.cpp does it).
+#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -30,15 +31,13 @@
 #include <map>
 #include <memory>
 #include <mutex>
-#include <optional>
-#include <string>
-#include <vector>
-
-#include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <optional>
+#include <string>
+#include <vector>
 
 #include "reasonnavi/preprocess/map_loading.hpp"
 #include "reasonnavi/sim/evaluation.hpp"
@@ -75,7 +74,8 @@ struct SceneSet {
 
 fs::path DataDir(const std::string& flag) {
   if (!flag.empty()) return flag;
-  if (const char* env = std::getenv("REASONNAVI_DATA_DIR"); env != nullptr && *env != '\0') return env;
+  if (const char* env = std::getenv("REASONNAVI_DATA_DIR"); env != nullptr && *env != '\0')
+    return env;
   return REASONNAVI_DEFAULT_SHARED_DATA_DIR;
 }
 
@@ -89,7 +89,8 @@ Result<sim::Scene> House(std::uint64_t seed) {
 // (room_segmentation/README.md). Pixel (row, col) is grid cell (row, col).
 Result<LabelImage> IpaRoomLabels(const fs::path& gt_png) {
   const cv::Mat gt = cv::imread(gt_png.string(), cv::IMREAD_GRAYSCALE);
-  if (gt.empty()) return MakeError(ErrorCode::kNotFound, gt_png.string(), ": cannot read the ground truth");
+  if (gt.empty())
+    return MakeError(ErrorCode::kNotFound, gt_png.string(), ": cannot read the ground truth");
   cv::Mat components, stats, centroids;
   const int n = cv::connectedComponentsWithStats(gt > 250, components, stats, centroids, 8, CV_32S);
   std::vector<int> room_of(static_cast<std::size_t>(n), 0);
@@ -122,14 +123,19 @@ Result<sim::Scene> IpaScene(const fs::path& data, const std::string& name) {
   load.resolution_m = 0.05;
   load.free_threshold = 250;
   load.occupied_threshold = 249;
-  RN_ASSIGN_OR_RETURN(FloorPlan plan, preprocess::LoadImageMap(dir / "maps" / (name + ".png"), load));
+  RN_ASSIGN_OR_RETURN(FloorPlan plan,
+                      preprocess::LoadImageMap(dir / "maps" / (name + ".png"), load));
   RN_ASSIGN_OR_RETURN(LabelImage rooms, IpaRoomLabels(dir / "gt" / (name + "_gt.png")));
-  sim::MapRef ref{.kind = sim::MapRefKind::kImage, .path = dir / "maps" / (name + ".png"),
-                  .resolution_m = 0.05, .origin = plan.grid.frame.origin, .has_resolution = true};
+  sim::MapRef ref{.kind = sim::MapRefKind::kImage,
+                  .path = dir / "maps" / (name + ".png"),
+                  .resolution_m = 0.05,
+                  .origin = plan.grid.frame.origin,
+                  .has_resolution = true};
   return Furnish(plan.grid, ref, name, rooms);
 }
 
-Result<sim::Scene> RosScene(const fs::path& data, const std::string& name, const std::string& yaml) {
+Result<sim::Scene> RosScene(const fs::path& data, const std::string& name,
+                            const std::string& yaml) {
   const fs::path path = data / "ros_maps" / name / yaml;
   RN_ASSIGN_OR_RETURN(FloorPlan plan, preprocess::LoadRosMap(path));
   return Furnish(plan.grid, {.kind = sim::MapRefKind::kYaml, .path = path}, name, std::nullopt);
@@ -144,10 +150,11 @@ Result<SceneSet> LoadScenes(const Options& o) {
   set.houses = o.houses;
   const fs::path data = DataDir(o.data);
   if (!fs::is_directory(data / "room_segmentation") || !fs::is_directory(data / "ros_maps")) {
-    std::fprintf(stderr,
-                 "WARNING: shared data not found at %s (room_segmentation/, ros_maps/; set --data or "
-                 "REASONNAVI_DATA_DIR): real-map rows are ABSENT, houses only\n",
-                 data.string().c_str());
+    std::fprintf(
+        stderr,
+        "WARNING: shared data not found at %s (room_segmentation/, ros_maps/; set --data or "
+        "REASONNAVI_DATA_DIR): real-map rows are ABSENT, houses only\n",
+        data.string().c_str());
     set.real_absent = true;
     return set;
   }
@@ -170,7 +177,7 @@ struct RunConfig {
   std::string name;      // Also the sub-folder.
   std::string reasoner;  // Empty: the oracle-path reference agent.
   bool noisy_detector = false;
-  double p = 0.0;        // noisy:P (for the plot).
+  double p = 0.0;           // noisy:P (for the plot).
   bool paper_mode = false;  // No next-candidate fall-back after a failed verification.
 };
 
@@ -218,7 +225,8 @@ struct ExecutorOutcomes {
 // navigator's last status, reason, phase and message.
 class RecordingAgent : public Agent, public sim::WaypointReporter {
  public:
-  RecordingAgent(std::unique_ptr<Agent> inner, std::string episode, std::shared_ptr<ExecutorOutcomes> out)
+  RecordingAgent(std::unique_ptr<Agent> inner, std::string episode,
+                 std::shared_ptr<ExecutorOutcomes> out)
       : inner_(std::move(inner)), episode_(std::move(episode)), out_(std::move(out)) {}
   ~RecordingAgent() override {
     ExecutorOutcome outcome{.reason = "?", .text = "(not a navigator agent)"};
@@ -226,8 +234,9 @@ class RecordingAgent : public Agent, public sim::WaypointReporter {
       const executor::StepResult& r = nav->last_result();
       outcome.reason = std::string(executor::ToString(r.reason));
       std::string& text = outcome.text;
-      text = std::string(executor::ToString(r.status)) + " / " + std::string(executor::ToString(r.reason)) +
-             " / phase " + std::string(executor::ToString(r.debug.phase)) + " / candidate " +
+      text = std::string(executor::ToString(r.status)) + " / " +
+             std::string(executor::ToString(r.reason)) + " / phase " +
+             std::string(executor::ToString(r.debug.phase)) + " / candidate " +
              std::to_string(r.debug.candidate_index);
       if (!r.message.empty()) text += ": " + r.message;
       if (!r.debug.note.empty()) text += " (note: " + r.debug.note + ")";
@@ -235,7 +244,9 @@ class RecordingAgent : public Agent, public sim::WaypointReporter {
     std::lock_guard lock(out_->mutex);
     out_->by_episode[episode_] = std::move(outcome);
   }
-  Status Reset(const GoalSpec& goal, const Observation& first) override { return inner_->Reset(goal, first); }
+  Status Reset(const GoalSpec& goal, const Observation& first) override {
+    return inner_->Reset(goal, first);
+  }
   Action Act(const Observation& observation) override { return inner_->Act(observation); }
   std::string name() const override { return inner_->name(); }
   std::optional<Point2> chosen_waypoint() const override {
@@ -253,7 +264,8 @@ class RecordingAgent : public Agent, public sim::WaypointReporter {
   std::shared_ptr<ExecutorOutcomes> out_;
 };
 
-Result<sim::AgentFactory> MakeFactory(const RunConfig& rc, std::shared_ptr<ExecutorOutcomes> outcomes) {
+Result<sim::AgentFactory> MakeFactory(const RunConfig& rc,
+                                      std::shared_ptr<ExecutorOutcomes> outcomes) {
   if (rc.reasoner.empty()) {
     return sim::AgentFactory([](const sim::EpisodeContext& c) -> Result<std::unique_ptr<Agent>> {
       return sim::MakeOraclePathAgent(c);
@@ -263,10 +275,11 @@ Result<sim::AgentFactory> MakeFactory(const RunConfig& rc, std::shared_ptr<Execu
   RN_ASSIGN_OR_RETURN(opts.reasoner, cli::ParseReasonerSpec(rc.reasoner));
   opts.navigator.paper_mode = rc.paper_mode;
   RN_ASSIGN_OR_RETURN(sim::AgentFactory inner, cli::MakeReasonnaviFactory(opts));
-  return sim::AgentFactory([inner, outcomes](const sim::EpisodeContext& c) -> Result<std::unique_ptr<Agent>> {
-    RN_ASSIGN_OR_RETURN(std::unique_ptr<Agent> agent, inner(c));
-    return std::unique_ptr<Agent>(new RecordingAgent(std::move(agent), c.episode.id, outcomes));
-  });
+  return sim::AgentFactory(
+      [inner, outcomes](const sim::EpisodeContext& c) -> Result<std::unique_ptr<Agent>> {
+        RN_ASSIGN_OR_RETURN(std::unique_ptr<Agent> agent, inner(c));
+        return std::unique_ptr<Agent>(new RecordingAgent(std::move(agent), c.episode.id, outcomes));
+      });
 }
 
 // ------------------------------------------------------------------------------ results
@@ -304,21 +317,29 @@ Result<ConfigResult> RunConfiguration(const RunConfig& rc, const SceneSet& set, 
   RN_ASSIGN_OR_RETURN(sim::AgentFactory factory, MakeFactory(rc, outcomes));
   const sim::EvalConfig cfg = MakeEvalConfig(o, rc.noisy_detector);
   Progress progress(rc.name, static_cast<std::size_t>(o.episodes), false);
-  RN_ASSIGN_OR_RETURN(sim::EvalResults results, sim::RunEvaluation(set.scenes, cfg, factory, &progress));
+  RN_ASSIGN_OR_RETURN(sim::EvalResults results,
+                      sim::RunEvaluation(set.scenes, cfg, factory, &progress));
   const fs::path dir = fs::path(o.out) / rc.name;
   std::error_code ec;
   fs::remove_all(dir, ec);  // WriteEvalOutputs appends to an existing episodes.csv.
   RN_RETURN_IF_ERROR(sim::WriteEvalOutputs(results, set.scenes, cfg, dir));
-  ConfigResult cr{.config = rc, .results = std::move(results), .executor = std::move(outcomes->by_episode)};
+  ConfigResult cr{
+      .config = rc, .results = std::move(results), .executor = std::move(outcomes->by_episode)};
   SummarizeGroups(cr, set.houses);
-  std::fprintf(stderr, "[%s] %d episodes: SR %.3f SPL %.3f -> %s\n", rc.name.c_str(), cr.group[kAll].episodes,
-               cr.group[kAll].success_rate, cr.group[kAll].spl, dir.string().c_str());
+  std::fprintf(stderr, "[%s] %d episodes: SR %.3f SPL %.3f -> %s\n", rc.name.c_str(),
+               cr.group[kAll].episodes, cr.group[kAll].success_rate, cr.group[kAll].spl,
+               dir.string().c_str());
   return cr;
 }
 
 json SummaryJson(const sim::MetricSummary& s, const sim::MetricSummary& reference) {
-  return {{"episodes", s.episodes}, {"sr", s.success_rate}, {"spl", s.spl}, {"soft_spl", s.soft_spl},
-          {"dtg_m", s.dtg_m}, {"mean_steps", s.mean_steps}, {"mean_collisions", s.mean_collisions},
+  return {{"episodes", s.episodes},
+          {"sr", s.success_rate},
+          {"spl", s.spl},
+          {"soft_spl", s.soft_spl},
+          {"dtg_m", s.dtg_m},
+          {"mean_steps", s.mean_steps},
+          {"mean_collisions", s.mean_collisions},
           {"spl_ratio_vs_oracle_path", SplRatio(s, reference)}};
 }
 
@@ -330,14 +351,19 @@ Status WriteText(const fs::path& path, const std::string& text) {
 }
 
 Status WriteSummary(const std::vector<ConfigResult>& all, const SceneSet& set, const Options& o) {
-  json j = {{"episodes", o.episodes}, {"seed", sim::EvalConfig{}.random_seed},
-            {"houses", set.houses}, {"real_maps", set.real_maps}, {"real_maps_absent", set.real_absent},
+  json j = {{"episodes", o.episodes},
+            {"seed", sim::EvalConfig{}.random_seed},
+            {"houses", set.houses},
+            {"real_maps", set.real_maps},
+            {"real_maps_absent", set.real_absent},
             {"configs", json::object()}};
   for (const ConfigResult& cr : all) {
-    json c = {{"reasoner", cr.config.reasoner.empty() ? "oracle-path agent" : cr.config.reasoner},
-              {"detector", cr.config.noisy_detector ? "miss 0.1, fp 0.02, confusion 0" : "perfect"}};
+    json c = {
+        {"reasoner", cr.config.reasoner.empty() ? "oracle-path agent" : cr.config.reasoner},
+        {"detector", cr.config.noisy_detector ? "miss 0.1, fp 0.02, confusion 0" : "perfect"}};
     for (Group g : {kHouses, kReal, kAll}) {
-      c[kGroupNames[g]] = set.real_absent && g == kReal ? json("absent") : SummaryJson(cr.group[g], all[0].group[g]);
+      c[kGroupNames[g]] = set.real_absent && g == kReal ? json("absent")
+                                                        : SummaryJson(cr.group[g], all[0].group[g]);
     }
     j["configs"][cr.config.name] = c;
   }
@@ -372,8 +398,8 @@ Status WriteCurveCsv(const std::vector<CurvePoint>& curve, double oracle_sr, con
   std::string text = "p,sr,spl,paper_sr,paper_spl,oracle_sr\n";
   char line[128];
   for (const CurvePoint& c : curve) {
-    std::snprintf(line, sizeof line, "%.2f,%.4f,%.4f,%.4f,%.4f,%.4f\n", c.p, c.sr, c.spl, c.paper_sr,
-                  c.paper_spl, oracle_sr);
+    std::snprintf(line, sizeof line, "%.2f,%.4f,%.4f,%.4f,%.4f,%.4f\n", c.p, c.sr, c.spl,
+                  c.paper_sr, c.paper_spl, oracle_sr);
     text += line;
   }
   return WriteText(path, text);
@@ -394,7 +420,8 @@ void Text(cv::Mat& img, const std::string& s, cv::Point at, double scale, int th
   int baseline = 0;
   const cv::Size size = cv::getTextSize(s, cv::FONT_HERSHEY_SIMPLEX, scale, thickness, &baseline);
   if (centred) at.x -= size.width / 2;
-  cv::putText(img, s, at, cv::FONT_HERSHEY_SIMPLEX, scale, cv::Scalar(0, 0, 0), thickness, cv::LINE_AA);
+  cv::putText(img, s, at, cv::FONT_HERSHEY_SIMPLEX, scale, cv::Scalar(0, 0, 0), thickness,
+              cv::LINE_AA);
 }
 
 void DashedLine(cv::Mat& img, cv::Point a, cv::Point b, const cv::Scalar& colour) {
@@ -421,7 +448,8 @@ void DrawAxes(cv::Mat& img, const PlotFrame& f) {
     Text(img, label, f.At(x, 0) + cv::Point(0, 28), 0.55, 1, true);
   }
   cv::rectangle(img, f.area, cv::Scalar(0, 0, 0), 1);
-  Text(img, "P (probability that noisy:P picks the right room)", {f.area.x + f.area.width / 2, 590}, 0.6, 1, true);
+  Text(img, "P (probability that noisy:P picks the right room)", {f.area.x + f.area.width / 2, 590},
+       0.6, 1, true);
   cv::Mat ylabel(30, 200, CV_8UC3, cv::Scalar(255, 255, 255));
   Text(ylabel, "SR / SPL", {100, 22}, 0.6, 1, true);
   cv::rotate(ylabel, ylabel, cv::ROTATE_90_COUNTERCLOCKWISE);
@@ -432,10 +460,15 @@ enum class Marker { kCircle, kSquare, kTriangle };
 
 void DrawMarker(cv::Mat& img, cv::Point q, Marker m, const cv::Scalar& colour) {
   switch (m) {
-    case Marker::kCircle: cv::circle(img, q, 6, colour, cv::FILLED, cv::LINE_AA); break;
-    case Marker::kSquare: cv::rectangle(img, q - cv::Point(5, 5), q + cv::Point(5, 5), colour, cv::FILLED); break;
+    case Marker::kCircle:
+      cv::circle(img, q, 6, colour, cv::FILLED, cv::LINE_AA);
+      break;
+    case Marker::kSquare:
+      cv::rectangle(img, q - cv::Point(5, 5), q + cv::Point(5, 5), colour, cv::FILLED);
+      break;
     case Marker::kTriangle: {
-      const std::vector<cv::Point> t = {q + cv::Point(0, -7), q + cv::Point(7, 5), q + cv::Point(-7, 5)};
+      const std::vector<cv::Point> t = {q + cv::Point(0, -7), q + cv::Point(7, 5),
+                                        q + cv::Point(-7, 5)};
       cv::fillConvexPoly(img, t, colour, cv::LINE_AA);
       break;
     }
@@ -450,10 +483,12 @@ struct Series {
   cv::Point label_offset;  // Of the value printed beside each point.
 };
 
-void DrawSeries(cv::Mat& img, const PlotFrame& f, const std::vector<CurvePoint>& curve, const Series& s) {
+void DrawSeries(cv::Mat& img, const PlotFrame& f, const std::vector<CurvePoint>& curve,
+                const Series& s) {
   for (std::size_t i = 0; i < curve.size(); ++i) {
     const cv::Point q = f.At(curve[i].p, s.value(curve[i]));
-    if (i > 0) cv::line(img, f.At(curve[i - 1].p, s.value(curve[i - 1])), q, s.colour, 2, cv::LINE_AA);
+    if (i > 0)
+      cv::line(img, f.At(curve[i - 1].p, s.value(curve[i - 1])), q, s.colour, 2, cv::LINE_AA);
     DrawMarker(img, q, s.marker, s.colour);
     char value[16];
     std::snprintf(value, sizeof value, "%.2f", s.value(curve[i]));
@@ -475,7 +510,8 @@ void DrawLegend(cv::Mat& img, const std::vector<Series>& series, const cv::Scala
   Text(img, "SR, oracle", at + cv::Point(44, 6), 0.5);
 }
 
-Status DrawCurvePng(const std::vector<CurvePoint>& curve, double oracle_sr, int episodes, const fs::path& path) {
+Status DrawCurvePng(const std::vector<CurvePoint>& curve, double oracle_sr, int episodes,
+                    const fs::path& path) {
   cv::Mat img(660, 900, CV_8UC3, cv::Scalar(255, 255, 255));
   const PlotFrame f;
   const cv::Scalar sr(200, 90, 20), spl(30, 130, 230), oracle(60, 60, 60);  // BGR.
@@ -487,14 +523,20 @@ Status DrawCurvePng(const std::vector<CurvePoint>& curve, double oracle_sr, int 
   const std::vector<Series> series = {
       {[](const CurvePoint& c) { return c.sr; }, Marker::kCircle, sr, "SR, noisy:P", {-18, -14}},
       {[](const CurvePoint& c) { return c.spl; }, Marker::kSquare, spl, "SPL, noisy:P", {-18, 26}},
-      {[](const CurvePoint& c) { return c.paper_sr; }, Marker::kTriangle, cv::Scalar(60, 160, 60),
-       "SR, paper mode", {12, 20}}};
+      {[](const CurvePoint& c) { return c.paper_sr; },
+       Marker::kTriangle,
+       cv::Scalar(60, 160, 60),
+       "SR, paper mode",
+       {12, 20}}};
   for (const Series& s : series) DrawSeries(img, f, curve, s);
   DrawLegend(img, series, oracle);
   Text(img, "ObjectNav SR and SPL against reasoning accuracy P", {450, 32}, 0.75, 2, true);
-  Text(img, "reasonnavi, perfect detector, " + std::to_string(episodes) + " episodes (houses + real maps)",
+  Text(img,
+       "reasonnavi, perfect detector, " + std::to_string(episodes) +
+           " episodes (houses + real maps)",
        {450, 56}, 0.5, 1, true);
-  if (!cv::imwrite(path.string(), img)) return MakeError(ErrorCode::kPermissionDenied, path.string(), ": cannot write");
+  if (!cv::imwrite(path.string(), img))
+    return MakeError(ErrorCode::kPermissionDenied, path.string(), ": cannot write");
   return OkStatus();
 }
 
@@ -503,7 +545,8 @@ Status DrawCurvePng(const std::vector<CurvePoint>& curve, double oracle_sr, int 
 std::string FailureLines(const ConfigResult& cr, const SceneSet& set, const Options& o) {
   std::string text = "\n## " + cr.config.name + " (reasoner " + cr.config.reasoner + ", " +
                      (cr.config.noisy_detector ? "noisy" : "perfect") + " detector)\n\n";
-  text += "| episode | scene group | goal | steps | DTG [m] | STOP | executor outcome | trajectory |\n";
+  text +=
+      "| episode | scene group | goal | steps | DTG [m] | STOP | executor outcome | trajectory |\n";
   text += "|---|---|---|---|---|---|---|---|\n";
   std::map<std::string, int> by_reason;
   char png[64];
@@ -512,13 +555,18 @@ std::string FailureLines(const ConfigResult& cr, const SceneSet& set, const Opti
     if (e.success) continue;
     std::snprintf(png, sizeof png, "/trajectories/objnav_%04zu.png", i);
     const auto it = cr.executor.find(e.episode_id);
-    const std::string outcome = !e.agent_error.empty() ? "agent error: " + e.agent_error
-                                : it != cr.executor.end() ? it->second.text : "?";
-    ++by_reason[!e.agent_error.empty() ? "agent_error" : it != cr.executor.end() ? it->second.reason : "?"];
+    const std::string outcome = !e.agent_error.empty()    ? "agent error: " + e.agent_error
+                                : it != cr.executor.end() ? it->second.text
+                                                          : "?";
+    ++by_reason[!e.agent_error.empty()    ? "agent_error"
+                : it != cr.executor.end() ? it->second.reason
+                                          : "?"];
     char cells[96];
-    std::snprintf(cells, sizeof cells, " | %d | %.2f | %s | ", e.steps, e.dtg_m, e.stop_called ? "yes" : "no");
-    text += "| " + e.episode_id + " | " + kGroupNames[e.scene_index < set.houses ? kHouses : kReal] + " | " +
-            e.goal_category + cells + outcome + " | " + (fs::path(o.out) / (cr.config.name + png)).string() + " |\n";
+    std::snprintf(cells, sizeof cells, " | %d | %.2f | %s | ", e.steps, e.dtg_m,
+                  e.stop_called ? "yes" : "no");
+    text += "| " + e.episode_id + " | " +
+            kGroupNames[e.scene_index < set.houses ? kHouses : kReal] + " | " + e.goal_category +
+            cells + outcome + " | " + (fs::path(o.out) / (cr.config.name + png)).string() + " |\n";
   }
   if (by_reason.empty()) text += "| (none) | | | | | | | |\n";
   std::string counts = "Failures by executor reason:";
@@ -536,8 +584,8 @@ Status WriteFailures(const std::vector<ConfigResult>& all, const SceneSet& set, 
 }
 
 void PrintTable(const std::vector<ConfigResult>& all, const SceneSet& set) {
-  std::printf("%-22s %-9s %4s  %5s  %5s  %7s  %5s  %5s  %5s  %8s\n", "config", "group", "eps", "SR", "SPL",
-              "SoftSPL", "DTG", "steps", "coll", "SPLratio");
+  std::printf("%-22s %-9s %4s  %5s  %5s  %7s  %5s  %5s  %5s  %8s\n", "config", "group", "eps", "SR",
+              "SPL", "SoftSPL", "DTG", "steps", "coll", "SPLratio");
   for (const ConfigResult& cr : all) {
     for (Group g : {kHouses, kReal, kAll}) {
       if (set.real_absent && g == kReal) {
@@ -545,9 +593,10 @@ void PrintTable(const std::vector<ConfigResult>& all, const SceneSet& set) {
         continue;
       }
       const sim::MetricSummary& s = cr.group[g];
-      std::printf("%-22s %-9s %4d  %5.3f  %5.3f  %7.3f  %5.2f  %5.0f  %5.1f  %8.3f\n", cr.config.name.c_str(),
-                  kGroupNames[g], s.episodes, s.success_rate, s.spl, s.soft_spl, s.dtg_m, s.mean_steps,
-                  s.mean_collisions, SplRatio(s, all[0].group[g]));
+      std::printf("%-22s %-9s %4d  %5.3f  %5.3f  %7.3f  %5.2f  %5.0f  %5.1f  %8.3f\n",
+                  cr.config.name.c_str(), kGroupNames[g], s.episodes, s.success_rate, s.spl,
+                  s.soft_spl, s.dtg_m, s.mean_steps, s.mean_collisions,
+                  SplRatio(s, all[0].group[g]));
     }
   }
 }
@@ -561,23 +610,33 @@ int Fail(const Error& e) {
 
 int main(int argc, char** argv) {
   Options o;
-  CLI::App app("ObjectNav figures of reasonnavi (issue 5) on generated houses and furnished real maps");
+  CLI::App app(
+      "ObjectNav figures of reasonnavi (issue 5) on generated houses and furnished real maps");
   app.add_option("--out", o.out, "Output folder")->required();
-  app.add_option("--episodes", o.episodes, "Episodes per configuration, over all scenes")->default_val(o.episodes)->check(CLI::PositiveNumber);
-  app.add_option("--houses", o.houses, "Procedural houses (seeds 1..K)")->default_val(o.houses)->check(CLI::NonNegativeNumber);
-  app.add_option("--data", o.data, "Shared data dir (default $REASONNAVI_DATA_DIR, else ../shared/data)");
-  app.add_option("--jobs", o.jobs, "Parallel episodes")->default_val(o.jobs)->check(CLI::PositiveNumber);
+  app.add_option("--episodes", o.episodes, "Episodes per configuration, over all scenes")
+      ->default_val(o.episodes)
+      ->check(CLI::PositiveNumber);
+  app.add_option("--houses", o.houses, "Procedural houses (seeds 1..K)")
+      ->default_val(o.houses)
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--data", o.data,
+                 "Shared data dir (default $REASONNAVI_DATA_DIR, else ../shared/data)");
+  app.add_option("--jobs", o.jobs, "Parallel episodes")
+      ->default_val(o.jobs)
+      ->check(CLI::PositiveNumber);
   CLI11_PARSE(app, argc, argv);
 
   auto set = LoadScenes(o);
   if (!set) return Fail(set.error());
-  if (set->scenes.empty()) return Fail(MakeError(ErrorCode::kInvalidArgument, "no scenes (--houses 0 and no data)"));
+  if (set->scenes.empty())
+    return Fail(MakeError(ErrorCode::kInvalidArgument, "no scenes (--houses 0 and no data)"));
   std::fprintf(stderr, "scenes: %d houses; real maps:", set->houses);
   for (const auto& m : set->real_maps) std::fprintf(stderr, " %s", m.c_str());
   std::fprintf(stderr, "%s\n", set->real_absent ? " ABSENT" : "");
   std::error_code ec;
   fs::create_directories(o.out, ec);
-  if (ec) return Fail(MakeError(ErrorCode::kPermissionDenied, o.out, ": cannot create: ", ec.message()));
+  if (ec)
+    return Fail(MakeError(ErrorCode::kPermissionDenied, o.out, ": cannot create: ", ec.message()));
 
   std::vector<ConfigResult> all;
   for (const RunConfig& rc : RunConfigs()) {
@@ -587,12 +646,14 @@ int main(int argc, char** argv) {
   }
   const double oracle_sr = all[1].group[kAll].success_rate;
   const std::vector<CurvePoint> curve = Curve(all);
-  for (const Status& s : {WriteSummary(all, *set, o), WriteFailures(all, *set, o),
-                          WriteCurveCsv(curve, oracle_sr, fs::path(o.out) / "sr_vs_p.csv"),
-                          DrawCurvePng(curve, oracle_sr, o.episodes, fs::path(o.out) / "sr_vs_p.png")}) {
+  for (const Status& s :
+       {WriteSummary(all, *set, o), WriteFailures(all, *set, o),
+        WriteCurveCsv(curve, oracle_sr, fs::path(o.out) / "sr_vs_p.csv"),
+        DrawCurvePng(curve, oracle_sr, o.episodes, fs::path(o.out) / "sr_vs_p.png")}) {
     if (!s) return Fail(s.error());
   }
   PrintTable(all, *set);
-  std::printf("outputs in %s: summary.json sr_vs_p.csv sr_vs_p.png failures.md <config>/\n", o.out.c_str());
+  std::printf("outputs in %s: summary.json sr_vs_p.csv sr_vs_p.png failures.md <config>/\n",
+              o.out.c_str());
   return 0;
 }

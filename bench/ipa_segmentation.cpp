@@ -16,6 +16,7 @@
 //   reasonnavi_bench_ipa --out bench-out/ipa          # Markdown table on stdout, JSON + CSV
 //   reasonnavi_bench_ipa --maps lab_ipa,NLB --runs 1 --set max_door_width_m=1.4
 
+#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -26,15 +27,13 @@
 #include <fstream>
 #include <iostream>
 #include <map>
-#include <sstream>
-#include <string>
-#include <vector>
-
-#include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
 
 #include "reasonnavi/preprocess/room_segmentation.hpp"
 
@@ -49,18 +48,18 @@ using reasonnavi::preprocess::SegmentRooms;
 namespace {
 
 const std::vector<std::string> kMaps = {
-    "lab_ipa",  "lab_c_scan", "Freiburg52_scan", "Freiburg79_scan", "lab_b_scan",
-    "lab_intel", "Freiburg101_scan", "lab_d_scan", "lab_f_scan", "lab_a_scan",
-    "NLB",      "office_a",   "office_b",        "office_c",        "office_d",
-    "office_e", "office_f",   "office_g",        "office_h",        "office_i"};
+    "lab_ipa",   "lab_c_scan",       "Freiburg52_scan", "Freiburg79_scan", "lab_b_scan",
+    "lab_intel", "Freiburg101_scan", "lab_d_scan",      "lab_f_scan",      "lab_a_scan",
+    "NLB",       "office_a",         "office_b",        "office_c",        "office_d",
+    "office_e",  "office_f",         "office_g",        "office_h",        "office_i"};
 
 constexpr double kResolution = 0.05;
 
 struct Scores {
-  double recall_rooms = 0.0;     // Mean over GT rooms of max overlap / |G| (IPA recall_micro).
-  double recall_pooled = 0.0;    // Sum max overlap / sum |G| (IPA recall_macro).
-  double precision_segs = 0.0;   // Mean over segments of max overlap / |S| (IPA precision_micro).
-  double precision_pooled = 0.0; // Sum max overlap / sum |S| (IPA precision_macro).
+  double recall_rooms = 0.0;      // Mean over GT rooms of max overlap / |G| (IPA recall_micro).
+  double recall_pooled = 0.0;     // Sum max overlap / sum |G| (IPA recall_macro).
+  double precision_segs = 0.0;    // Mean over segments of max overlap / |S| (IPA precision_micro).
+  double precision_pooled = 0.0;  // Sum max overlap / sum |S| (IPA precision_macro).
   int gt_rooms = 0;
   int segments = 0;
 };
@@ -128,8 +127,10 @@ Scores Score(const cv::Mat& gt_labels, int gt_count, const std::vector<std::int3
   }
   if (s.segments > 0) s.precision_segs /= s.segments;
   if (s.gt_rooms > 0) s.recall_rooms /= s.gt_rooms;
-  s.precision_pooled = sum_seg > 0 ? static_cast<double>(sum_seg_best) / static_cast<double>(sum_seg) : 0.0;
-  s.recall_pooled = sum_gt > 0 ? static_cast<double>(sum_gt_best) / static_cast<double>(sum_gt) : 0.0;
+  s.precision_pooled =
+      sum_seg > 0 ? static_cast<double>(sum_seg_best) / static_cast<double>(sum_seg) : 0.0;
+  s.recall_pooled =
+      sum_gt > 0 ? static_cast<double>(sum_gt_best) / static_cast<double>(sum_gt) : 0.0;
   return s;
 }
 
@@ -182,8 +183,8 @@ void Baseline(const cv::Mat& image) {
   cv::Mat seeds = dist > 0.5 * max_d;
   cv::Mat markers;
   cv::connectedComponents(seeds, markers, 8, CV_32S);
-  markers += 1;                          // Seeds 2..n+1, everything else 1 (background) ...
-  markers.setTo(0, free & ~seeds);       // ... except free space outside the seeds: flooded.
+  markers += 1;                     // Seeds 2..n+1, everything else 1 (background) ...
+  markers.setTo(0, free & ~seeds);  // ... except free space outside the seeds: flooded.
   cv::Mat bgr;
   cv::cvtColor(image, bgr, cv::COLOR_GRAY2BGR);
   cv::watershed(bgr, markers);
@@ -229,7 +230,8 @@ struct Row {
   double baseline_cpu_ms = 0.0;
 };
 
-void WriteDebugPng(const fs::path& path, const cv::Mat& image, const std::vector<std::int32_t>& labels) {
+void WriteDebugPng(const fs::path& path, const cv::Mat& image,
+                   const std::vector<std::int32_t>& labels) {
   cv::Mat out(image.rows, image.cols, CV_8UC3);
   for (int r = 0; r < image.rows; ++r) {
     for (int c = 0; c < image.cols; ++c) {
@@ -240,7 +242,8 @@ void WriteDebugPng(const fs::path& path, const cv::Mat& image, const std::vector
         px = cv::Vec3b(v / 2, v / 2, v / 2);
       } else {
         const auto h = static_cast<unsigned>(l) * 2654435761U;
-        px = cv::Vec3b(static_cast<std::uint8_t>(80 + (h & 0x7F)), static_cast<std::uint8_t>(80 + ((h >> 8) & 0x7F)),
+        px = cv::Vec3b(static_cast<std::uint8_t>(80 + (h & 0x7F)),
+                       static_cast<std::uint8_t>(80 + ((h >> 8) & 0x7F)),
                        static_cast<std::uint8_t>(80 + ((h >> 16) & 0x7F)));
       }
       out.at<cv::Vec3b>(r, c) = px;
@@ -292,8 +295,9 @@ int main(int argc, char** argv) {
   std::vector<std::string> sets;
   int runs = 3;
   bool per_map = true;
-  app.add_option("--data", data_dir, "Shared data directory (holds room_segmentation/); default "
-                                     "$REASONNAVI_DATA_DIR or ../shared/data");
+  app.add_option("--data", data_dir,
+                 "Shared data directory (holds room_segmentation/); default "
+                 "$REASONNAVI_DATA_DIR or ../shared/data");
   app.add_option("--out", out_dir, "Directory for ipa_segmentation.json and .csv");
   app.add_option("--maps", maps_flag, "Comma-separated subset of the 20 maps");
   app.add_option("--methods", methods_flag, "paper,adaptive (comma-separated)");
@@ -355,7 +359,8 @@ int main(int argc, char** argv) {
 
   std::vector<Row> rows;
   for (const auto& name : maps) {
-    const cv::Mat gt = cv::imread((root / "gt" / (name + "_gt.png")).string(), cv::IMREAD_GRAYSCALE);
+    const cv::Mat gt =
+        cv::imread((root / "gt" / (name + "_gt.png")).string(), cv::IMREAD_GRAYSCALE);
     if (gt.empty()) {
       std::cerr << "error: cannot read GT of " << name << "\n";
       return 2;
@@ -381,14 +386,19 @@ int main(int argc, char** argv) {
           return 1;
         }
         const Timing t = Median(runs, [&] { (void)SegmentRooms(grid, config); });
-        Row row{.map = name, .method = method_name, .furnished = furnished,
-                .scores = Score(gt_labels, gt_count, result->labels.data), .ms = t.wall_ms,
-                .cpu_ms = t.cpu_ms, .baseline_ms = baseline.wall_ms,
+        Row row{.map = name,
+                .method = method_name,
+                .furnished = furnished,
+                .scores = Score(gt_labels, gt_count, result->labels.data),
+                .ms = t.wall_ms,
+                .cpu_ms = t.cpu_ms,
+                .baseline_ms = baseline.wall_ms,
                 .baseline_cpu_ms = baseline.cpu_ms};
         rows.push_back(row);
         if (!debug_dir.empty()) {
-          WriteDebugPng(fs::path(debug_dir) / (name + (furnished ? "_furn_" : "_") + method_name + ".png"),
-                        image, result->labels.data);
+          WriteDebugPng(
+              fs::path(debug_dir) / (name + (furnished ? "_furn_" : "_") + method_name + ".png"),
+              image, result->labels.data);
         }
       }
     }
@@ -405,7 +415,8 @@ int main(int argc, char** argv) {
       for (const auto& r : rows) {
         if (r.furnished != furnished) continue;
         char buf[64];
-        std::snprintf(buf, sizeof buf, "%.1f | %.1f | %.2f", r.ms, r.cpu_ms, r.cpu_ms / r.baseline_cpu_ms);
+        std::snprintf(buf, sizeof buf, "%.1f | %.1f | %.2f", r.ms, r.cpu_ms,
+                      r.cpu_ms / r.baseline_cpu_ms);
         std::cout << "| " << r.map << " | " << r.method << " | " << r.scores.gt_rooms << " | "
                   << r.scores.segments << " | " << Pct(r.scores.recall_rooms) << " | "
                   << Pct(r.scores.recall_pooled) << " | " << Pct(r.scores.precision_segs) << " | "
@@ -413,9 +424,10 @@ int main(int argc, char** argv) {
       }
       std::cout << "\n";
     }
-    std::cout << "| method (mean over maps) | recall rooms % | recall pooled % | precision segs % | "
-                 "precision pooled % | mean wall ms | mean cpu ms | max cpu ms | cpu / baseline |\n"
-                 "|---|---|---|---|---|---|---|---|---|\n";
+    std::cout
+        << "| method (mean over maps) | recall rooms % | recall pooled % | precision segs % | "
+           "precision pooled % | mean wall ms | mean cpu ms | max cpu ms | cpu / baseline |\n"
+           "|---|---|---|---|---|---|---|---|---|\n";
     for (const auto& [method_name, method] : methods) {
       Scores mean;
       double ms = 0.0;
@@ -436,7 +448,8 @@ int main(int argc, char** argv) {
         ++n;
       }
       char buf[96];
-      std::snprintf(buf, sizeof buf, "%.1f | %.1f | %.1f | %.2f", ms / n, cpu / n, max_ms, ratio / n);
+      std::snprintf(buf, sizeof buf, "%.1f | %.1f | %.1f | %.2f", ms / n, cpu / n, max_ms,
+                    ratio / n);
       std::cout << "| reasonnavi " << method_name << " | " << Pct(mean.recall_rooms / n) << " | "
                 << Pct(mean.recall_pooled / n) << " | " << Pct(mean.precision_segs / n) << " | "
                 << Pct(mean.precision_pooled / n) << " | " << buf << " |\n";
@@ -453,9 +466,10 @@ int main(int argc, char** argv) {
   };
   print_table(false);
   print_table(true);
-  std::cout << "\nPublished figures: Bormann et al., ICRA 2016, via a secondary source (unverified; "
-               "averaging form not stated). Runtime of the published methods includes ROS "
-               "transport.\n";
+  std::cout
+      << "\nPublished figures: Bormann et al., ICRA 2016, via a secondary source (unverified; "
+         "averaging form not stated). Runtime of the published methods includes ROS "
+         "transport.\n";
 
   if (!out_dir.empty()) {
     fs::create_directories(out_dir);
@@ -464,17 +478,24 @@ int main(int argc, char** argv) {
     csv << "map,furnished,method,gt_rooms,segments,recall_rooms,recall_pooled,precision_segments,"
            "precision_pooled,wall_ms,cpu_ms,baseline_wall_ms,baseline_cpu_ms\n";
     for (const auto& r : rows) {
-      j.push_back({{"map", r.map}, {"furnished", r.furnished}, {"method", r.method},
-                   {"gt_rooms", r.scores.gt_rooms}, {"segments", r.scores.segments},
-                   {"recall_rooms", r.scores.recall_rooms}, {"recall_pooled", r.scores.recall_pooled},
+      j.push_back({{"map", r.map},
+                   {"furnished", r.furnished},
+                   {"method", r.method},
+                   {"gt_rooms", r.scores.gt_rooms},
+                   {"segments", r.scores.segments},
+                   {"recall_rooms", r.scores.recall_rooms},
+                   {"recall_pooled", r.scores.recall_pooled},
                    {"precision_segments", r.scores.precision_segs},
-                   {"precision_pooled", r.scores.precision_pooled}, {"wall_ms", r.ms},
-                   {"cpu_ms", r.cpu_ms}, {"baseline_wall_ms", r.baseline_ms},
+                   {"precision_pooled", r.scores.precision_pooled},
+                   {"wall_ms", r.ms},
+                   {"cpu_ms", r.cpu_ms},
+                   {"baseline_wall_ms", r.baseline_ms},
                    {"baseline_cpu_ms", r.baseline_cpu_ms}});
       csv << r.map << "," << (r.furnished ? 1 : 0) << "," << r.method << "," << r.scores.gt_rooms
-          << "," << r.scores.segments << "," << r.scores.recall_rooms << "," << r.scores.recall_pooled
-          << "," << r.scores.precision_segs << "," << r.scores.precision_pooled << "," << r.ms << "," << r.cpu_ms << ","
-          << r.baseline_ms << "," << r.baseline_cpu_ms << "\n";
+          << "," << r.scores.segments << "," << r.scores.recall_rooms << ","
+          << r.scores.recall_pooled << "," << r.scores.precision_segs << ","
+          << r.scores.precision_pooled << "," << r.ms << "," << r.cpu_ms << "," << r.baseline_ms
+          << "," << r.baseline_cpu_ms << "\n";
     }
     std::ofstream(fs::path(out_dir) / "ipa_segmentation.json") << j.dump(2) << "\n";
   }

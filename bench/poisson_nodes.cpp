@@ -12,18 +12,17 @@
 // Domains: an open 100 m x 100 m square (0.05 m cells), and the IPA maps / ROS maps given on the
 // command line as images (white = free, anything else = wall), at 0.05 m/px.
 // Usage: reasonnavi_bench_poisson [--out poisson.json] [--repeat 3] [image.png ...]
+#include <time.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <limits>
+#include <opencv2/imgcodecs.hpp>
 #include <random>
 #include <string>
 #include <vector>
-
-#include <time.h>
-
-#include <opencv2/imgcodecs.hpp>
 
 #include "reasonnavi/preprocess/node_sampling.hpp"
 
@@ -54,9 +53,11 @@ struct NodeIndex {
   std::vector<std::vector<Point2>> buckets;
   Box2 box;
   NodeIndex(const std::vector<Point2>& pts, const Box2& b, double r)
-      : cell(r), cols(static_cast<int>((b.max.x - b.min.x) / r) + 1),
+      : cell(r),
+        cols(static_cast<int>((b.max.x - b.min.x) / r) + 1),
         rows(static_cast<int>((b.max.y - b.min.y) / r) + 1),
-        buckets(static_cast<std::size_t>(cols) * static_cast<std::size_t>(rows)), box(b) {
+        buckets(static_cast<std::size_t>(cols) * static_cast<std::size_t>(rows)),
+        box(b) {
     for (const Point2& p : pts) buckets[Slot(p)].push_back(p);
   }
   std::size_t Slot(Point2 p) const {
@@ -150,11 +151,12 @@ std::vector<Point2> DartThrowing(const OccupancyGrid& grid, const BinaryMask& wa
 
 std::string Json(const Figures& f) {
   char buf[512];
-  std::snprintf(buf, sizeof buf,
-                "{\"points\":%zu,\"seconds\":%.6f,\"points_per_s\":%.1f,\"density_Nr2_over_A\":%.4f,"
-                "\"min_pair_distance_m\":%.4f,\"max_empty_disk_radius_m\":%.4f,\"free_area_m2\":%.2f}",
-                f.points, f.seconds, static_cast<double>(f.points) / f.seconds, f.density,
-                f.min_distance_m, f.max_empty_radius_m, f.free_area_m2);
+  std::snprintf(
+      buf, sizeof buf,
+      "{\"points\":%zu,\"seconds\":%.6f,\"points_per_s\":%.1f,\"density_Nr2_over_A\":%.4f,"
+      "\"min_pair_distance_m\":%.4f,\"max_empty_disk_radius_m\":%.4f,\"free_area_m2\":%.2f}",
+      f.points, f.seconds, static_cast<double>(f.points) / f.seconds, f.density, f.min_distance_m,
+      f.max_empty_radius_m, f.free_area_m2);
   return buf;
 }
 
@@ -205,10 +207,10 @@ int main(int argc, char** argv) {
 
   const preprocess::NodeSamplingConfig config;
   const double r = config.radius_m;
-  std::string json = "{\"radius_m\":" + std::to_string(r) + ",\"attempts\":" +
-                     std::to_string(config.attempts) + ",\"wall_padding_m\":" +
-                     std::to_string(config.wall_padding_m) + ",\"repeat\":" +
-                     std::to_string(repeat) + ",\"domains\":[";
+  std::string json = "{\"radius_m\":" + std::to_string(r) +
+                     ",\"attempts\":" + std::to_string(config.attempts) +
+                     ",\"wall_padding_m\":" + std::to_string(config.wall_padding_m) +
+                     ",\"repeat\":" + std::to_string(repeat) + ",\"domains\":[";
   bool first = true;
   for (const Domain& d : domains) {
     const double e0 = CpuSeconds();
@@ -237,15 +239,17 @@ int main(int argc, char** argv) {
     const Figures fd = Measure(d.grid, walkable, dart_pts, best_dart, r);
     const double tp_ratio = (static_cast<double>(fb.points) / fb.seconds) /
                             (static_cast<double>(fd.points) / fd.seconds);
-    std::printf("%s: SampleNodes %zu pts in %.3f s (%.0f pts/s), density %.3f, min dist %.3f m, "
-                "max empty disk %.3f m | dart throwing %zu pts in %.3f s (%.0f pts/s), density "
-                "%.3f, max empty %.3f m | throughput ratio %.2fx\n",
-                d.name.c_str(), fb.points, fb.seconds, static_cast<double>(fb.points) / fb.seconds, fb.density,
-                fb.min_distance_m, fb.max_empty_radius_m, fd.points, fd.seconds,
-                static_cast<double>(fd.points) / fd.seconds, fd.density, fd.max_empty_radius_m, tp_ratio);
-    json += std::string(first ? "" : ",") + "{\"name\":\"" + d.name + "\",\"rows\":" +
-            std::to_string(d.grid.frame.rows) + ",\"cols\":" + std::to_string(d.grid.frame.cols) +
-            ",\"sample_nodes\":" + Json(fb) + ",\"dart_throwing_3000_failures\":" + Json(fd) +
+    std::printf(
+        "%s: SampleNodes %zu pts in %.3f s (%.0f pts/s), density %.3f, min dist %.3f m, "
+        "max empty disk %.3f m | dart throwing %zu pts in %.3f s (%.0f pts/s), density "
+        "%.3f, max empty %.3f m | throughput ratio %.2fx\n",
+        d.name.c_str(), fb.points, fb.seconds, static_cast<double>(fb.points) / fb.seconds,
+        fb.density, fb.min_distance_m, fb.max_empty_radius_m, fd.points, fd.seconds,
+        static_cast<double>(fd.points) / fd.seconds, fd.density, fd.max_empty_radius_m, tp_ratio);
+    json += std::string(first ? "" : ",") + "{\"name\":\"" + d.name +
+            "\",\"rows\":" + std::to_string(d.grid.frame.rows) +
+            ",\"cols\":" + std::to_string(d.grid.frame.cols) + ",\"sample_nodes\":" + Json(fb) +
+            ",\"dart_throwing_3000_failures\":" + Json(fd) +
             ",\"throughput_ratio\":" + std::to_string(tp_ratio) +
             ",\"density_ratio\":" + std::to_string(fb.density / fd.density) +
             ",\"min_distance_ok\":" + (fb.min_distance_m >= r ? "true" : "false") +

@@ -30,6 +30,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -41,17 +42,15 @@
 #include <iostream>
 #include <map>
 #include <mutex>
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 #include <optional>
 #include <regex>
 #include <string>
 #include <thread>
 #include <utility>
 #include <vector>
-
-#include <CLI/CLI.hpp>
-#include <nlohmann/json.hpp>
-#include <opencv2/core.hpp>
-#include <opencv2/imgproc.hpp>
 
 #include "reasonnavi/cache/bundle.hpp"
 #include "reasonnavi/core/progress.hpp"
@@ -83,8 +82,7 @@ struct MapEntry {
 };
 
 double Now() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
-      .count();
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
 double RusageCpuS(const rusage& u) {
@@ -130,8 +128,7 @@ std::vector<MapEntry> DiscoverMaps(const fs::path& data) {
   };
   const std::vector<std::string> images = {".png", ".pgm", ".jpg", ".bmp"};
   for (const char* sub : {"maps", "maps_furnished", "extra_no_gt"}) {
-    add(std::string("room_segmentation/") + sub,
-        FilesIn(data / "room_segmentation" / sub, images));
+    add(std::string("room_segmentation/") + sub, FilesIn(data / "room_segmentation" / sub, images));
   }
   const fs::path real = data / "room_segmentation_real";
   add("room_segmentation_real/slam_full", FilesIn(real / "slam_full" / "maps", images));
@@ -273,8 +270,8 @@ int RunChild(const fs::path& path, int fd) {
     return finish(1);
   }
   site->provenance.source_path = fs::absolute(path).lexically_normal().string();
-  const fs::path bundle =
-      fs::temp_directory_path() / ("reasonnavi_bench_preprocess_" + std::to_string(getpid()) + ".db");
+  const fs::path bundle = fs::temp_directory_path() /
+                          ("reasonnavi_bench_preprocess_" + std::to_string(getpid()) + ".db");
   const double t4 = Now();
   const Status written = cache::WriteNewBundle(bundle, {*site});
   const double t5 = Now();
@@ -394,8 +391,9 @@ std::string Fmt(double v, int decimals) {
 
 int main(int argc, char** argv) {
   Options o;
-  CLI::App app{"Whole preprocess (load .. bundle written) on the shared maps, against a plain "
-               "distance-transform + watershed baseline"};
+  CLI::App app{
+      "Whole preprocess (load .. bundle written) on the shared maps, against a plain "
+      "distance-transform + watershed baseline"};
   app.add_option("--data", o.data,
                  "Shared data directory; default $REASONNAVI_DATA_DIR or ../shared/data");
   app.add_option("--out", o.out, "JSON output file")->capture_default_str();
@@ -489,14 +487,16 @@ int main(int argc, char** argv) {
 
   // Markdown table.
   std::printf("## reasonnavi preprocess: whole command per map\n\n");
-  std::printf("Wall seconds on this machine (%u hardware threads); ratio = total / baseline "
-              "(distance transform + watershed of the same grid, same process); cpu = user + "
-              "system seconds of the child up to the bundle written (over 2 threads). Target: "
-              "total <= %.1f s and peak RSS <= %.0f MB for grids up to %dx%d px.\n\n",
-              std::thread::hardware_concurrency(), o.max_total_s, o.max_rss_mb, o.max_side_px,
-              o.max_side_px);
-  std::printf("| map | grid | rooms | renders | total s | ratio | baseline s | cpu s | load | "
-              "clean | rooms | nodes | graph | renders | write | peak MB | |\n");
+  std::printf(
+      "Wall seconds on this machine (%u hardware threads); ratio = total / baseline "
+      "(distance transform + watershed of the same grid, same process); cpu = user + "
+      "system seconds of the child up to the bundle written (over 2 threads). Target: "
+      "total <= %.1f s and peak RSS <= %.0f MB for grids up to %dx%d px.\n\n",
+      std::thread::hardware_concurrency(), o.max_total_s, o.max_rss_mb, o.max_side_px,
+      o.max_side_px);
+  std::printf(
+      "| map | grid | rooms | renders | total s | ratio | baseline s | cpu s | load | "
+      "clean | rooms | nodes | graph | renders | write | peak MB | |\n");
   std::printf(
       "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|\n");
   std::vector<std::string> over;
@@ -517,11 +517,11 @@ int main(int argc, char** argv) {
     const bool target = row["in_target"].get<bool>();
     const bool slow = row["over_time"].get<bool>();
     const bool fat = row["over_memory"].get<bool>();
-    std::string flag = !target ? "outside target (> " + std::to_string(o.max_side_px) + " px)"
-                               : slow && fat ? "**OVER 2 s, OVER 300 MB**"
-                               : slow        ? "**OVER time**"
-                               : fat         ? "**OVER memory**"
-                                             : "ok";
+    std::string flag = !target       ? "outside target (> " + std::to_string(o.max_side_px) + " px)"
+                       : slow && fat ? "**OVER 2 s, OVER 300 MB**"
+                       : slow        ? "**OVER time**"
+                       : fat         ? "**OVER memory**"
+                                     : "ok";
     if (target) {
       ++in_target;
       worst_total = std::max(worst_total, Get(row, "total_s"));
@@ -539,11 +539,10 @@ int main(int argc, char** argv) {
         name.c_str(), grid.c_str(), row["rooms"].get<int>(), row["renders"].get<int>(),
         Fmt(Get(row, "total_s"), 2).c_str(), Fmt(Get(row, "ratio"), 1).c_str(),
         Fmt(Get(row, "baseline_s"), 3).c_str(), Fmt(Get(row, "cpu_s"), 2).c_str(),
-        Fmt(Get(row, "load_s"), 2).c_str(),
-        Fmt(StageSeconds(row, "clean"), 2).c_str(), Fmt(StageSeconds(row, "rooms"), 2).c_str(),
-        Fmt(StageSeconds(row, "nodes"), 2).c_str(), Fmt(StageSeconds(row, "graph"), 2).c_str(),
-        Fmt(StageSeconds(row, "render"), 2).c_str(), Fmt(Get(row, "write_s"), 2).c_str(),
-        Fmt(Get(row, "peak_rss_mb"), 0).c_str(), flag.c_str());
+        Fmt(Get(row, "load_s"), 2).c_str(), Fmt(StageSeconds(row, "clean"), 2).c_str(),
+        Fmt(StageSeconds(row, "rooms"), 2).c_str(), Fmt(StageSeconds(row, "nodes"), 2).c_str(),
+        Fmt(StageSeconds(row, "graph"), 2).c_str(), Fmt(StageSeconds(row, "render"), 2).c_str(),
+        Fmt(Get(row, "write_s"), 2).c_str(), Fmt(Get(row, "peak_rss_mb"), 0).c_str(), flag.c_str());
   }
   std::printf("\n%d of %d maps in the target meet it (worst: %.2f s, %.0f MB).\n", met, in_target,
               worst_total, worst_rss);
@@ -556,8 +555,9 @@ int main(int argc, char** argv) {
     for (const std::string& s : errors) std::printf("- %s\n", s.c_str());
   }
 
-  json doc = {{"note", "wall seconds; peak RSS of a forked child per map, up to the bundle "
-                       "write (peak_rss_mb) and over the whole child (child_peak_rss_mb)"},
+  json doc = {{"note",
+               "wall seconds; peak RSS of a forked child per map, up to the bundle "
+               "write (peak_rss_mb) and over the whole child (child_peak_rss_mb)"},
               {"target",
                {{"max_side_px", o.max_side_px},
                 {"max_total_s", o.max_total_s},

@@ -35,7 +35,8 @@ rr::ModelConfig Model(const testing::LoopbackServer& s, const std::string& name)
 }
 
 std::unique_ptr<rr::BundleDecisionStore> FreshStore(const std::string& tag) {
-  const auto path = std::filesystem::temp_directory_path() / ("reasonnavi_bench_batch_" + tag + ".db");
+  const auto path =
+      std::filesystem::temp_directory_path() / ("reasonnavi_bench_batch_" + tag + ".db");
   for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(path.string() + suffix);
   if (!cache::WriteNewBundle(path, {testing::TwoRoomSite()})) std::abort();
   return std::move(*rr::BundleDecisionStore::Open(path, ""));
@@ -59,7 +60,8 @@ double RunBatch(testing::LoopbackServer& server, int goals, int jobs, rr::BatchR
   rr::MllmClient client(*http, rr::SystemClock(), &NoEnv);
   rr::BatchConfig config{.reason = {.reasoners = {Model(server, "m")}}, .jobs = jobs};
   const auto start = std::chrono::steady_clock::now();
-  auto report = rr::ReasonBatch(Goals(goals), store->site(), store->map_hash(), config, client, *store);
+  auto report =
+      rr::ReasonBatch(Goals(goals), store->site(), store->map_hash(), config, client, *store);
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (!report) {
     std::fprintf(stderr, "batch failed: %s\n", ToString(report.error()).c_str());
@@ -86,7 +88,8 @@ int main(int argc, char** argv) {
     const bool disagree = p.model == "b" && goal % 4 == 3;
     const std::string room = disagree ? "Room 2" : "Room 1";
     return testing::ScriptedReply{
-        .body = testing::OpenAiText(p.stage == testing::Stage::kRoom ? room : "node 2"), .delay = d};
+        .body = testing::OpenAiText(p.stage == testing::Stage::kRoom ? room : "node 2"),
+        .delay = d};
   });
 
   // 1. Calls per goal.
@@ -100,23 +103,26 @@ int main(int argc, char** argv) {
                                       .judge = Model(server, "judge")},
                            .jobs = 4};
     server.ClearRequests();
-    auto report = rr::ReasonBatch(Goals(20), store->site(), store->map_hash(), config, client, *store);
+    auto report =
+        rr::ReasonBatch(Goals(20), store->site(), store->map_hash(), config, client, *store);
     if (!report) return 1;
     std::printf("calls per goal, single model (two-stage): %.2f over %d goals\n",
                 static_cast<double>(single.calls) / single.goals, single.goals);
-    std::printf("calls per goal, ensemble of 2 + judge:    %.2f over %d goals (%lld HTTP requests); "
-                "agreement skipped the discriminator for %d of %d goals (%.0f%%), judged %d\n",
-                static_cast<double>(report->calls) / report->goals, report->goals,
-                static_cast<long long>(server.request_count()), report->agreed, report->goals,
-                100.0 * report->agreed / report->goals, report->discriminator_used);
+    std::printf(
+        "calls per goal, ensemble of 2 + judge:    %.2f over %d goals (%lld HTTP requests); "
+        "agreement skipped the discriminator for %d of %d goals (%.0f%%), judged %d\n",
+        static_cast<double>(report->calls) / report->goals, report->goals,
+        static_cast<long long>(server.request_count()), report->agreed, report->goals,
+        100.0 * report->agreed / report->goals, report->discriminator_used);
   }
   // 2. Throughput with injected latency.
   delay = latency_ms;
   rr::BatchReport r1, r8;
   const double t1 = RunBatch(server, goals, 1, &r1);
   const double t8 = RunBatch(server, goals, 8, &r8);
-  std::printf("batch of %d goals (2 calls each) with %d ms server latency: --jobs 1 %.2f s, "
-              "--jobs 8 %.2f s, speed-up %.2fx (ideal 8x)\n",
-              goals, latency_ms, t1, t8, t1 / t8);
+  std::printf(
+      "batch of %d goals (2 calls each) with %d ms server latency: --jobs 1 %.2f s, "
+      "--jobs 8 %.2f s, speed-up %.2fx (ideal 8x)\n",
+      goals, latency_ms, t1, t8, t1 / t8);
   return r1.decided == goals && r8.decided == goals ? 0 : 1;
 }

@@ -49,10 +49,13 @@ void BM_PrepareCall(benchmark::State& state) {
       if (r.kind == RenderKind::kRoomsOverview) overview = &r;
     }
     width = overview->width;
-    auto text = rr::RenderPrompt(prompt, {{"goal", "a bed"}, {"room_count", "2"},
+    auto text = rr::RenderPrompt(prompt, {{"goal", "a bed"},
+                                          {"room_count", "2"},
                                           {"room_list", "Room 1 (BEDROOM), Room 2 (KITCHEN)"}});
-    rr::Conversation c{.system = "system", .turns = {rr::ChatTurn{.text = *text, .images = {overview->png}}}};
-    auto built = rr::BuildRequest(model, c, "sk-key", {{"map", "hash"}, {"templates", "stage1_room@1"}});
+    rr::Conversation c{.system = "system",
+                       .turns = {rr::ChatTurn{.text = *text, .images = {overview->png}}}};
+    auto built =
+        rr::BuildRequest(model, c, "sk-key", {{"map", "hash"}, {"templates", "stage1_room@1"}});
     bytes = built->http.body.size();
     benchmark::DoNotOptimize(built->cache_key);
   }
@@ -66,9 +69,11 @@ BENCHMARK(BM_PrepareCall)->Unit(benchmark::kMillisecond);
 void BM_PrepareCall1MiB(benchmark::State& state) {
   const rr::ModelConfig model = Model();
   EncodedImage png(1u << 20);
-  for (std::size_t i = 0; i < png.size(); ++i) png[i] = static_cast<std::uint8_t>((i * 2654435761u) >> 13);
+  for (std::size_t i = 0; i < png.size(); ++i)
+    png[i] = static_cast<std::uint8_t>((i * 2654435761u) >> 13);
   for (auto _ : state) {
-    rr::Conversation c{.system = "system", .turns = {rr::ChatTurn{.text = "Which room?", .images = {png}}}};
+    rr::Conversation c{.system = "system",
+                       .turns = {rr::ChatTurn{.text = "Which room?", .images = {png}}}};
     auto built = rr::BuildRequest(model, c, "sk-key", {{"map", "hash"}});
     benchmark::DoNotOptimize(built->cache_key);
   }

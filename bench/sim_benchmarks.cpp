@@ -46,12 +46,14 @@ void BM_SimStep(benchmark::State& state) {
 BENCHMARK(BM_SimStep)->Args({160, 120})->Args({640, 480})->Unit(benchmark::kMicrosecond);
 
 void BM_EpisodesOraclePath(benchmark::State& state) {
-  const std::vector<rs::Scene> scenes = {HouseScene(), rs::GenerateHouse({.random_seed = 11, .rooms = 4})->scene};
+  const std::vector<rs::Scene> scenes = {HouseScene(),
+                                         rs::GenerateHouse({.random_seed = 11, .rooms = 4})->scene};
   rs::EvalConfig config;
   config.episodes = 20;
   config.jobs = static_cast<int>(state.range(0));
   config.keep_trajectories = false;
-  rs::AgentFactory factory = [](const rs::EpisodeContext& c) -> reasonnavi::Result<std::unique_ptr<reasonnavi::Agent>> {
+  rs::AgentFactory factory =
+      [](const rs::EpisodeContext& c) -> reasonnavi::Result<std::unique_ptr<reasonnavi::Agent>> {
     return rs::MakeOraclePathAgent(c);
   };
   double sr = 0;
@@ -62,12 +64,18 @@ void BM_EpisodesOraclePath(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * config.episodes);
   state.counters["SR"] = sr;
 }
-BENCHMARK(BM_EpisodesOraclePath)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(2);
+BENCHMARK(BM_EpisodesOraclePath)
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(2);
 
 // ---- shortest path on the largest Moving AI map ----
 
 std::filesystem::path MovingAi() {
-  if (const char* env = std::getenv("REASONNAVI_DATA_DIR")) return std::filesystem::path(env) / "movingai";
+  if (const char* env = std::getenv("REASONNAVI_DATA_DIR"))
+    return std::filesystem::path(env) / "movingai";
   return std::filesystem::path(REASONNAVI_DEFAULT_SHARED_DATA_DIR) / "movingai";
 }
 
@@ -90,7 +98,8 @@ const MapData& Largest() {
 }
 
 // Baseline: textbook Dijkstra with std::priority_queue of (double, int), early exit at the goal.
-double PlainDijkstra(const rs::GridGraph& g, reasonnavi::Cell s, reasonnavi::Cell t, std::vector<double>& dist) {
+double PlainDijkstra(const rs::GridGraph& g, reasonnavi::Cell s, reasonnavi::Cell t,
+                     std::vector<double>& dist) {
   const int rows = g.rows(), cols = g.cols();
   dist.assign(static_cast<std::size_t>(rows * cols), std::numeric_limits<double>::infinity());
   using E = std::pair<double, int>;
@@ -129,7 +138,8 @@ void BM_ShortestPath_Baseline_PlainDijkstra(benchmark::State& state) {
   std::size_t i = 0;
   for (auto _ : state) {
     const auto& p = d.problems[i++ % d.problems.size()];
-    benchmark::DoNotOptimize(PlainDijkstra(d.map.graph, {p.start_y, p.start_x}, {p.goal_y, p.goal_x}, dist));
+    benchmark::DoNotOptimize(
+        PlainDijkstra(d.map.graph, {p.start_y, p.start_x}, {p.goal_y, p.goal_x}, dist));
   }
   state.SetLabel("maze512-32-0, 200 longest problems");
 }

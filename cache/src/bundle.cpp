@@ -1,8 +1,8 @@
 #include "reasonnavi/cache/bundle.hpp"
 
 #include <fcntl.h>
-#include <sys/stat.h>
 #include <sqlite3.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <array>
@@ -32,9 +32,12 @@ constexpr std::string_view kFormatName = "reasonnavi-site-bundle";
 
 std::string_view SourceKindName(MapSourceKind kind) {
   switch (kind) {
-    case MapSourceKind::kImage: return "image";
-    case MapSourceKind::kRosYaml: return "ros_yaml";
-    case MapSourceKind::kDxf: return "dxf";
+    case MapSourceKind::kImage:
+      return "image";
+    case MapSourceKind::kRosYaml:
+      return "ros_yaml";
+    case MapSourceKind::kDxf:
+      return "dxf";
   }
   return "image";
 }
@@ -48,9 +51,12 @@ Result<MapSourceKind> ParseSourceKind(const std::string& name) {
 
 std::string_view RenderKindName(RenderKind kind) {
   switch (kind) {
-    case RenderKind::kRoomsOverview: return "rooms_overview";
-    case RenderKind::kRoomCrop: return "room_crop";
-    case RenderKind::kRoomNodes: return "room_nodes";
+    case RenderKind::kRoomsOverview:
+      return "rooms_overview";
+    case RenderKind::kRoomCrop:
+      return "room_crop";
+    case RenderKind::kRoomNodes:
+      return "room_nodes";
   }
   return "rooms_overview";
 }
@@ -95,11 +101,12 @@ Status ValidateMap(const SiteMap& map) {
   const GridFrame& frame = map.plan.grid.frame;
   if (frame.rows < 0 || frame.cols < 0) return bad("grid frame has negative size");
   if (map.plan.grid.cells.size() != frame.size()) {
-    return bad("plan.grid.cells has ", map.plan.grid.cells.size(), " cells, frame ",
-               frame.rows, "x", frame.cols);
+    return bad("plan.grid.cells has ", map.plan.grid.cells.size(), " cells, frame ", frame.rows,
+               "x", frame.cols);
   }
   const LabelImage& labels = map.room_labels;
-  if (labels.data.size() != static_cast<std::size_t>(labels.rows) * static_cast<std::size_t>(labels.cols) ||
+  if (labels.data.size() !=
+          static_cast<std::size_t>(labels.rows) * static_cast<std::size_t>(labels.cols) ||
       labels.rows < 0 || labels.cols < 0) {
     return bad("room_labels data size does not match ", labels.rows, "x", labels.cols);
   }
@@ -167,9 +174,8 @@ EncodedMap EncodeMap(const SiteMap& map) {
   e.occupancy = std::span(reinterpret_cast<const std::uint8_t*>(map.plan.grid.cells.data()),
                           map.plan.grid.cells.size());
   if constexpr (std::endian::native == std::endian::little) {
-    e.labels_blob =
-        std::span(reinterpret_cast<const std::uint8_t*>(map.room_labels.data.data()),
-                  sizeof(std::int32_t) * map.room_labels.data.size());
+    e.labels_blob = std::span(reinterpret_cast<const std::uint8_t*>(map.room_labels.data.data()),
+                              sizeof(std::int32_t) * map.room_labels.data.size());
   } else {
     e.labels_copy = codec::EncodeInt32s(map.room_labels.data);
     e.labels_blob = e.labels_copy;
@@ -420,8 +426,8 @@ Result<MapId> PutMapInTransaction(sql::Connection& db, const SiteMap& map) {
 Status CheckSqliteHeader(const fs::path& path, std::uintmax_t size) {
   std::ifstream in(path, std::ios::binary);
   if (!in) {
-    return MakeError(ErrorCode::kPermissionDenied, path.string(), ": cannot read: ",
-                     std::strerror(errno));
+    return MakeError(ErrorCode::kPermissionDenied, path.string(),
+                     ": cannot read: ", std::strerror(errno));
   }
   std::array<unsigned char, 100> header{};
   in.read(reinterpret_cast<char*>(header.data()), static_cast<std::streamsize>(header.size()));
@@ -438,7 +444,8 @@ Status CheckSqliteHeader(const fs::path& path, std::uintmax_t size) {
   auto be32 = [&header](std::size_t at) {
     return (static_cast<std::uint32_t>(header[at]) << 24) |
            (static_cast<std::uint32_t>(header[at + 1]) << 16) |
-           (static_cast<std::uint32_t>(header[at + 2]) << 8) | static_cast<std::uint32_t>(header[at + 3]);
+           (static_cast<std::uint32_t>(header[at + 2]) << 8) |
+           static_cast<std::uint32_t>(header[at + 3]);
   };
   std::uint64_t page_size = (static_cast<std::uint32_t>(header[16]) << 8) | header[17];
   if (page_size == 1) page_size = 65536;
@@ -499,8 +506,8 @@ Result<std::unique_ptr<detail::BundleState>> OpenState(const fs::path& path, Ope
                          " does not exist");
       }
       if (::access(dir.c_str(), W_OK) != 0) {
-        return MakeError(ErrorCode::kPermissionDenied, path.string(), ": directory ",
-                         dir.string(), " is not writable");
+        return MakeError(ErrorCode::kPermissionDenied, path.string(), ": directory ", dir.string(),
+                         " is not writable");
       }
       fresh_file = true;
     } else {
@@ -529,9 +536,15 @@ Result<std::unique_ptr<detail::BundleState>> OpenState(const fs::path& path, Ope
 
   int flags = 0;
   switch (mode) {
-    case OpenMode::kReadOnly: flags = SQLITE_OPEN_READONLY; break;
-    case OpenMode::kReadWrite: flags = SQLITE_OPEN_READWRITE; break;
-    case OpenMode::kCreate: flags = SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE; break;
+    case OpenMode::kReadOnly:
+      flags = SQLITE_OPEN_READONLY;
+      break;
+    case OpenMode::kReadWrite:
+      flags = SQLITE_OPEN_READWRITE;
+      break;
+    case OpenMode::kCreate:
+      flags = SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE;
+      break;
   }
   if (memory) flags = SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_MEMORY;
 
@@ -566,8 +579,8 @@ Result<std::unique_ptr<detail::BundleState>> OpenState(const fs::path& path, Ope
     }
     uri += "?immutable=1";
     state->db.reset();
-    RN_ASSIGN_OR_RETURN(state->db, sql::Connection::Open(
-                                       path, uri, SQLITE_OPEN_READONLY | SQLITE_OPEN_URI));
+    RN_ASSIGN_OR_RETURN(state->db,
+                        sql::Connection::Open(path, uri, SQLITE_OPEN_READONLY | SQLITE_OPEN_URI));
     version = schema::ReadUserVersion(*state->db);
   }
   if (!version) return std::move(version).error();
@@ -576,8 +589,8 @@ Result<std::unique_ptr<detail::BundleState>> OpenState(const fs::path& path, Ope
 
   const int latest = CurrentSchemaVersion();
   if (*version > latest) {
-    return MakeError(ErrorCode::kFailedPrecondition, path.string(), ": schema version ",
-                     *version, " is newer than this reasonnavi understands (", latest,
+    return MakeError(ErrorCode::kFailedPrecondition, path.string(), ": schema version ", *version,
+                     " is newer than this reasonnavi understands (", latest,
                      "); upgrade reasonnavi. The file was not modified");
   }
   if (*version == 0) {
@@ -595,9 +608,8 @@ Result<std::unique_ptr<detail::BundleState>> OpenState(const fs::path& path, Ope
   }
   if (*version < latest) {
     if (state->read_only) {
-      return MakeError(ErrorCode::kFailedPrecondition, path.string(), ": schema version ",
-                       *version, " is older than ", latest,
-                       "; open it once read-write to migrate it");
+      return MakeError(ErrorCode::kFailedPrecondition, path.string(), ": schema version ", *version,
+                       " is older than ", latest, "; open it once read-write to migrate it");
     }
     if (!memory) {
       RN_RETURN_IF_ERROR(state->db->Exec("PRAGMA journal_mode = WAL"));
@@ -710,7 +722,8 @@ Result<std::vector<MapSummary>> Bundle::ListMaps() const {
 }
 
 Result<MapSummary> Bundle::GetMapSummary(MapId id) const {
-  RN_ASSIGN_OR_RETURN(auto stmt, state_->db->Cached(std::string(kSummarySelect) + " WHERE id = ?1"));
+  RN_ASSIGN_OR_RETURN(auto stmt,
+                      state_->db->Cached(std::string(kSummarySelect) + " WHERE id = ?1"));
   stmt->Bind(1, id.value);
   RN_ASSIGN_OR_RETURN(bool row, stmt->Step());
   if (!row) {
@@ -739,7 +752,8 @@ Result<SiteMap> Bundle::GetMap(MapId id) const {
     ~EndRead() { (void)db.Exec("COMMIT"); }
   } end_read{db};
   auto context = [&](Error error) {
-    return WithContext(std::move(error), state_->path.string() + ": map " + std::to_string(id.value));
+    return WithContext(std::move(error),
+                       state_->path.string() + ": map " + std::to_string(id.value));
   };
 
   SiteMap map;
@@ -780,8 +794,8 @@ Result<SiteMap> Bundle::GetMap(MapId id) const {
     auto labels = codec::DecodeInt32s(labels_blob);
     if (!labels) return context(std::move(labels).error());
     map.room_labels.data = std::move(*labels);
-    if (map.room_labels.data.size() !=
-        static_cast<std::size_t>(map.room_labels.rows) * static_cast<std::size_t>(map.room_labels.cols)) {
+    if (map.room_labels.data.size() != static_cast<std::size_t>(map.room_labels.rows) *
+                                           static_cast<std::size_t>(map.room_labels.cols)) {
       return context(MakeError(ErrorCode::kDataLoss, "room_labels blob size does not match"));
     }
     map.plan.plan_png = stmt.Blob(10);
@@ -828,7 +842,9 @@ Result<SiteMap> Bundle::GetMap(MapId id) const {
       room.type = stmt.Text(3);
       std::vector<std::uint8_t> blob = stmt.Blob(4);
       auto polygon = codec::DecodePolygon(blob);
-      if (!polygon) return context(WithContext(std::move(polygon).error(), "room " + std::to_string(room.id.value)));
+      if (!polygon)
+        return context(
+            WithContext(std::move(polygon).error(), "room " + std::to_string(room.id.value)));
       room.polygon = std::move(*polygon);
       room.area_m2 = stmt.Real(5);
       room.centroid = Point2{.x = stmt.Real(6), .y = stmt.Real(7)};
@@ -899,8 +915,9 @@ Status Bundle::DeleteMap(MapId id) {
   sql::Connection& db = *state_->db;
   RN_ASSIGN_OR_RETURN(sql::Transaction txn, sql::Transaction::Begin(db));
   // Children first where the cascade path passes through composite keys.
-  for (const char* sql : {"DELETE FROM adjacency WHERE map_id = ?1",
-                          "DELETE FROM nodes WHERE map_id = ?1", "DELETE FROM maps WHERE id = ?1"}) {
+  for (const char* sql :
+       {"DELETE FROM adjacency WHERE map_id = ?1", "DELETE FROM nodes WHERE map_id = ?1",
+        "DELETE FROM maps WHERE id = ?1"}) {
     RN_ASSIGN_OR_RETURN(sql::Statement stmt, db.Prepare(sql));
     stmt.Bind(1, id.value);
     RN_RETURN_IF_ERROR(stmt.Run());
@@ -933,8 +950,8 @@ Status Bundle::IntegrityCheck() const {
     }
   }
   if (!findings.empty()) {
-    return MakeError(ErrorCode::kDataLoss, state_->path.string(), ": integrity check failed: ",
-                     findings);
+    return MakeError(ErrorCode::kDataLoss, state_->path.string(),
+                     ": integrity check failed: ", findings);
   }
   return OkStatus();
 }
@@ -953,15 +970,15 @@ void RemoveDatabaseFiles(const fs::path& path) {
 Status FsyncPath(const fs::path& path, bool directory) {
   const int fd = ::open(path.c_str(), (directory ? O_RDONLY | O_DIRECTORY : O_RDONLY) | O_CLOEXEC);
   if (fd < 0) {
-    return MakeError(ErrorCode::kPermissionDenied, path.string(), ": cannot open for fsync: ",
-                     std::strerror(errno));
+    return MakeError(ErrorCode::kPermissionDenied, path.string(),
+                     ": cannot open for fsync: ", std::strerror(errno));
   }
   const int rc = ::fsync(fd);
   const int saved = errno;
   ::close(fd);
   if (rc != 0 && !directory) {
-    return MakeError(ErrorCode::kUnavailable, path.string(), ": fsync failed: ",
-                     std::strerror(saved));
+    return MakeError(ErrorCode::kUnavailable, path.string(),
+                     ": fsync failed: ", std::strerror(saved));
   }
   return OkStatus();
 }
@@ -1006,11 +1023,10 @@ Status WriteNewBundle(const fs::path& path, const std::vector<SiteMap>& maps) {
   const int fd = ::mkstemp(pattern.data());
   if (fd < 0) {
     const int saved = errno;
-    return MakeError(saved == EACCES || saved == EPERM || saved == EROFS
-                         ? ErrorCode::kPermissionDenied
-                         : ErrorCode::kUnavailable,
-                     path.string(), ": cannot create a file in ", dir.string(), ": ",
-                     std::strerror(saved));
+    return MakeError(
+        saved == EACCES || saved == EPERM || saved == EROFS ? ErrorCode::kPermissionDenied
+                                                            : ErrorCode::kUnavailable,
+        path.string(), ": cannot create a file in ", dir.string(), ": ", std::strerror(saved));
   }
   // mkstemp creates 0600; a bundle gets the usual mode for new files (0666 minus the umask).
   (void)::fchmod(fd, static_cast<mode_t>(0666 & ~CurrentUmask()));
@@ -1051,10 +1067,9 @@ Status WriteNewBundle(const fs::path& path, const std::vector<SiteMap>& maps) {
   if (Status synced = FsyncPath(temp, false); !synced) return fail(std::move(synced).error());
   if (::rename(temp.c_str(), path.c_str()) != 0) {
     const int saved = errno;
-    return fail(MakeError(saved == EACCES || saved == EPERM ? ErrorCode::kPermissionDenied
-                                                            : ErrorCode::kUnavailable,
-                          path.string(), ": cannot rename ", temp.string(), ": ",
-                          std::strerror(saved)));
+    return fail(MakeError(
+        saved == EACCES || saved == EPERM ? ErrorCode::kPermissionDenied : ErrorCode::kUnavailable,
+        path.string(), ": cannot rename ", temp.string(), ": ", std::strerror(saved)));
   }
   RemoveDatabaseFiles(temp);  // Leftover -wal/-shm of the temp name, if any.
   (void)FsyncPath(dir, true);

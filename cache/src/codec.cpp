@@ -23,14 +23,16 @@ class Reader {
   bool U32(std::uint32_t& value) {
     if (bytes_.size() - pos_ < 4) return false;
     value = 0;
-    for (int i = 0; i < 4; ++i) value |= static_cast<std::uint32_t>(bytes_[pos_ + static_cast<std::size_t>(i)]) << (8 * i);
+    for (int i = 0; i < 4; ++i)
+      value |= static_cast<std::uint32_t>(bytes_[pos_ + static_cast<std::size_t>(i)]) << (8 * i);
     pos_ += 4;
     return true;
   }
   bool F64(double& value) {
     if (bytes_.size() - pos_ < 8) return false;
     std::uint64_t bits = 0;
-    for (int i = 0; i < 8; ++i) bits |= static_cast<std::uint64_t>(bytes_[pos_ + static_cast<std::size_t>(i)]) << (8 * i);
+    for (int i = 0; i < 8; ++i)
+      bits |= static_cast<std::uint64_t>(bytes_[pos_ + static_cast<std::size_t>(i)]) << (8 * i);
     value = std::bit_cast<double>(bits);
     pos_ += 8;
     return true;
@@ -86,9 +88,11 @@ Result<PolygonWithHoles2> DecodePolygon(std::span<const std::uint8_t> bytes) {
   }
   polygon.holes.resize(rings - 1);
   for (Polygon2& hole : polygon.holes) {
-    if (!GetRing(reader, hole)) return MakeError(ErrorCode::kDataLoss, "polygon blob: truncated hole");
+    if (!GetRing(reader, hole))
+      return MakeError(ErrorCode::kDataLoss, "polygon blob: truncated hole");
   }
-  if (reader.remaining() != 0) return MakeError(ErrorCode::kDataLoss, "polygon blob: trailing bytes");
+  if (reader.remaining() != 0)
+    return MakeError(ErrorCode::kDataLoss, "polygon blob: trailing bytes");
   return polygon;
 }
 
@@ -105,7 +109,8 @@ std::vector<std::uint8_t> EncodeSegments(const std::vector<Segment2>& segments) 
 }
 
 Result<std::vector<Segment2>> DecodeSegments(std::span<const std::uint8_t> bytes) {
-  if (bytes.size() % 32 != 0) return MakeError(ErrorCode::kDataLoss, "segments blob: size ", bytes.size());
+  if (bytes.size() % 32 != 0)
+    return MakeError(ErrorCode::kDataLoss, "segments blob: size ", bytes.size());
   Reader reader(bytes);
   std::vector<Segment2> segments(bytes.size() / 32);
   for (Segment2& s : segments) {
@@ -132,7 +137,8 @@ std::vector<std::uint8_t> EncodeInt32s(const std::vector<std::int32_t>& values) 
 }
 
 Result<std::vector<std::int32_t>> DecodeInt32s(std::span<const std::uint8_t> bytes) {
-  if (bytes.size() % 4 != 0) return MakeError(ErrorCode::kDataLoss, "int32 blob: size ", bytes.size());
+  if (bytes.size() % 4 != 0)
+    return MakeError(ErrorCode::kDataLoss, "int32 blob: size ", bytes.size());
   std::vector<std::int32_t> values(bytes.size() / 4);
   if constexpr (std::endian::native == std::endian::little) {
     if (!values.empty()) std::memcpy(values.data(), bytes.data(), bytes.size());
@@ -189,11 +195,21 @@ std::string JsonQuote(std::string_view text) {
   std::string out = "\"";
   for (char c : text) {
     switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\t': out += "\\t"; break;
-      case '\r': out += "\\r"; break;
+      case '"':
+        out += "\\\"";
+        break;
+      case '\\':
+        out += "\\\\";
+        break;
+      case '\n':
+        out += "\\n";
+        break;
+      case '\t':
+        out += "\\t";
+        break;
+      case '\r':
+        out += "\\r";
+        break;
       default:
         if (static_cast<unsigned char>(c) < 0x20) {
           char buffer[8];
@@ -220,12 +236,15 @@ std::string EncodeStringArray(const std::vector<std::string>& values) {
 
 Result<std::vector<std::string>> DecodeStringArray(const std::string& text) {
   auto bad = [&text](std::string_view why) {
-    return MakeError(ErrorCode::kDataLoss, "string array JSON: ", why, " in '", text.substr(0, 80), "'");
+    return MakeError(ErrorCode::kDataLoss, "string array JSON: ", why, " in '", text.substr(0, 80),
+                     "'");
   };
   std::vector<std::string> values;
   std::size_t i = 0;
   auto skip = [&] {
-    while (i < text.size() && (text[i] == ' ' || text[i] == '\n' || text[i] == '\t' || text[i] == '\r')) ++i;
+    while (i < text.size() &&
+           (text[i] == ' ' || text[i] == '\n' || text[i] == '\t' || text[i] == '\r'))
+      ++i;
   };
   skip();
   if (i >= text.size() || text[i] != '[') return bad("expected '['");
@@ -248,17 +267,34 @@ Result<std::vector<std::string>> DecodeStringArray(const std::string& text) {
       if (i >= text.size()) return bad("bad escape");
       char e = text[i++];
       switch (e) {
-        case '"': value += '"'; break;
-        case '\\': value += '\\'; break;
-        case '/': value += '/'; break;
-        case 'n': value += '\n'; break;
-        case 't': value += '\t'; break;
-        case 'r': value += '\r'; break;
-        case 'b': value += '\b'; break;
-        case 'f': value += '\f'; break;
+        case '"':
+          value += '"';
+          break;
+        case '\\':
+          value += '\\';
+          break;
+        case '/':
+          value += '/';
+          break;
+        case 'n':
+          value += '\n';
+          break;
+        case 't':
+          value += '\t';
+          break;
+        case 'r':
+          value += '\r';
+          break;
+        case 'b':
+          value += '\b';
+          break;
+        case 'f':
+          value += '\f';
+          break;
         case 'u': {
           if (i + 4 > text.size()) return bad("bad \\u escape");
-          unsigned code = static_cast<unsigned>(std::strtoul(text.substr(i, 4).c_str(), nullptr, 16));
+          unsigned code =
+              static_cast<unsigned>(std::strtoul(text.substr(i, 4).c_str(), nullptr, 16));
           i += 4;
           if (code < 0x80) {
             value += static_cast<char>(code);
@@ -272,7 +308,8 @@ Result<std::vector<std::string>> DecodeStringArray(const std::string& text) {
           }
           break;
         }
-        default: return bad("bad escape");
+        default:
+          return bad("bad escape");
       }
     }
     values.push_back(std::move(value));

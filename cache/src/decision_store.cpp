@@ -54,7 +54,12 @@ Status Audit(Connection& db, std::int64_t map_id, std::string_view what, std::st
   RN_ASSIGN_OR_RETURN(CachedStatement stmt,
                       db.Cached("INSERT INTO audit(map_id, what, target, old_value, new_value, "
                                 "note) VALUES(?1, ?2, ?3, ?4, ?5, ?6)"));
-  stmt->Bind(1, map_id).Bind(2, what).Bind(3, target).Bind(4, old_value).Bind(5, new_value).Bind(6, note);
+  stmt->Bind(1, map_id)
+      .Bind(2, what)
+      .Bind(3, target)
+      .Bind(4, old_value)
+      .Bind(5, new_value)
+      .Bind(6, note);
   return stmt->Run();
 }
 
@@ -74,7 +79,8 @@ Result<std::int64_t> GoalMap(Connection& db, GoalId goal) {
 }
 
 Result<std::string> MapContentHash(Connection& db, std::int64_t map_id) {
-  RN_ASSIGN_OR_RETURN(CachedStatement stmt, db.Cached("SELECT content_sha256 FROM maps WHERE id = ?1"));
+  RN_ASSIGN_OR_RETURN(CachedStatement stmt,
+                      db.Cached("SELECT content_sha256 FROM maps WHERE id = ?1"));
   stmt->Bind(1, map_id);
   RN_ASSIGN_OR_RETURN(bool row, stmt->Step());
   if (!row) return MakeError(ErrorCode::kNotFound, db.path().string(), ": no map with id ", map_id);
@@ -82,7 +88,8 @@ Result<std::string> MapContentHash(Connection& db, std::int64_t map_id) {
 }
 
 Result<std::int64_t> RoomCount(Connection& db, std::int64_t map_id) {
-  RN_ASSIGN_OR_RETURN(CachedStatement stmt, db.Cached("SELECT count(*) FROM rooms WHERE map_id = ?1"));
+  RN_ASSIGN_OR_RETURN(CachedStatement stmt,
+                      db.Cached("SELECT count(*) FROM rooms WHERE map_id = ?1"));
   stmt->Bind(1, map_id);
   RN_ASSIGN_OR_RETURN(bool row, stmt->Step());
   return row ? stmt->Int(0) : 0;
@@ -221,7 +228,10 @@ Result<DecisionId> InsertDecision(Connection& db, const Decision& decision,
       return MakeError(ErrorCode::kNotFound, db.path().string(), ": decision links call ",
                        links[i].call.value, ", which does not exist");
     }
-    link->Bind(1, id).Bind(2, static_cast<std::int64_t>(i)).Bind(3, links[i].call.value).Bind(4, links[i].role);
+    link->Bind(1, id)
+        .Bind(2, static_cast<std::int64_t>(i))
+        .Bind(3, links[i].call.value)
+        .Bind(4, links[i].role);
     RN_RETURN_IF_ERROR(link->Run());
   }
   return DecisionId{id};
@@ -247,7 +257,8 @@ Result<Decision> ReadDecision(Connection& db, const Statement& stmt) {
   decision.judge = stmt.Text(5);
   decision.room = RoomId{stmt.OptInt(6).value_or(-1)};
   decision.node = NodeId{stmt.OptInt(7).value_or(-1)};
-  if (!stmt.IsNull(8) && !stmt.IsNull(9)) decision.position = Point2{.x = stmt.Real(8), .y = stmt.Real(9)};
+  if (!stmt.IsNull(8) && !stmt.IsNull(9))
+    decision.position = Point2{.x = stmt.Real(8), .y = stmt.Real(9)};
   decision.alternatives_json = stmt.Text(10);
   decision.agreed = stmt.Int(11) != 0;
   decision.num_calls = static_cast<int>(stmt.Int(12));
@@ -269,7 +280,8 @@ Result<Decision> ReadDecision(Connection& db, const Statement& stmt) {
   while (true) {
     RN_ASSIGN_OR_RETURN(bool row, links->Step());
     if (!row) break;
-    decision.calls.push_back(DecisionCallLink{.call = CallId{links->Int(0)}, .role = links->Text(1)});
+    decision.calls.push_back(
+        DecisionCallLink{.call = CallId{links->Int(0)}, .role = links->Text(1)});
   }
   return decision;
 }
@@ -340,7 +352,9 @@ Result<RoomRow> ReadRoom(Connection& db, std::int64_t map_id, RoomId room) {
     return MakeError(ErrorCode::kInvalidArgument, db.path().string(), ": map ", map_id,
                      " has no room ", room.value, " (rooms 0..", rooms - 1, ")");
   }
-  return RoomRow{.name = stmt->Text(0), .type = stmt->Text(1), .area_m2 = stmt->Real(2),
+  return RoomRow{.name = stmt->Text(0),
+                 .type = stmt->Text(1),
+                 .area_m2 = stmt->Real(2),
                  .merged_into = stmt->OptInt(3)};
 }
 
@@ -348,9 +362,12 @@ Result<RoomRow> ReadRoom(Connection& db, std::int64_t map_id, RoomId room) {
 
 std::string_view GoalKindName(GoalKind kind) {
   switch (kind) {
-    case GoalKind::kObject: return "object";
-    case GoalKind::kText: return "text";
-    case GoalKind::kImage: return "image";
+    case GoalKind::kObject:
+      return "object";
+    case GoalKind::kText:
+      return "text";
+    case GoalKind::kImage:
+      return "image";
   }
   return "object";
 }
@@ -361,9 +378,12 @@ std::string_view VerdictName(Verdict verdict) {
 
 std::string_view WaypointSourceName(WaypointSource source) {
   switch (source) {
-    case WaypointSource::kOverride: return "override";
-    case WaypointSource::kApproved: return "approved";
-    case WaypointSource::kDecision: return "decision";
+    case WaypointSource::kOverride:
+      return "override";
+    case WaypointSource::kApproved:
+      return "approved";
+    case WaypointSource::kDecision:
+      return "decision";
   }
   return "decision";
 }
@@ -413,7 +433,8 @@ Result<GoalId> DecisionStore::PutGoal(const Goal& goal) {
 }
 
 Result<Goal> DecisionStore::GetGoal(GoalId id) const {
-  RN_ASSIGN_OR_RETURN(CachedStatement stmt, state_->db->Cached(std::string(kGoalSelect) + "WHERE id = ?1"));
+  RN_ASSIGN_OR_RETURN(CachedStatement stmt,
+                      state_->db->Cached(std::string(kGoalSelect) + "WHERE id = ?1"));
   stmt->Bind(1, id.value);
   RN_ASSIGN_OR_RETURN(bool row, stmt->Step());
   if (!row) return MakeError(ErrorCode::kNotFound, state_->path.string(), ": no goal ", id.value);
@@ -433,8 +454,8 @@ Result<std::optional<GoalId>> DecisionStore::FindGoal(MapId map, GoalKind kind,
 }
 
 Result<std::vector<Goal>> DecisionStore::ListGoals(MapId map) const {
-  RN_ASSIGN_OR_RETURN(CachedStatement stmt,
-                      state_->db->Cached(std::string(kGoalSelect) + "WHERE map_id = ?1 ORDER BY id"));
+  RN_ASSIGN_OR_RETURN(CachedStatement stmt, state_->db->Cached(std::string(kGoalSelect) +
+                                                               "WHERE map_id = ?1 ORDER BY id"));
   stmt->Bind(1, map.value);
   std::vector<Goal> goals;
   while (true) {
@@ -468,9 +489,9 @@ Result<std::optional<CallRecord>> DecisionStore::FindCall(std::string_view cache
 }
 
 Result<CallRecord> DecisionStore::GetCall(CallId id) const {
-  RN_ASSIGN_OR_RETURN(CachedStatement stmt,
-                      state_->db->Cached(std::string("SELECT ") + kCallColumns +
-                                         " FROM calls WHERE id = ?1"));
+  RN_ASSIGN_OR_RETURN(
+      CachedStatement stmt,
+      state_->db->Cached(std::string("SELECT ") + kCallColumns + " FROM calls WHERE id = ?1"));
   stmt->Bind(1, id.value);
   RN_ASSIGN_OR_RETURN(bool row, stmt->Step());
   if (!row) return MakeError(ErrorCode::kNotFound, state_->path.string(), ": no call ", id.value);
@@ -519,7 +540,8 @@ Result<std::vector<Decision>> DecisionStore::DecisionsForGoal(GoalId goal) const
   return ReadDecisions(*state_->db, "WHERE d.goal_id = ?1 ORDER BY d.id", goal.value);
 }
 
-Result<std::optional<Decision>> DecisionStore::FindDecisionByKey(std::string_view decision_key) const {
+Result<std::optional<Decision>> DecisionStore::FindDecisionByKey(
+    std::string_view decision_key) const {
   Connection& db = *state_->db;
   RN_ASSIGN_OR_RETURN(
       CachedStatement stmt,
@@ -552,13 +574,16 @@ Status DecisionStore::SetVerdict(DecisionId decision, Verdict verdict, std::stri
                   "WHERE d.id = ?1"));
     stmt->Bind(1, decision.value);
     RN_ASSIGN_OR_RETURN(bool row, stmt->Step());
-    if (!row) return MakeError(ErrorCode::kNotFound, state_->path.string(), ": no decision ", decision.value);
+    if (!row)
+      return MakeError(ErrorCode::kNotFound, state_->path.string(), ": no decision ",
+                       decision.value);
     map_id = stmt->Int(0);
     previous = stmt->Text(1);
   }
   {
-    RN_ASSIGN_OR_RETURN(CachedStatement stmt,
-                        db.Cached("INSERT INTO verdicts(decision_id, verdict, note) VALUES(?1, ?2, ?3)"));
+    RN_ASSIGN_OR_RETURN(
+        CachedStatement stmt,
+        db.Cached("INSERT INTO verdicts(decision_id, verdict, note) VALUES(?1, ?2, ?3)"));
     stmt->Bind(1, decision.value).Bind(2, VerdictName(verdict)).Bind(3, note);
     RN_RETURN_IF_ERROR(stmt->Run());
   }
@@ -594,7 +619,9 @@ Result<NodeOverride> DecisionStore::OverrideNode(GoalId goal, NodeId node,
                         db.Cached("SELECT goal_id, node FROM decisions WHERE id = ?1"));
     stmt->Bind(1, decision->value);
     RN_ASSIGN_OR_RETURN(bool row, stmt->Step());
-    if (!row) return MakeError(ErrorCode::kNotFound, state_->path.string(), ": no decision ", decision->value);
+    if (!row)
+      return MakeError(ErrorCode::kNotFound, state_->path.string(), ": no decision ",
+                       decision->value);
     if (stmt->Int(0) != goal.value) {
       return MakeError(ErrorCode::kInvalidArgument, "decision ", decision->value,
                        " belongs to goal ", stmt->Int(0), ", not goal ", goal.value);
@@ -602,8 +629,9 @@ Result<NodeOverride> DecisionStore::OverrideNode(GoalId goal, NodeId node,
     if (!stmt->IsNull(1)) old_value = Target("node", stmt->Int(1));
   }
   {
-    RN_ASSIGN_OR_RETURN(CachedStatement stmt,
-                        db.Cached("SELECT node FROM overrides WHERE goal_id = ?1 ORDER BY id DESC LIMIT 1"));
+    RN_ASSIGN_OR_RETURN(
+        CachedStatement stmt,
+        db.Cached("SELECT node FROM overrides WHERE goal_id = ?1 ORDER BY id DESC LIMIT 1"));
     stmt->Bind(1, goal.value);
     RN_ASSIGN_OR_RETURN(bool row, stmt->Step());
     if (row) old_value = Target("node", stmt->Int(0));
@@ -619,7 +647,12 @@ Result<NodeOverride> DecisionStore::OverrideNode(GoalId goal, NodeId node,
     } else {
       stmt->BindNull(2);
     }
-    stmt->Bind(3, node.value).Bind(4, room).Bind(5, position.x).Bind(6, position.y).Bind(7, map_sha256).Bind(8, note);
+    stmt->Bind(3, node.value)
+        .Bind(4, room)
+        .Bind(5, position.x)
+        .Bind(6, position.y)
+        .Bind(7, map_sha256)
+        .Bind(8, note);
     RN_RETURN_IF_ERROR(stmt->Run());
   }
   const std::int64_t id = sqlite3_last_insert_rowid(db.handle());
@@ -629,8 +662,12 @@ Result<NodeOverride> DecisionStore::OverrideNode(GoalId goal, NodeId node,
   RN_ASSIGN_OR_RETURN(std::optional<NodeOverride> stored, LatestOverride(goal));
   if (!stored || stored->id != id) {
     // A concurrent override landed right after ours; report ours as written.
-    return NodeOverride{.id = id, .goal = goal, .decision = decision, .node = node,
-                        .room = RoomId{room.value_or(-1)}, .position = position,
+    return NodeOverride{.id = id,
+                        .goal = goal,
+                        .decision = decision,
+                        .node = node,
+                        .room = RoomId{room.value_or(-1)},
+                        .position = position,
                         .note = std::string(note)};
   }
   return *stored;
@@ -643,19 +680,22 @@ Status DecisionStore::ClearOverride(GoalId goal, std::string_view note) {
   RN_ASSIGN_OR_RETURN(std::int64_t map_id, GoalMap(db, goal));
   std::string old_value;
   {
-    RN_ASSIGN_OR_RETURN(CachedStatement stmt,
-                        db.Cached("SELECT node FROM overrides WHERE goal_id = ?1 ORDER BY id DESC LIMIT 1"));
+    RN_ASSIGN_OR_RETURN(
+        CachedStatement stmt,
+        db.Cached("SELECT node FROM overrides WHERE goal_id = ?1 ORDER BY id DESC LIMIT 1"));
     stmt->Bind(1, goal.value);
     RN_ASSIGN_OR_RETURN(bool row, stmt->Step());
     if (!row) return txn.Commit();  // Nothing to clear.
     old_value = Target("node", stmt->Int(0));
   }
   {
-    RN_ASSIGN_OR_RETURN(CachedStatement stmt, db.Cached("DELETE FROM overrides WHERE goal_id = ?1"));
+    RN_ASSIGN_OR_RETURN(CachedStatement stmt,
+                        db.Cached("DELETE FROM overrides WHERE goal_id = ?1"));
     stmt->Bind(1, goal.value);
     RN_RETURN_IF_ERROR(stmt->Run());
   }
-  RN_RETURN_IF_ERROR(Audit(db, map_id, "override.clear", Target("goal", goal.value), old_value, "", note));
+  RN_RETURN_IF_ERROR(
+      Audit(db, map_id, "override.clear", Target("goal", goal.value), old_value, "", note));
   return txn.Commit();
 }
 
@@ -683,9 +723,8 @@ Status SetRoomText(detail::BundleState& state, MapId map, RoomId room, std::stri
                      *row.merged_into);
   }
   const std::string old_value = column == "name" ? row.name : row.type;
-  RN_ASSIGN_OR_RETURN(CachedStatement stmt,
-                      db.Cached("UPDATE rooms SET " + std::string(column) +
-                                " = ?1 WHERE map_id = ?2 AND room = ?3"));
+  RN_ASSIGN_OR_RETURN(CachedStatement stmt, db.Cached("UPDATE rooms SET " + std::string(column) +
+                                                      " = ?1 WHERE map_id = ?2 AND room = ?3"));
   stmt->Bind(1, value).Bind(2, map.value).Bind(3, room.value);
   RN_RETURN_IF_ERROR(stmt->Run());
   RN_RETURN_IF_ERROR(Audit(db, map.value, "room." + std::string(column), Target("room", room.value),
@@ -695,11 +734,13 @@ Status SetRoomText(detail::BundleState& state, MapId map, RoomId room, std::stri
 
 }  // namespace
 
-Status DecisionStore::RenameRoom(MapId map, RoomId room, std::string_view name, std::string_view note) {
+Status DecisionStore::RenameRoom(MapId map, RoomId room, std::string_view name,
+                                 std::string_view note) {
   return SetRoomText(*state_, map, room, "name", name, note);
 }
 
-Status DecisionStore::SetRoomType(MapId map, RoomId room, std::string_view type, std::string_view note) {
+Status DecisionStore::SetRoomType(MapId map, RoomId room, std::string_view type,
+                                  std::string_view note) {
   return SetRoomText(*state_, map, room, "type", type, note);
 }
 
@@ -733,7 +774,8 @@ Result<int> DecisionStore::MergeRooms(MapId map, RoomId keep, RoomId merged,
     RN_ASSIGN_OR_RETURN(Statement read, db.Prepare("SELECT room_labels FROM maps WHERE id = ?1"));
     read.Bind(1, map.value);
     RN_ASSIGN_OR_RETURN(bool row, read.Step());
-    if (!row) return MakeError(ErrorCode::kNotFound, state_->path.string(), ": no map with id ", map.value);
+    if (!row)
+      return MakeError(ErrorCode::kNotFound, state_->path.string(), ": no map with id ", map.value);
     std::vector<std::uint8_t> blob = read.Blob(0);
     RN_ASSIGN_OR_RETURN(std::vector<std::int32_t> labels, codec::DecodeInt32s(blob));
     const auto from = static_cast<std::int32_t>(merged.value + 1);
@@ -741,14 +783,16 @@ Result<int> DecisionStore::MergeRooms(MapId map, RoomId keep, RoomId merged,
     for (std::int32_t& label : labels) {
       if (label == from) label = to;
     }
-    RN_ASSIGN_OR_RETURN(Statement write, db.Prepare("UPDATE maps SET room_labels = ?1 WHERE id = ?2"));
+    RN_ASSIGN_OR_RETURN(Statement write,
+                        db.Prepare("UPDATE maps SET room_labels = ?1 WHERE id = ?2"));
     write.BindBlob(1, codec::EncodeInt32s(labels)).Bind(2, map.value);
     RN_RETURN_IF_ERROR(write.Run());
   }
   // Rooms.
   {
-    RN_ASSIGN_OR_RETURN(Statement stmt,
-                        db.Prepare("UPDATE rooms SET area_m2 = ?1 WHERE map_id = ?2 AND room = ?3"));
+    RN_ASSIGN_OR_RETURN(
+        Statement stmt,
+        db.Prepare("UPDATE rooms SET area_m2 = ?1 WHERE map_id = ?2 AND room = ?3"));
     stmt.Bind(1, kept_row.area_m2 + merged_row.area_m2).Bind(2, map.value).Bind(3, keep.value);
     RN_RETURN_IF_ERROR(stmt.Run());
     RN_ASSIGN_OR_RETURN(Statement clear,
@@ -757,11 +801,16 @@ Result<int> DecisionStore::MergeRooms(MapId map, RoomId keep, RoomId merged,
     clear.Bind(1, keep.value).Bind(2, map.value).Bind(3, merged.value);
     RN_RETURN_IF_ERROR(clear.Run());
     if (union_polygon) {
-      RN_ASSIGN_OR_RETURN(Statement polygon,
-                          db.Prepare("UPDATE rooms SET polygon = ?1 WHERE map_id = ?2 AND room = ?3"));
-      polygon.BindBlob(1, codec::EncodePolygon(*union_polygon)).Bind(2, map.value).Bind(3, keep.value);
+      RN_ASSIGN_OR_RETURN(
+          Statement polygon,
+          db.Prepare("UPDATE rooms SET polygon = ?1 WHERE map_id = ?2 AND room = ?3"));
+      polygon.BindBlob(1, codec::EncodePolygon(*union_polygon))
+          .Bind(2, map.value)
+          .Bind(3, keep.value);
       RN_RETURN_IF_ERROR(polygon.Run());
-      polygon.BindBlob(1, codec::EncodePolygon(PolygonWithHoles2{})).Bind(2, map.value).Bind(3, merged.value);
+      polygon.BindBlob(1, codec::EncodePolygon(PolygonWithHoles2{}))
+          .Bind(2, map.value)
+          .Bind(3, merged.value);
       RN_RETURN_IF_ERROR(polygon.Run());
     }
   }
@@ -793,18 +842,23 @@ Result<int> DecisionStore::MergeRooms(MapId map, RoomId keep, RoomId merged,
       std::vector<std::uint8_t> doors = read.Blob(3);
       it->second.doors.insert(it->second.doors.end(), doors.begin(), doors.end());
     }
-    std::vector<std::pair<std::pair<std::int64_t, std::int64_t>, Edge>> ordered(edges.begin(), edges.end());
+    std::vector<std::pair<std::pair<std::int64_t, std::int64_t>, Edge>> ordered(edges.begin(),
+                                                                                edges.end());
     std::sort(ordered.begin(), ordered.end(),
               [](const auto& x, const auto& y) { return x.second.order < y.second.order; });
     RN_ASSIGN_OR_RETURN(Statement del, db.Prepare("DELETE FROM adjacency WHERE map_id = ?1"));
     del.Bind(1, map.value);
     RN_RETURN_IF_ERROR(del.Run());
-    RN_ASSIGN_OR_RETURN(Statement insert,
-                        db.Prepare("INSERT INTO adjacency(map_id, room_a, room_b, "
-                                   "shared_boundary_m, doors, seq) VALUES(?1, ?2, ?3, ?4, ?5, ?6)"));
+    RN_ASSIGN_OR_RETURN(
+        Statement insert,
+        db.Prepare("INSERT INTO adjacency(map_id, room_a, room_b, "
+                   "shared_boundary_m, doors, seq) VALUES(?1, ?2, ?3, ?4, ?5, ?6)"));
     for (std::size_t i = 0; i < ordered.size(); ++i) {
       const auto& [pair, edge] = ordered[i];
-      insert.Bind(1, map.value).Bind(2, pair.first).Bind(3, pair.second).Bind(4, edge.shared_boundary_m);
+      insert.Bind(1, map.value)
+          .Bind(2, pair.first)
+          .Bind(3, pair.second)
+          .Bind(4, edge.shared_boundary_m);
       insert.BindBlob(5, edge.doors).Bind(6, static_cast<std::int64_t>(i));
       RN_RETURN_IF_ERROR(insert.Run());
     }
@@ -812,20 +866,21 @@ Result<int> DecisionStore::MergeRooms(MapId map, RoomId keep, RoomId merged,
   // Decisions that named either room.
   int marked = 0;
   {
-    RN_ASSIGN_OR_RETURN(Statement stmt,
-                        db.Prepare("UPDATE decisions SET needs_rereasoning = 1 WHERE goal_id IN "
-                                   "(SELECT id FROM goals WHERE map_id = ?1) AND room IN (?2, ?3)"));
+    RN_ASSIGN_OR_RETURN(
+        Statement stmt,
+        db.Prepare("UPDATE decisions SET needs_rereasoning = 1 WHERE goal_id IN "
+                   "(SELECT id FROM goals WHERE map_id = ?1) AND room IN (?2, ?3)"));
     stmt.Bind(1, map.value).Bind(2, keep.value).Bind(3, merged.value);
     RN_RETURN_IF_ERROR(stmt.Run());
     marked = sqlite3_changes(db.handle());
   }
   const std::string old_value = Target("room", merged.value) + " '" + merged_row.name + "', " +
                                 Target("room", keep.value) + " '" + kept_row.name + "'";
-  const std::string new_value = Target("room", merged.value) + " merged into " +
-                                Target("room", keep.value) + "; nodes moved " +
-                                std::to_string(moved) + "; decisions marked " + std::to_string(marked);
-  RN_RETURN_IF_ERROR(Audit(db, map.value, "room.merge", Target("room", merged.value), old_value,
-                           new_value, note));
+  const std::string new_value =
+      Target("room", merged.value) + " merged into " + Target("room", keep.value) +
+      "; nodes moved " + std::to_string(moved) + "; decisions marked " + std::to_string(marked);
+  RN_RETURN_IF_ERROR(
+      Audit(db, map.value, "room.merge", Target("room", merged.value), old_value, new_value, note));
   RN_RETURN_IF_ERROR(txn.Commit());
   return moved;
 }
@@ -836,7 +891,8 @@ Result<std::optional<RoomId>> DecisionStore::MergedInto(MapId map, RoomId room) 
   return std::optional<RoomId>(RoomId{*row.merged_into});
 }
 
-Result<std::int64_t> DecisionStore::AddNote(MapId map, std::string_view target, std::string_view text) {
+Result<std::int64_t> DecisionStore::AddNote(MapId map, std::string_view target,
+                                            std::string_view text) {
   RN_RETURN_IF_ERROR(state_->RequireWritable("add a note"));
   if (text.empty()) return MakeError(ErrorCode::kInvalidArgument, "note text is empty");
   Connection& db = *state_->db;
@@ -863,25 +919,33 @@ Result<std::vector<Note>> DecisionStore::ListNotes(MapId map) const {
   while (true) {
     RN_ASSIGN_OR_RETURN(bool row, stmt->Step());
     if (!row) break;
-    notes.push_back(Note{.id = stmt->Int(0), .map = MapId{stmt->Int(1)}, .target = stmt->Text(2),
-                         .text = stmt->Text(3), .created_utc = stmt->Text(4)});
+    notes.push_back(Note{.id = stmt->Int(0),
+                         .map = MapId{stmt->Int(1)},
+                         .target = stmt->Text(2),
+                         .text = stmt->Text(3),
+                         .created_utc = stmt->Text(4)});
   }
   return notes;
 }
 
 Result<std::vector<AuditEntry>> DecisionStore::ListAudit(MapId map) const {
-  RN_ASSIGN_OR_RETURN(CachedStatement stmt,
-                      state_->db->Cached("SELECT id, map_id, what, target, old_value, new_value, "
-                                         "note, created_utc FROM audit WHERE map_id = ?1 ORDER BY id"));
+  RN_ASSIGN_OR_RETURN(
+      CachedStatement stmt,
+      state_->db->Cached("SELECT id, map_id, what, target, old_value, new_value, "
+                         "note, created_utc FROM audit WHERE map_id = ?1 ORDER BY id"));
   stmt->Bind(1, map.value);
   std::vector<AuditEntry> entries;
   while (true) {
     RN_ASSIGN_OR_RETURN(bool row, stmt->Step());
     if (!row) break;
-    entries.push_back(AuditEntry{.id = stmt->Int(0), .map = MapId{stmt->Int(1)},
-                                 .what = stmt->Text(2), .target = stmt->Text(3),
-                                 .old_value = stmt->Text(4), .new_value = stmt->Text(5),
-                                 .note = stmt->Text(6), .created_utc = stmt->Text(7)});
+    entries.push_back(AuditEntry{.id = stmt->Int(0),
+                                 .map = MapId{stmt->Int(1)},
+                                 .what = stmt->Text(2),
+                                 .target = stmt->Text(3),
+                                 .old_value = stmt->Text(4),
+                                 .new_value = stmt->Text(5),
+                                 .note = stmt->Text(6),
+                                 .created_utc = stmt->Text(7)});
   }
   return entries;
 }
@@ -938,7 +1002,8 @@ Result<Waypoint> DecisionStore::WaypointLookup(MapId map, GoalId goal) const {
   waypoint.position = Point2{.x = stmt->Real(3), .y = stmt->Real(4)};
   waypoint.alternatives_json = stmt->Text(5);
   waypoint.needs_rereasoning = stmt->Int(6) != 0;
-  waypoint.source = stmt->Text(7) == "approve" ? WaypointSource::kApproved : WaypointSource::kDecision;
+  waypoint.source =
+      stmt->Text(7) == "approve" ? WaypointSource::kApproved : WaypointSource::kDecision;
   return waypoint;
 }
 

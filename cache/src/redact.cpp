@@ -97,9 +97,9 @@ std::string RedactSecrets(std::string_view text, const std::vector<std::string>&
   }
   const std::string lower = Lower(current);
   std::vector<Span> spans;
-  for (std::string_view name : {std::string_view("proxy-authorization"), std::string_view("authorization"),
-                                std::string_view("x-api-key"), std::string_view("x-goog-api-key"),
-                                std::string_view("api-key")}) {
+  for (std::string_view name : {std::string_view("proxy-authorization"),
+                                std::string_view("authorization"), std::string_view("x-api-key"),
+                                std::string_view("x-goog-api-key"), std::string_view("api-key")}) {
     FindHeaderValues(lower, name, spans);
   }
   for (std::string_view name : {std::string_view("key"), std::string_view("api_key"),
@@ -107,7 +107,8 @@ std::string RedactSecrets(std::string_view text, const std::vector<std::string>&
     FindQueryValues(lower, name, spans);
   }
   if (spans.empty()) return current;
-  std::sort(spans.begin(), spans.end(), [](const Span& a, const Span& b) { return a.begin < b.begin; });
+  std::sort(spans.begin(), spans.end(),
+            [](const Span& a, const Span& b) { return a.begin < b.begin; });
   std::string out;
   out.reserve(current.size());
   std::size_t pos = 0;

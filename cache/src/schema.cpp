@@ -247,12 +247,11 @@ Status MigrateTo(sql::Connection& db, int target_version) {
     }
     const std::string version = std::to_string(migration.to_version);
     RN_RETURN_IF_ERROR(db.Exec("PRAGMA user_version = " + version));
-    RN_RETURN_IF_ERROR(db.Exec(
-        "INSERT INTO meta(key, value) VALUES('schema_version', '" + version +
-        "') ON CONFLICT(key) DO UPDATE SET value = excluded.value"));
-    RN_RETURN_IF_ERROR(db.Exec(
-        "INSERT INTO meta(key, value) VALUES('format', 'reasonnavi-site-bundle') "
-        "ON CONFLICT(key) DO NOTHING"));
+    RN_RETURN_IF_ERROR(db.Exec("INSERT INTO meta(key, value) VALUES('schema_version', '" + version +
+                               "') ON CONFLICT(key) DO UPDATE SET value = excluded.value"));
+    RN_RETURN_IF_ERROR(
+        db.Exec("INSERT INTO meta(key, value) VALUES('format', 'reasonnavi-site-bundle') "
+                "ON CONFLICT(key) DO NOTHING"));
     RN_RETURN_IF_ERROR(txn.Commit());
   }
   return OkStatus();

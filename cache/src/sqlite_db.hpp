@@ -42,7 +42,9 @@ class Statement {
   Statement& Bind(int index, double value);
   Statement& Bind(int index, std::string_view text);
   Statement& Bind(int index, const char* text) { return Bind(index, std::string_view(text)); }
-  Statement& Bind(int index, const std::string& text) { return Bind(index, std::string_view(text)); }
+  Statement& Bind(int index, const std::string& text) {
+    return Bind(index, std::string_view(text));
+  }
   Statement& BindBlob(int index, std::span<const std::uint8_t> bytes);
   // Not copied (SQLITE_STATIC): `bytes` must stay valid until Run(), Reset() or a new binding
   // of `index`. For the large blobs of a map, which would otherwise be copied once more.
@@ -123,8 +125,7 @@ class Connection {
 class Transaction {
  public:
   static Result<Transaction> Begin(Connection& connection);
-  Transaction(Transaction&& other) noexcept
-      : connection_(other.connection_), open_(other.open_) {
+  Transaction(Transaction&& other) noexcept : connection_(other.connection_), open_(other.open_) {
     other.open_ = false;
   }
   Transaction(const Transaction&) = delete;

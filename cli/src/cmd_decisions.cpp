@@ -4,12 +4,11 @@
 // GCC 12 reports a false -Wrestrict inside std::string concatenation at -O3 (GCC PR 105329).
 #pragma GCC diagnostic ignored "-Wrestrict"
 
+#include <CLI/CLI.hpp>
 #include <cstdio>
 #include <memory>
 #include <string>
 #include <string_view>
-
-#include <CLI/CLI.hpp>
 
 #include "cli_common.hpp"
 #include "commands.hpp"
@@ -33,32 +32,32 @@ int Run(const DecisionsOptions& o) {
       const auto& r = (*rows)[i];
       char pos[96];
       if (r.has_position) std::snprintf(pos, sizeof pos, "%.3f,\"y\":%.3f", r.x, r.y);
-      out += std::string(i == 0 ? "" : ",") + "\n  {\"goal\":" + JsonQuote(r.goal) +
-             ",\"kind\":" + JsonQuote(r.kind) +
-             ",\"room\":" + (r.room_number > 0 ? std::to_string(r.room_number) : "null") +
-             ",\"room_name\":" + JsonQuote(r.room_name) +
-             ",\"node\":" + (r.node_number > 0 ? std::to_string(r.node_number) : "null") +
-             ",\"node_id\":" + (r.node_id >= 0 ? std::to_string(r.node_id) : "null") +
-             ",\"x\":" + (r.has_position ? std::string(pos) : "null,\"y\":null") +
-             ",\"models\":" + JsonQuote(r.models) + ",\"strategy\":" + JsonQuote(r.strategy) +
-             ",\"agreed\":" + (r.agreed ? "true" : "false") +
-             ",\"calls\":" + std::to_string(r.calls) +
-             ",\"tokens_in\":" + std::to_string(r.tokens_in) +
-             ",\"tokens_out\":" + std::to_string(r.tokens_out) +
-             ",\"status\":" + JsonQuote(r.status) + ",\"source\":" + JsonQuote(r.source) +
-             ",\"error\":" + JsonQuote(r.error) + "}";
+      out +=
+          std::string(i == 0 ? "" : ",") + "\n  {\"goal\":" + JsonQuote(r.goal) +
+          ",\"kind\":" + JsonQuote(r.kind) +
+          ",\"room\":" + (r.room_number > 0 ? std::to_string(r.room_number) : "null") +
+          ",\"room_name\":" + JsonQuote(r.room_name) +
+          ",\"node\":" + (r.node_number > 0 ? std::to_string(r.node_number) : "null") +
+          ",\"node_id\":" + (r.node_id >= 0 ? std::to_string(r.node_id) : "null") +
+          ",\"x\":" + (r.has_position ? std::string(pos) : "null,\"y\":null") +
+          ",\"models\":" + JsonQuote(r.models) + ",\"strategy\":" + JsonQuote(r.strategy) +
+          ",\"agreed\":" + (r.agreed ? "true" : "false") + ",\"calls\":" + std::to_string(r.calls) +
+          ",\"tokens_in\":" + std::to_string(r.tokens_in) +
+          ",\"tokens_out\":" + std::to_string(r.tokens_out) + ",\"status\":" + JsonQuote(r.status) +
+          ",\"source\":" + JsonQuote(r.source) + ",\"error\":" + JsonQuote(r.error) + "}";
     }
     out += rows->empty() ? "]\n" : "\n]\n";
     std::fputs(out.c_str(), stdout);
     return kExitOk;
   }
   if (rows->empty()) {
-    std::printf("no goals reasoned yet (run: reasonnavi reason %s --goal bed --model builtin:prior)\n",
-                o.bundle.c_str());
+    std::printf(
+        "no goals reasoned yet (run: reasonnavi reason %s --goal bed --model builtin:prior)\n",
+        o.bundle.c_str());
     return kExitOk;
   }
-  std::printf("%-24s %-18s %5s %8s %8s  %-30s %6s %5s %13s  %s\n", "goal", "room", "node", "x",
-              "y", "models", "agreed", "calls", "tokens in/out", "status");
+  std::printf("%-24s %-18s %5s %8s %8s  %-30s %6s %5s %13s  %s\n", "goal", "room", "node", "x", "y",
+              "models", "agreed", "calls", "tokens in/out", "status");
   for (const auto& r : *rows) {
     std::string room = r.room_number > 0 ? std::to_string(r.room_number) : "-";
     if (!r.room_name.empty()) room += " " + r.room_name;

@@ -1,40 +1,42 @@
 // `reasonnavi eval --scenes scenes/ --task objnav|imgnav|textnav --episodes 200 --agent oracle-path
 //  --out results/ [--jobs N] [--seed S] [--max-steps N] [--success habitat-viewpoints]
-//  [--detector perfect|noisy|default] [--miss-rate R] [--false-positive-rate R] [--confusion-rate R]`:
+//  [--detector perfect|noisy|default] [--miss-rate R] [--false-positive-rate R] [--confusion-rate
+//  R]`:
 // runs seeded episodes in the built-in simulator and writes summary.json, episodes.csv,
 // results.md and trajectories/*.png. Agents are registered in EvalAgents() below.
 #pragma GCC diagnostic ignored "-Wrestrict"  // GCC PR 105329 false positive in std::string.
 
+#include <CLI/CLI.hpp>
 #include <cstdio>
 #include <memory>
 #include <string>
 #include <thread>
 #include <vector>
 
-#include <CLI/CLI.hpp>
-
 #include "cli_common.hpp"
 #include "commands.hpp"
 #include "detector_flags.hpp"
 #include "eval_agents.hpp"
-#include "reasonnavi_eval_agent.hpp"
 #include "reasonnavi/core/progress.hpp"
 #include "reasonnavi/sim/evaluation.hpp"
 #include "reasonnavi/sim/reference_agents.hpp"
+#include "reasonnavi_eval_agent.hpp"
 
 namespace reasonnavi::cli {
 
 namespace {
 
 EvalAgent OraclePathEvalAgent() {
-  return {.name = "oracle-path",
-          .description = "follows the ground-truth geodesic path with discrete actions (upper bound)",
-          .add_flags = {},
-          .make = [](const EvalAgentContext&) -> Result<sim::AgentFactory> {
-            return sim::AgentFactory([](const sim::EpisodeContext& c) -> Result<std::unique_ptr<Agent>> {
+  return {
+      .name = "oracle-path",
+      .description = "follows the ground-truth geodesic path with discrete actions (upper bound)",
+      .add_flags = {},
+      .make = [](const EvalAgentContext&) -> Result<sim::AgentFactory> {
+        return sim::AgentFactory(
+            [](const sim::EpisodeContext& c) -> Result<std::unique_ptr<Agent>> {
               return sim::MakeOraclePathAgent(c);
             });
-          }};
+      }};
 }
 
 EvalAgent RandomEvalAgent() {
@@ -42,9 +44,10 @@ EvalAgent RandomEvalAgent() {
           .description = "random forward/turn actions, stops when at the goal (floor)",
           .add_flags = {},
           .make = [](const EvalAgentContext&) -> Result<sim::AgentFactory> {
-            return sim::AgentFactory([](const sim::EpisodeContext& c) -> Result<std::unique_ptr<Agent>> {
-              return sim::MakeRandomAgent(c);
-            });
+            return sim::AgentFactory(
+                [](const sim::EpisodeContext& c) -> Result<std::unique_ptr<Agent>> {
+                  return sim::MakeRandomAgent(c);
+                });
           }};
 }
 
@@ -84,7 +87,8 @@ int RunEval(const EvalOptions& o, const std::vector<EvalAgent>& agents) {
     if (a.name == o.agent) agent = &a;
   }
   if (agent == nullptr) {
-    return ReportError(MakeError(ErrorCode::kInvalidArgument, "--agent: unknown agent '", o.agent, "' (known: ", names, ")"));
+    return ReportError(MakeError(ErrorCode::kInvalidArgument, "--agent: unknown agent '", o.agent,
+                                 "' (known: ", names, ")"));
   }
   auto task = sim::ParseTaskName(o.task);
   if (!task) return ReportError(WithContext(task.error(), "--task"));
@@ -100,8 +104,8 @@ int RunEval(const EvalOptions& o, const std::vector<EvalAgent>& agents) {
   if (o.success == "habitat-viewpoints") {
     config.success.mode = sim::SuccessMode::kHabitatViewpoints;
   } else if (o.success != "object-distance") {
-    return ReportError(MakeError(ErrorCode::kInvalidArgument, "--success: unknown rule '", o.success,
-                                 "' (object-distance or habitat-viewpoints)"));
+    return ReportError(MakeError(ErrorCode::kInvalidArgument, "--success: unknown rule '",
+                                 o.success, "' (object-distance or habitat-viewpoints)"));
   }
   if (auto s = sim::Validate(config); !s) return ReportError(s.error());
   auto scenes = sim::LoadScenes(o.scenes, SceneMapLoader());
@@ -109,7 +113,8 @@ int RunEval(const EvalOptions& o, const std::vector<EvalAgent>& agents) {
   const EvalAgentContext ctx{*scenes, config, o.scenes, o.out};
   auto factory = agent->make(ctx);
   if (!factory) return ReportError(factory.error());
-  Progress progress("eval " + o.task + " (" + o.agent + ")", static_cast<std::size_t>(o.episodes), !o.quiet);
+  Progress progress("eval " + o.task + " (" + o.agent + ")", static_cast<std::size_t>(o.episodes),
+                    !o.quiet);
   auto results = sim::RunEvaluation(*scenes, config, *factory, &progress);
   if (!results) return ReportError(results.error());
   if (results->agent.empty()) results->agent = o.agent;
@@ -117,9 +122,11 @@ int RunEval(const EvalOptions& o, const std::vector<EvalAgent>& agents) {
     return ReportError(s.error());
   }
   const auto& m = results->summary;
-  std::printf("%s %s: %d episodes in %zu scenes  SR %.1f%%  SPL %.1f%%  SoftSPL %.1f%%  DTG %.2f m  steps %.1f  collisions %.2f\n",
-              o.task.c_str(), results->agent.c_str(), m.episodes, scenes->size(), 100 * m.success_rate, 100 * m.spl,
-              100 * m.soft_spl, m.dtg_m, m.mean_steps, m.mean_collisions);
+  std::printf(
+      "%s %s: %d episodes in %zu scenes  SR %.1f%%  SPL %.1f%%  SoftSPL %.1f%%  DTG %.2f m  steps "
+      "%.1f  collisions %.2f\n",
+      o.task.c_str(), results->agent.c_str(), m.episodes, scenes->size(), 100 * m.success_rate,
+      100 * m.spl, 100 * m.soft_spl, m.dtg_m, m.mean_steps, m.mean_collisions);
   std::printf("detector: %s\n", DescribeDetector(config.sim.detector).c_str());
   std::printf("wrote %s/summary.json, episodes.csv, results.md%s\n", o.out.c_str(),
               o.no_trajectories ? "" : ", trajectories/");
@@ -131,19 +138,25 @@ int RunEval(const EvalOptions& o, const std::vector<EvalAgent>& agents) {
 Command AddEvalCommand(CLI::App& app) {
   auto opts = std::make_shared<EvalOptions>();
   auto agents = std::make_shared<std::vector<EvalAgent>>(EvalAgents());
-  CLI::App* eval = app.add_subcommand("eval", "Evaluate an agent on object/image/text-goal episodes in the simulator");
-  eval->add_option("--scenes", opts->scenes, "A scene folder or a folder of scene folders")->required();
+  CLI::App* eval = app.add_subcommand(
+      "eval", "Evaluate an agent on object/image/text-goal episodes in the simulator");
+  eval->add_option("--scenes", opts->scenes, "A scene folder or a folder of scene folders")
+      ->required();
   eval->add_option("--task", opts->task, "objnav, imgnav or textnav")->default_val("objnav");
-  eval->add_option("--episodes", opts->episodes, "Episodes in total (spread over the scenes)")->default_val(200);
+  eval->add_option("--episodes", opts->episodes, "Episodes in total (spread over the scenes)")
+      ->default_val(200);
   std::string agent_help = "Agent:";
   for (const auto& a : *agents) agent_help += " " + a.name + " (" + a.description + ");";
   eval->add_option("--agent", opts->agent, agent_help)->default_val("oracle-path");
   eval->add_option("--out", opts->out, "Output folder")->default_val("results");
-  eval->add_option("--jobs", opts->jobs, "Parallel episodes (results do not depend on it)")->default_val(1);
+  eval->add_option("--jobs", opts->jobs, "Parallel episodes (results do not depend on it)")
+      ->default_val(1);
   eval->add_option("--seed", opts->seed, "Episode seed")->default_val(1);
-  eval->add_option("--max-steps", opts->max_steps, "Step budget per episode")->default_val(opts->max_steps);
+  eval->add_option("--max-steps", opts->max_steps, "Step budget per episode")
+      ->default_val(opts->max_steps);
   eval->add_option("--success", opts->success,
-                   "object-distance (STOP within 1.0 m of a target, in view) or habitat-viewpoints (0.1 m to view points)")
+                   "object-distance (STOP within 1.0 m of a target, in view) or habitat-viewpoints "
+                   "(0.1 m to view points)")
       ->default_val("object-distance");
   AddDetectorFlags(*eval, opts->detector, "default");
   eval->add_flag("--no-trajectories", opts->no_trajectories, "Do not write trajectories/*.png");

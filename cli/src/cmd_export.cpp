@@ -5,11 +5,10 @@
 // GCC 12 reports a false -Wrestrict inside std::string concatenation at -O3 (GCC PR 105329).
 #pragma GCC diagnostic ignored "-Wrestrict"
 
+#include <CLI/CLI.hpp>
 #include <cstdio>
 #include <memory>
 #include <string>
-
-#include <CLI/CLI.hpp>
 
 #include "cli_common.hpp"
 #include "commands.hpp"

@@ -4,13 +4,12 @@
 // GCC 12 reports a false -Wrestrict inside std::string concatenation at -O3 (GCC PR 105329).
 #pragma GCC diagnostic ignored "-Wrestrict"
 
+#include <CLI/CLI.hpp>
 #include <cstdio>
 #include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
-
-#include <CLI/CLI.hpp>
 
 #include "cli_common.hpp"
 #include "commands.hpp"
@@ -44,17 +43,16 @@ std::string MapJson(const SiteMap& map, const cache::MapSummary& summary) {
   const std::string params = map.parameters_json.empty() ? "null" : map.parameters_json;
   return "{\"name\":" + JsonQuote(map.name) + ",\"id\":" + std::to_string(summary.id.value) +
          ",\"grid\":{\"rows\":" + std::to_string(f.rows) + ",\"cols\":" + std::to_string(f.cols) +
-         ",\"resolution_m\":" + Fixed(f.resolution_m, 6) + ",\"origin\":[" +
-         Fixed(f.origin.x, 6) + "," + Fixed(f.origin.y, 6) + "]}" +
-         ",\"room_count\":" + std::to_string(map.rooms.size()) +
+         ",\"resolution_m\":" + Fixed(f.resolution_m, 6) + ",\"origin\":[" + Fixed(f.origin.x, 6) +
+         "," + Fixed(f.origin.y, 6) + "]}" + ",\"room_count\":" + std::to_string(map.rooms.size()) +
          ",\"node_count\":" + std::to_string(map.nodes.size()) +
          ",\"adjacency_count\":" + std::to_string(map.adjacency.size()) +
          ",\"render_count\":" + std::to_string(map.renders.size()) + ",\"rooms\":[" + rooms +
-         "],\"parameters\":" + params + ",\"provenance\":{\"source_path\":" +
-         JsonQuote(map.provenance.source_path) + ",\"source_sha256\":" +
-         JsonQuote(map.provenance.source_sha256) + ",\"reasonnavi_version\":" +
-         JsonQuote(map.provenance.reasonnavi_version) + ",\"created_utc\":" +
-         JsonQuote(map.provenance.created_utc) + "}}";
+         "],\"parameters\":" + params +
+         ",\"provenance\":{\"source_path\":" + JsonQuote(map.provenance.source_path) +
+         ",\"source_sha256\":" + JsonQuote(map.provenance.source_sha256) +
+         ",\"reasonnavi_version\":" + JsonQuote(map.provenance.reasonnavi_version) +
+         ",\"created_utc\":" + JsonQuote(map.provenance.created_utc) + "}}";
 }
 
 void PrintText(const SiteMap& map) {
@@ -67,9 +65,8 @@ void PrintText(const SiteMap& map) {
   for (const Room& r : map.rooms) {
     int nodes = 0;
     for (const NavNode& n : map.nodes) nodes += n.room == r.id ? 1 : 0;
-    std::printf("  %6d  %-24s %-12s %10.2f %6d\n", r.number,
-                r.name.empty() ? "-" : r.name.c_str(), r.type.empty() ? "-" : r.type.c_str(),
-                r.area_m2, nodes);
+    std::printf("  %6d  %-24s %-12s %10.2f %6d\n", r.number, r.name.empty() ? "-" : r.name.c_str(),
+                r.type.empty() ? "-" : r.type.c_str(), r.area_m2, nodes);
   }
   std::printf("  parameters: %s\n", map.parameters_json.c_str());
   std::printf("  source: %s (sha256 %s)\n", map.provenance.source_path.c_str(),
@@ -103,12 +100,12 @@ int RunInspect(const InspectOptions& o) {
     }
   }
   if (!found) {
-    return ReportError(MakeError(ErrorCode::kNotFound, "bundle ", o.bundle, " has no map \"",
-                                 o.map, "\""));
+    return ReportError(
+        MakeError(ErrorCode::kNotFound, "bundle ", o.bundle, " has no map \"", o.map, "\""));
   }
   if (o.json) {
-    std::printf("{\"bundle\":%s,\"schema_version\":%d,\"maps\":[%s]}\n", JsonQuote(o.bundle).c_str(),
-                *version, json_maps.c_str());
+    std::printf("{\"bundle\":%s,\"schema_version\":%d,\"maps\":[%s]}\n",
+                JsonQuote(o.bundle).c_str(), *version, json_maps.c_str());
   }
   return kExitOk;
 }

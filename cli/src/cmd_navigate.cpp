@@ -3,6 +3,7 @@
 // (a human override first, then the cached decision; no network), or from an eval reasoner
 // with --reasoner; the executor drives the simulated robot; the run directory gets
 // trajectory.png, online_map.png (the robot's final occupancy map), steps.csv and episode.json.
+#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -11,8 +12,6 @@
 #include <memory>
 #include <string>
 #include <vector>
-
-#include <CLI/CLI.hpp>
 
 #include "cli_common.hpp"
 #include "commands.hpp"
@@ -35,9 +34,9 @@ struct NavigateOptions {
   std::string goal;
   std::string scene;
   std::string out;
-  std::string map;              // Map name in the bundle; default: the scene's name or the only map.
+  std::string map;  // Map name in the bundle; default: the scene's name or the only map.
   std::string reasoner = "cached";
-  std::vector<double> start;    // x y yaw; default: a fixed or generated episode.
+  std::vector<double> start;  // x y yaw; default: a fixed or generated episode.
   int episode_index = 0;
   bool paper_mode = false;
   bool noisy_detector = false;  // Alias of --detector default.
@@ -98,15 +97,19 @@ Image TrajectoryImage(const sim::World& world, const sim::Episode& episode,
       if (world.scene().walls.at({r, c}) != CellState::kFree) {
         col[0] = col[1] = col[2] = 40;
       } else if (obj >= 0) {
-        const bool target = std::find(episode.targets.begin(), episode.targets.end(), obj) != episode.targets.end();
+        const bool target =
+            std::find(episode.targets.begin(), episode.targets.end(), obj) != episode.targets.end();
         if (target) {
-          col[0] = 40; col[1] = 180; col[2] = 60;
+          col[0] = 40;
+          col[1] = 180;
+          col[2] = 60;
         } else {
           col[0] = col[1] = col[2] = 170;
         }
       }
       for (int dy = 0; dy < scale; ++dy)
-        for (int dx = 0; dx < scale; ++dx) put(c * scale + dx, r * scale + dy, col[0], col[1], col[2]);
+        for (int dx = 0; dx < scale; ++dx)
+          put(c * scale + dx, r * scale + dy, col[0], col[1], col[2]);
     }
   }
   auto to_px = [&](Point2 p) {
@@ -149,8 +152,10 @@ int RunNavigate(const NavigateOptions& o) {
   DetectorFlags detector_flags = o.detector;
   if (o.noisy_detector) {
     if (detector_flags.preset != "perfect" && detector_flags.preset != "default") {
-      return ReportError(MakeError(ErrorCode::kInvalidArgument, "--noisy-detector (= --detector "
-                                   "default) contradicts --detector ", detector_flags.preset));
+      return ReportError(MakeError(ErrorCode::kInvalidArgument,
+                                   "--noisy-detector (= --detector "
+                                   "default) contradicts --detector ",
+                                   detector_flags.preset));
     }
     detector_flags.preset = "default";
   }
@@ -174,7 +179,8 @@ int RunNavigate(const NavigateOptions& o) {
   }
   const sim::DistanceField geodesic = world->GeodesicField(episode->goal_cells);
   const sim::SuccessConfig success;
-  sim::EpisodeContext ctx{.world = *world, .episode = *episode, .geodesic = geodesic, .success = success};
+  sim::EpisodeContext ctx{
+      .world = *world, .episode = *episode, .geodesic = geodesic, .success = success};
   episode->start_geodesic_m = world->FieldAt(geodesic, episode->start.position());
 
   // cached: the bundle's waypoint (its map: --map, else the scene's name, else the only map);
@@ -188,7 +194,8 @@ int RunNavigate(const NavigateOptions& o) {
       Result<MapId> map = bundle ? FindSceneMap(*bundle, scene->name, o.map) : bundle.error();
       if (spec->kind == ReasonerKind::kCached) {
         if (!map) return map.error();
-        Result<std::vector<executor::GoalCandidate>> c = CachedWaypointCandidates(*bundle, *map, o.goal);
+        Result<std::vector<executor::GoalCandidate>> c =
+            CachedWaypointCandidates(*bundle, *map, o.goal);
         if (!c && c.error().code == ErrorCode::kNotFound) {
           return MakeError(c.error().code, c.error().message,
                            "; or pass --reasoner oracle|builtin:prior");
@@ -213,7 +220,9 @@ int RunNavigate(const NavigateOptions& o) {
   const std::vector<executor::GoalCandidate> cands = *candidates;
   executor::NavigatorAgent agent(
       scene->walls,
-      [cands](const GoalSpec&, const Observation&) -> Result<std::vector<executor::GoalCandidate>> { return cands; },
+      [cands](const GoalSpec&, const Observation&) -> Result<std::vector<executor::GoalCandidate>> {
+        return cands;
+      },
       cfg);
 
   sim::Simulator simulator(*world, episode->seed);
@@ -224,9 +233,11 @@ int RunNavigate(const NavigateOptions& o) {
   std::filesystem::create_directories(o.out, ec_dir);
   std::ofstream steps(std::filesystem::path(o.out) / "steps.csv");
   if (!steps) {
-    return ReportError(MakeError(ErrorCode::kPermissionDenied, "cannot write ", o.out, "/steps.csv"));
+    return ReportError(
+        MakeError(ErrorCode::kPermissionDenied, "cannot write ", o.out, "/steps.csv"));
   }
-  steps << "step,x,y,yaw,action,phase,status,candidate,map_ms,dfield_ms,plan_ms,local_ms,total_ms,note\n";
+  steps << "step,x,y,yaw,action,phase,status,candidate,map_ms,dfield_ms,plan_ms,local_ms,total_ms,"
+           "note\n";
   std::vector<Pose2> trajectory{simulator.pose()};
   while (!simulator.done()) {
     const Action a = agent.Act(obs);
@@ -282,7 +293,8 @@ int RunNavigate(const NavigateOptions& o) {
     for (const Pose2& pose : trajectory) {
       if (auto cell = f.WorldToCell(pose.position())) paint(*cell, 220, 30, 30);
     }
-    if (Status s = preprocess::WritePng(std::filesystem::path(o.out) / "online_map.png", map_img); !s) {
+    if (Status s = preprocess::WritePng(std::filesystem::path(o.out) / "online_map.png", map_img);
+        !s) {
       return ReportError(s.error());
     }
   }
@@ -296,22 +308,23 @@ int RunNavigate(const NavigateOptions& o) {
   candidates_json += "]";
   std::ofstream js(std::filesystem::path(o.out) / "episode.json");
   js << "{\n  \"scene\": \"" << scene->name << "\",\n  \"goal\": \"" << o.goal
-     << "\",\n  \"reasoner\": \"" << o.reasoner << "\",\n  \"detector\": {\"miss_rate\": "
-     << sim_config.detector.miss_rate << ", \"false_positive_rate\": "
-     << sim_config.detector.false_positive_rate << ", \"confusion_rate\": "
-     << sim_config.detector.confusion_rate << "},\n  \"waypoint\": [" << cands.front().position.x
-     << ", " << cands.front().position.y << "],\n  \"candidates\": " << candidates_json
-     << ",\n  \"start\": [" << episode->start.x << ", "
-     << episode->start.y << ", " << episode->start.yaw << "],\n  \"success\": " << (ok ? "true" : "false")
-     << ",\n  \"spl\": " << spl << ",\n  \"distance_to_goal_m\": " << dist << ",\n  \"steps\": "
-     << simulator.steps() << ",\n  \"path_length_m\": " << path << ",\n  \"d0_m\": " << d0
+     << "\",\n  \"reasoner\": \"" << o.reasoner
+     << "\",\n  \"detector\": {\"miss_rate\": " << sim_config.detector.miss_rate
+     << ", \"false_positive_rate\": " << sim_config.detector.false_positive_rate
+     << ", \"confusion_rate\": " << sim_config.detector.confusion_rate << "},\n  \"waypoint\": ["
+     << cands.front().position.x << ", " << cands.front().position.y
+     << "],\n  \"candidates\": " << candidates_json << ",\n  \"start\": [" << episode->start.x
+     << ", " << episode->start.y << ", " << episode->start.yaw
+     << "],\n  \"success\": " << (ok ? "true" : "false") << ",\n  \"spl\": " << spl
+     << ",\n  \"distance_to_goal_m\": " << dist << ",\n  \"steps\": " << simulator.steps()
+     << ",\n  \"path_length_m\": " << path << ",\n  \"d0_m\": " << d0
      << ",\n  \"collisions\": " << simulator.collisions() << ",\n  \"executor_status\": \""
      << executor::ToString(last.status) << "\",\n  \"executor_reason\": \""
      << executor::ToString(last.reason) << "\",\n  \"message\": \"" << last.message << "\"\n}\n";
   std::printf("%s: %s in %d steps, SPL %.3f, %.2f m from the %s (%s%s%s)\n", scene->name.c_str(),
               ok ? "success" : "failure", simulator.steps(), spl, dist, o.goal.c_str(),
-              std::string(executor::ToString(last.status)).c_str(), last.message.empty() ? "" : ": ",
-              last.message.c_str());
+              std::string(executor::ToString(last.status)).c_str(),
+              last.message.empty() ? "" : ": ", last.message.c_str());
   std::printf("wrote %s/trajectory.png, online_map.png, steps.csv, episode.json\n", o.out.c_str());
   return kExitOk;
 }
@@ -322,7 +335,8 @@ Command AddNavigateCommand(CLI::App& app) {
   auto o = std::make_shared<NavigateOptions>();
   CLI::App* sub = app.add_subcommand(
       "navigate", "Run one episode of cached deployment in the evaluation world (trajectory PNG)");
-  sub->add_option("bundle", o->bundle, "Site bundle (read-only) with the cached decision")->required();
+  sub->add_option("bundle", o->bundle, "Site bundle (read-only) with the cached decision")
+      ->required();
   sub->add_option("--goal", o->goal, "Object goal category, e.g. bed")->required();
   sub->add_option("--scene", o->scene, "Evaluation scene (scene.json)")->required();
   sub->add_option("--out", o->out, "Output directory")->required();
@@ -331,7 +345,8 @@ Command AddNavigateCommand(CLI::App& app) {
                   "cached (default: the bundle's override or decision), builtin:prior (on the "
                   "bundle's site), oracle, noisy:P");
   sub->add_option("--start", o->start, "Start pose x y yaw [m, m, rad]")->expected(3);
-  sub->add_option("--episode", o->episode_index, "Generated episode index for the start (default 0)");
+  sub->add_option("--episode", o->episode_index,
+                  "Generated episode index for the start (default 0)");
   sub->add_flag("--paper-mode", o->paper_mode, "Stop after a failed verification (no fall-back)");
   AddDetectorFlags(*sub, o->detector, "perfect");
   sub->add_flag("--noisy-detector", o->noisy_detector,

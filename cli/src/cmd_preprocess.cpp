@@ -7,9 +7,10 @@
 
 #include <unistd.h>
 
+#include <CLI/CLI.hpp>
 #include <cstdio>
-#include <filesystem>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <memory>
@@ -18,8 +19,6 @@
 #include <sstream>
 #include <string>
 #include <vector>
-
-#include <CLI/CLI.hpp>
 
 #include "cli_common.hpp"
 #include "commands.hpp"
@@ -95,20 +94,18 @@ Status CheckOutputWritable(const std::filesystem::path& output) {
   std::filesystem::path dir = output.parent_path();
   if (dir.empty()) dir = ".";
   if (!std::filesystem::is_directory(dir)) {
-    return MakeError(ErrorCode::kPermissionDenied, "output ", output.string(),
-                     ": directory ", dir.string(), " does not exist");
+    return MakeError(ErrorCode::kPermissionDenied, "output ", output.string(), ": directory ",
+                     dir.string(), " does not exist");
   }
   if (std::filesystem::is_directory(output)) {
-    return MakeError(ErrorCode::kPermissionDenied, "output ", output.string(),
-                     " is a directory");
+    return MakeError(ErrorCode::kPermissionDenied, "output ", output.string(), " is a directory");
   }
   if (::access(dir.c_str(), W_OK) != 0) {
-    return MakeError(ErrorCode::kPermissionDenied, "output ", output.string(),
-                     ": directory ", dir.string(), " is not writable");
+    return MakeError(ErrorCode::kPermissionDenied, "output ", output.string(), ": directory ",
+                     dir.string(), " is not writable");
   }
   if (std::filesystem::exists(output) && ::access(output.c_str(), W_OK) != 0) {
-    return MakeError(ErrorCode::kPermissionDenied, "output ", output.string(),
-                     " is not writable");
+    return MakeError(ErrorCode::kPermissionDenied, "output ", output.string(), " is not writable");
   }
   return OkStatus();
 }

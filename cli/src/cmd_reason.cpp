@@ -5,14 +5,13 @@
 // GCC 12 reports a false -Wrestrict inside std::string concatenation at -O3 (GCC PR 105329).
 #pragma GCC diagnostic ignored "-Wrestrict"
 
+#include <CLI/CLI.hpp>
 #include <cstdio>
 #include <fstream>
 #include <iterator>
 #include <memory>
 #include <string>
 #include <vector>
-
-#include <CLI/CLI.hpp>
 
 #include "cli_common.hpp"
 #include "commands.hpp"
@@ -77,16 +76,19 @@ int Run(const ReasonOptions& o) {
   if (Status valid = Validate(config); !valid) return ReportError(valid.error());
 
   std::vector<GoalSpec> goals;
-  for (const std::string& g : o.goals) goals.push_back(GoalSpec{.kind = GoalKind::kObject, .category = g});
-  for (const std::string& t : o.texts) goals.push_back(GoalSpec{.kind = GoalKind::kText, .text = t});
+  for (const std::string& g : o.goals)
+    goals.push_back(GoalSpec{.kind = GoalKind::kObject, .category = g});
+  for (const std::string& t : o.texts)
+    goals.push_back(GoalSpec{.kind = GoalKind::kText, .text = t});
   for (const std::string& path : o.goal_images) {
     std::ifstream in(path, std::ios::binary);
-    if (!in) return ReportError(MakeError(ErrorCode::kNotFound, "--goal-image ", path, " cannot be read"));
+    if (!in)
+      return ReportError(MakeError(ErrorCode::kNotFound, "--goal-image ", path, " cannot be read"));
     GoalSpec g{.kind = GoalKind::kImage, .category = o.goal_image_category};
     g.image_png.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
     if (g.image_png.size() < 8) {
-      return ReportError(MakeError(ErrorCode::kInvalidArgument, "--goal-image ", path,
-                                   " is empty or truncated"));
+      return ReportError(
+          MakeError(ErrorCode::kInvalidArgument, "--goal-image ", path, " is empty or truncated"));
     }
     goals.push_back(std::move(g));
   }
@@ -108,26 +110,27 @@ int Run(const ReasonOptions& o) {
   std::unique_ptr<HttpTransport> http = MakeCurlTransport();
   MllmClient client(*http, SystemClock());
   Progress progress("reasoning", goals.size(), !o.quiet);
-  auto report = ReasonBatch(goals, (*store)->site(), (*store)->map_hash(), config, client,
-                            **store, &progress);
+  auto report = ReasonBatch(goals, (*store)->site(), (*store)->map_hash(), config, client, **store,
+                            &progress);
   if (!report) return ReportError(report.error());
   std::string models;
   for (const auto& m : config.reason.reasoners) models += (models.empty() ? "" : " + ") + m.name;
   if (config.reason.judge) models += " (judge " + config.reason.judge->name + ")";
-  std::fprintf(stdout,
-               "reasoned %d goal(s) on map '%s' with %s%s: %d new, %d cached, %d failed; "
-               "%lld call(s) (%lld from cache, %lld HTTP request(s)), tokens in %lld / out %lld\n",
-               report->goals, (*store)->site().name.c_str(), models.c_str(),
-               any_mllm ? "" : " (built-in baseline, no MLLM)", report->decided, report->cached,
-               report->failed, static_cast<long long>(report->calls),
-               static_cast<long long>(report->cached_calls),
-               static_cast<long long>(client.requests_sent()),
-               static_cast<long long>(report->tokens_in), static_cast<long long>(report->tokens_out));
+  std::fprintf(
+      stdout,
+      "reasoned %d goal(s) on map '%s' with %s%s: %d new, %d cached, %d failed; "
+      "%lld call(s) (%lld from cache, %lld HTTP request(s)), tokens in %lld / out %lld\n",
+      report->goals, (*store)->site().name.c_str(), models.c_str(),
+      any_mllm ? "" : " (built-in baseline, no MLLM)", report->decided, report->cached,
+      report->failed, static_cast<long long>(report->calls),
+      static_cast<long long>(report->cached_calls), static_cast<long long>(client.requests_sent()),
+      static_cast<long long>(report->tokens_in), static_cast<long long>(report->tokens_out));
   if (config.reason.reasoners.size() > 1) {
-    std::fprintf(stdout, "ensemble: %d agreed (discriminator skipped), %d judged\n",
-                 report->agreed, report->discriminator_used);
+    std::fprintf(stdout, "ensemble: %d agreed (discriminator skipped), %d judged\n", report->agreed,
+                 report->discriminator_used);
   }
-  for (const std::string& f : report->failures) std::fprintf(stderr, "reasonnavi: failed: %s\n", f.c_str());
+  for (const std::string& f : report->failures)
+    std::fprintf(stderr, "reasonnavi: failed: %s\n", f.c_str());
   std::fprintf(stdout, "see them with: reasonnavi decisions %s\n", o.bundle.c_str());
   return report->failed > 0 ? kExitFailure : kExitOk;
 }
@@ -140,15 +143,17 @@ Command AddReasonCommand(CLI::App& app) {
       "reason", "Ask MLLMs (or builtin:prior) which room and node hold each goal; cache decisions");
   sub->add_option("bundle", options->bundle, "Site bundle (site.db)")->required();
   sub->add_option("--goal", options->goals, "Object goal category, e.g. bed (repeatable)");
-  sub->add_option("--goals", options->goals_file,
-                  "Goals file: one per line; 'text: ...', 'image: file.png [category]', else a category");
+  sub->add_option(
+      "--goals", options->goals_file,
+      "Goals file: one per line; 'text: ...', 'image: file.png [category]', else a category");
   sub->add_option("--text", options->texts, "Free-text goal description (repeatable)");
   sub->add_option("--goal-image", options->goal_images, "Goal image file (repeatable)");
   sub->add_option("--goal-image-category", options->goal_image_category,
                   "Optional category hint for --goal-image goals");
-  sub->add_option("--model", options->models,
-                  "provider/model (openai/..., gemini/..., anthropic/..., ollama/...), builtin:prior, "
-                  "or a models-file name; several form an ensemble")
+  sub->add_option(
+         "--model", options->models,
+         "provider/model (openai/..., gemini/..., anthropic/..., ollama/...), builtin:prior, "
+         "or a models-file name; several form an ensemble")
       ->required();
   sub->add_option("--judge", options->judge, "Discriminator model for disagreeing ensembles");
   sub->add_option("--models", options->models_file, "Models YAML file with per-model options");

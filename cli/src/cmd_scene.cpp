@@ -4,13 +4,12 @@
 // (ROS YAML, raster image with --resolution/--origin, or DXF); scene.json refers to the map.
 #pragma GCC diagnostic ignored "-Wrestrict"  // GCC PR 105329 false positive in std::string.
 
+#include <CLI/CLI.hpp>
 #include <cstdio>
 #include <filesystem>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <CLI/CLI.hpp>
 
 #include "cli_common.hpp"
 #include "commands.hpp"
@@ -62,20 +61,23 @@ int RunGenerate(const SceneOptions& o) {
   sim::HouseConfig config;
   config.random_seed = o.seed;
   config.rooms = o.rooms;
-  config.name = o.name.empty() ? std::filesystem::path(o.out).lexically_normal().filename().string() : o.name;
-  if (config.name.empty()) config.name = std::filesystem::path(o.out).lexically_normal().parent_path().filename().string();
+  config.name =
+      o.name.empty() ? std::filesystem::path(o.out).lexically_normal().filename().string() : o.name;
+  if (config.name.empty())
+    config.name = std::filesystem::path(o.out).lexically_normal().parent_path().filename().string();
   auto house = sim::GenerateHouse(config);
   if (!house) return ReportError(house.error());
   if (auto s = sim::WriteGeneratedScene(*house, o.out); !s) return ReportError(s.error());
-  std::printf("wrote %s: %zu rooms, %zu objects (scene.json, map.png, plan.png, plan.dxf)\n", o.out.c_str(),
-              house->scene.rooms.size(), house->scene.objects.size());
+  std::printf("wrote %s: %zu rooms, %zu objects (scene.json, map.png, plan.png, plan.dxf)\n",
+              o.out.c_str(), house->scene.rooms.size(), house->scene.objects.size());
   return kExitOk;
 }
 
 int RunFromMap(const SceneOptions& o) {
   namespace fs = std::filesystem;
   const fs::path map_path = o.map;
-  if (!fs::exists(map_path)) return ReportError(MakeError(ErrorCode::kNotFound, o.map, ": no such map file"));
+  if (!fs::exists(map_path))
+    return ReportError(MakeError(ErrorCode::kNotFound, o.map, ": no such map file"));
   std::string ext = map_path.extension().string();
   for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   sim::MapRef ref;
@@ -96,7 +98,8 @@ int RunFromMap(const SceneOptions& o) {
   }
   std::error_code ec;
   fs::create_directories(o.out, ec);
-  ref.relative_path = fs::relative(fs::absolute(map_path), fs::absolute(o.out), ec).generic_string();
+  ref.relative_path =
+      fs::relative(fs::absolute(map_path), fs::absolute(o.out), ec).generic_string();
   if (ec || ref.relative_path.empty()) ref.relative_path = fs::absolute(map_path).generic_string();
   auto grid = SceneMapLoader()(ref);
   if (!grid) return ReportError(WithContext(grid.error(), "loading " + o.map));
@@ -105,13 +108,14 @@ int RunFromMap(const SceneOptions& o) {
   config.random_seed = o.seed;
   config.door_clearance_m = o.door_clearance;
   config.name = o.name.empty() ? fs::path(o.out).lexically_normal().filename().string() : o.name;
-  if (config.name.empty()) config.name = fs::path(o.out).lexically_normal().parent_path().filename().string();
+  if (config.name.empty())
+    config.name = fs::path(o.out).lexically_normal().parent_path().filename().string();
   if (config.name.empty()) config.name = map_path.stem().string();
   auto scene = sim::FurnishMap(*grid, ref, config);
   if (!scene) return ReportError(WithContext(scene.error(), o.map));
   if (auto s = sim::WriteGeneratedScene(*scene, o.out); !s) return ReportError(s.error());
-  std::printf("wrote %s: %zu rooms, %zu objects on %s (scene.json, plan.png, plan.dxf)\n", o.out.c_str(),
-              scene->scene.rooms.size(), scene->scene.objects.size(), o.map.c_str());
+  std::printf("wrote %s: %zu rooms, %zu objects on %s (scene.json, plan.png, plan.dxf)\n",
+              o.out.c_str(), scene->scene.rooms.size(), scene->scene.objects.size(), o.map.c_str());
   return kExitOk;
 }
 
@@ -119,11 +123,13 @@ int RunFromMap(const SceneOptions& o) {
 
 Command AddSceneCommand(CLI::App& app) {
   auto opts = std::make_shared<SceneOptions>();
-  CLI::App* scene = app.add_subcommand("scene", "Make evaluation scenes (procedural houses, furnished real maps)");
+  CLI::App* scene = app.add_subcommand(
+      "scene", "Make evaluation scenes (procedural houses, furnished real maps)");
   scene->require_subcommand(1);
   CLI::App* gen = scene->add_subcommand("generate", "Generate a procedural house");
   gen->add_option("--seed", opts->seed, "Random seed")->default_val(1);
-  gen->add_option("--rooms", opts->rooms, "Number of rooms, hallway included (2..12)")->default_val(6);
+  gen->add_option("--rooms", opts->rooms, "Number of rooms, hallway included (2..12)")
+      ->default_val(6);
   gen->add_option("-o,--out", opts->out, "Output scene folder")->required();
   gen->add_option("--name", opts->name, "Scene name (default: the folder name)");
   CLI::App* from = scene->add_subcommand("from-map", "Furnish a real map (ROS yaml, image, DXF)");
@@ -132,7 +138,8 @@ Command AddSceneCommand(CLI::App& app) {
   from->add_option("-o,--out", opts->out, "Output scene folder")->required();
   from->add_option("--name", opts->name, "Scene name (default: the folder name)");
   from->add_option("--resolution", opts->resolution, "Image maps: metres per pixel (default 0.05)");
-  from->add_option("--origin", opts->origin, "Image maps: world x y of the lower-left corner")->expected(2);
+  from->add_option("--origin", opts->origin, "Image maps: world x y of the lower-left corner")
+      ->expected(2);
   from->add_option("--door-clearance", opts->door_clearance,
                    "Room finder: free-space clearance [m] that separates rooms");
   return {scene, [opts, gen, from] {

@@ -2,10 +2,9 @@
 // returns the function that runs it once parsing has selected it.
 #pragma once
 
+#include <CLI/CLI.hpp>
 #include <functional>
 #include <utility>
-
-#include <CLI/CLI.hpp>
 
 namespace reasonnavi::cli {
 
@@ -18,11 +17,11 @@ struct Command {
 Command AddPreprocessCommand(CLI::App& app);  // cmd_preprocess.cpp
 Command AddInspectCommand(CLI::App& app);     // cmd_inspect.cpp
 Command AddExportCommand(CLI::App& app);      // cmd_export.cpp
-Command AddReasonCommand(CLI::App& app);     // cmd_reason.cpp
-Command AddDecisionsCommand(CLI::App& app);  // cmd_decisions.cpp
-Command AddReviewCommand(CLI::App& app);     // cmd_review.cpp
-Command AddSceneCommand(CLI::App& app);      // cmd_scene.cpp
-Command AddEvalCommand(CLI::App& app);       // cmd_eval.cpp
-Command AddNavigateCommand(CLI::App& app);   // cmd_navigate.cpp
+Command AddReasonCommand(CLI::App& app);      // cmd_reason.cpp
+Command AddDecisionsCommand(CLI::App& app);   // cmd_decisions.cpp
+Command AddReviewCommand(CLI::App& app);      // cmd_review.cpp
+Command AddSceneCommand(CLI::App& app);       // cmd_scene.cpp
+Command AddEvalCommand(CLI::App& app);        // cmd_eval.cpp
+Command AddNavigateCommand(CLI::App& app);    // cmd_navigate.cpp
 
 }  // namespace reasonnavi::cli

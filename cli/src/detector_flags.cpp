@@ -64,13 +64,13 @@ Result<sim::DetectorConfig> ResolveDetector(const DetectorFlags& flags, sim::Det
     return MakeError(ErrorCode::kInvalidArgument, "--detector '", flags.preset,
                      "' is not one of perfect, noisy, default");
   }
-  RN_ASSIGN_OR_RETURN(base.miss_rate, ParseRate("--miss-rate", flags.miss_rate, 1.0, "[0, 1]", base.miss_rate));
+  RN_ASSIGN_OR_RETURN(base.miss_rate,
+                      ParseRate("--miss-rate", flags.miss_rate, 1.0, "[0, 1]", base.miss_rate));
   RN_ASSIGN_OR_RETURN(base.false_positive_rate,
-                      ParseRate("--false-positive-rate", flags.false_positive_rate, 20.0,
-                                "[0, 20]", base.false_positive_rate));
-  RN_ASSIGN_OR_RETURN(base.confusion_rate,
-                      ParseRate("--confusion-rate", flags.confusion_rate, 1.0, "[0, 1]",
-                                base.confusion_rate));
+                      ParseRate("--false-positive-rate", flags.false_positive_rate, 20.0, "[0, 20]",
+                                base.false_positive_rate));
+  RN_ASSIGN_OR_RETURN(base.confusion_rate, ParseRate("--confusion-rate", flags.confusion_rate, 1.0,
+                                                     "[0, 1]", base.confusion_rate));
   return base;
 }
 

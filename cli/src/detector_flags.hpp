@@ -13,9 +13,8 @@
 //   RN_ASSIGN_OR_RETURN(sim::DetectorConfig detector, ResolveDetector(*flags, config.detector));
 #pragma once
 
-#include <string>
-
 #include <CLI/CLI.hpp>
+#include <string>
 
 #include "reasonnavi/core/result.hpp"
 #include "reasonnavi/sim/world.hpp"

@@ -12,11 +12,10 @@
 //   }
 #pragma once
 
+#include <CLI/CLI.hpp>
 #include <functional>
 #include <string>
 #include <vector>
-
-#include <CLI/CLI.hpp>
 
 #include "reasonnavi/core/result.hpp"
 #include "reasonnavi/sim/evaluation.hpp"

@@ -1,16 +1,16 @@
 // reasonnavi: the command line. `reasonnavi --help` lists the subcommands.
+#include <CLI/CLI.hpp>
 #include <cstdio>
 #include <string>
 #include <vector>
-
-#include <CLI/CLI.hpp>
 
 #include "cli_common.hpp"
 #include "commands.hpp"
 #include "reasonnavi/core/version.hpp"
 
 int main(int argc, char** argv) {
-  CLI::App app{"reasonnavi: reason globally over a floor plan with an MLLM, act locally with planners"};
+  CLI::App app{
+      "reasonnavi: reason globally over a floor plan with an MLLM, act locally with planners"};
   app.set_version_flag("--version", std::string(reasonnavi::Version()));
   app.require_subcommand(1);
 

@@ -9,11 +9,10 @@
 #include <limits>
 #include <map>
 #include <mutex>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <random>
 #include <set>
-
-#include <nlohmann/json.hpp>
 
 #include "reasonnavi/cache/decision_store.hpp"
 #include "reasonnavi/preprocess/node_sampling.hpp"
@@ -132,7 +131,8 @@ Result<std::shared_ptr<const SceneSite>> SiteForScene(const sim::Scene& scene) {
       room.number = k + 1;
       site.rooms.push_back(room);
     }
-    std::vector<double> sx(site.rooms.size(), 0.0), sy(site.rooms.size(), 0.0), n(site.rooms.size(), 0.0);
+    std::vector<double> sx(site.rooms.size(), 0.0), sy(site.rooms.size(), 0.0),
+        n(site.rooms.size(), 0.0);
     for (int r = 0; r < f.rows; ++r) {
       for (int c = 0; c < f.cols; ++c) {
         const int l = seg.labels.at(r, c) - 1;
@@ -144,13 +144,15 @@ Result<std::shared_ptr<const SceneSite>> SiteForScene(const sim::Scene& scene) {
       }
     }
     for (std::size_t k = 0; k < site.rooms.size(); ++k) {
-      if (n[k] > 0) site.rooms[k].centroid = site.rooms[k].label_point = {sx[k] / n[k], sy[k] / n[k]};
+      if (n[k] > 0)
+        site.rooms[k].centroid = site.rooms[k].label_point = {sx[k] / n[k], sy[k] / n[k]};
       site.rooms[k].area_m2 = n[k] * f.resolution_m * f.resolution_m;
     }
   }
   RN_ASSIGN_OR_RETURN(site.nodes, preprocess::SampleNodes(scene.walls, site.room_labels));
   if (site.nodes.empty()) {
-    return MakeError(ErrorCode::kFailedPrecondition, "scene '", scene.name, "' has no navigation nodes");
+    return MakeError(ErrorCode::kFailedPrecondition, "scene '", scene.name,
+                     "' has no navigation nodes");
   }
   std::lock_guard<std::mutex> lock(mutex);
   auto [it, inserted] = cache.emplace(key, std::move(out));
@@ -163,8 +165,9 @@ Result<std::vector<executor::GoalCandidate>> ReasonCandidates(const ReasonerSpec
   const SiteMap& site = scene_site.site;
   std::vector<executor::GoalCandidate> out;
   if (spec.kind == ReasonerKind::kCached) {
-    return MakeError(ErrorCode::kInvalidArgument,
-                     "--reasoner cached reads the bundle (CachedWaypointCandidates), not a scene site");
+    return MakeError(
+        ErrorCode::kInvalidArgument,
+        "--reasoner cached reads the bundle (CachedWaypointCandidates), not a scene site");
   }
   if (spec.kind == ReasonerKind::kBuiltinPrior) {
     RN_ASSIGN_OR_RETURN(reasoning::Candidate c, reasoning::PriorCandidate(ctx.episode.goal, site));
@@ -173,7 +176,8 @@ Result<std::vector<executor::GoalCandidate>> ReasonCandidates(const ReasonerSpec
       if (out.size() >= 3) break;
       if (n.valid() && n.value < static_cast<std::int64_t>(site.nodes.size())) {
         out.push_back({.position = site.nodes[static_cast<std::size_t>(n.value)].position,
-                       .score = 0.5, .label = "builtin:prior alternative"});
+                       .score = 0.5,
+                       .label = "builtin:prior alternative"});
       }
     }
     return out;
@@ -191,12 +195,13 @@ Result<std::vector<executor::GoalCandidate>> ReasonCandidates(const ReasonerSpec
   const double reach_m = 0.75 * ctx.success.success_distance_m;
   std::optional<Cell> start_cell = ctx.world.frame().WorldToCell(ctx.episode.start.position());
   if (!start_cell) {
-    return MakeError(ErrorCode::kFailedPrecondition, "episode ", ctx.episode.id, " starts off the map");
+    return MakeError(ErrorCode::kFailedPrecondition, "episode ", ctx.episode.id,
+                     " starts off the map");
   }
   const sim::DistanceField from_start = ctx.world.GeodesicField({*start_cell});
   struct Choice {
-    double geodesic = kInf;     // Start to node [m].
-    double footprint = kInf;    // Node to the target footprint [m].
+    double geodesic = kInf;   // Start to node [m].
+    double footprint = kInf;  // Node to the target footprint [m].
     int node = -1;
   };
   std::vector<std::pair<double, executor::GoalCandidate>> ranked;
@@ -207,14 +212,16 @@ Result<std::vector<executor::GoalCandidate>> ReasonCandidates(const ReasonerSpec
       const double g = ctx.world.FieldAt(from_start, p);
       if (!std::isfinite(g)) continue;
       const double d = ctx.world.DistanceToObject(p, t);
-      if (g < near.geodesic && ctx.world.SeesObject(p, t, reach_m)) near = {g, d, static_cast<int>(i)};
+      if (g < near.geodesic && ctx.world.SeesObject(p, t, reach_m))
+        near = {g, d, static_cast<int>(i)};
       if (d < nearest.footprint) nearest = {g, d, static_cast<int>(i)};
     }
     const Choice& c = near.node >= 0 ? near : nearest;
     if (c.node < 0) continue;
     ranked.push_back({c.geodesic + c.footprint,
                       {.position = site.nodes[static_cast<std::size_t>(c.node)].position,
-                       .score = 1.0 / (1.0 + c.footprint), .label = "oracle"}});
+                       .score = 1.0 / (1.0 + c.footprint),
+                       .label = "oracle"}});
   }
   if (ranked.empty()) {
     return MakeError(ErrorCode::kFailedPrecondition, "no navigation node of scene '",
@@ -249,7 +256,8 @@ Result<std::vector<executor::GoalCandidate>> ReasonCandidates(const ReasonerSpec
     std::vector<double> w;
     for (int r : rooms) {
       const Room& room = site.rooms[static_cast<std::size_t>(r)];
-      const std::string type = Lower(room.type.empty() ? reasoning::RoomTypeOf(room.name) : room.type);
+      const std::string type =
+          Lower(room.type.empty() ? reasoning::RoomTypeOf(room.name) : room.type);
       double weight = 0.05;
       for (const auto& [t, pw] : prior) {
         if (Lower(t) == type) weight += pw;
@@ -258,8 +266,11 @@ Result<std::vector<executor::GoalCandidate>> ReasonCandidates(const ReasonerSpec
     }
     std::discrete_distribution<int> pick(w.begin(), w.end());
     const int room = rooms[static_cast<std::size_t>(pick(rng))];
-    out.push_back({.position = site.nodes[static_cast<std::size_t>(vantage[static_cast<std::size_t>(room)])].position,
-                   .score = 1.0, .label = "noisy: wrong room " + std::to_string(room + 1)});
+    out.push_back(
+        {.position =
+             site.nodes[static_cast<std::size_t>(vantage[static_cast<std::size_t>(room)])].position,
+         .score = 1.0,
+         .label = "noisy: wrong room " + std::to_string(room + 1)});
     rooms.erase(std::find(rooms.begin(), rooms.end(), room));
   }
   // Ranked fall-backs: other rooms in a seeded order (the right room may be among them).
@@ -273,8 +284,11 @@ Result<std::vector<executor::GoalCandidate>> ReasonCandidates(const ReasonerSpec
       out.push_back(oracle.front());
       out.back().label = "noisy: fallback (right room)";
     } else {
-      out.push_back({.position = site.nodes[static_cast<std::size_t>(vantage[static_cast<std::size_t>(r)])].position,
-                     .score = 0.5, .label = "noisy: fallback room " + std::to_string(r + 1)});
+      out.push_back(
+          {.position =
+               site.nodes[static_cast<std::size_t>(vantage[static_cast<std::size_t>(r)])].position,
+           .score = 0.5,
+           .label = "noisy: fallback room " + std::to_string(r + 1)});
     }
   }
   return out;
@@ -317,7 +331,8 @@ Result<std::vector<executor::GoalCandidate>> CachedWaypointCandidates(cache::Bun
     return WithContext(wp.error(), "no cached decision for goal '" + category + "' on " + where());
   }
   std::vector<executor::GoalCandidate> out{
-      {.position = wp->position, .score = 1.0,
+      {.position = wp->position,
+       .score = 1.0,
        .label = std::string("cached ") + std::string(cache::WaypointSourceName(wp->source))}};
   // Alternatives as stored by the reasoning module: [{"node", "room", "number", "x", "y"}, ...,
   // {"room"} ...]; entries without a position (room alternatives) are skipped.
@@ -336,7 +351,8 @@ Result<std::vector<executor::GoalCandidate>> CachedWaypointCandidates(cache::Bun
                                  ? " node " + std::to_string(a["node"].get<std::int64_t>())
                                  : "";
     out.push_back({.position = {.x = a["x"].get<double>(), .y = a["y"].get<double>()},
-                   .score = 0.5, .label = "cached alternative" + node});
+                   .score = 0.5,
+                   .label = "cached alternative" + node});
   }
   return out;
 }
@@ -376,13 +392,14 @@ Result<std::shared_ptr<SceneBundle>> OpenSceneBundle(const std::string& explicit
   if (!given && !fs::exists(path, ec)) {
     if (!required) return std::shared_ptr<SceneBundle>();
     return MakeError(ErrorCode::kNotFound, "--reasoner cached: no bundle for scene '", scene.name,
-                     "': tried ", path.string(), " (pass --bundle FILE, or preprocess the scene's "
+                     "': tried ", path.string(),
+                     " (pass --bundle FILE, or preprocess the scene's "
                      "plan into that file and run `reasonnavi reason` on it)");
   }
   Result<cache::Bundle> opened = cache::Bundle::Open(path, cache::OpenMode::kReadOnly);
   if (!opened) {
-    return WithContext(opened.error(), (given ? "--bundle for scene '" : "bundle of scene '") +
-                                           scene.name + "'");
+    return WithContext(opened.error(),
+                       (given ? "--bundle for scene '" : "bundle of scene '") + scene.name + "'");
   }
   auto out = std::make_shared<SceneBundle>(std::move(*opened));
   // A shared --bundle is matched by map name only; the scene's own site.db may hold one map of
@@ -390,8 +407,8 @@ Result<std::shared_ptr<SceneBundle>> OpenSceneBundle(const std::string& explicit
   Result<MapId> map = FindSceneMap(out->bundle, scene.name, "", /*allow_only_map=*/!given);
   if (!map) {
     if (!required) return std::shared_ptr<SceneBundle>();
-    return MakeError(map.error().code, "--reasoner cached: no map for scene '", scene.name,
-                     "' in ", path.string(), ": ", map.error().message);
+    return MakeError(map.error().code, "--reasoner cached: no map for scene '", scene.name, "' in ",
+                     path.string(), ": ", map.error().message);
   }
   out->map = *map;
   RN_ASSIGN_OR_RETURN(SiteMap site, out->bundle.GetMap(out->map));
@@ -415,9 +432,9 @@ struct FactoryState {
     const std::string key = scene.name + "|" + scene.file.string();
     std::lock_guard<std::mutex> lock(mutex);
     if (auto it = bundles.find(key); it != bundles.end()) return it->second;
-    RN_ASSIGN_OR_RETURN(std::shared_ptr<SceneBundle> b,
-                        OpenSceneBundle(options.bundle, scene,
-                                        options.reasoner.kind == ReasonerKind::kCached));
+    RN_ASSIGN_OR_RETURN(
+        std::shared_ptr<SceneBundle> b,
+        OpenSceneBundle(options.bundle, scene, options.reasoner.kind == ReasonerKind::kCached));
     bundles.emplace(key, b);
     return b;
   }

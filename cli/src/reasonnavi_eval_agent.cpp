@@ -16,8 +16,9 @@ EvalAgent ReasonNaviEvalAgent() {
   };
   auto flags = std::make_shared<Flags>();
   return {.name = "reasonnavi",
-          .description = "the executor (OMPL + VFH* + verification) with --reasoner "
-                         "cached|builtin:prior|oracle|noisy:P",
+          .description =
+              "the executor (OMPL + VFH* + verification) with --reasoner "
+              "cached|builtin:prior|oracle|noisy:P",
           .add_flags =
               [flags](CLI::App& eval) {
                 eval.add_option("--reasoner", flags->reasoner,

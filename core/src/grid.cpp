@@ -26,7 +26,8 @@ std::optional<Cell> GridFrame::WorldToCell(Point2 world) const {
 }
 
 Point2 GridFrame::WorldToImage(Point2 world) const {
-  return {.x = (world.x - origin.x) / resolution_m, .y = rows - (world.y - origin.y) / resolution_m};
+  return {.x = (world.x - origin.x) / resolution_m,
+          .y = rows - (world.y - origin.y) / resolution_m};
 }
 
 Point2 GridFrame::ImageToWorld(Point2 image) const {
@@ -34,8 +35,12 @@ Point2 GridFrame::ImageToWorld(Point2 image) const {
 }
 
 Affine2 GridFrame::ImageToWorldTransform() const {
-  return Affine2{.m00 = resolution_m, .m01 = 0.0, .m02 = origin.x,
-                 .m10 = 0.0, .m11 = -resolution_m, .m12 = origin.y + rows * resolution_m};
+  return Affine2{.m00 = resolution_m,
+                 .m01 = 0.0,
+                 .m02 = origin.x,
+                 .m10 = 0.0,
+                 .m11 = -resolution_m,
+                 .m12 = origin.y + rows * resolution_m};
 }
 
 Box2 GridFrame::WorldBounds() const {
@@ -43,11 +48,13 @@ Box2 GridFrame::WorldBounds() const {
 }
 
 Status Validate(const GridFrame& frame) {
-  if (frame.rows <= 0) return MakeError(ErrorCode::kInvalidArgument, "GridFrame.rows must be > 0, got ", frame.rows);
-  if (frame.cols <= 0) return MakeError(ErrorCode::kInvalidArgument, "GridFrame.cols must be > 0, got ", frame.cols);
+  if (frame.rows <= 0)
+    return MakeError(ErrorCode::kInvalidArgument, "GridFrame.rows must be > 0, got ", frame.rows);
+  if (frame.cols <= 0)
+    return MakeError(ErrorCode::kInvalidArgument, "GridFrame.cols must be > 0, got ", frame.cols);
   if (!std::isfinite(frame.resolution_m) || frame.resolution_m <= 0.0) {
-    return MakeError(ErrorCode::kInvalidArgument, "GridFrame.resolution_m must be a positive number, got ",
-                     frame.resolution_m);
+    return MakeError(ErrorCode::kInvalidArgument,
+                     "GridFrame.resolution_m must be a positive number, got ", frame.resolution_m);
   }
   if (!std::isfinite(frame.origin.x) || !std::isfinite(frame.origin.y)) {
     return MakeError(ErrorCode::kInvalidArgument, "GridFrame.origin must be finite");

@@ -63,12 +63,13 @@ void Progress::Finish() {
 void Progress::DrawLocked(bool final_line) {
   const double elapsed_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
-  std::string counts = total_ > 0 ? std::to_string(done_) + "/" + std::to_string(total_)
-                                  : std::to_string(done_);
+  std::string counts =
+      total_ > 0 ? std::to_string(done_) + "/" + std::to_string(total_) : std::to_string(done_);
   std::string line = label_ + " " + counts;
   if (terminal_ && total_ > 0) {
     constexpr int kWidth = 28;
-    const auto filled = static_cast<int>(kWidth * static_cast<double>(done_) / static_cast<double>(total_));
+    const auto filled =
+        static_cast<int>(kWidth * static_cast<double>(done_) / static_cast<double>(total_));
     line = label_ + " [" + std::string(static_cast<std::size_t>(filled), '#') +
            std::string(static_cast<std::size_t>(kWidth - filled), '.') + "] " + counts;
   }

@@ -6,7 +6,6 @@
 #include <cmath>
 #include <deque>
 #include <limits>
-
 #include <opencv2/imgproc.hpp>
 
 namespace reasonnavi::executor {
@@ -216,7 +215,7 @@ std::optional<Point2> CostMap::RelocateIn(const BinaryMask& reachable, Point2 po
   const Cell c0 = frame_.WorldToCellUnchecked(point);
   if (frame_.Contains(c0) && reachable.at(c0) != 0) return point;
   struct Option {
-    double dq;   // Distance on a half-cell grid, so that ties are real ties.
+    double dq;  // Distance on a half-cell grid, so that ties are real ties.
     double tie;
     Cell cell;
   };
@@ -235,8 +234,10 @@ std::optional<Point2> CostMap::RelocateIn(const BinaryMask& reachable, Point2 po
       }
     }
     std::sort(options.begin(), options.end(), [](const Option& a, const Option& b) {
-      return a.dq != b.dq ? a.dq < b.dq : a.tie != b.tie ? a.tie < b.tie
-             : a.cell.row != b.cell.row ? a.cell.row < b.cell.row : a.cell.col < b.cell.col;
+      return a.dq != b.dq               ? a.dq < b.dq
+             : a.tie != b.tie           ? a.tie < b.tie
+             : a.cell.row != b.cell.row ? a.cell.row < b.cell.row
+                                        : a.cell.col < b.cell.col;
     });
     // The nearest option on the point's side of every wall (never one behind a wall).
     for (const Option& o : options) {

@@ -3,13 +3,6 @@
 // a cost-aware simplifier, exactSoln termination, per-query seeding).
 #include "reasonnavi/executor/global_planner.hpp"
 
-#include <algorithm>
-#include <cmath>
-#include <exception>
-#include <limits>
-#include <mutex>
-#include <optional>
-
 #include <ompl/base/ProblemDefinition.h>
 #include <ompl/base/SpaceInformation.h>
 #include <ompl/base/objectives/StateCostIntegralObjective.h>
@@ -22,6 +15,13 @@
 #include <ompl/geometric/planners/rrt/RRTConnect.h>
 #include <ompl/util/Console.h>
 #include <ompl/util/RandomNumbers.h>
+
+#include <algorithm>
+#include <cmath>
+#include <exception>
+#include <limits>
+#include <mutex>
+#include <optional>
 
 namespace reasonnavi::executor {
 namespace {
@@ -93,7 +93,8 @@ std::vector<Point2> Densify(const std::vector<Point2>& p, double step) {
 std::vector<Point2> Shortcut(const CostMap& cost, const std::vector<Point2>& in) {
   if (in.size() < 3) return in;
   std::vector<double> cum(in.size(), 0.0);
-  for (std::size_t i = 1; i < in.size(); ++i) cum[i] = cum[i - 1] + cost.SegmentCost(in[i - 1], in[i]);
+  for (std::size_t i = 1; i < in.size(); ++i)
+    cum[i] = cum[i - 1] + cost.SegmentCost(in[i - 1], in[i]);
   std::vector<Point2> out{in.front()};
   std::size_t i = 0;
   while (i + 1 < in.size()) {
@@ -156,7 +157,8 @@ Result<PlanResult> GlobalPlanner::Plan(const CostMap& cost, Point2 start, Point2
   std::optional<PlanResult> best;
   int iterations = 0;
   for (int i = 0; i < attempts; ++i) {
-    RN_ASSIGN_OR_RETURN(PlanResult r, PlanOnce(cfg, cost, start, goal, cfg.random_seed + static_cast<std::uint64_t>(i)));
+    RN_ASSIGN_OR_RETURN(PlanResult r, PlanOnce(cfg, cost, start, goal,
+                                               cfg.random_seed + static_cast<std::uint64_t>(i)));
     iterations += r.iterations;
     if (r.status == PlanStatus::kStartInvalid || r.status == PlanStatus::kGoalInvalid) return r;
     if (r.status == PlanStatus::kSolved && (!best || r.cost < best->cost)) best = std::move(r);
@@ -221,8 +223,9 @@ Result<PlanResult> PlanOnce(const PlannerConfig& cfg, const CostMap& cost, Point
         rrt->setNearestNeighbors<ompl::NearestNeighborsSqrtApprox>();  // No RNG inside.
         planner = rrt;
         ptc = ob::plannerOrTerminationCondition(
-            ob::plannerOrTerminationCondition(ob::timedPlannerTerminationCondition(cfg.time_limit_s),
-                                              ob::exactSolnPlannerTerminationCondition(pdef)),
+            ob::plannerOrTerminationCondition(
+                ob::timedPlannerTerminationCondition(cfg.time_limit_s),
+                ob::exactSolnPlannerTerminationCondition(pdef)),
             iterations);
         break;
       }
@@ -246,7 +249,8 @@ Result<PlanResult> PlanOnce(const PlannerConfig& cfg, const CostMap& cost, Point
     auto* path = pdef->getSolutionPath()->as<og::PathGeometric>();
     std::vector<Point2> pts;
     for (std::size_t i = 0; i < path->getStateCount(); ++i) {
-      const auto* v = path->getState(static_cast<unsigned int>(i))->as<ob::RealVectorStateSpace::StateType>();
+      const auto* v =
+          path->getState(static_cast<unsigned int>(i))->as<ob::RealVectorStateSpace::StateType>();
       pts.push_back({v->values[0], v->values[1]});
     }
     if (pts.empty() || Distance(pts.back(), goal) > 1e-9) pts.push_back(goal);

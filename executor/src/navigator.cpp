@@ -30,34 +30,50 @@ bool FinitePose(const Pose2& p) {
 
 std::string_view ToString(NavStatus s) {
   switch (s) {
-    case NavStatus::kRunning: return "running";
-    case NavStatus::kReached: return "reached";
-    case NavStatus::kFailed: return "failed";
+    case NavStatus::kRunning:
+      return "running";
+    case NavStatus::kReached:
+      return "reached";
+    case NavStatus::kFailed:
+      return "failed";
   }
   return "unknown";
 }
 
 std::string_view ToString(FailureReason r) {
   switch (r) {
-    case FailureReason::kNone: return "none";
-    case FailureReason::kGoalUnreachable: return "goal_unreachable";
-    case FailureReason::kTargetNotFound: return "target_not_found";
-    case FailureReason::kNoProgress: return "no_progress";
-    case FailureReason::kSensorFailure: return "sensor_failure";
-    case FailureReason::kLocalizationLost: return "localization_lost";
-    case FailureReason::kStepLimit: return "step_limit";
+    case FailureReason::kNone:
+      return "none";
+    case FailureReason::kGoalUnreachable:
+      return "goal_unreachable";
+    case FailureReason::kTargetNotFound:
+      return "target_not_found";
+    case FailureReason::kNoProgress:
+      return "no_progress";
+    case FailureReason::kSensorFailure:
+      return "sensor_failure";
+    case FailureReason::kLocalizationLost:
+      return "localization_lost";
+    case FailureReason::kStepLimit:
+      return "step_limit";
   }
   return "unknown";
 }
 
 std::string_view ToString(NavPhase p) {
   switch (p) {
-    case NavPhase::kNavigate: return "navigate";
-    case NavPhase::kVerifyApproach: return "verify_approach";
-    case NavPhase::kVerifyScan: return "verify_scan";
-    case NavPhase::kApproachTarget: return "approach_target";
-    case NavPhase::kRecovery: return "recovery";
-    case NavPhase::kDone: return "done";
+    case NavPhase::kNavigate:
+      return "navigate";
+    case NavPhase::kVerifyApproach:
+      return "verify_approach";
+    case NavPhase::kVerifyScan:
+      return "verify_scan";
+    case NavPhase::kApproachTarget:
+      return "approach_target";
+    case NavPhase::kRecovery:
+      return "recovery";
+    case NavPhase::kDone:
+      return "done";
   }
   return "unknown";
 }
@@ -72,20 +88,25 @@ Status Validate(const NavigatorConfig& c) {
                      " is out of range");
   };
   const VerificationConfig& v = c.verification;
-  if (!(v.second_threshold_m >= 0.0)) return bad("verification.second_threshold_m", v.second_threshold_m);
+  if (!(v.second_threshold_m >= 0.0))
+    return bad("verification.second_threshold_m", v.second_threshold_m);
   if (!(v.first_threshold_m >= v.second_threshold_m))
     return bad("verification.first_threshold_m", v.first_threshold_m);
-  if (!(v.success_distance_m > 0.0)) return bad("verification.success_distance_m", v.success_distance_m);
+  if (!(v.success_distance_m > 0.0))
+    return bad("verification.success_distance_m", v.success_distance_m);
   if (!(v.standoff_m > 0.0 && v.standoff_m < v.success_distance_m))
     return bad("verification.standoff_m", v.standoff_m);
-  if (!(v.min_score >= 0.0 && v.min_score <= 1.0)) return bad("verification.min_score", v.min_score);
+  if (!(v.min_score >= 0.0 && v.min_score <= 1.0))
+    return bad("verification.min_score", v.min_score);
   if (v.min_mask_pixels < 1) return bad("verification.min_mask_pixels", v.min_mask_pixels);
   if (v.confirmations < 1) return bad("verification.confirmations", v.confirmations);
   if (!(v.confirmation_radius_m > 0.0))
     return bad("verification.confirmation_radius_m", v.confirmation_radius_m);
-  if (!(v.max_target_offset_m > 0.0)) return bad("verification.max_target_offset_m", v.max_target_offset_m);
+  if (!(v.max_target_offset_m > 0.0))
+    return bad("verification.max_target_offset_m", v.max_target_offset_m);
   const RecoveryConfig& r = c.recovery;
-  if (r.progress_window_steps < 2) return bad("recovery.progress_window_steps", r.progress_window_steps);
+  if (r.progress_window_steps < 2)
+    return bad("recovery.progress_window_steps", r.progress_window_steps);
   if (!(r.progress_min_m > 0.0)) return bad("recovery.progress_min_m", r.progress_min_m);
   if (!(r.clear_radius_m >= 0.0)) return bad("recovery.clear_radius_m", r.clear_radius_m);
   if (r.max_rounds < 1) return bad("recovery.max_rounds", r.max_rounds);
@@ -151,7 +172,7 @@ struct Navigator::Impl {
   int collision_streak = 0;
   int bad_frames = 0;
   int scan_turns = 0;
-  std::optional<Point2> target;      // Centroid of the confirmed target [m].
+  std::optional<Point2> target;        // Centroid of the confirmed target [m].
   std::vector<Point2> target_surface;  // Its back-projected surface points (subsampled) [m].
   bool standoff_is_approach = false;   // The goal only approaches the target (no stand-off yet).
   int out_of_reach_turns = 0;          // Re-observing turns at such an approach point.
@@ -161,8 +182,12 @@ struct Navigator::Impl {
   StepResult terminal_result;
 
   Impl(NavigatorConfig c, OccupancyMap m, std::vector<GoalCandidate> cand, std::string cat)
-      : config(std::move(c)), map(std::move(m)), planner(config.planner), vfh(config.vfh),
-        candidates(std::move(cand)), category(Lower(std::move(cat))) {}
+      : config(std::move(c)),
+        map(std::move(m)),
+        planner(config.planner),
+        vfh(config.vfh),
+        candidates(std::move(cand)),
+        category(Lower(std::move(cat))) {}
 
   StepResult Step(const Observation& obs);
 
@@ -212,8 +237,8 @@ struct Navigator::Impl {
 
   // A detection of the target category, back-projected to the world frame.
   struct Sighting {
-    Point2 centroid;               // Per-axis median of the masked depth pixels [m].
-    std::vector<Point2> surface;   // Up to kSurfacePoints of those pixels [m].
+    Point2 centroid;              // Per-axis median of the masked depth pixels [m].
+    std::vector<Point2> surface;  // Up to kSurfacePoints of those pixels [m].
   };
   static constexpr std::size_t kSurfacePoints = 48;
   std::optional<Sighting> BackProject(const Observation& obs) const;
@@ -261,7 +286,9 @@ struct Navigator::Impl {
     const Point2 q{p.x + config.forward_step_m * std::cos(pose.yaw),
                    p.y + config.forward_step_m * std::sin(pose.yaw)};
     // Starting inside the inflated band (grazing a wall): allow moving if it does not get worse.
-    if (!cost.IsValidAt(p, relax_m)) return cost.DistanceAt(q) > cost.DistanceAt(p) && cost.IsValidAt(q, config.cost.robot_radius_m * 0.5);
+    if (!cost.IsValidAt(p, relax_m))
+      return cost.DistanceAt(q) > cost.DistanceAt(p) &&
+             cost.IsValidAt(q, config.cost.robot_radius_m * 0.5);
     return cost.SegmentValid(p, q, relax_m);
   }
   // The global path leads where the straight segment to the waypoint is blocked (door jambs,
@@ -288,7 +315,8 @@ struct Navigator::Impl {
       const double h = NormalizeAngle(heading_origin + k * config.turn_angle_rad);
       const Pose2 probe{p.x, p.y, h};
       if (!ForwardFeasible(probe)) continue;
-      const Point2 q{p.x + config.forward_step_m * std::cos(h), p.y + config.forward_step_m * std::sin(h)};
+      const Point2 q{p.x + config.forward_step_m * std::cos(h),
+                     p.y + config.forward_step_m * std::sin(h)};
       const double turns = std::abs(NormalizeAngle(h - pose.yaw)) / config.turn_angle_rad;
       const double score = progress(q) - 0.01 * turns;
       if (score > best_score) {
@@ -302,7 +330,8 @@ struct Navigator::Impl {
   Action Drive(const Pose2& pose, Point2 goal_point, StepResult& r, int step);
 };
 
-std::optional<Navigator::Impl::Sighting> Navigator::Impl::BackProject(const Observation& obs) const {
+std::optional<Navigator::Impl::Sighting> Navigator::Impl::BackProject(
+    const Observation& obs) const {
   const CameraIntrinsics& k = obs.intrinsics;
   const DepthImage& d = obs.depth;
   if (d.width <= 0 || d.height <= 0 ||
@@ -320,11 +349,13 @@ std::optional<Navigator::Impl::Sighting> Navigator::Impl::BackProject(const Obse
     const int w = det.x1 - det.x0;
     const int h = det.y1 - det.y0;
     if (w <= 0 || h <= 0) continue;
-    const bool has_mask = det.mask.size() == static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
+    const bool has_mask =
+        det.mask.size() == static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
     std::vector<double> xs, ys;
     for (int v = std::max(0, det.y0); v < std::min(d.height, det.y1); ++v) {
       for (int u = std::max(0, det.x0); u < std::min(d.width, det.x1); ++u) {
-        if (has_mask && det.mask[static_cast<std::size_t>(v - det.y0) * w + (u - det.x0)] == 0) continue;
+        if (has_mask && det.mask[static_cast<std::size_t>(v - det.y0) * w + (u - det.x0)] == 0)
+          continue;
         const double z = d.depth_m[static_cast<std::size_t>(v) * d.width + u];
         if (!std::isfinite(z) || z <= k.min_depth_m + 1e-4 || z >= k.max_depth_m - 1e-3) continue;
         const double left = -(u - k.cx) * z / k.fx;
@@ -342,7 +373,8 @@ std::optional<Navigator::Impl::Sighting> Navigator::Impl::BackProject(const Obse
       best_score = det.score;
       Sighting sighting;
       const std::size_t stride = std::max<std::size_t>(1, xs.size() / kSurfacePoints);
-      for (std::size_t i = 0; i < xs.size(); i += stride) sighting.surface.push_back({xs[i], ys[i]});
+      for (std::size_t i = 0; i < xs.size(); i += stride)
+        sighting.surface.push_back({xs[i], ys[i]});
       sighting.centroid = {median(xs), median(ys)};
       best = std::move(sighting);
     }
@@ -359,7 +391,8 @@ std::optional<Point2> Navigator::Impl::StandoffPoint(Point2 robot) const {
   double extent = 0.0;
   for (const Point2& q : target_surface) extent = std::max(extent, Distance(q, object));
   const Cell c0 = f.WorldToCellUnchecked(object);
-  const int rc = static_cast<int>(std::ceil((extent + config.verification.success_distance_m) / f.resolution_m));
+  const int rc = static_cast<int>(
+      std::ceil((extent + config.verification.success_distance_m) / f.resolution_m));
   for (double limit : {radius, 0.5 * (radius + config.verification.success_distance_m)}) {
     std::optional<Point2> best;
     double best_d = std::numeric_limits<double>::infinity();
@@ -389,7 +422,8 @@ void Navigator::Impl::StartRecovery(const Pose2& pose, StepDebug& debug) {
   recovery_queue.clear();
   history.clear();
   force_replan = true;
-  const int turns_90 = std::max(1, static_cast<int>(std::lround(0.5 * std::numbers::pi / config.turn_angle_rad)));
+  const int turns_90 =
+      std::max(1, static_cast<int>(std::lround(0.5 * std::numbers::pi / config.turn_angle_rad)));
   switch (round) {
     case 0: {  // Clear stale obstacles nearby and look around.
       const int cleared = map.ClearObstacles(pose.position(), config.recovery.clear_radius_m);
@@ -516,7 +550,8 @@ Action Navigator::Impl::Drive(const Pose2& pose, Point2 goal_point, StepResult& 
   const double k = std::round(NormalizeAngle(bearing - heading_origin) / step_angle);
   const double heading = NormalizeAngle(heading_origin + k * step_angle);
   const Pose2 probe{p.x, p.y, heading};
-  const bool direct = !path.empty() && cost.SegmentValid(p, waypoint, relax_m) && ForwardFeasible(probe);
+  const bool direct =
+      !path.empty() && cost.SegmentValid(p, waypoint, relax_m) && ForwardFeasible(probe);
   const std::optional<double> path_heading = direct ? std::nullopt : PathFollowingHeading(pose);
   if (direct) {
     action = HeadingAction(pose, bearing);
@@ -553,7 +588,8 @@ StepResult Navigator::Impl::Step(const Observation& obs) {
   }
   r.debug.candidate_index = candidate_index;
   const Pose2 pose = obs.pose;
-  if (!FinitePose(pose) || !map.frame().Contains(map.frame().WorldToCellUnchecked(pose.position()))) {
+  if (!FinitePose(pose) ||
+      !map.frame().Contains(map.frame().WorldToCellUnchecked(pose.position()))) {
     return Finish(r, NavStatus::kFailed, FailureReason::kLocalizationLost,
                   "pose is not finite or outside the map");
   }
@@ -662,10 +698,12 @@ StepResult Navigator::Impl::Step(const Observation& obs) {
       if (target || agreeing >= config.verification.confirmations) {
         target = centroid;
         // Keep the surface seen so far (the nearest side matters for the stand-off), bounded.
-        target_surface.insert(target_surface.end(), sighting->surface.begin(), sighting->surface.end());
+        target_surface.insert(target_surface.end(), sighting->surface.begin(),
+                              sighting->surface.end());
         if (target_surface.size() > 4 * kSurfacePoints) {
-          target_surface.erase(target_surface.begin(),
-                               target_surface.end() - static_cast<std::ptrdiff_t>(4 * kSurfacePoints));
+          target_surface.erase(
+              target_surface.begin(),
+              target_surface.end() - static_cast<std::ptrdiff_t>(4 * kSurfacePoints));
         }
         if (phase != NavPhase::kApproachTarget) {
           phase = NavPhase::kApproachTarget;
@@ -684,14 +722,15 @@ StepResult Navigator::Impl::Step(const Observation& obs) {
       return std::nullopt;
     }
     r.debug.timings.total_ms = Ms(t_start, Clock::now());
-    return Finish(r, NavStatus::kFailed, FailureReason::kNoProgress,
-                  "no progress after " + std::to_string(rounds_without_progress) +
-                      " recovery rounds");
+    return Finish(
+        r, NavStatus::kFailed, FailureReason::kNoProgress,
+        "no progress after " + std::to_string(rounds_without_progress) + " recovery rounds");
   };
   // Progress check (not while scanning or executing a recovery).
   if (recovery_queue.empty() && phase != NavPhase::kVerifyScan) {
     history.push_back(pose.position());
-    while (static_cast<int>(history.size()) > config.recovery.progress_window_steps) history.pop_front();
+    while (static_cast<int>(history.size()) > config.recovery.progress_window_steps)
+      history.pop_front();
     if (rounds_without_progress > 0 && Distance(pose.position(), recovery_anchor) > 1.0) {
       rounds_without_progress = 0;
       relax_m = 0.0;
@@ -754,13 +793,14 @@ StepResult Navigator::Impl::Step(const Observation& obs) {
       } else {
         standoff = StandoffPoint(pose.position());
       }
-      if (!standoff && RelaxClearanceOnce(pose.position())) standoff = StandoffPoint(pose.position());
+      if (!standoff && RelaxClearanceOnce(pose.position()))
+        standoff = StandoffPoint(pose.position());
       standoff_is_approach = !standoff;
       if (!standoff) {
         // No reachable stand-off yet (furniture may hide the way): get as close as possible and
         // look again from there. Arriving there is not a success.
-        standoff = cost.RelocateIn(reachable, *target, {config.verification.success_distance_m, 2.0},
-                                   pose.position());
+        standoff = cost.RelocateIn(reachable, *target,
+                                   {config.verification.success_distance_m, 2.0}, pose.position());
       }
       if (!standoff) {
         if (NextCandidate(obs.step)) continue;
@@ -886,8 +926,10 @@ const std::vector<GoalCandidate>& Navigator::candidates() const { return impl_->
 
 NavigatorAgent::NavigatorAgent(OccupancyGrid static_map, CandidateProvider provider,
                                NavigatorConfig config, std::string name)
-    : static_map_(std::move(static_map)), provider_(std::move(provider)),
-      config_(std::move(config)), name_(std::move(name)) {}
+    : static_map_(std::move(static_map)),
+      provider_(std::move(provider)),
+      config_(std::move(config)),
+      name_(std::move(name)) {}
 NavigatorAgent::~NavigatorAgent() = default;
 
 Status NavigatorAgent::Reset(const GoalSpec& goal, const Observation& first) {
@@ -895,8 +937,8 @@ Status NavigatorAgent::Reset(const GoalSpec& goal, const Observation& first) {
   last_ = StepResult{};
   if (!provider_) return MakeError(ErrorCode::kFailedPrecondition, "no candidate provider");
   RN_ASSIGN_OR_RETURN(std::vector<GoalCandidate> candidates, provider_(goal, first));
-  RN_ASSIGN_OR_RETURN(Navigator nav,
-                      Navigator::Create(static_map_, std::move(candidates), goal.category, config_));
+  RN_ASSIGN_OR_RETURN(
+      Navigator nav, Navigator::Create(static_map_, std::move(candidates), goal.category, config_));
   navigator_.emplace(std::move(nav));
   return OkStatus();
 }

@@ -17,13 +17,15 @@ Status Validate(const OccupancyMapConfig& c) {
     return MakeError(ErrorCode::kInvalidArgument, "OccupancyMapConfig.", field, " = ", value,
                      " is out of range");
   };
-  if (!Finite(c.border_m) || c.border_m < 0.0 || c.border_m > 50.0) return bad("border_m", c.border_m);
+  if (!Finite(c.border_m) || c.border_m < 0.0 || c.border_m > 50.0)
+    return bad("border_m", c.border_m);
   if (!Finite(c.obstacle_min_height_m) || c.obstacle_min_height_m < 0.0)
     return bad("obstacle_min_height_m", c.obstacle_min_height_m);
   if (!Finite(c.obstacle_max_height_m) || c.obstacle_max_height_m <= c.obstacle_min_height_m)
     return bad("obstacle_max_height_m", c.obstacle_max_height_m);
   if (!Finite(c.log_odds_hit) || c.log_odds_hit <= 0.0) return bad("log_odds_hit", c.log_odds_hit);
-  if (!Finite(c.log_odds_miss) || c.log_odds_miss >= 0.0) return bad("log_odds_miss", c.log_odds_miss);
+  if (!Finite(c.log_odds_miss) || c.log_odds_miss >= 0.0)
+    return bad("log_odds_miss", c.log_odds_miss);
   if (!Finite(c.log_odds_min) || c.log_odds_min >= 0.0) return bad("log_odds_min", c.log_odds_min);
   if (!Finite(c.log_odds_max) || c.log_odds_max <= 0.0) return bad("log_odds_max", c.log_odds_max);
   if (!Finite(c.static_free_log_odds) || c.static_free_log_odds < c.log_odds_min ||
@@ -111,23 +113,23 @@ void OccupancyMap::SetLogOdds(std::size_t i, float value) {
   if (was_occ != is_occ || !was_known) ++revision_;
 }
 
-Result<IntegrationStats> OccupancyMap::Integrate(const DepthImage& depth,
-                                                 const CameraIntrinsics& k, const Pose2& pose) {
+Result<IntegrationStats> OccupancyMap::Integrate(const DepthImage& depth, const CameraIntrinsics& k,
+                                                 const Pose2& pose) {
   if (depth.width <= 0 || depth.height <= 0 || depth.depth_m.empty()) {
     return MakeError(ErrorCode::kInvalidArgument, "depth image is empty");
   }
-  if (depth.depth_m.size() != static_cast<std::size_t>(depth.width) *
-                                  static_cast<std::size_t>(depth.height)) {
+  if (depth.depth_m.size() !=
+      static_cast<std::size_t>(depth.width) * static_cast<std::size_t>(depth.height)) {
     return MakeError(ErrorCode::kInvalidArgument, "depth image has ", depth.depth_m.size(),
                      " values for ", depth.width, "x", depth.height);
   }
   if (depth.width != k.width || depth.height != k.height) {
-    return MakeError(ErrorCode::kInvalidArgument, "depth image is ", depth.width, "x",
-                     depth.height, " but the intrinsics say ", k.width, "x", k.height);
+    return MakeError(ErrorCode::kInvalidArgument, "depth image is ", depth.width, "x", depth.height,
+                     " but the intrinsics say ", k.width, "x", k.height);
   }
   if (!(k.fx > 0.0) || !(k.fy > 0.0) || !Finite(k.cx) || !Finite(k.cy)) {
-    return MakeError(ErrorCode::kInvalidArgument, "camera intrinsics fx/fy/cx/cy unusable (fx=",
-                     k.fx, ", fy=", k.fy, ")");
+    return MakeError(ErrorCode::kInvalidArgument,
+                     "camera intrinsics fx/fy/cx/cy unusable (fx=", k.fx, ", fy=", k.fy, ")");
   }
   if (!(k.min_depth_m >= 0.0) || !(k.max_depth_m > k.min_depth_m) || !Finite(k.max_depth_m)) {
     return MakeError(ErrorCode::kInvalidArgument, "camera depth range [", k.min_depth_m, ", ",
@@ -179,7 +181,7 @@ Result<IntegrationStats> OccupancyMap::Integrate(const DepthImage& depth,
         continue;
       }
       const double height = k.mount_height_m - (v - k.cy) * z / k.fy;
-      const double range = z * hfactor;  // Horizontal distance.
+      const double range = z * hfactor;    // Horizontal distance.
       if (z >= k.max_depth_m - eps_max) {  // Nothing within range: free, never marked.
         ++stats.pixels_max_range;
         if (config_.clear_from_max_range && height <= h_max) {
@@ -272,7 +274,8 @@ int OccupancyMap::ClearObstacles(Point2 center, double radius_m) {
       if (Distance(frame_.CellCenter(cell), center) > radius_m) continue;
       const std::size_t i = frame_.Index(cell);
       if (known_[i] == 0 || pinned_[i] != 0) continue;
-      if (log_odds_[i] <= 0.0f || log_odds_[i] >= static_cast<float>(config_.log_odds_max)) continue;
+      if (log_odds_[i] <= 0.0f || log_odds_[i] >= static_cast<float>(config_.log_odds_max))
+        continue;
       log_odds_[i] = 0.0f;
       known_[i] = 0;
       ++revision_;

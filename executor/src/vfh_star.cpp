@@ -65,8 +65,8 @@ void VfhStar::BuildWindow(double res) {
       const double d = std::hypot(dx, dy);
       if (d > radius) continue;
       // VFH+ magnitude a - b d^2 with a - b R^2 = 1 and a = near_magnitude.
-      const double m = config_.near_magnitude -
-                       (config_.near_magnitude - 1.0) * (d * d) / (radius * radius);
+      const double m =
+          config_.near_magnitude - (config_.near_magnitude - 1.0) * (d * d) / (radius * radius);
       const double beta = std::atan2(dy, dx);
       const double gamma = d <= enlarge ? std::numbers::pi / 2 : std::asin(enlarge / d);
       WindowCell w;
@@ -127,7 +127,8 @@ VfhDecision VfhStar::Select(const OccupancyMap& map, const CostMap& cost, const 
 
   // Root histogram with hysteresis.
   const std::vector<double> h = PrimaryHistogram(map, pose.position());
-  if (last_binary_.size() != static_cast<std::size_t>(n)) last_binary_.assign(static_cast<std::size_t>(n), 0);
+  if (last_binary_.size() != static_cast<std::size_t>(n))
+    last_binary_.assign(static_cast<std::size_t>(n), 0);
   for (int k = 0; k < n; ++k) {
     const auto i = static_cast<std::size_t>(k);
     if (h[i] > config_.tau_high) {
@@ -144,8 +145,7 @@ VfhDecision VfhStar::Select(const OccupancyMap& map, const CostMap& cost, const 
     return cost.SegmentValid(p, q, config_.feasibility_relax_m);
   };
   // Candidates at a node: admissible reachable headings, best few by target alignment.
-  auto candidates = [&](Point2 p, const std::vector<std::uint8_t>& binary, int kt,
-                        int current) {
+  auto candidates = [&](Point2 p, const std::vector<std::uint8_t>& binary, int kt, int current) {
     std::vector<std::pair<int, int>> ranked;  // (delta to target, heading)
     for (int k = 0; k < nh; ++k) {
       if (binary[static_cast<std::size_t>(heading_sector(k))] != 0) continue;
@@ -168,9 +168,9 @@ VfhDecision VfhStar::Select(const OccupancyMap& map, const CostMap& cost, const 
     double g = 0.0;
     int depth = 0;
     Point2 p;
-    int heading = 0;   // Heading index taken to reach this node.
-    int root = 0;      // Primary heading of the branch.
-    int parent = -1;   // Index into `nodes`.
+    int heading = 0;  // Heading index taken to reach this node.
+    int root = 0;     // Primary heading of the branch.
+    int parent = -1;  // Index into `nodes`.
   };
   std::vector<Node> nodes;
   auto cmp = [&nodes](int a, int b) {
@@ -194,9 +194,13 @@ VfhDecision VfhStar::Select(const OccupancyMap& map, const CostMap& cost, const 
     const double g = config_.mu1 * delta(c, kt0) + config_.mu2 * delta(c, current_sector) +
                      config_.mu3 * delta(c, prev_sector);
     const double yaw = heading_yaw(k);
-    Node node{.g = g, .depth = 1,
-              .p = {pose.x + config_.step_m * std::cos(yaw), pose.y + config_.step_m * std::sin(yaw)},
-              .heading = k, .root = k, .parent = -1};
+    Node node{
+        .g = g,
+        .depth = 1,
+        .p = {pose.x + config_.step_m * std::cos(yaw), pose.y + config_.step_m * std::sin(yaw)},
+        .heading = k,
+        .root = k,
+        .parent = -1};
     const int kt1 = sector_of(std::atan2(target.y - node.p.y, target.x - node.p.x));
     node.f = g + config_.discount * config_.discount * mu_sum_p * delta(kt1, c);
     nodes.push_back(node);
@@ -229,7 +233,8 @@ VfhDecision VfhStar::Select(const OccupancyMap& map, const CostMap& cost, const 
       const int c = heading_sector(k);
       const double yaw = heading_yaw(k);
       Node child;
-      child.p = {cur.p.x + config_.step_m * std::cos(yaw), cur.p.y + config_.step_m * std::sin(yaw)};
+      child.p = {cur.p.x + config_.step_m * std::cos(yaw),
+                 cur.p.y + config_.step_m * std::sin(yaw)};
       // theta_eff is the heading itself for a turn-in-place robot.
       child.g = cur.g + lam * (config_.mu1p * delta(c, kti) + config_.mu2p * delta(c, cprev) +
                                config_.mu3p * delta(c, cprev));

@@ -12,13 +12,12 @@ namespace {
 constexpr auto kFlags = std::regex::ECMAScript | std::regex::icase | std::regex::optimize;
 
 const std::regex& DoorRegex() {
-  static const std::regex r(
-      "door|t(ü|Ü)r|tuer|porte|puerta|a-?3[12]5|opening|jamb|swing", kFlags);
+  static const std::regex r("door|t(ü|Ü)r|tuer|porte|puerta|a-?3[12]5|opening|jamb|swing", kFlags);
   return r;
 }
 const std::regex& WindowRegex() {
-  static const std::regex r(
-      "window|fenster|glaz|glass|crystal|a-?31[0-9]|sill|3dcase|verglas|vitr", kFlags);
+  static const std::regex r("window|fenster|glaz|glass|crystal|a-?31[0-9]|sill|3dcase|verglas|vitr",
+                            kFlags);
   return r;
 }
 const std::regex& RoomRegex() {
@@ -63,14 +62,22 @@ const std::regex& IgnoredRegex() {
 
 const char* LayerClassName(LayerClass c) {
   switch (c) {
-    case LayerClass::kWall: return "wall";
-    case LayerClass::kWindow: return "window";
-    case LayerClass::kDoor: return "door";
-    case LayerClass::kFurniture: return "furniture";
-    case LayerClass::kStairs: return "stairs";
-    case LayerClass::kRoomBoundary: return "room";
-    case LayerClass::kIgnored: return "ignored";
-    case LayerClass::kOther: return "other";
+    case LayerClass::kWall:
+      return "wall";
+    case LayerClass::kWindow:
+      return "window";
+    case LayerClass::kDoor:
+      return "door";
+    case LayerClass::kFurniture:
+      return "furniture";
+    case LayerClass::kStairs:
+      return "stairs";
+    case LayerClass::kRoomBoundary:
+      return "room";
+    case LayerClass::kIgnored:
+      return "ignored";
+    case LayerClass::kOther:
+      return "other";
   }
   return "other";
 }
@@ -132,28 +139,45 @@ std::optional<std::string> LayerClassifier::RoomName(const std::string& layer) {
 
 std::optional<double> InsUnitsToMetres(int code) {
   switch (code) {
-    case 1: return 0.0254;
-    case 2: return 0.3048;
-    case 4: return 0.001;
-    case 5: return 0.01;
-    case 6: return 1.0;
-    case 10: return 0.9144;
-    case 14: return 0.1;
-    default: return std::nullopt;
+    case 1:
+      return 0.0254;
+    case 2:
+      return 0.3048;
+    case 4:
+      return 0.001;
+    case 5:
+      return 0.01;
+    case 6:
+      return 1.0;
+    case 10:
+      return 0.9144;
+    case 14:
+      return 0.1;
+    default:
+      return std::nullopt;
   }
 }
 
 std::string InsUnitsName(int code) {
   switch (code) {
-    case 0: return "unitless";
-    case 1: return "in";
-    case 2: return "ft";
-    case 4: return "mm";
-    case 5: return "cm";
-    case 6: return "m";
-    case 10: return "yd";
-    case 14: return "dm";
-    default: return "code " + std::to_string(code);
+    case 0:
+      return "unitless";
+    case 1:
+      return "in";
+    case 2:
+      return "ft";
+    case 4:
+      return "mm";
+    case 5:
+      return "cm";
+    case 6:
+      return "m";
+    case 10:
+      return "yd";
+    case 14:
+      return "dm";
+    default:
+      return "code " + std::to_string(code);
   }
 }
 

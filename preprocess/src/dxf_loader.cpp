@@ -24,11 +24,10 @@
 #include <functional>
 #include <map>
 #include <numeric>
-#include <set>
-#include <sstream>
-
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
+#include <set>
+#include <sstream>
 
 #include "dxf_geometry.hpp"
 #include "dxf_layers.hpp"
@@ -130,8 +129,8 @@ Result<UnitsChoice> ChooseUnits(const internal::DxfContent& content, const DxfLo
     const char* name;
     double f;
   };
-  const Candidate candidates[] = {{"m", 1.0}, {"mm", 0.001}, {"cm", 0.01}, {"in", 0.0254},
-                                  {"ft", 0.3048}};
+  const Candidate candidates[] = {
+      {"m", 1.0}, {"mm", 0.001}, {"cm", 0.01}, {"in", 0.0254}, {"ft", 0.3048}};
   const Candidate* best = nullptr;
   double best_score = 1e300;
   for (const Candidate& c : candidates) {
@@ -159,8 +158,9 @@ Result<UnitsChoice> ChooseUnits(const internal::DxfContent& content, const DxfLo
     }
   }
   if (best == nullptr) {
-    return MakeError(ErrorCode::kInvalidArgument, file, ": cannot determine the drawing units: ",
-                     why, ", and the walls span ", Fmt(extent, 3),
+    return MakeError(ErrorCode::kInvalidArgument, file,
+                     ": cannot determine the drawing units: ", why, ", and the walls span ",
+                     Fmt(extent, 3),
                      " drawing units, implausible as m, mm, cm, in or ft; pass the units "
                      "(DxfLoadConfig.units / --units m|cm|mm|in|ft)");
   }
@@ -215,7 +215,8 @@ void DrawPaths(cv::Mat& mask, const GridFrame& frame, const std::vector<PlanPath
     for (Point2 q : p.points) pts.push_back(ToCv(frame, q));
     // A filled outline is the wall itself: drawn exactly, not thickened.
     const int t = p.filled ? 1 : thickness;
-    if (p.filled) cv::fillPoly(mask, std::vector<std::vector<cv::Point>>{pts}, 255, cv::LINE_8, kShift);
+    if (p.filled)
+      cv::fillPoly(mask, std::vector<std::vector<cv::Point>>{pts}, 255, cv::LINE_8, kShift);
     cv::polylines(mask, pts, p.closed, 255, t, t == 1 ? cv::LINE_4 : cv::LINE_8, kShift);
   }
 }
@@ -269,8 +270,8 @@ Status Validate(const DxfLoadConfig& config) {
                      config.render_long_side_px);
   }
   if (config.max_block_depth < 1) {
-    return MakeError(ErrorCode::kInvalidArgument, "DxfLoadConfig.max_block_depth must be >= 1, got ",
-                     config.max_block_depth);
+    return MakeError(ErrorCode::kInvalidArgument,
+                     "DxfLoadConfig.max_block_depth must be >= 1, got ", config.max_block_depth);
   }
   if (config.max_cells <= 0) {
     return MakeError(ErrorCode::kInvalidArgument, "DxfLoadConfig.max_cells must be > 0, got ",
@@ -373,7 +374,8 @@ Result<FloorPlan> LoadDxfMap(const std::filesystem::path& path, const DxfLoadCon
     if (IsObstacle(paths[i].cls, false)) obstacle.push_back(i);
   }
   std::vector<Bounds> boxes(obstacle.size());
-  for (std::size_t k = 0; k < obstacle.size(); ++k) boxes[k] = PathBounds(paths[obstacle[k]].points);
+  for (std::size_t k = 0; k < obstacle.size(); ++k)
+    boxes[k] = PathBounds(paths[obstacle[k]].points);
   std::vector<std::size_t> parent(obstacle.size());
   std::iota(parent.begin(), parent.end(), std::size_t{0});
   auto find = [&](std::size_t x) {
@@ -382,7 +384,8 @@ Result<FloorPlan> LoadDxfMap(const std::filesystem::path& path, const DxfLoadCon
   };
   std::vector<std::size_t> order(obstacle.size());
   std::iota(order.begin(), order.end(), std::size_t{0});
-  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return boxes[a].minx < boxes[b].minx; });
+  std::sort(order.begin(), order.end(),
+            [&](std::size_t a, std::size_t b) { return boxes[a].minx < boxes[b].minx; });
   for (std::size_t i = 0; i < order.size(); ++i) {
     for (std::size_t j = i + 1; j < order.size(); ++j) {
       if (boxes[order[j]].minx > boxes[order[i]].maxx + config.cluster_gap_m) break;
@@ -432,12 +435,14 @@ Result<FloorPlan> LoadDxfMap(const std::filesystem::path& path, const DxfLoadCon
   if (cols_d * rows_d > static_cast<double>(config.max_cells) || cols_d > 1e6 || rows_d > 1e6) {
     return MakeError(ErrorCode::kResourceExhausted, file, ": the building spans ", Fmt(w_m), " x ",
                      Fmt(h_m), " m, which at ", res, " m/cell is ", Fmt(cols_d, 0), " x ",
-                     Fmt(rows_d, 0), " cells, more than max_cells ", config.max_cells,
-                     " (", units.how, ")");
+                     Fmt(rows_d, 0), " cells, more than max_cells ", config.max_cells, " (",
+                     units.how, ")");
   }
-  GridFrame frame{.rows = static_cast<int>(rows_d), .cols = static_cast<int>(cols_d),
-                  .resolution_m = res,
-                  .origin = {.x = building.minx - config.margin_m, .y = building.miny - config.margin_m}};
+  GridFrame frame{
+      .rows = static_cast<int>(rows_d),
+      .cols = static_cast<int>(cols_d),
+      .resolution_m = res,
+      .origin = {.x = building.minx - config.margin_m, .y = building.miny - config.margin_m}};
   if (frame.rows < 3 || frame.cols < 3) {
     return MakeError(ErrorCode::kInvalidArgument, file, ": the walls span only ",
                      Fmt(building.width(), 3), " x ", Fmt(building.height(), 3), " m (", units.how,
@@ -449,7 +454,8 @@ Result<FloorPlan> LoadDxfMap(const std::filesystem::path& path, const DxfLoadCon
   plan.source_path = file;
   plan.grid.frame = frame;
   try {
-    const int thickness = std::max(1, static_cast<int>(std::lround(config.min_wall_thickness_m / res)));
+    const int thickness =
+        std::max(1, static_cast<int>(std::lround(config.min_wall_thickness_m / res)));
     cv::Mat obstacles = cv::Mat::zeros(frame.rows, frame.cols, CV_8UC1);
     const std::vector<bool>& kept = keep_obstacle;
     std::vector<PlanPath> drawn;  // Paths inside the building's box (for render and grid).
@@ -465,14 +471,16 @@ Result<FloorPlan> LoadDxfMap(const std::filesystem::path& path, const DxfLoadCon
     for (std::size_t i = 0; i < paths.size(); ++i) {
       if (path_kept[i]) drawn.push_back(paths[i]);
     }
-    DrawPaths(obstacles, frame, drawn,
-              [&](const PlanPath& p) { return IsObstacle(p.cls, config.furniture_is_obstacle); },
-              thickness);
+    DrawPaths(
+        obstacles, frame, drawn,
+        [&](const PlanPath& p) { return IsObstacle(p.cls, config.furniture_is_obstacle); },
+        thickness);
     // Outside: flood fill from the border over cells not blocked by anything drawn (walls,
     // windows, door swings, other lines), after closing gaps up to outside_gap_close_m.
     cv::Mat barrier = obstacles.clone();
-    DrawPaths(barrier, frame, drawn, [](const PlanPath& p) { return !IsObstacle(p.cls, false); },
-              thickness);
+    DrawPaths(
+        barrier, frame, drawn, [](const PlanPath& p) { return !IsObstacle(p.cls, false); },
+        thickness);
     if (config.outside_gap_close_m > 0.0) {
       // Morphological closing by a disc of radius r, through two distance transforms.
       // The image is padded so that its border does not act as a barrier.
@@ -500,8 +508,10 @@ Result<FloorPlan> LoadDxfMap(const std::filesystem::path& path, const DxfLoadCon
     for (int r = 0; r < frame.rows; ++r) {
       for (int c = 0; c < frame.cols; ++c) {
         CellState& cell = plan.grid.cells[frame.Index({.row = r, .col = c})];
-        if (obstacles.at<std::uint8_t>(r, c) != 0) cell = CellState::kOccupied;
-        else if (fill.at<std::uint8_t>(r, c) == 128) cell = CellState::kUnknown;
+        if (obstacles.at<std::uint8_t>(r, c) != 0)
+          cell = CellState::kOccupied;
+        else if (fill.at<std::uint8_t>(r, c) == 128)
+          cell = CellState::kUnknown;
       }
     }
     // Free components: wall interiors (narrower than min_free_width_m everywhere) become walls;
@@ -566,13 +576,15 @@ Result<FloorPlan> LoadDxfMap(const std::filesystem::path& path, const DxfLoadCon
     // Room layers ("Room - Kitchen"): the largest outline of each names a point inside it.
     std::map<std::string, Polygon2> room_outlines;
     for (const auto& p : content.paths) {
-      if (!visible(p.layer) || classes[p.layer] != LayerClass::kRoomBoundary || p.points.size() < 3) {
+      if (!visible(p.layer) || classes[p.layer] != LayerClass::kRoomBoundary ||
+          p.points.size() < 3) {
         continue;
       }
       Polygon2 poly;
       for (Point2 q : p.points) poly.vertices.push_back(q * f);
       auto [it, inserted] = room_outlines.try_emplace(p.layer, poly);
-      if (!inserted && std::abs(SignedArea(poly)) > std::abs(SignedArea(it->second))) it->second = poly;
+      if (!inserted && std::abs(SignedArea(poly)) > std::abs(SignedArea(it->second)))
+        it->second = poly;
     }
     for (const auto& [layer, poly] : room_outlines) {
       const auto name = internal::LayerClassifier::RoomName(layer);
@@ -582,10 +594,10 @@ Result<FloorPlan> LoadDxfMap(const std::filesystem::path& path, const DxfLoadCon
     }
 
     RN_RETURN_IF_ERROR(internal::CheckUsableGrid(plan.grid, "DXF " + file));
-    RN_ASSIGN_OR_RETURN(internal::PlanRender render,
-                        internal::RenderPlan(drawn, plan.labels, plan.grid,
-                                             config.render_long_side_px,
-                                             std::max(config.min_wall_thickness_m, res)));
+    RN_ASSIGN_OR_RETURN(
+        internal::PlanRender render,
+        internal::RenderPlan(drawn, plan.labels, plan.grid, config.render_long_side_px,
+                             std::max(config.min_wall_thickness_m, res)));
     plan.plan_png = std::move(render.png);
     plan.plan_pixel_to_world = render.pixel_to_world;
 
@@ -603,7 +615,8 @@ Result<FloorPlan> LoadDxfMap(const std::filesystem::path& path, const DxfLoadCon
     if (non_finite > 0) {
       notes += "; " + std::to_string(non_finite) + " paths with non-finite coordinates dropped";
     }
-    if (hidden_layers > 0) notes += "; " + std::to_string(hidden_layers) + " frozen/off layers skipped";
+    if (hidden_layers > 0)
+      notes += "; " + std::to_string(hidden_layers) + " frozen/off layers skipped";
     if (cluster_box.size() > 1) {
       notes += "; model space holds " + std::to_string(cluster_box.size()) +
                " separate wall groups: used the largest (" + std::to_string(clusters_used) +
@@ -618,8 +631,7 @@ Result<FloorPlan> LoadDxfMap(const std::filesystem::path& path, const DxfLoadCon
     }
     if (pockets > 0) notes += "; " + std::to_string(pockets) + " wall-interior pockets filled";
     if (strays > 0) {
-      notes += "; " + std::to_string(strays) +
-               " small or outside-bounded free regions set unknown";
+      notes += "; " + std::to_string(strays) + " small or outside-bounded free regions set unknown";
     }
     notes += "; building " + Fmt(building.width()) + " x " + Fmt(building.height()) + " m, grid " +
              std::to_string(frame.cols) + "x" + std::to_string(frame.rows) + " at " + Fmt(res, 3) +

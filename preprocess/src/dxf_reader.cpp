@@ -1,14 +1,14 @@
 // dxf_reader.cpp: dxflib callbacks -> blocks of raw entities -> expanded, tessellated paths.
 #include "dxf_reader.hpp"
 
+#include <dxflib/dl_creationadapter.h>
+#include <dxflib/dl_dxf.h>
+
 #include <algorithm>
 #include <cmath>
 #include <exception>
 #include <numbers>
 #include <system_error>
-
-#include <dxflib/dl_creationadapter.h>
-#include <dxflib/dl_dxf.h>
 
 namespace reasonnavi::preprocess::internal {
 namespace {
@@ -27,7 +27,9 @@ struct Mat {
   double Scale() const { return std::sqrt(std::abs(a * e - b * d)); }
   double Angle() const { return std::atan2(d, a); }
   static Mat Translate(double x, double y) { return {1, 0, x, 0, 1, y}; }
-  static Mat Rotate(double r) { return {std::cos(r), -std::sin(r), 0, std::sin(r), std::cos(r), 0}; }
+  static Mat Rotate(double r) {
+    return {std::cos(r), -std::sin(r), 0, std::sin(r), std::cos(r), 0};
+  }
   static Mat Scaling(double sx, double sy) { return {sx, 0, 0, 0, sy, 0}; }
 };
 
@@ -178,8 +180,8 @@ class Collector : public DL_CreationAdapter {
   }
   void addSolid(const DL_SolidData& d) override {
     FlushPending();
-    std::vector<Point2> pts = {{d.x[0], d.y[0]}, {d.x[1], d.y[1]}, {d.x[3], d.y[3]},
-                               {d.x[2], d.y[2]}};
+    std::vector<Point2> pts = {
+        {d.x[0], d.y[0]}, {d.x[1], d.y[1]}, {d.x[3], d.y[3]}, {d.x[2], d.y[2]}};
     Push(MakePath(std::move(pts), true, true));
   }
   void addPolyline(const DL_PolylineData& d) override {
@@ -278,13 +280,20 @@ class Collector : public DL_CreationAdapter {
     if (d.hJustification != 0 || d.vJustification != 0) {
       anchor = {d.apx, d.apy};
       switch (d.hJustification) {
-        case 1: case 4: dx = 0; break;
-        case 2: dx = -w / 2; break;
-        case 3: case 5:  // Aligned / fit between ip and ap.
+        case 1:
+        case 4:
+          dx = 0;
+          break;
+        case 2:
+          dx = -w / 2;
+          break;
+        case 3:
+        case 5:  // Aligned / fit between ip and ap.
           anchor = {(d.ipx + d.apx) / 2, (d.ipy + d.apy) / 2};
           dx = 0;
           break;
-        default: break;
+        default:
+          break;
       }
       if (d.hJustification == 4 || d.vJustification == 2) dy = 0;
       if (d.vJustification == 3) dy = -h / 2;
@@ -390,7 +399,8 @@ class Collector : public DL_CreationAdapter {
         spline_knots_.size() == n + static_cast<std::size_t>(p) + 1) {
       // De Boor evaluation of the rational B-spline over [knots[p], knots[n]].
       const double u0 = spline_knots_[static_cast<std::size_t>(p)], u1 = spline_knots_[n];
-      const int samples = static_cast<int>(std::min<std::size_t>(4000, std::max<std::size_t>(16, 8 * n)));
+      const int samples =
+          static_cast<int>(std::min<std::size_t>(4000, std::max<std::size_t>(16, 8 * n)));
       for (int s = 0; s <= samples; ++s) {
         const double u = u0 + (u1 - u0) * s / samples;
         std::size_t k = static_cast<std::size_t>(p);
@@ -406,7 +416,8 @@ class Collector : public DL_CreationAdapter {
         for (int r = 1; r <= p; ++r) {
           for (int j = p; j >= r; --j) {
             const std::size_t i = k - static_cast<std::size_t>(p) + static_cast<std::size_t>(j);
-            const double den = spline_knots_[i + static_cast<std::size_t>(p - r) + 1] - spline_knots_[i];
+            const double den =
+                spline_knots_[i + static_cast<std::size_t>(p - r) + 1] - spline_knots_[i];
             const double a = den > 0 ? (u - spline_knots_[i]) / den : 0.0;
             const auto J = static_cast<std::size_t>(j);
             wx[J] = (1 - a) * wx[J - 1] + a * wx[J];
@@ -494,8 +505,8 @@ struct Expander {
           }
           for (int r = 0; r < e.rows; ++r) {
             for (int c = 0; c < e.cols; ++c) {
-              const Mat local = e.post_array * Mat::Translate(c * e.col_sp, r * e.row_sp) *
-                                e.pre_array;
+              const Mat local =
+                  e.post_array * Mat::Translate(c * e.col_sp, r * e.row_sp) * e.pre_array;
               Expand(it->second.entities, m * local, layer, depth + 1);
             }
           }
@@ -515,11 +526,30 @@ std::string StripMTextFormatting(const std::string& raw) {
     const char ch = raw[i];
     if (ch == '%' && i + 2 < raw.size() && raw[i + 1] == '%') {
       const char code = static_cast<char>(std::tolower(static_cast<unsigned char>(raw[i + 2])));
-      if (code == 'c') { out += "\xC3\x98"; i += 2; continue; }  // Ø
-      if (code == 'd') { out += "\xC2\xB0"; i += 2; continue; }  // °
-      if (code == 'p') { out += "\xC2\xB1"; i += 2; continue; }  // ±
-      if (code == '%') { out += '%'; i += 2; continue; }
-      if (code == 'u' || code == 'o' || code == 'k') { i += 2; continue; }
+      if (code == 'c') {
+        out += "\xC3\x98";
+        i += 2;
+        continue;
+      }  // Ø
+      if (code == 'd') {
+        out += "\xC2\xB0";
+        i += 2;
+        continue;
+      }  // °
+      if (code == 'p') {
+        out += "\xC2\xB1";
+        i += 2;
+        continue;
+      }  // ±
+      if (code == '%') {
+        out += '%';
+        i += 2;
+        continue;
+      }
+      if (code == 'u' || code == 'o' || code == 'k') {
+        i += 2;
+        continue;
+      }
     }
     if (ch == '{' || ch == '}') continue;
     if (ch != '\\' || i + 1 >= raw.size()) {
@@ -528,20 +558,43 @@ std::string StripMTextFormatting(const std::string& raw) {
     }
     const char code = raw[i + 1];
     switch (code) {
-      case 'P': case 'X': out += ' '; ++i; break;
-      case '~': out += ' '; ++i; break;
-      case '\\': case '{': case '}': out += code; ++i; break;
-      case 'L': case 'l': case 'O': case 'o': case 'K': case 'k': ++i; break;
+      case 'P':
+      case 'X':
+        out += ' ';
+        ++i;
+        break;
+      case '~':
+        out += ' ';
+        ++i;
+        break;
+      case '\\':
+      case '{':
+      case '}':
+        out += code;
+        ++i;
+        break;
+      case 'L':
+      case 'l':
+      case 'O':
+      case 'o':
+      case 'K':
+      case 'k':
+        ++i;
+        break;
       case 'U':
         if (i + 6 < raw.size() + 1 && raw.compare(i + 2, 1, "+") == 0 && i + 7 <= raw.size()) {
           unsigned cp = 0;
           bool ok = true;
           for (std::size_t k = i + 3; k < i + 7; ++k) {
             const char h = raw[k];
-            if (!std::isxdigit(static_cast<unsigned char>(h))) { ok = false; break; }
+            if (!std::isxdigit(static_cast<unsigned char>(h))) {
+              ok = false;
+              break;
+            }
             cp = cp * 16 + static_cast<unsigned>(std::isdigit(static_cast<unsigned char>(h))
                                                      ? h - '0'
-                                                     : std::tolower(static_cast<unsigned char>(h)) - 'a' + 10);
+                                                     : std::tolower(static_cast<unsigned char>(h)) -
+                                                           'a' + 10);
           }
           if (ok) {
             AppendUtf8(out, cp);
@@ -553,7 +606,8 @@ std::string StripMTextFormatting(const std::string& raw) {
         break;
       case 'S': {  // Stacked fraction "\Sa^b;" -> "a/b".
         const std::size_t end = raw.find(';', i + 2);
-        std::string stack = raw.substr(i + 2, end == std::string::npos ? std::string::npos : end - i - 2);
+        std::string stack =
+            raw.substr(i + 2, end == std::string::npos ? std::string::npos : end - i - 2);
         for (char& s : stack) {
           if (s == '^' || s == '#') s = '/';
         }
@@ -561,13 +615,29 @@ std::string StripMTextFormatting(const std::string& raw) {
         i = end == std::string::npos ? raw.size() : end;
         break;
       }
-      case 'f': case 'F': case 'H': case 'h': case 'C': case 'c': case 'A': case 'a':
-      case 'Q': case 'q': case 'W': case 'w': case 'T': case 't': case 'p': {
+      case 'f':
+      case 'F':
+      case 'H':
+      case 'h':
+      case 'C':
+      case 'c':
+      case 'A':
+      case 'a':
+      case 'Q':
+      case 'q':
+      case 'W':
+      case 'w':
+      case 'T':
+      case 't':
+      case 'p': {
         const std::size_t end = raw.find(';', i + 2);
         i = end == std::string::npos ? raw.size() : end;
         break;
       }
-      default: out += code; ++i; break;
+      default:
+        out += code;
+        ++i;
+        break;
     }
   }
   // Collapse whitespace and trim.
@@ -590,8 +660,8 @@ Result<DxfContent> ReadDxf(const std::filesystem::path& path, const DxfReadLimit
     return MakeError(ErrorCode::kNotFound, "DXF file not found: ", path.string());
   }
   if (!std::filesystem::is_regular_file(path, ec) || std::filesystem::file_size(path, ec) == 0) {
-    return MakeError(ErrorCode::kInvalidArgument, "DXF file is empty or not a file: ",
-                     path.string());
+    return MakeError(ErrorCode::kInvalidArgument,
+                     "DXF file is empty or not a file: ", path.string());
   }
   DxfContent content;
   Collector collector(content);

@@ -27,9 +27,9 @@ struct DxfPath {
 
 struct DxfText {
   std::string layer;
-  std::string text;      // Formatting codes stripped; MTEXT paragraphs joined by spaces.
-  Point2 position;       // Estimated centre of the text [drawing units].
-  double height = 0.0;   // [drawing units]
+  std::string text;     // Formatting codes stripped; MTEXT paragraphs joined by spaces.
+  Point2 position;      // Estimated centre of the text [drawing units].
+  double height = 0.0;  // [drawing units]
 };
 
 struct DxfLayerInfo {

@@ -1,11 +1,10 @@
 // dxf_render.cpp: the clean floor-plan picture of a DXF (see dxf_geometry.hpp).
 #include <algorithm>
 #include <cmath>
-#include <string>
-
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <string>
 
 #include "dxf_geometry.hpp"
 
@@ -26,24 +25,52 @@ std::string AsciiForRender(const std::string& s) {
     if (c == 0xC3 && i + 1 < s.size()) {
       const auto d = static_cast<unsigned char>(s[++i]);
       switch (d) {
-        case 0xA4: out += "ae"; break;
-        case 0xB6: out += "oe"; break;
-        case 0xBC: out += "ue"; break;
-        case 0x84: out += "Ae"; break;
-        case 0x96: out += "Oe"; break;
-        case 0x9C: out += "Ue"; break;
-        case 0x9F: out += "ss"; break;
-        case 0xA9: case 0xA8: case 0xAA: out += "e"; break;
-        case 0xA0: case 0xA1: case 0xA2: out += "a"; break;
-        case 0x98: out += "O"; break;
-        default: out += "?"; break;
+        case 0xA4:
+          out += "ae";
+          break;
+        case 0xB6:
+          out += "oe";
+          break;
+        case 0xBC:
+          out += "ue";
+          break;
+        case 0x84:
+          out += "Ae";
+          break;
+        case 0x96:
+          out += "Oe";
+          break;
+        case 0x9C:
+          out += "Ue";
+          break;
+        case 0x9F:
+          out += "ss";
+          break;
+        case 0xA9:
+        case 0xA8:
+        case 0xAA:
+          out += "e";
+          break;
+        case 0xA0:
+        case 0xA1:
+        case 0xA2:
+          out += "a";
+          break;
+        case 0x98:
+          out += "O";
+          break;
+        default:
+          out += "?";
+          break;
       }
       continue;
     }
     if (c == 0xC2 && i + 1 < s.size()) {
       const auto d = static_cast<unsigned char>(s[++i]);
-      if (d == 0xB0) out += "deg";
-      else if (d == 0xB1) out += "+/-";
+      if (d == 0xB0)
+        out += "deg";
+      else if (d == 0xB1)
+        out += "+/-";
       continue;
     }
     if ((c & 0xC0) == 0xC0) out += "?";  // Lead byte of another character.
@@ -66,8 +93,9 @@ Result<PlanRender> RenderPlan(const std::vector<PlanPath>& paths,
   const int height = std::max(1, static_cast<int>(std::lround(frame.height_m() * s)));
   const double top = frame.origin.y + frame.height_m();
   auto to_px = [&](Point2 p) {
-    return cv::Point(static_cast<int>(std::lround(((p.x - frame.origin.x) * s - 0.5) * (1 << kShift))),
-                     static_cast<int>(std::lround(((top - p.y) * s - 0.5) * (1 << kShift))));
+    return cv::Point(
+        static_cast<int>(std::lround(((p.x - frame.origin.x) * s - 0.5) * (1 << kShift))),
+        static_cast<int>(std::lround(((top - p.y) * s - 0.5) * (1 << kShift))));
   };
   try {
     cv::Mat canvas(height, width, CV_8UC3, cv::Scalar(255, 255, 255));
@@ -89,9 +117,12 @@ Result<PlanRender> RenderPlan(const std::vector<PlanPath>& paths,
       int thickness;
     };
     const Style styles[] = {
-        {LayerClass::kOther, {205, 205, 205}, 1},   {LayerClass::kRoomBoundary, {215, 200, 200}, 1},
-        {LayerClass::kFurniture, {150, 150, 150}, 1}, {LayerClass::kStairs, {130, 130, 130}, 1},
-        {LayerClass::kDoor, {60, 110, 170}, 1},     {LayerClass::kWindow, {170, 100, 40}, 2},
+        {LayerClass::kOther, {205, 205, 205}, 1},
+        {LayerClass::kRoomBoundary, {215, 200, 200}, 1},
+        {LayerClass::kFurniture, {150, 150, 150}, 1},
+        {LayerClass::kStairs, {130, 130, 130}, 1},
+        {LayerClass::kDoor, {60, 110, 170}, 1},
+        {LayerClass::kWindow, {170, 100, 40}, 2},
         {LayerClass::kWall, {0, 0, 0}, wall_px},
     };
     for (const Style& style : styles) {
@@ -121,15 +152,16 @@ Result<PlanRender> RenderPlan(const std::vector<PlanPath>& paths,
       const double v = (top - label.position.y) * s;
       const cv::Point org(static_cast<int>(std::lround(u - size.width / 2.0)),
                           static_cast<int>(std::lround(v + size.height / 2.0)));
-      cv::putText(canvas, text, org, font, scale, cv::Scalar(255, 255, 255), thick + 3, cv::LINE_AA);
+      cv::putText(canvas, text, org, font, scale, cv::Scalar(255, 255, 255), thick + 3,
+                  cv::LINE_AA);
       cv::putText(canvas, text, org, font, scale, cv::Scalar(120, 30, 20), thick, cv::LINE_AA);
     }
     PlanRender out;
     if (!cv::imencode(".png", canvas, out.png)) {
       return MakeError(ErrorCode::kInternal, "OpenCV could not encode the plan render");
     }
-    out.pixel_to_world = Affine2{.m00 = 1.0 / s, .m01 = 0.0, .m02 = frame.origin.x,
-                                 .m10 = 0.0, .m11 = -1.0 / s, .m12 = top};
+    out.pixel_to_world = Affine2{
+        .m00 = 1.0 / s, .m01 = 0.0, .m02 = frame.origin.x, .m10 = 0.0, .m11 = -1.0 / s, .m12 = top};
     return out;
   } catch (const cv::Exception& e) {
     return MakeError(ErrorCode::kInternal, "rendering the plan: ", e.what());

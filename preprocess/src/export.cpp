@@ -127,11 +127,12 @@ std::string GeoJsonText(const SiteMap& site) {
     begin_feature();
     const Room* room = RoomById(site, node.room);
     out += "{\"type\":\"Feature\",\"id\":\"node-" + std::to_string(node.id.value) +
-           "\",\"geometry\":{\"type\":\"Point\",\"coordinates\":[" +
-           json::Number(node.position.x) + "," + json::Number(node.position.y) +
+           "\",\"geometry\":{\"type\":\"Point\",\"coordinates\":[" + json::Number(node.position.x) +
+           "," + json::Number(node.position.y) +
            "]},\"properties\":{\"kind\":\"node\",\"number\":" + std::to_string(node.number) +
-           ",\"id\":" + std::to_string(node.id.value) + ",\"room\":" +
-           (room != nullptr ? std::to_string(room->number) : std::string("null")) + "}}";
+           ",\"id\":" + std::to_string(node.id.value) +
+           ",\"room\":" + (room != nullptr ? std::to_string(room->number) : std::string("null")) +
+           "}}";
   }
   return out + "\n]}\n";
 }
@@ -172,8 +173,8 @@ Status WriteRenders(const SiteMap& site, const std::filesystem::path& dir) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec || !std::filesystem::is_directory(dir)) {
-    return MakeError(ErrorCode::kPermissionDenied, "cannot create render directory ",
-                     dir.string(), ec ? ": " + ec.message() : std::string());
+    return MakeError(ErrorCode::kPermissionDenied, "cannot create render directory ", dir.string(),
+                     ec ? ": " + ec.message() : std::string());
   }
   for (const Render& render : site.renders) {
     RN_RETURN_IF_ERROR(WriteAtomically(dir / RenderFileName(site, render), render.png));

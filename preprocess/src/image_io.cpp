@@ -2,19 +2,18 @@
 #include "reasonnavi/preprocess/image_io.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <cstring>
 #include <fstream>
-#include <cctype>
 #include <new>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <optional>
 #include <string_view>
 #include <system_error>
 #include <vector>
-
-#include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
 
 #include "image_io_convert.hpp"
 
@@ -31,8 +30,8 @@ std::uint32_t ReadBe16(Bytes b, std::size_t at) {
   return (std::uint32_t{b[at]} << 8) | std::uint32_t{b[at + 1]};
 }
 std::uint32_t ReadLe32(Bytes b, std::size_t at) {
-  return std::uint32_t{b[at]} | (std::uint32_t{b[at + 1]} << 8) |
-         (std::uint32_t{b[at + 2]} << 16) | (std::uint32_t{b[at + 3]} << 24);
+  return std::uint32_t{b[at]} | (std::uint32_t{b[at + 1]} << 8) | (std::uint32_t{b[at + 2]} << 16) |
+         (std::uint32_t{b[at + 3]} << 24);
 }
 std::uint32_t ReadLe16(Bytes b, std::size_t at) {
   return std::uint32_t{b[at]} | (std::uint32_t{b[at + 1]} << 8);
@@ -47,9 +46,8 @@ bool FindInTail(Bytes b, std::string_view needle, std::size_t window, std::size_
   const std::size_t start = std::max(from, b.size() > window ? b.size() - window : 0);
   if (start >= b.size()) return false;
   auto it = std::search(b.begin() + static_cast<std::ptrdiff_t>(start), b.end(), needle.begin(),
-                        needle.end(), [](std::uint8_t x, char y) {
-                          return x == static_cast<std::uint8_t>(y);
-                        });
+                        needle.end(),
+                        [](std::uint8_t x, char y) { return x == static_cast<std::uint8_t>(y); });
   return it != b.end();
 }
 
@@ -84,8 +82,8 @@ Result<ImageHeader> ProbeJpeg(Bytes b) {
     if (length < 2) return Invalid("malformed JPEG: segment length < 2");
     if (IsJpegSof(marker)) {
       if (i + 7 > b.size()) break;
-      header = ImageHeader{.format = "jpeg", .width = ReadBe16(b, i + 5),
-                           .height = ReadBe16(b, i + 3)};
+      header =
+          ImageHeader{.format = "jpeg", .width = ReadBe16(b, i + 5), .height = ReadBe16(b, i + 3)};
     }
     if (marker == 0xDA) {  // Start of scan: entropy-coded data follows until EOI.
       if (!header) return Invalid("malformed JPEG: scan data before any frame header");
@@ -145,9 +143,9 @@ Result<ImageHeader> ProbePnm(Bytes b) {
     const auto have = static_cast<std::int64_t>(b.size()) - static_cast<std::int64_t>(i);
     if (h.width > 0 && h.height > 0 && h.width <= (std::int64_t{1} << 20) &&
         h.height <= (std::int64_t{1} << 20) && have < need) {
-      return Invalid("truncated PNM: " + std::to_string(h.width) + "x" +
-                     std::to_string(h.height) + " needs " + std::to_string(need) +
-                     " bytes of pixel data, the file has " + std::to_string(std::max<std::int64_t>(have, 0)));
+      return Invalid("truncated PNM: " + std::to_string(h.width) + "x" + std::to_string(h.height) +
+                     " needs " + std::to_string(need) + " bytes of pixel data, the file has " +
+                     std::to_string(std::max<std::int64_t>(have, 0)));
     }
   }
   return h;
@@ -279,9 +277,15 @@ Result<Image> DecodeImage(std::span<const std::uint8_t> bytes, std::int64_t max_
   try {
     cv::Mat out;
     switch (decoded.channels()) {
-      case 3: cv::cvtColor(decoded, out, cv::COLOR_BGR2RGB); break;
-      case 4: cv::cvtColor(decoded, out, cv::COLOR_BGRA2RGBA); break;
-      default: out = decoded; break;
+      case 3:
+        cv::cvtColor(decoded, out, cv::COLOR_BGR2RGB);
+        break;
+      case 4:
+        cv::cvtColor(decoded, out, cv::COLOR_BGRA2RGBA);
+        break;
+      default:
+        out = decoded;
+        break;
     }
     if (!out.isContinuous()) out = out.clone();
     Image image{.width = out.cols, .height = out.rows, .channels = out.channels()};
@@ -300,8 +304,8 @@ Result<EncodedImage> EncodePngMat(const cv::Mat& image) {
   const int type = image.type();
   if (image.empty() ||
       (type != CV_8UC1 && type != CV_8UC3 && type != CV_8UC4 && type != CV_16UC1)) {
-    return MakeError(ErrorCode::kInvalidArgument, "cannot encode a ", image.cols, "x",
-                     image.rows, " image of OpenCV type ", type, " as PNG");
+    return MakeError(ErrorCode::kInvalidArgument, "cannot encode a ", image.cols, "x", image.rows,
+                     " image of OpenCV type ", type, " as PNG");
   }
   try {
     // Only the strategy is given: OpenCV then keeps its fast settings (Sub filter, level 1).
@@ -416,11 +420,12 @@ Status WriteFileBytes(const std::filesystem::path& path, std::span<const std::ui
     return MakeError(ErrorCode::kPermissionDenied, "cannot write ", path.string(), ": ",
                      std::strerror(errno));
   }
-  out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+  out.write(reinterpret_cast<const char*>(bytes.data()),
+            static_cast<std::streamsize>(bytes.size()));
   out.close();
   if (!out) {
-    return MakeError(ErrorCode::kPermissionDenied, "writing ", path.string(), " failed: ",
-                     std::strerror(errno));
+    return MakeError(ErrorCode::kPermissionDenied, "writing ", path.string(),
+                     " failed: ", std::strerror(errno));
   }
   return OkStatus();
 }

@@ -14,9 +14,8 @@
 #pragma once
 
 #include <cstdint>
-#include <span>
-
 #include <opencv2/core.hpp>
+#include <span>
 
 #include "reasonnavi/core/image.hpp"
 #include "reasonnavi/core/result.hpp"

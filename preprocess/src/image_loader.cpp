@@ -11,9 +11,9 @@
 #include <string>
 
 #include "loader_common.hpp"
+#include "raster_thresholds.hpp"
 #include "reasonnavi/preprocess/image_io.hpp"
 #include "reasonnavi/preprocess/map_loading.hpp"
-#include "raster_thresholds.hpp"
 
 namespace reasonnavi::preprocess {
 
@@ -63,7 +63,8 @@ RasterThresholds ChooseThresholds(const std::array<std::int64_t, 256>& hist,
   for (auto h : hist) total += h;
   auto sum = [&](int lo, int hi) {
     std::int64_t s = 0;
-    for (int v = std::max(lo, 0); v <= std::min(hi, 255); ++v) s += hist[static_cast<std::size_t>(v)];
+    for (int v = std::max(lo, 0); v <= std::min(hi, 255); ++v)
+      s += hist[static_cast<std::size_t>(v)];
     return s;
   };
   // Flat mid-grey band: the strongest 5-level spike in [16, 239] that holds >= 2% of the
@@ -119,7 +120,8 @@ Status Validate(const ImageLoadConfig& config) {
   if (!std::isfinite(config.resolution_m) || config.resolution_m <= 0.0) {
     return MakeError(ErrorCode::kInvalidArgument,
                      "ImageLoadConfig.resolution_m must be a positive number of metres per pixel, "
-                     "got ", config.resolution_m);
+                     "got ",
+                     config.resolution_m);
   }
   if (!std::isfinite(config.origin.x) || !std::isfinite(config.origin.y)) {
     return MakeError(ErrorCode::kInvalidArgument, "ImageLoadConfig.origin must be finite");
@@ -158,7 +160,8 @@ Result<FloorPlan> LoadImageMap(const std::filesystem::path& path, const ImageLoa
   if (Status s = Validate(config); !s) return WithContext(std::move(s).error(), where);
   RN_ASSIGN_OR_RETURN(const Image image, ReadImageFile(path, config.max_pixels));
 
-  const std::size_t n = static_cast<std::size_t>(image.width) * static_cast<std::size_t>(image.height);
+  const std::size_t n =
+      static_cast<std::size_t>(image.width) * static_cast<std::size_t>(image.height);
   const auto channels = static_cast<std::size_t>(image.channels);
   const std::size_t colour = channels == 4 ? 3 : channels;
   std::vector<std::uint8_t> grey(n);
@@ -182,13 +185,17 @@ Result<FloorPlan> LoadImageMap(const std::filesystem::path& path, const ImageLoa
   FloorPlan plan;
   plan.source_kind = MapSourceKind::kImage;
   plan.source_path = path.string();
-  plan.grid.frame = GridFrame{.rows = image.height, .cols = image.width,
-                              .resolution_m = config.resolution_m, .origin = config.origin};
+  plan.grid.frame = GridFrame{.rows = image.height,
+                              .cols = image.width,
+                              .resolution_m = config.resolution_m,
+                              .origin = config.origin};
   plan.grid.cells.resize(n, CellState::kUnknown);
   for (std::size_t i = 0; i < n; ++i) {
     if (!opaque[i]) continue;
-    if (grey[i] <= th.occupied) plan.grid.cells[i] = CellState::kOccupied;
-    else if (grey[i] >= th.free) plan.grid.cells[i] = CellState::kFree;
+    if (grey[i] <= th.occupied)
+      plan.grid.cells[i] = CellState::kOccupied;
+    else if (grey[i] >= th.free)
+      plan.grid.cells[i] = CellState::kFree;
   }
   RN_RETURN_IF_ERROR(internal::CheckUsableGrid(plan.grid, where));
   plan.plan_pixel_to_world = plan.grid.frame.ImageToWorldTransform();
@@ -196,11 +203,10 @@ Result<FloorPlan> LoadImageMap(const std::filesystem::path& path, const ImageLoa
   if (!png) return WithContext(std::move(png).error(), where);
   plan.plan_png = std::move(*png);
 
-  std::string notes = "raster " + std::to_string(image.width) + "x" +
-                      std::to_string(image.height) + " px at " +
-                      std::to_string(config.resolution_m) + " m/px; grey <= " +
-                      std::to_string(th.occupied) + " is a wall, >= " + std::to_string(th.free) +
-                      " is free";
+  std::string notes = "raster " + std::to_string(image.width) + "x" + std::to_string(image.height) +
+                      " px at " + std::to_string(config.resolution_m) +
+                      " m/px; grey <= " + std::to_string(th.occupied) +
+                      " is a wall, >= " + std::to_string(th.free) + " is free";
   if (config.occupied_threshold || config.free_threshold) {
     notes += " (thresholds partly or fully given)";
   } else {

@@ -14,8 +14,8 @@ CellCounts CountCells(const OccupancyGrid& grid) {
 }
 
 std::string DescribeCounts(const CellCounts& counts) {
-  return std::to_string(counts.free) + " free, " + std::to_string(counts.occupied) +
-         " occupied, " + std::to_string(counts.unknown) + " unknown cells";
+  return std::to_string(counts.free) + " free, " + std::to_string(counts.occupied) + " occupied, " +
+         std::to_string(counts.unknown) + " unknown cells";
 }
 
 Status CheckUsableGrid(const OccupancyGrid& grid, std::string_view source) {
@@ -37,7 +37,8 @@ Image ToRgb(const Image& image) {
   if (image.channels == 3) return image;
   Image rgb{.width = image.width, .height = image.height, .channels = 3};
   rgb.pixels.resize(rgb.size_bytes());
-  const std::size_t n = static_cast<std::size_t>(image.width) * static_cast<std::size_t>(image.height);
+  const std::size_t n =
+      static_cast<std::size_t>(image.width) * static_cast<std::size_t>(image.height);
   for (std::size_t i = 0; i < n; ++i) {
     if (image.channels == 1) {
       rgb.pixels[3 * i] = rgb.pixels[3 * i + 1] = rgb.pixels[3 * i + 2] = image.pixels[i];

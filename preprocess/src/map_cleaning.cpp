@@ -8,11 +8,10 @@
 #include <cmath>
 #include <cstdio>
 #include <numbers>
-#include <utility>
-#include <vector>
-
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
+#include <utility>
+#include <vector>
 
 #include "obstacle_pieces.hpp"
 
@@ -61,8 +60,8 @@ cv::Mat LineKernel(int length, double angle_deg) {
 // Dominant wall directions in degrees [0, 180), image axes, strongest first: peaks of the
 // length-weighted histogram of probabilistic-Hough segments, smoothed over +-2 degrees, each
 // with at least `min_share` of the total length and 15 degrees from a stronger one.
-std::vector<double> DominantDirections(const cv::Mat& walls, int min_length_cells, int max_gap_cells,
-                                       double min_share, int max_directions) {
+std::vector<double> DominantDirections(const cv::Mat& walls, int min_length_cells,
+                                       int max_gap_cells, double min_share, int max_directions) {
   std::vector<cv::Vec4i> segments;
   cv::HoughLinesP(walls, segments, 1.0, std::numbers::pi / 180.0, std::max(5, min_length_cells),
                   std::max(5, min_length_cells), std::max(1, max_gap_cells));
@@ -81,18 +80,22 @@ std::vector<double> DominantDirections(const cv::Mat& walls, int min_length_cell
   if (total <= 0.0) return directions;
   std::array<double, 180> smooth{};
   for (int a = 0; a < 180; ++a) {
-    for (int d = -2; d <= 2; ++d) smooth[static_cast<std::size_t>(a)] += histogram[static_cast<std::size_t>((a + d + 180) % 180)];
+    for (int d = -2; d <= 2; ++d)
+      smooth[static_cast<std::size_t>(a)] +=
+          histogram[static_cast<std::size_t>((a + d + 180) % 180)];
   }
   std::array<std::uint8_t, 180> suppressed{};
   while (static_cast<int>(directions.size()) < max_directions) {
     int best = -1;
     for (int a = 0; a < 180; ++a) {
       if (suppressed[static_cast<std::size_t>(a)]) continue;
-      if (best < 0 || smooth[static_cast<std::size_t>(a)] > smooth[static_cast<std::size_t>(best)]) best = a;
+      if (best < 0 || smooth[static_cast<std::size_t>(a)] > smooth[static_cast<std::size_t>(best)])
+        best = a;
     }
     if (best < 0 || smooth[static_cast<std::size_t>(best)] < min_share * total) break;
     directions.push_back(best);
-    for (int d = -15; d <= 15; ++d) suppressed[static_cast<std::size_t>((best + d + 180) % 180)] = 1;
+    for (int d = -15; d <= 15; ++d)
+      suppressed[static_cast<std::size_t>((best + d + 180) % 180)] = 1;
   }
   return directions;
 }
@@ -100,7 +103,8 @@ std::vector<double> DominantDirections(const cv::Mat& walls, int min_length_cell
 // Wall cells added along `angle_deg`: dots are first joined over gaps of at most `dot_gap`
 // cells, runs shorter than `min_run` cells are dropped, and the remaining runs are closed over
 // gaps of at most `max_gap` cells. Only cells that are not walls already are returned.
-cv::Mat CompleteAlong(const cv::Mat& walls, double angle_deg, int dot_gap, int min_run, int max_gap) {
+cv::Mat CompleteAlong(const cv::Mat& walls, double angle_deg, int dot_gap, int min_run,
+                      int max_gap) {
   cv::Mat joined;
   cv::morphologyEx(walls, joined, cv::MORPH_CLOSE, LineKernel(dot_gap + 2, angle_deg),
                    cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(0));
@@ -152,14 +156,13 @@ cv::Mat GrowInto(const cv::Mat& seeds, const cv::Mat& passable, int max_steps) {
   return grown;
 }
 
-
 // Fraction of the closing of `component` (within `box`) that is unknown in the input.
 double UnknownFraction(const cv::Mat& component_cc, int label, const cv::Rect& box,
                        const cv::Mat& unknown, int closing_radius) {
-  const cv::Rect padded = cv::Rect(box.x - closing_radius - 1, box.y - closing_radius - 1,
-                                   box.width + 2 * closing_radius + 2,
-                                   box.height + 2 * closing_radius + 2) &
-                          cv::Rect(0, 0, unknown.cols, unknown.rows);
+  const cv::Rect padded =
+      cv::Rect(box.x - closing_radius - 1, box.y - closing_radius - 1,
+               box.width + 2 * closing_radius + 2, box.height + 2 * closing_radius + 2) &
+      cv::Rect(0, 0, unknown.cols, unknown.rows);
   cv::Mat piece = component_cc(padded) == label;
   cv::Mat hull;
   cv::morphologyEx(piece, hull, cv::MORPH_CLOSE, Disk(closing_radius));
@@ -260,18 +263,16 @@ std::string CleaningSummary::Describe(double resolution_m) const {
   directions = directions.empty() ? "(no dominant wall direction found)"
                                   : "along " + directions + " degrees";
   char buf[400];
-  std::snprintf(buf, sizeof buf,
-                "map cleaning: removed %.1f m^2 of free space no robot reaches (rays outside the "
-                "building, specks, slivers), %.1f m^2 of rays inside it join their room, "
-                "%d clutter blobs (%.1f m^2), added %.1f m of wall %s; "
-                "free space %.1f -> %.1f m^2",
-                static_cast<double>(free_removed_cells) * cell,
-                static_cast<double>(thin_free_cells) * cell, clutter_components,
-                static_cast<double>(clutter_removed_cells) * cell,
-                static_cast<double>(wall_added_cells) * resolution_m,
-                directions.c_str(),
-                static_cast<double>(free_cells_before) * cell,
-                static_cast<double>(free_cells_after) * cell);
+  std::snprintf(
+      buf, sizeof buf,
+      "map cleaning: removed %.1f m^2 of free space no robot reaches (rays outside the "
+      "building, specks, slivers), %.1f m^2 of rays inside it join their room, "
+      "%d clutter blobs (%.1f m^2), added %.1f m of wall %s; "
+      "free space %.1f -> %.1f m^2",
+      static_cast<double>(free_removed_cells) * cell, static_cast<double>(thin_free_cells) * cell,
+      clutter_components, static_cast<double>(clutter_removed_cells) * cell,
+      static_cast<double>(wall_added_cells) * resolution_m, directions.c_str(),
+      static_cast<double>(free_cells_before) * cell, static_cast<double>(free_cells_after) * cell);
   return buf;
 }
 
@@ -374,7 +375,8 @@ Result<MapCleaning> CleanMap(const OccupancyGrid& grid, const MapCleaningConfig&
     const cv::Mat kept = ReachableFree(free, unknown, config, res);
     cv::Mat obstacles_now;
     cv::bitwise_or(input_walls, added, obstacles_now);
-    const cv::Mat envelope = Envelope(obstacles_now, std::max(1, CellsFor(config.envelope_gap_m / 2.0, res)));
+    const cv::Mat envelope =
+        Envelope(obstacles_now, std::max(1, CellsFor(config.envelope_gap_m / 2.0, res)));
     const cv::Mat thin = ThinFreeInside(input_free, kept, envelope, unknown);
     const auto* th = thin.ptr<std::uint8_t>(0);
 
@@ -399,11 +401,20 @@ Result<MapCleaning> CleanMap(const OccupancyGrid& grid, const MapCleaningConfig&
       }
       out.changes.data[i] = static_cast<std::uint8_t>(change);
       switch (change) {
-        case CleaningChange::kWallAdded: ++out.summary.wall_added_cells; break;
-        case CleaningChange::kClutterRemoved: ++out.summary.clutter_removed_cells; break;
-        case CleaningChange::kFreeRemoved: ++out.summary.free_removed_cells; break;
-        case CleaningChange::kThinFree: ++out.summary.thin_free_cells; break;
-        case CleaningChange::kNone: break;
+        case CleaningChange::kWallAdded:
+          ++out.summary.wall_added_cells;
+          break;
+        case CleaningChange::kClutterRemoved:
+          ++out.summary.clutter_removed_cells;
+          break;
+        case CleaningChange::kFreeRemoved:
+          ++out.summary.free_removed_cells;
+          break;
+        case CleaningChange::kThinFree:
+          ++out.summary.thin_free_cells;
+          break;
+        case CleaningChange::kNone:
+          break;
       }
     }
     out.summary.clutter_components = clutter_count;
@@ -434,15 +445,29 @@ Result<Image> RenderCleaning(const OccupancyGrid& grid, const MapCleaning& clean
   for (std::size_t i = 0; i < grid.cells.size(); ++i) {
     std::array<std::uint8_t, 3> rgb{};
     switch (static_cast<CleaningChange>(cleaning.changes.data[i])) {
-      case CleaningChange::kFreeRemoved: rgb = {255, 150, 40}; break;
-      case CleaningChange::kClutterRemoved: rgb = {40, 110, 255}; break;
-      case CleaningChange::kWallAdded: rgb = {230, 0, 0}; break;
-      case CleaningChange::kThinFree: rgb = {150, 220, 150}; break;
+      case CleaningChange::kFreeRemoved:
+        rgb = {255, 150, 40};
+        break;
+      case CleaningChange::kClutterRemoved:
+        rgb = {40, 110, 255};
+        break;
+      case CleaningChange::kWallAdded:
+        rgb = {230, 0, 0};
+        break;
+      case CleaningChange::kThinFree:
+        rgb = {150, 220, 150};
+        break;
       case CleaningChange::kNone:
         switch (grid.cells[i]) {
-          case CellState::kFree: rgb = {255, 255, 255}; break;
-          case CellState::kOccupied: rgb = {0, 0, 0}; break;
-          case CellState::kUnknown: rgb = {190, 190, 190}; break;
+          case CellState::kFree:
+            rgb = {255, 255, 255};
+            break;
+          case CellState::kOccupied:
+            rgb = {0, 0, 0};
+            break;
+          case CellState::kUnknown:
+            rgb = {190, 190, 190};
+            break;
         }
         break;
     }

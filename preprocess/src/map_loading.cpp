@@ -1,9 +1,9 @@
 // map_loading.cpp: LoadFloorPlan's dispatch by file extension.
+#include "reasonnavi/preprocess/map_loading.hpp"
+
 #include <algorithm>
 #include <cctype>
 #include <string>
-
-#include "reasonnavi/preprocess/map_loading.hpp"
 
 namespace reasonnavi::preprocess {
 

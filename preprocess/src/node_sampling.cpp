@@ -19,11 +19,10 @@
 #include <cstddef>
 #include <cstdint>
 #include <numbers>
-#include <random>
-#include <vector>
-
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
+#include <random>
+#include <vector>
 
 namespace reasonnavi::preprocess {
 namespace {
@@ -81,8 +80,9 @@ class Sampler {
         attempts_(attempts),
         grid_(components.rows, components.cols, radius_cells),
         rng_(seed),
-        covered_(static_cast<std::size_t>(components.rows) * static_cast<std::size_t>(components.cols),
-                 0) {}
+        covered_(
+            static_cast<std::size_t>(components.rows) * static_cast<std::size_t>(components.cols),
+            0) {}
 
   // True if the centre of cell (row, col) lies within the radius of a sample: GrowFrom there
   // would add nothing (the same test as BackgroundGrid::FarFromAll, made once per sample
@@ -101,8 +101,7 @@ class Sampler {
     const double r2 = radius_ * radius_;
     while (!active.empty()) {
       const std::size_t pick =
-          static_cast<std::size_t>(unit(rng_) * static_cast<double>(active.size())) %
-          active.size();
+          static_cast<std::size_t>(unit(rng_) * static_cast<double>(active.size())) % active.size();
       const Sample base = samples_[static_cast<std::size_t>(active[pick])];
       bool found = false;
       for (int k = 0; k < attempts_; ++k) {
@@ -148,8 +147,8 @@ class Sampler {
     const int c1 = std::min(components_.cols - 1, static_cast<int>(std::ceil(u + radius_)) + 1);
     for (int r = r0; r <= r1; ++r) {
       const double dv = v - (r + 0.5);
-      std::uint8_t* row = &covered_[static_cast<std::size_t>(r) *
-                                    static_cast<std::size_t>(components_.cols)];
+      std::uint8_t* row =
+          &covered_[static_cast<std::size_t>(r) * static_cast<std::size_t>(components_.cols)];
       for (int c = c0; c <= c1; ++c) {
         const double du = u - (c + 0.5);
         if (du * du + dv * dv < r2) row[c] = 1;
@@ -246,8 +245,7 @@ std::vector<NavNode> NumberNodes(const std::vector<Sample>& samples,
 Status Validate(const NodeSamplingConfig& config) {
   if (!std::isfinite(config.radius_m) || config.radius_m <= 0.0) {
     return MakeError(ErrorCode::kInvalidArgument,
-                     "node sampling: radius_m must be a finite value > 0, got ",
-                     config.radius_m);
+                     "node sampling: radius_m must be a finite value > 0, got ", config.radius_m);
   }
   if (config.attempts < 1 || config.attempts > 1000) {
     return MakeError(ErrorCode::kInvalidArgument,
@@ -277,7 +275,8 @@ Result<BinaryMask> ErodedWalkableMask(const OccupancyGrid& grid, double wall_pad
   // cell on the way to it.
   int r0 = rows, r1 = -1, c0 = cols, c1 = -1;
   for (int r = 0; r < rows; ++r) {
-    const CellState* row = &grid.cells[static_cast<std::size_t>(r) * static_cast<std::size_t>(cols)];
+    const CellState* row =
+        &grid.cells[static_cast<std::size_t>(r) * static_cast<std::size_t>(cols)];
     int first = -1, last = -1;
     for (int c = 0; c < cols; ++c) {
       if (row[c] != CellState::kFree) continue;
@@ -297,8 +296,9 @@ Result<BinaryMask> ErodedWalkableMask(const OccupancyGrid& grid, double wall_pad
     cv::Mat free_mask(h + 2, w + 2, CV_8U, cv::Scalar(0));
     for (int r = 0; r < h; ++r) {
       auto* dst = free_mask.ptr<std::uint8_t>(r + 1) + 1;
-      const CellState* src = &grid.cells[static_cast<std::size_t>(r + r0) * static_cast<std::size_t>(cols) +
-                                         static_cast<std::size_t>(c0)];
+      const CellState* src =
+          &grid.cells[static_cast<std::size_t>(r + r0) * static_cast<std::size_t>(cols) +
+                      static_cast<std::size_t>(c0)];
       for (int c = 0; c < w; ++c) dst[c] = src[c] == CellState::kFree ? 255 : 0;
     }
     cv::Mat dist;
@@ -308,8 +308,9 @@ Result<BinaryMask> ErodedWalkableMask(const OccupancyGrid& grid, double wall_pad
     const double need = wall_padding_m / grid.frame.resolution_m + 0.5;
     for (int r = 0; r < h; ++r) {
       const auto* d = dist.ptr<float>(r + 1) + 1;
-      std::uint8_t* o = &out.data[static_cast<std::size_t>(r + r0) * static_cast<std::size_t>(cols) +
-                                  static_cast<std::size_t>(c0)];
+      std::uint8_t* o =
+          &out.data[static_cast<std::size_t>(r + r0) * static_cast<std::size_t>(cols) +
+                    static_cast<std::size_t>(c0)];
       for (int c = 0; c < w; ++c) o[c] = static_cast<double>(d[c]) >= need - 1e-6 ? 1 : 0;
     }
   } catch (const cv::Exception& e) {
@@ -323,9 +324,8 @@ Result<std::vector<NavNode>> SampleNodes(const OccupancyGrid& grid, const LabelI
   RN_RETURN_IF_ERROR(Validate(config));
   RN_RETURN_IF_ERROR(Validate(grid));
   if (!rooms.data.empty() && (rooms.rows != grid.frame.rows || rooms.cols != grid.frame.cols)) {
-    return MakeError(ErrorCode::kInvalidArgument, "node sampling: room label image is ",
-                     rooms.rows, "x", rooms.cols, " but the grid is ", grid.frame.rows, "x",
-                     grid.frame.cols);
+    return MakeError(ErrorCode::kInvalidArgument, "node sampling: room label image is ", rooms.rows,
+                     "x", rooms.cols, " but the grid is ", grid.frame.rows, "x", grid.frame.cols);
   }
   RN_ASSIGN_OR_RETURN(BinaryMask walkable, ErodedWalkableMask(grid, config.wall_padding_m));
   const int rows = grid.frame.rows;
@@ -340,8 +340,7 @@ Result<std::vector<NavNode>> SampleNodes(const OccupancyGrid& grid, const LabelI
     if (count <= 1) {
       return MakeError(ErrorCode::kFailedPrecondition,
                        "node sampling: no walkable cell left after a wall padding of ",
-                       config.wall_padding_m, " m (map ", rows, "x", cols, " at ", res,
-                       " m/cell)");
+                       config.wall_padding_m, " m (map ", rows, "x", cols, " at ", res, " m/cell)");
     }
     // Cells of each component, row-major (counting sort by component label).
     std::vector<std::size_t> offsets(static_cast<std::size_t>(count) + 1, 0);
@@ -390,9 +389,8 @@ Result<std::vector<NavNode>> AssignNodeRooms(const std::vector<NavNode>& nodes,
   RN_RETURN_IF_ERROR(Validate(config));
   RN_RETURN_IF_ERROR(Validate(grid));
   if (!rooms.data.empty() && (rooms.rows != grid.frame.rows || rooms.cols != grid.frame.cols)) {
-    return MakeError(ErrorCode::kInvalidArgument, "node sampling: room label image is ",
-                     rooms.rows, "x", rooms.cols, " but the grid is ", grid.frame.rows, "x",
-                     grid.frame.cols);
+    return MakeError(ErrorCode::kInvalidArgument, "node sampling: room label image is ", rooms.rows,
+                     "x", rooms.cols, " but the grid is ", grid.frame.rows, "x", grid.frame.cols);
   }
   std::vector<Sample> samples;
   std::vector<Point2> positions;
@@ -402,8 +400,8 @@ Result<std::vector<NavNode>> AssignNodeRooms(const std::vector<NavNode>& nodes,
     const Point2 image = grid.frame.WorldToImage(node.position);
     if (!(image.x >= 0.0 && image.y >= 0.0 && image.x < grid.frame.cols &&
           image.y < grid.frame.rows)) {
-      return MakeError(ErrorCode::kInvalidArgument, "node sampling: node ", node.id.value,
-                       " at (", node.position.x, ", ", node.position.y, ") is outside the grid");
+      return MakeError(ErrorCode::kInvalidArgument, "node sampling: node ", node.id.value, " at (",
+                       node.position.x, ", ", node.position.y, ") is outside the grid");
     }
     samples.push_back({.u = image.x, .v = image.y});
     positions.push_back(node.position);

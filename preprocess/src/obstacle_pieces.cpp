@@ -3,9 +3,8 @@
 #include "obstacle_pieces.hpp"
 
 #include <cstdint>
-#include <vector>
-
 #include <opencv2/imgproc.hpp>
+#include <vector>
 
 namespace reasonnavi::preprocess {
 

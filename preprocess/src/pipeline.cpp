@@ -116,8 +116,8 @@ Result<std::vector<NavNode>> NodesInEveryRoom(RoomSegmentation& segmentation,
   if (std::find(without_node.begin(), without_node.end(), true) == without_node.end()) {
     return nodes;
   }
-  RN_ASSIGN_OR_RETURN(segmentation, AbsorbRooms(segmentation, without_node, input.frame,
-                                                config.segmentation));
+  RN_ASSIGN_OR_RETURN(segmentation,
+                      AbsorbRooms(segmentation, without_node, input.frame, config.segmentation));
   return AssignNodeRooms(nodes, walkable, segmentation.labels, config.nodes);
 }
 

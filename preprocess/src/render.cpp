@@ -24,14 +24,13 @@
 #include <map>
 #include <mutex>
 #include <new>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 #include <optional>
 #include <string>
 #include <system_error>
 #include <thread>
 #include <vector>
-
-#include <opencv2/core.hpp>
-#include <opencv2/imgproc.hpp>
 
 #include "image_io_convert.hpp"
 #include "reasonnavi/preprocess/image_io.hpp"
@@ -130,7 +129,8 @@ bool Inside(const PixelBox& b, int width, int height) {
 class Obstacles {
  public:
   Obstacles(int width, int height)
-      : cols_(width / kBucket + 1), rows_(height / kBucket + 1),
+      : cols_(width / kBucket + 1),
+        rows_(height / kBucket + 1),
         buckets_(static_cast<std::size_t>(cols_) * static_cast<std::size_t>(rows_)) {}
 
   void Add(const PixelBox& box) {
@@ -180,8 +180,10 @@ bool PlaceLabel(LabelLayout& label, double w, double h, double clearance, Obstac
                 int width, int height, bool allow_centre, int max_leader_ring) {
   const Point2 a = label.anchor_px;
   auto try_box = [&](double cu, double cv_, bool leader) {
-    const PixelBox box{.u0 = std::round(cu - w / 2), .v0 = std::round(cv_ - h / 2),
-                       .u1 = std::round(cu - w / 2) + w, .v1 = std::round(cv_ - h / 2) + h};
+    const PixelBox box{.u0 = std::round(cu - w / 2),
+                       .v0 = std::round(cv_ - h / 2),
+                       .u1 = std::round(cu - w / 2) + w,
+                       .v1 = std::round(cv_ - h / 2) + h};
     if (!Inside(box, width, height) || obstacles.Hits(box)) return false;
     label.box = box;
     label.leader = leader;
@@ -295,8 +297,8 @@ RenderLayout LayoutInView(const SiteMap& site, RenderKind kind, const Room* room
     LabelLayout label{.text = std::to_string(nodes[i]->number), .anchor_px = layout.markers_px[i]};
     const cv::Size size = TextSize(label.text, layout.font_scale);
     const double w = size.width + 2 * kLabelPad + 2;
-    if (PlaceLabel(label, w, h, layout.marker_radius_px + 2.0, obstacles, view.width,
-                   view.height, false, 2)) {
+    if (PlaceLabel(label, w, h, layout.marker_radius_px + 2.0, obstacles, view.width, view.height,
+                   false, 2)) {
       placed[i] = label;
     }
   }
@@ -375,9 +377,15 @@ Result<Base> MakeBase(const SiteMap& site) {
     auto* row = base.img.ptr<std::uint8_t>(r);
     for (int c = 0; c < f.cols; ++c) {
       switch (plan.grid.at({r, c})) {
-        case CellState::kFree: row[c] = 255; break;
-        case CellState::kOccupied: row[c] = 40; break;
-        case CellState::kUnknown: row[c] = 190; break;
+        case CellState::kFree:
+          row[c] = 255;
+          break;
+        case CellState::kOccupied:
+          row[c] = 40;
+          break;
+        case CellState::kUnknown:
+          row[c] = 190;
+          break;
       }
     }
   }
@@ -502,7 +510,8 @@ cv::Mat RoomMaskInView(const SiteMap& site, const Room& room, const View& view) 
   const auto want = static_cast<std::int32_t>(room.id.value + 1);
   for (int r = r0; r < r1; ++r) {
     auto* row = mask.ptr<std::uint8_t>(r - r0);
-    const std::int32_t* lab = &labels.data[static_cast<std::size_t>(r) * static_cast<std::size_t>(f.cols)];
+    const std::int32_t* lab =
+        &labels.data[static_cast<std::size_t>(r) * static_cast<std::size_t>(f.cols)];
     for (int c = c0; c < c1; ++c) row[c - c0] = lab[c] == want ? 255 : 0;
   }
   Affine2 a = f.ImageToWorldTransform();
@@ -562,8 +571,8 @@ Result<Laid> LayoutChecked(const SiteMap& site, RenderKind kind, RoomId room_id,
   if (kind != RenderKind::kRoomsOverview) {
     RN_ASSIGN_OR_RETURN(room, FindRoom(site, room_id));
   }
-  const int first = kind == RenderKind::kRoomsOverview ? config.overview_long_side_px
-                                                       : config.crop_long_side_px;
+  const int first =
+      kind == RenderKind::kRoomsOverview ? config.overview_long_side_px : config.crop_long_side_px;
   RN_ASSIGN_OR_RETURN(View view, ViewFor(site, kind, room, first, config, plan_bounds));
   Laid best{.layout = LayoutInView(site, kind, room, view, config), .view = view};
   // Too dense for every label: enlarge in steps up to the hard limit, keep the best.
@@ -580,8 +589,7 @@ Result<Laid> LayoutChecked(const SiteMap& site, RenderKind kind, RoomId room_id,
 }
 
 bool SameView(const View& a, const View& b) {
-  return a.width == b.width && a.height == b.height && a.x0 == b.x0 && a.y1 == b.y1 &&
-         a.s == b.s;
+  return a.width == b.width && a.height == b.height && a.x0 == b.x0 && a.y1 == b.y1 && a.s == b.s;
 }
 
 Result<Render> Finish(const RenderLayout& layout, const cv::Mat& img) {
@@ -604,8 +612,7 @@ void PaintOverview(cv::Mat& img, const SiteMap& site, const RenderLayout& layout
   if (labels.rows == f.rows && labels.cols == f.cols && !labels.data.empty()) {
     // Nearest-neighbour resampling only copies values, so the int32 labels go through OpenCV
     // as 32-bit floats (the same bits; warpAffine has no int32 path), without a copy.
-    const cv::Mat labels32(f.rows, f.cols, CV_32FC1,
-                           const_cast<std::int32_t*>(labels.data.data()));
+    const cv::Mat labels32(f.rows, f.cols, CV_32FC1, const_cast<std::int32_t*>(labels.data.data()));
     const cv::Mat in_view =
         Resample(labels32, f.ImageToWorldTransform(), view, cv::INTER_NEAREST, cv::Scalar(0));
     std::vector<cv::Vec3b> tints(site.rooms.size() + 1);
@@ -672,10 +679,9 @@ void PaintNodes(cv::Mat& img, const SiteMap& site, const Room& room, const Rende
     if (!label.leader) continue;
     const cv::Point a(static_cast<int>(std::lround(label.anchor_px.x)),
                       static_cast<int>(std::lround(label.anchor_px.y)));
-    const cv::Point near(std::clamp(a.x, static_cast<int>(label.box.u0),
-                                    static_cast<int>(label.box.u1) - 1),
-                         std::clamp(a.y, static_cast<int>(label.box.v0),
-                                    static_cast<int>(label.box.v1) - 1));
+    const cv::Point near(
+        std::clamp(a.x, static_cast<int>(label.box.u0), static_cast<int>(label.box.u1) - 1),
+        std::clamp(a.y, static_cast<int>(label.box.v0), static_cast<int>(label.box.v1) - 1));
     cv::line(img, a, near, Rgb(20, 20, 20), 2, cv::LINE_AA);
   }
   const int radius = static_cast<int>(std::lround(layout.marker_radius_px));
@@ -775,8 +781,8 @@ void ParallelFor(std::size_t n, int threads, const Body& body) {
 Status Validate(const RenderConfig& config) {
   auto size_ok = [](int v) { return v >= 64 && v <= 4096; };
   if (!size_ok(config.max_long_side_px)) {
-    return MakeError(ErrorCode::kInvalidArgument, "render: max_long_side_px must be in 64..4096, got ",
-                     config.max_long_side_px);
+    return MakeError(ErrorCode::kInvalidArgument,
+                     "render: max_long_side_px must be in 64..4096, got ", config.max_long_side_px);
   }
   if (!size_ok(config.overview_long_side_px) ||
       config.overview_long_side_px > config.max_long_side_px) {
@@ -869,8 +875,7 @@ Result<std::vector<Render>> RenderForMllm(const SiteMap& site, const RenderConfi
     } catch (const cv::Exception& e) {
       return MakeError(ErrorCode::kInternal, "render: OpenCV: ", e.what());
     } catch (const std::bad_alloc&) {
-      return MakeError(ErrorCode::kResourceExhausted,
-                       "render: out of memory for the base picture");
+      return MakeError(ErrorCode::kResourceExhausted, "render: out of memory for the base picture");
     }
   };
   std::shared_future<Result<Base>> base;
@@ -907,8 +912,8 @@ Result<std::vector<Render>> RenderForMllm(const SiteMap& site, const RenderConfi
         const Room& room = site.rooms[job - 1];
         status = RenderRoom(jobs, room, renders[2 * job - 1], renders[2 * job]);
         if (!status.has_value()) {
-          status = WithContext(std::move(status).error(),
-                               "render: room " + std::to_string(room.number));
+          status =
+              WithContext(std::move(status).error(), "render: room " + std::to_string(room.number));
         }
       }
     } catch (const cv::Exception& e) {

@@ -7,22 +7,28 @@
 // (squared-distance cost, stop above tolerance^2), which keeps outer boundary and holes from
 // crossing one another. CGAL takes tied costs (frequent on cell boundaries) in the order of its
 // constraint set, which follows memory addresses, so ties are broken by vertex position here
-// (RankedSquaredDistanceCost) to keep the result the same on every run. The result is checked (simple, outer CCW, holes CW, label point inside)
-// and replaced by the exact traced polygon if the check fails.
-// Label point: the room cell farthest from any other label, wall or unknown (the maximum of
-// the distance transform within the room's largest piece).
-// Threads: the polygons (one room at a time, largest first) and the adjacency partition run
-// concurrently; each room's result has its own slot.
-// Adjacency: a discrete Voronoi partition of the whole grid by nearest room cell
+// (RankedSquaredDistanceCost) to keep the result the same on every run. The result is checked
+// (simple, outer CCW, holes CW, label point inside) and replaced by the exact traced polygon if the
+// check fails. Label point: the room cell farthest from any other label, wall or unknown (the
+// maximum of the distance transform within the room's largest piece). Threads: the polygons (one
+// room at a time, largest first) and the adjacency partition run concurrently; each room's result
+// has its own slot. Adjacency: a discrete Voronoi partition of the whole grid by nearest room cell
 // (cv::distanceTransform with pixel labels); two rooms are adjacent where their Voronoi cells
 // meet within adjacency_max_gap_m / 2 of both rooms, and the shared boundary length is the
 // number of such cell edges times the resolution.
 
 #include "reasonnavi/preprocess/room_graph.hpp"
 
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Polygon_2.h>
+#include <CGAL/Polygon_with_holes_2.h>
+#include <CGAL/Polyline_simplification_2/Squared_distance_cost.h>
+#include <CGAL/Polyline_simplification_2/simplify.h>
+
 #include <algorithm>
 #include <array>
 #include <atomic>
+#include <boost/optional.hpp>
 #include <cctype>
 #include <cmath>
 #include <cstdint>
@@ -31,21 +37,14 @@
 #include <limits>
 #include <map>
 #include <new>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 #include <optional>
 #include <string>
 #include <system_error>
 #include <thread>
 #include <utility>
 #include <vector>
-
-#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
-#include <CGAL/Polygon_2.h>
-#include <CGAL/Polygon_with_holes_2.h>
-#include <CGAL/Polyline_simplification_2/Squared_distance_cost.h>
-#include <CGAL/Polyline_simplification_2/simplify.h>
-#include <boost/optional.hpp>
-#include <opencv2/core.hpp>
-#include <opencv2/imgproc.hpp>
 
 namespace reasonnavi::preprocess {
 namespace {
@@ -131,10 +130,11 @@ std::vector<Loop> TraceLoops(const std::vector<std::uint8_t>& mask, int h, int w
   for (int r = 0; r < h; ++r) {
     for (int c = 0; c < w; ++c) {
       if (!inside(r, c)) continue;
-      if (!inside(r - 1, c)) out[static_cast<std::size_t>(r * cw + c)] = 0;            // top: TL -> TR
-      if (!inside(r, c + 1)) out[static_cast<std::size_t>(r * cw + c + 1)] = 1;        // right: TR -> BR
-      if (!inside(r + 1, c)) out[static_cast<std::size_t>((r + 1) * cw + c + 1)] = 2;  // bottom: BR -> BL
-      if (!inside(r, c - 1)) out[static_cast<std::size_t>((r + 1) * cw + c)] = 3;      // left: BL -> TL
+      if (!inside(r - 1, c)) out[static_cast<std::size_t>(r * cw + c)] = 0;      // top: TL -> TR
+      if (!inside(r, c + 1)) out[static_cast<std::size_t>(r * cw + c + 1)] = 1;  // right: TR -> BR
+      if (!inside(r + 1, c))
+        out[static_cast<std::size_t>((r + 1) * cw + c + 1)] = 2;  // bottom: BR -> BL
+      if (!inside(r, c - 1)) out[static_cast<std::size_t>((r + 1) * cw + c)] = 3;  // left: BL -> TL
     }
   }
   constexpr int kDu[4] = {1, 0, -1, 0};
@@ -160,7 +160,10 @@ std::vector<Loop> TraceLoops(const std::vector<std::uint8_t>& mask, int h, int w
     if (loop.size() >= 2) {
       const auto& first = loop.front();
       const auto& second = loop[1];
-      const int first_dir = second[0] > first[0] ? 0 : second[1] > first[1] ? 1 : second[0] < first[0] ? 2 : 3;
+      const int first_dir = second[0] > first[0]   ? 0
+                            : second[1] > first[1] ? 1
+                            : second[0] < first[0] ? 2
+                                                   : 3;
       if (first_dir == prev_dir) loop.erase(loop.begin());
     }
     if (loop.size() >= 4) loops.push_back(std::move(loop));
@@ -237,8 +240,8 @@ std::uint8_t InteriorValue(const LabelImage& image, int r, int c) {
   const std::int32_t l = image.at(r, c);
   if (l == 0) return 0;
   const bool edge = r == 0 || c == 0 || r + 1 == image.rows || c + 1 == image.cols ||
-                    image.at(r - 1, c) != l || image.at(r + 1, c) != l ||
-                    image.at(r, c - 1) != l || image.at(r, c + 1) != l;
+                    image.at(r - 1, c) != l || image.at(r + 1, c) != l || image.at(r, c - 1) != l ||
+                    image.at(r, c + 1) != l;
   return edge ? 0 : 255;
 }
 
@@ -293,8 +296,7 @@ Result<Room> BuildRoom(int k, const RoomCells& rc, const LabelImage& image, cons
                      : InteriorValue(image, gr, gc);
         }
       }
-      cv::distanceTransform(interior, local_clearance, cv::DIST_L2, cv::DIST_MASK_PRECISE,
-                            CV_32F);
+      cv::distanceTransform(interior, local_clearance, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
     }
     float best_clear = -1.0F;
     Cell cell{};
@@ -303,8 +305,8 @@ Result<Room> BuildRoom(int k, const RoomCells& rc, const LabelImage& image, cons
       for (int c = 0; c < w; ++c) {
         if (cr[c] != best) continue;
         const Cell g{r - 1 + rc.min_r, c - 1 + rc.min_c};  // A room cell: inside the grid.
-        const float d = clearance.empty() ? local_clearance.at<float>(r, c)
-                                          : clearance.at<float>(g.row, g.col);
+        const float d =
+            clearance.empty() ? local_clearance.at<float>(r, c) : clearance.at<float>(g.row, g.col);
         if (d > best_clear) {
           best_clear = d;
           cell = g;
@@ -345,8 +347,8 @@ Result<Room> BuildRoom(int k, const RoomCells& rc, const LabelImage& image, cons
   auto to_world = [&](const Loop& loop) {
     CgalPolygon p;
     for (const auto& q : loop) {
-      const Point2 wpt = frame.ImageToWorld({static_cast<double>(q[0] + rc.min_c - 1),
-                                             static_cast<double>(q[1] + rc.min_r - 1)});
+      const Point2 wpt = frame.ImageToWorld(
+          {static_cast<double>(q[0] + rc.min_c - 1), static_cast<double>(q[1] + rc.min_r - 1)});
       p.push_back(CgalPoint(wpt.x, wpt.y));
     }
     return p;
@@ -380,9 +382,8 @@ Result<Room> BuildRoom(int k, const RoomCells& rc, const LabelImage& image, cons
       points.insert(points.end(), hole.vertices_begin(), hole.vertices_end());
     }
     std::sort(points.begin(), points.end(), RankedSquaredDistanceCost::LessXy);
-    CgalPolygonWithHoles simplified =
-        PS::simplify(exact, RankedSquaredDistanceCost(&points, tol2),
-                     PS::Stop_above_cost_threshold(tol2));
+    CgalPolygonWithHoles simplified = PS::simplify(exact, RankedSquaredDistanceCost(&points, tol2),
+                                                   PS::Stop_above_cost_threshold(tol2));
     if (ValidRoomPolygon(simplified, label_point)) chosen = std::move(simplified);
   }
   if (!ValidRoomPolygon(chosen, label_point)) {
@@ -432,13 +433,13 @@ NearestRooms ComputeNearestRooms(const LabelImage& image, const GridFrame& frame
     const int margin = static_cast<int>(std::ceil(half_gap_cells)) + 4;
     const int block_rows = (rows + kBlock - 1) / kBlock;
     const int block_cols = (cols + kBlock - 1) / kBlock;
-    std::vector<std::uint8_t> has_room(static_cast<std::size_t>(block_rows) *
-                                           static_cast<std::size_t>(block_cols),
-                                       0);
+    std::vector<std::uint8_t> has_room(
+        static_cast<std::size_t>(block_rows) * static_cast<std::size_t>(block_cols), 0);
     for (int r = 0; r < rows; ++r) {
-      const std::int32_t* lab = &image.data[static_cast<std::size_t>(r) * static_cast<std::size_t>(cols)];
-      std::uint8_t* blocks = &has_room[static_cast<std::size_t>(r / kBlock) *
-                                       static_cast<std::size_t>(block_cols)];
+      const std::int32_t* lab =
+          &image.data[static_cast<std::size_t>(r) * static_cast<std::size_t>(cols)];
+      std::uint8_t* blocks =
+          &has_room[static_cast<std::size_t>(r / kBlock) * static_cast<std::size_t>(block_cols)];
       for (int c = 0; c < cols; ++c) {
         if (lab[c] != 0) blocks[c / kBlock] = 1;
       }
@@ -529,19 +530,20 @@ std::string InferRoomType(std::string_view text) {
   }
   if (!current.empty()) words.push_back(current);
   static const std::vector<std::pair<std::string, std::string>> kWords = {
-      {"kitchen", "kitchen"},     {"kitchenette", "kitchen"}, {"bedroom", "bedroom"},
-      {"bedrooms", "bedroom"},    {"bed", "bedroom"},         {"bathroom", "bathroom"},
-      {"bath", "bathroom"},       {"wc", "bathroom"},         {"toilet", "bathroom"},
-      {"toilets", "bathroom"},    {"restroom", "bathroom"},   {"shower", "bathroom"},
-      {"lavatory", "bathroom"},   {"living", "living room"},  {"lounge", "living room"},
-      {"livingroom", "living room"}, {"dining", "dining room"}, {"office", "office"},
-      {"study", "office"},        {"hallway", "hallway"},     {"hall", "hallway"},
-      {"corridor", "hallway"},    {"entrance", "hallway"},    {"entry", "hallway"},
-      {"foyer", "hallway"},       {"lobby", "hallway"},
+      {"kitchen", "kitchen"},        {"kitchenette", "kitchen"}, {"bedroom", "bedroom"},
+      {"bedrooms", "bedroom"},       {"bed", "bedroom"},         {"bathroom", "bathroom"},
+      {"bath", "bathroom"},          {"wc", "bathroom"},         {"toilet", "bathroom"},
+      {"toilets", "bathroom"},       {"restroom", "bathroom"},   {"shower", "bathroom"},
+      {"lavatory", "bathroom"},      {"living", "living room"},  {"lounge", "living room"},
+      {"livingroom", "living room"}, {"dining", "dining room"},  {"office", "office"},
+      {"study", "office"},           {"hallway", "hallway"},     {"hall", "hallway"},
+      {"corridor", "hallway"},       {"entrance", "hallway"},    {"entry", "hallway"},
+      {"foyer", "hallway"},          {"lobby", "hallway"},
   };
   for (std::size_t i = 0; i < words.size(); ++i) {
     if (words[i] == "tv" && i + 1 < words.size() && words[i + 1] == "room") return "living room";
-    if (words[i] == "family" && i + 1 < words.size() && words[i + 1] == "room") return "living room";
+    if (words[i] == "family" && i + 1 < words.size() && words[i + 1] == "room")
+      return "living room";
     for (const auto& [word, type] : kWords) {
       if (words[i] == word) return type;
     }
@@ -571,11 +573,11 @@ Result<RoomGraph> BuildRoomGraph(const OccupancyGrid& grid, const RoomSegmentati
                                  const std::vector<TextLabel>& labels,
                                  const RoomGraphConfig& config) {
   RN_RETURN_IF_ERROR(Validate(config));
-  if (auto status = Validate(grid); !status) return WithContext(status.error(), "BuildRoomGraph: grid");
+  if (auto status = Validate(grid); !status)
+    return WithContext(status.error(), "BuildRoomGraph: grid");
   const GridFrame& frame = grid.frame;
   const LabelImage& image = segmentation.labels;
-  if (image.rows != frame.rows || image.cols != frame.cols ||
-      image.data.size() != frame.size()) {
+  if (image.rows != frame.rows || image.cols != frame.cols || image.data.size() != frame.size()) {
     return MakeError(ErrorCode::kInvalidArgument, "BuildRoomGraph: label image is ", image.rows,
                      "x", image.cols, " but the grid is ", frame.rows, "x", frame.cols);
   }
@@ -592,8 +594,8 @@ Result<RoomGraph> BuildRoomGraph(const OccupancyGrid& grid, const RoomSegmentati
       const std::int32_t l = image.at(r, c);
       if (l == 0) continue;
       if (l < 0 || l > k_rooms) {
-        return MakeError(ErrorCode::kInvalidArgument, "BuildRoomGraph: label ", l, " at cell (",
-                         r, ", ", c, ") is outside 1..room_count = ", k_rooms);
+        return MakeError(ErrorCode::kInvalidArgument, "BuildRoomGraph: label ", l, " at cell (", r,
+                         ", ", c, ") is outside 1..room_count = ", k_rooms);
       }
       auto& rc = cells[static_cast<std::size_t>(l - 1)];
       const Point2 p = frame.CellCenter({r, c});
@@ -622,9 +624,8 @@ Result<RoomGraph> BuildRoomGraph(const OccupancyGrid& grid, const RoomSegmentati
   std::vector<std::optional<Error>> room_errors(room_count);
   std::vector<std::size_t> order(room_count);
   for (std::size_t k = 0; k < room_count; ++k) order[k] = k;
-  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-    return cells[a].count > cells[b].count;
-  });
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return cells[a].count > cells[b].count; });
   std::atomic<std::size_t> next_room{0};
   cv::Mat clearance;
   std::latch clearance_ready(1);
@@ -636,8 +637,8 @@ Result<RoomGraph> BuildRoomGraph(const OccupancyGrid& grid, const RoomSegmentati
       const std::size_t k = order[i];
       const int number = static_cast<int>(k) + 1;
       try {
-        Result<Room> room = BuildRoom(static_cast<int>(k), cells[k], image, frame, clearance,
-                                      config);
+        Result<Room> room =
+            BuildRoom(static_cast<int>(k), cells[k], image, frame, clearance, config);
         if (room.has_value()) {
           rooms[k] = std::move(*room);
         } else {
@@ -647,8 +648,8 @@ Result<RoomGraph> BuildRoomGraph(const OccupancyGrid& grid, const RoomSegmentati
         room_errors[k] = MakeError(ErrorCode::kInternal, "BuildRoomGraph: room ", number,
                                    ": OpenCV: ", e.what());
       } catch (const std::exception& e) {  // CGAL::Failure_exception is a std::logic_error.
-        room_errors[k] = MakeError(ErrorCode::kInternal, "BuildRoomGraph: room ", number,
-                                   ": CGAL: ", e.what());
+        room_errors[k] =
+            MakeError(ErrorCode::kInternal, "BuildRoomGraph: room ", number, ": CGAL: ", e.what());
       }
     }
   };
@@ -720,9 +721,8 @@ Result<RoomGraph> BuildRoomGraph(const OccupancyGrid& grid, const RoomSegmentati
     const double len = static_cast<double>(count) * res;
     if (len < config.min_shared_boundary_m) continue;
     edge_index[pair] = graph.adjacency.size();
-    graph.adjacency.push_back(RoomAdjacency{.a = RoomId{pair.first - 1},
-                                            .b = RoomId{pair.second - 1},
-                                            .shared_boundary_m = len});
+    graph.adjacency.push_back(RoomAdjacency{
+        .a = RoomId{pair.first - 1}, .b = RoomId{pair.second - 1}, .shared_boundary_m = len});
   }
   // Doors: the rooms on either side of each door's midpoint, one cell along its normal.
   auto room_at = [&](Point2 p) -> std::int32_t {
@@ -744,9 +744,8 @@ Result<RoomGraph> BuildRoomGraph(const OccupancyGrid& grid, const RoomSegmentati
     auto it = edge_index.find(key);
     if (it == edge_index.end()) {
       it = edge_index.emplace(key, graph.adjacency.size()).first;
-      graph.adjacency.push_back(RoomAdjacency{.a = RoomId{key.first - 1},
-                                              .b = RoomId{key.second - 1},
-                                              .shared_boundary_m = len});
+      graph.adjacency.push_back(RoomAdjacency{
+          .a = RoomId{key.first - 1}, .b = RoomId{key.second - 1}, .shared_boundary_m = len});
     }
     graph.adjacency[it->second].doors.push_back(door);
   }

@@ -23,12 +23,11 @@
 #include <limits>
 #include <map>
 #include <numeric>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 #include <string>
 #include <utility>
 #include <vector>
-
-#include <opencv2/core.hpp>
-#include <opencv2/imgproc.hpp>
 
 #include "obstacle_pieces.hpp"
 
@@ -85,7 +84,8 @@ cv::Mat DropSpecks(const cv::Mat& free, int min_cells) {
   cv::Mat centroids;
   const int n = cv::connectedComponentsWithStats(free, cc, stats, centroids, 8, CV_32S);
   std::vector<std::uint8_t> keep(static_cast<std::size_t>(n), 0);
-  for (int k = 1; k < n; ++k) keep[static_cast<std::size_t>(k)] = stats.at<int>(k, cv::CC_STAT_AREA) >= min_cells;
+  for (int k = 1; k < n; ++k)
+    keep[static_cast<std::size_t>(k)] = stats.at<int>(k, cv::CC_STAT_AREA) >= min_cells;
   cv::Mat out(free.size(), CV_8U, cv::Scalar(0));
   for (int r = 0; r < free.rows; ++r) {
     const int* cr = cc.ptr<int>(r);
@@ -189,8 +189,8 @@ std::map<std::pair<Index, Index>, std::int64_t> SharedBoundaries(const std::vect
 // Merges regions with fewer than min_cells cells into the neighbour with the largest
 // shared_boundary / (1 + centroid distance in cells), smallest region first. A region that is
 // still below min_cells with no neighbour left becomes 0 when more of its border cells are
-// unknown than walls, i.e. it is not a walled room (unless it is the largest region). `cells` is the grid, row-major.
-// Labels stay in 1..max; some become unused.
+// unknown than walls, i.e. it is not a walled room (unless it is the largest region). `cells` is
+// the grid, row-major. Labels stay in 1..max; some become unused.
 void MergeSmallRegions(std::vector<Index>& labels, const std::vector<CellState>& cells, int rows,
                        int cols, std::int64_t min_cells) {
   Index max_label = 0;
@@ -263,13 +263,12 @@ void MergeSmallRegions(std::vector<Index>& labels, const std::vector<CellState>&
   }
 
   // Regions still below the limit have no neighbour: isolated free islands. Those with more
-  // unknown than wall cells on their border (SLAM speckle, free specks seen through windows, scan noise
-  // outside the building) stay unlabelled; small rooms enclosed by walls (a closet behind a
+  // unknown than wall cells on their border (SLAM speckle, free specks seen through windows, scan
+  // noise outside the building) stay unlabelled; small rooms enclosed by walls (a closet behind a
   // closed door) stay rooms. The largest region is always kept (a small map still gets a room).
   Index largest = 0;
   for (Index a = 1; a <= max_label; ++a) {
-    if (stats[static_cast<std::size_t>(a)].area >
-        stats[static_cast<std::size_t>(largest)].area) {
+    if (stats[static_cast<std::size_t>(a)].area > stats[static_cast<std::size_t>(largest)].area) {
       largest = a;
     }
   }
@@ -438,7 +437,7 @@ std::vector<Index> SegmentPaper(const cv::Mat& free, const RoomSegmentationConfi
         m[c] = s[c] + 1;
       } else if (w[c] != 0) {
         m[c] = 1;  // Sure background.
-      }  // Else: unknown band, 0.
+      }            // Else: unknown band, 0.
     }
   }
   cv::Mat image;
@@ -478,7 +477,8 @@ struct UnionFind {
   std::vector<Index> parent;
   Index Find(Index a) {
     Index root = a;
-    while (parent[static_cast<std::size_t>(root)] != root) root = parent[static_cast<std::size_t>(root)];
+    while (parent[static_cast<std::size_t>(root)] != root)
+      root = parent[static_cast<std::size_t>(root)];
     while (parent[static_cast<std::size_t>(a)] != root) {
       const Index next = parent[static_cast<std::size_t>(a)];
       parent[static_cast<std::size_t>(a)] = root;
@@ -541,12 +541,14 @@ void MergeWideOpenings(std::vector<Index>& labels, const cv::Mat& dist,
   constexpr double kCorridorElongation = 7.0;
   auto corridor_like = [&](Index a) {
     const double p = peak[static_cast<std::size_t>(a)];
-    return p > 0.0 && static_cast<double>(area[static_cast<std::size_t>(a)]) >= kCorridorElongation * p * p;
+    return p > 0.0 &&
+           static_cast<double>(area[static_cast<std::size_t>(a)]) >= kCorridorElongation * p * p;
   };
   for (const auto& [pair, t] : necks) {
     const auto [a, b] = pair;
     if (!corridor_like(a) || !corridor_like(b)) continue;
-    const double wider = std::max(width[static_cast<std::size_t>(a)], width[static_cast<std::size_t>(b)]);
+    const double wider =
+        std::max(width[static_cast<std::size_t>(a)], width[static_cast<std::size_t>(b)]);
     if (wider > 0.0 && 2.0 * t >= min_ratio * wider) {
       const Index ra = root(a);
       const Index rb = root(b);
@@ -587,7 +589,9 @@ std::vector<Index> SegmentAdaptive(const cv::Mat& free, const RoomSegmentationCo
   {
     std::vector<Index> fill(start.begin(), start.end() - 1);
     for (Index i = 0; i < n; ++i) {
-      if (space[i] != 0) order[static_cast<std::size_t>(fill[static_cast<std::size_t>(d[i] * kBucketsPerCell)]++)] = i;
+      if (space[i] != 0)
+        order[static_cast<std::size_t>(fill[static_cast<std::size_t>(d[i] * kBucketsPerCell)]++)] =
+            i;
     }
   }
 
@@ -637,7 +641,8 @@ std::vector<Index> SegmentAdaptive(const cv::Mat& free, const RoomSegmentationCo
     };
     for (int k = 1; k < count; ++k) {
       for (int j = k; j > 0 && before(roots[static_cast<std::size_t>(j)],
-                                     roots[static_cast<std::size_t>(j - 1)]); --j) {
+                                      roots[static_cast<std::size_t>(j - 1)]);
+           --j) {
         std::swap(roots[static_cast<std::size_t>(j)], roots[static_cast<std::size_t>(j - 1)]);
       }
     }
@@ -663,7 +668,8 @@ std::vector<Index> SegmentAdaptive(const cv::Mat& free, const RoomSegmentationCo
   std::vector<Index> labels(static_cast<std::size_t>(n), 0);
   std::vector<Index>& region_of_root = area;  // Reused: areas are no longer needed.
   for (Index i = 0; i < n; ++i) {
-    if (uf.parent[static_cast<std::size_t>(i)] == i) region_of_root[static_cast<std::size_t>(i)] = 0;
+    if (uf.parent[static_cast<std::size_t>(i)] == i)
+      region_of_root[static_cast<std::size_t>(i)] = 0;
   }
   Index regions = 0;
   const auto* o = open.ptr<std::uint8_t>(0);
@@ -695,7 +701,8 @@ Status Validate(const RoomSegmentationConfig& config) {
     return MakeError(ErrorCode::kInvalidArgument, "RoomSegmentationConfig.", field, " = ",
                      std::to_string(value), ": ", rule);
   };
-  if (config.method != SegmentationMethod::kPaper && config.method != SegmentationMethod::kAdaptive) {
+  if (config.method != SegmentationMethod::kPaper &&
+      config.method != SegmentationMethod::kAdaptive) {
     return MakeError(ErrorCode::kInvalidArgument, "RoomSegmentationConfig.method: unknown value ",
                      static_cast<int>(config.method));
   }
@@ -718,7 +725,8 @@ Status Validate(const RoomSegmentationConfig& config) {
     return bad("max_door_width_m", config.max_door_width_m, "must be finite and > 0");
   }
   if (!std::isfinite(config.max_furniture_elongation) || config.max_furniture_elongation <= 0.0) {
-    return bad("max_furniture_elongation", config.max_furniture_elongation, "must be finite and > 0");
+    return bad("max_furniture_elongation", config.max_furniture_elongation,
+               "must be finite and > 0");
   }
   if (!std::isfinite(config.min_peak_ratio) || config.min_peak_ratio < 1.0) {
     return bad("min_peak_ratio", config.min_peak_ratio, "must be finite and >= 1");
@@ -747,17 +755,18 @@ Result<RoomSegmentation> SegmentRooms(const OccupancyGrid& grid,
       return MakeError(ErrorCode::kFailedPrecondition, "SegmentRooms: the map has no free cells (",
                        frame.rows, "x", frame.cols, " cells, all wall or unknown)");
     }
-    const int min_cells = static_cast<int>(std::ceil(config.min_component_area_m2 / (res * res) - 1e-9));
+    const int min_cells =
+        static_cast<int>(std::ceil(config.min_component_area_m2 / (res * res) - 1e-9));
     const cv::Mat free = DropSpecks(all_free, min_cells);
     if (cv::countNonZero(free) == 0) {
-      return MakeError(ErrorCode::kFailedPrecondition,
-                       "SegmentRooms: every free component is smaller than min_component_area_m2 = ",
-                       config.min_component_area_m2, " m^2");
+      return MakeError(
+          ErrorCode::kFailedPrecondition,
+          "SegmentRooms: every free component is smaller than min_component_area_m2 = ",
+          config.min_component_area_m2, " m^2");
     }
     // Work on the bounding box of the free cells plus a one-cell margin: maps often have wide
     // unknown surroundings. Row-major order inside the box is the grid's order restricted to it.
-    const cv::Rect box = cv::boundingRect(free) &
-                         cv::Rect(0, 0, frame.cols, frame.rows);
+    const cv::Rect box = cv::boundingRect(free) & cv::Rect(0, 0, frame.cols, frame.rows);
     const cv::Rect padded = cv::Rect(box.x - 1, box.y - 1, box.width + 2, box.height + 2) &
                             cv::Rect(0, 0, frame.cols, frame.rows);
     const cv::Mat crop = free(padded).clone();
@@ -766,9 +775,9 @@ Result<RoomSegmentation> SegmentRooms(const OccupancyGrid& grid,
                                                : SegmentAdaptive(crop, config, res);
     std::vector<Index> labels(frame.size(), 0);
     for (int r = 0; r < padded.height; ++r) {
-      std::copy_n(crop_labels.begin() + static_cast<std::ptrdiff_t>(r) * padded.width,
-                  padded.width,
-                  labels.begin() + static_cast<std::ptrdiff_t>(r + padded.y) * frame.cols + padded.x);
+      std::copy_n(
+          crop_labels.begin() + static_cast<std::ptrdiff_t>(r) * padded.width, padded.width,
+          labels.begin() + static_cast<std::ptrdiff_t>(r + padded.y) * frame.cols + padded.x);
     }
     const auto min_room_cells =
         static_cast<std::int64_t>(std::ceil(config.min_room_area_m2 / (res * res) - 1e-9));
@@ -791,8 +800,8 @@ Result<RoomSegmentation> AbsorbRooms(const RoomSegmentation& segmentation,
                                      const std::vector<bool>& absorb, const GridFrame& frame,
                                      const RoomSegmentationConfig& config) {
   if (absorb.size() != static_cast<std::size_t>(segmentation.room_count)) {
-    return MakeError(ErrorCode::kInvalidArgument, "AbsorbRooms: ", absorb.size(),
-                     " flags for ", segmentation.room_count, " rooms");
+    return MakeError(ErrorCode::kInvalidArgument, "AbsorbRooms: ", absorb.size(), " flags for ",
+                     segmentation.room_count, " rooms");
   }
   if (segmentation.labels.rows != frame.rows || segmentation.labels.cols != frame.cols) {
     return MakeError(ErrorCode::kInvalidArgument, "AbsorbRooms: labels are ",

@@ -12,11 +12,11 @@
 // graded scale values (1..99) are unknown, since they are neither confidently free nor
 // occupied. In raw mode value v <= 100 is read as probability v/100 against the YAML's
 // thresholds, and v > 100 (negative as int8) is unknown. Unknown is never free.
+#include <yaml-cpp/yaml.h>
+
 #include <cmath>
 #include <set>
 #include <string>
-
-#include <yaml-cpp/yaml.h>
 
 #include "loader_common.hpp"
 #include "reasonnavi/preprocess/image_io.hpp"
@@ -80,9 +80,8 @@ Result<RosYaml> ParseRosYaml(const std::filesystem::path& yaml) {
                      ": a map_server YAML must be a mapping with image, resolution, origin, "
                      "negate, occupied_thresh, free_thresh");
   }
-  static const std::set<std::string> kKnown = {"image",           "resolution", "origin",
-                                               "negate",          "occupied_thresh",
-                                               "free_thresh",     "mode"};
+  static const std::set<std::string> kKnown = {"image",           "resolution",  "origin", "negate",
+                                               "occupied_thresh", "free_thresh", "mode"};
   std::string unknown;
   for (const auto& kv : root) {
     const std::string key = kv.first.IsScalar() ? kv.first.Scalar() : "<non-scalar key>";
@@ -110,20 +109,22 @@ Result<RosYaml> ParseRosYaml(const std::filesystem::path& yaml) {
     }
 
     const YAML::Node origin = root["origin"];
-    if (!origin) return FieldError(yaml, "origin", "is missing ([x, y, yaw] of the lower-left pixel)");
+    if (!origin)
+      return FieldError(yaml, "origin", "is missing ([x, y, yaw] of the lower-left pixel)");
     if (!origin.IsSequence() || origin.size() != 3) {
-      return FieldError(yaml, "origin",
-                        "must be a list of 3 numbers [x, y, yaw], got " +
-                            (origin.IsSequence() ? std::to_string(origin.size()) + " elements"
-                                                 : Quote(origin)));
+      return FieldError(
+          yaml, "origin",
+          "must be a list of 3 numbers [x, y, yaw], got " +
+              (origin.IsSequence() ? std::to_string(origin.size()) + " elements" : Quote(origin)));
     }
     double xyz[3];
     for (std::size_t i = 0; i < 3; ++i) {
       try {
         xyz[i] = origin[i].as<double>();
       } catch (const YAML::Exception&) {
-        return FieldError(yaml, "origin", "element " + std::to_string(i) +
-                                              " must be a number, got " + Quote(origin[i]));
+        return FieldError(
+            yaml, "origin",
+            "element " + std::to_string(i) + " must be a number, got " + Quote(origin[i]));
       }
       if (!std::isfinite(xyz[i])) {
         return FieldError(yaml, "origin", "element " + std::to_string(i) + " must be finite");
@@ -164,10 +165,14 @@ Result<RosYaml> ParseRosYaml(const std::filesystem::path& yaml) {
 
     if (const YAML::Node mode = root["mode"]) {
       const std::string m = mode.IsScalar() ? mode.Scalar() : "";
-      if (m == "trinary") out.mode = RosMode::kTrinary;
-      else if (m == "scale") out.mode = RosMode::kScale;
-      else if (m == "raw") out.mode = RosMode::kRaw;
-      else return FieldError(yaml, "mode", "must be trinary, scale or raw, got " + Quote(mode));
+      if (m == "trinary")
+        out.mode = RosMode::kTrinary;
+      else if (m == "scale")
+        out.mode = RosMode::kScale;
+      else if (m == "raw")
+        out.mode = RosMode::kRaw;
+      else
+        return FieldError(yaml, "mode", "must be trinary, scale or raw, got " + Quote(mode));
     }
   } catch (const YAML::Exception& e) {
     return MakeError(ErrorCode::kInvalidArgument, yaml.string(), ": ", e.what());
@@ -184,7 +189,8 @@ Result<FloorPlan> LoadRosMap(const std::filesystem::path& yaml, std::int64_t max
     return WithContext(std::move(decoded).error(), yaml.string() + ": field 'image'");
   }
   const Image& image = *decoded;
-  const std::size_t n = static_cast<std::size_t>(image.width) * static_cast<std::size_t>(image.height);
+  const std::size_t n =
+      static_cast<std::size_t>(image.width) * static_cast<std::size_t>(image.height);
   const auto channels = static_cast<std::size_t>(image.channels);
   const bool has_alpha = channels == 4;
   // ROS 1: trinary averages every channel (alpha too); other modes skip alpha if present.
@@ -194,8 +200,10 @@ Result<FloorPlan> LoadRosMap(const std::filesystem::path& yaml, std::int64_t max
   FloorPlan plan;
   plan.source_kind = MapSourceKind::kRosYaml;
   plan.source_path = yaml.string();
-  plan.grid.frame = GridFrame{.rows = image.height, .cols = image.width,
-                              .resolution_m = spec.resolution, .origin = spec.origin};
+  plan.grid.frame = GridFrame{.rows = image.height,
+                              .cols = image.width,
+                              .resolution_m = spec.resolution,
+                              .origin = spec.origin};
   plan.grid.cells.assign(n, CellState::kUnknown);
   std::int64_t graded = 0;
   for (std::size_t i = 0; i < n; ++i) {
@@ -210,9 +218,12 @@ Result<FloorPlan> LoadRosMap(const std::filesystem::path& yaml, std::int64_t max
       const auto v = static_cast<int>(avg);  // ROS 1 assigns the double to an int8 cell.
       if (v <= 100) {
         const double prob = v / 100.0;
-        if (prob > spec.occupied_thresh) state = CellState::kOccupied;
-        else if (prob < spec.free_thresh) state = CellState::kFree;
-        else ++graded;
+        if (prob > spec.occupied_thresh)
+          state = CellState::kOccupied;
+        else if (prob < spec.free_thresh)
+          state = CellState::kFree;
+        else
+          ++graded;
       }
     } else {
       const double occ = (255.0 - avg) / 255.0;
@@ -241,12 +252,13 @@ Result<FloorPlan> LoadRosMap(const std::filesystem::path& yaml, std::int64_t max
   const char* mode_name = spec.mode == RosMode::kTrinary ? "trinary"
                           : spec.mode == RosMode::kScale ? "scale"
                                                          : "raw";
-  plan.notes = std::string("ROS map_server map (ROS 1 map_server comparisons p > occupied, "
-                           "p < free), mode ") +
+  plan.notes = std::string(
+                   "ROS map_server map (ROS 1 map_server comparisons p > occupied, "
+                   "p < free), mode ") +
                mode_name + ", image " + spec.image.filename().string() + " " +
                std::to_string(image.width) + "x" + std::to_string(image.height) + " px, " +
-               std::to_string(spec.resolution) + " m/px" + (spec.negate ? ", negated" : "") +
-               "; " + internal::DescribeCounts(internal::CountCells(plan.grid));
+               std::to_string(spec.resolution) + " m/px" + (spec.negate ? ", negated" : "") + "; " +
+               internal::DescribeCounts(internal::CountCells(plan.grid));
   if (graded > 0) {
     plan.notes += " (" + std::to_string(graded) + " graded cells read as unknown)";
   }

@@ -33,8 +33,7 @@ std::string Normalize(std::string_view line) {
 // Every number that follows `keyword` (after spaces, ':', '#', '=', "no.", "number").
 std::vector<long> NumbersAfter(const std::string& line, std::string_view keyword) {
   std::vector<long> out;
-  for (auto pos = line.find(keyword); pos != std::string::npos;
-       pos = line.find(keyword, pos + 1)) {
+  for (auto pos = line.find(keyword); pos != std::string::npos; pos = line.find(keyword, pos + 1)) {
     // Whole word only: "bedroom 3" must not read as "room 3".
     if (pos > 0 && std::isalpha(static_cast<unsigned char>(line[pos - 1]))) continue;
     std::size_t i = pos + keyword.size();
@@ -44,8 +43,14 @@ std::vector<long> NumbersAfter(const std::string& line, std::string_view keyword
                                  line[i] == '=' || line[i] == '(' || line[i] == '[')) {
         ++i;
       }
-      if (line.compare(i, 3, "no.") == 0) { i += 3; continue; }
-      if (line.compare(i, 6, "number") == 0) { i += 6; continue; }
+      if (line.compare(i, 3, "no.") == 0) {
+        i += 3;
+        continue;
+      }
+      if (line.compare(i, 6, "number") == 0) {
+        i += 6;
+        continue;
+      }
       break;
     }
     if (i < line.size() && std::isdigit(static_cast<unsigned char>(line[i]))) {
@@ -124,16 +129,16 @@ RoomNodeAnswer ParseRoomNodeAnswer(std::string_view text, int room_count,
   const auto rooms = NumbersAfter(last, "room");
   const auto nodes = NumbersAfter(last, "node");
   if (rooms.empty() || nodes.empty()) {
-    out.problem = "the last line \"" + last.substr(0, 120) +
-                  "\" is not of the form \"Room R, node X\"";
+    out.problem =
+        "the last line \"" + last.substr(0, 120) + "\" is not of the form \"Room R, node X\"";
     return out;
   }
   out.room = static_cast<int>(rooms.front());
   out.node = static_cast<int>(nodes.front());
   if (rooms.front() < 1 || rooms.front() > room_count) {
     out.status = AnswerStatus::kOutOfRange;
-    out.problem = "room " + std::to_string(rooms.front()) + " does not exist; valid rooms are 1 to " +
-                  std::to_string(room_count);
+    out.problem = "room " + std::to_string(rooms.front()) +
+                  " does not exist; valid rooms are 1 to " + std::to_string(room_count);
     return out;
   }
   const int count = nodes_per_room[static_cast<std::size_t>(out.room - 1)];
@@ -153,7 +158,8 @@ PointAnswer ParsePointAnswer(std::string_view text, int width, int height) {
   auto pos = last.find("point");
   pos = last.find('(', pos == std::string::npos ? 0 : pos);
   if (pos == std::string::npos) {
-    out.problem = "the last line \"" + last.substr(0, 120) + "\" is not of the form \"Point: (u, v)\"";
+    out.problem =
+        "the last line \"" + last.substr(0, 120) + "\" is not of the form \"Point: (u, v)\"";
     return out;
   }
   char* end = nullptr;
@@ -175,8 +181,8 @@ PointAnswer ParsePointAnswer(std::string_view text, int width, int height) {
   if (!(u >= 0 && u < width && v >= 0 && v < height)) {
     out.status = AnswerStatus::kOutOfRange;
     out.problem = "point (" + std::to_string(static_cast<long>(u)) + ", " +
-                  std::to_string(static_cast<long>(v)) + ") is outside the " + std::to_string(width) +
-                  " x " + std::to_string(height) + " image";
+                  std::to_string(static_cast<long>(v)) + ") is outside the " +
+                  std::to_string(width) + " x " + std::to_string(height) + " image";
     return out;
   }
   out.status = AnswerStatus::kOk;

@@ -61,7 +61,8 @@ Result<BatchReport> ReasonBatch(const std::vector<GoalSpec>& goals, const SiteMa
         fatal = saved.error();
         return;
       }
-      if (decision->ok) ++report.decided;
+      if (decision->ok)
+        ++report.decided;
       else {
         ++report.failed;
         report.failures.push_back(decision->goal_label + ": " + decision->failure);
@@ -123,7 +124,8 @@ Result<std::vector<GoalSpec>> LoadGoalsFile(const std::string& path) {
       if (image.is_relative()) image = dir / image;
       std::ifstream file(image, std::ios::binary);
       if (!file) {
-        return MakeError(ErrorCode::kNotFound, where, ": goal image ", image.string(), " cannot be read");
+        return MakeError(ErrorCode::kNotFound, where, ": goal image ", image.string(),
+                         " cannot be read");
       }
       GoalSpec g{.kind = GoalKind::kImage, .category = category};
       g.image_png.assign(std::istreambuf_iterator<char>(file), std::istreambuf_iterator<char>());

@@ -1,9 +1,8 @@
 // reasoning's DecisionStore over the bundle's cache::DecisionStore, and the decisions listing.
 #include "reasonnavi/reasoning/bundle_store.hpp"
 
-#include <nlohmann/json.hpp>
-
 #include <algorithm>
+#include <nlohmann/json.hpp>
 
 #include "reasonnavi/cache/bundle.hpp"
 #include "reasonnavi/cache/decision_store.hpp"
@@ -16,9 +15,12 @@ using nlohmann::json;
 
 cache::GoalKind ToCacheKind(GoalKind kind) {
   switch (kind) {
-    case GoalKind::kObject: return cache::GoalKind::kObject;
-    case GoalKind::kText: return cache::GoalKind::kText;
-    case GoalKind::kImage: return cache::GoalKind::kImage;
+    case GoalKind::kObject:
+      return cache::GoalKind::kObject;
+    case GoalKind::kText:
+      return cache::GoalKind::kText;
+    case GoalKind::kImage:
+      return cache::GoalKind::kImage;
   }
   return cache::GoalKind::kObject;
 }
@@ -81,8 +83,11 @@ std::string AlternativesJson(const Decision& d, const SiteMap& site) {
   for (NodeId n : d.alternatives) {
     if (!n.valid() || static_cast<std::size_t>(n.value) >= site.nodes.size()) continue;
     const NavNode& node = site.nodes[static_cast<std::size_t>(n.value)];
-    alts.push_back({{"node", n.value}, {"room", node.room.value}, {"number", node.number},
-                    {"x", node.position.x}, {"y", node.position.y}});
+    alts.push_back({{"node", n.value},
+                    {"room", node.room.value},
+                    {"number", node.number},
+                    {"x", node.position.x},
+                    {"y", node.position.y}});
   }
   json out = json::array();
   for (auto& a : alts) out.push_back(a);
@@ -176,9 +181,10 @@ Status BundleDecisionStore::SaveDecision(const Decision& d) {
   out.goal = goal_id;
   out.decision_key = d.decision_key;
   // A builtin:prior-only decision used no MLLM strategy: say so.
-  const bool prior_only = !d.runs.empty() && std::all_of(d.runs.begin(), d.runs.end(), [](const ReasonerRun& r) {
-    return r.reasoner == "builtin:prior";
-  });
+  const bool prior_only =
+      !d.runs.empty() && std::all_of(d.runs.begin(), d.runs.end(), [](const ReasonerRun& r) {
+        return r.reasoner == "builtin:prior";
+      });
   out.strategy = prior_only ? "builtin_prior" : std::string(StrategyName(d.strategy));
   out.reasoners = d.reasoners;
   out.judge = d.judge;
@@ -199,7 +205,8 @@ Status BundleDecisionStore::SaveDecision(const Decision& d) {
     if (d.runs.size() > 1) {
       std::string all;
       for (const ReasonerRun& run : d.runs) {
-        all += "[" + run.reasoner + "] " + (run.ok ? run.candidate.text : "failed: " + run.failure) + "\n\n";
+        all += "[" + run.reasoner + "] " +
+               (run.ok ? run.candidate.text : "failed: " + run.failure) + "\n\n";
       }
       out.reasoning = cache::RedactSecrets(all, impl_->secrets);
     }
@@ -249,7 +256,8 @@ Result<std::vector<DecisionRow>> ListDecisionRows(const std::filesystem::path& p
     DecisionRow row;
     row.kind = std::string(cache::GoalKindName(goal.kind));
     row.goal = goal.kind == cache::GoalKind::kImage
-                   ? "image:" + goal.image_sha256.substr(0, 8) + (goal.text.empty() ? "" : " (" + goal.text + ")")
+                   ? "image:" + goal.image_sha256.substr(0, 8) +
+                         (goal.text.empty() ? "" : " (" + goal.text + ")")
                    : goal.text;
     RN_ASSIGN_OR_RETURN(std::vector<cache::Decision> decisions, store.DecisionsForGoal(goal.id));
     const cache::Decision* shown = decisions.empty() ? nullptr : &decisions.back();
@@ -261,7 +269,8 @@ Result<std::vector<DecisionRow>> ListDecisionRows(const std::filesystem::path& p
       row.x = waypoint->position.x;
       row.y = waypoint->position.y;
       if (waypoint->room.valid()) row.room_number = static_cast<int>(waypoint->room.value) + 1;
-      if (waypoint->node.valid() && static_cast<std::size_t>(waypoint->node.value) < site.nodes.size()) {
+      if (waypoint->node.valid() &&
+          static_cast<std::size_t>(waypoint->node.value) < site.nodes.size()) {
         row.node_id = waypoint->node.value;
         row.node_number = site.nodes[static_cast<std::size_t>(waypoint->node.value)].number;
       }
@@ -273,13 +282,14 @@ Result<std::vector<DecisionRow>> ListDecisionRows(const std::filesystem::path& p
     } else if (shown != nullptr) {
       row.source = "none";
       row.status = shown->status == cache::DecisionStatus::kFailed ? "failed"
-                   : shown->stale                                   ? "stale"
-                   : shown->verdict == cache::Verdict::kReject      ? "rejected"
-                                                                    : "unusable";
+                   : shown->stale                                  ? "stale"
+                   : shown->verdict == cache::Verdict::kReject     ? "rejected"
+                                                                   : "unusable";
       row.error = shown->error;
     }
     if (shown != nullptr) {
-      for (const std::string& r : shown->reasoners) row.models += (row.models.empty() ? "" : "+") + r;
+      for (const std::string& r : shown->reasoners)
+        row.models += (row.models.empty() ? "" : "+") + r;
       if (!shown->judge.empty()) row.models += " judge=" + shown->judge;
       row.strategy = shown->strategy;
       row.agreed = shown->agreed;

@@ -2,12 +2,12 @@
 // retries, rate limits, the call cache and one-shot parameter repair (mllm_apis.md §1, §5).
 #include "reasonnavi/reasoning/chat.hpp"
 
-#include <nlohmann/json.hpp>
 #include <openssl/evp.h>
 
 #include <algorithm>
 #include <cctype>
 #include <functional>
+#include <nlohmann/json.hpp>
 
 #include "reasonnavi/core/hash.hpp"
 
@@ -49,7 +49,8 @@ std::string Base64(const EncodedImage& bytes) {
 std::string FastSha256Hex(const EncodedImage& bytes) {
   unsigned char digest[EVP_MAX_MD_SIZE];
   unsigned int size = 0;
-  if (EVP_Digest(bytes.data(), bytes.size(), digest, &size, EVP_sha256(), nullptr) != 1 || size != 32) {
+  if (EVP_Digest(bytes.data(), bytes.size(), digest, &size, EVP_sha256(), nullptr) != 1 ||
+      size != 32) {
     return Sha256Hex(bytes);
   }
   return ToHex(std::span<const std::uint8_t>(digest, size));
@@ -82,10 +83,10 @@ json OpenAiBody(const ModelConfig& m, const Conversation& c, const ImageText& im
     }
     json content = json::array();
     for (const EncodedImage& png : turn.images) {
-      content.push_back(
-          {{"type", "image_url"},
-           {"image_url",
-            {{"url", "data:" + MimeOf(png) + ";base64," + image(png)}, {"detail", m.image_detail}}}});
+      content.push_back({{"type", "image_url"},
+                         {"image_url",
+                          {{"url", "data:" + MimeOf(png) + ";base64," + image(png)},
+                           {"detail", m.image_detail}}}});
     }
     content.push_back({{"type", "text"}, {"text", turn.text}});
     messages.push_back({{"role", "user"}, {"content", std::move(content)}});
@@ -116,7 +117,8 @@ json GeminiBody(const ModelConfig& m, const Conversation& c, const ImageText& im
   json config = {{"maxOutputTokens", m.max_output_tokens}};
   if (m.send_temperature && !r.drop_temperature) config["temperature"] = m.temperature;
   if (m.seed && !r.drop_seed) config["seed"] = *m.seed;
-  if (m.thinking_budget) config["thinkingConfig"] = {{"thinkingBudget", *m.thinking_budget}};
+  if (m.thinking_budget)
+    config["thinkingConfig"] = {{"thinkingBudget", *m.thinking_budget}};
   else if (!m.reasoning_effort.empty() && !r.drop_reasoning_effort) {
     std::string level = m.reasoning_effort;
     std::transform(level.begin(), level.end(), level.begin(),
@@ -138,15 +140,15 @@ json AnthropicBody(const ModelConfig& m, const Conversation& c, const ImageText&
     }
     json content = json::array();
     for (const EncodedImage& png : turn.images) {
-      content.push_back({{"type", "image"},
-                         {"source",
-                          {{"type", "base64"}, {"media_type", MimeOf(png)}, {"data", image(png)}}}});
+      content.push_back(
+          {{"type", "image"},
+           {"source", {{"type", "base64"}, {"media_type", MimeOf(png)}, {"data", image(png)}}}});
     }
     content.push_back({{"type", "text"}, {"text", turn.text}});
     messages.push_back({{"role", "user"}, {"content", std::move(content)}});
   }
-  json body = {{"model", m.model}, {"max_tokens", m.max_output_tokens},
-               {"messages", std::move(messages)}};
+  json body = {
+      {"model", m.model}, {"max_tokens", m.max_output_tokens}, {"messages", std::move(messages)}};
   if (!c.system.empty()) body["system"] = c.system;
   bool thinking = false;
   if (m.thinking_budget && *m.thinking_budget > 0) {
@@ -179,33 +181,45 @@ json OllamaBody(const ModelConfig& m, const Conversation& c, const ImageText& im
   json options = {{"num_predict", m.max_output_tokens}, {"num_ctx", m.num_ctx}};
   if (m.send_temperature && !r.drop_temperature) options["temperature"] = m.temperature;
   if (m.seed && !r.drop_seed) options["seed"] = *m.seed;
-  json body = {{"model", m.model}, {"stream", false}, {"messages", std::move(messages)},
-               {"options", std::move(options)}, {"keep_alive", "5m"}};
-  body["think"] = m.reasoning_effort.empty() || r.drop_reasoning_effort
-                      ? json(false)
-                      : json(m.reasoning_effort);
+  json body = {{"model", m.model},
+               {"stream", false},
+               {"messages", std::move(messages)},
+               {"options", std::move(options)},
+               {"keep_alive", "5m"}};
+  body["think"] = m.reasoning_effort.empty() || r.drop_reasoning_effort ? json(false)
+                                                                        : json(m.reasoning_effort);
   return body;
 }
 
 json BuildBody(const ModelConfig& m, const Conversation& c, const ImageText& image,
                const Repairs& r) {
   switch (m.api) {
-    case ApiKind::kOpenAiChat: return OpenAiBody(m, c, image, r);
-    case ApiKind::kGemini: return GeminiBody(m, c, image, r);
-    case ApiKind::kAnthropic: return AnthropicBody(m, c, image, r);
-    case ApiKind::kOllama: return OllamaBody(m, c, image, r);
-    case ApiKind::kBuiltinPrior: break;
+    case ApiKind::kOpenAiChat:
+      return OpenAiBody(m, c, image, r);
+    case ApiKind::kGemini:
+      return GeminiBody(m, c, image, r);
+    case ApiKind::kAnthropic:
+      return AnthropicBody(m, c, image, r);
+    case ApiKind::kOllama:
+      return OllamaBody(m, c, image, r);
+    case ApiKind::kBuiltinPrior:
+      break;
   }
   return json::object();
 }
 
 std::string EndpointOf(const ModelConfig& m) {
   switch (m.api) {
-    case ApiKind::kOpenAiChat: return m.base_url + "/chat/completions";
-    case ApiKind::kGemini: return m.base_url + "/models/" + m.model + ":generateContent";
-    case ApiKind::kAnthropic: return m.base_url + "/v1/messages";
-    case ApiKind::kOllama: return m.base_url + "/api/chat";
-    case ApiKind::kBuiltinPrior: break;
+    case ApiKind::kOpenAiChat:
+      return m.base_url + "/chat/completions";
+    case ApiKind::kGemini:
+      return m.base_url + "/models/" + m.model + ":generateContent";
+    case ApiKind::kAnthropic:
+      return m.base_url + "/v1/messages";
+    case ApiKind::kOllama:
+      return m.base_url + "/api/chat";
+    case ApiKind::kBuiltinPrior:
+      break;
   }
   return "";
 }
@@ -236,12 +250,11 @@ Result<BuiltRequest> Build(const ModelConfig& model, const Conversation& convers
   const json redacted_body = BuildBody(model, conversation, redacted, repairs);
   out.redacted_json = redacted_body.dump();
   std::string& body = out.http.body;
-  body.reserve(out.redacted_json.size() + placeholders.size() * 16 +
-               [&] {
-                 std::size_t n = 0;
-                 for (const auto& entry : placeholders) n += (entry.second->size() + 2) / 3 * 4;
-                 return n;
-               }());
+  body.reserve(out.redacted_json.size() + placeholders.size() * 16 + [&] {
+    std::size_t n = 0;
+    for (const auto& entry : placeholders) n += (entry.second->size() + 2) / 3 * 4;
+    return n;
+  }());
   constexpr std::size_t kTokenSize = 7 + 64;  // "sha256:" + hex
   std::size_t pos = 0;
   for (std::size_t at = out.redacted_json.find("sha256:"); at != std::string::npos;
@@ -258,7 +271,8 @@ Result<BuiltRequest> Build(const ModelConfig& model, const Conversation& convers
   out.http.headers.emplace_back("Accept", "application/json");
   switch (model.api) {
     case ApiKind::kOpenAiChat:
-      if (!api_key.empty()) out.http.headers.emplace_back("Authorization", "Bearer " + std::string(api_key));
+      if (!api_key.empty())
+        out.http.headers.emplace_back("Authorization", "Bearer " + std::string(api_key));
       break;
     case ApiKind::kGemini:
       if (!api_key.empty()) out.http.headers.emplace_back("x-goog-api-key", std::string(api_key));
@@ -268,19 +282,18 @@ Result<BuiltRequest> Build(const ModelConfig& model, const Conversation& convers
       out.http.headers.emplace_back("anthropic-version", "2023-06-01");
       break;
     case ApiKind::kOllama:
-      if (!api_key.empty()) out.http.headers.emplace_back("Authorization", "Bearer " + std::string(api_key));
+      if (!api_key.empty())
+        out.http.headers.emplace_back("Authorization", "Bearer " + std::string(api_key));
       break;
-    case ApiKind::kBuiltinPrior: break;
+    case ApiKind::kBuiltinPrior:
+      break;
   }
   out.http.connect_timeout = model.connect_timeout;
   out.http.total_timeout = model.timeout;
   // nlohmann::json objects are std::map-backed: dump() sorts keys, so this is canonical JSON.
-  json key = {{"v", kCacheSchemaVersion},
-              {"api", std::string(ApiKindName(model.api))},
-              {"endpoint", out.http.url},
-              {"model", model.model},
-              {"body", redacted_body},
-              {"fields", key_fields}};
+  json key = {{"v", kCacheSchemaVersion}, {"api", std::string(ApiKindName(model.api))},
+              {"endpoint", out.http.url}, {"model", model.model},
+              {"body", redacted_body},    {"fields", key_fields}};
   out.cache_key = Sha256Hex(key.dump());
   return out;
 }
@@ -328,11 +341,16 @@ Status ParseOpenAi(const json& j, const HttpResponse& http, CallRecord& out) {
   if (out.reasoning_text.empty()) out.reasoning_text = StringAt(message, "reasoning_content");
   const std::string refusal = StringAt(message, "refusal");
   out.finish_raw = StringAt(choice, "finish_reason");
-  if (!refusal.empty()) out.finish = FinishReason::kRefusal;
-  else if (out.finish_raw == "stop") out.finish = FinishReason::kStop;
-  else if (out.finish_raw == "length") out.finish = FinishReason::kLength;
-  else if (out.finish_raw == "content_filter") out.finish = FinishReason::kContentFilter;
-  else out.finish = FinishReason::kOther;
+  if (!refusal.empty())
+    out.finish = FinishReason::kRefusal;
+  else if (out.finish_raw == "stop")
+    out.finish = FinishReason::kStop;
+  else if (out.finish_raw == "length")
+    out.finish = FinishReason::kLength;
+  else if (out.finish_raw == "content_filter")
+    out.finish = FinishReason::kContentFilter;
+  else
+    out.finish = FinishReason::kOther;
   if (!refusal.empty() && out.text.empty()) out.reasoning_text += refusal;
   const json usage = j.value("usage", json::object());
   out.tokens_in = IntAt(usage, {"prompt_tokens"});
@@ -366,16 +384,22 @@ Status ParseGemini(const json& j, CallRecord& out) {
   if (content.contains("parts") && content["parts"].is_array()) {
     for (const json& part : content["parts"]) {
       if (!part.is_object()) continue;
-      if (part.value("thought", false)) out.reasoning_text += StringAt(part, "text");
-      else out.text += StringAt(part, "text");
+      if (part.value("thought", false))
+        out.reasoning_text += StringAt(part, "text");
+      else
+        out.text += StringAt(part, "text");
     }
   }
   const std::string& f = out.finish_raw;
-  if (f == "STOP") out.finish = FinishReason::kStop;
-  else if (f == "MAX_TOKENS") out.finish = FinishReason::kLength;
+  if (f == "STOP")
+    out.finish = FinishReason::kStop;
+  else if (f == "MAX_TOKENS")
+    out.finish = FinishReason::kLength;
   else if (f == "SAFETY" || f == "PROHIBITED_CONTENT" || f == "BLOCKLIST" || f == "SPII" ||
-           f == "RECITATION" || f == "IMAGE_SAFETY") out.finish = FinishReason::kContentFilter;
-  else out.finish = FinishReason::kOther;
+           f == "RECITATION" || f == "IMAGE_SAFETY")
+    out.finish = FinishReason::kContentFilter;
+  else
+    out.finish = FinishReason::kOther;
   return OkStatus();
 }
 
@@ -386,15 +410,20 @@ Status ParseAnthropic(const json& j, const HttpResponse& http, CallRecord& out) 
   for (const json& block : j["content"]) {
     if (!block.is_object()) continue;
     const std::string type = block.value("type", "");
-    if (type == "text") out.text += StringAt(block, "text");
-    else if (type == "thinking") out.reasoning_text += StringAt(block, "thinking");
+    if (type == "text")
+      out.text += StringAt(block, "text");
+    else if (type == "thinking")
+      out.reasoning_text += StringAt(block, "thinking");
   }
   out.finish_raw = StringAt(j, "stop_reason");
-  if (out.finish_raw == "end_turn" || out.finish_raw == "stop_sequence") out.finish = FinishReason::kStop;
+  if (out.finish_raw == "end_turn" || out.finish_raw == "stop_sequence")
+    out.finish = FinishReason::kStop;
   else if (out.finish_raw == "max_tokens" || out.finish_raw == "model_context_window_exceeded")
     out.finish = FinishReason::kLength;
-  else if (out.finish_raw == "refusal") out.finish = FinishReason::kRefusal;
-  else out.finish = FinishReason::kOther;
+  else if (out.finish_raw == "refusal")
+    out.finish = FinishReason::kRefusal;
+  else
+    out.finish = FinishReason::kOther;
   const json usage = j.value("usage", json::object());
   out.tokens_in = IntAt(usage, {"input_tokens"}) + IntAt(usage, {"cache_read_input_tokens"}) +
                   IntAt(usage, {"cache_creation_input_tokens"});
@@ -412,9 +441,12 @@ Status ParseOllama(const json& j, CallRecord& out) {
   out.text = StringAt(j["message"], "content");
   out.reasoning_text = StringAt(j["message"], "thinking");
   out.finish_raw = StringAt(j, "done_reason");
-  if (out.finish_raw == "stop") out.finish = FinishReason::kStop;
-  else if (out.finish_raw == "length") out.finish = FinishReason::kLength;
-  else out.finish = FinishReason::kOther;
+  if (out.finish_raw == "stop")
+    out.finish = FinishReason::kStop;
+  else if (out.finish_raw == "length")
+    out.finish = FinishReason::kLength;
+  else
+    out.finish = FinishReason::kOther;
   out.tokens_in = IntAt(j, {"prompt_eval_count"});
   out.tokens_out = IntAt(j, {"eval_count"});
   out.model_reported = StringAt(j, "model");
@@ -431,9 +463,10 @@ std::string ErrorMessageOf(const std::string& body) {
       if (e.is_string()) return e.get<std::string>();
       if (e.is_object()) {
         std::string msg = StringAt(e, "message");
-        std::string code = e.contains("code") ? (e["code"].is_string() ? e["code"].get<std::string>()
-                                                                         : e["code"].dump())
-                                              : StringAt(e, "type");
+        std::string code =
+            e.contains("code")
+                ? (e["code"].is_string() ? e["code"].get<std::string>() : e["code"].dump())
+                : StringAt(e, "type");
         if (e.contains("status") && e["status"].is_string()) code = e["status"].get<std::string>();
         return code.empty() ? msg : code + ": " + msg;
       }
@@ -468,22 +501,32 @@ std::string Redact(std::string text, const std::string& secret) {
 
 std::string_view FinishReasonName(FinishReason finish) {
   switch (finish) {
-    case FinishReason::kStop: return "stop";
-    case FinishReason::kLength: return "length";
-    case FinishReason::kContentFilter: return "content_filter";
-    case FinishReason::kRefusal: return "refusal";
-    case FinishReason::kOther: return "other";
+    case FinishReason::kStop:
+      return "stop";
+    case FinishReason::kLength:
+      return "length";
+    case FinishReason::kContentFilter:
+      return "content_filter";
+    case FinishReason::kRefusal:
+      return "refusal";
+    case FinishReason::kOther:
+      return "other";
   }
   return "other";
 }
 
 std::string_view CallOutcomeName(CallOutcome outcome) {
   switch (outcome) {
-    case CallOutcome::kAnswered: return "answered";
-    case CallOutcome::kBudgetExhausted: return "budget_exhausted";
-    case CallOutcome::kRefused: return "refused";
-    case CallOutcome::kEmpty: return "empty";
-    case CallOutcome::kError: return "error";
+    case CallOutcome::kAnswered:
+      return "answered";
+    case CallOutcome::kBudgetExhausted:
+      return "budget_exhausted";
+    case CallOutcome::kRefused:
+      return "refused";
+    case CallOutcome::kEmpty:
+      return "empty";
+    case CallOutcome::kError:
+      return "error";
   }
   return "error";
 }
@@ -522,10 +565,18 @@ Status ParseReply(const ModelConfig& model, const HttpResponse& response, CallRe
   }
   Status parsed = OkStatus();
   switch (model.api) {
-    case ApiKind::kOpenAiChat: parsed = ParseOpenAi(j, response, record); break;
-    case ApiKind::kGemini: parsed = ParseGemini(j, record); break;
-    case ApiKind::kAnthropic: parsed = ParseAnthropic(j, response, record); break;
-    case ApiKind::kOllama: parsed = ParseOllama(j, record); break;
+    case ApiKind::kOpenAiChat:
+      parsed = ParseOpenAi(j, response, record);
+      break;
+    case ApiKind::kGemini:
+      parsed = ParseGemini(j, record);
+      break;
+    case ApiKind::kAnthropic:
+      parsed = ParseAnthropic(j, response, record);
+      break;
+    case ApiKind::kOllama:
+      parsed = ParseOllama(j, record);
+      break;
     case ApiKind::kBuiltinPrior:
       return MakeError(ErrorCode::kInvalidArgument, "builtin:prior has no replies to parse");
   }
@@ -539,8 +590,8 @@ Status ParseReply(const ModelConfig& model, const HttpResponse& response, CallRe
   if (record.finish == FinishReason::kRefusal || record.finish == FinishReason::kContentFilter) {
     record.outcome = CallOutcome::kRefused;
   } else if (record.text.empty()) {
-    record.outcome =
-        record.finish == FinishReason::kLength ? CallOutcome::kBudgetExhausted : CallOutcome::kEmpty;
+    record.outcome = record.finish == FinishReason::kLength ? CallOutcome::kBudgetExhausted
+                                                            : CallOutcome::kEmpty;
   } else {
     record.outcome = CallOutcome::kAnswered;
   }
@@ -570,7 +621,8 @@ namespace {
 // Counts attempts on the way through (the retry loop owns the count otherwise).
 class CountingTransport final : public HttpTransport {
  public:
-  CountingTransport(HttpTransport& inner, RateLimiter& limiter) : inner_(inner), limiter_(limiter) {}
+  CountingTransport(HttpTransport& inner, RateLimiter& limiter)
+      : inner_(inner), limiter_(limiter) {}
   Result<HttpResponse> Send(const HttpRequest& request) override {
     limiter_.Acquire();
     ++count;
@@ -634,7 +686,8 @@ Result<CallRecord> MllmClient::Complete(const ModelConfig& model, const Conversa
       const std::string param = ErrorParamOf(http.body);
       const std::string message = ErrorMessageOf(http.body);
       bool repaired = true;
-      if (param == "temperature" || (param.empty() && message.find("temperature") != std::string::npos)) {
+      if (param == "temperature" ||
+          (param.empty() && message.find("temperature") != std::string::npos)) {
         repairs.drop_temperature = true;
       } else if (param == "max_tokens" && model.api == ApiKind::kOpenAiChat) {
         repairs.token_limit_field = "max_completion_tokens";

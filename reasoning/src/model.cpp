@@ -30,11 +30,16 @@ bool IsOpenAiCloud(const std::string& base_url) {
 
 std::string_view ApiKindName(ApiKind api) {
   switch (api) {
-    case ApiKind::kOpenAiChat: return "openai_chat";
-    case ApiKind::kGemini: return "gemini";
-    case ApiKind::kAnthropic: return "anthropic";
-    case ApiKind::kOllama: return "ollama";
-    case ApiKind::kBuiltinPrior: return "builtin";
+    case ApiKind::kOpenAiChat:
+      return "openai_chat";
+    case ApiKind::kGemini:
+      return "gemini";
+    case ApiKind::kAnthropic:
+      return "anthropic";
+    case ApiKind::kOllama:
+      return "ollama";
+    case ApiKind::kBuiltinPrior:
+      return "builtin";
   }
   return "unknown";
 }
@@ -54,12 +59,14 @@ Status Validate(const ModelConfig& c) {
                      "' must start with http:// or https://");
   }
   if (c.token_limit_field != "max_completion_tokens" && c.token_limit_field != "max_tokens") {
-    return MakeError(ErrorCode::kInvalidArgument, where, "token_limit_field must be "
-                     "max_completion_tokens or max_tokens, got '", c.token_limit_field, "'");
+    return MakeError(ErrorCode::kInvalidArgument, where,
+                     "token_limit_field must be "
+                     "max_completion_tokens or max_tokens, got '",
+                     c.token_limit_field, "'");
   }
   if (c.max_output_tokens < 1 || c.max_output_tokens > 1'000'000) {
-    return MakeError(ErrorCode::kInvalidArgument, where, "max_output_tokens must be in 1..1000000, got ",
-                     c.max_output_tokens);
+    return MakeError(ErrorCode::kInvalidArgument, where,
+                     "max_output_tokens must be in 1..1000000, got ", c.max_output_tokens);
   }
   if (!(c.temperature >= 0.0 && c.temperature <= 2.0)) {
     return MakeError(ErrorCode::kInvalidArgument, where, "temperature must be in [0, 2]");
@@ -70,14 +77,16 @@ Status Validate(const ModelConfig& c) {
   if (!(c.requests_per_minute >= 0.0)) {
     return MakeError(ErrorCode::kInvalidArgument, where, "requests_per_minute must be >= 0");
   }
-  if (c.num_ctx < 256) return MakeError(ErrorCode::kInvalidArgument, where, "num_ctx must be >= 256");
+  if (c.num_ctx < 256)
+    return MakeError(ErrorCode::kInvalidArgument, where, "num_ctx must be >= 256");
   if (c.image_detail != "high" && c.image_detail != "low" && c.image_detail != "auto") {
     return MakeError(ErrorCode::kInvalidArgument, where, "image_detail must be high, low or auto");
   }
   return Validate(c.retry);
 }
 
-Result<ModelConfig> ResolveModel(std::string_view spec, const ModelCatalog& catalog, EnvLookup env) {
+Result<ModelConfig> ResolveModel(std::string_view spec, const ModelCatalog& catalog,
+                                 EnvLookup env) {
   if (auto it = catalog.find(spec); it != catalog.end()) return it->second;
   ModelConfig c;
   c.name = std::string(spec);
@@ -142,11 +151,24 @@ Result<ModelCatalog> LoadModelsFile(const std::filesystem::path& path, EnvLookup
                          top.first.as<std::string>(), "'");
       }
     }
-    static const std::set<std::string> kKeys = {
-        "spec", "base_url", "api_key_env", "api_key_file", "token_limit_field",
-        "max_output_tokens", "temperature", "send_temperature", "reasoning_effort",
-        "thinking_budget", "seed", "timeout_s", "connect_timeout_s", "retries",
-        "requests_per_minute", "num_ctx", "image_detail", "model"};
+    static const std::set<std::string> kKeys = {"spec",
+                                                "base_url",
+                                                "api_key_env",
+                                                "api_key_file",
+                                                "token_limit_field",
+                                                "max_output_tokens",
+                                                "temperature",
+                                                "send_temperature",
+                                                "reasoning_effort",
+                                                "thinking_budget",
+                                                "seed",
+                                                "timeout_s",
+                                                "connect_timeout_s",
+                                                "retries",
+                                                "requests_per_minute",
+                                                "num_ctx",
+                                                "image_detail",
+                                                "model"};
     for (const auto& entry : root["models"]) {
       const std::string name = entry.first.as<std::string>();
       const YAML::Node& m = entry.second;
@@ -164,7 +186,9 @@ Result<ModelCatalog> LoadModelsFile(const std::filesystem::path& path, EnvLookup
       if (!base) return WithContext(base.error(), at);
       ModelConfig c = *base;
       c.name = name;
-      auto key = [&](const char* k) { return m[k] ? std::optional<YAML::Node>(m[k]) : std::nullopt; };
+      auto key = [&](const char* k) {
+        return m[k] ? std::optional<YAML::Node>(m[k]) : std::nullopt;
+      };
       try {
         if (auto v = key("model")) c.model = v->as<std::string>();
         if (auto v = key("base_url")) c.base_url = TrimSlash(v->as<std::string>());
@@ -210,8 +234,8 @@ Result<std::string> ResolveApiKey(const ModelConfig& c, EnvLookup env) {
   if (!c.api_key_file.empty()) {
     struct stat st {};
     if (::stat(c.api_key_file.c_str(), &st) != 0) {
-      return MakeError(ErrorCode::kNotFound, "model '", c.name, "': api_key_file ",
-                       c.api_key_file, " does not exist");
+      return MakeError(ErrorCode::kNotFound, "model '", c.name, "': api_key_file ", c.api_key_file,
+                       " does not exist");
     }
     if ((st.st_mode & 077) != 0) {
       return MakeError(ErrorCode::kPermissionDenied, "model '", c.name, "': api_key_file ",

@@ -12,7 +12,8 @@ namespace {
 
 std::string Lower(std::string_view s) {
   std::string out(1, ' ');
-  for (unsigned char c : s) out.push_back(std::isalnum(c) ? static_cast<char>(std::tolower(c)) : ' ');
+  for (unsigned char c : s)
+    out.push_back(std::isalnum(c) ? static_cast<char>(std::tolower(c)) : ' ');
   out.push_back(' ');
   return out;
 }
@@ -38,18 +39,27 @@ struct TypeRule {
 
 const std::vector<TypeRule>& TypeRules() {
   static const std::vector<TypeRule> rules = {
-      {"bathroom", {"wc", "toilet", "bath", "restroom", "lavatory", "shower", "ensuite", "powder", "loo"},
+      {"bathroom",
+       {"wc", "toilet", "bath", "restroom", "lavatory", "shower", "ensuite", "powder", "loo"},
        {"bathr", "washr"}},
-      {"bedroom", {"bed", "br", "bdrm", "master", "guest", "nursery", "dorm", "sleeping"}, {"bedr", "bedrm", "schlaf"}},
+      {"bedroom",
+       {"bed", "br", "bdrm", "master", "guest", "nursery", "dorm", "sleeping"},
+       {"bedr", "bedrm", "schlaf"}},
       {"kitchen", {"kit", "kitchenette", "pantry", "galley", "cook"}, {"kitch", "kuche", "cocina"}},
-      {"living room", {"living", "lounge", "family", "sitting", "den", "salon", "tv", "great", "rec"}, {"livin", "lounge"}},
+      {"living room",
+       {"living", "lounge", "family", "sitting", "den", "salon", "tv", "great", "rec"},
+       {"livin", "lounge"}},
       {"dining room", {"dining", "dinette", "dn"}, {"dinin"}},
       {"office", {"office", "study", "work", "library", "den"}, {"offic", "studi"}},
-      {"hallway", {"hall", "corridor", "entry", "foyer", "lobby", "vestibule", "passage", "stair", "landing", "mudroom"},
+      {"hallway",
+       {"hall", "corridor", "entry", "foyer", "lobby", "vestibule", "passage", "stair", "landing",
+        "mudroom"},
        {"hallw", "corrid"}},
       {"garage", {"garage", "carport"}, {}},
       {"laundry", {"laundry", "utility", "wash"}, {"laund"}},
-      {"closet", {"closet", "storage", "store", "wardrobe", "wic", "cl", "linen"}, {"close", "stora"}},
+      {"closet",
+       {"closet", "storage", "store", "wardrobe", "wic", "cl", "linen"},
+       {"close", "stora"}},
       {"balcony", {"balcony", "patio", "terrace", "deck", "porch", "veranda"}, {"balc"}},
       {"gym", {"gym", "fitness", "exercise"}, {}},
   };
@@ -62,9 +72,19 @@ using Prior = std::vector<std::pair<std::string, double>>;
 const std::map<std::string, Prior>& PriorTable() {
   static const std::map<std::string, Prior> table = {
       // HM3D ObjectNav categories.
-      {"chair", {{"dining room", 0.35}, {"office", 0.25}, {"living room", 0.2}, {"kitchen", 0.1}, {"bedroom", 0.1}}},
+      {"chair",
+       {{"dining room", 0.35},
+        {"office", 0.25},
+        {"living room", 0.2},
+        {"kitchen", 0.1},
+        {"bedroom", 0.1}}},
       {"couch", {{"living room", 0.8}, {"office", 0.07}, {"bedroom", 0.08}, {"hallway", 0.05}}},
-      {"potted plant", {{"living room", 0.4}, {"hallway", 0.2}, {"dining room", 0.15}, {"balcony", 0.15}, {"office", 0.1}}},
+      {"potted plant",
+       {{"living room", 0.4},
+        {"hallway", 0.2},
+        {"dining room", 0.15},
+        {"balcony", 0.15},
+        {"office", 0.1}}},
       {"bed", {{"bedroom", 0.95}, {"living room", 0.05}}},
       {"toilet", {{"bathroom", 1.0}}},
       {"tv", {{"living room", 0.7}, {"bedroom", 0.2}, {"office", 0.05}, {"gym", 0.05}}},
@@ -113,14 +133,34 @@ const std::map<std::string, Prior>& PriorTable() {
 // Synonyms (multi-word first) -> table key.
 const std::vector<std::pair<const char*, const char*>>& Synonyms() {
   static const std::vector<std::pair<const char*, const char*>> synonyms = {
-      {"potted plant", "potted plant"}, {"house plant", "potted plant"}, {"tv monitor", "tv"},
-      {"washing machine", "washing machine"}, {"sofa chair", "armchair"}, {"night stand", "nightstand"},
-      {"coffee mug", "mug"}, {"dining table", "table"}, {"book shelf", "bookshelf"},
-      {"couch", "couch"}, {"sofa", "couch"}, {"settee", "couch"}, {"plant", "potted plant"},
-      {"plants", "potted plant"}, {"bed", "bed"}, {"beds", "bed"}, {"toilet", "toilet"},
-      {"tv", "tv"}, {"television", "tv"}, {"monitor", "tv"}, {"chair", "chair"},
-      {"chairs", "chair"}, {"stool", "chair"}, {"fridge", "refrigerator"}, {"washer", "washing machine"},
-      {"tub", "bathtub"}, {"armchair", "armchair"}, {"recliner", "armchair"},
+      {"potted plant", "potted plant"},
+      {"house plant", "potted plant"},
+      {"tv monitor", "tv"},
+      {"washing machine", "washing machine"},
+      {"sofa chair", "armchair"},
+      {"night stand", "nightstand"},
+      {"coffee mug", "mug"},
+      {"dining table", "table"},
+      {"book shelf", "bookshelf"},
+      {"couch", "couch"},
+      {"sofa", "couch"},
+      {"settee", "couch"},
+      {"plant", "potted plant"},
+      {"plants", "potted plant"},
+      {"bed", "bed"},
+      {"beds", "bed"},
+      {"toilet", "toilet"},
+      {"tv", "tv"},
+      {"television", "tv"},
+      {"monitor", "tv"},
+      {"chair", "chair"},
+      {"chairs", "chair"},
+      {"stool", "chair"},
+      {"fridge", "refrigerator"},
+      {"washer", "washing machine"},
+      {"tub", "bathtub"},
+      {"armchair", "armchair"},
+      {"recliner", "armchair"},
   };
   return synonyms;
 }
@@ -221,7 +261,8 @@ Result<Candidate> PriorCandidate(const GoalSpec& goal, const SiteMap& site, doub
   Candidate c;
   c.reasoner = "builtin:prior";
   c.room = scored.front().room;
-  for (std::size_t i = 1; i < scored.size() && i <= 2; ++i) c.room_alternatives.push_back(scored[i].room);
+  for (std::size_t i = 1; i < scored.size() && i <= 2; ++i)
+    c.room_alternatives.push_back(scored[i].room);
   std::vector<std::pair<double, NodeId>> vantage;
   for (const NavNode& n : site.nodes) {
     if (n.room == c.room) {
@@ -232,12 +273,14 @@ Result<Candidate> PriorCandidate(const GoalSpec& goal, const SiteMap& site, doub
                    [](const auto& a, const auto& b) { return a.first > b.first; });
   c.node = vantage.front().second;
   c.position = site.nodes[static_cast<std::size_t>(c.node.value)].position;
-  for (std::size_t i = 1; i < vantage.size() && i <= 2; ++i) c.node_alternatives.push_back(vantage[i].second);
+  for (std::size_t i = 1; i < vantage.size() && i <= 2; ++i)
+    c.node_alternatives.push_back(vantage[i].second);
   const Room& room = site.rooms[static_cast<std::size_t>(c.room.value)];
   c.text = "builtin:prior: object '" + GoalObject(goal) + "', room " + std::to_string(room.number) +
            (room.name.empty() ? "" : " (" + room.name + ")") + " by name/type prior, node " +
            std::to_string(site.nodes[static_cast<std::size_t>(c.node.value)].number) +
-           " by best vantage (" + std::to_string(static_cast<int>(vantage.front().first)) + " m^2 visible)";
+           " by best vantage (" + std::to_string(static_cast<int>(vantage.front().first)) +
+           " m^2 visible)";
   return c;
 }
 

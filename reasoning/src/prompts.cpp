@@ -22,8 +22,8 @@ Result<PromptTemplate> ParsePromptTemplate(std::string name, std::string_view te
   const long version = std::strtol(number.c_str(), &end, 10);
   while (end != nullptr && (*end == ' ' || *end == '\r')) ++end;
   if (end == number.c_str() || (end != nullptr && *end != '\0') || version < 1) {
-    return MakeError(ErrorCode::kInvalidArgument, "prompt template '", name,
-                     "': bad version '", number, "'");
+    return MakeError(ErrorCode::kInvalidArgument, "prompt template '", name, "': bad version '",
+                     number, "'");
   }
   PromptTemplate t;
   t.name = std::move(name);

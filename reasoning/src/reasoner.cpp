@@ -2,13 +2,12 @@
 // ensemble with agreement check and BLUE/RED discriminator tournament, and decision keys.
 #include "reasonnavi/reasoning/reasoner.hpp"
 
-#include <nlohmann/json.hpp>
-
 #include <algorithm>
 #include <functional>
 #include <future>
 #include <limits>
 #include <map>
+#include <nlohmann/json.hpp>
 
 #include "reasonnavi/core/hash.hpp"
 #include "reasonnavi/preprocess/render.hpp"
@@ -35,12 +34,15 @@ Result<std::string> Fill(std::string_view name, const std::map<std::string, std:
 
 Result<std::string> GoalDescription(const GoalSpec& goal) {
   switch (goal.kind) {
-    case GoalKind::kObject: return Fill("goal_object", {{"category", goal.category}});
-    case GoalKind::kText: return Fill("goal_text", {{"text", goal.text}});
+    case GoalKind::kObject:
+      return Fill("goal_object", {{"category", goal.category}});
+    case GoalKind::kText:
+      return Fill("goal_text", {{"text", goal.text}});
     case GoalKind::kImage:
-      return Fill("goal_image", {{"category_hint", goal.category.empty()
-                                                       ? std::string()
-                                                       : " (it is labelled \"" + goal.category + "\")"}});
+      return Fill("goal_image",
+                  {{"category_hint", goal.category.empty()
+                                         ? std::string()
+                                         : " (it is labelled \"" + goal.category + "\")"}});
   }
   return MakeError(ErrorCode::kInvalidArgument, "unknown goal kind");
 }
@@ -98,22 +100,29 @@ Result<std::string> Converse(Session& s, Conversation conversation, std::string_
     s.calls.push_back(call);
     std::string problem;
     switch (call.outcome) {
-      case CallOutcome::kError: return "call failed: " + call.error;
+      case CallOutcome::kError:
+        return "call failed: " + call.error;
       case CallOutcome::kBudgetExhausted:
-        return std::string("reasoning ate the budget (finish=length with empty text; raise "
-                           "max_output_tokens or lower the reasoning effort)");
+        return std::string(
+            "reasoning ate the budget (finish=length with empty text; raise "
+            "max_output_tokens or lower the reasoning effort)");
       case CallOutcome::kRefused:
         return "the model refused (finish " + std::string(FinishReasonName(call.finish)) + ")";
-      case CallOutcome::kEmpty: problem = "the reply was empty"; break;
-      case CallOutcome::kAnswered: problem = parse(call.text); break;
+      case CallOutcome::kEmpty:
+        problem = "the reply was empty";
+        break;
+      case CallOutcome::kAnswered:
+        problem = parse(call.text);
+        break;
     }
     if (problem.empty()) {
       final_text = call.text;
       return std::string();
     }
     if (turn >= s.config.corrective_turns) return "unusable answer: " + problem;
-    RN_ASSIGN_OR_RETURN(std::string follow_up,
-                        Fill("corrective", {{"problem", problem}, {"format", std::string(format)}}));
+    RN_ASSIGN_OR_RETURN(
+        std::string follow_up,
+        Fill("corrective", {{"problem", problem}, {"format", std::string(format)}}));
     conversation.turns.push_back(ChatTurn{.role = Role::kAssistant, .text = call.text});
     conversation.turns.push_back(ChatTurn{.role = Role::kUser, .text = follow_up});
   }
@@ -139,20 +148,20 @@ Result<ReasonerRun> TwoStage(const GoalSpec& goal, const SiteMap& site, Session&
   ParsedAnswer room_answer;
   const int room_count = static_cast<int>(site.rooms.size());
   std::string text;
-  RN_ASSIGN_OR_RETURN(
-      std::string failure,
-      Converse(s, Conversation{.system = system, .turns = {turn}}, "\"Room X\"",
-               [&](const std::string& t) {
-                 room_answer = ParseNumberedAnswer(t, "room", room_count);
-                 if (room_answer.status != AnswerStatus::kOk) return room_answer.problem;
-                 const Room* room = RoomByNumber(site, room_answer.value);
-                 if (room == nullptr || NodesOfRoom(site, room->id).empty()) {
-                   return "room " + std::to_string(room_answer.value) +
-                          " has no navigation nodes; choose another room";
-                 }
-                 return std::string();
-               },
-               text));
+  RN_ASSIGN_OR_RETURN(std::string failure,
+                      Converse(
+                          s, Conversation{.system = system, .turns = {turn}}, "\"Room X\"",
+                          [&](const std::string& t) {
+                            room_answer = ParseNumberedAnswer(t, "room", room_count);
+                            if (room_answer.status != AnswerStatus::kOk) return room_answer.problem;
+                            const Room* room = RoomByNumber(site, room_answer.value);
+                            if (room == nullptr || NodesOfRoom(site, room->id).empty()) {
+                              return "room " + std::to_string(room_answer.value) +
+                                     " has no navigation nodes; choose another room";
+                            }
+                            return std::string();
+                          },
+                          text));
   if (!failure.empty()) {
     run.failure = "stage 1 (room): " + failure;
     return run;
@@ -177,18 +186,19 @@ Result<ReasonerRun> TwoStage(const GoalSpec& goal, const SiteMap& site, Session&
   ChatTurn turn2{.role = Role::kUser, .text = stage2, .images = {crop->png, numbered->png}};
   if (goal.kind == GoalKind::kImage) turn2.images.push_back(goal.image_png);
   ParsedAnswer node_answer;
-  RN_ASSIGN_OR_RETURN(
-      failure, Converse(s, Conversation{.system = system, .turns = {turn2}}, "\"node X\"",
-                        [&](const std::string& t) {
-                          node_answer = ParseNumberedAnswer(t, "node", max_number);
-                          if (node_answer.status != AnswerStatus::kOk) return node_answer.problem;
-                          if (NodeByNumber(nodes, node_answer.value) == nullptr) {
-                            return "node " + std::to_string(node_answer.value) +
-                                   " is not in room " + std::to_string(room.number);
-                          }
-                          return std::string();
-                        },
-                        text));
+  RN_ASSIGN_OR_RETURN(failure,
+                      Converse(
+                          s, Conversation{.system = system, .turns = {turn2}}, "\"node X\"",
+                          [&](const std::string& t) {
+                            node_answer = ParseNumberedAnswer(t, "node", max_number);
+                            if (node_answer.status != AnswerStatus::kOk) return node_answer.problem;
+                            if (NodeByNumber(nodes, node_answer.value) == nullptr) {
+                              return "node " + std::to_string(node_answer.value) +
+                                     " is not in room " + std::to_string(room.number);
+                            }
+                            return std::string();
+                          },
+                          text));
   if (!failure.empty()) {
     run.failure = "stage 2 (node in room " + std::to_string(room.number) + "): " + failure;
     return run;
@@ -197,7 +207,8 @@ Result<ReasonerRun> TwoStage(const GoalSpec& goal, const SiteMap& site, Session&
   run.candidate.node = node->id;
   run.candidate.position = node->position;
   for (int alt : node_answer.alternatives) {
-    if (const NavNode* n = NodeByNumber(nodes, alt)) run.candidate.node_alternatives.push_back(n->id);
+    if (const NavNode* n = NodeByNumber(nodes, alt))
+      run.candidate.node_alternatives.push_back(n->id);
   }
   run.candidate.text = text;
   run.ok = true;
@@ -210,7 +221,8 @@ Result<ReasonerRun> SingleStage(const GoalSpec& goal, const SiteMap& site, Sessi
   run.reasoner = s.model.name;
   const Render* overview = FindRender(site, RenderKind::kRoomsOverview, RoomId{});
   if (overview == nullptr) {
-    return MakeError(ErrorCode::kFailedPrecondition, "map '", site.name, "' has no overview render");
+    return MakeError(ErrorCode::kFailedPrecondition, "map '", site.name,
+                     "' has no overview render");
   }
   ChatTurn turn{.role = Role::kUser, .images = {overview->png}};
   std::string order;
@@ -225,28 +237,33 @@ Result<ReasonerRun> SingleStage(const GoalSpec& goal, const SiteMap& site, Sessi
     turn.images.push_back(numbered->png);
     order += (order.empty() ? "" : ", ") + std::string("image ") + std::to_string(image_index++) +
              " = room " + std::to_string(r.number);
-    counts += (counts.empty() ? "" : ", ") + RoomTitle(r) + ": " + std::to_string(nodes.size()) + " nodes";
+    counts += (counts.empty() ? "" : ", ") + RoomTitle(r) + ": " + std::to_string(nodes.size()) +
+              " nodes";
   }
   if (goal.kind == GoalKind::kImage) turn.images.push_back(goal.image_png);
-  RN_ASSIGN_OR_RETURN(turn.text, Fill("single_stage", {{"goal", goal_text},
-                                                       {"room_count", std::to_string(site.rooms.size())},
-                                                       {"image_order", order},
-                                                       {"room_node_counts", counts}}));
+  RN_ASSIGN_OR_RETURN(turn.text,
+                      Fill("single_stage", {{"goal", goal_text},
+                                            {"room_count", std::to_string(site.rooms.size())},
+                                            {"image_order", order},
+                                            {"room_node_counts", counts}}));
   RoomNodeAnswer answer;
   std::string text;
-  RN_ASSIGN_OR_RETURN(
-      std::string failure,
-      Converse(s, Conversation{.system = system, .turns = {turn}}, "\"Room R, node X\"",
-               [&](const std::string& t) {
-                 answer = ParseRoomNodeAnswer(t, static_cast<int>(site.rooms.size()), nodes_per_room);
-                 if (answer.status != AnswerStatus::kOk) return answer.problem;
-                 const Room* room = RoomByNumber(site, answer.room);
-                 if (room == nullptr || NodeByNumber(NodesOfRoom(site, room->id), answer.node) == nullptr) {
-                   return "room " + std::to_string(answer.room) + " has no node " + std::to_string(answer.node);
-                 }
-                 return std::string();
-               },
-               text));
+  RN_ASSIGN_OR_RETURN(std::string failure,
+                      Converse(
+                          s, Conversation{.system = system, .turns = {turn}}, "\"Room R, node X\"",
+                          [&](const std::string& t) {
+                            answer = ParseRoomNodeAnswer(t, static_cast<int>(site.rooms.size()),
+                                                         nodes_per_room);
+                            if (answer.status != AnswerStatus::kOk) return answer.problem;
+                            const Room* room = RoomByNumber(site, answer.room);
+                            if (room == nullptr ||
+                                NodeByNumber(NodesOfRoom(site, room->id), answer.node) == nullptr) {
+                              return "room " + std::to_string(answer.room) + " has no node " +
+                                     std::to_string(answer.node);
+                            }
+                            return std::string();
+                          },
+                          text));
   if (!failure.empty()) {
     run.failure = "single stage: " + failure;
     return run;
@@ -267,7 +284,8 @@ Result<ReasonerRun> Direct(const GoalSpec& goal, const SiteMap& site, Session& s
   run.reasoner = s.model.name;
   const Render* overview = FindRender(site, RenderKind::kRoomsOverview, RoomId{});
   if (overview == nullptr) {
-    return MakeError(ErrorCode::kFailedPrecondition, "map '", site.name, "' has no overview render");
+    return MakeError(ErrorCode::kFailedPrecondition, "map '", site.name,
+                     "' has no overview render");
   }
   RN_ASSIGN_OR_RETURN(std::string prompt,
                       Fill("direct_coords", {{"goal", goal_text},
@@ -277,14 +295,15 @@ Result<ReasonerRun> Direct(const GoalSpec& goal, const SiteMap& site, Session& s
   if (goal.kind == GoalKind::kImage) turn.images.push_back(goal.image_png);
   PointAnswer answer;
   std::string text;
-  RN_ASSIGN_OR_RETURN(
-      std::string failure,
-      Converse(s, Conversation{.system = system, .turns = {turn}}, "\"Point: (u, v)\"",
-               [&](const std::string& t) {
-                 answer = ParsePointAnswer(t, overview->width, overview->height);
-                 return answer.status == AnswerStatus::kOk ? std::string() : answer.problem;
-               },
-               text));
+  RN_ASSIGN_OR_RETURN(std::string failure,
+                      Converse(
+                          s, Conversation{.system = system, .turns = {turn}}, "\"Point: (u, v)\"",
+                          [&](const std::string& t) {
+                            answer = ParsePointAnswer(t, overview->width, overview->height);
+                            return answer.status == AnswerStatus::kOk ? std::string()
+                                                                      : answer.problem;
+                          },
+                          text));
   if (!failure.empty()) {
     run.failure = "direct coordinates: " + failure;
     return run;
@@ -316,7 +335,8 @@ Result<ReasonerRun> Direct(const GoalSpec& goal, const SiteMap& site, Session& s
 }
 
 json ModelKeyJson(const ModelConfig& m, const ReasonConfig& config) {
-  if (m.is_builtin()) return {{"api", "builtin"}, {"model", m.model}, {"sensor_range_m", config.sensor_range_m}};
+  if (m.is_builtin())
+    return {{"api", "builtin"}, {"model", m.model}, {"sensor_range_m", config.sensor_range_m}};
   return {{"api", std::string(ApiKindName(m.api))},
           {"base_url", m.base_url},
           {"model", m.model},
@@ -336,8 +356,8 @@ bool Agree(const Candidate& a, const Candidate& b, double radius_m) {
 
 // The discriminator: BLUE crop for `a`, RED crop for `b`; returns 1 or 2, or a failure.
 Result<std::pair<int, std::string>> Discriminate(const GoalSpec& goal, const SiteMap& site,
-                                                 const Candidate& a, const Candidate& b,
-                                                 Session& s, const std::string& system,
+                                                 const Candidate& a, const Candidate& b, Session& s,
+                                                 const std::string& system,
                                                  const std::string& goal_text) {
   const Render* crop_a = FindRender(site, RenderKind::kRoomCrop, a.room);
   const Render* crop_b = FindRender(site, RenderKind::kRoomCrop, b.room);
@@ -345,39 +365,44 @@ Result<std::pair<int, std::string>> Discriminate(const GoalSpec& goal, const Sit
     return MakeError(ErrorCode::kFailedPrecondition, "map '", site.name,
                      "' lacks a room crop render for the discriminator");
   }
-  RN_ASSIGN_OR_RETURN(EncodedImage blue,
-                      preprocess::MarkCandidate(*crop_a, a.position, preprocess::MarkerColor::kBlue));
-  RN_ASSIGN_OR_RETURN(EncodedImage red,
-                      preprocess::MarkCandidate(*crop_b, b.position, preprocess::MarkerColor::kRed));
+  RN_ASSIGN_OR_RETURN(EncodedImage blue, preprocess::MarkCandidate(*crop_a, a.position,
+                                                                   preprocess::MarkerColor::kBlue));
+  RN_ASSIGN_OR_RETURN(EncodedImage red, preprocess::MarkCandidate(*crop_b, b.position,
+                                                                  preprocess::MarkerColor::kRed));
   RN_ASSIGN_OR_RETURN(std::string prompt, Fill("discriminator", {{"goal", goal_text}}));
   ChatTurn turn{.role = Role::kUser, .text = prompt, .images = {std::move(blue), std::move(red)}};
   if (goal.kind == GoalKind::kImage) turn.images.push_back(goal.image_png);
   ParsedAnswer answer;
   std::string text;
-  RN_ASSIGN_OR_RETURN(std::string failure,
-                      Converse(s, Conversation{.system = system, .turns = {turn}},
-                               "\"Decision: Model 1\" or \"Decision: Model 2\"",
-                               [&](const std::string& t) {
-                                 answer = ParseNumberedAnswer(t, "model", 2);
-                                 return answer.status == AnswerStatus::kOk ? std::string()
-                                                                           : answer.problem;
-                               },
-                               text));
+  RN_ASSIGN_OR_RETURN(std::string failure, Converse(
+                                               s, Conversation{.system = system, .turns = {turn}},
+                                               "\"Decision: Model 1\" or \"Decision: Model 2\"",
+                                               [&](const std::string& t) {
+                                                 answer = ParseNumberedAnswer(t, "model", 2);
+                                                 return answer.status == AnswerStatus::kOk
+                                                            ? std::string()
+                                                            : answer.problem;
+                                               },
+                                               text));
   if (!failure.empty()) return std::pair<int, std::string>(0, "discriminator: " + failure);
   return std::pair<int, std::string>(answer.value, text);
 }
 
 std::map<std::string, std::string> KeyFields(Strategy strategy, std::string_view map_hash) {
-  return {{"templates", TemplateVersion(strategy)}, {"map", std::string(map_hash)}, {"sample", "0"}};
+  return {
+      {"templates", TemplateVersion(strategy)}, {"map", std::string(map_hash)}, {"sample", "0"}};
 }
 
 }  // namespace
 
 std::string_view StrategyName(Strategy strategy) {
   switch (strategy) {
-    case Strategy::kTwoStage: return "two_stage";
-    case Strategy::kSingleStage: return "single_stage";
-    case Strategy::kDirectCoordinates: return "direct";
+    case Strategy::kTwoStage:
+      return "two_stage";
+    case Strategy::kSingleStage:
+      return "single_stage";
+    case Strategy::kDirectCoordinates:
+      return "direct";
   }
   return "two_stage";
 }
@@ -415,12 +440,18 @@ Status Validate(const ReasonConfig& config) {
 }
 
 std::string TemplateVersion(Strategy strategy) {
-  std::vector<std::string> names = {"system", "goal_object", "goal_text", "goal_image", "corrective",
-                                    "discriminator"};
+  std::vector<std::string> names = {"system",     "goal_object", "goal_text",
+                                    "goal_image", "corrective",  "discriminator"};
   switch (strategy) {
-    case Strategy::kTwoStage: names.insert(names.end(), {"stage1_room", "stage2_node"}); break;
-    case Strategy::kSingleStage: names.push_back("single_stage"); break;
-    case Strategy::kDirectCoordinates: names.push_back("direct_coords"); break;
+    case Strategy::kTwoStage:
+      names.insert(names.end(), {"stage1_room", "stage2_node"});
+      break;
+    case Strategy::kSingleStage:
+      names.push_back("single_stage");
+      break;
+    case Strategy::kDirectCoordinates:
+      names.push_back("direct_coords");
+      break;
   }
   std::string out;
   for (const std::string& n : names) {
@@ -433,8 +464,10 @@ std::string TemplateVersion(Strategy strategy) {
 
 std::string GoalLabel(const GoalSpec& goal) {
   switch (goal.kind) {
-    case GoalKind::kObject: return goal.category;
-    case GoalKind::kText: return "text:" + goal.text;
+    case GoalKind::kObject:
+      return goal.category;
+    case GoalKind::kText:
+      return "text:" + goal.text;
     case GoalKind::kImage:
       return "image:" + Sha256Hex(goal.image_png).substr(0, 8) +
              (goal.category.empty() ? "" : " (" + goal.category + ")");
@@ -442,22 +475,23 @@ std::string GoalLabel(const GoalSpec& goal) {
   return goal.category;
 }
 
-std::string DecisionKey(const GoalSpec& goal, const ReasonConfig& config, std::string_view map_hash) {
+std::string DecisionKey(const GoalSpec& goal, const ReasonConfig& config,
+                        std::string_view map_hash) {
   json reasoners = json::array();
   for (const ModelConfig& m : config.reasoners) reasoners.push_back(ModelKeyJson(m, config));
-  json key = {
-      {"v", 1},
-      {"goal", {{"kind", static_cast<int>(goal.kind)},
+  json key = {{"v", 1},
+              {"goal",
+               {{"kind", static_cast<int>(goal.kind)},
                 {"category", goal.category},
                 {"text", goal.text},
                 {"image_sha256", goal.image_png.empty() ? "" : Sha256Hex(goal.image_png)}}},
-      {"strategy", std::string(StrategyName(config.strategy))},
-      {"reasoners", reasoners},
-      {"judge", config.judge ? ModelKeyJson(*config.judge, config) : json(nullptr)},
-      {"agree_radius_m", config.agree_radius_m},
-      {"corrective_turns", config.corrective_turns},
-      {"templates", TemplateVersion(config.strategy)},
-      {"map", std::string(map_hash)}};
+              {"strategy", std::string(StrategyName(config.strategy))},
+              {"reasoners", reasoners},
+              {"judge", config.judge ? ModelKeyJson(*config.judge, config) : json(nullptr)},
+              {"agree_radius_m", config.agree_radius_m},
+              {"corrective_turns", config.corrective_turns},
+              {"templates", TemplateVersion(config.strategy)},
+              {"map", std::string(map_hash)}};
   return Sha256Hex(key.dump());
 }
 
@@ -483,13 +517,23 @@ Result<ReasonerRun> RunReasoner(const GoalSpec& goal, const SiteMap& site,
   RN_ASSIGN_OR_RETURN(PromptTemplate system_t, GetPrompt("system"));
   RN_ASSIGN_OR_RETURN(std::string goal_text, GoalDescription(goal));
   std::vector<CallRecord> calls;
-  Session session{.model = model, .config = config, .client = client, .cache = cache,
-                  .key_fields = KeyFields(config.strategy, map_hash), .calls = calls};
+  Session session{.model = model,
+                  .config = config,
+                  .client = client,
+                  .cache = cache,
+                  .key_fields = KeyFields(config.strategy, map_hash),
+                  .calls = calls};
   Result<ReasonerRun> run = MakeError(ErrorCode::kInternal, "no strategy ran");
   switch (config.strategy) {
-    case Strategy::kTwoStage: run = TwoStage(goal, site, session, system_t.body, goal_text); break;
-    case Strategy::kSingleStage: run = SingleStage(goal, site, session, system_t.body, goal_text); break;
-    case Strategy::kDirectCoordinates: run = Direct(goal, site, session, system_t.body, goal_text); break;
+    case Strategy::kTwoStage:
+      run = TwoStage(goal, site, session, system_t.body, goal_text);
+      break;
+    case Strategy::kSingleStage:
+      run = SingleStage(goal, site, session, system_t.body, goal_text);
+      break;
+    case Strategy::kDirectCoordinates:
+      run = Direct(goal, site, session, system_t.body, goal_text);
+      break;
   }
   if (!run) return run.error();
   run->candidate.reasoner = model.name;
@@ -526,13 +570,16 @@ Result<Decision> Decide(const GoalSpec& goal, const SiteMap& site, std::string_v
     d.runs.push_back(std::move(*r));
   }
   if (!errors.empty()) return errors.front();
-  for (const ReasonerRun& run : d.runs) d.calls.insert(d.calls.end(), run.calls.begin(), run.calls.end());
+  for (const ReasonerRun& run : d.runs)
+    d.calls.insert(d.calls.end(), run.calls.begin(), run.calls.end());
 
   std::vector<const Candidate*> ok;
   std::string failures;
   for (const ReasonerRun& run : d.runs) {
-    if (run.ok) ok.push_back(&run.candidate);
-    else failures += (failures.empty() ? "" : "; ") + run.reasoner + ": " + run.failure;
+    if (run.ok)
+      ok.push_back(&run.candidate);
+    else
+      failures += (failures.empty() ? "" : "; ") + run.reasoner + ": " + run.failure;
   }
   if (ok.empty()) {
     d.failure = failures;
@@ -560,8 +607,12 @@ Result<Decision> Decide(const GoalSpec& goal, const SiteMap& site, std::string_v
       RN_ASSIGN_OR_RETURN(PromptTemplate system_t, GetPrompt("system"));
       RN_ASSIGN_OR_RETURN(std::string goal_text, GoalDescription(goal));
       std::vector<CallRecord> judge_calls;
-      Session session{.model = *judge, .config = config, .client = client, .cache = cache,
-                      .key_fields = KeyFields(config.strategy, map_hash), .calls = judge_calls};
+      Session session{.model = *judge,
+                      .config = config,
+                      .client = client,
+                      .cache = cache,
+                      .key_fields = KeyFields(config.strategy, map_hash),
+                      .calls = judge_calls};
       for (std::size_t i = 1; i < ok.size(); ++i) {
         if (Agree(*chosen, *ok[i], config.agree_radius_m)) continue;
         d.discriminator_used = true;

@@ -127,9 +127,9 @@ RetriedResponse SendWithRetry(HttpTransport& transport, const HttpRequest& reque
     if (server_delay && server_delay->count() > 0) {
       delay = *server_delay;
     } else {
-      const double base = std::min(
-          static_cast<double>(policy.initial_backoff.count()) * std::pow(2.0, attempt),
-          static_cast<double>(policy.max_backoff.count()));
+      const double base =
+          std::min(static_cast<double>(policy.initial_backoff.count()) * std::pow(2.0, attempt),
+                   static_cast<double>(policy.max_backoff.count()));
       delay = std::chrono::milliseconds(static_cast<std::int64_t>(base * jitter(rng)));
     }
     clock.SleepFor(delay);
@@ -151,8 +151,7 @@ void RateLimiter::Acquire() {
     {
       std::lock_guard lock(mutex_);
       const auto now = clock_.Now();
-      const double elapsed_ms =
-          std::chrono::duration<double, std::milli>(now - last_).count();
+      const double elapsed_ms = std::chrono::duration<double, std::milli>(now - last_).count();
       last_ = now;
       tokens_ = std::min(burst_, tokens_ + elapsed_ms * rate_per_ms_);
       if (tokens_ >= 1.0) {

@@ -26,15 +26,24 @@ using nlohmann::json;
 
 int HttpStatusFor(ErrorCode code) {
   switch (code) {
-    case ErrorCode::kInvalidArgument: return 400;
-    case ErrorCode::kNotFound: return 404;
-    case ErrorCode::kFailedPrecondition: return 409;
-    case ErrorCode::kPermissionDenied: return 403;
-    case ErrorCode::kUnavailable: return 503;
-    case ErrorCode::kResourceExhausted: return 413;
-    case ErrorCode::kDataLoss: return 500;
-    case ErrorCode::kDeadlineExceeded: return 504;
-    case ErrorCode::kInternal: return 500;
+    case ErrorCode::kInvalidArgument:
+      return 400;
+    case ErrorCode::kNotFound:
+      return 404;
+    case ErrorCode::kFailedPrecondition:
+      return 409;
+    case ErrorCode::kPermissionDenied:
+      return 403;
+    case ErrorCode::kUnavailable:
+      return 503;
+    case ErrorCode::kResourceExhausted:
+      return 413;
+    case ErrorCode::kDataLoss:
+      return 500;
+    case ErrorCode::kDeadlineExceeded:
+      return 504;
+    case ErrorCode::kInternal:
+      return 500;
   }
   return 500;
 }
@@ -81,9 +90,12 @@ json AffineJson(const Affine2& a) {
 
 std::string_view RenderKindName(RenderKind kind) {
   switch (kind) {
-    case RenderKind::kRoomsOverview: return "rooms_overview";
-    case RenderKind::kRoomCrop: return "room_crop";
-    case RenderKind::kRoomNodes: return "room_nodes";
+    case RenderKind::kRoomsOverview:
+      return "rooms_overview";
+    case RenderKind::kRoomCrop:
+      return "room_crop";
+    case RenderKind::kRoomNodes:
+      return "room_nodes";
   }
   return "unknown";
 }
@@ -125,13 +137,13 @@ json MapJson(const SiteMap& site, std::int64_t map) {
   json renders = json::array();
   for (std::size_t i = 0; i < site.renders.size(); ++i) {
     const Render& r = site.renders[i];
-    renders.push_back({{"index", i},
-                       {"kind", RenderKindName(r.kind)},
-                       {"room", IdOrNull(r.room.value)},
-                       {"width", r.width},
-                       {"height", r.height},
-                       {"url", "/api/maps/" + std::to_string(map) + "/renders/" +
-                                   std::to_string(i) + ".png"}});
+    renders.push_back(
+        {{"index", i},
+         {"kind", RenderKindName(r.kind)},
+         {"room", IdOrNull(r.room.value)},
+         {"width", r.width},
+         {"height", r.height},
+         {"url", "/api/maps/" + std::to_string(map) + "/renders/" + std::to_string(i) + ".png"}});
   }
   const GridFrame& f = site.plan.grid.frame;
   const Affine2& m = site.plan.plan_pixel_to_world;
@@ -149,13 +161,12 @@ json MapJson(const SiteMap& site, std::int64_t map) {
           {"renders", renders}};
 }
 
-
 }  // namespace
 
 ApiResponse JsonError(int status, std::string_view code, std::string_view message) {
   json body = {{"error", {{"code", code}, {"message", message}}}};
-  return ApiResponse{.status = status, .body = body.dump(-1, ' ', false,
-                                                         json::error_handler_t::replace)};
+  return ApiResponse{.status = status,
+                     .body = body.dump(-1, ' ', false, json::error_handler_t::replace)};
 }
 
 ApiResponse JsonOk(const json& body, int status) {
@@ -241,7 +252,9 @@ Result<std::shared_ptr<const SiteMap>> ReviewApi::LoadMap(std::int64_t map) {
     const std::string sha = Sha256Hex(render.png);
     images_[sha] = render.png;
     switch (render.kind) {
-      case RenderKind::kRoomsOverview: image_labels_[sha] = "numbered room map"; break;
+      case RenderKind::kRoomsOverview:
+        image_labels_[sha] = "numbered room map";
+        break;
       case RenderKind::kRoomCrop:
         image_labels_[sha] = "room " + std::to_string(render.room.value + 1) + " crop";
         break;
@@ -257,9 +270,8 @@ ApiResponse ReviewApi::GetPlanPng(std::int64_t map) {
   auto site = LoadMap(map);
   if (!site) return FromError(site.error());
   const EncodedImage& png = (*site)->plan.plan_png;
-  return ApiResponse{.status = 200,
-                     .body = std::string(png.begin(), png.end()),
-                     .content_type = "image/png"};
+  return ApiResponse{
+      .status = 200, .body = std::string(png.begin(), png.end()), .content_type = "image/png"};
 }
 
 ApiResponse ReviewApi::GetRenderPng(std::int64_t map, std::int64_t index) {
@@ -272,9 +284,8 @@ ApiResponse ReviewApi::GetRenderPng(std::int64_t map, std::int64_t index) {
                          " (it has " + std::to_string(renders.size()) + ")");
   }
   const EncodedImage& png = renders[static_cast<std::size_t>(index)].png;
-  return ApiResponse{.status = 200,
-                     .body = std::string(png.begin(), png.end()),
-                     .content_type = "image/png"};
+  return ApiResponse{
+      .status = 200, .body = std::string(png.begin(), png.end()), .content_type = "image/png"};
 }
 
 ApiResponse ReviewApi::GetMap(std::int64_t map) {
@@ -301,8 +312,8 @@ Status CheckKeys(const json& body, std::initializer_list<std::string_view> allow
     if (std::find(allowed.begin(), allowed.end(), key) == allowed.end()) {
       std::string names;
       for (std::string_view a : allowed) names += (names.empty() ? "" : ", ") + std::string(a);
-      return MakeError(ErrorCode::kInvalidArgument, "unknown field '", key, "' (allowed: ",
-                       names, ")");
+      return MakeError(ErrorCode::kInvalidArgument, "unknown field '", key, "' (allowed: ", names,
+                       ")");
     }
   }
   return OkStatus();
@@ -327,14 +338,14 @@ Result<std::optional<std::string>> OptionalString(const json& body, const char* 
 
 Result<std::string> RequiredString(const json& body, const char* key, std::size_t min_len,
                                    std::size_t max_len) {
-  RN_ASSIGN_OR_RETURN(std::optional<std::string> text,
-                      OptionalString(body, key, min_len, max_len));
+  RN_ASSIGN_OR_RETURN(std::optional<std::string> text, OptionalString(body, key, min_len, max_len));
   if (!text) return MakeError(ErrorCode::kInvalidArgument, "missing field '", key, "'");
   return *std::move(text);
 }
 
 Result<std::int64_t> RequiredId(const json& body, const char* key) {
-  if (!body.contains(key)) return MakeError(ErrorCode::kInvalidArgument, "missing field '", key, "'");
+  if (!body.contains(key))
+    return MakeError(ErrorCode::kInvalidArgument, "missing field '", key, "'");
   const json& value = body.at(key);
   if (!value.is_number_integer() || value.get<std::int64_t>() < 0) {
     return MakeError(ErrorCode::kInvalidArgument, "field '", key,
@@ -412,7 +423,7 @@ ApiResponse ReviewApi::GetGoals(std::int64_t map) {
   cache::DecisionStore store(*bundle);
   auto goals = store.ListGoals(MapId{map});
   if (!goals) return FromError(goals.error());
-  std::map<std::string, std::string> labels;       // sha -> label for regenerated crops
+  std::map<std::string, std::string> labels;  // sha -> label for regenerated crops
   std::map<std::string, std::vector<std::uint8_t>> generated;
   json out = json::array();
   for (const cache::Goal& goal : *goals) {
@@ -441,8 +452,8 @@ ApiResponse ReviewApi::GetGoals(std::int64_t map) {
     // An override names its decision; one that names none belongs to the latest decision.
     std::optional<std::int64_t> override_decision;
     if (*override_row && !decisions->empty()) {
-      override_decision = (*override_row)->decision ? (*override_row)->decision->value
-                                                    : decisions->back().id.value;
+      override_decision =
+          (*override_row)->decision ? (*override_row)->decision->value : decisions->back().id.value;
     }
     json decisions_json = json::array();
     for (const cache::Decision& d : *decisions) {
@@ -534,9 +545,10 @@ ApiResponse ReviewApi::GetGoals(std::int64_t map) {
       if (!d.judge.empty() || !judge_answer.empty()) {
         const std::optional<int> choice = LastLineNumber(judge_answer, "model");
         judge = {{"model", d.judge},
-                 {"choice", !choice ? "—" : *choice == 1 ? "BLUE (model 1)"
-                                          : *choice == 2 ? "RED (model 2)"
-                                                         : "model " + std::to_string(*choice)},
+                 {"choice", !choice        ? "—"
+                            : *choice == 1 ? "BLUE (model 1)"
+                            : *choice == 2 ? "RED (model 2)"
+                                           : "model " + std::to_string(*choice)},
                  {"answer", judge_answer}};
       } else if (candidates.size() >= 2 && d.agreed) {
         judge = {{"model", ""}, {"choice", "skipped: the candidates agree"}, {"answer", ""}};
@@ -545,15 +557,15 @@ ApiResponse ReviewApi::GetGoals(std::int64_t map) {
         for (auto& image : call["images"]) {
           const std::string sha = image["sha256"].get<std::string>();
           std::lock_guard lock(map_cache_mutex_);
-          image["label"] = labels.contains(sha) ? ImageLabel(sha, labels)
-                                                : ImageLabel(sha, image_labels_);
+          image["label"] =
+              labels.contains(sha) ? ImageLabel(sha, labels) : ImageLabel(sha, image_labels_);
         }
       }
-      json review = {{"verdict", d.verdict ? json(cache::VerdictName(*d.verdict)) : json(nullptr)},
-                     {"override_node", nullptr},
-                     {"note", (*override_row && override_decision == d.id.value)
-                                  ? json((*override_row)->note)
-                                  : json(nullptr)}};
+      json review = {
+          {"verdict", d.verdict ? json(cache::VerdictName(*d.verdict)) : json(nullptr)},
+          {"override_node", nullptr},
+          {"note", (*override_row && override_decision == d.id.value) ? json((*override_row)->note)
+                                                                      : json(nullptr)}};
       if (*override_row && override_decision == d.id.value && !(*override_row)->stale) {
         review["override_node"] = (*override_row)->node.value;
       }
@@ -617,10 +629,10 @@ ApiResponse ReviewApi::GetAudit(std::int64_t map) {
 }
 
 ApiResponse ReviewApi::GetImage(std::string_view sha256_hex) {
-  const bool hex = sha256_hex.size() == 64 &&
-                   std::all_of(sha256_hex.begin(), sha256_hex.end(), [](char c) {
-                     return (c >= '0' && c <= '9') || (c >= 'a' && c <= 'f');
-                   });
+  const bool hex =
+      sha256_hex.size() == 64 && std::all_of(sha256_hex.begin(), sha256_hex.end(), [](char c) {
+        return (c >= '0' && c <= '9') || (c >= 'a' && c <= 'f');
+      });
   if (!hex) {
     return JsonError(400, "invalid_argument",
                      "image id must be 64 lower-case hex digits (a SHA-256)");
@@ -646,7 +658,8 @@ Result<cache::Bundle> ReviewApi::OpenForEdit() {
     return MakeError(ErrorCode::kPermissionDenied, "the bundle is read-only (", why,
                      "); edits are disabled");
   }
-  RN_ASSIGN_OR_RETURN(cache::Bundle bundle, cache::Bundle::Open(bundle_, cache::OpenMode::kReadWrite));
+  RN_ASSIGN_OR_RETURN(cache::Bundle bundle,
+                      cache::Bundle::Open(bundle_, cache::OpenMode::kReadWrite));
   if (bundle.read_only()) {
     return MakeError(ErrorCode::kPermissionDenied,
                      "the bundle is read-only (SQLite opened it read-only); edits are disabled");
@@ -659,8 +672,9 @@ ApiResponse ReviewApi::PostVerdict(std::int64_t decision, const json& body) {
   auto verdict = RequiredString(body, "verdict", 1, 16);
   if (!verdict) return FromError(verdict.error());
   if (*verdict != "approve" && *verdict != "reject") {
-    return JsonError(400, "invalid_argument",
-                     "field 'verdict' must be \"approve\" or \"reject\" (got \"" + *verdict + "\")");
+    return JsonError(
+        400, "invalid_argument",
+        "field 'verdict' must be \"approve\" or \"reject\" (got \"" + *verdict + "\")");
   }
   auto note = OptionalString(body, "note", 0, kMaxNoteBytes);
   if (!note) return FromError(note.error());
@@ -669,10 +683,10 @@ ApiResponse ReviewApi::PostVerdict(std::int64_t decision, const json& body) {
   if (!bundle) return FromError(bundle.error());
   cache::DecisionStore store(*bundle);
   if (auto d = store.GetDecision(cache::DecisionId{decision}); !d) return FromError(d.error());
-  Status set = store.SetVerdict(cache::DecisionId{decision},
-                                *verdict == "approve" ? cache::Verdict::kApprove
-                                                      : cache::Verdict::kReject,
-                                note->value_or(""));
+  Status set =
+      store.SetVerdict(cache::DecisionId{decision},
+                       *verdict == "approve" ? cache::Verdict::kApprove : cache::Verdict::kReject,
+                       note->value_or(""));
   if (!set) return FromError(set.error());
   return JsonOk({{"ok", true}});
 }
@@ -830,16 +844,16 @@ ApiResponse ReviewApi::PostNote(const json& body) {
   std::string target_text = "map";
   if (*target == "room") {
     if (*id >= summary->rooms) {
-      return JsonError(404, "not_found", "map '" + summary->name + "' has no room " +
-                                             std::to_string(*id));
+      return JsonError(404, "not_found",
+                       "map '" + summary->name + "' has no room " + std::to_string(*id));
     }
     target_text = "room:" + std::to_string(*id);
   } else if (*target == "goal") {
     auto goal = store.GetGoal(GoalId{*id});
     if (!goal) return FromError(goal.error());
     if (goal->map.value != *map) {
-      return JsonError(400, "invalid_argument", "goal " + std::to_string(*id) +
-                                                    " is not on map " + std::to_string(*map));
+      return JsonError(400, "invalid_argument",
+                       "goal " + std::to_string(*id) + " is not on map " + std::to_string(*map));
     }
     target_text = "goal:" + std::to_string(*id);
   } else if (*target == "decision") {
@@ -848,8 +862,9 @@ ApiResponse ReviewApi::PostNote(const json& body) {
     auto goal = store.GetGoal(d->goal);
     if (!goal) return FromError(goal.error());
     if (goal->map.value != *map) {
-      return JsonError(400, "invalid_argument", "decision " + std::to_string(*id) +
-                                                    " is not on map " + std::to_string(*map));
+      return JsonError(
+          400, "invalid_argument",
+          "decision " + std::to_string(*id) + " is not on map " + std::to_string(*map));
     }
     target_text = "decision:" + std::to_string(*id);
   } else if (id && *id != *map) {

@@ -12,14 +12,13 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <string_view>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
-#include "reasonnavi/core/result.hpp"
 #include "reasonnavi/cache/bundle.hpp"
+#include "reasonnavi/core/result.hpp"
 #include "reasonnavi/core/site.hpp"
 
 namespace reasonnavi::review::internal {

@@ -12,6 +12,7 @@
 #include <cstring>
 #include <fstream>
 #include <mutex>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <random>
 #include <string>
@@ -19,8 +20,6 @@
 #include <system_error>
 #include <utility>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "review_api.hpp"
 #include "web_assets.hpp"
@@ -63,8 +62,8 @@ bool ConstantTimeEquals(std::string_view a, std::string_view b) {
   if (a.size() != b.size()) return false;
   unsigned char diff = 0;
   for (std::size_t i = 0; i < a.size(); ++i) {
-    diff = static_cast<unsigned char>(diff | (static_cast<unsigned char>(a[i]) ^
-                                              static_cast<unsigned char>(b[i])));
+    diff = static_cast<unsigned char>(
+        diff | (static_cast<unsigned char>(a[i]) ^ static_cast<unsigned char>(b[i])));
   }
   return diff == 0;
 }
@@ -176,8 +175,8 @@ struct ReviewServer::Impl {
         return true;
       }
       if (req.has_param("token")) {
-        res.set_header("Set-Cookie", "rn_access=" + config.access_token +
-                                         "; HttpOnly; SameSite=Strict; Path=/");
+        res.set_header("Set-Cookie",
+                       "rn_access=" + config.access_token + "; HttpOnly; SameSite=Strict; Path=/");
       }
     }
     const bool changes_state = req.method != "GET" && req.method != "HEAD";
@@ -214,14 +213,23 @@ struct ReviewServer::Impl {
       if (!res.body.empty()) return;
       std::string message;
       switch (res.status) {
-        case 404: message = "no such path: " + req.path; break;
-        case 413: message = "request body is larger than the limit"; break;
-        case 400: message = "malformed request"; break;
-        default: message = "HTTP status " + std::to_string(res.status); break;
+        case 404:
+          message = "no such path: " + req.path;
+          break;
+        case 413:
+          message = "request body is larger than the limit";
+          break;
+        case 400:
+          message = "malformed request";
+          break;
+        default:
+          message = "HTTP status " + std::to_string(res.status);
+          break;
       }
-      const ApiResponse api = JsonError(res.status, res.status == 404 ? "not_found"
-                                                    : res.status == 413 ? "resource_exhausted"
-                                                                        : "invalid_argument",
+      const ApiResponse api = JsonError(res.status,
+                                        res.status == 404   ? "not_found"
+                                        : res.status == 413 ? "resource_exhausted"
+                                                            : "invalid_argument",
                                         message);
       res.set_content(api.body, api.content_type.c_str());
     });
@@ -231,19 +239,18 @@ struct ReviewServer::Impl {
         });
 
     // Static page: exact lookups in the embedded table; anything else is a JSON 404.
-    server.Get(R"(/(index\.html|app\.js|app\.css|favicon\.svg)?)",
-               [](const httplib::Request& req, httplib::Response& res) {
-                 const internal::WebAsset* asset = internal::FindWebAsset(req.path);
-                 if (asset == nullptr) {
-                   Send(res, JsonError(404, "not_found", "no such file: " + req.path));
-                   return;
-                 }
-                 res.set_header("Content-Security-Policy",
-                                "default-src 'self'; img-src 'self' data: blob:; "
-                                "object-src 'none'; base-uri 'none'; frame-ancestors 'none'");
-                 res.set_content(reinterpret_cast<const char*>(asset->data), asset->size,
-                                 asset->mime_type);
-               });
+    server.Get(R"(/(index\.html|app\.js|app\.css|favicon\.svg)?)", [](const httplib::Request& req,
+                                                                      httplib::Response& res) {
+      const internal::WebAsset* asset = internal::FindWebAsset(req.path);
+      if (asset == nullptr) {
+        Send(res, JsonError(404, "not_found", "no such file: " + req.path));
+        return;
+      }
+      res.set_header("Content-Security-Policy",
+                     "default-src 'self'; img-src 'self' data: blob:; "
+                     "object-src 'none'; base-uri 'none'; frame-ancestors 'none'");
+      res.set_content(reinterpret_cast<const char*>(asset->data), asset->size, asset->mime_type);
+    });
 
     auto with_id = [](const httplib::Request& req, std::size_t group,
                       std::string_view what) -> std::optional<std::int64_t> {
@@ -264,18 +271,18 @@ struct ReviewServer::Impl {
     server.Get("/api/maps", [this](const httplib::Request&, httplib::Response& res) {
       Send(res, api.ListMaps());
     });
-    server.Get(R"(/api/maps/([^/]+))", [=, this](const httplib::Request& req,
-                                                  httplib::Response& res) {
-      const auto map = with_id(req, 1, "map");
-      if (!map) return bad_id(res, "map", req.matches[1].str());
-      Send(res, api.GetMap(*map));
-    });
-    server.Get(R"(/api/maps/([^/]+)/plan\.png)", [=, this](const httplib::Request& req,
-                                                            httplib::Response& res) {
-      const auto map = with_id(req, 1, "map");
-      if (!map) return bad_id(res, "map", req.matches[1].str());
-      Send(res, api.GetPlanPng(*map));
-    });
+    server.Get(R"(/api/maps/([^/]+))",
+               [=, this](const httplib::Request& req, httplib::Response& res) {
+                 const auto map = with_id(req, 1, "map");
+                 if (!map) return bad_id(res, "map", req.matches[1].str());
+                 Send(res, api.GetMap(*map));
+               });
+    server.Get(R"(/api/maps/([^/]+)/plan\.png)",
+               [=, this](const httplib::Request& req, httplib::Response& res) {
+                 const auto map = with_id(req, 1, "map");
+                 if (!map) return bad_id(res, "map", req.matches[1].str());
+                 Send(res, api.GetPlanPng(*map));
+               });
     server.Get(R"(/api/maps/([^/]+)/renders/([^/]+)\.png)",
                [=, this](const httplib::Request& req, httplib::Response& res) {
                  const auto map = with_id(req, 1, "map");
@@ -284,22 +291,22 @@ struct ReviewServer::Impl {
                  if (!index) return bad_id(res, "render", req.matches[2].str());
                  Send(res, api.GetRenderPng(*map, *index));
                });
-    server.Get(R"(/api/maps/([^/]+)/goals)", [=, this](const httplib::Request& req,
-                                                        httplib::Response& res) {
-      const auto map = with_id(req, 1, "map");
-      if (!map) return bad_id(res, "map", req.matches[1].str());
-      Send(res, api.GetGoals(*map));
-    });
-    server.Get(R"(/api/maps/([^/]+)/audit)", [=, this](const httplib::Request& req,
-                                                        httplib::Response& res) {
-      const auto map = with_id(req, 1, "map");
-      if (!map) return bad_id(res, "map", req.matches[1].str());
-      Send(res, api.GetAudit(*map));
-    });
-    server.Get(R"(/api/images/([^/]+)\.png)", [this](const httplib::Request& req,
-                                                      httplib::Response& res) {
-      Send(res, api.GetImage(req.matches[1].str()));
-    });
+    server.Get(R"(/api/maps/([^/]+)/goals)",
+               [=, this](const httplib::Request& req, httplib::Response& res) {
+                 const auto map = with_id(req, 1, "map");
+                 if (!map) return bad_id(res, "map", req.matches[1].str());
+                 Send(res, api.GetGoals(*map));
+               });
+    server.Get(R"(/api/maps/([^/]+)/audit)",
+               [=, this](const httplib::Request& req, httplib::Response& res) {
+                 const auto map = with_id(req, 1, "map");
+                 if (!map) return bad_id(res, "map", req.matches[1].str());
+                 Send(res, api.GetAudit(*map));
+               });
+    server.Get(R"(/api/images/([^/]+)\.png)",
+               [this](const httplib::Request& req, httplib::Response& res) {
+                 Send(res, api.GetImage(req.matches[1].str()));
+               });
 
     // State-changing routes: the pre-routing handler has checked the CSRF token and the
     // Content-Type; here the body must be one JSON object.
@@ -385,8 +392,8 @@ Result<int> ReviewServer::Bind() {
   if (impl_->config.port == 0) {
     impl_->port = impl_->server.bind_to_any_port(bind_host);
   } else {
-    impl_->port = impl_->server.bind_to_port(bind_host, impl_->config.port) ? impl_->config.port
-                                                                            : -1;
+    impl_->port =
+        impl_->server.bind_to_port(bind_host, impl_->config.port) ? impl_->config.port : -1;
   }
   if (impl_->port < 0) {
     return MakeError(ErrorCode::kUnavailable, "review: cannot listen on ", host, ":",

@@ -13,7 +13,7 @@ struct WebAsset {
   const char* path;       // URL path, e.g. "/app.js".
   const char* mime_type;  // Content-Type header value.
   const unsigned char* data;
-  std::size_t size;       // [bytes]
+  std::size_t size;  // [bytes]
 };
 
 // Every embedded asset; the storage is static (valid for the whole program).

@@ -111,12 +111,14 @@ std::string DescribeObject(const World& world, int index) {
   for (std::size_t j = 0; j < objects.size(); ++j) {
     if (static_cast<int>(j) == index || objects[j].category == o.category) continue;
     const double d = Distance(c, ObjectCentre(objects[j]));
-    if (d <= 3.0 && RoomOf(world, ObjectCentre(objects[j])) == room) near.push_back({d, static_cast<int>(j)});
+    if (d <= 3.0 && RoomOf(world, ObjectCentre(objects[j])) == room)
+      near.push_back({d, static_cast<int>(j)});
   }
   std::sort(near.begin(), near.end());
   if (!near.empty()) {
     s << ", near the " << AttributePhrase(objects[static_cast<std::size_t>(near[0].second)]);
-    if (near.size() > 1) s << " and the " << AttributePhrase(objects[static_cast<std::size_t>(near[1].second)]);
+    if (near.size() > 1)
+      s << " and the " << AttributePhrase(objects[static_cast<std::size_t>(near[1].second)]);
   }
   std::string text = s.str();
   text[0] = static_cast<char>(std::toupper(static_cast<unsigned char>(text[0])));
@@ -147,14 +149,16 @@ Result<EncodedImage> RenderGoalImage(const World& world, int index, const Camera
     small.width = std::max(32, camera.width / 4);
     small.height = std::max(24, camera.height / 4);
     const RenderedFrame f = world.Render(pose, small);
-    const int pixels = static_cast<int>(std::count(f.instance.data.begin(), f.instance.data.end(), index));
+    const int pixels =
+        static_cast<int>(std::count(f.instance.data.begin(), f.instance.data.end(), index));
     if (pixels > best_pixels) {
       best_pixels = pixels;
       best_pose = pose;
     }
   }
   if (best_pixels <= 0) {
-    return MakeError(ErrorCode::kFailedPrecondition, "object '", o.id, "': not visible from any view point");
+    return MakeError(ErrorCode::kFailedPrecondition, "object '", o.id,
+                     "': not visible from any view point");
   }
   return EncodePngImage(world.RenderColor(best_pose, camera));
 }
@@ -180,15 +184,16 @@ Result<Episode> BuildEpisode(const World& world, const EpisodeConfig& config, Ta
   ep.goal.category = first.category;
   ep.goal_cells = GoalRegion(world, targets, config.success);
   if (ep.goal_cells.empty()) {
-    return MakeError(ErrorCode::kFailedPrecondition, "object '", first.id, "': no navigable goal region");
+    return MakeError(ErrorCode::kFailedPrecondition, "object '", first.id,
+                     "': no navigable goal region");
   }
   DistanceField field = world.GeodesicField(ep.goal_cells);
   if (fixed_start) {
     ep.start = *fixed_start;
     ep.start_geodesic_m = world.FieldAt(field, fixed_start->position());
     if (!std::isfinite(ep.start_geodesic_m)) {
-      return MakeError(ErrorCode::kFailedPrecondition, "start (", fixed_start->x, ", ", fixed_start->y,
-                       ") cannot reach the goal '", first.id, "'");
+      return MakeError(ErrorCode::kFailedPrecondition, "start (", fixed_start->x, ", ",
+                       fixed_start->y, ") cannot reach the goal '", first.id, "'");
     }
   } else {
     std::vector<int> starts;
@@ -197,22 +202,27 @@ Result<Episode> BuildEpisode(const World& world, const EpisodeConfig& config, Ta
       if (d >= config.min_geodesic_m && d <= config.max_geodesic_m) starts.push_back(i);
     }
     if (starts.empty()) {
-      return MakeError(ErrorCode::kFailedPrecondition, "object '", first.id, "': no start at geodesic ",
-                       config.min_geodesic_m, "..", config.max_geodesic_m, " m");
+      return MakeError(ErrorCode::kFailedPrecondition, "object '", first.id,
+                       "': no start at geodesic ", config.min_geodesic_m, "..",
+                       config.max_geodesic_m, " m");
     }
     const int s = starts[static_cast<std::size_t>(rng.Below(static_cast<int>(starts.size())))];
     const Point2 p = world.frame().CellCenter(world.navigable().CellOf(s));
     const int turns = static_cast<int>(std::round(360.0 / world.config().agent.turn_angle_deg));
-    const double yaw = NormalizeAngle(rng.Below(std::max(1, turns)) * world.config().agent.turn_angle_deg *
-                                      std::numbers::pi / 180.0);
+    const double yaw =
+        NormalizeAngle(rng.Below(std::max(1, turns)) * world.config().agent.turn_angle_deg *
+                       std::numbers::pi / 180.0);
     ep.start = {p.x, p.y, yaw};
     ep.start_geodesic_m = field.distance[static_cast<std::size_t>(s)];
   }
-  ep.goal.kind = task == TaskKind::kObjNav ? GoalKind::kObject : task == TaskKind::kImgNav ? GoalKind::kImage : GoalKind::kText;
+  ep.goal.kind = task == TaskKind::kObjNav   ? GoalKind::kObject
+                 : task == TaskKind::kImgNav ? GoalKind::kImage
+                                             : GoalKind::kText;
   if (task == TaskKind::kTextNav) {
     ep.goal.text = DescribeObject(world, targets.front());
   } else if (task == TaskKind::kImgNav) {
-    RN_ASSIGN_OR_RETURN(ep.goal.image_png, RenderGoalImage(world, targets.front(), config.goal_camera, MixSeed(seed, 77)));
+    RN_ASSIGN_OR_RETURN(ep.goal.image_png, RenderGoalImage(world, targets.front(),
+                                                           config.goal_camera, MixSeed(seed, 77)));
   }
   if (field_out != nullptr) *field_out = std::move(field);
   return ep;
@@ -226,7 +236,8 @@ std::vector<Candidate> Candidates(const World& world, const EpisodeConfig& confi
     for (const auto& o : objects) {
       if (std::find(cats.begin(), cats.end(), o.category) != cats.end()) continue;
       if (!config.categories.empty() &&
-          std::find(config.categories.begin(), config.categories.end(), o.category) == config.categories.end()) {
+          std::find(config.categories.begin(), config.categories.end(), o.category) ==
+              config.categories.end()) {
         continue;
       }
       cats.push_back(o.category);
@@ -254,8 +265,8 @@ Result<Episode> GenerateEpisodeWithField(const World& world, const EpisodeConfig
   RN_RETURN_IF_ERROR(Validate(config));
   const std::vector<Candidate> cands = Candidates(world, config);
   if (cands.empty()) {
-    return MakeError(ErrorCode::kFailedPrecondition, "scene '", world.scene().name, "' has no objects for ",
-                     std::string(TaskName(config.task)));
+    return MakeError(ErrorCode::kFailedPrecondition, "scene '", world.scene().name,
+                     "' has no objects for ", std::string(TaskName(config.task)));
   }
   const std::uint64_t seed =
       MixSeed(MixSeed(MixSeed(config.random_seed, HashString(world.scene().name)),
@@ -268,7 +279,8 @@ Result<Episode> GenerateEpisodeWithField(const World& world, const EpisodeConfig
     auto ep = BuildEpisode(world, config, config.task, c.targets, rng, seed, std::nullopt, field);
     if (ep) {
       ep->index = index;
-      ep->id = world.scene().name + "/" + std::string(TaskName(config.task)) + "/" + std::to_string(index);
+      ep->id = world.scene().name + "/" + std::string(TaskName(config.task)) + "/" +
+               std::to_string(index);
       return ep;
     }
     last = ep.error();
@@ -289,8 +301,8 @@ Result<std::vector<Episode>> GenerateEpisodes(const World& world, const EpisodeC
   return out;
 }
 
-Result<Episode> FixedEpisodeWithField(const World& world, const EpisodeConfig& config, int fixed_index,
-                                      DistanceField* field) {
+Result<Episode> FixedEpisodeWithField(const World& world, const EpisodeConfig& config,
+                                      int fixed_index, DistanceField* field) {
   const FixedEpisode& fe = world.scene().episodes[static_cast<std::size_t>(fixed_index)];
   std::vector<int> targets;
   const auto& objects = world.scene().objects;
@@ -300,16 +312,19 @@ Result<Episode> FixedEpisodeWithField(const World& world, const EpisodeConfig& c
     }
   }
   if (targets.empty()) {
-    return MakeError(ErrorCode::kInvalidArgument, "scene '", world.scene().name, "': fixed episode goal '", fe.goal,
-                     "' not found");
+    return MakeError(ErrorCode::kInvalidArgument, "scene '", world.scene().name,
+                     "': fixed episode goal '", fe.goal, "' not found");
   }
   const std::uint64_t seed = MixSeed(MixSeed(config.random_seed, HashString(world.scene().name)),
                                      1000003ull + static_cast<std::uint64_t>(fixed_index));
   Rng rng(seed);
   auto ep = BuildEpisode(world, config, fe.task, targets, rng, seed, fe.start, field);
-  if (!ep) return WithContext(ep.error(), "scene '" + world.scene().name + "': fixed episode " + std::to_string(fixed_index));
+  if (!ep)
+    return WithContext(ep.error(), "scene '" + world.scene().name + "': fixed episode " +
+                                       std::to_string(fixed_index));
   ep->index = fixed_index;
-  ep->id = world.scene().name + "/" + std::string(TaskName(fe.task)) + "/fixed" + std::to_string(fixed_index);
+  ep->id = world.scene().name + "/" + std::string(TaskName(fe.task)) + "/fixed" +
+           std::to_string(fixed_index);
   return ep;
 }
 
@@ -317,7 +332,8 @@ Result<std::vector<Episode>> FixedEpisodes(const World& world, const EpisodeConf
   std::vector<Episode> out;
   for (std::size_t i = 0; i < world.scene().episodes.size(); ++i) {
     if (world.scene().episodes[i].task != config.task) continue;
-    RN_ASSIGN_OR_RETURN(Episode e, FixedEpisodeWithField(world, config, static_cast<int>(i), nullptr));
+    RN_ASSIGN_OR_RETURN(Episode e,
+                        FixedEpisodeWithField(world, config, static_cast<int>(i), nullptr));
     out.push_back(std::move(e));
   }
   return out;

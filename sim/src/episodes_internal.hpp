@@ -7,7 +7,7 @@ namespace reasonnavi::sim {
 
 Result<Episode> GenerateEpisodeWithField(const World& world, const EpisodeConfig& config, int index,
                                          DistanceField* field);
-Result<Episode> FixedEpisodeWithField(const World& world, const EpisodeConfig& config, int fixed_index,
-                                      DistanceField* field);
+Result<Episode> FixedEpisodeWithField(const World& world, const EpisodeConfig& config,
+                                      int fixed_index, DistanceField* field);
 
 }  // namespace reasonnavi::sim

@@ -4,11 +4,10 @@
 #include <fstream>
 #include <iomanip>
 #include <map>
-#include <sstream>
-
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <sstream>
 
 #include "reasonnavi/sim/evaluation.hpp"
 #include "reasonnavi/sim/scene_generation.hpp"
@@ -16,13 +15,15 @@
 namespace reasonnavi::sim {
 
 Result<EncodedImage> EncodePngImage(const Image& image) {
-  if (image.width <= 0 || image.height <= 0 || (image.channels != 1 && image.channels != 3 && image.channels != 4) ||
+  if (image.width <= 0 || image.height <= 0 ||
+      (image.channels != 1 && image.channels != 3 && image.channels != 4) ||
       image.pixels.size() != image.size_bytes()) {
-    return MakeError(ErrorCode::kInvalidArgument, "EncodePngImage: inconsistent image ", image.width, "x",
-                     image.height, "x", image.channels);
+    return MakeError(ErrorCode::kInvalidArgument, "EncodePngImage: inconsistent image ",
+                     image.width, "x", image.height, "x", image.channels);
   }
   try {
-    cv::Mat m(image.height, image.width, CV_8UC(image.channels), const_cast<std::uint8_t*>(image.pixels.data()));
+    cv::Mat m(image.height, image.width, CV_8UC(image.channels),
+              const_cast<std::uint8_t*>(image.pixels.data()));
     cv::Mat bgr;
     if (image.channels == 3) {
       cv::cvtColor(m, bgr, cv::COLOR_RGB2BGR);
@@ -32,7 +33,8 @@ Result<EncodedImage> EncodePngImage(const Image& image) {
       bgr = m;
     }
     std::vector<std::uint8_t> buf;
-    if (!cv::imencode(".png", bgr, buf)) return MakeError(ErrorCode::kInternal, "PNG encoding failed");
+    if (!cv::imencode(".png", bgr, buf))
+      return MakeError(ErrorCode::kInternal, "PNG encoding failed");
     return buf;
   } catch (const cv::Exception& e) {
     return MakeError(ErrorCode::kInternal, "PNG encoding failed: ", e.what());
@@ -72,7 +74,8 @@ json SummaryJson(const MetricSummary& s, const std::string& agent) {
 
 // Trajectory picture: region of interest (path + targets, 1.5 m margin), scaled so that the
 // long side is about 800 px.
-Status DrawTrajectory(const EpisodeResult& r, const Scene& scene, const std::filesystem::path& path) {
+Status DrawTrajectory(const EpisodeResult& r, const Scene& scene,
+                      const std::filesystem::path& path) {
   const GridFrame& f = scene.walls.frame;
   double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
   auto grow = [&](Point2 p) {
@@ -85,7 +88,8 @@ Status DrawTrajectory(const EpisodeResult& r, const Scene& scene, const std::fil
   grow(r.start.position());
   std::vector<int> targets;
   for (std::size_t i = 0; i < scene.objects.size(); ++i) {
-    if (std::find(r.target_ids.begin(), r.target_ids.end(), scene.objects[i].id) != r.target_ids.end()) {
+    if (std::find(r.target_ids.begin(), r.target_ids.end(), scene.objects[i].id) !=
+        r.target_ids.end()) {
       targets.push_back(static_cast<int>(i));
       for (const auto& v : scene.objects[i].polygon.vertices) grow(v);
     }
@@ -104,7 +108,8 @@ Status DrawTrajectory(const EpisodeResult& r, const Scene& scene, const std::fil
   auto px = [&](Point2 p) { return cv::Point2d((p.x - x0) * scale, (y1 - p.y) * scale); };
   auto ipx = [&](Point2 p) {
     const cv::Point2d q = px(p);
-    return cv::Point(static_cast<int>(std::lround(q.x * 16)), static_cast<int>(std::lround(q.y * 16)));
+    return cv::Point(static_cast<int>(std::lround(q.x * 16)),
+                     static_cast<int>(std::lround(q.y * 16)));
   };
   cv::Mat img(h, w, CV_8UC3, cv::Scalar(255, 255, 255));
   // Map cells.
@@ -127,21 +132,24 @@ Status DrawTrajectory(const EpisodeResult& r, const Scene& scene, const std::fil
     return pts;
   };
   for (std::size_t i = 0; i < scene.objects.size(); ++i) {
-    const bool target = std::find(targets.begin(), targets.end(), static_cast<int>(i)) != targets.end();
+    const bool target =
+        std::find(targets.begin(), targets.end(), static_cast<int>(i)) != targets.end();
     std::vector<std::vector<cv::Point>> pts{poly_pts(scene.objects[i].polygon)};
-    cv::fillPoly(img, pts, target ? cv::Scalar(90, 200, 90) : cv::Scalar(200, 200, 200), cv::LINE_AA, 4);
-    cv::polylines(img, pts, true, target ? cv::Scalar(0, 120, 0) : cv::Scalar(120, 120, 120), 1, cv::LINE_AA, 4);
+    cv::fillPoly(img, pts, target ? cv::Scalar(90, 200, 90) : cv::Scalar(200, 200, 200),
+                 cv::LINE_AA, 4);
+    cv::polylines(img, pts, true, target ? cv::Scalar(0, 120, 0) : cv::Scalar(120, 120, 120), 1,
+                  cv::LINE_AA, 4);
     if (target) {
       // Success radius around the target (1 m), dashed look via thin circle at centroid extent.
       const Point2 c = Centroid({scene.objects[i].polygon, {}});
-      cv::putText(img, scene.objects[i].id, px(c) + cv::Point2d(-20, -8), cv::FONT_HERSHEY_SIMPLEX, 0.4,
-                  cv::Scalar(0, 90, 0), 1, cv::LINE_AA);
+      cv::putText(img, scene.objects[i].id, px(c) + cv::Point2d(-20, -8), cv::FONT_HERSHEY_SIMPLEX,
+                  0.4, cv::Scalar(0, 90, 0), 1, cv::LINE_AA);
     }
   }
   // Path.
   for (std::size_t i = 1; i < r.trajectory.size(); ++i) {
-    cv::line(img, ipx(r.trajectory[i - 1].position()), ipx(r.trajectory[i].position()), cv::Scalar(30, 30, 220), 2,
-             cv::LINE_AA, 4);
+    cv::line(img, ipx(r.trajectory[i - 1].position()), ipx(r.trajectory[i].position()),
+             cv::Scalar(30, 30, 220), 2, cv::LINE_AA, 4);
   }
   auto pose_marker = [&](const Pose2& p, cv::Scalar colour) {
     const cv::Point c = ipx(p.position());
@@ -153,16 +161,18 @@ Status DrawTrajectory(const EpisodeResult& r, const Scene& scene, const std::fil
   pose_marker(r.final_pose, r.success ? cv::Scalar(0, 160, 0) : cv::Scalar(0, 0, 200));
   if (r.waypoint) {
     const cv::Point2d c = px(*r.waypoint);
-    cv::drawMarker(img, cv::Point(static_cast<int>(c.x), static_cast<int>(c.y)), cv::Scalar(200, 0, 200),
-                   cv::MARKER_STAR, 18, 2, cv::LINE_AA);
+    cv::drawMarker(img, cv::Point(static_cast<int>(c.x), static_cast<int>(c.y)),
+                   cv::Scalar(200, 0, 200), cv::MARKER_STAR, 18, 2, cv::LINE_AA);
   }
   std::ostringstream title;
-  title << r.episode_id << "  " << (r.success ? "SUCCESS" : "FAIL") << "  SPL " << Fmt(r.spl, 2) << "  steps "
-        << r.steps << "  DTG " << Fmt(r.dtg_m, 2) << " m";
+  title << r.episode_id << "  " << (r.success ? "SUCCESS" : "FAIL") << "  SPL " << Fmt(r.spl, 2)
+        << "  steps " << r.steps << "  DTG " << Fmt(r.dtg_m, 2) << " m";
   cv::rectangle(img, cv::Point(0, 0), cv::Point(w, 18), cv::Scalar(255, 255, 255), -1);
-  cv::putText(img, title.str(), cv::Point(4, 13), cv::FONT_HERSHEY_SIMPLEX, 0.42, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  cv::putText(img, title.str(), cv::Point(4, 13), cv::FONT_HERSHEY_SIMPLEX, 0.42,
+              cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   try {
-    if (!cv::imwrite(path.string(), img)) return MakeError(ErrorCode::kPermissionDenied, path.string(), ": cannot write");
+    if (!cv::imwrite(path.string(), img))
+      return MakeError(ErrorCode::kPermissionDenied, path.string(), ": cannot write");
   } catch (const cv::Exception& e) {
     return MakeError(ErrorCode::kInternal, path.string(), ": ", e.what());
   }
@@ -176,7 +186,8 @@ Status WriteEvalOutputs(const EvalResults& results, const std::vector<Scene>& sc
                         bool trajectory_pngs) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
-  if (ec) return MakeError(ErrorCode::kPermissionDenied, dir.string(), ": cannot create: ", ec.message());
+  if (ec)
+    return MakeError(ErrorCode::kPermissionDenied, dir.string(), ": cannot create: ", ec.message());
   const std::string task(TaskName(results.task));
   // summary.json, merged with other tasks already there.
   json summary = json::object();
@@ -189,26 +200,31 @@ Status WriteEvalOutputs(const EvalResults& results, const std::vector<Scene>& sc
     }
     if (!summary.is_object()) summary = json::object();
   }
-  if (!summary.contains("tasks") || !summary["tasks"].is_object()) summary["tasks"] = json::object();
+  if (!summary.contains("tasks") || !summary["tasks"].is_object())
+    summary["tasks"] = json::object();
   summary["format"] = "reasonnavi-eval/1";
   summary["tasks"][task] = SummaryJson(results.summary, results.agent);
   summary["tasks"][task]["seed"] = config.random_seed;
   summary["tasks"][task]["max_steps"] = config.sim.agent.max_steps;
-  summary["tasks"][task]["success"] = config.success.mode == SuccessMode::kObjectDistance
-                                          ? "object-distance " + Fmt(config.success.success_distance_m, 2) + " m"
-                                          : "habitat-viewpoints";
-  summary["tasks"][task]["detector"] = json{{"miss_rate", config.sim.detector.miss_rate},
-                                            {"false_positive_rate", config.sim.detector.false_positive_rate},
-                                            {"confusion_rate", config.sim.detector.confusion_rate}};
+  summary["tasks"][task]["success"] =
+      config.success.mode == SuccessMode::kObjectDistance
+          ? "object-distance " + Fmt(config.success.success_distance_m, 2) + " m"
+          : "habitat-viewpoints";
+  summary["tasks"][task]["detector"] =
+      json{{"miss_rate", config.sim.detector.miss_rate},
+           {"false_positive_rate", config.sim.detector.false_positive_rate},
+           {"confusion_rate", config.sim.detector.confusion_rate}};
   {
     std::ofstream out(summary_path, std::ios::trunc);
-    if (!out) return MakeError(ErrorCode::kPermissionDenied, summary_path.string(), ": cannot write");
+    if (!out)
+      return MakeError(ErrorCode::kPermissionDenied, summary_path.string(), ": cannot write");
     out << summary.dump(2) << "\n";
   }
   // episodes.csv: rows of other tasks are kept, this task's rows replaced.
   const auto csv_path = dir / "episodes.csv";
   const std::string header =
-      "task,episode,scene,agent,goal,targets,start_x,start_y,start_yaw,final_x,final_y,stop_called,success,spl,"
+      "task,episode,scene,agent,goal,targets,start_x,start_y,start_yaw,final_x,final_y,stop_called,"
+      "success,spl,"
       "soft_spl,d0_m,dtg_m,path_m,steps,collisions,waypoint_x,waypoint_y,error,outcome";
   std::vector<std::string> kept;
   if (std::ifstream in(csv_path); in) {
@@ -231,13 +247,14 @@ Status WriteEvalOutputs(const EvalResults& results, const std::vector<Scene>& sc
       std::replace(err.begin(), err.end(), '\n', ' ');
       std::string outcome = r.agent_outcome;
       for (char& c : outcome) c = c == ',' ? ';' : c == '\n' ? ' ' : c;
-      out << task << "," << r.episode_id << "," << r.scene << "," << results.agent << "," << r.goal_category << ","
-          << targets << "," << Fmt(r.start.x, 3) << "," << Fmt(r.start.y, 3) << "," << Fmt(r.start.yaw, 3) << ","
-          << Fmt(r.final_pose.x, 3) << "," << Fmt(r.final_pose.y, 3) << "," << (r.stop_called ? 1 : 0) << ","
-          << (r.success ? 1 : 0) << "," << Fmt(r.spl) << "," << Fmt(r.soft_spl) << "," << Fmt(r.d0_m, 3) << ","
-          << Fmt(r.dtg_m, 3) << "," << Fmt(r.path_length_m, 3) << "," << r.steps << "," << r.collisions << ","
-          << (r.waypoint ? Fmt(r.waypoint->x, 3) : "") << "," << (r.waypoint ? Fmt(r.waypoint->y, 3) : "") << ","
-          << err << "," << outcome << "\n";
+      out << task << "," << r.episode_id << "," << r.scene << "," << results.agent << ","
+          << r.goal_category << "," << targets << "," << Fmt(r.start.x, 3) << ","
+          << Fmt(r.start.y, 3) << "," << Fmt(r.start.yaw, 3) << "," << Fmt(r.final_pose.x, 3) << ","
+          << Fmt(r.final_pose.y, 3) << "," << (r.stop_called ? 1 : 0) << "," << (r.success ? 1 : 0)
+          << "," << Fmt(r.spl) << "," << Fmt(r.soft_spl) << "," << Fmt(r.d0_m, 3) << ","
+          << Fmt(r.dtg_m, 3) << "," << Fmt(r.path_length_m, 3) << "," << r.steps << ","
+          << r.collisions << "," << (r.waypoint ? Fmt(r.waypoint->x, 3) : "") << ","
+          << (r.waypoint ? Fmt(r.waypoint->y, 3) : "") << "," << err << "," << outcome << "\n";
     }
   }
   // results.md in the paper's layout.
@@ -259,14 +276,16 @@ Status WriteEvalOutputs(const EvalResults& results, const std::vector<Scene>& sc
       }
       return a;
     };
-    out << "| Method | ObjectNav SR | ObjectNav SPL | ImageNav SR | ImageNav SPL | TextNav SR | TextNav SPL |\n";
+    out << "| Method | ObjectNav SR | ObjectNav SPL | ImageNav SR | ImageNav SPL | TextNav SR | "
+           "TextNav SPL |\n";
     out << "|---|---|---|---|---|---|---|\n";
-    out << "| " << agent_of() << " | " << cell("objnav", "SR") << " | " << cell("objnav", "SPL") << " | "
-        << cell("imgnav", "SR") << " | " << cell("imgnav", "SPL") << " | " << cell("textnav", "SR") << " | "
-        << cell("textnav", "SPL") << " |\n\n";
+    out << "| " << agent_of() << " | " << cell("objnav", "SR") << " | " << cell("objnav", "SPL")
+        << " | " << cell("imgnav", "SR") << " | " << cell("imgnav", "SPL") << " | "
+        << cell("textnav", "SR") << " | " << cell("textnav", "SPL") << " |\n\n";
     out << "SR and SPL in %. Episodes per task:";
     for (const char* t : {"objnav", "imgnav", "textnav"}) {
-      if (summary["tasks"].contains(t)) out << " " << t << " " << summary["tasks"][t]["episodes"].get<int>();
+      if (summary["tasks"].contains(t))
+        out << " " << t << " " << summary["tasks"][t]["episodes"].get<int>();
     }
     out << ". Built-in 2D simulator (reasonnavi sim), not HM3D.\n";
     for (const char* t : {"objnav", "imgnav", "textnav"}) {
@@ -284,7 +303,8 @@ Status WriteEvalOutputs(const EvalResults& results, const std::vector<Scene>& sc
       const auto& r = results.episodes[i];
       std::ostringstream name;
       name << task << "_" << std::setw(4) << std::setfill('0') << i << ".png";
-      RN_RETURN_IF_ERROR(DrawTrajectory(r, scenes[static_cast<std::size_t>(r.scene_index)], traj_dir / name.str()));
+      RN_RETURN_IF_ERROR(DrawTrajectory(r, scenes[static_cast<std::size_t>(r.scene_index)],
+                                        traj_dir / name.str()));
     }
   }
   return OkStatus();

@@ -29,7 +29,8 @@ bool EpisodeContext::IsSuccess(Point2 p) const {
 
 Status Validate(const EvalConfig& c) {
   if (c.episodes < 1) return MakeError(ErrorCode::kInvalidArgument, "eval.episodes: must be >= 1");
-  if (c.jobs < 1 || c.jobs > 256) return MakeError(ErrorCode::kInvalidArgument, "eval.jobs: must be in [1, 256]");
+  if (c.jobs < 1 || c.jobs > 256)
+    return MakeError(ErrorCode::kInvalidArgument, "eval.jobs: must be in [1, 256]");
   RN_RETURN_IF_ERROR(Validate(c.sim));
   RN_RETURN_IF_ERROR(Validate(c.success));
   return OkStatus();
@@ -69,7 +70,8 @@ EpisodeResult RunEpisode(const World& world, const Episode& episode, Agent& agen
   r.scene = world.scene().name;
   r.task = episode.task;
   r.goal_category = episode.goal.category;
-  for (int t : episode.targets) r.target_ids.push_back(world.scene().objects[static_cast<std::size_t>(t)].id);
+  for (int t : episode.targets)
+    r.target_ids.push_back(world.scene().objects[static_cast<std::size_t>(t)].id);
   r.start = episode.start;
   r.d0_m = episode.start_geodesic_m;
   const EpisodeContext context{world, episode, geodesic, success};
@@ -100,7 +102,8 @@ EpisodeResult RunEpisode(const World& world, const Episode& episode, Agent& agen
   r.path_length_m = sim.path_length_m();
   r.dtg_m = world.FieldAt(geodesic, sim.pose().position());
   r.success = r.stop_called && context.IsSuccess(sim.pose().position());
-  const EpisodeMetrics m = ComputeMetrics({.success = r.success, .d0_m = r.d0_m, .dT_m = r.dtg_m, .path_m = r.path_length_m});
+  const EpisodeMetrics m = ComputeMetrics(
+      {.success = r.success, .d0_m = r.d0_m, .dT_m = r.dtg_m, .path_m = r.path_length_m});
   r.spl = m.spl;
   r.soft_spl = m.soft_spl;
   return r;
@@ -133,7 +136,8 @@ Result<EvalResults> RunEvaluation(const std::vector<Scene>& scenes, const EvalCo
   if (config.use_fixed_episodes) {
     for (std::size_t s = 0; s < scenes.size(); ++s) {
       for (std::size_t i = 0; i < scenes[s].episodes.size(); ++i) {
-        if (scenes[s].episodes[i].task == config.task && static_cast<int>(items.size()) < config.episodes) {
+        if (scenes[s].episodes[i].task == config.task &&
+            static_cast<int>(items.size()) < config.episodes) {
           items.push_back({static_cast<int>(s), static_cast<int>(i), true});
         }
       }
@@ -167,11 +171,13 @@ Result<EvalResults> RunEvaluation(const std::vector<Scene>& scenes, const EvalCo
       const EpisodeContext context{world, *ep, field, config.success};
       auto agent = factory(context);
       if (!agent || *agent == nullptr) {
-        errors[i] = agent ? MakeError(ErrorCode::kInternal, "agent factory returned null") : agent.error();
+        errors[i] =
+            agent ? MakeError(ErrorCode::kInternal, "agent factory returned null") : agent.error();
         failed = true;
         break;
       }
-      EpisodeResult r = RunEpisode(world, *ep, **agent, config.success, field, config.keep_trajectories);
+      EpisodeResult r =
+          RunEpisode(world, *ep, **agent, config.success, field, config.keep_trajectories);
       r.scene_index = it.scene;
       if (r.success) ++successes;
       {

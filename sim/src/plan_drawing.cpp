@@ -4,9 +4,8 @@
 #include <cmath>
 #include <fstream>
 #include <numbers>
-#include <sstream>
-
 #include <opencv2/imgproc.hpp>
+#include <sstream>
 
 #include "reasonnavi/sim/scene_generation.hpp"
 
@@ -18,10 +17,14 @@ constexpr double kPi = std::numbers::pi;
 enum class Layer { kWalls, kDoors, kFurniture, kText };
 const char* LayerName(Layer l) {
   switch (l) {
-    case Layer::kWalls: return "WALLS";
-    case Layer::kDoors: return "DOORS";
-    case Layer::kFurniture: return "FURNITURE";
-    case Layer::kText: return "TEXT";
+    case Layer::kWalls:
+      return "WALLS";
+    case Layer::kDoors:
+      return "DOORS";
+    case Layer::kFurniture:
+      return "FURNITURE";
+    case Layer::kText:
+      return "TEXT";
   }
   return "0";
 }
@@ -49,16 +52,25 @@ LocalFrame FrameOf(const Box2& box, int facing) {
   const Point2 u{f.y, -f.x};
   Point2 o;
   switch (facing & 3) {
-    case 0: o = {box.min.x, box.max.y}; break;
-    case 1: o = {box.min.x, box.min.y}; break;
-    case 2: o = {box.max.x, box.min.y}; break;
-    default: o = {box.max.x, box.max.y}; break;
+    case 0:
+      o = {box.min.x, box.max.y};
+      break;
+    case 1:
+      o = {box.min.x, box.min.y};
+      break;
+    case 2:
+      o = {box.max.x, box.min.y};
+      break;
+    default:
+      o = {box.max.x, box.max.y};
+      break;
   }
   // u must point along the box from the chosen corner.
   return {o, u * (u.x + u.y < 0 ? 1.0 : 1.0), f};
 }
 
-void AddRect(std::vector<Prim>& out, const LocalFrame& L, double a0, double b0, double a1, double b1, bool fill = false) {
+void AddRect(std::vector<Prim>& out, const LocalFrame& L, double a0, double b0, double a1,
+             double b1, bool fill = false) {
   Prim p;
   p.kind = Prim::kPoly;
   p.pts = {L(a0, b0), L(a1, b0), L(a1, b1), L(a0, b1)};
@@ -79,7 +91,8 @@ void AddCircle(std::vector<Prim>& out, Point2 c, double r, bool fill = false) {
   p.fill = fill;
   out.push_back(p);
 }
-void AddEllipse(std::vector<Prim>& out, const LocalFrame& L, double ca, double cb, double ra, double rb) {
+void AddEllipse(std::vector<Prim>& out, const LocalFrame& L, double ca, double cb, double ra,
+                double rb) {
   Prim p;
   p.kind = Prim::kPoly;
   for (int i = 0; i < 24; ++i) {
@@ -101,7 +114,8 @@ void AddSymbol(std::vector<Prim>& out, const std::string& sym, const Box2& box, 
     AddCircle(out, c, r * 0.25);
     for (int i = 0; i < 6; ++i) {
       const double t = 2 * kPi * i / 6 + 0.3;
-      AddLine(out, c + Point2{std::cos(t), std::sin(t)} * (r * 0.25), c + Point2{std::cos(t), std::sin(t)} * (r * 0.9));
+      AddLine(out, c + Point2{std::cos(t), std::sin(t)} * (r * 0.25),
+              c + Point2{std::cos(t), std::sin(t)} * (r * 0.9));
     }
     return;
   }
@@ -119,7 +133,8 @@ void AddSymbol(std::vector<Prim>& out, const std::string& sym, const Box2& box, 
     AddCircle(out, L(w / 2, d / 2), std::min(w, d) * 0.25);
   } else if (sym == "wardrobe") {
     AddLine(out, L(0, d / 2), L(w, d / 2));
-    for (double a = 0.15; a < w - 0.05; a += 0.15) AddLine(out, L(a - 0.05, d / 2 - 0.12), L(a + 0.05, d / 2 + 0.12));
+    for (double a = 0.15; a < w - 0.05; a += 0.15)
+      AddLine(out, L(a - 0.05, d / 2 - 0.12), L(a + 0.05, d / 2 + 0.12));
   } else if (sym == "toilet") {
     AddRect(out, L, 0.02, 0.0, w - 0.02, 0.18);
     AddEllipse(out, L, w / 2, 0.18 + (d - 0.18) / 2, w / 2 - 0.03, (d - 0.18) / 2 - 0.01);
@@ -211,7 +226,8 @@ std::vector<Prim> Primitives(const GeneratedScene& g) {
     const GridFrame& f = s.walls.frame;
     cv::Mat mask(f.rows, f.cols, CV_8U, cv::Scalar(0));
     for (int r = 0; r < f.rows; ++r) {
-      for (int c = 0; c < f.cols; ++c) mask.at<std::uint8_t>(r, c) = s.walls.at({r, c}) == CellState::kOccupied ? 255 : 0;
+      for (int c = 0; c < f.cols; ++c)
+        mask.at<std::uint8_t>(r, c) = s.walls.at({r, c}) == CellState::kOccupied ? 255 : 0;
     }
     std::vector<std::vector<cv::Point>> contours;
     cv::findContours(mask, contours, cv::RETR_LIST, cv::CHAIN_APPROX_SIMPLE);
@@ -281,7 +297,8 @@ Image WallsImage(const OccupancyGrid& walls) {
   img.height = walls.frame.rows;
   img.channels = 1;
   img.pixels.resize(img.size_bytes());
-  for (std::size_t i = 0; i < walls.cells.size(); ++i) img.pixels[i] = walls.cells[i] == CellState::kFree ? 255 : 0;
+  for (std::size_t i = 0; i < walls.cells.size(); ++i)
+    img.pixels[i] = walls.cells[i] == CellState::kFree ? 255 : 0;
   return img;
 }
 
@@ -294,14 +311,16 @@ Image DrawPlan(const GeneratedScene& g, double resolution_m) {
   auto px = [&](Point2 p) {
     const double u = (p.x - f.origin.x) / resolution_m;
     const double v = (f.height_m() - (p.y - f.origin.y)) / resolution_m;
-    return cv::Point(static_cast<int>(std::lround(u * (1 << kShift))), static_cast<int>(std::lround(v * (1 << kShift))));
+    return cv::Point(static_cast<int>(std::lround(u * (1 << kShift))),
+                     static_cast<int>(std::lround(v * (1 << kShift))));
   };
   const int line_px = std::max(1, static_cast<int>(std::lround(0.025 / resolution_m)));
   if (g.walls_from_grid) {
     // Real map: cells at plan resolution (unknown light grey, walls black).
     for (int v = 0; v < h; ++v) {
       for (int u = 0; u < w; ++u) {
-        const Point2 p{f.origin.x + (u + 0.5) * resolution_m, f.origin.y + f.height_m() - (v + 0.5) * resolution_m};
+        const Point2 p{f.origin.x + (u + 0.5) * resolution_m,
+                       f.origin.y + f.height_m() - (v + 0.5) * resolution_m};
         const auto cell = f.WorldToCell(p);
         if (!cell) continue;
         const CellState s = g.scene.walls.at(*cell);
@@ -314,12 +333,16 @@ Image DrawPlan(const GeneratedScene& g, double resolution_m) {
   for (const Prim& p : prims) {
     const bool wall = p.layer == Layer::kWalls;
     if (wall && g.walls_from_grid) continue;
-    const cv::Scalar line = wall ? cv::Scalar(0, 0, 0) : p.layer == Layer::kDoors ? cv::Scalar(90, 90, 90) : cv::Scalar(110, 110, 110);
+    const cv::Scalar line = wall                       ? cv::Scalar(0, 0, 0)
+                            : p.layer == Layer::kDoors ? cv::Scalar(90, 90, 90)
+                                                       : cv::Scalar(110, 110, 110);
     switch (p.kind) {
       case Prim::kPoly: {
         std::vector<std::vector<cv::Point>> pts(1);
         for (const auto& q : p.pts) pts[0].push_back(px(q));
-        if (p.fill) cv::fillPoly(img, pts, wall ? cv::Scalar(0, 0, 0) : cv::Scalar(232, 236, 240), cv::LINE_AA, kShift);
+        if (p.fill)
+          cv::fillPoly(img, pts, wall ? cv::Scalar(0, 0, 0) : cv::Scalar(232, 236, 240),
+                       cv::LINE_AA, kShift);
         cv::polylines(img, pts, true, line, wall ? 1 : line_px, cv::LINE_AA, kShift);
         break;
       }
@@ -328,7 +351,8 @@ Image DrawPlan(const GeneratedScene& g, double resolution_m) {
         break;
       case Prim::kCircle: {
         const int r = static_cast<int>(std::lround(p.radius / resolution_m * (1 << kShift)));
-        if (p.fill) cv::circle(img, px(p.centre), r, cv::Scalar(232, 236, 240), -1, cv::LINE_AA, kShift);
+        if (p.fill)
+          cv::circle(img, px(p.centre), r, cv::Scalar(232, 236, 240), -1, cv::LINE_AA, kShift);
         cv::circle(img, px(p.centre), r, line, line_px, cv::LINE_AA, kShift);
         break;
       }
@@ -337,10 +361,12 @@ Image DrawPlan(const GeneratedScene& g, double resolution_m) {
         const int r = static_cast<int>(std::lround(p.radius / resolution_m * (1 << kShift)));
         double a1 = p.a1_deg;
         while (a1 < p.a0_deg) a1 += 360;
-        cv::ellipse(img, px(p.centre), cv::Size(r, r), 0.0, -a1, -p.a0_deg, line, std::max(1, line_px / 2), cv::LINE_AA, kShift);
+        cv::ellipse(img, px(p.centre), cv::Size(r, r), 0.0, -a1, -p.a0_deg, line,
+                    std::max(1, line_px / 2), cv::LINE_AA, kShift);
         break;
       }
-      case Prim::kText: break;
+      case Prim::kText:
+        break;
     }
   }
   for (const Prim& p : prims) {  // Labels last, on top.
@@ -352,8 +378,10 @@ Image DrawPlan(const GeneratedScene& g, double resolution_m) {
     sz = cv::getTextSize(p.text, cv::FONT_HERSHEY_DUPLEX, scale, thick, &baseline);
     const cv::Point c = px(p.centre);
     const cv::Point org(c.x / (1 << kShift) - sz.width / 2, c.y / (1 << kShift) + sz.height / 2);
-    cv::rectangle(img, org + cv::Point(-3, baseline), org + cv::Point(sz.width + 3, -sz.height - 3), cv::Scalar(255, 255, 255), -1);
-    cv::putText(img, p.text, org, cv::FONT_HERSHEY_DUPLEX, scale, cv::Scalar(140, 40, 20), thick, cv::LINE_AA);
+    cv::rectangle(img, org + cv::Point(-3, baseline), org + cv::Point(sz.width + 3, -sz.height - 3),
+                  cv::Scalar(255, 255, 255), -1);
+    cv::putText(img, p.text, org, cv::FONT_HERSHEY_DUPLEX, scale, cv::Scalar(140, 40, 20), thick,
+                cv::LINE_AA);
   }
   Image out;
   out.width = w;
@@ -384,7 +412,8 @@ std::string PlanDxf(const GeneratedScene& g) {
   code(0, "TABLE");
   code(2, "LAYER");
   code(70, 4);
-  const std::pair<const char*, int> layers[] = {{"WALLS", 7}, {"DOORS", 3}, {"FURNITURE", 8}, {"TEXT", 5}};
+  const std::pair<const char*, int> layers[] = {
+      {"WALLS", 7}, {"DOORS", 3}, {"FURNITURE", 8}, {"TEXT", 5}};
   for (const auto& [name, colour] : layers) {
     code(0, "LAYER");
     code(2, name);
@@ -461,16 +490,19 @@ std::string PlanDxf(const GeneratedScene& g) {
 Status WriteGeneratedScene(const GeneratedScene& g, const std::filesystem::path& dir) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
-  if (ec) return MakeError(ErrorCode::kPermissionDenied, dir.string(), ": cannot create: ", ec.message());
+  if (ec)
+    return MakeError(ErrorCode::kPermissionDenied, dir.string(), ": cannot create: ", ec.message());
   const Scene& s = g.scene;
   if (!g.walls_from_grid) {
     RN_RETURN_IF_ERROR(WritePngFile(dir / s.map.relative_path, WallsImage(s.walls)));
   }
-  const double plan_res = s.plan.resolution_m > 0 ? s.plan.resolution_m : s.walls.frame.resolution_m;
+  const double plan_res =
+      s.plan.resolution_m > 0 ? s.plan.resolution_m : s.walls.frame.resolution_m;
   RN_RETURN_IF_ERROR(WritePngFile(dir / "plan.png", DrawPlan(g, plan_res)));
   {
     std::ofstream out(dir / "plan.dxf", std::ios::binary | std::ios::trunc);
-    if (!out) return MakeError(ErrorCode::kPermissionDenied, (dir / "plan.dxf").string(), ": cannot write");
+    if (!out)
+      return MakeError(ErrorCode::kPermissionDenied, (dir / "plan.dxf").string(), ": cannot write");
     out << PlanDxf(g);
   }
   return WriteSceneJson(s, dir / "scene.json");

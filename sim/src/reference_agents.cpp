@@ -98,8 +98,10 @@ class OraclePathAgent final : public Agent {
       }
     }
     if (goal < 0) return;
-    for (int i = goal; nodes[static_cast<std::size_t>(i)].parent >= 0; i = nodes[static_cast<std::size_t>(i)].parent) {
-      plan_.push_back({nodes[static_cast<std::size_t>(i)].action, nodes[static_cast<std::size_t>(i)].pose});
+    for (int i = goal; nodes[static_cast<std::size_t>(i)].parent >= 0;
+         i = nodes[static_cast<std::size_t>(i)].parent) {
+      plan_.push_back(
+          {nodes[static_cast<std::size_t>(i)].action, nodes[static_cast<std::size_t>(i)].pose});
     }
     std::reverse(plan_.begin(), plan_.end());
     plan_.push_back({Action::kStop, plan_.empty() ? start : plan_.back().second});
@@ -126,7 +128,8 @@ class OraclePathAgent final : public Agent {
     std::vector<double> value(static_cast<std::size_t>(n), kInf);
     const double here = world_.FieldAt(geodesic_, p);
     auto step = [&](Point2 from, double yaw) {
-      return Point2{from.x + a.forward_step_m * std::cos(yaw), from.y + a.forward_step_m * std::sin(yaw)};
+      return Point2{from.x + a.forward_step_m * std::cos(yaw),
+                    from.y + a.forward_step_m * std::sin(yaw)};
     };
     double best = kInf;
     for (int k = 0; k < n; ++k) {
@@ -182,7 +185,10 @@ class OraclePathAgent final : public Agent {
 class RandomAgent final : public Agent {
  public:
   explicit RandomAgent(const EpisodeContext& c)
-      : world_(c.world), episode_(c.episode), geodesic_(c.geodesic), success_(c.success),
+      : world_(c.world),
+        episode_(c.episode),
+        geodesic_(c.geodesic),
+        success_(c.success),
         rng_(MixSeed(c.episode.seed, 0x5EED)) {}
 
   Status Reset(const GoalSpec&, const Observation&) override { return OkStatus(); }

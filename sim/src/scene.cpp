@@ -4,10 +4,9 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
-
-#include <nlohmann/json.hpp>
 
 namespace reasonnavi::sim {
 namespace {
@@ -20,7 +19,8 @@ Error Invalid(const std::string& where, const std::string& what) {
   return MakeError(ErrorCode::kInvalidArgument, where, ": ", what);
 }
 
-Status CheckKeys(const json& obj, const std::string& where, std::initializer_list<const char*> keys) {
+Status CheckKeys(const json& obj, const std::string& where,
+                 std::initializer_list<const char*> keys) {
   for (auto it = obj.begin(); it != obj.end(); ++it) {
     bool known = false;
     for (const char* k : keys) known = known || it.key() == k;
@@ -77,9 +77,12 @@ json PolygonJson(const Polygon2& poly) {
 
 std::string_view TaskName(TaskKind task) {
   switch (task) {
-    case TaskKind::kObjNav: return "objnav";
-    case TaskKind::kImgNav: return "imgnav";
-    case TaskKind::kTextNav: return "textnav";
+    case TaskKind::kObjNav:
+      return "objnav";
+    case TaskKind::kImgNav:
+      return "imgnav";
+    case TaskKind::kTextNav:
+      return "textnav";
   }
   return "objnav";
 }
@@ -109,9 +112,8 @@ Status ValidateScene(const Scene& scene) {
     for (const auto& p : o.polygon.vertices) {
       if (p.x < bounds.min.x || p.y < bounds.min.y || p.x > bounds.max.x || p.y > bounds.max.y) {
         std::ostringstream s;
-        s << "polygon vertex (" << p.x << ", " << p.y << ") lies outside the map ["
-          << bounds.min.x << ", " << bounds.max.x << "] x [" << bounds.min.y << ", "
-          << bounds.max.y << "]";
+        s << "polygon vertex (" << p.x << ", " << p.y << ") lies outside the map [" << bounds.min.x
+          << ", " << bounds.max.x << "] x [" << bounds.min.y << ", " << bounds.max.y << "]";
         return Invalid(ow, s.str());
       }
     }
@@ -142,7 +144,8 @@ Status ValidateScene(const Scene& scene) {
   for (std::size_t i = 0; i < scene.rooms.size(); ++i) {
     const auto& r = scene.rooms[i];
     if (r.polygon.vertices.size() < 3) {
-      return Invalid(where, "room " + std::to_string(i) + " ('" + r.name + "') polygon needs 3 vertices");
+      return Invalid(where,
+                     "room " + std::to_string(i) + " ('" + r.name + "') polygon needs 3 vertices");
     }
   }
   for (std::size_t i = 0; i < scene.episodes.size(); ++i) {
@@ -162,19 +165,23 @@ Status ValidateScene(const Scene& scene) {
 
 namespace {
 
-Result<Scene> ParseScene(const json& doc, const std::filesystem::path& file, const MapLoader& loader) {
+Result<Scene> ParseScene(const json& doc, const std::filesystem::path& file,
+                         const MapLoader& loader) {
   const std::string where = file.string();
   if (!doc.is_object()) return Invalid(where, "top level must be a JSON object");
-  RN_RETURN_IF_ERROR(CheckKeys(doc, where, {"format", "name", "map", "objects", "rooms", "plan", "episodes"}));
+  RN_RETURN_IF_ERROR(
+      CheckKeys(doc, where, {"format", "name", "map", "objects", "rooms", "plan", "episodes"}));
   RN_ASSIGN_OR_RETURN(std::string format, GetString(doc, "format", where));
-  if (format != kFormat) return Invalid(where, "format '" + format + "' is not '" + std::string(kFormat) + "'");
+  if (format != kFormat)
+    return Invalid(where, "format '" + format + "' is not '" + std::string(kFormat) + "'");
   Scene scene;
   scene.file = file;
   scene.name = file.parent_path().filename().string();
   if (doc.contains("name")) {
     RN_ASSIGN_OR_RETURN(scene.name, GetString(doc, "name", where));
   }
-  if (!doc.contains("map") || !doc["map"].is_object()) return Invalid(where, "missing object field 'map'");
+  if (!doc.contains("map") || !doc["map"].is_object())
+    return Invalid(where, "missing object field 'map'");
   const json& m = doc["map"];
   const std::string mw = where + ": map";
   RN_RETURN_IF_ERROR(CheckKeys(m, mw, {"image", "yaml", "dxf", "resolution", "origin"}));
@@ -183,7 +190,9 @@ Result<Scene> ParseScene(const json& doc, const std::filesystem::path& file, con
   if (kinds != 1) return Invalid(mw, "needs exactly one of 'image', 'yaml', 'dxf'");
   MapRef ref;
   const char* key = m.contains("image") ? "image" : m.contains("yaml") ? "yaml" : "dxf";
-  ref.kind = m.contains("image") ? MapRefKind::kImage : m.contains("yaml") ? MapRefKind::kYaml : MapRefKind::kDxf;
+  ref.kind = m.contains("image")  ? MapRefKind::kImage
+             : m.contains("yaml") ? MapRefKind::kYaml
+                                  : MapRefKind::kDxf;
   RN_ASSIGN_OR_RETURN(ref.relative_path, GetString(m, key, mw));
   ref.path = file.parent_path() / ref.relative_path;
   if (m.contains("resolution")) {
@@ -211,7 +220,8 @@ Result<Scene> ParseScene(const json& doc, const std::filesystem::path& file, con
       SceneObject obj;
       RN_ASSIGN_OR_RETURN(obj.id, GetString(o, "id", ow));
       ow = where + ": object '" + obj.id + "'";
-      RN_RETURN_IF_ERROR(CheckKeys(o, ow, {"id", "category", "polygon", "height", "attributes", "description"}));
+      RN_RETURN_IF_ERROR(
+          CheckKeys(o, ow, {"id", "category", "polygon", "height", "attributes", "description"}));
       RN_ASSIGN_OR_RETURN(obj.category, GetString(o, "category", ow));
       RN_ASSIGN_OR_RETURN(obj.polygon, GetPolygon(o, ow));
       if (o.contains("height")) {
@@ -257,10 +267,18 @@ Result<Scene> ParseScene(const json& doc, const std::filesystem::path& file, con
     const std::string pw = where + ": plan";
     if (!p.is_object()) return Invalid(pw, "must be an object");
     RN_RETURN_IF_ERROR(CheckKeys(p, pw, {"png", "dxf", "resolution", "origin"}));
-    if (p.contains("png")) { RN_ASSIGN_OR_RETURN(scene.plan.png, GetString(p, "png", pw)); }
-    if (p.contains("dxf")) { RN_ASSIGN_OR_RETURN(scene.plan.dxf, GetString(p, "dxf", pw)); }
-    if (p.contains("resolution")) { RN_ASSIGN_OR_RETURN(scene.plan.resolution_m, GetNumber(p, "resolution", pw)); }
-    if (p.contains("origin")) { RN_ASSIGN_OR_RETURN(scene.plan.origin, GetPoint(p["origin"], pw + ".origin")); }
+    if (p.contains("png")) {
+      RN_ASSIGN_OR_RETURN(scene.plan.png, GetString(p, "png", pw));
+    }
+    if (p.contains("dxf")) {
+      RN_ASSIGN_OR_RETURN(scene.plan.dxf, GetString(p, "dxf", pw));
+    }
+    if (p.contains("resolution")) {
+      RN_ASSIGN_OR_RETURN(scene.plan.resolution_m, GetNumber(p, "resolution", pw));
+    }
+    if (p.contains("origin")) {
+      RN_ASSIGN_OR_RETURN(scene.plan.origin, GetPoint(p["origin"], pw + ".origin"));
+    }
   }
   if (doc.contains("episodes")) {
     const json& eps = doc["episodes"];
@@ -280,13 +298,15 @@ Result<Scene> ParseScene(const json& doc, const std::filesystem::path& file, con
           !e["start"][0].is_number() || !e["start"][1].is_number() || !e["start"][2].is_number()) {
         return Invalid(ew, "'start' must be [x, y, yaw]");
       }
-      ep.start = {e["start"][0].get<double>(), e["start"][1].get<double>(), e["start"][2].get<double>()};
+      ep.start = {e["start"][0].get<double>(), e["start"][1].get<double>(),
+                  e["start"][2].get<double>()};
       scene.episodes.push_back(ep);
     }
   }
   if (!loader) return MakeError(ErrorCode::kInvalidArgument, where, ": no map loader given");
   auto grid = loader(scene.map);
-  if (!grid) return WithContext(grid.error(), where + ": loading map '" + scene.map.relative_path + "'");
+  if (!grid)
+    return WithContext(grid.error(), where + ": loading map '" + scene.map.relative_path + "'");
   scene.walls = std::move(*grid);
   RN_RETURN_IF_ERROR(ValidateScene(scene));
   return scene;
@@ -303,7 +323,8 @@ Result<Scene> LoadScene(const std::filesystem::path& scene_json, const MapLoader
   try {
     doc = json::parse(buffer.str());
   } catch (const json::exception& e) {
-    return MakeError(ErrorCode::kInvalidArgument, scene_json.string(), ": invalid JSON: ", e.what());
+    return MakeError(ErrorCode::kInvalidArgument, scene_json.string(),
+                     ": invalid JSON: ", e.what());
   }
   return ParseScene(doc, scene_json, loader);
 }
@@ -325,7 +346,8 @@ Result<std::vector<Scene>> LoadScenes(const std::filesystem::path& dir, const Ma
     }
   }
   std::sort(files.begin(), files.end());
-  if (files.empty()) return MakeError(ErrorCode::kNotFound, dir.string(), ": no scene.json in it or its subfolders");
+  if (files.empty())
+    return MakeError(ErrorCode::kNotFound, dir.string(), ": no scene.json in it or its subfolders");
   std::vector<Scene> scenes;
   for (const auto& f : files) {
     RN_ASSIGN_OR_RETURN(Scene s, LoadScene(f, loader));
@@ -339,9 +361,12 @@ std::string SceneToJson(const Scene& scene) {
   doc["format"] = kFormat;
   doc["name"] = scene.name;
   json m;
-  const char* key = scene.map.kind == MapRefKind::kImage ? "image" : scene.map.kind == MapRefKind::kYaml ? "yaml" : "dxf";
+  const char* key = scene.map.kind == MapRefKind::kImage  ? "image"
+                    : scene.map.kind == MapRefKind::kYaml ? "yaml"
+                                                          : "dxf";
   m[key] = scene.map.relative_path;
-  if (scene.map.kind == MapRefKind::kImage || (scene.map.kind == MapRefKind::kDxf && scene.map.has_resolution)) {
+  if (scene.map.kind == MapRefKind::kImage ||
+      (scene.map.kind == MapRefKind::kDxf && scene.map.has_resolution)) {
     m["resolution"] = scene.map.resolution_m;
   }
   if (scene.map.kind == MapRefKind::kImage) m["origin"] = PointJson(scene.map.origin);
@@ -376,7 +401,8 @@ std::string SceneToJson(const Scene& scene) {
   if (!scene.episodes.empty()) {
     json eps = json::array();
     for (const auto& e : scene.episodes) {
-      eps.push_back({{"task", std::string(TaskName(e.task))}, {"goal", e.goal},
+      eps.push_back({{"task", std::string(TaskName(e.task))},
+                     {"goal", e.goal},
                      {"start", json::array({e.start.x, e.start.y, e.start.yaw})}});
     }
     doc["episodes"] = eps;

@@ -6,10 +6,9 @@
 #include <fstream>
 #include <map>
 #include <numbers>
+#include <opencv2/imgproc.hpp>
 #include <set>
 #include <sstream>
-
-#include <opencv2/imgproc.hpp>
 
 #include "random.hpp"
 #include "reasonnavi/sim/world.hpp"
@@ -29,9 +28,9 @@ enum class Place { kWall, kCentre, kAroundTable, kFrontOf };
 
 struct Spec {
   const char* category;
-  double w;        // Along the wall [m].
-  double d;        // Depth from the wall [m].
-  double h;        // Height [m].
+  double w;  // Along the wall [m].
+  double d;  // Depth from the wall [m].
+  double h;  // Height [m].
   Place place;
   const char* symbol;
   std::vector<const char*> colors;
@@ -39,27 +38,71 @@ struct Spec {
   const char* style = "";
 };
 
-Spec Bed(bool dbl) { return {"bed", dbl ? 1.6 : 0.9, 2.0, 0.55, Place::kWall, "bed", {"blue", "white", "grey", "beige", "green"}, dbl ? "double" : "single"}; }
-Spec Nightstand() { return {"nightstand", 0.45, 0.4, 0.55, Place::kWall, "nightstand", {"wooden", "white"}}; }
-Spec Wardrobe() { return {"wardrobe", 1.2, 0.6, 2.0, Place::kWall, "wardrobe", {"wooden", "white", "grey"}}; }
+Spec Bed(bool dbl) {
+  return {"bed",
+          dbl ? 1.6 : 0.9,
+          2.0,
+          0.55,
+          Place::kWall,
+          "bed",
+          {"blue", "white", "grey", "beige", "green"},
+          dbl ? "double" : "single"};
+}
+Spec Nightstand() {
+  return {"nightstand", 0.45, 0.4, 0.55, Place::kWall, "nightstand", {"wooden", "white"}};
+}
+Spec Wardrobe() {
+  return {"wardrobe", 1.2, 0.6, 2.0, Place::kWall, "wardrobe", {"wooden", "white", "grey"}};
+}
 Spec Toilet() { return {"toilet", 0.42, 0.7, 0.75, Place::kWall, "toilet", {"white"}}; }
 Spec Sink() { return {"sink", 0.6, 0.45, 0.85, Place::kWall, "sink", {"white"}}; }
 Spec Bathtub() { return {"bathtub", 1.7, 0.75, 0.55, Place::kWall, "bathtub", {"white"}}; }
 Spec Shower() { return {"shower", 0.9, 0.9, 2.0, Place::kWall, "shower", {"white"}}; }
-Spec Counter() { return {"counter", 2.0, 0.6, 0.9, Place::kWall, "counter", {"white", "grey", "wooden"}}; }
+Spec Counter() {
+  return {"counter", 2.0, 0.6, 0.9, Place::kWall, "counter", {"white", "grey", "wooden"}};
+}
 Spec Stove() { return {"stove", 0.6, 0.6, 0.9, Place::kWall, "stove", {"black", "silver"}}; }
-Spec Fridge() { return {"refrigerator", 0.7, 0.7, 1.8, Place::kWall, "fridge", {"silver", "white"}}; }
-Spec Couch() { return {"couch", 2.0, 0.9, 0.85, Place::kWall, "couch", {"grey", "blue", "brown", "green", "red", "beige"}}; }
+Spec Fridge() {
+  return {"refrigerator", 0.7, 0.7, 1.8, Place::kWall, "fridge", {"silver", "white"}};
+}
+Spec Couch() {
+  return {"couch",
+          2.0,
+          0.9,
+          0.85,
+          Place::kWall,
+          "couch",
+          {"grey", "blue", "brown", "green", "red", "beige"}};
+}
 Spec Tv() { return {"tv", 1.2, 0.4, 1.1, Place::kWall, "tv", {"black", "silver"}}; }
-Spec CoffeeTable() { return {"coffee table", 1.0, 0.55, 0.45, Place::kCentre, "table", {"wooden", "white", "black"}}; }
-Spec Armchair() { return {"chair", 0.8, 0.8, 0.85, Place::kWall, "armchair", {"grey", "red", "brown", "green"}, "", "armchair"}; }
+Spec CoffeeTable() {
+  return {"coffee table", 1.0, 0.55, 0.45, Place::kCentre, "table", {"wooden", "white", "black"}};
+}
+Spec Armchair() {
+  return {
+      "chair", 0.8,       0.8, 0.85, Place::kWall, "armchair", {"grey", "red", "brown", "green"},
+      "",      "armchair"};
+}
 Spec Plant() { return {"potted plant", 0.4, 0.4, 1.0, Place::kWall, "plant", {"green"}}; }
-Spec DiningTable(bool big) { return {"table", big ? 1.6 : 1.2, 0.9, 0.75, Place::kCentre, "table", {"wooden", "white", "black"}}; }
-Spec Chair() { return {"chair", 0.45, 0.45, 0.9, Place::kAroundTable, "chair", {"wooden", "black", "white", "red"}}; }
-Spec Cabinet() { return {"cabinet", 1.0, 0.45, 1.0, Place::kWall, "cabinet", {"wooden", "white", "grey"}}; }
+Spec DiningTable(bool big) {
+  return {
+      "table", big ? 1.6 : 1.2, 0.9, 0.75, Place::kCentre, "table", {"wooden", "white", "black"}};
+}
+Spec Chair() {
+  return {
+      "chair", 0.45, 0.45, 0.9, Place::kAroundTable, "chair", {"wooden", "black", "white", "red"}};
+}
+Spec Cabinet() {
+  return {"cabinet", 1.0, 0.45, 1.0, Place::kWall, "cabinet", {"wooden", "white", "grey"}};
+}
 Spec Desk() { return {"desk", 1.4, 0.7, 0.75, Place::kWall, "desk", {"wooden", "white", "black"}}; }
-Spec OfficeChair() { return {"chair", 0.55, 0.55, 1.0, Place::kFrontOf, "chair", {"black", "grey", "blue"}, "", "office"}; }
-Spec Bookshelf() { return {"bookshelf", 0.9, 0.35, 1.8, Place::kWall, "bookshelf", {"wooden", "white"}}; }
+Spec OfficeChair() {
+  return {"chair", 0.55,    0.55, 1.0, Place::kFrontOf, "chair", {"black", "grey", "blue"},
+          "",      "office"};
+}
+Spec Bookshelf() {
+  return {"bookshelf", 0.9, 0.35, 1.8, Place::kWall, "bookshelf", {"wooden", "white"}};
+}
 
 // Furniture per room type, in placement order; the first entry is the room's key object.
 std::vector<Spec> RoomRules(const std::string& type, double area, Rng& rng) {
@@ -109,15 +152,18 @@ Point2 FacingDir(int f) {
 
 struct Layout {
   GridFrame frame;
-  std::vector<std::uint8_t> wall;   // Static walls (and unknown).
-  std::vector<std::uint8_t> occ;    // Walls + furniture.
-  std::vector<std::int32_t> room;   // 0 none, k+1 room k.
-  std::vector<std::uint8_t> keep;   // Door keep-out zones.
+  std::vector<std::uint8_t> wall;  // Static walls (and unknown).
+  std::vector<std::uint8_t> occ;   // Walls + furniture.
+  std::vector<std::int32_t> room;  // 0 none, k+1 room k.
+  std::vector<std::uint8_t> keep;  // Door keep-out zones.
   double agent_radius_m = 0.18;
   int main_size = 0;
   int big_components = 0;
 
-  std::size_t Idx(int r, int c) const { return static_cast<std::size_t>(r) * static_cast<std::size_t>(frame.cols) + static_cast<std::size_t>(c); }
+  std::size_t Idx(int r, int c) const {
+    return static_cast<std::size_t>(r) * static_cast<std::size_t>(frame.cols) +
+           static_cast<std::size_t>(c);
+  }
   bool In(int r, int c) const { return r >= 0 && c >= 0 && r < frame.rows && c < frame.cols; }
 };
 
@@ -126,14 +172,16 @@ std::pair<int, int> NavStats(const Layout& L) {
   const GridFrame& f = L.frame;
   cv::Mat free_mat(f.rows + 2, f.cols + 2, CV_8U, cv::Scalar(0));
   for (int r = 0; r < f.rows; ++r) {
-    for (int c = 0; c < f.cols; ++c) free_mat.at<std::uint8_t>(r + 1, c + 1) = L.occ[L.Idx(r, c)] ? 0 : 255;
+    for (int c = 0; c < f.cols; ++c)
+      free_mat.at<std::uint8_t>(r + 1, c + 1) = L.occ[L.Idx(r, c)] ? 0 : 255;
   }
   cv::Mat dist;
   cv::distanceTransform(free_mat, dist, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
   const double rc = L.agent_radius_m / f.resolution_m;
   cv::Mat nav(f.rows, f.cols, CV_8U, cv::Scalar(0));
   for (int r = 0; r < f.rows; ++r) {
-    for (int c = 0; c < f.cols; ++c) nav.at<std::uint8_t>(r, c) = (dist.at<float>(r + 1, c + 1) - 0.5 > rc) ? 1 : 0;
+    for (int c = 0; c < f.cols; ++c)
+      nav.at<std::uint8_t>(r, c) = (dist.at<float>(r + 1, c + 1) - 0.5 > rc) ? 1 : 0;
   }
   cv::Mat labels, stats, centroids;
   const int n = cv::connectedComponentsWithStats(nav, labels, stats, centroids, 4, CV_32S);
@@ -189,10 +237,14 @@ void MarkBox(Layout& L, const Box2& b, std::uint8_t v) {
 // facing axis) and whose centre along the wall is `along`.
 Box2 WallBox(int facing, double back, double along, double w, double d) {
   switch (facing & 3) {
-    case 0: return {{back, along - w / 2}, {back + d, along + w / 2}};
-    case 1: return {{along - w / 2, back}, {along + w / 2, back + d}};
-    case 2: return {{back - d, along - w / 2}, {back, along + w / 2}};
-    default: return {{along - w / 2, back - d}, {along + w / 2, back}};
+    case 0:
+      return {{back, along - w / 2}, {back + d, along + w / 2}};
+    case 1:
+      return {{along - w / 2, back}, {along + w / 2, back + d}};
+    case 2:
+      return {{back - d, along - w / 2}, {back, along + w / 2}};
+    default:
+      return {{along - w / 2, back - d}, {along + w / 2, back}};
   }
 }
 
@@ -204,10 +256,22 @@ bool Accept(Layout& L, const Box2& box, int room, int facing, bool front_strip) 
     const Point2 fd = FacingDir(facing);
     Box2 front = box;
     const double depth = 0.45;
-    if (fd.x > 0) { front.min.x = box.max.x; front.max.x = box.max.x + depth; }
-    if (fd.x < 0) { front.max.x = box.min.x; front.min.x = box.min.x - depth; }
-    if (fd.y > 0) { front.min.y = box.max.y; front.max.y = box.max.y + depth; }
-    if (fd.y < 0) { front.max.y = box.min.y; front.min.y = box.min.y - depth; }
+    if (fd.x > 0) {
+      front.min.x = box.max.x;
+      front.max.x = box.max.x + depth;
+    }
+    if (fd.x < 0) {
+      front.max.x = box.min.x;
+      front.min.x = box.min.x - depth;
+    }
+    if (fd.y > 0) {
+      front.min.y = box.max.y;
+      front.max.y = box.max.y + depth;
+    }
+    if (fd.y < 0) {
+      front.max.y = box.min.y;
+      front.min.y = box.min.y - depth;
+    }
     if (!BoxFree(L, front, -1, false)) return false;
   }
   MarkBox(L, box, 1);
@@ -256,10 +320,12 @@ std::optional<PlacedObject> PlaceWall(Layout& L, const Spec& s, int room, Rng& r
   if (cands.empty()) return std::nullopt;
   const double res = L.frame.resolution_m;
   for (int attempt = 0; attempt < 60; ++attempt) {
-    const WallCandidate& wc = cands[static_cast<std::size_t>(rng.Below(static_cast<int>(cands.size())))];
+    const WallCandidate& wc =
+        cands[static_cast<std::size_t>(rng.Below(static_cast<int>(cands.size())))];
     const Point2 p = L.frame.CellCenter(wc.cell);
     const Point2 fd = FacingDir(wc.facing);
-    const double back = (wc.facing % 2 == 0 ? p.x : p.y) - (fd.x + fd.y) * res / 2 + (fd.x + fd.y) * 0.01;
+    const double back =
+        (wc.facing % 2 == 0 ? p.x : p.y) - (fd.x + fd.y) * res / 2 + (fd.x + fd.y) * 0.01;
     const double along = wc.facing % 2 == 0 ? p.y : p.x;
     const Box2 box = WallBox(wc.facing, back, along, s.w, s.d);
     // Flush against the wall over most of its width.
@@ -295,10 +361,12 @@ std::optional<PlacedObject> PlaceCentre(Layout& L, const Spec& s, int room, Rng&
     sx += p.x;
     sy += p.y;
   }
-  const Point2 centre{sx / static_cast<double>(cells.size()), sy / static_cast<double>(cells.size())};
+  const Point2 centre{sx / static_cast<double>(cells.size()),
+                      sy / static_cast<double>(cells.size())};
   for (int attempt = 0; attempt < 60; ++attempt) {
     const double jitter = 0.3 + attempt * 0.05;
-    const Point2 p{centre.x + rng.Uniform(-jitter, jitter), centre.y + rng.Uniform(-jitter, jitter)};
+    const Point2 p{centre.x + rng.Uniform(-jitter, jitter),
+                   centre.y + rng.Uniform(-jitter, jitter)};
     const int facing = rng.Below(2);
     const double hw = (facing == 1 ? s.w : s.d) / 2, hd = (facing == 1 ? s.d : s.w) / 2;
     const Box2 box{{p.x - hw, p.y - hd}, {p.x + hw, p.y + hd}};
@@ -314,19 +382,23 @@ std::optional<PlacedObject> PlaceCentre(Layout& L, const Spec& s, int room, Rng&
   return std::nullopt;
 }
 
-std::optional<PlacedObject> PlaceAround(Layout& L, const Spec& s, int room, const PlacedObject& anchor, Rng& rng,
-                                        bool front_only) {
+std::optional<PlacedObject> PlaceAround(Layout& L, const Spec& s, int room,
+                                        const PlacedObject& anchor, Rng& rng, bool front_only) {
   const Box2& t = anchor.box;
   std::vector<std::pair<Box2, int>> slots;  // Box, facing (toward the anchor).
   const double g = 0.08;
   const double cx = (t.min.x + t.max.x) / 2, cy = (t.min.y + t.max.y) / 2;
   if (front_only) {
     const Point2 fd = FacingDir(anchor.facing);
-    const Point2 c{cx + fd.x * ((t.max.x - t.min.x) / 2 + g + s.d / 2), cy + fd.y * ((t.max.y - t.min.y) / 2 + g + s.d / 2)};
-    slots.push_back({{{c.x - s.w / 2, c.y - s.d / 2}, {c.x + s.w / 2, c.y + s.d / 2}}, (anchor.facing + 2) % 4});
+    const Point2 c{cx + fd.x * ((t.max.x - t.min.x) / 2 + g + s.d / 2),
+                   cy + fd.y * ((t.max.y - t.min.y) / 2 + g + s.d / 2)};
+    slots.push_back({{{c.x - s.w / 2, c.y - s.d / 2}, {c.x + s.w / 2, c.y + s.d / 2}},
+                     (anchor.facing + 2) % 4});
   } else {
     const double w = t.max.x - t.min.x, h = t.max.y - t.min.y;
-    auto add = [&](Point2 c, int facing) { slots.push_back({{{c.x - s.w / 2, c.y - s.d / 2}, {c.x + s.w / 2, c.y + s.d / 2}}, facing}); };
+    auto add = [&](Point2 c, int facing) {
+      slots.push_back({{{c.x - s.w / 2, c.y - s.d / 2}, {c.x + s.w / 2, c.y + s.d / 2}}, facing});
+    };
     const int nx = w >= 1.3 ? 2 : 1, ny = h >= 1.3 ? 2 : 1;
     for (int i = 0; i < nx; ++i) {
       const double x = t.min.x + w * (i + 0.5) / nx;
@@ -339,7 +411,8 @@ std::optional<PlacedObject> PlaceAround(Layout& L, const Spec& s, int room, cons
       add({t.min.x - g - s.d / 2, y}, 0);
     }
   }
-  for (std::size_t k = slots.size(); k > 1; --k) std::swap(slots[k - 1], slots[static_cast<std::size_t>(rng.Below(static_cast<int>(k)))]);
+  for (std::size_t k = slots.size(); k > 1; --k)
+    std::swap(slots[k - 1], slots[static_cast<std::size_t>(rng.Below(static_cast<int>(k)))]);
   for (const auto& [box, facing] : slots) {
     if (Accept(L, box, room, facing, false)) {
       PlacedObject o;
@@ -358,7 +431,8 @@ std::string RoomTypeLabel(const std::string& type) {
 }
 
 // Furnishes every room of the layout. Room names/types given.
-std::vector<PlacedObject> Furnish(Layout& L, const std::vector<std::string>& types, Rng& rng, int max_per_room) {
+std::vector<PlacedObject> Furnish(Layout& L, const std::vector<std::string>& types, Rng& rng,
+                                  int max_per_room) {
   std::vector<PlacedObject> placed;
   std::map<std::string, int> counters;
   const auto [largest, big] = NavStats(L);
@@ -390,14 +464,16 @@ std::vector<PlacedObject> Furnish(Layout& L, const std::vector<std::string>& typ
       obj.category = s.category;
       obj.polygon = BoxPolygon(o->box);
       obj.height_m = s.h;
-      const std::string color = s.colors[static_cast<std::size_t>(rng.Below(static_cast<int>(s.colors.size())))];
+      const std::string color =
+          s.colors[static_cast<std::size_t>(rng.Below(static_cast<int>(s.colors.size())))];
       obj.attributes["color"] = color;
       if (*s.size) obj.attributes["size"] = s.size;
       if (*s.style) obj.attributes["style"] = s.style;
       std::string noun = s.category;
       if (std::string(s.style) == "armchair") noun = "armchair";
       if (std::string(s.style) == "office") noun = "office chair";
-      obj.description = std::string("a ") + color + " " + (*s.size ? std::string(s.size) + " " : "") + noun;
+      obj.description =
+          std::string("a ") + color + " " + (*s.size ? std::string(s.size) + " " : "") + noun;
       if (std::string(s.symbol) == "table" && !table) table = o;
       if (std::string(s.symbol) == "desk" && !desk) desk = o;
       placed.push_back(std::move(*o));
@@ -421,7 +497,8 @@ struct DoorSpec {
   int swing_side;        // +1 / -1: which side of the wall the leaf swings into.
 };
 
-void SplitBsp(const Box2& b, int n, Rng& rng, std::vector<Box2>& out, std::vector<std::tuple<bool, double, double, double>>& splits) {
+void SplitBsp(const Box2& b, int n, Rng& rng, std::vector<Box2>& out,
+              std::vector<std::tuple<bool, double, double, double>>& splits) {
   if (n <= 1) {
     out.push_back(b);
     return;
@@ -447,16 +524,22 @@ void SplitBsp(const Box2& b, int n, Rng& rng, std::vector<Box2>& out, std::vecto
 
 Status Validate(const HouseConfig& c) {
   if (c.rooms < 2 || c.rooms > 12) return Bad("rooms", "must be in [2, 12]");
-  if (!(c.resolution_m >= 0.01 && c.resolution_m <= 0.2)) return Bad("resolution_m", "must be in [0.01, 0.2]");
-  if (!(c.plan_resolution_m >= 0.005 && c.plan_resolution_m <= 0.2)) return Bad("plan_resolution_m", "must be in [0.005, 0.2]");
-  if (!(c.wall_thickness_m >= 0.05 && c.wall_thickness_m <= 0.5)) return Bad("wall_thickness_m", "must be in [0.05, 0.5]");
-  if (!(c.door_width_m >= 0.6 && c.door_width_m <= 2.0)) return Bad("door_width_m", "must be in [0.6, 2.0]");
-  if (!(c.agent_radius_m >= 0 && c.agent_radius_m < c.door_width_m / 2)) return Bad("agent_radius_m", "must be in [0, door_width_m / 2)");
+  if (!(c.resolution_m >= 0.01 && c.resolution_m <= 0.2))
+    return Bad("resolution_m", "must be in [0.01, 0.2]");
+  if (!(c.plan_resolution_m >= 0.005 && c.plan_resolution_m <= 0.2))
+    return Bad("plan_resolution_m", "must be in [0.005, 0.2]");
+  if (!(c.wall_thickness_m >= 0.05 && c.wall_thickness_m <= 0.5))
+    return Bad("wall_thickness_m", "must be in [0.05, 0.5]");
+  if (!(c.door_width_m >= 0.6 && c.door_width_m <= 2.0))
+    return Bad("door_width_m", "must be in [0.6, 2.0]");
+  if (!(c.agent_radius_m >= 0 && c.agent_radius_m < c.door_width_m / 2))
+    return Bad("agent_radius_m", "must be in [0, door_width_m / 2)");
   return OkStatus();
 }
 
 Status Validate(const FurnishConfig& c) {
-  if (!(c.agent_radius_m >= 0 && c.agent_radius_m <= 1)) return Bad("agent_radius_m", "must be in [0, 1]");
+  if (!(c.agent_radius_m >= 0 && c.agent_radius_m <= 1))
+    return Bad("agent_radius_m", "must be in [0, 1]");
   if (!(c.min_room_area_m2 > 0)) return Bad("min_room_area_m2", "must be > 0");
   if (!(c.door_clearance_m > 0)) return Bad("door_clearance_m", "must be > 0");
   if (c.plan_resolution_m < 0) return Bad("plan_resolution_m", "must be >= 0");
@@ -468,12 +551,14 @@ namespace {
 
 std::vector<std::string> AssignTypes(const std::vector<double>& areas, Rng& rng) {
   const std::size_t m = areas.size();
-  std::vector<std::string> order = {"living", "bedroom", "kitchen", "bathroom", "dining", "office",
-                                    "bedroom", "bathroom", "office", "bedroom", "dining", "bedroom"};
+  std::vector<std::string> order = {"living", "bedroom", "kitchen", "bathroom",
+                                    "dining", "office",  "bedroom", "bathroom",
+                                    "office", "bedroom", "dining",  "bedroom"};
   std::vector<std::string> types(order.begin(), order.begin() + static_cast<long>(m));
   std::vector<std::size_t> idx(m);
   for (std::size_t i = 0; i < m; ++i) idx[i] = i;
-  std::sort(idx.begin(), idx.end(), [&](std::size_t a, std::size_t b) { return areas[a] > areas[b]; });
+  std::sort(idx.begin(), idx.end(),
+            [&](std::size_t a, std::size_t b) { return areas[a] > areas[b]; });
   std::vector<std::string> out(m);
   // Largest -> living, smallest -> bathrooms, the rest shuffled.
   std::vector<std::string> rest;
@@ -484,7 +569,8 @@ std::vector<std::string> AssignTypes(const std::vector<double>& areas, Rng& rng)
   for (std::size_t i = 1; i < types.size(); ++i) {
     if (types[i] != "bathroom") rest.push_back(types[i]);
   }
-  for (std::size_t k = rest.size(); k > 1; --k) std::swap(rest[k - 1], rest[static_cast<std::size_t>(rng.Below(static_cast<int>(k)))]);
+  for (std::size_t k = rest.size(); k > 1; --k)
+    std::swap(rest[k - 1], rest[static_cast<std::size_t>(rng.Below(static_cast<int>(k)))]);
   out[idx[0]] = types[0];
   std::size_t r = 0;
   for (std::size_t i = 1; i < m; ++i) {
@@ -556,7 +642,8 @@ Result<GeneratedScene> GenerateHouse(const HouseConfig& config) {
       door_on(true, is_top ? y2 : y1, r.box.min.x, r.box.max.x);
     }
     std::vector<double> areas;
-    for (const auto& r : rooms) areas.push_back((r.box.max.x - r.box.min.x) * (r.box.max.y - r.box.min.y));
+    for (const auto& r : rooms)
+      areas.push_back((r.box.max.x - r.box.min.x) * (r.box.max.y - r.box.min.y));
     const auto types = AssignTypes(areas, rng);
     for (std::size_t i = 0; i < rooms.size(); ++i) rooms[i].type = types[i];
     rooms.push_back({{{margin, y1}, {margin + width, y2}}, "hallway", ""});
@@ -571,11 +658,14 @@ Result<GeneratedScene> GenerateHouse(const HouseConfig& config) {
       double best = 0, ba = 0, bb = 0;
       for (const auto& r1 : boxes) {
         for (const auto& r2 : boxes) {
-          const bool touch = horizontal ? (std::abs(r1.max.y - line) < 1e-9 && std::abs(r2.min.y - line) < 1e-9)
-                                        : (std::abs(r1.max.x - line) < 1e-9 && std::abs(r2.min.x - line) < 1e-9);
+          const bool touch =
+              horizontal ? (std::abs(r1.max.y - line) < 1e-9 && std::abs(r2.min.y - line) < 1e-9)
+                         : (std::abs(r1.max.x - line) < 1e-9 && std::abs(r2.min.x - line) < 1e-9);
           if (!touch) continue;
-          const double a = std::max(horizontal ? r1.min.x : r1.min.y, horizontal ? r2.min.x : r2.min.y);
-          const double b = std::min(horizontal ? r1.max.x : r1.max.y, horizontal ? r2.max.x : r2.max.y);
+          const double a =
+              std::max(horizontal ? r1.min.x : r1.min.y, horizontal ? r2.min.x : r2.min.y);
+          const double b =
+              std::min(horizontal ? r1.max.x : r1.max.y, horizontal ? r2.max.x : r2.max.y);
           if (b - a > best) {
             best = b - a;
             ba = a;
@@ -586,11 +676,13 @@ Result<GeneratedScene> GenerateHouse(const HouseConfig& config) {
       (void)lo;
       (void)hi;
       if (!door_on(horizontal, line, ba, bb)) {
-        return MakeError(ErrorCode::kInternal, "house layout: no room for a door (seed ", config.random_seed, ")");
+        return MakeError(ErrorCode::kInternal, "house layout: no room for a door (seed ",
+                         config.random_seed, ")");
       }
     }
     std::vector<double> areas;
-    for (const auto& r : rooms) areas.push_back((r.box.max.x - r.box.min.x) * (r.box.max.y - r.box.min.y));
+    for (const auto& r : rooms)
+      areas.push_back((r.box.max.x - r.box.min.x) * (r.box.max.y - r.box.min.y));
     const auto types = AssignTypes(areas, rng);
     for (std::size_t i = 0; i < rooms.size(); ++i) rooms[i].type = types[i];
   }
@@ -625,7 +717,8 @@ Result<GeneratedScene> GenerateHouse(const HouseConfig& config) {
     }
     std::vector<std::pair<double, double>> cuts;
     for (const auto& d : doors) {
-      if (d.horizontal_wall == horizontal && std::abs(d.line - line) < 1e-6) cuts.push_back({d.a, d.b});
+      if (d.horizontal_wall == horizontal && std::abs(d.line - line) < 1e-6)
+        cuts.push_back({d.a, d.b});
     }
     std::sort(cuts.begin(), cuts.end());
     for (auto [lo, hi] : merged) {
@@ -635,14 +728,16 @@ Result<GeneratedScene> GenerateHouse(const HouseConfig& config) {
       for (const auto& c : cuts) {
         if (c.second <= cur || c.first >= hi) continue;
         if (c.first > cur) {
-          gen.drawing.walls.push_back(horizontal ? BoxPolygon({{cur, line - t / 2}, {c.first, line + t / 2}})
-                                                 : BoxPolygon({{line - t / 2, cur}, {line + t / 2, c.first}}));
+          gen.drawing.walls.push_back(
+              horizontal ? BoxPolygon({{cur, line - t / 2}, {c.first, line + t / 2}})
+                         : BoxPolygon({{line - t / 2, cur}, {line + t / 2, c.first}}));
         }
         cur = c.second;
       }
       if (hi > cur) {
-        gen.drawing.walls.push_back(horizontal ? BoxPolygon({{cur, line - t / 2}, {hi, line + t / 2}})
-                                               : BoxPolygon({{line - t / 2, cur}, {line + t / 2, hi}}));
+        gen.drawing.walls.push_back(horizontal
+                                        ? BoxPolygon({{cur, line - t / 2}, {hi, line + t / 2}})
+                                        : BoxPolygon({{line - t / 2, cur}, {line + t / 2, hi}}));
       }
     }
   };
@@ -686,20 +781,23 @@ Result<GeneratedScene> GenerateHouse(const HouseConfig& config) {
   L.occ.resize(frame.size());
   L.room.assign(frame.size(), 0);
   L.keep.assign(frame.size(), 0);
-  for (std::size_t i = 0; i < frame.size(); ++i) L.occ[i] = L.wall[i] = walls.cells[i] != CellState::kFree ? 1 : 0;
+  for (std::size_t i = 0; i < frame.size(); ++i)
+    L.occ[i] = L.wall[i] = walls.cells[i] != CellState::kFree ? 1 : 0;
   for (std::size_t k = 0; k < rooms.size(); ++k) {
     const Box2& b = rooms[k].box;
     for (int r = 0; r < frame.rows; ++r) {
       for (int c = 0; c < frame.cols; ++c) {
         const Point2 p = frame.CellCenter({r, c});
-        if (p.x > b.min.x && p.x < b.max.x && p.y > b.min.y && p.y < b.max.y && !L.wall[L.Idx(r, c)]) {
+        if (p.x > b.min.x && p.x < b.max.x && p.y > b.min.y && p.y < b.max.y &&
+            !L.wall[L.Idx(r, c)]) {
           L.room[L.Idx(r, c)] = static_cast<std::int32_t>(k + 1);
         }
       }
     }
   }
   for (const auto& d : doors) {
-    const Point2 c = d.horizontal_wall ? Point2{(d.a + d.b) / 2, d.line} : Point2{d.line, (d.a + d.b) / 2};
+    const Point2 c =
+        d.horizontal_wall ? Point2{(d.a + d.b) / 2, d.line} : Point2{d.line, (d.a + d.b) / 2};
     for (int r = 0; r < frame.rows; ++r) {
       for (int cc = 0; cc < frame.cols; ++cc) {
         if (Distance(frame.CellCenter({r, cc}), c) < dw * 0.5 + 0.75) L.keep[L.Idx(r, cc)] = 1;
@@ -740,14 +838,16 @@ LabelImage FindRooms(const OccupancyGrid& walls, double door_clearance_m, double
   LabelImage out(f.rows, f.cols, 0);
   cv::Mat free_mat(f.rows + 2, f.cols + 2, CV_8U, cv::Scalar(0));
   for (int r = 0; r < f.rows; ++r) {
-    for (int c = 0; c < f.cols; ++c) free_mat.at<std::uint8_t>(r + 1, c + 1) = walls.at({r, c}) == CellState::kFree ? 255 : 0;
+    for (int c = 0; c < f.cols; ++c)
+      free_mat.at<std::uint8_t>(r + 1, c + 1) = walls.at({r, c}) == CellState::kFree ? 255 : 0;
   }
   cv::Mat dist;
   cv::distanceTransform(free_mat, dist, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
   cv::Mat cores(f.rows, f.cols, CV_8U, cv::Scalar(0));
   const double thr = door_clearance_m / f.resolution_m;
   for (int r = 0; r < f.rows; ++r) {
-    for (int c = 0; c < f.cols; ++c) cores.at<std::uint8_t>(r, c) = dist.at<float>(r + 1, c + 1) > thr ? 1 : 0;
+    for (int c = 0; c < f.cols; ++c)
+      cores.at<std::uint8_t>(r, c) = dist.at<float>(r + 1, c + 1) > thr ? 1 : 0;
   }
   cv::Mat labels, stats, centroids;
   const int n = cv::connectedComponentsWithStats(cores, labels, stats, centroids, 8, CV_32S);
@@ -787,11 +887,13 @@ LabelImage FindRooms(const OccupancyGrid& walls, double door_clearance_m, double
     if (l == 0 || remap[l] != 0 || area[l] < min_cells) continue;
     remap[l] = ++next;
   }
-  for (std::size_t i = 0; i < lab.size(); ++i) out.data[i] = remap[static_cast<std::size_t>(lab[i])];
+  for (std::size_t i = 0; i < lab.size(); ++i)
+    out.data[i] = remap[static_cast<std::size_t>(lab[i])];
   return out;
 }
 
-Result<GeneratedScene> FurnishMap(const OccupancyGrid& walls, const MapRef& map, const FurnishConfig& config,
+Result<GeneratedScene> FurnishMap(const OccupancyGrid& walls, const MapRef& map,
+                                  const FurnishConfig& config,
                                   const std::optional<LabelImage>& room_labels) {
   RN_RETURN_IF_ERROR(Validate(config));
   RN_RETURN_IF_ERROR(Validate(walls));
@@ -799,8 +901,9 @@ Result<GeneratedScene> FurnishMap(const OccupancyGrid& walls, const MapRef& map,
   LabelImage labels;
   if (room_labels) {
     if (room_labels->rows != f.rows || room_labels->cols != f.cols) {
-      return Bad("room_labels", "size " + std::to_string(room_labels->cols) + "x" + std::to_string(room_labels->rows) +
-                                    " differs from the map " + std::to_string(f.cols) + "x" + std::to_string(f.rows));
+      return Bad("room_labels", "size " + std::to_string(room_labels->cols) + "x" +
+                                    std::to_string(room_labels->rows) + " differs from the map " +
+                                    std::to_string(f.cols) + "x" + std::to_string(f.rows));
     }
     labels = *room_labels;
   } else {
@@ -808,7 +911,9 @@ Result<GeneratedScene> FurnishMap(const OccupancyGrid& walls, const MapRef& map,
   }
   int k = 0;
   for (auto v : labels.data) k = std::max(k, v);
-  if (k == 0) return MakeError(ErrorCode::kFailedPrecondition, "map '", map.relative_path, "': no room found");
+  if (k == 0)
+    return MakeError(ErrorCode::kFailedPrecondition, "map '", map.relative_path,
+                     "': no room found");
   Rng rng(MixSeed(config.random_seed, 0xF0u));
   Layout L;
   L.frame = f;
@@ -817,13 +922,15 @@ Result<GeneratedScene> FurnishMap(const OccupancyGrid& walls, const MapRef& map,
   L.occ.resize(f.size());
   L.room.assign(labels.data.begin(), labels.data.end());
   L.keep.assign(f.size(), 0);
-  for (std::size_t i = 0; i < f.size(); ++i) L.occ[i] = L.wall[i] = walls.cells[i] != CellState::kFree ? 1 : 0;
+  for (std::size_t i = 0; i < f.size(); ++i)
+    L.occ[i] = L.wall[i] = walls.cells[i] != CellState::kFree ? 1 : 0;
   // Door zones: where two rooms meet.
   std::vector<Point2> door_points;
   for (int r = 0; r + 1 < f.rows; ++r) {
     for (int c = 0; c + 1 < f.cols; ++c) {
       const auto a = labels.at(r, c), b = labels.at(r, c + 1), d = labels.at(r + 1, c);
-      if (a > 0 && ((b > 0 && b != a) || (d > 0 && d != a))) door_points.push_back(f.CellCenter({r, c}));
+      if (a > 0 && ((b > 0 && b != a) || (d > 0 && d != a)))
+        door_points.push_back(f.CellCenter({r, c}));
     }
   }
   const int rad = static_cast<int>(std::ceil(0.8 / f.resolution_m));
@@ -831,7 +938,8 @@ Result<GeneratedScene> FurnishMap(const OccupancyGrid& walls, const MapRef& map,
     const Cell c = f.WorldToCellUnchecked(p);
     for (int dr = -rad; dr <= rad; ++dr) {
       for (int dc = -rad; dc <= rad; ++dc) {
-        if (dr * dr + dc * dc <= rad * rad && L.In(c.row + dr, c.col + dc)) L.keep[L.Idx(c.row + dr, c.col + dc)] = 1;
+        if (dr * dr + dc * dc <= rad * rad && L.In(c.row + dr, c.col + dc))
+          L.keep[L.Idx(c.row + dr, c.col + dc)] = 1;
       }
     }
   }
@@ -843,8 +951,10 @@ Result<GeneratedScene> FurnishMap(const OccupancyGrid& walls, const MapRef& map,
   {
     std::vector<std::size_t> idx(static_cast<std::size_t>(k));
     for (std::size_t i = 0; i < idx.size(); ++i) idx[i] = i;
-    std::sort(idx.begin(), idx.end(), [&](std::size_t a, std::size_t b) { return areas[a] > areas[b]; });
-    const std::vector<std::string> cycle = {"living", "kitchen", "bedroom", "office", "dining", "bedroom", "office", "living"};
+    std::sort(idx.begin(), idx.end(),
+              [&](std::size_t a, std::size_t b) { return areas[a] > areas[b]; });
+    const std::vector<std::string> cycle = {"living", "kitchen", "bedroom", "office",
+                                            "dining", "bedroom", "office",  "living"};
     types.assign(static_cast<std::size_t>(k), "office");
     for (std::size_t i = 0; i < idx.size(); ++i) {
       const bool smallest = i + 1 == idx.size() && idx.size() >= 3;
@@ -865,7 +975,8 @@ Result<GeneratedScene> FurnishMap(const OccupancyGrid& walls, const MapRef& map,
   for (int i = 0; i < k; ++i) {
     cv::Mat mask(f.rows, f.cols, CV_8U, cv::Scalar(0));
     for (int r = 0; r < f.rows; ++r) {
-      for (int c = 0; c < f.cols; ++c) mask.at<std::uint8_t>(r, c) = labels.at(r, c) == i + 1 ? 255 : 0;
+      for (int c = 0; c < f.cols; ++c)
+        mask.at<std::uint8_t>(r, c) = labels.at(r, c) == i + 1 ? 255 : 0;
     }
     std::vector<std::vector<cv::Point>> contours;
     cv::findContours(mask, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
@@ -880,7 +991,8 @@ Result<GeneratedScene> FurnishMap(const OccupancyGrid& walls, const MapRef& map,
     Polygon2 poly;
     for (const auto& p : approx) poly.vertices.push_back(f.ImageToWorld({p.x + 0.5, p.y + 0.5}));
     if (SignedArea(poly) < 0) std::reverse(poly.vertices.begin(), poly.vertices.end());
-    scene.rooms.push_back({names[static_cast<std::size_t>(i)], types[static_cast<std::size_t>(i)], poly});
+    scene.rooms.push_back(
+        {names[static_cast<std::size_t>(i)], types[static_cast<std::size_t>(i)], poly});
   }
   for (const auto& p : placed) {
     scene.objects.push_back(p.object);
@@ -890,7 +1002,8 @@ Result<GeneratedScene> FurnishMap(const OccupancyGrid& walls, const MapRef& map,
   gen.room_labels = labels;
   scene.plan.png = "plan.png";
   scene.plan.dxf = "plan.dxf";
-  scene.plan.resolution_m = config.plan_resolution_m > 0 ? config.plan_resolution_m : f.resolution_m;
+  scene.plan.resolution_m =
+      config.plan_resolution_m > 0 ? config.plan_resolution_m : f.resolution_m;
   scene.plan.origin = f.origin;
   RN_RETURN_IF_ERROR(ValidateScene(scene));
   return gen;

@@ -36,7 +36,8 @@ ShortestPathSolver::ShortestPathSolver(const GridGraph& graph) : graph_(&graph) 
   padded_.assign(static_cast<std::size_t>(W) * static_cast<std::size_t>(graph.rows() + 2), 0);
   for (int r = 0; r < graph.rows(); ++r) {
     for (int c = 0; c < graph.cols(); ++c) {
-      padded_[static_cast<std::size_t>((r + 1) * W + c + 1)] = graph.passable(r * graph.cols() + c) ? 1 : 0;
+      padded_[static_cast<std::size_t>((r + 1) * W + c + 1)] =
+          graph.passable(r * graph.cols() + c) ? 1 : 0;
     }
   }
   const std::size_t n = padded_.size();
@@ -146,7 +147,8 @@ std::optional<double> ShortestPathSolver::Search(Cell start, Cell goal, bool kee
       if (pass[v] == 0) continue;
       double cost = 1.0;
       if (k >= 4) {
-        if (pass[u + off[k] - (off[k] > 0 ? W : -W)] == 0 || pass[u + (off[k] > 0 ? W : -W)] == 0) continue;
+        if (pass[u + off[k] - (off[k] > 0 ? W : -W)] == 0 || pass[u + (off[k] > 0 ? W : -W)] == 0)
+          continue;
         cost = kSqrt2;
       }
       const auto uv = static_cast<std::size_t>(v);
@@ -175,7 +177,8 @@ std::vector<Cell> ShortestPathSolver::Path(Cell start, Cell goal) {
   if (start == goal) return {start};
   std::vector<Cell> path;
   const int W = graph_->cols() + 2;
-  for (int v = (goal.row + 1) * W + goal.col + 1; v != -1; v = parent_[static_cast<std::size_t>(v)]) {
+  for (int v = (goal.row + 1) * W + goal.col + 1; v != -1;
+       v = parent_[static_cast<std::size_t>(v)]) {
     path.push_back({.row = v / W - 1, .col = v % W - 1});
   }
   std::reverse(path.begin(), path.end());
@@ -246,7 +249,8 @@ std::vector<Cell> DescendField(const GridGraph& graph, const DistanceField& fiel
     for (int k = 0; k < 8; ++k) {
       const Cell n{.row = cur.row + kDr[k], .col = cur.col + kDc[k]};
       if (!graph.passable(n)) continue;
-      if (k >= 4 && (!graph.passable(Cell{cur.row, n.col}) || !graph.passable(Cell{n.row, cur.col}))) {
+      if (k >= 4 &&
+          (!graph.passable(Cell{cur.row, n.col}) || !graph.passable(Cell{n.row, cur.col}))) {
         continue;
       }
       const double d = field.at(n);
@@ -298,36 +302,43 @@ Result<MovingAiMap> LoadMovingAiMap(const std::filesystem::path& path) {
     ss >> key;
     if (key == "type") continue;
     if (key == "height") {
-      if (!(ss >> height) || height <= 0) return FileError(ErrorCode::kInvalidArgument, path, line_no, "bad height");
+      if (!(ss >> height) || height <= 0)
+        return FileError(ErrorCode::kInvalidArgument, path, line_no, "bad height");
     } else if (key == "width") {
-      if (!(ss >> width) || width <= 0) return FileError(ErrorCode::kInvalidArgument, path, line_no, "bad width");
+      if (!(ss >> width) || width <= 0)
+        return FileError(ErrorCode::kInvalidArgument, path, line_no, "bad width");
     } else if (key == "map") {
       saw_map = true;
       break;
     } else {
-      return FileError(ErrorCode::kInvalidArgument, path, line_no, "unexpected header line '" + line + "'");
+      return FileError(ErrorCode::kInvalidArgument, path, line_no,
+                       "unexpected header line '" + line + "'");
     }
   }
   if (!saw_map || width <= 0 || height <= 0) {
     return FileError(ErrorCode::kInvalidArgument, path, line_no, "missing height/width/map header");
   }
-  std::vector<std::uint8_t> cells(static_cast<std::size_t>(width) * static_cast<std::size_t>(height), 0);
+  std::vector<std::uint8_t> cells(
+      static_cast<std::size_t>(width) * static_cast<std::size_t>(height), 0);
   for (int y = 0; y < height; ++y) {
     if (!ReadLine(in, line)) {
-      return FileError(ErrorCode::kInvalidArgument, path, line_no + 1,
-                       "map ends after " + std::to_string(y) + " of " + std::to_string(height) + " rows");
+      return FileError(
+          ErrorCode::kInvalidArgument, path, line_no + 1,
+          "map ends after " + std::to_string(y) + " of " + std::to_string(height) + " rows");
     }
     ++line_no;
     if (static_cast<int>(line.size()) < width) {
-      return FileError(ErrorCode::kInvalidArgument, path, line_no, "row shorter than width " + std::to_string(width));
+      return FileError(ErrorCode::kInvalidArgument, path, line_no,
+                       "row shorter than width " + std::to_string(width));
     }
     for (int x = 0; x < width; ++x) {
       const char ch = line[static_cast<std::size_t>(x)];
-      cells[static_cast<std::size_t>(y) * static_cast<std::size_t>(width) + static_cast<std::size_t>(x)] =
-          (ch == '.' || ch == 'G' || ch == 'S') ? 1 : 0;
+      cells[static_cast<std::size_t>(y) * static_cast<std::size_t>(width) +
+            static_cast<std::size_t>(x)] = (ch == '.' || ch == 'G' || ch == 'S') ? 1 : 0;
     }
   }
-  return MovingAiMap{.width = width, .height = height, .graph = GridGraph(height, width, std::move(cells))};
+  return MovingAiMap{
+      .width = width, .height = height, .graph = GridGraph(height, width, std::move(cells))};
 }
 
 Result<std::vector<MovingAiProblem>> LoadMovingAiScenario(const std::filesystem::path& path) {
@@ -355,8 +366,9 @@ Result<std::vector<MovingAiProblem>> LoadMovingAiScenario(const std::filesystem:
     }
     const std::size_t expected = version1 ? 9 : 7;
     if (fields.size() != expected) {
-      return FileError(ErrorCode::kInvalidArgument, path, line_no,
-                       "expected " + std::to_string(expected) + " fields, got " + std::to_string(fields.size()));
+      return FileError(
+          ErrorCode::kInvalidArgument, path, line_no,
+          "expected " + std::to_string(expected) + " fields, got " + std::to_string(fields.size()));
     }
     try {
       MovingAiProblem p;

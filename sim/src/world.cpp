@@ -5,7 +5,6 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
-
 #include <opencv2/imgproc.hpp>
 
 #include "random.hpp"
@@ -31,8 +30,10 @@ std::uint64_t MixSeed(std::uint64_t a, std::uint64_t b) {
 }
 
 Status Validate(const AgentConfig& c) {
-  if (!(c.forward_step_m > 0 && c.forward_step_m <= 5)) return Bad("agent.forward_step_m", "must be in (0, 5]");
-  if (!(c.turn_angle_deg > 0 && c.turn_angle_deg <= 180)) return Bad("agent.turn_angle_deg", "must be in (0, 180]");
+  if (!(c.forward_step_m > 0 && c.forward_step_m <= 5))
+    return Bad("agent.forward_step_m", "must be in (0, 5]");
+  if (!(c.turn_angle_deg > 0 && c.turn_angle_deg <= 180))
+    return Bad("agent.turn_angle_deg", "must be in (0, 180]");
   if (!(c.radius_m >= 0 && c.radius_m <= 2)) return Bad("agent.radius_m", "must be in [0, 2]");
   if (c.max_steps < 1) return Bad("agent.max_steps", "must be >= 1");
   return OkStatus();
@@ -52,7 +53,8 @@ Status Validate(const CameraConfig& c) {
 Status Validate(const DetectorConfig& c) {
   auto prob = [](double p) { return p >= 0 && p <= 1; };
   if (!prob(c.miss_rate)) return Bad("detector.miss_rate", "must be in [0, 1]");
-  if (!(c.false_positive_rate >= 0 && c.false_positive_rate <= 20)) return Bad("detector.false_positive_rate", "must be in [0, 20]");
+  if (!(c.false_positive_rate >= 0 && c.false_positive_rate <= 20))
+    return Bad("detector.false_positive_rate", "must be in [0, 20]");
   if (!prob(c.confusion_rate)) return Bad("detector.confusion_rate", "must be in [0, 1]");
   if (!(c.max_range_m > 0)) return Bad("detector.max_range_m", "must be > 0");
   if (c.min_pixels < 1) return Bad("detector.min_pixels", "must be >= 1");
@@ -139,7 +141,8 @@ Result<World> World::Build(const Scene& scene, const SimConfig& config) {
   }
   if (nav_count == 0) {
     return MakeError(ErrorCode::kFailedPrecondition, "scene '", scene.name,
-                     "': no cell is navigable for an agent of radius ", config.agent.radius_m, " m");
+                     "': no cell is navigable for an agent of radius ", config.agent.radius_m,
+                     " m");
   }
   w.navigable_ = GridGraph(f.rows, f.cols, std::move(nav));
   // Components: with no corner cutting, 8-connected reachability is 4-connected reachability.
@@ -147,7 +150,8 @@ Result<World> World::Build(const Scene& scene, const SimConfig& config) {
   std::int32_t label = 0;
   std::vector<int> stack;
   for (int start = 0; start < static_cast<int>(f.size()); ++start) {
-    if (!w.navigable_.passable(start) || w.components_[static_cast<std::size_t>(start)] >= 0) continue;
+    if (!w.navigable_.passable(start) || w.components_[static_cast<std::size_t>(start)] >= 0)
+      continue;
     stack.assign(1, start);
     w.components_[static_cast<std::size_t>(start)] = label;
     while (!stack.empty()) {
@@ -230,7 +234,8 @@ Point2 NearestPointOnPolygon(const Polygon2& poly, Point2 p) {
 bool World::SeesObject(Point2 p, int index, double max_distance_m) const {
   const double step = 0.5 * frame_.resolution_m;
   // A sight line at camera height passes over objects lower than both the camera and the target.
-  const double over = std::min(config_.camera.height_m, scene_->objects[static_cast<std::size_t>(index)].height_m);
+  const double over =
+      std::min(config_.camera.height_m, scene_->objects[static_cast<std::size_t>(index)].height_m);
   auto blocks = [&](Cell cell) {
     if (!blocked_.at(cell)) return false;
     const std::int32_t other = object_raster_.at(cell);
@@ -296,7 +301,8 @@ double World::FieldAt(const DistanceField& field, Point2 p) const {
   for (int dr = -1; dr <= 1; ++dr) {
     for (int dc = -1; dc <= 1; ++dc) {
       const Cell n{cell->row + dr, cell->col + dc};
-      if (frame_.Contains(n)) best = std::min(best, field.at(n) + Distance(p, frame_.CellCenter(n)));
+      if (frame_.Contains(n))
+        best = std::min(best, field.at(n) + Distance(p, frame_.CellCenter(n)));
     }
   }
   return best;
@@ -318,10 +324,10 @@ struct Interval {
 
 struct RawFrame {
   int width = 0, height = 0;
-  std::vector<float> z;              // Unclipped z-depth, +inf if nothing.
+  std::vector<float> z;  // Unclipped z-depth, +inf if nothing.
   std::vector<std::int32_t> instance;
   std::vector<std::uint8_t> surface;
-  std::vector<float> clamped;        // z clipped to [min_depth, max_depth] (depth frames only).
+  std::vector<float> clamped;  // z clipped to [min_depth, max_depth] (depth frames only).
 };
 
 }  // namespace
@@ -364,7 +370,8 @@ static RawFrame RenderRaw(const World& world, const Pose2& pose, const CameraCon
   ic.resize(n);
   sc.resize(want_surface ? n : 0);
   row_yc.resize(H_px);
-  for (int v = 0; v < cam.height; ++v) row_yc[static_cast<std::size_t>(v)] = (v + 0.5 - k.cy) / k.fy;
+  for (int v = 0; v < cam.height; ++v)
+    row_yc[static_cast<std::size_t>(v)] = (v + 0.5 - k.cy) / k.fy;
 
   for (int u = 0; u < cam.width; ++u) {
     const double xc = (u + 0.5 - k.cx) / k.fx;
@@ -407,7 +414,8 @@ static RawFrame RenderRaw(const World& world, const Pose2& pose, const CameraCon
       if (obj != cur_obj) {
         if (cur_obj >= 0) intervals.back().r_out = t * res;
         if (obj >= 0) {
-          intervals.push_back({t * res, kInf, objects[static_cast<std::size_t>(obj)].height_m, obj, entered_x});
+          intervals.push_back(
+              {t * res, kInf, objects[static_cast<std::size_t>(obj)].height_m, obj, entered_x});
         }
         cur_obj = obj;
       }
@@ -428,7 +436,7 @@ static RawFrame RenderRaw(const World& world, const Pose2& pose, const CameraCon
     const std::size_t col_base = static_cast<std::size_t>(u) * H_px;
     for (int v = 0; v < cam.height; ++v) {
       const double yc = row_yc[static_cast<std::size_t>(v)];  // > 0: below the optical axis.
-      const double s = cos_a * yc;                // Height lost per metre of horizontal range.
+      const double s = cos_a * yc;  // Height lost per metre of horizontal range.
       const double r_floor = s > 0 ? H / s : kInf;
       double r_hit = kInf;
       std::int32_t inst = kInstanceNothing;
@@ -509,12 +517,12 @@ struct Rgb {
 
 Rgb NamedColor(const std::string& name, bool& ok) {
   static const std::pair<const char*, Rgb> kColors[] = {
-      {"red", {200, 40, 40}},      {"blue", {40, 80, 200}},    {"green", {50, 150, 60}},
-      {"yellow", {220, 200, 50}},  {"white", {235, 235, 235}}, {"black", {35, 35, 35}},
-      {"grey", {128, 128, 128}},   {"gray", {128, 128, 128}},  {"brown", {120, 80, 40}},
-      {"beige", {215, 195, 160}},  {"orange", {230, 130, 40}}, {"purple", {120, 60, 150}},
-      {"pink", {230, 150, 170}},   {"wooden", {150, 105, 60}}, {"teal", {40, 140, 140}},
-      {"navy", {30, 40, 100}},     {"cream", {240, 230, 200}}, {"silver", {190, 190, 195}},
+      {"red", {200, 40, 40}},     {"blue", {40, 80, 200}},    {"green", {50, 150, 60}},
+      {"yellow", {220, 200, 50}}, {"white", {235, 235, 235}}, {"black", {35, 35, 35}},
+      {"grey", {128, 128, 128}},  {"gray", {128, 128, 128}},  {"brown", {120, 80, 40}},
+      {"beige", {215, 195, 160}}, {"orange", {230, 130, 40}}, {"purple", {120, 60, 150}},
+      {"pink", {230, 150, 170}},  {"wooden", {150, 105, 60}}, {"teal", {40, 140, 140}},
+      {"navy", {30, 40, 100}},    {"cream", {240, 230, 200}}, {"silver", {190, 190, 195}},
   };
   for (const auto& [n, c] : kColors) {
     if (name == n) {
@@ -547,7 +555,8 @@ Image World::RenderColor(const Pose2& pose, const CameraConfig& camera) const {
   for (const auto& o : scene_->objects) {
     bool ok = false;
     Rgb c{0, 0, 0};
-    if (auto it = o.attributes.find("color"); it != o.attributes.end()) c = NamedColor(it->second, ok);
+    if (auto it = o.attributes.find("color"); it != o.attributes.end())
+      c = NamedColor(it->second, ok);
     if (!ok) c = CategoryColor(o.category);
     obj_colors.push_back(c);
   }
@@ -569,15 +578,27 @@ Image World::RenderColor(const Pose2& pose, const CameraConfig& camera) const {
           const double wx = pose.x + zf * std::cos(pose.yaw) - lateral * std::sin(pose.yaw);
           const double wy = pose.y + zf * std::sin(pose.yaw) + lateral * std::cos(pose.yaw);
           (void)yc;
-          const bool odd = (static_cast<long>(std::floor(wx * 2)) + static_cast<long>(std::floor(wy * 2))) & 1;
+          const bool odd =
+              (static_cast<long>(std::floor(wx * 2)) + static_cast<long>(std::floor(wy * 2))) & 1;
           c = odd ? Rgb{186, 160, 122} : Rgb{196, 170, 132};
           break;
         }
-        case kWallX: c = {225, 222, 210}; break;
-        case kWallY: c = {200, 197, 186}; break;
-        case kObjSide: c = obj_colors[static_cast<std::size_t>(raw.instance[p])]; shade *= 0.85; break;
-        case kObjTop: c = obj_colors[static_cast<std::size_t>(raw.instance[p])]; break;
-        default: shade = 1.0; break;
+        case kWallX:
+          c = {225, 222, 210};
+          break;
+        case kWallY:
+          c = {200, 197, 186};
+          break;
+        case kObjSide:
+          c = obj_colors[static_cast<std::size_t>(raw.instance[p])];
+          shade *= 0.85;
+          break;
+        case kObjTop:
+          c = obj_colors[static_cast<std::size_t>(raw.instance[p])];
+          break;
+        default:
+          shade = 1.0;
+          break;
       }
       img.pixels[3 * p + 0] = static_cast<std::uint8_t>(std::clamp(c.r * shade, 0.0, 255.0));
       img.pixels[3 * p + 1] = static_cast<std::uint8_t>(std::clamp(c.g * shade, 0.0, 255.0));
@@ -600,7 +621,8 @@ std::vector<Detection> World::Detect(const RenderedFrame& frame, std::uint64_t s
   std::vector<Stats> stats(scene_->objects.size());
   for (int v = 0; v < h; ++v) {
     for (int u = 0; u < w; ++u) {
-      const std::size_t p = static_cast<std::size_t>(v) * static_cast<std::size_t>(w) + static_cast<std::size_t>(u);
+      const std::size_t p =
+          static_cast<std::size_t>(v) * static_cast<std::size_t>(w) + static_cast<std::size_t>(u);
       const std::int32_t id = frame.instance.data[p];
       if (id < 0) continue;
       Stats& s = stats[static_cast<std::size_t>(id)];
@@ -627,7 +649,8 @@ std::vector<Detection> World::Detect(const RenderedFrame& frame, std::uint64_t s
     Detection d;
     d.category = scene_->objects[k].category;
     if (u_conf < cfg.confusion_rate && categories_.size() > 1) {
-      std::size_t j = static_cast<std::size_t>(u_pick * static_cast<double>(categories_.size() - 1));
+      std::size_t j =
+          static_cast<std::size_t>(u_pick * static_cast<double>(categories_.size() - 1));
       j = std::min(j, categories_.size() - 2);
       std::vector<std::string> others;
       for (const auto& c : categories_) {
@@ -641,15 +664,17 @@ std::vector<Detection> World::Detect(const RenderedFrame& frame, std::uint64_t s
     d.y1 = s.y1;
     // Larger, nearer objects score higher.
     const double area_frac = static_cast<double>(s.pixels) / (static_cast<double>(w) * h);
-    d.score = static_cast<float>(std::clamp(0.55 + 0.25 * u_score + 0.2 * std::min(1.0, area_frac * 20.0), 0.0, 1.0));
+    d.score = static_cast<float>(
+        std::clamp(0.55 + 0.25 * u_score + 0.2 * std::min(1.0, area_frac * 20.0), 0.0, 1.0));
     if (d.score < cfg.min_score) continue;
     const int bw = d.x1 - d.x0, bh = d.y1 - d.y0;
     d.mask.assign(static_cast<std::size_t>(bw) * static_cast<std::size_t>(bh), 0);
     for (int v = d.y0; v < d.y1; ++v) {
       for (int u = d.x0; u < d.x1; ++u) {
-        if (frame.instance.data[static_cast<std::size_t>(v) * static_cast<std::size_t>(w) + static_cast<std::size_t>(u)] ==
-            static_cast<std::int32_t>(k)) {
-          d.mask[static_cast<std::size_t>(v - d.y0) * static_cast<std::size_t>(bw) + static_cast<std::size_t>(u - d.x0)] = 1;
+        if (frame.instance.data[static_cast<std::size_t>(v) * static_cast<std::size_t>(w) +
+                                static_cast<std::size_t>(u)] == static_cast<std::int32_t>(k)) {
+          d.mask[static_cast<std::size_t>(v - d.y0) * static_cast<std::size_t>(bw) +
+                 static_cast<std::size_t>(u - d.x0)] = 1;
         }
       }
     }
@@ -660,8 +685,9 @@ std::vector<Detection> World::Detect(const RenderedFrame& frame, std::uint64_t s
     const int count = rng.Poisson(cfg.false_positive_rate);
     for (int i = 0; i < count; ++i) {
       Detection d;
-      d.category = categories_[std::min(categories_.size() - 1,
-                                        static_cast<std::size_t>(rng.Uniform() * static_cast<double>(categories_.size())))];
+      d.category = categories_[std::min(
+          categories_.size() - 1,
+          static_cast<std::size_t>(rng.Uniform() * static_cast<double>(categories_.size())))];
       const int bw = std::max(1, static_cast<int>(w * (0.05 + 0.25 * rng.Uniform())));
       const int bh = std::max(1, static_cast<int>(h * (0.05 + 0.25 * rng.Uniform())));
       d.x0 = std::min(w - bw, static_cast<int>(rng.Uniform() * (w - bw + 1)));

@@ -1,5 +1,6 @@
 #include "reasonnavi/cache/bundle.hpp"
 
+#include <gtest/gtest.h>
 #include <sqlite3.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
@@ -15,8 +16,6 @@
 #include <set>
 #include <string>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 #include "schema.hpp"
 #include "test_data.hpp"
@@ -74,7 +73,9 @@ TEST(Bundle, FreshFileHasCurrentSchemaVersionInPragmaAndMeta) {
   sqlite3* db = nullptr;
   ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
   sqlite3_stmt* stmt = nullptr;
-  ASSERT_EQ(sqlite3_prepare_v2(db, "SELECT value FROM meta WHERE key='schema_version'", -1, &stmt, nullptr), SQLITE_OK);
+  ASSERT_EQ(sqlite3_prepare_v2(db, "SELECT value FROM meta WHERE key='schema_version'", -1, &stmt,
+                               nullptr),
+            SQLITE_OK);
   ASSERT_EQ(sqlite3_step(stmt), SQLITE_ROW);
   EXPECT_EQ(std::string(reinterpret_cast<const char*>(sqlite3_column_text(stmt, 0))),
             std::to_string(CurrentSchemaVersion()));
@@ -119,8 +120,7 @@ TEST(Bundle, NewBundleIsWrittenOnceInWalModeWithoutFreePages) {
   ASSERT_TRUE(id);
   auto bundle = Bundle::Open(path, OpenMode::kReadOnly);
   ASSERT_TRUE(bundle);
-  EXPECT_EQ(bundle->ListMaps()->front().content_sha256,
-            memory->GetMapSummary(*id)->content_sha256);
+  EXPECT_EQ(bundle->ListMaps()->front().content_sha256, memory->GetMapSummary(*id)->content_sha256);
   auto back = bundle->GetMap(bundle->ListMaps()->front().id);
   ASSERT_TRUE(back);
   EXPECT_TRUE(SameMap(*back, map));
@@ -296,11 +296,12 @@ TEST(Bundle, FailureInsideTheTransactionRollsBackTheReplacement) {
   {
     sqlite3* db = nullptr;
     ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
-    ASSERT_EQ(sqlite3_exec(db,
-                           "CREATE TRIGGER no_big_png BEFORE INSERT ON renders "
-                           "WHEN length(NEW.png) > 1000 BEGIN SELECT RAISE(ABORT, 'png too big'); END",
-                           nullptr, nullptr, nullptr),
-              SQLITE_OK);
+    ASSERT_EQ(
+        sqlite3_exec(db,
+                     "CREATE TRIGGER no_big_png BEFORE INSERT ON renders "
+                     "WHEN length(NEW.png) > 1000 BEGIN SELECT RAISE(ABORT, 'png too big'); END",
+                     nullptr, nullptr, nullptr),
+        SQLITE_OK);
     sqlite3_close(db);
   }
   auto bundle = Bundle::Open(path, OpenMode::kReadWrite);
@@ -456,7 +457,9 @@ TEST(Bundle, SqliteFileThatIsNotABundleIsRefusedAndUntouched) {
   {
     sqlite3* db = nullptr;
     ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
-    ASSERT_EQ(sqlite3_exec(db, "CREATE TABLE t(x); INSERT INTO t VALUES(1);", nullptr, nullptr, nullptr), SQLITE_OK);
+    ASSERT_EQ(
+        sqlite3_exec(db, "CREATE TABLE t(x); INSERT INTO t VALUES(1);", nullptr, nullptr, nullptr),
+        SQLITE_OK);
     sqlite3_close(db);
   }
   const std::string before = ReadBytes(path);
@@ -475,7 +478,8 @@ TEST(Bundle, NewerSchemaIsFailedPreconditionAndNeverTouched) {
     ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
     const std::string sql = "PRAGMA user_version = " + std::to_string(CurrentSchemaVersion() + 1);
     ASSERT_EQ(sqlite3_exec(db, sql.c_str(), nullptr, nullptr, nullptr), SQLITE_OK);
-    ASSERT_EQ(sqlite3_exec(db, "PRAGMA wal_checkpoint(TRUNCATE)", nullptr, nullptr, nullptr), SQLITE_OK);
+    ASSERT_EQ(sqlite3_exec(db, "PRAGMA wal_checkpoint(TRUNCATE)", nullptr, nullptr, nullptr),
+              SQLITE_OK);
     sqlite3_close(db);
   }
   const std::string before = ReadBytes(path);
@@ -494,7 +498,8 @@ TEST(Bundle, OlderSchemaIsMigratedKeepingItsMaps) {
   const SiteMap map = MakeTestMap("ground", 11);
   {
     // A version-1 file (what the first release wrote), with one map in it.
-    auto connection = sql::Connection::Open(path, path.string(), SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE);
+    auto connection =
+        sql::Connection::Open(path, path.string(), SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE);
     ASSERT_TRUE(connection);
     ASSERT_TRUE((*connection)->Exec("PRAGMA journal_mode = WAL"));
     ASSERT_TRUE(schema::MigrateTo(**connection, 1));
@@ -594,9 +599,11 @@ TEST(WriteNewBundle, InvalidMapWritesNothing) {
   Status status = WriteNewBundle(dir / "site.db", {MakeTestMap("ground"), broken});
   ASSERT_FALSE(status);
   EXPECT_EQ(status.error().code, ErrorCode::kInvalidArgument);
-  EXPECT_NE(status.error().message.find("rooms[1].id"), std::string::npos) << status.error().message;
+  EXPECT_NE(status.error().message.find("rooms[1].id"), std::string::npos)
+      << status.error().message;
   EXPECT_TRUE(DirectoryListing(dir).empty());
-  Status duplicate = WriteNewBundle(dir / "site.db", {MakeTestMap("ground"), MakeTestMap("ground")});
+  Status duplicate =
+      WriteNewBundle(dir / "site.db", {MakeTestMap("ground"), MakeTestMap("ground")});
   ASSERT_FALSE(duplicate);
   EXPECT_EQ(duplicate.error().code, ErrorCode::kInvalidArgument);
   EXPECT_TRUE(DirectoryListing(dir).empty());
@@ -611,7 +618,8 @@ TEST(WriteNewBundle, FailureAfterTheTempFileExistsRemovesIt) {
   Status status = WriteNewBundle(dir / "site.db", {MakeTestMap("first"), map});
   ASSERT_FALSE(status);
   EXPECT_EQ(status.error().code, ErrorCode::kInvalidArgument) << ToString(status.error());
-  EXPECT_NE(status.error().message.find("map_labels.x"), std::string::npos) << status.error().message;
+  EXPECT_NE(status.error().message.find("map_labels.x"), std::string::npos)
+      << status.error().message;
   EXPECT_TRUE(DirectoryListing(dir).empty()) << DirectoryListing(dir).front();
 }
 

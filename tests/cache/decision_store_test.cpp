@@ -1,5 +1,6 @@
 #include "reasonnavi/cache/decision_store.hpp"
 
+#include <gtest/gtest.h>
 #include <signal.h>
 #include <sqlite3.h>
 #include <sys/wait.h>
@@ -11,8 +12,6 @@
 #include <string>
 #include <thread>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 #include "reasonnavi/core/hash.hpp"
 #include "test_data.hpp"
@@ -33,7 +32,8 @@ CallRecord MakeCall(const std::string& key, bool ok, int n = 0) {
   call.endpoint = "http://127.0.0.1:8080/v1/chat/completions";
   call.model_requested = "gpt-4o";
   call.model_reported = "gpt-4o-2024-08-06";
-  call.request_json = R"({"model":"gpt-4o","messages":[{"role":"user","content":"n)" + std::to_string(n) + "\"}]}";
+  call.request_json =
+      R"({"model":"gpt-4o","messages":[{"role":"user","content":"n)" + std::to_string(n) + "\"}]}";
   call.response_body = R"({"choices":[{"message":{"content":"Room 2"}}]})";
   call.http_status = ok ? 200 : 429;
   call.latency_ms = 12.5;
@@ -118,7 +118,8 @@ TEST_F(DecisionStoreTest, PutGoalIsIdempotentAndKeepsImageGoals) {
   ASSERT_TRUE(goals);
   EXPECT_EQ(goals->size(), 3u);
 
-  auto bad = store_->PutGoal(Goal{.map = map_, .kind = GoalKind::kImage, .image_sha256 = "00", .image = image});
+  auto bad = store_->PutGoal(
+      Goal{.map = map_, .kind = GoalKind::kImage, .image_sha256 = "00", .image = image});
   ASSERT_FALSE(bad);
   EXPECT_EQ(bad.error().code, ErrorCode::kInvalidArgument);
   auto no_map = store_->PutGoal(Goal{.map = MapId{99}, .kind = GoalKind::kObject, .text = "bed"});
@@ -176,8 +177,8 @@ TEST_F(DecisionStoreTest, DecisionRoundTripsWithItsCallLinks) {
   auto node_call = store_->RecordCall(MakeCall(Sha256Hex("node"), true, 2));
   ASSERT_TRUE(room_call && node_call);
   const Decision decision = MakeDecision(goal_, 4, {1.25, -3.5}, 1);
-  auto id = store_->RecordDecision(decision, {{.call = *room_call, .role = "room"},
-                                              {.call = *node_call, .role = "node"}});
+  auto id = store_->RecordDecision(
+      decision, {{.call = *room_call, .role = "room"}, {.call = *node_call, .role = "node"}});
   ASSERT_TRUE(id) << ToString(id.error());
   auto back = store_->GetDecision(*id);
   ASSERT_TRUE(back);
@@ -220,7 +221,8 @@ TEST_F(DecisionStoreTest, ErrorsAreNeverCachedAsDecisions) {
   ASSERT_FALSE(node_error);
   EXPECT_NE(node_error.error().message.find("decision.node 999"), std::string::npos);
 
-  auto missing_call = store_->RecordDecision(MakeDecision(goal_, 1, {0, 0}), {{.call = CallId{77}, .role = "room"}});
+  auto missing_call = store_->RecordDecision(MakeDecision(goal_, 1, {0, 0}),
+                                             {{.call = CallId{77}, .role = "room"}});
   ASSERT_FALSE(missing_call);
   EXPECT_EQ(missing_call.error().code, ErrorCode::kNotFound);
   auto decisions = store_->ListDecisions(map_);
@@ -407,7 +409,8 @@ TEST_F(DecisionStoreTest, MergeReassignsNodesLabelsAdjacencyAndMarksDecisions) {
   }
   ASSERT_EQ(map->rooms.size(), 3u);
   EXPECT_EQ(map->rooms[1].polygon, union_polygon);
-  EXPECT_DOUBLE_EQ(map->rooms[1].area_m2, map_sample_.rooms[1].area_m2 + map_sample_.rooms[2].area_m2);
+  EXPECT_DOUBLE_EQ(map->rooms[1].area_m2,
+                   map_sample_.rooms[1].area_m2 + map_sample_.rooms[2].area_m2);
   EXPECT_EQ(map->rooms[2].area_m2, 0.0);
   EXPECT_TRUE(map->rooms[2].polygon.outer.vertices.empty());
   ASSERT_EQ(map->adjacency.size(), 1u);
@@ -475,7 +478,8 @@ TEST(DecisionStore, ConcurrentEditsFromTwoConnectionsNeverCorrupt) {
     auto bundle = Bundle::Open(path, OpenMode::kReadWrite);
     DecisionStore store(*bundle);
     goal = *store.PutGoal(Goal{.map = MapId{1}, .kind = GoalKind::kObject, .text = "bed"});
-    for (int i = 0; i < 4; ++i) decisions.push_back(*store.RecordDecision(MakeDecision(goal, i, {1.0 * i, 0}), {}));
+    for (int i = 0; i < 4; ++i)
+      decisions.push_back(*store.RecordDecision(MakeDecision(goal, i, {1.0 * i, 0}), {}));
   }
   constexpr int kEdits = 150;
   std::atomic<int> failures{0};
@@ -490,16 +494,23 @@ TEST(DecisionStore, ConcurrentEditsFromTwoConnectionsNeverCorrupt) {
     for (int i = 0; i < kEdits; ++i) {
       Status status = OkStatus();
       switch (i % 4) {
-        case 0: status = store.SetVerdict(decisions[static_cast<std::size_t>(i / 4 % 4)], which == 0 ? Verdict::kApprove : Verdict::kReject); break;
+        case 0:
+          status = store.SetVerdict(decisions[static_cast<std::size_t>(i / 4 % 4)],
+                                    which == 0 ? Verdict::kApprove : Verdict::kReject);
+          break;
         case 1: {
           auto r = store.OverrideNode(goal, NodeId{(i + which) % 9});
           if (!r) status = r.error();
           break;
         }
-        case 2: status = store.RenameRoom(MapId{1}, RoomId{which}, "tab " + std::to_string(which) + " edit " + std::to_string(i)); break;
+        case 2:
+          status = store.RenameRoom(MapId{1}, RoomId{which},
+                                    "tab " + std::to_string(which) + " edit " + std::to_string(i));
+          break;
         case 3: {
-          auto r = store.RecordDecisionWithCalls(MakeDecision(goal, which, {0, 0}),
-                                                 {{MakeCall(Sha256Hex(std::to_string(which * 1000 + i)), true, i), "room"}});
+          auto r = store.RecordDecisionWithCalls(
+              MakeDecision(goal, which, {0, 0}),
+              {{MakeCall(Sha256Hex(std::to_string(which * 1000 + i)), true, i), "room"}});
           if (!r) status = r.error();
           break;
         }
@@ -550,12 +561,15 @@ TEST(DecisionStore, TwoProcessesWritingOneBundleNeverSeeBusyErrors) {
       if (!bundle) _exit(2);
       DecisionStore store(*bundle);
       for (int i = 0; i < kPerProcess; ++i) {
-        auto goal = store.PutGoal(Goal{.map = MapId{1}, .kind = GoalKind::kObject,
-                                       .text = "p" + std::to_string(which) + " goal " + std::to_string(i % 10)});
+        auto goal = store.PutGoal(
+            Goal{.map = MapId{1},
+                 .kind = GoalKind::kObject,
+                 .text = "p" + std::to_string(which) + " goal " + std::to_string(i % 10)});
         if (!goal) _exit(3);
         auto id = store.RecordDecisionWithCalls(
             MakeDecision(*goal, i % 9, {1, 1}),
-            {{MakeCall(Sha256Hex(std::to_string(which) + "/" + std::to_string(i)), true, i), "room"}});
+            {{MakeCall(Sha256Hex(std::to_string(which) + "/" + std::to_string(i)), true, i),
+              "room"}});
         if (!id) _exit(4);
         if (!store.SetVerdict(*id, Verdict::kApprove)) _exit(5);
       }
@@ -586,8 +600,9 @@ TEST(DecisionStore, DeleteMapRemovesItsGoalsDecisionsAndReviews) {
   DecisionStore store(*bundle);
   for (MapId map : {*ground, *first}) {
     auto goal = store.PutGoal(Goal{.map = map, .kind = GoalKind::kObject, .text = "bed"});
-    auto decision = store.RecordDecisionWithCalls(MakeDecision(*goal, 1, {1, 1}),
-                                                  {{MakeCall(Sha256Hex(std::to_string(map.value)), true), "room"}});
+    auto decision = store.RecordDecisionWithCalls(
+        MakeDecision(*goal, 1, {1, 1}),
+        {{MakeCall(Sha256Hex(std::to_string(map.value)), true), "room"}});
     ASSERT_TRUE(decision);
     ASSERT_TRUE(store.SetVerdict(*decision, Verdict::kApprove));
     ASSERT_TRUE(store.OverrideNode(*goal, NodeId{2}));
@@ -619,7 +634,8 @@ TEST(DecisionStore, KillNineMidBatchLeavesNoHalfWrittenDecision) {
     if (!bundle) _exit(2);
     DecisionStore store(*bundle);
     for (int i = 0;; ++i) {
-      auto goal = store.PutGoal(Goal{.map = MapId{1}, .kind = GoalKind::kObject, .text = "goal " + std::to_string(i)});
+      auto goal = store.PutGoal(
+          Goal{.map = MapId{1}, .kind = GoalKind::kObject, .text = "goal " + std::to_string(i)});
       if (!goal) _exit(3);
       std::vector<std::pair<CallRecord, std::string>> calls;
       for (int c = 0; c < kCallsPerDecision; ++c) {
@@ -668,7 +684,8 @@ TEST(DecisionStore, KillNineMidBatchLeavesNoHalfWrittenDecision) {
   ASSERT_TRUE(decisions);
   EXPECT_GE(decisions->size(), 40u);
   for (const Decision& decision : *decisions) {
-    ASSERT_EQ(decision.calls.size(), static_cast<std::size_t>(kCallsPerDecision)) << decision.id.value;
+    ASSERT_EQ(decision.calls.size(), static_cast<std::size_t>(kCallsPerDecision))
+        << decision.id.value;
     EXPECT_EQ(decision.num_calls, kCallsPerDecision);
     for (const DecisionCallLink& link : decision.calls) {
       auto call = store.GetCall(link.call);

@@ -1,6 +1,6 @@
-#include <string>
-
 #include <gtest/gtest.h>
+
+#include <string>
 
 #include "reasonnavi/cache/decision_store.hpp"
 
@@ -10,7 +10,8 @@ namespace {
 TEST(RedactSecrets, RemovesHeaderLineValuesCaseInsensitively) {
   const std::string text =
       "POST /v1/chat/completions HTTP/1.1\r\nAuthorization: Bearer sk-proj-ABCDEF123456\r\n"
-      "X-Api-Key: sk-ant-api03-xyz\r\nx-goog-api-key:AIzaSyQQQ\r\nContent-Type: application/json\r\n";
+      "X-Api-Key: sk-ant-api03-xyz\r\nx-goog-api-key:AIzaSyQQQ\r\nContent-Type: "
+      "application/json\r\n";
   const std::string out = RedactSecrets(text);
   EXPECT_EQ(out.find("sk-proj-ABCDEF123456"), std::string::npos) << out;
   EXPECT_EQ(out.find("sk-ant-api03-xyz"), std::string::npos) << out;
@@ -37,13 +38,14 @@ TEST(RedactSecrets, RemovesKeyQueryParameters) {
             "generateContent?alt=sse&key=[REDACTED]&x=1");
   EXPECT_EQ(RedactSecrets("GET /x?api_key=s3cr3t#frag"), "GET /x?api_key=[REDACTED]#frag");
   // Not a query parameter: left alone.
-  EXPECT_EQ(RedactSecrets(R"({"cache_key=abc":1, "monkey=1"})"), R"({"cache_key=abc":1, "monkey=1"})");
+  EXPECT_EQ(RedactSecrets(R"({"cache_key=abc":1, "monkey=1"})"),
+            R"({"cache_key=abc":1, "monkey=1"})");
 }
 
 TEST(RedactSecrets, RemovesKnownSecretValuesAnywhere) {
   const std::vector<std::string> secrets = {"sk-live-0123456789", "ab"};
-  const std::string out =
-      RedactSecrets("error: invalid key sk-live-0123456789 (sk-live-0123456789); ab stays", secrets);
+  const std::string out = RedactSecrets(
+      "error: invalid key sk-live-0123456789 (sk-live-0123456789); ab stays", secrets);
   EXPECT_EQ(out, "error: invalid key [REDACTED] ([REDACTED]); ab stays");
 }
 

@@ -2,15 +2,15 @@
 // flags (presets, overrides, bad values), and eval's `--reasoner cached` on a real bundle made
 // by preprocess + reason (a goal with a decision, goals without one, a human override, a
 // missing bundle), and `builtin:prior` on the bundle's site.
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <filesystem>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <string>
 #include <vector>
-
-#include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 
 #include "cli_run.hpp"
 #include "reasonnavi/cache/bundle.hpp"
@@ -57,8 +57,10 @@ std::vector<EpisodeRow> ReadEpisodes(const fs::path& out) {
   for (std::size_t r = 1; r < rows.size(); ++r) {
     const auto& f = rows[r];
     auto at = [&](const char* name) { return col.at(name) < f.size() ? f[col.at(name)] : ""; };
-    episodes.push_back({.goal = at("goal"), .success = at("success") == "1",
-                        .waypoint_x = at("waypoint_x"), .waypoint_y = at("waypoint_y"),
+    episodes.push_back({.goal = at("goal"),
+                        .success = at("success") == "1",
+                        .waypoint_x = at("waypoint_x"),
+                        .waypoint_y = at("waypoint_y"),
                         .error = at("error")});
   }
   return episodes;
@@ -100,17 +102,19 @@ TEST(CliEvalIntegration, DetectorPresetsAndOverridesReachTheSummary) {
       {"--detector perfect", 0.0, 0.0, 0.0},
       {"--detector noisy", 0.10, 0.02, 0.0},
       {"", defaults.miss_rate, defaults.false_positive_rate, defaults.confusion_rate},
-      {"--detector default", defaults.miss_rate, defaults.false_positive_rate, defaults.confusion_rate},
-      {"--detector perfect --miss-rate 0.25 --false-positive-rate 0.5 --confusion-rate 0.125",
-       0.25, 0.5, 0.125},
+      {"--detector default", defaults.miss_rate, defaults.false_positive_rate,
+       defaults.confusion_rate},
+      {"--detector perfect --miss-rate 0.25 --false-positive-rate 0.5 --confusion-rate 0.125", 0.25,
+       0.5, 0.125},
   };
   for (std::size_t i = 0; i < cases.size(); ++i) {
     const Case& c = cases[i];
     const fs::path out = dir / ("out" + std::to_string(i));
-    const auto run = RunReasonnavi("eval --scenes " + Quote(scene) +
-                                       " --agent oracle-path --episodes 1 -q --no-trajectories --out " +
-                                       Quote(out) + " " + c.flags,
-                                   dir);
+    const auto run =
+        RunReasonnavi("eval --scenes " + Quote(scene) +
+                          " --agent oracle-path --episodes 1 -q --no-trajectories --out " +
+                          Quote(out) + " " + c.flags,
+                      dir);
     ASSERT_EQ(run.exit_code, 0) << c.flags << "\n" << run.output;
     const nlohmann::json summary = ReadJson(out / "summary.json");
     ASSERT_TRUE(summary.contains("tasks")) << summary.dump();
@@ -137,10 +141,10 @@ TEST(CliEvalIntegration, BadDetectorValuesAreErrorsNamingTheFlagAndValue) {
   };
   for (const auto& [flags, expected] : cases) {
     const fs::path out = dir / "out";
-    const auto run = RunReasonnavi("eval --scenes " + Quote(scene) +
-                                       " --agent oracle-path --episodes 1 -q --out " + Quote(out) +
-                                       " " + flags,
-                                   dir);
+    const auto run =
+        RunReasonnavi("eval --scenes " + Quote(scene) +
+                          " --agent oracle-path --episodes 1 -q --out " + Quote(out) + " " + flags,
+                      dir);
     EXPECT_EQ(run.exit_code, 2) << flags << "\n" << run.output;
     EXPECT_NE(run.output.find(expected), std::string::npos) << flags << "\n" << run.output;
     EXPECT_FALSE(fs::exists(out / "summary.json")) << flags;
@@ -160,7 +164,8 @@ TEST(CliNavigateIntegration, DetectorFlagsAndTheNoisyDetectorAlias) {
   const std::vector<Case> cases = {
       {"", 0.0, 0.0, 0.0},  // navigate's default stays the perfect detector.
       {"--detector noisy", 0.10, 0.02, 0.0},
-      {"--noisy-detector", defaults.miss_rate, defaults.false_positive_rate, defaults.confusion_rate},
+      {"--noisy-detector", defaults.miss_rate, defaults.false_positive_rate,
+       defaults.confusion_rate},
       {"--detector perfect --miss-rate 0.3", 0.3, 0.0, 0.0},
   };
   for (std::size_t i = 0; i < cases.size(); ++i) {
@@ -206,7 +211,8 @@ TEST(CliEvalIntegration, CachedReasonerServesTheBundlePerGoalAndFailsOnlyEpisode
   for (const EpisodeRow& e : none) {
     goals.insert(e.goal);
     EXPECT_FALSE(e.success);
-    EXPECT_NE(e.error.find("no cached decision for goal '" + e.goal + "'"), std::string::npos) << e.error;
+    EXPECT_NE(e.error.find("no cached decision for goal '" + e.goal + "'"), std::string::npos)
+        << e.error;
     EXPECT_NE(e.error.find("site.db"), std::string::npos) << e.error;
   }
   ASSERT_GE(goals.size(), 2u) << "the seeded episodes should ask for at least two categories";
@@ -214,9 +220,8 @@ TEST(CliEvalIntegration, CachedReasonerServesTheBundlePerGoalAndFailsOnlyEpisode
   // A decision for the first episode's goal, by the real `reason` (builtin:prior).
   const std::string goal = none.front().goal;
   {
-    const auto run = RunReasonnavi("reason " + Quote(db) + " --goal " + goal +
-                                       " --model builtin:prior --quiet",
-                                   dir);
+    const auto run = RunReasonnavi(
+        "reason " + Quote(db) + " --goal " + goal + " --model builtin:prior --quiet", dir);
     ASSERT_EQ(run.exit_code, 0) << run.output;
   }
   const Point2 decided = BundleWaypoint(db, goal);
@@ -232,7 +237,8 @@ TEST(CliEvalIntegration, CachedReasonerServesTheBundlePerGoalAndFailsOnlyEpisode
       EXPECT_TRUE(e.success) << "cached episode for '" << goal << "' failed";
       ExpectWaypoint(e, decided);
     } else {
-      EXPECT_NE(e.error.find("no cached decision for goal '" + e.goal + "'"), std::string::npos) << e.error;
+      EXPECT_NE(e.error.find("no cached decision for goal '" + e.goal + "'"), std::string::npos)
+          << e.error;
     }
   }
 
@@ -262,10 +268,10 @@ TEST(CliEvalIntegration, CachedReasonerServesTheBundlePerGoalAndFailsOnlyEpisode
     }
     EXPECT_EQ(candidates[0][2].get<std::string>(), "cached decision");
     const std::string other = *goals.rbegin() == goal ? *goals.begin() : *goals.rbegin();
-    const auto missing = RunReasonnavi("navigate " + Quote(db) + " --goal " + other + " --scene " +
-                                           Quote(scene / "scene.json") + " --out " +
-                                           Quote(dir / "navigate_missing"),
-                                       dir);
+    const auto missing =
+        RunReasonnavi("navigate " + Quote(db) + " --goal " + other + " --scene " +
+                          Quote(scene / "scene.json") + " --out " + Quote(dir / "navigate_missing"),
+                      dir);
     EXPECT_EQ(missing.exit_code, 2) << missing.output;
     EXPECT_NE(missing.output.find("no cached decision for goal '" + other + "'"), std::string::npos)
         << missing.output;
@@ -274,9 +280,11 @@ TEST(CliEvalIntegration, CachedReasonerServesTheBundlePerGoalAndFailsOnlyEpisode
   // builtin:prior with the scene's bundle reasons on the bundle's site: the same node as the
   // decision `reason --model builtin:prior` stored.
   {
-    const auto run = RunReasonnavi(
-        "eval --scenes " + Quote(scene) + " --agent reasonnavi --reasoner builtin:prior "
-        "--episodes 4 --jobs 2 -q --no-trajectories --out " + Quote(dir / "prior"), dir);
+    const auto run = RunReasonnavi("eval --scenes " + Quote(scene) +
+                                       " --agent reasonnavi --reasoner builtin:prior "
+                                       "--episodes 4 --jobs 2 -q --no-trajectories --out " +
+                                       Quote(dir / "prior"),
+                                   dir);
     ASSERT_EQ(run.exit_code, 0) << run.output;
     for (const EpisodeRow& e : ReadEpisodes(dir / "prior")) {
       EXPECT_EQ(e.error, "");
@@ -312,8 +320,8 @@ TEST(CliEvalIntegration, CachedReasonerServesTheBundlePerGoalAndFailsOnlyEpisode
   // The same bundle passed with --bundle (map name = scene name).
   fs::copy_file(db, dir / "shared.db");
   {
-    const auto run = RunReasonnavi(eval + Quote(dir / "shared") + " --bundle " +
-                                       Quote(dir / "shared.db"), dir);
+    const auto run =
+        RunReasonnavi(eval + Quote(dir / "shared") + " --bundle " + Quote(dir / "shared.db"), dir);
     ASSERT_EQ(run.exit_code, 0) << run.output;
   }
   for (const EpisodeRow& e : ReadEpisodes(dir / "shared")) {

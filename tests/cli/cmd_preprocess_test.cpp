@@ -1,12 +1,12 @@
 // Runs the built `reasonnavi` binary: preprocess -> inspect -> export on a tiny two-room PNG,
 // and bad input (missing file, unwritable output, bad flags) with a clear message, a non-zero
 // exit and no bundle left behind.
+#include <gtest/gtest.h>
+
 #include <filesystem>
 #include <fstream>
-#include <string>
-
-#include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
+#include <string>
 
 #include "cli_run.hpp"
 #include "reasonnavi/preprocess/image_io.hpp"
@@ -19,7 +19,9 @@ namespace fs = std::filesystem;
 
 using CliRun = testing::CliResult;
 
-CliRun RunCli(const std::string& args, const fs::path& dir) { return testing::RunReasonnavi(args, dir); }
+CliRun RunCli(const std::string& args, const fs::path& dir) {
+  return testing::RunReasonnavi(args, dir);
+}
 
 // 8 m x 5 m at 0.05 m/px: two rooms and a door; white free, black walls.
 fs::path WriteTwoRoomPng(const fs::path& dir) {
@@ -50,8 +52,8 @@ TEST(CliIntegration, PreprocessInspectExportRoundTrip) {
   const fs::path png = WriteTwoRoomPng(dir);
   const fs::path db = dir / "site.db";
   CliRun pre = RunCli("preprocess '" + png.string() + "' --resolution 0.05 -o '" + db.string() +
-                       "' --map-name ground -q",
-                   dir);
+                          "' --map-name ground -q",
+                      dir);
   ASSERT_EQ(pre.exit_code, 0) << pre.output;
   EXPECT_NE(pre.output.find("2 rooms"), std::string::npos) << pre.output;
   ASSERT_TRUE(fs::exists(db));
@@ -67,11 +69,11 @@ TEST(CliIntegration, PreprocessInspectExportRoundTrip) {
   EXPECT_NE(text.output.find("2 rooms"), std::string::npos) << text.output;
 
   const fs::path out = dir / "out";
-  CliRun exp = RunCli("export '" + db.string() + "' --rooms-png '" + (out / "rooms.png").string() +
-                       "' --geojson '" + (out / "site.geojson").string() + "' --nodes-csv '" +
-                       (out / "nodes.csv").string() + "' --renders '" + (out / "renders").string() +
-                       "'",
-                   dir);
+  CliRun exp =
+      RunCli("export '" + db.string() + "' --rooms-png '" + (out / "rooms.png").string() +
+                 "' --geojson '" + (out / "site.geojson").string() + "' --nodes-csv '" +
+                 (out / "nodes.csv").string() + "' --renders '" + (out / "renders").string() + "'",
+             dir);
   ASSERT_EQ(exp.exit_code, 0) << exp.output;
   cv::Mat rooms = cv::imread((out / "rooms.png").string(), cv::IMREAD_UNCHANGED);
   ASSERT_FALSE(rooms.empty());
@@ -89,26 +91,25 @@ TEST(CliIntegration, PreprocessInspectExportRoundTrip) {
   EXPECT_TRUE(fs::exists(out / "renders" / "room_02_nodes.png"));
 
   // A second floor goes into the same bundle; export then needs --map.
-  CliRun second = RunCli("preprocess '" + png.string() + "' -o '" + db.string() +
-                          "' --map-name first -q --radius 0.7",
-                      dir);
+  CliRun second = RunCli(
+      "preprocess '" + png.string() + "' -o '" + db.string() + "' --map-name first -q --radius 0.7",
+      dir);
   ASSERT_EQ(second.exit_code, 0) << second.output;
-  CliRun ambiguous = RunCli("export '" + db.string() + "' --nodes-csv '" +
-                             (out / "n2.csv").string() + "'",
-                         dir);
+  CliRun ambiguous =
+      RunCli("export '" + db.string() + "' --nodes-csv '" + (out / "n2.csv").string() + "'", dir);
   EXPECT_NE(ambiguous.exit_code, 0);
   EXPECT_NE(ambiguous.output.find("--map"), std::string::npos) << ambiguous.output;
-  CliRun chosen = RunCli("export '" + db.string() + "' --map first --nodes-csv '" +
-                          (out / "n2.csv").string() + "'",
-                      dir);
+  CliRun chosen = RunCli(
+      "export '" + db.string() + "' --map first --nodes-csv '" + (out / "n2.csv").string() + "'",
+      dir);
   EXPECT_EQ(chosen.exit_code, 0) << chosen.output;
 }
 
 TEST(CliIntegration, MissingInputNamesTheFileAndLeavesNoBundle) {
   const fs::path dir = testing::ScratchDir("missing");
-  CliRun run = RunCli("preprocess '" + (dir / "nope.png").string() + "' -o '" +
-                       (dir / "site.db").string() + "'",
-                   dir);
+  CliRun run = RunCli(
+      "preprocess '" + (dir / "nope.png").string() + "' -o '" + (dir / "site.db").string() + "'",
+      dir);
   EXPECT_NE(run.exit_code, 0);
   EXPECT_NE(run.output.find("nope.png"), std::string::npos) << run.output;
   EXPECT_TRUE(NoBundleFiles(dir));
@@ -129,16 +130,16 @@ TEST(CliIntegration, BadFlagValuesNameTheFieldAndLeaveNoBundle) {
   const fs::path dir = testing::ScratchDir("badflags");
   const fs::path png = WriteTwoRoomPng(dir);
   const fs::path db = dir / "site.db";
-  CliRun radius = RunCli("preprocess '" + png.string() + "' -o '" + db.string() + "' --radius -1", dir);
+  CliRun radius =
+      RunCli("preprocess '" + png.string() + "' -o '" + db.string() + "' --radius -1", dir);
   EXPECT_NE(radius.exit_code, 0);
   EXPECT_NE(radius.output.find("radius"), std::string::npos) << radius.output;
-  CliRun units = RunCli("preprocess '" + png.string() + "' -o '" + db.string() + "' --units parsec",
-                     dir);
+  CliRun units =
+      RunCli("preprocess '" + png.string() + "' -o '" + db.string() + "' --units parsec", dir);
   EXPECT_NE(units.exit_code, 0);
   EXPECT_NE(units.output.find("units"), std::string::npos) << units.output;
-  CliRun resolution = RunCli("preprocess '" + png.string() + "' -o '" + db.string() +
-                              "' --resolution abc",
-                          dir);
+  CliRun resolution =
+      RunCli("preprocess '" + png.string() + "' -o '" + db.string() + "' --resolution abc", dir);
   EXPECT_NE(resolution.exit_code, 0);
   EXPECT_NE(resolution.output.find("resolution"), std::string::npos) << resolution.output;
   EXPECT_TRUE(NoBundleFiles(dir));
@@ -157,9 +158,9 @@ TEST(CliIntegration, AnAllWallImageFailsWithoutABundle) {
   Image image{.width = 50, .height = 50, .channels = 1, .pixels = {}};
   image.pixels.assign(2500, 0);
   ASSERT_TRUE(preprocess::WritePng(dir / "wall.png", image).has_value());
-  CliRun run = RunCli("preprocess '" + (dir / "wall.png").string() + "' -o '" +
-                       (dir / "site.db").string() + "'",
-                   dir);
+  CliRun run = RunCli(
+      "preprocess '" + (dir / "wall.png").string() + "' -o '" + (dir / "site.db").string() + "'",
+      dir);
   EXPECT_NE(run.exit_code, 0);
   EXPECT_NE(run.output.find("wall.png"), std::string::npos) << run.output;
   EXPECT_TRUE(NoBundleFiles(dir));

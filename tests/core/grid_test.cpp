@@ -29,9 +29,9 @@ TEST(GridFrame, WorldToCellInvertsCellCenter) {
 TEST(GridFrame, WorldToCellReturnsNulloptOutsideMap) {
   EXPECT_FALSE(kFrame.WorldToCell({-2.01, 2.0}).has_value());
   EXPECT_FALSE(kFrame.WorldToCell({0.0, 0.99}).has_value());
-  EXPECT_FALSE(kFrame.WorldToCell({8.0, 2.0}).has_value());   // x = origin + width: outside.
-  EXPECT_FALSE(kFrame.WorldToCell({0.0, 6.0}).has_value());   // y = origin + height: outside.
-  EXPECT_TRUE(kFrame.WorldToCell({-2.0, 1.0}).has_value());   // The origin corner is inside.
+  EXPECT_FALSE(kFrame.WorldToCell({8.0, 2.0}).has_value());  // x = origin + width: outside.
+  EXPECT_FALSE(kFrame.WorldToCell({0.0, 6.0}).has_value());  // y = origin + height: outside.
+  EXPECT_TRUE(kFrame.WorldToCell({-2.0, 1.0}).has_value());  // The origin corner is inside.
 }
 
 TEST(GridFrame, ImageTransformMatchesImageToWorld) {

@@ -23,7 +23,8 @@ TEST(Sha256, MatchesNistVectors) {
 TEST(Sha256, IncrementalUpdatesMatchOneShot) {
   const std::string text(1000, 'x');
   Sha256 hasher;
-  for (std::size_t i = 0; i < text.size(); i += 37) hasher.Update(std::string_view(text).substr(i, 37));
+  for (std::size_t i = 0; i < text.size(); i += 37)
+    hasher.Update(std::string_view(text).substr(i, 37));
   EXPECT_EQ(ToHex(hasher.Finish()), Sha256Hex(text));
 }
 

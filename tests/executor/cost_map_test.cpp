@@ -1,8 +1,8 @@
 #include "reasonnavi/executor/cost_map.hpp"
 
-#include <cmath>
-
 #include <gtest/gtest.h>
+
+#include <cmath>
 
 #include "grid_world.hpp"
 
@@ -16,10 +16,10 @@ TEST(CostMap, ValidityKeepsRobotRadiusFromWalls) {
   auto cost = CostMap::Compute(TwoRooms());
   ASSERT_TRUE(cost.has_value());
   EXPECT_TRUE(cost->IsValidAt({2.5, 3.0}));
-  EXPECT_FALSE(cost->IsValidAt({0.2, 3.0}));   // 0.1 m from the outer wall
+  EXPECT_FALSE(cost->IsValidAt({0.2, 3.0}));  // 0.1 m from the outer wall
   EXPECT_TRUE(cost->IsValidAt({0.4, 3.0}));
-  EXPECT_FALSE(cost->IsValidAt({5.0, 1.0}));   // inside the middle wall
-  EXPECT_TRUE(cost->IsValidAt({5.0, 3.0}));    // door centre
+  EXPECT_FALSE(cost->IsValidAt({5.0, 1.0}));  // inside the middle wall
+  EXPECT_TRUE(cost->IsValidAt({5.0, 3.0}));   // door centre
   // Cost decays away from walls and is 1 in the open.
   EXPECT_GT(cost->StateCost({0.45, 3.0}), cost->StateCost({1.0, 3.0}));
   EXPECT_DOUBLE_EQ(cost->StateCost({2.5, 3.0}), 1.0);

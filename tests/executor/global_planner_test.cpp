@@ -30,7 +30,8 @@ TEST(GlobalPlanner, RrtConnectFindsValidPathThroughDoor) {
   // Passes the door; the straight line is 8.9 m, the detour through the door ~9.0 m.
   EXPECT_LT(plan->length_m, 11.0);
   bool through_door = false;
-  for (const Point2& p : plan->path) through_door |= std::abs(p.x - 5.0) < 0.06 && p.y > 2.6 && p.y < 3.4;
+  for (const Point2& p : plan->path)
+    through_door |= std::abs(p.x - 5.0) < 0.06 && p.y > 2.6 && p.y < 3.4;
   EXPECT_TRUE(through_door);
 }
 

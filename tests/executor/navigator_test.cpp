@@ -1,12 +1,12 @@
 #include "reasonnavi/executor/navigator.hpp"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <limits>
 #include <numbers>
-
-#include <gtest/gtest.h>
 
 #include "grid_world.hpp"
 
@@ -28,15 +28,15 @@ struct Episode {
 
 // Runs one episode; `corrupt` may alter each observation (fault injection).
 Episode RunEpisode(GridWorld& world, Navigator& nav, const std::string& category,
-            const std::function<void(Observation&)>& corrupt = {}, int max_steps = 500) {
+                   const std::function<void(Observation&)>& corrupt = {}, int max_steps = 500) {
   Episode e;
   for (int i = 0; i < max_steps; ++i) {
     Observation obs = world.Observe();
     if (corrupt) corrupt(obs);
     StepResult r = nav.Step(obs);
     if (std::getenv("RN_TRACE") != nullptr) {
-      std::printf("%3d (%.2f,%.2f,%4.0f) a=%d %s c=%d goal=(%.2f,%.2f) wp=(%.2f,%.2f) tgt=%s %s\n", i,
-                  obs.pose.x, obs.pose.y, obs.pose.yaw * 180 / std::numbers::pi,
+      std::printf("%3d (%.2f,%.2f,%4.0f) a=%d %s c=%d goal=(%.2f,%.2f) wp=(%.2f,%.2f) tgt=%s %s\n",
+                  i, obs.pose.x, obs.pose.y, obs.pose.yaw * 180 / std::numbers::pi,
                   static_cast<int>(r.action), std::string(ToString(r.debug.phase)).c_str(),
                   r.debug.candidate_index, r.debug.goal.x, r.debug.goal.y, r.debug.waypoint.x,
                   r.debug.waypoint.y, r.debug.target ? "yes" : "no", r.debug.note.c_str());
@@ -46,7 +46,8 @@ Episode RunEpisode(GridWorld& world, Navigator& nav, const std::string& category
       const OccupancyGrid g = nav.map().ToGrid();
       FILE* f = std::fopen("/tmp/rn_map.pgm", "wb");
       std::fprintf(f, "P5 %d %d 255\n", g.frame.cols, g.frame.rows);
-      for (CellState c : g.cells) std::fputc(c == CellState::kFree ? 255 : c == CellState::kOccupied ? 0 : 128, f);
+      for (CellState c : g.cells)
+        std::fputc(c == CellState::kFree ? 255 : c == CellState::kOccupied ? 0 : 128, f);
       std::fclose(f);
     }
     e.results.push_back(r);
@@ -163,10 +164,13 @@ TEST(Navigator, NanAndZeroPixelsAreIgnored) {
   int n = 0;
   Episode e = RunEpisode(world, *nav, "bed", [&n](Observation& o) {
     for (std::size_t i = 0; i < o.depth.depth_m.size(); ++i) {
-      if ((i + static_cast<std::size_t>(n)) % 7 == 0) o.depth.depth_m[i] = std::numeric_limits<float>::quiet_NaN();
+      if ((i + static_cast<std::size_t>(n)) % 7 == 0)
+        o.depth.depth_m[i] = std::numeric_limits<float>::quiet_NaN();
       if ((i + static_cast<std::size_t>(n)) % 11 == 0) o.depth.depth_m[i] = 0.0f;
     }
-    if (n % 10 == 3) std::fill(o.depth.depth_m.begin(), o.depth.depth_m.end(), std::numeric_limits<float>::quiet_NaN());
+    if (n % 10 == 3)
+      std::fill(o.depth.depth_m.begin(), o.depth.depth_m.end(),
+                std::numeric_limits<float>::quiet_NaN());
     ++n;
   });
   EXPECT_EQ(e.last.status, NavStatus::kReached) << e.last.message;
@@ -284,10 +288,12 @@ TEST(Navigator, CreateRejectsBadInput) {
 }
 
 TEST(NavigatorAgent, ImplementsTheAgentInterface) {
-  NavigatorAgent agent(TwoRooms(), [](const GoalSpec& g, const Observation&) -> Result<std::vector<GoalCandidate>> {
-    if (g.category != "bed") return MakeError(ErrorCode::kNotFound, "no waypoint for ", g.category);
-    return std::vector<GoalCandidate>{{.position = {8.0, 3.5}}};
-  });
+  NavigatorAgent agent(
+      TwoRooms(), [](const GoalSpec& g, const Observation&) -> Result<std::vector<GoalCandidate>> {
+        if (g.category != "bed")
+          return MakeError(ErrorCode::kNotFound, "no waypoint for ", g.category);
+        return std::vector<GoalCandidate>{{.position = {8.0, 3.5}}};
+      });
   GridWorld world(TwoRooms(), {kBed}, kStart);
   EXPECT_FALSE(agent.Reset(GoalSpec{.category = "sofa"}, world.Observe()).has_value());
   EXPECT_EQ(agent.Act(world.Observe()), Action::kStop);
@@ -311,7 +317,8 @@ TEST(NavigatorIntegration, CrossesTheHouseToTheBed) {
     GridWorld world(reasonnavi::testing::HouseGrid(), reasonnavi::testing::HouseFurniture(),
                     {.x = 1.5, .y = 1.5, .yaw = 0.0},
                     reasonnavi::testing::HabitatIntrinsics(width, width * 3 / 4));
-    auto nav = Navigator::Create(reasonnavi::testing::HouseGrid(), {{.position = {17.5, 11.0}}}, "bed");
+    auto nav =
+        Navigator::Create(reasonnavi::testing::HouseGrid(), {{.position = {17.5, 11.0}}}, "bed");
     ASSERT_TRUE(nav.has_value());
     Episode e = RunEpisode(world, *nav, "bed");
     EXPECT_EQ(e.last.status, NavStatus::kReached) << width << ": " << e.last.message;

@@ -1,9 +1,9 @@
 #include "reasonnavi/executor/occupancy_map.hpp"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <limits>
-
-#include <gtest/gtest.h>
 
 #include "grid_world.hpp"
 
@@ -36,7 +36,7 @@ TEST(OccupancyMap, RejectsBadConfigNamingTheField) {
 }
 
 TEST(OccupancyMap, DepthMarksUnmappedObstacleAndClearsFreeSpace) {
-  OccupancyGrid truth = BoxGrid(80, 120);  // 6 m x 4 m
+  OccupancyGrid truth = BoxGrid(80, 120);                          // 6 m x 4 m
   FillBox(truth, {{3.0, 1.5}, {3.3, 2.5}}, CellState::kOccupied);  // a box the plan lacks
   GridWorld world(truth, {}, {.x = 1.0, .y = 2.0, .yaw = 0.0});
   OccupancyGrid plan = BoxGrid(80, 120);

@@ -1,9 +1,9 @@
 #include "reasonnavi/executor/vfh_star.hpp"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <numbers>
-
-#include <gtest/gtest.h>
 
 #include "grid_world.hpp"
 

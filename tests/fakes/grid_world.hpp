@@ -36,7 +36,7 @@ inline CameraIntrinsics HabitatIntrinsics(int width, int height, double hfov_deg
 
 struct WorldObject {
   std::string category;
-  Box2 box;               // World [m].
+  Box2 box;  // World [m].
   double height_m = 0.8;
 };
 
@@ -98,13 +98,20 @@ class GridWorld {
     ++step_;
     collided_ = false;
     switch (a) {
-      case Action::kStop: stopped_ = true; break;
-      case Action::kTurnLeft: pose_.yaw = NormalizeAngle(pose_.yaw + std::numbers::pi / 6); break;
-      case Action::kTurnRight: pose_.yaw = NormalizeAngle(pose_.yaw - std::numbers::pi / 6); break;
+      case Action::kStop:
+        stopped_ = true;
+        break;
+      case Action::kTurnLeft:
+        pose_.yaw = NormalizeAngle(pose_.yaw + std::numbers::pi / 6);
+        break;
+      case Action::kTurnRight:
+        pose_.yaw = NormalizeAngle(pose_.yaw - std::numbers::pi / 6);
+        break;
       case Action::kMoveForward: {
         const Point2 d{std::cos(pose_.yaw), std::sin(pose_.yaw)};
         bool blocked = false;
-        for (int i = 1; i <= 10 && !blocked; ++i) blocked = Collides(pose_.position() + d * (0.025 * i));
+        for (int i = 1; i <= 10 && !blocked; ++i)
+          blocked = Collides(pose_.position() + d * (0.025 * i));
         if (blocked) {
           collided_ = true;
         } else {
@@ -166,7 +173,8 @@ class GridWorld {
         const double tv = (v - k_.cy) / k_.fy;  // Height at depth z: mount - tv * z.
         double z = std::numeric_limits<double>::infinity();
         int hit = -1;
-        const double z_floor = tv > 0 ? k_.mount_height_m / tv : std::numeric_limits<double>::infinity();
+        const double z_floor =
+            tv > 0 ? k_.mount_height_m / tv : std::numeric_limits<double>::infinity();
         for (const Run& run : runs) {
           const double ze = run.enter / hf;
           if (z_floor < ze) break;
@@ -199,7 +207,10 @@ class GridWorld {
       for (int v = 0; v < k_.height; ++v) {
         for (int u = 0; u < k_.width; ++u) {
           if (ids[static_cast<std::size_t>(v) * k_.width + u] != static_cast<int>(o)) continue;
-          x0 = std::min(x0, u); y0 = std::min(y0, v); x1 = std::max(x1, u); y1 = std::max(y1, v);
+          x0 = std::min(x0, u);
+          y0 = std::min(y0, v);
+          x1 = std::max(x1, u);
+          y1 = std::max(y1, v);
           ++n;
         }
       }
@@ -207,7 +218,10 @@ class GridWorld {
       if (miss_ > 0 && std::uniform_real_distribution<double>(0, 1)(rng_) < miss_) continue;
       Detection d;
       d.category = objects_[o].category;
-      d.x0 = x0; d.y0 = y0; d.x1 = x1 + 1; d.y1 = y1 + 1;
+      d.x0 = x0;
+      d.y0 = y0;
+      d.x1 = x1 + 1;
+      d.y1 = y1 + 1;
       d.score = 0.9f;
       d.mask.assign(static_cast<std::size_t>((d.x1 - d.x0) * (d.y1 - d.y0)), 0);
       for (int v = d.y0; v < d.y1; ++v) {
@@ -222,7 +236,10 @@ class GridWorld {
     if (fp_ > 0 && std::uniform_real_distribution<double>(0, 1)(rng_) < fp_ && !objects_.empty()) {
       Detection d;
       d.category = objects_.front().category;
-      d.x0 = k_.width / 3; d.x1 = 2 * k_.width / 3; d.y0 = k_.height / 3; d.y1 = 2 * k_.height / 3;
+      d.x0 = k_.width / 3;
+      d.x1 = 2 * k_.width / 3;
+      d.y0 = k_.height / 3;
+      d.y1 = 2 * k_.height / 3;
       d.score = 0.9f;
       obs.detections.push_back(d);
     }
@@ -258,11 +275,13 @@ class GridWorld {
 
 // An empty grid with outer walls, `rows` x `cols` cells at `res`.
 inline OccupancyGrid BoxGrid(int rows, int cols, double res = 0.05) {
-  OccupancyGrid g{.frame = {.rows = rows, .cols = cols, .resolution_m = res, .origin = {0.0, 0.0}},
-                  .cells = std::vector<CellState>(static_cast<std::size_t>(rows * cols), CellState::kFree)};
+  OccupancyGrid g{
+      .frame = {.rows = rows, .cols = cols, .resolution_m = res, .origin = {0.0, 0.0}},
+      .cells = std::vector<CellState>(static_cast<std::size_t>(rows * cols), CellState::kFree)};
   for (int r = 0; r < rows; ++r) {
     for (int c = 0; c < cols; ++c) {
-      if (r < 2 || c < 2 || r >= rows - 2 || c >= cols - 2) g.cells[g.frame.Index({r, c})] = CellState::kOccupied;
+      if (r < 2 || c < 2 || r >= rows - 2 || c >= cols - 2)
+        g.cells[g.frame.Index({r, c})] = CellState::kOccupied;
     }
   }
   return g;

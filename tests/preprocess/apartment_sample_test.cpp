@@ -53,7 +53,8 @@ TEST(ApartmentSample, PngAndDxfGiveTheSameGridAndRooms) {
   ASSERT_TRUE(png.has_value()) << png.error().message;
   ASSERT_EQ(dxf->grid.frame, png->grid.frame);
   std::size_t same = 0;
-  for (std::size_t i = 0; i < dxf->grid.cells.size(); ++i) same += dxf->grid.cells[i] == png->grid.cells[i];
+  for (std::size_t i = 0; i < dxf->grid.cells.size(); ++i)
+    same += dxf->grid.cells[i] == png->grid.cells[i];
   const double agreement = static_cast<double>(same) / static_cast<double>(dxf->grid.cells.size());
   EXPECT_GT(agreement, 0.97) << png->notes;
 

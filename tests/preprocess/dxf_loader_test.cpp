@@ -23,48 +23,70 @@ class DxfText {
  public:
   explicit DxfText(int insunits) : insunits_(insunits) {}
   DxfText& Line(const std::string& layer, double x1, double y1, double x2, double y2) {
-    entities_ << "0\nLINE\n8\n" << layer << "\n10\n" << x1 << "\n20\n" << y1 << "\n11\n" << x2
-              << "\n21\n" << y2 << "\n";
+    entities_ << "0\nLINE\n8\n"
+              << layer << "\n10\n"
+              << x1 << "\n20\n"
+              << y1 << "\n11\n"
+              << x2 << "\n21\n"
+              << y2 << "\n";
     return *this;
   }
   DxfText& Poly(const std::string& layer, const std::vector<std::array<double, 3>>& v, bool closed,
                 std::ostringstream* into = nullptr) {
     std::ostringstream& o = into ? *into : entities_;
-    o << "0\nLWPOLYLINE\n8\n" << layer << "\n90\n" << v.size() << "\n70\n" << (closed ? 1 : 0)
-      << "\n";
+    o << "0\nLWPOLYLINE\n8\n"
+      << layer << "\n90\n"
+      << v.size() << "\n70\n"
+      << (closed ? 1 : 0) << "\n";
     for (const auto& p : v) {
       o << "10\n" << p[0] << "\n20\n" << p[1] << "\n";
       if (p[2] != 0.0) o << "42\n" << p[2] << "\n";
     }
     return *this;
   }
-  DxfText& Insert(const std::string& layer, const std::string& block, double x, double y,
-                  double sx, double sy, double angle_deg, int cols = 1, int rows = 1,
-                  double col_sp = 0, double row_sp = 0, std::ostringstream* into = nullptr) {
+  DxfText& Insert(const std::string& layer, const std::string& block, double x, double y, double sx,
+                  double sy, double angle_deg, int cols = 1, int rows = 1, double col_sp = 0,
+                  double row_sp = 0, std::ostringstream* into = nullptr) {
     std::ostringstream& o = into ? *into : entities_;
-    o << "0\nINSERT\n8\n" << layer << "\n2\n" << block << "\n10\n" << x << "\n20\n" << y
-      << "\n41\n" << sx << "\n42\n" << sy << "\n50\n" << angle_deg << "\n";
+    o << "0\nINSERT\n8\n"
+      << layer << "\n2\n"
+      << block << "\n10\n"
+      << x << "\n20\n"
+      << y << "\n41\n"
+      << sx << "\n42\n"
+      << sy << "\n50\n"
+      << angle_deg << "\n";
     if (cols > 1 || rows > 1) {
       o << "70\n" << cols << "\n71\n" << rows << "\n44\n" << col_sp << "\n45\n" << row_sp << "\n";
     }
     return *this;
   }
   DxfText& Text(const std::string& layer, double x, double y, double h, const std::string& s) {
-    entities_ << "0\nTEXT\n8\n" << layer << "\n10\n" << x << "\n20\n" << y << "\n40\n" << h
-              << "\n1\n" << s << "\n";
+    entities_ << "0\nTEXT\n8\n"
+              << layer << "\n10\n"
+              << x << "\n20\n"
+              << y << "\n40\n"
+              << h << "\n1\n"
+              << s << "\n";
     return *this;
   }
   // A block whose body is written by `body` into the given stream.
   DxfText& Block(const std::string& name, double bx, double by, const std::string& body) {
-    blocks_ << "0\nBLOCK\n8\n0\n2\n" << name << "\n70\n0\n10\n" << bx << "\n20\n" << by
-            << "\n3\n" << name << "\n" << body << "0\nENDBLK\n8\n0\n";
+    blocks_ << "0\nBLOCK\n8\n0\n2\n"
+            << name << "\n70\n0\n10\n"
+            << bx << "\n20\n"
+            << by << "\n3\n"
+            << name << "\n"
+            << body << "0\nENDBLK\n8\n0\n";
     return *this;
   }
   std::string str() const {
     std::ostringstream o;
-    o << "0\nSECTION\n2\nHEADER\n9\n$ACADVER\n1\nAC1015\n9\n$INSUNITS\n70\n" << insunits_
-      << "\n0\nENDSEC\n0\nSECTION\n2\nBLOCKS\n" << blocks_.str() << "0\nENDSEC\n"
-      << "0\nSECTION\n2\nENTITIES\n" << entities_.str() << "0\nENDSEC\n0\nEOF\n";
+    o << "0\nSECTION\n2\nHEADER\n9\n$ACADVER\n1\nAC1015\n9\n$INSUNITS\n70\n"
+      << insunits_ << "\n0\nENDSEC\n0\nSECTION\n2\nBLOCKS\n"
+      << blocks_.str() << "0\nENDSEC\n"
+      << "0\nSECTION\n2\nENTITIES\n"
+      << entities_.str() << "0\nENDSEC\n0\nEOF\n";
     return o.str();
   }
   std::filesystem::path Write(const std::string& scratch) const {
@@ -149,13 +171,13 @@ TEST(LoadDxfMap, ThreeRoomFixtureHasRoomsDoorsAndLabels) {
   // 9.3 x 5.3 m of walls + 0.5 m margins at 0.05 m.
   EXPECT_NEAR(plan->grid.frame.width_m(), 10.3, 0.06);
   EXPECT_NEAR(plan->grid.frame.height_m(), 6.3, 0.06);
-  EXPECT_EQ(At(*plan, 2.0, 3.0), CellState::kFree);     // Room A (living).
-  EXPECT_EQ(At(*plan, 6.0, 1.8), CellState::kFree);     // Room B (bedroom).
-  EXPECT_EQ(At(*plan, 6.0, 4.0), CellState::kFree);     // Room C (kitchen).
-  EXPECT_EQ(At(*plan, 4.05, 1.45), CellState::kFree);   // Doorway A-B stays open.
-  EXPECT_EQ(At(*plan, 4.05, 0.5), CellState::kOccupied);  // Wall A|B (pocket filled).
+  EXPECT_EQ(At(*plan, 2.0, 3.0), CellState::kFree);         // Room A (living).
+  EXPECT_EQ(At(*plan, 6.0, 1.8), CellState::kFree);         // Room B (bedroom).
+  EXPECT_EQ(At(*plan, 6.0, 4.0), CellState::kFree);         // Room C (kitchen).
+  EXPECT_EQ(At(*plan, 4.05, 1.45), CellState::kFree);       // Doorway A-B stays open.
+  EXPECT_EQ(At(*plan, 4.05, 0.5), CellState::kOccupied);    // Wall A|B (pocket filled).
   EXPECT_EQ(At(*plan, -0.075, 1.5), CellState::kOccupied);  // Window closes its opening.
-  EXPECT_EQ(At(*plan, -0.4, -0.4), CellState::kUnknown);  // Outside.
+  EXPECT_EQ(At(*plan, -0.4, -0.4), CellState::kUnknown);    // Outside.
   EXPECT_EQ(At(*plan, 9.5, 2.5), CellState::kUnknown);
   EXPECT_EQ(At(*plan, 8.0, 1.2), CellState::kFree);  // Under the bed: furniture is no obstacle.
   // Door swings never close a doorway: every room reaches every other.
@@ -190,16 +212,16 @@ TEST(LoadDxfMap, ThreeRoomFixtureHasRoomsDoorsAndLabels) {
 }
 
 TEST(LoadDxfMap, FurnitureCanBeObstacles) {
-  auto plan = LoadDxfMap(testing::TestDataDir() / "three_rooms.dxf",
-                         {.furniture_is_obstacle = true});
+  auto plan =
+      LoadDxfMap(testing::TestDataDir() / "three_rooms.dxf", {.furniture_is_obstacle = true});
   ASSERT_TRUE(plan.has_value()) << plan.error().message;
   // The bed outline (7.4..8.8 x 0.2..2.2 m) is drawn; its inside stays free.
   EXPECT_EQ(At(*plan, 7.4, 1.5), CellState::kOccupied);
 }
 
 TEST(LoadDxfMap, UnitsOverrideScalesTheDrawing) {
-  auto plan = LoadDxfMap(testing::TestDataDir() / "three_rooms.dxf",
-                         {.units = "cm", .resolution_m = 0.5});
+  auto plan =
+      LoadDxfMap(testing::TestDataDir() / "three_rooms.dxf", {.units = "cm", .resolution_m = 0.5});
   ASSERT_TRUE(plan.has_value()) << plan.error().message;
   EXPECT_NEAR(plan->grid.frame.width_m(), 93.0 + 1.0, 0.6);
   EXPECT_NE(plan->notes.find("units cm (given)"), std::string::npos);
@@ -224,8 +246,8 @@ TEST(LoadDxfMap, InsertTransformsNestAndArray) {
   // (20, 20), (20, 26), (20, 30), (20, 36).
   for (double cy : {20.0, 26.0, 30.0, 36.0}) {
     EXPECT_EQ(At(*plan, 20.0, cy), CellState::kFree) << cy;
-    EXPECT_TRUE(OccupiedNear(*plan, 20.0, cy - 1.0)) << cy;  // Bottom wall.
-    EXPECT_TRUE(OccupiedNear(*plan, 21.0, cy)) << cy;        // Right wall.
+    EXPECT_TRUE(OccupiedNear(*plan, 20.0, cy - 1.0)) << cy;           // Bottom wall.
+    EXPECT_TRUE(OccupiedNear(*plan, 21.0, cy)) << cy;                 // Right wall.
     EXPECT_EQ(At(*plan, 20.0, cy - 1.2), CellState::kUnknown) << cy;  // Outside.
   }
   EXPECT_NEAR(plan->grid.frame.origin.x, 19.0 - 0.5, 0.03);
@@ -239,7 +261,7 @@ TEST(LoadDxfMap, BulgeMakesAnArc) {
   auto plan = LoadDxfMap(d.Write("bulge"));
   ASSERT_TRUE(plan.has_value()) << plan.error().message;
   EXPECT_EQ(At(*plan, 1.0, 0.0), CellState::kFree);
-  EXPECT_TRUE(OccupiedNear(*plan, 2.0, 0.0));  // The arc's apex at (2, 0).
+  EXPECT_TRUE(OccupiedNear(*plan, 2.0, 0.0));           // The arc's apex at (2, 0).
   EXPECT_EQ(At(*plan, 1.5, 1.5), CellState::kUnknown);  // Outside the arc (r = 2.12).
   EXPECT_EQ(At(*plan, 1.3, 1.3), CellState::kFree);     // Inside (r = 1.84).
   EXPECT_EQ(At(*plan, 2.2, 0.0), CellState::kUnknown);
@@ -357,7 +379,9 @@ TEST(StripMTextFormatting, RemovesCodesKeepsText) {
   EXPECT_EQ(StripMTextFormatting("{\\fArial|b1|i0;\\C1;Living}\\PRoom"), "Living Room");
   EXPECT_EQ(StripMTextFormatting("\\H2.5x;Bath\\~1"), "Bath 1");
   EXPECT_EQ(StripMTextFormatting("\\S1^2; m%%d"), "1/2 m\xC2\xB0");
-  EXPECT_EQ(StripMTextFormatting("K\\U+00FCche"), "K\xC3\xBC" "che");
+  EXPECT_EQ(StripMTextFormatting("K\\U+00FCche"),
+            "K\xC3\xBC"
+            "che");
   EXPECT_EQ(StripMTextFormatting("\\LWC\\l  \\A1;"), "WC");
 }
 
@@ -416,7 +440,8 @@ TEST(LoadDxfMapIntegration, SharedCadPlansLoadWithExpectedUnits) {
     EXPECT_GT(counts.occupied, 100) << c.file;
     EXPECT_GT(counts.unknown, 100) << c.file;
     ASSERT_TRUE(WriteFileBytes(out / (std::string(c.file) + ".png"), plan->plan_png).has_value());
-    ASSERT_TRUE(WritePng(out / (std::string(c.file) + ".grid.png"), GridImage(plan->grid)).has_value());
+    ASSERT_TRUE(
+        WritePng(out / (std::string(c.file) + ".grid.png"), GridImage(plan->grid)).has_value());
     std::cout << c.file << ": " << plan->notes << "\n";
   }
 }

@@ -2,14 +2,14 @@
 // rooms PNG, the nodes CSV, render file names, and unwritable outputs.
 #include "reasonnavi/preprocess/export.hpp"
 
+#include <gtest/gtest.h>
+
 #include <filesystem>
 #include <fstream>
-#include <sstream>
-#include <string>
-
-#include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <sstream>
+#include <string>
 
 #include "test_data.hpp"
 
@@ -27,12 +27,17 @@ SiteMap SmallSite() {
     for (int c = 1; c < 7; ++c) site.room_labels.at(r, c) = c < 4 ? 1 : 2;
   }
   site.rooms = {
-      Room{.id = RoomId{0}, .number = 1, .name = "KITCHEN", .type = "kitchen",
+      Room{.id = RoomId{0},
+           .number = 1,
+           .name = "KITCHEN",
+           .type = "kitchen",
            .polygon = {.outer = {.vertices = {{1.5, 2.5}, {3, 2.5}, {3, 4.5}, {1.5, 4.5}}},
                        .holes = {{.vertices = {{2, 3}, {2.5, 3}, {2.5, 3.5}, {2, 3.5}}}}},
            .area_m2 = 2.75},
       // Given clockwise: the export must fix the orientation.
-      Room{.id = RoomId{1}, .number = 2, .name = "",
+      Room{.id = RoomId{1},
+           .number = 2,
+           .name = "",
            .polygon = {.outer = {.vertices = {{3, 2.5}, {3, 4.5}, {4.5, 4.5}, {4.5, 2.5}}}},
            .area_m2 = 3.0},
   };

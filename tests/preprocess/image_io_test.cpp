@@ -21,12 +21,12 @@ Image MakeRgb(int w, int h) {
 
 // A syntactically complete PNG (signature, IHDR, IEND) that claims w x h pixels.
 std::vector<std::uint8_t> FakePngHeader(std::uint32_t w, std::uint32_t h) {
-  std::vector<std::uint8_t> b = {0x89, 'P', 'N', 'G', 0x0D, 0x0A, 0x1A, 0x0A, 0, 0, 0, 13,
-                                 'I', 'H', 'D', 'R'};
+  std::vector<std::uint8_t> b = {0x89, 'P', 'N', 'G', 0x0D, 0x0A, 0x1A, 0x0A,
+                                 0,    0,   0,   13,  'I',  'H',  'D',  'R'};
   for (std::uint32_t v : {w, h}) {
     for (int s = 24; s >= 0; s -= 8) b.push_back(static_cast<std::uint8_t>(v >> s));
   }
-  const std::uint8_t tail[] = {8, 0, 0, 0, 0,  0,  0,  0,  0,  0,   0,    0,    0,
+  const std::uint8_t tail[] = {8, 0, 0, 0, 0,   0,   0,   0,   0,    0,    0,    0,   0,
                                0, 0, 0, 0, 'I', 'E', 'N', 'D', 0xAE, 0x42, 0x60, 0x82};
   b.insert(b.end(), std::begin(tail), std::end(tail));  // depth.., crc, IEND
   return b;
@@ -64,7 +64,7 @@ TEST(ImageIo, Png16HoldsFullRangeValues) {
   ASSERT_TRUE(header.has_value());
   EXPECT_EQ(header->width, 4);
   EXPECT_EQ(header->height, 3);
-  EXPECT_EQ((*png)[24], 16);  // IHDR bit depth.
+  EXPECT_EQ((*png)[24], 16);      // IHDR bit depth.
   auto back = DecodeImage(*png);  // 16-bit samples are scaled to 8 bits.
   ASSERT_TRUE(back.has_value());
   EXPECT_EQ(back->channels, 1);

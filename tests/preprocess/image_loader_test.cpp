@@ -63,7 +63,7 @@ TEST(LoadImageMap, GivenThresholdsOverrideOtsu) {
 }
 
 TEST(LoadImageMap, NegateSwapsWallsAndFree) {
-  Image img = Grey(8, 8, 0);  // Black free space...
+  Image img = Grey(8, 8, 0);                                                  // Black free space...
   for (int c = 0; c < 8; ++c) img.pixels[static_cast<std::size_t>(c)] = 255;  // ...white wall row.
   const auto path = WriteScratch("neg", "neg.png", img);
   auto plan = LoadImageMap(path, {.negate = true});
@@ -100,8 +100,7 @@ TEST(LoadImageMap, AllWallImageIsRejectedWithReason) {
   const auto path = WriteScratch("allwall", "black.png", Grey(16, 16, 0));
   auto plan = LoadImageMap(path);
   ASSERT_FALSE(plan.has_value());
-  EXPECT_NE(plan.error().message.find("no free cells"), std::string::npos)
-      << plan.error().message;
+  EXPECT_NE(plan.error().message.find("no free cells"), std::string::npos) << plan.error().message;
 }
 
 TEST(LoadImageMap, BadConfigNamesTheField) {

@@ -3,11 +3,11 @@
 // refused with what was removed; and of the pipeline's "every room holds a node" rule.
 #include "reasonnavi/preprocess/map_cleaning.hpp"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <set>
 #include <string>
-
-#include <gtest/gtest.h>
 
 #include "reasonnavi/preprocess/pipeline.hpp"
 #include "reasonnavi/preprocess/room_segmentation.hpp"
@@ -32,8 +32,9 @@ void Box(OccupancyGrid& grid, int r0, int c0, int r1, int c1, CellState state) {
 
 CleaningChange ChangeAt(const MapCleaning& cleaning, int r, int c) {
   return static_cast<CleaningChange>(
-      cleaning.changes.data[static_cast<std::size_t>(r) * static_cast<std::size_t>(cleaning.changes.cols) +
-                            static_cast<std::size_t>(c)]);
+      cleaning.changes
+          .data[static_cast<std::size_t>(r) * static_cast<std::size_t>(cleaning.changes.cols) +
+                static_cast<std::size_t>(c)]);
 }
 
 // A walled 6 m x 4 m room (rows 20..100, cols 20..140) in unknown space.
@@ -72,7 +73,7 @@ TEST(MapCleaning, RaysThroughAWindowAreRemovedAndTheRoomStays) {
 
 TEST(MapCleaning, ClutterBecomesFreeAndAFreeStandingWallStays) {
   OccupancyGrid grid = WalledRoom();
-  Box(grid, 40, 40, 48, 52, CellState::kOccupied);  // A 0.4 x 0.6 m table.
+  Box(grid, 40, 40, 48, 52, CellState::kOccupied);    // A 0.4 x 0.6 m table.
   Box(grid, 70, 100, 71, 101, CellState::kOccupied);  // A scan speck.
   Box(grid, 30, 120, 90, 122, CellState::kOccupied);  // A 3 m free-standing wall, 0.1 m thick.
   auto cleaning = CleanMap(grid);
@@ -102,7 +103,8 @@ TEST(MapCleaning, DottedWallIsCompletedAndTheDoorStaysOpen) {
   auto cleaning = CleanMap(grid);
   ASSERT_TRUE(cleaning.has_value()) << cleaning.error().message;
   int added_in_wall = 0;
-  for (int r = 20; r < 55; ++r) added_in_wall += ChangeAt(*cleaning, r, 100) == CleaningChange::kWallAdded;
+  for (int r = 20; r < 55; ++r)
+    added_in_wall += ChangeAt(*cleaning, r, 100) == CleaningChange::kWallAdded;
   EXPECT_GT(added_in_wall, 5);
   for (int r = 58; r < 70; ++r) {
     EXPECT_EQ(cleaning->grid.at({r, 100}), CellState::kFree) << "door row " << r;
@@ -179,10 +181,14 @@ TEST(AbsorbRooms, MergesIntoTheLongestSharedBoundaryOrUnlabels) {
   for (int r = 0; r < 10; ++r) {
     for (int c = 0; c < 20; ++c) {
       int label = 0;
-      if (c < 8) label = 1;
-      else if (c < 10) label = 2;
-      else if (c < 12 && r < 5) label = 3;
-      else if (c >= 15) label = 4;
+      if (c < 8)
+        label = 1;
+      else if (c < 10)
+        label = 2;
+      else if (c < 12 && r < 5)
+        label = 3;
+      else if (c >= 15)
+        label = 4;
       seg.labels.data[static_cast<std::size_t>(r * 20 + c)] = label;
     }
   }
@@ -234,7 +240,8 @@ TEST(PipelineRooms, EveryRoomHoldsANodeWithoutCleaning) {
 TEST(PipelineRooms, CleaningKeepsLabelsOffRemovedCellsAndSummarisesInNotes) {
   OccupancyGrid grid = WalledRoom();
   Box(grid, 18, 70, 20, 90, CellState::kFree);
-  for (int step = 1; step < 18; ++step) grid.cells[grid.frame.Index({18 - step, 80})] = CellState::kFree;
+  for (int step = 1; step < 18; ++step)
+    grid.cells[grid.frame.Index({18 - step, 80})] = CellState::kFree;
   Box(grid, 40, 40, 48, 52, CellState::kOccupied);
   FloorPlan plan;
   plan.grid = grid;

@@ -1,3 +1,5 @@
+#include "reasonnavi/preprocess/map_loading.hpp"
+
 #include <gtest/gtest.h>
 
 #include <opencv2/imgcodecs.hpp>
@@ -5,7 +7,6 @@
 
 #include "loader_common.hpp"
 #include "reasonnavi/preprocess/image_io.hpp"
-#include "reasonnavi/preprocess/map_loading.hpp"
 #include "test_data.hpp"
 
 namespace reasonnavi::preprocess {
@@ -62,10 +63,10 @@ TEST(LoadImageMap, ReadsJpgBmpAndPgm) {
 
 TEST(LoadImageMap, HugeHeaderIsRefusedBeforeDecoding) {
   // A PNG whose IHDR claims 200000 x 200000 pixels (40 G pixels) but carries no data.
-  std::vector<std::uint8_t> b = {0x89, 'P', 'N', 'G', 0x0D, 0x0A, 0x1A, 0x0A, 0, 0, 0, 13,
-                                 'I', 'H', 'D', 'R', 0, 3, 0x0D, 0x40, 0, 3, 0x0D, 0x40,
-                                 8, 2, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 'I', 'E', 'N', 'D',
-                                 0xAE, 0x42, 0x60, 0x82};
+  std::vector<std::uint8_t> b = {0x89, 'P', 'N', 'G', 0x0D, 0x0A, 0x1A, 0x0A, 0,   0, 0,    13,
+                                 'I',  'H', 'D', 'R', 0,    3,    0x0D, 0x40, 0,   3, 0x0D, 0x40,
+                                 8,    2,   0,   0,   0,    0,    0,    0,    0,   0, 0,    0,
+                                 0,    'I', 'E', 'N', 'D',  0xAE, 0x42, 0x60, 0x82};
   const auto path = testing::ScratchDir("huge") / "huge.png";
   ASSERT_TRUE(WriteFileBytes(path, b).has_value());
   auto plan = LoadImageMap(path);

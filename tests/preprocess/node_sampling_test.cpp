@@ -2,13 +2,13 @@
 // room assignment and numbering on synthetic grids, plus a real ROS map when available.
 #include "reasonnavi/preprocess/node_sampling.hpp"
 
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <cmath>
 #include <map>
 #include <set>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 namespace reasonnavi::preprocess {
 namespace {
@@ -22,8 +22,10 @@ OccupancyGrid TwoRoomGrid(int rows, int cols, double res, int wall_col, int door
   for (int r = 0; r < rows; ++r) {
     for (int c = 0; c < cols; ++c) {
       const bool ring = r == 0 || c == 0 || r == rows - 1 || c == cols - 1;
-      const bool door = r >= rows / 2 - door_cells / 2 && r < rows / 2 - door_cells / 2 + door_cells;
-      if (ring || (c == wall_col && !door)) grid.cells[grid.frame.Index({r, c})] = CellState::kOccupied;
+      const bool door =
+          r >= rows / 2 - door_cells / 2 && r < rows / 2 - door_cells / 2 + door_cells;
+      if (ring || (c == wall_col && !door))
+        grid.cells[grid.frame.Index({r, c})] = CellState::kOccupied;
     }
   }
   return grid;

@@ -2,10 +2,10 @@
 // two-room floor plan, config validation, and failures carrying their stage.
 #include "reasonnavi/preprocess/pipeline.hpp"
 
+#include <gtest/gtest.h>
+
 #include <set>
 #include <string>
-
-#include <gtest/gtest.h>
 
 namespace reasonnavi::preprocess {
 namespace {
@@ -49,10 +49,10 @@ TEST(Pipeline, ParametersJsonListsEveryStage) {
   PreprocessConfig config;
   config.nodes.radius_m = 0.75;
   const std::string json = ParametersJson(config);
-  for (const char* key : {"\"segmentation\"", "\"method\":\"adaptive\"", "\"graph\"",
-                          "\"simplify_tolerance_m\"", "\"nodes\"", "\"radius_m\":0.75",
-                          "\"wall_padding_m\":0.25", "\"random_seed\":1", "\"render\"",
-                          "\"min_glyph_px\":14"}) {
+  for (const char* key :
+       {"\"segmentation\"", "\"method\":\"adaptive\"", "\"graph\"", "\"simplify_tolerance_m\"",
+        "\"nodes\"", "\"radius_m\":0.75", "\"wall_padding_m\":0.25", "\"random_seed\":1",
+        "\"render\"", "\"min_glyph_px\":14"}) {
     EXPECT_NE(json.find(key), std::string::npos) << key << " in " << json;
   }
 }

@@ -3,12 +3,12 @@
 // and the candidate markers of the ensemble discriminator.
 #include "reasonnavi/preprocess/render.hpp"
 
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 #include "reasonnavi/preprocess/image_io.hpp"
 #include "reasonnavi/preprocess/node_sampling.hpp"
@@ -36,7 +36,8 @@ SiteMap ThreeRoomSite(double res = 0.05) {
       const bool door_v = (r > wall_r / 2 && r < wall_r / 2 + door) ||
                           (r > wall_r + wall_r / 2 && r < wall_r + wall_r / 2 + door);
       if ((c == wall_c || c == wall_c + 1) && !door_v) set(r, c);
-      if (c > wall_c && (r == wall_r || r == wall_r + 1) && !(c > cols - 2 * door && c < cols - door)) {
+      if (c > wall_c && (r == wall_r || r == wall_r + 1) &&
+          !(c > cols - 2 * door && c < cols - door)) {
         set(r, c);
       }
     }
@@ -55,12 +56,21 @@ SiteMap ThreeRoomSite(double res = 0.05) {
   };
   const double t = 0.1;
   site.rooms = {
-      Room{.id = RoomId{0}, .number = 1, .name = "LIVING",
-           .polygon = rect(b.min.x + t, b.min.y + t, x_mid, b.max.y - t), .area_m2 = 45.0},
-      Room{.id = RoomId{1}, .number = 2, .name = "BED",
-           .polygon = rect(x_mid + t, y_mid + t, b.max.x - t, b.max.y - t), .area_m2 = 22.0},
-      Room{.id = RoomId{2}, .number = 3, .name = "BATH",
-           .polygon = rect(x_mid + t, b.min.y + t, b.max.x - t, y_mid), .area_m2 = 22.0},
+      Room{.id = RoomId{0},
+           .number = 1,
+           .name = "LIVING",
+           .polygon = rect(b.min.x + t, b.min.y + t, x_mid, b.max.y - t),
+           .area_m2 = 45.0},
+      Room{.id = RoomId{1},
+           .number = 2,
+           .name = "BED",
+           .polygon = rect(x_mid + t, y_mid + t, b.max.x - t, b.max.y - t),
+           .area_m2 = 22.0},
+      Room{.id = RoomId{2},
+           .number = 3,
+           .name = "BATH",
+           .polygon = rect(x_mid + t, b.min.y + t, b.max.x - t, y_mid),
+           .area_m2 = 22.0},
   };
   for (Room& room : site.rooms) {
     room.centroid = Centroid(room.polygon);
@@ -139,7 +149,8 @@ TEST(Render, DenseRoomKeepsLabelsClearAndStaysWithinTheHardLimit) {
   grid.frame = GridFrame{.rows = 300, .cols = 400, .resolution_m = 0.1};
   grid.cells.assign(grid.frame.size(), CellState::kFree);
   site.room_labels = LabelImage(300, 400, 1);
-  site.rooms = {Room{.id = RoomId{0}, .number = 1,
+  site.rooms = {Room{.id = RoomId{0},
+                     .number = 1,
                      .polygon = {.outer = {.vertices = {{0, 0}, {40, 0}, {40, 30}, {0, 30}}}},
                      .label_point = {20, 15}}};
   site.nodes = *SampleNodes(grid, site.room_labels);
@@ -160,7 +171,8 @@ TEST(Render, NumberedSubsetOfADenseRoomCoversTheWholeRoom) {
   grid.frame = GridFrame{.rows = 180, .cols = 240, .resolution_m = 0.1};
   grid.cells.assign(grid.frame.size(), CellState::kFree);
   site.room_labels = LabelImage(180, 240, 1);
-  site.rooms = {Room{.id = RoomId{0}, .number = 1,
+  site.rooms = {Room{.id = RoomId{0},
+                     .number = 1,
                      .polygon = {.outer = {.vertices = {{0, 0}, {24, 0}, {24, 18}, {0, 18}}}},
                      .label_point = {12, 9}}};
   site.nodes = *SampleNodes(grid, site.room_labels);
@@ -189,8 +201,8 @@ TEST(Render, OverviewLabelsEveryRoomAndMapsPixelsToWorld) {
   // The top-left pixel corner is the map's top-left corner; the bottom-right likewise.
   const Box2 b = site.plan.grid.frame.WorldBounds();
   const Point2 tl = layout->pixel_to_world.Apply({0, 0});
-  const Point2 br = layout->pixel_to_world.Apply({static_cast<double>(layout->width),
-                                                  static_cast<double>(layout->height)});
+  const Point2 br = layout->pixel_to_world.Apply(
+      {static_cast<double>(layout->width), static_cast<double>(layout->height)});
   EXPECT_NEAR(tl.x, b.min.x, 1e-9);
   EXPECT_NEAR(tl.y, b.max.y, 1e-9);
   EXPECT_NEAR(br.x, b.max.x, 0.02);
@@ -214,8 +226,8 @@ TEST(Render, OverviewRoomNumbersDoNotCoverThePlansText) {
     const double w = 0.6 * h * static_cast<double>(site.rooms[i].name.size());
     const PixelBox text{.u0 = p.x - w / 2, .v0 = p.y - h / 2, .u1 = p.x + w / 2, .v1 = p.y + h / 2};
     for (const LabelLayout& label : layout->labels) {
-      EXPECT_FALSE(label.box.Intersects(text)) << "room " << label.text << " covers "
-                                               << site.rooms[i].name;
+      EXPECT_FALSE(label.box.Intersects(text))
+          << "room " << label.text << " covers " << site.rooms[i].name;
     }
   }
 }
@@ -246,7 +258,8 @@ TEST(Render, RendersHaveTheKindsSizesAndTransformsPromised) {
     EXPECT_NEAR(back.x, w.x, 1e-9);
     EXPECT_NEAR(back.y, w.y, 1e-9);
     std::ofstream(dir / ("render_" + std::to_string(i) + ".png"), std::ios::binary)
-        .write(reinterpret_cast<const char*>(r.png.data()), static_cast<std::streamsize>(r.png.size()));
+        .write(reinterpret_cast<const char*>(r.png.data()),
+               static_cast<std::streamsize>(r.png.size()));
   }
   // Crops contain their room: the room's polygon corners map inside the image.
   for (const Room& room : site.rooms) {
@@ -355,8 +368,8 @@ TEST(Render, CropOfAGreyPlanIsAGreyPngAndNodeCropsAreRgb) {
   }
   // The same crop of the same plan given as an RGB picture (R = G = B) has the same pixels.
   SiteMap rgb_plan = site;
-  Image picture{.width = site.plan.grid.frame.cols, .height = site.plan.grid.frame.rows,
-                .channels = 3};
+  Image picture{
+      .width = site.plan.grid.frame.cols, .height = site.plan.grid.frame.rows, .channels = 3};
   picture.pixels.resize(picture.size_bytes());
   for (std::size_t i = 0; i < site.plan.grid.cells.size(); ++i) {
     const CellState s = site.plan.grid.cells[i];

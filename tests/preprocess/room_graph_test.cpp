@@ -2,11 +2,11 @@
 
 #include "reasonnavi/preprocess/room_graph.hpp"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <string>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 #include "reasonnavi/preprocess/image_io.hpp"
 #include "reasonnavi/preprocess/room_segmentation.hpp"
@@ -299,7 +299,9 @@ TEST(BuildRoomGraphIntegration, IpaMapsGiveValidPolygonsForEveryRoom) {
     auto image = ReadImageFile(root / file);
     ASSERT_TRUE(image) << ToString(image.error());
     OccupancyGrid grid;
-    grid.frame = GridFrame{.rows = image->height, .cols = image->width, .resolution_m = 0.05,
+    grid.frame = GridFrame{.rows = image->height,
+                           .cols = image->width,
+                           .resolution_m = 0.05,
                            .origin = {.x = -10.0, .y = 5.0}};
     grid.cells.resize(grid.frame.size());
     for (std::size_t i = 0; i < grid.cells.size(); ++i) {

@@ -3,17 +3,17 @@
 
 #include "reasonnavi/preprocess/room_segmentation.hpp"
 
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <cmath>
-#include <iostream>
 #include <cstdint>
 #include <filesystem>
+#include <iostream>
 #include <map>
 #include <set>
 #include <string>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 #include "reasonnavi/preprocess/image_io.hpp"
 #include "room_test_maps.hpp"
@@ -150,11 +150,11 @@ TEST(SegmentRooms, SmallFreeIslandsInUnknownSpaceGiveNoRooms) {
   // SLAM speckle: free islands above min_component_area_m2 but below min_room_area_m2 that
   // touch no room (unknown around them) stay 0; an island of room size stays a room.
   Canvas canvas(200, 300, CellState::kUnknown);
-  canvas.Free(10, 10, 80, 80);      // 16 m^2 room.
-  canvas.Free(20, 150, 10, 10);     // 0.25 m^2 island.
-  canvas.Free(50, 150, 20, 20);     // 1 m^2 island.
-  canvas.Free(120, 20, 5, 30);      // 0.375 m^2 strip.
-  canvas.Free(110, 150, 40, 40);    // 4 m^2 island: a room.
+  canvas.Free(10, 10, 80, 80);    // 16 m^2 room.
+  canvas.Free(20, 150, 10, 10);   // 0.25 m^2 island.
+  canvas.Free(50, 150, 20, 20);   // 1 m^2 island.
+  canvas.Free(120, 20, 5, 30);    // 0.375 m^2 strip.
+  canvas.Free(110, 150, 40, 40);  // 4 m^2 island: a room.
   const OccupancyGrid grid = canvas.Grid();
   auto seg = SegmentRooms(grid);
   ASSERT_TRUE(seg) << ToString(seg.error());
@@ -247,7 +247,8 @@ TEST(SegmentRooms, BadConfigIsInvalidArgumentNamingTheField) {
       {"max_door_width_m", [](RoomSegmentationConfig& c) { c.max_door_width_m = 0.0; }},
       {"min_peak_ratio", [](RoomSegmentationConfig& c) { c.min_peak_ratio = 0.5; }},
       {"wall_closing_radius_m", [](RoomSegmentationConfig& c) { c.wall_closing_radius_m = 5.0; }},
-      {"paper_blur_sigma_m", [](RoomSegmentationConfig& c) { c.paper_blur_sigma_m = std::nan(""); }},
+      {"paper_blur_sigma_m",
+       [](RoomSegmentationConfig& c) { c.paper_blur_sigma_m = std::nan(""); }},
       {"method", [](RoomSegmentationConfig& c) { c.method = static_cast<SegmentationMethod>(7); }},
   };
   for (const Case& c : cases) {
@@ -349,8 +350,10 @@ IpaScores Score(const LabelImage& gt, int gt_count, const LabelImage& seg, int s
   std::vector<std::int64_t> best_gt(gt_size.size(), 0);
   for (const auto& [key, o] : overlap) {
     if (seg_size[static_cast<std::size_t>(key.first)] <= 100) continue;
-    best_seg[static_cast<std::size_t>(key.first)] = std::max(best_seg[static_cast<std::size_t>(key.first)], o);
-    best_gt[static_cast<std::size_t>(key.second)] = std::max(best_gt[static_cast<std::size_t>(key.second)], o);
+    best_seg[static_cast<std::size_t>(key.first)] =
+        std::max(best_seg[static_cast<std::size_t>(key.first)], o);
+    best_gt[static_cast<std::size_t>(key.second)] =
+        std::max(best_gt[static_cast<std::size_t>(key.second)], o);
   }
   IpaScores s;
   int segs = 0;
@@ -371,10 +374,10 @@ TEST(SegmentRoomsIntegration, AdaptiveBeatsPublishedDistanceSegmentationOnIpaMap
   RN_REQUIRE_SHARED_DATA("room_segmentation");
   const auto root = testing::SharedDataDir() / "room_segmentation";
   const std::vector<std::string> maps = {
-      "lab_ipa",  "lab_c_scan", "Freiburg52_scan", "Freiburg79_scan", "lab_b_scan",
-      "lab_intel", "Freiburg101_scan", "lab_d_scan", "lab_f_scan", "lab_a_scan",
-      "NLB",      "office_a",   "office_b",        "office_c",        "office_d",
-      "office_e", "office_f",   "office_g",        "office_h",        "office_i"};
+      "lab_ipa",   "lab_c_scan",       "Freiburg52_scan", "Freiburg79_scan", "lab_b_scan",
+      "lab_intel", "Freiburg101_scan", "lab_d_scan",      "lab_f_scan",      "lab_a_scan",
+      "NLB",       "office_a",         "office_b",        "office_c",        "office_d",
+      "office_e",  "office_f",         "office_g",        "office_h",        "office_i"};
   IpaScores mean[2];
   for (const std::string& name : maps) {
     auto gt_image = ReadImageFile(root / "gt" / (name + "_gt.png"));

@@ -9,12 +9,15 @@ namespace reasonnavi::testmaps {
 class Canvas {
  public:
   Canvas(int rows, int cols, CellState fill = CellState::kOccupied)
-      : rows_(rows), cols_(cols), cells_(static_cast<std::size_t>(rows) * static_cast<std::size_t>(cols), fill) {}
+      : rows_(rows),
+        cols_(cols),
+        cells_(static_cast<std::size_t>(rows) * static_cast<std::size_t>(cols), fill) {}
 
   void Set(int r0, int c0, int h, int w, CellState s) {
     for (int r = r0; r < r0 + h; ++r) {
       for (int c = c0; c < c0 + w; ++c) {
-        cells_[static_cast<std::size_t>(r) * static_cast<std::size_t>(cols_) + static_cast<std::size_t>(c)] = s;
+        cells_[static_cast<std::size_t>(r) * static_cast<std::size_t>(cols_) +
+               static_cast<std::size_t>(c)] = s;
       }
     }
   }

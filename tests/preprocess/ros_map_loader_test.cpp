@@ -93,9 +93,9 @@ TEST(LoadRosMap, RawModeReadsValuesAsPercent) {
   auto plan = LoadRosMap(Data("tiny10_raw.yaml"));
   ASSERT_TRUE(plan.has_value()) << plan.error().message;
   const auto c = CountCells(plan->grid);
-  EXPECT_EQ(c.free, 36);      // Value 0.
-  EXPECT_EQ(c.occupied, 2);   // Values 100 and 89 (> 65 %).
-  EXPECT_EQ(c.unknown, 62);   // 254 and 205 are not occupancy values.
+  EXPECT_EQ(c.free, 36);     // Value 0.
+  EXPECT_EQ(c.occupied, 2);  // Values 100 and 89 (> 65 %).
+  EXPECT_EQ(c.unknown, 62);  // 254 and 205 are not occupancy values.
 }
 
 TEST(LoadRosMap, TrinaryAveragesAlphaLikeRos1) {
@@ -108,8 +108,8 @@ TEST(LoadRosMap, TrinaryAveragesAlphaLikeRos1) {
   auto plan = LoadRosMap(dir / "a.yaml");
   ASSERT_TRUE(plan.has_value()) << plan.error().message;
   // Transparent white: mean (3*255 + 0) / 4 = 191.25 -> p = 0.25 -> unknown.
-  EXPECT_EQ(plan->grid.cells, (std::vector<CellState>{CellState::kOccupied, CellState::kFree,
-                                                      CellState::kUnknown}));
+  EXPECT_EQ(plan->grid.cells,
+            (std::vector<CellState>{CellState::kOccupied, CellState::kFree, CellState::kUnknown}));
 }
 
 TEST(LoadRosMap, AbsurdFieldsAreNamed) {

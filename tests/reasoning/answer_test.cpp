@@ -32,8 +32,8 @@ TEST(ParseNumberedAnswer, OutOfRangeIsReported) {
 }
 
 TEST(ParseNumberedAnswer, ReadsRankedAlternatives) {
-  const auto a = ParseNumberedAnswer("why\nAlternatives: Room 4, Room 9, Room 2, Room 4\nRoom 2",
-                                     "room", 5);
+  const auto a =
+      ParseNumberedAnswer("why\nAlternatives: Room 4, Room 9, Room 2, Room 4\nRoom 2", "room", 5);
   ASSERT_EQ(a.status, AnswerStatus::kOk);
   EXPECT_EQ(a.value, 2);
   EXPECT_EQ(a.alternatives, (std::vector<int>{4}));

@@ -66,7 +66,8 @@ void ScriptGoodAnswers(LoopbackServer& server, std::chrono::milliseconds delay =
 std::vector<GoalSpec> Goals(int n) {
   const char* names[] = {"bed", "chair", "tv", "couch", "toilet", "potted plant", "sink", "lamp"};
   std::vector<GoalSpec> goals;
-  for (int i = 0; i < n; ++i) goals.push_back(GoalSpec{.category = names[i % 8] + std::string(i >= 8 ? "2" : "")});
+  for (int i = 0; i < n; ++i)
+    goals.push_back(GoalSpec{.category = names[i % 8] + std::string(i >= 8 ? "2" : "")});
   return goals;
 }
 
@@ -86,7 +87,8 @@ TEST(ReasonBatch, RerunMakesZeroRequestsAndRefreshCallsAgain) {
     auto store = BundleDecisionStore::Open(path, "");
     ASSERT_TRUE(store.has_value()) << ToString(store.error());
     (*store)->AddKnownSecret(kKey);
-    auto report = ReasonBatch(Goals(4), (*store)->site(), (*store)->map_hash(), config, client, **store);
+    auto report =
+        ReasonBatch(Goals(4), (*store)->site(), (*store)->map_hash(), config, client, **store);
     ASSERT_TRUE(report.has_value()) << ToString(report.error());
     EXPECT_EQ(report->decided, 4);
     EXPECT_EQ(report->calls, 8);
@@ -96,14 +98,16 @@ TEST(ReasonBatch, RerunMakesZeroRequestsAndRefreshCallsAgain) {
   {
     auto store = BundleDecisionStore::Open(path, "ground");
     ASSERT_TRUE(store.has_value());
-    auto report = ReasonBatch(Goals(4), (*store)->site(), (*store)->map_hash(), config, client, **store);
+    auto report =
+        ReasonBatch(Goals(4), (*store)->site(), (*store)->map_hash(), config, client, **store);
     ASSERT_TRUE(report.has_value());
     EXPECT_EQ(report->cached, 4);
     EXPECT_EQ(report->decided, 0);
     EXPECT_EQ(server.request_count(), 0u);  // Zero HTTP requests on a rerun.
     BatchConfig refresh = config;
     refresh.reason.refresh = true;
-    auto again = ReasonBatch(Goals(2), (*store)->site(), (*store)->map_hash(), refresh, client, **store);
+    auto again =
+        ReasonBatch(Goals(2), (*store)->site(), (*store)->map_hash(), refresh, client, **store);
     ASSERT_TRUE(again.has_value());
     EXPECT_EQ(again->decided, 2);
     EXPECT_EQ(server.request_count(), 4u);
@@ -114,7 +118,8 @@ TEST(ReasonBatch, RerunMakesZeroRequestsAndRefreshCallsAgain) {
   ASSERT_TRUE(rows.has_value()) << ToString(rows.error());
   ASSERT_EQ(rows->size(), 4u);
   // Goals are stored in completion order (3 jobs): find the bed's row.
-  const auto bed = std::find_if(rows->begin(), rows->end(), [](const DecisionRow& r) { return r.goal == "bed"; });
+  const auto bed = std::find_if(rows->begin(), rows->end(),
+                                [](const DecisionRow& r) { return r.goal == "bed"; });
   ASSERT_NE(bed, rows->end());
   EXPECT_EQ(bed->status, "ok");
   EXPECT_EQ(bed->room_number, 1);
@@ -144,13 +149,15 @@ TEST(ReasonBatch, FailuresAreRecordedButNeverServedAsCacheHits) {
   const BatchConfig config{.reason = {.reasoners = {Model(server)}}};
   auto store = BundleDecisionStore::Open(path, "");
   ASSERT_TRUE(store.has_value());
-  auto first = ReasonBatch(Goals(1), (*store)->site(), (*store)->map_hash(), config, client, **store);
+  auto first =
+      ReasonBatch(Goals(1), (*store)->site(), (*store)->map_hash(), config, client, **store);
   ASSERT_TRUE(first.has_value());
   EXPECT_EQ(first->failed, 1);
   EXPECT_NE(first->failures[0].find("quota"), std::string::npos);
   EXPECT_EQ(server.request_count(), 1u);  // Quota errors are not retried.
   ScriptGoodAnswers(server);
-  auto second = ReasonBatch(Goals(1), (*store)->site(), (*store)->map_hash(), config, client, **store);
+  auto second =
+      ReasonBatch(Goals(1), (*store)->site(), (*store)->map_hash(), config, client, **store);
   ASSERT_TRUE(second.has_value());
   EXPECT_EQ(second->decided, 1);
   EXPECT_EQ(server.request_count(), 3u);
@@ -168,7 +175,9 @@ TEST(ListDecisionRows, AHumanOverrideTakesPrecedence) {
     auto store = BundleDecisionStore::Open(path, "");
     ASSERT_TRUE(store.has_value());
     const BatchConfig config{.reason = {.reasoners = {*ResolveModel("builtin:prior")}}};
-    ASSERT_TRUE(ReasonBatch(Goals(1), (*store)->site(), (*store)->map_hash(), config, client, **store).has_value());
+    ASSERT_TRUE(
+        ReasonBatch(Goals(1), (*store)->site(), (*store)->map_hash(), config, client, **store)
+            .has_value());
   }
   {
     auto bundle = cache::Bundle::Open(path, cache::OpenMode::kReadWrite);
@@ -194,7 +203,8 @@ TEST(ReasonBatch, BuiltinPriorNeedsNoNetwork) {
   auto store = BundleDecisionStore::Open(path, "");
   ASSERT_TRUE(store.has_value());
   const BatchConfig config{.reason = {.reasoners = {*ResolveModel("builtin:prior")}}};
-  auto report = ReasonBatch(Goals(6), (*store)->site(), (*store)->map_hash(), config, client, **store);
+  auto report =
+      ReasonBatch(Goals(6), (*store)->site(), (*store)->map_hash(), config, client, **store);
   ASSERT_TRUE(report.has_value()) << ToString(report.error());
   EXPECT_EQ(report->decided, 6);
   EXPECT_EQ(client.requests_sent(), 0);
@@ -245,7 +255,8 @@ TEST(ReasonBatch, KillNineMidBatchLeavesNoHalfDecisionAndTheRerunResumes) {
   auto store = BundleDecisionStore::Open(path, "");
   ASSERT_TRUE(store.has_value());
   const BatchConfig config{.reason = {.reasoners = {Model(server)}}, .jobs = 2};
-  auto report = ReasonBatch(Goals(8), (*store)->site(), (*store)->map_hash(), config, client, **store);
+  auto report =
+      ReasonBatch(Goals(8), (*store)->site(), (*store)->map_hash(), config, client, **store);
   ASSERT_TRUE(report.has_value());
   EXPECT_EQ(report->cached + report->decided, 8);
   EXPECT_GE(report->cached, 2);
@@ -257,9 +268,9 @@ TEST(ReasonBatch, AKeyEchoedByAHostileServerReachesNeitherTheBundleNorStderr) {
   const auto path = MakeBundle("secrets");
   LoopbackServer server;
   server.SetFallback([](const RecordedRequest& r) {
-    return ScriptedReply{.status = 401,
-                         .body = "{\"error\":{\"message\":\"invalid key " +
-                                 r.headers.at("authorization") + "\"}}"};
+    return ScriptedReply{
+        .status = 401,
+        .body = "{\"error\":{\"message\":\"invalid key " + r.headers.at("authorization") + "\"}}"};
   });
   auto http = MakeCurlTransport();
   MllmClient client(*http, SystemClock(), &KeyEnv);
@@ -288,7 +299,10 @@ TEST(ReasonBatch, AKeyEchoedByAHostileServerReachesNeitherTheBundleNorStderr) {
 TEST(LoadGoalsFile, ReadsObjectTextAndImageGoalsAndNamesBadLines) {
   const auto dir = testing::ScratchDir("goals");
   { std::ofstream(dir / "mug.png", std::ios::binary) << "\x89PNG\r\n\x1a\nrest-of-file"; }
-  { std::ofstream(dir / "goals.txt") << "# goals\nbed\n\ntext: the blue armchair\nimage: mug.png mug\n"; }
+  {
+    std::ofstream(dir / "goals.txt")
+        << "# goals\nbed\n\ntext: the blue armchair\nimage: mug.png mug\n";
+  }
   auto goals = LoadGoalsFile((dir / "goals.txt").string());
   ASSERT_TRUE(goals.has_value()) << ToString(goals.error());
   ASSERT_EQ(goals->size(), 3u);

@@ -3,9 +3,9 @@
 #include "reasonnavi/reasoning/chat.hpp"
 
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 
 #include <map>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 
@@ -58,14 +58,17 @@ ModelConfig Model(ApiKind api, const std::string& base) {
 }
 
 std::string OpenAiReply(const std::string& content, const std::string& finish = "stop") {
-  return json{{"id", "chatcmpl-1"},
-              {"model", "test-model-1-2026"},
-              {"choices", {{{"index", 0},
-                            {"message", {{"role", "assistant"}, {"content", content},
-                                         {"reasoning", "hidden chain"}}},
-                            {"finish_reason", finish}}}},
-              {"usage", {{"prompt_tokens", 900}, {"completion_tokens", 40},
-                         {"completion_tokens_details", {{"reasoning_tokens", 12}}}}}}
+  return json{
+      {"id", "chatcmpl-1"},
+      {"model", "test-model-1-2026"},
+      {"choices",
+       {{{"index", 0},
+         {"message", {{"role", "assistant"}, {"content", content}, {"reasoning", "hidden chain"}}},
+         {"finish_reason", finish}}}},
+      {"usage",
+       {{"prompt_tokens", 900},
+        {"completion_tokens", 40},
+        {"completion_tokens_details", {{"reasoning_tokens", 12}}}}}}
       .dump();
 }
 
@@ -97,7 +100,9 @@ TEST(MllmClient, OpenAiChatRequestHasTheDocumentedShape) {
   ASSERT_EQ(content.size(), 2u);
   EXPECT_EQ(content[0]["type"], "image_url");
   EXPECT_EQ(content[0]["image_url"]["detail"], "high");
-  EXPECT_EQ(content[0]["image_url"]["url"].get<std::string>().rfind("data:image/png;base64,iVBORw0KGg", 0), 0u);
+  EXPECT_EQ(content[0]["image_url"]["url"].get<std::string>().rfind(
+                "data:image/png;base64,iVBORw0KGg", 0),
+            0u);
   EXPECT_EQ(content[1]["type"], "text");
   EXPECT_EQ(body["max_completion_tokens"], 4096);
   EXPECT_FALSE(body.contains("max_tokens"));
@@ -124,13 +129,18 @@ TEST(MllmClient, OpenAiChatRequestHasTheDocumentedShape) {
 
 TEST(MllmClient, GeminiRequestUsesInlineDataAndDropsThoughtParts) {
   Fixture f;
-  json reply = {{"candidates", {{{"content", {{"role", "model"}, {"parts", {
-                    {{"text", "thinking about beds"}, {"thought", true}},
-                    {{"text", "It is a bedroom.\nRoom 3"}}}}}},
-                   {"finishReason", "STOP"}}}},
-                {"usageMetadata", {{"promptTokenCount", 1100}, {"candidatesTokenCount", 9},
-                                   {"thoughtsTokenCount", 300}}},
-                {"modelVersion", "gemini-test-001"}, {"responseId", "resp-9"}};
+  json reply = {
+      {"candidates",
+       {{{"content",
+          {{"role", "model"},
+           {"parts",
+            {{{"text", "thinking about beds"}, {"thought", true}},
+             {{"text", "It is a bedroom.\nRoom 3"}}}}}},
+         {"finishReason", "STOP"}}}},
+      {"usageMetadata",
+       {{"promptTokenCount", 1100}, {"candidatesTokenCount", 9}, {"thoughtsTokenCount", 300}}},
+      {"modelVersion", "gemini-test-001"},
+      {"responseId", "resp-9"}};
   f.server.Enqueue({.body = reply.dump()});
   ModelConfig m = Model(ApiKind::kGemini, f.server.url() + "/v1beta");
   m.thinking_budget = 1024;
@@ -157,11 +167,14 @@ TEST(MllmClient, GeminiRequestUsesInlineDataAndDropsThoughtParts) {
 
 TEST(MllmClient, AnthropicRequestPutsImageFirstAndDropsThinking) {
   Fixture f;
-  json reply = {{"id", "msg_1"}, {"type", "message"}, {"model", "claude-test-2026"},
-                {"content", {{{"type", "thinking"}, {"thinking", "hmm"}},
-                             {{"type", "text"}, {"text", "node 4"}}}},
-                {"stop_reason", "end_turn"},
-                {"usage", {{"input_tokens", 1400}, {"output_tokens", 5}}}};
+  json reply = {
+      {"id", "msg_1"},
+      {"type", "message"},
+      {"model", "claude-test-2026"},
+      {"content",
+       {{{"type", "thinking"}, {"thinking", "hmm"}}, {{"type", "text"}, {"text", "node 4"}}}},
+      {"stop_reason", "end_turn"},
+      {"usage", {{"input_tokens", 1400}, {"output_tokens", 5}}}};
   f.server.Enqueue({.body = reply.dump(), .headers = {{"request-id", "req_abc"}}});
   auto r = f.client.Complete(Model(ApiKind::kAnthropic, f.server.url()), OneImageConversation());
   ASSERT_TRUE(r.has_value());
@@ -185,9 +198,12 @@ TEST(MllmClient, AnthropicRequestPutsImageFirstAndDropsThinking) {
 
 TEST(MllmClient, OllamaNativeRequestSendsRawBase64AndNumCtx) {
   Fixture f;
-  json reply = {{"model", "qwen2.5vl"}, {"done", true}, {"done_reason", "stop"},
+  json reply = {{"model", "qwen2.5vl"},
+                {"done", true},
+                {"done_reason", "stop"},
                 {"message", {{"role", "assistant"}, {"content", "Room 1"}, {"thinking", "t"}}},
-                {"prompt_eval_count", 700}, {"eval_count", 3}};
+                {"prompt_eval_count", 700},
+                {"eval_count", 3}};
   f.server.Enqueue({.body = reply.dump()});
   auto r = f.client.Complete(Model(ApiKind::kOllama, f.server.url()), OneImageConversation());
   ASSERT_TRUE(r.has_value());
@@ -215,9 +231,11 @@ TEST(MllmClient, ThinkBlocksInsideContentAreDropped) {
 
 TEST(MllmClient, RetriesA429HonouringRetryAfterThenSucceeds) {
   Fixture f;
-  f.server.Enqueue({.status = 429,
-                    .body = R"({"error":{"message":"Rate limit reached","type":"requests","code":"rate_limit_exceeded"}})",
-                    .headers = {{"Retry-After", "3"}}});
+  f.server.Enqueue(
+      {.status = 429,
+       .body =
+           R"({"error":{"message":"Rate limit reached","type":"requests","code":"rate_limit_exceeded"}})",
+       .headers = {{"Retry-After", "3"}}});
   f.server.Enqueue({.body = OpenAiReply("Room 1")});
   auto r = f.client.Complete(Model(ApiKind::kOpenAiChat, f.server.url() + "/v1"),
                              OneImageConversation());
@@ -231,8 +249,8 @@ TEST(MllmClient, RetriesA429HonouringRetryAfterThenSucceeds) {
 
 TEST(MllmClient, RetryAfterMsTakesPrecedence) {
   Fixture f;
-  f.server.Enqueue({.status = 429, .body = "{}",
-                    .headers = {{"retry-after-ms", "250"}, {"retry-after", "9"}}});
+  f.server.Enqueue(
+      {.status = 429, .body = "{}", .headers = {{"retry-after-ms", "250"}, {"retry-after", "9"}}});
   f.server.Enqueue({.body = OpenAiReply("Room 1")});
   auto r = f.client.Complete(Model(ApiKind::kOpenAiChat, f.server.url() + "/v1"),
                              OneImageConversation());
@@ -243,8 +261,11 @@ TEST(MllmClient, RetryAfterMsTakesPrecedence) {
 
 TEST(MllmClient, Retries500And529WithJitteredBackoff) {
   Fixture f;
-  f.server.Enqueue({.status = 500, .body = R"({"type":"error","error":{"type":"api_error","message":"boom"}})"});
-  f.server.Enqueue({.status = 529, .body = R"({"type":"error","error":{"type":"overloaded_error","message":"Overloaded"}})"});
+  f.server.Enqueue(
+      {.status = 500, .body = R"({"type":"error","error":{"type":"api_error","message":"boom"}})"});
+  f.server.Enqueue(
+      {.status = 529,
+       .body = R"({"type":"error","error":{"type":"overloaded_error","message":"Overloaded"}})"});
   json reply = {{"content", {{{"type", "text"}, {"text", "Room 2"}}}}, {"stop_reason", "end_turn"}};
   f.server.Enqueue({.body = reply.dump()});
   auto r = f.client.Complete(Model(ApiKind::kAnthropic, f.server.url()), OneImageConversation());
@@ -253,16 +274,17 @@ TEST(MllmClient, Retries500And529WithJitteredBackoff) {
   EXPECT_EQ(r->attempts, 3);
   const auto sleeps = f.clock.sleeps();
   ASSERT_EQ(sleeps.size(), 2u);
-  EXPECT_GE(sleeps[0].count(), 375);   // 500 ms x [0.75, 1]
+  EXPECT_GE(sleeps[0].count(), 375);  // 500 ms x [0.75, 1]
   EXPECT_LE(sleeps[0].count(), 500);
-  EXPECT_GE(sleeps[1].count(), 750);   // 1000 ms x [0.75, 1]
+  EXPECT_GE(sleeps[1].count(), 750);  // 1000 ms x [0.75, 1]
   EXPECT_LE(sleeps[1].count(), 1000);
 }
 
 TEST(MllmClient, GivesUpAfterTheRetryBudgetWithAnErrorRecord) {
   Fixture f;
-  for (int i = 0; i < 3; ++i) f.server.Enqueue({.status = 503, .body = "<html>bad gateway</html>",
-                                                .content_type = "text/html"});
+  for (int i = 0; i < 3; ++i)
+    f.server.Enqueue(
+        {.status = 503, .body = "<html>bad gateway</html>", .content_type = "text/html"});
   auto r = f.client.Complete(Model(ApiKind::kOpenAiChat, f.server.url() + "/v1"),
                              OneImageConversation());
   ASSERT_TRUE(r.has_value());
@@ -275,9 +297,11 @@ TEST(MllmClient, GivesUpAfterTheRetryBudgetWithAnErrorRecord) {
 
 TEST(MllmClient, QuotaErrorIsNeverRetried) {
   Fixture f;
-  f.server.Enqueue({.status = 429,
-                    .body = R"({"error":{"message":"You exceeded your current quota","type":"insufficient_quota","code":"insufficient_quota"}})",
-                    .headers = {{"retry-after", "1"}}});
+  f.server.Enqueue(
+      {.status = 429,
+       .body =
+           R"({"error":{"message":"You exceeded your current quota","type":"insufficient_quota","code":"insufficient_quota"}})",
+       .headers = {{"retry-after", "1"}}});
   f.server.Enqueue({.body = OpenAiReply("Room 1")});
   auto r = f.client.Complete(Model(ApiKind::kOpenAiChat, f.server.url() + "/v1"),
                              OneImageConversation());
@@ -291,7 +315,10 @@ TEST(MllmClient, QuotaErrorIsNeverRetried) {
 
 TEST(MllmClient, GeminiDailyQuotaFailureIsNotRetried) {
   Fixture f;
-  f.server.Enqueue({.status = 429, .body = R"([{"error":{"code":429,"message":"Quota exceeded","status":"RESOURCE_EXHAUSTED","details":[{"@type":"type.googleapis.com/google.rpc.QuotaFailure","violations":[{"quotaId":"GenerateRequestsPerDayPerProjectPerModel-FreeTier"}]},{"@type":"type.googleapis.com/google.rpc.RetryInfo","retryDelay":"30s"}]}}])"});
+  f.server.Enqueue(
+      {.status = 429,
+       .body =
+           R"([{"error":{"code":429,"message":"Quota exceeded","status":"RESOURCE_EXHAUSTED","details":[{"@type":"type.googleapis.com/google.rpc.QuotaFailure","violations":[{"quotaId":"GenerateRequestsPerDayPerProjectPerModel-FreeTier"}]},{"@type":"type.googleapis.com/google.rpc.RetryInfo","retryDelay":"30s"}]}}])"});
   auto r = f.client.Complete(Model(ApiKind::kGemini, f.server.url()), OneImageConversation());
   ASSERT_TRUE(r.has_value());
   EXPECT_EQ(r->attempts, 1);
@@ -300,8 +327,12 @@ TEST(MllmClient, GeminiDailyQuotaFailureIsNotRetried) {
 
 TEST(MllmClient, GeminiRetryInfoDelayIsHonoured) {
   Fixture f;
-  f.server.Enqueue({.status = 429, .body = R"({"error":{"code":429,"status":"RESOURCE_EXHAUSTED","message":"slow down","details":[{"@type":"type.googleapis.com/google.rpc.RetryInfo","retryDelay":"2s"}]}})"});
-  json reply = {{"candidates", {{{"content", {{"parts", {{{"text", "Room 1"}}}}}}, {"finishReason", "STOP"}}}}};
+  f.server.Enqueue(
+      {.status = 429,
+       .body =
+           R"({"error":{"code":429,"status":"RESOURCE_EXHAUSTED","message":"slow down","details":[{"@type":"type.googleapis.com/google.rpc.RetryInfo","retryDelay":"2s"}]}})"});
+  json reply = {{"candidates",
+                 {{{"content", {{"parts", {{{"text", "Room 1"}}}}}}, {"finishReason", "STOP"}}}}};
   f.server.Enqueue({.body = reply.dump()});
   auto r = f.client.Complete(Model(ApiKind::kGemini, f.server.url()), OneImageConversation());
   ASSERT_TRUE(r.has_value());
@@ -358,8 +389,9 @@ TEST(MllmClient, EmptyTextWithFinishLengthIsBudgetExhausted) {
 
 TEST(MllmClient, GeminiMaxTokensWithOnlyThoughtsIsBudgetExhausted) {
   Fixture f;
-  json reply = {{"candidates", {{{"content", {{"parts", {{{"text", "thinking..."}, {"thought", true}}}}}},
-                                 {"finishReason", "MAX_TOKENS"}}}}};
+  json reply = {{"candidates",
+                 {{{"content", {{"parts", {{{"text", "thinking..."}, {"thought", true}}}}}},
+                   {"finishReason", "MAX_TOKENS"}}}}};
   f.server.Enqueue({.body = reply.dump()});
   auto r = f.client.Complete(Model(ApiKind::kGemini, f.server.url()), OneImageConversation());
   ASSERT_TRUE(r.has_value());
@@ -368,9 +400,11 @@ TEST(MllmClient, GeminiMaxTokensWithOnlyThoughtsIsBudgetExhausted) {
 
 TEST(MllmClient, RefusalIsItsOwnOutcome) {
   Fixture f;
-  json reply = {{"choices", {{{"message", {{"role", "assistant"}, {"content", nullptr},
-                                           {"refusal", "I can't help with that."}}},
-                              {"finish_reason", "stop"}}}}};
+  json reply = {
+      {"choices",
+       {{{"message",
+          {{"role", "assistant"}, {"content", nullptr}, {"refusal", "I can't help with that."}}},
+         {"finish_reason", "stop"}}}}};
   f.server.Enqueue({.body = reply.dump()});
   auto r = f.client.Complete(Model(ApiKind::kOpenAiChat, f.server.url() + "/v1"),
                              OneImageConversation());
@@ -394,7 +428,10 @@ TEST(MllmClient, RefusalIsItsOwnOutcome) {
 
 TEST(MllmClient, A400NamingTemperatureIsRepairedOnce) {
   Fixture f;
-  f.server.Enqueue({.status = 400, .body = R"({"error":{"message":"Unsupported value: 'temperature' does not support 0 with this model. Only the default (1) value is supported.","type":"invalid_request_error","param":"temperature","code":"unsupported_value"}})"});
+  f.server.Enqueue(
+      {.status = 400,
+       .body =
+           R"({"error":{"message":"Unsupported value: 'temperature' does not support 0 with this model. Only the default (1) value is supported.","type":"invalid_request_error","param":"temperature","code":"unsupported_value"}})"});
   f.server.Enqueue({.body = OpenAiReply("Room 1")});
   auto r = f.client.Complete(Model(ApiKind::kOpenAiChat, f.server.url() + "/v1"),
                              OneImageConversation());
@@ -422,7 +459,10 @@ TEST(MllmClient, ConnectionRefusedIsATransportError) {
   auto http = MakeCurlTransport();
   MllmClient client(*http, clock, &TestEnv);
   int port = 0;
-  { LoopbackServer closed; port = closed.port(); }
+  {
+    LoopbackServer closed;
+    port = closed.port();
+  }
   ModelConfig m = Model(ApiKind::kOpenAiChat, "http://127.0.0.1:" + std::to_string(port) + "/v1");
   m.retry.max_retries = 1;
   auto r = client.Complete(m, OneImageConversation());
@@ -436,8 +476,10 @@ TEST(MllmClient, TheKeyNeverAppearsInRecordsOrErrors) {
   Fixture f;
   // A hostile server echoing the Authorization header back in its error.
   f.server.SetFallback([](const testing::RecordedRequest& req) {
-    return ScriptedReply{.status = 401, .body = json{{"error", {{"message", "bad key " +
-        req.headers.at("authorization")}}}}.dump()};
+    return ScriptedReply{
+        .status = 401,
+        .body =
+            json{{"error", {{"message", "bad key " + req.headers.at("authorization")}}}}.dump()};
   });
   auto r = f.client.Complete(Model(ApiKind::kOpenAiChat, f.server.url() + "/v1"),
                              OneImageConversation());
@@ -461,9 +503,8 @@ class MapCache final : public CallCache {
 
 TEST(MllmClient, ACachedCallMakesNoRequestUnlessRefreshed) {
   Fixture f;
-  f.server.SetFallback([](const testing::RecordedRequest&) {
-    return ScriptedReply{.body = OpenAiReply("Room 1")};
-  });
+  f.server.SetFallback(
+      [](const testing::RecordedRequest&) { return ScriptedReply{.body = OpenAiReply("Room 1")}; });
   const ModelConfig m = Model(ApiKind::kOpenAiChat, f.server.url() + "/v1");
   MapCache cache;
   auto first = f.client.Complete(m, OneImageConversation(), {{"template", "x@1"}}, &cache);
@@ -476,7 +517,8 @@ TEST(MllmClient, ACachedCallMakesNoRequestUnlessRefreshed) {
   auto other = f.client.Complete(m, OneImageConversation(), {{"template", "x@2"}}, &cache);
   ASSERT_TRUE(other.has_value());
   EXPECT_FALSE(other->from_cache);
-  auto refreshed = f.client.Complete(m, OneImageConversation(), {{"template", "x@1"}}, &cache, true);
+  auto refreshed =
+      f.client.Complete(m, OneImageConversation(), {{"template", "x@1"}}, &cache, true);
   ASSERT_TRUE(refreshed.has_value());
   EXPECT_FALSE(refreshed->from_cache);
   EXPECT_EQ(f.server.request_count(), 3u);

@@ -102,7 +102,8 @@ TEST(LoadModelsFile, ReadsPerModelOptionsAndRejectsUnknownKeys) {
 }
 
 TEST(LoadModelsFile, TheShippedExampleLoads) {
-  const auto example = std::filesystem::path(REASONNAVI_PROMPTS_DIR).parent_path() / "models.example.yaml";
+  const auto example =
+      std::filesystem::path(REASONNAVI_PROMPTS_DIR).parent_path() / "models.example.yaml";
   auto catalog = LoadModelsFile(example, &Env);
   ASSERT_TRUE(catalog.has_value()) << ToString(catalog.error());
   EXPECT_EQ(catalog->size(), 5u);

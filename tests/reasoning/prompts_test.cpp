@@ -26,9 +26,9 @@ TEST(Prompts, EveryTemplateIsEmbeddedVersionedAndMatchesItsFile) {
     EXPECT_EQ(embedded->body, parsed->body);
   }
   EXPECT_EQ(files, PromptNames().size());
-  for (const char* name : {"system", "goal_object", "goal_text", "goal_image", "stage1_room",
-                           "stage2_node", "single_stage", "direct_coords", "discriminator",
-                           "corrective"}) {
+  for (const char* name :
+       {"system", "goal_object", "goal_text", "goal_image", "stage1_room", "stage2_node",
+        "single_stage", "direct_coords", "discriminator", "corrective"}) {
     EXPECT_TRUE(GetPrompt(name).has_value()) << name;
   }
 }

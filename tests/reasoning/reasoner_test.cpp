@@ -52,11 +52,13 @@ TEST(TwoStage, PicksTheRoomThenTheNodeInTwoCalls) {
     if (p.stage == Stage::kRoom) {
       EXPECT_EQ(p.images, 1);
       EXPECT_NE(p.first_text.find("Room 1 (BEDROOM), Room 2 (KITCHEN)"), std::string::npos);
-      return ScriptedReply{.body = OpenAiText("A bed belongs in a bedroom.\nAlternatives: Room 2\n**Room 1**")};
+      return ScriptedReply{
+          .body = OpenAiText("A bed belongs in a bedroom.\nAlternatives: Room 2\n**Room 1**")};
     }
     EXPECT_EQ(p.stage, Stage::kNode);
     EXPECT_EQ(p.images, 2);  // Plain crop and numbered crop.
-    return ScriptedReply{.body = OpenAiText("Node 3 is by the wall.\nAlternatives: node 1\nnode 3")};
+    return ScriptedReply{.body =
+                             OpenAiText("Node 3 is by the wall.\nAlternatives: node 1\nnode 3")};
   });
   ReasonConfig config{.reasoners = {LocalModel(e.server, "m1")}};
   auto d = Decide(GoalSpec{.category = "bed"}, e.site, "maphash", config, e.client);
@@ -114,9 +116,8 @@ TEST(TwoStage, AnAnswerThatStaysUnreadableIsARecordedFailureNotAGuess) {
 
 TEST(TwoStage, BudgetExhaustionIsReportedAsSuchWithoutCorrection) {
   Env e;
-  e.server.SetFallback([](const RecordedRequest&) {
-    return ScriptedReply{.body = OpenAiText("", "length")};
-  });
+  e.server.SetFallback(
+      [](const RecordedRequest&) { return ScriptedReply{.body = OpenAiText("", "length")}; });
   ReasonConfig config{.reasoners = {LocalModel(e.server, "m1")}};
   auto d = Decide(GoalSpec{.category = "bed"}, e.site, "h", config, e.client);
   ASSERT_TRUE(d.has_value());
@@ -162,7 +163,8 @@ TEST(SingleStage, ChoosesAmongAllNodesInOneCall) {
     EXPECT_EQ(p.images, 3);  // Overview + one numbered crop per room.
     return ScriptedReply{.body = OpenAiText("Room 2, node 1")};
   });
-  ReasonConfig config{.reasoners = {LocalModel(e.server, "m1")}, .strategy = Strategy::kSingleStage};
+  ReasonConfig config{.reasoners = {LocalModel(e.server, "m1")},
+                      .strategy = Strategy::kSingleStage};
   auto d = Decide(GoalSpec{.category = "oven"}, e.site, "h", config, e.client);
   ASSERT_TRUE(d.has_value());
   ASSERT_TRUE(d->ok) << d->failure;
@@ -181,8 +183,8 @@ TEST(DirectCoordinates, MapsThePixelToTheWorldAndSnapsToTheNearestNode) {
   const Point2 px = overview->pixel_to_world.Inverse().Apply({7.1, 2.9});
   e.server.SetFallback([px](const RecordedRequest& r) {
     EXPECT_EQ(Classify(r).stage, Stage::kDirect);
-    return ScriptedReply{.body = OpenAiText("Point: (" + std::to_string(static_cast<int>(px.x)) + ", " +
-                                            std::to_string(static_cast<int>(px.y)) + ")")};
+    return ScriptedReply{.body = OpenAiText("Point: (" + std::to_string(static_cast<int>(px.x)) +
+                                            ", " + std::to_string(static_cast<int>(px.y)) + ")")};
   });
   ReasonConfig config{.reasoners = {LocalModel(e.server, "m1")},
                       .strategy = Strategy::kDirectCoordinates};
@@ -223,7 +225,8 @@ TEST(Ensemble, DisagreementGoesToTheDiscriminatorWithMarkedCrops) {
       EXPECT_EQ(p.images, 2);
       return ScriptedReply{.body = OpenAiText("Red is in the kitchen.\nDecision: Model 2")};
     }
-    if (p.model == "a") return ScriptedReply{.body = OpenAiText(p.stage == Stage::kRoom ? "Room 1" : "node 1")};
+    if (p.model == "a")
+      return ScriptedReply{.body = OpenAiText(p.stage == Stage::kRoom ? "Room 1" : "node 1")};
     return ScriptedReply{.body = OpenAiText(p.stage == Stage::kRoom ? "Room 2" : "node 3")};
   });
   ModelConfig judge = LocalModel(e.server, "judge");
@@ -239,7 +242,8 @@ TEST(Ensemble, DisagreementGoesToTheDiscriminatorWithMarkedCrops) {
   EXPECT_EQ(d->chosen.reasoner, "openai/b");
   EXPECT_EQ(d->chosen.node, NodeId{5});
   // The loser stays as a ranked fall-back.
-  EXPECT_NE(std::find(d->alternatives.begin(), d->alternatives.end(), NodeId{0}), d->alternatives.end());
+  EXPECT_NE(std::find(d->alternatives.begin(), d->alternatives.end(), NodeId{0}),
+            d->alternatives.end());
 }
 
 TEST(Ensemble, ThreeReasonersRunATournament) {
@@ -272,7 +276,9 @@ TEST(Ensemble, CandidatesWithinTheRadiusAgree) {
     const ParsedRequest p = Classify(r);
     EXPECT_NE(p.stage, Stage::kJudge);
     // Room 1 nodes 1 (1,1) and 2 (2.5,3) are 2.5 m apart.
-    return ScriptedReply{.body = OpenAiText(p.stage == Stage::kRoom ? "Room 1" : p.model == "a" ? "node 1" : "node 2")};
+    return ScriptedReply{.body = OpenAiText(p.stage == Stage::kRoom ? "Room 1"
+                                            : p.model == "a"        ? "node 1"
+                                                                    : "node 2")};
   });
   ReasonConfig config{.reasoners = {LocalModel(e.server, "a"), LocalModel(e.server, "b")},
                       .agree_radius_m = 3.0};
@@ -293,8 +299,8 @@ TEST(BuiltinPrior, PicksTheRoomByNameAndTheBestVantageNodeWithoutNetwork) {
   EXPECT_TRUE(bed->calls.empty());
   // The centre node sees more free floor than the corner nodes.
   EXPECT_EQ(bed->chosen.node, NodeId{1});
-  auto fridge = Decide(GoalSpec{.kind = GoalKind::kText, .text = "the fridge with magnets"},
-                       e.site, "h", config, e.client);
+  auto fridge = Decide(GoalSpec{.kind = GoalKind::kText, .text = "the fridge with magnets"}, e.site,
+                       "h", config, e.client);
   ASSERT_TRUE(fridge->ok);
   EXPECT_EQ(fridge->chosen.room, RoomId{1});
   EXPECT_EQ(e.server.request_count(), 0u);
@@ -306,7 +312,8 @@ TEST(BuiltinPrior, RoomTypesAndPriorsCoverTheHm3dCategories) {
   EXPECT_EQ(RoomTypeOf("Living Room"), "living room");
   EXPECT_EQ(RoomTypeOf("KIT."), "kitchen");
   EXPECT_EQ(RoomTypeOf("R-104"), "");
-  for (const char* c : {"chair", "couch", "sofa", "potted plant", "bed", "toilet", "tv", "tv_monitor"}) {
+  for (const char* c :
+       {"chair", "couch", "sofa", "potted plant", "bed", "toilet", "tv", "tv_monitor"}) {
     EXPECT_FALSE(ObjectRoomPrior(c).empty()) << c;
   }
   EXPECT_EQ(ObjectRoomPrior("toilet").front().first, "bathroom");

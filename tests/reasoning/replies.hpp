@@ -2,7 +2,6 @@
 #pragma once
 
 #include <nlohmann/json.hpp>
-
 #include <string>
 
 #include "loopback_server.hpp"
@@ -12,9 +11,10 @@ namespace reasonnavi::testing {
 inline std::string OpenAiText(const std::string& content, const std::string& finish = "stop") {
   return nlohmann::json{{"id", "chatcmpl-x"},
                         {"model", "served-model"},
-                        {"choices", {{{"index", 0},
-                                      {"message", {{"role", "assistant"}, {"content", content}}},
-                                      {"finish_reason", finish}}}},
+                        {"choices",
+                         {{{"index", 0},
+                           {"message", {{"role", "assistant"}, {"content", content}}},
+                           {"finish_reason", finish}}}},
                         {"usage", {{"prompt_tokens", 1000}, {"completion_tokens", 20}}}}
       .dump();
 }
@@ -24,8 +24,8 @@ enum class Stage { kRoom, kNode, kSingle, kDirect, kJudge, kUnknown };
 struct ParsedRequest {
   Stage stage = Stage::kUnknown;
   std::string model;
-  int images = 0;       // In the first user message.
-  int messages = 0;     // Including system.
+  int images = 0;    // In the first user message.
+  int messages = 0;  // Including system.
   std::string first_text;
   nlohmann::json body;
 };
@@ -46,11 +46,16 @@ inline ParsedRequest Classify(const RecordedRequest& req) {
     break;
   }
   const std::string& t = p.first_text;
-  if (t.find("Two planners proposed") != std::string::npos) p.stage = Stage::kJudge;
-  else if (t.find("Each room is outlined") != std::string::npos) p.stage = Stage::kRoom;
-  else if (t.find("numbered navigation nodes (the places") != std::string::npos) p.stage = Stage::kNode;
-  else if (t.find("Node numbers restart") != std::string::npos) p.stage = Stage::kSingle;
-  else if (t.find("pixels wide") != std::string::npos) p.stage = Stage::kDirect;
+  if (t.find("Two planners proposed") != std::string::npos)
+    p.stage = Stage::kJudge;
+  else if (t.find("Each room is outlined") != std::string::npos)
+    p.stage = Stage::kRoom;
+  else if (t.find("numbered navigation nodes (the places") != std::string::npos)
+    p.stage = Stage::kNode;
+  else if (t.find("Node numbers restart") != std::string::npos)
+    p.stage = Stage::kSingle;
+  else if (t.find("pixels wide") != std::string::npos)
+    p.stage = Stage::kDirect;
   return p;
 }
 

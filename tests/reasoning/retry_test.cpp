@@ -13,7 +13,8 @@ namespace {
 using namespace std::chrono_literals;
 
 TEST(ServerRetryDelay, ReadsMillisecondsSecondsHttpDatesAndGeminiRetryInfo) {
-  const auto now = std::chrono::system_clock::from_time_t(1'700'000'000);  // Tue, 14 Nov 2023 22:13:20 GMT
+  const auto now =
+      std::chrono::system_clock::from_time_t(1'700'000'000);  // Tue, 14 Nov 2023 22:13:20 GMT
   HttpResponse r{.status = 429};
   EXPECT_FALSE(ServerRetryDelay(r, now).has_value());
   r.headers["retry-after"] = "7";
@@ -24,7 +25,8 @@ TEST(ServerRetryDelay, ReadsMillisecondsSecondsHttpDatesAndGeminiRetryInfo) {
   r.headers["retry-after"] = "Tue, 14 Nov 2023 22:13:30 GMT";
   EXPECT_EQ(*ServerRetryDelay(r, now), 10000ms);
   r.headers.clear();
-  r.body = R"({"error":{"details":[{"@type":"type.googleapis.com/google.rpc.RetryInfo","retryDelay":"1.5s"}]}})";
+  r.body =
+      R"({"error":{"details":[{"@type":"type.googleapis.com/google.rpc.RetryInfo","retryDelay":"1.5s"}]}})";
   EXPECT_EQ(*ServerRetryDelay(r, now), 1500ms);
 }
 
@@ -35,10 +37,14 @@ TEST(IsRetryableStatus, FollowsTheVendorsRules) {
   for (int s : {400, 401, 403, 404, 413, 422}) {
     EXPECT_FALSE(IsRetryableStatus(HttpResponse{.status = s})) << s;
   }
-  EXPECT_FALSE(IsRetryableStatus(HttpResponse{.status = 500, .headers = {{"x-should-retry", "false"}}}));
-  EXPECT_TRUE(IsRetryableStatus(HttpResponse{.status = 400, .headers = {{"x-should-retry", "true"}}}));
+  EXPECT_FALSE(
+      IsRetryableStatus(HttpResponse{.status = 500, .headers = {{"x-should-retry", "false"}}}));
+  EXPECT_TRUE(
+      IsRetryableStatus(HttpResponse{.status = 400, .headers = {{"x-should-retry", "true"}}}));
   EXPECT_FALSE(IsRetryableStatus(HttpResponse{
-      .status = 429, .body = R"({"type":"error","error":{"type":"rate_limit_error","details":{"error_code":"enforced_spend_limit_reached"}}})"}));
+      .status = 429,
+      .body =
+          R"({"type":"error","error":{"type":"rate_limit_error","details":{"error_code":"enforced_spend_limit_reached"}}})"}));
 }
 
 TEST(RateLimiter, SpacesRequestsAtTheConfiguredRate) {

@@ -34,29 +34,43 @@ inline SiteMap TwoRoomSite(const std::string& left_name = "BEDROOM",
     }
   }
   auto box = [](double x0, double y0, double x1, double y1) {
-    return PolygonWithHoles2{.outer = Polygon2{.vertices = {{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}}}};
+    return PolygonWithHoles2{.outer =
+                                 Polygon2{.vertices = {{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}}}};
   };
-  site.rooms.push_back(Room{.id = RoomId{0}, .number = 1, .name = left_name,
-                            .polygon = box(0.1, 0.1, 4.95, 5.9), .area_m2 = 28.6,
-                            .centroid = {2.5, 3.0}, .label_point = {2.5, 3.0}});
-  site.rooms.push_back(Room{.id = RoomId{1}, .number = 2, .name = right_name,
-                            .polygon = box(5.05, 0.1, 9.9, 5.9), .area_m2 = 27.4,
-                            .centroid = {7.5, 3.0}, .label_point = {7.5, 3.0}});
-  site.adjacency.push_back(RoomAdjacency{.a = RoomId{0}, .b = RoomId{1}, .shared_boundary_m = 5.8,
+  site.rooms.push_back(Room{.id = RoomId{0},
+                            .number = 1,
+                            .name = left_name,
+                            .polygon = box(0.1, 0.1, 4.95, 5.9),
+                            .area_m2 = 28.6,
+                            .centroid = {2.5, 3.0},
+                            .label_point = {2.5, 3.0}});
+  site.rooms.push_back(Room{.id = RoomId{1},
+                            .number = 2,
+                            .name = right_name,
+                            .polygon = box(5.05, 0.1, 9.9, 5.9),
+                            .area_m2 = 27.4,
+                            .centroid = {7.5, 3.0},
+                            .label_point = {7.5, 3.0}});
+  site.adjacency.push_back(RoomAdjacency{.a = RoomId{0},
+                                         .b = RoomId{1},
+                                         .shared_boundary_m = 5.8,
                                          .doors = {Segment2{{5.0, 2.5}, {5.0, 3.5}}}});
-  const std::vector<std::pair<Point2, int>> nodes = {
-      {{1.0, 1.0}, 0}, {{2.5, 3.0}, 0}, {{4.0, 5.0}, 0},
-      {{9.4, 5.4}, 1}, {{7.0, 3.0}, 1}, {{6.0, 1.0}, 1}};
+  const std::vector<std::pair<Point2, int>> nodes = {{{1.0, 1.0}, 0}, {{2.5, 3.0}, 0},
+                                                     {{4.0, 5.0}, 0}, {{9.4, 5.4}, 1},
+                                                     {{7.0, 3.0}, 1}, {{6.0, 1.0}, 1}};
   int number[2] = {0, 0};
   for (std::size_t i = 0; i < nodes.size(); ++i) {
     const int room = nodes[i].second;
     site.nodes.push_back(NavNode{.id = NodeId{static_cast<std::int64_t>(i)},
-                                 .number = ++number[room], .position = nodes[i].first,
+                                 .number = ++number[room],
+                                 .position = nodes[i].first,
                                  .room = RoomId{room}});
   }
   site.parameters_json = "{}";
-  site.provenance = Provenance{.source_path = "fixture", .source_sha256 = "0",
-                               .reasonnavi_version = "test", .created_utc = "2026-01-01T00:00:00Z"};
+  site.provenance = Provenance{.source_path = "fixture",
+                               .source_sha256 = "0",
+                               .reasonnavi_version = "test",
+                               .created_utc = "2026-01-01T00:00:00Z"};
   auto renders = preprocess::RenderForMllm(site);
   if (!renders) {  // A broken fixture: nothing below can be meaningful.
     std::fprintf(stderr, "TwoRoomSite: %s\n", ToString(renders.error()).c_str());

@@ -80,8 +80,8 @@ inline Status AddFixtureDecisions(cache::Bundle& bundle, MapId map, const SiteMa
   const std::string crop_sha = Sha256Hex(site.renders[1].png);
 
   // 1. builtin:prior, object goal.
-  RN_ASSIGN_OR_RETURN(GoalId bed, store.PutGoal({.map = map, .kind = cache::GoalKind::kObject,
-                                                 .text = "bed"}));
+  RN_ASSIGN_OR_RETURN(GoalId bed,
+                      store.PutGoal({.map = map, .kind = cache::GoalKind::kObject, .text = "bed"}));
   const NavNode& bed_node = node_in(1, 2);
   cache::Decision prior{.goal = bed,
                         .strategy = "two_stage",
@@ -89,16 +89,17 @@ inline Status AddFixtureDecisions(cache::Bundle& bundle, MapId map, const SiteMa
                         .room = RoomId{1},
                         .node = bed_node.id,
                         .position = bed_node.position,
-                        .reasoning = "builtin:prior: 'bed' is most likely in a bedroom (prior "
-                                     "0.92); room 2 is named 'Bedroom'. Node 2 has the largest "
-                                     "visible free area (9.8 m^2) within 3 m.",
+                        .reasoning =
+                            "builtin:prior: 'bed' is most likely in a bedroom (prior "
+                            "0.92); room 2 is named 'Bedroom'. Node 2 has the largest "
+                            "visible free area (9.8 m^2) within 3 m.",
                         .template_version = "prior-v1"};
   RN_RETURN_IF_ERROR(store.RecordDecision(prior, {}));
 
   // 2. Ensemble with a judge.
-  RN_ASSIGN_OR_RETURN(GoalId chair,
-                      store.PutGoal({.map = map, .kind = cache::GoalKind::kText,
-                                     .text = "the blue armchair by the window"}));
+  RN_ASSIGN_OR_RETURN(GoalId chair, store.PutGoal({.map = map,
+                                                   .kind = cache::GoalKind::kText,
+                                                   .text = "the blue armchair by the window"}));
   const NavNode& blue_node = node_in(0, 3);
   const NavNode& red_node = node_in(1, 4);
   const Render* crop0 = nullptr;
@@ -113,22 +114,24 @@ inline Status AddFixtureDecisions(cache::Bundle& bundle, MapId map, const SiteMa
                                                                   preprocess::MarkerColor::kRed));
   std::vector<std::pair<cache::CallRecord, std::string>> calls;
   const std::string m = site.name;
-  calls.emplace_back(FixtureCall(m + "a1", "openai", "gpt-4o", "Which room? Answer Room X.",
-                                 {overview_sha}, "A kitchen often has an armchair by the "
-                                 "window.\nRoom 1", 1840, 1210, 96),
-                     "reasoner:openai/gpt-4o");
-  calls.emplace_back(FixtureCall(m + "a2", "openai", "gpt-4o", "Which node? Answer node X.",
-                                 {crop_sha, crop_sha}, "Node 3 faces the window.\nnode 3", 1620,
-                                 1530, 71),
-                     "reasoner:openai/gpt-4o");
-  calls.emplace_back(FixtureCall(m + "b1", "gemini", "gemini-2.5-pro", "Which room? Room X.",
-                                 {overview_sha}, "Armchairs are in bedrooms here.\n**Room 2**",
-                                 2310, 1302, 240),
-                     "reasoner:gemini/gemini-2.5-pro");
-  calls.emplace_back(FixtureCall(m + "b2", "gemini", "gemini-2.5-pro", "Which node? node X.",
-                                 {crop_sha, crop_sha}, "The window is east.\nNode 4.", 2050,
-                                 1610, 188),
-                     "reasoner:gemini/gemini-2.5-pro");
+  calls.emplace_back(
+      FixtureCall(m + "a1", "openai", "gpt-4o", "Which room? Answer Room X.", {overview_sha},
+                  "A kitchen often has an armchair by the "
+                  "window.\nRoom 1",
+                  1840, 1210, 96),
+      "reasoner:openai/gpt-4o");
+  calls.emplace_back(
+      FixtureCall(m + "a2", "openai", "gpt-4o", "Which node? Answer node X.", {crop_sha, crop_sha},
+                  "Node 3 faces the window.\nnode 3", 1620, 1530, 71),
+      "reasoner:openai/gpt-4o");
+  calls.emplace_back(
+      FixtureCall(m + "b1", "gemini", "gemini-2.5-pro", "Which room? Room X.", {overview_sha},
+                  "Armchairs are in bedrooms here.\n**Room 2**", 2310, 1302, 240),
+      "reasoner:gemini/gemini-2.5-pro");
+  calls.emplace_back(
+      FixtureCall(m + "b2", "gemini", "gemini-2.5-pro", "Which node? node X.", {crop_sha, crop_sha},
+                  "The window is east.\nNode 4.", 2050, 1610, 188),
+      "reasoner:gemini/gemini-2.5-pro");
   calls.emplace_back(FixtureCall(m + "j", "openai", "gpt-5", "BLUE or RED? Decision: Model N",
                                  {Sha256Hex(blue), Sha256Hex(red)},
                                  "RED is next to the window.\nDecision: Model 2", 3120, 2011, 410),
@@ -144,14 +147,16 @@ inline Status AddFixtureDecisions(cache::Bundle& bundle, MapId map, const SiteMa
                            .num_calls = 5,
                            .tokens_in = 7663,
                            .tokens_out = 1005,
-                           .reasoning = "[openai/gpt-4o] Node 3 faces the window.\n\n"
-                                        "[gemini/gemini-2.5-pro] The window is east.",
+                           .reasoning =
+                               "[openai/gpt-4o] Node 3 faces the window.\n\n"
+                               "[gemini/gemini-2.5-pro] The window is east.",
                            .template_version = "two-stage-v1"};
   RN_RETURN_IF_ERROR(store.RecordDecisionWithCalls(ensemble, calls));
 
   // 3. HTML and script in a goal text.
-  RN_ASSIGN_OR_RETURN(GoalId hostile, store.PutGoal({.map = map, .kind = cache::GoalKind::kText,
-                                                     .text = kHostileGoalText}));
+  RN_ASSIGN_OR_RETURN(
+      GoalId hostile,
+      store.PutGoal({.map = map, .kind = cache::GoalKind::kText, .text = kHostileGoalText}));
   const NavNode& hostile_node = node_in(2, 1);
   RN_RETURN_IF_ERROR(store.RecordDecision({.goal = hostile,
                                            .strategy = "two_stage",
@@ -164,8 +169,9 @@ inline Status AddFixtureDecisions(cache::Bundle& bundle, MapId map, const SiteMa
                                           {}));
 
   // 4. A failed decision.
-  RN_ASSIGN_OR_RETURN(GoalId toilet, store.PutGoal({.map = map, .kind = cache::GoalKind::kObject,
-                                                    .text = "toilet"}));
+  RN_ASSIGN_OR_RETURN(
+      GoalId toilet,
+      store.PutGoal({.map = map, .kind = cache::GoalKind::kObject, .text = "toilet"}));
   RN_RETURN_IF_ERROR(store.RecordDecision({.goal = toilet,
                                            .strategy = "two_stage",
                                            .reasoners = {"openai/gpt-4o"},
@@ -179,7 +185,7 @@ inline Status AddFixtureDecisions(cache::Bundle& bundle, MapId map, const SiteMa
 
 inline Status WriteFixtureBundle(const std::filesystem::path& path, int floors) {
   static const char* kNames[] = {"ground", "first", "second", "third",
-                                 "fourth", "fifth", "sixth", "seventh"};
+                                 "fourth", "fifth", "sixth",  "seventh"};
   std::vector<SiteMap> maps;
   for (int i = 0; i < floors; ++i) {
     maps.push_back(MakeFixtureSite(kNames[i], 0.0));

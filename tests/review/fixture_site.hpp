@@ -33,8 +33,8 @@ inline SiteMap MakeFixtureSite(const std::string& name = "ground", double x_offs
   };
   SiteMap site;
   site.name = name;
-  GridFrame frame{.rows = 120, .cols = 200, .resolution_m = 0.05,
-                  .origin = {.x = x_offset, .y = 0.0}};
+  GridFrame frame{
+      .rows = 120, .cols = 200, .resolution_m = 0.05, .origin = {.x = x_offset, .y = 0.0}};
   site.plan.grid.frame = frame;
   site.plan.grid.cells.assign(frame.size(), CellState::kFree);
   site.room_labels = LabelImage(frame.rows, frame.cols, 0);

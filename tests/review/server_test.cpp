@@ -3,18 +3,17 @@
 // reports, the edits and their audit trail, and concurrent edits from several clients.
 #include "reasonnavi/review/server.hpp"
 
+#include <gtest/gtest.h>
 #include <httplib.h>
 #include <sys/stat.h>
 
 #include <atomic>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <thread>
 #include <vector>
-
-#include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 
 #include "fixture_bundle.hpp"
 #include "reasonnavi/cache/bundle.hpp"
@@ -92,9 +91,7 @@ class RunningServer {
   std::thread thread_;
 };
 
-json Body(const httplib::Result& result) {
-  return json::parse(result->body, nullptr, false);
-}
+json Body(const httplib::Result& result) { return json::parse(result->body, nullptr, false); }
 
 class ReviewServerTest : public ::testing::Test {
  protected:
@@ -137,8 +134,7 @@ TEST_F(ReviewServerTest, RejectsStateChangesWithoutTheCsrfToken) {
   auto r = client.Post("/api/maps/1/rooms/1", R"({"name":"x"})", "application/json");
   ASSERT_TRUE(r);
   EXPECT_EQ(r->status, 403);
-  EXPECT_NE(Body(r)["error"]["message"].get<std::string>().find("X-CSRF-Token"),
-            std::string::npos);
+  EXPECT_NE(Body(r)["error"]["message"].get<std::string>().find("X-CSRF-Token"), std::string::npos);
   r = client.Post("/api/maps/1/rooms/1", {{"X-CSRF-Token", std::string(64, 'a')}},
                   R"({"name":"x"})", "application/json");
   EXPECT_EQ(r->status, 403);
@@ -154,7 +150,8 @@ TEST_F(ReviewServerTest, RejectsStateChangesWithoutTheCsrfToken) {
 TEST_F(ReviewServerTest, RejectsAForeignHostHeader) {
   RunningServer server(bundle_);
   auto client = server.Client();
-  auto r = client.Get("/api/status", {{"Host", "attacker.example:" + std::to_string(server.port())}});
+  auto r =
+      client.Get("/api/status", {{"Host", "attacker.example:" + std::to_string(server.port())}});
   ASSERT_TRUE(r);
   EXPECT_EQ(r->status, 403);
 }
@@ -290,11 +287,10 @@ TEST_F(ReviewServerTest, ReadOnlyBundleIsReportedAndRefusesEdits) {
     EXPECT_EQ(status["writable"], false);
     auto maps = client.Get("/api/maps");
     EXPECT_EQ(maps->status, 200);
-    auto r = client.Post("/api/maps/1/rooms/1", server.Csrf(), R"({"name":"x"})",
-                         "application/json");
+    auto r =
+        client.Post("/api/maps/1/rooms/1", server.Csrf(), R"({"name":"x"})", "application/json");
     EXPECT_EQ(r->status, 403);
-    EXPECT_NE(Body(r)["error"]["message"].get<std::string>().find("read-only"),
-              std::string::npos);
+    EXPECT_NE(Body(r)["error"]["message"].get<std::string>().find("read-only"), std::string::npos);
   }
   ASSERT_EQ(::chmod(bundle_.c_str(), 0644), 0);
 }
@@ -324,8 +320,8 @@ TEST_F(ReviewServerTest, RemoteModeRequiresTheAccessToken) {
   auto client = server.Client();
   EXPECT_EQ(client.Get("/api/maps")->status, 401);
   EXPECT_EQ(client.Get("/api/maps", {{"Authorization", "Bearer wrong"}})->status, 401);
-  EXPECT_EQ(
-      client.Get("/api/maps", {{"Authorization", "Bearer secret-token-0123456789"}})->status, 200);
+  EXPECT_EQ(client.Get("/api/maps", {{"Authorization", "Bearer secret-token-0123456789"}})->status,
+            200);
   auto first = client.Get("/?token=secret-token-0123456789");
   EXPECT_EQ(first->status, 200);
   EXPECT_NE(first->get_header_value("Set-Cookie").find("HttpOnly"), std::string::npos);

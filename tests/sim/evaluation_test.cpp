@@ -2,10 +2,10 @@
 // formulas on hand-made trajectories, oracle-path SR, identical results for any --jobs.
 #include "reasonnavi/sim/evaluation.hpp"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <fstream>
-
-#include <gtest/gtest.h>
 
 #include "reasonnavi/sim/reference_agents.hpp"
 #include "reasonnavi/sim/scene_generation.hpp"
@@ -30,7 +30,8 @@ TEST(Metrics, FormulasOnHandMadeValues) {
   EXPECT_DOUBLE_EQ(m.spl, 0.0);
   EXPECT_DOUBLE_EQ(m.soft_spl, 0.75 * 4.0 / 5.0);
   EXPECT_DOUBLE_EQ(m.dtg_m, 1.0);
-  m = ComputeMetrics({.success = true, .d0_m = 4.0, .dT_m = 0.0, .path_m = 3.0});  // Shorter than l.
+  m = ComputeMetrics(
+      {.success = true, .d0_m = 4.0, .dT_m = 0.0, .path_m = 3.0});  // Shorter than l.
   EXPECT_DOUBLE_EQ(m.spl, 1.0);
   m = ComputeMetrics({.success = false, .d0_m = 2.0, .dT_m = 6.0, .path_m = 3.0});  // Moved away.
   EXPECT_DOUBLE_EQ(m.soft_spl, 0.0);
@@ -41,7 +42,9 @@ class Scripted final : public Agent {
  public:
   explicit Scripted(std::vector<Action> a) : actions_(std::move(a)) {}
   Status Reset(const GoalSpec&, const Observation&) override { return OkStatus(); }
-  Action Act(const Observation&) override { return i_ < actions_.size() ? actions_[i_++] : Action::kStop; }
+  Action Act(const Observation&) override {
+    return i_ < actions_.size() ? actions_[i_++] : Action::kStop;
+  }
   std::string name() const override { return "scripted"; }
 
  private:
@@ -52,7 +55,8 @@ class Scripted final : public Agent {
 TEST(Metrics, RunEpisodeScoresAHandMadeTrajectory) {
   // Room 10 x 6 m; a chair box at x 6..6.5; start at x 2, facing +x. Success region: within
   // 1 m of the box, so d0 = 6 - 1 - 2 = 3 m (to cell centres, within a cell).
-  Scene scene = testing::RoomScene(10, 6, -1, {testing::Box("chair_1", "chair", 6.0, 2.75, 6.5, 3.25, 0.9)});
+  Scene scene =
+      testing::RoomScene(10, 6, -1, {testing::Box("chair_1", "chair", 6.0, 2.75, 6.5, 3.25, 0.9)});
   auto world = World::Build(scene, SimConfig{});
   ASSERT_TRUE(world.has_value());
   Episode ep;
@@ -86,7 +90,8 @@ TEST(Metrics, RunEpisodeScoresAHandMadeTrajectory) {
   EXPECT_FALSE(r.success);  // Stopped at x = 3.5, 2.5 m from the box.
   EXPECT_NEAR(r.soft_spl, (1.0 - r.dtg_m / r.d0_m) * r.d0_m / std::max(r.d0_m, 1.5), 1e-9);
   // Collisions add nothing to the path.
-  Scene walled = testing::RoomScene(10, 6, 5.0, {testing::Box("chair_1", "chair", 3.0, 4.5, 3.5, 5.0, 0.9)});
+  Scene walled =
+      testing::RoomScene(10, 6, 5.0, {testing::Box("chair_1", "chair", 3.0, 4.5, 3.5, 5.0, 0.9)});
   auto w2 = World::Build(walled, SimConfig{});
   ASSERT_TRUE(w2.has_value());
   Episode e2 = ep;
@@ -103,7 +108,8 @@ TEST(Metrics, SuccessRadiusDoesNotReachThroughAWall) {
   // A wall slab at x in [5, 5.2] splits the room; a chair stands against its right face. A STOP
   // 0.7 m from the chair but on the left side of the wall is no success, and the goal region
   // (hence d0) holds only cells on the chair's side.
-  Scene scene = testing::RoomScene(10, 6, 5.0, {testing::Box("chair_1", "chair", 5.2, 2.75, 5.7, 3.25, 0.9)});
+  Scene scene =
+      testing::RoomScene(10, 6, 5.0, {testing::Box("chair_1", "chair", 5.2, 2.75, 5.7, 3.25, 0.9)});
   auto world = World::Build(scene, SimConfig{});
   ASSERT_TRUE(world.has_value());
   Episode ep;
@@ -169,7 +175,9 @@ TEST(Episodes, TextGoalsMentionRoomAndNeighbours) {
 }
 
 AgentFactory Oracle() {
-  return [](const EpisodeContext& c) -> Result<std::unique_ptr<Agent>> { return MakeOraclePathAgent(c); };
+  return [](const EpisodeContext& c) -> Result<std::unique_ptr<Agent>> {
+    return MakeOraclePathAgent(c);
+  };
 }
 
 TEST(Evaluation, OraclePathSucceedsAlmostAlwaysAndRandomIsTheFloor) {
@@ -184,9 +192,9 @@ TEST(Evaluation, OraclePathSucceedsAlmostAlwaysAndRandomIsTheFloor) {
   EXPECT_GE(oracle->summary.success_rate, 0.95);
   EXPECT_GT(oracle->summary.spl, 0.8);
   EXPECT_EQ(oracle->agent, "oracle-path");
-  auto random = RunEvaluation(scenes, config, [](const EpisodeContext& c) -> Result<std::unique_ptr<Agent>> {
-    return MakeRandomAgent(c);
-  });
+  auto random = RunEvaluation(
+      scenes, config,
+      [](const EpisodeContext& c) -> Result<std::unique_ptr<Agent>> { return MakeRandomAgent(c); });
   ASSERT_TRUE(random.has_value());
   EXPECT_LT(random->summary.spl, oracle->summary.spl);
 }
@@ -197,7 +205,9 @@ TEST(Evaluation, ResultsAreIdenticalForOneAndTwoJobs) {
   config.episodes = 12;
   config.task = TaskKind::kTextNav;
   config.random_seed = 9;
-  auto random_factory = [](const EpisodeContext& c) -> Result<std::unique_ptr<Agent>> { return MakeRandomAgent(c); };
+  auto random_factory = [](const EpisodeContext& c) -> Result<std::unique_ptr<Agent>> {
+    return MakeRandomAgent(c);
+  };
   config.jobs = 1;
   auto a = RunEvaluation(scenes, config, random_factory);
   config.jobs = 2;

@@ -1,12 +1,12 @@
 // Procedural houses, room finding and furnishing, plan.png / plan.dxf.
 #include "reasonnavi/sim/scene_generation.hpp"
 
+#include <gtest/gtest.h>
+
 #include <fstream>
 #include <map>
 #include <set>
 #include <sstream>
-
-#include <gtest/gtest.h>
 
 #include "reasonnavi/sim/world.hpp"
 #include "sim_fixtures.hpp"
@@ -81,12 +81,14 @@ TEST(GenerateHouse, WritesSceneMapPlanAndDxfWithLayers) {
   ASSERT_TRUE(h.has_value());
   const auto dir = reasonnavi::testing::ScratchDir("house");
   ASSERT_TRUE(WriteGeneratedScene(*h, dir).has_value());
-  for (const char* f : {"scene.json", "map.png", "plan.png", "plan.dxf"}) EXPECT_TRUE(std::filesystem::exists(dir / f)) << f;
+  for (const char* f : {"scene.json", "map.png", "plan.png", "plan.dxf"})
+    EXPECT_TRUE(std::filesystem::exists(dir / f)) << f;
   std::ifstream in(dir / "plan.dxf");
   std::stringstream ss;
   ss << in.rdbuf();
   const std::string dxf = ss.str();
-  for (const char* s : {"WALLS", "DOORS", "FURNITURE", "TEXT", "LWPOLYLINE", "ARC", "CIRCLE", "LINE", "$INSUNITS", "EOF"}) {
+  for (const char* s : {"WALLS", "DOORS", "FURNITURE", "TEXT", "LWPOLYLINE", "ARC", "CIRCLE",
+                        "LINE", "$INSUNITS", "EOF"}) {
     EXPECT_NE(dxf.find(s), std::string::npos) << s;
   }
   for (const auto& r : h->scene.rooms) {
@@ -102,7 +104,8 @@ TEST(FindRooms, SeparatesTwoRoomsJoinedByADoor) {
   for (int r = 0; r < g.frame.rows; ++r) {
     for (int c = 0; c < g.frame.cols; ++c) {
       const Point2 p = g.frame.CellCenter({r, c});
-      if (p.x > 5.0 && p.x < 5.2 && p.y > 2.6 && p.y < 3.4) g.cells[g.frame.Index({r, c})] = CellState::kFree;
+      if (p.x > 5.0 && p.x < 5.2 && p.y > 2.6 && p.y < 3.4)
+        g.cells[g.frame.Index({r, c})] = CellState::kFree;
     }
   }
   const LabelImage labels = FindRooms(g, 0.45, 4.0);

@@ -2,9 +2,9 @@
 // objects inside walls are errors that name them.
 #include "reasonnavi/sim/scene.hpp"
 
-#include <fstream>
-
 #include <gtest/gtest.h>
+
+#include <fstream>
 
 #include "sim_fixtures.hpp"
 #include "test_data.hpp"
@@ -14,7 +14,8 @@ namespace {
 
 MapLoader TestLoader() {
   return [](const MapRef& ref) -> Result<OccupancyGrid> {
-    if (ref.kind != MapRefKind::kImage) return MakeError(ErrorCode::kInvalidArgument, "test loader: image only");
+    if (ref.kind != MapRefKind::kImage)
+      return MakeError(ErrorCode::kInvalidArgument, "test loader: image only");
     return testing::RoomGrid(10, 6, 5.0);
   };
 }
@@ -59,11 +60,14 @@ void ExpectError(const std::string& name, const std::string& json, const std::st
 
 TEST(SceneJson, UnknownFieldsAreErrorsThatNameThem) {
   std::string j = kValid;
-  ExpectError("top", j.replace(j.find("\"map\""), 5, "\"colour\": 1, \"map\""), "unknown field 'colour'");
+  ExpectError("top", j.replace(j.find("\"map\""), 5, "\"colour\": 1, \"map\""),
+              "unknown field 'colour'");
   std::string k = kValid;
-  ExpectError("obj", k.replace(k.find("\"height\""), 8, "\"weight\": 3, \"height\""), "object 'bed_1': unknown field 'weight'");
+  ExpectError("obj", k.replace(k.find("\"height\""), 8, "\"weight\": 3, \"height\""),
+              "object 'bed_1': unknown field 'weight'");
   std::string m = kValid;
-  ExpectError("map", m.replace(m.find("\"origin\""), 8, "\"yaw\": 0, \"origin\""), "map: unknown field 'yaw'");
+  ExpectError("map", m.replace(m.find("\"origin\""), 8, "\"yaw\": 0, \"origin\""),
+              "map: unknown field 'yaw'");
 }
 
 TEST(SceneJson, PolygonOutsideTheMapIsAnError) {
@@ -74,16 +78,20 @@ TEST(SceneJson, PolygonOutsideTheMapIsAnError) {
 
 TEST(SceneJson, ObjectInsideAWallIsAnError) {
   std::string j = kValid;
-  j.replace(j.find("[[1, 1], [2.6, 1], [2.6, 3], [1, 3]]"), 36, "[[5.02, 1], [5.18, 1], [5.18, 3], [5.02, 3]]");
+  j.replace(j.find("[[1, 1], [2.6, 1], [2.6, 3], [1, 3]]"), 36,
+            "[[5.02, 1], [5.18, 1], [5.18, 3], [5.02, 3]]");
   ExpectError("wall", j, "object 'bed_1': object lies inside a wall");
 }
 
 TEST(SceneJson, OtherMistakesAreNamed) {
-  ExpectError("format", R"({"format": "other/2", "map": {"image": "m.png", "resolution": 0.05}})", "format 'other/2'");
+  ExpectError("format", R"({"format": "other/2", "map": {"image": "m.png", "resolution": 0.05}})",
+              "format 'other/2'");
   ExpectError("nomap", R"({"format": "reasonnavi-scene/1"})", "'map'");
-  ExpectError("nores", R"({"format": "reasonnavi-scene/1", "map": {"image": "m.png"}})", "needs 'resolution'");
+  ExpectError("nores", R"({"format": "reasonnavi-scene/1", "map": {"image": "m.png"}})",
+              "needs 'resolution'");
   std::string dup = kValid;
-  const std::string obj = R"({"id": "bed_1", "category": "bed", "polygon": [[3, 1], [4, 1], [4, 2], [3, 2]]})";
+  const std::string obj =
+      R"({"id": "bed_1", "category": "bed", "polygon": [[3, 1], [4, 1], [4, 2], [3, 2]]})";
   dup.replace(dup.find("bed\"}],"), 7, "bed\"}, " + obj + "],");
   ExpectError("dup", dup, "duplicate object id");
   std::string ep = kValid;
@@ -96,10 +104,12 @@ TEST(SceneJson, OtherMistakesAreNamed) {
 }
 
 TEST(SceneJson, LoaderErrorsNameTheMap) {
-  const auto path = Write("loader", R"({"format": "reasonnavi-scene/1", "map": {"yaml": "map.yaml"}})");
+  const auto path =
+      Write("loader", R"({"format": "reasonnavi-scene/1", "map": {"yaml": "map.yaml"}})");
   auto scene = LoadScene(path, TestLoader());
   ASSERT_FALSE(scene.has_value());
-  EXPECT_NE(scene.error().message.find("loading map 'map.yaml'"), std::string::npos) << scene.error().message;
+  EXPECT_NE(scene.error().message.find("loading map 'map.yaml'"), std::string::npos)
+      << scene.error().message;
 }
 
 }  // namespace

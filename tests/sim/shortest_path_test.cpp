@@ -2,18 +2,18 @@
 // ../shared/data/movingai (both scenario generations), plus small hand-made grids.
 #include "reasonnavi/sim/shortest_path.hpp"
 
+#include <gtest/gtest.h>
+
+#include <algorithm>
 #include <atomic>
 #include <cctype>
 #include <chrono>
-#include <cstdio>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
-#include <thread>
 #include <fstream>
 #include <mutex>
-#include <algorithm>
-
-#include <gtest/gtest.h>
+#include <thread>
 
 #include "test_data.hpp"
 
@@ -141,8 +141,8 @@ TEST_P(MovingAiScenario, ReproducesEveryOptimalLength) {
       if (std::abs(got - p.optimal_length) > 1e-5 * std::max(1.0, p.optimal_length)) {
         if (mismatches++ == 0) {
           std::lock_guard lock(log_mutex);
-          first_mismatch = "problem " + std::to_string(i) + ": got " + std::to_string(got) + " expected " +
-                           std::to_string(p.optimal_length);
+          first_mismatch = "problem " + std::to_string(i) + ": got " + std::to_string(got) +
+                           " expected " + std::to_string(p.optimal_length);
         }
       }
     }

@@ -13,8 +13,10 @@ namespace reasonnavi::sim::testing {
 // slab [x, x + 0.2] across the whole room.
 inline OccupancyGrid RoomGrid(double width_m, double height_m, double inner_wall_x = -1.0) {
   const double res = 0.05;
-  GridFrame frame{.rows = static_cast<int>(height_m / res + 0.5), .cols = static_cast<int>(width_m / res + 0.5),
-                  .resolution_m = res, .origin = {0.0, 0.0}};
+  GridFrame frame{.rows = static_cast<int>(height_m / res + 0.5),
+                  .cols = static_cast<int>(width_m / res + 0.5),
+                  .resolution_m = res,
+                  .origin = {0.0, 0.0}};
   OccupancyGrid grid{frame, std::vector<CellState>(frame.size(), CellState::kFree)};
   for (int r = 0; r < frame.rows; ++r) {
     for (int c = 0; c < frame.cols; ++c) {
@@ -27,8 +29,8 @@ inline OccupancyGrid RoomGrid(double width_m, double height_m, double inner_wall
   return grid;
 }
 
-inline SceneObject Box(const std::string& id, const std::string& category, double x0, double y0, double x1,
-                       double y1, double height) {
+inline SceneObject Box(const std::string& id, const std::string& category, double x0, double y0,
+                       double x1, double y1, double height) {
   return SceneObject{.id = id,
                      .category = category,
                      .polygon = {{{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}}},

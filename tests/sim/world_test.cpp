@@ -2,10 +2,10 @@
 // detector model.
 #include "reasonnavi/sim/world.hpp"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <numbers>
-
-#include <gtest/gtest.h>
 
 #include "sim_fixtures.hpp"
 
@@ -69,7 +69,8 @@ TEST(Simulator, BlockedForwardDoesNotMoveOrSlide) {
 }
 
 TEST(Simulator, ObjectFootprintsBlockTheAgent) {
-  const World world = MakeWorld(RoomScene(10, 6, -1, {Box("box_1", "chair", 3.0, 2.5, 3.5, 3.5, 0.5)}));
+  const World world =
+      MakeWorld(RoomScene(10, 6, -1, {Box("box_1", "chair", 3.0, 2.5, 3.5, 3.5, 0.5)}));
   Simulator sim(world, 1);
   sim.Reset({2.6, 3.0, 0.0});  // 0.4 m from the box: the next step would leave 0.15 m.
   EXPECT_TRUE(sim.Step(Action::kMoveForward).collided);
@@ -140,10 +141,13 @@ TEST(DepthCamera, ClipsToMinAndMaxDepthLikeHabitat) {
 }
 
 TEST(DepthCamera, ObjectsHaveTheirOwnHeightAndFillTheInstanceBuffer) {
-  const World world = MakeWorld(RoomScene(10, 6, 5.0, {Box("box_1", "chair", 3.5, 2.75, 4.0, 3.25, 0.5)}));
+  const World world =
+      MakeWorld(RoomScene(10, 6, 5.0, {Box("box_1", "chair", 3.5, 2.75, 4.0, 3.25, 0.5)}));
   const RenderedFrame f = world.Render({2.0, 3.0, 0.0});
   const CameraIntrinsics k = MakeIntrinsics(CameraConfig{});
-  auto at = [&](int u, int v) { return static_cast<std::size_t>(v) * 640 + static_cast<std::size_t>(u); };
+  auto at = [&](int u, int v) {
+    return static_cast<std::size_t>(v) * 640 + static_cast<std::size_t>(u);
+  };
   // Side face at 1.5 m.
   EXPECT_EQ(f.instance.data[at(320, 400)], 0);
   EXPECT_NEAR(f.depth.depth_m[at(320, 400)], 1.5, 1e-4);
@@ -180,7 +184,8 @@ TEST(Detector, ReportsVisibleObjectsWithMaskFromTheInstanceBuffer) {
   config.detector.miss_rate = 0.0;
   config.detector.false_positive_rate = 0.0;
   config.detector.confusion_rate = 0.0;
-  const World world = MakeWorld(RoomScene(10, 6, 5.0, {Box("box_1", "chair", 3.5, 2.75, 4.0, 3.25, 0.5)}), config);
+  const World world =
+      MakeWorld(RoomScene(10, 6, 5.0, {Box("box_1", "chair", 3.5, 2.75, 4.0, 3.25, 0.5)}), config);
   const RenderedFrame f = world.Render({2.0, 3.0, 0.0});
   const auto dets = world.Detect(f, 42);
   ASSERT_EQ(dets.size(), 1u);
@@ -188,14 +193,16 @@ TEST(Detector, ReportsVisibleObjectsWithMaskFromTheInstanceBuffer) {
   EXPECT_EQ(d.category, "chair");
   int mask_pixels = 0;
   for (auto m : d.mask) mask_pixels += m;
-  const int buffer_pixels = static_cast<int>(std::count(f.instance.data.begin(), f.instance.data.end(), 0));
+  const int buffer_pixels =
+      static_cast<int>(std::count(f.instance.data.begin(), f.instance.data.end(), 0));
   EXPECT_EQ(mask_pixels, buffer_pixels);
   EXPECT_EQ(d.mask.size(), static_cast<std::size_t>((d.x1 - d.x0) * (d.y1 - d.y0)));
   EXPECT_GT(d.score, 0.5f);
   // Out of range: not reported.
   SimConfig short_range = config;
   short_range.detector.max_range_m = 1.0;
-  const World w2 = MakeWorld(RoomScene(10, 6, 5.0, {Box("box_1", "chair", 3.5, 2.75, 4.0, 3.25, 0.5)}), short_range);
+  const World w2 = MakeWorld(
+      RoomScene(10, 6, 5.0, {Box("box_1", "chair", 3.5, 2.75, 4.0, 3.25, 0.5)}), short_range);
   EXPECT_TRUE(w2.Detect(f, 42).empty());
 }
 
@@ -207,7 +214,8 @@ TEST(Detector, IsSeededAndHitsItsRates) {
   config.detector.categories = {"chair", "bed", "tv"};
   config.camera.width = 160;
   config.camera.height = 120;
-  const World world = MakeWorld(RoomScene(10, 6, 5.0, {Box("box_1", "chair", 3.5, 2.75, 4.0, 3.25, 0.5)}), config);
+  const World world =
+      MakeWorld(RoomScene(10, 6, 5.0, {Box("box_1", "chair", 3.5, 2.75, 4.0, 3.25, 0.5)}), config);
   const RenderedFrame f = world.Render({2.0, 3.0, 0.0});
   EXPECT_EQ(world.Detect(f, 7), world.Detect(f, 7));
   const int n = 4000;
@@ -215,8 +223,9 @@ TEST(Detector, IsSeededAndHitsItsRates) {
   for (int s = 0; s < n; ++s) {
     const auto dets = world.Detect(f, MixSeed(99, static_cast<std::uint64_t>(s)));
     for (const auto& d : dets) {
-      const bool is_true = d.mask.size() != static_cast<std::size_t>((d.x1 - d.x0) * (d.y1 - d.y0)) ||
-                           std::count(d.mask.begin(), d.mask.end(), 1) != static_cast<long>(d.mask.size());
+      const bool is_true =
+          d.mask.size() != static_cast<std::size_t>((d.x1 - d.x0) * (d.y1 - d.y0)) ||
+          std::count(d.mask.begin(), d.mask.end(), 1) != static_cast<long>(d.mask.size());
       if (is_true) {
         ++seen;
         if (d.category != "chair") ++confused;

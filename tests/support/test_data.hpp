@@ -7,11 +7,11 @@
 // missing data set never passes silently.
 #pragma once
 
+#include <gtest/gtest.h>
+
 #include <cstdlib>
 #include <filesystem>
 #include <string>
-
-#include <gtest/gtest.h>
 
 namespace reasonnavi::testing {
 
@@ -32,8 +32,9 @@ inline bool SharedDataRequired() {
 // A fresh, empty directory for one test, under the build tree.
 inline std::filesystem::path ScratchDir(const std::string& name) {
   const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  std::filesystem::path dir = std::filesystem::path(REASONNAVI_BINARY_DIR) / "test_scratch" /
-                              (std::string(info->test_suite_name()) + "." + info->name() + "." + name);
+  std::filesystem::path dir =
+      std::filesystem::path(REASONNAVI_BINARY_DIR) / "test_scratch" /
+      (std::string(info->test_suite_name()) + "." + info->name() + "." + name);
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;
@@ -41,14 +42,14 @@ inline std::filesystem::path ScratchDir(const std::string& name) {
 
 }  // namespace reasonnavi::testing
 
-#define RN_REQUIRE_SHARED_DATA(subdir)                                                        \
-  do {                                                                                        \
-    const auto rn_dir_ = ::reasonnavi::testing::SharedDataDir() / (subdir);                   \
-    if (!std::filesystem::is_directory(rn_dir_)) {                                            \
-      if (::reasonnavi::testing::SharedDataRequired()) {                                      \
-        FAIL() << "shared data missing: " << rn_dir_ << " (set REASONNAVI_DATA_DIR)";         \
-      }                                                                                       \
-      GTEST_SKIP() << "shared data missing: " << rn_dir_                                      \
+#define RN_REQUIRE_SHARED_DATA(subdir)                                                         \
+  do {                                                                                         \
+    const auto rn_dir_ = ::reasonnavi::testing::SharedDataDir() / (subdir);                    \
+    if (!std::filesystem::is_directory(rn_dir_)) {                                             \
+      if (::reasonnavi::testing::SharedDataRequired()) {                                       \
+        FAIL() << "shared data missing: " << rn_dir_ << " (set REASONNAVI_DATA_DIR)";          \
+      }                                                                                        \
+      GTEST_SKIP() << "shared data missing: " << rn_dir_                                       \
                    << " (set REASONNAVI_DATA_DIR; REASONNAVI_REQUIRE_DATA=1 makes this fail)"; \
-    }                                                                                         \
+    }                                                                                          \
   } while (false)

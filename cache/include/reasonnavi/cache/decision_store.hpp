@@ -53,16 +53,17 @@ using DecisionId = TypedId<DecisionTag>;  // Row id of a decision in a bundle.
 // "Name: value" lines or JSON members, case-insensitive), of key=, api_key=, apikey= and
 // access_token= URL query parameters, and every occurrence of each `known_secrets` entry of 4+
 // characters. Replaced values read "[REDACTED]". Deterministic; never fails.
-std::string RedactSecrets(std::string_view text, const std::vector<std::string>& known_secrets = {});
+std::string RedactSecrets(std::string_view text,
+                          const std::vector<std::string>& known_secrets = {});
 
 enum class GoalKind { kObject, kText, kImage };
 std::string_view GoalKindName(GoalKind kind);  // "object", "text", "image".
 
 struct Goal {
-  GoalId id;              // Set by the store.
+  GoalId id;  // Set by the store.
   MapId map;
   GoalKind kind = GoalKind::kObject;
-  std::string text;       // Category ("bed") or description; may be empty for image goals.
+  std::string text;          // Category ("bed") or description; may be empty for image goals.
   std::string image_sha256;  // Image goals: hex SHA-256 of `image` (filled in if empty).
   EncodedImage image;        // Image goals: the goal image as sent.
   std::string created_utc;   // Set by the store (ISO 8601 UTC).
@@ -71,24 +72,24 @@ struct Goal {
 };
 
 struct CallRecord {
-  CallId id;                   // Set by the store.
-  std::string cache_key;       // Lower-case hex SHA-256 from the reasoning module.
-  bool ok = false;             // A usable answer; only ok calls are served by FindCall.
-  std::string provider;        // e.g. "openai", "gemini", "anthropic", "ollama", "builtin".
-  std::string endpoint;        // URL (query secrets are removed).
+  CallId id;              // Set by the store.
+  std::string cache_key;  // Lower-case hex SHA-256 from the reasoning module.
+  bool ok = false;        // A usable answer; only ok calls are served by FindCall.
+  std::string provider;   // e.g. "openai", "gemini", "anthropic", "ollama", "builtin".
+  std::string endpoint;   // URL (query secrets are removed).
   std::string model_requested;
   std::string model_reported;  // What the server said it ran.
   std::string request_json;    // The request body; RedactSecrets is applied again on store.
   std::string response_body;
-  int http_status = 0;         // 0 when no HTTP response arrived.
+  int http_status = 0;  // 0 when no HTTP response arrived.
   double latency_ms = 0.0;
   std::int64_t tokens_in = 0;
   std::int64_t tokens_out = 0;
   std::string finish_reason;
   std::string request_id;
-  std::string error;           // Empty for ok calls.
-  std::string answer_text;     // The final answer text (reasoning/thought parts dropped).
-  std::string created_utc;     // Set by the store.
+  std::string error;        // Empty for ok calls.
+  std::string answer_text;  // The final answer text (reasoning/thought parts dropped).
+  std::string created_utc;  // Set by the store.
 
   bool operator==(const CallRecord&) const = default;
 };
@@ -105,29 +106,29 @@ struct DecisionCallLink {
 };
 
 struct Decision {
-  DecisionId id;                    // Set by the store.
+  DecisionId id;  // Set by the store.
   GoalId goal;
-  std::string decision_key;         // Optional key for FindDecisionByKey (e.g. SHA-256 hex).
-  std::string strategy;             // e.g. "two_stage", "single_stage", "direct".
-  std::vector<std::string> reasoners;  // Reasoner specs, e.g. {"openai/gpt-4o"}.
-  std::string judge;                // Discriminator spec; empty if none ran.
-  RoomId room;                      // Unset for failures (and direct coordinates).
-  NodeId node;                      // Unset for failures (and direct coordinates).
-  std::optional<Point2> position;   // World [m]; required when status is kOk.
+  std::string decision_key;              // Optional key for FindDecisionByKey (e.g. SHA-256 hex).
+  std::string strategy;                  // e.g. "two_stage", "single_stage", "direct".
+  std::vector<std::string> reasoners;    // Reasoner specs, e.g. {"openai/gpt-4o"}.
+  std::string judge;                     // Discriminator spec; empty if none ran.
+  RoomId room;                           // Unset for failures (and direct coordinates).
+  NodeId node;                           // Unset for failures (and direct coordinates).
+  std::optional<Point2> position;        // World [m]; required when status is kOk.
   std::string alternatives_json = "[]";  // Ranked fallbacks as JSON text (the caller's shape).
-  bool agreed = false;              // Ensemble agreed, judge skipped.
+  bool agreed = false;                   // Ensemble agreed, judge skipped.
   int num_calls = 0;
   std::int64_t tokens_in = 0;
   std::int64_t tokens_out = 0;
   DecisionStatus status = DecisionStatus::kOk;
-  std::string error;                // Required (non-empty) when status is kFailed.
-  std::string reasoning;            // The model's reasoning text as shown to reviewers.
+  std::string error;      // Required (non-empty) when status is kFailed.
+  std::string reasoning;  // The model's reasoning text as shown to reviewers.
   std::string template_version;
   // Read-only, filled by the store:
-  std::string map_sha256;           // Map content hash when recorded.
-  bool stale = false;               // map_sha256 differs from the map's current content.
-  bool needs_rereasoning = false;   // Set when a room edit (merge) invalidated it.
-  std::optional<Verdict> verdict;   // Latest human verdict, if any.
+  std::string map_sha256;          // Map content hash when recorded.
+  bool stale = false;              // map_sha256 differs from the map's current content.
+  bool needs_rereasoning = false;  // Set when a room edit (merge) invalidated it.
+  std::optional<Verdict> verdict;  // Latest human verdict, if any.
   std::vector<DecisionCallLink> calls;
   std::string created_utc;
 
@@ -140,7 +141,7 @@ struct NodeOverride {
   std::optional<DecisionId> decision;  // The decision it overrode, if one was named.
   NodeId node;
   RoomId room;
-  Point2 position;   // World [m], the node's position when overridden.
+  Point2 position;     // World [m], the node's position when overridden.
   bool stale = false;  // The map's content changed since.
   std::string note;
   std::string created_utc;
@@ -151,8 +152,8 @@ struct NodeOverride {
 struct AuditEntry {
   std::int64_t id = -1;
   MapId map;
-  std::string what;       // "verdict", "override", "room.name", "room.type", "room.merge", "note".
-  std::string target;     // "decision:12", "goal:3", "room:4" (RoomId), "map".
+  std::string what;    // "verdict", "override", "room.name", "room.type", "room.merge", "note".
+  std::string target;  // "decision:12", "goal:3", "room:4" (RoomId), "map".
   std::string old_value;
   std::string new_value;
   std::string note;
@@ -184,7 +185,7 @@ struct Waypoint {
   std::optional<DecisionId> decision;  // Unset for an override not tied to a decision.
   NodeId node;                         // Unset for direct-coordinate decisions.
   RoomId room;
-  Point2 position;                     // World [m].
+  Point2 position;  // World [m].
   std::string alternatives_json = "[]";
   bool needs_rereasoning = false;
 

@@ -22,11 +22,11 @@ enum class Action : std::uint8_t { kStop, kMoveForward, kTurnLeft, kTurnRight };
 
 // A pinhole depth camera mounted on the agent, looking along the agent's heading.
 struct CameraIntrinsics {
-  int width = 640;               // [px]
-  int height = 480;              // [px]
-  double fx = 0.0;               // Focal lengths [px].
+  int width = 640;   // [px]
+  int height = 480;  // [px]
+  double fx = 0.0;   // Focal lengths [px].
   double fy = 0.0;
-  double cx = 0.0;               // Principal point [px].
+  double cx = 0.0;  // Principal point [px].
   double cy = 0.0;
   double mount_height_m = 0.88;  // Camera height above the floor [m].
   double min_depth_m = 0.5;
@@ -57,8 +57,8 @@ struct Detection {
 };
 
 struct Observation {
-  int step = 0;                 // Actions taken so far in the episode.
-  Pose2 pose;                   // World frame (GPS + compass).
+  int step = 0;  // Actions taken so far in the episode.
+  Pose2 pose;    // World frame (GPS + compass).
   DepthImage depth;
   CameraIntrinsics intrinsics;
   std::vector<Detection> detections;
@@ -69,9 +69,9 @@ enum class GoalKind : std::uint8_t { kObject, kImage, kText };
 
 struct GoalSpec {
   GoalKind kind = GoalKind::kObject;
-  std::string category;         // Object category (every kind names one).
-  std::string text;             // Text goals: the description.
-  EncodedImage image_png;       // Image goals: the goal view.
+  std::string category;    // Object category (every kind names one).
+  std::string text;        // Text goals: the description.
+  EncodedImage image_png;  // Image goals: the goal view.
 
   bool operator==(const GoalSpec&) const = default;
 };

@@ -66,10 +66,10 @@ struct PolygonWithHoles2 {
   bool operator==(const PolygonWithHoles2&) const = default;
 };
 
-double SignedArea(const Polygon2& polygon);          // Shoelace; CCW positive [m^2].
-double Area(const PolygonWithHoles2& polygon);       // |outer| minus |holes| [m^2].
-Point2 Centroid(const PolygonWithHoles2& polygon);   // Area centroid; vertex mean if degenerate.
-bool Contains(const Polygon2& polygon, Point2 p);    // Even-odd rule; boundary counts as inside.
+double SignedArea(const Polygon2& polygon);         // Shoelace; CCW positive [m^2].
+double Area(const PolygonWithHoles2& polygon);      // |outer| minus |holes| [m^2].
+Point2 Centroid(const PolygonWithHoles2& polygon);  // Area centroid; vertex mean if degenerate.
+bool Contains(const Polygon2& polygon, Point2 p);   // Even-odd rule; boundary counts as inside.
 bool Contains(const PolygonWithHoles2& polygon, Point2 p);  // Inside outer, outside every hole.
 
 struct Box2 {

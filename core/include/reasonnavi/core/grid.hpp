@@ -41,17 +41,19 @@ struct GridFrame {
     return static_cast<std::size_t>(cell.row) * static_cast<std::size_t>(cols) +
            static_cast<std::size_t>(cell.col);
   }
-  std::size_t size() const { return static_cast<std::size_t>(rows) * static_cast<std::size_t>(cols); }
+  std::size_t size() const {
+    return static_cast<std::size_t>(rows) * static_cast<std::size_t>(cols);
+  }
   double width_m() const { return cols * resolution_m; }
   double height_m() const { return rows * resolution_m; }
 
-  Point2 CellCenter(Cell cell) const;                     // World [m]; any cell, even outside.
-  std::optional<Cell> WorldToCell(Point2 world) const;    // nullopt outside the map.
-  Cell WorldToCellUnchecked(Point2 world) const;          // May lie outside the map.
+  Point2 CellCenter(Cell cell) const;                   // World [m]; any cell, even outside.
+  std::optional<Cell> WorldToCell(Point2 world) const;  // nullopt outside the map.
+  Cell WorldToCellUnchecked(Point2 world) const;        // May lie outside the map.
   // Continuous image coordinates: u = column, v = row, (0, 0) the top-left corner of the image.
   Point2 WorldToImage(Point2 world) const;
   Point2 ImageToWorld(Point2 image) const;
-  Affine2 ImageToWorldTransform() const;                  // The affine form of ImageToWorld.
+  Affine2 ImageToWorldTransform() const;  // The affine form of ImageToWorld.
   Box2 WorldBounds() const;
 
   bool operator==(const GridFrame&) const = default;
@@ -75,7 +77,9 @@ struct Raster {
     return cell.row >= 0 && cell.col >= 0 && cell.row < rows && cell.col < cols;
   }
   T& at(Cell cell) { return data[static_cast<std::size_t>(cell.row) * cols + cell.col]; }
-  const T& at(Cell cell) const { return data[static_cast<std::size_t>(cell.row) * cols + cell.col]; }
+  const T& at(Cell cell) const {
+    return data[static_cast<std::size_t>(cell.row) * cols + cell.col];
+  }
   T& at(int row, int col) { return data[static_cast<std::size_t>(row) * cols + col]; }
   const T& at(int row, int col) const { return data[static_cast<std::size_t>(row) * cols + col]; }
   bool operator==(const Raster&) const = default;

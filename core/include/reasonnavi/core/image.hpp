@@ -13,8 +13,8 @@ namespace reasonnavi {
 struct Image {
   int width = 0;
   int height = 0;
-  int channels = 3;                 // 1 (grey), 3 (RGB) or 4 (RGBA); interleaved, row 0 on top.
-  std::vector<std::uint8_t> pixels; // width * height * channels bytes.
+  int channels = 3;                  // 1 (grey), 3 (RGB) or 4 (RGBA); interleaved, row 0 on top.
+  std::vector<std::uint8_t> pixels;  // width * height * channels bytes.
 
   std::size_t size_bytes() const {
     return static_cast<std::size_t>(width) * static_cast<std::size_t>(height) *

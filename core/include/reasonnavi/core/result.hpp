@@ -58,14 +58,14 @@ class [[nodiscard]] Result {
   using value_type = T;
 
   Result() requires std::is_default_constructible_v<T> : state_(std::in_place_index<0>) {}
-  Result(const T& value) : state_(std::in_place_index<0>, value) {}             // NOLINT
-  Result(T&& value) : state_(std::in_place_index<0>, std::move(value)) {}       // NOLINT
-  Result(Error error) : state_(std::in_place_index<1>, std::move(error)) {}     // NOLINT
+  Result(const T& value) : state_(std::in_place_index<0>, value) {}          // NOLINT
+  Result(T&& value) : state_(std::in_place_index<0>, std::move(value)) {}    // NOLINT
+  Result(Error error) : state_(std::in_place_index<1>, std::move(error)) {}  // NOLINT
   template <typename U>
-    requires(std::is_constructible_v<T, U &&> && !std::is_same_v<std::decay_t<U>, T> &&
-             !std::is_same_v<std::decay_t<U>, Error> &&
-             !std::is_same_v<std::decay_t<U>, Result<T>>)
-  Result(U&& value) : state_(std::in_place_index<0>, std::forward<U>(value)) {}  // NOLINT
+  requires(std::is_constructible_v<T, U&&> && !std::is_same_v<std::decay_t<U>, T> &&
+           !std::is_same_v<std::decay_t<U>, Error> && !std::is_same_v<std::decay_t<U>, Result<T>>)
+      Result(U&& value)
+      : state_(std::in_place_index<0>, std::forward<U>(value)) {}  // NOLINT
 
   bool has_value() const { return state_.index() == 0; }
   explicit operator bool() const { return has_value(); }
@@ -119,10 +119,10 @@ Error MakeError(ErrorCode code, const Parts&... parts) {
 #define RN_INTERNAL_CONCAT(a, b) RN_INTERNAL_CONCAT_(a, b)
 
 // Evaluates `expr` (a Status or Result) once; returns its Error from the enclosing function.
-#define RN_RETURN_IF_ERROR(expr)                                          \
-  do {                                                                    \
-    auto&& rn_status_ = (expr);                                           \
-    if (!rn_status_.has_value()) return std::move(rn_status_).error();    \
+#define RN_RETURN_IF_ERROR(expr)                                       \
+  do {                                                                 \
+    auto&& rn_status_ = (expr);                                        \
+    if (!rn_status_.has_value()) return std::move(rn_status_).error(); \
   } while (false)
 
 // `RN_ASSIGN_OR_RETURN(T x, ResultExpr)`: declares/assigns from the value or returns the Error.

@@ -31,7 +31,7 @@ struct TextLabel {
 // What a loader produces: the grid, the picture shown to the MLLM, and labels.
 struct FloorPlan {
   OccupancyGrid grid;
-  EncodedImage plan_png;      // The plan as a person sees it (grid size unless a DXF render).
+  EncodedImage plan_png;        // The plan as a person sees it (grid size unless a DXF render).
   Affine2 plan_pixel_to_world;  // Maps plan_png pixel coordinates (u, v) to world [m].
   std::vector<TextLabel> labels;
   MapSourceKind source_kind = MapSourceKind::kImage;
@@ -40,14 +40,14 @@ struct FloorPlan {
 };
 
 struct Room {
-  RoomId id;            // Dense 0..K-1.
-  int number = 0;       // Shown to people and MLLMs: id + 1.
-  std::string name;     // From a CAD label or review; empty if unknown.
-  std::string type;     // e.g. "bedroom", "kitchen"; empty if unknown.
+  RoomId id;                  // Dense 0..K-1.
+  int number = 0;             // Shown to people and MLLMs: id + 1.
+  std::string name;           // From a CAD label or review; empty if unknown.
+  std::string type;           // e.g. "bedroom", "kitchen"; empty if unknown.
   PolygonWithHoles2 polygon;  // World [m], simplified.
   double area_m2 = 0.0;       // From the label raster (exact cell count x res^2).
   Point2 centroid;
-  Point2 label_point;         // Guaranteed inside the room; where its number is drawn.
+  Point2 label_point;  // Guaranteed inside the room; where its number is drawn.
 
   bool operator==(const Room&) const = default;
 };
@@ -62,10 +62,10 @@ struct RoomAdjacency {
 };
 
 struct NavNode {
-  NodeId id;       // Dense 0..N-1 within the map.
-  int number = 0;  // Shown to people and MLLMs; numbered 1..n within its room's crop.
-  Point2 position; // World [m].
-  RoomId room;     // Unset if the node lies in no room.
+  NodeId id;        // Dense 0..N-1 within the map.
+  int number = 0;   // Shown to people and MLLMs; numbered 1..n within its room's crop.
+  Point2 position;  // World [m].
+  RoomId room;      // Unset if the node lies in no room.
 
   bool operator==(const NavNode&) const = default;
 };
@@ -78,10 +78,10 @@ enum class RenderKind {
 
 struct Render {
   RenderKind kind = RenderKind::kRoomsOverview;
-  RoomId room;               // Unset for the overview.
-  int width = 0;             // [px]
-  int height = 0;            // [px]
-  Affine2 pixel_to_world;    // (u, v) pixel coordinates -> world [m].
+  RoomId room;             // Unset for the overview.
+  int width = 0;           // [px]
+  int height = 0;          // [px]
+  Affine2 pixel_to_world;  // (u, v) pixel coordinates -> world [m].
   EncodedImage png;
 
   bool operator==(const Render&) const = default;
@@ -91,7 +91,7 @@ struct Provenance {
   std::string source_path;
   std::string source_sha256;  // Of the input file (for ROS maps: YAML and image, concatenated).
   std::string reasonnavi_version;
-  std::string created_utc;    // ISO 8601.
+  std::string created_utc;  // ISO 8601.
 
   bool operator==(const Provenance&) const = default;
 };

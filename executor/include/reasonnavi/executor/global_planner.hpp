@@ -31,16 +31,16 @@ enum class PlannerKind : std::uint8_t { kRrtConnect, kPrmStar, kInformedRrtStar 
 
 struct PlannerConfig {
   PlannerKind kind = PlannerKind::kRrtConnect;
-  double time_limit_s = 0.2;          // Wall-clock safety limit (RRTConnect) [s].
-  double quality_time_s = 0.1;        // Budget of PRM* / informed RRT* [s].
-  int max_iterations = 20000;         // RRTConnect iteration cap (deterministic termination).
+  double time_limit_s = 0.2;    // Wall-clock safety limit (RRTConnect) [s].
+  double quality_time_s = 0.1;  // Budget of PRM* / informed RRT* [s].
+  int max_iterations = 20000;   // RRTConnect iteration cap (deterministic termination).
   std::uint64_t random_seed = 1;
   // RRTConnect runs this many times (seeds random_seed + i) and the cheapest simplified path
   // wins: one run's homotopy class is arbitrary (it may pick the far door).
   int attempts = 8;
   double goal_tolerance_m = 0.05;
-  bool simplify = true;               // Cost-aware shortcutting.
-  double interpolation_step_m = 0.05; // Output path spacing [m].
+  bool simplify = true;                // Cost-aware shortcutting.
+  double interpolation_step_m = 0.05;  // Output path spacing [m].
 };
 
 // Errors: kInvalidArgument naming the field.
@@ -50,7 +50,7 @@ enum class PlanStatus : std::uint8_t {
   kSolved,
   kStartInvalid,  // The start is not a valid state (relocate it first).
   kGoalInvalid,
-  kNoPath,        // No solution within the budget.
+  kNoPath,  // No solution within the budget.
 };
 
 struct PlanResult {
@@ -58,7 +58,7 @@ struct PlanResult {
   std::vector<Point2> path;  // Start to goal, world [m], ~interpolation_step_m apart.
   double cost = 0.0;         // Objective cost of `path` (length weighted by state cost).
   double length_m = 0.0;
-  int iterations = 0;        // Planner iterations used (0 if unknown).
+  int iterations = 0;  // Planner iterations used (0 if unknown).
 };
 
 // Not thread-safe; one instance per thread.

@@ -54,18 +54,18 @@ struct VerificationConfig {
   int min_mask_pixels = 10;         // Fewer valid masked depth pixels: ignore the detection.
   int confirmations = 2;            // Consistent detections needed before committing.
   double confirmation_radius_m = 0.75;  // Detections this close count as the same object [m].
-  double max_target_offset_m = 5.0; // Targets farther than this from the waypoint are ignored [m].
+  double max_target_offset_m = 5.0;  // Targets farther than this from the waypoint are ignored [m].
 };
 
 struct RecoveryConfig {
-  int progress_window_steps = 20;   // Net displacement is measured over this many actions.
+  int progress_window_steps = 20;  // Net displacement is measured over this many actions.
   double progress_min_m = 0.5;
-  double clear_radius_m = 1.0;      // Round 1: stale obstacles cleared within this [m].
-  int max_rounds = 6;               // Give up after this many rounds without progress.
-  double relaxed_clearance_m = 0.03;// Round 4: validity relaxed by this [m].
-  int max_bad_frames = 8;           // Consecutive unusable depth frames before giving up.
-  double pose_jump_m = 0.75;        // A larger displacement in one step is a pose jump [m].
-  int max_unreachable_replans = 3;  // Planner failures in a row before the goal is unreachable.
+  double clear_radius_m = 1.0;        // Round 1: stale obstacles cleared within this [m].
+  int max_rounds = 6;                 // Give up after this many rounds without progress.
+  double relaxed_clearance_m = 0.03;  // Round 4: validity relaxed by this [m].
+  int max_bad_frames = 8;             // Consecutive unusable depth frames before giving up.
+  double pose_jump_m = 0.75;          // A larger displacement in one step is a pose jump [m].
+  int max_unreachable_replans = 3;    // Planner failures in a row before the goal is unreachable.
 };
 
 struct NavigatorConfig {
@@ -75,14 +75,14 @@ struct NavigatorConfig {
   VfhConfig vfh;
   VerificationConfig verification;
   RecoveryConfig recovery;
-  int replan_period_steps = 8;      // T.
-  double off_path_m = 0.5;          // Replan when farther than this from the path [m].
-  double waypoint_lookahead_m = 0.75;  // d0.
-  double goal_tolerance_m = 0.25;   // Stateful xy goal checker [m].
+  int replan_period_steps = 8;                 // T.
+  double off_path_m = 0.5;                     // Replan when farther than this from the path [m].
+  double waypoint_lookahead_m = 0.75;          // d0.
+  double goal_tolerance_m = 0.25;              // Stateful xy goal checker [m].
   double turn_angle_rad = 0.5235987755982988;  // 30 degrees (Habitat ObjectNav).
   double forward_step_m = 0.25;
   double collision_displacement_m = 0.05;  // A forward step shorter than this is a collision.
-  int max_steps = 500;              // Episode step limit (the executor stops before it).
+  int max_steps = 500;                     // Episode step limit (the executor stops before it).
   bool paper_mode = false;          // Off: try the next ranked candidate after a failed check.
   bool verify_target = true;        // Off: stop at the waypoint (PointNav-style).
   bool continuous_control = false;  // Also emit a VelocityCommand.
@@ -95,21 +95,21 @@ Status Validate(const NavigatorConfig& config);
 
 // A goal point, ranked best first by whoever produced it (a reasoner, the cache, a person).
 struct GoalCandidate {
-  Point2 position;   // World [m].
+  Point2 position;  // World [m].
   double score = 1.0;
-  std::string label; // Where it came from (e.g. "room 3 node 7"), for logs.
+  std::string label;  // Where it came from (e.g. "room 3 node 7"), for logs.
 };
 
 enum class NavStatus : std::uint8_t { kRunning, kReached, kFailed };
 
 enum class FailureReason : std::uint8_t {
   kNone,
-  kGoalUnreachable,    // No valid cell connected to the robot near any candidate.
-  kTargetNotFound,     // Verification scanned every candidate without a detection.
-  kNoProgress,         // Recovery rounds exhausted.
-  kSensorFailure,      // Too many consecutive unusable depth frames.
-  kLocalizationLost,   // The pose left the map.
-  kStepLimit,          // The episode step limit was reached.
+  kGoalUnreachable,   // No valid cell connected to the robot near any candidate.
+  kTargetNotFound,    // Verification scanned every candidate without a detection.
+  kNoProgress,        // Recovery rounds exhausted.
+  kSensorFailure,     // Too many consecutive unusable depth frames.
+  kLocalizationLost,  // The pose left the map.
+  kStepLimit,         // The episode step limit was reached.
 };
 
 std::string_view ToString(NavStatus status);
@@ -138,15 +138,15 @@ struct StepTimings {
 struct StepDebug {
   NavPhase phase = NavPhase::kNavigate;
   int candidate_index = 0;
-  Point2 goal;                     // The (relocated) current goal [m].
-  Point2 waypoint;                 // d0 ahead on the path [m].
-  std::vector<Point2> path;        // Current global path (only on replan steps; else empty).
+  Point2 goal;               // The (relocated) current goal [m].
+  Point2 waypoint;           // d0 ahead on the path [m].
+  std::vector<Point2> path;  // Current global path (only on replan steps; else empty).
   bool replanned = false;
-  bool frame_used = false;         // Depth integrated this step.
+  bool frame_used = false;  // Depth integrated this step.
   bool pose_jump = false;
   int recovery_round = 0;
-  std::optional<Point2> target;    // Back-projected target centroid, once detected.
-  std::string note;                // Human-readable, e.g. "recovery: spin".
+  std::optional<Point2> target;  // Back-projected target centroid, once detected.
+  std::string note;              // Human-readable, e.g. "recovery: spin".
   StepTimings timings;
 };
 
@@ -155,7 +155,7 @@ struct StepResult {
   std::optional<VelocityCommand> velocity;  // With config.continuous_control.
   NavStatus status = NavStatus::kRunning;
   FailureReason reason = FailureReason::kNone;
-  std::string message;                       // Why it ended (terminal steps).
+  std::string message;  // Why it ended (terminal steps).
   StepDebug debug;
 };
 
@@ -167,8 +167,7 @@ class Navigator {
   // candidates, an empty category while verify_target is on).
   static Result<Navigator> Create(const OccupancyGrid& static_map,
                                   std::vector<GoalCandidate> candidates,
-                                  std::string target_category,
-                                  const NavigatorConfig& config = {});
+                                  std::string target_category, const NavigatorConfig& config = {});
   ~Navigator();
   Navigator(Navigator&&) noexcept;
   Navigator& operator=(Navigator&&) noexcept;
@@ -188,16 +187,15 @@ class Navigator {
 };
 
 // Produces the ranked candidates of an episode (the cache, a reasoner, an oracle).
-using CandidateProvider =
-    std::function<Result<std::vector<GoalCandidate>>(const GoalSpec& goal,
-                                                     const Observation& first)>;
+using CandidateProvider = std::function<Result<std::vector<GoalCandidate>>(
+    const GoalSpec& goal, const Observation& first)>;
 
 // core's Agent interface over a Navigator: Reset asks the provider for candidates and creates a
 // Navigator; Act steps it. After a terminal status Act returns kStop.
 class NavigatorAgent : public Agent {
  public:
-  NavigatorAgent(OccupancyGrid static_map, CandidateProvider provider,
-                 NavigatorConfig config = {}, std::string name = "reasonnavi");
+  NavigatorAgent(OccupancyGrid static_map, CandidateProvider provider, NavigatorConfig config = {},
+                 std::string name = "reasonnavi");
   ~NavigatorAgent() override;
 
   // Errors: from the provider, or Navigator::Create's.

@@ -24,17 +24,17 @@
 namespace reasonnavi::executor {
 
 struct OccupancyMapConfig {
-  double border_m = 1.0;           // Unknown margin added around the static grid [m].
+  double border_m = 1.0;                // Unknown margin added around the static grid [m].
   double obstacle_min_height_m = 0.20;  // Obstacle height band above the floor [m].
   double obstacle_max_height_m = 1.00;
   double log_odds_hit = 0.85;
   double log_odds_miss = -0.40;
-  double log_odds_min = -2.0;      // Clamp [log-odds].
+  double log_odds_min = -2.0;  // Clamp [log-odds].
   double log_odds_max = 3.5;
   double static_free_log_odds = -0.40;  // Seed of a free cell of the static grid.
-  bool pin_static_walls = true;    // Static occupied cells are never cleared by depth.
-  int column_stride = 1;           // Use every n-th image column (1 = all).
-  int row_stride = 1;              // Use every n-th row within a column.
+  bool pin_static_walls = true;         // Static occupied cells are never cleared by depth.
+  int column_stride = 1;                // Use every n-th image column (1 = all).
+  int row_stride = 1;                   // Use every n-th row within a column.
   // A pixel clipped at max depth says "nothing within range". Off (the rule): it neither
   // marks nor clears. On (the reference's Habitat rule): it clears up to max depth.
   bool clear_from_max_range = false;
@@ -47,10 +47,10 @@ Status Validate(const OccupancyMapConfig& config);
 
 // How one depth frame was used (for tests and debugging).
 struct IntegrationStats {
-  int columns_used = 0;     // Columns that produced a mark or a clearing.
-  int pixels_valid = 0;     // Finite, within (min, max) depth.
-  int pixels_invalid = 0;   // NaN, <= 0, or clipped at min depth.
-  int pixels_max_range = 0; // Clipped at max depth: free space, no mark.
+  int columns_used = 0;      // Columns that produced a mark or a clearing.
+  int pixels_valid = 0;      // Finite, within (min, max) depth.
+  int pixels_invalid = 0;    // NaN, <= 0, or clipped at min depth.
+  int pixels_max_range = 0;  // Clipped at max depth: free space, no mark.
   int cells_marked = 0;
   int cells_cleared = 0;
 };

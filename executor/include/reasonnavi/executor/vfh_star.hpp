@@ -25,19 +25,19 @@
 namespace reasonnavi::executor {
 
 struct VfhConfig {
-  int sectors = 72;                  // 5 degrees each.
-  int headings = 12;                 // Reachable headings (360 / turn angle).
-  double window_radius_m = 2.0;      // Active window.
+  int sectors = 72;              // 5 degrees each.
+  int headings = 12;             // Reachable headings (360 / turn angle).
+  double window_radius_m = 2.0;  // Active window.
   double robot_radius_m = 0.18;
-  double safety_distance_m = 0.10;   // Enlargement = robot radius + this.
-  double tau_low = 1.0;              // Hysteresis thresholds, in edge-cell equivalents.
+  double safety_distance_m = 0.10;  // Enlargement = robot radius + this.
+  double tau_low = 1.0;             // Hysteresis thresholds, in edge-cell equivalents.
   double tau_high = 2.0;
-  double near_magnitude = 4.0;       // Magnitude of a cell at the robot (an edge cell gives 1).
-  double mu1 = 5.0, mu2 = 2.0, mu3 = 2.0;         // Root cost weights (target, turn, previous).
-  double mu1p = 5.0, mu2p = 1.0, mu3p = 1.0;      // Projected weights.
-  double discount = 0.8;             // lambda.
-  double step_m = 0.25;              // Projected step d_s.
-  int depth = 6;                     // n_g.
+  double near_magnitude = 4.0;  // Magnitude of a cell at the robot (an edge cell gives 1).
+  double mu1 = 5.0, mu2 = 2.0, mu3 = 2.0;     // Root cost weights (target, turn, previous).
+  double mu1p = 5.0, mu2p = 1.0, mu3p = 1.0;  // Projected weights.
+  double discount = 0.8;                      // lambda.
+  double step_m = 0.25;                       // Projected step d_s.
+  int depth = 6;                              // n_g.
   int max_expansions = 200;
   double feasibility_relax_m = 0.0;  // Forward check clearance relaxation [m].
 };
@@ -46,12 +46,12 @@ struct VfhConfig {
 Status Validate(const VfhConfig& config);
 
 struct VfhDecision {
-  bool found = false;         // An admissible heading exists.
-  int heading_index = 0;      // k in heading_origin + k * 360/headings.
-  double heading_rad = 0.0;   // World yaw of the chosen heading.
-  int depth_reached = 0;      // Look-ahead depth of the branch that was chosen.
+  bool found = false;        // An admissible heading exists.
+  int heading_index = 0;     // k in heading_origin + k * 360/headings.
+  double heading_rad = 0.0;  // World yaw of the chosen heading.
+  int depth_reached = 0;     // Look-ahead depth of the branch that was chosen.
   int expansions = 0;
-  std::vector<Point2> branch; // Projected positions of the chosen branch (debug).
+  std::vector<Point2> branch;  // Projected positions of the chosen branch (debug).
 };
 
 // Keeps the binary histogram (hysteresis) and the previous choice between calls. Not
@@ -62,8 +62,8 @@ class VfhStar {
 
   // `target` is the carrot (world [m]); `heading_origin_rad` the yaw from which reachable headings
   // are counted (the episode's initial yaw). Unknown cells count as free.
-  VfhDecision Select(const OccupancyMap& map, const CostMap& cost, const Pose2& pose,
-                     Point2 target, double heading_origin_rad);
+  VfhDecision Select(const OccupancyMap& map, const CostMap& cost, const Pose2& pose, Point2 target,
+                     double heading_origin_rad);
 
   // The binary polar histogram at `position` (1 = blocked), without hysteresis (tests).
   std::vector<std::uint8_t> BinaryHistogram(const OccupancyMap& map, Point2 position) const;

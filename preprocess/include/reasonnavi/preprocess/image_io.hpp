@@ -29,7 +29,7 @@ inline constexpr std::int64_t kDefaultMaxPixels = std::int64_t{1} << 26;
 
 // What the file header says, read without decoding the pixels.
 struct ImageHeader {
-  std::string format;  // "png", "jpeg", "pnm", "bmp", or "other" (left to OpenCV).
+  std::string format;       // "png", "jpeg", "pnm", "bmp", or "other" (left to OpenCV).
   std::int64_t width = 0;   // [px]; 0 if the format is "other".
   std::int64_t height = 0;  // [px]
 };

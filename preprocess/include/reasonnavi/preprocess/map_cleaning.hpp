@@ -63,7 +63,7 @@ struct MapCleaningConfig {
   double sparse_closing_m = 0.3;  // [m]
 
   // Step 2, clutter.
-  double max_clutter_area_m2 = 1.5;     // Obstacle components up to this area may be clutter [m^2].
+  double max_clutter_area_m2 = 1.5;  // Obstacle components up to this area may be clutter [m^2].
   double max_clutter_elongation = 10.0;  // ... if area / half-thickness^2 is at most this.
 
   // Step 3, wall completion.
@@ -96,7 +96,7 @@ struct CleaningSummary {
   std::int64_t clutter_removed_cells = 0;
   int clutter_components = 0;
   std::int64_t wall_added_cells = 0;
-  std::int64_t thin_free_cells = 0;  // kThinFree.
+  std::int64_t thin_free_cells = 0;         // kThinFree.
   std::vector<double> wall_directions_deg;  // Dominant directions found, [0, 180) degrees.
   std::int64_t free_cells_before = 0;
   std::int64_t free_cells_after = 0;
@@ -106,8 +106,8 @@ struct CleaningSummary {
 };
 
 struct MapCleaning {
-  OccupancyGrid grid;                     // What segmentation sees; same frame as the input.
-  Raster<std::uint8_t> changes;           // Grid-sized CleaningChange values.
+  OccupancyGrid grid;            // What segmentation sees; same frame as the input.
+  Raster<std::uint8_t> changes;  // Grid-sized CleaningChange values.
   CleaningSummary summary;
 };
 

@@ -47,7 +47,7 @@ struct ImageLoadConfig {
   // pixels, with a mid-grey band only if the image has one (see LoadImageMap).
   std::optional<int> free_threshold;
   std::optional<int> occupied_threshold;
-  bool negate = false;  // Dark means free, light means wall.
+  bool negate = false;                          // Dark means free, light means wall.
   std::int64_t max_pixels = kDefaultMaxPixels;  // Larger images are refused before decoding.
 };
 
@@ -78,9 +78,9 @@ struct DxfLoadConfig {
   // Obstacle geometry further apart than this belongs to separate drawings; the largest
   // (by wall length) is the building [m].
   double cluster_gap_m = 3.0;
-  double margin_m = 0.5;          // Free border around the drawing's extent [m].
-  int render_long_side_px = 2048;  // Long side of plan_png [px].
-  int max_block_depth = 16;        // Nested INSERT recursion limit.
+  double margin_m = 0.5;                       // Free border around the drawing's extent [m].
+  int render_long_side_px = 2048;              // Long side of plan_png [px].
+  int max_block_depth = 16;                    // Nested INSERT recursion limit.
   std::int64_t max_cells = kDefaultMaxPixels;  // Larger grids are refused.
 };
 

@@ -66,6 +66,7 @@ Result<MapCleaning> CleanStage(const OccupancyGrid& grid, const PreprocessConfig
                                Progress* progress = nullptr);
 // Errors: as Preprocess; kInvalidArgument if `cleaning` does not match the plan's grid.
 Result<SiteMap> PreprocessCleaned(FloorPlan plan, const MapCleaning& cleaning,
-                                  const PreprocessConfig& config = {}, Progress* progress = nullptr);
+                                  const PreprocessConfig& config = {},
+                                  Progress* progress = nullptr);
 
 }  // namespace reasonnavi::preprocess

@@ -24,7 +24,8 @@
 //
 // Example:
 //   RN_ASSIGN_OR_RETURN(std::vector<Render> renders, RenderForMllm(site));
-//   RN_ASSIGN_OR_RETURN(EncodedImage png, MarkCandidate(renders[2], {3.5, 1.0}, MarkerColor::kBlue));
+//   RN_ASSIGN_OR_RETURN(EncodedImage png, MarkCandidate(renders[2], {3.5, 1.0},
+//   MarkerColor::kBlue));
 #pragma once
 
 #include <cstddef>
@@ -68,25 +69,25 @@ struct PixelBox {
 };
 
 struct LabelLayout {
-  std::string text;       // "3" for room 3 or node 3.
-  Point2 anchor_px;       // What it names (room label point, node centre) [px].
-  PixelBox box;           // The opaque label box, text inside [px].
-  bool leader = false;    // A line joins box and anchor (box placed away from the anchor).
+  std::string text;     // "3" for room 3 or node 3.
+  Point2 anchor_px;     // What it names (room label point, node centre) [px].
+  PixelBox box;         // The opaque label box, text inside [px].
+  bool leader = false;  // A line joins box and anchor (box placed away from the anchor).
 };
 
 struct RenderLayout {
   RenderKind kind = RenderKind::kRoomsOverview;
-  RoomId room;                       // Unset for the overview.
-  int width = 0;                     // [px]
-  int height = 0;                    // [px]
-  Affine2 pixel_to_world;            // (u, v) -> world [m].
-  double font_scale = 1.0;           // OpenCV Hershey simplex scale used for labels.
-  int cap_height_px = 0;             // Measured height of a digit at that scale [px].
-  double marker_radius_px = 0.0;     // Node marker radius [px] (kRoomNodes).
-  std::vector<Point2> markers_px;    // Centres of all the room's nodes, in node order [px].
-  std::vector<LabelLayout> labels;   // Room numbers (overview) or node numbers (kRoomNodes).
-  std::vector<int> unlabelled;       // Node numbers drawn as small grey dots (no room for a
-                                     // label); rooms (overview) left without a number.
+  RoomId room;                      // Unset for the overview.
+  int width = 0;                    // [px]
+  int height = 0;                   // [px]
+  Affine2 pixel_to_world;           // (u, v) -> world [m].
+  double font_scale = 1.0;          // OpenCV Hershey simplex scale used for labels.
+  int cap_height_px = 0;            // Measured height of a digit at that scale [px].
+  double marker_radius_px = 0.0;    // Node marker radius [px] (kRoomNodes).
+  std::vector<Point2> markers_px;   // Centres of all the room's nodes, in node order [px].
+  std::vector<LabelLayout> labels;  // Room numbers (overview) or node numbers (kRoomNodes).
+  std::vector<int> unlabelled;      // Node numbers drawn as small grey dots (no room for a
+                                    // label); rooms (overview) left without a number.
 };
 
 // Height of a digit glyph (cap height) drawn at `font_scale` [px], measured by OpenCV once per

@@ -49,8 +49,8 @@ struct RoomSegmentationConfig {
   double wall_closing_radius_m = 0.05;
 
   // kPaper only.
-  double paper_blur_sigma_m = 0.25;         // Gaussian blur of the normalised EDT [m].
-  double paper_wall_dilation_m = 0.10;      // Walls dilated by this are sure background [m].
+  double paper_blur_sigma_m = 0.25;     // Gaussian blur of the normalised EDT [m].
+  double paper_wall_dilation_m = 0.10;  // Walls dilated by this are sure background [m].
 
   // kAdaptive only.
   // A neck at most this wide (twice its clearance) can separate two rooms (a door) [m].

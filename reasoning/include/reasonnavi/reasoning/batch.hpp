@@ -8,7 +8,8 @@
 //
 // Example:
 //   RN_ASSIGN_OR_RETURN(BatchReport report,
-//                       ReasonBatch(goals, site, hash, {.reason = config, .jobs = 8}, client, store));
+//                       ReasonBatch(goals, site, hash, {.reason = config, .jobs = 8}, client,
+//                       store));
 #pragma once
 
 #include <cstdint>
@@ -47,10 +48,10 @@ Status Validate(const BatchConfig& config);
 
 struct BatchReport {
   int goals = 0;
-  int decided = 0;          // New ok decisions.
-  int cached = 0;           // Skipped: an ok decision existed.
-  int failed = 0;           // Recorded failures.
-  std::int64_t calls = 0;   // Calls made or served from the call cache for new decisions.
+  int decided = 0;         // New ok decisions.
+  int cached = 0;          // Skipped: an ok decision existed.
+  int failed = 0;          // Recorded failures.
+  std::int64_t calls = 0;  // Calls made or served from the call cache for new decisions.
   std::int64_t cached_calls = 0;
   std::int64_t tokens_in = 0;
   std::int64_t tokens_out = 0;

@@ -56,22 +56,22 @@ class BundleDecisionStore final : public DecisionStore {
 // One row of `reasonnavi decisions`: the latest decision per goal, human verdicts first.
 struct DecisionRow {
   std::string goal;
-  std::string kind;          // object, text, image
-  std::string status;        // ok, failed, override, approved, rejected, stale
-  int room_number = 0;       // 0: none
+  std::string kind;     // object, text, image
+  std::string status;   // ok, failed, override, approved, rejected, stale
+  int room_number = 0;  // 0: none
   std::string room_name;
-  int node_number = 0;       // Number within its room; 0: none
+  int node_number = 0;  // Number within its room; 0: none
   std::int64_t node_id = -1;
   double x = 0.0;
   double y = 0.0;
   bool has_position = false;
-  std::string models;        // Reasoners joined by '+', then " judge=<judge>".
+  std::string models;  // Reasoners joined by '+', then " judge=<judge>".
   std::string strategy;
   bool agreed = false;
   int calls = 0;
   std::int64_t tokens_in = 0;
   std::int64_t tokens_out = 0;
-  std::string source;        // "override", "approved", "decision", "failed".
+  std::string source;  // "override", "approved", "decision", "failed".
   std::string error;
 };
 

@@ -46,29 +46,29 @@ struct Conversation {
 
 enum class FinishReason {
   kStop,
-  kLength,          // Token budget hit.
-  kContentFilter,   // Safety/blocked.
-  kRefusal,         // The model refused.
+  kLength,         // Token budget hit.
+  kContentFilter,  // Safety/blocked.
+  kRefusal,        // The model refused.
   kOther,
 };
 std::string_view FinishReasonName(FinishReason finish);  // "stop", "length", ...
 
 // How a call ended, beyond HTTP success.
 enum class CallOutcome {
-  kAnswered,          // Non-empty final text.
-  kBudgetExhausted,   // finish=length with empty text: reasoning ate the budget.
-  kRefused,           // Refusal or content filter.
-  kEmpty,             // Empty text for another reason.
-  kError,             // Transport or HTTP error; `error` says which.
+  kAnswered,         // Non-empty final text.
+  kBudgetExhausted,  // finish=length with empty text: reasoning ate the budget.
+  kRefused,          // Refusal or content filter.
+  kEmpty,            // Empty text for another reason.
+  kError,            // Transport or HTTP error; `error` says which.
 };
 std::string_view CallOutcomeName(CallOutcome outcome);
 
 // Everything recorded about one call (stored in the bundle, secrets removed).
 struct CallRecord {
-  std::string cache_key;      // SHA-256 hex of the canonical key JSON.
-  std::string provider;       // "openai", ...
-  std::string api;            // ApiKindName.
-  std::string endpoint;       // URL without query string.
+  std::string cache_key;  // SHA-256 hex of the canonical key JSON.
+  std::string provider;   // "openai", ...
+  std::string api;        // ApiKindName.
+  std::string endpoint;   // URL without query string.
   std::string model_requested;
   std::string model_reported;
   std::string request_json;   // The body sent, images replaced by {"sha256": ...}; no secrets.
@@ -80,18 +80,18 @@ struct CallRecord {
   std::int64_t tokens_out = 0;
   std::int64_t tokens_reasoning = 0;
   FinishReason finish = FinishReason::kOther;
-  std::string finish_raw;     // The provider's own finish string, e.g. "MAX_TOKENS".
+  std::string finish_raw;  // The provider's own finish string, e.g. "MAX_TOKENS".
   std::string request_id;
-  std::string text;           // Final text only.
-  std::string reasoning_text; // Dropped reasoning (kept for diagnosis, never parsed).
+  std::string text;            // Final text only.
+  std::string reasoning_text;  // Dropped reasoning (kept for diagnosis, never parsed).
   CallOutcome outcome = CallOutcome::kError;
-  std::string error;          // Message when outcome == kError (never holds a key).
-  bool from_cache = false;    // Served from the bundle, no HTTP request made.
+  std::string error;        // Message when outcome == kError (never holds a key).
+  bool from_cache = false;  // Served from the bundle, no HTTP request made.
 };
 
 struct BuiltRequest {
-  HttpRequest http;          // Headers hold the key: never store or print.
-  std::string redacted_json; // Body with base64 images replaced by their sha256.
+  HttpRequest http;           // Headers hold the key: never store or print.
+  std::string redacted_json;  // Body with base64 images replaced by their sha256.
   std::string cache_key;
 };
 

@@ -36,7 +36,7 @@ struct HttpResponse {
   int status = 0;
   std::map<std::string, std::string> headers;  // Names lower-cased; the last value wins.
   std::string body;
-  std::chrono::milliseconds latency{0};        // From send to the last byte.
+  std::chrono::milliseconds latency{0};  // From send to the last byte.
 };
 
 // Sends one request; a non-2xx status is a response, not an error. Implementations are

@@ -47,14 +47,15 @@ enum class ApiKind {
   kBuiltinPrior,  // No network: the embedded baseline.
 };
 
-std::string_view ApiKindName(ApiKind api);  // "openai_chat", "gemini", "anthropic", "ollama", "builtin"
+std::string_view ApiKindName(
+    ApiKind api);  // "openai_chat", "gemini", "anthropic", "ollama", "builtin"
 
 struct ModelConfig {
-  std::string name;      // What the user wrote (spec or models-file name); names the reasoner.
+  std::string name;  // What the user wrote (spec or models-file name); names the reasoner.
   ApiKind api = ApiKind::kOpenAiChat;
-  std::string provider;  // "openai", "gemini", "anthropic", "ollama", "builtin".
-  std::string model;     // Exact model string sent to the server.
-  std::string base_url;  // No trailing slash. OpenAI: includes /v1.
+  std::string provider;      // "openai", "gemini", "anthropic", "ollama", "builtin".
+  std::string model;         // Exact model string sent to the server.
+  std::string base_url;      // No trailing slash. OpenAI: includes /v1.
   std::string api_key_env;   // Environment variable holding the key ("" = none needed).
   std::string api_key_file;  // Alternative: a file with mode 0600 holding the key.
   std::string token_limit_field = "max_completion_tokens";  // OpenAI chat only.
@@ -62,10 +63,10 @@ struct ModelConfig {
   bool send_temperature = true;
   double temperature = 0.0;
   std::optional<std::int64_t> seed;
-  std::string reasoning_effort;          // OpenAI reasoning_effort / Anthropic effort / Ollama think.
-  std::optional<int> thinking_budget;    // Gemini thinkingBudget / Anthropic budget_tokens.
-  std::string image_detail = "high";     // OpenAI image detail.
-  int num_ctx = 8192;                    // Ollama native context length.
+  std::string reasoning_effort;        // OpenAI reasoning_effort / Anthropic effort / Ollama think.
+  std::optional<int> thinking_budget;  // Gemini thinkingBudget / Anthropic budget_tokens.
+  std::string image_detail = "high";   // OpenAI image detail.
+  int num_ctx = 8192;                  // Ollama native context length.
   std::chrono::milliseconds timeout{600'000};
   std::chrono::milliseconds connect_timeout{10'000};
   RetryPolicy retry;

@@ -37,13 +37,13 @@ std::string_view StrategyName(Strategy strategy);  // "two_stage", "single_stage
 Result<Strategy> ParseStrategy(std::string_view name);
 
 struct ReasonConfig {
-  std::vector<ModelConfig> reasoners;   // One or more; builtin:prior allowed.
-  std::optional<ModelConfig> judge;     // Discriminator; default: the first MLLM reasoner.
+  std::vector<ModelConfig> reasoners;  // One or more; builtin:prior allowed.
+  std::optional<ModelConfig> judge;    // Discriminator; default: the first MLLM reasoner.
   Strategy strategy = Strategy::kTwoStage;
-  double agree_radius_m = 0.5;          // Candidates this close agree (same node always agrees).
-  int corrective_turns = 1;             // Follow-ups after an unusable answer, per stage.
-  bool refresh = false;                 // Ignore cached calls.
-  double sensor_range_m = 5.0;          // builtin:prior vantage ray length [m].
+  double agree_radius_m = 0.5;  // Candidates this close agree (same node always agrees).
+  int corrective_turns = 1;     // Follow-ups after an unusable answer, per stage.
+  bool refresh = false;         // Ignore cached calls.
+  double sensor_range_m = 5.0;  // builtin:prior vantage ray length [m].
 };
 
 // Errors: kInvalidArgument naming the field.
@@ -51,46 +51,47 @@ Status Validate(const ReasonConfig& config);
 
 // Where a reasoner would send the robot.
 struct Candidate {
-  std::string reasoner;          // ModelConfig::name, e.g. "openai/gpt-4o" or "builtin:prior".
+  std::string reasoner;  // ModelConfig::name, e.g. "openai/gpt-4o" or "builtin:prior".
   RoomId room;
-  NodeId node;                   // Always set for an ok candidate (direct: nearest node).
-  Point2 position;               // World [m]: the node, or the direct point.
+  NodeId node;                            // Always set for an ok candidate (direct: nearest node).
+  Point2 position;                        // World [m]: the node, or the direct point.
   std::vector<RoomId> room_alternatives;  // Ranked fall-backs.
   std::vector<NodeId> node_alternatives;  // Ranked fall-backs (other nodes).
-  std::string text;              // Final text of the last answer (reasoning, shown in review).
+  std::string text;  // Final text of the last answer (reasoning, shown in review).
 };
 
 struct ReasonerRun {
   std::string reasoner;
   bool ok = false;
-  std::string failure;           // Why not ok (budget exhausted, refused, unparseable, HTTP...).
+  std::string failure;  // Why not ok (budget exhausted, refused, unparseable, HTTP...).
   Candidate candidate;
-  std::vector<CallRecord> calls; // In order, including corrective follow-ups.
+  std::vector<CallRecord> calls;  // In order, including corrective follow-ups.
 };
 
 struct Decision {
   GoalSpec goal;
-  std::string goal_label;        // Category, text, or "image:<sha8>" for display.
+  std::string goal_label;  // Category, text, or "image:<sha8>" for display.
   Strategy strategy = Strategy::kTwoStage;
   std::vector<std::string> reasoners;
-  std::string judge;             // Empty when no discriminator ran.
+  std::string judge;  // Empty when no discriminator ran.
   bool ok = false;
   std::string failure;
   Candidate chosen;
   std::vector<NodeId> alternatives;  // Ranked fall-back nodes: chosen's, then ensemble losers.
-  bool agreed = false;           // Ensemble candidates agreed (a single reasoner: false).
+  bool agreed = false;               // Ensemble candidates agreed (a single reasoner: false).
   bool discriminator_used = false;
   std::vector<ReasonerRun> runs;
-  std::vector<CallRecord> calls; // Every call (reasoners, then discriminator).
-  std::string template_version;  // e.g. "stage1_room@1,stage2_node@1,..."
-  std::string decision_key;      // SHA-256 over the canonical decision inputs.
+  std::vector<CallRecord> calls;  // Every call (reasoners, then discriminator).
+  std::string template_version;   // e.g. "stage1_room@1,stage2_node@1,..."
+  std::string decision_key;       // SHA-256 over the canonical decision inputs.
   std::string map_hash;
 };
 
 // The key of a decision: goal (kind, category, text, image sha256), strategy, every reasoner's
 // and the judge's endpoint, model and generation parameters, agree radius, corrective turns, the
 // template versions and the map content hash. Deterministic.
-std::string DecisionKey(const GoalSpec& goal, const ReasonConfig& config, std::string_view map_hash);
+std::string DecisionKey(const GoalSpec& goal, const ReasonConfig& config,
+                        std::string_view map_hash);
 
 // Templates used by `strategy` ("name@version" joined by commas).
 std::string TemplateVersion(Strategy strategy);

@@ -24,7 +24,7 @@
 namespace reasonnavi::reasoning {
 
 struct RetryPolicy {
-  int max_retries = 2;                                // Attempts = max_retries + 1.
+  int max_retries = 2;  // Attempts = max_retries + 1.
   std::chrono::milliseconds initial_backoff{500};
   std::chrono::milliseconds max_backoff{8'000};
   std::chrono::milliseconds max_retry_after{60'000};  // Longer server demands: give up.

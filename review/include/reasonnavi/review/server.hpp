@@ -51,7 +51,7 @@ class ReviewServer {
   // request, so a bundle that is corrupt or read-only does not fail here (it is reported by
   // the API and the page). kInvalidArgument (config), kNotFound (no such file).
   static Result<std::unique_ptr<ReviewServer>> Create(const std::filesystem::path& bundle,
-                                                       const ReviewServerConfig& config);
+                                                      const ReviewServerConfig& config);
   ~ReviewServer();
   ReviewServer(const ReviewServer&) = delete;
   ReviewServer& operator=(const ReviewServer&) = delete;

@@ -35,9 +35,9 @@ enum class SuccessMode {
 
 struct SuccessConfig {
   SuccessMode mode = SuccessMode::kObjectDistance;
-  double success_distance_m = 1.0;    // kObjectDistance: Euclidean to the footprint, in view.
-  double viewpoint_radius_m = 1.0;    // kHabitatViewpoints: how far view points may lie.
-  double viewpoint_success_m = 0.1;   // kHabitatViewpoints: geodesic to the nearest view point.
+  double success_distance_m = 1.0;   // kObjectDistance: Euclidean to the footprint, in view.
+  double viewpoint_radius_m = 1.0;   // kHabitatViewpoints: how far view points may lie.
+  double viewpoint_success_m = 0.1;  // kHabitatViewpoints: geodesic to the nearest view point.
 };
 Status Validate(const SuccessConfig& config);
 
@@ -54,15 +54,15 @@ struct EpisodeConfig {
 Status Validate(const EpisodeConfig& config);
 
 struct Episode {
-  std::string id;                   // "<scene>/<task>/<index>".
-  int index = 0;                    // Within its scene and task.
+  std::string id;  // "<scene>/<task>/<index>".
+  int index = 0;   // Within its scene and task.
   TaskKind task = TaskKind::kObjNav;
   GoalSpec goal;
-  std::vector<int> targets;         // Object indices that count as the goal.
+  std::vector<int> targets;  // Object indices that count as the goal.
   Pose2 start;
-  double start_geodesic_m = 0.0;    // d_0: geodesic start -> goal region [m].
-  std::uint64_t seed = 0;           // Per-episode seed (detector, random agents).
-  std::vector<Cell> goal_cells;     // The goal region used for d_t (success cells/view points).
+  double start_geodesic_m = 0.0;  // d_0: geodesic start -> goal region [m].
+  std::uint64_t seed = 0;         // Per-episode seed (detector, random agents).
+  std::vector<Cell> goal_cells;   // The goal region used for d_t (success cells/view points).
 };
 
 // The goal region of a set of targets under `success`: for kObjectDistance, navigable cells

@@ -55,8 +55,8 @@ class WaypointReporter {
 
 // What an agent factory may look at. References are valid for the episode's duration.
 struct EpisodeContext {
-  const World& world;        // Ground truth: scene (walls, objects, rooms), navigable grid.
-  const Episode& episode;    // Goal spec, target object indices, start, per-episode seed.
+  const World& world;             // Ground truth: scene (walls, objects, rooms), navigable grid.
+  const Episode& episode;         // Goal spec, target object indices, start, per-episode seed.
   const DistanceField& geodesic;  // Geodesic field [m] to the episode's goal region.
   const SuccessConfig& success;
 
@@ -75,13 +75,13 @@ using AgentFactory = std::function<Result<std::unique_ptr<Agent>>(const EpisodeC
 
 struct EvalConfig {
   TaskKind task = TaskKind::kObjNav;
-  int episodes = 200;             // Total over all scenes (episode i goes to scene i % S).
+  int episodes = 200;  // Total over all scenes (episode i goes to scene i % S).
   std::uint64_t random_seed = 1;
-  int jobs = 1;                   // Parallel episodes; results do not depend on it.
-  bool use_fixed_episodes = true; // Scenes' fixed episodes of this task come first.
-  SimConfig sim;                  // Includes agent.max_steps.
+  int jobs = 1;                    // Parallel episodes; results do not depend on it.
+  bool use_fixed_episodes = true;  // Scenes' fixed episodes of this task come first.
+  SimConfig sim;                   // Includes agent.max_steps.
   SuccessConfig success;
-  EpisodeConfig episode;          // task/count/seed/success are overwritten by the runner.
+  EpisodeConfig episode;  // task/count/seed/success are overwritten by the runner.
   bool keep_trajectories = true;
 };
 Status Validate(const EvalConfig& config);
@@ -105,13 +105,13 @@ struct EpisodeResult {
   int steps = 0;
   int collisions = 0;
   std::optional<Point2> waypoint;
-  std::string agent_error;          // Non-empty if the agent failed to Reset (episode failed).
-  std::string agent_outcome;        // The agent's own account of the ending (WaypointReporter).
-  std::vector<Pose2> trajectory;    // Poses after every step, start first.
+  std::string agent_error;        // Non-empty if the agent failed to Reset (episode failed).
+  std::string agent_outcome;      // The agent's own account of the ending (WaypointReporter).
+  std::vector<Pose2> trajectory;  // Poses after every step, start first.
 };
 
 struct EvalResults {
-  std::string agent;                // Agent name().
+  std::string agent;  // Agent name().
   TaskKind task = TaskKind::kObjNav;
   std::vector<EpisodeResult> episodes;  // In episode order.
   MetricSummary summary;

@@ -39,7 +39,7 @@ struct MetricSummary {
   double success_rate = 0.0;
   double spl = 0.0;
   double soft_spl = 0.0;
-  double dtg_m = 0.0;           // Mean of finite DTGs.
+  double dtg_m = 0.0;  // Mean of finite DTGs.
   double mean_steps = 0.0;
   double mean_collisions = 0.0;
 };

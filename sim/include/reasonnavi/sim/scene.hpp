@@ -44,11 +44,11 @@ enum class MapRefKind { kImage, kYaml, kDxf };
 // Where a scene's static map comes from, as written in scene.json.
 struct MapRef {
   MapRefKind kind = MapRefKind::kImage;
-  std::filesystem::path path;    // Resolved: absolute, or relative to the working directory.
-  std::string relative_path;     // As written in scene.json (relative to the scene file).
-  double resolution_m = 0.05;    // kImage (required) and kDxf (optional) [m/cell].
-  Point2 origin;                 // kImage: world position of the lower-left corner [m].
-  bool has_resolution = false;   // Whether scene.json gave "resolution".
+  std::filesystem::path path;   // Resolved: absolute, or relative to the working directory.
+  std::string relative_path;    // As written in scene.json (relative to the scene file).
+  double resolution_m = 0.05;   // kImage (required) and kDxf (optional) [m/cell].
+  Point2 origin;                // kImage: world position of the lower-left corner [m].
+  bool has_resolution = false;  // Whether scene.json gave "resolution".
 };
 
 // Turns a MapRef into the occupancy grid of the walls. Unknown cells count as walls.
@@ -98,10 +98,10 @@ struct PlanRef {  // Informative: the human/MLLM-facing plan drawings next to th
 };
 
 struct Scene {
-  std::string name;                 // From scene.json, else the scene folder's name.
-  std::filesystem::path file;       // The scene.json it was read from (empty if built in code).
+  std::string name;            // From scene.json, else the scene folder's name.
+  std::filesystem::path file;  // The scene.json it was read from (empty if built in code).
   MapRef map;
-  OccupancyGrid walls;              // The static map as loaded (walls; unknown = blocked).
+  OccupancyGrid walls;  // The static map as loaded (walls; unknown = blocked).
   std::vector<SceneObject> objects;
   std::vector<SceneRoom> rooms;
   std::vector<FixedEpisode> episodes;

@@ -36,22 +36,22 @@ namespace reasonnavi::sim {
 
 struct HouseConfig {
   std::uint64_t random_seed = 1;
-  int rooms = 6;                  // 2..12, hallway included.
-  double resolution_m = 0.05;     // map.png [m/px].
+  int rooms = 6;                    // 2..12, hallway included.
+  double resolution_m = 0.05;       // map.png [m/px].
   double plan_resolution_m = 0.02;  // plan.png [m/px].
   double wall_thickness_m = 0.15;
   double door_width_m = 0.9;
-  double agent_radius_m = 0.18;   // Furniture keeps navigable space connected for this radius.
-  std::string name;               // Scene name; default "house_<seed>".
+  double agent_radius_m = 0.18;  // Furniture keeps navigable space connected for this radius.
+  std::string name;              // Scene name; default "house_<seed>".
 };
 Status Validate(const HouseConfig& config);
 
 struct FurnishConfig {
   std::uint64_t random_seed = 1;
   double agent_radius_m = 0.18;
-  double min_room_area_m2 = 4.0;  // Smaller regions get no room of their own.
-  double door_clearance_m = 0.45; // Free-space clearance that separates rooms (doors narrower).
-  double plan_resolution_m = 0.0; // plan.png [m/px]; 0 = the map's resolution.
+  double min_room_area_m2 = 4.0;   // Smaller regions get no room of their own.
+  double door_clearance_m = 0.45;  // Free-space clearance that separates rooms (doors narrower).
+  double plan_resolution_m = 0.0;  // plan.png [m/px]; 0 = the map's resolution.
   int max_objects_per_room = 8;
   std::string name;
 };
@@ -59,22 +59,22 @@ Status Validate(const FurnishConfig& config);
 
 // A wall, door or furniture piece as drawn in plan.png / plan.dxf.
 struct PlanDrawing {
-  std::vector<Polygon2> walls;           // Wall outlines (closed polygons), world [m].
+  std::vector<Polygon2> walls;  // Wall outlines (closed polygons), world [m].
   struct Door {
-    Point2 hinge;                        // World [m].
-    Point2 closed_end;                   // Leaf end in the closed position (along the wall).
-    Point2 open_end;                     // Leaf end when open (swing arc from closed to open).
+    Point2 hinge;       // World [m].
+    Point2 closed_end;  // Leaf end in the closed position (along the wall).
+    Point2 open_end;    // Leaf end when open (swing arc from closed to open).
   };
   std::vector<Door> doors;
 };
 
 struct GeneratedScene {
-  Scene scene;                     // map.kind = kImage, map "map.png"; walls filled.
-  PlanDrawing drawing;             // For plan.dxf (generated houses; empty for real maps).
-  bool walls_from_grid = false;    // Real maps: plan.png draws walls from the grid.
-  std::vector<int> facing;         // Per object: 0 +x, 1 +y, 2 -x, 3 -y (the front's direction).
+  Scene scene;                       // map.kind = kImage, map "map.png"; walls filled.
+  PlanDrawing drawing;               // For plan.dxf (generated houses; empty for real maps).
+  bool walls_from_grid = false;      // Real maps: plan.png draws walls from the grid.
+  std::vector<int> facing;           // Per object: 0 +x, 1 +y, 2 -x, 3 -y (the front's direction).
   std::vector<std::string> symbols;  // Per object: plan symbol (bed, toilet, couch, ...).
-  LabelImage room_labels;          // Real maps: the rooms used (0 none, k+1 room k).
+  LabelImage room_labels;            // Real maps: the rooms used (0 none, k+1 room k).
 };
 
 // Errors: kInvalidArgument (config); kInternal if no valid layout was found.
@@ -88,8 +88,7 @@ Result<GeneratedScene> FurnishMap(const OccupancyGrid& walls, const MapRef& map,
                                   const std::optional<LabelImage>& room_labels = std::nullopt);
 
 // The built-in room finder used by FurnishMap: labels 0 = none, k+1 = room k.
-LabelImage FindRooms(const OccupancyGrid& walls, double door_clearance_m,
-                     double min_room_area_m2);
+LabelImage FindRooms(const OccupancyGrid& walls, double door_clearance_m, double min_room_area_m2);
 
 // plan.png: walls, doors, furniture symbols and room names, at `resolution_m` per pixel.
 // The image covers the map's extent (lower-left corner = map origin).

@@ -48,10 +48,10 @@ struct AgentConfig {
 Status Validate(const AgentConfig& config);
 
 struct CameraConfig {
-  int width = 640;          // [px]
-  int height = 480;         // [px]
-  double hfov_deg = 79.0;   // Horizontal field of view; square pixels (fy = fx).
-  double height_m = 0.88;   // Mount height above the floor [m].
+  int width = 640;         // [px]
+  int height = 480;        // [px]
+  double hfov_deg = 79.0;  // Horizontal field of view; square pixels (fy = fx).
+  double height_m = 0.88;  // Mount height above the floor [m].
   double min_depth_m = 0.5;
   double max_depth_m = 5.0;
 };
@@ -85,8 +85,8 @@ inline constexpr std::int32_t kInstanceWall = -3;
 // One rendered frame: metric z-depth (clipped, Habitat semantics) and what each pixel sees.
 struct RenderedFrame {
   DepthImage depth;
-  Raster<std::int32_t> instance;   // height x width: object index, or kInstance*.
-  std::vector<float> range_m;      // Unclipped z-depth (+inf if nothing), for the renderers.
+  Raster<std::int32_t> instance;  // height x width: object index, or kInstance*.
+  std::vector<float> range_m;     // Unclipped z-depth (+inf if nothing), for the renderers.
 };
 
 // The immutable ground truth of one scene for one agent configuration. Thread-safe to share
