@@ -54,6 +54,7 @@
 
 #include "reasonnavi/cache/bundle.hpp"
 #include "reasonnavi/core/progress.hpp"
+#include "reasonnavi/core/text.hpp"
 #include "reasonnavi/preprocess/map_loading.hpp"
 #include "reasonnavi/preprocess/pipeline.hpp"
 
@@ -90,11 +91,6 @@ double RusageCpuS(const rusage& u) {
          static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec) * 1e-6;
 }
 
-std::string Lower(std::string s) {
-  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return s;
-}
-
 // Regular files in `dir` whose extension (lower case) is one of `exts`, sorted by name.
 std::vector<fs::path> FilesIn(const fs::path& dir, const std::vector<std::string>& exts) {
   std::vector<fs::path> out;
@@ -102,7 +98,7 @@ std::vector<fs::path> FilesIn(const fs::path& dir, const std::vector<std::string
   if (!fs::is_directory(dir, ec)) return out;
   for (const auto& e : fs::directory_iterator(dir, ec)) {
     if (!e.is_regular_file()) continue;
-    const std::string ext = Lower(e.path().extension().string());
+    const std::string ext = ToLower(e.path().extension().string());
     if (std::find(exts.begin(), exts.end(), ext) != exts.end()) out.push_back(e.path());
   }
   std::sort(out.begin(), out.end());

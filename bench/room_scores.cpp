@@ -77,6 +77,7 @@
 #include <vector>
 
 #include "reasonnavi/core/result.hpp"
+#include "reasonnavi/core/text.hpp"
 
 extern char** environ;
 
@@ -87,6 +88,7 @@ using reasonnavi::MakeError;
 using reasonnavi::OkStatus;
 using reasonnavi::Result;
 using reasonnavi::Status;
+using reasonnavi::ToLower;
 
 namespace {
 
@@ -191,11 +193,6 @@ std::vector<std::string> SplitCsv(const std::string& s) {
     if (!item.empty()) out.push_back(item);
   }
   return out;
-}
-
-std::string Lower(std::string s) {
-  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return s;
 }
 
 std::string ReadFile(const fs::path& p) {
@@ -454,12 +451,12 @@ Scores Score(const GroundTruth& gt, const cv::Mat& seg) {
 // ---------------------------------------------------------------- listing the sets
 
 bool IsRaster(const fs::path& p) {
-  const std::string ext = Lower(p.extension().string());
+  const std::string ext = ToLower(p.extension().string());
   return ext == ".png" || ext == ".pgm" || ext == ".jpg" || ext == ".jpeg" || ext == ".bmp";
 }
 
 bool IsYaml(const fs::path& p) {
-  const std::string ext = Lower(p.extension().string());
+  const std::string ext = ToLower(p.extension().string());
   return ext == ".yaml" || ext == ".yml";
 }
 
@@ -516,7 +513,7 @@ void ListScoredSet(const std::string& set, const fs::path& data, const std::stri
   if (absent) return;
   std::size_t listed = 0;
   for (const auto& file : SortedFiles(maps)) {
-    if (Lower(file.extension().string()) != ".png") continue;
+    if (ToLower(file.extension().string()) != ".png") continue;
     std::string name = file.stem().string();
     if (!suffix.empty() && name.size() > suffix.size() &&
         name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0) {
@@ -553,7 +550,7 @@ void ListFolder(const fs::path& data, const fs::path& dir, Listing& out) {
     } else if (IsRaster(f)) {
       if (named_by_yaml.count(fs::weakly_canonical(f)) > 0) continue;
       input.raster = true;
-    } else if (Lower(f.extension().string()) != ".dxf") {
+    } else if (ToLower(f.extension().string()) != ".dxf") {
       continue;
     }
     const std::string rel = fs::relative(f, data).string();

@@ -5,6 +5,7 @@ reasonnavi_add_module(core
     src/hash.cpp
     src/progress.cpp
     src/result.cpp
+    src/text.cpp
     src/version.cpp
 )
 target_compile_definitions(reasonnavi_core PRIVATE

@@ -15,6 +15,7 @@
 
 #include "reasonnavi/core/geometry.hpp"
 #include "reasonnavi/core/result.hpp"
+#include "reasonnavi/core/text.hpp"
 
 namespace reasonnavi::cache::codec {
 
@@ -36,6 +37,5 @@ std::string FormatDouble(double value);
 // Minimal JSON for string arrays: ["a","b"] with \" \\ \n \t \r \uXXXX (control) escapes.
 std::string EncodeStringArray(const std::vector<std::string>& values);
 Result<std::vector<std::string>> DecodeStringArray(const std::string& text);
-std::string JsonQuote(std::string_view text);
 
 }  // namespace reasonnavi::cache::codec

@@ -6,17 +6,12 @@
 #include <vector>
 
 #include "reasonnavi/cache/decision_store.hpp"
+#include "reasonnavi/core/text.hpp"
 
 namespace reasonnavi::cache {
 namespace {
 
 constexpr std::string_view kRedacted = "[REDACTED]";
-
-std::string Lower(std::string_view text) {
-  std::string out(text);
-  for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return out;
-}
 
 bool IsNameChar(char c) {
   return std::isalnum(static_cast<unsigned char>(c)) != 0 || c == '-' || c == '_';
@@ -95,7 +90,7 @@ std::string RedactSecrets(std::string_view text, const std::vector<std::string>&
       at += kRedacted.size();
     }
   }
-  const std::string lower = Lower(current);
+  const std::string lower = ToLower(current);
   std::vector<Span> spans;
   for (std::string_view name : {std::string_view("proxy-authorization"),
                                 std::string_view("authorization"), std::string_view("x-api-key"),

@@ -5,6 +5,7 @@
 #include <string_view>
 
 #include "reasonnavi/core/result.hpp"
+#include "reasonnavi/core/text.hpp"
 
 namespace reasonnavi::cli {
 
@@ -16,8 +17,5 @@ inline constexpr int kExitBadInput = 2;
 // Prints "reasonnavi: error: <message>" to stderr; returns kExitBadInput for kInvalidArgument
 // and kNotFound (the user can fix the input), kExitFailure otherwise.
 int ReportError(const Error& error);
-
-// `s` as a JSON string literal, quotes included (escapes \" \\ and control characters).
-std::string JsonQuote(std::string_view s);
 
 }  // namespace reasonnavi::cli

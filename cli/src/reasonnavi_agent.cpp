@@ -15,6 +15,7 @@
 #include <set>
 
 #include "reasonnavi/cache/decision_store.hpp"
+#include "reasonnavi/core/text.hpp"
 #include "reasonnavi/preprocess/node_sampling.hpp"
 #include "reasonnavi/preprocess/room_segmentation.hpp"
 #include "reasonnavi/reasoning/prior.hpp"
@@ -24,11 +25,6 @@ namespace reasonnavi::cli {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-
-std::string Lower(std::string s) {
-  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return s;
-}
 
 int RoomAt(const SiteMap& site, Point2 p) {
   const auto cell = site.plan.grid.frame.WorldToCell(p);
@@ -257,10 +253,10 @@ Result<std::vector<executor::GoalCandidate>> ReasonCandidates(const ReasonerSpec
     for (int r : rooms) {
       const Room& room = site.rooms[static_cast<std::size_t>(r)];
       const std::string type =
-          Lower(room.type.empty() ? reasoning::RoomTypeOf(room.name) : room.type);
+          ToLower(room.type.empty() ? reasoning::RoomTypeOf(room.name) : room.type);
       double weight = 0.05;
       for (const auto& [t, pw] : prior) {
-        if (Lower(t) == type) weight += pw;
+        if (ToLower(t) == type) weight += pw;
       }
       w.push_back(weight);
     }

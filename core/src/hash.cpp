@@ -102,17 +102,6 @@ std::array<std::uint8_t, 32> Sha256::Finish() {
   return digest;
 }
 
-std::string ToHex(std::span<const std::uint8_t> bytes) {
-  static constexpr char kDigits[] = "0123456789abcdef";
-  std::string hex;
-  hex.reserve(bytes.size() * 2);
-  for (std::uint8_t b : bytes) {
-    hex += kDigits[b >> 4];
-    hex += kDigits[b & 0xf];
-  }
-  return hex;
-}
-
 std::string Sha256Hex(std::string_view text) {
   Sha256 hasher;
   hasher.Update(text);

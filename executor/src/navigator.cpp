@@ -8,6 +8,8 @@
 #include <limits>
 #include <numbers>
 
+#include "reasonnavi/core/text.hpp"
+
 namespace reasonnavi::executor {
 namespace {
 
@@ -15,11 +17,6 @@ using Clock = std::chrono::steady_clock;
 
 double Ms(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double, std::milli>(b - a).count();
-}
-
-std::string Lower(std::string s) {
-  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return s;
 }
 
 bool FinitePose(const Pose2& p) {
@@ -187,7 +184,7 @@ struct Navigator::Impl {
         planner(config.planner),
         vfh(config.vfh),
         candidates(std::move(cand)),
-        category(Lower(std::move(cat))) {}
+        category(ToLower(std::move(cat))) {}
 
   StepResult Step(const Observation& obs);
 
@@ -344,7 +341,7 @@ std::optional<Navigator::Impl::Sighting> Navigator::Impl::BackProject(
   std::optional<Sighting> best;
   float best_score = -1.0f;
   for (const Detection& det : obs.detections) {
-    if (Lower(det.category) != category) continue;
+    if (ToLower(det.category) != category) continue;
     if (det.score < config.verification.min_score) continue;
     const int w = det.x1 - det.x0;
     const int h = det.y1 - det.y0;

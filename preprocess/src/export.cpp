@@ -14,7 +14,7 @@
 #include <system_error>
 #include <vector>
 
-#include "json_text.hpp"
+#include "reasonnavi/core/text.hpp"
 #include "reasonnavi/preprocess/image_io.hpp"
 
 namespace reasonnavi::preprocess {
@@ -66,7 +66,7 @@ std::string Ring(const Polygon2& polygon, bool ccw) {
   std::string ring = "[";
   for (std::size_t i = 0; i < v.size(); ++i) {
     if (i > 0) ring += ",";
-    ring += "[" + json::Number(v[i].x) + "," + json::Number(v[i].y) + "]";
+    ring += "[" + JsonNumber(v[i].x) + "," + JsonNumber(v[i].y) + "]";
   }
   return ring + "]";
 }
@@ -104,7 +104,7 @@ Status WriteRoomsPng(const SiteMap& site, const std::filesystem::path& path) {
 }
 
 std::string GeoJsonText(const SiteMap& site) {
-  std::string out = "{\"type\":\"FeatureCollection\",\"name\":" + json::Quote(site.name) +
+  std::string out = "{\"type\":\"FeatureCollection\",\"name\":" + JsonQuote(site.name) +
                     ",\n\"crs_note\":\"planar map coordinates in metres (x east, y north), not "
                     "WGS84\",\n\"features\":[";
   bool first = true;
@@ -120,15 +120,15 @@ std::string GeoJsonText(const SiteMap& site) {
     out += "{\"type\":\"Feature\",\"id\":\"room-" + std::to_string(room.number) +
            "\",\"geometry\":{\"type\":\"Polygon\",\"coordinates\":" + rings +
            "},\"properties\":{\"kind\":\"room\",\"number\":" + std::to_string(room.number) +
-           ",\"name\":" + json::Quote(room.name) + ",\"type\":" + json::Quote(room.type) +
-           ",\"area_m2\":" + json::Number(room.area_m2) + "}}";
+           ",\"name\":" + JsonQuote(room.name) + ",\"type\":" + JsonQuote(room.type) +
+           ",\"area_m2\":" + JsonNumber(room.area_m2) + "}}";
   }
   for (const NavNode& node : site.nodes) {
     begin_feature();
     const Room* room = RoomById(site, node.room);
     out += "{\"type\":\"Feature\",\"id\":\"node-" + std::to_string(node.id.value) +
-           "\",\"geometry\":{\"type\":\"Point\",\"coordinates\":[" + json::Number(node.position.x) +
-           "," + json::Number(node.position.y) +
+           "\",\"geometry\":{\"type\":\"Point\",\"coordinates\":[" + JsonNumber(node.position.x) +
+           "," + JsonNumber(node.position.y) +
            "]},\"properties\":{\"kind\":\"node\",\"number\":" + std::to_string(node.number) +
            ",\"id\":" + std::to_string(node.id.value) +
            ",\"room\":" + (room != nullptr ? std::to_string(room->number) : std::string("null")) +

@@ -11,7 +11,7 @@
 #include <string>
 #include <utility>
 
-#include "json_text.hpp"
+#include "reasonnavi/core/text.hpp"
 #include "reasonnavi/core/version.hpp"
 
 namespace reasonnavi::preprocess {
@@ -33,11 +33,11 @@ std::string MethodName(SegmentationMethod method) {
 // "key":value pairs joined into an object.
 class Object {
  public:
-  Object& Num(const char* key, double v) { return Raw(key, json::Number(v)); }
+  Object& Num(const char* key, double v) { return Raw(key, JsonNumber(v)); }
   Object& Int(const char* key, long long v) { return Raw(key, std::to_string(v)); }
-  Object& Str(const char* key, const std::string& v) { return Raw(key, json::Quote(v)); }
+  Object& Str(const char* key, const std::string& v) { return Raw(key, JsonQuote(v)); }
   Object& Raw(const char* key, const std::string& v) {
-    text_ += (text_.empty() ? "" : ",") + json::Quote(key) + ":" + v;
+    text_ += (text_.empty() ? "" : ",") + JsonQuote(key) + ":" + v;
     return *this;
   }
   std::string Done() const { return "{" + text_ + "}"; }

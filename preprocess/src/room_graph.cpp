@@ -46,6 +46,8 @@
 #include <utility>
 #include <vector>
 
+#include "reasonnavi/core/text.hpp"
+
 namespace reasonnavi::preprocess {
 namespace {
 
@@ -219,12 +221,6 @@ struct RoomCells {
   int max_r = -1;
   int max_c = -1;
 };
-
-std::string Lower(std::string_view s) {
-  std::string out(s);
-  for (char& ch : out) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
-  return out;
-}
 
 std::string Trim(std::string_view s) {
   std::size_t a = 0;
@@ -520,7 +516,7 @@ std::string InferRoomType(std::string_view text) {
   // Alphabetic words, lower case, in order.
   std::vector<std::string> words;
   std::string current;
-  for (char ch : Lower(text)) {
+  for (char ch : ToLower(text)) {
     if (std::isalpha(static_cast<unsigned char>(ch))) {
       current += ch;
     } else if (!current.empty()) {

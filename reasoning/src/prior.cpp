@@ -10,7 +10,9 @@
 namespace reasonnavi::reasoning {
 namespace {
 
-std::string Lower(std::string_view s) {
+// Lower-case words of `s` (other characters become spaces), with a space at each end, so
+// that " bed " finds the whole word.
+std::string PaddedWords(std::string_view s) {
   std::string out(1, ' ');
   for (unsigned char c : s)
     out.push_back(std::isalnum(c) ? static_cast<char>(std::tolower(c)) : ' ');
@@ -168,10 +170,10 @@ const std::vector<std::pair<const char*, const char*>>& Synonyms() {
 }  // namespace
 
 std::string RoomTypeOf(std::string_view name_or_type) {
-  const std::string padded = Lower(name_or_type);
+  const std::string padded = PaddedWords(name_or_type);
   for (const TypeRule& rule : TypeRules()) {
     if (HasWord(padded, rule.type)) return rule.type;
-    std::string type_padded = Lower(rule.type);
+    std::string type_padded = PaddedWords(rule.type);
     if (padded.find(type_padded) != std::string::npos) return rule.type;
   }
   for (const TypeRule& rule : TypeRules()) {
@@ -186,25 +188,25 @@ std::string RoomTypeOf(std::string_view name_or_type) {
 }
 
 std::vector<std::pair<std::string, double>> ObjectRoomPrior(std::string_view category) {
-  const std::string padded = Lower(category);
+  const std::string padded = PaddedWords(category);
   const auto& table = PriorTable();
   for (const auto& [word, key] : Synonyms()) {
-    if (padded.find(Lower(word)) != std::string::npos) return table.at(key);
+    if (padded.find(PaddedWords(word)) != std::string::npos) return table.at(key);
   }
   for (const auto& [key, prior] : table) {
-    if (padded.find(Lower(key)) != std::string::npos) return prior;
+    if (padded.find(PaddedWords(key)) != std::string::npos) return prior;
   }
   return {};
 }
 
 std::string GoalObject(const GoalSpec& goal) {
   if (!goal.category.empty()) return goal.category;
-  const std::string padded = Lower(goal.text);
+  const std::string padded = PaddedWords(goal.text);
   for (const auto& [word, key] : Synonyms()) {
-    if (padded.find(Lower(word)) != std::string::npos) return key;
+    if (padded.find(PaddedWords(word)) != std::string::npos) return key;
   }
   for (const auto& [key, prior] : PriorTable()) {
-    if (padded.find(Lower(key)) != std::string::npos) return key;
+    if (padded.find(PaddedWords(key)) != std::string::npos) return key;
   }
   return "";
 }

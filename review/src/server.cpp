@@ -21,6 +21,7 @@
 #include <utility>
 #include <vector>
 
+#include "reasonnavi/core/text.hpp"
 #include "review_api.hpp"
 #include "web_assets.hpp"
 
@@ -47,14 +48,7 @@ std::string RandomHex32() {
     std::random_device device;
     for (auto& b : bytes) b = static_cast<unsigned char>(device());
   }
-  static constexpr char kHex[] = "0123456789abcdef";
-  std::string out;
-  out.reserve(64);
-  for (unsigned char b : bytes) {
-    out.push_back(kHex[b >> 4]);
-    out.push_back(kHex[b & 0xF]);
-  }
-  return out;
+  return ToHex(bytes);
 }
 
 // Compares without an early exit, so that the time does not reveal a prefix of the secret.

@@ -4,4 +4,5 @@ reasonnavi_add_test(core
     grid_test.cpp
     hash_test.cpp
     result_test.cpp
+    text_test.cpp
 )

@@ -15,6 +15,7 @@
 #include <string_view>
 
 #include "reasonnavi/core/result.hpp"
+#include "reasonnavi/core/text.hpp"  // ToHex
 
 namespace reasonnavi {
 
@@ -34,7 +35,6 @@ class Sha256 {
   std::uint64_t total_bytes_ = 0;
 };
 
-std::string ToHex(std::span<const std::uint8_t> bytes);  // Lower-case.
 std::string Sha256Hex(std::string_view text);
 std::string Sha256Hex(std::span<const std::uint8_t> bytes);
 // Streams the file. Errors: kNotFound (missing), kPermissionDenied/kDataLoss (unreadable).
