@@ -1,6 +1,6 @@
 // Decision-cache lookup latency (issue 3: "lookup of a cached decision: microseconds, not
 // milliseconds"). A file-backed bundle with 10,000 calls and 2,000 decisions; lookups by cache
-// key through DecisionStore (index + prepared statement kept per connection) against two
+// key through CallLog/DecisionLog (index + prepared statement kept per connection) against two
 // baselines in the same run: the same query forced to scan the table (NOT INDEXED), and opening
 // the bundle for every lookup.
 //
@@ -75,25 +75,27 @@ struct Fixture {
     if (!WriteNewBundle(path, {SmallMap()})) std::abort();
     auto bundle = Bundle::Open(path, OpenMode::kReadWrite);
     if (!bundle) std::abort();
-    DecisionStore store(*bundle);
+    DecisionLog decision_log(*bundle);
+    GoalStore goal_store(*bundle);
+    CallLog call_log(*bundle);
     std::vector<CallId> call_ids;
     for (int i = 0; i < kCalls; ++i) {
       CallRecord call;
       call.cache_key = Key(i);
-      call.ok = true;
+      call.outcome = CallOutcome::kAnswered;
       call.provider = "openai";
       call.endpoint = "http://127.0.0.1/v1/chat/completions";
       call.model_requested = call.model_reported = "gpt-4o";
       call.request_json = std::string(2000, 'q');
       call.response_body = R"({"choices":[{"message":{"content":"Room 2"}}]})";
       call.http_status = 200;
-      call.answer_text = "Room 2";
-      auto id = store.RecordCall(call);
+      call.text = "Room 2";
+      auto id = call_log.RecordCall(call);
       if (!id) std::abort();
       call_ids.push_back(*id);
     }
     for (int i = 0; i < kDecisions; ++i) {
-      auto goal = store.PutGoal(
+      auto goal = goal_store.PutGoal(
           Goal{.map = MapId{1}, .kind = GoalKind::kObject, .text = "goal " + std::to_string(i)});
       if (!goal) std::abort();
       goals.push_back(*goal);
@@ -107,7 +109,7 @@ struct Fixture {
       std::vector<DecisionCallLink> links = {
           {call_ids[static_cast<std::size_t>(2 * i)], "room"},
           {call_ids[static_cast<std::size_t>(2 * i + 1)], "node"}};
-      if (!store.RecordDecision(decision, links)) std::abort();
+      if (!decision_log.RecordDecision(decision, links)) std::abort();
     }
   }
   ~Fixture() {
@@ -127,10 +129,10 @@ Fixture& GetFixture() {
 void BM_FindCall_Indexed(benchmark::State& state) {
   Fixture& fixture = GetFixture();
   auto bundle = Bundle::Open(fixture.path, OpenMode::kReadOnly);
-  DecisionStore store(*bundle);
+  CallLog call_log(*bundle);
   int i = 0;
   for (auto _ : state) {
-    auto hit = store.FindCall(Key(i * 7919 % kCalls));
+    auto hit = call_log.FindCall(Key(i * 7919 % kCalls));
     if (!hit || !hit->has_value()) state.SkipWithError("miss");
     benchmark::DoNotOptimize(hit);
     ++i;
@@ -141,10 +143,10 @@ BENCHMARK(BM_FindCall_Indexed);
 void BM_FindDecisionByKey(benchmark::State& state) {
   Fixture& fixture = GetFixture();
   auto bundle = Bundle::Open(fixture.path, OpenMode::kReadOnly);
-  DecisionStore store(*bundle);
+  DecisionLog decision_log(*bundle);
   int i = 0;
   for (auto _ : state) {
-    auto hit = store.FindDecisionByKey(DecisionKey(i * 7919 % kDecisions));
+    auto hit = decision_log.FindDecisionByKey(DecisionKey(i * 7919 % kDecisions));
     if (!hit || !hit->has_value()) state.SkipWithError("miss");
     benchmark::DoNotOptimize(hit);
     ++i;
@@ -155,10 +157,10 @@ BENCHMARK(BM_FindDecisionByKey);
 void BM_WaypointLookup(benchmark::State& state) {
   Fixture& fixture = GetFixture();
   auto bundle = Bundle::Open(fixture.path, OpenMode::kReadOnly);
-  DecisionStore store(*bundle);
+  DecisionLog decision_log(*bundle);
   int i = 0;
   for (auto _ : state) {
-    auto waypoint = store.WaypointLookup(
+    auto waypoint = decision_log.WaypointLookup(
         MapId{1}, fixture.goals[static_cast<std::size_t>(i * 7919 % kDecisions)]);
     if (!waypoint) state.SkipWithError("no waypoint");
     benchmark::DoNotOptimize(waypoint);
@@ -198,8 +200,8 @@ void BM_Baseline_OpenBundleThenFindCall(benchmark::State& state) {
   for (auto _ : state) {
     auto bundle = Bundle::Open(fixture.path, OpenMode::kReadOnly);
     if (!bundle) state.SkipWithError("open failed");
-    DecisionStore store(*bundle);
-    auto hit = store.FindCall(Key(i * 7919 % kCalls));
+    CallLog call_log(*bundle);
+    auto hit = call_log.FindCall(Key(i * 7919 % kCalls));
     benchmark::DoNotOptimize(hit);
     ++i;
   }

@@ -19,6 +19,7 @@ reasonnavi_add_module(preprocess
     src/map_cleaning.cpp
     src/obstacle_pieces.cpp
     src/room_graph.cpp
+    src/room_merge.cpp
     src/room_segmentation.cpp
   DEPS core
   PRIVATE_LIBS ${OpenCV_LIBS} CGAL::CGAL yaml-cpp PkgConfig::DXFLIB

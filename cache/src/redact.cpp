@@ -1,11 +1,12 @@
 // RedactSecrets: removes credentials from headers, JSON members, URL queries and known values.
+#include "reasonnavi/cache/redact.hpp"
+
 #include <algorithm>
 #include <cctype>
 #include <string>
 #include <string_view>
 #include <vector>
 
-#include "reasonnavi/cache/decision_store.hpp"
 #include "reasonnavi/core/text.hpp"
 
 namespace reasonnavi::cache {

@@ -211,6 +211,75 @@ CREATE TABLE audit(
 CREATE INDEX audit_by_map ON audit(map_id, id);
 )sql";
 
+// Version 4: typed decision alternatives and the whole call record (issue 11). The
+// alternatives_json text of each decision becomes rows of decision_alternatives (CheckV4 has
+// refused the migration first if any of it is malformed); calls gain the fields reasoning
+// records. Defaults for calls recorded before: api '', attempts 0, tokens_reasoning 0,
+// finish_raw '', reasoning_text '', from_cache 0, outcome 'answered' for ok calls and 'error'
+// for the others.
+constexpr std::string_view kV4 = R"sql(
+CREATE TABLE decision_alternatives(
+  decision_id INTEGER NOT NULL REFERENCES decisions(id) ON DELETE CASCADE,
+  ordinal     INTEGER NOT NULL,        -- rank, 0 first
+  node        INTEGER,                 -- NodeId; NULL for a room alternative
+  room        INTEGER,                 -- RoomId; NULL if unknown
+  number      INTEGER NOT NULL DEFAULT 0,  -- the node's number within its room
+  x           REAL,                    -- world [m]; NULL for a room alternative
+  y           REAL,
+  PRIMARY KEY(decision_id, ordinal),
+  CHECK((x IS NULL) = (y IS NULL))
+);
+INSERT INTO decision_alternatives(decision_id, ordinal, node, room, number, x, y)
+  SELECT d.id, CAST(j.key AS INTEGER),
+         json_extract(j.value, '$.node'), json_extract(j.value, '$.room'),
+         coalesce(json_extract(j.value, '$.number'), 0),
+         json_extract(j.value, '$.x'), json_extract(j.value, '$.y')
+  FROM decisions d, json_each(d.alternatives_json) j;
+ALTER TABLE decisions DROP COLUMN alternatives_json;
+ALTER TABLE calls ADD COLUMN api TEXT NOT NULL DEFAULT '';
+ALTER TABLE calls ADD COLUMN attempts INTEGER NOT NULL DEFAULT 0;
+ALTER TABLE calls ADD COLUMN tokens_reasoning INTEGER NOT NULL DEFAULT 0;
+ALTER TABLE calls ADD COLUMN finish_raw TEXT NOT NULL DEFAULT '';
+ALTER TABLE calls ADD COLUMN reasoning_text TEXT NOT NULL DEFAULT '';
+ALTER TABLE calls ADD COLUMN outcome TEXT NOT NULL DEFAULT 'error';
+ALTER TABLE calls ADD COLUMN from_cache INTEGER NOT NULL DEFAULT 0 CHECK(from_cache IN (0,1));
+UPDATE calls SET outcome = 'answered' WHERE ok = 1;
+UPDATE calls SET finish_reason = 'other'
+  WHERE finish_reason NOT IN ('stop','length','content_filter','refusal','other');
+)sql";
+
+// The first decision whose alternatives_json kV4 cannot convert without losing something: not
+// a JSON array of objects, a member other than node/room/number (integers) and x/y (numbers,
+// both or neither).
+constexpr std::string_view kV4MalformedAlternatives = R"sql(
+SELECT d.id FROM decisions d
+WHERE json_valid(d.alternatives_json) = 0 OR json_type(d.alternatives_json) <> 'array'
+   OR EXISTS (
+     SELECT 1 FROM json_each(d.alternatives_json) j
+     WHERE j.type <> 'object'
+        OR coalesce(json_type(j.value, '$.node'), 'integer') <> 'integer'
+        OR coalesce(json_type(j.value, '$.room'), 'integer') <> 'integer'
+        OR coalesce(json_type(j.value, '$.number'), 'integer') <> 'integer'
+        OR coalesce(json_type(j.value, '$.x'), 'real') NOT IN ('real', 'integer')
+        OR coalesce(json_type(j.value, '$.y'), 'real') NOT IN ('real', 'integer')
+        OR (json_type(j.value, '$.x') IS NULL) <> (json_type(j.value, '$.y') IS NULL)
+        OR EXISTS (SELECT 1 FROM json_each(j.value) m
+                   WHERE m.key NOT IN ('node', 'room', 'number', 'x', 'y')))
+ORDER BY d.id LIMIT 1
+)sql";
+
+// Refuses the version-4 migration (kDataLoss, naming the decision) when an alternatives_json
+// text cannot be converted exactly.
+Status CheckV4(sql::Connection& db) {
+  RN_ASSIGN_OR_RETURN(sql::Statement stmt, db.Prepare(kV4MalformedAlternatives));
+  RN_ASSIGN_OR_RETURN(bool row, stmt.Step());
+  if (!row) return OkStatus();
+  return MakeError(ErrorCode::kDataLoss, db.path().string(), ": decision ", stmt.Int(0),
+                   " has malformed alternatives_json (not an array of {node, room, number, x, y} "
+                   "objects); the bundle was not "
+                   "migrated and is unchanged");
+}
+
 }  // namespace
 
 const std::vector<Migration>& Migrations() {
@@ -218,6 +287,7 @@ const std::vector<Migration>& Migrations() {
       {1, "site bundle: maps, labels, rooms, adjacency, nodes, renders", kV1},
       {2, "decision cache: goals, calls, decisions, decision_calls", kV2},
       {3, "review: verdicts, overrides, notes, audit, room merges", kV3},
+      {4, "typed decision alternatives, the whole call record", kV4, &CheckV4},
   };
   return kMigrations;
 }
@@ -240,6 +310,7 @@ Status MigrateTo(sql::Connection& db, int target_version) {
       return MakeError(ErrorCode::kInternal, db.path().string(), ": schema version ", current,
                        " cannot take migration to ", migration.to_version);
     }
+    if (migration.check != nullptr) RN_RETURN_IF_ERROR(migration.check(db));
     Status applied = db.Exec(migration.sql);
     if (!applied) {
       return WithContext(std::move(applied).error(),

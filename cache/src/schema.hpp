@@ -15,6 +15,9 @@ struct Migration {
   int to_version;
   std::string_view description;
   std::string_view sql;
+  // Runs first, in the same transaction: refuses the migration (e.g. kDataLoss for stored
+  // data it cannot convert), which then changes nothing. nullptr: no check.
+  Status (*check)(sql::Connection& db) = nullptr;
 };
 
 const std::vector<Migration>& Migrations();

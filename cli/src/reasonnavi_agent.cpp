@@ -309,20 +309,21 @@ Result<MapId> FindSceneMap(const cache::Bundle& bundle, const std::string& scene
 Result<std::vector<executor::GoalCandidate>> CachedWaypointCandidates(cache::Bundle& bundle,
                                                                       MapId map,
                                                                       const std::string& category) {
-  cache::DecisionStore store(bundle);
+  cache::GoalStore goals(bundle);
+  cache::DecisionLog decisions(bundle);
   auto where = [&]() {
     Result<cache::MapSummary> summary = bundle.GetMapSummary(map);
     return "map '" + (summary ? summary->name : std::to_string(map.value)) + "' of " +
            bundle.path().string();
   };
   RN_ASSIGN_OR_RETURN(std::optional<GoalId> goal,
-                      store.FindGoal(map, cache::GoalKind::kObject, category));
+                      goals.FindGoal(map, cache::GoalKind::kObject, category));
   if (!goal) {
     return MakeError(ErrorCode::kNotFound, "no cached decision for goal '", category, "' on ",
                      where(), " (no such goal: run `reasonnavi reason ", bundle.path().string(),
                      " --goal ", category, "` first)");
   }
-  Result<cache::Waypoint> wp = store.WaypointLookup(map, *goal);
+  Result<cache::Waypoint> wp = decisions.WaypointLookup(map, *goal);
   if (!wp) {
     return WithContext(wp.error(), "no cached decision for goal '" + category + "' on " + where());
   }
@@ -330,25 +331,12 @@ Result<std::vector<executor::GoalCandidate>> CachedWaypointCandidates(cache::Bun
       {.position = wp->position,
        .score = 1.0,
        .label = std::string("cached ") + std::string(cache::WaypointSourceName(wp->source))}};
-  // Alternatives as stored by the reasoning module: [{"node", "room", "number", "x", "y"}, ...,
-  // {"room"} ...]; entries without a position (room alternatives) are skipped.
-  const nlohmann::json alts = nlohmann::json::parse(wp->alternatives_json, nullptr, false);
-  if (alts.is_discarded() || !alts.is_array()) {
-    return MakeError(ErrorCode::kDataLoss, bundle.path().string(), ": decision ",
-                     wp->decision ? wp->decision->value : -1, " of goal '", category,
-                     "' has unreadable alternatives_json");
-  }
-  for (const nlohmann::json& a : alts) {
-    if (!a.is_object() || !a.contains("x") || !a.contains("y") || !a["x"].is_number() ||
-        !a["y"].is_number()) {
-      continue;
-    }
-    const std::string node = a.contains("node") && a["node"].is_number_integer()
-                                 ? " node " + std::to_string(a["node"].get<std::int64_t>())
-                                 : "";
-    out.push_back({.position = {.x = a["x"].get<double>(), .y = a["y"].get<double>()},
-                   .score = 0.5,
-                   .label = "cached alternative" + node});
+  // Alternatives as stored by the reasoning module: nodes (with a position), then rooms
+  // (without one, skipped).
+  for (const cache::DecisionAlternative& a : wp->alternatives) {
+    if (!a.position) continue;
+    const std::string node = a.node.valid() ? " node " + std::to_string(a.node.value) : "";
+    out.push_back({.position = *a.position, .score = 0.5, .label = "cached alternative" + node});
   }
   return out;
 }

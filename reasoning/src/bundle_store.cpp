@@ -1,8 +1,8 @@
-// reasoning's DecisionStore over the bundle's cache::DecisionStore, and the decisions listing.
+// reasoning's DecisionStore over the bundle's goal store, call log and decision log, and the
+// decisions listing.
 #include "reasonnavi/reasoning/bundle_store.hpp"
 
 #include <algorithm>
-#include <nlohmann/json.hpp>
 
 #include "reasonnavi/cache/bundle.hpp"
 #include "reasonnavi/cache/decision_store.hpp"
@@ -10,8 +10,6 @@
 
 namespace reasonnavi::reasoning {
 namespace {
-
-using nlohmann::json;
 
 cache::GoalKind ToCacheKind(GoalKind kind) {
   switch (kind) {
@@ -25,74 +23,25 @@ cache::GoalKind ToCacheKind(GoalKind kind) {
   return cache::GoalKind::kObject;
 }
 
-FinishReason ParseFinish(const std::string& s) {
-  for (FinishReason f : {FinishReason::kStop, FinishReason::kLength, FinishReason::kContentFilter,
-                         FinishReason::kRefusal, FinishReason::kOther}) {
-    if (FinishReasonName(f) == s) return f;
-  }
-  return FinishReason::kOther;
-}
-
-cache::CallRecord ToCache(const CallRecord& c) {
-  cache::CallRecord r;
-  r.cache_key = c.cache_key;
-  r.ok = c.outcome == CallOutcome::kAnswered;
-  r.provider = c.provider;
-  r.endpoint = c.endpoint;
-  r.model_requested = c.model_requested;
-  r.model_reported = c.model_reported;
-  r.request_json = c.request_json;
-  r.response_body = c.response_body;
-  r.http_status = c.http_status;
-  r.latency_ms = static_cast<double>(c.latency_ms);
-  r.tokens_in = c.tokens_in;
-  r.tokens_out = c.tokens_out;
-  r.finish_reason = std::string(FinishReasonName(c.finish));
-  r.request_id = c.request_id;
-  r.error = c.outcome == CallOutcome::kAnswered
-                ? ""
-                : (c.error.empty() ? std::string(CallOutcomeName(c.outcome)) : c.error);
-  r.answer_text = c.text;
-  return r;
-}
-
-CallRecord FromCache(const cache::CallRecord& r) {
-  CallRecord c;
-  c.cache_key = r.cache_key;
-  c.provider = r.provider;
-  c.endpoint = r.endpoint;
-  c.model_requested = r.model_requested;
-  c.model_reported = r.model_reported;
-  c.request_json = r.request_json;
-  c.response_body = r.response_body;
-  c.http_status = r.http_status;
-  c.latency_ms = static_cast<std::int64_t>(r.latency_ms);
-  c.tokens_in = r.tokens_in;
-  c.tokens_out = r.tokens_out;
-  c.finish = ParseFinish(r.finish_reason);
-  c.finish_raw = r.finish_reason;
-  c.request_id = r.request_id;
-  c.text = r.answer_text;
-  c.error = r.error;
-  c.outcome = r.ok ? CallOutcome::kAnswered : CallOutcome::kError;
-  return c;
-}
-
-std::string AlternativesJson(const Decision& d, const SiteMap& site) {
-  json alts = json::array();
+// The decision's ranked fall-backs as stored: its node alternatives (with room, number and
+// position from the site), then the chosen candidate's room alternatives.
+std::vector<cache::DecisionAlternative> Alternatives(const Decision& d, const SiteMap& site) {
+  std::vector<cache::DecisionAlternative> out;
   for (NodeId n : d.alternatives) {
     if (!n.valid() || static_cast<std::size_t>(n.value) >= site.nodes.size()) continue;
     const NavNode& node = site.nodes[static_cast<std::size_t>(n.value)];
-    alts.push_back({{"node", n.value},
-                    {"room", node.room.value},
-                    {"number", node.number},
-                    {"x", node.position.x},
-                    {"y", node.position.y}});
+    out.push_back({.node = n, .room = node.room, .number = node.number, .position = node.position});
   }
-  json out = json::array();
-  for (auto& a : alts) out.push_back(a);
-  for (RoomId r : d.chosen.room_alternatives) out.push_back({{"room", r.value}});
-  return out.dump();
+  for (RoomId r : d.chosen.room_alternatives) out.push_back({.room = r});
+  return out;
+}
+
+// A call as stored: the record itself, with the known secrets of this store removed.
+CallRecord Redacted(CallRecord call, const std::vector<std::string>& secrets) {
+  call.request_json = cache::RedactSecrets(call.request_json, secrets);
+  call.response_body = cache::RedactSecrets(call.response_body, secrets);
+  call.error = cache::RedactSecrets(call.error, secrets);
+  return call;
 }
 
 Result<MapId> PickMap(const cache::Bundle& bundle, std::string_view map_name) {
@@ -115,7 +64,9 @@ Result<MapId> PickMap(const cache::Bundle& bundle, std::string_view map_name) {
 
 struct BundleDecisionStore::Impl {
   cache::Bundle bundle;
-  std::unique_ptr<cache::DecisionStore> store;
+  std::unique_ptr<cache::GoalStore> goals;
+  std::unique_ptr<cache::CallLog> calls;
+  std::unique_ptr<cache::DecisionLog> decisions;
   MapId map;
   SiteMap site;
   std::string map_hash;
@@ -135,7 +86,9 @@ Result<std::unique_ptr<BundleDecisionStore>> BundleDecisionStore::Open(
   RN_ASSIGN_OR_RETURN(SiteMap site, bundle.GetMap(map));
   RN_ASSIGN_OR_RETURN(cache::MapSummary summary, bundle.GetMapSummary(map));
   auto impl = std::unique_ptr<Impl>(new Impl{.bundle = std::move(bundle)});
-  impl->store = std::make_unique<cache::DecisionStore>(impl->bundle);
+  impl->goals = std::make_unique<cache::GoalStore>(impl->bundle);
+  impl->calls = std::make_unique<cache::CallLog>(impl->bundle);
+  impl->decisions = std::make_unique<cache::DecisionLog>(impl->bundle);
   impl->map = map;
   impl->site = std::move(site);
   impl->map_hash = summary.content_sha256;
@@ -153,15 +106,13 @@ void BundleDecisionStore::AddKnownSecret(std::string secret) {
 
 Result<std::optional<CallRecord>> BundleDecisionStore::FindCall(const std::string& cache_key) {
   std::lock_guard lock(impl_->mutex);
-  RN_ASSIGN_OR_RETURN(std::optional<cache::CallRecord> hit, impl_->store->FindCall(cache_key));
-  if (!hit) return std::optional<CallRecord>();
-  return std::optional<CallRecord>(FromCache(*hit));
+  return impl_->calls->FindCall(cache_key);
 }
 
 Result<bool> BundleDecisionStore::HasDecision(const std::string& decision_key) {
   std::lock_guard lock(impl_->mutex);
   RN_ASSIGN_OR_RETURN(std::optional<cache::Decision> hit,
-                      impl_->store->FindDecisionByKey(decision_key));
+                      impl_->decisions->FindDecisionByKey(decision_key));
   return hit.has_value();
 }
 
@@ -175,7 +126,7 @@ Status BundleDecisionStore::SaveDecision(const Decision& d) {
     goal.image = d.goal.image_png;
     goal.image_sha256 = Sha256Hex(d.goal.image_png);
   }
-  RN_ASSIGN_OR_RETURN(GoalId goal_id, impl_->store->PutGoal(goal));
+  RN_ASSIGN_OR_RETURN(GoalId goal_id, impl_->goals->PutGoal(goal));
 
   cache::Decision out;
   out.goal = goal_id;
@@ -200,7 +151,7 @@ Status BundleDecisionStore::SaveDecision(const Decision& d) {
     out.room = d.chosen.room;
     out.node = d.chosen.node;
     out.position = d.chosen.position;
-    out.alternatives_json = AlternativesJson(d, impl_->site);
+    out.alternatives = Alternatives(d, impl_->site);
     out.reasoning = cache::RedactSecrets(d.chosen.text, impl_->secrets);
     if (d.runs.size() > 1) {
       std::string all;
@@ -215,26 +166,18 @@ Status BundleDecisionStore::SaveDecision(const Decision& d) {
     out.error = cache::RedactSecrets(d.failure.empty() ? "failed" : d.failure, impl_->secrets);
   }
   // Calls with their roles: each reasoner's calls in order, then the discriminator's.
-  std::vector<std::pair<cache::CallRecord, std::string>> calls;
+  std::vector<std::pair<CallRecord, std::string>> calls;
   std::size_t counted = 0;
   for (const ReasonerRun& run : d.runs) {
     for (const CallRecord& c : run.calls) {
-      cache::CallRecord r = ToCache(c);
-      r.request_json = cache::RedactSecrets(r.request_json, impl_->secrets);
-      r.response_body = cache::RedactSecrets(r.response_body, impl_->secrets);
-      r.error = cache::RedactSecrets(r.error, impl_->secrets);
-      calls.emplace_back(std::move(r), "reasoner:" + run.reasoner);
+      calls.emplace_back(Redacted(c, impl_->secrets), "reasoner:" + run.reasoner);
       ++counted;
     }
   }
   for (std::size_t i = counted; i < d.calls.size(); ++i) {
-    cache::CallRecord r = ToCache(d.calls[i]);
-    r.request_json = cache::RedactSecrets(r.request_json, impl_->secrets);
-    r.response_body = cache::RedactSecrets(r.response_body, impl_->secrets);
-    r.error = cache::RedactSecrets(r.error, impl_->secrets);
-    calls.emplace_back(std::move(r), "judge");
+    calls.emplace_back(Redacted(d.calls[i], impl_->secrets), "judge");
   }
-  RN_ASSIGN_OR_RETURN(cache::DecisionId id, impl_->store->RecordDecisionWithCalls(out, calls));
+  RN_ASSIGN_OR_RETURN(cache::DecisionId id, impl_->decisions->RecordDecisionWithCalls(out, calls));
   (void)id;
   return OkStatus();
 }
@@ -249,8 +192,9 @@ Result<std::vector<DecisionRow>> ListDecisionRows(const std::filesystem::path& p
   RN_ASSIGN_OR_RETURN(cache::Bundle bundle, cache::Bundle::Open(path, cache::OpenMode::kReadOnly));
   RN_ASSIGN_OR_RETURN(MapId map, PickMap(bundle, map_name));
   RN_ASSIGN_OR_RETURN(SiteMap site, bundle.GetMap(map));
-  cache::DecisionStore store(bundle);
-  RN_ASSIGN_OR_RETURN(std::vector<cache::Goal> goals, store.ListGoals(map));
+  cache::GoalStore goal_store(bundle);
+  cache::DecisionLog store(bundle);
+  RN_ASSIGN_OR_RETURN(std::vector<cache::Goal> goals, goal_store.ListGoals(map));
   std::vector<DecisionRow> rows;
   for (const cache::Goal& goal : goals) {
     DecisionRow row;

@@ -499,38 +499,6 @@ std::string Redact(std::string text, const std::string& secret) {
 
 }  // namespace
 
-std::string_view FinishReasonName(FinishReason finish) {
-  switch (finish) {
-    case FinishReason::kStop:
-      return "stop";
-    case FinishReason::kLength:
-      return "length";
-    case FinishReason::kContentFilter:
-      return "content_filter";
-    case FinishReason::kRefusal:
-      return "refusal";
-    case FinishReason::kOther:
-      return "other";
-  }
-  return "other";
-}
-
-std::string_view CallOutcomeName(CallOutcome outcome) {
-  switch (outcome) {
-    case CallOutcome::kAnswered:
-      return "answered";
-    case CallOutcome::kBudgetExhausted:
-      return "budget_exhausted";
-    case CallOutcome::kRefused:
-      return "refused";
-    case CallOutcome::kEmpty:
-      return "empty";
-    case CallOutcome::kError:
-      return "error";
-  }
-  return "error";
-}
-
 std::string StripThinkBlocks(std::string_view text) {
   std::string out(text);
   for (;;) {

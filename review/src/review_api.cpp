@@ -1,5 +1,6 @@
 // ReviewApi: JSON views of a site bundle and the review edits, over cache's Bundle and
-// DecisionStore. Every input is validated here with a message that names the field.
+// goal, call, decision and review stores. Every input is validated here with a message that
+// names the field.
 #include "review_api.hpp"
 
 #include <sys/stat.h>
@@ -18,6 +19,7 @@
 #include "reasonnavi/cache/decision_store.hpp"
 #include "reasonnavi/core/hash.hpp"
 #include "reasonnavi/preprocess/render.hpp"
+#include "reasonnavi/preprocess/room_merge.hpp"
 
 namespace reasonnavi::review::internal {
 namespace {
@@ -235,8 +237,8 @@ Result<std::shared_ptr<const SiteMap>> ReviewApi::LoadMap(std::int64_t map) {
   RN_ASSIGN_OR_RETURN(cache::MapSummary summary, bundle->GetMapSummary(MapId{map}));
   // Review edits change rooms and nodes without changing the content hash: the latest audit
   // row is part of the key.
-  cache::DecisionStore store(*bundle);
-  RN_ASSIGN_OR_RETURN(std::vector<cache::AuditEntry> audit, store.ListAudit(MapId{map}));
+  cache::ReviewEdits review(*bundle);
+  RN_ASSIGN_OR_RETURN(std::vector<cache::AuditEntry> audit, review.ListAudit(MapId{map}));
   const std::string key =
       summary.content_sha256 + ":" + std::to_string(audit.empty() ? -1 : audit.back().id);
   {
@@ -294,9 +296,9 @@ ApiResponse ReviewApi::GetMap(std::int64_t map) {
   json out = MapJson(**site, map);
   auto bundle = cache::Bundle::Open(bundle_, cache::OpenMode::kReadOnly);
   if (!bundle) return FromError(bundle.error());
-  cache::DecisionStore store(*bundle);
+  cache::ReviewEdits review(*bundle);
   for (auto& room : out["rooms"]) {
-    auto merged = store.MergedInto(MapId{map}, RoomId{room["id"].get<std::int64_t>()});
+    auto merged = review.MergedInto(MapId{map}, RoomId{room["id"].get<std::int64_t>()});
     if (!merged) return FromError(merged.error());
     room["merged_into"] = *merged ? json((*merged)->value) : json(nullptr);
   }
@@ -412,7 +414,268 @@ std::string ImageLabel(const std::string& sha, const std::map<std::string, std::
   return "image (not stored in the bundle)";
 }
 
+// The call-level JSON of one decision, and what its calls tell: the ensemble candidates (from
+// the reasoners' stage answers) and the judge's images and answer.
+struct DecisionCalls {
+  json calls = json::array();
+  std::vector<Candidate> candidates;
+  std::vector<std::string> judge_images;
+  std::string judge_answer;
+};
+
+// A failed call's error text; a call that ended without an error message shows its outcome.
+std::string CallErrorText(const cache::CallRecord& call) {
+  if (call.ok() || !call.error.empty()) return call.error;
+  return std::string(cache::CallOutcomeName(call.outcome));
+}
+
+json CallJson(const cache::CallRecord& call, const std::string& role, const std::string& stage,
+              const std::vector<std::string>& shas) {
+  json images = json::array();
+  for (const std::string& sha : shas) {
+    images.push_back({{"sha256", sha}, {"url", "/api/images/" + sha + ".png"}});
+  }
+  return {{"id", call.id.value},
+          {"role", role},
+          {"stage", stage},
+          {"provider", call.provider},
+          {"model_requested", call.model_requested},
+          {"model_reported", call.model_reported},
+          {"http_status", call.http_status},
+          {"latency_ms", call.latency_ms},
+          {"tokens_in", call.tokens_in},
+          {"tokens_out", call.tokens_out},
+          {"finish_reason", cache::FinishReasonName(call.finish)},
+          {"request_id", call.request_id},
+          {"error", CallErrorText(call)},
+          {"response_text", call.text},
+          {"images", images}};
+}
+
+// A reasoner's stage answer ("Room 3", "Node 2") moves its candidate (one per model, in order).
+void NoteCandidate(const SiteMap& site, const std::string& model, std::optional<int> room_no,
+                   std::optional<int> node_no, std::vector<Candidate>& candidates) {
+  if (candidates.empty() || candidates.back().model != model) {
+    candidates.push_back(Candidate{.model = model});
+  }
+  Candidate& c = candidates.back();
+  if (room_no && *room_no >= 1 && *room_no <= static_cast<int>(site.rooms.size())) {
+    c.room = RoomId{*room_no - 1};
+  }
+  if (node_no && c.room) {
+    if (const NavNode* n = NodeByRoomNumber(site, *c.room, *node_no)) c.node = n->id;
+  }
+}
+
+Result<DecisionCalls> ReadDecisionCalls(const cache::CallLog& log, const cache::Decision& d,
+                                        const SiteMap& site) {
+  DecisionCalls out;
+  for (const cache::DecisionCallLink& link : d.calls) {
+    RN_ASSIGN_OR_RETURN(cache::CallRecord call, log.GetCall(link.call));
+    const std::optional<int> room_no = LastLineNumber(call.text, "room");
+    const std::optional<int> node_no = LastLineNumber(call.text, "node");
+    const std::string stage = link.role == "judge" ? "judge"
+                              : node_no            ? "node"
+                              : room_no            ? "room"
+                                                   : "call";
+    if (link.role.starts_with("reasoner:")) {
+      NoteCandidate(site, link.role.substr(9), room_no, node_no, out.candidates);
+    }
+    const std::vector<std::string> shas = ImageShas(call.request_json);
+    if (link.role == "judge") {
+      out.judge_images = shas;
+      out.judge_answer = call.text;
+    }
+    out.calls.push_back(CallJson(call, link.role, stage, shas));
+  }
+  return out;
+}
+
+// Ensemble: the first two reasoners are BLUE and RED, as in the discriminator's crops. The
+// marked crops the judge saw are regenerated into `generated` (labelled in `labels`).
+json CandidatesJson(const std::vector<Candidate>& candidates, const SiteMap& site,
+                    std::map<std::string, std::string>& labels,
+                    std::map<std::string, std::vector<std::uint8_t>>& generated) {
+  json out = json::array();
+  if (candidates.size() < 2) return out;
+  for (std::size_t i = 0; i < candidates.size(); ++i) {
+    const Candidate& c = candidates[i];
+    const std::string color = i == 0 ? "blue" : i == 1 ? "red" : "other";
+    json cj = {{"color", color},
+               {"model", c.model},
+               {"room", c.room ? json(c.room->value) : json(nullptr)},
+               {"node", c.node ? json(c.node->value) : json(nullptr)},
+               {"node_number", nullptr}};
+    if (c.node) {
+      const NavNode& n = site.nodes[static_cast<std::size_t>(c.node->value)];
+      cj["node_number"] = n.number;
+      cj["x"] = n.position.x;
+      cj["y"] = n.position.y;
+      // Regenerate the marked crop the judge saw; keep it if it is byte-identical.
+      if (i < 2 && c.room) {
+        if (const Render* crop = FindRender(site, RenderKind::kRoomCrop, *c.room)) {
+          auto marked = preprocess::MarkCandidate(
+              *crop, n.position,
+              i == 0 ? preprocess::MarkerColor::kBlue : preprocess::MarkerColor::kRed);
+          if (marked) {
+            const std::string sha = Sha256Hex(*marked);
+            labels[sha] = i == 0 ? "BLUE candidate crop" : "RED candidate crop";
+            generated[sha] = *std::move(marked);
+          }
+        }
+      }
+    }
+    out.push_back(cj);
+  }
+  return out;
+}
+
+json JudgeJson(const cache::Decision& d, const DecisionCalls& calls) {
+  if (!d.judge.empty() || !calls.judge_answer.empty()) {
+    const std::optional<int> choice = LastLineNumber(calls.judge_answer, "model");
+    return {{"model", d.judge},
+            {"choice", !choice        ? "—"
+                       : *choice == 1 ? "BLUE (model 1)"
+                       : *choice == 2 ? "RED (model 2)"
+                                      : "model " + std::to_string(*choice)},
+            {"answer", calls.judge_answer}};
+  }
+  if (calls.candidates.size() >= 2 && d.agreed) {
+    return {{"model", ""}, {"choice", "skipped: the candidates agree"}, {"answer", ""}};
+  }
+  return nullptr;
+}
+
+// The goal's latest override, shown on the decision it names (or on the latest decision).
+struct GoalOverride {
+  std::optional<cache::NodeOverride> row;
+  std::optional<std::int64_t> decision;
+};
+
+json ReviewJson(const cache::Decision& d, const GoalOverride& override_row) {
+  const bool here = override_row.row && override_row.decision == d.id.value;
+  json review = {{"verdict", d.verdict ? json(cache::VerdictName(*d.verdict)) : json(nullptr)},
+                 {"override_node", nullptr},
+                 {"note", here ? json(override_row.row->note) : json(nullptr)}};
+  if (here && !override_row.row->stale) review["override_node"] = override_row.row->node.value;
+  return review;
+}
+
+// The stored alternatives in the shape reasoning wrote them: nodes as {node, room, number,
+// x, y}, rooms as {room}.
+json AlternativesJson(const std::vector<cache::DecisionAlternative>& alternatives) {
+  json out = json::array();
+  for (const cache::DecisionAlternative& a : alternatives) {
+    json entry = {{"room", IdOrNull(a.room.value)}};
+    if (a.node.valid()) {
+      entry["node"] = a.node.value;
+      entry["number"] = a.number;
+    }
+    if (a.position) {
+      entry["x"] = a.position->x;
+      entry["y"] = a.position->y;
+    }
+    out.push_back(std::move(entry));
+  }
+  return out;
+}
+
+json DecisionJson(const cache::Decision& d, json calls, json candidates, json judge, json review,
+                  const json& effective) {
+  bool baseline = !d.reasoners.empty();
+  for (const std::string& r : d.reasoners) baseline = baseline && r.starts_with("builtin:");
+  return {{"id", d.id.value},
+          {"strategy", d.strategy},
+          {"reasoners", d.reasoners},
+          {"judge_model", d.judge},
+          {"baseline", baseline},
+          {"room", IdOrNull(d.room.value)},
+          {"node", IdOrNull(d.node.value)},
+          {"x", d.position ? json(d.position->x) : json(nullptr)},
+          {"y", d.position ? json(d.position->y) : json(nullptr)},
+          {"agreed", d.agreed},
+          {"status", d.status == cache::DecisionStatus::kOk ? "ok" : "failed"},
+          {"error", d.error},
+          {"reasoning", d.reasoning},
+          {"alternatives", AlternativesJson(d.alternatives)},
+          {"template_version", d.template_version},
+          {"created", d.created_utc},
+          {"stale", d.stale || d.needs_rereasoning},
+          {"needs_rereasoning", d.needs_rereasoning},
+          {"map_changed", d.stale},
+          {"candidates", std::move(candidates)},
+          {"judge", std::move(judge)},
+          {"calls", std::move(calls)},
+          {"review", std::move(review)},
+          {"effective", effective}};
+}
+
+// The goal's fields without decisions; a goal image is added to `generated`.
+json GoalHeadJson(const cache::Goal& goal, std::map<std::string, std::string>& labels,
+                  std::map<std::string, std::vector<std::uint8_t>>& generated) {
+  json goal_json = {{"id", goal.id.value},
+                    {"kind", cache::GoalKindName(goal.kind)},
+                    {"text", goal.text},
+                    {"image_url", nullptr},
+                    {"created", goal.created_utc}};
+  if (!goal.image.empty()) {
+    generated[goal.image_sha256] = goal.image;
+    labels[goal.image_sha256] = "goal image";
+    goal_json["image_url"] = "/api/images/" + goal.image_sha256 + ".png";
+  }
+  return goal_json;
+}
+
+json EffectiveJson(const Result<cache::Waypoint>& waypoint) {
+  if (!waypoint) return nullptr;
+  return {{"source", cache::WaypointSourceName(waypoint->source)},
+          {"node", IdOrNull(waypoint->node.value)},
+          {"x", waypoint->position.x},
+          {"y", waypoint->position.y}};
+}
+
 }  // namespace
+
+void ReviewApi::LabelImages(json& calls, const std::map<std::string, std::string>& labels) {
+  for (auto& call : calls) {
+    for (auto& image : call["images"]) {
+      const std::string sha = image["sha256"].get<std::string>();
+      std::lock_guard lock(map_cache_mutex_);
+      image["label"] =
+          labels.contains(sha) ? ImageLabel(sha, labels) : ImageLabel(sha, image_labels_);
+    }
+  }
+}
+
+Result<json> ReviewApi::GoalJson(cache::Bundle& bundle, const SiteMap& site, std::int64_t map,
+                                 const cache::Goal& goal, GoalImages& images) {
+  cache::DecisionLog decision_log(bundle);
+  cache::ReviewEdits review(bundle);
+  cache::CallLog call_log(bundle);
+  RN_ASSIGN_OR_RETURN(std::vector<cache::Decision> decisions,
+                      decision_log.DecisionsForGoal(goal.id));
+  GoalOverride override_row;
+  RN_ASSIGN_OR_RETURN(override_row.row, review.LatestOverride(goal.id));
+  // An override names its decision; one that names none belongs to the latest decision.
+  if (override_row.row && !decisions.empty()) {
+    override_row.decision =
+        override_row.row->decision ? override_row.row->decision->value : decisions.back().id.value;
+  }
+  const json effective = EffectiveJson(decision_log.WaypointLookup(MapId{map}, goal.id));
+  json goal_json = GoalHeadJson(goal, images.labels, images.generated);
+  json decisions_json = json::array();
+  for (const cache::Decision& d : decisions) {
+    RN_ASSIGN_OR_RETURN(DecisionCalls calls, ReadDecisionCalls(call_log, d, site));
+    json candidates = CandidatesJson(calls.candidates, site, images.labels, images.generated);
+    json judge = JudgeJson(d, calls);
+    LabelImages(calls.calls, images.labels);
+    decisions_json.push_back(DecisionJson(d, std::move(calls.calls), std::move(candidates),
+                                          std::move(judge), ReviewJson(d, override_row),
+                                          effective));
+  }
+  goal_json["decisions"] = decisions_json;
+  return goal_json;
+}
 
 ApiResponse ReviewApi::GetGoals(std::int64_t map) {
   auto site_result = LoadMap(map);
@@ -420,190 +683,18 @@ ApiResponse ReviewApi::GetGoals(std::int64_t map) {
   const SiteMap& site = **site_result;
   auto bundle = cache::Bundle::Open(bundle_, cache::OpenMode::kReadOnly);
   if (!bundle) return FromError(bundle.error());
-  cache::DecisionStore store(*bundle);
-  auto goals = store.ListGoals(MapId{map});
+  auto goals = cache::GoalStore(*bundle).ListGoals(MapId{map});
   if (!goals) return FromError(goals.error());
-  std::map<std::string, std::string> labels;  // sha -> label for regenerated crops
-  std::map<std::string, std::vector<std::uint8_t>> generated;
+  GoalImages images;
   json out = json::array();
   for (const cache::Goal& goal : *goals) {
-    auto decisions = store.DecisionsForGoal(goal.id);
-    if (!decisions) return FromError(decisions.error());
-    auto override_row = store.LatestOverride(goal.id);
-    if (!override_row) return FromError(override_row.error());
-    auto waypoint = store.WaypointLookup(MapId{map}, goal.id);
-    json effective = nullptr;
-    if (waypoint) {
-      effective = {{"source", cache::WaypointSourceName(waypoint->source)},
-                   {"node", IdOrNull(waypoint->node.value)},
-                   {"x", waypoint->position.x},
-                   {"y", waypoint->position.y}};
-    }
-    json goal_json = {{"id", goal.id.value},
-                      {"kind", cache::GoalKindName(goal.kind)},
-                      {"text", goal.text},
-                      {"image_url", nullptr},
-                      {"created", goal.created_utc}};
-    if (!goal.image.empty()) {
-      generated[goal.image_sha256] = goal.image;
-      labels[goal.image_sha256] = "goal image";
-      goal_json["image_url"] = "/api/images/" + goal.image_sha256 + ".png";
-    }
-    // An override names its decision; one that names none belongs to the latest decision.
-    std::optional<std::int64_t> override_decision;
-    if (*override_row && !decisions->empty()) {
-      override_decision =
-          (*override_row)->decision ? (*override_row)->decision->value : decisions->back().id.value;
-    }
-    json decisions_json = json::array();
-    for (const cache::Decision& d : *decisions) {
-      bool baseline = !d.reasoners.empty();
-      for (const std::string& r : d.reasoners) baseline = baseline && r.starts_with("builtin:");
-      json calls = json::array();
-      std::vector<Candidate> candidates;
-      std::vector<std::string> judge_images;
-      std::string judge_answer;
-      for (const cache::DecisionCallLink& link : d.calls) {
-        auto call = store.GetCall(link.call);
-        if (!call) return FromError(call.error());
-        std::string stage = link.role == "judge" ? "judge" : "";
-        std::optional<int> room_no = LastLineNumber(call->answer_text, "room");
-        std::optional<int> node_no = LastLineNumber(call->answer_text, "node");
-        if (stage.empty()) stage = node_no ? "node" : room_no ? "room" : "call";
-        if (link.role.starts_with("reasoner:")) {
-          const std::string model = link.role.substr(9);
-          if (candidates.empty() || candidates.back().model != model) {
-            candidates.push_back(Candidate{.model = model});
-          }
-          Candidate& c = candidates.back();
-          if (room_no && *room_no >= 1 && *room_no <= static_cast<int>(site.rooms.size())) {
-            c.room = RoomId{*room_no - 1};
-          }
-          if (node_no && c.room) {
-            if (const NavNode* n = NodeByRoomNumber(site, *c.room, *node_no)) c.node = n->id;
-          }
-        }
-        const std::vector<std::string> shas = ImageShas(call->request_json);
-        if (link.role == "judge") {
-          judge_images = shas;
-          judge_answer = call->answer_text;
-        }
-        json images = json::array();
-        for (const std::string& sha : shas) {
-          images.push_back({{"sha256", sha}, {"url", "/api/images/" + sha + ".png"}});
-        }
-        calls.push_back({{"id", call->id.value},
-                         {"role", link.role},
-                         {"stage", stage},
-                         {"provider", call->provider},
-                         {"model_requested", call->model_requested},
-                         {"model_reported", call->model_reported},
-                         {"http_status", call->http_status},
-                         {"latency_ms", std::lround(call->latency_ms)},
-                         {"tokens_in", call->tokens_in},
-                         {"tokens_out", call->tokens_out},
-                         {"finish_reason", call->finish_reason},
-                         {"request_id", call->request_id},
-                         {"error", call->error},
-                         {"response_text", call->answer_text},
-                         {"images", images}});
-      }
-      // Ensemble: the first two reasoners are BLUE and RED, as in the discriminator's crops.
-      json candidates_json = json::array();
-      if (candidates.size() >= 2) {
-        for (std::size_t i = 0; i < candidates.size(); ++i) {
-          const Candidate& c = candidates[i];
-          const std::string color = i == 0 ? "blue" : i == 1 ? "red" : "other";
-          json cj = {{"color", color},
-                     {"model", c.model},
-                     {"room", c.room ? json(c.room->value) : json(nullptr)},
-                     {"node", c.node ? json(c.node->value) : json(nullptr)},
-                     {"node_number", nullptr}};
-          if (c.node) {
-            const NavNode& n = site.nodes[static_cast<std::size_t>(c.node->value)];
-            cj["node_number"] = n.number;
-            cj["x"] = n.position.x;
-            cj["y"] = n.position.y;
-            // Regenerate the marked crop the judge saw; keep it if it is byte-identical.
-            if (i < 2 && c.room) {
-              if (const Render* crop = FindRender(site, RenderKind::kRoomCrop, *c.room)) {
-                auto marked = preprocess::MarkCandidate(
-                    *crop, n.position,
-                    i == 0 ? preprocess::MarkerColor::kBlue : preprocess::MarkerColor::kRed);
-                if (marked) {
-                  const std::string sha = Sha256Hex(*marked);
-                  labels[sha] = i == 0 ? "BLUE candidate crop" : "RED candidate crop";
-                  generated[sha] = *std::move(marked);
-                }
-              }
-            }
-          }
-          candidates_json.push_back(cj);
-        }
-      }
-      json judge = nullptr;
-      if (!d.judge.empty() || !judge_answer.empty()) {
-        const std::optional<int> choice = LastLineNumber(judge_answer, "model");
-        judge = {{"model", d.judge},
-                 {"choice", !choice        ? "—"
-                            : *choice == 1 ? "BLUE (model 1)"
-                            : *choice == 2 ? "RED (model 2)"
-                                           : "model " + std::to_string(*choice)},
-                 {"answer", judge_answer}};
-      } else if (candidates.size() >= 2 && d.agreed) {
-        judge = {{"model", ""}, {"choice", "skipped: the candidates agree"}, {"answer", ""}};
-      }
-      for (auto& call : calls) {
-        for (auto& image : call["images"]) {
-          const std::string sha = image["sha256"].get<std::string>();
-          std::lock_guard lock(map_cache_mutex_);
-          image["label"] =
-              labels.contains(sha) ? ImageLabel(sha, labels) : ImageLabel(sha, image_labels_);
-        }
-      }
-      json review = {
-          {"verdict", d.verdict ? json(cache::VerdictName(*d.verdict)) : json(nullptr)},
-          {"override_node", nullptr},
-          {"note", (*override_row && override_decision == d.id.value) ? json((*override_row)->note)
-                                                                      : json(nullptr)}};
-      if (*override_row && override_decision == d.id.value && !(*override_row)->stale) {
-        review["override_node"] = (*override_row)->node.value;
-      }
-      decisions_json.push_back(
-          {{"id", d.id.value},
-           {"strategy", d.strategy},
-           {"reasoners", d.reasoners},
-           {"judge_model", d.judge},
-           {"baseline", baseline},
-           {"room", IdOrNull(d.room.value)},
-           {"node", IdOrNull(d.node.value)},
-           {"x", d.position ? json(d.position->x) : json(nullptr)},
-           {"y", d.position ? json(d.position->y) : json(nullptr)},
-           {"agreed", d.agreed},
-           {"status", d.status == cache::DecisionStatus::kOk ? "ok" : "failed"},
-           {"error", d.error},
-           {"reasoning", d.reasoning},
-           {"alternatives", json::parse(d.alternatives_json, nullptr, false, true)},
-           {"template_version", d.template_version},
-           {"created", d.created_utc},
-           {"stale", d.stale || d.needs_rereasoning},
-           {"needs_rereasoning", d.needs_rereasoning},
-           {"map_changed", d.stale},
-           {"candidates", candidates_json},
-           {"judge", judge},
-           {"calls", calls},
-           {"review", review},
-           {"effective", effective}});
-      if (decisions_json.back()["alternatives"].is_discarded()) {
-        decisions_json.back()["alternatives"] = json::array();
-      }
-    }
-    goal_json["decisions"] = decisions_json;
-    out.push_back(goal_json);
+    auto goal_json = GoalJson(*bundle, site, map, goal, images);
+    if (!goal_json) return FromError(goal_json.error());
+    out.push_back(*std::move(goal_json));
   }
   {
     std::lock_guard lock(map_cache_mutex_);
-    for (auto& [sha, bytes] : generated) images_[sha] = std::move(bytes);
+    for (auto& [sha, bytes] : images.generated) images_[sha] = std::move(bytes);
   }
   return JsonOk({{"goals", out}});
 }
@@ -612,8 +703,8 @@ ApiResponse ReviewApi::GetAudit(std::int64_t map) {
   auto bundle = cache::Bundle::Open(bundle_, cache::OpenMode::kReadOnly);
   if (!bundle) return FromError(bundle.error());
   if (auto summary = bundle->GetMapSummary(MapId{map}); !summary) return FromError(summary.error());
-  cache::DecisionStore store(*bundle);
-  auto audit = store.ListAudit(MapId{map});
+  cache::ReviewEdits review(*bundle);
+  auto audit = review.ListAudit(MapId{map});
   if (!audit) return FromError(audit.error());
   json out = json::array();
   for (auto it = audit->rbegin(); it != audit->rend(); ++it) {
@@ -681,12 +772,14 @@ ApiResponse ReviewApi::PostVerdict(std::int64_t decision, const json& body) {
   std::lock_guard lock(edit_mutex_);
   auto bundle = OpenForEdit();
   if (!bundle) return FromError(bundle.error());
-  cache::DecisionStore store(*bundle);
-  if (auto d = store.GetDecision(cache::DecisionId{decision}); !d) return FromError(d.error());
+  cache::ReviewEdits review(*bundle);
+  cache::DecisionLog decision_log(*bundle);
+  if (auto d = decision_log.GetDecision(cache::DecisionId{decision}); !d)
+    return FromError(d.error());
   Status set =
-      store.SetVerdict(cache::DecisionId{decision},
-                       *verdict == "approve" ? cache::Verdict::kApprove : cache::Verdict::kReject,
-                       note->value_or(""));
+      review.SetVerdict(cache::DecisionId{decision},
+                        *verdict == "approve" ? cache::Verdict::kApprove : cache::Verdict::kReject,
+                        note->value_or(""));
   if (!set) return FromError(set.error());
   return JsonOk({{"ok", true}});
 }
@@ -700,10 +793,12 @@ ApiResponse ReviewApi::PostOverride(std::int64_t decision, const json& body) {
   std::lock_guard lock(edit_mutex_);
   auto bundle = OpenForEdit();
   if (!bundle) return FromError(bundle.error());
-  cache::DecisionStore store(*bundle);
-  auto d = store.GetDecision(cache::DecisionId{decision});
+  cache::ReviewEdits review(*bundle);
+  cache::DecisionLog decision_log(*bundle);
+  cache::GoalStore goals(*bundle);
+  auto d = decision_log.GetDecision(cache::DecisionId{decision});
   if (!d) return FromError(d.error());
-  auto goal = store.GetGoal(d->goal);
+  auto goal = goals.GetGoal(d->goal);
   if (!goal) return FromError(goal.error());
   auto summary = bundle->GetMapSummary(goal->map);
   if (!summary) return FromError(summary.error());
@@ -713,7 +808,7 @@ ApiResponse ReviewApi::PostOverride(std::int64_t decision, const json& body) {
                          summary->name + "' (it has nodes 0.." +
                          std::to_string(summary->nodes - 1) + ")");
   }
-  auto result = store.OverrideNode(d->goal, NodeId{*node}, d->id, note->value_or(""));
+  auto result = review.OverrideNode(d->goal, NodeId{*node}, d->id, note->value_or(""));
   if (!result) return FromError(result.error());
   return JsonOk({{"ok", true},
                  {"node", result->node.value},
@@ -742,8 +837,8 @@ ApiResponse ReviewApi::PostRoomEdit(std::int64_t map, std::int64_t room, const j
                      "map '" + summary->name + "' has no room " + std::to_string(room) +
                          " (room ids 0.." + std::to_string(summary->rooms - 1) + ")");
   }
-  cache::DecisionStore store(*bundle);
-  auto merged = store.MergedInto(MapId{map}, RoomId{room});
+  cache::ReviewEdits review(*bundle);
+  auto merged = review.MergedInto(MapId{map}, RoomId{room});
   if (!merged) return FromError(merged.error());
   if (*merged) {
     return JsonError(409, "failed_precondition",
@@ -751,11 +846,11 @@ ApiResponse ReviewApi::PostRoomEdit(std::int64_t map, std::int64_t room, const j
                          std::to_string((*merged)->value) + "; edit that room instead");
   }
   if (*name) {
-    Status s = store.RenameRoom(MapId{map}, RoomId{room}, **name, note->value_or(""));
+    Status s = review.RenameRoom(MapId{map}, RoomId{room}, **name, note->value_or(""));
     if (!s) return FromError(s.error());
   }
   if (*type) {
-    Status s = store.SetRoomType(MapId{map}, RoomId{room}, **type, note->value_or(""));
+    Status s = review.SetRoomType(MapId{map}, RoomId{room}, **type, note->value_or(""));
     if (!s) return FromError(s.error());
   }
   return JsonOk({{"ok", true}});
@@ -785,9 +880,10 @@ ApiResponse ReviewApi::PostMerge(std::int64_t map, const json& body) {
                            " (room ids 0.." + std::to_string(summary->rooms - 1) + ")");
     }
   }
-  cache::DecisionStore store(*bundle);
+  cache::ReviewEdits review(*bundle);
+  cache::DecisionLog decision_log(*bundle);
   for (std::int64_t room : {*keep, *absorb}) {
-    auto merged = store.MergedInto(MapId{map}, RoomId{room});
+    auto merged = review.MergedInto(MapId{map}, RoomId{room});
     if (!merged) return FromError(merged.error());
     if (*merged) {
       return JsonError(409, "failed_precondition",
@@ -795,16 +891,21 @@ ApiResponse ReviewApi::PostMerge(std::int64_t map, const json& body) {
                            std::to_string((*merged)->value));
     }
   }
-  auto marked_before = store.ListDecisions(MapId{map});
+  auto marked_before = decision_log.ListDecisions(MapId{map});
   if (!marked_before) return FromError(marked_before.error());
   const auto count_marked = [](const std::vector<cache::Decision>& decisions) {
     return std::count_if(decisions.begin(), decisions.end(),
                          [](const cache::Decision& d) { return d.needs_rereasoning; });
   };
-  auto moved = store.MergeRooms(MapId{map}, RoomId{*keep}, RoomId{*absorb}, std::nullopt,
-                                note->value_or(""));
+  // The geometry on the map as stored now (earlier merges included), then the store keeps it.
+  auto stored = bundle->GetMap(MapId{map});
+  if (!stored) return FromError(stored.error());
+  auto merged_site = preprocess::MergeRooms(*stored, RoomId{*keep}, RoomId{*absorb});
+  if (!merged_site) return FromError(merged_site.error());
+  auto moved = review.MergeRooms(MapId{map}, RoomId{*keep}, RoomId{*absorb}, *merged_site,
+                                 note->value_or(""));
   if (!moved) return FromError(moved.error());
-  auto marked_after = store.ListDecisions(MapId{map});
+  auto marked_after = decision_log.ListDecisions(MapId{map});
   if (!marked_after) return FromError(marked_after.error());
   return JsonOk({{"ok", true},
                  {"nodes_reassigned", *moved},
@@ -840,7 +941,9 @@ ApiResponse ReviewApi::PostNote(const json& body) {
   if (!bundle) return FromError(bundle.error());
   auto summary = bundle->GetMapSummary(MapId{*map});
   if (!summary) return FromError(summary.error());
-  cache::DecisionStore store(*bundle);
+  cache::ReviewEdits review(*bundle);
+  cache::DecisionLog decision_log(*bundle);
+  cache::GoalStore goals(*bundle);
   std::string target_text = "map";
   if (*target == "room") {
     if (*id >= summary->rooms) {
@@ -849,7 +952,7 @@ ApiResponse ReviewApi::PostNote(const json& body) {
     }
     target_text = "room:" + std::to_string(*id);
   } else if (*target == "goal") {
-    auto goal = store.GetGoal(GoalId{*id});
+    auto goal = goals.GetGoal(GoalId{*id});
     if (!goal) return FromError(goal.error());
     if (goal->map.value != *map) {
       return JsonError(400, "invalid_argument",
@@ -857,9 +960,9 @@ ApiResponse ReviewApi::PostNote(const json& body) {
     }
     target_text = "goal:" + std::to_string(*id);
   } else if (*target == "decision") {
-    auto d = store.GetDecision(cache::DecisionId{*id});
+    auto d = decision_log.GetDecision(cache::DecisionId{*id});
     if (!d) return FromError(d.error());
-    auto goal = store.GetGoal(d->goal);
+    auto goal = goals.GetGoal(d->goal);
     if (!goal) return FromError(goal.error());
     if (goal->map.value != *map) {
       return JsonError(
@@ -870,7 +973,7 @@ ApiResponse ReviewApi::PostNote(const json& body) {
   } else if (id && *id != *map) {
     return JsonError(400, "invalid_argument", "a map note's 'id' must equal 'map'");
   }
-  auto note_id = store.AddNote(MapId{*map}, target_text, *text);
+  auto note_id = review.AddNote(MapId{*map}, target_text, *text);
   if (!note_id) return FromError(note_id.error());
   return JsonOk({{"ok", true}, {"id", *note_id}});
 }

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "reasonnavi/cache/bundle.hpp"
+#include "reasonnavi/cache/goal_store.hpp"
 #include "reasonnavi/core/result.hpp"
 #include "reasonnavi/core/site.hpp"
 
@@ -71,6 +72,18 @@ class ReviewApi {
   Result<std::shared_ptr<const SiteMap>> LoadMap(std::int64_t map);
   // A read-write connection, or kPermissionDenied when the bundle is read-only.
   Result<cache::Bundle> OpenForEdit();
+
+  // Images GetGoals makes or finds on its way (goal images, regenerated candidate crops), by
+  // SHA-256 hex, with their labels; they join images_ at the end.
+  struct GoalImages {
+    std::map<std::string, std::string> labels;
+    std::map<std::string, std::vector<std::uint8_t>> generated;
+  };
+  // One goal of GetGoals with its decisions, calls, candidates, judge and review state.
+  Result<nlohmann::json> GoalJson(cache::Bundle& bundle, const SiteMap& site, std::int64_t map,
+                                  const cache::Goal& goal, GoalImages& images);
+  // Labels each call's images: `labels` first (made by this request), then image_labels_.
+  void LabelImages(nlohmann::json& calls, const std::map<std::string, std::string>& labels);
 
   struct CachedMap {
     std::string content_sha256;

@@ -93,6 +93,56 @@ void Send(httplib::Response& res, const ApiResponse& api) {
   res.set_content(api.body, api.content_type.c_str());
 }
 
+// The id in match group `group` of a route's pattern, or nullopt if it is not one.
+std::optional<std::int64_t> IdAt(const httplib::Request& req, std::size_t group) {
+  return ParseId(std::string_view(req.matches[static_cast<int>(group)].str()));
+}
+
+void BadId(httplib::Response& res, std::string_view what, const std::string& text) {
+  Send(res, JsonError(400, "invalid_argument",
+                      std::string(what) + " id '" + text + "' is not a non-negative integer"));
+}
+
+// The request body as one JSON object, or nullopt after sending a 400.
+std::optional<nlohmann::json> ParseBody(const httplib::Request& req, httplib::Response& res) {
+  nlohmann::json body = nlohmann::json::parse(req.body, nullptr, /*allow_exceptions=*/false);
+  if (body.is_discarded()) {
+    Send(res, JsonError(400, "invalid_argument", "request body is not valid JSON"));
+    return std::nullopt;
+  }
+  if (!body.is_object()) {
+    Send(res, JsonError(400, "invalid_argument", "request body must be a JSON object"));
+    return std::nullopt;
+  }
+  return body;
+}
+
+// A JSON error body for statuses httplib produces itself (no route, body too large, ...).
+void SendErrorBody(const httplib::Request& req, httplib::Response& res) {
+  if (!res.body.empty()) return;
+  std::string message;
+  switch (res.status) {
+    case 404:
+      message = "no such path: " + req.path;
+      break;
+    case 413:
+      message = "request body is larger than the limit";
+      break;
+    case 400:
+      message = "malformed request";
+      break;
+    default:
+      message = "HTTP status " + std::to_string(res.status);
+      break;
+  }
+  const ApiResponse api = JsonError(res.status,
+                                    res.status == 404   ? "not_found"
+                                    : res.status == 413 ? "resource_exhausted"
+                                                        : "invalid_argument",
+                                    message);
+  res.set_content(api.body, api.content_type.c_str());
+}
+
 }  // namespace
 
 Status Validate(const ReviewServerConfig& config) {
@@ -199,40 +249,27 @@ struct ReviewServer::Impl {
   }
 
   void Routes() {
+    InstallHandlers();
+    StaticRoutes();
+    ReadRoutes();
+    EditRoutes();
+  }
+
+  // Before routing: the Host/Origin/CSRF checks; after: JSON bodies for errors and exceptions.
+  void InstallHandlers() {
     server.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
       return RejectBeforeRouting(req, res) ? httplib::Server::HandlerResponse::Handled
                                            : httplib::Server::HandlerResponse::Unhandled;
     });
-    server.set_error_handler([](const httplib::Request& req, httplib::Response& res) {
-      if (!res.body.empty()) return;
-      std::string message;
-      switch (res.status) {
-        case 404:
-          message = "no such path: " + req.path;
-          break;
-        case 413:
-          message = "request body is larger than the limit";
-          break;
-        case 400:
-          message = "malformed request";
-          break;
-        default:
-          message = "HTTP status " + std::to_string(res.status);
-          break;
-      }
-      const ApiResponse api = JsonError(res.status,
-                                        res.status == 404   ? "not_found"
-                                        : res.status == 413 ? "resource_exhausted"
-                                                            : "invalid_argument",
-                                        message);
-      res.set_content(api.body, api.content_type.c_str());
-    });
+    server.set_error_handler(SendErrorBody);
     server.set_exception_handler(
         [](const httplib::Request&, httplib::Response& res, std::exception_ptr) {
           Send(res, JsonError(500, "internal", "unexpected exception while handling the request"));
         });
+  }
 
-    // Static page: exact lookups in the embedded table; anything else is a JSON 404.
+  // Static page: exact lookups in the embedded table; anything else is a JSON 404.
+  void StaticRoutes() {
     server.Get(R"(/(index\.html|app\.js|app\.css|favicon\.svg)?)", [](const httplib::Request& req,
                                                                       httplib::Response& res) {
       const internal::WebAsset* asset = internal::FindWebAsset(req.path);
@@ -245,17 +282,20 @@ struct ReviewServer::Impl {
                      "object-src 'none'; base-uri 'none'; frame-ancestors 'none'");
       res.set_content(reinterpret_cast<const char*>(asset->data), asset->size, asset->mime_type);
     });
+  }
 
-    auto with_id = [](const httplib::Request& req, std::size_t group,
-                      std::string_view what) -> std::optional<std::int64_t> {
-      (void)what;
-      return ParseId(std::string_view(req.matches[static_cast<int>(group)].str()));
-    };
-    auto bad_id = [](httplib::Response& res, std::string_view what, const std::string& text) {
-      Send(res, JsonError(400, "invalid_argument",
-                          std::string(what) + " id '" + text + "' is not a non-negative integer"));
-    };
-    // Every id segment matches [^/]+ so that a malformed id gets a clear 400, not a 404.
+  // GET /api/maps/{map}<suffix>, answered by `view` with the parsed map id.
+  void MapView(const std::string& suffix, ApiResponse (internal::ReviewApi::*view)(std::int64_t)) {
+    server.Get(R"(/api/maps/([^/]+))" + suffix,
+               [this, view](const httplib::Request& req, httplib::Response& res) {
+                 const auto map = IdAt(req, 1);
+                 if (!map) return BadId(res, "map", req.matches[1].str());
+                 Send(res, (api.*view)(*map));
+               });
+  }
+
+  // Every id segment matches [^/]+ so that a malformed id gets a clear 400, not a 404.
+  void ReadRoutes() {
     server.Get("/api/session", [this](const httplib::Request&, httplib::Response& res) {
       Send(res, internal::JsonOk({{"csrf_token", csrf_token}}));
     });
@@ -265,97 +305,65 @@ struct ReviewServer::Impl {
     server.Get("/api/maps", [this](const httplib::Request&, httplib::Response& res) {
       Send(res, api.ListMaps());
     });
-    server.Get(R"(/api/maps/([^/]+))",
-               [=, this](const httplib::Request& req, httplib::Response& res) {
-                 const auto map = with_id(req, 1, "map");
-                 if (!map) return bad_id(res, "map", req.matches[1].str());
-                 Send(res, api.GetMap(*map));
-               });
-    server.Get(R"(/api/maps/([^/]+)/plan\.png)",
-               [=, this](const httplib::Request& req, httplib::Response& res) {
-                 const auto map = with_id(req, 1, "map");
-                 if (!map) return bad_id(res, "map", req.matches[1].str());
-                 Send(res, api.GetPlanPng(*map));
-               });
+    MapView("", &internal::ReviewApi::GetMap);
+    MapView(R"(/plan\.png)", &internal::ReviewApi::GetPlanPng);
     server.Get(R"(/api/maps/([^/]+)/renders/([^/]+)\.png)",
-               [=, this](const httplib::Request& req, httplib::Response& res) {
-                 const auto map = with_id(req, 1, "map");
-                 if (!map) return bad_id(res, "map", req.matches[1].str());
-                 const auto index = with_id(req, 2, "render");
-                 if (!index) return bad_id(res, "render", req.matches[2].str());
+               [this](const httplib::Request& req, httplib::Response& res) {
+                 const auto map = IdAt(req, 1);
+                 if (!map) return BadId(res, "map", req.matches[1].str());
+                 const auto index = IdAt(req, 2);
+                 if (!index) return BadId(res, "render", req.matches[2].str());
                  Send(res, api.GetRenderPng(*map, *index));
                });
-    server.Get(R"(/api/maps/([^/]+)/goals)",
-               [=, this](const httplib::Request& req, httplib::Response& res) {
-                 const auto map = with_id(req, 1, "map");
-                 if (!map) return bad_id(res, "map", req.matches[1].str());
-                 Send(res, api.GetGoals(*map));
-               });
-    server.Get(R"(/api/maps/([^/]+)/audit)",
-               [=, this](const httplib::Request& req, httplib::Response& res) {
-                 const auto map = with_id(req, 1, "map");
-                 if (!map) return bad_id(res, "map", req.matches[1].str());
-                 Send(res, api.GetAudit(*map));
-               });
+    MapView("/goals", &internal::ReviewApi::GetGoals);
+    MapView("/audit", &internal::ReviewApi::GetAudit);
     server.Get(R"(/api/images/([^/]+)\.png)",
                [this](const httplib::Request& req, httplib::Response& res) {
                  Send(res, api.GetImage(req.matches[1].str()));
                });
+  }
 
-    // State-changing routes: the pre-routing handler has checked the CSRF token and the
-    // Content-Type; here the body must be one JSON object.
-    auto parse_body = [](const httplib::Request& req,
-                         httplib::Response& res) -> std::optional<nlohmann::json> {
-      nlohmann::json body = nlohmann::json::parse(req.body, nullptr, /*allow_exceptions=*/false);
-      if (body.is_discarded()) {
-        Send(res, JsonError(400, "invalid_argument", "request body is not valid JSON"));
-        return std::nullopt;
-      }
-      if (!body.is_object()) {
-        Send(res, JsonError(400, "invalid_argument", "request body must be a JSON object"));
-        return std::nullopt;
-      }
-      return body;
-    };
-    server.Post(R"(/api/decisions/([^/]+)/verdict)",
-                [=, this](const httplib::Request& req, httplib::Response& res) {
-                  const auto id = with_id(req, 1, "decision");
-                  if (!id) return bad_id(res, "decision", req.matches[1].str());
-                  const auto body = parse_body(req, res);
-                  if (!body) return;
-                  Send(res, api.PostVerdict(*id, *body));
-                });
-    server.Post(R"(/api/decisions/([^/]+)/override)",
-                [=, this](const httplib::Request& req, httplib::Response& res) {
-                  const auto id = with_id(req, 1, "decision");
-                  if (!id) return bad_id(res, "decision", req.matches[1].str());
-                  const auto body = parse_body(req, res);
-                  if (!body) return;
-                  Send(res, api.PostOverride(*id, *body));
-                });
+  // State-changing routes: the pre-routing handler has checked the CSRF token and the
+  // Content-Type; here the body must be one JSON object.
+  void EditRoutes() {
+    DecisionEdit("verdict", &internal::ReviewApi::PostVerdict);
+    DecisionEdit("override", &internal::ReviewApi::PostOverride);
     server.Post(R"(/api/maps/([^/]+)/rooms/([^/]+))",
-                [=, this](const httplib::Request& req, httplib::Response& res) {
-                  const auto map = with_id(req, 1, "map");
-                  if (!map) return bad_id(res, "map", req.matches[1].str());
-                  const auto room = with_id(req, 2, "room");
-                  if (!room) return bad_id(res, "room", req.matches[2].str());
-                  const auto body = parse_body(req, res);
+                [this](const httplib::Request& req, httplib::Response& res) {
+                  const auto map = IdAt(req, 1);
+                  if (!map) return BadId(res, "map", req.matches[1].str());
+                  const auto room = IdAt(req, 2);
+                  if (!room) return BadId(res, "room", req.matches[2].str());
+                  const auto body = ParseBody(req, res);
                   if (!body) return;
                   Send(res, api.PostRoomEdit(*map, *room, *body));
                 });
     server.Post(R"(/api/maps/([^/]+)/merge)",
-                [=, this](const httplib::Request& req, httplib::Response& res) {
-                  const auto map = with_id(req, 1, "map");
-                  if (!map) return bad_id(res, "map", req.matches[1].str());
-                  const auto body = parse_body(req, res);
+                [this](const httplib::Request& req, httplib::Response& res) {
+                  const auto map = IdAt(req, 1);
+                  if (!map) return BadId(res, "map", req.matches[1].str());
+                  const auto body = ParseBody(req, res);
                   if (!body) return;
                   Send(res, api.PostMerge(*map, *body));
                 });
-    server.Post("/api/notes", [=, this](const httplib::Request& req, httplib::Response& res) {
-      const auto body = parse_body(req, res);
+    server.Post("/api/notes", [this](const httplib::Request& req, httplib::Response& res) {
+      const auto body = ParseBody(req, res);
       if (!body) return;
       Send(res, api.PostNote(*body));
     });
+  }
+
+  // POST /api/decisions/{id}/<action> with a JSON object body, answered by `edit`.
+  void DecisionEdit(const std::string& action,
+                    ApiResponse (internal::ReviewApi::*edit)(std::int64_t, const nlohmann::json&)) {
+    server.Post(R"(/api/decisions/([^/]+)/)" + action,
+                [this, edit](const httplib::Request& req, httplib::Response& res) {
+                  const auto id = IdAt(req, 1);
+                  if (!id) return BadId(res, "decision", req.matches[1].str());
+                  const auto body = ParseBody(req, res);
+                  if (!body) return;
+                  Send(res, (api.*edit)(*id, *body));
+                });
   }
 };
 

@@ -74,12 +74,13 @@ nlohmann::json ReadJson(const fs::path& p) {
 Point2 BundleWaypoint(const fs::path& db, const std::string& goal) {
   auto bundle = cache::Bundle::Open(db, cache::OpenMode::kReadOnly);
   EXPECT_TRUE(bundle.has_value());
-  cache::DecisionStore store(*bundle);
+  cache::DecisionLog decision_log(*bundle);
+  cache::GoalStore goal_store(*bundle);
   auto map = bundle->FindMap("house");
   EXPECT_TRUE(map.has_value());
-  auto id = store.FindGoal(*map, cache::GoalKind::kObject, goal);
+  auto id = goal_store.FindGoal(*map, cache::GoalKind::kObject, goal);
   EXPECT_TRUE(id.has_value() && id->has_value());
-  auto wp = store.WaypointLookup(*map, **id);
+  auto wp = decision_log.WaypointLookup(*map, **id);
   EXPECT_TRUE(wp.has_value());
   return wp->position;
 }
@@ -252,12 +253,12 @@ TEST(CliEvalIntegration, CachedReasonerServesTheBundlePerGoalAndFailsOnlyEpisode
     const nlohmann::json candidates = ReadJson(out / "episode.json")["candidates"];
     auto bundle = cache::Bundle::Open(db, cache::OpenMode::kReadOnly);
     ASSERT_TRUE(bundle.has_value());
-    cache::DecisionStore store(*bundle);
-    const auto decisions = store.ListDecisions(*bundle->FindMap("house"));
+    cache::DecisionLog decision_log(*bundle);
+    const auto decisions = decision_log.ListDecisions(*bundle->FindMap("house"));
     ASSERT_TRUE(decisions.has_value() && decisions->size() == 1u);
     std::vector<Point2> expected{decided};
-    for (const auto& a : nlohmann::json::parse(decisions->front().alternatives_json)) {
-      if (a.contains("x")) expected.push_back({a["x"].get<double>(), a["y"].get<double>()});
+    for (const cache::DecisionAlternative& a : decisions->front().alternatives) {
+      if (a.position) expected.push_back(*a.position);
     }
     ASSERT_GE(expected.size(), 2u) << "builtin:prior stores node alternatives";
     ASSERT_TRUE(candidates.is_array());
@@ -297,16 +298,17 @@ TEST(CliEvalIntegration, CachedReasonerServesTheBundlePerGoalAndFailsOnlyEpisode
   {
     auto bundle = cache::Bundle::Open(db, cache::OpenMode::kReadWrite);
     ASSERT_TRUE(bundle.has_value()) << bundle.error().message;
-    cache::DecisionStore store(*bundle);
+    cache::ReviewEdits review_edits(*bundle);
+    cache::GoalStore goal_store(*bundle);
     const MapId map = *bundle->FindMap("house");
-    const GoalId goal_id = **store.FindGoal(map, cache::GoalKind::kObject, goal);
+    const GoalId goal_id = **goal_store.FindGoal(map, cache::GoalKind::kObject, goal);
     const SiteMap site = *bundle->GetMap(map);
     ASSERT_GE(site.nodes.size(), 2u);
     const NavNode& node = std::hypot(site.nodes[0].position.x - decided.x,
                                      site.nodes[0].position.y - decided.y) > 1e-6
                               ? site.nodes[0]
                               : site.nodes[1];
-    ASSERT_TRUE(store.OverrideNode(goal_id, node.id, std::nullopt, "test").has_value());
+    ASSERT_TRUE(review_edits.OverrideNode(goal_id, node.id, std::nullopt, "test").has_value());
     overridden = node.position;
   }
   {

@@ -15,6 +15,7 @@ reasonnavi_add_test(preprocess
     map_cleaning_test.cpp
     # rooms, room graph (helper "rooms")
     room_graph_test.cpp
+    room_merge_test.cpp
     room_segmentation_test.cpp
   LIBS ${OpenCV_LIBS} nlohmann_json::nlohmann_json
 )

@@ -182,11 +182,12 @@ TEST(ListDecisionRows, AHumanOverrideTakesPrecedence) {
   {
     auto bundle = cache::Bundle::Open(path, cache::OpenMode::kReadWrite);
     ASSERT_TRUE(bundle.has_value());
-    cache::DecisionStore decisions(*bundle);
-    auto goals = decisions.ListGoals(*bundle->FindMap("ground"));
+    cache::ReviewEdits review_edits(*bundle);
+    cache::GoalStore goal_store(*bundle);
+    auto goals = goal_store.ListGoals(*bundle->FindMap("ground"));
     ASSERT_TRUE(goals.has_value());
     ASSERT_EQ(goals->size(), 1u);
-    ASSERT_TRUE(decisions.OverrideNode((*goals)[0].id, NodeId{5}).has_value());
+    ASSERT_TRUE(review_edits.OverrideNode((*goals)[0].id, NodeId{5}).has_value());
   }
   auto rows = ListDecisionRows(path, "");
   ASSERT_TRUE(rows.has_value());
@@ -239,8 +240,8 @@ TEST(ReasonBatch, KillNineMidBatchLeavesNoHalfDecisionAndTheRerunResumes) {
     auto bundle = cache::Bundle::Open(path, cache::OpenMode::kReadOnly);
     ASSERT_TRUE(bundle.has_value());
     EXPECT_TRUE(bundle->IntegrityCheck().has_value());
-    cache::DecisionStore decisions(*bundle);
-    auto list = decisions.ListDecisions(*bundle->FindMap("ground"));
+    cache::DecisionLog decision_log(*bundle);
+    auto list = decision_log.ListDecisions(*bundle->FindMap("ground"));
     ASSERT_TRUE(list.has_value());
     EXPECT_GE(list->size(), 2u);
     EXPECT_LE(list->size(), 4u);

@@ -1,5 +1,5 @@
 // Writes the review fixture bundle: MakeFixtureSite() floors plus goals and decisions stored
-// through cache's DecisionStore, shaped like what `reasonnavi reason` records:
+// through cache's GoalStore and DecisionLog, shaped like what `reasonnavi reason` records:
 //   - "bed" (object), decided by builtin:prior (the network-free baseline, no calls);
 //   - "the blue armchair by the window" (text), an ensemble of two MLLMs whose candidates
 //     disagree, settled by a judge; recorded calls carry the sha256 of each image sent
@@ -41,7 +41,7 @@ inline void AddRoomRenders(SiteMap& site) {
 inline cache::CallRecord FixtureCall(const std::string& key, const std::string& provider,
                                      const std::string& model, const std::string& prompt,
                                      const std::vector<std::string>& image_shas,
-                                     const std::string& answer, double latency_ms,
+                                     const std::string& answer, std::int64_t latency_ms,
                                      std::int64_t tokens_in, std::int64_t tokens_out) {
   std::string images;
   for (const std::string& sha : image_shas) {
@@ -50,7 +50,7 @@ inline cache::CallRecord FixtureCall(const std::string& key, const std::string& 
   }
   cache::CallRecord call;
   call.cache_key = Sha256Hex(key);
-  call.ok = true;
+  call.outcome = cache::CallOutcome::kAnswered;
   call.provider = provider;
   call.endpoint = "http://127.0.0.1:9/v1/chat/completions";
   call.model_requested = model;
@@ -62,14 +62,16 @@ inline cache::CallRecord FixtureCall(const std::string& key, const std::string& 
   call.latency_ms = latency_ms;
   call.tokens_in = tokens_in;
   call.tokens_out = tokens_out;
-  call.finish_reason = "stop";
+  call.finish = cache::FinishReason::kStop;
+  call.finish_raw = "stop";
   call.request_id = "req-" + call.cache_key.substr(0, 8);
-  call.answer_text = answer;
+  call.text = answer;
   return call;
 }
 
 inline Status AddFixtureDecisions(cache::Bundle& bundle, MapId map, const SiteMap& site) {
-  cache::DecisionStore store(bundle);
+  cache::GoalStore goals(bundle);
+  cache::DecisionLog store(bundle);
   auto node_in = [&site](std::int64_t room, int number) -> const NavNode& {
     for (const NavNode& n : site.nodes) {
       if (n.room.value == room && n.number == number) return n;
@@ -81,7 +83,7 @@ inline Status AddFixtureDecisions(cache::Bundle& bundle, MapId map, const SiteMa
 
   // 1. builtin:prior, object goal.
   RN_ASSIGN_OR_RETURN(GoalId bed,
-                      store.PutGoal({.map = map, .kind = cache::GoalKind::kObject, .text = "bed"}));
+                      goals.PutGoal({.map = map, .kind = cache::GoalKind::kObject, .text = "bed"}));
   const NavNode& bed_node = node_in(1, 2);
   cache::Decision prior{.goal = bed,
                         .strategy = "two_stage",
@@ -97,7 +99,7 @@ inline Status AddFixtureDecisions(cache::Bundle& bundle, MapId map, const SiteMa
   RN_RETURN_IF_ERROR(store.RecordDecision(prior, {}));
 
   // 2. Ensemble with a judge.
-  RN_ASSIGN_OR_RETURN(GoalId chair, store.PutGoal({.map = map,
+  RN_ASSIGN_OR_RETURN(GoalId chair, goals.PutGoal({.map = map,
                                                    .kind = cache::GoalKind::kText,
                                                    .text = "the blue armchair by the window"}));
   const NavNode& blue_node = node_in(0, 3);
@@ -156,7 +158,7 @@ inline Status AddFixtureDecisions(cache::Bundle& bundle, MapId map, const SiteMa
   // 3. HTML and script in a goal text.
   RN_ASSIGN_OR_RETURN(
       GoalId hostile,
-      store.PutGoal({.map = map, .kind = cache::GoalKind::kText, .text = kHostileGoalText}));
+      goals.PutGoal({.map = map, .kind = cache::GoalKind::kText, .text = kHostileGoalText}));
   const NavNode& hostile_node = node_in(2, 1);
   RN_RETURN_IF_ERROR(store.RecordDecision({.goal = hostile,
                                            .strategy = "two_stage",
@@ -171,7 +173,7 @@ inline Status AddFixtureDecisions(cache::Bundle& bundle, MapId map, const SiteMa
   // 4. A failed decision.
   RN_ASSIGN_OR_RETURN(
       GoalId toilet,
-      store.PutGoal({.map = map, .kind = cache::GoalKind::kObject, .text = "toilet"}));
+      goals.PutGoal({.map = map, .kind = cache::GoalKind::kObject, .text = "toilet"}));
   RN_RETURN_IF_ERROR(store.RecordDecision({.goal = toilet,
                                            .strategy = "two_stage",
                                            .reasoners = {"openai/gpt-4o"},

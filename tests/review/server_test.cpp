@@ -240,7 +240,7 @@ TEST_F(ReviewServerTest, OverrideTakesPrecedenceInTheWaypointLookup) {
   // The bundle itself answers with the override (what the executor and `decisions` use).
   auto bundle = cache::Bundle::Open(bundle_, cache::OpenMode::kReadOnly);
   ASSERT_TRUE(bundle);
-  cache::DecisionStore store(*bundle);
+  cache::DecisionLog store(*bundle);
   auto waypoint = store.WaypointLookup(MapId{1}, GoalId{goals[0]["id"].get<std::int64_t>()});
   ASSERT_TRUE(waypoint) << waypoint.error().message;
   EXPECT_EQ(waypoint->node.value, other_node);

@@ -1,6 +1,7 @@
 // reasonnavi/reasoning/bundle_store.hpp
 //
-// The decision cache in the site bundle: reasoning's DecisionStore over cache::DecisionStore.
+// The decision cache in the site bundle: reasoning's DecisionStore over cache's GoalStore,
+// CallLog and DecisionLog.
 // One SQLite connection guarded by a mutex (batch workers share it); each decision is written
 // with its goal and every call in one transaction, so a killed batch leaves no half decision.
 //

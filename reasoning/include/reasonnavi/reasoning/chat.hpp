@@ -23,6 +23,7 @@
 #include <string>
 #include <vector>
 
+#include "reasonnavi/cache/call_record.hpp"
 #include "reasonnavi/core/image.hpp"
 #include "reasonnavi/core/result.hpp"
 #include "reasonnavi/reasoning/http.hpp"
@@ -44,50 +45,13 @@ struct Conversation {
   std::vector<ChatTurn> turns;
 };
 
-enum class FinishReason {
-  kStop,
-  kLength,         // Token budget hit.
-  kContentFilter,  // Safety/blocked.
-  kRefusal,        // The model refused.
-  kOther,
-};
-std::string_view FinishReasonName(FinishReason finish);  // "stop", "length", ...
-
-// How a call ended, beyond HTTP success.
-enum class CallOutcome {
-  kAnswered,         // Non-empty final text.
-  kBudgetExhausted,  // finish=length with empty text: reasoning ate the budget.
-  kRefused,          // Refusal or content filter.
-  kEmpty,            // Empty text for another reason.
-  kError,            // Transport or HTTP error; `error` says which.
-};
-std::string_view CallOutcomeName(CallOutcome outcome);
-
-// Everything recorded about one call (stored in the bundle, secrets removed).
-struct CallRecord {
-  std::string cache_key;  // SHA-256 hex of the canonical key JSON.
-  std::string provider;   // "openai", ...
-  std::string api;        // ApiKindName.
-  std::string endpoint;   // URL without query string.
-  std::string model_requested;
-  std::string model_reported;
-  std::string request_json;   // The body sent, images replaced by {"sha256": ...}; no secrets.
-  std::string response_body;  // Raw body (or "" on transport error).
-  int http_status = 0;        // 0: no HTTP response.
-  std::int64_t latency_ms = 0;
-  int attempts = 0;
-  std::int64_t tokens_in = 0;
-  std::int64_t tokens_out = 0;
-  std::int64_t tokens_reasoning = 0;
-  FinishReason finish = FinishReason::kOther;
-  std::string finish_raw;  // The provider's own finish string, e.g. "MAX_TOKENS".
-  std::string request_id;
-  std::string text;            // Final text only.
-  std::string reasoning_text;  // Dropped reasoning (kept for diagnosis, never parsed).
-  CallOutcome outcome = CallOutcome::kError;
-  std::string error;        // Message when outcome == kError (never holds a key).
-  bool from_cache = false;  // Served from the bundle, no HTTP request made.
-};
+// One call as recorded and stored: the bundle's record type (secrets removed), so what the
+// reasoning module records is what the bundle keeps (cache/call_record.hpp).
+using cache::CallOutcome;
+using cache::CallOutcomeName;
+using cache::CallRecord;
+using cache::FinishReason;
+using cache::FinishReasonName;
 
 struct BuiltRequest {
   HttpRequest http;           // Headers hold the key: never store or print.
