@@ -104,27 +104,33 @@ Status ReviewEdits::SetVerdict(DecisionId decision, Verdict verdict, std::string
   return txn.Commit();
 }
 
-Result<NodeOverride> ReviewEdits::OverrideNode(GoalId goal, NodeId node,
-                                               std::optional<DecisionId> decision,
-                                               std::string_view note) {
-  RN_RETURN_IF_ERROR(state_->RequireWritable("override a waypoint"));
-  Connection& db = *state_->db;
-  RN_ASSIGN_OR_RETURN(Transaction txn, Transaction::Begin(db));
-  RN_ASSIGN_OR_RETURN(std::int64_t map_id, GoalMap(db, goal));
-  Point2 position;
-  std::optional<std::int64_t> room;
-  {
-    RN_ASSIGN_OR_RETURN(CachedStatement stmt,
-                        db.Cached("SELECT x, y, room FROM nodes WHERE map_id = ?1 AND node = ?2"));
-    stmt->Bind(1, map_id).Bind(2, node.value);
-    RN_ASSIGN_OR_RETURN(bool row, stmt->Step());
-    if (!row) {
-      return MakeError(ErrorCode::kInvalidArgument, state_->path.string(), ": map ", map_id,
-                       " has no node ", node.value);
-    }
-    position = Point2{.x = stmt->Real(0), .y = stmt->Real(1)};
-    room = stmt->OptInt(2);
+namespace {
+
+// The override as it will be written: the node's position and room on the goal's map.
+// Errors: kInvalidArgument (no such node).
+Result<NodeOverride> OverrideAt(Connection& db, std::int64_t map_id, GoalId goal, NodeId node,
+                                std::optional<DecisionId> decision, std::string_view note) {
+  RN_ASSIGN_OR_RETURN(CachedStatement stmt,
+                      db.Cached("SELECT x, y, room FROM nodes WHERE map_id = ?1 AND node = ?2"));
+  stmt->Bind(1, map_id).Bind(2, node.value);
+  RN_ASSIGN_OR_RETURN(bool row, stmt->Step());
+  if (!row) {
+    return MakeError(ErrorCode::kInvalidArgument, db.path().string(), ": map ", map_id,
+                     " has no node ", node.value);
   }
+  return NodeOverride{.goal = goal,
+                      .decision = decision,
+                      .node = node,
+                      .room = RoomId{stmt->OptInt(2).value_or(-1)},
+                      .position = Point2{.x = stmt->Real(0), .y = stmt->Real(1)},
+                      .note = std::string(note)};
+}
+
+// The node the override replaces, for the audit row: the latest override's, else the named
+// decision's ("" if neither). Errors: kNotFound (no such decision), kInvalidArgument (the
+// decision belongs to another goal).
+Result<std::string> OverriddenNode(Connection& db, GoalId goal,
+                                   std::optional<DecisionId> decision) {
   std::string old_value;
   if (decision) {
     RN_ASSIGN_OR_RETURN(CachedStatement stmt,
@@ -132,56 +138,60 @@ Result<NodeOverride> ReviewEdits::OverrideNode(GoalId goal, NodeId node,
     stmt->Bind(1, decision->value);
     RN_ASSIGN_OR_RETURN(bool row, stmt->Step());
     if (!row)
-      return MakeError(ErrorCode::kNotFound, state_->path.string(), ": no decision ",
-                       decision->value);
+      return MakeError(ErrorCode::kNotFound, db.path().string(), ": no decision ", decision->value);
     if (stmt->Int(0) != goal.value) {
       return MakeError(ErrorCode::kInvalidArgument, "decision ", decision->value,
                        " belongs to goal ", stmt->Int(0), ", not goal ", goal.value);
     }
     if (!stmt->IsNull(1)) old_value = Target("node", stmt->Int(1));
   }
-  {
-    RN_ASSIGN_OR_RETURN(
-        CachedStatement stmt,
-        db.Cached("SELECT node FROM overrides WHERE goal_id = ?1 ORDER BY id DESC LIMIT 1"));
-    stmt->Bind(1, goal.value);
-    RN_ASSIGN_OR_RETURN(bool row, stmt->Step());
-    if (row) old_value = Target("node", stmt->Int(0));
-  }
+  RN_ASSIGN_OR_RETURN(
+      CachedStatement stmt,
+      db.Cached("SELECT node FROM overrides WHERE goal_id = ?1 ORDER BY id DESC LIMIT 1"));
+  stmt->Bind(1, goal.value);
+  RN_ASSIGN_OR_RETURN(bool row, stmt->Step());
+  if (row) old_value = Target("node", stmt->Int(0));
+  return old_value;
+}
+
+Result<std::int64_t> InsertOverride(Connection& db, const NodeOverride& row,
+                                    const std::string& map_sha256) {
+  RN_ASSIGN_OR_RETURN(CachedStatement stmt,
+                      db.Cached("INSERT INTO overrides(goal_id, decision_id, node, room, x, y, "
+                                "map_sha256, note) VALUES(?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8)"));
+  std::optional<std::int64_t> decision;
+  if (row.decision) decision = row.decision->value;
+  stmt->Bind(1, row.goal.value)
+      .Bind(2, decision)
+      .Bind(3, row.node.value)
+      .Bind(4, detail::OptId(row.room.value))
+      .Bind(5, row.position.x)
+      .Bind(6, row.position.y)
+      .Bind(7, map_sha256)
+      .Bind(8, row.note);
+  RN_RETURN_IF_ERROR(stmt->Run());
+  return sqlite3_last_insert_rowid(db.handle());
+}
+
+}  // namespace
+
+Result<NodeOverride> ReviewEdits::OverrideNode(GoalId goal, NodeId node,
+                                               std::optional<DecisionId> decision,
+                                               std::string_view note) {
+  RN_RETURN_IF_ERROR(state_->RequireWritable("override a waypoint"));
+  Connection& db = *state_->db;
+  RN_ASSIGN_OR_RETURN(Transaction txn, Transaction::Begin(db));
+  RN_ASSIGN_OR_RETURN(std::int64_t map_id, GoalMap(db, goal));
+  RN_ASSIGN_OR_RETURN(NodeOverride written, OverrideAt(db, map_id, goal, node, decision, note));
+  RN_ASSIGN_OR_RETURN(std::string old_value, OverriddenNode(db, goal, decision));
   RN_ASSIGN_OR_RETURN(std::string map_sha256, MapContentHash(db, map_id));
-  {
-    RN_ASSIGN_OR_RETURN(CachedStatement stmt,
-                        db.Cached("INSERT INTO overrides(goal_id, decision_id, node, room, x, y, "
-                                  "map_sha256, note) VALUES(?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8)"));
-    stmt->Bind(1, goal.value);
-    if (decision) {
-      stmt->Bind(2, decision->value);
-    } else {
-      stmt->BindNull(2);
-    }
-    stmt->Bind(3, node.value)
-        .Bind(4, room)
-        .Bind(5, position.x)
-        .Bind(6, position.y)
-        .Bind(7, map_sha256)
-        .Bind(8, note);
-    RN_RETURN_IF_ERROR(stmt->Run());
-  }
-  const std::int64_t id = sqlite3_last_insert_rowid(db.handle());
+  RN_ASSIGN_OR_RETURN(written.id, InsertOverride(db, written, map_sha256));
   RN_RETURN_IF_ERROR(Audit(db, map_id, "override", Target("goal", goal.value), old_value,
                            Target("node", node.value), note));
   RN_RETURN_IF_ERROR(txn.Commit());
   RN_ASSIGN_OR_RETURN(std::optional<NodeOverride> stored, LatestOverride(goal));
-  if (!stored || stored->id != id) {
-    // A concurrent override landed right after ours; report ours as written.
-    return NodeOverride{.id = id,
-                        .goal = goal,
-                        .decision = decision,
-                        .node = node,
-                        .room = RoomId{room.value_or(-1)},
-                        .position = position,
-                        .note = std::string(note)};
-  }
+  // A concurrent override may have landed right after ours; then report ours as written.
+  if (!stored || stored->id != written.id) return written;
   return *stored;
 }
 
