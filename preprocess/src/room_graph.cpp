@@ -247,90 +247,94 @@ std::uint8_t InteriorValue(const LabelImage& image, int r, int c) {
 // room's cells: the nearest zero of a room cell lies in the room's bounding box (walking from
 // the cell towards any farther zero, the last cell of the room before leaving it is an edge
 // cell of the room, and closer). Thread-safe (reads only).
-Result<Room> BuildRoom(int k, const RoomCells& rc, const LabelImage& image, const GridFrame& frame,
-                       const cv::Mat& clearance, const RoomGraphConfig& config) {
-  const double res = frame.resolution_m;
-  const std::int32_t label = k + 1;
-  // Crop with a 1-cell empty border.
-  const int h = rc.max_r - rc.min_r + 3;
-  const int w = rc.max_c - rc.min_c + 3;
-  cv::Mat crop(h, w, CV_8U, cv::Scalar(0));
+// Room k's cells cropped with a 1-cell empty border, and the largest 4-connected piece of them.
+struct RoomCrop {
+  int h = 0;
+  int w = 0;
+  cv::Mat components;              // CV_32S component ids over the crop.
+  int largest = 1;                 // Id of the largest piece.
+  std::vector<std::uint8_t> mask;  // h * w, row-major: 1 in the largest piece.
+};
+
+RoomCrop CropLargestPiece(std::int32_t label, const RoomCells& rc, const LabelImage& image) {
+  RoomCrop crop{.h = rc.max_r - rc.min_r + 3, .w = rc.max_c - rc.min_c + 3};
+  const int h = crop.h;
+  const int w = crop.w;
+  cv::Mat cells(h, w, CV_8U, cv::Scalar(0));
   for (int r = rc.min_r; r <= rc.max_r; ++r) {
     for (int c = rc.min_c; c <= rc.max_c; ++c) {
-      if (image.at(r, c) == label) crop.at<std::uint8_t>(r - rc.min_r + 1, c - rc.min_c + 1) = 1;
+      if (image.at(r, c) == label) cells.at<std::uint8_t>(r - rc.min_r + 1, c - rc.min_c + 1) = 1;
     }
   }
-  cv::Mat cc;
   cv::Mat stats;
   cv::Mat centroids;
-  const int n = cv::connectedComponentsWithStats(crop, cc, stats, centroids, 4, CV_32S);
-  int best = 1;
+  const int n =
+      cv::connectedComponentsWithStats(cells, crop.components, stats, centroids, 4, CV_32S);
   for (int i = 2; i < n; ++i) {
-    if (stats.at<int>(i, cv::CC_STAT_AREA) > stats.at<int>(best, cv::CC_STAT_AREA)) best = i;
+    if (stats.at<int>(i, cv::CC_STAT_AREA) > stats.at<int>(crop.largest, cv::CC_STAT_AREA)) {
+      crop.largest = i;
+    }
   }
-  std::vector<std::uint8_t> mask(static_cast<std::size_t>(h * w), 0);
+  crop.mask.assign(static_cast<std::size_t>(h * w), 0);
   for (int r = 0; r < h; ++r) {
-    const int* cr = cc.ptr<int>(r);
+    const int* cr = crop.components.ptr<int>(r);
     for (int c = 0; c < w; ++c) {
-      if (cr[c] == best) mask[static_cast<std::size_t>(r * w + c)] = 1;
+      if (cr[c] == crop.largest) crop.mask[static_cast<std::size_t>(r * w + c)] = 1;
     }
   }
-  // Label point: clearance maximum in the largest piece (first in row-major order on ties).
-  // Independent of the boundary work below, so a large room computes it on another thread.
-  auto find_label_cell = [&]() -> Cell {
-    cv::Mat local_clearance;
-    if (clearance.empty()) {
-      cv::Mat interior(h, w, CV_8U);
-      for (int r = 0; r < h; ++r) {
-        auto* p = interior.ptr<std::uint8_t>(r);
-        const int gr = r - 1 + rc.min_r;
-        for (int c = 0; c < w; ++c) {
-          const int gc = c - 1 + rc.min_c;
-          // Beyond the map: not a cell, so nothing to measure from (as in the whole grid).
-          p[c] = gr < 0 || gc < 0 || gr >= frame.rows || gc >= frame.cols
-                     ? 255
-                     : InteriorValue(image, gr, gc);
-        }
-      }
-      cv::distanceTransform(interior, local_clearance, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
-    }
-    float best_clear = -1.0F;
-    Cell cell{};
+  return crop;
+}
+
+// Label point: clearance maximum in the largest piece (first in row-major order on ties).
+// `clearance` as for BuildRoom. Thread-safe (reads only).
+Cell FindLabelCell(const RoomCrop& crop, const RoomCells& rc, const LabelImage& image,
+                   const GridFrame& frame, const cv::Mat& clearance) {
+  const int h = crop.h;
+  const int w = crop.w;
+  cv::Mat local_clearance;
+  if (clearance.empty()) {
+    cv::Mat interior(h, w, CV_8U);
     for (int r = 0; r < h; ++r) {
-      const int* cr = cc.ptr<int>(r);
+      auto* p = interior.ptr<std::uint8_t>(r);
+      const int gr = r - 1 + rc.min_r;
       for (int c = 0; c < w; ++c) {
-        if (cr[c] != best) continue;
-        const Cell g{r - 1 + rc.min_r, c - 1 + rc.min_c};  // A room cell: inside the grid.
-        const float d =
-            clearance.empty() ? local_clearance.at<float>(r, c) : clearance.at<float>(g.row, g.col);
-        if (d > best_clear) {
-          best_clear = d;
-          cell = g;
-        }
+        const int gc = c - 1 + rc.min_c;
+        // Beyond the map: not a cell, so nothing to measure from (as in the whole grid).
+        p[c] = gr < 0 || gc < 0 || gr >= frame.rows || gc >= frame.cols
+                   ? 255
+                   : InteriorValue(image, gr, gc);
       }
     }
-    return cell;
-  };
-  constexpr std::int64_t kConcurrentLabelPointCells = 200000;
-  std::future<Cell> label_cell_future;
-  if (config.threads != 1 && rc.count >= kConcurrentLabelPointCells) {
-    try {
-      label_cell_future = std::async(std::launch::async, find_label_cell);
-    } catch (const std::system_error&) {
-      // No thread: computed below on this one.
+    cv::distanceTransform(interior, local_clearance, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
+  }
+  float best_clear = -1.0F;
+  Cell cell{};
+  for (int r = 0; r < h; ++r) {
+    const int* cr = crop.components.ptr<int>(r);
+    for (int c = 0; c < w; ++c) {
+      if (cr[c] != crop.largest) continue;
+      const Cell g{r - 1 + rc.min_r, c - 1 + rc.min_c};  // A room cell: inside the grid.
+      const float d =
+          clearance.empty() ? local_clearance.at<float>(r, c) : clearance.at<float>(g.row, g.col);
+      if (d > best_clear) {
+        best_clear = d;
+        cell = g;
+      }
     }
   }
-  auto label_cell_now = [&]() -> Cell {
-    return label_cell_future.valid() ? label_cell_future.get() : find_label_cell();
-  };
-  RemoveSaddles(mask, h, w);
-  std::vector<Loop> loops = TraceLoops(mask, h, w);
-  if (loops.empty()) {
-    return MakeError(ErrorCode::kInternal, "BuildRoomGraph: room ", k + 1,
-                     ": boundary tracing found no loop");
-  }
-  // Outer loop: largest absolute area. In image coordinates (v down) the traced loops keep
-  // the inside on the right; in world coordinates (y up) that is CCW for the outer loop.
+  return cell;
+}
+
+// The traced outline in world coordinates: outer loop CCW, holes CW in a deterministic order.
+struct RoomOutline {
+  CgalPolygon outer;
+  std::vector<CgalPolygon> holes;
+};
+
+// Outer loop: largest absolute area. In image coordinates (v down) the traced loops keep
+// the inside on the right; in world coordinates (y up) that is CCW for the outer loop.
+RoomOutline WorldOutline(const std::vector<Loop>& loops, const RoomCells& rc,
+                         const GridFrame& frame) {
   std::size_t outer = 0;
   double outer_area = std::abs(LoopArea(loops[0]));
   for (std::size_t i = 1; i < loops.size(); ++i) {
@@ -349,39 +353,81 @@ Result<Room> BuildRoom(int k, const RoomCells& rc, const LabelImage& image, cons
     }
     return p;
   };
-  CgalPolygon outer_poly = to_world(loops[outer]);
-  if (outer_poly.orientation() == CGAL::CLOCKWISE) outer_poly.reverse_orientation();
-  std::vector<CgalPolygon> holes;
+  RoomOutline outline{.outer = to_world(loops[outer])};
+  if (outline.outer.orientation() == CGAL::CLOCKWISE) outline.outer.reverse_orientation();
   for (std::size_t i = 0; i < loops.size(); ++i) {
     if (i == outer) continue;
     CgalPolygon hole = to_world(loops[i]);
     if (hole.orientation() == CGAL::COUNTERCLOCKWISE) hole.reverse_orientation();
-    holes.push_back(std::move(hole));
+    outline.holes.push_back(std::move(hole));
   }
   // Holes in a deterministic order: by their first vertex (top-left-most).
-  std::sort(holes.begin(), holes.end(), [](const CgalPolygon& a, const CgalPolygon& b) {
-    const auto la = *std::min_element(a.vertices_begin(), a.vertices_end(), [](auto& p, auto& q) {
+  const auto top_left = [](const CgalPolygon& poly) {
+    return *std::min_element(poly.vertices_begin(), poly.vertices_end(), [](auto& p, auto& q) {
       return p.y() != q.y() ? p.y() > q.y() : p.x() < q.x();
     });
-    const auto lb = *std::min_element(b.vertices_begin(), b.vertices_end(), [](auto& p, auto& q) {
-      return p.y() != q.y() ? p.y() > q.y() : p.x() < q.x();
-    });
-    return la.y() != lb.y() ? la.y() > lb.y() : la.x() < lb.x();
-  });
-  const CgalPolygonWithHoles exact(outer_poly, holes.begin(), holes.end());
-  const Point2 label_point = frame.CellCenter(label_cell_now());
-  CgalPolygonWithHoles chosen = exact;
-  if (config.simplify_tolerance_m > 0.0) {
-    const double tol2 = config.simplify_tolerance_m * config.simplify_tolerance_m;
-    std::vector<CgalPoint> points(outer_poly.vertices_begin(), outer_poly.vertices_end());
-    for (const CgalPolygon& hole : holes) {
-      points.insert(points.end(), hole.vertices_begin(), hole.vertices_end());
-    }
-    std::sort(points.begin(), points.end(), RankedSquaredDistanceCost::LessXy);
-    CgalPolygonWithHoles simplified = PS::simplify(exact, RankedSquaredDistanceCost(&points, tol2),
-                                                   PS::Stop_above_cost_threshold(tol2));
-    if (ValidRoomPolygon(simplified, label_point)) chosen = std::move(simplified);
+  };
+  std::sort(outline.holes.begin(), outline.holes.end(),
+            [&](const CgalPolygon& a, const CgalPolygon& b) {
+              const auto la = top_left(a);
+              const auto lb = top_left(b);
+              return la.y() != lb.y() ? la.y() > lb.y() : la.x() < lb.x();
+            });
+  return outline;
+}
+
+// The outline simplified within simplify_tolerance_m if the result is still a valid room
+// polygon around the label point, else the exact outline.
+CgalPolygonWithHoles ChooseRoomPolygon(const RoomOutline& outline, Point2 label_point,
+                                       const RoomGraphConfig& config) {
+  const CgalPolygonWithHoles exact(outline.outer, outline.holes.begin(), outline.holes.end());
+  if (config.simplify_tolerance_m <= 0.0) return exact;
+  const double tol2 = config.simplify_tolerance_m * config.simplify_tolerance_m;
+  std::vector<CgalPoint> points(outline.outer.vertices_begin(), outline.outer.vertices_end());
+  for (const CgalPolygon& hole : outline.holes) {
+    points.insert(points.end(), hole.vertices_begin(), hole.vertices_end());
   }
+  std::sort(points.begin(), points.end(), RankedSquaredDistanceCost::LessXy);
+  CgalPolygonWithHoles simplified = PS::simplify(exact, RankedSquaredDistanceCost(&points, tol2),
+                                                 PS::Stop_above_cost_threshold(tol2));
+  if (ValidRoomPolygon(simplified, label_point)) return simplified;
+  return exact;
+}
+
+// The polygon, area, centroid and label point of room k (label k + 1). `clearance`: the
+// distance transform of InteriorValue over the grid, or empty: then it is computed on the
+// room's crop (the bounding box and a one-cell ring), which gives the same values for the
+// room's cells: the nearest zero of a room cell lies in the room's bounding box (walking from
+// the cell towards any farther zero, the last cell of the room before leaving it is an edge
+// cell of the room, and closer). Thread-safe (reads only).
+Result<Room> BuildRoom(int k, const RoomCells& rc, const LabelImage& image, const GridFrame& frame,
+                       const cv::Mat& clearance, const RoomGraphConfig& config) {
+  const double res = frame.resolution_m;
+  RoomCrop crop = CropLargestPiece(k + 1, rc, image);
+  // The label point is independent of the boundary work below, so a large room computes it on
+  // another thread.
+  auto find_label_cell = [&]() -> Cell { return FindLabelCell(crop, rc, image, frame, clearance); };
+  constexpr std::int64_t kConcurrentLabelPointCells = 200000;
+  std::future<Cell> label_cell_future;
+  if (config.threads != 1 && rc.count >= kConcurrentLabelPointCells) {
+    try {
+      label_cell_future = std::async(std::launch::async, find_label_cell);
+    } catch (const std::system_error&) {
+      // No thread: computed below on this one.
+    }
+  }
+  auto label_cell_now = [&]() -> Cell {
+    return label_cell_future.valid() ? label_cell_future.get() : find_label_cell();
+  };
+  RemoveSaddles(crop.mask, crop.h, crop.w);
+  const std::vector<Loop> loops = TraceLoops(crop.mask, crop.h, crop.w);
+  if (loops.empty()) {
+    return MakeError(ErrorCode::kInternal, "BuildRoomGraph: room ", k + 1,
+                     ": boundary tracing found no loop");
+  }
+  const RoomOutline outline = WorldOutline(loops, rc, frame);
+  const Point2 label_point = frame.CellCenter(label_cell_now());
+  const CgalPolygonWithHoles chosen = ChooseRoomPolygon(outline, label_point, config);
   if (!ValidRoomPolygon(chosen, label_point)) {
     return MakeError(ErrorCode::kInternal, "BuildRoomGraph: room ", k + 1,
                      ": traced polygon is not valid (simple, CCW outer, CW holes) or does "
@@ -565,28 +611,15 @@ Status Validate(const RoomGraphConfig& config) {
   return OkStatus();
 }
 
-Result<RoomGraph> BuildRoomGraph(const OccupancyGrid& grid, const RoomSegmentation& segmentation,
-                                 const std::vector<TextLabel>& labels,
-                                 const RoomGraphConfig& config) {
-  RN_RETURN_IF_ERROR(Validate(config));
-  if (auto status = Validate(grid); !status)
-    return WithContext(status.error(), "BuildRoomGraph: grid");
-  const GridFrame& frame = grid.frame;
-  const LabelImage& image = segmentation.labels;
-  if (image.rows != frame.rows || image.cols != frame.cols || image.data.size() != frame.size()) {
-    return MakeError(ErrorCode::kInvalidArgument, "BuildRoomGraph: label image is ", image.rows,
-                     "x", image.cols, " but the grid is ", frame.rows, "x", frame.cols);
-  }
-  const int k_rooms = segmentation.room_count;
-  if (k_rooms < 0) {
-    return MakeError(ErrorCode::kInvalidArgument, "BuildRoomGraph: room_count = ", k_rooms);
-  }
-  const int rows = frame.rows;
-  const int cols = frame.cols;
-  const double res = frame.resolution_m;
+namespace {
+
+// Per room: cell count, centroid sums and bounding box.
+// Errors: kInvalidArgument (a label outside 1..k_rooms, a room with no cells).
+Result<std::vector<RoomCells>> GatherRoomCells(const LabelImage& image, const GridFrame& frame,
+                                               int k_rooms) {
   std::vector<RoomCells> cells(static_cast<std::size_t>(k_rooms));
-  for (int r = 0; r < rows; ++r) {
-    for (int c = 0; c < cols; ++c) {
+  for (int r = 0; r < frame.rows; ++r) {
+    for (int c = 0; c < frame.cols; ++c) {
       const std::int32_t l = image.at(r, c);
       if (l == 0) continue;
       if (l < 0 || l > k_rooms) {
@@ -610,56 +643,95 @@ Result<RoomGraph> BuildRoomGraph(const OccupancyGrid& grid, const RoomSegmentati
                        " has no cells in the label image");
     }
   }
+  return cells;
+}
 
-  // Two independent halves run concurrently: the room polygons (one room at a time, largest
-  // first, on every thread) and the nearest-room partition for the adjacency (on one thread,
-  // which then helps with the rooms). Each room's result has its own
-  // slot, so the graph does not depend on the number of threads.
-  const std::size_t room_count = static_cast<std::size_t>(k_rooms);
-  std::vector<std::optional<Room>> rooms(room_count);
-  std::vector<std::optional<Error>> room_errors(room_count);
+// BuildRoom with OpenCV and CGAL exceptions turned into kInternal errors.
+Result<Room> BuildRoomCaught(std::size_t k, const RoomCells& rc, const LabelImage& image,
+                             const GridFrame& frame, const cv::Mat& clearance,
+                             const RoomGraphConfig& config) {
+  const int number = static_cast<int>(k) + 1;
+  try {
+    return BuildRoom(static_cast<int>(k), rc, image, frame, clearance, config);
+  } catch (const cv::Exception& e) {
+    return MakeError(ErrorCode::kInternal, "BuildRoomGraph: room ", number, ": OpenCV: ", e.what());
+  } catch (const std::exception& e) {  // CGAL::Failure_exception is a std::logic_error.
+    return MakeError(ErrorCode::kInternal, "BuildRoomGraph: room ", number, ": CGAL: ", e.what());
+  }
+}
+
+Result<NearestRooms> ComputeNearestRoomsCaught(const LabelImage& image, const GridFrame& frame,
+                                               int k_rooms, const RoomGraphConfig& config) {
+  try {
+    return ComputeNearestRooms(image, frame, k_rooms, config);
+  } catch (const cv::Exception& e) {
+    return MakeError(ErrorCode::kInternal, "BuildRoomGraph: OpenCV: ", e.what());
+  } catch (const std::bad_alloc&) {
+    return MakeError(ErrorCode::kResourceExhausted, "BuildRoomGraph: out of memory");
+  }
+}
+
+// Clearance inside rooms (distance to the nearest cell of another label or none): computed on
+// each room's crop inside BuildRoom (in parallel), unless the crops together are larger than
+// the grid; then once for the whole grid here. The values are the same either way. Empty if
+// the crops are used.
+Result<cv::Mat> WholeGridClearance(const LabelImage& image, const GridFrame& frame,
+                                   const std::vector<RoomCells>& cells) {
+  double crop_cells = 0.0;
+  for (const RoomCells& rc : cells) {
+    crop_cells += static_cast<double>(rc.max_r - rc.min_r + 3) * (rc.max_c - rc.min_c + 3);
+  }
+  cv::Mat clearance;
+  try {
+    if (crop_cells > static_cast<double>(frame.size())) {
+      cv::Mat interior(frame.rows, frame.cols, CV_8U);
+      for (int r = 0; r < frame.rows; ++r) {
+        auto* p = interior.ptr<std::uint8_t>(r);
+        for (int c = 0; c < frame.cols; ++c) p[c] = InteriorValue(image, r, c);
+      }
+      cv::distanceTransform(interior, clearance, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
+    }
+  } catch (const cv::Exception& e) {
+    return MakeError(ErrorCode::kInternal, "BuildRoomGraph: OpenCV: ", e.what());
+  } catch (const std::bad_alloc&) {
+    return MakeError(ErrorCode::kResourceExhausted, "BuildRoomGraph: out of memory");
+  }
+  return clearance;
+}
+
+struct RoomsAndPartition {
+  std::vector<Room> rooms;  // Index k: room k.
+  NearestRooms nearest;
+};
+
+// Two independent halves run concurrently: the room polygons (one room at a time, largest
+// first, on every thread) and the nearest-room partition for the adjacency (on one thread,
+// which then helps with the rooms). Each room's result has its own slot, so the graph does not
+// depend on the number of threads. Errors: the clearance's, the partition's, else the first
+// failing room's in room order.
+Result<RoomsAndPartition> BuildRoomsAndPartition(const std::vector<RoomCells>& cells,
+                                                 const LabelImage& image, const GridFrame& frame,
+                                                 const RoomGraphConfig& config) {
+  const std::size_t room_count = cells.size();
+  const int k_rooms = static_cast<int>(room_count);
+  std::vector<std::optional<Result<Room>>> results(room_count);
   std::vector<std::size_t> order(room_count);
   for (std::size_t k = 0; k < room_count; ++k) order[k] = k;
   std::stable_sort(order.begin(), order.end(),
                    [&](std::size_t a, std::size_t b) { return cells[a].count > cells[b].count; });
   std::atomic<std::size_t> next_room{0};
-  cv::Mat clearance;
+  std::optional<Result<cv::Mat>> clearance;
   std::latch clearance_ready(1);
-  std::optional<Error> clearance_error;
   auto take_rooms = [&] {
     clearance_ready.wait();
-    if (clearance_error) return;
+    if (!clearance->has_value()) return;
     for (std::size_t i = next_room.fetch_add(1); i < room_count; i = next_room.fetch_add(1)) {
       const std::size_t k = order[i];
-      const int number = static_cast<int>(k) + 1;
-      try {
-        Result<Room> room =
-            BuildRoom(static_cast<int>(k), cells[k], image, frame, clearance, config);
-        if (room.has_value()) {
-          rooms[k] = std::move(*room);
-        } else {
-          room_errors[k] = std::move(room).error();
-        }
-      } catch (const cv::Exception& e) {
-        room_errors[k] = MakeError(ErrorCode::kInternal, "BuildRoomGraph: room ", number,
-                                   ": OpenCV: ", e.what());
-      } catch (const std::exception& e) {  // CGAL::Failure_exception is a std::logic_error.
-        room_errors[k] =
-            MakeError(ErrorCode::kInternal, "BuildRoomGraph: room ", number, ": CGAL: ", e.what());
-      }
+      results[k] = BuildRoomCaught(k, cells[k], image, frame, **clearance, config);
     }
   };
-  NearestRooms nearest;
-  std::optional<Error> nearest_error;
-  auto partition = [&] {
-    try {
-      nearest = ComputeNearestRooms(image, frame, k_rooms, config);
-    } catch (const cv::Exception& e) {
-      nearest_error = MakeError(ErrorCode::kInternal, "BuildRoomGraph: OpenCV: ", e.what());
-    } catch (const std::bad_alloc&) {
-      nearest_error = MakeError(ErrorCode::kResourceExhausted, "BuildRoomGraph: out of memory");
-    }
-  };
+  std::optional<Result<NearestRooms>> nearest;
+  auto partition = [&] { nearest = ComputeNearestRoomsCaught(image, frame, k_rooms, config); };
   const int threads = config.threads > 0
                           ? config.threads
                           : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
@@ -679,91 +751,110 @@ Result<RoomGraph> BuildRoomGraph(const OccupancyGrid& grid, const RoomSegmentati
       // No more threads: the calling thread does the rest.
     }
   }
-  // Clearance inside rooms (distance to the nearest cell of another label or none): on each
-  // room's crop inside BuildRoom (in parallel), unless the crops together are larger than
-  // the grid; then once for the whole grid here. The values are the same either way.
-  double crop_cells = 0.0;
-  for (const RoomCells& rc : cells) {
-    crop_cells += static_cast<double>(rc.max_r - rc.min_r + 3) * (rc.max_c - rc.min_c + 3);
-  }
-  try {
-    if (crop_cells > static_cast<double>(frame.size())) {
-      cv::Mat interior(rows, cols, CV_8U);
-      for (int r = 0; r < rows; ++r) {
-        auto* p = interior.ptr<std::uint8_t>(r);
-        for (int c = 0; c < cols; ++c) p[c] = InteriorValue(image, r, c);
-      }
-      cv::distanceTransform(interior, clearance, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
-    }
-  } catch (const cv::Exception& e) {
-    clearance_error = MakeError(ErrorCode::kInternal, "BuildRoomGraph: OpenCV: ", e.what());
-  } catch (const std::bad_alloc&) {
-    clearance_error = MakeError(ErrorCode::kResourceExhausted, "BuildRoomGraph: out of memory");
-  }
+  clearance = WholeGridClearance(image, frame, cells);
   clearance_ready.count_down();
   take_rooms();
   if (!partitioned) partition();
   for (std::thread& t : helpers) t.join();
-  if (clearance_error) return std::move(*clearance_error);
-  if (nearest_error) return std::move(*nearest_error);
-
-  RoomGraph graph;
+  if (!clearance->has_value()) return std::move(*clearance).error();
+  if (!nearest->has_value()) return std::move(*nearest).error();
+  RoomsAndPartition out{.nearest = std::move(**nearest)};
   for (std::size_t k = 0; k < room_count; ++k) {
-    if (room_errors[k]) return std::move(*room_errors[k]);  // The first failing room in order.
-    graph.rooms.push_back(std::move(*rooms[k]));
+    if (!results[k]->has_value()) return std::move(*results[k]).error();
+    out.rooms.push_back(std::move(**results[k]));
   }
+  return out;
+}
+
+// The nearest room's label (within half a gap) at world point p, or 0.
+std::int32_t NearestRoomAt(const NearestRooms& nearest, const GridFrame& frame, Point2 p) {
+  const auto cell = frame.WorldToCell(p);
+  if (!cell) return 0;
+  return nearest.room[frame.Index(*cell)];
+}
+
+// Adjacency from shared boundaries of at least min_shared_boundary_m, plus the rooms on either
+// side of each door's midpoint (one cell along its normal), sorted by (a, b).
+std::vector<RoomAdjacency> BuildAdjacency(const NearestRooms& nearest,
+                                          const std::vector<Segment2>& doors,
+                                          const GridFrame& frame, const RoomGraphConfig& config) {
+  const double res = frame.resolution_m;
+  std::vector<RoomAdjacency> adjacency;
   std::map<std::pair<std::int32_t, std::int32_t>, std::size_t> edge_index;
   for (const auto& [pair, count] : nearest.shared) {
     const double len = static_cast<double>(count) * res;
     if (len < config.min_shared_boundary_m) continue;
-    edge_index[pair] = graph.adjacency.size();
-    graph.adjacency.push_back(RoomAdjacency{
+    edge_index[pair] = adjacency.size();
+    adjacency.push_back(RoomAdjacency{
         .a = RoomId{pair.first - 1}, .b = RoomId{pair.second - 1}, .shared_boundary_m = len});
   }
-  // Doors: the rooms on either side of each door's midpoint, one cell along its normal.
-  auto room_at = [&](Point2 p) -> std::int32_t {
-    const auto cell = frame.WorldToCell(p);
-    if (!cell) return 0;
-    const std::size_t i = frame.Index(*cell);
-    return nearest.room[i];
-  };
-  for (const Segment2& door : segmentation.doors) {
+  for (const Segment2& door : doors) {
     const Point2 mid = (door.a + door.b) * 0.5;
     const Point2 dir = door.b - door.a;
     const double len = Norm(dir);
     if (len <= 0.0) continue;
     const Point2 normal{.x = -dir.y / len * res, .y = dir.x / len * res};
-    const std::int32_t a = room_at(mid + normal);
-    const std::int32_t b = room_at(mid - normal);
+    const std::int32_t a = NearestRoomAt(nearest, frame, mid + normal);
+    const std::int32_t b = NearestRoomAt(nearest, frame, mid - normal);
     if (a == 0 || b == 0 || a == b) continue;
     const auto key = std::make_pair(std::min(a, b), std::max(a, b));
     auto it = edge_index.find(key);
     if (it == edge_index.end()) {
-      it = edge_index.emplace(key, graph.adjacency.size()).first;
-      graph.adjacency.push_back(RoomAdjacency{
+      it = edge_index.emplace(key, adjacency.size()).first;
+      adjacency.push_back(RoomAdjacency{
           .a = RoomId{key.first - 1}, .b = RoomId{key.second - 1}, .shared_boundary_m = len});
     }
-    graph.adjacency[it->second].doors.push_back(door);
+    adjacency[it->second].doors.push_back(door);
   }
-  std::sort(graph.adjacency.begin(), graph.adjacency.end(),
-            [](const RoomAdjacency& x, const RoomAdjacency& y) {
-              return x.a != y.a ? x.a < y.a : x.b < y.b;
-            });
+  std::sort(adjacency.begin(), adjacency.end(), [](const RoomAdjacency& x, const RoomAdjacency& y) {
+    return x.a != y.a ? x.a < y.a : x.b < y.b;
+  });
+  return adjacency;
+}
 
-  // Names from text labels inside a room (nearest room within half a gap otherwise).
+// Names from text labels inside a room (nearest room within half a gap otherwise).
+std::vector<Room> NameRooms(std::vector<Room> rooms, const std::vector<TextLabel>& labels,
+                            const LabelImage& image, const NearestRooms& nearest,
+                            const GridFrame& frame) {
   for (const TextLabel& text : labels) {
     const std::string name = Trim(text.text);
     if (name.empty()) continue;
     std::int32_t room = 0;
     if (const auto cell = frame.WorldToCell(text.position)) {
       room = image.at(*cell);
-      if (room == 0) room = room_at(text.position);
+      if (room == 0) room = NearestRoomAt(nearest, frame, text.position);
     }
     if (room == 0) continue;
-    Room& target = graph.rooms[static_cast<std::size_t>(room - 1)];
+    Room& target = rooms[static_cast<std::size_t>(room - 1)];
     target.name = target.name.empty() ? name : target.name + " / " + name;
     if (target.type.empty()) target.type = InferRoomType(name);
   }
+  return rooms;
+}
+
+}  // namespace
+
+Result<RoomGraph> BuildRoomGraph(const OccupancyGrid& grid, const RoomSegmentation& segmentation,
+                                 const std::vector<TextLabel>& labels,
+                                 const RoomGraphConfig& config) {
+  RN_RETURN_IF_ERROR(Validate(config));
+  if (auto status = Validate(grid); !status)
+    return WithContext(status.error(), "BuildRoomGraph: grid");
+  const GridFrame& frame = grid.frame;
+  const LabelImage& image = segmentation.labels;
+  if (image.rows != frame.rows || image.cols != frame.cols || image.data.size() != frame.size()) {
+    return MakeError(ErrorCode::kInvalidArgument, "BuildRoomGraph: label image is ", image.rows,
+                     "x", image.cols, " but the grid is ", frame.rows, "x", frame.cols);
+  }
+  const int k_rooms = segmentation.room_count;
+  if (k_rooms < 0) {
+    return MakeError(ErrorCode::kInvalidArgument, "BuildRoomGraph: room_count = ", k_rooms);
+  }
+  RN_ASSIGN_OR_RETURN(const std::vector<RoomCells> cells, GatherRoomCells(image, frame, k_rooms));
+  RN_ASSIGN_OR_RETURN(RoomsAndPartition built, BuildRoomsAndPartition(cells, image, frame, config));
+  RoomGraph graph;
+  graph.adjacency = BuildAdjacency(built.nearest, segmentation.doors, frame, config);
+  graph.rooms = NameRooms(std::move(built.rooms), labels, image, built.nearest, frame);
   return graph;
 }
 
