@@ -165,37 +165,38 @@ struct RegionStats {
   double sum_c = 0.0;
 };
 
-// Shared boundary (4-adjacent cell pairs with different non-zero labels), per ordered pair.
-std::map<std::pair<Index, Index>, std::int64_t> SharedBoundaries(const std::vector<Index>& labels,
-                                                                 int rows, int cols) {
-  std::map<std::pair<Index, Index>, std::int64_t> shared;
+// Calls visit(pair, u, v) for every cell edge between 4-adjacent cells with different non-zero
+// labels, in row-major order (right neighbour before lower one): pair = (min, max) label, (u, v)
+// the edge midpoint in image coordinates (u = col, v = row, cell corners at integers).
+template <typename Visit>
+void ForEachLabelBoundary(const std::vector<Index>& labels, int rows, int cols, Visit&& visit) {
   for (int r = 0; r < rows; ++r) {
     for (int c = 0; c < cols; ++c) {
       const Index a = labels[static_cast<std::size_t>(r * cols + c)];
       if (a == 0) continue;
       if (c + 1 < cols) {
         const Index b = labels[static_cast<std::size_t>(r * cols + c + 1)];
-        if (b != 0 && b != a) ++shared[{std::min(a, b), std::max(a, b)}];
+        if (b != 0 && b != a) visit(std::pair{std::min(a, b), std::max(a, b)}, c + 1.0, r + 0.5);
       }
       if (r + 1 < rows) {
         const Index b = labels[static_cast<std::size_t>((r + 1) * cols + c)];
-        if (b != 0 && b != a) ++shared[{std::min(a, b), std::max(a, b)}];
+        if (b != 0 && b != a) visit(std::pair{std::min(a, b), std::max(a, b)}, c + 0.5, r + 1.0);
       }
     }
   }
+}
+
+// Shared boundary (4-adjacent cell pairs with different non-zero labels), per ordered pair.
+std::map<std::pair<Index, Index>, std::int64_t> SharedBoundaries(const std::vector<Index>& labels,
+                                                                 int rows, int cols) {
+  std::map<std::pair<Index, Index>, std::int64_t> shared;
+  ForEachLabelBoundary(labels, rows, cols,
+                       [&](std::pair<Index, Index> pair, double, double) { ++shared[pair]; });
   return shared;
 }
 
-// Merges regions with fewer than min_cells cells into the neighbour with the largest
-// shared_boundary / (1 + centroid distance in cells), smallest region first. A region that is
-// still below min_cells with no neighbour left becomes 0 when more of its border cells are
-// unknown than walls, i.e. it is not a walled room (unless it is the largest region). `cells` is
-// the grid, row-major. Labels stay in 1..max; some become unused.
-void MergeSmallRegions(std::vector<Index>& labels, const std::vector<CellState>& cells, int rows,
-                       int cols, std::int64_t min_cells) {
-  Index max_label = 0;
-  for (Index v : labels) max_label = std::max(max_label, v);
-  if (max_label < 1) return;
+std::vector<RegionStats> ComputeRegionStats(const std::vector<Index>& labels, int rows, int cols,
+                                            Index max_label) {
   std::vector<RegionStats> stats(static_cast<std::size_t>(max_label) + 1);
   for (int r = 0; r < rows; ++r) {
     for (int c = 0; c < cols; ++c) {
@@ -207,39 +208,69 @@ void MergeSmallRegions(std::vector<Index>& labels, const std::vector<CellState>&
       s.sum_c += c;
     }
   }
-  auto shared = SharedBoundaries(labels, rows, cols);
-  std::vector<std::map<Index, std::int64_t>> adj(static_cast<std::size_t>(max_label) + 1);
-  for (const auto& [pair, len] : shared) {
+  return stats;
+}
+
+// Per label: neighbour label -> shared boundary [cell edges].
+using RegionAdjacency = std::vector<std::map<Index, std::int64_t>>;
+
+RegionAdjacency BuildRegionAdjacency(const std::vector<Index>& labels, int rows, int cols,
+                                     Index max_label) {
+  RegionAdjacency adj(static_cast<std::size_t>(max_label) + 1);
+  for (const auto& [pair, len] : SharedBoundaries(labels, rows, cols)) {
     adj[static_cast<std::size_t>(pair.first)][pair.second] += len;
     adj[static_cast<std::size_t>(pair.second)][pair.first] += len;
   }
-  std::vector<Index> parent(static_cast<std::size_t>(max_label) + 1);
+  return adj;
+}
+
+// Smallest region below min_cells that has a neighbour (ties: lower label), or 0.
+Index SmallestMergeable(const std::vector<RegionStats>& stats, const RegionAdjacency& adj,
+                        std::int64_t min_cells) {
+  Index victim = 0;
+  for (Index a = 1; a < static_cast<Index>(stats.size()); ++a) {
+    const auto& s = stats[static_cast<std::size_t>(a)];
+    if (s.area == 0 || s.area >= min_cells || adj[static_cast<std::size_t>(a)].empty()) continue;
+    if (victim == 0 || s.area < stats[static_cast<std::size_t>(victim)].area) victim = a;
+  }
+  return victim;
+}
+
+// The neighbour with the largest shared_boundary / (1 + centroid distance in cells).
+Index BestMergeTarget(const std::vector<RegionStats>& stats, const RegionAdjacency& adj,
+                      Index victim) {
+  const auto& vs = stats[static_cast<std::size_t>(victim)];
+  const double vr = vs.sum_r / static_cast<double>(vs.area);
+  const double vc = vs.sum_c / static_cast<double>(vs.area);
+  Index best = 0;
+  double best_score = -1.0;
+  for (const auto& [b, len] : adj[static_cast<std::size_t>(victim)]) {
+    const auto& bs = stats[static_cast<std::size_t>(b)];
+    const double dr = bs.sum_r / static_cast<double>(bs.area) - vr;
+    const double dc = bs.sum_c / static_cast<double>(bs.area) - vc;
+    const double score = static_cast<double>(len) / (1.0 + std::sqrt(dr * dr + dc * dc));
+    if (score > best_score) {
+      best_score = score;
+      best = b;
+    }
+  }
+  return best;
+}
+
+struct RegionMerges {
+  std::vector<Index> parent;       // Per label: the region it was merged into (itself if none).
+  std::vector<RegionStats> stats;  // After the merges: zero for merged regions.
+};
+
+// Merges small regions, smallest first, until none below min_cells has a neighbour.
+RegionMerges MergeRegionsBySize(std::vector<RegionStats> stats, RegionAdjacency adj,
+                                std::int64_t min_cells) {
+  std::vector<Index> parent(stats.size());
   std::iota(parent.begin(), parent.end(), 0);
-  while (true) {
-    // Smallest region below the limit that has a neighbour (ties: lower label).
-    Index victim = 0;
-    for (Index a = 1; a <= max_label; ++a) {
-      const auto& s = stats[static_cast<std::size_t>(a)];
-      if (s.area == 0 || s.area >= min_cells || adj[static_cast<std::size_t>(a)].empty()) continue;
-      if (victim == 0 || s.area < stats[static_cast<std::size_t>(victim)].area) victim = a;
-    }
-    if (victim == 0) break;
+  for (Index victim = SmallestMergeable(stats, adj, min_cells); victim != 0;
+       victim = SmallestMergeable(stats, adj, min_cells)) {
+    const Index best = BestMergeTarget(stats, adj, victim);
     const auto& vs = stats[static_cast<std::size_t>(victim)];
-    const double vr = vs.sum_r / static_cast<double>(vs.area);
-    const double vc = vs.sum_c / static_cast<double>(vs.area);
-    Index best = 0;
-    double best_score = -1.0;
-    for (const auto& [b, len] : adj[static_cast<std::size_t>(victim)]) {
-      const auto& bs = stats[static_cast<std::size_t>(b)];
-      const double dr = bs.sum_r / static_cast<double>(bs.area) - vr;
-      const double dc = bs.sum_c / static_cast<double>(bs.area) - vc;
-      const double score = static_cast<double>(len) / (1.0 + std::sqrt(dr * dr + dc * dc));
-      if (score > best_score) {
-        best_score = score;
-        best = b;
-      }
-    }
-    // Merge victim into best.
     auto& bs = stats[static_cast<std::size_t>(best)];
     bs.area += vs.area;
     bs.sum_r += vs.sum_r;
@@ -254,31 +285,29 @@ void MergeSmallRegions(std::vector<Index>& labels, const std::vector<CellState>&
     }
     adj[static_cast<std::size_t>(victim)].clear();
   }
-  auto root = [&parent](Index a) {
-    while (parent[static_cast<std::size_t>(a)] != a) a = parent[static_cast<std::size_t>(a)];
-    return a;
-  };
-  for (Index& v : labels) {
-    if (v != 0) v = root(v);
-  }
+  return {.parent = std::move(parent), .stats = std::move(stats)};
+}
 
-  // Regions still below the limit have no neighbour: isolated free islands. Those with more
-  // unknown than wall cells on their border (SLAM speckle, free specks seen through windows, scan
-  // noise outside the building) stay unlabelled; small rooms enclosed by walls (a closet behind a
-  // closed door) stay rooms. The largest region is always kept (a small map still gets a room).
+// Regions still below the limit have no neighbour: isolated free islands. Those with more
+// unknown than wall cells on their border (SLAM speckle, free specks seen through windows, scan
+// noise outside the building) become 0; small rooms enclosed by walls (a closet behind a closed
+// door) stay rooms. The largest region is always kept (a small map still gets a room).
+std::vector<Index> DropOpenIslands(std::vector<Index> labels, const std::vector<CellState>& cells,
+                                   int rows, int cols, const std::vector<RegionStats>& stats,
+                                   std::int64_t min_cells) {
+  const auto max_label = static_cast<Index>(stats.size()) - 1;
   Index largest = 0;
   for (Index a = 1; a <= max_label; ++a) {
     if (stats[static_cast<std::size_t>(a)].area > stats[static_cast<std::size_t>(largest)].area) {
       largest = a;
     }
   }
-  std::vector<std::int64_t> unknown_border(static_cast<std::size_t>(max_label) + 1, 0);
-  std::vector<std::int64_t> wall_border(static_cast<std::size_t>(max_label) + 1, 0);
+  std::vector<std::int64_t> unknown_border(stats.size(), 0);
+  std::vector<std::int64_t> wall_border(stats.size(), 0);
   const Neighbours4 nb{rows, cols};
   for (Index i = 0; i < rows * cols; ++i) {
-    const Index v = labels[static_cast<std::size_t>(i)];
-    if (v == 0) continue;
-    const Index a = root(v);
+    const Index a = labels[static_cast<std::size_t>(i)];
+    if (a == 0) continue;
     if (stats[static_cast<std::size_t>(a)].area >= min_cells || a == largest) continue;
     nb.ForEach(i / cols, i % cols, [&](Index j) {
       const CellState s = cells[static_cast<std::size_t>(j)];
@@ -286,7 +315,7 @@ void MergeSmallRegions(std::vector<Index>& labels, const std::vector<CellState>&
       if (s == CellState::kOccupied) ++wall_border[static_cast<std::size_t>(a)];
     });
   }
-  std::vector<std::uint8_t> drop(static_cast<std::size_t>(max_label) + 1, 0);
+  std::vector<std::uint8_t> drop(stats.size(), 0);
   for (Index a = 1; a <= max_label; ++a) {
     drop[static_cast<std::size_t>(a)] =
         unknown_border[static_cast<std::size_t>(a)] > wall_border[static_cast<std::size_t>(a)];
@@ -294,6 +323,32 @@ void MergeSmallRegions(std::vector<Index>& labels, const std::vector<CellState>&
   for (Index& v : labels) {
     if (v != 0 && drop[static_cast<std::size_t>(v)]) v = 0;
   }
+  return labels;
+}
+
+// Merges regions with fewer than min_cells cells into the neighbour with the largest
+// shared_boundary / (1 + centroid distance in cells), smallest region first. A region that is
+// still below min_cells with no neighbour left becomes 0 when more of its border cells are
+// unknown than walls, i.e. it is not a walled room (unless it is the largest region). `cells` is
+// the grid, row-major. Labels stay in 1..max; some become unused.
+std::vector<Index> MergeSmallRegions(std::vector<Index> labels, const std::vector<CellState>& cells,
+                                     int rows, int cols, std::int64_t min_cells) {
+  Index max_label = 0;
+  for (Index v : labels) max_label = std::max(max_label, v);
+  if (max_label < 1) return labels;
+  const RegionMerges merges =
+      MergeRegionsBySize(ComputeRegionStats(labels, rows, cols, max_label),
+                         BuildRegionAdjacency(labels, rows, cols, max_label), min_cells);
+  auto root = [&merges](Index a) {
+    while (merges.parent[static_cast<std::size_t>(a)] != a) {
+      a = merges.parent[static_cast<std::size_t>(a)];
+    }
+    return a;
+  };
+  for (Index& v : labels) {
+    if (v != 0) v = root(v);
+  }
+  return DropOpenIslands(std::move(labels), cells, rows, cols, merges.stats, min_cells);
 }
 
 // Renumbers labels 1..K in order of their first cell in row-major order.
@@ -323,20 +378,9 @@ std::vector<Segment2> FindDoors(const std::vector<Index>& labels, const GridFram
     double v;
   };
   std::map<std::pair<Index, Index>, std::vector<Edge>> edges;
-  for (int r = 0; r < rows; ++r) {
-    for (int c = 0; c < cols; ++c) {
-      const Index a = labels[static_cast<std::size_t>(r * cols + c)];
-      if (a == 0) continue;
-      if (c + 1 < cols) {
-        const Index b = labels[static_cast<std::size_t>(r * cols + c + 1)];
-        if (b != 0 && b != a) edges[{std::min(a, b), std::max(a, b)}].push_back({c + 1.0, r + 0.5});
-      }
-      if (r + 1 < rows) {
-        const Index b = labels[static_cast<std::size_t>((r + 1) * cols + c)];
-        if (b != 0 && b != a) edges[{std::min(a, b), std::max(a, b)}].push_back({c + 0.5, r + 1.0});
-      }
-    }
-  }
+  ForEachLabelBoundary(labels, rows, cols, [&](std::pair<Index, Index> pair, double u, double v) {
+    edges[pair].push_back({u, v});
+  });
   std::vector<Segment2> doors;
   for (const auto& [pair, pts] : edges) {
     // Cluster edge midpoints that lie within 1.5 cells of each other.
@@ -560,19 +604,10 @@ void MergeWideOpenings(std::vector<Index>& labels, const cv::Mat& dist,
   }
 }
 
-std::vector<Index> SegmentAdaptive(const cv::Mat& free, const RoomSegmentationConfig& config,
-                                   double res) {
-  const int rows = free.rows;
-  const int cols = free.cols;
-  const Index n = rows * cols;
-  cv::Mat open = CloseWalls(free, CellsFor(config.wall_closing_radius_m, res));
-  const int furniture_cells =
-      static_cast<int>(std::lround(config.max_furniture_area_m2 / (res * res)));
-  cv::Mat seed_space = FillSmallObstacles(open, furniture_cells, config.max_furniture_elongation);
-  cv::Mat dist;
-  cv::distanceTransform(seed_space, dist, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
-
-  // Bucket the flood order by clearance (quarter cells), index order within a bucket.
+// The cells of seed_space in flood order: bucketed by clearance (quarter cells), index order
+// within a bucket. The flood visits them in reverse (highest clearance first).
+std::vector<Index> FloodOrder(const cv::Mat& dist, const cv::Mat& seed_space) {
+  const Index n = dist.rows * dist.cols;
   constexpr float kBucketsPerCell = 4.0F;
   const float* d = dist.ptr<float>(0);
   const auto* space = seed_space.ptr<std::uint8_t>(0);
@@ -586,15 +621,64 @@ std::vector<Index> SegmentAdaptive(const cv::Mat& free, const RoomSegmentationCo
   }
   for (std::size_t b = 1; b < start.size(); ++b) start[b] += start[b - 1];
   std::vector<Index> order(static_cast<std::size_t>(start.back()));
-  {
-    std::vector<Index> fill(start.begin(), start.end() - 1);
-    for (Index i = 0; i < n; ++i) {
-      if (space[i] != 0)
-        order[static_cast<std::size_t>(fill[static_cast<std::size_t>(d[i] * kBucketsPerCell)]++)] =
-            i;
+  std::vector<Index> fill(start.begin(), start.end() - 1);
+  for (Index i = 0; i < n; ++i) {
+    if (space[i] != 0)
+      order[static_cast<std::size_t>(fill[static_cast<std::size_t>(d[i] * kBucketsPerCell)]++)] = i;
+  }
+  return order;
+}
+
+// The basins of the clearance flood and the necks where significant basins met.
+struct BasinFlood {
+  UnionFind uf;                                    // Parent -1: never flooded.
+  std::map<std::pair<Index, Index>, float> necks;  // Basin roots kept apart -> neck clearance.
+};
+
+// Roots of the processed 4-neighbours of p, highest peak first (ties by index, for
+// determinism); `upstream` is the processed neighbour with the highest clearance.
+struct FloodNeighbours {
+  std::array<Index, 4> roots{};
+  int count = 0;
+  Index upstream = -1;
+};
+
+FloodNeighbours ProcessedNeighbours(Index p, const Neighbours4& nb, int cols, const float* d,
+                                    UnionFind& uf, const std::vector<float>& peak) {
+  FloodNeighbours out;
+  nb.ForEach(p / cols, p % cols, [&](Index q) {
+    if (uf.parent[static_cast<std::size_t>(q)] < 0) return;
+    if (out.upstream < 0 || d[q] > d[out.upstream]) out.upstream = q;
+    const Index r = uf.Find(q);
+    for (int k = 0; k < out.count; ++k) {
+      if (out.roots[static_cast<std::size_t>(k)] == r) return;
+    }
+    out.roots[static_cast<std::size_t>(out.count++)] = r;
+  });
+  // Insertion sort of <= 4 roots.
+  auto before = [&](Index a, Index b) {
+    const float pa = peak[static_cast<std::size_t>(a)];
+    const float pb = peak[static_cast<std::size_t>(b)];
+    return pa != pb ? pa > pb : a < b;
+  };
+  auto& roots = out.roots;
+  for (int k = 1; k < out.count; ++k) {
+    for (int j = k; j > 0 && before(roots[static_cast<std::size_t>(j)],
+                                    roots[static_cast<std::size_t>(j - 1)]);
+         --j) {
+      std::swap(roots[static_cast<std::size_t>(j)], roots[static_cast<std::size_t>(j - 1)]);
     }
   }
+  return out;
+}
 
+// Floods the cells from the highest clearance down; two basins meeting at a door-wide neck stay
+// apart when both are significant (peak clearance, persistence, peak ratio and core area).
+BasinFlood FloodBasins(const std::vector<Index>& order, const cv::Mat& dist,
+                       const RoomSegmentationConfig& config, double res) {
+  const int cols = dist.cols;
+  const auto n = static_cast<std::size_t>(dist.rows * dist.cols);
+  const float* d = dist.ptr<float>(0);
   const double door_cells = config.max_door_width_m / res;
   const double core_cells = config.min_core_clearance_m / res;
   const double persistence_cells = config.min_persistence_m / res;
@@ -602,75 +686,59 @@ std::vector<Index> SegmentAdaptive(const cv::Mat& free, const RoomSegmentationCo
   const std::int64_t min_core_area =
       static_cast<std::int64_t>(std::lround(config.min_core_area_m2 / (res * res)));
 
-  UnionFind uf{std::vector<Index>(static_cast<std::size_t>(n), -1)};
-  std::vector<float> peak(static_cast<std::size_t>(n), 0.0F);
-  std::vector<Index> area(static_cast<std::size_t>(n), 0);
-  const Neighbours4 nb{rows, cols};
+  BasinFlood flood{.uf = UnionFind{std::vector<Index>(n, -1)}};
+  UnionFind& uf = flood.uf;
+  std::vector<float> peak(n, 0.0F);
+  std::vector<Index> area(n, 0);
+  const Neighbours4 nb{dist.rows, cols};
   auto significant = [&](Index root, double t) {
     const double p = peak[static_cast<std::size_t>(root)];
     return p >= core_cells && p - t >= persistence_cells && p >= ratio * t &&
            area[static_cast<std::size_t>(root)] >= min_core_area;
   };
-  std::array<Index, 4> roots{};
-  std::map<std::pair<Index, Index>, float> necks;  // Basin roots kept apart -> neck clearance.
   for (auto it = order.rbegin(); it != order.rend(); ++it) {
     const Index p = *it;
     const double t = d[p];
-    int count = 0;
-    Index upstream = -1;  // The processed neighbour with the highest clearance.
-    nb.ForEach(p / cols, p % cols, [&](Index q) {
-      if (uf.parent[static_cast<std::size_t>(q)] < 0) return;
-      if (upstream < 0 || d[q] > d[upstream]) upstream = q;
-      const Index r = uf.Find(q);
-      for (int k = 0; k < count; ++k) {
-        if (roots[static_cast<std::size_t>(k)] == r) return;
-      }
-      roots[static_cast<std::size_t>(count++)] = r;
-    });
-    if (count == 0) {
+    const FloodNeighbours nbs = ProcessedNeighbours(p, nb, cols, d, uf, peak);
+    if (nbs.count == 0) {
       uf.parent[static_cast<std::size_t>(p)] = p;
       peak[static_cast<std::size_t>(p)] = static_cast<float>(t);
       area[static_cast<std::size_t>(p)] = 1;
       continue;
     }
-    // Highest peak first; ties by index for determinism (insertion sort of <= 4 roots).
-    auto before = [&](Index a, Index b) {
-      const float pa = peak[static_cast<std::size_t>(a)];
-      const float pb = peak[static_cast<std::size_t>(b)];
-      return pa != pb ? pa > pb : a < b;
-    };
-    for (int k = 1; k < count; ++k) {
-      for (int j = k; j > 0 && before(roots[static_cast<std::size_t>(j)],
-                                      roots[static_cast<std::size_t>(j - 1)]);
-           --j) {
-        std::swap(roots[static_cast<std::size_t>(j)], roots[static_cast<std::size_t>(j - 1)]);
-      }
-    }
-    const Index primary = roots[0];
+    const Index primary = nbs.roots[0];
     const bool door_neck = 2.0 * t <= door_cells;
-    for (int k = 1; k < count; ++k) {
-      const Index other = roots[static_cast<std::size_t>(k)];
+    for (int k = 1; k < nbs.count; ++k) {
+      const Index other = nbs.roots[static_cast<std::size_t>(k)];
       if (door_neck && significant(primary, t) && significant(other, t)) {
         // Kept apart at this neck; the first meeting of two basins is their highest saddle.
-        necks.emplace(std::minmax(primary, other), static_cast<float>(t));
+        flood.necks.emplace(std::minmax(primary, other), static_cast<float>(t));
         continue;
       }
       uf.parent[static_cast<std::size_t>(other)] = primary;
       area[static_cast<std::size_t>(primary)] += area[static_cast<std::size_t>(other)];
     }
     // The cell joins the basin it was flooded from (steepest ascent), as in a watershed.
-    const Index basin = uf.Find(upstream);
+    const Index basin = uf.Find(nbs.upstream);
     uf.parent[static_cast<std::size_t>(p)] = basin;
     ++area[static_cast<std::size_t>(basin)];
   }
+  return flood;
+}
 
-  // Regions on the real free space (obstacle cells filled for the seed decision stay 0).
-  std::vector<Index> labels(static_cast<std::size_t>(n), 0);
-  std::vector<Index>& region_of_root = area;  // Reused: areas are no longer needed.
-  for (Index i = 0; i < n; ++i) {
-    if (uf.parent[static_cast<std::size_t>(i)] == i)
-      region_of_root[static_cast<std::size_t>(i)] = 0;
-  }
+struct BasinRegions {
+  std::vector<Index> labels;  // Per cell: region 1..K, 0 outside `open` or never flooded.
+  std::map<std::pair<Index, Index>, float> necks;  // Region pair -> widest neck clearance.
+};
+
+// Regions on the real free space (obstacle cells filled for the seed decision stay 0), numbered
+// in index order of their first cell; necks between the final regions: the widest over the
+// basins each region is made of.
+BasinRegions LabelBasins(BasinFlood flood, const cv::Mat& open) {
+  UnionFind& uf = flood.uf;
+  const Index n = open.rows * open.cols;
+  BasinRegions out{.labels = std::vector<Index>(static_cast<std::size_t>(n), 0)};
+  std::vector<Index> region_of_root(static_cast<std::size_t>(n), 0);
   Index regions = 0;
   const auto* o = open.ptr<std::uint8_t>(0);
   for (Index i = 0; i < n; ++i) {
@@ -678,20 +746,31 @@ std::vector<Index> SegmentAdaptive(const cv::Mat& free, const RoomSegmentationCo
     const Index r = uf.Find(i);
     Index& reg = region_of_root[static_cast<std::size_t>(r)];
     if (reg == 0) reg = ++regions;
-    labels[static_cast<std::size_t>(i)] = reg;
+    out.labels[static_cast<std::size_t>(i)] = reg;
   }
-  // Necks between the final regions: the widest over the basins each region is made of.
-  std::map<std::pair<Index, Index>, float> region_necks;
-  for (const auto& [pair, t] : necks) {
+  for (const auto& [pair, t] : flood.necks) {
     const Index a = region_of_root[static_cast<std::size_t>(uf.Find(pair.first))];
     const Index b = region_of_root[static_cast<std::size_t>(uf.Find(pair.second))];
     if (a == 0 || b == 0 || a == b) continue;
-    float& neck = region_necks[std::minmax(a, b)];
+    float& neck = out.necks[std::minmax(a, b)];
     neck = std::max(neck, t);
   }
-  MergeWideOpenings(labels, dist, region_necks, config.min_opening_ratio);
-  FillUnlabelled(free, labels, rows, cols);
-  return labels;
+  return out;
+}
+
+std::vector<Index> SegmentAdaptive(const cv::Mat& free, const RoomSegmentationConfig& config,
+                                   double res) {
+  cv::Mat open = CloseWalls(free, CellsFor(config.wall_closing_radius_m, res));
+  const int furniture_cells =
+      static_cast<int>(std::lround(config.max_furniture_area_m2 / (res * res)));
+  cv::Mat seed_space = FillSmallObstacles(open, furniture_cells, config.max_furniture_elongation);
+  cv::Mat dist;
+  cv::distanceTransform(seed_space, dist, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
+  BasinRegions regions =
+      LabelBasins(FloodBasins(FloodOrder(dist, seed_space), dist, config, res), open);
+  MergeWideOpenings(regions.labels, dist, regions.necks, config.min_opening_ratio);
+  FillUnlabelled(free, regions.labels, free.rows, free.cols);
+  return std::move(regions.labels);
 }
 
 }  // namespace
@@ -781,7 +860,8 @@ Result<RoomSegmentation> SegmentRooms(const OccupancyGrid& grid,
     }
     const auto min_room_cells =
         static_cast<std::int64_t>(std::ceil(config.min_room_area_m2 / (res * res) - 1e-9));
-    MergeSmallRegions(labels, grid.cells, frame.rows, frame.cols, min_room_cells);
+    labels =
+        MergeSmallRegions(std::move(labels), grid.cells, frame.rows, frame.cols, min_room_cells);
     RoomSegmentation out;
     out.room_count = Renumber(labels);
     out.labels = LabelImage(frame.rows, frame.cols, 0);
