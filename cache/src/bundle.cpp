@@ -30,42 +30,44 @@ namespace {
 constexpr int kBusyTimeoutMs = 15000;
 constexpr std::string_view kFormatName = "reasonnavi-site-bundle";
 
-std::string_view SourceKindName(MapSourceKind kind) {
-  switch (kind) {
-    case MapSourceKind::kImage:
-      return "image";
-    case MapSourceKind::kRosYaml:
-      return "ros_yaml";
-    case MapSourceKind::kDxf:
-      return "dxf";
+// Stored names of enum values; the first is also the name of an out-of-range value.
+template <typename E>
+using EnumNames = std::array<std::pair<E, std::string_view>, 3>;
+
+constexpr EnumNames<MapSourceKind> kSourceKindNames{{{MapSourceKind::kImage, "image"},
+                                                     {MapSourceKind::kRosYaml, "ros_yaml"},
+                                                     {MapSourceKind::kDxf, "dxf"}}};
+constexpr EnumNames<RenderKind> kRenderKindNames{{{RenderKind::kRoomsOverview, "rooms_overview"},
+                                                  {RenderKind::kRoomCrop, "room_crop"},
+                                                  {RenderKind::kRoomNodes, "room_nodes"}}};
+
+template <typename E>
+std::string_view NameOf(const EnumNames<E>& names, E value) {
+  for (const auto& [v, name] : names) {
+    if (v == value) return name;
   }
-  return "image";
+  return names[0].second;
 }
+
+// Errors: kDataLoss naming `column` if `name` is none of `names`.
+template <typename E>
+Result<E> ParseName(const EnumNames<E>& names, const std::string& name, std::string_view column) {
+  for (const auto& [v, n] : names) {
+    if (n == name) return v;
+  }
+  return MakeError(ErrorCode::kDataLoss, column, ": unknown value '", name, "'");
+}
+
+std::string_view SourceKindName(MapSourceKind kind) { return NameOf(kSourceKindNames, kind); }
 
 Result<MapSourceKind> ParseSourceKind(const std::string& name) {
-  if (name == "image") return MapSourceKind::kImage;
-  if (name == "ros_yaml") return MapSourceKind::kRosYaml;
-  if (name == "dxf") return MapSourceKind::kDxf;
-  return MakeError(ErrorCode::kDataLoss, "maps.source_kind: unknown value '", name, "'");
+  return ParseName(kSourceKindNames, name, "maps.source_kind");
 }
 
-std::string_view RenderKindName(RenderKind kind) {
-  switch (kind) {
-    case RenderKind::kRoomsOverview:
-      return "rooms_overview";
-    case RenderKind::kRoomCrop:
-      return "room_crop";
-    case RenderKind::kRoomNodes:
-      return "room_nodes";
-  }
-  return "rooms_overview";
-}
+std::string_view RenderKindName(RenderKind kind) { return NameOf(kRenderKindNames, kind); }
 
 Result<RenderKind> ParseRenderKind(const std::string& name) {
-  if (name == "rooms_overview") return RenderKind::kRoomsOverview;
-  if (name == "room_crop") return RenderKind::kRoomCrop;
-  if (name == "room_nodes") return RenderKind::kRoomNodes;
-  return MakeError(ErrorCode::kDataLoss, "renders.kind: unknown value '", name, "'");
+  return ParseName(kRenderKindNames, name, "renders.kind");
 }
 
 std::optional<std::int64_t> OptionalRoom(RoomId id) {
@@ -263,161 +265,183 @@ EncodedMap EncodeMap(const SiteMap& map) {
 }
 
 // Everything of PutMap except the transaction.
-Result<MapId> PutMapInTransaction(sql::Connection& db, const SiteMap& map) {
-  RN_RETURN_IF_ERROR(ValidateMap(map));
-  const GridFrame& frame = map.plan.grid.frame;
-  const EncodedMap encoded = EncodeMap(map);
+// The id of the map with this name, if there is one.
+Result<std::optional<std::int64_t>> FindMapId(sql::Connection& db, const std::string& name) {
+  RN_ASSIGN_OR_RETURN(auto find, db.Cached("SELECT id FROM maps WHERE name = ?1"));
+  find->Bind(1, name);
+  RN_ASSIGN_OR_RETURN(bool row, find->Step());
+  if (!row) return std::optional<std::int64_t>{};
+  return std::optional<std::int64_t>{find->Int(0)};
+}
 
-  // Keep the MapId of a map with this name; drop its children (cascades) and rewrite.
-  std::optional<std::int64_t> existing;
-  {
-    RN_ASSIGN_OR_RETURN(auto find, db.Cached("SELECT id FROM maps WHERE name = ?1"));
-    find->Bind(1, map.name);
-    RN_ASSIGN_OR_RETURN(bool row, find->Step());
-    if (row) existing = find->Int(0);
-  }
-  if (existing) {
-    for (const char* table : {"map_labels", "adjacency", "nodes", "renders"}) {
-      RN_ASSIGN_OR_RETURN(sql::Statement del,
-                          db.Prepare(std::string("DELETE FROM ") + table + " WHERE map_id = ?1"));
-      del.Bind(1, *existing);
-      RN_RETURN_IF_ERROR(del.Run());
-    }
-    RN_ASSIGN_OR_RETURN(sql::Statement del, db.Prepare("DELETE FROM rooms WHERE map_id = ?1"));
-    del.Bind(1, *existing);
+// Deletes a map's labels, adjacency, nodes, renders and rooms (their children cascade).
+Status DeleteMapChildren(sql::Connection& db, std::int64_t map_id) {
+  for (const char* table : {"map_labels", "adjacency", "nodes", "renders", "rooms"}) {
+    RN_ASSIGN_OR_RETURN(sql::Statement del,
+                        db.Prepare(std::string("DELETE FROM ") + table + " WHERE map_id = ?1"));
+    del.Bind(1, map_id);
     RN_RETURN_IF_ERROR(del.Run());
   }
+  return OkStatus();
+}
 
-  std::int64_t map_id = 0;
-  {
-    const std::string columns =
-        "name, grid_rows, grid_cols, resolution_m, origin_x, origin_y, occupancy, labels_rows, "
-        "labels_cols, room_labels, plan_png, plan_transform, source_kind, source_path, "
-        "load_notes, parameters_json, prov_source_path, prov_source_sha256, prov_version, "
-        "prov_created_utc, content_sha256";
-    std::string sql;
-    if (existing) {
-      sql = "UPDATE maps SET (" + columns +
-            ", stored_utc) = (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, "
-            "?16, ?17, ?18, ?19, ?20, ?21, strftime('%Y-%m-%dT%H:%M:%fZ','now')) WHERE id = ?22";
-    } else {
-      sql = "INSERT INTO maps(" + columns +
-            ") VALUES(?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16, "
-            "?17, ?18, ?19, ?20, ?21)";
-    }
-    RN_ASSIGN_OR_RETURN(sql::Statement stmt, db.Prepare(sql));
-    stmt.Bind(1, map.name)
-        .Bind(2, frame.rows)
-        .Bind(3, frame.cols)
-        .Bind(4, frame.resolution_m)
-        .Bind(5, frame.origin.x)
-        .Bind(6, frame.origin.y)
-        .BindBlobNoCopy(7, encoded.occupancy)
-        .Bind(8, map.room_labels.rows)
-        .Bind(9, map.room_labels.cols)
-        .BindBlobNoCopy(10, encoded.labels_blob)
-        .BindBlobNoCopy(11, map.plan.plan_png)
-        .Bind(12, encoded.plan_transform)
-        .Bind(13, SourceKindName(map.plan.source_kind))
-        .Bind(14, map.plan.source_path)
-        .Bind(15, map.plan.notes)
-        .Bind(16, map.parameters_json)
-        .Bind(17, map.provenance.source_path)
-        .Bind(18, map.provenance.source_sha256)
-        .Bind(19, map.provenance.reasonnavi_version)
-        .Bind(20, map.provenance.created_utc)
-        .Bind(21, encoded.content_sha256);
-    if (existing) stmt.Bind(22, *existing);
+// Inserts the maps row, or rewrites row `existing` in place; returns its id.
+Result<std::int64_t> WriteMapRow(sql::Connection& db, const SiteMap& map, const EncodedMap& encoded,
+                                 std::optional<std::int64_t> existing) {
+  const GridFrame& frame = map.plan.grid.frame;
+  const std::string columns =
+      "name, grid_rows, grid_cols, resolution_m, origin_x, origin_y, occupancy, labels_rows, "
+      "labels_cols, room_labels, plan_png, plan_transform, source_kind, source_path, "
+      "load_notes, parameters_json, prov_source_path, prov_source_sha256, prov_version, "
+      "prov_created_utc, content_sha256";
+  std::string sql;
+  if (existing) {
+    sql = "UPDATE maps SET (" + columns +
+          ", stored_utc) = (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, "
+          "?16, ?17, ?18, ?19, ?20, ?21, strftime('%Y-%m-%dT%H:%M:%fZ','now')) WHERE id = ?22";
+  } else {
+    sql = "INSERT INTO maps(" + columns +
+          ") VALUES(?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16, "
+          "?17, ?18, ?19, ?20, ?21)";
+  }
+  RN_ASSIGN_OR_RETURN(sql::Statement stmt, db.Prepare(sql));
+  stmt.Bind(1, map.name)
+      .Bind(2, frame.rows)
+      .Bind(3, frame.cols)
+      .Bind(4, frame.resolution_m)
+      .Bind(5, frame.origin.x)
+      .Bind(6, frame.origin.y)
+      .BindBlobNoCopy(7, encoded.occupancy)
+      .Bind(8, map.room_labels.rows)
+      .Bind(9, map.room_labels.cols)
+      .BindBlobNoCopy(10, encoded.labels_blob)
+      .BindBlobNoCopy(11, map.plan.plan_png)
+      .Bind(12, encoded.plan_transform)
+      .Bind(13, SourceKindName(map.plan.source_kind))
+      .Bind(14, map.plan.source_path)
+      .Bind(15, map.plan.notes)
+      .Bind(16, map.parameters_json)
+      .Bind(17, map.provenance.source_path)
+      .Bind(18, map.provenance.source_sha256)
+      .Bind(19, map.provenance.reasonnavi_version)
+      .Bind(20, map.provenance.created_utc)
+      .Bind(21, encoded.content_sha256);
+  if (existing) stmt.Bind(22, *existing);
+  RN_RETURN_IF_ERROR(stmt.Run());
+  return existing ? *existing : sqlite3_last_insert_rowid(db.handle());
+}
+
+Status InsertMapLabels(sql::Connection& db, std::int64_t map_id, const SiteMap& map) {
+  RN_ASSIGN_OR_RETURN(sql::Statement stmt,
+                      db.Prepare("INSERT INTO map_labels(map_id, seq, text, x, y, height_m) "
+                                 "VALUES(?1, ?2, ?3, ?4, ?5, ?6)"));
+  for (std::size_t i = 0; i < map.plan.labels.size(); ++i) {
+    const TextLabel& label = map.plan.labels[i];
+    stmt.Bind(1, map_id)
+        .Bind(2, static_cast<std::int64_t>(i))
+        .Bind(3, label.text)
+        .Bind(4, label.position.x)
+        .Bind(5, label.position.y)
+        .Bind(6, label.height_m);
     RN_RETURN_IF_ERROR(stmt.Run());
-    map_id = existing ? *existing : sqlite3_last_insert_rowid(db.handle());
   }
+  return OkStatus();
+}
 
-  {
-    RN_ASSIGN_OR_RETURN(sql::Statement stmt,
-                        db.Prepare("INSERT INTO map_labels(map_id, seq, text, x, y, height_m) "
-                                   "VALUES(?1, ?2, ?3, ?4, ?5, ?6)"));
-    for (std::size_t i = 0; i < map.plan.labels.size(); ++i) {
-      const TextLabel& label = map.plan.labels[i];
-      stmt.Bind(1, map_id)
-          .Bind(2, static_cast<std::int64_t>(i))
-          .Bind(3, label.text)
-          .Bind(4, label.position.x)
-          .Bind(5, label.position.y)
-          .Bind(6, label.height_m);
-      RN_RETURN_IF_ERROR(stmt.Run());
-    }
+Status InsertRooms(sql::Connection& db, std::int64_t map_id, const SiteMap& map,
+                   const EncodedMap& encoded) {
+  RN_ASSIGN_OR_RETURN(
+      sql::Statement stmt,
+      db.Prepare("INSERT INTO rooms(map_id, room, number, name, type, polygon, area_m2, "
+                 "centroid_x, centroid_y, label_x, label_y) "
+                 "VALUES(?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11)"));
+  for (std::size_t i = 0; i < map.rooms.size(); ++i) {
+    const Room& room = map.rooms[i];
+    stmt.Bind(1, map_id)
+        .Bind(2, room.id.value)
+        .Bind(3, room.number)
+        .Bind(4, room.name)
+        .Bind(5, room.type)
+        .BindBlob(6, encoded.polygons[i])
+        .Bind(7, room.area_m2)
+        .Bind(8, room.centroid.x)
+        .Bind(9, room.centroid.y)
+        .Bind(10, room.label_point.x)
+        .Bind(11, room.label_point.y);
+    RN_RETURN_IF_ERROR(stmt.Run());
   }
-  {
-    RN_ASSIGN_OR_RETURN(
-        sql::Statement stmt,
-        db.Prepare("INSERT INTO rooms(map_id, room, number, name, type, polygon, area_m2, "
-                   "centroid_x, centroid_y, label_x, label_y) "
-                   "VALUES(?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11)"));
-    for (std::size_t i = 0; i < map.rooms.size(); ++i) {
-      const Room& room = map.rooms[i];
-      stmt.Bind(1, map_id)
-          .Bind(2, room.id.value)
-          .Bind(3, room.number)
-          .Bind(4, room.name)
-          .Bind(5, room.type)
-          .BindBlob(6, encoded.polygons[i])
-          .Bind(7, room.area_m2)
-          .Bind(8, room.centroid.x)
-          .Bind(9, room.centroid.y)
-          .Bind(10, room.label_point.x)
-          .Bind(11, room.label_point.y);
-      RN_RETURN_IF_ERROR(stmt.Run());
-    }
+  return OkStatus();
+}
+
+Status InsertAdjacency(sql::Connection& db, std::int64_t map_id, const SiteMap& map,
+                       const EncodedMap& encoded) {
+  RN_ASSIGN_OR_RETURN(
+      sql::Statement stmt,
+      db.Prepare("INSERT INTO adjacency(map_id, room_a, room_b, shared_boundary_m, doors, seq) "
+                 "VALUES(?1, ?2, ?3, ?4, ?5, ?6)"));
+  for (std::size_t i = 0; i < map.adjacency.size(); ++i) {
+    const RoomAdjacency& adjacency = map.adjacency[i];
+    stmt.Bind(1, map_id)
+        .Bind(2, adjacency.a.value)
+        .Bind(3, adjacency.b.value)
+        .Bind(4, adjacency.shared_boundary_m)
+        .BindBlob(5, encoded.doors[i])
+        .Bind(6, static_cast<std::int64_t>(i));
+    RN_RETURN_IF_ERROR(stmt.Run());
   }
-  {
-    RN_ASSIGN_OR_RETURN(
-        sql::Statement stmt,
-        db.Prepare("INSERT INTO adjacency(map_id, room_a, room_b, shared_boundary_m, doors, seq) "
-                   "VALUES(?1, ?2, ?3, ?4, ?5, ?6)"));
-    for (std::size_t i = 0; i < map.adjacency.size(); ++i) {
-      const RoomAdjacency& adjacency = map.adjacency[i];
-      stmt.Bind(1, map_id)
-          .Bind(2, adjacency.a.value)
-          .Bind(3, adjacency.b.value)
-          .Bind(4, adjacency.shared_boundary_m)
-          .BindBlob(5, encoded.doors[i])
-          .Bind(6, static_cast<std::int64_t>(i));
-      RN_RETURN_IF_ERROR(stmt.Run());
-    }
+  return OkStatus();
+}
+
+Status InsertNodes(sql::Connection& db, std::int64_t map_id, const SiteMap& map) {
+  RN_ASSIGN_OR_RETURN(sql::Statement stmt,
+                      db.Prepare("INSERT INTO nodes(map_id, node, number, x, y, room) "
+                                 "VALUES(?1, ?2, ?3, ?4, ?5, ?6)"));
+  for (const NavNode& node : map.nodes) {
+    stmt.Bind(1, map_id)
+        .Bind(2, node.id.value)
+        .Bind(3, node.number)
+        .Bind(4, node.position.x)
+        .Bind(5, node.position.y)
+        .Bind(6, OptionalRoom(node.room));
+    RN_RETURN_IF_ERROR(stmt.Run());
   }
-  {
-    RN_ASSIGN_OR_RETURN(sql::Statement stmt,
-                        db.Prepare("INSERT INTO nodes(map_id, node, number, x, y, room) "
-                                   "VALUES(?1, ?2, ?3, ?4, ?5, ?6)"));
-    for (const NavNode& node : map.nodes) {
-      stmt.Bind(1, map_id)
-          .Bind(2, node.id.value)
-          .Bind(3, node.number)
-          .Bind(4, node.position.x)
-          .Bind(5, node.position.y)
-          .Bind(6, OptionalRoom(node.room));
-      RN_RETURN_IF_ERROR(stmt.Run());
-    }
+  return OkStatus();
+}
+
+Status InsertRenders(sql::Connection& db, std::int64_t map_id, const SiteMap& map,
+                     const EncodedMap& encoded) {
+  RN_ASSIGN_OR_RETURN(
+      sql::Statement stmt,
+      db.Prepare("INSERT INTO renders(map_id, seq, kind, room, width, height, transform, png, "
+                 "png_sha256) VALUES(?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9)"));
+  for (std::size_t i = 0; i < map.renders.size(); ++i) {
+    const Render& render = map.renders[i];
+    stmt.Bind(1, map_id)
+        .Bind(2, static_cast<std::int64_t>(i))
+        .Bind(3, RenderKindName(render.kind))
+        .Bind(4, OptionalRoom(render.room))
+        .Bind(5, render.width)
+        .Bind(6, render.height)
+        .Bind(7, encoded.render_transforms[i])
+        .BindBlobNoCopy(8, render.png)
+        .Bind(9, encoded.render_sha256[i]);
+    RN_RETURN_IF_ERROR(stmt.Run());
   }
-  {
-    RN_ASSIGN_OR_RETURN(
-        sql::Statement stmt,
-        db.Prepare("INSERT INTO renders(map_id, seq, kind, room, width, height, transform, png, "
-                   "png_sha256) VALUES(?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9)"));
-    for (std::size_t i = 0; i < map.renders.size(); ++i) {
-      const Render& render = map.renders[i];
-      stmt.Bind(1, map_id)
-          .Bind(2, static_cast<std::int64_t>(i))
-          .Bind(3, RenderKindName(render.kind))
-          .Bind(4, OptionalRoom(render.room))
-          .Bind(5, render.width)
-          .Bind(6, render.height)
-          .Bind(7, encoded.render_transforms[i])
-          .BindBlobNoCopy(8, render.png)
-          .Bind(9, encoded.render_sha256[i]);
-      RN_RETURN_IF_ERROR(stmt.Run());
-    }
-  }
+  return OkStatus();
+}
+
+Result<MapId> PutMapInTransaction(sql::Connection& db, const SiteMap& map) {
+  RN_RETURN_IF_ERROR(ValidateMap(map));
+  const EncodedMap encoded = EncodeMap(map);
+  // Keep the MapId of a map with this name; drop its children (cascades) and rewrite.
+  RN_ASSIGN_OR_RETURN(const std::optional<std::int64_t> existing, FindMapId(db, map.name));
+  if (existing) RN_RETURN_IF_ERROR(DeleteMapChildren(db, *existing));
+  RN_ASSIGN_OR_RETURN(const std::int64_t map_id, WriteMapRow(db, map, encoded, existing));
+  RN_RETURN_IF_ERROR(InsertMapLabels(db, map_id, map));
+  RN_RETURN_IF_ERROR(InsertRooms(db, map_id, map, encoded));
+  RN_RETURN_IF_ERROR(InsertAdjacency(db, map_id, map, encoded));
+  RN_RETURN_IF_ERROR(InsertNodes(db, map_id, map));
+  RN_RETURN_IF_ERROR(InsertRenders(db, map_id, map, encoded));
   return MapId{map_id};
 }
 
@@ -743,6 +767,186 @@ Result<MapId> Bundle::FindMap(std::string_view name) const {
   return MapId{stmt->Int(0)};
 }
 
+namespace {
+
+// `where` prefixes the errors about stored data ("<bundle>: map <id>").
+Error InMap(const std::string& where, Error error) { return WithContext(std::move(error), where); }
+
+// The maps row: name, grid, labels, plan and provenance. Errors: kNotFound, kDataLoss.
+Result<SiteMap> ReadMapRow(sql::Connection& db, std::int64_t map_id, const std::string& path,
+                           const std::string& where) {
+  SiteMap map;
+  RN_ASSIGN_OR_RETURN(
+      sql::Statement stmt,
+      db.Prepare("SELECT name, grid_rows, grid_cols, resolution_m, origin_x, origin_y, "
+                 "occupancy, labels_rows, labels_cols, room_labels, plan_png, plan_transform, "
+                 "source_kind, source_path, load_notes, parameters_json, prov_source_path, "
+                 "prov_source_sha256, prov_version, prov_created_utc FROM maps WHERE id = ?1"));
+  stmt.Bind(1, map_id);
+  RN_ASSIGN_OR_RETURN(bool row, stmt.Step());
+  if (!row) {
+    return MakeError(ErrorCode::kNotFound, path, ": no map with id ", map_id);
+  }
+  map.name = stmt.Text(0);
+  GridFrame& frame = map.plan.grid.frame;
+  frame.rows = static_cast<int>(stmt.Int(1));
+  frame.cols = static_cast<int>(stmt.Int(2));
+  frame.resolution_m = stmt.Real(3);
+  frame.origin = Point2{.x = stmt.Real(4), .y = stmt.Real(5)};
+  std::vector<std::uint8_t> occupancy = stmt.Blob(6);
+  if (occupancy.size() != frame.size()) {
+    return InMap(where, MakeError(ErrorCode::kDataLoss, "occupancy blob has ", occupancy.size(),
+                                  " cells, frame ", frame.rows, "x", frame.cols));
+  }
+  map.plan.grid.cells.resize(occupancy.size());
+  for (std::size_t i = 0; i < occupancy.size(); ++i) {
+    if (occupancy[i] > 2) {
+      return InMap(where, MakeError(ErrorCode::kDataLoss, "occupancy cell ", i, " has value ",
+                                    static_cast<int>(occupancy[i])));
+    }
+    map.plan.grid.cells[i] = static_cast<CellState>(occupancy[i]);
+  }
+  map.room_labels.rows = static_cast<int>(stmt.Int(7));
+  map.room_labels.cols = static_cast<int>(stmt.Int(8));
+  std::vector<std::uint8_t> labels_blob = stmt.Blob(9);
+  auto labels = codec::DecodeInt32s(labels_blob);
+  if (!labels) return InMap(where, std::move(labels).error());
+  map.room_labels.data = std::move(*labels);
+  if (map.room_labels.data.size() != static_cast<std::size_t>(map.room_labels.rows) *
+                                         static_cast<std::size_t>(map.room_labels.cols)) {
+    return InMap(where, MakeError(ErrorCode::kDataLoss, "room_labels blob size does not match"));
+  }
+  map.plan.plan_png = stmt.Blob(10);
+  auto transform = codec::DecodeAffine(stmt.Text(11));
+  if (!transform) return InMap(where, std::move(transform).error());
+  map.plan.plan_pixel_to_world = *transform;
+  auto kind = ParseSourceKind(stmt.Text(12));
+  if (!kind) return InMap(where, std::move(kind).error());
+  map.plan.source_kind = *kind;
+  map.plan.source_path = stmt.Text(13);
+  map.plan.notes = stmt.Text(14);
+  map.parameters_json = stmt.Text(15);
+  map.provenance = Provenance{.source_path = stmt.Text(16),
+                              .source_sha256 = stmt.Text(17),
+                              .reasonnavi_version = stmt.Text(18),
+                              .created_utc = stmt.Text(19)};
+  return map;
+}
+
+Result<std::vector<TextLabel>> ReadMapLabels(sql::Connection& db, std::int64_t map_id) {
+  std::vector<TextLabel> out;
+  RN_ASSIGN_OR_RETURN(sql::Statement stmt,
+                      db.Prepare("SELECT text, x, y, height_m FROM map_labels WHERE map_id = ?1 "
+                                 "ORDER BY seq"));
+  stmt.Bind(1, map_id);
+  while (true) {
+    RN_ASSIGN_OR_RETURN(bool row, stmt.Step());
+    if (!row) break;
+    out.push_back(TextLabel{.text = stmt.Text(0),
+                            .position = {.x = stmt.Real(1), .y = stmt.Real(2)},
+                            .height_m = stmt.Real(3)});
+  }
+  return out;
+}
+
+Result<std::vector<Room>> ReadRooms(sql::Connection& db, std::int64_t map_id,
+                                    const std::string& where) {
+  std::vector<Room> out;
+  RN_ASSIGN_OR_RETURN(
+      sql::Statement stmt,
+      db.Prepare("SELECT room, number, name, type, polygon, area_m2, centroid_x, centroid_y, "
+                 "label_x, label_y FROM rooms WHERE map_id = ?1 ORDER BY room"));
+  stmt.Bind(1, map_id);
+  while (true) {
+    RN_ASSIGN_OR_RETURN(bool row, stmt.Step());
+    if (!row) break;
+    Room room;
+    room.id = RoomId{stmt.Int(0)};
+    room.number = static_cast<int>(stmt.Int(1));
+    room.name = stmt.Text(2);
+    room.type = stmt.Text(3);
+    std::vector<std::uint8_t> blob = stmt.Blob(4);
+    auto polygon = codec::DecodePolygon(blob);
+    if (!polygon)
+      return InMap(
+          where, WithContext(std::move(polygon).error(), "room " + std::to_string(room.id.value)));
+    room.polygon = std::move(*polygon);
+    room.area_m2 = stmt.Real(5);
+    room.centroid = Point2{.x = stmt.Real(6), .y = stmt.Real(7)};
+    room.label_point = Point2{.x = stmt.Real(8), .y = stmt.Real(9)};
+    out.push_back(std::move(room));
+  }
+  return out;
+}
+
+Result<std::vector<RoomAdjacency>> ReadAdjacency(sql::Connection& db, std::int64_t map_id,
+                                                 const std::string& where) {
+  std::vector<RoomAdjacency> out;
+  RN_ASSIGN_OR_RETURN(sql::Statement stmt,
+                      db.Prepare("SELECT room_a, room_b, shared_boundary_m, doors FROM "
+                                 "adjacency WHERE map_id = ?1 ORDER BY seq"));
+  stmt.Bind(1, map_id);
+  while (true) {
+    RN_ASSIGN_OR_RETURN(bool row, stmt.Step());
+    if (!row) break;
+    RoomAdjacency adjacency;
+    adjacency.a = RoomId{stmt.Int(0)};
+    adjacency.b = RoomId{stmt.Int(1)};
+    adjacency.shared_boundary_m = stmt.Real(2);
+    std::vector<std::uint8_t> blob = stmt.Blob(3);
+    auto doors = codec::DecodeSegments(blob);
+    if (!doors) return InMap(where, std::move(doors).error());
+    adjacency.doors = std::move(*doors);
+    out.push_back(std::move(adjacency));
+  }
+  return out;
+}
+
+Result<std::vector<NavNode>> ReadNodes(sql::Connection& db, std::int64_t map_id) {
+  std::vector<NavNode> out;
+  RN_ASSIGN_OR_RETURN(sql::Statement stmt,
+                      db.Prepare("SELECT node, number, x, y, room FROM nodes WHERE map_id = ?1 "
+                                 "ORDER BY node"));
+  stmt.Bind(1, map_id);
+  while (true) {
+    RN_ASSIGN_OR_RETURN(bool row, stmt.Step());
+    if (!row) break;
+    out.push_back(NavNode{.id = NodeId{stmt.Int(0)},
+                          .number = static_cast<int>(stmt.Int(1)),
+                          .position = {.x = stmt.Real(2), .y = stmt.Real(3)},
+                          .room = RoomId{stmt.OptInt(4).value_or(-1)}});
+  }
+  return out;
+}
+
+Result<std::vector<Render>> ReadRenders(sql::Connection& db, std::int64_t map_id,
+                                        const std::string& where) {
+  std::vector<Render> out;
+  RN_ASSIGN_OR_RETURN(sql::Statement stmt,
+                      db.Prepare("SELECT kind, room, width, height, transform, png FROM renders "
+                                 "WHERE map_id = ?1 ORDER BY seq"));
+  stmt.Bind(1, map_id);
+  while (true) {
+    RN_ASSIGN_OR_RETURN(bool row, stmt.Step());
+    if (!row) break;
+    Render render;
+    auto kind = ParseRenderKind(stmt.Text(0));
+    if (!kind) return InMap(where, std::move(kind).error());
+    render.kind = *kind;
+    render.room = RoomId{stmt.OptInt(1).value_or(-1)};
+    render.width = static_cast<int>(stmt.Int(2));
+    render.height = static_cast<int>(stmt.Int(3));
+    auto transform = codec::DecodeAffine(stmt.Text(4));
+    if (!transform) return InMap(where, std::move(transform).error());
+    render.pixel_to_world = *transform;
+    render.png = stmt.Blob(5);
+    out.push_back(std::move(render));
+  }
+  return out;
+}
+
+}  // namespace
+
 Result<SiteMap> Bundle::GetMap(MapId id) const {
   sql::Connection& db = *state_->db;
   // One read transaction: a concurrent PutMap is seen entirely or not at all.
@@ -751,162 +955,13 @@ Result<SiteMap> Bundle::GetMap(MapId id) const {
     sql::Connection& db;
     ~EndRead() { (void)db.Exec("COMMIT"); }
   } end_read{db};
-  auto context = [&](Error error) {
-    return WithContext(std::move(error),
-                       state_->path.string() + ": map " + std::to_string(id.value));
-  };
-
-  SiteMap map;
-  {
-    RN_ASSIGN_OR_RETURN(
-        sql::Statement stmt,
-        db.Prepare("SELECT name, grid_rows, grid_cols, resolution_m, origin_x, origin_y, "
-                   "occupancy, labels_rows, labels_cols, room_labels, plan_png, plan_transform, "
-                   "source_kind, source_path, load_notes, parameters_json, prov_source_path, "
-                   "prov_source_sha256, prov_version, prov_created_utc FROM maps WHERE id = ?1"));
-    stmt.Bind(1, id.value);
-    RN_ASSIGN_OR_RETURN(bool row, stmt.Step());
-    if (!row) {
-      return MakeError(ErrorCode::kNotFound, state_->path.string(), ": no map with id ", id.value);
-    }
-    map.name = stmt.Text(0);
-    GridFrame& frame = map.plan.grid.frame;
-    frame.rows = static_cast<int>(stmt.Int(1));
-    frame.cols = static_cast<int>(stmt.Int(2));
-    frame.resolution_m = stmt.Real(3);
-    frame.origin = Point2{.x = stmt.Real(4), .y = stmt.Real(5)};
-    std::vector<std::uint8_t> occupancy = stmt.Blob(6);
-    if (occupancy.size() != frame.size()) {
-      return context(MakeError(ErrorCode::kDataLoss, "occupancy blob has ", occupancy.size(),
-                               " cells, frame ", frame.rows, "x", frame.cols));
-    }
-    map.plan.grid.cells.resize(occupancy.size());
-    for (std::size_t i = 0; i < occupancy.size(); ++i) {
-      if (occupancy[i] > 2) {
-        return context(MakeError(ErrorCode::kDataLoss, "occupancy cell ", i, " has value ",
-                                 static_cast<int>(occupancy[i])));
-      }
-      map.plan.grid.cells[i] = static_cast<CellState>(occupancy[i]);
-    }
-    map.room_labels.rows = static_cast<int>(stmt.Int(7));
-    map.room_labels.cols = static_cast<int>(stmt.Int(8));
-    std::vector<std::uint8_t> labels_blob = stmt.Blob(9);
-    auto labels = codec::DecodeInt32s(labels_blob);
-    if (!labels) return context(std::move(labels).error());
-    map.room_labels.data = std::move(*labels);
-    if (map.room_labels.data.size() != static_cast<std::size_t>(map.room_labels.rows) *
-                                           static_cast<std::size_t>(map.room_labels.cols)) {
-      return context(MakeError(ErrorCode::kDataLoss, "room_labels blob size does not match"));
-    }
-    map.plan.plan_png = stmt.Blob(10);
-    auto transform = codec::DecodeAffine(stmt.Text(11));
-    if (!transform) return context(std::move(transform).error());
-    map.plan.plan_pixel_to_world = *transform;
-    auto kind = ParseSourceKind(stmt.Text(12));
-    if (!kind) return context(std::move(kind).error());
-    map.plan.source_kind = *kind;
-    map.plan.source_path = stmt.Text(13);
-    map.plan.notes = stmt.Text(14);
-    map.parameters_json = stmt.Text(15);
-    map.provenance = Provenance{.source_path = stmt.Text(16),
-                                .source_sha256 = stmt.Text(17),
-                                .reasonnavi_version = stmt.Text(18),
-                                .created_utc = stmt.Text(19)};
-  }
-  {
-    RN_ASSIGN_OR_RETURN(sql::Statement stmt,
-                        db.Prepare("SELECT text, x, y, height_m FROM map_labels WHERE map_id = ?1 "
-                                   "ORDER BY seq"));
-    stmt.Bind(1, id.value);
-    while (true) {
-      RN_ASSIGN_OR_RETURN(bool row, stmt.Step());
-      if (!row) break;
-      map.plan.labels.push_back(TextLabel{.text = stmt.Text(0),
-                                          .position = {.x = stmt.Real(1), .y = stmt.Real(2)},
-                                          .height_m = stmt.Real(3)});
-    }
-  }
-  {
-    RN_ASSIGN_OR_RETURN(
-        sql::Statement stmt,
-        db.Prepare("SELECT room, number, name, type, polygon, area_m2, centroid_x, centroid_y, "
-                   "label_x, label_y FROM rooms WHERE map_id = ?1 ORDER BY room"));
-    stmt.Bind(1, id.value);
-    while (true) {
-      RN_ASSIGN_OR_RETURN(bool row, stmt.Step());
-      if (!row) break;
-      Room room;
-      room.id = RoomId{stmt.Int(0)};
-      room.number = static_cast<int>(stmt.Int(1));
-      room.name = stmt.Text(2);
-      room.type = stmt.Text(3);
-      std::vector<std::uint8_t> blob = stmt.Blob(4);
-      auto polygon = codec::DecodePolygon(blob);
-      if (!polygon)
-        return context(
-            WithContext(std::move(polygon).error(), "room " + std::to_string(room.id.value)));
-      room.polygon = std::move(*polygon);
-      room.area_m2 = stmt.Real(5);
-      room.centroid = Point2{.x = stmt.Real(6), .y = stmt.Real(7)};
-      room.label_point = Point2{.x = stmt.Real(8), .y = stmt.Real(9)};
-      map.rooms.push_back(std::move(room));
-    }
-  }
-  {
-    RN_ASSIGN_OR_RETURN(sql::Statement stmt,
-                        db.Prepare("SELECT room_a, room_b, shared_boundary_m, doors FROM "
-                                   "adjacency WHERE map_id = ?1 ORDER BY seq"));
-    stmt.Bind(1, id.value);
-    while (true) {
-      RN_ASSIGN_OR_RETURN(bool row, stmt.Step());
-      if (!row) break;
-      RoomAdjacency adjacency;
-      adjacency.a = RoomId{stmt.Int(0)};
-      adjacency.b = RoomId{stmt.Int(1)};
-      adjacency.shared_boundary_m = stmt.Real(2);
-      std::vector<std::uint8_t> blob = stmt.Blob(3);
-      auto doors = codec::DecodeSegments(blob);
-      if (!doors) return context(std::move(doors).error());
-      adjacency.doors = std::move(*doors);
-      map.adjacency.push_back(std::move(adjacency));
-    }
-  }
-  {
-    RN_ASSIGN_OR_RETURN(sql::Statement stmt,
-                        db.Prepare("SELECT node, number, x, y, room FROM nodes WHERE map_id = ?1 "
-                                   "ORDER BY node"));
-    stmt.Bind(1, id.value);
-    while (true) {
-      RN_ASSIGN_OR_RETURN(bool row, stmt.Step());
-      if (!row) break;
-      map.nodes.push_back(NavNode{.id = NodeId{stmt.Int(0)},
-                                  .number = static_cast<int>(stmt.Int(1)),
-                                  .position = {.x = stmt.Real(2), .y = stmt.Real(3)},
-                                  .room = RoomId{stmt.OptInt(4).value_or(-1)}});
-    }
-  }
-  {
-    RN_ASSIGN_OR_RETURN(sql::Statement stmt,
-                        db.Prepare("SELECT kind, room, width, height, transform, png FROM renders "
-                                   "WHERE map_id = ?1 ORDER BY seq"));
-    stmt.Bind(1, id.value);
-    while (true) {
-      RN_ASSIGN_OR_RETURN(bool row, stmt.Step());
-      if (!row) break;
-      Render render;
-      auto kind = ParseRenderKind(stmt.Text(0));
-      if (!kind) return context(std::move(kind).error());
-      render.kind = *kind;
-      render.room = RoomId{stmt.OptInt(1).value_or(-1)};
-      render.width = static_cast<int>(stmt.Int(2));
-      render.height = static_cast<int>(stmt.Int(3));
-      auto transform = codec::DecodeAffine(stmt.Text(4));
-      if (!transform) return context(std::move(transform).error());
-      render.pixel_to_world = *transform;
-      render.png = stmt.Blob(5);
-      map.renders.push_back(std::move(render));
-    }
-  }
+  const std::string where = state_->path.string() + ": map " + std::to_string(id.value);
+  RN_ASSIGN_OR_RETURN(SiteMap map, ReadMapRow(db, id.value, state_->path.string(), where));
+  RN_ASSIGN_OR_RETURN(map.plan.labels, ReadMapLabels(db, id.value));
+  RN_ASSIGN_OR_RETURN(map.rooms, ReadRooms(db, id.value, where));
+  RN_ASSIGN_OR_RETURN(map.adjacency, ReadAdjacency(db, id.value, where));
+  RN_ASSIGN_OR_RETURN(map.nodes, ReadNodes(db, id.value));
+  RN_ASSIGN_OR_RETURN(map.renders, ReadRenders(db, id.value, where));
   return map;
 }
 
