@@ -109,14 +109,14 @@ StoreFixture& Store() {
       rr::Decision d;
       d.goal = GoalSpec{.category = "object" + std::to_string(i)};
       d.goal_label = d.goal.category;
-      d.ok = true;
+      d.outcome = rr::ReasonOutcome::kAnswered;
       d.decision_key = Sha256Hex("decision" + std::to_string(i));
       d.chosen.room = RoomId{0};
       d.chosen.node = NodeId{1};
       d.chosen.position = {2.5, 3.0};
       rr::ReasonerRun run;
       run.reasoner = "openai/gpt-4o";
-      run.ok = true;
+      run.outcome = rr::ReasonOutcome::kAnswered;
       for (int k = 0; k < 2; ++k) {
         rr::CallRecord c;
         c.cache_key = Sha256Hex("call" + std::to_string(i) + "/" + std::to_string(k));

@@ -81,29 +81,21 @@ std::string NormalizedLastLine(std::string_view text) {
   return "";
 }
 
-ParsedAnswer ParseNumberedAnswer(std::string_view text, std::string_view keyword, int max_value) {
-  ParsedAnswer out;
+Result<NumberedAnswer> ParseNumberedAnswer(std::string_view text, std::string_view keyword,
+                                           int max_value) {
   const std::string last = NormalizedLastLine(text);
-  if (last.empty()) {
-    out.problem = "the reply was empty";
-    return out;
-  }
+  if (last.empty()) return MakeError(ErrorCode::kInvalidArgument, "the reply was empty");
   const auto numbers = NumbersAfter(last, keyword);
   if (numbers.empty()) {
-    out.problem = "the last line \"" + last.substr(0, 120) + "\" is not of the form \"" +
-                  KeywordLabel(keyword) + "\"";
-    return out;
+    return MakeError(ErrorCode::kInvalidArgument, "the last line \"", last.substr(0, 120),
+                     "\" is not of the form \"", KeywordLabel(keyword), "\"");
   }
   const long value = numbers.front();
   if (value < 1 || value > max_value) {
-    out.status = AnswerStatus::kOutOfRange;
-    out.value = static_cast<int>(std::clamp<long>(value, -1'000'000, 1'000'000));
-    out.problem = std::string(keyword) + " " + std::to_string(value) +
-                  " does not exist; valid numbers are 1 to " + std::to_string(max_value);
-    return out;
+    return MakeError(ErrorCode::kNotFound, std::string(keyword), " ", std::to_string(value),
+                     " does not exist; valid numbers are 1 to ", std::to_string(max_value));
   }
-  out.status = AnswerStatus::kOk;
-  out.value = static_cast<int>(value);
+  NumberedAnswer out{.value = static_cast<int>(value)};
   for (const std::string& raw : Lines(text)) {
     const std::string line = Normalize(raw);
     if (line.rfind("alternative", 0) != 0 && line.rfind("fall-back", 0) != 0 &&
@@ -122,71 +114,51 @@ ParsedAnswer ParseNumberedAnswer(std::string_view text, std::string_view keyword
   return out;
 }
 
-RoomNodeAnswer ParseRoomNodeAnswer(std::string_view text, int room_count,
-                                   const std::vector<int>& nodes_per_room) {
-  RoomNodeAnswer out;
+Result<RoomNodeAnswer> ParseRoomNodeAnswer(std::string_view text, int room_count,
+                                           const std::vector<int>& nodes_per_room) {
   const std::string last = NormalizedLastLine(text);
   const auto rooms = NumbersAfter(last, "room");
   const auto nodes = NumbersAfter(last, "node");
   if (rooms.empty() || nodes.empty()) {
-    out.problem =
-        "the last line \"" + last.substr(0, 120) + "\" is not of the form \"Room R, node X\"";
-    return out;
+    return MakeError(ErrorCode::kInvalidArgument, "the last line \"", last.substr(0, 120),
+                     "\" is not of the form \"Room R, node X\"");
   }
-  out.room = static_cast<int>(rooms.front());
-  out.node = static_cast<int>(nodes.front());
+  const RoomNodeAnswer out{.room = static_cast<int>(rooms.front()),
+                           .node = static_cast<int>(nodes.front())};
   if (rooms.front() < 1 || rooms.front() > room_count) {
-    out.status = AnswerStatus::kOutOfRange;
-    out.problem = "room " + std::to_string(rooms.front()) +
-                  " does not exist; valid rooms are 1 to " + std::to_string(room_count);
-    return out;
+    return MakeError(ErrorCode::kNotFound, "room ", std::to_string(rooms.front()),
+                     " does not exist; valid rooms are 1 to ", std::to_string(room_count));
   }
   const int count = nodes_per_room[static_cast<std::size_t>(out.room - 1)];
   if (nodes.front() < 1 || nodes.front() > count) {
-    out.status = AnswerStatus::kOutOfRange;
-    out.problem = "room " + std::to_string(out.room) + " has nodes 1 to " + std::to_string(count) +
-                  ", not node " + std::to_string(nodes.front());
-    return out;
+    return MakeError(ErrorCode::kNotFound, "room ", std::to_string(out.room), " has nodes 1 to ",
+                     std::to_string(count), ", not node ", std::to_string(nodes.front()));
   }
-  out.status = AnswerStatus::kOk;
   return out;
 }
 
-PointAnswer ParsePointAnswer(std::string_view text, int width, int height) {
-  PointAnswer out;
+Result<PointAnswer> ParsePointAnswer(std::string_view text, int width, int height) {
   const std::string last = NormalizedLastLine(text);
   auto pos = last.find("point");
   pos = last.find('(', pos == std::string::npos ? 0 : pos);
   if (pos == std::string::npos) {
-    out.problem =
-        "the last line \"" + last.substr(0, 120) + "\" is not of the form \"Point: (u, v)\"";
-    return out;
+    return MakeError(ErrorCode::kInvalidArgument, "the last line \"", last.substr(0, 120),
+                     "\" is not of the form \"Point: (u, v)\"");
   }
   char* end = nullptr;
   const char* start = last.c_str() + pos + 1;
   const double u = std::strtod(start, &end);
-  if (end == start) {
-    out.problem = "no u coordinate after \"(\"";
-    return out;
-  }
+  if (end == start) return MakeError(ErrorCode::kInvalidArgument, "no u coordinate after \"(\"");
   while (*end == ' ' || *end == ',' || *end == ';') ++end;
   const char* vstart = end;
   const double v = std::strtod(vstart, &end);
-  if (end == vstart) {
-    out.problem = "no v coordinate in \"(u, v)\"";
-    return out;
-  }
-  out.u = u;
-  out.v = v;
+  if (end == vstart) return MakeError(ErrorCode::kInvalidArgument, "no v coordinate in \"(u, v)\"");
   if (!(u >= 0 && u < width && v >= 0 && v < height)) {
-    out.status = AnswerStatus::kOutOfRange;
-    out.problem = "point (" + std::to_string(static_cast<long>(u)) + ", " +
-                  std::to_string(static_cast<long>(v)) + ") is outside the " +
-                  std::to_string(width) + " x " + std::to_string(height) + " image";
-    return out;
+    return MakeError(ErrorCode::kNotFound, "point (", std::to_string(static_cast<long>(u)), ", ",
+                     std::to_string(static_cast<long>(v)), ") is outside the ",
+                     std::to_string(width), " x ", std::to_string(height), " image");
   }
-  out.status = AnswerStatus::kOk;
-  return out;
+  return PointAnswer{.u = u, .v = v};
 }
 
 }  // namespace reasonnavi::reasoning

@@ -16,79 +16,114 @@ Status Validate(const BatchConfig& config) {
   return Validate(config.reason);
 }
 
+namespace {
+
+// One batch: workers take the next goal until none is left or one hits an Error.
+class BatchRun {
+ public:
+  BatchRun(const std::vector<GoalSpec>& goals, const SiteMap& site, std::string_view map_hash,
+           const BatchConfig& config, MllmClient& client, DecisionStore& store, Progress* progress)
+      : goals_(goals),
+        site_(site),
+        map_hash_(map_hash),
+        config_(config),
+        client_(client),
+        store_(store),
+        progress_(progress) {
+    report_.goals = static_cast<int>(goals.size());
+  }
+
+  Result<BatchReport> Run() {
+    const int jobs = std::min<int>(config_.jobs, std::max<int>(1, static_cast<int>(goals_.size())));
+    std::vector<std::thread> threads;
+    for (int j = 0; j < jobs; ++j) threads.emplace_back([this] { Work(); });
+    for (auto& t : threads) t.join();
+    if (progress_) progress_->Finish();
+    if (fatal_) return *fatal_;
+    return report_;
+  }
+
+ private:
+  void Work() {
+    for (;;) {
+      {
+        std::lock_guard lock(mutex_);
+        if (fatal_) return;
+      }
+      const std::size_t i = next_.fetch_add(1);
+      if (i >= goals_.size()) return;
+      if (Status done = Process(goals_[i]); !done) {
+        std::lock_guard lock(mutex_);
+        fatal_ = done.error();
+        return;
+      }
+    }
+  }
+
+  // Skips a goal with an ok decision (unless refresh), else decides and stores it.
+  Status Process(const GoalSpec& goal) {
+    if (!config_.reason.refresh) {
+      RN_ASSIGN_OR_RETURN(const bool has,
+                          store_.HasDecision(DecisionKey(goal, config_.reason, map_hash_)));
+      if (has) {
+        std::lock_guard lock(mutex_);
+        ++report_.cached;
+        if (progress_) progress_->Advance();
+        return OkStatus();
+      }
+    }
+    auto decision = Decide(goal, site_, map_hash_, config_.reason, client_, &store_);
+    if (!decision) return WithContext(decision.error(), "goal '" + GoalLabel(goal) + "'");
+    Status saved = store_.SaveDecision(*decision);
+    std::lock_guard lock(mutex_);
+    RN_RETURN_IF_ERROR(saved);
+    Count(*decision);
+    return OkStatus();
+  }
+
+  // Under mutex_.
+  void Count(const Decision& decision) {
+    if (decision.outcome == ReasonOutcome::kAnswered) {
+      ++report_.decided;
+    } else {
+      ++report_.failed;
+      report_.failures.push_back(decision.goal_label + ": " + decision.failure);
+    }
+    if (decision.agreed) ++report_.agreed;
+    if (decision.discriminator_used) ++report_.discriminator_used;
+    for (const CallRecord& c : decision.calls) {
+      ++report_.calls;
+      if (c.from_cache) ++report_.cached_calls;
+      report_.tokens_in += c.tokens_in;
+      report_.tokens_out += c.tokens_out;
+    }
+    if (progress_) {
+      progress_->SetDetail(std::to_string(report_.failed) + " failed, " +
+                           std::to_string(report_.cached) + " cached");
+      progress_->Advance();
+    }
+  }
+
+  const std::vector<GoalSpec>& goals_;
+  const SiteMap& site_;
+  std::string_view map_hash_;
+  const BatchConfig& config_;
+  MllmClient& client_;
+  DecisionStore& store_;
+  Progress* progress_;
+  std::mutex mutex_;
+  std::optional<Error> fatal_;  // The first Error; the other workers then stop.
+  std::atomic<std::size_t> next_{0};
+  BatchReport report_;
+};
+
+}  // namespace
+
 Result<BatchReport> ReasonBatch(const std::vector<GoalSpec>& goals, const SiteMap& site,
                                 std::string_view map_hash, const BatchConfig& config,
                                 MllmClient& client, DecisionStore& store, Progress* progress) {
   RN_RETURN_IF_ERROR(Validate(config));
-  BatchReport report;
-  report.goals = static_cast<int>(goals.size());
-  std::mutex mutex;
-  std::optional<Error> fatal;
-  std::atomic<std::size_t> next{0};
-  auto worker = [&] {
-    for (;;) {
-      {
-        std::lock_guard lock(mutex);
-        if (fatal) return;
-      }
-      const std::size_t i = next.fetch_add(1);
-      if (i >= goals.size()) return;
-      const GoalSpec& goal = goals[i];
-      const std::string key = DecisionKey(goal, config.reason, map_hash);
-      if (!config.reason.refresh) {
-        auto has = store.HasDecision(key);
-        if (!has) {
-          std::lock_guard lock(mutex);
-          fatal = has.error();
-          return;
-        }
-        if (*has) {
-          std::lock_guard lock(mutex);
-          ++report.cached;
-          if (progress) progress->Advance();
-          continue;
-        }
-      }
-      auto decision = Decide(goal, site, map_hash, config.reason, client, &store);
-      if (!decision) {
-        std::lock_guard lock(mutex);
-        fatal = WithContext(decision.error(), "goal '" + GoalLabel(goal) + "'");
-        return;
-      }
-      Status saved = store.SaveDecision(*decision);
-      std::lock_guard lock(mutex);
-      if (!saved) {
-        fatal = saved.error();
-        return;
-      }
-      if (decision->ok)
-        ++report.decided;
-      else {
-        ++report.failed;
-        report.failures.push_back(decision->goal_label + ": " + decision->failure);
-      }
-      if (decision->agreed) ++report.agreed;
-      if (decision->discriminator_used) ++report.discriminator_used;
-      for (const CallRecord& c : decision->calls) {
-        ++report.calls;
-        if (c.from_cache) ++report.cached_calls;
-        report.tokens_in += c.tokens_in;
-        report.tokens_out += c.tokens_out;
-      }
-      if (progress) {
-        progress->SetDetail(std::to_string(report.failed) + " failed, " +
-                            std::to_string(report.cached) + " cached");
-        progress->Advance();
-      }
-    }
-  };
-  const int jobs = std::min<int>(config.jobs, std::max<int>(1, static_cast<int>(goals.size())));
-  std::vector<std::thread> threads;
-  for (int j = 0; j < jobs; ++j) threads.emplace_back(worker);
-  for (auto& t : threads) t.join();
-  if (progress) progress->Finish();
-  if (fatal) return *fatal;
-  return report;
+  return BatchRun(goals, site, map_hash, config, client, store, progress).Run();
 }
 
 Result<std::vector<GoalSpec>> LoadGoalsFile(const std::string& path) {

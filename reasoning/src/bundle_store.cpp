@@ -195,7 +195,7 @@ Status BundleDecisionStore::SaveDecision(const Decision& d) {
     out.tokens_in += c.tokens_in;
     out.tokens_out += c.tokens_out;
   }
-  if (d.ok) {
+  if (d.outcome == ReasonOutcome::kAnswered) {
     out.status = cache::DecisionStatus::kOk;
     out.room = d.chosen.room;
     out.node = d.chosen.node;
@@ -206,7 +206,9 @@ Status BundleDecisionStore::SaveDecision(const Decision& d) {
       std::string all;
       for (const ReasonerRun& run : d.runs) {
         all += "[" + run.reasoner + "] " +
-               (run.ok ? run.candidate.text : "failed: " + run.failure) + "\n\n";
+               (run.outcome == ReasonOutcome::kAnswered ? run.candidate.text
+                                                        : "failed: " + run.failure) +
+               "\n\n";
       }
       out.reasoning = cache::RedactSecrets(all, impl_->secrets);
     }

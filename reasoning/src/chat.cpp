@@ -72,25 +72,33 @@ struct Repairs {
   std::string token_limit_field;  // Non-empty: use this instead.
 };
 
-json OpenAiBody(const ModelConfig& m, const Conversation& c, const ImageText& image,
-                const Repairs& r) {
-  json messages = json::array();
-  if (!c.system.empty()) messages.push_back({{"role", "system"}, {"content", c.system}});
+// Appends the turns as messages: an assistant turn as plain text, a user turn as content parts,
+// its images (each through `image_part`) before its text (OpenAI and Anthropic).
+json AppendPartMessages(json messages, const Conversation& c,
+                        const std::function<json(const EncodedImage&)>& image_part) {
   for (const ChatTurn& turn : c.turns) {
     if (turn.role == Role::kAssistant) {
       messages.push_back({{"role", "assistant"}, {"content", turn.text}});
       continue;
     }
     json content = json::array();
-    for (const EncodedImage& png : turn.images) {
-      content.push_back({{"type", "image_url"},
-                         {"image_url",
-                          {{"url", "data:" + MimeOf(png) + ";base64," + image(png)},
-                           {"detail", m.image_detail}}}});
-    }
+    for (const EncodedImage& png : turn.images) content.push_back(image_part(png));
     content.push_back({{"type", "text"}, {"text", turn.text}});
     messages.push_back({{"role", "user"}, {"content", std::move(content)}});
   }
+  return messages;
+}
+
+json OpenAiBody(const ModelConfig& m, const Conversation& c, const ImageText& image,
+                const Repairs& r) {
+  json messages = json::array();
+  if (!c.system.empty()) messages.push_back({{"role", "system"}, {"content", c.system}});
+  messages = AppendPartMessages(std::move(messages), c, [&](const EncodedImage& png) -> json {
+    return {
+        {"type", "image_url"},
+        {"image_url",
+         {{"url", "data:" + MimeOf(png) + ";base64," + image(png)}, {"detail", m.image_detail}}}};
+  });
   json body = {{"model", m.model}, {"messages", std::move(messages)}};
   const std::string field = r.token_limit_field.empty() ? m.token_limit_field : r.token_limit_field;
   body[field] = m.max_output_tokens;
@@ -132,21 +140,10 @@ json GeminiBody(const ModelConfig& m, const Conversation& c, const ImageText& im
 
 json AnthropicBody(const ModelConfig& m, const Conversation& c, const ImageText& image,
                    const Repairs& r) {
-  json messages = json::array();
-  for (const ChatTurn& turn : c.turns) {
-    if (turn.role == Role::kAssistant) {
-      messages.push_back({{"role", "assistant"}, {"content", turn.text}});
-      continue;
-    }
-    json content = json::array();
-    for (const EncodedImage& png : turn.images) {
-      content.push_back(
-          {{"type", "image"},
-           {"source", {{"type", "base64"}, {"media_type", MimeOf(png)}, {"data", image(png)}}}});
-    }
-    content.push_back({{"type", "text"}, {"text", turn.text}});
-    messages.push_back({{"role", "user"}, {"content", std::move(content)}});
-  }
+  json messages = AppendPartMessages(json::array(), c, [&](const EncodedImage& png) -> json {
+    return {{"type", "image"},
+            {"source", {{"type", "base64"}, {"media_type", MimeOf(png)}, {"data", image(png)}}}};
+  });
   json body = {
       {"model", m.model}, {"max_tokens", m.max_output_tokens}, {"messages", std::move(messages)}};
   if (!c.system.empty()) body["system"] = c.system;
@@ -224,6 +221,52 @@ std::string EndpointOf(const ModelConfig& m) {
   return "";
 }
 
+// The body with each "sha256:<hex>" placeholder of `placeholders` replaced by the image's base64
+// (base64 needs no JSON escaping, so the large strings never pass through the JSON serialiser).
+std::string SpliceImages(const std::string& redacted_json,
+                         const std::map<std::string, const EncodedImage*>& placeholders) {
+  std::string body;
+  std::size_t base64_size = 0;
+  for (const auto& entry : placeholders) base64_size += (entry.second->size() + 2) / 3 * 4;
+  body.reserve(redacted_json.size() + placeholders.size() * 16 + base64_size);
+  constexpr std::size_t kTokenSize = 7 + 64;  // "sha256:" + hex
+  std::size_t pos = 0;
+  for (std::size_t at = redacted_json.find("sha256:"); at != std::string::npos;
+       at = redacted_json.find("sha256:", at + 1)) {
+    if (at < pos) continue;
+    auto it = placeholders.find(redacted_json.substr(at, kTokenSize));
+    if (it == placeholders.end()) continue;
+    body.append(redacted_json, pos, at - pos);
+    body += Base64(*it->second);
+    pos = at + kTokenSize;
+  }
+  body.append(redacted_json, pos);
+  return body;
+}
+
+// Content type, accept, and the provider's credential and version headers.
+std::vector<std::pair<std::string, std::string>> HeadersFor(ApiKind api, std::string_view api_key) {
+  std::vector<std::pair<std::string, std::string>> headers = {{"Content-Type", "application/json"},
+                                                              {"Accept", "application/json"}};
+  const std::string key(api_key);
+  switch (api) {
+    case ApiKind::kOpenAiChat:
+    case ApiKind::kOllama:
+      if (!key.empty()) headers.emplace_back("Authorization", "Bearer " + key);
+      break;
+    case ApiKind::kGemini:
+      if (!key.empty()) headers.emplace_back("x-goog-api-key", key);
+      break;
+    case ApiKind::kAnthropic:
+      if (!key.empty()) headers.emplace_back("x-api-key", key);
+      headers.emplace_back("anthropic-version", "2023-06-01");
+      break;
+    case ApiKind::kBuiltinPrior:
+      break;
+  }
+  return headers;
+}
+
 Result<BuiltRequest> Build(const ModelConfig& model, const Conversation& conversation,
                            std::string_view api_key,
                            const std::map<std::string, std::string>& key_fields,
@@ -237,8 +280,7 @@ Result<BuiltRequest> Build(const ModelConfig& model, const Conversation& convers
     return MakeError(ErrorCode::kInvalidArgument, "conversation has no turns");
   }
   // The body is built once with "sha256:<hex>" placeholders (the stored, redacted form); the
-  // base64 of each image is then spliced into the dumped text (base64 needs no JSON escaping),
-  // so the large strings never pass through the JSON serialiser.
+  // base64 of each image is then spliced into the dumped text.
   std::map<std::string, const EncodedImage*> placeholders;
   const ImageText redacted = [&placeholders](const EncodedImage& png) {
     std::string token = "sha256:" + FastSha256Hex(png);
@@ -249,45 +291,8 @@ Result<BuiltRequest> Build(const ModelConfig& model, const Conversation& convers
   out.http.url = EndpointOf(model);
   const json redacted_body = BuildBody(model, conversation, redacted, repairs);
   out.redacted_json = redacted_body.dump();
-  std::string& body = out.http.body;
-  body.reserve(out.redacted_json.size() + placeholders.size() * 16 + [&] {
-    std::size_t n = 0;
-    for (const auto& entry : placeholders) n += (entry.second->size() + 2) / 3 * 4;
-    return n;
-  }());
-  constexpr std::size_t kTokenSize = 7 + 64;  // "sha256:" + hex
-  std::size_t pos = 0;
-  for (std::size_t at = out.redacted_json.find("sha256:"); at != std::string::npos;
-       at = out.redacted_json.find("sha256:", at + 1)) {
-    if (at < pos) continue;
-    auto it = placeholders.find(out.redacted_json.substr(at, kTokenSize));
-    if (it == placeholders.end()) continue;
-    body.append(out.redacted_json, pos, at - pos);
-    body += Base64(*it->second);
-    pos = at + kTokenSize;
-  }
-  body.append(out.redacted_json, pos);
-  out.http.headers.emplace_back("Content-Type", "application/json");
-  out.http.headers.emplace_back("Accept", "application/json");
-  switch (model.api) {
-    case ApiKind::kOpenAiChat:
-      if (!api_key.empty())
-        out.http.headers.emplace_back("Authorization", "Bearer " + std::string(api_key));
-      break;
-    case ApiKind::kGemini:
-      if (!api_key.empty()) out.http.headers.emplace_back("x-goog-api-key", std::string(api_key));
-      break;
-    case ApiKind::kAnthropic:
-      if (!api_key.empty()) out.http.headers.emplace_back("x-api-key", std::string(api_key));
-      out.http.headers.emplace_back("anthropic-version", "2023-06-01");
-      break;
-    case ApiKind::kOllama:
-      if (!api_key.empty())
-        out.http.headers.emplace_back("Authorization", "Bearer " + std::string(api_key));
-      break;
-    case ApiKind::kBuiltinPrior:
-      break;
-  }
+  out.http.body = SpliceImages(out.redacted_json, placeholders);
+  out.http.headers = HeadersFor(model.api, api_key);
   out.http.connect_timeout = model.connect_timeout;
   out.http.total_timeout = model.timeout;
   // nlohmann::json objects are std::map-backed: dump() sorts keys, so this is canonical JSON.
@@ -324,33 +329,41 @@ std::string HeaderOr(const HttpResponse& r, const char* name) {
   return it == r.headers.end() ? "" : it->second;
 }
 
-Status ParseOpenAi(const json& j, const HttpResponse& http, CallRecord& out) {
+FinishReason OpenAiFinish(const std::string& raw, bool refused) {
+  if (refused) return FinishReason::kRefusal;
+  if (raw == "stop") return FinishReason::kStop;
+  if (raw == "length") return FinishReason::kLength;
+  if (raw == "content_filter") return FinishReason::kContentFilter;
+  return FinishReason::kOther;
+}
+
+// The text of an OpenAI message: a string, or the "text" parts of an array.
+std::string OpenAiContent(const json& message) {
+  if (!message.contains("content")) return "";
+  const json& content = message["content"];
+  if (content.is_string()) return content.get<std::string>();
+  std::string text;
+  if (content.is_array()) {
+    for (const json& part : content) {
+      if (part.is_object() && part.value("type", "") == "text") text += StringAt(part, "text");
+    }
+  }
+  return text;
+}
+
+Result<Reply> ParseOpenAi(const json& j, const HttpResponse& http) {
   if (!j.contains("choices") || !j["choices"].is_array() || j["choices"].empty()) {
     return MakeError(ErrorCode::kDataLoss, "OpenAI-style reply has no choices[0]");
   }
   const json& choice = j["choices"][0];
   const json message = choice.value("message", json::object());
-  if (message.contains("content") && message["content"].is_string()) {
-    out.text = message["content"].get<std::string>();
-  } else if (message.contains("content") && message["content"].is_array()) {
-    for (const json& part : message["content"]) {
-      if (part.is_object() && part.value("type", "") == "text") out.text += StringAt(part, "text");
-    }
-  }
+  Reply out;
+  out.text = OpenAiContent(message);
   out.reasoning_text = StringAt(message, "reasoning");
   if (out.reasoning_text.empty()) out.reasoning_text = StringAt(message, "reasoning_content");
   const std::string refusal = StringAt(message, "refusal");
   out.finish_raw = StringAt(choice, "finish_reason");
-  if (!refusal.empty())
-    out.finish = FinishReason::kRefusal;
-  else if (out.finish_raw == "stop")
-    out.finish = FinishReason::kStop;
-  else if (out.finish_raw == "length")
-    out.finish = FinishReason::kLength;
-  else if (out.finish_raw == "content_filter")
-    out.finish = FinishReason::kContentFilter;
-  else
-    out.finish = FinishReason::kOther;
+  out.finish = OpenAiFinish(out.finish_raw, !refusal.empty());
   if (!refusal.empty() && out.text.empty()) out.reasoning_text += refusal;
   const json usage = j.value("usage", json::object());
   out.tokens_in = IntAt(usage, {"prompt_tokens"});
@@ -359,22 +372,39 @@ Status ParseOpenAi(const json& j, const HttpResponse& http, CallRecord& out) {
   out.model_reported = StringAt(j, "model");
   out.request_id = HeaderOr(http, "x-request-id");
   if (out.request_id.empty()) out.request_id = StringAt(j, "id");
-  return OkStatus();
+  return out;
 }
 
-Status ParseGemini(const json& j, CallRecord& out) {
+// Model, response id and usage of a Gemini body: reported even when it has no candidates.
+Reply GeminiUsage(const json& j) {
+  Reply out;
   out.model_reported = StringAt(j, "modelVersion");
   out.request_id = StringAt(j, "responseId");
   const json usage = j.value("usageMetadata", json::object());
   out.tokens_in = IntAt(usage, {"promptTokenCount"});
   out.tokens_out = IntAt(usage, {"candidatesTokenCount"});
   out.tokens_reasoning = IntAt(usage, {"thoughtsTokenCount"});
+  return out;
+}
+
+FinishReason GeminiFinish(const std::string& f) {
+  if (f == "STOP") return FinishReason::kStop;
+  if (f == "MAX_TOKENS") return FinishReason::kLength;
+  if (f == "SAFETY" || f == "PROHIBITED_CONTENT" || f == "BLOCKLIST" || f == "SPII" ||
+      f == "RECITATION" || f == "IMAGE_SAFETY") {
+    return FinishReason::kContentFilter;
+  }
+  return FinishReason::kOther;
+}
+
+Result<Reply> ParseGemini(const json& j) {
+  Reply out = GeminiUsage(j);
   if (!j.contains("candidates") || !j["candidates"].is_array() || j["candidates"].empty()) {
     const json feedback = j.value("promptFeedback", json::object());
     if (feedback.contains("blockReason")) {
       out.finish = FinishReason::kContentFilter;
       out.finish_raw = "blocked:" + StringAt(feedback, "blockReason");
-      return OkStatus();
+      return out;
     }
     return MakeError(ErrorCode::kDataLoss, "Gemini reply has no candidates and no blockReason");
   }
@@ -390,23 +420,22 @@ Status ParseGemini(const json& j, CallRecord& out) {
         out.text += StringAt(part, "text");
     }
   }
-  const std::string& f = out.finish_raw;
-  if (f == "STOP")
-    out.finish = FinishReason::kStop;
-  else if (f == "MAX_TOKENS")
-    out.finish = FinishReason::kLength;
-  else if (f == "SAFETY" || f == "PROHIBITED_CONTENT" || f == "BLOCKLIST" || f == "SPII" ||
-           f == "RECITATION" || f == "IMAGE_SAFETY")
-    out.finish = FinishReason::kContentFilter;
-  else
-    out.finish = FinishReason::kOther;
-  return OkStatus();
+  out.finish = GeminiFinish(out.finish_raw);
+  return out;
 }
 
-Status ParseAnthropic(const json& j, const HttpResponse& http, CallRecord& out) {
+FinishReason AnthropicFinish(const std::string& raw) {
+  if (raw == "end_turn" || raw == "stop_sequence") return FinishReason::kStop;
+  if (raw == "max_tokens" || raw == "model_context_window_exceeded") return FinishReason::kLength;
+  if (raw == "refusal") return FinishReason::kRefusal;
+  return FinishReason::kOther;
+}
+
+Result<Reply> ParseAnthropic(const json& j, const HttpResponse& http) {
   if (!j.contains("content") || !j["content"].is_array()) {
     return MakeError(ErrorCode::kDataLoss, "Anthropic reply has no content array");
   }
+  Reply out;
   for (const json& block : j["content"]) {
     if (!block.is_object()) continue;
     const std::string type = block.value("type", "");
@@ -416,14 +445,7 @@ Status ParseAnthropic(const json& j, const HttpResponse& http, CallRecord& out) 
       out.reasoning_text += StringAt(block, "thinking");
   }
   out.finish_raw = StringAt(j, "stop_reason");
-  if (out.finish_raw == "end_turn" || out.finish_raw == "stop_sequence")
-    out.finish = FinishReason::kStop;
-  else if (out.finish_raw == "max_tokens" || out.finish_raw == "model_context_window_exceeded")
-    out.finish = FinishReason::kLength;
-  else if (out.finish_raw == "refusal")
-    out.finish = FinishReason::kRefusal;
-  else
-    out.finish = FinishReason::kOther;
+  out.finish = AnthropicFinish(out.finish_raw);
   const json usage = j.value("usage", json::object());
   out.tokens_in = IntAt(usage, {"input_tokens"}) + IntAt(usage, {"cache_read_input_tokens"}) +
                   IntAt(usage, {"cache_creation_input_tokens"});
@@ -431,13 +453,14 @@ Status ParseAnthropic(const json& j, const HttpResponse& http, CallRecord& out) 
   out.model_reported = StringAt(j, "model");
   out.request_id = HeaderOr(http, "request-id");
   if (out.request_id.empty()) out.request_id = StringAt(j, "id");
-  return OkStatus();
+  return out;
 }
 
-Status ParseOllama(const json& j, CallRecord& out) {
+Result<Reply> ParseOllama(const json& j) {
   if (!j.contains("message") || !j["message"].is_object()) {
     return MakeError(ErrorCode::kDataLoss, "Ollama reply has no message object");
   }
+  Reply out;
   out.text = StringAt(j["message"], "content");
   out.reasoning_text = StringAt(j["message"], "thinking");
   out.finish_raw = StringAt(j, "done_reason");
@@ -450,7 +473,26 @@ Status ParseOllama(const json& j, CallRecord& out) {
   out.tokens_in = IntAt(j, {"prompt_eval_count"});
   out.tokens_out = IntAt(j, {"eval_count"});
   out.model_reported = StringAt(j, "model");
-  return OkStatus();
+  return out;
+}
+
+// Inline <think> blocks (vLLM without a reasoning parser, DeepSeek-style models) move to the
+// reasoning text; the outcome follows from the finish reason and whether text is left.
+Reply Normalized(Reply reply) {
+  std::string stripped = StripThinkBlocks(reply.text);
+  if (stripped.size() != reply.text.size()) {
+    reply.reasoning_text += reply.text.substr(0, reply.text.size() - stripped.size());
+  }
+  reply.text = Trim(stripped);
+  if (reply.finish == FinishReason::kRefusal || reply.finish == FinishReason::kContentFilter) {
+    reply.outcome = CallOutcome::kRefused;
+  } else if (reply.text.empty()) {
+    reply.outcome =
+        reply.finish == FinishReason::kLength ? CallOutcome::kBudgetExhausted : CallOutcome::kEmpty;
+  } else {
+    reply.outcome = CallOutcome::kAnswered;
+  }
+  return reply;
 }
 
 // The error message inside any vendor's error body; a short excerpt of non-JSON bodies.
@@ -556,46 +598,32 @@ Result<BuiltRequest> BuildRequest(const ModelConfig& model, const Conversation& 
   return Build(model, conversation, api_key, key_fields, Repairs{});
 }
 
-Status ParseReply(const ModelConfig& model, const HttpResponse& response, CallRecord& record) {
+Result<Reply> ParseReply(const ModelConfig& model, const HttpResponse& response) {
   const json j = json::parse(response.body, nullptr, false);
   const std::string who = "reply from " + model.name;
   if (j.is_discarded() || !j.is_object()) {
     return MakeError(ErrorCode::kDataLoss, who, " (HTTP ", response.status,
                      ") is not a JSON object: ", ErrorMessageOf(response.body));
   }
-  Status parsed = OkStatus();
+  Result<Reply> parsed = MakeError(ErrorCode::kInternal, "no parser ran");
   switch (model.api) {
     case ApiKind::kOpenAiChat:
-      parsed = ParseOpenAi(j, response, record);
+      parsed = ParseOpenAi(j, response);
       break;
     case ApiKind::kGemini:
-      parsed = ParseGemini(j, record);
+      parsed = ParseGemini(j);
       break;
     case ApiKind::kAnthropic:
-      parsed = ParseAnthropic(j, response, record);
+      parsed = ParseAnthropic(j, response);
       break;
     case ApiKind::kOllama:
-      parsed = ParseOllama(j, record);
+      parsed = ParseOllama(j);
       break;
     case ApiKind::kBuiltinPrior:
       return MakeError(ErrorCode::kInvalidArgument, "builtin:prior has no replies to parse");
   }
   if (!parsed) return WithContext(parsed.error(), who);
-  // Inline <think> blocks (vLLM without a reasoning parser, DeepSeek-style models).
-  std::string stripped = StripThinkBlocks(record.text);
-  if (stripped.size() != record.text.size()) {
-    record.reasoning_text += record.text.substr(0, record.text.size() - stripped.size());
-  }
-  record.text = Trim(stripped);
-  if (record.finish == FinishReason::kRefusal || record.finish == FinishReason::kContentFilter) {
-    record.outcome = CallOutcome::kRefused;
-  } else if (record.text.empty()) {
-    record.outcome = record.finish == FinishReason::kLength ? CallOutcome::kBudgetExhausted
-                                                            : CallOutcome::kEmpty;
-  } else {
-    record.outcome = CallOutcome::kAnswered;
-  }
-  return OkStatus();
+  return Normalized(std::move(*parsed));
 }
 
 MllmClient::MllmClient(HttpTransport& transport, Clock& clock, EnvLookup env)
@@ -635,6 +663,119 @@ class CountingTransport final : public HttpTransport {
   RateLimiter& limiter_;
 };
 
+// One call's fixed inputs.
+struct CallPlan {
+  const ModelConfig& model;
+  const Conversation& conversation;
+  const std::string& api_key;  // Never stored: every recorded text is redacted of it.
+  const std::map<std::string, std::string>& key_fields;
+};
+
+// The record of a call before any request: its key and whom it addresses.
+CallRecord NewRecord(const ModelConfig& model, const BuiltRequest& built) {
+  CallRecord record;
+  record.cache_key = built.cache_key;  // Of the unrepaired request: deterministic.
+  record.provider = model.provider;
+  record.api = std::string(ApiKindName(model.api));
+  record.endpoint = built.http.url;
+  record.model_requested = model.model;
+  return record;
+}
+
+CallRecord WithError(CallRecord record, std::string message) {
+  record.outcome = CallOutcome::kError;
+  record.error = std::move(message);
+  return record;
+}
+
+CallRecord WithReply(CallRecord record, const Reply& reply) {
+  record.text = reply.text;
+  record.reasoning_text = reply.reasoning_text;
+  record.finish = reply.finish;
+  record.finish_raw = reply.finish_raw;
+  record.tokens_in = reply.tokens_in;
+  record.tokens_out = reply.tokens_out;
+  record.tokens_reasoning = reply.tokens_reasoning;
+  record.model_reported = reply.model_reported;
+  record.request_id = reply.request_id;
+  record.outcome = reply.outcome;
+  return record;
+}
+
+// A 2xx response: its reply, or an error record. Gemini reports model, id and usage even in a
+// body without candidates, and the error record keeps them.
+CallRecord WithParsedReply(CallRecord record, const ModelConfig& model, const HttpResponse& http,
+                           const std::string& api_key) {
+  Result<Reply> reply = ParseReply(model, http);
+  if (reply) return WithReply(std::move(record), *reply);
+  if (const json j = json::parse(http.body, nullptr, false);
+      model.api == ApiKind::kGemini && j.is_object()) {
+    record = WithReply(std::move(record), GeminiUsage(j));
+  }
+  return WithError(std::move(record), Redact(reply.error().message, api_key));
+}
+
+// The repairs after a 400 naming a parameter (drop temperature, rename the token field, ...), or
+// nullopt when the error names nothing repairable.
+std::optional<Repairs> RepairFor(const ModelConfig& model, const std::string& body) {
+  const std::string param = ErrorParamOf(body);
+  Repairs repairs;
+  if (param == "temperature" ||
+      (param.empty() && ErrorMessageOf(body).find("temperature") != std::string::npos)) {
+    repairs.drop_temperature = true;
+  } else if (param == "max_tokens" && model.api == ApiKind::kOpenAiChat) {
+    repairs.token_limit_field = "max_completion_tokens";
+  } else if (param == "max_completion_tokens" && model.api == ApiKind::kOpenAiChat) {
+    repairs.token_limit_field = "max_tokens";
+  } else if (param == "seed") {
+    repairs.drop_seed = true;
+  } else if (param == "reasoning_effort") {
+    repairs.drop_reasoning_effort = true;
+  } else {
+    return std::nullopt;
+  }
+  return repairs;
+}
+
+std::string HttpErrorMessage(const HttpResponse& http, const std::string& url) {
+  const bool quota = IsQuotaError(http.status, http.body);
+  return "HTTP " + std::to_string(http.status) + " from " + url +
+         (quota ? " (quota or billing: not retried)" : "") + ": " + ErrorMessageOf(http.body);
+}
+
+// Sends with retries; a 400 naming a parameter is repaired once. HTTP and transport failures
+// are error records; Error only when the repaired request cannot be built.
+Result<CallRecord> SendCall(const CallPlan& plan, BuiltRequest built, HttpTransport& transport,
+                            Clock& clock) {
+  CallRecord record = NewRecord(plan.model, built);
+  RetryPolicy policy = plan.model.retry;
+  policy.jitter_seed ^= std::hash<std::string>{}(record.cache_key);
+  for (int repair_round = 0;; ++repair_round) {
+    record.request_json = built.redacted_json;
+    RetriedResponse sent = SendWithRetry(transport, built.http, policy, clock);
+    record.attempts += sent.attempts;
+    if (!sent.last) {
+      return WithError(std::move(record), Redact(ToString(sent.last.error()), plan.api_key));
+    }
+    const HttpResponse& http = *sent.last;
+    record.http_status = http.status;
+    record.latency_ms = http.latency.count();
+    record.response_body = Redact(http.body, plan.api_key);
+    if (http.status >= 200 && http.status < 300) {
+      return WithParsedReply(std::move(record), plan.model, http, plan.api_key);
+    }
+    if (http.status == 400 && repair_round == 0) {
+      if (std::optional<Repairs> repairs = RepairFor(plan.model, http.body)) {
+        RN_ASSIGN_OR_RETURN(
+            built, Build(plan.model, plan.conversation, plan.api_key, plan.key_fields, *repairs));
+        continue;
+      }
+    }
+    return WithError(std::move(record),
+                     Redact(HttpErrorMessage(http, built.http.url), plan.api_key));
+  }
+}
+
 }  // namespace
 
 Result<CallRecord> MllmClient::Complete(const ModelConfig& model, const Conversation& conversation,
@@ -642,77 +783,17 @@ Result<CallRecord> MllmClient::Complete(const ModelConfig& model, const Conversa
                                         CallCache* cache, bool refresh) {
   RN_ASSIGN_OR_RETURN(const std::string key, ResolveApiKey(model, env_));
   RN_ASSIGN_OR_RETURN(BuiltRequest built, Build(model, conversation, key, key_fields, Repairs{}));
-  const std::string cache_key = built.cache_key;  // Of the unrepaired request: deterministic.
   if (cache != nullptr && !refresh) {
-    RN_ASSIGN_OR_RETURN(std::optional<CallRecord> hit, cache->FindCall(cache_key));
+    RN_ASSIGN_OR_RETURN(std::optional<CallRecord> hit, cache->FindCall(built.cache_key));
     if (hit) {
       hit->from_cache = true;
       return *hit;
     }
   }
-  CallRecord record;
-  record.cache_key = cache_key;
-  record.provider = model.provider;
-  record.api = std::string(ApiKindName(model.api));
-  record.endpoint = built.http.url;
-  record.model_requested = model.model;
-
-  Repairs repairs;
   CountingTransport counting(transport_, LimiterFor(model));
-  RetryPolicy policy = model.retry;
-  policy.jitter_seed ^= std::hash<std::string>{}(cache_key);
-  for (int repair_round = 0;; ++repair_round) {
-    record.request_json = built.redacted_json;
-    RetriedResponse sent = SendWithRetry(counting, built.http, policy, clock_);
-    record.attempts += sent.attempts;
-    if (!sent.last) {
-      record.outcome = CallOutcome::kError;
-      record.error = Redact(ToString(sent.last.error()), key);
-      break;
-    }
-    const HttpResponse& http = *sent.last;
-    record.http_status = http.status;
-    record.latency_ms = http.latency.count();
-    record.response_body = Redact(http.body, key);
-    if (http.status >= 200 && http.status < 300) {
-      if (Status parsed = ParseReply(model, http, record); !parsed) {
-        record.outcome = CallOutcome::kError;
-        record.error = Redact(parsed.error().message, key);
-      }
-      break;
-    }
-    // A 400 naming a parameter: repair once (drop temperature, rename the token field, ...).
-    if (http.status == 400 && repair_round == 0) {
-      const std::string param = ErrorParamOf(http.body);
-      const std::string message = ErrorMessageOf(http.body);
-      bool repaired = true;
-      if (param == "temperature" ||
-          (param.empty() && message.find("temperature") != std::string::npos)) {
-        repairs.drop_temperature = true;
-      } else if (param == "max_tokens" && model.api == ApiKind::kOpenAiChat) {
-        repairs.token_limit_field = "max_completion_tokens";
-      } else if (param == "max_completion_tokens" && model.api == ApiKind::kOpenAiChat) {
-        repairs.token_limit_field = "max_tokens";
-      } else if (param == "seed") {
-        repairs.drop_seed = true;
-      } else if (param == "reasoning_effort") {
-        repairs.drop_reasoning_effort = true;
-      } else {
-        repaired = false;
-      }
-      if (repaired) {
-        RN_ASSIGN_OR_RETURN(built, Build(model, conversation, key, key_fields, repairs));
-        continue;
-      }
-    }
-    record.outcome = CallOutcome::kError;
-    const bool quota = IsQuotaError(http.status, http.body);
-    record.error = Redact("HTTP " + std::to_string(http.status) + " from " + built.http.url +
-                              (quota ? " (quota or billing: not retried)" : "") + ": " +
-                              ErrorMessageOf(http.body),
-                          key);
-    break;
-  }
+  const CallPlan plan{
+      .model = model, .conversation = conversation, .api_key = key, .key_fields = key_fields};
+  Result<CallRecord> record = SendCall(plan, std::move(built), counting, clock_);
   {
     std::lock_guard lock(mutex_);
     requests_sent_ += counting.count;

@@ -8,6 +8,8 @@
 #include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <optional>
+#include <type_traits>
 
 #include "reasonnavi/core/hash.hpp"
 #include "reasonnavi/preprocess/render.hpp"
@@ -78,48 +80,72 @@ const Room* RoomByNumber(const SiteMap& site, int number) {
   return nullptr;
 }
 
-// Shared state of one reasoner's conversations.
+// What one reasoner's conversations share.
 struct Session {
   const ModelConfig& model;
   const ReasonConfig& config;
   MllmClient& client;
   CallCache* cache;
   std::map<std::string, std::string> key_fields;
-  std::vector<CallRecord>& calls;
 };
 
-// Sends `conversation`; `parse` returns "" when the final text is usable, else the problem. An
-// unusable answer gets up to corrective_turns follow-ups in the same conversation. Returns the
-// failure text ("" on success) and leaves the last usable text in `final_text`.
-Result<std::string> Converse(Session& s, Conversation conversation, std::string_view format,
-                             const std::function<std::string(const std::string&)>& parse,
-                             std::string& final_text) {
+// How one conversation ended: a usable answer, or why there is none.
+template <typename T>
+struct Exchange {
+  ReasonOutcome outcome = ReasonOutcome::kAnswered;
+  T answer;                       // When kAnswered.
+  std::string text;               // The final text of the usable answer.
+  std::string failure;            // Why not kAnswered.
+  std::vector<CallRecord> calls;  // In order, including corrective follow-ups.
+};
+
+template <typename T>
+Exchange<T> Ended(ReasonOutcome outcome, std::string failure, std::vector<CallRecord> calls) {
+  return Exchange<T>{.outcome = outcome, .failure = std::move(failure), .calls = std::move(calls)};
+}
+
+// Sends `conversation`; `read(text)` returns the answer, or an Error whose message is the problem.
+// An unusable answer gets up to corrective_turns follow-ups in the same conversation.
+template <typename Read,
+          typename T = typename std::invoke_result_t<Read, const std::string&>::value_type>
+Result<Exchange<T>> Converse(const Session& s, Conversation conversation, std::string_view format,
+                             const Read& read) {
+  std::vector<CallRecord> calls;
   for (int turn = 0;; ++turn) {
     RN_ASSIGN_OR_RETURN(CallRecord call, s.client.Complete(s.model, conversation, s.key_fields,
                                                            s.cache, s.config.refresh));
-    s.calls.push_back(call);
+    calls.push_back(call);
     std::string problem;
     switch (call.outcome) {
       case CallOutcome::kError:
-        return "call failed: " + call.error;
+        return Ended<T>(ReasonOutcome::kCallFailed, "call failed: " + call.error, std::move(calls));
       case CallOutcome::kBudgetExhausted:
-        return std::string(
-            "reasoning ate the budget (finish=length with empty text; raise "
-            "max_output_tokens or lower the reasoning effort)");
+        return Ended<T>(ReasonOutcome::kBudgetExhausted,
+                        "reasoning ate the budget (finish=length with empty text; raise "
+                        "max_output_tokens or lower the reasoning effort)",
+                        std::move(calls));
       case CallOutcome::kRefused:
-        return "the model refused (finish " + std::string(FinishReasonName(call.finish)) + ")";
+        return Ended<T>(
+            ReasonOutcome::kRefused,
+            "the model refused (finish " + std::string(FinishReasonName(call.finish)) + ")",
+            std::move(calls));
       case CallOutcome::kEmpty:
         problem = "the reply was empty";
         break;
-      case CallOutcome::kAnswered:
-        problem = parse(call.text);
+      case CallOutcome::kAnswered: {
+        Result<T> answer = read(call.text);
+        if (answer) {
+          return Exchange<T>{
+              .answer = std::move(*answer), .text = call.text, .calls = std::move(calls)};
+        }
+        problem = answer.error().message;
         break;
+      }
     }
-    if (problem.empty()) {
-      final_text = call.text;
-      return std::string();
+    if (turn >= s.config.corrective_turns) {
+      return Ended<T>(ReasonOutcome::kUnusableAnswer, "unusable answer: " + problem,
+                      std::move(calls));
     }
-    if (turn >= s.config.corrective_turns) return "unusable answer: " + problem;
     RN_ASSIGN_OR_RETURN(
         std::string follow_up,
         Fill("corrective", {{"problem", problem}, {"format", std::string(format)}}));
@@ -128,192 +154,201 @@ Result<std::string> Converse(Session& s, Conversation conversation, std::string_
   }
 }
 
-Result<ReasonerRun> TwoStage(const GoalSpec& goal, const SiteMap& site, Session& s,
-                             const std::string& system, const std::string& goal_text) {
-  ReasonerRun run;
-  run.reasoner = s.model.name;
+template <typename T>
+std::vector<CallRecord> Concat(std::vector<CallRecord> calls, const Exchange<T>& exchange) {
+  calls.insert(calls.end(), exchange.calls.begin(), exchange.calls.end());
+  return calls;
+}
+
+// A run that ended at `stage` without a candidate; `earlier` are the calls of earlier stages.
+template <typename T>
+ReasonerRun Unanswered(const Session& s, std::string_view stage, const Exchange<T>& exchange,
+                       std::vector<CallRecord> earlier = {}) {
+  return ReasonerRun{.reasoner = s.model.name,
+                     .outcome = exchange.outcome,
+                     .failure = std::string(stage) + ": " + exchange.failure,
+                     .calls = Concat(std::move(earlier), exchange)};
+}
+
+ReasonerRun Answered(const Session& s, Candidate candidate, std::vector<CallRecord> calls) {
+  return ReasonerRun{.reasoner = s.model.name,
+                     .outcome = ReasonOutcome::kAnswered,
+                     .candidate = std::move(candidate),
+                     .calls = std::move(calls)};
+}
+
+ChatTurn UserTurn(const GoalSpec& goal, std::string text, std::vector<EncodedImage> images) {
+  ChatTurn turn{.role = Role::kUser, .text = std::move(text), .images = std::move(images)};
+  if (goal.kind == GoalKind::kImage) turn.images.push_back(goal.image_png);
+  return turn;
+}
+
+// The rooms overview render. Errors: kFailedPrecondition "map '<name>' has no <missing>".
+Result<const Render*> Overview(const SiteMap& site, std::string_view missing) {
   const Render* overview = FindRender(site, RenderKind::kRoomsOverview, RoomId{});
   if (overview == nullptr) {
-    return MakeError(ErrorCode::kFailedPrecondition, "map '", site.name,
-                     "' has no rooms overview render (run reasonnavi preprocess)");
+    return MakeError(ErrorCode::kFailedPrecondition, "map '", site.name, "' has no ",
+                     std::string(missing));
   }
+  return overview;
+}
+
+// Stage 1: the room, on the numbered overview.
+Result<Exchange<NumberedAnswer>> AskRoom(const GoalSpec& goal, const SiteMap& site,
+                                         const Session& s, const std::string& system,
+                                         const std::string& goal_text, const Render& overview) {
   std::string room_list;
   for (const Room& r : site.rooms) room_list += (room_list.empty() ? "" : ", ") + RoomTitle(r);
   RN_ASSIGN_OR_RETURN(std::string stage1,
                       Fill("stage1_room", {{"goal", goal_text},
                                            {"room_count", std::to_string(site.rooms.size())},
                                            {"room_list", room_list}}));
-  ChatTurn turn{.role = Role::kUser, .text = stage1, .images = {overview->png}};
-  if (goal.kind == GoalKind::kImage) turn.images.push_back(goal.image_png);
-  ParsedAnswer room_answer;
   const int room_count = static_cast<int>(site.rooms.size());
-  std::string text;
-  RN_ASSIGN_OR_RETURN(std::string failure,
-                      Converse(
-                          s, Conversation{.system = system, .turns = {turn}}, "\"Room X\"",
-                          [&](const std::string& t) {
-                            room_answer = ParseNumberedAnswer(t, "room", room_count);
-                            if (room_answer.status != AnswerStatus::kOk) return room_answer.problem;
-                            const Room* room = RoomByNumber(site, room_answer.value);
-                            if (room == nullptr || NodesOfRoom(site, room->id).empty()) {
-                              return "room " + std::to_string(room_answer.value) +
-                                     " has no navigation nodes; choose another room";
-                            }
-                            return std::string();
-                          },
-                          text));
-  if (!failure.empty()) {
-    run.failure = "stage 1 (room): " + failure;
-    return run;
-  }
-  const Room& room = *RoomByNumber(site, room_answer.value);
-  run.candidate.room = room.id;
-  for (int alt : room_answer.alternatives) {
-    if (const Room* r = RoomByNumber(site, alt)) run.candidate.room_alternatives.push_back(r->id);
-  }
+  return Converse(
+      s, Conversation{.system = system, .turns = {UserTurn(goal, stage1, {overview.png})}},
+      "\"Room X\"", [&](const std::string& t) -> Result<NumberedAnswer> {
+        RN_ASSIGN_OR_RETURN(NumberedAnswer answer, ParseNumberedAnswer(t, "room", room_count));
+        const Room* room = RoomByNumber(site, answer.value);
+        if (room == nullptr || NodesOfRoom(site, room->id).empty()) {
+          return MakeError(ErrorCode::kNotFound, "room ", std::to_string(answer.value),
+                           " has no navigation nodes; choose another room");
+        }
+        return answer;
+      });
+}
+
+// Stage 2: the node, on the room's plain and numbered crops.
+Result<Exchange<NumberedAnswer>> AskNode(const GoalSpec& goal, const SiteMap& site,
+                                         const Session& s, const std::string& system,
+                                         const std::string& goal_text, const Room& room,
+                                         const std::vector<const NavNode*>& nodes) {
   const Render* crop = FindRender(site, RenderKind::kRoomCrop, room.id);
   const Render* numbered = FindRender(site, RenderKind::kRoomNodes, room.id);
   if (crop == nullptr || numbered == nullptr) {
     return MakeError(ErrorCode::kFailedPrecondition, "map '", site.name,
                      "' has no crop renders for room ", room.number);
   }
-  const auto nodes = NodesOfRoom(site, room.id);
   const int max_number = nodes.back()->number;
   RN_ASSIGN_OR_RETURN(std::string stage2,
                       Fill("stage2_node", {{"goal", goal_text},
                                            {"room_number", std::to_string(room.number)},
                                            {"node_count", std::to_string(max_number)}}));
-  ChatTurn turn2{.role = Role::kUser, .text = stage2, .images = {crop->png, numbered->png}};
-  if (goal.kind == GoalKind::kImage) turn2.images.push_back(goal.image_png);
-  ParsedAnswer node_answer;
-  RN_ASSIGN_OR_RETURN(failure,
-                      Converse(
-                          s, Conversation{.system = system, .turns = {turn2}}, "\"node X\"",
-                          [&](const std::string& t) {
-                            node_answer = ParseNumberedAnswer(t, "node", max_number);
-                            if (node_answer.status != AnswerStatus::kOk) return node_answer.problem;
-                            if (NodeByNumber(nodes, node_answer.value) == nullptr) {
-                              return "node " + std::to_string(node_answer.value) +
-                                     " is not in room " + std::to_string(room.number);
-                            }
-                            return std::string();
-                          },
-                          text));
-  if (!failure.empty()) {
-    run.failure = "stage 2 (node in room " + std::to_string(room.number) + "): " + failure;
-    return run;
-  }
-  const NavNode* node = NodeByNumber(nodes, node_answer.value);
-  run.candidate.node = node->id;
-  run.candidate.position = node->position;
-  for (int alt : node_answer.alternatives) {
-    if (const NavNode* n = NodeByNumber(nodes, alt))
-      run.candidate.node_alternatives.push_back(n->id);
-  }
-  run.candidate.text = text;
-  run.ok = true;
-  return run;
+  return Converse(
+      s,
+      Conversation{.system = system, .turns = {UserTurn(goal, stage2, {crop->png, numbered->png})}},
+      "\"node X\"", [&](const std::string& t) -> Result<NumberedAnswer> {
+        RN_ASSIGN_OR_RETURN(NumberedAnswer answer, ParseNumberedAnswer(t, "node", max_number));
+        if (NodeByNumber(nodes, answer.value) == nullptr) {
+          return MakeError(ErrorCode::kNotFound, "node ", std::to_string(answer.value),
+                           " is not in room ", std::to_string(room.number));
+        }
+        return answer;
+      });
 }
 
-Result<ReasonerRun> SingleStage(const GoalSpec& goal, const SiteMap& site, Session& s,
-                                const std::string& system, const std::string& goal_text) {
-  ReasonerRun run;
-  run.reasoner = s.model.name;
-  const Render* overview = FindRender(site, RenderKind::kRoomsOverview, RoomId{});
-  if (overview == nullptr) {
-    return MakeError(ErrorCode::kFailedPrecondition, "map '", site.name,
-                     "' has no overview render");
+Result<ReasonerRun> TwoStage(const GoalSpec& goal, const SiteMap& site, const Session& s,
+                             const std::string& system, const std::string& goal_text) {
+  RN_ASSIGN_OR_RETURN(const Render* overview,
+                      Overview(site, "rooms overview render (run reasonnavi preprocess)"));
+  RN_ASSIGN_OR_RETURN(Exchange<NumberedAnswer> stage1,
+                      AskRoom(goal, site, s, system, goal_text, *overview));
+  if (stage1.outcome != ReasonOutcome::kAnswered) return Unanswered(s, "stage 1 (room)", stage1);
+  const Room& room = *RoomByNumber(site, stage1.answer.value);
+  Candidate candidate{.room = room.id};
+  for (int alt : stage1.answer.alternatives) {
+    if (const Room* r = RoomByNumber(site, alt)) candidate.room_alternatives.push_back(r->id);
   }
-  ChatTurn turn{.role = Role::kUser, .images = {overview->png}};
+  const auto nodes = NodesOfRoom(site, room.id);
+  RN_ASSIGN_OR_RETURN(Exchange<NumberedAnswer> stage2,
+                      AskNode(goal, site, s, system, goal_text, room, nodes));
+  if (stage2.outcome != ReasonOutcome::kAnswered) {
+    return Unanswered(s, "stage 2 (node in room " + std::to_string(room.number) + ")", stage2,
+                      stage1.calls);
+  }
+  const NavNode* node = NodeByNumber(nodes, stage2.answer.value);
+  candidate.node = node->id;
+  candidate.position = node->position;
+  for (int alt : stage2.answer.alternatives) {
+    if (const NavNode* n = NodeByNumber(nodes, alt)) candidate.node_alternatives.push_back(n->id);
+  }
+  candidate.text = stage2.text;
+  return Answered(s, std::move(candidate), Concat(stage1.calls, stage2));
+}
+
+// The single-stage turn: the overview, then each room's numbered crop, and per-room node counts.
+struct SingleStageTurn {
+  ChatTurn turn;
+  std::vector<int> nodes_per_room;  // Highest node number of 1-based room r at r - 1.
+};
+
+Result<SingleStageTurn> BuildSingleStageTurn(const GoalSpec& goal, const SiteMap& site,
+                                             const std::string& goal_text, const Render& overview) {
+  SingleStageTurn out{.turn = {.role = Role::kUser, .images = {overview.png}},
+                      .nodes_per_room = std::vector<int>(site.rooms.size(), 0)};
   std::string order;
   std::string counts;
-  std::vector<int> nodes_per_room(site.rooms.size(), 0);
   int image_index = 2;
   for (const Room& r : site.rooms) {
     const auto nodes = NodesOfRoom(site, r.id);
     const Render* numbered = FindRender(site, RenderKind::kRoomNodes, r.id);
     if (nodes.empty() || numbered == nullptr) continue;
-    nodes_per_room[static_cast<std::size_t>(r.number - 1)] = nodes.back()->number;
-    turn.images.push_back(numbered->png);
+    out.nodes_per_room[static_cast<std::size_t>(r.number - 1)] = nodes.back()->number;
+    out.turn.images.push_back(numbered->png);
     order += (order.empty() ? "" : ", ") + std::string("image ") + std::to_string(image_index++) +
              " = room " + std::to_string(r.number);
     counts += (counts.empty() ? "" : ", ") + RoomTitle(r) + ": " + std::to_string(nodes.size()) +
               " nodes";
   }
-  if (goal.kind == GoalKind::kImage) turn.images.push_back(goal.image_png);
-  RN_ASSIGN_OR_RETURN(turn.text,
+  if (goal.kind == GoalKind::kImage) out.turn.images.push_back(goal.image_png);
+  RN_ASSIGN_OR_RETURN(out.turn.text,
                       Fill("single_stage", {{"goal", goal_text},
                                             {"room_count", std::to_string(site.rooms.size())},
                                             {"image_order", order},
                                             {"room_node_counts", counts}}));
-  RoomNodeAnswer answer;
-  std::string text;
-  RN_ASSIGN_OR_RETURN(std::string failure,
-                      Converse(
-                          s, Conversation{.system = system, .turns = {turn}}, "\"Room R, node X\"",
-                          [&](const std::string& t) {
-                            answer = ParseRoomNodeAnswer(t, static_cast<int>(site.rooms.size()),
-                                                         nodes_per_room);
-                            if (answer.status != AnswerStatus::kOk) return answer.problem;
-                            const Room* room = RoomByNumber(site, answer.room);
-                            if (room == nullptr ||
-                                NodeByNumber(NodesOfRoom(site, room->id), answer.node) == nullptr) {
-                              return "room " + std::to_string(answer.room) + " has no node " +
-                                     std::to_string(answer.node);
-                            }
-                            return std::string();
-                          },
-                          text));
-  if (!failure.empty()) {
-    run.failure = "single stage: " + failure;
-    return run;
-  }
-  const Room* room = RoomByNumber(site, answer.room);
-  const NavNode* node = NodeByNumber(NodesOfRoom(site, room->id), answer.node);
-  run.candidate.room = room->id;
-  run.candidate.node = node->id;
-  run.candidate.position = node->position;
-  run.candidate.text = text;
-  run.ok = true;
-  return run;
+  return out;
 }
 
-Result<ReasonerRun> Direct(const GoalSpec& goal, const SiteMap& site, Session& s,
-                           const std::string& system, const std::string& goal_text) {
-  ReasonerRun run;
-  run.reasoner = s.model.name;
-  const Render* overview = FindRender(site, RenderKind::kRoomsOverview, RoomId{});
-  if (overview == nullptr) {
-    return MakeError(ErrorCode::kFailedPrecondition, "map '", site.name,
-                     "' has no overview render");
-  }
-  RN_ASSIGN_OR_RETURN(std::string prompt,
-                      Fill("direct_coords", {{"goal", goal_text},
-                                             {"width", std::to_string(overview->width)},
-                                             {"height", std::to_string(overview->height)}}));
-  ChatTurn turn{.role = Role::kUser, .text = prompt, .images = {overview->png}};
-  if (goal.kind == GoalKind::kImage) turn.images.push_back(goal.image_png);
-  PointAnswer answer;
-  std::string text;
-  RN_ASSIGN_OR_RETURN(std::string failure,
-                      Converse(
-                          s, Conversation{.system = system, .turns = {turn}}, "\"Point: (u, v)\"",
-                          [&](const std::string& t) {
-                            answer = ParsePointAnswer(t, overview->width, overview->height);
-                            return answer.status == AnswerStatus::kOk ? std::string()
-                                                                      : answer.problem;
-                          },
-                          text));
-  if (!failure.empty()) {
-    run.failure = "direct coordinates: " + failure;
-    return run;
-  }
-  const Point2 world = overview->pixel_to_world.Apply({answer.u, answer.v});
-  RoomId room;
+Result<ReasonerRun> SingleStage(const GoalSpec& goal, const SiteMap& site, const Session& s,
+                                const std::string& system, const std::string& goal_text) {
+  RN_ASSIGN_OR_RETURN(const Render* overview, Overview(site, "overview render"));
+  RN_ASSIGN_OR_RETURN(SingleStageTurn built,
+                      BuildSingleStageTurn(goal, site, goal_text, *overview));
+  const int room_count = static_cast<int>(site.rooms.size());
+  RN_ASSIGN_OR_RETURN(
+      Exchange<RoomNodeAnswer> exchange,
+      Converse(s, Conversation{.system = system, .turns = {built.turn}}, "\"Room R, node X\"",
+               [&](const std::string& t) -> Result<RoomNodeAnswer> {
+                 RN_ASSIGN_OR_RETURN(RoomNodeAnswer answer,
+                                     ParseRoomNodeAnswer(t, room_count, built.nodes_per_room));
+                 const Room* room = RoomByNumber(site, answer.room);
+                 if (room == nullptr ||
+                     NodeByNumber(NodesOfRoom(site, room->id), answer.node) == nullptr) {
+                   return MakeError(ErrorCode::kNotFound, "room ", std::to_string(answer.room),
+                                    " has no node ", std::to_string(answer.node));
+                 }
+                 return answer;
+               }));
+  if (exchange.outcome != ReasonOutcome::kAnswered) return Unanswered(s, "single stage", exchange);
+  const Room* room = RoomByNumber(site, exchange.answer.room);
+  const NavNode* node = NodeByNumber(NodesOfRoom(site, room->id), exchange.answer.node);
+  return Answered(
+      s,
+      Candidate{
+          .room = room->id, .node = node->id, .position = node->position, .text = exchange.text},
+      exchange.calls);
+}
+
+// The room whose label covers `world`, or an invalid id.
+RoomId RoomAt(const SiteMap& site, Point2 world) {
   if (auto cell = site.plan.grid.frame.WorldToCell(world);
       cell && site.room_labels.Contains(*cell) && site.room_labels.at(*cell) > 0) {
-    room = RoomId{site.room_labels.at(*cell) - 1};
+    return RoomId{site.room_labels.at(*cell) - 1};
   }
+  return RoomId{};
+}
+
+// The node nearest to `world`, preferring nodes of `room` when it is valid; null if none.
+const NavNode* NearestNode(const SiteMap& site, Point2 world, RoomId room) {
   const NavNode* best = nullptr;
   double best_d = std::numeric_limits<double>::infinity();
   for (const NavNode& n : site.nodes) {
@@ -323,15 +358,38 @@ Result<ReasonerRun> Direct(const GoalSpec& goal, const SiteMap& site, Session& s
       best = &n;
     }
   }
+  return best;
+}
+
+Result<ReasonerRun> Direct(const GoalSpec& goal, const SiteMap& site, const Session& s,
+                           const std::string& system, const std::string& goal_text) {
+  RN_ASSIGN_OR_RETURN(const Render* overview, Overview(site, "overview render"));
+  RN_ASSIGN_OR_RETURN(std::string prompt,
+                      Fill("direct_coords", {{"goal", goal_text},
+                                             {"width", std::to_string(overview->width)},
+                                             {"height", std::to_string(overview->height)}}));
+  RN_ASSIGN_OR_RETURN(
+      Exchange<PointAnswer> exchange,
+      Converse(s,
+               Conversation{.system = system, .turns = {UserTurn(goal, prompt, {overview->png})}},
+               "\"Point: (u, v)\"", [&](const std::string& t) {
+                 return ParsePointAnswer(t, overview->width, overview->height);
+               }));
+  if (exchange.outcome != ReasonOutcome::kAnswered) {
+    return Unanswered(s, "direct coordinates", exchange);
+  }
+  const Point2 world = overview->pixel_to_world.Apply({exchange.answer.u, exchange.answer.v});
+  const RoomId room = RoomAt(site, world);
+  const NavNode* best = NearestNode(site, world, room);
   if (best == nullptr) {
     return MakeError(ErrorCode::kFailedPrecondition, "map '", site.name, "' has no nodes");
   }
-  run.candidate.room = room.valid() ? room : best->room;
-  run.candidate.node = best->id;
-  run.candidate.position = world;
-  run.candidate.text = text;
-  run.ok = true;
-  return run;
+  return Answered(s,
+                  Candidate{.room = room.valid() ? room : best->room,
+                            .node = best->id,
+                            .position = world,
+                            .text = exchange.text},
+                  exchange.calls);
 }
 
 json ModelKeyJson(const ModelConfig& m, const ReasonConfig& config) {
@@ -354,11 +412,11 @@ bool Agree(const Candidate& a, const Candidate& b, double radius_m) {
   return a.node == b.node || Distance(a.position, b.position) <= radius_m;
 }
 
-// The discriminator: BLUE crop for `a`, RED crop for `b`; returns 1 or 2, or a failure.
-Result<std::pair<int, std::string>> Discriminate(const GoalSpec& goal, const SiteMap& site,
-                                                 const Candidate& a, const Candidate& b, Session& s,
-                                                 const std::string& system,
-                                                 const std::string& goal_text) {
+// The discriminator: BLUE crop for `a`, RED crop for `b`; the answer is model 1 or 2.
+Result<Exchange<NumberedAnswer>> Discriminate(const GoalSpec& goal, const SiteMap& site,
+                                              const Candidate& a, const Candidate& b,
+                                              const Session& s, const std::string& system,
+                                              const std::string& goal_text) {
   const Render* crop_a = FindRender(site, RenderKind::kRoomCrop, a.room);
   const Render* crop_b = FindRender(site, RenderKind::kRoomCrop, b.room);
   if (crop_a == nullptr || crop_b == nullptr) {
@@ -370,27 +428,166 @@ Result<std::pair<int, std::string>> Discriminate(const GoalSpec& goal, const Sit
   RN_ASSIGN_OR_RETURN(EncodedImage red, preprocess::MarkCandidate(*crop_b, b.position,
                                                                   preprocess::MarkerColor::kRed));
   RN_ASSIGN_OR_RETURN(std::string prompt, Fill("discriminator", {{"goal", goal_text}}));
-  ChatTurn turn{.role = Role::kUser, .text = prompt, .images = {std::move(blue), std::move(red)}};
-  if (goal.kind == GoalKind::kImage) turn.images.push_back(goal.image_png);
-  ParsedAnswer answer;
-  std::string text;
-  RN_ASSIGN_OR_RETURN(std::string failure, Converse(
-                                               s, Conversation{.system = system, .turns = {turn}},
-                                               "\"Decision: Model 1\" or \"Decision: Model 2\"",
-                                               [&](const std::string& t) {
-                                                 answer = ParseNumberedAnswer(t, "model", 2);
-                                                 return answer.status == AnswerStatus::kOk
-                                                            ? std::string()
-                                                            : answer.problem;
-                                               },
-                                               text));
-  if (!failure.empty()) return std::pair<int, std::string>(0, "discriminator: " + failure);
-  return std::pair<int, std::string>(answer.value, text);
+  return Converse(
+      s,
+      Conversation{.system = system,
+                   .turns = {UserTurn(goal, prompt, {std::move(blue), std::move(red)})}},
+      "\"Decision: Model 1\" or \"Decision: Model 2\"",
+      [](const std::string& t) { return ParseNumberedAnswer(t, "model", 2); });
 }
 
 std::map<std::string, std::string> KeyFields(Strategy strategy, std::string_view map_hash) {
   return {
       {"templates", TemplateVersion(strategy)}, {"map", std::string(map_hash)}, {"sample", "0"}};
+}
+
+ReasonerRun PriorRun(const GoalSpec& goal, const SiteMap& site, const ModelConfig& model,
+                     const ReasonConfig& config) {
+  Result<Candidate> c = PriorCandidate(goal, site, config.sensor_range_m);
+  if (!c) {
+    return ReasonerRun{.reasoner = model.name,
+                       .outcome = ReasonOutcome::kNoCandidate,
+                       .failure = c.error().message};
+  }
+  ReasonerRun run{.reasoner = model.name, .outcome = ReasonOutcome::kAnswered, .candidate = *c};
+  run.candidate.reasoner = model.name;
+  return run;
+}
+
+// The decision's identity before any reasoner runs.
+Decision NewDecision(const GoalSpec& goal, const ReasonConfig& config, std::string_view map_hash) {
+  Decision d;
+  d.goal = goal;
+  d.goal_label = GoalLabel(goal);
+  d.strategy = config.strategy;
+  d.template_version = TemplateVersion(config.strategy);
+  d.decision_key = DecisionKey(goal, config, map_hash);
+  d.map_hash = std::string(map_hash);
+  for (const ModelConfig& m : config.reasoners) d.reasoners.push_back(m.name);
+  return d;
+}
+
+// Every reasoner in its own thread; the first Error (in reasoner order) once all have ended.
+Result<std::vector<ReasonerRun>> RunAll(const GoalSpec& goal, const SiteMap& site,
+                                        std::string_view map_hash, const ReasonConfig& config,
+                                        MllmClient& client, CallCache* cache) {
+  std::vector<std::future<Result<ReasonerRun>>> futures;
+  for (const ModelConfig& m : config.reasoners) {
+    futures.push_back(std::async(std::launch::async, [&, m] {
+      return RunReasoner(goal, site, map_hash, m, config, client, cache);
+    }));
+  }
+  std::vector<ReasonerRun> runs;
+  std::optional<Error> error;
+  for (auto& f : futures) {
+    Result<ReasonerRun> r = f.get();
+    if (!r) {
+      if (!error) error = r.error();
+      continue;
+    }
+    runs.push_back(std::move(*r));
+  }
+  if (error) return *error;
+  return runs;
+}
+
+std::vector<const Candidate*> AnsweredCandidates(const std::vector<ReasonerRun>& runs) {
+  std::vector<const Candidate*> ok;
+  for (const ReasonerRun& run : runs) {
+    if (run.outcome == ReasonOutcome::kAnswered) ok.push_back(&run.candidate);
+  }
+  return ok;
+}
+
+// No reasoner answered: the first failed run's outcome, and every run's reason.
+Decision WithoutCandidate(Decision d) {
+  for (const ReasonerRun& run : d.runs) {
+    if (d.failure.empty()) d.outcome = run.outcome;
+    d.failure += (d.failure.empty() ? "" : "; ") + run.reasoner + ": " + run.failure;
+  }
+  return d;
+}
+
+// The ensemble's verdict when its candidates do not all agree.
+struct Tournament {
+  ReasonOutcome outcome = ReasonOutcome::kAnswered;
+  std::string failure;  // Why not kAnswered.
+  std::string judge;    // The judge's name; empty when none is available.
+  bool discriminator_used = false;
+  const Candidate* chosen = nullptr;
+  std::vector<const Candidate*> losers;
+  std::vector<CallRecord> calls;  // The discriminator's.
+};
+
+// The configured judge, else the first MLLM reasoner; null if there is none.
+const ModelConfig* JudgeOf(const ReasonConfig& config) {
+  if (config.judge) return &*config.judge;
+  for (const ModelConfig& m : config.reasoners) {
+    if (!m.is_builtin()) return &m;
+  }
+  return nullptr;
+}
+
+// The incumbent (first candidate) meets each challenger that disagrees with it.
+Result<Tournament> RunTournament(const GoalSpec& goal, const SiteMap& site,
+                                 std::string_view map_hash, const ReasonConfig& config,
+                                 MllmClient& client, CallCache* cache,
+                                 const std::vector<const Candidate*>& ok) {
+  Tournament t{.chosen = ok.front()};
+  const ModelConfig* judge = JudgeOf(config);
+  if (judge == nullptr) {
+    t.outcome = ReasonOutcome::kNoJudge;
+    t.failure = "candidates disagree and no MLLM is available to judge (use --judge)";
+    return t;
+  }
+  t.judge = judge->name;
+  RN_ASSIGN_OR_RETURN(PromptTemplate system_t, GetPrompt("system"));
+  RN_ASSIGN_OR_RETURN(std::string goal_text, GoalDescription(goal));
+  const Session session{.model = *judge,
+                        .config = config,
+                        .client = client,
+                        .cache = cache,
+                        .key_fields = KeyFields(config.strategy, map_hash)};
+  for (std::size_t i = 1; i < ok.size(); ++i) {
+    if (Agree(*t.chosen, *ok[i], config.agree_radius_m)) continue;
+    t.discriminator_used = true;
+    RN_ASSIGN_OR_RETURN(
+        Exchange<NumberedAnswer> verdict,
+        Discriminate(goal, site, *t.chosen, *ok[i], session, system_t.body, goal_text));
+    t.calls = Concat(std::move(t.calls), verdict);
+    if (verdict.outcome != ReasonOutcome::kAnswered) {
+      t.outcome = verdict.outcome;
+      t.failure = "discriminator: " + verdict.failure;
+      return t;
+    }
+    if (verdict.answer.value == 2) {
+      t.losers.push_back(t.chosen);
+      t.chosen = ok[i];
+    } else {
+      t.losers.push_back(ok[i]);
+    }
+  }
+  return t;
+}
+
+// Ranked fall-back nodes: the chosen candidate's, then each loser's node and fall-backs, then
+// every other candidate's node; unique, valid, never the chosen node.
+std::vector<NodeId> Alternatives(const Candidate& chosen,
+                                 const std::vector<const Candidate*>& losers,
+                                 const std::vector<const Candidate*>& ok) {
+  std::vector<NodeId> out;
+  auto add = [&](NodeId n) {
+    if (n.valid() && n != chosen.node && std::find(out.begin(), out.end(), n) == out.end()) {
+      out.push_back(n);
+    }
+  };
+  for (NodeId n : chosen.node_alternatives) add(n);
+  for (const Candidate* l : losers) {
+    add(l->node);
+    for (NodeId n : l->node_alternatives) add(n);
+  }
+  for (const Candidate* c : ok) add(c->node);
+  return out;
 }
 
 }  // namespace
@@ -498,31 +695,17 @@ std::string DecisionKey(const GoalSpec& goal, const ReasonConfig& config,
 Result<ReasonerRun> RunReasoner(const GoalSpec& goal, const SiteMap& site,
                                 std::string_view map_hash, const ModelConfig& model,
                                 const ReasonConfig& config, MllmClient& client, CallCache* cache) {
-  if (model.is_builtin()) {
-    ReasonerRun run;
-    run.reasoner = model.name;
-    auto c = PriorCandidate(goal, site, config.sensor_range_m);
-    if (!c) {
-      run.failure = c.error().message;
-      return run;
-    }
-    run.candidate = *c;
-    run.candidate.reasoner = model.name;
-    run.ok = true;
-    return run;
-  }
+  if (model.is_builtin()) return PriorRun(goal, site, model, config);
   if (site.rooms.empty()) {
     return MakeError(ErrorCode::kFailedPrecondition, "map '", site.name, "' has no rooms");
   }
   RN_ASSIGN_OR_RETURN(PromptTemplate system_t, GetPrompt("system"));
   RN_ASSIGN_OR_RETURN(std::string goal_text, GoalDescription(goal));
-  std::vector<CallRecord> calls;
-  Session session{.model = model,
-                  .config = config,
-                  .client = client,
-                  .cache = cache,
-                  .key_fields = KeyFields(config.strategy, map_hash),
-                  .calls = calls};
+  const Session session{.model = model,
+                        .config = config,
+                        .client = client,
+                        .cache = cache,
+                        .key_fields = KeyFields(config.strategy, map_hash)};
   Result<ReasonerRun> run = MakeError(ErrorCode::kInternal, "no strategy ran");
   switch (config.strategy) {
     case Strategy::kTwoStage:
@@ -535,58 +718,21 @@ Result<ReasonerRun> RunReasoner(const GoalSpec& goal, const SiteMap& site,
       run = Direct(goal, site, session, system_t.body, goal_text);
       break;
   }
-  if (!run) return run.error();
-  run->candidate.reasoner = model.name;
-  run->calls = std::move(calls);
+  if (run) run->candidate.reasoner = model.name;
   return run;
 }
 
 Result<Decision> Decide(const GoalSpec& goal, const SiteMap& site, std::string_view map_hash,
                         const ReasonConfig& config, MllmClient& client, CallCache* cache) {
   RN_RETURN_IF_ERROR(Validate(config));
-  Decision d;
-  d.goal = goal;
-  d.goal_label = GoalLabel(goal);
-  d.strategy = config.strategy;
-  d.template_version = TemplateVersion(config.strategy);
-  d.decision_key = DecisionKey(goal, config, map_hash);
-  d.map_hash = std::string(map_hash);
-  for (const ModelConfig& m : config.reasoners) d.reasoners.push_back(m.name);
-
-  // Reasoners in parallel.
-  std::vector<std::future<Result<ReasonerRun>>> futures;
-  for (const ModelConfig& m : config.reasoners) {
-    futures.push_back(std::async(std::launch::async, [&, m] {
-      return RunReasoner(goal, site, map_hash, m, config, client, cache);
-    }));
-  }
-  std::vector<Error> errors;
-  for (auto& f : futures) {
-    Result<ReasonerRun> r = f.get();
-    if (!r) {
-      errors.push_back(r.error());
-      continue;
-    }
-    d.runs.push_back(std::move(*r));
-  }
-  if (!errors.empty()) return errors.front();
-  for (const ReasonerRun& run : d.runs)
-    d.calls.insert(d.calls.end(), run.calls.begin(), run.calls.end());
-
-  std::vector<const Candidate*> ok;
-  std::string failures;
+  Decision d = NewDecision(goal, config, map_hash);
+  RN_ASSIGN_OR_RETURN(d.runs, RunAll(goal, site, map_hash, config, client, cache));
   for (const ReasonerRun& run : d.runs) {
-    if (run.ok)
-      ok.push_back(&run.candidate);
-    else
-      failures += (failures.empty() ? "" : "; ") + run.reasoner + ": " + run.failure;
+    d.calls.insert(d.calls.end(), run.calls.begin(), run.calls.end());
   }
-  if (ok.empty()) {
-    d.failure = failures;
-    return d;
-  }
-  const Candidate* chosen = ok.front();
-  std::vector<const Candidate*> losers;
+  const std::vector<const Candidate*> ok = AnsweredCandidates(d.runs);
+  if (ok.empty()) return WithoutCandidate(std::move(d));
+  Tournament t{.chosen = ok.front()};
   if (ok.size() > 1) {
     const bool all_agree = std::all_of(ok.begin(), ok.end(), [&](const Candidate* c) {
       return Agree(*ok.front(), *c, config.agree_radius_m);
@@ -594,59 +740,20 @@ Result<Decision> Decide(const GoalSpec& goal, const SiteMap& site, std::string_v
     if (all_agree && ok.size() == config.reasoners.size()) {
       d.agreed = true;
     } else {
-      // Tournament: the incumbent meets each challenger that disagrees with it.
-      const ModelConfig* judge = config.judge ? &*config.judge : nullptr;
-      for (const ModelConfig& m : config.reasoners) {
-        if (judge == nullptr && !m.is_builtin()) judge = &m;
-      }
-      if (judge == nullptr) {
-        d.failure = "candidates disagree and no MLLM is available to judge (use --judge)";
+      RN_ASSIGN_OR_RETURN(t, RunTournament(goal, site, map_hash, config, client, cache, ok));
+      d.judge = t.judge;
+      d.discriminator_used = t.discriminator_used;
+      d.calls.insert(d.calls.end(), t.calls.begin(), t.calls.end());
+      if (t.outcome != ReasonOutcome::kAnswered) {
+        d.outcome = t.outcome;
+        d.failure = t.failure;
         return d;
       }
-      d.judge = judge->name;
-      RN_ASSIGN_OR_RETURN(PromptTemplate system_t, GetPrompt("system"));
-      RN_ASSIGN_OR_RETURN(std::string goal_text, GoalDescription(goal));
-      std::vector<CallRecord> judge_calls;
-      Session session{.model = *judge,
-                      .config = config,
-                      .client = client,
-                      .cache = cache,
-                      .key_fields = KeyFields(config.strategy, map_hash),
-                      .calls = judge_calls};
-      for (std::size_t i = 1; i < ok.size(); ++i) {
-        if (Agree(*chosen, *ok[i], config.agree_radius_m)) continue;
-        d.discriminator_used = true;
-        auto verdict = Discriminate(goal, site, *chosen, *ok[i], session, system_t.body, goal_text);
-        if (!verdict) return verdict.error();
-        if (verdict->first == 0) {
-          d.calls.insert(d.calls.end(), judge_calls.begin(), judge_calls.end());
-          d.failure = verdict->second;
-          return d;
-        }
-        if (verdict->first == 2) {
-          losers.push_back(chosen);
-          chosen = ok[i];
-        } else {
-          losers.push_back(ok[i]);
-        }
-      }
-      d.calls.insert(d.calls.end(), judge_calls.begin(), judge_calls.end());
     }
   }
-  d.ok = true;
-  d.chosen = *chosen;
-  auto add_alt = [&](NodeId n) {
-    if (n.valid() && n != d.chosen.node &&
-        std::find(d.alternatives.begin(), d.alternatives.end(), n) == d.alternatives.end()) {
-      d.alternatives.push_back(n);
-    }
-  };
-  for (NodeId n : chosen->node_alternatives) add_alt(n);
-  for (const Candidate* l : losers) {
-    add_alt(l->node);
-    for (NodeId n : l->node_alternatives) add_alt(n);
-  }
-  for (const Candidate* c : ok) add_alt(c->node);
+  d.outcome = ReasonOutcome::kAnswered;
+  d.chosen = *t.chosen;
+  d.alternatives = Alternatives(*t.chosen, t.losers, ok);
   return d;
 }
 

@@ -426,6 +426,54 @@ TEST(MllmClient, RefusalIsItsOwnOutcome) {
   EXPECT_EQ(g->finish, FinishReason::kContentFilter);
 }
 
+TEST(MllmClient, GeminiWithoutCandidatesIsAnErrorThatKeepsTheReportedUsage) {
+  Fixture f;
+  json reply = {{"modelVersion", "gemini-test-001"},
+                {"responseId", "resp-7"},
+                {"usageMetadata", {{"promptTokenCount", 1200}, {"candidatesTokenCount", 0}}}};
+  f.server.Enqueue({.body = reply.dump()});
+  auto r = f.client.Complete(Model(ApiKind::kGemini, f.server.url()), OneImageConversation());
+  ASSERT_TRUE(r.has_value());
+  EXPECT_EQ(r->outcome, CallOutcome::kError);
+  EXPECT_EQ(r->error, "reply from test-model: Gemini reply has no candidates and no blockReason");
+  EXPECT_EQ(r->tokens_in, 1200);
+  EXPECT_EQ(r->model_reported, "gemini-test-001");
+  EXPECT_EQ(r->request_id, "resp-7");
+  EXPECT_EQ(r->http_status, 200);
+}
+
+TEST(ParseReply, ReturnsTheNormalisedReply) {
+  const ModelConfig m = Model(ApiKind::kOpenAiChat, "http://127.0.0.1:1/v1");
+  auto r = ParseReply(m, HttpResponse{.status = 200,
+                                      .headers = {{"x-request-id", "req-1"}},
+                                      .body = OpenAiReply("<think>hmm</think>\n Room 2 \n")});
+  ASSERT_TRUE(r.has_value()) << ToString(r.error());
+  EXPECT_EQ(r->text, "Room 2");
+  EXPECT_EQ(r->outcome, CallOutcome::kAnswered);
+  EXPECT_EQ(r->finish, FinishReason::kStop);
+  EXPECT_EQ(r->tokens_in, 900);
+  EXPECT_EQ(r->tokens_reasoning, 12);
+  EXPECT_EQ(r->request_id, "req-1");
+  EXPECT_NE(r->reasoning_text.find("hmm"), std::string::npos);
+}
+
+TEST(ParseReply, MalformedOrMissingFieldsAreDataLossNamingTheModel) {
+  const ModelConfig m = Model(ApiKind::kAnthropic, "http://127.0.0.1:1");
+  auto bad = ParseReply(m, HttpResponse{.status = 200, .body = "not json"});
+  ASSERT_FALSE(bad.has_value());
+  EXPECT_EQ(bad.error().code, ErrorCode::kDataLoss);
+  EXPECT_NE(bad.error().message.find("reply from test-model (HTTP 200) is not a JSON object"),
+            std::string::npos);
+  auto missing = ParseReply(m, HttpResponse{.status = 200, .body = "{}"});
+  ASSERT_FALSE(missing.has_value());
+  EXPECT_EQ(missing.error().code, ErrorCode::kDataLoss);
+  EXPECT_EQ(missing.error().message, "reply from test-model: Anthropic reply has no content array");
+  ModelConfig prior = m;
+  prior.api = ApiKind::kBuiltinPrior;
+  EXPECT_EQ(ParseReply(prior, HttpResponse{.status = 200, .body = "{}"}).error().code,
+            ErrorCode::kInvalidArgument);
+}
+
 TEST(MllmClient, A400NamingTemperatureIsRepairedOnce) {
   Fixture f;
   f.server.Enqueue(

@@ -63,7 +63,7 @@ TEST(TwoStage, PicksTheRoomThenTheNodeInTwoCalls) {
   ReasonConfig config{.reasoners = {LocalModel(e.server, "m1")}};
   auto d = Decide(GoalSpec{.category = "bed"}, e.site, "maphash", config, e.client);
   ASSERT_TRUE(d.has_value()) << ToString(d.error());
-  ASSERT_TRUE(d->ok) << d->failure;
+  ASSERT_EQ(d->outcome, ReasonOutcome::kAnswered) << d->failure;
   EXPECT_EQ(d->calls.size(), 2u);
   EXPECT_EQ(e.server.request_count(), 2u);
   EXPECT_EQ(d->chosen.room, RoomId{0});
@@ -93,7 +93,7 @@ TEST(TwoStage, OutOfRangeRoomGetsOneCorrectiveFollowUpInTheSameConversation) {
   ReasonConfig config{.reasoners = {LocalModel(e.server, "m1")}};
   auto d = Decide(GoalSpec{.category = "refrigerator"}, e.site, "h", config, e.client);
   ASSERT_TRUE(d.has_value());
-  ASSERT_TRUE(d->ok) << d->failure;
+  ASSERT_EQ(d->outcome, ReasonOutcome::kAnswered) << d->failure;
   EXPECT_EQ(d->calls.size(), 3u);
   EXPECT_EQ(d->chosen.room, RoomId{1});
   EXPECT_EQ(d->chosen.node, NodeId{4});
@@ -107,7 +107,7 @@ TEST(TwoStage, AnAnswerThatStaysUnreadableIsARecordedFailureNotAGuess) {
   ReasonConfig config{.reasoners = {LocalModel(e.server, "m1")}, .corrective_turns = 1};
   auto d = Decide(GoalSpec{.category = "bed"}, e.site, "h", config, e.client);
   ASSERT_TRUE(d.has_value());
-  EXPECT_FALSE(d->ok);
+  EXPECT_EQ(d->outcome, ReasonOutcome::kUnusableAnswer);
   EXPECT_EQ(d->calls.size(), 2u);
   EXPECT_NE(d->failure.find("stage 1"), std::string::npos);
   EXPECT_NE(d->failure.find("unusable answer"), std::string::npos);
@@ -121,7 +121,7 @@ TEST(TwoStage, BudgetExhaustionIsReportedAsSuchWithoutCorrection) {
   ReasonConfig config{.reasoners = {LocalModel(e.server, "m1")}};
   auto d = Decide(GoalSpec{.category = "bed"}, e.site, "h", config, e.client);
   ASSERT_TRUE(d.has_value());
-  EXPECT_FALSE(d->ok);
+  EXPECT_EQ(d->outcome, ReasonOutcome::kBudgetExhausted);
   EXPECT_EQ(d->calls.size(), 1u);
   EXPECT_NE(d->failure.find("reasoning ate the budget"), std::string::npos);
 }
@@ -134,8 +134,101 @@ TEST(TwoStage, RefusalIsAFailure) {
   ReasonConfig config{.reasoners = {LocalModel(e.server, "m1")}};
   auto d = Decide(GoalSpec{.category = "bed"}, e.site, "h", config, e.client);
   ASSERT_TRUE(d.has_value());
-  EXPECT_FALSE(d->ok);
+  EXPECT_EQ(d->outcome, ReasonOutcome::kRefused);
   EXPECT_NE(d->failure.find("refused"), std::string::npos);
+}
+
+TEST(TwoStage, AnHttpErrorIsACallFailedOutcomeWithoutCorrection) {
+  Env e;
+  e.server.SetFallback([](const RecordedRequest&) {
+    return ScriptedReply{.status = 500, .body = R"({"error":{"message":"backend down"}})"};
+  });
+  ReasonConfig config{.reasoners = {LocalModel(e.server, "m1")}};
+  auto d = Decide(GoalSpec{.category = "bed"}, e.site, "h", config, e.client);
+  ASSERT_TRUE(d.has_value()) << ToString(d.error());
+  EXPECT_EQ(d->outcome, ReasonOutcome::kCallFailed);
+  EXPECT_EQ(d->calls.size(), 1u);
+  EXPECT_EQ(d->calls[0].outcome, CallOutcome::kError);
+  EXPECT_EQ(d->failure.rfind("openai/m1: stage 1 (room): call failed: HTTP 500", 0), 0u)
+      << d->failure;
+  EXPECT_NE(d->failure.find("backend down"), std::string::npos);
+}
+
+TEST(TwoStage, AnEmptyReplyGetsACorrectiveFollowUp) {
+  Env e;
+  std::atomic<int> room_calls{0};
+  e.server.SetFallback([&](const RecordedRequest& r) {
+    const ParsedRequest p = Classify(r);
+    if (p.stage == Stage::kRoom) {
+      if (room_calls++ == 0) return ScriptedReply{.body = OpenAiText("")};
+      const std::string correction = p.body["messages"][3]["content"][0]["text"];
+      EXPECT_NE(correction.find("the reply was empty"), std::string::npos) << correction;
+      return ScriptedReply{.body = OpenAiText("Room 1")};
+    }
+    return ScriptedReply{.body = OpenAiText("node 1")};
+  });
+  ReasonConfig config{.reasoners = {LocalModel(e.server, "m1")}};
+  auto d = Decide(GoalSpec{.category = "bed"}, e.site, "h", config, e.client);
+  ASSERT_TRUE(d.has_value());
+  ASSERT_EQ(d->outcome, ReasonOutcome::kAnswered) << d->failure;
+  EXPECT_EQ(d->calls.size(), 3u);
+  EXPECT_EQ(d->calls[0].outcome, CallOutcome::kEmpty);
+}
+
+TEST(TwoStage, AStageTwoFailureKeepsTheStageOneCalls) {
+  Env e;
+  e.server.SetFallback([](const RecordedRequest& r) {
+    const ParsedRequest p = Classify(r);
+    if (p.stage == Stage::kRoom) return ScriptedReply{.body = OpenAiText("Room 2")};
+    return ScriptedReply{.body = OpenAiText("node 9")};
+  });
+  ReasonConfig config{.reasoners = {LocalModel(e.server, "m1")}, .corrective_turns = 0};
+  auto run = RunReasoner(GoalSpec{.category = "oven"}, e.site, "h", config.reasoners[0], config,
+                         e.client, nullptr);
+  ASSERT_TRUE(run.has_value()) << ToString(run.error());
+  EXPECT_EQ(run->outcome, ReasonOutcome::kUnusableAnswer);
+  EXPECT_EQ(run->calls.size(), 2u);
+  EXPECT_EQ(run->failure,
+            "stage 2 (node in room 2): unusable answer: node 9 does not exist; "
+            "valid numbers are 1 to 3");
+}
+
+TEST(Decide, WhenEveryReasonerFailsTheFirstOutcomeLeadsAndEveryReasonIsKept) {
+  Env e;
+  e.server.SetFallback([](const RecordedRequest& r) {
+    const ParsedRequest p = Classify(r);
+    if (p.model == "a") return ScriptedReply{.body = OpenAiText("No.", "content_filter")};
+    return ScriptedReply{.body = OpenAiText("", "length")};
+  });
+  ReasonConfig config{.reasoners = {LocalModel(e.server, "a"), LocalModel(e.server, "b")}};
+  auto d = Decide(GoalSpec{.category = "bed"}, e.site, "h", config, e.client);
+  ASSERT_TRUE(d.has_value());
+  EXPECT_EQ(d->outcome, ReasonOutcome::kRefused);
+  ASSERT_EQ(d->runs.size(), 2u);
+  EXPECT_EQ(d->runs[1].outcome, ReasonOutcome::kBudgetExhausted);
+  EXPECT_EQ(d->failure.rfind("openai/a: stage 1 (room): the model refused", 0), 0u) << d->failure;
+  EXPECT_NE(d->failure.find("; openai/b: stage 1 (room): reasoning ate the budget"),
+            std::string::npos)
+      << d->failure;
+}
+
+TEST(Decide, OneAnsweringReasonerDecidesWithoutAJudge) {
+  Env e;
+  e.server.SetFallback([](const RecordedRequest& r) {
+    const ParsedRequest p = Classify(r);
+    EXPECT_NE(p.stage, Stage::kJudge);
+    if (p.model == "a") return ScriptedReply{.status = 503, .body = "{}"};
+    return ScriptedReply{.body = OpenAiText(p.stage == Stage::kRoom ? "Room 1" : "node 2")};
+  });
+  ReasonConfig config{.reasoners = {LocalModel(e.server, "a"), LocalModel(e.server, "b")}};
+  auto d = Decide(GoalSpec{.category = "bed"}, e.site, "h", config, e.client);
+  ASSERT_TRUE(d.has_value());
+  ASSERT_EQ(d->outcome, ReasonOutcome::kAnswered) << d->failure;
+  EXPECT_EQ(d->runs[0].outcome, ReasonOutcome::kCallFailed);
+  EXPECT_EQ(d->chosen.reasoner, "openai/b");
+  EXPECT_FALSE(d->agreed);
+  EXPECT_TRUE(d->judge.empty());
+  EXPECT_EQ(d->calls.size(), 3u);
 }
 
 TEST(TwoStage, ImageGoalsAttachTheGoalImageAfterTheMaps) {
@@ -151,7 +244,7 @@ TEST(TwoStage, ImageGoalsAttachTheGoalImageAfterTheMaps) {
   ReasonConfig config{.reasoners = {LocalModel(e.server, "m1")}};
   auto d = Decide(goal, e.site, "h", config, e.client);
   ASSERT_TRUE(d.has_value());
-  ASSERT_TRUE(d->ok) << d->failure;
+  ASSERT_EQ(d->outcome, ReasonOutcome::kAnswered) << d->failure;
   EXPECT_EQ(d->goal_label.rfind("image:", 0), 0u);
 }
 
@@ -167,7 +260,7 @@ TEST(SingleStage, ChoosesAmongAllNodesInOneCall) {
                       .strategy = Strategy::kSingleStage};
   auto d = Decide(GoalSpec{.category = "oven"}, e.site, "h", config, e.client);
   ASSERT_TRUE(d.has_value());
-  ASSERT_TRUE(d->ok) << d->failure;
+  ASSERT_EQ(d->outcome, ReasonOutcome::kAnswered) << d->failure;
   EXPECT_EQ(d->calls.size(), 1u);
   EXPECT_EQ(d->chosen.node, NodeId{3});
 }
@@ -190,7 +283,7 @@ TEST(DirectCoordinates, MapsThePixelToTheWorldAndSnapsToTheNearestNode) {
                       .strategy = Strategy::kDirectCoordinates};
   auto d = Decide(GoalSpec{.category = "oven"}, e.site, "h", config, e.client);
   ASSERT_TRUE(d.has_value());
-  ASSERT_TRUE(d->ok) << d->failure;
+  ASSERT_EQ(d->outcome, ReasonOutcome::kAnswered) << d->failure;
   EXPECT_EQ(d->chosen.room, RoomId{1});
   EXPECT_EQ(d->chosen.node, NodeId{4});
   EXPECT_NEAR(d->chosen.position.x, 7.1, 0.1);
@@ -208,7 +301,7 @@ TEST(Ensemble, AgreementSkipsTheDiscriminator) {
   ReasonConfig config{.reasoners = {LocalModel(e.server, "a"), LocalModel(e.server, "b")}};
   auto d = Decide(GoalSpec{.category = "bed"}, e.site, "h", config, e.client);
   ASSERT_TRUE(d.has_value());
-  ASSERT_TRUE(d->ok);
+  ASSERT_EQ(d->outcome, ReasonOutcome::kAnswered) << d->failure;
   EXPECT_TRUE(d->agreed);
   EXPECT_FALSE(d->discriminator_used);
   EXPECT_EQ(d->calls.size(), 4u);
@@ -234,7 +327,7 @@ TEST(Ensemble, DisagreementGoesToTheDiscriminatorWithMarkedCrops) {
                       .judge = judge};
   auto d = Decide(GoalSpec{.category = "oven"}, e.site, "h", config, e.client);
   ASSERT_TRUE(d.has_value());
-  ASSERT_TRUE(d->ok) << d->failure;
+  ASSERT_EQ(d->outcome, ReasonOutcome::kAnswered) << d->failure;
   EXPECT_FALSE(d->agreed);
   EXPECT_TRUE(d->discriminator_used);
   EXPECT_EQ(d->judge, "openai/judge");
@@ -244,6 +337,26 @@ TEST(Ensemble, DisagreementGoesToTheDiscriminatorWithMarkedCrops) {
   // The loser stays as a ranked fall-back.
   EXPECT_NE(std::find(d->alternatives.begin(), d->alternatives.end(), NodeId{0}),
             d->alternatives.end());
+}
+
+TEST(Ensemble, AJudgeThatRefusesLeavesTheDecisionWithoutACandidate) {
+  Env e;
+  e.server.SetFallback([](const RecordedRequest& r) {
+    const ParsedRequest p = Classify(r);
+    if (p.stage == Stage::kJudge) return ScriptedReply{.body = OpenAiText("No.", "content_filter")};
+    if (p.model == "a")
+      return ScriptedReply{.body = OpenAiText(p.stage == Stage::kRoom ? "Room 1" : "node 1")};
+    return ScriptedReply{.body = OpenAiText(p.stage == Stage::kRoom ? "Room 2" : "node 3")};
+  });
+  ReasonConfig config{.reasoners = {LocalModel(e.server, "a"), LocalModel(e.server, "b")}};
+  auto d = Decide(GoalSpec{.category = "oven"}, e.site, "h", config, e.client);
+  ASSERT_TRUE(d.has_value());
+  EXPECT_EQ(d->outcome, ReasonOutcome::kRefused);
+  EXPECT_EQ(d->failure.rfind("discriminator: the model refused", 0), 0u) << d->failure;
+  EXPECT_TRUE(d->discriminator_used);
+  EXPECT_EQ(d->judge, "openai/a");
+  EXPECT_EQ(d->calls.size(), 5u);
+  EXPECT_FALSE(d->chosen.node.valid());
 }
 
 TEST(Ensemble, ThreeReasonersRunATournament) {
@@ -263,7 +376,7 @@ TEST(Ensemble, ThreeReasonersRunATournament) {
                                     LocalModel(e.server, "c")}};
   auto d = Decide(GoalSpec{.category = "bed"}, e.site, "h", config, e.client);
   ASSERT_TRUE(d.has_value());
-  ASSERT_TRUE(d->ok) << d->failure;
+  ASSERT_EQ(d->outcome, ReasonOutcome::kAnswered) << d->failure;
   EXPECT_EQ(judged.load(), 2);  // a vs b, winner vs c.
   EXPECT_EQ(d->chosen.reasoner, "openai/a");
   EXPECT_EQ(d->judge, "openai/a");  // Default judge: the first MLLM reasoner.
@@ -293,7 +406,7 @@ TEST(BuiltinPrior, PicksTheRoomByNameAndTheBestVantageNodeWithoutNetwork) {
   ReasonConfig config{.reasoners = {prior}};
   auto bed = Decide(GoalSpec{.category = "bed"}, e.site, "h", config, e.client);
   ASSERT_TRUE(bed.has_value());
-  ASSERT_TRUE(bed->ok);
+  ASSERT_EQ(bed->outcome, ReasonOutcome::kAnswered) << bed->failure;
   EXPECT_EQ(bed->chosen.room, RoomId{0});
   EXPECT_EQ(bed->chosen.reasoner, "builtin:prior");
   EXPECT_TRUE(bed->calls.empty());
@@ -301,9 +414,21 @@ TEST(BuiltinPrior, PicksTheRoomByNameAndTheBestVantageNodeWithoutNetwork) {
   EXPECT_EQ(bed->chosen.node, NodeId{1});
   auto fridge = Decide(GoalSpec{.kind = GoalKind::kText, .text = "the fridge with magnets"}, e.site,
                        "h", config, e.client);
-  ASSERT_TRUE(fridge->ok);
+  ASSERT_TRUE(fridge.has_value());
+  ASSERT_EQ(fridge->outcome, ReasonOutcome::kAnswered) << fridge->failure;
   EXPECT_EQ(fridge->chosen.room, RoomId{1});
   EXPECT_EQ(e.server.request_count(), 0u);
+}
+
+TEST(BuiltinPrior, ASiteWithoutNodesIsANoCandidateOutcome) {
+  Env e;
+  e.site.nodes.clear();
+  ReasonConfig config{.reasoners = {*ResolveModel("builtin:prior")}};
+  auto d = Decide(GoalSpec{.category = "bed"}, e.site, "h", config, e.client);
+  ASSERT_TRUE(d.has_value()) << ToString(d.error());
+  EXPECT_EQ(d->outcome, ReasonOutcome::kNoCandidate);
+  EXPECT_EQ(d->failure.rfind("builtin:prior: ", 0), 0u) << d->failure;
+  EXPECT_TRUE(d->calls.empty());
 }
 
 TEST(BuiltinPrior, RoomTypesAndPriorsCoverTheHm3dCategories) {

@@ -5,50 +5,52 @@
 // punctuation are tolerated. An optional earlier line `Alternatives: Room 4, Room 2` gives the
 // ranked fall-backs. Nothing is guessed: an answer that cannot be read or is out of range is
 // reported as such, and the caller asks again (bounded) or records a failure.
+// An answer that cannot be read, or that names nothing that exists, is an Error whose message is
+// the problem in words (it becomes the corrective follow-up, so it is part of the next request).
 //
 // Example:
-//   ParsedAnswer a = ParseNumberedAnswer("I think...\n**Room 3.**", "room", 5);  // a.value = 3
+//   Result<NumberedAnswer> a = ParseNumberedAnswer("I think...\n**Room 3.**", "room", 5);
+//   // a->value == 3
 #pragma once
 
-#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
 
+#include "reasonnavi/core/result.hpp"
+
 namespace reasonnavi::reasoning {
 
-enum class AnswerStatus { kOk, kUnparseable, kOutOfRange };
-
-struct ParsedAnswer {
-  AnswerStatus status = AnswerStatus::kUnparseable;
-  int value = 0;                  // The chosen number (1-based as shown), when kOk.
+struct NumberedAnswer {
+  int value = 0;                  // The chosen number (1-based as shown).
   std::vector<int> alternatives;  // Ranked, in range, without `value`, no duplicates.
-  std::string problem;            // Why it failed, for the corrective follow-up.
 };
 
 // `keyword` is "room", "node" or "model" (the last matches `Decision: Model N`). Valid values are
 // 1..max_value.
-ParsedAnswer ParseNumberedAnswer(std::string_view text, std::string_view keyword, int max_value);
+// Errors: kInvalidArgument (empty reply, or the last line is not `<Keyword> N`);
+//         kNotFound (N is outside 1..max_value).
+Result<NumberedAnswer> ParseNumberedAnswer(std::string_view text, std::string_view keyword,
+                                           int max_value);
 
 // Single-stage answers: last line `Room R, node N` (both 1-based).
 struct RoomNodeAnswer {
-  AnswerStatus status = AnswerStatus::kUnparseable;
   int room = 0;
   int node = 0;
-  std::string problem;
 };
-// `nodes_in_room(room)` gives the node count of a 1-based room (0 if none).
-RoomNodeAnswer ParseRoomNodeAnswer(std::string_view text, int room_count,
-                                   const std::vector<int>& nodes_per_room);
+// `nodes_per_room[r - 1]` is the node count of 1-based room r (0 if none).
+// Errors: kInvalidArgument (the last line is not `Room R, node N`);
+//         kNotFound (no such room, or no such node in that room).
+Result<RoomNodeAnswer> ParseRoomNodeAnswer(std::string_view text, int room_count,
+                                           const std::vector<int>& nodes_per_room);
 
 // Direct coordinates: last line `Point: (u, v)` in image pixels, within width x height.
 struct PointAnswer {
-  AnswerStatus status = AnswerStatus::kUnparseable;
   double u = 0.0;
   double v = 0.0;
-  std::string problem;
 };
-PointAnswer ParsePointAnswer(std::string_view text, int width, int height);
+// Errors: kInvalidArgument (no `(u, v)` pair on the last line); kNotFound (outside the image).
+Result<PointAnswer> ParsePointAnswer(std::string_view text, int width, int height);
 
 // The last non-empty line with markdown decoration removed, lower-cased.
 std::string NormalizedLastLine(std::string_view text);

@@ -101,9 +101,24 @@ Result<BuiltRequest> BuildRequest(const ModelConfig& model, const Conversation& 
                                   std::string_view api_key,
                                   const std::map<std::string, std::string>& key_fields = {});
 
-// Normalises a 2xx body into `record` (text, finish, usage, model, request id, outcome).
-// Errors: kDataLoss (malformed JSON or missing fields), naming the provider.
-Status ParseReply(const ModelConfig& model, const HttpResponse& response, CallRecord& record);
+// What a 2xx body says, normalised over the providers.
+struct Reply {
+  std::string text;            // Final text only: trimmed, <think> blocks moved to reasoning_text.
+  std::string reasoning_text;  // Dropped reasoning (kept for diagnosis, never parsed).
+  FinishReason finish = FinishReason::kOther;
+  std::string finish_raw;  // The provider's own finish string, e.g. "MAX_TOKENS".
+  std::int64_t tokens_in = 0;
+  std::int64_t tokens_out = 0;
+  std::int64_t tokens_reasoning = 0;
+  std::string model_reported;
+  std::string request_id;
+  CallOutcome outcome = CallOutcome::kEmpty;  // kAnswered, kBudgetExhausted, kRefused or kEmpty.
+};
+
+// Normalises a 2xx body of `model`'s API.
+// Errors: kDataLoss (malformed JSON or missing fields), naming the model and provider;
+//         kInvalidArgument (builtin:prior has no replies).
+Result<Reply> ParseReply(const ModelConfig& model, const HttpResponse& response);
 
 // Strips <think>...</think> (and an unterminated leading <think>) from text.
 std::string StripThinkBlocks(std::string_view text);

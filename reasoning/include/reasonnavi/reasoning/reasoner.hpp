@@ -60,11 +60,23 @@ struct Candidate {
   std::string text;  // Final text of the last answer (reasoning, shown in review).
 };
 
+// How a reasoner run or a decision ended. None of these is an Error: each is recorded in the
+// bundle, and only kAnswered decisions are served again from it.
+enum class ReasonOutcome {
+  kAnswered,         // A usable answer: the run or decision has a candidate.
+  kCallFailed,       // An HTTP or transport error after the retries, or an unreadable reply body.
+  kBudgetExhausted,  // finish=length with empty text: reasoning ate the token budget.
+  kRefused,          // The model refused, or a content filter blocked the reply.
+  kUnusableAnswer,   // Still unreadable or out of range after the corrective follow-ups.
+  kNoCandidate,      // builtin:prior found no room with nodes (also: not decided yet).
+  kNoJudge,          // The candidates disagree and no MLLM is available to judge them.
+};
+
 struct ReasonerRun {
   std::string reasoner;
-  bool ok = false;
-  std::string failure;  // Why not ok (budget exhausted, refused, unparseable, HTTP...).
-  Candidate candidate;
+  ReasonOutcome outcome = ReasonOutcome::kNoCandidate;
+  std::string failure;  // Why not kAnswered, in words ("stage 1 (room): the model refused ...").
+  Candidate candidate;  // Set when kAnswered.
   std::vector<CallRecord> calls;  // In order, including corrective follow-ups.
 };
 
@@ -74,9 +86,10 @@ struct Decision {
   Strategy strategy = Strategy::kTwoStage;
   std::vector<std::string> reasoners;
   std::string judge;  // Empty when no discriminator ran.
-  bool ok = false;
-  std::string failure;
-  Candidate chosen;
+  // kAnswered; else the first failed run's outcome when no reasoner answered, or the judge's.
+  ReasonOutcome outcome = ReasonOutcome::kNoCandidate;
+  std::string failure;  // Why not kAnswered: every failed run's reason, or the judge's.
+  Candidate chosen;     // Set when kAnswered.
   std::vector<NodeId> alternatives;  // Ranked fall-back nodes: chosen's, then ensemble losers.
   bool agreed = false;               // Ensemble candidates agreed (a single reasoner: false).
   bool discriminator_used = false;
@@ -100,9 +113,9 @@ std::string TemplateVersion(Strategy strategy);
 std::string GoalLabel(const GoalSpec& goal);
 
 // Decides one goal. Reasoners run in parallel threads. `cache` (may be null) serves earlier
-// identical calls. A decision that failed has ok = false and says why; Error is only for bad
-// configuration or a map without renders/rooms (kInvalidArgument, kFailedPrecondition,
-// kNotFound/kPermissionDenied for keys).
+// identical calls. A decision without a candidate says why in `outcome` and `failure`; Error is
+// only for bad configuration or a map without renders/rooms (kInvalidArgument,
+// kFailedPrecondition, kNotFound/kPermissionDenied for keys).
 Result<Decision> Decide(const GoalSpec& goal, const SiteMap& site, std::string_view map_hash,
                         const ReasonConfig& config, MllmClient& client, CallCache* cache = nullptr);
 
