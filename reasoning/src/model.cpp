@@ -134,6 +134,107 @@ Result<ModelConfig> ResolveModel(std::string_view spec, const ModelCatalog& cata
   return c;
 }
 
+namespace {
+
+// Only `models:` at the top. YAML::Exception propagates to LoadModelsFile.
+Status CheckTopLevel(const YAML::Node& root, const std::string& where) {
+  if (!root.IsMap() || !root["models"] || !root["models"].IsMap()) {
+    return MakeError(ErrorCode::kInvalidArgument, where, ": expected a top-level 'models:' map");
+  }
+  for (const auto& top : root) {
+    if (top.first.as<std::string>() != "models") {
+      return MakeError(ErrorCode::kInvalidArgument, where, ": unknown top-level key '",
+                       top.first.as<std::string>(), "'");
+    }
+  }
+  return OkStatus();
+}
+
+// A `spec:` and only known keys. YAML::Exception propagates to LoadModelsFile.
+Status CheckModelKeys(const YAML::Node& m, const std::string& at) {
+  static const std::set<std::string> kKeys = {"spec",
+                                              "base_url",
+                                              "api_key_env",
+                                              "api_key_file",
+                                              "token_limit_field",
+                                              "max_output_tokens",
+                                              "temperature",
+                                              "send_temperature",
+                                              "reasoning_effort",
+                                              "thinking_budget",
+                                              "seed",
+                                              "timeout_s",
+                                              "connect_timeout_s",
+                                              "retries",
+                                              "requests_per_minute",
+                                              "num_ctx",
+                                              "image_detail",
+                                              "model"};
+  if (!m.IsMap() || !m["spec"]) {
+    return MakeError(ErrorCode::kInvalidArgument, at, ": needs a 'spec: provider/model' key");
+  }
+  for (const auto& kv : m) {
+    if (!kKeys.count(kv.first.as<std::string>())) {
+      return MakeError(ErrorCode::kInvalidArgument, at, ": unknown key '",
+                       kv.first.as<std::string>(), "'");
+    }
+  }
+  return OkStatus();
+}
+
+std::chrono::milliseconds Milliseconds(double seconds) {
+  return std::chrono::milliseconds(static_cast<std::int64_t>(seconds * 1000));
+}
+
+// The entry's keys over the spec's defaults. Errors: kInvalidArgument (a value of the wrong type).
+Result<ModelConfig> WithOverrides(ModelConfig c, const YAML::Node& m, EnvLookup env,
+                                  const std::string& at) {
+  auto key = [&](const char* k) { return m[k] ? std::optional<YAML::Node>(m[k]) : std::nullopt; };
+  try {
+    if (auto v = key("model")) c.model = v->as<std::string>();
+    if (auto v = key("base_url")) c.base_url = TrimSlash(v->as<std::string>());
+    if (auto v = key("api_key_env")) c.api_key_env = v->as<std::string>();
+    if (auto v = key("api_key_file")) {
+      c.api_key_file = v->as<std::string>();
+      if (c.api_key_file.rfind("~/", 0) == 0) {
+        if (auto home = env("HOME")) c.api_key_file = *home + c.api_key_file.substr(1);
+      }
+    }
+    if (auto v = key("token_limit_field")) c.token_limit_field = v->as<std::string>();
+    if (auto v = key("max_output_tokens")) c.max_output_tokens = v->as<int>();
+    if (auto v = key("temperature")) c.temperature = v->as<double>();
+    if (auto v = key("send_temperature")) c.send_temperature = v->as<bool>();
+    if (auto v = key("reasoning_effort")) c.reasoning_effort = v->as<std::string>();
+    if (auto v = key("thinking_budget")) c.thinking_budget = v->as<int>();
+    if (auto v = key("seed")) c.seed = v->as<std::int64_t>();
+    if (auto v = key("timeout_s")) c.timeout = Milliseconds(v->as<double>());
+    if (auto v = key("connect_timeout_s")) c.connect_timeout = Milliseconds(v->as<double>());
+    if (auto v = key("retries")) c.retry.max_retries = v->as<int>();
+    if (auto v = key("requests_per_minute")) c.requests_per_minute = v->as<double>();
+    if (auto v = key("num_ctx")) c.num_ctx = v->as<int>();
+    if (auto v = key("image_detail")) c.image_detail = v->as<std::string>();
+  } catch (const YAML::Exception& e) {
+    return MakeError(ErrorCode::kInvalidArgument, at, ": bad value: ", e.what());
+  }
+  return c;
+}
+
+// One entry of `models:`. YAML::Exception propagates to LoadModelsFile.
+Result<ModelConfig> ModelEntry(const std::string& name, const YAML::Node& m, EnvLookup env,
+                               const std::string& where) {
+  const std::string at = where + ", model '" + name + "'";
+  RN_RETURN_IF_ERROR(CheckModelKeys(m, at));
+  auto base = ResolveModel(m["spec"].as<std::string>(), {}, env);
+  if (!base) return WithContext(base.error(), at);
+  ModelConfig c = *base;
+  c.name = name;
+  RN_ASSIGN_OR_RETURN(c, WithOverrides(std::move(c), m, env, at));
+  if (Status valid = Validate(c); !valid) return WithContext(valid.error(), where);
+  return c;
+}
+
+}  // namespace
+
 Result<ModelCatalog> LoadModelsFile(const std::filesystem::path& path, EnvLookup env) {
   if (!std::filesystem::exists(path)) {
     return MakeError(ErrorCode::kNotFound, "models file ", path.string(), " does not exist");
@@ -142,85 +243,10 @@ Result<ModelCatalog> LoadModelsFile(const std::filesystem::path& path, EnvLookup
   ModelCatalog catalog;
   try {
     const YAML::Node root = YAML::LoadFile(path.string());
-    if (!root.IsMap() || !root["models"] || !root["models"].IsMap()) {
-      return MakeError(ErrorCode::kInvalidArgument, where, ": expected a top-level 'models:' map");
-    }
-    for (const auto& top : root) {
-      if (top.first.as<std::string>() != "models") {
-        return MakeError(ErrorCode::kInvalidArgument, where, ": unknown top-level key '",
-                         top.first.as<std::string>(), "'");
-      }
-    }
-    static const std::set<std::string> kKeys = {"spec",
-                                                "base_url",
-                                                "api_key_env",
-                                                "api_key_file",
-                                                "token_limit_field",
-                                                "max_output_tokens",
-                                                "temperature",
-                                                "send_temperature",
-                                                "reasoning_effort",
-                                                "thinking_budget",
-                                                "seed",
-                                                "timeout_s",
-                                                "connect_timeout_s",
-                                                "retries",
-                                                "requests_per_minute",
-                                                "num_ctx",
-                                                "image_detail",
-                                                "model"};
+    RN_RETURN_IF_ERROR(CheckTopLevel(root, where));
     for (const auto& entry : root["models"]) {
       const std::string name = entry.first.as<std::string>();
-      const YAML::Node& m = entry.second;
-      const std::string at = where + ", model '" + name + "'";
-      if (!m.IsMap() || !m["spec"]) {
-        return MakeError(ErrorCode::kInvalidArgument, at, ": needs a 'spec: provider/model' key");
-      }
-      for (const auto& kv : m) {
-        if (!kKeys.count(kv.first.as<std::string>())) {
-          return MakeError(ErrorCode::kInvalidArgument, at, ": unknown key '",
-                           kv.first.as<std::string>(), "'");
-        }
-      }
-      auto base = ResolveModel(m["spec"].as<std::string>(), {}, env);
-      if (!base) return WithContext(base.error(), at);
-      ModelConfig c = *base;
-      c.name = name;
-      auto key = [&](const char* k) {
-        return m[k] ? std::optional<YAML::Node>(m[k]) : std::nullopt;
-      };
-      try {
-        if (auto v = key("model")) c.model = v->as<std::string>();
-        if (auto v = key("base_url")) c.base_url = TrimSlash(v->as<std::string>());
-        if (auto v = key("api_key_env")) c.api_key_env = v->as<std::string>();
-        if (auto v = key("api_key_file")) {
-          c.api_key_file = v->as<std::string>();
-          if (c.api_key_file.rfind("~/", 0) == 0) {
-            if (auto home = env("HOME")) c.api_key_file = *home + c.api_key_file.substr(1);
-          }
-        }
-        if (auto v = key("token_limit_field")) c.token_limit_field = v->as<std::string>();
-        if (auto v = key("max_output_tokens")) c.max_output_tokens = v->as<int>();
-        if (auto v = key("temperature")) c.temperature = v->as<double>();
-        if (auto v = key("send_temperature")) c.send_temperature = v->as<bool>();
-        if (auto v = key("reasoning_effort")) c.reasoning_effort = v->as<std::string>();
-        if (auto v = key("thinking_budget")) c.thinking_budget = v->as<int>();
-        if (auto v = key("seed")) c.seed = v->as<std::int64_t>();
-        if (auto v = key("timeout_s")) {
-          c.timeout = std::chrono::milliseconds(static_cast<std::int64_t>(v->as<double>() * 1000));
-        }
-        if (auto v = key("connect_timeout_s")) {
-          c.connect_timeout =
-              std::chrono::milliseconds(static_cast<std::int64_t>(v->as<double>() * 1000));
-        }
-        if (auto v = key("retries")) c.retry.max_retries = v->as<int>();
-        if (auto v = key("requests_per_minute")) c.requests_per_minute = v->as<double>();
-        if (auto v = key("num_ctx")) c.num_ctx = v->as<int>();
-        if (auto v = key("image_detail")) c.image_detail = v->as<std::string>();
-      } catch (const YAML::Exception& e) {
-        return MakeError(ErrorCode::kInvalidArgument, at, ": bad value: ", e.what());
-      }
-      if (Status valid = Validate(c); !valid) return WithContext(valid.error(), where);
+      RN_ASSIGN_OR_RETURN(ModelConfig c, ModelEntry(name, entry.second, env, where));
       catalog.emplace(name, std::move(c));
     }
   } catch (const YAML::Exception& e) {
