@@ -3,10 +3,9 @@
 // Reading the answer off an MLLM's final text: the last non-empty line gives `Room X`, `node X`,
 // `Decision: Model N` or `Point: (u, v)`; case, markdown (**, `, #, >), list bullets and
 // punctuation are tolerated. An optional earlier line `Alternatives: Room 4, Room 2` gives the
-// ranked fall-backs. Nothing is guessed: an answer that cannot be read or is out of range is
-// reported as such, and the caller asks again (bounded) or records a failure.
-// An answer that cannot be read, or that names nothing that exists, is an Error whose message is
-// the problem in words (it becomes the corrective follow-up, so it is part of the next request).
+// ranked fall-backs. Nothing is guessed: an answer that cannot be read, or that names nothing
+// that exists, is an Error whose message says the problem in words; the caller asks again
+// (bounded) with that message in the corrective follow-up, so it is part of the next request.
 //
 // Example:
 //   Result<NumberedAnswer> a = ParseNumberedAnswer("I think...\n**Room 3.**", "room", 5);
