@@ -1,4 +1,5 @@
-// bundle_state.hpp (private): what a Bundle owns, shared with decision_store.cpp.
+// bundle_state.hpp (private): what a Bundle owns, shared with the goal, call, decision and
+// review stores.
 #pragma once
 
 #include <filesystem>

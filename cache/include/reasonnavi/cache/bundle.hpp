@@ -101,7 +101,7 @@ class Bundle {
   // PRAGMA integrity_check and PRAGMA foreign_key_check. Errors: kDataLoss with the findings.
   Status IntegrityCheck() const;
 
-  detail::BundleState& state() const { return *state_; }  // For decision_store.cpp only.
+  detail::BundleState& state() const { return *state_; }  // For the stores in cache/src only.
 
  private:
   explicit Bundle(std::unique_ptr<detail::BundleState> state);
