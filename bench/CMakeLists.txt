@@ -37,11 +37,9 @@ target_link_libraries(reasonnavi_bench_cache PRIVATE reasonnavi::cache benchmark
 reasonnavi_target_options(reasonnavi_bench_cache)
 
 # Executor ObjectNav figures in the evaluation world (helper "executor").
-add_executable(reasonnavi_bench_executor_eval executor_eval.cpp ${PROJECT_SOURCE_DIR}/cli/src/reasonnavi_agent.cpp)
-target_link_libraries(reasonnavi_bench_executor_eval PRIVATE reasonnavi::executor reasonnavi::sim reasonnavi::cache
-                      reasonnavi::preprocess reasonnavi::reasoning CLI11::CLI11 ${OpenCV_LIBS}
+add_executable(reasonnavi_bench_executor_eval executor_eval.cpp)
+target_link_libraries(reasonnavi_bench_executor_eval PRIVATE reasonnavi::deploy CLI11::CLI11 ${OpenCV_LIBS}
                       nlohmann_json::nlohmann_json)
-target_include_directories(reasonnavi_bench_executor_eval PRIVATE ${PROJECT_SOURCE_DIR}/cli/src)
 target_compile_definitions(reasonnavi_bench_executor_eval PRIVATE
                            REASONNAVI_DEFAULT_SHARED_DATA_DIR="${REASONNAVI_BENCH_SHARED_DATA}")
 reasonnavi_target_options(reasonnavi_bench_executor_eval)

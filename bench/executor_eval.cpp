@@ -39,11 +39,11 @@
 #include <string>
 #include <vector>
 
+#include "reasonnavi/deploy/agent_factory.hpp"
 #include "reasonnavi/preprocess/map_loading.hpp"
 #include "reasonnavi/sim/evaluation.hpp"
 #include "reasonnavi/sim/reference_agents.hpp"
 #include "reasonnavi/sim/scene_generation.hpp"
-#include "reasonnavi_agent.hpp"
 
 namespace {
 
@@ -70,6 +70,8 @@ struct SceneSet {
   int houses = 0;
   std::vector<std::string> real_maps;  // Names of the real maps used.
   bool real_absent = false;            // The data dir was missing.
+  // The scenes' sites, built once and shared by every configuration's factory.
+  std::shared_ptr<deploy::SceneSites> sites = std::make_shared<deploy::SceneSites>();
 };
 
 fs::path DataDir(const std::string& flag) {
@@ -265,16 +267,18 @@ class RecordingAgent : public Agent, public sim::WaypointReporter {
 };
 
 Result<sim::AgentFactory> MakeFactory(const RunConfig& rc,
+                                      std::shared_ptr<deploy::SceneSites> sites,
                                       std::shared_ptr<ExecutorOutcomes> outcomes) {
   if (rc.reasoner.empty()) {
     return sim::AgentFactory([](const sim::EpisodeContext& c) -> Result<std::unique_ptr<Agent>> {
       return sim::MakeOraclePathAgent(c);
     });
   }
-  cli::ReasonnaviAgentOptions opts;
-  RN_ASSIGN_OR_RETURN(opts.reasoner, cli::ParseReasonerSpec(rc.reasoner));
+  deploy::ReasonnaviAgentOptions opts;
+  RN_ASSIGN_OR_RETURN(opts.reasoner, deploy::ParseReasonerSpec(rc.reasoner));
   opts.navigator.paper_mode = rc.paper_mode;
-  RN_ASSIGN_OR_RETURN(sim::AgentFactory inner, cli::MakeReasonnaviFactory(opts));
+  opts.sites = std::move(sites);
+  RN_ASSIGN_OR_RETURN(sim::AgentFactory inner, deploy::MakeReasonnaviFactory(opts));
   return sim::AgentFactory(
       [inner, outcomes](const sim::EpisodeContext& c) -> Result<std::unique_ptr<Agent>> {
         RN_ASSIGN_OR_RETURN(std::unique_ptr<Agent> agent, inner(c));
@@ -314,7 +318,7 @@ double SplRatio(const sim::MetricSummary& s, const sim::MetricSummary& reference
 
 Result<ConfigResult> RunConfiguration(const RunConfig& rc, const SceneSet& set, const Options& o) {
   auto outcomes = std::make_shared<ExecutorOutcomes>();
-  RN_ASSIGN_OR_RETURN(sim::AgentFactory factory, MakeFactory(rc, outcomes));
+  RN_ASSIGN_OR_RETURN(sim::AgentFactory factory, MakeFactory(rc, set.sites, outcomes));
   const sim::EvalConfig cfg = MakeEvalConfig(o, rc.noisy_detector);
   Progress progress(rc.name, static_cast<std::size_t>(o.episodes), false);
   RN_ASSIGN_OR_RETURN(sim::EvalResults results,

@@ -4,7 +4,6 @@ reasonnavi_add_module(cli
   SOURCES
     src/cli_common.cpp
     src/cmd_navigate.cpp
-    src/reasonnavi_agent.cpp
     src/reasonnavi_eval_agent.cpp
     src/detector_flags.cpp
     src/cmd_decisions.cpp
@@ -15,7 +14,7 @@ reasonnavi_add_module(cli
     src/cmd_inspect.cpp
     src/cmd_preprocess.cpp
     src/cmd_review.cpp
-  DEPS core review preprocess cache reasoning sim executor
+  DEPS core review preprocess cache reasoning sim executor deploy
 )
 add_executable(reasonnavi src/main.cpp)
 target_link_libraries(reasonnavi PRIVATE reasonnavi::cli CLI11::CLI11)

@@ -9,7 +9,9 @@ set(REASONNAVI_ALLOWED_DEPS_reasoning core cache preprocess)
 set(REASONNAVI_ALLOWED_DEPS_executor core)
 set(REASONNAVI_ALLOWED_DEPS_sim core)
 set(REASONNAVI_ALLOWED_DEPS_review core cache preprocess)
-set(REASONNAVI_ALLOWED_DEPS_cli core preprocess cache reasoning executor sim review)
+# deploy composes the rest: the one module that sees cache, reasoning, executor and sim together.
+set(REASONNAVI_ALLOWED_DEPS_deploy core preprocess cache reasoning executor sim)
+set(REASONNAVI_ALLOWED_DEPS_cli core preprocess cache reasoning executor sim review deploy)
 
 function(reasonnavi_target_options target)
   target_compile_features(${target} PUBLIC cxx_std_20)

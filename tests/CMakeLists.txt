@@ -12,7 +12,7 @@ add_test(NAME module_dependency_rule
                  -P ${PROJECT_SOURCE_DIR}/cmake/CheckModuleIncludes.cmake)
 set_tests_properties(module_dependency_rule PROPERTIES LABELS unit)
 
-foreach(module IN ITEMS core preprocess cache reasoning executor sim review cli)
+foreach(module IN ITEMS core preprocess cache reasoning executor sim review deploy cli)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()

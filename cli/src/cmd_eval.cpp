@@ -18,6 +18,7 @@
 #include "detector_flags.hpp"
 #include "eval_agents.hpp"
 #include "reasonnavi/core/progress.hpp"
+#include "reasonnavi/deploy/scene_map.hpp"
 #include "reasonnavi/sim/evaluation.hpp"
 #include "reasonnavi/sim/reference_agents.hpp"
 #include "reasonnavi_eval_agent.hpp"
@@ -108,7 +109,7 @@ int RunEval(const EvalOptions& o, const std::vector<EvalAgent>& agents) {
                                  o.success, "' (object-distance or habitat-viewpoints)"));
   }
   if (auto s = sim::Validate(config); !s) return ReportError(s.error());
-  auto scenes = sim::LoadScenes(o.scenes, SceneMapLoader());
+  auto scenes = sim::LoadScenes(o.scenes, deploy::SceneMapLoader());
   if (!scenes) return ReportError(scenes.error());
   const EvalAgentContext ctx{*scenes, config, o.scenes, o.out};
   auto factory = agent->make(ctx);

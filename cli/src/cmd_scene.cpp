@@ -13,36 +13,10 @@
 
 #include "cli_common.hpp"
 #include "commands.hpp"
-#include "eval_agents.hpp"
-#include "reasonnavi/preprocess/map_loading.hpp"
+#include "reasonnavi/deploy/scene_map.hpp"
 #include "reasonnavi/sim/scene_generation.hpp"
 
 namespace reasonnavi::cli {
-
-sim::MapLoader SceneMapLoader() {
-  return [](const sim::MapRef& ref) -> Result<OccupancyGrid> {
-    Result<FloorPlan> plan = [&]() -> Result<FloorPlan> {
-      switch (ref.kind) {
-        case sim::MapRefKind::kImage: {
-          preprocess::ImageLoadConfig c;
-          c.resolution_m = ref.resolution_m;
-          c.origin = ref.origin;
-          return preprocess::LoadImageMap(ref.path, c);
-        }
-        case sim::MapRefKind::kYaml:
-          return preprocess::LoadRosMap(ref.path);
-        case sim::MapRefKind::kDxf: {
-          preprocess::DxfLoadConfig c;
-          if (ref.has_resolution) c.resolution_m = ref.resolution_m;
-          return preprocess::LoadDxfMap(ref.path, c);
-        }
-      }
-      return MakeError(ErrorCode::kInvalidArgument, "unknown map kind");
-    }();
-    if (!plan) return plan.error();
-    return std::move(plan->grid);
-  };
-}
 
 namespace {
 
@@ -101,7 +75,8 @@ int RunFromMap(const SceneOptions& o) {
   ref.relative_path =
       fs::relative(fs::absolute(map_path), fs::absolute(o.out), ec).generic_string();
   if (ec || ref.relative_path.empty()) ref.relative_path = fs::absolute(map_path).generic_string();
-  auto grid = SceneMapLoader()(ref);
+  // Unknown cells are kept: plan.png draws them grey (scenes load them as walls).
+  auto grid = deploy::LoadSceneMap(ref, deploy::UnknownCells::kKeep);
   if (!grid) return ReportError(WithContext(grid.error(), "loading " + o.map));
   if (ref.kind == sim::MapRefKind::kImage) ref.origin = grid->frame.origin;
   sim::FurnishConfig config;

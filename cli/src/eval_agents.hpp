@@ -42,7 +42,4 @@ struct EvalAgent {
 // Every registered agent (cmd_eval.cpp).
 std::vector<EvalAgent> EvalAgents();
 
-// A sim::MapLoader built on preprocess::LoadImageMap / LoadRosMap / LoadDxfMap (cmd_scene.cpp).
-sim::MapLoader SceneMapLoader();
-
 }  // namespace reasonnavi::cli

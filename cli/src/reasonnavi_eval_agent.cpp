@@ -4,7 +4,7 @@
 #include <memory>
 #include <string>
 
-#include "reasonnavi_agent.hpp"
+#include "reasonnavi/deploy/agent_factory.hpp"
 
 namespace reasonnavi::cli {
 
@@ -34,11 +34,11 @@ EvalAgent ReasonNaviEvalAgent() {
                               "reasonnavi agent: no next-candidate fall-back after a failed check");
               },
           .make = [flags](const EvalAgentContext& ctx) -> Result<sim::AgentFactory> {
-            ReasonnaviAgentOptions options;
-            RN_ASSIGN_OR_RETURN(options.reasoner, ParseReasonerSpec(flags->reasoner));
+            deploy::ReasonnaviAgentOptions options;
+            RN_ASSIGN_OR_RETURN(options.reasoner, deploy::ParseReasonerSpec(flags->reasoner));
             options.navigator.paper_mode = flags->paper_mode;
             options.bundle = flags->bundle;
-            return MakeReasonnaviFactory(options, ctx.scenes);
+            return deploy::MakeReasonnaviFactory(options, ctx.scenes);
           }};
 }
 

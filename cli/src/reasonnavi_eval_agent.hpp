@@ -1,4 +1,4 @@
-// The `reasonnavi` entry of `reasonnavi eval --agent` (see reasonnavi_agent.hpp).
+// The `reasonnavi` entry of `reasonnavi eval --agent` (see reasonnavi/deploy/agent_factory.hpp).
 #pragma once
 
 #include "eval_agents.hpp"

@@ -1,4 +1,6 @@
 // Evaluation outputs: summary.json, episodes.csv, results.md, trajectory PNGs; PNG encoding.
+#include "reasonnavi/sim/eval_output.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <fstream>
@@ -72,8 +74,8 @@ json SummaryJson(const MetricSummary& s, const std::string& agent) {
               {"collisions", s.mean_collisions}};
 }
 
-// Trajectory picture: region of interest (path + targets, 1.5 m margin), scaled so that the
-// long side is about 800 px.
+}  // namespace
+
 Status DrawTrajectory(const EpisodeResult& r, const Scene& scene,
                       const std::filesystem::path& path) {
   const GridFrame& f = scene.walls.frame;
@@ -178,8 +180,6 @@ Status DrawTrajectory(const EpisodeResult& r, const Scene& scene,
   }
   return OkStatus();
 }
-
-}  // namespace
 
 Status WriteEvalOutputs(const EvalResults& results, const std::vector<Scene>& scenes,
                         const EvalConfig& config, const std::filesystem::path& dir,

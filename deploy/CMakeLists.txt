@@ -1,0 +1,15 @@
+# The composition module: scene maps, scene sites and bundles, the candidate providers of the
+# eval reasoners, the reasonnavi agent factory and the navigate episode. The one module that
+# sees cache, reasoning, executor and sim together; cli and bench use it.
+reasonnavi_add_module(deploy
+  SOURCES
+    src/scene_map.cpp
+    src/scene_sites.cpp
+    src/scene_bundles.cpp
+    src/candidate_providers.cpp
+    src/navigator_config.cpp
+    src/agent_factory.cpp
+    src/navigate.cpp
+  DEPS core preprocess cache reasoning executor sim
+  PRIVATE_LIBS nlohmann_json::nlohmann_json Threads::Threads
+)

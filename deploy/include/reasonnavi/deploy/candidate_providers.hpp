@@ -1,0 +1,130 @@
+// reasonnavi/deploy/candidate_providers.hpp
+//
+// The eval reasoners (the --reasoner flag) as candidate providers: each gives the executor its
+// ranked goal candidates for one episode.
+//   oracle        a navigation node at a true target instance (upper bound; ground truth): per
+//                 instance the node nearest the start among those within 0.75 x success distance
+//                 of its footprint with a line of sight to it, instances ranked by geodesic
+//                 distance from the start; at most 3
+//   noisy:P       the right room (the oracle's ranking) with probability P, else a plausible
+//                 wrong room (room type favoured by the object-to-room prior) and its
+//                 best-vantage node, then other rooms as fall-backs; seeded by the episode seed
+//   builtin:prior the network-free baseline of the reasoning module, on the bundle's site when
+//                 the scene has a bundle, else on the scene's own site
+//   cached        the bundle's waypoint for the goal (a human override first, then the cached
+//                 decision), then the decision's node alternatives; no reasoning at run time
+//
+// Example:
+//   SceneSites sites;
+//   OracleProvider oracle([&](const sim::Scene& s) { return sites.ForScene(s); });
+//   RN_ASSIGN_OR_RETURN(std::vector<executor::GoalCandidate> goals, oracle.Candidates(context));
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "reasonnavi/cache/bundle.hpp"
+#include "reasonnavi/core/ids.hpp"
+#include "reasonnavi/core/result.hpp"
+#include "reasonnavi/deploy/scene_bundles.hpp"
+#include "reasonnavi/deploy/scene_sites.hpp"
+#include "reasonnavi/executor/navigator.hpp"
+#include "reasonnavi/sim/evaluation.hpp"
+
+namespace reasonnavi::deploy {
+
+enum class ReasonerKind { kOracle, kNoisy, kBuiltinPrior, kCached };
+
+struct ReasonerSpec {
+  ReasonerKind kind = ReasonerKind::kOracle;
+  double p = 1.0;  // noisy:P
+  std::string text;
+};
+
+// "oracle", "noisy:0.6", "builtin:prior", "cached". Errors: kInvalidArgument naming the value.
+Result<ReasonerSpec> ParseReasonerSpec(std::string_view spec);
+
+// Where a provider finds a scene's site, and its bundle (nullptr: the scene has none). Both
+// are called from episode threads and must be thread-safe.
+using SiteSource = std::function<Result<std::shared_ptr<const SceneSite>>(const sim::Scene&)>;
+using BundleSource = std::function<Result<std::shared_ptr<SceneBundle>>(const sim::Scene&)>;
+
+// Ranked goal candidates (best first) for one episode. Candidates() is thread-safe.
+class CandidateProvider {
+ public:
+  virtual ~CandidateProvider() = default;
+  virtual Result<std::vector<executor::GoalCandidate>> Candidates(
+      const sim::EpisodeContext& context) const = 0;
+};
+
+// Errors: kFailedPrecondition (no targets, start off the map, no node reaches a target); those
+// of the site source.
+class OracleProvider : public CandidateProvider {
+ public:
+  explicit OracleProvider(SiteSource sites) : sites_(std::move(sites)) {}
+  Result<std::vector<executor::GoalCandidate>> Candidates(
+      const sim::EpisodeContext& context) const override;
+
+ private:
+  SiteSource sites_;
+};
+
+// `p` in [0, 1]; noisy:1 starts with the oracle's ranking. Errors: those of OracleProvider.
+class NoisyProvider : public CandidateProvider {
+ public:
+  NoisyProvider(double p, SiteSource sites) : p_(p), sites_(std::move(sites)) {}
+  Result<std::vector<executor::GoalCandidate>> Candidates(
+      const sim::EpisodeContext& context) const override;
+
+ private:
+  double p_;
+  SiteSource sites_;
+};
+
+// The prior's candidate, then up to two of its node alternatives. `bundles` may be empty (no
+// bundles) or return nullptr; the scene's site from `sites` is used then.
+// Errors: those of reasoning::PriorCandidate and of the sources.
+class PriorProvider : public CandidateProvider {
+ public:
+  PriorProvider(BundleSource bundles, SiteSource sites)
+      : bundles_(std::move(bundles)), sites_(std::move(sites)) {}
+  Result<std::vector<executor::GoalCandidate>> Candidates(
+      const sim::EpisodeContext& context) const override;
+
+ private:
+  BundleSource bundles_;
+  SiteSource sites_;
+};
+
+// CachedWaypointCandidates on the scene's bundle for the episode's goal category.
+// Errors: kNotFound (no bundle for the scene, no such goal, no usable waypoint); those of
+// CachedWaypointCandidates and of the bundle source.
+class CachedProvider : public CandidateProvider {
+ public:
+  explicit CachedProvider(BundleSource bundles) : bundles_(std::move(bundles)) {}
+  Result<std::vector<executor::GoalCandidate>> Candidates(
+      const sim::EpisodeContext& context) const override;
+
+ private:
+  BundleSource bundles_;
+};
+
+// The provider of `spec`. `bundles` serves cached and builtin:prior, `sites` the others and
+// builtin:prior's fall-back.
+std::unique_ptr<CandidateProvider> MakeCandidateProvider(const ReasonerSpec& spec,
+                                                         BundleSource bundles, SiteSource sites);
+
+// The cached waypoint of object goal `category` on `map` as executor candidates: the human
+// override first, then the cached decision (cache::DecisionStore::WaypointLookup), then the
+// decision's node alternatives in their stored order. The one lookup of navigate and eval.
+// Not thread-safe on one bundle (lock SceneBundle::mutex).
+// Errors: kNotFound (no such goal, or no usable waypoint; the message names the goal, the map
+// and the bundle file), kDataLoss (unreadable alternatives), other store errors.
+Result<std::vector<executor::GoalCandidate>> CachedWaypointCandidates(cache::Bundle& bundle,
+                                                                      MapId map,
+                                                                      const std::string& category);
+
+}  // namespace reasonnavi::deploy

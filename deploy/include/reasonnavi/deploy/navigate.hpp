@@ -1,0 +1,58 @@
+// reasonnavi/deploy/navigate.hpp
+//
+// One episode of cached deployment in the evaluation world (`reasonnavi navigate`): the
+// waypoint comes from the bundle (a human override first, then the cached decision; no
+// network) or from an eval reasoner; the executor drives the simulated robot. The run folder
+// gets trajectory.png (sim::DrawTrajectory), online_map.png (the robot's final occupancy map),
+// steps.csv (one row per step) and episode.json.
+//
+// Example:
+//   RN_ASSIGN_OR_RETURN(NavigateReport report,
+//                       RunNavigate({.bundle = "site.db", .goal = "bed",
+//                                    .scene = "scenes/house_007/scene.json", .out = "run"}));
+#pragma once
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "reasonnavi/core/geometry.hpp"
+#include "reasonnavi/core/result.hpp"
+#include "reasonnavi/deploy/candidate_providers.hpp"
+#include "reasonnavi/executor/navigator.hpp"
+#include "reasonnavi/sim/evaluation.hpp"
+#include "reasonnavi/sim/world.hpp"
+
+namespace reasonnavi::deploy {
+
+struct NavigateRequest {
+  std::string bundle;           // Site bundle, opened read-only (cached, builtin:prior).
+  std::string goal;             // Object goal category, e.g. "bed".
+  std::filesystem::path scene;  // scene.json.
+  std::filesystem::path out;    // Run folder (created).
+  std::string map;  // Map name in the bundle; empty: the scene's name, else the only map.
+  ReasonerSpec reasoner{.kind = ReasonerKind::kCached, .text = "cached"};
+  std::optional<Pose2> start;    // Default: the episode's (fixed, else generated).
+  int episode_index = 0;         // Which fixed or generated episode of the goal.
+  bool paper_mode = false;       // executor::NavigatorConfig::paper_mode.
+  sim::DetectorConfig detector;  // The simulated detector (the CLI's default is perfect).
+};
+
+struct NavigateReport {
+  std::string scene;  // The scene's name.
+  // success, spl, steps, path length, d0, collisions, start, final pose, trajectory, waypoint
+  // (the first candidate); dtg_m is distance_to_goal_m.
+  sim::EpisodeResult episode;
+  double distance_to_goal_m = 0.0;  // Euclidean, final position to the nearest target [m].
+  std::vector<executor::GoalCandidate> candidates;  // As given to the executor, best first.
+  executor::StepResult last;                        // The executor's last step.
+};
+
+// Runs the episode and writes the run folder. Errors: kNotFound / kInvalidArgument (scene,
+// bundle, map, goal; cached: no decision, the message suggests another reasoner),
+// kPermissionDenied (run folder), errors of the world, the episode generator, the provider
+// and the executor.
+Result<NavigateReport> RunNavigate(const NavigateRequest& request);
+
+}  // namespace reasonnavi::deploy

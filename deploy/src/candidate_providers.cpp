@@ -1,0 +1,327 @@
+// The eval reasoners as candidate providers: oracle (ground truth), noisy:P, builtin:prior,
+// cached (the bundle's waypoint).
+#include "reasonnavi/deploy/candidate_providers.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <random>
+#include <utility>
+
+#include "reasonnavi/cache/decision_store.hpp"
+#include "reasonnavi/core/text.hpp"
+#include "reasonnavi/reasoning/prior.hpp"
+#include "reasonnavi/sim/world.hpp"
+
+namespace reasonnavi::deploy {
+namespace {
+
+using CandidateList = std::vector<executor::GoalCandidate>;
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr std::size_t kMaxCandidates = 3;  // Oracle, noisy and prior rankings are this long.
+constexpr double kVantageRadiusM = 5.0;    // Visible free area around a node [m].
+constexpr double kWrongRoomFloor = 0.05;   // Prior weight of a room type the prior omits.
+
+int RoomAt(const SiteMap& site, Point2 p) {
+  const auto cell = site.plan.grid.frame.WorldToCell(p);
+  if (!cell || !site.room_labels.Contains(*cell)) return -1;
+  return site.room_labels.at(*cell) - 1;
+}
+
+// The node of each room with the largest visible free area (best vantage); -1 if none.
+std::vector<int> VantageNodes(const SiteMap& site) {
+  std::vector<int> best(site.rooms.size(), -1);
+  std::vector<double> area(site.rooms.size(), -1.0);
+  for (std::size_t i = 0; i < site.nodes.size(); ++i) {
+    const NavNode& n = site.nodes[i];
+    if (!n.room.valid() || n.room.value >= static_cast<std::int64_t>(site.rooms.size())) continue;
+    const double a = reasoning::VisibleFreeArea(site.plan.grid, n.position, kVantageRadiusM);
+    const auto r = static_cast<std::size_t>(n.room.value);
+    if (a > area[r]) {
+      area[r] = a;
+      best[r] = static_cast<int>(i);
+    }
+  }
+  return best;
+}
+
+// For one target instance: the node the start reaches soonest among those within `reach_m` of
+// its footprint that see it, else the node nearest the footprint.
+struct NodeChoice {
+  double geodesic = kInf;   // Start to node [m].
+  double footprint = kInf;  // Node to the target footprint [m].
+  int node = -1;
+};
+
+NodeChoice ChooseNode(const sim::EpisodeContext& ctx, const SiteMap& site,
+                      const sim::DistanceField& from_start, int target, double reach_m) {
+  NodeChoice near, nearest;
+  for (std::size_t i = 0; i < site.nodes.size(); ++i) {
+    const Point2 p = site.nodes[i].position;
+    const double g = ctx.world.FieldAt(from_start, p);
+    if (!std::isfinite(g)) continue;
+    const double d = ctx.world.DistanceToObject(p, target);
+    if (g < near.geodesic && ctx.world.SeesObject(p, target, reach_m))
+      near = {g, d, static_cast<int>(i)};
+    if (d < nearest.footprint) nearest = {g, d, static_cast<int>(i)};
+  }
+  return near.node >= 0 ? near : nearest;
+}
+
+// The oracle's ranking. Per target instance, ChooseNode with success reach (the success radius
+// reaches through walls, the detector does not, hence the line of sight); instances ranked by
+// geodesic from the start plus distance to the footprint. The upper bound of a reasoner that
+// knows where the object is: the instance an optimal agent would go to, its near-side node.
+Result<CandidateList> OracleCandidates(const sim::EpisodeContext& ctx, const SiteMap& site) {
+  const std::vector<int>& targets = ctx.episode.targets;
+  if (targets.empty()) {
+    return MakeError(ErrorCode::kFailedPrecondition, "episode ", ctx.episode.id, " has no targets");
+  }
+  const double reach_m = 0.75 * ctx.success.success_distance_m;
+  std::optional<Cell> start_cell = ctx.world.frame().WorldToCell(ctx.episode.start.position());
+  if (!start_cell) {
+    return MakeError(ErrorCode::kFailedPrecondition, "episode ", ctx.episode.id,
+                     " starts off the map");
+  }
+  const sim::DistanceField from_start = ctx.world.GeodesicField({*start_cell});
+  std::vector<std::pair<double, executor::GoalCandidate>> ranked;
+  for (int t : targets) {
+    const NodeChoice c = ChooseNode(ctx, site, from_start, t, reach_m);
+    if (c.node < 0) continue;
+    ranked.push_back({c.geodesic + c.footprint,
+                      {.position = site.nodes[static_cast<std::size_t>(c.node)].position,
+                       .score = 1.0 / (1.0 + c.footprint),
+                       .label = "oracle"}});
+  }
+  if (ranked.empty()) {
+    return MakeError(ErrorCode::kFailedPrecondition, "no navigation node of scene '",
+                     ctx.scene().name, "' can reach the goal of ", ctx.episode.id);
+  }
+  std::stable_sort(ranked.begin(), ranked.end(),
+                   [](const auto& a, const auto& b) { return a.first < b.first; });
+  CandidateList oracle;
+  for (const auto& [cost, candidate] : ranked) {
+    if (oracle.size() >= kMaxCandidates) break;
+    oracle.push_back(candidate);
+  }
+  return oracle;
+}
+
+// A wrong room of `rooms` drawn by the object-to-room prior of its type (small floor).
+int PickWrongRoom(const sim::EpisodeContext& ctx, const SiteMap& site,
+                  const std::vector<int>& rooms, std::mt19937_64& rng) {
+  const auto prior = reasoning::ObjectRoomPrior(ctx.episode.goal.category);
+  std::vector<double> w;
+  for (int r : rooms) {
+    const Room& room = site.rooms[static_cast<std::size_t>(r)];
+    const std::string type =
+        ToLower(room.type.empty() ? reasoning::RoomTypeOf(room.name) : room.type);
+    double weight = kWrongRoomFloor;
+    for (const auto& [t, pw] : prior) {
+      if (ToLower(t) == type) weight += pw;
+    }
+    w.push_back(weight);
+  }
+  std::discrete_distribution<int> pick(w.begin(), w.end());
+  return rooms[static_cast<std::size_t>(pick(rng))];
+}
+
+Point2 VantagePosition(const SiteMap& site, const std::vector<int>& vantage, int room) {
+  return site.nodes[static_cast<std::size_t>(vantage[static_cast<std::size_t>(room)])].position;
+}
+
+// noisy:P on top of the oracle's ranking: the right room with probability p, else a wrong room;
+// then other rooms (the right one among them, as the oracle node) in a seeded order.
+CandidateList NoisyCandidates(const sim::EpisodeContext& ctx, const SiteMap& site, double p,
+                              const CandidateList& oracle) {
+  std::mt19937_64 rng(sim::MixSeed(ctx.episode.seed, 0x6e6f697379ULL));
+  std::uniform_real_distribution<double> uni(0.0, 1.0);
+  const int right_room = RoomAt(site, oracle.front().position);
+  const std::vector<int> vantage = VantageNodes(site);
+  std::vector<int> rooms;  // Other rooms that have a vantage node.
+  for (std::size_t r = 0; r < site.rooms.size(); ++r) {
+    if (static_cast<int>(r) != right_room && vantage[r] >= 0) rooms.push_back(static_cast<int>(r));
+  }
+  CandidateList out;
+  const bool right = uni(rng) < p || rooms.empty();
+  if (right) {
+    out = oracle;  // noisy:1 is the oracle.
+    for (executor::GoalCandidate& c : out) c.label = "noisy: right room";
+  } else {
+    const int room = PickWrongRoom(ctx, site, rooms, rng);
+    out.push_back({.position = VantagePosition(site, vantage, room),
+                   .score = 1.0,
+                   .label = "noisy: wrong room " + std::to_string(room + 1)});
+    rooms.erase(std::find(rooms.begin(), rooms.end(), room));
+  }
+  if (!right && right_room >= 0 && vantage[static_cast<std::size_t>(right_room)] >= 0) {
+    rooms.push_back(-1);  // Placeholder for the right room: the oracle node.
+  }
+  std::shuffle(rooms.begin(), rooms.end(), rng);
+  for (int r : rooms) {
+    if (out.size() >= kMaxCandidates) break;
+    if (r < 0) {
+      out.push_back(oracle.front());
+      out.back().label = "noisy: fallback (right room)";
+    } else {
+      out.push_back({.position = VantagePosition(site, vantage, r),
+                     .score = 0.5,
+                     .label = "noisy: fallback room " + std::to_string(r + 1)});
+    }
+  }
+  return out;
+}
+
+Result<CandidateList> PriorCandidates(const sim::EpisodeContext& ctx, const SiteMap& site) {
+  RN_ASSIGN_OR_RETURN(reasoning::Candidate c, reasoning::PriorCandidate(ctx.episode.goal, site));
+  CandidateList out{{.position = c.position, .score = 1.0, .label = "builtin:prior"}};
+  for (NodeId n : c.node_alternatives) {
+    if (out.size() >= kMaxCandidates) break;
+    if (n.valid() && n.value < static_cast<std::int64_t>(site.nodes.size())) {
+      out.push_back({.position = site.nodes[static_cast<std::size_t>(n.value)].position,
+                     .score = 0.5,
+                     .label = "builtin:prior alternative"});
+    }
+  }
+  return out;
+}
+
+// The decision's node alternatives as candidates. Stored by the reasoning module as
+// [{"node", "room", "number", "x", "y"}, ..., {"room"} ...]; entries without a position (room
+// alternatives) are skipped. Errors: kDataLoss (not a JSON array; `what` names the decision).
+Result<CandidateList> AlternativeCandidates(const std::string& alternatives_json,
+                                            const std::string& what) {
+  const nlohmann::json alts = nlohmann::json::parse(alternatives_json, nullptr, false);
+  if (alts.is_discarded() || !alts.is_array()) {
+    return MakeError(ErrorCode::kDataLoss, what, " has unreadable alternatives_json");
+  }
+  CandidateList out;
+  for (const nlohmann::json& a : alts) {
+    if (!a.is_object() || !a.contains("x") || !a.contains("y") || !a["x"].is_number() ||
+        !a["y"].is_number()) {
+      continue;
+    }
+    const std::string node = a.contains("node") && a["node"].is_number_integer()
+                                 ? " node " + std::to_string(a["node"].get<std::int64_t>())
+                                 : "";
+    out.push_back({.position = {.x = a["x"].get<double>(), .y = a["y"].get<double>()},
+                   .score = 0.5,
+                   .label = "cached alternative" + node});
+  }
+  return out;
+}
+
+}  // namespace
+
+Result<ReasonerSpec> ParseReasonerSpec(std::string_view spec) {
+  ReasonerSpec out;
+  out.text = std::string(spec);
+  if (spec == "oracle") {
+    out.kind = ReasonerKind::kOracle;
+  } else if (spec == "builtin:prior") {
+    out.kind = ReasonerKind::kBuiltinPrior;
+  } else if (spec == "cached") {
+    out.kind = ReasonerKind::kCached;
+  } else if (spec.rfind("noisy:", 0) == 0) {
+    const std::string num(spec.substr(6));
+    char* end = nullptr;
+    const double p = std::strtod(num.c_str(), &end);
+    if (num.empty() || end != num.c_str() + num.size() || !(p >= 0.0 && p <= 1.0)) {
+      return MakeError(ErrorCode::kInvalidArgument, "--reasoner noisy:P needs P in [0, 1], got '",
+                       std::string(spec), "'");
+    }
+    out.kind = ReasonerKind::kNoisy;
+    out.p = p;
+  } else {
+    return MakeError(ErrorCode::kInvalidArgument, "--reasoner '", std::string(spec),
+                     "' is not one of cached, builtin:prior, oracle, noisy:P");
+  }
+  return out;
+}
+
+Result<CandidateList> OracleProvider::Candidates(const sim::EpisodeContext& context) const {
+  RN_ASSIGN_OR_RETURN(std::shared_ptr<const SceneSite> site, sites_(context.scene()));
+  return OracleCandidates(context, site->site);
+}
+
+Result<CandidateList> NoisyProvider::Candidates(const sim::EpisodeContext& context) const {
+  RN_ASSIGN_OR_RETURN(std::shared_ptr<const SceneSite> site, sites_(context.scene()));
+  RN_ASSIGN_OR_RETURN(CandidateList oracle, OracleCandidates(context, site->site));
+  return NoisyCandidates(context, site->site, p_, oracle);
+}
+
+Result<CandidateList> PriorProvider::Candidates(const sim::EpisodeContext& context) const {
+  std::shared_ptr<const SceneSite> site;
+  if (bundles_) {
+    RN_ASSIGN_OR_RETURN(std::shared_ptr<SceneBundle> b, bundles_(context.scene()));
+    if (b) site = b->site;
+  }
+  if (!site) {
+    RN_ASSIGN_OR_RETURN(site, sites_(context.scene()));
+  }
+  return PriorCandidates(context, site->site);
+}
+
+Result<CandidateList> CachedProvider::Candidates(const sim::EpisodeContext& context) const {
+  RN_ASSIGN_OR_RETURN(std::shared_ptr<SceneBundle> b, bundles_(context.scene()));
+  if (!b) {
+    return MakeError(ErrorCode::kNotFound, "--reasoner cached: no bundle for scene '",
+                     context.scene().name, "'");
+  }
+  std::lock_guard<std::mutex> lock(b->mutex);
+  return CachedWaypointCandidates(b->bundle, b->map, context.episode.goal.category);
+}
+
+std::unique_ptr<CandidateProvider> MakeCandidateProvider(const ReasonerSpec& spec,
+                                                         BundleSource bundles, SiteSource sites) {
+  switch (spec.kind) {
+    case ReasonerKind::kOracle:
+      return std::make_unique<OracleProvider>(std::move(sites));
+    case ReasonerKind::kNoisy:
+      return std::make_unique<NoisyProvider>(spec.p, std::move(sites));
+    case ReasonerKind::kBuiltinPrior:
+      return std::make_unique<PriorProvider>(std::move(bundles), std::move(sites));
+    case ReasonerKind::kCached:
+      return std::make_unique<CachedProvider>(std::move(bundles));
+  }
+  return nullptr;
+}
+
+Result<CandidateList> CachedWaypointCandidates(cache::Bundle& bundle, MapId map,
+                                               const std::string& category) {
+  cache::DecisionStore store(bundle);
+  auto where = [&]() {
+    Result<cache::MapSummary> summary = bundle.GetMapSummary(map);
+    return "map '" + (summary ? summary->name : std::to_string(map.value)) + "' of " +
+           bundle.path().string();
+  };
+  RN_ASSIGN_OR_RETURN(std::optional<GoalId> goal,
+                      store.FindGoal(map, cache::GoalKind::kObject, category));
+  if (!goal) {
+    return MakeError(ErrorCode::kNotFound, "no cached decision for goal '", category, "' on ",
+                     where(), " (no such goal: run `reasonnavi reason ", bundle.path().string(),
+                     " --goal ", category, "` first)");
+  }
+  Result<cache::Waypoint> wp = store.WaypointLookup(map, *goal);
+  if (!wp) {
+    return WithContext(wp.error(), "no cached decision for goal '" + category + "' on " + where());
+  }
+  CandidateList out{
+      {.position = wp->position,
+       .score = 1.0,
+       .label = std::string("cached ") + std::string(cache::WaypointSourceName(wp->source))}};
+  RN_ASSIGN_OR_RETURN(
+      CandidateList alternatives,
+      AlternativeCandidates(wp->alternatives_json,
+                            bundle.path().string() + ": decision " +
+                                std::to_string(wp->decision ? wp->decision->value : -1) +
+                                " of goal '" + category + "'"));
+  out.insert(out.end(), alternatives.begin(), alternatives.end());
+  return out;
+}
+
+}  // namespace reasonnavi::deploy

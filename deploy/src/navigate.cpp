@@ -1,0 +1,270 @@
+// One episode of deployment in the evaluation world: scene, episode, candidates, the drive
+// (steps.csv), then trajectory.png, online_map.png and episode.json.
+#include "reasonnavi/deploy/navigate.hpp"
+
+#include <algorithm>
+#include <fstream>
+#include <limits>
+#include <memory>
+#include <utility>
+
+#include "reasonnavi/core/text.hpp"
+#include "reasonnavi/deploy/navigator_config.hpp"
+#include "reasonnavi/deploy/scene_bundles.hpp"
+#include "reasonnavi/deploy/scene_map.hpp"
+#include "reasonnavi/preprocess/image_io.hpp"
+#include "reasonnavi/sim/episodes.hpp"
+#include "reasonnavi/sim/eval_output.hpp"
+
+namespace reasonnavi::deploy {
+namespace {
+
+namespace fs = std::filesystem;
+using CandidateList = std::vector<executor::GoalCandidate>;
+
+// The episode: a fixed one of the scene for this goal, else a generated one; --start replaces
+// its start pose.
+Result<sim::Episode> MakeEpisode(const sim::World& world, const NavigateRequest& r) {
+  sim::EpisodeConfig ec;
+  ec.task = sim::TaskKind::kObjNav;
+  ec.count = 1;
+  ec.categories = {r.goal};
+  Result<sim::Episode> episode = sim::GenerateEpisode(world, ec, r.episode_index);
+  if (!episode) return WithContext(episode.error(), "goal '" + r.goal + "'");
+  if (r.start) episode->start = *r.start;
+  return episode;
+}
+
+// The request's bundle and map (--map, else the scene's name, else the only map). cached needs
+// it; builtin:prior falls back to the scene's site (nullptr) when it does not open or has no
+// such map.
+Result<std::shared_ptr<SceneBundle>> OpenNavigateBundle(const NavigateRequest& r,
+                                                        const sim::Scene& scene) {
+  Result<cache::Bundle> bundle = cache::Bundle::Open(r.bundle, cache::OpenMode::kReadOnly);
+  Result<MapId> map = bundle ? FindSceneMap(*bundle, scene.name, r.map) : bundle.error();
+  if (!map) {
+    if (r.reasoner.kind == ReasonerKind::kCached) return map.error();
+    return std::shared_ptr<SceneBundle>();
+  }
+  return MakeSceneBundle(std::move(*bundle), *map);
+}
+
+// cached: the bundle's waypoint; builtin:prior: on the bundle's site if it has the map, else
+// on the scene's; oracle, noisy:P: on the scene's site (ground truth).
+Result<CandidateList> NavigateCandidates(const NavigateRequest& r, const sim::EpisodeContext& ctx) {
+  std::shared_ptr<SceneBundle> bundle;
+  if (r.reasoner.kind == ReasonerKind::kCached || r.reasoner.kind == ReasonerKind::kBuiltinPrior) {
+    RN_ASSIGN_OR_RETURN(bundle, OpenNavigateBundle(r, ctx.scene()));
+  }
+  SceneSites sites;
+  const std::unique_ptr<CandidateProvider> provider = MakeCandidateProvider(
+      r.reasoner,
+      [bundle](const sim::Scene&) -> Result<std::shared_ptr<SceneBundle>> { return bundle; },
+      [&sites](const sim::Scene& scene) { return sites.ForScene(scene); });
+  Result<CandidateList> candidates = provider->Candidates(ctx);
+  if (!candidates && r.reasoner.kind == ReasonerKind::kCached &&
+      candidates.error().code == ErrorCode::kNotFound) {
+    return MakeError(candidates.error().code, candidates.error().message,
+                     "; or pass --reasoner oracle|builtin:prior");
+  }
+  return candidates;
+}
+
+// What the drive leaves: the poses (start first), the simulator's counters, the executor's last
+// step and its final occupancy map.
+struct Drive {
+  std::vector<Pose2> trajectory;
+  int steps = 0;
+  int collisions = 0;
+  bool stop_called = false;
+  double path_length_m = 0.0;
+  executor::StepResult last;
+  std::optional<OccupancyGrid> online_map;
+};
+
+void WriteStepRow(std::ostream& steps, const Observation& obs, Action a,
+                  const executor::StepResult& r) {
+  steps << obs.step << ',' << obs.pose.x << ',' << obs.pose.y << ',' << obs.pose.yaw << ','
+        << static_cast<int>(a) << ',' << executor::ToString(r.debug.phase) << ','
+        << executor::ToString(r.status) << ',' << r.debug.candidate_index << ','
+        << r.debug.timings.map_update_ms << ',' << r.debug.timings.distance_field_ms << ','
+        << r.debug.timings.planning_ms << ',' << r.debug.timings.local_ms << ','
+        << r.debug.timings.total_ms << ",\"" << r.debug.note << "\"\n";
+}
+
+// Runs the executor on the simulator until the episode ends, one steps.csv row per step.
+Result<Drive> DriveEpisode(const sim::World& world, const sim::Episode& episode,
+                           const CandidateList& candidates, const executor::NavigatorConfig& cfg,
+                           const fs::path& out) {
+  executor::NavigatorAgent agent(
+      world.scene().walls,
+      [candidates](const GoalSpec&, const Observation&) -> Result<CandidateList> {
+        return candidates;
+      },
+      cfg);
+  sim::Simulator simulator(world, episode.seed);
+  simulator.Reset(episode.start);
+  Observation obs = simulator.Observe();
+  RN_RETURN_IF_ERROR(agent.Reset(episode.goal, obs));
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  std::ofstream steps(out / "steps.csv");
+  if (!steps) {
+    return MakeError(ErrorCode::kPermissionDenied, "cannot write ", out.string(), "/steps.csv");
+  }
+  steps << "step,x,y,yaw,action,phase,status,candidate,map_ms,dfield_ms,plan_ms,local_ms,total_ms,"
+           "note\n";
+  Drive drive{.trajectory = {simulator.pose()}};
+  while (!simulator.done()) {
+    const Action a = agent.Act(obs);
+    WriteStepRow(steps, obs, a, agent.last_result());
+    simulator.Step(a);
+    drive.trajectory.push_back(simulator.pose());
+    if (simulator.done()) break;
+    obs = simulator.Observe();
+  }
+  drive.steps = simulator.steps();
+  drive.collisions = simulator.collisions();
+  drive.stop_called = simulator.stop_called();
+  drive.path_length_m = simulator.path_length_m();
+  drive.last = agent.last_result();
+  if (const executor::Navigator* nav = agent.navigator()) drive.online_map = nav->map().ToGrid();
+  return drive;
+}
+
+// The episode's figures as an EpisodeResult (for the report and the trajectory picture).
+sim::EpisodeResult ScoreEpisode(const sim::EpisodeContext& ctx, const Drive& drive,
+                                const CandidateList& candidates, double distance_to_goal_m) {
+  sim::EpisodeResult r;
+  r.episode_id = ctx.episode.id;
+  r.scene = ctx.scene().name;
+  r.task = ctx.episode.task;
+  r.goal_category = ctx.episode.goal.category;
+  for (int t : ctx.episode.targets) {
+    r.target_ids.push_back(ctx.scene().objects[static_cast<std::size_t>(t)].id);
+  }
+  r.start = ctx.episode.start;
+  r.final_pose = drive.trajectory.back();
+  r.stop_called = drive.stop_called;
+  r.success = drive.stop_called && ctx.IsSuccess(r.final_pose.position());
+  r.d0_m = ctx.episode.start_geodesic_m;
+  r.path_length_m = drive.path_length_m;
+  r.spl = r.success ? r.d0_m / std::max(r.path_length_m, r.d0_m) : 0.0;
+  r.dtg_m = distance_to_goal_m;
+  r.steps = drive.steps;
+  r.collisions = drive.collisions;
+  r.waypoint = candidates.front().position;
+  r.trajectory = drive.trajectory;
+  return r;
+}
+
+// What the robot believed at the end: ROS map_server grey levels, trajectory in red, ~1200 px
+// wide.
+Status WriteOnlineMap(const OccupancyGrid& online, const std::vector<Pose2>& trajectory,
+                      const fs::path& path) {
+  const GridFrame& f = online.frame;
+  const int scale = std::max(1, 1200 / std::max(1, f.cols));
+  Image img{.width = f.cols * scale, .height = f.rows * scale, .channels = 3};
+  img.pixels.resize(img.size_bytes());
+  auto paint = [&](Cell cell, std::uint8_t r, std::uint8_t g, std::uint8_t b) {
+    for (int dy = 0; dy < scale; ++dy) {
+      for (int dx = 0; dx < scale; ++dx) {
+        const std::size_t i = 3 * (static_cast<std::size_t>(cell.row * scale + dy) *
+                                       static_cast<std::size_t>(img.width) +
+                                   static_cast<std::size_t>(cell.col * scale + dx));
+        img.pixels[i] = r;
+        img.pixels[i + 1] = g;
+        img.pixels[i + 2] = b;
+      }
+    }
+  };
+  for (int row = 0; row < f.rows; ++row) {
+    for (int col = 0; col < f.cols; ++col) {
+      const CellState c = online.cells[f.Index({row, col})];
+      const std::uint8_t v = c == CellState::kOccupied ? 0 : c == CellState::kFree ? 254 : 205;
+      paint({row, col}, v, v, v);
+    }
+  }
+  for (const Pose2& pose : trajectory) {
+    if (auto cell = f.WorldToCell(pose.position())) paint(*cell, 220, 30, 30);
+  }
+  return preprocess::WritePng(path, img);
+}
+
+// [[x, y, "label"], ...] in rank order.
+std::string CandidatesJson(const CandidateList& candidates) {
+  std::string json = "[";
+  for (const executor::GoalCandidate& c : candidates) {
+    if (json.size() > 1) json += ", ";
+    json += "[" + std::to_string(c.position.x) + ", " + std::to_string(c.position.y) + ", " +
+            JsonQuote(c.label) + "]";
+  }
+  return json + "]";
+}
+
+Status WriteEpisodeJson(const NavigateRequest& q, const NavigateReport& report,
+                        const fs::path& path) {
+  const sim::EpisodeResult& e = report.episode;
+  const executor::StepResult& last = report.last;
+  std::ofstream js(path);
+  js << "{\n  \"scene\": \"" << report.scene << "\",\n  \"goal\": \"" << q.goal
+     << "\",\n  \"reasoner\": \"" << q.reasoner.text
+     << "\",\n  \"detector\": {\"miss_rate\": " << q.detector.miss_rate
+     << ", \"false_positive_rate\": " << q.detector.false_positive_rate
+     << ", \"confusion_rate\": " << q.detector.confusion_rate << "},\n  \"waypoint\": ["
+     << report.candidates.front().position.x << ", " << report.candidates.front().position.y
+     << "],\n  \"candidates\": " << CandidatesJson(report.candidates) << ",\n  \"start\": ["
+     << e.start.x << ", " << e.start.y << ", " << e.start.yaw
+     << "],\n  \"success\": " << (e.success ? "true" : "false") << ",\n  \"spl\": " << e.spl
+     << ",\n  \"distance_to_goal_m\": " << report.distance_to_goal_m
+     << ",\n  \"steps\": " << e.steps << ",\n  \"path_length_m\": " << e.path_length_m
+     << ",\n  \"d0_m\": " << e.d0_m << ",\n  \"collisions\": " << e.collisions
+     << ",\n  \"executor_status\": \"" << executor::ToString(last.status)
+     << "\",\n  \"executor_reason\": \"" << executor::ToString(last.reason)
+     << "\",\n  \"message\": \"" << last.message << "\"\n}\n";
+  if (!js) return MakeError(ErrorCode::kPermissionDenied, path.string(), ": cannot write");
+  return OkStatus();
+}
+
+Status WriteRunFolder(const NavigateRequest& q, const sim::World& world, const Drive& drive,
+                      const NavigateReport& report) {
+  RN_RETURN_IF_ERROR(sim::DrawTrajectory(report.episode, world.scene(), q.out / "trajectory.png"));
+  if (drive.online_map) {
+    RN_RETURN_IF_ERROR(
+        WriteOnlineMap(*drive.online_map, drive.trajectory, q.out / "online_map.png"));
+  }
+  return WriteEpisodeJson(q, report, q.out / "episode.json");
+}
+
+}  // namespace
+
+Result<NavigateReport> RunNavigate(const NavigateRequest& q) {
+  RN_ASSIGN_OR_RETURN(sim::Scene scene, sim::LoadScene(q.scene, SceneMapLoader()));
+  sim::SimConfig sim_config;
+  sim_config.detector = q.detector;
+  RN_ASSIGN_OR_RETURN(sim::World world, sim::World::Build(scene, sim_config));
+  RN_ASSIGN_OR_RETURN(sim::Episode episode, MakeEpisode(world, q));
+  const sim::DistanceField geodesic = world.GeodesicField(episode.goal_cells);
+  const sim::SuccessConfig success;
+  const sim::EpisodeContext ctx{
+      .world = world, .episode = episode, .geodesic = geodesic, .success = success};
+  episode.start_geodesic_m = world.FieldAt(geodesic, episode.start.position());
+
+  NavigateReport report{.scene = scene.name};
+  RN_ASSIGN_OR_RETURN(report.candidates, NavigateCandidates(q, ctx));
+  const executor::NavigatorConfig cfg =
+      WithSimActions({.paper_mode = q.paper_mode}, sim_config.agent, success);
+  RN_ASSIGN_OR_RETURN(Drive drive, DriveEpisode(world, episode, report.candidates, cfg, q.out));
+  const Point2 final_p = drive.trajectory.back().position();
+  report.distance_to_goal_m = std::numeric_limits<double>::infinity();
+  for (int t : episode.targets) {
+    report.distance_to_goal_m =
+        std::min(report.distance_to_goal_m, world.DistanceToObject(final_p, t));
+  }
+  report.episode = ScoreEpisode(ctx, drive, report.candidates, report.distance_to_goal_m);
+  report.last = drive.last;
+  RN_RETURN_IF_ERROR(WriteRunFolder(q, world, drive, report));
+  return report;
+}
+
+}  // namespace reasonnavi::deploy

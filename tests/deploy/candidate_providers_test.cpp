@@ -1,0 +1,246 @@
+#include "reasonnavi/deploy/candidate_providers.hpp"
+
+#include <gtest/gtest.h>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "deploy_fixtures.hpp"
+#include "reasonnavi/cache/decision_store.hpp"
+
+namespace reasonnavi::deploy {
+namespace {
+
+using testing::EpisodeFixture;
+using testing::MakeEpisode;
+using testing::Rect;
+using testing::TwoRoomScene;
+
+// A second bed in the kitchen, nearer a start in the kitchen than the bedroom's bed.
+sim::Scene TwoBedScene() {
+  sim::Scene s = TwoRoomScene();
+  s.objects.push_back(
+      {.id = "bed_2", .category = "bed", .polygon = Rect(6.8, 0.4, 7.6, 1.2), .height_m = 0.6});
+  return s;
+}
+
+SiteSource SitesOf(std::shared_ptr<SceneSites> sites) {
+  return [sites](const sim::Scene& s) { return sites->ForScene(s); };
+}
+
+bool InKitchen(Point2 p) { return p.x > testing::kWallX1; }
+
+TEST(ParseReasonerSpec, ReadsTheFourSpecsAndRejectsOthersNamingThem) {
+  EXPECT_EQ(ParseReasonerSpec("oracle")->kind, ReasonerKind::kOracle);
+  EXPECT_EQ(ParseReasonerSpec("builtin:prior")->kind, ReasonerKind::kBuiltinPrior);
+  EXPECT_EQ(ParseReasonerSpec("cached")->kind, ReasonerKind::kCached);
+  Result<ReasonerSpec> noisy = ParseReasonerSpec("noisy:0.6");
+  ASSERT_TRUE(noisy);
+  EXPECT_EQ(noisy->kind, ReasonerKind::kNoisy);
+  EXPECT_DOUBLE_EQ(noisy->p, 0.6);
+  EXPECT_EQ(noisy->text, "noisy:0.6");
+  for (const char* bad : {"noisy:1.5", "noisy:", "noisy:x", "gpt"}) {
+    Result<ReasonerSpec> spec = ParseReasonerSpec(bad);
+    ASSERT_FALSE(spec) << bad;
+    EXPECT_EQ(spec.error().code, ErrorCode::kInvalidArgument);
+    EXPECT_NE(spec.error().message.find(bad), std::string::npos);
+  }
+}
+
+TEST(OracleProvider, RanksTargetInstancesByDistanceFromTheStartAndSeesThem) {
+  const sim::Scene scene = TwoBedScene();
+  auto fx = MakeEpisode(scene, "bed", {.x = 6.0, .y = 3.0, .yaw = 0.0});
+  ASSERT_EQ(fx->episode.targets.size(), 2u);
+  OracleProvider oracle(SitesOf(std::make_shared<SceneSites>()));
+  auto got = oracle.Candidates(fx->context());
+  ASSERT_TRUE(got) << ToString(got.error());
+  ASSERT_EQ(got->size(), 2u);
+  EXPECT_TRUE(InKitchen((*got)[0].position));  // bed_2 first: it is nearer.
+  EXPECT_FALSE(InKitchen((*got)[1].position));
+  const double reach_m = 0.75 * fx->success.success_distance_m;
+  for (std::size_t i = 0; i < got->size(); ++i) {
+    EXPECT_EQ((*got)[i].label, "oracle");
+    const int target = InKitchen((*got)[i].position) ? 2 : 0;  // Object index of the bed.
+    EXPECT_TRUE(fx->world.SeesObject((*got)[i].position, target, reach_m)) << i;
+  }
+}
+
+TEST(OracleProvider, FailsWithoutTargets) {
+  auto fx = MakeEpisode(TwoRoomScene(), "bed", {.x = 6.0, .y = 1.0, .yaw = 0.0});
+  fx->episode.targets.clear();
+  auto got = OracleProvider(SitesOf(std::make_shared<SceneSites>())).Candidates(fx->context());
+  ASSERT_FALSE(got);
+  EXPECT_EQ(got.error().code, ErrorCode::kFailedPrecondition);
+}
+
+TEST(NoisyProvider, AtOneStartsWithTheOraclesRankingThenOtherRooms) {
+  auto fx = MakeEpisode(TwoBedScene(), "bed", {.x = 6.0, .y = 3.0, .yaw = 0.0});
+  auto sites = std::make_shared<SceneSites>();
+  auto oracle = OracleProvider(SitesOf(sites)).Candidates(fx->context());
+  auto noisy = NoisyProvider(1.0, SitesOf(sites)).Candidates(fx->context());
+  ASSERT_TRUE(oracle && noisy);
+  ASSERT_EQ(oracle->size(), 2u);
+  ASSERT_EQ(noisy->size(), 3u);  // Then the one other room as a fall-back.
+  for (std::size_t i = 0; i < oracle->size(); ++i) {
+    EXPECT_EQ((*noisy)[i].position, (*oracle)[i].position);
+    EXPECT_EQ((*noisy)[i].label, "noisy: right room");
+  }
+  EXPECT_EQ((*noisy)[2].label, "noisy: fallback room 1");  // The start is in the kitchen (2).
+}
+
+TEST(NoisyProvider, AtZeroPicksTheWrongRoomFirstThenFallsBackToTheRightOne) {
+  auto fx = MakeEpisode(TwoRoomScene(), "bed", {.x = 6.0, .y = 1.0, .yaw = 0.0});
+  auto sites = std::make_shared<SceneSites>();
+  auto oracle = OracleProvider(SitesOf(sites)).Candidates(fx->context());
+  NoisyProvider noisy(0.0, SitesOf(sites));
+  auto got = noisy.Candidates(fx->context());
+  ASSERT_TRUE(oracle && got) << (got ? "" : ToString(got.error()));
+  ASSERT_EQ(got->size(), 2u);
+  EXPECT_EQ((*got)[0].label, "noisy: wrong room 2");  // The kitchen: the only other room.
+  EXPECT_TRUE(InKitchen((*got)[0].position));
+  EXPECT_EQ((*got)[1].label, "noisy: fallback (right room)");
+  EXPECT_EQ((*got)[1].position, oracle->front().position);
+  // Seeded by the episode: the same episode gets the same answer.
+  auto again = noisy.Candidates(fx->context());
+  ASSERT_TRUE(again);
+  EXPECT_EQ((*again)[0].position, (*got)[0].position);
+}
+
+TEST(PriorProvider, UsesTheScenesSiteWithoutABundle) {
+  auto fx = MakeEpisode(TwoRoomScene(), "bed", {.x = 6.0, .y = 1.0, .yaw = 0.0});
+  PriorProvider prior({}, SitesOf(std::make_shared<SceneSites>()));
+  auto got = prior.Candidates(fx->context());
+  ASSERT_TRUE(got) << ToString(got.error());
+  ASSERT_FALSE(got->empty());
+  EXPECT_LE(got->size(), 3u);
+  EXPECT_EQ(got->front().label, "builtin:prior");
+  EXPECT_FALSE(InKitchen(got->front().position));  // A bed belongs in the bedroom.
+  for (std::size_t i = 1; i < got->size(); ++i) {
+    EXPECT_EQ((*got)[i].label, "builtin:prior alternative");
+  }
+}
+
+// An in-memory bundle holding `site` as its only map.
+std::shared_ptr<SceneBundle> BundleWith(const SiteMap& site) {
+  Result<cache::Bundle> bundle = cache::Bundle::Open(":memory:", cache::OpenMode::kCreate);
+  EXPECT_TRUE(bundle) << ToString(bundle.error());
+  Result<MapId> map = bundle->PutMap(site);
+  EXPECT_TRUE(map) << ToString(map.error());
+  Result<std::shared_ptr<SceneBundle>> out = MakeSceneBundle(std::move(*bundle), *map);
+  EXPECT_TRUE(out) << ToString(out.error());
+  return *out;
+}
+
+TEST(PriorProvider, PrefersTheBundlesSite) {
+  const sim::Scene scene = TwoRoomScene();
+  auto fx = MakeEpisode(scene, "bed", {.x = 1.0, .y = 3.0, .yaw = 0.0});
+  // The bundle's site calls the right-hand room the bedroom.
+  Result<SiteMap> site = BuildSceneSite(scene);
+  ASSERT_TRUE(site);
+  std::swap(site->rooms[0].name, site->rooms[1].name);
+  std::swap(site->rooms[0].type, site->rooms[1].type);
+  const std::shared_ptr<SceneBundle> bundle = BundleWith(*site);
+  PriorProvider prior(
+      [bundle](const sim::Scene&) -> Result<std::shared_ptr<SceneBundle>> { return bundle; },
+      SitesOf(std::make_shared<SceneSites>()));
+  auto got = prior.Candidates(fx->context());
+  ASSERT_TRUE(got) << ToString(got.error());
+  EXPECT_TRUE(InKitchen(got->front().position));
+}
+
+class CachedProviderTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    Result<SiteMap> site = BuildSceneSite(scene_);
+    ASSERT_TRUE(site);
+    bundle_ = BundleWith(*site);
+    cache::DecisionStore store(bundle_->bundle);
+    auto goal =
+        store.PutGoal({.map = bundle_->map, .kind = cache::GoalKind::kObject, .text = "bed"});
+    ASSERT_TRUE(goal) << ToString(goal.error());
+    goal_ = *goal;
+  }
+
+  Status Decide(const std::string& alternatives_json) {
+    cache::DecisionStore store(bundle_->bundle);
+    cache::Decision d{.goal = goal_,
+                      .strategy = "direct",
+                      .room = RoomId{0},
+                      .node = NodeId{0},
+                      .position = Point2{1.5, 2.5},
+                      .alternatives_json = alternatives_json};
+    RN_RETURN_IF_ERROR(store.RecordDecision(d, {}));
+    return OkStatus();
+  }
+
+  CachedProvider Provider() {
+    return CachedProvider(
+        [b = bundle_](const sim::Scene&) -> Result<std::shared_ptr<SceneBundle>> { return b; });
+  }
+
+  sim::Scene scene_ = TwoRoomScene();
+  std::shared_ptr<SceneBundle> bundle_;
+  GoalId goal_;
+};
+
+TEST_F(CachedProviderTest, ServesTheDecisionThenItsNodeAlternativesInOrder) {
+  ASSERT_TRUE(Decide(R"([{"node": 3, "room": 0, "number": 1, "x": 1.0, "y": 3.0},
+                         {"room": 1}, {"x": 2.0, "y": 1.0}])"));
+  auto fx = MakeEpisode(scene_, "bed", {.x = 6.0, .y = 1.0, .yaw = 0.0});
+  auto got = Provider().Candidates(fx->context());
+  ASSERT_TRUE(got) << ToString(got.error());
+  ASSERT_EQ(got->size(), 3u);
+  EXPECT_EQ((*got)[0].label, "cached decision");
+  EXPECT_EQ((*got)[0].position, (Point2{1.5, 2.5}));
+  EXPECT_EQ((*got)[1].label, "cached alternative node 3");
+  EXPECT_EQ((*got)[1].position, (Point2{1.0, 3.0}));
+  EXPECT_EQ((*got)[2].label, "cached alternative");  // Room alternatives are skipped.
+}
+
+TEST_F(CachedProviderTest, GoalWithoutDecisionIsNotFoundNamingTheGoal) {
+  auto fx = MakeEpisode(scene_, "chair", {.x = 1.0, .y = 1.0, .yaw = 0.0});
+  auto got = Provider().Candidates(fx->context());
+  ASSERT_FALSE(got);
+  EXPECT_EQ(got.error().code, ErrorCode::kNotFound);
+  EXPECT_NE(got.error().message.find("'chair'"), std::string::npos);
+}
+
+TEST_F(CachedProviderTest, UnreadableAlternativesAreDataLoss) {
+  ASSERT_TRUE(Decide("not json"));
+  auto fx = MakeEpisode(scene_, "bed", {.x = 6.0, .y = 1.0, .yaw = 0.0});
+  auto got = Provider().Candidates(fx->context());
+  ASSERT_FALSE(got);
+  EXPECT_EQ(got.error().code, ErrorCode::kDataLoss);
+  EXPECT_NE(got.error().message.find("alternatives_json"), std::string::npos);
+}
+
+TEST_F(CachedProviderTest, SceneWithoutBundleIsNotFound) {
+  auto fx = MakeEpisode(scene_, "bed", {.x = 6.0, .y = 1.0, .yaw = 0.0});
+  CachedProvider cached([](const sim::Scene&) -> Result<std::shared_ptr<SceneBundle>> {
+    return std::shared_ptr<SceneBundle>();
+  });
+  auto got = cached.Candidates(fx->context());
+  ASSERT_FALSE(got);
+  EXPECT_EQ(got.error().code, ErrorCode::kNotFound);
+  EXPECT_NE(got.error().message.find("two_rooms"), std::string::npos);
+}
+
+TEST(MakeCandidateProvider, GivesEachSpecItsProvider) {
+  auto sites = SitesOf(std::make_shared<SceneSites>());
+  EXPECT_NE(dynamic_cast<OracleProvider*>(
+                MakeCandidateProvider(*ParseReasonerSpec("oracle"), {}, sites).get()),
+            nullptr);
+  EXPECT_NE(dynamic_cast<NoisyProvider*>(
+                MakeCandidateProvider(*ParseReasonerSpec("noisy:0.5"), {}, sites).get()),
+            nullptr);
+  EXPECT_NE(dynamic_cast<PriorProvider*>(
+                MakeCandidateProvider(*ParseReasonerSpec("builtin:prior"), {}, sites).get()),
+            nullptr);
+  EXPECT_NE(dynamic_cast<CachedProvider*>(
+                MakeCandidateProvider(*ParseReasonerSpec("cached"), {}, sites).get()),
+            nullptr);
+}
+
+}  // namespace
+}  // namespace reasonnavi::deploy
