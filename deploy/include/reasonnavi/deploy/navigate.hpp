@@ -42,7 +42,7 @@ struct NavigateRequest {
 struct NavigateReport {
   std::string scene;  // The scene's name.
   // success, spl, steps, path length, d0, collisions, start, final pose, trajectory, waypoint
-  // (the first candidate); dtg_m is distance_to_goal_m.
+  // (the candidate the executor was on at the end); dtg_m is distance_to_goal_m.
   sim::EpisodeResult episode;
   double distance_to_goal_m = 0.0;  // Euclidean, final position to the nearest target [m].
   std::vector<executor::GoalCandidate> candidates;  // As given to the executor, best first.
