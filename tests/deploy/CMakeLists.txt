@@ -8,3 +8,4 @@ reasonnavi_add_test(deploy
     navigator_config_test.cpp
     agent_factory_test.cpp
 )
+target_include_directories(reasonnavi_deploy_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/sim)

@@ -1,5 +1,6 @@
 // Scenes and episodes built in code for the deploy tests: two rooms (bedroom | kitchen) split
-// by a wall with a door, a bed in the bedroom and a chair in the kitchen; 0.05 m/cell.
+// by a wall with a door (on tests/sim's RoomGrid), a bed in the bedroom and a chair in the kitchen;
+// 0.05 m/cell.
 #pragma once
 
 #include <gtest/gtest.h>
@@ -12,6 +13,7 @@
 #include "reasonnavi/sim/evaluation.hpp"
 #include "reasonnavi/sim/scene.hpp"
 #include "reasonnavi/sim/world.hpp"
+#include "sim_fixtures.hpp"  // tests/sim
 
 namespace reasonnavi::deploy::testing {
 
@@ -24,19 +26,16 @@ inline Polygon2 Rect(double x0, double y0, double x1, double y1) {
   return {{{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}}};
 }
 
+// sim's walled room with its inner wall slab, and a door cut into the slab.
 inline OccupancyGrid TwoRoomGrid() {
-  const double res = 0.05;
-  GridFrame frame{.rows = static_cast<int>(kHeightM / res + 0.5),
-                  .cols = static_cast<int>(kWidthM / res + 0.5),
-                  .resolution_m = res,
-                  .origin = {0.0, 0.0}};
-  OccupancyGrid grid{frame, std::vector<CellState>(frame.size(), CellState::kFree)};
-  for (int r = 0; r < frame.rows; ++r) {
-    for (int c = 0; c < frame.cols; ++c) {
-      const Point2 p = frame.CellCenter({r, c});
-      const bool border = p.x < 0.2 || p.y < 0.2 || p.x > kWidthM - 0.2 || p.y > kHeightM - 0.2;
-      const bool inner = p.x > kWallX0 && p.x < kWallX1 && (p.y < 1.5 || p.y > 2.5);
-      if (border || inner) grid.cells[frame.Index({r, c})] = CellState::kOccupied;
+  OccupancyGrid grid = sim::testing::RoomGrid(kWidthM, kHeightM, kWallX0);
+  const GridFrame& f = grid.frame;
+  for (int r = 0; r < f.rows; ++r) {
+    for (int c = 0; c < f.cols; ++c) {
+      const Point2 p = f.CellCenter({r, c});
+      if (p.x > kWallX0 && p.x < kWallX1 && p.y >= 1.5 && p.y <= 2.5) {
+        grid.cells[f.Index({r, c})] = CellState::kFree;
+      }
     }
   }
   return grid;
