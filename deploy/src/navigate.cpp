@@ -154,8 +154,8 @@ sim::EpisodeResult ScoreEpisode(const sim::EpisodeContext& ctx, const Drive& dri
   r.steps = drive.steps;
   r.collisions = drive.collisions;
   // The candidate the executor was on at the end, as eval's ReportingNavigatorAgent reports it.
-  const int last = std::clamp(drive.last.debug.candidate_index, 0,
-                              static_cast<int>(candidates.size()) - 1);
+  const int last =
+      std::clamp(drive.last.debug.candidate_index, 0, static_cast<int>(candidates.size()) - 1);
   r.waypoint = candidates[static_cast<std::size_t>(last)].position;
   r.trajectory = drive.trajectory;
   return r;
