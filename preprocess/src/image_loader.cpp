@@ -182,26 +182,21 @@ Result<FloorPlan> LoadImageMap(const std::filesystem::path& path, const ImageLoa
   const internal::RasterThresholds th =
       internal::ChooseThresholds(hist, config.occupied_threshold, config.free_threshold);
 
-  FloorPlan plan;
-  plan.source_kind = MapSourceKind::kImage;
-  plan.source_path = path.string();
-  plan.grid.frame = GridFrame{.rows = image.height,
-                              .cols = image.width,
-                              .resolution_m = config.resolution_m,
-                              .origin = config.origin};
-  plan.grid.cells.resize(n, CellState::kUnknown);
+  OccupancyGrid grid{.frame = GridFrame{.rows = image.height,
+                                        .cols = image.width,
+                                        .resolution_m = config.resolution_m,
+                                        .origin = config.origin},
+                     .cells = std::vector<CellState>(n, CellState::kUnknown)};
   for (std::size_t i = 0; i < n; ++i) {
     if (!opaque[i]) continue;
     if (grey[i] <= th.occupied)
-      plan.grid.cells[i] = CellState::kOccupied;
+      grid.cells[i] = CellState::kOccupied;
     else if (grey[i] >= th.free)
-      plan.grid.cells[i] = CellState::kFree;
+      grid.cells[i] = CellState::kFree;
   }
-  RN_RETURN_IF_ERROR(internal::CheckUsableGrid(plan.grid, where));
-  plan.plan_pixel_to_world = plan.grid.frame.ImageToWorldTransform();
-  Result<EncodedImage> png = EncodePng(internal::ToRgb(image));
-  if (!png) return WithContext(std::move(png).error(), where);
-  plan.plan_png = std::move(*png);
+  RN_ASSIGN_OR_RETURN(FloorPlan plan,
+                      internal::RasterFloorPlan(MapSourceKind::kImage, path.string(),
+                                                std::move(grid), internal::ToRgb(image), where));
 
   std::string notes = "raster " + std::to_string(image.width) + "x" + std::to_string(image.height) +
                       " px at " + std::to_string(config.resolution_m) +

@@ -1,6 +1,10 @@
 // loader_common.cpp: see loader_common.hpp.
 #include "loader_common.hpp"
 
+#include <utility>
+
+#include "reasonnavi/preprocess/image_io.hpp"
+
 namespace reasonnavi::preprocess::internal {
 
 CellCounts CountCells(const OccupancyGrid& grid) {
@@ -52,6 +56,20 @@ Image ToRgb(const Image& image) {
     }
   }
   return rgb;
+}
+
+Result<FloorPlan> RasterFloorPlan(MapSourceKind kind, std::string source_path, OccupancyGrid grid,
+                                  const Image& shown, std::string_view where) {
+  RN_RETURN_IF_ERROR(CheckUsableGrid(grid, where));
+  FloorPlan plan;
+  plan.source_kind = kind;
+  plan.source_path = std::move(source_path);
+  plan.grid = std::move(grid);
+  plan.plan_pixel_to_world = plan.grid.frame.ImageToWorldTransform();
+  Result<EncodedImage> png = EncodePng(shown);
+  if (!png) return WithContext(std::move(png).error(), where);
+  plan.plan_png = std::move(*png);
+  return plan;
 }
 
 }  // namespace reasonnavi::preprocess::internal

@@ -8,6 +8,7 @@
 #include "reasonnavi/core/grid.hpp"
 #include "reasonnavi/core/image.hpp"
 #include "reasonnavi/core/result.hpp"
+#include "reasonnavi/core/site.hpp"
 
 namespace reasonnavi::preprocess::internal {
 
@@ -28,5 +29,11 @@ std::string DescribeCounts(const CellCounts& counts);
 
 // An opaque RGB copy of `image` (grey replicated, alpha composited over white).
 Image ToRgb(const Image& image);
+
+// The floor plan of a raster map: `grid`, `shown` (what a person sees, grid-sized) as PNG, and
+// pixel-to-world from the grid's frame. Errors: those of CheckUsableGrid and EncodePng, naming
+// `where`.
+Result<FloorPlan> RasterFloorPlan(MapSourceKind kind, std::string source_path, OccupancyGrid grid,
+                                  const Image& shown, std::string_view where);
 
 }  // namespace reasonnavi::preprocess::internal

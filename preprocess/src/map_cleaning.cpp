@@ -250,6 +250,138 @@ cv::Mat ThinFreeInside(const cv::Mat& free, const cv::Mat& kept, const cv::Mat& 
   return GrowInto(kept, passable, -1);
 }
 
+// The obstacle side of cleaning: dominant directions, clutter and completed walls.
+struct WallCleaning {
+  std::vector<double> directions_deg;  // Dominant wall directions, strongest first.
+  cv::Mat clutter;                     // Obstacle cells of compact pieces (clutter).
+  cv::Mat added;                       // Cells that complete walls along the directions.
+  cv::Mat walls;                       // Input walls without clutter, plus `added`.
+  int clutter_count = 0;               // Number of clutter pieces.
+};
+
+// The obstacles with dots along each direction joined (closing by a line kernel), so a dotted
+// wall is one long piece, not a row of specks, when clutter is judged.
+cv::Mat JoinDots(const cv::Mat& walls, const std::vector<double>& directions_deg, int dot_gap) {
+  cv::Mat joined = walls.clone();
+  for (const double angle : directions_deg) {
+    cv::Mat closed;
+    cv::morphologyEx(walls, closed, cv::MORPH_CLOSE, LineKernel(dot_gap + 2, angle),
+                     cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(0));
+    cv::bitwise_or(joined, closed, joined);
+  }
+  return joined;
+}
+
+// Directions from the raw obstacles, then clutter removal and wall completion along them.
+WallCleaning CleanWalls(const cv::Mat& input_walls, const MapCleaningConfig& config, double res) {
+  WallCleaning out;
+  cv::Mat walls = input_walls.clone();
+  const int max_gap = CellsFor(config.max_wall_gap_m, res);
+  const int min_run = std::max(2, CellsFor(config.min_wall_run_m, res));
+  const int dot_gap = std::max(1, CellsFor(kDotGapM, res));
+  if (max_gap > 0 && config.max_directions > 0) {
+    out.directions_deg = DominantDirections(walls, CellsFor(kMinHoughSegmentM, res), max_gap,
+                                            config.min_direction_share, config.max_directions);
+  }
+  const cv::Mat joined = JoinDots(walls, out.directions_deg, dot_gap);
+  const auto max_clutter_cells = static_cast<int>(config.max_clutter_area_m2 / (res * res));
+  const CompactObstacles pieces =
+      FindCompactObstacles(joined, max_clutter_cells, config.max_clutter_elongation);
+  out.clutter_count = pieces.count;
+  cv::bitwise_and(pieces.mask, walls, out.clutter);
+  walls.setTo(0, out.clutter);
+
+  out.added = cv::Mat(walls.size(), CV_8U, cv::Scalar(0));
+  for (const double angle : out.directions_deg) {
+    cv::bitwise_or(out.added, CompleteAlong(walls, angle, dot_gap, min_run, max_gap), out.added);
+  }
+  cv::bitwise_or(walls, out.added, out.walls);
+  return out;
+}
+
+// The free side of cleaning: which free cells a robot reaches, and which of the rest are rays.
+struct FreeCleaning {
+  cv::Mat kept;  // Free cells to keep (ReachableFree).
+  cv::Mat thin;  // Free cells left out that are rays into unknown space (ThinFreeInside).
+};
+
+FreeCleaning CleanFree(const cv::Mat& input_free, const cv::Mat& unknown,
+                       const cv::Mat& input_walls, const WallCleaning& walls,
+                       const MapCleaningConfig& config, double res) {
+  // Free space as segmentation sees it: input free plus clutter, minus the added walls.
+  cv::Mat free;
+  cv::bitwise_or(input_free, walls.clutter, free);
+  free.setTo(0, walls.walls);
+  FreeCleaning out;
+  out.kept = ReachableFree(free, unknown, config, res);
+  cv::Mat obstacles_now;
+  cv::bitwise_or(input_walls, walls.added, obstacles_now);
+  const cv::Mat envelope =
+      Envelope(obstacles_now, std::max(1, CellsFor(config.envelope_gap_m / 2.0, res)));
+  out.thin = ThinFreeInside(input_free, out.kept, envelope, unknown);
+  return out;
+}
+
+// `summary` with the cells of each kind of change in `changes` counted.
+CleaningSummary CountChanges(const Raster<std::uint8_t>& changes, CleaningSummary summary) {
+  for (const std::uint8_t value : changes.data) {
+    switch (static_cast<CleaningChange>(value)) {
+      case CleaningChange::kWallAdded:
+        ++summary.wall_added_cells;
+        break;
+      case CleaningChange::kClutterRemoved:
+        ++summary.clutter_removed_cells;
+        break;
+      case CleaningChange::kFreeRemoved:
+        ++summary.free_removed_cells;
+        break;
+      case CleaningChange::kThinFree:
+        ++summary.thin_free_cells;
+        break;
+      case CleaningChange::kNone:
+        break;
+    }
+  }
+  return summary;
+}
+
+// `out` (a copy of the input grid) with the wall and free decisions applied cell by cell, the
+// changes recorded and the summary counted.
+MapCleaning ApplyCleaning(MapCleaning out, const cv::Mat& input_free, const WallCleaning& walls,
+                          const FreeCleaning& free) {
+  const auto* in_free = input_free.ptr<std::uint8_t>(0);
+  const auto* k = free.kept.ptr<std::uint8_t>(0);
+  const auto* th = free.thin.ptr<std::uint8_t>(0);
+  const auto* cl = walls.clutter.ptr<std::uint8_t>(0);
+  const auto* add = walls.added.ptr<std::uint8_t>(0);
+  for (std::size_t i = 0; i < out.grid.cells.size(); ++i) {
+    CleaningChange change = CleaningChange::kNone;
+    if (add[i] != 0) {
+      out.grid.cells[i] = CellState::kOccupied;
+      change = CleaningChange::kWallAdded;
+    } else if (cl[i] != 0) {
+      // Clutter inside space that is kept becomes free; elsewhere it stays an obstacle.
+      if (k[i] != 0) {
+        out.grid.cells[i] = CellState::kFree;
+        change = CleaningChange::kClutterRemoved;
+      }
+    } else if (in_free[i] != 0 && k[i] == 0) {
+      out.grid.cells[i] = CellState::kUnknown;
+      change = th[i] != 0 ? CleaningChange::kThinFree : CleaningChange::kFreeRemoved;
+    }
+    out.changes.data[i] = static_cast<std::uint8_t>(change);
+  }
+  out.summary = CountChanges(out.changes, std::move(out.summary));
+  out.summary.wall_directions_deg = walls.directions_deg;
+  out.summary.clutter_components = walls.clutter_count;
+  std::int64_t free_after = 0;
+  for (std::size_t i = 0; i < out.grid.cells.size(); ++i) {
+    free_after += in_free[i] != 0 && out.grid.cells[i] == CellState::kFree ? 1 : 0;
+  }
+  out.summary.free_cells_after = free_after;
+  return out;
+}
+
 }  // namespace
 
 std::string CleaningSummary::Describe(double resolution_m) const {
@@ -334,95 +466,9 @@ Result<MapCleaning> CleanMap(const OccupancyGrid& grid, const MapCleaningConfig&
   try {
     const cv::Mat unknown = StateMask(grid, CellState::kUnknown);
     const cv::Mat input_walls = StateMask(grid, CellState::kOccupied);
-    cv::Mat walls = input_walls.clone();
-
-    // Directions from the raw obstacles; dots along them are joined before clutter is judged,
-    // so a dotted wall is one long piece, not a row of specks.
-    const int max_gap = CellsFor(config.max_wall_gap_m, res);
-    const int min_run = std::max(2, CellsFor(config.min_wall_run_m, res));
-    const int dot_gap = std::max(1, CellsFor(kDotGapM, res));
-    if (max_gap > 0 && config.max_directions > 0) {
-      out.summary.wall_directions_deg =
-          DominantDirections(walls, CellsFor(kMinHoughSegmentM, res), max_gap,
-                             config.min_direction_share, config.max_directions);
-    }
-    cv::Mat joined = walls.clone();
-    for (const double angle : out.summary.wall_directions_deg) {
-      cv::Mat closed;
-      cv::morphologyEx(walls, closed, cv::MORPH_CLOSE, LineKernel(dot_gap + 2, angle),
-                       cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(0));
-      cv::bitwise_or(joined, closed, joined);
-    }
-    const auto max_clutter_cells = static_cast<int>(config.max_clutter_area_m2 / (res * res));
-    const CompactObstacles pieces =
-        FindCompactObstacles(joined, max_clutter_cells, config.max_clutter_elongation);
-    const int clutter_count = pieces.count;
-    cv::Mat clutter;
-    cv::bitwise_and(pieces.mask, walls, clutter);
-    walls.setTo(0, clutter);
-
-    cv::Mat added(walls.size(), CV_8U, cv::Scalar(0));
-    for (const double angle : out.summary.wall_directions_deg) {
-      cv::bitwise_or(added, CompleteAlong(walls, angle, dot_gap, min_run, max_gap), added);
-    }
-    cv::Mat cleaned_walls;
-    cv::bitwise_or(walls, added, cleaned_walls);
-
-    // Free space as segmentation sees it: input free plus clutter, minus the added walls.
-    cv::Mat free;
-    cv::bitwise_or(input_free, clutter, free);
-    free.setTo(0, cleaned_walls);
-    const cv::Mat kept = ReachableFree(free, unknown, config, res);
-    cv::Mat obstacles_now;
-    cv::bitwise_or(input_walls, added, obstacles_now);
-    const cv::Mat envelope =
-        Envelope(obstacles_now, std::max(1, CellsFor(config.envelope_gap_m / 2.0, res)));
-    const cv::Mat thin = ThinFreeInside(input_free, kept, envelope, unknown);
-    const auto* th = thin.ptr<std::uint8_t>(0);
-
-    const auto* in_free = input_free.ptr<std::uint8_t>(0);
-    const auto* k = kept.ptr<std::uint8_t>(0);
-    const auto* cl = clutter.ptr<std::uint8_t>(0);
-    const auto* add = added.ptr<std::uint8_t>(0);
-    for (std::size_t i = 0; i < grid.cells.size(); ++i) {
-      CleaningChange change = CleaningChange::kNone;
-      if (add[i] != 0) {
-        out.grid.cells[i] = CellState::kOccupied;
-        change = CleaningChange::kWallAdded;
-      } else if (cl[i] != 0) {
-        // Clutter inside space that is kept becomes free; elsewhere it stays an obstacle.
-        if (k[i] != 0) {
-          out.grid.cells[i] = CellState::kFree;
-          change = CleaningChange::kClutterRemoved;
-        }
-      } else if (in_free[i] != 0 && k[i] == 0) {
-        out.grid.cells[i] = CellState::kUnknown;
-        change = th[i] != 0 ? CleaningChange::kThinFree : CleaningChange::kFreeRemoved;
-      }
-      out.changes.data[i] = static_cast<std::uint8_t>(change);
-      switch (change) {
-        case CleaningChange::kWallAdded:
-          ++out.summary.wall_added_cells;
-          break;
-        case CleaningChange::kClutterRemoved:
-          ++out.summary.clutter_removed_cells;
-          break;
-        case CleaningChange::kFreeRemoved:
-          ++out.summary.free_removed_cells;
-          break;
-        case CleaningChange::kThinFree:
-          ++out.summary.thin_free_cells;
-          break;
-        case CleaningChange::kNone:
-          break;
-      }
-    }
-    out.summary.clutter_components = clutter_count;
-    std::int64_t free_after = 0;
-    for (std::size_t i = 0; i < grid.cells.size(); ++i) {
-      free_after += in_free[i] != 0 && out.grid.cells[i] == CellState::kFree ? 1 : 0;
-    }
-    out.summary.free_cells_after = free_after;
+    const WallCleaning walls = CleanWalls(input_walls, config, res);
+    const FreeCleaning free = CleanFree(input_free, unknown, input_walls, walls, config, res);
+    out = ApplyCleaning(std::move(out), input_free, walls, free);
   } catch (const cv::Exception& e) {
     return MakeError(ErrorCode::kInternal, "CleanMap: OpenCV: ", e.what());
   }

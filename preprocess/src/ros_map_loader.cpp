@@ -66,7 +66,9 @@ Result<double> ReadNumber(const YAML::Node& root, const std::filesystem::path& y
   return value;
 }
 
-Result<RosYaml> ParseRosYaml(const std::filesystem::path& yaml) {
+// The YAML file as a mapping. Errors: kInvalidArgument (not YAML, not a mapping), and those of
+// ReadFileBytes.
+Result<YAML::Node> LoadYamlMapping(const std::filesystem::path& yaml) {
   RN_ASSIGN_OR_RETURN(const std::vector<std::uint8_t> bytes, ReadFileBytes(yaml));
   YAML::Node root;
   try {
@@ -80,6 +82,10 @@ Result<RosYaml> ParseRosYaml(const std::filesystem::path& yaml) {
                      ": a map_server YAML must be a mapping with image, resolution, origin, "
                      "negate, occupied_thresh, free_thresh");
   }
+  return root;
+}
+
+Status CheckKnownKeys(const YAML::Node& root, const std::filesystem::path& yaml) {
   static const std::set<std::string> kKnown = {"image",           "resolution",  "origin", "negate",
                                                "occupied_thresh", "free_thresh", "mode"};
   std::string unknown;
@@ -92,103 +98,122 @@ Result<RosYaml> ParseRosYaml(const std::filesystem::path& yaml) {
                      " (known: image, resolution, origin, negate, occupied_thresh, free_thresh, "
                      "mode)");
   }
+  return OkStatus();
+}
+
+// The map image's path, relative paths resolved against the YAML's folder.
+Result<std::filesystem::path> ReadImagePath(const YAML::Node& root,
+                                            const std::filesystem::path& yaml) {
+  const YAML::Node image = root["image"];
+  if (!image) return FieldError(yaml, "image", "is missing (the map image's path)");
+  if (!image.IsScalar() || image.Scalar().empty()) {
+    return FieldError(yaml, "image", "must be a non-empty path, got " + Quote(image));
+  }
+  std::filesystem::path path = image.Scalar();
+  if (path.is_relative()) path = yaml.parent_path() / path;
+  return path;
+}
+
+// The world position [m] of the lower-left pixel; the yaw must be 0.
+Result<Point2> ReadOrigin(const YAML::Node& root, const std::filesystem::path& yaml) {
+  const YAML::Node origin = root["origin"];
+  if (!origin)
+    return FieldError(yaml, "origin", "is missing ([x, y, yaw] of the lower-left pixel)");
+  if (!origin.IsSequence() || origin.size() != 3) {
+    return FieldError(
+        yaml, "origin",
+        "must be a list of 3 numbers [x, y, yaw], got " +
+            (origin.IsSequence() ? std::to_string(origin.size()) + " elements" : Quote(origin)));
+  }
+  double xyz[3];
+  for (std::size_t i = 0; i < 3; ++i) {
+    try {
+      xyz[i] = origin[i].as<double>();
+    } catch (const YAML::Exception&) {
+      return FieldError(
+          yaml, "origin",
+          "element " + std::to_string(i) + " must be a number, got " + Quote(origin[i]));
+    }
+    if (!std::isfinite(xyz[i])) {
+      return FieldError(yaml, "origin", "element " + std::to_string(i) + " must be finite");
+    }
+  }
+  if (xyz[2] != 0.0) {
+    return FieldError(yaml, "origin",
+                      "has yaw " + Quote(origin[2]) +
+                          "; a rotated map origin is not supported (reasonnavi, like Nav2's "
+                          "static layer, needs yaw 0)");
+  }
+  return Point2{.x = xyz[0], .y = xyz[1]};
+}
+
+Result<bool> ReadNegate(const YAML::Node& root, const std::filesystem::path& yaml) {
+  const YAML::Node negate = root["negate"];
+  if (!negate) return FieldError(yaml, "negate", "is missing (0 or 1)");
+  const std::string nv = negate.IsScalar() ? negate.Scalar() : "";
+  if (nv == "0" || nv == "false" || nv == "False" || nv == "FALSE") return false;
+  if (nv == "1" || nv == "true" || nv == "True" || nv == "TRUE") return true;
+  return FieldError(yaml, "negate", "must be 0, 1, true or false, got " + Quote(negate));
+}
+
+// Reads occupied_thresh and free_thresh into `spec`'s copy: probabilities, free below occupied.
+Result<RosYaml> ReadThresholds(const YAML::Node& root, const std::filesystem::path& yaml,
+                               RosYaml spec) {
+  RN_ASSIGN_OR_RETURN(spec.occupied_thresh, ReadNumber(root, yaml, "occupied_thresh"));
+  RN_ASSIGN_OR_RETURN(spec.free_thresh, ReadNumber(root, yaml, "free_thresh"));
+  for (const auto& [name, v] : {std::pair{"occupied_thresh", spec.occupied_thresh},
+                                std::pair{"free_thresh", spec.free_thresh}}) {
+    if (v < 0.0 || v > 1.0) {
+      return FieldError(yaml, name, "must be a probability in [0, 1], got " + Quote(root[name]));
+    }
+  }
+  if (spec.free_thresh >= spec.occupied_thresh) {
+    return FieldError(yaml, "free_thresh",
+                      "(" + Quote(root["free_thresh"]) + ") must be below occupied_thresh (" +
+                          Quote(root["occupied_thresh"]) + ")");
+  }
+  return spec;
+}
+
+// The optional `mode`; trinary when absent.
+Result<RosMode> ReadMode(const YAML::Node& root, const std::filesystem::path& yaml) {
+  const YAML::Node mode = root["mode"];
+  if (!mode) return RosMode::kTrinary;
+  const std::string m = mode.IsScalar() ? mode.Scalar() : "";
+  if (m == "trinary") return RosMode::kTrinary;
+  if (m == "scale") return RosMode::kScale;
+  if (m == "raw") return RosMode::kRaw;
+  return FieldError(yaml, "mode", "must be trinary, scale or raw, got " + Quote(mode));
+}
+
+Result<RosYaml> ParseRosYaml(const std::filesystem::path& yaml) {
+  RN_ASSIGN_OR_RETURN(const YAML::Node root, LoadYamlMapping(yaml));
+  RN_RETURN_IF_ERROR(CheckKnownKeys(root, yaml));
   RosYaml out;
   try {
-    const YAML::Node image = root["image"];
-    if (!image) return FieldError(yaml, "image", "is missing (the map image's path)");
-    if (!image.IsScalar() || image.Scalar().empty()) {
-      return FieldError(yaml, "image", "must be a non-empty path, got " + Quote(image));
-    }
-    out.image = image.Scalar();
-    if (out.image.is_relative()) out.image = yaml.parent_path() / out.image;
-
+    RN_ASSIGN_OR_RETURN(out.image, ReadImagePath(root, yaml));
     RN_ASSIGN_OR_RETURN(out.resolution, ReadNumber(root, yaml, "resolution"));
     if (out.resolution <= 0.0) {
       return FieldError(yaml, "resolution",
                         "must be > 0 metres per pixel, got " + Quote(root["resolution"]));
     }
-
-    const YAML::Node origin = root["origin"];
-    if (!origin)
-      return FieldError(yaml, "origin", "is missing ([x, y, yaw] of the lower-left pixel)");
-    if (!origin.IsSequence() || origin.size() != 3) {
-      return FieldError(
-          yaml, "origin",
-          "must be a list of 3 numbers [x, y, yaw], got " +
-              (origin.IsSequence() ? std::to_string(origin.size()) + " elements" : Quote(origin)));
-    }
-    double xyz[3];
-    for (std::size_t i = 0; i < 3; ++i) {
-      try {
-        xyz[i] = origin[i].as<double>();
-      } catch (const YAML::Exception&) {
-        return FieldError(
-            yaml, "origin",
-            "element " + std::to_string(i) + " must be a number, got " + Quote(origin[i]));
-      }
-      if (!std::isfinite(xyz[i])) {
-        return FieldError(yaml, "origin", "element " + std::to_string(i) + " must be finite");
-      }
-    }
-    if (xyz[2] != 0.0) {
-      return FieldError(yaml, "origin",
-                        "has yaw " + Quote(origin[2]) +
-                            "; a rotated map origin is not supported (reasonnavi, like Nav2's "
-                            "static layer, needs yaw 0)");
-    }
-    out.origin = {.x = xyz[0], .y = xyz[1]};
-
-    const YAML::Node negate = root["negate"];
-    if (!negate) return FieldError(yaml, "negate", "is missing (0 or 1)");
-    const std::string nv = negate.IsScalar() ? negate.Scalar() : "";
-    if (nv == "0" || nv == "false" || nv == "False" || nv == "FALSE") {
-      out.negate = false;
-    } else if (nv == "1" || nv == "true" || nv == "True" || nv == "TRUE") {
-      out.negate = true;
-    } else {
-      return FieldError(yaml, "negate", "must be 0, 1, true or false, got " + Quote(negate));
-    }
-
-    RN_ASSIGN_OR_RETURN(out.occupied_thresh, ReadNumber(root, yaml, "occupied_thresh"));
-    RN_ASSIGN_OR_RETURN(out.free_thresh, ReadNumber(root, yaml, "free_thresh"));
-    for (const auto& [name, v] : {std::pair{"occupied_thresh", out.occupied_thresh},
-                                  std::pair{"free_thresh", out.free_thresh}}) {
-      if (v < 0.0 || v > 1.0) {
-        return FieldError(yaml, name, "must be a probability in [0, 1], got " + Quote(root[name]));
-      }
-    }
-    if (out.free_thresh >= out.occupied_thresh) {
-      return FieldError(yaml, "free_thresh",
-                        "(" + Quote(root["free_thresh"]) + ") must be below occupied_thresh (" +
-                            Quote(root["occupied_thresh"]) + ")");
-    }
-
-    if (const YAML::Node mode = root["mode"]) {
-      const std::string m = mode.IsScalar() ? mode.Scalar() : "";
-      if (m == "trinary")
-        out.mode = RosMode::kTrinary;
-      else if (m == "scale")
-        out.mode = RosMode::kScale;
-      else if (m == "raw")
-        out.mode = RosMode::kRaw;
-      else
-        return FieldError(yaml, "mode", "must be trinary, scale or raw, got " + Quote(mode));
-    }
+    RN_ASSIGN_OR_RETURN(out.origin, ReadOrigin(root, yaml));
+    RN_ASSIGN_OR_RETURN(out.negate, ReadNegate(root, yaml));
+    RN_ASSIGN_OR_RETURN(out, ReadThresholds(root, yaml, out));
+    RN_ASSIGN_OR_RETURN(out.mode, ReadMode(root, yaml));
   } catch (const YAML::Exception& e) {
     return MakeError(ErrorCode::kInvalidArgument, yaml.string(), ": ", e.what());
   }
   return out;
 }
 
-}  // namespace
+struct RosCells {
+  std::vector<CellState> cells;  // Image order.
+  std::int64_t graded = 0;       // Cells between the thresholds read as unknown.
+};
 
-Result<FloorPlan> LoadRosMap(const std::filesystem::path& yaml, std::int64_t max_pixels) {
-  RN_ASSIGN_OR_RETURN(const RosYaml spec, ParseRosYaml(yaml));
-  Result<Image> decoded = ReadImageFile(spec.image, max_pixels);
-  if (!decoded) {
-    return WithContext(std::move(decoded).error(), yaml.string() + ": field 'image'");
-  }
-  const Image& image = *decoded;
+// The three cell states from the pixels, as map_server computes them (see the file comment).
+RosCells DecodeRosCells(const Image& image, const RosYaml& spec) {
   const std::size_t n =
       static_cast<std::size_t>(image.width) * static_cast<std::size_t>(image.height);
   const auto channels = static_cast<std::size_t>(image.channels);
@@ -196,16 +221,8 @@ Result<FloorPlan> LoadRosMap(const std::filesystem::path& yaml, std::int64_t max
   // ROS 1: trinary averages every channel (alpha too); other modes skip alpha if present.
   const std::size_t avg_channels =
       (spec.mode == RosMode::kTrinary || !has_alpha) ? channels : channels - 1;
-
-  FloorPlan plan;
-  plan.source_kind = MapSourceKind::kRosYaml;
-  plan.source_path = yaml.string();
-  plan.grid.frame = GridFrame{.rows = image.height,
-                              .cols = image.width,
-                              .resolution_m = spec.resolution,
-                              .origin = spec.origin};
-  plan.grid.cells.assign(n, CellState::kUnknown);
-  std::int64_t graded = 0;
+  RosCells out;
+  out.cells.assign(n, CellState::kUnknown);
   for (std::size_t i = 0; i < n; ++i) {
     const std::uint8_t* p = image.pixels.data() + i * channels;
     double sum = 0.0;
@@ -223,7 +240,7 @@ Result<FloorPlan> LoadRosMap(const std::filesystem::path& yaml, std::int64_t max
         else if (prob < spec.free_thresh)
           state = CellState::kFree;
         else
-          ++graded;
+          ++out.graded;
       }
     } else {
       const double occ = (255.0 - avg) / 255.0;
@@ -232,36 +249,61 @@ Result<FloorPlan> LoadRosMap(const std::filesystem::path& yaml, std::int64_t max
       } else if (occ < spec.free_thresh) {
         state = CellState::kFree;
       } else if (spec.mode == RosMode::kScale && alpha != 0) {
-        ++graded;  // map_server: 1 + 98 * ratio; neither free nor a wall here.
+        ++out.graded;  // map_server: 1 + 98 * ratio; neither free nor a wall here.
       }
     }
-    plan.grid.cells[i] = state;
+    out.cells[i] = state;
   }
-  const std::string where = "ROS map " + yaml.string();
-  RN_RETURN_IF_ERROR(internal::CheckUsableGrid(plan.grid, where));
+  return out;
+}
 
+// The map image as a person sees it: RGB, negated like the cells.
+Image ShownRosImage(const Image& image, bool negate) {
   Image shown = internal::ToRgb(image);
-  if (spec.negate) {
+  if (negate) {
     for (auto& v : shown.pixels) v = static_cast<std::uint8_t>(255 - v);
   }
-  Result<EncodedImage> png = EncodePng(shown);
-  if (!png) return WithContext(std::move(png).error(), where);
-  plan.plan_png = std::move(*png);
-  plan.plan_pixel_to_world = plan.grid.frame.ImageToWorldTransform();
+  return shown;
+}
 
+std::string DescribeRosMap(const RosYaml& spec, const Image& image, const OccupancyGrid& grid,
+                           std::int64_t graded) {
   const char* mode_name = spec.mode == RosMode::kTrinary ? "trinary"
                           : spec.mode == RosMode::kScale ? "scale"
                                                          : "raw";
-  plan.notes = std::string(
-                   "ROS map_server map (ROS 1 map_server comparisons p > occupied, "
-                   "p < free), mode ") +
-               mode_name + ", image " + spec.image.filename().string() + " " +
-               std::to_string(image.width) + "x" + std::to_string(image.height) + " px, " +
-               std::to_string(spec.resolution) + " m/px" + (spec.negate ? ", negated" : "") + "; " +
-               internal::DescribeCounts(internal::CountCells(plan.grid));
+  std::string notes = std::string(
+                          "ROS map_server map (ROS 1 map_server comparisons p > occupied, "
+                          "p < free), mode ") +
+                      mode_name + ", image " + spec.image.filename().string() + " " +
+                      std::to_string(image.width) + "x" + std::to_string(image.height) + " px, " +
+                      std::to_string(spec.resolution) + " m/px" + (spec.negate ? ", negated" : "") +
+                      "; " + internal::DescribeCounts(internal::CountCells(grid));
   if (graded > 0) {
-    plan.notes += " (" + std::to_string(graded) + " graded cells read as unknown)";
+    notes += " (" + std::to_string(graded) + " graded cells read as unknown)";
   }
+  return notes;
+}
+
+}  // namespace
+
+Result<FloorPlan> LoadRosMap(const std::filesystem::path& yaml, std::int64_t max_pixels) {
+  RN_ASSIGN_OR_RETURN(const RosYaml spec, ParseRosYaml(yaml));
+  Result<Image> decoded = ReadImageFile(spec.image, max_pixels);
+  if (!decoded) {
+    return WithContext(std::move(decoded).error(), yaml.string() + ": field 'image'");
+  }
+  const Image& image = *decoded;
+  RosCells cells = DecodeRosCells(image, spec);
+  OccupancyGrid grid{.frame = GridFrame{.rows = image.height,
+                                        .cols = image.width,
+                                        .resolution_m = spec.resolution,
+                                        .origin = spec.origin},
+                     .cells = std::move(cells.cells)};
+  RN_ASSIGN_OR_RETURN(
+      FloorPlan plan,
+      internal::RasterFloorPlan(MapSourceKind::kRosYaml, yaml.string(), std::move(grid),
+                                ShownRosImage(image, spec.negate), "ROS map " + yaml.string()));
+  plan.notes = DescribeRosMap(spec, image, plan.grid, cells.graded);
   return plan;
 }
 
