@@ -5,9 +5,13 @@
 #include <dxflib/dl_dxf.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <exception>
 #include <numbers>
+#include <optional>
+#include <string>
+#include <string_view>
 #include <system_error>
 
 namespace reasonnavi::preprocess::internal {
@@ -517,132 +521,111 @@ struct Expander {
   }
 };
 
-}  // namespace
+// One step of MTEXT decoding: the text it yields and how many characters of the raw string it
+// consumes (at least 1).
+struct MTextPiece {
+  std::string text;
+  std::size_t length = 1;
+};
 
-std::string StripMTextFormatting(const std::string& raw) {
-  std::string out;
-  out.reserve(raw.size());
-  for (std::size_t i = 0; i < raw.size(); ++i) {
-    const char ch = raw[i];
-    if (ch == '%' && i + 2 < raw.size() && raw[i + 1] == '%') {
-      const char code = static_cast<char>(std::tolower(static_cast<unsigned char>(raw[i + 2])));
-      if (code == 'c') {
-        out += "\xC3\x98";
-        i += 2;
-        continue;
-      }  // Ø
-      if (code == 'd') {
-        out += "\xC2\xB0";
-        i += 2;
-        continue;
-      }  // °
-      if (code == 'p') {
-        out += "\xC2\xB1";
-        i += 2;
-        continue;
-      }  // ±
-      if (code == '%') {
-        out += '%';
-        i += 2;
-        continue;
-      }
-      if (code == 'u' || code == 'o' || code == 'k') {
-        i += 2;
-        continue;
-      }
-    }
-    if (ch == '{' || ch == '}') continue;
-    if (ch != '\\' || i + 1 >= raw.size()) {
-      out += ch;
-      continue;
-    }
-    const char code = raw[i + 1];
-    switch (code) {
-      case 'P':
-      case 'X':
-        out += ' ';
-        ++i;
-        break;
-      case '~':
-        out += ' ';
-        ++i;
-        break;
-      case '\\':
-      case '{':
-      case '}':
-        out += code;
-        ++i;
-        break;
-      case 'L':
-      case 'l':
-      case 'O':
-      case 'o':
-      case 'K':
-      case 'k':
-        ++i;
-        break;
-      case 'U':
-        if (i + 6 < raw.size() + 1 && raw.compare(i + 2, 1, "+") == 0 && i + 7 <= raw.size()) {
-          unsigned cp = 0;
-          bool ok = true;
-          for (std::size_t k = i + 3; k < i + 7; ++k) {
-            const char h = raw[k];
-            if (!std::isxdigit(static_cast<unsigned char>(h))) {
-              ok = false;
-              break;
-            }
-            cp = cp * 16 + static_cast<unsigned>(std::isdigit(static_cast<unsigned char>(h))
-                                                     ? h - '0'
-                                                     : std::tolower(static_cast<unsigned char>(h)) -
-                                                           'a' + 10);
-          }
-          if (ok) {
-            AppendUtf8(out, cp);
-            i += 6;
-            break;
-          }
-        }
-        ++i;
-        break;
-      case 'S': {  // Stacked fraction "\Sa^b;" -> "a/b".
-        const std::size_t end = raw.find(';', i + 2);
-        std::string stack =
-            raw.substr(i + 2, end == std::string::npos ? std::string::npos : end - i - 2);
-        for (char& s : stack) {
-          if (s == '^' || s == '#') s = '/';
-        }
-        out += stack;
-        i = end == std::string::npos ? raw.size() : end;
-        break;
-      }
-      case 'f':
-      case 'F':
-      case 'H':
-      case 'h':
-      case 'C':
-      case 'c':
-      case 'A':
-      case 'a':
-      case 'Q':
-      case 'q':
-      case 'W':
-      case 'w':
-      case 'T':
-      case 't':
-      case 'p': {
-        const std::size_t end = raw.find(';', i + 2);
-        i = end == std::string::npos ? raw.size() : end;
-        break;
-      }
-      default:
-        out += code;
-        ++i;
-        break;
-    }
+// "%%c", "%%d", "%%p", "%%%" and the underline/overline/strike toggles "%%u", "%%o", "%%k";
+// nullopt for any other code (the '%' is then plain text).
+std::optional<MTextPiece> PercentCode(char code) {
+  switch (std::tolower(static_cast<unsigned char>(code))) {
+    case 'c':
+      return MTextPiece{"\xC3\x98", 3};  // Ø
+    case 'd':
+      return MTextPiece{"\xC2\xB0", 3};  // °
+    case 'p':
+      return MTextPiece{"\xC2\xB1", 3};  // ±
+    case '%':
+      return MTextPiece{"%", 3};
+    case 'u':
+    case 'o':
+    case 'k':
+      return MTextPiece{"", 3};
+    default:
+      return std::nullopt;
   }
-  // Collapse whitespace and trim.
+}
+
+// The characters from raw[i] up to and including the ';' that ends a code's parameter (or the
+// rest of the string without one).
+std::size_t ThroughSemicolon(const std::string& raw, std::size_t i) {
+  const std::size_t end = raw.find(';', i + 2);
+  return (end == std::string::npos ? raw.size() : end) + 1 - i;
+}
+
+// "\U+XXXX" at raw[i] as UTF-8; a malformed one drops the "\U".
+MTextPiece UnicodeCode(const std::string& raw, std::size_t i) {
+  if (i + 7 > raw.size() || raw[i + 2] != '+') return {"", 2};
+  unsigned cp = 0;
+  for (std::size_t k = i + 3; k < i + 7; ++k) {
+    const auto h = static_cast<unsigned char>(raw[k]);
+    if (!std::isxdigit(h)) return {"", 2};
+    cp = cp * 16 + static_cast<unsigned>(std::isdigit(h) ? h - '0' : std::tolower(h) - 'a' + 10);
+  }
+  MTextPiece piece{"", 7};
+  AppendUtf8(piece.text, cp);
+  return piece;
+}
+
+// Stacked fraction "\Sa^b;" (or "a#b") at raw[i] -> "a/b".
+MTextPiece StackedFraction(const std::string& raw, std::size_t i) {
+  const std::size_t end = raw.find(';', i + 2);
+  std::string stack = raw.substr(i + 2, end == std::string::npos ? std::string::npos : end - i - 2);
+  for (char& s : stack) {
+    if (s == '^' || s == '#') s = '/';
+  }
+  return {std::move(stack), ThroughSemicolon(raw, i)};
+}
+
+// The code after a backslash at raw[i] (raw[i + 1] exists).
+MTextPiece BackslashCode(const std::string& raw, std::size_t i) {
+  // Codes whose parameter runs to a ';': font, height, colour, alignment, ... .
+  static constexpr std::string_view kWithParameter = "fFHhCcAaQqWwTtp";
+  const char code = raw[i + 1];
+  switch (code) {
+    case 'P':  // Paragraph break.
+    case 'X':
+    case '~':  // Non-breaking space.
+      return {" ", 2};
+    case '\\':
+    case '{':
+    case '}':
+      return {std::string(1, code), 2};
+    case 'L':  // Underline, overline and strike-through toggles.
+    case 'l':
+    case 'O':
+    case 'o':
+    case 'K':
+    case 'k':
+      return {"", 2};
+    case 'U':
+      return UnicodeCode(raw, i);
+    case 'S':
+      return StackedFraction(raw, i);
+    default:
+      break;
+  }
+  if (kWithParameter.find(code) != std::string_view::npos) return {"", ThroughSemicolon(raw, i)};
+  return {std::string(1, code), 2};
+}
+
+MTextPiece NextMTextPiece(const std::string& raw, std::size_t i) {
+  const char ch = raw[i];
+  if (ch == '%' && i + 2 < raw.size() && raw[i + 1] == '%') {
+    if (std::optional<MTextPiece> piece = PercentCode(raw[i + 2])) return *std::move(piece);
+  }
+  if (ch == '{' || ch == '}') return {"", 1};
+  if (ch != '\\' || i + 1 >= raw.size()) return {std::string(1, ch), 1};
+  return BackslashCode(raw, i);
+}
+
+// Runs of whitespace as one space, without leading or trailing space.
+std::string CollapseWhitespace(const std::string& text) {
   std::string clean;
-  for (char ch : out) {
+  for (char ch : text) {
     const bool space = ch == ' ' || ch == '\t' || ch == '\n' || ch == '\r';
     if (space) {
       if (!clean.empty() && clean.back() != ' ') clean += ' ';
@@ -652,6 +635,19 @@ std::string StripMTextFormatting(const std::string& raw) {
   }
   while (!clean.empty() && clean.back() == ' ') clean.pop_back();
   return clean;
+}
+
+}  // namespace
+
+std::string StripMTextFormatting(const std::string& raw) {
+  std::string out;
+  out.reserve(raw.size());
+  for (std::size_t i = 0; i < raw.size();) {
+    const MTextPiece piece = NextMTextPiece(raw, i);
+    out += piece.text;
+    i += piece.length;
+  }
+  return CollapseWhitespace(out);
 }
 
 Result<DxfContent> ReadDxf(const std::filesystem::path& path, const DxfReadLimits& limits) {

@@ -30,6 +30,7 @@
 #include <string>
 #include <system_error>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "image_io_convert.hpp"
@@ -219,81 +220,84 @@ PixelBox MarkerBox(Point2 c, double r) {
   return {.u0 = c.x - r - 1, .v0 = c.y - r - 1, .u1 = c.x + r + 1, .v1 = c.y + r + 1};
 }
 
-// Layout of a view of given long side; `kind` decides what is labelled.
-RenderLayout LayoutInView(const SiteMap& site, RenderKind kind, const Room* room, const View& view,
-                          const RenderConfig& config) {
-  RenderLayout layout;
-  layout.kind = kind;
-  layout.room = room != nullptr ? room->id : RoomId{};
-  layout.width = view.width;
-  layout.height = view.height;
-  layout.pixel_to_world = view.PixelToWorld();
-  layout.font_scale = FontScaleForCapHeight(config.min_glyph_px);
-  layout.cap_height_px = CapHeightPx(layout.font_scale);
-  if (kind == RenderKind::kRoomCrop) return layout;
-
+// Obstacles for the overview's room numbers: the plan's own text (CAD room names) stays
+// readable. A label's position may be its insertion point or its centre, so both readings are
+// blocked.
+Obstacles PlanTextObstacles(const SiteMap& site, const View& view) {
   Obstacles obstacles(view.width, view.height);
-  if (kind == RenderKind::kRoomsOverview) {
-    // Room numbers: a bit larger than the minimum (they are the key of stage 1).
-    layout.font_scale = FontScaleForCapHeight(std::max(config.min_glyph_px, 16));
-    layout.cap_height_px = CapHeightPx(layout.font_scale);
-    // The plan's own text (CAD room names) stays readable: its boxes are obstacles. A label's
-    // position may be its insertion point or its centre, so both readings are blocked.
-    for (const TextLabel& t : site.plan.labels) {
-      const double h_px = std::max(t.height_m, 0.1) / view.s;
-      const double w_px = 0.75 * h_px * static_cast<double>(t.text.size());
-      const Point2 p = view.ToPx(t.position);
-      obstacles.Add({.u0 = p.x - w_px / 2, .v0 = p.y - h_px, .u1 = p.x + w_px, .v1 = p.y + h_px});
-    }
-    for (const Room& r : site.rooms) {
-      LabelLayout label{.text = std::to_string(r.number), .anchor_px = view.ToPx(r.label_point)};
-      const cv::Size size = TextSize(label.text, layout.font_scale);
-      const double w = size.width + 2 * kLabelPad + 2;
-      const double h = layout.cap_height_px + 2 * kLabelPad + 2;
-      if (PlaceLabel(label, w, h, 2.0, obstacles, view.width, view.height, true, 6)) {
-        layout.labels.push_back(label);
-      } else {
-        layout.unlabelled.push_back(r.number);
-      }
-    }
-    return layout;
+  for (const TextLabel& t : site.plan.labels) {
+    const double h_px = std::max(t.height_m, 0.1) / view.s;
+    const double w_px = 0.75 * h_px * static_cast<double>(t.text.size());
+    const Point2 p = view.ToPx(t.position);
+    obstacles.Add({.u0 = p.x - w_px / 2, .v0 = p.y - h_px, .u1 = p.x + w_px, .v1 = p.y + h_px});
   }
+  return obstacles;
+}
 
-  // kRoomNodes: markers first (all are obstacles), then labels in node order.
+// `layout` with a number label per room, or the room listed as unlabelled.
+RenderLayout LayoutRoomsOverview(const SiteMap& site, const View& view, const RenderConfig& config,
+                                 RenderLayout layout) {
+  // Room numbers: a bit larger than the minimum (they are the key of stage 1).
+  layout.font_scale = FontScaleForCapHeight(std::max(config.min_glyph_px, 16));
+  layout.cap_height_px = CapHeightPx(layout.font_scale);
+  Obstacles obstacles = PlanTextObstacles(site, view);
+  for (const Room& r : site.rooms) {
+    LabelLayout label{.text = std::to_string(r.number), .anchor_px = view.ToPx(r.label_point)};
+    const cv::Size size = TextSize(label.text, layout.font_scale);
+    const double w = size.width + 2 * kLabelPad + 2;
+    const double h = layout.cap_height_px + 2 * kLabelPad + 2;
+    if (PlaceLabel(label, w, h, 2.0, obstacles, view.width, view.height, true, 6)) {
+      layout.labels.push_back(label);
+    } else {
+      layout.unlabelled.push_back(r.number);
+    }
+  }
+  return layout;
+}
+
+// Label order for node markers: first one node per coarse cell of `coarse` px, so that when a
+// room is too dense for every label the numbered ones are spread over the whole room; then the
+// rest in node order.
+std::vector<std::size_t> SpreadLabelOrder(const std::vector<Point2>& markers_px, double coarse) {
+  std::vector<std::size_t> order;
+  std::vector<bool> queued(markers_px.size(), false);
+  std::vector<std::pair<long, long>> seen;
+  for (std::size_t i = 0; i < markers_px.size(); ++i) {
+    const std::pair<long, long> key{static_cast<long>(markers_px[i].x / coarse),
+                                    static_cast<long>(markers_px[i].y / coarse)};
+    if (std::find(seen.begin(), seen.end(), key) != seen.end()) continue;
+    seen.push_back(key);
+    order.push_back(i);
+    queued[i] = true;
+  }
+  for (std::size_t i = 0; i < markers_px.size(); ++i) {
+    if (!queued[i]) order.push_back(i);
+  }
+  return order;
+}
+
+// `layout` with a marker per node of `room` (all are obstacles), then labels in spread order;
+// the labels are listed in node order.
+RenderLayout LayoutRoomNodes(const SiteMap& site, const Room& room, const View& view,
+                             RenderLayout layout) {
+  Obstacles obstacles(view.width, view.height);
   const double px_per_m = 1.0 / view.s;
   layout.marker_radius_px = std::clamp(0.08 * px_per_m, 4.0, 7.0);
   std::vector<const NavNode*> nodes;
   for (const NavNode& n : site.nodes) {
-    if (n.room == room->id) nodes.push_back(&n);
+    if (n.room == room.id) nodes.push_back(&n);
   }
   for (const NavNode* n : nodes) {
     const Point2 c = view.ToPx(n->position);
     layout.markers_px.push_back(c);
     obstacles.Add(MarkerBox(c, layout.marker_radius_px));
   }
-  // Label order: first one node per coarse cell (about two labels wide), so that when a room
-  // is too dense for every label the numbered ones are spread over the whole room; then the
-  // rest in node order. Leaders stay short (two rings) so a label sits near its node.
+  // Coarse cells about two labels wide. Leaders stay short (two rings) so a label sits near
+  // its node.
   const double h = layout.cap_height_px + 2 * kLabelPad + 2;
   const double coarse = 2.5 * (TextSize("000", layout.font_scale).width + 2 * kLabelPad + 2);
-  std::vector<std::size_t> order;
-  std::vector<bool> queued(nodes.size(), false);
-  {
-    std::vector<std::pair<long, long>> seen;
-    for (std::size_t i = 0; i < nodes.size(); ++i) {
-      const std::pair<long, long> key{static_cast<long>(layout.markers_px[i].x / coarse),
-                                      static_cast<long>(layout.markers_px[i].y / coarse)};
-      if (std::find(seen.begin(), seen.end(), key) != seen.end()) continue;
-      seen.push_back(key);
-      order.push_back(i);
-      queued[i] = true;
-    }
-    for (std::size_t i = 0; i < nodes.size(); ++i) {
-      if (!queued[i]) order.push_back(i);
-    }
-  }
   std::vector<std::optional<LabelLayout>> placed(nodes.size());
-  for (const std::size_t i : order) {
+  for (const std::size_t i : SpreadLabelOrder(layout.markers_px, coarse)) {
     LabelLayout label{.text = std::to_string(nodes[i]->number), .anchor_px = layout.markers_px[i]};
     const cv::Size size = TextSize(label.text, layout.font_scale);
     const double w = size.width + 2 * kLabelPad + 2;
@@ -310,6 +314,24 @@ RenderLayout LayoutInView(const SiteMap& site, RenderKind kind, const Room* room
     }
   }
   return layout;
+}
+
+// Layout of a view of given long side; `kind` decides what is labelled.
+RenderLayout LayoutInView(const SiteMap& site, RenderKind kind, const Room* room, const View& view,
+                          const RenderConfig& config) {
+  RenderLayout layout;
+  layout.kind = kind;
+  layout.room = room != nullptr ? room->id : RoomId{};
+  layout.width = view.width;
+  layout.height = view.height;
+  layout.pixel_to_world = view.PixelToWorld();
+  layout.font_scale = FontScaleForCapHeight(config.min_glyph_px);
+  layout.cap_height_px = CapHeightPx(layout.font_scale);
+  if (kind == RenderKind::kRoomCrop) return layout;
+  if (kind == RenderKind::kRoomsOverview) {
+    return LayoutRoomsOverview(site, view, config, std::move(layout));
+  }
+  return LayoutRoomNodes(site, *room, view, std::move(layout));
 }
 
 // Colours are written as RGB; images are BGR (OpenCV's order, what the PNG encoder takes).

@@ -455,90 +455,116 @@ struct NearestRooms {
   std::map<std::pair<std::int32_t, std::int32_t>, std::int64_t> shared;
 };
 
+// Which blocks of kBlock x kBlock cells hold a room cell: a cheap test for a tile's margin box.
+class RoomBlocks {
+ public:
+  static constexpr int kBlock = 16;
+
+  explicit RoomBlocks(const LabelImage& image)
+      : block_cols_((image.cols + kBlock - 1) / kBlock),
+        has_room_(static_cast<std::size_t>((image.rows + kBlock - 1) / kBlock) *
+                      static_cast<std::size_t>(block_cols_),
+                  0) {
+    for (int r = 0; r < image.rows; ++r) {
+      const std::int32_t* lab =
+          &image.data[static_cast<std::size_t>(r) * static_cast<std::size_t>(image.cols)];
+      std::uint8_t* blocks =
+          &has_room_[static_cast<std::size_t>(r / kBlock) * static_cast<std::size_t>(block_cols_)];
+      for (int c = 0; c < image.cols; ++c) {
+        if (lab[c] != 0) blocks[c / kBlock] = 1;
+      }
+    }
+  }
+
+  // Whether any cell of [r0, r1) x [c0, c1) may be a room cell (its block holds one).
+  bool Any(int r0, int r1, int c0, int c1) const {
+    for (int br = r0 / kBlock; br <= (r1 - 1) / kBlock; ++br) {
+      for (int bc = c0 / kBlock; bc <= (c1 - 1) / kBlock; ++bc) {
+        if (has_room_[static_cast<std::size_t>(br) * static_cast<std::size_t>(block_cols_) +
+                      static_cast<std::size_t>(bc)] != 0) {
+          return true;
+        }
+      }
+    }
+    return false;
+  }
+
+ private:
+  int block_cols_;
+  std::vector<std::uint8_t> has_room_;
+};
+
+// The chamfer transform of one box of the label image: per cell of the box the distance to
+// and the seed index of the nearest room cell, and the room label of each seed index.
+struct BoxTransform {
+  cv::Mat dist;   // CV_32F, box-sized, cells.
+  cv::Mat seeds;  // CV_32S, box-sized.
+  std::vector<std::int32_t> room_of_seed;
+};
+
+// Throws cv::Exception.
+BoxTransform NearestInBox(const LabelImage& image, int r0, int r1, int c0, int c1) {
+  cv::Mat not_room(r1 - r0, c1 - c0, CV_8U);
+  for (int r = r0; r < r1; ++r) {
+    auto* p = not_room.ptr<std::uint8_t>(r - r0);
+    for (int c = c0; c < c1; ++c) p[c - c0] = image.at(r, c) == 0 ? 255 : 0;
+  }
+  BoxTransform out;
+  cv::distanceTransform(not_room, out.dist, out.seeds, cv::DIST_L2, cv::DIST_MASK_5,
+                        cv::DIST_LABEL_PIXEL);
+  for (int r = r0; r < r1; ++r) {
+    const int* v = out.seeds.ptr<int>(r - r0);
+    for (int c = c0; c < c1; ++c) {
+      const std::int32_t l = image.at(r, c);
+      if (l == 0) continue;
+      const auto sd = static_cast<std::size_t>(v[c - c0]);
+      if (out.room_of_seed.size() <= sd) out.room_of_seed.resize(sd + 1, 0);
+      out.room_of_seed[sd] = l;
+    }
+  }
+  return out;
+}
+
+// Per cell the label of the nearest room cell within `half_gap_cells`, else 0 (NearestRooms).
 // The transform runs tile by tile, each tile with a margin wider than the half gap, and tiles
 // with no room cell within the margin are skipped (the unknown outside, thick walls): a cell
 // at chamfer distance d <= half gap from its nearest room cell is reached by a chamfer path
 // inside the box of the two (chamfer distance >= Chebyshev distance), so the margin holds all
 // the transform needs to give that cell the same distance and label as on the whole grid.
-// Throws cv::Exception (caught by the caller). Thread-safe (reads only).
-NearestRooms ComputeNearestRooms(const LabelImage& image, const GridFrame& frame, int k_rooms,
-                                 const RoomGraphConfig& config) {
-  const int rows = frame.rows;
-  const int cols = frame.cols;
-  NearestRooms out;
-  out.half_gap_cells = 0.5 * config.adjacency_max_gap_m / frame.resolution_m + 0.5;
-  const double half_gap_cells = out.half_gap_cells;
-  out.room.assign(frame.size(), 0);
-  if (k_rooms > 0) {
-    constexpr int kTile = 256;
-    constexpr int kBlock = 16;  // Room presence is first summarised per block of cells.
-    const int margin = static_cast<int>(std::ceil(half_gap_cells)) + 4;
-    const int block_rows = (rows + kBlock - 1) / kBlock;
-    const int block_cols = (cols + kBlock - 1) / kBlock;
-    std::vector<std::uint8_t> has_room(
-        static_cast<std::size_t>(block_rows) * static_cast<std::size_t>(block_cols), 0);
-    for (int r = 0; r < rows; ++r) {
-      const std::int32_t* lab =
-          &image.data[static_cast<std::size_t>(r) * static_cast<std::size_t>(cols)];
-      std::uint8_t* blocks =
-          &has_room[static_cast<std::size_t>(r / kBlock) * static_cast<std::size_t>(block_cols)];
-      for (int c = 0; c < cols; ++c) {
-        if (lab[c] != 0) blocks[c / kBlock] = 1;
-      }
-    }
-    auto any_room = [&](int r0, int r1, int c0, int c1) {  // Cells [r0, r1) x [c0, c1).
-      for (int br = r0 / kBlock; br <= (r1 - 1) / kBlock; ++br) {
-        for (int bc = c0 / kBlock; bc <= (c1 - 1) / kBlock; ++bc) {
-          if (has_room[static_cast<std::size_t>(br) * static_cast<std::size_t>(block_cols) +
-                       static_cast<std::size_t>(bc)] != 0) {
-            return true;
-          }
-        }
-      }
-      return false;
-    };
-    cv::Mat not_room;
-    cv::Mat dist;
-    cv::Mat seeds;
-    std::vector<std::int32_t> room_of_seed;
-    for (int tr = 0; tr < rows; tr += kTile) {
-      for (int tc = 0; tc < cols; tc += kTile) {
-        const int r0 = std::max(0, tr - margin), r1 = std::min(rows, tr + kTile + margin);
-        const int c0 = std::max(0, tc - margin), c1 = std::min(cols, tc + kTile + margin);
-        if (!any_room(r0, r1, c0, c1)) continue;
-        not_room.create(r1 - r0, c1 - c0, CV_8U);
-        for (int r = r0; r < r1; ++r) {
-          auto* p = not_room.ptr<std::uint8_t>(r - r0);
-          for (int c = c0; c < c1; ++c) p[c - c0] = image.at(r, c) == 0 ? 255 : 0;
-        }
-        cv::distanceTransform(not_room, dist, seeds, cv::DIST_L2, cv::DIST_MASK_5,
-                              cv::DIST_LABEL_PIXEL);
-        room_of_seed.clear();
-        for (int r = r0; r < r1; ++r) {
-          const int* v = seeds.ptr<int>(r - r0);
-          for (int c = c0; c < c1; ++c) {
-            const std::int32_t l = image.at(r, c);
-            if (l == 0) continue;
-            const auto sd = static_cast<std::size_t>(v[c - c0]);
-            if (room_of_seed.size() <= sd) room_of_seed.resize(sd + 1, 0);
-            room_of_seed[sd] = l;
-          }
-        }
-        for (int r = tr; r < std::min(rows, tr + kTile); ++r) {
-          const int* v = seeds.ptr<int>(r - r0);
-          const float* d = dist.ptr<float>(r - r0);
-          std::int32_t* o = &out.room[static_cast<std::size_t>(r) * static_cast<std::size_t>(cols)];
-          for (int c = tc; c < std::min(cols, tc + kTile); ++c) {
-            if (static_cast<double>(d[c - c0]) > half_gap_cells) continue;
-            const auto sd = static_cast<std::size_t>(v[c - c0]);
-            o[c] = sd < room_of_seed.size() ? room_of_seed[sd] : 0;
-          }
+// Throws cv::Exception.
+std::vector<std::int32_t> NearestRoomCells(const LabelImage& image, double half_gap_cells) {
+  constexpr int kTile = 256;
+  const int rows = image.rows;
+  const int cols = image.cols;
+  std::vector<std::int32_t> nearest(static_cast<std::size_t>(rows) * static_cast<std::size_t>(cols),
+                                    0);
+  const int margin = static_cast<int>(std::ceil(half_gap_cells)) + 4;
+  const RoomBlocks blocks(image);
+  for (int tr = 0; tr < rows; tr += kTile) {
+    for (int tc = 0; tc < cols; tc += kTile) {
+      const int r0 = std::max(0, tr - margin), r1 = std::min(rows, tr + kTile + margin);
+      const int c0 = std::max(0, tc - margin), c1 = std::min(cols, tc + kTile + margin);
+      if (!blocks.Any(r0, r1, c0, c1)) continue;
+      const BoxTransform box = NearestInBox(image, r0, r1, c0, c1);
+      for (int r = tr; r < std::min(rows, tr + kTile); ++r) {
+        const int* v = box.seeds.ptr<int>(r - r0);
+        const float* d = box.dist.ptr<float>(r - r0);
+        std::int32_t* o = &nearest[static_cast<std::size_t>(r) * static_cast<std::size_t>(cols)];
+        for (int c = tc; c < std::min(cols, tc + kTile); ++c) {
+          if (static_cast<double>(d[c - c0]) > half_gap_cells) continue;
+          const auto sd = static_cast<std::size_t>(v[c - c0]);
+          o[c] = sd < box.room_of_seed.size() ? box.room_of_seed[sd] : 0;
         }
       }
     }
   }
-  const std::vector<std::int32_t>& nearest = out.room;
-  std::map<std::pair<std::int32_t, std::int32_t>, std::int64_t>& shared = out.shared;
+  return nearest;
+}
+
+// (a, b) label pairs, a < b: the number of 4-neighbour cell edges between their cells.
+std::map<std::pair<std::int32_t, std::int32_t>, std::int64_t> SharedEdges(
+    const std::vector<std::int32_t>& nearest, int rows, int cols) {
+  std::map<std::pair<std::int32_t, std::int32_t>, std::int64_t> shared;
   auto consider = [&](std::size_t i, std::size_t j) {
     const std::int32_t a = nearest[i];
     const std::int32_t b = nearest[j];
@@ -553,6 +579,20 @@ NearestRooms ComputeNearestRooms(const LabelImage& image, const GridFrame& frame
       if (r + 1 < rows) consider(i, i + static_cast<std::size_t>(cols));
     }
   }
+  return shared;
+}
+
+// Throws cv::Exception (caught by the caller). Thread-safe (reads only).
+NearestRooms ComputeNearestRooms(const LabelImage& image, const GridFrame& frame, int k_rooms,
+                                 const RoomGraphConfig& config) {
+  NearestRooms out;
+  out.half_gap_cells = 0.5 * config.adjacency_max_gap_m / frame.resolution_m + 0.5;
+  if (k_rooms > 0) {
+    out.room = NearestRoomCells(image, out.half_gap_cells);
+  } else {
+    out.room.assign(frame.size(), 0);
+  }
+  out.shared = SharedEdges(out.room, frame.rows, frame.cols);
   return out;
 }
 

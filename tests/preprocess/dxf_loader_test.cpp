@@ -385,6 +385,20 @@ TEST(StripMTextFormatting, RemovesCodesKeepsText) {
   EXPECT_EQ(StripMTextFormatting("\\LWC\\l  \\A1;"), "WC");
 }
 
+TEST(StripMTextFormatting, MalformedCodesAreTextOrDropped) {
+  using internal::StripMTextFormatting;
+  EXPECT_EQ(StripMTextFormatting("50%%x"), "50%%x");  // Unknown %% code: plain text.
+  EXPECT_EQ(StripMTextFormatting("100%%"), "100%%");
+  EXPECT_EQ(StripMTextFormatting("%%%%%%u%%C"), "%%u\xC3\x98");
+  EXPECT_EQ(StripMTextFormatting("\\U+00G1x"), "+00G1x");  // Not hex: only "\U" goes.
+  EXPECT_EQ(StripMTextFormatting("\\U+00"), "+00");        // Too short.
+  EXPECT_EQ(StripMTextFormatting("\\Sa#b"), "a/b");        // No ';': to the end.
+  EXPECT_EQ(StripMTextFormatting("x\\fArial"), "x");
+  EXPECT_EQ(StripMTextFormatting("a\\"), "a\\");  // A trailing backslash stays.
+  EXPECT_EQ(StripMTextFormatting("\\\\\\{\\}"), "\\{}");
+  EXPECT_EQ(StripMTextFormatting("\\Qq\\Z"), "");
+}
+
 TEST(DxfLayers, DefaultClassification) {
   auto c = internal::LayerClassifier::Create("");
   ASSERT_TRUE(c.has_value());
