@@ -10,6 +10,7 @@
 #include <cerrno>
 #include <cstring>
 #include <fstream>
+#include <functional>
 #include <future>
 #include <set>
 #include <span>
@@ -166,103 +167,139 @@ struct EncodedMap {
   std::string content_sha256;
 };
 
-// The hash is fed in this order: grid, labels, plan, source kind, parameters; then per text
-// label, room, adjacency, node and render the fields below (unchanged from schema version 1,
-// so a stored content_sha256 stays comparable).
-EncodedMap EncodeMap(const SiteMap& map) {
-  const GridFrame& frame = map.plan.grid.frame;
-  EncodedMap e;
-  static_assert(sizeof(CellState) == 1, "occupancy blob: one byte per cell");
-  e.occupancy = std::span(reinterpret_cast<const std::uint8_t*>(map.plan.grid.cells.data()),
-                          map.plan.grid.cells.size());
-  if constexpr (std::endian::native == std::endian::little) {
-    e.labels_blob = std::span(reinterpret_cast<const std::uint8_t*>(map.room_labels.data.data()),
-                              sizeof(std::int32_t) * map.room_labels.data.size());
-  } else {
-    e.labels_copy = codec::EncodeInt32s(map.room_labels.data);
-    e.labels_blob = e.labels_copy;
+// The SHA-256 hex of each render's PNG.
+std::vector<std::string> HashPngs(const std::vector<Render>& renders) {
+  std::vector<std::string> png_sha256(renders.size());
+  for (std::size_t i = 0; i < renders.size(); ++i) {
+    png_sha256[i] = Sha256Hex(std::span<const std::uint8_t>(renders[i].png));
   }
-  e.plan_transform = codec::EncodeAffine(map.plan.plan_pixel_to_world);
-  // The renders' PNG hashes are independent of the content stream: computed meanwhile.
-  std::vector<std::string> png_sha256(map.renders.size());
-  auto hash_pngs = [&map, &png_sha256] {
-    for (std::size_t i = 0; i < map.renders.size(); ++i) {
-      png_sha256[i] = Sha256Hex(std::span<const std::uint8_t>(map.renders[i].png));
-    }
-  };
-  std::future<void> png_hasher;  // Its destructor waits, also when an exception leaves here.
-  try {
-    if (map.renders.size() > 1) png_hasher = std::async(std::launch::async, hash_pngs);
-  } catch (const std::system_error&) {
-    // No thread: hashed below.
-  }
-  ContentHasher hasher;
-  hasher.Int(frame.rows);
-  hasher.Int(frame.cols);
-  hasher.Real(frame.resolution_m);
-  hasher.Real(frame.origin.x);
-  hasher.Real(frame.origin.y);
-  hasher.Bytes(e.occupancy);
-  hasher.Int(map.room_labels.rows);
-  hasher.Int(map.room_labels.cols);
-  hasher.Bytes(e.labels_blob);
-  hasher.Bytes(map.plan.plan_png);
-  hasher.Text(e.plan_transform);
-  hasher.Text(SourceKindName(map.plan.source_kind));
-  hasher.Text(map.parameters_json);
-  for (const TextLabel& label : map.plan.labels) {
-    hasher.Text(label.text);
-    hasher.Real(label.position.x);
-    hasher.Real(label.position.y);
-    hasher.Real(label.height_m);
-  }
-  e.polygons.reserve(map.rooms.size());
-  for (const Room& room : map.rooms) {
-    e.polygons.push_back(codec::EncodePolygon(room.polygon));
-    hasher.Int(room.id.value);
-    hasher.Int(room.number);
-    hasher.Text(room.name);
-    hasher.Text(room.type);
-    hasher.Bytes(e.polygons.back());
-    hasher.Real(room.area_m2);
-    hasher.Real(room.label_point.x);
-    hasher.Real(room.label_point.y);
-  }
-  e.doors.reserve(map.adjacency.size());
-  for (const RoomAdjacency& adjacency : map.adjacency) {
-    e.doors.push_back(codec::EncodeSegments(adjacency.doors));
-    hasher.Int(adjacency.a.value);
-    hasher.Int(adjacency.b.value);
-    hasher.Real(adjacency.shared_boundary_m);
-    hasher.Bytes(e.doors.back());
-  }
-  for (const NavNode& node : map.nodes) {
-    hasher.Int(node.id.value);
-    hasher.Int(node.number);
-    hasher.Real(node.position.x);
-    hasher.Real(node.position.y);
-    hasher.Int(node.room.value);
-  }
-  if (png_hasher.valid()) {
-    png_hasher.get();
-  } else {
-    hash_pngs();
-  }
-  e.render_transforms.reserve(map.renders.size());
-  e.render_sha256 = std::move(png_sha256);
-  for (std::size_t i = 0; i < map.renders.size(); ++i) {
-    const Render& render = map.renders[i];
-    e.render_transforms.push_back(codec::EncodeAffine(render.pixel_to_world));
-    hasher.Text(RenderKindName(render.kind));
-    hasher.Int(render.room.value);
-    hasher.Int(render.width);
-    hasher.Int(render.height);
-    hasher.Text(e.render_transforms.back());
-    hasher.Text(e.render_sha256[i]);
-  }
-  e.content_sha256 = hasher.Finish();
-  return e;
+  return png_sha256;
 }
+
+// The blobs of one map and its content hash, fed in this order: grid, labels, plan, source
+// kind, parameters; then per text label, room, adjacency, node and render the fields below
+// (unchanged from schema version 1, so a stored content_sha256 stays comparable). Each step
+// appends to the hash stream, so they run in the order of Encode.
+class MapEncoder {
+ public:
+  explicit MapEncoder(const SiteMap& map) : map_(map) {}
+
+  EncodedMap Encode() && {
+    EncodeRasters();
+    // The renders' PNG hashes are independent of the content stream: computed meanwhile.
+    std::future<std::vector<std::string>> png_hasher;  // Its destructor waits.
+    try {
+      if (map_.renders.size() > 1) {
+        png_hasher = std::async(std::launch::async, HashPngs, std::cref(map_.renders));
+      }
+    } catch (const std::system_error&) {
+      // No thread: hashed below.
+    }
+    HashGridAndPlan();
+    EncodeRooms();
+    EncodeAdjacency();
+    HashNodes();
+    EncodeRenders(png_hasher.valid() ? png_hasher.get() : HashPngs(map_.renders));
+    e_.content_sha256 = hasher_.Finish();
+    return std::move(e_);
+  }
+
+ private:
+  void EncodeRasters() {
+    static_assert(sizeof(CellState) == 1, "occupancy blob: one byte per cell");
+    e_.occupancy = std::span(reinterpret_cast<const std::uint8_t*>(map_.plan.grid.cells.data()),
+                             map_.plan.grid.cells.size());
+    if constexpr (std::endian::native == std::endian::little) {
+      e_.labels_blob =
+          std::span(reinterpret_cast<const std::uint8_t*>(map_.room_labels.data.data()),
+                    sizeof(std::int32_t) * map_.room_labels.data.size());
+    } else {
+      e_.labels_copy = codec::EncodeInt32s(map_.room_labels.data);
+      e_.labels_blob = e_.labels_copy;
+    }
+    e_.plan_transform = codec::EncodeAffine(map_.plan.plan_pixel_to_world);
+  }
+
+  void HashGridAndPlan() {
+    const GridFrame& frame = map_.plan.grid.frame;
+    hasher_.Int(frame.rows);
+    hasher_.Int(frame.cols);
+    hasher_.Real(frame.resolution_m);
+    hasher_.Real(frame.origin.x);
+    hasher_.Real(frame.origin.y);
+    hasher_.Bytes(e_.occupancy);
+    hasher_.Int(map_.room_labels.rows);
+    hasher_.Int(map_.room_labels.cols);
+    hasher_.Bytes(e_.labels_blob);
+    hasher_.Bytes(map_.plan.plan_png);
+    hasher_.Text(e_.plan_transform);
+    hasher_.Text(SourceKindName(map_.plan.source_kind));
+    hasher_.Text(map_.parameters_json);
+    for (const TextLabel& label : map_.plan.labels) {
+      hasher_.Text(label.text);
+      hasher_.Real(label.position.x);
+      hasher_.Real(label.position.y);
+      hasher_.Real(label.height_m);
+    }
+  }
+
+  void EncodeRooms() {
+    e_.polygons.reserve(map_.rooms.size());
+    for (const Room& room : map_.rooms) {
+      e_.polygons.push_back(codec::EncodePolygon(room.polygon));
+      hasher_.Int(room.id.value);
+      hasher_.Int(room.number);
+      hasher_.Text(room.name);
+      hasher_.Text(room.type);
+      hasher_.Bytes(e_.polygons.back());
+      hasher_.Real(room.area_m2);
+      hasher_.Real(room.label_point.x);
+      hasher_.Real(room.label_point.y);
+    }
+  }
+
+  void EncodeAdjacency() {
+    e_.doors.reserve(map_.adjacency.size());
+    for (const RoomAdjacency& adjacency : map_.adjacency) {
+      e_.doors.push_back(codec::EncodeSegments(adjacency.doors));
+      hasher_.Int(adjacency.a.value);
+      hasher_.Int(adjacency.b.value);
+      hasher_.Real(adjacency.shared_boundary_m);
+      hasher_.Bytes(e_.doors.back());
+    }
+  }
+
+  void HashNodes() {
+    for (const NavNode& node : map_.nodes) {
+      hasher_.Int(node.id.value);
+      hasher_.Int(node.number);
+      hasher_.Real(node.position.x);
+      hasher_.Real(node.position.y);
+      hasher_.Int(node.room.value);
+    }
+  }
+
+  void EncodeRenders(std::vector<std::string> png_sha256) {
+    e_.render_transforms.reserve(map_.renders.size());
+    e_.render_sha256 = std::move(png_sha256);
+    for (std::size_t i = 0; i < map_.renders.size(); ++i) {
+      const Render& render = map_.renders[i];
+      e_.render_transforms.push_back(codec::EncodeAffine(render.pixel_to_world));
+      hasher_.Text(RenderKindName(render.kind));
+      hasher_.Int(render.room.value);
+      hasher_.Int(render.width);
+      hasher_.Int(render.height);
+      hasher_.Text(e_.render_transforms.back());
+      hasher_.Text(e_.render_sha256[i]);
+    }
+  }
+
+  const SiteMap& map_;
+  EncodedMap e_;
+  ContentHasher hasher_;
+};
+
+EncodedMap EncodeMap(const SiteMap& map) { return MapEncoder(map).Encode(); }
 
 // Everything of PutMap except the transaction.
 // The id of the map with this name, if there is one.
@@ -514,76 +551,103 @@ Status CheckFormat(sql::Connection& db) {
   return OkStatus();
 }
 
-Result<std::unique_ptr<detail::BundleState>> OpenState(const fs::path& path, OpenMode mode) {
-  const bool memory = path == ":memory:";
-  bool fresh_file = false;
+// A file about to be created: its directory must exist and be writable.
+Status CheckNewFileDirectory(const fs::path& path) {
   std::error_code ec;
-  if (!memory) {
-    const bool exists = fs::exists(path, ec);
-    if (!exists) {
+  const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
+  if (!fs::is_directory(dir, ec)) {
+    return MakeError(ErrorCode::kNotFound, path.string(), ": directory ", dir.string(),
+                     " does not exist");
+  }
+  if (::access(dir.c_str(), W_OK) != 0) {
+    return MakeError(ErrorCode::kPermissionDenied, path.string(), ": directory ", dir.string(),
+                     " is not writable");
+  }
+  return OkStatus();
+}
+
+// The checks on a bundle file before SQLite opens it; a new file (absent or empty) only with
+// kCreate.
+Status CheckBundleFile(const fs::path& path, OpenMode mode) {
+  std::error_code ec;
+  bool fresh_file = false;
+  if (!fs::exists(path, ec)) {
+    if (mode != OpenMode::kCreate) {
+      return MakeError(ErrorCode::kNotFound, path.string(), ": no such bundle");
+    }
+    RN_RETURN_IF_ERROR(CheckNewFileDirectory(path));
+    fresh_file = true;
+  } else {
+    if (fs::is_directory(path, ec)) {
+      return MakeError(ErrorCode::kInvalidArgument, path.string(), ": is a directory");
+    }
+    const std::uintmax_t size = fs::file_size(path, ec);
+    if (ec) {
+      return MakeError(ErrorCode::kPermissionDenied, path.string(), ": ", ec.message());
+    }
+    if (size == 0) {
       if (mode != OpenMode::kCreate) {
-        return MakeError(ErrorCode::kNotFound, path.string(), ": no such bundle");
-      }
-      const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
-      if (!fs::is_directory(dir, ec)) {
-        return MakeError(ErrorCode::kNotFound, path.string(), ": directory ", dir.string(),
-                         " does not exist");
-      }
-      if (::access(dir.c_str(), W_OK) != 0) {
-        return MakeError(ErrorCode::kPermissionDenied, path.string(), ": directory ", dir.string(),
-                         " is not writable");
+        return MakeError(ErrorCode::kDataLoss, path.string(),
+                         ": empty file, not a bundle; the file was left unchanged");
       }
       fresh_file = true;
     } else {
-      if (fs::is_directory(path, ec)) {
-        return MakeError(ErrorCode::kInvalidArgument, path.string(), ": is a directory");
-      }
-      const std::uintmax_t size = fs::file_size(path, ec);
-      if (ec) {
-        return MakeError(ErrorCode::kPermissionDenied, path.string(), ": ", ec.message());
-      }
-      if (size == 0) {
-        if (mode != OpenMode::kCreate) {
-          return MakeError(ErrorCode::kDataLoss, path.string(),
-                           ": empty file, not a bundle; the file was left unchanged");
-        }
-        fresh_file = true;
-      } else {
-        RN_RETURN_IF_ERROR(CheckSqliteHeader(path, size));
-      }
-    }
-    if (mode != OpenMode::kReadOnly && !fresh_file && ::access(path.c_str(), W_OK) != 0) {
-      return MakeError(ErrorCode::kPermissionDenied, path.string(),
-                       ": file is not writable (open it read-only)");
+      RN_RETURN_IF_ERROR(CheckSqliteHeader(path, size));
     }
   }
+  if (mode != OpenMode::kReadOnly && !fresh_file && ::access(path.c_str(), W_OK) != 0) {
+    return MakeError(ErrorCode::kPermissionDenied, path.string(),
+                     ": file is not writable (open it read-only)");
+  }
+  return OkStatus();
+}
 
-  int flags = 0;
+int OpenFlags(OpenMode mode, bool memory) {
+  if (memory) return SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_MEMORY;
   switch (mode) {
     case OpenMode::kReadOnly:
-      flags = SQLITE_OPEN_READONLY;
-      break;
+      return SQLITE_OPEN_READONLY;
     case OpenMode::kReadWrite:
-      flags = SQLITE_OPEN_READWRITE;
-      break;
+      return SQLITE_OPEN_READWRITE;
     case OpenMode::kCreate:
-      flags = SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE;
-      break;
+      return SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE;
   }
-  if (memory) flags = SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_MEMORY;
+  return 0;
+}
 
-  auto state = std::make_unique<detail::BundleState>();
-  state->path = path;
-  state->read_only = mode == OpenMode::kReadOnly;
-  RN_ASSIGN_OR_RETURN(state->db, sql::Connection::Open(path, path.string(), flags));
-  sqlite3_busy_timeout(state->db->handle(), kBusyTimeoutMs);
+// "file:/abs/path?immutable=1", with '?', '#' and '%' in the path percent-encoded.
+std::string ImmutableUri(const fs::path& path) {
+  std::string uri = "file:";
+  for (char c : fs::absolute(path).string()) {
+    if (c == '?' || c == '#' || c == '%') {
+      char buffer[4];
+      std::snprintf(buffer, sizeof(buffer), "%%%02X", static_cast<unsigned char>(c));
+      uri += buffer;
+    } else {
+      uri += c;
+    }
+  }
+  return uri + "?immutable=1";
+}
 
-  // A read-only WAL bundle in a read-only directory cannot create its -shm file; such a
-  // deployment copy cannot change under us, so it is opened as immutable.
-  Result<int> version = schema::ReadUserVersion(*state->db);
+// An open connection and the schema version it reads.
+struct Connected {
+  std::unique_ptr<sql::Connection> db;
+  int version = 0;
+};
+
+// Opens the bundle and reads its schema version. A read-only WAL bundle in a read-only
+// directory cannot create its -shm file; such a deployment copy cannot change under us, so it
+// is opened again as immutable.
+Result<Connected> Connect(const fs::path& path, OpenMode mode, bool memory) {
+  Connected out;
+  RN_ASSIGN_OR_RETURN(out.db, sql::Connection::Open(path, path.string(), OpenFlags(mode, memory)));
+  sqlite3_busy_timeout(out.db->handle(), kBusyTimeoutMs);
+  Result<int> version = schema::ReadUserVersion(*out.db);
   if (!version && mode == OpenMode::kReadOnly && !memory &&
       version.error().code == ErrorCode::kPermissionDenied) {
     // Immutable mode ignores the WAL, so a WAL with unreplayed transactions must not be skipped.
+    std::error_code ec;
     fs::path wal = path;
     wal += "-wal";
     if (fs::exists(wal, ec) && fs::file_size(wal, ec) > 0) {
@@ -591,55 +655,66 @@ Result<std::unique_ptr<detail::BundleState>> OpenState(const fs::path& path, Ope
                        ": has an unfinished write-ahead log (", wal.string(),
                        ") and its directory is read-only; open it read-write once to finish it");
     }
-    std::string uri = "file:";
-    for (char c : fs::absolute(path).string()) {
-      if (c == '?' || c == '#' || c == '%') {
-        char buffer[4];
-        std::snprintf(buffer, sizeof(buffer), "%%%02X", static_cast<unsigned char>(c));
-        uri += buffer;
-      } else {
-        uri += c;
-      }
-    }
-    uri += "?immutable=1";
-    state->db.reset();
-    RN_ASSIGN_OR_RETURN(state->db,
-                        sql::Connection::Open(path, uri, SQLITE_OPEN_READONLY | SQLITE_OPEN_URI));
-    version = schema::ReadUserVersion(*state->db);
+    out.db.reset();
+    RN_ASSIGN_OR_RETURN(out.db, sql::Connection::Open(path, ImmutableUri(path),
+                                                      SQLITE_OPEN_READONLY | SQLITE_OPEN_URI));
+    version = schema::ReadUserVersion(*out.db);
   }
   if (!version) return std::move(version).error();
-  RN_ASSIGN_OR_RETURN(std::vector<std::string> tables, UserTables(*state->db));
-  RN_RETURN_IF_ERROR(state->db->Exec("PRAGMA foreign_keys = ON"));
+  out.version = *version;
+  return out;
+}
 
+// Whether a database of schema `version` with `tables` is a bundle this build can open.
+Status CheckSchemaVersion(sql::Connection& db, const fs::path& path, int version,
+                          const std::vector<std::string>& tables, bool read_only) {
   const int latest = CurrentSchemaVersion();
-  if (*version > latest) {
-    return MakeError(ErrorCode::kFailedPrecondition, path.string(), ": schema version ", *version,
+  if (version > latest) {
+    return MakeError(ErrorCode::kFailedPrecondition, path.string(), ": schema version ", version,
                      " is newer than this reasonnavi understands (", latest,
                      "); upgrade reasonnavi. The file was not modified");
   }
-  if (*version == 0) {
-    if (!tables.empty()) {
-      return MakeError(ErrorCode::kFailedPrecondition, path.string(),
-                       ": an SQLite file but not a reasonnavi bundle (tables: ", tables.front(),
-                       "...); the file was not modified");
-    }
-    if (state->read_only) {
-      return MakeError(ErrorCode::kFailedPrecondition, path.string(),
-                       ": an empty database, not a bundle");
-    }
-  } else {
-    RN_RETURN_IF_ERROR(CheckFormat(*state->db));
+  if (version != 0) return CheckFormat(db);
+  if (!tables.empty()) {
+    return MakeError(ErrorCode::kFailedPrecondition, path.string(),
+                     ": an SQLite file but not a reasonnavi bundle (tables: ", tables.front(),
+                     "...); the file was not modified");
   }
-  if (*version < latest) {
-    if (state->read_only) {
-      return MakeError(ErrorCode::kFailedPrecondition, path.string(), ": schema version ", *version,
-                       " is older than ", latest, "; open it once read-write to migrate it");
-    }
-    if (!memory) {
-      RN_RETURN_IF_ERROR(state->db->Exec("PRAGMA journal_mode = WAL"));
-    }
-    RN_RETURN_IF_ERROR(schema::MigrateTo(*state->db, latest));
+  if (read_only) {
+    return MakeError(ErrorCode::kFailedPrecondition, path.string(),
+                     ": an empty database, not a bundle");
   }
+  return OkStatus();
+}
+
+// Brings a bundle of an older schema `version` (0: a new one) to the current schema.
+Status MigrateToCurrent(sql::Connection& db, const fs::path& path, int version, bool read_only,
+                        bool memory) {
+  const int latest = CurrentSchemaVersion();
+  if (version >= latest) return OkStatus();
+  if (read_only) {
+    return MakeError(ErrorCode::kFailedPrecondition, path.string(), ": schema version ", version,
+                     " is older than ", latest, "; open it once read-write to migrate it");
+  }
+  if (!memory) {
+    RN_RETURN_IF_ERROR(db.Exec("PRAGMA journal_mode = WAL"));
+  }
+  return schema::MigrateTo(db, latest);
+}
+
+Result<std::unique_ptr<detail::BundleState>> OpenState(const fs::path& path, OpenMode mode) {
+  const bool memory = path == ":memory:";
+  if (!memory) RN_RETURN_IF_ERROR(CheckBundleFile(path, mode));
+  RN_ASSIGN_OR_RETURN(Connected connected, Connect(path, mode, memory));
+  auto state = std::make_unique<detail::BundleState>();
+  state->path = path;
+  state->read_only = mode == OpenMode::kReadOnly;
+  state->db = std::move(connected.db);
+  const int version = connected.version;
+  RN_ASSIGN_OR_RETURN(std::vector<std::string> tables, UserTables(*state->db));
+  RN_RETURN_IF_ERROR(state->db->Exec("PRAGMA foreign_keys = ON"));
+  RN_RETURN_IF_ERROR(CheckSchemaVersion(*state->db, path, version, tables, state->read_only));
+  RN_RETURN_IF_ERROR(MigrateToCurrent(*state->db, path, version, state->read_only, memory));
   if (!state->read_only && !memory) {
     RN_RETURN_IF_ERROR(state->db->Exec("PRAGMA synchronous = NORMAL"));
   }
