@@ -319,14 +319,79 @@ Result<BinaryMask> ErodedWalkableMask(const OccupancyGrid& grid, double wall_pad
   return out;
 }
 
-Result<std::vector<NavNode>> SampleNodes(const OccupancyGrid& grid, const LabelImage& rooms,
-                                         const NodeSamplingConfig& config) {
+namespace {
+
+// The config, the grid, and a room label image that is empty or grid-sized.
+Status ValidateInputs(const OccupancyGrid& grid, const LabelImage& rooms,
+                      const NodeSamplingConfig& config) {
   RN_RETURN_IF_ERROR(Validate(config));
   RN_RETURN_IF_ERROR(Validate(grid));
   if (!rooms.data.empty() && (rooms.rows != grid.frame.rows || rooms.cols != grid.frame.cols)) {
     return MakeError(ErrorCode::kInvalidArgument, "node sampling: room label image is ", rooms.rows,
                      "x", rooms.cols, " but the grid is ", grid.frame.rows, "x", grid.frame.cols);
   }
+  return OkStatus();
+}
+
+// The cells of each component of a CV_32S label image, row-major (counting sort by label):
+// component k has cells[offsets[k] .. offsets[k + 1]), each as r * cols + c.
+struct ComponentCells {
+  std::vector<std::size_t> offsets;
+  std::vector<int> cells;
+};
+
+ComponentCells CellsByComponent(const cv::Mat& components, int count) {
+  const int rows = components.rows;
+  const int cols = components.cols;
+  ComponentCells out;
+  out.offsets.assign(static_cast<std::size_t>(count) + 1, 0);
+  for (int r = 0; r < rows; ++r) {
+    const auto* lab = components.ptr<std::int32_t>(r);
+    for (int c = 0; c < cols; ++c) ++out.offsets[static_cast<std::size_t>(lab[c]) + 1];
+  }
+  for (std::size_t i = 1; i < out.offsets.size(); ++i) out.offsets[i] += out.offsets[i - 1];
+  out.cells.resize(out.offsets.back());
+  std::vector<std::size_t> fill(out.offsets.begin(), out.offsets.end() - 1);
+  for (int r = 0; r < rows; ++r) {
+    const auto* lab = components.ptr<std::int32_t>(r);
+    for (int c = 0; c < cols; ++c) {
+      out.cells[fill[static_cast<std::size_t>(lab[c])]++] = r * cols + c;
+    }
+  }
+  return out;
+}
+
+// Poisson-disk samples of every component 1..count-1 of `components`: Bridson from a random
+// cell, then from every cell it did not cover. Throws cv::Exception.
+std::vector<Sample> SampleComponents(const cv::Mat& components, int count,
+                                     const NodeSamplingConfig& config, double res) {
+  const int cols = components.cols;
+  const ComponentCells by_component = CellsByComponent(components, count);
+  const std::vector<int>& cells = by_component.cells;
+  Sampler sampler(components, config.radius_m / res, config.attempts, config.random_seed);
+  for (int comp = 1; comp < count; ++comp) {
+    const std::size_t begin = by_component.offsets[static_cast<std::size_t>(comp)];
+    const std::size_t end = by_component.offsets[static_cast<std::size_t>(comp) + 1];
+    std::uniform_int_distribution<std::size_t> pick(begin, end - 1);
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    const int start = cells[pick(sampler.rng())];
+    sampler.GrowFrom(start % cols + unit(sampler.rng()), start / cols + unit(sampler.rng()), comp);
+    // Fill what Bridson's annulus did not reach (narrow necks, pockets).
+    for (std::size_t i = begin; i < end; ++i) {
+      const int row = cells[i] / cols;
+      const int col = cells[i] % cols;
+      if (sampler.Covered(row, col)) continue;  // GrowFrom would return at once.
+      sampler.GrowFrom(col + 0.5, row + 0.5, comp);
+    }
+  }
+  return sampler.samples();
+}
+
+}  // namespace
+
+Result<std::vector<NavNode>> SampleNodes(const OccupancyGrid& grid, const LabelImage& rooms,
+                                         const NodeSamplingConfig& config) {
+  RN_RETURN_IF_ERROR(ValidateInputs(grid, rooms, config));
   RN_ASSIGN_OR_RETURN(BinaryMask walkable, ErodedWalkableMask(grid, config.wall_padding_m));
   const int rows = grid.frame.rows;
   const int cols = grid.frame.cols;
@@ -342,40 +407,7 @@ Result<std::vector<NavNode>> SampleNodes(const OccupancyGrid& grid, const LabelI
                        "node sampling: no walkable cell left after a wall padding of ",
                        config.wall_padding_m, " m (map ", rows, "x", cols, " at ", res, " m/cell)");
     }
-    // Cells of each component, row-major (counting sort by component label).
-    std::vector<std::size_t> offsets(static_cast<std::size_t>(count) + 1, 0);
-    for (int r = 0; r < rows; ++r) {
-      const auto* lab = components.ptr<std::int32_t>(r);
-      for (int c = 0; c < cols; ++c) ++offsets[static_cast<std::size_t>(lab[c]) + 1];
-    }
-    for (std::size_t i = 1; i < offsets.size(); ++i) offsets[i] += offsets[i - 1];
-    std::vector<int> cells(offsets.back());
-    std::vector<std::size_t> fill(offsets.begin(), offsets.end() - 1);
-    for (int r = 0; r < rows; ++r) {
-      const auto* lab = components.ptr<std::int32_t>(r);
-      for (int c = 0; c < cols; ++c) {
-        cells[fill[static_cast<std::size_t>(lab[c])]++] = r * cols + c;
-      }
-    }
-
-    Sampler sampler(components, config.radius_m / res, config.attempts, config.random_seed);
-    for (int comp = 1; comp < count; ++comp) {
-      const std::size_t begin = offsets[static_cast<std::size_t>(comp)];
-      const std::size_t end = offsets[static_cast<std::size_t>(comp) + 1];
-      std::uniform_int_distribution<std::size_t> pick(begin, end - 1);
-      std::uniform_real_distribution<double> unit(0.0, 1.0);
-      const int start = cells[pick(sampler.rng())];
-      sampler.GrowFrom(start % cols + unit(sampler.rng()), start / cols + unit(sampler.rng()),
-                       comp);
-      // Fill what Bridson's annulus did not reach (narrow necks, pockets).
-      for (std::size_t i = begin; i < end; ++i) {
-        const int row = cells[i] / cols;
-        const int col = cells[i] % cols;
-        if (sampler.Covered(row, col)) continue;  // GrowFrom would return at once.
-        sampler.GrowFrom(col + 0.5, row + 0.5, comp);
-      }
-    }
-    samples = sampler.samples();
+    samples = SampleComponents(components, count, config, res);
   } catch (const cv::Exception& e) {
     return MakeError(ErrorCode::kInternal, "node sampling: OpenCV: ", e.what());
   }
@@ -386,12 +418,7 @@ Result<std::vector<NavNode>> SampleNodes(const OccupancyGrid& grid, const LabelI
 Result<std::vector<NavNode>> AssignNodeRooms(const std::vector<NavNode>& nodes,
                                              const OccupancyGrid& grid, const LabelImage& rooms,
                                              const NodeSamplingConfig& config) {
-  RN_RETURN_IF_ERROR(Validate(config));
-  RN_RETURN_IF_ERROR(Validate(grid));
-  if (!rooms.data.empty() && (rooms.rows != grid.frame.rows || rooms.cols != grid.frame.cols)) {
-    return MakeError(ErrorCode::kInvalidArgument, "node sampling: room label image is ", rooms.rows,
-                     "x", rooms.cols, " but the grid is ", grid.frame.rows, "x", grid.frame.cols);
-  }
+  RN_RETURN_IF_ERROR(ValidateInputs(grid, rooms, config));
   std::vector<Sample> samples;
   std::vector<Point2> positions;
   samples.reserve(nodes.size());

@@ -145,63 +145,82 @@ Status Validate(const PreprocessConfig& config) {
   return OkStatus();
 }
 
+namespace {
+
+std::string CleaningJson(const MapCleaningConfig& c) {
+  return Object()
+      .Raw("enabled", c.enabled ? "true" : "false")
+      .Num("min_passage_width_m", c.min_passage_width_m)
+      .Num("reattach_distance_m", c.reattach_distance_m)
+      .Num("min_region_area_m2", c.min_region_area_m2)
+      .Num("max_unknown_fraction", c.max_unknown_fraction)
+      .Num("sparse_closing_m", c.sparse_closing_m)
+      .Num("max_clutter_area_m2", c.max_clutter_area_m2)
+      .Num("max_clutter_elongation", c.max_clutter_elongation)
+      .Num("max_wall_gap_m", c.max_wall_gap_m)
+      .Num("min_wall_run_m", c.min_wall_run_m)
+      .Num("min_direction_share", c.min_direction_share)
+      .Int("max_directions", c.max_directions)
+      .Num("envelope_gap_m", c.envelope_gap_m)
+      .Done();
+}
+
+std::string SegmentationJson(const RoomSegmentationConfig& s) {
+  return Object()
+      .Str("method", MethodName(s.method))
+      .Num("min_room_area_m2", s.min_room_area_m2)
+      .Num("min_component_area_m2", s.min_component_area_m2)
+      .Num("wall_closing_radius_m", s.wall_closing_radius_m)
+      .Num("paper_blur_sigma_m", s.paper_blur_sigma_m)
+      .Num("paper_wall_dilation_m", s.paper_wall_dilation_m)
+      .Num("max_door_width_m", s.max_door_width_m)
+      .Num("min_core_clearance_m", s.min_core_clearance_m)
+      .Num("min_persistence_m", s.min_persistence_m)
+      .Num("min_peak_ratio", s.min_peak_ratio)
+      .Num("min_core_area_m2", s.min_core_area_m2)
+      .Num("max_furniture_area_m2", s.max_furniture_area_m2)
+      .Num("max_furniture_elongation", s.max_furniture_elongation)
+      .Num("min_opening_ratio", s.min_opening_ratio)
+      .Done();
+}
+
+std::string GraphJson(const RoomGraphConfig& g) {
+  return Object()
+      .Num("simplify_tolerance_m", g.simplify_tolerance_m)
+      .Num("adjacency_max_gap_m", g.adjacency_max_gap_m)
+      .Num("min_shared_boundary_m", g.min_shared_boundary_m)
+      .Done();
+}
+
+std::string NodesJson(const NodeSamplingConfig& n) {
+  return Object()
+      .Num("radius_m", n.radius_m)
+      .Int("attempts", n.attempts)
+      .Num("wall_padding_m", n.wall_padding_m)
+      .Raw("random_seed", std::to_string(n.random_seed))
+      .Done();
+}
+
+std::string RenderJson(const RenderConfig& r) {
+  return Object()
+      .Int("overview_long_side_px", r.overview_long_side_px)
+      .Int("crop_long_side_px", r.crop_long_side_px)
+      .Int("max_long_side_px", r.max_long_side_px)
+      .Int("min_glyph_px", r.min_glyph_px)
+      .Num("crop_margin_m", r.crop_margin_m)
+      .Done();
+}
+
+}  // namespace
+
 std::string ParametersJson(const PreprocessConfig& config) {
-  const MapCleaningConfig& c = config.cleaning;
-  const RoomSegmentationConfig& s = config.segmentation;
-  const RoomGraphConfig& g = config.graph;
-  const NodeSamplingConfig& n = config.nodes;
-  const RenderConfig& r = config.render;
   return Object()
       .Str("map_name", config.map_name)
-      .Raw("cleaning", Object()
-                           .Raw("enabled", c.enabled ? "true" : "false")
-                           .Num("min_passage_width_m", c.min_passage_width_m)
-                           .Num("reattach_distance_m", c.reattach_distance_m)
-                           .Num("min_region_area_m2", c.min_region_area_m2)
-                           .Num("max_unknown_fraction", c.max_unknown_fraction)
-                           .Num("sparse_closing_m", c.sparse_closing_m)
-                           .Num("max_clutter_area_m2", c.max_clutter_area_m2)
-                           .Num("max_clutter_elongation", c.max_clutter_elongation)
-                           .Num("max_wall_gap_m", c.max_wall_gap_m)
-                           .Num("min_wall_run_m", c.min_wall_run_m)
-                           .Num("min_direction_share", c.min_direction_share)
-                           .Int("max_directions", c.max_directions)
-                           .Num("envelope_gap_m", c.envelope_gap_m)
-                           .Done())
-      .Raw("segmentation", Object()
-                               .Str("method", MethodName(s.method))
-                               .Num("min_room_area_m2", s.min_room_area_m2)
-                               .Num("min_component_area_m2", s.min_component_area_m2)
-                               .Num("wall_closing_radius_m", s.wall_closing_radius_m)
-                               .Num("paper_blur_sigma_m", s.paper_blur_sigma_m)
-                               .Num("paper_wall_dilation_m", s.paper_wall_dilation_m)
-                               .Num("max_door_width_m", s.max_door_width_m)
-                               .Num("min_core_clearance_m", s.min_core_clearance_m)
-                               .Num("min_persistence_m", s.min_persistence_m)
-                               .Num("min_peak_ratio", s.min_peak_ratio)
-                               .Num("min_core_area_m2", s.min_core_area_m2)
-                               .Num("max_furniture_area_m2", s.max_furniture_area_m2)
-                               .Num("max_furniture_elongation", s.max_furniture_elongation)
-                               .Num("min_opening_ratio", s.min_opening_ratio)
-                               .Done())
-      .Raw("graph", Object()
-                        .Num("simplify_tolerance_m", g.simplify_tolerance_m)
-                        .Num("adjacency_max_gap_m", g.adjacency_max_gap_m)
-                        .Num("min_shared_boundary_m", g.min_shared_boundary_m)
-                        .Done())
-      .Raw("nodes", Object()
-                        .Num("radius_m", n.radius_m)
-                        .Int("attempts", n.attempts)
-                        .Num("wall_padding_m", n.wall_padding_m)
-                        .Raw("random_seed", std::to_string(n.random_seed))
-                        .Done())
-      .Raw("render", Object()
-                         .Int("overview_long_side_px", r.overview_long_side_px)
-                         .Int("crop_long_side_px", r.crop_long_side_px)
-                         .Int("max_long_side_px", r.max_long_side_px)
-                         .Int("min_glyph_px", r.min_glyph_px)
-                         .Num("crop_margin_m", r.crop_margin_m)
-                         .Done())
+      .Raw("cleaning", CleaningJson(config.cleaning))
+      .Raw("segmentation", SegmentationJson(config.segmentation))
+      .Raw("graph", GraphJson(config.graph))
+      .Raw("nodes", NodesJson(config.nodes))
+      .Raw("render", RenderJson(config.render))
       .Done();
 }
 
