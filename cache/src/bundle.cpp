@@ -1128,7 +1128,8 @@ mode_t CurrentUmask() {
 
 }  // namespace
 
-Status WriteNewBundle(const fs::path& path, const std::vector<SiteMap>& maps) {
+// Every map valid, no two with the same name.
+Status CheckNewMaps(const fs::path& path, const std::vector<SiteMap>& maps) {
   std::set<std::string> names;
   for (const SiteMap& map : maps) {
     RN_RETURN_IF_ERROR(ValidateMap(map));
@@ -1137,18 +1138,11 @@ Status WriteNewBundle(const fs::path& path, const std::vector<SiteMap>& maps) {
                        map.name, "'");
     }
   }
-  std::error_code ec;
-  if (fs::exists(path, ec)) {
-    RN_ASSIGN_OR_RETURN(Bundle bundle, Bundle::Open(path, OpenMode::kReadWrite));
-    RN_ASSIGN_OR_RETURN(std::vector<MapId> ids, bundle.PutMaps(maps));
-    (void)ids;
-    return OkStatus();
-  }
-  const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
-  if (!fs::is_directory(dir, ec)) {
-    return MakeError(ErrorCode::kNotFound, path.string(), ": output directory ", dir.string(),
-                     " does not exist");
-  }
+  return OkStatus();
+}
+
+// A new empty file "<path>.tmp-XXXXXX" in `dir` (path's directory), mode 0666 minus the umask.
+Result<fs::path> CreateTempFile(const fs::path& path, const fs::path& dir) {
   std::string pattern = path.string() + ".tmp-XXXXXX";
   const int fd = ::mkstemp(pattern.data());
   if (fd < 0) {
@@ -1161,39 +1155,52 @@ Status WriteNewBundle(const fs::path& path, const std::vector<SiteMap>& maps) {
   // mkstemp creates 0600; a bundle gets the usual mode for new files (0666 minus the umask).
   (void)::fchmod(fd, static_cast<mode_t>(0666 & ~CurrentUmask()));
   ::close(fd);
-  const fs::path temp = pattern;
+  return fs::path(pattern);
+}
+
+// Writes the schema and `maps` into the empty file `temp`, which ends in WAL mode.
+// Nobody else sees the temporary file and a failure deletes it, so the schema and the maps
+// are written straight into it: no write-ahead log (which would write every page twice, once
+// into the log and once at the checkpoint) and no syncs (one fsync after, before the rename).
+// The rollback journal stays in memory, so a failed transaction still rolls back.
+Status FillPrivateFile(const fs::path& temp, const std::vector<SiteMap>& maps) {
+  constexpr const char* kPrivateFile[] = {"PRAGMA journal_mode = MEMORY",
+                                          "PRAGMA synchronous = OFF"};
+  {
+    RN_ASSIGN_OR_RETURN(std::unique_ptr<sql::Connection> db,
+                        sql::Connection::Open(temp, temp.string(), SQLITE_OPEN_READWRITE));
+    for (const char* pragma : kPrivateFile) RN_RETURN_IF_ERROR(db->Exec(pragma));
+    RN_RETURN_IF_ERROR(schema::MigrateTo(*db, CurrentSchemaVersion()));
+  }
+  RN_ASSIGN_OR_RETURN(Bundle bundle, Bundle::Open(temp, OpenMode::kReadWrite));
+  sql::Connection& db = *bundle.state().db;
+  for (const char* pragma : kPrivateFile) RN_RETURN_IF_ERROR(db.Exec(pragma));
+  RN_RETURN_IF_ERROR(bundle.PutMaps(maps));
+  // Back to WAL like every bundle (recorded in the file header).
+  return db.Exec("PRAGMA journal_mode = WAL");
+  // Closing the last connection removes the (empty) -wal and -shm files.
+}
+
+Status WriteNewBundle(const fs::path& path, const std::vector<SiteMap>& maps) {
+  RN_RETURN_IF_ERROR(CheckNewMaps(path, maps));
+  std::error_code ec;
+  if (fs::exists(path, ec)) {
+    RN_ASSIGN_OR_RETURN(Bundle bundle, Bundle::Open(path, OpenMode::kReadWrite));
+    RN_ASSIGN_OR_RETURN(std::vector<MapId> ids, bundle.PutMaps(maps));
+    (void)ids;
+    return OkStatus();
+  }
+  const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
+  if (!fs::is_directory(dir, ec)) {
+    return MakeError(ErrorCode::kNotFound, path.string(), ": output directory ", dir.string(),
+                     " does not exist");
+  }
+  RN_ASSIGN_OR_RETURN(const fs::path temp, CreateTempFile(path, dir));
   auto fail = [&temp](Error error) {
     RemoveDatabaseFiles(temp);
     return error;
   };
-  // Nobody else sees the temporary file and a failure deletes it, so the schema and the maps
-  // are written straight into it: no write-ahead log (which would write every page twice, once
-  // into the log and once at the checkpoint) and no syncs (one fsync below, before the rename).
-  // The rollback journal stays in memory, so a failed transaction still rolls back.
-  constexpr const char* kPrivateFile[] = {"PRAGMA journal_mode = MEMORY",
-                                          "PRAGMA synchronous = OFF"};
-  {
-    auto db = sql::Connection::Open(temp, temp.string(), SQLITE_OPEN_READWRITE);
-    if (!db) return fail(std::move(db).error());
-    for (const char* pragma : kPrivateFile) {
-      if (Status s = (*db)->Exec(pragma); !s) return fail(std::move(s).error());
-    }
-    if (Status s = schema::MigrateTo(**db, CurrentSchemaVersion()); !s) {
-      return fail(std::move(s).error());
-    }
-  }
-  {
-    auto bundle = Bundle::Open(temp, OpenMode::kReadWrite);
-    if (!bundle) return fail(std::move(bundle).error());
-    sql::Connection& db = *bundle->state().db;
-    for (const char* pragma : kPrivateFile) {
-      if (Status s = db.Exec(pragma); !s) return fail(std::move(s).error());
-    }
-    auto ids = bundle->PutMaps(maps);
-    if (!ids) return fail(std::move(ids).error());
-    // Back to WAL like every bundle (recorded in the file header).
-    if (Status s = db.Exec("PRAGMA journal_mode = WAL"); !s) return fail(std::move(s).error());
-  }  // Closing the last connection removes the (empty) -wal and -shm files.
+  if (Status filled = FillPrivateFile(temp, maps); !filled) return fail(std::move(filled).error());
   if (Status synced = FsyncPath(temp, false); !synced) return fail(std::move(synced).error());
   if (::rename(temp.c_str(), path.c_str()) != 0) {
     const int saved = errno;
