@@ -155,6 +155,41 @@ Status Validate(const ImageLoadConfig& config) {
   return OkStatus();
 }
 
+namespace {
+
+// The image as grey levels (colour channels averaged, rounded; alpha ignored), which pixels
+// are opaque, and the histogram of the opaque ones.
+struct GreyPixels {
+  std::vector<std::uint8_t> grey;
+  std::vector<bool> opaque;
+  std::array<std::int64_t, 256> hist{};
+};
+
+GreyPixels ToGrey(const Image& image, bool negate) {
+  const std::size_t n =
+      static_cast<std::size_t>(image.width) * static_cast<std::size_t>(image.height);
+  const auto channels = static_cast<std::size_t>(image.channels);
+  const std::size_t colour = channels == 4 ? 3 : channels;
+  GreyPixels out;
+  out.grey.resize(n);
+  out.opaque.assign(n, true);
+  for (std::size_t i = 0; i < n; ++i) {
+    unsigned s = 0;
+    for (std::size_t c = 0; c < colour; ++c) s += image.pixels[i * channels + c];
+    auto v = static_cast<std::uint8_t>((s + colour / 2) / colour);
+    if (negate) v = static_cast<std::uint8_t>(255 - v);
+    out.grey[i] = v;
+    if (channels == 4 && image.pixels[i * 4 + 3] < 255) {
+      out.opaque[i] = false;
+      continue;
+    }
+    ++out.hist[v];
+  }
+  return out;
+}
+
+}  // namespace
+
 Result<FloorPlan> LoadImageMap(const std::filesystem::path& path, const ImageLoadConfig& config) {
   const std::string where = "image map " + path.string();
   if (Status s = Validate(config); !s) return WithContext(std::move(s).error(), where);
@@ -162,25 +197,9 @@ Result<FloorPlan> LoadImageMap(const std::filesystem::path& path, const ImageLoa
 
   const std::size_t n =
       static_cast<std::size_t>(image.width) * static_cast<std::size_t>(image.height);
-  const auto channels = static_cast<std::size_t>(image.channels);
-  const std::size_t colour = channels == 4 ? 3 : channels;
-  std::vector<std::uint8_t> grey(n);
-  std::vector<bool> opaque(n, true);
-  std::array<std::int64_t, 256> hist{};
-  for (std::size_t i = 0; i < n; ++i) {
-    unsigned s = 0;
-    for (std::size_t c = 0; c < colour; ++c) s += image.pixels[i * channels + c];
-    auto v = static_cast<std::uint8_t>((s + colour / 2) / colour);
-    if (config.negate) v = static_cast<std::uint8_t>(255 - v);
-    grey[i] = v;
-    if (channels == 4 && image.pixels[i * 4 + 3] < 255) {
-      opaque[i] = false;
-      continue;
-    }
-    ++hist[v];
-  }
+  const GreyPixels pixels = ToGrey(image, config.negate);
   const internal::RasterThresholds th =
-      internal::ChooseThresholds(hist, config.occupied_threshold, config.free_threshold);
+      internal::ChooseThresholds(pixels.hist, config.occupied_threshold, config.free_threshold);
 
   OccupancyGrid grid{.frame = GridFrame{.rows = image.height,
                                         .cols = image.width,
@@ -188,10 +207,10 @@ Result<FloorPlan> LoadImageMap(const std::filesystem::path& path, const ImageLoa
                                         .origin = config.origin},
                      .cells = std::vector<CellState>(n, CellState::kUnknown)};
   for (std::size_t i = 0; i < n; ++i) {
-    if (!opaque[i]) continue;
-    if (grey[i] <= th.occupied)
+    if (!pixels.opaque[i]) continue;
+    if (pixels.grey[i] <= th.occupied)
       grid.cells[i] = CellState::kOccupied;
-    else if (grey[i] >= th.free)
+    else if (pixels.grey[i] >= th.free)
       grid.cells[i] = CellState::kFree;
   }
   RN_ASSIGN_OR_RETURN(FloorPlan plan,
