@@ -12,7 +12,7 @@ cd "$here"
 build="${1:-${REASONNAVI_BUILD_DIR:-build}}"
 
 if ! command -v dot >/dev/null 2>&1; then
-  echo "architecture.sh: graphviz 'dot' is missing (Debian: apt-get install graphviz)" >&2
+  echo "architecture.sh: graphviz 'dot' is missing (scripts/setup.sh --docs installs it)" >&2
   exit 1
 fi
 

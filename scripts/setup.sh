@@ -2,7 +2,9 @@
 # Installs what reasonnavi needs on Debian 12, idempotently: Debian packages only when missing,
 # and the npm packages of the browser tests only when absent. Safe to run again and again.
 #
-# Usage: scripts/setup.sh [--browser]     (--browser also installs chromium + playwright-core)
+# Usage: scripts/setup.sh [--browser] [--docs]
+#   --browser also installs chromium + playwright-core; --docs installs graphviz (only
+#   scripts/architecture.sh needs it).
 set -euo pipefail
 
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -13,14 +15,18 @@ packages=(
   libcurl4-openssl-dev libsqlite3-dev sqlite3
   libgtest-dev libgmock-dev libbenchmark-dev
   nlohmann-json3-dev libyaml-cpp-dev libdxflib-dev libcli11-dev libcpp-httplib-dev
+  clang-format clang-tidy  # the style gates (style_format, style_tidy): Debian's version 14
 )
 want_browser=0
+want_docs=0
 for arg in "$@"; do
   case "$arg" in
     --browser) want_browser=1 ;;
+    --docs) want_docs=1 ;;
     *) echo "setup.sh: unknown argument '$arg'" >&2; exit 2 ;;
   esac
 done
+if [[ $want_docs == 1 ]]; then packages+=(graphviz); fi
 if [[ $want_browser == 1 ]]; then
   packages+=(chromium fonts-dejavu-core)
   # Node.js may come from outside Debian (its npm then conflicts with Debian's npm package).

@@ -11,6 +11,7 @@ add_test(NAME module_dependency_rule
          COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
                  -P ${PROJECT_SOURCE_DIR}/cmake/CheckModuleIncludes.cmake)
 set_tests_properties(module_dependency_rule PROPERTIES LABELS unit)
+include(StyleGates)  # style_format, style_tidy (label style)
 
 foreach(module IN ITEMS core preprocess cache reasoning executor sim review cli)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
