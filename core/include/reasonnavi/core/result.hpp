@@ -61,11 +61,15 @@ class [[nodiscard]] Result {
   Result(const T& value) : state_(std::in_place_index<0>, value) {}          // NOLINT
   Result(T&& value) : state_(std::in_place_index<0>, std::move(value)) {}    // NOLINT
   Result(Error error) : state_(std::in_place_index<1>, std::move(error)) {}  // NOLINT
+  // The requires-clause keeps Result<T> (and T, Error) away from this overload, so the copy
+  // and move constructors stay in charge; clang-tidy 14 does not read requires-clauses.
+  // NOLINTBEGIN(bugprone-forwarding-reference-overload)
   template <typename U>
   requires(std::is_constructible_v<T, U&&> && !std::is_same_v<std::decay_t<U>, T> &&
            !std::is_same_v<std::decay_t<U>, Error> && !std::is_same_v<std::decay_t<U>, Result<T>>)
       Result(U&& value)
       : state_(std::in_place_index<0>, std::forward<U>(value)) {}  // NOLINT
+  // NOLINTEND(bugprone-forwarding-reference-overload)
 
   bool has_value() const { return state_.index() == 0; }
   explicit operator bool() const { return has_value(); }
@@ -115,8 +119,8 @@ Error MakeError(ErrorCode code, const Parts&... parts) {
 
 }  // namespace reasonnavi
 
-#define RN_INTERNAL_CONCAT_(a, b) a##b
-#define RN_INTERNAL_CONCAT(a, b) RN_INTERNAL_CONCAT_(a, b)
+#define RN_INTERNAL_CONCAT_IMPL(a, b) a##b
+#define RN_INTERNAL_CONCAT(a, b) RN_INTERNAL_CONCAT_IMPL(a, b)
 
 // Evaluates `expr` (a Status or Result) once; returns its Error from the enclosing function.
 #define RN_RETURN_IF_ERROR(expr)                                       \
@@ -128,7 +132,8 @@ Error MakeError(ErrorCode code, const Parts&... parts) {
 // `RN_ASSIGN_OR_RETURN(T x, ResultExpr)`: declares/assigns from the value or returns the Error.
 #define RN_ASSIGN_OR_RETURN(lhs, expr) \
   RN_INTERNAL_ASSIGN_OR_RETURN(RN_INTERNAL_CONCAT(rn_result_, __LINE__), lhs, expr)
-#define RN_INTERNAL_ASSIGN_OR_RETURN(tmp, lhs, expr)   \
-  auto tmp = (expr);                                   \
-  if (!tmp.has_value()) return std::move(tmp).error(); \
-  lhs = std::move(tmp).value()
+// `tmp` is an identifier and `lhs` may be a declaration ("T x"), so neither can be parenthesised.
+#define RN_INTERNAL_ASSIGN_OR_RETURN(tmp, lhs, expr)                                            \
+  auto tmp = (expr);                                   /* NOLINT(bugprone-macro-parentheses) */ \
+  if (!tmp.has_value()) return std::move(tmp).error(); /* NOLINT(bugprone-macro-parentheses) */ \
+  lhs = std::move(tmp).value()                         /* NOLINT(bugprone-macro-parentheses) */
