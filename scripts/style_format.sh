@@ -9,14 +9,8 @@ set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$here"
 
-format="${CLANG_FORMAT:-}"
-if [[ -z "$format" ]]; then
-  format="$(command -v clang-format-14 || command -v clang-format || true)"
-fi
-if [[ -z "$format" ]] || ! "$format" --version | grep -q "version 14\."; then
-  echo "style_format: clang-format 14 not found (scripts/setup.sh installs Debian's clang-format)" >&2
-  exit 2
-fi
+source "$here/scripts/clang14.sh"
+format="$(clang14 clang-format "${CLANG_FORMAT:-}")"
 
 # Tracked files when this is a git checkout (nothing generated or vendored), else a find.
 dirs=(core preprocess cache reasoning executor sim review deploy cli bench tests samples)

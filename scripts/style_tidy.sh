@@ -23,14 +23,8 @@ while getopts "p:j:" opt; do
 done
 shift $((OPTIND - 1))
 
-tidy="${CLANG_TIDY:-}"
-if [[ -z "$tidy" ]]; then
-  tidy="$(command -v clang-tidy-14 || command -v clang-tidy || true)"
-fi
-if [[ -z "$tidy" ]] || ! "$tidy" --version | grep -q "version 14\."; then
-  echo "style_tidy: clang-tidy 14 not found (scripts/setup.sh installs Debian's clang-tidy)" >&2
-  exit 2
-fi
+source "$here/scripts/clang14.sh"
+tidy="$(clang14 clang-tidy "${CLANG_TIDY:-}")"
 build="$(cd "$build" 2>/dev/null && pwd)" || build=""
 if [[ -z "$build" || ! -f "$build/compile_commands.json" ]]; then
   echo "style_tidy: no compile_commands.json; configure first (cmake -S . -B build ...)" >&2
