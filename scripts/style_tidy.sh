@@ -1,13 +1,16 @@
 #!/usr/bin/env bash
 # Tidy gate: Debian's clang-tidy 14 with the repo's .clang-tidy (naming per STYLE.md §6,
-# bugprone-*, performance-*) over every translation unit of the project in the build's
+# bugprone-*, performance-*) over translation units of the project in the build's
 # compile_commands.json (modules, tests, bench, samples; generated sources in the build tree are
-# left out). Project headers are checked through the sources that include them
-# (HeaderFilterRegex); a header finding is reported once. Exit 0: no finding; 1: findings (listed,
+# left out): the ones changed since a base by default, every one on request (Usage). Project
+# headers are checked through the sources that include them (HeaderFilterRegex); a header
+# finding is reported once. Exit 0: no finding; 1: findings (listed,
 # then counted per check and per file); 2: clang-tidy 14 or compile_commands.json missing.
 #
 # Usage: scripts/style_tidy.sh [-p BUILD_DIR] [-j JOBS] [FILE...]
-#   (no FILE: the whole tree; run by the ctest test `style_tidy`, label style)
+#   no FILE: the units changed since a base (see tidy_base; REASONNAVI_TIDY_BASE=<ref> picks
+#   it), or the whole tree with REASONNAVI_TIDY_SCOPE=all (about 20 CPU-minutes: too slow for
+#   every CI run on 2 cores). Run by the ctest test `style_tidy`, label style.
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$here"
@@ -31,17 +34,74 @@ if [[ -z "$build" || ! -f "$build/compile_commands.json" ]]; then
   exit 2
 fi
 
+# Every project translation unit; CMake writes one `"file": "<absolute path>"` line per entry.
+mapfile -t all_units < <(sed -n 's/^ *"file": "\(.*\)",\{0,1\}$/\1/p' \
+  "$build/compile_commands.json" | grep "^$here/" | grep -v "^$build/" | sort -u)
+
+# The base that "changed" is measured from: $REASONNAVI_TIDY_BASE, else the merge base with
+# main (origin/main) when HEAD is not on it, else HEAD's first parent: on CI's fresh clone of
+# main that is the last commit, and for a merge commit everything the merged branch changed.
+# Empty (no git, a shallow clone without the parent): the whole tree.
+tidy_base() {
+  git rev-parse --is-inside-work-tree >/dev/null 2>&1 || return 0
+  local ref
+  for ref in "${REASONNAVI_TIDY_BASE:-}" origin/main main; do
+    [[ -n "$ref" ]] || continue
+    local base
+    base="$(git merge-base "$ref" HEAD 2>/dev/null)" || continue
+    if [[ -n "${REASONNAVI_TIDY_BASE:-}" || "$base" != "$(git rev-parse HEAD)" ]]; then
+      echo "$base"
+      return 0
+    fi
+  done
+  git rev-parse --verify -q HEAD^1 || true
+}
+
+# Units to check for the changed files: changed sources, and every unit whose own text
+# includes a changed header by name (headers are checked through the units that include them).
+changed_units() {
+  local base="$1" f unit
+  mapfile -t changed < <({ git diff --name-only "$base" -- ; git ls-files --others --exclude-standard; } |
+    grep -E '\.(cpp|hpp|h)$' | sort -u)
+  for f in "${changed[@]}"; do
+    [[ -f "$f" ]] || continue
+    case "$f" in
+      *.cpp) printf '%s\n' "$here/$f" ;;
+      *) for unit in "${all_units[@]}"; do
+           grep -qE "#include [<\"]([^>\"]*/)?$(basename "$f")[>\"]" "$unit" && printf '%s\n' "$unit"
+         done ;;
+    esac
+  done | sort -u | grep -Fx -f <(printf '%s\n' "${all_units[@]}") || true
+}
+
+scope="all"
 if [[ $# -gt 0 ]]; then
   files=("$@")
+  scope="given"
+elif [[ "${REASONNAVI_TIDY_SCOPE:-changed}" == "all" ]]; then
+  files=("${all_units[@]}")
 else
-  # CMake writes one `"file": "<absolute path>"` line per entry.
-  mapfile -t files < <(sed -n 's/^ *"file": "\(.*\)",\{0,1\}$/\1/p' "$build/compile_commands.json" |
-    grep "^$here/" | grep -v "^$build/" | sort -u)
+  base="$(tidy_base)"
+  if [[ -z "$base" ]]; then
+    files=("${all_units[@]}")
+  else
+    if git diff --name-only "$base" -- | grep -qxE '\.clang-tidy|scripts/style_tidy\.sh'; then
+      files=("${all_units[@]}")  # the rules changed: everything is checked again
+    else
+      mapfile -t files < <(changed_units "$base")
+    fi
+    scope="changed since $(git rev-parse --short "$base")"
+    if [[ ${#files[@]} -eq 0 ]]; then
+      echo "style_tidy: no C++ file changed since $(git rev-parse --short "$base"); nothing to check"
+      exit 0
+    fi
+  fi
 fi
 if [[ ${#files[@]} -eq 0 ]]; then
   echo "style_tidy: no translation units to check" >&2
   exit 2
 fi
+echo "style_tidy: ${#files[@]} translation units ($scope)"
 
 log="$(mktemp)"
 trap 'rm -f "$log"' EXIT
