@@ -45,7 +45,7 @@ endif()
 
 enable_testing()
 
-# Modules, in dependency order (DESIGN.md §3; the rule is checked in reasonnavi_add_module).
+# Modules, in dependency order (docs/design.md §2.1; the rule is checked in reasonnavi_add_module).
 foreach(module IN ITEMS core preprocess cache reasoning executor sim review deploy cli)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})

@@ -1,4 +1,4 @@
-# The SQLite site bundle and decision store (DESIGN.md §3: cache -> core; SQLite3 private).
+# The SQLite site bundle and decision store (docs/design.md §2.1: cache -> core; SQLite3 private).
 reasonnavi_add_module(cache
   SOURCES
     src/bundle.cpp

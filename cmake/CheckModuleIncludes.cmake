@@ -1,4 +1,4 @@
-# Fails if a module includes a header of a module it may not depend on (DESIGN.md §3).
+# Fails if a module includes a header of a module it may not depend on (docs/design.md §2.3).
 # Run as: cmake -DSOURCE_DIR=<repo> -P cmake/CheckModuleIncludes.cmake
 cmake_policy(SET CMP0057 NEW)
 include(${CMAKE_CURRENT_LIST_DIR}/ReasonnaviOptions.cmake)

@@ -1,4 +1,4 @@
-# The online executor (DESIGN.md §2): depends on core only; OMPL, OpenCV (distance transform)
+# The online executor (docs/design.md §3.6): depends on core only; OMPL, OpenCV (distance transform)
 # and Eigen stay private.
 #
 # Debian's omplConfig.cmake lists libboost_filesystem.so / libboost_system.so / ode in

@@ -1,4 +1,4 @@
-# The evaluation world (DESIGN.md §3): scenes, depth camera, detector model, episodes, metrics.
+# The evaluation world (docs/design.md §3.7): scenes, depth camera, detector model, episodes, metrics.
 reasonnavi_add_module(sim
   SOURCES
     src/scene.cpp

@@ -1,4 +1,4 @@
-// Room polygon graph (DESIGN.md §2).
+// Room polygon graph (docs/design.md §3.2).
 //
 // Polygons: each room's largest 4-connected piece is traced on cell corners (every boundary
 // cell edge once, chained into loops; diagonal "saddle" contacts are first removed by adding

@@ -1,4 +1,4 @@
-// Room segmentation (DESIGN.md §2) with two methods.
+// Room segmentation (docs/design.md §3.2) with two methods.
 //
 // kPaper follows the paper's description step by step (see the header). kAdaptive keeps the
 // distance-transform + watershed skeleton but replaces the single global Otsu threshold by

@@ -2,7 +2,7 @@
 //
 // The contract between the evaluation world (sim) and anything that drives a robot in it (the
 // executor, reference agents, a future Python binding): an Observation in, an Action out. Both
-// sides depend on core only. Conventions follow Habitat ObjectNav (DESIGN.md §2).
+// sides depend on core only. Conventions follow Habitat ObjectNav (docs/design.md §3.7).
 //
 // Example:
 //   Action a = agent.Act(observation);

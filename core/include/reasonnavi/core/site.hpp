@@ -2,8 +2,8 @@
 //
 // The site model: what one-time preprocessing produces for a floor and what the site bundle
 // stores. Preprocess fills it, cache persists it, reasoning and review read it. All positions
-// are world metres (DESIGN.md §4); images are encoded PNG bytes so that no module needs a codec
-// to carry them.
+// are world metres (docs/design.md §4.1); images are encoded PNG bytes so that no module needs a
+// codec to carry them.
 #pragma once
 
 #include <cstdint>

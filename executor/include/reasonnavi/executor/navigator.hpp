@@ -1,6 +1,6 @@
 // reasonnavi/executor/navigator.hpp
 //
-// The online executor's step API (DESIGN.md §2, local navigation): one observation in, one
+// The online executor's step API (docs/design.md §3.6, local navigation): one observation in, one
 // action (or a velocity command) out. Per step: update the occupancy map from depth; replan the
 // global path every T steps, or at once when the path is invalidated, the goal moved or the
 // robot is off it; take the waypoint d0 ahead; relocate an occupied waypoint/goal to the nearest

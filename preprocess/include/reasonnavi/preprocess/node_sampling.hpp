@@ -1,6 +1,6 @@
 // reasonnavi/preprocess/node_sampling.hpp
 //
-// Poisson-disk navigation nodes (DESIGN.md §2). The walkable mask (free cells; occupied and
+// Poisson-disk navigation nodes (docs/design.md §3.2). The walkable mask (free cells; occupied and
 // unknown are never walkable) is eroded by the wall padding with an exact Euclidean disk, split
 // into 8-connected components, and Bridson's algorithm (Bridson 2007, "Fast Poisson disk
 // sampling in arbitrary dimensions": annulus r..2r, k attempts per active sample, background

@@ -1,6 +1,6 @@
 // reasonnavi/preprocess/pipeline.hpp
 //
-// One-time preprocessing of a floor (DESIGN.md §1.1, §2): map cleaning -> room segmentation of
+// One-time preprocessing of a floor (docs/design.md §3.2): map cleaning -> room segmentation of
 // the cleaned map -> room polygon graph -> Poisson-disk nodes -> MLLM renders, collected into a
 // SiteMap ready for the bundle.
 //

@@ -1,6 +1,6 @@
 // reasonnavi/preprocess/render.hpp
 //
-// The images an MLLM sees (DESIGN.md §2, issue 2 req. 7): the whole map with white room
+// The images an MLLM sees (docs/design.md §3.2): the whole map with white room
 // boundaries and room numbers (kRoomsOverview), and for each room a plain crop (kRoomCrop) and
 // the same crop with numbered nodes (kRoomNodes). Every render stores its pixel-to-world
 // transform. Sizes follow docs/reference/mllm_apis.md §6: about 1024 px on the long side, never
@@ -126,7 +126,7 @@ Result<std::vector<Render>> RenderForMllm(const SiteMap& site, const RenderConfi
 enum class MarkerColor { kBlue, kRed };
 
 // A copy of `crop` with a thick circle (about 0.3 m radius, at least 12 px) in pure blue or red
-// with a white outline at `world`, for the ensemble discriminator (DESIGN.md §2).
+// with a white outline at `world`, for the ensemble discriminator (docs/design.md §3.4).
 // Errors: kInvalidArgument (png undecodable, `world` outside the image).
 Result<EncodedImage> MarkCandidate(const Render& crop, Point2 world, MarkerColor color);
 

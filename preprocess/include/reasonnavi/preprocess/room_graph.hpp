@@ -1,7 +1,7 @@
 // reasonnavi/preprocess/room_graph.hpp
 //
-// The room polygon graph (DESIGN.md §2): each room label becomes a polygon with holes in world
-// coordinates (traced on cell corners, simplified with CGAL within a tolerance while staying
+// The room polygon graph (docs/design.md §3.2): each room label becomes a polygon with holes in
+// world coordinates (traced on cell corners, simplified with CGAL within a tolerance while staying
 // simple: outer CCW, holes CW), with its area, centroid and an interior label point, plus the
 // adjacency between rooms that touch across a thin wall or a door line.
 //

@@ -1,6 +1,6 @@
 // reasonnavi/preprocess/room_segmentation.hpp
 //
-// Room segmentation of an occupancy grid into a label image (DESIGN.md §2).
+// Room segmentation of an occupancy grid into a label image (docs/design.md §3.2).
 //
 // Two methods:
 //  - kPaper: the paper's pipeline as written: morphological close of the wall mask, Euclidean
@@ -34,7 +34,7 @@
 namespace reasonnavi::preprocess {
 
 enum class SegmentationMethod {
-  kPaper,     // DESIGN.md §2 exactly.
+  kPaper,     // docs/design.md §3.2 exactly.
   kAdaptive,  // Improved: adaptive seeds, door-aware merge. The default.
 };
 

@@ -1,6 +1,6 @@
 // reasonnavi/reasoning/prior.hpp
 //
-// builtin:prior, the network-free baseline (DESIGN.md §5). Room: the room whose name or type
+// builtin:prior, the network-free baseline (docs/design.md §3.4). Room: the room whose name or type
 // (from CAD labels or review) best matches the goal under an object-to-room prior table written
 // by the project for the HM3D ObjectNav categories (chair, couch/sofa, potted plant, bed, toilet,
 // tv/tv_monitor) and common household objects; rooms without a known type share a small uniform

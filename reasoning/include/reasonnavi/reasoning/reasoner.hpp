@@ -1,10 +1,11 @@
 // reasonnavi/reasoning/reasoner.hpp
 //
-// Global reasoning for one goal on one map (DESIGN.md §2): a reasoner (an MLLM with a selection
-// strategy, or the network-free builtin:prior) proposes a node; an ensemble of reasoners runs in
-// parallel and, when the candidates disagree, a discriminator MLLM compares BLUE/RED marked crops
-// (a tournament for more than two). Unreadable or out-of-range answers get a bounded corrective
-// follow-up in the same conversation, then become a recorded failure: nothing is guessed.
+// Global reasoning for one goal on one map (docs/design.md §3.4): a reasoner (an MLLM with a
+// selection strategy, or the network-free builtin:prior) proposes a node; an ensemble of reasoners
+// runs in parallel and, when the candidates disagree, a discriminator MLLM compares BLUE/RED marked
+// crops (a tournament for more than two). Unreadable or out-of-range answers get a bounded
+// corrective follow-up in the same conversation, then become a recorded failure: nothing is
+// guessed.
 //
 // Strategies: kTwoStage (room on the numbered overview, then node in that room's crop: 2 calls),
 // kSingleStage (all rooms' node crops at once, answer "Room R, node X": 1 call), and

@@ -1,6 +1,6 @@
 // reasonnavi/sim/metrics.hpp
 //
-// Habitat navigation metrics (habitat-lab habitat/tasks/nav/nav.py; DESIGN.md §2):
+// Habitat navigation metrics (habitat-lab habitat/tasks/nav/nav.py; docs/design.md §3.7):
 //   success S = STOP called and the final pose satisfies the success rule;
 //   SPL     = S * l / max(p, l), l = d_0 (geodesic start -> goal region), p = path length;
 //   SoftSPL = max(0, 1 - d_T / d_0) * d_0 / max(d_0, p) (no STOP needed);

@@ -15,7 +15,7 @@
 //             "origin": [x, y]},                                       // optional, informative
 //    "episodes": [{"task": "objnav", "goal": "bed", "start": [x, y, yaw]}]}   // optional
 //
-// Paths are relative to the scene file; coordinates are world metres (DESIGN.md §4). For
+// Paths are relative to the scene file; coordinates are world metres (docs/design.md §4.1). For
 // objnav the episode goal is a category, for imgnav/textnav an object id. Unknown fields, a
 // polygon outside the map and an object inside a wall are errors that name the object/field.
 //

@@ -1,7 +1,7 @@
 // reasonnavi/sim/world.hpp
 //
 // The simulated world of one scene and one agent in it, with Habitat ObjectNav conventions
-// (DESIGN.md §2): discrete actions (forward 0.25 m, turn 30 degrees, stop), a disc agent of
+// (docs/design.md §3.7): discrete actions (forward 0.25 m, turn 30 degrees, stop), a disc agent of
 // radius 0.18 m that does not slide, a depth camera 640x480 with HFOV 79 degrees at 0.88 m and
 // range 0.5-5.0 m (clipped like Habitat), an instance buffer and a seeded detector model.
 //
