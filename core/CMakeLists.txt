@@ -2,6 +2,7 @@ reasonnavi_add_module(core
   SOURCES
     src/geometry.cpp
     src/grid.cpp
+    src/grid_traversal.cpp
     src/hash.cpp
     src/progress.cpp
     src/result.cpp
