@@ -8,6 +8,8 @@
 #include <limits>
 #include <opencv2/imgproc.hpp>
 
+#include "reasonnavi/core/grid_traversal.hpp"
+
 namespace reasonnavi::executor {
 namespace {
 
@@ -116,7 +118,10 @@ bool CostMap::IsUnknown(Cell cell) const {
 }
 
 double CostMap::StateCost(Point2 world) const {
-  const Cell cell = frame_.WorldToCellUnchecked(world);
+  return CellCost(frame_.WorldToCellUnchecked(world));
+}
+
+double CostMap::CellCost(Cell cell) const {
   if (!IsValid(cell)) return kInf;
   const double d = distance_m_[frame_.Index(cell)];
   double cost = 1.0;
@@ -129,29 +134,19 @@ double CostMap::StateCost(Point2 world) const {
 }
 
 bool CostMap::SegmentValid(Point2 a, Point2 b, double relax_m) const {
-  const double len = reasonnavi::Distance(a, b);
-  const int n = std::max(1, static_cast<int>(std::ceil(len / 0.05)));
-  for (int i = 0; i <= n; ++i) {
-    const double t = static_cast<double>(i) / n;
-    if (!IsValidAt(a + (b - a) * t, relax_m)) return false;
-  }
-  return true;
+  return TraverseSegment(frame_, a, b,
+                         [&](const CellSpan& span) { return IsValid(span.cell, relax_m); });
 }
 
 double CostMap::SegmentCost(Point2 a, Point2 b) const {
   const double len = reasonnavi::Distance(a, b);
-  const int n = std::max(1, static_cast<int>(std::ceil(len / 0.05)));
   double total = 0.0;
-  double prev = StateCost(a);
-  if (!std::isfinite(prev)) return kInf;
-  for (int i = 1; i <= n; ++i) {
-    const double t = static_cast<double>(i) / n;
-    const double c = StateCost(a + (b - a) * t);
-    if (!std::isfinite(c)) return kInf;
-    total += 0.5 * (prev + c) * (len / n);
-    prev = c;
-  }
-  return total;
+  const bool valid = TraverseSegment(frame_, a, b, [&](const CellSpan& span) {
+    const double c = CellCost(span.cell);
+    total += c * len * (span.t_exit - span.t_enter);
+    return std::isfinite(c);
+  });
+  return valid ? total : kInf;
 }
 
 BinaryMask CostMap::ReachableMask(Point2 from, double search_radius_m, double relax_m) const {
@@ -193,19 +188,16 @@ BinaryMask CostMap::ReachableMask(Point2 from, double search_radius_m, double re
 }
 
 bool CostMap::SeesPoint(Cell from, Point2 point) const {
-  // Walk from the cell centre to the point at quarter-cell steps. Entering an obstacle is fine
-  // only if the walk stays in it up to the point (the point lies inside that obstacle).
-  const Point2 a = frame_.CellCenter(from);
-  const double len = reasonnavi::Distance(a, point);
-  const int n = std::max(1, static_cast<int>(std::ceil(len / (0.25 * frame_.resolution_m))));
+  // Walk the cells from the cell centre to the point. Entering an obstacle is fine only if the
+  // walk stays in it up to the point (the point lies inside that obstacle).
   bool in_obstacle = false;
-  for (int k = 1; k <= n; ++k) {
-    const Cell c = frame_.WorldToCellUnchecked(a + (point - a) * (static_cast<double>(k) / n));
-    const bool occupied = frame_.Contains(c) && distance_m_[frame_.Index(c)] <= 0.0f;
+  return TraverseSegment(frame_, frame_.CellCenter(from), point, [&](const CellSpan& span) {
+    const bool occupied =
+        frame_.Contains(span.cell) && distance_m_[frame_.Index(span.cell)] <= 0.0f;
     if (in_obstacle && !occupied) return false;  // Came out of a wall short of the point.
     in_obstacle = in_obstacle || occupied;
-  }
-  return true;
+    return true;
+  });
 }
 
 std::optional<Point2> CostMap::RelocateIn(const BinaryMask& reachable, Point2 point,

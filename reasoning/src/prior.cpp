@@ -7,6 +7,8 @@
 #include <map>
 #include <numbers>
 
+#include "reasonnavi/core/grid_traversal.hpp"
+
 namespace reasonnavi::reasoning {
 namespace {
 
@@ -213,18 +215,18 @@ std::string GoalObject(const GoalSpec& goal) {
 
 double VisibleFreeArea(const OccupancyGrid& grid, Point2 p, double range_m) {
   constexpr int kRays = 72;
-  const double step = grid.frame.resolution_m * 0.5;
   const double dtheta = 2.0 * std::numbers::pi / kRays;
   double area = 0.0;
   for (int i = 0; i < kRays; ++i) {
     const double theta = i * dtheta;
     const Point2 dir{std::cos(theta), std::sin(theta)};
-    double r = 0.0;
-    while (r + step <= range_m) {
-      const auto cell = grid.frame.WorldToCell(p + dir * (r + step));
-      if (!cell || !grid.IsFree(*cell)) break;
-      r += step;
-    }
+    // Free length of the ray: up to where it enters the first cell that is not free.
+    double r = range_m;
+    TraverseSegment(grid.frame, p, p + dir * range_m, [&](const CellSpan& span) {
+      if (grid.IsFree(span.cell)) return true;
+      r = span.t_enter * range_m;
+      return false;
+    });
     area += 0.5 * r * r * dtheta;
   }
   return area;
