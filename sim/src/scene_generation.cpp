@@ -152,11 +152,11 @@ Point2 FacingDir(int f) {
 
 struct Layout {
   GridFrame frame;
-  std::vector<std::uint8_t> wall;  // Static walls (and unknown).
-  std::vector<std::uint8_t> occ;   // Walls + furniture.
-  std::vector<std::int32_t> room;  // 0 none, k+1 room k.
-  std::vector<std::uint8_t> keep;  // Door keep-out zones.
-  double agent_radius_m = 0.18;
+  std::vector<std::uint8_t> wall;                            // Static walls (and unknown).
+  std::vector<std::uint8_t> occ;                             // Walls + furniture.
+  std::vector<std::int32_t> room;                            // 0 none, k+1 room k.
+  std::vector<std::uint8_t> keep;                            // Door keep-out zones.
+  double agent_radius_m = kHabitatObjectNav.agent_radius_m;  // [m]
   int main_size = 0;
   int big_components = 0;
 

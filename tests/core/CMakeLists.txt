@@ -3,6 +3,7 @@ reasonnavi_add_test(core
     geometry_test.cpp
     grid_test.cpp
     grid_traversal_test.cpp
+    habitat_test.cpp
     hash_test.cpp
     result_test.cpp
     text_test.cpp

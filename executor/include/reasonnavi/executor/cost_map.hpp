@@ -19,13 +19,14 @@
 
 #include "reasonnavi/core/geometry.hpp"
 #include "reasonnavi/core/grid.hpp"
+#include "reasonnavi/core/habitat.hpp"
 #include "reasonnavi/core/result.hpp"
 #include "reasonnavi/executor/occupancy_map.hpp"
 
 namespace reasonnavi::executor {
 
 struct CostConfig {
-  double robot_radius_m = 0.18;
+  double robot_radius_m = kHabitatObjectNav.agent_radius_m;  // [m]
   double inflation_radius_m = 0.70;  // Cost decays to 1 at this distance [m].
   double cost_scaling_per_m = 3.0;   // k [1/m].
   double inflation_weight = 1.0;     // alpha.

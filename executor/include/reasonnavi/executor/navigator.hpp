@@ -37,6 +37,7 @@
 #include "reasonnavi/core/agent.hpp"
 #include "reasonnavi/core/geometry.hpp"
 #include "reasonnavi/core/grid.hpp"
+#include "reasonnavi/core/habitat.hpp"
 #include "reasonnavi/core/result.hpp"
 #include "reasonnavi/executor/cost_map.hpp"
 #include "reasonnavi/executor/global_planner.hpp"
@@ -48,11 +49,12 @@ namespace reasonnavi::executor {
 struct VerificationConfig {
   double first_threshold_m = 2.0;   // Start detecting every step within this of the waypoint [m].
   double second_threshold_m = 0.5;  // Approach this close before the 360-degree scan [m].
-  double success_distance_m = 1.0;  // Task success radius around the object [m].
-  double standoff_m = 0.75;         // Stand-off distance to the target's seen surface [m].
-  double min_score = 0.5;           // Detections below this score are ignored.
-  int min_mask_pixels = 10;         // Fewer valid masked depth pixels: ignore the detection.
-  int confirmations = 2;            // Consistent detections needed before committing.
+  // Task success radius around the object [m].
+  double success_distance_m = kHabitatObjectNav.success_distance_m;
+  double standoff_m = 0.75;             // Stand-off distance to the target's seen surface [m].
+  double min_score = 0.5;               // Detections below this score are ignored.
+  int min_mask_pixels = 10;             // Fewer valid masked depth pixels: ignore the detection.
+  int confirmations = 2;                // Consistent detections needed before committing.
   double confirmation_radius_m = 0.75;  // Detections this close count as the same object [m].
   double max_target_offset_m = 5.0;  // Targets farther than this from the waypoint are ignored [m].
 };
@@ -75,14 +77,15 @@ struct NavigatorConfig {
   VfhConfig vfh;
   VerificationConfig verification;
   RecoveryConfig recovery;
-  int replan_period_steps = 8;                 // T.
-  double off_path_m = 0.5;                     // Replan when farther than this from the path [m].
-  double waypoint_lookahead_m = 0.75;          // d0.
-  double goal_tolerance_m = 0.25;              // Stateful xy goal checker [m].
-  double turn_angle_rad = 0.5235987755982988;  // 30 degrees (Habitat ObjectNav).
-  double forward_step_m = 0.25;
+  int replan_period_steps = 8;         // T.
+  double off_path_m = 0.5;             // Replan when farther than this from the path [m].
+  double waypoint_lookahead_m = 0.75;  // d0.
+  double goal_tolerance_m = 0.25;      // Stateful xy goal checker [m].
+  double turn_angle_rad = kHabitatObjectNav.turn_angle_rad();  // [rad]
+  double forward_step_m = kHabitatObjectNav.forward_step_m;    // [m]
   double collision_displacement_m = 0.05;  // A forward step shorter than this is a collision.
-  int max_steps = 500;                     // Episode step limit (the executor stops before it).
+  // Episode step limit (the executor stops before it).
+  int max_steps = kHabitatObjectNav.max_steps;
   bool paper_mode = false;          // Off: try the next ranked candidate after a failed check.
   bool verify_target = true;        // Off: stop at the waypoint (PointNav-style).
   bool continuous_control = false;  // Also emit a VelocityCommand.

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "reasonnavi/core/geometry.hpp"
+#include "reasonnavi/core/habitat.hpp"
 #include "reasonnavi/core/result.hpp"
 #include "reasonnavi/executor/cost_map.hpp"
 #include "reasonnavi/executor/occupancy_map.hpp"
@@ -25,19 +26,19 @@
 namespace reasonnavi::executor {
 
 struct VfhConfig {
-  int sectors = 72;              // 5 degrees each.
-  int headings = 12;             // Reachable headings (360 / turn angle).
-  double window_radius_m = 2.0;  // Active window.
-  double robot_radius_m = 0.18;
-  double safety_distance_m = 0.10;  // Enlargement = robot radius + this.
-  double tau_low = 1.0;             // Hysteresis thresholds, in edge-cell equivalents.
+  int sectors = 72;                             // 5 degrees each.
+  int headings = kHabitatObjectNav.headings();  // Reachable headings (360 / turn angle).
+  double window_radius_m = 2.0;                 // Active window.
+  double robot_radius_m = kHabitatObjectNav.agent_radius_m;  // [m]
+  double safety_distance_m = 0.10;                           // Enlargement = robot radius + this.
+  double tau_low = 1.0;  // Hysteresis thresholds, in edge-cell equivalents.
   double tau_high = 2.0;
   double near_magnitude = 4.0;  // Magnitude of a cell at the robot (an edge cell gives 1).
-  double mu1 = 5.0, mu2 = 2.0, mu3 = 2.0;     // Root cost weights (target, turn, previous).
-  double mu1p = 5.0, mu2p = 1.0, mu3p = 1.0;  // Projected weights.
-  double discount = 0.8;                      // lambda.
-  double step_m = 0.25;                       // Projected step d_s.
-  int depth = 6;                              // n_g.
+  double mu1 = 5.0, mu2 = 2.0, mu3 = 2.0;            // Root cost weights (target, turn, previous).
+  double mu1p = 5.0, mu2p = 1.0, mu3p = 1.0;         // Projected weights.
+  double discount = 0.8;                             // lambda.
+  double step_m = kHabitatObjectNav.forward_step_m;  // Projected step d_s [m].
+  int depth = 6;                                     // n_g.
   int max_expansions = 200;
   double feasibility_relax_m = 0.0;  // Forward check clearance relaxation [m].
 };

@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "reasonnavi/core/agent.hpp"
+#include "reasonnavi/core/habitat.hpp"
 #include "reasonnavi/core/result.hpp"
 #include "reasonnavi/sim/scene.hpp"
 #include "reasonnavi/sim/world.hpp"
@@ -35,8 +36,10 @@ enum class SuccessMode {
 
 struct SuccessConfig {
   SuccessMode mode = SuccessMode::kObjectDistance;
-  double success_distance_m = 1.0;   // kObjectDistance: Euclidean to the footprint, in view.
-  double viewpoint_radius_m = 1.0;   // kHabitatViewpoints: how far view points may lie.
+  // kObjectDistance: Euclidean to the footprint, in view [m].
+  double success_distance_m = kHabitatObjectNav.success_distance_m;
+  // kHabitatViewpoints: how far view points may lie [m].
+  double viewpoint_radius_m = kHabitatObjectNav.success_distance_m;
   double viewpoint_success_m = 0.1;  // kHabitatViewpoints: geodesic to the nearest view point.
 };
 Status Validate(const SuccessConfig& config);

@@ -28,6 +28,7 @@
 
 #include "reasonnavi/core/geometry.hpp"
 #include "reasonnavi/core/grid.hpp"
+#include "reasonnavi/core/habitat.hpp"
 #include "reasonnavi/core/image.hpp"
 #include "reasonnavi/core/result.hpp"
 #include "reasonnavi/sim/scene.hpp"
@@ -41,14 +42,15 @@ struct HouseConfig {
   double plan_resolution_m = 0.02;  // plan.png [m/px].
   double wall_thickness_m = 0.15;
   double door_width_m = 0.9;
-  double agent_radius_m = 0.18;  // Furniture keeps navigable space connected for this radius.
-  std::string name;              // Scene name; default "house_<seed>".
+  // Furniture keeps navigable space connected for this radius [m].
+  double agent_radius_m = kHabitatObjectNav.agent_radius_m;
+  std::string name;  // Scene name; default "house_<seed>".
 };
 Status Validate(const HouseConfig& config);
 
 struct FurnishConfig {
   std::uint64_t random_seed = 1;
-  double agent_radius_m = 0.18;
+  double agent_radius_m = kHabitatObjectNav.agent_radius_m;  // [m]
   double min_room_area_m2 = 4.0;   // Smaller regions get no room of their own.
   double door_clearance_m = 0.45;  // Free-space clearance that separates rooms (doors narrower).
   double plan_resolution_m = 0.0;  // plan.png [m/px]; 0 = the map's resolution.

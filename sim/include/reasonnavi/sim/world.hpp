@@ -32,6 +32,7 @@
 #include "reasonnavi/core/agent.hpp"
 #include "reasonnavi/core/geometry.hpp"
 #include "reasonnavi/core/grid.hpp"
+#include "reasonnavi/core/habitat.hpp"
 #include "reasonnavi/core/image.hpp"
 #include "reasonnavi/core/result.hpp"
 #include "reasonnavi/sim/scene.hpp"
@@ -40,10 +41,10 @@
 namespace reasonnavi::sim {
 
 struct AgentConfig {
-  double forward_step_m = 0.25;
-  double turn_angle_deg = 30.0;
-  double radius_m = 0.18;
-  int max_steps = 500;  // Actions per episode (STOP included).
+  double forward_step_m = kHabitatObjectNav.forward_step_m;  // [m]
+  double turn_angle_deg = kHabitatObjectNav.turn_angle_deg;  // [deg]
+  double radius_m = kHabitatObjectNav.agent_radius_m;        // [m]
+  int max_steps = kHabitatObjectNav.max_steps;               // Actions per episode (STOP included).
 };
 Status Validate(const AgentConfig& config);
 
