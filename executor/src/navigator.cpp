@@ -7,6 +7,7 @@
 #include <deque>
 #include <limits>
 #include <numbers>
+#include <sstream>
 
 #include "reasonnavi/core/text.hpp"
 
@@ -17,6 +18,18 @@ using Clock = std::chrono::steady_clock;
 
 double Ms(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double, std::milli>(b - a).count();
+}
+
+constexpr double kAngleEps = 1e-6;      // Heading comparisons [rad].
+constexpr double kDistanceEps = 1e-6;   // Distance comparisons [m].
+constexpr int kRecoveryRoundKinds = 4;  // Re-observe, spin, turn around, relaxed replan.
+constexpr int kMaxPhaseChanges = 4;     // Phase or candidate changes decided within one step.
+
+// A radius for messages: "2 m", "1.5 m".
+std::string Metres(double m) {
+  std::ostringstream out;
+  out << m << " m";
+  return out.str();
 }
 
 bool FinitePose(const Pose2& p) {
@@ -75,6 +88,35 @@ std::string_view ToString(NavPhase p) {
   return "unknown";
 }
 
+Status Validate(const PathFollowConfig& p) {
+  auto bad = [](const char* field, double value) {
+    return MakeError(ErrorCode::kInvalidArgument, "NavigatorConfig.path_follow.", field, " = ",
+                     value, " is out of range");
+  };
+  auto radii_ok = [](const std::vector<double>& radii) {
+    return !radii.empty() && std::all_of(radii.begin(), radii.end(),
+                                         [](double r) { return r > 0.0 && std::isfinite(r); });
+  };
+  if (p.track_window_points < 1) return bad("track_window_points", p.track_window_points);
+  if (p.check_stride_points < 1) return bad("check_stride_points", p.check_stride_points);
+  if (!(p.goal_moved_m > 0.0)) return bad("goal_moved_m", p.goal_moved_m);
+  if (!(p.periodic_gain > 0.0 && p.periodic_gain <= 1.0))
+    return bad("periodic_gain", p.periodic_gain);
+  if (p.heading_window_points < 2) return bad("heading_window_points", p.heading_window_points);
+  if (!(p.lateral_weight >= 0.0)) return bad("lateral_weight", p.lateral_weight);
+  if (!(p.min_advance_m >= 0.0)) return bad("min_advance_m", p.min_advance_m);
+  if (!(p.turn_penalty_m >= 0.0)) return bad("turn_penalty_m", p.turn_penalty_m);
+  if (!(p.start_relocate_radius_m > 0.0))
+    return bad("start_relocate_radius_m", p.start_relocate_radius_m);
+  if (!radii_ok(p.waypoint_relocate_radii_m)) return bad("waypoint_relocate_radii_m", 0.0);
+  if (!radii_ok(p.goal_relocate_radii_m)) return bad("goal_relocate_radii_m", 0.0);
+  if (!(p.reachable_seed_radius_m >= 0.0))
+    return bad("reachable_seed_radius_m", p.reachable_seed_radius_m);
+  if (!(p.graze_clearance_share >= 0.0 && p.graze_clearance_share <= 1.0))
+    return bad("graze_clearance_share", p.graze_clearance_share);
+  return OkStatus();
+}
+
 Status Validate(const NavigatorConfig& c) {
   RN_RETURN_IF_ERROR(Validate(c.map));
   RN_RETURN_IF_ERROR(Validate(c.cost));
@@ -101,6 +143,21 @@ Status Validate(const NavigatorConfig& c) {
     return bad("verification.confirmation_radius_m", v.confirmation_radius_m);
   if (!(v.max_target_offset_m > 0.0))
     return bad("verification.max_target_offset_m", v.max_target_offset_m);
+  if (!(v.same_target_factor >= 1.0))
+    return bad("verification.same_target_factor", v.same_target_factor);
+  if (!(v.standoff_tolerance_m >= 0.0))
+    return bad("verification.standoff_tolerance_m", v.standoff_tolerance_m);
+  if (!(v.approach_radius_m > 0.0))
+    return bad("verification.approach_radius_m", v.approach_radius_m);
+  if (!(v.success_margin_m >= 0.0 && v.success_margin_m < v.success_distance_m))
+    return bad("verification.success_margin_m", v.success_margin_m);
+  if (v.surface_points < 1) return bad("verification.surface_points", v.surface_points);
+  if (v.max_target_surface_points < v.surface_points)
+    return bad("verification.max_target_surface_points", v.max_target_surface_points);
+  if (!(v.min_depth_margin_m >= 0.0))
+    return bad("verification.min_depth_margin_m", v.min_depth_margin_m);
+  if (!(v.max_depth_margin_m >= 0.0))
+    return bad("verification.max_depth_margin_m", v.max_depth_margin_m);
   const RecoveryConfig& r = c.recovery;
   if (r.progress_window_steps < 2)
     return bad("recovery.progress_window_steps", r.progress_window_steps);
@@ -113,6 +170,11 @@ Status Validate(const NavigatorConfig& c) {
   if (!(r.pose_jump_m > c.forward_step_m)) return bad("recovery.pose_jump_m", r.pose_jump_m);
   if (r.max_unreachable_replans < 1)
     return bad("recovery.max_unreachable_replans", r.max_unreachable_replans);
+  if (!(r.progress_reset_m > 0.0)) return bad("recovery.progress_reset_m", r.progress_reset_m);
+  if (r.max_collision_streak < 1)
+    return bad("recovery.max_collision_streak", r.max_collision_streak);
+  if (r.back_off_steps < 0) return bad("recovery.back_off_steps", r.back_off_steps);
+  RN_RETURN_IF_ERROR(Validate(c.path_follow));
   if (c.replan_period_steps < 1) return bad("replan_period_steps", c.replan_period_steps);
   if (!(c.off_path_m > 0.0)) return bad("off_path_m", c.off_path_m);
   if (!(c.waypoint_lookahead_m > 0.0)) return bad("waypoint_lookahead_m", c.waypoint_lookahead_m);
@@ -123,6 +185,8 @@ Status Validate(const NavigatorConfig& c) {
   if (!(c.collision_displacement_m >= 0.0 && c.collision_displacement_m < c.forward_step_m))
     return bad("collision_displacement_m", c.collision_displacement_m);
   if (c.max_steps < 1) return bad("max_steps", c.max_steps);
+  if (c.next_candidate_min_steps_left < 1)
+    return bad("next_candidate_min_steps_left", c.next_candidate_min_steps_left);
   if (!(c.max_linear_mps > 0.0)) return bad("max_linear_mps", c.max_linear_mps);
   if (!(c.max_angular_radps > 0.0)) return bad("max_angular_radps", c.max_angular_radps);
   const double turns = 2.0 * std::numbers::pi / c.turn_angle_rad;
@@ -146,37 +210,49 @@ struct Navigator::Impl {
   std::vector<GoalCandidate> candidates;
   std::string category;
 
-  // Episode state.
-  bool started = false;
-  double heading_origin = 0.0;
-  std::optional<Pose2> last_pose;
-  std::optional<Action> last_action;
-  NavPhase phase = NavPhase::kNavigate;
-  int candidate_index = 0;
-  std::optional<Point2> goal;  // Relocated goal of the current phase.
-  std::vector<Point2> path;
-  std::size_t path_index = 0;
-  int steps_since_plan = 0;
-  bool force_replan = true;
-  int plan_failures = 0;
-  int unreachable_count = 0;
-  std::deque<Point2> history;
-  int rounds_without_progress = 0;
-  int total_rounds = 0;
-  Point2 recovery_anchor;
-  std::deque<Action> recovery_queue;
-  double relax_m = 0.0;
-  int collision_streak = 0;
-  int bad_frames = 0;
-  int scan_turns = 0;
-  std::optional<Point2> target;        // Centroid of the confirmed target [m].
-  std::vector<Point2> target_surface;  // Its back-projected surface points (subsampled) [m].
-  bool standoff_is_approach = false;   // The goal only approaches the target (no stand-off yet).
-  int out_of_reach_turns = 0;          // Re-observing turns at such an approach point.
-  int detections = 0;
-  std::vector<Point2> sightings;  // Back-projected detections not yet confirmed.
-  bool terminal = false;
-  StepResult terminal_result;
+  // Episode state, grouped by the phase that owns it.
+  struct EpisodeState {
+    bool started = false;
+    double heading_origin = 0.0;  // The first pose's yaw: reachable headings are k turns from it.
+    std::optional<Pose2> last_pose;
+    std::optional<Action> last_action;
+    NavPhase phase = NavPhase::kNavigate;
+    int candidate_index = 0;
+    std::optional<Point2> goal;  // Relocated goal of the current phase.
+    int collision_streak = 0;
+    int bad_frames = 0;
+    bool terminal = false;
+    StepResult terminal_result;
+  };
+  struct PlanState {  // Global path and its replanning triggers.
+    std::vector<Point2> path;
+    std::size_t path_index = 0;
+    int steps_since_plan = 0;
+    bool force_replan = true;
+    int failures = 0;
+    int unreachable_count = 0;  // Steps in a row without a relocatable goal.
+    double relax_m = 0.0;       // Clearance relaxation in force for this candidate [m].
+  };
+  struct RecoveryState {
+    std::deque<Point2> history;  // Recent positions for the progress check.
+    int rounds_without_progress = 0;
+    int total_rounds = 0;
+    Point2 anchor;             // Where the last round started.
+    std::deque<Action> queue;  // The round's remaining actions.
+  };
+  struct VerifyState {
+    int scan_turns = 0;
+    std::optional<Point2> target;        // Centroid of the confirmed target [m].
+    std::vector<Point2> target_surface;  // Its back-projected surface points (subsampled) [m].
+    bool standoff_is_approach = false;   // The goal only approaches the target (no stand-off yet).
+    int out_of_reach_turns = 0;          // Re-observing turns at such an approach point.
+    int detections = 0;
+    std::vector<Point2> sightings;  // Back-projected detections not yet confirmed.
+  };
+  EpisodeState episode;
+  PlanState plan;
+  RecoveryState recovery;
+  VerifyState verify;
 
   Impl(NavigatorConfig c, OccupancyMap m, std::vector<GoalCandidate> cand, std::string cat)
       : config(std::move(c)),
@@ -188,46 +264,82 @@ struct Navigator::Impl {
 
   StepResult Step(const Observation& obs);
 
-  StepResult Finish(StepResult r, NavStatus status, FailureReason reason, std::string message) {
+  // The step being decided: its observation, pose, start time and the result built so far.
+  struct StepContext {
+    const Observation& obs;
+    Pose2 pose;
+    Clock::time_point start;
+    StepResult r;
+  };
+  // A phase handler's verdict: the step's result, or nullopt to go on (or decide again).
+  using Verdict = std::optional<StepResult>;
+  // A goal for this step, or (without one) a verdict; neither means decide again.
+  struct GoalChoice {
+    std::optional<Point2> goal;
+    Verdict verdict;
+  };
+  // What Drive decided, for the caller to merge into the step's debug record.
+  struct DriveResult {
+    Action action = Action::kTurnLeft;
+    bool replanned = false;
+    double planning_ms = 0.0;
+    double local_ms = 0.0;
+    std::vector<Point2> new_path;  // The accepted new path (empty if none).
+    Point2 waypoint;
+    std::string note;
+    bool recovery = false;  // A recovery round started.
+  };
+
+  // Step phases, in order.
+  Verdict CheckLocalization(StepContext& s);
+  bool HandlePoseJump(StepContext& s);
+  void HandleCollision(const StepContext& s);
+  Verdict UpdateMap(StepContext& s, bool jump);
+  void UpdateCost(StepContext& s);
+  void UpdateTarget(StepContext& s);
+  Verdict CheckProgress(StepContext& s);
+  StepResult DecideForCandidate(StepContext& s);
+  Verdict ScanStep(StepContext& s);
+  Verdict GoalStep(StepContext& s);
+  GoalChoice StandoffGoal(StepContext& s);
+  GoalChoice RelocateGoal(StepContext& s, Point2 raw);
+  Verdict OnGoal(StepContext& s, Point2 raw, Point2 goal);
+  Verdict NextCandidateOrGiveUp(StepContext& s, const char* note);
+
+  StepResult Emit(StepContext& s, Action a);
+  StepResult Finish(StepContext& s, NavStatus status, FailureReason reason, std::string message) {
+    StepResult& r = s.r;
     r.action = Action::kStop;
     r.status = status;
     r.reason = reason;
     r.message = std::move(message);
     r.debug.phase = NavPhase::kDone;
+    r.debug.timings.total_ms = Ms(s.start, Clock::now());
     if (config.continuous_control) r.velocity = VelocityCommand{};
-    terminal = true;
-    terminal_result = r;
-    terminal_result.debug.path.clear();
-    phase = NavPhase::kDone;
+    episode.terminal = true;
+    episode.terminal_result = r;
+    episode.terminal_result.debug.path.clear();
+    episode.phase = NavPhase::kDone;
     return r;
   }
 
   void ResetNavigation() {
-    path.clear();
-    path_index = 0;
-    force_replan = true;
-    plan_failures = 0;
-    unreachable_count = 0;
-    out_of_reach_turns = 0;
-    history.clear();
-    recovery_queue.clear();
-    rounds_without_progress = 0;
-    relax_m = 0.0;
+    plan = PlanState{.steps_since_plan = plan.steps_since_plan};
+    verify.out_of_reach_turns = 0;
+    recovery.history.clear();
+    recovery.queue.clear();
+    recovery.rounds_without_progress = 0;
   }
 
   // Moves to the next ranked candidate if allowed. Returns false when none is left.
   bool NextCandidate(int step) {
     if (config.paper_mode) return false;
-    if (candidate_index + 1 >= static_cast<int>(candidates.size())) return false;
-    if (step >= config.max_steps - 2) return false;
-    ++candidate_index;
-    phase = NavPhase::kNavigate;
-    goal.reset();
-    target.reset();
-    target_surface.clear();
-    detections = 0;
-    sightings.clear();
-    scan_turns = 0;
+    if (episode.candidate_index + 1 >= static_cast<int>(candidates.size())) return false;
+    if (step >= config.max_steps - config.next_candidate_min_steps_left) return false;
+    ++episode.candidate_index;
+    episode.phase = NavPhase::kNavigate;
+    episode.goal.reset();
+    verify = VerifyState{.standoff_is_approach = verify.standoff_is_approach};
     ResetNavigation();
     return true;
   }
@@ -235,96 +347,42 @@ struct Navigator::Impl {
   // A detection of the target category, back-projected to the world frame.
   struct Sighting {
     Point2 centroid;              // Per-axis median of the masked depth pixels [m].
-    std::vector<Point2> surface;  // Up to kSurfacePoints of those pixels [m].
+    std::vector<Point2> surface;  // Up to verification.surface_points of those pixels [m].
   };
-  static constexpr std::size_t kSurfacePoints = 48;
   std::optional<Sighting> BackProject(const Observation& obs) const;
   double DistanceToTarget(Point2 p) const {
-    double best = target ? Distance(p, *target) : std::numeric_limits<double>::infinity();
-    for (const Point2& q : target_surface) best = std::min(best, Distance(p, q));
+    double best =
+        verify.target ? Distance(p, *verify.target) : std::numeric_limits<double>::infinity();
+    for (const Point2& q : verify.target_surface) best = std::min(best, Distance(p, q));
     return best;
   }
   std::optional<Point2> StandoffPoint(Point2 robot) const;
-  // SemExp's greedy rule (turn if the heading error exceeds half a turn, else forward) with the
-  // action guard of local_planning.md §1.5.1: never reverse the previous turn unless the error
-  // exceeds a whole turn step, which stops left/right chattering at a 45-degree bearing.
-  Action HeadingAction(const Pose2& pose, double heading) const {
-    const double err = NormalizeAngle(heading - pose.yaw);
-    const double half = 0.5 * config.turn_angle_rad + 1e-6;
-    if (std::abs(err) <= half && ForwardFeasible(pose)) return Action::kMoveForward;
-    const Action turn = err > 0.0 ? Action::kTurnLeft : Action::kTurnRight;
-    const bool reverses = (turn == Action::kTurnLeft && last_action == Action::kTurnRight) ||
-                          (turn == Action::kTurnRight && last_action == Action::kTurnLeft);
-    if (reverses && std::abs(err) <= config.turn_angle_rad + 1e-6 && ForwardFeasible(pose)) {
-      return Action::kMoveForward;
-    }
-    if (std::abs(err) <= half) {
-      // Aligned but blocked ahead: keep turning the way we were turning.
-      return last_action == Action::kTurnRight ? Action::kTurnRight : Action::kTurnLeft;
-    }
-    return turn;
-  }
-  void StartRecovery(const Pose2& pose, StepDebug& debug);
+  Action HeadingAction(const Pose2& pose, double heading) const;
+  // Starts the next recovery round; returns its note for the debug record.
+  std::string StartRecovery(const Pose2& pose);
+  // StartRecovery, then the round's first action (turn left if it has none).
+  StepResult RecoverNow(StepContext& s);
   void UpdateReachable(Point2 robot) {
-    reachable = cost.ReachableMask(robot, 0.5, relax_m);
-    reachable_relax_m = relax_m;
+    reachable = cost.ReachableMask(robot, config.path_follow.reachable_seed_radius_m, plan.relax_m);
+    reachable_relax_m = plan.relax_m;
   }
   // Depth-made obstacles may close a gap the robot fits through by a few centimetres: relax the
   // clearance (kept for this candidate) and recompute the reachable cells. False if already
   // relaxed.
   bool RelaxClearanceOnce(Point2 robot) {
-    if (relax_m != 0.0) return false;
-    relax_m = config.recovery.relaxed_clearance_m;
+    if (plan.relax_m != 0.0) return false;
+    plan.relax_m = config.recovery.relaxed_clearance_m;
     UpdateReachable(robot);
     return true;
   }
-  bool ForwardFeasible(const Pose2& pose) const {
-    const Point2 p = pose.position();
-    const Point2 q{p.x + config.forward_step_m * std::cos(pose.yaw),
-                   p.y + config.forward_step_m * std::sin(pose.yaw)};
-    // Starting inside the inflated band (grazing a wall): allow moving if it does not get worse.
-    if (!cost.IsValidAt(p, relax_m))
-      return cost.DistanceAt(q) > cost.DistanceAt(p) &&
-             cost.IsValidAt(q, config.cost.robot_radius_m * 0.5);
-    return cost.SegmentValid(p, q, relax_m);
-  }
-  // The global path leads where the straight segment to the waypoint is blocked (door jambs,
-  // furniture corners): among the reachable headings whose forward step is feasible, the one
-  // that advances furthest along the path, penalised by the lateral error from it. nullopt if
-  // no heading advances (VFH* takes over).
-  std::optional<double> PathFollowingHeading(const Pose2& pose) const {
-    if (path.size() < 2) return std::nullopt;
-    const Point2 p = pose.position();
-    const std::size_t end = std::min(path.size(), path_index + 80);
-    auto progress = [&](Point2 q) {
-      double best = -std::numeric_limits<double>::infinity();
-      double arc = 0.0;
-      for (std::size_t i = path_index; i < end; ++i) {
-        if (i > path_index) arc += Distance(path[i - 1], path[i]);
-        best = std::max(best, arc - 2.0 * Distance(q, path[i]));
-      }
-      return best;
-    };
-    const double here = progress(p);
-    std::optional<double> best_heading;
-    double best_score = here + 0.05;  // Must advance by at least 5 cm.
-    for (int k = 0; k < config.vfh.headings; ++k) {
-      const double h = NormalizeAngle(heading_origin + k * config.turn_angle_rad);
-      const Pose2 probe{p.x, p.y, h};
-      if (!ForwardFeasible(probe)) continue;
-      const Point2 q{p.x + config.forward_step_m * std::cos(h),
-                     p.y + config.forward_step_m * std::sin(h)};
-      const double turns = std::abs(NormalizeAngle(h - pose.yaw)) / config.turn_angle_rad;
-      const double score = progress(q) - 0.01 * turns;
-      if (score > best_score) {
-        best_score = score;
-        best_heading = h;
-      }
-    }
-    return best_heading;
-  }
-  // Drives towards `goal` with the global path and VFH*; returns the action.
-  Action Drive(const Pose2& pose, Point2 goal_point, StepResult& r, int step);
+  bool ForwardFeasible(const Pose2& pose) const;
+  std::optional<double> PathFollowingHeading(const Pose2& pose) const;
+  // Drives towards `goal_point` with the global path and VFH*. `note` is the step's note so far.
+  DriveResult Drive(const Pose2& pose, Point2 goal_point, std::string note);
+  bool NeedsReplan(Point2 p, Point2 goal_point);
+  void Replan(Point2 p, Point2 goal_point, bool periodic, DriveResult& out);
+  Point2 Waypoint(Point2 p, Point2 goal_point) const;
+  void LocalAction(const Pose2& pose, DriveResult& out);
 };
 
 std::optional<Navigator::Impl::Sighting> Navigator::Impl::BackProject(
@@ -354,7 +412,9 @@ std::optional<Navigator::Impl::Sighting> Navigator::Impl::BackProject(
         if (has_mask && det.mask[static_cast<std::size_t>(v - det.y0) * w + (u - det.x0)] == 0)
           continue;
         const double z = d.depth_m[static_cast<std::size_t>(v) * d.width + u];
-        if (!std::isfinite(z) || z <= k.min_depth_m + 1e-4 || z >= k.max_depth_m - 1e-3) continue;
+        if (!std::isfinite(z) || z <= k.min_depth_m + config.verification.min_depth_margin_m ||
+            z >= k.max_depth_m - config.verification.max_depth_margin_m)
+          continue;
         const double left = -(u - k.cx) * z / k.fx;
         xs.push_back(obs.pose.x + z * c - left * s);
         ys.push_back(obs.pose.y + z * s + left * c);
@@ -369,7 +429,8 @@ std::optional<Navigator::Impl::Sighting> Navigator::Impl::BackProject(
     if (det.score > best_score) {
       best_score = det.score;
       Sighting sighting;
-      const std::size_t stride = std::max<std::size_t>(1, xs.size() / kSurfacePoints);
+      const std::size_t stride = std::max<std::size_t>(
+          1, xs.size() / static_cast<std::size_t>(config.verification.surface_points));
       for (std::size_t i = 0; i < xs.size(); i += stride)
         sighting.surface.push_back({xs[i], ys[i]});
       sighting.centroid = {median(xs), median(ys)};
@@ -384,9 +445,9 @@ std::optional<Point2> Navigator::Impl::StandoffPoint(Point2 robot) const {
   // success distance and not inside it); the one nearest the robot.
   const GridFrame& f = cost.frame();
   const double radius = config.verification.standoff_m;
-  const Point2 object = *target;
+  const Point2 object = *verify.target;
   double extent = 0.0;
-  for (const Point2& q : target_surface) extent = std::max(extent, Distance(q, object));
+  for (const Point2& q : verify.target_surface) extent = std::max(extent, Distance(q, object));
   const Cell c0 = f.WorldToCellUnchecked(object);
   const int rc = static_cast<int>(
       std::ceil((extent + config.verification.success_distance_m) / f.resolution_m));
@@ -411,121 +472,189 @@ std::optional<Point2> Navigator::Impl::StandoffPoint(Point2 robot) const {
   return std::nullopt;
 }
 
-void Navigator::Impl::StartRecovery(const Pose2& pose, StepDebug& debug) {
-  const int round = total_rounds % 4;
-  ++total_rounds;
-  ++rounds_without_progress;
-  recovery_anchor = pose.position();
-  recovery_queue.clear();
-  history.clear();
-  force_replan = true;
+// SemExp's greedy rule (turn if the heading error exceeds half a turn, else forward) with the
+// action guard of local_planning.md §1.5.1: never reverse the previous turn unless the error
+// exceeds a whole turn step, which stops left/right chattering at a 45-degree bearing.
+Action Navigator::Impl::HeadingAction(const Pose2& pose, double heading) const {
+  const double err = NormalizeAngle(heading - pose.yaw);
+  const double half = 0.5 * config.turn_angle_rad + kAngleEps;
+  if (std::abs(err) <= half && ForwardFeasible(pose)) return Action::kMoveForward;
+  const Action turn = err > 0.0 ? Action::kTurnLeft : Action::kTurnRight;
+  const std::optional<Action> last = episode.last_action;
+  const bool reverses = (turn == Action::kTurnLeft && last == Action::kTurnRight) ||
+                        (turn == Action::kTurnRight && last == Action::kTurnLeft);
+  if (reverses && std::abs(err) <= config.turn_angle_rad + kAngleEps && ForwardFeasible(pose)) {
+    return Action::kMoveForward;
+  }
+  if (std::abs(err) <= half) {
+    // Aligned but blocked ahead: keep turning the way we were turning.
+    return last == Action::kTurnRight ? Action::kTurnRight : Action::kTurnLeft;
+  }
+  return turn;
+}
+
+bool Navigator::Impl::ForwardFeasible(const Pose2& pose) const {
+  const Point2 p = pose.position();
+  const Point2 q{p.x + config.forward_step_m * std::cos(pose.yaw),
+                 p.y + config.forward_step_m * std::sin(pose.yaw)};
+  // Starting inside the inflated band (grazing a wall): allow moving if it does not get worse.
+  if (!cost.IsValidAt(p, plan.relax_m)) {
+    return cost.DistanceAt(q) > cost.DistanceAt(p) &&
+           cost.IsValidAt(q, config.cost.robot_radius_m * config.path_follow.graze_clearance_share);
+  }
+  return cost.SegmentValid(p, q, plan.relax_m);
+}
+
+// The global path leads where the straight segment to the waypoint is blocked (door jambs,
+// furniture corners): among the reachable headings whose forward step is feasible, the one
+// that advances furthest along the path, penalised by the lateral error from it. nullopt if
+// no heading advances (VFH* takes over).
+std::optional<double> Navigator::Impl::PathFollowingHeading(const Pose2& pose) const {
+  const PathFollowConfig& pf = config.path_follow;
+  const std::vector<Point2>& path = plan.path;
+  if (path.size() < 2) return std::nullopt;
+  const Point2 p = pose.position();
+  const std::size_t end =
+      std::min(path.size(), plan.path_index + static_cast<std::size_t>(pf.heading_window_points));
+  auto progress = [&](Point2 q) {
+    double best = -std::numeric_limits<double>::infinity();
+    double arc = 0.0;
+    for (std::size_t i = plan.path_index; i < end; ++i) {
+      if (i > plan.path_index) arc += Distance(path[i - 1], path[i]);
+      best = std::max(best, arc - pf.lateral_weight * Distance(q, path[i]));
+    }
+    return best;
+  };
+  std::optional<double> best_heading;
+  double best_score = progress(p) + pf.min_advance_m;
+  for (int k = 0; k < config.vfh.headings; ++k) {
+    const double h = NormalizeAngle(episode.heading_origin + k * config.turn_angle_rad);
+    if (!ForwardFeasible(Pose2{p.x, p.y, h})) continue;
+    const Point2 q{p.x + config.forward_step_m * std::cos(h),
+                   p.y + config.forward_step_m * std::sin(h)};
+    const double turns = std::abs(NormalizeAngle(h - pose.yaw)) / config.turn_angle_rad;
+    const double score = progress(q) - pf.turn_penalty_m * turns;
+    if (score > best_score) {
+      best_score = score;
+      best_heading = h;
+    }
+  }
+  return best_heading;
+}
+
+std::string Navigator::Impl::StartRecovery(const Pose2& pose) {
+  const int round = recovery.total_rounds % kRecoveryRoundKinds;
+  ++recovery.total_rounds;
+  ++recovery.rounds_without_progress;
+  recovery.anchor = pose.position();
+  recovery.queue.clear();
+  recovery.history.clear();
+  plan.force_replan = true;
   const int turns_90 =
       std::max(1, static_cast<int>(std::lround(0.5 * std::numbers::pi / config.turn_angle_rad)));
+  auto turn = [&](Action a, int n) {
+    for (int i = 0; i < n; ++i) recovery.queue.push_back(a);
+  };
   switch (round) {
     case 0: {  // Clear stale obstacles nearby and look around.
       const int cleared = map.ClearObstacles(pose.position(), config.recovery.clear_radius_m);
-      for (int i = 0; i < 4 * turns_90; ++i) recovery_queue.push_back(Action::kTurnLeft);
-      debug.note = "recovery: cleared " + std::to_string(cleared) + " cells, re-observe";
-      break;
+      turn(Action::kTurnLeft, 4 * turns_90);
+      return "recovery: cleared " + std::to_string(cleared) + " cells, re-observe";
     }
     case 1:  // Spin 90 degrees.
-      for (int i = 0; i < turns_90; ++i) recovery_queue.push_back(Action::kTurnRight);
-      debug.note = "recovery: spin 90";
-      break;
+      turn(Action::kTurnRight, turns_90);
+      return "recovery: spin 90";
     case 2:  // Turn around and back off.
-      for (int i = 0; i < 2 * turns_90; ++i) recovery_queue.push_back(Action::kTurnLeft);
-      recovery_queue.push_back(Action::kMoveForward);
-      recovery_queue.push_back(Action::kMoveForward);
-      debug.note = "recovery: turn around";
-      break;
+      turn(Action::kTurnLeft, 2 * turns_90);
+      turn(Action::kMoveForward, config.recovery.back_off_steps);
+      return "recovery: turn around";
     default:  // Replan with relaxed clearance.
-      relax_m = config.recovery.relaxed_clearance_m;
-      debug.note = "recovery: relaxed clearance";
-      break;
+      plan.relax_m = config.recovery.relaxed_clearance_m;
+      return "recovery: relaxed clearance";
   }
 }
 
-Action Navigator::Impl::Drive(const Pose2& pose, Point2 goal_point, StepResult& r, int step) {
-  (void)step;
-  const Point2 p = pose.position();
-  // Replanning triggers.
-  // Must-replan triggers; the periodic replan only replaces a still-valid path when it is
-  // clearly cheaper (RRTConnect's topology is arbitrary: flipping between doors would stall).
-  bool replan = force_replan || path.empty();
-  if (!replan && Distance(path.back(), goal_point) > 0.1) replan = true;
-  if (!replan) {
-    // Closest point on the remaining path (monotone progress along it).
-    std::size_t best = path_index;
-    double best_d = std::numeric_limits<double>::infinity();
-    const std::size_t end = std::min(path.size(), path_index + 60);
-    for (std::size_t i = path_index; i < end; ++i) {
-      const double d = Distance(path[i], p);
-      if (d < best_d) {
-        best_d = d;
-        best = i;
-      }
-    }
-    path_index = best;
-    if (best_d > config.off_path_m) replan = true;
-    for (std::size_t i = path_index; !replan && i < path.size(); i += 2) {
-      if (!cost.IsValidAt(path[i], relax_m)) replan = true;
+// Replanning triggers: must-replan conditions; the closest point on the remaining path is
+// tracked on the way (monotone progress along it).
+bool Navigator::Impl::NeedsReplan(Point2 p, Point2 goal_point) {
+  const PathFollowConfig& pf = config.path_follow;
+  if (plan.force_replan || plan.path.empty()) return true;
+  if (Distance(plan.path.back(), goal_point) > pf.goal_moved_m) return true;
+  std::size_t best = plan.path_index;
+  double best_d = std::numeric_limits<double>::infinity();
+  const std::size_t end = std::min(
+      plan.path.size(), plan.path_index + static_cast<std::size_t>(pf.track_window_points));
+  for (std::size_t i = plan.path_index; i < end; ++i) {
+    const double d = Distance(plan.path[i], p);
+    if (d < best_d) {
+      best_d = d;
+      best = i;
     }
   }
-  const bool periodic = !replan && steps_since_plan >= config.replan_period_steps;
-  if (replan || periodic) {
-    const auto t0 = Clock::now();
-    Point2 start = p;
-    if (!cost.IsValidAt(start, relax_m)) {
-      if (auto s = cost.RelocateIn(reachable, p, {0.5})) start = *s;
-    }
-    CostMap relaxed;
-    const CostMap* plan_cost = &cost;
-    if (relax_m > 0.0) {
-      CostConfig rc = config.cost;
-      rc.robot_radius_m = std::max(0.0, rc.robot_radius_m - relax_m);
-      rc.inflation_radius_m = std::max(rc.inflation_radius_m, rc.robot_radius_m);
-      if (Result<CostMap> c = CostMap::Compute(map, rc)) {
-        relaxed = std::move(*c);
-        plan_cost = &relaxed;
-      }
-    }
-    Result<PlanResult> plan = planner.Plan(*plan_cost, start, goal_point);
-    r.debug.timings.planning_ms = Ms(t0, Clock::now());
-    r.debug.replanned = true;
-    steps_since_plan = 0;
-    force_replan = false;
-    if (plan && plan->status == PlanStatus::kSolved) {
-      bool accept = true;
-      if (periodic) {
-        double remaining = cost.SegmentCost(p, path[path_index]);
-        for (std::size_t i = path_index; i + 1 < path.size(); ++i) {
-          remaining += cost.SegmentCost(path[i], path[i + 1]);
-        }
-        accept = plan->cost < 0.9 * remaining;
-      }
-      if (accept) {
-        path = std::move(plan->path);
-        path_index = 0;
-        r.debug.path = path;
-      }
-      plan_failures = 0;
-    } else if (periodic) {
-      // Keep the current, still-valid path.
-    } else {
-      ++plan_failures;
-      path.clear();
-      r.debug.note = plan ? "plan failed" : ToString(plan.error());
-    }
+  plan.path_index = best;
+  if (best_d > config.off_path_m) return true;
+  for (std::size_t i = plan.path_index; i < plan.path.size();
+       i += static_cast<std::size_t>(pf.check_stride_points)) {
+    if (!cost.IsValidAt(plan.path[i], plan.relax_m)) return true;
   }
-  ++steps_since_plan;
+  return false;
+}
 
-  // Waypoint d0 ahead along the path.
+// The periodic replan only replaces a still-valid path when it is clearly cheaper (RRTConnect's
+// topology is arbitrary: flipping between doors would stall).
+void Navigator::Impl::Replan(Point2 p, Point2 goal_point, bool periodic, DriveResult& out) {
+  const auto t0 = Clock::now();
+  Point2 start = p;
+  if (!cost.IsValidAt(start, plan.relax_m)) {
+    if (auto s = cost.RelocateIn(reachable, p, {config.path_follow.start_relocate_radius_m}))
+      start = *s;
+  }
+  CostMap relaxed;
+  const CostMap* plan_cost = &cost;
+  if (plan.relax_m > 0.0) {
+    CostConfig rc = config.cost;
+    rc.robot_radius_m = std::max(0.0, rc.robot_radius_m - plan.relax_m);
+    rc.inflation_radius_m = std::max(rc.inflation_radius_m, rc.robot_radius_m);
+    if (Result<CostMap> c = CostMap::Compute(map, rc)) {
+      relaxed = std::move(*c);
+      plan_cost = &relaxed;
+    }
+  }
+  Result<PlanResult> planned = planner.Plan(*plan_cost, start, goal_point);
+  out.planning_ms = Ms(t0, Clock::now());
+  out.replanned = true;
+  plan.steps_since_plan = 0;
+  plan.force_replan = false;
+  if (planned && planned->status == PlanStatus::kSolved) {
+    bool accept = true;
+    if (periodic) {
+      double remaining = cost.SegmentCost(p, plan.path[plan.path_index]);
+      for (std::size_t i = plan.path_index; i + 1 < plan.path.size(); ++i) {
+        remaining += cost.SegmentCost(plan.path[i], plan.path[i + 1]);
+      }
+      accept = planned->cost < config.path_follow.periodic_gain * remaining;
+    }
+    if (accept) {
+      plan.path = std::move(planned->path);
+      plan.path_index = 0;
+      out.new_path = plan.path;
+    }
+    plan.failures = 0;
+  } else if (!periodic) {  // A failed periodic replan keeps the current, still-valid path.
+    ++plan.failures;
+    plan.path.clear();
+    out.note = planned ? "plan failed" : ToString(planned.error());
+  }
+}
+
+// The waypoint d0 ahead along the path, relocated if invalid.
+Point2 Navigator::Impl::Waypoint(Point2 p, Point2 goal_point) const {
   Point2 waypoint = goal_point;
+  const std::vector<Point2>& path = plan.path;
   if (!path.empty()) {
     double acc = 0.0;
-    std::size_t i = path_index;
     waypoint = path.back();
-    for (; i + 1 < path.size(); ++i) {
+    for (std::size_t i = plan.path_index; i + 1 < path.size(); ++i) {
       acc += Distance(path[i], path[i + 1]);
       if (acc >= config.waypoint_lookahead_m) {
         waypoint = path[i + 1];
@@ -534,360 +663,443 @@ Action Navigator::Impl::Drive(const Pose2& pose, Point2 goal_point, StepResult& 
     }
   }
   if (Distance(p, goal_point) <= config.waypoint_lookahead_m) waypoint = goal_point;
-  if (!cost.IsValidAt(waypoint, relax_m)) {
-    if (auto w = cost.RelocateIn(reachable, waypoint, {0.5, 1.0}, p)) waypoint = *w;
+  if (!cost.IsValidAt(waypoint, plan.relax_m)) {
+    if (auto w =
+            cost.RelocateIn(reachable, waypoint, config.path_follow.waypoint_relocate_radii_m, p))
+      waypoint = *w;
   }
-  r.debug.waypoint = waypoint;
-
-  const auto t1 = Clock::now();
-  Action action = Action::kTurnLeft;
-  // Global path leads: head for the waypoint when the straight segment there is clear.
-  const double bearing = std::atan2(waypoint.y - p.y, waypoint.x - p.x);
-  const double step_angle = config.turn_angle_rad;
-  const double k = std::round(NormalizeAngle(bearing - heading_origin) / step_angle);
-  const double heading = NormalizeAngle(heading_origin + k * step_angle);
-  const Pose2 probe{p.x, p.y, heading};
-  const bool direct =
-      !path.empty() && cost.SegmentValid(p, waypoint, relax_m) && ForwardFeasible(probe);
-  const std::optional<double> path_heading = direct ? std::nullopt : PathFollowingHeading(pose);
-  if (direct) {
-    action = HeadingAction(pose, bearing);
-    r.debug.note += r.debug.note.empty() ? "path" : "; path";
-  } else if (path_heading) {
-    action = HeadingAction(pose, *path_heading);
-    r.debug.note += r.debug.note.empty() ? "path step" : "; path step";
-  } else {
-    VfhDecision d = vfh.Select(map, cost, pose, waypoint, heading_origin);
-    if (d.found) {
-      action = HeadingAction(pose, d.heading_rad);
-      r.debug.note += r.debug.note.empty() ? "vfh*" : "; vfh*";
-    } else {
-      StartRecovery(pose, r.debug);
-      r.debug.phase = NavPhase::kRecovery;
-      if (!recovery_queue.empty()) {
-        action = recovery_queue.front();
-        recovery_queue.pop_front();
-      }
-    }
-  }
-  if (action == Action::kMoveForward && !ForwardFeasible(pose)) action = Action::kTurnLeft;
-  r.debug.timings.local_ms = Ms(t1, Clock::now());
-  return action;
+  return waypoint;
 }
 
-StepResult Navigator::Impl::Step(const Observation& obs) {
-  const auto t_start = Clock::now();
-  StepResult r;
-  if (terminal) {
-    StepResult t = terminal_result;
-    t.debug.timings = {};
-    return t;
-  }
-  r.debug.candidate_index = candidate_index;
-  const Pose2 pose = obs.pose;
-  if (!FinitePose(pose) ||
-      !map.frame().Contains(map.frame().WorldToCellUnchecked(pose.position()))) {
-    return Finish(r, NavStatus::kFailed, FailureReason::kLocalizationLost,
-                  "pose is not finite or outside the map");
-  }
-  if (!started) {
-    started = true;
-    heading_origin = pose.yaw;
-  }
-  // Pose jump: do not trust this frame for mapping or collision; replan from the new pose.
-  bool jump = false;
-  if (last_pose && Distance(last_pose->position(), pose.position()) > config.recovery.pose_jump_m) {
-    jump = true;
-    r.debug.pose_jump = true;
-    r.debug.note = "pose jump: replanning";
-    ResetNavigation();
-  }
-  // Collision after a blocked forward step.
-  if (!jump && last_action == Action::kMoveForward && last_pose) {
-    const double moved = Distance(last_pose->position(), pose.position());
-    if (obs.last_action_collided || moved < config.collision_displacement_m) {
-      collision_streak = std::min(collision_streak + 1, 3);
-      map.MarkCollision(*last_pose, 2 * collision_streak - 1);
-      force_replan = true;
-    } else {
-      collision_streak = 0;
+// Global path leads: head for the waypoint when the straight segment there is clear; else the
+// path-following heading; else VFH*; else a recovery round.
+void Navigator::Impl::LocalAction(const Pose2& pose, DriveResult& out) {
+  const Point2 p = pose.position();
+  const Point2 waypoint = out.waypoint;
+  auto append = [&](const char* what) {
+    out.note += out.note.empty() ? what : std::string("; ") + what;
+  };
+  const double bearing = std::atan2(waypoint.y - p.y, waypoint.x - p.x);
+  const double step_angle = config.turn_angle_rad;
+  const double k = std::round(NormalizeAngle(bearing - episode.heading_origin) / step_angle);
+  const double heading = NormalizeAngle(episode.heading_origin + k * step_angle);
+  const bool direct = !plan.path.empty() && cost.SegmentValid(p, waypoint, plan.relax_m) &&
+                      ForwardFeasible(Pose2{p.x, p.y, heading});
+  const std::optional<double> path_heading = direct ? std::nullopt : PathFollowingHeading(pose);
+  if (direct) {
+    out.action = HeadingAction(pose, bearing);
+    append("path");
+  } else if (path_heading) {
+    out.action = HeadingAction(pose, *path_heading);
+    append("path step");
+  } else if (VfhDecision d = vfh.Select(map, cost, pose, waypoint, episode.heading_origin);
+             d.found) {
+    out.action = HeadingAction(pose, d.heading_rad);
+    append("vfh*");
+  } else {
+    out.note = StartRecovery(pose);
+    out.recovery = true;
+    out.action = Action::kTurnLeft;
+    if (!recovery.queue.empty()) {
+      out.action = recovery.queue.front();
+      recovery.queue.pop_front();
     }
   }
-  // Map update.
+  if (out.action == Action::kMoveForward && !ForwardFeasible(pose)) out.action = Action::kTurnLeft;
+}
+
+Navigator::Impl::DriveResult Navigator::Impl::Drive(const Pose2& pose, Point2 goal_point,
+                                                    std::string note) {
+  DriveResult out;
+  out.note = std::move(note);
+  const Point2 p = pose.position();
+  const bool replan = NeedsReplan(p, goal_point);
+  const bool periodic = !replan && plan.steps_since_plan >= config.replan_period_steps;
+  if (replan || periodic) Replan(p, goal_point, periodic, out);
+  ++plan.steps_since_plan;
+  out.waypoint = Waypoint(p, goal_point);
+  const auto t1 = Clock::now();
+  LocalAction(pose, out);
+  out.local_ms = Ms(t1, Clock::now());
+  return out;
+}
+
+StepResult Navigator::Impl::Emit(StepContext& s, Action a) {
+  StepResult& r = s.r;
+  r.action = a;
+  episode.last_action = a;
+  r.debug.phase = r.debug.phase == NavPhase::kRecovery ? NavPhase::kRecovery : episode.phase;
+  r.debug.candidate_index = episode.candidate_index;
+  if (config.continuous_control) {
+    VelocityCommand v;
+    if (a == Action::kMoveForward) v.linear_mps = config.max_linear_mps;
+    if (a == Action::kTurnLeft) v.angular_radps = config.max_angular_radps;
+    if (a == Action::kTurnRight) v.angular_radps = -config.max_angular_radps;
+    r.velocity = v;
+  }
+  r.debug.timings.total_ms = Ms(s.start, Clock::now());
+  return r;
+}
+
+StepResult Navigator::Impl::RecoverNow(StepContext& s) {
+  s.r.debug.note = StartRecovery(s.pose);
+  s.r.debug.phase = NavPhase::kRecovery;
+  const Action a = recovery.queue.empty() ? Action::kTurnLeft : recovery.queue.front();
+  if (!recovery.queue.empty()) recovery.queue.pop_front();
+  return Emit(s, a);
+}
+
+Navigator::Impl::Verdict Navigator::Impl::CheckLocalization(StepContext& s) {
+  const GridFrame& f = map.frame();
+  if (!FinitePose(s.pose) || !f.Contains(f.WorldToCellUnchecked(s.pose.position()))) {
+    return Finish(s, NavStatus::kFailed, FailureReason::kLocalizationLost,
+                  "pose is not finite or outside the map");
+  }
+  if (!episode.started) {
+    episode.started = true;
+    episode.heading_origin = s.pose.yaw;
+  }
+  return std::nullopt;
+}
+
+// Pose jump: do not trust this frame for mapping or collision; replan from the new pose.
+bool Navigator::Impl::HandlePoseJump(StepContext& s) {
+  if (!episode.last_pose ||
+      Distance(episode.last_pose->position(), s.pose.position()) <= config.recovery.pose_jump_m) {
+    return false;
+  }
+  s.r.debug.pose_jump = true;
+  s.r.debug.note = "pose jump: replanning";
+  ResetNavigation();
+  return true;
+}
+
+// Collision after a blocked forward step: mark it, growing with consecutive collisions.
+void Navigator::Impl::HandleCollision(const StepContext& s) {
+  if (episode.last_action != Action::kMoveForward || !episode.last_pose) return;
+  const double moved = Distance(episode.last_pose->position(), s.pose.position());
+  if (s.obs.last_action_collided || moved < config.collision_displacement_m) {
+    episode.collision_streak =
+        std::min(episode.collision_streak + 1, config.recovery.max_collision_streak);
+    map.MarkCollision(*episode.last_pose, 2 * episode.collision_streak - 1);
+    plan.force_replan = true;
+  } else {
+    episode.collision_streak = 0;
+  }
+}
+
+Navigator::Impl::Verdict Navigator::Impl::UpdateMap(StepContext& s, bool jump) {
   const auto t0 = Clock::now();
   bool frame_ok = false;
   if (!jump) {
-    Result<IntegrationStats> stats = map.Integrate(obs.depth, obs.intrinsics, pose);
+    Result<IntegrationStats> stats = map.Integrate(s.obs.depth, s.obs.intrinsics, s.pose);
     frame_ok = stats.has_value() && (stats->pixels_valid + stats->pixels_max_range) > 0;
   }
-  r.debug.frame_used = frame_ok;
-  const auto t1 = Clock::now();
-  r.debug.timings.map_update_ms = Ms(t0, t1);
+  s.r.debug.frame_used = frame_ok;
+  s.r.debug.timings.map_update_ms = Ms(t0, Clock::now());
   if (frame_ok) {
-    bad_frames = 0;
-  } else if (!jump) {
-    ++bad_frames;
-    if (bad_frames >= config.recovery.max_bad_frames) {
-      r.debug.timings.total_ms = Ms(t_start, Clock::now());
-      return Finish(r, NavStatus::kFailed, FailureReason::kSensorFailure,
-                    std::to_string(bad_frames) + " consecutive unusable depth frames");
-    }
+    episode.bad_frames = 0;
+  } else if (!jump && ++episode.bad_frames >= config.recovery.max_bad_frames) {
+    return Finish(s, NavStatus::kFailed, FailureReason::kSensorFailure,
+                  std::to_string(episode.bad_frames) + " consecutive unusable depth frames");
   }
+  return std::nullopt;
+}
+
+// The cost map follows the occupancy map's revision; the reachable cells follow the robot.
+void Navigator::Impl::UpdateCost(StepContext& s) {
+  const auto t1 = Clock::now();
+  const Point2 p = s.pose.position();
   if (map.revision() != cost_revision || reachable.rows == 0) {
     Result<CostMap> cm = CostMap::Compute(map, config.cost);
     if (cm) cost = std::move(*cm);
-    UpdateReachable(pose.position());
+    UpdateReachable(p);
     cost_revision = map.revision();
-  } else if (reachable_relax_m != relax_m) {
-    UpdateReachable(pose.position());
-  } else if (last_pose && last_pose->position() != pose.position()) {
-    const Cell c = cost.frame().WorldToCellUnchecked(pose.position());
-    if (!cost.frame().Contains(c) || reachable.at(c) == 0) UpdateReachable(pose.position());
+  } else if (reachable_relax_m != plan.relax_m) {
+    UpdateReachable(p);
+  } else if (episode.last_pose && episode.last_pose->position() != p) {
+    const Cell c = cost.frame().WorldToCellUnchecked(p);
+    if (!cost.frame().Contains(c) || reachable.at(c) == 0) UpdateReachable(p);
   }
-  r.debug.timings.distance_field_ms = Ms(t1, Clock::now());
+  s.r.debug.timings.distance_field_ms = Ms(t1, Clock::now());
+}
 
-  last_pose = pose;
-  auto emit = [&](Action a) {
-    r.action = a;
-    last_action = a;
-    r.debug.phase = r.debug.phase == NavPhase::kRecovery ? NavPhase::kRecovery : phase;
-    r.debug.candidate_index = candidate_index;
-    if (config.continuous_control) {
-      VelocityCommand v;
-      if (a == Action::kMoveForward) v.linear_mps = config.max_linear_mps;
-      if (a == Action::kTurnLeft) v.angular_radps = config.max_angular_radps;
-      if (a == Action::kTurnRight) v.angular_radps = -config.max_angular_radps;
-      r.velocity = v;
-    }
-    r.debug.timings.total_ms = Ms(t_start, Clock::now());
-    return r;
-  };
-
-  if (obs.step >= config.max_steps - 1) {
-    r.debug.timings.total_ms = Ms(t_start, Clock::now());
-    return Finish(r, NavStatus::kFailed, FailureReason::kStepLimit,
-                  "step limit " + std::to_string(config.max_steps) + " reached");
+// Verification: from the first proximity threshold on, detect and confirm the target.
+void Navigator::Impl::UpdateTarget(StepContext& s) {
+  const VerificationConfig& vc = config.verification;
+  std::optional<Sighting> sighting = BackProject(s.obs);
+  std::optional<Point2> centroid;
+  if (sighting) centroid = sighting->centroid;
+  const Point2 waypoint = candidates[static_cast<std::size_t>(episode.candidate_index)].position;
+  if (centroid && !verify.target && Distance(*centroid, waypoint) > vc.max_target_offset_m) {
+    centroid.reset();  // Far from where the reasoner put the goal: likely a false positive.
   }
-
-  // Verification: detect from the first proximity threshold on.
-  if (config.verify_target &&
-      (phase == NavPhase::kVerifyApproach || phase == NavPhase::kVerifyScan ||
-       phase == NavPhase::kApproachTarget)) {
-    std::optional<Sighting> sighting = BackProject(obs);
-    std::optional<Point2> centroid;
-    if (sighting) centroid = sighting->centroid;
-    const Point2 waypoint = candidates[static_cast<std::size_t>(candidate_index)].position;
-    if (centroid && !target &&
-        Distance(*centroid, waypoint) > config.verification.max_target_offset_m) {
-      centroid.reset();  // Far from where the reasoner put the goal: likely a false positive.
-    }
-    if (centroid && target &&
-        Distance(*centroid, *target) > 2.0 * config.verification.confirmation_radius_m) {
-      centroid.reset();  // Not the object we are approaching.
-    }
-    if (centroid) {
-      ++detections;
-      sightings.push_back(*centroid);
-      int agreeing = 0;
-      for (const Point2& s : sightings) {
-        if (Distance(s, *centroid) <= config.verification.confirmation_radius_m) ++agreeing;
-      }
-      if (target || agreeing >= config.verification.confirmations) {
-        target = centroid;
-        // Keep the surface seen so far (the nearest side matters for the stand-off), bounded.
-        target_surface.insert(target_surface.end(), sighting->surface.begin(),
-                              sighting->surface.end());
-        if (target_surface.size() > 4 * kSurfacePoints) {
-          target_surface.erase(
-              target_surface.begin(),
-              target_surface.end() - static_cast<std::ptrdiff_t>(4 * kSurfacePoints));
-        }
-        if (phase != NavPhase::kApproachTarget) {
-          phase = NavPhase::kApproachTarget;
-          ResetNavigation();
-          goal.reset();
-        }
-      }
-    }
+  if (centroid && verify.target &&
+      Distance(*centroid, *verify.target) > vc.same_target_factor * vc.confirmation_radius_m) {
+    centroid.reset();  // Not the object we are approaching.
   }
-  r.debug.target = target;
+  if (!centroid) return;
+  ++verify.detections;
+  verify.sightings.push_back(*centroid);
+  int agreeing = 0;
+  for (const Point2& q : verify.sightings) {
+    if (Distance(q, *centroid) <= vc.confirmation_radius_m) ++agreeing;
+  }
+  if (!verify.target && agreeing < vc.confirmations) return;
+  verify.target = centroid;
+  // Keep the surface seen so far (the nearest side matters for the stand-off), bounded.
+  std::vector<Point2>& surface = verify.target_surface;
+  surface.insert(surface.end(), sighting->surface.begin(), sighting->surface.end());
+  const auto keep = static_cast<std::size_t>(vc.max_target_surface_points);
+  if (surface.size() > keep) {
+    surface.erase(surface.begin(), surface.end() - static_cast<std::ptrdiff_t>(keep));
+  }
+  if (episode.phase != NavPhase::kApproachTarget) {
+    episode.phase = NavPhase::kApproachTarget;
+    ResetNavigation();
+    episode.goal.reset();
+  }
+}
 
-  // Recovery rounds exhausted: the next ranked candidate, or a clear no-progress ending.
-  auto next_candidate_or_give_up = [&](const char* note) -> std::optional<StepResult> {
-    if (NextCandidate(obs.step)) {
-      r.debug.note = note;
-      return std::nullopt;
+// Recovery rounds exhausted: the next ranked candidate, or a clear no-progress ending.
+Navigator::Impl::Verdict Navigator::Impl::NextCandidateOrGiveUp(StepContext& s, const char* note) {
+  if (NextCandidate(s.obs.step)) {
+    s.r.debug.note = note;
+    return std::nullopt;
+  }
+  return Finish(
+      s, NavStatus::kFailed, FailureReason::kNoProgress,
+      "no progress after " + std::to_string(recovery.rounds_without_progress) + " recovery rounds");
+}
+
+// Progress check (not while scanning or executing a recovery), then the recovery queue.
+Navigator::Impl::Verdict Navigator::Impl::CheckProgress(StepContext& s) {
+  const RecoveryConfig& rc = config.recovery;
+  const Point2 p = s.pose.position();
+  if (recovery.queue.empty() && episode.phase != NavPhase::kVerifyScan) {
+    recovery.history.push_back(p);
+    while (static_cast<int>(recovery.history.size()) > rc.progress_window_steps)
+      recovery.history.pop_front();
+    if (recovery.rounds_without_progress > 0 &&
+        Distance(p, recovery.anchor) > rc.progress_reset_m) {
+      recovery.rounds_without_progress = 0;
+      plan.relax_m = 0.0;
     }
-    r.debug.timings.total_ms = Ms(t_start, Clock::now());
-    return Finish(
-        r, NavStatus::kFailed, FailureReason::kNoProgress,
-        "no progress after " + std::to_string(rounds_without_progress) + " recovery rounds");
-  };
-  // Progress check (not while scanning or executing a recovery).
-  if (recovery_queue.empty() && phase != NavPhase::kVerifyScan) {
-    history.push_back(pose.position());
-    while (static_cast<int>(history.size()) > config.recovery.progress_window_steps)
-      history.pop_front();
-    if (rounds_without_progress > 0 && Distance(pose.position(), recovery_anchor) > 1.0) {
-      rounds_without_progress = 0;
-      relax_m = 0.0;
-    }
-    if (static_cast<int>(history.size()) >= config.recovery.progress_window_steps &&
-        Distance(history.front(), pose.position()) < config.recovery.progress_min_m) {
-      if (rounds_without_progress >= config.recovery.max_rounds) {
-        if (auto end = next_candidate_or_give_up("no progress: next candidate")) return *end;
+    if (static_cast<int>(recovery.history.size()) >= rc.progress_window_steps &&
+        Distance(recovery.history.front(), p) < rc.progress_min_m) {
+      if (recovery.rounds_without_progress >= rc.max_rounds) {
+        if (Verdict end = NextCandidateOrGiveUp(s, "no progress: next candidate")) return end;
       } else {
-        StartRecovery(pose, r.debug);
-        r.debug.phase = NavPhase::kRecovery;
+        s.r.debug.note = StartRecovery(s.pose);
+        s.r.debug.phase = NavPhase::kRecovery;
       }
     }
   }
   // Recoveries started by the local planner or by planning failures count too: never cycle
   // through them until the step limit.
-  if (recovery_queue.empty() && rounds_without_progress > config.recovery.max_rounds) {
-    if (auto end = next_candidate_or_give_up("recovery exhausted: next candidate")) return *end;
+  if (recovery.queue.empty() && recovery.rounds_without_progress > rc.max_rounds) {
+    if (Verdict end = NextCandidateOrGiveUp(s, "recovery exhausted: next candidate")) return end;
   }
-  if (!recovery_queue.empty()) {
-    Action a = recovery_queue.front();
-    recovery_queue.pop_front();
-    if (a == Action::kMoveForward && !ForwardFeasible(pose)) a = Action::kTurnLeft;
-    r.debug.phase = NavPhase::kRecovery;
-    r.debug.recovery_round = rounds_without_progress;
-    return emit(a);
-  }
-  r.debug.recovery_round = rounds_without_progress;
+  s.r.debug.recovery_round = recovery.rounds_without_progress;
+  if (recovery.queue.empty()) return std::nullopt;
+  Action a = recovery.queue.front();
+  recovery.queue.pop_front();
+  if (a == Action::kMoveForward && !ForwardFeasible(s.pose)) a = Action::kTurnLeft;
+  s.r.debug.phase = NavPhase::kRecovery;
+  return Emit(s, a);
+}
 
-  for (int guard = 0; guard < 4; ++guard) {
-    const GoalCandidate& cand = candidates[static_cast<std::size_t>(candidate_index)];
-    if (phase == NavPhase::kVerifyScan) {
-      const int turns = config.vfh.headings;
-      if (scan_turns < turns) {
-        ++scan_turns;
-        r.debug.goal = goal.value_or(cand.position);
-        r.debug.note = "scan " + std::to_string(scan_turns) + "/" + std::to_string(turns);
-        return emit(Action::kTurnLeft);
-      }
-      if (NextCandidate(obs.step)) continue;
-      r.debug.timings.total_ms = Ms(t_start, Clock::now());
-      return Finish(r, NavStatus::kFailed, FailureReason::kTargetNotFound,
-                    "'" + category + "' not seen after the 360-degree scan at candidate " +
-                        std::to_string(candidate_index + 1) + " of " +
-                        std::to_string(candidates.size()));
-    }
-    // Goal of this phase, relocated by the safety check.
-    Point2 raw = cand.position;
-    if (phase == NavPhase::kApproachTarget && target) {
-      if (DistanceToTarget(pose.position()) <= config.verification.standoff_m + 0.05) {
-        r.debug.goal = pose.position();
-        r.debug.timings.total_ms = Ms(t_start, Clock::now());
-        return Finish(r, NavStatus::kReached, FailureReason::kNone,
-                      "'" + category + "' verified; stopped at stand-off");
-      }
-      std::optional<Point2> standoff;
-      if (goal && DistanceToTarget(*goal) <= config.verification.standoff_m + 1e-6 &&
-          cost.IsValidAt(*goal)) {
-        standoff = goal;  // Keep a still-good stand-off: the estimate jitters.
-      } else {
-        standoff = StandoffPoint(pose.position());
-      }
-      if (!standoff && RelaxClearanceOnce(pose.position()))
-        standoff = StandoffPoint(pose.position());
-      standoff_is_approach = !standoff;
-      if (!standoff) {
-        // No reachable stand-off yet (furniture may hide the way): get as close as possible and
-        // look again from there. Arriving there is not a success.
-        standoff = cost.RelocateIn(reachable, *target,
-                                   {config.verification.success_distance_m, 2.0}, pose.position());
-      }
-      if (!standoff) {
-        if (NextCandidate(obs.step)) continue;
-        return Finish(r, NavStatus::kFailed, FailureReason::kGoalUnreachable,
-                      "detected target has no reachable stand-off point");
-      }
-      raw = *standoff;
-    }
-    std::optional<Point2> g = cost.RelocateIn(reachable, raw, {1.0, 2.0}, goal);
-    if (!g && RelaxClearanceOnce(pose.position())) {
-      g = cost.RelocateIn(reachable, raw, {1.0, 2.0}, goal);
-      r.debug.note = "goal unreachable: relaxed clearance";
-    }
-    if (!g) {
-      ++unreachable_count;
-      if (unreachable_count >= config.recovery.max_unreachable_replans &&
-          rounds_without_progress < config.recovery.max_rounds) {
-        // Marks from a collision or a misread frame may have sealed the robot in: recover
-        // (clear stale obstacles, look around, back off) before calling the goal unreachable.
-        unreachable_count = 0;
-        StartRecovery(pose, r.debug);
-        r.debug.phase = NavPhase::kRecovery;
-        r.debug.goal = raw;
-        const Action a = recovery_queue.empty() ? Action::kTurnLeft : recovery_queue.front();
-        if (!recovery_queue.empty()) recovery_queue.pop_front();
-        return emit(a);
-      }
-      if (unreachable_count >= config.recovery.max_unreachable_replans) {
-        if (NextCandidate(obs.step)) continue;
-        r.debug.timings.total_ms = Ms(t_start, Clock::now());
-        return Finish(r, NavStatus::kFailed, FailureReason::kGoalUnreachable,
-                      "no valid cell connected to the robot within 2 m of candidate " +
-                          std::to_string(candidate_index + 1));
-      }
-      r.debug.note = "goal unreachable: re-observe";
-      r.debug.goal = raw;
-      return emit(Action::kTurnLeft);
-    }
-    unreachable_count = 0;
-    // A stand-off moved by the safety check is only an approach point, not a stand-off.
-    if (phase == NavPhase::kApproachTarget && Distance(*g, raw) > 0.5 * cost.frame().resolution_m) {
-      standoff_is_approach = true;
-    }
-    goal = g;
-    r.debug.goal = *g;
-    const double dist = Distance(pose.position(), *g);
-    if (phase == NavPhase::kNavigate && config.verify_target &&
-        dist <= config.verification.first_threshold_m) {
-      phase = NavPhase::kVerifyApproach;
-    }
-    const bool at_goal = dist <= config.goal_tolerance_m;
-    if (phase == NavPhase::kApproachTarget && at_goal) {
-      if (!standoff_is_approach ||
-          DistanceToTarget(pose.position()) <= config.verification.success_distance_m - 0.15) {
-        return Finish(r, NavStatus::kReached, FailureReason::kNone,
-                      "'" + category + "' verified; stopped at stand-off");
-      }
-      // As close as the map allows, still beyond success distance.
-      if (++out_of_reach_turns > config.vfh.headings) {  // A full turn of looking.
-        if (NextCandidate(obs.step)) continue;
-        return Finish(r, NavStatus::kFailed, FailureReason::kGoalUnreachable,
-                      "the nearest reachable point is " +
-                          std::to_string(DistanceToTarget(pose.position())) +
-                          " m from the detected '" + category + "' (beyond success distance)");
-      }
-      r.debug.note = "target out of reach: re-observe";
-      return emit(Action::kTurnLeft);
-    }
-    if (phase == NavPhase::kVerifyApproach &&
-        (dist <= config.verification.second_threshold_m || at_goal)) {
-      phase = NavPhase::kVerifyScan;
-      scan_turns = 0;
-      continue;
-    }
-    if (phase == NavPhase::kNavigate && !config.verify_target && at_goal) {
-      return Finish(r, NavStatus::kReached, FailureReason::kNone, "waypoint reached");
-    }
-    if (plan_failures >= config.recovery.max_unreachable_replans) {
-      plan_failures = 0;
-      StartRecovery(pose, r.debug);
-      r.debug.phase = NavPhase::kRecovery;
-      if (!recovery_queue.empty()) {
-        Action a = recovery_queue.front();
-        recovery_queue.pop_front();
-        return emit(a);
-      }
-    }
-    return emit(Drive(pose, *g, r, obs.step));
+// At the second threshold: turn a full circle, then give up on this candidate.
+Navigator::Impl::Verdict Navigator::Impl::ScanStep(StepContext& s) {
+  const GoalCandidate& cand = candidates[static_cast<std::size_t>(episode.candidate_index)];
+  const int turns = config.vfh.headings;
+  if (verify.scan_turns < turns) {
+    ++verify.scan_turns;
+    s.r.debug.goal = episode.goal.value_or(cand.position);
+    s.r.debug.note = "scan " + std::to_string(verify.scan_turns) + "/" + std::to_string(turns);
+    return Emit(s, Action::kTurnLeft);
   }
-  return Finish(r, NavStatus::kFailed, FailureReason::kGoalUnreachable, "no candidate left");
+  if (NextCandidate(s.obs.step)) return std::nullopt;
+  return Finish(s, NavStatus::kFailed, FailureReason::kTargetNotFound,
+                "'" + category + "' not seen after the 360-degree scan at candidate " +
+                    std::to_string(episode.candidate_index + 1) + " of " +
+                    std::to_string(candidates.size()));
+}
+
+// The stand-off point of a detected target (or, without one, the closest approach point).
+Navigator::Impl::GoalChoice Navigator::Impl::StandoffGoal(StepContext& s) {
+  const VerificationConfig& vc = config.verification;
+  const Point2 p = s.pose.position();
+  if (DistanceToTarget(p) <= vc.standoff_m + vc.standoff_tolerance_m) {
+    s.r.debug.goal = p;
+    return {.verdict = Finish(s, NavStatus::kReached, FailureReason::kNone,
+                              "'" + category + "' verified; stopped at stand-off")};
+  }
+  std::optional<Point2> standoff;
+  if (episode.goal && DistanceToTarget(*episode.goal) <= vc.standoff_m + kDistanceEps &&
+      cost.IsValidAt(*episode.goal)) {
+    standoff = episode.goal;  // Keep a still-good stand-off: the estimate jitters.
+  } else {
+    standoff = StandoffPoint(p);
+  }
+  if (!standoff && RelaxClearanceOnce(p)) standoff = StandoffPoint(p);
+  verify.standoff_is_approach = !standoff;
+  if (!standoff) {
+    // No reachable stand-off yet (furniture may hide the way): get as close as possible and
+    // look again from there. Arriving there is not a success.
+    standoff = cost.RelocateIn(reachable, *verify.target,
+                               {vc.success_distance_m, vc.approach_radius_m}, p);
+  }
+  if (standoff) return {.goal = standoff};
+  if (NextCandidate(s.obs.step)) return {};
+  return {.verdict = Finish(s, NavStatus::kFailed, FailureReason::kGoalUnreachable,
+                            "detected target has no reachable stand-off point")};
+}
+
+// The goal moved to a valid cell connected to the robot, or what to do without one.
+Navigator::Impl::GoalChoice Navigator::Impl::RelocateGoal(StepContext& s, Point2 raw) {
+  const std::vector<double>& radii = config.path_follow.goal_relocate_radii_m;
+  std::optional<Point2> g = cost.RelocateIn(reachable, raw, radii, episode.goal);
+  if (!g && RelaxClearanceOnce(s.pose.position())) {
+    g = cost.RelocateIn(reachable, raw, radii, episode.goal);
+    s.r.debug.note = "goal unreachable: relaxed clearance";
+  }
+  if (g) {
+    plan.unreachable_count = 0;
+    return {.goal = g};
+  }
+  const RecoveryConfig& rc = config.recovery;
+  ++plan.unreachable_count;
+  if (plan.unreachable_count >= rc.max_unreachable_replans &&
+      recovery.rounds_without_progress < rc.max_rounds) {
+    // Marks from a collision or a misread frame may have sealed the robot in: recover (clear
+    // stale obstacles, look around, back off) before calling the goal unreachable.
+    plan.unreachable_count = 0;
+    s.r.debug.goal = raw;
+    return {.verdict = RecoverNow(s)};
+  }
+  if (plan.unreachable_count >= rc.max_unreachable_replans) {
+    if (NextCandidate(s.obs.step)) return {};
+    return {.verdict =
+                Finish(s, NavStatus::kFailed, FailureReason::kGoalUnreachable,
+                       "no valid cell connected to the robot within " + Metres(radii.back()) +
+                           " of candidate " + std::to_string(episode.candidate_index + 1))};
+  }
+  s.r.debug.note = "goal unreachable: re-observe";
+  s.r.debug.goal = raw;
+  return {.verdict = Emit(s, Action::kTurnLeft)};
+}
+
+// With this step's goal: phase transitions by distance, arrival, then drive.
+Navigator::Impl::Verdict Navigator::Impl::OnGoal(StepContext& s, Point2 raw, Point2 g) {
+  const VerificationConfig& vc = config.verification;
+  const Point2 p = s.pose.position();
+  NavPhase& phase = episode.phase;
+  // A stand-off moved by the safety check is only an approach point, not a stand-off.
+  if (phase == NavPhase::kApproachTarget && Distance(g, raw) > 0.5 * cost.frame().resolution_m) {
+    verify.standoff_is_approach = true;
+  }
+  episode.goal = g;
+  s.r.debug.goal = g;
+  const double dist = Distance(p, g);
+  if (phase == NavPhase::kNavigate && config.verify_target && dist <= vc.first_threshold_m) {
+    phase = NavPhase::kVerifyApproach;
+  }
+  const bool at_goal = dist <= config.goal_tolerance_m;
+  if (phase == NavPhase::kApproachTarget && at_goal) {
+    if (!verify.standoff_is_approach ||
+        DistanceToTarget(p) <= vc.success_distance_m - vc.success_margin_m) {
+      return Finish(s, NavStatus::kReached, FailureReason::kNone,
+                    "'" + category + "' verified; stopped at stand-off");
+    }
+    // As close as the map allows, still beyond success distance.
+    if (++verify.out_of_reach_turns > config.vfh.headings) {  // A full turn of looking.
+      if (NextCandidate(s.obs.step)) return std::nullopt;
+      return Finish(s, NavStatus::kFailed, FailureReason::kGoalUnreachable,
+                    "the nearest reachable point is " + std::to_string(DistanceToTarget(p)) +
+                        " m from the detected '" + category + "' (beyond success distance)");
+    }
+    s.r.debug.note = "target out of reach: re-observe";
+    return Emit(s, Action::kTurnLeft);
+  }
+  if (phase == NavPhase::kVerifyApproach && (dist <= vc.second_threshold_m || at_goal)) {
+    phase = NavPhase::kVerifyScan;
+    verify.scan_turns = 0;
+    return std::nullopt;
+  }
+  if (phase == NavPhase::kNavigate && !config.verify_target && at_goal) {
+    return Finish(s, NavStatus::kReached, FailureReason::kNone, "waypoint reached");
+  }
+  if (plan.failures >= config.recovery.max_unreachable_replans) {
+    plan.failures = 0;
+    s.r.debug.note = StartRecovery(s.pose);
+    s.r.debug.phase = NavPhase::kRecovery;
+    if (!recovery.queue.empty()) {
+      const Action a = recovery.queue.front();
+      recovery.queue.pop_front();
+      return Emit(s, a);
+    }
+  }
+  DriveResult d = Drive(s.pose, g, std::move(s.r.debug.note));
+  StepDebug& debug = s.r.debug;
+  debug.note = std::move(d.note);
+  debug.waypoint = d.waypoint;
+  debug.replanned = d.replanned;
+  debug.timings.planning_ms = d.planning_ms;
+  debug.timings.local_ms = d.local_ms;
+  if (!d.new_path.empty()) debug.path = std::move(d.new_path);
+  if (d.recovery) debug.phase = NavPhase::kRecovery;
+  return Emit(s, d.action);
+}
+
+Navigator::Impl::Verdict Navigator::Impl::GoalStep(StepContext& s) {
+  Point2 raw = candidates[static_cast<std::size_t>(episode.candidate_index)].position;
+  if (episode.phase == NavPhase::kApproachTarget && verify.target) {
+    GoalChoice standoff = StandoffGoal(s);
+    if (!standoff.goal) return standoff.verdict;
+    raw = *standoff.goal;
+  }
+  GoalChoice g = RelocateGoal(s, raw);
+  if (!g.goal) return g.verdict;
+  return OnGoal(s, raw, *g.goal);
+}
+
+// Each handler either decides the step or changes the phase or candidate and asks again.
+StepResult Navigator::Impl::DecideForCandidate(StepContext& s) {
+  for (int guard = 0; guard < kMaxPhaseChanges; ++guard) {
+    Verdict v = episode.phase == NavPhase::kVerifyScan ? ScanStep(s) : GoalStep(s);
+    if (v) return *v;
+  }
+  return Finish(s, NavStatus::kFailed, FailureReason::kGoalUnreachable, "no candidate left");
+}
+
+StepResult Navigator::Impl::Step(const Observation& obs) {
+  if (episode.terminal) {
+    StepResult t = episode.terminal_result;
+    t.debug.timings = {};
+    return t;
+  }
+  StepContext s{.obs = obs, .pose = obs.pose, .start = Clock::now(), .r = {}};
+  s.r.debug.candidate_index = episode.candidate_index;
+  if (Verdict end = CheckLocalization(s)) return *end;
+  const bool jump = HandlePoseJump(s);
+  if (!jump) HandleCollision(s);
+  if (Verdict end = UpdateMap(s, jump)) return *end;
+  UpdateCost(s);
+  episode.last_pose = s.pose;
+  if (obs.step >= config.max_steps - 1) {
+    return Finish(s, NavStatus::kFailed, FailureReason::kStepLimit,
+                  "step limit " + std::to_string(config.max_steps) + " reached");
+  }
+  const NavPhase phase = episode.phase;
+  if (config.verify_target &&
+      (phase == NavPhase::kVerifyApproach || phase == NavPhase::kVerifyScan ||
+       phase == NavPhase::kApproachTarget)) {
+    UpdateTarget(s);
+  }
+  s.r.debug.target = verify.target;
+  if (Verdict v = CheckProgress(s)) return *v;
+  return DecideForCandidate(s);
 }
 
 Result<Navigator> Navigator::Create(const OccupancyGrid& static_map,

@@ -57,6 +57,16 @@ struct VerificationConfig {
   int confirmations = 2;                // Consistent detections needed before committing.
   double confirmation_radius_m = 0.75;  // Detections this close count as the same object [m].
   double max_target_offset_m = 5.0;  // Targets farther than this from the waypoint are ignored [m].
+  // A detection farther than this many confirmation radii from the target is another object.
+  double same_target_factor = 2.0;
+  double standoff_tolerance_m = 0.05;  // Within stand-off plus this of the target: reached [m].
+  double approach_radius_m = 2.0;      // Without a stand-off, approach the target within this [m].
+  // At an approach point (not a stand-off), success needs success distance minus this [m].
+  double success_margin_m = 0.15;
+  int surface_points = 48;              // Surface points kept per detection.
+  int max_target_surface_points = 192;  // Surface points kept over all detections.
+  double min_depth_margin_m = 1e-4;     // Depth within this above min_depth is ignored [m].
+  double max_depth_margin_m = 1e-3;     // Depth within this below max_depth is ignored [m].
 };
 
 struct RecoveryConfig {
@@ -68,6 +78,28 @@ struct RecoveryConfig {
   int max_bad_frames = 8;             // Consecutive unusable depth frames before giving up.
   double pose_jump_m = 0.75;          // A larger displacement in one step is a pose jump [m].
   int max_unreachable_replans = 3;    // Planner failures in a row before the goal is unreachable.
+  double progress_reset_m = 1.0;      // Moving this far from a round's start resets the count [m].
+  int max_collision_streak = 3;       // Collision marks grow up to 2 * this - 1 cells.
+  int back_off_steps = 2;             // Round 3: forward steps after turning around.
+};
+
+// Tracking and following the global path.
+struct PathFollowConfig {
+  int track_window_points = 60;  // Path points searched for the robot's closest point.
+  int check_stride_points = 2;   // Every n-th remaining path point is re-checked for validity.
+  double goal_moved_m = 0.1;     // Replan when the path ends farther than this from the goal [m].
+  // A periodic replan replaces a still-valid path only below this share of its remaining cost.
+  double periodic_gain = 0.9;
+  int heading_window_points = 80;        // Path points the path-following heading scores.
+  double lateral_weight = 2.0;           // Progress lost per metre of distance from the path [m/m].
+  double min_advance_m = 0.05;           // The path-following heading must advance this much [m].
+  double turn_penalty_m = 0.01;          // Progress lost per turn needed to face a heading [m].
+  double start_relocate_radius_m = 0.5;  // An invalid start moves to a reachable cell within [m].
+  std::vector<double> waypoint_relocate_radii_m = {0.5, 1.0};  // Tried in order [m].
+  std::vector<double> goal_relocate_radii_m = {1.0, 2.0};      // Tried in order [m].
+  double reachable_seed_radius_m = 0.5;  // The robot's component is seeded within this [m].
+  // Starting inside the inflated band, a forward step must keep this share of the robot radius.
+  double graze_clearance_share = 0.5;
 };
 
 struct NavigatorConfig {
@@ -77,6 +109,7 @@ struct NavigatorConfig {
   VfhConfig vfh;
   VerificationConfig verification;
   RecoveryConfig recovery;
+  PathFollowConfig path_follow;
   int replan_period_steps = 8;         // T.
   double off_path_m = 0.5;             // Replan when farther than this from the path [m].
   double waypoint_lookahead_m = 0.75;  // d0.
@@ -86,6 +119,7 @@ struct NavigatorConfig {
   double collision_displacement_m = 0.05;  // A forward step shorter than this is a collision.
   // Episode step limit (the executor stops before it).
   int max_steps = kHabitatObjectNav.max_steps;
+  int next_candidate_min_steps_left = 2;  // No next candidate with fewer steps left.
   bool paper_mode = false;          // Off: try the next ranked candidate after a failed check.
   bool verify_target = true;        // Off: stop at the waypoint (PointNav-style).
   bool continuous_control = false;  // Also emit a VelocityCommand.
@@ -93,6 +127,8 @@ struct NavigatorConfig {
   double max_angular_radps = 1.0;
 };
 
+// Errors: kInvalidArgument naming the field (e.g. "path_follow.goal_moved_m").
+Status Validate(const PathFollowConfig& config);
 // Errors: kInvalidArgument naming the field (e.g. "recovery.max_rounds").
 Status Validate(const NavigatorConfig& config);
 
