@@ -8,7 +8,6 @@
 #include <opencv2/imgproc.hpp>
 
 #include "random.hpp"
-#include "reasonnavi/core/grid_traversal.hpp"
 
 namespace reasonnavi::sim {
 namespace {
@@ -189,9 +188,13 @@ bool World::IsNavigable(Point2 p) const {
 }
 
 bool World::IsSegmentNavigable(Point2 a, Point2 b) const {
-  return TraverseSegment(frame_, a, b, [&](const CellSpan& span) {
-    return frame_.Contains(span.cell) && navigable_.passable(span.cell);
-  });
+  const double len = Distance(a, b);
+  const int n = std::max(1, static_cast<int>(std::ceil(len / (frame_.resolution_m * 0.25))));
+  for (int i = 0; i <= n; ++i) {
+    const double t = static_cast<double>(i) / n;
+    if (!IsNavigable(a + (b - a) * t)) return false;
+  }
+  return true;
 }
 
 double World::DistanceToObject(Point2 p, int index) const {
@@ -240,9 +243,12 @@ bool World::SeesObject(Point2 p, int index, double max_distance_m) const {
     return other < 0 || scene_->objects[static_cast<std::size_t>(other)].height_m >= over;
   };
   auto clear_to = [&](Point2 q) {
-    return TraverseSegment(frame_, p, q, [&](const CellSpan& span) {
-      return !frame_.Contains(span.cell) || !blocks(span.cell);
-    });
+    const int n = std::max(1, static_cast<int>(std::ceil(Distance(p, q) / step)));
+    for (int i = 1; i < n; ++i) {
+      const auto cell = frame_.WorldToCell(p + (q - p) * (static_cast<double>(i) / n));
+      if (cell && blocks(*cell)) return false;
+    }
+    return true;
   };
   const Polygon2& poly = scene_->objects[static_cast<std::size_t>(index)].polygon;
   const Point2 nearest = NearestPointOnPolygon(poly, p);
