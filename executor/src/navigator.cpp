@@ -88,6 +88,73 @@ std::string_view ToString(NavPhase p) {
   return "unknown";
 }
 
+namespace {
+
+Error BadNavigatorField(const char* field, double value) {
+  return MakeError(ErrorCode::kInvalidArgument, "NavigatorConfig.", field, " = ", value,
+                   " is out of range");
+}
+
+Status ValidateVerification(const VerificationConfig& v) {
+  const auto bad = BadNavigatorField;
+  if (!(v.second_threshold_m >= 0.0))
+    return bad("verification.second_threshold_m", v.second_threshold_m);
+  if (!(v.first_threshold_m >= v.second_threshold_m))
+    return bad("verification.first_threshold_m", v.first_threshold_m);
+  if (!(v.success_distance_m > 0.0))
+    return bad("verification.success_distance_m", v.success_distance_m);
+  if (!(v.standoff_m > 0.0 && v.standoff_m < v.success_distance_m))
+    return bad("verification.standoff_m", v.standoff_m);
+  if (!(v.min_score >= 0.0 && v.min_score <= 1.0))
+    return bad("verification.min_score", v.min_score);
+  if (v.min_mask_pixels < 1) return bad("verification.min_mask_pixels", v.min_mask_pixels);
+  if (v.confirmations < 1) return bad("verification.confirmations", v.confirmations);
+  if (!(v.confirmation_radius_m > 0.0))
+    return bad("verification.confirmation_radius_m", v.confirmation_radius_m);
+  if (!(v.max_target_offset_m > 0.0))
+    return bad("verification.max_target_offset_m", v.max_target_offset_m);
+  if (!(v.same_target_factor >= 1.0))
+    return bad("verification.same_target_factor", v.same_target_factor);
+  if (!(v.standoff_tolerance_m >= 0.0))
+    return bad("verification.standoff_tolerance_m", v.standoff_tolerance_m);
+  if (!(v.approach_radius_m > 0.0))
+    return bad("verification.approach_radius_m", v.approach_radius_m);
+  if (!(v.success_margin_m >= 0.0 && v.success_margin_m < v.success_distance_m))
+    return bad("verification.success_margin_m", v.success_margin_m);
+  if (v.surface_points < 1) return bad("verification.surface_points", v.surface_points);
+  if (v.max_target_surface_points < v.surface_points)
+    return bad("verification.max_target_surface_points", v.max_target_surface_points);
+  if (!(v.min_depth_margin_m >= 0.0))
+    return bad("verification.min_depth_margin_m", v.min_depth_margin_m);
+  if (!(v.max_depth_margin_m >= 0.0))
+    return bad("verification.max_depth_margin_m", v.max_depth_margin_m);
+  return OkStatus();
+}
+
+// Recovery fields are checked against the robot radius and the forward step.
+Status ValidateRecovery(const NavigatorConfig& c) {
+  const auto bad = BadNavigatorField;
+  const RecoveryConfig& r = c.recovery;
+  if (r.progress_window_steps < 2)
+    return bad("recovery.progress_window_steps", r.progress_window_steps);
+  if (!(r.progress_min_m > 0.0)) return bad("recovery.progress_min_m", r.progress_min_m);
+  if (!(r.clear_radius_m >= 0.0)) return bad("recovery.clear_radius_m", r.clear_radius_m);
+  if (r.max_rounds < 1) return bad("recovery.max_rounds", r.max_rounds);
+  if (!(r.relaxed_clearance_m >= 0.0 && r.relaxed_clearance_m < c.cost.robot_radius_m))
+    return bad("recovery.relaxed_clearance_m", r.relaxed_clearance_m);
+  if (r.max_bad_frames < 1) return bad("recovery.max_bad_frames", r.max_bad_frames);
+  if (!(r.pose_jump_m > c.forward_step_m)) return bad("recovery.pose_jump_m", r.pose_jump_m);
+  if (r.max_unreachable_replans < 1)
+    return bad("recovery.max_unreachable_replans", r.max_unreachable_replans);
+  if (!(r.progress_reset_m > 0.0)) return bad("recovery.progress_reset_m", r.progress_reset_m);
+  if (r.max_collision_streak < 1)
+    return bad("recovery.max_collision_streak", r.max_collision_streak);
+  if (r.back_off_steps < 0) return bad("recovery.back_off_steps", r.back_off_steps);
+  return OkStatus();
+}
+
+}  // namespace
+
 Status Validate(const PathFollowConfig& p) {
   auto bad = [](const char* field, double value) {
     return MakeError(ErrorCode::kInvalidArgument, "NavigatorConfig.path_follow.", field, " = ",
@@ -122,58 +189,9 @@ Status Validate(const NavigatorConfig& c) {
   RN_RETURN_IF_ERROR(Validate(c.cost));
   RN_RETURN_IF_ERROR(Validate(c.planner));
   RN_RETURN_IF_ERROR(Validate(c.vfh));
-  auto bad = [](const char* field, double value) {
-    return MakeError(ErrorCode::kInvalidArgument, "NavigatorConfig.", field, " = ", value,
-                     " is out of range");
-  };
-  const VerificationConfig& v = c.verification;
-  if (!(v.second_threshold_m >= 0.0))
-    return bad("verification.second_threshold_m", v.second_threshold_m);
-  if (!(v.first_threshold_m >= v.second_threshold_m))
-    return bad("verification.first_threshold_m", v.first_threshold_m);
-  if (!(v.success_distance_m > 0.0))
-    return bad("verification.success_distance_m", v.success_distance_m);
-  if (!(v.standoff_m > 0.0 && v.standoff_m < v.success_distance_m))
-    return bad("verification.standoff_m", v.standoff_m);
-  if (!(v.min_score >= 0.0 && v.min_score <= 1.0))
-    return bad("verification.min_score", v.min_score);
-  if (v.min_mask_pixels < 1) return bad("verification.min_mask_pixels", v.min_mask_pixels);
-  if (v.confirmations < 1) return bad("verification.confirmations", v.confirmations);
-  if (!(v.confirmation_radius_m > 0.0))
-    return bad("verification.confirmation_radius_m", v.confirmation_radius_m);
-  if (!(v.max_target_offset_m > 0.0))
-    return bad("verification.max_target_offset_m", v.max_target_offset_m);
-  if (!(v.same_target_factor >= 1.0))
-    return bad("verification.same_target_factor", v.same_target_factor);
-  if (!(v.standoff_tolerance_m >= 0.0))
-    return bad("verification.standoff_tolerance_m", v.standoff_tolerance_m);
-  if (!(v.approach_radius_m > 0.0))
-    return bad("verification.approach_radius_m", v.approach_radius_m);
-  if (!(v.success_margin_m >= 0.0 && v.success_margin_m < v.success_distance_m))
-    return bad("verification.success_margin_m", v.success_margin_m);
-  if (v.surface_points < 1) return bad("verification.surface_points", v.surface_points);
-  if (v.max_target_surface_points < v.surface_points)
-    return bad("verification.max_target_surface_points", v.max_target_surface_points);
-  if (!(v.min_depth_margin_m >= 0.0))
-    return bad("verification.min_depth_margin_m", v.min_depth_margin_m);
-  if (!(v.max_depth_margin_m >= 0.0))
-    return bad("verification.max_depth_margin_m", v.max_depth_margin_m);
-  const RecoveryConfig& r = c.recovery;
-  if (r.progress_window_steps < 2)
-    return bad("recovery.progress_window_steps", r.progress_window_steps);
-  if (!(r.progress_min_m > 0.0)) return bad("recovery.progress_min_m", r.progress_min_m);
-  if (!(r.clear_radius_m >= 0.0)) return bad("recovery.clear_radius_m", r.clear_radius_m);
-  if (r.max_rounds < 1) return bad("recovery.max_rounds", r.max_rounds);
-  if (!(r.relaxed_clearance_m >= 0.0 && r.relaxed_clearance_m < c.cost.robot_radius_m))
-    return bad("recovery.relaxed_clearance_m", r.relaxed_clearance_m);
-  if (r.max_bad_frames < 1) return bad("recovery.max_bad_frames", r.max_bad_frames);
-  if (!(r.pose_jump_m > c.forward_step_m)) return bad("recovery.pose_jump_m", r.pose_jump_m);
-  if (r.max_unreachable_replans < 1)
-    return bad("recovery.max_unreachable_replans", r.max_unreachable_replans);
-  if (!(r.progress_reset_m > 0.0)) return bad("recovery.progress_reset_m", r.progress_reset_m);
-  if (r.max_collision_streak < 1)
-    return bad("recovery.max_collision_streak", r.max_collision_streak);
-  if (r.back_off_steps < 0) return bad("recovery.back_off_steps", r.back_off_steps);
+  const auto bad = BadNavigatorField;
+  RN_RETURN_IF_ERROR(ValidateVerification(c.verification));
+  RN_RETURN_IF_ERROR(ValidateRecovery(c));
   RN_RETURN_IF_ERROR(Validate(c.path_follow));
   if (c.replan_period_steps < 1) return bad("replan_period_steps", c.replan_period_steps);
   if (!(c.off_path_m > 0.0)) return bad("off_path_m", c.off_path_m);
