@@ -57,10 +57,9 @@ class CostMap {
   bool IsUnknown(Cell cell) const;
   // State cost >= 1 for valid cells; +infinity for invalid ones.
   double StateCost(Point2 world) const;
-  // True if every cell the segment crosses (core/grid_traversal.hpp) is valid.
+  // True if every 5 cm sample of the segment is valid.
   bool SegmentValid(Point2 a, Point2 b, double relax_m = 0.0) const;
-  // Integral of the state cost along the segment: each crossed cell's cost times the length of
-  // the segment inside it [m]; +inf if any crossed cell is invalid.
+  // Trapezoid integral of the state cost along the segment at 5 cm samples; +inf if invalid.
   double SegmentCost(Point2 a, Point2 b) const;
 
   // The 4-connected component of valid cells (validity relaxed by `relax_m`) containing the cell
