@@ -8,10 +8,16 @@
 #include <limits>
 #include <opencv2/imgproc.hpp>
 
+#include "reasonnavi/core/grid_traversal.hpp"
+
 namespace reasonnavi::executor {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+// Sample spacing of SegmentValid/SegmentCost [m]. They keep their sampled walk: core's
+// supercover traversal (stricter at clipped corners) lowered the evaluation's SPL (see the
+// execsim report).
+constexpr double kSegmentSampleM = 0.05;
 
 std::vector<float> DistanceTransform(const GridFrame& frame, const std::vector<std::uint8_t>& occ) {
   std::vector<float> out(frame.size(), 0.0f);
@@ -116,7 +122,10 @@ bool CostMap::IsUnknown(Cell cell) const {
 }
 
 double CostMap::StateCost(Point2 world) const {
-  const Cell cell = frame_.WorldToCellUnchecked(world);
+  return CellCost(frame_.WorldToCellUnchecked(world));
+}
+
+double CostMap::CellCost(Cell cell) const {
   if (!IsValid(cell)) return kInf;
   const double d = distance_m_[frame_.Index(cell)];
   double cost = 1.0;
@@ -130,7 +139,7 @@ double CostMap::StateCost(Point2 world) const {
 
 bool CostMap::SegmentValid(Point2 a, Point2 b, double relax_m) const {
   const double len = reasonnavi::Distance(a, b);
-  const int n = std::max(1, static_cast<int>(std::ceil(len / 0.05)));
+  const int n = std::max(1, static_cast<int>(std::ceil(len / kSegmentSampleM)));
   for (int i = 0; i <= n; ++i) {
     const double t = static_cast<double>(i) / n;
     if (!IsValidAt(a + (b - a) * t, relax_m)) return false;
@@ -140,7 +149,7 @@ bool CostMap::SegmentValid(Point2 a, Point2 b, double relax_m) const {
 
 double CostMap::SegmentCost(Point2 a, Point2 b) const {
   const double len = reasonnavi::Distance(a, b);
-  const int n = std::max(1, static_cast<int>(std::ceil(len / 0.05)));
+  const int n = std::max(1, static_cast<int>(std::ceil(len / kSegmentSampleM)));
   double total = 0.0;
   double prev = StateCost(a);
   if (!std::isfinite(prev)) return kInf;
@@ -193,19 +202,16 @@ BinaryMask CostMap::ReachableMask(Point2 from, double search_radius_m, double re
 }
 
 bool CostMap::SeesPoint(Cell from, Point2 point) const {
-  // Walk from the cell centre to the point at quarter-cell steps. Entering an obstacle is fine
-  // only if the walk stays in it up to the point (the point lies inside that obstacle).
-  const Point2 a = frame_.CellCenter(from);
-  const double len = reasonnavi::Distance(a, point);
-  const int n = std::max(1, static_cast<int>(std::ceil(len / (0.25 * frame_.resolution_m))));
+  // Walk the cells from the cell centre to the point. Entering an obstacle is fine only if the
+  // walk stays in it up to the point (the point lies inside that obstacle).
   bool in_obstacle = false;
-  for (int k = 1; k <= n; ++k) {
-    const Cell c = frame_.WorldToCellUnchecked(a + (point - a) * (static_cast<double>(k) / n));
-    const bool occupied = frame_.Contains(c) && distance_m_[frame_.Index(c)] <= 0.0f;
+  return TraverseSegment(frame_, frame_.CellCenter(from), point, [&](const CellSpan& span) {
+    const bool occupied =
+        frame_.Contains(span.cell) && distance_m_[frame_.Index(span.cell)] <= 0.0f;
     if (in_obstacle && !occupied) return false;  // Came out of a wall short of the point.
     in_obstacle = in_obstacle || occupied;
-  }
-  return true;
+    return true;
+  });
 }
 
 std::optional<Point2> CostMap::RelocateIn(const BinaryMask& reachable, Point2 point,
