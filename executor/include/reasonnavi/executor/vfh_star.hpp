@@ -41,6 +41,13 @@ struct VfhConfig {
   int depth = 6;                                     // n_g.
   int max_expansions = 200;
   double feasibility_relax_m = 0.0;  // Forward check clearance relaxation [m].
+  // Candidate ranking: target misalignment [sectors] times this, plus turn [sectors].
+  int candidate_target_weight = 4;
+  int max_candidates = 5;  // Candidate headings kept per look-ahead node.
+  // Look-ahead nodes merge within square cells of max(merge_cell_min_m, merge_cells * map
+  // resolution) [m] and equal heading.
+  double merge_cell_min_m = 0.1;
+  double merge_cells = 2.0;  // [map cells]
 };
 
 // Errors: kInvalidArgument naming the field.
@@ -73,6 +80,8 @@ class VfhStar {
 
  private:
   std::vector<double> PrimaryHistogram(const OccupancyMap& map, Point2 position) const;
+  // Applies `histogram` to the hysteresis state and returns the root binary histogram.
+  std::vector<std::uint8_t> UpdateRootBinary(const std::vector<double>& histogram);
 
   VfhConfig config_;
   std::vector<std::uint8_t> last_binary_;
