@@ -37,6 +37,10 @@ Status Validate(const OccupancyMapConfig& c) {
     return bad("collision_near_m", c.collision_near_m);
   if (!Finite(c.collision_far_m) || c.collision_far_m < c.collision_near_m)
     return bad("collision_far_m", c.collision_far_m);
+  if (!Finite(c.hit_inset_cells) || c.hit_inset_cells < 0.0 || c.hit_inset_cells > 1.0)
+    return bad("hit_inset_cells", c.hit_inset_cells);
+  if (!Finite(c.clear_step_cells) || c.clear_step_cells <= 0.0 || c.clear_step_cells > 1.0)
+    return bad("clear_step_cells", c.clear_step_cells);
   return OkStatus();
 }
 
@@ -113,8 +117,15 @@ void OccupancyMap::SetLogOdds(std::size_t i, float value) {
   if (was_occ != is_occ || !was_known) ++revision_;
 }
 
-Result<IntegrationStats> OccupancyMap::Integrate(const DepthImage& depth, const CameraIntrinsics& k,
-                                                 const Pose2& pose) {
+namespace {
+
+// Tolerance for "equal to the clip bound": depth is often stored as float.
+constexpr double kMinClipTolerance_m = 1e-4;
+constexpr double kMaxClipTolerance_m = 1e-3;
+constexpr double kClipRelativeTolerance = 1e-4;  // Of the clip bound.
+
+// Errors: kInvalidArgument (see Integrate).
+Status CheckFrame(const DepthImage& depth, const CameraIntrinsics& k, const Pose2& pose) {
   if (depth.width <= 0 || depth.height <= 0 || depth.depth_m.empty()) {
     return MakeError(ErrorCode::kInvalidArgument, "depth image is empty");
   }
@@ -138,109 +149,169 @@ Result<IntegrationStats> OccupancyMap::Integrate(const DepthImage& depth, const 
   if (!Finite(pose.x) || !Finite(pose.y) || !Finite(pose.yaw)) {
     return MakeError(ErrorCode::kInvalidArgument, "pose is not finite");
   }
+  return OkStatus();
+}
+
+enum class DepthClass { kInvalid, kTooClose, kMaxRange, kValid };
+
+DepthClass ClassifyDepth(double z, const CameraIntrinsics& k, double eps_min, double eps_max) {
+  if (!std::isfinite(z) || z <= 0.0) return DepthClass::kInvalid;
+  if (z <= k.min_depth_m + eps_min) return DepthClass::kTooClose;
+  if (z >= k.max_depth_m - eps_max) return DepthClass::kMaxRange;
+  return DepthClass::kValid;
+}
+
+void Accumulate(IntegrationStats& total, const IntegrationStats& part) {
+  total.columns_used += part.columns_used;
+  total.pixels_valid += part.pixels_valid;
+  total.pixels_invalid += part.pixels_invalid;
+  total.pixels_max_range += part.pixels_max_range;
+  total.cells_marked += part.cells_marked;
+  total.cells_cleared += part.cells_cleared;
+}
+
+}  // namespace
+
+struct OccupancyMap::FrameContext {
+  const DepthImage& depth;
+  const CameraIntrinsics& k;
+  const Pose2& pose;
+  std::uint32_t stamp = 0;  // Cells stamped this frame are not updated again.
+  double res = 0.0;         // [m/cell]
+  double eps_min = 0.0;     // Clip tolerances [m].
+  double eps_max = 0.0;
+  double cos_yaw = 0.0;
+  double sin_yaw = 0.0;
+};
+
+struct OccupancyMap::ColumnScan {
   IntegrationStats stats;
+  bool clears = false;       // The column clears free space along azimuth_rad.
+  double azimuth_rad = 0.0;  // World frame.
+  double range_m = 0.0;      // Horizontal free range.
+};
+
+std::uint32_t OccupancyMap::NextStamp() {
   if (++frame_counter_ == 0) {
     std::fill(stamp_.begin(), stamp_.end(), 0u);
     frame_counter_ = 1;
   }
-  const std::uint32_t stamp = frame_counter_;
-  const double res = frame_.resolution_m;
-  // Tolerance for "equal to the clip bound": depth is often stored as float.
-  const double eps_min = std::max(1e-4, 1e-4 * k.min_depth_m);
-  const double eps_max = std::max(1e-3, 1e-4 * k.max_depth_m);
-  const double cos_yaw = std::cos(pose.yaw);
-  const double sin_yaw = std::sin(pose.yaw);
-  const double h_min = config_.obstacle_min_height_m;
-  const double h_max = config_.obstacle_max_height_m;
+  return frame_counter_;
+}
 
-  struct Column {
-    double azimuth = 0.0;
-    double free_range = 0.0;
-  };
-  std::vector<Column> columns;
-  columns.reserve(static_cast<std::size_t>(depth.width / config_.column_stride + 1));
-
-  // Pass 1: mark in-band hits (hits override misses: they are stamped first).
-  for (int u = 0; u < depth.width; u += config_.column_stride) {
-    const double a = (u - k.cx) / k.fx;  // Right of the optical axis is positive.
-    const double hfactor = std::sqrt(1.0 + a * a);
-    double free_range = 0.0;
-    double obstacle_range = std::numeric_limits<double>::infinity();
-    bool blocked_near = false;
-    bool any = false;
-    for (int v = 0; v < depth.height; v += config_.row_stride) {
-      const float zf = depth.depth_m[static_cast<std::size_t>(v) * depth.width + u];
-      const double z = zf;
-      if (!std::isfinite(z) || z <= 0.0) {
-        ++stats.pixels_invalid;
-        continue;
-      }
-      if (z <= k.min_depth_m + eps_min) {  // Too close: something is there, position unknown.
-        ++stats.pixels_invalid;
-        blocked_near = true;
-        continue;
-      }
-      const double height = k.mount_height_m - (v - k.cy) * z / k.fy;
-      const double range = z * hfactor;    // Horizontal distance.
-      if (z >= k.max_depth_m - eps_max) {  // Nothing within range: free, never marked.
-        ++stats.pixels_max_range;
-        if (config_.clear_from_max_range && height <= h_max) {
-          free_range = std::max(free_range, range);
-          any = true;
-        }
-        continue;
-      }
-      ++stats.pixels_valid;
-      any = true;
-      if (height >= h_min && height <= h_max) {
-        obstacle_range = std::min(obstacle_range, range);
-        // The hit lies on the obstacle's boundary; mark the cell half a cell behind it along the
-        // ray, so that a face between two cells marks the cell inside the obstacle (otherwise
-        // obstacles grow by up to a cell per side and close gaps the robot fits through).
-        const double inward = 1.0 + 0.5 * res / range;
-        const double forward = z * inward;
-        const double left = -a * z * inward;
-        const Point2 w{pose.x + forward * cos_yaw - left * sin_yaw,
-                       pose.y + forward * sin_yaw + left * cos_yaw};
-        const Cell cell = frame_.WorldToCellUnchecked(w);
-        if (!frame_.Contains(cell)) continue;
-        const std::size_t i = frame_.Index(cell);
-        if (stamp_[i] == stamp) continue;
-        stamp_[i] = stamp;
-        if (pinned_[i] == 0) {
-          SetLogOdds(i, log_odds_[i] + static_cast<float>(config_.log_odds_hit));
-        }
-        ++stats.cells_marked;
-      } else if (height <= h_max) {
-        free_range = std::max(free_range, range);  // Floor (or below the band).
-      }
-    }
-    if (!any) continue;
-    ++stats.columns_used;
-    if (blocked_near) continue;  // Never clear through a too-close reading.
-    double range = std::min(free_range, obstacle_range - res);
-    range = std::min(range, k.max_depth_m * hfactor);
-    if (range <= 0.0) continue;
-    columns.push_back(Column{.azimuth = pose.yaw - std::atan(a), .free_range = range});
+bool OccupancyMap::MarkHit(const FrameContext& f, double forward_m, double left_m) {
+  const Point2 w{f.pose.x + forward_m * f.cos_yaw - left_m * f.sin_yaw,
+                 f.pose.y + forward_m * f.sin_yaw + left_m * f.cos_yaw};
+  const Cell cell = frame_.WorldToCellUnchecked(w);
+  if (!frame_.Contains(cell)) return false;
+  const std::size_t i = frame_.Index(cell);
+  if (stamp_[i] == f.stamp) return false;
+  stamp_[i] = f.stamp;
+  if (pinned_[i] == 0) {
+    SetLogOdds(i, log_odds_[i] + static_cast<float>(config_.log_odds_hit));
   }
+  return true;
+}
 
-  // Pass 2: clear free space, each cell at most once per frame.
-  const double step = 0.5 * res;
-  for (const Column& col : columns) {
-    const double dx = std::cos(col.azimuth);
-    const double dy = std::sin(col.azimuth);
-    const int n = static_cast<int>(col.free_range / step);
-    for (int s = 0; s <= n; ++s) {
-      const double t = s * step;
-      const Cell cell = frame_.WorldToCellUnchecked({pose.x + t * dx, pose.y + t * dy});
-      if (!frame_.Contains(cell)) break;
-      const std::size_t i = frame_.Index(cell);
-      if (stamp_[i] == stamp) continue;
-      stamp_[i] = stamp;
-      if (pinned_[i] != 0) continue;
-      SetLogOdds(i, log_odds_[i] + static_cast<float>(config_.log_odds_miss));
-      ++stats.cells_cleared;
+OccupancyMap::ColumnScan OccupancyMap::ScanColumn(const FrameContext& f, int u) {
+  const CameraIntrinsics& k = f.k;
+  const double a = (u - k.cx) / k.fx;  // Right of the optical axis is positive.
+  const double hfactor = std::sqrt(1.0 + a * a);
+  ColumnScan scan;
+  double free_range = 0.0;
+  double obstacle_range = std::numeric_limits<double>::infinity();
+  bool blocked_near = false;
+  bool any = false;
+  for (int v = 0; v < f.depth.height; v += config_.row_stride) {
+    const float zf = f.depth.depth_m[static_cast<std::size_t>(v) * f.depth.width + u];
+    const double z = zf;
+    const DepthClass kind = ClassifyDepth(z, k, f.eps_min, f.eps_max);
+    if (kind == DepthClass::kInvalid || kind == DepthClass::kTooClose) {
+      ++scan.stats.pixels_invalid;
+      // Too close: something is there, position unknown.
+      if (kind == DepthClass::kTooClose) blocked_near = true;
+      continue;
     }
+    const double height = k.mount_height_m - (v - k.cy) * z / k.fy;
+    const double range = z * hfactor;     // Horizontal distance.
+    if (kind == DepthClass::kMaxRange) {  // Nothing within range: free, never marked.
+      ++scan.stats.pixels_max_range;
+      if (config_.clear_from_max_range && height <= config_.obstacle_max_height_m) {
+        free_range = std::max(free_range, range);
+        any = true;
+      }
+      continue;
+    }
+    ++scan.stats.pixels_valid;
+    any = true;
+    if (height >= config_.obstacle_min_height_m && height <= config_.obstacle_max_height_m) {
+      obstacle_range = std::min(obstacle_range, range);
+      // The hit lies on the obstacle's boundary; mark the cell behind it along the ray, so that
+      // a face between two cells marks the cell inside the obstacle (otherwise obstacles grow by
+      // up to a cell per side and close gaps the robot fits through).
+      const double inward = 1.0 + config_.hit_inset_cells * f.res / range;
+      if (MarkHit(f, z * inward, -a * z * inward)) ++scan.stats.cells_marked;
+    } else if (height <= config_.obstacle_max_height_m) {
+      free_range = std::max(free_range, range);  // Floor (or below the band).
+    }
+  }
+  if (!any) return scan;
+  ++scan.stats.columns_used;
+  if (blocked_near) return scan;  // Never clear through a too-close reading.
+  double range = std::min(free_range, obstacle_range - f.res);
+  range = std::min(range, k.max_depth_m * hfactor);
+  if (range <= 0.0) return scan;
+  scan.clears = true;
+  scan.azimuth_rad = f.pose.yaw - std::atan(a);
+  scan.range_m = range;
+  return scan;
+}
+
+int OccupancyMap::ClearRay(const FrameContext& f, double azimuth_rad, double range_m) {
+  const double step = config_.clear_step_cells * f.res;
+  const double dx = std::cos(azimuth_rad);
+  const double dy = std::sin(azimuth_rad);
+  const int n = static_cast<int>(range_m / step);
+  int cleared = 0;
+  for (int s = 0; s <= n; ++s) {
+    const double t = s * step;
+    const Cell cell = frame_.WorldToCellUnchecked({f.pose.x + t * dx, f.pose.y + t * dy});
+    if (!frame_.Contains(cell)) break;
+    const std::size_t i = frame_.Index(cell);
+    if (stamp_[i] == f.stamp) continue;
+    stamp_[i] = f.stamp;
+    if (pinned_[i] != 0) continue;
+    SetLogOdds(i, log_odds_[i] + static_cast<float>(config_.log_odds_miss));
+    ++cleared;
+  }
+  return cleared;
+}
+
+Result<IntegrationStats> OccupancyMap::Integrate(const DepthImage& depth, const CameraIntrinsics& k,
+                                                 const Pose2& pose) {
+  RN_RETURN_IF_ERROR(CheckFrame(depth, k, pose));
+  const FrameContext f{
+      .depth = depth,
+      .k = k,
+      .pose = pose,
+      .stamp = NextStamp(),
+      .res = frame_.resolution_m,
+      .eps_min = std::max(kMinClipTolerance_m, kClipRelativeTolerance * k.min_depth_m),
+      .eps_max = std::max(kMaxClipTolerance_m, kClipRelativeTolerance * k.max_depth_m),
+      .cos_yaw = std::cos(pose.yaw),
+      .sin_yaw = std::sin(pose.yaw)};
+  IntegrationStats stats;
+  // Pass 1: mark in-band hits (hits override misses: they are stamped first).
+  std::vector<ColumnScan> clearing;
+  clearing.reserve(static_cast<std::size_t>(depth.width / config_.column_stride + 1));
+  for (int u = 0; u < depth.width; u += config_.column_stride) {
+    const ColumnScan scan = ScanColumn(f, u);
+    Accumulate(stats, scan.stats);
+    if (scan.clears) clearing.push_back(scan);
+  }
+  // Pass 2: clear free space, each cell at most once per frame.
+  for (const ColumnScan& scan : clearing) {
+    stats.cells_cleared += ClearRay(f, scan.azimuth_rad, scan.range_m);
   }
   return stats;
 }

@@ -40,6 +40,10 @@ struct OccupancyMapConfig {
   bool clear_from_max_range = false;
   double collision_near_m = 0.20;  // Strip marked ahead after a blocked forward step [m].
   double collision_far_m = 0.35;
+  // A depth hit marks the cell this far behind it along the ray [cells], so that a face between
+  // two cells marks the cell inside the obstacle.
+  double hit_inset_cells = 0.5;
+  double clear_step_cells = 0.5;  // Ray-casting step when clearing free space [cells].
 };
 
 // Errors: kInvalidArgument naming the field.
@@ -92,6 +96,16 @@ class OccupancyMap {
  private:
   OccupancyMap() = default;
   void SetLogOdds(std::size_t index, float value);
+  // Steps of Integrate (defined in occupancy_map.cpp).
+  struct FrameContext;
+  struct ColumnScan;
+  std::uint32_t NextStamp();
+  // Pass 1 on image column `u`: marks its in-band hits and says what it may clear.
+  ColumnScan ScanColumn(const FrameContext& frame, int u);
+  // True if the hit `forward_m` ahead and `left_m` left of the camera counted as a mark.
+  bool MarkHit(const FrameContext& frame, double forward_m, double left_m);
+  // Pass 2 on one ray; returns the number of cells cleared.
+  int ClearRay(const FrameContext& frame, double azimuth_rad, double range_m);
 
   OccupancyMapConfig config_;
   GridFrame frame_;
