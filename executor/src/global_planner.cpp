@@ -129,6 +129,13 @@ Status Validate(const PlannerConfig& c) {
     return bad("goal_tolerance_m", c.goal_tolerance_m);
   if (!std::isfinite(c.interpolation_step_m) || c.interpolation_step_m <= 0.0)
     return bad("interpolation_step_m", c.interpolation_step_m);
+  if (!std::isfinite(c.motion_check_step_cells) || c.motion_check_step_cells <= 0.0 ||
+      c.motion_check_step_cells > 1.0)
+    return bad("motion_check_step_cells", c.motion_check_step_cells);
+  if (c.shortcut_passes < 0 || c.shortcut_passes > 16)
+    return bad("shortcut_passes", c.shortcut_passes);
+  if (!std::isfinite(c.shortcut_spacing_m) || c.shortcut_spacing_m <= 0.0)
+    return bad("shortcut_spacing_m", c.shortcut_spacing_m);
   return OkStatus();
 }
 
@@ -146,8 +153,145 @@ GlobalPlanner& GlobalPlanner::operator=(GlobalPlanner&&) noexcept = default;
 const PlannerConfig& GlobalPlanner::config() const { return impl_->config; }
 
 namespace {
+
+// A solution path ending this close to the goal already ends at it [m].
+constexpr double kSamePointTolerance_m = 1e-9;
+
+// The 2-D state space over the cost map's bounds, seeded sampling, cost-map validity.
+ob::SpaceInformationPtr MakeSpaceInformation(const PlannerConfig& cfg, const CostMap& cost,
+                                             std::uint64_t seed) {
+  auto space = std::make_shared<ob::RealVectorStateSpace>(2);
+  const Box2 box = cost.frame().WorldBounds();
+  ob::RealVectorBounds bounds(2);
+  bounds.setLow(0, box.min.x);
+  bounds.setHigh(0, box.max.x);
+  bounds.setLow(1, box.min.y);
+  bounds.setHigh(1, box.max.y);
+  space->setBounds(bounds);
+  space->setStateSamplerAllocator([seed](const ob::StateSpace* s) -> ob::StateSamplerPtr {
+    return std::make_shared<SeededSampler>(s, seed);
+  });
+  auto si = std::make_shared<ob::SpaceInformation>(space);
+  const CostMap* cm = &cost;
+  si->setStateValidityChecker([cm](const ob::State* s) {
+    const auto* v = s->as<ob::RealVectorStateSpace::StateType>();
+    return cm->IsValidAt({v->values[0], v->values[1]});
+  });
+  si->setStateValidityCheckingResolution(cfg.motion_check_step_cells * cost.frame().resolution_m /
+                                         space->getMaximumExtent());
+  si->setup();
+  return si;
+}
+
+ob::ProblemDefinitionPtr MakeProblem(const PlannerConfig& cfg, const ob::SpaceInformationPtr& si,
+                                     const CostMap& cost, Point2 start, Point2 goal) {
+  const ob::StateSpacePtr& space = si->getStateSpace();
+  ob::ScopedState<ob::RealVectorStateSpace> s(space), g(space);
+  s->values[0] = start.x;
+  s->values[1] = start.y;
+  g->values[0] = goal.x;
+  g->values[1] = goal.y;
+  auto pdef = std::make_shared<ob::ProblemDefinition>(si);
+  pdef->setStartAndGoalStates(s, g, cfg.goal_tolerance_m);
+  pdef->setOptimizationObjective(std::make_shared<CostObjective>(si, &cost));
+  return pdef;
+}
+
+ob::PlannerPtr MakePlanner(PlannerKind kind, const ob::SpaceInformationPtr& si) {
+  switch (kind) {
+    case PlannerKind::kRrtConnect: {
+      auto rrt = std::make_shared<og::RRTConnect>(si);
+      rrt->setNearestNeighbors<ompl::NearestNeighborsSqrtApprox>();  // No RNG inside.
+      return rrt;
+    }
+    case PlannerKind::kPrmStar:
+      return std::make_shared<og::PRMstar>(si);
+    case PlannerKind::kInformedRrtStar:
+      return std::make_shared<og::InformedRRTstar>(si);
+  }
+  return nullptr;
+}
+
+// RRTConnect stops at the first exact solution, the time limit or `iteration_cap`; the
+// asymptotically optimal planners use their whole quality budget.
+ob::PlannerTerminationCondition Termination(const PlannerConfig& cfg,
+                                            const ob::ProblemDefinitionPtr& pdef,
+                                            const ob::PlannerTerminationCondition& iteration_cap) {
+  switch (cfg.kind) {
+    case PlannerKind::kRrtConnect:
+      return ob::plannerOrTerminationCondition(
+          ob::plannerOrTerminationCondition(ob::timedPlannerTerminationCondition(cfg.time_limit_s),
+                                            ob::exactSolnPlannerTerminationCondition(pdef)),
+          iteration_cap);
+    case PlannerKind::kPrmStar:
+    case PlannerKind::kInformedRrtStar:
+      return ob::timedPlannerTerminationCondition(cfg.quality_time_s);
+  }
+  return ob::plannerAlwaysTerminatingCondition();
+}
+
+// The solution's states, ending exactly at `goal`.
+std::vector<Point2> SolutionPoints(const ob::ProblemDefinitionPtr& pdef, Point2 goal) {
+  auto* path = pdef->getSolutionPath()->as<og::PathGeometric>();
+  std::vector<Point2> pts;
+  for (std::size_t i = 0; i < path->getStateCount(); ++i) {
+    const auto* v =
+        path->getState(static_cast<unsigned int>(i))->as<ob::RealVectorStateSpace::StateType>();
+    pts.push_back({v->values[0], v->values[1]});
+  }
+  if (pts.empty() || Distance(pts.back(), goal) > kSamePointTolerance_m) pts.push_back(goal);
+  return pts;
+}
+
+PlanResult SolvedPlan(const PlannerConfig& cfg, const CostMap& cost, std::vector<Point2> pts) {
+  if (cfg.simplify) {
+    for (int pass = 0; pass < cfg.shortcut_passes; ++pass) {
+      pts = Shortcut(cost, Densify(pts, cfg.shortcut_spacing_m));
+    }
+  }
+  PlanResult result;
+  result.path = Densify(pts, cfg.interpolation_step_m);
+  result.length_m = PathLength(result.path);
+  result.cost = PathCost(cost, result.path);
+  result.status = PlanStatus::kSolved;
+  return result;
+}
+
 Result<PlanResult> PlanOnce(const PlannerConfig& cfg, const CostMap& cost, Point2 start,
-                            Point2 goal, std::uint64_t seed);
+                            Point2 goal, std::uint64_t seed) {
+  PlanResult result;
+  if (!cost.IsValidAt(start)) {
+    result.status = PlanStatus::kStartInvalid;
+    return result;
+  }
+  if (!cost.IsValidAt(goal)) {
+    result.status = PlanStatus::kGoalInvalid;
+    return result;
+  }
+  InitOmplOnce(cfg.random_seed);
+  try {
+    // Construction order matters: OMPL seeds each new RNG from a global sequence.
+    const ob::SpaceInformationPtr si = MakeSpaceInformation(cfg, cost, seed);
+    const ob::ProblemDefinitionPtr pdef = MakeProblem(cfg, si, cost, start, goal);
+    const ob::PlannerPtr planner = MakePlanner(cfg.kind, si);
+    ob::IterationTerminationCondition iterations(static_cast<unsigned int>(cfg.max_iterations));
+    const ob::PlannerTerminationCondition ptc = Termination(cfg, pdef, iterations);
+    planner->setProblemDefinition(pdef);
+    planner->setup();
+    const ob::PlannerStatus status = planner->solve(ptc);
+    const int used = static_cast<int>(iterations.getTimesCalled());
+    if (status != ob::PlannerStatus::EXACT_SOLUTION) {
+      result.status = PlanStatus::kNoPath;
+      result.iterations = used;
+      return result;
+    }
+    result = SolvedPlan(cfg, cost, SolutionPoints(pdef, goal));
+    result.iterations = used;
+    return result;
+  } catch (const std::exception& e) {
+    return MakeError(ErrorCode::kInternal, "OMPL planning failed: ", e.what());
+  }
+}
 }  // namespace
 
 Result<PlanResult> GlobalPlanner::Plan(const CostMap& cost, Point2 start, Point2 goal) {
@@ -168,105 +312,5 @@ Result<PlanResult> GlobalPlanner::Plan(const CostMap& cost, Point2 start, Point2
   out.iterations = iterations;
   return out;
 }
-
-namespace {
-Result<PlanResult> PlanOnce(const PlannerConfig& cfg, const CostMap& cost, Point2 start,
-                            Point2 goal, std::uint64_t seed) {
-  PlanResult result;
-  if (!cost.IsValidAt(start)) {
-    result.status = PlanStatus::kStartInvalid;
-    return result;
-  }
-  if (!cost.IsValidAt(goal)) {
-    result.status = PlanStatus::kGoalInvalid;
-    return result;
-  }
-  InitOmplOnce(cfg.random_seed);
-  try {
-    auto space = std::make_shared<ob::RealVectorStateSpace>(2);
-    const Box2 box = cost.frame().WorldBounds();
-    ob::RealVectorBounds bounds(2);
-    bounds.setLow(0, box.min.x);
-    bounds.setHigh(0, box.max.x);
-    bounds.setLow(1, box.min.y);
-    bounds.setHigh(1, box.max.y);
-    space->setBounds(bounds);
-    space->setStateSamplerAllocator([seed](const ob::StateSpace* s) -> ob::StateSamplerPtr {
-      return std::make_shared<SeededSampler>(s, seed);
-    });
-    auto si = std::make_shared<ob::SpaceInformation>(space);
-    const CostMap* cm = &cost;
-    si->setStateValidityChecker([cm](const ob::State* s) {
-      const auto* v = s->as<ob::RealVectorStateSpace::StateType>();
-      return cm->IsValidAt({v->values[0], v->values[1]});
-    });
-    si->setStateValidityCheckingResolution(0.5 * cost.frame().resolution_m /
-                                           space->getMaximumExtent());
-    si->setup();
-
-    ob::ScopedState<ob::RealVectorStateSpace> s(space), g(space);
-    s->values[0] = start.x;
-    s->values[1] = start.y;
-    g->values[0] = goal.x;
-    g->values[1] = goal.y;
-    auto pdef = std::make_shared<ob::ProblemDefinition>(si);
-    pdef->setStartAndGoalStates(s, g, cfg.goal_tolerance_m);
-    auto objective = std::make_shared<CostObjective>(si, cm);
-    pdef->setOptimizationObjective(objective);
-
-    ob::PlannerPtr planner;
-    ob::PlannerTerminationCondition ptc = ob::plannerAlwaysTerminatingCondition();
-    ob::IterationTerminationCondition iterations(static_cast<unsigned int>(cfg.max_iterations));
-    switch (cfg.kind) {
-      case PlannerKind::kRrtConnect: {
-        auto rrt = std::make_shared<og::RRTConnect>(si);
-        rrt->setNearestNeighbors<ompl::NearestNeighborsSqrtApprox>();  // No RNG inside.
-        planner = rrt;
-        ptc = ob::plannerOrTerminationCondition(
-            ob::plannerOrTerminationCondition(
-                ob::timedPlannerTerminationCondition(cfg.time_limit_s),
-                ob::exactSolnPlannerTerminationCondition(pdef)),
-            iterations);
-        break;
-      }
-      case PlannerKind::kPrmStar:
-        planner = std::make_shared<og::PRMstar>(si);
-        ptc = ob::timedPlannerTerminationCondition(cfg.quality_time_s);
-        break;
-      case PlannerKind::kInformedRrtStar:
-        planner = std::make_shared<og::InformedRRTstar>(si);
-        ptc = ob::timedPlannerTerminationCondition(cfg.quality_time_s);
-        break;
-    }
-    planner->setProblemDefinition(pdef);
-    planner->setup();
-    const ob::PlannerStatus status = planner->solve(ptc);
-    result.iterations = static_cast<int>(iterations.getTimesCalled());
-    if (status != ob::PlannerStatus::EXACT_SOLUTION) {
-      result.status = PlanStatus::kNoPath;
-      return result;
-    }
-    auto* path = pdef->getSolutionPath()->as<og::PathGeometric>();
-    std::vector<Point2> pts;
-    for (std::size_t i = 0; i < path->getStateCount(); ++i) {
-      const auto* v =
-          path->getState(static_cast<unsigned int>(i))->as<ob::RealVectorStateSpace::StateType>();
-      pts.push_back({v->values[0], v->values[1]});
-    }
-    if (pts.empty() || Distance(pts.back(), goal) > 1e-9) pts.push_back(goal);
-    if (cfg.simplify) {
-      pts = Shortcut(cost, Densify(pts, 0.25));
-      pts = Shortcut(cost, Densify(pts, 0.25));
-    }
-    result.path = Densify(pts, cfg.interpolation_step_m);
-    result.length_m = PathLength(result.path);
-    result.cost = PathCost(cost, result.path);
-    result.status = PlanStatus::kSolved;
-    return result;
-  } catch (const std::exception& e) {
-    return MakeError(ErrorCode::kInternal, "OMPL planning failed: ", e.what());
-  }
-}
-}  // namespace
 
 }  // namespace reasonnavi::executor

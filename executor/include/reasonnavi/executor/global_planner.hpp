@@ -39,7 +39,11 @@ struct PlannerConfig {
   // wins: one run's homotopy class is arbitrary (it may pick the far door).
   int attempts = 8;
   double goal_tolerance_m = 0.05;
-  bool simplify = true;                // Cost-aware shortcutting.
+  bool simplify = true;              // Cost-aware shortcutting.
+  int shortcut_passes = 2;           // Densify-then-shortcut passes when simplifying.
+  double shortcut_spacing_m = 0.25;  // Densification before each shortcut pass [m].
+  // Motion validity is checked every this many cost-map cells along a motion [cells].
+  double motion_check_step_cells = 0.5;
   double interpolation_step_m = 0.05;  // Output path spacing [m].
 };
 
