@@ -398,9 +398,21 @@ struct Navigator::Impl {
   // Drives towards `goal_point` with the global path and VFH*. `note` is the step's note so far.
   DriveResult Drive(const Pose2& pose, Point2 goal_point, std::string note);
   bool NeedsReplan(Point2 p, Point2 goal_point);
-  void Replan(Point2 p, Point2 goal_point, bool periodic, DriveResult& out);
+  // What a replan contributed to the step.
+  struct ReplanOutcome {
+    double planning_ms = 0.0;
+    std::vector<Point2> new_path;             // The accepted new path (empty if none).
+    std::optional<std::string> failure_note;  // Replaces the step's note on failure.
+  };
+  ReplanOutcome Replan(Point2 p, Point2 goal_point, bool periodic);
   Point2 Waypoint(Point2 p, Point2 goal_point) const;
-  void LocalAction(const Pose2& pose, DriveResult& out);
+  // The local decision towards `waypoint`; `note` is the step's note so far.
+  struct LocalChoice {
+    Action action = Action::kTurnLeft;
+    std::string note;       // The step's note including this decision.
+    bool recovery = false;  // A recovery round started.
+  };
+  LocalChoice LocalAction(const Pose2& pose, Point2 waypoint, std::string note);
 };
 
 std::optional<Navigator::Impl::Sighting> Navigator::Impl::BackProject(
@@ -620,7 +632,8 @@ bool Navigator::Impl::NeedsReplan(Point2 p, Point2 goal_point) {
 
 // The periodic replan only replaces a still-valid path when it is clearly cheaper (RRTConnect's
 // topology is arbitrary: flipping between doors would stall).
-void Navigator::Impl::Replan(Point2 p, Point2 goal_point, bool periodic, DriveResult& out) {
+Navigator::Impl::ReplanOutcome Navigator::Impl::Replan(Point2 p, Point2 goal_point, bool periodic) {
+  ReplanOutcome out;
   const auto t0 = Clock::now();
   Point2 start = p;
   if (!cost.IsValidAt(start, plan.relax_m)) {
@@ -640,7 +653,6 @@ void Navigator::Impl::Replan(Point2 p, Point2 goal_point, bool periodic, DriveRe
   }
   Result<PlanResult> planned = planner.Plan(*plan_cost, start, goal_point);
   out.planning_ms = Ms(t0, Clock::now());
-  out.replanned = true;
   plan.steps_since_plan = 0;
   plan.force_replan = false;
   if (planned && planned->status == PlanStatus::kSolved) {
@@ -661,8 +673,9 @@ void Navigator::Impl::Replan(Point2 p, Point2 goal_point, bool periodic, DriveRe
   } else if (!periodic) {  // A failed periodic replan keeps the current, still-valid path.
     ++plan.failures;
     plan.path.clear();
-    out.note = planned ? "plan failed" : ToString(planned.error());
+    out.failure_note = planned ? "plan failed" : ToString(planned.error());
   }
+  return out;
 }
 
 // The waypoint d0 ahead along the path, relocated if invalid.
@@ -691,9 +704,10 @@ Point2 Navigator::Impl::Waypoint(Point2 p, Point2 goal_point) const {
 
 // Global path leads: head for the waypoint when the straight segment there is clear; else the
 // path-following heading; else VFH*; else a recovery round.
-void Navigator::Impl::LocalAction(const Pose2& pose, DriveResult& out) {
+Navigator::Impl::LocalChoice Navigator::Impl::LocalAction(const Pose2& pose, Point2 waypoint,
+                                                          std::string note) {
   const Point2 p = pose.position();
-  const Point2 waypoint = out.waypoint;
+  LocalChoice out{.note = std::move(note)};
   auto append = [&](const char* what) {
     out.note += out.note.empty() ? what : std::string("; ") + what;
   };
@@ -724,6 +738,7 @@ void Navigator::Impl::LocalAction(const Pose2& pose, DriveResult& out) {
     }
   }
   if (out.action == Action::kMoveForward && !ForwardFeasible(pose)) out.action = Action::kTurnLeft;
+  return out;
 }
 
 Navigator::Impl::DriveResult Navigator::Impl::Drive(const Pose2& pose, Point2 goal_point,
@@ -733,12 +748,21 @@ Navigator::Impl::DriveResult Navigator::Impl::Drive(const Pose2& pose, Point2 go
   const Point2 p = pose.position();
   const bool replan = NeedsReplan(p, goal_point);
   const bool periodic = !replan && plan.steps_since_plan >= config.replan_period_steps;
-  if (replan || periodic) Replan(p, goal_point, periodic, out);
+  if (replan || periodic) {
+    ReplanOutcome r = Replan(p, goal_point, periodic);
+    out.replanned = true;
+    out.planning_ms = r.planning_ms;
+    out.new_path = std::move(r.new_path);
+    if (r.failure_note) out.note = std::move(*r.failure_note);
+  }
   ++plan.steps_since_plan;
   out.waypoint = Waypoint(p, goal_point);
   const auto t1 = Clock::now();
-  LocalAction(pose, out);
+  LocalChoice local = LocalAction(pose, out.waypoint, std::move(out.note));
   out.local_ms = Ms(t1, Clock::now());
+  out.action = local.action;
+  out.note = std::move(local.note);
+  out.recovery = local.recovery;
   return out;
 }
 
