@@ -102,5 +102,18 @@ TEST(GlobalPlanner, RejectsBadConfig) {
   EXPECT_NE(r.error().message.find("time_limit_s"), std::string::npos);
 }
 
+TEST(GlobalPlanner, RejectsBadSimplifierFieldsNamingThem) {
+  ASSERT_TRUE(Validate(PlannerConfig{}).has_value());
+  auto rejects = [](PlannerConfig c, const char* field) {
+    auto s = Validate(c);
+    ASSERT_FALSE(s.has_value()) << field;
+    EXPECT_NE(s.error().message.find(field), std::string::npos) << s.error().message;
+  };
+  rejects(PlannerConfig{.shortcut_passes = -1}, "shortcut_passes");
+  rejects(PlannerConfig{.shortcut_spacing_m = 0.0}, "shortcut_spacing_m");
+  rejects(PlannerConfig{.motion_check_step_cells = 0.0}, "motion_check_step_cells");
+  rejects(PlannerConfig{.motion_check_step_cells = 2.0}, "motion_check_step_cells");
+}
+
 }  // namespace
 }  // namespace reasonnavi::executor

@@ -35,6 +35,20 @@ TEST(OccupancyMap, RejectsBadConfigNamingTheField) {
   EXPECT_NE(s.error().message.find("obstacle_max_height_m"), std::string::npos);
 }
 
+TEST(OccupancyMap, RejectsBadRayStepsNamingTheField) {
+  ASSERT_TRUE(Validate(OccupancyMapConfig{}).has_value());
+  for (double bad : {-0.1, 1.5}) {
+    auto s = Validate(OccupancyMapConfig{.hit_inset_cells = bad});
+    ASSERT_FALSE(s.has_value());
+    EXPECT_NE(s.error().message.find("hit_inset_cells"), std::string::npos);
+  }
+  for (double bad : {0.0, 1.5}) {
+    auto s = Validate(OccupancyMapConfig{.clear_step_cells = bad});
+    ASSERT_FALSE(s.has_value());
+    EXPECT_NE(s.error().message.find("clear_step_cells"), std::string::npos);
+  }
+}
+
 TEST(OccupancyMap, DepthMarksUnmappedObstacleAndClearsFreeSpace) {
   OccupancyGrid truth = BoxGrid(80, 120);                          // 6 m x 4 m
   FillBox(truth, {{3.0, 1.5}, {3.3, 2.5}}, CellState::kOccupied);  // a box the plan lacks

@@ -69,5 +69,18 @@ TEST(VfhStar, RejectsBadConfig) {
   EXPECT_NE(s.error().message.find("tau_high"), std::string::npos);
 }
 
+TEST(VfhStar, RejectsBadLookAheadFieldsNamingThem) {
+  ASSERT_TRUE(Validate(VfhConfig{}).has_value());
+  auto rejects = [](VfhConfig c, const char* field) {
+    auto s = Validate(c);
+    ASSERT_FALSE(s.has_value()) << field;
+    EXPECT_NE(s.error().message.find(field), std::string::npos) << s.error().message;
+  };
+  rejects(VfhConfig{.candidate_target_weight = -1}, "candidate_target_weight");
+  rejects(VfhConfig{.max_candidates = 0}, "max_candidates");
+  rejects(VfhConfig{.merge_cell_min_m = 0.0}, "merge_cell_min_m");
+  rejects(VfhConfig{.merge_cells = -1.0}, "merge_cells");
+}
+
 }  // namespace
 }  // namespace reasonnavi::executor
