@@ -80,6 +80,7 @@ std::vector<int> Candidates(const HeadingGrid& grid, const VfhConfig& config, co
   if (ranked.size() > static_cast<std::size_t>(config.max_candidates))
     ranked.resize(static_cast<std::size_t>(config.max_candidates));
   std::vector<int> out;
+  out.reserve(ranked.size());
   for (const auto& [d, k] : ranked) out.push_back(k);
   return out;
 }
@@ -133,8 +134,10 @@ std::vector<LookAheadNode> Children(const HeadingGrid& grid, const VfhConfig& co
   const int cprev = grid.Sector(cur.heading);
   const double lam = std::pow(config.discount, cur.depth);
   const double mu_sum_p = config.mu2p + config.mu3p;
+  const std::vector<int> candidates = Candidates(grid, config, cost, cur.p, binary, kti, cprev);
   std::vector<LookAheadNode> children;
-  for (int k : Candidates(grid, config, cost, cur.p, binary, kti, cprev)) {
+  children.reserve(candidates.size());
+  for (int k : candidates) {
     const int c = grid.Sector(k);
     LookAheadNode child;
     child.p = StepAlong(cur.p.x, cur.p.y, grid.Yaw(k), config.step_m);
