@@ -520,6 +520,33 @@ void SplitBsp(const Box2& b, int n, Rng& rng, std::vector<Box2>& out,
   }
 }
 
+Status CheckRange(const char* field, double lo, double hi) {
+  if (!(lo > 0 && hi >= lo)) return Bad(field, "needs 0 < min <= max");
+  return OkStatus();
+}
+
+Status ValidateLayoutTunables(const HouseConfig& c) {
+  if (!(c.outline_margin_m >= 0 && c.outline_margin_m <= 10))
+    return Bad("outline_margin_m", "must be in [0, 10]");
+  if (c.hallway_min_rooms < 2) return Bad("hallway_min_rooms", "must be >= 2");
+  RN_RETURN_IF_ERROR(CheckRange("room_width_min_m/max_m", c.room_width_min_m, c.room_width_max_m));
+  RN_RETURN_IF_ERROR(CheckRange("room_depth_min_m/max_m", c.room_depth_min_m, c.room_depth_max_m));
+  if (!(c.hallway_width_m > c.door_width_m / 2))
+    return Bad("hallway_width_m", "must be > door_width_m / 2");
+  RN_RETURN_IF_ERROR(CheckRange("bottom_weight_min/max", c.bottom_weight_min, c.bottom_weight_max));
+  RN_RETURN_IF_ERROR(
+      CheckRange("split_width_min_m/max_m", c.split_width_min_m, c.split_width_max_m));
+  if (!(c.split_width_per_room_m >= 0)) return Bad("split_width_per_room_m", "must be >= 0");
+  RN_RETURN_IF_ERROR(
+      CheckRange("split_depth_min_m/max_m", c.split_depth_min_m, c.split_depth_max_m));
+  if (!(c.door_jamb_m >= 0)) return Bad("door_jamb_m", "must be >= 0");
+  if (!(c.door_swing_positive_probability >= 0 && c.door_swing_positive_probability <= 1))
+    return Bad("door_swing_positive_probability", "must be in [0, 1]");
+  if (!(c.door_keep_clear_m >= 0)) return Bad("door_keep_clear_m", "must be >= 0");
+  if (c.max_objects_per_room < 1) return Bad("max_objects_per_room", "must be >= 1");
+  return OkStatus();
+}
+
 }  // namespace
 
 Status Validate(const HouseConfig& c) {
@@ -534,7 +561,7 @@ Status Validate(const HouseConfig& c) {
     return Bad("door_width_m", "must be in [0.6, 2.0]");
   if (!(c.agent_radius_m >= 0 && c.agent_radius_m < c.door_width_m / 2))
     return Bad("agent_radius_m", "must be in [0, door_width_m / 2)");
-  return OkStatus();
+  return ValidateLayoutTunables(c);
 }
 
 Status Validate(const FurnishConfig& c) {
@@ -597,152 +624,205 @@ std::vector<std::string> NameRooms(const std::vector<std::string>& types) {
 
 }  // namespace
 
-Result<GeneratedScene> GenerateHouse(const HouseConfig& config) {
-  RN_RETURN_IF_ERROR(Validate(config));
-  Rng rng(MixSeed(config.random_seed, 0x405Eu));
-  const double t = config.wall_thickness_m;
-  const double margin = 0.5;
+namespace {
+
+constexpr std::uint64_t kHouseSeedSalt = 0x405Eu;
+// Pure tolerances of the house geometry.
+constexpr double kEdgeTolerance_m = 1e-9;      // Room edges on one wall line; touching intervals.
+constexpr double kDoorLineTolerance_m = 1e-6;  // A door lies on a wall line.
+constexpr double kLineKeyScale = 1e6;          // Wall lines are grouped to 1e-6 m.
+
+using Interval = std::pair<double, double>;
+
+struct HouseRooms {
   std::vector<RoomRect> rooms;
   std::vector<DoorSpec> doors;
-  const double dw = config.door_width_m;
-  auto door_on = [&](bool horizontal, double line, double lo, double hi) -> bool {
-    const double span = hi - lo - 2 * (t + 0.15);
-    if (span < dw) return false;
-    const double a = lo + t + 0.15 + rng.Uniform() * (span - dw);
-    doors.push_back({horizontal, line, a, a + dw, rng.Uniform() < 0.5 ? 1 : -1});
-    return true;
+};
+
+// A door of config.door_width_m at a random place on [lo, hi] of the wall `line`, at least
+// wall thickness + door_jamb_m from either end; nullopt if the wall is too short.
+std::optional<DoorSpec> PlaceDoor(const HouseConfig& config, bool horizontal, double line,
+                                  double lo, double hi, Rng& rng) {
+  const double t = config.wall_thickness_m, dw = config.door_width_m;
+  const double span = hi - lo - 2 * (t + config.door_jamb_m);
+  if (span < dw) return std::nullopt;
+  const double a = lo + t + config.door_jamb_m + rng.Uniform() * (span - dw);
+  return DoorSpec{horizontal, line, a, a + dw,
+                  rng.Uniform() < config.door_swing_positive_probability ? 1 : -1};
+}
+
+// Room types by area (AssignTypes), in room order.
+std::vector<RoomRect> WithTypes(std::vector<RoomRect> rooms, Rng& rng) {
+  std::vector<double> areas;
+  for (const auto& r : rooms)
+    areas.push_back((r.box.max.x - r.box.min.x) * (r.box.max.y - r.box.min.y));
+  const auto types = AssignTypes(areas, rng);
+  for (std::size_t i = 0; i < rooms.size(); ++i) rooms[i].type = types[i];
+  return rooms;
+}
+
+std::vector<std::string> RoomTypes(const std::vector<RoomRect>& rooms) {
+  std::vector<std::string> types;
+  for (const auto& r : rooms) types.push_back(r.type);
+  return types;
+}
+
+std::vector<RoomRect> WithNames(std::vector<RoomRect> rooms) {
+  const auto names = NameRooms(RoomTypes(rooms));
+  for (std::size_t i = 0; i < rooms.size(); ++i) rooms[i].name = names[i];
+  return rooms;
+}
+
+// Hallway layout: a row of rooms above and below a hallway strip, one door per room into it.
+HouseRooms HallwayHouse(const HouseConfig& config, Rng& rng) {
+  const double margin = config.outline_margin_m;
+  const int m = config.rooms - 1;
+  const int top = (m + 1) / 2, bottom = m - top;
+  std::vector<double> tw;
+  double width = 0;
+  for (int i = 0; i < top; ++i) {
+    tw.push_back(rng.Uniform(config.room_width_min_m, config.room_width_max_m));
+    width += tw.back();
+  }
+  const double ht = rng.Uniform(config.room_depth_min_m, config.room_depth_max_m),
+               hb = rng.Uniform(config.room_depth_min_m, config.room_depth_max_m),
+               hh = config.hallway_width_m;
+  const double y0 = margin, y1 = y0 + hb, y2 = y1 + hh, y3 = y2 + ht;
+  HouseRooms house;
+  double x = margin;
+  for (int i = 0; i < top; ++i) {
+    house.rooms.push_back({{{x, y2}, {x + tw[static_cast<std::size_t>(i)], y3}}, "", ""});
+    x += tw[static_cast<std::size_t>(i)];
+  }
+  std::vector<double> bw(static_cast<std::size_t>(bottom));
+  double sum = 0;
+  for (auto& v : bw) sum += (v = rng.Uniform(config.bottom_weight_min, config.bottom_weight_max));
+  x = margin;
+  for (int i = 0; i < bottom; ++i) {
+    const double w = width * bw[static_cast<std::size_t>(i)] / sum;
+    house.rooms.push_back({{{x, y0}, {x + w, y1}}, "", ""});
+    x += w;
+  }
+  for (const auto& r : house.rooms) {
+    const bool is_top = r.box.min.y > y1;
+    if (auto door = PlaceDoor(config, true, is_top ? y2 : y1, r.box.min.x, r.box.max.x, rng))
+      house.doors.push_back(*door);
+  }
+  house.rooms = WithTypes(std::move(house.rooms), rng);
+  house.rooms.push_back({{{margin, y1}, {margin + width, y2}}, "hallway", ""});
+  return house;
+}
+
+// The longest overlap [a, b] of two rooms on either side of the split `line` ({0, 0} if none).
+Interval LongestSharedEdge(const std::vector<Box2>& boxes, bool horizontal, double line) {
+  double best = 0, ba = 0, bb = 0;
+  for (const auto& r1 : boxes) {
+    for (const auto& r2 : boxes) {
+      const bool touch = horizontal ? (std::abs(r1.max.y - line) < kEdgeTolerance_m &&
+                                       std::abs(r2.min.y - line) < kEdgeTolerance_m)
+                                    : (std::abs(r1.max.x - line) < kEdgeTolerance_m &&
+                                       std::abs(r2.min.x - line) < kEdgeTolerance_m);
+      if (!touch) continue;
+      const double a = std::max(horizontal ? r1.min.x : r1.min.y, horizontal ? r2.min.x : r2.min.y);
+      const double b = std::min(horizontal ? r1.max.x : r1.max.y, horizontal ? r2.max.x : r2.max.y);
+      if (b - a > best) {
+        best = b - a;
+        ba = a;
+        bb = b;
+      }
+    }
+  }
+  return {ba, bb};
+}
+
+// Split layout: a rectangle cut recursively into rooms, one door per split.
+// Errors: kInternal if a split leaves no room for a door.
+Result<HouseRooms> SplitHouse(const HouseConfig& config, Rng& rng) {
+  const double margin = config.outline_margin_m;
+  const double w = rng.Uniform(config.split_width_min_m, config.split_width_max_m) +
+                   (config.rooms - 2) * config.split_width_per_room_m,
+               h = rng.Uniform(config.split_depth_min_m, config.split_depth_max_m);
+  std::vector<Box2> boxes;
+  std::vector<std::tuple<bool, double, double, double>> splits;
+  SplitBsp({{margin, margin}, {margin + w, margin + h}}, config.rooms, rng, boxes, splits);
+  HouseRooms house;
+  for (const auto& b : boxes) house.rooms.push_back({b, "", ""});
+  for (const auto& [horizontal, line, lo, hi] : splits) {
+    const auto [a, b] = LongestSharedEdge(boxes, horizontal, line);
+    auto door = PlaceDoor(config, horizontal, line, a, b, rng);
+    if (!door) {
+      return MakeError(ErrorCode::kInternal, "house layout: no room for a door (seed ",
+                       config.random_seed, ")");
+    }
+    house.doors.push_back(*door);
+  }
+  house.rooms = WithTypes(std::move(house.rooms), rng);
+  return house;
+}
+
+std::vector<Interval> MergeIntervals(std::vector<Interval> iv) {
+  std::sort(iv.begin(), iv.end());
+  std::vector<Interval> merged;
+  for (const auto& s : iv) {
+    if (!merged.empty() && s.first <= merged.back().second + kEdgeTolerance_m) {
+      merged.back().second = std::max(merged.back().second, s.second);
+    } else {
+      merged.push_back(s);
+    }
+  }
+  return merged;
+}
+
+// Wall pieces of one wall line: merged room edges, extended by half a wall, doors cut out.
+std::vector<Polygon2> WallLinePieces(bool horizontal, double line, std::vector<Interval> edges,
+                                     const std::vector<DoorSpec>& doors, double t) {
+  std::vector<Interval> cuts;
+  for (const auto& d : doors) {
+    if (d.horizontal_wall == horizontal && std::abs(d.line - line) < kDoorLineTolerance_m)
+      cuts.push_back({d.a, d.b});
+  }
+  std::sort(cuts.begin(), cuts.end());
+  auto piece = [&](double from, double to) {
+    return horizontal ? BoxPolygon({{from, line - t / 2}, {to, line + t / 2}})
+                      : BoxPolygon({{line - t / 2, from}, {line + t / 2, to}});
   };
-  if (config.rooms >= 5) {
-    const int m = config.rooms - 1;
-    const int top = (m + 1) / 2, bottom = m - top;
-    std::vector<double> tw;
-    double width = 0;
-    for (int i = 0; i < top; ++i) {
-      tw.push_back(rng.Uniform(3.0, 4.6));
-      width += tw.back();
+  std::vector<Polygon2> pieces;
+  for (auto [lo, hi] : MergeIntervals(std::move(edges))) {
+    lo -= t / 2;
+    hi += t / 2;
+    double cur = lo;
+    for (const auto& c : cuts) {
+      if (c.second <= cur || c.first >= hi) continue;
+      if (c.first > cur) pieces.push_back(piece(cur, c.first));
+      cur = c.second;
     }
-    const double ht = rng.Uniform(3.4, 4.6), hb = rng.Uniform(3.4, 4.6), hh = 1.5;
-    const double y0 = margin, y1 = y0 + hb, y2 = y1 + hh, y3 = y2 + ht;
-    double x = margin;
-    for (int i = 0; i < top; ++i) {
-      rooms.push_back({{{x, y2}, {x + tw[static_cast<std::size_t>(i)], y3}}, "", ""});
-      x += tw[static_cast<std::size_t>(i)];
-    }
-    std::vector<double> bw(static_cast<std::size_t>(bottom));
-    double sum = 0;
-    for (auto& v : bw) sum += (v = rng.Uniform(0.7, 1.3));
-    x = margin;
-    for (int i = 0; i < bottom; ++i) {
-      const double w = width * bw[static_cast<std::size_t>(i)] / sum;
-      rooms.push_back({{{x, y0}, {x + w, y1}}, "", ""});
-      x += w;
-    }
-    for (const auto& r : rooms) {
-      const bool is_top = r.box.min.y > y1;
-      door_on(true, is_top ? y2 : y1, r.box.min.x, r.box.max.x);
-    }
-    std::vector<double> areas;
-    for (const auto& r : rooms)
-      areas.push_back((r.box.max.x - r.box.min.x) * (r.box.max.y - r.box.min.y));
-    const auto types = AssignTypes(areas, rng);
-    for (std::size_t i = 0; i < rooms.size(); ++i) rooms[i].type = types[i];
-    rooms.push_back({{{margin, y1}, {margin + width, y2}}, "hallway", ""});
-  } else {
-    const double w = rng.Uniform(6.0, 8.5) + (config.rooms - 2) * 1.0, h = rng.Uniform(5.0, 7.0);
-    std::vector<Box2> boxes;
-    std::vector<std::tuple<bool, double, double, double>> splits;
-    SplitBsp({{margin, margin}, {margin + w, margin + h}}, config.rooms, rng, boxes, splits);
-    for (const auto& b : boxes) rooms.push_back({b, "", ""});
-    // One door per split, where the two sides' rooms overlap the most.
-    for (const auto& [horizontal, line, lo, hi] : splits) {
-      double best = 0, ba = 0, bb = 0;
-      for (const auto& r1 : boxes) {
-        for (const auto& r2 : boxes) {
-          const bool touch =
-              horizontal ? (std::abs(r1.max.y - line) < 1e-9 && std::abs(r2.min.y - line) < 1e-9)
-                         : (std::abs(r1.max.x - line) < 1e-9 && std::abs(r2.min.x - line) < 1e-9);
-          if (!touch) continue;
-          const double a =
-              std::max(horizontal ? r1.min.x : r1.min.y, horizontal ? r2.min.x : r2.min.y);
-          const double b =
-              std::min(horizontal ? r1.max.x : r1.max.y, horizontal ? r2.max.x : r2.max.y);
-          if (b - a > best) {
-            best = b - a;
-            ba = a;
-            bb = b;
-          }
-        }
-      }
-      (void)lo;
-      (void)hi;
-      if (!door_on(horizontal, line, ba, bb)) {
-        return MakeError(ErrorCode::kInternal, "house layout: no room for a door (seed ",
-                         config.random_seed, ")");
-      }
-    }
-    std::vector<double> areas;
-    for (const auto& r : rooms)
-      areas.push_back((r.box.max.x - r.box.min.x) * (r.box.max.y - r.box.min.y));
-    const auto types = AssignTypes(areas, rng);
-    for (std::size_t i = 0; i < rooms.size(); ++i) rooms[i].type = types[i];
+    if (hi > cur) pieces.push_back(piece(cur, hi));
   }
-  {
-    std::vector<std::string> types;
-    for (const auto& r : rooms) types.push_back(r.type);
-    const auto names = NameRooms(types);
-    for (std::size_t i = 0; i < rooms.size(); ++i) rooms[i].name = names[i];
-  }
-  // Wall lines: merge collinear room edges, cut the doors, thicken.
-  std::map<double, std::vector<std::pair<double, double>>> hlines, vlines;
-  auto key = [](double v) { return std::round(v * 1e6) / 1e6; };
-  double max_x = 0, max_y = 0;
-  for (const auto& r : rooms) {
+  return pieces;
+}
+
+// Wall outlines: collinear room edges merged, doors cut, thickened to `t` [m].
+std::vector<Polygon2> HouseWalls(const HouseRooms& house, double t) {
+  std::map<double, std::vector<Interval>> hlines, vlines;
+  auto key = [](double v) { return std::round(v * kLineKeyScale) / kLineKeyScale; };
+  for (const auto& r : house.rooms) {
     hlines[key(r.box.min.y)].push_back({r.box.min.x, r.box.max.x});
     hlines[key(r.box.max.y)].push_back({r.box.min.x, r.box.max.x});
     vlines[key(r.box.min.x)].push_back({r.box.min.y, r.box.max.y});
     vlines[key(r.box.max.x)].push_back({r.box.min.y, r.box.max.y});
-    max_x = std::max(max_x, r.box.max.x);
-    max_y = std::max(max_y, r.box.max.y);
   }
-  GeneratedScene gen;
-  auto emit = [&](bool horizontal, double line, std::vector<std::pair<double, double>> iv) {
-    std::sort(iv.begin(), iv.end());
-    std::vector<std::pair<double, double>> merged;
-    for (const auto& s : iv) {
-      if (!merged.empty() && s.first <= merged.back().second + 1e-9) {
-        merged.back().second = std::max(merged.back().second, s.second);
-      } else {
-        merged.push_back(s);
-      }
-    }
-    std::vector<std::pair<double, double>> cuts;
-    for (const auto& d : doors) {
-      if (d.horizontal_wall == horizontal && std::abs(d.line - line) < 1e-6)
-        cuts.push_back({d.a, d.b});
-    }
-    std::sort(cuts.begin(), cuts.end());
-    for (auto [lo, hi] : merged) {
-      lo -= t / 2;
-      hi += t / 2;
-      double cur = lo;
-      for (const auto& c : cuts) {
-        if (c.second <= cur || c.first >= hi) continue;
-        if (c.first > cur) {
-          gen.drawing.walls.push_back(
-              horizontal ? BoxPolygon({{cur, line - t / 2}, {c.first, line + t / 2}})
-                         : BoxPolygon({{line - t / 2, cur}, {line + t / 2, c.first}}));
-        }
-        cur = c.second;
-      }
-      if (hi > cur) {
-        gen.drawing.walls.push_back(horizontal
-                                        ? BoxPolygon({{cur, line - t / 2}, {hi, line + t / 2}})
-                                        : BoxPolygon({{line - t / 2, cur}, {line + t / 2, hi}}));
-      }
-    }
-  };
-  for (const auto& [line, iv] : hlines) emit(true, line, iv);
-  for (const auto& [line, iv] : vlines) emit(false, line, iv);
+  std::vector<Polygon2> walls;
+  for (const auto& [line, iv] : hlines) {
+    for (auto& p : WallLinePieces(true, line, iv, house.doors, t)) walls.push_back(std::move(p));
+  }
+  for (const auto& [line, iv] : vlines) {
+    for (auto& p : WallLinePieces(false, line, iv, house.doors, t)) walls.push_back(std::move(p));
+  }
+  return walls;
+}
+
+std::vector<PlanDrawing::Door> DoorDrawings(const std::vector<DoorSpec>& doors) {
+  std::vector<PlanDrawing::Door> out;
   for (const auto& d : doors) {
     PlanDrawing::Door door;
     if (d.horizontal_wall) {
@@ -754,16 +834,29 @@ Result<GeneratedScene> GenerateHouse(const HouseConfig& config) {
       door.closed_end = {d.line, d.b};
       door.open_end = {d.line + d.swing_side * (d.b - d.a), d.a};
     }
-    gen.drawing.doors.push_back(door);
+    out.push_back(door);
   }
-  // Rasterise walls into the map grid.
+  return out;
+}
+
+// The map grid: origin (0, 0), covering the rooms plus the outline margin.
+GridFrame HouseFrame(const std::vector<RoomRect>& rooms, const HouseConfig& config) {
+  double max_x = 0, max_y = 0;
+  for (const auto& r : rooms) {
+    max_x = std::max(max_x, r.box.max.x);
+    max_y = std::max(max_y, r.box.max.y);
+  }
   const double res = config.resolution_m;
-  GridFrame frame{.rows = static_cast<int>(std::ceil((max_y + margin) / res)),
-                  .cols = static_cast<int>(std::ceil((max_x + margin) / res)),
-                  .resolution_m = res,
-                  .origin = {0.0, 0.0}};
+  return GridFrame{.rows = static_cast<int>(std::ceil((max_y + config.outline_margin_m) / res)),
+                   .cols = static_cast<int>(std::ceil((max_x + config.outline_margin_m) / res)),
+                   .resolution_m = res,
+                   .origin = {0.0, 0.0}};
+}
+
+// Cells whose centre lies in a wall outline's bounding box are occupied.
+OccupancyGrid RasteriseWalls(const std::vector<Polygon2>& outlines, const GridFrame& frame) {
   OccupancyGrid walls{frame, std::vector<CellState>(frame.size(), CellState::kFree)};
-  for (const auto& w : gen.drawing.walls) {
+  for (const auto& w : outlines) {
     const Box2 b = BoundingBox(w);
     for (int r = 0; r < frame.rows; ++r) {
       for (int c = 0; c < frame.cols; ++c) {
@@ -774,17 +867,30 @@ Result<GeneratedScene> GenerateHouse(const HouseConfig& config) {
       }
     }
   }
+  return walls;
+}
+
+// A furnishing layout of `walls`: walls occupied, no rooms, no keep-out zones yet.
+Layout BaseLayout(const OccupancyGrid& walls, double agent_radius_m) {
+  const GridFrame& frame = walls.frame;
   Layout L;
   L.frame = frame;
-  L.agent_radius_m = config.agent_radius_m;
+  L.agent_radius_m = agent_radius_m;
   L.wall.resize(frame.size());
   L.occ.resize(frame.size());
   L.room.assign(frame.size(), 0);
   L.keep.assign(frame.size(), 0);
   for (std::size_t i = 0; i < frame.size(); ++i)
     L.occ[i] = L.wall[i] = walls.cells[i] != CellState::kFree ? 1 : 0;
-  for (std::size_t k = 0; k < rooms.size(); ++k) {
-    const Box2& b = rooms[k].box;
+  return L;
+}
+
+// Room k's interior cells (not walls) get label k + 1; cells near a door centre are kept free.
+Layout HouseLayout(const OccupancyGrid& walls, const HouseRooms& house, const HouseConfig& config) {
+  Layout L = BaseLayout(walls, config.agent_radius_m);
+  const GridFrame& frame = walls.frame;
+  for (std::size_t k = 0; k < house.rooms.size(); ++k) {
+    const Box2& b = house.rooms[k].box;
     for (int r = 0; r < frame.rows; ++r) {
       for (int c = 0; c < frame.cols; ++c) {
         const Point2 p = frame.CellCenter({r, c});
@@ -795,39 +901,69 @@ Result<GeneratedScene> GenerateHouse(const HouseConfig& config) {
       }
     }
   }
-  for (const auto& d : doors) {
+  const double keep_radius = config.door_width_m * 0.5 + config.door_keep_clear_m;
+  for (const auto& d : house.doors) {
     const Point2 c =
         d.horizontal_wall ? Point2{(d.a + d.b) / 2, d.line} : Point2{d.line, (d.a + d.b) / 2};
     for (int r = 0; r < frame.rows; ++r) {
       for (int cc = 0; cc < frame.cols; ++cc) {
-        if (Distance(frame.CellCenter({r, cc}), c) < dw * 0.5 + 0.75) L.keep[L.Idx(r, cc)] = 1;
+        if (Distance(frame.CellCenter({r, cc}), c) < keep_radius) L.keep[L.Idx(r, cc)] = 1;
       }
     }
   }
-  std::vector<std::string> types;
-  for (const auto& r : rooms) types.push_back(r.type);
-  const auto placed = Furnish(L, types, rng, 10);
+  return L;
+}
 
-  Scene& scene = gen.scene;
+// Appends the placed furniture (object, facing, plan symbol) to the scene.
+GeneratedScene WithObjects(GeneratedScene gen, const std::vector<PlacedObject>& placed) {
+  for (const auto& p : placed) {
+    gen.scene.objects.push_back(p.object);
+    gen.facing.push_back(p.facing);
+    gen.symbols.push_back(p.symbol);
+  }
+  return gen;
+}
+
+Scene HouseScene(const HouseConfig& config, const OccupancyGrid& walls,
+                 const std::vector<RoomRect>& rooms) {
+  Scene scene;
   scene.name = config.name.empty() ? "house_" + std::to_string(config.random_seed) : config.name;
   scene.map.kind = MapRefKind::kImage;
   scene.map.relative_path = "map.png";
   scene.map.path = "map.png";
-  scene.map.resolution_m = res;
-  scene.map.origin = frame.origin;
+  scene.map.resolution_m = walls.frame.resolution_m;
+  scene.map.origin = walls.frame.origin;
   scene.map.has_resolution = true;
   scene.walls = walls;
   for (const auto& r : rooms) scene.rooms.push_back({r.name, r.type, BoxPolygon(r.box)});
-  for (const auto& p : placed) {
-    scene.objects.push_back(p.object);
-    gen.facing.push_back(p.facing);
-    gen.symbols.push_back(p.symbol);
-  }
   scene.plan.png = "plan.png";
   scene.plan.dxf = "plan.dxf";
   scene.plan.resolution_m = config.plan_resolution_m;
-  scene.plan.origin = frame.origin;
-  RN_RETURN_IF_ERROR(ValidateScene(scene));
+  scene.plan.origin = walls.frame.origin;
+  return scene;
+}
+
+}  // namespace
+
+Result<GeneratedScene> GenerateHouse(const HouseConfig& config) {
+  RN_RETURN_IF_ERROR(Validate(config));
+  Rng rng(MixSeed(config.random_seed, kHouseSeedSalt));
+  HouseRooms house;
+  if (config.rooms >= config.hallway_min_rooms) {
+    house = HallwayHouse(config, rng);
+  } else {
+    RN_ASSIGN_OR_RETURN(house, SplitHouse(config, rng));
+  }
+  house.rooms = WithNames(std::move(house.rooms));
+  GeneratedScene gen;
+  gen.drawing.walls = HouseWalls(house, config.wall_thickness_m);
+  gen.drawing.doors = DoorDrawings(house.doors);
+  const OccupancyGrid walls = RasteriseWalls(gen.drawing.walls, HouseFrame(house.rooms, config));
+  Layout L = HouseLayout(walls, house, config);
+  const auto placed = Furnish(L, RoomTypes(house.rooms), rng, config.max_objects_per_room);
+  gen.scene = HouseScene(config, walls, house.rooms);
+  gen = WithObjects(std::move(gen), placed);
+  RN_RETURN_IF_ERROR(ValidateScene(gen.scene));
   return gen;
 }
 

@@ -45,6 +45,32 @@ struct HouseConfig {
   // Furniture keeps navigable space connected for this radius [m].
   double agent_radius_m = kHabitatObjectNav.agent_radius_m;
   std::string name;  // Scene name; default "house_<seed>".
+
+  // Layout tunables (defaults give the reference houses; change them only on purpose).
+  double outline_margin_m = 0.5;  // Free border around the house [m].
+  int hallway_min_rooms = 5;      // From this many rooms: hallway strip layout, else splits.
+  // Hallway layout: top-row room widths and both rows' depths, uniform in [min, max] [m].
+  double room_width_min_m = 3.0;
+  double room_width_max_m = 4.6;
+  double room_depth_min_m = 3.4;
+  double room_depth_max_m = 4.6;
+  double hallway_width_m = 1.5;  // [m]
+  // Bottom-row widths: relative weights uniform in [min, max], scaled to the top row's width.
+  double bottom_weight_min = 0.7;
+  double bottom_weight_max = 1.3;
+  // Split layout: outline width uniform in [min, max] plus per_room * (rooms - 2), depth in
+  // [min, max] [m].
+  double split_width_min_m = 6.0;
+  double split_width_max_m = 8.5;
+  double split_width_per_room_m = 1.0;
+  double split_depth_min_m = 5.0;
+  double split_depth_max_m = 7.0;
+  // Doors: keep this far (beyond the wall thickness) from a wall's ends [m]; swing to the +side
+  // with this probability; furniture stays this far beyond half a door width from its centre [m].
+  double door_jamb_m = 0.15;
+  double door_swing_positive_probability = 0.5;
+  double door_keep_clear_m = 0.75;
+  int max_objects_per_room = 10;
 };
 Status Validate(const HouseConfig& config);
 
