@@ -76,6 +76,29 @@ TEST(GenerateHouse, RejectsBadRoomCount) {
   EXPECT_NE(h.error().message.find("rooms"), std::string::npos);
 }
 
+TEST(HouseConfig, DefaultsAreValidAndLayoutTunablesAreChecked) {
+  EXPECT_TRUE(Validate(HouseConfig{}).has_value());
+  HouseConfig c;
+  c.room_width_min_m = 5.0;  // > room_width_max_m
+  EXPECT_EQ(Validate(c).error().code, ErrorCode::kInvalidArgument);
+  c = {};
+  c.door_swing_positive_probability = 1.5;
+  EXPECT_EQ(Validate(c).error().code, ErrorCode::kInvalidArgument);
+  c = {};
+  c.max_objects_per_room = 0;
+  EXPECT_EQ(Validate(c).error().code, ErrorCode::kInvalidArgument);
+  c = {};
+  c.hallway_width_m = 0.2;
+  EXPECT_EQ(Validate(c).error().code, ErrorCode::kInvalidArgument);
+}
+
+TEST(GenerateHouse, UsesTheLayoutTunables) {
+  auto wide = GenerateHouse({.random_seed = 3, .rooms = 6, .hallway_width_m = 2.5});
+  auto base = GenerateHouse({.random_seed = 3, .rooms = 6});
+  ASSERT_TRUE(wide.has_value() && base.has_value());
+  EXPECT_GT(wide->scene.walls.frame.rows, base->scene.walls.frame.rows);
+}
+
 TEST(GenerateHouse, WritesSceneMapPlanAndDxfWithLayers) {
   auto h = GenerateHouse({.random_seed = 7, .rooms = 6});
   ASSERT_TRUE(h.has_value());
