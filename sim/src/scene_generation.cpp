@@ -1028,39 +1028,30 @@ LabelImage FindRooms(const OccupancyGrid& walls, double door_clearance_m, double
   return out;
 }
 
-Result<GeneratedScene> FurnishMap(const OccupancyGrid& walls, const MapRef& map,
-                                  const FurnishConfig& config,
-                                  const std::optional<LabelImage>& room_labels) {
-  RN_RETURN_IF_ERROR(Validate(config));
-  RN_RETURN_IF_ERROR(Validate(walls));
+namespace {
+
+constexpr std::uint64_t kFurnishSeedSalt = 0xF0u;
+constexpr double kRoomBoundaryKeepRadius_m = 0.8;  // Furniture stays this far from a room join.
+constexpr double kBathroomMaxArea_m2 = 5.0;        // Smaller rooms (but the largest) are bathrooms.
+constexpr double kOutlineSimplify_px = 2.0;        // Room outline simplification tolerance.
+
+// The caller's labels (checked against the map's size) or the built-in room finder's.
+// Errors: kInvalidArgument (label size).
+Result<LabelImage> MapRoomLabels(const OccupancyGrid& walls, const FurnishConfig& config,
+                                 const std::optional<LabelImage>& room_labels) {
   const GridFrame& f = walls.frame;
-  LabelImage labels;
-  if (room_labels) {
-    if (room_labels->rows != f.rows || room_labels->cols != f.cols) {
-      return Bad("room_labels", "size " + std::to_string(room_labels->cols) + "x" +
-                                    std::to_string(room_labels->rows) + " differs from the map " +
-                                    std::to_string(f.cols) + "x" + std::to_string(f.rows));
-    }
-    labels = *room_labels;
-  } else {
-    labels = FindRooms(walls, config.door_clearance_m, config.min_room_area_m2);
+  if (!room_labels) return FindRooms(walls, config.door_clearance_m, config.min_room_area_m2);
+  if (room_labels->rows != f.rows || room_labels->cols != f.cols) {
+    return Bad("room_labels", "size " + std::to_string(room_labels->cols) + "x" +
+                                  std::to_string(room_labels->rows) + " differs from the map " +
+                                  std::to_string(f.cols) + "x" + std::to_string(f.rows));
   }
-  int k = 0;
-  for (auto v : labels.data) k = std::max(k, v);
-  if (k == 0)
-    return MakeError(ErrorCode::kFailedPrecondition, "map '", map.relative_path,
-                     "': no room found");
-  Rng rng(MixSeed(config.random_seed, 0xF0u));
-  Layout L;
-  L.frame = f;
-  L.agent_radius_m = config.agent_radius_m;
-  L.wall.resize(f.size());
-  L.occ.resize(f.size());
-  L.room.assign(labels.data.begin(), labels.data.end());
-  L.keep.assign(f.size(), 0);
-  for (std::size_t i = 0; i < f.size(); ++i)
-    L.occ[i] = L.wall[i] = walls.cells[i] != CellState::kFree ? 1 : 0;
-  // Door zones: where two rooms meet.
+  return *room_labels;
+}
+
+// Keep-out zones: discs around every cell where two rooms meet (door zones).
+std::vector<std::uint8_t> RoomJoinKeepZones(const Layout& L, const LabelImage& labels) {
+  const GridFrame& f = L.frame;
   std::vector<Point2> door_points;
   for (int r = 0; r + 1 < f.rows; ++r) {
     for (int c = 0; c + 1 < f.cols; ++c) {
@@ -1069,79 +1060,112 @@ Result<GeneratedScene> FurnishMap(const OccupancyGrid& walls, const MapRef& map,
         door_points.push_back(f.CellCenter({r, c}));
     }
   }
-  const int rad = static_cast<int>(std::ceil(0.8 / f.resolution_m));
+  std::vector<std::uint8_t> keep = L.keep;
+  const int rad = static_cast<int>(std::ceil(kRoomBoundaryKeepRadius_m / f.resolution_m));
   for (const Point2& p : door_points) {
     const Cell c = f.WorldToCellUnchecked(p);
     for (int dr = -rad; dr <= rad; ++dr) {
       for (int dc = -rad; dc <= rad; ++dc) {
         if (dr * dr + dc * dc <= rad * rad && L.In(c.row + dr, c.col + dc))
-          L.keep[L.Idx(c.row + dr, c.col + dc)] = 1;
+          keep[L.Idx(c.row + dr, c.col + dc)] = 1;
       }
     }
   }
+  return keep;
+}
+
+// Room types by area rank: a fixed cycle, the smallest (of >= 3) and small ones bathrooms.
+std::vector<std::string> MapRoomTypes(const LabelImage& labels, int k, double resolution_m) {
   std::vector<double> areas(static_cast<std::size_t>(k), 0.0);
   for (auto v : labels.data) {
-    if (v > 0) areas[static_cast<std::size_t>(v - 1)] += f.resolution_m * f.resolution_m;
+    if (v > 0) areas[static_cast<std::size_t>(v - 1)] += resolution_m * resolution_m;
   }
-  std::vector<std::string> types;
-  {
-    std::vector<std::size_t> idx(static_cast<std::size_t>(k));
-    for (std::size_t i = 0; i < idx.size(); ++i) idx[i] = i;
-    std::sort(idx.begin(), idx.end(),
-              [&](std::size_t a, std::size_t b) { return areas[a] > areas[b]; });
-    const std::vector<std::string> cycle = {"living", "kitchen", "bedroom", "office",
-                                            "dining", "bedroom", "office",  "living"};
-    types.assign(static_cast<std::size_t>(k), "office");
-    for (std::size_t i = 0; i < idx.size(); ++i) {
-      const bool smallest = i + 1 == idx.size() && idx.size() >= 3;
-      const bool narrow = false;
-      (void)narrow;
-      types[idx[i]] = smallest ? "bathroom" : cycle[i % cycle.size()];
-      if (areas[idx[i]] < 5.0 && i > 0) types[idx[i]] = "bathroom";
-    }
+  std::vector<std::size_t> idx(static_cast<std::size_t>(k));
+  for (std::size_t i = 0; i < idx.size(); ++i) idx[i] = i;
+  std::sort(idx.begin(), idx.end(),
+            [&](std::size_t a, std::size_t b) { return areas[a] > areas[b]; });
+  const std::vector<std::string> cycle = {"living", "kitchen", "bedroom", "office",
+                                          "dining", "bedroom", "office",  "living"};
+  std::vector<std::string> types(static_cast<std::size_t>(k), "office");
+  for (std::size_t i = 0; i < idx.size(); ++i) {
+    const bool smallest = i + 1 == idx.size() && idx.size() >= 3;
+    types[idx[i]] = smallest ? "bathroom" : cycle[i % cycle.size()];
+    if (areas[idx[i]] < kBathroomMaxArea_m2 && i > 0) types[idx[i]] = "bathroom";
   }
-  const auto placed = Furnish(L, types, rng, config.max_objects_per_room);
-  GeneratedScene gen;
-  gen.walls_from_grid = true;
-  Scene& scene = gen.scene;
+  return types;
+}
+
+// The outline of room `label` (its largest contour, simplified, counter-clockwise); nullopt if
+// it has no contour of at least three vertices.
+std::optional<Polygon2> RoomOutline(const LabelImage& labels, const GridFrame& f, int label) {
+  cv::Mat mask(f.rows, f.cols, CV_8U, cv::Scalar(0));
+  for (int r = 0; r < f.rows; ++r) {
+    for (int c = 0; c < f.cols; ++c)
+      mask.at<std::uint8_t>(r, c) = labels.at(r, c) == label ? 255 : 0;
+  }
+  std::vector<std::vector<cv::Point>> contours;
+  cv::findContours(mask, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+  if (contours.empty()) return std::nullopt;
+  std::size_t best = 0;
+  for (std::size_t j = 1; j < contours.size(); ++j) {
+    if (cv::contourArea(contours[j]) > cv::contourArea(contours[best])) best = j;
+  }
+  std::vector<cv::Point> approx;
+  cv::approxPolyDP(contours[best], approx, kOutlineSimplify_px, true);
+  if (approx.size() < 3) return std::nullopt;
+  Polygon2 poly;
+  for (const auto& p : approx) poly.vertices.push_back(f.ImageToWorld({p.x + 0.5, p.y + 0.5}));
+  if (SignedArea(poly) < 0) std::reverse(poly.vertices.begin(), poly.vertices.end());
+  return poly;
+}
+
+Scene MapScene(const OccupancyGrid& walls, const MapRef& map, const FurnishConfig& config,
+               const LabelImage& labels, const std::vector<std::string>& types) {
+  const GridFrame& f = walls.frame;
+  Scene scene;
   scene.name = config.name.empty() ? map.path.stem().string() : config.name;
   scene.map = map;
   scene.walls = walls;
   const auto names = NameRooms(types);
-  for (int i = 0; i < k; ++i) {
-    cv::Mat mask(f.rows, f.cols, CV_8U, cv::Scalar(0));
-    for (int r = 0; r < f.rows; ++r) {
-      for (int c = 0; c < f.cols; ++c)
-        mask.at<std::uint8_t>(r, c) = labels.at(r, c) == i + 1 ? 255 : 0;
-    }
-    std::vector<std::vector<cv::Point>> contours;
-    cv::findContours(mask, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
-    if (contours.empty()) continue;
-    std::size_t best = 0;
-    for (std::size_t j = 1; j < contours.size(); ++j) {
-      if (cv::contourArea(contours[j]) > cv::contourArea(contours[best])) best = j;
-    }
-    std::vector<cv::Point> approx;
-    cv::approxPolyDP(contours[best], approx, 2.0, true);
-    if (approx.size() < 3) continue;
-    Polygon2 poly;
-    for (const auto& p : approx) poly.vertices.push_back(f.ImageToWorld({p.x + 0.5, p.y + 0.5}));
-    if (SignedArea(poly) < 0) std::reverse(poly.vertices.begin(), poly.vertices.end());
+  for (int i = 0; i < static_cast<int>(types.size()); ++i) {
+    auto poly = RoomOutline(labels, f, i + 1);
+    if (!poly) continue;
     scene.rooms.push_back(
-        {names[static_cast<std::size_t>(i)], types[static_cast<std::size_t>(i)], poly});
+        {names[static_cast<std::size_t>(i)], types[static_cast<std::size_t>(i)], *poly});
   }
-  for (const auto& p : placed) {
-    scene.objects.push_back(p.object);
-    gen.facing.push_back(p.facing);
-    gen.symbols.push_back(p.symbol);
-  }
-  gen.room_labels = labels;
   scene.plan.png = "plan.png";
   scene.plan.dxf = "plan.dxf";
   scene.plan.resolution_m =
       config.plan_resolution_m > 0 ? config.plan_resolution_m : f.resolution_m;
   scene.plan.origin = f.origin;
-  RN_RETURN_IF_ERROR(ValidateScene(scene));
+  return scene;
+}
+
+}  // namespace
+
+Result<GeneratedScene> FurnishMap(const OccupancyGrid& walls, const MapRef& map,
+                                  const FurnishConfig& config,
+                                  const std::optional<LabelImage>& room_labels) {
+  RN_RETURN_IF_ERROR(Validate(config));
+  RN_RETURN_IF_ERROR(Validate(walls));
+  RN_ASSIGN_OR_RETURN(LabelImage labels, MapRoomLabels(walls, config, room_labels));
+  int k = 0;
+  for (auto v : labels.data) k = std::max(k, v);
+  if (k == 0)
+    return MakeError(ErrorCode::kFailedPrecondition, "map '", map.relative_path,
+                     "': no room found");
+  Rng rng(MixSeed(config.random_seed, kFurnishSeedSalt));
+  Layout L = BaseLayout(walls, config.agent_radius_m);
+  L.room.assign(labels.data.begin(), labels.data.end());
+  L.keep = RoomJoinKeepZones(L, labels);
+  const auto types = MapRoomTypes(labels, k, walls.frame.resolution_m);
+  const auto placed = Furnish(L, types, rng, config.max_objects_per_room);
+  GeneratedScene gen;
+  gen.walls_from_grid = true;
+  gen.scene = MapScene(walls, map, config, labels, types);
+  gen = WithObjects(std::move(gen), placed);
+  gen.room_labels = labels;
+  RN_RETURN_IF_ERROR(ValidateScene(gen.scene));
   return gen;
 }
 
