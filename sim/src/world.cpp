@@ -330,35 +330,149 @@ struct RawFrame {
   std::vector<float> clamped;  // z clipped to [min_depth, max_depth] (depth frames only).
 };
 
-}  // namespace
+// What one camera column's ray meets on the grid: object cells (as range intervals) and the
+// first wall cell (r_wall, +inf if none before the map edge or r_max).
+struct ColumnHits {
+  std::vector<Interval> intervals;
+  double r_wall = kInf;
+  bool wall_x = true;
+};
 
-static RawFrame RenderRaw(const World& world, const Pose2& pose, const CameraConfig& cam,
-                          bool want_surface, bool want_clamped) {
+// Amanatides & Woo traversal from grid position (px, py) in cell units along (dx, dy), up to
+// r_max [m]; distances in metres.
+ColumnHits TraceColumn(const World& world, double px, double py, double dx, double dy,
+                       double r_max) {
+  const GridFrame& f = world.frame();
+  const double res = f.resolution_m;
+  const auto& objects = world.scene().objects;
+  const BinaryMask& blocked = world.blocked();
+  const Raster<std::int32_t>& oras = world.object_raster();
+  ColumnHits hits;
+  hits.intervals.reserve(16);
+  int cx = static_cast<int>(std::floor(px));
+  int cy = static_cast<int>(std::floor(py));
+  const int step_x = dx > 0 ? 1 : -1;
+  const int step_y = dy > 0 ? 1 : -1;
+  const double inv_dx = std::abs(dx) > 1e-12 ? 1.0 / std::abs(dx) : kInf;
+  const double inv_dy = std::abs(dy) > 1e-12 ? 1.0 / std::abs(dy) : kInf;
+  double t_max_x = (dx > 0 ? (cx + 1 - px) : (px - cx)) * inv_dx;
+  double t_max_y = (dy > 0 ? (cy + 1 - py) : (py - cy)) * inv_dy;
+  const double t_delta_x = inv_dx, t_delta_y = inv_dy;
+  double t = 0.0;  // Cell units.
+  bool entered_x = true;
+  std::int32_t cur_obj = -1;
+  const double t_limit = r_max / res;
+  while (t <= t_limit) {
+    const int row = f.rows - 1 - cy;
+    const int col = cx;
+    if (row < 0 || col < 0 || row >= f.rows || col >= f.cols) break;  // Off the map: nothing.
+    const std::size_t idx = static_cast<std::size_t>(row) * static_cast<std::size_t>(f.cols) +
+                            static_cast<std::size_t>(col);
+    std::int32_t obj = -1;
+    if (blocked.data[idx]) {
+      obj = oras.data[idx];
+      if (obj < 0) {
+        hits.r_wall = t * res;
+        hits.wall_x = entered_x;
+        break;
+      }
+    }
+    if (obj != cur_obj) {
+      if (cur_obj >= 0) hits.intervals.back().r_out = t * res;
+      if (obj >= 0) {
+        hits.intervals.push_back(
+            {t * res, kInf, objects[static_cast<std::size_t>(obj)].height_m, obj, entered_x});
+      }
+      cur_obj = obj;
+    }
+    if (t_max_x < t_max_y) {
+      t = t_max_x;
+      t_max_x += t_delta_x;
+      cx += step_x;
+      entered_x = true;
+    } else {
+      t = t_max_y;
+      t_max_y += t_delta_y;
+      cy += step_y;
+      entered_x = false;
+    }
+  }
+  if (cur_obj >= 0) hits.intervals.back().r_out = std::min(t * res, hits.r_wall);
+  return hits;
+}
+
+struct PixelHit {
+  double range = kInf;  // Horizontal range [m], +inf if nothing.
+  std::int32_t instance = kInstanceNothing;
+  std::uint8_t surface = kNone;
+};
+
+// The first surface a pixel's ray meets: an object side or top, else the floor or the wall.
+// `s` is the height lost per metre of horizontal range, `H` the camera height [m].
+PixelHit ShadePixel(const ColumnHits& hits, double s, double H, double r_max) {
+  const double r_floor = s > 0 ? H / s : kInf;
+  for (const Interval& iv : hits.intervals) {
+    if (r_floor < iv.r_in) break;
+    if (H - s * iv.r_in <= iv.height) return {iv.r_in, iv.object, kObjSide};
+    if (s > 0) {
+      const double r_top = (H - iv.height) / s;
+      if (r_top <= iv.r_out) return {r_top, iv.object, kObjTop};
+    }
+  }
+  if (r_floor < hits.r_wall) {
+    if (r_floor <= r_max) return {r_floor, kInstanceFloor, kFloor};
+  } else if (std::isfinite(hits.r_wall)) {
+    return {hits.r_wall, kInstanceWall, hits.wall_x ? kWallX : kWallY};
+  }
+  return {};
+}
+
+// Column-major scratch buffers, transposed into the row-major frame.
+struct ColumnMajor {
+  std::vector<float>& z;
+  std::vector<std::int32_t>& instance;
+  std::vector<std::uint8_t>& surface;
+};
+
+RawFrame TransposeColumns(const ColumnMajor& cols, const CameraConfig& cam, bool want_surface,
+                          bool want_clamped) {
   RawFrame out;
   out.width = cam.width;
   out.height = cam.height;
   const std::size_t n = static_cast<std::size_t>(cam.width) * static_cast<std::size_t>(cam.height);
-  // Every output pixel is written exactly once by the final transpose; no pre-fill (filling
-  // fresh multi-megabyte buffers and then overwriting them was most of the 640x480 step).
+  // Every output pixel is written exactly once here; no pre-fill (filling fresh multi-megabyte
+  // buffers and then overwriting them was most of the 640x480 step).
   out.z.reserve(n);
   out.instance.reserve(n);
   if (want_surface) out.surface.reserve(n);
   if (want_clamped) out.clamped.reserve(n);
   const float lo = static_cast<float>(cam.min_depth_m);
   const float hi = static_cast<float>(cam.max_depth_m);
+  const auto H_px = static_cast<std::size_t>(cam.height);
+  const auto W_px = static_cast<std::size_t>(cam.width);
+  for (std::size_t v = 0; v < H_px; ++v) {
+    for (std::size_t u = 0; u < W_px; ++u) {
+      const float z = cols.z[u * H_px + v];
+      out.z.push_back(z);
+      out.instance.push_back(cols.instance[u * H_px + v]);
+      if (want_surface) out.surface.push_back(cols.surface[u * H_px + v]);
+      if (want_clamped) out.clamped.push_back(std::clamp(z, lo, hi));  // Habitat: np.clip.
+    }
+  }
+  return out;
+}
 
+}  // namespace
+
+static RawFrame RenderRaw(const World& world, const Pose2& pose, const CameraConfig& cam,
+                          bool want_surface, bool want_clamped) {
+  const std::size_t n = static_cast<std::size_t>(cam.width) * static_cast<std::size_t>(cam.height);
   const CameraIntrinsics k = MakeIntrinsics(cam);
   const GridFrame& f = world.frame();
   const double res = f.resolution_m;
-  const auto& objects = world.scene().objects;
-  const BinaryMask& blocked = world.blocked();
-  const Raster<std::int32_t>& oras = world.object_raster();
-  const double H = cam.height_m;
   // Grid coordinates: gx to the right (columns), gy up (rows counted from the bottom).
   const double px = (pose.x - f.origin.x) / res;
   const double py = (pose.y - f.origin.y) / res;
-  std::vector<Interval> intervals;
-  intervals.reserve(16);
   // Column-major scratch (each column is written contiguously), transposed at the end.
   const auto H_px = static_cast<std::size_t>(cam.height);
   // Thread-local so that large frames do not page-fault fresh allocations every step.
@@ -377,121 +491,19 @@ static RawFrame RenderRaw(const World& world, const Pose2& pose, const CameraCon
     const double xc = (u + 0.5 - k.cx) / k.fx;
     const double theta = pose.yaw - std::atan(xc);
     const double cos_a = 1.0 / std::sqrt(1.0 + xc * xc);
-    const double dx = std::cos(theta), dy = std::sin(theta);
     const double r_max = cam.max_depth_m / cos_a + res;  // Farther hits clip to max anyway.
-    // Amanatides & Woo traversal in cell units; distances converted to metres.
-    int cx = static_cast<int>(std::floor(px));
-    int cy = static_cast<int>(std::floor(py));
-    const int step_x = dx > 0 ? 1 : -1;
-    const int step_y = dy > 0 ? 1 : -1;
-    const double inv_dx = std::abs(dx) > 1e-12 ? 1.0 / std::abs(dx) : kInf;
-    const double inv_dy = std::abs(dy) > 1e-12 ? 1.0 / std::abs(dy) : kInf;
-    double t_max_x = (dx > 0 ? (cx + 1 - px) : (px - cx)) * inv_dx;
-    double t_max_y = (dy > 0 ? (cy + 1 - py) : (py - cy)) * inv_dy;
-    const double t_delta_x = inv_dx, t_delta_y = inv_dy;
-    double t = 0.0;  // Cell units.
-    bool entered_x = true;
-    double r_wall = kInf;
-    bool wall_x = true;
-    intervals.clear();
-    std::int32_t cur_obj = -1;
-    const double t_limit = r_max / res;
-    while (t <= t_limit) {
-      const int row = f.rows - 1 - cy;
-      const int col = cx;
-      if (row < 0 || col < 0 || row >= f.rows || col >= f.cols) break;  // Off the map: nothing.
-      const std::size_t idx = static_cast<std::size_t>(row) * static_cast<std::size_t>(f.cols) +
-                              static_cast<std::size_t>(col);
-      std::int32_t obj = -1;
-      if (blocked.data[idx]) {
-        obj = oras.data[idx];
-        if (obj < 0) {
-          r_wall = t * res;
-          wall_x = entered_x;
-          break;
-        }
-      }
-      if (obj != cur_obj) {
-        if (cur_obj >= 0) intervals.back().r_out = t * res;
-        if (obj >= 0) {
-          intervals.push_back(
-              {t * res, kInf, objects[static_cast<std::size_t>(obj)].height_m, obj, entered_x});
-        }
-        cur_obj = obj;
-      }
-      if (t_max_x < t_max_y) {
-        t = t_max_x;
-        t_max_x += t_delta_x;
-        cx += step_x;
-        entered_x = true;
-      } else {
-        t = t_max_y;
-        t_max_y += t_delta_y;
-        cy += step_y;
-        entered_x = false;
-      }
-    }
-    if (cur_obj >= 0) intervals.back().r_out = std::min(t * res, r_wall);
-
+    const ColumnHits hits = TraceColumn(world, px, py, std::cos(theta), std::sin(theta), r_max);
     const std::size_t col_base = static_cast<std::size_t>(u) * H_px;
     for (int v = 0; v < cam.height; ++v) {
       const double yc = row_yc[static_cast<std::size_t>(v)];  // > 0: below the optical axis.
-      const double s = cos_a * yc;  // Height lost per metre of horizontal range.
-      const double r_floor = s > 0 ? H / s : kInf;
-      double r_hit = kInf;
-      std::int32_t inst = kInstanceNothing;
-      std::uint8_t surf = kNone;
-      bool found = false;
-      for (const Interval& iv : intervals) {
-        if (r_floor < iv.r_in) break;
-        if (H - s * iv.r_in <= iv.height) {
-          r_hit = iv.r_in;
-          inst = iv.object;
-          surf = kObjSide;
-          found = true;
-          break;
-        }
-        if (s > 0) {
-          const double r_top = (H - iv.height) / s;
-          if (r_top <= iv.r_out) {
-            r_hit = r_top;
-            inst = iv.object;
-            surf = kObjTop;
-            found = true;
-            break;
-          }
-        }
-      }
-      if (!found) {
-        if (r_floor < r_wall) {
-          if (r_floor <= r_max) {
-            r_hit = r_floor;
-            inst = kInstanceFloor;
-            surf = kFloor;
-          }
-        } else if (std::isfinite(r_wall)) {
-          r_hit = r_wall;
-          inst = kInstanceWall;
-          surf = wall_x ? kWallX : kWallY;
-        }
-      }
+      const PixelHit hit = ShadePixel(hits, cos_a * yc, cam.height_m, r_max);
       const std::size_t p = col_base + static_cast<std::size_t>(v);
-      zc[p] = static_cast<float>(r_hit * cos_a);
-      ic[p] = inst;
-      if (want_surface) sc[p] = surf;
+      zc[p] = static_cast<float>(hit.range * cos_a);
+      ic[p] = hit.instance;
+      if (want_surface) sc[p] = hit.surface;
     }
   }
-  const auto W_px = static_cast<std::size_t>(cam.width);
-  for (std::size_t v = 0; v < H_px; ++v) {
-    for (std::size_t u = 0; u < W_px; ++u) {
-      const float z = zc[u * H_px + v];
-      out.z.push_back(z);
-      out.instance.push_back(ic[u * H_px + v]);
-      if (want_surface) out.surface.push_back(sc[u * H_px + v]);
-      if (want_clamped) out.clamped.push_back(std::clamp(z, lo, hi));  // Habitat: np.clip.
-    }
-  }
-  return out;
+  return TransposeColumns({zc, ic, sc}, cam, want_surface, want_clamped);
 }
 
 RenderedFrame World::Render(const Pose2& pose) const { return Render(pose, config_.camera); }
