@@ -83,18 +83,20 @@ CameraIntrinsics MakeIntrinsics(const CameraConfig& c) {
   return k;
 }
 
-Result<World> World::Build(const Scene& scene, const SimConfig& config) {
-  RN_RETURN_IF_ERROR(Validate(config));
-  RN_RETURN_IF_ERROR(ValidateScene(scene));
-  World w;
-  w.scene_ = std::make_shared<const Scene>(scene);
-  w.config_ = config;
-  w.frame_ = scene.walls.frame;
-  const GridFrame& f = w.frame_;
-  w.blocked_ = BinaryMask(f.rows, f.cols, 0);
-  w.object_raster_ = Raster<std::int32_t>(f.rows, f.cols, -1);
+namespace {
+
+struct ObjectCells {
+  BinaryMask blocked;                  // Walls, unknown and objects.
+  Raster<std::int32_t> object_raster;  // Lowest object index per cell, -1 none.
+};
+
+// Walls and object footprints (cells whose centre lies in the polygon; objects thinner than a
+// cell mark the cell of their centroid).
+ObjectCells RasteriseObjects(const Scene& scene) {
+  const GridFrame& f = scene.walls.frame;
+  ObjectCells out{BinaryMask(f.rows, f.cols, 0), Raster<std::int32_t>(f.rows, f.cols, -1)};
   for (std::size_t i = 0; i < f.size(); ++i) {
-    w.blocked_.data[i] = scene.walls.cells[i] == CellState::kFree ? 0 : 1;
+    out.blocked.data[i] = scene.walls.cells[i] == CellState::kFree ? 0 : 1;
   }
   for (std::size_t k = 0; k < scene.objects.size(); ++k) {
     const auto& poly = scene.objects[k].polygon;
@@ -106,54 +108,54 @@ Result<World> World::Build(const Scene& scene, const SimConfig& config) {
       for (int c = std::max(0, c0.col); c <= std::min(f.cols - 1, c1.col); ++c) {
         if (!Contains(poly, f.CellCenter({r, c}))) continue;
         any = true;
-        if (w.object_raster_.at(r, c) < 0) w.object_raster_.at(r, c) = static_cast<std::int32_t>(k);
-        w.blocked_.at(r, c) = 1;
+        if (out.object_raster.at(r, c) < 0)
+          out.object_raster.at(r, c) = static_cast<std::int32_t>(k);
+        out.blocked.at(r, c) = 1;
       }
     }
-    if (!any) {  // Thinner than a cell: mark the cell of its centroid.
+    if (!any) {
       if (auto cell = f.WorldToCell(Centroid({poly, {}}))) {
-        w.object_raster_.at(*cell) = static_cast<std::int32_t>(k);
-        w.blocked_.at(*cell) = 1;
+        out.object_raster.at(*cell) = static_cast<std::int32_t>(k);
+        out.blocked.at(*cell) = 1;
       }
     }
   }
-  // Clearance: distance from each cell centre to the nearest blocked cell centre (padded so
-  // that outside the map counts as blocked), minus half a cell (to that cell's edge).
+  return out;
+}
+
+// Navigable cells: clearance (distance from each cell centre to the nearest blocked cell
+// centre, padded so that outside the map counts as blocked, minus half a cell) > radius.
+std::vector<std::uint8_t> NavigableCells(const BinaryMask& blocked, const GridFrame& f,
+                                         double radius_m) {
   cv::Mat free_mat(f.rows + 2, f.cols + 2, CV_8U, cv::Scalar(0));
   for (int r = 0; r < f.rows; ++r) {
     for (int c = 0; c < f.cols; ++c) {
-      free_mat.at<std::uint8_t>(r + 1, c + 1) = w.blocked_.at(r, c) ? 0 : 255;
+      free_mat.at<std::uint8_t>(r + 1, c + 1) = blocked.at(r, c) ? 0 : 255;
     }
   }
   cv::Mat dist;
   cv::distanceTransform(free_mat, dist, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
   std::vector<std::uint8_t> nav(f.size(), 0);
-  const double radius_cells = config.agent.radius_m / f.resolution_m;
-  std::size_t nav_count = 0;
+  const double radius_cells = radius_m / f.resolution_m;
   for (int r = 0; r < f.rows; ++r) {
     for (int c = 0; c < f.cols; ++c) {
       const double clearance = dist.at<float>(r + 1, c + 1) - 0.5;
-      if (!w.blocked_.at(r, c) && clearance > radius_cells) {
-        nav[f.Index({r, c})] = 1;
-        ++nav_count;
-      }
+      if (!blocked.at(r, c) && clearance > radius_cells) nav[f.Index({r, c})] = 1;
     }
   }
-  if (nav_count == 0) {
-    return MakeError(ErrorCode::kFailedPrecondition, "scene '", scene.name,
-                     "': no cell is navigable for an agent of radius ", config.agent.radius_m,
-                     " m");
-  }
-  w.navigable_ = GridGraph(f.rows, f.cols, std::move(nav));
-  // Components: with no corner cutting, 8-connected reachability is 4-connected reachability.
-  w.components_.assign(f.size(), -1);
+  return nav;
+}
+
+// Component label per cell (-1 not navigable). With no corner cutting, 8-connected
+// reachability is 4-connected reachability.
+std::vector<std::int32_t> NavigableComponents(const GridGraph& navigable, const GridFrame& f) {
+  std::vector<std::int32_t> components(f.size(), -1);
   std::int32_t label = 0;
   std::vector<int> stack;
   for (int start = 0; start < static_cast<int>(f.size()); ++start) {
-    if (!w.navigable_.passable(start) || w.components_[static_cast<std::size_t>(start)] >= 0)
-      continue;
+    if (!navigable.passable(start) || components[static_cast<std::size_t>(start)] >= 0) continue;
     stack.assign(1, start);
-    w.components_[static_cast<std::size_t>(start)] = label;
+    components[static_cast<std::size_t>(start)] = label;
     while (!stack.empty()) {
       const int v = stack.back();
       stack.pop_back();
@@ -162,23 +164,50 @@ Result<World> World::Build(const Scene& scene, const SimConfig& config) {
       for (const auto& n : nb) {
         if (n[0] < 0 || n[1] < 0 || n[0] >= f.rows || n[1] >= f.cols) continue;
         const int u = n[0] * f.cols + n[1];
-        if (!w.navigable_.passable(u) || w.components_[static_cast<std::size_t>(u)] >= 0) continue;
-        w.components_[static_cast<std::size_t>(u)] = label;
+        if (!navigable.passable(u) || components[static_cast<std::size_t>(u)] >= 0) continue;
+        components[static_cast<std::size_t>(u)] = label;
         stack.push_back(u);
       }
     }
     ++label;
   }
-  for (const auto& o : scene.objects) {
-    if (std::find(w.categories_.begin(), w.categories_.end(), o.category) == w.categories_.end()) {
-      w.categories_.push_back(o.category);
-    }
+  return components;
+}
+
+// Scene object categories in first-appearance order, then the detector's extra ones.
+std::vector<std::string> WorldCategories(const Scene& scene, const SimConfig& config) {
+  std::vector<std::string> categories;
+  auto add = [&](const std::string& c) {
+    if (std::find(categories.begin(), categories.end(), c) == categories.end())
+      categories.push_back(c);
+  };
+  for (const auto& o : scene.objects) add(o.category);
+  for (const auto& c : config.detector.categories) add(c);
+  return categories;
+}
+
+}  // namespace
+
+Result<World> World::Build(const Scene& scene, const SimConfig& config) {
+  RN_RETURN_IF_ERROR(Validate(config));
+  RN_RETURN_IF_ERROR(ValidateScene(scene));
+  World w;
+  w.scene_ = std::make_shared<const Scene>(scene);
+  w.config_ = config;
+  w.frame_ = scene.walls.frame;
+  const GridFrame& f = w.frame_;
+  ObjectCells cells = RasteriseObjects(scene);
+  w.blocked_ = std::move(cells.blocked);
+  w.object_raster_ = std::move(cells.object_raster);
+  std::vector<std::uint8_t> nav = NavigableCells(w.blocked_, f, config.agent.radius_m);
+  if (std::find(nav.begin(), nav.end(), 1) == nav.end()) {
+    return MakeError(ErrorCode::kFailedPrecondition, "scene '", scene.name,
+                     "': no cell is navigable for an agent of radius ", config.agent.radius_m,
+                     " m");
   }
-  for (const auto& c : config.detector.categories) {
-    if (std::find(w.categories_.begin(), w.categories_.end(), c) == w.categories_.end()) {
-      w.categories_.push_back(c);
-    }
-  }
+  w.navigable_ = GridGraph(f.rows, f.cols, std::move(nav));
+  w.components_ = NavigableComponents(w.navigable_, f);
+  w.categories_ = WorldCategories(scene, config);
   return w;
 }
 
