@@ -165,21 +165,9 @@ Status ValidateScene(const Scene& scene) {
 
 namespace {
 
-Result<Scene> ParseScene(const json& doc, const std::filesystem::path& file,
-                         const MapLoader& loader) {
-  const std::string where = file.string();
-  if (!doc.is_object()) return Invalid(where, "top level must be a JSON object");
-  RN_RETURN_IF_ERROR(
-      CheckKeys(doc, where, {"format", "name", "map", "objects", "rooms", "plan", "episodes"}));
-  RN_ASSIGN_OR_RETURN(std::string format, GetString(doc, "format", where));
-  if (format != kFormat)
-    return Invalid(where, "format '" + format + "' is not '" + std::string(kFormat) + "'");
-  Scene scene;
-  scene.file = file;
-  scene.name = file.parent_path().filename().string();
-  if (doc.contains("name")) {
-    RN_ASSIGN_OR_RETURN(scene.name, GetString(doc, "name", where));
-  }
+// Errors (these parsers): kInvalidArgument naming the offending field.
+Result<MapRef> ParseMapRef(const json& doc, const std::filesystem::path& file,
+                           const std::string& where) {
   if (!doc.contains("map") || !doc["map"].is_object())
     return Invalid(where, "missing object field 'map'");
   const json& m = doc["map"];
@@ -208,101 +196,136 @@ Result<Scene> ParseScene(const json& doc, const std::filesystem::path& file,
   if (ref.kind == MapRefKind::kYaml && (m.contains("resolution") || m.contains("origin"))) {
     return Invalid(mw, "a yaml map takes resolution and origin from the yaml file");
   }
-  scene.map = ref;
+  return ref;
+}
 
-  if (doc.contains("objects")) {
-    const json& objs = doc["objects"];
-    if (!objs.is_array()) return Invalid(where, "'objects' must be a list");
-    for (std::size_t i = 0; i < objs.size(); ++i) {
-      const json& o = objs[i];
-      std::string ow = where + ": objects[" + std::to_string(i) + "]";
-      if (!o.is_object()) return Invalid(ow, "must be an object");
-      SceneObject obj;
-      RN_ASSIGN_OR_RETURN(obj.id, GetString(o, "id", ow));
-      ow = where + ": object '" + obj.id + "'";
-      RN_RETURN_IF_ERROR(
-          CheckKeys(o, ow, {"id", "category", "polygon", "height", "attributes", "description"}));
-      RN_ASSIGN_OR_RETURN(obj.category, GetString(o, "category", ow));
-      RN_ASSIGN_OR_RETURN(obj.polygon, GetPolygon(o, ow));
-      if (o.contains("height")) {
-        RN_ASSIGN_OR_RETURN(obj.height_m, GetNumber(o, "height", ow));
+Result<SceneObject> ParseObject(const json& o, const std::string& where, std::size_t i) {
+  std::string ow = where + ": objects[" + std::to_string(i) + "]";
+  if (!o.is_object()) return Invalid(ow, "must be an object");
+  SceneObject obj;
+  RN_ASSIGN_OR_RETURN(obj.id, GetString(o, "id", ow));
+  ow = where + ": object '" + obj.id + "'";
+  RN_RETURN_IF_ERROR(
+      CheckKeys(o, ow, {"id", "category", "polygon", "height", "attributes", "description"}));
+  RN_ASSIGN_OR_RETURN(obj.category, GetString(o, "category", ow));
+  RN_ASSIGN_OR_RETURN(obj.polygon, GetPolygon(o, ow));
+  if (o.contains("height")) {
+    RN_ASSIGN_OR_RETURN(obj.height_m, GetNumber(o, "height", ow));
+  }
+  if (o.contains("attributes")) {
+    if (!o["attributes"].is_object()) return Invalid(ow, "'attributes' must be an object");
+    for (auto it = o["attributes"].begin(); it != o["attributes"].end(); ++it) {
+      if (it->is_string()) {
+        obj.attributes[it.key()] = it->get<std::string>();
+      } else if (it->is_number() || it->is_boolean()) {
+        obj.attributes[it.key()] = it->dump();
+      } else {
+        return Invalid(ow, "attribute '" + it.key() + "' must be a string or number");
       }
-      if (o.contains("attributes")) {
-        if (!o["attributes"].is_object()) return Invalid(ow, "'attributes' must be an object");
-        for (auto it = o["attributes"].begin(); it != o["attributes"].end(); ++it) {
-          if (it->is_string()) {
-            obj.attributes[it.key()] = it->get<std::string>();
-          } else if (it->is_number() || it->is_boolean()) {
-            obj.attributes[it.key()] = it->dump();
-          } else {
-            return Invalid(ow, "attribute '" + it.key() + "' must be a string or number");
-          }
-        }
-      }
-      if (o.contains("description")) {
-        RN_ASSIGN_OR_RETURN(obj.description, GetString(o, "description", ow));
-      }
-      scene.objects.push_back(std::move(obj));
     }
   }
-  if (doc.contains("rooms")) {
-    const json& rooms = doc["rooms"];
-    if (!rooms.is_array()) return Invalid(where, "'rooms' must be a list");
-    for (std::size_t i = 0; i < rooms.size(); ++i) {
-      const std::string rw = where + ": rooms[" + std::to_string(i) + "]";
-      const json& r = rooms[i];
-      if (!r.is_object()) return Invalid(rw, "must be an object");
-      RN_RETURN_IF_ERROR(CheckKeys(r, rw, {"name", "type", "polygon"}));
-      SceneRoom room;
-      RN_ASSIGN_OR_RETURN(room.name, GetString(r, "name", rw));
-      if (r.contains("type")) {
-        RN_ASSIGN_OR_RETURN(room.type, GetString(r, "type", rw));
-      }
-      RN_ASSIGN_OR_RETURN(room.polygon, GetPolygon(r, rw));
-      scene.rooms.push_back(std::move(room));
-    }
+  if (o.contains("description")) {
+    RN_ASSIGN_OR_RETURN(obj.description, GetString(o, "description", ow));
   }
+  return obj;
+}
+
+Result<SceneRoom> ParseRoom(const json& r, const std::string& rw) {
+  if (!r.is_object()) return Invalid(rw, "must be an object");
+  RN_RETURN_IF_ERROR(CheckKeys(r, rw, {"name", "type", "polygon"}));
+  SceneRoom room;
+  RN_ASSIGN_OR_RETURN(room.name, GetString(r, "name", rw));
+  if (r.contains("type")) {
+    RN_ASSIGN_OR_RETURN(room.type, GetString(r, "type", rw));
+  }
+  RN_ASSIGN_OR_RETURN(room.polygon, GetPolygon(r, rw));
+  return room;
+}
+
+Result<PlanRef> ParsePlan(const json& p, const std::string& pw) {
+  PlanRef plan;
+  if (!p.is_object()) return Invalid(pw, "must be an object");
+  RN_RETURN_IF_ERROR(CheckKeys(p, pw, {"png", "dxf", "resolution", "origin"}));
+  if (p.contains("png")) {
+    RN_ASSIGN_OR_RETURN(plan.png, GetString(p, "png", pw));
+  }
+  if (p.contains("dxf")) {
+    RN_ASSIGN_OR_RETURN(plan.dxf, GetString(p, "dxf", pw));
+  }
+  if (p.contains("resolution")) {
+    RN_ASSIGN_OR_RETURN(plan.resolution_m, GetNumber(p, "resolution", pw));
+  }
+  if (p.contains("origin")) {
+    RN_ASSIGN_OR_RETURN(plan.origin, GetPoint(p["origin"], pw + ".origin"));
+  }
+  return plan;
+}
+
+Result<FixedEpisode> ParseEpisode(const json& e, const std::string& ew) {
+  if (!e.is_object()) return Invalid(ew, "must be an object");
+  RN_RETURN_IF_ERROR(CheckKeys(e, ew, {"task", "goal", "start"}));
+  FixedEpisode ep;
+  RN_ASSIGN_OR_RETURN(std::string task, GetString(e, "task", ew));
+  auto t = ParseTaskName(task);
+  if (!t) return WithContext(t.error(), ew);
+  ep.task = *t;
+  RN_ASSIGN_OR_RETURN(ep.goal, GetString(e, "goal", ew));
+  if (!e.contains("start") || !e["start"].is_array() || e["start"].size() != 3 ||
+      !e["start"][0].is_number() || !e["start"][1].is_number() || !e["start"][2].is_number()) {
+    return Invalid(ew, "'start' must be [x, y, yaw]");
+  }
+  ep.start = {e["start"][0].get<double>(), e["start"][1].get<double>(),
+              e["start"][2].get<double>()};
+  return ep;
+}
+
+// Each element of the optional list `key` through `parse(element, where-of-element)`.
+template <typename T, typename F>
+Result<std::vector<T>> ParseList(const json& doc, const char* key, const std::string& where,
+                                 F&& parse) {
+  std::vector<T> out;
+  if (!doc.contains(key)) return out;
+  const json& list = doc[key];
+  if (!list.is_array()) return Invalid(where, "'" + std::string(key) + "' must be a list");
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    RN_ASSIGN_OR_RETURN(T item, parse(list[i], i));
+    out.push_back(std::move(item));
+  }
+  return out;
+}
+
+Result<Scene> ParseScene(const json& doc, const std::filesystem::path& file,
+                         const MapLoader& loader) {
+  const std::string where = file.string();
+  if (!doc.is_object()) return Invalid(where, "top level must be a JSON object");
+  RN_RETURN_IF_ERROR(
+      CheckKeys(doc, where, {"format", "name", "map", "objects", "rooms", "plan", "episodes"}));
+  RN_ASSIGN_OR_RETURN(std::string format, GetString(doc, "format", where));
+  if (format != kFormat)
+    return Invalid(where, "format '" + format + "' is not '" + std::string(kFormat) + "'");
+  Scene scene;
+  scene.file = file;
+  scene.name = file.parent_path().filename().string();
+  if (doc.contains("name")) {
+    RN_ASSIGN_OR_RETURN(scene.name, GetString(doc, "name", where));
+  }
+  RN_ASSIGN_OR_RETURN(scene.map, ParseMapRef(doc, file, where));
+  RN_ASSIGN_OR_RETURN(scene.objects, ParseList<SceneObject>(doc, "objects", where,
+                                                            [&](const json& o, std::size_t i) {
+                                                              return ParseObject(o, where, i);
+                                                            }));
+  RN_ASSIGN_OR_RETURN(scene.rooms,
+                      ParseList<SceneRoom>(doc, "rooms", where, [&](const json& r, std::size_t i) {
+                        return ParseRoom(r, where + ": rooms[" + std::to_string(i) + "]");
+                      }));
   if (doc.contains("plan")) {
-    const json& p = doc["plan"];
-    const std::string pw = where + ": plan";
-    if (!p.is_object()) return Invalid(pw, "must be an object");
-    RN_RETURN_IF_ERROR(CheckKeys(p, pw, {"png", "dxf", "resolution", "origin"}));
-    if (p.contains("png")) {
-      RN_ASSIGN_OR_RETURN(scene.plan.png, GetString(p, "png", pw));
-    }
-    if (p.contains("dxf")) {
-      RN_ASSIGN_OR_RETURN(scene.plan.dxf, GetString(p, "dxf", pw));
-    }
-    if (p.contains("resolution")) {
-      RN_ASSIGN_OR_RETURN(scene.plan.resolution_m, GetNumber(p, "resolution", pw));
-    }
-    if (p.contains("origin")) {
-      RN_ASSIGN_OR_RETURN(scene.plan.origin, GetPoint(p["origin"], pw + ".origin"));
-    }
+    RN_ASSIGN_OR_RETURN(scene.plan, ParsePlan(doc["plan"], where + ": plan"));
   }
-  if (doc.contains("episodes")) {
-    const json& eps = doc["episodes"];
-    if (!eps.is_array()) return Invalid(where, "'episodes' must be a list");
-    for (std::size_t i = 0; i < eps.size(); ++i) {
-      const std::string ew = where + ": episodes[" + std::to_string(i) + "]";
-      const json& e = eps[i];
-      if (!e.is_object()) return Invalid(ew, "must be an object");
-      RN_RETURN_IF_ERROR(CheckKeys(e, ew, {"task", "goal", "start"}));
-      FixedEpisode ep;
-      RN_ASSIGN_OR_RETURN(std::string task, GetString(e, "task", ew));
-      auto t = ParseTaskName(task);
-      if (!t) return WithContext(t.error(), ew);
-      ep.task = *t;
-      RN_ASSIGN_OR_RETURN(ep.goal, GetString(e, "goal", ew));
-      if (!e.contains("start") || !e["start"].is_array() || e["start"].size() != 3 ||
-          !e["start"][0].is_number() || !e["start"][1].is_number() || !e["start"][2].is_number()) {
-        return Invalid(ew, "'start' must be [x, y, yaw]");
-      }
-      ep.start = {e["start"][0].get<double>(), e["start"][1].get<double>(),
-                  e["start"][2].get<double>()};
-      scene.episodes.push_back(ep);
-    }
-  }
+  RN_ASSIGN_OR_RETURN(
+      scene.episodes,
+      ParseList<FixedEpisode>(doc, "episodes", where, [&](const json& e, std::size_t i) {
+        return ParseEpisode(e, where + ": episodes[" + std::to_string(i) + "]");
+      }));
   if (!loader) return MakeError(ErrorCode::kInvalidArgument, where, ": no map loader given");
   auto grid = loader(scene.map);
   if (!grid)
