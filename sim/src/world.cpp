@@ -83,18 +83,20 @@ CameraIntrinsics MakeIntrinsics(const CameraConfig& c) {
   return k;
 }
 
-Result<World> World::Build(const Scene& scene, const SimConfig& config) {
-  RN_RETURN_IF_ERROR(Validate(config));
-  RN_RETURN_IF_ERROR(ValidateScene(scene));
-  World w;
-  w.scene_ = std::make_shared<const Scene>(scene);
-  w.config_ = config;
-  w.frame_ = scene.walls.frame;
-  const GridFrame& f = w.frame_;
-  w.blocked_ = BinaryMask(f.rows, f.cols, 0);
-  w.object_raster_ = Raster<std::int32_t>(f.rows, f.cols, -1);
+namespace {
+
+struct ObjectCells {
+  BinaryMask blocked;                  // Walls, unknown and objects.
+  Raster<std::int32_t> object_raster;  // Lowest object index per cell, -1 none.
+};
+
+// Walls and object footprints (cells whose centre lies in the polygon; objects thinner than a
+// cell mark the cell of their centroid).
+ObjectCells RasteriseObjects(const Scene& scene) {
+  const GridFrame& f = scene.walls.frame;
+  ObjectCells out{BinaryMask(f.rows, f.cols, 0), Raster<std::int32_t>(f.rows, f.cols, -1)};
   for (std::size_t i = 0; i < f.size(); ++i) {
-    w.blocked_.data[i] = scene.walls.cells[i] == CellState::kFree ? 0 : 1;
+    out.blocked.data[i] = scene.walls.cells[i] == CellState::kFree ? 0 : 1;
   }
   for (std::size_t k = 0; k < scene.objects.size(); ++k) {
     const auto& poly = scene.objects[k].polygon;
@@ -106,54 +108,54 @@ Result<World> World::Build(const Scene& scene, const SimConfig& config) {
       for (int c = std::max(0, c0.col); c <= std::min(f.cols - 1, c1.col); ++c) {
         if (!Contains(poly, f.CellCenter({r, c}))) continue;
         any = true;
-        if (w.object_raster_.at(r, c) < 0) w.object_raster_.at(r, c) = static_cast<std::int32_t>(k);
-        w.blocked_.at(r, c) = 1;
+        if (out.object_raster.at(r, c) < 0)
+          out.object_raster.at(r, c) = static_cast<std::int32_t>(k);
+        out.blocked.at(r, c) = 1;
       }
     }
-    if (!any) {  // Thinner than a cell: mark the cell of its centroid.
+    if (!any) {
       if (auto cell = f.WorldToCell(Centroid({poly, {}}))) {
-        w.object_raster_.at(*cell) = static_cast<std::int32_t>(k);
-        w.blocked_.at(*cell) = 1;
+        out.object_raster.at(*cell) = static_cast<std::int32_t>(k);
+        out.blocked.at(*cell) = 1;
       }
     }
   }
-  // Clearance: distance from each cell centre to the nearest blocked cell centre (padded so
-  // that outside the map counts as blocked), minus half a cell (to that cell's edge).
+  return out;
+}
+
+// Navigable cells: clearance (distance from each cell centre to the nearest blocked cell
+// centre, padded so that outside the map counts as blocked, minus half a cell) > radius.
+std::vector<std::uint8_t> NavigableCells(const BinaryMask& blocked, const GridFrame& f,
+                                         double radius_m) {
   cv::Mat free_mat(f.rows + 2, f.cols + 2, CV_8U, cv::Scalar(0));
   for (int r = 0; r < f.rows; ++r) {
     for (int c = 0; c < f.cols; ++c) {
-      free_mat.at<std::uint8_t>(r + 1, c + 1) = w.blocked_.at(r, c) ? 0 : 255;
+      free_mat.at<std::uint8_t>(r + 1, c + 1) = blocked.at(r, c) ? 0 : 255;
     }
   }
   cv::Mat dist;
   cv::distanceTransform(free_mat, dist, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
   std::vector<std::uint8_t> nav(f.size(), 0);
-  const double radius_cells = config.agent.radius_m / f.resolution_m;
-  std::size_t nav_count = 0;
+  const double radius_cells = radius_m / f.resolution_m;
   for (int r = 0; r < f.rows; ++r) {
     for (int c = 0; c < f.cols; ++c) {
       const double clearance = dist.at<float>(r + 1, c + 1) - 0.5;
-      if (!w.blocked_.at(r, c) && clearance > radius_cells) {
-        nav[f.Index({r, c})] = 1;
-        ++nav_count;
-      }
+      if (!blocked.at(r, c) && clearance > radius_cells) nav[f.Index({r, c})] = 1;
     }
   }
-  if (nav_count == 0) {
-    return MakeError(ErrorCode::kFailedPrecondition, "scene '", scene.name,
-                     "': no cell is navigable for an agent of radius ", config.agent.radius_m,
-                     " m");
-  }
-  w.navigable_ = GridGraph(f.rows, f.cols, std::move(nav));
-  // Components: with no corner cutting, 8-connected reachability is 4-connected reachability.
-  w.components_.assign(f.size(), -1);
+  return nav;
+}
+
+// Component label per cell (-1 not navigable). With no corner cutting, 8-connected
+// reachability is 4-connected reachability.
+std::vector<std::int32_t> NavigableComponents(const GridGraph& navigable, const GridFrame& f) {
+  std::vector<std::int32_t> components(f.size(), -1);
   std::int32_t label = 0;
   std::vector<int> stack;
   for (int start = 0; start < static_cast<int>(f.size()); ++start) {
-    if (!w.navigable_.passable(start) || w.components_[static_cast<std::size_t>(start)] >= 0)
-      continue;
+    if (!navigable.passable(start) || components[static_cast<std::size_t>(start)] >= 0) continue;
     stack.assign(1, start);
-    w.components_[static_cast<std::size_t>(start)] = label;
+    components[static_cast<std::size_t>(start)] = label;
     while (!stack.empty()) {
       const int v = stack.back();
       stack.pop_back();
@@ -162,23 +164,50 @@ Result<World> World::Build(const Scene& scene, const SimConfig& config) {
       for (const auto& n : nb) {
         if (n[0] < 0 || n[1] < 0 || n[0] >= f.rows || n[1] >= f.cols) continue;
         const int u = n[0] * f.cols + n[1];
-        if (!w.navigable_.passable(u) || w.components_[static_cast<std::size_t>(u)] >= 0) continue;
-        w.components_[static_cast<std::size_t>(u)] = label;
+        if (!navigable.passable(u) || components[static_cast<std::size_t>(u)] >= 0) continue;
+        components[static_cast<std::size_t>(u)] = label;
         stack.push_back(u);
       }
     }
     ++label;
   }
-  for (const auto& o : scene.objects) {
-    if (std::find(w.categories_.begin(), w.categories_.end(), o.category) == w.categories_.end()) {
-      w.categories_.push_back(o.category);
-    }
+  return components;
+}
+
+// Scene object categories in first-appearance order, then the detector's extra ones.
+std::vector<std::string> WorldCategories(const Scene& scene, const SimConfig& config) {
+  std::vector<std::string> categories;
+  auto add = [&](const std::string& c) {
+    if (std::find(categories.begin(), categories.end(), c) == categories.end())
+      categories.push_back(c);
+  };
+  for (const auto& o : scene.objects) add(o.category);
+  for (const auto& c : config.detector.categories) add(c);
+  return categories;
+}
+
+}  // namespace
+
+Result<World> World::Build(const Scene& scene, const SimConfig& config) {
+  RN_RETURN_IF_ERROR(Validate(config));
+  RN_RETURN_IF_ERROR(ValidateScene(scene));
+  World w;
+  w.scene_ = std::make_shared<const Scene>(scene);
+  w.config_ = config;
+  w.frame_ = scene.walls.frame;
+  const GridFrame& f = w.frame_;
+  ObjectCells cells = RasteriseObjects(scene);
+  w.blocked_ = std::move(cells.blocked);
+  w.object_raster_ = std::move(cells.object_raster);
+  std::vector<std::uint8_t> nav = NavigableCells(w.blocked_, f, config.agent.radius_m);
+  if (std::find(nav.begin(), nav.end(), 1) == nav.end()) {
+    return MakeError(ErrorCode::kFailedPrecondition, "scene '", scene.name,
+                     "': no cell is navigable for an agent of radius ", config.agent.radius_m,
+                     " m");
   }
-  for (const auto& c : config.detector.categories) {
-    if (std::find(w.categories_.begin(), w.categories_.end(), c) == w.categories_.end()) {
-      w.categories_.push_back(c);
-    }
-  }
+  w.navigable_ = GridGraph(f.rows, f.cols, std::move(nav));
+  w.components_ = NavigableComponents(w.navigable_, f);
+  w.categories_ = WorldCategories(scene, config);
   return w;
 }
 
@@ -330,35 +359,149 @@ struct RawFrame {
   std::vector<float> clamped;  // z clipped to [min_depth, max_depth] (depth frames only).
 };
 
-}  // namespace
+// What one camera column's ray meets on the grid: object cells (as range intervals) and the
+// first wall cell (r_wall, +inf if none before the map edge or r_max).
+struct ColumnHits {
+  std::vector<Interval> intervals;
+  double r_wall = kInf;
+  bool wall_x = true;
+};
 
-static RawFrame RenderRaw(const World& world, const Pose2& pose, const CameraConfig& cam,
-                          bool want_surface, bool want_clamped) {
+// Amanatides & Woo traversal from grid position (px, py) in cell units along (dx, dy), up to
+// r_max [m]; distances in metres.
+ColumnHits TraceColumn(const World& world, double px, double py, double dx, double dy,
+                       double r_max) {
+  const GridFrame& f = world.frame();
+  const double res = f.resolution_m;
+  const auto& objects = world.scene().objects;
+  const BinaryMask& blocked = world.blocked();
+  const Raster<std::int32_t>& oras = world.object_raster();
+  ColumnHits hits;
+  hits.intervals.reserve(16);
+  int cx = static_cast<int>(std::floor(px));
+  int cy = static_cast<int>(std::floor(py));
+  const int step_x = dx > 0 ? 1 : -1;
+  const int step_y = dy > 0 ? 1 : -1;
+  const double inv_dx = std::abs(dx) > 1e-12 ? 1.0 / std::abs(dx) : kInf;
+  const double inv_dy = std::abs(dy) > 1e-12 ? 1.0 / std::abs(dy) : kInf;
+  double t_max_x = (dx > 0 ? (cx + 1 - px) : (px - cx)) * inv_dx;
+  double t_max_y = (dy > 0 ? (cy + 1 - py) : (py - cy)) * inv_dy;
+  const double t_delta_x = inv_dx, t_delta_y = inv_dy;
+  double t = 0.0;  // Cell units.
+  bool entered_x = true;
+  std::int32_t cur_obj = -1;
+  const double t_limit = r_max / res;
+  while (t <= t_limit) {
+    const int row = f.rows - 1 - cy;
+    const int col = cx;
+    if (row < 0 || col < 0 || row >= f.rows || col >= f.cols) break;  // Off the map: nothing.
+    const std::size_t idx = static_cast<std::size_t>(row) * static_cast<std::size_t>(f.cols) +
+                            static_cast<std::size_t>(col);
+    std::int32_t obj = -1;
+    if (blocked.data[idx]) {
+      obj = oras.data[idx];
+      if (obj < 0) {
+        hits.r_wall = t * res;
+        hits.wall_x = entered_x;
+        break;
+      }
+    }
+    if (obj != cur_obj) {
+      if (cur_obj >= 0) hits.intervals.back().r_out = t * res;
+      if (obj >= 0) {
+        hits.intervals.push_back(
+            {t * res, kInf, objects[static_cast<std::size_t>(obj)].height_m, obj, entered_x});
+      }
+      cur_obj = obj;
+    }
+    if (t_max_x < t_max_y) {
+      t = t_max_x;
+      t_max_x += t_delta_x;
+      cx += step_x;
+      entered_x = true;
+    } else {
+      t = t_max_y;
+      t_max_y += t_delta_y;
+      cy += step_y;
+      entered_x = false;
+    }
+  }
+  if (cur_obj >= 0) hits.intervals.back().r_out = std::min(t * res, hits.r_wall);
+  return hits;
+}
+
+struct PixelHit {
+  double range = kInf;  // Horizontal range [m], +inf if nothing.
+  std::int32_t instance = kInstanceNothing;
+  std::uint8_t surface = kNone;
+};
+
+// The first surface a pixel's ray meets: an object side or top, else the floor or the wall.
+// `s` is the height lost per metre of horizontal range, `H` the camera height [m].
+PixelHit ShadePixel(const ColumnHits& hits, double s, double H, double r_max) {
+  const double r_floor = s > 0 ? H / s : kInf;
+  for (const Interval& iv : hits.intervals) {
+    if (r_floor < iv.r_in) break;
+    if (H - s * iv.r_in <= iv.height) return {iv.r_in, iv.object, kObjSide};
+    if (s > 0) {
+      const double r_top = (H - iv.height) / s;
+      if (r_top <= iv.r_out) return {r_top, iv.object, kObjTop};
+    }
+  }
+  if (r_floor < hits.r_wall) {
+    if (r_floor <= r_max) return {r_floor, kInstanceFloor, kFloor};
+  } else if (std::isfinite(hits.r_wall)) {
+    return {hits.r_wall, kInstanceWall, hits.wall_x ? kWallX : kWallY};
+  }
+  return {};
+}
+
+// Column-major scratch buffers, transposed into the row-major frame.
+struct ColumnMajor {
+  std::vector<float>& z;
+  std::vector<std::int32_t>& instance;
+  std::vector<std::uint8_t>& surface;
+};
+
+RawFrame TransposeColumns(const ColumnMajor& cols, const CameraConfig& cam, bool want_surface,
+                          bool want_clamped) {
   RawFrame out;
   out.width = cam.width;
   out.height = cam.height;
   const std::size_t n = static_cast<std::size_t>(cam.width) * static_cast<std::size_t>(cam.height);
-  // Every output pixel is written exactly once by the final transpose; no pre-fill (filling
-  // fresh multi-megabyte buffers and then overwriting them was most of the 640x480 step).
+  // Every output pixel is written exactly once here; no pre-fill (filling fresh multi-megabyte
+  // buffers and then overwriting them was most of the 640x480 step).
   out.z.reserve(n);
   out.instance.reserve(n);
   if (want_surface) out.surface.reserve(n);
   if (want_clamped) out.clamped.reserve(n);
   const float lo = static_cast<float>(cam.min_depth_m);
   const float hi = static_cast<float>(cam.max_depth_m);
+  const auto H_px = static_cast<std::size_t>(cam.height);
+  const auto W_px = static_cast<std::size_t>(cam.width);
+  for (std::size_t v = 0; v < H_px; ++v) {
+    for (std::size_t u = 0; u < W_px; ++u) {
+      const float z = cols.z[u * H_px + v];
+      out.z.push_back(z);
+      out.instance.push_back(cols.instance[u * H_px + v]);
+      if (want_surface) out.surface.push_back(cols.surface[u * H_px + v]);
+      if (want_clamped) out.clamped.push_back(std::clamp(z, lo, hi));  // Habitat: np.clip.
+    }
+  }
+  return out;
+}
 
+}  // namespace
+
+static RawFrame RenderRaw(const World& world, const Pose2& pose, const CameraConfig& cam,
+                          bool want_surface, bool want_clamped) {
+  const std::size_t n = static_cast<std::size_t>(cam.width) * static_cast<std::size_t>(cam.height);
   const CameraIntrinsics k = MakeIntrinsics(cam);
   const GridFrame& f = world.frame();
   const double res = f.resolution_m;
-  const auto& objects = world.scene().objects;
-  const BinaryMask& blocked = world.blocked();
-  const Raster<std::int32_t>& oras = world.object_raster();
-  const double H = cam.height_m;
   // Grid coordinates: gx to the right (columns), gy up (rows counted from the bottom).
   const double px = (pose.x - f.origin.x) / res;
   const double py = (pose.y - f.origin.y) / res;
-  std::vector<Interval> intervals;
-  intervals.reserve(16);
   // Column-major scratch (each column is written contiguously), transposed at the end.
   const auto H_px = static_cast<std::size_t>(cam.height);
   // Thread-local so that large frames do not page-fault fresh allocations every step.
@@ -377,121 +520,19 @@ static RawFrame RenderRaw(const World& world, const Pose2& pose, const CameraCon
     const double xc = (u + 0.5 - k.cx) / k.fx;
     const double theta = pose.yaw - std::atan(xc);
     const double cos_a = 1.0 / std::sqrt(1.0 + xc * xc);
-    const double dx = std::cos(theta), dy = std::sin(theta);
     const double r_max = cam.max_depth_m / cos_a + res;  // Farther hits clip to max anyway.
-    // Amanatides & Woo traversal in cell units; distances converted to metres.
-    int cx = static_cast<int>(std::floor(px));
-    int cy = static_cast<int>(std::floor(py));
-    const int step_x = dx > 0 ? 1 : -1;
-    const int step_y = dy > 0 ? 1 : -1;
-    const double inv_dx = std::abs(dx) > 1e-12 ? 1.0 / std::abs(dx) : kInf;
-    const double inv_dy = std::abs(dy) > 1e-12 ? 1.0 / std::abs(dy) : kInf;
-    double t_max_x = (dx > 0 ? (cx + 1 - px) : (px - cx)) * inv_dx;
-    double t_max_y = (dy > 0 ? (cy + 1 - py) : (py - cy)) * inv_dy;
-    const double t_delta_x = inv_dx, t_delta_y = inv_dy;
-    double t = 0.0;  // Cell units.
-    bool entered_x = true;
-    double r_wall = kInf;
-    bool wall_x = true;
-    intervals.clear();
-    std::int32_t cur_obj = -1;
-    const double t_limit = r_max / res;
-    while (t <= t_limit) {
-      const int row = f.rows - 1 - cy;
-      const int col = cx;
-      if (row < 0 || col < 0 || row >= f.rows || col >= f.cols) break;  // Off the map: nothing.
-      const std::size_t idx = static_cast<std::size_t>(row) * static_cast<std::size_t>(f.cols) +
-                              static_cast<std::size_t>(col);
-      std::int32_t obj = -1;
-      if (blocked.data[idx]) {
-        obj = oras.data[idx];
-        if (obj < 0) {
-          r_wall = t * res;
-          wall_x = entered_x;
-          break;
-        }
-      }
-      if (obj != cur_obj) {
-        if (cur_obj >= 0) intervals.back().r_out = t * res;
-        if (obj >= 0) {
-          intervals.push_back(
-              {t * res, kInf, objects[static_cast<std::size_t>(obj)].height_m, obj, entered_x});
-        }
-        cur_obj = obj;
-      }
-      if (t_max_x < t_max_y) {
-        t = t_max_x;
-        t_max_x += t_delta_x;
-        cx += step_x;
-        entered_x = true;
-      } else {
-        t = t_max_y;
-        t_max_y += t_delta_y;
-        cy += step_y;
-        entered_x = false;
-      }
-    }
-    if (cur_obj >= 0) intervals.back().r_out = std::min(t * res, r_wall);
-
+    const ColumnHits hits = TraceColumn(world, px, py, std::cos(theta), std::sin(theta), r_max);
     const std::size_t col_base = static_cast<std::size_t>(u) * H_px;
     for (int v = 0; v < cam.height; ++v) {
       const double yc = row_yc[static_cast<std::size_t>(v)];  // > 0: below the optical axis.
-      const double s = cos_a * yc;  // Height lost per metre of horizontal range.
-      const double r_floor = s > 0 ? H / s : kInf;
-      double r_hit = kInf;
-      std::int32_t inst = kInstanceNothing;
-      std::uint8_t surf = kNone;
-      bool found = false;
-      for (const Interval& iv : intervals) {
-        if (r_floor < iv.r_in) break;
-        if (H - s * iv.r_in <= iv.height) {
-          r_hit = iv.r_in;
-          inst = iv.object;
-          surf = kObjSide;
-          found = true;
-          break;
-        }
-        if (s > 0) {
-          const double r_top = (H - iv.height) / s;
-          if (r_top <= iv.r_out) {
-            r_hit = r_top;
-            inst = iv.object;
-            surf = kObjTop;
-            found = true;
-            break;
-          }
-        }
-      }
-      if (!found) {
-        if (r_floor < r_wall) {
-          if (r_floor <= r_max) {
-            r_hit = r_floor;
-            inst = kInstanceFloor;
-            surf = kFloor;
-          }
-        } else if (std::isfinite(r_wall)) {
-          r_hit = r_wall;
-          inst = kInstanceWall;
-          surf = wall_x ? kWallX : kWallY;
-        }
-      }
+      const PixelHit hit = ShadePixel(hits, cos_a * yc, cam.height_m, r_max);
       const std::size_t p = col_base + static_cast<std::size_t>(v);
-      zc[p] = static_cast<float>(r_hit * cos_a);
-      ic[p] = inst;
-      if (want_surface) sc[p] = surf;
+      zc[p] = static_cast<float>(hit.range * cos_a);
+      ic[p] = hit.instance;
+      if (want_surface) sc[p] = hit.surface;
     }
   }
-  const auto W_px = static_cast<std::size_t>(cam.width);
-  for (std::size_t v = 0; v < H_px; ++v) {
-    for (std::size_t u = 0; u < W_px; ++u) {
-      const float z = zc[u * H_px + v];
-      out.z.push_back(z);
-      out.instance.push_back(ic[u * H_px + v]);
-      if (want_surface) out.surface.push_back(sc[u * H_px + v]);
-      if (want_clamped) out.clamped.push_back(std::clamp(z, lo, hi));  // Habitat: np.clip.
-    }
-  }
-  return out;
+  return TransposeColumns({zc, ic, sc}, cam, want_surface, want_clamped);
 }
 
 RenderedFrame World::Render(const Pose2& pose) const { return Render(pose, config_.camera); }
