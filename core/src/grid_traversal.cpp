@@ -60,8 +60,10 @@ std::optional<CellSpan> SegmentCells::Next() {
   }
   // Never step past the end cell on an axis: that bounds the walk to |d col| + |d row| steps
   // whatever the rounding of the crossing parameters.
-  const double tc = col_ != end_col_ ? t_next_col_ : kInf;
-  const double tm = my_ != end_my_ ? t_next_my_ : kInf;
+  double tc = kInf;
+  double tm = kInf;
+  if (col_ != end_col_) tc = t_next_col_;
+  if (my_ != end_my_) tm = t_next_my_;
   bool step_col = tc < tm;
   bool step_my = tm < tc;
   if (!step_col && !step_my) {

@@ -42,7 +42,7 @@ bool FailsOnlyTheEpisode(const FactoryState& state, const Error& error) {
   return state.options.reasoner.kind == ReasonerKind::kCached && error.code == ErrorCode::kNotFound;
 }
 
-Result<sim::AgentFactory> MakeFactory(std::shared_ptr<FactoryState> state) {
+Result<sim::AgentFactory> MakeFactory(const std::shared_ptr<FactoryState>& state) {
   RN_RETURN_IF_ERROR(executor::Validate(state->options.navigator));
   return sim::AgentFactory(
       [state](const sim::EpisodeContext& ctx) -> Result<std::unique_ptr<Agent>> {
@@ -76,7 +76,7 @@ Result<sim::AgentFactory> MakeReasonnaviFactory(const ReasonnaviAgentOptions& op
   if (state->uses_bundles()) {
     for (const sim::Scene& scene : scenes) RN_RETURN_IF_ERROR(state->bundles->ForScene(scene));
   }
-  return MakeFactory(std::move(state));
+  return MakeFactory(state);
 }
 
 std::optional<Point2> ReportingNavigatorAgent::chosen_waypoint() const {

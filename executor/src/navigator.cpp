@@ -272,13 +272,13 @@ struct Navigator::Impl {
   RecoveryState recovery;
   VerifyState verify;
 
-  Impl(NavigatorConfig c, OccupancyMap m, std::vector<GoalCandidate> cand, std::string cat)
+  Impl(NavigatorConfig c, OccupancyMap m, std::vector<GoalCandidate> cand, const std::string& cat)
       : config(std::move(c)),
         map(std::move(m)),
         planner(config.planner),
         vfh(config.vfh),
         candidates(std::move(cand)),
-        category(ToLower(std::move(cat))) {}
+        category(ToLower(cat)) {}
 
   StepResult Step(const Observation& obs);
 
@@ -1146,7 +1146,8 @@ StepResult Navigator::Impl::Step(const Observation& obs) {
 
 Result<Navigator> Navigator::Create(const OccupancyGrid& static_map,
                                     std::vector<GoalCandidate> candidates,
-                                    std::string target_category, const NavigatorConfig& config) {
+                                    const std::string& target_category,
+                                    const NavigatorConfig& config) {
   RN_RETURN_IF_ERROR(Validate(config));
   if (candidates.empty()) {
     return MakeError(ErrorCode::kInvalidArgument, "Navigator needs at least one goal candidate");
@@ -1161,8 +1162,8 @@ Result<Navigator> Navigator::Create(const OccupancyGrid& static_map,
                      "target category is empty but verification is on");
   }
   RN_ASSIGN_OR_RETURN(OccupancyMap map, OccupancyMap::Create(static_map, config.map));
-  return Navigator(std::make_unique<Impl>(config, std::move(map), std::move(candidates),
-                                          std::move(target_category)));
+  return Navigator(
+      std::make_unique<Impl>(config, std::move(map), std::move(candidates), target_category));
 }
 
 Navigator::Navigator(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}

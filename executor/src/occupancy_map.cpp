@@ -303,7 +303,7 @@ Result<IntegrationStats> OccupancyMap::Integrate(const DepthImage& depth, const 
   IntegrationStats stats;
   // Pass 1: mark in-band hits (hits override misses: they are stamped first).
   std::vector<ColumnScan> clearing;
-  clearing.reserve(static_cast<std::size_t>(depth.width / config_.column_stride + 1));
+  clearing.reserve(static_cast<std::size_t>(depth.width / config_.column_stride) + 1);
   for (int u = 0; u < depth.width; u += config_.column_stride) {
     const ColumnScan scan = ScanColumn(f, u);
     Accumulate(stats, scan.stats);

@@ -33,15 +33,15 @@ Error Bad(const std::string& field, const std::string& what) {
 EpisodeMetrics ComputeMetrics(const MetricInputs& in) {
   EpisodeMetrics m;
   m.success = in.success ? 1.0 : 0.0;
-  m.dtg_m = in.dT_m;
+  m.dtg_m = in.dtg_m;
   const double l = in.d0_m, p = in.path_m;
   if (in.success) m.spl = (std::max(p, l) > 0) ? l / std::max(p, l) : 1.0;
-  if (!std::isfinite(in.dT_m)) {
+  if (!std::isfinite(in.dtg_m)) {
     m.soft_spl = 0.0;
   } else if (l <= 0) {
-    m.soft_spl = in.dT_m <= 0 ? 1.0 : 0.0;
+    m.soft_spl = in.dtg_m <= 0 ? 1.0 : 0.0;
   } else {
-    m.soft_spl = std::max(0.0, 1.0 - in.dT_m / l) * l / std::max(l, p);
+    m.soft_spl = std::max(0.0, 1.0 - in.dtg_m / l) * l / std::max(l, p);
   }
   return m;
 }

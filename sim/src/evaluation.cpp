@@ -103,7 +103,7 @@ EpisodeResult RunEpisode(const World& world, const Episode& episode, Agent& agen
   r.dtg_m = world.FieldAt(geodesic, sim.pose().position());
   r.success = r.stop_called && context.IsSuccess(sim.pose().position());
   const EpisodeMetrics m = ComputeMetrics(
-      {.success = r.success, .d0_m = r.d0_m, .dT_m = r.dtg_m, .path_m = r.path_length_m});
+      {.success = r.success, .d0_m = r.d0_m, .dtg_m = r.dtg_m, .path_m = r.path_length_m});
   r.spl = m.spl;
   r.soft_spl = m.soft_spl;
   return r;

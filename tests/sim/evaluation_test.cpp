@@ -22,18 +22,18 @@ Scene House(std::uint64_t seed, int rooms) {
 }
 
 TEST(Metrics, FormulasOnHandMadeValues) {
-  EpisodeMetrics m = ComputeMetrics({.success = true, .d0_m = 4.0, .dT_m = 0.0, .path_m = 5.0});
+  EpisodeMetrics m = ComputeMetrics({.success = true, .d0_m = 4.0, .dtg_m = 0.0, .path_m = 5.0});
   EXPECT_DOUBLE_EQ(m.success, 1.0);
   EXPECT_DOUBLE_EQ(m.spl, 0.8);
   EXPECT_DOUBLE_EQ(m.soft_spl, 0.8);
-  m = ComputeMetrics({.success = false, .d0_m = 4.0, .dT_m = 1.0, .path_m = 5.0});
+  m = ComputeMetrics({.success = false, .d0_m = 4.0, .dtg_m = 1.0, .path_m = 5.0});
   EXPECT_DOUBLE_EQ(m.spl, 0.0);
   EXPECT_DOUBLE_EQ(m.soft_spl, 0.75 * 4.0 / 5.0);
   EXPECT_DOUBLE_EQ(m.dtg_m, 1.0);
   m = ComputeMetrics(
-      {.success = true, .d0_m = 4.0, .dT_m = 0.0, .path_m = 3.0});  // Shorter than l.
+      {.success = true, .d0_m = 4.0, .dtg_m = 0.0, .path_m = 3.0});  // Shorter than l.
   EXPECT_DOUBLE_EQ(m.spl, 1.0);
-  m = ComputeMetrics({.success = false, .d0_m = 2.0, .dT_m = 6.0, .path_m = 3.0});  // Moved away.
+  m = ComputeMetrics({.success = false, .d0_m = 2.0, .dtg_m = 6.0, .path_m = 3.0});  // Moved away.
   EXPECT_DOUBLE_EQ(m.soft_spl, 0.0);
 }
 

@@ -21,7 +21,10 @@ struct HabitatActionSpace {
 
   constexpr double turn_angle_rad() const { return turn_angle_deg * std::numbers::pi / 180.0; }
   // Headings reachable by turning: 360 degrees / turn angle (12 for 30 degrees).
-  constexpr int headings() const { return static_cast<int>(360.0 / turn_angle_deg + 0.5); }
+  constexpr int headings() const {
+    // NOLINTNEXTLINE(bugprone-incorrect-roundings): constexpr (std::lround is not); positive.
+    return static_cast<int>(360.0 / turn_angle_deg + 0.5);
+  }
 };
 
 inline constexpr HabitatActionSpace kHabitatObjectNav{};

@@ -206,7 +206,8 @@ class Navigator {
   // candidates, an empty category while verify_target is on).
   static Result<Navigator> Create(const OccupancyGrid& static_map,
                                   std::vector<GoalCandidate> candidates,
-                                  std::string target_category, const NavigatorConfig& config = {});
+                                  const std::string& target_category,
+                                  const NavigatorConfig& config = {});
   ~Navigator();
   Navigator(Navigator&&) noexcept;
   Navigator& operator=(Navigator&&) noexcept;

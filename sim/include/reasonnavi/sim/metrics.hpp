@@ -8,7 +8,7 @@
 // Turns add nothing to p; a blocked forward step adds nothing (no sliding).
 //
 // Example:
-//   EpisodeMetrics m = ComputeMetrics({.success = true, .d0_m = 4, .dT_m = 0, .path_m = 5});
+//   EpisodeMetrics m = ComputeMetrics({.success = true, .d0_m = 4, .dtg_m = 0, .path_m = 5});
 #pragma once
 
 #include <string>
@@ -19,7 +19,7 @@ namespace reasonnavi::sim {
 struct MetricInputs {
   bool success = false;  // Already includes "STOP was called".
   double d0_m = 0.0;     // Geodesic distance at the start.
-  double dT_m = 0.0;     // Geodesic distance at the end (DTG).
+  double dtg_m = 0.0;    // Geodesic distance at the end (DTG).
   double path_m = 0.0;   // Realised path length.
 };
 
