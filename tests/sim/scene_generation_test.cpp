@@ -78,18 +78,24 @@ TEST(GenerateHouse, RejectsBadRoomCount) {
 
 TEST(HouseConfig, DefaultsAreValidAndLayoutTunablesAreChecked) {
   EXPECT_TRUE(Validate(HouseConfig{}).has_value());
+  auto expect_rejected = [](const HouseConfig& c, const std::string& field) {
+    const Status status = Validate(c);
+    ASSERT_FALSE(status.has_value()) << field;
+    EXPECT_EQ(status.error().code, ErrorCode::kInvalidArgument) << field;
+    EXPECT_NE(status.error().message.find(field), std::string::npos) << status.error().message;
+  };
   HouseConfig c;
   c.room_width_min_m = 5.0;  // > room_width_max_m
-  EXPECT_EQ(Validate(c).error().code, ErrorCode::kInvalidArgument);
+  expect_rejected(c, "room_width");
   c = {};
   c.door_swing_positive_probability = 1.5;
-  EXPECT_EQ(Validate(c).error().code, ErrorCode::kInvalidArgument);
+  expect_rejected(c, "door_swing_positive_probability");
   c = {};
   c.max_objects_per_room = 0;
-  EXPECT_EQ(Validate(c).error().code, ErrorCode::kInvalidArgument);
+  expect_rejected(c, "max_objects_per_room");
   c = {};
   c.hallway_width_m = 0.2;
-  EXPECT_EQ(Validate(c).error().code, ErrorCode::kInvalidArgument);
+  expect_rejected(c, "hallway_width_m");
 }
 
 TEST(GenerateHouse, UsesTheLayoutTunables) {

@@ -26,7 +26,7 @@ std::filesystem::path Write(const std::string& name, const std::string& json) {
   return dir / "scene.json";
 }
 
-const char* kValid = R"({"format": "reasonnavi-scene/1",
+constexpr const char* kValid = R"({"format": "reasonnavi-scene/1",
  "map": {"image": "map.png", "resolution": 0.05, "origin": [0.0, 0.0]},
  "objects": [{"id": "bed_1", "category": "bed", "polygon": [[1, 1], [2.6, 1], [2.6, 3], [1, 3]], "height": 0.6,
               "attributes": {"color": "blue"}, "description": "a blue double bed"}],

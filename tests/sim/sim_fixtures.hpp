@@ -2,6 +2,7 @@
 // objects, at 0.05 m/cell, origin (0, 0).
 #pragma once
 
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -13,8 +14,8 @@ namespace reasonnavi::sim::testing {
 // slab [x, x + 0.2] across the whole room.
 inline OccupancyGrid RoomGrid(double width_m, double height_m, double inner_wall_x = -1.0) {
   const double res = 0.05;
-  GridFrame frame{.rows = static_cast<int>(height_m / res + 0.5),
-                  .cols = static_cast<int>(width_m / res + 0.5),
+  GridFrame frame{.rows = static_cast<int>(std::lround(height_m / res)),
+                  .cols = static_cast<int>(std::lround(width_m / res)),
                   .resolution_m = res,
                   .origin = {0.0, 0.0}};
   OccupancyGrid grid{frame, std::vector<CellState>(frame.size(), CellState::kFree)};

@@ -17,7 +17,7 @@ using testing::RoomScene;
 
 constexpr double kDeg = std::numbers::pi / 180.0;
 
-World MakeWorld(const Scene& scene, SimConfig config = {}) {
+World MakeWorld(const Scene& scene, const SimConfig& config = {}) {
   auto w = World::Build(scene, config);
   EXPECT_TRUE(w.has_value()) << (w ? "" : w.error().message);
   return std::move(*w);
@@ -224,7 +224,8 @@ TEST(Detector, IsSeededAndHitsItsRates) {
     const auto dets = world.Detect(f, MixSeed(99, static_cast<std::uint64_t>(s)));
     for (const auto& d : dets) {
       const bool is_true =
-          d.mask.size() != static_cast<std::size_t>((d.x1 - d.x0) * (d.y1 - d.y0)) ||
+          d.mask.size() !=
+              static_cast<std::size_t>(d.x1 - d.x0) * static_cast<std::size_t>(d.y1 - d.y0) ||
           std::count(d.mask.begin(), d.mask.end(), 1) != static_cast<long>(d.mask.size());
       if (is_true) {
         ++seen;
