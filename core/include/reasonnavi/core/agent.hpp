@@ -60,6 +60,9 @@ struct Observation {
   int step = 0;  // Actions taken so far in the episode.
   Pose2 pose;    // World frame (GPS + compass).
   DepthImage depth;
+  // Optional colour (channels == 3, RGB order), registered to depth: same width, height and
+  // intrinsics, pixel (u, v) sees the same ray. Empty (width == 0) when the camera has none.
+  Image rgb;
   CameraIntrinsics intrinsics;
   std::vector<Detection> detections;
   bool last_action_collided = false;  // The previous move_forward was blocked.
