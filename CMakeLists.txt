@@ -1,10 +1,13 @@
-cmake_minimum_required(VERSION 3.25)
+# 3.22 (Ubuntu 22.04, ROS 2 Humble): file(COPY_FILE ... ONLY_IF_DIFFERENT) needs 3.21; nothing
+# newer is used (docs/design.md §10).
+cmake_minimum_required(VERSION 3.22)
 project(reasonnavi VERSION 0.1.0 DESCRIPTION "Global map reasoning with MLLMs, local navigation with planners"
         LANGUAGES CXX)
 
 option(REASONNAVI_WERROR "Treat compiler warnings as errors (on in CI)" OFF)
 option(REASONNAVI_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(REASONNAVI_BUILD_BENCH "Build the benchmarks in bench/" ON)
+option(BUILD_SHARED_LIBS "Build the module libraries shared (OFF: static)" ON)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -21,21 +24,12 @@ endif()
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(ReasonnaviOptions)
 
-# Every dependency comes from Debian's packages (scripts/setup.sh installs them).
-find_package(Threads REQUIRED)
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
-find_package(CGAL REQUIRED)
-find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-find_package(ompl REQUIRED)
-find_package(CURL REQUIRED)
-find_package(SQLite3 REQUIRED)
-find_package(nlohmann_json 3 REQUIRED)
-find_package(yaml-cpp REQUIRED)
-find_package(CLI11 REQUIRED)
+include(ReasonnaviModules)  # REASONNAVI_MODULES: which modules to build (default all)
+include(ReasonnaviInstall)
 
-find_package(PkgConfig REQUIRED)
-pkg_check_modules(DXFLIB REQUIRED IMPORTED_TARGET dxflib)
-pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+# Every dependency comes from Debian's packages (scripts/setup.sh installs them), and only those
+# of the selected modules are looked for.
+include(ReasonnaviDependencies)
 if(REASONNAVI_BUILD_TESTS)
   find_package(GTest REQUIRED)
 endif()
@@ -46,11 +40,12 @@ endif()
 enable_testing()
 
 # Modules, in dependency order (docs/design.md §2.1; the rule is checked in reasonnavi_add_module).
-foreach(module IN ITEMS core preprocess cache reasoning executor sim review deploy cli)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
+foreach(module IN LISTS REASONNAVI_ALL_MODULES)
+  if(module IN_LIST REASONNAVI_MODULES)
     add_subdirectory(${module})
   endif()
 endforeach()
+reasonnavi_install_package()
 
 if(REASONNAVI_BUILD_TESTS)
   add_subdirectory(tests)

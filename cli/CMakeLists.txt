@@ -1,6 +1,6 @@
 # The `reasonnavi` command. Each subcommand lives in src/cmd_<name>.cpp and is registered in
 # src/main.cpp through the Add<Name>Command functions declared in src/commands.hpp.
-reasonnavi_add_module(cli
+reasonnavi_add_module(cli INTERNAL
   SOURCES
     src/cli_common.cpp
     src/cmd_navigate.cpp
@@ -20,3 +20,4 @@ add_executable(reasonnavi src/main.cpp)
 target_link_libraries(reasonnavi PRIVATE reasonnavi::cli CLI11::CLI11)
 target_link_libraries(reasonnavi_cli PRIVATE CLI11::CLI11 Threads::Threads nlohmann_json::nlohmann_json)
 reasonnavi_target_options(reasonnavi)
+reasonnavi_install_program(reasonnavi)

@@ -2,7 +2,7 @@
 # Run as: cmake -DSOURCE_DIR=<repo> -P cmake/CheckModuleIncludes.cmake
 cmake_policy(SET CMP0057 NEW)
 include(${CMAKE_CURRENT_LIST_DIR}/ReasonnaviOptions.cmake)
-set(modules core preprocess cache reasoning executor sim review deploy cli)
+set(modules ${REASONNAVI_ALL_MODULES})
 set(violations "")
 foreach(module IN LISTS modules)
   file(GLOB_RECURSE files ${SOURCE_DIR}/${module}/*.hpp ${SOURCE_DIR}/${module}/*.cpp)

@@ -12,6 +12,8 @@ set(REASONNAVI_ALLOWED_DEPS_review core cache preprocess)
 # deploy composes the rest: the one module that sees cache, reasoning, executor and sim together.
 set(REASONNAVI_ALLOWED_DEPS_deploy core preprocess cache reasoning executor sim)
 set(REASONNAVI_ALLOWED_DEPS_cli core preprocess cache reasoning executor sim review deploy)
+# Every module, in dependency order.
+set(REASONNAVI_ALL_MODULES core preprocess cache reasoning executor sim review deploy cli)
 
 function(reasonnavi_target_options target)
   target_compile_features(${target} PUBLIC cxx_std_20)
@@ -23,11 +25,15 @@ function(reasonnavi_target_options target)
   endif()
 endfunction()
 
-# reasonnavi_add_module(<name> SOURCES ... [DEPS <reasonnavi modules>] [PRIVATE_LIBS <targets>])
-# Creates reasonnavi_<name> (alias reasonnavi::<name>) with include/ public. DEPS are linked
-# PUBLIC and must be allowed for <name>; third-party PRIVATE_LIBS are linked PRIVATE.
+# reasonnavi_add_module(<name> [INTERNAL] SOURCES ... [DEPS <reasonnavi modules>]
+#                       [PRIVATE_LIBS <targets>])
+# Creates reasonnavi_<name> (alias reasonnavi::<name>) with include/ public, static or shared
+# after BUILD_SHARED_LIBS, and installs it as the package component <name>
+# (cmake/ReasonnaviInstall.cmake). DEPS are linked PUBLIC, must be allowed for <name> and must be
+# selected by REASONNAVI_MODULES; third-party PRIVATE_LIBS are linked PRIVATE. An INTERNAL module
+# (cli: the command's implementation, no public headers) is always static and not installed.
 function(reasonnavi_add_module name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;PRIVATE_LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "INTERNAL" "" "SOURCES;DEPS;PRIVATE_LIBS" ${ARGN})
   if(NOT DEFINED REASONNAVI_ALLOWED_DEPS_${name})
     message(FATAL_ERROR "reasonnavi_add_module: '${name}' is not a module of docs/design.md §2.1")
   endif()
@@ -36,8 +42,17 @@ function(reasonnavi_add_module name)
       message(FATAL_ERROR "module '${name}' may not depend on '${dep}' "
                           "(allowed: ${REASONNAVI_ALLOWED_DEPS_${name}})")
     endif()
+    if(NOT dep IN_LIST REASONNAVI_MODULES)
+      message(FATAL_ERROR "module '${name}' depends on module '${dep}', which "
+                          "REASONNAVI_MODULES (${REASONNAVI_MODULES}) does not select: "
+                          "add '${dep}' or remove '${name}'")
+    endif()
   endforeach()
-  add_library(reasonnavi_${name} STATIC ${ARG_SOURCES})
+  if(ARG_INTERNAL)
+    add_library(reasonnavi_${name} STATIC ${ARG_SOURCES})
+  else()
+    add_library(reasonnavi_${name} ${ARG_SOURCES})
+  endif()
   add_library(reasonnavi::${name} ALIAS reasonnavi_${name})
   target_include_directories(reasonnavi_${name} PUBLIC
                              $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
@@ -49,6 +64,9 @@ function(reasonnavi_add_module name)
     target_link_libraries(reasonnavi_${name} PRIVATE ${ARG_PRIVATE_LIBS})
   endif()
   reasonnavi_target_options(reasonnavi_${name})
+  if(NOT ARG_INTERNAL)
+    reasonnavi_install_module(${name} DEPS ${ARG_DEPS})
+  endif()
 endfunction()
 
 # reasonnavi_add_test(<module> SOURCES ... [LIBS ...]): one gtest executable per module,

@@ -1,6 +1,5 @@
 # Global reasoning: MLLM providers over libcurl, prompts, answer parsing, strategies, ensemble,
 # the builtin:prior baseline and the decision cache in the bundle.
-find_package(OpenSSL REQUIRED COMPONENTS Crypto)  # libssl-dev (a dependency of libcurl4-openssl-dev)
 file(GLOB REASONNAVI_PROMPT_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/prompts/*.txt)
 list(SORT REASONNAVI_PROMPT_FILES)
 set(REASONNAVI_EMBEDDED_PROMPTS ${CMAKE_CURRENT_BINARY_DIR}/embedded_prompts.cpp)
@@ -28,3 +27,7 @@ reasonnavi_add_module(reasoning
   DEPS core cache preprocess
   PRIVATE_LIBS CURL::libcurl nlohmann_json::nlohmann_json yaml-cpp OpenSSL::Crypto
 )
+# The templates are embedded (the installed binary needs no files); installed for reference and
+# for users who write their own. OpenSSL::Crypto is libssl-dev, a dependency of libcurl4-openssl-dev.
+install(FILES ${REASONNAVI_PROMPT_FILES} DESTINATION ${REASONNAVI_INSTALL_DATADIR}/prompts)
+install(FILES models.example.yaml DESTINATION ${REASONNAVI_INSTALL_DATADIR})

@@ -13,11 +13,26 @@ add_test(NAME module_dependency_rule
 set_tests_properties(module_dependency_rule PROPERTIES LABELS unit)
 include(StyleGates)  # style_format, style_tidy (label style)
 
-foreach(module IN ITEMS core preprocess cache reasoning executor sim review deploy cli)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
+# Each suite only for a module that is built (REASONNAVI_MODULES).
+foreach(module IN LISTS REASONNAVI_ALL_MODULES)
+  if(TARGET reasonnavi_${module} AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()
 endforeach()
+# The installed package (docs/design.md §10, label `package`): tests/consumer/run.sh installs
+# this tree into a temporary prefix, moves it, and builds and runs tests/consumer against it with
+# CMake and with pkg-config (about 20 s); package_modules first configures and builds only
+# core;cache;executor, static, from this checkout (about 1 min on 2 idle cores with a cold ccache).
+if(TARGET reasonnavi AND TARGET reasonnavi_executor AND TARGET reasonnavi_cache)
+  add_test(NAME package_consumer
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.sh ${PROJECT_BINARY_DIR}
+                   ${CMAKE_CURRENT_BINARY_DIR}/package_consumer)
+  set_tests_properties(package_consumer PROPERTIES LABELS package TIMEOUT 600)
+  add_test(NAME package_modules
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.sh --modules core,cache,executor
+                   ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_BINARY_DIR}/package_modules)
+  set_tests_properties(package_modules PROPERTIES LABELS package PROCESSORS 2 TIMEOUT 900)
+endif()
 # Browser tests (label `browser`) need the review fixture writer and the reasonnavi binary.
 if(TARGET reasonnavi_review_fixture AND TARGET reasonnavi)
   add_subdirectory(browser)
@@ -28,7 +43,7 @@ endif()
 # The SolveSpace DXF is a site outline with no wall layer (cad/README.md): the CLI must reject it.
 # Without ../shared/data it exits 77 (skipped); REASONNAVI_REQUIRE_DATA=1 (CI) makes it fail.
 # 120 maps (the SLAM maps run once): about 2 min on an idle 2-core machine, 5 on a busy one.
-if(REASONNAVI_BUILD_BENCH)
+if(REASONNAVI_BUILD_BENCH AND TARGET reasonnavi)
   add_test(NAME bench_rooms_check
            COMMAND reasonnavi_bench_rooms --sets slam,all --methods adaptive --check --jobs 2
                    --expect-fail cad/house_site_plan_solvespace.dxf

@@ -1,3 +1,7 @@
+if(NOT TARGET reasonnavi_preprocess)
+  message(STATUS "tests/cache not built: decision_store_test needs module preprocess (MergeRooms)")
+  return()
+endif()
 reasonnavi_add_test(cache
   SOURCES
     bundle_test.cpp
