@@ -7,3 +7,5 @@ find_package(reasonnavi 0.1 REQUIRED COMPONENTS executor cache)
 
 add_executable(robot_step robot_step.cpp)
 target_link_libraries(robot_step PRIVATE reasonnavi::executor reasonnavi::cache)
+# The public headers must compile cleanly in a consumer's strict build.
+target_compile_options(robot_step PRIVATE -Wall -Wextra -Wpedantic -Wconversion -Werror)

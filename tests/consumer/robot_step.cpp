@@ -33,8 +33,9 @@ rn::Observation FirstObservation(const rn::Pose2& pose) {
   obs.intrinsics.cy = obs.intrinsics.height / 2.0;
   obs.depth.width = obs.intrinsics.width;
   obs.depth.height = obs.intrinsics.height;
-  obs.depth.depth_m.assign(static_cast<size_t>(obs.depth.width * obs.depth.height),
-                           static_cast<float>(obs.intrinsics.max_depth_m));
+  obs.depth.depth_m.assign(
+      static_cast<size_t>(obs.depth.width) * static_cast<size_t>(obs.depth.height),
+      static_cast<float>(obs.intrinsics.max_depth_m));
   return obs;
 }
 

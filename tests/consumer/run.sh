@@ -124,8 +124,8 @@ pc_flags=()
 flags="$(PKG_CONFIG_PATH="$libdir/pkgconfig" pkg-config "${pc_flags[@]}" --cflags --libs \
   reasonnavi-executor reasonnavi-cache)" || fail "pkg-config cannot resolve reasonnavi-executor"
 # shellcheck disable=SC2086  # the flags are words
-logged pkgconfig-build.log "$cxx" -std=c++20 -O1 "$here/tests/consumer/robot_step.cpp" \
-  -o "$work/robot_step_pc" $flags "-Wl,-rpath,$libdir"
+logged pkgconfig-build.log "$cxx" -std=c++20 -O1 -Wall -Wextra -Werror \
+  "$here/tests/consumer/robot_step.cpp" -o "$work/robot_step_pc" $flags "-Wl,-rpath,$libdir"
 "$work/robot_step_pc" "$work/site.db" bed >"$work/pkgconfig_consumer.out"
 cmp -s "$work/cmake_consumer.out" "$work/pkgconfig_consumer.out" ||
   fail "the pkg-config build printed something else: $(cat "$work/pkgconfig_consumer.out")"
