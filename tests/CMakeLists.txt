@@ -21,8 +21,9 @@ foreach(module IN LISTS REASONNAVI_ALL_MODULES)
 endforeach()
 # The installed package (docs/design.md §10, label `package`): tests/consumer/run.sh installs
 # this tree into a temporary prefix, moves it, and builds and runs tests/consumer against it with
-# CMake and with pkg-config (about 20 s); package_modules first configures and builds only
-# core;cache;executor, static, from this checkout (about 1 min on 2 idle cores with a cold ccache).
+# CMake and with pkg-config (about 10 CPU-seconds); package_modules first configures and builds
+# only core;cache;executor, static, from this checkout (about 90 CPU-seconds with a cold ccache,
+# 15 with a warm one).
 if(TARGET reasonnavi AND TARGET reasonnavi_executor AND TARGET reasonnavi_cache)
   add_test(NAME package_consumer
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.sh ${PROJECT_BINARY_DIR}

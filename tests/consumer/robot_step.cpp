@@ -73,10 +73,14 @@ rn::Status Run(const std::string& path, const std::string& goal_category) {
               static_cast<long long>(waypoint.room.value));
 
   if (site.nodes.empty()) return rn::MakeError(rn::ErrorCode::kNotFound, "map has no nodes");
+  const rn::executor::GoalCandidate candidate{
+      .position = waypoint.position,
+      .score = 1.0,
+      .label = "cached " + std::string(rn::cache::WaypointSourceName(waypoint.source))};
   RN_ASSIGN_OR_RETURN(rn::executor::Navigator navigator,
-                      rn::executor::Navigator::Create(
-                          site.plan.grid, {{.position = waypoint.position}}, goal_category));
-  const rn::Pose2 start{.x = site.nodes.front().position.x, .y = site.nodes.front().position.y};
+                      rn::executor::Navigator::Create(site.plan.grid, {candidate}, goal_category));
+  const rn::Pose2 start{
+      .x = site.nodes.front().position.x, .y = site.nodes.front().position.y, .yaw = 0.0};
   const rn::executor::StepResult step = navigator.Step(FirstObservation(start));
   std::printf("step 0 from node 0 (%.2f, %.2f): status %s, phase %s, action %s\n", start.x, start.y,
               std::string(rn::executor::ToString(step.status)).c_str(),
