@@ -52,6 +52,7 @@ foreach(module IN ITEMS core preprocess cache reasoning executor sim review depl
   endif()
 endforeach()
 
+add_subdirectory(python)  # The Python module; it returns early without pybind11 or deploy.
 if(REASONNAVI_BUILD_TESTS)
   add_subdirectory(tests)
 endif()

@@ -1,0 +1,180 @@
+// Cached deployment from Python: a site bundle (maps, rooms, nodes, the static grid, and the
+// waypoint lookup of `reasonnavi navigate`, deploy::CachedWaypointCandidates), and the executor's
+// Navigator with its step API.
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+#include <pybind11/stl/filesystem.h>
+
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "bindings.hpp"
+#include "reasonnavi/cache/bundle.hpp"
+#include "reasonnavi/deploy/candidate_providers.hpp"
+#include "reasonnavi/deploy/navigator_config.hpp"
+#include "reasonnavi/executor/navigator.hpp"
+
+namespace py = pybind11;
+
+namespace reasonnavi::python {
+namespace {
+
+// A bundle and lookups by map name. Not thread-safe (like cache::Bundle).
+class PyBundle {
+ public:
+  explicit PyBundle(cache::Bundle bundle) : bundle_(std::move(bundle)) {}
+
+  static PyBundle Open(const std::filesystem::path& path, bool read_only) {
+    return PyBundle(Unwrap(cache::Bundle::Open(
+        path, read_only ? cache::OpenMode::kReadOnly : cache::OpenMode::kReadWrite)));
+  }
+
+  std::vector<cache::MapSummary> Maps() const { return Unwrap(bundle_.ListMaps()); }
+  SiteMap Map(const std::string& name) const {
+    return Unwrap(bundle_.GetMap(Unwrap(bundle_.FindMap(name))));
+  }
+  // The same lookup as `reasonnavi navigate` and the `cached` reasoner of eval.
+  std::vector<executor::GoalCandidate> Waypoint(const std::string& map, const std::string& goal) {
+    const MapId id = Unwrap(bundle_.FindMap(map));
+    return Unwrap(deploy::CachedWaypointCandidates(bundle_, id, goal));
+  }
+  std::string path() const { return bundle_.path().string(); }
+  bool read_only() const { return bundle_.read_only(); }
+
+ private:
+  cache::Bundle bundle_;
+};
+
+void RegisterSiteRecords(py::module_& m) {
+  py::class_<cache::MapSummary>(m, "MapSummary", "One floor of a bundle.")
+      .def_readonly("name", &cache::MapSummary::name)
+      .def_readonly("rooms", &cache::MapSummary::rooms)
+      .def_readonly("nodes", &cache::MapSummary::nodes)
+      .def_readonly("content_sha256", &cache::MapSummary::content_sha256)
+      .def_property_readonly("resolution_m",
+                             [](const cache::MapSummary& s) { return s.frame.resolution_m; })
+      .def("__repr__", [](const cache::MapSummary& s) { return "MapSummary('" + s.name + "')"; });
+  py::class_<Room>(m, "Room", "A room of a map (id dense from 0, number = id + 1).")
+      .def_property_readonly("id", [](const Room& r) { return r.id.value; })
+      .def_readonly("number", &Room::number)
+      .def_readonly("name", &Room::name)
+      .def_readonly("type", &Room::type)
+      .def_readonly("area_m2", &Room::area_m2)
+      .def_readonly("centroid", &Room::centroid)
+      .def_readonly("label_point", &Room::label_point)
+      .def_property_readonly("polygon", [](const Room& r) { return r.polygon.outer.vertices; });
+  py::class_<NavNode>(m, "NavNode", "A navigation node; room is None outside every room.")
+      .def_property_readonly("id", [](const NavNode& n) { return n.id.value; })
+      .def_readonly("number", &NavNode::number)
+      .def_readonly("position", &NavNode::position)
+      .def_property_readonly("room", [](const NavNode& n) -> std::optional<std::int64_t> {
+        if (!n.room.valid()) return std::nullopt;
+        return n.room.value;
+      });
+  py::class_<executor::GoalCandidate>(m, "GoalCandidate", "A goal point, ranked best first.")
+      .def(py::init([](Point2 position, double score, std::string label) {
+             return executor::GoalCandidate{
+                 .position = position, .score = score, .label = std::move(label)};
+           }),
+           py::arg("position"), py::arg("score") = 1.0, py::arg("label") = "")
+      .def_readwrite("position", &executor::GoalCandidate::position)
+      .def_readwrite("score", &executor::GoalCandidate::score)
+      .def_readwrite("label", &executor::GoalCandidate::label)
+      .def("__repr__", [](const executor::GoalCandidate& c) {
+        return "GoalCandidate((" + std::to_string(c.position.x) + ", " +
+               std::to_string(c.position.y) + "), '" + c.label + "')";
+      });
+}
+
+void RegisterBundle(py::module_& m) {
+  py::class_<PyBundle>(m, "Bundle", "A site bundle (one SQLite file).")
+      .def_static("open", &PyBundle::Open, py::arg("path"), py::arg("read_only") = true,
+                  "Raises NotFoundError, PermissionDeniedError, DataLossError, "
+                  "FailedPreconditionError, UnavailableError; messages name the file.")
+      .def_property_readonly("path", &PyBundle::path)
+      .def_property_readonly("read_only", &PyBundle::read_only)
+      .def("maps", &PyBundle::Maps, "The maps, ordered by id.")
+      .def(
+          "rooms", [](const PyBundle& b, const std::string& map) { return b.Map(map).rooms; },
+          py::arg("map"), "Raises NotFoundError naming the map and the maps present.")
+      .def(
+          "nodes", [](const PyBundle& b, const std::string& map) { return b.Map(map).nodes; },
+          py::arg("map"), "Raises NotFoundError naming the map and the maps present.")
+      .def(
+          "grid", [](const PyBundle& b, const std::string& map) { return b.Map(map).plan.grid; },
+          py::arg("map"), "The map's static occupancy grid.")
+      .def("waypoint", &PyBundle::Waypoint, py::arg("map"), py::arg("goal"),
+           "Candidates for object goal `goal` on `map`, as `reasonnavi navigate` gets them: the "
+           "human override first, then the cached decision, then its node alternatives. Raises "
+           "NotFoundError (map, goal, no usable decision; the message names them).");
+}
+
+py::object Velocity(const std::optional<VelocityCommand>& v) {
+  if (!v) return py::none();
+  return py::make_tuple(v->linear_mps, v->angular_radps);
+}
+
+void RegisterNavigator(py::module_& m) {
+  py::class_<executor::NavigatorConfig>(m, "NavigatorConfig", "The executor's settings.")
+      .def(py::init<>())
+      .def_static(
+          "for_sim",
+          [](const sim::SimConfig& sim, const sim::SuccessConfig& success, bool paper_mode) {
+            return deploy::WithSimActions({.paper_mode = paper_mode}, sim.agent, success);
+          },
+          py::arg("sim") = sim::SimConfig{}, py::arg("success") = sim::SuccessConfig{},
+          py::arg("paper_mode") = false,
+          "Defaults in the simulator's action space, as `reasonnavi eval` configures them.")
+      .def_readwrite("paper_mode", &executor::NavigatorConfig::paper_mode)
+      .def_readwrite("verify_target", &executor::NavigatorConfig::verify_target)
+      .def_readwrite("continuous_control", &executor::NavigatorConfig::continuous_control)
+      .def_readwrite("max_steps", &executor::NavigatorConfig::max_steps)
+      .def_readwrite("forward_step_m", &executor::NavigatorConfig::forward_step_m)
+      .def_readwrite("turn_angle_rad", &executor::NavigatorConfig::turn_angle_rad)
+      .def_readwrite("replan_period_steps", &executor::NavigatorConfig::replan_period_steps)
+      .def_readwrite("waypoint_lookahead_m", &executor::NavigatorConfig::waypoint_lookahead_m)
+      .def_readwrite("max_linear_mps", &executor::NavigatorConfig::max_linear_mps)
+      .def_readwrite("max_angular_radps", &executor::NavigatorConfig::max_angular_radps);
+  py::class_<executor::StepResult>(m, "StepResult", "One Navigator decision.")
+      .def_readonly("action", &executor::StepResult::action)
+      .def_property_readonly("velocity",
+                             [](const executor::StepResult& r) { return Velocity(r.velocity); })
+      .def_property_readonly(
+          "phase",
+          [](const executor::StepResult& r) { return std::string(ToString(r.debug.phase)); })
+      .def_property_readonly(
+          "status", [](const executor::StepResult& r) { return std::string(ToString(r.status)); })
+      .def_property_readonly(
+          "reason", [](const executor::StepResult& r) { return std::string(ToString(r.reason)); })
+      .def_readonly("message", &executor::StepResult::message)
+      .def_property_readonly("candidate_index",
+                             [](const executor::StepResult& r) { return r.debug.candidate_index; })
+      .def_property_readonly("goal", [](const executor::StepResult& r) { return r.debug.goal; })
+      .def_property_readonly("waypoint",
+                             [](const executor::StepResult& r) { return r.debug.waypoint; });
+  py::class_<executor::Navigator>(m, "Navigator", "The online executor for one episode.")
+      .def(py::init([](const OccupancyGrid& grid, std::vector<executor::GoalCandidate> candidates,
+                       const std::string& goal, const executor::NavigatorConfig& config) {
+             return Unwrap(executor::Navigator::Create(grid, std::move(candidates), goal, config));
+           }),
+           py::arg("static_grid"), py::arg("candidates"), py::arg("goal"),
+           py::arg("config") = executor::NavigatorConfig{},
+           "Raises InvalidArgumentError (grid, config field, no candidates, empty goal).")
+      .def("step", &executor::Navigator::Step, py::arg("observation"),
+           py::call_guard<py::gil_scoped_release>(),
+           "One decision (the GIL is released). Never raises: bad frames and unreachable goals "
+           "end in status 'failed' with a reason.")
+      .def_property_readonly("candidates", &executor::Navigator::candidates);
+}
+
+}  // namespace
+
+void RegisterDeploy(py::module_& m) {
+  RegisterSiteRecords(m);
+  RegisterBundle(m);
+  RegisterNavigator(m);
+}
+
+}  // namespace reasonnavi::python
