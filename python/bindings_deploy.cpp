@@ -12,6 +12,8 @@
 
 #include "bindings.hpp"
 #include "reasonnavi/cache/bundle.hpp"
+#include "reasonnavi/cache/goal_store.hpp"
+#include "reasonnavi/cache/review_edits.hpp"
 #include "reasonnavi/deploy/candidate_providers.hpp"
 #include "reasonnavi/deploy/navigator_config.hpp"
 #include "reasonnavi/executor/navigator.hpp"
@@ -40,10 +42,31 @@ class PyBundle {
     const MapId id = Unwrap(bundle_.FindMap(map));
     return Unwrap(deploy::CachedWaypointCandidates(bundle_, id, goal));
   }
+  // A review edit: the goal's waypoint becomes node `node` (a NavNode id) of `map`.
+  Point2 OverrideNode(const std::string& map, const std::string& goal, std::int64_t node,
+                      const std::string& note) {
+    const GoalId id = FindGoal(map, goal);
+    return Unwrap(cache::ReviewEdits(bundle_).OverrideNode(id, NodeId{node}, std::nullopt, note))
+        .position;
+  }
+  void ClearOverride(const std::string& map, const std::string& goal, const std::string& note) {
+    Check(cache::ReviewEdits(bundle_).ClearOverride(FindGoal(map, goal), note));
+  }
   std::string path() const { return bundle_.path().string(); }
   bool read_only() const { return bundle_.read_only(); }
 
  private:
+  GoalId FindGoal(const std::string& map, const std::string& goal) {
+    const MapId id = Unwrap(bundle_.FindMap(map));
+    const std::optional<GoalId> found =
+        Unwrap(cache::GoalStore(bundle_).FindGoal(id, cache::GoalKind::kObject, goal));
+    if (!found) {
+      Raise(MakeError(ErrorCode::kNotFound, bundle_.path().string(), ": no goal '", goal,
+                      "' on map '", map, "'"));
+    }
+    return *found;
+  }
+
   cache::Bundle bundle_;
 };
 
@@ -108,7 +131,14 @@ void RegisterBundle(py::module_& m) {
       .def("waypoint", &PyBundle::Waypoint, py::arg("map"), py::arg("goal"),
            "Candidates for object goal `goal` on `map`, as `reasonnavi navigate` gets them: the "
            "human override first, then the cached decision, then its node alternatives. Raises "
-           "NotFoundError (map, goal, no usable decision; the message names them).");
+           "NotFoundError (map, goal, no usable decision; the message names them).")
+      .def("override_node", &PyBundle::OverrideNode, py::arg("map"), py::arg("goal"),
+           py::arg("node"), py::arg("note") = "",
+           "Review edit (audited): the goal's waypoint becomes NavNode `node`; returns its "
+           "position. Raises PermissionDeniedError (read-only), NotFoundError, "
+           "InvalidArgumentError (node out of range).")
+      .def("clear_override", &PyBundle::ClearOverride, py::arg("map"), py::arg("goal"),
+           py::arg("note") = "", "Removes the goal's overrides (audited).");
 }
 
 py::object Velocity(const std::optional<VelocityCommand>& v) {

@@ -1,0 +1,91 @@
+"""Bundle: maps, rooms, nodes, and the waypoint lookup of `reasonnavi navigate` (the human
+override first), with errors as reasonnavi exceptions carrying the C++ message."""
+
+import json
+import shutil
+
+import pytest
+
+import reasonnavi as rn
+from conftest import MAP, SCENE, run_cli
+
+
+def navigate_candidates(bundle, goal, out):
+    """The candidates `reasonnavi navigate` gave the executor (episode.json)."""
+    run_cli("navigate", bundle, "--goal", goal, "--scene", SCENE, "--out", out)
+    return json.loads((out / "episode.json").read_text())["candidates"]
+
+
+def test_maps_rooms_and_nodes_describe_the_sample(bundle_path):
+    b = rn.Bundle.open(bundle_path)
+    assert b.read_only and b.path == str(bundle_path)
+    [summary] = b.maps()
+    assert summary.name == MAP
+    rooms, nodes = b.rooms(MAP), b.nodes(MAP)
+    assert len(rooms) == summary.rooms >= 4 and len(nodes) == summary.nodes > len(rooms)
+    assert [r.number for r in rooms] == [r.id + 1 for r in rooms]
+    assert all(len(r.polygon) >= 3 and r.area_m2 > 0 for r in rooms)
+    assert {n.room for n in nodes} - {None} <= {r.id for r in rooms}
+    grid = b.grid(MAP)
+    assert grid.cells.shape == (grid.rows, grid.cols) and grid.resolution_m == pytest.approx(0.05)
+
+
+@pytest.mark.parametrize("goal", ["bed", "toilet"])
+def test_waypoint_is_the_lookup_of_navigate(bundle_path, goal, tmp_path):
+    ours = rn.Bundle.open(bundle_path).waypoint(MAP, goal)
+    theirs = navigate_candidates(bundle_path, goal, tmp_path / goal)
+    assert [(round(c.position.x, 6), round(c.position.y, 6), c.label) for c in ours] == \
+        [(x, y, label) for x, y, label in theirs]
+    assert ours[0].label == "cached decision"
+
+
+def test_override_comes_first_for_python_and_the_cli(bundle_path, tmp_path):
+    path = tmp_path / "site.db"
+    shutil.copy(bundle_path, path)
+    b = rn.Bundle.open(path, read_only=False)
+    before = b.waypoint(MAP, "bed")[0].position
+    node = next(n for n in b.nodes(MAP) if n.position != before and n.room is not None)
+    assert b.override_node(MAP, "bed", node.id, note="from pytest") == node.position
+    [override] = b.waypoint(MAP, "bed")  # An override has no alternatives.
+    assert override.position == node.position and override.label == "cached override"
+    theirs = navigate_candidates(path, "bed", tmp_path / "nav")
+    assert [(round(override.position.x, 6), round(override.position.y, 6), override.label)] == \
+        [tuple(c) for c in theirs]
+    b.clear_override(MAP, "bed")
+    assert b.waypoint(MAP, "bed")[0].position == before
+
+
+def test_read_only_bundle_refuses_an_override(bundle_path):
+    b = rn.Bundle.open(bundle_path)
+    with pytest.raises(rn.PermissionDeniedError) as e:
+        b.override_node(MAP, "bed", 0)
+    assert isinstance(e.value, PermissionError) and e.value.code == "permission_denied"
+    assert str(e.value) == f"{bundle_path}: bundle opened read-only, cannot override a waypoint"
+
+
+def test_open_errors_name_the_file(tmp_path):
+    with pytest.raises(rn.NotFoundError, match="missing.db: no such bundle"):
+        rn.Bundle.open(tmp_path / "missing.db")
+    junk = tmp_path / "junk.db"
+    junk.write_bytes(b"not sqlite at all, long enough to have a header" * 4)
+    with pytest.raises(rn.DataLossError, match="junk.db: not an SQLite database") as e:
+        rn.Bundle.open(junk)
+    assert e.value.code == "data_loss" and isinstance(e.value, rn.Error)
+
+
+def test_lookup_errors_name_the_map_and_goal(bundle_path):
+    b = rn.Bundle.open(bundle_path)
+    with pytest.raises(rn.NotFoundError, match="no map named 'attic' \\(maps: 'apartment'\\)"):
+        b.rooms("attic")
+    with pytest.raises(LookupError, match="no cached decision for goal 'piano' on map 'apartment'"):
+        b.waypoint(MAP, "piano")
+
+def test_override_errors(bundle_path, tmp_path):
+    path = tmp_path / "site.db"
+    shutil.copy(bundle_path, path)
+    b = rn.Bundle.open(path, read_only=False)
+    with pytest.raises(rn.NotFoundError, match="no goal 'piano' on map 'apartment'"):
+        b.override_node(MAP, "piano", 0)
+    with pytest.raises(ValueError, match="has no node 100000"):
+        b.override_node(MAP, "bed", 100000)
+    assert b.waypoint(MAP, "bed")[0].label == "cached decision"  # Nothing was written.
