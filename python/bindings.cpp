@@ -29,13 +29,20 @@ Error BadValue(const std::string& field, const std::string& what) {
   return MakeError(ErrorCode::kInvalidArgument, field, ": ", what);
 }
 
-// A 2-D numpy view of `count_rows` x `count_cols` elements at `data`, owned by `owner`.
+// Read-only: the C++ side is immutable from Python (and Navigator.step reads it without the GIL).
+py::array ReadOnly(py::array array) {
+  array.attr("setflags")(py::arg("write") = false);
+  return array;
+}
+
+// A 2-D read-only numpy view of `count_rows` x `count_cols` elements at `data`, owned by `owner`.
 template <typename T>
 py::array View2(const T* data, int count_rows, int count_cols, const py::object& owner) {
   const auto cols = static_cast<py::ssize_t>(count_cols);
   const auto item = static_cast<py::ssize_t>(sizeof(T));
-  return py::array_t<T>(std::vector<py::ssize_t>{static_cast<py::ssize_t>(count_rows), cols},
-                        std::vector<py::ssize_t>{cols * item, item}, data, owner);
+  return ReadOnly(
+      py::array_t<T>(std::vector<py::ssize_t>{static_cast<py::ssize_t>(count_rows), cols},
+                     std::vector<py::ssize_t>{cols * item, item}, data, owner));
 }
 
 OccupancyGrid GridFromArray(const ByteArray& cells, double resolution_m, Point2 origin) {
@@ -135,7 +142,7 @@ void RegisterGeometry(py::module_& m) {
            py::arg("y"))
       .def_readwrite("x", &Point2::x)
       .def_readwrite("y", &Point2::y)
-      .def(py::self == py::self)  // NOLINT(misc-redundant-expression)
+      .def(py::self == py::self)
       .def("__iter__", [](const Point2& p) { return py::iter(py::make_tuple(p.x, p.y)); })
       .def("__repr__", [](const Point2& p) {
         return "Point2(" + py::repr(py::float_(p.x)).cast<std::string>() + ", " +
@@ -148,7 +155,7 @@ void RegisterGeometry(py::module_& m) {
       .def_readwrite("x", &Pose2::x)
       .def_readwrite("y", &Pose2::y)
       .def_readwrite("yaw", &Pose2::yaw)
-      .def(py::self == py::self)  // NOLINT(misc-redundant-expression)
+      .def(py::self == py::self)
       .def("__iter__", [](const Pose2& p) { return py::iter(py::make_tuple(p.x, p.y, p.yaw)); })
       .def("__repr__", [](const Pose2& p) {
         return "Pose2(" + std::to_string(p.x) + ", " + std::to_string(p.y) + ", " +
@@ -213,15 +220,15 @@ void RegisterCamera(py::module_& m) {
       .def_readwrite("min_depth_m", &CameraIntrinsics::min_depth_m)
       .def_readwrite("max_depth_m", &CameraIntrinsics::max_depth_m);
   py::class_<Detection>(m, "Detection", "A detected object in the depth image's pixel frame.")
-      .def(py::init(
-               [](std::string category, std::vector<int> box, float score, const py::object& mask) {
-                 py::dict d;
-                 d["category"] = std::move(category);
-                 d["box"] = std::move(box);
-                 d["score"] = score;
-                 d["mask"] = mask;
-                 return ToDetection(d);
-               }),
+      .def(py::init([](const std::string& category, const std::vector<int>& box, float score,
+                       const py::object& mask) {
+             py::dict d;
+             d["category"] = category;
+             d["box"] = box;
+             d["score"] = score;
+             d["mask"] = mask;
+             return ToDetection(d);
+           }),
            py::arg("category"), py::arg("box"), py::arg("score") = 1.0f,
            py::arg("mask") = py::none())
       .def_readwrite("category", &Detection::category)
@@ -259,9 +266,9 @@ void RegisterObservation(py::module_& m) {
         if (o.rgb.width == 0) return py::none();
         const auto w = static_cast<py::ssize_t>(o.rgb.width);
         const auto c = static_cast<py::ssize_t>(o.rgb.channels);
-        return py::array_t<std::uint8_t>(
+        return ReadOnly(py::array_t<std::uint8_t>(
             std::vector<py::ssize_t>{static_cast<py::ssize_t>(o.rgb.height), w, c},
-            std::vector<py::ssize_t>{w * c, c, py::ssize_t{1}}, o.rgb.pixels.data(), self);
+            std::vector<py::ssize_t>{w * c, c, py::ssize_t{1}}, o.rgb.pixels.data(), self));
       });
 }
 

@@ -33,7 +33,12 @@ class PythonAgent : public Agent {
     return OkStatus();
   }
   Action Act(const Observation& observation) override {
-    return agent_.attr("act")(observation).cast<Action>();
+    const py::object action = agent_.attr("act")(observation);
+    if (!py::isinstance<Action>(action)) {
+      throw py::type_error("agent.act must return a reasonnavi.Action, not " +
+                           py::repr(action).cast<std::string>());
+    }
+    return action.cast<Action>();
   }
   std::string name() const override { return py::str(agent_.get_type().attr("__name__")); }
 
@@ -58,6 +63,8 @@ class PyWorld {
                           .random_seed = seed,
                           .success = success};
     Check(sim::Validate(ec));
+    if (count < 1)
+      Raise(MakeError(ErrorCode::kInvalidArgument, "count: must be >= 1, not ", count));
     std::vector<sim::Episode> out;
     if (fixed) out = Unwrap(sim::FixedEpisodes(*world_, ec));
     if (static_cast<int>(out.size()) > count) out.resize(static_cast<std::size_t>(count));

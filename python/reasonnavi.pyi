@@ -96,7 +96,7 @@ class OccupancyGrid:
     def origin(self) -> Point2: ...
     @property
     def cells(self) -> npt.NDArray[np.uint8]:
-        """rows x cols view of the cells (no copy; keeps the grid alive)."""
+        """rows x cols read-only view of the cells (no copy; keeps the grid alive)."""
     def cell_center(self, row: int, col: int) -> Point2:
         """World position [m] of a cell's centre."""
 
@@ -156,10 +156,10 @@ class Observation:
     def last_action_collided(self) -> bool: ...
     @property
     def depth(self) -> npt.NDArray[np.float32]:
-        """height x width view [m] (no copy)."""
+        """height x width read-only view [m] (no copy; keeps the observation alive)."""
     @property
     def rgb(self) -> Optional[npt.NDArray[np.uint8]]:
-        """height x width x 3 view, or None when the camera has no colour."""
+        """height x width x 3 read-only view, or None when the camera has no colour."""
 
 # --- the evaluation world ------------------------------------------------------------------
 
@@ -297,7 +297,7 @@ class World:
                  success: SuccessConfig = ...) -> list[Episode]:
         """The episodes `reasonnavi eval --episodes count --seed seed` runs on this scene: its
         fixed episodes of `task` first, then generated ones. Raises InvalidArgumentError
-        (task, count), FailedPreconditionError (no feasible goal)."""
+        (task, count < 1), FailedPreconditionError (no feasible goal)."""
     def reset(self, episode: Episode, success: SuccessConfig = ...) -> None:
         """Starts `episode` (the agent at its start, the detector seeded by it)."""
     def observe(self) -> Observation:
@@ -314,7 +314,9 @@ class World:
         """The metrics of the episode so far, scored like `reasonnavi eval`."""
     def run_episode(self, episode: Episode, agent: Agent,
                     success: SuccessConfig = ...) -> EpisodeResult:
-        """The evaluation runner's own episode loop (sim::RunEpisode) with a Python agent."""
+        """The evaluation runner's own episode loop (sim::RunEpisode) with a Python agent. An
+        exception the agent raises propagates; act() returning anything but an Action raises
+        TypeError."""
 
 # --- deployment ----------------------------------------------------------------------------
 
@@ -443,7 +445,8 @@ class StepResult:
     def waypoint(self) -> Point2: ...
 
 class Navigator:
-    """The online executor for one episode (executor/navigator.hpp)."""
+    """The online executor for one episode (executor/navigator.hpp). Not thread-safe: step()
+    releases the GIL, so do not call it on one Navigator from two threads."""
     def __init__(self, static_grid: OccupancyGrid, candidates: Sequence[GoalCandidate],
                  goal: str, config: NavigatorConfig = ...) -> None:
         """Raises InvalidArgumentError (grid, config field, no candidates, empty goal)."""

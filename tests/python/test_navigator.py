@@ -20,6 +20,8 @@ def test_world_observation_depth_is_a_view_and_numpy_input_is_copied(scene):
     assert obs.depth.dtype == np.float32 and obs.depth.shape == (480, 640)
     assert obs.depth.ctypes.data == obs.depth.ctypes.data  # The same C++ buffer, not a copy.
     assert obs.depth.base is not None
+    with pytest.raises(ValueError, match="read-only"):
+        obs.depth[0, 0] = 1.0
     source = np.array(obs.depth, dtype=np.float64)  # Converted to float32 on the way in.
     built = rn.Observation(obs.pose, source, obs.intrinsics, detection_dicts(obs))
     assert np.array_equal(built.depth, obs.depth)
@@ -122,5 +124,21 @@ def test_world_errors(scene):
         world.observe()
     with pytest.raises(rn.InvalidArgumentError, match="fly"):
         world.episodes(task="fly")
+    with pytest.raises(rn.InvalidArgumentError, match="count: must be >= 1, not 0"):
+        world.episodes(count=0)
+    episode = world.episodes()[0]
+
+    class Raises:
+        def act(self, observation):
+            raise KeyError("the agent's own error")
+
+    class ReturnsInt:
+        def act(self, observation):
+            return 1
+
+    with pytest.raises(KeyError, match="the agent's own error"):
+        world.run_episode(episode, Raises())
+    with pytest.raises(TypeError, match="agent.act must return a reasonnavi.Action, not 1"):
+        world.run_episode(episode, ReturnsInt())
     with pytest.raises(rn.NotFoundError, match="nowhere/scene.json"):
         rn.Scene.load("nowhere/scene.json")
