@@ -47,6 +47,7 @@ foreach(module IN LISTS REASONNAVI_ALL_MODULES)
 endforeach()
 reasonnavi_install_package()
 
+add_subdirectory(python)  # The Python module; it returns early without pybind11 or deploy.
 if(REASONNAVI_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
