@@ -22,7 +22,7 @@ if(NOT pybind11_FOUND)
                       "(Debian: apt install python3-pybind11 pybind11-dev; or -DREASONNAVI_PYTHON=OFF)")
 endif()
 
-pybind11_add_module(reasonnavi_python MODULE bindings.cpp bindings_errors.cpp bindings_sim.cpp
+pybind11_add_module(reasonnavi_python MODULE NO_EXTRAS bindings.cpp bindings_errors.cpp bindings_sim.cpp
                     bindings_deploy.cpp)
 set_target_properties(reasonnavi_python PROPERTIES OUTPUT_NAME reasonnavi
                                                    LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
@@ -40,6 +40,11 @@ if(NOT DEFINED REASONNAVI_PYTHON_INSTALL_DIR)
     OUTPUT_VARIABLE _rn_python_dir OUTPUT_STRIP_TRAILING_WHITESPACE COMMAND_ERROR_IS_FATAL ANY)
   set(REASONNAVI_PYTHON_INSTALL_DIR ${_rn_python_dir} CACHE STRING
       "Install directory of the reasonnavi Python module, relative to CMAKE_INSTALL_PREFIX")
+endif()
+# With shared module libraries the installed module finds them relative to itself.
+if(NOT CMAKE_INSTALL_RPATH)
+  reasonnavi_relative_install_path(_rn_python_to_lib ${REASONNAVI_PYTHON_INSTALL_DIR} ${CMAKE_INSTALL_LIBDIR})
+  set_target_properties(reasonnavi_python PROPERTIES INSTALL_RPATH "$ORIGIN/${_rn_python_to_lib}")
 endif()
 install(TARGETS reasonnavi_python LIBRARY DESTINATION ${REASONNAVI_PYTHON_INSTALL_DIR} COMPONENT python)
 install(FILES reasonnavi.pyi DESTINATION ${REASONNAVI_PYTHON_INSTALL_DIR} COMPONENT python)

@@ -1,6 +1,7 @@
-"""The module's install rule: `cmake --install BUILD --component python --prefix P` puts the
-module and its stub in P/<REASONNAVI_PYTHON_INSTALL_DIR>, and the installed copy imports and
-works without the build tree."""
+"""The module's install rule: `cmake --install BUILD --prefix P` puts the module and its stub in
+P/<REASONNAVI_PYTHON_INSTALL_DIR>, and the installed copy imports and works without the build
+tree, also after the prefix is moved (it finds the shared module libraries through its run
+path, relative to itself)."""
 
 import os
 import pathlib
@@ -16,10 +17,11 @@ INSTALL_DIR = os.environ.get("REASONNAVI_PYTHON_INSTALL_DIR")
 
 @pytest.mark.skipif(not BUILD or not INSTALL_DIR, reason="run by ctest (needs the build folder)")
 def test_installed_module_imports_from_the_prefix(tmp_path):
-    prefix = tmp_path / "prefix"
-    proc = subprocess.run([CMAKE, "--install", BUILD, "--component", "python", "--prefix",
-                           str(prefix)], capture_output=True, text=True)
+    installed = tmp_path / "installed"
+    proc = subprocess.run([CMAKE, "--install", BUILD, "--prefix", str(installed)],
+                          capture_output=True, text=True)
     assert proc.returncode == 0, proc.stdout + proc.stderr
+    prefix = installed.rename(tmp_path / "moved")
     site = prefix / INSTALL_DIR
     assert sorted(p.name.split(".")[0] + p.suffix for p in site.iterdir()) == \
         ["reasonnavi.pyi", "reasonnavi.so"]
