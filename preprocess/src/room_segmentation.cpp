@@ -532,30 +532,41 @@ struct UnionFind {
   }
 };
 
-// Merges two corridor-like regions kept apart at a neck at least `min_ratio` times the typical
-// width of the wider of the two: a corridor narrowed by furniture, not a door. A corridor's
-// typical width is twice the median clearance on its ridge (cells whose clearance `dist` is a
-// local maximum among their 8 neighbours: mostly its centre line); a neck's width is twice its
-// saddle clearance. Rooms are left alone: their ridge (the diagonals of a square) says little
-// of their width. Labels stay in 1..max.
-void MergeWideOpenings(std::vector<Index>& labels, const cv::Mat& dist,
-                       const std::map<std::pair<Index, Index>, float>& necks, double min_ratio) {
+// What the corridor merge needs to know of a region: its size, clearance and principal axes.
+struct RegionShape {
+  std::int64_t area = 0;
+  float peak = 0.0F;    // Highest clearance [cells].
+  double width = 0.0;   // Twice the median ridge clearance [cells]; 0 without a ridge.
+  double mean_u = 0.0;  // Centroid (u = col, v = row).
+  double mean_v = 0.0;
+  double cov_uu = 0.0;  // Second central moments [cells^2].
+  double cov_vv = 0.0;
+  double cov_uv = 0.0;
+};
+
+// Shapes of regions 1..max_label. A corridor's typical width is twice the median clearance on
+// its ridge (cells whose clearance `dist` is a local maximum among their 8 neighbours: mostly
+// its centre line).
+std::vector<RegionShape> MeasureRegions(const std::vector<Index>& labels, const cv::Mat& dist,
+                                        Index max_label) {
   const int rows = dist.rows;
   const int cols = dist.cols;
-  Index max_label = 0;
-  for (Index v : labels) max_label = std::max(max_label, v);
-  if (max_label < 2 || min_ratio <= 0.0 || necks.empty()) return;
   const float* d = dist.ptr<float>(0);
-  std::vector<std::vector<float>> ridge(static_cast<std::size_t>(max_label) + 1);
-  std::vector<std::int64_t> area(static_cast<std::size_t>(max_label) + 1, 0);
-  std::vector<float> peak(static_cast<std::size_t>(max_label) + 1, 0.0F);
+  std::vector<RegionShape> shapes(static_cast<std::size_t>(max_label) + 1);
+  std::vector<std::vector<float>> ridge(shapes.size());
   for (int r = 1; r + 1 < rows; ++r) {
     for (int c = 1; c + 1 < cols; ++c) {
       const Index i = r * cols + c;
       const Index a = labels[static_cast<std::size_t>(i)];
       if (a == 0) continue;
-      ++area[static_cast<std::size_t>(a)];
-      peak[static_cast<std::size_t>(a)] = std::max(peak[static_cast<std::size_t>(a)], d[i]);
+      RegionShape& s = shapes[static_cast<std::size_t>(a)];
+      ++s.area;
+      s.peak = std::max(s.peak, d[i]);
+      s.mean_u += c;
+      s.mean_v += r;
+      s.cov_uu += static_cast<double>(c) * c;
+      s.cov_vv += static_cast<double>(r) * r;
+      s.cov_uv += static_cast<double>(c) * r;
       if (d[i] < 1.0F) continue;
       bool is_ridge = true;
       for (int dr = -1; dr <= 1 && is_ridge; ++dr) {
@@ -566,14 +577,99 @@ void MergeWideOpenings(std::vector<Index>& labels, const cv::Mat& dist,
       if (is_ridge) ridge[static_cast<std::size_t>(a)].push_back(d[i]);
     }
   }
-  std::vector<double> width(static_cast<std::size_t>(max_label) + 1, 0.0);
-  for (std::size_t a = 1; a < ridge.size(); ++a) {
+  for (std::size_t a = 1; a < shapes.size(); ++a) {
+    RegionShape& s = shapes[a];
+    if (s.area == 0) continue;
+    const auto n = static_cast<double>(s.area);
+    s.mean_u /= n;
+    s.mean_v /= n;
+    s.cov_uu = s.cov_uu / n - s.mean_u * s.mean_u;
+    s.cov_vv = s.cov_vv / n - s.mean_v * s.mean_v;
+    s.cov_uv = s.cov_uv / n - s.mean_u * s.mean_v;
     auto& values = ridge[a];
     if (values.empty()) continue;
     const auto middle = values.begin() + static_cast<std::ptrdiff_t>(values.size() / 2);
     std::nth_element(values.begin(), middle, values.end());
-    width[a] = 2.0 * *middle;
+    s.width = 2.0 * *middle;
   }
+  return shapes;
+}
+
+// Where two regions meet: the mean of the boundary edge midpoints between them and how many
+// there are.
+struct Meeting {
+  double u = 0.0;  // Image coordinates: u = col, v = row.
+  double v = 0.0;
+  std::int64_t edges = 0;
+};
+
+std::map<std::pair<Index, Index>, Meeting> Meetings(
+    const std::vector<Index>& labels, int rows, int cols,
+    const std::map<std::pair<Index, Index>, float>& necks) {
+  std::map<std::pair<Index, Index>, Meeting> meetings;
+  for (const auto& entry : necks) meetings[entry.first] = {};
+  ForEachLabelBoundary(labels, rows, cols, [&](std::pair<Index, Index> pair, double u, double v) {
+    const auto it = meetings.find(pair);
+    if (it == meetings.end()) return;
+    it->second.u += u;
+    it->second.v += v;
+    ++it->second.edges;
+  });
+  for (auto& [pair, m] : meetings) {
+    if (m.edges == 0) continue;
+    m.u /= static_cast<double>(m.edges);
+    m.v /= static_cast<double>(m.edges);
+  }
+  return meetings;
+}
+
+// True when `m` is an opening in the long side of an elongated region `s` through which a much
+// shorter region `other` hangs off it: an office off a corridor. `s` is elongated when its
+// principal standard deviations are at least kMinAxisRatio apart; `m` is on its long side when
+// its offset across the long axis, in half-widths (sqrt(3) standard deviations: exact for a
+// rectangle), exceeds its offset along it in half-lengths or the latter is below kEndFraction;
+// and `other` is much shorter when its half-extent along s's long axis is at most kShorter of
+// s's half-length. A corridor continued by another corridor meets it at an end, and the two
+// halves of a room split by clutter are about as long as each other, so neither is a side
+// opening.
+bool SideOpening(const RegionShape& s, const RegionShape& other, const Meeting& m) {
+  constexpr double kMinAxisRatio = 1.5;
+  constexpr double kEndFraction = 0.6;
+  constexpr double kShorter = 0.5;
+  const double half_sum = 0.5 * (s.cov_uu + s.cov_vv);
+  const double root =
+      std::sqrt(0.25 * (s.cov_uu - s.cov_vv) * (s.cov_uu - s.cov_vv) + s.cov_uv * s.cov_uv);
+  const double major = half_sum + root;
+  const double minor = std::max(half_sum - root, 1e-9);
+  if (major < kMinAxisRatio * kMinAxisRatio * minor) return false;
+  const double half_length = std::sqrt(3.0 * major);
+  const double angle = 0.5 * std::atan2(2.0 * s.cov_uv, s.cov_uu - s.cov_vv);
+  const double cu = std::cos(angle);
+  const double cv = std::sin(angle);
+  const double other_along =
+      other.cov_uu * cu * cu + 2.0 * other.cov_uv * cu * cv + other.cov_vv * cv * cv;
+  if (std::sqrt(3.0 * std::max(other_along, 0.0)) > kShorter * half_length) return false;
+  const double du = m.u - s.mean_u;
+  const double dv = m.v - s.mean_v;
+  const double along = std::abs(du * cu + dv * cv) / half_length;
+  const double across = std::abs(-du * cv + dv * cu) / std::sqrt(3.0 * minor);
+  return along < kEndFraction || across > along;
+}
+
+// Merges two corridor-like regions kept apart at a neck at least `min_ratio` times the typical
+// width of the wider of the two, unless it is a narrow opening in the long side of either
+// (SideOpening): a corridor narrowed by furniture or turning a corner, or a room split by
+// clutter, not an office off a corridor. A neck's width is twice its saddle
+// clearance. Rooms are left alone: their ridge (the diagonals of a square) says little of their
+// width, and an office opening off a corridor's side stays an office however wide its door.
+// Labels stay in 1..max.
+void MergeWideOpenings(std::vector<Index>& labels, const cv::Mat& dist,
+                       const std::map<std::pair<Index, Index>, float>& necks, double min_ratio) {
+  Index max_label = 0;
+  for (Index v : labels) max_label = std::max(max_label, v);
+  if (max_label < 2 || min_ratio <= 0.0 || necks.empty()) return;
+  const std::vector<RegionShape> shapes = MeasureRegions(labels, dist, max_label);
+  const auto meetings = Meetings(labels, dist.rows, dist.cols, necks);
   std::vector<Index> parent(static_cast<std::size_t>(max_label) + 1);
   std::iota(parent.begin(), parent.end(), 0);
   auto root = [&parent](Index a) {
@@ -583,21 +679,21 @@ void MergeWideOpenings(std::vector<Index>& labels, const cv::Mat& dist,
   // Corridor-like: area / peak clearance^2 at least kCorridorElongation (a square room gives 4,
   // a corridor of length L and width w gives 4 L / w).
   constexpr double kCorridorElongation = 7.0;
-  auto corridor_like = [&](Index a) {
-    const double p = peak[static_cast<std::size_t>(a)];
-    return p > 0.0 &&
-           static_cast<double>(area[static_cast<std::size_t>(a)]) >= kCorridorElongation * p * p;
+  auto corridor_like = [&](const RegionShape& s) {
+    const double p = s.peak;
+    return p > 0.0 && static_cast<double>(s.area) >= kCorridorElongation * p * p;
   };
   for (const auto& [pair, t] : necks) {
-    const auto [a, b] = pair;
-    if (!corridor_like(a) || !corridor_like(b)) continue;
-    const double wider =
-        std::max(width[static_cast<std::size_t>(a)], width[static_cast<std::size_t>(b)]);
-    if (wider > 0.0 && 2.0 * t >= min_ratio * wider) {
-      const Index ra = root(a);
-      const Index rb = root(b);
-      if (ra != rb) parent[static_cast<std::size_t>(std::max(ra, rb))] = std::min(ra, rb);
-    }
+    const RegionShape& a = shapes[static_cast<std::size_t>(pair.first)];
+    const RegionShape& b = shapes[static_cast<std::size_t>(pair.second)];
+    const Meeting& meeting = meetings.at(pair);
+    if (!corridor_like(a) || !corridor_like(b) || meeting.edges == 0) continue;
+    const double wider = std::max(a.width, b.width);
+    if (wider <= 0.0 || 2.0 * t < min_ratio * wider) continue;
+    if (SideOpening(a, b, meeting) || SideOpening(b, a, meeting)) continue;
+    const Index ra = root(pair.first);
+    const Index rb = root(pair.second);
+    if (ra != rb) parent[static_cast<std::size_t>(std::max(ra, rb))] = std::min(ra, rb);
   }
   for (Index& v : labels) {
     if (v != 0) v = root(v);

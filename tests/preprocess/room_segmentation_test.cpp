@@ -114,6 +114,31 @@ TEST(SegmentRooms, CorridorNarrowedByFurnitureIsOneRoom) {
   EXPECT_EQ(SegmentRooms(testmaps::TwoRooms())->room_count, 2) << "a door still splits";
 }
 
+// A 16 m x 2 m corridor with a 5 m x 2.4 m office off the middle of its long side through a
+// 1.4 m opening: the opening is wider than half the office's width, so the opening rule alone
+// would merge the two, but an opening in a corridor's side into a much shorter room is an
+// office door. The same office at the corridor's end, through the same opening, continues the
+// corridor and is merged.
+TEST(SegmentRooms, OfficeOffACorridorSideIsNotMergedIntoIt) {
+  Canvas side(110, 330);
+  side.Free(60, 5, 40, 320);    // Corridor, rows 60..99.
+  side.Free(10, 110, 48, 100);  // Office above it, rows 10..57 (a 2-cell wall below).
+  side.Free(58, 146, 2, 28);    // The 1.4 m opening.
+  auto seg = SegmentRooms(side.Grid());
+  ASSERT_TRUE(seg) << ToString(seg.error());
+  EXPECT_EQ(seg->room_count, 2);
+  EXPECT_NE(LabelAt(*seg, 30, 160), LabelAt(*seg, 80, 160));
+  EXPECT_NE(LabelAt(*seg, 30, 160), 0);
+
+  Canvas end(110, 330);
+  end.Free(60, 5, 40, 200);    // Corridor, cols 5..204.
+  end.Free(56, 207, 48, 100);  // The office beyond its end (a 2-cell wall between).
+  end.Free(66, 205, 28, 2);    // The same 1.4 m opening, in line with the corridor.
+  auto merged = SegmentRooms(end.Grid());
+  ASSERT_TRUE(merged) << ToString(merged.error());
+  EXPECT_EQ(merged->room_count, 1) << "an opening at a corridor's end continues it";
+}
+
 TEST(SegmentRooms, PaperMethodLabelsEveryFreeCell) {
   const OccupancyGrid grid = testmaps::TwoRooms();
   RoomSegmentationConfig config;
