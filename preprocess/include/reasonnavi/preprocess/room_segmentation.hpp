@@ -72,7 +72,8 @@ struct RoomSegmentationConfig {
   // Two corridor-like rooms (area / peak clearance^2 >= 7, i.e. longer than 1.75:1) kept apart
   // at a neck at least this many times the typical width of the wider one (twice its median
   // ridge clearance) are one room: a corridor narrowed by furniture, not a door. Compact rooms
-  // are never merged this way. 0 disables.
+  // are never merged this way, nor a room hanging off the long side of a corridor at least
+  // twice its length (an office door, however wide). 0 disables.
   double min_opening_ratio = 0.5;
 };
 
