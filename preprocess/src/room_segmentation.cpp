@@ -53,6 +53,11 @@ struct Neighbours4 {
   }
 };
 
+// Row-major index of cell (r, c) in a grid `cols` wide.
+std::size_t CellAt(int r, int c, int cols) {
+  return static_cast<std::size_t>(r) * static_cast<std::size_t>(cols) + static_cast<std::size_t>(c);
+}
+
 int CellsFor(double metres, double resolution_m) {
   return static_cast<int>(std::lround(metres / resolution_m));
 }
@@ -172,14 +177,14 @@ template <typename Visit>
 void ForEachLabelBoundary(const std::vector<Index>& labels, int rows, int cols, Visit&& visit) {
   for (int r = 0; r < rows; ++r) {
     for (int c = 0; c < cols; ++c) {
-      const Index a = labels[static_cast<std::size_t>(r * cols + c)];
+      const Index a = labels[CellAt(r, c, cols)];
       if (a == 0) continue;
       if (c + 1 < cols) {
-        const Index b = labels[static_cast<std::size_t>(r * cols + c + 1)];
+        const Index b = labels[CellAt(r, c + 1, cols)];
         if (b != 0 && b != a) visit(std::pair{std::min(a, b), std::max(a, b)}, c + 1.0, r + 0.5);
       }
       if (r + 1 < rows) {
-        const Index b = labels[static_cast<std::size_t>((r + 1) * cols + c)];
+        const Index b = labels[CellAt(r + 1, c, cols)];
         if (b != 0 && b != a) visit(std::pair{std::min(a, b), std::max(a, b)}, c + 0.5, r + 1.0);
       }
     }
@@ -200,7 +205,7 @@ std::vector<RegionStats> ComputeRegionStats(const std::vector<Index>& labels, in
   std::vector<RegionStats> stats(static_cast<std::size_t>(max_label) + 1);
   for (int r = 0; r < rows; ++r) {
     for (int c = 0; c < cols; ++c) {
-      const Index a = labels[static_cast<std::size_t>(r * cols + c)];
+      const Index a = labels[CellAt(r, c, cols)];
       if (a == 0) continue;
       auto& s = stats[static_cast<std::size_t>(a)];
       ++s.area;
@@ -493,7 +498,7 @@ std::vector<Index> SegmentPaper(const cv::Mat& free, const RoomSegmentationConfi
   for (int r = 0; r < rows; ++r) {
     const int* m = markers.ptr<int>(r);
     for (int c = 0; c < cols; ++c) {
-      const std::size_t i = static_cast<std::size_t>(r * cols + c);
+      const std::size_t i = CellAt(r, c, cols);
       if (f[i] != 0 && m[c] >= 2) labels[i] = m[c] - 1;
     }
   }
@@ -773,7 +778,7 @@ FloodNeighbours ProcessedNeighbours(Index p, const Neighbours4& nb, int cols, co
 BasinFlood FloodBasins(const std::vector<Index>& order, const cv::Mat& dist,
                        const RoomSegmentationConfig& config, double res) {
   const int cols = dist.cols;
-  const auto n = static_cast<std::size_t>(dist.rows * dist.cols);
+  const std::size_t n = CellAt(dist.rows, 0, dist.cols);
   const float* d = dist.ptr<float>(0);
   const double door_cells = config.max_door_width_m / res;
   const double core_cells = config.min_core_clearance_m / res;
