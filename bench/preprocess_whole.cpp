@@ -53,6 +53,7 @@
 #include <vector>
 
 #include "reasonnavi/cache/bundle.hpp"
+#include "reasonnavi/core/allocator.hpp"
 #include "reasonnavi/core/progress.hpp"
 #include "reasonnavi/core/text.hpp"
 #include "reasonnavi/preprocess/map_loading.hpp"
@@ -75,6 +76,7 @@ struct Options {
   double max_rss_mb = 300.0;
   int timeout_s = 600;
   int runs = 1;
+  bool glibc_malloc_defaults = false;
 };
 
 struct MapEntry {
@@ -326,7 +328,7 @@ int RunChild(const fs::path& path, int fd) {
 
 // ---- parent ------------------------------------------------------------------------------
 
-json RunInChild(const fs::path& path, int timeout_s) {
+json RunInChild(const fs::path& path, int timeout_s, bool tune_allocator) {
   int fds[2];
   if (pipe(fds) != 0) return {{"error", "pipe failed"}};
   const double start = Now();
@@ -334,7 +336,8 @@ json RunInChild(const fs::path& path, int timeout_s) {
   if (pid < 0) return {{"error", "fork failed"}};
   if (pid == 0) {
     close(fds[0]);
-    alarm(static_cast<unsigned>(timeout_s));  // A stuck map is killed by SIGALRM.
+    alarm(static_cast<unsigned>(timeout_s));                   // A stuck map is killed by SIGALRM.
+    if (tune_allocator) reasonnavi::KeepLargeBuffersOnHeap();  // As the CLI's main does.
     const int rc = RunChild(path, fds[1]);
     close(fds[1]);
     _exit(rc);
@@ -408,6 +411,9 @@ int main(int argc, char** argv) {
                  "highest peak RSS of all")
       ->check(CLI::Range(1, 20))
       ->capture_default_str();
+  app.add_flag("--glibc-malloc-defaults", o.glibc_malloc_defaults,
+               "Leave glibc's allocator settings as they are (the CLI raises its mmap threshold: "
+               "core/allocator.hpp), to measure what that tuning buys");
   app.add_option("maps", o.maps, "Map files (replace the discovery)");
   CLI11_PARSE(app, argc, argv);
 
@@ -451,10 +457,10 @@ int main(int argc, char** argv) {
   for (std::size_t i = 0; i < maps.size(); ++i) {
     const std::string name = shown(maps[i].path);
     std::cerr << "[" << i + 1 << "/" << maps.size() << "] " << name << " ... " << std::flush;
-    json row = RunInChild(maps[i].path, o.timeout_s);
+    json row = RunInChild(maps[i].path, o.timeout_s, !o.glibc_malloc_defaults);
     double worst_rss = Get(row, "peak_rss_mb");
     for (int run = 1; run < o.runs && !row.contains("error"); ++run) {
-      json again = RunInChild(maps[i].path, o.timeout_s);
+      json again = RunInChild(maps[i].path, o.timeout_s, !o.glibc_malloc_defaults);
       if (again.contains("error")) {
         row = again;
         break;

@@ -1,5 +1,6 @@
 reasonnavi_add_module(core
   SOURCES
+    src/allocator.cpp
     src/geometry.cpp
     src/grid.cpp
     src/grid_traversal.cpp

@@ -6,9 +6,11 @@
 
 #include "cli_common.hpp"
 #include "commands.hpp"
+#include "reasonnavi/core/allocator.hpp"
 #include "reasonnavi/core/version.hpp"
 
 int main(int argc, char** argv) {
+  reasonnavi::KeepLargeBuffersOnHeap();
   CLI::App app{
       "reasonnavi: reason globally over a floor plan with an MLLM, act locally with planners"};
   app.set_version_flag("--version", std::string(reasonnavi::Version()));

@@ -1,0 +1,18 @@
+// reasonnavi/core/allocator.hpp
+//
+// Process-wide allocator tuning for programs that own their process (the reasonnavi binary and
+// the benchmarks that stand for it). Libraries never call this: it changes the whole process.
+#pragma once
+
+namespace reasonnavi {
+
+// Preprocessing allocates and frees grid-sized buffers (distance maps, label images, masks) of
+// several MB to tens of MB many times per map. glibc serves each allocation above its mmap
+// threshold from fresh pages, which the kernel faults in and zeroes on first touch, and
+// returns them on free. This raises the mmap threshold to 256 MB and keeps up to 512 MB of
+// freed memory in the heap, so those buffers are reused instead. On the 3.5 Mpx PAL office map
+// it cut `preprocess` CPU time by about a quarter, at about +10% peak RSS
+// (bench/preprocess_whole.cpp). A no-op where glibc's mallopt is not available.
+void KeepLargeBuffersOnHeap();
+
+}  // namespace reasonnavi
