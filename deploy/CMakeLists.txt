@@ -10,6 +10,7 @@ reasonnavi_add_module(deploy
     src/navigator_config.cpp
     src/agent_factory.cpp
     src/navigate.cpp
+    src/nav2_export.cpp
   DEPS core preprocess cache reasoning executor sim
   PRIVATE_LIBS Threads::Threads
 )

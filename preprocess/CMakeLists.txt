@@ -14,6 +14,9 @@ reasonnavi_add_module(preprocess
     src/node_sampling.cpp
     src/render.cpp
     src/export.cpp
+    src/nav2_export.cpp
+    src/nav2_grid.cpp
+    src/nav2_route_graph.cpp
     src/pipeline.cpp
     # rooms, room graph (helper "rooms")
     src/map_cleaning.cpp

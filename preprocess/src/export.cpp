@@ -11,13 +11,16 @@
 #include <filesystem>
 #include <span>
 #include <string>
+#include <string_view>
 #include <system_error>
 #include <vector>
 
+#include "export_files.hpp"
 #include "reasonnavi/core/text.hpp"
 #include "reasonnavi/preprocess/image_io.hpp"
 
 namespace reasonnavi::preprocess {
+namespace internal {
 namespace {
 
 Status EnsureParent(const std::filesystem::path& path) {
@@ -32,8 +35,9 @@ Status EnsureParent(const std::filesystem::path& path) {
   return OkStatus();
 }
 
-// Writes through a temporary file and renames it over `path`.
-Status WriteAtomically(const std::filesystem::path& path, std::span<const std::uint8_t> bytes) {
+}  // namespace
+
+Status WriteFileAtomically(const std::filesystem::path& path, std::span<const std::uint8_t> bytes) {
   RN_RETURN_IF_ERROR(EnsureParent(path));
   std::filesystem::path tmp = path;
   tmp += ".tmp";
@@ -52,11 +56,18 @@ Status WriteAtomically(const std::filesystem::path& path, std::span<const std::u
   return OkStatus();
 }
 
-Status WriteText(const std::filesystem::path& path, const std::string& text) {
-  return WriteAtomically(
+Status WriteTextAtomically(const std::filesystem::path& path, std::string_view text) {
+  return WriteFileAtomically(
       path, std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(text.data()),
                                           text.size()));
 }
+
+}  // namespace internal
+
+namespace {
+
+using internal::WriteFileAtomically;
+using internal::WriteTextAtomically;
 
 // A closed ring with the requested orientation (RFC 7946 §3.1.6: exterior CCW, holes CW).
 std::string Ring(const Polygon2& polygon, bool ccw) {
@@ -100,45 +111,99 @@ Status WriteRoomsPng(const SiteMap& site, const std::filesystem::path& path) {
   }
   auto png = EncodePng16(raster);
   if (!png.has_value()) return WithContext(png.error(), "rooms png " + path.string());
-  return WriteAtomically(path, *png);
+  return WriteFileAtomically(path, *png);
 }
 
+std::string LocalCrsWkt(std::string_view site_name) {
+  std::string datum;  // WKT doubles a quote inside a quoted name.
+  for (const char c : site_name) datum += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return "ENGCRS[\"reasonnavi map frame\",EDATUM[\"" + datum +
+         " map origin\"],CS[Cartesian,2],AXIS[\"x (E)\",east,ORDER[1],LENGTHUNIT[\"metre\",1]],"
+         "AXIS[\"y (N)\",north,ORDER[2],LENGTHUNIT[\"metre\",1]]]";
+}
+
+std::string GeoJsonCrsMember(std::string_view site_name) {
+  return "\"crs\":{\"type\":\"name\",\"properties\":{\"name\":" +
+         JsonQuote(LocalCrsWkt(site_name)) + "}}";
+}
+
+namespace {
+
+std::string GridMember(const GridFrame& frame) {
+  return "\"grid\":{\"frame\":\"map\",\"units\":\"m\",\"resolution_m\":" +
+         JsonNumber(frame.resolution_m) + ",\"origin\":[" + JsonNumber(frame.origin.x) + "," +
+         JsonNumber(frame.origin.y) + "],\"rows\":" + std::to_string(frame.rows) +
+         ",\"cols\":" + std::to_string(frame.cols) + "}";
+}
+
+std::string LineString(Point2 a, Point2 b) {
+  return "{\"type\":\"LineString\",\"coordinates\":[[" + JsonNumber(a.x) + "," + JsonNumber(a.y) +
+         "],[" + JsonNumber(b.x) + "," + JsonNumber(b.y) + "]]}";
+}
+
+std::string RoomFeature(const Room& room) {
+  std::string rings = "[" + Ring(room.polygon.outer, true);
+  for (const Polygon2& hole : room.polygon.holes) rings += "," + Ring(hole, false);
+  rings += "]";
+  return "{\"type\":\"Feature\",\"id\":\"room-" + std::to_string(room.number) +
+         "\",\"geometry\":{\"type\":\"Polygon\",\"coordinates\":" + rings +
+         "},\"properties\":{\"kind\":\"room\",\"number\":" + std::to_string(room.number) +
+         ",\"name\":" + JsonQuote(room.name) + ",\"type\":" + JsonQuote(room.type) +
+         ",\"area_m2\":" + JsonNumber(room.area_m2) + "}}";
+}
+
+std::string NodeFeature(const SiteMap& site, const NavNode& node) {
+  const Room* room = RoomById(site, node.room);
+  return "{\"type\":\"Feature\",\"id\":\"node-" + std::to_string(node.id.value) +
+         "\",\"geometry\":{\"type\":\"Point\",\"coordinates\":[" + JsonNumber(node.position.x) +
+         "," + JsonNumber(node.position.y) +
+         "]},\"properties\":{\"kind\":\"node\",\"number\":" + std::to_string(node.number) +
+         ",\"id\":" + std::to_string(node.id.value) +
+         ",\"room\":" + (room != nullptr ? std::to_string(room->number) : std::string("null")) +
+         "}}";
+}
+
+// The door features and then the adjacency feature of one adjacent pair; `door_seq` numbers
+// doors across the whole map.
+std::string AdjacencyFeatures(const SiteMap& site, const RoomAdjacency& adj, int& door_seq) {
+  const Room* a = RoomById(site, adj.a);
+  const Room* b = RoomById(site, adj.b);
+  if (a == nullptr || b == nullptr) return "";
+  const std::string rooms = "[" + std::to_string(a->number) + "," + std::to_string(b->number) + "]";
+  std::string out;
+  for (const Segment2& door : adj.doors) {
+    out += ",\n{\"type\":\"Feature\",\"id\":\"door-" + std::to_string(++door_seq) +
+           "\",\"geometry\":" + LineString(door.a, door.b) +
+           ",\"properties\":{\"kind\":\"door\",\"rooms\":" + rooms +
+           ",\"width_m\":" + JsonNumber(Distance(door.a, door.b)) + "}}";
+  }
+  out += ",\n{\"type\":\"Feature\",\"id\":\"adjacency-" + std::to_string(a->number) + "-" +
+         std::to_string(b->number) +
+         "\",\"geometry\":" + LineString(a->label_point, b->label_point) +
+         ",\"properties\":{\"kind\":\"adjacency\",\"rooms\":" + rooms +
+         ",\"shared_boundary_m\":" + JsonNumber(adj.shared_boundary_m) +
+         ",\"doors\":" + std::to_string(adj.doors.size()) + "}}";
+  return out;
+}
+
+}  // namespace
+
 std::string GeoJsonText(const SiteMap& site) {
-  std::string out = "{\"type\":\"FeatureCollection\",\"name\":" + JsonQuote(site.name) +
-                    ",\n\"crs_note\":\"planar map coordinates in metres (x east, y north), not "
-                    "WGS84\",\n\"features\":[";
-  bool first = true;
-  auto begin_feature = [&]() {
-    out += first ? "\n" : ",\n";
-    first = false;
-  };
-  for (const Room& room : site.rooms) {
-    begin_feature();
-    std::string rings = "[" + Ring(room.polygon.outer, true);
-    for (const Polygon2& hole : room.polygon.holes) rings += "," + Ring(hole, false);
-    rings += "]";
-    out += "{\"type\":\"Feature\",\"id\":\"room-" + std::to_string(room.number) +
-           "\",\"geometry\":{\"type\":\"Polygon\",\"coordinates\":" + rings +
-           "},\"properties\":{\"kind\":\"room\",\"number\":" + std::to_string(room.number) +
-           ",\"name\":" + JsonQuote(room.name) + ",\"type\":" + JsonQuote(room.type) +
-           ",\"area_m2\":" + JsonNumber(room.area_m2) + "}}";
+  std::string features;
+  for (const Room& room : site.rooms) features += ",\n" + RoomFeature(room);
+  for (const NavNode& node : site.nodes) features += ",\n" + NodeFeature(site, node);
+  int door_seq = 0;
+  for (const RoomAdjacency& adj : site.adjacency) {
+    features += AdjacencyFeatures(site, adj, door_seq);
   }
-  for (const NavNode& node : site.nodes) {
-    begin_feature();
-    const Room* room = RoomById(site, node.room);
-    out += "{\"type\":\"Feature\",\"id\":\"node-" + std::to_string(node.id.value) +
-           "\",\"geometry\":{\"type\":\"Point\",\"coordinates\":[" + JsonNumber(node.position.x) +
-           "," + JsonNumber(node.position.y) +
-           "]},\"properties\":{\"kind\":\"node\",\"number\":" + std::to_string(node.number) +
-           ",\"id\":" + std::to_string(node.id.value) +
-           ",\"room\":" + (room != nullptr ? std::to_string(room->number) : std::string("null")) +
-           "}}";
-  }
-  return out + "\n]}\n";
+  if (!features.empty()) features.erase(0, 1);  // The first feature's comma.
+  return "{\"type\":\"FeatureCollection\",\"name\":" + JsonQuote(site.name) + ",\n" +
+         GeoJsonCrsMember(site.name) + ",\n" + GridMember(site.plan.grid.frame) +
+         ",\n\"features\":[" + features + "\n]}\n";
 }
 
 Status WriteGeoJson(const SiteMap& site, const std::filesystem::path& path) {
-  return WriteText(path, GeoJsonText(site));
+  return WriteTextAtomically(path, GeoJsonText(site));
 }
 
 Status WriteNodesCsv(const SiteMap& site, const std::filesystem::path& path) {
@@ -152,7 +217,7 @@ Status WriteNodesCsv(const SiteMap& site, const std::filesystem::path& path) {
                   node.position.x, node.position.y);
     text += line;
   }
-  return WriteText(path, text);
+  return WriteTextAtomically(path, text);
 }
 
 std::string RenderFileName(const SiteMap& site, const Render& render) {
@@ -177,7 +242,7 @@ Status WriteRenders(const SiteMap& site, const std::filesystem::path& dir) {
                      ec ? ": " + ec.message() : std::string());
   }
   for (const Render& render : site.renders) {
-    RN_RETURN_IF_ERROR(WriteAtomically(dir / RenderFileName(site, render), render.png));
+    RN_RETURN_IF_ERROR(WriteFileAtomically(dir / RenderFileName(site, render), render.png));
   }
   return OkStatus();
 }
