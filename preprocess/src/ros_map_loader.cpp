@@ -17,6 +17,7 @@
 #include <cmath>
 #include <set>
 #include <string>
+#include <vector>
 
 #include "loader_common.hpp"
 #include "reasonnavi/preprocess/image_io.hpp"
@@ -35,6 +36,7 @@ struct RosYaml {
   double occupied_thresh = 0.0;
   double free_thresh = 0.0;
   RosMode mode = RosMode::kTrinary;
+  std::vector<std::string> unknown_keys;  // Ignored, as map_server ignores them; warned about.
 };
 
 Error FieldError(const std::filesystem::path& yaml, std::string_view field, std::string what) {
@@ -85,20 +87,33 @@ Result<YAML::Node> LoadYamlMapping(const std::filesystem::path& yaml) {
   return root;
 }
 
-Status CheckKnownKeys(const YAML::Node& root, const std::filesystem::path& yaml) {
+// The top-level keys: a key given twice is an error (which value would map_server use?); keys
+// map_server does not read are returned for a warning (map_server and Nav2 ignore them, and real
+// maps carry them, e.g. `map_name`).
+Result<std::vector<std::string>> CheckKeys(const YAML::Node& root,
+                                           const std::filesystem::path& yaml) {
   static const std::set<std::string> kKnown = {"image",           "resolution",  "origin", "negate",
                                                "occupied_thresh", "free_thresh", "mode"};
-  std::string unknown;
+  std::set<std::string> seen;
+  std::vector<std::string> unknown;
   for (const auto& kv : root) {
     const std::string key = kv.first.IsScalar() ? kv.first.Scalar() : "<non-scalar key>";
-    if (!kKnown.contains(key)) unknown += (unknown.empty() ? "'" : ", '") + key + "'";
+    if (!seen.insert(key).second) {
+      return MakeError(ErrorCode::kInvalidArgument, yaml.string(), ": key '", key,
+                       "' is given more than once");
+    }
+    if (!kKnown.contains(key)) unknown.push_back(key);
   }
-  if (!unknown.empty()) {
-    return MakeError(ErrorCode::kInvalidArgument, yaml.string(), ": unknown key(s) ", unknown,
-                     " (known: image, resolution, origin, negate, occupied_thresh, free_thresh, "
-                     "mode)");
-  }
-  return OkStatus();
+  return unknown;
+}
+
+std::string UnknownKeysWarning(const std::filesystem::path& yaml,
+                               const std::vector<std::string>& unknown) {
+  std::string names;
+  for (const std::string& key : unknown) names += (names.empty() ? "'" : ", '") + key + "'";
+  return "warning: " + yaml.string() + ": ignored key(s) " + names +
+         " that map_server does not read (it reads image, resolution, origin, negate, "
+         "occupied_thresh, free_thresh, mode)";
 }
 
 // The map image's path, relative paths resolved against the YAML's folder.
@@ -188,8 +203,8 @@ Result<RosMode> ReadMode(const YAML::Node& root, const std::filesystem::path& ya
 
 Result<RosYaml> ParseRosYaml(const std::filesystem::path& yaml) {
   RN_ASSIGN_OR_RETURN(const YAML::Node root, LoadYamlMapping(yaml));
-  RN_RETURN_IF_ERROR(CheckKnownKeys(root, yaml));
   RosYaml out;
+  RN_ASSIGN_OR_RETURN(out.unknown_keys, CheckKeys(root, yaml));
   try {
     RN_ASSIGN_OR_RETURN(out.image, ReadImagePath(root, yaml));
     RN_ASSIGN_OR_RETURN(out.resolution, ReadNumber(root, yaml, "resolution"));
@@ -266,8 +281,8 @@ Image ShownRosImage(const Image& image, bool negate) {
   return shown;
 }
 
-std::string DescribeRosMap(const RosYaml& spec, const Image& image, const OccupancyGrid& grid,
-                           std::int64_t graded) {
+std::string DescribeRosMap(const std::filesystem::path& yaml, const RosYaml& spec,
+                           const Image& image, const OccupancyGrid& grid, std::int64_t graded) {
   const char* mode_name = spec.mode == RosMode::kTrinary ? "trinary"
                           : spec.mode == RosMode::kScale ? "scale"
                                                          : "raw";
@@ -281,6 +296,7 @@ std::string DescribeRosMap(const RosYaml& spec, const Image& image, const Occupa
   if (graded > 0) {
     notes += " (" + std::to_string(graded) + " graded cells read as unknown)";
   }
+  if (!spec.unknown_keys.empty()) notes += "; " + UnknownKeysWarning(yaml, spec.unknown_keys);
   return notes;
 }
 
@@ -303,7 +319,7 @@ Result<FloorPlan> LoadRosMap(const std::filesystem::path& yaml, std::int64_t max
       FloorPlan plan,
       internal::RasterFloorPlan(MapSourceKind::kRosYaml, yaml.string(), std::move(grid),
                                 ShownRosImage(image, spec.negate), "ROS map " + yaml.string()));
-  plan.notes = DescribeRosMap(spec, image, plan.grid, cells.graded);
+  plan.notes = DescribeRosMap(yaml, spec, image, plan.grid, cells.graded);
   return plan;
 }
 

@@ -129,7 +129,6 @@ TEST(LoadRosMap, AbsurdFieldsAreNamed) {
   ExpectYamlError(Replace(kGood, "origin: [0, 0, 0]", "origin: [0, a, 0]"), "'origin'");
   ExpectYamlError(Replace(kGood, "negate: 0", "negate: 2"), "'negate'");
   ExpectYamlError(kGood + "mode: fuzzy\n", "'mode'");
-  ExpectYamlError(kGood + "colour: red\nsize: 3\n", "'colour', 'size'");
   ExpectYamlError("image: [unclosed\n", "not valid YAML");
   ExpectYamlError("- just\n- a list\n", "mapping");
 }

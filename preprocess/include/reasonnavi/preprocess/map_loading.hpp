@@ -101,9 +101,11 @@ Result<FloorPlan> LoadImageMap(const std::filesystem::path& path,
 
 // ROS map_server map: the YAML names the image relative to its own directory. Fields: image,
 // resolution, origin [x, y, yaw] (yaw must be 0), negate (0/1/bool), occupied_thresh,
-// free_thresh, mode (trinary | scale | raw; default trinary). Unknown keys are errors.
-// Errors: kNotFound (YAML or image missing); kInvalidArgument (malformed YAML, a missing or
-//         absurd field, named with the file; no free or no occupied cells);
+// free_thresh, mode (trinary | scale | raw; default trinary). Other keys (e.g. `map_name`) are
+// ignored, as map_server ignores them, with a warning naming them in `notes`; a key given twice
+// is an error.
+// Errors: kNotFound (YAML or image missing); kInvalidArgument (malformed YAML, a duplicate key,
+//         a missing or absurd field, named with the file; no free or no occupied cells);
 //         kResourceExhausted (image larger than max_pixels).
 Result<FloorPlan> LoadRosMap(const std::filesystem::path& yaml,
                              std::int64_t max_pixels = kDefaultMaxPixels);
