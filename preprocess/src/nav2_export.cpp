@@ -113,13 +113,37 @@ Status WriteNav2Map(const SiteMap& site, const std::filesystem::path& dir) {
   return internal::WriteTextAtomically(dir / "map.yaml", Nav2MapYamlText(site, "map.pgm"));
 }
 
-Result<Nav2GoalPose> GoalPose(const SiteMap& site, const Nav2Goal& goal) {
-  const Room* room = FindRoom(site, goal.room);
-  if (room == nullptr) {
-    return MakeError(ErrorCode::kNotFound, "goal pose for '", goal.name, "': room id ",
-                     goal.room.valid() ? std::to_string(goal.room.value) : "(none)",
-                     " is not a room of map '", site.name, "'");
+namespace {
+
+// The goal's room, or for a decision without one (direct coordinates) the room of the nearest
+// free labelled cell.
+Result<const Room*> GoalRoom(const SiteMap& site, const Nav2Goal& goal) {
+  if (goal.room.valid()) {
+    const Room* room = FindRoom(site, goal.room);
+    if (room == nullptr) {
+      return MakeError(ErrorCode::kNotFound, "goal pose for '", goal.name, "': room id ",
+                       goal.room.value, " is not a room of map '", site.name, "'");
+    }
+    return room;
   }
+  std::vector<int> labels;
+  for (const Room& r : site.rooms) labels.push_back(static_cast<int>(r.id.value) + 1);
+  const std::optional<Cell> cell =
+      internal::FreeSpace(site, labels).Nearest(goal.position, kGoalSnapRadius_m);
+  const Room* room = nullptr;
+  if (cell) room = FindRoom(site, RoomId{site.room_labels.at(*cell) - 1});
+  if (room == nullptr) {
+    return MakeError(ErrorCode::kNotFound, "goal pose for '", goal.name, "': (", goal.position.x,
+                     ", ", goal.position.y, ") is not within ", kGoalSnapRadius_m,
+                     " m of a free cell of any room");
+  }
+  return room;
+}
+
+}  // namespace
+
+Result<Nav2GoalPose> GoalPose(const SiteMap& site, const Nav2Goal& goal) {
+  RN_ASSIGN_OR_RETURN(const Room* room, GoalRoom(site, goal));
   const internal::FreeSpace space(site, {static_cast<int>(room->id.value) + 1});
   const std::optional<Cell> cell = space.Nearest(goal.position, kGoalSnapRadius_m);
   if (!cell) {
@@ -130,9 +154,11 @@ Result<Nav2GoalPose> GoalPose(const SiteMap& site, const Nav2Goal& goal) {
   const GridFrame& frame = site.plan.grid.frame;
   const bool own_cell = frame.WorldToCell(goal.position) == cell;
   const Point2 at = own_cell ? goal.position : frame.CellCenter(*cell);
-  return Nav2GoalPose{.goal = goal,
-                      .pose = {.x = at.x, .y = at.y, .yaw = FacingYaw(*room, at)},
-                      .moved_m = Distance(at, goal.position)};
+  Nav2GoalPose out{.goal = goal,
+                   .pose = {.x = at.x, .y = at.y, .yaw = FacingYaw(*room, at)},
+                   .moved_m = Distance(at, goal.position)};
+  out.goal.room = room->id;
+  return out;
 }
 
 std::string GoalPosesYaml(const SiteMap& site, const std::vector<Nav2GoalPose>& poses) {

@@ -7,5 +7,7 @@ reasonnavi_add_test(deploy
     candidate_providers_test.cpp
     navigator_config_test.cpp
     agent_factory_test.cpp
+    nav2_export_test.cpp  # issue 14: export --nav2
+  LIBS nlohmann_json::nlohmann_json yaml-cpp
 )
 target_include_directories(reasonnavi_deploy_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/sim)

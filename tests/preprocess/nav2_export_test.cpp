@@ -219,6 +219,19 @@ TEST(GoalPose, FacesTheRoomCentreFromFreeSpaceInTheRoom) {
   EXPECT_NEAR(wall->moved_m, 0.1, 1e-9);
 }
 
+TEST(GoalPose, ARoomlessDecisionTakesTheRoomAtItsPosition) {
+  const SiteMap site = TwoRoomSite();
+  auto direct = GoalPose(site, {.name = "lamp", .position = {0.56, 1.95}});  // On the wall.
+  ASSERT_TRUE(direct.has_value()) << direct.error().message;
+  const Cell cell = *site.plan.grid.frame.WorldToCell(direct->pose.position());
+  EXPECT_TRUE(site.plan.grid.IsFree(cell));
+  EXPECT_EQ(site.room_labels.at(cell), static_cast<int>(direct->goal.room.value) + 1);
+  EXPECT_EQ(direct->goal.room, RoomId{1});  // x = 0.56 is nearer room 2's first column.
+  auto outside = GoalPose(site, {.name = "lamp", .position = {5.0, 5.0}});
+  ASSERT_FALSE(outside.has_value());
+  EXPECT_EQ(outside.error().code, ErrorCode::kNotFound);
+}
+
 TEST(GoalPose, RefusesAnUnknownRoomOrAFarWaypoint) {
   const SiteMap site = TwoRoomSite();
   auto unknown = GoalPose(site, {.name = "bed", .room = RoomId{7}, .position = {1.0, 1.5}});

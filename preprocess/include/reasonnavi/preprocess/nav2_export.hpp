@@ -85,7 +85,7 @@ struct Nav2Goal {
   std::string name;    // The goal's text ("bed"), or "image <sha256 prefix>".
   std::string kind;    // "object", "text", "image".
   std::string source;  // "override", "approved", "decision".
-  RoomId room;         // The decision's room.
+  RoomId room;         // The decision's room; unset: the room at `position`.
   NodeId node;         // Unset for direct-coordinate decisions.
   Point2 position;     // The waypoint [m].
 };
@@ -99,8 +99,10 @@ struct Nav2GoalPose {
 // The pose for a goal: the waypoint, or the nearest free cell of its room within 1 m when the
 // waypoint's cell is not free or not in that room; the yaw faces the room's centroid, or when
 // the pose is within 0.3 m of it, the farthest vertex of the room's outline (a robot standing
-// at the centre looks across the room). Errors: kNotFound (goal.room is not a room of the site);
-// kFailedPrecondition (no free cell of the room within 1 m of the waypoint).
+// at the centre looks across the room). A goal without a room (a direct-coordinate decision)
+// takes the room of the nearest free room cell; the result's goal.room is set either way.
+// Errors: kNotFound (goal.room is not a room of the site, or no room cell within 1 m of a
+// roomless goal); kFailedPrecondition (no free cell of the room within 1 m of the waypoint).
 Result<Nav2GoalPose> GoalPose(const SiteMap& site, const Nav2Goal& goal);
 std::string GoalPosesYaml(const SiteMap& site, const std::vector<Nav2GoalPose>& poses);
 // Errors: kPermissionDenied (cannot write `path`).
