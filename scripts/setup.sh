@@ -16,6 +16,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   nlohmann-json3-dev libyaml-cpp-dev libdxflib-dev libcli11-dev libcpp-httplib-dev
   clang-format clang-tidy  # the style gates (style_format, style_tidy): Debian's version 14
+  gdal-bin  # test only: ogrinfo checks that GDAL reads the GeoJSON exports' local CRS
 )
 want_browser=0
 want_docs=0

@@ -16,6 +16,7 @@
 #include <string>
 
 #include "reasonnavi/core/grid_traversal.hpp"
+#include "reasonnavi/preprocess/export.hpp"
 #include "reasonnavi/preprocess/map_loading.hpp"
 #include "test_data.hpp"
 
@@ -197,6 +198,34 @@ TEST(RouteGraph, GeoJsonHasTheShapeNav2RouteReads) {
   EXPECT_EQ(room1["room"], 1);
   EXPECT_EQ(room1["name"], "STUDY");
   EXPECT_EQ(room1["type"], "office");
+}
+
+TEST(GisGeoJson, DeclaresTheLocalCrsAndHoldsGridDoorsAndAdjacency) {
+  const SiteMap site = TwoRoomSite();
+  const auto doc = nlohmann::json::parse(GeoJsonText(site));
+  EXPECT_EQ(doc["crs"]["type"], "name");
+  const std::string wkt = doc["crs"]["properties"]["name"];
+  EXPECT_EQ(wkt, LocalCrsWkt(site.name));
+  EXPECT_NE(wkt.find("EDATUM[\"two \"\"rooms\"\" map origin\"]"), std::string::npos) << wkt;
+  EXPECT_NE(wkt.find("LENGTHUNIT[\"metre\",1]"), std::string::npos);
+  EXPECT_FALSE(doc.contains("crs_note"));
+  EXPECT_EQ(doc["grid"]["frame"], "map");
+  EXPECT_DOUBLE_EQ(doc["grid"]["resolution_m"].get<double>(), 0.1);
+  EXPECT_EQ(doc["grid"]["origin"], nlohmann::json::parse("[-1, 0.5]"));
+  EXPECT_EQ(doc["grid"]["rows"], kRows);
+  EXPECT_EQ(doc["grid"]["cols"], kCols);
+  std::map<std::string, nlohmann::json> by_kind;
+  for (const auto& f : doc["features"]) by_kind[f["properties"]["kind"]] = f;
+  const auto& door = by_kind.at("door");
+  EXPECT_EQ(door["geometry"]["type"], "LineString");
+  EXPECT_EQ(door["geometry"]["coordinates"], nlohmann::json::parse("[[0.55,1.7],[0.55,1.3]]"));
+  EXPECT_EQ(door["properties"]["rooms"], nlohmann::json::parse("[1,2]"));
+  EXPECT_NEAR(door["properties"]["width_m"].get<double>(), 0.4, 1e-12);
+  const auto& adjacency = by_kind.at("adjacency");
+  EXPECT_EQ(adjacency["properties"]["rooms"], nlohmann::json::parse("[1,2]"));
+  EXPECT_EQ(adjacency["properties"]["doors"], 1);
+  EXPECT_DOUBLE_EQ(adjacency["properties"]["shared_boundary_m"].get<double>(), 0.4);
+  EXPECT_EQ(doc["features"].size(), 4u);  // 2 rooms, no nodes, 1 door, 1 adjacency.
 }
 
 TEST(GoalPose, FacesTheRoomCentreFromFreeSpaceInTheRoom) {
