@@ -49,7 +49,7 @@ namespace {
 
 using namespace reasonnavi;
 namespace fs = std::filesystem;
-using json = nlohmann::json;
+using Json = nlohmann::json;
 
 struct Options {
   std::string out;
@@ -268,7 +268,7 @@ class RecordingAgent : public Agent, public sim::WaypointReporter {
 
 Result<sim::AgentFactory> MakeFactory(const RunConfig& rc,
                                       std::shared_ptr<deploy::SceneSites> sites,
-                                      std::shared_ptr<ExecutorOutcomes> outcomes) {
+                                      const std::shared_ptr<ExecutorOutcomes>& outcomes) {
   if (rc.reasoner.empty()) {
     return sim::AgentFactory([](const sim::EpisodeContext& c) -> Result<std::unique_ptr<Agent>> {
       return sim::MakeOraclePathAgent(c);
@@ -336,7 +336,7 @@ Result<ConfigResult> RunConfiguration(const RunConfig& rc, const SceneSet& set, 
   return cr;
 }
 
-json SummaryJson(const sim::MetricSummary& s, const sim::MetricSummary& reference) {
+Json SummaryJson(const sim::MetricSummary& s, const sim::MetricSummary& reference) {
   return {{"episodes", s.episodes},
           {"sr", s.success_rate},
           {"spl", s.spl},
@@ -355,18 +355,18 @@ Status WriteText(const fs::path& path, const std::string& text) {
 }
 
 Status WriteSummary(const std::vector<ConfigResult>& all, const SceneSet& set, const Options& o) {
-  json j = {{"episodes", o.episodes},
+  Json j = {{"episodes", o.episodes},
             {"seed", sim::EvalConfig{}.random_seed},
             {"houses", set.houses},
             {"real_maps", set.real_maps},
             {"real_maps_absent", set.real_absent},
-            {"configs", json::object()}};
+            {"configs", Json::object()}};
   for (const ConfigResult& cr : all) {
-    json c = {
+    Json c = {
         {"reasoner", cr.config.reasoner.empty() ? "oracle-path agent" : cr.config.reasoner},
         {"detector", cr.config.noisy_detector ? "miss 0.1, fp 0.02, confusion 0" : "perfect"}};
     for (Group g : {kHouses, kReal, kAll}) {
-      c[kGroupNames[g]] = set.real_absent && g == kReal ? json("absent")
+      c[kGroupNames[g]] = set.real_absent && g == kReal ? Json("absent")
                                                         : SummaryJson(cr.group[g], all[0].group[g]);
     }
     j["configs"][cr.config.name] = c;
@@ -612,7 +612,8 @@ int Fail(const Error& e) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+// CLI11 and the standard library may throw; an exception that escapes ends the benchmark run.
+int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
   Options o;
   CLI::App app(
       "ObjectNav figures of reasonnavi (issue 5) on generated houses and furnished real maps");

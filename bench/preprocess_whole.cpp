@@ -385,7 +385,8 @@ std::string Fmt(double v, int decimals) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+// CLI11 and the standard library may throw; an exception that escapes ends the benchmark run.
+int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
   Options o;
   CLI::App app{
       "Whole preprocess (load .. bundle written) on the shared maps, against a plain "

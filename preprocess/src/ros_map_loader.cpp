@@ -39,7 +39,8 @@ struct RosYaml {
   std::vector<std::string> unknown_keys;  // Ignored, as map_server ignores them; warned about.
 };
 
-Error FieldError(const std::filesystem::path& yaml, std::string_view field, std::string what) {
+Error FieldError(const std::filesystem::path& yaml, std::string_view field,
+                 const std::string& what) {
   return MakeError(ErrorCode::kInvalidArgument, yaml.string(), ": field '", std::string(field),
                    "' ", what);
 }

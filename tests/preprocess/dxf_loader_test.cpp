@@ -90,7 +90,7 @@ class DxfText {
     return o.str();
   }
   std::filesystem::path Write(const std::string& scratch) const {
-    const auto path = testing::ScratchDir(scratch) / "t.dxf";
+    auto path = testing::ScratchDir(scratch) / "t.dxf";
     std::ofstream(path) << str();
     return path;
   }

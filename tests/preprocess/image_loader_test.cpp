@@ -22,7 +22,7 @@ Image Grey(int w, int h, std::uint8_t fill) {
 
 std::filesystem::path WriteScratch(const std::string& dir, const std::string& name,
                                    const Image& img) {
-  const auto path = testing::ScratchDir(dir) / name;
+  auto path = testing::ScratchDir(dir) / name;
   EXPECT_TRUE(WritePng(path, img).has_value());
   return path;
 }
@@ -76,7 +76,8 @@ TEST(LoadImageMap, TransparentPixelsAreUnknown) {
   Image img{.width = 4, .height = 4, .channels = 4};
   img.pixels.assign(img.size_bytes(), 255);
   for (int i = 0; i < 4; ++i) {  // Top row: opaque black wall.
-    for (int c = 0; c < 3; ++c) img.pixels[static_cast<std::size_t>(4 * i + c)] = 0;
+    for (int c = 0; c < 3; ++c)
+      img.pixels[(4 * static_cast<std::size_t>(i)) + static_cast<std::size_t>(c)] = 0;
   }
   img.pixels[4 * 15 + 3] = 0;  // Last pixel transparent.
   const auto path = WriteScratch("alpha", "a.png", img);

@@ -33,23 +33,25 @@ OccupancyGrid Reference() {
 
 TEST(RosYamlShapes, WhatRobotsWriteLoadsToTheSameCells) {
   const OccupancyGrid reference = Reference();
+  // Each shape is joined with + so that no element is two adjacent literals.
+  const std::string kThresh = "occupied_thresh: 0.65\nfree_thresh: 0.196\n";
   const std::vector<std::string> shapes = {
       // ROS 1 map_saver: six decimals, no mode.
-      "image: tiny10.pgm\nresolution: 0.500000\norigin: [-1.000000, 2.000000, 0.000000]\n"
-      "negate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n\n",
+      std::string("image: tiny10.pgm\nresolution: 0.500000\n") +
+          "origin: [-1.000000, 2.000000, 0.000000]\nnegate: 0\n" + kThresh + "\n",
       // Nav2 map_saver: mode first, integers in the origin.
-      "image: tiny10.pgm\nmode: trinary\nresolution: 0.5\norigin: [-1, 2, 0]\nnegate: 0\n"
-      "occupied_thresh: 0.65\nfree_thresh: 0.196\n",
+      "image: tiny10.pgm\nmode: trinary\nresolution: 0.5\norigin: [-1, 2, 0]\nnegate: 0\n" +
+          kThresh,
       // Comments after values and on their own lines (as in room_segmentation_real's homes).
-      "image: tiny10.pgm\nresolution: 0.5\norigin: [-1.0, 2.0, 0.000000]   #The 2-D pose of the "
-      "lower-left pixel in the map\noccupied_thresh: 0.65\nfree_thresh: 0.196\nnegate: 0\n"
-      "# -9.65  2.75 = 12.4\n",
+      std::string("image: tiny10.pgm\nresolution: 0.5\norigin: [-1.0, 2.0, 0.000000]   ") +
+          "#The 2-D pose of the lower-left pixel in the map\n" + kThresh +
+          "negate: 0\n# -9.65  2.75 = 12.4\n",
       // ./ relative image path, negate as a bool, Windows line endings.
-      "image: ./map.pgm\r\nresolution: 0.5\r\norigin: [-1, 2, 0]\r\nnegate: false\r\n"
-      "occupied_thresh: 0.65\r\nfree_thresh: 0.196\r\n",
+      std::string("image: ./map.pgm\r\nresolution: 0.5\r\norigin: [-1, 2, 0]\r\n") +
+          "negate: false\r\noccupied_thresh: 0.65\r\nfree_thresh: 0.196\r\n",
       // Flow mapping, as some launch tools write it.
-      "{image: tiny10.pgm, resolution: 0.5, origin: [-1, 2, 0], negate: 0, occupied_thresh: 0.65, "
-      "free_thresh: 0.196}\n",
+      std::string("{image: tiny10.pgm, resolution: 0.5, origin: [-1, 2, 0], negate: 0, ") +
+          "occupied_thresh: 0.65, free_thresh: 0.196}\n",
   };
   for (const std::string& yaml : shapes) {
     auto plan = LoadRosMap(WriteYaml(yaml));

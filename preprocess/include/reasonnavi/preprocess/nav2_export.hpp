@@ -66,10 +66,11 @@ struct RouteEdge {
 };
 
 struct RouteGraph {
-  std::vector<RouteNode> nodes;
-  std::vector<RouteEdge> edges;    // Both directions of every link.
-  std::vector<std::string> notes;  // What was left out and why (a room or door with no free cell,
-                                   // a door its room cannot reach through free space).
+  std::vector<RouteNode> nodes;  // nodes[i].id == i + 1.
+  std::vector<RouteEdge> edges;  // Both directions of every link.
+  // What was left out and why: a room or door with no free cell nearby, a door its rooms cannot
+  // reach through free space, a graph without edges (which nav2_route refuses).
+  std::vector<std::string> notes;
 };
 
 // Deterministic. Every edge's straight segment crosses only free cells of its room or of the
