@@ -680,38 +680,25 @@ Status Validate(const DxfLoadConfig& config) {
     return MakeError(ErrorCode::kInvalidArgument, "DxfLoadConfig.units '", *config.units,
                      "' is not one of m, cm, mm, in, ft (also dm, yd)");
   }
-  auto positive = [](double v) { return std::isfinite(v) && v > 0.0; };
-  if (!positive(config.resolution_m)) {
-    return MakeError(ErrorCode::kInvalidArgument,
-                     "DxfLoadConfig.resolution_m must be a positive number, got ",
-                     config.resolution_m);
-  }
-  if (!positive(config.min_wall_thickness_m)) {
-    return MakeError(ErrorCode::kInvalidArgument,
-                     "DxfLoadConfig.min_wall_thickness_m must be > 0, got ",
-                     config.min_wall_thickness_m);
-  }
-  if (!std::isfinite(config.margin_m) || config.margin_m < 0.0) {
-    return MakeError(ErrorCode::kInvalidArgument, "DxfLoadConfig.margin_m must be >= 0, got ",
-                     config.margin_m);
-  }
-  if (!std::isfinite(config.min_free_width_m) || config.min_free_width_m < 0.0) {
-    return MakeError(ErrorCode::kInvalidArgument,
-                     "DxfLoadConfig.min_free_width_m must be >= 0, got ", config.min_free_width_m);
-  }
-  if (!std::isfinite(config.min_region_area_m2) || config.min_region_area_m2 < 0.0) {
-    return MakeError(ErrorCode::kInvalidArgument,
-                     "DxfLoadConfig.min_region_area_m2 must be >= 0, got ",
-                     config.min_region_area_m2);
-  }
-  if (!std::isfinite(config.outside_gap_close_m) || config.outside_gap_close_m < 0.0) {
-    return MakeError(ErrorCode::kInvalidArgument,
-                     "DxfLoadConfig.outside_gap_close_m must be >= 0, got ",
-                     config.outside_gap_close_m);
-  }
-  if (!std::isfinite(config.cluster_gap_m) || config.cluster_gap_m < 0.0) {
-    return MakeError(ErrorCode::kInvalidArgument, "DxfLoadConfig.cluster_gap_m must be >= 0, got ",
-                     config.cluster_gap_m);
+  struct Field {
+    const char* name;
+    double value;
+    double lo;
+    double hi;
+    const char* unit;
+  };
+  for (const Field& f : {
+           Field{"resolution_m", config.resolution_m, internal::kMinResolution_m,
+                 internal::kMaxResolution_m, "m/cell"},
+           Field{"min_wall_thickness_m", config.min_wall_thickness_m, 1e-3, 5.0, "m"},
+           Field{"margin_m", config.margin_m, 0.0, 100.0, "m"},
+           Field{"min_free_width_m", config.min_free_width_m, 0.0, 10.0, "m"},
+           Field{"min_region_area_m2", config.min_region_area_m2, 0.0, 1e4, "m^2"},
+           Field{"outside_gap_close_m", config.outside_gap_close_m, 0.0, 50.0, "m"},
+           Field{"cluster_gap_m", config.cluster_gap_m, 0.0, 1e4, "m"},
+       }) {
+    RN_RETURN_IF_ERROR(
+        internal::CheckRange(std::string("DxfLoadConfig.") + f.name, f.value, f.lo, f.hi, f.unit));
   }
   if (config.render_long_side_px < 64 || config.render_long_side_px > 16384) {
     return MakeError(ErrorCode::kInvalidArgument,

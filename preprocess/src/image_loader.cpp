@@ -117,15 +117,15 @@ RasterThresholds ChooseThresholds(const std::array<std::int64_t, 256>& hist,
 }  // namespace internal
 
 Status Validate(const ImageLoadConfig& config) {
-  if (!std::isfinite(config.resolution_m) || config.resolution_m <= 0.0) {
-    return MakeError(ErrorCode::kInvalidArgument,
-                     "ImageLoadConfig.resolution_m must be a positive number of metres per pixel, "
-                     "got ",
-                     config.resolution_m);
-  }
-  if (!std::isfinite(config.origin.x) || !std::isfinite(config.origin.y)) {
-    return MakeError(ErrorCode::kInvalidArgument, "ImageLoadConfig.origin must be finite");
-  }
+  RN_RETURN_IF_ERROR(internal::CheckRange("ImageLoadConfig.resolution_m", config.resolution_m,
+                                          internal::kMinResolution_m, internal::kMaxResolution_m,
+                                          "m/px"));
+  RN_RETURN_IF_ERROR(internal::CheckRange("ImageLoadConfig.origin.x", config.origin.x,
+                                          -internal::kMaxCoordinate_m, internal::kMaxCoordinate_m,
+                                          "m"));
+  RN_RETURN_IF_ERROR(internal::CheckRange("ImageLoadConfig.origin.y", config.origin.y,
+                                          -internal::kMaxCoordinate_m, internal::kMaxCoordinate_m,
+                                          "m"));
   for (const auto& [name, value] : {std::pair{"free_threshold", config.free_threshold},
                                     std::pair{"occupied_threshold", config.occupied_threshold}}) {
     if (value && (*value < 0 || *value > 255)) {

@@ -1,11 +1,35 @@
 // loader_common.cpp: see loader_common.hpp.
 #include "loader_common.hpp"
 
+#include <array>
+#include <cstdio>
 #include <utility>
 
 #include "reasonnavi/preprocess/image_io.hpp"
 
 namespace reasonnavi::preprocess::internal {
+
+std::string Short(double value) {
+  std::array<char, 32> text{};
+  std::snprintf(text.data(), text.size(), "%.6g", value);
+  return text.data();
+}
+
+Status CheckRange(std::string_view field, double value, double lo, double hi,
+                  std::string_view unit) {
+  if (value >= lo && value <= hi) return OkStatus();  // False for NaN.
+  return MakeError(ErrorCode::kInvalidArgument, std::string(field), " must be in [", Short(lo),
+                   ", ", Short(hi), "] ", std::string(unit), ", got ", Short(value));
+}
+
+Status CheckPlausibleFrame(const GridFrame& frame, std::string_view where) {
+  const std::string prefix = std::string(where) + ": ";
+  RN_RETURN_IF_ERROR(CheckRange(prefix + "resolution", frame.resolution_m, kMinResolution_m,
+                                kMaxResolution_m, "m/cell"));
+  RN_RETURN_IF_ERROR(
+      CheckRange(prefix + "origin x", frame.origin.x, -kMaxCoordinate_m, kMaxCoordinate_m, "m"));
+  return CheckRange(prefix + "origin y", frame.origin.y, -kMaxCoordinate_m, kMaxCoordinate_m, "m");
+}
 
 CellCounts CountCells(const OccupancyGrid& grid) {
   CellCounts counts;

@@ -12,6 +12,24 @@
 
 namespace reasonnavi::preprocess::internal {
 
+// Plausible ranges of a floor plan's numbers. A cell is 1 mm to 5 m; a world coordinate is within
+// 10,000 km of zero (UTM northings fit; beyond it geometry loses the precision CGAL needs).
+inline constexpr double kMinResolution_m = 1e-3;
+inline constexpr double kMaxResolution_m = 5.0;
+inline constexpr double kMaxCoordinate_m = 1e7;
+
+// A number for a message: "%.6g" ("1e+300", "0.05", "nan").
+std::string Short(double value);
+
+// kInvalidArgument "<field> must be in [lo, hi] <unit>, got <value>" unless lo <= value <= hi
+// (NaN and infinities fail).
+Status CheckRange(std::string_view field, double value, double lo, double hi,
+                  std::string_view unit);
+
+// kInvalidArgument naming `where` unless the frame's resolution and origin are in the ranges
+// above.
+Status CheckPlausibleFrame(const GridFrame& frame, std::string_view where);
+
 struct CellCounts {
   std::int64_t free = 0;
   std::int64_t occupied = 0;

@@ -24,6 +24,8 @@
 #include <random>
 #include <vector>
 
+#include "loader_common.hpp"
+
 namespace reasonnavi::preprocess {
 namespace {
 
@@ -242,30 +244,27 @@ std::vector<NavNode> NumberNodes(const std::vector<Sample>& samples,
 
 }  // namespace
 
+namespace {
+
+Status CheckWallPadding(double wall_padding_m) {
+  return internal::CheckRange("node sampling: wall_padding_m", wall_padding_m, 0.0, 10.0, "m");
+}
+
+}  // namespace
+
 Status Validate(const NodeSamplingConfig& config) {
-  if (!std::isfinite(config.radius_m) || config.radius_m <= 0.0) {
-    return MakeError(ErrorCode::kInvalidArgument,
-                     "node sampling: radius_m must be a finite value > 0, got ", config.radius_m);
-  }
+  RN_RETURN_IF_ERROR(
+      internal::CheckRange("node sampling: radius_m", config.radius_m, 0.01, 100.0, "m"));
   if (config.attempts < 1 || config.attempts > 1000) {
     return MakeError(ErrorCode::kInvalidArgument,
                      "node sampling: attempts must be in 1..1000, got ", config.attempts);
   }
-  if (!std::isfinite(config.wall_padding_m) || config.wall_padding_m < 0.0) {
-    return MakeError(ErrorCode::kInvalidArgument,
-                     "node sampling: wall_padding_m must be a finite value >= 0, got ",
-                     config.wall_padding_m);
-  }
-  return OkStatus();
+  return CheckWallPadding(config.wall_padding_m);
 }
 
 Result<BinaryMask> ErodedWalkableMask(const OccupancyGrid& grid, double wall_padding_m) {
   RN_RETURN_IF_ERROR(Validate(grid));
-  if (!std::isfinite(wall_padding_m) || wall_padding_m < 0.0) {
-    return MakeError(ErrorCode::kInvalidArgument,
-                     "node sampling: wall_padding_m must be a finite value >= 0, got ",
-                     wall_padding_m);
-  }
+  RN_RETURN_IF_ERROR(CheckWallPadding(wall_padding_m));
   const int rows = grid.frame.rows;
   const int cols = grid.frame.cols;
   BinaryMask out(rows, cols, 0);
@@ -326,6 +325,14 @@ Status ValidateInputs(const OccupancyGrid& grid, const LabelImage& rooms,
                       const NodeSamplingConfig& config) {
   RN_RETURN_IF_ERROR(Validate(config));
   RN_RETURN_IF_ERROR(Validate(grid));
+  // Bridson's background grid has (extent / radius)^2 slots: a spacing under one cell would
+  // allocate far more slots than cells (and place a node on every cell).
+  if (config.radius_m < grid.frame.resolution_m) {
+    return MakeError(ErrorCode::kInvalidArgument, "node sampling: radius_m (",
+                     internal::Short(config.radius_m), " m) is below one grid cell (",
+                     internal::Short(grid.frame.resolution_m),
+                     " m): choose a node spacing of at least one cell");
+  }
   if (!rooms.data.empty() && (rooms.rows != grid.frame.rows || rooms.cols != grid.frame.cols)) {
     return MakeError(ErrorCode::kInvalidArgument, "node sampling: room label image is ", rooms.rows,
                      "x", rooms.cols, " but the grid is ", grid.frame.rows, "x", grid.frame.cols);

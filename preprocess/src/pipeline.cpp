@@ -11,6 +11,7 @@
 #include <string>
 #include <utility>
 
+#include "loader_common.hpp"
 #include "reasonnavi/core/text.hpp"
 #include "reasonnavi/core/version.hpp"
 
@@ -238,6 +239,7 @@ Result<SiteMap> Preprocess(FloorPlan plan, const PreprocessConfig& config, Progr
   if (auto s = Validate(plan.grid); !s.has_value()) {
     return WithContext(s.error(), "preprocess: floor plan grid");
   }
+  RN_RETURN_IF_ERROR(internal::CheckPlausibleFrame(plan.grid.frame, "preprocess: floor plan grid"));
   RN_ASSIGN_OR_RETURN(MapCleaning cleaning, CleanStage(plan.grid, config, progress));
   return PreprocessCleaned(std::move(plan), cleaning, config, progress);
 }
@@ -248,6 +250,7 @@ Result<SiteMap> PreprocessCleaned(FloorPlan plan, const MapCleaning& cleaning,
   if (auto s = Validate(plan.grid); !s.has_value()) {
     return WithContext(s.error(), "preprocess: floor plan grid");
   }
+  RN_RETURN_IF_ERROR(internal::CheckPlausibleFrame(plan.grid.frame, "preprocess: floor plan grid"));
   if (cleaning.grid.frame != plan.grid.frame ||
       cleaning.changes.data.size() != plan.grid.cells.size()) {
     return MakeError(ErrorCode::kInvalidArgument,

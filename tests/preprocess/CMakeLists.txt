@@ -12,6 +12,7 @@ reasonnavi_add_test(preprocess
     render_test.cpp
     export_test.cpp
     pipeline_test.cpp
+    extreme_values_test.cpp  # issue 12: NaN, inf, 1e300, 1e-300 through Preprocess
     map_cleaning_test.cpp
     # rooms, room graph (helper "rooms")
     room_graph_test.cpp

@@ -40,8 +40,8 @@
 namespace reasonnavi::preprocess {
 
 struct ImageLoadConfig {
-  double resolution_m = 0.05;  // Edge of one pixel [m/px].
-  Point2 origin;               // World position of the lower-left corner of the image [m].
+  double resolution_m = 0.05;  // Edge of one pixel [m/px], in [0.001, 5].
+  Point2 origin;  // World position of the lower-left corner of the image [m], |x|, |y| <= 1e7.
   // Grey levels 0..255 (after `negate`): v <= occupied_threshold is a wall, v >= free_threshold
   // is free, values in between are unknown. Unset: Otsu's threshold t between dark and light
   // pixels, with a mid-grey band only if the image has one (see LoadImageMap).
@@ -61,7 +61,7 @@ struct DxfLoadConfig {
   std::string wall_layers_regex;
   // "m", "cm", "mm", "in", "ft": overrides $INSUNITS and the plausibility guess.
   std::optional<std::string> units;
-  double resolution_m = 0.05;  // Grid cell edge [m/cell].
+  double resolution_m = 0.05;  // Grid cell edge [m/cell], in [0.001, 5].
   // Walls are drawn at least this thick [m] (never thinner than one cell), so they are
   // watertight at the grid resolution.
   double min_wall_thickness_m = 0.05;

@@ -37,8 +37,8 @@ struct NodeSamplingConfig {
   std::uint64_t random_seed = 1;  // Fixed seed: same input, same nodes, on every run.
 };
 
-// Errors: kInvalidArgument naming the field (radius_m > 0 and finite, attempts in 1..1000,
-// wall_padding_m >= 0 and finite).
+// Errors: kInvalidArgument naming the field (radius_m in [0.01, 100], attempts in 1..1000,
+// wall_padding_m in [0, 10]; NaN and infinities fail).
 Status Validate(const NodeSamplingConfig& config);
 
 // The walkable mask after erosion by `wall_padding_m` (1 = a node may stand here), grid-sized.
@@ -49,7 +49,8 @@ Result<BinaryMask> ErodedWalkableMask(const OccupancyGrid& grid, double wall_pad
 
 // Deterministic for a given grid, labels and config. O(N * k) after the O(cells) erosion.
 // `rooms` must be grid-sized (0 = no room, k + 1 = room k) or empty (then no rooms are set).
-// Errors: kInvalidArgument (bad config, invalid grid, label image size differs from the grid);
+// Errors: kInvalidArgument (bad config, invalid grid, label image size differs from the grid,
+//         radius_m below one grid cell);
 //         kFailedPrecondition (no walkable cell left after the wall padding).
 Result<std::vector<NavNode>> SampleNodes(const OccupancyGrid& grid, const LabelImage& rooms,
                                          const NodeSamplingConfig& config = {});

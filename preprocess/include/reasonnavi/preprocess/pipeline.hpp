@@ -54,7 +54,8 @@ std::string ParametersJson(const PreprocessConfig& config);
 // reasonnavi_version and created_utc (now, UTC); source_sha256 is left empty for the caller,
 // who knows the input files. Deterministic except for created_utc.
 // Errors: those of Validate, CleanMap, SegmentRooms, BuildRoomGraph, SampleNodes and
-// RenderForMllm, prefixed with the stage ("segmentation: ...").
+// RenderForMllm, prefixed with the stage ("segmentation: ..."); kInvalidArgument when the grid's
+// resolution is outside [0.001, 5] m/cell or its origin farther than 1e7 m from zero.
 Result<SiteMap> Preprocess(FloorPlan plan, const PreprocessConfig& config = {},
                            Progress* progress = nullptr);
 
