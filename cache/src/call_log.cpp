@@ -132,11 +132,11 @@ std::optional<CallOutcome> ParseCallOutcome(std::string_view name) {
 
 namespace detail {
 
-Result<CallId> InsertCall(Connection& db, const CallRecord& call) {
-  if (call.cache_key.empty()) {
+Result<CallId> InsertCall(Connection& db, const CallRecord& record) {
+  if (record.cache_key.empty()) {
     return MakeError(ErrorCode::kInvalidArgument, "call.cache_key is empty");
   }
-  const std::vector<std::string> secrets = EnvironmentSecrets();
+  const CallRecord call = RedactCall(record, EnvironmentSecrets());
   RN_ASSIGN_OR_RETURN(
       CachedStatement stmt,
       db.Cached("INSERT INTO calls(cache_key, ok, provider, api, endpoint, model_requested, "
@@ -149,11 +149,11 @@ Result<CallId> InsertCall(Connection& db, const CallRecord& call) {
       .Bind(2, call.ok() ? 1 : 0)
       .Bind(3, call.provider)
       .Bind(4, call.api)
-      .Bind(5, RedactSecrets(call.endpoint, secrets))
+      .Bind(5, call.endpoint)
       .Bind(6, call.model_requested)
       .Bind(7, call.model_reported)
-      .Bind(8, RedactSecrets(call.request_json, secrets))
-      .Bind(9, RedactSecrets(call.response_body, secrets))
+      .Bind(8, call.request_json)
+      .Bind(9, call.response_body)
       .Bind(10, call.http_status)
       .Bind(11, call.latency_ms)
       .Bind(12, call.attempts)
@@ -164,9 +164,9 @@ Result<CallId> InsertCall(Connection& db, const CallRecord& call) {
       .Bind(17, call.finish_raw)
       .Bind(18, call.request_id)
       .Bind(19, call.text)
-      .Bind(20, RedactSecrets(call.reasoning_text, secrets))
+      .Bind(20, call.reasoning_text)
       .Bind(21, CallOutcomeName(call.outcome))
-      .Bind(22, RedactSecrets(call.error, secrets))
+      .Bind(22, call.error)
       .Bind(23, call.from_cache ? 1 : 0);
   RN_RETURN_IF_ERROR(stmt->Run());
   return CallId{sqlite3_last_insert_rowid(db.handle())};

@@ -78,6 +78,22 @@ void FindQueryValues(const std::string& lower, std::string_view name, std::vecto
   }
 }
 
+// The user information of "scheme://user:pass@host" URLs: the span between "://" and the '@'
+// that comes before the host's first '/', '?', '#', quote or white space.
+void FindUrlUserInfo(const std::string& lower, std::vector<Span>& spans) {
+  for (std::size_t at = lower.find("://"); at != std::string::npos;
+       at = lower.find("://", at + 3)) {
+    const std::size_t begin = at + 3;
+    std::size_t end = begin;
+    while (end < lower.size() && lower[end] != '@' && lower[end] != '/' && lower[end] != '?' &&
+           lower[end] != '#' && lower[end] != '"' && lower[end] != '\\' && lower[end] != '\'' &&
+           std::isspace(static_cast<unsigned char>(lower[end])) == 0) {
+      ++end;
+    }
+    if (end < lower.size() && lower[end] == '@' && end > begin) spans.push_back({begin, end});
+  }
+}
+
 }  // namespace
 
 std::string RedactSecrets(std::string_view text, const std::vector<std::string>& known_secrets) {
@@ -102,6 +118,7 @@ std::string RedactSecrets(std::string_view text, const std::vector<std::string>&
                                 std::string_view("apikey"), std::string_view("access_token")}) {
     FindQueryValues(lower, name, spans);
   }
+  FindUrlUserInfo(lower, spans);
   if (spans.empty()) return current;
   std::sort(spans.begin(), spans.end(),
             [](const Span& a, const Span& b) { return a.begin < b.begin; });
@@ -121,6 +138,15 @@ std::string RedactSecrets(std::string_view text, const std::vector<std::string>&
   }
   out.append(current, pos, std::string::npos);
   return out;
+}
+
+CallRecord RedactCall(CallRecord call, const std::vector<std::string>& known_secrets) {
+  for (std::string* text : {&call.endpoint, &call.model_requested, &call.model_reported,
+                            &call.request_json, &call.response_body, &call.finish_raw,
+                            &call.request_id, &call.text, &call.reasoning_text, &call.error}) {
+    *text = RedactSecrets(*text, known_secrets);
+  }
+  return call;
 }
 
 }  // namespace reasonnavi::cache

@@ -6,6 +6,7 @@
 
 #include "reasonnavi/cache/bundle.hpp"
 #include "reasonnavi/cache/decision_store.hpp"
+#include "reasonnavi/cache/redact.hpp"
 #include "reasonnavi/core/hash.hpp"
 
 namespace reasonnavi::reasoning {
@@ -34,14 +35,6 @@ std::vector<cache::DecisionAlternative> Alternatives(const Decision& d, const Si
   }
   for (RoomId r : d.chosen.room_alternatives) out.push_back({.room = r});
   return out;
-}
-
-// A call as stored: the record itself, with the known secrets of this store removed.
-CallRecord Redacted(CallRecord call, const std::vector<std::string>& secrets) {
-  call.request_json = cache::RedactSecrets(call.request_json, secrets);
-  call.response_body = cache::RedactSecrets(call.response_body, secrets);
-  call.error = cache::RedactSecrets(call.error, secrets);
-  return call;
 }
 
 Result<MapId> PickMap(const cache::Bundle& bundle, std::string_view map_name) {
@@ -172,12 +165,12 @@ Status BundleDecisionStore::SaveDecision(const Decision& d) {
   std::size_t counted = 0;
   for (const ReasonerRun& run : d.runs) {
     for (const CallRecord& c : run.calls) {
-      calls.emplace_back(Redacted(c, impl_->secrets), "reasoner:" + run.reasoner);
+      calls.emplace_back(cache::RedactCall(c, impl_->secrets), "reasoner:" + run.reasoner);
       ++counted;
     }
   }
   for (std::size_t i = counted; i < d.calls.size(); ++i) {
-    calls.emplace_back(Redacted(d.calls[i], impl_->secrets), "judge");
+    calls.emplace_back(cache::RedactCall(d.calls[i], impl_->secrets), "judge");
   }
   RN_ASSIGN_OR_RETURN(cache::DecisionId id, impl_->decisions->RecordDecisionWithCalls(out, calls));
   (void)id;

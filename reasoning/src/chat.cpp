@@ -9,6 +9,7 @@
 #include <functional>
 #include <nlohmann/json.hpp>
 
+#include "reasonnavi/cache/redact.hpp"
 #include "reasonnavi/core/hash.hpp"
 
 namespace reasonnavi::reasoning {
@@ -295,6 +296,7 @@ Result<BuiltRequest> Build(const ModelConfig& model, const Conversation& convers
   out.http.headers = HeadersFor(model.api, api_key);
   out.http.connect_timeout = model.connect_timeout;
   out.http.total_timeout = model.timeout;
+  out.http.max_response_bytes = model.max_response_bytes;
   // nlohmann::json objects are std::map-backed: dump() sorts keys, so this is canonical JSON.
   json key = {{"v", kCacheSchemaVersion}, {"api", std::string(ApiKindName(model.api))},
               {"endpoint", out.http.url}, {"model", model.model},
@@ -531,14 +533,6 @@ std::string ErrorParamOf(const std::string& body) {
   return "";
 }
 
-std::string Redact(std::string text, const std::string& secret) {
-  if (secret.size() < 4) return text;
-  for (auto pos = text.find(secret); pos != std::string::npos; pos = text.find(secret, pos)) {
-    text.replace(pos, secret.size(), "[redacted]");
-  }
-  return text;
-}
-
 }  // namespace
 
 std::string StripThinkBlocks(std::string_view text) {
@@ -672,15 +666,14 @@ CallRecord WithReply(CallRecord record, const Reply& reply) {
 
 // A 2xx response: its reply, or an error record. Gemini reports model, id and usage even in a
 // body without candidates, and the error record keeps them.
-CallRecord WithParsedReply(CallRecord record, const ModelConfig& model, const HttpResponse& http,
-                           const std::string& api_key) {
+CallRecord WithParsedReply(CallRecord record, const ModelConfig& model, const HttpResponse& http) {
   Result<Reply> reply = ParseReply(model, http);
   if (reply) return WithReply(std::move(record), *reply);
   if (const json j = json::parse(http.body, nullptr, false);
       model.api == ApiKind::kGemini && j.is_object()) {
     record = WithReply(std::move(record), GeminiUsage(j));
   }
-  return WithError(std::move(record), Redact(reply.error().message, api_key));
+  return WithError(std::move(record), reply.error().message);
 }
 
 // The repairs after a 400 naming a parameter (drop temperature, rename the token field, ...), or
@@ -723,14 +716,14 @@ Result<CallRecord> SendCall(const CallPlan& plan, BuiltRequest built, HttpTransp
     RetriedResponse sent = SendWithRetry(transport, built.http, policy, clock);
     record.attempts += sent.attempts;
     if (!sent.last) {
-      return WithError(std::move(record), Redact(ToString(sent.last.error()), plan.api_key));
+      return WithError(std::move(record), ToString(sent.last.error()));
     }
     const HttpResponse& http = *sent.last;
     record.http_status = http.status;
     record.latency_ms = http.latency.count();
-    record.response_body = Redact(http.body, plan.api_key);
+    record.response_body = http.body;
     if (http.status >= 200 && http.status < 300) {
-      return WithParsedReply(std::move(record), plan.model, http, plan.api_key);
+      return WithParsedReply(std::move(record), plan.model, http);
     }
     if (http.status == 400 && repair_round == 0) {
       if (std::optional<Repairs> repairs = RepairFor(plan.model, http.body)) {
@@ -739,8 +732,7 @@ Result<CallRecord> SendCall(const CallPlan& plan, BuiltRequest built, HttpTransp
         continue;
       }
     }
-    return WithError(std::move(record),
-                     Redact(HttpErrorMessage(http, built.http.url), plan.api_key));
+    return WithError(std::move(record), HttpErrorMessage(http, built.http.url));
   }
 }
 
@@ -766,7 +758,10 @@ Result<CallRecord> MllmClient::Complete(const ModelConfig& model, const Conversa
     std::lock_guard lock(mutex_);
     requests_sent_ += counting.count;
   }
-  return record;
+  if (!record) return record;
+  // A provider may echo the key (or the base_url's user:password) in any part of its answer,
+  // a 200 included: no field of the record leaves the client holding it.
+  return cache::RedactCall(std::move(*record), {key});
 }
 
 }  // namespace reasonnavi::reasoning

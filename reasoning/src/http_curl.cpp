@@ -19,9 +19,21 @@ void GlobalInitOnce() {
   std::call_once(once, [] { curl_global_init(CURL_GLOBAL_DEFAULT); });
 }
 
+// The body as it arrives, up to a limit; past it the transfer ends (CURLE_WRITE_ERROR).
+struct BodySink {
+  std::string* body;
+  std::size_t limit;
+  bool overflowed = false;
+};
+
 std::size_t WriteBody(char* data, std::size_t size, std::size_t count, void* user) {
-  auto* body = static_cast<std::string*>(user);
-  body->append(data, size * count);
+  auto* sink = static_cast<BodySink*>(user);
+  if (sink->body->size() + size * count > sink->limit) {
+    sink->overflowed = true;
+    sink->body->clear();
+    return 0;
+  }
+  sink->body->append(data, size * count);
   return size * count;
 }
 
@@ -106,7 +118,10 @@ class CurlTransport final : public HttpTransport {
     curl_easy_setopt(handle, CURLOPT_TIMEOUT_MS, static_cast<long>(request.total_timeout.count()));
     curl_easy_setopt(handle, CURLOPT_FOLLOWLOCATION, 0L);
     curl_easy_setopt(handle, CURLOPT_WRITEFUNCTION, &WriteBody);
-    curl_easy_setopt(handle, CURLOPT_WRITEDATA, &response.body);
+    BodySink sink{
+        .body = &response.body,
+        .limit = static_cast<std::size_t>(std::max<std::int64_t>(0, request.max_response_bytes))};
+    curl_easy_setopt(handle, CURLOPT_WRITEDATA, &sink);
     curl_easy_setopt(handle, CURLOPT_HEADERFUNCTION, &WriteHeader);
     curl_easy_setopt(handle, CURLOPT_HEADERDATA, &response.headers);
     if (request.method == "POST") {
@@ -122,10 +137,15 @@ class CurlTransport final : public HttpTransport {
     response.latency = std::chrono::duration_cast<std::chrono::milliseconds>(
         std::chrono::steady_clock::now() - start);
     curl_slist_free_all(headers);
+    if (code == CURLE_WRITE_ERROR && sink.overflowed) {
+      return MakeError(ErrorCode::kResourceExhausted, "HTTP ", request.method, " ", request.url,
+                       ": the reply is larger than ", request.max_response_bytes,
+                       " bytes (max_response_bytes); it was not read");
+    }
     if (code != CURLE_OK) {
       const ErrorCode error_code =
           code == CURLE_OPERATION_TIMEDOUT ? ErrorCode::kDeadlineExceeded : ErrorCode::kUnavailable;
-      // The URL carries no credentials (keys travel in headers), so naming it is safe.
+      // Keys travel in headers; a base_url's user:password is scrubbed from the record.
       return MakeError(error_code, "HTTP ", request.method, " ", request.url, ": ",
                        curl_easy_strerror(code));
     }

@@ -9,6 +9,8 @@
 #include <set>
 #include <sstream>
 
+#include "reasonnavi/cache/redact.hpp"
+
 namespace reasonnavi::reasoning {
 namespace {
 
@@ -55,8 +57,8 @@ Status Validate(const ModelConfig& c) {
   if (c.is_builtin()) return OkStatus();
   if (c.model.empty()) return MakeError(ErrorCode::kInvalidArgument, where, "model name is empty");
   if (c.base_url.rfind("http://", 0) != 0 && c.base_url.rfind("https://", 0) != 0) {
-    return MakeError(ErrorCode::kInvalidArgument, where, "base_url '", c.base_url,
-                     "' must start with http:// or https://");
+    return MakeError(ErrorCode::kInvalidArgument, where, "base_url '",
+                     cache::RedactSecrets(c.base_url), "' must start with http:// or https://");
   }
   if (c.token_limit_field != "max_completion_tokens" && c.token_limit_field != "max_tokens") {
     return MakeError(ErrorCode::kInvalidArgument, where,
@@ -73,6 +75,10 @@ Status Validate(const ModelConfig& c) {
   }
   if (c.timeout.count() <= 0 || c.connect_timeout.count() <= 0) {
     return MakeError(ErrorCode::kInvalidArgument, where, "timeouts must be positive");
+  }
+  if (c.max_response_bytes < kMinResponseBytes || c.max_response_bytes > kMaxResponseBytes) {
+    return MakeError(ErrorCode::kInvalidArgument, where, "max_response_bytes must be in ",
+                     kMinResponseBytes, "..", kMaxResponseBytes, ", got ", c.max_response_bytes);
   }
   if (!(c.requests_per_minute >= 0.0)) {
     return MakeError(ErrorCode::kInvalidArgument, where, "requests_per_minute must be >= 0");
@@ -167,6 +173,7 @@ Status CheckModelKeys(const YAML::Node& m, const std::string& at) {
                                               "connect_timeout_s",
                                               "retries",
                                               "requests_per_minute",
+                                              "max_response_bytes",
                                               "num_ctx",
                                               "image_detail",
                                               "model"};
@@ -211,6 +218,7 @@ Result<ModelConfig> WithOverrides(ModelConfig c, const YAML::Node& m, EnvLookup 
     if (auto v = key("connect_timeout_s")) c.connect_timeout = Milliseconds(v->as<double>());
     if (auto v = key("retries")) c.retry.max_retries = v->as<int>();
     if (auto v = key("requests_per_minute")) c.requests_per_minute = v->as<double>();
+    if (auto v = key("max_response_bytes")) c.max_response_bytes = v->as<std::int64_t>();
     if (auto v = key("num_ctx")) c.num_ctx = v->as<int>();
     if (auto v = key("image_detail")) c.image_detail = v->as<std::string>();
   } catch (const YAML::Exception& e) {

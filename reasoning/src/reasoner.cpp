@@ -104,6 +104,16 @@ Exchange<T> Ended(ReasonOutcome outcome, std::string failure, std::vector<CallRe
   return Exchange<T>{.outcome = outcome, .failure = std::move(failure), .calls = std::move(calls)};
 }
 
+// The unusable answer as the corrective turn repeats it: the last kMaxEchoedChars characters
+// (where the answer line belongs), so a runaway reply is not sent back whole.
+constexpr std::size_t kMaxEchoedChars = 4000;
+std::string EchoedAnswer(const std::string& text) {
+  if (text.size() <= kMaxEchoedChars) return text;
+  std::size_t from = text.size() - kMaxEchoedChars;
+  while (from < text.size() && (static_cast<unsigned char>(text[from]) & 0xC0) == 0x80) ++from;
+  return "[... " + std::to_string(from) + " bytes cut ...]\n" + text.substr(from);
+}
+
 // Sends `conversation`; `read(text)` returns the answer, or an Error whose message is the problem.
 // An unusable answer gets up to corrective_turns follow-ups in the same conversation.
 template <typename Read,
@@ -149,7 +159,8 @@ Result<Exchange<T>> Converse(const Session& s, Conversation conversation, std::s
     RN_ASSIGN_OR_RETURN(
         std::string follow_up,
         Fill("corrective", {{"problem", problem}, {"format", std::string(format)}}));
-    conversation.turns.push_back(ChatTurn{.role = Role::kAssistant, .text = call.text});
+    conversation.turns.push_back(
+        ChatTurn{.role = Role::kAssistant, .text = EchoedAnswer(call.text)});
     conversation.turns.push_back(ChatTurn{.role = Role::kUser, .text = follow_up});
   }
 }

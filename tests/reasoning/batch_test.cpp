@@ -297,6 +297,36 @@ TEST(ReasonBatch, AKeyEchoedByAHostileServerReachesNeitherTheBundleNorStderr) {
   }
 }
 
+TEST(ReasonBatch, AKeyEchoedInA200AnswerAndABaseUrlPasswordAreNotStored) {
+  const auto path = MakeBundle("secrets200");
+  LoopbackServer server;
+  server.SetFallback([](const RecordedRequest& r) {
+    const auto p = Classify(r);
+    const std::string echo = "(you sent " + r.headers.at("authorization") + ") ";
+    return ScriptedReply{.body =
+                             OpenAiText(echo + (p.stage == Stage::kRoom ? "Room 1" : "node 2"))};
+  });
+  auto http = MakeCurlTransport();
+  MllmClient client(*http, SystemClock(), &KeyEnv);
+  auto store = BundleDecisionStore::Open(path, "");
+  ASSERT_TRUE(store.has_value());
+  // No AddKnownSecret: the library path alone must keep the key out.
+  ModelConfig model = Model(server);
+  model.base_url.insert(model.base_url.find("://") + 3, "robot:pa55w0rd-XYZ@");
+  const BatchConfig config{.reason = {.reasoners = {model}}};
+  auto report =
+      ReasonBatch(Goals(1), (*store)->site(), (*store)->map_hash(), config, client, **store);
+  ASSERT_TRUE(report.has_value());
+  EXPECT_EQ(report->decided, 1) << (report->failures.empty() ? "" : report->failures.front());
+  store->reset();
+  for (const auto& f : {path, std::filesystem::path(path.string() + "-wal")}) {
+    if (!std::filesystem::exists(f)) continue;
+    const std::string bytes = FileBytes(f);
+    EXPECT_EQ(bytes.find(kKey), std::string::npos) << f;
+    EXPECT_EQ(bytes.find("pa55w0rd"), std::string::npos) << f;
+  }
+}
+
 TEST(LoadGoalsFile, ReadsObjectTextAndImageGoalsAndNamesBadLines) {
   const auto dir = testing::ScratchDir("goals");
   { std::ofstream(dir / "mug.png", std::ios::binary) << "\x89PNG\r\n\x1a\nrest-of-file"; }

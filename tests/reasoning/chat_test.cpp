@@ -536,7 +536,83 @@ TEST(MllmClient, TheKeyNeverAppearsInRecordsOrErrors) {
   for (const std::string* field : {&r->error, &r->response_body, &r->request_json, &r->text}) {
     EXPECT_EQ(field->find(kSecret), std::string::npos) << *field;
   }
-  EXPECT_NE(r->error.find("[redacted]"), std::string::npos);
+  EXPECT_NE(r->error.find("[REDACTED]"), std::string::npos);
+}
+
+// Every text a record holds (issue 12 item 2: a 200 answer echoing the key kept it).
+std::vector<const std::string*> TextFields(const CallRecord& r) {
+  return {&r.endpoint,   &r.model_requested, &r.model_reported, &r.request_json,   &r.response_body,
+          &r.finish_raw, &r.request_id,      &r.text,           &r.reasoning_text, &r.error};
+}
+
+TEST(MllmClient, AKeyOrBaseUrlPasswordEchoedInA200AnswerIsInNoField) {
+  Fixture f;
+  f.server.SetFallback([](const testing::RecordedRequest& req) {
+    const std::string echo = "you sent " + req.headers.at("authorization") +
+                             " to http://robot:pa55w0rd-XYZ@host/v1; key " + kSecret;
+    return ScriptedReply{
+        .body = json{{"id", std::string("id-") + kSecret},
+                     {"model", echo},
+                     {"choices",
+                      {{{"message", {{"content", echo + "\nRoom 1"}, {"reasoning", echo}}},
+                        {"finish_reason", echo}}}}}
+                    .dump()};
+  });
+  std::string base = f.server.url();
+  base.insert(base.find("://") + 3, "robot:pa55w0rd-XYZ@");
+  auto r = f.client.Complete(Model(ApiKind::kOpenAiChat, base + "/v1"), OneImageConversation());
+  ASSERT_TRUE(r.has_value());
+  EXPECT_EQ(r->outcome, CallOutcome::kAnswered);
+  EXPECT_NE(r->text.find("Room 1"), std::string::npos);
+  for (const std::string* field : TextFields(*r)) {
+    EXPECT_EQ(field->find(kSecret), std::string::npos) << *field;
+    EXPECT_EQ(field->find("pa55w0rd"), std::string::npos) << *field;
+  }
+  EXPECT_NE(r->endpoint.find("127.0.0.1"), std::string::npos) << r->endpoint;
+}
+
+TEST(MllmClient, AReplyLargerThanTheCapIsAnErrorThatIsNeitherKeptNorRetried) {
+  Fixture f;
+  const std::string huge = OpenAiReply(std::string(1 << 20, 'x') + "\nRoom 1");
+  f.server.SetFallback(
+      [&huge](const testing::RecordedRequest&) { return ScriptedReply{.body = huge}; });
+  ModelConfig m = Model(ApiKind::kOpenAiChat, f.server.url() + "/v1");
+  m.max_response_bytes = 64 << 10;
+  auto r = f.client.Complete(m, OneImageConversation());
+  ASSERT_TRUE(r.has_value());
+  EXPECT_EQ(r->outcome, CallOutcome::kError);
+  EXPECT_NE(r->error.find("max_response_bytes"), std::string::npos) << r->error;
+  EXPECT_TRUE(r->response_body.empty());
+  EXPECT_TRUE(r->text.empty());
+  EXPECT_EQ(f.server.request_count(), 1u);  // A size limit is not retried.
+  m.max_response_bytes = 2 << 20;           // The same reply under a larger cap is an answer.
+  auto ok = f.client.Complete(m, OneImageConversation());
+  ASSERT_TRUE(ok.has_value());
+  EXPECT_EQ(ok->outcome, CallOutcome::kAnswered) << ok->error;
+}
+
+TEST(MllmClient, TheDefaultCapRefusesAReplyPastEightMebibytes) {
+  Fixture f;
+  const std::string huge = OpenAiReply(std::string(9u << 20, 'y'));
+  f.server.SetFallback(
+      [&huge](const testing::RecordedRequest&) { return ScriptedReply{.body = huge}; });
+  const ModelConfig m = Model(ApiKind::kOpenAiChat, f.server.url() + "/v1");
+  EXPECT_EQ(m.max_response_bytes, kDefaultMaxResponseBytes);
+  auto r = f.client.Complete(m, OneImageConversation());
+  ASSERT_TRUE(r.has_value());
+  EXPECT_EQ(r->outcome, CallOutcome::kError);
+  EXPECT_NE(r->error.find("larger than 8388608 bytes"), std::string::npos) << r->error;
+  EXPECT_TRUE(r->response_body.empty());
+}
+
+TEST(ModelConfig, MaxResponseBytesHasARange) {
+  ModelConfig m = Model(ApiKind::kOpenAiChat, "http://127.0.0.1:1/v1");
+  EXPECT_TRUE(Validate(m).has_value());
+  for (std::int64_t bad : {std::int64_t{0}, std::int64_t{-1}, kMaxResponseBytes + 1}) {
+    m.max_response_bytes = bad;
+    ASSERT_FALSE(Validate(m).has_value()) << bad;
+    EXPECT_NE(Validate(m).error().message.find("max_response_bytes"), std::string::npos);
+  }
 }
 
 class MapCache final : public CallCache {

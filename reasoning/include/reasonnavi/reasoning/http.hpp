@@ -30,6 +30,8 @@ struct HttpRequest {
   std::string body;
   std::chrono::milliseconds connect_timeout{10'000};
   std::chrono::milliseconds total_timeout{600'000};
+  // A reply body larger than this ends the transfer while it arrives [bytes].
+  std::int64_t max_response_bytes = std::int64_t{8} << 20;
 };
 
 struct HttpResponse {
@@ -42,7 +44,8 @@ struct HttpResponse {
 // Sends one request; a non-2xx status is a response, not an error. Implementations are
 // thread-safe (several workers share one transport).
 // Errors: kUnavailable (connection refused/reset, DNS, TLS), kDeadlineExceeded (a timeout),
-//         kInvalidArgument (malformed URL or method).
+//         kInvalidArgument (malformed URL or method), kResourceExhausted (the body exceeds
+//         request.max_response_bytes; no more of it is read or kept).
 class HttpTransport {
  public:
   virtual ~HttpTransport() = default;

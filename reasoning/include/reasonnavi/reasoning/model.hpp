@@ -50,6 +50,11 @@ enum class ApiKind {
 std::string_view ApiKindName(
     ApiKind api);  // "openai_chat", "gemini", "anthropic", "ollama", "builtin"
 
+// Bounds of ModelConfig::max_response_bytes [bytes]: 8 MiB by default, 1 KiB to 256 MiB.
+inline constexpr std::int64_t kDefaultMaxResponseBytes = std::int64_t{8} << 20;
+inline constexpr std::int64_t kMinResponseBytes = std::int64_t{1} << 10;
+inline constexpr std::int64_t kMaxResponseBytes = std::int64_t{256} << 20;
+
 struct ModelConfig {
   std::string name;  // What the user wrote (spec or models-file name); names the reasoner.
   ApiKind api = ApiKind::kOpenAiChat;
@@ -71,11 +76,15 @@ struct ModelConfig {
   std::chrono::milliseconds connect_timeout{10'000};
   RetryPolicy retry;
   double requests_per_minute = 0.0;  // 0: unlimited.
+  // Larger replies are refused while they arrive (kResourceExhausted, not retried): a model's
+  // answer is kilobytes, and every byte is stored in the bundle.
+  std::int64_t max_response_bytes = kDefaultMaxResponseBytes;
 
   bool is_builtin() const { return api == ApiKind::kBuiltinPrior; }
 };
 
-// Errors: kInvalidArgument naming the field and model.
+// Errors: kInvalidArgument naming the field and model (max_response_bytes outside
+// kMinResponseBytes..kMaxResponseBytes among them).
 Status Validate(const ModelConfig& config);
 
 using ModelCatalog = std::map<std::string, ModelConfig, std::less<>>;
