@@ -7,8 +7,6 @@
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
-#include <fstream>
-#include <iterator>
 #include <memory>
 #include <string>
 #include <vector>
@@ -81,15 +79,10 @@ int Run(const ReasonOptions& o) {
   for (const std::string& t : o.texts)
     goals.push_back(GoalSpec{.kind = GoalKind::kText, .text = t});
   for (const std::string& path : o.goal_images) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in)
-      return ReportError(MakeError(ErrorCode::kNotFound, "--goal-image ", path, " cannot be read"));
+    auto png = LoadGoalImage(path);
+    if (!png) return ReportError(WithContext(png.error(), "--goal-image"));
     GoalSpec g{.kind = GoalKind::kImage, .category = o.goal_image_category};
-    g.image_png.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-    if (g.image_png.size() < 8) {
-      return ReportError(
-          MakeError(ErrorCode::kInvalidArgument, "--goal-image ", path, " is empty or truncated"));
-    }
+    g.image_png = std::move(*png);
     goals.push_back(std::move(g));
   }
   if (!o.goals_file.empty()) {

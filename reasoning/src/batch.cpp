@@ -5,7 +5,10 @@
 #include <filesystem>
 #include <fstream>
 #include <mutex>
+#include <sstream>
 #include <thread>
+
+#include "reasonnavi/preprocess/image_io.hpp"
 
 namespace reasonnavi::reasoning {
 
@@ -126,48 +129,95 @@ Result<BatchReport> ReasonBatch(const std::vector<GoalSpec>& goals, const SiteMa
   return BatchRun(goals, site, map_hash, config, client, store, progress).Run();
 }
 
+namespace {
+
+// A regular file of at most `max_bytes`, read whole; `what` names it in errors. A device, FIFO
+// or directory (e.g. /dev/zero) is refused before any byte is read.
+Result<std::string> ReadBoundedFile(const std::filesystem::path& path, std::uintmax_t max_bytes,
+                                    const std::string& what) {
+  std::error_code ec;
+  const auto status = std::filesystem::status(path, ec);
+  if (ec || !std::filesystem::exists(status)) {
+    return MakeError(ErrorCode::kNotFound, what, " ", path.string(), " cannot be read");
+  }
+  if (!std::filesystem::is_regular_file(status)) {
+    return MakeError(ErrorCode::kInvalidArgument, what, " ", path.string(),
+                     " is not a regular file");
+  }
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return MakeError(ErrorCode::kNotFound, what, " ", path.string(), " cannot be read");
+  std::string bytes(static_cast<std::size_t>(max_bytes) + 1, '\0');
+  in.read(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  bytes.resize(static_cast<std::size_t>(in.gcount()));
+  if (bytes.size() > max_bytes) {
+    return MakeError(ErrorCode::kResourceExhausted, what, " ", path.string(), " is larger than ",
+                     max_bytes, " bytes");
+  }
+  return bytes;
+}
+
+std::string Trim(const std::string& s) {
+  const auto a = s.find_first_not_of(" \t\r");
+  if (a == std::string::npos) return std::string();
+  const auto b = s.find_last_not_of(" \t\r");
+  return s.substr(a, b - a + 1);
+}
+
+}  // namespace
+
+Result<EncodedImage> LoadGoalImage(const std::filesystem::path& path) {
+  const std::string what = "goal image";
+  RN_ASSIGN_OR_RETURN(const std::string raw, ReadBoundedFile(path, kMaxGoalImageBytes, what));
+  EncodedImage bytes(raw.begin(), raw.end());
+  auto header = preprocess::ProbeImageHeader(bytes);
+  if (!header || header->format == "other") {
+    return MakeError(ErrorCode::kInvalidArgument, what, " ", path.string(),
+                     " is not a PNG, JPEG, PNM or BMP image",
+                     header ? std::string() : ": " + header.error().message);
+  }
+  if (header->width * header->height > kMaxGoalImagePixels) {
+    return MakeError(ErrorCode::kResourceExhausted, what, " ", path.string(), " is ", header->width,
+                     "x", header->height, " pixels, more than ", kMaxGoalImagePixels);
+  }
+  auto image = preprocess::DecodeImage(bytes, kMaxGoalImagePixels);
+  if (!image) return WithContext(image.error(), what + " " + path.string());
+  if (header->format == "png" || header->format == "jpeg") return bytes;
+  // The providers take PNG or JPEG: other formats go as PNG.
+  auto png = preprocess::EncodePng(*image);
+  if (!png) return WithContext(png.error(), what + " " + path.string());
+  return std::move(*png);
+}
+
 Result<std::vector<GoalSpec>> LoadGoalsFile(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) return MakeError(ErrorCode::kNotFound, "goals file ", path, " cannot be read");
+  RN_ASSIGN_OR_RETURN(const std::string text,
+                      ReadBoundedFile(path, kMaxGoalsFileBytes, "goals file"));
+  std::istringstream in(text);
   std::vector<GoalSpec> goals;
   std::string line;
   int number = 0;
   const std::filesystem::path dir = std::filesystem::path(path).parent_path();
-  auto trim = [](std::string s) {
-    const auto a = s.find_first_not_of(" \t\r");
-    if (a == std::string::npos) return std::string();
-    const auto b = s.find_last_not_of(" \t\r");
-    return s.substr(a, b - a + 1);
-  };
   while (std::getline(in, line)) {
     ++number;
-    line = trim(line);
+    line = Trim(line);
     if (line.empty() || line[0] == '#') continue;
     const std::string where = path + ":" + std::to_string(number);
     if (line.rfind("text:", 0) == 0) {
-      GoalSpec g{.kind = GoalKind::kText, .text = trim(line.substr(5))};
+      GoalSpec g{.kind = GoalKind::kText, .text = Trim(line.substr(5))};
       if (g.text.empty()) return MakeError(ErrorCode::kInvalidArgument, where, ": empty text goal");
       goals.push_back(std::move(g));
     } else if (line.rfind("image:", 0) == 0) {
-      std::string rest = trim(line.substr(6));
+      std::string rest = Trim(line.substr(6));
       std::string category;
       if (auto space = rest.find(' '); space != std::string::npos) {
-        category = trim(rest.substr(space + 1));
+        category = Trim(rest.substr(space + 1));
         rest = rest.substr(0, space);
       }
       std::filesystem::path image = rest;
       if (image.is_relative()) image = dir / image;
-      std::ifstream file(image, std::ios::binary);
-      if (!file) {
-        return MakeError(ErrorCode::kNotFound, where, ": goal image ", image.string(),
-                         " cannot be read");
-      }
       GoalSpec g{.kind = GoalKind::kImage, .category = category};
-      g.image_png.assign(std::istreambuf_iterator<char>(file), std::istreambuf_iterator<char>());
-      if (g.image_png.size() < 8) {
-        return MakeError(ErrorCode::kInvalidArgument, where, ": goal image ", image.string(),
-                         " is empty or truncated");
-      }
+      auto png = LoadGoalImage(image);
+      if (!png) return WithContext(png.error(), where);
+      g.image_png = std::move(*png);
       goals.push_back(std::move(g));
     } else {
       goals.push_back(GoalSpec{.kind = GoalKind::kObject, .category = line});

@@ -15,6 +15,7 @@
 #include "loopback_server.hpp"
 #include "reasonnavi/cache/bundle.hpp"
 #include "reasonnavi/cache/decision_store.hpp"
+#include "reasonnavi/preprocess/image_io.hpp"
 #include "reasonnavi/reasoning/bundle_store.hpp"
 #include "replies.hpp"
 #include "site_fixture.hpp"
@@ -69,6 +70,16 @@ std::vector<GoalSpec> Goals(int n) {
   for (int i = 0; i < n; ++i)
     goals.push_back(GoalSpec{.category = names[i % 8] + std::string(i >= 8 ? "2" : "")});
   return goals;
+}
+
+Image Filled(int width, int height, int channels, std::uint8_t value) {
+  return Image{.width = width,
+               .height = height,
+               .channels = channels,
+               .pixels = std::vector<std::uint8_t>(static_cast<std::size_t>(width) *
+                                                       static_cast<std::size_t>(height) *
+                                                       static_cast<std::size_t>(channels),
+                                                   value)};
 }
 
 std::string FileBytes(const std::filesystem::path& p) {
@@ -329,7 +340,7 @@ TEST(ReasonBatch, AKeyEchoedInA200AnswerAndABaseUrlPasswordAreNotStored) {
 
 TEST(LoadGoalsFile, ReadsObjectTextAndImageGoalsAndNamesBadLines) {
   const auto dir = testing::ScratchDir("goals");
-  { std::ofstream(dir / "mug.png", std::ios::binary) << "\x89PNG\r\n\x1a\nrest-of-file"; }
+  ASSERT_TRUE(preprocess::WritePng(dir / "mug.png", Filled(8, 8, 3, 200)).has_value());
   {
     std::ofstream(dir / "goals.txt")
         << "# goals\nbed\n\ntext: the blue armchair\nimage: mug.png mug\n";
@@ -346,6 +357,60 @@ TEST(LoadGoalsFile, ReadsObjectTextAndImageGoalsAndNamesBadLines) {
   auto bad = LoadGoalsFile((dir / "bad.txt").string());
   ASSERT_FALSE(bad.has_value());
   EXPECT_NE(bad.error().message.find("bad.txt:2"), std::string::npos);
+}
+
+// Issue 12 item 3: any file was sent as the goal image.
+TEST(LoadGoalImage, RefusesFilesThatAreNotImagesByName) {
+  const auto dir = testing::ScratchDir("goal_images");
+  { std::ofstream(dir / "passwd") << "root:x:0:0:root:/root:/bin/bash\n"; }
+  { std::ofstream(dir / "fake.png", std::ios::binary) << "\x89PNG\r\n\x1a\nrest-of-file"; }
+  for (const char* name : {"passwd", "fake.png"}) {
+    auto r = LoadGoalImage(dir / name);
+    ASSERT_FALSE(r.has_value()) << name;
+    EXPECT_EQ(r.error().code, ErrorCode::kInvalidArgument) << name;
+    EXPECT_NE(r.error().message.find(name), std::string::npos) << r.error().message;
+  }
+  auto missing = LoadGoalImage(dir / "none.png");
+  ASSERT_FALSE(missing.has_value());
+  EXPECT_EQ(missing.error().code, ErrorCode::kNotFound);
+  auto device = LoadGoalImage("/dev/zero");
+  ASSERT_FALSE(device.has_value());
+  EXPECT_NE(device.error().message.find("not a regular file"), std::string::npos);
+}
+
+TEST(LoadGoalImage, KeepsPngBytesReencodesOtherFormatsAndCapsPixels) {
+  const auto dir = testing::ScratchDir("goal_images_ok");
+  const Image mug = Filled(6, 4, 3, 90);
+  ASSERT_TRUE(preprocess::WritePng(dir / "mug.png", mug).has_value());
+  auto png = LoadGoalImage(dir / "mug.png");
+  ASSERT_TRUE(png.has_value()) << ToString(png.error());
+  const std::string original = FileBytes(dir / "mug.png");
+  EXPECT_EQ(std::string(png->begin(), png->end()), original);
+  { std::ofstream(dir / "mug.pgm", std::ios::binary) << "P5\n3 2\n255\n" << std::string(6, 'x'); }
+  auto pgm = LoadGoalImage(dir / "mug.pgm");
+  ASSERT_TRUE(pgm.has_value()) << ToString(pgm.error());
+  auto decoded = preprocess::DecodeImage(*pgm);
+  ASSERT_TRUE(decoded.has_value());
+  EXPECT_EQ(preprocess::ProbeImageHeader(*pgm)->format, "png");
+  EXPECT_EQ(decoded->width, 3);
+  ASSERT_TRUE(preprocess::WritePng(dir / "huge.png", Filled(4097, 4096, 1, 0)).has_value());
+  auto huge = LoadGoalImage(dir / "huge.png");
+  ASSERT_FALSE(huge.has_value());
+  EXPECT_EQ(huge.error().code, ErrorCode::kResourceExhausted);
+  EXPECT_NE(huge.error().message.find("huge.png"), std::string::npos);
+}
+
+// Issue 12 minor: `--goals /dev/zero` grew memory without bound.
+TEST(LoadGoalsFile, RefusesDevicesAndOversizedFilesBeforeReadingThem) {
+  auto zero = LoadGoalsFile("/dev/zero");
+  ASSERT_FALSE(zero.has_value());
+  EXPECT_EQ(zero.error().code, ErrorCode::kInvalidArgument);
+  EXPECT_NE(zero.error().message.find("/dev/zero"), std::string::npos);
+  const auto dir = testing::ScratchDir("goals_big");
+  { std::ofstream(dir / "big.txt") << std::string(kMaxGoalsFileBytes + 1, 'b'); }
+  auto big = LoadGoalsFile((dir / "big.txt").string());
+  ASSERT_FALSE(big.has_value());
+  EXPECT_EQ(big.error().code, ErrorCode::kResourceExhausted);
 }
 
 }  // namespace

@@ -13,6 +13,7 @@
 #pragma once
 
 #include <cstdint>
+#include <filesystem>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -67,9 +68,23 @@ Result<BatchReport> ReasonBatch(const std::vector<GoalSpec>& goals, const SiteMa
                                 MllmClient& client, DecisionStore& store,
                                 Progress* progress = nullptr);
 
+// Limits of the goal files a user passes [bytes, pixels].
+inline constexpr std::uintmax_t kMaxGoalsFileBytes = 1u << 20;
+inline constexpr std::uintmax_t kMaxGoalImageBytes = 20u << 20;
+inline constexpr std::int64_t kMaxGoalImagePixels = std::int64_t{4096} * 4096;
+
 // Reads a goals file: one goal per line; "text: ..." for a text goal, "image: path [category]"
-// for an image goal (path relative to the file), anything else an object category. Blank lines
-// and lines starting with '#' are skipped. Errors: kNotFound, kInvalidArgument (file:line).
+// for an image goal (path relative to the file, read by LoadGoalImage), anything else an object
+// category. Blank lines and lines starting with '#' are skipped.
+// Errors: kNotFound; kInvalidArgument (not a regular file, e.g. /dev/zero; a bad line, as
+// file:line); kResourceExhausted (larger than kMaxGoalsFileBytes); LoadGoalImage's, as file:line.
 Result<std::vector<GoalSpec>> LoadGoalsFile(const std::string& path);
+
+// A goal image as sent to the models: a regular file of at most kMaxGoalImageBytes that decodes
+// as an image of at most kMaxGoalImagePixels. PNG and JPEG bytes are kept as they are; PNM and
+// BMP are re-encoded as PNG.
+// Errors: kNotFound; kInvalidArgument (not a regular file, not an image, truncated);
+//         kResourceExhausted (too many bytes or pixels). Messages name the path.
+Result<EncodedImage> LoadGoalImage(const std::filesystem::path& path);
 
 }  // namespace reasonnavi::reasoning
