@@ -3,6 +3,7 @@
 #include "reasonnavi/deploy/navigate.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <limits>
 #include <memory>
@@ -31,7 +32,14 @@ Result<sim::Episode> MakeEpisode(const sim::World& world, const NavigateRequest&
   ec.categories = {r.goal};
   Result<sim::Episode> episode = sim::GenerateEpisode(world, ec, r.episode_index);
   if (!episode) return WithContext(episode.error(), "goal '" + r.goal + "'");
-  if (r.start) episode->start = *r.start;
+  if (r.start) {
+    const Pose2& p = *r.start;
+    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.yaw)) {
+      return MakeError(ErrorCode::kInvalidArgument, "start pose (", p.x, ", ", p.y, ", ", p.yaw,
+                       ") must be finite");
+    }
+    episode->start = p;
+  }
   return episode;
 }
 
@@ -199,7 +207,7 @@ std::string CandidatesJson(const CandidateList& candidates) {
   std::string json = "[";
   for (const executor::GoalCandidate& c : candidates) {
     if (json.size() > 1) json += ", ";
-    json += "[" + std::to_string(c.position.x) + ", " + std::to_string(c.position.y) + ", " +
+    json += "[" + JsonNumber(c.position.x) + ", " + JsonNumber(c.position.y) + ", " +
             JsonQuote(c.label) + "]";
   }
   return json + "]";
@@ -209,22 +217,25 @@ Status WriteEpisodeJson(const NavigateRequest& q, const NavigateReport& report,
                         const fs::path& path) {
   const sim::EpisodeResult& e = report.episode;
   const executor::StepResult& last = report.last;
+  // Every number through JsonNumber (non-finite values become null), every text through JsonQuote.
+  const auto num = [](double v) { return JsonNumber(v); };
   std::ofstream js(path);
-  js << "{\n  \"scene\": \"" << report.scene << "\",\n  \"goal\": \"" << q.goal
-     << "\",\n  \"reasoner\": \"" << q.reasoner.text
-     << "\",\n  \"detector\": {\"miss_rate\": " << q.detector.miss_rate
-     << ", \"false_positive_rate\": " << q.detector.false_positive_rate
-     << ", \"confusion_rate\": " << q.detector.confusion_rate << "},\n  \"waypoint\": ["
-     << report.candidates.front().position.x << ", " << report.candidates.front().position.y
+  js << "{\n  \"scene\": " << JsonQuote(report.scene) << ",\n  \"goal\": " << JsonQuote(q.goal)
+     << ",\n  \"reasoner\": " << JsonQuote(q.reasoner.text)
+     << ",\n  \"detector\": {\"miss_rate\": " << num(q.detector.miss_rate)
+     << ", \"false_positive_rate\": " << num(q.detector.false_positive_rate)
+     << ", \"confusion_rate\": " << num(q.detector.confusion_rate) << "},\n  \"waypoint\": ["
+     << num(report.candidates.front().position.x) << ", "
+     << num(report.candidates.front().position.y)
      << "],\n  \"candidates\": " << CandidatesJson(report.candidates) << ",\n  \"start\": ["
-     << e.start.x << ", " << e.start.y << ", " << e.start.yaw
-     << "],\n  \"success\": " << (e.success ? "true" : "false") << ",\n  \"spl\": " << e.spl
-     << ",\n  \"distance_to_goal_m\": " << report.distance_to_goal_m
-     << ",\n  \"steps\": " << e.steps << ",\n  \"path_length_m\": " << e.path_length_m
-     << ",\n  \"d0_m\": " << e.d0_m << ",\n  \"collisions\": " << e.collisions
-     << ",\n  \"executor_status\": \"" << executor::ToString(last.status)
-     << "\",\n  \"executor_reason\": \"" << executor::ToString(last.reason)
-     << "\",\n  \"message\": \"" << last.message << "\"\n}\n";
+     << num(e.start.x) << ", " << num(e.start.y) << ", " << num(e.start.yaw)
+     << "],\n  \"success\": " << (e.success ? "true" : "false") << ",\n  \"spl\": " << num(e.spl)
+     << ",\n  \"distance_to_goal_m\": " << num(report.distance_to_goal_m)
+     << ",\n  \"steps\": " << e.steps << ",\n  \"path_length_m\": " << num(e.path_length_m)
+     << ",\n  \"d0_m\": " << num(e.d0_m) << ",\n  \"collisions\": " << e.collisions
+     << ",\n  \"executor_status\": " << JsonQuote(executor::ToString(last.status))
+     << ",\n  \"executor_reason\": " << JsonQuote(executor::ToString(last.reason))
+     << ",\n  \"message\": " << JsonQuote(last.message) << "\n}\n";
   if (!js) return MakeError(ErrorCode::kPermissionDenied, path.string(), ": cannot write");
   return OkStatus();
 }
@@ -252,6 +263,11 @@ Result<NavigateReport> RunNavigate(const NavigateRequest& q) {
   const sim::EpisodeContext ctx{
       .world = world, .episode = episode, .geodesic = geodesic, .success = success};
   episode.start_geodesic_m = world.FieldAt(geodesic, episode.start.position());
+  if (q.start && !std::isfinite(episode.start_geodesic_m)) {
+    return MakeError(ErrorCode::kInvalidArgument, "start (", episode.start.x, ", ", episode.start.y,
+                     ") is off the scene's free floor or cannot reach a '", q.goal,
+                     "': SPL is undefined from there");
+  }
 
   NavigateReport report{.scene = scene.name};
   RN_ASSIGN_OR_RETURN(report.candidates, NavigateCandidates(q, ctx));

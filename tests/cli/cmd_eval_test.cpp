@@ -191,6 +191,36 @@ TEST(CliNavigateIntegration, DetectorFlagsAndTheNoisyDetectorAlias) {
   EXPECT_NE(bad.output.find("--false-positive-rate 30"), std::string::npos) << bad.output;
 }
 
+// Issue 12 item 7: `--start nan 1 0` reported success with spl -nan and wrote invalid JSON.
+TEST(CliNavigateIntegration, ANonFiniteOrUnreachableStartIsRefusedAndNothingIsWritten) {
+  const fs::path dir = ::reasonnavi::testing::ScratchDir("navigate_start");
+  const fs::path scene = MakeHouse(dir);
+  const fs::path db = scene / "site.db";
+  Preprocess(scene, db, "house");
+  const std::string navigate = "navigate " + Quote(db) + " --goal couch --scene " +
+                               Quote(scene / "scene.json") + " --reasoner oracle --out ";
+  struct Case {
+    std::string start;
+    std::string expected;
+  };
+  for (const Case& c : {Case{"nan 1 0", "must be finite"}, Case{"1 inf 0", "must be finite"},
+                        Case{"1 1 nan", "must be finite"},
+                        Case{"1e6 1e6 0", "off the scene's free floor"}}) {
+    const fs::path out = dir / "bad_start";
+    const auto run = RunReasonnavi(navigate + Quote(out) + " --start " + c.start, dir);
+    EXPECT_EQ(run.exit_code, 2) << c.start << "\n" << run.output;
+    EXPECT_NE(run.output.find(c.expected), std::string::npos) << c.start << "\n" << run.output;
+    EXPECT_EQ(run.output.find("success"), std::string::npos) << run.output;
+    EXPECT_FALSE(fs::exists(out / "episode.json")) << c.start;
+  }
+  const fs::path out = dir / "good_start";
+  const auto run = RunReasonnavi(navigate + Quote(out), dir);
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const nlohmann::json episode = ReadJson(out / "episode.json");
+  ASSERT_TRUE(episode.contains("spl")) << testing::ReadText(out / "episode.json");
+  EXPECT_TRUE(episode["spl"].is_number());
+}
+
 TEST(CliEvalIntegration, CachedReasonerServesTheBundlePerGoalAndFailsOnlyEpisodesWithout) {
   const fs::path dir = ::reasonnavi::testing::ScratchDir("cached");
   const fs::path scene = MakeHouse(dir);
