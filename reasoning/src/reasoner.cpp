@@ -12,6 +12,7 @@
 #include <type_traits>
 
 #include "reasonnavi/core/hash.hpp"
+#include "reasonnavi/core/text.hpp"
 #include "reasonnavi/preprocess/render.hpp"
 #include "reasonnavi/reasoning/answer.hpp"
 #include "reasonnavi/reasoning/prior.hpp"
@@ -49,10 +50,34 @@ Result<std::string> GoalDescription(const GoalSpec& goal) {
   return MakeError(ErrorCode::kInvalidArgument, "unknown goal kind");
 }
 
+// A label from the drawing as prompt data: control characters (NUL included) dropped, runs of
+// white space made one space, at most kMaxLabelBytes bytes (cut at a UTF-8 boundary, "..."
+// marking the cut), JSON-quoted so that it cannot close its quotes. The templates say that
+// quoted labels are data, never instructions.
+constexpr std::size_t kMaxLabelBytes = 48;
+std::string LabelAsData(std::string_view label) {
+  std::string clean;
+  for (const char ch : label) {
+    const auto c = static_cast<unsigned char>(ch);
+    if (c == ' ' || c == '\t' || c == '\n' || c == '\r') {
+      if (!clean.empty() && clean.back() != ' ') clean += ' ';
+    } else if (c >= 0x20 && c != 0x7F) {
+      clean += ch;
+    }
+  }
+  while (!clean.empty() && clean.back() == ' ') clean.pop_back();
+  if (clean.size() > kMaxLabelBytes) {
+    std::size_t cut = kMaxLabelBytes;
+    while (cut > 0 && (static_cast<unsigned char>(clean[cut]) & 0xC0) == 0x80) --cut;
+    clean = clean.substr(0, cut) + "...";
+  }
+  return clean.empty() ? std::string() : JsonQuote(clean);
+}
+
 std::string RoomTitle(const Room& room) {
   std::string title = "Room " + std::to_string(room.number);
   const std::string label = !room.name.empty() ? room.name : room.type;
-  if (!label.empty()) title += " (" + label + ")";
+  if (const std::string data = LabelAsData(label); !data.empty()) title += " (label " + data + ")";
   return title;
 }
 
