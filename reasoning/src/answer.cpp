@@ -53,12 +53,18 @@ std::vector<long> NumbersAfter(const std::string& line, std::string_view keyword
       }
       break;
     }
-    if (i < line.size() && std::isdigit(static_cast<unsigned char>(line[i]))) {
-      out.push_back(std::strtol(line.c_str() + i, nullptr, 10));
-    } else if (i < line.size() && line[i] == '-' && i + 1 < line.size() &&
-               std::isdigit(static_cast<unsigned char>(line[i + 1]))) {
-      out.push_back(-std::strtol(line.c_str() + i + 1, nullptr, 10));
+    const bool negative = i + 1 < line.size() && line[i] == '-';
+    if (negative) ++i;
+    if (i >= line.size() || std::isdigit(static_cast<unsigned char>(line[i])) == 0) continue;
+    char* end = nullptr;
+    const long value = std::strtol(line.c_str() + i, &end, 10);
+    // "Room 2.7" names no room: a fraction is not read as its integer part ("Room 2." is 2).
+    const std::size_t after = static_cast<std::size_t>(end - line.c_str());
+    if (after + 1 < line.size() && line[after] == '.' &&
+        std::isdigit(static_cast<unsigned char>(line[after + 1])) != 0) {
+      continue;
     }
+    out.push_back(negative ? -value : value);
   }
   return out;
 }

@@ -34,6 +34,18 @@ TEST(ParseNumberedAnswer, DoesNotGuessFromEarlierLinesOrOtherWords) {
   EXPECT_EQ(CodeOf(ParseNumberedAnswer("Room three", "room", 5)), ErrorCode::kInvalidArgument);
 }
 
+// Issue 12 minor: "Room 2.7" was read as room 2.
+TEST(ParseNumberedAnswer, AFractionIsNotReadAsItsIntegerPart) {
+  for (const char* text : {"Room 2.7", "room 2.50", "Room: 1.0"}) {
+    auto r = ParseNumberedAnswer(text, "room", 5);
+    ASSERT_FALSE(r.has_value()) << text;
+    EXPECT_NE(r.error().message.find("is not of the form"), std::string::npos) << text;
+  }
+  auto sentence = ParseNumberedAnswer("So the answer is Room 2.", "room", 5);
+  ASSERT_TRUE(sentence.has_value());
+  EXPECT_EQ(sentence->value, 2);
+}
+
 TEST(ParseNumberedAnswer, OutOfRangeIsReported) {
   const auto a = ParseNumberedAnswer("Room 9", "room", 5);
   ASSERT_FALSE(a.has_value());
