@@ -8,6 +8,7 @@
 #include <cctype>
 #include <cmath>
 #include <exception>
+#include <fstream>
 #include <numbers>
 #include <optional>
 #include <string>
@@ -650,6 +651,29 @@ std::string StripMTextFormatting(const std::string& raw) {
   return CollapseWhitespace(out);
 }
 
+namespace {
+
+// True when the file's last non-blank line is "EOF" (the final "0 / EOF" group): a DXF cut short
+// (a partial copy or download) has none, and dxflib reads its first half without complaint.
+bool EndsWithEofRecord(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  in.seekg(0, std::ios::end);
+  const std::streamoff size = in.tellg();
+  const std::streamoff tail = std::min<std::streamoff>(size, 64);
+  in.seekg(size - tail);
+  std::string end(static_cast<std::size_t>(tail), '\0');
+  in.read(end.data(), tail);
+  while (!end.empty() && std::isspace(static_cast<unsigned char>(end.back())) != 0) end.pop_back();
+  const std::size_t line = end.find_last_of("\r\n");
+  std::string last = line == std::string::npos ? end : end.substr(line + 1);
+  while (!last.empty() && std::isspace(static_cast<unsigned char>(last.front())) != 0) {
+    last.erase(0, 1);
+  }
+  return last == "EOF";
+}
+
+}  // namespace
+
 Result<DxfContent> ReadDxf(const std::filesystem::path& path, const DxfReadLimits& limits) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) {
@@ -683,7 +707,14 @@ Result<DxfContent> ReadDxf(const std::filesystem::path& path, const DxfReadLimit
   if (content.paths.empty() && content.texts.empty()) {
     return MakeError(ErrorCode::kInvalidArgument, path.string(),
                      ": no drawable entities in model space (is it a DXF drawing?)");
+  }  // After the empty-content check: a file with no drawing in it is not a cut drawing.
+  if (!EndsWithEofRecord(path)) {
+    return MakeError(ErrorCode::kDataLoss, "DXF ", path.string(), " (",
+                     std::filesystem::file_size(path, ec), " bytes, ", content.paths.size(),
+                     " paths read) ends without its final '0 / EOF' record: the file is cut "
+                     "short (a partial copy or download?); copy or export it again");
   }
+
   return content;
 }
 

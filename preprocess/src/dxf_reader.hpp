@@ -51,7 +51,8 @@ struct DxfReadLimits {
 };
 
 // Errors: kNotFound (missing file), kInvalidArgument (dxflib cannot parse it, or it is
-// empty), kResourceExhausted (expansion exceeds max_points).
+// empty), kResourceExhausted (expansion exceeds max_points), kDataLoss (the final "0 / EOF"
+// record is missing: the file was cut short).
 Result<DxfContent> ReadDxf(const std::filesystem::path& path, const DxfReadLimits& limits);
 
 // Strips MTEXT inline codes (\P, \f..;, \H..;, \C..;, {}, \S a^b;, \U+XXXX, %%c/%%d/%%p, ...).

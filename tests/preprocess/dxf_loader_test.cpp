@@ -2,6 +2,7 @@
 
 #include <cstdlib>
 #include <fstream>
+#include <iterator>
 #include <queue>
 #include <sstream>
 #include <string>
@@ -364,6 +365,25 @@ TEST(LoadDxfMap, BadConfigAndBadFilesFailClearly) {
   ASSERT_FALSE(r.has_value());
   EXPECT_EQ(r.error().code, ErrorCode::kInvalidArgument);
   EXPECT_NE(r.error().message.find("junk.dxf"), std::string::npos) << r.error().message;
+}
+
+// Issue 12 item 10: a DXF cut in half loaded without a warning (2 rooms, 5 nodes).
+TEST(LoadDxfMap, ADrawingCutShortIsDataLossNamingTheFile) {
+  const auto fixture = testing::TestDataDir() / "three_rooms.dxf";
+  std::ifstream in(fixture, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto dir = testing::ScratchDir("cut_dxf");
+  for (const double share : {0.5, 0.8, 0.99}) {
+    const auto path = dir / ("cut" + std::to_string(static_cast<int>(share * 100)) + ".dxf");
+    std::ofstream(path, std::ios::binary)
+        << bytes.substr(0, static_cast<std::size_t>(static_cast<double>(bytes.size()) * share));
+    auto r = LoadDxfMap(path);
+    ASSERT_FALSE(r.has_value()) << share;
+    EXPECT_EQ(r.error().code, ErrorCode::kDataLoss) << r.error().message;
+    EXPECT_NE(r.error().message.find(path.filename().string()), std::string::npos);
+    EXPECT_NE(r.error().message.find("cut short"), std::string::npos) << r.error().message;
+  }
+  EXPECT_TRUE(LoadDxfMap(fixture).has_value());  // The whole file still loads.
 }
 
 TEST(LoadDxfMap, OpenWallsEncloseNothing) {
