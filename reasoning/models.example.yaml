@@ -16,6 +16,7 @@ models:
     token_limit_field: max_tokens        # self-hosted servers map only max_tokens
     api_key_env: VLLM_API_KEY            # unset: no Authorization header
     timeout_s: 300
+    max_response_bytes: 1048576          # default 8 MiB; larger replies are refused
   gemini-pro:
     spec: gemini/gemini-2.5-pro
     thinking_budget: 1024
