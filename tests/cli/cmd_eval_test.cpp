@@ -203,9 +203,9 @@ TEST(CliNavigateIntegration, ANonFiniteOrUnreachableStartIsRefusedAndNothingIsWr
     std::string start;
     std::string expected;
   };
-  for (const Case& c : {Case{"nan 1 0", "must be finite"}, Case{"1 inf 0", "must be finite"},
-                        Case{"1 1 nan", "must be finite"},
-                        Case{"1e6 1e6 0", "off the scene's free floor"}}) {
+  for (const Case& c :
+       {Case{"nan 1 0", "must be finite"}, Case{"1 inf 0", "must be finite"},
+        Case{"1 1 nan", "must be finite"}, Case{"1e6 1e6 0", "off the scene's free floor"}}) {
     const fs::path out = dir / "bad_start";
     const auto run = RunReasonnavi(navigate + Quote(out) + " --start " + c.start, dir);
     EXPECT_EQ(run.exit_code, 2) << c.start << "\n" << run.output;
