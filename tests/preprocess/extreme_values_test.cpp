@@ -14,28 +14,10 @@
 
 #include "reasonnavi/preprocess/map_loading.hpp"
 #include "reasonnavi/preprocess/pipeline.hpp"
+#include "two_room_plan.hpp"
 
 namespace reasonnavi::preprocess {
 namespace {
-
-// 8 m x 5 m at 0.05 m/cell: two rooms joined by a door.
-FloorPlan SmallPlan() {
-  FloorPlan plan;
-  const int rows = 100;
-  const int cols = 160;
-  plan.grid.frame = GridFrame{.rows = rows, .cols = cols, .resolution_m = 0.05, .origin = {0, 0}};
-  plan.grid.cells.assign(plan.grid.frame.size(), CellState::kFree);
-  for (int r = 0; r < rows; ++r) {
-    for (int c = 0; c < cols; ++c) {
-      const bool outer = r < 2 || c < 2 || r >= rows - 2 || c >= cols - 2;
-      const bool inner = (c == 80 || c == 81) && !(r >= 41 && r < 59);
-      if (outer || inner) plan.grid.cells[plan.grid.frame.Index({r, c})] = CellState::kOccupied;
-    }
-  }
-  plan.source_kind = MapSourceKind::kImage;
-  plan.source_path = "synthetic.png";
-  return plan;
-}
 
 struct Knob {
   std::string field;  // What the error must name.
@@ -82,7 +64,7 @@ const std::vector<double>& Extremes() {
 
 // Runs Preprocess with `knob` at `value`: success when in range, else a named error.
 void Check(const Knob& knob, double value) {
-  FloorPlan plan = SmallPlan();
+  FloorPlan plan = TwoRoomPlan();
   PreprocessConfig config;
   knob.set(plan, config, value);
   const Result<SiteMap> site = Preprocess(std::move(plan), config);
@@ -108,7 +90,7 @@ TEST(ExtremeValues, NonFiniteAndHugeValuesAreNeverAccepted) {
   for (const Knob& knob : Knobs()) {
     for (double value : {std::numeric_limits<double>::quiet_NaN(),
                          std::numeric_limits<double>::infinity(), 1e300, -1e300, 1e20}) {
-      FloorPlan plan = SmallPlan();
+      FloorPlan plan = TwoRoomPlan();
       PreprocessConfig config;
       knob.set(plan, config, value);
       EXPECT_FALSE(Preprocess(std::move(plan), config).has_value()) << knob.field << " = " << value;
