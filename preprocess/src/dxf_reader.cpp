@@ -7,6 +7,8 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdint>
+#include <cstdlib>
 #include <exception>
 #include <fstream>
 #include <numbers>
@@ -672,6 +674,31 @@ bool EndsWithEofRecord(const std::filesystem::path& path) {
   return last == "EOF";
 }
 
+// The first real-valued group (codes 10-59: coordinates, sizes, angles) whose value is NaN or
+// infinite, as "line N: group code C has the value 'V'". dxflib reads such a value as 0, which
+// would draw a wall to the origin without a word.
+std::optional<std::string> FirstNonFiniteReal(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::string code_line;
+  std::string value;
+  std::int64_t line = 0;
+  while (std::getline(in, code_line) && std::getline(in, value)) {
+    line += 2;
+    char* end = nullptr;
+    const long code = std::strtol(code_line.c_str(), &end, 10);
+    if (code < 10 || code > 59) continue;
+    const double v = std::strtod(value.c_str(), &end);
+    if (end != value.c_str() && !std::isfinite(v)) {
+      while (!value.empty() && std::isspace(static_cast<unsigned char>(value.back())) != 0) {
+        value.pop_back();
+      }
+      return "line " + std::to_string(line) + ": group code " + std::to_string(code) +
+             " has the value '" + value.substr(0, 32) + "'";
+    }
+  }
+  return std::nullopt;
+}
+
 }  // namespace
 
 Result<DxfContent> ReadDxf(const std::filesystem::path& path, const DxfReadLimits& limits) {
@@ -682,6 +709,10 @@ Result<DxfContent> ReadDxf(const std::filesystem::path& path, const DxfReadLimit
   if (!std::filesystem::is_regular_file(path, ec) || std::filesystem::file_size(path, ec) == 0) {
     return MakeError(ErrorCode::kInvalidArgument,
                      "DXF file is empty or not a file: ", path.string());
+  }
+  if (const std::optional<std::string> bad = FirstNonFiniteReal(path)) {
+    return MakeError(ErrorCode::kInvalidArgument, "DXF ", path.string(), ", ", *bad,
+                     ": coordinates, sizes and angles must be finite numbers");
   }
   DxfContent content;
   Collector collector(content);

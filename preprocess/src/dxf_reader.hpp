@@ -51,7 +51,8 @@ struct DxfReadLimits {
 };
 
 // Errors: kNotFound (missing file), kInvalidArgument (dxflib cannot parse it, or it is
-// empty), kResourceExhausted (expansion exceeds max_points), kDataLoss (the final "0 / EOF"
+// empty, or a coordinate, size or angle is NaN or infinite, naming its line),
+// kResourceExhausted (expansion exceeds max_points), kDataLoss (the final "0 / EOF"
 // record is missing: the file was cut short).
 Result<DxfContent> ReadDxf(const std::filesystem::path& path, const DxfReadLimits& limits);
 

@@ -386,6 +386,30 @@ TEST(LoadDxfMap, ADrawingCutShortIsDataLossNamingTheFile) {
   EXPECT_TRUE(LoadDxfMap(fixture).has_value());  // The whole file still loads.
 }
 
+// Issue 12 minor: NaN DXF vertices passed silently (dxflib reads "nan" as 0).
+TEST(LoadDxfMap, ANonFiniteCoordinateIsAnErrorNamingItsLine) {
+  const auto fixture = testing::TestDataDir() / "three_rooms.dxf";
+  std::ifstream in(fixture, std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::size_t line = bytes.find("\nLINE\n");
+  ASSERT_NE(line, std::string::npos);
+  const std::size_t x = bytes.find("\n10\n", line);
+  ASSERT_NE(x, std::string::npos);
+  const std::size_t value = x + 4;
+  const auto dir = testing::ScratchDir("nan_dxf");
+  for (const char* bad : {"nan", "inf", "-inf", "1e999"}) {
+    std::string edited = bytes;
+    edited.replace(value, edited.find('\n', value) - value, bad);
+    const auto path = dir / "plan.dxf";
+    std::ofstream(path, std::ios::binary) << edited;
+    auto r = LoadDxfMap(path);
+    ASSERT_FALSE(r.has_value()) << bad;
+    EXPECT_EQ(r.error().code, ErrorCode::kInvalidArgument) << r.error().message;
+    EXPECT_NE(r.error().message.find("group code 10"), std::string::npos) << r.error().message;
+    EXPECT_NE(r.error().message.find("line "), std::string::npos) << r.error().message;
+  }
+}
+
 TEST(LoadDxfMap, OpenWallsEncloseNothing) {
   DxfText d(6);
   d.Line("Walls", 0, 0, 10, 0);  // A single wall: all free space is outside.
