@@ -402,7 +402,7 @@ class Collector : public DL_CreationAdapter {
     std::vector<Point2> pts;
     const int p = spline_degree_;
     const std::size_t n = spline_ctrl_.size();
-    if (p >= 1 && n >= static_cast<std::size_t>(p + 1) &&
+    if (p >= 1 && n >= static_cast<std::size_t>(p) + 1 &&
         spline_knots_.size() == n + static_cast<std::size_t>(p) + 1) {
       // De Boor evaluation of the rational B-spline over [knots[p], knots[n]].
       const double u0 = spline_knots_[static_cast<std::size_t>(p)], u1 = spline_knots_[n];
@@ -426,14 +426,14 @@ class Collector : public DL_CreationAdapter {
             const double den =
                 spline_knots_[i + static_cast<std::size_t>(p - r) + 1] - spline_knots_[i];
             const double a = den > 0 ? (u - spline_knots_[i]) / den : 0.0;
-            const auto J = static_cast<std::size_t>(j);
-            wx[J] = (1 - a) * wx[J - 1] + a * wx[J];
-            wy[J] = (1 - a) * wy[J - 1] + a * wy[J];
-            ww[J] = (1 - a) * ww[J - 1] + a * ww[J];
+            const auto jw = static_cast<std::size_t>(j);
+            wx[jw] = (1 - a) * wx[jw - 1] + a * wx[jw];
+            wy[jw] = (1 - a) * wy[jw - 1] + a * wy[jw];
+            ww[jw] = (1 - a) * ww[jw - 1] + a * ww[jw];
           }
         }
-        const auto P = static_cast<std::size_t>(p);
-        if (ww[P] != 0.0) pts.push_back({wx[P] / ww[P], wy[P] / ww[P]});
+        const auto pw = static_cast<std::size_t>(p);
+        if (ww[pw] != 0.0) pts.push_back({wx[pw] / ww[pw], wy[pw] / ww[pw]});
       }
     } else if (spline_fit_.size() >= 2) {
       pts = spline_fit_;

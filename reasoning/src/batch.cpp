@@ -39,6 +39,7 @@ class BatchRun {
   Result<BatchReport> Run() {
     const int jobs = std::min<int>(config_.jobs, std::max<int>(1, static_cast<int>(goals_.size())));
     std::vector<std::thread> threads;
+    threads.reserve(static_cast<std::size_t>(jobs));
     for (int j = 0; j < jobs; ++j) threads.emplace_back([this] { Work(); });
     for (auto& t : threads) t.join();
     if (progress_) progress_->Finish();
