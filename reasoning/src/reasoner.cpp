@@ -126,7 +126,10 @@ struct Exchange {
 
 template <typename T>
 Exchange<T> Ended(ReasonOutcome outcome, std::string failure, std::vector<CallRecord> calls) {
-  return Exchange<T>{.outcome = outcome, .failure = std::move(failure), .calls = std::move(calls)};
+  Exchange<T> out{.outcome = outcome};
+  out.failure = std::move(failure);
+  out.calls = std::move(calls);
+  return out;
 }
 
 // The unusable answer as the corrective turn repeats it: the last kMaxEchoedChars characters
