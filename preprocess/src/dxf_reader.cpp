@@ -7,7 +7,10 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdint>
+#include <cstdlib>
 #include <exception>
+#include <fstream>
 #include <numbers>
 #include <optional>
 #include <string>
@@ -399,7 +402,7 @@ class Collector : public DL_CreationAdapter {
     std::vector<Point2> pts;
     const int p = spline_degree_;
     const std::size_t n = spline_ctrl_.size();
-    if (p >= 1 && n >= static_cast<std::size_t>(p + 1) &&
+    if (p >= 1 && n >= static_cast<std::size_t>(p) + 1 &&
         spline_knots_.size() == n + static_cast<std::size_t>(p) + 1) {
       // De Boor evaluation of the rational B-spline over [knots[p], knots[n]].
       const double u0 = spline_knots_[static_cast<std::size_t>(p)], u1 = spline_knots_[n];
@@ -423,14 +426,14 @@ class Collector : public DL_CreationAdapter {
             const double den =
                 spline_knots_[i + static_cast<std::size_t>(p - r) + 1] - spline_knots_[i];
             const double a = den > 0 ? (u - spline_knots_[i]) / den : 0.0;
-            const auto J = static_cast<std::size_t>(j);
-            wx[J] = (1 - a) * wx[J - 1] + a * wx[J];
-            wy[J] = (1 - a) * wy[J - 1] + a * wy[J];
-            ww[J] = (1 - a) * ww[J - 1] + a * ww[J];
+            const auto jw = static_cast<std::size_t>(j);
+            wx[jw] = (1 - a) * wx[jw - 1] + a * wx[jw];
+            wy[jw] = (1 - a) * wy[jw - 1] + a * wy[jw];
+            ww[jw] = (1 - a) * ww[jw - 1] + a * ww[jw];
           }
         }
-        const auto P = static_cast<std::size_t>(p);
-        if (ww[P] != 0.0) pts.push_back({wx[P] / ww[P], wy[P] / ww[P]});
+        const auto pw = static_cast<std::size_t>(p);
+        if (ww[pw] != 0.0) pts.push_back({wx[pw] / ww[pw], wy[pw] / ww[pw]});
       }
     } else if (spline_fit_.size() >= 2) {
       pts = spline_fit_;
@@ -650,6 +653,54 @@ std::string StripMTextFormatting(const std::string& raw) {
   return CollapseWhitespace(out);
 }
 
+namespace {
+
+// True when the file's last non-blank line is "EOF" (the final "0 / EOF" group): a DXF cut short
+// (a partial copy or download) has none, and dxflib reads its first half without complaint.
+bool EndsWithEofRecord(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  in.seekg(0, std::ios::end);
+  const std::streamoff size = in.tellg();
+  const std::streamoff tail = std::min<std::streamoff>(size, 64);
+  in.seekg(size - tail);
+  std::string end(static_cast<std::size_t>(tail), '\0');
+  in.read(end.data(), tail);
+  while (!end.empty() && std::isspace(static_cast<unsigned char>(end.back())) != 0) end.pop_back();
+  const std::size_t line = end.find_last_of("\r\n");
+  std::string last = line == std::string::npos ? end : end.substr(line + 1);
+  while (!last.empty() && std::isspace(static_cast<unsigned char>(last.front())) != 0) {
+    last.erase(0, 1);
+  }
+  return last == "EOF";
+}
+
+// The first real-valued group (codes 10-59: coordinates, sizes, angles) whose value is NaN or
+// infinite, as "line N: group code C has the value 'V'". dxflib reads such a value as 0, which
+// would draw a wall to the origin without a word.
+std::optional<std::string> FirstNonFiniteReal(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::string code_line;
+  std::string value;
+  std::int64_t line = 0;
+  while (std::getline(in, code_line) && std::getline(in, value)) {
+    line += 2;
+    char* end = nullptr;
+    const long code = std::strtol(code_line.c_str(), &end, 10);
+    if (code < 10 || code > 59) continue;
+    const double v = std::strtod(value.c_str(), &end);
+    if (end != value.c_str() && !std::isfinite(v)) {
+      while (!value.empty() && std::isspace(static_cast<unsigned char>(value.back())) != 0) {
+        value.pop_back();
+      }
+      return "line " + std::to_string(line) + ": group code " + std::to_string(code) +
+             " has the value '" + value.substr(0, 32) + "'";
+    }
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
 Result<DxfContent> ReadDxf(const std::filesystem::path& path, const DxfReadLimits& limits) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) {
@@ -658,6 +709,10 @@ Result<DxfContent> ReadDxf(const std::filesystem::path& path, const DxfReadLimit
   if (!std::filesystem::is_regular_file(path, ec) || std::filesystem::file_size(path, ec) == 0) {
     return MakeError(ErrorCode::kInvalidArgument,
                      "DXF file is empty or not a file: ", path.string());
+  }
+  if (const std::optional<std::string> bad = FirstNonFiniteReal(path)) {
+    return MakeError(ErrorCode::kInvalidArgument, "DXF ", path.string(), ", ", *bad,
+                     ": coordinates, sizes and angles must be finite numbers");
   }
   DxfContent content;
   Collector collector(content);
@@ -683,7 +738,14 @@ Result<DxfContent> ReadDxf(const std::filesystem::path& path, const DxfReadLimit
   if (content.paths.empty() && content.texts.empty()) {
     return MakeError(ErrorCode::kInvalidArgument, path.string(),
                      ": no drawable entities in model space (is it a DXF drawing?)");
+  }  // After the empty-content check: a file with no drawing in it is not a cut drawing.
+  if (!EndsWithEofRecord(path)) {
+    return MakeError(ErrorCode::kDataLoss, "DXF ", path.string(), " (",
+                     std::filesystem::file_size(path, ec), " bytes, ", content.paths.size(),
+                     " paths read) ends without its final '0 / EOF' record: the file is cut "
+                     "short (a partial copy or download?); copy or export it again");
   }
+
   return content;
 }
 

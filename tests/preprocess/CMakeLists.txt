@@ -14,6 +14,7 @@ reasonnavi_add_test(preprocess
     export_test.cpp
     nav2_export_test.cpp
     pipeline_test.cpp
+    extreme_values_test.cpp  # issue 12: NaN, inf, 1e300, 1e-300 through Preprocess
     map_cleaning_test.cpp
     # rooms, room graph (helper "rooms")
     room_graph_test.cpp
