@@ -23,7 +23,7 @@ include(ReasonnaviOptions)
 
 # Every dependency comes from Debian's packages (scripts/setup.sh installs them).
 find_package(Threads REQUIRED)
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs dnn)
 find_package(CGAL REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(ompl REQUIRED)

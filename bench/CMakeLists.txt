@@ -73,3 +73,9 @@ target_compile_definitions(reasonnavi_bench_rooms PRIVATE
                            REASONNAVI_BENCH_ROOMS_CLI="$<TARGET_FILE:reasonnavi>"
                            REASONNAVI_DEFAULT_SHARED_DATA_DIR="${REASONNAVI_BENCH_SHARED_DATA}")
 reasonnavi_target_options(reasonnavi_bench_rooms)
+
+# Training frames for scripts/train_detector.py (issue 15; a tool, not a benchmark).
+add_executable(reasonnavi_detector_frames detector_frames.cpp)
+target_link_libraries(reasonnavi_detector_frames PRIVATE reasonnavi::sim CLI11::CLI11 ${OpenCV_LIBS}
+                      nlohmann_json::nlohmann_json)
+reasonnavi_target_options(reasonnavi_detector_frames)

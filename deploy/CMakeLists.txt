@@ -8,6 +8,7 @@ reasonnavi_add_module(deploy
     src/scene_bundles.cpp
     src/candidate_providers.cpp
     src/navigator_config.cpp
+    src/perception.cpp
     src/agent_factory.cpp
     src/navigate.cpp
   DEPS core preprocess cache reasoning executor sim

@@ -16,6 +16,7 @@ reasonnavi_add_module(executor
     src/cost_map.cpp
     src/global_planner.cpp
     src/navigator.cpp
+    src/onnx_detector.cpp
     src/occupancy_map.cpp
     src/vfh_star.cpp
   DEPS core

@@ -13,6 +13,7 @@ packages=(
   build-essential cmake ninja-build pkg-config git ca-certificates
   libopencv-dev libcgal-dev libgmp-dev libmpfr-dev libboost-dev libeigen3-dev libompl-dev
   libcurl4-openssl-dev libsqlite3-dev sqlite3
+  python3-onnx  # tests/data/yolo/make_models.py (the ONNX detector's test models)
   libgtest-dev libgmock-dev libbenchmark-dev
   nlohmann-json3-dev libyaml-cpp-dev libdxflib-dev libcli11-dev libcpp-httplib-dev
   clang-format clang-tidy  # the style gates (style_format, style_tidy): Debian's version 14

@@ -4,6 +4,7 @@ reasonnavi_add_module(sim
     src/scene.cpp
     src/shortest_path.cpp
     src/world.cpp
+    src/seeded_detector.cpp
     src/episodes.cpp
     src/evaluation.cpp
     src/eval_output.cpp

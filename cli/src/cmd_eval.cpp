@@ -111,7 +111,7 @@ int RunEval(const EvalOptions& o, const std::vector<EvalAgent>& agents) {
   if (auto s = sim::Validate(config); !s) return ReportError(s.error());
   auto scenes = sim::LoadScenes(o.scenes, deploy::SceneMapLoader());
   if (!scenes) return ReportError(scenes.error());
-  const EvalAgentContext ctx{*scenes, config, o.scenes, o.out};
+  const EvalAgentContext ctx{*scenes, config, o.scenes, o.out, &o.detector};
   auto factory = agent->make(ctx);
   if (!factory) return ReportError(factory.error());
   Progress progress("eval " + o.task + " (" + o.agent + ")", static_cast<std::size_t>(o.episodes),
@@ -128,7 +128,7 @@ int RunEval(const EvalOptions& o, const std::vector<EvalAgent>& agents) {
       "%.1f  collisions %.2f\n",
       o.task.c_str(), results->agent.c_str(), m.episodes, scenes->size(), 100 * m.success_rate,
       100 * m.spl, 100 * m.soft_spl, m.dtg_m, m.mean_steps, m.mean_collisions);
-  std::printf("detector: %s\n", DescribeDetector(config.sim.detector).c_str());
+  std::printf("detector: %s\n", DescribeDetector(o.detector, config.sim.detector).c_str());
   std::printf("wrote %s/summary.json, episodes.csv, results.md%s\n", o.out.c_str(),
               o.no_trajectories ? "" : ", trajectories/");
   return kExitOk;

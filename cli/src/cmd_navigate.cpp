@@ -55,6 +55,8 @@ Result<deploy::NavigateRequest> MakeRequest(const NavigateOptions& o) {
     detector_flags.preset = "default";
   }
   RN_ASSIGN_OR_RETURN(q.detector, ResolveDetector(detector_flags, sim::SimConfig{}.detector));
+  RN_ASSIGN_OR_RETURN(q.perception, ResolvePerception(detector_flags));
+  q.box_mask_fallback = detector_flags.box_masks;
   if (o.start.size() == 3) {
     q.start = Pose2{.x = o.start[0], .y = o.start[1], .yaw = o.start[2]};
   } else if (!o.start.empty()) {

@@ -33,8 +33,21 @@ void AddDetectorFlags(CLI::App& app, DetectorFlags& flags, const std::string& de
   };
   app.add_option("--detector", flags.preset,
                  "Simulated detector: perfect (" + preset("perfect") + "), noisy (" +
-                     preset("noisy") + ") or default (the simulator's: " + preset("default") + ")")
+                     preset("noisy") + ") or default (the simulator's: " + preset("default") +
+                     "); or onnx:MODEL.onnx (a YOLOv5/v8-layout model on the colour image, "
+                     "with --classes)")
       ->default_val(default_preset);
+  app.add_option("--classes", flags.classes,
+                 "--detector onnx: the class-names file (one per line, the model's order)");
+  app.add_option("--detector-input", flags.input, "--detector onnx: square network input [px]")
+      ->check(CLI::PositiveNumber)
+      ->default_val(640);
+  app.add_option("--detector-score", flags.score, "--detector onnx: score threshold [0, 1]")
+      ->check(CLI::Range(0.0, 1.0))
+      ->default_val(0.25);
+  app.add_flag("--box-masks", flags.box_masks,
+               "Use a detection's whole box as its mask when it has none (ONNX boxes) and no "
+               "segmenter is configured; default: such detections are ignored");
   app.add_option("--miss-rate", flags.miss_rate,
                  "Override the detector's miss probability per visible object [0, 1]")
       ->type_name("RATE");
@@ -56,13 +69,15 @@ Result<sim::DetectorConfig> ResolveDetector(const DetectorFlags& flags, sim::Det
     base.miss_rate = 0.10;
     base.false_positive_rate = 0.02;
     base.confusion_rate = 0.0;
+  } else if (flags.preset.rfind("onnx:", 0) == 0) {
+    return base;  // The executor asks the ONNX detector; the simulator's model is unused.
   } else if (flags.preset == "default") {
     base.miss_rate = defaults.miss_rate;
     base.false_positive_rate = defaults.false_positive_rate;
     base.confusion_rate = defaults.confusion_rate;
   } else {
     return MakeError(ErrorCode::kInvalidArgument, "--detector '", flags.preset,
-                     "' is not one of perfect, noisy, default");
+                     "' is not one of perfect, noisy, default, onnx:MODEL.onnx");
   }
   RN_ASSIGN_OR_RETURN(base.miss_rate,
                       ParseRate("--miss-rate", flags.miss_rate, 1.0, "[0, 1]", base.miss_rate));
@@ -79,6 +94,42 @@ std::string DescribeDetector(const sim::DetectorConfig& d) {
   s << "miss " << d.miss_rate << ", false positives " << d.false_positive_rate
     << "/frame, confusion " << d.confusion_rate;
   return s.str();
+}
+
+std::string DescribeDetector(const DetectorFlags& flags, const sim::DetectorConfig& detector) {
+  if (flags.preset.rfind("onnx:", 0) != 0) return DescribeDetector(detector);
+  std::ostringstream s;
+  s << flags.preset << " (classes " << flags.classes << ", input " << flags.input << ", score "
+    << flags.score << (flags.box_masks ? ", box masks" : "") << ")";
+  return s.str();
+}
+
+Result<std::optional<executor::OnnxDetectorConfig>> ResolveOnnxDetector(
+    const DetectorFlags& flags) {
+  if (flags.preset.rfind("onnx:", 0) != 0) {
+    if (!flags.classes.empty()) {
+      return MakeError(ErrorCode::kInvalidArgument, "--classes ", flags.classes,
+                       " needs --detector onnx:MODEL.onnx (not '", flags.preset, "')");
+    }
+    return std::optional<executor::OnnxDetectorConfig>();
+  }
+  if (flags.classes.empty()) {
+    return MakeError(ErrorCode::kInvalidArgument, "--detector ", flags.preset,
+                     " needs --classes FILE (the model's class names)");
+  }
+  executor::OnnxDetectorConfig config{.model_path = flags.preset.substr(5),
+                                      .classes_path = flags.classes,
+                                      .input_width = flags.input,
+                                      .input_height = flags.input,
+                                      .score_threshold = flags.score};
+  if (auto s = executor::Validate(config); !s) return WithContext(s.error(), "--detector");
+  return std::optional<executor::OnnxDetectorConfig>(std::move(config));
+}
+
+Result<deploy::PerceptionFactory> ResolvePerception(const DetectorFlags& flags) {
+  RN_ASSIGN_OR_RETURN(std::optional<executor::OnnxDetectorConfig> onnx, ResolveOnnxDetector(flags));
+  if (!onnx) return deploy::PerceptionFactory();
+  return deploy::MakeOnnxPerception(*onnx);
 }
 
 }  // namespace reasonnavi::cli

@@ -1,6 +1,8 @@
-// The simulated detector as command-line flags, shared by `reasonnavi eval` and
-// `reasonnavi navigate`: a preset (--detector perfect|noisy|default) and per-rate overrides
-// (--miss-rate, --false-positive-rate, --confusion-rate) on top of it.
+// The detector as command-line flags, shared by `reasonnavi eval` and `reasonnavi navigate`: a
+// simulated preset (--detector perfect|noisy|default) with per-rate overrides (--miss-rate,
+// --false-positive-rate, --confusion-rate), or an ONNX model (--detector onnx:MODEL.onnx
+// --classes FILE [--detector-input PX] [--detector-score S] [--box-masks]), which the executor
+// asks instead of the simulator's seeded model.
 //
 //   perfect  miss 0, false positives 0, confusion 0
 //   noisy    miss 0.10, false positives 0.02 per frame, confusion 0 (the noisy detector)
@@ -14,9 +16,12 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <optional>
 #include <string>
 
 #include "reasonnavi/core/result.hpp"
+#include "reasonnavi/deploy/perception.hpp"
+#include "reasonnavi/executor/onnx_detector.hpp"
 #include "reasonnavi/sim/world.hpp"
 
 namespace reasonnavi::cli {
@@ -27,6 +32,10 @@ struct DetectorFlags {
   std::string miss_rate;
   std::string false_positive_rate;
   std::string confusion_rate;
+  std::string classes;     // --classes: the ONNX model's class names.
+  int input = 640;         // --detector-input: the ONNX model's square input [px].
+  double score = 0.25;     // --detector-score: the ONNX detector's score threshold.
+  bool box_masks = false;  // --box-masks: a detection without a mask uses its whole box.
 };
 
 // Adds --detector (default `default_preset`) and the three rate overrides to `app`; `flags`
@@ -41,5 +50,15 @@ Result<sim::DetectorConfig> ResolveDetector(const DetectorFlags& flags,
 
 // "miss 0.1, false positives 0.02/frame, confusion 0" for reports.
 std::string DescribeDetector(const sim::DetectorConfig& detector);
+// The same for the flags: the ONNX model and its settings, else DescribeDetector(detector).
+std::string DescribeDetector(const DetectorFlags& flags, const sim::DetectorConfig& detector);
+
+// The ONNX detector of `--detector onnx:MODEL.onnx`, nullopt for a simulated preset. Errors:
+// kInvalidArgument (onnx without --classes, --classes without onnx, bad input or score).
+Result<std::optional<executor::OnnxDetectorConfig>> ResolveOnnxDetector(const DetectorFlags& flags);
+// What the executor asks for detections: empty (the simulator's seeded model) for a preset, the
+// ONNX detector (model and class file read and checked now) otherwise. Errors: those of
+// ResolveOnnxDetector and deploy::MakeOnnxPerception.
+Result<deploy::PerceptionFactory> ResolvePerception(const DetectorFlags& flags);
 
 }  // namespace reasonnavi::cli

@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "detector_flags.hpp"
 #include "reasonnavi/core/result.hpp"
 #include "reasonnavi/sim/evaluation.hpp"
 #include "reasonnavi/sim/scene.hpp"
@@ -29,6 +30,7 @@ struct EvalAgentContext {
   const sim::EvalConfig& config;
   std::string scenes_dir;
   std::string out_dir;
+  const DetectorFlags* detector = nullptr;  // --detector and its settings (never nullptr in eval).
 };
 
 struct EvalAgent {

@@ -4,6 +4,7 @@
 #include <memory>
 #include <string>
 
+#include "detector_flags.hpp"
 #include "reasonnavi/deploy/agent_factory.hpp"
 
 namespace reasonnavi::cli {
@@ -38,6 +39,10 @@ EvalAgent ReasonNaviEvalAgent() {
             RN_ASSIGN_OR_RETURN(options.reasoner, deploy::ParseReasonerSpec(flags->reasoner));
             options.navigator.paper_mode = flags->paper_mode;
             options.bundle = flags->bundle;
+            if (ctx.detector != nullptr) {
+              RN_ASSIGN_OR_RETURN(options.perception, ResolvePerception(*ctx.detector));
+              options.navigator.verification.box_mask_fallback = ctx.detector->box_masks;
+            }
             return deploy::MakeReasonnaviFactory(options, ctx.scenes);
           }};
 }

@@ -23,6 +23,7 @@ struct FactoryState {
     provider = MakeCandidateProvider(
         options.reasoner, [b = bundles](const sim::Scene& scene) { return b->ForScene(scene); },
         [s = sites](const sim::Scene& scene) { return s->ForScene(scene); });
+    perceive = o.perception ? o.perception : MakeSeededPerception();
   }
 
   bool uses_bundles() const {
@@ -34,6 +35,7 @@ struct FactoryState {
   std::shared_ptr<SceneSites> sites;
   std::shared_ptr<SceneBundles> bundles;
   std::unique_ptr<CandidateProvider> provider;
+  PerceptionFactory perceive;
 };
 
 // Whether a provider error fails only this episode (its agent's Reset reports it, so it becomes
@@ -58,8 +60,9 @@ Result<sim::AgentFactory> MakeFactory(const std::shared_ptr<FactoryState>& state
             WithSimActions(state->options.navigator, ctx.world.config().agent, ctx.success);
         auto provider = [candidates](const GoalSpec&, const Observation&)
             -> Result<std::vector<executor::GoalCandidate>> { return candidates; };
-        return std::unique_ptr<Agent>(
-            new ReportingNavigatorAgent(ctx.static_map(), provider, cfg, "reasonnavi"));
+        RN_ASSIGN_OR_RETURN(executor::Perception perception, state->perceive(ctx));
+        return std::unique_ptr<Agent>(new ReportingNavigatorAgent(
+            ctx.static_map(), provider, cfg, "reasonnavi", std::move(perception)));
       });
 }
 

@@ -95,13 +95,13 @@ void WriteStepRow(std::ostream& steps, const Observation& obs, Action a,
 // Runs the executor on the simulator until the episode ends, one steps.csv row per step.
 Result<Drive> DriveEpisode(const sim::World& world, const sim::Episode& episode,
                            const CandidateList& candidates, const executor::NavigatorConfig& cfg,
-                           const fs::path& out) {
+                           executor::Perception perception, const fs::path& out) {
   executor::NavigatorAgent agent(
       world.scene().walls,
       [candidates](const GoalSpec&, const Observation&) -> Result<CandidateList> {
         return candidates;
       },
-      cfg);
+      cfg, "reasonnavi", std::move(perception));
   sim::Simulator simulator(world, episode.seed);
   simulator.Reset(episode.start);
   Observation obs = simulator.Observe();
@@ -255,9 +255,13 @@ Result<NavigateReport> RunNavigate(const NavigateRequest& q) {
 
   NavigateReport report{.scene = scene.name};
   RN_ASSIGN_OR_RETURN(report.candidates, NavigateCandidates(q, ctx));
-  const executor::NavigatorConfig cfg =
+  executor::NavigatorConfig cfg =
       WithSimActions({.paper_mode = q.paper_mode}, sim_config.agent, success);
-  RN_ASSIGN_OR_RETURN(Drive drive, DriveEpisode(world, episode, report.candidates, cfg, q.out));
+  cfg.verification.box_mask_fallback = q.box_mask_fallback;
+  const PerceptionFactory perceive = q.perception ? q.perception : MakeSeededPerception();
+  RN_ASSIGN_OR_RETURN(executor::Perception perception, perceive(ctx));
+  RN_ASSIGN_OR_RETURN(Drive drive, DriveEpisode(world, episode, report.candidates, cfg,
+                                                std::move(perception), q.out));
   const Point2 final_p = drive.trajectory.back().position();
   report.distance_to_goal_m = std::numeric_limits<double>::infinity();
   for (int t : episode.targets) {

@@ -218,6 +218,7 @@ Status Validate(const NavigatorConfig& c) {
 
 struct Navigator::Impl {
   NavigatorConfig config;
+  Perception perception;
   OccupancyMap map;
   CostMap cost;
   std::uint64_t cost_revision = std::numeric_limits<std::uint64_t>::max();
@@ -272,8 +273,10 @@ struct Navigator::Impl {
   RecoveryState recovery;
   VerifyState verify;
 
-  Impl(NavigatorConfig c, OccupancyMap m, std::vector<GoalCandidate> cand, const std::string& cat)
+  Impl(NavigatorConfig c, OccupancyMap m, std::vector<GoalCandidate> cand, const std::string& cat,
+       Perception p)
       : config(std::move(c)),
+        perception(std::move(p)),
         map(std::move(m)),
         planner(config.planner),
         vfh(config.vfh),
@@ -367,7 +370,12 @@ struct Navigator::Impl {
     Point2 centroid;              // Per-axis median of the masked depth pixels [m].
     std::vector<Point2> surface;  // Up to verification.surface_points of those pixels [m].
   };
-  std::optional<Sighting> BackProject(const Observation& obs) const;
+  // The step's detections of the target category (score >= min_score), each with a mask.
+  std::vector<Detection> Perceive(StepContext& s) const;
+  // Whether `det` has a mask of its box's size.
+  static bool HasMask(const Detection& det);
+  std::optional<Sighting> BackProject(const Observation& obs,
+                                      const std::vector<Detection>& detections) const;
   double DistanceToTarget(Point2 p) const {
     double best =
         verify.target ? Distance(p, *verify.target) : std::numeric_limits<double>::infinity();
@@ -415,8 +423,54 @@ struct Navigator::Impl {
   LocalChoice LocalAction(const Pose2& pose, Point2 waypoint, std::string note);
 };
 
+bool Navigator::Impl::HasMask(const Detection& det) {
+  const int w = det.x1 - det.x0;
+  const int h = det.y1 - det.y0;
+  return w > 0 && h > 0 &&
+         det.mask.size() == static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
+}
+
+std::vector<Detection> Navigator::Impl::Perceive(StepContext& s) const {
+  std::vector<Detection> all;
+  if (perception.detector) {
+    Result<std::vector<Detection>> found = perception.detector->Detect(s.obs);
+    if (!found) {
+      s.r.debug.perception = "detector: " + ToString(found.error());
+      return {};
+    }
+    all = std::move(*found);
+  }
+  const std::vector<Detection>& source = perception.detector ? all : s.obs.detections;
+  std::vector<Detection> out;
+  int unmasked = 0;
+  std::string segmenter_error;
+  for (const Detection& det : source) {
+    if (det.score < config.verification.min_score || ToLower(det.category) != category) continue;
+    Detection d = det;
+    if (!HasMask(d) && perception.segmenter) {
+      Result<std::vector<std::uint8_t>> mask = perception.segmenter->Segment(s.obs, d);
+      if (!mask) {
+        segmenter_error = "segmenter: " + ToString(mask.error());
+        continue;
+      }
+      d.mask = std::move(*mask);
+    }
+    if (!HasMask(d) && !config.verification.box_mask_fallback) {
+      ++unmasked;
+      continue;
+    }
+    out.push_back(std::move(d));
+  }
+  if (!segmenter_error.empty()) s.r.debug.perception = segmenter_error;
+  if (unmasked > 0) {
+    s.r.debug.perception = std::to_string(unmasked) + " detection" + (unmasked > 1 ? "s" : "") +
+                           " without a mask ignored (no segmenter)";
+  }
+  return out;
+}
+
 std::optional<Navigator::Impl::Sighting> Navigator::Impl::BackProject(
-    const Observation& obs) const {
+    const Observation& obs, const std::vector<Detection>& detections) const {
   const CameraIntrinsics& k = obs.intrinsics;
   const DepthImage& d = obs.depth;
   if (d.width <= 0 || d.height <= 0 ||
@@ -428,7 +482,7 @@ std::optional<Navigator::Impl::Sighting> Navigator::Impl::BackProject(
   const double s = std::sin(obs.pose.yaw);
   std::optional<Sighting> best;
   float best_score = -1.0f;
-  for (const Detection& det : obs.detections) {
+  for (const Detection& det : detections) {
     if (ToLower(det.category) != category) continue;
     if (det.score < config.verification.min_score) continue;
     const int w = det.x1 - det.x0;
@@ -869,7 +923,7 @@ void Navigator::Impl::UpdateCost(StepContext& s) {
 // Verification: from the first proximity threshold on, detect and confirm the target.
 void Navigator::Impl::UpdateTarget(StepContext& s) {
   const VerificationConfig& vc = config.verification;
-  std::optional<Sighting> sighting = BackProject(s.obs);
+  std::optional<Sighting> sighting = BackProject(s.obs, Perceive(s));
   std::optional<Point2> centroid;
   if (sighting) centroid = sighting->centroid;
   const Point2 waypoint = candidates[static_cast<std::size_t>(episode.candidate_index)].position;
@@ -1147,7 +1201,7 @@ StepResult Navigator::Impl::Step(const Observation& obs) {
 Result<Navigator> Navigator::Create(const OccupancyGrid& static_map,
                                     std::vector<GoalCandidate> candidates,
                                     const std::string& target_category,
-                                    const NavigatorConfig& config) {
+                                    const NavigatorConfig& config, Perception perception) {
   RN_RETURN_IF_ERROR(Validate(config));
   if (candidates.empty()) {
     return MakeError(ErrorCode::kInvalidArgument, "Navigator needs at least one goal candidate");
@@ -1162,8 +1216,8 @@ Result<Navigator> Navigator::Create(const OccupancyGrid& static_map,
                      "target category is empty but verification is on");
   }
   RN_ASSIGN_OR_RETURN(OccupancyMap map, OccupancyMap::Create(static_map, config.map));
-  return Navigator(
-      std::make_unique<Impl>(config, std::move(map), std::move(candidates), target_category));
+  return Navigator(std::make_unique<Impl>(config, std::move(map), std::move(candidates),
+                                          target_category, std::move(perception)));
 }
 
 Navigator::Navigator(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -1177,11 +1231,12 @@ const NavigatorConfig& Navigator::config() const { return impl_->config; }
 const std::vector<GoalCandidate>& Navigator::candidates() const { return impl_->candidates; }
 
 NavigatorAgent::NavigatorAgent(OccupancyGrid static_map, CandidateProvider provider,
-                               NavigatorConfig config, std::string name)
+                               NavigatorConfig config, std::string name, Perception perception)
     : static_map_(std::move(static_map)),
       provider_(std::move(provider)),
       config_(std::move(config)),
-      name_(std::move(name)) {}
+      name_(std::move(name)),
+      perception_(std::move(perception)) {}
 NavigatorAgent::~NavigatorAgent() = default;
 
 Status NavigatorAgent::Reset(const GoalSpec& goal, const Observation& first) {
@@ -1189,8 +1244,8 @@ Status NavigatorAgent::Reset(const GoalSpec& goal, const Observation& first) {
   last_ = StepResult{};
   if (!provider_) return MakeError(ErrorCode::kFailedPrecondition, "no candidate provider");
   RN_ASSIGN_OR_RETURN(std::vector<GoalCandidate> candidates, provider_(goal, first));
-  RN_ASSIGN_OR_RETURN(
-      Navigator nav, Navigator::Create(static_map_, std::move(candidates), goal.category, config_));
+  RN_ASSIGN_OR_RETURN(Navigator nav, Navigator::Create(static_map_, std::move(candidates),
+                                                       goal.category, config_, perception_));
   navigator_.emplace(std::move(nav));
   return OkStatus();
 }

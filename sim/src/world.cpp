@@ -208,6 +208,7 @@ Result<World> World::Build(const Scene& scene, const SimConfig& config) {
   w.navigable_ = GridGraph(f.rows, f.cols, std::move(nav));
   w.components_ = NavigableComponents(w.navigable_, f);
   w.categories_ = WorldCategories(scene, config);
+  w.object_colors_ = ObjectColors(scene);
   return w;
 }
 
@@ -535,27 +536,10 @@ static RawFrame RenderRaw(const World& world, const Pose2& pose, const CameraCon
   return TransposeColumns({zc, ic, sc}, cam, want_surface, want_clamped);
 }
 
-RenderedFrame World::Render(const Pose2& pose) const { return Render(pose, config_.camera); }
-
-RenderedFrame World::Render(const Pose2& pose, const CameraConfig& camera) const {
-  RawFrame raw = RenderRaw(*this, pose, camera, false, true);
-  RenderedFrame frame;
-  frame.depth.width = camera.width;
-  frame.depth.height = camera.height;
-  frame.depth.depth_m = std::move(raw.clamped);  // Habitat: np.clip(depth, min, max).
-  frame.instance.rows = camera.height;
-  frame.instance.cols = camera.width;
-  frame.instance.data = std::move(raw.instance);
-  frame.range_m = std::move(raw.z);
-  return frame;
-}
-
 namespace {
 
-struct Rgb {
-  double r, g, b;
-};
-
+// Object colours: the object's "color" attribute if it names a known colour, else a colour
+// hashed from its category (stable across runs and platforms).
 Rgb NamedColor(const std::string& name, bool& ok) {
   static const std::pair<const char*, Rgb> kColors[] = {
       {"red", {200, 40, 40}},     {"blue", {40, 80, 200}},    {"green", {50, 150, 60}},
@@ -576,77 +560,114 @@ Rgb NamedColor(const std::string& name, bool& ok) {
 }
 
 Rgb CategoryColor(const std::string& category) {
-  std::uint64_t h = 1469598103934665603ull;
-  for (char ch : category) h = (h ^ static_cast<std::uint8_t>(ch)) * 1099511628211ull;
+  std::uint64_t h = 1469598103934665603ULL;
+  for (char ch : category) h = (h ^ static_cast<std::uint8_t>(ch)) * 1099511628211ULL;
   h = MixSeed(h, 0);
   return {static_cast<double>(60 + (h & 0x7f) + 40), static_cast<double>(60 + ((h >> 8) & 0x7f)),
           static_cast<double>(60 + ((h >> 16) & 0x7f))};
 }
 
-}  // namespace
+// The colour of one pixel before distance shading, and its shading factor.
+struct Shaded {
+  Rgb c;
+  double shade;
+};
 
-Image World::RenderColor(const Pose2& pose, const CameraConfig& camera) const {
-  RawFrame raw = RenderRaw(*this, pose, camera, true, false);
+// Floor: a faint 0.5 m checker in world coordinates, so that motion and distance read.
+Rgb FloorColor(const Pose2& pose, double cos_yaw, double sin_yaw, double xc, double z) {
+  const double lateral = -xc * z;
+  const double wx = pose.x + z * cos_yaw - lateral * sin_yaw;
+  const double wy = pose.y + z * sin_yaw + lateral * cos_yaw;
+  const bool odd =
+      ((static_cast<long>(std::floor(wx * 2)) + static_cast<long>(std::floor(wy * 2))) & 1) != 0;
+  return odd ? Rgb{186, 160, 122} : Rgb{196, 170, 132};
+}
+
+std::uint8_t ToByte(double v) { return static_cast<std::uint8_t>(std::clamp(v, 0.0, 255.0)); }
+
+// Shades a raw frame (surface, instance and unclipped z) into RGB: object colours by index,
+// floor checker, two wall tones (by face orientation), pale fog where nothing is in range; every
+// surface darkens with distance (to 45% at 8 m), object sides a further 15%.
+Image ShadeColor(const RawFrame& raw, const Pose2& pose, const CameraConfig& camera,
+                 const std::vector<Rgb>& object_colors) {
   Image img;
   img.width = camera.width;
   img.height = camera.height;
   img.channels = 3;
-  img.pixels.assign(img.size_bytes(), 0);
-  std::vector<Rgb> obj_colors;
-  for (const auto& o : scene_->objects) {
+  img.pixels.resize(img.size_bytes());
+  const CameraIntrinsics k = MakeIntrinsics(camera);
+  const double cos_yaw = std::cos(pose.yaw);
+  const double sin_yaw = std::sin(pose.yaw);
+  const auto w = static_cast<std::size_t>(camera.width);
+  std::vector<double> col_xc(w);
+  for (std::size_t u = 0; u < w; ++u) col_xc[u] = (static_cast<double>(u) + 0.5 - k.cx) / k.fx;
+  const std::size_t n = w * static_cast<std::size_t>(camera.height);
+  for (std::size_t p = 0; p < n; ++p) {
+    const double z = raw.z[p];
+    Shaded s{{250, 250, 252}, std::isfinite(z) ? 1.0 - 0.55 * std::min(z / 8.0, 1.0) : 1.0};
+    switch (raw.surface[p]) {
+      case kFloor:
+        s.c = FloorColor(pose, cos_yaw, sin_yaw, col_xc[p % w], z);
+        break;
+      case kWallX:
+        s.c = {225, 222, 210};
+        break;
+      case kWallY:
+        s.c = {200, 197, 186};
+        break;
+      case kObjSide:
+        s.c = object_colors[static_cast<std::size_t>(raw.instance[p])];
+        s.shade *= 0.85;
+        break;
+      case kObjTop:
+        s.c = object_colors[static_cast<std::size_t>(raw.instance[p])];
+        break;
+      default:  // Nothing in range: pale "fog".
+        s.shade = 1.0;
+        break;
+    }
+    img.pixels[3 * p + 0] = ToByte(s.c.r * s.shade);
+    img.pixels[3 * p + 1] = ToByte(s.c.g * s.shade);
+    img.pixels[3 * p + 2] = ToByte(s.c.b * s.shade);
+  }
+  return img;
+}
+
+}  // namespace
+
+std::vector<Rgb> ObjectColors(const Scene& scene) {
+  std::vector<Rgb> out;
+  out.reserve(scene.objects.size());
+  for (const auto& o : scene.objects) {
     bool ok = false;
     Rgb c{0, 0, 0};
     if (auto it = o.attributes.find("color"); it != o.attributes.end())
       c = NamedColor(it->second, ok);
     if (!ok) c = CategoryColor(o.category);
-    obj_colors.push_back(c);
+    out.push_back(c);
   }
-  const CameraIntrinsics k = MakeIntrinsics(camera);
-  for (int v = 0; v < camera.height; ++v) {
-    for (int u = 0; u < camera.width; ++u) {
-      const std::size_t p = static_cast<std::size_t>(v) * static_cast<std::size_t>(camera.width) +
-                            static_cast<std::size_t>(u);
-      Rgb c{250, 250, 252};  // Nothing in range: pale "fog".
-      const double z = raw.z[p];
-      double shade = std::isfinite(z) ? 1.0 - 0.55 * std::min(z / 8.0, 1.0) : 1.0;
-      switch (raw.surface[p]) {
-        case kFloor: {
-          // A faint 0.5 m checker so that motion and distance read in the image.
-          const double yc = (v + 0.5 - k.cy) / k.fy;
-          const double xc = (u + 0.5 - k.cx) / k.fx;
-          const double zf = z;
-          const double lateral = -xc * zf;
-          const double wx = pose.x + zf * std::cos(pose.yaw) - lateral * std::sin(pose.yaw);
-          const double wy = pose.y + zf * std::sin(pose.yaw) + lateral * std::cos(pose.yaw);
-          (void)yc;
-          const bool odd =
-              (static_cast<long>(std::floor(wx * 2)) + static_cast<long>(std::floor(wy * 2))) & 1;
-          c = odd ? Rgb{186, 160, 122} : Rgb{196, 170, 132};
-          break;
-        }
-        case kWallX:
-          c = {225, 222, 210};
-          break;
-        case kWallY:
-          c = {200, 197, 186};
-          break;
-        case kObjSide:
-          c = obj_colors[static_cast<std::size_t>(raw.instance[p])];
-          shade *= 0.85;
-          break;
-        case kObjTop:
-          c = obj_colors[static_cast<std::size_t>(raw.instance[p])];
-          break;
-        default:
-          shade = 1.0;
-          break;
-      }
-      img.pixels[3 * p + 0] = static_cast<std::uint8_t>(std::clamp(c.r * shade, 0.0, 255.0));
-      img.pixels[3 * p + 1] = static_cast<std::uint8_t>(std::clamp(c.g * shade, 0.0, 255.0));
-      img.pixels[3 * p + 2] = static_cast<std::uint8_t>(std::clamp(c.b * shade, 0.0, 255.0));
-    }
-  }
-  return img;
+  return out;
+}
+
+RenderedFrame World::Render(const Pose2& pose) const { return Render(pose, config_.camera); }
+
+RenderedFrame World::Render(const Pose2& pose, const CameraConfig& camera, bool color) const {
+  RawFrame raw = RenderRaw(*this, pose, camera, color, true);
+  RenderedFrame frame;
+  if (color) frame.rgb = ShadeColor(raw, pose, camera, object_colors_);
+  frame.depth.width = camera.width;
+  frame.depth.height = camera.height;
+  frame.depth.depth_m = std::move(raw.clamped);  // Habitat: np.clip(depth, min, max).
+  frame.instance.rows = camera.height;
+  frame.instance.cols = camera.width;
+  frame.instance.data = std::move(raw.instance);
+  frame.range_m = std::move(raw.z);
+  return frame;
+}
+
+Image World::RenderColor(const Pose2& pose, const CameraConfig& camera) const {
+  const RawFrame raw = RenderRaw(*this, pose, camera, true, false);
+  return ShadeColor(raw, pose, camera, object_colors_);
 }
 
 // ---------------------------------------------------------------- detector
@@ -764,7 +785,8 @@ Observation Simulator::Observe() const {
   obs.step = steps_;
   obs.pose = pose_;
   obs.intrinsics = MakeIntrinsics(world_->config().camera);
-  RenderedFrame frame = world_->Render(pose_);
+  RenderedFrame frame = world_->Render(pose_, world_->config().camera, world_->config().color);
+  obs.rgb = std::move(frame.rgb);
   if (world_->config().detections) {
     obs.detections = world_->Detect(frame, MixSeed(seed_, static_cast<std::uint64_t>(steps_)));
   }

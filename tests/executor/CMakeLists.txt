@@ -3,6 +3,8 @@ reasonnavi_add_test(executor
     cost_map_test.cpp
     global_planner_test.cpp
     navigator_test.cpp
+    navigator_perception_test.cpp
+    onnx_detector_test.cpp
     occupancy_map_test.cpp
     vfh_star_test.cpp
 )

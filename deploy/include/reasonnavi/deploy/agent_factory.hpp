@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "reasonnavi/deploy/candidate_providers.hpp"
+#include "reasonnavi/deploy/perception.hpp"
 #include "reasonnavi/deploy/scene_sites.hpp"
 #include "reasonnavi/executor/navigator.hpp"
 #include "reasonnavi/sim/evaluation.hpp"
@@ -35,6 +36,9 @@ struct ReasonnaviAgentOptions {
   // Scene sites, may be shared between factories (a bench runs several on the same scenes);
   // nullptr = a cache of the factory's own.
   std::shared_ptr<SceneSites> sites;
+  // The executor's Detector (and Segmenter) per episode; empty: the simulator's seeded detector
+  // (MakeSeededPerception). An error from it fails the run.
+  PerceptionFactory perception;
 };
 
 // The agent factory for sim::RunEvaluation. Bundles are opened at the first episode of each

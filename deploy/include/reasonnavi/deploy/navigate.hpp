@@ -20,6 +20,7 @@
 #include "reasonnavi/core/geometry.hpp"
 #include "reasonnavi/core/result.hpp"
 #include "reasonnavi/deploy/candidate_providers.hpp"
+#include "reasonnavi/deploy/perception.hpp"
 #include "reasonnavi/executor/navigator.hpp"
 #include "reasonnavi/sim/evaluation.hpp"
 #include "reasonnavi/sim/world.hpp"
@@ -33,10 +34,12 @@ struct NavigateRequest {
   std::filesystem::path out;    // Run folder (created).
   std::string map;  // Map name in the bundle; empty: the scene's name, else the only map.
   ReasonerSpec reasoner{.kind = ReasonerKind::kCached, .text = "cached"};
-  std::optional<Pose2> start;    // Default: the episode's (fixed, else generated).
-  int episode_index = 0;         // Which fixed or generated episode of the goal.
-  bool paper_mode = false;       // executor::NavigatorConfig::paper_mode.
-  sim::DetectorConfig detector;  // The simulated detector (the CLI's default is perfect).
+  std::optional<Pose2> start;      // Default: the episode's (fixed, else generated).
+  int episode_index = 0;           // Which fixed or generated episode of the goal.
+  bool paper_mode = false;         // executor::NavigatorConfig::paper_mode.
+  sim::DetectorConfig detector;    // The simulated detector (the CLI's default is perfect).
+  PerceptionFactory perception;    // What the executor asks for detections; empty: the seeded one.
+  bool box_mask_fallback = false;  // executor::VerificationConfig::box_mask_fallback.
 };
 
 struct NavigateReport {

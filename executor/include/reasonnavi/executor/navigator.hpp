@@ -14,6 +14,11 @@
 // not inside the object, and stop. Beyond the paper (off in
 // paper mode) a failed verification moves on to the next ranked candidate while steps remain.
 //
+// Detections come from a Detector when one is given (Perception below), else from
+// Observation::detections; a detection without a mask gets one from the Segmenter, and without a
+// Segmenter it is ignored (noted in StepDebug::perception) unless
+// verification.box_mask_fallback says to use its whole box.
+//
 // The executor depends on core only: it receives the static map and goal points, never a bundle,
 // and makes no network call.
 //
@@ -38,6 +43,7 @@
 #include "reasonnavi/core/geometry.hpp"
 #include "reasonnavi/core/grid.hpp"
 #include "reasonnavi/core/habitat.hpp"
+#include "reasonnavi/core/perception.hpp"
 #include "reasonnavi/core/result.hpp"
 #include "reasonnavi/executor/cost_map.hpp"
 #include "reasonnavi/executor/global_planner.hpp"
@@ -67,6 +73,10 @@ struct VerificationConfig {
   int max_target_surface_points = 192;  // Surface points kept over all detections.
   double min_depth_margin_m = 1e-4;     // Depth within this above min_depth is ignored [m].
   double max_depth_margin_m = 1e-3;     // Depth within this below max_depth is ignored [m].
+  // A detection without a mask and no Segmenter: false = ignored (StepDebug::perception counts
+  // it); true = its whole box is the mask (the per-axis median then takes the box's dominant
+  // surface, which may be the background behind a thin object).
+  bool box_mask_fallback = false;
 };
 
 struct RecoveryConfig {
@@ -186,6 +196,9 @@ struct StepDebug {
   int recovery_round = 0;
   std::optional<Point2> target;  // Back-projected target centroid, once detected.
   std::string note;              // Human-readable, e.g. "recovery: spin".
+  // Verification steps: what perception did, e.g. "detector: <error>" or "2 detections
+  // without a mask ignored (no segmenter)"; empty when all went well.
+  std::string perception;
   StepTimings timings;
 };
 
@@ -198,6 +211,13 @@ struct StepResult {
   StepDebug debug;
 };
 
+// Where the navigator's detections come from. Both optional; shared only within one episode
+// (the interfaces are not thread-safe).
+struct Perception {
+  std::shared_ptr<Detector> detector;    // nullptr: Observation::detections.
+  std::shared_ptr<Segmenter> segmenter;  // Masks for detections without one; nullptr: none.
+};
+
 // Not thread-safe; one per episode. Move-only.
 class Navigator {
  public:
@@ -207,7 +227,7 @@ class Navigator {
   static Result<Navigator> Create(const OccupancyGrid& static_map,
                                   std::vector<GoalCandidate> candidates,
                                   const std::string& target_category,
-                                  const NavigatorConfig& config = {});
+                                  const NavigatorConfig& config = {}, Perception perception = {});
   ~Navigator();
   Navigator(Navigator&&) noexcept;
   Navigator& operator=(Navigator&&) noexcept;
@@ -235,7 +255,7 @@ using CandidateProvider = std::function<Result<std::vector<GoalCandidate>>(
 class NavigatorAgent : public Agent {
  public:
   NavigatorAgent(OccupancyGrid static_map, CandidateProvider provider, NavigatorConfig config = {},
-                 std::string name = "reasonnavi");
+                 std::string name = "reasonnavi", Perception perception = {});
   ~NavigatorAgent() override;
 
   // Errors: from the provider, or Navigator::Create's.
@@ -252,6 +272,7 @@ class NavigatorAgent : public Agent {
   CandidateProvider provider_;
   NavigatorConfig config_;
   std::string name_;
+  Perception perception_;
   std::optional<Navigator> navigator_;
   StepResult last_;
 };

@@ -74,7 +74,8 @@ struct SimConfig {
   AgentConfig agent;
   CameraConfig camera;
   DetectorConfig detector;
-  bool detections = true;  // Run the detector model in Observe().
+  bool detections = true;  // Run the detector model in Observe() (Observation::detections).
+  bool color = true;       // Render colour in Observe() (Observation::rgb, registered to depth).
 };
 Status Validate(const SimConfig& config);
 
@@ -86,9 +87,18 @@ inline constexpr std::int32_t kInstanceWall = -3;
 // One rendered frame: metric z-depth (clipped, Habitat semantics) and what each pixel sees.
 struct RenderedFrame {
   DepthImage depth;
+  Image rgb;                      // With colour: RGB from the same rays as depth; else empty.
   Raster<std::int32_t> instance;  // height x width: object index, or kInstance*.
   std::vector<float> range_m;     // Unclipped z-depth (+inf if nothing), for the renderers.
 };
+
+// A base colour, channels in [0, 255], before distance shading.
+struct Rgb {
+  double r = 0.0, g = 0.0, b = 0.0;
+};
+// The base colour of each scene object, indexed like scene.objects: its "color" attribute when
+// that names a known colour (red, blue, wooden, ...), else a colour hashed from its category.
+std::vector<Rgb> ObjectColors(const Scene& scene);
 
 // The immutable ground truth of one scene for one agent configuration. Thread-safe to share
 // between simulators (read-only after Build).
@@ -129,10 +139,12 @@ class World {
   // Value of a field at a world point [m]; +inf off the map or unreachable.
   double FieldAt(const DistanceField& field, Point2 p) const;
 
-  // Renders depth + instance buffer from a pose (the camera at config().camera.height_m).
+  // Renders depth + instance buffer (+ colour with `color`) from a pose (the camera at
+  // camera.height_m). The colour pass shades the same rays, so its cost is the shading only.
   RenderedFrame Render(const Pose2& pose) const;
-  RenderedFrame Render(const Pose2& pose, const CameraConfig& camera) const;
-  // First-person colour view (RGB): per-category colours, distance shading, floor/wall colours.
+  RenderedFrame Render(const Pose2& pose, const CameraConfig& camera, bool color = false) const;
+  // First-person colour view (RGB): object colours (ObjectColors), distance shading, a floor
+  // checker and two wall tones. The same image as Render(pose, camera, true).rgb.
   Image RenderColor(const Pose2& pose, const CameraConfig& camera) const;
   // The detector model on a frame. Deterministic in (`seed`, frame content).
   std::vector<Detection> Detect(const RenderedFrame& frame, std::uint64_t seed) const;
@@ -147,6 +159,7 @@ class World {
   GridGraph navigable_;
   std::vector<std::int32_t> components_;
   std::vector<std::string> categories_;
+  std::vector<Rgb> object_colors_;
 };
 
 struct StepOutcome {

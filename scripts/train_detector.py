@@ -1,0 +1,295 @@
+#!/usr/bin/python3
+"""Trains a tiny detector of the simulator's rendered objects and exports it to ONNX (issue 15).
+
+  nice build/bench/reasonnavi_detector_frames --out /tmp/frames --houses 24 --frames 60
+  /usr/bin/python3 scripts/train_detector.py --frames /tmp/frames --out samples/models/sim_detector
+
+Needs Debian's python3 with torch (CPU), numpy, cv2 and onnx. Not run in CI.
+
+Model: a 7-layer CNN on a 160x160 letterboxed RGB input (the same letterbox as
+executor::OnnxDetector: scale to fit, centre, pad grey 114, /255), features at stride 8 (20x20
+cells) with context from a stride-16 branch added back, and a 1x1 head per cell: box (cx, cy,
+w, h) decoded in the graph (cx = (col + 2 sigmoid(t) - 0.5) * 8, w = (5 sigmoid(t))^2 * 8) and C
+sigmoid class scores. The ONNX output is the YOLOv8 layout [1, 4 + C, 400] in input pixels.
+Targets: each box's centre cell and the two nearest neighbours (YOLOv5's assignment); loss =
+class BCE over all cells + 5 x (1 - GIoU) on positive cells. The last `--holdout` houses are
+not trained on: the script reports their per-class recall and precision at IoU 0.5.
+
+Writes OUT/model.onnx, OUT/classes.txt and OUT/report.json (figures, settings, data size).
+"""
+import argparse
+import json
+import os
+import time
+
+import cv2
+import numpy as np
+import torch
+import torch.nn as nn
+import torch.nn.functional as F
+
+STRIDE = 8
+
+
+def letterbox(img, size, pad=114):
+    h, w = img.shape[:2]
+    r = min(size / w, size / h)
+    nw, nh = max(1, min(size, round(w * r))), max(1, min(size, round(h * r)))
+    left, top = (size - nw) // 2, (size - nh) // 2
+    out = cv2.resize(img, (nw, nh), interpolation=cv2.INTER_LINEAR)
+    out = cv2.copyMakeBorder(out, top, size - nh - top, left, size - nw - left,
+                             cv2.BORDER_CONSTANT, value=(pad, pad, pad))
+    return out, r, left, top
+
+
+def load(frames_dir, size, frames_per_house, holdout_houses):
+    rows = [json.loads(line) for line in open(os.path.join(frames_dir, "labels.jsonl"))]
+    classes = [c.strip() for c in open(os.path.join(frames_dir, "classes.txt")) if c.strip()]
+    images, boxes = [], []
+    for row in rows:
+        bgr = cv2.imread(os.path.join(frames_dir, row["image"]))
+        rgb = cv2.cvtColor(bgr, cv2.COLOR_BGR2RGB)
+        lb, r, left, top = letterbox(rgb, size)
+        images.append(lb)
+        b = [[x0 * r + left, y0 * r + top, x1 * r + left, y1 * r + top, k]
+             for x0, y0, x1, y1, k, _ in row["boxes"]]
+        boxes.append(np.array(b, dtype=np.float32).reshape(-1, 5))
+    split = len(rows) - holdout_houses * frames_per_house
+    return classes, np.stack(images), boxes, split
+
+
+def conv(cin, cout, stride=1):
+    return nn.Sequential(nn.Conv2d(cin, cout, 3, stride, 1, bias=False), nn.BatchNorm2d(cout),
+                         nn.ReLU(inplace=True))
+
+
+class TinyDetector(nn.Module):
+    def __init__(self, classes, size):
+        super().__init__()
+        self.c = classes
+        self.stem = nn.Sequential(conv(3, 16, 2), conv(16, 24, 2), conv(24, 32, 2), conv(32, 48))
+        self.context = nn.Sequential(conv(48, 64, 2), conv(64, 64), nn.Conv2d(64, 48, 1))
+        self.head = nn.Conv2d(48, 4 + classes, 1)
+        g = size // STRIDE
+        ys, xs = torch.meshgrid(torch.arange(g), torch.arange(g), indexing="ij")
+        self.register_buffer("gx", xs.reshape(1, -1).float())
+        self.register_buffer("gy", ys.reshape(1, -1).float())
+
+    def raw(self, x):
+        f = self.stem(x)
+        f = F.relu(f + F.interpolate(self.context(f), scale_factor=2.0, mode="nearest"))
+        out = self.head(f)
+        return out.reshape(out.shape[0], out.shape[1], -1)  # [B, 4 + C, N]
+
+    def decode(self, raw):
+        s = torch.sigmoid(raw)
+        cx = (self.gx + s[:, 0] * 2 - 0.5) * STRIDE
+        cy = (self.gy + s[:, 1] * 2 - 0.5) * STRIDE
+        w = (s[:, 2] * 5) ** 2 * STRIDE
+        h = (s[:, 3] * 5) ** 2 * STRIDE
+        return torch.stack([cx, cy, w, h], 1), raw[:, 4:]
+
+    def forward(self, x):  # The exported graph: [B, 4 + C, N], boxes in input pixels.
+        box, logits = self.decode(self.raw(x))
+        return torch.cat([box, torch.sigmoid(logits)], 1)
+
+
+def targets(boxes, classes, size):
+    """Per image: class one-hot [C, N], box targets [4, N] (x0 y0 x1 y1), positive mask [N]."""
+    g = size // STRIDE
+    n = g * g
+    cls = np.zeros((len(boxes), classes, n), np.float32)
+    box = np.zeros((len(boxes), 4, n), np.float32)
+    pos = np.zeros((len(boxes), n), bool)
+    for i, b in enumerate(boxes):
+        order = np.argsort(-(b[:, 2] - b[:, 0]) * (b[:, 3] - b[:, 1])) if len(b) else []
+        for j in order:  # Large first, so that small boxes keep their cells.
+            x0, y0, x1, y1, k = b[j]
+            if x1 - x0 < 2 or y1 - y0 < 2:
+                continue
+            cx, cy = (x0 + x1) / 2 / STRIDE, (y0 + y1) / 2 / STRIDE
+            col, row = int(min(g - 1, cx)), int(min(g - 1, cy))
+            cells = [(row, col)]
+            cells.append((row, col - 1 if cx - col < 0.5 else col + 1))
+            cells.append((row - 1 if cy - row < 0.5 else row + 1, col))
+            for r, c in cells:
+                if 0 <= r < g and 0 <= c < g:
+                    a = r * g + c
+                    cls[i, :, a] = 0
+                    cls[i, int(k), a] = 1
+                    box[i, :, a] = [x0, y0, x1, y1]
+                    pos[i, a] = True
+    return torch.from_numpy(cls), torch.from_numpy(box), torch.from_numpy(pos)
+
+
+def giou(pred_cxcywh, target_xyxy):
+    px0 = pred_cxcywh[:, 0] - pred_cxcywh[:, 2] / 2
+    py0 = pred_cxcywh[:, 1] - pred_cxcywh[:, 3] / 2
+    px1 = pred_cxcywh[:, 0] + pred_cxcywh[:, 2] / 2
+    py1 = pred_cxcywh[:, 1] + pred_cxcywh[:, 3] / 2
+    tx0, ty0, tx1, ty1 = target_xyxy.unbind(1)
+    iw = (torch.min(px1, tx1) - torch.max(px0, tx0)).clamp(min=0)
+    ih = (torch.min(py1, ty1) - torch.max(py0, ty0)).clamp(min=0)
+    inter = iw * ih
+    union = (px1 - px0) * (py1 - py0) + (tx1 - tx0) * (ty1 - ty0) - inter + 1e-6
+    cw = torch.max(px1, tx1) - torch.min(px0, tx0)
+    ch = torch.max(py1, ty1) - torch.min(py0, ty0)
+    hull = cw * ch + 1e-6
+    return inter / union - (hull - union) / hull
+
+
+def batch_tensor(images):
+    return torch.from_numpy(images).permute(0, 3, 1, 2).float() / 255.0
+
+
+def train(model, images, boxes, args):
+    cls_t, box_t, pos_t = targets(boxes, model.c, args.input)
+    opt = torch.optim.AdamW(model.parameters(), lr=args.lr, weight_decay=1e-4)
+    steps = args.epochs * ((len(images) + args.batch - 1) // args.batch)
+    sched = torch.optim.lr_scheduler.OneCycleLR(opt, max_lr=args.lr, total_steps=steps)
+    rng = np.random.default_rng(args.seed)
+    for epoch in range(args.epochs):
+        order = rng.permutation(len(images))
+        total = 0.0
+        model.train()
+        for s in range(0, len(order), args.batch):
+            idx = order[s:s + args.batch]
+            x = batch_tensor(images[idx])
+            ct, bt, pt = cls_t[idx], box_t[idx].clone(), pos_t[idx]
+            if rng.random() < 0.5:  # Horizontal flip: image, cells and boxes.
+                g = args.input // STRIDE
+                x = torch.flip(x, [3])
+                flip = lambda t: torch.flip(t.reshape(*t.shape[:-1], g, g), [-1]).reshape(t.shape)
+                ct, bt, pt = flip(ct), flip(bt), flip(pt)
+                bt = torch.stack([args.input - bt[:, 2], bt[:, 1], args.input - bt[:, 0], bt[:, 3]], 1)
+            raw = model.raw(x)
+            box, logits = model.decode(raw)
+            loss_cls = F.binary_cross_entropy_with_logits(logits, ct, reduction="sum")
+            npos = max(1, int(pt.sum()))
+            pb = box.permute(0, 2, 1)[pt]
+            tb = bt.permute(0, 2, 1)[pt]
+            loss_box = (1 - giou(pb, tb)).sum() if len(pb) else torch.zeros(())
+            loss = (loss_cls + 5 * loss_box) / npos
+            opt.zero_grad()
+            loss.backward()
+            opt.step()
+            sched.step()
+            total += float(loss) * len(idx)
+        print(f"epoch {epoch + 1}/{args.epochs} loss {total / len(images):.3f}", flush=True)
+
+
+def nms_detections(out, score_thr, iou_thr):
+    """out [4 + C, N] numpy -> list of (x0, y0, x1, y1, k, score) after per-class NMS (cv2)."""
+    box, scores = out[:4], out[4:]
+    k = scores.argmax(0)
+    s = scores.max(0)
+    keep = s >= score_thr
+    dets = []
+    for c in np.unique(k[keep]):
+        m = keep & (k == c)
+        rects = [[float(b[0] - b[2] / 2), float(b[1] - b[3] / 2), float(b[2]), float(b[3])]
+                 for b in box[:, m].T]
+        idx = cv2.dnn.NMSBoxes(rects, s[m].astype(float).tolist(), score_thr, iou_thr)
+        for i in np.array(idx).reshape(-1):
+            x, y, w, h = rects[i]
+            dets.append((x, y, x + w, y + h, int(c), float(s[m][i])))
+    return dets
+
+
+def iou(a, b):
+    iw = max(0.0, min(a[2], b[2]) - max(a[0], b[0]))
+    ih = max(0.0, min(a[3], b[3]) - max(a[1], b[1]))
+    inter = iw * ih
+    return inter / ((a[2] - a[0]) * (a[3] - a[1]) + (b[2] - b[0]) * (b[3] - b[1]) - inter + 1e-9)
+
+
+def evaluate(model, images, boxes, classes, min_side=8):
+    """Per-class recall / precision at IoU 0.5 (score 0.25), boxes with both sides >= min_side."""
+    model.eval()
+    tp = np.zeros(len(classes)); fn = np.zeros(len(classes)); fp = np.zeros(len(classes))
+    with torch.no_grad():
+        outs = model(batch_tensor(images)).numpy()
+    for out, gt in zip(outs, boxes):
+        dets = nms_detections(out, 0.25, 0.45)
+        gt = [g for g in gt if g[2] - g[0] >= min_side and g[3] - g[1] >= min_side]
+        used = set()
+        for g in gt:
+            best = max(((iou(d, g), i) for i, d in enumerate(dets) if d[4] == int(g[4]) and i not in used),
+                       default=(0, -1))
+            if best[0] >= 0.5:
+                tp[int(g[4])] += 1
+                used.add(best[1])
+            else:
+                fn[int(g[4])] += 1
+        for i, d in enumerate(dets):
+            if i not in used:
+                fp[d[4]] += 1
+    per = {c: {"recall": round(float(tp[i] / max(1, tp[i] + fn[i])), 3),
+               "precision": round(float(tp[i] / max(1, tp[i] + fp[i])), 3),
+               "boxes": int(tp[i] + fn[i])} for i, c in enumerate(classes)}
+    total = {"recall": round(float(tp.sum() / max(1, tp.sum() + fn.sum())), 3),
+             "precision": round(float(tp.sum() / max(1, tp.sum() + fp.sum())), 3)}
+    return per, total
+
+
+def export(model, path, size, images):
+    model.eval()
+    dummy = torch.zeros(1, 3, size, size)
+    torch.onnx.export(model, dummy, path, opset_version=12, input_names=["images"],
+                      output_names=["output0"])
+    # The exported graph must give what torch gives, through OpenCV's DNN module.
+    net = cv2.dnn.readNetFromONNX(path)
+    x = batch_tensor(images[:1])
+    net.setInput(x.numpy())
+    got = net.forward()
+    with torch.no_grad():
+        want = model(x).numpy()
+    err = float(np.abs(got - want).max())
+    print(f"onnx vs torch max abs diff {err:.2e}, output {list(got.shape)}")
+    if err > 1e-2:
+        raise SystemExit(f"{path}: OpenCV's output differs from torch's by {err}")
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--frames", required=True, help="reasonnavi_detector_frames output folder")
+    ap.add_argument("--out", required=True)
+    ap.add_argument("--input", type=int, default=160)
+    ap.add_argument("--epochs", type=int, default=30)
+    ap.add_argument("--batch", type=int, default=32)
+    ap.add_argument("--lr", type=float, default=3e-3)
+    ap.add_argument("--frames-per-house", type=int, default=60)
+    ap.add_argument("--holdout", type=int, default=3, help="houses held out for the figures")
+    ap.add_argument("--threads", type=int, default=1)
+    ap.add_argument("--seed", type=int, default=0)
+    args = ap.parse_args()
+    torch.manual_seed(args.seed)
+    torch.set_num_threads(args.threads)
+    t0 = time.time()
+    classes, images, boxes, split = load(args.frames, args.input, args.frames_per_house, args.holdout)
+    print(f"{len(images)} frames ({split} train), {len(classes)} classes, "
+          f"{sum(len(b) for b in boxes)} boxes; loaded in {time.time() - t0:.0f} s", flush=True)
+    model = TinyDetector(len(classes), args.input)
+    t1 = time.time()
+    train(model, images[:split], boxes[:split], args)
+    train_s = time.time() - t1
+    per, total = evaluate(model, images[split:], boxes[split:], classes)
+    print("held-out houses:", json.dumps(total))
+    for c, v in per.items():
+        print(f"  {c:14s} recall {v['recall']:.2f} precision {v['precision']:.2f} ({v['boxes']} boxes)")
+    os.makedirs(args.out, exist_ok=True)
+    export(model, os.path.join(args.out, "model.onnx"), args.input, images[split:])
+    with open(os.path.join(args.out, "classes.txt"), "w") as f:
+        f.write("\n".join(classes) + "\n")
+    report = {"frames": len(images), "train_frames": split, "classes": len(classes),
+              "parameters": sum(p.numel() for p in model.parameters()),
+              "train_seconds": round(train_s), "threads": args.threads, "epochs": args.epochs,
+              "input": args.input, "heldout": total, "heldout_per_class": per,
+              "model_bytes": os.path.getsize(os.path.join(args.out, "model.onnx"))}
+    with open(os.path.join(args.out, "report.json"), "w") as f:
+        json.dump(report, f, indent=1)
+    print(json.dumps({k: v for k, v in report.items() if k != "heldout_per_class"}))
+
+
+if __name__ == "__main__":
+    main()
