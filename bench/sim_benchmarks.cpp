@@ -1,19 +1,26 @@
-// Simulator figures (Google Benchmark): step time (depth render + detections) at 160x120 and
-// 640x480, episodes/s with oracle-path on 2 threads, and the grid shortest path on the largest
+// Simulator figures (Google Benchmark): step time (depth render + detections, with the colour
+// image on and off: the label gives colour-on / colour-off of the same size in this run) at
+// 160x120 and 640x480, the seeded detector as a core Detector (its own instance render),
+// episodes/s with oracle-path on 2 threads, and the grid shortest path on the largest
 // Moving AI map against a plain Dijkstra baseline (std::priority_queue, doubles) in the same run.
 //
 //   build/bench/reasonnavi_bench_sim [--benchmark_filter=...]
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <ctime>
 #include <filesystem>
 #include <limits>
+#include <map>
 #include <queue>
 #include <vector>
 
 #include "reasonnavi/sim/evaluation.hpp"
 #include "reasonnavi/sim/reference_agents.hpp"
 #include "reasonnavi/sim/scene_generation.hpp"
+#include "reasonnavi/sim/seeded_detector.hpp"
 #include "reasonnavi/sim/shortest_path.hpp"
 
 namespace rs = reasonnavi::sim;
@@ -25,25 +32,85 @@ const rs::Scene& HouseScene() {
   return scene;
 }
 
+// CPU time per step of the last colour-off run of each size, for the colour-on label.
+std::map<std::int64_t, double>& ColourOffSeconds() {
+  static std::map<std::int64_t, double> m;
+  return m;
+}
+
 void BM_SimStep(benchmark::State& state) {
   rs::SimConfig config;
   config.camera.width = static_cast<int>(state.range(0));
   config.camera.height = static_cast<int>(state.range(1));
+  config.color = state.range(2) != 0;
   auto world = rs::World::Build(HouseScene(), config);
   rs::EpisodeConfig ec{.count = 1, .random_seed = 1};
   auto ep = rs::GenerateEpisode(*world, ec, 0);
   rs::Simulator sim(*world, 1);
   sim.Reset(ep->start);
   int i = 0;
+  const std::clock_t c0 = std::clock();
   for (auto _ : state) {
-    reasonnavi::Observation obs = sim.Observe();  // Depth render + detector.
+    reasonnavi::Observation obs = sim.Observe();  // Depth (+ colour) render + detector.
     benchmark::DoNotOptimize(obs.depth.depth_m.data());
     sim.Step((i++ % 4 == 3) ? reasonnavi::Action::kMoveForward : reasonnavi::Action::kTurnLeft);
     if (sim.done()) sim.Reset(ep->start);
   }
-  state.SetLabel(std::to_string(config.camera.width) + "x" + std::to_string(config.camera.height));
+  const double per_step = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC /
+                          static_cast<double>(std::max<std::int64_t>(1, state.iterations()));
+  std::string label = std::to_string(config.camera.width) + "x" +
+                      std::to_string(config.camera.height) + (config.color ? " colour" : " depth");
+  auto& off = ColourOffSeconds();
+  if (!config.color) {
+    off[state.range(0)] = per_step;
+  } else if (auto it = off.find(state.range(0)); it != off.end() && it->second > 0) {
+    char ratio[48];
+    std::snprintf(ratio, sizeof ratio, " %.2fx colour-off", per_step / it->second);
+    label += ratio;
+  }
+  state.SetLabel(label);
 }
-BENCHMARK(BM_SimStep)->Args({160, 120})->Args({640, 480})->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_SimStep)
+    ->Args({160, 120, 0})
+    ->Args({160, 120, 1})
+    ->Args({640, 480, 0})
+    ->Args({640, 480, 1})
+    ->Unit(benchmark::kMicrosecond);
+
+// The seeded detector asked through core's Detector interface (as the executor does): it
+// renders the instance buffer again at the frame's pose. Label: its cost as a fraction of a
+// colour step of the same size measured in the same loop.
+void BM_SeededDetector(benchmark::State& state) {
+  rs::SimConfig config;
+  config.camera.width = static_cast<int>(state.range(0));
+  config.camera.height = static_cast<int>(state.range(1));
+  config.detections = false;
+  auto world = rs::World::Build(HouseScene(), config);
+  rs::EpisodeConfig ec{.count = 1, .random_seed = 1};
+  auto ep = rs::GenerateEpisode(*world, ec, 0);
+  rs::Simulator sim(*world, 1);
+  rs::SeededDetector detector(*world, 1);
+  sim.Reset(ep->start);
+  int i = 0;
+  double observe_s = 0.0, detect_s = 0.0;
+  for (auto _ : state) {
+    const std::clock_t c0 = std::clock();
+    reasonnavi::Observation obs = sim.Observe();
+    const std::clock_t c1 = std::clock();
+    auto found = detector.Detect(obs);
+    const std::clock_t c2 = std::clock();
+    benchmark::DoNotOptimize(found);
+    observe_s += static_cast<double>(c1 - c0);
+    detect_s += static_cast<double>(c2 - c1);
+    sim.Step((i++ % 4 == 3) ? reasonnavi::Action::kMoveForward : reasonnavi::Action::kTurnLeft);
+    if (sim.done()) sim.Reset(ep->start);
+  }
+  char label[64];
+  std::snprintf(label, sizeof label, "%dx%d detect/observe %.2f", config.camera.width,
+                config.camera.height, observe_s > 0 ? detect_s / observe_s : 0.0);
+  state.SetLabel(label);
+}
+BENCHMARK(BM_SeededDetector)->Args({160, 120})->Args({640, 480})->Unit(benchmark::kMicrosecond);
 
 void BM_EpisodesOraclePath(benchmark::State& state) {
   const std::vector<rs::Scene> scenes = {HouseScene(),

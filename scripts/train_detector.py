@@ -8,7 +8,7 @@ Needs Debian's python3 with torch (CPU), numpy, cv2 and onnx. Not run in CI.
 
 Model: a 7-layer CNN on a 160x160 letterboxed RGB input (the same letterbox as
 executor::OnnxDetector: scale to fit, centre, pad grey 114, /255), features at stride 8 (20x20
-cells) with context from a stride-16 branch added back, and a 1x1 head per cell: box (cx, cy,
+cells) with context from two dilated convolutions (dilation 2, 4) added back, and a 1x1 head per cell: box (cx, cy,
 w, h) decoded in the graph (cx = (col + 2 sigmoid(t) - 0.5) * 8, w = (5 sigmoid(t))^2 * 8) and C
 sigmoid class scores. The ONNX output is the YOLOv8 layout [1, 4 + C, 400] in input pixels.
 Targets: each box's centre cell and the two nearest neighbours (YOLOv5's assignment); loss =
@@ -24,6 +24,7 @@ import time
 
 import cv2
 import numpy as np
+import onnx
 import torch
 import torch.nn as nn
 import torch.nn.functional as F
@@ -63,35 +64,47 @@ def conv(cin, cout, stride=1):
                          nn.ReLU(inplace=True))
 
 
+def dilated(c, d):
+    return nn.Sequential(nn.Conv2d(c, c, 3, 1, d, dilation=d, bias=False), nn.BatchNorm2d(c),
+                         nn.ReLU(inplace=True))
+
+
 class TinyDetector(nn.Module):
     def __init__(self, classes, size):
         super().__init__()
         self.c = classes
-        self.stem = nn.Sequential(conv(3, 16, 2), conv(16, 24, 2), conv(24, 32, 2), conv(32, 48))
-        self.context = nn.Sequential(conv(48, 64, 2), conv(64, 64), nn.Conv2d(64, 48, 1))
-        self.head = nn.Conv2d(48, 4 + classes, 1)
+        self.stem = nn.Sequential(conv(3, 12, 2), conv(12, 16, 2), conv(16, 24, 2), conv(24, 32))
+        self.context = nn.Sequential(dilated(32, 2), dilated(32, 4))
+        self.head = nn.Conv2d(32, 4 + classes, 1)
+        # Decoding as full-shape constants (out = sigmoid * m1 + sigmoid^2 * m2 + offset): OpenCV
+        # 4.6 mis-runs Gather and broadcast Adds, but element-wise ops on equal shapes are safe.
         g = size // STRIDE
-        ys, xs = torch.meshgrid(torch.arange(g), torch.arange(g), indexing="ij")
-        self.register_buffer("gx", xs.reshape(1, -1).float())
-        self.register_buffer("gy", ys.reshape(1, -1).float())
+        k = 4 + classes
+        ys, xs = torch.meshgrid(torch.arange(g).float(), torch.arange(g).float(), indexing="ij")
+        m1 = torch.zeros(1, k, g, g)
+        m2 = torch.zeros(1, k, g, g)
+        off = torch.zeros(1, k, g, g)
+        m1[:, 0:2] = 2 * STRIDE                   # cx = (col + 2 s - 0.5) * stride
+        off[:, 0] = (xs - 0.5) * STRIDE
+        off[:, 1] = (ys - 0.5) * STRIDE
+        m2[:, 2:4] = 25 * STRIDE                  # w = (5 s)^2 * stride
+        m1[:, 4:] = 1                             # class scores: sigmoid
+        self.register_buffer("m1", m1)
+        self.register_buffer("m2", m2)
+        self.register_buffer("off", off)
 
-    def raw(self, x):
+    def raw(self, x):  # [B, 4 + C, g, g] logits
         f = self.stem(x)
-        f = F.relu(f + F.interpolate(self.context(f), scale_factor=2.0, mode="nearest"))
-        out = self.head(f)
-        return out.reshape(out.shape[0], out.shape[1], -1)  # [B, 4 + C, N]
+        f = f + self.context(f)
+        return self.head(f)
 
-    def decode(self, raw):
+    def decode(self, raw):  # [B, 4 + C, g, g]: boxes in input pixels, class scores
         s = torch.sigmoid(raw)
-        cx = (self.gx + s[:, 0] * 2 - 0.5) * STRIDE
-        cy = (self.gy + s[:, 1] * 2 - 0.5) * STRIDE
-        w = (s[:, 2] * 5) ** 2 * STRIDE
-        h = (s[:, 3] * 5) ** 2 * STRIDE
-        return torch.stack([cx, cy, w, h], 1), raw[:, 4:]
+        return s * self.m1 + (s * s) * self.m2 + self.off
 
     def forward(self, x):  # The exported graph: [B, 4 + C, N], boxes in input pixels.
-        box, logits = self.decode(self.raw(x))
-        return torch.cat([box, torch.sigmoid(logits)], 1)
+        out = self.decode(self.raw(x))
+        return out.reshape(1, 4 + self.c, -1)
 
 
 def targets(boxes, classes, size):
@@ -163,7 +176,8 @@ def train(model, images, boxes, args):
                 ct, bt, pt = flip(ct), flip(bt), flip(pt)
                 bt = torch.stack([args.input - bt[:, 2], bt[:, 1], args.input - bt[:, 0], bt[:, 3]], 1)
             raw = model.raw(x)
-            box, logits = model.decode(raw)
+            box = model.decode(raw)[:, :4].flatten(2)
+            logits = raw[:, 4:].flatten(2)
             loss_cls = F.binary_cross_entropy_with_logits(logits, ct, reduction="sum")
             npos = max(1, int(pt.sum()))
             pb = box.permute(0, 2, 1)[pt]
@@ -208,7 +222,8 @@ def evaluate(model, images, boxes, classes, min_side=8):
     model.eval()
     tp = np.zeros(len(classes)); fn = np.zeros(len(classes)); fp = np.zeros(len(classes))
     with torch.no_grad():
-        outs = model(batch_tensor(images)).numpy()
+        outs = np.concatenate([model.decode(model.raw(batch_tensor(images[i:i + 64]))).flatten(2).numpy()
+                               for i in range(0, len(images), 64)])
     for out, gt in zip(outs, boxes):
         dets = nms_detections(out, 0.25, 0.45)
         gt = [g for g in gt if g[2] - g[0] >= min_side and g[3] - g[1] >= min_side]
@@ -232,11 +247,27 @@ def evaluate(model, images, boxes, classes, min_side=8):
     return per, total
 
 
+def strip_constant_identities(path):
+    """torch emits Identity nodes on shared constants (the cell grid); OpenCV 4.6 cannot parse an
+    Identity of an initializer, so such nodes become initializers themselves."""
+    m = onnx.load(path)
+    inits = {i.name: i for i in m.graph.initializer}
+    for node in list(m.graph.node):
+        if node.op_type == "Identity" and node.input[0] in inits:
+            copy = onnx.TensorProto()
+            copy.CopyFrom(inits[node.input[0]])
+            copy.name = node.output[0]
+            m.graph.initializer.append(copy)
+            m.graph.node.remove(node)
+    onnx.save(m, path)
+
+
 def export(model, path, size, images):
     model.eval()
     dummy = torch.zeros(1, 3, size, size)
     torch.onnx.export(model, dummy, path, opset_version=12, input_names=["images"],
                       output_names=["output0"])
+    strip_constant_identities(path)
     # The exported graph must give what torch gives, through OpenCV's DNN module.
     net = cv2.dnn.readNetFromONNX(path)
     x = batch_tensor(images[:1])
