@@ -44,10 +44,11 @@ endmacro()
 
 reasonnavi_dependency(FIND Threads MODULES sim review deploy cli TESTS preprocess reasoning
                       PC_LIBS -pthread)
-# opencv4.pc lists every OpenCV library, so the static .pc files name the three used.
-reasonnavi_dependency(FIND OpenCV 4 COMPONENTS core imgproc imgcodecs
+# opencv4.pc lists every OpenCV library, so the static .pc files name the four used (dnn: the
+# executor's ONNX detector).
+reasonnavi_dependency(FIND OpenCV 4 COMPONENTS core imgproc imgcodecs dnn
                       MODULES preprocess executor sim
-                      PC_LIBS -lopencv_imgcodecs -lopencv_imgproc -lopencv_core)
+                      PC_LIBS -lopencv_dnn -lopencv_imgcodecs -lopencv_imgproc -lopencv_core)
 reasonnavi_dependency(FIND CGAL MODULES preprocess PC_LIBS -lgmp -lmpfr)
 reasonnavi_dependency(FIND Eigen3 3.3 NO_MODULE MODULES executor)  # Headers only.
 # executor links the libraries of OMPL_LIBRARIES that exist on disk (executor/CMakeLists.txt);
