@@ -4,6 +4,7 @@ reasonnavi_add_module(cli
   SOURCES
     src/cli_common.cpp
     src/cmd_navigate.cpp
+    src/cmd_replay.cpp
     src/reasonnavi_eval_agent.cpp
     src/detector_flags.cpp
     src/cmd_decisions.cpp

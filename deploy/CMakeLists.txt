@@ -10,6 +10,9 @@ reasonnavi_add_module(deploy
     src/navigator_config.cpp
     src/agent_factory.cpp
     src/navigate.cpp
+    src/recording.cpp
+    src/recording_reader.cpp
+    src/replay.cpp
   DEPS core preprocess cache reasoning executor sim
-  PRIVATE_LIBS Threads::Threads
+  PRIVATE_LIBS Threads::Threads nlohmann_json::nlohmann_json
 )

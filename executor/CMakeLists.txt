@@ -14,6 +14,7 @@ endforeach()
 reasonnavi_add_module(executor
   SOURCES
     src/cost_map.cpp
+    src/depth_segmenter.cpp
     src/global_planner.cpp
     src/navigator.cpp
     src/occupancy_map.cpp

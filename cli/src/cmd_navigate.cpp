@@ -29,6 +29,8 @@ struct NavigateOptions {
   std::vector<double> start;  // x y yaw; default: a fixed or generated episode.
   int episode_index = 0;
   bool paper_mode = false;
+  std::string segmenter = "gt";
+  std::string record;  // Recording folder (docs/recording.md); empty: none.
   bool noisy_detector = false;  // Alias of --detector default.
   DetectorFlags detector;       // Default preset: perfect.
 };
@@ -44,6 +46,8 @@ Result<deploy::NavigateRequest> MakeRequest(const NavigateOptions& o) {
                             .episode_index = o.episode_index,
                             .paper_mode = o.paper_mode};
   RN_ASSIGN_OR_RETURN(q.reasoner, deploy::ParseReasonerSpec(o.reasoner));
+  RN_ASSIGN_OR_RETURN(q.masks, executor::ParseMaskSource(o.segmenter));
+  q.record = o.record;
   DetectorFlags detector_flags = o.detector;
   if (o.noisy_detector) {
     if (detector_flags.preset != "perfect" && detector_flags.preset != "default") {
@@ -75,6 +79,7 @@ int RunNavigate(const NavigateOptions& o) {
               o.goal.c_str(), std::string(executor::ToString(last.status)).c_str(),
               last.message.empty() ? "" : ": ", last.message.c_str());
   std::printf("wrote %s/trajectory.png, online_map.png, steps.csv, episode.json\n", o.out.c_str());
+  if (!o.record.empty()) std::printf("recorded %d frames in %s\n", e.steps, o.record.c_str());
   return kExitOk;
 }
 
@@ -97,6 +102,13 @@ Command AddNavigateCommand(CLI::App& app) {
   sub->add_option("--episode", o->episode_index,
                   "Generated episode index for the start (default 0)");
   sub->add_flag("--paper-mode", o->paper_mode, "Stop after a failed verification (no fall-back)");
+  sub->add_option("--segmenter", o->segmenter,
+                  "Detection masks: gt (the simulator's; depth fills missing ones) or depth "
+                  "(the depth-mode segmenter for all)")
+      ->default_val("gt");
+  sub->add_option("--record", o->record,
+                  "Record every frame into this folder (docs/recording.md); the executor then "
+                  "sees depth as recorded, in whole millimetres");
   AddDetectorFlags(*sub, o->detector, "perfect");
   sub->add_flag("--noisy-detector", o->noisy_detector,
                 "Alias of --detector default (the simulator's default noisy detector)");

@@ -23,5 +23,6 @@ Command AddReviewCommand(CLI::App& app);      // cmd_review.cpp
 Command AddSceneCommand(CLI::App& app);       // cmd_scene.cpp
 Command AddEvalCommand(CLI::App& app);        // cmd_eval.cpp
 Command AddNavigateCommand(CLI::App& app);    // cmd_navigate.cpp
+Command AddReplayCommand(CLI::App& app);      // cmd_replay.cpp
 
 }  // namespace reasonnavi::cli

@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
   commands.push_back(reasonnavi::cli::AddSceneCommand(app));
   commands.push_back(reasonnavi::cli::AddEvalCommand(app));
   commands.push_back(reasonnavi::cli::AddNavigateCommand(app));
+  commands.push_back(reasonnavi::cli::AddReplayCommand(app));
 
   try {
     app.parse(argc, argv);

@@ -1,4 +1,5 @@
-// The `reasonnavi` eval agent: flags --reasoner, --bundle and --paper-mode, then the factory.
+// The `reasonnavi` eval agent: flags --reasoner, --bundle, --paper-mode and --segmenter, then
+// the factory.
 #include "reasonnavi_eval_agent.hpp"
 
 #include <memory>
@@ -13,6 +14,7 @@ EvalAgent ReasonNaviEvalAgent() {
     std::string reasoner = "oracle";
     std::string bundle;
     bool paper_mode = false;
+    std::string segmenter = "gt";
   };
   auto flags = std::make_shared<Flags>();
   return {.name = "reasonnavi",
@@ -32,11 +34,16 @@ EvalAgent ReasonNaviEvalAgent() {
                                 "<scene folder>/site.db");
                 eval.add_flag("--paper-mode", flags->paper_mode,
                               "reasonnavi agent: no next-candidate fall-back after a failed check");
+                eval.add_option("--segmenter", flags->segmenter,
+                                "reasonnavi agent: detection masks, gt (the simulator's; depth "
+                                "fills missing ones) or depth (the depth-mode segmenter for all)")
+                    ->default_val("gt");
               },
           .make = [flags](const EvalAgentContext& ctx) -> Result<sim::AgentFactory> {
             deploy::ReasonnaviAgentOptions options;
             RN_ASSIGN_OR_RETURN(options.reasoner, deploy::ParseReasonerSpec(flags->reasoner));
             options.navigator.paper_mode = flags->paper_mode;
+            RN_ASSIGN_OR_RETURN(options.masks, executor::ParseMaskSource(flags->segmenter));
             options.bundle = flags->bundle;
             return deploy::MakeReasonnaviFactory(options, ctx.scenes);
           }};

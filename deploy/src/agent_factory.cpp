@@ -3,6 +3,7 @@
 #include "reasonnavi/deploy/agent_factory.hpp"
 
 #include <algorithm>
+#include <memory>
 #include <utility>
 
 #include "reasonnavi/deploy/navigator_config.hpp"
@@ -44,6 +45,7 @@ bool FailsOnlyTheEpisode(const FactoryState& state, const Error& error) {
 
 Result<sim::AgentFactory> MakeFactory(const std::shared_ptr<FactoryState>& state) {
   RN_RETURN_IF_ERROR(executor::Validate(state->options.navigator));
+  RN_RETURN_IF_ERROR(executor::Validate(state->options.segmenter));
   return sim::AgentFactory(
       [state](const sim::EpisodeContext& ctx) -> Result<std::unique_ptr<Agent>> {
         // A scene without its bundle fails the run, before any per-episode lookup.
@@ -58,8 +60,12 @@ Result<sim::AgentFactory> MakeFactory(const std::shared_ptr<FactoryState>& state
             WithSimActions(state->options.navigator, ctx.world.config().agent, ctx.success);
         auto provider = [candidates](const GoalSpec&, const Observation&)
             -> Result<std::vector<executor::GoalCandidate>> { return candidates; };
-        return std::unique_ptr<Agent>(
-            new ReportingNavigatorAgent(ctx.static_map(), provider, cfg, "reasonnavi"));
+        auto agent = std::make_unique<ReportingNavigatorAgent>(ctx.static_map(), provider, cfg,
+                                                               "reasonnavi");
+        agent->set_segmenter(
+            std::make_shared<executor::DepthModeSegmenter>(state->options.segmenter),
+            state->options.masks);
+        return std::unique_ptr<Agent>(std::move(agent));
       });
 }
 

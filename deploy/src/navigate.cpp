@@ -6,10 +6,12 @@
 #include <fstream>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <utility>
 
 #include "reasonnavi/core/text.hpp"
 #include "reasonnavi/deploy/navigator_config.hpp"
+#include "reasonnavi/deploy/recording.hpp"
 #include "reasonnavi/deploy/scene_bundles.hpp"
 #include "reasonnavi/deploy/scene_map.hpp"
 #include "reasonnavi/preprocess/image_io.hpp"
@@ -93,18 +95,33 @@ void WriteStepRow(std::ostream& steps, const Observation& obs, Action a,
 }
 
 // Runs the executor on the simulator until the episode ends, one steps.csv row per step.
+// With q.record, every frame is recorded after the executor acted on it, and the executor sees
+// the depth as recorded.
 Result<Drive> DriveEpisode(const sim::World& world, const sim::Episode& episode,
                            const CandidateList& candidates, const executor::NavigatorConfig& cfg,
-                           const fs::path& out) {
+                           const NavigateRequest& q) {
+  const fs::path& out = q.out;
   executor::NavigatorAgent agent(
       world.scene().walls,
       [candidates](const GoalSpec&, const Observation&) -> Result<CandidateList> {
         return candidates;
       },
       cfg);
+  agent.set_segmenter(std::make_shared<executor::DepthModeSegmenter>(), q.masks);
+  std::optional<RecordingWriter> recorder;
+  if (!q.record.empty()) {
+    RN_ASSIGN_OR_RETURN(recorder, RecordingWriter::Create(q.record, {.goal = q.goal,
+                                                                     .source = "reasonnavi navigate",
+                                                                     .static_map = world.scene().walls}));
+  }
   sim::Simulator simulator(world, episode.seed);
   simulator.Reset(episode.start);
-  Observation obs = simulator.Observe();
+  auto observe = [&] {
+    Observation o = simulator.Observe();
+    if (recorder) o.depth = QuantizeDepthMm(o.depth);
+    return o;
+  };
+  Observation obs = observe();
   RN_RETURN_IF_ERROR(agent.Reset(episode.goal, obs));
   std::error_code ec;
   fs::create_directories(out, ec);
@@ -118,10 +135,11 @@ Result<Drive> DriveEpisode(const sim::World& world, const sim::Episode& episode,
   while (!simulator.done()) {
     const Action a = agent.Act(obs);
     WriteStepRow(steps, obs, a, agent.last_result());
+    if (recorder) RN_RETURN_IF_ERROR(recorder->Write(obs, a));
     simulator.Step(a);
     drive.trajectory.push_back(simulator.pose());
     if (simulator.done()) break;
-    obs = simulator.Observe();
+    obs = observe();
   }
   drive.steps = simulator.steps();
   drive.collisions = simulator.collisions();
@@ -159,39 +177,6 @@ sim::EpisodeResult ScoreEpisode(const sim::EpisodeContext& ctx, const Drive& dri
   r.waypoint = candidates[static_cast<std::size_t>(last)].position;
   r.trajectory = drive.trajectory;
   return r;
-}
-
-// What the robot believed at the end: ROS map_server grey levels, trajectory in red, ~1200 px
-// wide.
-Status WriteOnlineMap(const OccupancyGrid& online, const std::vector<Pose2>& trajectory,
-                      const fs::path& path) {
-  const GridFrame& f = online.frame;
-  const int scale = std::max(1, 1200 / std::max(1, f.cols));
-  Image img{.width = f.cols * scale, .height = f.rows * scale, .channels = 3};
-  img.pixels.resize(img.size_bytes());
-  auto paint = [&](Cell cell, std::uint8_t r, std::uint8_t g, std::uint8_t b) {
-    for (int dy = 0; dy < scale; ++dy) {
-      for (int dx = 0; dx < scale; ++dx) {
-        const std::size_t i = 3 * (static_cast<std::size_t>(cell.row * scale + dy) *
-                                       static_cast<std::size_t>(img.width) +
-                                   static_cast<std::size_t>(cell.col * scale + dx));
-        img.pixels[i] = r;
-        img.pixels[i + 1] = g;
-        img.pixels[i + 2] = b;
-      }
-    }
-  };
-  for (int row = 0; row < f.rows; ++row) {
-    for (int col = 0; col < f.cols; ++col) {
-      const CellState c = online.cells[f.Index({row, col})];
-      const std::uint8_t v = c == CellState::kOccupied ? 0 : c == CellState::kFree ? 254 : 205;
-      paint({row, col}, v, v, v);
-    }
-  }
-  for (const Pose2& pose : trajectory) {
-    if (auto cell = f.WorldToCell(pose.position())) paint(*cell, 220, 30, 30);
-  }
-  return preprocess::WritePng(path, img);
 }
 
 // [[x, y, "label"], ...] in rank order.
@@ -241,6 +226,37 @@ Status WriteRunFolder(const NavigateRequest& q, const sim::World& world, const D
 
 }  // namespace
 
+Status WriteOnlineMap(const OccupancyGrid& online, const std::vector<Pose2>& trajectory,
+                      const fs::path& path) {
+  const GridFrame& f = online.frame;
+  const int scale = std::max(1, 1200 / std::max(1, f.cols));
+  Image img{.width = f.cols * scale, .height = f.rows * scale, .channels = 3};
+  img.pixels.resize(img.size_bytes());
+  auto paint = [&](Cell cell, std::uint8_t r, std::uint8_t g, std::uint8_t b) {
+    for (int dy = 0; dy < scale; ++dy) {
+      for (int dx = 0; dx < scale; ++dx) {
+        const std::size_t i = 3 * (static_cast<std::size_t>(cell.row * scale + dy) *
+                                       static_cast<std::size_t>(img.width) +
+                                   static_cast<std::size_t>(cell.col * scale + dx));
+        img.pixels[i] = r;
+        img.pixels[i + 1] = g;
+        img.pixels[i + 2] = b;
+      }
+    }
+  };
+  for (int row = 0; row < f.rows; ++row) {
+    for (int col = 0; col < f.cols; ++col) {
+      const CellState c = online.cells[f.Index({row, col})];
+      const std::uint8_t v = c == CellState::kOccupied ? 0 : c == CellState::kFree ? 254 : 205;
+      paint({row, col}, v, v, v);
+    }
+  }
+  for (const Pose2& pose : trajectory) {
+    if (auto cell = f.WorldToCell(pose.position())) paint(*cell, 220, 30, 30);
+  }
+  return preprocess::WritePng(path, img);
+}
+
 Result<NavigateReport> RunNavigate(const NavigateRequest& q) {
   RN_ASSIGN_OR_RETURN(sim::Scene scene, sim::LoadScene(q.scene, SceneMapLoader()));
   sim::SimConfig sim_config;
@@ -257,7 +273,7 @@ Result<NavigateReport> RunNavigate(const NavigateRequest& q) {
   RN_ASSIGN_OR_RETURN(report.candidates, NavigateCandidates(q, ctx));
   const executor::NavigatorConfig cfg =
       WithSimActions({.paper_mode = q.paper_mode}, sim_config.agent, success);
-  RN_ASSIGN_OR_RETURN(Drive drive, DriveEpisode(world, episode, report.candidates, cfg, q.out));
+  RN_ASSIGN_OR_RETURN(Drive drive, DriveEpisode(world, episode, report.candidates, cfg, q));
   const Point2 final_p = drive.trajectory.back().position();
   report.distance_to_goal_m = std::numeric_limits<double>::infinity();
   for (int t : episode.targets) {

@@ -1197,6 +1197,17 @@ Status NavigatorAgent::Reset(const GoalSpec& goal, const Observation& first) {
 
 Action NavigatorAgent::Act(const Observation& observation) {
   if (!navigator_) return Action::kStop;
+  const bool segment =
+      segmenter_ && std::any_of(observation.detections.begin(), observation.detections.end(),
+                                [&](const Detection& d) {
+                                  return mask_source_ == MaskSource::kDepth || d.mask.empty();
+                                });
+  if (segment) {
+    Observation segmented = observation;
+    segmented.detections = SegmentDetections(*segmenter_, observation, mask_source_);
+    last_ = navigator_->Step(segmented);
+    return last_.action;
+  }
   last_ = navigator_->Step(observation);
   return last_.action;
 }

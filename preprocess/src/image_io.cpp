@@ -11,6 +11,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <optional>
+#include <string>
 #include <string_view>
 #include <system_error>
 #include <vector>
@@ -412,6 +413,43 @@ Result<Image> ReadImageFile(const std::filesystem::path& path, std::int64_t max_
   Result<Image> image = DecodeImage(bytes, max_pixels);
   if (!image) return WithContext(std::move(image).error(), "image " + path.string());
   return image;
+}
+
+Result<Raster<std::uint16_t>> ReadPng16(const std::filesystem::path& path,
+                                        std::int64_t max_pixels) {
+  RN_ASSIGN_OR_RETURN(const std::vector<std::uint8_t> bytes, ReadFileBytes(path));
+  Result<ImageHeader> header = ProbeImageHeader(bytes);
+  if (!header) return WithContext(std::move(header).error(), "image " + path.string());
+  if (header->format != "png") {
+    return MakeError(ErrorCode::kInvalidArgument, "image ", path.string(), " is ",
+                     header->format, ", not a 16-bit PNG");
+  }
+  if (header->width * header->height > max_pixels) {
+    return MakeError(ErrorCode::kResourceExhausted, "image ", path.string(), " is ",
+                     header->width, "x", header->height, ", more than max_pixels ", max_pixels);
+  }
+  try {
+    const cv::Mat raw(1, static_cast<int>(bytes.size()), CV_8UC1,
+                      const_cast<std::uint8_t*>(bytes.data()));
+    const cv::Mat m = cv::imdecode(raw, cv::IMREAD_UNCHANGED);
+    if (m.empty() || m.type() != CV_16UC1) {
+      return MakeError(ErrorCode::kInvalidArgument, "image ", path.string(), " is ",
+                       m.empty() ? std::string("undecodable") :
+                                   std::to_string(m.channels()) + "-channel " +
+                                       (m.depth() == CV_8U ? "8-bit" : "non-16-bit"),
+                       ", not a 16-bit grey PNG");
+    }
+    Raster<std::uint16_t> out(m.rows, m.cols);
+    for (int r = 0; r < m.rows; ++r) {
+      const auto* row = m.ptr<std::uint16_t>(r);
+      std::copy(row, row + m.cols, out.data.begin() + static_cast<std::ptrdiff_t>(r) * m.cols);
+    }
+    return out;
+  } catch (const cv::Exception& e) {
+    return MakeError(ErrorCode::kInvalidArgument, "cannot decode ", path.string(), ": ", e.what());
+  } catch (const std::bad_alloc&) {
+    return MakeError(ErrorCode::kResourceExhausted, "out of memory decoding ", path.string());
+  }
 }
 
 Status WriteFileBytes(const std::filesystem::path& path, std::span<const std::uint8_t> bytes) {

@@ -35,10 +35,14 @@ struct ReasonnaviAgentOptions {
   // Scene sites, may be shared between factories (a bench runs several on the same scenes);
   // nullptr = a cache of the factory's own.
   std::shared_ptr<SceneSites> sites;
+  // Detection masks (--segmenter gt|depth): the depth-mode segmenter fills missing masks, or
+  // with kDepth replaces the sim's ground-truth ones (executor/depth_segmenter.hpp).
+  executor::MaskSource masks = executor::MaskSource::kGroundTruth;
+  executor::DepthSegmenterConfig segmenter;
 };
 
 // The agent factory for sim::RunEvaluation. Bundles are opened at the first episode of each
-// scene. Errors: kInvalidArgument (bad navigator config). The factory fails (and so the run)
+// scene. Errors: kInvalidArgument (bad navigator or segmenter config). The factory fails (and so the run)
 // when `cached` finds no bundle for a scene (the message names the scene and the paths tried).
 Result<sim::AgentFactory> MakeReasonnaviFactory(const ReasonnaviAgentOptions& options);
 // The same, opening the bundles of `scenes` first, so a missing bundle is reported before any

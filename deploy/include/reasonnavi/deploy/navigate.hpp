@@ -20,6 +20,7 @@
 #include "reasonnavi/core/geometry.hpp"
 #include "reasonnavi/core/result.hpp"
 #include "reasonnavi/deploy/candidate_providers.hpp"
+#include "reasonnavi/executor/depth_segmenter.hpp"
 #include "reasonnavi/executor/navigator.hpp"
 #include "reasonnavi/sim/evaluation.hpp"
 #include "reasonnavi/sim/world.hpp"
@@ -37,6 +38,11 @@ struct NavigateRequest {
   int episode_index = 0;         // Which fixed or generated episode of the goal.
   bool paper_mode = false;       // executor::NavigatorConfig::paper_mode.
   sim::DetectorConfig detector;  // The simulated detector (the CLI's default is perfect).
+  // Detection masks: the sim's (a depth segmenter fills missing ones) or all from depth.
+  executor::MaskSource masks = executor::MaskSource::kGroundTruth;
+  // Non-empty: record every frame there (recording.hpp); the executor then sees the depth as
+  // recorded (QuantizeDepthMm), so a replay reproduces the run.
+  std::filesystem::path record;
 };
 
 struct NavigateReport {
@@ -49,9 +55,14 @@ struct NavigateReport {
   executor::StepResult last;                        // The executor's last step.
 };
 
+// The robot's final occupancy map as a PNG: ROS map_server grey levels, `trajectory` in red,
+// about 1200 px wide. Errors: kInvalidArgument (empty grid), kPermissionDenied.
+Status WriteOnlineMap(const OccupancyGrid& online, const std::vector<Pose2>& trajectory,
+                      const std::filesystem::path& path);
+
 // Runs the episode and writes the run folder. Errors: kNotFound / kInvalidArgument (scene,
 // bundle, map, goal; cached: no decision, the message suggests another reasoner),
-// kPermissionDenied (run folder), errors of the world, the episode generator, the provider
+// kPermissionDenied (run folder), kFailedPrecondition (a recording folder already used), errors of the world, the episode generator, the provider
 // and the executor.
 Result<NavigateReport> RunNavigate(const NavigateRequest& request);
 

@@ -32,6 +32,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "reasonnavi/core/agent.hpp"
@@ -39,7 +40,9 @@
 #include "reasonnavi/core/grid.hpp"
 #include "reasonnavi/core/habitat.hpp"
 #include "reasonnavi/core/result.hpp"
+#include "reasonnavi/core/perception.hpp"
 #include "reasonnavi/executor/cost_map.hpp"
+#include "reasonnavi/executor/depth_segmenter.hpp"
 #include "reasonnavi/executor/global_planner.hpp"
 #include "reasonnavi/executor/occupancy_map.hpp"
 #include "reasonnavi/executor/vfh_star.hpp"
@@ -242,6 +245,12 @@ class NavigatorAgent : public Agent {
   Status Reset(const GoalSpec& goal, const Observation& first) override;
   Action Act(const Observation& observation) override;
   std::string name() const override { return name_; }
+  // With a segmenter, Act first gives the detections their masks as `source` says
+  // (SegmentDetections, depth_segmenter.hpp). nullptr: detections pass as they come.
+  void set_segmenter(std::shared_ptr<Segmenter> segmenter, MaskSource source) {
+    segmenter_ = std::move(segmenter);
+    mask_source_ = source;
+  }
 
   // The last step's result (default-constructed before the first Act).
   const StepResult& last_result() const { return last_; }
@@ -254,6 +263,8 @@ class NavigatorAgent : public Agent {
   std::string name_;
   std::optional<Navigator> navigator_;
   StepResult last_;
+  std::shared_ptr<Segmenter> segmenter_;
+  MaskSource mask_source_ = MaskSource::kGroundTruth;
 };
 
 }  // namespace reasonnavi::executor

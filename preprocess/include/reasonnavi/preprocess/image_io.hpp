@@ -62,6 +62,12 @@ Result<EncodedImage> EncodePng16(const Raster<std::uint16_t>& raster);
 Result<Image> ReadImageFile(const std::filesystem::path& path,
                             std::int64_t max_pixels = kDefaultMaxPixels);
 
+// A 16-bit greyscale PNG file as stored (no scaling), e.g. a 16UC1 depth image in mm.
+// Errors: those of ReadImageFile, plus kInvalidArgument (not a PNG, or not 16-bit grey: the
+// message names the file and what it holds).
+Result<Raster<std::uint16_t>> ReadPng16(const std::filesystem::path& path,
+                                        std::int64_t max_pixels = kDefaultMaxPixels);
+
 // Reads a file into memory. Errors as ReadImageFile, without the decoding ones.
 Result<std::vector<std::uint8_t>> ReadFileBytes(const std::filesystem::path& path);
 
