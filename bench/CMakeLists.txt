@@ -73,3 +73,10 @@ target_compile_definitions(reasonnavi_bench_rooms PRIVATE
                            REASONNAVI_BENCH_ROOMS_CLI="$<TARGET_FILE:reasonnavi>"
                            REASONNAVI_DEFAULT_SHARED_DATA_DIR="${REASONNAVI_BENCH_SHARED_DATA}")
 reasonnavi_target_options(reasonnavi_bench_rooms)
+
+# Depth-mode segmenter: mask IoU against the sim's instance masks, SR/SPL with gt vs depth masks
+# (helper "seg15", issue 15).
+add_executable(reasonnavi_bench_segmenter segmenter_iou.cpp)
+target_link_libraries(reasonnavi_bench_segmenter PRIVATE reasonnavi::deploy CLI11::CLI11
+                      nlohmann_json::nlohmann_json)
+reasonnavi_target_options(reasonnavi_bench_segmenter)

@@ -143,22 +143,30 @@ float ColourDistance(const std::array<float, 3>& a, const std::array<float, 3>& 
   return std::sqrt(dr * dr + dg * dg + db * db);
 }
 
+// The per-channel median colour of the mode's own bin: the object's colour even when some of
+// the wall behind falls into the same bin (the mean would mix them).
+std::array<float, 3> ReferenceColour(const BoxPixels& box, const Mode& m) {
+  std::array<float, 3> ref{};
+  std::vector<float> channel;
+  for (int ch = 0; ch < 3 && !box.rgb.empty(); ++ch) {
+    channel.clear();
+    for (std::size_t p = 0; p < box.size(); ++p) {
+      if (box.z[p] >= m.core_lo_m && box.z[p] < m.core_hi_m) channel.push_back(box.rgb[p][ch]);
+    }
+    if (channel.empty()) continue;
+    const auto mid = channel.begin() + static_cast<std::ptrdiff_t>(channel.size() / 2);
+    std::nth_element(channel.begin(), mid, channel.end());
+    ref[static_cast<std::size_t>(ch)] = *mid;
+  }
+  return ref;
+}
+
 // Which pixels may join the mask: in band (colour: also matching), or, with colour, matching
 // and within the margin around the band.
 std::vector<std::uint8_t> Candidates(const BoxPixels& box, const Mode& m,
                                      const DepthSegmenterConfig& c) {
   std::vector<std::uint8_t> in(box.size(), 0);
-  std::array<double, 3> sum{};
-  double n = 0.0;
-  for (std::size_t p = 0; p < box.size() && !box.rgb.empty(); ++p) {
-    if (box.z[p] >= m.core_lo_m && box.z[p] < m.core_hi_m) {
-      for (int ch = 0; ch < 3; ++ch) sum[ch] += box.rgb[p][ch];
-      n += 1.0;
-    }
-  }
-  const std::array<float, 3> ref{static_cast<float>(sum[0] / std::max(n, 1.0)),
-                                 static_cast<float>(sum[1] / std::max(n, 1.0)),
-                                 static_cast<float>(sum[2] / std::max(n, 1.0))};
+  const std::array<float, 3> ref = ReferenceColour(box, m);
   for (std::size_t p = 0; p < box.size(); ++p) {
     const float z = box.z[p];
     if (std::isnan(z)) continue;

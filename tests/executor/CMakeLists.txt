@@ -1,6 +1,7 @@
 reasonnavi_add_test(executor
   SOURCES
     cost_map_test.cpp
+    depth_segmenter_test.cpp
     global_planner_test.cpp
     navigator_test.cpp
     occupancy_map_test.cpp

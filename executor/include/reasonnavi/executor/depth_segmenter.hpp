@@ -14,9 +14,10 @@
 //   4. the 4-connected components of in-band pixels whose neighbours' depths differ by at most
 //      `continuity_m + continuity_share * z`; the component holding most pixels of the mode's
 //      own bin is the mask;
-//   5. with colour (frame.rgb present): the mode's own pixels give a reference colour; an
-//      in-band pixel farther than `colour_tolerance` from it is left out, and a pixel just
-//      outside the band (within `colour_band_margin_m`) is taken in when its colour matches.
+//   5. with colour (frame.rgb present): the per-channel median colour of the mode's own bin is
+//      the reference; an in-band pixel farther than `colour_tolerance` from it is left out,
+//      and a pixel just outside the band (within `colour_band_margin_m`) is taken in when its
+//      colour matches.
 //
 // Example:
 //   DepthModeSegmenter segmenter;  // Default config.
