@@ -4,6 +4,7 @@ reasonnavi_add_test(cli
   SOURCES
     cmd_preprocess_test.cpp
     cmd_eval_test.cpp
+    cmd_replay_test.cpp
   LIBS reasonnavi::preprocess ${OpenCV_LIBS} reasonnavi::cache reasonnavi::sim nlohmann_json::nlohmann_json
 )
 add_dependencies(reasonnavi_cli_tests reasonnavi)

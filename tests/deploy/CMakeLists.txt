@@ -7,5 +7,6 @@ reasonnavi_add_test(deploy
     candidate_providers_test.cpp
     navigator_config_test.cpp
     agent_factory_test.cpp
+    recording_test.cpp
 )
 target_include_directories(reasonnavi_deploy_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/sim)

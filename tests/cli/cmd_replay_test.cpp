@@ -1,0 +1,119 @@
+// `reasonnavi navigate --record` then `reasonnavi replay` on a small generated house: the replay
+// takes the live run's action on every frame (ground-truth masks and depth masks), and a bad
+// recording fails with a message naming the file and line.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "cli_run.hpp"
+#include "test_data.hpp"
+
+namespace reasonnavi {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::Quote;
+using testing::RunReasonnavi;
+
+// A 3-room house in dir/house with its bundle (map "house") and a cached decision for couch.
+fs::path MakeHouseBundle(const fs::path& dir) {
+  const fs::path scene = dir / "house";
+  auto run = RunReasonnavi("scene generate --seed 3 --rooms 3 -o " + Quote(scene), dir);
+  EXPECT_EQ(run.exit_code, 0) << run.output;
+  const fs::path db = scene / "site.db";
+  run = RunReasonnavi("preprocess " + Quote(scene / "plan.dxf") + " --map-name house -o " +
+                          Quote(db) + " -q",
+                      dir);
+  EXPECT_EQ(run.exit_code, 0) << run.output;
+  run = RunReasonnavi("reason " + Quote(db) + " --goal couch --model builtin:prior --quiet", dir);
+  EXPECT_EQ(run.exit_code, 0) << run.output;
+  return scene;
+}
+
+// The action column of a CSV by its header name, in row order.
+std::vector<std::string> Column(const fs::path& csv, const std::string& name) {
+  const auto rows = testing::ReadCsv(csv);
+  std::vector<std::string> out;
+  if (rows.empty()) return out;
+  std::size_t col = rows[0].size();
+  for (std::size_t i = 0; i < rows[0].size(); ++i) {
+    if (rows[0][i] == name) col = i;
+  }
+  for (std::size_t r = 1; r < rows.size(); ++r) {
+    out.push_back(col < rows[r].size() ? rows[r][col] : "?");
+  }
+  return out;
+}
+
+TEST(CliReplay, AReplayedRecordingTakesTheSameActionOnEveryFrame) {
+  const fs::path dir = ::reasonnavi::testing::ScratchDir("replay");
+  const fs::path scene = MakeHouseBundle(dir);
+  const fs::path db = scene / "site.db";
+  // navigate's steps.csv writes actions as Action's values.
+  const std::map<std::string, std::string> names = {
+      {"0", "stop"}, {"1", "move_forward"}, {"2", "turn_left"}, {"3", "turn_right"}};
+  for (const std::string segmenter : {"gt", "depth"}) {
+    const fs::path nav = dir / ("nav_" + segmenter);
+    const fs::path rec = dir / ("rec_" + segmenter);
+    auto run = RunReasonnavi("navigate " + Quote(db) + " --goal couch --scene " +
+                                 Quote(scene / "scene.json") + " --out " + Quote(nav) +
+                                 " --segmenter " + segmenter + " --record " + Quote(rec),
+                             dir);
+    ASSERT_EQ(run.exit_code, 0) << run.output;
+    run = RunReasonnavi("replay " + Quote(rec) + " --bundle " + Quote(db) +
+                            " --goal couch --segmenter " + segmenter,
+                        dir);
+    ASSERT_EQ(run.exit_code, 0) << run.output;
+    std::vector<std::string> live;
+    for (const std::string& a : Column(nav / "steps.csv", "action")) live.push_back(names.at(a));
+    const std::vector<std::string> replayed = Column(rec / "replay" / "actions.csv", "action");
+    ASSERT_GT(live.size(), 5u) << segmenter;
+    EXPECT_EQ(replayed, live) << segmenter;
+    const auto summary =
+        nlohmann::json::parse(testing::ReadText(rec / "replay" / "replay.json"), nullptr, false);
+    EXPECT_EQ(summary["matched"], live.size()) << summary.dump();
+    EXPECT_EQ(summary["executor_status"], "reached") << summary.dump();
+    EXPECT_TRUE(fs::exists(rec / "replay" / "online_map.png"));
+    EXPECT_TRUE(fs::exists(rec / "depth" / "000000.png"));
+  }
+  // The recording's velocity commands column is filled (continuous control on in replay).
+  const auto linear = Column(dir / "rec_gt" / "replay" / "actions.csv", "linear_mps");
+  ASSERT_FALSE(linear.empty());
+  EXPECT_FALSE(linear.front().empty());
+}
+
+TEST(CliReplay, ABadRecordingNamesTheFileAndLine) {
+  const fs::path dir = ::reasonnavi::testing::ScratchDir("replay_bad");
+  const fs::path scene = MakeHouseBundle(dir);
+  const fs::path db = scene / "site.db";
+  const fs::path rec = dir / "rec";
+  auto run = RunReasonnavi("navigate " + Quote(db) + " --goal couch --scene " +
+                               Quote(scene / "scene.json") + " --out " + Quote(dir / "nav") +
+                               " --record " + Quote(rec),
+                           dir);
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  // Recording into a used folder is refused.
+  run = RunReasonnavi("navigate " + Quote(db) + " --goal couch --scene " +
+                          Quote(scene / "scene.json") + " --out " + Quote(dir / "nav2") +
+                          " --record " + Quote(rec),
+                      dir);
+  EXPECT_NE(run.exit_code, 0);
+  EXPECT_NE(run.output.find("already holds frames.jsonl"), std::string::npos) << run.output;
+  fs::remove(rec / "depth" / "000003.png");
+  run = RunReasonnavi("replay " + Quote(rec) + " --bundle " + Quote(db) + " --goal couch", dir);
+  EXPECT_NE(run.exit_code, 0);
+  EXPECT_NE(run.output.find("frames.jsonl:4"), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find("000003.png"), std::string::npos) << run.output;
+  run = RunReasonnavi("replay " + Quote(rec) + " --bundle " + Quote(db) + " --goal couch" +
+                          " --segmenter sam",
+                      dir);
+  EXPECT_NE(run.exit_code, 0);
+  EXPECT_NE(run.output.find("'sam'"), std::string::npos) << run.output;
+}
+
+}  // namespace
+}  // namespace reasonnavi
