@@ -13,7 +13,8 @@
 // Configurations, all on the same episodes (one EvalConfig seed): oracle-path (reference);
 // reasonnavi `oracle` with a perfect detector; `oracle` with a noisy one (10% misses, 0.02
 // false positives per frame, no confusion); `noisy:P` for P in {0.4, 0.6, 0.8, 1.0} (perfect
-// detector), with the next-candidate fall-back and in paper mode (without it, so SR tracks P).
+// detector), with the next-candidate fall-back and in paper mode (without it, so SR tracks P);
+// `oracle` with both detectors again, masks from the depth-mode segmenter (issue 15).
 // Each is summarised for houses, real maps and both (SR, SPL, SoftSPL, DTG, steps,
 // collisions, SPL ratio against oracle-path).
 //
@@ -179,8 +180,9 @@ struct RunConfig {
   std::string name;      // Also the sub-folder.
   std::string reasoner;  // Empty: the oracle-path reference agent.
   bool noisy_detector = false;
-  double p = 0.0;           // noisy:P (for the plot).
-  bool paper_mode = false;  // No next-candidate fall-back after a failed verification.
+  double p = 0.0;            // noisy:P (for the plot).
+  bool paper_mode = false;   // No next-candidate fall-back after a failed verification.
+  bool depth_masks = false;  // Masks from the depth-mode segmenter instead of the sim's.
 };
 
 const std::vector<double> kNoisyP = {0.4, 0.6, 0.8, 1.0};
@@ -199,6 +201,9 @@ std::vector<RunConfig> RunConfigs() {
     std::snprintf(spec, sizeof spec, "noisy:%.1f", p);
     c.push_back({std::string("paper-noisy-") + (spec + 6), spec, false, p, true});
   }
+  // Issue 15: masks cut from depth (executor/depth_segmenter.hpp) instead of the sim's.
+  c.push_back({"oracle-depth-masks", "oracle", false, 0.0, false, true});
+  c.push_back({"oracle-noisy-detector-depth-masks", "oracle", true, 0.0, false, true});
   return c;
 }
 
@@ -277,6 +282,7 @@ Result<sim::AgentFactory> MakeFactory(const RunConfig& rc,
   deploy::ReasonnaviAgentOptions opts;
   RN_ASSIGN_OR_RETURN(opts.reasoner, deploy::ParseReasonerSpec(rc.reasoner));
   opts.navigator.paper_mode = rc.paper_mode;
+  opts.masks = rc.depth_masks ? executor::MaskSource::kDepth : executor::MaskSource::kGroundTruth;
   opts.sites = std::move(sites);
   RN_ASSIGN_OR_RETURN(sim::AgentFactory inner, deploy::MakeReasonnaviFactory(opts));
   return sim::AgentFactory(

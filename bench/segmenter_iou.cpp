@@ -130,10 +130,12 @@ Result<nlohmann::json> MaskIou(const std::vector<sim::Scene>& scenes, const Opti
     sim::EpisodeConfig ec = cfg.episode;
     ec.task = sim::TaskKind::kObjNav;
     ec.random_seed = cfg.random_seed;
-    RN_ASSIGN_OR_RETURN(sim::Episode ep, sim::GenerateEpisode(world, ec, i / static_cast<int>(worlds.size())));
+    RN_ASSIGN_OR_RETURN(sim::Episode ep,
+                        sim::GenerateEpisode(world, ec, i / static_cast<int>(worlds.size())));
     const sim::DistanceField field = world.GeodesicField(ep.goal_cells);
     const sim::SuccessConfig success;
-    const sim::EpisodeContext ctx{.world = world, .episode = ep, .geodesic = field, .success = success};
+    const sim::EpisodeContext ctx{
+        .world = world, .episode = ep, .geodesic = field, .success = success};
     std::unique_ptr<Agent> agent = sim::MakeOraclePathAgent(ctx);
     sim::Simulator simulator(world, ep.seed);
     simulator.Reset(ep.start);
@@ -170,12 +172,9 @@ Result<nlohmann::json> NavigationFigures(const std::vector<sim::Scene>& scenes, 
                           sim::RunEvaluation(scenes, MakeEvalConfig(o, noisy), factory));
       const std::string name = std::string(noisy ? "noisy" : "perfect") + "_detector_" +
                                std::string(executor::ToString(masks)) + "_masks";
-      out[name] = {{"episodes", r.summary.episodes},
-                   {"sr", r.summary.success_rate},
-                   {"spl", r.summary.spl},
-                   {"soft_spl", r.summary.soft_spl},
-                   {"dtg_m", r.summary.dtg_m},
-                   {"mean_steps", r.summary.mean_steps}};
+      out[name] = {{"episodes", r.summary.episodes}, {"sr", r.summary.success_rate},
+                   {"spl", r.summary.spl},           {"soft_spl", r.summary.soft_spl},
+                   {"dtg_m", r.summary.dtg_m},       {"mean_steps", r.summary.mean_steps}};
       std::fprintf(stderr, "%s: SR %.3f SPL %.3f\n", name.c_str(), r.summary.success_rate,
                    r.summary.spl);
     }
@@ -190,7 +189,8 @@ int main(int argc, char** argv) {
   CLI::App app("Depth-mode segmenter: mask IoU against the sim's instance masks, and SR/SPL");
   app.add_option("--houses", o.houses, "Procedural houses (seeds 1..K)")->default_val(o.houses);
   app.add_option("--episodes", o.episodes, "Episodes over all houses")->default_val(o.episodes);
-  app.add_option("--stride", o.stride, "Measure every S-th frame")->default_val(o.stride)
+  app.add_option("--stride", o.stride, "Measure every S-th frame")
+      ->default_val(o.stride)
       ->check(CLI::PositiveNumber);
   app.add_option("--jobs", o.jobs, "Parallel episodes (part 2)")->default_val(o.jobs);
   app.add_option("--json", o.json_path, "Also write the figures to this file");
@@ -198,8 +198,8 @@ int main(int argc, char** argv) {
   std::vector<sim::Scene> scenes;
   for (int k = 1; k <= o.houses; ++k) {
     const auto seed = static_cast<std::uint64_t>(k);
-    Result<sim::GeneratedScene> house = sim::GenerateHouse(
-        {.random_seed = seed, .rooms = 5 + static_cast<int>((seed - 1) % 4)});
+    Result<sim::GeneratedScene> house =
+        sim::GenerateHouse({.random_seed = seed, .rooms = 5 + static_cast<int>((seed - 1) % 4)});
     if (!house) return std::fprintf(stderr, "error: %s\n", ToString(house.error()).c_str()), 1;
     scenes.push_back(std::move(house->scene));
   }
@@ -207,8 +207,11 @@ int main(int argc, char** argv) {
   if (!iou) return std::fprintf(stderr, "error: %s\n", ToString(iou.error()).c_str()), 1;
   Result<nlohmann::json> nav = NavigationFigures(scenes, o);
   if (!nav) return std::fprintf(stderr, "error: %s\n", ToString(nav.error()).c_str()), 1;
-  const nlohmann::json all = {{"houses", o.houses}, {"episodes", o.episodes},
-                              {"stride", o.stride}, {"mask_iou", *iou}, {"navigation", *nav}};
+  const nlohmann::json all = {{"houses", o.houses},
+                              {"episodes", o.episodes},
+                              {"stride", o.stride},
+                              {"mask_iou", *iou},
+                              {"navigation", *nav}};
   std::printf("%s\n", all.dump(2).c_str());
   if (!o.json_path.empty()) std::ofstream(o.json_path) << all.dump(2) << '\n';
   return 0;

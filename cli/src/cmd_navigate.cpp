@@ -30,7 +30,7 @@ struct NavigateOptions {
   int episode_index = 0;
   bool paper_mode = false;
   std::string segmenter = "gt";
-  std::string record;  // Recording folder (docs/recording.md); empty: none.
+  std::string record;           // Recording folder (docs/recording.md); empty: none.
   bool noisy_detector = false;  // Alias of --detector default.
   DetectorFlags detector;       // Default preset: perfect.
 };

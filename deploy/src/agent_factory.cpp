@@ -46,27 +46,26 @@ bool FailsOnlyTheEpisode(const FactoryState& state, const Error& error) {
 Result<sim::AgentFactory> MakeFactory(const std::shared_ptr<FactoryState>& state) {
   RN_RETURN_IF_ERROR(executor::Validate(state->options.navigator));
   RN_RETURN_IF_ERROR(executor::Validate(state->options.segmenter));
-  return sim::AgentFactory(
-      [state](const sim::EpisodeContext& ctx) -> Result<std::unique_ptr<Agent>> {
-        // A scene without its bundle fails the run, before any per-episode lookup.
-        if (state->options.reasoner.kind == ReasonerKind::kCached) {
-          RN_RETURN_IF_ERROR(state->bundles->ForScene(ctx.scene()));
-        }
-        Result<std::vector<executor::GoalCandidate>> candidates = state->provider->Candidates(ctx);
-        if (!candidates && !FailsOnlyTheEpisode(*state, candidates.error())) {
-          return candidates.error();
-        }
-        const executor::NavigatorConfig cfg =
-            WithSimActions(state->options.navigator, ctx.world.config().agent, ctx.success);
-        auto provider = [candidates](const GoalSpec&, const Observation&)
-            -> Result<std::vector<executor::GoalCandidate>> { return candidates; };
-        auto agent = std::make_unique<ReportingNavigatorAgent>(ctx.static_map(), provider, cfg,
-                                                               "reasonnavi");
-        agent->set_segmenter(
-            std::make_shared<executor::DepthModeSegmenter>(state->options.segmenter),
-            state->options.masks);
-        return std::unique_ptr<Agent>(std::move(agent));
-      });
+  return sim::AgentFactory([state](
+                               const sim::EpisodeContext& ctx) -> Result<std::unique_ptr<Agent>> {
+    // A scene without its bundle fails the run, before any per-episode lookup.
+    if (state->options.reasoner.kind == ReasonerKind::kCached) {
+      RN_RETURN_IF_ERROR(state->bundles->ForScene(ctx.scene()));
+    }
+    Result<std::vector<executor::GoalCandidate>> candidates = state->provider->Candidates(ctx);
+    if (!candidates && !FailsOnlyTheEpisode(*state, candidates.error())) {
+      return candidates.error();
+    }
+    const executor::NavigatorConfig cfg =
+        WithSimActions(state->options.navigator, ctx.world.config().agent, ctx.success);
+    auto provider = [candidates](const GoalSpec&, const Observation&)
+        -> Result<std::vector<executor::GoalCandidate>> { return candidates; };
+    auto agent =
+        std::make_unique<ReportingNavigatorAgent>(ctx.static_map(), provider, cfg, "reasonnavi");
+    agent->set_segmenter(std::make_shared<executor::DepthModeSegmenter>(state->options.segmenter),
+                         state->options.masks);
+    return std::unique_ptr<Agent>(std::move(agent));
+  });
 }
 
 }  // namespace

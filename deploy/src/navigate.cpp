@@ -110,9 +110,10 @@ Result<Drive> DriveEpisode(const sim::World& world, const sim::Episode& episode,
   agent.set_segmenter(std::make_shared<executor::DepthModeSegmenter>(), q.masks);
   std::optional<RecordingWriter> recorder;
   if (!q.record.empty()) {
-    RN_ASSIGN_OR_RETURN(recorder, RecordingWriter::Create(q.record, {.goal = q.goal,
-                                                                     .source = "reasonnavi navigate",
-                                                                     .static_map = world.scene().walls}));
+    RN_ASSIGN_OR_RETURN(recorder,
+                        RecordingWriter::Create(q.record, {.goal = q.goal,
+                                                           .source = "reasonnavi navigate",
+                                                           .static_map = world.scene().walls}));
   }
   sim::Simulator simulator(world, episode.seed);
   simulator.Reset(episode.start);

@@ -31,9 +31,14 @@ std::string FrameFile(const char* folder, int index, int detection = -1) {
 }
 
 json IntrinsicsJson(const CameraIntrinsics& k) {
-  return {{"width", k.width}, {"height", k.height}, {"fx", k.fx},
-          {"fy", k.fy},       {"cx", k.cx},         {"cy", k.cy},
-          {"mount_height_m", k.mount_height_m},     {"min_depth_m", k.min_depth_m},
+  return {{"width", k.width},
+          {"height", k.height},
+          {"fx", k.fx},
+          {"fy", k.fy},
+          {"cx", k.cx},
+          {"cy", k.cy},
+          {"mount_height_m", k.mount_height_m},
+          {"min_depth_m", k.min_depth_m},
           {"max_depth_m", k.max_depth_m}};
 }
 
@@ -52,13 +57,15 @@ Status WriteStaticMap(const fs::path& dir, const OccupancyGrid& grid) {
                 "occupied_thresh: 0.65\nfree_thresh: 0.196\nmode: trinary\n",
                 grid.frame.resolution_m, grid.frame.origin.x, grid.frame.origin.y);
   yaml << text;
-  if (!yaml) return MakeError(ErrorCode::kPermissionDenied, "cannot write ", (dir / "map.yaml").string());
+  if (!yaml)
+    return MakeError(ErrorCode::kPermissionDenied, "cannot write ", (dir / "map.yaml").string());
   return OkStatus();
 }
 
 Status WriteMask(const fs::path& path, const Detection& d) {
   const int w = d.x1 - d.x0, h = d.y1 - d.y0;
-  if (w <= 0 || h <= 0 || d.mask.size() != static_cast<std::size_t>(w) * static_cast<std::size_t>(h)) {
+  if (w <= 0 || h <= 0 ||
+      d.mask.size() != static_cast<std::size_t>(w) * static_cast<std::size_t>(h)) {
     return MakeError(ErrorCode::kInvalidArgument, "recording: the mask of '", d.category, "' has ",
                      d.mask.size(), " values for a ", w, "x", h, " box");
   }
@@ -108,16 +115,22 @@ std::string_view ActionName(Action action) {
 RecordingWriter::RecordingWriter(fs::path dir, std::ofstream lines)
     : dir_(std::move(dir)), lines_(std::make_unique<std::ofstream>(std::move(lines))) {}
 
-Result<RecordingWriter> RecordingWriter::Create(const fs::path& dir, const RecordingHeader& header) {
+Result<RecordingWriter> RecordingWriter::Create(const fs::path& dir,
+                                                const RecordingHeader& header) {
   if (fs::exists(dir / "frames.jsonl")) {
     return MakeError(ErrorCode::kFailedPrecondition, "recording folder ", dir.string(),
                      " already holds frames.jsonl; choose a new folder");
   }
   std::error_code ec;
   for (const char* sub : {"depth", "rgb", "masks"}) fs::create_directories(dir / sub, ec);
-  if (ec) return MakeError(ErrorCode::kPermissionDenied, "cannot create ", dir.string(), ": ", ec.message());
-  json head = {{"format", kFormat},     {"version", kRecordingVersion}, {"goal", header.goal},
-               {"source", header.source}, {"depth_encoding", "16UC1 mm, 0 = invalid"},
+  if (ec)
+    return MakeError(ErrorCode::kPermissionDenied, "cannot create ", dir.string(), ": ",
+                     ec.message());
+  json head = {{"format", kFormat},
+               {"version", kRecordingVersion},
+               {"goal", header.goal},
+               {"source", header.source},
+               {"depth_encoding", "16UC1 mm, 0 = invalid"},
                {"frames", "frames.jsonl"}};
   if (header.static_map) {
     RN_RETURN_IF_ERROR(WriteStaticMap(dir, *header.static_map));
@@ -166,7 +179,9 @@ Status RecordingWriter::Write(const Observation& frame, std::optional<Action> ac
   if (action) line["action"] = ActionName(*action);
   *lines_ << line.dump() << '\n';
   lines_->flush();
-  if (!*lines_) return MakeError(ErrorCode::kPermissionDenied, "cannot append to ", (dir_ / "frames.jsonl").string());
+  if (!*lines_)
+    return MakeError(ErrorCode::kPermissionDenied, "cannot append to ",
+                     (dir_ / "frames.jsonl").string());
   ++frames_;
   return OkStatus();
 }

@@ -79,8 +79,8 @@ Result<Detection> ParseDetection(const json& j, const fs::path& dir, const LineR
   RN_ASSIGN_OR_RETURN(const json* category, Key(j, "category", json::value_t::string, at));
   d.category = category->get<std::string>();
   RN_ASSIGN_OR_RETURN(const json* box, Key(j, "box", json::value_t::array, at));
-  if (box->size() != 4 || !std::all_of(box->begin(), box->end(),
-                                       [](const json& v) { return v.is_number_integer(); })) {
+  if (box->size() != 4 ||
+      !std::all_of(box->begin(), box->end(), [](const json& v) { return v.is_number_integer(); })) {
     return at.Bad("detection box " + box->dump() + " is not [x0, y0, x1, y1] in pixels");
   }
   d.x0 = (*box)[0].get<int>();

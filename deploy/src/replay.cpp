@@ -45,8 +45,10 @@ std::string CsvField(std::string text) {
 void WriteRow(std::ostream& csv, const ReplayStep& s) {
   csv << s.line << ',' << s.step << ',' << ActionName(s.action) << ','
       << (s.recorded ? ActionName(*s.recorded) : std::string_view()) << ',';
-  if (s.velocity) csv << s.velocity->linear_mps << ',' << s.velocity->angular_radps;
-  else csv << ',';
+  if (s.velocity)
+    csv << s.velocity->linear_mps << ',' << s.velocity->angular_radps;
+  else
+    csv << ',';
   csv << ',' << executor::ToString(s.phase) << ',' << executor::ToString(s.status) << ','
       << CsvField(s.note) << '\n';
 }
@@ -67,8 +69,9 @@ Status WriteReplayJson(const ReplayRequest& r, const ReplayReport& report, const
 }
 
 // The agent of the replay, created on the first frame (its Reset needs one).
-std::unique_ptr<executor::NavigatorAgent> MakeAgent(const ReplayRequest& r, const OccupancyGrid& static_map,
-                                   const CandidateList& candidates) {
+std::unique_ptr<executor::NavigatorAgent> MakeAgent(const ReplayRequest& r,
+                                                    const OccupancyGrid& static_map,
+                                                    const CandidateList& candidates) {
   executor::NavigatorConfig base{.paper_mode = r.paper_mode, .continuous_control = true};
   const executor::NavigatorConfig cfg =
       WithSimActions(base, sim::AgentConfig{}, sim::SuccessConfig{});
@@ -92,7 +95,9 @@ Result<ReplayReport> RunReplay(const ReplayRequest& r) {
   std::error_code ec;
   fs::create_directories(r.out, ec);
   std::ofstream csv(r.out / "actions.csv");
-  if (!csv) return MakeError(ErrorCode::kPermissionDenied, "cannot write ", (r.out / "actions.csv").string());
+  if (!csv)
+    return MakeError(ErrorCode::kPermissionDenied, "cannot write ",
+                     (r.out / "actions.csv").string());
   csv << "line,step,action,recorded_action,linear_mps,angular_radps,phase,status,note\n";
   ReplayReport report{.candidates = inputs.candidates};
   const std::unique_ptr<executor::NavigatorAgent> agent =
@@ -102,25 +107,33 @@ Result<ReplayReport> RunReplay(const ReplayRequest& r) {
     RN_ASSIGN_OR_RETURN(std::optional<RecordedFrame> frame, reader.Next());
     if (!frame) break;
     if (first) {
-      RN_RETURN_IF_ERROR(agent->Reset({.kind = GoalKind::kObject, .category = r.goal},
-                                     frame->observation));
+      RN_RETURN_IF_ERROR(
+          agent->Reset({.kind = GoalKind::kObject, .category = r.goal}, frame->observation));
     }
     poses.push_back(frame->observation.pose);
     const Action a = agent->Act(frame->observation);
     const executor::StepResult& res = agent->last_result();
-    ReplayStep step{.line = frame->line, .step = frame->observation.step, .action = a,
-                    .recorded = frame->action, .velocity = res.velocity, .phase = res.debug.phase,
-                    .status = res.status, .note = res.debug.note};
+    ReplayStep step{.line = frame->line,
+                    .step = frame->observation.step,
+                    .action = a,
+                    .recorded = frame->action,
+                    .velocity = res.velocity,
+                    .phase = res.debug.phase,
+                    .status = res.status,
+                    .note = res.debug.note};
     if (step.recorded) {
       ++report.compared;
-      if (*step.recorded == a) ++report.matched;
-      else if (!report.first_mismatch_line) report.first_mismatch_line = step.line;
+      if (*step.recorded == a)
+        ++report.matched;
+      else if (!report.first_mismatch_line)
+        report.first_mismatch_line = step.line;
     }
     WriteRow(csv, step);
     report.steps.push_back(std::move(step));
   }
   if (report.steps.empty()) {
-    return MakeError(ErrorCode::kInvalidArgument, (r.recording / "frames.jsonl").string(), " holds no frame");
+    return MakeError(ErrorCode::kInvalidArgument, (r.recording / "frames.jsonl").string(),
+                     " holds no frame");
   }
   report.last = agent->last_result();
   if (const executor::Navigator* nav = agent->navigator()) {

@@ -26,8 +26,8 @@ Error BadField(const char* field, double value) {
 struct BoxPixels {
   int width = 0;
   int height = 0;
-  std::vector<float> z;                            // [m], NaN = not valid.
-  std::vector<std::array<float, 3>> rgb;           // Empty without colour.
+  std::vector<float> z;                   // [m], NaN = not valid.
+  std::vector<std::array<float, 3>> rgb;  // Empty without colour.
   std::size_t size() const { return z.size(); }
 };
 
@@ -47,8 +47,8 @@ Status CheckFrame(const Observation& frame, const Detection& d) {
   if (d.x0 < 0 || d.y0 < 0 || d.x1 > depth.width || d.y1 > depth.height || d.x1 <= d.x0 ||
       d.y1 <= d.y0) {
     return MakeError(ErrorCode::kInvalidArgument, "segmenting '", d.category, "': box [", d.x0,
-                     ", ", d.y0, ", ", d.x1, ", ", d.y1, ") is empty or outside the ",
-                     depth.width, "x", depth.height, " frame");
+                     ", ", d.y0, ", ", d.x1, ", ", d.y1, ") is empty or outside the ", depth.width,
+                     "x", depth.height, " frame");
   }
   const Image& rgb = frame.rgb;
   if (rgb.width != 0 && (rgb.width != depth.width || rgb.height != depth.height ||
@@ -76,8 +76,8 @@ BoxPixels GatherBox(const Observation& frame, const Detection& d, const DepthSeg
       box.z.push_back(in_range && !floor ? z : kNoDepth);
       if (colour) {
         const std::uint8_t* px = &frame.rgb.pixels[3 * p];
-        box.rgb.push_back({static_cast<float>(px[0]), static_cast<float>(px[1]),
-                           static_cast<float>(px[2])});
+        box.rgb.push_back(
+            {static_cast<float>(px[0]), static_cast<float>(px[1]), static_cast<float>(px[2])});
       }
     }
   }
@@ -90,8 +90,8 @@ struct Mode {
   double band_lo_m = 0.0, band_hi_m = 0.0;
 };
 
-std::vector<double> SmoothedHistogram(const BoxPixels& box, double z0, const DepthSegmenterConfig& c,
-                                      std::size_t bins) {
+std::vector<double> SmoothedHistogram(const BoxPixels& box, double z0,
+                                      const DepthSegmenterConfig& c, std::size_t bins) {
   std::vector<double> hist(bins, 0.0);
   for (const float z : box.z) {
     if (std::isnan(z)) continue;
@@ -204,7 +204,8 @@ std::vector<std::uint8_t> BestComponent(const BoxPixels& box, const std::vector<
       score.back().second += 1;
       const int u = static_cast<int>(p % static_cast<std::size_t>(w));
       const int v = static_cast<int>(p / static_cast<std::size_t>(w));
-      const std::array<std::pair<int, int>, 4> nbrs{{{u - 1, v}, {u + 1, v}, {u, v - 1}, {u, v + 1}}};
+      const std::array<std::pair<int, int>, 4> nbrs{
+          {{u - 1, v}, {u + 1, v}, {u, v - 1}, {u, v + 1}}};
       for (const auto& [nu, nv] : nbrs) {
         if (nu < 0 || nv < 0 || nu >= w || nv >= h) continue;
         const std::size_t q = static_cast<std::size_t>(nv) * w + nu;
@@ -234,7 +235,8 @@ Status Validate(const DepthSegmenterConfig& c) {
     return BadField("continuity_m", c.continuity_m);
   if (!(c.continuity_share >= 0.0 && c.continuity_share < 1.0))
     return BadField("continuity_share", c.continuity_share);
-  if (!std::isfinite(c.floor_clearance_m)) return BadField("floor_clearance_m", c.floor_clearance_m);
+  if (!std::isfinite(c.floor_clearance_m))
+    return BadField("floor_clearance_m", c.floor_clearance_m);
   if (!(c.colour_tolerance >= 0.0) || !std::isfinite(c.colour_tolerance))
     return BadField("colour_tolerance", c.colour_tolerance);
   if (!(c.colour_band_margin_m >= 0.0) || !std::isfinite(c.colour_band_margin_m))
@@ -256,7 +258,8 @@ Result<std::vector<std::uint8_t>> DepthModeSegmenter::Segment(const Observation&
   const BoxPixels box = GatherBox(frame, detection, config_);
   Result<Mode> mode = FindMode(box, config_);
   if (!mode) return WithContext(mode.error(), "segmenting '" + detection.category + "'");
-  std::vector<std::uint8_t> mask = BestComponent(box, Candidates(box, *mode, config_), *mode, config_);
+  std::vector<std::uint8_t> mask =
+      BestComponent(box, Candidates(box, *mode, config_), *mode, config_);
   if (std::find(mask.begin(), mask.end(), 1) == mask.end()) {
     return MakeError(ErrorCode::kNotFound, "segmenting '", detection.category,
                      "': no pixel of the depth mode matches its colour");

@@ -421,12 +421,12 @@ Result<Raster<std::uint16_t>> ReadPng16(const std::filesystem::path& path,
   Result<ImageHeader> header = ProbeImageHeader(bytes);
   if (!header) return WithContext(std::move(header).error(), "image " + path.string());
   if (header->format != "png") {
-    return MakeError(ErrorCode::kInvalidArgument, "image ", path.string(), " is ",
-                     header->format, ", not a 16-bit PNG");
+    return MakeError(ErrorCode::kInvalidArgument, "image ", path.string(), " is ", header->format,
+                     ", not a 16-bit PNG");
   }
   if (header->width * header->height > max_pixels) {
-    return MakeError(ErrorCode::kResourceExhausted, "image ", path.string(), " is ",
-                     header->width, "x", header->height, ", more than max_pixels ", max_pixels);
+    return MakeError(ErrorCode::kResourceExhausted, "image ", path.string(), " is ", header->width,
+                     "x", header->height, ", more than max_pixels ", max_pixels);
   }
   try {
     const cv::Mat raw(1, static_cast<int>(bytes.size()), CV_8UC1,
@@ -434,8 +434,8 @@ Result<Raster<std::uint16_t>> ReadPng16(const std::filesystem::path& path,
     const cv::Mat m = cv::imdecode(raw, cv::IMREAD_UNCHANGED);
     if (m.empty() || m.type() != CV_16UC1) {
       return MakeError(ErrorCode::kInvalidArgument, "image ", path.string(), " is ",
-                       m.empty() ? std::string("undecodable") :
-                                   std::to_string(m.channels()) + "-channel " +
+                       m.empty() ? std::string("undecodable")
+                                 : std::to_string(m.channels()) + "-channel " +
                                        (m.depth() == CV_8U ? "8-bit" : "non-16-bit"),
                        ", not a 16-bit grey PNG");
     }

@@ -25,9 +25,8 @@ fs::path MakeHouseBundle(const fs::path& dir) {
   auto run = RunReasonnavi("scene generate --seed 3 --rooms 3 -o " + Quote(scene), dir);
   EXPECT_EQ(run.exit_code, 0) << run.output;
   const fs::path db = scene / "site.db";
-  run = RunReasonnavi("preprocess " + Quote(scene / "plan.dxf") + " --map-name house -o " +
-                          Quote(db) + " -q",
-                      dir);
+  run = RunReasonnavi(
+      "preprocess " + Quote(scene / "plan.dxf") + " --map-name house -o " + Quote(db) + " -q", dir);
   EXPECT_EQ(run.exit_code, 0) << run.output;
   run = RunReasonnavi("reason " + Quote(db) + " --goal couch --model builtin:prior --quiet", dir);
   EXPECT_EQ(run.exit_code, 0) << run.output;
@@ -108,9 +107,9 @@ TEST(CliReplay, ABadRecordingNamesTheFileAndLine) {
   EXPECT_NE(run.exit_code, 0);
   EXPECT_NE(run.output.find("frames.jsonl:4"), std::string::npos) << run.output;
   EXPECT_NE(run.output.find("000003.png"), std::string::npos) << run.output;
-  run = RunReasonnavi("replay " + Quote(rec) + " --bundle " + Quote(db) + " --goal couch" +
-                          " --segmenter sam",
-                      dir);
+  run = RunReasonnavi(
+      "replay " + Quote(rec) + " --bundle " + Quote(db) + " --goal couch" + " --segmenter sam",
+      dir);
   EXPECT_NE(run.exit_code, 0);
   EXPECT_NE(run.output.find("'sam'"), std::string::npos) << run.output;
 }

@@ -72,8 +72,8 @@ Error ReadError(const fs::path& dir) {
 }
 
 TEST(DepthMm, RoundsToMillimetresAndMarksInvalidPixelsZero) {
-  const DepthImage d{.width = 6, .height = 1, .depth_m = {0.5f, 1.2344f, 1.2346f, std::nanf(""),
-                                                          -1.0f, 70.0f}};
+  const DepthImage d{
+      .width = 6, .height = 1, .depth_m = {0.5f, 1.2344f, 1.2346f, std::nanf(""), -1.0f, 70.0f}};
   const Raster<std::uint16_t> mm = EncodeDepthMm(d);
   EXPECT_EQ(mm.data, (std::vector<std::uint16_t>{500, 1234, 1235, 0, 0, 0}));
   const DepthImage back = DecodeDepthMm(mm);
@@ -118,9 +118,10 @@ TEST(Recording, RoundTripsEveryFieldWithDepthAsRecorded) {
 TEST(Recording, KeepsTheStaticMapAndRefusesAUsedFolder) {
   const fs::path dir = testing::ScratchDir("static_map") / "rec";
   OccupancyGrid grid{.frame = {.rows = 3, .cols = 4, .resolution_m = 0.05, .origin = {-1.25, 0.1}}};
-  grid.cells = {CellState::kFree,     CellState::kOccupied, CellState::kUnknown, CellState::kFree,
-                CellState::kOccupied, CellState::kFree,     CellState::kFree,    CellState::kFree,
-                CellState::kFree,     CellState::kFree,     CellState::kUnknown, CellState::kOccupied};
+  grid.cells = {CellState::kFree, CellState::kOccupied, CellState::kUnknown,
+                CellState::kFree, CellState::kOccupied, CellState::kFree,
+                CellState::kFree, CellState::kFree,     CellState::kFree,
+                CellState::kFree, CellState::kUnknown,  CellState::kOccupied};
   ASSERT_TRUE(RecordingWriter::Create(dir, {.static_map = grid}));
   Result<RecordingReader> r = RecordingReader::Open(dir);
   ASSERT_TRUE(r) << ToString(r.error());
@@ -159,16 +160,16 @@ TEST(Recording, AnImageOfTheWrongSizeNamesTheFileAndBothSizes) {
   EXPECT_NE(e.message.find("000000.png is 4x5 but the intrinsics say 8x6"), std::string::npos)
       << e.message;
   // An 8-bit depth image is not 16UC1.
-  ASSERT_TRUE(preprocess::WritePng(dir / "depth" / "000000.png",
-                                   {.width = 8, .height = 6, .channels = 1,
-                                    .pixels = std::vector<std::uint8_t>(48, 9)}));
+  ASSERT_TRUE(preprocess::WritePng(
+      dir / "depth" / "000000.png",
+      {.width = 8, .height = 6, .channels = 1, .pixels = std::vector<std::uint8_t>(48, 9)}));
   e = ReadError(dir);
   EXPECT_NE(e.message.find("not a 16-bit grey PNG"), std::string::npos) << e.message;
   // A mask that does not fit its box.
   const fs::path dir2 = TwoFrames("wrong_mask");
-  ASSERT_TRUE(preprocess::WritePng(dir2 / "masks" / "000000_00.png",
-                                   {.width = 2, .height = 2, .channels = 1,
-                                    .pixels = std::vector<std::uint8_t>(4, 255)}));
+  ASSERT_TRUE(preprocess::WritePng(
+      dir2 / "masks" / "000000_00.png",
+      {.width = 2, .height = 2, .channels = 1, .pixels = std::vector<std::uint8_t>(4, 255)}));
   e = ReadError(dir2);
   EXPECT_NE(e.message.find("000000_00.png is 2x2x1, expected 3x2x1"), std::string::npos)
       << e.message;
@@ -182,8 +183,7 @@ TEST(Recording, MissingKeysAndBadHeadersAreNamed) {
   lines[0].replace(at, 6, "\"Pose\"");
   WriteLines(dir, lines);
   Error e = ReadError(dir);
-  EXPECT_NE(e.message.find("frames.jsonl:1: missing key \"pose\""), std::string::npos)
-      << e.message;
+  EXPECT_NE(e.message.find("frames.jsonl:1: missing key \"pose\""), std::string::npos) << e.message;
   lines = ReadLines(dir / "frames.jsonl");
   std::ofstream(dir / "recording.json") << "{\"format\": \"rosbag\", \"version\": 1}";
   e = ReadError(dir);

@@ -42,8 +42,9 @@ struct ReasonnaviAgentOptions {
 };
 
 // The agent factory for sim::RunEvaluation. Bundles are opened at the first episode of each
-// scene. Errors: kInvalidArgument (bad navigator or segmenter config). The factory fails (and so the run)
-// when `cached` finds no bundle for a scene (the message names the scene and the paths tried).
+// scene. Errors: kInvalidArgument (bad navigator or segmenter config). The factory fails (and so
+// the run) when `cached` finds no bundle for a scene (the message names the scene and the paths
+// tried).
 Result<sim::AgentFactory> MakeReasonnaviFactory(const ReasonnaviAgentOptions& options);
 // The same, opening the bundles of `scenes` first, so a missing bundle is reported before any
 // episode runs. Errors: also kNotFound (cached: a scene without a bundle or map), errors of

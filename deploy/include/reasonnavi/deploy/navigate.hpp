@@ -62,8 +62,8 @@ Status WriteOnlineMap(const OccupancyGrid& online, const std::vector<Pose2>& tra
 
 // Runs the episode and writes the run folder. Errors: kNotFound / kInvalidArgument (scene,
 // bundle, map, goal; cached: no decision, the message suggests another reasoner),
-// kPermissionDenied (run folder), kFailedPrecondition (a recording folder already used), errors of the world, the episode generator, the provider
-// and the executor.
+// kPermissionDenied (run folder), kFailedPrecondition (a recording folder already used), errors of
+// the world, the episode generator, the provider and the executor.
 Result<NavigateReport> RunNavigate(const NavigateRequest& request);
 
 }  // namespace reasonnavi::deploy
