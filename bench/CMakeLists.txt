@@ -100,3 +100,12 @@ if(TARGET reasonnavi_sim)
                         ${OpenCV_LIBS} nlohmann_json::nlohmann_json)
   reasonnavi_target_options(reasonnavi_detector_frames)
 endif()
+
+# Depth-mode segmenter: mask IoU against the sim's instance masks, SR/SPL with gt vs depth masks
+# (issue 15).
+if(TARGET reasonnavi_deploy)
+  add_executable(reasonnavi_bench_segmenter segmenter_iou.cpp)
+  target_link_libraries(reasonnavi_bench_segmenter PRIVATE reasonnavi::deploy CLI11::CLI11
+                        nlohmann_json::nlohmann_json)
+  reasonnavi_target_options(reasonnavi_bench_segmenter)
+endif()

@@ -57,7 +57,7 @@ reasonnavi_dependency(FIND ompl MODULES executor PC_LIBS -lompl)
 reasonnavi_dependency(FIND CURL MODULES reasoning PC libcurl)
 reasonnavi_dependency(FIND OpenSSL COMPONENTS Crypto MODULES reasoning PC libcrypto)
 reasonnavi_dependency(FIND SQLite3 MODULES cache PC sqlite3)
-reasonnavi_dependency(FIND nlohmann_json 3 MODULES reasoning sim review cli TESTS preprocess
+reasonnavi_dependency(FIND nlohmann_json 3 MODULES reasoning sim review deploy cli TESTS preprocess
                       PC nlohmann_json)
 reasonnavi_dependency(FIND yaml-cpp MODULES preprocess reasoning PC yaml-cpp)
 reasonnavi_dependency(FIND CLI11 MODULES cli TESTS preprocess deploy)

@@ -3,6 +3,7 @@
 #include "reasonnavi/deploy/agent_factory.hpp"
 
 #include <algorithm>
+#include <memory>
 #include <utility>
 
 #include "reasonnavi/deploy/navigator_config.hpp"
@@ -23,7 +24,8 @@ struct FactoryState {
     provider = MakeCandidateProvider(
         options.reasoner, [b = bundles](const sim::Scene& scene) { return b->ForScene(scene); },
         [s = sites](const sim::Scene& scene) { return s->ForScene(scene); });
-    perceive = o.perception ? o.perception : MakeSeededPerception();
+    perceive =
+        WithMasks(o.perception ? o.perception : MakeSeededPerception(), o.masks, o.segmenter);
   }
 
   bool uses_bundles() const {
@@ -46,6 +48,7 @@ bool FailsOnlyTheEpisode(const FactoryState& state, const Error& error) {
 
 Result<sim::AgentFactory> MakeFactory(const std::shared_ptr<FactoryState>& state) {
   RN_RETURN_IF_ERROR(executor::Validate(state->options.navigator));
+  RN_RETURN_IF_ERROR(executor::Validate(state->options.segmenter));
   return sim::AgentFactory(
       [state](const sim::EpisodeContext& ctx) -> Result<std::unique_ptr<Agent>> {
         // A scene without its bundle fails the run, before any per-episode lookup.

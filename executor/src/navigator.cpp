@@ -447,7 +447,7 @@ std::vector<Detection> Navigator::Impl::Perceive(StepContext& s) const {
   for (const Detection& det : source) {
     if (det.score < config.verification.min_score || ToLower(det.category) != category) continue;
     Detection d = det;
-    if (!HasMask(d) && perception.segmenter) {
+    if (perception.segmenter && (perception.masks == MaskSource::kDepth || !HasMask(d))) {
       Result<std::vector<std::uint8_t>> mask = perception.segmenter->Segment(s.obs, d);
       if (!mask) {
         segmenter_error = "segmenter: " + ToString(mask.error());

@@ -21,6 +21,7 @@
 #include "reasonnavi/core/result.hpp"
 #include "reasonnavi/deploy/candidate_providers.hpp"
 #include "reasonnavi/deploy/perception.hpp"
+#include "reasonnavi/executor/depth_segmenter.hpp"
 #include "reasonnavi/executor/navigator.hpp"
 #include "reasonnavi/sim/evaluation.hpp"
 #include "reasonnavi/sim/world.hpp"
@@ -40,6 +41,11 @@ struct NavigateRequest {
   sim::DetectorConfig detector;    // The simulated detector (the CLI's default is perfect).
   PerceptionFactory perception;    // What the executor asks for detections; empty: the seeded one.
   bool box_mask_fallback = false;  // executor::VerificationConfig::box_mask_fallback.
+  // Detection masks: the detector's (a depth segmenter fills missing ones) or all from depth.
+  executor::MaskSource masks = executor::MaskSource::kGroundTruth;
+  // Non-empty: record every frame there (recording.hpp); the executor then sees the depth as
+  // recorded (QuantizeDepthMm), so a replay reproduces the run.
+  std::filesystem::path record;
 };
 
 struct NavigateReport {
@@ -52,10 +58,15 @@ struct NavigateReport {
   executor::StepResult last;                        // The executor's last step.
 };
 
+// The robot's final occupancy map as a PNG: ROS map_server grey levels, `trajectory` in red,
+// about 1200 px wide. Errors: kInvalidArgument (empty grid), kPermissionDenied.
+Status WriteOnlineMap(const OccupancyGrid& online, const std::vector<Pose2>& trajectory,
+                      const std::filesystem::path& path);
+
 // Runs the episode and writes the run folder. Errors: kNotFound / kInvalidArgument (scene,
 // bundle, map, goal; cached: no decision, the message suggests another reasoner),
-// kPermissionDenied (run folder), errors of the world, the episode generator, the provider
-// and the executor.
+// kPermissionDenied (run folder), kFailedPrecondition (a recording folder already used), errors of
+// the world, the episode generator, the provider and the executor.
 Result<NavigateReport> RunNavigate(const NavigateRequest& request);
 
 }  // namespace reasonnavi::deploy

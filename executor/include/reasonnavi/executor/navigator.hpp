@@ -37,6 +37,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "reasonnavi/core/agent.hpp"
@@ -46,6 +47,7 @@
 #include "reasonnavi/core/perception.hpp"
 #include "reasonnavi/core/result.hpp"
 #include "reasonnavi/executor/cost_map.hpp"
+#include "reasonnavi/executor/depth_segmenter.hpp"
 #include "reasonnavi/executor/global_planner.hpp"
 #include "reasonnavi/executor/occupancy_map.hpp"
 #include "reasonnavi/executor/vfh_star.hpp"
@@ -216,6 +218,9 @@ struct StepResult {
 struct Perception {
   std::shared_ptr<Detector> detector;    // nullptr: Observation::detections.
   std::shared_ptr<Segmenter> segmenter;  // Masks for detections without one; nullptr: none.
+  // kDepth: the segmenter replaces every mask of a goal-category detection (to evaluate it
+  // against the simulator's masks). A detection it cannot segment is dropped.
+  MaskSource masks = MaskSource::kGroundTruth;
 };
 
 // Not thread-safe; one per episode. Move-only.
@@ -262,7 +267,6 @@ class NavigatorAgent : public Agent {
   Status Reset(const GoalSpec& goal, const Observation& first) override;
   Action Act(const Observation& observation) override;
   std::string name() const override { return name_; }
-
   // The last step's result (default-constructed before the first Act).
   const StepResult& last_result() const { return last_; }
   const Navigator* navigator() const { return navigator_ ? &*navigator_ : nullptr; }
