@@ -5,6 +5,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <bit>
 #include <cerrno>
@@ -482,17 +483,32 @@ Result<MapId> PutMapInTransaction(sql::Connection& db, const SiteMap& map) {
   return MapId{map_id};
 }
 
-// Reads the 100-byte SQLite header. Errors: kDataLoss if the file is not an SQLite database or
-// is shorter than the size the header records (truncated).
-Status CheckSqliteHeader(const fs::path& path, std::uintmax_t size) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    return MakeError(ErrorCode::kPermissionDenied, path.string(),
-                     ": cannot read: ", std::strerror(errno));
-  }
+// The first 100 bytes of the database file, read through the connection's own file handle.
+// Never through a second descriptor: closing any descriptor of a file drops every POSIX lock
+// this process holds on it (fcntl semantics), including the locks of other connections in
+// other threads. A writer in another process then believes it is the last connection, and on
+// close checkpoints and deletes the write-ahead log that this process is still appending to,
+// so its later commits are acknowledged and lost (issue 12, item 1).
+Result<std::array<unsigned char, 100>> ReadSqliteHeader(sql::Connection& db, std::uintmax_t size) {
   std::array<unsigned char, 100> header{};
-  in.read(reinterpret_cast<char*>(header.data()), static_cast<std::streamsize>(header.size()));
-  const auto got = static_cast<std::size_t>(in.gcount());
+  sqlite3_file* file = nullptr;
+  const int rc = sqlite3_file_control(db.handle(), "main", SQLITE_FCNTL_FILE_POINTER, &file);
+  if (rc != SQLITE_OK || file == nullptr || file->pMethods == nullptr) {
+    return db.MakeErrorFor(rc == SQLITE_OK ? SQLITE_CANTOPEN : rc, "reading the file header");
+  }
+  const auto want = static_cast<int>(std::min<std::uintmax_t>(size, header.size()));
+  const int read = file->pMethods->xRead(file, header.data(), want, 0);
+  if (read != SQLITE_OK && read != SQLITE_IOERR_SHORT_READ) {
+    return db.MakeErrorFor(read, "reading the file header");
+  }
+  return header;
+}
+
+// Checks the 100-byte SQLite header of a file of `size` bytes. Errors: kDataLoss if the file
+// is not an SQLite database or is shorter than the size the header records (truncated).
+Status CheckSqliteHeader(const fs::path& path, const std::array<unsigned char, 100>& header,
+                         std::uintmax_t size) {
+  const auto got = static_cast<std::size_t>(std::min<std::uintmax_t>(size, header.size()));
   static constexpr char kMagic[] = "SQLite format 3";
   if (got < 16 || std::memcmp(header.data(), kMagic, 16) != 0) {
     return MakeError(ErrorCode::kDataLoss, path.string(),
@@ -567,10 +583,12 @@ Status CheckNewFileDirectory(const fs::path& path) {
 }
 
 // The checks on a bundle file before SQLite opens it; a new file (absent or empty) only with
-// kCreate.
-Status CheckBundleFile(const fs::path& path, OpenMode mode) {
+// kCreate. Returns the size of an existing, non-empty file, whose header Connect checks
+// through SQLite's own file handle (see ReadSqliteHeader); nullopt for a new file.
+Result<std::optional<std::uintmax_t>> CheckBundleFile(const fs::path& path, OpenMode mode) {
   std::error_code ec;
   bool fresh_file = false;
+  std::optional<std::uintmax_t> existing_size;
   if (!fs::exists(path, ec)) {
     if (mode != OpenMode::kCreate) {
       return MakeError(ErrorCode::kNotFound, path.string(), ": no such bundle");
@@ -592,14 +610,14 @@ Status CheckBundleFile(const fs::path& path, OpenMode mode) {
       }
       fresh_file = true;
     } else {
-      RN_RETURN_IF_ERROR(CheckSqliteHeader(path, size));
+      existing_size = size;
     }
   }
   if (mode != OpenMode::kReadOnly && !fresh_file && ::access(path.c_str(), W_OK) != 0) {
     return MakeError(ErrorCode::kPermissionDenied, path.string(),
                      ": file is not writable (open it read-only)");
   }
-  return OkStatus();
+  return existing_size;
 }
 
 int OpenFlags(OpenMode mode, bool memory) {
@@ -639,9 +657,15 @@ struct Connected {
 // Opens the bundle and reads its schema version. A read-only WAL bundle in a read-only
 // directory cannot create its -shm file; such a deployment copy cannot change under us, so it
 // is opened again as immutable.
-Result<Connected> Connect(const fs::path& path, OpenMode mode, bool memory) {
+Result<Connected> Connect(const fs::path& path, OpenMode mode, bool memory,
+                          std::optional<std::uintmax_t> existing_size) {
   Connected out;
   RN_ASSIGN_OR_RETURN(out.db, sql::Connection::Open(path, path.string(), OpenFlags(mode, memory)));
+  if (existing_size) {
+    // Before SQLite reads anything: a file that is not a bundle is reported, never touched.
+    RN_ASSIGN_OR_RETURN(const auto header, ReadSqliteHeader(*out.db, *existing_size));
+    RN_RETURN_IF_ERROR(CheckSqliteHeader(path, header, *existing_size));
+  }
   sqlite3_busy_timeout(out.db->handle(), kBusyTimeoutMs);
   Result<int> version = schema::ReadUserVersion(*out.db);
   if (!version && mode == OpenMode::kReadOnly && !memory &&
@@ -704,8 +728,11 @@ Status MigrateToCurrent(sql::Connection& db, const fs::path& path, int version, 
 
 Result<std::unique_ptr<detail::BundleState>> OpenState(const fs::path& path, OpenMode mode) {
   const bool memory = path == ":memory:";
-  if (!memory) RN_RETURN_IF_ERROR(CheckBundleFile(path, mode));
-  RN_ASSIGN_OR_RETURN(Connected connected, Connect(path, mode, memory));
+  std::optional<std::uintmax_t> existing_size;
+  if (!memory) {
+    RN_ASSIGN_OR_RETURN(existing_size, CheckBundleFile(path, mode));
+  }
+  RN_ASSIGN_OR_RETURN(Connected connected, Connect(path, mode, memory, existing_size));
   auto state = std::make_unique<detail::BundleState>();
   state->path = path;
   state->read_only = mode == OpenMode::kReadOnly;
