@@ -18,6 +18,7 @@
 #include "fixture_bundle.hpp"
 #include "reasonnavi/cache/bundle.hpp"
 #include "reasonnavi/cache/decision_store.hpp"
+#include "running_server.hpp"
 #include "test_data.hpp"
 
 namespace reasonnavi::review {
@@ -55,41 +56,7 @@ TEST(ReviewServer, CreateRejectsMissingBundle) {
   EXPECT_NE(server.error().message.find("/nonexistent/site.db"), std::string::npos);
 }
 
-// A server on a free port in a background thread, stopped at the end of the test.
-class RunningServer {
- public:
-  explicit RunningServer(const std::filesystem::path& bundle, ReviewServerConfig config = {}) {
-    config.port = 0;
-    auto created = ReviewServer::Create(bundle, config);
-    EXPECT_TRUE(created) << (created ? "" : created.error().message);
-    server_ = std::move(created).value();
-    auto port = server_->Bind();
-    EXPECT_TRUE(port);
-    port_ = *port;
-    thread_ = std::thread([this] { (void)server_->Serve(); });
-    httplib::Client probe("127.0.0.1", port_);
-    for (int i = 0; i < 200 && !probe.Get("/api/session"); ++i) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    }
-  }
-  ~RunningServer() {
-    server_->Stop();
-    thread_.join();
-  }
-  httplib::Client Client() const {
-    httplib::Client client("127.0.0.1", port_);
-    client.set_read_timeout(20, 0);
-    return client;
-  }
-  httplib::Headers Csrf() const { return {{"X-CSRF-Token", server_->csrf_token()}}; }
-  int port() const { return port_; }
-  ReviewServer& server() { return *server_; }
-
- private:
-  std::unique_ptr<ReviewServer> server_;
-  int port_ = 0;
-  std::thread thread_;
-};
+using testing::RunningServer;
 
 json Body(const httplib::Result& result) { return json::parse(result->body, nullptr, false); }
 

@@ -1,0 +1,219 @@
+// The review server beside a writer in another process (issue 12, item 1): page reads and
+// edits over real HTTP while `reasonnavi reason --refresh --jobs 4` writes the same bundle.
+// Every edit the server acknowledged must be in the audit that a third process reads.
+#include <gtest/gtest.h>
+#include <httplib.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <atomic>
+#include <cstdio>
+#include <filesystem>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "fixture_bundle.hpp"
+#include "reasonnavi/cache/bundle.hpp"
+#include "running_server.hpp"
+#include "test_data.hpp"
+
+namespace reasonnavi::review {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using testing::RunningServer;
+
+struct CommandRun {
+  int exit_code = -1;
+  std::string output;
+};
+
+// Runs a shell command to completion; its stdout (stderr joins it).
+CommandRun RunCommand(const std::string& command) {
+  CommandRun run;
+  std::FILE* pipe = ::popen((command + " 2>&1").c_str(), "r");
+  if (pipe == nullptr) return run;
+  std::array<char, 4096> buffer{};
+  std::size_t got = 0;
+  while ((got = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0) {
+    run.output.append(buffer.data(), got);
+  }
+  const int status = ::pclose(pipe);
+  run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return run;
+}
+
+std::string Quote(const fs::path& path) { return "'" + path.string() + "'"; }
+
+// `reasonnavi reason` with builtin:prior: a real writer process (goals, calls, decisions).
+CommandRun RunReasonWriter(const fs::path& bundle) {
+  return RunCommand(std::string("'") + REASONNAVI_CLI_BINARY + "' reason " + Quote(bundle) +
+                    " --map ground --goal bed --goal sofa --goal sink --goal tv --goal chair"
+                    " --model builtin:prior --jobs 4 --refresh --quiet");
+}
+
+// The audit's new values as a process of its own reads them.
+std::set<std::string> AuditFromAnotherProcess(const fs::path& bundle) {
+  const CommandRun run =
+      RunCommand(std::string("'") + REASONNAVI_REVIEW_FIXTURE + "' --audit " + Quote(bundle));
+  EXPECT_EQ(run.exit_code, 0) << run.output;
+  std::set<std::string> values;
+  std::istringstream lines(run.output);
+  for (std::string line; std::getline(lines, line);) values.insert(line);
+  return values;
+}
+
+class ReviewBesideAWriterTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = testing::ScratchDir("bundle");
+    bundle_ = dir_ / "site.db";
+    ASSERT_TRUE(testing::WriteFixtureBundle(bundle_, 1));
+  }
+  fs::path dir_;
+  fs::path bundle_;
+};
+
+// The page's reads: each request opens and closes its own connection to the bundle.
+void ReadThePage(const RunningServer& server) {
+  auto client = server.Client();
+  for (const char* path :
+       {"/api/status", "/api/maps", "/api/maps/1", "/api/maps/1/goals", "/api/maps/1/audit"}) {
+    auto r = client.Get(path);
+    ASSERT_TRUE(r) << path;
+    EXPECT_EQ(r->status, 200) << path << ": " << r->body;
+  }
+}
+
+// `threads` clients rename rooms at once; returns the names the server acknowledged.
+std::vector<std::string> RenameConcurrently(const RunningServer& server, int round, int threads,
+                                            int edits) {
+  std::mutex mutex;
+  std::vector<std::string> acked;
+  std::vector<std::thread> clients;
+  for (int t = 0; t < threads; ++t) {
+    clients.emplace_back([&, t] {
+      auto client = server.Client();
+      for (int i = 0; i < edits; ++i) {
+        std::string name = "r";
+        name.append(std::to_string(round)).append("-").append(std::to_string(t));
+        name.append("-").append(std::to_string(i));
+        auto r = client.Post("/api/maps/1/rooms/" + std::to_string(t % 4), server.Csrf(),
+                             json({{"name", name}}).dump(), "application/json");
+        ASSERT_TRUE(r);
+        EXPECT_EQ(r->status, 200) << r->body;
+        if (r->status == 200 && json::parse(r->body, nullptr, false).value("ok", false)) {
+          std::lock_guard lock(mutex);
+          acked.push_back(name);
+        }
+      }
+    });
+  }
+  for (auto& c : clients) c.join();
+  return acked;
+}
+
+// The sequence that lost edits, made deterministic: a connection of this process stays open
+// (a request in flight), the page's reads open and close others, a writer process runs and
+// exits, then clients edit. Before the fix, opening a bundle closed a second descriptor of the
+// file, which dropped every POSIX lock of this process on it; the writer then thought itself
+// the last connection and deleted the WAL on exit, and edits committed into the deleted log
+// were acknowledged and lost.
+TEST_F(ReviewBesideAWriterTest, EveryAcknowledgedEditIsInTheAuditOfAnotherProcess) {
+  RunningServer server(bundle_);
+  auto in_flight = cache::Bundle::Open(bundle_, cache::OpenMode::kReadOnly);
+  ASSERT_TRUE(in_flight) << in_flight.error().message;
+  ASSERT_TRUE(in_flight->ListMaps());
+  fs::path wal = bundle_;
+  wal += "-wal";
+  std::vector<std::string> acked;
+  constexpr int kRounds = 3;
+  for (int round = 0; round < kRounds; ++round) {
+    ReadThePage(server);
+    const CommandRun writer = RunReasonWriter(bundle_);
+    ASSERT_EQ(writer.exit_code, 0) << writer.output;
+    // This process still has a connection open: the writer must have left the log alone.
+    EXPECT_TRUE(fs::exists(wal)) << "round " << round << ": the writer process deleted " << wal;
+    const std::vector<std::string> round_acked = RenameConcurrently(server, round, 8, 5);
+    EXPECT_EQ(round_acked.size(), 40U);
+    acked.insert(acked.end(), round_acked.begin(), round_acked.end());
+  }
+  // Read while this process's connections are still open (no checkpoint on close to help).
+  const std::set<std::string> audited = AuditFromAnotherProcess(bundle_);
+  int lost = 0;
+  for (const std::string& name : acked) {
+    if (audited.count(name) == 0) {
+      ++lost;
+      ADD_FAILURE() << "acknowledged rename '" << name << "' has no audit row";
+    }
+  }
+  EXPECT_EQ(lost, 0);
+  EXPECT_TRUE(in_flight->IntegrityCheck());
+}
+
+// The traffic of the report, bounded: 20 clients read the page and rename while reason writers
+// run one after another in another process. The outcome must not depend on the interleaving:
+// every acknowledged rename is audited and the bundle passes its integrity check.
+TEST_F(ReviewBesideAWriterTest, PageTrafficBesideAWriterLosesNoAcknowledgedEdit) {
+  RunningServer server(bundle_);
+  std::atomic<bool> done{false};
+  std::atomic<int> writer_failures{0};
+  std::thread writer([&] {
+    while (!done.load()) {
+      if (RunReasonWriter(bundle_).exit_code != 0) ++writer_failures;
+    }
+  });
+  constexpr int kClients = 20;
+  constexpr int kEdits = 6;
+  std::mutex mutex;
+  std::vector<std::string> acked;
+  std::vector<std::string> failures;
+  std::vector<std::thread> clients;
+  for (int c = 0; c < kClients; ++c) {
+    clients.emplace_back([&, c] {
+      auto client = server.Client();
+      for (int i = 0; i < kEdits; ++i) {
+        for (const char* path : {"/api/maps/1", "/api/maps/1/goals", "/api/maps/1/audit"}) {
+          auto r = client.Get(path);
+          if (!r || r->status != 200) {
+            std::lock_guard lock(mutex);
+            failures.push_back(std::string("GET ") + path + ": " + (r ? r->body : "no answer"));
+          }
+        }
+        std::string name = "p";
+        name.append(std::to_string(c)).append("-").append(std::to_string(i));
+        auto r = client.Post("/api/maps/1/rooms/" + std::to_string(c % 4), server.Csrf(),
+                             json({{"name", name}}).dump(), "application/json");
+        std::lock_guard lock(mutex);
+        if (r && r->status == 200) {
+          acked.push_back(name);
+        } else {
+          failures.push_back("POST " + name + ": " + (r ? r->body : "no answer"));
+        }
+      }
+    });
+  }
+  for (auto& c : clients) c.join();
+  done = true;
+  writer.join();
+  EXPECT_EQ(writer_failures.load(), 0);
+  EXPECT_TRUE(failures.empty()) << failures.size()
+                                << " failed, first: " << (failures.empty() ? "" : failures.front());
+  EXPECT_EQ(acked.size(), static_cast<std::size_t>(kClients * kEdits));
+  const std::set<std::string> audited = AuditFromAnotherProcess(bundle_);
+  for (const std::string& name : acked) {
+    EXPECT_EQ(audited.count(name), 1U) << "acknowledged rename '" << name << "' is not audited";
+  }
+  auto bundle = cache::Bundle::Open(bundle_, cache::OpenMode::kReadOnly);
+  ASSERT_TRUE(bundle);
+  EXPECT_TRUE(bundle->IntegrityCheck());
+}
+
+}  // namespace
+}  // namespace reasonnavi::review
