@@ -19,6 +19,7 @@ reasonnavi_add_module(review
   SOURCES
     src/server.cpp
     src/review_api.cpp
+    src/connection_queue.cpp
     ${review_assets_cpp}
   DEPS core cache preprocess
   PRIVATE_LIBS PkgConfig::HTTPLIB nlohmann_json::nlohmann_json Threads::Threads

@@ -3,6 +3,9 @@
 #include "reasonnavi/review/server.hpp"
 
 #include <httplib.h>
+#include <netinet/in.h>
+#include <netinet/tcp.h>
+#include <sys/socket.h>
 
 #include <array>
 #include <cerrno>
@@ -21,6 +24,7 @@
 #include <utility>
 #include <vector>
 
+#include "connection_queue.hpp"
 #include "reasonnavi/core/text.hpp"
 #include "review_api.hpp"
 #include "web_assets.hpp"
@@ -166,9 +170,18 @@ Status Validate(const ReviewServerConfig& config) {
     return MakeError(ErrorCode::kInvalidArgument, "review: max_body_bytes ", config.max_body_bytes,
                      " is outside 1024..16777216");
   }
-  if (config.threads < 1 || config.threads > 64) {
-    return MakeError(ErrorCode::kInvalidArgument, "review: threads ", config.threads,
-                     " is outside 1..64");
+  if (config.max_connections < 1 || config.max_connections > 1024) {
+    return MakeError(ErrorCode::kInvalidArgument, "review: max_connections ",
+                     config.max_connections, " is outside 1..1024");
+  }
+  if (config.read_timeout_s < 1 || config.read_timeout_s > 300) {
+    return MakeError(ErrorCode::kInvalidArgument, "review: read_timeout_s ", config.read_timeout_s,
+                     " is outside 1..300");
+  }
+  if (config.connection_timeout_s < config.read_timeout_s || config.connection_timeout_s > 3600) {
+    return MakeError(ErrorCode::kInvalidArgument, "review: connection_timeout_s ",
+                     config.connection_timeout_s, " is outside read_timeout_s (",
+                     config.read_timeout_s, ")..3600");
   }
   return OkStatus();
 }
@@ -222,6 +235,14 @@ struct ReviewServer::Impl {
         res.set_header("Set-Cookie",
                        "rn_access=" + config.access_token + "; HttpOnly; SameSite=Strict; Path=/");
       }
+    }
+    if (req.has_header("Transfer-Encoding")) {
+      // The body would be read without the Content-Length check that enforces max_body_bytes.
+      Send(res, JsonError(411, "invalid_argument",
+                          "Transfer-Encoding '" + req.get_header_value("Transfer-Encoding") +
+                              "' is not accepted; send the body with a Content-Length"));
+      res.set_header("Connection", "close");
+      return true;
     }
     const bool changes_state = req.method != "GET" && req.method != "HEAD";
     if (changes_state) {
@@ -379,13 +400,48 @@ Result<std::unique_ptr<ReviewServer>> ReviewServer::Create(const std::filesystem
                      "' does not exist or is not a file");
   }
   auto impl = std::make_unique<Impl>(bundle, config);
-  impl->server.set_payload_max_length(config.max_body_bytes);
-  const int threads = config.threads;
-  impl->server.new_task_queue = [threads] {
-    return new httplib::ThreadPool(static_cast<std::size_t>(threads));
-  };
+  ConfigureConnections(*impl);
   impl->Routes();
   return std::unique_ptr<ReviewServer>(new ReviewServer(std::move(impl)));
+}
+
+namespace {
+
+// httplib's TaskQueue over ConnectionQueue (which knows no cpp-httplib type).
+class TaskQueueAdapter : public httplib::TaskQueue {
+ public:
+  TaskQueueAdapter(int port, internal::ConnectionLimits limits) : queue_(port, limits) {}
+  void enqueue(std::function<void()> fn) override { queue_.Enqueue(std::move(fn)); }
+  void shutdown() override { queue_.Shutdown(); }
+
+ private:
+  internal::ConnectionQueue queue_;
+};
+
+// Only SO_REUSEADDR (a restart may bind while old connections sit in TIME_WAIT); cpp-httplib's
+// default also sets SO_REUSEPORT, with which a second server bound the same port and the
+// kernel split the connections between the two.
+void ListeningSocketOptions(int socket) {
+  int yes = 1;
+  (void)::setsockopt(socket, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof(yes));
+}
+
+}  // namespace
+
+void ReviewServer::ConfigureConnections(Impl& impl) {
+  const ReviewServerConfig& config = impl.config;
+  impl.server.set_payload_max_length(config.max_body_bytes);
+  impl.server.set_socket_options(ListeningSocketOptions);
+  impl.server.set_read_timeout(config.read_timeout_s, 0);
+  impl.server.set_write_timeout(config.read_timeout_s, 0);
+  impl.server.set_keep_alive_timeout(std::min(config.read_timeout_s, 2));
+  const internal::ConnectionLimits limits{
+      .max_connections = static_cast<std::size_t>(config.max_connections),
+      .connection_deadline = std::chrono::seconds(config.connection_timeout_s)};
+  Impl* owner = &impl;
+  impl.server.new_task_queue = [owner, limits] {
+    return new TaskQueueAdapter(owner->port, limits);
+  };
 }
 
 Result<int> ReviewServer::Bind() {
@@ -398,8 +454,14 @@ Result<int> ReviewServer::Bind() {
         impl_->server.bind_to_port(bind_host, impl_->config.port) ? impl_->config.port : -1;
   }
   if (impl_->port < 0) {
+    const int saved = errno;
+    if (saved == EADDRINUSE) {
+      return MakeError(ErrorCode::kUnavailable, "review: port ", impl_->config.port, " on ", host,
+                       " is already in use (another `reasonnavi review`?); stop it or pass "
+                       "another --port (0 picks a free one)");
+    }
     return MakeError(ErrorCode::kUnavailable, "review: cannot listen on ", host, ":",
-                     impl_->config.port, " (", std::strerror(errno), ")");
+                     impl_->config.port, " (", std::strerror(saved), ")");
   }
   return impl_->port;
 }

@@ -2,6 +2,7 @@ reasonnavi_add_test(review
   SOURCES
     server_test.cpp
     concurrency_test.cpp
+    connections_test.cpp
   LIBS reasonnavi::cache reasonnavi::preprocess PkgConfig::HTTPLIB nlohmann_json::nlohmann_json
        Threads::Threads
 )

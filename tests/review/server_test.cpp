@@ -46,7 +46,9 @@ TEST(ReviewServerConfig, ValidateRejectsBadPortBodyLimitAndThreads) {
   EXPECT_FALSE(Validate(ReviewServerConfig{.port = 70000}));
   EXPECT_FALSE(Validate(ReviewServerConfig{.port = -1}));
   EXPECT_FALSE(Validate(ReviewServerConfig{.max_body_bytes = 10}));
-  EXPECT_FALSE(Validate(ReviewServerConfig{.threads = 0}));
+  EXPECT_FALSE(Validate(ReviewServerConfig{.max_connections = 0}));
+  EXPECT_FALSE(Validate(ReviewServerConfig{.read_timeout_s = 0}));
+  EXPECT_FALSE(Validate(ReviewServerConfig{.read_timeout_s = 10, .connection_timeout_s = 5}));
 }
 
 TEST(ReviewServer, CreateRejectsMissingBundle) {

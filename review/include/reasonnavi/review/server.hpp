@@ -37,12 +37,19 @@ struct ReviewServerConfig {
   bool allow_remote = false;               // Required for a non-loopback bind_address.
   std::string access_token;                // Required (>= 16 chars) when allow_remote.
   std::size_t max_body_bytes = 64 * 1024;  // Larger request bodies answer 413.
-  int threads = 4;                         // HTTP worker threads.
+  // Connections served at once, each by its own thread; one more is answered 503 and closed.
+  int max_connections = 64;
+  // A request whose client sends nothing for this long is dropped (also the write timeout).
+  int read_timeout_s = 5;
+  // A connection still open this long after it was accepted is closed, however slowly its
+  // client sends (slowloris); idle keep-alive connections close after min(read_timeout_s, 2).
+  int connection_timeout_s = 30;
 };
 
 // kInvalidArgument naming the field: port outside 0..65535, a non-loopback address without
 // allow_remote, allow_remote without a token of >= 16 characters, a body limit outside
-// 1 KiB..16 MiB, threads outside 1..64.
+// 1 KiB..16 MiB, max_connections outside 1..1024, read_timeout_s outside 1..300,
+// connection_timeout_s outside read_timeout_s..3600.
 Status Validate(const ReviewServerConfig& config);
 
 class ReviewServer {
@@ -57,7 +64,8 @@ class ReviewServer {
   ReviewServer& operator=(const ReviewServer&) = delete;
 
   // Binds the listening socket; returns the port (the chosen one when config.port == 0).
-  // kUnavailable when the address or port cannot be bound (e.g. in use).
+  // kUnavailable when the address or port cannot be bound; a port in use (by another review
+  // server, say) is refused, never shared, and the message names it.
   Result<int> Bind();
 
   // Serves until Stop(); call after Bind(). Blocks the calling thread. kFailedPrecondition if
@@ -77,6 +85,7 @@ class ReviewServer {
  private:
   struct Impl;
   explicit ReviewServer(std::unique_ptr<Impl> impl);
+  static void ConfigureConnections(Impl& impl);
   std::unique_ptr<Impl> impl_;
 };
 
