@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <array>
 #include <bit>
+#include <cctype>
 #include <cerrno>
 #include <cstring>
 #include <fstream>
@@ -582,6 +583,32 @@ Status CheckNewFileDirectory(const fs::path& path) {
   return OkStatus();
 }
 
+// A writer needs the -wal and -shm beside the bundle writable. Another user's read-only open
+// creates them as that user's files; SQLite would then fail later with "attempt to write a
+// readonly database". Errors: kFailedPrecondition naming the file, its owner and what to do.
+Status CheckSideFiles(const fs::path& path) {
+  fs::path wal = path;
+  wal += "-wal";
+  fs::path shm = path;
+  shm += "-shm";
+  for (const fs::path& side : {wal, shm}) {
+    struct stat info {};
+    if (::stat(side.c_str(), &info) != 0 || ::access(side.c_str(), W_OK) == 0) continue;
+    const bool wal_has_frames = ::stat(wal.c_str(), &info) == 0 && info.st_size > 0;
+    (void)::stat(side.c_str(), &info);
+    return MakeError(ErrorCode::kFailedPrecondition, path.string(), ": ", side.string(),
+                     " belongs to uid ", info.st_uid, " and this process (uid ", ::geteuid(),
+                     ") may not write it: another user's read-only open left it. ",
+                     wal_has_frames
+                         ? "The -wal holds writes: have uid " + std::to_string(info.st_uid) +
+                               " open the bundle read-write once, which finishes and removes it"
+                         : "When no process has the bundle open, remove " + wal.string() + " and " +
+                               shm.string(),
+                     ", then retry");
+  }
+  return OkStatus();
+}
+
 // The checks on a bundle file before SQLite opens it; a new file (absent or empty) only with
 // kCreate. Returns the size of an existing, non-empty file, whose header Connect checks
 // through SQLite's own file handle (see ReadSqliteHeader); nullopt for a new file.
@@ -617,6 +644,7 @@ Result<std::optional<std::uintmax_t>> CheckBundleFile(const fs::path& path, Open
     return MakeError(ErrorCode::kPermissionDenied, path.string(),
                      ": file is not writable (open it read-only)");
   }
+  if (mode != OpenMode::kReadOnly && !fresh_file) RN_RETURN_IF_ERROR(CheckSideFiles(path));
   return existing_size;
 }
 
@@ -1168,10 +1196,41 @@ Status CheckNewMaps(const fs::path& path, const std::vector<SiteMap>& maps) {
   return OkStatus();
 }
 
-// A new empty file "<path>.tmp-XXXXXX" in `dir` (path's directory), mode 0666 minus the umask.
-Result<fs::path> CreateTempFile(const fs::path& path, const fs::path& dir) {
+namespace {
+
+// A write lock on byte 0 of an open file description (an OFD lock: not dropped when another
+// descriptor of the file closes, and outside the bytes SQLite locks). The writer of a
+// temporary bundle holds it until the rename, so a temporary whose lock can be taken is
+// provably abandoned (its writer was killed). true when the lock was taken.
+bool LockByteZero(int fd) {
+  struct flock lock {};
+  lock.l_type = F_WRLCK;
+  lock.l_whence = SEEK_SET;
+  lock.l_start = 0;
+  lock.l_len = 1;
+  return ::fcntl(fd, F_OFD_SETLK, &lock) == 0;
+}
+
+// A temporary bundle file: its path and the descriptor that holds its lock.
+struct TempFile {
+  fs::path path;
+  int fd = -1;
+  TempFile() = default;
+  TempFile(fs::path p, int f) : path(std::move(p)), fd(f) {}
+  TempFile(TempFile&& other) noexcept : path(std::move(other.path)), fd(other.fd) { other.fd = -1; }
+  TempFile(const TempFile&) = delete;
+  TempFile& operator=(const TempFile&) = delete;
+  TempFile& operator=(TempFile&&) = delete;
+  ~TempFile() {
+    if (fd >= 0) ::close(fd);
+  }
+};
+
+// A new empty file "<path>.tmp-XXXXXX" in `dir` (path's directory), mode 0666 minus the umask,
+// locked (LockByteZero) while the TempFile lives.
+Result<TempFile> CreateTempFile(const fs::path& path, const fs::path& dir) {
   std::string pattern = path.string() + ".tmp-XXXXXX";
-  const int fd = ::mkstemp(pattern.data());
+  const int fd = ::mkostemp(pattern.data(), O_CLOEXEC);
   if (fd < 0) {
     const int saved = errno;
     return MakeError(
@@ -1179,10 +1238,73 @@ Result<fs::path> CreateTempFile(const fs::path& path, const fs::path& dir) {
                                                             : ErrorCode::kUnavailable,
         path.string(), ": cannot create a file in ", dir.string(), ": ", std::strerror(saved));
   }
+  TempFile temp(fs::path(pattern), fd);
   // mkstemp creates 0600; a bundle gets the usual mode for new files (0666 minus the umask).
   (void)::fchmod(fd, static_cast<mode_t>(0666 & ~CurrentUmask()));
+  if (!LockByteZero(fd)) {
+    return MakeError(ErrorCode::kUnavailable, temp.path.string(),
+                     ": cannot lock the new file: ", std::strerror(errno));
+  }
+  return temp;
+}
+
+// Whether `name` is "<bundle>.tmp-XXXXXX" (mkstemp's six characters), optionally followed by
+// "-wal", "-shm" or "-journal"; `base` receives the name without that suffix.
+bool IsTempName(const std::string& name, const std::string& bundle, std::string* base) {
+  const std::string prefix = bundle + ".tmp-";
+  if (name.size() < prefix.size() + 6 || name.compare(0, prefix.size(), prefix) != 0) return false;
+  for (std::size_t i = prefix.size(); i < prefix.size() + 6; ++i) {
+    if (std::isalnum(static_cast<unsigned char>(name[i])) == 0) return false;
+  }
+  const std::string suffix = name.substr(prefix.size() + 6);
+  if (!suffix.empty() && suffix != "-wal" && suffix != "-shm" && suffix != "-journal") {
+    return false;
+  }
+  *base = name.substr(0, prefix.size() + 6);
+  return true;
+}
+
+// Whether the temporary `file` was abandoned: empty or an SQLite file, and no writer holds its
+// lock (the descriptor is closed again at once; no SQLite connection of this process has it
+// open, since only its writer ever opens a temporary).
+bool IsAbandonedTemp(const fs::path& file) {
+  const int fd = ::open(file.c_str(), O_RDWR | O_CLOEXEC | O_NOFOLLOW);
+  if (fd < 0) return false;
+  std::array<char, 16> magic{};
+  const ssize_t got = ::pread(fd, magic.data(), magic.size(), 0);
+  const bool ours =
+      got == 0 || (got == 16 && std::memcmp(magic.data(), "SQLite format 3", 16) == 0);
+  const bool abandoned = ours && LockByteZero(fd);
   ::close(fd);
-  return fs::path(pattern);
+  return abandoned;
+}
+
+}  // namespace
+
+std::vector<fs::path> RemoveAbandonedTemporaries(const fs::path& path) {
+  const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
+  const std::string bundle = path.filename().string();
+  std::vector<fs::path> removed;
+  std::error_code ec;
+  std::set<std::string> bases;
+  std::set<std::string> leftovers;  // -wal, -shm, -journal files
+  for (const auto& entry : fs::directory_iterator(dir, ec)) {
+    const std::string name = entry.path().filename().string();
+    std::string base;
+    if (!IsTempName(name, bundle, &base) || entry.is_symlink(ec)) continue;
+    (name == base ? bases : leftovers).insert(name);
+  }
+  for (const std::string& base : bases) {
+    if (!IsAbandonedTemp(dir / base)) continue;
+    if (fs::remove(dir / base, ec)) removed.push_back(dir / base);
+  }
+  for (const std::string& name : leftovers) {
+    std::string base;
+    (void)IsTempName(name, bundle, &base);
+    if (fs::exists(dir / base, ec)) continue;  // Its temporary is alive.
+    if (fs::remove(dir / name, ec)) removed.push_back(dir / name);
+  }
+  return removed;
 }
 
 // Writes the schema and `maps` into the empty file `temp`, which ends in WAL mode.
@@ -1222,7 +1344,10 @@ Status WriteNewBundle(const fs::path& path, const std::vector<SiteMap>& maps) {
     return MakeError(ErrorCode::kNotFound, path.string(), ": output directory ", dir.string(),
                      " does not exist");
   }
-  RN_ASSIGN_OR_RETURN(const fs::path temp, CreateTempFile(path, dir));
+  // Leftovers of a writer that was killed (kill -9, power loss) before its rename.
+  (void)RemoveAbandonedTemporaries(path);
+  RN_ASSIGN_OR_RETURN(const TempFile locked, CreateTempFile(path, dir));
+  const fs::path& temp = locked.path;
   auto fail = [&temp](Error error) {
     RemoveDatabaseFiles(temp);
     return error;

@@ -1,6 +1,7 @@
 reasonnavi_add_test(cache
   SOURCES
     bundle_test.cpp
+    bundle_recovery_test.cpp
     decision_store_test.cpp
     redact_test.cpp
     schema_migration_test.cpp

@@ -115,6 +115,15 @@ class Bundle {
 // Errors: kPermissionDenied (unwritable directory or file, naming the path); kDataLoss /
 // kFailedPrecondition (existing file is corrupt or not a bundle); kInvalidArgument (a map is
 // malformed, or two maps share a name).
+// A new bundle's temporary stays locked by its writer until the rename; the temporaries of
+// `path` that a killed writer left are removed first (see RemoveAbandonedTemporaries).
 Status WriteNewBundle(const std::filesystem::path& path, const std::vector<SiteMap>& maps);
+
+// Removes what a killed WriteNewBundle left beside `path`: files named
+// "<path>.tmp-XXXXXX" (six letters or digits) that are empty or SQLite files and whose
+// writer's lock is free, and the -wal, -shm and -journal files of such names whose temporary
+// is gone. Nothing else is touched: no other name, no symlink, no temporary a live writer
+// holds. Returns the removed paths. Never fails (what cannot be removed is left).
+std::vector<std::filesystem::path> RemoveAbandonedTemporaries(const std::filesystem::path& path);
 
 }  // namespace reasonnavi::cache
