@@ -696,8 +696,12 @@ Result<Connected> Connect(const fs::path& path, OpenMode mode, bool memory,
   }
   sqlite3_busy_timeout(out.db->handle(), kBusyTimeoutMs);
   Result<int> version = schema::ReadUserVersion(*out.db);
+  // Only for that case: an immutable connection takes no locks and never reads the WAL, so in
+  // a writable directory, where writers may come, it could miss later commits or read pages a
+  // checkpoint is rewriting. There the error is reported instead.
+  const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
   if (!version && mode == OpenMode::kReadOnly && !memory &&
-      version.error().code == ErrorCode::kPermissionDenied) {
+      version.error().code == ErrorCode::kPermissionDenied && ::access(dir.c_str(), W_OK) != 0) {
     // Immutable mode ignores the WAL, so a WAL with unreplayed transactions must not be skipped.
     std::error_code ec;
     fs::path wal = path;

@@ -71,6 +71,15 @@ Command AddReviewCommand(CLI::App& app) {
   sub->add_option("--max-body-bytes", options->server.max_body_bytes,
                   "Largest accepted request body [bytes]")
       ->default_val(options->server.max_body_bytes);
+  sub->add_option("--max-connections", options->server.max_connections,
+                  "Connections served at once; one more is answered 503")
+      ->default_val(options->server.max_connections);
+  sub->add_option("--read-timeout", options->server.read_timeout_s,
+                  "Drop a client that sends nothing for this long [s]")
+      ->default_val(options->server.read_timeout_s);
+  sub->add_option("--connection-timeout", options->server.connection_timeout_s,
+                  "Close any connection open this long, however slowly it sends [s]")
+      ->default_val(options->server.connection_timeout_s);
   return Command{.app = sub, .run = [options] { return RunReview(*options); }};
 }
 
