@@ -166,7 +166,7 @@ Status Validate(const ReviewServerConfig& config) {
                      "review: allow_remote needs an access_token of at least 16 characters (got ",
                      config.access_token.size(), ")");
   }
-  if (config.max_body_bytes < 1024 || config.max_body_bytes > 16u * 1024u * 1024u) {
+  if (config.max_body_bytes < 1024 || config.max_body_bytes > std::size_t{16} * 1024 * 1024) {
     return MakeError(ErrorCode::kInvalidArgument, "review: max_body_bytes ", config.max_body_bytes,
                      " is outside 1024..16777216");
   }
@@ -284,7 +284,7 @@ struct ReviewServer::Impl {
     });
     server.set_error_handler(SendErrorBody);
     server.set_exception_handler(
-        [](const httplib::Request&, httplib::Response& res, std::exception_ptr) {
+        [](const httplib::Request&, httplib::Response& res, const std::exception_ptr&) {
           Send(res, JsonError(500, "internal", "unexpected exception while handling the request"));
         });
   }

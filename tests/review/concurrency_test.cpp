@@ -69,16 +69,7 @@ std::set<std::string> AuditFromAnotherProcess(const fs::path& bundle) {
   return values;
 }
 
-class ReviewBesideAWriterTest : public ::testing::Test {
- protected:
-  void SetUp() override {
-    dir_ = testing::ScratchDir("bundle");
-    bundle_ = dir_ / "site.db";
-    ASSERT_TRUE(testing::WriteFixtureBundle(bundle_, 1));
-  }
-  fs::path dir_;
-  fs::path bundle_;
-};
+using ReviewBesideAWriterTest = testing::FixtureBundleTest<1>;
 
 // The page's reads: each request opens and closes its own connection to the bundle.
 void ReadThePage(const RunningServer& server) {
@@ -97,6 +88,7 @@ std::vector<std::string> RenameConcurrently(const RunningServer& server, int rou
   std::mutex mutex;
   std::vector<std::string> acked;
   std::vector<std::thread> clients;
+  clients.reserve(static_cast<std::size_t>(threads));
   for (int t = 0; t < threads; ++t) {
     clients.emplace_back([&, t] {
       auto client = server.Client();
@@ -175,6 +167,7 @@ TEST_F(ReviewBesideAWriterTest, PageTrafficBesideAWriterLosesNoAcknowledgedEdit)
   std::vector<std::string> acked;
   std::vector<std::string> failures;
   std::vector<std::thread> clients;
+  clients.reserve(kClients);
   for (int c = 0; c < kClients; ++c) {
     clients.emplace_back([&, c] {
       auto client = server.Client();

@@ -74,18 +74,11 @@ class RawConnection {
   mutable bool closed_ = false;
 };
 
-class ReviewConnectionsTest : public ::testing::Test {
+class ReviewConnectionsTest : public testing::FixtureBundleTest<1> {
  protected:
-  void SetUp() override {
-    dir_ = testing::ScratchDir("bundle");
-    bundle_ = dir_ / "site.db";
-    ASSERT_TRUE(testing::WriteFixtureBundle(bundle_, 1));
-  }
   std::string RequestStart(int port) const {
     return "GET /api/status HTTP/1.1\r\nHost: 127.0.0.1:" + std::to_string(port) + "\r\nX-Slow: ";
   }
-  std::filesystem::path dir_;
-  std::filesystem::path bundle_;
 };
 
 TEST_F(ReviewConnectionsTest, ASecondServerOnAPortInUseIsRefusedNamingThePort) {
@@ -175,7 +168,7 @@ TEST_F(ReviewConnectionsTest, AChunkedBodyIsRefusedBeforeItIsRead) {
   EXPECT_NE(answer.find("Content-Length"), std::string::npos) << answer;
   // A whole chunked body over the limit does not rename the room either.
   RawConnection full(server.port());
-  const std::string body = json({{"name", std::string(100 * 1024, 'x')}}).dump();
+  const std::string body = json({{"name", std::string(std::size_t{100} * 1024, 'x')}}).dump();
   char size[32];
   std::snprintf(size, sizeof(size), "%zx\r\n", body.size());
   (void)full.Send(

@@ -186,8 +186,8 @@ inline Status AddFixtureDecisions(cache::Bundle& bundle, MapId map, const SiteMa
 }
 
 inline Status WriteFixtureBundle(const std::filesystem::path& path, int floors) {
-  static const char* kNames[] = {"ground", "first", "second", "third",
-                                 "fourth", "fifth", "sixth",  "seventh"};
+  static constexpr const char* kNames[] = {"ground", "first", "second", "third",
+                                           "fourth", "fifth", "sixth",  "seventh"};
   std::vector<SiteMap> maps;
   for (int i = 0; i < floors; ++i) {
     maps.push_back(MakeFixtureSite(kNames[i], 0.0));

@@ -4,6 +4,7 @@
 // the review tests' reader in another process.
 #include <cstdio>
 #include <cstdlib>
+#include <exception>
 #include <string>
 
 #include "fixture_bundle.hpp"
@@ -31,7 +32,7 @@ int PrintAudit(const char* path) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+int main(int argc, char** argv) try {
   if (argc == 3 && std::string(argv[1]) == "--audit") return PrintAudit(argv[2]);
   if (argc != 2 && !(argc == 4 && std::string(argv[2]) == "--floors")) {
     std::fprintf(stderr, "usage: %s out.db [--floors N] | --audit site.db\n", argv[0]);
@@ -50,4 +51,7 @@ int main(int argc, char** argv) {
   }
   std::printf("%s\n", argv[1]);
   return 0;
+} catch (const std::exception& e) {
+  std::fprintf(stderr, "reasonnavi_review_fixture: %s\n", e.what());
+  return 1;
 }

@@ -11,7 +11,9 @@
 #include <thread>
 #include <utility>
 
+#include "fixture_bundle.hpp"
 #include "reasonnavi/review/server.hpp"
+#include "test_data.hpp"
 
 namespace reasonnavi::testing {
 
@@ -53,6 +55,19 @@ class RunningServer {
   std::unique_ptr<review::ReviewServer> server_;
   int port_ = 0;
   std::thread thread_;
+};
+
+// A test with a fresh fixture bundle of `floors` maps at bundle_ in its own scratch directory.
+template <int floors>
+class FixtureBundleTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = ScratchDir("bundle");
+    bundle_ = dir_ / "site.db";
+    ASSERT_TRUE(WriteFixtureBundle(bundle_, floors));
+  }
+  std::filesystem::path dir_;
+  std::filesystem::path bundle_;
 };
 
 }  // namespace reasonnavi::testing

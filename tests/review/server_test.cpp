@@ -62,16 +62,7 @@ using testing::RunningServer;
 
 json Body(const httplib::Result& result) { return json::parse(result->body, nullptr, false); }
 
-class ReviewServerTest : public ::testing::Test {
- protected:
-  void SetUp() override {
-    dir_ = testing::ScratchDir("bundle");
-    bundle_ = dir_ / "site.db";
-    ASSERT_TRUE(testing::WriteFixtureBundle(bundle_, 2));
-  }
-  std::filesystem::path dir_;
-  std::filesystem::path bundle_;
-};
+using ReviewServerTest = testing::FixtureBundleTest<2>;
 
 TEST_F(ReviewServerTest, ServesTheEmbeddedPageAndNothingFromDisk) {
   RunningServer server(bundle_);
@@ -128,7 +119,7 @@ TEST_F(ReviewServerTest, RejectsAForeignHostHeader) {
 TEST_F(ReviewServerTest, RejectsOversizedAndMalformedBodiesAndBadIds) {
   RunningServer server(bundle_);
   auto client = server.Client();
-  const std::string big = R"({"name":")" + std::string(100 * 1024, 'x') + R"("})";
+  const std::string big = R"({"name":")" + std::string(std::size_t{100} * 1024, 'x') + R"("})";
   auto r = client.Post("/api/maps/1/rooms/1", server.Csrf(), big, "application/json");
   ASSERT_TRUE(r);
   EXPECT_EQ(r->status, 413);
@@ -222,6 +213,7 @@ TEST_F(ReviewServerTest, ConcurrentEditsFromManyClientsAllLandAndKeepTheBundleIn
   constexpr int kEdits = 15;
   std::atomic<int> ok{0};
   std::vector<std::thread> clients;
+  clients.reserve(kClients);
   for (int c = 0; c < kClients; ++c) {
     clients.emplace_back([&, c] {
       auto client = server.Client();

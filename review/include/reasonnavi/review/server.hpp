@@ -32,11 +32,11 @@
 namespace reasonnavi::review {
 
 struct ReviewServerConfig {
-  std::string bind_address = "127.0.0.1";  // Loopback unless allow_remote.
-  int port = 8080;                         // 0 picks a free port (see Bind()).
-  bool allow_remote = false;               // Required for a non-loopback bind_address.
-  std::string access_token;                // Required (>= 16 chars) when allow_remote.
-  std::size_t max_body_bytes = 64 * 1024;  // Larger request bodies answer 413.
+  std::string bind_address = "127.0.0.1";               // Loopback unless allow_remote.
+  int port = 8080;                                      // 0 picks a free port (see Bind()).
+  bool allow_remote = false;                            // Required for a non-loopback bind_address.
+  std::string access_token;                             // Required (>= 16 chars) when allow_remote.
+  std::size_t max_body_bytes = std::size_t{64} * 1024;  // Larger request bodies answer 413.
   // Connections served at once, each by its own thread; one more is answered 503 and closed.
   int max_connections = 64;
   // A request whose client sends nothing for this long is dropped (also the write timeout).
