@@ -45,9 +45,8 @@ int RunReview(const ReviewOptions& options) {
   std::fprintf(stderr, "reasonnavi review: serving %s (Ctrl-C stops)\n", options.bundle.c_str());
   const Status served = (*server)->Serve();
   // If Serve() ended by itself, wake the waiter with a signal of our own.
-  // NOLINTNEXTLINE(bugprone-bad-signal-to-kill-thread): the waiter sigwait()s for SIGTERM,
-  // so this wakes it; nothing is terminated.
-  pthread_kill(waiter.native_handle(), SIGTERM);
+  // The waiter sigwait()s for SIGTERM, so this wakes it; nothing is terminated.
+  pthread_kill(waiter.native_handle(), SIGTERM);  // NOLINT(bugprone-bad-signal-to-kill-thread)
   waiter.join();
   std::fprintf(stderr, "reasonnavi review: stopped\n");
   if (!served) return ReportError(served.error());

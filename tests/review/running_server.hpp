@@ -57,14 +57,14 @@ class RunningServer {
   std::thread thread_;
 };
 
-// A test with a fresh fixture bundle of `floors` maps at bundle_ in its own scratch directory.
-template <int floors>
+// A test with a fresh fixture bundle of `Floors` maps at bundle_ in its own scratch directory.
+template <int Floors>
 class FixtureBundleTest : public ::testing::Test {
  protected:
   void SetUp() override {
     dir_ = ScratchDir("bundle");
     bundle_ = dir_ / "site.db";
-    ASSERT_TRUE(WriteFixtureBundle(bundle_, floors));
+    ASSERT_TRUE(WriteFixtureBundle(bundle_, Floors));
   }
   std::filesystem::path dir_;
   std::filesystem::path bundle_;
