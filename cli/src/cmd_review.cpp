@@ -45,7 +45,8 @@ int RunReview(const ReviewOptions& options) {
   std::fprintf(stderr, "reasonnavi review: serving %s (Ctrl-C stops)\n", options.bundle.c_str());
   const Status served = (*server)->Serve();
   // If Serve() ended by itself, wake the waiter with a signal of our own.
-  pthread_kill(waiter.native_handle(), SIGTERM);
+  // The waiter sigwait()s for SIGTERM, so this wakes it; nothing is terminated.
+  pthread_kill(waiter.native_handle(), SIGTERM);  // NOLINT(bugprone-bad-signal-to-kill-thread)
   waiter.join();
   std::fprintf(stderr, "reasonnavi review: stopped\n");
   if (!served) return ReportError(served.error());
@@ -71,6 +72,15 @@ Command AddReviewCommand(CLI::App& app) {
   sub->add_option("--max-body-bytes", options->server.max_body_bytes,
                   "Largest accepted request body [bytes]")
       ->default_val(options->server.max_body_bytes);
+  sub->add_option("--max-connections", options->server.max_connections,
+                  "Connections served at once; one more is answered 503")
+      ->default_val(options->server.max_connections);
+  sub->add_option("--read-timeout", options->server.read_timeout_s,
+                  "Drop a client that sends nothing for this long [s]")
+      ->default_val(options->server.read_timeout_s);
+  sub->add_option("--connection-timeout", options->server.connection_timeout_s,
+                  "Close any connection open this long, however slowly it sends [s]")
+      ->default_val(options->server.connection_timeout_s);
   return Command{.app = sub, .run = [options] { return RunReview(*options); }};
 }
 

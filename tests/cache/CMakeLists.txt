@@ -5,6 +5,7 @@ endif()
 reasonnavi_add_test(cache
   SOURCES
     bundle_test.cpp
+    bundle_recovery_test.cpp
     decision_store_test.cpp
     redact_test.cpp
     schema_migration_test.cpp

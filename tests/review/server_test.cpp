@@ -18,6 +18,7 @@
 #include "fixture_bundle.hpp"
 #include "reasonnavi/cache/bundle.hpp"
 #include "reasonnavi/cache/decision_store.hpp"
+#include "running_server.hpp"
 #include "test_data.hpp"
 
 namespace reasonnavi::review {
@@ -45,7 +46,9 @@ TEST(ReviewServerConfig, ValidateRejectsBadPortBodyLimitAndThreads) {
   EXPECT_FALSE(Validate(ReviewServerConfig{.port = 70000}));
   EXPECT_FALSE(Validate(ReviewServerConfig{.port = -1}));
   EXPECT_FALSE(Validate(ReviewServerConfig{.max_body_bytes = 10}));
-  EXPECT_FALSE(Validate(ReviewServerConfig{.threads = 0}));
+  EXPECT_FALSE(Validate(ReviewServerConfig{.max_connections = 0}));
+  EXPECT_FALSE(Validate(ReviewServerConfig{.read_timeout_s = 0}));
+  EXPECT_FALSE(Validate(ReviewServerConfig{.read_timeout_s = 10, .connection_timeout_s = 5}));
 }
 
 TEST(ReviewServer, CreateRejectsMissingBundle) {
@@ -55,54 +58,11 @@ TEST(ReviewServer, CreateRejectsMissingBundle) {
   EXPECT_NE(server.error().message.find("/nonexistent/site.db"), std::string::npos);
 }
 
-// A server on a free port in a background thread, stopped at the end of the test.
-class RunningServer {
- public:
-  explicit RunningServer(const std::filesystem::path& bundle, ReviewServerConfig config = {}) {
-    config.port = 0;
-    auto created = ReviewServer::Create(bundle, config);
-    EXPECT_TRUE(created) << (created ? "" : created.error().message);
-    server_ = std::move(created).value();
-    auto port = server_->Bind();
-    EXPECT_TRUE(port);
-    port_ = *port;
-    thread_ = std::thread([this] { (void)server_->Serve(); });
-    httplib::Client probe("127.0.0.1", port_);
-    for (int i = 0; i < 200 && !probe.Get("/api/session"); ++i) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    }
-  }
-  ~RunningServer() {
-    server_->Stop();
-    thread_.join();
-  }
-  httplib::Client Client() const {
-    httplib::Client client("127.0.0.1", port_);
-    client.set_read_timeout(20, 0);
-    return client;
-  }
-  httplib::Headers Csrf() const { return {{"X-CSRF-Token", server_->csrf_token()}}; }
-  int port() const { return port_; }
-  ReviewServer& server() { return *server_; }
-
- private:
-  std::unique_ptr<ReviewServer> server_;
-  int port_ = 0;
-  std::thread thread_;
-};
+using testing::RunningServer;
 
 json Body(const httplib::Result& result) { return json::parse(result->body, nullptr, false); }
 
-class ReviewServerTest : public ::testing::Test {
- protected:
-  void SetUp() override {
-    dir_ = testing::ScratchDir("bundle");
-    bundle_ = dir_ / "site.db";
-    ASSERT_TRUE(testing::WriteFixtureBundle(bundle_, 2));
-  }
-  std::filesystem::path dir_;
-  std::filesystem::path bundle_;
-};
+using ReviewServerTest = testing::FixtureBundleTest<2>;
 
 TEST_F(ReviewServerTest, ServesTheEmbeddedPageAndNothingFromDisk) {
   RunningServer server(bundle_);
@@ -159,7 +119,7 @@ TEST_F(ReviewServerTest, RejectsAForeignHostHeader) {
 TEST_F(ReviewServerTest, RejectsOversizedAndMalformedBodiesAndBadIds) {
   RunningServer server(bundle_);
   auto client = server.Client();
-  const std::string big = R"({"name":")" + std::string(100 * 1024, 'x') + R"("})";
+  const std::string big = R"({"name":")" + std::string(std::size_t{100} * 1024, 'x') + R"("})";
   auto r = client.Post("/api/maps/1/rooms/1", server.Csrf(), big, "application/json");
   ASSERT_TRUE(r);
   EXPECT_EQ(r->status, 413);
@@ -253,6 +213,7 @@ TEST_F(ReviewServerTest, ConcurrentEditsFromManyClientsAllLandAndKeepTheBundleIn
   constexpr int kEdits = 15;
   std::atomic<int> ok{0};
   std::vector<std::thread> clients;
+  clients.reserve(kClients);
   for (int c = 0; c < kClients; ++c) {
     clients.emplace_back([&, c] {
       auto client = server.Client();
