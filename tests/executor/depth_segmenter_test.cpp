@@ -162,35 +162,5 @@ TEST(MaskSource, ParsesGtAndDepthOnly) {
   EXPECT_NE(bad.error().message.find("'sam'"), std::string::npos);
 }
 
-// Counts calls and returns an all-zero mask: the Navigator must then see no target.
-class ZeroSegmenter : public Segmenter {
- public:
-  Result<std::vector<std::uint8_t>> Segment(const Observation&, const Detection& d) override {
-    ++calls;
-    return std::vector<std::uint8_t>(static_cast<std::size_t>(d.x1 - d.x0) * (d.y1 - d.y0), 0);
-  }
-  int calls = 0;
-};
-
-TEST(NavigatorAgentSegmenter, ActRunsTheSegmenterAsTheMaskSourceSays) {
-  OccupancyGrid grid{.frame = {.rows = 40, .cols = 40, .resolution_m = 0.05}};
-  grid.cells.assign(grid.frame.size(), CellState::kFree);
-  auto provider = [](const GoalSpec&, const Observation&) -> Result<std::vector<GoalCandidate>> {
-    return std::vector<GoalCandidate>{{.position = {1.5, 1.0}}};
-  };
-  Observation o = Frame({{20, 12, 40, 36, 2.0f, 40, 40, 200}});
-  o.pose = {.x = 0.5, .y = 1.0, .yaw = 0.0};
-  Detection d = kBox;
-  d.mask.assign(28 * 32, 1);
-  o.detections = {d};
-  for (const MaskSource source : {MaskSource::kGroundTruth, MaskSource::kDepth}) {
-    auto seg = std::make_shared<ZeroSegmenter>();
-    NavigatorAgent agent(grid, provider, {}, "reasonnavi", {.segmenter = seg, .masks = source});
-    ASSERT_TRUE(agent.Reset({.category = "chair"}, o));
-    agent.Act(o);
-    EXPECT_EQ(seg->calls, source == MaskSource::kDepth ? 1 : 0);
-  }
-}
-
 }  // namespace
 }  // namespace reasonnavi::executor

@@ -122,6 +122,26 @@ TEST(NavigatorPerception, SegmenterMasksDetectionsWithoutOne) {
   EXPECT_GT(segmenter->calls, 0);
 }
 
+TEST(NavigatorPerception, MaskSourceDepthReplacesGivenMasksAndGtKeepsThem) {
+  for (const MaskSource masks : {MaskSource::kGroundTruth, MaskSource::kDepth}) {
+    GridWorld world(TwoRooms(), {kBed}, kStart);
+    auto segmenter = std::make_shared<BoxSegmenter>();
+    auto nav =
+        Navigator::Create(TwoRooms(), {{.position = {8.0, 3.5}}}, "bed", {},
+                          Perception{.detector = std::make_shared<WorldDetector>(world, false),
+                                     .segmenter = segmenter,
+                                     .masks = masks});
+    ASSERT_TRUE(nav.has_value());
+    const EpisodeRun run = Drive(world, *nav, true);
+    EXPECT_EQ(run.last.status, NavStatus::kReached) << run.last.message;
+    if (masks == MaskSource::kGroundTruth) {
+      EXPECT_EQ(segmenter->calls, 0);
+    } else {
+      EXPECT_GT(segmenter->calls, 0);
+    }
+  }
+}
+
 TEST(NavigatorPerception, BoxMaskFallbackIsExplicit) {
   GridWorld world(TwoRooms(), {kBed}, kStart);
   NavigatorConfig config;
