@@ -32,20 +32,22 @@ std::string MakeDecisionKey(int i) { return Sha256Hex("decision " + std::to_stri
 
 // Keys are hashed once up front so that the loops time the lookup only.
 const std::string& Key(int i) {
-  static const std::vector<std::string> keys = [] {
+  static const std::vector<std::string> kKeys = [] {
     std::vector<std::string> all;
+    all.reserve(kCalls);
     for (int k = 0; k < kCalls; ++k) all.push_back(MakeKey(k));
     return all;
   }();
-  return keys[static_cast<std::size_t>(i)];
+  return kKeys[static_cast<std::size_t>(i)];
 }
 const std::string& DecisionKey(int i) {
-  static const std::vector<std::string> keys = [] {
+  static const std::vector<std::string> kKeys = [] {
     std::vector<std::string> all;
+    all.reserve(kDecisions);
     for (int k = 0; k < kDecisions; ++k) all.push_back(MakeDecisionKey(k));
     return all;
   }();
-  return keys[static_cast<std::size_t>(i)];
+  return kKeys[static_cast<std::size_t>(i)];
 }
 
 SiteMap SmallMap() {
@@ -107,8 +109,8 @@ struct Fixture {
                         .node = NodeId{i % 50},
                         .position = Point2{1.0, 2.0}};
       std::vector<DecisionCallLink> links = {
-          {call_ids[static_cast<std::size_t>(2 * i)], "room"},
-          {call_ids[static_cast<std::size_t>(2 * i + 1)], "node"}};
+          {call_ids[2 * static_cast<std::size_t>(i)], "room"},
+          {call_ids[2 * static_cast<std::size_t>(i) + 1], "node"}};
       if (!decision_log.RecordDecision(decision, links)) std::abort();
     }
   }

@@ -79,7 +79,8 @@ Pose2 RandomPose(const rs::World& world, std::mt19937_64& rng) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+// CLI11 and the standard library may throw; an exception that escapes ends the run.
+int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
   Options o;
   CLI::App app{"Training frames of the simulator's rendered objects (scripts/train_detector.py)"};
   app.add_option("--out", o.out, "Output folder")->required();

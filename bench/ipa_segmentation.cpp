@@ -92,7 +92,8 @@ Scores Score(const cv::Mat& gt_labels, int gt_count, const std::vector<std::int3
   for (int r = 0; r < gt_labels.rows; ++r) {
     const int* g = gt_labels.ptr<int>(r);
     for (int c = 0; c < gt_labels.cols; ++c) {
-      const int s = seg[static_cast<std::size_t>(r * gt_labels.cols + c)];
+      const int s = seg[static_cast<std::size_t>(r) * static_cast<std::size_t>(gt_labels.cols) +
+                        static_cast<std::size_t>(c)];
       if (g[c] > 0) ++gt_size[static_cast<std::size_t>(g[c])];
       if (s > 0) ++seg_size[static_cast<std::size_t>(s)];
       if (s > 0 && g[c] > 0) ++overlap[{s, g[c]}];
@@ -235,7 +236,8 @@ void WriteDebugPng(const fs::path& path, const cv::Mat& image,
   cv::Mat out(image.rows, image.cols, CV_8UC3);
   for (int r = 0; r < image.rows; ++r) {
     for (int c = 0; c < image.cols; ++c) {
-      const int l = labels[static_cast<std::size_t>(r * image.cols + c)];
+      const int l = labels[static_cast<std::size_t>(r) * static_cast<std::size_t>(image.cols) +
+                           static_cast<std::size_t>(c)];
       cv::Vec3b px;
       if (l == 0) {
         const auto v = image.at<std::uint8_t>(r, c);
@@ -285,7 +287,8 @@ std::string Pct(double v) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+// CLI11 and the standard library may throw; an exception that escapes ends the run.
+int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
   CLI::App app{"Room segmentation on the IPA benchmark (Bormann et al., ICRA 2016)"};
   std::string data_dir;
   std::string out_dir;
@@ -396,9 +399,11 @@ int main(int argc, char** argv) {
                 .baseline_cpu_ms = baseline.cpu_ms};
         rows.push_back(row);
         if (!debug_dir.empty()) {
-          WriteDebugPng(
-              fs::path(debug_dir) / (name + (furnished ? "_furn_" : "_") + method_name + ".png"),
-              image, result->labels.data);
+          std::string file = name;
+          file += furnished ? "_furn_" : "_";
+          file += method_name;
+          file += ".png";
+          WriteDebugPng(fs::path(debug_dir) / file, image, result->labels.data);
         }
       }
     }

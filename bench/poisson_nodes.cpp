@@ -162,7 +162,8 @@ std::string Json(const Figures& f) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+// CLI11 and the standard library may throw; an exception that escapes ends the run.
+int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
   std::string out = "poisson_nodes.json";
   int repeat = 3;
   std::vector<std::string> images;

@@ -44,6 +44,7 @@ std::unique_ptr<rr::BundleDecisionStore> FreshStore(const std::string& tag) {
 
 std::vector<GoalSpec> Goals(int n) {
   std::vector<GoalSpec> goals;
+  goals.reserve(static_cast<std::size_t>(n));
   for (int i = 0; i < n; ++i) goals.push_back(GoalSpec{.category = "object " + std::to_string(i)});
   return goals;
 }

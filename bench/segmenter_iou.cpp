@@ -184,7 +184,8 @@ Result<nlohmann::json> NavigationFigures(const std::vector<sim::Scene>& scenes, 
 
 }  // namespace
 
-int main(int argc, char** argv) {
+// CLI11 and the standard library may throw; an exception that escapes ends the run.
+int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
   Options o;
   CLI::App app("Depth-mode segmenter: mask IoU against the sim's instance masks, and SR/SPL");
   app.add_option("--houses", o.houses, "Procedural houses (seeds 1..K)")->default_val(o.houses);

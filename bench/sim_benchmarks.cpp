@@ -28,8 +28,8 @@ namespace rs = reasonnavi::sim;
 namespace {
 
 const rs::Scene& HouseScene() {
-  static const rs::Scene scene = rs::GenerateHouse({.random_seed = 7, .rooms = 6})->scene;
-  return scene;
+  static const rs::Scene kScene = rs::GenerateHouse({.random_seed = 7, .rooms = 6})->scene;
+  return kScene;
 }
 
 // CPU time per step of the last colour-off run of each size, for the colour-on label.
@@ -153,7 +153,7 @@ struct MapData {
 
 const MapData& Largest() {
   // All 512x512 maps tie on cells; maze512-32-0 has the most passable cells (253,840).
-  static const MapData data = [] {
+  static const MapData kData = [] {
     MapData d;
     d.map = *rs::LoadMovingAiMap(MovingAi() / "maze" / "maze512-32-0.map");
     auto p = *rs::LoadMovingAiScenario(MovingAi() / "maze" / "maze512-32-0.map.scen");
@@ -161,14 +161,15 @@ const MapData& Largest() {
     d.problems.assign(p.end() - 200, p.end());
     return d;
   }();
-  return data;
+  return kData;
 }
 
 // Baseline: textbook Dijkstra with std::priority_queue of (double, int), early exit at the goal.
 double PlainDijkstra(const rs::GridGraph& g, reasonnavi::Cell s, reasonnavi::Cell t,
                      std::vector<double>& dist) {
   const int rows = g.rows(), cols = g.cols();
-  dist.assign(static_cast<std::size_t>(rows * cols), std::numeric_limits<double>::infinity());
+  dist.assign(static_cast<std::size_t>(rows) * static_cast<std::size_t>(cols),
+              std::numeric_limits<double>::infinity());
   using E = std::pair<double, int>;
   std::priority_queue<E, std::vector<E>, std::greater<E>> q;
   const int si = g.Index(s), ti = g.Index(t);

@@ -1,6 +1,7 @@
 // reasonnavi: the command line. `reasonnavi --help` lists the subcommands.
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <exception>
 #include <string>
 #include <vector>
 
@@ -9,8 +10,9 @@
 #include "reasonnavi/core/allocator.hpp"
 #include "reasonnavi/core/version.hpp"
 
-int main(int argc, char** argv) {
-  reasonnavi::KeepLargeBuffersOnHeap();
+namespace {
+
+int Run(int argc, char** argv) {
   CLI::App app{
       "reasonnavi: reason globally over a floor plan with an MLLM, act locally with planners"};
   app.set_version_flag("--version", std::string(reasonnavi::Version()));
@@ -40,4 +42,20 @@ int main(int argc, char** argv) {
   }
   std::fprintf(stderr, "reasonnavi: no subcommand selected\n");
   return reasonnavi::cli::kExitBadInput;
+}
+
+}  // namespace
+
+// The library reports errors as Result values; an exception here is a bug or an allocation
+// failure, reported as such instead of a terminate() abort.
+int main(int argc, char** argv) {
+  reasonnavi::KeepLargeBuffersOnHeap();
+  try {
+    return Run(argc, argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "reasonnavi: internal error: %s\n", e.what());
+  } catch (...) {
+    std::fprintf(stderr, "reasonnavi: internal error: unknown exception\n");
+  }
+  return reasonnavi::cli::kExitFailure;
 }

@@ -36,7 +36,7 @@ Result<BundleInputs> ReadBundle(const ReplayRequest& r) {
   return BundleInputs{.candidates = std::move(candidates), .static_map = site.plan.grid};
 }
 
-std::string CsvField(std::string text) {
+std::string CsvField(const std::string& text) {
   std::string out = "\"";
   for (const char c : text) out += c == '"' ? std::string("\"\"") : std::string(1, c);
   return out + "\"";

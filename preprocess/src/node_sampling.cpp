@@ -382,7 +382,8 @@ std::vector<Sample> SampleComponents(const cv::Mat& components, int count,
     std::uniform_int_distribution<std::size_t> pick(begin, end - 1);
     std::uniform_real_distribution<double> unit(0.0, 1.0);
     const int start = cells[pick(sampler.rng())];
-    sampler.GrowFrom(start % cols + unit(sampler.rng()), start / cols + unit(sampler.rng()), comp);
+    const int row = start / cols;  // Integer division on purpose: the cell's row.
+    sampler.GrowFrom(start % cols + unit(sampler.rng()), row + unit(sampler.rng()), comp);
     // Fill what Bridson's annulus did not reach (narrow necks, pockets).
     for (std::size_t i = begin; i < end; ++i) {
       const int row = cells[i] / cols;

@@ -180,11 +180,11 @@ class Obstacles {
 bool PlaceLabel(LabelLayout& label, double w, double h, double clearance, Obstacles& obstacles,
                 int width, int height, bool allow_centre, int max_leader_ring) {
   const Point2 a = label.anchor_px;
-  auto try_box = [&](double cu, double cv_, bool leader) {
+  auto try_box = [&](double cu, double cv, bool leader) {
     const PixelBox box{.u0 = std::round(cu - w / 2),
-                       .v0 = std::round(cv_ - h / 2),
+                       .v0 = std::round(cv - h / 2),
                        .u1 = std::round(cu - w / 2) + w,
-                       .v1 = std::round(cv_ - h / 2) + h};
+                       .v1 = std::round(cv - h / 2) + h};
     if (!Inside(box, width, height) || obstacles.Hits(box)) return false;
     label.box = box;
     label.leader = leader;
@@ -364,8 +364,9 @@ cv::Mat GreyIfGrey(const cv::Mat& rgb) {
     auto* g = grey.ptr<std::uint8_t>(r);
     std::uint8_t differs = 0;
     for (int c = 0; c < rgb.cols; ++c) {
-      const std::uint8_t v = p[3 * c];
-      differs |= static_cast<std::uint8_t>((v ^ p[3 * c + 1]) | (v ^ p[3 * c + 2]));
+      const std::ptrdiff_t i = 3 * static_cast<std::ptrdiff_t>(c);
+      const std::uint8_t v = p[i];
+      differs |= static_cast<std::uint8_t>((v ^ p[i + 1]) | (v ^ p[i + 2]));
       g[c] = v;
     }
     if (differs != 0) return {};
@@ -662,8 +663,9 @@ void PaintOverview(cv::Mat& img, const SiteMap& site, const RenderLayout& layout
   for (LabelLayout label : layout.labels) {
     // A room number just beside its label point needs no leader (it is inside the room and
     // a line would only strike through the plan's own text).
-    const double cu = (label.box.u0 + label.box.u1) / 2, cv_ = (label.box.v0 + label.box.v1) / 2;
-    if (std::hypot(cu - label.anchor_px.x, cv_ - label.anchor_px.y) <
+    const double cu = (label.box.u0 + label.box.u1) / 2;
+    const double cv = (label.box.v0 + label.box.v1) / 2;
+    if (std::hypot(cu - label.anchor_px.x, cv - label.anchor_px.y) <
         3.0 * (label.box.v1 - label.box.v0)) {
       label.leader = false;
     }

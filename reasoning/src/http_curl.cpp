@@ -102,7 +102,10 @@ class CurlTransport final : public HttpTransport {
     HttpResponse response;
     curl_slist* headers = nullptr;
     for (const auto& [name, value] : request.headers) {
-      headers = curl_slist_append(headers, (name + ": " + value).c_str());
+      std::string line = name;
+      line += ": ";
+      line += value;
+      headers = curl_slist_append(headers, line.c_str());
     }
     headers = curl_slist_append(headers, "Expect:");
     curl_easy_setopt(handle, CURLOPT_URL, request.url.c_str());

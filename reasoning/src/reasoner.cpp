@@ -125,6 +125,8 @@ struct Exchange {
 };
 
 template <typename T>
+// NOLINTNEXTLINE(performance-unnecessary-value-param): both are moved from; clang-tidy 14 does
+// not see moves into members of the dependent Exchange<T>.
 Exchange<T> Ended(ReasonOutcome outcome, std::string failure, std::vector<CallRecord> calls) {
   Exchange<T> out{.outcome = outcome};
   out.failure = std::move(failure);

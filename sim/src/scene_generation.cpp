@@ -146,8 +146,8 @@ struct PlacedObject {
 };
 
 Point2 FacingDir(int f) {
-  static const Point2 d[4] = {{1, 0}, {0, 1}, {-1, 0}, {0, -1}};
-  return d[f & 3];
+  static const Point2 kDirections[4] = {{1, 0}, {0, 1}, {-1, 0}, {0, -1}};
+  return kDirections[f & 3];
 }
 
 struct Layout {
@@ -168,16 +168,16 @@ struct Layout {
 };
 
 // Navigable components (same rule as World::Build): returns (largest size, count of big ones).
-std::pair<int, int> NavStats(const Layout& L) {
-  const GridFrame& f = L.frame;
+std::pair<int, int> NavStats(const Layout& layout) {
+  const GridFrame& f = layout.frame;
   cv::Mat free_mat(f.rows + 2, f.cols + 2, CV_8U, cv::Scalar(0));
   for (int r = 0; r < f.rows; ++r) {
     for (int c = 0; c < f.cols; ++c)
-      free_mat.at<std::uint8_t>(r + 1, c + 1) = L.occ[L.Idx(r, c)] ? 0 : 255;
+      free_mat.at<std::uint8_t>(r + 1, c + 1) = layout.occ[layout.Idx(r, c)] ? 0 : 255;
   }
   cv::Mat dist;
   cv::distanceTransform(free_mat, dist, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
-  const double rc = L.agent_radius_m / f.resolution_m;
+  const double rc = layout.agent_radius_m / f.resolution_m;
   cv::Mat nav(f.rows, f.cols, CV_8U, cv::Scalar(0));
   for (int r = 0; r < f.rows; ++r) {
     for (int c = 0; c < f.cols; ++c)
@@ -201,8 +201,8 @@ Polygon2 BoxPolygon(const Box2& b) {
 
 // Cells whose centres lie in the box.
 template <typename F>
-bool ForBoxCells(const Layout& L, const Box2& b, F&& fn) {
-  const GridFrame& f = L.frame;
+bool ForBoxCells(const Layout& layout, const Box2& b, F&& fn) {
+  const GridFrame& f = layout.frame;
   const Cell c0 = f.WorldToCellUnchecked({b.min.x, b.max.y});
   const Cell c1 = f.WorldToCellUnchecked({b.max.x, b.min.y});
   for (int r = c0.row; r <= c1.row; ++r) {
@@ -215,20 +215,20 @@ bool ForBoxCells(const Layout& L, const Box2& b, F&& fn) {
   return true;
 }
 
-bool BoxFree(const Layout& L, const Box2& b, int room, bool check_keep) {
-  return ForBoxCells(L, b, [&](int r, int c) {
-    if (!L.In(r, c)) return false;
-    const std::size_t i = L.Idx(r, c);
-    if (L.occ[i]) return false;
-    if (room >= 0 && L.room[i] != room + 1) return false;
-    if (check_keep && L.keep[i]) return false;
+bool BoxFree(const Layout& layout, const Box2& b, int room, bool check_keep) {
+  return ForBoxCells(layout, b, [&](int r, int c) {
+    if (!layout.In(r, c)) return false;
+    const std::size_t i = layout.Idx(r, c);
+    if (layout.occ[i]) return false;
+    if (room >= 0 && layout.room[i] != room + 1) return false;
+    if (check_keep && layout.keep[i]) return false;
     return true;
   });
 }
 
-void MarkBox(Layout& L, const Box2& b, std::uint8_t v) {
-  ForBoxCells(L, b, [&](int r, int c) {
-    if (L.In(r, c)) L.occ[L.Idx(r, c)] = v;
+void MarkBox(Layout& layout, const Box2& b, std::uint8_t v) {
+  ForBoxCells(layout, b, [&](int r, int c) {
+    if (layout.In(r, c)) layout.occ[layout.Idx(r, c)] = v;
     return true;
   });
 }
@@ -250,8 +250,8 @@ Box2 WallBox(int facing, double back, double along, double w, double d) {
 
 // Accepts a candidate box if it is free, in the room, off the door zones, leaves free space
 // connected, and has a free strip in front. Marks it on success.
-bool Accept(Layout& L, const Box2& box, int room, int facing, bool front_strip) {
-  if (!BoxFree(L, box, room, true)) return false;
+bool Accept(Layout& layout, const Box2& box, int room, int facing, bool front_strip) {
+  if (!BoxFree(layout, box, room, true)) return false;
   if (front_strip) {
     const Point2 fd = FacingDir(facing);
     Box2 front = box;
@@ -272,24 +272,26 @@ bool Accept(Layout& L, const Box2& box, int room, int facing, bool front_strip) 
       front.max.y = box.min.y;
       front.min.y = box.min.y - depth;
     }
-    if (!BoxFree(L, front, -1, false)) return false;
+    if (!BoxFree(layout, front, -1, false)) return false;
   }
-  MarkBox(L, box, 1);
-  const auto [largest, big] = NavStats(L);
-  const double res = L.frame.resolution_m;
-  const double inflated = (box.max.x - box.min.x + 2 * L.agent_radius_m + 2 * res) *
-                          (box.max.y - box.min.y + 2 * L.agent_radius_m + 2 * res) / (res * res);
-  if (big > L.big_components || largest < L.main_size - static_cast<int>(inflated * 1.3)) {
-    MarkBox(L, box, 0);
+  MarkBox(layout, box, 1);
+  const auto [largest, big] = NavStats(layout);
+  const double res = layout.frame.resolution_m;
+  const double inflated = (box.max.x - box.min.x + 2 * layout.agent_radius_m + 2 * res) *
+                          (box.max.y - box.min.y + 2 * layout.agent_radius_m + 2 * res) /
+                          (res * res);
+  if (big > layout.big_components ||
+      largest < layout.main_size - static_cast<int>(inflated * 1.3)) {
+    MarkBox(layout, box, 0);
     // Walls stay walls.
-    ForBoxCells(L, box, [&](int r, int c) {
-      if (L.In(r, c) && L.wall[L.Idx(r, c)]) L.occ[L.Idx(r, c)] = 1;
+    ForBoxCells(layout, box, [&](int r, int c) {
+      if (layout.In(r, c) && layout.wall[layout.Idx(r, c)]) layout.occ[layout.Idx(r, c)] = 1;
       return true;
     });
     return false;
   }
-  L.main_size = largest;
-  L.big_components = big;
+  layout.main_size = largest;
+  layout.big_components = big;
   return true;
 }
 
@@ -298,31 +300,31 @@ struct WallCandidate {
   int facing;
 };
 
-std::vector<WallCandidate> WallCandidates(const Layout& L, int room) {
+std::vector<WallCandidate> WallCandidates(const Layout& layout, int room) {
   std::vector<WallCandidate> out;
   const int dr[4] = {0, -1, 0, 1};  // Row offset of the step in facing direction (row up = +y).
   const int dc[4] = {1, 0, -1, 0};
-  for (int r = 0; r < L.frame.rows; ++r) {
-    for (int c = 0; c < L.frame.cols; ++c) {
-      const std::size_t i = L.Idx(r, c);
-      if (L.room[i] != room + 1 || L.wall[i]) continue;
+  for (int r = 0; r < layout.frame.rows; ++r) {
+    for (int c = 0; c < layout.frame.cols; ++c) {
+      const std::size_t i = layout.Idx(r, c);
+      if (layout.room[i] != room + 1 || layout.wall[i]) continue;
       for (int f = 0; f < 4; ++f) {
         const int br = r - dr[f], bc = c - dc[f];  // The cell behind (opposite to facing).
-        if (L.In(br, bc) && L.wall[L.Idx(br, bc)]) out.push_back({{r, c}, f});
+        if (layout.In(br, bc) && layout.wall[layout.Idx(br, bc)]) out.push_back({{r, c}, f});
       }
     }
   }
   return out;
 }
 
-std::optional<PlacedObject> PlaceWall(Layout& L, const Spec& s, int room, Rng& rng,
+std::optional<PlacedObject> PlaceWall(Layout& layout, const Spec& s, int room, Rng& rng,
                                       const std::vector<WallCandidate>& cands) {
   if (cands.empty()) return std::nullopt;
-  const double res = L.frame.resolution_m;
+  const double res = layout.frame.resolution_m;
   for (int attempt = 0; attempt < 60; ++attempt) {
     const WallCandidate& wc =
         cands[static_cast<std::size_t>(rng.Below(static_cast<int>(cands.size())))];
-    const Point2 p = L.frame.CellCenter(wc.cell);
+    const Point2 p = layout.frame.CellCenter(wc.cell);
     const Point2 fd = FacingDir(wc.facing);
     const double back =
         (wc.facing % 2 == 0 ? p.x : p.y) - (fd.x + fd.y) * res / 2 + (fd.x + fd.y) * 0.01;
@@ -331,13 +333,13 @@ std::optional<PlacedObject> PlaceWall(Layout& L, const Spec& s, int room, Rng& r
     // Flush against the wall over most of its width.
     int behind = 0, total = 0;
     const Box2 strip = WallBox(wc.facing, back - (fd.x + fd.y) * res, along, s.w * 0.9, res * 0.8);
-    ForBoxCells(L, strip, [&](int r, int c) {
+    ForBoxCells(layout, strip, [&](int r, int c) {
       ++total;
-      if (L.In(r, c) && L.wall[L.Idx(r, c)]) ++behind;
+      if (layout.In(r, c) && layout.wall[layout.Idx(r, c)]) ++behind;
       return true;
     });
     if (total == 0 || behind * 10 < total * 8) continue;
-    if (!Accept(L, box, room, wc.facing, true)) continue;
+    if (!Accept(layout, box, room, wc.facing, true)) continue;
     PlacedObject o;
     o.box = box;
     o.facing = wc.facing;
@@ -346,18 +348,19 @@ std::optional<PlacedObject> PlaceWall(Layout& L, const Spec& s, int room, Rng& r
   return std::nullopt;
 }
 
-std::optional<PlacedObject> PlaceCentre(Layout& L, const Spec& s, int room, Rng& rng) {
+std::optional<PlacedObject> PlaceCentre(Layout& layout, const Spec& s, int room, Rng& rng) {
   std::vector<Cell> cells;
-  for (int r = 0; r < L.frame.rows; ++r) {
-    for (int c = 0; c < L.frame.cols; ++c) {
-      if (L.room[L.Idx(r, c)] == room + 1 && !L.occ[L.Idx(r, c)]) cells.push_back({r, c});
+  for (int r = 0; r < layout.frame.rows; ++r) {
+    for (int c = 0; c < layout.frame.cols; ++c) {
+      if (layout.room[layout.Idx(r, c)] == room + 1 && !layout.occ[layout.Idx(r, c)])
+        cells.push_back({r, c});
     }
   }
   if (cells.empty()) return std::nullopt;
   // Prefer the middle: sample around the room centroid.
   double sx = 0, sy = 0;
   for (const Cell& c : cells) {
-    const Point2 p = L.frame.CellCenter(c);
+    const Point2 p = layout.frame.CellCenter(c);
     sx += p.x;
     sy += p.y;
   }
@@ -372,8 +375,8 @@ std::optional<PlacedObject> PlaceCentre(Layout& L, const Spec& s, int room, Rng&
     const Box2 box{{p.x - hw, p.y - hd}, {p.x + hw, p.y + hd}};
     // Room around it for people (and chairs).
     const Box2 ring{{box.min.x - 0.55, box.min.y - 0.55}, {box.max.x + 0.55, box.max.y + 0.55}};
-    if (!BoxFree(L, ring, room, false)) continue;
-    if (!Accept(L, box, room, facing, false)) continue;
+    if (!BoxFree(layout, ring, room, false)) continue;
+    if (!Accept(layout, box, room, facing, false)) continue;
     PlacedObject o;
     o.box = box;
     o.facing = facing;
@@ -382,7 +385,7 @@ std::optional<PlacedObject> PlaceCentre(Layout& L, const Spec& s, int room, Rng&
   return std::nullopt;
 }
 
-std::optional<PlacedObject> PlaceAround(Layout& L, const Spec& s, int room,
+std::optional<PlacedObject> PlaceAround(Layout& layout, const Spec& s, int room,
                                         const PlacedObject& anchor, Rng& rng, bool front_only) {
   const Box2& t = anchor.box;
   std::vector<std::pair<Box2, int>> slots;  // Box, facing (toward the anchor).
@@ -414,7 +417,7 @@ std::optional<PlacedObject> PlaceAround(Layout& L, const Spec& s, int room,
   for (std::size_t k = slots.size(); k > 1; --k)
     std::swap(slots[k - 1], slots[static_cast<std::size_t>(rng.Below(static_cast<int>(k)))]);
   for (const auto& [box, facing] : slots) {
-    if (Accept(L, box, room, facing, false)) {
+    if (Accept(layout, box, room, facing, false)) {
       PlacedObject o;
       o.box = box;
       o.facing = facing;
@@ -431,29 +434,30 @@ std::string RoomTypeLabel(const std::string& type) {
 }
 
 // Furnishes every room of the layout. Room names/types given.
-std::vector<PlacedObject> Furnish(Layout& L, const std::vector<std::string>& types, Rng& rng,
+std::vector<PlacedObject> Furnish(Layout& layout, const std::vector<std::string>& types, Rng& rng,
                                   int max_per_room) {
   std::vector<PlacedObject> placed;
   std::map<std::string, int> counters;
-  const auto [largest, big] = NavStats(L);
-  L.main_size = largest;
-  L.big_components = big;
+  const auto [largest, big] = NavStats(layout);
+  layout.main_size = largest;
+  layout.big_components = big;
   for (std::size_t k = 0; k < types.size(); ++k) {
     const int room = static_cast<int>(k);
     int cells = 0;
-    for (auto v : L.room) cells += v == room + 1 ? 1 : 0;
-    const double area = cells * L.frame.resolution_m * L.frame.resolution_m;
+    for (auto v : layout.room) cells += v == room + 1 ? 1 : 0;
+    const double area = cells * layout.frame.resolution_m * layout.frame.resolution_m;
     const std::vector<Spec> rules = RoomRules(types[k], area, rng);
-    const auto cands = WallCandidates(L, room);
+    const auto cands = WallCandidates(layout, room);
     std::optional<PlacedObject> table, desk;
     int count = 0;
     for (const Spec& s : rules) {
       if (count >= max_per_room) break;
       std::optional<PlacedObject> o;
-      if (s.place == Place::kWall) o = PlaceWall(L, s, room, rng, cands);
-      if (s.place == Place::kCentre) o = PlaceCentre(L, s, room, rng);
-      if (s.place == Place::kAroundTable && table) o = PlaceAround(L, s, room, *table, rng, false);
-      if (s.place == Place::kFrontOf && desk) o = PlaceAround(L, s, room, *desk, rng, true);
+      if (s.place == Place::kWall) o = PlaceWall(layout, s, room, rng, cands);
+      if (s.place == Place::kCentre) o = PlaceCentre(layout, s, room, rng);
+      if (s.place == Place::kAroundTable && table)
+        o = PlaceAround(layout, s, room, *table, rng, false);
+      if (s.place == Place::kFrontOf && desk) o = PlaceAround(layout, s, room, *desk, rng, true);
       if (!o) continue;
       ++count;
       o->symbol = s.symbol;
@@ -472,8 +476,9 @@ std::vector<PlacedObject> Furnish(Layout& L, const std::vector<std::string>& typ
       std::string noun = s.category;
       if (std::string(s.style) == "armchair") noun = "armchair";
       if (std::string(s.style) == "office") noun = "office chair";
-      obj.description =
-          std::string("a ") + color + " " + (*s.size ? std::string(s.size) + " " : "") + noun;
+      obj.description = std::string("a ") + color + " ";
+      if (*s.size) obj.description += std::string(s.size) + " ";
+      obj.description += noun;
       if (std::string(s.symbol) == "table" && !table) table = o;
       if (std::string(s.symbol) == "desk" && !desk) desk = o;
       placed.push_back(std::move(*o));
@@ -654,6 +659,7 @@ std::optional<DoorSpec> PlaceDoor(const HouseConfig& config, bool horizontal, do
 // Room types by area (AssignTypes), in room order.
 std::vector<RoomRect> WithTypes(std::vector<RoomRect> rooms, Rng& rng) {
   std::vector<double> areas;
+  areas.reserve(rooms.size());
   for (const auto& r : rooms)
     areas.push_back((r.box.max.x - r.box.min.x) * (r.box.max.y - r.box.min.y));
   const auto types = AssignTypes(areas, rng);
@@ -663,6 +669,7 @@ std::vector<RoomRect> WithTypes(std::vector<RoomRect> rooms, Rng& rng) {
 
 std::vector<std::string> RoomTypes(const std::vector<RoomRect>& rooms) {
   std::vector<std::string> types;
+  types.reserve(rooms.size());
   for (const auto& r : rooms) types.push_back(r.type);
   return types;
 }
@@ -873,21 +880,21 @@ OccupancyGrid RasteriseWalls(const std::vector<Polygon2>& outlines, const GridFr
 // A furnishing layout of `walls`: walls occupied, no rooms, no keep-out zones yet.
 Layout BaseLayout(const OccupancyGrid& walls, double agent_radius_m) {
   const GridFrame& frame = walls.frame;
-  Layout L;
-  L.frame = frame;
-  L.agent_radius_m = agent_radius_m;
-  L.wall.resize(frame.size());
-  L.occ.resize(frame.size());
-  L.room.assign(frame.size(), 0);
-  L.keep.assign(frame.size(), 0);
+  Layout layout;
+  layout.frame = frame;
+  layout.agent_radius_m = agent_radius_m;
+  layout.wall.resize(frame.size());
+  layout.occ.resize(frame.size());
+  layout.room.assign(frame.size(), 0);
+  layout.keep.assign(frame.size(), 0);
   for (std::size_t i = 0; i < frame.size(); ++i)
-    L.occ[i] = L.wall[i] = walls.cells[i] != CellState::kFree ? 1 : 0;
-  return L;
+    layout.occ[i] = layout.wall[i] = walls.cells[i] != CellState::kFree ? 1 : 0;
+  return layout;
 }
 
 // Room k's interior cells (not walls) get label k + 1; cells near a door centre are kept free.
 Layout HouseLayout(const OccupancyGrid& walls, const HouseRooms& house, const HouseConfig& config) {
-  Layout L = BaseLayout(walls, config.agent_radius_m);
+  Layout layout = BaseLayout(walls, config.agent_radius_m);
   const GridFrame& frame = walls.frame;
   for (std::size_t k = 0; k < house.rooms.size(); ++k) {
     const Box2& b = house.rooms[k].box;
@@ -895,8 +902,8 @@ Layout HouseLayout(const OccupancyGrid& walls, const HouseRooms& house, const Ho
       for (int c = 0; c < frame.cols; ++c) {
         const Point2 p = frame.CellCenter({r, c});
         if (p.x > b.min.x && p.x < b.max.x && p.y > b.min.y && p.y < b.max.y &&
-            !L.wall[L.Idx(r, c)]) {
-          L.room[L.Idx(r, c)] = static_cast<std::int32_t>(k + 1);
+            !layout.wall[layout.Idx(r, c)]) {
+          layout.room[layout.Idx(r, c)] = static_cast<std::int32_t>(k + 1);
         }
       }
     }
@@ -907,11 +914,12 @@ Layout HouseLayout(const OccupancyGrid& walls, const HouseRooms& house, const Ho
         d.horizontal_wall ? Point2{(d.a + d.b) / 2, d.line} : Point2{d.line, (d.a + d.b) / 2};
     for (int r = 0; r < frame.rows; ++r) {
       for (int cc = 0; cc < frame.cols; ++cc) {
-        if (Distance(frame.CellCenter({r, cc}), c) < keep_radius) L.keep[L.Idx(r, cc)] = 1;
+        if (Distance(frame.CellCenter({r, cc}), c) < keep_radius)
+          layout.keep[layout.Idx(r, cc)] = 1;
       }
     }
   }
-  return L;
+  return layout;
 }
 
 // Appends the placed furniture (object, facing, plan symbol) to the scene.
@@ -959,8 +967,8 @@ Result<GeneratedScene> GenerateHouse(const HouseConfig& config) {
   gen.drawing.walls = HouseWalls(house, config.wall_thickness_m);
   gen.drawing.doors = DoorDrawings(house.doors);
   const OccupancyGrid walls = RasteriseWalls(gen.drawing.walls, HouseFrame(house.rooms, config));
-  Layout L = HouseLayout(walls, house, config);
-  const auto placed = Furnish(L, RoomTypes(house.rooms), rng, config.max_objects_per_room);
+  Layout layout = HouseLayout(walls, house, config);
+  const auto placed = Furnish(layout, RoomTypes(house.rooms), rng, config.max_objects_per_room);
   gen.scene = HouseScene(config, walls, house.rooms);
   gen = WithObjects(std::move(gen), placed);
   RN_RETURN_IF_ERROR(ValidateScene(gen.scene));
@@ -1050,8 +1058,8 @@ Result<LabelImage> MapRoomLabels(const OccupancyGrid& walls, const FurnishConfig
 }
 
 // Keep-out zones: discs around every cell where two rooms meet (door zones).
-std::vector<std::uint8_t> RoomJoinKeepZones(const Layout& L, const LabelImage& labels) {
-  const GridFrame& f = L.frame;
+std::vector<std::uint8_t> RoomJoinKeepZones(const Layout& layout, const LabelImage& labels) {
+  const GridFrame& f = layout.frame;
   std::vector<Point2> door_points;
   for (int r = 0; r + 1 < f.rows; ++r) {
     for (int c = 0; c + 1 < f.cols; ++c) {
@@ -1060,14 +1068,14 @@ std::vector<std::uint8_t> RoomJoinKeepZones(const Layout& L, const LabelImage& l
         door_points.push_back(f.CellCenter({r, c}));
     }
   }
-  std::vector<std::uint8_t> keep = L.keep;
+  std::vector<std::uint8_t> keep = layout.keep;
   const int rad = static_cast<int>(std::ceil(kRoomBoundaryKeepRadius_m / f.resolution_m));
   for (const Point2& p : door_points) {
     const Cell c = f.WorldToCellUnchecked(p);
     for (int dr = -rad; dr <= rad; ++dr) {
       for (int dc = -rad; dc <= rad; ++dc) {
-        if (dr * dr + dc * dc <= rad * rad && L.In(c.row + dr, c.col + dc))
-          keep[L.Idx(c.row + dr, c.col + dc)] = 1;
+        if (dr * dr + dc * dc <= rad * rad && layout.In(c.row + dr, c.col + dc))
+          keep[layout.Idx(c.row + dr, c.col + dc)] = 1;
       }
     }
   }
@@ -1155,11 +1163,11 @@ Result<GeneratedScene> FurnishMap(const OccupancyGrid& walls, const MapRef& map,
     return MakeError(ErrorCode::kFailedPrecondition, "map '", map.relative_path,
                      "': no room found");
   Rng rng(MixSeed(config.random_seed, kFurnishSeedSalt));
-  Layout L = BaseLayout(walls, config.agent_radius_m);
-  L.room.assign(labels.data.begin(), labels.data.end());
-  L.keep = RoomJoinKeepZones(L, labels);
+  Layout layout = BaseLayout(walls, config.agent_radius_m);
+  layout.room.assign(labels.data.begin(), labels.data.end());
+  layout.keep = RoomJoinKeepZones(layout, labels);
   const auto types = MapRoomTypes(labels, k, walls.frame.resolution_m);
-  const auto placed = Furnish(L, types, rng, config.max_objects_per_room);
+  const auto placed = Furnish(layout, types, rng, config.max_objects_per_room);
   GeneratedScene gen;
   gen.walls_from_grid = true;
   gen.scene = MapScene(walls, map, config, labels, types);

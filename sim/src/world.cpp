@@ -438,14 +438,14 @@ struct PixelHit {
 };
 
 // The first surface a pixel's ray meets: an object side or top, else the floor or the wall.
-// `s` is the height lost per metre of horizontal range, `H` the camera height [m].
-PixelHit ShadePixel(const ColumnHits& hits, double s, double H, double r_max) {
-  const double r_floor = s > 0 ? H / s : kInf;
+// `s` is the height lost per metre of horizontal range, `camera_h` the camera height [m].
+PixelHit ShadePixel(const ColumnHits& hits, double s, double camera_h, double r_max) {
+  const double r_floor = s > 0 ? camera_h / s : kInf;
   for (const Interval& iv : hits.intervals) {
     if (r_floor < iv.r_in) break;
-    if (H - s * iv.r_in <= iv.height) return {iv.r_in, iv.object, kObjSide};
+    if (camera_h - s * iv.r_in <= iv.height) return {iv.r_in, iv.object, kObjSide};
     if (s > 0) {
-      const double r_top = (H - iv.height) / s;
+      const double r_top = (camera_h - iv.height) / s;
       if (r_top <= iv.r_out) return {r_top, iv.object, kObjTop};
     }
   }
@@ -478,14 +478,14 @@ RawFrame TransposeColumns(const ColumnMajor& cols, const CameraConfig& cam, bool
   if (want_clamped) out.clamped.reserve(n);
   const float lo = static_cast<float>(cam.min_depth_m);
   const float hi = static_cast<float>(cam.max_depth_m);
-  const auto H_px = static_cast<std::size_t>(cam.height);
-  const auto W_px = static_cast<std::size_t>(cam.width);
-  for (std::size_t v = 0; v < H_px; ++v) {
-    for (std::size_t u = 0; u < W_px; ++u) {
-      const float z = cols.z[u * H_px + v];
+  const auto rows_px = static_cast<std::size_t>(cam.height);
+  const auto cols_px = static_cast<std::size_t>(cam.width);
+  for (std::size_t v = 0; v < rows_px; ++v) {
+    for (std::size_t u = 0; u < cols_px; ++u) {
+      const float z = cols.z[u * rows_px + v];
       out.z.push_back(z);
-      out.instance.push_back(cols.instance[u * H_px + v]);
-      if (want_surface) out.surface.push_back(cols.surface[u * H_px + v]);
+      out.instance.push_back(cols.instance[u * rows_px + v]);
+      if (want_surface) out.surface.push_back(cols.surface[u * rows_px + v]);
       if (want_clamped) out.clamped.push_back(std::clamp(z, lo, hi));  // Habitat: np.clip.
     }
   }
@@ -504,7 +504,7 @@ static RawFrame RenderRaw(const World& world, const Pose2& pose, const CameraCon
   const double px = (pose.x - f.origin.x) / res;
   const double py = (pose.y - f.origin.y) / res;
   // Column-major scratch (each column is written contiguously), transposed at the end.
-  const auto H_px = static_cast<std::size_t>(cam.height);
+  const auto rows_px = static_cast<std::size_t>(cam.height);
   // Thread-local so that large frames do not page-fault fresh allocations every step.
   thread_local std::vector<float> zc;
   thread_local std::vector<std::int32_t> ic;
@@ -513,7 +513,7 @@ static RawFrame RenderRaw(const World& world, const Pose2& pose, const CameraCon
   zc.resize(n);
   ic.resize(n);
   sc.resize(want_surface ? n : 0);
-  row_yc.resize(H_px);
+  row_yc.resize(rows_px);
   for (int v = 0; v < cam.height; ++v)
     row_yc[static_cast<std::size_t>(v)] = (v + 0.5 - k.cy) / k.fy;
 
@@ -523,7 +523,7 @@ static RawFrame RenderRaw(const World& world, const Pose2& pose, const CameraCon
     const double cos_a = 1.0 / std::sqrt(1.0 + xc * xc);
     const double r_max = cam.max_depth_m / cos_a + res;  // Farther hits clip to max anyway.
     const ColumnHits hits = TraceColumn(world, px, py, std::cos(theta), std::sin(theta), r_max);
-    const std::size_t col_base = static_cast<std::size_t>(u) * H_px;
+    const std::size_t col_base = static_cast<std::size_t>(u) * rows_px;
     for (int v = 0; v < cam.height; ++v) {
       const double yc = row_yc[static_cast<std::size_t>(v)];  // > 0: below the optical axis.
       const PixelHit hit = ShadePixel(hits, cos_a * yc, cam.height_m, r_max);

@@ -434,7 +434,8 @@ TEST(Bundle, CorruptPagesAreDataLossNamingTheFileAndLeftUnchanged) {
   // Overwrite every page after the first two (b-tree pages of the tables) with junk, keeping
   // the header and the schema page intact so that the file still opens.
   std::mt19937 rng(7);
-  for (std::size_t i = 2 * 4096; i < bytes.size(); ++i) bytes[i] = static_cast<char>(rng());
+  for (std::size_t i = std::size_t{2} * 4096; i < bytes.size(); ++i)
+    bytes[i] = static_cast<char>(rng());
   WriteBytes(path, bytes);
   auto bundle = Bundle::Open(path, OpenMode::kReadOnly);
   if (bundle) {

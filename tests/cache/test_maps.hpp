@@ -19,7 +19,7 @@ inline SiteMap MakeTestMap(const std::string& name, std::uint32_t seed = 1, int 
                                   .cols = cols,
                                   .resolution_m = 0.05,
                                   .origin = {.x = -1.25 + seed, .y = 0.1 / 3.0}};
-  map.plan.grid.cells.resize(static_cast<std::size_t>(rows * cols));
+  map.plan.grid.cells.resize(static_cast<std::size_t>(rows) * static_cast<std::size_t>(cols));
   for (std::size_t i = 0; i < map.plan.grid.cells.size(); ++i) {
     map.plan.grid.cells[i] = static_cast<CellState>(rng() % 3);
   }

@@ -27,7 +27,7 @@ using testing::RunReasonnavi;
 
 // A 3-room generated house in dir/house (scene name "house").
 fs::path MakeHouse(const fs::path& dir) {
-  const fs::path scene = dir / "house";
+  fs::path scene = dir / "house";
   const auto run = RunReasonnavi("scene generate --seed 3 --rooms 3 -o " + Quote(scene), dir);
   EXPECT_EQ(run.exit_code, 0) << run.output;
   return scene;

@@ -26,15 +26,16 @@ CliRun RunCli(const std::string& args, const fs::path& dir) {
 // 8 m x 5 m at 0.05 m/px: two rooms and a door; white free, black walls.
 fs::path WriteTwoRoomPng(const fs::path& dir) {
   Image image{.width = 160, .height = 100, .channels = 1, .pixels = {}};
-  image.pixels.assign(160 * 100, 255);
+  image.pixels.assign(std::size_t{160} * 100, 255);
   for (int r = 0; r < 100; ++r) {
     for (int c = 0; c < 160; ++c) {
       const bool outer = r < 2 || c < 2 || r >= 98 || c >= 158;
       const bool inner = (c == 80 || c == 81) && !(r >= 41 && r < 59);
-      if (outer || inner) image.pixels[static_cast<std::size_t>(r * 160 + c)] = 0;
+      if (outer || inner)
+        image.pixels[static_cast<std::size_t>(r) * 160 + static_cast<std::size_t>(c)] = 0;
     }
   }
-  const fs::path path = dir / "two rooms.png";
+  fs::path path = dir / "two rooms.png";
   EXPECT_TRUE(preprocess::WritePng(path, image).has_value());
   return path;
 }

@@ -21,7 +21,7 @@ using testing::RunReasonnavi;
 
 // A 3-room house in dir/house with its bundle (map "house") and a cached decision for couch.
 fs::path MakeHouseBundle(const fs::path& dir) {
-  const fs::path scene = dir / "house";
+  fs::path scene = dir / "house";
   auto run = RunReasonnavi("scene generate --seed 3 --rooms 3 -o " + Quote(scene), dir);
   EXPECT_EQ(run.exit_code, 0) << run.output;
   const fs::path db = scene / "site.db";

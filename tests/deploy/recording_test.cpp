@@ -52,7 +52,7 @@ std::vector<std::string> ReadLines(const fs::path& file) {
 
 // Writes two frames; returns the folder.
 fs::path TwoFrames(const std::string& name) {
-  const fs::path dir = testing::ScratchDir(name) / "rec";
+  fs::path dir = testing::ScratchDir(name) / "rec";
   Result<RecordingWriter> w = RecordingWriter::Create(dir, {.goal = "bed", .source = "test"});
   EXPECT_TRUE(w) << ToString(w.error());
   EXPECT_TRUE(w->Write(MakeFrame(0, true), Action::kTurnLeft));

@@ -26,7 +26,7 @@ Observation Frame(const std::vector<Rect>& rects, float wall_m = 4.0f, bool colo
   Observation o;
   o.intrinsics = {.width = kW, .height = kH, .fx = 40, .fy = 40, .cx = 32, .cy = 24};
   o.depth = {.width = kW, .height = kH};
-  o.depth.depth_m.assign(kW * kH, wall_m);
+  o.depth.depth_m.assign(static_cast<std::size_t>(kW) * kH, wall_m);
   if (colour) o.rgb = {.width = kW, .height = kH, .channels = 3, .pixels = {}};
   o.rgb.pixels.assign(colour ? kW * kH * 3 : 0, 200);
   auto paint = [&](int u, int v, float z, std::uint8_t r, std::uint8_t g, std::uint8_t b) {

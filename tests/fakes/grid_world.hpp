@@ -139,7 +139,8 @@ class GridWorld {
     obs.last_action_collided = collided_;
     obs.depth.width = k_.width;
     obs.depth.height = k_.height;
-    obs.depth.depth_m.assign(static_cast<std::size_t>(k_.width * k_.height), 0.0f);
+    obs.depth.depth_m.assign(
+        static_cast<std::size_t>(k_.width) * static_cast<std::size_t>(k_.height), 0.0f);
     std::vector<int> ids(static_cast<std::size_t>(k_.width * k_.height), -1);
     const double res = frame_.resolution_m;
     struct Run {
@@ -223,7 +224,8 @@ class GridWorld {
       d.x1 = x1 + 1;
       d.y1 = y1 + 1;
       d.score = 0.9f;
-      d.mask.assign(static_cast<std::size_t>((d.x1 - d.x0) * (d.y1 - d.y0)), 0);
+      d.mask.assign(static_cast<std::size_t>(d.x1 - d.x0) * static_cast<std::size_t>(d.y1 - d.y0),
+                    0);
       for (int v = d.y0; v < d.y1; ++v) {
         for (int u = d.x0; u < d.x1; ++u) {
           if (ids[static_cast<std::size_t>(v) * k_.width + u] == static_cast<int>(o)) {

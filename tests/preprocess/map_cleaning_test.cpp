@@ -189,7 +189,7 @@ TEST(AbsorbRooms, MergesIntoTheLongestSharedBoundaryOrUnlabels) {
         label = 3;
       else if (c >= 15)
         label = 4;
-      seg.labels.data[static_cast<std::size_t>(r * 20 + c)] = label;
+      seg.labels.data[static_cast<std::size_t>(r) * 20 + static_cast<std::size_t>(c)] = label;
     }
   }
   const GridFrame frame{.rows = 10, .cols = 20, .resolution_m = kRes, .origin = {0, 0}};

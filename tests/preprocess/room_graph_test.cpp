@@ -227,7 +227,8 @@ TEST(BuildRoomGraph, SimplificationDoesNotDependOnMemoryLayout) {
   RoomSegmentation seg{.labels = LabelImage(n, n, 0), .room_count = 1};
   for (int r = 0; r < n; ++r) {
     for (int c = 0; c < n; ++c) {
-      const double dr = r - n / 2 + 0.5, dc = c - n / 2 + 0.5;
+      const int half = n / 2;  // The centre cell (integer division on purpose).
+      const double dr = r - half + 0.5, dc = c - half + 0.5;
       const bool pillar = r % 15 < 2 && c % 15 < 2;
       if (dr * dr + dc * dc < 90.0 * 90.0 && !pillar) {
         grid.cells[grid.frame.Index({r, c})] = CellState::kFree;

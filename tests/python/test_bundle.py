@@ -34,8 +34,9 @@ def test_maps_rooms_and_nodes_describe_the_sample(bundle_path):
 def test_waypoint_is_the_lookup_of_navigate(bundle_path, goal, tmp_path):
     ours = rn.Bundle.open(bundle_path).waypoint(MAP, goal)
     theirs = navigate_candidates(bundle_path, goal, tmp_path / goal)
-    assert [(round(c.position.x, 6), round(c.position.y, 6), c.label) for c in ours] == \
-        [(x, y, label) for x, y, label in theirs]
+    assert [c.label for c in ours] == [label for _, _, label in theirs]
+    assert [(c.position.x, c.position.y) for c in ours] == \
+        [(pytest.approx(x, abs=1e-9), pytest.approx(y, abs=1e-9)) for x, y, _ in theirs]
     assert ours[0].label == "cached decision"
 
 
@@ -49,8 +50,9 @@ def test_override_comes_first_for_python_and_the_cli(bundle_path, tmp_path):
     [override] = b.waypoint(MAP, "bed")  # An override has no alternatives.
     assert override.position == node.position and override.label == "cached override"
     theirs = navigate_candidates(path, "bed", tmp_path / "nav")
-    assert [(round(override.position.x, 6), round(override.position.y, 6), override.label)] == \
-        [tuple(c) for c in theirs]
+    [(x, y, label)] = theirs
+    assert (override.position.x, override.position.y, override.label) == \
+        (pytest.approx(x, abs=1e-9), pytest.approx(y, abs=1e-9), label)
     b.clear_override(MAP, "bed")
     assert b.waypoint(MAP, "bed")[0].position == before
 

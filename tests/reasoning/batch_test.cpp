@@ -39,7 +39,7 @@ std::optional<std::string> KeyEnv(const char* name) {
 
 std::filesystem::path MakeBundle(const std::string& name) {
   const auto dir = testing::ScratchDir(name);
-  const auto path = dir / "site.db";
+  auto path = dir / "site.db";
   const Status written = cache::WriteNewBundle(path, {testing::TwoRoomSite()});
   EXPECT_TRUE(written.has_value()) << (written ? "" : ToString(written.error()));
   return path;
@@ -67,6 +67,7 @@ void ScriptGoodAnswers(LoopbackServer& server, std::chrono::milliseconds delay =
 std::vector<GoalSpec> Goals(int n) {
   const char* names[] = {"bed", "chair", "tv", "couch", "toilet", "potted plant", "sink", "lamp"};
   std::vector<GoalSpec> goals;
+  goals.reserve(static_cast<std::size_t>(n));
   for (int i = 0; i < n; ++i)
     goals.push_back(GoalSpec{.category = names[i % 8] + std::string(i >= 8 ? "2" : "")});
   return goals;
