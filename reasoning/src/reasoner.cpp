@@ -125,8 +125,9 @@ struct Exchange {
 };
 
 template <typename T>
-// NOLINTNEXTLINE(performance-unnecessary-value-param): both are moved from; clang-tidy 14 does
-// not see moves into members of the dependent Exchange<T>.
+// Both strings are moved from; clang-tidy 14 does not see moves into members of the dependent
+// Exchange<T>.
+// NOLINTNEXTLINE(performance-unnecessary-value-param)
 Exchange<T> Ended(ReasonOutcome outcome, std::string failure, std::vector<CallRecord> calls) {
   Exchange<T> out{.outcome = outcome};
   out.failure = std::move(failure);

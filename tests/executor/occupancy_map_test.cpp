@@ -77,7 +77,7 @@ TEST(OccupancyMap, InvalidAndClippedDepthNeitherMarksNorClears) {
   DepthImage d{.width = 32, .height = 24};
   for (float value : {std::numeric_limits<float>::quiet_NaN(), 0.0f,
                       static_cast<float>(k.min_depth_m), static_cast<float>(k.max_depth_m)}) {
-    d.depth_m.assign(32 * 24, value);
+    d.depth_m.assign(std::size_t{32} * 24, value);
     auto stats = map->Integrate(d, k, {.x = 3.0, .y = 2.0});
     ASSERT_TRUE(stats.has_value());
     EXPECT_EQ(stats->cells_marked, 0) << value;
@@ -91,7 +91,8 @@ TEST(OccupancyMap, RejectsMalformedFramesAndKeepsTheMap) {
   ASSERT_TRUE(map.has_value());
   const CameraIntrinsics k = reasonnavi::testing::HabitatIntrinsics(32, 24);
   EXPECT_FALSE(map->Integrate(DepthImage{}, k, {}).has_value());
-  DepthImage wrong{.width = 16, .height = 12, .depth_m = std::vector<float>(16 * 12, 1.0f)};
+  DepthImage wrong{
+      .width = 16, .height = 12, .depth_m = std::vector<float>(std::size_t{16} * 12, 1.0f)};
   auto r = map->Integrate(wrong, k, {});
   ASSERT_FALSE(r.has_value());
   EXPECT_NE(r.error().message.find("intrinsics"), std::string::npos);
@@ -99,7 +100,8 @@ TEST(OccupancyMap, RejectsMalformedFramesAndKeepsTheMap) {
   EXPECT_FALSE(map->Integrate(truncated, k, {}).has_value());
   CameraIntrinsics bad = k;
   bad.fx = 0.0;
-  DepthImage ok{.width = 32, .height = 24, .depth_m = std::vector<float>(32 * 24, 1.0f)};
+  DepthImage ok{
+      .width = 32, .height = 24, .depth_m = std::vector<float>(std::size_t{32} * 24, 1.0f)};
   EXPECT_FALSE(map->Integrate(ok, bad, {}).has_value());
 }
 

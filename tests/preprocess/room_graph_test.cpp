@@ -241,6 +241,7 @@ TEST(BuildRoomGraph, SimplificationDoesNotDependOnMemoryLayout) {
   ASSERT_GT(first->rooms[0].polygon.holes.size(), 100u);
   for (int run = 1; run < 6; ++run) {
     std::vector<std::vector<int>> churn;
+    churn.reserve(static_cast<std::size_t>(run) * 37);
     for (int k = 0; k < run * 37; ++k) churn.emplace_back(static_cast<std::size_t>(3 * k + 1));
     auto again = BuildRoomGraph(grid, seg, {});
     ASSERT_TRUE(again);

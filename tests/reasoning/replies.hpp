@@ -21,8 +21,9 @@ inline std::string OpenAiText(const std::string& content, const std::string& fin
 
 enum class Stage { kRoom, kNode, kSingle, kDirect, kJudge, kUnknown };
 
-// NOLINTNEXTLINE(bugprone-exception-escape): clang-tidy 14 flags the implicit members through
-// nlohmann::json's; a throw there ends the test, which is what a test wants.
+// clang-tidy 14 flags the implicit members through nlohmann::json's; a throw there ends the
+// test, which is what a test wants.
+// NOLINTNEXTLINE(bugprone-exception-escape)
 struct ParsedRequest {
   Stage stage = Stage::kUnknown;
   std::string model;
