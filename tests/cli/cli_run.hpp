@@ -1,7 +1,8 @@
-// Running the built `reasonnavi` binary from a test: exit code and combined output, plus small
-// file helpers for the tests of eval and navigate.
+// Running the built `reasonnavi` binary from a test: exit code and combined output, small file
+// helpers, and the generated house that the tests of eval, navigate and replay run on.
 #pragma once
 
+#include <gtest/gtest.h>
 #include <sys/wait.h>
 
 #include <cstdlib>
@@ -56,6 +57,23 @@ inline std::vector<std::vector<std::string>> ReadCsv(const std::filesystem::path
     rows.push_back(fields);
   }
   return rows;
+}
+
+// A 3-room generated house in dir/house (scene name "house").
+inline std::filesystem::path MakeHouse(const std::filesystem::path& dir) {
+  std::filesystem::path scene = dir / "house";
+  const CliResult run = RunReasonnavi("scene generate --seed 3 --rooms 3 -o " + Quote(scene), dir);
+  EXPECT_EQ(run.exit_code, 0) << run.output;
+  return scene;
+}
+
+// preprocess of the house's plan.dxf into `db`, map named `map_name`.
+inline void PreprocessHouse(const std::filesystem::path& scene, const std::filesystem::path& db,
+                            const std::string& map_name) {
+  const CliResult run = RunReasonnavi("preprocess " + Quote(scene / "plan.dxf") + " --map-name " +
+                                          map_name + " -o " + Quote(db) + " -q",
+                                      scene.parent_path());
+  ASSERT_EQ(run.exit_code, 0) << run.output;
 }
 
 }  // namespace reasonnavi::testing

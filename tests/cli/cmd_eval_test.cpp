@@ -22,24 +22,10 @@ namespace reasonnavi {
 namespace {
 
 namespace fs = std::filesystem;
+using testing::MakeHouse;
+using testing::PreprocessHouse;
 using testing::Quote;
 using testing::RunReasonnavi;
-
-// A 3-room generated house in dir/house (scene name "house").
-fs::path MakeHouse(const fs::path& dir) {
-  fs::path scene = dir / "house";
-  const auto run = RunReasonnavi("scene generate --seed 3 --rooms 3 -o " + Quote(scene), dir);
-  EXPECT_EQ(run.exit_code, 0) << run.output;
-  return scene;
-}
-
-// preprocess of the house's plan.dxf into `db`, map named `map_name`.
-void Preprocess(const fs::path& scene, const fs::path& db, const std::string& map_name) {
-  const auto run = RunReasonnavi("preprocess " + Quote(scene / "plan.dxf") + " --map-name " +
-                                     map_name + " -o " + Quote(db) + " -q",
-                                 scene.parent_path());
-  ASSERT_EQ(run.exit_code, 0) << run.output;
-}
 
 struct EpisodeRow {
   std::string goal;
@@ -156,7 +142,7 @@ TEST(CliNavigateIntegration, DetectorFlagsAndTheNoisyDetectorAlias) {
   const fs::path dir = ::reasonnavi::testing::ScratchDir("navigate_detector");
   const fs::path scene = MakeHouse(dir);
   const fs::path db = scene / "site.db";
-  Preprocess(scene, db, "house");
+  PreprocessHouse(scene, db, "house");
   struct Case {
     std::string flags;
     double miss, fp, confusion;
@@ -196,7 +182,7 @@ TEST(CliNavigateIntegration, ANonFiniteOrUnreachableStartIsRefusedAndNothingIsWr
   const fs::path dir = ::reasonnavi::testing::ScratchDir("navigate_start");
   const fs::path scene = MakeHouse(dir);
   const fs::path db = scene / "site.db";
-  Preprocess(scene, db, "house");
+  PreprocessHouse(scene, db, "house");
   const std::string navigate = "navigate " + Quote(db) + " --goal couch --scene " +
                                Quote(scene / "scene.json") + " --reasoner oracle --out ";
   struct Case {
@@ -225,7 +211,7 @@ TEST(CliEvalIntegration, CachedReasonerServesTheBundlePerGoalAndFailsOnlyEpisode
   const fs::path dir = ::reasonnavi::testing::ScratchDir("cached");
   const fs::path scene = MakeHouse(dir);
   const fs::path db = scene / "site.db";
-  Preprocess(scene, db, "house");
+  PreprocessHouse(scene, db, "house");
   const std::string eval = "eval --scenes " + Quote(scene) +
                            " --agent reasonnavi --reasoner cached --episodes 4 --jobs 2 "
                            "--detector perfect -q --no-trajectories --out ";
@@ -381,7 +367,7 @@ TEST(CliEvalIntegration, CachedReasonerWithoutABundleNamesTheSceneAndThePathsTri
   }
   {
     // A shared bundle is matched by map name: a map named otherwise does not serve the scene.
-    Preprocess(scene, dir / "other.db", "elsewhere");
+    PreprocessHouse(scene, dir / "other.db", "elsewhere");
     const auto run = RunReasonnavi(eval + " --bundle " + Quote(dir / "other.db"), dir);
     EXPECT_EQ(run.exit_code, 2) << run.output;
     EXPECT_NE(run.output.find("scene 'house'"), std::string::npos) << run.output;

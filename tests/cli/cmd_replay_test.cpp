@@ -21,14 +21,11 @@ using testing::RunReasonnavi;
 
 // A 3-room house in dir/house with its bundle (map "house") and a cached decision for couch.
 fs::path MakeHouseBundle(const fs::path& dir) {
-  fs::path scene = dir / "house";
-  auto run = RunReasonnavi("scene generate --seed 3 --rooms 3 -o " + Quote(scene), dir);
-  EXPECT_EQ(run.exit_code, 0) << run.output;
+  fs::path scene = testing::MakeHouse(dir);
   const fs::path db = scene / "site.db";
-  run = RunReasonnavi(
-      "preprocess " + Quote(scene / "plan.dxf") + " --map-name house -o " + Quote(db) + " -q", dir);
-  EXPECT_EQ(run.exit_code, 0) << run.output;
-  run = RunReasonnavi("reason " + Quote(db) + " --goal couch --model builtin:prior --quiet", dir);
+  testing::PreprocessHouse(scene, db, "house");
+  const auto run =
+      RunReasonnavi("reason " + Quote(db) + " --goal couch --model builtin:prior --quiet", dir);
   EXPECT_EQ(run.exit_code, 0) << run.output;
   return scene;
 }
