@@ -14,8 +14,7 @@ Result<std::vector<Detection>> SeededDetector::Detect(const Observation& frame) 
                      frame.intrinsics.fx, ") are not the world camera's (", camera.width, "x",
                      camera.height, ")");
   }
-  const RenderedFrame rendered = world_->Render(frame.pose, camera);
-  return world_->Detect(rendered, MixSeed(seed_, static_cast<std::uint64_t>(frame.step)));
+  return world_->DetectAt(frame.pose, MixSeed(seed_, static_cast<std::uint64_t>(frame.step)));
 }
 
 }  // namespace reasonnavi::sim

@@ -2,6 +2,8 @@
 #include "reasonnavi/sim/world.hpp"
 
 #include <algorithm>
+#include <array>
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -191,7 +193,9 @@ std::vector<std::string> WorldCategories(const Scene& scene, const SimConfig& co
 Result<World> World::Build(const Scene& scene, const SimConfig& config) {
   RN_RETURN_IF_ERROR(Validate(config));
   RN_RETURN_IF_ERROR(ValidateScene(scene));
+  static std::atomic<std::uint64_t> next_id{1};
   World w;
+  w.id_ = next_id.fetch_add(1);
   w.scene_ = std::make_shared<const Scene>(scene);
   w.config_ = config;
   w.frame_ = scene.walls.frame;
@@ -339,6 +343,15 @@ double World::FieldAt(const DistanceField& field, Point2 p) const {
 }
 
 // ---------------------------------------------------------------- rendering
+//
+// Per column: one 2D ray through the grid (TraceColumn) gives the object intervals and the wall
+// hit; every pixel's outcome (ShadePixel) depends on that column's hits only through a few
+// comparisons, each of which is monotone in the pixel's elevation. So each column is cut into
+// runs of rows (ColumnRuns) at the rows where one of those comparisons flips (binary search),
+// each run is classified once with ShadePixel at its first row, and the frame is then filled row
+// by row from the runs (FillRows). Floors and object tops take their depth per pixel from the
+// same expressions as before; every other run is constant. Depth, colour and instance values are
+// bit-identical to shading every pixel with ShadePixel.
 
 namespace {
 
@@ -352,14 +365,6 @@ struct Interval {
   bool x_face;  // Entered through a vertical (x = const) cell boundary.
 };
 
-struct RawFrame {
-  int width = 0, height = 0;
-  std::vector<float> z;  // Unclipped z-depth, +inf if nothing.
-  std::vector<std::int32_t> instance;
-  std::vector<std::uint8_t> surface;
-  std::vector<float> clamped;  // z clipped to [min_depth, max_depth] (depth frames only).
-};
-
 // What one camera column's ray meets on the grid: object cells (as range intervals) and the
 // first wall cell (r_wall, +inf if none before the map edge or r_max).
 struct ColumnHits {
@@ -368,53 +373,26 @@ struct ColumnHits {
   bool wall_x = true;
 };
 
-// Amanatides & Woo traversal from grid position (px, py) in cell units along (dx, dy), up to
-// r_max [m]; distances in metres.
-ColumnHits TraceColumn(const World& world, double px, double py, double dx, double dy,
-                       double r_max) {
-  const GridFrame& f = world.frame();
-  const double res = f.resolution_m;
-  const auto& objects = world.scene().objects;
-  const BinaryMask& blocked = world.blocked();
-  const Raster<std::int32_t>& oras = world.object_raster();
-  ColumnHits hits;
-  hits.intervals.reserve(16);
-  int cx = static_cast<int>(std::floor(px));
-  int cy = static_cast<int>(std::floor(py));
-  const int step_x = dx > 0 ? 1 : -1;
-  const int step_y = dy > 0 ? 1 : -1;
-  const double inv_dx = std::abs(dx) > 1e-12 ? 1.0 / std::abs(dx) : kInf;
-  const double inv_dy = std::abs(dy) > 1e-12 ? 1.0 / std::abs(dy) : kInf;
-  double t_max_x = (dx > 0 ? (cx + 1 - px) : (px - cx)) * inv_dx;
-  double t_max_y = (dy > 0 ? (cy + 1 - py) : (py - cy)) * inv_dy;
-  const double t_delta_x = inv_dx, t_delta_y = inv_dy;
-  double t = 0.0;  // Cell units.
+// One step of the Amanatides & Woo traversal: the ray's state in cell units.
+struct GridRay {
+  int cx, cy, step_x, step_y;
+  double t_max_x, t_max_y, t_delta_x, t_delta_y;
+  double t = 0.0;
   bool entered_x = true;
-  std::int32_t cur_obj = -1;
-  const double t_limit = r_max / res;
-  while (t <= t_limit) {
-    const int row = f.rows - 1 - cy;
-    const int col = cx;
-    if (row < 0 || col < 0 || row >= f.rows || col >= f.cols) break;  // Off the map: nothing.
-    const std::size_t idx = static_cast<std::size_t>(row) * static_cast<std::size_t>(f.cols) +
-                            static_cast<std::size_t>(col);
-    std::int32_t obj = -1;
-    if (blocked.data[idx]) {
-      obj = oras.data[idx];
-      if (obj < 0) {
-        hits.r_wall = t * res;
-        hits.wall_x = entered_x;
-        break;
-      }
-    }
-    if (obj != cur_obj) {
-      if (cur_obj >= 0) hits.intervals.back().r_out = t * res;
-      if (obj >= 0) {
-        hits.intervals.push_back(
-            {t * res, kInf, objects[static_cast<std::size_t>(obj)].height_m, obj, entered_x});
-      }
-      cur_obj = obj;
-    }
+
+  GridRay(double px, double py, double dx, double dy)
+      : cx(static_cast<int>(std::floor(px))),
+        cy(static_cast<int>(std::floor(py))),
+        step_x(dx > 0 ? 1 : -1),
+        step_y(dy > 0 ? 1 : -1) {
+    const double inv_dx = std::abs(dx) > 1e-12 ? 1.0 / std::abs(dx) : kInf;
+    const double inv_dy = std::abs(dy) > 1e-12 ? 1.0 / std::abs(dy) : kInf;
+    t_max_x = (dx > 0 ? (cx + 1 - px) : (px - cx)) * inv_dx;
+    t_max_y = (dy > 0 ? (cy + 1 - py) : (py - cy)) * inv_dy;
+    t_delta_x = inv_dx;
+    t_delta_y = inv_dy;
+  }
+  void Advance() {
     if (t_max_x < t_max_y) {
       t = t_max_x;
       t_max_x += t_delta_x;
@@ -427,7 +405,49 @@ ColumnHits TraceColumn(const World& world, double px, double py, double dx, doub
       entered_x = false;
     }
   }
-  if (cur_obj >= 0) hits.intervals.back().r_out = std::min(t * res, hits.r_wall);
+};
+
+// Traversal from grid position (px, py) in cell units along (dx, dy), up to r_max [m];
+// distances in metres. `intervals` is scratch whose capacity is reused.
+ColumnHits TraceColumn(const World& world, double px, double py, double dx, double dy, double r_max,
+                       std::vector<Interval> intervals) {
+  const GridFrame& f = world.frame();
+  const double res = f.resolution_m;
+  const auto& objects = world.scene().objects;
+  const BinaryMask& blocked = world.blocked();
+  const Raster<std::int32_t>& oras = world.object_raster();
+  ColumnHits hits{std::move(intervals)};
+  hits.intervals.clear();
+  GridRay ray(px, py, dx, dy);
+  std::int32_t cur_obj = -1;
+  const double t_limit = r_max / res;
+  while (ray.t <= t_limit) {
+    const int row = f.rows - 1 - ray.cy;
+    const int col = ray.cx;
+    if (row < 0 || col < 0 || row >= f.rows || col >= f.cols) break;  // Off the map: nothing.
+    const std::size_t idx = static_cast<std::size_t>(row) * static_cast<std::size_t>(f.cols) +
+                            static_cast<std::size_t>(col);
+    std::int32_t obj = -1;
+    if (blocked.data[idx]) {
+      obj = oras.data[idx];
+      if (obj < 0) {
+        hits.r_wall = ray.t * res;
+        hits.wall_x = ray.entered_x;
+        break;
+      }
+    }
+    if (obj != cur_obj) {
+      if (cur_obj >= 0) hits.intervals.back().r_out = ray.t * res;
+      if (obj >= 0) {
+        hits.intervals.push_back({ray.t * res, kInf,
+                                  objects[static_cast<std::size_t>(obj)].height_m, obj,
+                                  ray.entered_x});
+      }
+      cur_obj = obj;
+    }
+    ray.Advance();
+  }
+  if (cur_obj >= 0) hits.intervals.back().r_out = std::min(ray.t * res, hits.r_wall);
   return hits;
 }
 
@@ -435,108 +455,338 @@ struct PixelHit {
   double range = kInf;  // Horizontal range [m], +inf if nothing.
   std::int32_t instance = kInstanceNothing;
   std::uint8_t surface = kNone;
+  double num = 0.0;  // Floor and object top: range = num / s.
 };
+
+double FloorRange(double s, double camera_h) { return s > 0 ? camera_h / s : kInf; }
 
 // The first surface a pixel's ray meets: an object side or top, else the floor or the wall.
 // `s` is the height lost per metre of horizontal range, `camera_h` the camera height [m].
 PixelHit ShadePixel(const ColumnHits& hits, double s, double camera_h, double r_max) {
-  const double r_floor = s > 0 ? camera_h / s : kInf;
+  const double r_floor = FloorRange(s, camera_h);
   for (const Interval& iv : hits.intervals) {
     if (r_floor < iv.r_in) break;
     if (camera_h - s * iv.r_in <= iv.height) return {iv.r_in, iv.object, kObjSide};
     if (s > 0) {
-      const double r_top = (camera_h - iv.height) / s;
-      if (r_top <= iv.r_out) return {r_top, iv.object, kObjTop};
+      const double num = camera_h - iv.height;
+      const double r_top = num / s;
+      if (r_top <= iv.r_out) return {r_top, iv.object, kObjTop, num};
     }
   }
   if (r_floor < hits.r_wall) {
-    if (r_floor <= r_max) return {r_floor, kInstanceFloor, kFloor};
+    if (r_floor <= r_max) return {r_floor, kInstanceFloor, kFloor, camera_h};
   } else if (std::isfinite(hits.r_wall)) {
     return {hits.r_wall, kInstanceWall, hits.wall_x ? kWallX : kWallY};
   }
   return {};
 }
 
-// Column-major scratch buffers, transposed into the row-major frame.
-struct ColumnMajor {
-  std::vector<float>& z;
-  std::vector<std::int32_t>& instance;
-  std::vector<std::uint8_t>& surface;
+// A run of rows of one column that sees one surface.
+struct Run {
+  int v_end = 0;  // Exclusive.
+  std::int32_t instance = kInstanceNothing;
+  std::uint8_t surface = kNone;
+  bool varying = false;  // Floor or object top: z = float((num / (cos_a * yc)) * cos_a).
+  double num = 0.0;
+  float z = 0.0F;                     // Constant runs: unclipped z-depth.
+  float depth = 0.0F;                 // Constant runs: z clipped to the camera's range.
+  std::array<std::uint8_t, 3> rgb{};  // Constant runs: shaded colour.
 };
 
-RawFrame TransposeColumns(const ColumnMajor& cols, const CameraConfig& cam, bool want_surface,
-                          bool want_clamped) {
-  RawFrame out;
-  out.width = cam.width;
-  out.height = cam.height;
-  const std::size_t n = static_cast<std::size_t>(cam.width) * static_cast<std::size_t>(cam.height);
-  // Every output pixel is written exactly once here; no pre-fill (filling fresh multi-megabyte
-  // buffers and then overwriting them was most of the 640x480 step).
-  out.z.reserve(n);
-  out.instance.reserve(n);
-  if (want_surface) out.surface.reserve(n);
-  if (want_clamped) out.clamped.reserve(n);
-  const float lo = static_cast<float>(cam.min_depth_m);
-  const float hi = static_cast<float>(cam.max_depth_m);
-  const auto rows_px = static_cast<std::size_t>(cam.height);
-  const auto cols_px = static_cast<std::size_t>(cam.width);
-  for (std::size_t v = 0; v < rows_px; ++v) {
-    for (std::size_t u = 0; u < cols_px; ++u) {
-      const float z = cols.z[u * rows_px + v];
-      out.z.push_back(z);
-      out.instance.push_back(cols.instance[u * rows_px + v]);
-      if (want_surface) out.surface.push_back(cols.surface[u * rows_px + v]);
-      if (want_clamped) out.clamped.push_back(std::clamp(z, lo, hi));  // Habitat: np.clip.
-    }
+// Per-object pixel statistics of a frame (what the detector model needs).
+struct ObjectPixels {
+  int pixels = 0;
+  int x0 = 1 << 30, y0 = 1 << 30, x1 = -1, y1 = -1;
+  float min_range = std::numeric_limits<float>::infinity();
+
+  void Add(int u, int v0, int v1, float z_min) {
+    pixels += v1 - v0;
+    x0 = std::min(x0, u);
+    y0 = std::min(y0, v0);
+    x1 = std::max(x1, u + 1);
+    y1 = std::max(y1, v1);
+    min_range = std::min(min_range, z_min);
   }
-  return out;
+};
+
+// Per-thread scratch of the renderer; capacities are kept between frames.
+struct RenderScratch {
+  std::vector<double> yc;           // Per row: (v + 0.5 - cy) / fy.
+  std::vector<double> cos_a;        // Per column: cosine of the ray's angle to the optical axis.
+  std::vector<double> xc;           // Per column: (u + 0.5 - cx) / fx.
+  std::vector<Run> runs;            // All columns' runs, column after column.
+  std::vector<std::size_t> cursor;  // Per column: index of the current run in `runs`.
+  std::vector<int> breaks;
+  std::vector<Interval> intervals;
+};
+
+RenderScratch& ThreadScratch() {
+  thread_local RenderScratch scratch;
+  return scratch;
 }
 
-}  // namespace
+// Colour shading (distance darkening to 45% at 8 m, fog where nothing is in range).
+double ShadeFactor(float z) {
+  const double zd = z;
+  return std::isfinite(zd) ? 1.0 - 0.55 * std::min(zd / 8.0, 1.0) : 1.0;
+}
 
-static RawFrame RenderRaw(const World& world, const Pose2& pose, const CameraConfig& cam,
-                          bool want_surface, bool want_clamped) {
-  const std::size_t n = static_cast<std::size_t>(cam.width) * static_cast<std::size_t>(cam.height);
-  const CameraIntrinsics k = MakeIntrinsics(cam);
+std::uint8_t ToByte(double v) { return static_cast<std::uint8_t>(std::clamp(v, 0.0, 255.0)); }
+
+std::array<std::uint8_t, 3> Bytes(const Rgb& c, double shade) {
+  return {ToByte(c.r * shade), ToByte(c.g * shade), ToByte(c.b * shade)};
+}
+
+constexpr Rgb kFloorOdd{186, 160, 122};
+constexpr Rgb kFloorEven{196, 170, 132};
+
+// The colour of a constant run: two wall tones (by face orientation), object sides 15% darker
+// than their colour, pale "fog" where nothing is in range.
+std::array<std::uint8_t, 3> ConstantColor(const Run& run, const std::vector<Rgb>& colors) {
+  double shade = ShadeFactor(run.z);
+  Rgb c{250, 250, 252};
+  switch (run.surface) {
+    case kWallX:
+      c = {225, 222, 210};
+      break;
+    case kWallY:
+      c = {200, 197, 186};
+      break;
+    case kObjSide:
+      c = colors[static_cast<std::size_t>(run.instance)];
+      shade *= 0.85;
+      break;
+    default:  // Nothing in range.
+      shade = 1.0;
+      break;
+  }
+  return Bytes(c, shade);
+}
+
+// Camera geometry of one frame, shared by the column and row passes.
+struct FrameSetup {
+  const World& world;
+  const CameraConfig& cam;
+  const std::vector<Rgb>& colors;
+  Pose2 pose;
+  double px = 0.0, py = 0.0;  // Camera position in grid cells (gx right, gy up).
+  float lo = 0.0F, hi = 0.0F;
+  bool color = false;
+};
+
+// Where the caller wants the frame (row-major, width x height; rgb 3 bytes per pixel).
+struct FrameTargets {
+  float* depth = nullptr;                      // Clipped z-depth (required).
+  std::int32_t* instance = nullptr;            // Required.
+  float* range = nullptr;                      // Unclipped z-depth (optional).
+  std::uint8_t* rgb = nullptr;                 // Optional (needs FrameSetup::color).
+  std::vector<ObjectPixels>* stats = nullptr;  // Optional, sized to the scene's objects.
+};
+
+// The first row at which `pred(s(v))` holds (height if none); pred is monotone in v.
+template <class Pred>
+int FirstRow(const RenderScratch& sc, double cos_a, int height, Pred pred) {
+  int lo = 0, hi = height;
+  while (lo < hi) {
+    const int mid = lo + (hi - lo) / 2;
+    if (pred(cos_a * sc.yc[static_cast<std::size_t>(mid)])) {
+      hi = mid;
+    } else {
+      lo = mid + 1;
+    }
+  }
+  return lo;
+}
+
+// Rows at which one of ShadePixel's comparisons flips for this column.
+void CollectBreaks(RenderScratch& sc, const ColumnHits& hits, double cos_a, double h, double r_max,
+                   int height) {
+  sc.breaks.clear();
+  sc.breaks.push_back(0);
+  sc.breaks.push_back(FirstRow(sc, cos_a, height, [](double s) { return s > 0; }));
+  for (const Interval& iv : hits.intervals) {
+    sc.breaks.push_back(
+        FirstRow(sc, cos_a, height, [&](double s) { return FloorRange(s, h) < iv.r_in; }));
+    sc.breaks.push_back(
+        FirstRow(sc, cos_a, height, [&](double s) { return h - s * iv.r_in <= iv.height; }));
+    sc.breaks.push_back(FirstRow(
+        sc, cos_a, height, [&](double s) { return s > 0 && (h - iv.height) / s <= iv.r_out; }));
+  }
+  sc.breaks.push_back(
+      FirstRow(sc, cos_a, height, [&](double s) { return FloorRange(s, h) < hits.r_wall; }));
+  sc.breaks.push_back(
+      FirstRow(sc, cos_a, height, [&](double s) { return FloorRange(s, h) <= r_max; }));
+  std::sort(sc.breaks.begin(), sc.breaks.end());
+  sc.breaks.erase(std::unique(sc.breaks.begin(), sc.breaks.end()), sc.breaks.end());
+  if (sc.breaks.back() != height) sc.breaks.push_back(height);
+}
+
+float RunZ(double num, double cos_a, double yc) {
+  return static_cast<float>((num / (cos_a * yc)) * cos_a);
+}
+
+// Cuts column u into runs (appended to sc.runs) and adds its object pixels to `stats`.
+void ColumnRuns(const FrameSetup& fs, RenderScratch& sc, int u, std::vector<ObjectPixels>* stats) {
+  const auto uu = static_cast<std::size_t>(u);
+  const double xc = sc.xc[uu];
+  const double cos_a = sc.cos_a[uu];
+  const double h = fs.cam.height_m;
+  const double theta = fs.pose.yaw - std::atan(xc);
+  const double r_max = fs.cam.max_depth_m / cos_a + fs.world.frame().resolution_m;
+  const ColumnHits hits = TraceColumn(fs.world, fs.px, fs.py, std::cos(theta), std::sin(theta),
+                                      r_max, std::move(sc.intervals));
+  CollectBreaks(sc, hits, cos_a, h, r_max, fs.cam.height);
+  for (std::size_t k = 0; k + 1 < sc.breaks.size(); ++k) {
+    const int v0 = sc.breaks[k], v1 = sc.breaks[k + 1];
+    const double yc0 = sc.yc[static_cast<std::size_t>(v0)];
+    const PixelHit hit = ShadePixel(hits, cos_a * yc0, h, r_max);
+    Run run;
+    run.v_end = v1;
+    run.instance = hit.instance;
+    run.surface = hit.surface;
+    run.varying = hit.surface == kFloor || hit.surface == kObjTop;
+    run.num = hit.num;
+    run.z = static_cast<float>(hit.range * cos_a);
+    run.depth = std::clamp(run.z, fs.lo, fs.hi);  // Habitat: np.clip.
+    if (fs.color && !run.varying) run.rgb = ConstantColor(run, fs.colors);
+    if (stats != nullptr && hit.instance >= 0) {
+      // z is monotone along a run: its extremes are at the ends.
+      const float z_last =
+          run.varying ? RunZ(run.num, cos_a, sc.yc[static_cast<std::size_t>(v1 - 1)]) : run.z;
+      (*stats)[static_cast<std::size_t>(hit.instance)].Add(u, v0, v1, std::min(run.z, z_last));
+    }
+    sc.runs.push_back(run);
+  }
+  sc.intervals = std::move(hits.intervals);
+}
+
+long FloorToLong(double x) {  // static_cast<long>(std::floor(x)) without a libm call.
+  const auto t = static_cast<long>(x);
+  return static_cast<double>(t) > x ? t - 1 : t;
+}
+
+// Colours of the varying runs (floor checker, object tops) for the last depth seen: along an
+// image row the depth of a floor or a top barely changes, so the shading is mostly reused.
+struct ShadeMemo {
+  float z = std::numeric_limits<float>::quiet_NaN();
+  std::int32_t key = 0;
+  std::array<std::uint8_t, 3> odd{}, even{};
+
+  void Update(float run_z, std::int32_t instance, const std::vector<Rgb>& colors) {
+    if (run_z == z && instance == key) return;
+    z = run_z;
+    key = instance;
+    const double shade = ShadeFactor(run_z);
+    if (instance == kInstanceFloor) {
+      odd = Bytes(kFloorOdd, shade);
+      even = Bytes(kFloorEven, shade);
+    } else {
+      odd = even = Bytes(colors[static_cast<std::size_t>(instance)], shade);
+    }
+  }
+};
+
+// Floor: a faint 0.5 m checker in world coordinates, so that motion and distance read.
+bool FloorOdd(const Pose2& pose, double cos_yaw, double sin_yaw, double xc, double z) {
+  const double lateral = -xc * z;
+  const double wx = pose.x + z * cos_yaw - lateral * sin_yaw;
+  const double wy = pose.y + z * sin_yaw + lateral * cos_yaw;
+  return ((FloorToLong(wx * 2) + FloorToLong(wy * 2)) & 1) != 0;
+}
+
+// Fills the frame row by row from the columns' runs (sc.cursor holds each column's first run).
+template <bool kColor, bool kRange>
+void FillRows(const FrameSetup& fs, RenderScratch& sc, const FrameTargets& t) {
+  const auto w = static_cast<std::size_t>(fs.cam.width);
+  const auto h = static_cast<std::size_t>(fs.cam.height);
+  const double cos_yaw = std::cos(fs.pose.yaw);
+  const double sin_yaw = std::sin(fs.pose.yaw);
+  ShadeMemo memo;
+  for (std::size_t v = 0; v < h; ++v) {
+    const double yc = sc.yc[v];
+    const int vi = static_cast<int>(v);
+    const std::size_t row = v * w;
+    for (std::size_t u = 0; u < w; ++u) {
+      std::size_t k = sc.cursor[u];
+      while (vi >= sc.runs[k].v_end) ++k;
+      sc.cursor[u] = k;
+      const Run& run = sc.runs[k];
+      float z = run.z;
+      float depth = run.depth;
+      if (run.varying) {
+        z = RunZ(run.num, sc.cos_a[u], yc);
+        depth = std::clamp(z, fs.lo, fs.hi);
+      }
+      t.depth[row + u] = depth;
+      t.instance[row + u] = run.instance;
+      if constexpr (kRange) t.range[row + u] = z;
+      if constexpr (kColor) {
+        const std::array<std::uint8_t, 3>* c = &run.rgb;
+        if (run.varying) {
+          memo.Update(z, run.instance, fs.colors);
+          const bool odd = run.surface == kFloor &&
+                           FloorOdd(fs.pose, cos_yaw, sin_yaw, sc.xc[u], static_cast<double>(z));
+          c = odd ? &memo.odd : &memo.even;
+        }
+        std::uint8_t* px = t.rgb + 3 * (row + u);
+        px[0] = (*c)[0];
+        px[1] = (*c)[1];
+        px[2] = (*c)[2];
+      }
+    }
+  }
+}
+
+// Renders one frame into the caller's buffers (see FrameTargets).
+void RenderFrame(const FrameSetup& fs, const FrameTargets& t) {
+  RenderScratch& sc = ThreadScratch();
+  const CameraIntrinsics k = MakeIntrinsics(fs.cam);
+  const auto w = static_cast<std::size_t>(fs.cam.width);
+  const auto h = static_cast<std::size_t>(fs.cam.height);
+  sc.yc.resize(h);
+  for (std::size_t v = 0; v < h; ++v) sc.yc[v] = (static_cast<double>(v) + 0.5 - k.cy) / k.fy;
+  sc.xc.resize(w);
+  sc.cos_a.resize(w);
+  sc.cursor.resize(w);
+  for (std::size_t u = 0; u < w; ++u) {
+    sc.xc[u] = (static_cast<double>(u) + 0.5 - k.cx) / k.fx;
+    sc.cos_a[u] = 1.0 / std::sqrt(1.0 + sc.xc[u] * sc.xc[u]);
+  }
+  if (t.stats != nullptr) t.stats->assign(fs.world.scene().objects.size(), ObjectPixels{});
+  sc.runs.clear();
+  for (std::size_t u = 0; u < w; ++u) {
+    sc.cursor[u] = sc.runs.size();
+    ColumnRuns(fs, sc, static_cast<int>(u), t.stats);
+  }
+  if (t.rgb != nullptr) {
+    if (t.range != nullptr) {
+      FillRows<true, true>(fs, sc, t);
+    } else {
+      FillRows<true, false>(fs, sc, t);
+    }
+  } else if (t.range != nullptr) {
+    FillRows<false, true>(fs, sc, t);
+  } else {
+    FillRows<false, false>(fs, sc, t);
+  }
+}
+
+FrameSetup MakeSetup(const World& world, const Pose2& pose, const CameraConfig& cam, bool color) {
   const GridFrame& f = world.frame();
-  const double res = f.resolution_m;
-  // Grid coordinates: gx to the right (columns), gy up (rows counted from the bottom).
-  const double px = (pose.x - f.origin.x) / res;
-  const double py = (pose.y - f.origin.y) / res;
-  // Column-major scratch (each column is written contiguously), transposed at the end.
-  const auto rows_px = static_cast<std::size_t>(cam.height);
-  // Thread-local so that large frames do not page-fault fresh allocations every step.
-  thread_local std::vector<float> zc;
-  thread_local std::vector<std::int32_t> ic;
-  thread_local std::vector<std::uint8_t> sc;
-  thread_local std::vector<double> row_yc;
-  zc.resize(n);
-  ic.resize(n);
-  sc.resize(want_surface ? n : 0);
-  row_yc.resize(rows_px);
-  for (int v = 0; v < cam.height; ++v)
-    row_yc[static_cast<std::size_t>(v)] = (v + 0.5 - k.cy) / k.fy;
-
-  for (int u = 0; u < cam.width; ++u) {
-    const double xc = (u + 0.5 - k.cx) / k.fx;
-    const double theta = pose.yaw - std::atan(xc);
-    const double cos_a = 1.0 / std::sqrt(1.0 + xc * xc);
-    const double r_max = cam.max_depth_m / cos_a + res;  // Farther hits clip to max anyway.
-    const ColumnHits hits = TraceColumn(world, px, py, std::cos(theta), std::sin(theta), r_max);
-    const std::size_t col_base = static_cast<std::size_t>(u) * rows_px;
-    for (int v = 0; v < cam.height; ++v) {
-      const double yc = row_yc[static_cast<std::size_t>(v)];  // > 0: below the optical axis.
-      const PixelHit hit = ShadePixel(hits, cos_a * yc, cam.height_m, r_max);
-      const std::size_t p = col_base + static_cast<std::size_t>(v);
-      zc[p] = static_cast<float>(hit.range * cos_a);
-      ic[p] = hit.instance;
-      if (want_surface) sc[p] = hit.surface;
-    }
-  }
-  return TransposeColumns({zc, ic, sc}, cam, want_surface, want_clamped);
+  return FrameSetup{world,
+                    cam,
+                    world.object_colors(),
+                    pose,
+                    (pose.x - f.origin.x) / f.resolution_m,
+                    (pose.y - f.origin.y) / f.resolution_m,
+                    static_cast<float>(cam.min_depth_m),
+                    static_cast<float>(cam.max_depth_m),
+                    color};
 }
 
-namespace {
+std::size_t PixelCount(const CameraConfig& cam) {
+  return static_cast<std::size_t>(cam.width) * static_cast<std::size_t>(cam.height);
+}
 
 // Object colours: the object's "color" attribute if it names a known colour, else a colour
 // hashed from its category (stable across runs and platforms).
@@ -567,70 +817,156 @@ Rgb CategoryColor(const std::string& category) {
           static_cast<double>(60 + ((h >> 16) & 0x7f))};
 }
 
-// The colour of one pixel before distance shading, and its shading factor.
-struct Shaded {
-  Rgb c;
-  double shade;
+// ---- detector model
+
+// Detections written into a recycled vector: its slots keep their category and mask capacity.
+class DetectionSlots {
+ public:
+  explicit DetectionSlots(std::vector<Detection> reuse) : out_(std::move(reuse)) {}
+  // A cleared slot; it is part of the result once Keep() is called.
+  Detection& Next() {
+    if (n_ == out_.size()) out_.emplace_back();
+    Detection& d = out_[n_];
+    std::string category = std::move(d.category);
+    std::vector<std::uint8_t> mask = std::move(d.mask);
+    d = Detection{};
+    d.category = std::move(category);
+    d.mask = std::move(mask);
+    return d;
+  }
+  void Keep() { ++n_; }
+  std::vector<Detection> Take() {
+    out_.resize(n_);
+    return std::move(out_);
+  }
+
+ private:
+  std::vector<Detection> out_;
+  std::size_t n_ = 0;
 };
 
-// Floor: a faint 0.5 m checker in world coordinates, so that motion and distance read.
-Rgb FloorColor(const Pose2& pose, double cos_yaw, double sin_yaw, double xc, double z) {
-  const double lateral = -xc * z;
-  const double wx = pose.x + z * cos_yaw - lateral * sin_yaw;
-  const double wy = pose.y + z * sin_yaw + lateral * cos_yaw;
-  const bool odd =
-      ((static_cast<long>(std::floor(wx * 2)) + static_cast<long>(std::floor(wy * 2))) & 1) != 0;
-  return odd ? Rgb{186, 160, 122} : Rgb{196, 170, 132};
+// A confused category: the j-th of the categories other than `category`, j drawn from u_pick.
+const std::string& OtherCategory(const std::vector<std::string>& categories,
+                                 const std::string& category, double u_pick) {
+  std::size_t j = static_cast<std::size_t>(u_pick * static_cast<double>(categories.size() - 1));
+  j = std::min(j, categories.size() - 2);
+  const auto others = static_cast<std::size_t>(std::count_if(
+      categories.begin(), categories.end(), [&](const std::string& c) { return c != category; }));
+  if (others == 0) return category;
+  j = std::min(j, others - 1);
+  for (const std::string& c : categories) {
+    if (c == category) continue;
+    if (j == 0) return c;
+    --j;
+  }
+  return category;  // Not reached.
 }
 
-std::uint8_t ToByte(double v) { return static_cast<std::uint8_t>(std::clamp(v, 0.0, 255.0)); }
-
-// Shades a raw frame (surface, instance and unclipped z) into RGB: object colours by index,
-// floor checker, two wall tones (by face orientation), pale fog where nothing is in range; every
-// surface darkens with distance (to 45% at 8 m), object sides a further 15%.
-Image ShadeColor(const RawFrame& raw, const Pose2& pose, const CameraConfig& camera,
-                 const std::vector<Rgb>& object_colors) {
-  Image img;
-  img.width = camera.width;
-  img.height = camera.height;
-  img.channels = 3;
-  img.pixels.resize(img.size_bytes());
-  const CameraIntrinsics k = MakeIntrinsics(camera);
-  const double cos_yaw = std::cos(pose.yaw);
-  const double sin_yaw = std::sin(pose.yaw);
-  const auto w = static_cast<std::size_t>(camera.width);
-  std::vector<double> col_xc(w);
-  for (std::size_t u = 0; u < w; ++u) col_xc[u] = (static_cast<double>(u) + 0.5 - k.cx) / k.fx;
-  const std::size_t n = w * static_cast<std::size_t>(camera.height);
-  for (std::size_t p = 0; p < n; ++p) {
-    const double z = raw.z[p];
-    Shaded s{{250, 250, 252}, std::isfinite(z) ? 1.0 - 0.55 * std::min(z / 8.0, 1.0) : 1.0};
-    switch (raw.surface[p]) {
-      case kFloor:
-        s.c = FloorColor(pose, cos_yaw, sin_yaw, col_xc[p % w], z);
-        break;
-      case kWallX:
-        s.c = {225, 222, 210};
-        break;
-      case kWallY:
-        s.c = {200, 197, 186};
-        break;
-      case kObjSide:
-        s.c = object_colors[static_cast<std::size_t>(raw.instance[p])];
-        s.shade *= 0.85;
-        break;
-      case kObjTop:
-        s.c = object_colors[static_cast<std::size_t>(raw.instance[p])];
-        break;
-      default:  // Nothing in range: pale "fog".
-        s.shade = 1.0;
-        break;
-    }
-    img.pixels[3 * p + 0] = ToByte(s.c.r * s.shade);
-    img.pixels[3 * p + 1] = ToByte(s.c.g * s.shade);
-    img.pixels[3 * p + 2] = ToByte(s.c.b * s.shade);
+// Ground-truth mask of object k inside the detection's box.
+void FillMask(Detection& d, const std::int32_t* instance, int w, std::int32_t k) {
+  const auto bw = static_cast<std::size_t>(d.x1 - d.x0);
+  d.mask.assign(bw * static_cast<std::size_t>(d.y1 - d.y0), 0);
+  for (int v = d.y0; v < d.y1; ++v) {
+    const std::int32_t* src = instance + static_cast<std::size_t>(v) * static_cast<std::size_t>(w);
+    std::uint8_t* dst = d.mask.data() + static_cast<std::size_t>(v - d.y0) * bw;
+    for (int u = d.x0; u < d.x1; ++u) dst[u - d.x0] = src[u] == k ? 1 : 0;
   }
-  return img;
+}
+
+// False positives: Poisson count, random box, random category, low-ish score.
+void AddFalsePositives(const DetectorConfig& cfg, const std::vector<std::string>& categories, int w,
+                       int h, Rng& rng, DetectionSlots& out) {
+  if (!(cfg.false_positive_rate > 0) || categories.empty()) return;
+  const int count = rng.Poisson(cfg.false_positive_rate);
+  for (int i = 0; i < count; ++i) {
+    const std::size_t pick =
+        std::min(categories.size() - 1,
+                 static_cast<std::size_t>(rng.Uniform() * static_cast<double>(categories.size())));
+    const int bw = std::max(1, static_cast<int>(w * (0.05 + 0.25 * rng.Uniform())));
+    const int bh = std::max(1, static_cast<int>(h * (0.05 + 0.25 * rng.Uniform())));
+    const int x0 = std::min(w - bw, static_cast<int>(rng.Uniform() * (w - bw + 1)));
+    const int y0 = std::min(h - bh, static_cast<int>(rng.Uniform() * (h - bh + 1)));
+    const auto score = static_cast<float>(0.3 + 0.4 * rng.Uniform());
+    if (score < cfg.min_score) continue;
+    Detection& d = out.Next();
+    d.category = categories[pick];
+    d.x0 = x0;
+    d.y0 = y0;
+    d.x1 = x0 + bw;
+    d.y1 = y0 + bh;
+    d.score = score;
+    d.mask.assign(static_cast<std::size_t>(bw) * static_cast<std::size_t>(bh), 1);
+    out.Keep();
+  }
+}
+
+// The detector model on a frame's object statistics and instance buffer (w x h).
+std::vector<Detection> DetectFrom(const World& world, const std::vector<ObjectPixels>& stats,
+                                  const std::int32_t* instance, int w, int h, std::uint64_t seed,
+                                  std::vector<Detection> reuse) {
+  const DetectorConfig& cfg = world.config().detector;
+  const std::vector<std::string>& categories = world.detector_categories();
+  Rng rng(seed);
+  DetectionSlots out(std::move(reuse));
+  for (std::size_t k = 0; k < stats.size(); ++k) {
+    const ObjectPixels& s = stats[k];
+    if (s.pixels < cfg.min_pixels) continue;
+    if (s.min_range > cfg.max_range_m) continue;
+    // Draw every random number for every candidate, so that rates do not couple.
+    const double u_miss = rng.Uniform();
+    const double u_conf = rng.Uniform();
+    const double u_pick = rng.Uniform();
+    const double u_score = rng.Uniform();
+    if (u_miss < cfg.miss_rate) continue;
+    // Larger, nearer objects score higher.
+    const double area_frac = static_cast<double>(s.pixels) / (static_cast<double>(w) * h);
+    const auto score = static_cast<float>(
+        std::clamp(0.55 + 0.25 * u_score + 0.2 * std::min(1.0, area_frac * 20.0), 0.0, 1.0));
+    if (score < cfg.min_score) continue;
+    Detection& d = out.Next();
+    const std::string& category = world.scene().objects[k].category;
+    d.category = u_conf < cfg.confusion_rate && categories.size() > 1
+                     ? OtherCategory(categories, category, u_pick)
+                     : category;
+    d.x0 = s.x0;
+    d.y0 = s.y0;
+    d.x1 = s.x1;
+    d.y1 = s.y1;
+    d.score = score;
+    FillMask(d, instance, w, static_cast<std::int32_t>(k));
+    out.Keep();
+  }
+  AddFalsePositives(cfg, categories, w, h, rng, out);
+  return out.Take();
+}
+
+// This thread's last frame rendered for the detector model: the instance buffer and object
+// statistics of one (world, pose, camera). Simulator::Observe leaves it, so that a Detector
+// asking about the frame just observed (SeededDetector) does not render it again.
+struct LastFrame {
+  std::uint64_t world_id = 0;  // 0: none yet.
+  Pose2 pose;
+  CameraConfig camera;
+  std::vector<std::int32_t> instance;
+  std::vector<ObjectPixels> stats;
+  std::vector<float> depth;  // Scratch for renders that only the detector needs.
+
+  bool Matches(std::uint64_t id, const Pose2& p, const CameraConfig& c) const {
+    return world_id == id && pose.x == p.x && pose.y == p.y && pose.yaw == p.yaw &&
+           camera.width == c.width && camera.height == c.height && camera.hfov_deg == c.hfov_deg &&
+           camera.height_m == c.height_m && camera.min_depth_m == c.min_depth_m &&
+           camera.max_depth_m == c.max_depth_m;
+  }
+  void Set(std::uint64_t id, const Pose2& p, const CameraConfig& c) {
+    world_id = id;
+    pose = p;
+    camera = c;
+  }
+};
+
+LastFrame& ThreadLastFrame() {
+  thread_local LastFrame last;
+  return last;
 }
 
 }  // namespace
@@ -652,117 +988,68 @@ std::vector<Rgb> ObjectColors(const Scene& scene) {
 RenderedFrame World::Render(const Pose2& pose) const { return Render(pose, config_.camera); }
 
 RenderedFrame World::Render(const Pose2& pose, const CameraConfig& camera, bool color) const {
-  RawFrame raw = RenderRaw(*this, pose, camera, color, true);
-  RenderedFrame frame;
-  if (color) frame.rgb = ShadeColor(raw, pose, camera, object_colors_);
+  return Render(pose, camera, color, RenderedFrame{});
+}
+
+RenderedFrame World::Render(const Pose2& pose, const CameraConfig& camera, bool color,
+                            RenderedFrame reuse) const {
+  RenderedFrame frame = std::move(reuse);
+  const std::size_t n = PixelCount(camera);
   frame.depth.width = camera.width;
   frame.depth.height = camera.height;
-  frame.depth.depth_m = std::move(raw.clamped);  // Habitat: np.clip(depth, min, max).
+  frame.depth.depth_m.resize(n);
   frame.instance.rows = camera.height;
   frame.instance.cols = camera.width;
-  frame.instance.data = std::move(raw.instance);
-  frame.range_m = std::move(raw.z);
+  frame.instance.data.resize(n);
+  frame.range_m.resize(n);
+  frame.rgb.width = color ? camera.width : 0;
+  frame.rgb.height = color ? camera.height : 0;
+  frame.rgb.channels = 3;
+  frame.rgb.pixels.resize(frame.rgb.size_bytes());
+  RenderFrame(MakeSetup(*this, pose, camera, color),
+              {.depth = frame.depth.depth_m.data(),
+               .instance = frame.instance.data.data(),
+               .range = frame.range_m.data(),
+               .rgb = color ? frame.rgb.pixels.data() : nullptr});
   return frame;
 }
 
 Image World::RenderColor(const Pose2& pose, const CameraConfig& camera) const {
-  const RawFrame raw = RenderRaw(*this, pose, camera, true, false);
-  return ShadeColor(raw, pose, camera, object_colors_);
+  return Render(pose, camera, true).rgb;
 }
 
 // ---------------------------------------------------------------- detector
 
 std::vector<Detection> World::Detect(const RenderedFrame& frame, std::uint64_t seed) const {
-  const DetectorConfig& cfg = config_.detector;
   const int w = frame.instance.cols, h = frame.instance.rows;
-  struct Stats {
-    int pixels = 0;
-    int x0 = 1 << 30, y0 = 1 << 30, x1 = -1, y1 = -1;
-    float min_range = std::numeric_limits<float>::infinity();
-  };
-  std::vector<Stats> stats(scene_->objects.size());
+  std::vector<ObjectPixels> stats(scene_->objects.size());
   for (int v = 0; v < h; ++v) {
     for (int u = 0; u < w; ++u) {
       const std::size_t p =
           static_cast<std::size_t>(v) * static_cast<std::size_t>(w) + static_cast<std::size_t>(u);
       const std::int32_t id = frame.instance.data[p];
-      if (id < 0) continue;
-      Stats& s = stats[static_cast<std::size_t>(id)];
-      ++s.pixels;
-      s.x0 = std::min(s.x0, u);
-      s.y0 = std::min(s.y0, v);
-      s.x1 = std::max(s.x1, u + 1);
-      s.y1 = std::max(s.y1, v + 1);
-      s.min_range = std::min(s.min_range, frame.range_m[p]);
+      if (id >= 0) stats[static_cast<std::size_t>(id)].Add(u, v, v + 1, frame.range_m[p]);
     }
   }
-  Rng rng(seed);
-  std::vector<Detection> out;
-  for (std::size_t k = 0; k < stats.size(); ++k) {
-    const Stats& s = stats[k];
-    if (s.pixels < cfg.min_pixels) continue;
-    if (s.min_range > cfg.max_range_m) continue;
-    // Draw every random number for every candidate, so that rates do not couple.
-    const double u_miss = rng.Uniform();
-    const double u_conf = rng.Uniform();
-    const double u_pick = rng.Uniform();
-    const double u_score = rng.Uniform();
-    if (u_miss < cfg.miss_rate) continue;
-    Detection d;
-    d.category = scene_->objects[k].category;
-    if (u_conf < cfg.confusion_rate && categories_.size() > 1) {
-      std::size_t j =
-          static_cast<std::size_t>(u_pick * static_cast<double>(categories_.size() - 1));
-      j = std::min(j, categories_.size() - 2);
-      std::vector<std::string> others;
-      for (const auto& c : categories_) {
-        if (c != d.category) others.push_back(c);
-      }
-      d.category = others[std::min(j, others.size() - 1)];
-    }
-    d.x0 = s.x0;
-    d.y0 = s.y0;
-    d.x1 = s.x1;
-    d.y1 = s.y1;
-    // Larger, nearer objects score higher.
-    const double area_frac = static_cast<double>(s.pixels) / (static_cast<double>(w) * h);
-    d.score = static_cast<float>(
-        std::clamp(0.55 + 0.25 * u_score + 0.2 * std::min(1.0, area_frac * 20.0), 0.0, 1.0));
-    if (d.score < cfg.min_score) continue;
-    const int bw = d.x1 - d.x0, bh = d.y1 - d.y0;
-    d.mask.assign(static_cast<std::size_t>(bw) * static_cast<std::size_t>(bh), 0);
-    for (int v = d.y0; v < d.y1; ++v) {
-      for (int u = d.x0; u < d.x1; ++u) {
-        if (frame.instance.data[static_cast<std::size_t>(v) * static_cast<std::size_t>(w) +
-                                static_cast<std::size_t>(u)] == static_cast<std::int32_t>(k)) {
-          d.mask[static_cast<std::size_t>(v - d.y0) * static_cast<std::size_t>(bw) +
-                 static_cast<std::size_t>(u - d.x0)] = 1;
-        }
-      }
-    }
-    out.push_back(std::move(d));
+  return DetectFrom(*this, stats, frame.instance.data.data(), w, h, seed, {});
+}
+
+std::vector<Detection> World::DetectAt(const Pose2& pose, std::uint64_t seed,
+                                       std::vector<Detection> reuse) const {
+  LastFrame& last = ThreadLastFrame();
+  const CameraConfig& camera = config_.camera;
+  if (!last.Matches(id_, pose, camera)) {
+    const std::size_t n = PixelCount(camera);
+    last.world_id = 0;
+    last.depth.resize(n);
+    last.instance.resize(n);
+    RenderFrame(
+        MakeSetup(*this, pose, camera, false),
+        {.depth = last.depth.data(), .instance = last.instance.data(), .stats = &last.stats});
+    last.Set(id_, pose, camera);
   }
-  // False positives: Poisson count, random box, random category, low-ish score.
-  if (cfg.false_positive_rate > 0 && !categories_.empty()) {
-    const int count = rng.Poisson(cfg.false_positive_rate);
-    for (int i = 0; i < count; ++i) {
-      Detection d;
-      d.category = categories_[std::min(
-          categories_.size() - 1,
-          static_cast<std::size_t>(rng.Uniform() * static_cast<double>(categories_.size())))];
-      const int bw = std::max(1, static_cast<int>(w * (0.05 + 0.25 * rng.Uniform())));
-      const int bh = std::max(1, static_cast<int>(h * (0.05 + 0.25 * rng.Uniform())));
-      d.x0 = std::min(w - bw, static_cast<int>(rng.Uniform() * (w - bw + 1)));
-      d.y0 = std::min(h - bh, static_cast<int>(rng.Uniform() * (h - bh + 1)));
-      d.x1 = d.x0 + bw;
-      d.y1 = d.y0 + bh;
-      d.score = static_cast<float>(0.3 + 0.4 * rng.Uniform());
-      d.mask.assign(static_cast<std::size_t>(bw) * static_cast<std::size_t>(bh), 1);
-      if (d.score < cfg.min_score) continue;
-      out.push_back(std::move(d));
-    }
-  }
-  return out;
+  return DetectFrom(*this, last.stats, last.instance.data(), camera.width, camera.height, seed,
+                    std::move(reuse));
 }
 
 // ---------------------------------------------------------------- simulator
@@ -780,17 +1067,40 @@ void Simulator::Reset(const Pose2& start) {
   path_length_m_ = 0.0;
 }
 
-Observation Simulator::Observe() const {
-  Observation obs;
+Observation Simulator::Observe() const { return Observe(Observation{}); }
+
+Observation Simulator::Observe(Observation reuse) const {
+  Observation obs = std::move(reuse);
+  const SimConfig& config = world_->config();
+  const CameraConfig& camera = config.camera;
+  const std::size_t n = PixelCount(camera);
   obs.step = steps_;
   obs.pose = pose_;
-  obs.intrinsics = MakeIntrinsics(world_->config().camera);
-  RenderedFrame frame = world_->Render(pose_, world_->config().camera, world_->config().color);
-  obs.rgb = std::move(frame.rgb);
-  if (world_->config().detections) {
-    obs.detections = world_->Detect(frame, MixSeed(seed_, static_cast<std::uint64_t>(steps_)));
+  obs.intrinsics = MakeIntrinsics(camera);
+  obs.depth.width = camera.width;
+  obs.depth.height = camera.height;
+  obs.depth.depth_m.resize(n);
+  obs.rgb.width = config.color ? camera.width : 0;
+  obs.rgb.height = config.color ? camera.height : 0;
+  obs.rgb.channels = 3;
+  obs.rgb.pixels.resize(obs.rgb.size_bytes());
+  // The instance buffer goes to this thread's last frame, for the detector model here and for
+  // a SeededDetector asked about this observation.
+  LastFrame& last = ThreadLastFrame();
+  last.world_id = 0;
+  last.instance.resize(n);
+  RenderFrame(MakeSetup(*world_, pose_, camera, config.color),
+              {.depth = obs.depth.depth_m.data(),
+               .instance = last.instance.data(),
+               .rgb = config.color ? obs.rgb.pixels.data() : nullptr,
+               .stats = &last.stats});
+  last.Set(world_->id_, pose_, camera);
+  if (config.detections) {
+    obs.detections = world_->DetectAt(pose_, MixSeed(seed_, static_cast<std::uint64_t>(steps_)),
+                                      std::move(obs.detections));
+  } else {
+    obs.detections.clear();
   }
-  obs.depth = std::move(frame.depth);
   obs.last_action_collided = last_collided_;
   return obs;
 }

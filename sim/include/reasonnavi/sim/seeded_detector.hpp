@@ -2,9 +2,10 @@
 //
 // The simulator's seeded detection model (World::Detect: instance buffer, misses, confusions,
 // false positives, scores) behind core's Detector interface, so that the executor asks a
-// Detector in the simulator as it would on a robot. It renders the instance buffer again at the
-// frame's pose; with the simulator's seed a frame from Simulator::Observe gets exactly the
-// detections Observe puts in Observation::detections (deterministic in seed and frame.step).
+// Detector in the simulator as it would on a robot. It runs World::DetectAt at the frame's pose:
+// the instance buffer that Simulator::Observe just rendered on this thread is reused, another
+// pose is rendered again. With the simulator's seed a frame from Simulator::Observe gets exactly
+// the detections Observe puts in Observation::detections (deterministic in seed and frame.step).
 // Masks are the ground-truth instance masks.
 //
 // Example:

@@ -13,7 +13,12 @@
 // Rendering: for each image column one 2D ray is cast through the grid (Amanatides & Woo
 // 1987 voxel traversal), collecting object intervals (entry/exit distance, height) up to the
 // first wall; each pixel of the column then takes the nearest of floor, object side, object top
-// and wall hit. Walls are full height; there is no ceiling.
+// and wall hit. Walls are full height; there is no ceiling. The pixels of a column are resolved
+// in runs of rows that see one surface (cut where one of the pixel's comparisons flips), so the
+// per-pixel work is a depth division on floors and object tops and a store elsewhere.
+//
+// Buffers: Render and Observe take a frame/observation to recycle (`obs = sim.Observe(
+// std::move(obs))`): a step of the same camera then allocates nothing (scratch is per thread).
 //
 // Example:
 //   RN_ASSIGN_OR_RETURN(World world, World::Build(scene, SimConfig{}));
@@ -21,6 +26,7 @@
 //   sim.Reset({.x = 1.0, .y = 2.0, .yaw = 0.0});
 //   Observation obs = sim.Observe();
 //   StepOutcome out = sim.Step(Action::kMoveForward);
+//   obs = sim.Observe(std::move(obs));  // Reuses obs's buffers.
 #pragma once
 
 #include <cstdint>
@@ -143,14 +149,29 @@ class World {
   // camera.height_m). The colour pass shades the same rays, so its cost is the shading only.
   RenderedFrame Render(const Pose2& pose) const;
   RenderedFrame Render(const Pose2& pose, const CameraConfig& camera, bool color = false) const;
+  // The same, written into `reuse`'s buffers (their capacity is kept; fields are overwritten).
+  RenderedFrame Render(const Pose2& pose, const CameraConfig& camera, bool color,
+                       RenderedFrame reuse) const;
   // First-person colour view (RGB): object colours (ObjectColors), distance shading, a floor
   // checker and two wall tones. The same image as Render(pose, camera, true).rgb.
   Image RenderColor(const Pose2& pose, const CameraConfig& camera) const;
   // The detector model on a frame. Deterministic in (`seed`, frame content).
   std::vector<Detection> Detect(const RenderedFrame& frame, std::uint64_t seed) const;
+  // The detector model on the world camera's frame at `pose` (the same detections as
+  // Detect(Render(pose), seed)). The instance buffer is not rendered again when this thread's
+  // last render for the detector (Simulator::Observe's, or the last DetectAt's) was of this world,
+  // pose and camera. Detections are written into `reuse`'s slots.
+  std::vector<Detection> DetectAt(const Pose2& pose, std::uint64_t seed,
+                                  std::vector<Detection> reuse = {}) const;
+  // The colour of each object (ObjectColors) and the categories the detector model confuses
+  // and invents (DetectorConfig::categories, else the scene's).
+  const std::vector<Rgb>& object_colors() const { return object_colors_; }
+  const std::vector<std::string>& detector_categories() const { return categories_; }
 
  private:
+  friend class Simulator;
   World() = default;
+  std::uint64_t id_ = 0;  // Unique per Build (copies and moves share it): keys the render cache.
   std::shared_ptr<const Scene> scene_;
   SimConfig config_;
   GridFrame frame_;
@@ -177,8 +198,12 @@ class Simulator {
   // Precondition-free: a start that is not navigable is accepted (tests use it), but moves
   // from it are collisions until the agent is on navigable ground.
   void Reset(const Pose2& start);
-  // Renders depth, runs the detector (if enabled) and fills the observation.
+  // Renders depth (+ colour if enabled), runs the detector (if enabled) and fills the
+  // observation. The second form writes into `reuse`'s buffers (depth, rgb, detections and
+  // their masks keep their capacity): with the same camera it allocates nothing once the
+  // detections' count and sizes have been seen.
   Observation Observe() const;
+  Observation Observe(Observation reuse) const;
   // Applies the action. After done, further steps are ignored (done stays true).
   StepOutcome Step(Action action);
 
