@@ -1,6 +1,8 @@
 // Simulator figures (Google Benchmark): step time (depth render + detections, with the colour
-// image on and off: the label gives colour-on / colour-off of the same size in this run) at
-// 160x120 and 640x480, the seeded detector as a core Detector (its own instance render),
+// image on and off, recycling the observation's buffers: `obs = sim.Observe(std::move(obs))`)
+// at 160x120 and 640x480 against a baseline in the same run (a plain copy of one frame's
+// buffers: depth, instance, rgb; the label gives step / copy and colour-on / colour-off), the
+// seeded detector as a core Detector (reusing the step's instance buffer),
 // episodes/s with oracle-path on 2 threads, and the grid shortest path on the largest
 // Moving AI map against a plain Dijkstra baseline (std::priority_queue, doubles) in the same run.
 //
@@ -9,12 +11,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
 #include <limits>
 #include <map>
 #include <queue>
+#include <string>
 #include <vector>
 
 #include "reasonnavi/sim/evaluation.hpp"
@@ -38,6 +42,45 @@ std::map<std::int64_t, double>& ColourOffSeconds() {
   return m;
 }
 
+// CPU time of the frame-copy baseline of each width.
+std::map<std::int64_t, double>& FrameCopySeconds() {
+  static std::map<std::int64_t, double> m;
+  return m;
+}
+
+double CpuSecondsSince(std::clock_t c0, const benchmark::State& state) {
+  return static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC /
+         static_cast<double>(std::max<std::int64_t>(1, state.iterations()));
+}
+
+// Baseline: copy one frame's buffers (float depth, int32 instance, 3-byte rgb), as a renderer
+// that only wrote its output once would at least cost.
+void BM_SimStep_Baseline_FrameCopy(benchmark::State& state) {
+  const auto n = static_cast<std::size_t>(state.range(0) * state.range(1));
+  const std::vector<float> depth(n, 1.5F);
+  const std::vector<std::int32_t> instance(n, -2);
+  const std::vector<std::uint8_t> rgb(3 * n, 200);
+  std::vector<float> depth_out(n);
+  std::vector<std::int32_t> instance_out(n);
+  std::vector<std::uint8_t> rgb_out(3 * n);
+  const std::clock_t c0 = std::clock();
+  for (auto _ : state) {
+    std::copy(depth.begin(), depth.end(), depth_out.begin());
+    std::copy(instance.begin(), instance.end(), instance_out.begin());
+    std::copy(rgb.begin(), rgb.end(), rgb_out.begin());
+    benchmark::DoNotOptimize(depth_out.data());
+    benchmark::DoNotOptimize(instance_out.data());
+    benchmark::DoNotOptimize(rgb_out.data());
+    benchmark::ClobberMemory();
+  }
+  FrameCopySeconds()[state.range(0)] = CpuSecondsSince(c0, state);
+  state.SetLabel(std::to_string(state.range(0)) + "x" + std::to_string(state.range(1)));
+}
+BENCHMARK(BM_SimStep_Baseline_FrameCopy)
+    ->Args({160, 120})
+    ->Args({640, 480})
+    ->Unit(benchmark::kMicrosecond);
+
 void BM_SimStep(benchmark::State& state) {
   rs::SimConfig config;
   config.camera.width = static_cast<int>(state.range(0));
@@ -50,16 +93,21 @@ void BM_SimStep(benchmark::State& state) {
   sim.Reset(ep->start);
   int i = 0;
   const std::clock_t c0 = std::clock();
+  reasonnavi::Observation obs;
   for (auto _ : state) {
-    reasonnavi::Observation obs = sim.Observe();  // Depth (+ colour) render + detector.
+    obs = sim.Observe(std::move(obs));  // Depth (+ colour) render + detector.
     benchmark::DoNotOptimize(obs.depth.depth_m.data());
     sim.Step((i++ % 4 == 3) ? reasonnavi::Action::kMoveForward : reasonnavi::Action::kTurnLeft);
     if (sim.done()) sim.Reset(ep->start);
   }
-  const double per_step = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC /
-                          static_cast<double>(std::max<std::int64_t>(1, state.iterations()));
+  const double per_step = CpuSecondsSince(c0, state);
   std::string label = std::to_string(config.camera.width) + "x" +
                       std::to_string(config.camera.height) + (config.color ? " colour" : " depth");
+  if (auto it = FrameCopySeconds().find(state.range(0)); it != FrameCopySeconds().end()) {
+    char ratio[48];
+    std::snprintf(ratio, sizeof ratio, " %.1fx frame copy", per_step / it->second);
+    label += ratio;
+  }
   auto& off = ColourOffSeconds();
   if (!config.color) {
     off[state.range(0)] = per_step;
@@ -78,8 +126,8 @@ BENCHMARK(BM_SimStep)
     ->Unit(benchmark::kMicrosecond);
 
 // The seeded detector asked through core's Detector interface (as the executor does): it
-// renders the instance buffer again at the frame's pose. Label: its cost as a fraction of a
-// colour step of the same size measured in the same loop.
+// reuses the instance buffer Observe rendered at the frame's pose. Label: its cost as a
+// fraction of a colour step of the same size measured in the same loop.
 void BM_SeededDetector(benchmark::State& state) {
   rs::SimConfig config;
   config.camera.width = static_cast<int>(state.range(0));
@@ -93,9 +141,10 @@ void BM_SeededDetector(benchmark::State& state) {
   sim.Reset(ep->start);
   int i = 0;
   double observe_s = 0.0, detect_s = 0.0;
+  reasonnavi::Observation obs;
   for (auto _ : state) {
     const std::clock_t c0 = std::clock();
-    reasonnavi::Observation obs = sim.Observe();
+    obs = sim.Observe(std::move(obs));
     const std::clock_t c1 = std::clock();
     auto found = detector.Detect(obs);
     const std::clock_t c2 = std::clock();

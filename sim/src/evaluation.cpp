@@ -91,7 +91,7 @@ EpisodeResult RunEpisode(const World& world, const Episode& episode, Agent& agen
       if (reporter != nullptr) {
         if (auto w = reporter->chosen_waypoint()) r.waypoint = w;
       }
-      if (!sim.done()) obs = sim.Observe();
+      if (!sim.done()) obs = sim.Observe(std::move(obs));  // Recycles the frame buffers.
     }
     if (reporter != nullptr) r.agent_outcome = reporter->outcome();
   }

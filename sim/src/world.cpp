@@ -633,8 +633,8 @@ void ColumnRuns(const FrameSetup& fs, RenderScratch& sc, int u, std::vector<Obje
   const double h = fs.cam.height_m;
   const double theta = fs.pose.yaw - std::atan(xc);
   const double r_max = fs.cam.max_depth_m / cos_a + fs.world.frame().resolution_m;
-  const ColumnHits hits = TraceColumn(fs.world, fs.px, fs.py, std::cos(theta), std::sin(theta),
-                                      r_max, std::move(sc.intervals));
+  ColumnHits hits = TraceColumn(fs.world, fs.px, fs.py, std::cos(theta), std::sin(theta), r_max,
+                                std::move(sc.intervals));
   CollectBreaks(sc, hits, cos_a, h, r_max, fs.cam.height);
   for (std::size_t k = 0; k + 1 < sc.breaks.size(); ++k) {
     const int v0 = sc.breaks[k], v1 = sc.breaks[k + 1];
@@ -753,7 +753,11 @@ void RenderFrame(const FrameSetup& fs, const FrameTargets& t) {
     sc.cos_a[u] = 1.0 / std::sqrt(1.0 + sc.xc[u] * sc.xc[u]);
   }
   if (t.stats != nullptr) t.stats->assign(fs.world.scene().objects.size(), ObjectPixels{});
+  // Room for typical frames up front, so that steps do not grow these one by one.
   sc.runs.clear();
+  sc.runs.reserve(w * 16);
+  sc.breaks.reserve(256);
+  sc.intervals.reserve(64);
   for (std::size_t u = 0; u < w; ++u) {
     sc.cursor[u] = sc.runs.size();
     ColumnRuns(fs, sc, static_cast<int>(u), t.stats);
