@@ -520,7 +520,9 @@ struct RenderScratch {
   std::vector<Interval> intervals;
 };
 
-RenderScratch& ThreadScratch() {
+// Not inlined: inlined, the compiler recomputes the thread-local address at every use of the
+// reference in the pixel loops (a __tls_get_addr call each, in a shared library).
+[[gnu::noinline]] RenderScratch& ThreadScratch() {
   thread_local RenderScratch scratch;
   return scratch;
 }
@@ -687,7 +689,8 @@ struct ShadeMemo {
 };
 
 // Floor: a faint 0.5 m checker in world coordinates, so that motion and distance read.
-bool FloorOdd(const Pose2& pose, double cos_yaw, double sin_yaw, double xc, double z) {
+[[gnu::always_inline]] inline bool FloorOdd(const Pose2& pose, double cos_yaw, double sin_yaw,
+                                            double xc, double z) {
   const double lateral = -xc * z;
   const double wx = pose.x + z * cos_yaw - lateral * sin_yaw;
   const double wy = pose.y + z * sin_yaw + lateral * cos_yaw;
@@ -968,7 +971,7 @@ struct LastFrame {
   }
 };
 
-LastFrame& ThreadLastFrame() {
+[[gnu::noinline]] LastFrame& ThreadLastFrame() {  // Not inlined: see ThreadScratch.
   thread_local LastFrame last;
   return last;
 }
