@@ -698,7 +698,7 @@ struct ShadeMemo {
 }
 
 // Fills the frame row by row from the columns' runs (sc.cursor holds each column's first run).
-template <bool kColor, bool kRange>
+template <bool WithColor, bool WithRange>
 void FillRows(const FrameSetup& fs, RenderScratch& sc, const FrameTargets& t) {
   const auto w = static_cast<std::size_t>(fs.cam.width);
   const auto h = static_cast<std::size_t>(fs.cam.height);
@@ -722,8 +722,8 @@ void FillRows(const FrameSetup& fs, RenderScratch& sc, const FrameTargets& t) {
       }
       t.depth[row + u] = depth;
       t.instance[row + u] = run.instance;
-      if constexpr (kRange) t.range[row + u] = z;
-      if constexpr (kColor) {
+      if constexpr (WithRange) t.range[row + u] = z;
+      if constexpr (WithColor) {
         const std::array<std::uint8_t, 3>* c = &run.rgb;
         if (run.varying) {
           memo.Update(z, run.instance, fs.colors);
