@@ -91,7 +91,7 @@ EpisodeResult RunEpisode(const World& world, const Episode& episode, Agent& agen
       if (reporter != nullptr) {
         if (auto w = reporter->chosen_waypoint()) r.waypoint = w;
       }
-      if (!sim.done()) obs = sim.Observe();
+      if (!sim.done()) obs = sim.Observe(std::move(obs));  // Recycles the frame buffers.
     }
     if (reporter != nullptr) r.agent_outcome = reporter->outcome();
   }
@@ -196,6 +196,7 @@ Result<EvalResults> RunEvaluation(const std::vector<Scene>& scenes, const EvalCo
     work();
   } else {
     std::vector<std::thread> threads;
+    threads.reserve(static_cast<std::size_t>(jobs));
     for (int j = 0; j < jobs; ++j) threads.emplace_back(work);
     for (auto& t : threads) t.join();
   }
