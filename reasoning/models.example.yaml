@@ -9,13 +9,13 @@ models:
     max_output_tokens: 8000          # reasoning tokens count against it
     reasoning_effort: low
     requests_per_minute: 60
-    retries: 4
+    retries: 4                       # attempts = retries + 1 (default 2 retries)
   local-qwen:
     spec: openai/Qwen2.5-VL-7B-Instruct
     base_url: http://127.0.0.1:8000/v1   # vLLM / llama.cpp / SGLang / LM Studio
     token_limit_field: max_tokens        # self-hosted servers map only max_tokens
     api_key_env: VLLM_API_KEY            # unset: no Authorization header
-    timeout_s: 300
+    timeout_s: 300                     # per attempt; default 120 s, 0.1..1800 s
     max_response_bytes: 1048576          # default 8 MiB; larger replies are refused
   gemini-pro:
     spec: gemini/gemini-2.5-pro

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "reasonnavi/cache/redact.hpp"
+#include "reasonnavi/core/text.hpp"
 
 namespace reasonnavi::reasoning {
 namespace {
@@ -52,6 +53,34 @@ std::optional<std::string> ProcessEnv(const char* name) {
   return std::string(value);
 }
 
+namespace {
+
+// Errors: kInvalidArgument naming the timeout, its bounds and the value given [s].
+Status ValidateTimeouts(const ModelConfig& c, const std::string& where) {
+  auto seconds = [](std::chrono::milliseconds ms) {
+    return JsonNumber(static_cast<double>(ms.count()) / 1000.0);
+  };
+  if (c.timeout < kMinTimeout || c.timeout > kMaxTimeout) {
+    return MakeError(ErrorCode::kInvalidArgument, where, "timeout_s must be in ",
+                     seconds(kMinTimeout), "..", seconds(kMaxTimeout), " s, got ",
+                     seconds(c.timeout));
+  }
+  if (c.connect_timeout < kMinConnectTimeout || c.connect_timeout > kMaxConnectTimeout) {
+    return MakeError(ErrorCode::kInvalidArgument, where, "connect_timeout_s must be in ",
+                     seconds(kMinConnectTimeout), "..", seconds(kMaxConnectTimeout), " s, got ",
+                     seconds(c.connect_timeout));
+  }
+  const std::int64_t attempts = std::int64_t{c.retry.max_retries} + 1;
+  if (c.retry.max_retries >= 0 && c.timeout.count() * attempts > kMaxTotalTimeout.count()) {
+    return MakeError(ErrorCode::kInvalidArgument, where, "timeout_s x attempts (",
+                     seconds(c.timeout), " s x ", attempts, ") must be at most ",
+                     seconds(kMaxTotalTimeout), " s: lower timeout_s or retries");
+  }
+  return OkStatus();
+}
+
+}  // namespace
+
 Status Validate(const ModelConfig& c) {
   const std::string where = "model '" + c.name + "': ";
   if (c.is_builtin()) return OkStatus();
@@ -73,9 +102,7 @@ Status Validate(const ModelConfig& c) {
   if (!(c.temperature >= 0.0 && c.temperature <= 2.0)) {
     return MakeError(ErrorCode::kInvalidArgument, where, "temperature must be in [0, 2]");
   }
-  if (c.timeout.count() <= 0 || c.connect_timeout.count() <= 0) {
-    return MakeError(ErrorCode::kInvalidArgument, where, "timeouts must be positive");
-  }
+  RN_RETURN_IF_ERROR(ValidateTimeouts(c, where));
   if (c.max_response_bytes < kMinResponseBytes || c.max_response_bytes > kMaxResponseBytes) {
     return MakeError(ErrorCode::kInvalidArgument, where, "max_response_bytes must be in ",
                      kMinResponseBytes, "..", kMaxResponseBytes, ", got ", c.max_response_bytes);
@@ -189,7 +216,16 @@ Status CheckModelKeys(const YAML::Node& m, const std::string& at) {
   return OkStatus();
 }
 
-std::chrono::milliseconds Milliseconds(double seconds) {
+// A duration key [s] in 0..86400 (Validate applies the key's own bounds); NaN, infinities and
+// larger values are refused here, as their cast to milliseconds would be undefined.
+// Errors: kInvalidArgument naming the entry, the key and the value.
+Result<std::chrono::milliseconds> Milliseconds(const YAML::Node& value, const char* name,
+                                               const std::string& at) {
+  const double seconds = value.as<double>();
+  if (!(seconds >= 0.0 && seconds <= 86'400.0)) {
+    return MakeError(ErrorCode::kInvalidArgument, at, ": ", name,
+                     " must be a number of seconds in 0..86400, got ", value.as<std::string>());
+  }
   return std::chrono::milliseconds(static_cast<std::int64_t>(seconds * 1000));
 }
 
@@ -214,8 +250,12 @@ Result<ModelConfig> WithOverrides(ModelConfig c, const YAML::Node& m, EnvLookup 
     if (auto v = key("reasoning_effort")) c.reasoning_effort = v->as<std::string>();
     if (auto v = key("thinking_budget")) c.thinking_budget = v->as<int>();
     if (auto v = key("seed")) c.seed = v->as<std::int64_t>();
-    if (auto v = key("timeout_s")) c.timeout = Milliseconds(v->as<double>());
-    if (auto v = key("connect_timeout_s")) c.connect_timeout = Milliseconds(v->as<double>());
+    if (auto v = key("timeout_s")) {
+      RN_ASSIGN_OR_RETURN(c.timeout, Milliseconds(*v, "timeout_s", at));
+    }
+    if (auto v = key("connect_timeout_s")) {
+      RN_ASSIGN_OR_RETURN(c.connect_timeout, Milliseconds(*v, "connect_timeout_s", at));
+    }
     if (auto v = key("retries")) c.retry.max_retries = v->as<int>();
     if (auto v = key("requests_per_minute")) c.requests_per_minute = v->as<double>();
     if (auto v = key("max_response_bytes")) c.max_response_bytes = v->as<std::int64_t>();

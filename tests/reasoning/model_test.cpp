@@ -112,5 +112,52 @@ TEST(LoadModelsFile, TheShippedExampleLoads) {
   EXPECT_EQ(catalog->at("qwen-ollama").num_ctx, 16384);
 }
 
+TEST(ModelConfig, TheDefaultTimeoutIsTwoMinutesPerAttemptAndBoundedInTotal) {
+  auto model = ResolveModel("openai/gpt-4o", {}, &NoEnv);
+  ASSERT_TRUE(model.has_value()) << ToString(model.error());
+  EXPECT_EQ(model->timeout, std::chrono::seconds(120));
+  EXPECT_EQ(model->connect_timeout, std::chrono::seconds(10));
+  EXPECT_TRUE(Validate(*model));
+  // All attempts of the default: at most 6 minutes of waiting for one call.
+  EXPECT_LE(model->timeout * (model->retry.max_retries + 1), std::chrono::minutes(6));
+
+  ModelConfig c = *model;
+  c.timeout = kMinTimeout - std::chrono::milliseconds(1);
+  auto low = Validate(c);
+  ASSERT_FALSE(low);
+  EXPECT_NE(low.error().message.find("timeout_s must be in 0.1..1800 s, got 0.099"),
+            std::string::npos)
+      << low.error().message;
+  c.timeout = kMaxTimeout;
+  c.retry.max_retries = 0;
+  EXPECT_TRUE(Validate(c));
+  c.retry.max_retries = 2;  // 3 x 30 min > 1 h in total.
+  auto total = Validate(c);
+  ASSERT_FALSE(total);
+  EXPECT_NE(total.error().message.find("x attempts"), std::string::npos);
+  c = *model;
+  c.connect_timeout = std::chrono::milliseconds(50);
+  auto connect = Validate(c);
+  ASSERT_FALSE(connect);
+  EXPECT_NE(connect.error().message.find("connect_timeout_s"), std::string::npos);
+}
+
+TEST(LoadModelsFile, RefusesTimeoutsThatAreNotPlausibleSeconds) {
+  const auto dir = testing::ScratchDir("models_timeouts");
+  const auto path = dir / "models.yaml";
+  for (const char* value : {".nan", "1e300", "-5", ".inf", "0.05", "4000"}) {
+    std::ofstream(path) << "models:\n  m:\n    spec: openai/x\n    timeout_s: " << value << "\n";
+    auto catalog = LoadModelsFile(path, &NoEnv);
+    ASSERT_FALSE(catalog.has_value()) << value;
+    EXPECT_EQ(catalog.error().code, ErrorCode::kInvalidArgument);
+    EXPECT_NE(catalog.error().message.find("timeout_s"), std::string::npos)
+        << value << ": " << catalog.error().message;
+  }
+  std::ofstream(path) << "models:\n  m:\n    spec: openai/x\n    timeout_s: 45.5\n";
+  auto ok = LoadModelsFile(path, &NoEnv);
+  ASSERT_TRUE(ok.has_value()) << ToString(ok.error());
+  EXPECT_EQ(ok->at("m").timeout, std::chrono::milliseconds(45'500));
+}
+
 }  // namespace
 }  // namespace reasonnavi::reasoning

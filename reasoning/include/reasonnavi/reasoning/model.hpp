@@ -55,6 +55,17 @@ inline constexpr std::int64_t kDefaultMaxResponseBytes = std::int64_t{8} << 20;
 inline constexpr std::int64_t kMinResponseBytes = std::int64_t{1} << 10;
 inline constexpr std::int64_t kMaxResponseBytes = std::int64_t{256} << 20;
 
+// Bounds of ModelConfig::timeout (one attempt, connect to last byte): 120 s by default, 0.1 s to
+// 30 min (a slow local model on a long prompt). connect_timeout: 10 s, 100 ms to 5 min. All
+// attempts together (timeout x (retry.max_retries + 1)) may take at most kMaxTotalTimeout.
+inline constexpr std::chrono::milliseconds kDefaultTimeout{120'000};
+inline constexpr std::chrono::milliseconds kMinTimeout{100};
+inline constexpr std::chrono::milliseconds kMaxTimeout{1'800'000};
+inline constexpr std::chrono::milliseconds kDefaultConnectTimeout{10'000};
+inline constexpr std::chrono::milliseconds kMinConnectTimeout{100};
+inline constexpr std::chrono::milliseconds kMaxConnectTimeout{300'000};
+inline constexpr std::chrono::milliseconds kMaxTotalTimeout{3'600'000};
+
 struct ModelConfig {
   std::string name;  // What the user wrote (spec or models-file name); names the reasoner.
   ApiKind api = ApiKind::kOpenAiChat;
@@ -72,8 +83,8 @@ struct ModelConfig {
   std::optional<int> thinking_budget;  // Gemini thinkingBudget / Anthropic budget_tokens.
   std::string image_detail = "high";   // OpenAI image detail.
   int num_ctx = 8192;                  // Ollama native context length.
-  std::chrono::milliseconds timeout{600'000};
-  std::chrono::milliseconds connect_timeout{10'000};
+  std::chrono::milliseconds timeout = kDefaultTimeout;  // Per attempt.
+  std::chrono::milliseconds connect_timeout = kDefaultConnectTimeout;
   RetryPolicy retry;
   double requests_per_minute = 0.0;  // 0: unlimited.
   // Larger replies are refused while they arrive (kResourceExhausted, not retried): a model's
@@ -84,7 +95,8 @@ struct ModelConfig {
 };
 
 // Errors: kInvalidArgument naming the field and model (max_response_bytes outside
-// kMinResponseBytes..kMaxResponseBytes among them).
+// kMinResponseBytes..kMaxResponseBytes, timeout or connect_timeout outside their bounds, and
+// all attempts' timeouts together over kMaxTotalTimeout among them).
 Status Validate(const ModelConfig& config);
 
 using ModelCatalog = std::map<std::string, ModelConfig, std::less<>>;
