@@ -23,6 +23,7 @@ endif()
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(ReasonnaviOptions)
+include(ReasonnaviFuzz)  # REASONNAVI_FUZZ: libFuzzer targets, clang only (scripts/fuzz.sh)
 
 include(ReasonnaviModules)  # REASONNAVI_MODULES: which modules to build (default all)
 include(ReasonnaviInstall)
@@ -50,6 +51,9 @@ reasonnavi_install_package()
 add_subdirectory(python)  # The Python module; it returns early without pybind11 or deploy.
 if(REASONNAVI_BUILD_TESTS)
   add_subdirectory(tests)
+endif()
+if(REASONNAVI_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 if(REASONNAVI_BUILD_BENCH AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
   add_subdirectory(bench)

@@ -17,6 +17,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   nlohmann-json3-dev libyaml-cpp-dev libdxflib-dev libcli11-dev libcpp-httplib-dev
   clang-format clang-tidy  # the style gates (style_format, style_tidy): Debian's version 14
+  clang-14 libclang-rt-14-dev  # scripts/fuzz.sh: libFuzzer and AddressSanitizer
   python3-dev python3-pybind11 pybind11-dev python3-numpy python3-pytest  # the Python module
   gdal-bin  # test only: ogrinfo checks that GDAL reads the GeoJSON exports' local CRS
 )

@@ -13,3 +13,6 @@ cmake --build "$build" --parallel "$(nproc)"
 # Tests that need ../shared/data skip with a message when it is absent; in CI they fail instead.
 if [[ "${CI:-}" == "true" ]]; then export REASONNAVI_REQUIRE_DATA=1; fi
 ctest --test-dir "$build" --output-on-failure --parallel "$(nproc)" --timeout 1200
+
+# The parsers of user files under libFuzzer (clang build of their modules in build-fuzz/).
+bash scripts/fuzz.sh "${REASONNAVI_FUZZ_SECONDS:-20}"
