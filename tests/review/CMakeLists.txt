@@ -3,6 +3,7 @@ reasonnavi_add_test(review
     server_test.cpp
     concurrency_test.cpp
     connections_test.cpp
+    soak_test.cpp
   LIBS reasonnavi::cache reasonnavi::preprocess PkgConfig::HTTPLIB nlohmann_json::nlohmann_json
        Threads::Threads
 )
