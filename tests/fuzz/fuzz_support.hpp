@@ -15,7 +15,7 @@ namespace reasonnavi::fuzz {
 
 // The scratch directory, made on first use.
 inline const std::filesystem::path& ScratchDir() {
-  static const std::filesystem::path dir = [] {
+  static const std::filesystem::path kDir = [] {
     std::filesystem::path d =
         std::filesystem::temp_directory_path() / ("reasonnavi_fuzz_" + std::to_string(::getpid()));
     std::filesystem::create_directories(d);
@@ -25,13 +25,13 @@ inline const std::filesystem::path& ScratchDir() {
     });
     return d;
   }();
-  return dir;
+  return kDir;
 }
 
 // Writes `size` bytes to `name` in the scratch directory (replacing it) and returns its path.
 inline std::filesystem::path WriteScratch(const std::string& name, const std::uint8_t* data,
                                           std::size_t size) {
-  const std::filesystem::path path = ScratchDir() / name;
+  std::filesystem::path path = ScratchDir() / name;
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
   out.write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
   return path;
