@@ -534,9 +534,16 @@ Status CheckSqliteHeader(const fs::path& path, const std::array<unsigned char, 1
   wal += "-wal";
   const bool wal_has_frames = fs::exists(wal, ec) && fs::file_size(wal, ec) > 0;
   if (count_valid && !wal_has_frames && page_size * page_count > size) {
-    return MakeError(ErrorCode::kDataLoss, path.string(), ": truncated SQLite file (", size,
-                     " bytes, header says ", page_size * page_count,
-                     "); the file was left unchanged");
+    // `size` was measured before the header was read and the WAL looked at. A checkpoint by
+    // another process writes page 1 (the new page count) before the pages that extend the
+    // file, and empties the WAL only when done: measured again now, after the WAL was found
+    // empty, a complete file has its full length and only a truncated one is short.
+    const std::uintmax_t now = fs::file_size(path, ec);
+    if (ec || page_size * page_count > now) {
+      return MakeError(ErrorCode::kDataLoss, path.string(), ": truncated SQLite file (",
+                       ec ? size : now, " bytes, header says ", page_size * page_count,
+                       "); the file was left unchanged");
+    }
   }
   return OkStatus();
 }
