@@ -20,6 +20,7 @@ packages=(
   clang-14 libclang-rt-14-dev  # scripts/fuzz.sh: libFuzzer and AddressSanitizer
   python3-dev python3-pybind11 pybind11-dev python3-numpy python3-pytest  # the Python module
   gdal-bin  # test only: ogrinfo checks that GDAL reads the GeoJSON exports' local CRS
+  iproute2  # test only: ss reads the review server's listen backlog
 )
 want_browser=0
 want_docs=0

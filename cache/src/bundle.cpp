@@ -765,18 +765,38 @@ Status MigrateToCurrent(sql::Connection& db, const fs::path& path, int version, 
   return schema::MigrateTo(db, latest);
 }
 
+// The mode SQLite opens an existing bundle with. A read-only SQLite connection to a WAL file
+// creates the -wal and -shm files (when the directory allows) but can never remove them: only
+// the last connection's close removes them, and it must take a write lock to know it is the
+// last. So a kReadOnly open of a file and directory this process may write uses a read-write
+// connection made read-only by PRAGMA query_only (Bundle keeps refusing writes too); closing it
+// as the last connection leaves site.db alone on disk, as a read-write close does. Where the
+// file, its directory or another user's -wal/-shm cannot be written, the connection is
+// SQLITE_OPEN_READONLY as before.
+OpenMode ConnectionMode(const fs::path& path, OpenMode mode, bool existing_file) {
+  if (mode != OpenMode::kReadOnly || !existing_file) return mode;
+  const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
+  if (::access(path.c_str(), W_OK) != 0 || ::access(dir.c_str(), W_OK) != 0) return mode;
+  return CheckSideFiles(path) ? OpenMode::kReadWrite : mode;
+}
+
 Result<std::unique_ptr<detail::BundleState>> OpenState(const fs::path& path, OpenMode mode) {
   const bool memory = path == ":memory:";
   std::optional<std::uintmax_t> existing_size;
   if (!memory) {
     RN_ASSIGN_OR_RETURN(existing_size, CheckBundleFile(path, mode));
   }
-  RN_ASSIGN_OR_RETURN(Connected connected, Connect(path, mode, memory, existing_size));
+  const OpenMode connection_mode =
+      memory ? mode : ConnectionMode(path, mode, existing_size.has_value());
+  RN_ASSIGN_OR_RETURN(Connected connected, Connect(path, connection_mode, memory, existing_size));
   auto state = std::make_unique<detail::BundleState>();
   state->path = path;
   state->read_only = mode == OpenMode::kReadOnly;
   state->db = std::move(connected.db);
   const int version = connected.version;
+  if (state->read_only && connection_mode != mode) {
+    RN_RETURN_IF_ERROR(state->db->Exec("PRAGMA query_only = ON"));
+  }
   RN_ASSIGN_OR_RETURN(std::vector<std::string> tables, UserTables(*state->db));
   RN_RETURN_IF_ERROR(state->db->Exec("PRAGMA foreign_keys = ON"));
   RN_RETURN_IF_ERROR(CheckSchemaVersion(*state->db, path, version, tables, state->read_only));

@@ -80,14 +80,14 @@ void ConnectionQueue::Enqueue(std::function<void()> serve) {
   ino_t inode = 0;
   const int socket = DuplicateNewConnection(port_, open_inodes_, &inode);
   if (socket >= 0) open_inodes_.insert(inode);
-  const bool over_limit = connections_.size() >= limits_.max_connections;
+  const bool over_limit = OpenLocked() >= limits_.max_connections;
   if (over_limit && socket >= 0) RefuseBusy(socket);  // `serve` then finds it closed.
-  connections_.push_back(
-      Connection{.socket = socket,
-                 .deadline = std::chrono::steady_clock::now() + limits_.connection_deadline});
-  Connection* connection = &connections_.back();
+  Connection* connection = &connections_.emplace_back();
+  connection->socket = socket;
+  connection->deadline = std::chrono::steady_clock::now() + limits_.connection_deadline;
   connection->thread = std::thread([this, connection, inode, serve = std::move(serve)] {
     serve();
+    connection->served = true;
     std::lock_guard done_lock(mutex_);
     if (connection->socket >= 0) {
       ::close(connection->socket);
@@ -108,6 +108,12 @@ void ConnectionQueue::ReapLocked() {
       ++it;
     }
   }
+}
+
+std::size_t ConnectionQueue::OpenLocked() const {
+  std::size_t open = 0;
+  for (const Connection& c : connections_) open += c.served ? 0 : 1;
+  return open;
 }
 
 // Shuts down each connection still open at its deadline; the connection's thread then sees

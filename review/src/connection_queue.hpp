@@ -9,6 +9,7 @@
 
 #include <sys/types.h>
 
+#include <atomic>
 #include <chrono>
 #include <condition_variable>
 #include <cstddef>
@@ -48,10 +49,15 @@ class ConnectionQueue {
     int socket = -1;  // A duplicate of the accepted socket, owned here (-1: not found).
     std::chrono::steady_clock::time_point deadline;
     std::thread thread;
-    bool done = false;
+    // Set when cpp-httplib's job returns (the connection is closed), before the thread takes
+    // mutex_ to finish: under CPU starvation those finished threads waited for the lock while
+    // new connections arrived, and counted against max_connections they got new ones refused.
+    std::atomic<bool> served{false};
+    bool done = false;  // The thread is about to end; guarded by mutex_.
   };
   void Watch();
-  void ReapLocked();  // Joins finished connection threads; mutex_ held.
+  void ReapLocked();               // Joins finished connection threads; mutex_ held.
+  std::size_t OpenLocked() const;  // Connections whose job has not returned; mutex_ held.
 
   int port_;
   ConnectionLimits limits_;

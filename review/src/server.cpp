@@ -193,6 +193,7 @@ struct ReviewServer::Impl {
   internal::ReviewApi api;
   httplib::Server server;
   int port = -1;
+  int listen_socket = -1;  // Seen by the socket options callback; owned by `server`.
   std::mutex stop_mutex;
   bool stopped = false;
 
@@ -426,12 +427,22 @@ void ListeningSocketOptions(int socket) {
   (void)::setsockopt(socket, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof(yes));
 }
 
+// cpp-httplib 0.11 listens with a backlog of 5 (CPPHTTPLIB_LISTEN_BACKLOG, fixed when the
+// library was built). The page opens a connection per request; with 20 tabs or clients the
+// queue overflowed, the kernel dropped the handshake's last ACK, and a client whose request was
+// retransmitted later than the keep-alive wait (2 s) was closed unanswered ("Read" error on the
+// client). listen() on a listening socket only changes its backlog.
+constexpr int kListenBacklog = 256;
+
 }  // namespace
 
 void ReviewServer::ConfigureConnections(Impl& impl) {
   const ReviewServerConfig& config = impl.config;
   impl.server.set_payload_max_length(config.max_body_bytes);
-  impl.server.set_socket_options(ListeningSocketOptions);
+  impl.server.set_socket_options([owner = &impl](int socket) {
+    ListeningSocketOptions(socket);
+    owner->listen_socket = socket;
+  });
   impl.server.set_read_timeout(config.read_timeout_s, 0);
   impl.server.set_write_timeout(config.read_timeout_s, 0);
   impl.server.set_keep_alive_timeout(std::min(config.read_timeout_s, 2));
@@ -452,6 +463,9 @@ Result<int> ReviewServer::Bind() {
   } else {
     impl_->port =
         impl_->server.bind_to_port(bind_host, impl_->config.port) ? impl_->config.port : -1;
+  }
+  if (impl_->port >= 0 && impl_->listen_socket >= 0) {
+    (void)::listen(impl_->listen_socket, kListenBacklog);
   }
   if (impl_->port < 0) {
     const int saved = errno;

@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "bundle_state.hpp"
 #include "schema.hpp"
 #include "test_data.hpp"
 #include "test_maps.hpp"
@@ -332,6 +333,45 @@ TEST(Bundle, ReadOnlyOpenRefusesEveryWrite) {
   EXPECT_EQ(del.error().code, ErrorCode::kPermissionDenied);
   EXPECT_TRUE(bundle->IntegrityCheck());
   EXPECT_EQ(ReadBytes(path), before);
+}
+
+// Issue 12: a read-only open used to leave empty site.db-wal and site.db-shm beside the bundle
+// (a read-only SQLite connection creates them and cannot remove them). Once the last connection
+// of any kind closes, only site.db is left, byte for byte, and the read-only connection still
+// refuses writes at the SQLite level too.
+TEST(Bundle, ReadOnlyOpensLeaveOnlyTheBundleFileWhenTheLastOneCloses) {
+  const fs::path dir = ScratchDir("ro_side_files");
+  const fs::path path = dir / "site.db";
+  const SiteMap map = MakeTestMap("ground", 3);
+  ASSERT_TRUE(WriteNewBundle(path, {map}));
+  ASSERT_EQ(DirectoryListing(dir), std::vector<std::string>{"site.db"});
+  const std::string before = ReadBytes(path);
+  {
+    auto first = Bundle::Open(path, OpenMode::kReadOnly);
+    ASSERT_TRUE(first) << ToString(first.error());
+    auto second = Bundle::Open(path, OpenMode::kReadOnly);
+    ASSERT_TRUE(second) << ToString(second.error());
+    auto back = first->GetMap(*first->FindMap("ground"));
+    ASSERT_TRUE(back);
+    EXPECT_TRUE(SameMap(*back, map));
+    ASSERT_TRUE(second->ListMaps());
+    Status sql_write = first->state().db->Exec("DELETE FROM maps");
+    ASSERT_FALSE(sql_write);
+    EXPECT_NE(sql_write.error().message.find("readonly"), std::string::npos)
+        << sql_write.error().message;
+  }
+  EXPECT_EQ(DirectoryListing(dir), std::vector<std::string>{"site.db"});
+  EXPECT_EQ(ReadBytes(path), before);
+  // Beside a read-write connection the side files stay while it is open, then go with it.
+  {
+    auto writer = Bundle::Open(path, OpenMode::kReadWrite);
+    ASSERT_TRUE(writer);
+    ASSERT_TRUE(writer->PutMap(MakeTestMap("first", 2)));
+    auto reader = Bundle::Open(path, OpenMode::kReadOnly);
+    ASSERT_TRUE(reader);
+    EXPECT_TRUE(reader->FindMap("first"));
+  }
+  EXPECT_EQ(DirectoryListing(dir), std::vector<std::string>{"site.db"});
 }
 
 TEST(Bundle, ReadOnlyOpenWorksOnReadOnlyFileInReadOnlyDirectory) {

@@ -106,12 +106,10 @@ TEST_F(ReviewBesideAWriterTest, EveryAcknowledgedEditIsInTheAuditOfAnotherProces
 // The traffic of the report, bounded: 20 clients read the page and rename while reason writers
 // run one after another in another process. The outcome must not depend on the interleaving:
 // every acknowledged rename is audited and the bundle passes its integrity check.
-// DISABLED: this test still fails now and then (CI run of 2026-12-17: 10 requests answered
-// "disk I/O error" and 4 acknowledged renames without an audit row). It shows that issue 12
-// item 1 has a second cause besides the header read fixed above (which the deterministic test
-// above covers); the issue stays open until it is found. Run it with
-// --gtest_also_run_disabled_tests --gtest_filter='*PageTraffic*'.
-TEST_F(ReviewBesideAWriterTest, DISABLED_PageTrafficBesideAWriterLosesNoAcknowledgedEdit) {
+// Its "no answer" failures came from the server's connection handling, not the bundle: a
+// listen backlog of 5 and finished connections still counted against max_connections (see
+// connections_test.cpp).
+TEST_F(ReviewBesideAWriterTest, PageTrafficBesideAWriterLosesNoAcknowledgedEdit) {
   RunningServer server(bundle_);
   std::atomic<bool> done{false};
   std::atomic<int> writer_failures{0};
@@ -135,7 +133,8 @@ TEST_F(ReviewBesideAWriterTest, DISABLED_PageTrafficBesideAWriterLosesNoAcknowle
           auto r = client.Get(path);
           if (!r || r->status != 200) {
             std::lock_guard lock(mutex);
-            failures.push_back(std::string("GET ") + path + ": " + (r ? r->body : "no answer"));
+            failures.push_back(std::string("GET ") + path + ": " +
+                               (r ? r->body : "no answer: " + httplib::to_string(r.error())));
           }
         }
         std::string name = "p";
@@ -146,7 +145,8 @@ TEST_F(ReviewBesideAWriterTest, DISABLED_PageTrafficBesideAWriterLosesNoAcknowle
         if (r && r->status == 200) {
           acked.push_back(name);
         } else {
-          failures.push_back("POST " + name + ": " + (r ? r->body : "no answer"));
+          failures.push_back("POST " + name + ": " +
+                             (r ? r->body : "no answer: " + httplib::to_string(r.error())));
         }
       }
     });
@@ -155,8 +155,9 @@ TEST_F(ReviewBesideAWriterTest, DISABLED_PageTrafficBesideAWriterLosesNoAcknowle
   done = true;
   writer.join();
   EXPECT_EQ(writer_failures.load(), 0);
-  EXPECT_TRUE(failures.empty()) << failures.size()
-                                << " failed, first: " << (failures.empty() ? "" : failures.front());
+  std::string listed;
+  for (std::size_t i = 0; i < failures.size() && i < 8; ++i) listed += "\n  " + failures[i];
+  EXPECT_TRUE(failures.empty()) << failures.size() << " failed:" << listed;
   EXPECT_EQ(acked.size(), static_cast<std::size_t>(kClients * kEdits));
   const std::set<std::string> audited = AuditFromAnotherProcess(bundle_);
   for (const std::string& name : acked) {

@@ -10,8 +10,10 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <array>
 #include <atomic>
 #include <chrono>
+#include <cstdio>
 #include <filesystem>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -93,6 +95,51 @@ TEST_F(ReviewConnectionsTest, ASecondServerOnAPortInUseIsRefusedNamingThePort) {
   EXPECT_NE(bound.error().message.find("in use"), std::string::npos) << bound.error().message;
   // Every request still reaches the first server.
   for (int i = 0; i < 10; ++i) EXPECT_EQ(first.Client().Get("/api/status")->status, 200);
+}
+
+// The listening socket's backlog as `ss` (iproute2) reports it: the Send-Q column of a LISTEN
+// socket. -1 when ss is missing or lists no such socket.
+int ListenBacklog(int port) {
+  const std::string command = "ss -Hltn 'sport = :" + std::to_string(port) + "' 2>/dev/null";
+  std::FILE* pipe = ::popen(command.c_str(), "r");
+  if (pipe == nullptr) return -1;
+  std::array<char, 512> line{};
+  int backlog = -1;
+  if (std::fgets(line.data(), line.size(), pipe) != nullptr) {
+    char state[32] = {};
+    int recv_q = 0;
+    int send_q = 0;
+    if (std::sscanf(line.data(), "%31s %d %d", state, &recv_q, &send_q) == 3 &&
+        std::string(state) == "LISTEN") {
+      backlog = send_q;
+    }
+  }
+  ::pclose(pipe);
+  return backlog;
+}
+
+// cpp-httplib 0.11 listens with a backlog of 5. The page (and each test client) opens a
+// connection per request; 20 clients overflowed the queue, the kernel dropped handshakes, and
+// requests retransmitted later than the keep-alive wait were closed unanswered. The queue must
+// hold a burst as large as the connection limit.
+TEST_F(ReviewConnectionsTest, TheListenQueueHoldsABurstAsLargeAsTheConnectionLimit) {
+  RunningServer server(bundle_);
+  const int backlog = ListenBacklog(server.port());
+  ASSERT_GE(backlog, 0) << "ss (iproute2) lists no listening socket on port " << server.port();
+  EXPECT_GE(backlog, ReviewServerConfig{}.max_connections);
+  // A burst of that many connections at once: every one is answered.
+  std::vector<std::unique_ptr<RawConnection>> burst;
+  for (int i = 0; i < ReviewServerConfig{}.max_connections / 2; ++i) {
+    burst.push_back(std::make_unique<RawConnection>(server.port()));
+    ASSERT_TRUE(burst.back()->connected());
+    ASSERT_TRUE(burst.back()->Send(
+        "GET /api/session HTTP/1.1\r\nHost: 127.0.0.1:" + std::to_string(server.port()) +
+        "\r\nConnection: close\r\n\r\n"));
+  }
+  for (const auto& connection : burst) {
+    EXPECT_NE(connection->ReadUntilClosed(std::chrono::seconds(20)).find("HTTP/1.1 200"),
+              std::string::npos);
+  }
 }
 
 // Eight clients that send a header byte at a time hold their connections open; more than the
