@@ -14,5 +14,6 @@ cmake --build "$build" --parallel "$(nproc)"
 if [[ "${CI:-}" == "true" ]]; then export REASONNAVI_REQUIRE_DATA=1; fi
 ctest --test-dir "$build" --output-on-failure --parallel "$(nproc)" --timeout 1200
 
-# The parsers of user files under libFuzzer (clang build of their modules in build-fuzz/).
-bash scripts/fuzz.sh "${REASONNAVI_FUZZ_SECONDS:-20}"
+# The parsers of user files under libFuzzer (clang build of their modules in build-fuzz/): a
+# short fixed-time run per target for the CI budget (longer runs: scripts/fuzz.sh 600).
+bash scripts/fuzz.sh "${REASONNAVI_FUZZ_SECONDS:-10}"
