@@ -21,66 +21,20 @@
 #include "reasonnavi/cache/bundle.hpp"
 #include "running_server.hpp"
 #include "test_data.hpp"
+#include "writer_process.hpp"
 
 namespace reasonnavi::review {
 namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
+using testing::AuditFromAnotherProcess;
+using testing::CommandRun;
+using testing::ReadThePage;
 using testing::RunningServer;
-
-struct CommandRun {
-  int exit_code = -1;
-  std::string output;
-};
-
-// Runs a shell command to completion; its stdout (stderr joins it).
-CommandRun RunCommand(const std::string& command) {
-  CommandRun run;
-  std::FILE* pipe = ::popen((command + " 2>&1").c_str(), "r");
-  if (pipe == nullptr) return run;
-  std::array<char, 4096> buffer{};
-  std::size_t got = 0;
-  while ((got = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0) {
-    run.output.append(buffer.data(), got);
-  }
-  const int status = ::pclose(pipe);
-  run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return run;
-}
-
-std::string Quote(const fs::path& path) { return "'" + path.string() + "'"; }
-
-// `reasonnavi reason` with builtin:prior: a real writer process (goals, calls, decisions).
-CommandRun RunReasonWriter(const fs::path& bundle) {
-  return RunCommand(std::string("'") + REASONNAVI_CLI_BINARY + "' reason " + Quote(bundle) +
-                    " --map ground --goal bed --goal sofa --goal sink --goal tv --goal chair"
-                    " --model builtin:prior --jobs 4 --refresh --quiet");
-}
-
-// The audit's new values as a process of its own reads them.
-std::set<std::string> AuditFromAnotherProcess(const fs::path& bundle) {
-  const CommandRun run =
-      RunCommand(std::string("'") + REASONNAVI_REVIEW_FIXTURE + "' --audit " + Quote(bundle));
-  EXPECT_EQ(run.exit_code, 0) << run.output;
-  std::set<std::string> values;
-  std::istringstream lines(run.output);
-  for (std::string line; std::getline(lines, line);) values.insert(line);
-  return values;
-}
+using testing::RunReasonWriter;
 
 using ReviewBesideAWriterTest = testing::FixtureBundleTest<1>;
-
-// The page's reads: each request opens and closes its own connection to the bundle.
-void ReadThePage(const RunningServer& server) {
-  auto client = server.Client();
-  for (const char* path :
-       {"/api/status", "/api/maps", "/api/maps/1", "/api/maps/1/goals", "/api/maps/1/audit"}) {
-    auto r = client.Get(path);
-    ASSERT_TRUE(r) << path;
-    EXPECT_EQ(r->status, 200) << path << ": " << r->body;
-  }
-}
 
 // `threads` clients rename rooms at once; returns the names the server acknowledged.
 std::vector<std::string> RenameConcurrently(const RunningServer& server, int round, int threads,
@@ -152,12 +106,10 @@ TEST_F(ReviewBesideAWriterTest, EveryAcknowledgedEditIsInTheAuditOfAnotherProces
 // The traffic of the report, bounded: 20 clients read the page and rename while reason writers
 // run one after another in another process. The outcome must not depend on the interleaving:
 // every acknowledged rename is audited and the bundle passes its integrity check.
-// DISABLED: this test still fails now and then (CI run of 2026-12-17: 10 requests answered
-// "disk I/O error" and 4 acknowledged renames without an audit row). It shows that issue 12
-// item 1 has a second cause besides the header read fixed above (which the deterministic test
-// above covers); the issue stays open until it is found. Run it with
-// --gtest_also_run_disabled_tests --gtest_filter='*PageTraffic*'.
-TEST_F(ReviewBesideAWriterTest, DISABLED_PageTrafficBesideAWriterLosesNoAcknowledgedEdit) {
+// Its "no answer" failures came from the server's connection handling, not the bundle: a
+// listen backlog of 5 and finished connections still counted against max_connections (see
+// connections_test.cpp).
+TEST_F(ReviewBesideAWriterTest, PageTrafficBesideAWriterLosesNoAcknowledgedEdit) {
   RunningServer server(bundle_);
   std::atomic<bool> done{false};
   std::atomic<int> writer_failures{0};
@@ -181,7 +133,8 @@ TEST_F(ReviewBesideAWriterTest, DISABLED_PageTrafficBesideAWriterLosesNoAcknowle
           auto r = client.Get(path);
           if (!r || r->status != 200) {
             std::lock_guard lock(mutex);
-            failures.push_back(std::string("GET ") + path + ": " + (r ? r->body : "no answer"));
+            failures.push_back(std::string("GET ") + path + ": " +
+                               (r ? r->body : "no answer: " + httplib::to_string(r.error())));
           }
         }
         std::string name = "p";
@@ -192,7 +145,8 @@ TEST_F(ReviewBesideAWriterTest, DISABLED_PageTrafficBesideAWriterLosesNoAcknowle
         if (r && r->status == 200) {
           acked.push_back(name);
         } else {
-          failures.push_back("POST " + name + ": " + (r ? r->body : "no answer"));
+          failures.push_back("POST " + name + ": " +
+                             (r ? r->body : "no answer: " + httplib::to_string(r.error())));
         }
       }
     });
@@ -201,8 +155,9 @@ TEST_F(ReviewBesideAWriterTest, DISABLED_PageTrafficBesideAWriterLosesNoAcknowle
   done = true;
   writer.join();
   EXPECT_EQ(writer_failures.load(), 0);
-  EXPECT_TRUE(failures.empty()) << failures.size()
-                                << " failed, first: " << (failures.empty() ? "" : failures.front());
+  std::string listed;
+  for (std::size_t i = 0; i < failures.size() && i < 8; ++i) listed += "\n  " + failures[i];
+  EXPECT_TRUE(failures.empty()) << failures.size() << " failed:" << listed;
   EXPECT_EQ(acked.size(), static_cast<std::size_t>(kClients * kEdits));
   const std::set<std::string> audited = AuditFromAnotherProcess(bundle_);
   for (const std::string& name : acked) {
