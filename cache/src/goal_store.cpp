@@ -119,6 +119,21 @@ Result<std::optional<GoalId>> GoalStore::FindGoal(MapId map, GoalKind kind, std:
   return std::optional<GoalId>(GoalId{stmt->Int(0)});
 }
 
+Result<std::vector<GoalId>> GoalStore::FindImageGoals(MapId map,
+                                                      std::string_view image_sha256) const {
+  RN_ASSIGN_OR_RETURN(CachedStatement stmt,
+                      state_->db->Cached("SELECT id FROM goals WHERE map_id = ?1 AND kind = ?2 "
+                                         "AND image_sha256 = ?3 ORDER BY id DESC"));
+  stmt->Bind(1, map.value).Bind(2, GoalKindName(GoalKind::kImage)).Bind(3, image_sha256);
+  std::vector<GoalId> ids;
+  while (true) {
+    RN_ASSIGN_OR_RETURN(bool row, stmt->Step());
+    if (!row) break;
+    ids.push_back(GoalId{stmt->Int(0)});
+  }
+  return ids;
+}
+
 Result<std::vector<Goal>> GoalStore::ListGoals(MapId map) const {
   RN_ASSIGN_OR_RETURN(CachedStatement stmt, state_->db->Cached(std::string(kGoalSelect) +
                                                                "WHERE map_id = ?1 ORDER BY id"));

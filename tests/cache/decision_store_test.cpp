@@ -136,6 +136,23 @@ TEST_F(DecisionStoreTest, PutGoalIsIdempotentAndKeepsImageGoals) {
   EXPECT_EQ(no_map.error().code, ErrorCode::kNotFound);
 }
 
+TEST_F(DecisionStoreTest, FindImageGoalsMatchesTheImageWhateverItsCategoryHint) {
+  const EncodedImage image(64, 3);
+  const std::string sha = Sha256Hex(std::span<const std::uint8_t>(image));
+  auto plain = goals_->PutGoal(Goal{.map = map_, .kind = GoalKind::kImage, .image = image});
+  auto hinted =
+      goals_->PutGoal(Goal{.map = map_, .kind = GoalKind::kImage, .text = "chair", .image = image});
+  auto other = goals_->PutGoal(
+      Goal{.map = map_, .kind = GoalKind::kImage, .image = EncodedImage(64, 4)});
+  ASSERT_TRUE(plain && hinted && other);
+  auto found = goals_->FindImageGoals(map_, sha);
+  ASSERT_TRUE(found) << ToString(found.error());
+  EXPECT_EQ(*found, (std::vector<GoalId>{*hinted, *plain}));  // Newest first.
+  auto none = goals_->FindImageGoals(map_, Sha256Hex("not stored"));
+  ASSERT_TRUE(none);
+  EXPECT_TRUE(none->empty());
+}
+
 TEST_F(DecisionStoreTest, FindCallServesOnlyTheLatestOkCall) {
   const std::string key = Sha256Hex("prompt+model+images");
   auto miss = calls_->FindCall(key);

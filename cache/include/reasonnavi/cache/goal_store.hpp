@@ -49,8 +49,13 @@ class GoalStore {
   // kNotFound (map).
   Result<GoalId> PutGoal(const Goal& goal);
   Result<Goal> GetGoal(GoalId id) const;  // Errors: kNotFound, kDataLoss (unknown kind).
+  // The goal with exactly these key fields (an image goal's `text` is its category hint).
+  // Errors: store errors.
   Result<std::optional<GoalId>> FindGoal(MapId map, GoalKind kind, std::string_view text,
                                          std::string_view image_sha256 = "") const;
+  // The image goals of `map` whose image has this hex SHA-256, whatever their category hint,
+  // newest first: an image goal is identified by its image. Errors: store errors.
+  Result<std::vector<GoalId>> FindImageGoals(MapId map, std::string_view image_sha256) const;
   Result<std::vector<Goal>> ListGoals(MapId map) const;  // Ordered by id; images included.
 
  private:
