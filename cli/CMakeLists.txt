@@ -9,6 +9,7 @@ reasonnavi_add_module(cli INTERNAL
     src/detector_flags.cpp
     src/cmd_decisions.cpp
     src/cmd_reason.cpp
+    src/reason_runner.cpp
     src/cmd_scene.cpp
     src/cmd_eval.cpp
     src/cmd_export.cpp

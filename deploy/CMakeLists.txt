@@ -15,6 +15,7 @@ reasonnavi_add_module(deploy
     src/recording.cpp
     src/recording_reader.cpp
     src/replay.cpp
+    src/episode_goals.cpp
   DEPS core preprocess cache reasoning executor sim
   PRIVATE_LIBS Threads::Threads nlohmann_json::nlohmann_json
 )

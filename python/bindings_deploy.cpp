@@ -17,6 +17,7 @@
 #include "reasonnavi/deploy/candidate_providers.hpp"
 #include "reasonnavi/deploy/navigator_config.hpp"
 #include "reasonnavi/executor/navigator.hpp"
+#include "reasonnavi/reasoning/batch.hpp"
 
 namespace py = pybind11;
 
@@ -37,10 +38,32 @@ class PyBundle {
   SiteMap Map(const std::string& name) const {
     return Unwrap(bundle_.GetMap(Unwrap(bundle_.FindMap(name))));
   }
-  // The same lookup as `reasonnavi navigate` and the `cached` reasoner of eval.
-  std::vector<executor::GoalCandidate> Waypoint(const std::string& map, const std::string& goal) {
+  // The same lookup as `reasonnavi navigate` and the `cached` reasoner of eval: an object goal
+  // by `goal`, a text goal by `text` (`goal` its category), an image goal by the SHA-256 of
+  // `image` (bytes) or of the file `image_path` read as `reasonnavi reason --goal-image` reads it.
+  std::vector<executor::GoalCandidate> Waypoint(const std::string& map, const std::string& goal,
+                                                const std::string& text,
+                                                const std::optional<py::bytes>& image,
+                                                const std::optional<std::filesystem::path>& path,
+                                                bool category_fallback) {
+    GoalSpec spec{.kind = GoalKind::kObject, .category = goal, .text = text};
+    if (image && path) Raise(MakeError(ErrorCode::kInvalidArgument, "give image or image_path"));
+    if (image) {
+      const std::string bytes(*image);
+      spec.image_png.assign(bytes.begin(), bytes.end());
+      if (spec.image_png.empty()) Raise(MakeError(ErrorCode::kInvalidArgument, "image is empty"));
+    } else if (path) {
+      spec.image_png = Unwrap(reasoning::LoadGoalImage(*path));
+    }
+    if (!spec.image_png.empty()) {
+      if (!text.empty()) Raise(MakeError(ErrorCode::kInvalidArgument, "give text or an image"));
+      spec.kind = GoalKind::kImage;
+    } else if (!text.empty()) {
+      spec.kind = GoalKind::kText;
+    }
     const MapId id = Unwrap(bundle_.FindMap(map));
-    return Unwrap(deploy::CachedWaypointCandidates(bundle_, id, goal));
+    return Unwrap(deploy::CachedWaypointCandidates(bundle_, id, spec,
+                                                   {.category_fallback = category_fallback}));
   }
   // A review edit: the goal's waypoint becomes node `node` (a NavNode id) of `map`.
   Point2 OverrideNode(const std::string& map, const std::string& goal, std::int64_t node,
@@ -128,10 +151,15 @@ void RegisterBundle(py::module_& m) {
       .def(
           "grid", [](const PyBundle& b, const std::string& map) { return b.Map(map).plan.grid; },
           py::arg("map"), "The map's static occupancy grid.")
-      .def("waypoint", &PyBundle::Waypoint, py::arg("map"), py::arg("goal"),
-           "Candidates for object goal `goal` on `map`, as `reasonnavi navigate` gets them: the "
-           "human override first, then the cached decision, then its node alternatives. Raises "
-           "NotFoundError (map, goal, no usable decision; the message names them).")
+      .def("waypoint", &PyBundle::Waypoint, py::arg("map"), py::arg("goal") = "", py::kw_only(),
+           py::arg("text") = "", py::arg("image") = std::nullopt,
+           py::arg("image_path") = std::nullopt, py::arg("category_fallback") = false,
+           "Candidates for a goal on `map`, as `reasonnavi navigate` gets them: the human "
+           "override first, then the cached decision, then its node alternatives. An object "
+           "goal is found by its category `goal`, a text goal by `text`, an image goal by the "
+           "SHA-256 of `image` (bytes) or of the file `image_path`. Raises NotFoundError (map, "
+           "goal, no usable decision; the message names them), InvalidArgumentError (no goal, "
+           "text and image together, an unreadable image).")
       .def("override_node", &PyBundle::OverrideNode, py::arg("map"), py::arg("goal"),
            py::arg("node"), py::arg("note") = "",
            "Review edit (audited): the goal's waypoint becomes NavNode `node`; returns its "

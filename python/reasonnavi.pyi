@@ -390,10 +390,17 @@ class Bundle:
         """Raises NotFoundError naming the map and the maps present."""
     def grid(self, map: str) -> OccupancyGrid:
         """The map's static occupancy grid."""
-    def waypoint(self, map: str, goal: str) -> list[GoalCandidate]:
-        """The candidates of `reasonnavi navigate` for object goal `goal`: the human override
-        first, then the cached decision, then its node alternatives. Raises NotFoundError (map,
-        goal, or no usable decision)."""
+    def waypoint(self, map: str, goal: str = "", *, text: str = "", image: bytes | None = None,
+                 image_path: str | os.PathLike[str] | None = None,
+                 category_fallback: bool = False) -> list[GoalCandidate]:
+        """The candidates of `reasonnavi navigate` for a goal: the human override first, then
+        the cached decision, then its node alternatives. An object goal is found by its
+        category `goal`, a text goal by `text` (exactly), an image goal by the SHA-256 of
+        `image` (PNG or JPEG bytes, kept as `reason --goal-image` keeps them) or of the file
+        `image_path` (read as `reason` reads it: other formats re-encoded as PNG); a text or
+        image goal gets its category's decision only with category_fallback. Raises NotFoundError (map, goal, or
+        no usable decision; the message names the goal), InvalidArgumentError (no goal, text
+        and image together, an unreadable image)."""
     def override_node(self, map: str, goal: str, node: int, note: str = "") -> Point2:
         """Review edit (audited): the goal's waypoint becomes NavNode `node`; returns its
         position. Raises PermissionDeniedError (read-only), NotFoundError,

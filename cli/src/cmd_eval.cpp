@@ -111,7 +111,7 @@ int RunEval(const EvalOptions& o, const std::vector<EvalAgent>& agents) {
   if (auto s = sim::Validate(config); !s) return ReportError(s.error());
   auto scenes = sim::LoadScenes(o.scenes, deploy::SceneMapLoader());
   if (!scenes) return ReportError(scenes.error());
-  const EvalAgentContext ctx{*scenes, config, o.scenes, o.out, &o.detector};
+  const EvalAgentContext ctx{*scenes, config, o.scenes, o.out, &o.detector, o.quiet};
   auto factory = agent->make(ctx);
   if (!factory) return ReportError(factory.error());
   Progress progress("eval " + o.task + " (" + o.agent + ")", static_cast<std::size_t>(o.episodes),

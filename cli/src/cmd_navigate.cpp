@@ -14,6 +14,7 @@
 #include "detector_flags.hpp"
 #include "reasonnavi/deploy/navigate.hpp"
 #include "reasonnavi/executor/navigator.hpp"
+#include "reasonnavi/reasoning/batch.hpp"
 #include "reasonnavi/sim/world.hpp"
 
 namespace reasonnavi::cli {
@@ -22,6 +23,9 @@ namespace {
 struct NavigateOptions {
   std::string bundle;
   std::string goal;
+  std::string text;
+  std::string goal_image;
+  bool category_fallback = false;
   std::string scene;
   std::string out;
   std::string map;  // Map name in the bundle; default: the scene's name or the only map.
@@ -45,7 +49,14 @@ Result<deploy::NavigateRequest> MakeRequest(const NavigateOptions& o) {
                             .map = o.map,
                             .episode_index = o.episode_index,
                             .paper_mode = o.paper_mode};
+  q.text = o.text;
+  if (!o.goal_image.empty()) {
+    Result<EncodedImage> image = reasoning::LoadGoalImage(o.goal_image);
+    if (!image) return WithContext(image.error(), "--goal-image");
+    q.goal_image = std::move(*image);
+  }
   RN_ASSIGN_OR_RETURN(q.reasoner, deploy::ParseReasonerSpec(o.reasoner));
+  q.reasoner.category_fallback = o.category_fallback;
   RN_ASSIGN_OR_RETURN(q.masks, executor::ParseMaskSource(o.segmenter));
   q.record = o.record;
   DetectorFlags detector_flags = o.detector;
@@ -78,7 +89,8 @@ int RunNavigate(const NavigateOptions& o) {
   const executor::StepResult& last = report->last;
   std::printf("%s: %s in %d steps, SPL %.3f, %.2f m from the %s (%s%s%s)\n", report->scene.c_str(),
               e.success ? "success" : "failure", e.steps, e.spl, report->distance_to_goal_m,
-              o.goal.c_str(), std::string(executor::ToString(last.status)).c_str(),
+              deploy::DescribeGoal(report->goal).c_str(),
+              std::string(executor::ToString(last.status)).c_str(),
               last.message.empty() ? "" : ": ", last.message.c_str());
   std::printf("wrote %s/trajectory.png, online_map.png, steps.csv, episode.json\n", o.out.c_str());
   if (!o.record.empty()) std::printf("recorded %d frames in %s\n", e.steps, o.record.c_str());
@@ -93,7 +105,18 @@ Command AddNavigateCommand(CLI::App& app) {
       "navigate", "Run one episode of cached deployment in the evaluation world (trajectory PNG)");
   sub->add_option("bundle", o->bundle, "Site bundle (read-only) with the cached decision")
       ->required();
-  sub->add_option("--goal", o->goal, "Object goal category, e.g. bed")->required();
+  sub->add_option("--goal", o->goal,
+                  "Object goal category, e.g. bed; with --goal-image the image's category, with "
+                  "--text optional");
+  sub->add_option("--text", o->text,
+                  "Text goal: the description the robot is given (cached: its own decision, "
+                  "from `reason --text`); category from --goal or the scene object it describes");
+  sub->add_option("--goal-image", o->goal_image,
+                  "Image goal: the goal view (cached: the decision of this image, by its "
+                  "SHA-256, from `reason --goal-image`); needs --goal");
+  sub->add_flag("--category-fallback", o->category_fallback,
+                "cached: a text or image goal without a decision of its own gets its "
+                "category's decision (default: an error naming the goal)");
   sub->add_option("--scene", o->scene, "Evaluation scene (scene.json)")->required();
   sub->add_option("--out", o->out, "Output directory")->required();
   sub->add_option("--map", o->map, "Map name in the bundle (default: the scene's name)");

@@ -1,6 +1,9 @@
 // `reasonnavi reason site.db --goal bed --model openai/gpt-4o [...]`: global reasoning for goals
 // on a map of a site bundle. One or more --model (an ensemble; --judge names the discriminator),
 // --jobs concurrent goals, decisions cached in the bundle (--refresh forces new calls).
+// `reasonnavi reason [bundle] --scenes DIR --task textnav --episodes N --model ...`: the goals
+// of the episodes `eval` runs with the same flags (each TextNav description, each ImageNav
+// image), into each scene's bundle (or the one bundle given, map named like the scene).
 // Keys come from the SDKs' environment variables or a models file's api_key_file (mode 0600).
 // GCC 12 reports a false -Wrestrict inside std::string concatenation at -O3 (GCC PR 105329).
 #pragma GCC diagnostic ignored "-Wrestrict"
@@ -13,10 +16,10 @@
 
 #include "cli_common.hpp"
 #include "commands.hpp"
-#include "reasonnavi/core/progress.hpp"
+#include "reason_runner.hpp"
+#include "reasonnavi/deploy/scene_map.hpp"
 #include "reasonnavi/reasoning/batch.hpp"
-#include "reasonnavi/reasoning/bundle_store.hpp"
-#include "reasonnavi/reasoning/model.hpp"
+#include "reasonnavi/sim/evaluation.hpp"
 
 namespace reasonnavi::cli {
 namespace {
@@ -29,101 +32,82 @@ struct ReasonOptions {
   std::vector<std::string> texts;
   std::vector<std::string> goal_images;
   std::string goal_image_category;
-  std::vector<std::string> models;
-  std::string judge;
-  std::string models_file;
-  std::string strategy = "two_stage";
+  ModelFlags models;
   int jobs = 1;
-  bool refresh = false;
   bool quiet = false;
-  reasoning::ReasonConfig defaults;
+  // Episodes mode: the goals of eval's episodes.
+  std::string scenes;
+  std::string task = "objnav";
+  int episodes = sim::EvalConfig{}.episodes;
+  std::uint64_t seed = sim::EvalConfig{}.random_seed;
 };
 
-int Run(const ReasonOptions& o) {
-  using namespace reasoning;
-  ModelCatalog catalog;
-  if (!o.models_file.empty()) {
-    auto loaded = LoadModelsFile(o.models_file);
-    if (!loaded) return ReportError(loaded.error());
-    catalog = std::move(*loaded);
-  }
-  BatchConfig config;
-  config.reason = o.defaults;
-  config.jobs = o.jobs;
-  config.reason.refresh = o.refresh;
-  auto strategy = ParseStrategy(o.strategy);
-  if (!strategy) return ReportError(WithContext(strategy.error(), "--strategy"));
-  config.reason.strategy = *strategy;
-  std::vector<std::string> secrets;
-  auto resolve = [&](const std::string& spec) -> Result<ModelConfig> {
-    RN_ASSIGN_OR_RETURN(ModelConfig m, ResolveModel(spec, catalog));
-    RN_ASSIGN_OR_RETURN(std::string key, ResolveApiKey(m));
-    if (!key.empty()) secrets.push_back(key);
-    return m;
-  };
-  for (const std::string& spec : o.models) {
-    auto m = resolve(spec);
-    if (!m) return ReportError(WithContext(m.error(), "--model"));
-    config.reason.reasoners.push_back(*m);
-  }
-  if (!o.judge.empty()) {
-    auto m = resolve(o.judge);
-    if (!m) return ReportError(WithContext(m.error(), "--judge"));
-    config.reason.judge = *m;
-  }
-  if (Status valid = Validate(config); !valid) return ReportError(valid.error());
-
+// The goals of --goal, --text, --goal-image and --goals. Errors: kInvalidArgument (none), those
+// of LoadGoalImage and LoadGoalsFile (naming the flag or file:line).
+Result<std::vector<GoalSpec>> CollectGoals(const ReasonOptions& o) {
   std::vector<GoalSpec> goals;
-  for (const std::string& g : o.goals)
+  for (const std::string& g : o.goals) {
     goals.push_back(GoalSpec{.kind = GoalKind::kObject, .category = g});
+  }
   for (const std::string& t : o.texts)
     goals.push_back(GoalSpec{.kind = GoalKind::kText, .text = t});
   for (const std::string& path : o.goal_images) {
-    auto png = LoadGoalImage(path);
-    if (!png) return ReportError(WithContext(png.error(), "--goal-image"));
+    Result<EncodedImage> png = reasoning::LoadGoalImage(path);
+    if (!png) return WithContext(png.error(), "--goal-image");
     GoalSpec g{.kind = GoalKind::kImage, .category = o.goal_image_category};
     g.image_png = std::move(*png);
     goals.push_back(std::move(g));
   }
   if (!o.goals_file.empty()) {
-    auto loaded = LoadGoalsFile(o.goals_file);
-    if (!loaded) return ReportError(loaded.error());
-    goals.insert(goals.end(), loaded->begin(), loaded->end());
+    RN_ASSIGN_OR_RETURN(std::vector<GoalSpec> loaded, reasoning::LoadGoalsFile(o.goals_file));
+    goals.insert(goals.end(), loaded.begin(), loaded.end());
   }
   if (goals.empty()) {
-    return ReportError(MakeError(ErrorCode::kInvalidArgument,
-                                 "no goals: give --goal, --goals FILE, --text or --goal-image"));
+    return MakeError(ErrorCode::kInvalidArgument,
+                     "no goals: give --goal, --goals FILE, --text, --goal-image or --scenes");
   }
+  return goals;
+}
 
-  auto store = BundleDecisionStore::Open(o.bundle, o.map);
-  if (!store) return ReportError(store.error());
-  for (std::string& s : secrets) (*store)->AddKnownSecret(std::move(s));
-  const bool any_mllm = std::any_of(config.reason.reasoners.begin(), config.reason.reasoners.end(),
-                                    [](const ModelConfig& m) { return !m.is_builtin(); });
-  std::unique_ptr<HttpTransport> http = MakeCurlTransport();
-  MllmClient client(*http, SystemClock());
-  Progress progress("reasoning", goals.size(), !o.quiet);
-  auto report = ReasonBatch(goals, (*store)->site(), (*store)->map_hash(), config, client, **store,
-                            &progress);
-  if (!report) return ReportError(report.error());
-  std::string models;
-  for (const auto& m : config.reason.reasoners) models += (models.empty() ? "" : " + ") + m.name;
-  if (config.reason.judge) models += " (judge " + config.reason.judge->name + ")";
-  std::fprintf(
-      stdout,
-      "reasoned %d goal(s) on map '%s' with %s%s: %d new, %d cached, %d failed; "
-      "%lld call(s) (%lld from cache, %lld HTTP request(s)), tokens in %lld / out %lld\n",
-      report->goals, (*store)->site().name.c_str(), models.c_str(),
-      any_mllm ? "" : " (built-in baseline, no MLLM)", report->decided, report->cached,
-      report->failed, static_cast<long long>(report->calls),
-      static_cast<long long>(report->cached_calls), static_cast<long long>(client.requests_sent()),
-      static_cast<long long>(report->tokens_in), static_cast<long long>(report->tokens_out));
-  if (config.reason.reasoners.size() > 1) {
-    std::fprintf(stdout, "ensemble: %d agreed (discriminator skipped), %d judged\n", report->agreed,
-                 report->discriminator_used);
+// Episodes mode: eval's episodes for --task/--episodes/--seed on --scenes.
+int RunForEpisodes(const ReasonOptions& o, const ResolvedModels& models) {
+  if (!o.goals.empty() || !o.texts.empty() || !o.goal_images.empty() || !o.goals_file.empty() ||
+      !o.map.empty()) {
+    return ReportError(MakeError(ErrorCode::kInvalidArgument,
+                                 "--scenes reasons about eval's episodes: it takes no --goal, "
+                                 "--text, --goal-image, --goals or --map"));
   }
-  for (const std::string& f : report->failures)
-    std::fprintf(stderr, "reasonnavi: failed: %s\n", f.c_str());
+  auto task = sim::ParseTaskName(o.task);
+  if (!task) return ReportError(WithContext(task.error(), "--task"));
+  sim::EvalConfig config;
+  config.task = *task;
+  config.episodes = o.episodes;
+  config.random_seed = o.seed;
+  auto scenes = sim::LoadScenes(o.scenes, deploy::SceneMapLoader());
+  if (!scenes) return ReportError(scenes.error());
+  auto failed = ReasonForEpisodes(*scenes, config, o.bundle, models, o.quiet);
+  if (!failed) return ReportError(failed.error());
+  std::fprintf(stdout,
+               "evaluate them with: reasonnavi eval --scenes %s --task %s --episodes %d "
+               "--seed %llu --agent reasonnavi --reasoner cached%s%s\n",
+               o.scenes.c_str(), o.task.c_str(), o.episodes,
+               static_cast<unsigned long long>(o.seed), o.bundle.empty() ? "" : " --bundle ",
+               o.bundle.c_str());
+  return *failed > 0 ? kExitFailure : kExitOk;
+}
+
+int Run(const ReasonOptions& o) {
+  auto models = ResolveModels(o.models, o.jobs);
+  if (!models) return ReportError(models.error());
+  if (!o.scenes.empty()) return RunForEpisodes(o, *models);
+  if (o.bundle.empty()) {
+    return ReportError(
+        MakeError(ErrorCode::kInvalidArgument, "reason needs a bundle (site.db) or --scenes"));
+  }
+  auto goals = CollectGoals(o);
+  if (!goals) return ReportError(goals.error());
+  auto report = ReasonIntoBundle(o.bundle, o.map, *goals, *models, o.quiet);
+  if (!report) return ReportError(report.error());
   std::fprintf(stdout, "see them with: reasonnavi decisions %s\n", o.bundle.c_str());
   return report->failed > 0 ? kExitFailure : kExitOk;
 }
@@ -134,7 +118,9 @@ Command AddReasonCommand(CLI::App& app) {
   auto options = std::make_shared<ReasonOptions>();
   CLI::App* sub = app.add_subcommand(
       "reason", "Ask MLLMs (or builtin:prior) which room and node hold each goal; cache decisions");
-  sub->add_option("bundle", options->bundle, "Site bundle (site.db)")->required();
+  sub->add_option("bundle", options->bundle,
+                  "Site bundle (site.db); with --scenes, optional: one bundle with a map per "
+                  "scene (default: each scene's <scene folder>/site.db)");
   sub->add_option("--goal", options->goals, "Object goal category, e.g. bed (repeatable)");
   sub->add_option(
       "--goals", options->goals_file,
@@ -143,25 +129,20 @@ Command AddReasonCommand(CLI::App& app) {
   sub->add_option("--goal-image", options->goal_images, "Goal image file (repeatable)");
   sub->add_option("--goal-image-category", options->goal_image_category,
                   "Optional category hint for --goal-image goals");
-  sub->add_option(
-         "--model", options->models,
-         "provider/model (openai/..., gemini/..., anthropic/..., ollama/...), builtin:prior, "
-         "or a models-file name; several form an ensemble")
-      ->required();
-  sub->add_option("--judge", options->judge, "Discriminator model for disagreeing ensembles");
-  sub->add_option("--models", options->models_file, "Models YAML file with per-model options");
+  AddModelFlags(*sub, options->models, "");
+  sub->get_option("--model")->required();
   sub->add_option("--jobs", options->jobs, "Goals reasoned concurrently (1..64)")
       ->capture_default_str();
-  sub->add_option("--strategy", options->strategy, "two_stage, single_stage or direct")
-      ->capture_default_str();
-  sub->add_option("--agree-radius", options->defaults.agree_radius_m,
-                  "Ensemble candidates this close agree [m]")
-      ->capture_default_str();
-  sub->add_option("--corrective-turns", options->defaults.corrective_turns,
-                  "Follow-ups after an unusable answer")
-      ->capture_default_str();
   sub->add_option("--map", options->map, "Map (floor) name when the bundle holds several");
-  sub->add_flag("--refresh", options->refresh, "Ignore cached decisions and calls; call again");
+  sub->add_option("--scenes", options->scenes,
+                  "Reason about the goals of eval's episodes on these scenes (a scene folder or "
+                  "a folder of them): each TextNav text and ImageNav image is its own goal");
+  sub->add_option("--task", options->task, "With --scenes: objnav, imgnav or textnav")
+      ->capture_default_str();
+  sub->add_option("--episodes", options->episodes, "With --scenes: episodes, as eval counts them")
+      ->capture_default_str();
+  sub->add_option("--seed", options->seed, "With --scenes: episode seed, as eval's")
+      ->capture_default_str();
   sub->add_flag("--quiet", options->quiet, "No progress output");
   return Command{.app = sub, .run = [options] { return Run(*options); }};
 }

@@ -31,6 +31,7 @@ struct EvalAgentContext {
   std::string scenes_dir;
   std::string out_dir;
   const DetectorFlags* detector = nullptr;  // --detector and its settings (never nullptr in eval).
+  bool quiet = false;                       // --quiet: no progress output.
 };
 
 struct EvalAgent {

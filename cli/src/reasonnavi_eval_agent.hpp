@@ -5,8 +5,8 @@
 
 namespace reasonnavi::cli {
 
-// `reasonnavi eval --agent reasonnavi --reasoner cached|builtin:prior|oracle|noisy:P
-//  [--bundle FILE] [--paper-mode]`.
+// `reasonnavi eval --agent reasonnavi --reasoner cached|reason|builtin:prior|oracle|noisy:P
+//  [--bundle FILE] [--paper-mode] [--category-fallback] [--model M ... (reason)]`.
 EvalAgent ReasonNaviEvalAgent();
 
 }  // namespace reasonnavi::cli

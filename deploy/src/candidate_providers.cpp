@@ -11,6 +11,8 @@
 #include <utility>
 
 #include "reasonnavi/cache/decision_store.hpp"
+#include "reasonnavi/cache/goal_store.hpp"
+#include "reasonnavi/core/hash.hpp"
 #include "reasonnavi/core/text.hpp"
 #include "reasonnavi/reasoning/prior.hpp"
 #include "reasonnavi/sim/world.hpp"
@@ -201,6 +203,30 @@ CandidateList AlternativeCandidates(const std::vector<cache::DecisionAlternative
   return out;
 }
 
+// The waypoint and then its node alternatives as candidates.
+CandidateList WaypointCandidates(const cache::Waypoint& wp) {
+  CandidateList out{
+      {.position = wp.position,
+       .score = 1.0,
+       .label = std::string("cached ") + std::string(cache::WaypointSourceName(wp.source))}};
+  const CandidateList alternatives = AlternativeCandidates(wp.alternatives);
+  out.insert(out.end(), alternatives.begin(), alternatives.end());
+  return out;
+}
+
+// The `reasonnavi reason` flags that would store a decision for `goal`.
+std::string ReasonFlagsFor(const GoalSpec& goal) {
+  switch (goal.kind) {
+    case GoalKind::kObject:
+      return "--goal " + goal.category;
+    case GoalKind::kText:
+      return "--text " + JsonQuote(goal.text);
+    case GoalKind::kImage:
+      return "--goal-image FILE";
+  }
+  return "";
+}
+
 }  // namespace
 
 Result<ReasonerSpec> ParseReasonerSpec(std::string_view spec) {
@@ -259,7 +285,7 @@ Result<CandidateList> CachedProvider::Candidates(const sim::EpisodeContext& cont
                      context.scene().name, "'");
   }
   std::lock_guard<std::mutex> lock(b->mutex);
-  return CachedWaypointCandidates(b->bundle, b->map, context.episode.goal.category);
+  return CachedWaypointCandidates(b->bundle, b->map, context.episode.goal, options_);
 }
 
 std::unique_ptr<CandidateProvider> MakeCandidateProvider(const ReasonerSpec& spec,
@@ -272,38 +298,78 @@ std::unique_ptr<CandidateProvider> MakeCandidateProvider(const ReasonerSpec& spe
     case ReasonerKind::kBuiltinPrior:
       return std::make_unique<PriorProvider>(std::move(bundles), std::move(sites));
     case ReasonerKind::kCached:
-      return std::make_unique<CachedProvider>(std::move(bundles));
+      return std::make_unique<CachedProvider>(
+          std::move(bundles), CachedLookupOptions{.category_fallback = spec.category_fallback});
   }
   return nullptr;
 }
 
+std::string DescribeGoal(const GoalSpec& goal) {
+  switch (goal.kind) {
+    case GoalKind::kObject:
+      return "object goal '" + goal.category + "'";
+    case GoalKind::kText:
+      return "text goal '" + goal.text + "'";
+    case GoalKind::kImage:
+      return "image goal " + Sha256Hex(goal.image_png).substr(0, 12) +
+             (goal.category.empty() ? "" : " (category '" + goal.category + "')");
+  }
+  return "goal";
+}
+
+Result<std::vector<GoalId>> FindCachedGoals(cache::Bundle& bundle, MapId map,
+                                            const GoalSpec& goal) {
+  const cache::GoalStore goals(bundle);
+  if (goal.kind == GoalKind::kImage) {
+    if (goal.image_png.empty()) {
+      return MakeError(ErrorCode::kInvalidArgument, "image goal without an image");
+    }
+    return goals.FindImageGoals(map, Sha256Hex(goal.image_png));
+  }
+  const bool text = goal.kind == GoalKind::kText;
+  RN_ASSIGN_OR_RETURN(std::optional<GoalId> one,
+                      goals.FindGoal(map, text ? cache::GoalKind::kText : cache::GoalKind::kObject,
+                                     text ? goal.text : goal.category));
+  if (!one) return std::vector<GoalId>{};
+  return std::vector<GoalId>{*one};
+}
+
 Result<CandidateList> CachedWaypointCandidates(cache::Bundle& bundle, MapId map,
-                                               const std::string& category) {
-  cache::GoalStore goals(bundle);
+                                               const GoalSpec& goal,
+                                               const CachedLookupOptions& options) {
   cache::DecisionLog decisions(bundle);
   auto where = [&]() {
     Result<cache::MapSummary> summary = bundle.GetMapSummary(map);
     return "map '" + (summary ? summary->name : std::to_string(map.value)) + "' of " +
            bundle.path().string();
   };
-  RN_ASSIGN_OR_RETURN(std::optional<GoalId> goal,
-                      goals.FindGoal(map, cache::GoalKind::kObject, category));
-  if (!goal) {
-    return MakeError(ErrorCode::kNotFound, "no cached decision for goal '", category, "' on ",
-                     where(), " (no such goal: run `reasonnavi reason ", bundle.path().string(),
-                     " --goal ", category, "` first)");
+  const std::string name = DescribeGoal(goal);
+  if ((goal.kind == GoalKind::kText && goal.text.empty()) ||
+      (goal.kind == GoalKind::kObject && goal.category.empty())) {
+    return MakeError(ErrorCode::kInvalidArgument, "empty ", name);
   }
-  Result<cache::Waypoint> wp = decisions.WaypointLookup(map, *goal);
-  if (!wp) {
-    return WithContext(wp.error(), "no cached decision for goal '" + category + "' on " + where());
+  RN_ASSIGN_OR_RETURN(std::vector<GoalId> ids, FindCachedGoals(bundle, map, goal));
+  std::optional<Error> failure;
+  for (GoalId id : ids) {
+    Result<cache::Waypoint> wp = decisions.WaypointLookup(map, id);
+    if (wp) return WaypointCandidates(*wp);
+    if (wp.error().code != ErrorCode::kNotFound) return wp.error();
+    if (!failure) failure = wp.error();
   }
-  CandidateList out{
-      {.position = wp->position,
-       .score = 1.0,
-       .label = std::string("cached ") + std::string(cache::WaypointSourceName(wp->source))}};
-  const CandidateList alternatives = AlternativeCandidates(wp->alternatives);
-  out.insert(out.end(), alternatives.begin(), alternatives.end());
-  return out;
+  if (goal.kind != GoalKind::kObject && options.category_fallback && !goal.category.empty()) {
+    Result<CandidateList> by_category = CachedWaypointCandidates(
+        bundle, map, GoalSpec{.kind = GoalKind::kObject, .category = goal.category}, {});
+    if (by_category) {
+      for (executor::GoalCandidate& c : *by_category) c.label += " (category fallback)";
+    }
+    return by_category;
+  }
+  if (failure) {
+    return WithContext(*failure, "no cached decision for " + name + " on " + where());
+  }
+  return MakeError(ErrorCode::kNotFound, "no cached decision for ", name, " on ", where(),
+                   " (no such goal: run `reasonnavi reason ", bundle.path().string(), " ",
+                   ReasonFlagsFor(goal), "` first)");
 }
 
 }  // namespace reasonnavi::deploy

@@ -10,6 +10,7 @@
 #include <optional>
 #include <utility>
 
+#include "reasonnavi/core/hash.hpp"
 #include "reasonnavi/core/text.hpp"
 #include "reasonnavi/deploy/navigator_config.hpp"
 #include "reasonnavi/deploy/recording.hpp"
@@ -25,15 +26,73 @@ namespace {
 namespace fs = std::filesystem;
 using CandidateList = std::vector<executor::GoalCandidate>;
 
-// The episode: a fixed one of the scene for this goal, else a generated one; --start replaces
-// its start pose.
-Result<sim::Episode> MakeEpisode(const sim::World& world, const NavigateRequest& r) {
+// The objects a text goal describes (sim::DescribeObject), of `category` when it is given.
+std::vector<int> DescribedObjects(const sim::World& world, const std::string& text,
+                                  const std::string& category) {
+  std::vector<int> out;
+  const auto& objects = world.scene().objects;
+  for (std::size_t i = 0; i < objects.size(); ++i) {
+    if (!category.empty() && objects[i].category != category) continue;
+    if (sim::DescribeObject(world, static_cast<int>(i)) == text) out.push_back(static_cast<int>(i));
+  }
+  return out;
+}
+
+// The goal the robot is given and, for a text goal that describes objects of the scene, those
+// objects (else empty: every object of the category counts).
+struct NavigateGoal {
+  GoalSpec spec;
+  std::vector<int> described;
+};
+
+Result<NavigateGoal> MakeGoal(const sim::World& world, const NavigateRequest& r) {
+  NavigateGoal g{.spec = {.kind = GoalKind::kObject, .category = r.goal}};
+  if (!r.text.empty() && !r.goal_image.empty()) {
+    return MakeError(ErrorCode::kInvalidArgument,
+                     "give a text goal (--text) or an image goal (--goal-image), not both");
+  }
+  if (!r.goal_image.empty()) {
+    if (r.goal.empty()) {
+      return MakeError(ErrorCode::kInvalidArgument,
+                       "an image goal needs --goal CATEGORY: what the image shows, which scores "
+                       "the episode");
+    }
+    g.spec.kind = GoalKind::kImage;
+    g.spec.image_png = r.goal_image;
+  } else if (!r.text.empty()) {
+    g.spec.kind = GoalKind::kText;
+    g.spec.text = r.text;
+    g.described = DescribedObjects(world, r.text, r.goal);
+    if (g.described.empty() && r.goal.empty()) {
+      return MakeError(ErrorCode::kNotFound, "text goal '", r.text,
+                       "' describes no object of scene '", world.scene().name,
+                       "': name its category with --goal");
+    }
+    if (r.goal.empty()) {
+      g.spec.category = world.scene().objects[static_cast<std::size_t>(g.described[0])].category;
+    }
+  } else if (r.goal.empty()) {
+    return MakeError(ErrorCode::kInvalidArgument, "no goal: give --goal, --text or --goal-image");
+  }
+  return g;
+}
+
+// The episode: a fixed one of the scene for the goal's category, else a generated one, with the
+// request's goal (a text goal's described objects as its targets); --start replaces its start.
+Result<sim::Episode> MakeEpisode(const sim::World& world, const NavigateRequest& r,
+                                 const sim::SuccessConfig& success) {
+  RN_ASSIGN_OR_RETURN(NavigateGoal goal, MakeGoal(world, r));
   sim::EpisodeConfig ec;
   ec.task = sim::TaskKind::kObjNav;
   ec.count = 1;
-  ec.categories = {r.goal};
+  ec.categories = {goal.spec.category};
   Result<sim::Episode> episode = sim::GenerateEpisode(world, ec, r.episode_index);
-  if (!episode) return WithContext(episode.error(), "goal '" + r.goal + "'");
+  if (!episode) return WithContext(episode.error(), "goal '" + goal.spec.category + "'");
+  if (!goal.described.empty()) {
+    episode->targets = goal.described;
+    episode->goal_cells = sim::GoalRegion(world, goal.described, success);
+  }
+  episode->goal = std::move(goal.spec);
   if (r.start) {
     const Pose2& p = *r.start;
     if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.yaw)) {
@@ -198,6 +257,18 @@ std::string CandidatesJson(const CandidateList& candidates) {
   return json + "]";
 }
 
+std::string GoalKindText(GoalKind kind) {
+  switch (kind) {
+    case GoalKind::kObject:
+      return "object";
+    case GoalKind::kText:
+      return "text";
+    case GoalKind::kImage:
+      return "image";
+  }
+  return "object";
+}
+
 Status WriteEpisodeJson(const NavigateRequest& q, const NavigateReport& report,
                         const fs::path& path) {
   const sim::EpisodeResult& e = report.episode;
@@ -205,7 +276,12 @@ Status WriteEpisodeJson(const NavigateRequest& q, const NavigateReport& report,
   // Every number through JsonNumber (non-finite values become null), every text through JsonQuote.
   const auto num = [](double v) { return JsonNumber(v); };
   std::ofstream js(path);
-  js << "{\n  \"scene\": " << JsonQuote(report.scene) << ",\n  \"goal\": " << JsonQuote(q.goal)
+  const GoalSpec& goal = report.goal;
+  js << "{\n  \"scene\": " << JsonQuote(report.scene)
+     << ",\n  \"goal\": " << JsonQuote(goal.category)
+     << ",\n  \"goal_kind\": " << JsonQuote(GoalKindText(goal.kind))
+     << ",\n  \"goal_text\": " << JsonQuote(goal.text) << ",\n  \"goal_image_sha256\": "
+     << JsonQuote(goal.image_png.empty() ? "" : Sha256Hex(goal.image_png))
      << ",\n  \"reasoner\": " << JsonQuote(q.reasoner.text)
      << ",\n  \"detector\": {\"miss_rate\": " << num(q.detector.miss_rate)
      << ", \"false_positive_rate\": " << num(q.detector.false_positive_rate)
@@ -273,19 +349,19 @@ Result<NavigateReport> RunNavigate(const NavigateRequest& q) {
   sim::SimConfig sim_config;
   sim_config.detector = q.detector;
   RN_ASSIGN_OR_RETURN(sim::World world, sim::World::Build(scene, sim_config));
-  RN_ASSIGN_OR_RETURN(sim::Episode episode, MakeEpisode(world, q));
-  const sim::DistanceField geodesic = world.GeodesicField(episode.goal_cells);
   const sim::SuccessConfig success;
+  RN_ASSIGN_OR_RETURN(sim::Episode episode, MakeEpisode(world, q, success));
+  const sim::DistanceField geodesic = world.GeodesicField(episode.goal_cells);
   const sim::EpisodeContext ctx{
       .world = world, .episode = episode, .geodesic = geodesic, .success = success};
   episode.start_geodesic_m = world.FieldAt(geodesic, episode.start.position());
-  if (q.start && !std::isfinite(episode.start_geodesic_m)) {
+  if (!std::isfinite(episode.start_geodesic_m)) {
     return MakeError(ErrorCode::kInvalidArgument, "start (", episode.start.x, ", ", episode.start.y,
-                     ") is off the scene's free floor or cannot reach a '", q.goal,
-                     "': SPL is undefined from there");
+                     ") is off the scene's free floor or cannot reach the ",
+                     DescribeGoal(episode.goal), ": SPL is undefined from there");
   }
 
-  NavigateReport report{.scene = scene.name};
+  NavigateReport report{.scene = scene.name, .goal = episode.goal};
   RN_ASSIGN_OR_RETURN(report.candidates, NavigateCandidates(q, ctx));
   executor::NavigatorConfig cfg =
       WithSimActions({.paper_mode = q.paper_mode}, sim_config.agent, success);

@@ -32,7 +32,9 @@ Result<BundleInputs> ReadBundle(const ReplayRequest& r) {
                       cache::Bundle::Open(r.bundle, cache::OpenMode::kReadOnly));
   RN_ASSIGN_OR_RETURN(const MapId map, FindSceneMap(bundle, "", r.map, true));
   RN_ASSIGN_OR_RETURN(const SiteMap site, bundle.GetMap(map));
-  RN_ASSIGN_OR_RETURN(CandidateList candidates, CachedWaypointCandidates(bundle, map, r.goal));
+  RN_ASSIGN_OR_RETURN(CandidateList candidates,
+                      CachedWaypointCandidates(
+                          bundle, map, GoalSpec{.kind = GoalKind::kObject, .category = r.goal}));
   return BundleInputs{.candidates = std::move(candidates), .static_map = site.plan.grid};
 }
 

@@ -79,6 +79,15 @@ Result<std::shared_ptr<SceneBundle>> MakeSceneBundle(cache::Bundle bundle, MapId
   return out;
 }
 
+Result<SceneBundleLocation> LocateSceneBundle(const SceneBundlesConfig& config,
+                                              const sim::Scene& scene) {
+  SceneBundlesConfig required = config;
+  required.required = true;
+  RN_ASSIGN_OR_RETURN(std::shared_ptr<SceneBundle> b, OpenSceneBundle(required, scene));
+  RN_ASSIGN_OR_RETURN(cache::MapSummary summary, b->bundle.GetMapSummary(b->map));
+  return SceneBundleLocation{.path = b->bundle.path(), .map = summary.name};
+}
+
 Result<std::shared_ptr<SceneBundle>> SceneBundles::ForScene(const sim::Scene& scene) {
   const std::string key = scene.name + "|" + scene.file.string();
   std::lock_guard<std::mutex> lock(mutex_);

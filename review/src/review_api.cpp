@@ -613,9 +613,14 @@ json DecisionJson(const cache::Decision& d, json calls, json candidates, json ju
 // The goal's fields without decisions; a goal image is added to `generated`.
 json GoalHeadJson(const cache::Goal& goal, std::map<std::string, std::string>& labels,
                   std::map<std::string, std::vector<std::uint8_t>>& generated) {
+  // What the cached lookup finds the goal by: an object goal's category, a text goal's
+  // description, an image goal's image hash (its text is only a category hint).
+  const bool image = goal.kind == cache::GoalKind::kImage;
   json goal_json = {{"id", goal.id.value},
                     {"kind", cache::GoalKindName(goal.kind)},
                     {"text", goal.text},
+                    {"category", image || goal.kind == cache::GoalKind::kObject ? goal.text : ""},
+                    {"image_sha256", image ? json(goal.image_sha256) : json(nullptr)},
                     {"image_url", nullptr},
                     {"created", goal.created_utc}};
   if (!goal.image.empty()) {

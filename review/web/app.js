@@ -510,10 +510,18 @@ function renderGoals() {
       class: state.selectedGoal === goal.id ? 'selected' : '',
       dataset: { goal: String(goal.id) },
       onclick: () => { state.selectedGoal = goal.id; renderGoals(); draw(); },
-    }, el('span', { class: 'badge' }, goal.kind), ' ', el('span', { class: 'goal-text' }, goal.text || '(image goal)'),
+    }, el('span', { class: 'badge' }, goal.kind), ' ', el('span', { class: 'goal-text' }, goalLabel(goal)),
     ...badges));
   }
   renderGoalDetail();
+}
+
+// What the goal is looked up by: an object goal's category, a text goal's description, an
+// image goal's image (hash prefix; its category is only a hint).
+function goalLabel(goal) {
+  if (goal.kind !== 'image') return goal.text;
+  const hint = goal.category ? ` (category ${goal.category})` : '';
+  return `image ${(goal.image_sha256 || '').slice(0, 12)}${hint}`;
 }
 
 function renderGoalDetail() {
@@ -521,7 +529,7 @@ function renderGoalDetail() {
   box.replaceChildren();
   const goal = state.goals.find((g) => g.id === state.selectedGoal);
   if (!goal) return;
-  box.append(el('h3', {}, 'Goal: ', el('span', { class: 'goal-text' }, goal.text || '(image goal)')));
+  box.append(el('h3', {}, 'Goal: ', el('span', { class: 'goal-text' }, goalLabel(goal))));
   if (goal.image_url) box.append(el('div', { class: 'images' }, el('img', { src: goal.image_url, alt: 'goal image' })));
   for (const d of goal.decisions) box.append(renderDecision(d));
 }

@@ -109,30 +109,18 @@ EpisodeResult RunEpisode(const World& world, const Episode& episode, Agent& agen
   return r;
 }
 
-Result<EvalResults> RunEvaluation(const std::vector<Scene>& scenes, const EvalConfig& config,
-                                  const AgentFactory& factory, Progress* progress) {
-  RN_RETURN_IF_ERROR(Validate(config));
-  if (scenes.empty()) return MakeError(ErrorCode::kInvalidArgument, "eval: no scenes");
-  if (!factory) return MakeError(ErrorCode::kInvalidArgument, "eval: no agent factory");
-  std::vector<World> worlds;
-  worlds.reserve(scenes.size());
-  for (const auto& s : scenes) {
-    auto w = World::Build(s, config.sim);
-    if (!w) return WithContext(w.error(), "scene '" + s.name + "'");
-    worlds.push_back(std::move(*w));
-  }
-  EpisodeConfig ec = config.episode;
-  ec.task = config.task;
-  ec.random_seed = config.random_seed;
-  ec.success = config.success;
-  RN_RETURN_IF_ERROR(Validate(ec));
+namespace {
 
-  struct Item {
-    int scene;
-    int index;
-    bool fixed;
-  };
-  std::vector<Item> items;
+// Which episode runs in slot i: the scenes' fixed episodes of the task first, then generated
+// episode i / S of scene i % S.
+struct EpisodeSlot {
+  int scene;
+  int index;
+  bool fixed;
+};
+
+std::vector<EpisodeSlot> EpisodeOrder(const std::vector<Scene>& scenes, const EvalConfig& config) {
+  std::vector<EpisodeSlot> items;
   if (config.use_fixed_episodes) {
     for (std::size_t s = 0; s < scenes.size(); ++s) {
       for (std::size_t i = 0; i < scenes[s].episodes.size(); ++i) {
@@ -147,6 +135,58 @@ Result<EvalResults> RunEvaluation(const std::vector<Scene>& scenes, const EvalCo
   for (int i = 0; static_cast<int>(items.size()) < config.episodes; ++i) {
     items.push_back({i % n_scenes, i / n_scenes, false});
   }
+  return items;
+}
+
+Result<std::vector<World>> BuildWorlds(const std::vector<Scene>& scenes, const EvalConfig& config) {
+  std::vector<World> worlds;
+  worlds.reserve(scenes.size());
+  for (const auto& s : scenes) {
+    auto w = World::Build(s, config.sim);
+    if (!w) return WithContext(w.error(), "scene '" + s.name + "'");
+    worlds.push_back(std::move(*w));
+  }
+  return worlds;
+}
+
+// The episode config the runner uses: the eval's task, seed and success rule.
+Result<EpisodeConfig> RunnerEpisodeConfig(const EvalConfig& config) {
+  EpisodeConfig ec = config.episode;
+  ec.task = config.task;
+  ec.random_seed = config.random_seed;
+  ec.success = config.success;
+  RN_RETURN_IF_ERROR(Validate(ec));
+  return ec;
+}
+
+}  // namespace
+
+Result<std::vector<PlannedEpisode>> PlanEvaluation(const std::vector<Scene>& scenes,
+                                                   const EvalConfig& config) {
+  RN_RETURN_IF_ERROR(Validate(config));
+  if (scenes.empty()) return MakeError(ErrorCode::kInvalidArgument, "eval: no scenes");
+  RN_ASSIGN_OR_RETURN(const std::vector<World> worlds, BuildWorlds(scenes, config));
+  RN_ASSIGN_OR_RETURN(const EpisodeConfig ec, RunnerEpisodeConfig(config));
+  std::vector<PlannedEpisode> out;
+  for (const EpisodeSlot& it : EpisodeOrder(scenes, config)) {
+    const World& world = worlds[static_cast<std::size_t>(it.scene)];
+    auto ep = it.fixed ? FixedEpisodeWithField(world, ec, it.index, nullptr)
+                       : GenerateEpisodeWithField(world, ec, it.index, nullptr);
+    if (!ep) return ep.error();
+    out.push_back({.scene = it.scene, .episode = std::move(*ep)});
+  }
+  return out;
+}
+
+Result<EvalResults> RunEvaluation(const std::vector<Scene>& scenes, const EvalConfig& config,
+                                  const AgentFactory& factory, Progress* progress) {
+  RN_RETURN_IF_ERROR(Validate(config));
+  if (scenes.empty()) return MakeError(ErrorCode::kInvalidArgument, "eval: no scenes");
+  if (!factory) return MakeError(ErrorCode::kInvalidArgument, "eval: no agent factory");
+  RN_ASSIGN_OR_RETURN(const std::vector<World> worlds, BuildWorlds(scenes, config));
+  RN_ASSIGN_OR_RETURN(const EpisodeConfig ec, RunnerEpisodeConfig(config));
+
+  const std::vector<EpisodeSlot> items = EpisodeOrder(scenes, config);
 
   EvalResults results;
   results.task = config.task;
@@ -158,7 +198,7 @@ Result<EvalResults> RunEvaluation(const std::vector<Scene>& scenes, const EvalCo
   std::atomic<int> successes{0};
   auto work = [&] {
     for (std::size_t i = next++; i < items.size() && !failed; i = next++) {
-      const Item& it = items[i];
+      const EpisodeSlot& it = items[i];
       const World& world = worlds[static_cast<std::size_t>(it.scene)];
       DistanceField field;
       auto ep = it.fixed ? FixedEpisodeWithField(world, ec, it.index, &field)

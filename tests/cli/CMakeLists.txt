@@ -6,6 +6,7 @@ reasonnavi_add_test(cli
     cmd_eval_test.cpp
     cmd_export_nav2_test.cpp
     cmd_replay_test.cpp
+    cmd_goals_test.cpp  # issue 13: goals keyed by what they are
   LIBS reasonnavi::preprocess ${OpenCV_LIBS} reasonnavi::cache reasonnavi::sim nlohmann_json::nlohmann_json
 )
 add_dependencies(reasonnavi_cli_tests reasonnavi)

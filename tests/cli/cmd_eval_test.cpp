@@ -228,7 +228,8 @@ TEST(CliEvalIntegration, CachedReasonerServesTheBundlePerGoalAndFailsOnlyEpisode
   for (const EpisodeRow& e : none) {
     goals.insert(e.goal);
     EXPECT_FALSE(e.success);
-    EXPECT_NE(e.error.find("no cached decision for goal '" + e.goal + "'"), std::string::npos)
+    EXPECT_NE(e.error.find("no cached decision for object goal '" + e.goal + "'"),
+              std::string::npos)
         << e.error;
     EXPECT_NE(e.error.find("site.db"), std::string::npos) << e.error;
   }
@@ -254,7 +255,8 @@ TEST(CliEvalIntegration, CachedReasonerServesTheBundlePerGoalAndFailsOnlyEpisode
       EXPECT_TRUE(e.success) << "cached episode for '" << goal << "' failed";
       ExpectWaypoint(e, decided);
     } else {
-      EXPECT_NE(e.error.find("no cached decision for goal '" + e.goal + "'"), std::string::npos)
+      EXPECT_NE(e.error.find("no cached decision for object goal '" + e.goal + "'"),
+                std::string::npos)
           << e.error;
     }
   }
@@ -290,7 +292,8 @@ TEST(CliEvalIntegration, CachedReasonerServesTheBundlePerGoalAndFailsOnlyEpisode
                           Quote(scene / "scene.json") + " --out " + Quote(dir / "navigate_missing"),
                       dir);
     EXPECT_EQ(missing.exit_code, 2) << missing.output;
-    EXPECT_NE(missing.output.find("no cached decision for goal '" + other + "'"), std::string::npos)
+    EXPECT_NE(missing.output.find("no cached decision for object goal '" + other + "'"),
+              std::string::npos)
         << missing.output;
   }
 

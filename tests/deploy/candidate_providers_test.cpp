@@ -8,6 +8,7 @@
 
 #include "deploy_fixtures.hpp"
 #include "reasonnavi/cache/decision_store.hpp"
+#include "reasonnavi/core/hash.hpp"
 
 namespace reasonnavi::deploy {
 namespace {
@@ -206,6 +207,68 @@ TEST_F(CachedProviderTest, GoalWithoutDecisionIsNotFoundNamingTheGoal) {
   ASSERT_FALSE(got);
   EXPECT_EQ(got.error().code, ErrorCode::kNotFound);
   EXPECT_NE(got.error().message.find("'chair'"), std::string::npos);
+}
+
+// Each kind of goal is found by what it is: a text goal by its description and an image goal
+// by its image's hash get their own decisions, not the decision of their category.
+TEST_F(CachedProviderTest, TextAndImageGoalsAreFoundByTheirTextAndImageNotTheirCategory) {
+  ASSERT_TRUE(Decide({}));  // "bed" at (1.5, 2.5).
+  cache::GoalStore goals(bundle_->bundle);
+  cache::DecisionLog log(bundle_->bundle);
+  const EncodedImage image(40, 7);
+  auto text_goal = goals.PutGoal(
+      {.map = bundle_->map, .kind = cache::GoalKind::kText, .text = "the bed by the window"});
+  auto image_goal = goals.PutGoal(
+      {.map = bundle_->map, .kind = cache::GoalKind::kImage, .text = "bed", .image = image});
+  ASSERT_TRUE(text_goal && image_goal);
+  ASSERT_TRUE(log.RecordDecision(
+      {.goal = *text_goal, .strategy = "direct", .node = NodeId{1}, .position = Point2{4.0, 1.0}},
+      {}));
+  ASSERT_TRUE(log.RecordDecision(
+      {.goal = *image_goal, .strategy = "direct", .node = NodeId{2}, .position = Point2{5.0, 2.0}},
+      {}));
+  auto lookup = [&](const GoalSpec& g, bool fallback = false) {
+    std::lock_guard<std::mutex> lock(bundle_->mutex);
+    return CachedWaypointCandidates(bundle_->bundle, bundle_->map, g,
+                                    {.category_fallback = fallback});
+  };
+  auto text = lookup({.kind = GoalKind::kText, .category = "bed", .text = "the bed by the window"});
+  ASSERT_TRUE(text) << ToString(text.error());
+  EXPECT_EQ(text->front().position, (Point2{4.0, 1.0}));
+  // The image's category hint does not matter: the image is the goal.
+  GoalSpec by_image{.kind = GoalKind::kImage, .category = ""};
+  by_image.image_png = image;
+  auto img = lookup(by_image);
+  ASSERT_TRUE(img) << ToString(img.error());
+  EXPECT_EQ(img->front().position, (Point2{5.0, 2.0}));
+  auto object = lookup({.kind = GoalKind::kObject, .category = "bed"});
+  ASSERT_TRUE(object);
+  EXPECT_EQ(object->front().position, (Point2{1.5, 2.5}));
+
+  // Unknown text or image: kNotFound naming the goal; its category only when asked for.
+  const GoalSpec other_text{.kind = GoalKind::kText, .category = "bed", .text = "a red bed"};
+  auto unknown = lookup(other_text);
+  ASSERT_FALSE(unknown);
+  EXPECT_EQ(unknown.error().code, ErrorCode::kNotFound);
+  EXPECT_NE(unknown.error().message.find("text goal 'a red bed'"), std::string::npos)
+      << unknown.error().message;
+  EXPECT_NE(unknown.error().message.find("--text \"a red bed\""), std::string::npos)
+      << unknown.error().message;
+  GoalSpec other_image{.kind = GoalKind::kImage, .category = "bed"};
+  other_image.image_png = EncodedImage(40, 8);
+  auto unknown_image = lookup(other_image);
+  ASSERT_FALSE(unknown_image);
+  EXPECT_NE(unknown_image.error().message.find("image goal " +
+                                               Sha256Hex(other_image.image_png).substr(0, 12)),
+            std::string::npos)
+      << unknown_image.error().message;
+  auto fallback = lookup(other_text, true);
+  ASSERT_TRUE(fallback) << ToString(fallback.error());
+  EXPECT_EQ(fallback->front().position, (Point2{1.5, 2.5}));
+  EXPECT_EQ(fallback->front().label, "cached decision (category fallback)");
+  auto empty = lookup({.kind = GoalKind::kImage, .category = "bed"});
+  ASSERT_FALSE(empty);
+  EXPECT_EQ(empty.error().code, ErrorCode::kInvalidArgument);
 }
 
 TEST_F(CachedProviderTest, SceneWithoutBundleIsNotFound) {

@@ -79,7 +79,7 @@ def test_lookup_errors_name_the_map_and_goal(bundle_path):
     b = rn.Bundle.open(bundle_path)
     with pytest.raises(rn.NotFoundError, match="no map named 'attic' \\(maps: 'apartment'\\)"):
         b.rooms("attic")
-    with pytest.raises(LookupError, match="no cached decision for goal 'piano' on map 'apartment'"):
+    with pytest.raises(LookupError, match="no cached decision for object goal 'piano' on map 'apartment'"):
         b.waypoint(MAP, "piano")
 
 def test_override_errors(bundle_path, tmp_path):
@@ -91,3 +91,41 @@ def test_override_errors(bundle_path, tmp_path):
     with pytest.raises(ValueError, match="has no node 100000"):
         b.override_node(MAP, "bed", 100000)
     assert b.waypoint(MAP, "bed")[0].label == "cached decision"  # Nothing was written.
+
+
+def test_text_and_image_goals_are_looked_up_by_what_they_are(bundle_path, tmp_path):
+    """A text goal by its description, an image goal by its image's hash: the lookup of
+    `reasonnavi navigate --text/--goal-image`; a goal without a decision is an error naming it."""
+    path = tmp_path / "site.db"
+    shutil.copy(bundle_path, path)
+    text = "the bed by the window"
+    cv2 = pytest.importorskip("cv2")
+    np = pytest.importorskip("numpy")
+    image = tmp_path / "view.png"
+    image.write_bytes(cv2.imencode(".png", np.full((4, 4, 3), 90, np.uint8))[1].tobytes())
+    other = cv2.imencode(".png", np.full((4, 4, 3), 91, np.uint8))[1].tobytes()
+    run_cli("reason", path, "--text", text, "--goal-image", image, "--goal-image-category", "bed",
+            "--model", "builtin:prior", "--quiet")
+    b = rn.Bundle.open(path)
+    ours = b.waypoint(MAP, text=text)
+    out = tmp_path / "nav"
+    run_cli("navigate", path, "--goal", "bed", "--text", text, "--scene", SCENE, "--out", out)
+    episode = json.loads((out / "episode.json").read_text())
+    assert episode["goal_kind"] == "text" and episode["goal_text"] == text
+    assert [(c.position.x, c.position.y, c.label) for c in ours] == \
+        [(pytest.approx(x, abs=1e-9), pytest.approx(y, abs=1e-9), label)
+         for x, y, label in episode["candidates"]]
+    by_path = b.waypoint(MAP, image_path=image)
+    assert by_path[0].label == "cached decision"
+    assert [c.position for c in b.waypoint(MAP, image=image.read_bytes())] == \
+        [c.position for c in by_path]
+    with pytest.raises(LookupError, match="no cached decision for image goal [0-9a-f]{12}"):
+        b.waypoint(MAP, "bed", image=other)
+    with pytest.raises(LookupError, match="no cached decision for text goal 'a purple unicorn'"):
+        b.waypoint(MAP, "bed", text="a purple unicorn")
+    fallback = b.waypoint(MAP, "bed", text="a purple unicorn", category_fallback=True)
+    assert fallback[0].label == "cached decision (category fallback)"
+    with pytest.raises(rn.NotFoundError, match="absent.png"):
+        b.waypoint(MAP, image_path=tmp_path / "absent.png")
+    with pytest.raises(ValueError, match="give text or an image"):
+        b.waypoint(MAP, text=text, image_path=image)

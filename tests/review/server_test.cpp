@@ -10,7 +10,9 @@
 #include <atomic>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
+#include <span>
 #include <string>
 #include <thread>
 #include <vector>
@@ -18,6 +20,7 @@
 #include "fixture_bundle.hpp"
 #include "reasonnavi/cache/bundle.hpp"
 #include "reasonnavi/cache/decision_store.hpp"
+#include "reasonnavi/core/hash.hpp"
 #include "running_server.hpp"
 #include "test_data.hpp"
 
@@ -184,6 +187,30 @@ TEST_F(ReviewServerTest, RenameIsStoredWithAnAuditRow) {
     }
   }
   EXPECT_TRUE(found) << audit.dump();
+}
+
+TEST_F(ReviewServerTest, GoalsShowTheirKindAndWhatTheyAreLookedUpBy) {
+  const EncodedImage image(48, 5);
+  {
+    auto bundle = cache::Bundle::Open(bundle_, cache::OpenMode::kReadWrite);
+    ASSERT_TRUE(bundle);
+    ASSERT_TRUE(cache::GoalStore(*bundle).PutGoal(
+        {.map = MapId{1}, .kind = cache::GoalKind::kImage, .text = "chair", .image = image}));
+  }
+  RunningServer server(bundle_);
+  auto client = server.Client();
+  std::map<std::string, json> by_kind;
+  for (const json& g : Body(client.Get("/api/maps/1/goals"))["goals"]) by_kind[g["kind"]] = g;
+  ASSERT_EQ(by_kind.size(), 3u);
+  EXPECT_EQ(by_kind["object"]["category"], "bed");
+  EXPECT_EQ(by_kind["text"]["text"], "the blue armchair by the window");
+  EXPECT_EQ(by_kind["text"]["category"], "");
+  EXPECT_TRUE(by_kind["text"]["image_sha256"].is_null());
+  const json& img = by_kind["image"];
+  EXPECT_EQ(img["category"], "chair");
+  const std::string sha = Sha256Hex(std::span<const std::uint8_t>(image));
+  EXPECT_EQ(img["image_sha256"], sha);
+  EXPECT_EQ(img["image_url"], "/api/images/" + sha + ".png");
 }
 
 TEST_F(ReviewServerTest, OverrideTakesPrecedenceInTheWaypointLookup) {

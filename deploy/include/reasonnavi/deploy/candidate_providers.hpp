@@ -12,7 +12,9 @@
 //   builtin:prior the network-free baseline of the reasoning module, on the bundle's site when
 //                 the scene has a bundle, else on the scene's own site
 //   cached        the bundle's waypoint for the goal (a human override first, then the cached
-//                 decision), then the decision's node alternatives; no reasoning at run time
+//                 decision), then the decision's node alternatives; no reasoning at run time.
+//                 The goal is looked up by what it is: an object goal by its category, a text
+//                 goal by its description, an image goal by its image's SHA-256
 //
 // Example:
 //   SceneSites sites;
@@ -42,6 +44,7 @@ struct ReasonerSpec {
   ReasonerKind kind = ReasonerKind::kOracle;
   double p = 1.0;  // noisy:P
   std::string text;
+  bool category_fallback = false;  // cached: CachedLookupOptions::category_fallback.
 };
 
 // "oracle", "noisy:0.6", "builtin:prior", "cached". Errors: kInvalidArgument naming the value.
@@ -99,17 +102,26 @@ class PriorProvider : public CandidateProvider {
   SiteSource sites_;
 };
 
-// CachedWaypointCandidates on the scene's bundle for the episode's goal category.
-// Errors: kNotFound (no bundle for the scene, no such goal, no usable waypoint); those of
-// CachedWaypointCandidates and of the bundle source.
+struct CachedLookupOptions {
+  // A text or image goal without a cached decision is served its category's object-goal
+  // decision (candidates labelled "(category fallback)") instead of failing. Off by default: a
+  // text goal names one instance, its category's decision may well be another.
+  bool category_fallback = false;
+};
+
+// CachedWaypointCandidates on the scene's bundle for the episode's goal (GoalSpec: object,
+// text or image). Errors: kNotFound (no bundle for the scene, no such goal, no usable
+// waypoint); those of CachedWaypointCandidates and of the bundle source.
 class CachedProvider : public CandidateProvider {
  public:
-  explicit CachedProvider(BundleSource bundles) : bundles_(std::move(bundles)) {}
+  explicit CachedProvider(BundleSource bundles, CachedLookupOptions options = {})
+      : bundles_(std::move(bundles)), options_(options) {}
   Result<std::vector<executor::GoalCandidate>> Candidates(
       const sim::EpisodeContext& context) const override;
 
  private:
   BundleSource bundles_;
+  CachedLookupOptions options_;
 };
 
 // The provider of `spec`. `bundles` serves cached and builtin:prior, `sites` the others and
@@ -117,14 +129,27 @@ class CachedProvider : public CandidateProvider {
 std::unique_ptr<CandidateProvider> MakeCandidateProvider(const ReasonerSpec& spec,
                                                          BundleSource bundles, SiteSource sites);
 
-// The cached waypoint of object goal `category` on `map` as executor candidates: the human
-// override first, then the cached decision (cache::DecisionLog::WaypointLookup), then the
-// decision's node alternatives in their stored order. The one lookup of navigate and eval.
-// Not thread-safe on one bundle (lock SceneBundle::mutex).
-// Errors: kNotFound (no such goal, or no usable waypoint; the message names the goal, the map
-// and the bundle file), other store errors.
-Result<std::vector<executor::GoalCandidate>> CachedWaypointCandidates(cache::Bundle& bundle,
-                                                                      MapId map,
-                                                                      const std::string& category);
+// How messages name a goal: "object goal 'bed'", "text goal 'the blue armchair'", "image
+// goal 3f2a9c01b4de (category 'chair')" (the first 12 hex digits of the image's SHA-256).
+std::string DescribeGoal(const GoalSpec& goal);
+
+// The bundle's goals that `goal` is: the object goal of its category, the text goal of its
+// description (exactly), or the image goals of its image's SHA-256 (any category hint, newest
+// first). Empty when there is none. Errors: kInvalidArgument (an image goal without image);
+// store errors.
+Result<std::vector<GoalId>> FindCachedGoals(cache::Bundle& bundle, MapId map, const GoalSpec& goal);
+
+// The cached waypoint of `goal` on `map` as executor candidates: the human override first,
+// then the cached decision (cache::DecisionLog::WaypointLookup), then the decision's node
+// alternatives in their stored order. The goal is found by FindCachedGoals; a text or image
+// goal never gets its category's decision unless `options.category_fallback`. The one lookup
+// of navigate, eval, replay and the Python binding. Not thread-safe on one bundle (lock
+// SceneBundle::mutex).
+// Errors: kInvalidArgument (empty category or text, image goal without image); kNotFound (no
+// such goal, or no usable waypoint; the message names the goal, the map and the bundle file
+// and the `reason` flags that would store it), other store errors.
+Result<std::vector<executor::GoalCandidate>> CachedWaypointCandidates(
+    cache::Bundle& bundle, MapId map, const GoalSpec& goal,
+    const CachedLookupOptions& options = {});
 
 }  // namespace reasonnavi::deploy

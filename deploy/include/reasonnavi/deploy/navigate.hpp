@@ -29,8 +29,15 @@
 namespace reasonnavi::deploy {
 
 struct NavigateRequest {
-  std::string bundle;           // Site bundle, opened read-only (cached, builtin:prior).
-  std::string goal;             // Object goal category, e.g. "bed".
+  std::string bundle;  // Site bundle, opened read-only (cached, builtin:prior).
+  std::string goal;    // Object goal category, e.g. "bed" (text goals: optional).
+  // A text goal: the robot is given this description (category: `goal`, else that of the
+  // scene object that sim::DescribeObject describes so; the episode's targets are the
+  // described objects when there are any, else every object of the category).
+  std::string text;
+  // An image goal: the robot is given this view (PNG or JPEG); `goal` names its category,
+  // which the episode scores (any instance of it). At most one of `text` and `goal_image`.
+  EncodedImage goal_image;
   std::filesystem::path scene;  // scene.json.
   std::filesystem::path out;    // Run folder (created).
   std::string map;  // Map name in the bundle; empty: the scene's name, else the only map.
@@ -50,6 +57,7 @@ struct NavigateRequest {
 
 struct NavigateReport {
   std::string scene;  // The scene's name.
+  GoalSpec goal;      // As given to the executor (and looked up by the cached reasoner).
   // success, spl, steps, path length, d0, collisions, start, final pose, trajectory, waypoint
   // (the candidate the executor was on at the end); dtg_m is distance_to_goal_m.
   sim::EpisodeResult episode;
@@ -64,7 +72,9 @@ Status WriteOnlineMap(const OccupancyGrid& online, const std::vector<Pose2>& tra
                       const std::filesystem::path& path);
 
 // Runs the episode and writes the run folder. Errors: kNotFound / kInvalidArgument (scene,
-// bundle, map, goal; cached: no decision, the message suggests another reasoner),
+// bundle, map, goal; a text goal that names no category and describes no object of the scene;
+// an image goal without `goal`; both text and image; cached: no decision for the goal, by
+// its kind, the message names it and suggests another reasoner),
 // kPermissionDenied (run folder), kFailedPrecondition (a recording folder already used), errors of
 // the world, the episode generator, the provider and the executor.
 Result<NavigateReport> RunNavigate(const NavigateRequest& request);

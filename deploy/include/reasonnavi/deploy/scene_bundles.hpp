@@ -10,6 +10,7 @@
 //   RN_ASSIGN_OR_RETURN(std::shared_ptr<SceneBundle> b, bundles.ForScene(scene));
 #pragma once
 
+#include <filesystem>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -49,6 +50,17 @@ struct SceneBundlesConfig {
   // Whether a scene without a bundle or map is an error (cached) or nullptr (builtin:prior).
   bool required = false;
 };
+
+// Where a scene's bundle and map are (SceneBundles' rule), for writing into it.
+struct SceneBundleLocation {
+  std::filesystem::path path;
+  std::string map;  // The map's name in the bundle.
+};
+
+// Errors: kNotFound (no bundle file or no map for the scene; the message names the scene, the
+// path and what to run), errors of cache::Bundle::Open.
+Result<SceneBundleLocation> LocateSceneBundle(const SceneBundlesConfig& config,
+                                              const sim::Scene& scene);
 
 // Each scene's bundle, opened at first use and kept (nullptr kept too). Thread-safe.
 class SceneBundles {

@@ -124,6 +124,19 @@ EpisodeResult RunEpisode(const World& world, const Episode& episode, Agent& agen
                          const SuccessConfig& success, const DistanceField& geodesic,
                          bool keep_trajectory = true);
 
+// One episode of an evaluation: its scene (index into the scenes) and the episode (goal with
+// its text or image, targets, start).
+struct PlannedEpisode {
+  int scene = 0;
+  Episode episode;
+};
+
+// The episodes RunEvaluation(scenes, config, ...) runs, in its order, without running them (what
+// `reasonnavi reason --scenes` reasons about). Errors: those of RunEvaluation before its first
+// step (kInvalidArgument, kFailedPrecondition, World::Build's).
+Result<std::vector<PlannedEpisode>> PlanEvaluation(const std::vector<Scene>& scenes,
+                                                   const EvalConfig& config);
+
 // Errors: kInvalidArgument (config, no scenes), kFailedPrecondition (a scene without a
 // feasible goal for the task), errors of World::Build. Agent factory failures fail the run.
 Result<EvalResults> RunEvaluation(const std::vector<Scene>& scenes, const EvalConfig& config,
