@@ -69,11 +69,12 @@ Point2 OverrideAllTo(const fs::path& db, cache::GoalKind kind) {
   EXPECT_TRUE(bundle.has_value());
   const MapId map = *bundle->FindMap("house");
   const SiteMap site = *bundle->GetMap(map);
-  const auto decisions = *cache::DecisionLog(*bundle).ListDecisions(map);
+  const auto decisions = cache::DecisionLog(*bundle).ListDecisions(map);
+  EXPECT_TRUE(decisions.has_value());
   const NavNode* free_node = nullptr;
   for (const NavNode& n : site.nodes) {
     bool used = false;
-    for (const cache::Decision& d : decisions) {
+    for (const cache::Decision& d : decisions ? *decisions : std::vector<cache::Decision>{}) {
       used = used || (d.position && std::hypot(d.position->x - n.position.x,
                                                d.position->y - n.position.y) < 1e-6);
     }
@@ -83,8 +84,12 @@ Point2 OverrideAllTo(const fs::path& db, cache::GoalKind kind) {
     }
   }
   EXPECT_NE(free_node, nullptr);
+  if (free_node == nullptr) return {};
   cache::ReviewEdits edits(*bundle);
-  for (const cache::Goal& g : *cache::GoalStore(*bundle).ListGoals(map)) {
+  const auto goals = cache::GoalStore(*bundle).ListGoals(map);
+  EXPECT_TRUE(goals.has_value());
+  if (!goals) return free_node->position;
+  for (const cache::Goal& g : *goals) {
     if (g.kind != kind) continue;
     EXPECT_TRUE(edits.OverrideNode(g.id, free_node->id, std::nullopt, "test").has_value());
   }
