@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -57,6 +58,32 @@ inline std::vector<std::vector<std::string>> ReadCsv(const std::filesystem::path
     rows.push_back(fields);
   }
   return rows;
+}
+
+// One row of eval's episodes.csv: the columns the CLI tests read.
+struct EpisodeRow {
+  std::string goal;
+  bool success = false;
+  std::string waypoint_x, waypoint_y;
+  std::string error;
+};
+
+inline std::vector<EpisodeRow> ReadEpisodes(const std::filesystem::path& out) {
+  const auto rows = ReadCsv(out / "episodes.csv");
+  std::vector<EpisodeRow> episodes;
+  if (rows.empty()) return episodes;
+  std::map<std::string, std::size_t> col;
+  for (std::size_t i = 0; i < rows[0].size(); ++i) col[rows[0][i]] = i;
+  for (std::size_t r = 1; r < rows.size(); ++r) {
+    const auto& f = rows[r];
+    auto at = [&](const char* name) { return col.at(name) < f.size() ? f[col.at(name)] : ""; };
+    episodes.push_back({.goal = at("goal"),
+                        .success = at("success") == "1",
+                        .waypoint_x = at("waypoint_x"),
+                        .waypoint_y = at("waypoint_y"),
+                        .error = at("error")});
+  }
+  return episodes;
 }
 
 // A 3-room generated house in dir/house (scene name "house").

@@ -6,7 +6,6 @@
 
 #include <cmath>
 #include <filesystem>
-#include <map>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <string>
@@ -22,35 +21,12 @@ namespace reasonnavi {
 namespace {
 
 namespace fs = std::filesystem;
+using testing::EpisodeRow;
 using testing::MakeHouse;
 using testing::PreprocessHouse;
 using testing::Quote;
+using testing::ReadEpisodes;
 using testing::RunReasonnavi;
-
-struct EpisodeRow {
-  std::string goal;
-  bool success = false;
-  std::string waypoint_x, waypoint_y;
-  std::string error;
-};
-
-std::vector<EpisodeRow> ReadEpisodes(const fs::path& out) {
-  const auto rows = testing::ReadCsv(out / "episodes.csv");
-  std::vector<EpisodeRow> episodes;
-  if (rows.empty()) return episodes;
-  std::map<std::string, std::size_t> col;
-  for (std::size_t i = 0; i < rows[0].size(); ++i) col[rows[0][i]] = i;
-  for (std::size_t r = 1; r < rows.size(); ++r) {
-    const auto& f = rows[r];
-    auto at = [&](const char* name) { return col.at(name) < f.size() ? f[col.at(name)] : ""; };
-    episodes.push_back({.goal = at("goal"),
-                        .success = at("success") == "1",
-                        .waypoint_x = at("waypoint_x"),
-                        .waypoint_y = at("waypoint_y"),
-                        .error = at("error")});
-  }
-  return episodes;
-}
 
 nlohmann::json ReadJson(const fs::path& p) {
   return nlohmann::json::parse(testing::ReadText(p), nullptr, false);

@@ -8,7 +8,6 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <map>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -25,30 +24,9 @@ namespace fs = std::filesystem;
 using testing::MakeHouse;
 using testing::PreprocessHouse;
 using testing::Quote;
+using testing::ReadEpisodes;
 using testing::RunReasonnavi;
-
-struct Row {
-  std::string goal;
-  std::string waypoint_x, waypoint_y;
-  std::string error;
-};
-
-std::vector<Row> ReadEpisodes(const fs::path& out) {
-  const auto rows = testing::ReadCsv(out / "episodes.csv");
-  std::vector<Row> episodes;
-  if (rows.empty()) return episodes;
-  std::map<std::string, std::size_t> col;
-  for (std::size_t i = 0; i < rows[0].size(); ++i) col[rows[0][i]] = i;
-  for (std::size_t r = 1; r < rows.size(); ++r) {
-    const auto& f = rows[r];
-    auto at = [&](const char* name) { return col.at(name) < f.size() ? f[col.at(name)] : ""; };
-    episodes.push_back({.goal = at("goal"),
-                        .waypoint_x = at("waypoint_x"),
-                        .waypoint_y = at("waypoint_y"),
-                        .error = at("error")});
-  }
-  return episodes;
-}
+using Row = testing::EpisodeRow;
 
 std::vector<cache::Goal> GoalsOfKind(const fs::path& db, cache::GoalKind kind) {
   auto bundle = cache::Bundle::Open(db, cache::OpenMode::kReadOnly);
