@@ -21,6 +21,7 @@
 #include "reasonnavi/cache/bundle.hpp"
 #include "reasonnavi/cache/decision_store.hpp"
 #include "reasonnavi/core/hash.hpp"
+#include "reasonnavi/preprocess/image_io.hpp"
 #include "running_server.hpp"
 #include "test_data.hpp"
 
@@ -190,7 +191,11 @@ TEST_F(ReviewServerTest, RenameIsStoredWithAnAuditRow) {
 }
 
 TEST_F(ReviewServerTest, GoalsShowTheirKindAndWhatTheyAreLookedUpBy) {
-  const EncodedImage image(48, 5);
+  Image view{.width = 4, .height = 4, .channels = 3};
+  view.pixels.assign(view.size_bytes(), 90);
+  const Result<EncodedImage> png = preprocess::EncodePng(view);
+  ASSERT_TRUE(png);
+  const EncodedImage& image = *png;
   {
     auto bundle = cache::Bundle::Open(bundle_, cache::OpenMode::kReadWrite);
     ASSERT_TRUE(bundle);
@@ -199,8 +204,12 @@ TEST_F(ReviewServerTest, GoalsShowTheirKindAndWhatTheyAreLookedUpBy) {
   }
   RunningServer server(bundle_);
   auto client = server.Client();
+  const auto response = client.Get("/api/maps/1/goals");
+  ASSERT_TRUE(response);
+  ASSERT_EQ(response->status, 200) << response->body;
   std::map<std::string, json> by_kind;
-  for (const json& g : Body(client.Get("/api/maps/1/goals"))["goals"]) by_kind[g["kind"]] = g;
+  const json body = Body(response);
+  for (const json& g : body["goals"]) by_kind[g["kind"].get<std::string>()] = g;
   ASSERT_EQ(by_kind.size(), 3u);
   EXPECT_EQ(by_kind["object"]["category"], "bed");
   EXPECT_EQ(by_kind["text"]["text"], "the blue armchair by the window");
