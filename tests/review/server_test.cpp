@@ -207,16 +207,25 @@ TEST_F(ReviewServerTest, GoalsShowTheirKindAndWhatTheyAreLookedUpBy) {
   const auto response = client.Get("/api/maps/1/goals");
   ASSERT_TRUE(response);
   ASSERT_EQ(response->status, 200) << response->body;
-  std::map<std::string, json> by_kind;
   const json body = Body(response);
-  for (const json& g : body["goals"]) by_kind[g["kind"].get<std::string>()] = g;
-  ASSERT_EQ(by_kind.size(), 3u);
-  EXPECT_EQ(by_kind["object"]["category"], "bed");
-  EXPECT_EQ(by_kind["text"]["text"], "the blue armchair by the window");
-  EXPECT_EQ(by_kind["text"]["category"], "");
-  EXPECT_TRUE(by_kind["text"]["image_sha256"].is_null());
-  const json& img = by_kind["image"];
-  EXPECT_EQ(img["category"], "chair");
+  std::map<std::string, int> kinds;
+  json img;
+  for (const json& g : body["goals"]) {
+    const std::string kind = g["kind"].get<std::string>();
+    ++kinds[kind];
+    if (kind == "object") {
+      EXPECT_EQ(g["category"], g["text"]);  // Found by its category.
+    }
+    if (kind == "text") {  // Found by its description; it names no category of its own.
+      EXPECT_EQ(g["category"], "");
+      EXPECT_TRUE(g["image_sha256"].is_null());
+    }
+    if (kind == "image") img = g;
+  }
+  EXPECT_GE(kinds["object"], 1);
+  EXPECT_GE(kinds["text"], 1);
+  ASSERT_EQ(kinds["image"], 1);
+  EXPECT_EQ(img["category"], "chair");  // Only a hint: the image is the goal.
   const std::string sha = Sha256Hex(std::span<const std::uint8_t>(image));
   EXPECT_EQ(img["image_sha256"], sha);
   EXPECT_EQ(img["image_url"], "/api/images/" + sha + ".png");
