@@ -50,7 +50,7 @@ Result<std::string> CheckedImageSha(const Goal& goal) {
   if (goal.image.empty()) {
     return MakeError(ErrorCode::kInvalidArgument, "image goal without image bytes");
   }
-  const std::string actual = Sha256Hex(std::span<const std::uint8_t>(goal.image));
+  std::string actual = Sha256Hex(std::span<const std::uint8_t>(goal.image));
   if (!goal.image_sha256.empty() && goal.image_sha256 != actual) {
     return MakeError(ErrorCode::kInvalidArgument, "goal.image_sha256 ", goal.image_sha256,
                      " does not match the image (", actual, ")");

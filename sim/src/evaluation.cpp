@@ -236,6 +236,7 @@ Result<EvalResults> RunEvaluation(const std::vector<Scene>& scenes, const EvalCo
     work();
   } else {
     std::vector<std::thread> threads;
+    threads.reserve(static_cast<std::size_t>(jobs));
     for (int j = 0; j < jobs; ++j) threads.emplace_back(work);
     for (auto& t : threads) t.join();
   }

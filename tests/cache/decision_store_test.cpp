@@ -142,8 +142,8 @@ TEST_F(DecisionStoreTest, FindImageGoalsMatchesTheImageWhateverItsCategoryHint) 
   auto plain = goals_->PutGoal(Goal{.map = map_, .kind = GoalKind::kImage, .image = image});
   auto hinted =
       goals_->PutGoal(Goal{.map = map_, .kind = GoalKind::kImage, .text = "chair", .image = image});
-  auto other = goals_->PutGoal(
-      Goal{.map = map_, .kind = GoalKind::kImage, .image = EncodedImage(64, 4)});
+  auto other =
+      goals_->PutGoal(Goal{.map = map_, .kind = GoalKind::kImage, .image = EncodedImage(64, 4)});
   ASSERT_TRUE(plain && hinted && other);
   auto found = goals_->FindImageGoals(map_, sha);
   ASSERT_TRUE(found) << ToString(found.error());
