@@ -50,7 +50,7 @@ Result<std::string> CheckedImageSha(const Goal& goal) {
   if (goal.image.empty()) {
     return MakeError(ErrorCode::kInvalidArgument, "image goal without image bytes");
   }
-  const std::string actual = Sha256Hex(std::span<const std::uint8_t>(goal.image));
+  std::string actual = Sha256Hex(std::span<const std::uint8_t>(goal.image));
   if (!goal.image_sha256.empty() && goal.image_sha256 != actual) {
     return MakeError(ErrorCode::kInvalidArgument, "goal.image_sha256 ", goal.image_sha256,
                      " does not match the image (", actual, ")");
@@ -117,6 +117,21 @@ Result<std::optional<GoalId>> GoalStore::FindGoal(MapId map, GoalKind kind, std:
   RN_ASSIGN_OR_RETURN(bool row, stmt->Step());
   if (!row) return std::optional<GoalId>();
   return std::optional<GoalId>(GoalId{stmt->Int(0)});
+}
+
+Result<std::vector<GoalId>> GoalStore::FindImageGoals(MapId map,
+                                                      std::string_view image_sha256) const {
+  RN_ASSIGN_OR_RETURN(CachedStatement stmt,
+                      state_->db->Cached("SELECT id FROM goals WHERE map_id = ?1 AND kind = ?2 "
+                                         "AND image_sha256 = ?3 ORDER BY id DESC"));
+  stmt->Bind(1, map.value).Bind(2, GoalKindName(GoalKind::kImage)).Bind(3, image_sha256);
+  std::vector<GoalId> ids;
+  while (true) {
+    RN_ASSIGN_OR_RETURN(bool row, stmt->Step());
+    if (!row) break;
+    ids.push_back(GoalId{stmt->Int(0)});
+  }
+  return ids;
 }
 
 Result<std::vector<Goal>> GoalStore::ListGoals(MapId map) const {

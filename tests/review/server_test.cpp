@@ -10,7 +10,9 @@
 #include <atomic>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
+#include <span>
 #include <string>
 #include <thread>
 #include <vector>
@@ -18,6 +20,8 @@
 #include "fixture_bundle.hpp"
 #include "reasonnavi/cache/bundle.hpp"
 #include "reasonnavi/cache/decision_store.hpp"
+#include "reasonnavi/core/hash.hpp"
+#include "reasonnavi/preprocess/image_io.hpp"
 #include "running_server.hpp"
 #include "test_data.hpp"
 
@@ -184,6 +188,47 @@ TEST_F(ReviewServerTest, RenameIsStoredWithAnAuditRow) {
     }
   }
   EXPECT_TRUE(found) << audit.dump();
+}
+
+TEST_F(ReviewServerTest, GoalsShowTheirKindAndWhatTheyAreLookedUpBy) {
+  Image view{.width = 4, .height = 4, .channels = 3};
+  view.pixels.assign(view.size_bytes(), 90);
+  const Result<EncodedImage> png = preprocess::EncodePng(view);
+  ASSERT_TRUE(png);
+  const EncodedImage& image = *png;
+  {
+    auto bundle = cache::Bundle::Open(bundle_, cache::OpenMode::kReadWrite);
+    ASSERT_TRUE(bundle);
+    ASSERT_TRUE(cache::GoalStore(*bundle).PutGoal(
+        {.map = MapId{1}, .kind = cache::GoalKind::kImage, .text = "chair", .image = image}));
+  }
+  RunningServer server(bundle_);
+  auto client = server.Client();
+  const auto response = client.Get("/api/maps/1/goals");
+  ASSERT_TRUE(response);
+  ASSERT_EQ(response->status, 200) << response->body;
+  const json body = Body(response);
+  std::map<std::string, int> kinds;
+  json img;
+  for (const json& g : body["goals"]) {
+    const std::string kind = g["kind"].get<std::string>();
+    ++kinds[kind];
+    if (kind == "object") {
+      EXPECT_EQ(g["category"], g["text"]);  // Found by its category.
+    }
+    if (kind == "text") {  // Found by its description; it names no category of its own.
+      EXPECT_EQ(g["category"], "");
+      EXPECT_TRUE(g["image_sha256"].is_null());
+    }
+    if (kind == "image") img = g;
+  }
+  EXPECT_GE(kinds["object"], 1);
+  EXPECT_GE(kinds["text"], 1);
+  ASSERT_EQ(kinds["image"], 1);
+  EXPECT_EQ(img["category"], "chair");  // Only a hint: the image is the goal.
+  const std::string sha = Sha256Hex(std::span<const std::uint8_t>(image));
+  EXPECT_EQ(img["image_sha256"], sha);
+  EXPECT_EQ(img["image_url"], "/api/images/" + sha + ".png");
 }
 
 TEST_F(ReviewServerTest, OverrideTakesPrecedenceInTheWaypointLookup) {
