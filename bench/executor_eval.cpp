@@ -2,7 +2,7 @@
 // eval reasoners) in the evaluation world, on procedural houses and on furnished real maps.
 //
 //   build/bench/reasonnavi_bench_executor_eval --out /tmp/exec_eval [--episodes N] [--houses K]
-//       [--data DIR] [--jobs J]
+//       [--data DIR] [--jobs J] [--control discrete|continuous] [--configs NAME,...]
 //
 // Scenes: K houses from sim::GenerateHouse (seeds 1..K, 5..8 rooms), plus real maps furnished
 // with sim::FurnishMap: two IPA room-segmentation maps with their ground-truth rooms as room
@@ -20,7 +20,11 @@
 //
 // Writes into --out: summary.json, sr_vs_p.csv, sr_vs_p.png, failures.md (every failed
 // reasonnavi `oracle` episode: executor status and message, steps, DTG, trajectory PNG) and one
-// sub-folder per configuration from sim::WriteEvalOutputs. Prints a table on stdout and one
+// sub-folder per configuration from sim::WriteEvalOutputs. --control continuous runs every
+// reasonnavi configuration with velocity commands (executor/path_tracker.hpp, held for the
+// sim's control period by Simulator::StepVelocity); oracle-path stays discrete (the reference).
+// --configs keeps only the named configurations besides oracle-path and oracle (the SR-vs-P
+// outputs need the noisy ones). Prints a table on stdout and one
 // progress line per configuration on stderr. No timing here (bench/executor_step.cpp does it).
 #include <CLI/CLI.hpp>
 #include <algorithm>
@@ -58,6 +62,9 @@ struct Options {
   int houses = 6;
   std::string data;
   int jobs = 2;
+  std::string control = "discrete";
+  ControlMode control_mode = ControlMode::kDiscrete;
+  std::vector<std::string> configs;  // Empty: all.
 };
 
 // ------------------------------------------------------------------------------- scenes
@@ -187,7 +194,7 @@ struct RunConfig {
 
 const std::vector<double> kNoisyP = {0.4, 0.6, 0.8, 1.0};
 
-std::vector<RunConfig> RunConfigs() {
+std::vector<RunConfig> AllRunConfigs() {
   std::vector<RunConfig> c = {{"oracle-path", "", false, 0.0},
                               {"oracle", "oracle", false, 0.0},
                               {"oracle-noisy-detector", "oracle", true, 0.0}};
@@ -207,8 +214,22 @@ std::vector<RunConfig> RunConfigs() {
   return c;
 }
 
-sim::EvalConfig MakeEvalConfig(const Options& o, bool noisy_detector) {
+// oracle-path and oracle, then those of --configs (all without it).
+std::vector<RunConfig> RunConfigs(const Options& o) {
+  std::vector<RunConfig> out;
+  for (const RunConfig& rc : AllRunConfigs()) {
+    if (out.size() < 2 || o.configs.empty() ||
+        std::find(o.configs.begin(), o.configs.end(), rc.name) != o.configs.end()) {
+      out.push_back(rc);
+    }
+  }
+  return out;
+}
+
+sim::EvalConfig MakeEvalConfig(const Options& o, const RunConfig& rc) {
+  const bool noisy_detector = rc.noisy_detector;
   sim::EvalConfig cfg;
+  if (!rc.reasoner.empty()) cfg.control = o.control_mode;
   cfg.episodes = o.episodes;
   cfg.jobs = o.jobs;
   cfg.episode.categories = {"bed", "chair", "couch", "toilet", "tv", "potted plant"};
@@ -230,7 +251,7 @@ struct ExecutorOutcomes {
 
 // Forwards to a NavigatorAgent and, when the episode's agent is destroyed, records the
 // navigator's last status, reason, phase and message.
-class RecordingAgent : public Agent, public sim::WaypointReporter {
+class RecordingAgent : public Agent, public sim::WaypointReporter, public VelocitySource {
  public:
   RecordingAgent(std::unique_ptr<Agent> inner, std::string episode,
                  std::shared_ptr<ExecutorOutcomes> out)
@@ -264,6 +285,10 @@ class RecordingAgent : public Agent, public sim::WaypointReporter {
     const auto* w = dynamic_cast<const sim::WaypointReporter*>(inner_.get());
     return w != nullptr ? w->outcome() : std::string();
   }
+  VelocityCommand velocity() const override {
+    const auto* v = dynamic_cast<const VelocitySource*>(inner_.get());
+    return v != nullptr ? v->velocity() : VelocityCommand{};
+  }
 
  private:
   std::unique_ptr<Agent> inner_;
@@ -271,7 +296,7 @@ class RecordingAgent : public Agent, public sim::WaypointReporter {
   std::shared_ptr<ExecutorOutcomes> out_;
 };
 
-Result<sim::AgentFactory> MakeFactory(const RunConfig& rc,
+Result<sim::AgentFactory> MakeFactory(const RunConfig& rc, const sim::EvalConfig& cfg,
                                       std::shared_ptr<deploy::SceneSites> sites,
                                       const std::shared_ptr<ExecutorOutcomes>& outcomes) {
   if (rc.reasoner.empty()) {
@@ -282,6 +307,8 @@ Result<sim::AgentFactory> MakeFactory(const RunConfig& rc,
   deploy::ReasonnaviAgentOptions opts;
   RN_ASSIGN_OR_RETURN(opts.reasoner, deploy::ParseReasonerSpec(rc.reasoner));
   opts.navigator.paper_mode = rc.paper_mode;
+  opts.navigator.control = cfg.control;
+  opts.navigator.tracker.control_period_s = cfg.velocity.period_s;
   opts.masks = rc.depth_masks ? executor::MaskSource::kDepth : executor::MaskSource::kGroundTruth;
   opts.sites = std::move(sites);
   RN_ASSIGN_OR_RETURN(sim::AgentFactory inner, deploy::MakeReasonnaviFactory(opts));
@@ -324,8 +351,8 @@ double SplRatio(const sim::MetricSummary& s, const sim::MetricSummary& reference
 
 Result<ConfigResult> RunConfiguration(const RunConfig& rc, const SceneSet& set, const Options& o) {
   auto outcomes = std::make_shared<ExecutorOutcomes>();
-  RN_ASSIGN_OR_RETURN(sim::AgentFactory factory, MakeFactory(rc, set.sites, outcomes));
-  const sim::EvalConfig cfg = MakeEvalConfig(o, rc.noisy_detector);
+  const sim::EvalConfig cfg = MakeEvalConfig(o, rc);
+  RN_ASSIGN_OR_RETURN(sim::AgentFactory factory, MakeFactory(rc, cfg, set.sites, outcomes));
   Progress progress(rc.name, static_cast<std::size_t>(o.episodes), false);
   RN_ASSIGN_OR_RETURN(sim::EvalResults results,
                       sim::RunEvaluation(set.scenes, cfg, factory, &progress));
@@ -363,6 +390,7 @@ Status WriteText(const fs::path& path, const std::string& text) {
 Status WriteSummary(const std::vector<ConfigResult>& all, const SceneSet& set, const Options& o) {
   Json j = {{"episodes", o.episodes},
             {"seed", sim::EvalConfig{}.random_seed},
+            {"control", o.control},
             {"houses", set.houses},
             {"real_maps", set.real_maps},
             {"real_maps_absent", set.real_absent},
@@ -635,7 +663,16 @@ int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
   app.add_option("--jobs", o.jobs, "Parallel episodes")
       ->default_val(o.jobs)
       ->check(CLI::PositiveNumber);
+  app.add_option("--control", o.control,
+                 "reasonnavi configurations: discrete (actions) or continuous (velocity commands)")
+      ->default_val(o.control);
+  app.add_option("--configs", o.configs,
+                 "Only these configurations besides oracle-path and oracle (comma-separated)")
+      ->delimiter(',');
   CLI11_PARSE(app, argc, argv);
+  auto mode = sim::ParseControlMode(o.control);
+  if (!mode) return Fail(WithContext(mode.error(), "--control"));
+  o.control_mode = *mode;
 
   auto set = LoadScenes(o);
   if (!set) return Fail(set.error());
@@ -650,18 +687,22 @@ int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
     return Fail(MakeError(ErrorCode::kPermissionDenied, o.out, ": cannot create: ", ec.message()));
 
   std::vector<ConfigResult> all;
-  for (const RunConfig& rc : RunConfigs()) {
+  for (const RunConfig& rc : RunConfigs(o)) {
     auto r = RunConfiguration(rc, *set, o);
     if (!r) return Fail(WithContext(r.error(), rc.name));
     all.push_back(std::move(*r));
   }
   const double oracle_sr = all[1].group[kAll].success_rate;
   const std::vector<CurvePoint> curve = Curve(all);
-  for (const Status& s :
-       {WriteSummary(all, *set, o), WriteFailures(all, *set, o),
-        WriteCurveCsv(curve, oracle_sr, fs::path(o.out) / "sr_vs_p.csv"),
-        DrawCurvePng(curve, oracle_sr, o.episodes, fs::path(o.out) / "sr_vs_p.png")}) {
+  for (const Status& s : {WriteSummary(all, *set, o), WriteFailures(all, *set, o)}) {
     if (!s) return Fail(s.error());
+  }
+  if (!curve.empty()) {  // --configs may leave out the noisy ones.
+    for (const Status& s :
+         {WriteCurveCsv(curve, oracle_sr, fs::path(o.out) / "sr_vs_p.csv"),
+          DrawCurvePng(curve, oracle_sr, o.episodes, fs::path(o.out) / "sr_vs_p.png")}) {
+      if (!s) return Fail(s.error());
+    }
   }
   PrintTable(all, *set);
   std::printf("outputs in %s: summary.json sr_vs_p.csv sr_vs_p.png failures.md <config>/\n",

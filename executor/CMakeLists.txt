@@ -18,6 +18,7 @@ reasonnavi_add_module(executor
     src/global_planner.cpp
     src/navigator.cpp
     src/onnx_detector.cpp
+    src/path_tracker.cpp
     src/occupancy_map.cpp
     src/vfh_star.cpp
   DEPS core

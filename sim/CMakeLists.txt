@@ -5,6 +5,7 @@ reasonnavi_add_module(sim
     src/shortest_path.cpp
     src/world.cpp
     src/seeded_detector.cpp
+    src/velocity_motion.cpp
     src/episodes.cpp
     src/evaluation.cpp
     src/eval_output.cpp

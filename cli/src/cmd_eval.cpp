@@ -78,6 +78,7 @@ struct EvalOptions {
   bool no_trajectories = false;
   bool quiet = false;
   DetectorFlags detector;  // Default preset: the simulator's default detector.
+  std::string control = "discrete";
 };
 
 int RunEval(const EvalOptions& o, const std::vector<EvalAgent>& agents) {
@@ -99,6 +100,9 @@ int RunEval(const EvalOptions& o, const std::vector<EvalAgent>& agents) {
   config.random_seed = o.seed;
   config.jobs = o.jobs;
   config.sim.agent.max_steps = o.max_steps;
+  auto control = sim::ParseControlMode(o.control);
+  if (!control) return ReportError(WithContext(control.error(), "--control"));
+  config.control = *control;
   auto detector = ResolveDetector(o.detector, config.sim.detector);
   if (!detector) return ReportError(detector.error());
   config.sim.detector = *detector;
@@ -160,6 +164,10 @@ Command AddEvalCommand(CLI::App& app) {
                    "(0.1 m to view points)")
       ->default_val("object-distance");
   AddDetectorFlags(*eval, opts->detector, "default");
+  eval->add_option("--control", opts->control,
+                   "discrete (actions) or continuous (velocity commands held for 0.5 s; the "
+                   "reasonnavi agent tracks its path with regulated pure pursuit)")
+      ->default_val("discrete");
   eval->add_flag("--no-trajectories", opts->no_trajectories, "Do not write trajectories/*.png");
   eval->add_flag("-q,--quiet", opts->quiet, "No progress bar");
   for (auto& a : *agents) {

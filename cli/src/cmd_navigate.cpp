@@ -33,6 +33,7 @@ struct NavigateOptions {
   std::string record;           // Recording folder (docs/recording.md); empty: none.
   bool noisy_detector = false;  // Alias of --detector default.
   DetectorFlags detector;       // Default preset: perfect.
+  std::string control = "discrete";
 };
 
 // Flags to a request: the reasoner spec, the detector (--noisy-detector is --detector default)
@@ -48,6 +49,11 @@ Result<deploy::NavigateRequest> MakeRequest(const NavigateOptions& o) {
   RN_ASSIGN_OR_RETURN(q.reasoner, deploy::ParseReasonerSpec(o.reasoner));
   RN_ASSIGN_OR_RETURN(q.masks, executor::ParseMaskSource(o.segmenter));
   q.record = o.record;
+  RN_ASSIGN_OR_RETURN(q.control.mode, sim::ParseControlMode(o.control));
+  if (q.control.mode == ControlMode::kContinuous && !q.record.empty()) {
+    return MakeError(ErrorCode::kInvalidArgument,
+                     "--record with --control continuous: recordings hold discrete actions only");
+  }
   DetectorFlags detector_flags = o.detector;
   if (o.noisy_detector) {
     if (detector_flags.preset != "perfect" && detector_flags.preset != "default") {
@@ -111,6 +117,10 @@ Command AddNavigateCommand(CLI::App& app) {
   sub->add_option("--record", o->record,
                   "Record every frame into this folder (docs/recording.md); the executor then "
                   "sees depth as recorded, in whole millimetres");
+  sub->add_option("--control", o->control,
+                  "discrete (actions) or continuous (velocity commands from the regulated pure "
+                  "pursuit tracker, held for 0.5 s each)")
+      ->default_val("discrete");
   AddDetectorFlags(*sub, o->detector, "perfect");
   sub->add_flag("--noisy-detector", o->noisy_detector,
                 "Alias of --detector default (the simulator's default noisy detector)");

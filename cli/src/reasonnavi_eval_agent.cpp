@@ -44,6 +44,8 @@ EvalAgent ReasonNaviEvalAgent() {
             deploy::ReasonnaviAgentOptions options;
             RN_ASSIGN_OR_RETURN(options.reasoner, deploy::ParseReasonerSpec(flags->reasoner));
             options.navigator.paper_mode = flags->paper_mode;
+            options.navigator.control = ctx.config.control;  // --control
+            options.navigator.tracker.control_period_s = ctx.config.velocity.period_s;
             RN_ASSIGN_OR_RETURN(options.masks, executor::ParseMaskSource(flags->segmenter));
             options.bundle = flags->bundle;
             if (ctx.detector != nullptr) {

@@ -144,7 +144,11 @@ Result<Drive> DriveEpisode(const sim::World& world, const sim::Episode& episode,
     const Action a = agent.Act(obs);
     WriteStepRow(steps, obs, a, agent.last_result());
     if (recorder) RN_RETURN_IF_ERROR(recorder->Write(obs, a));
-    simulator.Step(a);
+    if (q.control.mode == ControlMode::kContinuous && a != Action::kStop) {
+      simulator.StepVelocity(agent.velocity(), q.control.velocity);
+    } else {
+      simulator.Step(a);
+    }
     drive.trajectory.push_back(simulator.pose());
     if (simulator.done()) break;
     obs = observe();
@@ -290,6 +294,8 @@ Result<NavigateReport> RunNavigate(const NavigateRequest& q) {
   executor::NavigatorConfig cfg =
       WithSimActions({.paper_mode = q.paper_mode}, sim_config.agent, success);
   cfg.verification.box_mask_fallback = q.box_mask_fallback;
+  cfg.control = q.control.mode;
+  cfg.tracker.control_period_s = q.control.velocity.period_s;
   const PerceptionFactory perceive =
       WithMasks(q.perception ? q.perception : MakeSeededPerception(), q.masks, {});
   RN_ASSIGN_OR_RETURN(executor::Perception perception, perceive(ctx));

@@ -1,6 +1,7 @@
 // The Navigator state machine (see navigator.hpp).
 #include "reasonnavi/executor/navigator.hpp"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -9,6 +10,7 @@
 #include <numbers>
 #include <sstream>
 
+#include "camera_geometry.hpp"
 #include "reasonnavi/core/text.hpp"
 
 namespace reasonnavi::executor {
@@ -193,6 +195,7 @@ Status Validate(const NavigatorConfig& c) {
   RN_RETURN_IF_ERROR(ValidateVerification(c.verification));
   RN_RETURN_IF_ERROR(ValidateRecovery(c));
   RN_RETURN_IF_ERROR(Validate(c.path_follow));
+  if (c.control == ControlMode::kContinuous) RN_RETURN_IF_ERROR(Validate(c.tracker));
   if (c.replan_period_steps < 1) return bad("replan_period_steps", c.replan_period_steps);
   if (!(c.off_path_m > 0.0)) return bad("off_path_m", c.off_path_m);
   if (!(c.waypoint_lookahead_m > 0.0)) return bad("waypoint_lookahead_m", c.waypoint_lookahead_m);
@@ -226,6 +229,7 @@ struct Navigator::Impl {
   double reachable_relax_m = 0.0;  // The relaxation `reachable` was computed with.
   GlobalPlanner planner;
   VfhStar vfh;
+  PathTracker tracker;  // Continuous mode only.
   std::vector<GoalCandidate> candidates;
   std::string category;
 
@@ -280,6 +284,7 @@ struct Navigator::Impl {
         map(std::move(m)),
         planner(config.planner),
         vfh(config.vfh),
+        tracker(config.tracker, config.vfh),
         candidates(std::move(cand)),
         category(ToLower(cat)) {}
 
@@ -291,6 +296,7 @@ struct Navigator::Impl {
     Pose2 pose;
     Clock::time_point start;
     StepResult r;
+    bool track = false;  // The step drives along the path (continuous mode: the tracker's).
   };
   // A phase handler's verdict: the step's result, or nullopt to go on (or decide again).
   using Verdict = std::optional<StepResult>;
@@ -328,6 +334,9 @@ struct Navigator::Impl {
   Verdict NextCandidateOrGiveUp(StepContext& s, const char* note);
 
   StepResult Emit(StepContext& s, Action a);
+  bool Continuous() const { return config.control == ControlMode::kContinuous; }
+  // The tracker's command for the step (path_tracker.hpp); appends its mode to the note.
+  VelocityCommand ContinuousCommand(StepContext& s, Action a);
   StepResult Finish(StepContext& s, NavStatus status, FailureReason reason, std::string message) {
     StepResult& r = s.r;
     r.action = Action::kStop;
@@ -336,7 +345,7 @@ struct Navigator::Impl {
     r.message = std::move(message);
     r.debug.phase = NavPhase::kDone;
     r.debug.timings.total_ms = Ms(s.start, Clock::now());
-    if (config.continuous_control) r.velocity = VelocityCommand{};
+    if (config.continuous_control || Continuous()) r.velocity = tracker.Stop().velocity;
     episode.terminal = true;
     episode.terminal_result = r;
     episode.terminal_result.debug.path.clear();
@@ -478,8 +487,8 @@ std::optional<Navigator::Impl::Sighting> Navigator::Impl::BackProject(
       !(k.fx > 0.0) || !(k.fy > 0.0)) {
     return std::nullopt;
   }
-  const double c = std::cos(obs.pose.yaw);
-  const double s = std::sin(obs.pose.yaw);
+  const Eigen::Isometry2d base_to_world = BaseToWorld(obs.pose);
+  const Eigen::Isometry3d camera_to_base = CameraToBase(k);
   std::optional<Sighting> best;
   float best_score = -1.0f;
   for (const Detection& det : detections) {
@@ -499,9 +508,10 @@ std::optional<Navigator::Impl::Sighting> Navigator::Impl::BackProject(
         if (!std::isfinite(z) || z <= k.min_depth_m + config.verification.min_depth_margin_m ||
             z >= k.max_depth_m - config.verification.max_depth_margin_m)
           continue;
-        const double left = -(u - k.cx) * z / k.fx;
-        xs.push_back(obs.pose.x + z * c - left * s);
-        ys.push_back(obs.pose.y + z * s + left * c);
+        const Eigen::Vector3d base = camera_to_base * BackProjectPixel(k, u, v, z);
+        const Eigen::Vector2d world = base_to_world * base.head<2>();
+        xs.push_back(world.x());
+        ys.push_back(world.y());
       }
     }
     if (static_cast<int>(xs.size()) < config.verification.min_mask_pixels) continue;
@@ -826,7 +836,9 @@ StepResult Navigator::Impl::Emit(StepContext& s, Action a) {
   episode.last_action = a;
   r.debug.phase = r.debug.phase == NavPhase::kRecovery ? NavPhase::kRecovery : episode.phase;
   r.debug.candidate_index = episode.candidate_index;
-  if (config.continuous_control) {
+  if (Continuous()) {
+    r.velocity = ContinuousCommand(s, a);
+  } else if (config.continuous_control) {
     VelocityCommand v;
     if (a == Action::kMoveForward) v.linear_mps = config.max_linear_mps;
     if (a == Action::kTurnLeft) v.angular_radps = config.max_angular_radps;
@@ -835,6 +847,31 @@ StepResult Navigator::Impl::Emit(StepContext& s, Action a) {
   }
   r.debug.timings.total_ms = Ms(s.start, Clock::now());
   return r;
+}
+
+// Driving steps track the remaining global path (or the straight line to the waypoint without
+// one); the turns and steps of scanning and recovery become one period's turn or move.
+VelocityCommand Navigator::Impl::ContinuousCommand(StepContext& s, Action a) {
+  TrackCommand c;
+  if (s.track) {
+    std::vector<Point2> path;
+    if (plan.path_index < plan.path.size()) {
+      path.assign(plan.path.begin() + static_cast<std::ptrdiff_t>(plan.path_index),
+                  plan.path.end());
+    } else {
+      path = {s.pose.position(), s.r.debug.waypoint};
+    }
+    c = tracker.Track(s.pose, path, map, cost, plan.relax_m);
+  } else if (a == Action::kMoveForward) {
+    c = tracker.Straight(config.forward_step_m, s.pose, cost, plan.relax_m);
+  } else if (a == Action::kTurnLeft || a == Action::kTurnRight) {
+    c = tracker.Turn(a == Action::kTurnLeft ? config.turn_angle_rad : -config.turn_angle_rad);
+  } else {
+    c = tracker.Stop();
+  }
+  std::string& note = s.r.debug.note;
+  note += (note.empty() ? "rpp: " : "; rpp: ") + std::string(ToString(c.mode));
+  return c.velocity;
 }
 
 StepResult Navigator::Impl::RecoverNow(StepContext& s) {
@@ -871,10 +908,18 @@ bool Navigator::Impl::HandlePoseJump(StepContext& s) {
 }
 
 // Collision after a blocked forward step: mark it, growing with consecutive collisions.
+// Continuous mode: after a command that drove forward, with a threshold of half its distance.
 void Navigator::Impl::HandleCollision(const StepContext& s) {
-  if (episode.last_action != Action::kMoveForward || !episode.last_pose) return;
+  const bool continuous = Continuous();
+  const bool drove =
+      continuous ? tracker.last().linear_mps > 0.0 : episode.last_action == Action::kMoveForward;
+  if (!drove || !episode.last_pose) return;
   const double moved = Distance(episode.last_pose->position(), s.pose.position());
-  if (s.obs.last_action_collided || moved < config.collision_displacement_m) {
+  const double threshold =
+      continuous ? std::min(config.collision_displacement_m,
+                            0.5 * tracker.last().linear_mps * config.tracker.control_period_s)
+                 : config.collision_displacement_m;
+  if (s.obs.last_action_collided || moved < threshold) {
     episode.collision_streak =
         std::min(episode.collision_streak + 1, config.recovery.max_collision_streak);
     map.MarkCollision(*episode.last_pose, 2 * episode.collision_streak - 1);
@@ -1145,6 +1190,7 @@ Navigator::Impl::Verdict Navigator::Impl::OnGoal(StepContext& s, Point2 raw, Poi
   debug.timings.local_ms = d.local_ms;
   if (!d.new_path.empty()) debug.path = std::move(d.new_path);
   if (d.recovery) debug.phase = NavPhase::kRecovery;
+  s.track = !d.recovery;
   return Emit(s, d.action);
 }
 

@@ -1,9 +1,12 @@
 // Online occupancy map: log-odds updates from depth columns (see occupancy_map.hpp).
 #include "reasonnavi/executor/occupancy_map.hpp"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <limits>
+
+#include "camera_geometry.hpp"
 
 namespace reasonnavi::executor {
 namespace {
@@ -180,8 +183,7 @@ struct OccupancyMap::FrameContext {
   double res = 0.0;         // [m/cell]
   double eps_min = 0.0;     // Clip tolerances [m].
   double eps_max = 0.0;
-  double cos_yaw = 0.0;
-  double sin_yaw = 0.0;
+  Eigen::Isometry2d base_to_world;
 };
 
 struct OccupancyMap::ColumnScan {
@@ -200,9 +202,8 @@ std::uint32_t OccupancyMap::NextStamp() {
 }
 
 bool OccupancyMap::MarkHit(const FrameContext& f, double forward_m, double left_m) {
-  const Point2 w{f.pose.x + forward_m * f.cos_yaw - left_m * f.sin_yaw,
-                 f.pose.y + forward_m * f.sin_yaw + left_m * f.cos_yaw};
-  const Cell cell = frame_.WorldToCellUnchecked(w);
+  const Eigen::Vector2d w = f.base_to_world * Eigen::Vector2d(forward_m, left_m);
+  const Cell cell = frame_.WorldToCellUnchecked({w.x(), w.y()});
   if (!frame_.Contains(cell)) return false;
   const std::size_t i = frame_.Index(cell);
   if (stamp_[i] == f.stamp) return false;
@@ -298,8 +299,7 @@ Result<IntegrationStats> OccupancyMap::Integrate(const DepthImage& depth, const 
       .res = frame_.resolution_m,
       .eps_min = std::max(kMinClipTolerance_m, kClipRelativeTolerance * k.min_depth_m),
       .eps_max = std::max(kMaxClipTolerance_m, kClipRelativeTolerance * k.max_depth_m),
-      .cos_yaw = std::cos(pose.yaw),
-      .sin_yaw = std::sin(pose.yaw)};
+      .base_to_world = BaseToWorld(pose)};
   IntegrationStats stats;
   // Pass 1: mark in-band hits (hits override misses: they are stamped first).
   std::vector<ColumnScan> clearing;

@@ -33,7 +33,15 @@ Status Validate(const EvalConfig& c) {
     return MakeError(ErrorCode::kInvalidArgument, "eval.jobs: must be in [1, 256]");
   RN_RETURN_IF_ERROR(Validate(c.sim));
   RN_RETURN_IF_ERROR(Validate(c.success));
+  if (c.control == ControlMode::kContinuous) RN_RETURN_IF_ERROR(Validate(c.velocity));
   return OkStatus();
+}
+
+Result<ControlMode> ParseControlMode(std::string_view name) {
+  if (name == "discrete") return ControlMode::kDiscrete;
+  if (name == "continuous") return ControlMode::kContinuous;
+  return MakeError(ErrorCode::kInvalidArgument, "control mode '", std::string(name),
+                   "': expected discrete or continuous");
 }
 
 MetricSummary Summarize(const std::vector<EpisodeResult>& episodes) {
@@ -64,7 +72,7 @@ MetricSummary Summarize(const std::vector<EpisodeResult>& episodes) {
 
 EpisodeResult RunEpisode(const World& world, const Episode& episode, Agent& agent,
                          const SuccessConfig& success, const DistanceField& geodesic,
-                         bool keep_trajectory) {
+                         bool keep_trajectory, const EpisodeControl& control) {
   EpisodeResult r;
   r.episode_id = episode.id;
   r.scene = world.scene().name;
@@ -81,12 +89,20 @@ EpisodeResult RunEpisode(const World& world, const Episode& episode, Agent& agen
   Observation obs = sim.Observe();
   const Status reset = agent.Reset(episode.goal, obs);
   const auto* reporter = dynamic_cast<const WaypointReporter*>(&agent);
+  const bool continuous = control.mode == ControlMode::kContinuous;
+  const auto* velocity = dynamic_cast<const VelocitySource*>(&agent);
   if (!reset.has_value()) {
     r.agent_error = ToString(reset.error());
+  } else if (continuous && velocity == nullptr) {
+    r.agent_error = "agent '" + agent.name() + "' has no velocity control (continuous mode)";
   } else {
     while (!sim.done()) {
       const Action a = agent.Act(obs);
-      sim.Step(a);
+      if (continuous && a != Action::kStop) {
+        sim.StepVelocity(velocity->velocity(), control.velocity);
+      } else {
+        sim.Step(a);
+      }
       if (keep_trajectory) r.trajectory.push_back(sim.pose());
       if (reporter != nullptr) {
         if (auto w = reporter->chosen_waypoint()) r.waypoint = w;
@@ -176,8 +192,8 @@ Result<EvalResults> RunEvaluation(const std::vector<Scene>& scenes, const EvalCo
         failed = true;
         break;
       }
-      EpisodeResult r =
-          RunEpisode(world, *ep, **agent, config.success, field, config.keep_trajectories);
+      EpisodeResult r = RunEpisode(world, *ep, **agent, config.success, field,
+                                   config.keep_trajectories, {config.control, config.velocity});
       r.scene_index = it.scene;
       if (r.success) ++successes;
       {

@@ -6,6 +6,7 @@ reasonnavi_add_test(executor
     navigator_test.cpp
     navigator_perception_test.cpp
     onnx_detector_test.cpp
+    path_tracker_test.cpp
     occupancy_map_test.cpp
     vfh_star_test.cpp
 )

@@ -2,6 +2,7 @@ reasonnavi_add_test(sim
   SOURCES
     shortest_path_test.cpp
     world_test.cpp
+    velocity_motion_test.cpp
     seeded_detector_test.cpp
     scene_test.cpp
     evaluation_test.cpp

@@ -79,10 +79,27 @@ struct GoalSpec {
   bool operator==(const GoalSpec&) const = default;
 };
 
-// Continuous control for robots that are not driven by discrete actions.
+// Continuous control for robots that are not driven by discrete actions: a unicycle command in
+// the base frame, held for one control period.
 struct VelocityCommand {
-  double linear_mps = 0.0;
-  double angular_radps = 0.0;  // CCW positive.
+  double linear_mps = 0.0;     // Forward speed [m/s] (negative = backwards).
+  double angular_radps = 0.0;  // Yaw rate [rad/s], CCW positive.
+
+  bool operator==(const VelocityCommand&) const = default;
+};
+
+enum class ControlMode : std::uint8_t {
+  kDiscrete,    // Act()'s action is executed (forward step, turn, stop).
+  kContinuous,  // Act() == kStop ends the episode; otherwise VelocitySource::velocity() is held
+                // for one control period.
+};
+
+// Optional side interface of an Agent that drives by velocity (ControlMode::kContinuous): the
+// command for the control period after the last Act(). A runner finds it with dynamic_cast.
+class VelocitySource {
+ public:
+  virtual ~VelocitySource() = default;
+  virtual VelocityCommand velocity() const = 0;
 };
 
 // An agent acting in an episode. Not thread-safe; one instance per episode at a time.

@@ -46,6 +46,8 @@ struct NavigateRequest {
   // Non-empty: record every frame there (recording.hpp); the executor then sees the depth as
   // recorded (QuantizeDepthMm), so a replay reproduces the run.
   std::filesystem::path record;
+  // kContinuous: the executor's velocity commands drive the simulator (Simulator::StepVelocity).
+  sim::EpisodeControl control;
 };
 
 struct NavigateReport {

@@ -50,6 +50,7 @@
 #include "reasonnavi/executor/depth_segmenter.hpp"
 #include "reasonnavi/executor/global_planner.hpp"
 #include "reasonnavi/executor/occupancy_map.hpp"
+#include "reasonnavi/executor/path_tracker.hpp"
 #include "reasonnavi/executor/vfh_star.hpp"
 
 namespace reasonnavi::executor {
@@ -134,9 +135,15 @@ struct NavigatorConfig {
   int next_candidate_min_steps_left = 2;  // No next candidate with fewer steps left.
   bool paper_mode = false;          // Off: try the next ranked candidate after a failed check.
   bool verify_target = true;        // Off: stop at the waypoint (PointNav-style).
-  bool continuous_control = false;  // Also emit a VelocityCommand.
+  bool continuous_control = false;  // Also emit a VelocityCommand (fixed speed per action).
   double max_linear_mps = 0.5;
   double max_angular_radps = 1.0;
+  // kContinuous: StepResult::velocity is the PathTracker's command (path_tracker.hpp): regulated
+  // pure pursuit on the global path while driving, VFH* as its safety layer; the turns and steps
+  // of recovery and scanning as rate-limited turns/moves within one period. The action stays
+  // the discrete decision (logs); kStop still ends the episode.
+  ControlMode control = ControlMode::kDiscrete;
+  PathTrackerConfig tracker;
 };
 
 // Errors: kInvalidArgument naming the field (e.g. "path_follow.goal_moved_m").
@@ -206,7 +213,8 @@ struct StepDebug {
 
 struct StepResult {
   Action action = Action::kStop;
-  std::optional<VelocityCommand> velocity;  // With config.continuous_control.
+  // With config.continuous_control or ControlMode::kContinuous.
+  std::optional<VelocityCommand> velocity;
   NavStatus status = NavStatus::kRunning;
   FailureReason reason = FailureReason::kNone;
   std::string message;  // Why it ended (terminal steps).
@@ -256,8 +264,9 @@ using CandidateProvider = std::function<Result<std::vector<GoalCandidate>>(
     const GoalSpec& goal, const Observation& first)>;
 
 // core's Agent interface over a Navigator: Reset asks the provider for candidates and creates a
-// Navigator; Act steps it. After a terminal status Act returns kStop.
-class NavigatorAgent : public Agent {
+// Navigator; Act steps it. After a terminal status Act returns kStop. As a VelocitySource it
+// gives the step's velocity command (ControlMode::kContinuous).
+class NavigatorAgent : public Agent, public VelocitySource {
  public:
   NavigatorAgent(OccupancyGrid static_map, CandidateProvider provider, NavigatorConfig config = {},
                  std::string name = "reasonnavi", Perception perception = {});
@@ -267,6 +276,8 @@ class NavigatorAgent : public Agent {
   Status Reset(const GoalSpec& goal, const Observation& first) override;
   Action Act(const Observation& observation) override;
   std::string name() const override { return name_; }
+  // The last step's velocity command (zero without one).
+  VelocityCommand velocity() const override { return last_.velocity.value_or(VelocityCommand{}); }
   // The last step's result (default-constructed before the first Act).
   const StepResult& last_result() const { return last_; }
   const Navigator* navigator() const { return navigator_ ? &*navigator_ : nullptr; }

@@ -30,6 +30,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "reasonnavi/core/agent.hpp"
@@ -83,6 +84,11 @@ struct EvalConfig {
   SuccessConfig success;
   EpisodeConfig episode;  // task/count/seed/success are overwritten by the runner.
   bool keep_trajectories = true;
+  // kContinuous: the agent must implement VelocitySource; each non-STOP step holds its command
+  // for velocity.period_s (Simulator::StepVelocity). Same budget, success rule and SPL (on the
+  // arc driven).
+  ControlMode control = ControlMode::kDiscrete;
+  VelocityControlConfig velocity;
 };
 Status Validate(const EvalConfig& config);
 
@@ -119,10 +125,20 @@ struct EvalResults {
 
 MetricSummary Summarize(const std::vector<EpisodeResult>& episodes);
 
-// Runs one episode to the end with a given agent. Deterministic.
+// "discrete" or "continuous". Errors: kInvalidArgument naming the value.
+Result<ControlMode> ParseControlMode(std::string_view name);
+
+// How an episode's steps are executed (EvalConfig::control, EvalConfig::velocity).
+struct EpisodeControl {
+  ControlMode mode = ControlMode::kDiscrete;
+  VelocityControlConfig velocity;
+};
+
+// Runs one episode to the end with a given agent. Deterministic. In continuous mode an agent
+// without VelocitySource fails the episode (EpisodeResult::agent_error).
 EpisodeResult RunEpisode(const World& world, const Episode& episode, Agent& agent,
                          const SuccessConfig& success, const DistanceField& geodesic,
-                         bool keep_trajectory = true);
+                         bool keep_trajectory = true, const EpisodeControl& control = {});
 
 // Errors: kInvalidArgument (config, no scenes), kFailedPrecondition (a scene without a
 // feasible goal for the task), errors of World::Build. Agent factory failures fail the run.

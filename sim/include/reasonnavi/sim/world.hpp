@@ -70,6 +70,18 @@ struct DetectorConfig {
 };
 Status Validate(const DetectorConfig& config);
 
+// Velocity control of the base (ControlMode::kContinuous, Simulator::StepVelocity): a command is
+// held for one control period, saturated at the base's limits.
+struct VelocityControlConfig {
+  double period_s = 0.5;            // Control period [s]; one command is one step of the budget.
+  double max_linear_mps = 0.6;      // |v| saturation of the base [m/s].
+  double max_angular_radps = 1.5;   // |w| saturation of the base [rad/s].
+  double max_substep_m = 0.05;      // Integration substep bound along the arc [m].
+  double max_substep_rad = 0.0875;  // Integration substep bound in yaw (5 degrees) [rad].
+};
+// Errors: kInvalidArgument naming the field (e.g. "velocity.period_s").
+Status Validate(const VelocityControlConfig& config);
+
 struct SimConfig {
   AgentConfig agent;
   CameraConfig camera;
@@ -181,6 +193,14 @@ class Simulator {
   Observation Observe() const;
   // Applies the action. After done, further steps are ignored (done stays true).
   StepOutcome Step(Action action);
+  // Holds `command` for config.period_s (each component saturated at the config's limits; a
+  // non-finite one counts as 0), integrating the unicycle exactly in substeps of at most
+  // max_substep_m / max_substep_rad. The collision rule of move_forward: every substep's chord
+  // must be navigable (IsSegmentNavigable); at the first that is not, the agent stays at the
+  // last free pose, the rest of the period is lost and the step counts one collision (no
+  // sliding; turning in place never collides). path_length_m grows by the arc driven. One step
+  // of the budget. After done, ignored. Defined in velocity_motion.cpp.
+  StepOutcome StepVelocity(const VelocityCommand& command, const VelocityControlConfig& config);
 
   const Pose2& pose() const { return pose_; }
   int steps() const { return steps_; }
