@@ -388,12 +388,9 @@ Status WriteText(const fs::path& path, const std::string& text) {
 }
 
 Status WriteSummary(const std::vector<ConfigResult>& all, const SceneSet& set, const Options& o) {
-  Json j = {{"episodes", o.episodes},
-            {"seed", sim::EvalConfig{}.random_seed},
-            {"control", o.control},
-            {"houses", set.houses},
-            {"real_maps", set.real_maps},
-            {"real_maps_absent", set.real_absent},
+  Json j = {{"episodes", o.episodes},     {"seed", sim::EvalConfig{}.random_seed},
+            {"control", o.control},       {"houses", set.houses},
+            {"real_maps", set.real_maps}, {"real_maps_absent", set.real_absent},
             {"configs", Json::object()}};
   for (const ConfigResult& cr : all) {
     Json c = {

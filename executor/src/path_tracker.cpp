@@ -13,7 +13,6 @@ namespace {
 
 Eigen::Vector2d Vec(Point2 p) { return {p.x, p.y}; }
 
-
 // The pose after holding `v` for `t` seconds (exact unicycle arc).
 Pose2 AlongArc(const Pose2& p, const VelocityCommand& v, double t) {
   const double w = v.angular_radps;
@@ -57,7 +56,8 @@ Status Validate(const PathTrackerConfig& c) {
   RN_RETURN_IF_ERROR(positive(c.max_angular_accel_radps2, "max_angular_accel_radps2"));
   RN_RETURN_IF_ERROR(positive(c.lookahead_time_s, "lookahead_time_s"));
   RN_RETURN_IF_ERROR(positive(c.min_lookahead_m, "min_lookahead_m"));
-  RN_RETURN_IF_ERROR(positive(c.rotate_to_heading_min_angle_rad, "rotate_to_heading_min_angle_rad"));
+  RN_RETURN_IF_ERROR(
+      positive(c.rotate_to_heading_min_angle_rad, "rotate_to_heading_min_angle_rad"));
   RN_RETURN_IF_ERROR(positive(c.regulated_min_radius_m, "regulated_min_radius_m"));
   RN_RETURN_IF_ERROR(positive(c.cost_scaling_dist_m, "cost_scaling_dist_m"));
   RN_RETURN_IF_ERROR(positive(c.cost_scaling_gain, "cost_scaling_gain"));
@@ -84,13 +84,20 @@ Status Validate(const PathTrackerConfig& c) {
 
 std::string_view ToString(TrackMode mode) {
   switch (mode) {
-    case TrackMode::kPursuit: return "pursuit";
-    case TrackMode::kRotate: return "rotate";
-    case TrackMode::kVfh: return "vfh*";
-    case TrackMode::kBlocked: return "blocked";
-    case TrackMode::kTurn: return "turn";
-    case TrackMode::kStraight: return "straight";
-    case TrackMode::kStop: return "stop";
+    case TrackMode::kPursuit:
+      return "pursuit";
+    case TrackMode::kRotate:
+      return "rotate";
+    case TrackMode::kVfh:
+      return "vfh*";
+    case TrackMode::kBlocked:
+      return "blocked";
+    case TrackMode::kTurn:
+      return "turn";
+    case TrackMode::kStraight:
+      return "straight";
+    case TrackMode::kStop:
+      return "stop";
   }
   return "?";
 }
@@ -129,8 +136,9 @@ VelocityCommand PathTracker::Brake(double angular_radps) const {
   const double dw = c.max_angular_accel_radps2 * c.control_period_s;
   VelocityCommand v;
   v.linear_mps = std::max(0.0, last_.linear_mps - c.max_linear_accel_mps2 * c.control_period_s);
-  v.angular_radps = std::clamp(angular_radps, std::max(-c.max_angular_radps, last_.angular_radps - dw),
-                               std::min(c.max_angular_radps, last_.angular_radps + dw));
+  v.angular_radps =
+      std::clamp(angular_radps, std::max(-c.max_angular_radps, last_.angular_radps - dw),
+                 std::min(c.max_angular_radps, last_.angular_radps + dw));
   return v;
 }
 
@@ -182,17 +190,17 @@ VelocityCommand PathTracker::Pursue(const Pose2& pose, Point2 carrot, double rem
 
 // A drive must keep its arc valid; a turn in place must face `aim` along a valid straight line
 // (up to the distance driven in the horizon), or it would turn back into what blocked it.
-bool PathTracker::Safe(const Pose2& pose, const VelocityCommand& v, Point2 aim,
-                       const CostMap& cost, double relax_m) const {
+bool PathTracker::Safe(const Pose2& pose, const VelocityCommand& v, Point2 aim, const CostMap& cost,
+                       double relax_m) const {
   if (v.linear_mps > 0.0) return ArcValid(pose, v, cost, relax_m);
   const Point2 p = pose.position();
-  const double reach = config_.max_linear_mps *
-                       std::max(config_.collision_horizon_s, config_.control_period_s);
+  const double reach =
+      config_.max_linear_mps * std::max(config_.collision_horizon_s, config_.control_period_s);
   const double length = std::min(Distance(p, aim), reach);
   if (length <= 0.0) return true;
   const Pose2 facing{p.x, p.y, std::atan2(aim.y - p.y, aim.x - p.x)};
-  const VelocityCommand probe{.linear_mps = length / std::max(config_.collision_horizon_s,
-                                                               config_.control_period_s)};
+  const VelocityCommand probe{
+      .linear_mps = length / std::max(config_.collision_horizon_s, config_.control_period_s)};
   return ArcValid(facing, probe, cost, relax_m);
 }
 
@@ -206,9 +214,8 @@ TrackCommand PathTracker::Track(const Pose2& pose, const std::vector<Point2>& pa
   if (path.empty()) return Stop();
   const PathTrackerConfig& c = config_;
   const Point2 p = pose.position();
-  const double lookahead =
-      std::clamp(std::abs(last_.linear_mps) * c.lookahead_time_s, c.min_lookahead_m,
-                 c.max_lookahead_m);
+  const double lookahead = std::clamp(std::abs(last_.linear_mps) * c.lookahead_time_s,
+                                      c.min_lookahead_m, c.max_lookahead_m);
   const std::size_t start = Closest(path, p);
   std::size_t k = start;
   while (k + 1 < path.size() && Distance(path[k], p) < lookahead) ++k;

@@ -65,7 +65,7 @@ struct Trace {
 // Tracks `path` for `periods`, stopping within `done_m` of its end; checks every limit frame to
 // frame on the way.
 Trace Drive(PathTracker& tracker, const Fixture& f, Pose2 pose, const std::vector<Point2>& path,
-          int periods, double done_m = 0.1) {
+            int periods, double done_m = 0.1) {
   const PathTrackerConfig& c = tracker.config();
   Trace run{.poses = {pose}, .commands = {}};
   VelocityCommand prev;

@@ -39,35 +39,35 @@ namespace reasonnavi::executor {
 // 0.785 rad, regulated radius 0.9 m, min speed 0.25, approach 0.6 m / 0.05 m/s), with the
 // period and angular rate chosen so that one period covers one Habitat action (0.25 m, 30 deg).
 struct PathTrackerConfig {
-  double control_period_s = 0.5;           // Must equal the base's period [s].
-  double max_linear_mps = 0.5;             // [m/s]
-  double max_angular_radps = 1.05;         // [rad/s]
-  double max_linear_accel_mps2 = 1.0;      // [m/s^2]
-  double max_angular_accel_radps2 = 3.2;   // [rad/s^2]
-  double lookahead_time_s = 1.5;           // L = |v| * this [s].
-  double min_lookahead_m = 0.3;            // [m]
-  double max_lookahead_m = 0.9;            // [m]
+  double control_period_s = 0.5;          // Must equal the base's period [s].
+  double max_linear_mps = 0.5;            // [m/s]
+  double max_angular_radps = 1.05;        // [rad/s]
+  double max_linear_accel_mps2 = 1.0;     // [m/s^2]
+  double max_angular_accel_radps2 = 3.2;  // [rad/s^2]
+  double lookahead_time_s = 1.5;          // L = |v| * this [s].
+  double min_lookahead_m = 0.3;           // [m]
+  double max_lookahead_m = 0.9;           // [m]
   double rotate_to_heading_min_angle_rad = 0.785;
-  double regulated_min_radius_m = 0.9;     // Below this turning radius speed scales down [m].
-  double regulated_min_speed_mps = 0.25;   // Floor of curvature/obstacle regulation [m/s].
-  double cost_scaling_dist_m = 0.3;        // Clearance beyond the radius that slows [m].
+  double regulated_min_radius_m = 0.9;    // Below this turning radius speed scales down [m].
+  double regulated_min_speed_mps = 0.25;  // Floor of curvature/obstacle regulation [m/s].
+  double cost_scaling_dist_m = 0.3;       // Clearance beyond the radius that slows [m].
   double cost_scaling_gain = 1.0;
-  double approach_scaling_dist_m = 0.6;    // Slow down within this of the path end [m].
-  double min_approach_linear_mps = 0.05;   // [m/s]
-  double collision_horizon_s = 1.0;        // The commanded arc must be valid this long [s].
-  double arc_sample_m = 0.05;              // Arc collision-check spacing [m].
+  double approach_scaling_dist_m = 0.6;   // Slow down within this of the path end [m].
+  double min_approach_linear_mps = 0.05;  // [m/s]
+  double collision_horizon_s = 1.0;       // The commanded arc must be valid this long [s].
+  double arc_sample_m = 0.05;             // Arc collision-check spacing [m].
 };
 
 // Errors: kInvalidArgument naming the field (e.g. "tracker.max_linear_mps").
 Status Validate(const PathTrackerConfig& config);
 
 enum class TrackMode : std::uint8_t {
-  kPursuit,  // Regulated pure pursuit.
-  kRotate,   // Rotate to heading (the carrot is too far off the bow).
-  kVfh,      // The pursuit arc was blocked; steering to VFH*'s heading.
-  kBlocked,  // No valid arc: braking, turning towards the carrot.
-  kTurn,     // A commanded turn in place (Turn).
-  kStraight, // A commanded straight move (Straight).
+  kPursuit,   // Regulated pure pursuit.
+  kRotate,    // Rotate to heading (the carrot is too far off the bow).
+  kVfh,       // The pursuit arc was blocked; steering to VFH*'s heading.
+  kBlocked,   // No valid arc: braking, turning towards the carrot.
+  kTurn,      // A commanded turn in place (Turn).
+  kStraight,  // A commanded straight move (Straight).
   kStop,
 };
 std::string_view ToString(TrackMode mode);
