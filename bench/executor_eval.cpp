@@ -702,7 +702,7 @@ int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
     }
   }
   PrintTable(all, *set);
-  std::printf("outputs in %s: summary.json sr_vs_p.csv sr_vs_p.png failures.md <config>/\n",
-              o.out.c_str());
+  std::printf("outputs in %s: summary.json %sfailures.md <config>/\n", o.out.c_str(),
+              curve.empty() ? "" : "sr_vs_p.csv sr_vs_p.png ");
   return 0;
 }
