@@ -82,6 +82,8 @@ EvalAgent ReasonNaviEvalAgent() {
             RN_ASSIGN_OR_RETURN(options.reasoner, ReasonFirst(*flags, ctx));
             options.reasoner.category_fallback = flags->category_fallback;
             options.navigator.paper_mode = flags->paper_mode;
+            options.navigator.control = ctx.config.control;  // --control
+            options.navigator.tracker.control_period_s = ctx.config.velocity.period_s;
             RN_ASSIGN_OR_RETURN(options.masks, executor::ParseMaskSource(flags->segmenter));
             options.bundle = flags->bundle;
             if (ctx.detector != nullptr) {
