@@ -109,3 +109,13 @@ if(TARGET reasonnavi_deploy)
                         nlohmann_json::nlohmann_json)
   reasonnavi_target_options(reasonnavi_bench_segmenter)
 endif()
+
+# Global planner length and time against the 8-connected grid geodesic (helper "path13").
+if(TARGET reasonnavi_executor AND TARGET reasonnavi_sim AND TARGET reasonnavi_preprocess)
+  add_executable(reasonnavi_bench_planner planner_quality.cpp)
+  target_link_libraries(reasonnavi_bench_planner PRIVATE reasonnavi::executor reasonnavi::sim
+                        reasonnavi::preprocess CLI11::CLI11)
+  target_compile_definitions(reasonnavi_bench_planner PRIVATE
+                             REASONNAVI_DEFAULT_SHARED_DATA_DIR="${REASONNAVI_BENCH_SHARED_DATA}")
+  reasonnavi_target_options(reasonnavi_bench_planner)
+endif()

@@ -2,7 +2,7 @@
 // eval reasoners) in the evaluation world, on procedural houses and on furnished real maps.
 //
 //   build/bench/reasonnavi_bench_executor_eval --out /tmp/exec_eval [--episodes N] [--houses K]
-//       [--data DIR] [--jobs J]
+//       [--data DIR] [--jobs J] [--configs oracle,noisy-0.6,...]
 //
 // Scenes: K houses from sim::GenerateHouse (seeds 1..K, 5..8 rooms), plus real maps furnished
 // with sim::FurnishMap: two IPA room-segmentation maps with their ground-truth rooms as room
@@ -19,7 +19,9 @@
 // collisions, SPL ratio against oracle-path).
 //
 // Writes into --out: summary.json, sr_vs_p.csv, sr_vs_p.png, failures.md (every failed
-// reasonnavi `oracle` episode: executor status and message, steps, DTG, trajectory PNG) and one
+// reasonnavi `oracle` episode: executor status and message, steps, DTG, trajectory PNG),
+// spl_losses.md (per-episode SPL lost against oracle-path by cause, and the error of the stop's
+// distance estimate against the true target footprint) and one
 // sub-folder per configuration from sim::WriteEvalOutputs. Prints a table on stdout and one
 // progress line per configuration on stderr. No timing here (bench/executor_step.cpp does it).
 #include <CLI/CLI.hpp>
@@ -29,6 +31,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -58,6 +61,7 @@ struct Options {
   int houses = 6;
   std::string data;
   int jobs = 2;
+  std::vector<std::string> configs;  // Only these configurations (oracle-path always runs).
 };
 
 // ------------------------------------------------------------------------------- scenes
@@ -220,8 +224,12 @@ sim::EvalConfig MakeEvalConfig(const Options& o, bool noisy_detector) {
 
 // How the executor ended each episode (keyed by episode id), filled by RecordingAgent.
 struct ExecutorOutcome {
-  std::string reason;  // executor::FailureReason name ("none" while running or reached).
-  std::string text;    // Status, reason, phase, candidate, message.
+  std::string reason;       // executor::FailureReason name ("none" while running or reached).
+  std::string text;         // Status, reason, phase, candidate, message.
+  int candidate_index = 0;  // The candidate the episode ended at.
+  // At the end, once a target was detected: the navigator's estimated distance to it and the
+  // true distance to the nearest target footprint [m].
+  std::optional<double> estimated_m, true_m;
 };
 struct ExecutorOutcomes {
   std::mutex mutex;
@@ -232,9 +240,12 @@ struct ExecutorOutcomes {
 // navigator's last status, reason, phase and message.
 class RecordingAgent : public Agent, public sim::WaypointReporter {
  public:
-  RecordingAgent(std::unique_ptr<Agent> inner, std::string episode,
+  RecordingAgent(std::unique_ptr<Agent> inner, std::string episode, std::vector<Polygon2> targets,
                  std::shared_ptr<ExecutorOutcomes> out)
-      : inner_(std::move(inner)), episode_(std::move(episode)), out_(std::move(out)) {}
+      : inner_(std::move(inner)),
+        episode_(std::move(episode)),
+        targets_(std::move(targets)),
+        out_(std::move(out)) {}
   ~RecordingAgent() override {
     ExecutorOutcome outcome{.reason = "?", .text = "(not a navigator agent)"};
     if (const auto* nav = dynamic_cast<const executor::NavigatorAgent*>(inner_.get())) {
@@ -247,6 +258,11 @@ class RecordingAgent : public Agent, public sim::WaypointReporter {
              std::to_string(r.debug.candidate_index);
       if (!r.message.empty()) text += ": " + r.message;
       if (!r.debug.note.empty()) text += " (note: " + r.debug.note + ")";
+      outcome.candidate_index = r.debug.candidate_index;
+      if (r.debug.target_distance_m && last_position_) {
+        outcome.estimated_m = r.debug.target_distance_m;
+        outcome.true_m = FootprintDistance(*last_position_);
+      }
     }
     std::lock_guard lock(out_->mutex);
     out_->by_episode[episode_] = std::move(outcome);
@@ -254,7 +270,10 @@ class RecordingAgent : public Agent, public sim::WaypointReporter {
   Status Reset(const GoalSpec& goal, const Observation& first) override {
     return inner_->Reset(goal, first);
   }
-  Action Act(const Observation& observation) override { return inner_->Act(observation); }
+  Action Act(const Observation& observation) override {
+    last_position_ = observation.pose.position();
+    return inner_->Act(observation);
+  }
   std::string name() const override { return inner_->name(); }
   std::optional<Point2> chosen_waypoint() const override {
     const auto* w = dynamic_cast<const sim::WaypointReporter*>(inner_.get());
@@ -266,9 +285,24 @@ class RecordingAgent : public Agent, public sim::WaypointReporter {
   }
 
  private:
+  // Distance from p to the nearest target footprint (0 inside one) [m].
+  double FootprintDistance(Point2 p) const {
+    double best = std::numeric_limits<double>::infinity();
+    for (const Polygon2& poly : targets_) {
+      if (Contains(poly, p)) return 0.0;
+      const std::vector<Point2>& v = poly.vertices;
+      for (std::size_t i = 0; i < v.size(); ++i) {
+        best = std::min(best, DistanceToSegment(p, {v[i], v[(i + 1) % v.size()]}));
+      }
+    }
+    return best;
+  }
+
   std::unique_ptr<Agent> inner_;
   std::string episode_;
+  std::vector<Polygon2> targets_;
   std::shared_ptr<ExecutorOutcomes> out_;
+  std::optional<Point2> last_position_;  // Where the last decision was made.
 };
 
 Result<sim::AgentFactory> MakeFactory(const RunConfig& rc,
@@ -288,7 +322,10 @@ Result<sim::AgentFactory> MakeFactory(const RunConfig& rc,
   return sim::AgentFactory(
       [inner, outcomes](const sim::EpisodeContext& c) -> Result<std::unique_ptr<Agent>> {
         RN_ASSIGN_OR_RETURN(std::unique_ptr<Agent> agent, inner(c));
-        return std::unique_ptr<Agent>(new RecordingAgent(std::move(agent), c.episode.id, outcomes));
+        std::vector<Polygon2> targets;
+        for (const sim::SceneObject* o : c.target_objects()) targets.push_back(o->polygon);
+        return std::unique_ptr<Agent>(
+            new RecordingAgent(std::move(agent), c.episode.id, std::move(targets), outcomes));
       });
 }
 
@@ -593,6 +630,93 @@ Status WriteFailures(const std::vector<ConfigResult>& all, const SceneSet& set, 
   return WriteText(fs::path(o.out) / "failures.md", text);
 }
 
+// Why an episode of `cr` lost SPL against the reference.
+std::string LossCause(const sim::EpisodeResult& e, const ConfigResult& cr) {
+  const auto it = cr.executor.find(e.episode_id);
+  if (!e.success) {
+    if (!e.agent_error.empty()) return "failed: agent error";
+    if (it == cr.executor.end()) return "failed: ?";
+    if (it->second.reason == "none") return "failed: stopped outside the success region";
+    return "failed: " + it->second.reason;
+  }
+  if (it != cr.executor.end() && it->second.candidate_index > 0) return "later candidate";
+  return "longer route";
+}
+
+double Quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v[static_cast<std::size_t>(std::lround(q * static_cast<double>(v.size() - 1)))];
+}
+
+// The stop estimate's error: true distance to the nearest target footprint minus the
+// navigator's estimate, at the end of every episode with a detected target.
+std::string StopErrorLines(const ConfigResult& cr) {
+  std::vector<double> err;
+  for (const auto& [id, outcome] : cr.executor) {
+    if (outcome.estimated_m && outcome.true_m)
+      err.push_back(*outcome.true_m - *outcome.estimated_m);
+  }
+  double mean = 0.0;
+  for (double x : err) mean += x / static_cast<double>(err.size());
+  char line[256];
+  std::snprintf(line, sizeof line,
+                "stop estimate error (true footprint distance - estimated) over %zu episodes: "
+                "mean %+.3f m, median %+.3f, p90 %+.3f, p95 %+.3f, max %+.3f m\n",
+                err.size(), mean, Quantile(err, 0.5), Quantile(err, 0.9), Quantile(err, 0.95),
+                Quantile(err, 1.0));
+  return line;
+}
+
+// Per-episode SPL losses of every reasonnavi `oracle` configuration against oracle-path.
+Status WriteSplLosses(const std::vector<ConfigResult>& all, const Options& o) {
+  const ConfigResult& ref = all[0];
+  std::map<std::string, double> ref_spl;
+  for (const sim::EpisodeResult& e : ref.results.episodes) ref_spl[e.episode_id] = e.spl;
+  std::string text = "# SPL losses against oracle-path, by cause\n";
+  for (const ConfigResult& cr : all) {
+    if (cr.config.reasoner != "oracle") continue;
+    struct Total {
+      int episodes = 0;
+      double loss = 0.0;
+    };
+    std::map<std::string, Total> by_cause;
+    std::vector<std::pair<double, std::string>> rows;
+    const double n = static_cast<double>(std::max<std::size_t>(1, cr.results.episodes.size()));
+    for (const sim::EpisodeResult& e : cr.results.episodes) {
+      const double loss = ref_spl[e.episode_id] - e.spl;
+      const std::string cause = LossCause(e, cr);
+      Total& t = by_cause[cause];
+      ++t.episodes;
+      t.loss += loss / n;
+      char row[256];
+      std::snprintf(row, sizeof row, "| %s | %s | %.3f | %.3f | %.3f | %.1f | %s |\n",
+                    e.episode_id.c_str(), e.goal_category.c_str(), ref_spl[e.episode_id], e.spl,
+                    loss, e.path_length_m, cause.c_str());
+      if (loss > 0.02) rows.emplace_back(loss, row);
+    }
+    text += "\n## " + cr.config.name +
+            "\n\n| cause | episodes | SPL lost (share of the mean) |\n|---|---|---|\n";
+    for (const auto& [cause, t] : by_cause) {
+      char row[160];
+      std::snprintf(row, sizeof row, "| %s | %d | %.4f |\n", cause.c_str(), t.episodes, t.loss);
+      text += row;
+    }
+    text += "\n" + StopErrorLines(cr);
+    text +=
+        "\nEpisodes losing more than 0.02 SPL:\n\n| episode | goal | SPL oracle-path | SPL | loss "
+        "| path [m] | cause |\n|---|---|---|---|---|---|---|\n";
+    std::sort(rows.begin(), rows.end(),
+              [](const auto& a, const auto& b) { return a.first > b.first; });
+    for (const auto& [loss, row] : rows) text += row;
+    std::fprintf(stderr, "[%s] %s", cr.config.name.c_str(), StopErrorLines(cr).c_str());
+    for (const auto& [cause, t] : by_cause)
+      std::fprintf(stderr, "[%s] SPL lost to %s: %.4f (%d episodes)\n", cr.config.name.c_str(),
+                   cause.c_str(), t.loss, t.episodes);
+  }
+  return WriteText(fs::path(o.out) / "spl_losses.md", text);
+}
+
 void PrintTable(const std::vector<ConfigResult>& all, const SceneSet& set) {
   std::printf("%-22s %-9s %4s  %5s  %5s  %7s  %5s  %5s  %5s  %8s\n", "config", "group", "eps", "SR",
               "SPL", "SoftSPL", "DTG", "steps", "coll", "SPLratio");
@@ -635,6 +759,9 @@ int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
   app.add_option("--jobs", o.jobs, "Parallel episodes")
       ->default_val(o.jobs)
       ->check(CLI::PositiveNumber);
+  app.add_option("--configs", o.configs,
+                 "Run only these configurations (oracle-path, the reference, always runs)")
+      ->delimiter(',');
   CLI11_PARSE(app, argc, argv);
 
   auto set = LoadScenes(o);
@@ -649,16 +776,30 @@ int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
   if (ec)
     return Fail(MakeError(ErrorCode::kPermissionDenied, o.out, ": cannot create: ", ec.message()));
 
+  for (const std::string& name : o.configs) {
+    const std::vector<RunConfig> known = RunConfigs();
+    if (std::none_of(known.begin(), known.end(),
+                     [&](const RunConfig& rc) { return rc.name == name; }))
+      return Fail(
+          MakeError(ErrorCode::kInvalidArgument, "--configs: unknown configuration '", name, "'"));
+  }
   std::vector<ConfigResult> all;
   for (const RunConfig& rc : RunConfigs()) {
+    if (!o.configs.empty() && !rc.reasoner.empty() &&
+        std::find(o.configs.begin(), o.configs.end(), rc.name) == o.configs.end()) {
+      continue;
+    }
     auto r = RunConfiguration(rc, *set, o);
     if (!r) return Fail(WithContext(r.error(), rc.name));
     all.push_back(std::move(*r));
   }
-  const double oracle_sr = all[1].group[kAll].success_rate;
+  double oracle_sr = 0.0;
+  for (const ConfigResult& cr : all) {
+    if (cr.config.name == "oracle") oracle_sr = cr.group[kAll].success_rate;
+  }
   const std::vector<CurvePoint> curve = Curve(all);
   for (const Status& s :
-       {WriteSummary(all, *set, o), WriteFailures(all, *set, o),
+       {WriteSummary(all, *set, o), WriteFailures(all, *set, o), WriteSplLosses(all, o),
         WriteCurveCsv(curve, oracle_sr, fs::path(o.out) / "sr_vs_p.csv"),
         DrawCurvePng(curve, oracle_sr, o.episodes, fs::path(o.out) / "sr_vs_p.png")}) {
     if (!s) return Fail(s.error());

@@ -13,12 +13,15 @@ endforeach()
 
 reasonnavi_add_module(executor
   SOURCES
+    src/approach.cpp
     src/cost_map.cpp
     src/depth_segmenter.cpp
     src/global_planner.cpp
+    src/grid_geodesic.cpp
     src/navigator.cpp
     src/onnx_detector.cpp
     src/occupancy_map.cpp
+    src/path_smoothing.cpp
     src/vfh_star.cpp
   DEPS core
   PRIVATE_LIBS ${REASONNAVI_OMPL_LINK} ${OpenCV_LIBS} Eigen3::Eigen

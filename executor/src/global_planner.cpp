@@ -23,6 +23,8 @@
 #include <mutex>
 #include <optional>
 
+#include "reasonnavi/executor/grid_geodesic.hpp"
+
 namespace reasonnavi::executor {
 namespace {
 
@@ -136,6 +138,7 @@ Status Validate(const PlannerConfig& c) {
     return bad("shortcut_passes", c.shortcut_passes);
   if (!std::isfinite(c.shortcut_spacing_m) || c.shortcut_spacing_m <= 0.0)
     return bad("shortcut_spacing_m", c.shortcut_spacing_m);
+  if (!std::isfinite(c.corridor_m) || c.corridor_m <= 0.0) return bad("corridor_m", c.corridor_m);
   return OkStatus();
 }
 
@@ -159,7 +162,7 @@ constexpr double kSamePointTolerance_m = 1e-9;
 
 // The 2-D state space over the cost map's bounds, seeded sampling, cost-map validity.
 ob::SpaceInformationPtr MakeSpaceInformation(const PlannerConfig& cfg, const CostMap& cost,
-                                             std::uint64_t seed) {
+                                             std::uint64_t seed, const BinaryMask* corridor) {
   auto space = std::make_shared<ob::RealVectorStateSpace>(2);
   const Box2 box = cost.frame().WorldBounds();
   ob::RealVectorBounds bounds(2);
@@ -173,9 +176,13 @@ ob::SpaceInformationPtr MakeSpaceInformation(const PlannerConfig& cfg, const Cos
   });
   auto si = std::make_shared<ob::SpaceInformation>(space);
   const CostMap* cm = &cost;
-  si->setStateValidityChecker([cm](const ob::State* s) {
+  si->setStateValidityChecker([cm, corridor](const ob::State* s) {
     const auto* v = s->as<ob::RealVectorStateSpace::StateType>();
-    return cm->IsValidAt({v->values[0], v->values[1]});
+    const Point2 p{v->values[0], v->values[1]};
+    if (!cm->IsValidAt(p)) return false;
+    if (corridor == nullptr) return true;
+    const Cell c = cm->frame().WorldToCellUnchecked(p);
+    return cm->frame().Contains(c) && corridor->at(c) != 0;
   });
   si->setStateValidityCheckingResolution(cfg.motion_check_step_cells * cost.frame().resolution_m /
                                          space->getMaximumExtent());
@@ -219,6 +226,10 @@ ob::PlannerTerminationCondition Termination(const PlannerConfig& cfg,
                                             const ob::PlannerTerminationCondition& iteration_cap) {
   switch (cfg.kind) {
     case PlannerKind::kRrtConnect:
+      if (cfg.warm_start) {  // No clock: the warm start already guarantees a path.
+        return ob::plannerOrTerminationCondition(ob::exactSolnPlannerTerminationCondition(pdef),
+                                                 iteration_cap);
+      }
       return ob::plannerOrTerminationCondition(
           ob::plannerOrTerminationCondition(ob::timedPlannerTerminationCondition(cfg.time_limit_s),
                                             ob::exactSolnPlannerTerminationCondition(pdef)),
@@ -258,7 +269,7 @@ PlanResult SolvedPlan(const PlannerConfig& cfg, const CostMap& cost, std::vector
 }
 
 Result<PlanResult> PlanOnce(const PlannerConfig& cfg, const CostMap& cost, Point2 start,
-                            Point2 goal, std::uint64_t seed) {
+                            Point2 goal, std::uint64_t seed, const BinaryMask* corridor) {
   PlanResult result;
   if (!cost.IsValidAt(start)) {
     result.status = PlanStatus::kStartInvalid;
@@ -271,7 +282,7 @@ Result<PlanResult> PlanOnce(const PlannerConfig& cfg, const CostMap& cost, Point
   InitOmplOnce(cfg.random_seed);
   try {
     // Construction order matters: OMPL seeds each new RNG from a global sequence.
-    const ob::SpaceInformationPtr si = MakeSpaceInformation(cfg, cost, seed);
+    const ob::SpaceInformationPtr si = MakeSpaceInformation(cfg, cost, seed, corridor);
     const ob::ProblemDefinitionPtr pdef = MakeProblem(cfg, si, cost, start, goal);
     const ob::PlannerPtr planner = MakePlanner(cfg.kind, si);
     ob::IterationTerminationCondition iterations(static_cast<unsigned int>(cfg.max_iterations));
@@ -292,22 +303,50 @@ Result<PlanResult> PlanOnce(const PlannerConfig& cfg, const CostMap& cost, Point
     return MakeError(ErrorCode::kInternal, "OMPL planning failed: ", e.what());
   }
 }
+
+// The warm start: the cost-weighted grid geodesic (its cells), shortcut like an RRTConnect
+// solution (the plan).
+struct WarmStartPlan {
+  PlanResult plan;
+  std::vector<Cell> cells;
+};
+std::optional<WarmStartPlan> WarmStart(const PlannerConfig& cfg, const CostMap& cost, Point2 start,
+                                       Point2 goal) {
+  std::optional<GridGeodesic> g = ShortestGridPath(cost, start, goal, GeodesicWeight::kCost);
+  if (!g) return std::nullopt;
+  WarmStartPlan w{
+      .plan = SolvedPlan(cfg, cost, GeodesicPolyline(cost.frame(), g->cells, start, goal)),
+      .cells = std::move(g->cells)};
+  w.plan.warm_start_won = true;
+  return w;
+}
+
 }  // namespace
 
 Result<PlanResult> GlobalPlanner::Plan(const CostMap& cost, Point2 start, Point2 goal) {
   const PlannerConfig& cfg = impl_->config;
   RN_RETURN_IF_ERROR(Validate(cfg));
-  const int attempts = cfg.kind == PlannerKind::kRrtConnect ? cfg.attempts : 1;
+  const bool rrt = cfg.kind == PlannerKind::kRrtConnect;
+  ++impl_->query;
   std::optional<PlanResult> best;
+  BinaryMask corridor;
+  if (rrt && cfg.warm_start && cost.IsValidAt(start) && cost.IsValidAt(goal)) {
+    std::optional<WarmStartPlan> warm = WarmStart(cfg, cost, start, goal);
+    if (!warm) return PlanResult{};  // Not connected on the grid: no path.
+    corridor = Corridor(cost.frame(), warm->cells, cfg.corridor_m);
+    best = std::move(warm->plan);
+  }
+  const BinaryMask* in_corridor = corridor.rows > 0 ? &corridor : nullptr;
+  const int attempts = rrt ? cfg.attempts : 1;
   int iterations = 0;
   for (int i = 0; i < attempts; ++i) {
-    RN_ASSIGN_OR_RETURN(PlanResult r, PlanOnce(cfg, cost, start, goal,
-                                               cfg.random_seed + static_cast<std::uint64_t>(i)));
+    RN_ASSIGN_OR_RETURN(PlanResult r,
+                        PlanOnce(cfg, cost, start, goal,
+                                 cfg.random_seed + static_cast<std::uint64_t>(i), in_corridor));
     iterations += r.iterations;
     if (r.status == PlanStatus::kStartInvalid || r.status == PlanStatus::kGoalInvalid) return r;
     if (r.status == PlanStatus::kSolved && (!best || r.cost < best->cost)) best = std::move(r);
   }
-  ++impl_->query;
   PlanResult out = best ? std::move(*best) : PlanResult{};
   out.iterations = iterations;
   return out;

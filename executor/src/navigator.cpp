@@ -128,7 +128,7 @@ Status ValidateVerification(const VerificationConfig& v) {
     return bad("verification.min_depth_margin_m", v.min_depth_margin_m);
   if (!(v.max_depth_margin_m >= 0.0))
     return bad("verification.max_depth_margin_m", v.max_depth_margin_m);
-  return OkStatus();
+  return Validate(v.side_retry);
 }
 
 // Recovery fields are checked against the robot radius and the forward step.
@@ -193,6 +193,7 @@ Status Validate(const NavigatorConfig& c) {
   RN_RETURN_IF_ERROR(ValidateVerification(c.verification));
   RN_RETURN_IF_ERROR(ValidateRecovery(c));
   RN_RETURN_IF_ERROR(Validate(c.path_follow));
+  RN_RETURN_IF_ERROR(Validate(c.smoothing));
   if (c.replan_period_steps < 1) return bad("replan_period_steps", c.replan_period_steps);
   if (!(c.off_path_m > 0.0)) return bad("off_path_m", c.off_path_m);
   if (!(c.waypoint_lookahead_m > 0.0)) return bad("waypoint_lookahead_m", c.waypoint_lookahead_m);
@@ -266,7 +267,9 @@ struct Navigator::Impl {
     bool standoff_is_approach = false;   // The goal only approaches the target (no stand-off yet).
     int out_of_reach_turns = 0;          // Re-observing turns at such an approach point.
     int detections = 0;
-    std::vector<Point2> sightings;  // Back-projected detections not yet confirmed.
+    std::vector<Point2> sightings;    // Back-projected detections not yet confirmed.
+    std::vector<Point2> tried_sides;  // Approach points that left the target out of reach.
+    std::optional<Point2> side_goal;  // The current approach from another side.
   };
   EpisodeState episode;
   PlanState plan;
@@ -383,6 +386,17 @@ struct Navigator::Impl {
     return best;
   }
   std::optional<Point2> StandoffPoint(Point2 robot) const;
+  // The next approach from another side of the target (recording `robot` as tried), or nullopt
+  // when the retries are used up or no such side is reachable.
+  std::optional<Point2> AnotherSide(Point2 robot) {
+    const SideRetryConfig& sr = config.verification.side_retry;
+    if (config.paper_mode || static_cast<int>(verify.tried_sides.size()) >= sr.max_retries)
+      return std::nullopt;
+    verify.tried_sides.push_back(robot);
+    std::vector<Point2> surface = verify.target_surface;
+    surface.push_back(*verify.target);
+    return ApproachFromAnotherSide(cost, reachable, surface, verify.tried_sides, sr);
+  }
   Action HeadingAction(const Pose2& pose, double heading) const;
   // Starts the next recovery round; returns its note for the debug record.
   std::string StartRecovery(const Pose2& pose);
@@ -421,6 +435,7 @@ struct Navigator::Impl {
     bool recovery = false;  // A recovery round started.
   };
   LocalChoice LocalAction(const Pose2& pose, Point2 waypoint, std::string note);
+  std::optional<Point2> LineOfSight(Point2 p) const;
 };
 
 bool Navigator::Impl::HasMask(const Detection& det) {
@@ -756,8 +771,18 @@ Point2 Navigator::Impl::Waypoint(Point2 p, Point2 goal_point) const {
   return waypoint;
 }
 
-// Global path leads: head for the waypoint when the straight segment there is clear; else the
-// path-following heading; else VFH*; else a recovery round.
+// The furthest visible point of the remaining path, if it lies beyond the robot's own point.
+std::optional<Point2> Navigator::Impl::LineOfSight(Point2 p) const {
+  if (!config.smoothing.enabled || plan.path.empty()) return std::nullopt;
+  const std::size_t t =
+      LineOfSightTarget(cost, plan.path, plan.path_index, p, config.smoothing, plan.relax_m);
+  if (t == plan.path_index) return std::nullopt;
+  return plan.path[t];
+}
+
+// Global path leads: when the straight segment to the waypoint is clear, the line-of-sight
+// target (path_smoothing.hpp) or, without one, the waypoint; else the path-following heading;
+// else VFH*; else a recovery round.
 Navigator::Impl::LocalChoice Navigator::Impl::LocalAction(const Pose2& pose, Point2 waypoint,
                                                           std::string note) {
   const Point2 p = pose.position();
@@ -771,8 +796,15 @@ Navigator::Impl::LocalChoice Navigator::Impl::LocalAction(const Pose2& pose, Poi
   const double heading = NormalizeAngle(episode.heading_origin + k * step_angle);
   const bool direct = !plan.path.empty() && cost.SegmentValid(p, waypoint, plan.relax_m) &&
                       ForwardFeasible(Pose2{p.x, p.y, heading});
+  const std::optional<Point2> sight = direct ? LineOfSight(p) : std::nullopt;
   const std::optional<double> path_heading = direct ? std::nullopt : PathFollowingHeading(pose);
-  if (direct) {
+  if (sight) {
+    out.action =
+        ActionTowards(pose, *sight, config.turn_angle_rad, config.forward_step_m, [&](double yaw) {
+          return ForwardFeasible(Pose2{p.x, p.y, yaw});
+        });
+    append("line of sight");
+  } else if (direct) {
     out.action = HeadingAction(pose, bearing);
     append("path");
   } else if (path_heading) {
@@ -1040,12 +1072,14 @@ Navigator::Impl::GoalChoice Navigator::Impl::StandoffGoal(StepContext& s) {
   }
   if (!standoff && RelaxClearanceOnce(p)) standoff = StandoffPoint(p);
   verify.standoff_is_approach = !standoff;
+  if (!standoff && verify.side_goal) standoff = verify.side_goal;
   if (!standoff) {
     // No reachable stand-off yet (furniture may hide the way): get as close as possible and
     // look again from there. Arriving there is not a success.
     standoff = cost.RelocateIn(reachable, *verify.target,
                                {vc.success_distance_m, vc.approach_radius_m}, p);
   }
+  if (!standoff) standoff = AnotherSide(p);
   if (standoff) return {.goal = standoff};
   if (NextCandidate(s.obs.step)) return {};
   return {.verdict = Finish(s, NavStatus::kFailed, FailureReason::kGoalUnreachable,
@@ -1110,6 +1144,13 @@ Navigator::Impl::Verdict Navigator::Impl::OnGoal(StepContext& s, Point2 raw, Poi
     }
     // As close as the map allows, still beyond success distance.
     if (++verify.out_of_reach_turns > config.vfh.headings) {  // A full turn of looking.
+      if (std::optional<Point2> side = AnotherSide(p)) {
+        verify.side_goal = side;
+        verify.out_of_reach_turns = 0;
+        ResetNavigation();
+        s.r.debug.note = "target out of reach: another side";
+        return Emit(s, Action::kTurnLeft);
+      }
       if (NextCandidate(s.obs.step)) return std::nullopt;
       return Finish(s, NavStatus::kFailed, FailureReason::kGoalUnreachable,
                     "the nearest reachable point is " + std::to_string(DistanceToTarget(p)) +
@@ -1188,12 +1229,14 @@ StepResult Navigator::Impl::Step(const Observation& obs) {
                   "step limit " + std::to_string(config.max_steps) + " reached");
   }
   const NavPhase phase = episode.phase;
+  const bool en_route = config.verification.detect_en_route && !config.paper_mode;
   if (config.verify_target &&
       (phase == NavPhase::kVerifyApproach || phase == NavPhase::kVerifyScan ||
-       phase == NavPhase::kApproachTarget)) {
+       phase == NavPhase::kApproachTarget || (phase == NavPhase::kNavigate && en_route))) {
     UpdateTarget(s);
   }
   s.r.debug.target = verify.target;
+  if (verify.target) s.r.debug.target_distance_m = DistanceToTarget(s.pose.position());
   if (Verdict v = CheckProgress(s)) return *v;
   return DecideForCandidate(s);
 }

@@ -1,11 +1,14 @@
 reasonnavi_add_test(executor
   SOURCES
+    approach_test.cpp
     cost_map_test.cpp
     depth_segmenter_test.cpp
     global_planner_test.cpp
+    grid_geodesic_test.cpp
     navigator_test.cpp
     navigator_perception_test.cpp
     onnx_detector_test.cpp
+    path_smoothing_test.cpp
     occupancy_map_test.cpp
     vfh_star_test.cpp
 )

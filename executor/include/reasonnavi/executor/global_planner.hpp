@@ -3,13 +3,19 @@
 // Global path on a CostMap with OMPL 1.5.2 (behind a private implementation): a point robot in
 // RealVectorStateSpace(2) over the map bounds, validity from the distance field, a
 // state-cost-integral objective (length + inflation penalty), motion checks every half cell.
-// Default: RRTConnect, then our own deterministic cost-aware shortcutting (OMPL's
-// SimpleSetup simplifier shortcuts by length and draws random numbers). Quality mode: PRM* or
-// informed RRT* with a time budget (anytime; not deterministic).
+// Default: the cost-weighted 8-connected grid geodesic (grid_geodesic.hpp) fixes the homotopy
+// class; RRTConnect plans inside a corridor around it (its states must lie within corridor_m of
+// the geodesic's cells), then our own deterministic cost-aware shortcutting (OMPL's
+// SimpleSetup simplifier shortcuts by length and draws random numbers). The shortcut geodesic
+// itself (the warm start) competes with the RRTConnect attempts; the cheapest path wins. Without
+// the warm start, RRTConnect's homotopy class is arbitrary (it may pick the far door). Quality
+// mode: PRM* or informed RRT* with a time budget (anytime; not deterministic).
 //
-// Determinism: the default mode seeds its sampler per query from `random_seed` and uses an
-// RNG-free nearest-neighbour structure, so the same map, start, goal and config give the same
-// path, as long as the solution is found before the wall-clock safety limit.
+// Determinism: the default mode seeds its sampler per query from `random_seed`, uses an
+// RNG-free nearest-neighbour structure and (with the warm start) stops RRTConnect by its
+// iteration cap, never by the clock, so the same map, start, goal and config give the same
+// path. Without the warm start that holds as long as a solution is found before the wall-clock
+// safety limit.
 //
 // Example:
 //   GlobalPlanner planner;  // default config
@@ -31,13 +37,16 @@ enum class PlannerKind : std::uint8_t { kRrtConnect, kPrmStar, kInformedRrtStar 
 
 struct PlannerConfig {
   PlannerKind kind = PlannerKind::kRrtConnect;
-  double time_limit_s = 0.2;    // Wall-clock safety limit (RRTConnect) [s].
+  double time_limit_s = 0.2;    // Wall-clock safety limit (RRTConnect without warm start) [s].
   double quality_time_s = 0.1;  // Budget of PRM* / informed RRT* [s].
   int max_iterations = 20000;   // RRTConnect iteration cap (deterministic termination).
   std::uint64_t random_seed = 1;
   // RRTConnect runs this many times (seeds random_seed + i) and the cheapest simplified path
-  // wins: one run's homotopy class is arbitrary (it may pick the far door).
-  int attempts = 8;
+  // wins.
+  int attempts = 2;
+  // Geodesic warm start and corridor (RRTConnect only). Off: free RRTConnect, as before.
+  bool warm_start = true;
+  double corridor_m = 0.6;  // RRTConnect's states stay this close to the geodesic [m].
   double goal_tolerance_m = 0.05;
   bool simplify = true;              // Cost-aware shortcutting.
   int shortcut_passes = 2;           // Densify-then-shortcut passes when simplifying.
@@ -62,7 +71,8 @@ struct PlanResult {
   std::vector<Point2> path;  // Start to goal, world [m], ~interpolation_step_m apart.
   double cost = 0.0;         // Objective cost of `path` (length weighted by state cost).
   double length_m = 0.0;
-  int iterations = 0;  // Planner iterations used (0 if unknown).
+  int iterations = 0;           // Planner iterations used (0 if unknown).
+  bool warm_start_won = false;  // The shortcut geodesic beat every RRTConnect attempt.
 };
 
 // Not thread-safe; one instance per thread.

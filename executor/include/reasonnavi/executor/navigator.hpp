@@ -46,10 +46,12 @@
 #include "reasonnavi/core/habitat.hpp"
 #include "reasonnavi/core/perception.hpp"
 #include "reasonnavi/core/result.hpp"
+#include "reasonnavi/executor/approach.hpp"
 #include "reasonnavi/executor/cost_map.hpp"
 #include "reasonnavi/executor/depth_segmenter.hpp"
 #include "reasonnavi/executor/global_planner.hpp"
 #include "reasonnavi/executor/occupancy_map.hpp"
+#include "reasonnavi/executor/path_smoothing.hpp"
 #include "reasonnavi/executor/vfh_star.hpp"
 
 namespace reasonnavi::executor {
@@ -79,6 +81,13 @@ struct VerificationConfig {
   // it); true = its whole box is the mask (the per-axis median then takes the box's dominant
   // surface, which may be the background behind a thin object).
   bool box_mask_fallback = false;
+  // Beyond the paper (off in paper mode): detect on every step from the start, not only within
+  // the first threshold, so a target seen on the way (through a door, across a room) is
+  // approached at once.
+  bool detect_en_route = true;
+  // Beyond the paper: an approach point that leaves the target beyond success distance is
+  // retried from other sides of the object before the target counts as unreachable.
+  SideRetryConfig side_retry;
 };
 
 struct RecoveryConfig {
@@ -122,6 +131,7 @@ struct NavigatorConfig {
   VerificationConfig verification;
   RecoveryConfig recovery;
   PathFollowConfig path_follow;
+  SmoothingConfig smoothing;           // Line-of-sight following (path_smoothing.hpp).
   int replan_period_steps = 8;         // T.
   double off_path_m = 0.5;             // Replan when farther than this from the path [m].
   double waypoint_lookahead_m = 0.75;  // d0.
@@ -197,7 +207,10 @@ struct StepDebug {
   bool pose_jump = false;
   int recovery_round = 0;
   std::optional<Point2> target;  // Back-projected target centroid, once detected.
-  std::string note;              // Human-readable, e.g. "recovery: spin".
+  // Once detected: the robot's distance to the target's nearest seen surface point, the
+  // estimate the stop decision uses [m].
+  std::optional<double> target_distance_m;
+  std::string note;  // Human-readable, e.g. "recovery: spin".
   // Verification steps: what perception did, e.g. "detector: <error>" or "2 detections
   // without a mask ignored (no segmenter)"; empty when all went well.
   std::string perception;

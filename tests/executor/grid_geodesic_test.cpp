@@ -1,0 +1,86 @@
+#include "reasonnavi/executor/grid_geodesic.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "grid_world.hpp"
+
+namespace reasonnavi::executor {
+namespace {
+
+using reasonnavi::testing::BoxGrid;
+using reasonnavi::testing::FillBox;
+using reasonnavi::testing::TwoRooms;
+
+// Robot radius 0.4 cells, no inflation: every free cell is valid and costs 1.
+CostConfig PlainCells(double res) {
+  return {.robot_radius_m = 0.4 * res,
+          .inflation_radius_m = 0.4 * res,
+          .inflation_weight = 0.0,
+          .unknown_penalty = 0.0};
+}
+
+TEST(GridGeodesic, OctileLengthInOpenSpace) {
+  auto cost = CostMap::Compute(BoxGrid(40, 40, 1.0), PlainCells(1.0));
+  ASSERT_TRUE(cost.has_value());
+  const GridFrame& f = cost->frame();
+  // 20 columns and 10 rows apart: 10 diagonal + 10 straight steps.
+  auto g = ShortestGridPath(*cost, f.CellCenter({10, 5}), f.CellCenter({20, 25}),
+                            GeodesicWeight::kLength);
+  ASSERT_TRUE(g.has_value());
+  EXPECT_NEAR(g->length_m, 10.0 * std::sqrt(2.0) + 10.0, 1e-9);
+  EXPECT_NEAR(g->cost, g->length_m, 1e-9);
+  EXPECT_EQ(g->cells.front(), (Cell{10, 5}));
+  EXPECT_EQ(g->cells.back(), (Cell{20, 25}));
+  for (std::size_t i = 1; i < g->cells.size(); ++i) {
+    EXPECT_LE(std::abs(g->cells[i].row - g->cells[i - 1].row), 1);
+    EXPECT_LE(std::abs(g->cells[i].col - g->cells[i - 1].col), 1);
+  }
+}
+
+TEST(GridGeodesic, NoCornerCuttingBetweenDiagonalBlocks) {
+  OccupancyGrid g = BoxGrid(10, 10, 1.0);
+  // Two blocked cells touching at a corner: (4,4) and (5,5) blocked, (4,5)-(5,4) diagonal only.
+  g.cells[g.frame.Index({4, 4})] = CellState::kOccupied;
+  g.cells[g.frame.Index({5, 5})] = CellState::kOccupied;
+  auto cost = CostMap::Compute(g, PlainCells(1.0));
+  ASSERT_TRUE(cost.has_value());
+  auto path = ShortestGridPath(*cost, g.frame.CellCenter({4, 5}), g.frame.CellCenter({5, 4}),
+                               GeodesicWeight::kLength);
+  ASSERT_TRUE(path.has_value());
+  EXPECT_GT(path->length_m, std::sqrt(2.0) + 0.5);  // Around a block, not through the corner.
+}
+
+TEST(GridGeodesic, CostWeightingStaysOffWallsAndDisconnectedIsNullopt) {
+  auto cost = CostMap::Compute(TwoRooms());
+  ASSERT_TRUE(cost.has_value());
+  auto by_length = ShortestGridPath(*cost, {1.0, 1.0}, {9.0, 5.0}, GeodesicWeight::kLength);
+  auto by_cost = ShortestGridPath(*cost, {1.0, 1.0}, {9.0, 5.0}, GeodesicWeight::kCost);
+  ASSERT_TRUE(by_length && by_cost);
+  EXPECT_GE(by_cost->length_m, by_length->length_m - 1e-9);
+  EXPECT_GT(by_cost->cost, by_cost->length_m);  // Inflation costs more than 1 near the door.
+  auto closed = CostMap::Compute(TwoRooms(/*door_closed=*/true));
+  ASSERT_TRUE(closed.has_value());
+  EXPECT_FALSE(ShortestGridPath(*closed, {1.0, 1.0}, {9.0, 5.0}, GeodesicWeight::kLength));
+  EXPECT_FALSE(ShortestGridPath(*closed, {0.02, 1.0}, {9.0, 5.0}, GeodesicWeight::kLength));
+}
+
+TEST(GridGeodesic, PolylineKeepsTurnsAndCorridorCoversThePath) {
+  const GridFrame f{.rows = 20, .cols = 20, .resolution_m = 1.0};
+  const std::vector<Cell> path = {{5, 5}, {5, 6}, {5, 7}, {6, 8}, {7, 9}, {7, 10}};
+  const std::vector<Point2> line = GeodesicPolyline(f, path, {5.4, 14.6}, {10.5, 12.5});
+  // start, then the cells where the direction changes ((5,7) and (7,9)), then the goal.
+  ASSERT_EQ(line.size(), 4u);
+  EXPECT_EQ(line.front(), (Point2{5.4, 14.6}));
+  EXPECT_EQ(line[1], f.CellCenter({5, 7}));
+  EXPECT_EQ(line[2], f.CellCenter({7, 9}));
+  EXPECT_EQ(line.back(), (Point2{10.5, 12.5}));
+  const BinaryMask corridor = Corridor(f, path, 2.0);
+  for (const Cell& c : path) EXPECT_EQ(corridor.at(c), 1);
+  EXPECT_EQ(corridor.at(Cell{5, 3}), 1);   // 2 cells from (5, 5).
+  EXPECT_EQ(corridor.at(Cell{12, 5}), 0);  // Far from the path.
+}
+
+}  // namespace
+}  // namespace reasonnavi::executor
