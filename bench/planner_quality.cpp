@@ -16,7 +16,7 @@
 //   - time per plan as a ratio to the kLength A* in the same process (and the A* time in ms);
 //   - how often the shortcut geodesic beat every RRTConnect attempt;
 //   - determinism: every plan is repeated with a fresh planner and must give the same path.
-// Moving AI maps use 0.05 m cells, a robot radius of 0.4 cells and no inflation, so every free
+// Moving AI maps use 0.25 m cells, a robot radius of 0.4 cells and no inflation, so every free
 // cell is valid and the kLength geodesic must equal the scenario's optimal length (checked and
 // reported as the number of mismatches). Houses and ROS maps use the executor's CostConfig.
 #include <CLI/CLI.hpp>
@@ -109,7 +109,7 @@ Result<MapCase> MovingAiCase(const fs::path& map_path, int pairs) {
   RN_ASSIGN_OR_RETURN(sim::MovingAiMap map, sim::LoadMovingAiMap(map_path));
   RN_ASSIGN_OR_RETURN(std::vector<sim::MovingAiProblem> scen,
                       sim::LoadMovingAiScenario(map_path.string() + ".scen"));
-  constexpr double kRes = 0.05;
+  constexpr double kRes = 0.25;  // Coarse cells: 5 samples per cell along a checked segment.
   OccupancyGrid grid{.frame = {.rows = map.height, .cols = map.width, .resolution_m = kRes}};
   grid.cells.resize(grid.frame.size());
   for (std::size_t i = 0; i < grid.cells.size(); ++i) {
