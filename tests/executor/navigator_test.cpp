@@ -328,3 +328,32 @@ TEST(NavigatorIntegration, CrossesTheHouseToTheBed) {
 
 }  // namespace
 }  // namespace reasonnavi::executor
+
+namespace reasonnavi::executor {
+namespace {
+
+// A bed in plain view between the start and a waypoint 3 m away: detected on the way (outside
+// the first threshold), it is approached at once; without en-route detection the robot first
+// drives towards the waypoint.
+TEST(Navigator, DetectsATargetOnTheWay) {
+  const WorldObject bed{.category = "bed", .box = {{2.9, 0.9}, {3.5, 2.1}}, .height_m = 0.6};
+  auto run = [&](bool en_route) {
+    GridWorld world(TwoRooms(), {bed}, kStart);
+    NavigatorConfig config;
+    config.verification.detect_en_route = en_route;
+    auto nav = Navigator::Create(TwoRooms(), {{.position = {4.5, 1.5}}}, "bed", config);
+    EXPECT_TRUE(nav.has_value());
+    return RunEpisode(world, *nav, "bed");
+  };
+  const Episode early = run(true);
+  const Episode late = run(false);
+  EXPECT_EQ(early.last.status, NavStatus::kReached) << early.last.message;
+  EXPECT_EQ(late.last.status, NavStatus::kReached) << late.last.message;
+  EXPECT_LE(early.final_distance, 1.0);
+  EXPECT_LT(early.steps, late.steps);
+  ASSERT_FALSE(early.results.empty());
+  EXPECT_NE(early.results[2].debug.phase, NavPhase::kNavigate);  // Approaching by step 2.
+}
+
+}  // namespace
+}  // namespace reasonnavi::executor
