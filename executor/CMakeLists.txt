@@ -16,6 +16,7 @@ reasonnavi_add_module(executor
     src/cost_map.cpp
     src/depth_segmenter.cpp
     src/global_planner.cpp
+    src/goal_match.cpp
     src/navigator.cpp
     src/onnx_detector.cpp
     src/occupancy_map.cpp

@@ -444,6 +444,7 @@ std::vector<Detection> Navigator::Impl::Perceive(StepContext& s) const {
   std::vector<Detection> out;
   int unmasked = 0;
   std::string segmenter_error;
+  std::string rejected;  // The last detection that contradicts an instance goal.
   for (const Detection& det : source) {
     if (det.score < config.verification.min_score || ToLower(det.category) != category) continue;
     Detection d = det;
@@ -459,8 +460,15 @@ std::vector<Detection> Navigator::Impl::Perceive(StepContext& s) const {
       ++unmasked;
       continue;
     }
+    if (perception.goal) {
+      if (MatchVerdict m = perception.goal->Judge(d, s.obs.rgb); !m.accepted) {
+        rejected = "'" + category + "' rejected: " + m.reason;
+        continue;
+      }
+    }
     out.push_back(std::move(d));
   }
+  if (!rejected.empty()) s.r.debug.perception = rejected;
   if (!segmenter_error.empty()) s.r.debug.perception = segmenter_error;
   if (unmasked > 0) {
     s.r.debug.perception = std::to_string(unmasked) + " detection" + (unmasked > 1 ? "s" : "") +
@@ -1244,8 +1252,13 @@ Status NavigatorAgent::Reset(const GoalSpec& goal, const Observation& first) {
   last_ = StepResult{};
   if (!provider_) return MakeError(ErrorCode::kFailedPrecondition, "no candidate provider");
   RN_ASSIGN_OR_RETURN(std::vector<GoalCandidate> candidates, provider_(goal, first));
+  Perception perception = perception_;
+  if (goal.kind != GoalKind::kObject) {
+    RN_ASSIGN_OR_RETURN(GoalMatcher matcher, GoalMatcher::Create(goal));
+    perception.goal = std::make_shared<const GoalMatcher>(std::move(matcher));
+  }
   RN_ASSIGN_OR_RETURN(Navigator nav, Navigator::Create(static_map_, std::move(candidates),
-                                                       goal.category, config_, perception_));
+                                                       goal.category, config_, perception));
   navigator_.emplace(std::move(nav));
   return OkStatus();
 }

@@ -6,8 +6,10 @@
 #include <cmath>
 #include <map>
 #include <numbers>
+#include <optional>
 
 #include "reasonnavi/core/grid_traversal.hpp"
+#include "reasonnavi/core/text.hpp"
 
 namespace reasonnavi::reasoning {
 namespace {
@@ -232,15 +234,114 @@ double VisibleFreeArea(const OccupancyGrid& grid, Point2 p, double range_m) {
   return area;
 }
 
-Result<Candidate> PriorCandidate(const GoalSpec& goal, const SiteMap& site, double sensor_range_m) {
-  const auto prior = ObjectRoomPrior(GoalObject(goal));
+namespace {
+
+// Words that start a relation to something else (they end a phrase).
+constexpr const char* kRelationWords[] = {"near", "next",  "by",     "beside",  "on",      "in",
+                                          "at",   "under", "with",   "behind",  "between", "inside",
+                                          "of",   "and",   "facing", "opposite"};
+
+bool IsRelationWord(std::string_view w) {
+  return std::find(std::begin(kRelationWords), std::end(kRelationWords), w) !=
+         std::end(kRelationWords);
+}
+
+// The words of `text`, lower case; punctuation becomes a "," token (it ends phrases).
+std::vector<std::string> Tokens(std::string_view text) {
+  std::vector<std::string> out;
+  std::string word;
+  auto flush = [&] {
+    if (!word.empty()) out.push_back(std::move(word));
+    word.clear();
+  };
+  for (unsigned char c : text) {
+    if (std::isalnum(c)) {
+      word.push_back(static_cast<char>(std::tolower(c)));
+      continue;
+    }
+    flush();
+    if (!std::isspace(c) && c != '-' && c != '\'') out.emplace_back(",");
+  }
+  flush();
+  return out;
+}
+
+std::string Join(const std::vector<std::string>& words, std::size_t from, std::size_t to) {
+  std::string out;
+  for (std::size_t i = from; i < to; ++i) out += (out.empty() ? "" : " ") + words[i];
+  return out;
+}
+
+// The prior table keys that `phrase` names, in table order without repeats.
+std::vector<std::string> ObjectsNamed(const std::string& phrase) {
+  std::vector<std::string> out;
+  const std::string padded = PaddedWords(phrase);
+  auto add = [&](const std::string& key) {
+    if (std::find(out.begin(), out.end(), key) == out.end()) out.push_back(key);
+  };
+  for (const auto& [word, key] : Synonyms()) {
+    if (padded.find(PaddedWords(word)) != std::string::npos) add(key);
+  }
+  for (const auto& [key, prior] : PriorTable()) {
+    if (padded.find(PaddedWords(key)) != std::string::npos) add(key);
+  }
+  return out;
+}
+
+// P(type | object) from a prior row; 0 if the row omits the type.
+double PriorOf(const Prior& prior, const std::string& type) {
+  for (const auto& [t, p] : prior) {
+    if (t == type) return p;
+  }
+  return 0.0;
+}
+
+}  // namespace
+
+GoalWords ReadGoalWords(const GoalSpec& goal) {
+  GoalWords g;
+  g.object = GoalObject(goal);
+  if (goal.kind != GoalKind::kText) return g;
+  const std::vector<std::string> t = Tokens(goal.text);
+  std::size_t target_end = 0;  // The target phrase: up to the first relation word.
+  while (target_end < t.size() && t[target_end] != "," && !IsRelationWord(t[target_end]))
+    ++target_end;
+  std::string rest;  // Relation phrases other than the room's: where the anchors are.
+  for (std::size_t i = target_end; i < t.size();) {
+    const bool room = t[i] == "in" || t[i] == "inside";
+    std::size_t j = i + 1;
+    while (j < t.size() && t[j] != "," && !IsRelationWord(t[j])) ++j;
+    std::size_t from = i + 1;
+    while (from < j && (t[from] == "the" || t[from] == "a" || t[from] == "an")) ++from;
+    const std::string phrase = Join(t, from, j);
+    if (room && g.room_phrase.empty() && !RoomTypeOf(phrase).empty()) {
+      g.room_phrase = phrase;
+      g.room_type = RoomTypeOf(phrase);
+    } else if (!phrase.empty()) {
+      rest += phrase + " , ";
+    }
+    i = j;
+  }
+  for (const std::string& key : ObjectsNamed(rest)) {
+    if (key != g.object) g.anchors.push_back(key);
+  }
+  return g;
+}
+
+namespace {
+
+struct ScoredRoom {
+  RoomId room;
+  double score;
+};
+
+// Room scores: the object's prior (rooms of unknown type share a small weight), times each
+// anchor's prior; a room of the named type (or with the named name) comes first.
+std::vector<ScoredRoom> ScoreRooms(const GoalWords& words, const SiteMap& site) {
+  const Prior prior = ObjectRoomPrior(words.object);
   double total_area = 0.0;
   for (const Room& room : site.rooms) total_area += room.area_m2;
-  struct Scored {
-    RoomId room;
-    double score;
-  };
-  std::vector<Scored> scored;
+  std::vector<ScoredRoom> scored;
   for (const Room& room : site.rooms) {
     const bool has_nodes = std::any_of(site.nodes.begin(), site.nodes.end(),
                                        [&](const NavNode& n) { return n.room == room.id; });
@@ -248,43 +349,81 @@ Result<Candidate> PriorCandidate(const GoalSpec& goal, const SiteMap& site, doub
     std::string type = RoomTypeOf(room.type);
     if (type.empty()) type = RoomTypeOf(room.name);
     double weight = type.empty() ? 0.05 : 0.0;  // Unknown rooms: a small uniform chance.
-    for (const auto& [t, p] : prior) {
-      if (t == type) weight = p + 0.1;  // A known matching type always beats an unknown room.
+    if (!type.empty() && PriorOf(prior, type) > 0.0) {
+      weight = PriorOf(prior, type) + 0.1;  // A known matching type always beats an unknown room.
     }
     if (prior.empty()) weight = 0.05;
+    for (const std::string& anchor : words.anchors) {
+      weight *= type.empty() ? 0.2 : PriorOf(ObjectRoomPrior(anchor), type) + 0.1;
+    }
+    if (!words.room_type.empty() && type == words.room_type) weight += 10.0;
+    if (!words.room_phrase.empty() && ToLower(room.name) == words.room_phrase) weight += 20.0;
     // Ties go to the larger room (more floor, more furniture).
     const double size_term = total_area > 0 ? 0.01 * room.area_m2 / total_area : 0.0;
     scored.push_back({room.id, weight + size_term});
   }
+  std::stable_sort(scored.begin(), scored.end(),
+                   [](const ScoredRoom& a, const ScoredRoom& b) { return a.score > b.score; });
+  return scored;
+}
+
+// A plan text label inside `room` that names an anchor (or the object itself); nullopt if none.
+std::optional<TextLabel> AnchorLabel(const GoalWords& words, const SiteMap& site, RoomId room) {
+  std::vector<std::string> wanted = words.anchors;
+  if (!words.object.empty()) wanted.push_back(words.object);
+  for (const std::string& key : wanted) {
+    for (const TextLabel& label : site.plan.labels) {
+      const std::optional<Cell> cell = site.plan.grid.frame.WorldToCell(label.position);
+      if (!cell || !site.room_labels.Contains(*cell) ||
+          site.room_labels.at(*cell) != room.value + 1) {
+        continue;
+      }
+      const std::vector<std::string> named = ObjectsNamed(label.text);
+      if (std::find(named.begin(), named.end(), key) != named.end()) return label;
+    }
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
+Result<Candidate> PriorCandidate(const GoalSpec& goal, const SiteMap& site, double sensor_range_m) {
+  const GoalWords words = ReadGoalWords(goal);
+  const std::vector<ScoredRoom> scored = ScoreRooms(words, site);
   if (scored.empty()) {
     return MakeError(ErrorCode::kFailedPrecondition, "map '", site.name,
                      "' has no room with navigation nodes");
   }
-  std::stable_sort(scored.begin(), scored.end(),
-                   [](const Scored& a, const Scored& b) { return a.score > b.score; });
   Candidate c;
   c.reasoner = "builtin:prior";
   c.room = scored.front().room;
   for (std::size_t i = 1; i < scored.size() && i <= 2; ++i)
     c.room_alternatives.push_back(scored[i].room);
-  std::vector<std::pair<double, NodeId>> vantage;
+  // Nodes by best vantage; with an anchor's label in the room, nearest that label first.
+  const std::optional<TextLabel> anchor = AnchorLabel(words, site, c.room);
+  std::vector<std::pair<double, NodeId>> ranked;
   for (const NavNode& n : site.nodes) {
-    if (n.room == c.room) {
-      vantage.emplace_back(VisibleFreeArea(site.plan.grid, n.position, sensor_range_m), n.id);
-    }
+    if (n.room != c.room) continue;
+    const double area = VisibleFreeArea(site.plan.grid, n.position, sensor_range_m);
+    ranked.emplace_back(anchor ? -Distance(n.position, anchor->position) : area, n.id);
   }
-  std::stable_sort(vantage.begin(), vantage.end(),
+  std::stable_sort(ranked.begin(), ranked.end(),
                    [](const auto& a, const auto& b) { return a.first > b.first; });
-  c.node = vantage.front().second;
+  c.node = ranked.front().second;
   c.position = site.nodes[static_cast<std::size_t>(c.node.value)].position;
-  for (std::size_t i = 1; i < vantage.size() && i <= 2; ++i)
-    c.node_alternatives.push_back(vantage[i].second);
+  for (std::size_t i = 1; i < ranked.size() && i <= 2; ++i)
+    c.node_alternatives.push_back(ranked[i].second);
   const Room& room = site.rooms[static_cast<std::size_t>(c.room.value)];
-  c.text = "builtin:prior: object '" + GoalObject(goal) + "', room " + std::to_string(room.number) +
-           (room.name.empty() ? "" : " (" + room.name + ")") + " by name/type prior, node " +
-           std::to_string(site.nodes[static_cast<std::size_t>(c.node.value)].number) +
-           " by best vantage (" + std::to_string(static_cast<int>(vantage.front().first)) +
-           " m^2 visible)";
+  std::string why = "by name/type prior";
+  if (!words.room_type.empty()) why = "by the room words '" + words.room_phrase + "'";
+  for (const std::string& a : words.anchors) why += ", anchor '" + a + "'";
+  const int node_number = site.nodes[static_cast<std::size_t>(c.node.value)].number;
+  c.text = "builtin:prior: object '" + words.object + "', room " + std::to_string(room.number) +
+           (room.name.empty() ? "" : " (" + room.name + ")") + " " + why + ", node " +
+           std::to_string(node_number) +
+           (anchor ? " nearest the label '" + anchor->text + "'"
+                   : " by best vantage (" + std::to_string(static_cast<int>(ranked.front().first)) +
+                         " m^2 visible)");
   return c;
 }
 

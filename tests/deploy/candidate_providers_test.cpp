@@ -66,6 +66,27 @@ TEST(OracleProvider, RanksTargetInstancesByDistanceFromTheStartAndSeesThem) {
   }
 }
 
+TEST(OracleProvider, InstanceGoalsRankOnlyTheEpisodesOwnTarget) {
+  // An image (or text) goal names one bed: the farther one, in the bedroom. The nearer bed of
+  // the category must not be offered, by the oracle or by noisy:1.
+  auto fx = MakeEpisode(TwoBedScene(), "bed", {.x = 6.0, .y = 3.0, .yaw = 0.0});
+  fx->episode.task = sim::TaskKind::kImgNav;
+  fx->episode.targets = {0};
+  auto sites = std::make_shared<SceneSites>();
+  for (const auto& got : {OracleProvider(SitesOf(sites)).Candidates(fx->context()),
+                          NoisyProvider(1.0, SitesOf(sites)).Candidates(fx->context())}) {
+    ASSERT_TRUE(got) << ToString(got.error());
+    ASSERT_FALSE(got->empty());
+    EXPECT_FALSE(InKitchen(got->front().position));
+    EXPECT_TRUE(
+        fx->world.SeesObject(got->front().position, 0, 0.75 * fx->success.success_distance_m));
+    for (const executor::GoalCandidate& c : *got) {
+      if (c.label.find("fallback") != std::string::npos) continue;           // Other rooms' nodes.
+      EXPECT_GT(fx->world.DistanceToObject(c.position, 2), 1.0) << c.label;  // Not at bed_2.
+    }
+  }
+}
+
 TEST(OracleProvider, FailsWithoutTargets) {
   auto fx = MakeEpisode(TwoRoomScene(), "bed", {.x = 6.0, .y = 1.0, .yaw = 0.0});
   fx->episode.targets.clear();

@@ -3,10 +3,12 @@ reasonnavi_add_test(executor
     cost_map_test.cpp
     depth_segmenter_test.cpp
     global_planner_test.cpp
+    goal_match_test.cpp
     navigator_test.cpp
     navigator_perception_test.cpp
     onnx_detector_test.cpp
     occupancy_map_test.cpp
     vfh_star_test.cpp
+  LIBS ${OpenCV_LIBS}
 )
 target_include_directories(reasonnavi_executor_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../fakes)

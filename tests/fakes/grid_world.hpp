@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <map>
 #include <numbers>
 #include <optional>
 #include <random>
@@ -38,6 +39,7 @@ struct WorldObject {
   std::string category;
   Box2 box;  // World [m].
   double height_m = 0.8;
+  std::map<std::string, std::string> attributes;  // Reported with its detections.
 };
 
 class GridWorld {
@@ -219,6 +221,7 @@ class GridWorld {
       if (miss_ > 0 && std::uniform_real_distribution<double>(0, 1)(rng_) < miss_) continue;
       Detection d;
       d.category = objects_[o].category;
+      d.attributes = objects_[o].attributes;
       d.x0 = x0;
       d.y0 = y0;
       d.x1 = x1 + 1;

@@ -4,6 +4,7 @@ reasonnavi_add_test(reasoning
     batch_test.cpp
     chat_test.cpp
     model_test.cpp
+    prior_test.cpp
     prompts_test.cpp
     reasoner_test.cpp
     retry_test.cpp

@@ -9,6 +9,7 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -52,6 +53,9 @@ struct Detection {
   int x0 = 0, y0 = 0, x1 = 0, y1 = 0;  // Bounding box [px], half-open: x0 <= u < x1.
   float score = 0.0f;                  // Confidence in [0, 1].
   std::vector<std::uint8_t> mask;      // (y1 - y0) x (x1 - x0), row-major, 1 = object pixel.
+  // Visual attributes the detector reports, keyed like a scene object's ("color": "blue",
+  // "size", "style"); empty when it reports none.
+  std::map<std::string, std::string> attributes;
 
   bool operator==(const Detection&) const = default;
 };

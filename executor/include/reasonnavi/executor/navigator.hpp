@@ -49,6 +49,7 @@
 #include "reasonnavi/executor/cost_map.hpp"
 #include "reasonnavi/executor/depth_segmenter.hpp"
 #include "reasonnavi/executor/global_planner.hpp"
+#include "reasonnavi/executor/goal_match.hpp"
 #include "reasonnavi/executor/occupancy_map.hpp"
 #include "reasonnavi/executor/vfh_star.hpp"
 
@@ -221,6 +222,9 @@ struct Perception {
   // kDepth: the segmenter replaces every mask of a goal-category detection (to evaluate it
   // against the simulator's masks). A detection it cannot segment is dropped.
   MaskSource masks = MaskSource::kGroundTruth;
+  // Instance goals (image, text): detections that contradict the goal are dropped. nullptr:
+  // every detection of the category counts. NavigatorAgent::Reset sets it from the goal.
+  std::shared_ptr<const GoalMatcher> goal;
 };
 
 // Not thread-safe; one per episode. Move-only.

@@ -1,0 +1,208 @@
+// Instance goals: text attributes, image-goal colours, and which detections contradict them;
+// and the navigator passing over another instance of the category to stop at the goal's own.
+#include "reasonnavi/executor/goal_match.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "grid_world.hpp"
+#include "reasonnavi/executor/navigator.hpp"
+
+namespace reasonnavi::executor {
+namespace {
+
+using reasonnavi::testing::GridWorld;
+using reasonnavi::testing::TwoRooms;
+using reasonnavi::testing::WorldObject;
+
+// A w x h RGB image of one colour, with a `box` painted in another.
+Image Painted(int w, int h, Rgb3 background, Rgb3 fill, int x0, int y0, int x1, int y1) {
+  Image img{.width = w, .height = h, .channels = 3};
+  img.pixels.resize(img.size_bytes());
+  for (int v = 0; v < h; ++v) {
+    for (int u = 0; u < w; ++u) {
+      const bool in = u >= x0 && u < x1 && v >= y0 && v < y1;
+      const Rgb3& c = in ? fill : background;
+      for (int k = 0; k < 3; ++k)
+        img.pixels[3 * (static_cast<std::size_t>(v) * w + u) + k] = static_cast<std::uint8_t>(c[k]);
+    }
+  }
+  return img;
+}
+
+EncodedImage Png(const Image& img) {
+  cv::Mat rgb(img.height, img.width, CV_8UC3, const_cast<std::uint8_t*>(img.pixels.data()));
+  cv::Mat bgr;
+  cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
+  std::vector<std::uint8_t> out;
+  EXPECT_TRUE(cv::imencode(".png", bgr, out));
+  return out;
+}
+
+Detection Box(int x0, int y0, int x1, int y1) {
+  Detection d{.category = "bed", .x0 = x0, .y0 = y0, .x1 = x1, .y1 = y1, .score = 0.9f};
+  d.mask.assign(static_cast<std::size_t>((x1 - x0) * (y1 - y0)), 1);
+  return d;
+}
+
+Rgb3 Scaled(Rgb3 c, double f) { return {c[0] * f, c[1] * f, c[2] * f}; }
+
+const Rgb3 kWall{225, 222, 210};
+
+TEST(GoalMatch, TextAttributesComeFromTheTargetPhraseOnly) {
+  using Attrs = std::map<std::string, std::string>;
+  EXPECT_EQ(ParseGoalAttributes("The blue double bed (a blue double bed) in the bedroom, near the "
+                                "white nightstand and the wooden wardrobe."),
+            (Attrs{{"color", "blue"}, {"size", "double"}}));
+  EXPECT_EQ(ParseGoalAttributes("the Gray office chair by the desk"),
+            (Attrs{{"color", "grey"}, {"style", "office"}}));
+  EXPECT_EQ(ParseGoalAttributes("lamp on the red desk in the study"), Attrs{});
+  EXPECT_EQ(ParseGoalAttributes("the chair next to the black table"), Attrs{});
+  EXPECT_EQ(ParseGoalAttributes(""), Attrs{});
+}
+
+TEST(GoalMatch, NamedColorsAreCaseInsensitiveAndUnknownNamesAreNot) {
+  ASSERT_TRUE(NamedColor("Blue").has_value());
+  EXPECT_EQ(*NamedColor("grey"), *NamedColor("GRAY"));
+  EXPECT_FALSE(NamedColor("bed").has_value());
+}
+
+TEST(GoalMatch, ObjectGoalsAcceptEverything) {
+  auto m = GoalMatcher::Create({.kind = GoalKind::kObject, .category = "bed"});
+  ASSERT_TRUE(m.has_value());
+  Detection d = Box(0, 0, 4, 4);
+  d.attributes = {{"color", "red"}};
+  EXPECT_TRUE(m->Judge(d, {}).accepted);
+}
+
+TEST(GoalMatch, TextGoalRejectsAReportedAttributeThatDiffers) {
+  auto m = GoalMatcher::Create({.kind = GoalKind::kText,
+                                .category = "bed",
+                                .text = "the blue double bed near the red couch"});
+  ASSERT_TRUE(m.has_value());
+  Detection d = Box(0, 0, 4, 4);
+  d.attributes = {{"color", "blue"}, {"size", "double"}};
+  EXPECT_TRUE(m->Judge(d, {}).accepted);
+  d.attributes = {{"color", "red"}, {"size", "double"}};
+  const MatchVerdict red = m->Judge(d, {});
+  EXPECT_FALSE(red.accepted);
+  EXPECT_EQ(red.reason, "color red, goal blue");
+  d.attributes = {{"color", "blue"}, {"size", "single"}};
+  EXPECT_FALSE(m->Judge(d, {}).accepted);
+  d.attributes = {{"color", "blue"}};  // Size not reported: no evidence against.
+  EXPECT_TRUE(m->Judge(d, {}).accepted);
+}
+
+TEST(GoalMatch, TextGoalMeasuresTheMaskColourWithoutAttributes) {
+  auto m =
+      GoalMatcher::Create({.kind = GoalKind::kText, .category = "bed", .text = "the blue bed"});
+  ASSERT_TRUE(m.has_value());
+  const Rgb3 blue = *NamedColor("blue");
+  const Rgb3 red = *NamedColor("red");
+  // The object at 60% brightness (far, shaded): still blue.
+  const Image dim_blue = Painted(40, 30, kWall, Scaled(blue, 0.6), 10, 10, 30, 20);
+  EXPECT_TRUE(m->Judge(Box(10, 10, 30, 20), dim_blue).accepted);
+  const Image red_bed = Painted(40, 30, kWall, red, 10, 10, 30, 20);
+  EXPECT_FALSE(m->Judge(Box(10, 10, 30, 20), red_bed).accepted);
+  // The mask, not the box: a blue object in a box that is mostly wall.
+  Detection masked = Box(0, 0, 40, 30);
+  for (int v = 0; v < 30; ++v) {
+    for (int u = 0; u < 40; ++u) {
+      masked.mask[static_cast<std::size_t>(v) * 40 + u] = u >= 10 && u < 30 && v >= 10 && v < 20;
+    }
+  }
+  EXPECT_TRUE(m->Judge(masked, dim_blue).accepted);
+  // No colour image and no attributes: nothing to judge by.
+  EXPECT_TRUE(m->Judge(Box(10, 10, 30, 20), {}).accepted);
+  // A grey image is not blue at any brightness.
+  const Image grey = Painted(40, 30, kWall, *NamedColor("grey"), 10, 10, 30, 20);
+  EXPECT_FALSE(m->Judge(Box(10, 10, 30, 20), grey).accepted);
+}
+
+TEST(GoalMatch, ImageGoalKeepsTheColourOfTheGoalViewsCentre) {
+  const Rgb3 green = *NamedColor("green");
+  // A 64x64 view: wall, and a green object in the lower middle.
+  const EncodedImage png = Png(Painted(64, 64, kWall, Scaled(green, 0.85), 20, 30, 44, 60));
+  auto m = GoalMatcher::Create({.kind = GoalKind::kImage, .category = "bed", .image_png = png});
+  ASSERT_TRUE(m.has_value());
+  EXPECT_FALSE(m->goal_colors().empty());
+  Detection d = Box(0, 0, 4, 4);
+  d.attributes = {{"color", "green"}};
+  EXPECT_TRUE(m->Judge(d, {}).accepted);
+  d.attributes = {{"color", "red"}};
+  EXPECT_FALSE(m->Judge(d, {}).accepted);
+  d.attributes.clear();  // Measured: a dim green object matches, a red one does not.
+  EXPECT_TRUE(m->Judge(Box(2, 2, 12, 12), Painted(16, 16, kWall, Scaled(green, 0.6), 2, 2, 12, 12))
+                  .accepted);
+  const MatchVerdict red =
+      m->Judge(Box(2, 2, 12, 12), Painted(16, 16, kWall, *NamedColor("red"), 2, 2, 12, 12));
+  EXPECT_FALSE(red.accepted);
+  EXPECT_NE(red.reason.find("of the goal view's centre"), std::string::npos) << red.reason;
+}
+
+TEST(GoalMatch, ImageGoalThatDoesNotDecodeIsAnError) {
+  auto m =
+      GoalMatcher::Create({.kind = GoalKind::kImage, .category = "bed", .image_png = {1, 2, 3, 4}});
+  ASSERT_FALSE(m.has_value());
+  EXPECT_EQ(m.error().code, ErrorCode::kInvalidArgument);
+  EXPECT_NE(m.error().message.find("goal.image_png"), std::string::npos) << m.error().message;
+  auto empty = GoalMatcher::Create({.kind = GoalKind::kImage, .category = "bed"});
+  EXPECT_FALSE(empty.has_value());
+}
+
+double DistanceToBox(const Pose2& p, const Box2& b) {
+  const double dx = std::max({b.min.x - p.x, 0.0, p.x - b.max.x});
+  const double dy = std::max({b.min.y - p.y, 0.0, p.y - b.max.y});
+  return std::hypot(dx, dy);
+}
+
+// Two beds near the waypoint: the red one is nearer the robot's way in, the blue one is the goal.
+struct TwoBeds {
+  WorldObject red{.category = "bed",
+                  .box = {{7.6, 4.0}, {9.0, 5.6}},
+                  .height_m = 0.6,
+                  .attributes = {{"color", "red"}}};
+  WorldObject blue{.category = "bed",
+                   .box = {{7.6, 0.4}, {9.0, 1.8}},
+                   .height_m = 0.6,
+                   .attributes = {{"color", "blue"}}};
+};
+
+// Runs an agent episode to the end; returns the last result and the final pose.
+std::pair<StepResult, Pose2> RunAgent(const GoalSpec& goal) {
+  const TwoBeds beds;
+  GridWorld world(TwoRooms(), {beds.red, beds.blue}, {.x = 1.5, .y = 4.5, .yaw = 0.0});
+  NavigatorAgent agent(
+      TwoRooms(), [](const GoalSpec&, const Observation&) -> Result<std::vector<GoalCandidate>> {
+        return std::vector<GoalCandidate>{{.position = {8.3, 3.0}}};
+      });
+  EXPECT_TRUE(agent.Reset(goal, world.Observe()).has_value());
+  for (int i = 0; i < 500; ++i) {
+    const Action a = agent.Act(world.Observe());
+    world.Apply(a);
+    if (agent.last_result().status != NavStatus::kRunning) break;
+  }
+  return {agent.last_result(), world.pose()};
+}
+
+TEST(GoalMatch, NavigatorStopsAtTheDescribedInstanceNotTheFirstOfTheCategory) {
+  const TwoBeds beds;
+  const auto [text_end, text_pose] =
+      RunAgent({.kind = GoalKind::kText, .category = "bed", .text = "the blue bed"});
+  EXPECT_EQ(text_end.status, NavStatus::kReached) << text_end.message;
+  EXPECT_LE(DistanceToBox(text_pose, beds.blue.box), 1.0);
+  const auto [red_end, red_pose] =
+      RunAgent({.kind = GoalKind::kText, .category = "bed", .text = "the red bed"});
+  EXPECT_EQ(red_end.status, NavStatus::kReached) << red_end.message;
+  EXPECT_LE(DistanceToBox(red_pose, beds.red.box), 1.0);
+  // A colour no bed has: both are rejected, none is verified.
+  const auto [none_end, none_pose] =
+      RunAgent({.kind = GoalKind::kText, .category = "bed", .text = "the green bed"});
+  EXPECT_NE(none_end.status, NavStatus::kReached);
+}
+
+}  // namespace
+}  // namespace reasonnavi::executor
