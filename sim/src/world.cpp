@@ -710,6 +710,7 @@ std::vector<Detection> World::Detect(const RenderedFrame& frame, std::uint64_t s
     if (u_miss < cfg.miss_rate) continue;
     Detection d;
     d.category = scene_->objects[k].category;
+    d.attributes = scene_->objects[k].attributes;  // What an attribute head would report.
     if (u_conf < cfg.confusion_rate && categories_.size() > 1) {
       std::size_t j =
           static_cast<std::size_t>(u_pick * static_cast<double>(categories_.size() - 1));

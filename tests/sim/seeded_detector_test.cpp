@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <set>
 
 #include "reasonnavi/sim/episodes.hpp"
@@ -54,6 +55,25 @@ TEST(SeededDetector, GivesExactlyTheObservationsDetections) {
     if (!found->empty()) ++frames_with_detections;
   });
   EXPECT_GT(frames_with_detections, 10);
+}
+
+TEST(SeededDetector, TrueDetectionsReportTheirObjectsAttributes) {
+  const World world = HouseWorld(SmallCamera());
+  SeededDetector detector(world, 77);
+  int with_attributes = 0;
+  Walk(world, 77, 60, [&](const Observation& obs) {
+    auto found = detector.Detect(obs);
+    ASSERT_TRUE(found.has_value()) << ToString(found.error());
+    for (const Detection& d : *found) {
+      if (d.attributes.empty()) continue;
+      ++with_attributes;
+      const bool of_an_object =
+          std::any_of(world.scene().objects.begin(), world.scene().objects.end(),
+                      [&](const SceneObject& o) { return o.attributes == d.attributes; });
+      EXPECT_TRUE(of_an_object) << "step " << obs.step;
+    }
+  });
+  EXPECT_GT(with_attributes, 10);
 }
 
 TEST(SeededDetector, RejectsAnotherCamera) {

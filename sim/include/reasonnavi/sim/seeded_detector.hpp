@@ -5,9 +5,9 @@
 // Detector in the simulator as it would on a robot. It renders the instance buffer again at the
 // frame's pose; with the simulator's seed a frame from Simulator::Observe gets exactly the
 // detections Observe puts in Observation::detections (deterministic in seed and frame.step).
-// Masks are the ground-truth instance masks. A detection whose mask is at least half one object
-// reports that object's scene attributes (Detection::attributes: color, size, style), as an
-// attribute head would; false positives report none.
+// Masks are the ground-truth instance masks. A true detection reports its object's scene
+// attributes (Detection::attributes: color, size, style), as an attribute head would, also when
+// its category is confused; false positives report none.
 //
 // Example:
 //   sim::SeededDetector detector(world, episode.seed);

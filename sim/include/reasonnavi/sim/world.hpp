@@ -146,7 +146,8 @@ class World {
   // First-person colour view (RGB): object colours (ObjectColors), distance shading, a floor
   // checker and two wall tones. The same image as Render(pose, camera, true).rgb.
   Image RenderColor(const Pose2& pose, const CameraConfig& camera) const;
-  // The detector model on a frame. Deterministic in (`seed`, frame content).
+  // The detector model on a frame. Deterministic in (`seed`, frame content). A true detection
+  // carries its object's scene attributes; a false positive none.
   std::vector<Detection> Detect(const RenderedFrame& frame, std::uint64_t seed) const;
 
  private:
