@@ -190,7 +190,14 @@ MatchVerdict GoalMatcher::Judge(const Detection& detection, const Image& rgb) co
     if (it == detection.attributes.end()) continue;
     const bool same =
         key == "color" ? CanonicalColor(it->second) == value : ToLower(it->second) == value;
-    if (!same) return {false, key + " " + it->second + ", goal " + value};
+    if (!same) {
+      std::string reason = key;
+      reason += " ";
+      reason += it->second;
+      reason += ", goal ";
+      reason += value;
+      return {false, reason};
+    }
   }
   std::optional<Rgb3> color;
   bool named = false;

@@ -44,7 +44,7 @@ struct TypeRule {
 };
 
 const std::vector<TypeRule>& TypeRules() {
-  static const std::vector<TypeRule> rules = {
+  static const std::vector<TypeRule> kRules = {
       {"bathroom",
        {"wc", "toilet", "bath", "restroom", "lavatory", "shower", "ensuite", "powder", "loo"},
        {"bathr", "washr"}},
@@ -69,14 +69,14 @@ const std::vector<TypeRule>& TypeRules() {
       {"balcony", {"balcony", "patio", "terrace", "deck", "porch", "veranda"}, {"balc"}},
       {"gym", {"gym", "fitness", "exercise"}, {}},
   };
-  return rules;
+  return kRules;
 }
 
 using Prior = std::vector<std::pair<std::string, double>>;
 
 // The project's object-to-room table: P(room type | object), each row summing to about 1.
 const std::map<std::string, Prior>& PriorTable() {
-  static const std::map<std::string, Prior> table = {
+  static const std::map<std::string, Prior> kTable = {
       // HM3D ObjectNav categories.
       {"chair",
        {{"dining room", 0.35},
@@ -133,12 +133,12 @@ const std::map<std::string, Prior>& PriorTable() {
       {"shoe", {{"hallway", 0.6}, {"closet", 0.2}, {"bedroom", 0.2}}},
       {"coat", {{"hallway", 0.6}, {"closet", 0.4}}},
   };
-  return table;
+  return kTable;
 }
 
 // Synonyms (multi-word first) -> table key.
 const std::vector<std::pair<const char*, const char*>>& Synonyms() {
-  static const std::vector<std::pair<const char*, const char*>> synonyms = {
+  static const std::vector<std::pair<const char*, const char*>> kSynonyms = {
       {"potted plant", "potted plant"},
       {"house plant", "potted plant"},
       {"tv monitor", "tv"},
@@ -168,7 +168,7 @@ const std::vector<std::pair<const char*, const char*>>& Synonyms() {
       {"armchair", "armchair"},
       {"recliner", "armchair"},
   };
-  return synonyms;
+  return kSynonyms;
 }
 
 }  // namespace

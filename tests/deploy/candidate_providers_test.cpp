@@ -25,7 +25,7 @@ sim::Scene TwoBedScene() {
   return s;
 }
 
-SiteSource SitesOf(std::shared_ptr<SceneSites> sites) {
+SiteSource SitesOf(const std::shared_ptr<SceneSites>& sites) {
   return [sites](const sim::Scene& s) { return sites->ForScene(s); };
 }
 
@@ -163,7 +163,9 @@ TEST(PriorProvider, PrefersTheBundlesSite) {
   std::swap(site->rooms[0].type, site->rooms[1].type);
   const std::shared_ptr<SceneBundle> bundle = BundleWith(*site);
   PriorProvider prior(
-      [bundle](const sim::Scene&) -> Result<std::shared_ptr<SceneBundle>> { return bundle; },
+      [bundle](const sim::Scene&) -> Result<std::shared_ptr<SceneBundle>> {
+        return std::shared_ptr<SceneBundle>(bundle);
+      },
       SitesOf(std::make_shared<SceneSites>()));
   auto got = prior.Candidates(fx->context());
   ASSERT_TRUE(got) << ToString(got.error());

@@ -44,7 +44,7 @@ EncodedImage Png(const Image& img) {
 
 Detection Box(int x0, int y0, int x1, int y1) {
   Detection d{.category = "bed", .x0 = x0, .y0 = y0, .x1 = x1, .y1 = y1, .score = 0.9f};
-  d.mask.assign(static_cast<std::size_t>((x1 - x0) * (y1 - y0)), 1);
+  d.mask.assign(static_cast<std::size_t>(x1 - x0) * static_cast<std::size_t>(y1 - y0), 1);
   return d;
 }
 
