@@ -836,9 +836,11 @@ class DetectionSlots {
     Detection& d = out_[n_];
     std::string category = std::move(d.category);
     std::vector<std::uint8_t> mask = std::move(d.mask);
+    auto attributes = std::move(d.attributes);
     d = Detection{};
     d.category = std::move(category);
     d.mask = std::move(mask);
+    d.attributes = std::move(attributes);  // Assigning into it reuses its nodes.
     return d;
   }
   void Keep() { ++n_; }
@@ -897,6 +899,7 @@ void AddFalsePositives(const DetectorConfig& cfg, const std::vector<std::string>
     if (score < cfg.min_score) continue;
     Detection& d = out.Next();
     d.category = categories[pick];
+    d.attributes.clear();  // A false positive has no object to describe.
     d.x0 = x0;
     d.y0 = y0;
     d.x1 = x0 + bw;
@@ -935,6 +938,7 @@ std::vector<Detection> DetectFrom(const World& world, const std::vector<ObjectPi
     d.category = u_conf < cfg.confusion_rate && categories.size() > 1
                      ? OtherCategory(categories, category, u_pick)
                      : category;
+    d.attributes = world.scene().objects[k].attributes;  // What an attribute head would report.
     d.x0 = s.x0;
     d.y0 = s.y0;
     d.x1 = s.x1;

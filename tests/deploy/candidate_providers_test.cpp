@@ -26,7 +26,7 @@ sim::Scene TwoBedScene() {
   return s;
 }
 
-SiteSource SitesOf(std::shared_ptr<SceneSites> sites) {
+SiteSource SitesOf(const std::shared_ptr<SceneSites>& sites) {
   return [sites](const sim::Scene& s) { return sites->ForScene(s); };
 }
 
@@ -64,6 +64,27 @@ TEST(OracleProvider, RanksTargetInstancesByDistanceFromTheStartAndSeesThem) {
     EXPECT_EQ((*got)[i].label, "oracle");
     const int target = InKitchen((*got)[i].position) ? 2 : 0;  // Object index of the bed.
     EXPECT_TRUE(fx->world.SeesObject((*got)[i].position, target, reach_m)) << i;
+  }
+}
+
+TEST(OracleProvider, InstanceGoalsRankOnlyTheEpisodesOwnTarget) {
+  // An image (or text) goal names one bed: the farther one, in the bedroom. The nearer bed of
+  // the category must not be offered, by the oracle or by noisy:1.
+  auto fx = MakeEpisode(TwoBedScene(), "bed", {.x = 6.0, .y = 3.0, .yaw = 0.0});
+  fx->episode.task = sim::TaskKind::kImgNav;
+  fx->episode.targets = {0};
+  auto sites = std::make_shared<SceneSites>();
+  for (const auto& got : {OracleProvider(SitesOf(sites)).Candidates(fx->context()),
+                          NoisyProvider(1.0, SitesOf(sites)).Candidates(fx->context())}) {
+    ASSERT_TRUE(got) << ToString(got.error());
+    ASSERT_FALSE(got->empty());
+    EXPECT_FALSE(InKitchen(got->front().position));
+    EXPECT_TRUE(
+        fx->world.SeesObject(got->front().position, 0, 0.75 * fx->success.success_distance_m));
+    for (const executor::GoalCandidate& c : *got) {
+      if (c.label.find("fallback") != std::string::npos) continue;           // Other rooms' nodes.
+      EXPECT_GT(fx->world.DistanceToObject(c.position, 2), 1.0) << c.label;  // Not at bed_2.
+    }
   }
 }
 
@@ -143,7 +164,9 @@ TEST(PriorProvider, PrefersTheBundlesSite) {
   std::swap(site->rooms[0].type, site->rooms[1].type);
   const std::shared_ptr<SceneBundle> bundle = BundleWith(*site);
   PriorProvider prior(
-      [bundle](const sim::Scene&) -> Result<std::shared_ptr<SceneBundle>> { return bundle; },
+      [bundle](const sim::Scene&) -> Result<std::shared_ptr<SceneBundle>> {
+        return std::shared_ptr<SceneBundle>(bundle);
+      },
       SitesOf(std::make_shared<SceneSites>()));
   auto got = prior.Candidates(fx->context());
   ASSERT_TRUE(got) << ToString(got.error());

@@ -6,7 +6,9 @@
 // the instance buffer that Simulator::Observe just rendered on this thread is reused, another
 // pose is rendered again. With the simulator's seed a frame from Simulator::Observe gets exactly
 // the detections Observe puts in Observation::detections (deterministic in seed and frame.step).
-// Masks are the ground-truth instance masks.
+// Masks are the ground-truth instance masks. A true detection reports its object's scene
+// attributes (Detection::attributes: color, size, style), as an attribute head would, also when
+// its category is confused; false positives report none.
 //
 // Example:
 //   sim::SeededDetector detector(world, episode.seed);
