@@ -8,6 +8,7 @@ reasonnavi_add_module(sim
     src/episodes.cpp
     src/evaluation.cpp
     src/eval_output.cpp
+    src/results_table.cpp
     src/reference_agents.cpp
     src/scene_generation.cpp
     src/plan_drawing.cpp

@@ -4,10 +4,12 @@
 //  R]`:
 // runs seeded episodes in the built-in simulator and writes summary.json, episodes.csv,
 // results.md and trajectories/*.png. Agents are registered in EvalAgents() below.
+// `reasonnavi eval --table OUT.md RUN_DIRS...`: the results table of several runs.
 #pragma GCC diagnostic ignored "-Wrestrict"  // GCC PR 105329 false positive in std::string.
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <string>
 #include <thread>
@@ -37,6 +39,9 @@ EvalAgent OraclePathEvalAgent() {
             [](const sim::EpisodeContext& c) -> Result<std::unique_ptr<Agent>> {
               return sim::MakeOraclePathAgent(c);
             });
+      },
+      .describe = [](const EvalAgentContext&) -> Result<sim::EvalRunLabel> {
+        return sim::EvalRunLabel{.reasoner = "", .input = "ground truth: the geodesic path"};
       }};
 }
 
@@ -49,6 +54,9 @@ EvalAgent RandomEvalAgent() {
                 [](const sim::EpisodeContext& c) -> Result<std::unique_ptr<Agent>> {
                   return sim::MakeRandomAgent(c);
                 });
+          },
+          .describe = [](const EvalAgentContext&) -> Result<sim::EvalRunLabel> {
+            return sim::EvalRunLabel{.reasoner = "", .input = "nothing: random actions"};
           }};
 }
 
@@ -78,9 +86,27 @@ struct EvalOptions {
   bool no_trajectories = false;
   bool quiet = false;
   DetectorFlags detector;  // Default preset: the simulator's default detector.
+  std::string table;       // --table OUT.md: merge the runs below instead of evaluating.
+  std::vector<std::string> table_runs;
 };
 
+// `eval --table OUT.md RUN_DIRS...`: the results table of finished runs.
+int RunTable(const EvalOptions& o) {
+  const std::vector<std::filesystem::path> dirs(o.table_runs.begin(), o.table_runs.end());
+  if (auto s = sim::WriteResultsTable(dirs, o.table); !s) return ReportError(s.error());
+  std::printf("wrote %s from %zu runs\n", o.table.c_str(), dirs.size());
+  return kExitOk;
+}
+
 int RunEval(const EvalOptions& o, const std::vector<EvalAgent>& agents) {
+  if (!o.table.empty()) return RunTable(o);
+  if (!o.table_runs.empty()) {
+    return ReportError(MakeError(ErrorCode::kInvalidArgument, "eval: unexpected argument '",
+                                 o.table_runs.front(), "' (run folders go with --table OUT.md)"));
+  }
+  if (o.scenes.empty()) {
+    return ReportError(MakeError(ErrorCode::kInvalidArgument, "--scenes is required"));
+  }
   const EvalAgent* agent = nullptr;
   std::string names;
   for (const auto& a : agents) {
@@ -119,7 +145,10 @@ int RunEval(const EvalOptions& o, const std::vector<EvalAgent>& agents) {
   auto results = sim::RunEvaluation(*scenes, config, *factory, &progress);
   if (!results) return ReportError(results.error());
   if (results->agent.empty()) results->agent = o.agent;
-  if (auto s = sim::WriteEvalOutputs(*results, *scenes, config, o.out, !o.no_trajectories); !s) {
+  auto label = agent->describe ? agent->describe(ctx) : sim::EvalRunLabel{};
+  if (!label) return ReportError(label.error());
+  if (auto s = sim::WriteEvalOutputs(*results, *scenes, config, o.out, *label, !o.no_trajectories);
+      !s) {
     return ReportError(s.error());
   }
   const auto& m = results->summary;
@@ -141,8 +170,12 @@ Command AddEvalCommand(CLI::App& app) {
   auto agents = std::make_shared<std::vector<EvalAgent>>(EvalAgents());
   CLI::App* eval = app.add_subcommand(
       "eval", "Evaluate an agent on object/image/text-goal episodes in the simulator");
-  eval->add_option("--scenes", opts->scenes, "A scene folder or a folder of scene folders")
-      ->required();
+  eval->add_option("--scenes", opts->scenes,
+                   "A scene folder or a folder of scene folders (required unless --table)");
+  eval->add_option("--table", opts->table,
+                   "Write the results table (Table 1 layout) of finished runs to this .md, with "
+                   "its SR/SPL-by-length plot beside it; the runs' --out folders follow");
+  eval->add_option("runs", opts->table_runs, "With --table: eval output folders to merge");
   eval->add_option("--task", opts->task, "objnav, imgnav or textnav")->default_val("objnav");
   eval->add_option("--episodes", opts->episodes, "Episodes in total (spread over the scenes)")
       ->default_val(200);

@@ -1,5 +1,5 @@
-// `reasonnavi scene generate --seed 7 --rooms 6 -o scenes/house_007/`: a procedural house
-// (scene.json + map.png + plan.png + plan.dxf).
+// `reasonnavi scene generate --seed 7 --rooms 6 [--labels none|names|all] -o scenes/house_007/`:
+// a procedural house (scene.json + map.png + plan.png + plan.dxf); --labels sets the plans' text.
 // `reasonnavi scene from-map map.yaml --seed 3 -o scenes/willow/`: furniture for a real map
 // (ROS YAML, raster image with --resolution/--origin, or DXF); scene.json refers to the map.
 #pragma GCC diagnostic ignored "-Wrestrict"  // GCC PR 105329 false positive in std::string.
@@ -29,10 +29,18 @@ struct SceneOptions {
   std::optional<double> resolution;
   std::vector<double> origin;
   double door_clearance = sim::FurnishConfig{}.door_clearance_m;
+  std::string labels = "names";
 };
 
+constexpr const char* kLabelsHelp =
+    "Text on plan.png and plan.dxf: none, names (room names) or all (room names and each "
+    "furniture piece's category); scene.json keeps the ground truth either way";
+
 int RunGenerate(const SceneOptions& o) {
+  auto labels = sim::ParsePlanLabels(o.labels);
+  if (!labels) return ReportError(WithContext(labels.error(), "--labels"));
   sim::HouseConfig config;
+  config.labels = *labels;
   config.random_seed = o.seed;
   config.rooms = o.rooms;
   config.name =
@@ -42,8 +50,10 @@ int RunGenerate(const SceneOptions& o) {
   auto house = sim::GenerateHouse(config);
   if (!house) return ReportError(house.error());
   if (auto s = sim::WriteGeneratedScene(*house, o.out); !s) return ReportError(s.error());
-  std::printf("wrote %s: %zu rooms, %zu objects (scene.json, map.png, plan.png, plan.dxf)\n",
-              o.out.c_str(), house->scene.rooms.size(), house->scene.objects.size());
+  std::printf(
+      "wrote %s: %zu rooms, %zu objects (scene.json, map.png, plan.png, plan.dxf; plan labels: "
+      "%s)\n",
+      o.out.c_str(), house->scene.rooms.size(), house->scene.objects.size(), o.labels.c_str());
   return kExitOk;
 }
 
@@ -79,7 +89,10 @@ int RunFromMap(const SceneOptions& o) {
   auto grid = deploy::LoadSceneMap(ref, deploy::UnknownCells::kKeep);
   if (!grid) return ReportError(WithContext(grid.error(), "loading " + o.map));
   if (ref.kind == sim::MapRefKind::kImage) ref.origin = grid->frame.origin;
+  auto labels = sim::ParsePlanLabels(o.labels);
+  if (!labels) return ReportError(WithContext(labels.error(), "--labels"));
   sim::FurnishConfig config;
+  config.labels = *labels;
   config.random_seed = o.seed;
   config.door_clearance_m = o.door_clearance;
   config.name = o.name.empty() ? fs::path(o.out).lexically_normal().filename().string() : o.name;
@@ -107,6 +120,7 @@ Command AddSceneCommand(CLI::App& app) {
       ->default_val(6);
   gen->add_option("-o,--out", opts->out, "Output scene folder")->required();
   gen->add_option("--name", opts->name, "Scene name (default: the folder name)");
+  gen->add_option("--labels", opts->labels, kLabelsHelp)->default_val("names");
   CLI::App* from = scene->add_subcommand("from-map", "Furnish a real map (ROS yaml, image, DXF)");
   from->add_option("map", opts->map, "Map file: map.yaml, an image or a DXF")->required();
   from->add_option("--seed", opts->seed, "Random seed")->default_val(1);
@@ -115,6 +129,7 @@ Command AddSceneCommand(CLI::App& app) {
   from->add_option("--resolution", opts->resolution, "Image maps: metres per pixel (default 0.05)");
   from->add_option("--origin", opts->origin, "Image maps: world x y of the lower-left corner")
       ->expected(2);
+  from->add_option("--labels", opts->labels, kLabelsHelp)->default_val("names");
   from->add_option("--door-clearance", opts->door_clearance,
                    "Room finder: free-space clearance [m] that separates rooms");
   return {scene, [opts, gen, from] {

@@ -19,6 +19,7 @@
 
 #include "detector_flags.hpp"
 #include "reasonnavi/core/result.hpp"
+#include "reasonnavi/sim/eval_output.hpp"
 #include "reasonnavi/sim/evaluation.hpp"
 #include "reasonnavi/sim/scene.hpp"
 
@@ -39,6 +40,8 @@ struct EvalAgent {
   std::function<void(CLI::App& eval)> add_flags;  // May be empty.
   // The returned factory is called concurrently from the episode threads.
   std::function<Result<sim::AgentFactory>(const EvalAgentContext&)> make;
+  // Its reasoner and what that saw, for results.md; may be empty (no reasoner, input unknown).
+  std::function<Result<sim::EvalRunLabel>(const EvalAgentContext&)> describe;
 };
 
 // Every registered agent (cmd_eval.cpp).

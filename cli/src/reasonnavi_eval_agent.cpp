@@ -26,8 +26,8 @@ EvalAgent ReasonNaviEvalAgent() {
               [flags](CLI::App& eval) {
                 eval.add_option("--reasoner", flags->reasoner,
                                 "reasonnavi agent: cached (the bundle's override or decision per "
-                                "goal), builtin:prior (on the bundle's site if there is one), "
-                                "oracle, noisy:P")
+                                "goal), builtin:prior (on the bundle's site if there is one, else "
+                                "on the scene's preprocessed plan), oracle, noisy:P")
                     ->default_val("oracle");
                 eval.add_option("--bundle", flags->bundle,
                                 "reasonnavi agent, cached/builtin:prior: one bundle with a map "
@@ -51,6 +51,11 @@ EvalAgent ReasonNaviEvalAgent() {
               options.navigator.verification.box_mask_fallback = ctx.detector->box_masks;
             }
             return deploy::MakeReasonnaviFactory(options, ctx.scenes);
+          },
+          .describe = [flags](const EvalAgentContext& ctx) -> Result<sim::EvalRunLabel> {
+            RN_ASSIGN_OR_RETURN(deploy::ReasonerSpec spec,
+                                deploy::ParseReasonerSpec(flags->reasoner));
+            return deploy::DescribeReasoner(spec, ctx.scenes, flags->bundle);
           }};
 }
 

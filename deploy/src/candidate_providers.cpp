@@ -247,7 +247,7 @@ Result<CandidateList> PriorProvider::Candidates(const sim::EpisodeContext& conte
     if (b) site = b->site;
   }
   if (!site) {
-    RN_ASSIGN_OR_RETURN(site, sites_(context.scene()));
+    RN_ASSIGN_OR_RETURN(site, plans_(context.scene()));
   }
   return PriorCandidates(context, site->site);
 }
@@ -269,12 +269,60 @@ std::unique_ptr<CandidateProvider> MakeCandidateProvider(const ReasonerSpec& spe
       return std::make_unique<OracleProvider>(std::move(sites));
     case ReasonerKind::kNoisy:
       return std::make_unique<NoisyProvider>(spec.p, std::move(sites));
-    case ReasonerKind::kBuiltinPrior:
-      return std::make_unique<PriorProvider>(std::move(bundles), std::move(sites));
+    case ReasonerKind::kBuiltinPrior: {
+      auto plans = std::make_shared<SceneSites>();
+      return std::make_unique<PriorProvider>(
+          std::move(bundles), [plans](const sim::Scene& scene) { return plans->ForPlan(scene); });
+    }
     case ReasonerKind::kCached:
       return std::make_unique<CachedProvider>(std::move(bundles));
   }
   return nullptr;
+}
+
+Result<sim::EvalRunLabel> DescribeReasoner(const ReasonerSpec& spec,
+                                           const std::vector<sim::Scene>& scenes,
+                                           const std::string& bundle) {
+  sim::EvalRunLabel out{.reasoner = spec.text, .input = ""};
+  switch (spec.kind) {
+    case ReasonerKind::kOracle:
+      out.input = "ground truth: scene.json's target instances";
+      return out;
+    case ReasonerKind::kNoisy:
+      out.input = "ground truth: scene.json's target instances and rooms";
+      return out;
+    case ReasonerKind::kCached:
+      out.input = "cached decisions: the bundles' (what `reasonnavi reason` saw)";
+      return out;
+    case ReasonerKind::kBuiltinPrior:
+      break;
+  }
+  SceneBundles bundles({.bundle = bundle, .required = false});
+  int from_bundle = 0, labelled = 0, labels = 0;
+  for (const sim::Scene& scene : scenes) {
+    RN_ASSIGN_OR_RETURN(std::shared_ptr<SceneBundle> b, bundles.ForScene(scene));
+    if (b) {
+      ++from_bundle;
+      continue;
+    }
+    RN_ASSIGN_OR_RETURN(int n, PlanTextLabels(scene));
+    labels += n;
+    labelled += n > 0 ? 1 : 0;
+  }
+  const int plans = static_cast<int>(scenes.size()) - from_bundle;
+  if (plans == 0) {
+    out.input = "bundle sites: every scene's bundle (the user's preprocessed plan)";
+    return out;
+  }
+  out.input = labelled > 0
+                  ? "plan labels: text on " + std::to_string(labelled) + " of " +
+                        std::to_string(plans) + " preprocessed plans (" + std::to_string(labels) +
+                        " labels)"
+                  : "no labels: no text on any of " + std::to_string(plans) + " preprocessed plans";
+  if (from_bundle > 0) {
+    out.input += "; " + std::to_string(from_bundle) + " scenes from their bundle's site";
+  }
+  return out;
 }
 
 Result<CandidateList> CachedWaypointCandidates(cache::Bundle& bundle, MapId map,

@@ -1,12 +1,15 @@
 // Scene sites: rooms from the scene's annotations (rasterised) or from room segmentation, then
-// Poisson-disk nodes; SceneSites keeps one per scene.
+// Poisson-disk nodes; plan sites: the scene's plan drawing through preprocess; SceneSites keeps
+// one of each per scene.
 #include "reasonnavi/deploy/scene_sites.hpp"
 
 #include <algorithm>
 #include <utility>
 #include <vector>
 
+#include "reasonnavi/preprocess/map_loading.hpp"
 #include "reasonnavi/preprocess/node_sampling.hpp"
+#include "reasonnavi/preprocess/pipeline.hpp"
 #include "reasonnavi/preprocess/room_segmentation.hpp"
 
 namespace reasonnavi::deploy {
@@ -101,6 +104,73 @@ Result<SiteMap> BuildSceneSite(const sim::Scene& scene) {
                      "' has no navigation nodes");
   }
   return site;
+}
+
+std::filesystem::path ScenePlanPath(const sim::Scene& scene) {
+  if (scene.file.empty()) return {};
+  const std::filesystem::path dir = scene.file.parent_path();
+  if (!scene.plan.dxf.empty()) return dir / scene.plan.dxf;
+  if (!scene.plan.png.empty()) return dir / scene.plan.png;
+  if (!scene.map.relative_path.empty()) return dir / scene.map.relative_path;
+  return {};
+}
+
+namespace {
+
+// The scene's plan loaded as `reasonnavi preprocess` loads it (see BuildPlanSite).
+Result<FloorPlan> LoadScenePlan(const sim::Scene& scene) {
+  const std::filesystem::path path = ScenePlanPath(scene);
+  if (path.empty()) {
+    return MakeError(ErrorCode::kFailedPrecondition, "scene '", scene.name,
+                     "' has no plan or map file to preprocess (it was not read from a "
+                     "scene.json with a plan)");
+  }
+  preprocess::LoadOptions load;
+  const bool is_plan_png = scene.plan.dxf.empty() && !scene.plan.png.empty();
+  if (is_plan_png && scene.plan.resolution_m > 0) {
+    load.image.resolution_m = scene.plan.resolution_m;
+    load.image.origin = scene.plan.origin;
+  } else if (!is_plan_png && scene.plan.dxf.empty()) {  // The map itself.
+    load.image.resolution_m = scene.map.resolution_m;
+    load.image.origin = scene.map.origin;
+    if (scene.map.has_resolution) load.dxf.resolution_m = scene.map.resolution_m;
+  }
+  Result<FloorPlan> plan = preprocess::LoadFloorPlan(path, load);
+  if (!plan) return WithContext(plan.error(), "plan of scene '" + scene.name + "'");
+  return plan;
+}
+
+}  // namespace
+
+Result<int> PlanTextLabels(const sim::Scene& scene) {
+  RN_ASSIGN_OR_RETURN(FloorPlan plan, LoadScenePlan(scene));
+  return static_cast<int>(plan.labels.size());
+}
+
+Result<SiteMap> BuildPlanSite(const sim::Scene& scene) {
+  preprocess::PreprocessConfig config;
+  config.map_name = scene.name;
+  RN_RETURN_IF_ERROR(preprocess::Validate(config));
+  const std::filesystem::path path = ScenePlanPath(scene);
+  auto in_plan = [&](const Error& e) { return WithContext(e, "plan " + path.string()); };
+  Result<FloorPlan> plan = LoadScenePlan(scene);
+  if (!plan) return plan.error();
+  Result<preprocess::MapCleaning> cleaning = preprocess::CleanStage(plan->grid, config);
+  if (!cleaning) return in_plan(cleaning.error());
+  Result<SiteMap> site = preprocess::PreprocessCleaned(std::move(*plan), *cleaning, config);
+  if (!site) return in_plan(site.error());
+  site->provenance.source_path = std::filesystem::absolute(path).lexically_normal().string();
+  return site;
+}
+
+Result<std::shared_ptr<const SceneSite>> SceneSites::ForPlan(const sim::Scene& scene) {
+  const std::string key = scene.name + "|" + scene.file.string();
+  std::lock_guard<std::mutex> build(plan_mutex_);
+  if (auto it = plan_sites_.find(key); it != plan_sites_.end()) return it->second;
+  RN_ASSIGN_OR_RETURN(SiteMap site, BuildPlanSite(scene));
+  auto built = std::make_shared<const SceneSite>(SceneSite{std::move(site)});
+  plan_sites_.emplace(key, built);
+  return built;
 }
 
 Result<std::shared_ptr<const SceneSite>> SceneSites::ForScene(const sim::Scene& scene) {

@@ -74,6 +74,53 @@ json SummaryJson(const MetricSummary& s, const std::string& agent) {
               {"collisions", s.mean_collisions}};
 }
 
+// Text centred on `at` on a white box, legible over any map.
+void LabelBox(cv::Mat& img, const std::string& text, cv::Point2d at, cv::Scalar colour) {
+  constexpr double kScale = 0.5;
+  int baseline = 0;
+  const cv::Size sz = cv::getTextSize(text, cv::FONT_HERSHEY_SIMPLEX, kScale, 1, &baseline);
+  const cv::Point org(static_cast<int>(at.x) - sz.width / 2,
+                      static_cast<int>(at.y) - 10);  // Above the object's centre.
+  cv::rectangle(img, org + cv::Point(-3, baseline), org + cv::Point(sz.width + 3, -sz.height - 3),
+                cv::Scalar(255, 255, 255), -1);
+  cv::putText(img, text, org, cv::FONT_HERSHEY_SIMPLEX, kScale, colour, 1, cv::LINE_AA);
+}
+
+// `map` with a legend strip below it: one sample mark per item, as DrawTrajectory draws it.
+cv::Mat WithLegend(const cv::Mat& map, bool success) {
+  constexpr int kRowH = 24;
+  const int width = std::max(map.cols, 560);
+  cv::Mat out(map.rows + 2 * kRowH + 8, width, CV_8UC3, cv::Scalar(255, 255, 255));
+  map.copyTo(out(cv::Rect(0, 0, map.cols, map.rows)));
+  cv::line(out, {0, map.rows}, {width, map.rows}, cv::Scalar(150, 150, 150), 1);
+  int x = 8;
+  int y = map.rows + kRowH - 4;
+  auto text = [&](const std::string& t) {
+    cv::putText(out, t, {x + 24, y + 5}, cv::FONT_HERSHEY_SIMPLEX, 0.48, cv::Scalar(0, 0, 0), 1,
+                cv::LINE_AA);
+    int baseline = 0;
+    x += 24 + cv::getTextSize(t, cv::FONT_HERSHEY_SIMPLEX, 0.48, 1, &baseline).width + 18;
+  };
+  cv::circle(out, {x + 9, y}, 7, cv::Scalar(220, 120, 0), -1, cv::LINE_AA);
+  text("start");
+  cv::circle(out, {x + 9, y}, 7, success ? cv::Scalar(0, 160, 0) : cv::Scalar(0, 0, 200), -1,
+             cv::LINE_AA);
+  text(success ? "end (success)" : "end (failure)");
+  cv::line(out, {x, y}, {x + 18, y}, cv::Scalar(30, 30, 220), 2, cv::LINE_AA);
+  text("path");
+  cv::drawMarker(out, {x + 9, y}, cv::Scalar(200, 0, 200), cv::MARKER_STAR, 16, 2, cv::LINE_AA);
+  text("candidate headed for last");
+  x = 8;
+  y += kRowH;
+  cv::rectangle(out, {x + 2, y - 7}, {x + 16, y + 7}, cv::Scalar(90, 200, 90), -1);
+  text("target");
+  cv::rectangle(out, {x + 2, y - 7}, {x + 16, y + 7}, cv::Scalar(200, 200, 200), -1);
+  text("other object");
+  cv::rectangle(out, {x + 2, y - 7}, {x + 16, y + 7}, cv::Scalar(40, 40, 40), -1);
+  text("wall");
+  return out;
+}
+
 }  // namespace
 
 Status DrawTrajectory(const EpisodeResult& r, const Scene& scene,
@@ -141,12 +188,10 @@ Status DrawTrajectory(const EpisodeResult& r, const Scene& scene,
                  cv::LINE_AA, 4);
     cv::polylines(img, pts, true, target ? cv::Scalar(0, 120, 0) : cv::Scalar(120, 120, 120), 1,
                   cv::LINE_AA, 4);
-    if (target) {
-      // Success radius around the target (1 m), dashed look via thin circle at centroid extent.
-      const Point2 c = Centroid({scene.objects[i].polygon, {}});
-      cv::putText(img, scene.objects[i].id, px(c) + cv::Point2d(-20, -8), cv::FONT_HERSHEY_SIMPLEX,
-                  0.4, cv::Scalar(0, 90, 0), 1, cv::LINE_AA);
-    }
+  }
+  for (int t : targets) {  // Target names on top of every object, on a white box.
+    const Point2 c = Centroid({scene.objects[static_cast<std::size_t>(t)].polygon, {}});
+    LabelBox(img, scene.objects[static_cast<std::size_t>(t)].id, px(c), cv::Scalar(0, 90, 0));
   }
   // Path.
   for (std::size_t i = 1; i < r.trajectory.size(); ++i) {
@@ -169,9 +214,10 @@ Status DrawTrajectory(const EpisodeResult& r, const Scene& scene,
   std::ostringstream title;
   title << r.episode_id << "  " << (r.success ? "SUCCESS" : "FAIL") << "  SPL " << Fmt(r.spl, 2)
         << "  steps " << r.steps << "  DTG " << Fmt(r.dtg_m, 2) << " m";
-  cv::rectangle(img, cv::Point(0, 0), cv::Point(w, 18), cv::Scalar(255, 255, 255), -1);
-  cv::putText(img, title.str(), cv::Point(4, 13), cv::FONT_HERSHEY_SIMPLEX, 0.42,
+  cv::rectangle(img, cv::Point(0, 0), cv::Point(w, 22), cv::Scalar(255, 255, 255), -1);
+  cv::putText(img, title.str(), cv::Point(5, 16), cv::FONT_HERSHEY_SIMPLEX, 0.5,
               cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  img = WithLegend(img, r.success);
   try {
     if (!cv::imwrite(path.string(), img))
       return MakeError(ErrorCode::kPermissionDenied, path.string(), ": cannot write");
@@ -181,15 +227,12 @@ Status DrawTrajectory(const EpisodeResult& r, const Scene& scene,
   return OkStatus();
 }
 
-Status WriteEvalOutputs(const EvalResults& results, const std::vector<Scene>& scenes,
-                        const EvalConfig& config, const std::filesystem::path& dir,
-                        bool trajectory_pngs) {
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (ec)
-    return MakeError(ErrorCode::kPermissionDenied, dir.string(), ": cannot create: ", ec.message());
+namespace {
+
+// summary.json with this run's task entry, merged with the other tasks already there.
+Status WriteSummary(const EvalResults& results, const EvalConfig& config, const EvalRunLabel& label,
+                    const std::filesystem::path& dir) {
   const std::string task(TaskName(results.task));
-  // summary.json, merged with other tasks already there.
   json summary = json::object();
   const auto summary_path = dir / "summary.json";
   if (std::ifstream in(summary_path); in) {
@@ -203,24 +246,32 @@ Status WriteEvalOutputs(const EvalResults& results, const std::vector<Scene>& sc
   if (!summary.contains("tasks") || !summary["tasks"].is_object())
     summary["tasks"] = json::object();
   summary["format"] = "reasonnavi-eval/1";
-  summary["tasks"][task] = SummaryJson(results.summary, results.agent);
-  summary["tasks"][task]["seed"] = config.random_seed;
-  summary["tasks"][task]["max_steps"] = config.sim.agent.max_steps;
-  summary["tasks"][task]["success"] =
-      config.success.mode == SuccessMode::kObjectDistance
-          ? "object-distance " + Fmt(config.success.success_distance_m, 2) + " m"
-          : "habitat-viewpoints";
-  summary["tasks"][task]["detector"] =
-      json{{"miss_rate", config.sim.detector.miss_rate},
-           {"false_positive_rate", config.sim.detector.false_positive_rate},
-           {"confusion_rate", config.sim.detector.confusion_rate}};
-  {
-    std::ofstream out(summary_path, std::ios::trunc);
-    if (!out)
-      return MakeError(ErrorCode::kPermissionDenied, summary_path.string(), ": cannot write");
-    out << summary.dump(2) << "\n";
-  }
-  // episodes.csv: rows of other tasks are kept, this task's rows replaced.
+  json& entry = summary["tasks"][task];
+  entry = SummaryJson(results.summary, results.agent);
+  entry["reasoner"] = label.reasoner;
+  entry["reasoner_input"] = label.input.empty() ? std::string("not recorded") : label.input;
+  entry["seed"] = config.random_seed;
+  entry["max_steps"] = config.sim.agent.max_steps;
+  entry["success"] = config.success.mode == SuccessMode::kObjectDistance
+                         ? "object-distance " + Fmt(config.success.success_distance_m, 2) + " m"
+                         : "habitat-viewpoints";
+  entry["detector"] = json{{"miss_rate", config.sim.detector.miss_rate},
+                           {"false_positive_rate", config.sim.detector.false_positive_rate},
+                           {"confusion_rate", config.sim.detector.confusion_rate}};
+  std::ofstream out(summary_path, std::ios::trunc);
+  if (!out) return MakeError(ErrorCode::kPermissionDenied, summary_path.string(), ": cannot write");
+  out << summary.dump(2) << "\n";
+  return OkStatus();
+}
+
+std::string CsvField(std::string text) {
+  for (char& c : text) c = c == ',' ? ';' : c == '\n' ? ' ' : c;
+  return text;
+}
+
+// episodes.csv: rows of other tasks are kept, this task's rows replaced.
+Status WriteEpisodesCsv(const EvalResults& results, const std::filesystem::path& dir) {
+  const std::string task(TaskName(results.task));
   const auto csv_path = dir / "episodes.csv";
   const std::string header =
       "task,episode,scene,agent,goal,targets,start_x,start_y,start_yaw,final_x,final_y,stop_called,"
@@ -234,78 +285,54 @@ Status WriteEvalOutputs(const EvalResults& results, const std::vector<Scene>& sc
       if (line.rfind(task + ",", 0) != 0 && !line.empty()) kept.push_back(line);
     }
   }
-  {
-    std::ofstream out(csv_path, std::ios::trunc);
-    if (!out) return MakeError(ErrorCode::kPermissionDenied, csv_path.string(), ": cannot write");
-    out << header << "\n";
-    for (const auto& l : kept) out << l << "\n";
-    for (const auto& r : results.episodes) {
-      std::string targets;
-      for (const auto& t : r.target_ids) targets += (targets.empty() ? "" : ";") + t;
-      std::string err = r.agent_error;
-      std::replace(err.begin(), err.end(), ',', ';');
-      std::replace(err.begin(), err.end(), '\n', ' ');
-      std::string outcome = r.agent_outcome;
-      for (char& c : outcome) c = c == ',' ? ';' : c == '\n' ? ' ' : c;
-      out << task << "," << r.episode_id << "," << r.scene << "," << results.agent << ","
-          << r.goal_category << "," << targets << "," << Fmt(r.start.x, 3) << ","
-          << Fmt(r.start.y, 3) << "," << Fmt(r.start.yaw, 3) << "," << Fmt(r.final_pose.x, 3) << ","
-          << Fmt(r.final_pose.y, 3) << "," << (r.stop_called ? 1 : 0) << "," << (r.success ? 1 : 0)
-          << "," << Fmt(r.spl) << "," << Fmt(r.soft_spl) << "," << Fmt(r.d0_m, 3) << ","
-          << Fmt(r.dtg_m, 3) << "," << Fmt(r.path_length_m, 3) << "," << r.steps << ","
-          << r.collisions << "," << (r.waypoint ? Fmt(r.waypoint->x, 3) : "") << ","
-          << (r.waypoint ? Fmt(r.waypoint->y, 3) : "") << "," << err << "," << outcome << "\n";
-    }
+  std::ofstream out(csv_path, std::ios::trunc);
+  if (!out) return MakeError(ErrorCode::kPermissionDenied, csv_path.string(), ": cannot write");
+  out << header << "\n";
+  for (const auto& l : kept) out << l << "\n";
+  for (const auto& r : results.episodes) {
+    std::string targets;
+    for (const auto& t : r.target_ids) targets += (targets.empty() ? "" : ";") + t;
+    out << task << "," << r.episode_id << "," << r.scene << "," << results.agent << ","
+        << r.goal_category << "," << targets << "," << Fmt(r.start.x, 3) << "," << Fmt(r.start.y, 3)
+        << "," << Fmt(r.start.yaw, 3) << "," << Fmt(r.final_pose.x, 3) << ","
+        << Fmt(r.final_pose.y, 3) << "," << (r.stop_called ? 1 : 0) << "," << (r.success ? 1 : 0)
+        << "," << Fmt(r.spl) << "," << Fmt(r.soft_spl) << "," << Fmt(r.d0_m, 3) << ","
+        << Fmt(r.dtg_m, 3) << "," << Fmt(r.path_length_m, 3) << "," << r.steps << ","
+        << r.collisions << "," << (r.waypoint ? Fmt(r.waypoint->x, 3) : "") << ","
+        << (r.waypoint ? Fmt(r.waypoint->y, 3) : "") << "," << CsvField(r.agent_error) << ","
+        << CsvField(r.agent_outcome) << "\n";
   }
-  // results.md in the paper's layout.
-  {
-    const auto md_path = dir / "results.md";
-    std::ofstream out(md_path, std::ios::trunc);
-    if (!out) return MakeError(ErrorCode::kPermissionDenied, md_path.string(), ": cannot write");
-    auto cell = [&](const char* t, const char* metric) -> std::string {
-      if (!summary["tasks"].contains(t)) return "-";
-      return Fmt(100.0 * summary["tasks"][t][metric].get<double>(), 1);
-    };
-    auto agent_of = [&]() {
-      std::string a;
-      for (const char* t : {"objnav", "imgnav", "textnav"}) {
-        if (summary["tasks"].contains(t)) {
-          const std::string n = summary["tasks"][t]["agent"].get<std::string>();
-          if (a.find(n) == std::string::npos) a += (a.empty() ? "" : " / ") + n;
-        }
-      }
-      return a;
-    };
-    out << "| Method | ObjectNav SR | ObjectNav SPL | ImageNav SR | ImageNav SPL | TextNav SR | "
-           "TextNav SPL |\n";
-    out << "|---|---|---|---|---|---|---|\n";
-    out << "| " << agent_of() << " | " << cell("objnav", "SR") << " | " << cell("objnav", "SPL")
-        << " | " << cell("imgnav", "SR") << " | " << cell("imgnav", "SPL") << " | "
-        << cell("textnav", "SR") << " | " << cell("textnav", "SPL") << " |\n\n";
-    out << "SR and SPL in %. Episodes per task:";
-    for (const char* t : {"objnav", "imgnav", "textnav"}) {
-      if (summary["tasks"].contains(t))
-        out << " " << t << " " << summary["tasks"][t]["episodes"].get<int>();
-    }
-    out << ". Built-in 2D simulator (reasonnavi sim), not HM3D.\n";
-    for (const char* t : {"objnav", "imgnav", "textnav"}) {
-      if (!summary["tasks"].contains(t) || !summary["tasks"][t].contains("detector")) continue;
-      const json& d = summary["tasks"][t]["detector"];
-      out << "\nDetector (" << t << "): miss rate " << Fmt(d["miss_rate"].get<double>(), 2)
-          << ", false positives " << Fmt(d["false_positive_rate"].get<double>(), 2)
-          << " per frame, confusion rate " << Fmt(d["confusion_rate"].get<double>(), 2) << ".\n";
-    }
-  }
-  if (trajectory_pngs) {
-    const auto traj_dir = dir / "trajectories";
-    std::filesystem::create_directories(traj_dir, ec);
-    for (std::size_t i = 0; i < results.episodes.size(); ++i) {
-      const auto& r = results.episodes[i];
-      std::ostringstream name;
-      name << task << "_" << std::setw(4) << std::setfill('0') << i << ".png";
-      RN_RETURN_IF_ERROR(DrawTrajectory(r, scenes[static_cast<std::size_t>(r.scene_index)],
-                                        traj_dir / name.str()));
-    }
+  return OkStatus();
+}
+
+}  // namespace
+
+Status WriteEvalOutputs(const EvalResults& results, const std::vector<Scene>& scenes,
+                        const EvalConfig& config, const std::filesystem::path& dir,
+                        bool trajectory_pngs) {
+  return WriteEvalOutputs(results, scenes, config, dir, EvalRunLabel{}, trajectory_pngs);
+}
+
+Status WriteEvalOutputs(const EvalResults& results, const std::vector<Scene>& scenes,
+                        const EvalConfig& config, const std::filesystem::path& dir,
+                        const EvalRunLabel& label, bool trajectory_pngs) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec)
+    return MakeError(ErrorCode::kPermissionDenied, dir.string(), ": cannot create: ", ec.message());
+  RN_RETURN_IF_ERROR(WriteSummary(results, config, label, dir));
+  RN_RETURN_IF_ERROR(WriteEpisodesCsv(results, dir));
+  RN_RETURN_IF_ERROR(WriteResultsTable({dir}, dir / "results.md"));
+  if (!trajectory_pngs) return OkStatus();
+  const std::string task(TaskName(results.task));
+  const auto traj_dir = dir / "trajectories";
+  std::filesystem::create_directories(traj_dir, ec);
+  for (std::size_t i = 0; i < results.episodes.size(); ++i) {
+    const auto& r = results.episodes[i];
+    std::ostringstream name;
+    name << task << "_" << std::setw(4) << std::setfill('0') << i << ".png";
+    RN_RETURN_IF_ERROR(
+        DrawTrajectory(r, scenes[static_cast<std::size_t>(r.scene_index)], traj_dir / name.str()));
   }
   return OkStatus();
 }

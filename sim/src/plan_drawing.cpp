@@ -218,6 +218,27 @@ std::string Upper(std::string s) {
   return s;
 }
 
+Prim TextPrim(Point2 centre, std::string text, double height_m) {
+  Prim t;
+  t.kind = Prim::kText;
+  t.layer = Layer::kText;
+  t.centre = centre;
+  t.text = std::move(text);
+  t.text_h = height_m;
+  return t;
+}
+
+// The text of g.labels: room names (kNames, kAll), then object categories at their footprint's
+// centre (kAll), which lies inside the object's room, so preprocess files it under that room.
+void AddLabels(const GeneratedScene& g, std::vector<Prim>& out) {
+  if (g.labels == PlanLabels::kNone) return;
+  for (const auto& r : g.scene.rooms) out.push_back(TextPrim(LabelPoint(r), Upper(r.name), 0.25));
+  if (g.labels != PlanLabels::kAll) return;
+  for (const SceneObject& o : g.scene.objects) {
+    out.push_back(TextPrim(Centroid({o.polygon, {}}), Upper(o.category), 0.15));
+  }
+}
+
 std::vector<Prim> Primitives(const GeneratedScene& g) {
   std::vector<Prim> out;
   const Scene& s = g.scene;
@@ -277,15 +298,7 @@ std::vector<Prim> Primitives(const GeneratedScene& g) {
     for (auto& p : prims) p.layer = Layer::kFurniture;
     out.insert(out.end(), prims.begin(), prims.end());
   }
-  for (const auto& r : s.rooms) {
-    Prim t;
-    t.kind = Prim::kText;
-    t.layer = Layer::kText;
-    t.centre = LabelPoint(r);
-    t.text = Upper(r.name);
-    t.text_h = 0.25;
-    out.push_back(t);
-  }
+  AddLabels(g, out);
   return out;
 }
 
@@ -371,7 +384,7 @@ Image DrawPlan(const GeneratedScene& g, double resolution_m) {
   }
   for (const Prim& p : prims) {  // Labels last, on top.
     if (p.kind != Prim::kText) continue;
-    double scale = std::max(0.5, 0.3 / resolution_m / 22.0);
+    const double scale = std::max(0.4, 1.2 * p.text_h / resolution_m / 22.0);
     int baseline = 0;
     cv::Size sz = cv::getTextSize(p.text, cv::FONT_HERSHEY_DUPLEX, scale, 1, &baseline);
     const int thick = std::max(1, static_cast<int>(std::lround(scale * 1.6)));

@@ -554,6 +554,26 @@ Status ValidateLayoutTunables(const HouseConfig& c) {
 
 }  // namespace
 
+std::string_view PlanLabelsName(PlanLabels labels) {
+  switch (labels) {
+    case PlanLabels::kNone:
+      return "none";
+    case PlanLabels::kNames:
+      return "names";
+    case PlanLabels::kAll:
+      return "all";
+  }
+  return "names";
+}
+
+Result<PlanLabels> ParsePlanLabels(std::string_view name) {
+  for (PlanLabels l : {PlanLabels::kNone, PlanLabels::kNames, PlanLabels::kAll}) {
+    if (name == PlanLabelsName(l)) return l;
+  }
+  return MakeError(ErrorCode::kInvalidArgument, "plan labels '", std::string(name),
+                   "' is not one of none, names, all");
+}
+
 Status Validate(const HouseConfig& c) {
   if (c.rooms < 2 || c.rooms > 12) return Bad("rooms", "must be in [2, 12]");
   if (!(c.resolution_m >= 0.01 && c.resolution_m <= 0.2))
@@ -964,6 +984,7 @@ Result<GeneratedScene> GenerateHouse(const HouseConfig& config) {
   }
   house.rooms = WithNames(std::move(house.rooms));
   GeneratedScene gen;
+  gen.labels = config.labels;
   gen.drawing.walls = HouseWalls(house, config.wall_thickness_m);
   gen.drawing.doors = DoorDrawings(house.doors);
   const OccupancyGrid walls = RasteriseWalls(gen.drawing.walls, HouseFrame(house.rooms, config));
@@ -1169,6 +1190,7 @@ Result<GeneratedScene> FurnishMap(const OccupancyGrid& walls, const MapRef& map,
   const auto types = MapRoomTypes(labels, k, walls.frame.resolution_m);
   const auto placed = Furnish(layout, types, rng, config.max_objects_per_room);
   GeneratedScene gen;
+  gen.labels = config.labels;
   gen.walls_from_grid = true;
   gen.scene = MapScene(walls, map, config, labels, types);
   gen = WithObjects(std::move(gen), placed);

@@ -8,6 +8,7 @@
 
 #include "deploy_fixtures.hpp"
 #include "reasonnavi/cache/decision_store.hpp"
+#include "test_data.hpp"
 
 namespace reasonnavi::deploy {
 namespace {
@@ -107,7 +108,7 @@ TEST(NoisyProvider, AtZeroPicksTheWrongRoomFirstThenFallsBackToTheRightOne) {
   EXPECT_EQ((*again)[0].position, (*got)[0].position);
 }
 
-TEST(PriorProvider, UsesTheScenesSiteWithoutABundle) {
+TEST(PriorProvider, UsesItsPlanSourceWithoutABundle) {
   auto fx = MakeEpisode(TwoRoomScene(), "bed", {.x = 6.0, .y = 1.0, .yaw = 0.0});
   PriorProvider prior({}, SitesOf(std::make_shared<SceneSites>()));
   auto got = prior.Candidates(fx->context());
@@ -119,6 +120,58 @@ TEST(PriorProvider, UsesTheScenesSiteWithoutABundle) {
   for (std::size_t i = 1; i < got->size(); ++i) {
     EXPECT_EQ((*got)[i].label, "builtin:prior alternative");
   }
+}
+
+TEST(PriorProvider, WithoutABundleReasonsOnThePreprocessedPlanNotTheGroundTruth) {
+  const sim::Scene scene =
+      testing::WrittenHouse(sim::PlanLabels::kNames, reasonnavi::testing::ScratchDir("house"));
+  Result<SiteMap> truth = BuildSceneSite(scene);
+  ASSERT_TRUE(truth);
+  const Pose2 start{
+      .x = truth->nodes.front().position.x, .y = truth->nodes.front().position.y, .yaw = 0.0};
+  // The ground truth's room names and types scrambled: builtin:prior must not notice.
+  sim::Scene scrambled = scene;
+  for (sim::SceneRoom& r : scrambled.rooms) {
+    r.name = "storage";
+    r.type = "";
+  }
+  const SiteSource sites = SitesOf(std::make_shared<SceneSites>());
+  std::vector<Point2> picks[2];
+  for (int k = 0; k < 2; ++k) {
+    auto fx = MakeEpisode(k == 0 ? scene : scrambled, "bed", start);
+    auto prior = MakeCandidateProvider(*ParseReasonerSpec("builtin:prior"), {}, sites);
+    auto got = prior->Candidates(fx->context());
+    ASSERT_TRUE(got) << ToString(got.error());
+    for (const executor::GoalCandidate& c : *got) picks[k].push_back(c.position);
+  }
+  EXPECT_EQ(picks[0], picks[1]);
+  // The bed's room by the plan's labels: its first candidate lies in a room labelled bedroom.
+  bool in_bedroom = false;
+  for (const sim::SceneRoom& r : scene.rooms) {
+    in_bedroom = in_bedroom || (r.type == "bedroom" && Contains(r.polygon, picks[0].front()));
+  }
+  EXPECT_TRUE(in_bedroom);
+}
+
+TEST(DescribeReasoner, SaysWhatEachReasonerSaw) {
+  EXPECT_EQ(DescribeReasoner(*ParseReasonerSpec("oracle"), {}, "")->input.rfind("ground truth", 0),
+            0u);
+  EXPECT_EQ(
+      DescribeReasoner(*ParseReasonerSpec("noisy:0.6"), {}, "")->input.rfind("ground truth", 0),
+      0u);
+  EXPECT_EQ(DescribeReasoner(*ParseReasonerSpec("noisy:0.6"), {}, "")->reasoner, "noisy:0.6");
+  const std::vector<sim::Scene> named = {
+      testing::WrittenHouse(sim::PlanLabels::kNames, reasonnavi::testing::ScratchDir("names"))};
+  const std::vector<sim::Scene> bare = {
+      testing::WrittenHouse(sim::PlanLabels::kNone, reasonnavi::testing::ScratchDir("none"))};
+  const ReasonerSpec spec = *ParseReasonerSpec("builtin:prior");
+  Result<sim::EvalRunLabel> with = DescribeReasoner(spec, named, "");
+  ASSERT_TRUE(with) << ToString(with.error());
+  EXPECT_EQ(with->input.rfind("plan labels: text on 1 of 1", 0), 0u) << with->input;
+  Result<sim::EvalRunLabel> without = DescribeReasoner(spec, bare, "");
+  ASSERT_TRUE(without) << ToString(without.error());
+  EXPECT_EQ(without->input.rfind("no labels", 0), 0u) << without->input;
+  EXPECT_FALSE(DescribeReasoner(spec, {TwoRoomScene()}, "")) << "no plan to read";
 }
 
 // An in-memory bundle holding `site` as its only map.

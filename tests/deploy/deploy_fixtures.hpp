@@ -1,6 +1,6 @@
 // Scenes and episodes built in code for the deploy tests: two rooms (bedroom | kitchen) split
 // by a wall with a door (on tests/sim's RoomGrid), a bed in the bedroom and a chair in the kitchen;
-// 0.05 m/cell.
+// 0.05 m/cell. WrittenHouse: a generated house on disk.
 #pragma once
 
 #include <gtest/gtest.h>
@@ -9,9 +9,11 @@
 #include <string>
 #include <vector>
 
+#include "reasonnavi/deploy/scene_map.hpp"
 #include "reasonnavi/sim/episodes.hpp"
 #include "reasonnavi/sim/evaluation.hpp"
 #include "reasonnavi/sim/scene.hpp"
+#include "reasonnavi/sim/scene_generation.hpp"
 #include "reasonnavi/sim/world.hpp"
 #include "sim_fixtures.hpp"  // tests/sim
 
@@ -84,6 +86,18 @@ inline std::unique_ptr<EpisodeFixture> MakeEpisode(const sim::Scene& scene, cons
   sim::DistanceField field = world->GeodesicField(episode->goal_cells);
   return std::unique_ptr<EpisodeFixture>(new EpisodeFixture{
       .world = std::move(*world), .episode = std::move(*episode), .geodesic = std::move(field)});
+}
+
+// Generated house 7 (5 rooms) written to `dir` with `labels` on its plans and read back as
+// `reasonnavi eval` reads it.
+inline sim::Scene WrittenHouse(sim::PlanLabels labels, const std::filesystem::path& dir) {
+  Result<sim::GeneratedScene> h =
+      sim::GenerateHouse({.random_seed = 7, .labels = labels, .rooms = 5});
+  EXPECT_TRUE(h) << ToString(h.error());
+  EXPECT_TRUE(sim::WriteGeneratedScene(*h, dir));
+  Result<sim::Scene> scene = sim::LoadScene(dir / "scene.json", SceneMapLoader());
+  EXPECT_TRUE(scene) << ToString(scene.error());
+  return *scene;
 }
 
 }  // namespace reasonnavi::deploy::testing

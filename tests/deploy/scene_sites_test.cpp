@@ -2,12 +2,23 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <set>
+#include <string>
+
 #include "deploy_fixtures.hpp"
+#include "test_data.hpp"
 
 namespace reasonnavi::deploy {
 namespace {
 
 using testing::TwoRoomScene;
+using testing::WrittenHouse;
+
+std::string Upper(std::string t) {
+  for (char& ch : t) ch = static_cast<char>(std::toupper(static_cast<unsigned char>(ch)));
+  return t;
+}
 
 TEST(BuildSceneSite, RasterisesAnnotatedRoomsOverFreeCells) {
   const sim::Scene scene = TwoRoomScene();
@@ -61,6 +72,69 @@ TEST(SceneSites, BuildsEachSceneOnceAndKeysByNameAndFile) {
   auto other = sites.ForScene(b);
   ASSERT_TRUE(other);
   EXPECT_NE(first->get(), other->get());
+}
+
+TEST(BuildPlanSite, NamesRoomsOnlyFromThePlansText) {
+  const sim::Scene none =
+      WrittenHouse(sim::PlanLabels::kNone, reasonnavi::testing::ScratchDir("none"));
+  Result<SiteMap> bare = BuildPlanSite(none);
+  ASSERT_TRUE(bare) << ToString(bare.error());
+  EXPECT_GE(bare->rooms.size(), 2u);
+  EXPECT_FALSE(bare->nodes.empty());
+  EXPECT_EQ(bare->name, none.name);
+  for (const Room& room : bare->rooms) {
+    EXPECT_EQ(room.name, "") << "no text on the plan, so no names";
+    EXPECT_EQ(room.type, "");
+  }
+  EXPECT_EQ(PlanTextLabels(none).value(), 0);
+
+  const sim::Scene named =
+      WrittenHouse(sim::PlanLabels::kNames, reasonnavi::testing::ScratchDir("names"));
+  EXPECT_EQ(PlanTextLabels(named).value(), static_cast<int>(named.rooms.size()));
+  Result<SiteMap> site = BuildPlanSite(named);
+  ASSERT_TRUE(site) << ToString(site.error());
+  std::set<std::string> truth;
+  for (const sim::SceneRoom& r : named.rooms) truth.insert(Upper(r.name));
+  int typed = 0;
+  for (const Room& room : site->rooms) {
+    // Every name is the plan's text: one room label or several joined by " / ".
+    if (!room.name.empty() && room.name.find(" / ") == std::string::npos) {
+      EXPECT_TRUE(truth.count(room.name)) << room.name;
+    }
+    typed += room.type.empty() ? 0 : 1;
+  }
+  EXPECT_GE(typed, 3) << "kitchen, bedroom, bathroom ... are typed from their labels";
+}
+
+TEST(BuildPlanSite, NeedsThePlanFileAndNamesWhatIsMissing) {
+  Result<SiteMap> in_code = BuildPlanSite(TwoRoomScene());
+  ASSERT_FALSE(in_code);
+  EXPECT_EQ(in_code.error().code, ErrorCode::kFailedPrecondition);
+  EXPECT_NE(in_code.error().message.find("'two_rooms'"), std::string::npos)
+      << in_code.error().message;
+  const auto dir = reasonnavi::testing::ScratchDir("house");
+  const sim::Scene scene = WrittenHouse(sim::PlanLabels::kNames, dir);
+  EXPECT_EQ(ScenePlanPath(scene), dir / "plan.dxf");
+  std::filesystem::remove(dir / "plan.dxf");
+  Result<SiteMap> gone = BuildPlanSite(scene);
+  ASSERT_FALSE(gone);
+  EXPECT_NE(gone.error().message.find("plan.dxf"), std::string::npos) << gone.error().message;
+  SceneSites sites;
+  EXPECT_FALSE(sites.ForPlan(scene)) << "errors are not cached, and reported again";
+  EXPECT_FALSE(sites.ForPlan(scene));
+}
+
+TEST(SceneSites, PreprocessesEachPlanOnce) {
+  const sim::Scene scene =
+      WrittenHouse(sim::PlanLabels::kNames, reasonnavi::testing::ScratchDir("house"));
+  SceneSites sites;
+  auto first = sites.ForPlan(scene);
+  auto again = sites.ForPlan(scene);
+  ASSERT_TRUE(first && again) << ToString(first.error());
+  EXPECT_EQ(first->get(), again->get());
+  auto truth = sites.ForScene(scene);
+  ASSERT_TRUE(truth);
+  EXPECT_NE(first->get(), truth->get());
 }
 
 }  // namespace

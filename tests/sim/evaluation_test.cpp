@@ -6,7 +6,9 @@
 
 #include <cmath>
 #include <fstream>
+#include <sstream>
 
+#include "reasonnavi/sim/eval_output.hpp"
 #include "reasonnavi/sim/reference_agents.hpp"
 #include "reasonnavi/sim/scene_generation.hpp"
 #include "sim_fixtures.hpp"
@@ -247,6 +249,77 @@ TEST(Evaluation, WritesSummaryCsvMarkdownAndTrajectories) {
   std::ifstream md(dir / "results.md");
   std::getline(md, line);
   EXPECT_NE(line.find("ObjectNav SR"), std::string::npos);
+}
+
+std::string ReadAll(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+TEST(ResultsTable, OneRowPerAgentReasonerAndInputWithTheTasksMerged) {
+  const std::vector<Scene> scenes = {House(7, 6)};
+  EvalConfig config;
+  config.episodes = 2;
+  config.sim.detections = false;
+  const auto root = reasonnavi::testing::ScratchDir("runs");
+  for (TaskKind task : {TaskKind::kObjNav, TaskKind::kTextNav}) {
+    config.task = task;
+    auto r = RunEvaluation(scenes, config, Oracle());
+    ASSERT_TRUE(r.has_value());
+    r->agent = "oracle-path";
+    ASSERT_TRUE(WriteEvalOutputs(*r, scenes, config, root / "a",
+                                 EvalRunLabel{.reasoner = "", .input = "ground truth: path"}, false)
+                    .has_value());
+    ASSERT_TRUE(WriteEvalOutputs(*r, scenes, config, root / "b",
+                                 EvalRunLabel{.reasoner = "x", .input = "no labels: none"}, false)
+                    .has_value());
+  }
+  const std::string one = ReadAll(root / "a" / "results.md");
+  EXPECT_EQ(one.substr(0, one.find('\n')).find("| Agent / reasoner | Reasoner saw | ObjectNav SR"),
+            0u);
+  EXPECT_NE(one.find("| oracle-path | ground truth: path | 100.0 |"), std::string::npos) << one;
+  EXPECT_NE(one.find("| - | - |"), std::string::npos) << "ImageNav was not run";
+  EXPECT_TRUE(std::filesystem::exists(root / "a" / "results_vs_length.png"));
+
+  ASSERT_TRUE(WriteResultsTable({root / "a", root / "b"}, root / "table.md").has_value());
+  const std::string table = ReadAll(root / "table.md");
+  EXPECT_NE(table.find("| oracle-path | ground truth: path |"), std::string::npos) << table;
+  EXPECT_NE(table.find("| oracle-path / x | no labels: none |"), std::string::npos) << table;
+  EXPECT_NE(table.find("objnav 2, textnav 2"), std::string::npos) << table;
+  EXPECT_NE(table.find("by episode length"), std::string::npos);
+  EXPECT_TRUE(std::filesystem::exists(root / "table_vs_length.png"));
+}
+
+TEST(ResultsTable, RejectsTheSameRowAndTaskTwiceAndUnreadableRuns) {
+  const std::vector<Scene> scenes = {House(7, 6)};
+  EvalConfig config;
+  config.episodes = 1;
+  config.sim.detections = false;
+  auto r = RunEvaluation(scenes, config, Oracle());
+  ASSERT_TRUE(r.has_value());
+  const auto root = reasonnavi::testing::ScratchDir("runs");
+  for (const char* d : {"a", "b"}) {
+    ASSERT_TRUE(WriteEvalOutputs(*r, scenes, config, root / d, false).has_value());
+  }
+  auto twice = WriteResultsTable({root / "a", root / "b"}, root / "t.md");
+  ASSERT_FALSE(twice.has_value());
+  EXPECT_EQ(twice.error().code, ErrorCode::kInvalidArgument);
+  EXPECT_NE(twice.error().message.find((root / "a").string()), std::string::npos);
+  EXPECT_NE(twice.error().message.find("objnav"), std::string::npos);
+
+  auto missing = WriteResultsTable({root / "nope"}, root / "t.md");
+  ASSERT_FALSE(missing.has_value());
+  EXPECT_NE(missing.error().message.find("summary.json"), std::string::npos);
+  {
+    std::ofstream bad(root / "a" / "summary.json", std::ios::trunc);
+    bad << "{\"tasks\": {\"objnav\": {\"agent\": \"x\"}}}";
+  }
+  auto incomplete = WriteResultsTable({root / "a"}, root / "t.md");
+  ASSERT_FALSE(incomplete.has_value());
+  EXPECT_NE(incomplete.error().message.find("lacks agent, SR, SPL or episodes"), std::string::npos);
+  EXPECT_FALSE(WriteResultsTable({}, root / "t.md").has_value());
 }
 
 TEST(Evaluation, RejectsBadConfig) {

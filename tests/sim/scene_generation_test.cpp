@@ -127,6 +127,61 @@ TEST(GenerateHouse, WritesSceneMapPlanAndDxfWithLayers) {
   }
 }
 
+// The TEXT entities' strings of a plan.dxf text (group code 1 after "0 TEXT").
+std::vector<std::string> DxfTexts(const std::string& dxf) {
+  std::vector<std::string> out;
+  std::istringstream in(dxf);
+  std::string code, value;
+  bool in_text = false;
+  while (std::getline(in, code) && std::getline(in, value)) {
+    if (code == "0") in_text = value == "TEXT";
+    if (in_text && code == "1") out.push_back(value);
+  }
+  return out;
+}
+
+TEST(PlanLabels, NoneNamesAndAllSetThePlansText) {
+  auto base = GenerateHouse({.random_seed = 7, .rooms = 6});
+  ASSERT_TRUE(base.has_value());
+  std::map<PlanLabels, std::vector<std::string>> texts;
+  for (PlanLabels l : {PlanLabels::kNone, PlanLabels::kNames, PlanLabels::kAll}) {
+    auto h = GenerateHouse({.random_seed = 7, .labels = l, .rooms = 6});
+    ASSERT_TRUE(h.has_value());
+    EXPECT_EQ(SceneToJson(h->scene), SceneToJson(base->scene)) << "ground truth: the same";
+    texts[l] = DxfTexts(PlanDxf(*h));
+  }
+  EXPECT_TRUE(texts[PlanLabels::kNone].empty());
+  auto upper = [](std::string t) {
+    for (char& ch : t) ch = static_cast<char>(std::toupper(static_cast<unsigned char>(ch)));
+    return t;
+  };
+  const std::size_t rooms = base->scene.rooms.size();
+  ASSERT_EQ(texts[PlanLabels::kNames].size(), rooms);
+  ASSERT_EQ(texts[PlanLabels::kAll].size(), rooms + base->scene.objects.size());
+  for (std::size_t k = 0; k < rooms; ++k) {
+    EXPECT_EQ(texts[PlanLabels::kNames][k], upper(base->scene.rooms[k].name));
+    EXPECT_EQ(texts[PlanLabels::kAll][k], upper(base->scene.rooms[k].name));
+  }
+  for (std::size_t i = 0; i < base->scene.objects.size(); ++i) {
+    EXPECT_EQ(texts[PlanLabels::kAll][rooms + i], upper(base->scene.objects[i].category));
+  }
+  // The PNG differs too: no label boxes without labels.
+  auto none = GenerateHouse({.random_seed = 7, .labels = PlanLabels::kNone, .rooms = 6});
+  ASSERT_TRUE(none.has_value());
+  EXPECT_NE(DrawPlan(*none, 0.05).pixels, DrawPlan(*base, 0.05).pixels);
+}
+
+TEST(PlanLabels, ParsesTheThreeNamesAndRejectsOthersNamingThem) {
+  for (PlanLabels l : {PlanLabels::kNone, PlanLabels::kNames, PlanLabels::kAll}) {
+    EXPECT_EQ(ParsePlanLabels(PlanLabelsName(l)).value(), l);
+  }
+  auto bad = ParsePlanLabels("rooms");
+  ASSERT_FALSE(bad.has_value());
+  EXPECT_EQ(bad.error().code, ErrorCode::kInvalidArgument);
+  EXPECT_NE(bad.error().message.find("'rooms'"), std::string::npos);
+  EXPECT_NE(bad.error().message.find("none, names, all"), std::string::npos);
+}
+
 TEST(FindRooms, SeparatesTwoRoomsJoinedByADoor) {
   // 10 x 6 m, inner wall at x = 5 with a 0.8 m door.
   OccupancyGrid g = testing::RoomGrid(10, 6, 5.0);

@@ -10,7 +10,8 @@
 //                 wrong room (room type favoured by the object-to-room prior) and its
 //                 best-vantage node, then other rooms as fall-backs; seeded by the episode seed
 //   builtin:prior the network-free baseline of the reasoning module, on the bundle's site when
-//                 the scene has a bundle, else on the scene's own site
+//                 the scene has a bundle, else on the site preprocessed from the scene's plan
+//                 (SceneSites::ForPlan: the plan's text labels, never scene.json's rooms)
 //   cached        the bundle's waypoint for the goal (a human override first, then the cached
 //                 decision), then the decision's node alternatives; no reasoning at run time
 //
@@ -32,6 +33,7 @@
 #include "reasonnavi/deploy/scene_bundles.hpp"
 #include "reasonnavi/deploy/scene_sites.hpp"
 #include "reasonnavi/executor/navigator.hpp"
+#include "reasonnavi/sim/eval_output.hpp"
 #include "reasonnavi/sim/evaluation.hpp"
 
 namespace reasonnavi::deploy {
@@ -85,18 +87,19 @@ class NoisyProvider : public CandidateProvider {
 };
 
 // The prior's candidate, then up to two of its node alternatives. `bundles` may be empty (no
-// bundles) or return nullptr; the scene's site from `sites` is used then.
+// bundles) or return nullptr; the site from `plans` is used then (MakeCandidateProvider gives
+// SceneSites::ForPlan, what preprocessing the scene's plan yields).
 // Errors: those of reasoning::PriorCandidate and of the sources.
 class PriorProvider : public CandidateProvider {
  public:
-  PriorProvider(BundleSource bundles, SiteSource sites)
-      : bundles_(std::move(bundles)), sites_(std::move(sites)) {}
+  PriorProvider(BundleSource bundles, SiteSource plans)
+      : bundles_(std::move(bundles)), plans_(std::move(plans)) {}
   Result<std::vector<executor::GoalCandidate>> Candidates(
       const sim::EpisodeContext& context) const override;
 
  private:
   BundleSource bundles_;
-  SiteSource sites_;
+  SiteSource plans_;
 };
 
 // CachedWaypointCandidates on the scene's bundle for the episode's goal category.
@@ -112,10 +115,20 @@ class CachedProvider : public CandidateProvider {
   BundleSource bundles_;
 };
 
-// The provider of `spec`. `bundles` serves cached and builtin:prior, `sites` the others and
-// builtin:prior's fall-back.
+// The provider of `spec`. `bundles` serves cached and builtin:prior, `sites` (ground truth)
+// oracle and noisy:P; builtin:prior without a bundle preprocesses each scene's plan once
+// (a SceneSites::ForPlan cache of its own).
 std::unique_ptr<CandidateProvider> MakeCandidateProvider(const ReasonerSpec& spec,
                                                          BundleSource bundles, SiteSource sites);
+
+// What the reasoner of `spec` sees on `scenes`, for results.md (sim::EvalRunLabel): ground
+// truth (oracle, noisy:P), cached decisions (cached), or for builtin:prior "plan labels" /
+// "no labels" by the text labels on the scenes' plans (PlanTextLabels), noting scenes served
+// from a bundle (`bundle`, else <scene folder>/site.db) instead.
+// Errors: those of PlanTextLabels and of opening the bundles.
+Result<sim::EvalRunLabel> DescribeReasoner(const ReasonerSpec& spec,
+                                           const std::vector<sim::Scene>& scenes,
+                                           const std::string& bundle);
 
 // The cached waypoint of object goal `category` on `map` as executor candidates: the human
 // override first, then the cached decision (cache::DecisionLog::WaypointLookup), then the

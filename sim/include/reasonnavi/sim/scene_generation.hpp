@@ -10,8 +10,11 @@
 //    with a distance-transform method (free-space clearance cores, grown back over free space),
 //    or taken from a caller-supplied label image.
 //  - Outputs: map.png (walls only, black on white, the scene's map), plan.png (a floor plan
-//    with furniture symbols and room names for people and MLLMs) and plan.dxf (the same content,
-//    R12-style ASCII DXF, layers WALLS, DOORS, FURNITURE, TEXT, metres).
+//    with furniture symbols for people and MLLMs) and plan.dxf (the same content, R12-style
+//    ASCII DXF, layers WALLS, DOORS, FURNITURE, TEXT, metres). Which text the plans carry is
+//    PlanLabels: none, the room names, or the room names and a label per furniture piece. The
+//    text is what `reasonnavi preprocess plan.dxf` reads as CAD labels (room names and types);
+//    scene.json's rooms and objects (ground truth) are written whatever the plan shows.
 //
 // Everything is deterministic in the seed.
 //
@@ -24,6 +27,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "reasonnavi/core/geometry.hpp"
@@ -35,11 +39,22 @@
 
 namespace reasonnavi::sim {
 
+// The text on plan.png / plan.dxf (layer TEXT): kNone no text at all; kNames each room's name
+// (e.g. "BEDROOM 2") at a point inside it; kAll the room names plus each furniture piece's
+// category (e.g. "BED", "TV") beside its symbol.
+enum class PlanLabels { kNone, kNames, kAll };
+
+// "none", "names", "all".
+std::string_view PlanLabelsName(PlanLabels labels);
+// Errors: kInvalidArgument naming the value and the accepted ones.
+Result<PlanLabels> ParsePlanLabels(std::string_view name);
+
 struct HouseConfig {
   std::uint64_t random_seed = 1;
-  int rooms = 6;                    // 2..12, hallway included.
-  double resolution_m = 0.05;       // map.png [m/px].
-  double plan_resolution_m = 0.02;  // plan.png [m/px].
+  PlanLabels labels = PlanLabels::kNames;  // Text on plan.png / plan.dxf.
+  int rooms = 6;                           // 2..12, hallway included.
+  double resolution_m = 0.05;              // map.png [m/px].
+  double plan_resolution_m = 0.02;         // plan.png [m/px].
   double wall_thickness_m = 0.15;
   double door_width_m = 0.9;
   // Furniture keeps navigable space connected for this radius [m].
@@ -76,6 +91,7 @@ Status Validate(const HouseConfig& config);
 
 struct FurnishConfig {
   std::uint64_t random_seed = 1;
+  PlanLabels labels = PlanLabels::kNames;                    // Text on plan.png / plan.dxf.
   double agent_radius_m = kHabitatObjectNav.agent_radius_m;  // [m]
   double min_room_area_m2 = 4.0;   // Smaller regions get no room of their own.
   double door_clearance_m = 0.45;  // Free-space clearance that separates rooms (doors narrower).
@@ -103,6 +119,7 @@ struct GeneratedScene {
   std::vector<int> facing;           // Per object: 0 +x, 1 +y, 2 -x, 3 -y (the front's direction).
   std::vector<std::string> symbols;  // Per object: plan symbol (bed, toilet, couch, ...).
   LabelImage room_labels;            // Real maps: the rooms used (0 none, k+1 room k).
+  PlanLabels labels = PlanLabels::kNames;  // Text on plan.png / plan.dxf.
 };
 
 // Errors: kInvalidArgument (config); kInternal if no valid layout was found.
@@ -118,7 +135,8 @@ Result<GeneratedScene> FurnishMap(const OccupancyGrid& walls, const MapRef& map,
 // The built-in room finder used by FurnishMap: labels 0 = none, k+1 = room k.
 LabelImage FindRooms(const OccupancyGrid& walls, double door_clearance_m, double min_room_area_m2);
 
-// plan.png: walls, doors, furniture symbols and room names, at `resolution_m` per pixel.
+// plan.png: walls, doors, furniture symbols and the text of `generated.labels`, at
+// `resolution_m` per pixel.
 // The image covers the map's extent (lower-left corner = map origin).
 Image DrawPlan(const GeneratedScene& generated, double resolution_m);
 // plan.dxf text: HEADER ($INSUNITS 6 = metres), TABLES (layers), ENTITIES.
