@@ -93,6 +93,14 @@ std::optional<Point2> ReportingNavigatorAgent::chosen_waypoint() const {
   return nav->candidates()[static_cast<std::size_t>(i)].position;
 }
 
+std::vector<Point2> ReportingNavigatorAgent::candidates() const {
+  std::vector<Point2> out;
+  if (const executor::Navigator* nav = navigator(); nav != nullptr) {
+    for (const executor::GoalCandidate& c : nav->candidates()) out.push_back(c.position);
+  }
+  return out;
+}
+
 std::string ReportingNavigatorAgent::outcome() const {
   const executor::StepResult& r = last_result();
   if (r.status == executor::NavStatus::kRunning) return {};

@@ -60,7 +60,7 @@ Result<std::shared_ptr<SceneBundle>> OpenNavigateBundle(const NavigateRequest& r
 }
 
 // cached: the bundle's waypoint; builtin:prior: on the bundle's site if it has the map, else
-// on the scene's; oracle, noisy:P: on the scene's site (ground truth).
+// on the scene's preprocessed plan; oracle, noisy:P: on the scene's site (ground truth).
 Result<CandidateList> NavigateCandidates(const NavigateRequest& r, const sim::EpisodeContext& ctx) {
   std::shared_ptr<SceneBundle> bundle;
   if (r.reasoner.kind == ReasonerKind::kCached || r.reasoner.kind == ReasonerKind::kBuiltinPrior) {
@@ -183,6 +183,7 @@ sim::EpisodeResult ScoreEpisode(const sim::EpisodeContext& ctx, const Drive& dri
   const int last =
       std::clamp(drive.last.debug.candidate_index, 0, static_cast<int>(candidates.size()) - 1);
   r.waypoint = candidates[static_cast<std::size_t>(last)].position;
+  for (const executor::GoalCandidate& c : candidates) r.candidates.push_back(c.position);
   r.trajectory = drive.trajectory;
   return r;
 }

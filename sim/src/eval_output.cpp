@@ -89,7 +89,7 @@ void LabelBox(cv::Mat& img, const std::string& text, cv::Point2d at, cv::Scalar 
 // `map` with a legend strip below it: one sample mark per item, as DrawTrajectory draws it.
 cv::Mat WithLegend(const cv::Mat& map, bool success) {
   constexpr int kRowH = 24;
-  const int width = std::max(map.cols, 560);
+  const int width = std::max(map.cols, 720);
   cv::Mat out(map.rows + 2 * kRowH + 8, width, CV_8UC3, cv::Scalar(255, 255, 255));
   map.copyTo(out(cv::Rect(0, 0, map.cols, map.rows)));
   cv::line(out, {0, map.rows}, {width, map.rows}, cv::Scalar(150, 150, 150), 1);
@@ -108,8 +108,12 @@ cv::Mat WithLegend(const cv::Mat& map, bool success) {
   text(success ? "end (success)" : "end (failure)");
   cv::line(out, {x, y}, {x + 18, y}, cv::Scalar(30, 30, 220), 2, cv::LINE_AA);
   text("path");
+  cv::circle(out, {x + 9, y}, 8, cv::Scalar(200, 0, 200), 2, cv::LINE_AA);
+  cv::putText(out, "1", {x + 5, y + 5}, cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(200, 0, 200), 1,
+              cv::LINE_AA);
+  text("candidates, in rank order");
   cv::drawMarker(out, {x + 9, y}, cv::Scalar(200, 0, 200), cv::MARKER_STAR, 16, 2, cv::LINE_AA);
-  text("candidate headed for last");
+  text("headed for last");
   x = 8;
   y += kRowH;
   cv::rectangle(out, {x + 2, y - 7}, {x + 16, y + 7}, cv::Scalar(90, 200, 90), -1);
@@ -134,6 +138,7 @@ Status DrawTrajectory(const EpisodeResult& r, const Scene& scene,
     y1 = std::max(y1, p.y);
   };
   for (const auto& p : r.trajectory) grow(p.position());
+  for (const Point2& c : r.candidates) grow(c);
   grow(r.start.position());
   std::vector<int> targets;
   for (std::size_t i = 0; i < scene.objects.size(); ++i) {
@@ -206,6 +211,14 @@ Status DrawTrajectory(const EpisodeResult& r, const Scene& scene,
   };
   pose_marker(r.start, cv::Scalar(220, 120, 0));
   pose_marker(r.final_pose, r.success ? cv::Scalar(0, 160, 0) : cv::Scalar(0, 0, 200));
+  for (std::size_t k = 0; k < r.candidates.size(); ++k) {  // Numbered in rank order.
+    const cv::Point2d c = px(r.candidates[k]);
+    const cv::Point at(static_cast<int>(c.x), static_cast<int>(c.y));
+    cv::circle(img, at, 9, cv::Scalar(255, 255, 255), -1, cv::LINE_AA);
+    cv::circle(img, at, 9, cv::Scalar(200, 0, 200), 2, cv::LINE_AA);
+    cv::putText(img, std::to_string(k + 1), at + cv::Point(-4, 5), cv::FONT_HERSHEY_SIMPLEX, 0.45,
+                cv::Scalar(200, 0, 200), 1, cv::LINE_AA);
+  }
   if (r.waypoint) {
     const cv::Point2d c = px(*r.waypoint);
     cv::drawMarker(img, cv::Point(static_cast<int>(c.x), static_cast<int>(c.y)),

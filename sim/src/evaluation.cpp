@@ -93,7 +93,10 @@ EpisodeResult RunEpisode(const World& world, const Episode& episode, Agent& agen
       }
       if (!sim.done()) obs = sim.Observe();
     }
-    if (reporter != nullptr) r.agent_outcome = reporter->outcome();
+    if (reporter != nullptr) {
+      r.agent_outcome = reporter->outcome();
+      r.candidates = reporter->candidates();
+    }
   }
   r.final_pose = sim.pose();
   r.stop_called = sim.stop_called();

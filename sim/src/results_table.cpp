@@ -38,7 +38,7 @@ struct Row {
   std::map<std::string, json> tasks;
   std::map<std::string, std::string> folders;
   std::vector<Outcome> episodes;
-  std::vector<std::string> notes;  // Detector per task and folder.
+  std::map<std::string, std::string> detectors;  // Detector settings -> the tasks using them.
 };
 
 std::string Pct(double v) {
@@ -105,14 +105,14 @@ Result<std::vector<Outcome>> ReadEpisodes(const fs::path& csv, const std::string
   return out;
 }
 
-std::string DetectorNote(const json& entry, const std::string& task, const fs::path& dir) {
+// The detector settings of a task entry in words ("" if not recorded).
+std::string DetectorNote(const json& entry) {
   if (!entry.contains("detector")) return {};
   const json& d = entry["detector"];
   std::ostringstream s;
-  s << std::fixed << std::setprecision(2) << "Detector (" << task << ", " << dir.string()
-    << "): miss rate " << d.value("miss_rate", 0.0) << ", false positives "
-    << d.value("false_positive_rate", 0.0) << " per frame, confusion rate "
-    << d.value("confusion_rate", 0.0) << ".";
+  s << std::fixed << std::setprecision(2) << "miss rate " << d.value("miss_rate", 0.0)
+    << ", false positives " << d.value("false_positive_rate", 0.0) << " per frame, confusion rate "
+    << d.value("confusion_rate", 0.0);
   return s.str();
 }
 
@@ -143,7 +143,10 @@ Status AddRun(const fs::path& dir, std::vector<Row>& rows) {
     row->folders[task] = dir.string();
     RN_ASSIGN_OR_RETURN(std::vector<Outcome> episodes, ReadEpisodes(dir / "episodes.csv", task));
     row->episodes.insert(row->episodes.end(), episodes.begin(), episodes.end());
-    if (std::string note = DetectorNote(e, task, dir); !note.empty()) row->notes.push_back(note);
+    if (std::string note = DetectorNote(e); !note.empty()) {
+      std::string& tasks = row->detectors[note];
+      tasks += (tasks.empty() ? "" : ", ") + std::string(task);
+    }
   }
   return OkStatus();
 }
@@ -239,11 +242,14 @@ cv::Scalar RowColour(std::size_t k) {
 // SR (solid, filled dots) and SPL (thin, open squares) against the length bin, per row; bins
 // without episodes are left out of a row's lines.
 void PlotRows(cv::Mat& img, const std::vector<Row>& rows, cv::Rect area) {
-  auto at = [&](int bin, double v) {
-    return cv::Point(area.x + (2 * bin + 1) * area.width / (2 * kBins),
-                     area.y + static_cast<int>(std::lround((1.0 - v) * area.height)));
-  };
   for (std::size_t k = 0; k < rows.size(); ++k) {
+    // Rows side by side within a bin, so that equal values stay visible.
+    const int dx =
+        static_cast<int>(7 * (2 * static_cast<int>(k) + 1 - static_cast<int>(rows.size())) / 2);
+    auto at = [&](int bin, double v) {
+      return cv::Point(area.x + (2 * bin + 1) * area.width / (2 * kBins) + dx,
+                       area.y + static_cast<int>(std::lround((1.0 - v) * area.height)));
+    };
     const auto bins = ByLength(rows[k].episodes);
     const cv::Scalar c = RowColour(k);
     std::optional<cv::Point> last_sr, last_spl;
@@ -328,8 +334,12 @@ Status WriteResultsTable(const std::vector<fs::path>& run_dirs, const fs::path& 
         "episodes in brackets; plot: "
      << png.filename().string() << "\n\n"
      << LengthMarkdown(rows);
+  md << "\n";
   for (const Row& r : rows) {
-    for (const std::string& note : r.notes) md << "\n" << note << "\n";
+    for (const auto& [note, tasks] : r.detectors) {
+      md << "\nDetector (" << RowName(r) << ", " << r.input << "; " << tasks << "): " << note
+         << ".\n";
+    }
   }
   {
     std::ofstream out(out_md, std::ios::trunc);

@@ -110,9 +110,58 @@ TEST(CliEvalIntegration, DetectorPresetsAndOverridesReachTheSummary) {
     EXPECT_DOUBLE_EQ(d["miss_rate"].get<double>(), c.miss) << c.flags;
     EXPECT_DOUBLE_EQ(d["false_positive_rate"].get<double>(), c.fp) << c.flags;
     EXPECT_DOUBLE_EQ(d["confusion_rate"].get<double>(), c.confusion) << c.flags;
-    EXPECT_NE(testing::ReadText(out / "results.md").find("Detector (objnav): miss rate"),
+    EXPECT_NE(testing::ReadText(out / "results.md").find("; objnav): miss rate"),
               std::string::npos);
   }
+}
+
+TEST(CliEvalIntegration, PriorSeesThePlanLabelsAndTheTableMergesRuns) {
+  const fs::path dir = ::reasonnavi::testing::ScratchDir("labels");
+  std::map<std::string, fs::path> outs;
+  for (const char* labels : {"names", "none"}) {
+    const fs::path scenes = dir / labels;
+    const auto gen = RunReasonnavi("scene generate --seed 3 --rooms 3 --labels " +
+                                       std::string(labels) + " -o " + Quote(scenes / "house"),
+                                   dir);
+    ASSERT_EQ(gen.exit_code, 0) << gen.output;
+    outs[labels] = dir / ("out_" + std::string(labels));
+    const auto run = RunReasonnavi("eval --scenes " + Quote(scenes) +
+                                       " --agent reasonnavi --reasoner builtin:prior --episodes 1 "
+                                       "-q --no-trajectories --out " +
+                                       Quote(outs[labels]),
+                                   dir);
+    ASSERT_EQ(run.exit_code, 0) << run.output;
+  }
+  const nlohmann::json with = ReadJson(outs["names"] / "summary.json");
+  EXPECT_EQ(with["tasks"]["objnav"]["reasoner"], "builtin:prior");
+  EXPECT_EQ(with["tasks"]["objnav"]["reasoner_input"].get<std::string>().rfind(
+                "plan labels: text on 1 of 1", 0),
+            0u)
+      << with.dump();
+  EXPECT_NE(testing::ReadText(outs["none"] / "results.md").find("| no labels: "),
+            std::string::npos);
+  const auto table = RunReasonnavi("eval --table " + Quote(dir / "t.md") + " " +
+                                       Quote(outs["names"]) + " " + Quote(outs["none"]),
+                                   dir);
+  ASSERT_EQ(table.exit_code, 0) << table.output;
+  const std::string md = testing::ReadText(dir / "t.md");
+  EXPECT_NE(md.find("| reasonnavi / builtin:prior | plan labels: "), std::string::npos) << md;
+  EXPECT_NE(md.find("| reasonnavi / builtin:prior | no labels: "), std::string::npos) << md;
+  EXPECT_TRUE(fs::exists(dir / "t_vs_length.png"));
+  // The same run twice is one row's task twice: an error naming both folders.
+  const auto twice = RunReasonnavi(
+      "eval --table " + Quote(dir / "t.md") + " " + Quote(outs["none"]) + " " + Quote(outs["none"]),
+      dir);
+  EXPECT_NE(twice.exit_code, 0);
+  EXPECT_NE(twice.output.find("both give objnav"), std::string::npos) << twice.output;
+  const auto stray = RunReasonnavi("eval --scenes " + Quote(dir / "none") + " extra", dir);
+  EXPECT_NE(stray.exit_code, 0);
+  EXPECT_NE(stray.output.find("unexpected argument 'extra'"), std::string::npos) << stray.output;
+  const auto bad = RunReasonnavi("scene generate --labels rooms -o " + Quote(dir / "x"), dir);
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_NE(bad.output.find("--labels: plan labels 'rooms' is not one of none, names, all"),
+            std::string::npos)
+      << bad.output;
 }
 
 TEST(CliEvalIntegration, BadDetectorValuesAreErrorsNamingTheFlagAndValue) {

@@ -62,6 +62,7 @@ class ReportingNavigatorAgent : public executor::NavigatorAgent, public sim::Way
   using executor::NavigatorAgent::NavigatorAgent;
   std::optional<Point2> chosen_waypoint() const override;
   std::string outcome() const override;  // The executor's terminal status and message.
+  std::vector<Point2> candidates() const override;
 };
 
 }  // namespace reasonnavi::deploy

@@ -23,9 +23,9 @@ namespace reasonnavi::sim {
 
 // Writes a PNG of the region of interest (path, start, targets and waypoint with a 1.5 m
 // margin, clipped to the map), about 800 px on its long side: walls dark, unknown grey, objects
-// (targets of `result.target_ids` green, labelled), the path, start and final poses, the
-// waypoint (the candidate the agent headed for last), a title line (episode id, success, SPL,
-// steps, DTG) and a legend naming each mark.
+// (targets of `result.target_ids` green, labelled), the path, start and final poses, the goal
+// candidates (numbered in rank order), the waypoint (the candidate the agent headed for last),
+// a title line (episode id, success, SPL, steps, DTG) and a legend naming each mark.
 // Errors: kPermissionDenied (cannot write `path`), kInternal (encoding).
 Status DrawTrajectory(const EpisodeResult& result, const Scene& scene,
                       const std::filesystem::path& path);

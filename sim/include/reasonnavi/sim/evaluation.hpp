@@ -51,6 +51,8 @@ class WaypointReporter {
   virtual ~WaypointReporter() = default;
   virtual std::optional<Point2> chosen_waypoint() const = 0;
   virtual std::string outcome() const { return {}; }
+  // Every goal candidate it was given, best first (world [m]); the trajectory PNG marks them.
+  virtual std::vector<Point2> candidates() const { return {}; }
 };
 
 // What an agent factory may look at. References are valid for the episode's duration.
@@ -105,9 +107,10 @@ struct EpisodeResult {
   int steps = 0;
   int collisions = 0;
   std::optional<Point2> waypoint;
-  std::string agent_error;        // Non-empty if the agent failed to Reset (episode failed).
-  std::string agent_outcome;      // The agent's own account of the ending (WaypointReporter).
-  std::vector<Pose2> trajectory;  // Poses after every step, start first.
+  std::vector<Point2> candidates;  // The agent's goal candidates, best first (WaypointReporter).
+  std::string agent_error;         // Non-empty if the agent failed to Reset (episode failed).
+  std::string agent_outcome;       // The agent's own account of the ending (WaypointReporter).
+  std::vector<Pose2> trajectory;   // Poses after every step, start first.
 };
 
 struct EvalResults {
