@@ -13,6 +13,8 @@ namespace reasonnavi::sim {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
+constexpr double kRoomTextM = 0.25;    // Height of room names [m].
+constexpr double kObjectTextM = 0.15;  // Height of object labels (PlanLabels::kAll) [m].
 
 enum class Layer { kWalls, kDoors, kFurniture, kText };
 const char* LayerName(Layer l) {
@@ -232,10 +234,11 @@ Prim TextPrim(Point2 centre, std::string text, double height_m) {
 // centre (kAll), which lies inside the object's room, so preprocess files it under that room.
 void AddLabels(const GeneratedScene& g, std::vector<Prim>& out) {
   if (g.labels == PlanLabels::kNone) return;
-  for (const auto& r : g.scene.rooms) out.push_back(TextPrim(LabelPoint(r), Upper(r.name), 0.25));
+  for (const auto& r : g.scene.rooms)
+    out.push_back(TextPrim(LabelPoint(r), Upper(r.name), kRoomTextM));
   if (g.labels != PlanLabels::kAll) return;
   for (const SceneObject& o : g.scene.objects) {
-    out.push_back(TextPrim(Centroid({o.polygon, {}}), Upper(o.category), 0.15));
+    out.push_back(TextPrim(Centroid({o.polygon, {}}), Upper(o.category), kObjectTextM));
   }
 }
 
@@ -382,8 +385,16 @@ Image DrawPlan(const GeneratedScene& g, double resolution_m) {
         break;
     }
   }
-  for (const Prim& p : prims) {  // Labels last, on top.
-    if (p.kind != Prim::kText) continue;
+  // Labels last, on top; small (object) labels first, so room names stay readable over them.
+  std::vector<const Prim*> texts;
+  for (const Prim& p : prims) {
+    if (p.kind == Prim::kText) texts.push_back(&p);
+  }
+  std::stable_sort(texts.begin(), texts.end(),
+                   [](const Prim* a, const Prim* b) { return a->text_h < b->text_h; });
+  for (const Prim* label : texts) {
+    const Prim& p = *label;
+    const bool room = p.text_h >= kRoomTextM;
     const double scale = std::max(0.4, 1.2 * p.text_h / resolution_m / 22.0);
     int baseline = 0;
     cv::Size sz = cv::getTextSize(p.text, cv::FONT_HERSHEY_DUPLEX, scale, 1, &baseline);
@@ -393,8 +404,8 @@ Image DrawPlan(const GeneratedScene& g, double resolution_m) {
     const cv::Point org(c.x / (1 << kShift) - sz.width / 2, c.y / (1 << kShift) + sz.height / 2);
     cv::rectangle(img, org + cv::Point(-3, baseline), org + cv::Point(sz.width + 3, -sz.height - 3),
                   cv::Scalar(255, 255, 255), -1);
-    cv::putText(img, p.text, org, cv::FONT_HERSHEY_DUPLEX, scale, cv::Scalar(140, 40, 20), thick,
-                cv::LINE_AA);
+    cv::putText(img, p.text, org, cv::FONT_HERSHEY_DUPLEX, scale,
+                room ? cv::Scalar(140, 40, 20) : cv::Scalar(70, 70, 70), thick, cv::LINE_AA);
   }
   Image out;
   out.width = w;
