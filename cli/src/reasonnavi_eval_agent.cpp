@@ -27,7 +27,8 @@ void AddFlags(CLI::App& eval, Flags& flags) {
                   "reasonnavi agent: cached (the bundle's override or decision per goal: an "
                   "object goal's category, a text goal's text, an image goal's image), reason "
                   "(first `reason --model ...` for the episodes' goals into the bundles, then "
-                  "cached), builtin:prior (on the bundle's site if there is one), oracle, noisy:P")
+                  "cached), builtin:prior (on the bundle's site if there is one, else on the scene's "
+                  "preprocessed plan), oracle, noisy:P")
       ->default_val("oracle");
   eval.add_option("--bundle", flags.bundle,
                   "reasonnavi agent, cached/reason/builtin:prior: one bundle with a map per "
@@ -91,6 +92,21 @@ EvalAgent ReasonNaviEvalAgent() {
               options.navigator.verification.box_mask_fallback = ctx.detector->box_masks;
             }
             return deploy::MakeReasonnaviFactory(options, ctx.scenes);
+          },
+          .describe = [flags](const EvalAgentContext& ctx) -> Result<sim::EvalRunLabel> {
+            if (flags->reasoner == "reason") {
+              std::string models;
+              for (const std::string& m : flags->models.models) {
+                models += (models.empty() ? "" : ",") + m;
+              }
+              return sim::EvalRunLabel{
+                  .reasoner = "reason:" + models,
+                  .input = "the bundles' preprocessed plans (reasoned first with --model " +
+                           models + ", then served as cached decisions)"};
+            }
+            RN_ASSIGN_OR_RETURN(deploy::ReasonerSpec spec,
+                                deploy::ParseReasonerSpec(flags->reasoner));
+            return deploy::DescribeReasoner(spec, ctx.scenes, flags->bundle);
           }};
 }
 
