@@ -7,9 +7,11 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <future>
 #include <numbers>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
+#include <system_error>
 #include <utility>
 #include <vector>
 
@@ -312,12 +314,22 @@ FreeCleaning CleanFree(const cv::Mat& input_free, const cv::Mat& unknown,
   cv::Mat free;
   cv::bitwise_or(input_free, walls.clutter, free);
   free.setTo(0, walls.walls);
+  // The envelope does not depend on the kept free space: it is computed on another thread
+  // (or here if there is none) while ReachableFree runs.
+  auto envelope_now = [&]() {
+    cv::Mat obstacles_now;
+    cv::bitwise_or(input_walls, walls.added, obstacles_now);
+    return Envelope(obstacles_now, std::max(1, CellsFor(config.envelope_gap_m / 2.0, res)));
+  };
+  std::future<cv::Mat> envelope_future;
+  try {
+    envelope_future = std::async(std::launch::async, envelope_now);
+  } catch (const std::system_error&) {
+    // No thread: computed below on this one.
+  }
   FreeCleaning out;
   out.kept = ReachableFree(free, unknown, config, res);
-  cv::Mat obstacles_now;
-  cv::bitwise_or(input_walls, walls.added, obstacles_now);
-  const cv::Mat envelope =
-      Envelope(obstacles_now, std::max(1, CellsFor(config.envelope_gap_m / 2.0, res)));
+  const cv::Mat envelope = envelope_future.valid() ? envelope_future.get() : envelope_now();
   out.thin = ThinFreeInside(input_free, out.kept, envelope, unknown);
   return out;
 }

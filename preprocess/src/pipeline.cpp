@@ -8,7 +8,9 @@
 #include <algorithm>
 #include <chrono>
 #include <ctime>
+#include <future>
 #include <string>
+#include <system_error>
 #include <utility>
 
 #include "loader_common.hpp"
@@ -93,21 +95,62 @@ LabelImage LabelsOnInputFree(const LabelImage& labels, const OccupancyGrid& inpu
   return out;
 }
 
-// Nodes on the input grid without the free space cleaning removed (no nodes in ray fans).
-// Rooms that get no node are absorbed (AbsorbRooms) and the nodes are assigned to the new
-// rooms (AssignNodeRooms); positions do not depend on labels, so every room left has a node.
-Result<std::vector<NavNode>> NodesInEveryRoom(RoomSegmentation& segmentation,
-                                              const OccupancyGrid& input,
-                                              const MapCleaning& cleaning,
-                                              const PreprocessConfig& config) {
+// The input grid without the free space cleaning removed: nodes stand there (no nodes in ray
+// fans).
+OccupancyGrid WalkableGrid(const OccupancyGrid& input, const MapCleaning& cleaning) {
   OccupancyGrid walkable = input;
   for (std::size_t i = 0; i < walkable.cells.size(); ++i) {
     if (cleaning.changes.data[i] == static_cast<std::uint8_t>(CleaningChange::kFreeRemoved)) {
       walkable.cells[i] = CellState::kUnknown;
     }
   }
+  return walkable;
+}
+
+// Node positions do not depend on the rooms (SampleNodes, AssignNodeRooms), so they are
+// sampled without labels while the rooms are segmented, on another thread unless
+// `threads` == 1 or none can be started.
+class NodeSampling {
+ public:
+  NodeSampling(const OccupancyGrid& input, const MapCleaning& cleaning,
+               const NodeSamplingConfig& config, int threads)
+      : input_(input), cleaning_(cleaning), config_(config) {
+    if (threads == 1) return;
+    try {
+      future_ = std::async(std::launch::async, [this] { return Run(); });
+    } catch (const std::system_error&) {
+      // No thread: sampled in Get on the caller's thread.
+    }
+  }
+
+  // The walkable grid and the nodes sampled on it without rooms.
+  Result<std::pair<OccupancyGrid, std::vector<NavNode>>> Get() {
+    return future_.valid() ? future_.get() : Run();
+  }
+
+ private:
+  Result<std::pair<OccupancyGrid, std::vector<NavNode>>> Run() const {
+    OccupancyGrid walkable = WalkableGrid(input_, cleaning_);
+    RN_ASSIGN_OR_RETURN(std::vector<NavNode> nodes, SampleNodes(walkable, {}, config_));
+    return std::pair{std::move(walkable), std::move(nodes)};
+  }
+
+  const OccupancyGrid& input_;
+  const MapCleaning& cleaning_;
+  const NodeSamplingConfig& config_;
+  std::future<Result<std::pair<OccupancyGrid, std::vector<NavNode>>>> future_;
+};
+
+// The sampled nodes given the rooms of `segmentation`. Rooms that get no node are absorbed
+// (AbsorbRooms) and the nodes are assigned to the new rooms (AssignNodeRooms); positions do not
+// depend on labels, so every room left has a node.
+Result<std::vector<NavNode>> NodesInEveryRoom(RoomSegmentation& segmentation,
+                                              NodeSampling& sampling, const GridFrame& frame,
+                                              const PreprocessConfig& config) {
+  RN_ASSIGN_OR_RETURN(auto sampled, sampling.Get());
+  const OccupancyGrid& walkable = sampled.first;
   RN_ASSIGN_OR_RETURN(std::vector<NavNode> nodes,
-                      SampleNodes(walkable, segmentation.labels, config.nodes));
+                      AssignNodeRooms(sampled.second, walkable, segmentation.labels, config.nodes));
   std::vector<bool> without_node(static_cast<std::size_t>(segmentation.room_count), true);
   for (const NavNode& node : nodes) {
     if (node.room.valid() && node.room.value < segmentation.room_count) {
@@ -118,7 +161,7 @@ Result<std::vector<NavNode>> NodesInEveryRoom(RoomSegmentation& segmentation,
     return nodes;
   }
   RN_ASSIGN_OR_RETURN(segmentation,
-                      AbsorbRooms(segmentation, without_node, input.frame, config.segmentation));
+                      AbsorbRooms(segmentation, without_node, frame, config.segmentation));
   return AssignNodeRooms(nodes, walkable, segmentation.labels, config.nodes);
 }
 
@@ -257,12 +300,13 @@ Result<SiteMap> PreprocessCleaned(FloorPlan plan, const MapCleaning& cleaning,
                      "preprocess: the map cleaning was made for another grid");
   }
   if (progress != nullptr) progress->SetDetail("rooms");
+  NodeSampling sampling(plan.grid, cleaning, config.nodes, config.graph.threads);
   auto segmentation = SegmentRooms(cleaning.grid, config.segmentation);
   if (!segmentation.has_value()) return WithContext(segmentation.error(), "segmentation");
   segmentation->labels = LabelsOnInputFree(segmentation->labels, plan.grid, cleaning);
   Advance(progress, "nodes");
 
-  auto nodes = NodesInEveryRoom(*segmentation, plan.grid, cleaning, config);
+  auto nodes = NodesInEveryRoom(*segmentation, sampling, plan.grid.frame, config);
   if (!nodes.has_value()) return WithContext(nodes.error(), "nodes");
   Advance(progress, "room graph");
 

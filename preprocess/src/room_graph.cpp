@@ -376,8 +376,195 @@ RoomOutline WorldOutline(const std::vector<Loop>& loops, const RoomCells& rc,
   return outline;
 }
 
+// An axis-aligned box in world metres.
+struct Box {
+  double x0 = 0.0;
+  double y0 = 0.0;
+  double x1 = 0.0;
+  double y1 = 0.0;
+
+  [[nodiscard]] bool Overlaps(const Box& o) const {
+    return x0 <= o.x1 && o.x0 <= x1 && y0 <= o.y1 && o.y0 <= y1;
+  }
+};
+
+Box BoxAround(const CgalPoint& a, const CgalPoint& b, double margin) {
+  return {.x0 = std::min(a.x(), b.x()) - margin,
+          .y0 = std::min(a.y(), b.y()) - margin,
+          .x1 = std::max(a.x(), b.x()) + margin,
+          .y1 = std::max(a.y(), b.y()) + margin};
+}
+
+Box BoxAround(const CgalPolygon& ring, double margin) {
+  const CGAL::Bbox_2 b = ring.bbox();
+  return {.x0 = b.xmin() - margin,
+          .y0 = b.ymin() - margin,
+          .x1 = b.xmax() + margin,
+          .y1 = b.ymax() + margin};
+}
+
+// The edges of a ring in a uniform grid of buckets over its box (compressed rows), for finding
+// the edges near a small box quickly.
+class EdgeBuckets {
+ public:
+  EdgeBuckets(const CgalPolygon& ring, double margin)
+      : ring_(ring.vertices_begin(), ring.vertices_end()), margin_(margin) {
+    box_ = BoxAround(ring, margin);
+    constexpr double kMaxBucketsPerSide = 256.0;
+    size_ = std::max({(box_.x1 - box_.x0) / kMaxBucketsPerSide,
+                      (box_.y1 - box_.y0) / kMaxBucketsPerSide, margin, 1e-9});
+    nx_ = static_cast<int>((box_.x1 - box_.x0) / size_) + 1;
+    ny_ = static_cast<int>((box_.y1 - box_.y0) / size_) + 1;
+    start_.assign(static_cast<std::size_t>(nx_) * static_cast<std::size_t>(ny_) + 1, 0);
+    ForEachEdgeBucket([&](std::size_t bucket, std::size_t) { ++start_[bucket + 1]; });
+    for (std::size_t b = 1; b < start_.size(); ++b) start_[b] += start_[b - 1];
+    edges_.resize(start_.back());
+    std::vector<std::size_t> fill(start_.begin(), start_.end() - 1);
+    ForEachEdgeBucket([&](std::size_t bucket, std::size_t edge) { edges_[fill[bucket]++] = edge; });
+  }
+
+  // True if some edge's box (grown by the margin) overlaps `box`.
+  [[nodiscard]] bool AnyEdgeNear(const Box& box) const {
+    if (!box.Overlaps(box_)) return false;
+    const auto [cx0, cx1] = Cells(box.x0, box.x1, box_.x0, nx_);
+    const auto [cy0, cy1] = Cells(box.y0, box.y1, box_.y0, ny_);
+    for (int cy = cy0; cy <= cy1; ++cy) {
+      for (int cx = cx0; cx <= cx1; ++cx) {
+        const std::size_t bucket = Bucket(cx, cy);
+        for (std::size_t k = start_[bucket]; k < start_[bucket + 1]; ++k) {
+          if (EdgeBox(edges_[k]).Overlaps(box)) return true;
+        }
+      }
+    }
+    return false;
+  }
+
+ private:
+  [[nodiscard]] Box EdgeBox(std::size_t k) const {
+    return BoxAround(ring_[k], ring_[(k + 1) % ring_.size()], margin_);
+  }
+  [[nodiscard]] std::size_t Bucket(int cx, int cy) const {
+    return static_cast<std::size_t>(cy) * static_cast<std::size_t>(nx_) +
+           static_cast<std::size_t>(cx);
+  }
+  // The bucket range [first, last] that [lo, hi] covers, clamped to the grid.
+  [[nodiscard]] std::pair<int, int> Cells(double lo, double hi, double origin, int n) const {
+    const auto cell = [&](double v) {
+      return std::clamp(static_cast<int>(std::floor((v - origin) / size_)), 0, n - 1);
+    };
+    return {cell(lo), cell(hi)};
+  }
+  template <class Visit>
+  void ForEachEdgeBucket(Visit&& visit) const {
+    for (std::size_t k = 0; k < ring_.size(); ++k) {
+      const Box e = EdgeBox(k);
+      const auto [cx0, cx1] = Cells(e.x0, e.x1, box_.x0, nx_);
+      const auto [cy0, cy1] = Cells(e.y0, e.y1, box_.y0, ny_);
+      for (int cy = cy0; cy <= cy1; ++cy) {
+        for (int cx = cx0; cx <= cx1; ++cx) visit(Bucket(cx, cy), k);
+      }
+    }
+  }
+
+  std::vector<CgalPoint> ring_;
+  double margin_;
+  Box box_;
+  double size_ = 1.0;
+  int nx_ = 1;
+  int ny_ = 1;
+  std::vector<std::size_t> start_;
+  std::vector<std::size_t> edges_;
+};
+
+// Groups of rings that may interact while the outline is simplified within `tolerance` (see
+// ChooseRoomPolygon): ring 0 is the outer boundary, ring i + 1 hole i. Two rings are linked when
+// their boxes grown by the tolerance (and a small margin) overlap, for the outer boundary the
+// grown boxes of its edges; a group is a connected set of links. Returns each ring's group, the
+// outer boundary's group is 0, the others are numbered in ring order.
+std::vector<std::size_t> InteractingRingGroups(const RoomOutline& outline, double tolerance) {
+  const double margin = tolerance + 1e-6;
+  const std::size_t n = outline.holes.size() + 1;
+  std::vector<Box> boxes{BoxAround(outline.outer, margin)};
+  boxes.reserve(n);
+  for (const CgalPolygon& hole : outline.holes) boxes.push_back(BoxAround(hole, margin));
+  std::vector<std::size_t> parent(n);
+  for (std::size_t i = 0; i < n; ++i) parent[i] = i;
+  const auto root = [&](std::size_t i) {
+    while (parent[i] != i) i = parent[i] = parent[parent[i]];
+    return i;
+  };
+  const auto link = [&](std::size_t a, std::size_t b) {
+    const std::size_t ra = root(a);
+    const std::size_t rb = root(b);
+    parent[std::max(ra, rb)] = std::min(ra, rb);
+  };
+  // Holes against holes: a sweep in the order of the boxes' left sides.
+  std::vector<std::size_t> order(n - 1);
+  for (std::size_t i = 0; i + 1 < n; ++i) order[i] = i + 1;
+  std::sort(order.begin(), order.end(),
+            [&](std::size_t a, std::size_t b) { return boxes[a].x0 < boxes[b].x0; });
+  for (std::size_t a = 0; a < order.size(); ++a) {
+    const Box& box_a = boxes[order[a]];
+    for (std::size_t b = a + 1; b < order.size() && boxes[order[b]].x0 <= box_a.x1; ++b) {
+      if (box_a.Overlaps(boxes[order[b]])) link(order[a], order[b]);
+    }
+  }
+  const EdgeBuckets outer_edges(outline.outer, margin);
+  for (std::size_t i = 1; i < n; ++i) {
+    if (outer_edges.AnyEdgeNear(boxes[i])) link(0, i);
+  }
+  std::vector<std::size_t> group(n);
+  std::vector<std::size_t> group_of_root(n, n);
+  std::size_t groups = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    std::size_t& g = group_of_root[root(i)];
+    if (g == n) g = groups++;
+    group[i] = g;
+  }
+  return group;
+}
+
+// `rings` simplified together, as CGAL's simplify of a polygon with holes does it (one
+// constrained triangulation, one priority queue), for any number of closed rings.
+template <class Cost, class Stop>
+std::vector<CgalPolygon> SimplifyRings(const std::vector<const CgalPolygon*>& rings,
+                                       const Cost& cost, const Stop& stop) {
+  using Vb = PS::Vertex_base_2<Kernel>;
+  using Fb = CGAL::Constrained_triangulation_face_base_2<Kernel>;
+  using Tds = CGAL::Triangulation_data_structure_2<Vb, Fb>;
+  using Cdt = CGAL::Constrained_Delaunay_triangulation_2<Kernel, Tds, CGAL::Exact_predicates_tag>;
+  using Pct = CGAL::Constrained_triangulation_plus_2<Cdt>;
+  Pct pct;
+  std::vector<typename Pct::Constraint_id> ids;
+  ids.reserve(rings.size());
+  for (const CgalPolygon* ring : rings) ids.push_back(pct.insert_constraint(*ring));
+  PS::Polyline_simplification_2<Pct, Cost, Stop> simplifier(pct, cost, stop);
+  while (simplifier()) {
+  }
+  std::vector<CgalPolygon> out(rings.size());
+  for (std::size_t i = 0; i < ids.size(); ++i) {
+    // The constraint of a closed ring ends with its first vertex again.
+    auto it = pct.vertices_in_constraint_begin(ids[i]);
+    const auto end = pct.vertices_in_constraint_end(ids[i]);
+    for (auto next = std::next(it); next != end; it = next++) out[i].push_back((*it)->point());
+  }
+  return out;
+}
+
 // The outline simplified within simplify_tolerance_m if the result is still a valid room
 // polygon around the label point, else the exact outline.
+//
+// Rings that cannot interact are simplified apart (InteractingRingGroups), which gives the same
+// rings as simplifying all of them together and is much faster: CGAL's constraint hierarchy
+// grows superlinearly with the number of rings, and a room on a SLAM map holds thousands of
+// specks of clutter. Why it is the same: removing vertex v between u and w replaces the path
+// u-v-w by the chord u-w, and CGAL allows it unless another vertex lies in the triangle u-v-w.
+// The triangle lies within the tolerance of the chord (v does, as the cost is at most
+// tolerance^2), and the chord within the tolerance of the ring's original points between u and
+// w, so the triangle lies inside the ring's box grown by the tolerance. Rings of different
+// groups never have a vertex in one another's triangles, so each ring's removals depend only
+// on its own group's costs (ties broken by the same global vertex ranks) and stop when the
+// group's cheapest cost exceeds the tolerance, as in the joint run.
 CgalPolygonWithHoles ChooseRoomPolygon(const RoomOutline& outline, Point2 label_point,
                                        const RoomGraphConfig& config) {
   const CgalPolygonWithHoles exact(outline.outer, outline.holes.begin(), outline.holes.end());
@@ -388,8 +575,25 @@ CgalPolygonWithHoles ChooseRoomPolygon(const RoomOutline& outline, Point2 label_
     points.insert(points.end(), hole.vertices_begin(), hole.vertices_end());
   }
   std::sort(points.begin(), points.end(), RankedSquaredDistanceCost::LessXy);
-  CgalPolygonWithHoles simplified = PS::simplify(exact, RankedSquaredDistanceCost(&points, tol2),
-                                                 PS::Stop_above_cost_threshold(tol2));
+  const RankedSquaredDistanceCost cost(&points, tol2);
+  const PS::Stop_above_cost_threshold stop(tol2);
+  const std::vector<std::size_t> group =
+      InteractingRingGroups(outline, config.simplify_tolerance_m);
+  const std::size_t groups = *std::max_element(group.begin(), group.end()) + 1;
+  std::vector<std::vector<const CgalPolygon*>> members(groups);
+  std::vector<std::vector<std::size_t>> member_rings(groups);
+  for (std::size_t i = 0; i < group.size(); ++i) {
+    members[group[i]].push_back(i == 0 ? &outline.outer : &outline.holes[i - 1]);
+    member_rings[group[i]].push_back(i);
+  }
+  std::vector<CgalPolygon> rings(group.size());
+  for (std::size_t g = 0; g < groups; ++g) {
+    std::vector<CgalPolygon> simplified = SimplifyRings(members[g], cost, stop);
+    for (std::size_t k = 0; k < simplified.size(); ++k) {
+      rings[member_rings[g][k]] = std::move(simplified[k]);
+    }
+  }
+  const CgalPolygonWithHoles simplified(rings[0], rings.begin() + 1, rings.end());
   if (ValidRoomPolygon(simplified, label_point)) return simplified;
   return exact;
 }
