@@ -567,7 +567,7 @@ std::vector<CgalPolygon> SimplifyRings(const std::vector<const CgalPolygon*>& ri
 // group's cheapest cost exceeds the tolerance, as in the joint run.
 CgalPolygonWithHoles ChooseRoomPolygon(const RoomOutline& outline, Point2 label_point,
                                        const RoomGraphConfig& config) {
-  const CgalPolygonWithHoles exact(outline.outer, outline.holes.begin(), outline.holes.end());
+  CgalPolygonWithHoles exact(outline.outer, outline.holes.begin(), outline.holes.end());
   if (config.simplify_tolerance_m <= 0.0) return exact;
   const double tol2 = config.simplify_tolerance_m * config.simplify_tolerance_m;
   std::vector<CgalPoint> points(outline.outer.vertices_begin(), outline.outer.vertices_end());
@@ -590,10 +590,10 @@ CgalPolygonWithHoles ChooseRoomPolygon(const RoomOutline& outline, Point2 label_
   for (std::size_t g = 0; g < groups; ++g) {
     std::vector<CgalPolygon> simplified = SimplifyRings(members[g], cost, stop);
     for (std::size_t k = 0; k < simplified.size(); ++k) {
-      rings[member_rings[g][k]] = std::move(simplified[k]);
+      rings[member_rings[g][k]] = simplified[k];
     }
   }
-  const CgalPolygonWithHoles simplified(rings[0], rings.begin() + 1, rings.end());
+  CgalPolygonWithHoles simplified(rings[0], rings.begin() + 1, rings.end());
   if (ValidRoomPolygon(simplified, label_point)) return simplified;
   return exact;
 }
