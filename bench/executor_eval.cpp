@@ -824,8 +824,8 @@ int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
     if (cr.config.name == "oracle") oracle_sr = cr.group[kAll].success_rate;
   }
   const std::vector<CurvePoint> curve = Curve(all);
-  for (const Status& s : {WriteSummary(all, *set, o), WriteFailures(all, *set, o),
-                         WriteSplLosses(all, o)}) {
+  for (const Status& s :
+       {WriteSummary(all, *set, o), WriteFailures(all, *set, o), WriteSplLosses(all, o)}) {
     if (!s) return Fail(s.error());
   }
   if (!curve.empty()) {  // --configs may leave out the noisy ones.

@@ -87,7 +87,7 @@ struct EvalOptions {
   bool quiet = false;
   DetectorFlags detector;  // Default preset: the simulator's default detector.
   std::string control = "discrete";
-  std::string table;       // --table OUT.md: merge the runs below instead of evaluating.
+  std::string table;  // --table OUT.md: merge the runs below instead of evaluating.
   std::vector<std::string> table_runs;
 };
 

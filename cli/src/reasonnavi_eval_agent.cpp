@@ -23,12 +23,13 @@ struct Flags {
 };
 
 void AddFlags(CLI::App& eval, Flags& flags) {
-  eval.add_option("--reasoner", flags.reasoner,
-                  "reasonnavi agent: cached (the bundle's override or decision per goal: an "
-                  "object goal's category, a text goal's text, an image goal's image), reason "
-                  "(first `reason --model ...` for the episodes' goals into the bundles, then "
-                  "cached), builtin:prior (on the bundle's site if there is one, else on the scene's "
-                  "preprocessed plan), oracle, noisy:P")
+  eval.add_option(
+          "--reasoner", flags.reasoner,
+          "reasonnavi agent: cached (the bundle's override or decision per goal: an "
+          "object goal's category, a text goal's text, an image goal's image), reason "
+          "(first `reason --model ...` for the episodes' goals into the bundles, then "
+          "cached), builtin:prior (on the bundle's site if there is one, else on the scene's "
+          "preprocessed plan), oracle, noisy:P")
       ->default_val("oracle");
   eval.add_option("--bundle", flags.bundle,
                   "reasonnavi agent, cached/reason/builtin:prior: one bundle with a map per "
