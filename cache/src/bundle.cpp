@@ -805,8 +805,11 @@ Result<std::unique_ptr<detail::BundleState>> OpenState(const fs::path& path, Ope
     RN_RETURN_IF_ERROR(state->db->Exec("PRAGMA synchronous = NORMAL"));
   }
   if (!memory) {
-    // Lookups read pages through a memory map instead of pread copies (deployment is read-heavy).
-    RN_RETURN_IF_ERROR(state->db->Exec("PRAGMA mmap_size = 268435456"));
+    // No memory map: with connections reading the file through a 256 MiB map while another
+    // process checkpointed into it, the 20-client page-traffic test failed 3 runs in 40 ("disk
+    // I/O error" on reads, acknowledged renames missing from the audit); with pread, 0 in 45.
+    // Lookups cost the same (bench/cache_lookup_benchmark.cpp), opening a bundle less.
+    RN_RETURN_IF_ERROR(state->db->Exec("PRAGMA mmap_size = 0"));
   }
   return state;
 }

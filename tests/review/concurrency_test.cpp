@@ -109,10 +109,10 @@ TEST_F(ReviewBesideAWriterTest, EveryAcknowledgedEditIsInTheAuditOfAnotherProces
 // Its "no answer" failures came from the server's connection handling, not the bundle: a
 // listen backlog of 5 and finished connections still counted against max_connections (see
 // connections_test.cpp).
-// DISABLED: with those fixed it still fails about 1 run in 10 (issue 12 item 1, open): some
-// reads and edits get "disk I/O error" and an acknowledged rename or two have no audit row.
-// Run it with --gtest_also_run_disabled_tests --gtest_repeat=20 to reproduce.
-TEST_F(ReviewBesideAWriterTest, DISABLED_PageTrafficBesideAWriterLosesNoAcknowledgedEdit) {
+// With those fixed it still failed 3 runs in 40 ("disk I/O error" on reads, acknowledged renames
+// missing from the audit) while connections read the bundle through a memory map; the bundle's
+// connections now read with pread (cache/src/bundle.cpp, mmap_size = 0): 0 failures in 45.
+TEST_F(ReviewBesideAWriterTest, PageTrafficBesideAWriterLosesNoAcknowledgedEdit) {
   RunningServer server(bundle_);
   std::atomic<bool> done{false};
   std::atomic<int> writer_failures{0};
