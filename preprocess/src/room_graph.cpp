@@ -97,16 +97,21 @@ class RankedSquaredDistanceCost {
 
 // Adds cells to `mask` (h x w, 0/1, with a 1-cell empty border) until no 2x2 block has a
 // diagonal-only pattern, so that every corner has at most one outgoing boundary edge.
+// Row-major index of (r, c) in a grid `w` wide.
+std::size_t At(int r, int c, int w) {
+  return static_cast<std::size_t>(r) * static_cast<std::size_t>(w) + static_cast<std::size_t>(c);
+}
+
 void RemoveSaddles(std::vector<std::uint8_t>& mask, int h, int w) {
   bool changed = true;
   while (changed) {
     changed = false;
     for (int r = 0; r + 1 < h; ++r) {
       for (int c = 0; c + 1 < w; ++c) {
-        std::uint8_t& a = mask[static_cast<std::size_t>(r * w + c)];
-        std::uint8_t& b = mask[static_cast<std::size_t>(r * w + c + 1)];
-        std::uint8_t& cc = mask[static_cast<std::size_t>((r + 1) * w + c)];
-        std::uint8_t& d = mask[static_cast<std::size_t>((r + 1) * w + c + 1)];
+        std::uint8_t& a = mask[At(r, c, w)];
+        std::uint8_t& b = mask[At(r, c + 1, w)];
+        std::uint8_t& cc = mask[At(r + 1, c, w)];
+        std::uint8_t& d = mask[At(r + 1, c + 1, w)];
         if (a && d && !b && !cc) {
           b = 1;
           changed = true;
@@ -125,18 +130,17 @@ std::vector<Loop> TraceLoops(const std::vector<std::uint8_t>& mask, int h, int w
   // Outgoing edge per corner: corner index = v * (w + 1) + u; value = direction 0..3 or -1.
   // Directions: 0 = +u (east), 1 = +v (south), 2 = -u (west), 3 = -v (north).
   const int cw = w + 1;
-  std::vector<std::int8_t> out(static_cast<std::size_t>((h + 1) * cw), -1);
+  std::vector<std::int8_t> out(static_cast<std::size_t>(h + 1) * static_cast<std::size_t>(cw), -1);
   auto inside = [&](int r, int c) {
-    return r >= 0 && c >= 0 && r < h && c < w && mask[static_cast<std::size_t>(r * w + c)] != 0;
+    return r >= 0 && c >= 0 && r < h && c < w && mask[At(r, c, w)] != 0;
   };
   for (int r = 0; r < h; ++r) {
     for (int c = 0; c < w; ++c) {
       if (!inside(r, c)) continue;
-      if (!inside(r - 1, c)) out[static_cast<std::size_t>(r * cw + c)] = 0;      // top: TL -> TR
-      if (!inside(r, c + 1)) out[static_cast<std::size_t>(r * cw + c + 1)] = 1;  // right: TR -> BR
-      if (!inside(r + 1, c))
-        out[static_cast<std::size_t>((r + 1) * cw + c + 1)] = 2;  // bottom: BR -> BL
-      if (!inside(r, c - 1)) out[static_cast<std::size_t>((r + 1) * cw + c)] = 3;  // left: BL -> TL
+      if (!inside(r - 1, c)) out[At(r, c, cw)] = 0;          // top: TL -> TR
+      if (!inside(r, c + 1)) out[At(r, c + 1, cw)] = 1;      // right: TR -> BR
+      if (!inside(r + 1, c)) out[At(r + 1, c + 1, cw)] = 2;  // bottom: BR -> BL
+      if (!inside(r, c - 1)) out[At(r + 1, c, cw)] = 3;      // left: BL -> TL
     }
   }
   constexpr int kDu[4] = {1, 0, -1, 0};
@@ -149,8 +153,8 @@ std::vector<Loop> TraceLoops(const std::vector<std::uint8_t>& mask, int h, int w
     int v = static_cast<int>(start / static_cast<std::size_t>(cw));
     int prev_dir = -1;
     while (true) {
-      const std::size_t idx = static_cast<std::size_t>(v * cw + u);
-      const int dir = out[idx];
+      const std::size_t idx = At(v, u, cw);
+      const int dir = out[idx] < 0 ? -1 : static_cast<int>(static_cast<std::uint8_t>(out[idx]));
       if (dir < 0) break;  // Back at the start (its edge already consumed).
       out[idx] = -1;
       if (dir != prev_dir) loop.push_back({u, v});
@@ -275,11 +279,11 @@ RoomCrop CropLargestPiece(std::int32_t label, const RoomCells& rc, const LabelIm
       crop.largest = i;
     }
   }
-  crop.mask.assign(static_cast<std::size_t>(h * w), 0);
+  crop.mask.assign(static_cast<std::size_t>(h) * static_cast<std::size_t>(w), 0);
   for (int r = 0; r < h; ++r) {
     const int* cr = crop.components.ptr<int>(r);
     for (int c = 0; c < w; ++c) {
-      if (cr[c] == crop.largest) crop.mask[static_cast<std::size_t>(r * w + c)] = 1;
+      if (cr[c] == crop.largest) crop.mask[At(r, c, w)] = 1;
     }
   }
   return crop;

@@ -75,7 +75,7 @@ json SummaryJson(const MetricSummary& s, const std::string& agent) {
 }
 
 // Text centred on `at` on a white box, legible over any map.
-void LabelBox(cv::Mat& img, const std::string& text, cv::Point2d at, cv::Scalar colour) {
+void LabelBox(cv::Mat& img, const std::string& text, cv::Point2d at, const cv::Scalar& colour) {
   constexpr double kScale = 0.5;
   int baseline = 0;
   const cv::Size sz = cv::getTextSize(text, cv::FONT_HERSHEY_SIMPLEX, kScale, 1, &baseline);
@@ -203,7 +203,7 @@ Status DrawTrajectory(const EpisodeResult& r, const Scene& scene,
     cv::line(img, ipx(r.trajectory[i - 1].position()), ipx(r.trajectory[i].position()),
              cv::Scalar(30, 30, 220), 2, cv::LINE_AA, 4);
   }
-  auto pose_marker = [&](const Pose2& p, cv::Scalar colour) {
+  auto pose_marker = [&](const Pose2& p, const cv::Scalar& colour) {
     const cv::Point c = ipx(p.position());
     cv::circle(img, c, static_cast<int>(0.18 * scale * 16), colour, -1, cv::LINE_AA, 4);
     const Point2 tip{p.x + 0.4 * std::cos(p.yaw), p.y + 0.4 * std::sin(p.yaw)};

@@ -49,8 +49,8 @@ struct LocalFrame {
 };
 
 LocalFrame FrameOf(const Box2& box, int facing) {
-  static const Point2 F[4] = {{1, 0}, {0, 1}, {-1, 0}, {0, -1}};
-  const Point2 f = F[facing & 3];
+  static const Point2 kFacing[4] = {{1, 0}, {0, 1}, {-1, 0}, {0, -1}};
+  const Point2 f = kFacing[facing & 3];
   const Point2 u{f.y, -f.x};
   Point2 o;
   switch (facing & 3) {
@@ -68,14 +68,14 @@ LocalFrame FrameOf(const Box2& box, int facing) {
       break;
   }
   // u must point along the box from the chosen corner.
-  return {o, u * (u.x + u.y < 0 ? 1.0 : 1.0), f};
+  return {o, u, f};
 }
 
-void AddRect(std::vector<Prim>& out, const LocalFrame& L, double a0, double b0, double a1,
+void AddRect(std::vector<Prim>& out, const LocalFrame& frame, double a0, double b0, double a1,
              double b1, bool fill = false) {
   Prim p;
   p.kind = Prim::kPoly;
-  p.pts = {L(a0, b0), L(a1, b0), L(a1, b1), L(a0, b1)};
+  p.pts = {frame(a0, b0), frame(a1, b0), frame(a1, b1), frame(a0, b1)};
   p.fill = fill;
   out.push_back(p);
 }
@@ -93,24 +93,24 @@ void AddCircle(std::vector<Prim>& out, Point2 c, double r, bool fill = false) {
   p.fill = fill;
   out.push_back(p);
 }
-void AddEllipse(std::vector<Prim>& out, const LocalFrame& L, double ca, double cb, double ra,
+void AddEllipse(std::vector<Prim>& out, const LocalFrame& frame, double ca, double cb, double ra,
                 double rb) {
   Prim p;
   p.kind = Prim::kPoly;
   for (int i = 0; i < 24; ++i) {
     const double t = 2 * kPi * i / 24;
-    p.pts.push_back(L(ca + ra * std::cos(t), cb + rb * std::sin(t)));
+    p.pts.push_back(frame(ca + ra * std::cos(t), cb + rb * std::sin(t)));
   }
   out.push_back(p);
 }
 
 void AddSymbol(std::vector<Prim>& out, const std::string& sym, const Box2& box, int facing) {
-  const LocalFrame L = FrameOf(box, facing);
+  const LocalFrame frame = FrameOf(box, facing);
   const bool x_facing = facing % 2 == 0;
   const double w = x_facing ? box.max.y - box.min.y : box.max.x - box.min.x;  // Along the wall.
   const double d = x_facing ? box.max.x - box.min.x : box.max.y - box.min.y;  // Depth.
   if (sym == "plant") {
-    const Point2 c = L(w / 2, d / 2);
+    const Point2 c = frame(w / 2, d / 2);
     const double r = std::min(w, d) / 2;
     AddCircle(out, c, r);
     AddCircle(out, c, r * 0.25);
@@ -121,77 +121,77 @@ void AddSymbol(std::vector<Prim>& out, const std::string& sym, const Box2& box, 
     }
     return;
   }
-  AddRect(out, L, 0, 0, w, d, true);
+  AddRect(out, frame, 0, 0, w, d, true);
   if (sym == "bed") {
     if (w >= 1.2) {
-      AddRect(out, L, 0.1, 0.08, w / 2 - 0.05, 0.38);
-      AddRect(out, L, w / 2 + 0.05, 0.08, w - 0.1, 0.38);
+      AddRect(out, frame, 0.1, 0.08, w / 2 - 0.05, 0.38);
+      AddRect(out, frame, w / 2 + 0.05, 0.08, w - 0.1, 0.38);
     } else {
-      AddRect(out, L, 0.1, 0.08, w - 0.1, 0.38);
+      AddRect(out, frame, 0.1, 0.08, w - 0.1, 0.38);
     }
-    AddLine(out, L(0, 0.55), L(w, 0.55));
-    AddLine(out, L(w, 0.9), L(w - 0.35, 0.55));
+    AddLine(out, frame(0, 0.55), frame(w, 0.55));
+    AddLine(out, frame(w, 0.9), frame(w - 0.35, 0.55));
   } else if (sym == "nightstand") {
-    AddCircle(out, L(w / 2, d / 2), std::min(w, d) * 0.25);
+    AddCircle(out, frame(w / 2, d / 2), std::min(w, d) * 0.25);
   } else if (sym == "wardrobe") {
-    AddLine(out, L(0, d / 2), L(w, d / 2));
+    AddLine(out, frame(0, d / 2), frame(w, d / 2));
     for (double a = 0.15; a < w - 0.05; a += 0.15)
-      AddLine(out, L(a - 0.05, d / 2 - 0.12), L(a + 0.05, d / 2 + 0.12));
+      AddLine(out, frame(a - 0.05, d / 2 - 0.12), frame(a + 0.05, d / 2 + 0.12));
   } else if (sym == "toilet") {
-    AddRect(out, L, 0.02, 0.0, w - 0.02, 0.18);
-    AddEllipse(out, L, w / 2, 0.18 + (d - 0.18) / 2, w / 2 - 0.03, (d - 0.18) / 2 - 0.01);
-    AddEllipse(out, L, w / 2, 0.18 + (d - 0.18) / 2, w / 2 - 0.09, (d - 0.18) / 2 - 0.07);
+    AddRect(out, frame, 0.02, 0.0, w - 0.02, 0.18);
+    AddEllipse(out, frame, w / 2, 0.18 + (d - 0.18) / 2, w / 2 - 0.03, (d - 0.18) / 2 - 0.01);
+    AddEllipse(out, frame, w / 2, 0.18 + (d - 0.18) / 2, w / 2 - 0.09, (d - 0.18) / 2 - 0.07);
   } else if (sym == "sink") {
-    AddEllipse(out, L, w / 2, d / 2 + 0.03, w / 2 - 0.08, d / 2 - 0.1);
-    AddCircle(out, L(w / 2, d / 2 + 0.03), 0.025);
-    AddLine(out, L(w / 2, 0.02), L(w / 2, 0.1));
+    AddEllipse(out, frame, w / 2, d / 2 + 0.03, w / 2 - 0.08, d / 2 - 0.1);
+    AddCircle(out, frame(w / 2, d / 2 + 0.03), 0.025);
+    AddLine(out, frame(w / 2, 0.02), frame(w / 2, 0.1));
   } else if (sym == "bathtub") {
-    AddRect(out, L, 0.08, 0.08, w - 0.08, d - 0.08);
-    AddCircle(out, L(w - 0.2, d / 2), 0.035);
+    AddRect(out, frame, 0.08, 0.08, w - 0.08, d - 0.08);
+    AddCircle(out, frame(w - 0.2, d / 2), 0.035);
   } else if (sym == "shower") {
-    AddLine(out, L(0, 0), L(w, d));
-    AddLine(out, L(w, 0), L(0, d));
-    AddCircle(out, L(w / 2, d / 2), 0.05);
+    AddLine(out, frame(0, 0), frame(w, d));
+    AddLine(out, frame(w, 0), frame(0, d));
+    AddCircle(out, frame(w / 2, d / 2), 0.05);
   } else if (sym == "counter") {
-    AddRect(out, L, w / 2 - 0.4, 0.1, w / 2 - 0.02, d - 0.12);
-    AddRect(out, L, w / 2 + 0.02, 0.1, w / 2 + 0.4, d - 0.12);
-    AddCircle(out, L(w / 2, 0.06), 0.025);
+    AddRect(out, frame, w / 2 - 0.4, 0.1, w / 2 - 0.02, d - 0.12);
+    AddRect(out, frame, w / 2 + 0.02, 0.1, w / 2 + 0.4, d - 0.12);
+    AddCircle(out, frame(w / 2, 0.06), 0.025);
   } else if (sym == "stove") {
     for (double a : {0.3, 0.7}) {
-      for (double b : {0.3, 0.7}) AddCircle(out, L(w * a, d * b), std::min(w, d) * 0.14);
+      for (double b : {0.3, 0.7}) AddCircle(out, frame(w * a, d * b), std::min(w, d) * 0.14);
     }
   } else if (sym == "fridge") {
-    AddLine(out, L(0, d - 0.1), L(w, d - 0.1));
-    AddLine(out, L(0, 0), L(w, d - 0.1));
-    AddLine(out, L(w, 0), L(0, d - 0.1));
+    AddLine(out, frame(0, d - 0.1), frame(w, d - 0.1));
+    AddLine(out, frame(0, 0), frame(w, d - 0.1));
+    AddLine(out, frame(w, 0), frame(0, d - 0.1));
   } else if (sym == "couch" || sym == "armchair") {
-    AddRect(out, L, 0, 0, w, 0.22);
-    AddRect(out, L, 0, 0, 0.18, d);
-    AddRect(out, L, w - 0.18, 0, w, d);
+    AddRect(out, frame, 0, 0, w, 0.22);
+    AddRect(out, frame, 0, 0, 0.18, d);
+    AddRect(out, frame, w - 0.18, 0, w, d);
     if (sym == "couch") {
-      AddLine(out, L(w / 2, 0.22), L(w / 2, d));
+      AddLine(out, frame(w / 2, 0.22), frame(w / 2, d));
     }
   } else if (sym == "chair") {
-    AddRect(out, L, 0, 0, w, 0.09, true);
-    AddRect(out, L, 0.05, 0.09, w - 0.05, d - 0.03);
+    AddRect(out, frame, 0, 0, w, 0.09, true);
+    AddRect(out, frame, 0.05, 0.09, w - 0.05, d - 0.03);
   } else if (sym == "table") {
-    AddRect(out, L, 0.05, 0.05, w - 0.05, d - 0.05);
+    AddRect(out, frame, 0.05, 0.05, w - 0.05, d - 0.05);
   } else if (sym == "tv") {
-    AddRect(out, L, 0.05, 0.04, w - 0.05, 0.12, true);
-    AddLine(out, L(w / 2 - 0.15, 0.12), L(w / 2 + 0.15, 0.12));
-    AddLine(out, L(w / 2, 0.12), L(w / 2, d - 0.08));
-    AddLine(out, L(w / 2 - 0.2, d - 0.08), L(w / 2 + 0.2, d - 0.08));
+    AddRect(out, frame, 0.05, 0.04, w - 0.05, 0.12, true);
+    AddLine(out, frame(w / 2 - 0.15, 0.12), frame(w / 2 + 0.15, 0.12));
+    AddLine(out, frame(w / 2, 0.12), frame(w / 2, d - 0.08));
+    AddLine(out, frame(w / 2 - 0.2, d - 0.08), frame(w / 2 + 0.2, d - 0.08));
   } else if (sym == "desk") {
-    AddRect(out, L, w / 2 - 0.3, 0.05, w / 2 + 0.3, 0.12, true);
-    AddRect(out, L, w / 2 - 0.22, 0.3, w / 2 + 0.22, 0.45);
+    AddRect(out, frame, w / 2 - 0.3, 0.05, w / 2 + 0.3, 0.12, true);
+    AddRect(out, frame, w / 2 - 0.22, 0.3, w / 2 + 0.22, 0.45);
   } else if (sym == "bookshelf") {
-    for (double a = 0.3; a < w - 0.05; a += 0.3) AddLine(out, L(a, 0), L(a, d));
-    AddLine(out, L(0, d / 2), L(w, d / 2));
+    for (double a = 0.3; a < w - 0.05; a += 0.3) AddLine(out, frame(a, 0), frame(a, d));
+    AddLine(out, frame(0, d / 2), frame(w, d / 2));
   } else if (sym == "cabinet") {
-    AddLine(out, L(0, d - 0.05), L(w, d - 0.05));
-    AddLine(out, L(w / 2, 0), L(w / 2, d - 0.05));
-    AddLine(out, L(w / 2 - 0.08, d - 0.12), L(w / 2 - 0.08, d - 0.2));
-    AddLine(out, L(w / 2 + 0.08, d - 0.12), L(w / 2 + 0.08, d - 0.2));
+    AddLine(out, frame(0, d - 0.05), frame(w, d - 0.05));
+    AddLine(out, frame(w / 2, 0), frame(w / 2, d - 0.05));
+    AddLine(out, frame(w / 2 - 0.08, d - 0.12), frame(w / 2 - 0.08, d - 0.2));
+    AddLine(out, frame(w / 2 + 0.08, d - 0.12), frame(w / 2 + 0.08, d - 0.2));
   }
 }
 

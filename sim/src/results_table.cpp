@@ -268,7 +268,7 @@ void PlotRows(cv::Mat& img, const std::vector<Row>& rows, cv::Rect area) {
 }
 
 void Text(cv::Mat& img, const std::string& text, cv::Point org, double scale = 0.5,
-          cv::Scalar colour = cv::Scalar(0, 0, 0)) {
+          const cv::Scalar& colour = cv::Scalar(0, 0, 0)) {
   cv::putText(img, text, org, cv::FONT_HERSHEY_SIMPLEX, scale, colour, 1, cv::LINE_AA);
 }
 

@@ -51,6 +51,7 @@ std::string ToString(const Error& error);
 Error WithContext(Error error, std::string_view context);
 
 template <typename T>
+// NOLINTNEXTLINE(bugprone-exception-escape): its implicit assignments throw only where T's do.
 class [[nodiscard]] Result {
   static_assert(!std::is_same_v<std::remove_cv_t<T>, Error>, "Result<Error> is not allowed");
 
