@@ -1204,8 +1204,9 @@ int Main(int argc, char** argv) {
         auto it = run_of.find(key);
         if (it == run_of.end()) {
           it = run_of.emplace(key, runs.size()).first;
-          runs.push_back(
-              Run{.input = e.input, .method = method, .label = set + "/" + method + " " + e.name});
+          std::string label = set;
+          label.append("/").append(method).append(" ").append(e.name);
+          runs.push_back(Run{.input = e.input, .method = method, .label = std::move(label)});
         }
         Run& run = runs[it->second];
         Row row{.set = set,
