@@ -197,6 +197,7 @@ Status Validate(const NavigatorConfig& c) {
   RN_RETURN_IF_ERROR(Validate(c.path_follow));
   if (c.control == ControlMode::kContinuous) RN_RETURN_IF_ERROR(Validate(c.tracker));
   RN_RETURN_IF_ERROR(Validate(c.smoothing));
+  RN_RETURN_IF_ERROR(Validate(c.waypoint_approach));
   if (c.replan_period_steps < 1) return bad("replan_period_steps", c.replan_period_steps);
   if (!(c.off_path_m > 0.0)) return bad("off_path_m", c.off_path_m);
   if (!(c.waypoint_lookahead_m > 0.0)) return bad("waypoint_lookahead_m", c.waypoint_lookahead_m);
@@ -227,6 +228,7 @@ struct Navigator::Impl {
   CostMap cost;
   std::uint64_t cost_revision = std::numeric_limits<std::uint64_t>::max();
   BinaryMask reachable;
+  BinaryMask walls;                // The static map's occupied cells, in the map's frame.
   double reachable_relax_m = 0.0;  // The relaxation `reachable` was computed with.
   GlobalPlanner planner;
   VfhStar vfh;
@@ -274,6 +276,9 @@ struct Navigator::Impl {
     std::vector<Point2> sightings;    // Back-projected detections not yet confirmed.
     std::vector<Point2> tried_sides;  // Approach points that left the target out of reach.
     std::optional<Point2> side_goal;  // The current approach from another side.
+    // Approach points around a waypoint without a reachable cell near it: tried, and current.
+    std::vector<Point2> waypoint_sides;
+    std::optional<Point2> waypoint_side;
   };
   EpisodeState episode;
   PlanState plan;
@@ -289,7 +294,14 @@ struct Navigator::Impl {
         vfh(config.vfh),
         tracker(config.tracker, config.vfh),
         candidates(std::move(cand)),
-        category(ToLower(cat)) {}
+        category(ToLower(cat)) {
+    // Before any frame, the occupied cells are the static map's walls.
+    const GridFrame& f = map.frame();
+    walls = BinaryMask(f.rows, f.cols, 0);
+    for (int r = 0; r < f.rows; ++r) {
+      for (int c = 0; c < f.cols; ++c) walls.at(r, c) = map.IsOccupied({r, c}) ? 1 : 0;
+    }
+  }
 
   StepResult Step(const Observation& obs);
 
@@ -333,6 +345,8 @@ struct Navigator::Impl {
   Verdict GoalStep(StepContext& s);
   GoalChoice StandoffGoal(StepContext& s);
   GoalChoice RelocateGoal(StepContext& s, Point2 raw);
+  std::optional<Point2> WaypointApproach(Point2 robot, Point2 raw) const;
+  std::optional<Point2> WaypointSide();
   Verdict OnGoal(StepContext& s, Point2 raw, Point2 goal);
   Verdict NextCandidateOrGiveUp(StepContext& s, const char* note);
 
@@ -1100,6 +1114,8 @@ Navigator::Impl::Verdict Navigator::Impl::ScanStep(StepContext& s) {
     s.r.debug.note = "scan " + std::to_string(verify.scan_turns) + "/" + std::to_string(turns);
     return Emit(s, Action::kTurnLeft);
   }
+  // Around an unreachable waypoint, another side may show what this one did not.
+  if (verify.waypoint_side && WaypointSide()) return std::nullopt;
   if (NextCandidate(s.obs.step)) return std::nullopt;
   return Finish(s, NavStatus::kFailed, FailureReason::kTargetNotFound,
                 "'" + category + "' not seen after the 360-degree scan at candidate " +
@@ -1153,6 +1169,13 @@ Navigator::Impl::GoalChoice Navigator::Impl::RelocateGoal(StepContext& s, Point2
   }
   const RecoveryConfig& rc = config.recovery;
   ++plan.unreachable_count;
+  const bool waypoint_goal = episode.phase != NavPhase::kApproachTarget;
+  if (plan.unreachable_count >= rc.max_unreachable_replans && waypoint_goal) {
+    if (std::optional<Point2> side = WaypointSide()) {
+      s.r.debug.note = "waypoint unreachable: another side";
+      return {.goal = side};
+    }
+  }
   if (plan.unreachable_count >= rc.max_unreachable_replans &&
       recovery.rounds_without_progress < rc.max_rounds) {
     // Marks from a collision or a misread frame may have sealed the robot in: recover (clear
@@ -1243,12 +1266,44 @@ Navigator::Impl::Verdict Navigator::Impl::OnGoal(StepContext& s, Point2 raw, Poi
   return Emit(s, d.action);
 }
 
+// The approach point of the candidate's waypoint (approach.hpp), chosen again every step (the
+// map changes what is reachable and what the robot has seen); nullopt: relocate the waypoint.
+std::optional<Point2> Navigator::Impl::WaypointApproach(Point2 robot, Point2 raw) const {
+  const WaypointApproachConfig& wa = config.waypoint_approach;
+  if (!wa.enabled || config.paper_mode) return std::nullopt;
+  return ApproachWaypoint(cost, reachable, walls, robot, raw, episode.goal, wa);
+}
+
+// A waypoint without a reachable cell near it: the next approach point around it, on another
+// side than those tried (approach.hpp), or nullopt when none is left.
+std::optional<Point2> Navigator::Impl::WaypointSide() {
+  const SideRetryConfig& sr = config.verification.side_retry;
+  if (config.paper_mode || static_cast<int>(verify.waypoint_sides.size()) >= sr.max_retries)
+    return std::nullopt;
+  const Point2 waypoint = candidates[static_cast<std::size_t>(episode.candidate_index)].position;
+  std::optional<Point2> side =
+      WaypointFromAnotherSide(cost, reachable, walls, waypoint, verify.waypoint_sides, sr);
+  if (!side) return std::nullopt;
+  verify.waypoint_sides.push_back(*side);
+  verify.waypoint_side = side;
+  episode.phase = NavPhase::kNavigate;
+  episode.goal.reset();
+  verify.scan_turns = 0;
+  ResetNavigation();
+  return side;
+}
+
 Navigator::Impl::Verdict Navigator::Impl::GoalStep(StepContext& s) {
   Point2 raw = candidates[static_cast<std::size_t>(episode.candidate_index)].position;
   if (episode.phase == NavPhase::kApproachTarget && verify.target) {
     GoalChoice standoff = StandoffGoal(s);
     if (!standoff.goal) return standoff.verdict;
     raw = *standoff.goal;
+  } else if (verify.waypoint_side) {
+    raw = *verify.waypoint_side;
+  } else if (std::optional<Point2> approach = WaypointApproach(s.pose.position(), raw)) {
+    plan.unreachable_count = 0;
+    return OnGoal(s, *approach, *approach);
   }
   GoalChoice g = RelocateGoal(s, raw);
   if (!g.goal) return g.verdict;

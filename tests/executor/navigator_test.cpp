@@ -357,3 +357,43 @@ TEST(Navigator, DetectsATargetOnTheWay) {
 
 }  // namespace
 }  // namespace reasonnavi::executor
+
+namespace reasonnavi::executor {
+namespace {
+
+// The waypoint lies inside a large table (furniture, not in the plan) that leaves no reachable
+// cell within 2 m of it (the relocation radius; the sides are 2.3 m away): the robot looks from one
+// side of the table, then from another, before it gives up on the candidate. Without side retries
+// it ends unreachable.
+TEST(Navigator, AnUnreachableWaypointIsTriedFromOtherSides) {
+  OccupancyGrid truth = TwoRooms();
+  FillBox(truth, {{5.9, 0.9}, {10.0, 5.1}}, CellState::kOccupied);
+  const Point2 waypoint{8.0, 3.0};
+  auto run = [&](int retries) {
+    GridWorld world(truth, {}, kStart);
+    NavigatorConfig config;
+    config.verification.side_retry.max_retries = retries;
+    auto nav = Navigator::Create(TwoRooms(), {{.position = waypoint}}, "bed", config);
+    EXPECT_TRUE(nav.has_value());
+    return RunEpisode(world, *nav, "bed");
+  };
+  const Episode sides = run(2);
+  EXPECT_EQ(sides.last.status, NavStatus::kFailed);
+  EXPECT_EQ(sides.last.reason, FailureReason::kTargetNotFound) << sides.last.message;
+  std::vector<Point2> scanned_at;  // The goal of each 360-degree scan.
+  for (std::size_t i = 1; i < sides.results.size(); ++i) {
+    const StepDebug& d = sides.results[i].debug;
+    if (d.phase == NavPhase::kVerifyScan && sides.results[i - 1].debug.phase != d.phase) {
+      scanned_at.push_back(d.goal);
+    }
+  }
+  ASSERT_EQ(scanned_at.size(), 2u);
+  EXPECT_GT(Distance(scanned_at[0], scanned_at[1]), 1.0);
+  for (const Point2& q : scanned_at) EXPECT_LE(Distance(q, waypoint), 2.5);
+  const Episode none = run(0);
+  EXPECT_EQ(none.last.status, NavStatus::kFailed);
+  EXPECT_EQ(none.last.reason, FailureReason::kGoalUnreachable) << none.last.message;
+}
+
+}  // namespace
+}  // namespace reasonnavi::executor

@@ -133,7 +133,9 @@ struct NavigatorConfig {
   VerificationConfig verification;
   RecoveryConfig recovery;
   PathFollowConfig path_follow;
-  SmoothingConfig smoothing;           // Line-of-sight following (path_smoothing.hpp).
+  SmoothingConfig smoothing;  // Line-of-sight following (path_smoothing.hpp).
+  // Beyond the paper (off in paper mode): where to stand for a waypoint (approach.hpp).
+  WaypointApproachConfig waypoint_approach;
   int replan_period_steps = 8;         // T.
   double off_path_m = 0.5;             // Replan when farther than this from the path [m].
   double waypoint_lookahead_m = 0.75;  // d0.
