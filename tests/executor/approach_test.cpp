@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <optional>
+#include <utility>
 
 #include "grid_world.hpp"
 
@@ -74,16 +76,22 @@ BinaryMask WallsOf(const OccupancyGrid& g) {
 }
 
 constexpr Point2 kRobot{5.0, 1.4};
+constexpr Box2 kTv{{2.45, 0.9}, {2.85, 3.0}};  // Against the wall right by the near door.
+
+// The cost map of the plan with `object` filled in: seen by the robot, not a wall of the plan.
+CostMap SeenCost(Box2 object) {
+  OccupancyGrid seen = TwoDoors();
+  FillBox(seen, object, CellState::kOccupied);
+  auto cost = CostMap::Compute(seen);
+  EXPECT_TRUE(cost.has_value());
+  return cost ? std::move(*cost) : CostMap{};
+}
 
 TEST(ApproachWaypoint, AnObjectBlockingTheNearDoorIsApproachedThroughIt) {
   const OccupancyGrid plan = TwoDoors();
-  OccupancyGrid seen = plan;
-  // A TV against the wall right by the near door, seen by the robot (not a wall of the plan):
-  // the robot cannot pass it, and the waypoint lies inside it.
-  FillBox(seen, {{2.45, 0.9}, {2.85, 3.0}}, CellState::kOccupied);
+  // The TV: the robot cannot pass it, and the waypoint lies inside it.
   const Point2 waypoint{2.65, 1.45};
-  auto cost = CostMap::Compute(seen);
-  ASSERT_TRUE(cost.has_value());
+  const std::optional<CostMap> cost = SeenCost(kTv);
   const BinaryMask reachable = cost->ReachableMask(kRobot);
   const WaypointApproachConfig config;
   auto a = ApproachWaypoint(*cost, reachable, WallsOf(plan), kRobot, waypoint, {}, config);
@@ -129,10 +137,7 @@ TEST(ApproachWaypoint, AReachableWaypointIsKeptAndNoCellBehindAWallIsTaken) {
 
 TEST(ApproachWaypoint, KeepsTheCurrentChoiceWithinTheHysteresis) {
   const OccupancyGrid plan = TwoDoors();
-  OccupancyGrid seen = plan;
-  FillBox(seen, {{2.45, 0.9}, {2.85, 3.0}}, CellState::kOccupied);
-  auto cost = CostMap::Compute(seen);
-  ASSERT_TRUE(cost.has_value());
+  const std::optional<CostMap> cost = SeenCost(kTv);
   const BinaryMask reachable = cost->ReachableMask(kRobot);
   const BinaryMask walls = WallsOf(plan);
   const Point2 waypoint{2.65, 1.45};
@@ -154,12 +159,9 @@ TEST(ApproachWaypoint, KeepsTheCurrentChoiceWithinTheHysteresis) {
 
 TEST(WaypointFromAnotherSide, SidesSeeTheWaypointAndAvoidTheTriedOnes) {
   const OccupancyGrid plan = TwoDoors();
-  OccupancyGrid seen = plan;
-  // A large table around the waypoint: no reachable cell within 1.5 m of it.
-  FillBox(seen, {{3.6, 1.6}, {5.4, 4.4}}, CellState::kOccupied);
+  // A large table around the waypoint: no reachable cell within 1.1 m of it.
+  const std::optional<CostMap> cost = SeenCost({{3.6, 1.6}, {5.4, 4.4}});
   const Point2 waypoint{4.5, 3.0};
-  auto cost = CostMap::Compute(seen);
-  ASSERT_TRUE(cost.has_value());
   const BinaryMask reachable = cost->ReachableMask({5.0, 0.8});
   const BinaryMask walls = WallsOf(plan);
   const SideRetryConfig config;
