@@ -6,6 +6,11 @@
 #include <fstream>
 #include <vector>
 
+#if defined(__x86_64__)
+#include <cpuid.h>
+#include <immintrin.h>
+#endif
+
 namespace reasonnavi {
 namespace {
 
@@ -21,6 +26,66 @@ constexpr std::array<std::uint32_t, 64> kRoundConstants = {
 
 constexpr std::uint32_t RotateRight(std::uint32_t x, int n) { return (x >> n) | (x << (32 - n)); }
 
+#if defined(__x86_64__)
+// True if the CPU has the SHA extensions (and the SSSE3/SSE4.1 shuffles the rounds use).
+bool HasShaExtensions() {
+  unsigned a = 0;
+  unsigned b = 0;
+  unsigned c = 0;
+  unsigned d = 0;
+  if (__get_cpuid(1, &a, &b, &c, &d) == 0) return false;
+  const bool ssse3_sse41 = (c & (1U << 9)) != 0 && (c & (1U << 19)) != 0;
+  if (__get_cpuid_count(7, 0, &a, &b, &c, &d) == 0) return false;
+  return ssse3_sse41 && (b & (1U << 29)) != 0;
+}
+
+const bool kHasShaExtensions = HasShaExtensions();
+
+// `blocks` 64-byte blocks compressed into `state` with the x86 SHA extensions: the same
+// function as Sha256::Compress, about five times faster. Four rounds per step: sha256rnds2 does
+// two rounds on the state split as ABEF/CDGH, sha256msg1/msg2 extend the message schedule.
+__attribute__((target("sha,ssse3,sse4.1"))) void CompressShaExtensions(
+    std::array<std::uint32_t, 8>& state, const std::uint8_t* data, std::size_t blocks) {
+  const __m128i byte_swap = _mm_set_epi64x(0x0c0d0e0f08090a0bULL, 0x0405060700010203ULL);
+  // NOLINTBEGIN(cppcoreguidelines-pro-type-reinterpret-cast): unaligned SIMD loads and stores.
+  __m128i tmp = _mm_shuffle_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(&state[0])),
+                                  0xB1);  // CDAB
+  __m128i state1 = _mm_shuffle_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(&state[4])),
+                                     0x1B);          // EFGH
+  __m128i state0 = _mm_alignr_epi8(tmp, state1, 8);  // ABEF
+  state1 = _mm_blend_epi16(state1, tmp, 0xF0);       // CDGH
+  for (std::size_t block = 0; block < blocks; ++block, data += 64) {
+    const __m128i abef = state0;
+    const __m128i cdgh = state1;
+    __m128i w[4];  // w[j % 4]: schedule words 4j .. 4j + 3.
+    for (std::size_t j = 0; j < 16; ++j) {
+      if (j < 4) {
+        w[j] = _mm_shuffle_epi8(_mm_loadu_si128(reinterpret_cast<const __m128i*>(data + 16 * j)),
+                                byte_swap);
+      } else {
+        const __m128i w7 = _mm_alignr_epi8(w[(j + 3) % 4], w[(j + 2) % 4], 4);
+        w[j % 4] = _mm_sha256msg2_epu32(
+            _mm_add_epi32(_mm_sha256msg1_epu32(w[j % 4], w[(j + 1) % 4]), w7), w[(j + 3) % 4]);
+      }
+      __m128i msg = _mm_add_epi32(
+          w[j % 4], _mm_loadu_si128(reinterpret_cast<const __m128i*>(&kRoundConstants[4 * j])));
+      state1 = _mm_sha256rnds2_epu32(state1, state0, msg);
+      msg = _mm_shuffle_epi32(msg, 0x0E);
+      state0 = _mm_sha256rnds2_epu32(state0, state1, msg);
+    }
+    state0 = _mm_add_epi32(state0, abef);
+    state1 = _mm_add_epi32(state1, cdgh);
+  }
+  tmp = _mm_shuffle_epi32(state0, 0x1B);        // FEBA
+  state1 = _mm_shuffle_epi32(state1, 0xB1);     // DCHG
+  state0 = _mm_blend_epi16(tmp, state1, 0xF0);  // A B C D in memory order
+  state1 = _mm_alignr_epi8(state1, tmp, 8);     // E F G H in memory order
+  _mm_storeu_si128(reinterpret_cast<__m128i*>(&state[0]), state0);
+  _mm_storeu_si128(reinterpret_cast<__m128i*>(&state[4]), state1);
+  // NOLINTEND(cppcoreguidelines-pro-type-reinterpret-cast)
+}
+#endif
+
 }  // namespace
 
 Sha256::Sha256()
@@ -28,6 +93,12 @@ Sha256::Sha256()
              0x510e527f, 0x9b05688c, 0x1f83d9ab, 0x5be0cd19} {}
 
 void Sha256::Compress(const std::uint8_t* block) {
+#if defined(__x86_64__)
+  if (kHasShaExtensions) {
+    CompressShaExtensions(state_, block, 1);
+    return;
+  }
+#endif
   std::array<std::uint32_t, 64> w{};
   for (std::size_t i = 0; i < 16; ++i) {
     w[i] = (std::uint32_t{block[4 * i]} << 24) | (std::uint32_t{block[4 * i + 1]} << 16) |
@@ -76,6 +147,13 @@ void Sha256::Update(std::span<const std::uint8_t> bytes) {
     Compress(buffer_.data());
     buffered_ = 0;
   }
+#if defined(__x86_64__)
+  if (kHasShaExtensions && i + 64 <= bytes.size()) {
+    const std::size_t blocks = (bytes.size() - i) / 64;
+    CompressShaExtensions(state_, bytes.data() + i, blocks);
+    i += 64 * blocks;
+  }
+#endif
   for (; i + 64 <= bytes.size(); i += 64) Compress(bytes.data() + i);
   while (i < bytes.size()) buffer_[buffered_++] = bytes[i++];
 }

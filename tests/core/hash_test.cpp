@@ -2,8 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdint>
 #include <fstream>
+#include <span>
 #include <string>
+#include <vector>
 
 #include "test_data.hpp"
 
@@ -26,6 +30,25 @@ TEST(Sha256, IncrementalUpdatesMatchOneShot) {
   for (std::size_t i = 0; i < text.size(); i += 37)
     hasher.Update(std::string_view(text).substr(i, 37));
   EXPECT_EQ(ToHex(hasher.Finish()), Sha256Hex(text));
+}
+
+// Bytes that differ from block to block, hashed in one call (many blocks at once) and in
+// chunks of 1 to 97 bytes (blocks completed through the buffer); digests from Python's hashlib.
+TEST(Sha256, MultiBlockInputMatchesReferenceDigest) {
+  std::vector<std::uint8_t> bytes(100003);
+  for (std::size_t i = 0; i < bytes.size(); ++i) {
+    bytes[i] = static_cast<std::uint8_t>(i * 31 + 7 + (i >> 8));
+  }
+  const std::string expected = "d79df4ab21ad1b379a1137f9096619fcaceeb07a9351371dc91e4a2e233d87e7";
+  EXPECT_EQ(Sha256Hex(std::span<const std::uint8_t>(bytes)), expected);
+  Sha256 chunked;
+  std::size_t chunk = 1;
+  for (std::size_t i = 0; i < bytes.size(); i += chunk, chunk = chunk % 97 + 1) {
+    chunked.Update(std::span(bytes).subspan(i, std::min(chunk, bytes.size() - i)));
+  }
+  EXPECT_EQ(ToHex(chunked.Finish()), expected);
+  EXPECT_EQ(Sha256Hex(std::span<const std::uint8_t>(bytes).first(119)),
+            "3d610547d68216dedf7435a4fb6260353911f6b3fd3f18805ddb8be285d726fe");
 }
 
 TEST(Sha256, FileHashMatchesContentAndReportsMissingFile) {
