@@ -213,28 +213,39 @@ cv::Mat ReachableFree(const cv::Mat& free, const cv::Mat& unknown, const MapClea
 // The building envelope: everything the map border cannot reach once obstacles are closed by a
 // disk of `radius` cells (windows, doors and the gaps between the wall hits of a ray fan shut).
 // The close is computed with two distance transforms, so its cost does not grow with `radius`.
-cv::Mat Envelope(const cv::Mat& obstacles, int radius) {
-  cv::Mat not_obstacle;
-  cv::bitwise_not(obstacles, not_obstacle);
+cv::Mat UncroppedEnvelope(const cv::Mat& obstacles, int radius) {
   cv::Mat to_obstacle;
-  cv::distanceTransform(not_obstacle, to_obstacle, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
-  cv::Mat dilated_not = to_obstacle > radius;  // Complement of the dilation.
-  cv::Mat to_dilated;
-  cv::distanceTransform(~dilated_not, to_dilated, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
-  // Closed obstacles: within `radius` of the dilation's complement means eroded away.
-  cv::Mat closed = to_dilated > radius;
-  cv::bitwise_or(closed, obstacles, closed);
-  // Flood the outside from every border cell that is not a closed obstacle.
-  cv::Mat open_space;
-  cv::bitwise_not(closed, open_space);
+  cv::distanceTransform(obstacles == 0, to_obstacle, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
+  const cv::Mat dilated = to_obstacle <= radius;
+  cv::Mat to_outside_dilation;
+  cv::distanceTransform(dilated, to_outside_dilation, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
+  // Closed obstacles: the obstacles, and cells farther than `radius` from the dilation's
+  // complement (not eroded away). Flood the rest from every border cell.
+  cv::Mat open_space = to_outside_dilation <= radius;
+  open_space.setTo(0, obstacles);
   cv::Mat padded;
   cv::copyMakeBorder(open_space, padded, 1, 1, 1, 1, cv::BORDER_CONSTANT, cv::Scalar(kOn));
   cv::Mat fill_mask(padded.rows + 2, padded.cols + 2, CV_8U, cv::Scalar(0));
   cv::floodFill(padded, fill_mask, cv::Point(0, 0), cv::Scalar(0), nullptr, cv::Scalar(0),
                 cv::Scalar(0), 4 | cv::FLOODFILL_MASK_ONLY | (1 << 8));
-  cv::Mat outside = fill_mask(cv::Rect(2, 2, obstacles.cols, obstacles.rows)).clone();
-  cv::Mat envelope;
-  cv::bitwise_not(outside * kOn, envelope);
+  return fill_mask(cv::Rect(2, 2, obstacles.cols, obstacles.rows)) == 0;
+}
+
+// UncroppedEnvelope computed on the obstacles' bounding box grown by radius + 1 cells (clipped
+// to the map), empty elsewhere: the same cells, at the cost of the box. Why: beyond the box no
+// cell is a closed obstacle, so the outside there is connected to the map border and reaches
+// the box's rim, whose cells are farther than `radius` from every obstacle along one axis. The
+// first distance transform sees every obstacle; for the second, the nearest such far cell of a
+// cell in the box is inside the box (clamping a far cell outside onto the box gives a rim
+// cell, far, and no farther away). OpenCV's distance transform takes no zeros beyond the image.
+cv::Mat Envelope(const cv::Mat& obstacles, int radius) {
+  const cv::Rect box = cv::boundingRect(obstacles);
+  cv::Mat envelope(obstacles.size(), CV_8U, cv::Scalar(0));
+  if (box.empty()) return envelope;  // No obstacle: the border reaches every cell.
+  const cv::Rect grown = cv::Rect(box.x - radius - 1, box.y - radius - 1,
+                                  box.width + 2 * radius + 2, box.height + 2 * radius + 2) &
+                         cv::Rect(0, 0, obstacles.cols, obstacles.rows);
+  UncroppedEnvelope(obstacles(grown), radius).copyTo(envelope(grown));
   return envelope;
 }
 
