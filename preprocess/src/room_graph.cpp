@@ -555,6 +555,46 @@ std::vector<CgalPolygon> SimplifyRings(const std::vector<const CgalPolygon*>& ri
   return out;
 }
 
+// visit(g) for every group g of `member_rings` (the rings of each group), the groups with the
+// most rings first. A room with many rings (thousands of clutter specks) shares them with one
+// more thread unless `threads` == 1 or none can be started: the groups are independent and
+// each writes only its own rings, so the result does not depend on the threads. Exceptions
+// from visit (CGAL, allocation) are rethrown on the calling thread.
+template <class Visit>
+void ForEachGroup(const std::vector<std::vector<std::size_t>>& member_rings, int threads,
+                  const Visit& visit) {
+  std::vector<std::size_t> order(member_rings.size());
+  for (std::size_t g = 0; g < order.size(); ++g) order[g] = g;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return member_rings[a].size() > member_rings[b].size();
+  });
+  std::atomic<std::size_t> next{0};
+  auto take = [&] {
+    for (std::size_t i = next.fetch_add(1); i < order.size(); i = next.fetch_add(1)) {
+      visit(order[i]);
+    }
+  };
+  std::size_t rings = 0;
+  for (const auto& members : member_rings) rings += members.size();
+  constexpr std::size_t kSharedRings = 256;  // Below this a thread costs more than it saves.
+  std::future<void> helper;
+  if (threads != 1 && member_rings.size() > 1 && rings >= kSharedRings) {
+    try {
+      helper = std::async(std::launch::async, take);
+    } catch (const std::system_error&) {
+      // No thread: all groups on this one.
+    }
+  }
+  try {
+    take();
+  } catch (...) {
+    next = order.size();  // The helper stops after its current group.
+    if (helper.valid()) helper.wait();
+    throw;
+  }
+  if (helper.valid()) helper.get();
+}
+
 // The outline simplified within simplify_tolerance_m if the result is still a valid room
 // polygon around the label point, else the exact outline.
 //
@@ -591,12 +631,12 @@ CgalPolygonWithHoles ChooseRoomPolygon(const RoomOutline& outline, Point2 label_
     member_rings[group[i]].push_back(i);
   }
   std::vector<CgalPolygon> rings(group.size());
-  for (std::size_t g = 0; g < groups; ++g) {
+  ForEachGroup(member_rings, config.threads, [&](std::size_t g) {
     std::vector<CgalPolygon> simplified = SimplifyRings(members[g], cost, stop);
     for (std::size_t k = 0; k < simplified.size(); ++k) {
-      rings[member_rings[g][k]] = simplified[k];
+      rings[member_rings[g][k]] = std::move(simplified[k]);
     }
-  }
+  });
   CgalPolygonWithHoles simplified(rings[0], rings.begin() + 1, rings.end());
   if (ValidRoomPolygon(simplified, label_point)) return simplified;
   return exact;

@@ -249,6 +249,37 @@ TEST(BuildRoomGraph, SimplificationDoesNotDependOnMemoryLayout) {
   }
 }
 
+TEST(BuildRoomGraph, RingGroupsSharedWithAThreadGiveTheSamePolygon) {
+  // A room with over 256 rings (2x2 pillars every 9 cells, a ragged outer boundary) has its
+  // ring groups simplified on two threads unless threads == 1; the polygons must be the same.
+  const int n = 240;
+  OccupancyGrid grid;
+  grid.frame = GridFrame{.rows = n, .cols = n, .resolution_m = 0.05};
+  grid.cells.assign(grid.frame.size(), CellState::kOccupied);
+  RoomSegmentation seg{.labels = LabelImage(n, n, 0), .room_count = 1};
+  for (int r = 2; r < n - 2; ++r) {
+    for (int c = 2; c < n - 2; ++c) {
+      const bool pillar = r % 9 < 2 && c % 9 < 2 && r > 3 && c > 3;
+      const bool notch = (r + c) % 37 == 0 && r < 6;  // A ragged outer boundary.
+      if (pillar || notch) continue;
+      grid.cells[grid.frame.Index({r, c})] = CellState::kFree;
+      seg.labels.at(r, c) = 1;
+    }
+  }
+  RoomGraphConfig one_thread;
+  one_thread.threads = 1;
+  auto serial = BuildRoomGraph(grid, seg, {}, one_thread);
+  ASSERT_TRUE(serial) << ToString(serial.error());
+  ASSERT_GT(serial->rooms[0].polygon.holes.size(), 256u);
+  RoomGraphConfig two_threads;
+  two_threads.threads = 2;
+  for (int run = 0; run < 3; ++run) {
+    auto shared = BuildRoomGraph(grid, seg, {}, two_threads);
+    ASSERT_TRUE(shared) << ToString(shared.error());
+    EXPECT_EQ(shared->rooms, serial->rooms) << "run " << run;
+  }
+}
+
 TEST(BuildRoomGraph, LabelImageOfWrongSizeIsInvalidArgument) {
   const OccupancyGrid grid = testmaps::TwoRooms();
   auto seg = SegmentRooms(grid);
