@@ -5,7 +5,7 @@
 // Each map runs in a forked child, so that its peak RSS (ru_maxrss) is its own. The child makes
 // the library calls of cli/src/cmd_preprocess.cpp in the same order: LoadFloorPlan (default
 // options: images at 0.05 m/px, ROS YAML and DXF as they say) -> Preprocess with a Progress ->
-// cache::WriteNewBundle of {site} (a copy, as the CLI does) to a temporary file, removed
+// cache::WriteNewBundle of the site (moved in, as the CLI does) to a temporary file, removed
 // afterwards. Per-stage times come from the Progress log: the child's stderr is a pipe read by a
 // thread that stamps each line as it arrives (Preprocess advances the Progress after each stage
 // and names the next one). Then, in the same child, the baseline: free mask ->
@@ -271,8 +271,11 @@ int RunChild(const fs::path& path, int fd) {
   const fs::path bundle = fs::temp_directory_path() /
                           ("reasonnavi_bench_preprocess_" + std::to_string(getpid()) + ".db");
   const double t4 = Now();
-  const Status written = cache::WriteNewBundle(bundle, {*site});
+  std::vector<SiteMap> maps;
+  maps.push_back(std::move(*site));
+  const Status written = cache::WriteNewBundle(bundle, maps);
   const double t5 = Now();
+  *site = std::move(maps.front());
   std::error_code ec;
   out["bundle_bytes"] = written ? static_cast<std::int64_t>(fs::file_size(bundle, ec)) : 0;
   for (const char* suffix : {"", "-wal", "-shm"}) fs::remove(bundle.string() + suffix, ec);

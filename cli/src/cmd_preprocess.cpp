@@ -220,9 +220,13 @@ int RunPreprocess(PreprocessOptions& o) {
   site->provenance.source_sha256 = *sha;
   site->provenance.source_path = std::filesystem::absolute(o.input).lexically_normal().string();
 
-  if (auto s = cache::WriteNewBundle(o.output, {*site}); !s) return ReportError(s.error());
+  std::vector<SiteMap> maps;  // The site moved in, not copied: tens of MB on a large map.
+  maps.push_back(std::move(*site));
+  if (auto s = cache::WriteNewBundle(o.output, maps); !s) return ReportError(s.error());
+  const SiteMap& written = maps.front();
   std::printf("%s: map \"%s\": %zu rooms, %zu nodes, %zu renders\n", o.output.c_str(),
-              site->name.c_str(), site->rooms.size(), site->nodes.size(), site->renders.size());
+              written.name.c_str(), written.rooms.size(), written.nodes.size(),
+              written.renders.size());
   return kExitOk;
 }
 
