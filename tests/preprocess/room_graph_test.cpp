@@ -16,6 +16,20 @@
 namespace reasonnavi::preprocess {
 namespace {
 
+// An n x n grid at 0.05 m filled with `fill` and an empty label image for `rooms` rooms; tests
+// mark room cells free and labelled.
+struct DrawnMap {
+  OccupancyGrid grid;
+  RoomSegmentation seg;
+};
+
+DrawnMap EmptyMap(int n, CellState fill, int rooms) {
+  DrawnMap m{.seg = {.labels = LabelImage(n, n, 0), .room_count = rooms}};
+  m.grid.frame = GridFrame{.rows = n, .cols = n, .resolution_m = 0.05};
+  m.grid.cells.assign(m.grid.frame.size(), fill);
+  return m;
+}
+
 struct Built {
   OccupancyGrid grid;
   RoomSegmentation seg;
@@ -189,10 +203,9 @@ TEST(BuildRoomGraph, AdjacencyAcrossAWallOnALargeMapWithEmptyAreas) {
   // 700 x 700 cells at 0.05 m: rooms 1 and 2 meet across a two-cell wall at columns 255..256
   // (where the partition's tiles meet), room 3 lies far away; most of the map is unknown.
   const int n = 700;
-  OccupancyGrid grid;
-  grid.frame = GridFrame{.rows = n, .cols = n, .resolution_m = 0.05};
-  grid.cells.assign(grid.frame.size(), CellState::kUnknown);
-  RoomSegmentation seg{.labels = LabelImage(n, n, 0), .room_count = 3};
+  DrawnMap map = EmptyMap(n, CellState::kUnknown, 3);
+  OccupancyGrid& grid = map.grid;
+  RoomSegmentation& seg = map.seg;
   auto room = [&](int r0, int r1, int c0, int c1, int label) {
     for (int r = r0; r < r1; ++r) {
       for (int c = c0; c < c1; ++c) {
@@ -221,10 +234,9 @@ TEST(BuildRoomGraph, SimplificationDoesNotDependOnMemoryLayout) {
   // pillars. CGAL visits tied vertices in an address-dependent order; allocations between the
   // runs move the addresses, and the polygons must not change.
   const int n = 200;
-  OccupancyGrid grid;
-  grid.frame = GridFrame{.rows = n, .cols = n, .resolution_m = 0.05};
-  grid.cells.assign(grid.frame.size(), CellState::kOccupied);
-  RoomSegmentation seg{.labels = LabelImage(n, n, 0), .room_count = 1};
+  DrawnMap map = EmptyMap(n, CellState::kOccupied, 1);
+  OccupancyGrid& grid = map.grid;
+  RoomSegmentation& seg = map.seg;
   for (int r = 0; r < n; ++r) {
     for (int c = 0; c < n; ++c) {
       const int half = n / 2;  // The centre cell (integer division on purpose).
@@ -253,10 +265,9 @@ TEST(BuildRoomGraph, RingGroupsSharedWithAThreadGiveTheSamePolygon) {
   // A room with over 256 rings (2x2 pillars every 9 cells, a ragged outer boundary) has its
   // ring groups simplified on two threads unless threads == 1; the polygons must be the same.
   const int n = 240;
-  OccupancyGrid grid;
-  grid.frame = GridFrame{.rows = n, .cols = n, .resolution_m = 0.05};
-  grid.cells.assign(grid.frame.size(), CellState::kOccupied);
-  RoomSegmentation seg{.labels = LabelImage(n, n, 0), .room_count = 1};
+  DrawnMap map = EmptyMap(n, CellState::kOccupied, 1);
+  OccupancyGrid& grid = map.grid;
+  RoomSegmentation& seg = map.seg;
   for (int r = 2; r < n - 2; ++r) {
     for (int c = 2; c < n - 2; ++c) {
       const bool pillar = r % 9 < 2 && c % 9 < 2 && r > 3 && c > 3;
