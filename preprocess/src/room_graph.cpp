@@ -634,7 +634,7 @@ CgalPolygonWithHoles ChooseRoomPolygon(const RoomOutline& outline, Point2 label_
   ForEachGroup(member_rings, config.threads, [&](std::size_t g) {
     std::vector<CgalPolygon> simplified = SimplifyRings(members[g], cost, stop);
     for (std::size_t k = 0; k < simplified.size(); ++k) {
-      rings[member_rings[g][k]] = std::move(simplified[k]);
+      rings[member_rings[g][k]] = simplified[k];  // Polygon_2 has no move assignment.
     }
   });
   CgalPolygonWithHoles simplified(rings[0], rings.begin() + 1, rings.end());
