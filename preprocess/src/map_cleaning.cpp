@@ -238,13 +238,14 @@ cv::Mat Envelope(const cv::Mat& obstacles, int radius) {
   return envelope;
 }
 
-// Free cells left out of `kept` that lie inside the envelope, touch unknown space (8-neighbours)
-// and connect to kept space through such cells (8-connected): rays into a room the robot saw
-// from its door. Free pixels walled in on both sides (inside a double wall line) are no rays.
+// Free cells left out of `kept` that lie inside the envelope, within two cells of unknown space
+// (a 5x5 neighbourhood: rays up to about four cells wide) and connect to kept space through
+// such cells (8-connected): rays into a room the robot saw from its door. Free pixels walled in
+// on both sides (inside a double wall line) are no rays.
 cv::Mat ThinFreeInside(const cv::Mat& free, const cv::Mat& kept, const cv::Mat& envelope,
                        const cv::Mat& unknown) {
   cv::Mat near_unknown;
-  cv::dilate(unknown, near_unknown, cv::Mat::ones(3, 3, CV_8U));
+  cv::dilate(unknown, near_unknown, cv::Mat::ones(5, 5, CV_8U));
   cv::Mat candidate;
   cv::bitwise_and(envelope, near_unknown, candidate);
   cv::Mat passable;
@@ -299,6 +300,87 @@ WallCleaning CleanWalls(const cv::Mat& input_walls, const MapCleaningConfig& con
   }
   cv::bitwise_or(walls, out.added, out.walls);
   return out;
+}
+
+// Free space cut off by the added walls: the 4-connected components of `free` without `added`
+// that are not the largest piece of the component of `free` they lie in, counted only if a
+// robot-sized disk (opening by `radius`) covers at least `min_cells` of them. Thin rays beyond a
+// completed outer wall are no such piece; a room behind its only doorway is.
+cv::Mat CutOffPieces(const cv::Mat& free, const cv::Mat& added, int radius, double min_cells) {
+  cv::Mat before;
+  const int n_before = cv::connectedComponents(free, before, 4, CV_32S);
+  cv::Mat after_free;
+  cv::bitwise_and(free, ~added, after_free);
+  cv::Mat after;
+  const int n = cv::connectedComponents(after_free, after, 4, CV_32S);
+  cv::Mat opened;
+  cv::morphologyEx(after_free, opened, cv::MORPH_OPEN, Disk(radius), cv::Point(-1, -1), 1,
+                   cv::BORDER_CONSTANT, cv::Scalar(0));
+  std::vector<int> parent(static_cast<std::size_t>(n), 0);
+  std::vector<std::int64_t> area(static_cast<std::size_t>(n), 0);
+  std::vector<std::int64_t> reach(static_cast<std::size_t>(n), 0);
+  const int* a = after.ptr<int>(0);
+  const int* b = before.ptr<int>(0);
+  const auto* o = opened.ptr<std::uint8_t>(0);
+  for (int i = 0; i < free.rows * free.cols; ++i) {
+    const auto k = static_cast<std::size_t>(a[i]);
+    if (k == 0) continue;
+    parent[k] = b[i];
+    ++area[k];
+    reach[k] += o[i] != 0 ? 1 : 0;
+  }
+  // The largest piece of each component of `free` keeps its walls.
+  std::vector<int> largest(static_cast<std::size_t>(n_before), 0);
+  for (int k = 1; k < n; ++k) {
+    int& best = largest[static_cast<std::size_t>(parent[static_cast<std::size_t>(k)])];
+    if (best == 0 || area[static_cast<std::size_t>(k)] > area[static_cast<std::size_t>(best)]) {
+      best = k;
+    }
+  }
+  std::vector<std::uint8_t> cut(static_cast<std::size_t>(n), 0);
+  for (int k = 1; k < n; ++k) {
+    const auto kk = static_cast<std::size_t>(k);
+    cut[kk] = largest[static_cast<std::size_t>(parent[kk])] != k &&
+              static_cast<double>(reach[kk]) >= min_cells;
+  }
+  cv::Mat pieces(free.size(), CV_8U, cv::Scalar(0));
+  auto* out = pieces.ptr<std::uint8_t>(0);
+  for (int i = 0; i < free.rows * free.cols; ++i) {
+    if (cut[static_cast<std::size_t>(a[i])] != 0) out[i] = kOn;
+  }
+  return pieces;
+}
+
+// `walls` without the added cells next to free space they would cut off (CutOffPieces): a
+// completed wall line never shuts a room's only doorway, e.g. when the door leaf was seen as a
+// dotted line across it.
+WallCleaning KeepDoorwaysOpen(WallCleaning walls, const cv::Mat& input_free,
+                              const MapCleaningConfig& config, double res) {
+  if (cv::countNonZero(walls.added) == 0) return walls;
+  const cv::Mat base = walls.walls - walls.added;  // Input walls without clutter.
+  cv::Mat free;
+  cv::bitwise_or(input_free, walls.clutter, free);
+  free.setTo(0, base);
+  const int radius = std::max(1, CellsFor(config.min_passage_width_m / 2.0, res));
+  cv::Mat cut = CutOffPieces(free, walls.added, radius, config.min_region_area_m2 / (res * res));
+  if (cv::countNonZero(cut) == 0) return walls;
+  // Every piece of added wall that touches such space goes, across the wall's whole thickness.
+  cv::dilate(cut, cut, cv::Mat::ones(3, 3, CV_8U));
+  cv::Mat pieces;
+  const int n = cv::connectedComponents(walls.added, pieces, 8, CV_32S);
+  std::vector<std::uint8_t> undo(static_cast<std::size_t>(n), 0);
+  const int* p = pieces.ptr<int>(0);
+  const auto* near = cut.ptr<std::uint8_t>(0);
+  const int cells = pieces.rows * pieces.cols;
+  for (int i = 0; i < cells; ++i) {
+    if (near[i] != 0) undo[static_cast<std::size_t>(p[i])] = 1;
+  }
+  auto* added = walls.added.ptr<std::uint8_t>(0);
+  for (int i = 0; i < cells; ++i) {
+    if (p[i] != 0 && undo[static_cast<std::size_t>(p[i])] != 0) added[i] = 0;
+  }
+  cv::bitwise_or(base, walls.added, walls.walls);
+  return walls;
 }
 
 // The free side of cleaning: which free cells a robot reaches, and which of the rest are rays.
@@ -478,7 +560,8 @@ Result<MapCleaning> CleanMap(const OccupancyGrid& grid, const MapCleaningConfig&
   try {
     const cv::Mat unknown = StateMask(grid, CellState::kUnknown);
     const cv::Mat input_walls = StateMask(grid, CellState::kOccupied);
-    const WallCleaning walls = CleanWalls(input_walls, config, res);
+    const WallCleaning walls =
+        KeepDoorwaysOpen(CleanWalls(input_walls, config, res), input_free, config, res);
     const FreeCleaning free = CleanFree(input_free, unknown, input_walls, walls, config, res);
     out = ApplyCleaning(std::move(out), input_free, walls, free);
   } catch (const cv::Exception& e) {

@@ -119,6 +119,42 @@ TEST(MapCleaning, DottedWallIsCompletedAndTheDoorStaysOpen) {
   EXPECT_EQ(seg->room_count, 2);
 }
 
+// The same two rooms with a solid wall between them; the only way into the right room is its
+// 0.9 m door (rows 55..73), across which the door leaf was seen as dots 0.1 m long with 0.1 m
+// gaps. Completing that dotted line would shut the room off: it stays open, so segmentation
+// still finds both rooms; where the rooms also connect elsewhere the dots are closed as before.
+TEST(MapCleaning, WallCompletionNeverShutsARoomsOnlyDoor) {
+  OccupancyGrid grid = Filled(120, 200, CellState::kUnknown);
+  Box(grid, 18, 18, 102, 182, CellState::kOccupied);
+  Box(grid, 20, 20, 100, 99, CellState::kFree);
+  Box(grid, 20, 101, 100, 180, CellState::kFree);
+  Box(grid, 55, 99, 73, 101, CellState::kFree);
+  for (int r = 56; r < 72; r += 4) Box(grid, r, 99, r + 2, 101, CellState::kOccupied);
+  auto cleaning = CleanMap(grid);
+  ASSERT_TRUE(cleaning.has_value()) << cleaning.error().message;
+  int open_door_cells = 0;
+  for (int r = 55; r < 73; ++r) {
+    open_door_cells += cleaning->grid.at({r, 99}) == CellState::kFree &&
+                       cleaning->grid.at({r, 100}) == CellState::kFree;
+  }
+  EXPECT_GT(open_door_cells, 4) << "the door leaf's gaps stay open";
+  auto seg = SegmentRooms(cleaning->grid);
+  ASSERT_TRUE(seg.has_value());
+  EXPECT_EQ(seg->room_count, 2);
+  EXPECT_NE(seg->labels.at(60, 60), 0);
+  EXPECT_NE(seg->labels.at(60, 140), 0);
+
+  // A second, open door lower down (rows 80..98): the dotted leaf is no longer the only way in
+  // and is completed.
+  Box(grid, 80, 99, 98, 101, CellState::kFree);
+  auto completed = CleanMap(grid);
+  ASSERT_TRUE(completed.has_value()) << completed.error().message;
+  int added_in_leaf = 0;
+  for (int r = 55; r < 73; ++r)
+    added_in_leaf += ChangeAt(*completed, r, 100) == CleaningChange::kWallAdded;
+  EXPECT_GT(added_in_leaf, 4);
+}
+
 TEST(MapCleaning, DisabledLeavesTheGridAsItIs) {
   const OccupancyGrid grid = DottedWallRooms();
   MapCleaningConfig config;

@@ -12,8 +12,8 @@
 //     those that are mostly unknown inside their own closing (a sparse fan of rays, not a room)
 //     are removed as well. Removed cells become unknown in the cleaned grid. Thin free space
 //     inside the building envelope (obstacles closed over `envelope_gap_m`, the outside flooded
-//     from the map border) that touches unknown space and leads from kept space, such as the
-//     rays into a room seen from its door, is not segmented but takes the room it leads from
+//     from the map border) within two cells of unknown space and leading from kept space, such
+//     as the rays into a room seen from its door, is not segmented but takes the room it leads from
 //     (kThinFree); free pixels walled in on both sides (inside a double wall) are removed.
 //  2. Clutter: furniture, people and scan noise. Obstacle components that are small, do not
 //     touch the map border and are compact (area / half-thickness^2 within
@@ -24,7 +24,10 @@
 //     directions modulo 180 degrees), as ROSE / ROSE2 take them from the spectrum of the map
 //     (Kucner et al. 2020; Luperto et al. 2022). Along each dominant direction, a gap of at most
 //     `max_wall_gap_m` between two collinear wall runs of at least `min_wall_run_m` each is
-//     closed. Doors stay open because they are wider than `max_wall_gap_m`.
+//     closed. Doors stay open because they are wider than `max_wall_gap_m`; and a completion
+//     that would cut free space off from the rest (a part a robot-sized disk covers at least
+//     `min_region_area_m2` of, e.g. a room whose door leaf shows as dots across its only
+//     doorway) is not made: every added wall piece next to that space is dropped.
 //
 // The cleaned grid is what segmentation sees; the robot's own grid (and so navigation) is not
 // changed. `changes` records, per cell, what cleaning did, for the debug render and for the
