@@ -155,6 +155,26 @@ TEST(MapCleaning, WallCompletionNeverShutsARoomsOnlyDoor) {
   EXPECT_GT(added_in_leaf, 4);
 }
 
+// A building of two 4 m x 4 m rooms; the right one was only seen through the 0.9 m door of the
+// wall between them, as one ray three cells wide (rows 62..64) across the unknown room. The
+// ray's middle row touches no unknown cell, but lies within two cells of it: the whole ray
+// joins the room it leads from instead of being removed. Rays outside the building are still
+// removed (RaysThroughAWindowAreRemovedAndTheRoomStays).
+TEST(MapCleaning, AThreeCellRayIntoARoomSeenFromItsDoorJoinsItsRoom) {
+  OccupancyGrid grid = Filled(120, 200, CellState::kUnknown);
+  Box(grid, 18, 18, 102, 182, CellState::kOccupied);
+  Box(grid, 20, 20, 100, 99, CellState::kFree);
+  Box(grid, 20, 101, 100, 180, CellState::kUnknown);
+  Box(grid, 55, 99, 73, 101, CellState::kFree);
+  Box(grid, 62, 101, 65, 175, CellState::kFree);
+  auto cleaning = CleanMap(grid);
+  ASSERT_TRUE(cleaning.has_value()) << cleaning.error().message;
+  for (int r = 62; r < 65; ++r) {
+    EXPECT_EQ(ChangeAt(*cleaning, r, 150), CleaningChange::kThinFree) << "ray row " << r;
+  }
+  EXPECT_EQ(ChangeAt(*cleaning, 60, 60), CleaningChange::kNone);
+}
+
 TEST(MapCleaning, DisabledLeavesTheGridAsItIs) {
   const OccupancyGrid grid = DottedWallRooms();
   MapCleaningConfig config;
