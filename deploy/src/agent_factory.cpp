@@ -46,6 +46,23 @@ bool FailsOnlyTheEpisode(const FactoryState& state, const Error& error) {
   return state.options.reasoner.kind == ReasonerKind::kCached && error.code == ErrorCode::kNotFound;
 }
 
+// The rooms of the site the episode's reasoner works on, for a text goal's room and neighbour
+// checks: ground truth for oracle and noisy:P (they read it anyway), the bundle's site for
+// cached and builtin:prior, else (builtin:prior) the scene's preprocessed plan. Object and
+// image goals need none.
+Result<std::vector<Room>> SiteRooms(const FactoryState& state, const sim::EpisodeContext& ctx) {
+  if (ctx.episode.goal.kind != GoalKind::kText) return std::vector<Room>{};
+  if (!state.uses_bundles()) {
+    RN_ASSIGN_OR_RETURN(std::shared_ptr<const SceneSite> site, state.sites->ForScene(ctx.scene()));
+    return site->site.rooms;
+  }
+  RN_ASSIGN_OR_RETURN(std::shared_ptr<SceneBundle> bundle, state.bundles->ForScene(ctx.scene()));
+  if (bundle && bundle->site) return bundle->site->site.rooms;
+  if (state.options.reasoner.kind != ReasonerKind::kBuiltinPrior) return std::vector<Room>{};
+  RN_ASSIGN_OR_RETURN(std::shared_ptr<const SceneSite> plan, state.sites->ForPlan(ctx.scene()));
+  return plan->site.rooms;
+}
+
 Result<sim::AgentFactory> MakeFactory(const std::shared_ptr<FactoryState>& state) {
   RN_RETURN_IF_ERROR(executor::Validate(state->options.navigator));
   RN_RETURN_IF_ERROR(executor::Validate(state->options.segmenter));
@@ -64,6 +81,7 @@ Result<sim::AgentFactory> MakeFactory(const std::shared_ptr<FactoryState>& state
         auto provider = [candidates](const GoalSpec&, const Observation&)
             -> Result<std::vector<executor::GoalCandidate>> { return candidates; };
         RN_ASSIGN_OR_RETURN(executor::Perception perception, state->perceive(ctx));
+        RN_ASSIGN_OR_RETURN(perception.rooms, SiteRooms(*state, ctx));
         return std::unique_ptr<Agent>(new ReportingNavigatorAgent(
             ctx.static_map(), provider, cfg, "reasonnavi", std::move(perception)));
       });

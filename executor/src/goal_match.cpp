@@ -6,10 +6,13 @@
 #include <cctype>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
+#include <limits>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <utility>
 
+#include "camera_geometry.hpp"
 #include "reasonnavi/core/text.hpp"
 
 namespace reasonnavi::executor {
@@ -25,6 +28,13 @@ constexpr double kGoalViewLow = 0.65;   // Goal view pixel / named reference (vi
 constexpr double kMinGoalShare = 0.08;  // Of the goal view's centre.
 constexpr int kMinMaskPixels = 10;      // For a measured detection colour.
 constexpr std::size_t kMaxGoalSamples = 4096;
+constexpr int kMinPositionPixels = 10;             // Valid depth pixels for a detection position.
+constexpr std::size_t kMaxPositionSamples = 1024;  // Pixels sampled per detection.
+constexpr double kMergeRadiusM = 0.75;             // Sightings this close are one seen object.
+constexpr double kRoomMarginM = 0.3;       // Closer than this to a described room: no evidence.
+constexpr double kNearRadiusM = 3.0;       // The description's neighbours lie within this [m].
+constexpr double kNeighbourMarginM = 0.5;  // Surface median vs object centre [m].
+constexpr int kMinUnnamedSightings = 2;    // A false positive is seen once.
 
 struct NamedRgb {
   const char* name;
@@ -153,6 +163,102 @@ Result<std::vector<Rgb3>> GoalViewColors(const EncodedImage& png) {
   return out;
 }
 
+// A description as lower-case words and single punctuation marks, parenthesised asides dropped.
+std::vector<std::string> Tokens(std::string_view text) {
+  std::vector<std::string> out;
+  std::string word;
+  int depth = 0;
+  auto flush = [&] {
+    if (!word.empty() && depth == 0) out.push_back(word);
+    word.clear();
+  };
+  for (const char ch : text) {
+    const auto c = static_cast<unsigned char>(ch);
+    if (std::isalnum(c) || ch == '-') {
+      word.push_back(static_cast<char>(std::tolower(c)));
+      continue;
+    }
+    flush();
+    if (ch == '(') ++depth;
+    if (ch == ')') depth = std::max(0, depth - 1);
+    if (depth == 0 && ch != ' ' && ch != '\t' && ch != '\n' && ch != ')') out.emplace_back(1, ch);
+  }
+  flush();
+  return out;
+}
+
+bool IsRelation(const std::string& w) {
+  return std::find(std::begin(kRelationWords), std::end(kRelationWords), w) !=
+         std::end(kRelationWords);
+}
+
+bool IsPunctuation(const std::string& w) {
+  return w.size() == 1 && std::ispunct(static_cast<unsigned char>(w[0])) && w != "-";
+}
+
+// Words from `i` on up to the next punctuation mark, relation word or "and" (articles
+// skipped); `i` ends on the token that stopped it.
+std::vector<std::string> PhraseFrom(const std::vector<std::string>& t, std::size_t& i) {
+  std::vector<std::string> words;
+  for (; i < t.size(); ++i) {
+    const std::string& w = t[i];
+    if (IsPunctuation(w) || IsRelation(w) || w == "and") break;
+    if (w != "the" && w != "a" && w != "an") words.push_back(w);
+  }
+  return words;
+}
+
+std::string Join(const std::vector<std::string>& words) {
+  std::string out;
+  for (const std::string& w : words) {
+    if (!out.empty()) out += ' ';
+    out += w;
+  }
+  return out;
+}
+
+// "bedroom 2" -> "bedroom".
+std::string WithoutNumber(std::string name) {
+  while (!name.empty() &&
+         (std::isdigit(static_cast<unsigned char>(name.back())) != 0 || name.back() == ' ')) {
+    name.pop_back();
+  }
+  return name;
+}
+
+double DistanceToRoom(const Room& room, Point2 p) {
+  if (Contains(room.polygon, p)) return 0.0;
+  double best = std::numeric_limits<double>::infinity();
+  const std::vector<Point2>& v = room.polygon.outer.vertices;
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    best = std::min(best, DistanceToSegment(p, {v[i], v[(i + 1) % v.size()]}));
+  }
+  return best;
+}
+
+// Whether the reported attributes of a seen object contradict a phrase's.
+bool Contradicts(const std::map<std::string, std::string>& seen,
+                 const std::map<std::string, std::string>& said) {
+  for (const auto& [key, value] : said) {
+    auto it = seen.find(key);
+    if (it == seen.end()) continue;
+    const bool same =
+        key == "color" ? CanonicalColor(it->second) == value : ToLower(it->second) == value;
+    if (!same) return true;
+  }
+  return false;
+}
+
+std::string NeighbourList(const GoalPlace& place) {
+  if (place.neighbours.empty()) return "none";
+  std::string out;
+  for (const GoalPhrase& n : place.neighbours) {
+    if (!out.empty()) out += ", ";
+    out += Join(n.words);
+  }
+  return out;
+}
+
 }  // namespace
 
 std::optional<Rgb3> NamedColor(std::string_view name) {
@@ -174,9 +280,21 @@ std::map<std::string, std::string> ParseGoalAttributes(std::string_view text) {
   return out;
 }
 
-Result<GoalMatcher> GoalMatcher::Create(const GoalSpec& goal) {
+Result<GoalMatcher> GoalMatcher::Create(const GoalSpec& goal, std::vector<Room> rooms) {
   GoalMatcher m;
-  if (goal.kind == GoalKind::kText) m.attributes_ = ParseGoalAttributes(goal.text);
+  m.category_ = ToLower(goal.category);
+  if (goal.kind == GoalKind::kText) {
+    m.text_goal_ = true;
+    m.attributes_ = ParseGoalAttributes(goal.text);
+    m.place_ = ParseGoalPlace(goal.text);
+  }
+  m.rooms_ = std::move(rooms);
+  for (const Room& r : m.rooms_) {
+    const std::string name = ToLower(r.name);
+    const std::string& said = m.place_.room;
+    m.described_room_.push_back(
+        !said.empty() && (name == said || WithoutNumber(name) == said || ToLower(r.type) == said));
+  }
   if (goal.kind == GoalKind::kImage) {
     RN_ASSIGN_OR_RETURN(m.goal_colors_, GoalViewColors(goal.image_png));
   }
@@ -226,6 +344,181 @@ MatchVerdict GoalMatcher::Judge(const Detection& detection, const Image& rgb) co
   if (share < kMinGoalShare) {
     return {false, "its colour covers " + std::to_string(static_cast<int>(share * 100.0)) +
                        "% of the goal view's centre"};
+  }
+  return {};
+}
+
+}  // namespace reasonnavi::executor
+
+namespace reasonnavi::executor {
+
+bool GoalPhrase::Names(std::string_view category) const {
+  std::vector<std::string> cat;
+  std::size_t i = 0;
+  for (const std::string& w : Tokens(category)) {
+    if (!IsPunctuation(w)) cat.push_back(w);
+  }
+  if (cat.empty() || cat.size() > words.size()) return false;
+  const std::size_t offset = words.size() - cat.size();
+  for (; i < cat.size(); ++i) {
+    if (words[offset + i] != cat[i]) return false;
+  }
+  return true;
+}
+
+GoalPlace ParseGoalPlace(std::string_view text) {
+  const std::vector<std::string> t = Tokens(text);
+  GoalPlace place;
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    if (t[i] == "in" && place.room.empty()) {
+      ++i;
+      place.room = Join(PhraseFrom(t, i));
+      --i;
+      continue;
+    }
+    const bool near = t[i] == "near" || t[i] == "by" || t[i] == "beside" || t[i] == "next";
+    if (!near || !place.neighbours.empty()) continue;
+    ++i;
+    if (i < t.size() && t[i] == "to") ++i;
+    for (;;) {
+      GoalPhrase n;
+      n.words = PhraseFrom(t, i);
+      if (n.words.empty()) break;
+      n.attributes = ParseGoalAttributes(Join(n.words));
+      place.neighbours.push_back(std::move(n));
+      if (i >= t.size() || t[i] != "and") break;
+      ++i;
+    }
+    --i;
+  }
+  return place;
+}
+
+std::optional<Point2> DetectionPosition(const Detection& det, const Observation& obs) {
+  const CameraIntrinsics& k = obs.intrinsics;
+  const DepthImage& d = obs.depth;
+  const int w = det.x1 - det.x0;
+  const int h = det.y1 - det.y0;
+  if (w <= 0 || h <= 0 || d.width <= 0 || !(k.fx > 0.0) || !(k.fy > 0.0) ||
+      d.depth_m.size() != static_cast<std::size_t>(d.width) * static_cast<std::size_t>(d.height)) {
+    return std::nullopt;
+  }
+  const bool has_mask =
+      det.mask.size() == static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
+  const auto area = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
+  const int stride = std::max(
+      1, static_cast<int>(std::ceil(std::sqrt(static_cast<double>(area) / kMaxPositionSamples))));
+  const Eigen::Isometry2d base_to_world = BaseToWorld(obs.pose);
+  const Eigen::Isometry3d camera_to_base = CameraToBase(k);
+  std::vector<double> xs, ys;
+  for (int v = std::max(0, det.y0); v < std::min(d.height, det.y1); v += stride) {
+    for (int u = std::max(0, det.x0); u < std::min(d.width, det.x1); u += stride) {
+      if (has_mask && det.mask[static_cast<std::size_t>(v - det.y0) * w + (u - det.x0)] == 0)
+        continue;
+      const double z = d.depth_m[static_cast<std::size_t>(v) * d.width + u];
+      if (!std::isfinite(z) || z <= k.min_depth_m + 1e-4 || z >= k.max_depth_m - 1e-3) continue;
+      const Eigen::Vector2d world =
+          base_to_world * (camera_to_base * BackProjectPixel(k, u, v, z)).head<2>();
+      xs.push_back(world.x());
+      ys.push_back(world.y());
+    }
+  }
+  if (static_cast<int>(xs.size()) < kMinPositionPixels) return std::nullopt;
+  auto median = [](std::vector<double>& x) {
+    std::nth_element(x.begin(), x.begin() + static_cast<std::ptrdiff_t>(x.size() / 2), x.end());
+    return x[x.size() / 2];
+  };
+  return Point2{median(xs), median(ys)};
+}
+
+void SeenObjects::Add(const Observation& obs, const std::vector<Detection>& detections,
+                      float min_score) {
+  for (const Detection& det : detections) {
+    if (det.score < min_score) continue;
+    const std::optional<Point2> p = DetectionPosition(det, obs);
+    if (!p) continue;
+    const std::string category = ToLower(det.category);
+    auto it = std::find_if(objects_.begin(), objects_.end(), [&](const Object& o) {
+      return o.category == category && Distance(o.position, *p) <= kMergeRadiusM;
+    });
+    if (it == objects_.end()) {
+      objects_.push_back({.category = category, .position = *p, .attributes = det.attributes});
+      it = objects_.end() - 1;
+    } else {
+      const double n = it->sightings;
+      it->position = {(it->position.x * n + p->x) / (n + 1), (it->position.y * n + p->y) / (n + 1)};
+      if (!det.attributes.empty()) it->attributes = det.attributes;
+    }
+    ++it->sightings;
+  }
+}
+
+MatchVerdict GoalMatcher::Judge(const Detection& detection, const Observation& obs,
+                                const SeenObjects& seen) const {
+  MatchVerdict v = Judge(detection, obs.rgb);
+  if (!v.accepted || !text_goal_ || rooms_.empty()) return v;
+  const std::optional<Point2> p = DetectionPosition(detection, obs);
+  if (!p) return v;
+  v = JudgeRoom(*p);
+  if (!v.accepted) return v;
+  return JudgeNeighbours(*p, seen);
+}
+
+int GoalMatcher::RoomAt(Point2 p) const {
+  for (std::size_t i = 0; i < rooms_.size(); ++i) {
+    if (Contains(rooms_[i].polygon, p)) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+MatchVerdict GoalMatcher::JudgeRoom(Point2 p) const {
+  if (std::find(described_room_.begin(), described_room_.end(), true) == described_room_.end()) {
+    return {};  // The site does not know the described room: no evidence.
+  }
+  const int r = RoomAt(p);
+  if (r < 0 || described_room_[static_cast<std::size_t>(r)]) return {};
+  const Room& room = rooms_[static_cast<std::size_t>(r)];
+  if (room.name.empty() && room.type.empty()) return {};
+  for (std::size_t i = 0; i < rooms_.size(); ++i) {
+    if (described_room_[i] && DistanceToRoom(rooms_[i], p) <= kRoomMarginM) return {};
+  }
+  return {false,
+          "in the " + (room.name.empty() ? room.type : room.name) + ", goal in the " + place_.room};
+}
+
+MatchVerdict GoalMatcher::JudgeNeighbours(Point2 p, const SeenObjects& seen) const {
+  const int r = RoomAt(p);
+  if (r < 0) return {};
+  struct Near {
+    double distance_m;
+    bool named;
+    const SeenObjects::Object* object;
+  };
+  std::vector<Near> near;
+  for (const SeenObjects::Object& o : seen.objects()) {
+    if (o.category == category_ || RoomAt(o.position) != r) continue;
+    const double d = Distance(p, o.position);
+    if (d > kNearRadiusM + kNeighbourMarginM) continue;
+    const bool named =
+        std::any_of(place_.neighbours.begin(), place_.neighbours.end(), [&](const GoalPhrase& n) {
+          return n.Names(o.category) && !Contradicts(o.attributes, n.attributes);
+        });
+    near.push_back({d, named, &o});
+  }
+  const auto said = static_cast<std::ptrdiff_t>(place_.neighbours.size());
+  for (const Near& x : near) {
+    if (x.named || x.object->sightings < kMinUnnamedSightings ||
+        x.distance_m > kNearRadiusM - kNeighbourMarginM) {
+      continue;
+    }
+    const std::ptrdiff_t closer = std::count_if(near.begin(), near.end(), [&](const Near& n) {
+      return n.named && n.distance_m < x.distance_m + kNeighbourMarginM;
+    });
+    if (closer >= said) continue;
+    char distance[16];
+    std::snprintf(distance, sizeof distance, "%.1f", x.distance_m);
+    return {false, "a " + x.object->category + " " + distance +
+                       " m away is not among its neighbours (" + NeighbourList(place_) + ")"};
   }
   return {};
 }

@@ -279,6 +279,8 @@ struct Navigator::Impl {
   PlanState plan;
   RecoveryState recovery;
   VerifyState verify;
+  SeenObjects seen;  // Instance goals: every category's detections so far (GoalMatcher).
+  std::vector<Point2> rejected_at;  // This step's detections the goal matcher rejected [m].
 
   Impl(NavigatorConfig c, OccupancyMap m, std::vector<GoalCandidate> cand, const std::string& cat,
        Perception p)
@@ -365,6 +367,20 @@ struct Navigator::Impl {
   }
 
   // Moves to the next ranked candidate if allowed. Returns false when none is left.
+  // Instance goals: a detection rejected now is no sighting of the target, and a confirmed
+  // target it falls on is dropped (the evidence against it came after the confirmation).
+  void ForgetRejected() {
+    constexpr double kSameObjectM = 0.4;  // Closer than chairs around one table stand.
+    for (const Point2& q : rejected_at) {
+      std::erase_if(verify.sightings, [&](Point2 p) { return Distance(p, q) <= kSameObjectM; });
+      if (!verify.target || Distance(*verify.target, q) > kSameObjectM) continue;
+      verify = VerifyState{.standoff_is_approach = verify.standoff_is_approach};
+      episode.phase = NavPhase::kNavigate;
+      episode.goal.reset();
+      ResetNavigation();
+    }
+  }
+
   bool NextCandidate(int step) {
     if (config.paper_mode) return false;
     if (episode.candidate_index + 1 >= static_cast<int>(candidates.size())) return false;
@@ -383,7 +399,7 @@ struct Navigator::Impl {
     std::vector<Point2> surface;  // Up to verification.surface_points of those pixels [m].
   };
   // The step's detections of the target category (score >= min_score), each with a mask.
-  std::vector<Detection> Perceive(StepContext& s) const;
+  std::vector<Detection> Perceive(StepContext& s);
   // Whether `det` has a mask of its box's size.
   static bool HasMask(const Detection& det);
   std::optional<Sighting> BackProject(const Observation& obs,
@@ -454,7 +470,7 @@ bool Navigator::Impl::HasMask(const Detection& det) {
          det.mask.size() == static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
 }
 
-std::vector<Detection> Navigator::Impl::Perceive(StepContext& s) const {
+std::vector<Detection> Navigator::Impl::Perceive(StepContext& s) {
   std::vector<Detection> all;
   if (perception.detector) {
     Result<std::vector<Detection>> found = perception.detector->Detect(s.obs);
@@ -469,6 +485,8 @@ std::vector<Detection> Navigator::Impl::Perceive(StepContext& s) const {
   int unmasked = 0;
   std::string segmenter_error;
   std::string rejected;  // The last detection that contradicts an instance goal.
+  rejected_at.clear();
+  if (perception.goal) seen.Add(s.obs, source, static_cast<float>(config.verification.min_score));
   for (const Detection& det : source) {
     if (det.score < config.verification.min_score || ToLower(det.category) != category) continue;
     Detection d = det;
@@ -485,8 +503,9 @@ std::vector<Detection> Navigator::Impl::Perceive(StepContext& s) const {
       continue;
     }
     if (perception.goal) {
-      if (MatchVerdict m = perception.goal->Judge(d, s.obs.rgb); !m.accepted) {
+      if (MatchVerdict m = perception.goal->Judge(d, s.obs, seen); !m.accepted) {
         rejected = "'" + category + "' rejected: " + m.reason;
+        if (std::optional<Point2> q = DetectionPosition(d, s.obs)) rejected_at.push_back(*q);
         continue;
       }
     }
@@ -1009,6 +1028,7 @@ void Navigator::Impl::UpdateCost(StepContext& s) {
 void Navigator::Impl::UpdateTarget(StepContext& s) {
   const VerificationConfig& vc = config.verification;
   std::optional<Sighting> sighting = BackProject(s.obs, Perceive(s));
+  ForgetRejected();
   std::optional<Point2> centroid;
   if (sighting) centroid = sighting->centroid;
   const Point2 waypoint = candidates[static_cast<std::size_t>(episode.candidate_index)].position;
@@ -1343,7 +1363,7 @@ Status NavigatorAgent::Reset(const GoalSpec& goal, const Observation& first) {
   RN_ASSIGN_OR_RETURN(std::vector<GoalCandidate> candidates, provider_(goal, first));
   Perception perception = perception_;
   if (goal.kind != GoalKind::kObject) {
-    RN_ASSIGN_OR_RETURN(GoalMatcher matcher, GoalMatcher::Create(goal));
+    RN_ASSIGN_OR_RETURN(GoalMatcher matcher, GoalMatcher::Create(goal, perception.rooms));
     perception.goal = std::make_shared<const GoalMatcher>(std::move(matcher));
   }
   RN_ASSIGN_OR_RETURN(Navigator nav, Navigator::Create(static_map_, std::move(candidates),

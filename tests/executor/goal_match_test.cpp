@@ -204,5 +204,113 @@ TEST(GoalMatch, NavigatorStopsAtTheDescribedInstanceNotTheFirstOfTheCategory) {
   EXPECT_NE(none_end.status, NavStatus::kReached);
 }
 
+TEST(GoalMatch, PlaceComesFromTheRoomAndNeighbourPhrases) {
+  const GoalPlace p = ParseGoalPlace(
+      "The red chair (a red office chair) in the dining room, near the wooden table and the "
+      "green potted plant.");
+  EXPECT_EQ(p.room, "dining room");
+  ASSERT_EQ(p.neighbours.size(), 2u);
+  EXPECT_EQ(p.neighbours[0].words, (std::vector<std::string>{"wooden", "table"}));
+  EXPECT_EQ(p.neighbours[0].attributes.at("color"), "wooden");
+  EXPECT_TRUE(p.neighbours[1].Names("potted plant"));
+  EXPECT_TRUE(p.neighbours[1].Names("plant"));
+  EXPECT_FALSE(p.neighbours[1].Names("table"));
+  const GoalPlace q = ParseGoalPlace("the lamp next to the bed");
+  EXPECT_EQ(q.room, "");
+  ASSERT_EQ(q.neighbours.size(), 1u);
+  EXPECT_TRUE(q.neighbours[0].Names("bed"));
+  EXPECT_EQ(ParseGoalPlace("The green potted plant in the hallway.").neighbours.size(), 0u);
+}
+
+// A room of the test site: an axis-aligned box.
+Room BoxRoom(int id, std::string name, Box2 b) {
+  Room r{.id = RoomId{id}, .number = id + 1, .name = std::move(name)};
+  r.polygon.outer.vertices = {b.min, {b.max.x, b.min.y}, b.max, {b.min.x, b.max.y}};
+  return r;
+}
+
+// Two white beds in the right half of TwoRooms (the upper one nearer the robot's way in), and
+// whatever stands beside them; runs a text-goal episode with `rooms` as the site's rooms.
+std::pair<StepResult, Pose2> RunPlaced(const std::string& text, std::vector<Room> rooms,
+                                       std::vector<WorldObject> extra = {}) {
+  TwoBeds beds;
+  beds.red.attributes = beds.blue.attributes = {{"color", "white"}};
+  std::vector<WorldObject> objects = {beds.red, beds.blue};
+  objects.insert(objects.end(), extra.begin(), extra.end());
+  GridWorld world(TwoRooms(), objects, {.x = 1.5, .y = 4.5, .yaw = 0.0});
+  NavigatorAgent agent(
+      TwoRooms(),
+      [](const GoalSpec&, const Observation&) -> Result<std::vector<GoalCandidate>> {
+        return std::vector<GoalCandidate>{{.position = {8.3, 3.0}}};
+      },
+      {}, "reasonnavi", Perception{.rooms = std::move(rooms)});
+  const GoalSpec goal{.kind = GoalKind::kText, .category = "bed", .text = text};
+  EXPECT_TRUE(agent.Reset(goal, world.Observe()).has_value());
+  for (int i = 0; i < 500; ++i) {
+    world.Apply(agent.Act(world.Observe()));
+    if (agent.last_result().status != NavStatus::kRunning) break;
+  }
+  return {agent.last_result(), world.pose()};
+}
+
+const Box2 kUpperBed{{7.6, 4.0}, {9.0, 5.6}};
+const Box2 kLowerBed{{7.6, 0.4}, {9.0, 1.8}};
+
+std::vector<Room> SplitRooms() {
+  return {BoxRoom(0, "hallway", {{0, 0}, {5, 6}}), BoxRoom(1, "guest room", {{5, 3}, {10, 6}}),
+          BoxRoom(2, "bedroom 1", {{5, 0}, {10, 3}})};
+}
+
+TEST(GoalMatch, NavigatorStopsAtTheInstanceInTheDescribedRoom) {
+  const auto [end, pose] = RunPlaced("The white bed in the guest room.", SplitRooms());
+  EXPECT_EQ(end.status, NavStatus::kReached) << end.message;
+  EXPECT_LE(DistanceToBox(pose, kUpperBed), 1.0);
+  // Without the site's rooms the same episode stops at the first white bed it confirms.
+  const auto [blind, blind_pose] = RunPlaced("The white bed in the guest room.", {});
+  EXPECT_EQ(blind.status, NavStatus::kReached) << blind.message;
+  EXPECT_LE(DistanceToBox(blind_pose, kLowerBed), 1.0);
+  // A room the site does not know is no evidence against either bed.
+  const auto [unknown, unknown_pose] = RunPlaced("The white bed in the attic.", SplitRooms());
+  EXPECT_EQ(unknown.status, NavStatus::kReached) << unknown.message;
+  EXPECT_LE(DistanceToBox(unknown_pose, kLowerBed), 1.0);
+}
+
+// One bedroom; a wardrobe beside the upper bed, a nightstand beside the lower one.
+const std::vector<WorldObject> kBedsides = {
+    {.category = "wardrobe", .box = {{9.2, 4.2}, {9.8, 5.4}}, .height_m = 1.8},
+    {.category = "nightstand", .box = {{9.2, 1.9}, {9.7, 2.4}}, .height_m = 0.5}};
+
+std::vector<Room> OneBedroom() {
+  return {BoxRoom(0, "hallway", {{0, 0}, {5, 6}}), BoxRoom(1, "bedroom", {{5, 0}, {10, 6}})};
+}
+
+TEST(GoalMatch, NavigatorStopsAtTheInstanceBesideTheDescribedNeighbour) {
+  // The lower bed is confirmed first and dropped once the nightstand beside it is seen.
+  const auto [end, pose] =
+      RunPlaced("The white bed in the bedroom, near the wardrobe.", OneBedroom(), kBedsides);
+  EXPECT_EQ(end.status, NavStatus::kReached) << end.message;
+  EXPECT_LE(DistanceToBox(pose, kUpperBed), 1.0);
+  // Described by its nightstand, the lower bed (the one confirmed first) is the goal.
+  const auto [other, other_pose] =
+      RunPlaced("The white bed in the bedroom, near the nightstand.", OneBedroom(), kBedsides);
+  EXPECT_EQ(other.status, NavStatus::kReached) << other.message;
+  EXPECT_LE(DistanceToBox(other_pose, kLowerBed), 1.0);
+}
+
+TEST(GoalMatch, NavigatorStopsAtNoInstanceWhenNeitherRoomNorNeighbourMatches) {
+  // The nightstand stands beside the guest room's bed, a wardrobe beside the bedroom's: no bed
+  // is both in the bedroom and nearest to a nightstand.
+  std::vector<WorldObject> extra = {
+      {.category = "nightstand", .box = {{9.2, 4.4}, {9.7, 4.9}}, .height_m = 0.5},
+      {.category = "wardrobe", .box = {{9.2, 0.5}, {9.8, 1.7}}, .height_m = 1.8}};
+  const auto [end, pose] =
+      RunPlaced("The white bed in the bedroom, near the nightstand.", SplitRooms(), extra);
+  EXPECT_NE(end.status, NavStatus::kReached) << end.message;
+  // Without the site's rooms the description is no evidence: a bed is verified.
+  const auto [blind, blind_pose] =
+      RunPlaced("The white bed in the bedroom, near the nightstand.", {}, extra);
+  EXPECT_EQ(blind.status, NavStatus::kReached) << blind.message;
+}
+
 }  // namespace
 }  // namespace reasonnavi::executor

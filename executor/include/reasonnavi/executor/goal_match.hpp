@@ -17,9 +17,24 @@
 // other); an image goal's colour must cover at least 8% of the goal view's centre.
 // Without evidence either way it is accepted, as an object goal's detections always are.
 //
+// Text goals also say where the instance is (ParseGoalPlace): "... in the kitchen, near the
+// wooden table and the green plant". With the site's rooms and the objects seen so far in the
+// episode (SeenObjects), a detection is also judged by its back-projected position (the
+// per-axis median of its masked depth pixels, world frame):
+//   room        rejected when it lies in a known room (name or type) that is not the described
+//               one, more than 0.3 m from every room that is (none is: no room check);
+//   neighbours  the description names the one or two objects of other categories nearest to
+//               the instance within 3 m in its room. Rejected when a seen object of another,
+//               unnamed category (or of a named category with a contradicting colour) lies in
+//               the detection's room, within 3 m of it, and fewer seen objects matching the
+//               named neighbours are closer to it (0.5 m margin for the surface-median error).
+//               Needs the detection's room; objects never seen are no evidence.
+//
 // Example:
-//   RN_ASSIGN_OR_RETURN(GoalMatcher matcher, GoalMatcher::Create(goal));
-//   if (!matcher.Judge(detection, observation.rgb).accepted) continue;
+//   RN_ASSIGN_OR_RETURN(GoalMatcher matcher, GoalMatcher::Create(goal, site.rooms));
+//   SeenObjects seen;
+//   seen.Add(observation, observation.detections);
+//   if (!matcher.Judge(detection, observation, seen).accepted) continue;
 #pragma once
 
 #include <array>
@@ -30,8 +45,10 @@
 #include <vector>
 
 #include "reasonnavi/core/agent.hpp"
+#include "reasonnavi/core/geometry.hpp"
 #include "reasonnavi/core/image.hpp"
 #include "reasonnavi/core/result.hpp"
+#include "reasonnavi/core/site.hpp"
 
 namespace reasonnavi::executor {
 
@@ -45,6 +62,49 @@ using Rgb3 = std::array<double, 3>;  // R, G, B in [0, 255].
 // is not known (case-insensitive).
 std::optional<Rgb3> NamedColor(std::string_view name);
 
+// A noun phrase of a description: its words (lower case) and the attributes they give.
+struct GoalPhrase {
+  std::vector<std::string> words;                 // e.g. {"wooden", "table"}.
+  std::map<std::string, std::string> attributes;  // e.g. {"color": "wooden"}.
+
+  // Whether `category` (one or more words) ends the phrase ("table" ends "wooden table").
+  bool Names(std::string_view category) const;
+};
+
+// Where a text goal puts its instance.
+struct GoalPlace {
+  std::string room;                    // "kitchen", "living room"; empty if not said.
+  std::vector<GoalPhrase> neighbours;  // After "near"/"next to"/"by"/"beside", split by "and".
+};
+
+// The room and neighbour phrases of a description such as "The red chair in the dining room,
+// near the wooden table and the green plant." (the phrase forms sim::DescribeObject writes).
+GoalPlace ParseGoalPlace(std::string_view text);
+
+// The world position of a detection: per-axis median of its masked depth pixels (its box's
+// without a mask), back-projected with the observation's pose and intrinsics; nullopt with
+// fewer than 10 valid pixels or unusable depth/intrinsics.
+std::optional<Point2> DetectionPosition(const Detection& detection, const Observation& obs);
+
+// The objects seen so far in an episode: every detection's position (DetectionPosition), merged
+// per category within 0.75 m into one object (running mean; the last reported attributes).
+class SeenObjects {
+ public:
+  struct Object {
+    std::string category;  // Lower case.
+    Point2 position;       // World [m].
+    std::map<std::string, std::string> attributes;
+    int sightings = 0;
+  };
+  // Detections below `min_score` are skipped.
+  void Add(const Observation& obs, const std::vector<Detection>& detections,
+           float min_score = 0.5f);
+  const std::vector<Object>& objects() const { return objects_; }
+
+ private:
+  std::vector<Object> objects_;
+};
+
 struct MatchVerdict {
   bool accepted = true;
   std::string reason;  // Why it was rejected (e.g. "color red, goal blue"); empty if accepted.
@@ -52,21 +112,39 @@ struct MatchVerdict {
 
 class GoalMatcher {
  public:
-  // Object goals match every detection of the category. Errors: kInvalidArgument (an image
-  // goal whose image_png does not decode, or is smaller than 8x8 pixels).
-  static Result<GoalMatcher> Create(const GoalSpec& goal);
+  // Object goals match every detection of the category. `rooms` (world frame) are the site's,
+  // for a text goal's room and neighbour checks; empty: neither is made.
+  // Errors: kInvalidArgument (an image goal whose image_png does not decode, or is smaller
+  // than 8x8 pixels).
+  static Result<GoalMatcher> Create(const GoalSpec& goal, std::vector<Room> rooms = {});
 
   // Whether `detection` (already of the goal's category, with a mask of its box's size or
-  // none) may be the goal's instance. `rgb` is the observation's colour image (may be empty).
+  // none) may be the goal's instance, by its attributes and colour only. `rgb` is the
+  // observation's colour image (may be empty).
   MatchVerdict Judge(const Detection& detection, const Image& rgb) const;
+  // The same, then a text goal's room and neighbours, from the detection's position in `obs`
+  // and the objects `seen` so far (which may include this frame's detections).
+  MatchVerdict Judge(const Detection& detection, const Observation& obs,
+                     const SeenObjects& seen) const;
 
   const std::map<std::string, std::string>& attributes() const { return attributes_; }
+  const GoalPlace& place() const { return place_; }
   // Image goals: colours sampled from the goal view's centre (empty otherwise).
   const std::vector<Rgb3>& goal_colors() const { return goal_colors_; }
 
  private:
+  // The index of the room containing `p` (-1: none).
+  int RoomAt(Point2 p) const;
+  MatchVerdict JudgeRoom(Point2 p) const;
+  MatchVerdict JudgeNeighbours(Point2 p, const SeenObjects& seen) const;
+
+  std::string category_;                           // Lower case.
   std::map<std::string, std::string> attributes_;  // Text goals.
-  std::vector<Rgb3> goal_colors_;                  // Image goals.
+  bool text_goal_ = false;
+  GoalPlace place_;  // Text goals.
+  std::vector<Room> rooms_;
+  std::vector<bool> described_room_;  // Per room: its name or type is place_.room.
+  std::vector<Rgb3> goal_colors_;     // Image goals.
 };
 
 }  // namespace reasonnavi::executor

@@ -246,6 +246,9 @@ struct Perception {
   // Instance goals (image, text): detections that contradict the goal are dropped. nullptr:
   // every detection of the category counts. NavigatorAgent::Reset sets it from the goal.
   std::shared_ptr<const GoalMatcher> goal;
+  // The site's rooms (world frame), for a text goal's room and neighbour checks
+  // (GoalMatcher::Create); empty: no such check.
+  std::vector<Room> rooms;
 };
 
 // Not thread-safe; one per episode. Move-only.
