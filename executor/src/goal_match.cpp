@@ -31,7 +31,9 @@ constexpr std::size_t kMaxGoalSamples = 4096;
 constexpr int kMinPositionPixels = 10;             // Valid depth pixels for a detection position.
 constexpr std::size_t kMaxPositionSamples = 1024;  // Pixels sampled per detection.
 constexpr double kMergeRadiusM = 0.75;             // Sightings this close are one seen object.
-constexpr double kRoomMarginM = 0.3;       // Closer than this to a described room: no evidence.
+// An object stands inside its room and its surface median inside its footprint: a position this
+// close to a described room is no evidence (depth and pose noise, rasterised rooms) [m].
+constexpr double kRoomMarginM = 0.1;
 constexpr double kNearRadiusM = 3.0;       // The description's neighbours lie within this [m].
 constexpr double kNeighbourMarginM = 0.5;  // Surface median vs object centre [m].
 constexpr int kMinUnnamedSightings = 2;    // A false positive is seen once.

@@ -22,7 +22,7 @@
 // episode (SeenObjects), a detection is also judged by its back-projected position (the
 // per-axis median of its masked depth pixels, world frame):
 //   room        rejected when it lies in a known room (name or type) that is not the described
-//               one, more than 0.3 m from every room that is (none is: no room check);
+//               one, more than 0.1 m from every room that is (none is: no room check);
 //   neighbours  the description names the one or two objects of other categories nearest to
 //               the instance within 3 m in its room. Rejected when a seen object of another,
 //               unnamed category (or of a named category with a contradicting colour) lies in
