@@ -46,12 +46,12 @@ bool FailsOnlyTheEpisode(const FactoryState& state, const Error& error) {
   return state.options.reasoner.kind == ReasonerKind::kCached && error.code == ErrorCode::kNotFound;
 }
 
-// The rooms of the site the episode's reasoner works on, for a text goal's room and neighbour
-// checks: ground truth for oracle and noisy:P (they read it anyway), the bundle's site for
-// cached and builtin:prior, else (builtin:prior) the scene's preprocessed plan. Object and
-// image goals need none.
+// The rooms of the site the episode's reasoner works on, for an instance goal's candidate room
+// (image and text goals) and a text goal's room and neighbour checks: ground truth for oracle
+// and noisy:P (they read it anyway), the bundle's site for cached and builtin:prior, else
+// (builtin:prior) the scene's preprocessed plan. Object goals need none.
 Result<std::vector<Room>> SiteRooms(const FactoryState& state, const sim::EpisodeContext& ctx) {
-  if (ctx.episode.goal.kind != GoalKind::kText) return std::vector<Room>{};
+  if (ctx.episode.goal.kind == GoalKind::kObject) return std::vector<Room>{};
   if (!state.uses_bundles()) {
     RN_ASSIGN_OR_RETURN(std::shared_ptr<const SceneSite> site, state.sites->ForScene(ctx.scene()));
     return site->site.rooms;

@@ -290,6 +290,7 @@ Result<GoalMatcher> GoalMatcher::Create(const GoalSpec& goal, std::vector<Room> 
     m.attributes_ = ParseGoalAttributes(goal.text);
     m.place_ = ParseGoalPlace(goal.text);
   }
+  m.instance_goal_ = goal.kind == GoalKind::kText || goal.kind == GoalKind::kImage;
   m.rooms_ = std::move(rooms);
   for (const Room& r : m.rooms_) {
     const std::string name = ToLower(r.name);
@@ -464,6 +465,12 @@ MatchVerdict GoalMatcher::Judge(const Detection& detection, const Observation& o
   v = JudgeRoom(*p);
   if (!v.accepted) return v;
   return JudgeNeighbours(*p, seen);
+}
+
+bool GoalMatcher::NearCandidate(Point2 p, Point2 candidate) const {
+  if (!instance_goal_ || Distance(p, candidate) <= kNearCandidateM) return true;
+  const int r = RoomAt(candidate);
+  return r >= 0 && RoomAt(p) == r;
 }
 
 int GoalMatcher::RoomAt(Point2 p) const {

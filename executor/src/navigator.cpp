@@ -281,6 +281,14 @@ struct Navigator::Impl {
   VerifyState verify;
   SeenObjects seen;  // Instance goals: every category's detections so far (GoalMatcher).
   std::vector<Point2> rejected_at;  // This step's detections the goal matcher rejected [m].
+  // Instance goals: sightings far from the candidate headed for (GoalMatcher::NearCandidate),
+  // merged within confirmation_radius_m. Visited as one more candidate once none is left.
+  struct Remembered {
+    Point2 position;  // Running mean [m].
+    int sightings = 0;
+  };
+  std::vector<Remembered> remembered;
+  bool remembered_queued = false;
 
   Impl(NavigatorConfig c, OccupancyMap m, std::vector<GoalCandidate> cand, const std::string& cat,
        Perception p)
@@ -381,10 +389,55 @@ struct Navigator::Impl {
     }
   }
 
+  // Instance goals: a detection far from the current candidate is remembered, not sighted (the
+  // reasoner's candidate says which instance is meant; the far one may be its twin).
+  std::vector<Detection> NearCandidate(const Observation& obs, std::vector<Detection> found) {
+    if (!perception.goal || !perception.goal->instance_goal()) return found;
+    const Point2 waypoint = candidates[static_cast<std::size_t>(episode.candidate_index)].position;
+    std::erase_if(found, [&](const Detection& d) {
+      const std::optional<Point2> p = DetectionPosition(d, obs);
+      if (!p || perception.goal->NearCandidate(*p, waypoint)) return false;
+      Remember(*p);
+      return true;
+    });
+    return found;
+  }
+
+  void Remember(Point2 p) {
+    for (Remembered& r : remembered) {
+      if (Distance(r.position, p) > config.verification.confirmation_radius_m) continue;
+      ++r.sightings;
+      const double w = 1.0 / r.sightings;
+      r.position = {r.position.x + w * (p.x - r.position.x),
+                    r.position.y + w * (p.y - r.position.y)};
+      return;
+    }
+    remembered.push_back({.position = p, .sightings = 1});
+  }
+
+  // Appends the most often remembered sighting (seen at least `confirmations` times) as the last
+  // candidate, once. False if there is none.
+  bool QueueRemembered() {
+    if (remembered_queued) return false;
+    const Remembered* best = nullptr;
+    for (const Remembered& r : remembered) {
+      if (r.sightings >= config.verification.confirmations &&
+          (best == nullptr || r.sightings > best->sightings)) {
+        best = &r;
+      }
+    }
+    if (best == nullptr) return false;
+    remembered_queued = true;
+    candidates.push_back(
+        {.position = best->position, .score = 0.0, .label = "remembered far sighting"});
+    return true;
+  }
+
   bool NextCandidate(int step) {
     if (config.paper_mode) return false;
-    if (episode.candidate_index + 1 >= static_cast<int>(candidates.size())) return false;
     if (step >= config.max_steps - config.next_candidate_min_steps_left) return false;
+    if (episode.candidate_index + 1 >= static_cast<int>(candidates.size()) && !QueueRemembered())
+      return false;
     ++episode.candidate_index;
     episode.phase = NavPhase::kNavigate;
     episode.goal.reset();
@@ -1027,7 +1080,7 @@ void Navigator::Impl::UpdateCost(StepContext& s) {
 // Verification: from the first proximity threshold on, detect and confirm the target.
 void Navigator::Impl::UpdateTarget(StepContext& s) {
   const VerificationConfig& vc = config.verification;
-  std::optional<Sighting> sighting = BackProject(s.obs, Perceive(s));
+  std::optional<Sighting> sighting = BackProject(s.obs, NearCandidate(s.obs, Perceive(s)));
   ForgetRejected();
   std::optional<Point2> centroid;
   if (sighting) centroid = sighting->centroid;

@@ -312,5 +312,75 @@ TEST(GoalMatch, NavigatorStopsAtNoInstanceWhenNeitherRoomNorNeighbourMatches) {
   EXPECT_EQ(blind.status, NavStatus::kReached) << blind.message;
 }
 
+GoalSpec ImageGoal() {
+  return {.kind = GoalKind::kImage,
+          .category = "bed",
+          .image_png = Png(Painted(32, 32, kWall, {200, 200, 200}, 8, 8, 24, 24))};
+}
+
+TEST(GoalMatch, InstanceGoalsAcceptOnlyDetectionsNearTheCandidate) {
+  const std::vector<Room> rooms = OneBedroom();  // Hallway x < 5, bedroom x > 5.
+  auto object = GoalMatcher::Create({.kind = GoalKind::kObject, .category = "bed"}, rooms);
+  ASSERT_TRUE(object.has_value());
+  EXPECT_FALSE(object->instance_goal());
+  EXPECT_TRUE(object->NearCandidate({1.0, 1.0}, {9.0, 5.0}));
+  auto image = GoalMatcher::Create(ImageGoal(), rooms);
+  ASSERT_TRUE(image.has_value());
+  EXPECT_TRUE(image->instance_goal());
+  EXPECT_TRUE(image->NearCandidate({4.0, 3.0}, {6.0, 3.0}));   // 2 m, across the wall.
+  EXPECT_TRUE(image->NearCandidate({5.5, 0.5}, {9.5, 5.5}));   // 6.4 m, the candidate's room.
+  EXPECT_FALSE(image->NearCandidate({2.0, 1.0}, {8.0, 1.0}));  // 6 m, another room.
+  auto blind = GoalMatcher::Create(ImageGoal());               // No rooms: the radius only.
+  ASSERT_TRUE(blind.has_value());
+  EXPECT_FALSE(blind->NearCandidate({5.5, 0.5}, {9.5, 5.5}));
+  auto text = GoalMatcher::Create({.kind = GoalKind::kText, .category = "bed", .text = "a bed"});
+  ASSERT_TRUE(text.has_value());
+  EXPECT_TRUE(text->instance_goal());
+}
+
+// Two identical white beds: a twin in the hallway beside the robot's way to the door, and one
+// in the bedroom beside the reasoner's candidate (or none there, `bedroom_bed` false).
+std::pair<StepResult, Pose2> RunTwins(const GoalSpec& goal, bool bedroom_bed = true) {
+  std::vector<WorldObject> objects = {{.category = "bed",
+                                       .box = {{2.8, 1.8}, {3.6, 2.5}},
+                                       .height_m = 0.6,
+                                       .attributes = {{"color", "white"}}}};
+  if (bedroom_bed) {
+    objects.push_back(
+        {.category = "bed", .box = kLowerBed, .height_m = 0.6, .attributes = {{"color", "white"}}});
+  }
+  GridWorld world(TwoRooms(), objects, {.x = 1.5, .y = 4.5, .yaw = 0.0});
+  NavigatorAgent agent(
+      TwoRooms(),
+      [](const GoalSpec&, const Observation&) -> Result<std::vector<GoalCandidate>> {
+        return std::vector<GoalCandidate>{{.position = {8.3, 2.3}}};
+      },
+      {}, "reasonnavi", Perception{.rooms = OneBedroom()});
+  EXPECT_TRUE(agent.Reset(goal, world.Observe()).has_value());
+  for (int i = 0; i < 500; ++i) {
+    world.Apply(agent.Act(world.Observe()));
+    if (agent.last_result().status != NavStatus::kRunning) break;
+  }
+  return {agent.last_result(), world.pose()};
+}
+
+const Box2 kHallTwin{{2.8, 1.8}, {3.6, 2.5}};
+
+TEST(GoalMatch, ImageGoalPassesATwinFarFromTheCandidate) {
+  const auto [end, pose] = RunTwins(ImageGoal());
+  EXPECT_EQ(end.status, NavStatus::kReached) << end.message;
+  EXPECT_LE(DistanceToBox(pose, kLowerBed), 1.0);
+  // An object goal (any bed) stops at the first it confirms, the hallway's.
+  const auto [any, any_pose] = RunTwins({.kind = GoalKind::kObject, .category = "bed"});
+  EXPECT_EQ(any.status, NavStatus::kReached) << any.message;
+  EXPECT_LE(DistanceToBox(any_pose, kHallTwin), 1.0);
+}
+
+TEST(GoalMatch, ImageGoalGoesToTheRememberedTwinWhenTheCandidateHasNone) {
+  const auto [end, pose] = RunTwins(ImageGoal(), /*bedroom_bed=*/false);
+  EXPECT_EQ(end.status, NavStatus::kReached) << end.message;
+  EXPECT_LE(DistanceToBox(pose, kHallTwin), 1.0);
+}
+
 }  // namespace
 }  // namespace reasonnavi::executor

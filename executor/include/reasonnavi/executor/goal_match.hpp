@@ -30,6 +30,12 @@
 //               named neighbours are closer to it (0.5 m margin for the surface-median error).
 //               Needs the detection's room; objects never seen are no evidence.
 //
+// Which instance an image or text goal means is also told by where the reasoner put it: the
+// candidate it was chosen near. A detection far from the candidate the robot heads for (outside
+// the candidate's room and more than 2.5 m from it, NearCandidate) is another instance of the
+// same look until the candidates are visited; the navigator remembers it and goes to it only
+// when no candidate is left. Object goals (any instance) accept it on the way.
+//
 // Example:
 //   RN_ASSIGN_OR_RETURN(GoalMatcher matcher, GoalMatcher::Create(goal, site.rooms));
 //   SeenObjects seen;
@@ -127,6 +133,14 @@ class GoalMatcher {
   MatchVerdict Judge(const Detection& detection, const Observation& obs,
                      const SeenObjects& seen) const;
 
+  // Whether a detection at `p` (world [m]) may be the goal's instance while the robot heads for
+  // `candidate`: always for object goals; for image and text goals when `p` lies within
+  // kNearCandidateM of the candidate or in the site room that contains it.
+  bool NearCandidate(Point2 p, Point2 candidate) const;
+  static constexpr double kNearCandidateM = 2.5;
+  // Image and text goals (one instance), not object goals (any instance).
+  bool instance_goal() const { return instance_goal_; }
+
   const std::map<std::string, std::string>& attributes() const { return attributes_; }
   const GoalPlace& place() const { return place_; }
   // Image goals: colours sampled from the goal view's centre (empty otherwise).
@@ -141,6 +155,7 @@ class GoalMatcher {
   std::string category_;                           // Lower case.
   std::map<std::string, std::string> attributes_;  // Text goals.
   bool text_goal_ = false;
+  bool instance_goal_ = false;
   GoalPlace place_;  // Text goals.
   std::vector<Room> rooms_;
   std::vector<bool> described_room_;  // Per room: its name or type is place_.room.
