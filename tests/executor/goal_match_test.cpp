@@ -171,21 +171,28 @@ struct TwoBeds {
                    .attributes = {{"color", "blue"}}};
 };
 
-// Runs an agent episode to the end; returns the last result and the final pose.
-std::pair<StepResult, Pose2> RunAgent(const GoalSpec& goal) {
-  const TwoBeds beds;
-  GridWorld world(TwoRooms(), {beds.red, beds.blue}, {.x = 1.5, .y = 4.5, .yaw = 0.0});
+// Runs an agent episode in TwoRooms with `objects` and one candidate to the end (the robot
+// starts at (1.5, 4.5) facing +x); returns the last result and the final pose.
+std::pair<StepResult, Pose2> RunIn(const std::vector<WorldObject>& objects, Point2 candidate,
+                                   std::vector<Room> rooms, const GoalSpec& goal) {
+  GridWorld world(TwoRooms(), objects, {.x = 1.5, .y = 4.5, .yaw = 0.0});
   NavigatorAgent agent(
-      TwoRooms(), [](const GoalSpec&, const Observation&) -> Result<std::vector<GoalCandidate>> {
-        return std::vector<GoalCandidate>{{.position = {8.3, 3.0}}};
-      });
+      TwoRooms(),
+      [candidate](const GoalSpec&, const Observation&) -> Result<std::vector<GoalCandidate>> {
+        return std::vector<GoalCandidate>{{.position = candidate}};
+      },
+      {}, "reasonnavi", Perception{.rooms = std::move(rooms)});
   EXPECT_TRUE(agent.Reset(goal, world.Observe()).has_value());
   for (int i = 0; i < 500; ++i) {
-    const Action a = agent.Act(world.Observe());
-    world.Apply(a);
+    world.Apply(agent.Act(world.Observe()));
     if (agent.last_result().status != NavStatus::kRunning) break;
   }
   return {agent.last_result(), world.pose()};
+}
+
+std::pair<StepResult, Pose2> RunAgent(const GoalSpec& goal) {
+  const TwoBeds beds;
+  return RunIn({beds.red, beds.blue}, {8.3, 3.0}, {}, goal);
 }
 
 TEST(GoalMatch, NavigatorStopsAtTheDescribedInstanceNotTheFirstOfTheCategory) {
@@ -237,20 +244,8 @@ std::pair<StepResult, Pose2> RunPlaced(const std::string& text, std::vector<Room
   beds.red.attributes = beds.blue.attributes = {{"color", "white"}};
   std::vector<WorldObject> objects = {beds.red, beds.blue};
   objects.insert(objects.end(), extra.begin(), extra.end());
-  GridWorld world(TwoRooms(), objects, {.x = 1.5, .y = 4.5, .yaw = 0.0});
-  NavigatorAgent agent(
-      TwoRooms(),
-      [](const GoalSpec&, const Observation&) -> Result<std::vector<GoalCandidate>> {
-        return std::vector<GoalCandidate>{{.position = {8.3, 3.0}}};
-      },
-      {}, "reasonnavi", Perception{.rooms = std::move(rooms)});
-  const GoalSpec goal{.kind = GoalKind::kText, .category = "bed", .text = text};
-  EXPECT_TRUE(agent.Reset(goal, world.Observe()).has_value());
-  for (int i = 0; i < 500; ++i) {
-    world.Apply(agent.Act(world.Observe()));
-    if (agent.last_result().status != NavStatus::kRunning) break;
-  }
-  return {agent.last_result(), world.pose()};
+  return RunIn(objects, {8.3, 3.0}, std::move(rooms),
+               {.kind = GoalKind::kText, .category = "bed", .text = text});
 }
 
 const Box2 kUpperBed{{7.6, 4.0}, {9.0, 5.6}};
@@ -349,19 +344,7 @@ std::pair<StepResult, Pose2> RunTwins(const GoalSpec& goal, bool bedroom_bed = t
     objects.push_back(
         {.category = "bed", .box = kLowerBed, .height_m = 0.6, .attributes = {{"color", "white"}}});
   }
-  GridWorld world(TwoRooms(), objects, {.x = 1.5, .y = 4.5, .yaw = 0.0});
-  NavigatorAgent agent(
-      TwoRooms(),
-      [](const GoalSpec&, const Observation&) -> Result<std::vector<GoalCandidate>> {
-        return std::vector<GoalCandidate>{{.position = {8.3, 2.3}}};
-      },
-      {}, "reasonnavi", Perception{.rooms = OneBedroom()});
-  EXPECT_TRUE(agent.Reset(goal, world.Observe()).has_value());
-  for (int i = 0; i < 500; ++i) {
-    world.Apply(agent.Act(world.Observe()));
-    if (agent.last_result().status != NavStatus::kRunning) break;
-  }
-  return {agent.last_result(), world.pose()};
+  return RunIn(objects, {8.3, 2.3}, OneBedroom(), goal);
 }
 
 const Box2 kHallTwin{{2.8, 1.8}, {3.6, 2.5}};
