@@ -284,6 +284,16 @@ struct Navigator::Impl {
   PlanState plan;
   RecoveryState recovery;
   VerifyState verify;
+  SeenObjects seen;  // Instance goals: every category's detections so far (GoalMatcher).
+  std::vector<Point2> rejected_at;  // This step's detections the goal matcher rejected [m].
+  // Instance goals: sightings far from the candidate headed for (GoalMatcher::NearCandidate),
+  // merged within confirmation_radius_m. Visited as one more candidate once none is left.
+  struct Remembered {
+    Point2 position;  // Running mean [m].
+    int sightings = 0;
+  };
+  std::vector<Remembered> remembered;
+  bool remembered_queued = false;
 
   Impl(NavigatorConfig c, OccupancyMap m, std::vector<GoalCandidate> cand, const std::string& cat,
        Perception p)
@@ -379,10 +389,69 @@ struct Navigator::Impl {
   }
 
   // Moves to the next ranked candidate if allowed. Returns false when none is left.
+  // Instance goals: a detection rejected now is no sighting of the target, and a confirmed
+  // target it falls on is dropped (the evidence against it came after the confirmation).
+  void ForgetRejected() {
+    constexpr double kSameObjectM = 0.4;  // Closer than chairs around one table stand.
+    for (const Point2& q : rejected_at) {
+      std::erase_if(verify.sightings, [&](Point2 p) { return Distance(p, q) <= kSameObjectM; });
+      if (!verify.target || Distance(*verify.target, q) > kSameObjectM) continue;
+      verify = VerifyState{.standoff_is_approach = verify.standoff_is_approach};
+      episode.phase = NavPhase::kNavigate;
+      episode.goal.reset();
+      ResetNavigation();
+    }
+  }
+
+  // Instance goals: a detection far from the current candidate is remembered, not sighted (the
+  // reasoner's candidate says which instance is meant; the far one may be its twin).
+  std::vector<Detection> NearCandidate(const Observation& obs, std::vector<Detection> found) {
+    if (!perception.goal || !perception.goal->instance_goal()) return found;
+    const Point2 waypoint = candidates[static_cast<std::size_t>(episode.candidate_index)].position;
+    std::erase_if(found, [&](const Detection& d) {
+      const std::optional<Point2> p = DetectionPosition(d, obs);
+      if (!p || perception.goal->NearCandidate(*p, waypoint)) return false;
+      Remember(*p);
+      return true;
+    });
+    return found;
+  }
+
+  void Remember(Point2 p) {
+    for (Remembered& r : remembered) {
+      if (Distance(r.position, p) > config.verification.confirmation_radius_m) continue;
+      ++r.sightings;
+      const double w = 1.0 / r.sightings;
+      r.position = {r.position.x + w * (p.x - r.position.x),
+                    r.position.y + w * (p.y - r.position.y)};
+      return;
+    }
+    remembered.push_back({.position = p, .sightings = 1});
+  }
+
+  // Appends the most often remembered sighting (seen at least `confirmations` times) as the last
+  // candidate, once. False if there is none.
+  bool QueueRemembered() {
+    if (remembered_queued) return false;
+    const Remembered* best = nullptr;
+    for (const Remembered& r : remembered) {
+      if (r.sightings >= config.verification.confirmations &&
+          (best == nullptr || r.sightings > best->sightings)) {
+        best = &r;
+      }
+    }
+    if (best == nullptr) return false;
+    remembered_queued = true;
+    candidates.push_back(
+        {.position = best->position, .score = 0.0, .label = "remembered far sighting"});
+    return true;
+  }
+
   bool NextCandidate(int step) {
     if (config.paper_mode) return false;
-    if (episode.candidate_index + 1 >= static_cast<int>(candidates.size())) return false;
     if (step >= config.max_steps - config.next_candidate_min_steps_left) return false;
+    if (episode.candidate_index + 1 >= static_cast<int>(candidates.size()) && !QueueRemembered())
+      return false;
     ++episode.candidate_index;
     episode.phase = NavPhase::kNavigate;
     episode.goal.reset();
@@ -397,7 +466,7 @@ struct Navigator::Impl {
     std::vector<Point2> surface;  // Up to verification.surface_points of those pixels [m].
   };
   // The step's detections of the target category (score >= min_score), each with a mask.
-  std::vector<Detection> Perceive(StepContext& s) const;
+  std::vector<Detection> Perceive(StepContext& s);
   // Whether `det` has a mask of its box's size.
   static bool HasMask(const Detection& det);
   std::optional<Sighting> BackProject(const Observation& obs,
@@ -468,7 +537,7 @@ bool Navigator::Impl::HasMask(const Detection& det) {
          det.mask.size() == static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
 }
 
-std::vector<Detection> Navigator::Impl::Perceive(StepContext& s) const {
+std::vector<Detection> Navigator::Impl::Perceive(StepContext& s) {
   std::vector<Detection> all;
   if (perception.detector) {
     Result<std::vector<Detection>> found = perception.detector->Detect(s.obs);
@@ -483,6 +552,8 @@ std::vector<Detection> Navigator::Impl::Perceive(StepContext& s) const {
   int unmasked = 0;
   std::string segmenter_error;
   std::string rejected;  // The last detection that contradicts an instance goal.
+  rejected_at.clear();
+  if (perception.goal) seen.Add(s.obs, source, static_cast<float>(config.verification.min_score));
   for (const Detection& det : source) {
     if (det.score < config.verification.min_score || ToLower(det.category) != category) continue;
     Detection d = det;
@@ -499,8 +570,9 @@ std::vector<Detection> Navigator::Impl::Perceive(StepContext& s) const {
       continue;
     }
     if (perception.goal) {
-      if (MatchVerdict m = perception.goal->Judge(d, s.obs.rgb); !m.accepted) {
+      if (MatchVerdict m = perception.goal->Judge(d, s.obs, seen); !m.accepted) {
         rejected = "'" + category + "' rejected: " + m.reason;
+        if (std::optional<Point2> q = DetectionPosition(d, s.obs)) rejected_at.push_back(*q);
         continue;
       }
     }
@@ -1022,7 +1094,8 @@ void Navigator::Impl::UpdateCost(StepContext& s) {
 // Verification: from the first proximity threshold on, detect and confirm the target.
 void Navigator::Impl::UpdateTarget(StepContext& s) {
   const VerificationConfig& vc = config.verification;
-  std::optional<Sighting> sighting = BackProject(s.obs, Perceive(s));
+  std::optional<Sighting> sighting = BackProject(s.obs, NearCandidate(s.obs, Perceive(s)));
+  ForgetRejected();
   std::optional<Point2> centroid;
   if (sighting) centroid = sighting->centroid;
   const Point2 waypoint = candidates[static_cast<std::size_t>(episode.candidate_index)].position;
@@ -1398,7 +1471,7 @@ Status NavigatorAgent::Reset(const GoalSpec& goal, const Observation& first) {
   RN_ASSIGN_OR_RETURN(std::vector<GoalCandidate> candidates, provider_(goal, first));
   Perception perception = perception_;
   if (goal.kind != GoalKind::kObject) {
-    RN_ASSIGN_OR_RETURN(GoalMatcher matcher, GoalMatcher::Create(goal));
+    RN_ASSIGN_OR_RETURN(GoalMatcher matcher, GoalMatcher::Create(goal, perception.rooms));
     perception.goal = std::make_shared<const GoalMatcher>(std::move(matcher));
   }
   RN_ASSIGN_OR_RETURN(Navigator nav, Navigator::Create(static_map_, std::move(candidates),

@@ -171,21 +171,28 @@ struct TwoBeds {
                    .attributes = {{"color", "blue"}}};
 };
 
-// Runs an agent episode to the end; returns the last result and the final pose.
-std::pair<StepResult, Pose2> RunAgent(const GoalSpec& goal) {
-  const TwoBeds beds;
-  GridWorld world(TwoRooms(), {beds.red, beds.blue}, {.x = 1.5, .y = 4.5, .yaw = 0.0});
+// Runs an agent episode in TwoRooms with `objects` and one candidate to the end (the robot
+// starts at (1.5, 4.5) facing +x); returns the last result and the final pose.
+std::pair<StepResult, Pose2> RunIn(const std::vector<WorldObject>& objects, Point2 candidate,
+                                   std::vector<Room> rooms, const GoalSpec& goal) {
+  GridWorld world(TwoRooms(), objects, {.x = 1.5, .y = 4.5, .yaw = 0.0});
   NavigatorAgent agent(
-      TwoRooms(), [](const GoalSpec&, const Observation&) -> Result<std::vector<GoalCandidate>> {
-        return std::vector<GoalCandidate>{{.position = {8.3, 3.0}}};
-      });
+      TwoRooms(),
+      [candidate](const GoalSpec&, const Observation&) -> Result<std::vector<GoalCandidate>> {
+        return std::vector<GoalCandidate>{{.position = candidate}};
+      },
+      {}, "reasonnavi", Perception{.rooms = std::move(rooms)});
   EXPECT_TRUE(agent.Reset(goal, world.Observe()).has_value());
   for (int i = 0; i < 500; ++i) {
-    const Action a = agent.Act(world.Observe());
-    world.Apply(a);
+    world.Apply(agent.Act(world.Observe()));
     if (agent.last_result().status != NavStatus::kRunning) break;
   }
   return {agent.last_result(), world.pose()};
+}
+
+std::pair<StepResult, Pose2> RunAgent(const GoalSpec& goal) {
+  const TwoBeds beds;
+  return RunIn({beds.red, beds.blue}, {8.3, 3.0}, {}, goal);
 }
 
 TEST(GoalMatch, NavigatorStopsAtTheDescribedInstanceNotTheFirstOfTheCategory) {
@@ -202,6 +209,160 @@ TEST(GoalMatch, NavigatorStopsAtTheDescribedInstanceNotTheFirstOfTheCategory) {
   const auto [none_end, none_pose] =
       RunAgent({.kind = GoalKind::kText, .category = "bed", .text = "the green bed"});
   EXPECT_NE(none_end.status, NavStatus::kReached);
+}
+
+TEST(GoalMatch, PlaceComesFromTheRoomAndNeighbourPhrases) {
+  const GoalPlace p = ParseGoalPlace(
+      "The red chair (a red office chair) in the dining room, near the wooden table and the "
+      "green potted plant.");
+  EXPECT_EQ(p.room, "dining room");
+  ASSERT_EQ(p.neighbours.size(), 2u);
+  EXPECT_EQ(p.neighbours[0].words, (std::vector<std::string>{"wooden", "table"}));
+  EXPECT_EQ(p.neighbours[0].attributes.at("color"), "wooden");
+  EXPECT_TRUE(p.neighbours[1].Names("potted plant"));
+  EXPECT_TRUE(p.neighbours[1].Names("plant"));
+  EXPECT_FALSE(p.neighbours[1].Names("table"));
+  const GoalPlace q = ParseGoalPlace("the lamp next to the bed");
+  EXPECT_EQ(q.room, "");
+  ASSERT_EQ(q.neighbours.size(), 1u);
+  EXPECT_TRUE(q.neighbours[0].Names("bed"));
+  EXPECT_EQ(ParseGoalPlace("The green potted plant in the hallway.").neighbours.size(), 0u);
+}
+
+// A room of the test site: an axis-aligned box.
+Room BoxRoom(int id, std::string name, Box2 b) {
+  Room r{.id = RoomId{id}, .number = id + 1, .name = std::move(name)};
+  r.polygon.outer.vertices = {b.min, {b.max.x, b.min.y}, b.max, {b.min.x, b.max.y}};
+  return r;
+}
+
+// Two white beds in the right half of TwoRooms (the upper one nearer the robot's way in), and
+// whatever stands beside them; runs a text-goal episode with `rooms` as the site's rooms.
+std::pair<StepResult, Pose2> RunPlaced(const std::string& text, std::vector<Room> rooms,
+                                       std::vector<WorldObject> extra = {}) {
+  TwoBeds beds;
+  beds.red.attributes = beds.blue.attributes = {{"color", "white"}};
+  std::vector<WorldObject> objects = {beds.red, beds.blue};
+  objects.insert(objects.end(), extra.begin(), extra.end());
+  return RunIn(objects, {8.3, 3.0}, std::move(rooms),
+               {.kind = GoalKind::kText, .category = "bed", .text = text});
+}
+
+const Box2 kUpperBed{{7.6, 4.0}, {9.0, 5.6}};
+const Box2 kLowerBed{{7.6, 0.4}, {9.0, 1.8}};
+
+std::vector<Room> SplitRooms() {
+  return {BoxRoom(0, "hallway", {{0, 0}, {5, 6}}), BoxRoom(1, "guest room", {{5, 3}, {10, 6}}),
+          BoxRoom(2, "bedroom 1", {{5, 0}, {10, 3}})};
+}
+
+TEST(GoalMatch, NavigatorStopsAtTheInstanceInTheDescribedRoom) {
+  const auto [end, pose] = RunPlaced("The white bed in the guest room.", SplitRooms());
+  EXPECT_EQ(end.status, NavStatus::kReached) << end.message;
+  EXPECT_LE(DistanceToBox(pose, kUpperBed), 1.0);
+  // Without the site's rooms the same episode stops at the first white bed it confirms.
+  const auto [blind, blind_pose] = RunPlaced("The white bed in the guest room.", {});
+  EXPECT_EQ(blind.status, NavStatus::kReached) << blind.message;
+  EXPECT_LE(DistanceToBox(blind_pose, kLowerBed), 1.0);
+  // A room the site does not know is no evidence against either bed.
+  const auto [unknown, unknown_pose] = RunPlaced("The white bed in the attic.", SplitRooms());
+  EXPECT_EQ(unknown.status, NavStatus::kReached) << unknown.message;
+  EXPECT_LE(DistanceToBox(unknown_pose, kLowerBed), 1.0);
+}
+
+// One bedroom; a wardrobe beside the upper bed, a nightstand beside the lower one.
+const std::vector<WorldObject> kBedsides = {
+    {.category = "wardrobe", .box = {{9.2, 4.2}, {9.8, 5.4}}, .height_m = 1.8},
+    {.category = "nightstand", .box = {{9.2, 1.9}, {9.7, 2.4}}, .height_m = 0.5}};
+
+std::vector<Room> OneBedroom() {
+  return {BoxRoom(0, "hallway", {{0, 0}, {5, 6}}), BoxRoom(1, "bedroom", {{5, 0}, {10, 6}})};
+}
+
+TEST(GoalMatch, NavigatorStopsAtTheInstanceBesideTheDescribedNeighbour) {
+  // The lower bed is confirmed first and dropped once the nightstand beside it is seen.
+  const auto [end, pose] =
+      RunPlaced("The white bed in the bedroom, near the wardrobe.", OneBedroom(), kBedsides);
+  EXPECT_EQ(end.status, NavStatus::kReached) << end.message;
+  EXPECT_LE(DistanceToBox(pose, kUpperBed), 1.0);
+  // Described by its nightstand, the lower bed (the one confirmed first) is the goal.
+  const auto [other, other_pose] =
+      RunPlaced("The white bed in the bedroom, near the nightstand.", OneBedroom(), kBedsides);
+  EXPECT_EQ(other.status, NavStatus::kReached) << other.message;
+  EXPECT_LE(DistanceToBox(other_pose, kLowerBed), 1.0);
+}
+
+TEST(GoalMatch, NavigatorStopsAtNoInstanceWhenNeitherRoomNorNeighbourMatches) {
+  // The nightstand stands beside the guest room's bed, a wardrobe beside the bedroom's: no bed
+  // is both in the bedroom and nearest to a nightstand.
+  std::vector<WorldObject> extra = {
+      {.category = "nightstand", .box = {{9.2, 4.4}, {9.7, 4.9}}, .height_m = 0.5},
+      {.category = "wardrobe", .box = {{9.2, 0.5}, {9.8, 1.7}}, .height_m = 1.8}};
+  const auto [end, pose] =
+      RunPlaced("The white bed in the bedroom, near the nightstand.", SplitRooms(), extra);
+  EXPECT_NE(end.status, NavStatus::kReached) << end.message;
+  // Without the site's rooms the description is no evidence: a bed is verified.
+  const auto [blind, blind_pose] =
+      RunPlaced("The white bed in the bedroom, near the nightstand.", {}, extra);
+  EXPECT_EQ(blind.status, NavStatus::kReached) << blind.message;
+}
+
+GoalSpec ImageGoal() {
+  return {.kind = GoalKind::kImage,
+          .category = "bed",
+          .image_png = Png(Painted(32, 32, kWall, {200, 200, 200}, 8, 8, 24, 24))};
+}
+
+TEST(GoalMatch, InstanceGoalsAcceptOnlyDetectionsNearTheCandidate) {
+  const std::vector<Room> rooms = OneBedroom();  // Hallway x < 5, bedroom x > 5.
+  auto object = GoalMatcher::Create({.kind = GoalKind::kObject, .category = "bed"}, rooms);
+  ASSERT_TRUE(object.has_value());
+  EXPECT_FALSE(object->instance_goal());
+  EXPECT_TRUE(object->NearCandidate({1.0, 1.0}, {9.0, 5.0}));
+  auto image = GoalMatcher::Create(ImageGoal(), rooms);
+  ASSERT_TRUE(image.has_value());
+  EXPECT_TRUE(image->instance_goal());
+  EXPECT_TRUE(image->NearCandidate({4.0, 3.0}, {6.0, 3.0}));   // 2 m, across the wall.
+  EXPECT_TRUE(image->NearCandidate({5.5, 0.5}, {9.5, 5.5}));   // 6.4 m, the candidate's room.
+  EXPECT_FALSE(image->NearCandidate({2.0, 1.0}, {8.0, 1.0}));  // 6 m, another room.
+  auto blind = GoalMatcher::Create(ImageGoal());               // No rooms: the radius only.
+  ASSERT_TRUE(blind.has_value());
+  EXPECT_FALSE(blind->NearCandidate({5.5, 0.5}, {9.5, 5.5}));
+  auto text = GoalMatcher::Create({.kind = GoalKind::kText, .category = "bed", .text = "a bed"});
+  ASSERT_TRUE(text.has_value());
+  EXPECT_TRUE(text->instance_goal());
+}
+
+// Two identical white beds: a twin in the hallway beside the robot's way to the door, and one
+// in the bedroom beside the reasoner's candidate (or none there, `bedroom_bed` false).
+std::pair<StepResult, Pose2> RunTwins(const GoalSpec& goal, bool bedroom_bed = true) {
+  std::vector<WorldObject> objects = {{.category = "bed",
+                                       .box = {{2.8, 1.8}, {3.6, 2.5}},
+                                       .height_m = 0.6,
+                                       .attributes = {{"color", "white"}}}};
+  if (bedroom_bed) {
+    objects.push_back(
+        {.category = "bed", .box = kLowerBed, .height_m = 0.6, .attributes = {{"color", "white"}}});
+  }
+  return RunIn(objects, {8.3, 2.3}, OneBedroom(), goal);
+}
+
+const Box2 kHallTwin{{2.8, 1.8}, {3.6, 2.5}};
+
+TEST(GoalMatch, ImageGoalPassesATwinFarFromTheCandidate) {
+  const auto [end, pose] = RunTwins(ImageGoal());
+  EXPECT_EQ(end.status, NavStatus::kReached) << end.message;
+  EXPECT_LE(DistanceToBox(pose, kLowerBed), 1.0);
+  // An object goal (any bed) stops at the first it confirms, the hallway's.
+  const auto [any, any_pose] = RunTwins({.kind = GoalKind::kObject, .category = "bed"});
+  EXPECT_EQ(any.status, NavStatus::kReached) << any.message;
+  EXPECT_LE(DistanceToBox(any_pose, kHallTwin), 1.0);
+}
+
+TEST(GoalMatch, ImageGoalGoesToTheRememberedTwinWhenTheCandidateHasNone) {
+  const auto [end, pose] = RunTwins(ImageGoal(), /*bedroom_bed=*/false);
+  EXPECT_EQ(end.status, NavStatus::kReached) << end.message;
+  EXPECT_LE(DistanceToBox(pose, kHallTwin), 1.0);
 }
 
 }  // namespace
