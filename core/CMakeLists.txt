@@ -2,6 +2,7 @@ reasonnavi_add_module(core
   SOURCES
     src/allocator.cpp
     src/geometry.cpp
+    src/goal_kind.cpp
     src/grid.cpp
     src/grid_traversal.cpp
     src/hash.cpp

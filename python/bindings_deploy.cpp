@@ -82,7 +82,7 @@ class PyBundle {
   GoalId FindGoal(const std::string& map, const std::string& goal) {
     const MapId id = Unwrap(bundle_.FindMap(map));
     const std::optional<GoalId> found =
-        Unwrap(cache::GoalStore(bundle_).FindGoal(id, cache::GoalKind::kObject, goal));
+        Unwrap(cache::GoalStore(bundle_).FindGoal(id, GoalKind::kObject, goal));
     if (!found) {
       Raise(MakeError(ErrorCode::kNotFound, bundle_.path().string(), ": no goal '", goal,
                       "' on map '", map, "'"));

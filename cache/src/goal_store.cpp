@@ -16,18 +16,18 @@ using sql::Connection;
 using sql::Statement;
 using sql::Transaction;
 
-Result<GoalKind> ParseGoalKind(const std::string& name) {
-  if (name == "object") return GoalKind::kObject;
-  if (name == "text") return GoalKind::kText;
-  if (name == "image") return GoalKind::kImage;
-  return MakeError(ErrorCode::kDataLoss, "goals.kind: unknown value '", name, "'");
+// A stored kind the schema's CHECK should have kept out: the file is corrupt.
+Result<GoalKind> ReadGoalKind(const std::string& name) {
+  Result<GoalKind> kind = ParseGoalKind(name);
+  if (!kind) return MakeError(ErrorCode::kDataLoss, "goals.kind: ", kind.error().message);
+  return kind;
 }
 
 Result<Goal> ReadGoalRow(const Statement& stmt) {
   Goal goal;
   goal.id = GoalId{stmt.Int(0)};
   goal.map = MapId{stmt.Int(1)};
-  RN_ASSIGN_OR_RETURN(goal.kind, ParseGoalKind(stmt.Text(2)));
+  RN_ASSIGN_OR_RETURN(goal.kind, ReadGoalKind(stmt.Text(2)));
   goal.text = stmt.Text(3);
   goal.image_sha256 = stmt.Text(4);
   goal.image = stmt.Blob(5);
@@ -59,18 +59,6 @@ Result<std::string> CheckedImageSha(const Goal& goal) {
 }
 
 }  // namespace
-
-std::string_view GoalKindName(GoalKind kind) {
-  switch (kind) {
-    case GoalKind::kObject:
-      return "object";
-    case GoalKind::kText:
-      return "text";
-    case GoalKind::kImage:
-      return "image";
-  }
-  return "object";
-}
 
 GoalStore::GoalStore(Bundle& bundle) : state_(&bundle.state()) {}
 

@@ -329,10 +329,9 @@ Result<std::vector<GoalId>> FindCachedGoals(cache::Bundle& bundle, MapId map,
     }
     return goals.FindImageGoals(map, Sha256Hex(goal.image_png));
   }
-  const bool text = goal.kind == GoalKind::kText;
-  RN_ASSIGN_OR_RETURN(std::optional<GoalId> one,
-                      goals.FindGoal(map, text ? cache::GoalKind::kText : cache::GoalKind::kObject,
-                                     text ? goal.text : goal.category));
+  RN_ASSIGN_OR_RETURN(
+      std::optional<GoalId> one,
+      goals.FindGoal(map, goal.kind, goal.kind == GoalKind::kText ? goal.text : goal.category));
   if (!one) return std::vector<GoalId>{};
   return std::vector<GoalId>{*one};
 }

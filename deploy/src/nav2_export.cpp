@@ -15,7 +15,7 @@ namespace reasonnavi::deploy {
 namespace {
 
 std::string GoalName(const cache::Goal& goal) {
-  if (goal.kind == cache::GoalKind::kImage && goal.text.empty()) {
+  if (goal.kind == GoalKind::kImage && goal.text.empty()) {
     return "image " + goal.image_sha256.substr(0, 12);
   }
   return goal.text;
@@ -39,7 +39,7 @@ Result<std::vector<preprocess::Nav2GoalPose>> GoalPoses(cache::Bundle& bundle, M
       continue;
     }
     const preprocess::Nav2Goal request{.name = GoalName(goal),
-                                       .kind = std::string(cache::GoalKindName(goal.kind)),
+                                       .kind = std::string(GoalKindName(goal.kind)),
                                        .source = std::string(WaypointSourceName(waypoint->source)),
                                        .room = waypoint->room,
                                        .node = waypoint->node,

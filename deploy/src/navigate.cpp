@@ -262,18 +262,6 @@ std::string CandidatesJson(const CandidateList& candidates) {
   return json + "]";
 }
 
-std::string GoalKindText(GoalKind kind) {
-  switch (kind) {
-    case GoalKind::kObject:
-      return "object";
-    case GoalKind::kText:
-      return "text";
-    case GoalKind::kImage:
-      return "image";
-  }
-  return "object";
-}
-
 Status WriteEpisodeJson(const NavigateRequest& q, const NavigateReport& report,
                         const fs::path& path) {
   const sim::EpisodeResult& e = report.episode;
@@ -284,7 +272,7 @@ Status WriteEpisodeJson(const NavigateRequest& q, const NavigateReport& report,
   const GoalSpec& goal = report.goal;
   js << "{\n  \"scene\": " << JsonQuote(report.scene)
      << ",\n  \"goal\": " << JsonQuote(goal.category)
-     << ",\n  \"goal_kind\": " << JsonQuote(GoalKindText(goal.kind))
+     << ",\n  \"goal_kind\": " << JsonQuote(GoalKindName(goal.kind))
      << ",\n  \"goal_text\": " << JsonQuote(goal.text) << ",\n  \"goal_image_sha256\": "
      << JsonQuote(goal.image_png.empty() ? "" : Sha256Hex(goal.image_png))
      << ",\n  \"reasoner\": " << JsonQuote(q.reasoner.text)

@@ -12,18 +12,6 @@
 namespace reasonnavi::reasoning {
 namespace {
 
-cache::GoalKind ToCacheKind(GoalKind kind) {
-  switch (kind) {
-    case GoalKind::kObject:
-      return cache::GoalKind::kObject;
-    case GoalKind::kText:
-      return cache::GoalKind::kText;
-    case GoalKind::kImage:
-      return cache::GoalKind::kImage;
-  }
-  return cache::GoalKind::kObject;
-}
-
 // The decision's ranked fall-backs as stored: its node alternatives (with room, number and
 // position from the site), then the chosen candidate's room alternatives.
 std::vector<cache::DecisionAlternative> Alternatives(const Decision& d, const SiteMap& site) {
@@ -113,7 +101,7 @@ Status BundleDecisionStore::SaveDecision(const Decision& d) {
   std::lock_guard lock(impl_->mutex);
   cache::Goal goal;
   goal.map = impl_->map;
-  goal.kind = ToCacheKind(d.goal.kind);
+  goal.kind = d.goal.kind;
   goal.text = d.goal.kind == GoalKind::kText ? d.goal.text : d.goal.category;
   if (d.goal.kind == GoalKind::kImage) {
     goal.image = d.goal.image_png;
@@ -193,11 +181,10 @@ Result<std::vector<DecisionRow>> ListDecisionRows(const std::filesystem::path& p
   std::vector<DecisionRow> rows;
   for (const cache::Goal& goal : goals) {
     DecisionRow row;
-    row.kind = std::string(cache::GoalKindName(goal.kind));
-    row.goal = goal.kind == cache::GoalKind::kImage
-                   ? "image:" + goal.image_sha256.substr(0, 8) +
-                         (goal.text.empty() ? "" : " (" + goal.text + ")")
-                   : goal.text;
+    row.kind = std::string(GoalKindName(goal.kind));
+    row.goal = goal.kind == GoalKind::kImage ? "image:" + goal.image_sha256.substr(0, 8) +
+                                                   (goal.text.empty() ? "" : " (" + goal.text + ")")
+                                             : goal.text;
     RN_ASSIGN_OR_RETURN(std::vector<cache::Decision> decisions, store.DecisionsForGoal(goal.id));
     const cache::Decision* shown = decisions.empty() ? nullptr : &decisions.back();
     auto waypoint = store.WaypointLookup(map, goal.id);

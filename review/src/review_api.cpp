@@ -615,11 +615,11 @@ json GoalHeadJson(const cache::Goal& goal, std::map<std::string, std::string>& l
                   std::map<std::string, std::vector<std::uint8_t>>& generated) {
   // What the cached lookup finds the goal by: an object goal's category, a text goal's
   // description, an image goal's image hash (its text is only a category hint).
-  const bool image = goal.kind == cache::GoalKind::kImage;
+  const bool image = goal.kind == GoalKind::kImage;
   json goal_json = {{"id", goal.id.value},
-                    {"kind", cache::GoalKindName(goal.kind)},
+                    {"kind", GoalKindName(goal.kind)},
                     {"text", goal.text},
-                    {"category", image || goal.kind == cache::GoalKind::kObject ? goal.text : ""},
+                    {"category", image || goal.kind == GoalKind::kObject ? goal.text : ""},
                     {"image_sha256", image ? json(goal.image_sha256) : json(nullptr)},
                     {"image_url", nullptr},
                     {"created", goal.created_utc}};

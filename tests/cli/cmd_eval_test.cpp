@@ -40,7 +40,7 @@ Point2 BundleWaypoint(const fs::path& db, const std::string& goal) {
   cache::GoalStore goal_store(*bundle);
   auto map = bundle->FindMap("house");
   EXPECT_TRUE(map.has_value());
-  auto id = goal_store.FindGoal(*map, cache::GoalKind::kObject, goal);
+  auto id = goal_store.FindGoal(*map, GoalKind::kObject, goal);
   EXPECT_TRUE(id.has_value() && id->has_value());
   auto wp = decision_log.WaypointLookup(*map, **id);
   EXPECT_TRUE(wp.has_value());
@@ -345,7 +345,7 @@ TEST(CliEvalIntegration, CachedReasonerServesTheBundlePerGoalAndFailsOnlyEpisode
     cache::ReviewEdits review_edits(*bundle);
     cache::GoalStore goal_store(*bundle);
     const MapId map = *bundle->FindMap("house");
-    const GoalId goal_id = **goal_store.FindGoal(map, cache::GoalKind::kObject, goal);
+    const GoalId goal_id = **goal_store.FindGoal(map, GoalKind::kObject, goal);
     const SiteMap site = *bundle->GetMap(map);
     ASSERT_GE(site.nodes.size(), 2u);
     const NavNode& node = std::hypot(site.nodes[0].position.x - decided.x,

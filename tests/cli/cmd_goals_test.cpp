@@ -28,7 +28,7 @@ using testing::ReadEpisodes;
 using testing::RunReasonnavi;
 using Row = testing::EpisodeRow;
 
-std::vector<cache::Goal> GoalsOfKind(const fs::path& db, cache::GoalKind kind) {
+std::vector<cache::Goal> GoalsOfKind(const fs::path& db, GoalKind kind) {
   auto bundle = cache::Bundle::Open(db, cache::OpenMode::kReadOnly);
   EXPECT_TRUE(bundle.has_value());
   auto goals = cache::GoalStore(*bundle).ListGoals(*bundle->FindMap("house"));
@@ -42,7 +42,7 @@ std::vector<cache::Goal> GoalsOfKind(const fs::path& db, cache::GoalKind kind) {
 
 // Overrides every goal of `kind` to one node that no decision of the bundle points at, so that
 // a candidate at that node can only come from the goal's own (overridden) waypoint.
-Point2 OverrideAllTo(const fs::path& db, cache::GoalKind kind) {
+Point2 OverrideAllTo(const fs::path& db, GoalKind kind) {
   auto bundle = cache::Bundle::Open(db, cache::OpenMode::kReadWrite);
   EXPECT_TRUE(bundle.has_value());
   const MapId map = *bundle->FindMap("house");
@@ -130,10 +130,10 @@ class CliGoals : public ::testing::Test {
 
 TEST_F(CliGoals, TextGoalsGetTheirOwnDecisionInEvalAndNavigate) {
   Reason("textnav", 3);
-  const std::vector<cache::Goal> texts = GoalsOfKind(db_, cache::GoalKind::kText);
+  const std::vector<cache::Goal> texts = GoalsOfKind(db_, GoalKind::kText);
   ASSERT_GE(texts.size(), 1u) << "reason --scenes --task textnav stores the descriptions";
   for (const cache::Goal& g : texts) EXPECT_NE(g.text.find(' '), std::string::npos) << g.text;
-  const Point2 own = OverrideAllTo(db_, cache::GoalKind::kText);
+  const Point2 own = OverrideAllTo(db_, GoalKind::kText);
 
   const auto eval = Eval("textnav", "eval");
   ASSERT_EQ(eval.exit_code, 0) << eval.output;
@@ -174,9 +174,9 @@ TEST_F(CliGoals, TextGoalsGetTheirOwnDecisionInEvalAndNavigate) {
 
 TEST_F(CliGoals, ImageGoalsGetTheirOwnDecisionInEvalAndNavigate) {
   Reason("imgnav", 3);
-  const std::vector<cache::Goal> images = GoalsOfKind(db_, cache::GoalKind::kImage);
+  const std::vector<cache::Goal> images = GoalsOfKind(db_, GoalKind::kImage);
   ASSERT_GE(images.size(), 1u) << "reason --scenes --task imgnav stores the goal images";
-  const Point2 own = OverrideAllTo(db_, cache::GoalKind::kImage);
+  const Point2 own = OverrideAllTo(db_, GoalKind::kImage);
 
   const auto eval = Eval("imgnav", "eval");
   ASSERT_EQ(eval.exit_code, 0) << eval.output;
@@ -234,7 +234,7 @@ TEST_F(CliGoals, EvalReasonModeReasonsAboutEachEpisodeThenEvaluatesFromTheCache)
   EXPECT_NE(run.output.find("reasoned "), std::string::npos) << run.output;
   EXPECT_NE(run.output.find("textnav reasonnavi: 3 episodes"), std::string::npos) << run.output;
   for (const Row& e : ReadEpisodes(dir_ / "chain")) EXPECT_EQ(e.error, "") << e.goal;
-  EXPECT_GE(GoalsOfKind(db_, cache::GoalKind::kText).size(), 1u);
+  EXPECT_GE(GoalsOfKind(db_, GoalKind::kText).size(), 1u);
 
   const auto no_model = RunReasonnavi("eval --scenes " + Quote(scene_) +
                                           " --agent reasonnavi --reasoner reason --episodes 1 -q "

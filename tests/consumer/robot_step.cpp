@@ -59,9 +59,9 @@ rn::Status Run(const std::string& path, const std::string& goal_category) {
   RN_ASSIGN_OR_RETURN(std::vector<rn::cache::MapSummary> maps, bundle.ListMaps());
   if (maps.empty()) return rn::MakeError(rn::ErrorCode::kNotFound, path, " holds no map");
   RN_ASSIGN_OR_RETURN(rn::SiteMap site, bundle.GetMap(maps.front().id));
-  RN_ASSIGN_OR_RETURN(std::optional<rn::GoalId> goal,
-                      rn::cache::GoalStore(bundle).FindGoal(
-                          maps.front().id, rn::cache::GoalKind::kObject, goal_category));
+  RN_ASSIGN_OR_RETURN(
+      std::optional<rn::GoalId> goal,
+      rn::cache::GoalStore(bundle).FindGoal(maps.front().id, rn::GoalKind::kObject, goal_category));
   if (!goal) {
     return rn::MakeError(rn::ErrorCode::kNotFound, "no goal '", goal_category, "' in ", path);
   }

@@ -1,6 +1,7 @@
 reasonnavi_add_test(core
   SOURCES
     geometry_test.cpp
+    goal_kind_test.cpp
     grid_test.cpp
     grid_traversal_test.cpp
     habitat_test.cpp

@@ -232,9 +232,8 @@ class CachedProviderTest : public ::testing::Test {
     Result<SiteMap> site = BuildSceneSite(scene_);
     ASSERT_TRUE(site);
     bundle_ = BundleWith(*site);
-    auto goal =
-        cache::GoalStore(bundle_->bundle)
-            .PutGoal({.map = bundle_->map, .kind = cache::GoalKind::kObject, .text = "bed"});
+    auto goal = cache::GoalStore(bundle_->bundle)
+                    .PutGoal({.map = bundle_->map, .kind = GoalKind::kObject, .text = "bed"});
     ASSERT_TRUE(goal) << ToString(goal.error());
     goal_ = *goal;
   }
@@ -293,9 +292,9 @@ TEST_F(CachedProviderTest, TextAndImageGoalsAreFoundByTheirTextAndImageNotTheirC
   cache::DecisionLog log(bundle_->bundle);
   const EncodedImage image(40, 7);
   auto text_goal = goals.PutGoal(
-      {.map = bundle_->map, .kind = cache::GoalKind::kText, .text = "the bed by the window"});
-  auto image_goal = goals.PutGoal(
-      {.map = bundle_->map, .kind = cache::GoalKind::kImage, .text = "bed", .image = image});
+      {.map = bundle_->map, .kind = GoalKind::kText, .text = "the bed by the window"});
+  auto image_goal =
+      goals.PutGoal({.map = bundle_->map, .kind = GoalKind::kImage, .text = "bed", .image = image});
   ASSERT_TRUE(text_goal && image_goal);
   ASSERT_TRUE(log.RecordDecision(
       {.goal = *text_goal, .strategy = "direct", .node = NodeId{1}, .position = Point2{4.0, 1.0}},

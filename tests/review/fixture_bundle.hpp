@@ -83,7 +83,7 @@ inline Status AddFixtureDecisions(cache::Bundle& bundle, MapId map, const SiteMa
 
   // 1. builtin:prior, object goal.
   RN_ASSIGN_OR_RETURN(GoalId bed,
-                      goals.PutGoal({.map = map, .kind = cache::GoalKind::kObject, .text = "bed"}));
+                      goals.PutGoal({.map = map, .kind = GoalKind::kObject, .text = "bed"}));
   const NavNode& bed_node = node_in(1, 2);
   cache::Decision prior{.goal = bed,
                         .strategy = "two_stage",
@@ -100,7 +100,7 @@ inline Status AddFixtureDecisions(cache::Bundle& bundle, MapId map, const SiteMa
 
   // 2. Ensemble with a judge.
   RN_ASSIGN_OR_RETURN(GoalId chair, goals.PutGoal({.map = map,
-                                                   .kind = cache::GoalKind::kText,
+                                                   .kind = GoalKind::kText,
                                                    .text = "the blue armchair by the window"}));
   const NavNode& blue_node = node_in(0, 3);
   const NavNode& red_node = node_in(1, 4);
@@ -158,7 +158,7 @@ inline Status AddFixtureDecisions(cache::Bundle& bundle, MapId map, const SiteMa
   // 3. HTML and script in a goal text.
   RN_ASSIGN_OR_RETURN(
       GoalId hostile,
-      goals.PutGoal({.map = map, .kind = cache::GoalKind::kText, .text = kHostileGoalText}));
+      goals.PutGoal({.map = map, .kind = GoalKind::kText, .text = kHostileGoalText}));
   const NavNode& hostile_node = node_in(2, 1);
   RN_RETURN_IF_ERROR(store.RecordDecision({.goal = hostile,
                                            .strategy = "two_stage",
@@ -171,9 +171,8 @@ inline Status AddFixtureDecisions(cache::Bundle& bundle, MapId map, const SiteMa
                                           {}));
 
   // 4. A failed decision.
-  RN_ASSIGN_OR_RETURN(
-      GoalId toilet,
-      goals.PutGoal({.map = map, .kind = cache::GoalKind::kObject, .text = "toilet"}));
+  RN_ASSIGN_OR_RETURN(GoalId toilet,
+                      goals.PutGoal({.map = map, .kind = GoalKind::kObject, .text = "toilet"}));
   RN_RETURN_IF_ERROR(store.RecordDecision({.goal = toilet,
                                            .strategy = "two_stage",
                                            .reasoners = {"openai/gpt-4o"},

@@ -200,7 +200,7 @@ TEST_F(ReviewServerTest, GoalsShowTheirKindAndWhatTheyAreLookedUpBy) {
     auto bundle = cache::Bundle::Open(bundle_, cache::OpenMode::kReadWrite);
     ASSERT_TRUE(bundle);
     ASSERT_TRUE(cache::GoalStore(*bundle).PutGoal(
-        {.map = MapId{1}, .kind = cache::GoalKind::kImage, .text = "chair", .image = image}));
+        {.map = MapId{1}, .kind = GoalKind::kImage, .text = "chair", .image = image}));
   }
   RunningServer server(bundle_);
   auto client = server.Client();

@@ -1,7 +1,8 @@
 // reasonnavi/cache/goal_store.hpp
 //
 // Goals in a site bundle: what was asked on a map (an object category, free text, or an image
-// identified by its SHA-256). Decisions and overrides hang off goals.
+// identified by its SHA-256). The kind is core's GoalKind, stored as its GoalKindName text.
+// Decisions and overrides hang off goals.
 //
 // Example:
 //   GoalStore goals(bundle);
@@ -15,14 +16,12 @@
 #include <vector>
 
 #include "reasonnavi/cache/bundle.hpp"
+#include "reasonnavi/core/goal_kind.hpp"
 #include "reasonnavi/core/ids.hpp"
 #include "reasonnavi/core/image.hpp"
 #include "reasonnavi/core/result.hpp"
 
 namespace reasonnavi::cache {
-
-enum class GoalKind { kObject, kText, kImage };
-std::string_view GoalKindName(GoalKind kind);  // "object", "text", "image".
 
 struct Goal {
   GoalId id;  // Set by the store.

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "reasonnavi/core/geometry.hpp"
+#include "reasonnavi/core/goal_kind.hpp"
 #include "reasonnavi/core/image.hpp"
 #include "reasonnavi/core/result.hpp"
 
@@ -71,8 +72,6 @@ struct Observation {
   std::vector<Detection> detections;
   bool last_action_collided = false;  // The previous move_forward was blocked.
 };
-
-enum class GoalKind : std::uint8_t { kObject, kImage, kText };
 
 struct GoalSpec {
   GoalKind kind = GoalKind::kObject;
