@@ -24,6 +24,39 @@ namespace py = pybind11;
 namespace reasonnavi::python {
 namespace {
 
+// A goal as the Bundle methods take it, the way `reasonnavi navigate` does: an object goal by
+// its category `goal`, a text goal by `text` (`goal` its category), an image goal by the image
+// bytes or the file `image_path` (read as `reasonnavi reason --goal-image` reads it).
+struct GoalArgs {
+  std::string goal;
+  std::string text;
+  std::optional<py::bytes> image;
+  std::optional<std::filesystem::path> image_path;
+
+  // Raises InvalidArgumentError (image and image_path, text and an image, empty image bytes),
+  // NotFoundError (image_path missing).
+  GoalSpec Spec() const {
+    GoalSpec spec{.kind = GoalKind::kObject, .category = goal, .text = text};
+    if (image && image_path) {
+      Raise(MakeError(ErrorCode::kInvalidArgument, "give image or image_path"));
+    }
+    if (image) {
+      const std::string bytes(*image);
+      spec.image_png.assign(bytes.begin(), bytes.end());
+      if (spec.image_png.empty()) Raise(MakeError(ErrorCode::kInvalidArgument, "image is empty"));
+    } else if (image_path) {
+      spec.image_png = Unwrap(reasoning::LoadGoalImage(*image_path));
+    }
+    if (!spec.image_png.empty()) {
+      if (!text.empty()) Raise(MakeError(ErrorCode::kInvalidArgument, "give text or an image"));
+      spec.kind = GoalKind::kImage;
+    } else if (!text.empty()) {
+      spec.kind = GoalKind::kText;
+    }
+    return spec;
+  }
+};
+
 // A bundle and lookups by map name. Not thread-safe (like cache::Bundle).
 class PyBundle {
  public:
@@ -41,53 +74,39 @@ class PyBundle {
   // The same lookup as `reasonnavi navigate` and the `cached` reasoner of eval: an object goal
   // by `goal`, a text goal by `text` (`goal` its category), an image goal by the SHA-256 of
   // `image` (bytes) or of the file `image_path` read as `reasonnavi reason --goal-image` reads it.
-  std::vector<executor::GoalCandidate> Waypoint(const std::string& map, const std::string& goal,
-                                                const std::string& text,
-                                                const std::optional<py::bytes>& image,
-                                                const std::optional<std::filesystem::path>& path,
+  std::vector<executor::GoalCandidate> Waypoint(const std::string& map, const GoalArgs& goal,
                                                 bool category_fallback) {
-    GoalSpec spec{.kind = GoalKind::kObject, .category = goal, .text = text};
-    if (image && path) Raise(MakeError(ErrorCode::kInvalidArgument, "give image or image_path"));
-    if (image) {
-      const std::string bytes(*image);
-      spec.image_png.assign(bytes.begin(), bytes.end());
-      if (spec.image_png.empty()) Raise(MakeError(ErrorCode::kInvalidArgument, "image is empty"));
-    } else if (path) {
-      spec.image_png = Unwrap(reasoning::LoadGoalImage(*path));
-    }
-    if (!spec.image_png.empty()) {
-      if (!text.empty()) Raise(MakeError(ErrorCode::kInvalidArgument, "give text or an image"));
-      spec.kind = GoalKind::kImage;
-    } else if (!text.empty()) {
-      spec.kind = GoalKind::kText;
-    }
+    const GoalSpec spec = goal.Spec();
     const MapId id = Unwrap(bundle_.FindMap(map));
     return Unwrap(deploy::CachedWaypointCandidates(bundle_, id, spec,
                                                    {.category_fallback = category_fallback}));
   }
-  // A review edit: the goal's waypoint becomes node `node` (a NavNode id) of `map`.
-  Point2 OverrideNode(const std::string& map, const std::string& goal, std::int64_t node,
+  // A review edit: the goal's waypoint becomes node `node` (a NavNode id) of `map`. An image
+  // goal's newest row gets it: the one the lookup consults first.
+  Point2 OverrideNode(const std::string& map, const GoalArgs& goal, std::int64_t node,
                       const std::string& note) {
-    const GoalId id = FindGoal(map, goal);
+    const GoalId id = FindGoals(map, goal.Spec()).front();
     return Unwrap(cache::ReviewEdits(bundle_).OverrideNode(id, NodeId{node}, std::nullopt, note))
         .position;
   }
-  void ClearOverride(const std::string& map, const std::string& goal, const std::string& note) {
-    Check(cache::ReviewEdits(bundle_).ClearOverride(FindGoal(map, goal), note));
+  // Every row of the goal loses its overrides (an image goal may have several).
+  void ClearOverride(const std::string& map, const GoalArgs& goal, const std::string& note) {
+    cache::ReviewEdits edits(bundle_);
+    for (GoalId id : FindGoals(map, goal.Spec())) Check(edits.ClearOverride(id, note));
   }
   std::string path() const { return bundle_.path().string(); }
   bool read_only() const { return bundle_.read_only(); }
 
  private:
-  GoalId FindGoal(const std::string& map, const std::string& goal) {
+  // The goal's rows as the cached lookup finds them (deploy::FindCachedGoals); never empty.
+  std::vector<GoalId> FindGoals(const std::string& map, const GoalSpec& goal) {
     const MapId id = Unwrap(bundle_.FindMap(map));
-    const std::optional<GoalId> found =
-        Unwrap(cache::GoalStore(bundle_).FindGoal(id, GoalKind::kObject, goal));
-    if (!found) {
-      Raise(MakeError(ErrorCode::kNotFound, bundle_.path().string(), ": no goal '", goal,
-                      "' on map '", map, "'"));
+    std::vector<GoalId> found = Unwrap(deploy::FindCachedGoals(bundle_, id, goal));
+    if (found.empty()) {
+      Raise(MakeError(ErrorCode::kNotFound, bundle_.path().string(), ": no ",
+                      deploy::DescribeGoal(goal), " on map '", map, "'"));
     }
-    return *found;
+    return found;
   }
 
   cache::Bundle bundle_;
@@ -151,22 +170,54 @@ void RegisterBundle(py::module_& m) {
       .def(
           "grid", [](const PyBundle& b, const std::string& map) { return b.Map(map).plan.grid; },
           py::arg("map"), "The map's static occupancy grid.")
-      .def("waypoint", &PyBundle::Waypoint, py::arg("map"), py::arg("goal") = "", py::kw_only(),
-           py::arg("text") = "", py::arg("image") = std::nullopt,
-           py::arg("image_path") = std::nullopt, py::arg("category_fallback") = false,
-           "Candidates for a goal on `map`, as `reasonnavi navigate` gets them: the human "
-           "override first, then the cached decision, then its node alternatives. An object "
-           "goal is found by its category `goal`, a text goal by `text`, an image goal by the "
-           "SHA-256 of `image` (bytes) or of the file `image_path`. Raises NotFoundError (map, "
-           "goal, no usable decision; the message names them), InvalidArgumentError (no goal, "
-           "text and image together, an unreadable image).")
-      .def("override_node", &PyBundle::OverrideNode, py::arg("map"), py::arg("goal"),
-           py::arg("node"), py::arg("note") = "",
-           "Review edit (audited): the goal's waypoint becomes NavNode `node`; returns its "
-           "position. Raises PermissionDeniedError (read-only), NotFoundError, "
-           "InvalidArgumentError (node out of range).")
-      .def("clear_override", &PyBundle::ClearOverride, py::arg("map"), py::arg("goal"),
-           py::arg("note") = "", "Removes the goal's overrides (audited).");
+      .def(
+          "waypoint",
+          [](PyBundle& b, const std::string& map, std::string goal, std::string text,
+             std::optional<py::bytes> image, std::optional<std::filesystem::path> image_path,
+             bool category_fallback) {
+            return b.Waypoint(
+                map, {std::move(goal), std::move(text), std::move(image), std::move(image_path)},
+                category_fallback);
+          },
+          py::arg("map"), py::arg("goal") = "", py::kw_only(), py::arg("text") = "",
+          py::arg("image") = std::nullopt, py::arg("image_path") = std::nullopt,
+          py::arg("category_fallback") = false,
+          "Candidates for a goal on `map`, as `reasonnavi navigate` gets them: the human "
+          "override first, then the cached decision, then its node alternatives. An object "
+          "goal is found by its category `goal`, a text goal by `text`, an image goal by the "
+          "SHA-256 of `image` (bytes) or of the file `image_path`. Raises NotFoundError (map, "
+          "goal, no usable decision; the message names them), InvalidArgumentError (no goal, "
+          "text and image together, an unreadable image).")
+      .def(
+          "override_node",
+          [](PyBundle& b, const std::string& map, std::string goal, std::int64_t node,
+             const std::string& note, std::string text, std::optional<py::bytes> image,
+             std::optional<std::filesystem::path> image_path) {
+            return b.OverrideNode(
+                map, {std::move(goal), std::move(text), std::move(image), std::move(image_path)},
+                node, note);
+          },
+          py::arg("map"), py::arg("goal"), py::arg("node"), py::arg("note") = "", py::kw_only(),
+          py::arg("text") = "", py::arg("image") = std::nullopt,
+          py::arg("image_path") = std::nullopt,
+          "Review edit (audited): the goal's waypoint becomes NavNode `node`; returns its "
+          "position. The goal is named as for waypoint (`goal` may be empty for a text or image "
+          "goal). Raises PermissionDeniedError (read-only), NotFoundError (map, goal), "
+          "InvalidArgumentError (node out of range, text and image together).")
+      .def(
+          "clear_override",
+          [](PyBundle& b, const std::string& map, std::string goal, const std::string& note,
+             std::string text, std::optional<py::bytes> image,
+             std::optional<std::filesystem::path> image_path) {
+            b.ClearOverride(
+                map, {std::move(goal), std::move(text), std::move(image), std::move(image_path)},
+                note);
+          },
+          py::arg("map"), py::arg("goal") = "", py::arg("note") = "", py::kw_only(),
+          py::arg("text") = "", py::arg("image") = std::nullopt,
+          py::arg("image_path") = std::nullopt,
+          "Removes the goal's overrides (audited), the goal named as for waypoint. Raises "
+          "PermissionDeniedError (read-only), NotFoundError (map, goal).");
 }
 
 py::object Velocity(const std::optional<VelocityCommand>& v) {

@@ -401,12 +401,21 @@ class Bundle:
         image goal gets its category's decision only with category_fallback. Raises NotFoundError (map, goal, or
         no usable decision; the message names the goal), InvalidArgumentError (no goal, text
         and image together, an unreadable image)."""
-    def override_node(self, map: str, goal: str, node: int, note: str = "") -> Point2:
+    def override_node(self, map: str, goal: str, node: int, note: str = "", *, text: str = "",
+                      image: bytes | None = None,
+                      image_path: str | os.PathLike[str] | None = None) -> Point2:
         """Review edit (audited): the goal's waypoint becomes NavNode `node`; returns its
-        position. Raises PermissionDeniedError (read-only), NotFoundError,
-        InvalidArgumentError (node out of range)."""
-    def clear_override(self, map: str, goal: str, note: str = "") -> None:
-        """Removes the goal's overrides (audited), so decisions apply again."""
+        position. The goal is named as for waypoint: an object goal by its category `goal`, a
+        text goal by `text`, an image goal by `image` or `image_path` (`goal` may then be "");
+        an image goal's newest row gets the override, the one the lookup consults first.
+        Raises PermissionDeniedError (read-only), NotFoundError (map, goal),
+        InvalidArgumentError (node out of range, text and image together)."""
+    def clear_override(self, map: str, goal: str = "", note: str = "", *, text: str = "",
+                       image: bytes | None = None,
+                       image_path: str | os.PathLike[str] | None = None) -> None:
+        """Removes the goal's overrides (audited), so decisions apply again; the goal is named
+        as for waypoint (every row of an image goal is cleared). Raises
+        PermissionDeniedError (read-only), NotFoundError (map, goal)."""
 
 class NavigatorConfig:
     """The executor's settings (executor/navigator.hpp); the rest keep their C++ defaults."""

@@ -10,6 +10,28 @@ import reasonnavi as rn
 from conftest import MAP, SCENE, run_cli
 
 
+TEXT = "the bed by the window"
+
+
+def grey_png(value):
+    """A 4x4 grey PNG."""
+    cv2 = pytest.importorskip("cv2")
+    np = pytest.importorskip("numpy")
+    return cv2.imencode(".png", np.full((4, 4, 3), value, np.uint8))[1].tobytes()
+
+
+def with_text_and_image_goals(bundle_path, tmp_path):
+    """A copy of the bundle with builtin:prior decisions for the text goal TEXT and the image
+    goal view.png (category bed), made by `reasonnavi reason` as a user would."""
+    path = tmp_path / "site.db"
+    shutil.copy(bundle_path, path)
+    image = tmp_path / "view.png"
+    image.write_bytes(grey_png(90))
+    run_cli("reason", path, "--text", TEXT, "--goal-image", image, "--goal-image-category", "bed",
+            "--model", "builtin:prior", "--quiet")
+    return path, image
+
+
 def navigate_candidates(bundle, goal, out):
     """The candidates `reasonnavi navigate` gave the executor (episode.json)."""
     run_cli("navigate", bundle, "--goal", goal, "--scene", SCENE, "--out", out)
@@ -86,8 +108,14 @@ def test_override_errors(bundle_path, tmp_path):
     path = tmp_path / "site.db"
     shutil.copy(bundle_path, path)
     b = rn.Bundle.open(path, read_only=False)
-    with pytest.raises(rn.NotFoundError, match="no goal 'piano' on map 'apartment'"):
+    with pytest.raises(rn.NotFoundError, match="no object goal 'piano' on map 'apartment'"):
         b.override_node(MAP, "piano", 0)
+    with pytest.raises(rn.NotFoundError, match="no text goal 'a purple unicorn' on map"):
+        b.override_node(MAP, "bed", 0, text="a purple unicorn")
+    with pytest.raises(rn.NotFoundError, match="no image goal [0-9a-f]{12} .*on map"):
+        b.clear_override(MAP, image=b"\x89PNG not a goal of this bundle")
+    with pytest.raises(ValueError, match="give text or an image"):
+        b.override_node(MAP, "bed", 0, text="the bed", image=b"png")
     with pytest.raises(ValueError, match="has no node 100000"):
         b.override_node(MAP, "bed", 100000)
     assert b.waypoint(MAP, "bed")[0].label == "cached decision"  # Nothing was written.
@@ -96,16 +124,9 @@ def test_override_errors(bundle_path, tmp_path):
 def test_text_and_image_goals_are_looked_up_by_what_they_are(bundle_path, tmp_path):
     """A text goal by its description, an image goal by its image's hash: the lookup of
     `reasonnavi navigate --text/--goal-image`; a goal without a decision is an error naming it."""
-    path = tmp_path / "site.db"
-    shutil.copy(bundle_path, path)
-    text = "the bed by the window"
-    cv2 = pytest.importorskip("cv2")
-    np = pytest.importorskip("numpy")
-    image = tmp_path / "view.png"
-    image.write_bytes(cv2.imencode(".png", np.full((4, 4, 3), 90, np.uint8))[1].tobytes())
-    other = cv2.imencode(".png", np.full((4, 4, 3), 91, np.uint8))[1].tobytes()
-    run_cli("reason", path, "--text", text, "--goal-image", image, "--goal-image-category", "bed",
-            "--model", "builtin:prior", "--quiet")
+    path, image = with_text_and_image_goals(bundle_path, tmp_path)
+    text = TEXT
+    other = grey_png(91)
     b = rn.Bundle.open(path)
     ours = b.waypoint(MAP, text=text)
     out = tmp_path / "nav"
@@ -129,3 +150,37 @@ def test_text_and_image_goals_are_looked_up_by_what_they_are(bundle_path, tmp_pa
         b.waypoint(MAP, image_path=tmp_path / "absent.png")
     with pytest.raises(ValueError, match="give text or an image"):
         b.waypoint(MAP, text=text, image_path=image)
+
+
+def test_text_and_image_goals_take_overrides_as_the_lookup_finds_them(bundle_path, tmp_path):
+    """override_node and clear_override name a text or image goal the way waypoint does; the
+    override reaches that goal only (not its category's object goal), for Python and the CLI."""
+    path, image = with_text_and_image_goals(bundle_path, tmp_path)
+    text = TEXT
+    b = rn.Bundle.open(path, read_only=False)
+    object_before = b.waypoint(MAP, "bed")[0].position
+    text_before = b.waypoint(MAP, text=text)[0].position
+    image_before = b.waypoint(MAP, image_path=image)[0].position
+    taken = [object_before, text_before, image_before]
+    free = [n for n in b.nodes(MAP) if n.position not in taken and n.room is not None]
+    by_text, by_image = free[0], free[1]
+
+    assert b.override_node(MAP, "", by_text.id, text=text, note="text") == by_text.position
+    assert b.override_node(MAP, "", by_image.id, image=image.read_bytes()) == by_image.position
+    [text_override] = b.waypoint(MAP, text=text)
+    assert text_override.position == by_text.position
+    assert text_override.label == "cached override"
+    [image_override] = b.waypoint(MAP, image_path=image)
+    assert image_override.position == by_image.position
+    assert b.waypoint(MAP, "bed")[0].position == object_before  # The object goal is untouched.
+    out = tmp_path / "nav"
+    run_cli("navigate", path, "--goal", "bed", "--text", text, "--scene", SCENE, "--out", out)
+    [(x, y, label)] = json.loads((out / "episode.json").read_text())["candidates"]
+    assert (x, y, label) == (pytest.approx(by_text.position.x, abs=1e-9),
+                             pytest.approx(by_text.position.y, abs=1e-9), "cached override")
+
+    b.clear_override(MAP, text=text)
+    assert b.waypoint(MAP, text=text)[0].position == text_before
+    assert b.waypoint(MAP, image_path=image)[0].position == by_image.position
+    b.clear_override(MAP, image_path=image, note="back to the decision")
+    assert b.waypoint(MAP, image_path=image)[0].position == image_before
