@@ -9,6 +9,7 @@ reasonnavi_add_module(core
     src/progress.cpp
     src/result.cpp
     src/text.cpp
+    src/unicycle.cpp
     src/version.cpp
 )
 target_compile_definitions(reasonnavi_core PRIVATE

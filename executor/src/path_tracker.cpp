@@ -7,24 +7,12 @@
 #include <limits>
 
 #include "camera_geometry.hpp"
+#include "reasonnavi/core/unicycle.hpp"
 
 namespace reasonnavi::executor {
 namespace {
 
 Eigen::Vector2d Vec(Point2 p) { return {p.x, p.y}; }
-
-// The pose after holding `v` for `t` seconds (exact unicycle arc).
-Pose2 AlongArc(const Pose2& p, const VelocityCommand& v, double t) {
-  const double w = v.angular_radps;
-  if (std::abs(w) < 1e-12) {
-    return {p.x + v.linear_mps * t * std::cos(p.yaw), p.y + v.linear_mps * t * std::sin(p.yaw),
-            p.yaw};
-  }
-  const double yaw = p.yaw + w * t;
-  const double r = v.linear_mps / w;
-  return {p.x + r * (std::sin(yaw) - std::sin(p.yaw)), p.y - r * (std::cos(yaw) - std::cos(p.yaw)),
-          yaw};
-}
 
 double Sign(double x) { return x < 0.0 ? -1.0 : 1.0; }
 
@@ -153,7 +141,7 @@ bool PathTracker::ArcValid(const Pose2& pose, const VelocityCommand& v, const Co
   const double start_clearance = cost.DistanceAt(pose.position());
   Point2 prev = pose.position();
   for (int i = 1; i <= n; ++i) {
-    const Point2 q = AlongArc(pose, v, t * i / n).position();
+    const Point2 q = IntegrateArc(pose, v.linear_mps, v.angular_radps, t * i / n).position();
     if (grazing ? cost.DistanceAt(q) < start_clearance : !cost.SegmentValid(prev, q, relax_m)) {
       return false;
     }

@@ -1,8 +1,10 @@
 // Simulator::StepVelocity: a unicycle command held for one control period, with the collision
-// rule of move_forward (no sliding; the agent stops at the last free pose).
+// rule of move_forward (no sliding; the agent stops at the last free pose). Each sub-step is an
+// exact arc (core IntegrateArc).
 #include <algorithm>
 #include <cmath>
 
+#include "reasonnavi/core/unicycle.hpp"
 #include "reasonnavi/sim/world.hpp"
 
 namespace reasonnavi::sim {
@@ -11,17 +13,6 @@ namespace {
 double Saturate(double value, double limit) {
   if (!std::isfinite(value)) return 0.0;
   return std::clamp(value, -limit, limit);
-}
-
-// The pose after holding (v, w) for `t` seconds from `p` (exact arc).
-Pose2 Integrate(const Pose2& p, double v, double w, double t) {
-  if (std::abs(w) < 1e-12) {
-    return {p.x + v * t * std::cos(p.yaw), p.y + v * t * std::sin(p.yaw), p.yaw};
-  }
-  const double yaw = p.yaw + w * t;
-  const double r = v / w;
-  return {p.x + r * (std::sin(yaw) - std::sin(p.yaw)), p.y - r * (std::cos(yaw) - std::cos(p.yaw)),
-          NormalizeAngle(yaw)};
 }
 
 }  // namespace
@@ -55,7 +46,7 @@ StepOutcome Simulator::StepVelocity(const VelocityCommand& command,
   const double h = t / n;
   last_collided_ = false;
   for (int i = 0; i < n; ++i) {
-    const Pose2 next = Integrate(pose_, v, w, h);
+    const Pose2 next = IntegrateArc(pose_, v, w, h);
     if (v != 0.0 && !world_->IsSegmentNavigable(pose_.position(), next.position())) {
       out.collided = true;
       last_collided_ = true;

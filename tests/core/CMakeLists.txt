@@ -8,4 +8,5 @@ reasonnavi_add_test(core
     hash_test.cpp
     result_test.cpp
     text_test.cpp
+    unicycle_test.cpp
 )

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "grid_world.hpp"
+#include "reasonnavi/core/unicycle.hpp"
 
 namespace reasonnavi::executor {
 namespace {
@@ -27,18 +28,6 @@ Fixture Make(const OccupancyGrid& g) {
   auto map = OccupancyMap::Create(g);
   auto cost = CostMap::Compute(*map);
   return {std::move(*map), std::move(*cost)};
-}
-
-Pose2 Hold(const Pose2& p, const VelocityCommand& v, double t) {
-  const int n = 20;
-  Pose2 q = p;
-  for (int i = 0; i < n; ++i) {
-    const double h = t / n;
-    q.x += v.linear_mps * h * std::cos(q.yaw + 0.5 * v.angular_radps * h);
-    q.y += v.linear_mps * h * std::sin(q.yaw + 0.5 * v.angular_radps * h);
-    q.yaw = NormalizeAngle(q.yaw + v.angular_radps * h);
-  }
-  return q;
 }
 
 double DistanceToPath(Point2 p, const std::vector<Point2>& path) {
@@ -82,7 +71,7 @@ Trace Drive(PathTracker& tracker, const Fixture& f, Pose2 pose, const std::vecto
               c.max_angular_accel_radps2 * c.control_period_s + 1e-12)
         << "period " << i;
     prev = v;
-    pose = Hold(pose, v, c.control_period_s);
+    pose = IntegrateArc(pose, v.linear_mps, v.angular_radps, c.control_period_s);
     run.poses.push_back(pose);
     run.commands.push_back(cmd);
   }
