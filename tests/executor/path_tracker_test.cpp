@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "grid_world.hpp"
+#include "map_fixture.hpp"
 #include "reasonnavi/core/unicycle.hpp"
 
 namespace reasonnavi::executor {
@@ -18,17 +19,8 @@ namespace {
 
 using reasonnavi::testing::BoxGrid;
 using reasonnavi::testing::FillBox;
-
-struct Fixture {
-  OccupancyMap map;
-  CostMap cost;
-};
-
-Fixture Make(const OccupancyGrid& g) {
-  auto map = OccupancyMap::Create(g);
-  auto cost = CostMap::Compute(*map);
-  return {std::move(*map), std::move(*cost)};
-}
+using reasonnavi::testing::MakeMapFixture;
+using Fixture = reasonnavi::testing::MapFixture;
 
 double DistanceToPath(Point2 p, const std::vector<Point2>& path) {
   double best = std::numeric_limits<double>::infinity();
@@ -79,7 +71,7 @@ Trace Drive(PathTracker& tracker, const Fixture& f, Pose2 pose, const std::vecto
 }
 
 TEST(PathTracker, FollowsAStraightLineAndSlowsAtItsEnd) {
-  const Fixture f = Make(BoxGrid(120, 160));
+  const Fixture f = MakeMapFixture(BoxGrid(120, 160));
   PathTracker tracker({}, {});
   const std::vector<Point2> path = Line({1.0, 3.0}, {6.0, 3.0});
   const Trace run = Drive(tracker, f, {1.0, 3.0, 0.0}, path, 40);
@@ -95,7 +87,7 @@ TEST(PathTracker, FollowsAStraightLineAndSlowsAtItsEnd) {
 }
 
 TEST(PathTracker, TracksACurveWithinAFewCentimetres) {
-  const Fixture f = Make(BoxGrid(160, 160));
+  const Fixture f = MakeMapFixture(BoxGrid(160, 160));
   std::vector<Point2> path;  // A half circle of radius 1.5 m around (4, 4), from (4, 2.5).
   for (int i = 0; i <= 90; ++i) {
     const double a = -std::numbers::pi / 2 + std::numbers::pi * i / 90.0;
@@ -109,7 +101,7 @@ TEST(PathTracker, TracksACurveWithinAFewCentimetres) {
 }
 
 TEST(PathTracker, RotatesToHeadingBeforeDriving) {
-  const Fixture f = Make(BoxGrid(120, 160));
+  const Fixture f = MakeMapFixture(BoxGrid(120, 160));
   PathTracker tracker({}, {});
   const std::vector<Point2> path = Line({3.0, 3.0}, {3.0, 5.0});  // Straight to the left.
   const TrackCommand first = tracker.Track({3.0, 3.0, 0.0}, path, f.map, f.cost);
@@ -126,7 +118,7 @@ TEST(PathTracker, StopsBeforeAnObstacleWhenVfhFindsNoWay) {
   FillBox(g, {{0.0, 0.0}, {8.0, 2.5}}, CellState::kOccupied);
   FillBox(g, {{0.0, 3.5}, {8.0, 6.0}}, CellState::kOccupied);
   FillBox(g, {{3.5, 2.5}, {3.7, 3.5}}, CellState::kOccupied);
-  const Fixture f = Make(g);
+  const Fixture f = MakeMapFixture(g);
   PathTracker tracker({}, {});
   const std::vector<Point2> path = Line({1.5, 3.0}, {6.0, 3.0});
   const Trace run = Drive(tracker, f, {1.5, 3.0, 0.0}, path, 30);
@@ -143,7 +135,7 @@ TEST(PathTracker, KeepsClearOfABlockOnAStalePathThroughVfh) {
   // and never into the block (getting past it for good is the navigator's replanning).
   OccupancyGrid g = BoxGrid(120, 160);
   FillBox(g, {{3.0, 2.7}, {3.3, 3.3}}, CellState::kOccupied);
-  const Fixture f = Make(g);
+  const Fixture f = MakeMapFixture(g);
   PathTracker tracker({}, {});
   const std::vector<Point2> path = Line({1.5, 3.0}, {6.0, 3.0});
   const Trace run = Drive(tracker, f, {1.5, 3.0, 0.0}, path, 60, 0.15);
@@ -159,7 +151,7 @@ TEST(PathTracker, KeepsClearOfABlockOnAStalePathThroughVfh) {
 }
 
 TEST(PathTracker, TurnAndStraightFitOnePeriodWithinTheLimits) {
-  const Fixture f = Make(BoxGrid(120, 160));
+  const Fixture f = MakeMapFixture(BoxGrid(120, 160));
   PathTracker tracker({}, {});
   const double turn = std::numbers::pi / 6;
   TrackCommand t = tracker.Turn(turn);

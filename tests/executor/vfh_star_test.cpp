@@ -6,26 +6,18 @@
 #include <numbers>
 
 #include "grid_world.hpp"
+#include "map_fixture.hpp"
 
 namespace reasonnavi::executor {
 namespace {
 
 using reasonnavi::testing::BoxGrid;
 using reasonnavi::testing::FillBox;
-
-struct Fixture {
-  OccupancyMap map;
-  CostMap cost;
-};
-
-Fixture Make(const OccupancyGrid& g) {
-  auto map = OccupancyMap::Create(g);
-  auto cost = CostMap::Compute(*map);
-  return {std::move(*map), std::move(*cost)};
-}
+using reasonnavi::testing::MakeMapFixture;
+using Fixture = reasonnavi::testing::MapFixture;
 
 TEST(VfhStar, HeadsStraightForTheTargetInOpenSpace) {
-  Fixture f = Make(BoxGrid(120, 120));
+  Fixture f = MakeMapFixture(BoxGrid(120, 120));
   VfhStar vfh;
   VfhDecision d = vfh.Select(f.map, f.cost, {.x = 2.0, .y = 3.0, .yaw = 0.0}, {5.0, 3.0}, 0.0);
   ASSERT_TRUE(d.found);
@@ -36,7 +28,7 @@ TEST(VfhStar, HeadsStraightForTheTargetInOpenSpace) {
 TEST(VfhStar, AvoidsAnObstacleOnTheDirectLine) {
   OccupancyGrid g = BoxGrid(120, 120);
   FillBox(g, {{3.6, 2.0}, {3.9, 4.0}}, CellState::kOccupied);  // a 2 m wide block ahead
-  Fixture f = Make(g);
+  Fixture f = MakeMapFixture(g);
   VfhStar vfh;
   const Pose2 pose{.x = 3.0, .y = 3.0, .yaw = 0.0};
   VfhDecision d = vfh.Select(f.map, f.cost, pose, {5.5, 3.0}, 0.0);
@@ -52,7 +44,7 @@ TEST(VfhStar, ReturnsNotFoundWhenBoxedIn) {
   OccupancyGrid g = BoxGrid(120, 120);
   FillBox(g, {{1.6, 2.6}, {2.4, 3.4}}, CellState::kOccupied);
   FillBox(g, {{1.75, 2.75}, {2.25, 3.25}}, CellState::kFree);  // a 0.5 m cell
-  Fixture f = Make(g);
+  Fixture f = MakeMapFixture(g);
   VfhStar vfh;
   VfhDecision d = vfh.Select(f.map, f.cost, {.x = 2.0, .y = 3.0, .yaw = 0.0}, {5.0, 3.0}, 0.0);
   EXPECT_FALSE(d.found);

@@ -1,12 +1,16 @@
 // Scenes built in code for the sim tests: a walled rectangular room, optional inner wall and
-// objects, at 0.05 m/cell, origin (0, 0).
+// objects, at 0.05 m/cell, origin (0, 0); and the World built from one.
 #pragma once
+
+#include <gtest/gtest.h>
 
 #include <cmath>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "reasonnavi/sim/scene.hpp"
+#include "reasonnavi/sim/world.hpp"
 
 namespace reasonnavi::sim::testing {
 
@@ -47,6 +51,13 @@ inline Scene RoomScene(double width_m, double height_m, double inner_wall_x = -1
   s.walls = RoomGrid(width_m, height_m, inner_wall_x);
   s.objects = std::move(objects);
   return s;
+}
+
+// A scene World::Build rejects fails the test with its error.
+inline World MakeWorld(const Scene& scene, const SimConfig& config = {}) {
+  auto w = World::Build(scene, config);
+  EXPECT_TRUE(w.has_value()) << (w ? "" : w.error().message);
+  return std::move(*w);
 }
 
 }  // namespace reasonnavi::sim::testing

@@ -13,13 +13,8 @@
 namespace reasonnavi::sim {
 namespace {
 
+using testing::MakeWorld;
 using testing::RoomScene;
-
-World MakeWorld(const Scene& scene, const SimConfig& config = {}) {
-  auto w = World::Build(scene, config);
-  EXPECT_TRUE(w.has_value()) << (w ? "" : w.error().message);
-  return std::move(*w);
-}
 
 TEST(StepVelocity, StraightAndArcAreIntegratedExactly) {
   const World world = MakeWorld(RoomScene(10, 6));

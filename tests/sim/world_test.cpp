@@ -13,15 +13,10 @@ namespace reasonnavi::sim {
 namespace {
 
 using testing::Box;
+using testing::MakeWorld;
 using testing::RoomScene;
 
 constexpr double kDeg = std::numbers::pi / 180.0;
-
-World MakeWorld(const Scene& scene, const SimConfig& config = {}) {
-  auto w = World::Build(scene, config);
-  EXPECT_TRUE(w.has_value()) << (w ? "" : w.error().message);
-  return std::move(*w);
-}
 
 TEST(Simulator, ForwardMovesQuarterMetreAndTurnsAreThirtyDegrees) {
   const World world = MakeWorld(RoomScene(10, 6));
