@@ -7,6 +7,7 @@ reasonnavi_add_module(cli INTERNAL
     src/cmd_replay.cpp
     src/reasonnavi_eval_agent.cpp
     src/detector_flags.cpp
+    src/executor_flags.cpp
     src/cmd_decisions.cpp
     src/cmd_reason.cpp
     src/reason_runner.cpp

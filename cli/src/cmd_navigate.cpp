@@ -12,6 +12,7 @@
 #include "cli_common.hpp"
 #include "commands.hpp"
 #include "detector_flags.hpp"
+#include "executor_flags.hpp"
 #include "reasonnavi/deploy/navigate.hpp"
 #include "reasonnavi/executor/navigator.hpp"
 #include "reasonnavi/reasoning/batch.hpp"
@@ -25,18 +26,16 @@ struct NavigateOptions {
   std::string goal;
   std::string text;
   std::string goal_image;
-  bool category_fallback = false;
   std::string scene;
   std::string out;
   std::string map;  // Map name in the bundle; default: the scene's name or the only map.
   std::string reasoner = "cached";
   std::vector<double> start;  // x y yaw; default: a fixed or generated episode.
   int episode_index = 0;
-  bool paper_mode = false;
-  std::string segmenter = "gt";
-  std::string record;           // Recording folder (docs/recording.md); empty: none.
-  bool noisy_detector = false;  // Alias of --detector default.
-  DetectorFlags detector;       // Default preset: perfect.
+  ExecutorFlags executor_flags;  // --paper-mode, --category-fallback, --segmenter.
+  std::string record;            // Recording folder (docs/recording.md); empty: none.
+  bool noisy_detector = false;   // Alias of --detector default.
+  DetectorFlags detector;        // Default preset: perfect.
   std::string control = "discrete";
 };
 
@@ -49,7 +48,7 @@ Result<deploy::NavigateRequest> MakeRequest(const NavigateOptions& o) {
                             .out = o.out,
                             .map = o.map,
                             .episode_index = o.episode_index,
-                            .paper_mode = o.paper_mode};
+                            .paper_mode = o.executor_flags.paper_mode};
   q.text = o.text;
   if (!o.goal_image.empty()) {
     Result<EncodedImage> image = reasoning::LoadGoalImage(o.goal_image);
@@ -57,8 +56,8 @@ Result<deploy::NavigateRequest> MakeRequest(const NavigateOptions& o) {
     q.goal_image = std::move(*image);
   }
   RN_ASSIGN_OR_RETURN(q.reasoner, deploy::ParseReasonerSpec(o.reasoner));
-  q.reasoner.category_fallback = o.category_fallback;
-  RN_ASSIGN_OR_RETURN(q.masks, executor::ParseMaskSource(o.segmenter));
+  q.reasoner.category_fallback = o.executor_flags.category_fallback;
+  RN_ASSIGN_OR_RETURN(q.masks, executor::ParseMaskSource(o.executor_flags.segmenter));
   q.record = o.record;
   RN_ASSIGN_OR_RETURN(q.control.mode, sim::ParseControlMode(o.control));
   if (q.control.mode == ControlMode::kContinuous && !q.record.empty()) {
@@ -120,9 +119,6 @@ Command AddNavigateCommand(CLI::App& app) {
   sub->add_option("--goal-image", o->goal_image,
                   "Image goal: the goal view (cached: the decision of this image, by its "
                   "SHA-256, from `reason --goal-image`); needs --goal");
-  sub->add_flag("--category-fallback", o->category_fallback,
-                "cached: a text or image goal without a decision of its own gets its "
-                "category's decision (default: an error naming the goal)");
   sub->add_option("--scene", o->scene, "Evaluation scene (scene.json)")->required();
   sub->add_option("--out", o->out, "Output directory")->required();
   sub->add_option("--map", o->map, "Map name in the bundle (default: the scene's name)");
@@ -132,11 +128,7 @@ Command AddNavigateCommand(CLI::App& app) {
   sub->add_option("--start", o->start, "Start pose x y yaw [m, m, rad]")->expected(3);
   sub->add_option("--episode", o->episode_index,
                   "Generated episode index for the start (default 0)");
-  sub->add_flag("--paper-mode", o->paper_mode, "Stop after a failed verification (no fall-back)");
-  sub->add_option("--segmenter", o->segmenter,
-                  "Detection masks: gt (the simulator's; depth fills missing ones) or depth "
-                  "(the depth-mode segmenter for all)")
-      ->default_val("gt");
+  AddExecutorFlags(*sub, o->executor_flags, "");
   sub->add_option("--record", o->record,
                   "Record every frame into this folder (docs/recording.md); the executor then "
                   "sees depth as recorded, in whole millimetres");

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "detector_flags.hpp"
+#include "executor_flags.hpp"
 #include "reason_runner.hpp"
 #include "reasonnavi/deploy/agent_factory.hpp"
 
@@ -16,10 +17,8 @@ namespace {
 struct Flags {
   std::string reasoner = "oracle";
   std::string bundle;
-  bool paper_mode = false;
-  bool category_fallback = false;
-  std::string segmenter = "gt";
-  ModelFlags models;  // --reasoner reason.
+  ExecutorFlags executor_flags;  // --paper-mode, --category-fallback, --segmenter.
+  ModelFlags models;             // --reasoner reason.
 };
 
 void AddFlags(CLI::App& eval, Flags& flags) {
@@ -34,15 +33,7 @@ void AddFlags(CLI::App& eval, Flags& flags) {
   eval.add_option("--bundle", flags.bundle,
                   "reasonnavi agent, cached/reason/builtin:prior: one bundle with a map per "
                   "scene (map name = scene name); default: each scene's <scene folder>/site.db");
-  eval.add_flag("--paper-mode", flags.paper_mode,
-                "reasonnavi agent: no next-candidate fall-back after a failed check");
-  eval.add_flag("--category-fallback", flags.category_fallback,
-                "reasonnavi agent, cached: a text or image goal without a decision of its own "
-                "gets its category's decision (default: the episode fails, naming the goal)");
-  eval.add_option("--segmenter", flags.segmenter,
-                  "reasonnavi agent: detection masks, gt (the simulator's; depth fills missing "
-                  "ones) or depth (the depth-mode segmenter for all)")
-      ->default_val("gt");
+  AddExecutorFlags(eval, flags.executor_flags, "reasonnavi agent: ");
   AddModelFlags(eval, flags.models, "reasonnavi agent, --reasoner reason: ");
 }
 
@@ -82,11 +73,12 @@ EvalAgent ReasonNaviEvalAgent() {
           .make = [flags](const EvalAgentContext& ctx) -> Result<sim::AgentFactory> {
             deploy::ReasonnaviAgentOptions options;
             RN_ASSIGN_OR_RETURN(options.reasoner, ReasonFirst(*flags, ctx));
-            options.reasoner.category_fallback = flags->category_fallback;
-            options.navigator.paper_mode = flags->paper_mode;
+            options.reasoner.category_fallback = flags->executor_flags.category_fallback;
+            options.navigator.paper_mode = flags->executor_flags.paper_mode;
             options.navigator.control = ctx.config.control;  // --control
             options.navigator.tracker.control_period_s = ctx.config.velocity.period_s;
-            RN_ASSIGN_OR_RETURN(options.masks, executor::ParseMaskSource(flags->segmenter));
+            RN_ASSIGN_OR_RETURN(options.masks,
+                                executor::ParseMaskSource(flags->executor_flags.segmenter));
             options.bundle = flags->bundle;
             if (ctx.detector != nullptr) {
               RN_ASSIGN_OR_RETURN(options.perception, ResolvePerception(*ctx.detector));
