@@ -1,10 +1,12 @@
 reasonnavi_add_test(core
   SOURCES
     geometry_test.cpp
+    goal_kind_test.cpp
     grid_test.cpp
     grid_traversal_test.cpp
     habitat_test.cpp
     hash_test.cpp
     result_test.cpp
     text_test.cpp
+    unicycle_test.cpp
 )
