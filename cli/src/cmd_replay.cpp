@@ -1,6 +1,7 @@
 // `reasonnavi replay rec/ --bundle site.db --goal bed`: a recorded run (docs/recording.md) fed
-// frame by frame through the executor; the output folder gets actions.csv, online_map.png and
-// replay.json.
+// frame by frame through the executor, with the recorded detections or an ONNX model's on the
+// recorded RGB (--detector onnx:MODEL.onnx --classes FILE); the output folder gets actions.csv,
+// online_map.png and replay.json.
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <memory>
@@ -8,6 +9,7 @@
 
 #include "cli_common.hpp"
 #include "commands.hpp"
+#include "detector_flags.hpp"
 #include "reasonnavi/deploy/replay.hpp"
 
 namespace reasonnavi::cli {
@@ -21,6 +23,7 @@ struct ReplayOptions {
   std::string out;  // Default: <recording>/replay.
   std::string segmenter = "gt";
   bool paper_mode = false;
+  DetectorFlags detector;  // --detector recorded|onnx:MODEL.onnx and its settings.
 };
 
 int RunReplay(const ReplayOptions& o) {
@@ -34,6 +37,9 @@ int RunReplay(const ReplayOptions& o) {
   Result<executor::MaskSource> masks = executor::ParseMaskSource(o.segmenter);
   if (!masks) return ReportError(WithContext(masks.error(), "--segmenter"));
   q.masks = *masks;
+  Result<std::optional<executor::OnnxDetectorConfig>> onnx = ResolveRecordedDetector(o.detector);
+  if (!onnx) return ReportError(onnx.error());
+  q.detector = *onnx;
   Result<deploy::ReplayReport> report = deploy::RunReplay(q);
   if (!report) return ReportError(report.error());
   const executor::StepResult& last = report->last;
@@ -66,6 +72,7 @@ Command AddReplayCommand(CLI::App& app) {
   sub->add_option("--segmenter", o->segmenter,
                   "Detection masks: gt (as recorded; depth fills missing ones) or depth")
       ->default_val("gt");
+  AddRecordedDetectorFlags(*sub, o->detector);
   sub->add_flag("--paper-mode", o->paper_mode, "Stop after a failed verification (no fall-back)");
   return Command{sub, [o] { return RunReplay(*o); }};
 }

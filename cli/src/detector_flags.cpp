@@ -24,7 +24,28 @@ Result<double> ParseRate(const std::string& flag, const std::string& text, doubl
   return v;
 }
 
+// --classes, --detector-input and --detector-score: the settings of --detector onnx:MODEL.onnx.
+void AddOnnxOptions(CLI::App& app, DetectorFlags& flags) {
+  app.add_option("--classes", flags.classes,
+                 "--detector onnx: the class-names file (one per line, the model's order)");
+  app.add_option("--detector-input", flags.input, "--detector onnx: square network input [px]")
+      ->check(CLI::PositiveNumber)
+      ->default_val(640);
+  app.add_option("--detector-score", flags.score, "--detector onnx: score threshold [0, 1]")
+      ->check(CLI::Range(0.0, 1.0))
+      ->default_val(0.25);
+}
+
 }  // namespace
+
+void AddRecordedDetectorFlags(CLI::App& app, DetectorFlags& flags) {
+  flags.preset = "recorded";
+  app.add_option("--detector", flags.preset,
+                 "recorded (the detections in the recording) or onnx:MODEL.onnx (a YOLOv5/v8-"
+                 "layout model re-run on the recorded colour images, with --classes)")
+      ->default_val("recorded");
+  AddOnnxOptions(app, flags);
+}
 
 void AddDetectorFlags(CLI::App& app, DetectorFlags& flags, const std::string& default_preset) {
   flags.preset = default_preset;
@@ -37,14 +58,7 @@ void AddDetectorFlags(CLI::App& app, DetectorFlags& flags, const std::string& de
                      "); or onnx:MODEL.onnx (a YOLOv5/v8-layout model on the colour image, "
                      "with --classes)")
       ->default_val(default_preset);
-  app.add_option("--classes", flags.classes,
-                 "--detector onnx: the class-names file (one per line, the model's order)");
-  app.add_option("--detector-input", flags.input, "--detector onnx: square network input [px]")
-      ->check(CLI::PositiveNumber)
-      ->default_val(640);
-  app.add_option("--detector-score", flags.score, "--detector onnx: score threshold [0, 1]")
-      ->check(CLI::Range(0.0, 1.0))
-      ->default_val(0.25);
+  AddOnnxOptions(app, flags);
   app.add_flag("--box-masks", flags.box_masks,
                "Use a detection's whole box as its mask when it has none (ONNX boxes) and no "
                "segmenter is configured; default: such detections are ignored");
@@ -124,6 +138,15 @@ Result<std::optional<executor::OnnxDetectorConfig>> ResolveOnnxDetector(
                                       .score_threshold = flags.score};
   if (auto s = executor::Validate(config); !s) return WithContext(s.error(), "--detector");
   return std::optional<executor::OnnxDetectorConfig>(std::move(config));
+}
+
+Result<std::optional<executor::OnnxDetectorConfig>> ResolveRecordedDetector(
+    const DetectorFlags& flags) {
+  if (flags.preset != "recorded" && flags.preset.rfind("onnx:", 0) != 0) {
+    return MakeError(ErrorCode::kInvalidArgument, "--detector '", flags.preset,
+                     "' is not one of recorded, onnx:MODEL.onnx");
+  }
+  return ResolveOnnxDetector(flags);
 }
 
 Result<deploy::PerceptionFactory> ResolvePerception(const DetectorFlags& flags) {

@@ -42,6 +42,10 @@ struct DetectorFlags {
 // must outlive parsing.
 void AddDetectorFlags(CLI::App& app, DetectorFlags& flags, const std::string& default_preset);
 
+// For replay: --detector recorded|onnx:MODEL.onnx (default recorded) with the ONNX settings
+// (--classes, --detector-input, --detector-score) as AddDetectorFlags adds them.
+void AddRecordedDetectorFlags(CLI::App& app, DetectorFlags& flags);
+
 // `base` with the preset's rates, then the overrides; other fields of `base` (range, pixels,
 // categories) are kept. Errors: kInvalidArgument naming the flag and the value (unknown preset;
 // a rate that is not a number, miss/confusion outside [0, 1], false positives outside [0, 20]).
@@ -56,6 +60,10 @@ std::string DescribeDetector(const DetectorFlags& flags, const sim::DetectorConf
 // The ONNX detector of `--detector onnx:MODEL.onnx`, nullopt for a simulated preset. Errors:
 // kInvalidArgument (onnx without --classes, --classes without onnx, bad input or score).
 Result<std::optional<executor::OnnxDetectorConfig>> ResolveOnnxDetector(const DetectorFlags& flags);
+// ResolveOnnxDetector for AddRecordedDetectorFlags: nullopt for `recorded`. Errors: those of
+// ResolveOnnxDetector, and kInvalidArgument for a preset other than recorded or onnx:.
+Result<std::optional<executor::OnnxDetectorConfig>> ResolveRecordedDetector(
+    const DetectorFlags& flags);
 // What the executor asks for detections: empty (the simulator's seeded model) for a preset, the
 // ONNX detector (model and class file read and checked now) otherwise. Errors: those of
 // ResolveOnnxDetector and deploy::MakeOnnxPerception.

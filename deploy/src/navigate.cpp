@@ -151,14 +151,21 @@ struct Drive {
   std::optional<OccupancyGrid> online_map;
 };
 
+// `commanded`: the velocity sent to the base (continuous control, not on stop); empty columns
+// without one.
 void WriteStepRow(std::ostream& steps, const Observation& obs, Action a,
-                  const executor::StepResult& r) {
+                  const executor::StepResult& r, const std::optional<VelocityCommand>& commanded) {
   steps << obs.step << ',' << obs.pose.x << ',' << obs.pose.y << ',' << obs.pose.yaw << ','
         << static_cast<int>(a) << ',' << executor::ToString(r.debug.phase) << ','
         << executor::ToString(r.status) << ',' << r.debug.candidate_index << ','
         << r.debug.timings.map_update_ms << ',' << r.debug.timings.distance_field_ms << ','
         << r.debug.timings.planning_ms << ',' << r.debug.timings.local_ms << ','
-        << r.debug.timings.total_ms << ",\"" << r.debug.note << "\"\n";
+        << r.debug.timings.total_ms << ',';
+  if (commanded)
+    steps << commanded->linear_mps << ',' << commanded->angular_radps;
+  else
+    steps << ',';
+  steps << ",\"" << r.debug.note << "\"\n";
 }
 
 // Runs the executor on the simulator until the episode ends, one steps.csv row per step.
@@ -197,13 +204,15 @@ Result<Drive> DriveEpisode(const sim::World& world, const sim::Episode& episode,
     return MakeError(ErrorCode::kPermissionDenied, "cannot write ", out.string(), "/steps.csv");
   }
   steps << "step,x,y,yaw,action,phase,status,candidate,map_ms,dfield_ms,plan_ms,local_ms,total_ms,"
-           "note\n";
+           "linear_mps,angular_radps,note\n";
   Drive drive{.trajectory = {simulator.pose()}};
   while (!simulator.done()) {
     const Action a = agent.Act(obs);
-    WriteStepRow(steps, obs, a, agent.last_result());
+    const bool by_velocity = q.control.mode == ControlMode::kContinuous && a != Action::kStop;
+    WriteStepRow(steps, obs, a, agent.last_result(),
+                 by_velocity ? std::optional<VelocityCommand>(agent.velocity()) : std::nullopt);
     if (recorder) RN_RETURN_IF_ERROR(recorder->Write(obs, a));
-    if (q.control.mode == ControlMode::kContinuous && a != Action::kStop) {
+    if (by_velocity) {
       simulator.StepVelocity(agent.velocity(), q.control.velocity);
     } else {
       simulator.Step(a);

@@ -52,16 +52,17 @@ void WriteRow(std::ostream& csv, const ReplayStep& s) {
   else
     csv << ',';
   csv << ',' << executor::ToString(s.phase) << ',' << executor::ToString(s.status) << ','
-      << CsvField(s.note) << '\n';
+      << CsvField(s.note) << ',' << CsvField(s.perception) << '\n';
 }
 
 Status WriteReplayJson(const ReplayRequest& r, const ReplayReport& report, const fs::path& path) {
   std::ofstream js(path);
   js << "{\n  \"recording\": " << JsonQuote(r.recording.string())
      << ",\n  \"goal\": " << JsonQuote(r.goal) << ",\n  \"segmenter\": \""
-     << executor::ToString(r.masks) << "\",\n  \"frames\": " << report.steps.size()
-     << ",\n  \"compared\": " << report.compared << ",\n  \"matched\": " << report.matched
-     << ",\n  \"first_mismatch_line\": "
+     << executor::ToString(r.masks) << "\",\n  \"detector\": "
+     << JsonQuote(r.detector ? r.detector->model_path : std::string("recorded"))
+     << ",\n  \"frames\": " << report.steps.size() << ",\n  \"compared\": " << report.compared
+     << ",\n  \"matched\": " << report.matched << ",\n  \"first_mismatch_line\": "
      << (report.first_mismatch_line ? std::to_string(*report.first_mismatch_line) : "null")
      << ",\n  \"executor_status\": \"" << executor::ToString(report.last.status)
      << "\",\n  \"executor_reason\": \"" << executor::ToString(report.last.reason)
@@ -73,7 +74,8 @@ Status WriteReplayJson(const ReplayRequest& r, const ReplayReport& report, const
 // The agent of the replay, created on the first frame (its Reset needs one).
 std::unique_ptr<executor::NavigatorAgent> MakeAgent(const ReplayRequest& r,
                                                     const OccupancyGrid& static_map,
-                                                    const CandidateList& candidates) {
+                                                    const CandidateList& candidates,
+                                                    std::shared_ptr<Detector> detector) {
   executor::NavigatorConfig base{.paper_mode = r.paper_mode, .continuous_control = true};
   const executor::NavigatorConfig cfg =
       WithSimActions(base, sim::AgentConfig{}, sim::SuccessConfig{});
@@ -83,7 +85,8 @@ std::unique_ptr<executor::NavigatorAgent> MakeAgent(const ReplayRequest& r,
         return candidates;
       },
       cfg, "reasonnavi",
-      executor::Perception{.segmenter = std::make_shared<executor::DepthModeSegmenter>(),
+      executor::Perception{.detector = std::move(detector),
+                           .segmenter = std::make_shared<executor::DepthModeSegmenter>(),
                            .masks = r.masks});
   return agent;
 }
@@ -93,6 +96,10 @@ std::unique_ptr<executor::NavigatorAgent> MakeAgent(const ReplayRequest& r,
 Result<ReplayReport> RunReplay(const ReplayRequest& r) {
   RN_ASSIGN_OR_RETURN(RecordingReader reader, RecordingReader::Open(r.recording));
   RN_ASSIGN_OR_RETURN(BundleInputs inputs, ReadBundle(r));
+  std::shared_ptr<Detector> detector;
+  if (r.detector) {
+    RN_ASSIGN_OR_RETURN(detector, executor::OnnxDetector::Load(*r.detector));
+  }
   const OccupancyGrid& static_map =
       reader.header().static_map ? *reader.header().static_map : inputs.static_map;
   std::error_code ec;
@@ -101,10 +108,10 @@ Result<ReplayReport> RunReplay(const ReplayRequest& r) {
   if (!csv)
     return MakeError(ErrorCode::kPermissionDenied, "cannot write ",
                      (r.out / "actions.csv").string());
-  csv << "line,step,action,recorded_action,linear_mps,angular_radps,phase,status,note\n";
+  csv << "line,step,action,recorded_action,linear_mps,angular_radps,phase,status,note,perception\n";
   ReplayReport report{.candidates = inputs.candidates};
   const std::unique_ptr<executor::NavigatorAgent> agent =
-      MakeAgent(r, static_map, inputs.candidates);
+      MakeAgent(r, static_map, inputs.candidates, std::move(detector));
   std::vector<Pose2> poses;
   for (bool first = true;; first = false) {
     RN_ASSIGN_OR_RETURN(std::optional<RecordedFrame> frame, reader.Next());
@@ -123,7 +130,8 @@ Result<ReplayReport> RunReplay(const ReplayRequest& r) {
                     .velocity = res.velocity,
                     .phase = res.debug.phase,
                     .status = res.status,
-                    .note = res.debug.note};
+                    .note = res.debug.note,
+                    .perception = res.debug.perception};
     if (step.recorded) {
       ++report.compared;
       if (*step.recorded == a)

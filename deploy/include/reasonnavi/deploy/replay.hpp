@@ -5,8 +5,10 @@
 // bundle's cached waypoint for the goal, the static map is the recording's (map.yaml) or else
 // the bundle's, the action settings are navigate's (Habitat ObjectNav), and velocity commands
 // are on. The output folder gets actions.csv (one row per frame: the action, the recorded
-// action, the velocity command, the executor's phase, status and note), online_map.png (the
-// executor's final occupancy map with the recorded poses) and replay.json.
+// action, the velocity command, the executor's phase, status, note and perception note),
+// online_map.png (the executor's final occupancy map with the recorded poses) and replay.json. The
+// detections are the recorded ones, or with `detector` an ONNX model's on the recorded colour
+// images (boxes masked by the depth-mode segmenter).
 //
 // Example:
 //   RN_ASSIGN_OR_RETURN(ReplayReport r, RunReplay({.recording = "rec", .bundle = "site.db",
@@ -22,6 +24,7 @@
 #include "reasonnavi/core/result.hpp"
 #include "reasonnavi/executor/depth_segmenter.hpp"
 #include "reasonnavi/executor/navigator.hpp"
+#include "reasonnavi/executor/onnx_detector.hpp"
 
 namespace reasonnavi::deploy {
 
@@ -33,6 +36,8 @@ struct ReplayRequest {
   std::filesystem::path out;        // Output folder (created).
   bool paper_mode = false;
   executor::MaskSource masks = executor::MaskSource::kGroundTruth;
+  // Re-detect every frame's RGB image with this model; nullopt: the recorded detections.
+  std::optional<executor::OnnxDetectorConfig> detector;
 };
 
 struct ReplayStep {
@@ -44,6 +49,7 @@ struct ReplayStep {
   executor::NavPhase phase = executor::NavPhase::kNavigate;
   executor::NavStatus status = executor::NavStatus::kRunning;
   std::string note;
+  std::string perception;  // The executor's perception note (a detector error, dropped boxes).
 };
 
 struct ReplayReport {
@@ -57,7 +63,8 @@ struct ReplayReport {
 
 // Errors: kNotFound / kInvalidArgument (recording, bundle, map, goal without a cached
 // decision; a bad frame names frames.jsonl and its line or the image file), kPermissionDenied
-// (output folder), errors of the executor's creation.
+// (output folder), errors of the executor's creation and of executor::OnnxDetector::Load
+// (`detector`; a frame without RGB then fails as the executor's perception note says).
 Result<ReplayReport> RunReplay(const ReplayRequest& request);
 
 }  // namespace reasonnavi::deploy
