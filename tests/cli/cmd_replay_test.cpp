@@ -3,6 +3,7 @@
 // recording fails with a message naming the file and line.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -80,6 +81,92 @@ TEST(CliReplay, AReplayedRecordingTakesTheSameActionOnEveryFrame) {
   const auto linear = Column(dir / "rec_gt" / "replay" / "actions.csv", "linear_mps");
   ASSERT_FALSE(linear.empty());
   EXPECT_FALSE(linear.front().empty());
+}
+
+// --detector onnx: the recorded RGB frames are re-detected by the shipped sim detector (boxes
+// masked from depth) instead of using the recorded detections; `recorded` stays identical.
+TEST(CliReplay, ARecordingReplaysWithAnOnnxDetectorOnItsColourFrames) {
+  const fs::path dir = ::reasonnavi::testing::ScratchDir("replay_onnx");
+  const fs::path scene = MakeHouseBundle(dir);
+  const fs::path db = scene / "site.db";
+  const fs::path rec = dir / "rec";
+  auto run = RunReasonnavi("navigate " + Quote(db) + " --goal couch --scene " +
+                               Quote(scene / "scene.json") + " --out " + Quote(dir / "nav") +
+                               " --record " + Quote(rec),
+                           dir);
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const fs::path model =
+      fs::path(REASONNAVI_TEST_DATA_DIR) / ".." / ".." / "samples" / "models" / "sim_detector";
+  run = RunReasonnavi("replay " + Quote(rec) + " --bundle " + Quote(db) + " --goal couch --out " +
+                          Quote(dir / "onnx") + " --detector onnx:" + Quote(model / "model.onnx") +
+                          " --classes " + Quote(model / "classes.txt") + " --detector-input 160",
+                      dir);
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const std::vector<std::string> live = Column(dir / "nav" / "steps.csv", "action");
+  const std::vector<std::string> replayed = Column(dir / "onnx" / "actions.csv", "action");
+  EXPECT_EQ(replayed.size(), live.size());
+  EXPECT_TRUE(fs::exists(dir / "onnx" / "online_map.png"));
+  auto summary =
+      nlohmann::json::parse(testing::ReadText(dir / "onnx" / "replay.json"), nullptr, false);
+  EXPECT_EQ(summary["detector"], (model / "model.onnx").string()) << summary.dump();
+  EXPECT_EQ(summary["frames"], live.size()) << summary.dump();
+  // The detector ran on every frame's colour image: no perception note says it failed.
+  for (const std::string& note : Column(dir / "onnx" / "actions.csv", "perception")) {
+    EXPECT_EQ(note.find("detector:"), std::string::npos) << note;
+  }
+  run = RunReasonnavi("replay " + Quote(rec) + " --bundle " + Quote(db) +
+                          " --goal couch --detector recorded --out " + Quote(dir / "rec_det"),
+                      dir);
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  summary =
+      nlohmann::json::parse(testing::ReadText(dir / "rec_det" / "replay.json"), nullptr, false);
+  EXPECT_EQ(summary["matched"], live.size()) << summary.dump();
+  EXPECT_EQ(summary["detector"], "recorded") << summary.dump();
+  // A simulated preset has no meaning in a replay; onnx needs its class file.
+  run = RunReasonnavi(
+      "replay " + Quote(rec) + " --bundle " + Quote(db) + " --goal couch --detector perfect", dir);
+  EXPECT_NE(run.exit_code, 0);
+  EXPECT_NE(run.output.find("'perfect'"), std::string::npos) << run.output;
+  run = RunReasonnavi("replay " + Quote(rec) + " --bundle " + Quote(db) +
+                          " --goal couch --detector onnx:" + Quote(model / "model.onnx"),
+                      dir);
+  EXPECT_NE(run.exit_code, 0);
+  EXPECT_NE(run.output.find("--classes"), std::string::npos) << run.output;
+}
+
+// navigate's steps.csv has the velocity sent to the base: filled under --control continuous
+// (except on the stop step), empty under discrete control.
+TEST(CliNavigate, StepsCsvHasTheCommandedVelocityUnderContinuousControl) {
+  const fs::path dir = ::reasonnavi::testing::ScratchDir("navigate_velocity");
+  const fs::path scene = MakeHouseBundle(dir);
+  const fs::path db = scene / "site.db";
+  for (const std::string control : {"continuous", "discrete"}) {
+    const fs::path out = dir / control;
+    const auto run = RunReasonnavi("navigate " + Quote(db) + " --goal couch --scene " +
+                                       Quote(scene / "scene.json") + " --out " + Quote(out) +
+                                       " --control " + control,
+                                   dir);
+    ASSERT_EQ(run.exit_code, 0) << run.output;
+    const std::vector<std::string> action = Column(out / "steps.csv", "action");
+    const std::vector<std::string> linear = Column(out / "steps.csv", "linear_mps");
+    const std::vector<std::string> angular = Column(out / "steps.csv", "angular_radps");
+    ASSERT_GT(action.size(), 5u) << control;
+    ASSERT_EQ(linear.size(), action.size());
+    ASSERT_EQ(angular.size(), action.size());
+    bool moved = false;
+    for (std::size_t i = 0; i < action.size(); ++i) {
+      const bool commanded = control == "continuous" && action[i] != "0";
+      EXPECT_EQ(!linear[i].empty(), commanded) << control << " row " << i;
+      EXPECT_EQ(!angular[i].empty(), commanded) << control << " row " << i;
+      if (!commanded) continue;
+      const double v = std::stod(linear[i]);
+      EXPECT_GE(v, -0.501) << i;  // PathTrackerConfig::max_linear_mps 0.5
+      EXPECT_LE(v, 0.501) << i;
+      EXPECT_LE(std::abs(std::stod(angular[i])), 1.051) << i;  // max_angular_radps 1.05
+      moved = moved || v > 0.05;
+    }
+    EXPECT_EQ(moved, control == "continuous");
+  }
 }
 
 TEST(CliReplay, ABadRecordingNamesTheFileAndLine) {
