@@ -31,6 +31,17 @@ fs::path MakeHouseBundle(const fs::path& dir) {
   return scene;
 }
 
+// `navigate --goal couch` in dir/nav, recorded into dir/rec; the recording (empty on failure).
+fs::path RecordRun(const fs::path& dir, const fs::path& scene) {
+  const fs::path rec = dir / "rec";
+  const auto run = RunReasonnavi("navigate " + Quote(scene / "site.db") + " --goal couch --scene " +
+                                     Quote(scene / "scene.json") + " --out " + Quote(dir / "nav") +
+                                     " --record " + Quote(rec),
+                                 dir);
+  EXPECT_EQ(run.exit_code, 0) << run.output;
+  return run.exit_code == 0 ? rec : fs::path();
+}
+
 // The action column of a CSV by its header name, in row order.
 std::vector<std::string> Column(const fs::path& csv, const std::string& name) {
   const auto rows = testing::ReadCsv(csv);
@@ -89,12 +100,9 @@ TEST(CliReplay, ARecordingReplaysWithAnOnnxDetectorOnItsColourFrames) {
   const fs::path dir = ::reasonnavi::testing::ScratchDir("replay_onnx");
   const fs::path scene = MakeHouseBundle(dir);
   const fs::path db = scene / "site.db";
-  const fs::path rec = dir / "rec";
-  auto run = RunReasonnavi("navigate " + Quote(db) + " --goal couch --scene " +
-                               Quote(scene / "scene.json") + " --out " + Quote(dir / "nav") +
-                               " --record " + Quote(rec),
-                           dir);
-  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const fs::path rec = RecordRun(dir, scene);
+  ASSERT_FALSE(rec.empty());
+  testing::CliResult run;
   const fs::path model =
       fs::path(REASONNAVI_TEST_DATA_DIR) / ".." / ".." / "samples" / "models" / "sim_detector";
   run = RunReasonnavi("replay " + Quote(rec) + " --bundle " + Quote(db) + " --goal couch --out " +
@@ -173,12 +181,9 @@ TEST(CliReplay, ABadRecordingNamesTheFileAndLine) {
   const fs::path dir = ::reasonnavi::testing::ScratchDir("replay_bad");
   const fs::path scene = MakeHouseBundle(dir);
   const fs::path db = scene / "site.db";
-  const fs::path rec = dir / "rec";
-  auto run = RunReasonnavi("navigate " + Quote(db) + " --goal couch --scene " +
-                               Quote(scene / "scene.json") + " --out " + Quote(dir / "nav") +
-                               " --record " + Quote(rec),
-                           dir);
-  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const fs::path rec = RecordRun(dir, scene);
+  ASSERT_FALSE(rec.empty());
+  testing::CliResult run;
   // Recording into a used folder is refused.
   run = RunReasonnavi("navigate " + Quote(db) + " --goal couch --scene " +
                           Quote(scene / "scene.json") + " --out " + Quote(dir / "nav2") +
