@@ -94,8 +94,8 @@ TEST(CliReplay, AReplayedRecordingTakesTheSameActionOnEveryFrame) {
   EXPECT_FALSE(linear.front().empty());
 }
 
-// --detector onnx: the recorded RGB frames are re-detected by the shipped sim detector (boxes
-// masked from depth) instead of using the recorded detections; `recorded` stays identical.
+// --detector onnx: the recorded RGB frames are re-detected by an ONNX model (boxes masked from
+// depth) instead of using the recorded detections; `recorded` stays identical.
 TEST(CliReplay, ARecordingReplaysWithAnOnnxDetectorOnItsColourFrames) {
   const fs::path dir = ::reasonnavi::testing::ScratchDir("replay_onnx");
   const fs::path scene = MakeHouseBundle(dir);
@@ -103,11 +103,12 @@ TEST(CliReplay, ARecordingReplaysWithAnOnnxDetectorOnItsColourFrames) {
   const fs::path rec = RecordRun(dir, scene);
   ASSERT_FALSE(rec.empty());
   testing::CliResult run;
-  const fs::path model =
-      fs::path(REASONNAVI_TEST_DATA_DIR) / ".." / ".." / "samples" / "models" / "sim_detector";
+  // The tiny generated model of the executor's ONNX tests (tests/data/yolo/make_models.py).
+  const fs::path yolo = fs::path(REASONNAVI_TEST_DATA_DIR) / "yolo";
+  const fs::path model_file = yolo / "yolo_v8.onnx";
   run = RunReasonnavi("replay " + Quote(rec) + " --bundle " + Quote(db) + " --goal couch --out " +
-                          Quote(dir / "onnx") + " --detector onnx:" + Quote(model / "model.onnx") +
-                          " --classes " + Quote(model / "classes.txt") + " --detector-input 160",
+                          Quote(dir / "onnx") + " --detector onnx:" + Quote(model_file) +
+                          " --classes " + Quote(yolo / "classes.txt") + " --detector-input 64",
                       dir);
   ASSERT_EQ(run.exit_code, 0) << run.output;
   const std::vector<std::string> live = Column(dir / "nav" / "steps.csv", "action");
@@ -116,7 +117,7 @@ TEST(CliReplay, ARecordingReplaysWithAnOnnxDetectorOnItsColourFrames) {
   EXPECT_TRUE(fs::exists(dir / "onnx" / "online_map.png"));
   auto summary =
       nlohmann::json::parse(testing::ReadText(dir / "onnx" / "replay.json"), nullptr, false);
-  EXPECT_EQ(summary["detector"], (model / "model.onnx").string()) << summary.dump();
+  EXPECT_EQ(summary["detector"], model_file.string()) << summary.dump();
   EXPECT_EQ(summary["frames"], live.size()) << summary.dump();
   // The detector ran on every frame's colour image: no perception note says it failed.
   for (const std::string& note : Column(dir / "onnx" / "actions.csv", "perception")) {
@@ -136,7 +137,7 @@ TEST(CliReplay, ARecordingReplaysWithAnOnnxDetectorOnItsColourFrames) {
   EXPECT_NE(run.exit_code, 0);
   EXPECT_NE(run.output.find("'perfect'"), std::string::npos) << run.output;
   run = RunReasonnavi("replay " + Quote(rec) + " --bundle " + Quote(db) +
-                          " --goal couch --detector onnx:" + Quote(model / "model.onnx"),
+                          " --goal couch --detector onnx:" + Quote(model_file),
                       dir);
   EXPECT_NE(run.exit_code, 0);
   EXPECT_NE(run.output.find("--classes"), std::string::npos) << run.output;
