@@ -105,9 +105,9 @@ Result<sim::AgentFactory> MakeReasonnaviFactory(const ReasonnaviAgentOptions& op
 
 std::optional<Point2> ReportingNavigatorAgent::chosen_waypoint() const {
   const executor::Navigator* nav = navigator();
-  if (nav == nullptr || nav->candidates().empty()) return std::nullopt;
-  const int i = std::clamp(last_result().debug.candidate_index, 0,
-                           static_cast<int>(nav->candidates().size()) - 1);
+  // The reasoner's waypoint headed for last, not a candidate the navigator added itself.
+  if (nav == nullptr || nav->reasoned_candidates() == 0) return std::nullopt;
+  const int i = std::clamp(last_result().debug.candidate_index, 0, nav->reasoned_candidates() - 1);
   return nav->candidates()[static_cast<std::size_t>(i)].position;
 }
 

@@ -234,6 +234,7 @@ struct Navigator::Impl {
   VfhStar vfh;
   PathTracker tracker;  // Continuous mode only.
   std::vector<GoalCandidate> candidates;
+  int reasoned_candidates = 0;  // The first ones of `candidates`: the reasoner's.
   std::string category;
 
   // Episode state, grouped by the phase that owns it.
@@ -304,6 +305,7 @@ struct Navigator::Impl {
         vfh(config.vfh),
         tracker(config.tracker, config.vfh),
         candidates(std::move(cand)),
+        reasoned_candidates(static_cast<int>(candidates.size())),
         category(ToLower(cat)) {
     // Before any frame, the occupied cells are the static map's walls.
     const GridFrame& f = map.frame();
@@ -1454,6 +1456,7 @@ StepResult Navigator::Step(const Observation& observation) { return impl_->Step(
 const OccupancyMap& Navigator::map() const { return impl_->map; }
 const NavigatorConfig& Navigator::config() const { return impl_->config; }
 const std::vector<GoalCandidate>& Navigator::candidates() const { return impl_->candidates; }
+int Navigator::reasoned_candidates() const { return impl_->reasoned_candidates; }
 
 NavigatorAgent::NavigatorAgent(OccupancyGrid static_map, CandidateProvider provider,
                                NavigatorConfig config, std::string name, Perception perception)

@@ -274,6 +274,9 @@ class Navigator {
   const OccupancyMap& map() const;
   const NavigatorConfig& config() const;
   const std::vector<GoalCandidate>& candidates() const;
+  // How many of candidates() the reasoner gave: the first ones. Later ones are the navigator's
+  // own (an instance goal's remembered far sighting).
+  int reasoned_candidates() const;
 
  private:
   struct Impl;
