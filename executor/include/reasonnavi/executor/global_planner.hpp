@@ -40,6 +40,9 @@ struct PlannerConfig {
   double time_limit_s = 0.2;    // Wall-clock safety limit (RRTConnect without warm start) [s].
   double quality_time_s = 0.1;  // Budget of PRM* / informed RRT* [s].
   int max_iterations = 20000;   // RRTConnect iteration cap (deterministic termination).
+  // With the warm start, RRTConnect's cap is also this many iterations per metre of the
+  // geodesic: in a long corridor RRTConnect grows slowly and rarely beats the warm start.
+  double corridor_iterations_per_m = 50.0;
   std::uint64_t random_seed = 1;
   // RRTConnect runs this many times (seeds random_seed + i) and the cheapest simplified path
   // wins.
@@ -47,6 +50,11 @@ struct PlannerConfig {
   // Geodesic warm start and corridor (RRTConnect only). Off: free RRTConnect, as before.
   bool warm_start = true;
   double corridor_m = 0.6;  // RRTConnect's states stay this close to the geodesic [m].
+  // Length bound (warm start only): no path longer than (1 + this) x the shortest 8-connected
+  // path (its polyline) is returned; within it the cheapest wins. +infinity: no bound.
+  double max_length_excess = 0.05;
+  // Bisection steps over the geodesic's cost share when the cost geodesic is too long.
+  int blend_steps = 2;
   double goal_tolerance_m = 0.05;
   bool simplify = true;              // Cost-aware shortcutting.
   int shortcut_passes = 2;           // Densify-then-shortcut passes when simplifying.
