@@ -4,12 +4,15 @@
 // RealVectorStateSpace(2) over the map bounds, validity from the distance field, a
 // state-cost-integral objective (length + inflation penalty), motion checks every half cell.
 // Default: the cost-weighted 8-connected grid geodesic (grid_geodesic.hpp) fixes the homotopy
-// class; RRTConnect plans inside a corridor around it (its states must lie within corridor_m of
-// the geodesic's cells), then our own deterministic cost-aware shortcutting (OMPL's
-// SimpleSetup simplifier shortcuts by length and draws random numbers). The shortcut geodesic
-// itself (the warm start) competes with the RRTConnect attempts; the cheapest path wins. Without
-// the warm start, RRTConnect's homotopy class is arbitrary (it may pick the far door). Quality
-// mode: PRM* or informed RRT* with a time budget (anytime; not deterministic).
+// class, unless its shortcut path is longer than (1 + max_length_excess) x the shortest
+// 8-connected path: then a bisection over the geodesic's cost share (blend_steps A* runs) finds
+// the clearance that still fits, down to the shortest path itself. RRTConnect plans inside a
+// corridor around the chosen geodesic (its states sampled from, and kept within, corridor_m of
+// its cells), then our own deterministic cost-aware shortcutting (OMPL's SimpleSetup simplifier
+// shortcuts by length and draws random numbers). The shortcut geodesic itself (the warm start)
+// competes with the RRTConnect attempts; the cheapest path within the length bound wins.
+// Without the warm start, RRTConnect's homotopy class is arbitrary (it may pick the far door).
+// Quality mode: PRM* or informed RRT* with a time budget (anytime; not deterministic).
 //
 // Determinism: the default mode seeds its sampler per query from `random_seed`, uses an
 // RNG-free nearest-neighbour structure and (with the warm start) stops RRTConnect by its
