@@ -49,28 +49,6 @@ class SeededSampler : public ob::RealVectorStateSampler {
   }
 };
 
-// Uniform over the corridor's valid cells (each cell's square), not over the whole map: a
-// corridor is a small part of a large map, and rejected samples are wasted iterations.
-class CorridorSampler : public ob::RealVectorStateSampler {
- public:
-  CorridorSampler(const ob::StateSpace* space, std::uint64_t seed,
-                  const std::vector<Point2>* centres, double cell_m)
-      : ob::RealVectorStateSampler(space), centres_(centres), half_cell_m_(0.5 * cell_m) {
-    rng_.setLocalSeed(static_cast<std::uint_fast32_t>(seed));
-  }
-  void sampleUniform(ob::State* state) override {
-    const Point2 c = (*centres_)[static_cast<std::size_t>(
-        rng_.uniformInt(0, static_cast<int>(centres_->size()) - 1))];
-    auto* v = state->as<ob::RealVectorStateSpace::StateType>();
-    v->values[0] = c.x + rng_.uniformReal(-half_cell_m_, half_cell_m_);
-    v->values[1] = c.y + rng_.uniformReal(-half_cell_m_, half_cell_m_);
-  }
-
- private:
-  const std::vector<Point2>* centres_;
-  double half_cell_m_;
-};
-
 class CostObjective : public ob::StateCostIntegralObjective {
  public:
   CostObjective(const ob::SpaceInformationPtr& si, const CostMap* cost)
@@ -187,32 +165,22 @@ namespace {
 // A solution path ending this close to the goal already ends at it [m].
 constexpr double kSamePointTolerance_m = 1e-9;
 
-// The warm start's homotopy corridor: its cells (mask) and its valid cells' centres (sampling).
+// The warm start's homotopy corridor: its cells, and RRTConnect's iteration cap inside it.
 struct PlanCorridor {
   BinaryMask mask;
-  std::vector<Point2> centres;
-  int iteration_cap = 0;  // RRTConnect's iterations inside it.
+  int iteration_cap = 0;
 };
 
 PlanCorridor MakeCorridor(const PlannerConfig& cfg, const CostMap& cost,
                           const std::vector<Cell>& cells, double geodesic_m) {
   const double cap = std::ceil(cfg.corridor_iterations_per_m * geodesic_m);
-  PlanCorridor c{
+  return PlanCorridor{
       .mask = Corridor(cost.frame(), cells, cfg.corridor_m),
-      .centres = {},
       .iteration_cap = static_cast<int>(std::clamp(cap, 1.0, double(cfg.max_iterations)))};
-  for (int r = 0; r < c.mask.rows; ++r) {
-    for (int col = 0; col < c.mask.cols; ++col) {
-      const Cell cell{r, col};
-      if (c.mask.at(cell) != 0 && cost.IsValid(cell))
-        c.centres.push_back(cost.frame().CellCenter(cell));
-    }
-  }
-  return c;
 }
 
-// The 2-D state space over the cost map's bounds, seeded sampling (inside the corridor when
-// given), cost-map validity.
+// The 2-D state space over the cost map's bounds, seeded sampling, cost-map validity (and
+// inside the corridor when given).
 ob::SpaceInformationPtr MakeSpaceInformation(const PlannerConfig& cfg, const CostMap& cost,
                                              std::uint64_t seed, const PlanCorridor* corridor) {
   auto space = std::make_shared<ob::RealVectorStateSpace>(2);
@@ -223,13 +191,9 @@ ob::SpaceInformationPtr MakeSpaceInformation(const PlannerConfig& cfg, const Cos
   bounds.setLow(1, box.min.y);
   bounds.setHigh(1, box.max.y);
   space->setBounds(bounds);
-  const double cell_m = cost.frame().resolution_m;
-  space->setStateSamplerAllocator(
-      [seed, corridor, cell_m](const ob::StateSpace* s) -> ob::StateSamplerPtr {
-        if (corridor != nullptr && !corridor->centres.empty())
-          return std::make_shared<CorridorSampler>(s, seed, &corridor->centres, cell_m);
-        return std::make_shared<SeededSampler>(s, seed);
-      });
+  space->setStateSamplerAllocator([seed](const ob::StateSpace* s) -> ob::StateSamplerPtr {
+    return std::make_shared<SeededSampler>(s, seed);
+  });
   auto si = std::make_shared<ob::SpaceInformation>(space);
   const CostMap* cm = &cost;
   si->setStateValidityChecker([cm, corridor](const ob::State* s) {
@@ -260,15 +224,11 @@ ob::ProblemDefinitionPtr MakeProblem(const PlannerConfig& cfg, const ob::SpaceIn
   return pdef;
 }
 
-// Inside a corridor RRTConnect steps at most its diameter: longer steps cross its edge at
-// nearly every bend and are rejected whole.
-ob::PlannerPtr MakePlanner(const PlannerConfig& cfg, const ob::SpaceInformationPtr& si,
-                           bool in_corridor) {
-  switch (cfg.kind) {
+ob::PlannerPtr MakePlanner(PlannerKind kind, const ob::SpaceInformationPtr& si) {
+  switch (kind) {
     case PlannerKind::kRrtConnect: {
       auto rrt = std::make_shared<og::RRTConnect>(si);
       rrt->setNearestNeighbors<ompl::NearestNeighborsSqrtApprox>();  // No RNG inside.
-      if (in_corridor) rrt->setRange(2.0 * cfg.corridor_m);
       return rrt;
     }
     case PlannerKind::kPrmStar:
@@ -344,7 +304,7 @@ Result<PlanResult> PlanOnce(const PlannerConfig& cfg, const CostMap& cost, Point
     // Construction order matters: OMPL seeds each new RNG from a global sequence.
     const ob::SpaceInformationPtr si = MakeSpaceInformation(cfg, cost, seed, corridor);
     const ob::ProblemDefinitionPtr pdef = MakeProblem(cfg, si, cost, start, goal);
-    const ob::PlannerPtr planner = MakePlanner(cfg, si, corridor != nullptr);
+    const ob::PlannerPtr planner = MakePlanner(cfg.kind, si);
     ob::IterationTerminationCondition iterations(static_cast<unsigned int>(
         corridor != nullptr ? corridor->iteration_cap : cfg.max_iterations));
     const ob::PlannerTerminationCondition ptc = Termination(cfg, pdef, iterations);

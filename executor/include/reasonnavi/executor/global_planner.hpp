@@ -7,12 +7,13 @@
 // class, unless its shortcut path is longer than (1 + max_length_excess) x the shortest
 // 8-connected path: then a bisection over the geodesic's cost share (blend_steps A* runs) finds
 // the clearance that still fits, down to the shortest path itself. RRTConnect plans inside a
-// corridor around the chosen geodesic (its states sampled from, and kept within, corridor_m of
-// its cells), then our own deterministic cost-aware shortcutting (OMPL's SimpleSetup simplifier
-// shortcuts by length and draws random numbers). The shortcut geodesic itself (the warm start)
-// competes with the RRTConnect attempts; the cheapest path within the length bound wins.
-// Without the warm start, RRTConnect's homotopy class is arbitrary (it may pick the far door).
-// Quality mode: PRM* or informed RRT* with a time budget (anytime; not deterministic).
+// corridor around the chosen geodesic (its states kept within corridor_m of its cells, at most
+// corridor_iterations_per_m iterations per metre of it), then our own deterministic cost-aware
+// shortcutting (OMPL's SimpleSetup simplifier shortcuts by length and draws random numbers). The
+// shortcut geodesic itself (the warm start) competes with the RRTConnect attempts; the cheapest
+// path within the length bound wins. Without the warm start, RRTConnect's homotopy class is
+// arbitrary (it may pick the far door). Quality mode: PRM* or informed RRT* with a time budget
+// (anytime; not deterministic).
 //
 // Determinism: the default mode seeds its sampler per query from `random_seed`, uses an
 // RNG-free nearest-neighbour structure and (with the warm start) stops RRTConnect by its
