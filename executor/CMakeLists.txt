@@ -14,6 +14,7 @@ endforeach()
 reasonnavi_add_module(executor
   SOURCES
     src/approach.cpp
+    src/back_projection.cpp
     src/cost_map.cpp
     src/depth_segmenter.cpp
     src/global_planner.cpp

@@ -12,7 +12,7 @@
 #include <opencv2/imgproc.hpp>
 #include <utility>
 
-#include "camera_geometry.hpp"
+#include "back_projection.hpp"
 #include "reasonnavi/core/text.hpp"
 
 namespace reasonnavi::executor {
@@ -398,77 +398,41 @@ GoalPlace ParseGoalPlace(std::string_view text) {
 }
 
 std::optional<Point2> DetectionPosition(const Detection& det, const Observation& obs) {
-  const CameraIntrinsics& k = obs.intrinsics;
-  const DepthImage& d = obs.depth;
-  const int w = det.x1 - det.x0;
-  const int h = det.y1 - det.y0;
-  if (w <= 0 || h <= 0 || d.width <= 0 || !(k.fx > 0.0) || !(k.fy > 0.0) ||
-      d.depth_m.size() != static_cast<std::size_t>(d.width) * static_cast<std::size_t>(d.height)) {
-    return std::nullopt;
-  }
-  const bool has_mask =
-      det.mask.size() == static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
-  const auto area = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
-  const int stride = std::max(
-      1, static_cast<int>(std::ceil(std::sqrt(static_cast<double>(area) / kMaxPositionSamples))));
-  const Eigen::Isometry2d base_to_world = BaseToWorld(obs.pose);
-  const Eigen::Isometry3d camera_to_base = CameraToBase(k);
-  std::vector<double> xs, ys;
-  for (int v = std::max(0, det.y0); v < std::min(d.height, det.y1); v += stride) {
-    for (int u = std::max(0, det.x0); u < std::min(d.width, det.x1); u += stride) {
-      if (has_mask && det.mask[static_cast<std::size_t>(v - det.y0) * w + (u - det.x0)] == 0)
-        continue;
-      const double z = d.depth_m[static_cast<std::size_t>(v) * d.width + u];
-      if (!std::isfinite(z) || z <= k.min_depth_m + 1e-4 || z >= k.max_depth_m - 1e-3) continue;
-      const Eigen::Vector2d world =
-          base_to_world * (camera_to_base * BackProjectPixel(k, u, v, z)).head<2>();
-      xs.push_back(world.x());
-      ys.push_back(world.y());
-    }
-  }
-  if (static_cast<int>(xs.size()) < kMinPositionPixels) return std::nullopt;
-  auto median = [](std::vector<double>& x) {
-    std::nth_element(x.begin(), x.begin() + static_cast<std::ptrdiff_t>(x.size() / 2), x.end());
-    return x[x.size() / 2];
-  };
-  return Point2{median(xs), median(ys)};
+  const std::optional<Sighting> s = BackProjectDetection(
+      det, obs, {.min_pixels = kMinPositionPixels, .max_samples = kMaxPositionSamples});
+  if (!s) return std::nullopt;
+  return s->centroid;
 }
 
-void SeenObjects::Add(const Observation& obs, const std::vector<Detection>& detections,
-                      float min_score) {
-  for (const Detection& det : detections) {
-    if (det.score < min_score) continue;
-    const std::optional<Point2> p = DetectionPosition(det, obs);
-    if (!p) continue;
-    const std::string category = ToLower(det.category);
-    auto it = std::find_if(objects_.begin(), objects_.end(), [&](const Object& o) {
-      return o.category == category && Distance(o.position, *p) <= kMergeRadiusM;
-    });
-    if (it == objects_.end()) {
-      objects_.push_back({.category = category, .position = *p, .attributes = det.attributes});
-      it = objects_.end() - 1;
-    } else {
-      const double n = it->sightings;
-      it->position = {(it->position.x * n + p->x) / (n + 1), (it->position.y * n + p->y) / (n + 1)};
-      if (!det.attributes.empty()) it->attributes = det.attributes;
-    }
-    ++it->sightings;
+void SeenObjects::Add(const Detection& detection, Point2 position) {
+  const std::string category = ToLower(detection.category);
+  auto it = std::find_if(objects_.begin(), objects_.end(), [&](const Object& o) {
+    return o.category == category && Distance(o.position, position) <= kMergeRadiusM;
+  });
+  if (it == objects_.end()) {
+    objects_.push_back(
+        {.category = category, .position = position, .attributes = detection.attributes});
+    it = objects_.end() - 1;
+  } else {
+    const double n = it->sightings;
+    it->position = {(it->position.x * n + position.x) / (n + 1),
+                    (it->position.y * n + position.y) / (n + 1)};
+    if (!detection.attributes.empty()) it->attributes = detection.attributes;
   }
+  ++it->sightings;
 }
 
-MatchVerdict GoalMatcher::Judge(const Detection& detection, const Observation& obs,
-                                const SeenObjects& seen) const {
-  MatchVerdict v = Judge(detection, obs.rgb);
-  if (!v.accepted || !text_goal_ || rooms_.empty()) return v;
-  const std::optional<Point2> p = DetectionPosition(detection, obs);
-  if (!p) return v;
-  v = JudgeRoom(*p);
+MatchVerdict GoalMatcher::Judge(const Detection& detection, const Image& rgb,
+                                std::optional<Point2> position, const SeenObjects& seen) const {
+  MatchVerdict v = Judge(detection, rgb);
+  if (!v.accepted || !text_goal_ || rooms_.empty() || !position) return v;
+  v = JudgeRoom(*position);
   if (!v.accepted) return v;
-  return JudgeNeighbours(*p, seen);
+  return JudgeNeighbours(*position, seen);
 }
 
-bool GoalMatcher::NearCandidate(Point2 p, Point2 candidate) const {
-  if (!instance_goal_ || Distance(p, candidate) <= kNearCandidateM) return true;
+bool GoalMatcher::NearCandidate(Point2 p, Point2 candidate, double radius_m) const {
+  if (!instance_goal_ || Distance(p, candidate) <= radius_m) return true;
   const int r = RoomAt(candidate);
   return r >= 0 && RoomAt(p) == r;
 }

@@ -10,6 +10,7 @@
 #include <numbers>
 #include <sstream>
 
+#include "back_projection.hpp"
 #include "camera_geometry.hpp"
 #include "reasonnavi/core/text.hpp"
 
@@ -130,6 +131,7 @@ Status ValidateVerification(const VerificationConfig& v) {
     return bad("verification.min_depth_margin_m", v.min_depth_margin_m);
   if (!(v.max_depth_margin_m >= 0.0))
     return bad("verification.max_depth_margin_m", v.max_depth_margin_m);
+  if (!(v.near_candidate_m > 0.0)) return bad("verification.near_candidate_m", v.near_candidate_m);
   return Validate(v.side_retry);
 }
 
@@ -390,7 +392,19 @@ struct Navigator::Impl {
     recovery.rounds_without_progress = 0;
   }
 
-  // Moves to the next ranked candidate if allowed. Returns false when none is left.
+  // Heads for the current candidate afresh: the navigate phase, no goal, a new plan and
+  // recovery history. `verification` is the verification state the restart keeps.
+  void RestartTowardsCandidate(VerifyState verification) {
+    verify = std::move(verification);
+    episode.phase = NavPhase::kNavigate;
+    episode.goal.reset();
+    ResetNavigation();
+  }
+  // The verification state of a new candidate or a dropped target: nothing seen or tried yet.
+  VerifyState FreshVerification() const {
+    return VerifyState{.standoff_is_approach = verify.standoff_is_approach};
+  }
+
   // Instance goals: a detection rejected now is no sighting of the target, and a confirmed
   // target it falls on is dropped (the evidence against it came after the confirmation).
   void ForgetRejected() {
@@ -398,22 +412,19 @@ struct Navigator::Impl {
     for (const Point2& q : rejected_at) {
       std::erase_if(verify.sightings, [&](Point2 p) { return Distance(p, q) <= kSameObjectM; });
       if (!verify.target || Distance(*verify.target, q) > kSameObjectM) continue;
-      verify = VerifyState{.standoff_is_approach = verify.standoff_is_approach};
-      episode.phase = NavPhase::kNavigate;
-      episode.goal.reset();
-      ResetNavigation();
+      RestartTowardsCandidate(FreshVerification());
     }
   }
 
-  // Instance goals: a detection far from the current candidate is remembered, not sighted (the
+  // Instance goals: a sighting far from the current candidate is remembered, not kept (the
   // reasoner's candidate says which instance is meant; the far one may be its twin).
-  std::vector<Detection> NearCandidate(const Observation& obs, std::vector<Detection> found) {
+  std::vector<Sighting> NearCandidate(std::vector<Sighting> found) {
     if (!perception.goal || !perception.goal->instance_goal()) return found;
     const Point2 waypoint = candidates[static_cast<std::size_t>(episode.candidate_index)].position;
-    std::erase_if(found, [&](const Detection& d) {
-      const std::optional<Point2> p = DetectionPosition(d, obs);
-      if (!p || perception.goal->NearCandidate(*p, waypoint)) return false;
-      Remember(*p);
+    const double radius = config.verification.near_candidate_m;
+    std::erase_if(found, [&](const Sighting& s) {
+      if (perception.goal->NearCandidate(s.centroid, waypoint, radius)) return false;
+      Remember(s.centroid);
       return true;
     });
     return found;
@@ -449,30 +460,33 @@ struct Navigator::Impl {
     return true;
   }
 
+  // Moves to the next ranked candidate if allowed (never in paper mode; an instance goal's
+  // remembered far sighting comes last). Returns false when none is left.
   bool NextCandidate(int step) {
     if (config.paper_mode) return false;
     if (step >= config.max_steps - config.next_candidate_min_steps_left) return false;
     if (episode.candidate_index + 1 >= static_cast<int>(candidates.size()) && !QueueRemembered())
       return false;
     ++episode.candidate_index;
-    episode.phase = NavPhase::kNavigate;
-    episode.goal.reset();
-    verify = VerifyState{.standoff_is_approach = verify.standoff_is_approach};
-    ResetNavigation();
+    RestartTowardsCandidate(FreshVerification());
     return true;
   }
 
-  // A detection of the target category, back-projected to the world frame.
-  struct Sighting {
-    Point2 centroid;              // Per-axis median of the masked depth pixels [m].
-    std::vector<Point2> surface;  // Up to verification.surface_points of those pixels [m].
-  };
-  // The step's detections of the target category (score >= min_score), each with a mask.
-  std::vector<Detection> Perceive(StepContext& s);
+  // The step's detections of the target category (score >= min_score), each with a mask and
+  // not contradicting an instance goal, back-projected once (BackProject), in detection order.
+  // Instance goals: records every category's detections in `seen` and the rejected ones'
+  // positions in `rejected_at`.
+  std::vector<Sighting> Perceive(StepContext& s);
+  // Instance goals: the step's detections of other categories than the target's, into `seen`.
+  void SeeOtherObjects(const Observation& obs, const std::vector<Detection>& detections);
   // Whether `det` has a mask of its box's size.
   static bool HasMask(const Detection& det);
-  std::optional<Sighting> BackProject(const Observation& obs,
-                                      const std::vector<Detection>& detections) const;
+  // A detection of the target category in the world frame: its centroid and up to
+  // verification.surface_points of its masked depth pixels; nullopt with fewer than
+  // verification.min_mask_pixels valid ones.
+  std::optional<Sighting> BackProject(const Observation& obs, const Detection& det) const;
+  // The highest-scoring of `found` (the first of equals); nullopt if empty.
+  static std::optional<Sighting> Strongest(std::vector<Sighting> found);
   double DistanceToTarget(Point2 p) const {
     double best =
         verify.target ? Distance(p, *verify.target) : std::numeric_limits<double>::infinity();
@@ -539,7 +553,7 @@ bool Navigator::Impl::HasMask(const Detection& det) {
          det.mask.size() == static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
 }
 
-std::vector<Detection> Navigator::Impl::Perceive(StepContext& s) {
+std::vector<Sighting> Navigator::Impl::Perceive(StepContext& s) {
   std::vector<Detection> all;
   if (perception.detector) {
     Result<std::vector<Detection>> found = perception.detector->Detect(s.obs);
@@ -550,12 +564,12 @@ std::vector<Detection> Navigator::Impl::Perceive(StepContext& s) {
     all = std::move(*found);
   }
   const std::vector<Detection>& source = perception.detector ? all : s.obs.detections;
-  std::vector<Detection> out;
+  std::vector<Sighting> out;
   int unmasked = 0;
   std::string segmenter_error;
   std::string rejected;  // The last detection that contradicts an instance goal.
   rejected_at.clear();
-  if (perception.goal) seen.Add(s.obs, source, static_cast<float>(config.verification.min_score));
+  if (perception.goal) SeeOtherObjects(s.obs, source);
   for (const Detection& det : source) {
     if (det.score < config.verification.min_score || ToLower(det.category) != category) continue;
     Detection d = det;
@@ -571,14 +585,19 @@ std::vector<Detection> Navigator::Impl::Perceive(StepContext& s) {
       ++unmasked;
       continue;
     }
+    std::optional<Sighting> sighting = BackProject(s.obs, d);
     if (perception.goal) {
-      if (MatchVerdict m = perception.goal->Judge(d, s.obs, seen); !m.accepted) {
+      std::optional<Point2> at;
+      if (sighting) at = sighting->centroid;
+      const MatchVerdict m = perception.goal->Judge(d, s.obs.rgb, at, seen);
+      if (at) seen.Add(d, *at);
+      if (!m.accepted) {
         rejected = "'" + category + "' rejected: " + m.reason;
-        if (std::optional<Point2> q = DetectionPosition(d, s.obs)) rejected_at.push_back(*q);
+        if (at) rejected_at.push_back(*at);
         continue;
       }
     }
-    out.push_back(std::move(d));
+    if (sighting) out.push_back(std::move(*sighting));
   }
   if (!rejected.empty()) s.r.debug.perception = rejected;
   if (!segmenter_error.empty()) s.r.debug.perception = segmenter_error;
@@ -589,60 +608,31 @@ std::vector<Detection> Navigator::Impl::Perceive(StepContext& s) {
   return out;
 }
 
-std::optional<Navigator::Impl::Sighting> Navigator::Impl::BackProject(
-    const Observation& obs, const std::vector<Detection>& detections) const {
-  const CameraIntrinsics& k = obs.intrinsics;
-  const DepthImage& d = obs.depth;
-  if (d.width <= 0 || d.height <= 0 ||
-      d.depth_m.size() != static_cast<std::size_t>(d.width) * static_cast<std::size_t>(d.height) ||
-      !(k.fx > 0.0) || !(k.fy > 0.0)) {
-    return std::nullopt;
-  }
-  const Eigen::Isometry2d base_to_world = BaseToWorld(obs.pose);
-  const Eigen::Isometry3d camera_to_base = CameraToBase(k);
-  std::optional<Sighting> best;
-  float best_score = -1.0f;
+void Navigator::Impl::SeeOtherObjects(const Observation& obs,
+                                      const std::vector<Detection>& detections) {
+  const auto min_score = static_cast<float>(config.verification.min_score);
   for (const Detection& det : detections) {
-    if (ToLower(det.category) != category) continue;
-    if (det.score < config.verification.min_score) continue;
-    const int w = det.x1 - det.x0;
-    const int h = det.y1 - det.y0;
-    if (w <= 0 || h <= 0) continue;
-    const bool has_mask =
-        det.mask.size() == static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
-    std::vector<double> xs, ys;
-    for (int v = std::max(0, det.y0); v < std::min(d.height, det.y1); ++v) {
-      for (int u = std::max(0, det.x0); u < std::min(d.width, det.x1); ++u) {
-        if (has_mask && det.mask[static_cast<std::size_t>(v - det.y0) * w + (u - det.x0)] == 0)
-          continue;
-        const double z = d.depth_m[static_cast<std::size_t>(v) * d.width + u];
-        if (!std::isfinite(z) || z <= k.min_depth_m + config.verification.min_depth_margin_m ||
-            z >= k.max_depth_m - config.verification.max_depth_margin_m)
-          continue;
-        const Eigen::Vector3d base = camera_to_base * BackProjectPixel(k, u, v, z);
-        const Eigen::Vector2d world = base_to_world * base.head<2>();
-        xs.push_back(world.x());
-        ys.push_back(world.y());
-      }
-    }
-    if (static_cast<int>(xs.size()) < config.verification.min_mask_pixels) continue;
-    // Per-axis median: robust to background pixels leaking into the mask.
-    auto median = [](std::vector<double>& v) {
-      std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
-      return v[v.size() / 2];
-    };
-    if (det.score > best_score) {
-      best_score = det.score;
-      Sighting sighting;
-      const std::size_t stride = std::max<std::size_t>(
-          1, xs.size() / static_cast<std::size_t>(config.verification.surface_points));
-      for (std::size_t i = 0; i < xs.size(); i += stride)
-        sighting.surface.push_back({xs[i], ys[i]});
-      sighting.centroid = {median(xs), median(ys)};
-      best = std::move(sighting);
-    }
+    if (det.score < min_score || ToLower(det.category) == category) continue;
+    if (std::optional<Point2> p = DetectionPosition(det, obs)) seen.Add(det, *p);
   }
-  return best;
+}
+
+std::optional<Sighting> Navigator::Impl::BackProject(const Observation& obs,
+                                                     const Detection& det) const {
+  const VerificationConfig& vc = config.verification;
+  return BackProjectDetection(det, obs,
+                              {.min_depth_margin_m = vc.min_depth_margin_m,
+                               .max_depth_margin_m = vc.max_depth_margin_m,
+                               .min_pixels = vc.min_mask_pixels,
+                               .surface_points = vc.surface_points});
+}
+
+std::optional<Sighting> Navigator::Impl::Strongest(std::vector<Sighting> found) {
+  auto best =
+      std::max_element(found.begin(), found.end(),
+                       [](const Sighting& a, const Sighting& b) { return a.score < b.score; });
+  if (best == found.end()) return std::nullopt;
+  return std::move(*best);
 }
 
 std::optional<Point2> Navigator::Impl::StandoffPoint(Point2 robot) const {
@@ -1096,7 +1086,7 @@ void Navigator::Impl::UpdateCost(StepContext& s) {
 // Verification: from the first proximity threshold on, detect and confirm the target.
 void Navigator::Impl::UpdateTarget(StepContext& s) {
   const VerificationConfig& vc = config.verification;
-  std::optional<Sighting> sighting = BackProject(s.obs, NearCandidate(s.obs, Perceive(s)));
+  std::optional<Sighting> sighting = Strongest(NearCandidate(Perceive(s)));
   ForgetRejected();
   std::optional<Point2> centroid;
   if (sighting) centroid = sighting->centroid;
@@ -1359,12 +1349,11 @@ std::optional<Point2> Navigator::Impl::WaypointSide() {
   std::optional<Point2> side =
       WaypointFromAnotherSide(cost, reachable, walls, waypoint, verify.waypoint_sides, sr);
   if (!side) return std::nullopt;
-  verify.waypoint_sides.push_back(*side);
-  verify.waypoint_side = side;
-  episode.phase = NavPhase::kNavigate;
-  episode.goal.reset();
-  verify.scan_turns = 0;
-  ResetNavigation();
+  VerifyState next = std::move(verify);  // Keeps the sightings and the sides tried so far.
+  next.waypoint_sides.push_back(*side);
+  next.waypoint_side = side;
+  next.scan_turns = 0;
+  RestartTowardsCandidate(std::move(next));
   return side;
 }
 

@@ -51,6 +51,7 @@ Detection Box(int x0, int y0, int x1, int y1) {
 Rgb3 Scaled(Rgb3 c, double f) { return {c[0] * f, c[1] * f, c[2] * f}; }
 
 const Rgb3 kWall{225, 222, 210};
+const double kNear = VerificationConfig{}.near_candidate_m;
 
 TEST(GoalMatch, TextAttributesComeFromTheTargetPhraseOnly) {
   using Attrs = std::map<std::string, std::string>;
@@ -174,14 +175,15 @@ struct TwoBeds {
 // Runs an agent episode in TwoRooms with `objects` and one candidate to the end (the robot
 // starts at (1.5, 4.5) facing +x); returns the last result and the final pose.
 std::pair<StepResult, Pose2> RunIn(const std::vector<WorldObject>& objects, Point2 candidate,
-                                   std::vector<Room> rooms, const GoalSpec& goal) {
+                                   std::vector<Room> rooms, const GoalSpec& goal,
+                                   const NavigatorConfig& config = {}) {
   GridWorld world(TwoRooms(), objects, {.x = 1.5, .y = 4.5, .yaw = 0.0});
   NavigatorAgent agent(
       TwoRooms(),
       [candidate](const GoalSpec&, const Observation&) -> Result<std::vector<GoalCandidate>> {
         return std::vector<GoalCandidate>{{.position = candidate}};
       },
-      {}, "reasonnavi", Perception{.rooms = std::move(rooms)});
+      config, "reasonnavi", Perception{.rooms = std::move(rooms)});
   EXPECT_TRUE(agent.Reset(goal, world.Observe()).has_value());
   for (int i = 0; i < 500; ++i) {
     world.Apply(agent.Act(world.Observe()));
@@ -318,24 +320,74 @@ TEST(GoalMatch, InstanceGoalsAcceptOnlyDetectionsNearTheCandidate) {
   auto object = GoalMatcher::Create({.kind = GoalKind::kObject, .category = "bed"}, rooms);
   ASSERT_TRUE(object.has_value());
   EXPECT_FALSE(object->instance_goal());
-  EXPECT_TRUE(object->NearCandidate({1.0, 1.0}, {9.0, 5.0}));
+  EXPECT_TRUE(object->NearCandidate({1.0, 1.0}, {9.0, 5.0}, kNear));
   auto image = GoalMatcher::Create(ImageGoal(), rooms);
   ASSERT_TRUE(image.has_value());
   EXPECT_TRUE(image->instance_goal());
-  EXPECT_TRUE(image->NearCandidate({4.0, 3.0}, {6.0, 3.0}));   // 2 m, across the wall.
-  EXPECT_TRUE(image->NearCandidate({5.5, 0.5}, {9.5, 5.5}));   // 6.4 m, the candidate's room.
-  EXPECT_FALSE(image->NearCandidate({2.0, 1.0}, {8.0, 1.0}));  // 6 m, another room.
-  auto blind = GoalMatcher::Create(ImageGoal());               // No rooms: the radius only.
+  EXPECT_TRUE(image->NearCandidate({4.0, 3.0}, {6.0, 3.0}, kNear));  // 2 m, across the wall.
+  EXPECT_TRUE(image->NearCandidate({5.5, 0.5}, {9.5, 5.5}, kNear));  // 6.4 m, the candidate's room.
+  EXPECT_FALSE(image->NearCandidate({2.0, 1.0}, {8.0, 1.0}, kNear));  // 6 m, another room.
+  auto blind = GoalMatcher::Create(ImageGoal());                      // No rooms: the radius only.
   ASSERT_TRUE(blind.has_value());
-  EXPECT_FALSE(blind->NearCandidate({5.5, 0.5}, {9.5, 5.5}));
+  EXPECT_FALSE(blind->NearCandidate({5.5, 0.5}, {9.5, 5.5}, kNear));
   auto text = GoalMatcher::Create({.kind = GoalKind::kText, .category = "bed", .text = "a bed"});
   ASSERT_TRUE(text.has_value());
   EXPECT_TRUE(text->instance_goal());
+  // The radius is the caller's (VerificationConfig::near_candidate_m).
+  EXPECT_TRUE(blind->NearCandidate({2.0, 1.0}, {8.0, 1.0}, 6.5));
+  EXPECT_FALSE(blind->NearCandidate({2.0, 1.0}, {8.0, 1.0}, 5.5));
+}
+
+TEST(GoalMatch, NearCandidateRadiusMustBePositive) {
+  for (const double bad : {0.0, -1.0, std::nan("")}) {
+    NavigatorConfig config;
+    config.verification.near_candidate_m = bad;
+    const Status s = Validate(config);
+    ASSERT_FALSE(s.has_value()) << bad;
+    EXPECT_EQ(s.error().code, ErrorCode::kInvalidArgument);
+    EXPECT_NE(s.error().message.find("verification.near_candidate_m"), std::string::npos)
+        << s.error().message;
+  }
+  NavigatorConfig wide;
+  wide.verification.near_candidate_m = 10.0;
+  EXPECT_TRUE(Validate(wide).has_value());
+}
+
+// A 64x48 depth frame 2 m deep everywhere, seen from (1, 2) facing +x.
+Observation FlatWall() {
+  Observation obs;
+  obs.pose = {.x = 1.0, .y = 2.0, .yaw = 0.0};
+  obs.intrinsics = {.width = 64, .height = 48, .fx = 32.0, .fy = 32.0, .cx = 32.0, .cy = 24.0};
+  obs.depth = {.width = 64, .height = 48, .depth_m = std::vector<float>(64 * 48, 2.0f)};
+  return obs;
+}
+
+TEST(GoalMatch, DetectionPositionIsTheMedianOfTheMaskedDepth) {
+  const Observation obs = FlatWall();
+  // A box centred on the principal point: 2 m ahead of the robot.
+  const std::optional<Point2> centre = DetectionPosition(Box(22, 14, 42, 34), obs);
+  ASSERT_TRUE(centre.has_value());
+  EXPECT_NEAR(centre->x, 3.0, 1e-9);
+  EXPECT_NEAR(centre->y, 2.0, 0.07);  // Half a pixel at 2 m: 1/32 m.
+  // Only the masked pixels count: the right half of the box is to the robot's right.
+  Detection right = Box(22, 14, 42, 34);
+  for (int v = 0; v < 20; ++v) {
+    for (int u = 0; u < 10; ++u) right.mask[static_cast<std::size_t>(v) * 20 + u] = 0;
+  }
+  const std::optional<Point2> r = DetectionPosition(right, obs);
+  ASSERT_TRUE(r.has_value());
+  EXPECT_LT(r->y, 2.0 - 0.2);
+  // Too few valid pixels (all beyond the depth range, or a 3x3 box): no position.
+  Observation far = obs;
+  std::fill(far.depth.depth_m.begin(), far.depth.depth_m.end(), 9.0f);
+  EXPECT_FALSE(DetectionPosition(Box(22, 14, 42, 34), far).has_value());
+  EXPECT_FALSE(DetectionPosition(Box(30, 20, 33, 23), obs).has_value());
 }
 
 // Two identical white beds: a twin in the hallway beside the robot's way to the door, and one
 // in the bedroom beside the reasoner's candidate (or none there, `bedroom_bed` false).
-std::pair<StepResult, Pose2> RunTwins(const GoalSpec& goal, bool bedroom_bed = true) {
+std::pair<StepResult, Pose2> RunTwins(const GoalSpec& goal, bool bedroom_bed = true,
+                                      const NavigatorConfig& config = {}) {
   std::vector<WorldObject> objects = {{.category = "bed",
                                        .box = {{2.8, 1.8}, {3.6, 2.5}},
                                        .height_m = 0.6,
@@ -344,7 +396,7 @@ std::pair<StepResult, Pose2> RunTwins(const GoalSpec& goal, bool bedroom_bed = t
     objects.push_back(
         {.category = "bed", .box = kLowerBed, .height_m = 0.6, .attributes = {{"color", "white"}}});
   }
-  return RunIn(objects, {8.3, 2.3}, OneBedroom(), goal);
+  return RunIn(objects, {8.3, 2.3}, OneBedroom(), goal, config);
 }
 
 const Box2 kHallTwin{{2.8, 1.8}, {3.6, 2.5}};
@@ -361,6 +413,25 @@ TEST(GoalMatch, ImageGoalPassesATwinFarFromTheCandidate) {
 
 TEST(GoalMatch, ImageGoalGoesToTheRememberedTwinWhenTheCandidateHasNone) {
   const auto [end, pose] = RunTwins(ImageGoal(), /*bedroom_bed=*/false);
+  EXPECT_EQ(end.status, NavStatus::kReached) << end.message;
+  EXPECT_LE(DistanceToBox(pose, kHallTwin), 1.0);
+}
+
+TEST(GoalMatch, PaperModeNeverVisitsTheRememberedTwin) {
+  // One candidate and no next one: the far twin stays remembered, the scan finds nothing.
+  NavigatorConfig paper;
+  paper.paper_mode = true;
+  const auto [end, pose] = RunTwins(ImageGoal(), /*bedroom_bed=*/false, paper);
+  EXPECT_EQ(end.reason, FailureReason::kTargetNotFound) << end.message;
+  EXPECT_GT(DistanceToBox(pose, kHallTwin), 2.0);
+}
+
+TEST(GoalMatch, AWideNearCandidateRadiusTakesTheTwinOnTheWay) {
+  // The hallway twin lies about 5 m from the candidate: within a 6 m radius it is no longer
+  // another instance, and the image goal stops there as an object goal would.
+  NavigatorConfig wide;
+  wide.verification.near_candidate_m = 6.0;
+  const auto [end, pose] = RunTwins(ImageGoal(), /*bedroom_bed=*/true, wide);
   EXPECT_EQ(end.status, NavStatus::kReached) << end.message;
   EXPECT_LE(DistanceToBox(pose, kHallTwin), 1.0);
 }

@@ -20,7 +20,8 @@
 // Text goals also say where the instance is (ParseGoalPlace): "... in the kitchen, near the
 // wooden table and the green plant". With the site's rooms and the objects seen so far in the
 // episode (SeenObjects), a detection is also judged by its back-projected position (the
-// per-axis median of its masked depth pixels, world frame):
+// per-axis median of its masked depth pixels, world frame; the navigator back-projects each
+// detection once per step and passes that position to every check):
 //   room        rejected when it lies in a known room (name or type) that is not the described
 //               one, more than 0.1 m from every room that is (none is: no room check);
 //   neighbours  the description names the one or two objects of other categories nearest to
@@ -32,15 +33,20 @@
 //
 // Which instance an image or text goal means is also told by where the reasoner put it: the
 // candidate it was chosen near. A detection far from the candidate the robot heads for (outside
-// the candidate's room and more than 2.5 m from it, NearCandidate) is another instance of the
-// same look until the candidates are visited; the navigator remembers it and goes to it only
-// when no candidate is left. Object goals (any instance) accept it on the way.
+// the candidate's room and more than VerificationConfig::near_candidate_m from it,
+// NearCandidate) is another instance of the same look until the candidates are visited; the
+// navigator remembers it and goes to it only when no candidate is left. In paper mode there is
+// no next candidate, so such a far twin is never visited. Object goals (any instance) accept it
+// on the way.
 //
 // Example:
 //   RN_ASSIGN_OR_RETURN(GoalMatcher matcher, GoalMatcher::Create(goal, site.rooms));
 //   SeenObjects seen;
-//   seen.Add(observation, observation.detections);
-//   if (!matcher.Judge(detection, observation, seen).accepted) continue;
+//   for (const Detection& d : observation.detections) {
+//     if (auto p = DetectionPosition(d, observation)) seen.Add(d, *p);
+//   }
+//   const std::optional<Point2> at = DetectionPosition(detection, observation);
+//   if (!matcher.Judge(detection, observation.rgb, at, seen).accepted) continue;
 #pragma once
 
 #include <array>
@@ -92,8 +98,9 @@ GoalPlace ParseGoalPlace(std::string_view text);
 // fewer than 10 valid pixels or unusable depth/intrinsics.
 std::optional<Point2> DetectionPosition(const Detection& detection, const Observation& obs);
 
-// The objects seen so far in an episode: every detection's position (DetectionPosition), merged
-// per category within 0.75 m into one object (running mean; the last reported attributes).
+// The objects seen so far in an episode: every detection's position (DetectionPosition, or the
+// navigator's sighting), merged per category within 0.75 m into one object (running mean; the
+// last reported attributes).
 class SeenObjects {
  public:
   struct Object {
@@ -102,9 +109,8 @@ class SeenObjects {
     std::map<std::string, std::string> attributes;
     int sightings = 0;
   };
-  // Detections below `min_score` are skipped.
-  void Add(const Observation& obs, const std::vector<Detection>& detections,
-           float min_score = 0.5f);
+  // Records `detection` (its category and attributes) at `position` (world [m]).
+  void Add(const Detection& detection, Point2 position);
   const std::vector<Object>& objects() const { return objects_; }
 
  private:
@@ -128,16 +134,17 @@ class GoalMatcher {
   // none) may be the goal's instance, by its attributes and colour only. `rgb` is the
   // observation's colour image (may be empty).
   MatchVerdict Judge(const Detection& detection, const Image& rgb) const;
-  // The same, then a text goal's room and neighbours, from the detection's position in `obs`
-  // and the objects `seen` so far (which may include this frame's detections).
-  MatchVerdict Judge(const Detection& detection, const Observation& obs,
+  // The same, then a text goal's room and neighbours, from the detection's back-projected
+  // `position` (world [m]; nullopt: neither check) and the objects `seen` so far (which may
+  // include this frame's detections).
+  MatchVerdict Judge(const Detection& detection, const Image& rgb, std::optional<Point2> position,
                      const SeenObjects& seen) const;
 
   // Whether a detection at `p` (world [m]) may be the goal's instance while the robot heads for
   // `candidate`: always for object goals; for image and text goals when `p` lies within
-  // kNearCandidateM of the candidate or in the site room that contains it.
-  bool NearCandidate(Point2 p, Point2 candidate) const;
-  static constexpr double kNearCandidateM = 2.5;
+  // `radius_m` of the candidate (VerificationConfig::near_candidate_m) or in the site room that
+  // contains it.
+  bool NearCandidate(Point2 p, Point2 candidate, double radius_m) const;
   // Image and text goals (one instance), not object goals (any instance).
   bool instance_goal() const { return instance_goal_; }
 

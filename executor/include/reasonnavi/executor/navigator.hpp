@@ -87,6 +87,11 @@ struct VerificationConfig {
   // the first threshold, so a target seen on the way (through a door, across a room) is
   // approached at once.
   bool detect_en_route = true;
+  // Image and text goals (one instance): a detection farther than this from the candidate the
+  // robot heads for, outside the candidate's room, is remembered, not confirmed, and visited as
+  // one more candidate once none is left (GoalMatcher::NearCandidate). Paper mode has no next
+  // candidate, so such a far twin is never visited there [m].
+  double near_candidate_m = 2.5;
   // Beyond the paper: an approach point that leaves the target beyond success distance is
   // retried from other sides of the object before the target counts as unreachable.
   SideRetryConfig side_retry;
