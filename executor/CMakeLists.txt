@@ -25,6 +25,7 @@ reasonnavi_add_module(executor
     src/path_tracker.cpp
     src/occupancy_map.cpp
     src/path_smoothing.cpp
+    src/target_perception.cpp
     src/vfh_star.cpp
   DEPS core
   PRIVATE_LIBS ${REASONNAVI_OMPL_LINK} ${OpenCV_LIBS} Eigen3::Eigen

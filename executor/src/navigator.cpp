@@ -10,9 +10,9 @@
 #include <numbers>
 #include <sstream>
 
-#include "back_projection.hpp"
 #include "camera_geometry.hpp"
 #include "reasonnavi/core/text.hpp"
+#include "target_perception.hpp"
 
 namespace reasonnavi::executor {
 namespace {
@@ -225,7 +225,6 @@ Status Validate(const NavigatorConfig& c) {
 
 struct Navigator::Impl {
   NavigatorConfig config;
-  Perception perception;
   OccupancyMap map;
   CostMap cost;
   std::uint64_t cost_revision = std::numeric_limits<std::uint64_t>::max();
@@ -287,28 +286,20 @@ struct Navigator::Impl {
   PlanState plan;
   RecoveryState recovery;
   VerifyState verify;
-  SeenObjects seen;  // Instance goals: every category's detections so far (GoalMatcher).
-  std::vector<Point2> rejected_at;  // This step's detections the goal matcher rejected [m].
-  // Instance goals: sightings far from the candidate headed for (GoalMatcher::NearCandidate),
-  // merged within confirmation_radius_m. Visited as one more candidate once none is left.
-  struct Remembered {
-    Point2 position;  // Running mean [m].
-    int sightings = 0;
-  };
-  std::vector<Remembered> remembered;
-  bool remembered_queued = false;
+  TargetPerception targets;
+  bool remembered_queued = false;  // The far sighting is one more candidate already.
 
   Impl(NavigatorConfig c, OccupancyMap m, std::vector<GoalCandidate> cand, const std::string& cat,
        Perception p)
       : config(std::move(c)),
-        perception(std::move(p)),
         map(std::move(m)),
         planner(config.planner),
         vfh(config.vfh),
         tracker(config.tracker, config.vfh),
         candidates(std::move(cand)),
         reasoned_candidates(static_cast<int>(candidates.size())),
-        category(ToLower(cat)) {
+        category(ToLower(cat)),
+        targets(std::move(p), config.verification, category) {
     // Before any frame, the occupied cells are the static map's walls.
     const GridFrame& f = map.frame();
     walls = BinaryMask(f.rows, f.cols, 0);
@@ -407,7 +398,7 @@ struct Navigator::Impl {
 
   // Instance goals: a detection rejected now is no sighting of the target, and a confirmed
   // target it falls on is dropped (the evidence against it came after the confirmation).
-  void ForgetRejected() {
+  void ForgetRejected(const std::vector<Point2>& rejected_at) {
     constexpr double kSameObjectM = 0.4;  // Closer than chairs around one table stand.
     for (const Point2& q : rejected_at) {
       std::erase_if(verify.sightings, [&](Point2 p) { return Distance(p, q) <= kSameObjectM; });
@@ -416,47 +407,14 @@ struct Navigator::Impl {
     }
   }
 
-  // Instance goals: a sighting far from the current candidate is remembered, not kept (the
-  // reasoner's candidate says which instance is meant; the far one may be its twin).
-  std::vector<Sighting> NearCandidate(std::vector<Sighting> found) {
-    if (!perception.goal || !perception.goal->instance_goal()) return found;
-    const Point2 waypoint = candidates[static_cast<std::size_t>(episode.candidate_index)].position;
-    const double radius = config.verification.near_candidate_m;
-    std::erase_if(found, [&](const Sighting& s) {
-      if (perception.goal->NearCandidate(s.centroid, waypoint, radius)) return false;
-      Remember(s.centroid);
-      return true;
-    });
-    return found;
-  }
-
-  void Remember(Point2 p) {
-    for (Remembered& r : remembered) {
-      if (Distance(r.position, p) > config.verification.confirmation_radius_m) continue;
-      ++r.sightings;
-      const double w = 1.0 / r.sightings;
-      r.position = {r.position.x + w * (p.x - r.position.x),
-                    r.position.y + w * (p.y - r.position.y)};
-      return;
-    }
-    remembered.push_back({.position = p, .sightings = 1});
-  }
-
   // Appends the most often remembered sighting (seen at least `confirmations` times) as the last
   // candidate, once. False if there is none.
   bool QueueRemembered() {
     if (remembered_queued) return false;
-    const Remembered* best = nullptr;
-    for (const Remembered& r : remembered) {
-      if (r.sightings >= config.verification.confirmations &&
-          (best == nullptr || r.sightings > best->sightings)) {
-        best = &r;
-      }
-    }
-    if (best == nullptr) return false;
+    const std::optional<Point2> best = targets.MostSeenFarSighting();
+    if (!best) return false;
     remembered_queued = true;
-    candidates.push_back(
-        {.position = best->position, .score = 0.0, .label = "remembered far sighting"});
+    candidates.push_back({.position = *best, .score = 0.0, .label = "remembered far sighting"});
     return true;
   }
 
@@ -472,21 +430,6 @@ struct Navigator::Impl {
     return true;
   }
 
-  // The step's detections of the target category (score >= min_score), each with a mask and
-  // not contradicting an instance goal, back-projected once (BackProject), in detection order.
-  // Instance goals: records every category's detections in `seen` and the rejected ones'
-  // positions in `rejected_at`.
-  std::vector<Sighting> Perceive(StepContext& s);
-  // Instance goals: the step's detections of other categories than the target's, into `seen`.
-  void SeeOtherObjects(const Observation& obs, const std::vector<Detection>& detections);
-  // Whether `det` has a mask of its box's size.
-  static bool HasMask(const Detection& det);
-  // A detection of the target category in the world frame: its centroid and up to
-  // verification.surface_points of its masked depth pixels; nullopt with fewer than
-  // verification.min_mask_pixels valid ones.
-  std::optional<Sighting> BackProject(const Observation& obs, const Detection& det) const;
-  // The highest-scoring of `found` (the first of equals); nullopt if empty.
-  static std::optional<Sighting> Strongest(std::vector<Sighting> found);
   double DistanceToTarget(Point2 p) const {
     double best =
         verify.target ? Distance(p, *verify.target) : std::numeric_limits<double>::infinity();
@@ -545,95 +488,6 @@ struct Navigator::Impl {
   LocalChoice LocalAction(const Pose2& pose, Point2 waypoint, std::string note);
   std::optional<Point2> LineOfSight(Point2 p) const;
 };
-
-bool Navigator::Impl::HasMask(const Detection& det) {
-  const int w = det.x1 - det.x0;
-  const int h = det.y1 - det.y0;
-  return w > 0 && h > 0 &&
-         det.mask.size() == static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
-}
-
-std::vector<Sighting> Navigator::Impl::Perceive(StepContext& s) {
-  std::vector<Detection> all;
-  if (perception.detector) {
-    Result<std::vector<Detection>> found = perception.detector->Detect(s.obs);
-    if (!found) {
-      s.r.debug.perception = "detector: " + ToString(found.error());
-      return {};
-    }
-    all = std::move(*found);
-  }
-  const std::vector<Detection>& source = perception.detector ? all : s.obs.detections;
-  std::vector<Sighting> out;
-  int unmasked = 0;
-  std::string segmenter_error;
-  std::string rejected;  // The last detection that contradicts an instance goal.
-  rejected_at.clear();
-  if (perception.goal) SeeOtherObjects(s.obs, source);
-  for (const Detection& det : source) {
-    if (det.score < config.verification.min_score || ToLower(det.category) != category) continue;
-    Detection d = det;
-    if (perception.segmenter && (perception.masks == MaskSource::kDepth || !HasMask(d))) {
-      Result<std::vector<std::uint8_t>> mask = perception.segmenter->Segment(s.obs, d);
-      if (!mask) {
-        segmenter_error = "segmenter: " + ToString(mask.error());
-        continue;
-      }
-      d.mask = std::move(*mask);
-    }
-    if (!HasMask(d) && !config.verification.box_mask_fallback) {
-      ++unmasked;
-      continue;
-    }
-    std::optional<Sighting> sighting = BackProject(s.obs, d);
-    if (perception.goal) {
-      std::optional<Point2> at;
-      if (sighting) at = sighting->centroid;
-      const MatchVerdict m = perception.goal->Judge(d, s.obs.rgb, at, seen);
-      if (at) seen.Add(d, *at);
-      if (!m.accepted) {
-        rejected = "'" + category + "' rejected: " + m.reason;
-        if (at) rejected_at.push_back(*at);
-        continue;
-      }
-    }
-    if (sighting) out.push_back(std::move(*sighting));
-  }
-  if (!rejected.empty()) s.r.debug.perception = rejected;
-  if (!segmenter_error.empty()) s.r.debug.perception = segmenter_error;
-  if (unmasked > 0) {
-    s.r.debug.perception = std::to_string(unmasked) + " detection" + (unmasked > 1 ? "s" : "") +
-                           " without a mask ignored (no segmenter)";
-  }
-  return out;
-}
-
-void Navigator::Impl::SeeOtherObjects(const Observation& obs,
-                                      const std::vector<Detection>& detections) {
-  const auto min_score = static_cast<float>(config.verification.min_score);
-  for (const Detection& det : detections) {
-    if (det.score < min_score || ToLower(det.category) == category) continue;
-    if (std::optional<Point2> p = DetectionPosition(det, obs)) seen.Add(det, *p);
-  }
-}
-
-std::optional<Sighting> Navigator::Impl::BackProject(const Observation& obs,
-                                                     const Detection& det) const {
-  const VerificationConfig& vc = config.verification;
-  return BackProjectDetection(det, obs,
-                              {.min_depth_margin_m = vc.min_depth_margin_m,
-                               .max_depth_margin_m = vc.max_depth_margin_m,
-                               .min_pixels = vc.min_mask_pixels,
-                               .surface_points = vc.surface_points});
-}
-
-std::optional<Sighting> Navigator::Impl::Strongest(std::vector<Sighting> found) {
-  auto best =
-      std::max_element(found.begin(), found.end(),
-                       [](const Sighting& a, const Sighting& b) { return a.score < b.score; });
-  if (best == found.end()) return std::nullopt;
-  return std::move(*best);
-}
 
 std::optional<Point2> Navigator::Impl::StandoffPoint(Point2 robot) const {
   // Valid, reachable cells within the stand-off radius of the object's seen surface (so within
@@ -1086,11 +940,14 @@ void Navigator::Impl::UpdateCost(StepContext& s) {
 // Verification: from the first proximity threshold on, detect and confirm the target.
 void Navigator::Impl::UpdateTarget(StepContext& s) {
   const VerificationConfig& vc = config.verification;
-  std::optional<Sighting> sighting = Strongest(NearCandidate(Perceive(s)));
-  ForgetRejected();
+  const Point2 waypoint = candidates[static_cast<std::size_t>(episode.candidate_index)].position;
+  TargetPerception::Targets found = targets.Perceive(s.obs);
+  if (!found.note.empty()) s.r.debug.perception = std::move(found.note);
+  std::optional<Sighting> sighting =
+      TargetPerception::Strongest(targets.NearCandidate(std::move(found.accepted), waypoint));
+  ForgetRejected(found.rejected_at);
   std::optional<Point2> centroid;
   if (sighting) centroid = sighting->centroid;
-  const Point2 waypoint = candidates[static_cast<std::size_t>(episode.candidate_index)].position;
   if (centroid && !verify.target && Distance(*centroid, waypoint) > vc.max_target_offset_m) {
     centroid.reset();  // Far from where the reasoner put the goal: likely a false positive.
   }
