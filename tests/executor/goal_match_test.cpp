@@ -358,7 +358,8 @@ Observation FlatWall() {
   Observation obs;
   obs.pose = {.x = 1.0, .y = 2.0, .yaw = 0.0};
   obs.intrinsics = {.width = 64, .height = 48, .fx = 32.0, .fy = 32.0, .cx = 32.0, .cy = 24.0};
-  obs.depth = {.width = 64, .height = 48, .depth_m = std::vector<float>(64 * 48, 2.0f)};
+  obs.depth = {
+      .width = 64, .height = 48, .depth_m = std::vector<float>(std::size_t{64} * 48, 2.0f)};
   return obs;
 }
 
