@@ -14,6 +14,7 @@ endforeach()
 reasonnavi_add_module(executor
   SOURCES
     src/approach.cpp
+    src/back_projection.cpp
     src/cost_map.cpp
     src/depth_segmenter.cpp
     src/global_planner.cpp
@@ -24,6 +25,7 @@ reasonnavi_add_module(executor
     src/path_tracker.cpp
     src/occupancy_map.cpp
     src/path_smoothing.cpp
+    src/target_perception.cpp
     src/vfh_star.cpp
   DEPS core
   PRIVATE_LIBS ${REASONNAVI_OMPL_LINK} ${OpenCV_LIBS} Eigen3::Eigen

@@ -12,6 +12,7 @@
 
 #include "camera_geometry.hpp"
 #include "reasonnavi/core/text.hpp"
+#include "target_perception.hpp"
 
 namespace reasonnavi::executor {
 namespace {
@@ -130,6 +131,7 @@ Status ValidateVerification(const VerificationConfig& v) {
     return bad("verification.min_depth_margin_m", v.min_depth_margin_m);
   if (!(v.max_depth_margin_m >= 0.0))
     return bad("verification.max_depth_margin_m", v.max_depth_margin_m);
+  if (!(v.near_candidate_m > 0.0)) return bad("verification.near_candidate_m", v.near_candidate_m);
   return Validate(v.side_retry);
 }
 
@@ -223,7 +225,6 @@ Status Validate(const NavigatorConfig& c) {
 
 struct Navigator::Impl {
   NavigatorConfig config;
-  Perception perception;
   OccupancyMap map;
   CostMap cost;
   std::uint64_t cost_revision = std::numeric_limits<std::uint64_t>::max();
@@ -285,28 +286,20 @@ struct Navigator::Impl {
   PlanState plan;
   RecoveryState recovery;
   VerifyState verify;
-  SeenObjects seen;  // Instance goals: every category's detections so far (GoalMatcher).
-  std::vector<Point2> rejected_at;  // This step's detections the goal matcher rejected [m].
-  // Instance goals: sightings far from the candidate headed for (GoalMatcher::NearCandidate),
-  // merged within confirmation_radius_m. Visited as one more candidate once none is left.
-  struct Remembered {
-    Point2 position;  // Running mean [m].
-    int sightings = 0;
-  };
-  std::vector<Remembered> remembered;
-  bool remembered_queued = false;
+  TargetPerception targets;
+  bool remembered_queued = false;  // The far sighting is one more candidate already.
 
   Impl(NavigatorConfig c, OccupancyMap m, std::vector<GoalCandidate> cand, const std::string& cat,
        Perception p)
       : config(std::move(c)),
-        perception(std::move(p)),
         map(std::move(m)),
         planner(config.planner),
         vfh(config.vfh),
         tracker(config.tracker, config.vfh),
         candidates(std::move(cand)),
         reasoned_candidates(static_cast<int>(candidates.size())),
-        category(ToLower(cat)) {
+        category(ToLower(cat)),
+        targets(std::move(p), config.verification, category) {
     // Before any frame, the occupied cells are the static map's walls.
     const GridFrame& f = map.frame();
     walls = BinaryMask(f.rows, f.cols, 0);
@@ -390,89 +383,53 @@ struct Navigator::Impl {
     recovery.rounds_without_progress = 0;
   }
 
-  // Moves to the next ranked candidate if allowed. Returns false when none is left.
+  // Heads for the current candidate afresh: the navigate phase, no goal, a new plan and
+  // recovery history. `verification` is the verification state the restart keeps.
+  void RestartTowardsCandidate(VerifyState verification) {
+    verify = std::move(verification);
+    episode.phase = NavPhase::kNavigate;
+    episode.goal.reset();
+    ResetNavigation();
+  }
+  // The verification state of a new candidate or a dropped target: nothing seen or tried yet.
+  VerifyState FreshVerification() const {
+    return VerifyState{.standoff_is_approach = verify.standoff_is_approach};
+  }
+
   // Instance goals: a detection rejected now is no sighting of the target, and a confirmed
   // target it falls on is dropped (the evidence against it came after the confirmation).
-  void ForgetRejected() {
+  void ForgetRejected(const std::vector<Point2>& rejected_at) {
     constexpr double kSameObjectM = 0.4;  // Closer than chairs around one table stand.
     for (const Point2& q : rejected_at) {
       std::erase_if(verify.sightings, [&](Point2 p) { return Distance(p, q) <= kSameObjectM; });
       if (!verify.target || Distance(*verify.target, q) > kSameObjectM) continue;
-      verify = VerifyState{.standoff_is_approach = verify.standoff_is_approach};
-      episode.phase = NavPhase::kNavigate;
-      episode.goal.reset();
-      ResetNavigation();
+      RestartTowardsCandidate(FreshVerification());
     }
-  }
-
-  // Instance goals: a detection far from the current candidate is remembered, not sighted (the
-  // reasoner's candidate says which instance is meant; the far one may be its twin).
-  std::vector<Detection> NearCandidate(const Observation& obs, std::vector<Detection> found) {
-    if (!perception.goal || !perception.goal->instance_goal()) return found;
-    const Point2 waypoint = candidates[static_cast<std::size_t>(episode.candidate_index)].position;
-    std::erase_if(found, [&](const Detection& d) {
-      const std::optional<Point2> p = DetectionPosition(d, obs);
-      if (!p || perception.goal->NearCandidate(*p, waypoint)) return false;
-      Remember(*p);
-      return true;
-    });
-    return found;
-  }
-
-  void Remember(Point2 p) {
-    for (Remembered& r : remembered) {
-      if (Distance(r.position, p) > config.verification.confirmation_radius_m) continue;
-      ++r.sightings;
-      const double w = 1.0 / r.sightings;
-      r.position = {r.position.x + w * (p.x - r.position.x),
-                    r.position.y + w * (p.y - r.position.y)};
-      return;
-    }
-    remembered.push_back({.position = p, .sightings = 1});
   }
 
   // Appends the most often remembered sighting (seen at least `confirmations` times) as the last
   // candidate, once. False if there is none.
   bool QueueRemembered() {
     if (remembered_queued) return false;
-    const Remembered* best = nullptr;
-    for (const Remembered& r : remembered) {
-      if (r.sightings >= config.verification.confirmations &&
-          (best == nullptr || r.sightings > best->sightings)) {
-        best = &r;
-      }
-    }
-    if (best == nullptr) return false;
+    const std::optional<Point2> best = targets.MostSeenFarSighting();
+    if (!best) return false;
     remembered_queued = true;
-    candidates.push_back(
-        {.position = best->position, .score = 0.0, .label = "remembered far sighting"});
+    candidates.push_back({.position = *best, .score = 0.0, .label = "remembered far sighting"});
     return true;
   }
 
+  // Moves to the next ranked candidate if allowed (never in paper mode; an instance goal's
+  // remembered far sighting comes last). Returns false when none is left.
   bool NextCandidate(int step) {
     if (config.paper_mode) return false;
     if (step >= config.max_steps - config.next_candidate_min_steps_left) return false;
     if (episode.candidate_index + 1 >= static_cast<int>(candidates.size()) && !QueueRemembered())
       return false;
     ++episode.candidate_index;
-    episode.phase = NavPhase::kNavigate;
-    episode.goal.reset();
-    verify = VerifyState{.standoff_is_approach = verify.standoff_is_approach};
-    ResetNavigation();
+    RestartTowardsCandidate(FreshVerification());
     return true;
   }
 
-  // A detection of the target category, back-projected to the world frame.
-  struct Sighting {
-    Point2 centroid;              // Per-axis median of the masked depth pixels [m].
-    std::vector<Point2> surface;  // Up to verification.surface_points of those pixels [m].
-  };
-  // The step's detections of the target category (score >= min_score), each with a mask.
-  std::vector<Detection> Perceive(StepContext& s);
-  // Whether `det` has a mask of its box's size.
-  static bool HasMask(const Detection& det);
-  std::optional<Sighting> BackProject(const Observation& obs,
-                                      const std::vector<Detection>& detections) const;
   double DistanceToTarget(Point2 p) const {
     double best =
         verify.target ? Distance(p, *verify.target) : std::numeric_limits<double>::infinity();
@@ -531,119 +488,6 @@ struct Navigator::Impl {
   LocalChoice LocalAction(const Pose2& pose, Point2 waypoint, std::string note);
   std::optional<Point2> LineOfSight(Point2 p) const;
 };
-
-bool Navigator::Impl::HasMask(const Detection& det) {
-  const int w = det.x1 - det.x0;
-  const int h = det.y1 - det.y0;
-  return w > 0 && h > 0 &&
-         det.mask.size() == static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
-}
-
-std::vector<Detection> Navigator::Impl::Perceive(StepContext& s) {
-  std::vector<Detection> all;
-  if (perception.detector) {
-    Result<std::vector<Detection>> found = perception.detector->Detect(s.obs);
-    if (!found) {
-      s.r.debug.perception = "detector: " + ToString(found.error());
-      return {};
-    }
-    all = std::move(*found);
-  }
-  const std::vector<Detection>& source = perception.detector ? all : s.obs.detections;
-  std::vector<Detection> out;
-  int unmasked = 0;
-  std::string segmenter_error;
-  std::string rejected;  // The last detection that contradicts an instance goal.
-  rejected_at.clear();
-  if (perception.goal) seen.Add(s.obs, source, static_cast<float>(config.verification.min_score));
-  for (const Detection& det : source) {
-    if (det.score < config.verification.min_score || ToLower(det.category) != category) continue;
-    Detection d = det;
-    if (perception.segmenter && (perception.masks == MaskSource::kDepth || !HasMask(d))) {
-      Result<std::vector<std::uint8_t>> mask = perception.segmenter->Segment(s.obs, d);
-      if (!mask) {
-        segmenter_error = "segmenter: " + ToString(mask.error());
-        continue;
-      }
-      d.mask = std::move(*mask);
-    }
-    if (!HasMask(d) && !config.verification.box_mask_fallback) {
-      ++unmasked;
-      continue;
-    }
-    if (perception.goal) {
-      if (MatchVerdict m = perception.goal->Judge(d, s.obs, seen); !m.accepted) {
-        rejected = "'" + category + "' rejected: " + m.reason;
-        if (std::optional<Point2> q = DetectionPosition(d, s.obs)) rejected_at.push_back(*q);
-        continue;
-      }
-    }
-    out.push_back(std::move(d));
-  }
-  if (!rejected.empty()) s.r.debug.perception = rejected;
-  if (!segmenter_error.empty()) s.r.debug.perception = segmenter_error;
-  if (unmasked > 0) {
-    s.r.debug.perception = std::to_string(unmasked) + " detection" + (unmasked > 1 ? "s" : "") +
-                           " without a mask ignored (no segmenter)";
-  }
-  return out;
-}
-
-std::optional<Navigator::Impl::Sighting> Navigator::Impl::BackProject(
-    const Observation& obs, const std::vector<Detection>& detections) const {
-  const CameraIntrinsics& k = obs.intrinsics;
-  const DepthImage& d = obs.depth;
-  if (d.width <= 0 || d.height <= 0 ||
-      d.depth_m.size() != static_cast<std::size_t>(d.width) * static_cast<std::size_t>(d.height) ||
-      !(k.fx > 0.0) || !(k.fy > 0.0)) {
-    return std::nullopt;
-  }
-  const Eigen::Isometry2d base_to_world = BaseToWorld(obs.pose);
-  const Eigen::Isometry3d camera_to_base = CameraToBase(k);
-  std::optional<Sighting> best;
-  float best_score = -1.0f;
-  for (const Detection& det : detections) {
-    if (ToLower(det.category) != category) continue;
-    if (det.score < config.verification.min_score) continue;
-    const int w = det.x1 - det.x0;
-    const int h = det.y1 - det.y0;
-    if (w <= 0 || h <= 0) continue;
-    const bool has_mask =
-        det.mask.size() == static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
-    std::vector<double> xs, ys;
-    for (int v = std::max(0, det.y0); v < std::min(d.height, det.y1); ++v) {
-      for (int u = std::max(0, det.x0); u < std::min(d.width, det.x1); ++u) {
-        if (has_mask && det.mask[static_cast<std::size_t>(v - det.y0) * w + (u - det.x0)] == 0)
-          continue;
-        const double z = d.depth_m[static_cast<std::size_t>(v) * d.width + u];
-        if (!std::isfinite(z) || z <= k.min_depth_m + config.verification.min_depth_margin_m ||
-            z >= k.max_depth_m - config.verification.max_depth_margin_m)
-          continue;
-        const Eigen::Vector3d base = camera_to_base * BackProjectPixel(k, u, v, z);
-        const Eigen::Vector2d world = base_to_world * base.head<2>();
-        xs.push_back(world.x());
-        ys.push_back(world.y());
-      }
-    }
-    if (static_cast<int>(xs.size()) < config.verification.min_mask_pixels) continue;
-    // Per-axis median: robust to background pixels leaking into the mask.
-    auto median = [](std::vector<double>& v) {
-      std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
-      return v[v.size() / 2];
-    };
-    if (det.score > best_score) {
-      best_score = det.score;
-      Sighting sighting;
-      const std::size_t stride = std::max<std::size_t>(
-          1, xs.size() / static_cast<std::size_t>(config.verification.surface_points));
-      for (std::size_t i = 0; i < xs.size(); i += stride)
-        sighting.surface.push_back({xs[i], ys[i]});
-      sighting.centroid = {median(xs), median(ys)};
-      best = std::move(sighting);
-    }
-  }
-  return best;
-}
 
 std::optional<Point2> Navigator::Impl::StandoffPoint(Point2 robot) const {
   // Valid, reachable cells within the stand-off radius of the object's seen surface (so within
@@ -1096,11 +940,14 @@ void Navigator::Impl::UpdateCost(StepContext& s) {
 // Verification: from the first proximity threshold on, detect and confirm the target.
 void Navigator::Impl::UpdateTarget(StepContext& s) {
   const VerificationConfig& vc = config.verification;
-  std::optional<Sighting> sighting = BackProject(s.obs, NearCandidate(s.obs, Perceive(s)));
-  ForgetRejected();
+  const Point2 waypoint = candidates[static_cast<std::size_t>(episode.candidate_index)].position;
+  TargetPerception::Targets found = targets.Perceive(s.obs);
+  if (!found.note.empty()) s.r.debug.perception = std::move(found.note);
+  std::optional<Sighting> sighting =
+      TargetPerception::Strongest(targets.NearCandidate(std::move(found.accepted), waypoint));
+  ForgetRejected(found.rejected_at);
   std::optional<Point2> centroid;
   if (sighting) centroid = sighting->centroid;
-  const Point2 waypoint = candidates[static_cast<std::size_t>(episode.candidate_index)].position;
   if (centroid && !verify.target && Distance(*centroid, waypoint) > vc.max_target_offset_m) {
     centroid.reset();  // Far from where the reasoner put the goal: likely a false positive.
   }
@@ -1359,12 +1206,11 @@ std::optional<Point2> Navigator::Impl::WaypointSide() {
   std::optional<Point2> side =
       WaypointFromAnotherSide(cost, reachable, walls, waypoint, verify.waypoint_sides, sr);
   if (!side) return std::nullopt;
-  verify.waypoint_sides.push_back(*side);
-  verify.waypoint_side = side;
-  episode.phase = NavPhase::kNavigate;
-  episode.goal.reset();
-  verify.scan_turns = 0;
-  ResetNavigation();
+  VerifyState next = std::move(verify);  // Keeps the sightings and the sides tried so far.
+  next.waypoint_sides.push_back(*side);
+  next.waypoint_side = side;
+  next.scan_turns = 0;
+  RestartTowardsCandidate(std::move(next));
   return side;
 }
 
