@@ -1,6 +1,7 @@
 // Global planner quality and time against the 8-connected grid geodesic (issue 13 item 3).
 //
 //   build/bench/reasonnavi_bench_planner [--data DIR] [--houses K] [--pairs N] [--seed S]
+//                                        [--only GROUP] [--no-previous] [--detail]
 //
 // Maps: K generated houses (sim::GenerateHouse, seeds 1..K, 5..8 rooms; the walls only), the
 // ROS maps of ros_maps/ and Moving AI maps (room, maze, dao, da2, street) with their scenario
@@ -49,6 +50,9 @@ struct Options {
   int houses = 6;
   int pairs = 30;  // Start/goal pairs per map.
   std::uint64_t seed = 1;
+  std::string only;      // Run only this map group (houses, ros_maps, movingai); all if empty.
+  bool previous = true;  // Also run the previous default (free RRTConnect).
+  bool detail = false;   // Print every plan longer than 1.05 x the kLength geodesic.
 };
 
 struct Problem {
@@ -170,21 +174,34 @@ Result<std::vector<MapCase>> LoadCases(const Options& o) {
 
 struct Sample {
   double length_ratio = 0.0, cost_ratio = 0.0;
+  double cost_geodesic_length_ratio = 0.0;  // kCost geodesic length / kLength geodesic length.
   double legacy_length_ratio = 0.0;
   double plan_ms = 0.0, legacy_ms = 0.0, astar_ms = 0.0, cost_astar_ms = 0.0;
   bool warm_won = false, deterministic = true, optimal_mismatch = false, solved = true;
 };
 
-std::optional<Sample> Measure(const MapCase& m, const Problem& p) {
+// The previous default (free RRTConnect, 8 attempts): its length ratio, and its time in `s`.
+double PreviousDefaultRatio(const MapCase& m, const Problem& p, double geodesic_m, Sample& s) {
+  PlannerConfig legacy_cfg{.attempts = 8, .warm_start = false};
+  GlobalPlanner legacy(legacy_cfg);
+  const auto t0 = Clock::now();
+  const auto old = legacy.Plan(m.cost, p.start, p.goal);
+  s.legacy_ms = Ms(t0, Clock::now());
+  return old && old->status == PlanStatus::kSolved ? old->length_m / geodesic_m
+                                                   : std::numeric_limits<double>::infinity();
+}
+
+std::optional<Sample> Measure(const Options& o, const MapCase& m, const Problem& p) {
   Sample s;
   auto t0 = Clock::now();
   const auto length_geo = ShortestGridPath(m.cost, p.start, p.goal, GeodesicWeight::kLength);
   auto t1 = Clock::now();
   const auto cost_geo = ShortestGridPath(m.cost, p.start, p.goal, GeodesicWeight::kCost);
-  auto t2 = Clock::now();
+  const auto t2 = Clock::now();
   if (!length_geo || !cost_geo) return std::nullopt;
   s.astar_ms = Ms(t0, t1);
   s.cost_astar_ms = Ms(t1, t2);
+  s.cost_geodesic_length_ratio = cost_geo->length_m / length_geo->length_m;
   if (p.optimal_m >= 0.0) s.optimal_mismatch = std::abs(length_geo->length_m - p.optimal_m) > 1e-3;
   GlobalPlanner planner, again;
   t0 = Clock::now();
@@ -192,12 +209,7 @@ std::optional<Sample> Measure(const MapCase& m, const Problem& p) {
   t1 = Clock::now();
   s.plan_ms = Ms(t0, t1);
   const auto repeat = again.Plan(m.cost, p.start, p.goal);
-  PlannerConfig legacy_cfg{.attempts = 8, .warm_start = false};
-  GlobalPlanner legacy(legacy_cfg);
-  t0 = Clock::now();
-  const auto old = legacy.Plan(m.cost, p.start, p.goal);
-  t1 = Clock::now();
-  s.legacy_ms = Ms(t0, t1);
+  if (o.previous) s.legacy_length_ratio = PreviousDefaultRatio(m, p, length_geo->length_m, s);
   if (!plan || plan->status != PlanStatus::kSolved) {
     s.solved = false;
     return s;
@@ -206,9 +218,13 @@ std::optional<Sample> Measure(const MapCase& m, const Problem& p) {
   s.cost_ratio = plan->cost / cost_geo->cost;
   s.warm_won = plan->warm_start_won;
   s.deterministic = repeat && repeat->path == plan->path;
-  s.legacy_length_ratio = old && old->status == PlanStatus::kSolved
-                              ? old->length_m / length_geo->length_m
-                              : std::numeric_limits<double>::infinity();
+  if (o.detail && s.length_ratio > 1.05) {
+    std::printf(
+        "long plan %s (%.2f, %.2f) -> (%.2f, %.2f): length x%.4f, cost x%.4f, kCost geodesic "
+        "length x%.4f, %s won, %d iterations\n",
+        m.name.c_str(), p.start.x, p.start.y, p.goal.x, p.goal.y, s.length_ratio, s.cost_ratio,
+        s.cost_geodesic_length_ratio, s.warm_won ? "warm start" : "RRTConnect", plan->iterations);
+  }
   return s;
 }
 
@@ -236,8 +252,8 @@ void PrintRatioRow(const char* what, const std::vector<double>& v) {
               ShareWithin(v, 1.05), Quantile(v, 0.5), Quantile(v, 0.95), Quantile(v, 1.0));
 }
 
-void Report(const std::string& group, const std::vector<Sample>& samples) {
-  std::vector<double> len, cst, legacy, plan_ms, legacy_ms, astar_ms, cost_astar_ms;
+void Report(const Options& o, const std::string& group, const std::vector<Sample>& samples) {
+  std::vector<double> len, cst, cost_geo_len, legacy, plan_ms, legacy_ms, astar_ms, cost_astar_ms;
   int warm = 0, nondet = 0, mismatch = 0, unsolved = 0;
   for (const Sample& s : samples) {
     astar_ms.push_back(s.astar_ms);
@@ -252,6 +268,7 @@ void Report(const std::string& group, const std::vector<Sample>& samples) {
     len.push_back(s.length_ratio);
     cst.push_back(s.cost_ratio);
     legacy.push_back(s.legacy_length_ratio);
+    cost_geo_len.push_back(s.cost_geodesic_length_ratio);
     warm += s.warm_won ? 1 : 0;
     nondet += s.deterministic ? 0 : 1;
   }
@@ -261,13 +278,15 @@ void Report(const std::string& group, const std::vector<Sample>& samples) {
       group.c_str(), samples.size(), unsolved, nondet, warm, mismatch);
   PrintRatioRow("length / kLength geodesic", len);
   PrintRatioRow("cost / kCost geodesic", cst);
-  PrintRatioRow("previous default: length / kLength", legacy);
+  PrintRatioRow("kCost geodesic: length / kLength", cost_geo_len);
+  if (o.previous) PrintRatioRow("previous default: length / kLength", legacy);
   const double astar = Sum(astar_ms);
-  std::printf(
-      "  time per plan: A* %.2f ms; cost A* x%.2f; planner x%.2f; previous default x%.2f "
-      "(ratios to the length A*, summed over the plans)\n",
-      astar / static_cast<double>(std::max<std::size_t>(1, samples.size())),
-      Sum(cost_astar_ms) / astar, Sum(plan_ms) / astar, Sum(legacy_ms) / astar);
+  std::printf("  time per plan: A* %.2f ms; cost A* x%.2f; planner x%.2f (mean %.2f ms)",
+              astar / static_cast<double>(std::max<std::size_t>(1, samples.size())),
+              Sum(cost_astar_ms) / astar, Sum(plan_ms) / astar,
+              Sum(plan_ms) / static_cast<double>(std::max<std::size_t>(1, samples.size())));
+  if (o.previous) std::printf("; previous default x%.2f", Sum(legacy_ms) / astar);
+  std::printf(" (ratios to the length A*, summed over the plans)\n");
 }
 
 }  // namespace
@@ -283,6 +302,11 @@ int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
       ->default_val(o.pairs)
       ->check(CLI::PositiveNumber);
   app.add_option("--seed", o.seed, "Seed of the random pairs")->default_val(o.seed);
+  app.add_option("--only", o.only, "Run only this map group: houses, ros_maps or movingai")
+      ->check(CLI::IsMember({"houses", "ros_maps", "movingai"}));
+  app.add_flag("!--no-previous", o.previous,
+               "Skip the previous default (free RRTConnect); its rows then read 0");
+  app.add_flag("--detail", o.detail, "Print every plan longer than 1.05 x the kLength geodesic");
   CLI11_PARSE(app, argc, argv);
   auto cases = LoadCases(o);
   if (!cases) {
@@ -293,6 +317,7 @@ int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
   std::vector<std::vector<Sample>> by_group;
   std::vector<Sample> all;
   for (const MapCase& m : *cases) {
+    if (!o.only.empty() && m.group != o.only) continue;
     auto it = std::find(groups.begin(), groups.end(), m.group);
     if (it == groups.end()) {
       groups.push_back(m.group);
@@ -301,7 +326,7 @@ int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
     }
     int n = 0;
     for (const Problem& p : m.problems) {
-      if (std::optional<Sample> s = Measure(m, p)) {
+      if (std::optional<Sample> s = Measure(o, m, p)) {
         by_group[static_cast<std::size_t>(it - groups.begin())].push_back(*s);
         all.push_back(*s);
         ++n;
@@ -310,7 +335,7 @@ int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
     std::fprintf(stderr, "%s/%s: %d plans (%dx%d cells)\n", m.group.c_str(), m.name.c_str(), n,
                  m.cost.frame().rows, m.cost.frame().cols);
   }
-  for (std::size_t g = 0; g < groups.size(); ++g) Report(groups[g], by_group[g]);
-  Report("all", all);
+  for (std::size_t g = 0; g < groups.size(); ++g) Report(o, groups[g], by_group[g]);
+  Report(o, "all", all);
   return 0;
 }

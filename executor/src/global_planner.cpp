@@ -139,6 +139,11 @@ Status Validate(const PlannerConfig& c) {
   if (!std::isfinite(c.shortcut_spacing_m) || c.shortcut_spacing_m <= 0.0)
     return bad("shortcut_spacing_m", c.shortcut_spacing_m);
   if (!std::isfinite(c.corridor_m) || c.corridor_m <= 0.0) return bad("corridor_m", c.corridor_m);
+  if (!std::isfinite(c.corridor_iterations_per_m) || c.corridor_iterations_per_m <= 0.0)
+    return bad("corridor_iterations_per_m", c.corridor_iterations_per_m);
+  if (std::isnan(c.max_length_excess) || c.max_length_excess < 0.0)
+    return bad("max_length_excess", c.max_length_excess);
+  if (c.blend_steps < 0 || c.blend_steps > 8) return bad("blend_steps", c.blend_steps);
   return OkStatus();
 }
 
@@ -160,9 +165,24 @@ namespace {
 // A solution path ending this close to the goal already ends at it [m].
 constexpr double kSamePointTolerance_m = 1e-9;
 
-// The 2-D state space over the cost map's bounds, seeded sampling, cost-map validity.
+// The warm start's homotopy corridor: its cells, and RRTConnect's iteration cap inside it.
+struct PlanCorridor {
+  BinaryMask mask;
+  int iteration_cap = 0;
+};
+
+PlanCorridor MakeCorridor(const PlannerConfig& cfg, const CostMap& cost,
+                          const std::vector<Cell>& cells, double geodesic_m) {
+  const double cap = std::ceil(cfg.corridor_iterations_per_m * geodesic_m);
+  return PlanCorridor{
+      .mask = Corridor(cost.frame(), cells, cfg.corridor_m),
+      .iteration_cap = static_cast<int>(std::clamp(cap, 1.0, double(cfg.max_iterations)))};
+}
+
+// The 2-D state space over the cost map's bounds, seeded sampling, cost-map validity (and
+// inside the corridor when given).
 ob::SpaceInformationPtr MakeSpaceInformation(const PlannerConfig& cfg, const CostMap& cost,
-                                             std::uint64_t seed, const BinaryMask* corridor) {
+                                             std::uint64_t seed, const PlanCorridor* corridor) {
   auto space = std::make_shared<ob::RealVectorStateSpace>(2);
   const Box2 box = cost.frame().WorldBounds();
   ob::RealVectorBounds bounds(2);
@@ -182,7 +202,7 @@ ob::SpaceInformationPtr MakeSpaceInformation(const PlannerConfig& cfg, const Cos
     if (!cm->IsValidAt(p)) return false;
     if (corridor == nullptr) return true;
     const Cell c = cm->frame().WorldToCellUnchecked(p);
-    return cm->frame().Contains(c) && corridor->at(c) != 0;
+    return cm->frame().Contains(c) && corridor->mask.at(c) != 0;
   });
   si->setStateValidityCheckingResolution(cfg.motion_check_step_cells * cost.frame().resolution_m /
                                          space->getMaximumExtent());
@@ -269,7 +289,7 @@ PlanResult SolvedPlan(const PlannerConfig& cfg, const CostMap& cost, std::vector
 }
 
 Result<PlanResult> PlanOnce(const PlannerConfig& cfg, const CostMap& cost, Point2 start,
-                            Point2 goal, std::uint64_t seed, const BinaryMask* corridor) {
+                            Point2 goal, std::uint64_t seed, const PlanCorridor* corridor) {
   PlanResult result;
   if (!cost.IsValidAt(start)) {
     result.status = PlanStatus::kStartInvalid;
@@ -285,7 +305,8 @@ Result<PlanResult> PlanOnce(const PlannerConfig& cfg, const CostMap& cost, Point
     const ob::SpaceInformationPtr si = MakeSpaceInformation(cfg, cost, seed, corridor);
     const ob::ProblemDefinitionPtr pdef = MakeProblem(cfg, si, cost, start, goal);
     const ob::PlannerPtr planner = MakePlanner(cfg.kind, si);
-    ob::IterationTerminationCondition iterations(static_cast<unsigned int>(cfg.max_iterations));
+    ob::IterationTerminationCondition iterations(static_cast<unsigned int>(
+        corridor != nullptr ? corridor->iteration_cap : cfg.max_iterations));
     const ob::PlannerTerminationCondition ptc = Termination(cfg, pdef, iterations);
     planner->setProblemDefinition(pdef);
     planner->setup();
@@ -304,21 +325,60 @@ Result<PlanResult> PlanOnce(const PlannerConfig& cfg, const CostMap& cost, Point
   }
 }
 
-// The warm start: the cost-weighted grid geodesic (its cells), shortcut like an RRTConnect
-// solution (the plan).
+// The warm start: the cheapest shortcut grid geodesic no longer than the length bound, and
+// its cells (the corridor's spine).
 struct WarmStartPlan {
   PlanResult plan;
   std::vector<Cell> cells;
+  double geodesic_length_m = 0.0;  // Of the geodesic's polyline, before shortcutting [m].
+  double length_bound_m = std::numeric_limits<double>::infinity();
 };
-std::optional<WarmStartPlan> WarmStart(const PlannerConfig& cfg, const CostMap& cost, Point2 start,
-                                       Point2 goal) {
-  std::optional<GridGeodesic> g = ShortestGridPath(cost, start, goal, GeodesicWeight::kCost);
+
+// The geodesic blended by `cost_share` (grid_geodesic.hpp), shortcut like an RRTConnect path.
+std::optional<WarmStartPlan> BlendedCandidate(const PlannerConfig& cfg, const CostMap& cost,
+                                              Point2 start, Point2 goal, double cost_share) {
+  std::optional<GridGeodesic> g = ShortestBlendedGridPath(cost, start, goal, cost_share);
   if (!g) return std::nullopt;
-  WarmStartPlan w{
-      .plan = SolvedPlan(cfg, cost, GeodesicPolyline(cost.frame(), g->cells, start, goal)),
-      .cells = std::move(g->cells)};
+  std::vector<Point2> polyline = GeodesicPolyline(cost.frame(), g->cells, start, goal);
+  const double polyline_m = PathLength(polyline);
+  WarmStartPlan w{.plan = SolvedPlan(cfg, cost, std::move(polyline)),
+                  .cells = std::move(g->cells),
+                  .geodesic_length_m = polyline_m};
   w.plan.warm_start_won = true;
   return w;
+}
+
+// The cost geodesic (cost_share 1) if its shortcut path is within the bound, else a bisection
+// over cost_share between the shortest geodesic (0, within the bound but hugging walls) and 1:
+// each step keeps the side that fits. The cheapest candidate within the bound wins.
+std::optional<WarmStartPlan> WarmStart(const PlannerConfig& cfg, const CostMap& cost, Point2 start,
+                                       Point2 goal) {
+  std::optional<WarmStartPlan> best = BlendedCandidate(cfg, cost, start, goal, 1.0);
+  if (!best || !std::isfinite(cfg.max_length_excess)) return best;
+  // The fallback: the cheapest candidate within the bound so far.
+  std::optional<WarmStartPlan> fallback = BlendedCandidate(cfg, cost, start, goal, 0.0);
+  if (!fallback) return best;
+  const double bound = (1.0 + cfg.max_length_excess) * fallback->geodesic_length_m;
+  auto fits = [bound](const WarmStartPlan& w) { return w.plan.length_m <= bound; };
+  auto cheaper = [](const WarmStartPlan& a, const WarmStartPlan& b) {
+    return a.plan.cost < b.plan.cost;
+  };
+  std::optional<WarmStartPlan> chosen;
+  if (fits(*best)) chosen = std::move(best);
+  double lo = 0.0, hi = 1.0;
+  for (int step = 0; !chosen && step < cfg.blend_steps; ++step) {
+    const double mid = 0.5 * (lo + hi);
+    std::optional<WarmStartPlan> w = BlendedCandidate(cfg, cost, start, goal, mid);
+    if (w && fits(*w)) {
+      lo = mid;
+      if (cheaper(*w, *fallback)) fallback = std::move(w);
+    } else {
+      hi = mid;
+    }
+  }
+  if (!chosen) chosen = std::move(fallback);
+  chosen->length_bound_m = bound;
+  return chosen;
 }
 
 }  // namespace
@@ -329,14 +389,16 @@ Result<PlanResult> GlobalPlanner::Plan(const CostMap& cost, Point2 start, Point2
   const bool rrt = cfg.kind == PlannerKind::kRrtConnect;
   ++impl_->query;
   std::optional<PlanResult> best;
-  BinaryMask corridor;
+  PlanCorridor corridor;
+  double length_bound_m = std::numeric_limits<double>::infinity();
   if (rrt && cfg.warm_start && cost.IsValidAt(start) && cost.IsValidAt(goal)) {
     std::optional<WarmStartPlan> warm = WarmStart(cfg, cost, start, goal);
     if (!warm) return PlanResult{};  // Not connected on the grid: no path.
-    corridor = Corridor(cost.frame(), warm->cells, cfg.corridor_m);
+    corridor = MakeCorridor(cfg, cost, warm->cells, warm->geodesic_length_m);
+    length_bound_m = warm->length_bound_m;
     best = std::move(warm->plan);
   }
-  const BinaryMask* in_corridor = corridor.rows > 0 ? &corridor : nullptr;
+  const PlanCorridor* in_corridor = corridor.mask.rows > 0 ? &corridor : nullptr;
   const int attempts = rrt ? cfg.attempts : 1;
   int iterations = 0;
   for (int i = 0; i < attempts; ++i) {
@@ -345,7 +407,9 @@ Result<PlanResult> GlobalPlanner::Plan(const CostMap& cost, Point2 start, Point2
                                  cfg.random_seed + static_cast<std::uint64_t>(i), in_corridor));
     iterations += r.iterations;
     if (r.status == PlanStatus::kStartInvalid || r.status == PlanStatus::kGoalInvalid) return r;
-    if (r.status == PlanStatus::kSolved && (!best || r.cost < best->cost)) best = std::move(r);
+    if (r.status == PlanStatus::kSolved && r.length_m <= length_bound_m &&
+        (!best || r.cost < best->cost))
+      best = std::move(r);
   }
   PlanResult out = best ? std::move(*best) : PlanResult{};
   out.iterations = iterations;

@@ -21,8 +21,8 @@ struct Open {
   bool operator>(const Open& o) const { return f != o.f ? f > o.f : g < o.g; }
 };
 
-// Per-cell step weight: +inf for invalid cells, 1 (kLength) or the state cost (kCost).
-std::vector<double> CellWeights(const CostMap& cost, GeodesicWeight weight, double relax_m) {
+// Per-cell step weight: +inf for invalid cells, else 1 + cost_share * (state cost - 1).
+std::vector<double> CellWeights(const CostMap& cost, double cost_share, double relax_m) {
   const GridFrame& f = cost.frame();
   std::vector<double> w(f.size(), kInf);
   for (int r = 0; r < f.rows; ++r) {
@@ -31,7 +31,7 @@ std::vector<double> CellWeights(const CostMap& cost, GeodesicWeight weight, doub
       if (!cost.IsValid(cell, relax_m)) continue;
       // The relaxed band has no state cost of its own: it costs what the valid edge costs.
       const double s = cost.StateCost(f.CellCenter(cell));
-      w[f.Index(cell)] = weight == GeodesicWeight::kLength ? 1.0 : (std::isfinite(s) ? s : 2.0);
+      w[f.Index(cell)] = 1.0 + cost_share * ((std::isfinite(s) ? s : 2.0) - 1.0);
     }
   }
   return w;
@@ -62,12 +62,19 @@ GridGeodesic TracePath(const GridFrame& f, const std::vector<int>& parent, int g
 
 std::optional<GridGeodesic> ShortestGridPath(const CostMap& cost, Point2 start, Point2 goal,
                                              GeodesicWeight weight, double relax_m) {
+  return ShortestBlendedGridPath(cost, start, goal, weight == GeodesicWeight::kLength ? 0.0 : 1.0,
+                                 relax_m);
+}
+
+std::optional<GridGeodesic> ShortestBlendedGridPath(const CostMap& cost, Point2 start, Point2 goal,
+                                                    double cost_share, double relax_m) {
   const GridFrame& f = cost.frame();
   const Cell s = f.WorldToCellUnchecked(start);
   const Cell t = f.WorldToCellUnchecked(goal);
   if (!f.Contains(s) || !f.Contains(t) || !cost.IsValid(s, relax_m) || !cost.IsValid(t, relax_m))
     return std::nullopt;
-  const std::vector<double> w = CellWeights(cost, weight, relax_m);
+  if (!(cost_share >= 0.0 && cost_share <= 1.0)) return std::nullopt;
+  const std::vector<double> w = CellWeights(cost, cost_share, relax_m);
   std::vector<double> g(f.size(), kInf);
   std::vector<int> parent(f.size(), -1);
   std::vector<std::uint8_t> closed(f.size(), 0);

@@ -2,11 +2,17 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
 #include "grid_world.hpp"
+#include "reasonnavi/executor/grid_geodesic.hpp"
 
 namespace reasonnavi::executor {
 namespace {
 
+using reasonnavi::testing::BoxGrid;
 using reasonnavi::testing::FillBox;
 using reasonnavi::testing::TwoRooms;
 
@@ -76,6 +82,38 @@ TEST(GlobalPlanner, CostAwarePathKeepsClearOfWalls) {
   for (const Point2& p : plan->path) EXPECT_GT(cost->DistanceAt(p), 0.5);
 }
 
+// A 0.5 m channel 6 m long straight to the goal, or a 1.4 m wide way round above it: the cost
+// objective alone prefers the way round (more than 15% longer).
+OccupancyGrid ChannelOrDetour() {
+  OccupancyGrid g = BoxGrid(100, 200);
+  FillBox(g, {{2.0, 0.0}, {8.0, 1.75}}, CellState::kOccupied);
+  FillBox(g, {{2.0, 2.25}, {8.0, 3.5}}, CellState::kOccupied);
+  return g;
+}
+
+TEST(GlobalPlanner, LengthBoundKeepsTheShortWayThroughAChannel) {
+  auto cost = CostMap::Compute(ChannelOrDetour());
+  ASSERT_TRUE(cost.has_value());
+  const Point2 start{1.0, 2.0}, goal{9.0, 2.0};
+  auto by_length = ShortestGridPath(*cost, start, goal, GeodesicWeight::kLength);
+  auto by_cost = ShortestGridPath(*cost, start, goal, GeodesicWeight::kCost);
+  ASSERT_TRUE(by_length && by_cost);
+  ASSERT_GT(by_cost->length_m, 1.15 * by_length->length_m);  // The premise.
+  GlobalPlanner bounded;                                     // Default: max_length_excess 0.05.
+  auto plan = bounded.Plan(*cost, start, goal);
+  ASSERT_TRUE(plan && plan->status == PlanStatus::kSolved);
+  ExpectValidPath(*cost, plan->path);
+  EXPECT_LE(plan->length_m, 1.05 * by_length->length_m + 1e-9);
+  EXPECT_TRUE(std::all_of(plan->path.begin(), plan->path.end(),
+                          [](const Point2& p) { return p.y < 2.5; }));  // Through the channel.
+  GlobalPlanner unbounded(
+      PlannerConfig{.max_length_excess = std::numeric_limits<double>::infinity()});
+  auto round = unbounded.Plan(*cost, start, goal);
+  ASSERT_TRUE(round && round->status == PlanStatus::kSolved);
+  EXPECT_GT(round->length_m, 1.15 * by_length->length_m);
+  EXPECT_LT(round->cost, plan->cost);  // The bound costs clearance, and says so in the cost.
+}
+
 TEST(GlobalPlanner, QualityModesSolve) {
   auto cost = CostMap::Compute(TwoRooms());
   ASSERT_TRUE(cost.has_value());
@@ -113,6 +151,10 @@ TEST(GlobalPlanner, RejectsBadSimplifierFieldsNamingThem) {
   rejects(PlannerConfig{.shortcut_spacing_m = 0.0}, "shortcut_spacing_m");
   rejects(PlannerConfig{.motion_check_step_cells = 0.0}, "motion_check_step_cells");
   rejects(PlannerConfig{.motion_check_step_cells = 2.0}, "motion_check_step_cells");
+  rejects(PlannerConfig{.max_length_excess = -0.01}, "max_length_excess");
+  rejects(PlannerConfig{.max_length_excess = std::nan("")}, "max_length_excess");
+  rejects(PlannerConfig{.blend_steps = -1}, "blend_steps");
+  rejects(PlannerConfig{.corridor_iterations_per_m = 0.0}, "corridor_iterations_per_m");
 }
 
 }  // namespace

@@ -66,6 +66,27 @@ TEST(GridGeodesic, CostWeightingStaysOffWallsAndDisconnectedIsNullopt) {
   EXPECT_FALSE(ShortestGridPath(*closed, {0.02, 1.0}, {9.0, 5.0}, GeodesicWeight::kLength));
 }
 
+TEST(GridGeodesic, BlendedSharesSpanLengthToCost) {
+  auto cost = CostMap::Compute(TwoRooms());
+  ASSERT_TRUE(cost.has_value());
+  const Point2 a{1.0, 1.0}, b{9.0, 5.0};
+  auto by_length = ShortestGridPath(*cost, a, b, GeodesicWeight::kLength);
+  auto by_cost = ShortestGridPath(*cost, a, b, GeodesicWeight::kCost);
+  auto zero = ShortestBlendedGridPath(*cost, a, b, 0.0);
+  auto one = ShortestBlendedGridPath(*cost, a, b, 1.0);
+  auto half = ShortestBlendedGridPath(*cost, a, b, 0.5);
+  ASSERT_TRUE(by_length && by_cost && zero && one && half);
+  EXPECT_EQ(zero->cells, by_length->cells);
+  EXPECT_EQ(one->cells, by_cost->cells);
+  EXPECT_GE(half->length_m, by_length->length_m - 1e-9);
+  EXPECT_LE(half->length_m, by_cost->length_m + 1e-9);
+  // Its cost is length + half the inflation excess; between the two extremes' costs.
+  EXPECT_GT(half->cost, half->length_m);
+  EXPECT_FALSE(ShortestBlendedGridPath(*cost, a, b, 1.5));
+  EXPECT_FALSE(ShortestBlendedGridPath(*cost, a, b, -0.1));
+  EXPECT_FALSE(ShortestBlendedGridPath(*cost, a, b, std::nan("")));
+}
+
 TEST(GridGeodesic, PolylineKeepsTurnsAndCorridorCoversThePath) {
   const GridFrame f{.rows = 20, .cols = 20, .resolution_m = 1.0};
   const std::vector<Cell> path = {{5, 5}, {5, 6}, {5, 7}, {6, 8}, {7, 9}, {7, 10}};

@@ -4,12 +4,16 @@
 // RealVectorStateSpace(2) over the map bounds, validity from the distance field, a
 // state-cost-integral objective (length + inflation penalty), motion checks every half cell.
 // Default: the cost-weighted 8-connected grid geodesic (grid_geodesic.hpp) fixes the homotopy
-// class; RRTConnect plans inside a corridor around it (its states must lie within corridor_m of
-// the geodesic's cells), then our own deterministic cost-aware shortcutting (OMPL's
-// SimpleSetup simplifier shortcuts by length and draws random numbers). The shortcut geodesic
-// itself (the warm start) competes with the RRTConnect attempts; the cheapest path wins. Without
-// the warm start, RRTConnect's homotopy class is arbitrary (it may pick the far door). Quality
-// mode: PRM* or informed RRT* with a time budget (anytime; not deterministic).
+// class, unless its shortcut path is longer than (1 + max_length_excess) x the shortest
+// 8-connected path: then a bisection over the geodesic's cost share (blend_steps A* runs) finds
+// the clearance that still fits, down to the shortest path itself. RRTConnect plans inside a
+// corridor around the chosen geodesic (its states kept within corridor_m of its cells, at most
+// corridor_iterations_per_m iterations per metre of it), then our own deterministic cost-aware
+// shortcutting (OMPL's SimpleSetup simplifier shortcuts by length and draws random numbers). The
+// shortcut geodesic itself (the warm start) competes with the RRTConnect attempts; the cheapest
+// path within the length bound wins. Without the warm start, RRTConnect's homotopy class is
+// arbitrary (it may pick the far door). Quality mode: PRM* or informed RRT* with a time budget
+// (anytime; not deterministic).
 //
 // Determinism: the default mode seeds its sampler per query from `random_seed`, uses an
 // RNG-free nearest-neighbour structure and (with the warm start) stops RRTConnect by its
@@ -40,6 +44,9 @@ struct PlannerConfig {
   double time_limit_s = 0.2;    // Wall-clock safety limit (RRTConnect without warm start) [s].
   double quality_time_s = 0.1;  // Budget of PRM* / informed RRT* [s].
   int max_iterations = 20000;   // RRTConnect iteration cap (deterministic termination).
+  // With the warm start, RRTConnect's cap is also this many iterations per metre of the
+  // geodesic: in a long corridor RRTConnect grows slowly and rarely beats the warm start.
+  double corridor_iterations_per_m = 50.0;
   std::uint64_t random_seed = 1;
   // RRTConnect runs this many times (seeds random_seed + i) and the cheapest simplified path
   // wins.
@@ -47,6 +54,11 @@ struct PlannerConfig {
   // Geodesic warm start and corridor (RRTConnect only). Off: free RRTConnect, as before.
   bool warm_start = true;
   double corridor_m = 0.6;  // RRTConnect's states stay this close to the geodesic [m].
+  // Length bound (warm start only): no path longer than (1 + this) x the shortest 8-connected
+  // path (its polyline) is returned; within it the cheapest wins. +infinity: no bound.
+  double max_length_excess = 0.05;
+  // Bisection steps over the geodesic's cost share when the cost geodesic is too long.
+  int blend_steps = 2;
   double goal_tolerance_m = 0.05;
   bool simplify = true;              // Cost-aware shortcutting.
   int shortcut_passes = 2;           // Densify-then-shortcut passes when simplifying.

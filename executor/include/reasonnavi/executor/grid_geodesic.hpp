@@ -39,6 +39,12 @@ struct GridGeodesic {
 std::optional<GridGeodesic> ShortestGridPath(const CostMap& cost, Point2 start, Point2 goal,
                                              GeodesicWeight weight, double relax_m = 0.0);
 
+// Between the two: steps cost their length times 1 + cost_share * (mean state cost - 1), so
+// cost_share 0 is kLength and 1 is kCost; in between trades clearance for length. nullopt as
+// above, and for a cost_share outside [0, 1]. No errors.
+std::optional<GridGeodesic> ShortestBlendedGridPath(const CostMap& cost, Point2 start, Point2 goal,
+                                                    double cost_share, double relax_m = 0.0);
+
 // The cells of `path` with their straight runs collapsed to the run's ends (same cells visited,
 // fewer vertices), as world points: `start`, the turning cells' centres, `goal`.
 std::vector<Point2> GeodesicPolyline(const GridFrame& frame, const std::vector<Cell>& path,
