@@ -713,7 +713,9 @@ bool Navigator::Impl::ForwardFeasible(const Pose2& pose) const {
 // The global path leads where the straight segment to the waypoint is blocked (door jambs,
 // furniture corners): among the reachable headings whose forward step is feasible, the one
 // that advances furthest along the path, penalised by the lateral error from it. nullopt if
-// no heading advances (VFH* takes over).
+// no heading advances (VFH* takes over). Only the path within twice the robot's reach (its
+// offset from the path plus one step) counts: beyond it, a path that folds back round a wall
+// (a U through a door) would score a step towards the wall's far side as progress.
 std::optional<double> Navigator::Impl::PathFollowingHeading(const Pose2& pose) const {
   const PathFollowConfig& pf = config.path_follow;
   const std::vector<Point2>& path = plan.path;
@@ -721,11 +723,14 @@ std::optional<double> Navigator::Impl::PathFollowingHeading(const Pose2& pose) c
   const Point2 p = pose.position();
   const std::size_t end =
       std::min(path.size(), plan.path_index + static_cast<std::size_t>(pf.heading_window_points));
+  const double max_arc =
+      2.0 * (Distance(p, path[std::min(plan.path_index, path.size() - 1)]) + config.forward_step_m);
   auto progress = [&](Point2 q) {
     double best = -std::numeric_limits<double>::infinity();
     double arc = 0.0;
     for (std::size_t i = plan.path_index; i < end; ++i) {
       if (i > plan.path_index) arc += Distance(path[i - 1], path[i]);
+      if (arc > max_arc) break;
       best = std::max(best, arc - pf.lateral_weight * Distance(q, path[i]));
     }
     return best;
