@@ -90,26 +90,41 @@ std::vector<Point2> Densify(const std::vector<Point2>& p, double step) {
   return out;
 }
 
-// Deterministic cost-aware shortcutting: from each kept vertex jump to the farthest later vertex
-// whose straight segment is valid and no costlier than the path it replaces.
+// Deterministic cost-aware shortcutting: from each kept vertex i jump to a far later vertex
+// whose straight segment is valid and no costlier than the path it replaces. Probes i+2, i+4,
+// i+8, ... until one fails, then bisects between the last passing and the first failing probe:
+// on a taut path a vertex once hidden behind a corner stays hidden, so this finds the farthest
+// such vertex with O(log n) segment checks (scanning back from the end costs O(n) per kept
+// vertex: seconds on a 150 m Moving AI path).
 std::vector<Point2> Shortcut(const CostMap& cost, const std::vector<Point2>& in) {
   if (in.size() < 3) return in;
   std::vector<double> cum(in.size(), 0.0);
   for (std::size_t i = 1; i < in.size(); ++i)
     cum[i] = cum[i - 1] + cost.SegmentCost(in[i - 1], in[i]);
+  auto passes = [&](std::size_t i, std::size_t j) {
+    return SegmentValidTraced(cost, in[i], in[j]) &&
+           cost.SegmentCost(in[i], in[j]) <= cum[j] - cum[i] + 1e-9;
+  };
+  const std::size_t last = in.size() - 1;
   std::vector<Point2> out{in.front()};
   std::size_t i = 0;
-  while (i + 1 < in.size()) {
-    std::size_t next = i + 1;
-    for (std::size_t j = in.size() - 1; j > i + 1; --j) {
-      if (!cost.SegmentValid(in[i], in[j])) continue;
-      if (cost.SegmentCost(in[i], in[j]) <= cum[j] - cum[i] + 1e-9) {
-        next = j;
+  while (i < last) {
+    std::size_t good = i + 1;  // The path's own segment.
+    std::size_t bad = last + 1;
+    for (std::size_t step = 2; good < last; step *= 2) {
+      const std::size_t probe = std::min(i + step, last);
+      if (!passes(i, probe)) {
+        bad = probe;
         break;
       }
+      good = probe;
     }
-    out.push_back(in[next]);
-    i = next;
+    while (bad - good > 1) {
+      const std::size_t mid = good + (bad - good) / 2;
+      (passes(i, mid) ? good : bad) = mid;
+    }
+    out.push_back(in[good]);
+    i = good;
   }
   return out;
 }
@@ -334,49 +349,57 @@ struct WarmStartPlan {
   double length_bound_m = std::numeric_limits<double>::infinity();
 };
 
-// The geodesic blended by `cost_share` (grid_geodesic.hpp), shortcut like an RRTConnect path.
-std::optional<WarmStartPlan> BlendedCandidate(const PlannerConfig& cfg, const CostMap& cost,
-                                              Point2 start, Point2 goal, double cost_share) {
-  std::optional<GridGeodesic> g = ShortestBlendedGridPath(cost, start, goal, cost_share);
-  if (!g) return std::nullopt;
-  std::vector<Point2> polyline = GeodesicPolyline(cost.frame(), g->cells, start, goal);
+// A grid geodesic's polyline, shortcut like an RRTConnect path.
+WarmStartPlan CandidateOf(const PlannerConfig& cfg, const CostMap& cost, Point2 start, Point2 goal,
+                          GridGeodesic g) {
+  std::vector<Point2> polyline = GeodesicPolyline(cost.frame(), g.cells, start, goal);
   const double polyline_m = PathLength(polyline);
   WarmStartPlan w{.plan = SolvedPlan(cfg, cost, std::move(polyline)),
-                  .cells = std::move(g->cells),
+                  .cells = std::move(g.cells),
                   .geodesic_length_m = polyline_m};
   w.plan.warm_start_won = true;
   return w;
 }
 
-// The cost geodesic (cost_share 1) if its shortcut path is within the bound, else a bisection
-// over cost_share between the shortest geodesic (0, within the bound but hugging walls) and 1:
-// each step keeps the side that fits. The cheapest candidate within the bound wins.
+// The geodesic blended by `cost_share` (grid_geodesic.hpp) as a candidate.
+std::optional<WarmStartPlan> BlendedCandidate(const PlannerConfig& cfg, const CostMap& cost,
+                                              Point2 start, Point2 goal, double cost_share) {
+  std::optional<GridGeodesic> g = ShortestBlendedGridPath(cost, start, goal, cost_share);
+  if (!g) return std::nullopt;
+  return CandidateOf(cfg, cost, start, goal, std::move(*g));
+}
+
+// The cost geodesic (cost_share 1) if its shortcut path is within the bound (the shortest
+// geodesic's polyline length x (1 + max_length_excess)), else a bisection over cost_share
+// between 0 (within the bound but hugging walls) and 1: each step keeps the side that fits,
+// and the cheapest fitting candidate wins. The shortest geodesic itself is shortcut only when
+// nothing else fits.
 std::optional<WarmStartPlan> WarmStart(const PlannerConfig& cfg, const CostMap& cost, Point2 start,
                                        Point2 goal) {
   std::optional<WarmStartPlan> best = BlendedCandidate(cfg, cost, start, goal, 1.0);
   if (!best || !std::isfinite(cfg.max_length_excess)) return best;
-  // The fallback: the cheapest candidate within the bound so far.
-  std::optional<WarmStartPlan> fallback = BlendedCandidate(cfg, cost, start, goal, 0.0);
-  if (!fallback) return best;
-  const double bound = (1.0 + cfg.max_length_excess) * fallback->geodesic_length_m;
+  std::optional<GridGeodesic> shortest = ShortestBlendedGridPath(cost, start, goal, 0.0);
+  if (!shortest) return best;
+  const double bound = (1.0 + cfg.max_length_excess) *
+                       PathLength(GeodesicPolyline(cost.frame(), shortest->cells, start, goal));
   auto fits = [bound](const WarmStartPlan& w) { return w.plan.length_m <= bound; };
-  auto cheaper = [](const WarmStartPlan& a, const WarmStartPlan& b) {
-    return a.plan.cost < b.plan.cost;
-  };
+  if (fits(*best)) {
+    best->length_bound_m = bound;
+    return best;
+  }
   std::optional<WarmStartPlan> chosen;
-  if (fits(*best)) chosen = std::move(best);
   double lo = 0.0, hi = 1.0;
-  for (int step = 0; !chosen && step < cfg.blend_steps; ++step) {
+  for (int step = 0; step < cfg.blend_steps; ++step) {
     const double mid = 0.5 * (lo + hi);
     std::optional<WarmStartPlan> w = BlendedCandidate(cfg, cost, start, goal, mid);
     if (w && fits(*w)) {
       lo = mid;
-      if (cheaper(*w, *fallback)) fallback = std::move(w);
+      if (!chosen || w->plan.cost < chosen->plan.cost) chosen = std::move(w);
     } else {
       hi = mid;
     }
   }
-  if (!chosen) chosen = std::move(fallback);
+  if (!chosen) chosen = CandidateOf(cfg, cost, start, goal, std::move(*shortest));
   chosen->length_bound_m = bound;
   return chosen;
 }

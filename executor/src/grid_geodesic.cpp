@@ -11,6 +11,8 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kSqrt2 = 1.4142135623730951;
+// CostMap::SegmentValid's sample spacing (cost_map.cpp) [m].
+constexpr double kSegmentSampleM = 0.05;
 constexpr int kDr[8] = {-1, 1, 0, 0, -1, -1, 1, 1};
 constexpr int kDc[8] = {0, 0, -1, 1, -1, 1, -1, 1};
 
@@ -127,6 +129,27 @@ std::vector<Point2> GeodesicPolyline(const GridFrame& frame, const std::vector<C
   }
   out.push_back(goal);
   return out;
+}
+
+bool SegmentValidTraced(const CostMap& cost, Point2 a, Point2 b) {
+  const GridFrame& f = cost.frame();
+  const double len = Distance(a, b);
+  const int n = std::max(1, static_cast<int>(std::ceil(len / kSegmentSampleM)));
+  const double spacing = len / n;
+  // A point s from a sample is valid if the sample's cell distance - s - (two half cell
+  // diagonals) - half a cell still exceeds the robot radius (IsValid's rule); the float
+  // distance field gets a micrometre of slack.
+  const double keep = cost.config().robot_radius_m + f.resolution_m * (kSqrt2 + 0.5) + 1e-6;
+  int i = 0;
+  while (i <= n) {
+    const double t = static_cast<double>(i) / n;
+    const Cell c = f.WorldToCellUnchecked(a + (b - a) * t);  // SegmentValid's sample i.
+    if (!cost.IsValid(c)) return false;
+    const double free_m = cost.Distance(c) - keep;
+    const double skip = spacing > 0.0 ? std::floor(free_m / spacing) : 0.0;
+    i += skip > static_cast<double>(n) ? n + 1 : std::max(1, static_cast<int>(skip));
+  }
+  return true;
 }
 
 BinaryMask Corridor(const GridFrame& frame, const std::vector<Cell>& path, double radius_m) {

@@ -114,6 +114,49 @@ TEST(GlobalPlanner, LengthBoundKeepsTheShortWayThroughAChannel) {
   EXPECT_LT(round->cost, plan->cost);  // The bound costs clearance, and says so in the cost.
 }
 
+// A serpentine of 0.25 m cells (Moving AI style: every free cell valid, cost 1): the path must
+// stay valid and within the bound, and the shortcut must straighten each leg, so the result is
+// shorter than the 8-connected geodesic it started from.
+TEST(GlobalPlanner, ShortcutStraightensALongSerpentine) {
+  OccupancyGrid g = BoxGrid(80, 80, 0.25);  // 20 m x 20 m.
+  for (int k = 0; k < 6; ++k) {             // Walls across from alternating sides, 2.5 m apart.
+    const double y = 2.5 * (k + 1);
+    const double x0 = k % 2 == 0 ? 0.0 : 3.0;
+    FillBox(g, {{x0, y}, {x0 + 17.0, y + 0.5}}, CellState::kOccupied);
+  }
+  auto cost = CostMap::Compute(g, CostConfig{.robot_radius_m = 0.1,
+                                             .inflation_radius_m = 0.1,
+                                             .inflation_weight = 0.0,
+                                             .unknown_penalty = 0.0});
+  ASSERT_TRUE(cost.has_value());
+  const Point2 start{1.0, 1.0}, goal{1.0, 19.0};
+  auto geodesic = ShortestGridPath(*cost, start, goal, GeodesicWeight::kLength);
+  ASSERT_TRUE(geodesic.has_value());
+  ASSERT_GT(geodesic->length_m, 80.0);  // The premise: six legs of ~15 m.
+  GlobalPlanner planner, again;
+  auto plan = planner.Plan(*cost, start, goal);
+  auto repeat = again.Plan(*cost, start, goal);
+  ASSERT_TRUE(plan && plan->status == PlanStatus::kSolved);
+  ExpectValidPath(*cost, plan->path);
+  EXPECT_LT(plan->length_m, 0.99 * geodesic->length_m);
+  ASSERT_TRUE(repeat.has_value());
+  EXPECT_EQ(repeat->path, plan->path);
+}
+
+// In open space the 8-connected staircase shortcuts to the straight segment.
+TEST(GlobalPlanner, OpenSpaceShortcutsToTheStraightLine) {
+  auto cost = CostMap::Compute(BoxGrid(100, 200, 0.05), CostConfig{.robot_radius_m = 0.1,
+                                                                   .inflation_radius_m = 0.1,
+                                                                   .inflation_weight = 0.0,
+                                                                   .unknown_penalty = 0.0});
+  ASSERT_TRUE(cost.has_value());
+  const Point2 start{1.0, 1.0}, goal{9.0, 3.7};
+  GlobalPlanner planner;
+  auto plan = planner.Plan(*cost, start, goal);
+  ASSERT_TRUE(plan && plan->status == PlanStatus::kSolved);
+  EXPECT_NEAR(plan->length_m, Distance(start, goal), 1e-6);
+}
+
 TEST(GlobalPlanner, QualityModesSolve) {
   auto cost = CostMap::Compute(TwoRooms());
   ASSERT_TRUE(cost.has_value());

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
 #include "grid_world.hpp"
 
@@ -101,6 +102,39 @@ TEST(GridGeodesic, PolylineKeepsTurnsAndCorridorCoversThePath) {
   for (const Cell& c : path) EXPECT_EQ(corridor.at(c), 1);
   EXPECT_EQ(corridor.at(Cell{5, 3}), 1);   // 2 cells from (5, 5).
   EXPECT_EQ(corridor.at(Cell{12, 5}), 0);  // Far from the path.
+}
+
+// The sphere-traced check must give CostMap::SegmentValid's answer, on a fine inflated map and
+// on a coarse map with scattered blocks, for segments of every length and direction.
+TEST(GridGeodesic, SegmentValidTracedAgreesWithSegmentValid) {
+  OccupancyGrid coarse = BoxGrid(60, 80, 0.25);
+  std::mt19937 block_rng(7);
+  std::uniform_real_distribution<double> bx(0.0, 20.0), by(0.0, 15.0), bs(0.2, 1.5);
+  for (int k = 0; k < 25; ++k) {
+    const Point2 lo{bx(block_rng), by(block_rng)};
+    FillBox(coarse, {lo, {lo.x + bs(block_rng), lo.y + bs(block_rng)}}, CellState::kOccupied);
+  }
+  auto fine = CostMap::Compute(TwoRooms());
+  auto plain = CostMap::Compute(coarse, PlainCells(0.25));
+  ASSERT_TRUE(fine.has_value() && plain.has_value());
+  for (const CostMap* cost : {&*fine, &*plain}) {
+    const Box2 box = cost->frame().WorldBounds();
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<double> x(box.min.x, box.max.x), y(box.min.y, box.max.y);
+    int valid = 0, invalid = 0;
+    for (int k = 0; k < 4000; ++k) {
+      const Point2 a{x(rng), y(rng)};
+      // Half the segments short (near obstacles the trace steps sample by sample).
+      const Point2 b = k % 2 == 0 ? Point2{x(rng), y(rng)}
+                                  : Point2{a.x + 0.1 * (x(rng) - a.x), a.y + 0.1 * (y(rng) - a.y)};
+      const bool expected = cost->SegmentValid(a, b);
+      ASSERT_EQ(SegmentValidTraced(*cost, a, b), expected)
+          << "(" << a.x << ", " << a.y << ") -> (" << b.x << ", " << b.y << ")";
+      (expected ? valid : invalid) += 1;
+    }
+    EXPECT_GT(valid, 400);  // Both answers occur often, so agreement says something.
+    EXPECT_GT(invalid, 400);
+  }
 }
 
 }  // namespace

@@ -50,6 +50,12 @@ std::optional<GridGeodesic> ShortestBlendedGridPath(const CostMap& cost, Point2 
 std::vector<Point2> GeodesicPolyline(const GridFrame& frame, const std::vector<Cell>& path,
                                      Point2 start, Point2 goal);
 
+// The answer of cost.SegmentValid(a, b) (the same 5 cm samples), but sphere-traced: from a
+// sample whose cell lies d from the nearest obstacle, the samples within d - robot radius -
+// 1.92 cells are valid by the triangle inequality and are skipped. Long segments through open
+// space cost a few samples instead of one per 5 cm. No errors.
+bool SegmentValidTraced(const CostMap& cost, Point2 a, Point2 b);
+
 // Cells within `radius_m` of a cell of `path` (1), others 0; the frame's size.
 BinaryMask Corridor(const GridFrame& frame, const std::vector<Cell>& path, double radius_m);
 
