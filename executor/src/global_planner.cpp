@@ -90,41 +90,32 @@ std::vector<Point2> Densify(const std::vector<Point2>& p, double step) {
   return out;
 }
 
-// Deterministic cost-aware shortcutting: from each kept vertex i jump to a far later vertex
-// whose straight segment is valid and no costlier than the path it replaces. Probes i+2, i+4,
-// i+8, ... until one fails, then bisects between the last passing and the first failing probe:
-// on a taut path a vertex once hidden behind a corner stays hidden, so this finds the farthest
-// such vertex with O(log n) segment checks (scanning back from the end costs O(n) per kept
-// vertex: seconds on a 150 m Moving AI path).
-std::vector<Point2> Shortcut(const CostMap& cost, const std::vector<Point2>& in) {
+// Deterministic cost-aware shortcutting: from each kept vertex i jump to the farthest later
+// vertex within `reach_m` of path length whose straight segment is valid and no costlier than
+// the path it replaces. The reach bounds the scan: scanning back from the path's end costs
+// O(n) segment checks per kept vertex (seconds on a 150 m Moving AI path).
+std::vector<Point2> Shortcut(const CostMap& cost, const std::vector<Point2>& in, double reach_m) {
   if (in.size() < 3) return in;
-  std::vector<double> cum(in.size(), 0.0);
-  for (std::size_t i = 1; i < in.size(); ++i)
+  std::vector<double> cum(in.size(), 0.0), arc(in.size(), 0.0);
+  for (std::size_t i = 1; i < in.size(); ++i) {
     cum[i] = cum[i - 1] + cost.SegmentCost(in[i - 1], in[i]);
-  auto passes = [&](std::size_t i, std::size_t j) {
-    return SegmentValidTraced(cost, in[i], in[j]) &&
-           cost.SegmentCost(in[i], in[j]) <= cum[j] - cum[i] + 1e-9;
-  };
-  const std::size_t last = in.size() - 1;
+    arc[i] = arc[i - 1] + Distance(in[i - 1], in[i]);
+  }
   std::vector<Point2> out{in.front()};
   std::size_t i = 0;
-  while (i < last) {
-    std::size_t good = i + 1;  // The path's own segment.
-    std::size_t bad = last + 1;
-    for (std::size_t step = 2; good < last; step *= 2) {
-      const std::size_t probe = std::min(i + step, last);
-      if (!passes(i, probe)) {
-        bad = probe;
+  std::size_t far = 0;  // The last vertex within reach of i.
+  while (i + 1 < in.size()) {
+    while (far + 1 < in.size() && arc[far + 1] - arc[i] <= reach_m) ++far;
+    std::size_t next = i + 1;
+    for (std::size_t j = far; j > i + 1; --j) {
+      if (!SegmentValidTraced(cost, in[i], in[j])) continue;
+      if (cost.SegmentCost(in[i], in[j]) <= cum[j] - cum[i] + 1e-9) {
+        next = j;
         break;
       }
-      good = probe;
     }
-    while (bad - good > 1) {
-      const std::size_t mid = good + (bad - good) / 2;
-      (passes(i, mid) ? good : bad) = mid;
-    }
-    out.push_back(in[good]);
-    i = good;
+    out.push_back(in[next]);
+    i = next;
   }
   return out;
 }
@@ -153,6 +144,8 @@ Status Validate(const PlannerConfig& c) {
     return bad("shortcut_passes", c.shortcut_passes);
   if (!std::isfinite(c.shortcut_spacing_m) || c.shortcut_spacing_m <= 0.0)
     return bad("shortcut_spacing_m", c.shortcut_spacing_m);
+  if (std::isnan(c.shortcut_reach_m) || c.shortcut_reach_m < c.shortcut_spacing_m)
+    return bad("shortcut_reach_m", c.shortcut_reach_m);
   if (!std::isfinite(c.corridor_m) || c.corridor_m <= 0.0) return bad("corridor_m", c.corridor_m);
   if (!std::isfinite(c.corridor_iterations_per_m) || c.corridor_iterations_per_m <= 0.0)
     return bad("corridor_iterations_per_m", c.corridor_iterations_per_m);
@@ -292,7 +285,7 @@ std::vector<Point2> SolutionPoints(const ob::ProblemDefinitionPtr& pdef, Point2 
 PlanResult SolvedPlan(const PlannerConfig& cfg, const CostMap& cost, std::vector<Point2> pts) {
   if (cfg.simplify) {
     for (int pass = 0; pass < cfg.shortcut_passes; ++pass) {
-      pts = Shortcut(cost, Densify(pts, cfg.shortcut_spacing_m));
+      pts = Shortcut(cost, Densify(pts, cfg.shortcut_spacing_m), cfg.shortcut_reach_m);
     }
   }
   PlanResult result;

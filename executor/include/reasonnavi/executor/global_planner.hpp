@@ -63,6 +63,9 @@ struct PlannerConfig {
   bool simplify = true;              // Cost-aware shortcutting.
   int shortcut_passes = 2;           // Densify-then-shortcut passes when simplifying.
   double shortcut_spacing_m = 0.25;  // Densification before each shortcut pass [m].
+  // A shortcut replaces at most this much path length [m] (>= shortcut_spacing_m; +infinity:
+  // unbounded). Bounds the shortcut's cost on long paths: O(n x reach / spacing) checks.
+  double shortcut_reach_m = 20.0;
   // Motion validity is checked every this many cost-map cells along a motion [cells].
   double motion_check_step_cells = 0.5;
   double interpolation_step_m = 0.05;  // Output path spacing [m].
