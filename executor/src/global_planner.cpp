@@ -90,19 +90,25 @@ std::vector<Point2> Densify(const std::vector<Point2>& p, double step) {
   return out;
 }
 
-// Deterministic cost-aware shortcutting: from each kept vertex jump to the farthest later vertex
-// whose straight segment is valid and no costlier than the path it replaces.
-std::vector<Point2> Shortcut(const CostMap& cost, const std::vector<Point2>& in) {
+// Deterministic cost-aware shortcutting: from each kept vertex i jump to the farthest later
+// vertex within `reach_m` of path length whose straight segment is valid and no costlier than
+// the path it replaces. The reach bounds the scan: scanning back from the path's end costs
+// O(n) segment checks per kept vertex (seconds on a 150 m Moving AI path).
+std::vector<Point2> Shortcut(const CostMap& cost, const std::vector<Point2>& in, double reach_m) {
   if (in.size() < 3) return in;
-  std::vector<double> cum(in.size(), 0.0);
-  for (std::size_t i = 1; i < in.size(); ++i)
+  std::vector<double> cum(in.size(), 0.0), arc(in.size(), 0.0);
+  for (std::size_t i = 1; i < in.size(); ++i) {
     cum[i] = cum[i - 1] + cost.SegmentCost(in[i - 1], in[i]);
+    arc[i] = arc[i - 1] + Distance(in[i - 1], in[i]);
+  }
   std::vector<Point2> out{in.front()};
   std::size_t i = 0;
+  std::size_t far = 0;  // The last vertex within reach of i.
   while (i + 1 < in.size()) {
+    while (far + 1 < in.size() && arc[far + 1] - arc[i] <= reach_m) ++far;
     std::size_t next = i + 1;
-    for (std::size_t j = in.size() - 1; j > i + 1; --j) {
-      if (!cost.SegmentValid(in[i], in[j])) continue;
+    for (std::size_t j = far; j > i + 1; --j) {
+      if (!SegmentValidTraced(cost, in[i], in[j])) continue;
       if (cost.SegmentCost(in[i], in[j]) <= cum[j] - cum[i] + 1e-9) {
         next = j;
         break;
@@ -138,7 +144,14 @@ Status Validate(const PlannerConfig& c) {
     return bad("shortcut_passes", c.shortcut_passes);
   if (!std::isfinite(c.shortcut_spacing_m) || c.shortcut_spacing_m <= 0.0)
     return bad("shortcut_spacing_m", c.shortcut_spacing_m);
+  if (std::isnan(c.shortcut_reach_m) || c.shortcut_reach_m < c.shortcut_spacing_m)
+    return bad("shortcut_reach_m", c.shortcut_reach_m);
   if (!std::isfinite(c.corridor_m) || c.corridor_m <= 0.0) return bad("corridor_m", c.corridor_m);
+  if (!std::isfinite(c.corridor_iterations_per_m) || c.corridor_iterations_per_m <= 0.0)
+    return bad("corridor_iterations_per_m", c.corridor_iterations_per_m);
+  if (std::isnan(c.max_length_excess) || c.max_length_excess < 0.0)
+    return bad("max_length_excess", c.max_length_excess);
+  if (c.blend_steps < 0 || c.blend_steps > 8) return bad("blend_steps", c.blend_steps);
   return OkStatus();
 }
 
@@ -160,9 +173,24 @@ namespace {
 // A solution path ending this close to the goal already ends at it [m].
 constexpr double kSamePointTolerance_m = 1e-9;
 
-// The 2-D state space over the cost map's bounds, seeded sampling, cost-map validity.
+// The warm start's homotopy corridor: its cells, and RRTConnect's iteration cap inside it.
+struct PlanCorridor {
+  BinaryMask mask;
+  int iteration_cap = 0;
+};
+
+PlanCorridor MakeCorridor(const PlannerConfig& cfg, const CostMap& cost,
+                          const std::vector<Cell>& cells, double geodesic_m) {
+  const double cap = std::ceil(cfg.corridor_iterations_per_m * geodesic_m);
+  return PlanCorridor{
+      .mask = Corridor(cost.frame(), cells, cfg.corridor_m),
+      .iteration_cap = static_cast<int>(std::clamp(cap, 1.0, double(cfg.max_iterations)))};
+}
+
+// The 2-D state space over the cost map's bounds, seeded sampling, cost-map validity (and
+// inside the corridor when given).
 ob::SpaceInformationPtr MakeSpaceInformation(const PlannerConfig& cfg, const CostMap& cost,
-                                             std::uint64_t seed, const BinaryMask* corridor) {
+                                             std::uint64_t seed, const PlanCorridor* corridor) {
   auto space = std::make_shared<ob::RealVectorStateSpace>(2);
   const Box2 box = cost.frame().WorldBounds();
   ob::RealVectorBounds bounds(2);
@@ -182,7 +210,7 @@ ob::SpaceInformationPtr MakeSpaceInformation(const PlannerConfig& cfg, const Cos
     if (!cm->IsValidAt(p)) return false;
     if (corridor == nullptr) return true;
     const Cell c = cm->frame().WorldToCellUnchecked(p);
-    return cm->frame().Contains(c) && corridor->at(c) != 0;
+    return cm->frame().Contains(c) && corridor->mask.at(c) != 0;
   });
   si->setStateValidityCheckingResolution(cfg.motion_check_step_cells * cost.frame().resolution_m /
                                          space->getMaximumExtent());
@@ -257,7 +285,7 @@ std::vector<Point2> SolutionPoints(const ob::ProblemDefinitionPtr& pdef, Point2 
 PlanResult SolvedPlan(const PlannerConfig& cfg, const CostMap& cost, std::vector<Point2> pts) {
   if (cfg.simplify) {
     for (int pass = 0; pass < cfg.shortcut_passes; ++pass) {
-      pts = Shortcut(cost, Densify(pts, cfg.shortcut_spacing_m));
+      pts = Shortcut(cost, Densify(pts, cfg.shortcut_spacing_m), cfg.shortcut_reach_m);
     }
   }
   PlanResult result;
@@ -269,7 +297,7 @@ PlanResult SolvedPlan(const PlannerConfig& cfg, const CostMap& cost, std::vector
 }
 
 Result<PlanResult> PlanOnce(const PlannerConfig& cfg, const CostMap& cost, Point2 start,
-                            Point2 goal, std::uint64_t seed, const BinaryMask* corridor) {
+                            Point2 goal, std::uint64_t seed, const PlanCorridor* corridor) {
   PlanResult result;
   if (!cost.IsValidAt(start)) {
     result.status = PlanStatus::kStartInvalid;
@@ -285,7 +313,8 @@ Result<PlanResult> PlanOnce(const PlannerConfig& cfg, const CostMap& cost, Point
     const ob::SpaceInformationPtr si = MakeSpaceInformation(cfg, cost, seed, corridor);
     const ob::ProblemDefinitionPtr pdef = MakeProblem(cfg, si, cost, start, goal);
     const ob::PlannerPtr planner = MakePlanner(cfg.kind, si);
-    ob::IterationTerminationCondition iterations(static_cast<unsigned int>(cfg.max_iterations));
+    ob::IterationTerminationCondition iterations(static_cast<unsigned int>(
+        corridor != nullptr ? corridor->iteration_cap : cfg.max_iterations));
     const ob::PlannerTerminationCondition ptc = Termination(cfg, pdef, iterations);
     planner->setProblemDefinition(pdef);
     planner->setup();
@@ -304,21 +333,68 @@ Result<PlanResult> PlanOnce(const PlannerConfig& cfg, const CostMap& cost, Point
   }
 }
 
-// The warm start: the cost-weighted grid geodesic (its cells), shortcut like an RRTConnect
-// solution (the plan).
+// The warm start: the cheapest shortcut grid geodesic no longer than the length bound, and
+// its cells (the corridor's spine).
 struct WarmStartPlan {
   PlanResult plan;
   std::vector<Cell> cells;
+  double geodesic_length_m = 0.0;  // Of the geodesic's polyline, before shortcutting [m].
+  double length_bound_m = std::numeric_limits<double>::infinity();
 };
-std::optional<WarmStartPlan> WarmStart(const PlannerConfig& cfg, const CostMap& cost, Point2 start,
-                                       Point2 goal) {
-  std::optional<GridGeodesic> g = ShortestGridPath(cost, start, goal, GeodesicWeight::kCost);
-  if (!g) return std::nullopt;
-  WarmStartPlan w{
-      .plan = SolvedPlan(cfg, cost, GeodesicPolyline(cost.frame(), g->cells, start, goal)),
-      .cells = std::move(g->cells)};
+
+// A grid geodesic's polyline, shortcut like an RRTConnect path.
+WarmStartPlan CandidateOf(const PlannerConfig& cfg, const CostMap& cost, Point2 start, Point2 goal,
+                          GridGeodesic g) {
+  std::vector<Point2> polyline = GeodesicPolyline(cost.frame(), g.cells, start, goal);
+  const double polyline_m = PathLength(polyline);
+  WarmStartPlan w{.plan = SolvedPlan(cfg, cost, std::move(polyline)),
+                  .cells = std::move(g.cells),
+                  .geodesic_length_m = polyline_m};
   w.plan.warm_start_won = true;
   return w;
+}
+
+// The geodesic blended by `cost_share` (grid_geodesic.hpp) as a candidate.
+std::optional<WarmStartPlan> BlendedCandidate(const PlannerConfig& cfg, const CostMap& cost,
+                                              Point2 start, Point2 goal, double cost_share) {
+  std::optional<GridGeodesic> g = ShortestBlendedGridPath(cost, start, goal, cost_share);
+  if (!g) return std::nullopt;
+  return CandidateOf(cfg, cost, start, goal, std::move(*g));
+}
+
+// The cost geodesic (cost_share 1) if its shortcut path is within the bound (the shortest
+// geodesic's polyline length x (1 + max_length_excess)), else a bisection over cost_share
+// between 0 (within the bound but hugging walls) and 1: each step keeps the side that fits,
+// and the cheapest fitting candidate wins. The shortest geodesic itself is shortcut only when
+// nothing else fits.
+std::optional<WarmStartPlan> WarmStart(const PlannerConfig& cfg, const CostMap& cost, Point2 start,
+                                       Point2 goal) {
+  std::optional<WarmStartPlan> best = BlendedCandidate(cfg, cost, start, goal, 1.0);
+  if (!best || !std::isfinite(cfg.max_length_excess)) return best;
+  std::optional<GridGeodesic> shortest = ShortestBlendedGridPath(cost, start, goal, 0.0);
+  if (!shortest) return best;
+  const double bound = (1.0 + cfg.max_length_excess) *
+                       PathLength(GeodesicPolyline(cost.frame(), shortest->cells, start, goal));
+  auto fits = [bound](const WarmStartPlan& w) { return w.plan.length_m <= bound; };
+  if (fits(*best)) {
+    best->length_bound_m = bound;
+    return best;
+  }
+  std::optional<WarmStartPlan> chosen;
+  double lo = 0.0, hi = 1.0;
+  for (int step = 0; step < cfg.blend_steps; ++step) {
+    const double mid = 0.5 * (lo + hi);
+    std::optional<WarmStartPlan> w = BlendedCandidate(cfg, cost, start, goal, mid);
+    if (w && fits(*w)) {
+      lo = mid;
+      if (!chosen || w->plan.cost < chosen->plan.cost) chosen = std::move(w);
+    } else {
+      hi = mid;
+    }
+  }
+  if (!chosen) chosen = CandidateOf(cfg, cost, start, goal, std::move(*shortest));
+  chosen->length_bound_m = bound;
+  return chosen;
 }
 
 }  // namespace
@@ -329,14 +405,16 @@ Result<PlanResult> GlobalPlanner::Plan(const CostMap& cost, Point2 start, Point2
   const bool rrt = cfg.kind == PlannerKind::kRrtConnect;
   ++impl_->query;
   std::optional<PlanResult> best;
-  BinaryMask corridor;
+  PlanCorridor corridor;
+  double length_bound_m = std::numeric_limits<double>::infinity();
   if (rrt && cfg.warm_start && cost.IsValidAt(start) && cost.IsValidAt(goal)) {
     std::optional<WarmStartPlan> warm = WarmStart(cfg, cost, start, goal);
     if (!warm) return PlanResult{};  // Not connected on the grid: no path.
-    corridor = Corridor(cost.frame(), warm->cells, cfg.corridor_m);
+    corridor = MakeCorridor(cfg, cost, warm->cells, warm->geodesic_length_m);
+    length_bound_m = warm->length_bound_m;
     best = std::move(warm->plan);
   }
-  const BinaryMask* in_corridor = corridor.rows > 0 ? &corridor : nullptr;
+  const PlanCorridor* in_corridor = corridor.mask.rows > 0 ? &corridor : nullptr;
   const int attempts = rrt ? cfg.attempts : 1;
   int iterations = 0;
   for (int i = 0; i < attempts; ++i) {
@@ -345,7 +423,9 @@ Result<PlanResult> GlobalPlanner::Plan(const CostMap& cost, Point2 start, Point2
                                  cfg.random_seed + static_cast<std::uint64_t>(i), in_corridor));
     iterations += r.iterations;
     if (r.status == PlanStatus::kStartInvalid || r.status == PlanStatus::kGoalInvalid) return r;
-    if (r.status == PlanStatus::kSolved && (!best || r.cost < best->cost)) best = std::move(r);
+    if (r.status == PlanStatus::kSolved && r.length_m <= length_bound_m &&
+        (!best || r.cost < best->cost))
+      best = std::move(r);
   }
   PlanResult out = best ? std::move(*best) : PlanResult{};
   out.iterations = iterations;
