@@ -105,8 +105,8 @@ Status ValidateVerification(const VerificationConfig& v) {
     return bad("verification.first_threshold_m", v.first_threshold_m);
   if (!(v.success_distance_m > 0.0))
     return bad("verification.success_distance_m", v.success_distance_m);
-  if (!(v.standoff_m > 0.0 && v.standoff_m < v.success_distance_m))
-    return bad("verification.standoff_m", v.standoff_m);
+  if (!(v.stop_margin_m >= 0.0 && v.stop_margin_m < v.success_distance_m))
+    return bad("verification.stop_margin_m", v.stop_margin_m);
   if (!(v.min_score >= 0.0 && v.min_score <= 1.0))
     return bad("verification.min_score", v.min_score);
   if (v.min_mask_pixels < 1) return bad("verification.min_mask_pixels", v.min_mask_pixels);
@@ -117,12 +117,8 @@ Status ValidateVerification(const VerificationConfig& v) {
     return bad("verification.max_target_offset_m", v.max_target_offset_m);
   if (!(v.same_target_factor >= 1.0))
     return bad("verification.same_target_factor", v.same_target_factor);
-  if (!(v.standoff_tolerance_m >= 0.0))
-    return bad("verification.standoff_tolerance_m", v.standoff_tolerance_m);
   if (!(v.approach_radius_m > 0.0))
     return bad("verification.approach_radius_m", v.approach_radius_m);
-  if (!(v.success_margin_m >= 0.0 && v.success_margin_m < v.success_distance_m))
-    return bad("verification.success_margin_m", v.success_margin_m);
   if (v.surface_points < 1) return bad("verification.surface_points", v.surface_points);
   if (v.max_target_surface_points < v.surface_points)
     return bad("verification.max_target_surface_points", v.max_target_surface_points);
@@ -473,6 +469,10 @@ struct Navigator::Impl {
   static bool HasMask(const Detection& det);
   std::optional<Sighting> BackProject(const Observation& obs,
                                       const std::vector<Detection>& detections) const;
+  // The stop rule's distance (VerificationConfig::stop_margin_m) [m].
+  double StopDistance() const {
+    return config.verification.success_distance_m - config.verification.stop_margin_m;
+  }
   double DistanceToTarget(Point2 p) const {
     double best =
         verify.target ? Distance(p, *verify.target) : std::numeric_limits<double>::infinity();
@@ -646,35 +646,31 @@ std::optional<Navigator::Impl::Sighting> Navigator::Impl::BackProject(
 }
 
 std::optional<Point2> Navigator::Impl::StandoffPoint(Point2 robot) const {
-  // Valid, reachable cells within the stand-off radius of the object's seen surface (so within
-  // success distance and not inside it); the one nearest the robot.
+  // Valid, reachable cells within the stop distance of the object's seen surface (so inside
+  // the success region with the margin, and not inside the object); the one nearest the robot.
   const GridFrame& f = cost.frame();
-  const double radius = config.verification.standoff_m;
+  const double limit = StopDistance();
   const Point2 object = *verify.target;
   double extent = 0.0;
   for (const Point2& q : verify.target_surface) extent = std::max(extent, Distance(q, object));
   const Cell c0 = f.WorldToCellUnchecked(object);
-  const int rc = static_cast<int>(
-      std::ceil((extent + config.verification.success_distance_m) / f.resolution_m));
-  for (double limit : {radius, 0.5 * (radius + config.verification.success_distance_m)}) {
-    std::optional<Point2> best;
-    double best_d = std::numeric_limits<double>::infinity();
-    for (int dr = -rc; dr <= rc; ++dr) {
-      for (int dc = -rc; dc <= rc; ++dc) {
-        const Cell c{c0.row + dr, c0.col + dc};
-        if (!f.Contains(c) || reachable.rows != f.rows || reachable.at(c) == 0) continue;
-        const Point2 p = f.CellCenter(c);
-        if (DistanceToTarget(p) > limit) continue;
-        const double d = Distance(p, robot);
-        if (d < best_d) {
-          best_d = d;
-          best = p;
-        }
+  const int rc = static_cast<int>(std::ceil((extent + limit) / f.resolution_m));
+  std::optional<Point2> best;
+  double best_d = std::numeric_limits<double>::infinity();
+  for (int dr = -rc; dr <= rc; ++dr) {
+    for (int dc = -rc; dc <= rc; ++dc) {
+      const Cell c{c0.row + dr, c0.col + dc};
+      if (!f.Contains(c) || reachable.rows != f.rows || reachable.at(c) == 0) continue;
+      const Point2 p = f.CellCenter(c);
+      if (DistanceToTarget(p) > limit) continue;
+      const double d = Distance(p, robot);
+      if (d < best_d) {
+        best_d = d;
+        best = p;
       }
     }
-    if (best) return best;
   }
-  return std::nullopt;
+  return best;
 }
 
 // SemExp's greedy rule (turn if the heading error exceeds half a turn, else forward) with the
@@ -1202,13 +1198,14 @@ Navigator::Impl::Verdict Navigator::Impl::ScanStep(StepContext& s) {
 Navigator::Impl::GoalChoice Navigator::Impl::StandoffGoal(StepContext& s) {
   const VerificationConfig& vc = config.verification;
   const Point2 p = s.pose.position();
-  if (DistanceToTarget(p) <= vc.standoff_m + vc.standoff_tolerance_m) {
+  if (DistanceToTarget(p) <= StopDistance()) {
     s.r.debug.goal = p;
     return {.verdict = Finish(s, NavStatus::kReached, FailureReason::kNone,
-                              "'" + category + "' verified; stopped at stand-off")};
+                              "'" + category + "' verified; stopped at stand-off, " +
+                                  Metres(DistanceToTarget(p)) + " from its seen surface")};
   }
   std::optional<Point2> standoff;
-  if (episode.goal && DistanceToTarget(*episode.goal) <= vc.standoff_m + kDistanceEps &&
+  if (episode.goal && DistanceToTarget(*episode.goal) <= StopDistance() + kDistanceEps &&
       cost.IsValidAt(*episode.goal)) {
     standoff = episode.goal;  // Keep a still-good stand-off: the estimate jitters.
   } else {
@@ -1287,13 +1284,10 @@ Navigator::Impl::Verdict Navigator::Impl::OnGoal(StepContext& s, Point2 raw, Poi
     phase = NavPhase::kVerifyApproach;
   }
   const bool at_goal = dist <= config.goal_tolerance_m;
-  if (phase == NavPhase::kApproachTarget && at_goal) {
-    if (!verify.standoff_is_approach ||
-        DistanceToTarget(p) <= vc.success_distance_m - vc.success_margin_m) {
-      return Finish(s, NavStatus::kReached, FailureReason::kNone,
-                    "'" + category + "' verified; stopped at stand-off");
-    }
-    // As close as the map allows, still beyond success distance.
+  // The stop itself is StandoffGoal's (within the stop distance). Near a stand-off point but
+  // not yet within it: drive on. Near an approach point: as close as the map allows.
+  if (phase == NavPhase::kApproachTarget && at_goal && verify.standoff_is_approach) {
+    // As close as the map allows, still beyond the stop distance.
     if (++verify.out_of_reach_turns > config.vfh.headings) {  // A full turn of looking.
       if (std::optional<Point2> side = AnotherSide(p)) {
         verify.side_goal = side;
@@ -1305,7 +1299,8 @@ Navigator::Impl::Verdict Navigator::Impl::OnGoal(StepContext& s, Point2 raw, Poi
       if (NextCandidate(s.obs.step)) return std::nullopt;
       return Finish(s, NavStatus::kFailed, FailureReason::kGoalUnreachable,
                     "the nearest reachable point is " + std::to_string(DistanceToTarget(p)) +
-                        " m from the detected '" + category + "' (beyond success distance)");
+                        " m from the detected '" + category + "' (beyond the stop distance " +
+                        Metres(StopDistance()) + ")");
     }
     s.r.debug.note = "target out of reach: re-observe";
     return Emit(s, Action::kTurnLeft);

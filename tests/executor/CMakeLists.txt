@@ -8,6 +8,7 @@ reasonnavi_add_test(executor
     grid_geodesic_test.cpp
     navigator_test.cpp
     navigator_perception_test.cpp
+    navigator_stop_test.cpp
     onnx_detector_test.cpp
     path_smoothing_test.cpp
     path_tracker_test.cpp

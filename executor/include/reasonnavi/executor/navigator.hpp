@@ -10,8 +10,9 @@
 // Target verification as in the paper: from the first proximity threshold detect every step;
 // if not seen, approach to the second threshold; if still not seen, scan 360 degrees; on a
 // detection, back-project the masked depth pixels, take the centroid (the target's identity
-// across frames), go to a stand-off point within success distance of the seen surface that is
-// not inside the object, and stop. Beyond the paper (off in
+// across frames), head for the nearest reachable stand-off point within the stop distance of the
+// seen surface (success distance minus a margin for the estimate's error), and stop at the first
+// pose within that distance. Beyond the paper (off in
 // paper mode) a failed verification moves on to the next ranked candidate while steps remain.
 //
 // Detections come from a Detector when one is given (Perception below), else from
@@ -63,7 +64,12 @@ struct VerificationConfig {
   double second_threshold_m = 0.5;  // Approach this close before the 360-degree scan [m].
   // Task success radius around the object [m].
   double success_distance_m = kHabitatObjectNav.success_distance_m;
-  double standoff_m = 0.75;             // Stand-off distance to the target's seen surface [m].
+  // The stop rule: the robot stops at the first pose whose estimated distance to the target
+  // (its nearest seen surface point) is at most success_distance_m - stop_margin_m, and never
+  // beyond it. The margin bounds the estimate's error against the true footprint: measured on
+  // the executor bench (spl_losses.md) at mean 0.000, p95 0.023, max 0.026 m with simulated
+  // depth; 0.1 m is about four times that, for noisier depth and segmentation [m].
+  double stop_margin_m = 0.1;
   double min_score = 0.5;               // Detections below this score are ignored.
   int min_mask_pixels = 10;             // Fewer valid masked depth pixels: ignore the detection.
   int confirmations = 2;                // Consistent detections needed before committing.
@@ -71,10 +77,7 @@ struct VerificationConfig {
   double max_target_offset_m = 5.0;  // Targets farther than this from the waypoint are ignored [m].
   // A detection farther than this many confirmation radii from the target is another object.
   double same_target_factor = 2.0;
-  double standoff_tolerance_m = 0.05;  // Within stand-off plus this of the target: reached [m].
-  double approach_radius_m = 2.0;      // Without a stand-off, approach the target within this [m].
-  // At an approach point (not a stand-off), success needs success distance minus this [m].
-  double success_margin_m = 0.15;
+  double approach_radius_m = 2.0;       // Without a stand-off, approach the target within this [m].
   int surface_points = 48;              // Surface points kept per detection.
   int max_target_surface_points = 192;  // Surface points kept over all detections.
   double min_depth_margin_m = 1e-4;     // Depth within this above min_depth is ignored [m].
