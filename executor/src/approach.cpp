@@ -37,12 +37,14 @@ bool SeesPast(const GridFrame& f, const BinaryMask& walls, Cell from, Point2 poi
   });
 }
 
-// The A* of ApproachWaypoint: g = path length from the robot, key g + |cell - waypoint| (a
-// consistent heuristic, and a lower bound of every route through the cell).
+// The A* of ApproachWaypoint and NearestByRoute: g = path length from the robot, key g +
+// max(0, |cell - waypoint| - slack) (a consistent heuristic, and a lower bound of every route
+// through the cell to a goal within `slack` of the waypoint).
 class RouteSearch {
  public:
-  RouteSearch(const GridFrame& f, const BinaryMask& reachable, Point2 waypoint)
-      : f_(f), reachable_(reachable), waypoint_(waypoint), g_(f.size(), kInf) {}
+  RouteSearch(const GridFrame& f, const BinaryMask& reachable, Point2 waypoint,
+              double slack_m = 0.0)
+      : f_(f), reachable_(reachable), waypoint_(waypoint), slack_m_(slack_m), g_(f.size(), kInf) {}
 
   // Seeds the robot's cell, or (off the reachable cells) those within `radius_m` of it.
   bool Seed(Point2 robot, double radius_m) {
@@ -84,7 +86,9 @@ class RouteSearch {
   double last_key() const { return last_key_; }
 
  private:
-  double Heuristic(Cell c) const { return Distance(f_.CellCenter(c), waypoint_); }
+  double Heuristic(Cell c) const {
+    return std::max(0.0, Distance(f_.CellCenter(c), waypoint_) - slack_m_);
+  }
   bool Open(Cell c) const { return f_.Contains(c) && reachable_.at(c) != 0; }
   void Push(Cell c, double g) {
     const std::size_t i = f_.Index(c);
@@ -110,6 +114,7 @@ class RouteSearch {
   const GridFrame& f_;
   const BinaryMask& reachable_;
   Point2 waypoint_;
+  double slack_m_;
   std::vector<double> g_;
   std::priority_queue<Entry, std::vector<Entry>, std::greater<>> open_;
   double last_key_ = 0.0;
@@ -232,6 +237,22 @@ std::optional<Point2> WaypointFromAnotherSide(const CostMap& cost, const BinaryM
   }
   if (!best) return std::nullopt;
   return f.CellCenter(*best);
+}
+
+std::optional<Point2> NearestByRoute(const CostMap& cost, const BinaryMask& reachable, Point2 robot,
+                                     Point2 centre, double radius_m,
+                                     const std::function<bool(Point2)>& inside,
+                                     double seed_radius_m) {
+  const GridFrame& f = cost.frame();
+  if (!SameSize(f, reachable)) return std::nullopt;
+  RouteSearch search(f, reachable, centre, radius_m);
+  if (!search.Seed(robot, seed_radius_m)) return std::nullopt;
+  // With a consistent heuristic the first goal cell closed has the shortest route.
+  while (std::optional<std::pair<Cell, double>> next = search.Pop()) {
+    const Point2 p = f.CellCenter(next->first);
+    if (Distance(p, centre) <= radius_m && inside(p)) return p;
+  }
+  return std::nullopt;
 }
 
 }  // namespace reasonnavi::executor

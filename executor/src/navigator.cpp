@@ -646,31 +646,29 @@ std::optional<Navigator::Impl::Sighting> Navigator::Impl::BackProject(
 }
 
 std::optional<Point2> Navigator::Impl::StandoffPoint(Point2 robot) const {
-  // Valid, reachable cells within the stop distance of the object's seen surface (so inside
-  // the success region with the margin, and not inside the object); the one nearest the robot.
+  // Reachable cells within the stop distance of the object's seen surface (inside the success
+  // region with the margin, and not inside the object): the one with the shortest route from
+  // the robot, where its route enters the region (approach.hpp).
   const GridFrame& f = cost.frame();
   const double limit = StopDistance();
   const Point2 object = *verify.target;
   double extent = 0.0;
   for (const Point2& q : verify.target_surface) extent = std::max(extent, Distance(q, object));
+  auto inside = [&](Point2 p) { return DistanceToTarget(p) <= limit; };
+  // A reachable cell of the region must exist, else the route search would sweep the map.
   const Cell c0 = f.WorldToCellUnchecked(object);
   const int rc = static_cast<int>(std::ceil((extent + limit) / f.resolution_m));
-  std::optional<Point2> best;
-  double best_d = std::numeric_limits<double>::infinity();
-  for (int dr = -rc; dr <= rc; ++dr) {
-    for (int dc = -rc; dc <= rc; ++dc) {
+  bool any = false;
+  for (int dr = -rc; dr <= rc && !any; ++dr) {
+    for (int dc = -rc; dc <= rc && !any; ++dc) {
       const Cell c{c0.row + dr, c0.col + dc};
-      if (!f.Contains(c) || reachable.rows != f.rows || reachable.at(c) == 0) continue;
-      const Point2 p = f.CellCenter(c);
-      if (DistanceToTarget(p) > limit) continue;
-      const double d = Distance(p, robot);
-      if (d < best_d) {
-        best_d = d;
-        best = p;
-      }
+      any = f.Contains(c) && reachable.rows == f.rows && reachable.at(c) != 0 &&
+            inside(f.CellCenter(c));
     }
   }
-  return best;
+  if (!any) return std::nullopt;
+  return NearestByRoute(cost, reachable, robot, object, extent + limit, inside,
+                        config.path_follow.reachable_seed_radius_m);
 }
 
 // SemExp's greedy rule (turn if the heading error exceeds half a turn, else forward) with the

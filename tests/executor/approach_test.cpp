@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <optional>
 #include <utility>
@@ -188,6 +189,53 @@ TEST(ApproachWaypoint, ValidateNamesTheField) {
   EXPECT_NE(s.error().message.find("WaypointApproachConfig.radius_m"), std::string::npos);
   EXPECT_FALSE(Validate(WaypointApproachConfig{.hysteresis_m = -1.0}).has_value());
   EXPECT_FALSE(Validate(WaypointApproachConfig{.seed_radius_m = std::nan("")}).has_value());
+}
+
+}  // namespace
+}  // namespace reasonnavi::executor
+
+namespace reasonnavi::executor {
+namespace {
+
+using reasonnavi::testing::BoxGrid;
+using reasonnavi::testing::FillBox;
+
+// Distance from `p` to the box [m].
+double BoxDistance(const Box2& b, Point2 p) {
+  return std::hypot(std::max({b.min.x - p.x, 0.0, p.x - b.max.x}),
+                    std::max({b.min.y - p.y, 0.0, p.y - b.max.y}));
+}
+
+// 6 m x 6 m, a wall at y = 2 with a door at x in [4.5, 5.4]; an object in the upper room by the
+// left wall. From the lower room, the region within 0.9 m of the object is entered where the
+// route from the door meets it, not just above the wall where a straight line would.
+TEST(NearestByRoute, EntersTheRegionWhereTheRouteMeetsIt) {
+  OccupancyGrid g = BoxGrid(120, 120);
+  FillBox(g, {{0.0, 1.95}, {6.0, 2.05}}, CellState::kOccupied);
+  FillBox(g, {{4.5, 1.9}, {5.4, 2.1}}, CellState::kFree);
+  const Box2 object{{1.0, 3.5}, {1.5, 4.0}};
+  auto cost = CostMap::Compute(g);
+  ASSERT_TRUE(cost.has_value());
+  const Point2 centre{1.25, 3.75};
+  const double radius = 0.9 + Distance(centre, object.max);
+  auto inside = [&](Point2 p) { return BoxDistance(object, p) <= 0.9; };
+  const Point2 below{1.0, 1.0};
+  const BinaryMask reachable = cost->ReachableMask(below);
+  auto q = NearestByRoute(*cost, reachable, below, centre, radius, inside, 0.5);
+  ASSERT_TRUE(q.has_value());
+  EXPECT_TRUE(inside(*q));
+  EXPECT_TRUE(cost->IsValidAt(*q));
+  EXPECT_GT(q->x, 2.0);  // Towards the door; the straight-line nearest has x <= 1.5.
+  EXPECT_GT(q->y, 3.0);
+  // In the object's room, with nothing in between: the straight-line nearest point.
+  const Point2 level{4.0, 3.75};
+  q = NearestByRoute(*cost, cost->ReachableMask(level), level, centre, radius, inside, 0.5);
+  ASSERT_TRUE(q.has_value());
+  EXPECT_LT(Distance(*q, {2.4, 3.75}), 0.08);
+  // No region cell, or a mask of another size: none.
+  EXPECT_FALSE(NearestByRoute(
+      *cost, reachable, below, centre, radius, [](Point2) { return false; }, 0.5));
+  EXPECT_FALSE(NearestByRoute(*cost, BinaryMask(3, 3, 1), below, centre, radius, inside, 0.5));
 }
 
 }  // namespace

@@ -14,11 +14,16 @@
 //     so the next try comes from another side of the object. WaypointFromAnotherSide does the
 //     same around a waypoint that has no reachable cell near it.
 //
+//   - NearestByRoute: the reachable cell of a region (the stop region around a detected target)
+//     with the shortest route from the robot, so the robot enters the region where its route
+//     meets it, not at the point nearest in a straight line (which may lie behind furniture).
+//
 // Example:
 //   std::optional<Point2> g = ApproachWaypoint(cost, reachable, walls, robot, waypoint, last, {});
 //   std::optional<Point2> q = ApproachFromAnotherSide(cost, reachable, surface, tried, {});
 #pragma once
 
+#include <functional>
 #include <optional>
 #include <vector>
 
@@ -81,5 +86,17 @@ std::optional<Point2> WaypointFromAnotherSide(const CostMap& cost, const BinaryM
                                               const BinaryMask& walls, Point2 waypoint,
                                               const std::vector<Point2>& tried,
                                               const SideRetryConfig& config);
+
+// The cell centre of `reachable` (a CostMap::ReachableMask of `cost`'s frame) within `radius_m`
+// of `centre` where `inside(cell centre)` holds that has the shortest route from `robot` (the
+// 8-connected path length over `reachable`, no corner cutting; ties by cell index). The robot
+// starts from its cell, or off the reachable cells from those within `seed_radius_m` [m]. An A*
+// with the lower bound max(0, |cell - centre| - radius_m). nullopt if no such cell is reachable,
+// the robot has no reachable cell within seed_radius_m or the mask is not of the frame's size.
+// No errors.
+std::optional<Point2> NearestByRoute(const CostMap& cost, const BinaryMask& reachable, Point2 robot,
+                                     Point2 centre, double radius_m,
+                                     const std::function<bool(Point2)>& inside,
+                                     double seed_radius_m);
 
 }  // namespace reasonnavi::executor
