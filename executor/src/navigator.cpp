@@ -480,6 +480,8 @@ struct Navigator::Impl {
     return best;
   }
   std::optional<Point2> StandoffPoint(Point2 robot) const;
+  // The stand-off within `limit` of the seen surface [m], nullopt if none is reachable.
+  std::optional<Point2> StandoffWithin(Point2 robot, double limit) const;
   // The next approach from another side of the target (recording `robot` as tried), or nullopt
   // when the retries are used up or no such side is reachable.
   std::optional<Point2> AnotherSide(Point2 robot) {
@@ -648,9 +650,18 @@ std::optional<Navigator::Impl::Sighting> Navigator::Impl::BackProject(
 std::optional<Point2> Navigator::Impl::StandoffPoint(Point2 robot) const {
   // Reachable cells within the stop distance of the object's seen surface (inside the success
   // region with the margin, and not inside the object): the one with the shortest route from
-  // the robot, where its route enters the region (approach.hpp).
+  // the robot, where its route enters the region (approach.hpp). First those a goal tolerance
+  // deeper, so that arriving at the stand-off is always inside; the robot stops on entering.
+  const double stop = StopDistance();
+  for (double limit : {stop - config.goal_tolerance_m, stop}) {
+    if (limit <= 0.0) continue;
+    if (std::optional<Point2> q = StandoffWithin(robot, limit)) return q;
+  }
+  return std::nullopt;
+}
+
+std::optional<Point2> Navigator::Impl::StandoffWithin(Point2 robot, double limit) const {
   const GridFrame& f = cost.frame();
-  const double limit = StopDistance();
   const Point2 object = *verify.target;
   double extent = 0.0;
   for (const Point2& q : verify.target_surface) extent = std::max(extent, Distance(q, object));

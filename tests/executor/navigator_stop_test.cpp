@@ -43,14 +43,14 @@ StopRun RunToStop(Pose2 start, const NavigatorConfig& config) {
 // From seven starts and for two margins: the stop lies within the stop distance (so inside
 // the success region under any estimate error up to the margin), and the step before it was
 // still outside (no step walked inside the margin). The rule of a fixed 0.75 m stand-off plus
-// 0.05 m tolerance fails the second check with the default margin: it walks on from 0.8-0.9 m.
+// 0.05 m tolerance fails the second check with the default margin: it walks on from 0.8-0.95 m.
 TEST(NavigatorStop, StopsAtTheFirstPoseInsideTheMarginAndNeverBeyondIt) {
   std::vector<Pose2> starts;  // Across the left room, facing several ways.
   for (double x : {1.0, 2.5}) {
     for (double y : {1.0, 3.0, 5.0}) starts.push_back({.x = x, .y = y, .yaw = x + y});
   }
   starts.push_back({.x = 6.5, .y = 1.0, .yaw = 1.5});  // In the bedroom, below the bed.
-  for (double margin : {0.1, 0.3}) {
+  for (double margin : {0.05, 0.3}) {
     NavigatorConfig config;
     config.verification.stop_margin_m = margin;
     const double stop_m = config.verification.success_distance_m - margin;

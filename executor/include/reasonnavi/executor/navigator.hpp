@@ -68,8 +68,8 @@ struct VerificationConfig {
   // (its nearest seen surface point) is at most success_distance_m - stop_margin_m, and never
   // beyond it. The margin bounds the estimate's error against the true footprint: measured on
   // the executor bench (spl_losses.md) at mean 0.000, p95 0.023, max 0.026 m with simulated
-  // depth; 0.1 m is about four times that, for noisier depth and segmentation [m].
-  double stop_margin_m = 0.1;
+  // depth; 0.05 m (one map cell) is about twice that. Raise it for noisier depth or masks [m].
+  double stop_margin_m = 0.05;
   double min_score = 0.5;               // Detections below this score are ignored.
   int min_mask_pixels = 10;             // Fewer valid masked depth pixels: ignore the detection.
   int confirmations = 2;                // Consistent detections needed before committing.
