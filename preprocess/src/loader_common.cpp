@@ -82,18 +82,34 @@ Image ToRgb(const Image& image) {
   return rgb;
 }
 
-Result<FloorPlan> RasterFloorPlan(MapSourceKind kind, std::string source_path, OccupancyGrid grid,
-                                  const Image& shown, std::string_view where) {
-  RN_RETURN_IF_ERROR(CheckUsableGrid(grid, where));
+namespace {
+
+FloorPlan PlanOf(MapSourceKind kind, std::string source_path, OccupancyGrid grid,
+                 EncodedImage shown_png) {
   FloorPlan plan;
   plan.source_kind = kind;
   plan.source_path = std::move(source_path);
   plan.grid = std::move(grid);
   plan.plan_pixel_to_world = plan.grid.frame.ImageToWorldTransform();
+  plan.plan_png = std::move(shown_png);
+  return plan;
+}
+
+}  // namespace
+
+Result<FloorPlan> RasterFloorPlan(MapSourceKind kind, std::string source_path, OccupancyGrid grid,
+                                  const Image& shown, std::string_view where) {
+  RN_RETURN_IF_ERROR(CheckUsableGrid(grid, where));
   Result<EncodedImage> png = EncodePng(shown);
   if (!png) return WithContext(std::move(png).error(), where);
-  plan.plan_png = std::move(*png);
-  return plan;
+  return PlanOf(kind, std::move(source_path), std::move(grid), std::move(*png));
+}
+
+Result<FloorPlan> RasterFloorPlan(MapSourceKind kind, std::string source_path, OccupancyGrid grid,
+                                  Result<EncodedImage> shown_png, std::string_view where) {
+  RN_RETURN_IF_ERROR(CheckUsableGrid(grid, where));
+  if (!shown_png) return WithContext(std::move(shown_png).error(), where);
+  return PlanOf(kind, std::move(source_path), std::move(grid), std::move(*shown_png));
 }
 
 }  // namespace reasonnavi::preprocess::internal

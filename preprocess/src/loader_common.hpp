@@ -54,4 +54,9 @@ Image ToRgb(const Image& image);
 Result<FloorPlan> RasterFloorPlan(MapSourceKind kind, std::string source_path, OccupancyGrid grid,
                                   const Image& shown, std::string_view where);
 
+// RasterFloorPlan with `shown` already encoded, or the error of encoding it (a loader may encode
+// it while it decodes the grid).
+Result<FloorPlan> RasterFloorPlan(MapSourceKind kind, std::string source_path, OccupancyGrid grid,
+                                  Result<EncodedImage> shown_png, std::string_view where);
+
 }  // namespace reasonnavi::preprocess::internal

@@ -14,11 +14,16 @@
 // thresholds, and v > 100 (negative as int8) is unknown. Unknown is never free.
 #include <yaml-cpp/yaml.h>
 
+#include <array>
 #include <cmath>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 #include <set>
 #include <string>
 #include <vector>
 
+#include "background.hpp"
+#include "image_io_convert.hpp"
 #include "loader_common.hpp"
 #include "reasonnavi/preprocess/image_io.hpp"
 #include "reasonnavi/preprocess/map_loading.hpp"
@@ -228,47 +233,64 @@ struct RosCells {
   std::int64_t graded = 0;       // Cells between the thresholds read as unknown.
 };
 
-// The three cell states from the pixels, as map_server computes them (see the file comment).
-RosCells DecodeRosCells(const Image& image, const RosYaml& spec) {
-  const std::size_t n =
-      static_cast<std::size_t>(image.width) * static_cast<std::size_t>(image.height);
-  const auto channels = static_cast<std::size_t>(image.channels);
+// The state of one pixel (`channels` values at `p`), as map_server computes it (see the file
+// comment); `graded` is set when it lies between the thresholds and is read as unknown.
+CellState DecodeRosPixel(const std::uint8_t* p, std::size_t channels, const RosYaml& spec,
+                         bool& graded) {
   const bool has_alpha = channels == 4;
   // ROS 1: trinary averages every channel (alpha too); other modes skip alpha if present.
   const std::size_t avg_channels =
       (spec.mode == RosMode::kTrinary || !has_alpha) ? channels : channels - 1;
+  double sum = 0.0;
+  for (std::size_t k = 0; k < avg_channels; ++k) sum += p[k];
+  double avg = sum / static_cast<double>(avg_channels);
+  const int alpha = has_alpha ? p[channels - 1] : 255;
+  if (spec.negate) avg = 255.0 - avg;
+  graded = false;
+  if (spec.mode == RosMode::kRaw) {
+    const auto v = static_cast<int>(avg);  // ROS 1 assigns the double to an int8 cell.
+    if (v > 100) return CellState::kUnknown;
+    const double prob = v / 100.0;
+    if (prob > spec.occupied_thresh) return CellState::kOccupied;
+    if (prob < spec.free_thresh) return CellState::kFree;
+    graded = true;
+    return CellState::kUnknown;
+  }
+  const double occ = (255.0 - avg) / 255.0;
+  if (occ > spec.occupied_thresh) return CellState::kOccupied;
+  if (occ < spec.free_thresh) return CellState::kFree;
+  // map_server: 1 + 98 * ratio in scale mode; neither free nor a wall here.
+  graded = spec.mode == RosMode::kScale && alpha != 0;
+  return CellState::kUnknown;
+}
+
+// The three cell states from the pixels. A grey image is decoded through a table of its 256
+// values (DecodeRosPixel of each), the others pixel by pixel.
+RosCells DecodeRosCells(const Image& image, const RosYaml& spec) {
+  const std::size_t n =
+      static_cast<std::size_t>(image.width) * static_cast<std::size_t>(image.height);
+  const auto channels = static_cast<std::size_t>(image.channels);
   RosCells out;
   out.cells.assign(n, CellState::kUnknown);
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::uint8_t* p = image.pixels.data() + i * channels;
-    double sum = 0.0;
-    for (std::size_t k = 0; k < avg_channels; ++k) sum += p[k];
-    double avg = sum / static_cast<double>(avg_channels);
-    const int alpha = has_alpha ? p[channels - 1] : 255;
-    if (spec.negate) avg = 255.0 - avg;
-    CellState state = CellState::kUnknown;
-    if (spec.mode == RosMode::kRaw) {
-      const auto v = static_cast<int>(avg);  // ROS 1 assigns the double to an int8 cell.
-      if (v <= 100) {
-        const double prob = v / 100.0;
-        if (prob > spec.occupied_thresh)
-          state = CellState::kOccupied;
-        else if (prob < spec.free_thresh)
-          state = CellState::kFree;
-        else
-          ++out.graded;
-      }
-    } else {
-      const double occ = (255.0 - avg) / 255.0;
-      if (occ > spec.occupied_thresh) {
-        state = CellState::kOccupied;
-      } else if (occ < spec.free_thresh) {
-        state = CellState::kFree;
-      } else if (spec.mode == RosMode::kScale && alpha != 0) {
-        ++out.graded;  // map_server: 1 + 98 * ratio; neither free nor a wall here.
-      }
+  bool graded = false;
+  if (channels == 1) {
+    std::array<CellState, 256> state{};
+    std::array<std::uint8_t, 256> is_graded{};
+    for (int v = 0; v < 256; ++v) {
+      const auto value = static_cast<std::uint8_t>(v);
+      state[value] = DecodeRosPixel(&value, 1, spec, graded);
+      is_graded[value] = graded ? 1 : 0;
     }
-    out.cells[i] = state;
+    const std::uint8_t* p = image.pixels.data();
+    for (std::size_t i = 0; i < n; ++i) {
+      out.cells[i] = state[p[i]];
+      out.graded += is_graded[p[i]];
+    }
+    return out;
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    out.cells[i] = DecodeRosPixel(image.pixels.data() + i * channels, channels, spec, graded);
+    out.graded += graded ? 1 : 0;
   }
   return out;
 }
@@ -280,6 +302,23 @@ Image ShownRosImage(const Image& image, bool negate) {
     for (auto& v : shown.pixels) v = static_cast<std::uint8_t>(255 - v);
   }
   return shown;
+}
+
+// ShownRosImage(image, negate) as PNG. A grey image goes straight to the grey-replicated BGR
+// that EncodePng would make of it (the same bytes), without the RGB copy.
+Result<EncodedImage> EncodeShownRosImage(const Image& image, bool negate) {
+  if (image.channels != 1) return EncodePng(ShownRosImage(image, negate));
+  try {
+    const cv::Mat grey(image.height, image.width, CV_8UC1,
+                       const_cast<std::uint8_t*>(image.pixels.data()));
+    cv::Mat bgr;
+    cv::cvtColor(negate ? cv::Mat(255 - grey) : grey, bgr, cv::COLOR_GRAY2BGR);
+    return internal::EncodePngMat(bgr);
+  } catch (const cv::Exception& e) {
+    return MakeError(ErrorCode::kInternal, "encoding PNG: ", e.what());
+  } catch (const std::bad_alloc&) {
+    return MakeError(ErrorCode::kResourceExhausted, "out of memory encoding a PNG");
+  }
 }
 
 std::string DescribeRosMap(const std::filesystem::path& yaml, const RosYaml& spec,
@@ -310,16 +349,19 @@ Result<FloorPlan> LoadRosMap(const std::filesystem::path& yaml, std::int64_t max
     return WithContext(std::move(decoded).error(), yaml.string() + ": field 'image'");
   }
   const Image& image = *decoded;
+  // The shown image's PNG does not depend on the cells: it is encoded on another thread (or
+  // here if there is none) while they are decoded.
+  internal::Background<Result<EncodedImage>> png(
+      [&image, negate = spec.negate] { return EncodeShownRosImage(image, negate); });
   RosCells cells = DecodeRosCells(image, spec);
   OccupancyGrid grid{.frame = GridFrame{.rows = image.height,
                                         .cols = image.width,
                                         .resolution_m = spec.resolution,
                                         .origin = spec.origin},
                      .cells = std::move(cells.cells)};
-  RN_ASSIGN_OR_RETURN(
-      FloorPlan plan,
-      internal::RasterFloorPlan(MapSourceKind::kRosYaml, yaml.string(), std::move(grid),
-                                ShownRosImage(image, spec.negate), "ROS map " + yaml.string()));
+  RN_ASSIGN_OR_RETURN(FloorPlan plan, internal::RasterFloorPlan(
+                                          MapSourceKind::kRosYaml, yaml.string(), std::move(grid),
+                                          png.Get(), "ROS map " + yaml.string()));
   plan.notes = DescribeRosMap(yaml, spec, image, plan.grid, cells.graded);
   return plan;
 }
