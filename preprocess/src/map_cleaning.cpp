@@ -7,6 +7,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <future>
 #include <numbers>
 #include <opencv2/core.hpp>
@@ -15,6 +16,7 @@
 #include <utility>
 #include <vector>
 
+#include "background.hpp"
 #include "obstacle_pieces.hpp"
 
 namespace reasonnavi::preprocess {
@@ -124,21 +126,41 @@ cv::Mat CompleteAlong(const cv::Mat& walls, double angle_deg, int dot_gap, int m
 // ---------------------------------------------------------------------------------------------
 // Step 1: free space a robot-sized disk reaches.
 
+// True when one of the 8 neighbours of (r, c) is set in `mask` (cells beyond the border unset).
+bool NeighbourSet(const cv::Mat& mask, int r, int c) {
+  for (int rr = std::max(0, r - 1); rr <= std::min(mask.rows - 1, r + 1); ++rr) {
+    const auto* m = mask.ptr<std::uint8_t>(rr);
+    for (int cc = std::max(0, c - 1); cc <= std::min(mask.cols - 1, c + 1); ++cc) {
+      if (m[cc] != 0) return true;
+    }
+  }
+  return false;
+}
+
 // The cells of `passable` (not already in `seeds`) reached from `seeds` in 8-connected steps
-// through passable cells, at most `max_steps` rings out (a negative value: no limit).
+// through passable cells, at most `max_steps` rings out (a negative value: no limit). The first
+// ring (passable cells next to a seed) is found by one pass over the passable non-seed cells,
+// not by a step from every seed: seeds are most of the free space, rings a thin rim.
 cv::Mat GrowInto(const cv::Mat& seeds, const cv::Mat& passable, int max_steps) {
   cv::Mat grown(seeds.size(), CV_8U, cv::Scalar(0));
+  if (max_steps == 0) return grown;
   const int rows = seeds.rows;
   const int cols = seeds.cols;
   const auto* s = seeds.ptr<std::uint8_t>(0);
   const auto* p = passable.ptr<std::uint8_t>(0);
   auto* g = grown.ptr<std::uint8_t>(0);
   std::vector<int> frontier;
-  for (int i = 0; i < rows * cols; ++i) {
-    if (s[i] != 0) frontier.push_back(i);
+  for (int r = 0; r < rows; ++r) {
+    for (int c = 0; c < cols; ++c) {
+      const int i = r * cols + c;
+      if (p[i] != 0 && s[i] == 0 && NeighbourSet(seeds, r, c)) {
+        g[i] = kOn;
+        frontier.push_back(i);
+      }
+    }
   }
   std::vector<int> next;
-  for (int step = 0; !frontier.empty() && (max_steps < 0 || step < max_steps); ++step) {
+  for (int step = 1; !frontier.empty() && (max_steps < 0 || step < max_steps); ++step) {
     next.clear();
     for (const int i : frontier) {
       const int r = i / cols;
@@ -273,17 +295,34 @@ struct WallCleaning {
   int clutter_count = 0;               // Number of clutter pieces.
 };
 
+// `base` OR make(angle) over `directions_deg`. With two or more directions every second one is
+// made on another thread: OR does not depend on the order, so the cells are the same.
+cv::Mat OrOverDirections(cv::Mat base, const std::vector<double>& directions_deg,
+                         const std::function<cv::Mat(double)>& make) {
+  const std::size_t n = directions_deg.size();
+  if (n < 2) {
+    for (const double angle : directions_deg) cv::bitwise_or(base, make(angle), base);
+    return base;
+  }
+  internal::Background<cv::Mat> odd([&] {
+    cv::Mat made(base.size(), CV_8U, cv::Scalar(0));
+    for (std::size_t k = 1; k < n; k += 2) cv::bitwise_or(made, make(directions_deg[k]), made);
+    return made;
+  });
+  for (std::size_t k = 0; k < n; k += 2) cv::bitwise_or(base, make(directions_deg[k]), base);
+  cv::bitwise_or(base, odd.Get(), base);
+  return base;
+}
+
 // The obstacles with dots along each direction joined (closing by a line kernel), so a dotted
 // wall is one long piece, not a row of specks, when clutter is judged.
 cv::Mat JoinDots(const cv::Mat& walls, const std::vector<double>& directions_deg, int dot_gap) {
-  cv::Mat joined = walls.clone();
-  for (const double angle : directions_deg) {
+  return OrOverDirections(walls.clone(), directions_deg, [&](double angle) {
     cv::Mat closed;
     cv::morphologyEx(walls, closed, cv::MORPH_CLOSE, LineKernel(dot_gap + 2, angle),
                      cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(0));
-    cv::bitwise_or(joined, closed, joined);
-  }
-  return joined;
+    return closed;
+  });
 }
 
 // Directions from the raw obstacles, then clutter removal and wall completion along them.
@@ -305,10 +344,9 @@ WallCleaning CleanWalls(const cv::Mat& input_walls, const MapCleaningConfig& con
   cv::bitwise_and(pieces.mask, walls, out.clutter);
   walls.setTo(0, out.clutter);
 
-  out.added = cv::Mat(walls.size(), CV_8U, cv::Scalar(0));
-  for (const double angle : out.directions_deg) {
-    cv::bitwise_or(out.added, CompleteAlong(walls, angle, dot_gap, min_run, max_gap), out.added);
-  }
+  out.added = OrOverDirections(
+      cv::Mat(walls.size(), CV_8U, cv::Scalar(0)), out.directions_deg,
+      [&](double angle) { return CompleteAlong(walls, angle, dot_gap, min_run, max_gap); });
   cv::bitwise_or(walls, out.added, out.walls);
   return out;
 }
@@ -318,8 +356,10 @@ WallCleaning CleanWalls(const cv::Mat& input_walls, const MapCleaningConfig& con
 // robot-sized disk (opening by `radius`) covers at least `min_cells` of them. Thin rays beyond a
 // completed outer wall are no such piece; a room behind its only doorway is.
 cv::Mat CutOffPieces(const cv::Mat& free, const cv::Mat& added, int radius, double min_cells) {
+  // The components of `free` do not depend on `added`: labelled on another thread meanwhile.
   cv::Mat before;
-  const int n_before = cv::connectedComponents(free, before, 4, CV_32S);
+  internal::Background<int> before_labels(
+      [&] { return cv::connectedComponents(free, before, 4, CV_32S); });
   cv::Mat after_free;
   cv::bitwise_and(free, ~added, after_free);
   cv::Mat after;
@@ -327,6 +367,7 @@ cv::Mat CutOffPieces(const cv::Mat& free, const cv::Mat& added, int radius, doub
   cv::Mat opened;
   cv::morphologyEx(after_free, opened, cv::MORPH_OPEN, Disk(radius), cv::Point(-1, -1), 1,
                    cv::BORDER_CONSTANT, cv::Scalar(0));
+  const int n_before = before_labels.Get();
   std::vector<int> parent(static_cast<std::size_t>(n), 0);
   std::vector<std::int64_t> area(static_cast<std::size_t>(n), 0);
   std::vector<std::int64_t> reach(static_cast<std::size_t>(n), 0);
