@@ -26,6 +26,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -35,6 +36,7 @@ namespace reasonnavi::preprocess {
 namespace {
 
 using Index = std::int32_t;
+static_assert(std::is_same_v<std::vector<Index>, decltype(LabelImage::data)>);
 
 // ---------------------------------------------------------------------------------------------
 // Small helpers on row-major label buffers.
@@ -965,9 +967,10 @@ Result<RoomSegmentation> SegmentRooms(const OccupancyGrid& grid,
         MergeSmallRegions(std::move(labels), grid.cells, frame.rows, frame.cols, min_room_cells);
     RoomSegmentation out;
     out.room_count = Renumber(labels);
-    out.labels = LabelImage(frame.rows, frame.cols, 0);
-    out.labels.data.assign(labels.begin(), labels.end());
     out.doors = FindDoors(labels, frame, config.max_door_width_m / res);
+    out.labels.rows = frame.rows;
+    out.labels.cols = frame.cols;
+    out.labels.data = std::move(labels);  // Index is the label image's type: no copy.
     return out;
   } catch (const cv::Exception& e) {
     return MakeError(ErrorCode::kInternal, "SegmentRooms: OpenCV: ", e.what());
@@ -1011,9 +1014,10 @@ Result<RoomSegmentation> AbsorbRooms(const RoomSegmentation& segmentation,
   }
   RoomSegmentation out;
   out.room_count = Renumber(labels);
-  out.labels = LabelImage(frame.rows, frame.cols, 0);
-  out.labels.data.assign(labels.begin(), labels.end());
   out.doors = FindDoors(labels, frame, config.max_door_width_m / frame.resolution_m);
+  out.labels.rows = frame.rows;
+  out.labels.cols = frame.cols;
+  out.labels.data = std::move(labels);  // Index is the label image's type: no copy.
   return out;
 }
 
