@@ -58,16 +58,18 @@ void Advance(Progress* progress, const char* next_stage) {
 // Labels of the cleaned grid's segmentation, restricted to cells free in the input grid: cells
 // free only after cleaning (clutter) get none, and input-free cells under an added wall line or
 // left out as thin free space inside the building take the room of the labelled cell they
-// are reached from first (8-connected flood through such cells).
+// are reached from first (8-connected flood through such cells, ring by ring; a ring's cells in
+// the order of the cells they were reached from, each reached cell's 3x3 scan in row-major
+// order). The first ring is found by one pass over the fillable cells: each takes the label of
+// its lowest-index labelled neighbour, and sorting by (that neighbour, cell) gives the order a
+// flood from every labelled cell would push them in.
 LabelImage LabelsOnInputFree(const LabelImage& labels, const OccupancyGrid& input,
                              const MapCleaning& cleaning) {
   LabelImage out = labels;
   const int rows = input.frame.rows;
   const int cols = input.frame.cols;
-  std::vector<std::int32_t> frontier;
   for (std::size_t i = 0; i < out.data.size(); ++i) {
     if (input.cells[i] != CellState::kFree) out.data[i] = 0;
-    if (out.data[i] != 0) frontier.push_back(static_cast<std::int32_t>(i));
   }
   auto fillable = [&](std::int32_t j) {
     const auto k = static_cast<std::size_t>(j);
@@ -75,20 +77,42 @@ LabelImage LabelsOnInputFree(const LabelImage& labels, const OccupancyGrid& inpu
     return out.data[k] == 0 && input.cells[k] == CellState::kFree &&
            (change == CleaningChange::kWallAdded || change == CleaningChange::kThinFree);
   };
+  // Visits the 8-neighbourhood of cell i (itself included) in row-major order.
+  auto around = [rows, cols](std::int32_t i, auto&& visit) {
+    const int r = i / cols;
+    const int c = i % cols;
+    for (int rr = std::max(0, r - 1); rr <= std::min(rows - 1, r + 1); ++rr) {
+      for (int cc = std::max(0, c - 1); cc <= std::min(cols - 1, c + 1); ++cc) {
+        if (visit(rr * cols + cc)) return;
+      }
+    }
+  };
+  std::vector<std::pair<std::int32_t, std::int32_t>> first_ring;  // (reached from, cell).
+  for (std::int32_t j = 0; j < static_cast<std::int32_t>(out.data.size()); ++j) {
+    if (!fillable(j)) continue;
+    around(j, [&](std::int32_t i) {
+      if (out.data[static_cast<std::size_t>(i)] == 0) return false;
+      first_ring.emplace_back(i, j);
+      return true;
+    });
+  }
+  std::sort(first_ring.begin(), first_ring.end());
+  std::vector<std::int32_t> frontier;
+  frontier.reserve(first_ring.size());
+  for (const auto& [from, j] : first_ring) {
+    out.data[static_cast<std::size_t>(j)] = out.data[static_cast<std::size_t>(from)];
+    frontier.push_back(j);
+  }
   std::vector<std::int32_t> next;
   while (!frontier.empty()) {
     next.clear();
     for (const std::int32_t i : frontier) {
-      const int r = i / cols;
-      const int c = i % cols;
-      for (int rr = std::max(0, r - 1); rr <= std::min(rows - 1, r + 1); ++rr) {
-        for (int cc = std::max(0, c - 1); cc <= std::min(cols - 1, c + 1); ++cc) {
-          const std::int32_t j = rr * cols + cc;
-          if (!fillable(j)) continue;
-          out.data[static_cast<std::size_t>(j)] = out.data[static_cast<std::size_t>(i)];
-          next.push_back(j);
-        }
-      }
+      around(i, [&](std::int32_t j) {
+        if (!fillable(j)) return false;
+        out.data[static_cast<std::size_t>(j)] = out.data[static_cast<std::size_t>(i)];
+        next.push_back(j);
+        return false;
+      });
     }
     std::swap(frontier, next);
   }
