@@ -37,11 +37,10 @@ cv::Mat Disk(int radius) {
 }
 
 cv::Mat StateMask(const OccupancyGrid& grid, CellState state) {
-  cv::Mat mask(grid.frame.rows, grid.frame.cols, CV_8U, cv::Scalar(0));
-  auto* m = mask.ptr<std::uint8_t>(0);
-  for (std::size_t i = 0; i < grid.cells.size(); ++i) {
-    if (grid.cells[i] == state) m[i] = kOn;
-  }
+  const cv::Mat cells(grid.frame.rows, grid.frame.cols, CV_8U,
+                      const_cast<CellState*>(grid.cells.data()));
+  cv::Mat mask;  // kOn where equal, 0 elsewhere.
+  cv::compare(cells, static_cast<double>(state), mask, cv::CMP_EQ);
   return mask;
 }
 
