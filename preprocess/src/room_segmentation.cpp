@@ -70,16 +70,10 @@ cv::Mat Disk(int radius) {
 
 // Free cells of the grid as a CV_8U mask (255 free, 0 otherwise).
 cv::Mat FreeMask(const OccupancyGrid& grid) {
-  cv::Mat free(grid.frame.rows, grid.frame.cols, CV_8U, cv::Scalar(0));
-  for (int r = 0; r < grid.frame.rows; ++r) {
-    auto* row = free.ptr<std::uint8_t>(r);
-    for (int c = 0; c < grid.frame.cols; ++c) {
-      if (grid.cells[static_cast<std::size_t>(r) * static_cast<std::size_t>(grid.frame.cols) +
-                     static_cast<std::size_t>(c)] == CellState::kFree) {
-        row[c] = 255;
-      }
-    }
-  }
+  const cv::Mat cells(grid.frame.rows, grid.frame.cols, CV_8U,
+                      const_cast<CellState*>(grid.cells.data()));
+  cv::Mat free;
+  cv::compare(cells, static_cast<double>(CellState::kFree), free, cv::CMP_EQ);
   return free;
 }
 
