@@ -63,9 +63,9 @@ void Advance(Progress* progress, const char* next_stage) {
 // order). The first ring is found by one pass over the fillable cells: each takes the label of
 // its lowest-index labelled neighbour, and sorting by (that neighbour, cell) gives the order a
 // flood from every labelled cell would push them in.
-LabelImage LabelsOnInputFree(const LabelImage& labels, const OccupancyGrid& input,
+LabelImage LabelsOnInputFree(LabelImage labels, const OccupancyGrid& input,
                              const MapCleaning& cleaning) {
-  LabelImage out = labels;
+  LabelImage out = std::move(labels);
   const int rows = input.frame.rows;
   const int cols = input.frame.cols;
   for (std::size_t i = 0; i < out.data.size(); ++i) {
@@ -74,8 +74,8 @@ LabelImage LabelsOnInputFree(const LabelImage& labels, const OccupancyGrid& inpu
   auto fillable = [&](std::int32_t j) {
     const auto k = static_cast<std::size_t>(j);
     const auto change = static_cast<CleaningChange>(cleaning.changes.data[k]);
-    return out.data[k] == 0 && input.cells[k] == CellState::kFree &&
-           (change == CleaningChange::kWallAdded || change == CleaningChange::kThinFree);
+    return (change == CleaningChange::kWallAdded || change == CleaningChange::kThinFree) &&
+           input.cells[k] == CellState::kFree && out.data[k] == 0;
   };
   // Visits the 8-neighbourhood of cell i (itself included) in row-major order.
   auto around = [rows, cols](std::int32_t i, auto&& visit) {
@@ -327,7 +327,7 @@ Result<SiteMap> PreprocessCleaned(FloorPlan plan, const MapCleaning& cleaning,
   NodeSampling sampling(plan.grid, cleaning, config.nodes, config.graph.threads);
   auto segmentation = SegmentRooms(cleaning.grid, config.segmentation);
   if (!segmentation.has_value()) return WithContext(segmentation.error(), "segmentation");
-  segmentation->labels = LabelsOnInputFree(segmentation->labels, plan.grid, cleaning);
+  segmentation->labels = LabelsOnInputFree(std::move(segmentation->labels), plan.grid, cleaning);
   Advance(progress, "nodes");
 
   auto nodes = NodesInEveryRoom(*segmentation, sampling, plan.grid.frame, config);
