@@ -24,16 +24,17 @@ namespace {
 // then costs one page fault instead of 512. Nothing is touched here, so nothing becomes
 // resident.
 void ReserveHugePageHeap(std::size_t bytes, std::size_t piece) {
-  constexpr std::uintptr_t kHugePage = std::uintptr_t{2} << 20;
+  constexpr std::size_t kHugePage = std::size_t{2} << 20;
   std::array<void*, 64> pieces{};
   const std::size_t count = std::min(pieces.size(), bytes / piece);
   for (std::size_t i = 0; i < count; ++i) {
     pieces[i] = std::malloc(piece);
     if (pieces[i] == nullptr) break;
-    const auto at = reinterpret_cast<std::uintptr_t>(pieces[i]);
-    const std::uintptr_t begin = (at + kHugePage - 1) & ~(kHugePage - 1);
-    const std::uintptr_t end = (at + piece) & ~(kHugePage - 1);
-    if (end > begin) madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
+    auto* at = static_cast<char*>(pieces[i]);
+    const std::size_t skip =
+        (kHugePage - reinterpret_cast<std::uintptr_t>(at) % kHugePage) % kHugePage;
+    const std::size_t length = piece > skip ? (piece - skip) / kHugePage * kHugePage : 0;
+    if (length > 0) madvise(at + skip, length, MADV_HUGEPAGE);
   }
   for (void* p : pieces) std::free(p);
 }
