@@ -1,5 +1,6 @@
 reasonnavi_add_test(core
   SOURCES
+    allocator_test.cpp
     geometry_test.cpp
     goal_kind_test.cpp
     grid_test.cpp
