@@ -661,13 +661,37 @@ bool SideOpening(const RegionShape& s, const RegionShape& other, const Meeting& 
   return along < kEndFraction || across > along;
 }
 
-// Merges two corridor-like regions kept apart at a neck at least `min_ratio` times the typical
-// width of the wider of the two, unless it is a narrow opening in the long side of either
-// (SideOpening): a corridor narrowed by furniture or turning a corner, or a room split by
-// clutter, not an office off a corridor. A neck's width is twice its saddle
-// clearance. Rooms are left alone: their ridge (the diagonals of a square) says little of their
-// width, and an office opening off a corridor's side stays an office however wide its door.
-// Labels stay in 1..max.
+// True when a neck of clearance t [cells] between regions a and b is too wide to be a door
+// between them:
+//  - corridor rule: both are corridor-like (area / peak clearance^2 at least
+//    kCorridorElongation: a square room gives 4, a corridor of length L and width w 4 L / w) and
+//    the neck (twice t) is at least `min_ratio` times the typical width of the wider one: a
+//    corridor narrowed by furniture or turning a corner. Rooms are left out: their ridge (the
+//    diagonals of a square) says little of their width.
+//  - alcove rule: the peak clearance of either is below kMinDoorPeakRatio times t, so the neck
+//    is nearly as wide as that part's inscribed diameter: an alcove, or the two parts of a room
+//    that clutter pinches, not a room behind a door. A door is clearly narrower than the rooms
+//    on both sides (a 0.9 m door and a 2.4 m square room give 2.7). The flood keeps basins apart
+//    down to a ratio of min_peak_ratio (1.3 by default), which lets seeds compete at necks that
+//    are not doors; this rule settles them once the regions are whole.
+bool WideOpening(const RegionShape& a, const RegionShape& b, double t, double min_ratio) {
+  constexpr double kCorridorElongation = 7.0;
+  constexpr double kMinDoorPeakRatio = 1.7;
+  auto corridor_like = [](const RegionShape& s) {
+    const double p = s.peak;
+    return p > 0.0 && static_cast<double>(s.area) >= kCorridorElongation * p * p;
+  };
+  const double wider = std::max(a.width, b.width);
+  const bool corridor =
+      corridor_like(a) && corridor_like(b) && wider > 0.0 && 2.0 * t >= min_ratio * wider;
+  const bool alcove = std::min(a.peak, b.peak) < kMinDoorPeakRatio * t;
+  return corridor || alcove;
+}
+
+// Merges two regions kept apart at a neck too wide to be a door between them (WideOpening),
+// unless it is an opening in the long side of either (SideOpening): an office off a corridor
+// stays an office however wide its door. A neck's width is twice its saddle clearance.
+// min_ratio <= 0 disables the merge. Labels stay in 1..max.
 void MergeWideOpenings(std::vector<Index>& labels, const cv::Mat& dist,
                        const std::map<std::pair<Index, Index>, float>& necks, double min_ratio) {
   Index max_label = 0;
@@ -681,20 +705,11 @@ void MergeWideOpenings(std::vector<Index>& labels, const cv::Mat& dist,
     while (parent[static_cast<std::size_t>(a)] != a) a = parent[static_cast<std::size_t>(a)];
     return a;
   };
-  // Corridor-like: area / peak clearance^2 at least kCorridorElongation (a square room gives 4,
-  // a corridor of length L and width w gives 4 L / w).
-  constexpr double kCorridorElongation = 7.0;
-  auto corridor_like = [&](const RegionShape& s) {
-    const double p = s.peak;
-    return p > 0.0 && static_cast<double>(s.area) >= kCorridorElongation * p * p;
-  };
   for (const auto& [pair, t] : necks) {
     const RegionShape& a = shapes[static_cast<std::size_t>(pair.first)];
     const RegionShape& b = shapes[static_cast<std::size_t>(pair.second)];
     const Meeting& meeting = meetings.at(pair);
-    if (!corridor_like(a) || !corridor_like(b) || meeting.edges == 0) continue;
-    const double wider = std::max(a.width, b.width);
-    if (wider <= 0.0 || 2.0 * t < min_ratio * wider) continue;
+    if (meeting.edges == 0 || !WideOpening(a, b, t, min_ratio)) continue;
     if (SideOpening(a, b, meeting) || SideOpening(b, a, meeting)) continue;
     const Index ra = root(pair.first);
     const Index rb = root(pair.second);

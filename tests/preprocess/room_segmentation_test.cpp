@@ -139,6 +139,35 @@ TEST(SegmentRooms, OfficeOffACorridorSideIsNotMergedIntoIt) {
   EXPECT_EQ(merged->room_count, 1) << "an opening at a corridor's end continues it";
 }
 
+// A 6 m x 5 m room with a 2.4 m square alcove behind a 1.5 m wide neck in a 0.1 m wall: the
+// alcove's peak clearance (1.2 m) is only 1.6 times the neck's (0.75 m), so the neck is no door
+// (the alcove rule asks for 1.7) and the alcove is part of the room, as the parts of a room that
+// clutter pinches are. Without the wide-opening merge the flood splits them. Behind a 0.9 m
+// door the same alcove is a room of its own (peak ratio 2.7).
+OccupancyGrid RoomWithAlcove(int neck_cells) {
+  Canvas canvas(110, 180);
+  canvas.Free(2, 2, 100, 120);   // The room, cols 2..121.
+  canvas.Free(30, 124, 48, 48);  // The alcove, cols 124..171 (a 2-cell wall between).
+  canvas.Free(54 - neck_cells / 2, 122, neck_cells, 2);
+  return canvas.Grid();
+}
+
+TEST(SegmentRooms, AlcoveBehindANeckNearlyAsWideAsItIsPartOfTheRoom) {
+  auto merged = SegmentRooms(RoomWithAlcove(30));
+  ASSERT_TRUE(merged) << ToString(merged.error());
+  EXPECT_EQ(merged->room_count, 1);
+  EXPECT_EQ(LabelAt(*merged, 54, 60), LabelAt(*merged, 54, 150));
+  RoomSegmentationConfig no_merge;
+  no_merge.min_opening_ratio = 0.0;
+  auto split = SegmentRooms(RoomWithAlcove(30), no_merge);
+  ASSERT_TRUE(split) << ToString(split.error());
+  EXPECT_EQ(split->room_count, 2) << "without the merge the flood takes the wide neck for a door";
+  auto door = SegmentRooms(RoomWithAlcove(18));
+  ASSERT_TRUE(door) << ToString(door.error());
+  EXPECT_EQ(door->room_count, 2) << "a 0.9 m door still splits";
+  EXPECT_NE(LabelAt(*door, 54, 60), LabelAt(*door, 54, 150));
+}
+
 TEST(SegmentRooms, PaperMethodLabelsEveryFreeCell) {
   const OccupancyGrid grid = testmaps::TwoRooms();
   RoomSegmentationConfig config;

@@ -69,11 +69,12 @@ struct RoomSegmentationConfig {
   // ... and compact: area / half-thickness^2 at most this (a 1.75:1 rectangle gives 7); longer,
   // thinner pieces are free-standing walls and are kept.
   double max_furniture_elongation = 7.0;
-  // Two corridor-like rooms (area / peak clearance^2 >= 7, i.e. longer than 1.75:1) kept apart
-  // at a neck at least this many times the typical width of the wider one (twice its median
-  // ridge clearance) are one room: a corridor narrowed by furniture, not a door. Compact rooms
-  // are never merged this way, nor a room hanging off the long side of a corridor at least
-  // twice its length (an office door, however wide). 0 disables.
+  // Two regions kept apart at a neck too wide to be a door are one room: two corridor-like
+  // rooms (area / peak clearance^2 >= 7, i.e. longer than 1.75:1) at a neck at least this many
+  // times the typical width of the wider one (twice its median ridge clearance: a corridor
+  // narrowed by furniture), and any two where either's peak clearance is below 1.7 times the
+  // neck's (an alcove, or a room pinched by clutter). Never a room hanging off the long side of
+  // a corridor at least twice its length (an office door, however wide). 0 disables both.
   double min_opening_ratio = 0.5;
 };
 
