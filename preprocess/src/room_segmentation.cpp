@@ -674,9 +674,16 @@ bool SideOpening(const RegionShape& s, const RegionShape& other, const Meeting& 
 //    on both sides (a 0.9 m door and a 2.4 m square room give 2.7). The flood keeps basins apart
 //    down to a ratio of min_peak_ratio (1.3 by default), which lets seeds compete at necks that
 //    are not doors; this rule settles them once the regions are whole.
-bool WideOpening(const RegionShape& a, const RegionShape& b, double t, double min_ratio) {
+//  - front rule: the regions share more than kMinFrontRatio times the neck's width of boundary
+//    (`edges`, cell edges). A door's watershed line crosses the opening, so it is about as long
+//    as the door is wide (up to about 1.5 times on a diagonal; two doors between the same two
+//    rooms give about 2); two parts of one room pinched by clutter, or split by a row of
+//    furniture with gaps, meet along a front several times longer than their widest gap.
+bool WideOpening(const RegionShape& a, const RegionShape& b, double t, std::int64_t edges,
+                 double min_ratio) {
   constexpr double kCorridorElongation = 7.0;
   constexpr double kMinDoorPeakRatio = 1.7;
+  constexpr double kMinFrontRatio = 3.0;
   auto corridor_like = [](const RegionShape& s) {
     const double p = s.peak;
     return p > 0.0 && static_cast<double>(s.area) >= kCorridorElongation * p * p;
@@ -685,7 +692,8 @@ bool WideOpening(const RegionShape& a, const RegionShape& b, double t, double mi
   const bool corridor =
       corridor_like(a) && corridor_like(b) && wider > 0.0 && 2.0 * t >= min_ratio * wider;
   const bool alcove = std::min(a.peak, b.peak) < kMinDoorPeakRatio * t;
-  return corridor || alcove;
+  const bool front = static_cast<double>(edges) > kMinFrontRatio * 2.0 * std::max(t, 1.0);
+  return corridor || alcove || front;
 }
 
 // Merges two regions kept apart at a neck too wide to be a door between them (WideOpening),
@@ -709,7 +717,7 @@ void MergeWideOpenings(std::vector<Index>& labels, const cv::Mat& dist,
     const RegionShape& a = shapes[static_cast<std::size_t>(pair.first)];
     const RegionShape& b = shapes[static_cast<std::size_t>(pair.second)];
     const Meeting& meeting = meetings.at(pair);
-    if (meeting.edges == 0 || !WideOpening(a, b, t, min_ratio)) continue;
+    if (meeting.edges == 0 || !WideOpening(a, b, t, meeting.edges, min_ratio)) continue;
     if (SideOpening(a, b, meeting) || SideOpening(b, a, meeting)) continue;
     const Index ra = root(pair.first);
     const Index rb = root(pair.second);

@@ -168,6 +168,33 @@ TEST(SegmentRooms, AlcoveBehindANeckNearlyAsWideAsItIsPartOfTheRoom) {
   EXPECT_NE(LabelAt(*door, 54, 60), LabelAt(*door, 54, 150));
 }
 
+// An 8 m x 4 m room across which a row of cabinets (0.1 m thick pieces, too thin to be taken
+// for furniture) leaves gaps of 0.5 m: with four gaps the two halves meet along a front four
+// times the widest gap and are one room; through a single gap (a door) they are two rooms, and
+// without the wide-opening merge the four gaps split the room as well.
+OccupancyGrid RoomWithCabinetRow(int gaps) {
+  Canvas canvas(84, 164);
+  canvas.Free(2, 2, 80, 160);
+  canvas.Wall(2, 81, 80, 2);
+  for (int k = 0; k < gaps; ++k) canvas.Free(10 + 20 * k, 81, 10, 2);
+  return canvas.Grid();
+}
+
+TEST(SegmentRooms, RoomSplitByARowOfCabinetsWithGapsIsOneRoom) {
+  auto merged = SegmentRooms(RoomWithCabinetRow(4));
+  ASSERT_TRUE(merged) << ToString(merged.error());
+  EXPECT_EQ(merged->room_count, 1);
+  RoomSegmentationConfig no_merge;
+  no_merge.min_opening_ratio = 0.0;
+  auto split = SegmentRooms(RoomWithCabinetRow(4), no_merge);
+  ASSERT_TRUE(split) << ToString(split.error());
+  EXPECT_EQ(split->room_count, 2) << "without the merge the flood keeps the halves apart";
+  auto door = SegmentRooms(RoomWithCabinetRow(1));
+  ASSERT_TRUE(door) << ToString(door.error());
+  EXPECT_EQ(door->room_count, 2) << "a single 0.5 m gap is a door";
+  EXPECT_NE(LabelAt(*door, 40, 40), LabelAt(*door, 40, 120));
+}
+
 TEST(SegmentRooms, PaperMethodLabelsEveryFreeCell) {
   const OccupancyGrid grid = testmaps::TwoRooms();
   RoomSegmentationConfig config;
