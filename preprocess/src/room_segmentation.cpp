@@ -668,12 +668,13 @@ bool SideOpening(const RegionShape& s, const RegionShape& other, const Meeting& 
 //    the neck (twice t) is at least `min_ratio` times the typical width of the wider one: a
 //    corridor narrowed by furniture or turning a corner. Rooms are left out: their ridge (the
 //    diagonals of a square) says little of their width.
-//  - alcove rule: the peak clearance of either is below kMinDoorPeakRatio times t, so the neck
-//    is nearly as wide as that part's inscribed diameter: an alcove, or the two parts of a room
-//    that clutter pinches, not a room behind a door. A door is clearly narrower than the rooms
-//    on both sides (a 0.9 m door and a 2.4 m square room give 2.7). The flood keeps basins apart
-//    down to a ratio of min_peak_ratio (1.3 by default), which lets seeds compete at necks that
-//    are not doors; this rule settles them once the regions are whole.
+//  - alcove rule: the part with the lower peak clearance is compact (not corridor-like) and its
+//    peak is below kMinDoorPeakRatio times t, so the neck is nearly as wide as that part's
+//    inscribed diameter: an alcove, or the two parts of a room that clutter pinches, not a room
+//    behind a door. (A hallway barely wider than its doors is elongated and keeps them.) A door is
+//    clearly narrower than the rooms on both sides (a 0.9 m door and a 2.4 m square room give 2.7).
+//    The flood keeps basins apart down to a ratio of min_peak_ratio (1.3 by default), which lets
+//    seeds compete at necks that are not doors; this rule settles them once the regions are whole.
 //  - front rule: the regions share more than kMinFrontRatio times the neck's width of boundary
 //    (`edges`, cell edges). A door's watershed line crosses the opening, so it is about as long
 //    as the door is wide (up to about 1.5 times on a diagonal; two doors between the same two
@@ -691,7 +692,8 @@ bool WideOpening(const RegionShape& a, const RegionShape& b, double t, std::int6
   const double wider = std::max(a.width, b.width);
   const bool corridor =
       corridor_like(a) && corridor_like(b) && wider > 0.0 && 2.0 * t >= min_ratio * wider;
-  const bool alcove = std::min(a.peak, b.peak) < kMinDoorPeakRatio * t;
+  const RegionShape& narrower = a.peak <= b.peak ? a : b;
+  const bool alcove = !corridor_like(narrower) && narrower.peak < kMinDoorPeakRatio * t;
   const bool front = static_cast<double>(edges) > kMinFrontRatio * 2.0 * std::max(t, 1.0);
   return corridor || alcove || front;
 }
