@@ -72,8 +72,9 @@ struct RoomSegmentationConfig {
   // Two regions kept apart at a neck too wide to be a door are one room: two corridor-like
   // rooms (area / peak clearance^2 >= 7, i.e. longer than 1.75:1) at a neck at least this many
   // times the typical width of the wider one (twice its median ridge clearance: a corridor
-  // narrowed by furniture), and any two where either's peak clearance is below 1.7 times the
-  // neck's (an alcove, or a room pinched by clutter), and any two that share more than 3 times
+  // narrowed by furniture), and any two where the one with the lower peak clearance is compact
+  // and peaks below 1.7 times the neck's clearance (an alcove, or a room pinched by clutter; a
+  // hallway barely wider than its doors keeps them), and any two that share more than 3 times
   // the neck's width of boundary (a row of furniture with gaps, not a door). Never a room
   // hanging off the long side of a corridor at least twice its length (an office door, however
   // wide). 0 disables these merges.
