@@ -2,7 +2,9 @@
 // instance masks, and what it costs the executor.
 //
 //   build/bench/reasonnavi_bench_segmenter [--houses K] [--episodes N] [--stride S] [--jobs J]
-//                                          [--json out.json]
+//                                          [--json out.json] [--iou-only]
+//                                          [--detector onnx:MODEL.onnx --classes FILE
+//                                           --detector-input PX --detector-score S]
 //
 // Scenes: K houses from sim::GenerateHouse (seeds 1..K, 5..8 rooms, as the executor eval bench).
 // Part 1, mask IoU: N ObjectNav episodes driven by the oracle-path reference agent with a
@@ -11,6 +13,11 @@
 // DepthModeSegmenter's mask from depth alone and from depth + the rendered colour view. Reported:
 // mean and median IoU, the share of detections over IoU 0.5, and the segmenter's time per
 // detection as a ratio to copying the box's depth (the in-process baseline).
+// With --detector onnx:MODEL.onnx, the same frames also go through that OnnxDetector (on the
+// rendered colour view) and the segmenter segments its boxes: each ONNX detection is matched to
+// the perfect detection of the same category with the highest box IoU (>= 0.5), and the IoU of
+// the masks is taken in frame pixels against that object's instance mask ("onnx_depth",
+// "onnx_depth_rgb"); unmatched detections and objects no ONNX box matched are counted.
 // Part 2, SR/SPL: the same N episodes with the reasonnavi agent (`oracle` reasoner), masks from
 // the simulator (gt) and from depth (depth), with a perfect detector and a noisy one (10% misses,
 // 0.02 false positives per frame, whose masks are whole boxes under gt).
@@ -19,12 +26,14 @@
 #include <chrono>
 #include <cstdio>
 #include <fstream>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
 #include "reasonnavi/deploy/agent_factory.hpp"
 #include "reasonnavi/executor/depth_segmenter.hpp"
+#include "reasonnavi/executor/onnx_detector.hpp"
 #include "reasonnavi/sim/evaluation.hpp"
 #include "reasonnavi/sim/reference_agents.hpp"
 #include "reasonnavi/sim/scene_generation.hpp"
@@ -40,6 +49,11 @@ struct Options {
   int stride = 3;
   int jobs = 2;
   std::string json_path;
+  bool iou_only = false;
+  std::string detector = "perfect";  // perfect, or onnx:MODEL.onnx
+  std::string classes;
+  int detector_input = 640;
+  double detector_score = 0.25;
 };
 
 sim::EvalConfig MakeEvalConfig(const Options& o, bool noisy) {
@@ -63,9 +77,39 @@ double Iou(const std::vector<std::uint8_t>& a, const std::vector<std::uint8_t>& 
   return uni == 0 ? 1.0 : static_cast<double>(inter) / static_cast<double>(uni);
 }
 
+// IoU in frame pixels of two box-local masks (Detection's convention).
+double FrameIou(const Detection& a, const std::vector<std::uint8_t>& mask_a, const Detection& b,
+                const std::vector<std::uint8_t>& mask_b) {
+  auto at = [](const Detection& d, const std::vector<std::uint8_t>& m, int u, int v) {
+    if (u < d.x0 || u >= d.x1 || v < d.y0 || v >= d.y1) return false;
+    const auto i = static_cast<std::size_t>(v - d.y0) * static_cast<std::size_t>(d.x1 - d.x0) +
+                   static_cast<std::size_t>(u - d.x0);
+    return i < m.size() && m[i] != 0;
+  };
+  std::size_t inter = 0, uni = 0;
+  for (int v = std::min(a.y0, b.y0); v < std::max(a.y1, b.y1); ++v) {
+    for (int u = std::min(a.x0, b.x0); u < std::max(a.x1, b.x1); ++u) {
+      const bool in_a = at(a, mask_a, u, v), in_b = at(b, mask_b, u, v);
+      inter += (in_a && in_b) ? 1 : 0;
+      uni += (in_a || in_b) ? 1 : 0;
+    }
+  }
+  return uni == 0 ? 1.0 : static_cast<double>(inter) / static_cast<double>(uni);
+}
+
+double BoxIou(const Detection& a, const Detection& b) {
+  const double iw = std::max(0, std::min(a.x1, b.x1) - std::max(a.x0, b.x0));
+  const double ih = std::max(0, std::min(a.y1, b.y1) - std::max(a.y0, b.y0));
+  const double area = static_cast<double>(a.x1 - a.x0) * (a.y1 - a.y0) +
+                      static_cast<double>(b.x1 - b.x0) * (b.y1 - b.y0);
+  return iw * ih / (area - iw * ih);
+}
+
 struct IouStats {
   std::vector<double> iou;
-  int failures = 0;  // Segment returned an error (counted as IoU 0).
+  int failures = 0;   // Segment returned an error (counted as IoU 0).
+  int unmatched = 0;  // ONNX detections that match no object (not in `iou`).
+  int missed = 0;     // Objects (perfect detections) no ONNX detection matched.
   double segment_s = 0.0;
   double baseline_s = 0.0;
   nlohmann::json Json() const {
@@ -83,6 +127,8 @@ struct IouStats {
             {"median_iou", v.empty() ? 0.0 : v[v.size() / 2]},
             {"share_over_0_5", over / n},
             {"failures", failures},
+            {"unmatched_detections", unmatched},
+            {"missed_objects", missed},
             {"time_ratio_to_box_copy", baseline_s > 0.0 ? segment_s / baseline_s : 0.0},
             {"us_per_detection", 1e6 * segment_s / n}};
   }
@@ -114,9 +160,41 @@ void Measure(executor::DepthModeSegmenter& seg, const Observation& obs, IouStats
   }
 }
 
+// The segmenter on `found` (an ONNX detector's boxes), each against the best-matching perfect
+// detection's instance mask.
+void MeasureOnnx(executor::DepthModeSegmenter& seg, const Observation& obs,
+                 const std::vector<Detection>& found, IouStats& stats) {
+  std::vector<bool> matched(obs.detections.size(), false);
+  for (const Detection& d : found) {
+    std::size_t best = obs.detections.size();
+    double best_iou = 0.5;
+    for (std::size_t j = 0; j < obs.detections.size(); ++j) {
+      const double iou = BoxIou(d, obs.detections[j]);
+      if (!matched[j] && obs.detections[j].category == d.category && iou >= best_iou) {
+        best = j;
+        best_iou = iou;
+      }
+    }
+    if (best == obs.detections.size()) {
+      ++stats.unmatched;
+      continue;
+    }
+    matched[best] = true;
+    const auto t0 = Clock::now();
+    Result<std::vector<std::uint8_t>> mask = seg.Segment(obs, d);
+    stats.segment_s += std::chrono::duration<double>(Clock::now() - t0).count();
+    if (!mask) ++stats.failures;
+    stats.iou.push_back(mask ? FrameIou(d, *mask, obs.detections[best], obs.detections[best].mask)
+                             : 0.0);
+  }
+  stats.missed += static_cast<int>(std::count(matched.begin(), matched.end(), false));
+}
+
 // Part 1: the oracle-path agent's frames, every `stride`-th, depth only and with colour.
-Result<nlohmann::json> MaskIou(const std::vector<sim::Scene>& scenes, const Options& o) {
-  IouStats depth_only, with_colour;
+// With `onnx`, also its boxes (see the file comment).
+Result<nlohmann::json> MaskIou(const std::vector<sim::Scene>& scenes, const Options& o,
+                               executor::OnnxDetector* onnx) {
+  IouStats depth_only, with_colour, onnx_depth, onnx_rgb;
   double sink = 0.0;
   executor::DepthModeSegmenter seg;
   std::vector<sim::World> worlds;
@@ -146,6 +224,12 @@ Result<nlohmann::json> MaskIou(const std::vector<sim::Scene>& scenes, const Opti
         Measure(seg, obs, depth_only, sink);
         obs.rgb = world.RenderColor(simulator.pose(), world.config().camera);
         Measure(seg, obs, with_colour, sink);
+        if (onnx != nullptr) {
+          RN_ASSIGN_OR_RETURN(const std::vector<Detection> found, onnx->Detect(obs));
+          MeasureOnnx(seg, obs, found, onnx_rgb);
+          obs.rgb = Image{};
+          MeasureOnnx(seg, obs, found, onnx_depth);
+        }
         obs.rgb = Image{};
       }
       simulator.Step(agent->Act(obs));
@@ -153,7 +237,12 @@ Result<nlohmann::json> MaskIou(const std::vector<sim::Scene>& scenes, const Opti
     }
   }
   std::fprintf(stderr, "(checksum %.1f)\n", sink);
-  return nlohmann::json{{"depth", depth_only.Json()}, {"depth_rgb", with_colour.Json()}};
+  nlohmann::json out{{"depth", depth_only.Json()}, {"depth_rgb", with_colour.Json()}};
+  if (onnx != nullptr) {
+    out["onnx_depth"] = onnx_depth.Json();
+    out["onnx_depth_rgb"] = onnx_rgb.Json();
+  }
+  return out;
 }
 
 // Part 2: SR/SPL of the reasonnavi agent with gt and depth masks.
@@ -195,7 +284,33 @@ int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
       ->check(CLI::PositiveNumber);
   app.add_option("--jobs", o.jobs, "Parallel episodes (part 2)")->default_val(o.jobs);
   app.add_option("--json", o.json_path, "Also write the figures to this file");
+  app.add_flag("--iou-only", o.iou_only, "Part 1 only (no SR/SPL runs)");
+  app.add_option("--detector", o.detector,
+                 "perfect, or onnx:MODEL.onnx: also segment that YOLOv5/v8 model's boxes")
+      ->default_val(o.detector);
+  app.add_option("--classes", o.classes, "--detector onnx: the class-names file");
+  app.add_option("--detector-input", o.detector_input, "--detector onnx: square input [px]")
+      ->default_val(o.detector_input)
+      ->check(CLI::PositiveNumber);
+  app.add_option("--detector-score", o.detector_score, "--detector onnx: score threshold")
+      ->default_val(o.detector_score)
+      ->check(CLI::Range(0.0, 1.0));
   CLI11_PARSE(app, argc, argv);
+  std::unique_ptr<executor::OnnxDetector> onnx;
+  if (o.detector.rfind("onnx:", 0) == 0) {
+    auto loaded = executor::OnnxDetector::Load({.model_path = o.detector.substr(5),
+                                                .classes_path = o.classes,
+                                                .input_width = o.detector_input,
+                                                .input_height = o.detector_input,
+                                                .score_threshold = o.detector_score});
+    if (!loaded)
+      return std::fprintf(stderr, "error: --detector: %s\n", ToString(loaded.error()).c_str()), 1;
+    onnx = std::move(*loaded);
+  } else if (o.detector != "perfect") {
+    return std::fprintf(stderr, "error: --detector '%s' is not perfect or onnx:MODEL.onnx\n",
+                        o.detector.c_str()),
+           1;
+  }
   std::vector<sim::Scene> scenes;
   for (int k = 1; k <= o.houses; ++k) {
     const auto seed = static_cast<std::uint64_t>(k);
@@ -204,15 +319,18 @@ int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
     if (!house) return std::fprintf(stderr, "error: %s\n", ToString(house.error()).c_str()), 1;
     scenes.push_back(std::move(house->scene));
   }
-  Result<nlohmann::json> iou = MaskIou(scenes, o);
+  Result<nlohmann::json> iou = MaskIou(scenes, o, onnx.get());
   if (!iou) return std::fprintf(stderr, "error: %s\n", ToString(iou.error()).c_str()), 1;
-  Result<nlohmann::json> nav = NavigationFigures(scenes, o);
-  if (!nav) return std::fprintf(stderr, "error: %s\n", ToString(nav.error()).c_str()), 1;
-  const nlohmann::json all = {{"houses", o.houses},
-                              {"episodes", o.episodes},
-                              {"stride", o.stride},
-                              {"mask_iou", *iou},
-                              {"navigation", *nav}};
+  nlohmann::json all = {{"houses", o.houses},
+                        {"episodes", o.episodes},
+                        {"stride", o.stride},
+                        {"detector", o.detector},
+                        {"mask_iou", *iou}};
+  if (!o.iou_only) {
+    Result<nlohmann::json> nav = NavigationFigures(scenes, o);
+    if (!nav) return std::fprintf(stderr, "error: %s\n", ToString(nav.error()).c_str()), 1;
+    all["navigation"] = *nav;
+  }
   std::printf("%s\n", all.dump(2).c_str());
   if (!o.json_path.empty()) std::ofstream(o.json_path) << all.dump(2) << '\n';
   return 0;

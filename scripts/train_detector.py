@@ -43,19 +43,26 @@ def letterbox(img, size, pad=114):
     return out, r, left, top
 
 
-def load(frames_dir, size, frames_per_house, holdout_houses):
-    rows = [json.loads(line) for line in open(os.path.join(frames_dir, "labels.jsonl"))]
-    classes = [c.strip() for c in open(os.path.join(frames_dir, "classes.txt")) if c.strip()]
-    images, boxes = [], []
-    for row in rows:
-        bgr = cv2.imread(os.path.join(frames_dir, row["image"]))
-        rgb = cv2.cvtColor(bgr, cv2.COLOR_BGR2RGB)
-        lb, r, left, top = letterbox(rgb, size)
-        images.append(lb)
-        b = [[x0 * r + left, y0 * r + top, x1 * r + left, y1 * r + top, k]
-             for x0, y0, x1, y1, k, _ in row["boxes"]]
-        boxes.append(np.array(b, dtype=np.float32).reshape(-1, 5))
-    split = len(rows) - holdout_houses * frames_per_house
+def load(frames_dirs, size, frames_per_house, holdout_houses):
+    """The frames of every folder in order; the last `holdout_houses` houses are held out."""
+    classes, images, boxes = None, [], []
+    for frames_dir in frames_dirs:
+        names = [c.strip() for c in open(os.path.join(frames_dir, "classes.txt")) if c.strip()]
+        if classes is not None and names != classes:
+            raise SystemExit(f"{frames_dir}/classes.txt differs from {frames_dirs[0]}/classes.txt")
+        classes = names
+        for line in open(os.path.join(frames_dir, "labels.jsonl")):
+            row = json.loads(line)
+            bgr = cv2.imread(os.path.join(frames_dir, row["image"]))
+            if bgr is None:
+                raise SystemExit(f"{frames_dir}: cannot read {row['image']}")
+            rgb = cv2.cvtColor(bgr, cv2.COLOR_BGR2RGB)
+            lb, r, left, top = letterbox(rgb, size)
+            images.append(lb)
+            b = [[x0 * r + left, y0 * r + top, x1 * r + left, y1 * r + top, k]
+                 for x0, y0, x1, y1, k, _ in row["boxes"]]
+            boxes.append(np.array(b, dtype=np.float32).reshape(-1, 5))
+    split = len(images) - holdout_houses * frames_per_house
     return classes, np.stack(images), boxes, split
 
 
@@ -69,13 +76,21 @@ def dilated(c, d):
                          nn.ReLU(inplace=True))
 
 
+REACH = 2.0  # A cell's box centre lies within +-REACH cells of the cell's centre.
+PRIOR = 0.01  # Initial class score: the head's bias starts at logit(PRIOR).
+
+
 class TinyDetector(nn.Module):
-    def __init__(self, classes, size):
+    def __init__(self, classes, size, width=64):
         super().__init__()
         self.c = classes
-        self.stem = nn.Sequential(conv(3, 12, 2), conv(12, 16, 2), conv(16, 24, 2), conv(24, 32))
-        self.context = nn.Sequential(dilated(32, 2), dilated(32, 4))
-        self.head = nn.Conv2d(32, 4 + classes, 1)
+        w = width
+        self.stem = nn.Sequential(conv(3, w // 4, 2), conv(w // 4, w // 2, 2), conv(w // 2, 3 * w // 4, 2),
+                                  conv(3 * w // 4, w))
+        self.context = nn.Sequential(dilated(w, 2), dilated(w, 4), dilated(w, 8))
+        self.head = nn.Conv2d(w, 4 + classes, 1)
+        with torch.no_grad():  # Rare positives: start every class score at PRIOR, not 0.5.
+            self.head.bias[4:] = float(np.log(PRIOR / (1 - PRIOR)))
         # Decoding as full-shape constants (out = sigmoid * m1 + sigmoid^2 * m2 + offset): OpenCV
         # 4.6 mis-runs Gather and broadcast Adds, but element-wise ops on equal shapes are safe.
         g = size // STRIDE
@@ -84,9 +99,9 @@ class TinyDetector(nn.Module):
         m1 = torch.zeros(1, k, g, g)
         m2 = torch.zeros(1, k, g, g)
         off = torch.zeros(1, k, g, g)
-        m1[:, 0:2] = 2 * STRIDE                   # cx = (col + 2 s - 0.5) * stride
-        off[:, 0] = (xs - 0.5) * STRIDE
-        off[:, 1] = (ys - 0.5) * STRIDE
+        m1[:, 0:2] = 2 * REACH * STRIDE           # cx = (col + 0.5 + REACH (2 s - 1)) * stride
+        off[:, 0] = (xs + 0.5 - REACH) * STRIDE
+        off[:, 1] = (ys + 0.5 - REACH) * STRIDE
         m2[:, 2:4] = 25 * STRIDE                  # w = (5 s)^2 * stride
         m1[:, 4:] = 1                             # class scores: sigmoid
         self.register_buffer("m1", m1)
@@ -107,32 +122,46 @@ class TinyDetector(nn.Module):
         return out.reshape(1, 4 + self.c, -1)
 
 
-def targets(boxes, classes, size):
-    """Per image: class one-hot [C, N], box targets [4, N] (x0 y0 x1 y1), positive mask [N]."""
+def targets(boxes, classes, size, radius):
+    """Per image: class one-hot [C, N], box targets [4, N] (x0 y0 x1 y1), positive mask [N].
+
+    Centre sampling: a box owns the cells whose centres lie inside it and within `radius` cells
+    (< REACH, so that the decode can reach the box centre) of its centre in x and in y, and
+    always the cell holding its centre. A cell two boxes want goes to the smaller box."""
     g = size // STRIDE
     n = g * g
     cls = np.zeros((len(boxes), classes, n), np.float32)
     box = np.zeros((len(boxes), 4, n), np.float32)
     pos = np.zeros((len(boxes), n), bool)
+    centres = (np.arange(g) + 0.5) * STRIDE
     for i, b in enumerate(boxes):
         order = np.argsort(-(b[:, 2] - b[:, 0]) * (b[:, 3] - b[:, 1])) if len(b) else []
         for j in order:  # Large first, so that small boxes keep their cells.
             x0, y0, x1, y1, k = b[j]
             if x1 - x0 < 2 or y1 - y0 < 2:
                 continue
-            cx, cy = (x0 + x1) / 2 / STRIDE, (y0 + y1) / 2 / STRIDE
-            col, row = int(min(g - 1, cx)), int(min(g - 1, cy))
-            cells = [(row, col)]
-            cells.append((row, col - 1 if cx - col < 0.5 else col + 1))
-            cells.append((row - 1 if cy - row < 0.5 else row + 1, col))
-            for r, c in cells:
-                if 0 <= r < g and 0 <= c < g:
+            cx, cy = (x0 + x1) / 2, (y0 + y1) / 2
+            cols = (np.abs(centres - cx) <= radius * STRIDE) & (centres > x0) & (centres < x1)
+            rows = (np.abs(centres - cy) <= radius * STRIDE) & (centres > y0) & (centres < y1)
+            cols[min(g - 1, int(cx / STRIDE))] = True
+            rows[min(g - 1, int(cy / STRIDE))] = True
+            for r in np.nonzero(rows)[0]:
+                for c in np.nonzero(cols)[0]:
                     a = r * g + c
                     cls[i, :, a] = 0
                     cls[i, int(k), a] = 1
                     box[i, :, a] = [x0, y0, x1, y1]
                     pos[i, a] = True
     return torch.from_numpy(cls), torch.from_numpy(box), torch.from_numpy(pos)
+
+
+def focal(logits, target, gamma, alpha):
+    """Sigmoid focal loss (Lin et al. 2017), summed: easy negatives weigh almost nothing."""
+    p = torch.sigmoid(logits)
+    ce = F.binary_cross_entropy_with_logits(logits, target, reduction="none")
+    pt = p * target + (1 - p) * (1 - target)
+    w = alpha * target + (1 - alpha) * (1 - target)
+    return (w * (1 - pt) ** gamma * ce).sum()
 
 
 def giou(pred_cxcywh, target_xyxy):
@@ -156,7 +185,7 @@ def batch_tensor(images):
 
 
 def train(model, images, boxes, args):
-    cls_t, box_t, pos_t = targets(boxes, model.c, args.input)
+    cls_t, box_t, pos_t = targets(boxes, model.c, args.input, args.radius)
     opt = torch.optim.AdamW(model.parameters(), lr=args.lr, weight_decay=1e-4)
     steps = args.epochs * ((len(images) + args.batch - 1) // args.batch)
     sched = torch.optim.lr_scheduler.OneCycleLR(opt, max_lr=args.lr, total_steps=steps)
@@ -178,12 +207,12 @@ def train(model, images, boxes, args):
             raw = model.raw(x)
             box = model.decode(raw)[:, :4].flatten(2)
             logits = raw[:, 4:].flatten(2)
-            loss_cls = F.binary_cross_entropy_with_logits(logits, ct, reduction="sum")
+            loss_cls = focal(logits, ct, args.gamma, args.alpha)
             npos = max(1, int(pt.sum()))
             pb = box.permute(0, 2, 1)[pt]
             tb = bt.permute(0, 2, 1)[pt]
             loss_box = (1 - giou(pb, tb)).sum() if len(pb) else torch.zeros(())
-            loss = (loss_cls + 5 * loss_box) / npos
+            loss = (loss_cls + args.box_weight * loss_box) / npos
             opt.zero_grad()
             loss.backward()
             opt.step()
@@ -217,34 +246,55 @@ def iou(a, b):
     return inter / ((a[2] - a[0]) * (a[3] - a[1]) + (b[2] - b[0]) * (b[3] - b[1]) - inter + 1e-9)
 
 
-def evaluate(model, images, boxes, classes, min_side=8):
-    """Per-class recall / precision at IoU 0.5 (score 0.25), boxes with both sides >= min_side."""
+LARGE = 24  # Boxes whose shorter side is >= LARGE input pixels (96 frame pixels) are "large".
+
+
+def evaluate(model, images, boxes, classes, score, min_side=8):
+    """Per-class recall / precision at IoU 0.5 (score >= `score`, class-wise NMS at IoU 0.45),
+    on ground-truth boxes with both sides >= min_side input pixels; a detection that matches a
+    smaller ground-truth box is neither a true nor a false positive. Also the recall on large
+    boxes (shorter side >= LARGE)."""
     model.eval()
     tp = np.zeros(len(classes)); fn = np.zeros(len(classes)); fp = np.zeros(len(classes))
+    large = np.zeros(2)  # found, total
     with torch.no_grad():
         outs = np.concatenate([model.decode(model.raw(batch_tensor(images[i:i + 64]))).flatten(2).numpy()
                                for i in range(0, len(images), 64)])
-    for out, gt in zip(outs, boxes):
-        dets = nms_detections(out, 0.25, 0.45)
-        gt = [g for g in gt if g[2] - g[0] >= min_side and g[3] - g[1] >= min_side]
+    for out, all_gt in zip(outs, boxes):
+        dets = nms_detections(out, score, 0.45)
+        gt = [g for g in all_gt if g[2] - g[0] >= min_side and g[3] - g[1] >= min_side]
+        small = [g for g in all_gt if not (g[2] - g[0] >= min_side and g[3] - g[1] >= min_side)]
         used = set()
         for g in gt:
             best = max(((iou(d, g), i) for i, d in enumerate(dets) if d[4] == int(g[4]) and i not in used),
                        default=(0, -1))
-            if best[0] >= 0.5:
+            hit = best[0] >= 0.5
+            if hit:
                 tp[int(g[4])] += 1
                 used.add(best[1])
             else:
                 fn[int(g[4])] += 1
+            if min(g[2] - g[0], g[3] - g[1]) >= LARGE:
+                large += [hit, 1]
         for i, d in enumerate(dets):
-            if i not in used:
-                fp[d[4]] += 1
+            if i in used or any(d[4] == int(g[4]) and iou(d, g) >= 0.5 for g in small):
+                continue
+            fp[d[4]] += 1
     per = {c: {"recall": round(float(tp[i] / max(1, tp[i] + fn[i])), 3),
                "precision": round(float(tp[i] / max(1, tp[i] + fp[i])), 3),
                "boxes": int(tp[i] + fn[i])} for i, c in enumerate(classes)}
     total = {"recall": round(float(tp.sum() / max(1, tp.sum() + fn.sum())), 3),
-             "precision": round(float(tp.sum() / max(1, tp.sum() + fp.sum())), 3)}
+             "precision": round(float(tp.sum() / max(1, tp.sum() + fp.sum())), 3),
+             "boxes": int(tp.sum() + fn.sum()),
+             "large_box_recall": round(float(large[0] / max(1, large[1])), 3),
+             "large_boxes": int(large[1]), "score_threshold": score, "iou": 0.5}
     return per, total
+
+
+def print_figures(title, per, total):
+    print(title, json.dumps(total))
+    for c, v in per.items():
+        print(f"  {c:14s} recall {v['recall']:.2f} precision {v['precision']:.2f} ({v['boxes']} boxes)")
 
 
 def strip_constant_identities(path):
@@ -283,16 +333,26 @@ def export(model, path, size, images):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--frames", required=True, help="reasonnavi_detector_frames output folder")
+    ap.add_argument("--frames", required=True, nargs="+",
+                    help="reasonnavi_detector_frames output folders (the last one's last houses are held out)")
     ap.add_argument("--out", required=True)
     ap.add_argument("--input", type=int, default=160)
     ap.add_argument("--epochs", type=int, default=30)
     ap.add_argument("--batch", type=int, default=32)
     ap.add_argument("--lr", type=float, default=3e-3)
     ap.add_argument("--frames-per-house", type=int, default=60)
-    ap.add_argument("--holdout", type=int, default=3, help="houses held out for the figures")
+    ap.add_argument("--holdout", type=int, default=3, help="houses held out for the figures (the last ones)")
     ap.add_argument("--threads", type=int, default=1)
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--width", type=int, default=64, help="channels of the last layers")
+    ap.add_argument("--radius", type=float, default=1.5, help="centre-sampling radius [cells]")
+    ap.add_argument("--gamma", type=float, default=2.0, help="focal loss exponent")
+    ap.add_argument("--alpha", type=float, default=0.25, help="focal loss positive weight")
+    ap.add_argument("--box-weight", type=float, default=2.0, help="weight of the GIoU loss")
+    ap.add_argument("--score", type=float, default=0.25, help="score threshold of the figures")
+    ap.add_argument("--limit", type=int, default=0,
+                    help="train on the first N training frames only (the overfit check)")
+    ap.add_argument("--eval-train", action="store_true", help="also report the training set")
     args = ap.parse_args()
     torch.manual_seed(args.seed)
     torch.set_num_threads(args.threads)
@@ -300,22 +360,26 @@ def main():
     classes, images, boxes, split = load(args.frames, args.input, args.frames_per_house, args.holdout)
     print(f"{len(images)} frames ({split} train), {len(classes)} classes, "
           f"{sum(len(b) for b in boxes)} boxes; loaded in {time.time() - t0:.0f} s", flush=True)
-    model = TinyDetector(len(classes), args.input)
+    train_n = min(split, args.limit) if args.limit > 0 else split
+    model = TinyDetector(len(classes), args.input, args.width)
     t1 = time.time()
-    train(model, images[:split], boxes[:split], args)
+    train(model, images[:train_n], boxes[:train_n], args)
     train_s = time.time() - t1
-    per, total = evaluate(model, images[split:], boxes[split:], classes)
-    print("held-out houses:", json.dumps(total))
-    for c, v in per.items():
-        print(f"  {c:14s} recall {v['recall']:.2f} precision {v['precision']:.2f} ({v['boxes']} boxes)")
+    figures = {}
+    if args.eval_train:
+        per_t, total_t = evaluate(model, images[:train_n], boxes[:train_n], classes, args.score)
+        print_figures("training frames:", per_t, total_t)
+        figures["train"] = total_t
+    per, total = evaluate(model, images[split:], boxes[split:], classes, args.score)
+    print_figures("held-out houses:", per, total)
     os.makedirs(args.out, exist_ok=True)
     export(model, os.path.join(args.out, "model.onnx"), args.input, images[split:])
     with open(os.path.join(args.out, "classes.txt"), "w") as f:
         f.write("\n".join(classes) + "\n")
-    report = {"frames": len(images), "train_frames": split, "classes": len(classes),
-              "parameters": sum(p.numel() for p in model.parameters()),
-              "train_seconds": round(train_s), "threads": args.threads, "epochs": args.epochs,
-              "input": args.input, "heldout": total, "heldout_per_class": per,
+    report = {"frames": len(images), "train_frames": train_n, "heldout_frames": len(images) - split,
+              "classes": len(classes), "parameters": sum(p.numel() for p in model.parameters()),
+              "train_seconds": round(train_s), "settings": vars(args),
+              "heldout": total, "heldout_per_class": per, **figures,
               "model_bytes": os.path.getsize(os.path.join(args.out, "model.onnx"))}
     with open(os.path.join(args.out, "report.json"), "w") as f:
         json.dump(report, f, indent=1)
