@@ -163,7 +163,7 @@ void Measure(executor::DepthModeSegmenter& seg, const Observation& obs, IouStats
 // The segmenter on `found` (an ONNX detector's boxes), each against the best-matching perfect
 // detection's instance mask.
 void MeasureOnnx(executor::DepthModeSegmenter& seg, const Observation& obs,
-                 const std::vector<Detection>& found, IouStats& stats) {
+                 const std::vector<Detection>& found, IouStats& stats, double& sink) {
   std::vector<bool> matched(obs.detections.size(), false);
   for (const Detection& d : found) {
     std::size_t best = obs.detections.size();
@@ -181,8 +181,11 @@ void MeasureOnnx(executor::DepthModeSegmenter& seg, const Observation& obs,
     }
     matched[best] = true;
     const auto t0 = Clock::now();
+    sink += CopyBox(obs, d);
+    const auto t1 = Clock::now();
     Result<std::vector<std::uint8_t>> mask = seg.Segment(obs, d);
-    stats.segment_s += std::chrono::duration<double>(Clock::now() - t0).count();
+    stats.baseline_s += std::chrono::duration<double>(t1 - t0).count();
+    stats.segment_s += std::chrono::duration<double>(Clock::now() - t1).count();
     if (!mask) ++stats.failures;
     stats.iou.push_back(mask ? FrameIou(d, *mask, obs.detections[best], obs.detections[best].mask)
                              : 0.0);
@@ -226,9 +229,9 @@ Result<nlohmann::json> MaskIou(const std::vector<sim::Scene>& scenes, const Opti
         Measure(seg, obs, with_colour, sink);
         if (onnx != nullptr) {
           RN_ASSIGN_OR_RETURN(const std::vector<Detection> found, onnx->Detect(obs));
-          MeasureOnnx(seg, obs, found, onnx_rgb);
+          MeasureOnnx(seg, obs, found, onnx_rgb, sink);
           obs.rgb = Image{};
-          MeasureOnnx(seg, obs, found, onnx_depth);
+          MeasureOnnx(seg, obs, found, onnx_depth, sink);
         }
         obs.rgb = Image{};
       }

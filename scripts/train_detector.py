@@ -6,14 +6,19 @@
 
 Needs Debian's python3 with torch (CPU), numpy, cv2 and onnx. Not run in CI.
 
-Model: a 7-layer CNN on a 160x160 letterboxed RGB input (the same letterbox as
-executor::OnnxDetector: scale to fit, centre, pad grey 114, /255), features at stride 8 (20x20
-cells) with context from two dilated convolutions (dilation 2, 4) added back, and a 1x1 head per cell: box (cx, cy,
-w, h) decoded in the graph (cx = (col + 2 sigmoid(t) - 0.5) * 8, w = (5 sigmoid(t))^2 * 8) and C
-sigmoid class scores. The ONNX output is the YOLOv8 layout [1, 4 + C, 400] in input pixels.
-Targets: each box's centre cell and the two nearest neighbours (YOLOv5's assignment); loss =
-class BCE over all cells + 5 x (1 - GIoU) on positive cells. The last `--holdout` houses are
-not trained on: the script reports their per-class recall and precision at IoU 0.5.
+Model: an 8-layer CNN on a 160x160 letterboxed RGB input (the same letterbox as
+executor::OnnxDetector: scale to fit, centre, pad grey 114, /255): four 3x3 convolutions to
+stride 8 (20x20 cells, `--width` channels), three dilated ones (dilation 2, 4, 8) added back as
+context, and a 1x1 head per cell: box (cx, cy, w, h) decoded in the graph
+(cx = (col + 0.5 + 2 (2 sigmoid(t) - 1)) * 8, w = (5 sigmoid(t))^2 * 8) and C sigmoid class
+scores, no objectness. The ONNX output is the YOLOv8 layout [1, 4 + C, 400] in input pixels.
+Targets (centre sampling): a box owns the cells whose centres lie inside it within `--radius`
+cells of its centre, and the cell holding its centre; the smaller box wins a shared cell.
+Loss, divided by the number of positive cells: sigmoid focal loss (`--gamma`, `--alpha`) over
+all cells and classes, the class logits starting at a 0.01 prior, plus `--box-weight` x
+(1 - GIoU) on positive cells. The last `--holdout` houses (of the last --frames folder) are not
+trained on: the script reports their per-class recall and precision at IoU 0.5 and score
+`--score`. `--limit 20 --eval-train` is the overfit check (training-set recall near 1).
 
 Writes OUT/model.onnx, OUT/classes.txt and OUT/report.json (figures, settings, data size).
 """

@@ -9,6 +9,7 @@ reasonnavi_add_test(deploy
     agent_factory_test.cpp
     nav2_export_test.cpp  # issue 14: export --nav2
     recording_test.cpp
+    sim_detector_model_test.cpp  # issue 15: the shipped ONNX model on rendered views
   LIBS nlohmann_json::nlohmann_json yaml-cpp
 )
 target_include_directories(reasonnavi_deploy_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/sim)
