@@ -50,9 +50,9 @@ std::optional<Pose2> Facing(const sim::World& world, int index) {
 
 // House seed 1 (an eval-bench house; training used seeds 1001-1008 and 3001-3006): of the views
 // facing an object whose ground-truth box (perfect sim detector) has both sides >= 100 px, the
-// object must be found with its class at box IoU >= 0.5 in at least a third (the first 9 views; the
-// shipped model finds 5). The figure this guards, held-out recall on large boxes, is in
-// report.json.
+// object must be found with its class at box IoU >= 0.5 (score >= 0.25) in at least a third of
+// the first 9 views (the shipped model finds 3, a model overfit on 20 frames found 1). The
+// held-out figures are in report.json and the model's README.
 TEST(SimDetectorModel, FindsLargeObjectsInRenderedViews) {
   auto det = executor::OnnxDetector::Load({.model_path = kModelDir + "model.onnx",
                                            .classes_path = kModelDir + "classes.txt",
