@@ -430,6 +430,13 @@ struct Navigator::Impl {
   double StopDistance() const {
     return config.verification.success_distance_m - config.verification.stop_margin_m;
   }
+  // Sightings of the target category within the confirmation radius of `p`.
+  int SightingsNear(Point2 p) const {
+    return static_cast<int>(
+        std::count_if(verify.sightings.begin(), verify.sightings.end(), [&](const Point2& q) {
+          return Distance(q, p) <= config.verification.confirmation_radius_m;
+        }));
+  }
   double DistanceToTarget(Point2 p) const {
     double best =
         verify.target ? Distance(p, *verify.target) : std::numeric_limits<double>::infinity();
@@ -968,11 +975,14 @@ void Navigator::Impl::UpdateTarget(StepContext& s) {
   if (!centroid) return;
   ++verify.detections;
   verify.sightings.push_back(*centroid);
-  int agreeing = 0;
-  for (const Point2& q : verify.sightings) {
-    if (Distance(q, *centroid) <= vc.confirmation_radius_m) ++agreeing;
-  }
+  const int agreeing = SightingsNear(*centroid);
   if (!verify.target && agreeing < vc.confirmations) return;
+  if (verify.target && Distance(*centroid, *verify.target) > vc.confirmation_radius_m) {
+    // Another place near the target (a neighbour given the target's category by a confused
+    // frame, or another side of a large object): the place seen more often is the target.
+    if (agreeing < SightingsNear(*verify.target)) return;
+    verify.target_surface.clear();
+  }
   verify.target = centroid;
   // Keep the surface seen so far (the nearest side matters for the stand-off), bounded.
   std::vector<Point2>& surface = verify.target_surface;

@@ -2,6 +2,7 @@
 // masks from a Segmenter, and detections without a mask ignored (and noted) without one.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <memory>
 
 #include "grid_world.hpp"
@@ -165,6 +166,43 @@ TEST(NavigatorPerception, DetectorErrorsAreNotedAndSeeNothing) {
   ASSERT_FALSE(run.perception_notes.empty());
   EXPECT_NE(run.perception_notes.front().find("detector: "), std::string::npos);
   EXPECT_NE(run.perception_notes.front().find("no colour image"), std::string::npos);
+}
+
+// Up to two confused frames give a cabinet by the door the target's category after the bed is
+// confirmed (the bed missed in those frames). The place seen less often does not become the
+// target, even inside the same-target window: the robot stops at the bed, not the cabinet.
+TEST(NavigatorPerception, AConfusedNeighbourSeenLessOftenDoesNotMoveTheTarget) {
+  const WorldObject cabinet{
+      .category = "cabinet", .box = {{6.0, 3.7}, {6.5, 4.3}}, .height_m = 1.2};
+  GridWorld world(TwoRooms(), {kBed, cabinet}, kStart);
+  NavigatorConfig config;
+  config.verification.same_target_factor = 8.0;  // Every sighting in the room is "near" [x 0.75 m].
+  auto nav = Navigator::Create(TwoRooms(), {{.position = {8.0, 3.5}}}, "bed", config);
+  ASSERT_TRUE(nav.has_value());
+  StepResult last;
+  int confused = 0;
+  bool confirmed = false;
+  for (int i = 0; i < 500 && last.status == NavStatus::kRunning; ++i) {
+    Observation obs = world.Observe();
+    const auto seen = [&](const char* category) {
+      return std::find_if(obs.detections.begin(), obs.detections.end(),
+                          [&](const Detection& d) { return d.category == category; });
+    };
+    if (confirmed && world.pose().x > 5.2 && confused < 2 &&
+        seen("cabinet") != obs.detections.end()) {
+      if (auto bed = seen("bed"); bed != obs.detections.end()) obs.detections.erase(bed);
+      auto c = seen("cabinet");
+      c->category = "bed";
+      c->score = 0.95f;
+      ++confused;
+    }
+    last = nav->Step(obs);
+    confirmed = confirmed || last.debug.target_distance_m.has_value();
+    world.Apply(last.action);
+  }
+  ASSERT_GE(confused, 1) << "the cabinet was never in view after the confirmation";
+  ASSERT_EQ(last.status, NavStatus::kReached) << last.message;
+  EXPECT_LE(world.DistanceTo("bed"), config.verification.success_distance_m);
 }
 
 }  // namespace
